@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.20)
+# ITK's CMake configuration needs the C language.
+project(Obscura VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+# No -ffast-math anywhere: results must be bit-identical across thread counts and runs.
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+find_package(ITK 5.2 REQUIRED COMPONENTS
+  ITKCommon ITKIOImageBase ITKIONRRD ITKIONIFTI ITKIOMeta ITKIOGDCM ITKImageGrid ITKImageFunction ITKImageIntensity)
+include(${ITK_USE_FILE})
+find_package(VTK 9.1 REQUIRED COMPONENTS
+  CommonCore CommonDataModel CommonMath CommonTransforms FiltersSources RenderingCore)
+find_package(OpenImageIO REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 QUIET)
+find_package(GDCM REQUIRED)
+
+# Optional CUDA: built when a compiler is found; never required at run time.
+option(OBSCURA_USE_CUDA "Build the CUDA kernels when a CUDA compiler is found" ON)
+set(OBSCURA_HAVE_CUDA OFF)
+if(OBSCURA_USE_CUDA)
+  if(NOT CMAKE_CUDA_COMPILER AND EXISTS /usr/local/cuda/bin/nvcc)
+    set(CMAKE_CUDA_COMPILER /usr/local/cuda/bin/nvcc)
+  endif()
+  include(CheckLanguage)
+  check_language(CUDA)
+  if(CMAKE_CUDA_COMPILER)
+    enable_language(CUDA)
+    set(OBSCURA_HAVE_CUDA ON)
+  endif()
+endif()
+message(STATUS "Obscura CUDA kernels: ${OBSCURA_HAVE_CUDA}")
+
+set(OBSCURA_RESOURCES_DIR ${CMAKE_SOURCE_DIR}/Resources)
+add_subdirectory(cuda)
+add_subdirectory(Logic)
+add_subdirectory(Widgets)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(Testing)
+endif()

@@ -1,0 +1,34 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+find_program(OBSCURA_PYTHON NAMES python3 HINTS /usr/bin NO_DEFAULT_PATH)
+if(NOT OBSCURA_PYTHON)
+  find_program(OBSCURA_PYTHON NAMES python3 REQUIRED)
+endif()
+
+# Where the real data lives: Debian packages the set-up installs, and ../shared when present (tests skip without it).
+set(OBSCURA_ITK_DATA /usr/share/doc/insighttoolkit5-examples/examples/Data)
+set(OBSCURA_MRICRON_DATA /usr/share/mricron/templates)
+set(OBSCURA_PYDICOM_DATA /usr/lib/python3/dist-packages/pydicom/data/test_files)
+get_filename_component(OBSCURA_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
+configure_file(obscuraTestData.h.in ${CMAKE_CURRENT_BINARY_DIR}/obscuraTestData.h @ONLY)
+
+# One GoogleTest executable per Testing/Cxx/<Name>Test.cxx.
+file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/Cxx/*Test.cxx)
+foreach(_src ${_tests})
+  get_filename_component(_name ${_src} NAME_WE)
+  add_executable(${_name} ${_src})
+  target_include_directories(${_name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/Cxx)
+  target_link_libraries(${_name} PRIVATE ObscuraWidgets GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "OBSCURA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+endforeach()
+
+# Python tests drive the module executables as an Execution-Model host would (Testing/Python/test_*.py).
+file(GLOB _pytests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/Python/test_*.py)
+foreach(_py ${_pytests})
+  get_filename_component(_name ${_py} NAME_WE)
+  add_test(NAME py.${_name} COMMAND ${OBSCURA_PYTHON} -m unittest -v ${_name}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/Python)
+  set_tests_properties(py.${_name} PROPERTIES ENVIRONMENT
+    "OBSCURA_BIN=${CMAKE_BINARY_DIR}/bin;OBSCURA_SOURCE=${CMAKE_SOURCE_DIR};OBSCURA_SHARED=${OBSCURA_SHARED_DIR};OBSCURA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;OBSCURA_PYDICOM_DATA=${OBSCURA_PYDICOM_DATA};OBSCURA_ITK_DATA=${OBSCURA_ITK_DATA};OBSCURA_MRICRON_DATA=${OBSCURA_MRICRON_DATA}")
+endforeach()

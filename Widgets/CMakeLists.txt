@@ -1,0 +1,29 @@
+# Widgets: Qt-free reporting (progress, return parameters, reports) and the command-line module front ends.
+file(GLOB _widgets_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cxx)
+add_library(ObscuraWidgets STATIC ${_widgets_src})
+target_include_directories(ObscuraWidgets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ObscuraWidgets PUBLIC ObscuraLogic nlohmann_json::nlohmann_json)
+if(TARGET CLI11::CLI11)
+  target_link_libraries(ObscuraWidgets PUBLIC CLI11::CLI11)
+endif()
+
+# One executable per Widgets/CLI/<Module>.cxx; its Execution-Model description Resources/Modules/<Module>.xml is
+# compiled in, so `<Module> --xml` never depends on where the binary was installed.
+file(GLOB _modules CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/CLI/*.cxx)
+set(OBSCURA_MODULES "")
+foreach(_src ${_modules})
+  get_filename_component(_name ${_src} NAME_WE)
+  set(_xml ${OBSCURA_RESOURCES_DIR}/Modules/${_name}.xml)
+  if(NOT EXISTS ${_xml})
+    message(FATAL_ERROR "Module ${_name} has no description ${_xml}")
+  endif()
+  set(_gen ${CMAKE_CURRENT_BINARY_DIR}/generated/${_name}Description.h)
+  add_custom_command(OUTPUT ${_gen}
+    COMMAND ${CMAKE_COMMAND} -DIN=${_xml} -DOUT=${_gen} -P ${CMAKE_CURRENT_SOURCE_DIR}/EmbedDescription.cmake
+    DEPENDS ${_xml} ${CMAKE_CURRENT_SOURCE_DIR}/EmbedDescription.cmake)
+  add_executable(${_name} ${_src} ${_gen})
+  target_include_directories(${_name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  target_link_libraries(${_name} PRIVATE ObscuraWidgets)
+  list(APPEND OBSCURA_MODULES ${_name})
+endforeach()
+set(OBSCURA_MODULES ${OBSCURA_MODULES} PARENT_SCOPE)

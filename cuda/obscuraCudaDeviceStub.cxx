@@ -1,0 +1,12 @@
+#include "obscuraCudaDevice.h"
+
+namespace obscura
+{
+bool CudaCompiledIn() { return false; }
+
+bool CudaDeviceAvailable(std::string & reason)
+{
+  reason = "built without CUDA; using the CPU path";
+  return false;
+}
+} // namespace obscura
