@@ -18,7 +18,14 @@ find_package(ITK 5.2 REQUIRED COMPONENTS
 include(${ITK_USE_FILE})
 find_package(VTK 9.1 REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonMath CommonTransforms FiltersSources RenderingCore)
-find_package(OpenImageIO REQUIRED)
+# Debian's OpenImageIOConfig.cmake names /usr/include/opencv4 even when OpenCV is absent; link the libraries
+# directly instead of pulling in OpenCV's headers for nothing.
+find_path(OIIO_INCLUDE_DIR OpenImageIO/imageio.h REQUIRED)
+find_library(OIIO_LIBRARY OpenImageIO REQUIRED)
+find_library(OIIO_UTIL_LIBRARY OpenImageIO_Util REQUIRED)
+add_library(ObscuraOIIO INTERFACE)
+target_include_directories(ObscuraOIIO INTERFACE ${OIIO_INCLUDE_DIR})
+target_link_libraries(ObscuraOIIO INTERFACE ${OIIO_LIBRARY} ${OIIO_UTIL_LIBRARY})
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 QUIET)
 find_package(GDCM REQUIRED)

@@ -2,6 +2,10 @@
 # Each folder is one static library; sources are picked up by glob so areas can grow independently.
 function(obscura_library name dir)
   file(GLOB _src CONFIGURE_DEPENDS ${dir}/*.cxx)
+  if(NOT _src) # a layer still being written: keep the target so dependants configure
+    set(_src ${CMAKE_CURRENT_BINARY_DIR}/${name}Empty.cxx)
+    file(WRITE ${_src} "")
+  endif()
   add_library(${name} STATIC ${_src})
   target_include_directories(${name} PUBLIC ${dir})
 endfunction()
@@ -20,4 +24,4 @@ target_compile_definitions(ObscuraTransferFunction PUBLIC OBSCURA_RESOURCES_DIR=
 obscura_library(ObscuraLogic ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ObscuraLogic PUBLIC ObscuraFilters ObscuraIO ObscuraTransferFunction
   VTK::CommonCore VTK::CommonDataModel VTK::CommonMath VTK::CommonTransforms VTK::FiltersSources VTK::RenderingCore
-  OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
+  ObscuraOIIO nlohmann_json::nlohmann_json)

@@ -12,13 +12,21 @@ set(OBSCURA_PYDICOM_DATA /usr/lib/python3/dist-packages/pydicom/data/test_files)
 get_filename_component(OBSCURA_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
 configure_file(obscuraTestData.h.in ${CMAKE_CURRENT_BINARY_DIR}/obscuraTestData.h @ONLY)
 
-# One GoogleTest executable per Testing/Cxx/<Name>Test.cxx.
+# One GoogleTest executable per Testing/Cxx/<Name>Test.cxx. It links ObscuraWidgets (hence everything) unless
+# its first line names the lowest layer it needs: `// obscura-test-links: ObscuraFilters`.
 file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/Cxx/*Test.cxx)
 foreach(_src ${_tests})
   get_filename_component(_name ${_src} NAME_WE)
+  file(STRINGS ${_src} _links LIMIT_COUNT 1 REGEX "^// obscura-test-links: ")
+  if(_links)
+    string(REPLACE "// obscura-test-links: " "" _links "${_links}")
+    separate_arguments(_links)
+  else()
+    set(_links ObscuraWidgets)
+  endif()
   add_executable(${_name} ${_src})
   target_include_directories(${_name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/Cxx)
-  target_link_libraries(${_name} PRIVATE ObscuraWidgets GTest::gtest GTest::gtest_main)
+  target_link_libraries(${_name} PRIVATE ${_links} GTest::gtest GTest::gtest_main)
   gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "OBSCURA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
 endforeach()

@@ -54,12 +54,13 @@ struct Classification
     // log1p/expm1 keep tiny opacities exact where 1 - (1 - a) would cancel.
     return -std::expm1(step / unitDistance * std::log1p(-a));
   }
-  /** The whole opacity table corrected for a step (what the engines look up per sample). */
-  std::vector<float> OpacityTableForStep(double step) const
+  /** The whole opacity table corrected for a step (what the engines look up per sample). Double, since the
+   * per-step opacities of thin media are small and are multiplied along hundreds of samples. */
+  std::vector<double> OpacityTableForStep(double step) const
   {
-    std::vector<float> out(opacity.size());
+    std::vector<double> out(opacity.size());
     for (std::size_t i = 0; i < opacity.size(); ++i)
-      out[i] = static_cast<float>(OpacityForStep(opacity[i], step, unitDistance));
+      out[i] = OpacityForStep(opacity[i], step, unitDistance);
     return out;
   }
   /** True when no entry has any opacity: nothing can be seen. */

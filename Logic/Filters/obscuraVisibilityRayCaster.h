@@ -1,0 +1,123 @@
+#ifndef obscuraVisibilityRayCaster_h
+#define obscuraVisibilityRayCaster_h
+#include "obscuraClassification.h"
+#include "obscuraImageTypes.h"
+#include "obscuraRayGeometry.h"
+#include <vector>
+
+namespace obscura
+{
+/** \brief How a sample is assigned to a bin for per-bin visibility vis(b|v) (thesis sec. 8.3.1).
+ *
+ * Intensity: bin of the interpolated intensity over [intensityMin, intensityMax] in intensityBins bins.
+ * IntensityGradient: intensity bin * gradientBins + bin of the interpolated gradient magnitude over
+ * [0, gradientMax] (needs a gradient magnitude volume). Label: the thesis' mask bit generalised: the nearest
+ * voxel's label selects a slot (labelSlot[label], 0 for "outside every segment") and the bin is
+ * slot * intensityBins + intensity bin, i.e. the augmented intensity value + slot * (max + 1). */
+struct Binning
+{
+  enum class Mode
+  {
+    Intensity,
+    IntensityGradient,
+    Label
+  };
+  Mode mode = Mode::Intensity;
+  int intensityBins = 256;
+  double intensityMin = 0.0, intensityMax = 1.0;
+  int gradientBins = 16;
+  double gradientMax = 1.0;
+  const LabelMapType * labels = nullptr;  ///< on the volume's grid (resample masks first)
+  std::vector<int> labelSlot;             ///< label value -> slot; labels beyond the table go to slot 0
+  int slotCount = 1;
+
+  int BinCount() const
+  {
+    switch (mode)
+    {
+      case Mode::IntensityGradient:
+        return intensityBins * gradientBins;
+      case Mode::Label:
+        return intensityBins * slotCount;
+      default:
+        return intensityBins;
+    }
+  }
+  static int Quantise(double v, double lo, double hi, int n)
+  {
+    const double t = (v - lo) / (hi - lo) * n;
+    if (!(t > 0.0))
+      return 0;
+    return t >= n ? n - 1 : static_cast<int>(t);
+  }
+};
+
+/** What one cast should produce: each output is computed only when asked for. */
+struct VisibilityRequest
+{
+  bool voxelVisibility = true; ///< vis(z|v) for every voxel
+  bool binVisibility = false;  ///< vis(b|v) for the Binning
+};
+
+/** \brief The measurements of one viewpoint. */
+struct VisibilityResult
+{
+  std::vector<double> voxelVisibility; ///< vis(z|v), one per voxel, x fastest (empty unless requested)
+  std::vector<double> binVisibility;   ///< vis(b|v) (empty unless requested)
+  std::vector<double> rayEnergy;       ///< per ray: sum of alpha_i T_i (the absorbed energy)
+  std::vector<double> rayTransparency; ///< per ray: transparency left where the ray stopped (1 if it missed)
+  int raysU = 0, raysW = 0;            ///< ray grid; ray (i, j) is stored at j * raysU + i
+  double totalEnergy = 0.0;            ///< sum over rays of rayEnergy (reduced in ray order)
+  std::size_t samples = 0;             ///< samples taken inside the volume
+};
+
+/** \brief The visibility ray caster: the measuring instrument of thesis chapters 3, 5 and 8.
+ *
+ * For a viewpoint v it casts parallel rays, spaced `raySpacing` mm apart, over the disc of the volume's
+ * bounding sphere, towards the volume centre. Along each ray, samples `sampleDistance` mm apart are trilinearly
+ * interpolated, classified (post-classification) and composited front to back: sample i contributes
+ * alpha_i * T_i, with T the transparency left in front of it. That contribution is
+ *  - splatted onto the sample's 8 neighbouring voxels with the same trilinear weights (vis(z|v)),
+ *  - added to the sample's bin (vis(b|v)),
+ *  - summed per ray (the absorbed energy E); the ray ends when T falls below the early-termination threshold.
+ * Per ray, energy + remaining transparency = 1 up to rounding (a telescoping sum).
+ *
+ * Determinism: rays are grouped in strips of image-plane columns wide enough that two strips with one strip
+ * between them never touch the same voxel. Even strips run in parallel, then odd strips; each voxel therefore
+ * receives its contributions in the same order whatever the thread count, and per-strip bin partials are reduced
+ * in strip order. Results are bit-identical for any number of threads. Threads come from ITK's multi-threader,
+ * so ITK's global thread settings apply. */
+class VisibilityRayCaster
+{
+public:
+  void SetVolume(const VolumeType * volume);
+  /** Needed only when the classification uses gradient opacity or the binning is IntensityGradient. */
+  void SetGradientMagnitude(const VolumeType * gradientMagnitude) { m_GradientMagnitude = gradientMagnitude; }
+  void SetClassification(const Classification & c) { m_Classification = c; }
+  /** Millimetres between parallel rays; 0 (default) means the smallest voxel spacing. */
+  void SetRaySpacing(double mm) { m_RaySpacing = mm; }
+  /** Millimetres between samples along a ray; 0 (default) means half the smallest voxel spacing. */
+  void SetSampleDistance(double mm) { m_SampleDistance = mm; }
+  /** A ray stops when its transparency drops below this (default 1e-4). */
+  void SetEarlyTerminationTransparency(double t) { m_EarlyTermination = t; }
+  void SetBinning(const Binning & b) { m_Binning = b; }
+
+  double GetRaySpacing() const;
+  double GetSampleDistance() const;
+  const VolumeGeometry & GetGeometry() const { return m_Geometry; }
+
+  /** Casts one viewpoint. `viewDirection` points from the volume centre towards the viewer (need not be unit). */
+  VisibilityResult Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request) const;
+
+private:
+  const VolumeType * m_Volume = nullptr;
+  const VolumeType * m_GradientMagnitude = nullptr;
+  VolumeGeometry m_Geometry;
+  Classification m_Classification;
+  Binning m_Binning;
+  double m_RaySpacing = 0.0;
+  double m_SampleDistance = 0.0;
+  double m_EarlyTermination = 1e-4;
+};
+} // namespace obscura
+#endif

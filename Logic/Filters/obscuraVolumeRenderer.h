@@ -1,0 +1,85 @@
+#ifndef obscuraVolumeRenderer_h
+#define obscuraVolumeRenderer_h
+#include "obscuraClassification.h"
+#include "obscuraImageTypes.h"
+#include "obscuraRayGeometry.h"
+#include "itkCovariantVector.h"
+#include <vector>
+
+namespace obscura
+{
+using GradientImageType = itk::Image<itk::CovariantVector<float, 3>, 3>;
+
+/** \brief A camera in physical (LPS) space with VTK's conventions (vtkCamera): parallelScale is half the view's
+ * height in mm, viewAngle the vertical angle in degrees. */
+struct Camera
+{
+  glm::dvec3 position{ 0, 0, 1 }, focalPoint{ 0 }, viewUp{ 0, 0, 1 };
+  bool parallel = true;
+  double parallelScale = 100.0;
+  double viewAngle = 30.0;
+
+  /** A camera on the viewpoint sphere: looking at the volume centre from `direction`, far enough for the
+   * bounding sphere to fill the view. viewUp is the sphere frame's w axis, or patient superior when usable. */
+  static Camera LookingAt(const VolumeGeometry & geometry, const glm::dvec3 & direction, bool parallel);
+};
+
+enum class BlendMode
+{
+  Composite,
+  MaximumIntensity
+};
+
+/** \brief Everything about how an image is made, apart from the volume and the camera. */
+struct RenderSettings
+{
+  int width = 512, height = 512;
+  double sampleDistance = 0.0; ///< mm; 0 means half the smallest voxel spacing
+  BlendMode blend = BlendMode::Composite;
+  bool shade = true; ///< Blinn-Phong on gradient normals (needs a gradient volume)
+  double ambient = 0.1, diffuse = 0.7, specular = 0.2, specularPower = 10.0; ///< Slicer's defaults
+  glm::dvec3 background{ 0.0 };
+  double earlyTermination = 0.01; ///< stop a ray once its transparency is below this (thesis: 0.99 opacity)
+};
+
+/** \brief Direct volume rendering by ray casting (thesis sec. 2.3, eqs. 2.4–2.5).
+ *
+ * Front-to-back compositing of post-classified trilinear samples with early ray termination, Blinn-Phong shading
+ * on gradient normals with a headlight, maximum-intensity projection, and the per-voxel hooks the illumination
+ * chapters plug into: an ambient term that scales the ambient coefficient (ambient occlusion, obscurances), an
+ * opacity multiplier and an RGB colour multiplier. Empty space is skipped with a block grid of value ranges that
+ * the transfer function maps to zero opacity. Pixels are independent, so the image is the same for any number of
+ * threads. The output is premultiplied RGBA composited over the background (alpha = 1 - transparency). */
+class VolumeRenderer
+{
+public:
+  void SetVolume(const VolumeType * volume);
+  /** Needed when shading or when the transfer function has gradient opacity. */
+  void SetGradient(const GradientImageType * gradient) { m_Gradient = gradient; }
+  void SetClassification(const Classification & c);
+  void SetAmbientVolume(const VolumeType * v) { m_Ambient = v; }
+  void SetOpacityModulation(const VolumeType * v) { m_OpacityModulation = v; }
+  void SetColorModulation(const RGBVolumeType * v) { m_ColorModulation = v; }
+
+  /** Renders into rgba (width * height * 4 floats, row 0 at the top). */
+  std::vector<float> Render(const Camera & camera, const RenderSettings & settings) const;
+  /** Samples taken by the last Render (for reports and benchmarks). */
+  std::size_t LastSampleCount() const { return m_LastSamples; }
+
+private:
+  void BuildEmptySpaceBlocks();
+
+  const VolumeType * m_Volume = nullptr;
+  const GradientImageType * m_Gradient = nullptr;
+  const VolumeType * m_Ambient = nullptr;
+  const VolumeType * m_OpacityModulation = nullptr;
+  const RGBVolumeType * m_ColorModulation = nullptr;
+  VolumeGeometry m_Geometry;
+  Classification m_Classification;
+  static constexpr int kBlock = 8;
+  int m_Blocks[3] = { 0, 0, 0 };
+  std::vector<float> m_BlockMin, m_BlockMax; ///< value range of each block including a one-voxel border
+  mutable std::size_t m_LastSamples = 0;
+};
+} // namespace obscura
+#endif

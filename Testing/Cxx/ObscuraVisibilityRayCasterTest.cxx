@@ -1,0 +1,249 @@
+// obscura-test-links: ObscuraFilters
+#include "itkImageRegionIteratorWithIndex.h"
+#include "itkMultiThreaderBase.h"
+#include "itkVoxelVisibilityImageFilter.h"
+#include "obscuraError.h"
+#include "obscuraTestVolumes.h"
+#include "obscuraViewpointSphere.h"
+#include "obscuraVisibilityRayCaster.h"
+#include <gtest/gtest.h>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <random>
+
+using namespace obscura;
+using obscura_test::MakeClassification;
+using obscura_test::MakeVolume;
+
+namespace
+{
+VolumeType::Pointer RandomVolume(int n, unsigned seed)
+{
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  return MakeVolume(n, n + 3, n - 2, 1.0, [&](int, int, int) { return u(rng); });
+}
+Classification Ramp(double maxOpacity)
+{
+  return MakeClassification(0.0, 1.0, 256, [=](double s) { return static_cast<float>(maxOpacity * s); });
+}
+} // namespace
+
+TEST(VisibilityRayCaster, EveryRayConservesEnergy)
+{
+  auto volume = RandomVolume(20, 1);
+  VisibilityRayCaster caster;
+  caster.SetVolume(volume);
+  caster.SetClassification(Ramp(0.3));
+  caster.SetEarlyTerminationTransparency(0.0); // no early termination: the full telescoping sum
+  const ViewpointSphere sphere(12);
+  for (int v = 0; v < sphere.Size(); ++v)
+  {
+    const VisibilityResult r = caster.Cast(sphere.Direction(v), VisibilityRequest{});
+    ASSERT_EQ(r.rayEnergy.size(), std::size_t(r.raysU) * r.raysW);
+    int hit = 0;
+    for (std::size_t i = 0; i < r.rayEnergy.size(); ++i)
+    {
+      EXPECT_NEAR(r.rayEnergy[i] + r.rayTransparency[i], 1.0, 1e-12);
+      hit += r.rayEnergy[i] > 0.0;
+    }
+    EXPECT_GT(hit, 100);
+    // Trilinear splat weights sum to one: the voxels receive exactly the absorbed energy.
+    const double voxelSum = std::accumulate(r.voxelVisibility.begin(), r.voxelVisibility.end(), 0.0);
+    EXPECT_NEAR(voxelSum, r.totalEnergy, 1e-9 * r.totalEnergy);
+    EXPECT_GT(r.totalEnergy, 0.0);
+  }
+}
+
+TEST(VisibilityRayCaster, EarlyTerminationStillConserves)
+{
+  auto volume = RandomVolume(16, 2);
+  VisibilityRayCaster caster;
+  caster.SetVolume(volume);
+  caster.SetClassification(Ramp(0.9));
+  caster.SetEarlyTerminationTransparency(0.05);
+  const VisibilityResult r = caster.Cast({ 1, 2, 3 }, VisibilityRequest{});
+  for (std::size_t i = 0; i < r.rayEnergy.size(); ++i)
+  {
+    EXPECT_NEAR(r.rayEnergy[i] + r.rayTransparency[i], 1.0, 1e-12);
+    if (r.rayEnergy[i] > 0.0 && r.rayTransparency[i] < 0.05)
+    {
+      EXPECT_GT(r.rayTransparency[i], 0.05 * 0.1); // stopped at the first sample past the threshold
+    }
+  }
+}
+
+TEST(VisibilityRayCaster, ConstantMediumMatchesBeerLambert)
+{
+  // Constant value, opacity a per mm: a ray crossing N samples absorbs 1 - (1 - a_step)^N (closed form).
+  const int n = 12;
+  auto volume = MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.5f; });
+  const double a = double(0.1f), step = 0.5; // the table stores float opacities
+  VisibilityRayCaster caster;
+  caster.SetVolume(volume);
+  caster.SetClassification(MakeClassification(0.0, 1.0, 3, [=](double) { return float(a); }));
+  caster.SetSampleDistance(step);
+  caster.SetEarlyTerminationTransparency(0.0);
+  const VisibilityResult r = caster.Cast({ 0, 0, -1 }, VisibilityRequest{}); // rays travel along +z
+  const double R = caster.GetGeometry().radius;
+  // The box spans z in [-0.5, n - 0.5] index = physical; the front plane is R before the centre.
+  const double tEnter = R - 0.5 * n, tExit = R + 0.5 * n;
+  const long N = static_cast<long>(std::floor(tExit / step)) - static_cast<long>(std::ceil(tEnter / step)) + 1;
+  const double aStep = 1.0 - std::pow(1.0 - a, step);
+  const double expected = 1.0 - std::pow(1.0 - aStep, double(N));
+  const std::size_t centre = std::size_t(r.raysW / 2) * r.raysU + r.raysU / 2;
+  EXPECT_NEAR(r.rayEnergy[centre], expected, 1e-12);
+}
+
+TEST(VisibilityRayCaster, OpaqueFirstSlabTakesAllVisibility)
+{
+  const int n = 16;
+  // Slab z in {0, 1} is value 1 (opaque), the rest 0.5 (semi-transparent).
+  auto volume = MakeVolume(n, n, n, 1.0, [](int, int, int z) { return z <= 1 ? 1.f : 0.5f; });
+  VisibilityRayCaster caster;
+  caster.SetVolume(volume);
+  caster.SetClassification(MakeClassification(0.0, 1.0, 3, [](double s) { return s >= 1.0 ? 1.f : 0.2f; }));
+  caster.SetEarlyTerminationTransparency(0.0);
+  const VisibilityResult r = caster.Cast({ 0, 0, -1 }, VisibilityRequest{}); // viewer on the z = 0 side
+  double slab = 0.0, behind = 0.0;
+  for (int z = 0; z < n; ++z)
+    for (int i = 0; i < n * n; ++i)
+      (z <= 2 ? slab : behind) += r.voxelVisibility[std::size_t(z) * n * n + i];
+  EXPECT_EQ(behind, 0.0); // nothing behind the opaque slab is seen, exactly
+  EXPECT_NEAR(slab, r.totalEnergy, 1e-12);
+  for (std::size_t i = 0; i < r.rayEnergy.size(); ++i)
+    if (r.rayEnergy[i] > 0.0)
+    {
+      EXPECT_EQ(r.rayTransparency[i], 0.0);
+      EXPECT_EQ(r.rayEnergy[i], 1.0);
+    }
+}
+
+TEST(VisibilityRayCaster, BitIdenticalForAnyThreadCount)
+{
+  auto volume = RandomVolume(24, 3);
+  VisibilityRayCaster caster;
+  caster.SetVolume(volume);
+  caster.SetClassification(Ramp(0.5));
+  Binning binning;
+  binning.intensityBins = 64;
+  caster.SetBinning(binning);
+  VisibilityRequest request;
+  request.binVisibility = true;
+  const auto saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  std::vector<VisibilityResult> results;
+  for (int threads : { 1, 2, 3, 8 })
+  {
+    itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(threads);
+    results.push_back(caster.Cast({ 0.3, -0.5, 0.8 }, request));
+  }
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(saved);
+  for (std::size_t k = 1; k < results.size(); ++k)
+  {
+    ASSERT_EQ(results[k].voxelVisibility.size(), results[0].voxelVisibility.size());
+    EXPECT_EQ(0, std::memcmp(results[k].voxelVisibility.data(), results[0].voxelVisibility.data(),
+                             results[0].voxelVisibility.size() * sizeof(double)));
+    EXPECT_EQ(0, std::memcmp(results[k].binVisibility.data(), results[0].binVisibility.data(),
+                             results[0].binVisibility.size() * sizeof(double)));
+    EXPECT_EQ(results[k].totalEnergy, results[0].totalEnergy);
+  }
+}
+
+TEST(VisibilityRayCaster, BinVisibilityPartitionsTheEnergy)
+{
+  auto volume = RandomVolume(18, 4);
+  // Label map: left half is segment 7, right half background.
+  auto labels = LabelMapType::New();
+  labels->CopyInformation(volume);
+  labels->SetRegions(volume->GetLargestPossibleRegion());
+  labels->Allocate();
+  for (itk::ImageRegionIteratorWithIndex<LabelMapType> it(labels, labels->GetLargestPossibleRegion()); !it.IsAtEnd(); ++it)
+    it.Set(it.GetIndex()[0] < 9 ? 7 : 0);
+  VisibilityRayCaster caster;
+  caster.SetVolume(volume);
+  caster.SetClassification(Ramp(0.4));
+  Binning binning;
+  binning.mode = Binning::Mode::Label;
+  binning.intensityBins = 32;
+  binning.labels = labels;
+  binning.labelSlot.assign(8, 0);
+  binning.labelSlot[7] = 1;
+  binning.slotCount = 2;
+  caster.SetBinning(binning);
+  VisibilityRequest request;
+  request.binVisibility = true;
+  // Looking along -x from the +x side: the background half is in front, the segment behind.
+  const VisibilityResult r = caster.Cast({ 1, 0, 0 }, request);
+  ASSERT_EQ(r.binVisibility.size(), 64u);
+  const double outside = std::accumulate(r.binVisibility.begin(), r.binVisibility.begin() + 32, 0.0);
+  const double inside = std::accumulate(r.binVisibility.begin() + 32, r.binVisibility.end(), 0.0);
+  EXPECT_NEAR(outside + inside, r.totalEnergy, 1e-9 * r.totalEnergy);
+  EXPECT_GT(outside, inside); // the nearer half is seen more
+  EXPECT_GT(inside, 0.0);
+  // Per-voxel check of the same split: visibility of voxels x < 9 vs the inside bins (nearest-label
+  // assignment and trilinear splatting differ only along the boundary plane).
+  double leftVoxels = 0.0;
+  for (int z = 0; z < 16; ++z)
+    for (int y = 0; y < 21; ++y)
+      for (int x = 0; x < 9; ++x)
+        leftVoxels += r.voxelVisibility[(std::size_t(z) * 21 + y) * 18 + x];
+  EXPECT_NEAR(inside, leftVoxels, 0.1 * leftVoxels);
+}
+
+TEST(VisibilityRayCaster, TransparentTransferFunctionSeesNothing)
+{
+  auto volume = RandomVolume(10, 5);
+  VisibilityRayCaster caster;
+  caster.SetVolume(volume);
+  caster.SetClassification(Ramp(0.0));
+  const VisibilityResult r = caster.Cast({ 0, 1, 0 }, VisibilityRequest{});
+  EXPECT_EQ(r.totalEnergy, 0.0);
+  for (double t : r.rayTransparency)
+    EXPECT_EQ(t, 1.0);
+}
+
+TEST(VisibilityRayCaster, GradientOpacityNeedsAGradientVolume)
+{
+  auto volume = RandomVolume(8, 6);
+  VisibilityRayCaster caster;
+  caster.SetVolume(volume);
+  Classification c = Ramp(0.5);
+  c.gradientOpacity = { 0.f, 1.f };
+  caster.SetClassification(c);
+  EXPECT_THROW(caster.Cast({ 0, 0, 1 }, VisibilityRequest{}), obscura::Error);
+}
+
+TEST(VoxelVisibilityImageFilter, KeepsGeometryAndSumsToTheEnergy)
+{
+  auto volume = RandomVolume(14, 7);
+  VolumeType::PointType origin;
+  origin[0] = -20;
+  origin[1] = 5;
+  origin[2] = 100;
+  volume->SetOrigin(origin);
+  VolumeType::DirectionType dir;
+  dir.SetIdentity();
+  dir[0][0] = -1;
+  dir[1][1] = -1; // RAS-stored data as ITK reads it
+  volume->SetDirection(dir);
+  using Filter = itk::VoxelVisibilityImageFilter<>;
+  auto filter = Filter::New();
+  filter->SetInput(volume);
+  filter->SetClassification(Ramp(0.3));
+  Filter::VectorType v;
+  v[0] = 0;
+  v[1] = 1;
+  v[2] = 1;
+  filter->SetViewDirection(v);
+  filter->Update();
+  auto out = filter->GetOutput();
+  EXPECT_EQ(out->GetOrigin(), volume->GetOrigin());
+  EXPECT_EQ(out->GetSpacing(), volume->GetSpacing());
+  EXPECT_EQ(out->GetDirection(), volume->GetDirection());
+  double sum = 0.0;
+  for (itk::ImageRegionConstIterator<AccumulatorImageType> it(out, out->GetLargestPossibleRegion()); !it.IsAtEnd(); ++it)
+    sum += it.Get();
+  EXPECT_GT(filter->GetTotalEnergy(), 0.0);
+  EXPECT_NEAR(sum, filter->GetTotalEnergy(), 1e-9 * sum);
+}

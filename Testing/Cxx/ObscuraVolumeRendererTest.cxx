@@ -1,0 +1,147 @@
+// obscura-test-links: ObscuraFilters
+#include "itkMultiThreaderBase.h"
+#include "obscuraError.h"
+#include "obscuraTestVolumes.h"
+#include "obscuraVolumeRenderer.h"
+#include <gtest/gtest.h>
+#include <cmath>
+#include <cstring>
+#include <random>
+
+using namespace obscura;
+using obscura_test::MakeClassification;
+using obscura_test::MakeVolume;
+
+namespace
+{
+struct Scene
+{
+  VolumeType::Pointer volume;
+  VolumeGeometry geometry;
+  VolumeRenderer renderer;
+  explicit Scene(VolumeType::Pointer v)
+    : volume(v)
+    , geometry(VolumeGeometry::FromImage(v.GetPointer()))
+  {
+    renderer.SetVolume(volume);
+  }
+};
+RenderSettings Unshaded(int size)
+{
+  RenderSettings s;
+  s.width = s.height = size;
+  s.shade = false;
+  s.earlyTermination = 0.0;
+  return s;
+}
+const float * Pixel(const std::vector<float> & img, int w, int x, int y) { return &img[(std::size_t(y) * w + x) * 4]; }
+} // namespace
+
+TEST(VolumeRenderer, ConstantMediumMatchesClosedForm)
+{
+  const int n = 20;
+  Scene scene(MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.5f; }));
+  const double a = 0.05, step = 0.25;
+  scene.renderer.SetClassification(MakeClassification(0, 1, 3, [=](double) { return float(a); }, 1.f, 0.5f, 0.25f));
+  RenderSettings s = Unshaded(33);
+  s.sampleDistance = step;
+  s.background = { 0.0, 0.0, 1.0 };
+  Camera cam = Camera::LookingAt(scene.geometry, { 0, 0, 1 }, true);
+  const auto img = scene.renderer.Render(cam, s);
+  // The centre pixel's ray crosses the box along z: N samples on the depth grid from the camera.
+  const double distance = glm::length(cam.position - cam.focalPoint);
+  const double tEnter = distance - 0.5 * n, tExit = distance + 0.5 * n;
+  const long N = long(std::floor(tExit / step)) - long(std::ceil(tEnter / step)) + 1;
+  const double aStep = 1.0 - std::pow(1.0 - a, step);
+  const double alpha = 1.0 - std::pow(1.0 - aStep, double(N));
+  const float * p = Pixel(img, 33, 16, 16);
+  EXPECT_NEAR(p[0], alpha * 1.0, 1e-6);
+  EXPECT_NEAR(p[1], alpha * 0.5, 1e-6);
+  EXPECT_NEAR(p[2], alpha * 0.25 + (1.0 - alpha) * 1.0, 1e-6);
+  EXPECT_NEAR(p[3], alpha, 1e-6);
+  // A corner pixel misses the box (the view spans the bounding sphere): pure background.
+  const float * corner = Pixel(img, 33, 0, 0);
+  EXPECT_EQ(corner[2], 1.0f);
+  EXPECT_EQ(corner[3], 0.0f);
+}
+
+TEST(VolumeRenderer, MaximumIntensityProjectionFindsTheBrightestVoxel)
+{
+  const int n = 15;
+  Scene scene(MakeVolume(n, n, n, 1.0, [](int x, int y, int z) { return (x == 7 && y == 7 && z == 3) ? 1.f : 0.1f; }));
+  scene.renderer.SetClassification(MakeClassification(0, 1, 11, [](double s) { return float(s); }));
+  RenderSettings s = Unshaded(31);
+  s.blend = BlendMode::MaximumIntensity;
+  const auto img = scene.renderer.Render(Camera::LookingAt(scene.geometry, { 0, 0, 1 }, true), s);
+  const float * centre = Pixel(img, 31, 15, 15);
+  EXPECT_NEAR(centre[3], 1.0, 1e-6); // the max value 1 maps to opacity 1
+  const float * off = Pixel(img, 31, 15, 10); // inside the box's projection, away from the bright voxel
+  EXPECT_NEAR(off[3], 0.1, 1e-6);
+}
+
+TEST(VolumeRenderer, AmbientVolumeScalesTheColour)
+{
+  const int n = 10;
+  Scene scene(MakeVolume(n, n, n, 1.0, [](int, int, int) { return 1.f; }));
+  scene.renderer.SetClassification(MakeClassification(0, 1, 3, [](double) { return 1.f; }));
+  auto ambient = MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.25f; });
+  const Camera cam = Camera::LookingAt(scene.geometry, { 1, 0, 0 }, true);
+  const auto plain = scene.renderer.Render(cam, Unshaded(21));
+  scene.renderer.SetAmbientVolume(ambient);
+  const auto dimmed = scene.renderer.Render(cam, Unshaded(21));
+  EXPECT_NEAR(Pixel(plain, 21, 10, 10)[0], 1.0, 1e-6);
+  EXPECT_NEAR(Pixel(dimmed, 21, 10, 10)[0], 0.25, 1e-6);
+}
+
+TEST(VolumeRenderer, ShadingOfAFlatRegionIsAmbientOnly)
+{
+  const int n = 10;
+  Scene scene(MakeVolume(n, n, n, 1.0, [](int, int, int) { return 1.f; }));
+  scene.renderer.SetClassification(MakeClassification(0, 1, 3, [](double) { return 1.f; }, 0.8f, 0.8f, 0.8f));
+  auto gradient = GradientImageType::New();
+  gradient->CopyInformation(scene.volume);
+  gradient->SetRegions(scene.volume->GetLargestPossibleRegion());
+  gradient->Allocate();
+  gradient->FillBuffer(itk::CovariantVector<float, 3>(0.0f));
+  scene.renderer.SetGradient(gradient);
+  RenderSettings s = Unshaded(11);
+  s.shade = true;
+  const auto img = scene.renderer.Render(Camera::LookingAt(scene.geometry, { 0, 1, 0 }, false), s);
+  EXPECT_NEAR(Pixel(img, 11, 5, 5)[0], s.ambient * 0.8, 1e-6);
+}
+
+TEST(VolumeRenderer, ShadingNeedsAGradient)
+{
+  Scene scene(MakeVolume(4, 4, 4, 1.0, [](int, int, int) { return 1.f; }));
+  scene.renderer.SetClassification(MakeClassification(0, 1, 3, [](double) { return 1.f; }));
+  RenderSettings s = Unshaded(8);
+  s.shade = true;
+  EXPECT_THROW(scene.renderer.Render(Camera::LookingAt(scene.geometry, { 0, 0, 1 }, true), s), obscura::Error);
+}
+
+TEST(VolumeRenderer, BitIdenticalForAnyThreadCountAndSkipsEmptySpace)
+{
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  // Random blob in the middle, zeros around it: empty-space skipping must not change the image.
+  Scene scene(MakeVolume(40, 36, 30, 0.8, [&](int x, int y, int z) {
+    const double r = std::hypot(x - 20.0, y - 18.0, z - 15.0);
+    return r < 10 ? u(rng) : 0.f;
+  }));
+  scene.renderer.SetClassification(MakeClassification(0, 1, 256, [](double s) { return s < 0.2 ? 0.f : float(s); }));
+  const Camera cam = Camera::LookingAt(scene.geometry, { 0.2, 0.9, -0.4 }, false);
+  const auto saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  std::vector<std::vector<float>> images;
+  for (int t : { 1, 2, 5 })
+  {
+    itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(t);
+    images.push_back(scene.renderer.Render(cam, Unshaded(64)));
+  }
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(saved);
+  for (std::size_t k = 1; k < images.size(); ++k)
+    EXPECT_EQ(0, std::memcmp(images[k].data(), images[0].data(), images[0].size() * sizeof(float)));
+  double coverage = 0.0;
+  for (std::size_t i = 3; i < images[0].size(); i += 4)
+    coverage += images[0][i];
+  EXPECT_GT(coverage, 10.0);
+}
