@@ -1,0 +1,92 @@
+/** \file
+ * \brief ObscuraVolumeInfo: reads a volume as every Obscura module reads it and reports its geometry and
+ * intensity range as return parameters, optionally writing the volume as read (a DICOM study to NRRD, say).
+ *
+ * It is also the smallest complete example of the module host contract (obscura::Module). */
+#include "ObscuraVolumeInfoDescription.h"
+#include "obscuraModule.h"
+#include "obscuraVolumeIO.h"
+
+#include "itkImageRegionConstIterator.h"
+
+#include <algorithm>
+#include <limits>
+
+namespace
+{
+struct IntensityStatistics
+{
+  double minimum = std::numeric_limits<double>::infinity();
+  double maximum = -std::numeric_limits<double>::infinity();
+  double mean = 0.0;
+};
+
+/** One pass in a fixed order, so the mean is the same bit for bit for every thread count. Each x line is summed
+ * on its own before it joins the total, which keeps the rounding error of a 10^7-voxel sum near that of a 10^5
+ * one; no cancellation arises beyond that of the data itself. */
+IntensityStatistics
+ComputeStatistics(const obscura::VolumeType * image, obscura::ProgressReporter & progress)
+{
+  const auto region = image->GetBufferedRegion();
+  const auto size = region.GetSize();
+  IntensityStatistics statistics;
+  double total = 0.0;
+  itk::ImageRegionConstIterator<obscura::VolumeType> it(image, region);
+  const itk::SizeValueType lines = size[1] * size[2];
+  for (itk::SizeValueType line = 0; line < lines; ++line)
+  {
+    double lineSum = 0.0;
+    for (itk::SizeValueType x = 0; x < size[0]; ++x, ++it)
+    {
+      const double value = it.Get();
+      statistics.minimum = std::min(statistics.minimum, value);
+      statistics.maximum = std::max(statistics.maximum, value);
+      lineSum += value;
+    }
+    total += lineSum;
+    progress.Update(static_cast<double>(line + 1) / static_cast<double>(lines));
+  }
+  statistics.mean = total / static_cast<double>(region.GetNumberOfPixels());
+  return statistics;
+}
+} // namespace
+
+int
+main(int argc, char ** argv)
+{
+  obscura::Module module("ObscuraVolumeInfo", kModuleDescription);
+  std::string input;
+  std::string output;
+  std::string seriesUID;
+  CLI::App & app = module.App();
+  app.add_option("inputVolume", input, "Volume file or DICOM study directory")->required();
+  // Positional as the description must have it (an image is indexed in the Execution Model); --outputVolume is
+  // the same option by name, for people typing it.
+  app.add_option("outputVolume,--outputVolume", output, "Write the volume as read (.nrrd, .nii, .nii.gz, .mha)");
+  app.add_option("--seriesUID", seriesUID, "DICOM series to read from a study");
+
+  return module.Run(argc, argv, [&](obscura::Module & m) {
+    if (!output.empty())
+    {
+      obscura::EnsureNotAnInput(output, { input });
+      m.RegisterOutput(output);
+    }
+    m.Progress().Start("Reading", input);
+    const obscura::VolumeType::Pointer image = obscura::ReadVolume(input, seriesUID);
+
+    m.Progress().Start("Statistics", "Intensity range and mean");
+    const IntensityStatistics statistics = ComputeStatistics(image, m.Progress());
+
+    if (!output.empty())
+    {
+      m.Progress().Start("Writing", output);
+      obscura::WriteImage(image.GetPointer(), output);
+    }
+    m.Results().Set("dimensions", image->GetLargestPossibleRegion().GetSize());
+    m.Results().Set("spacing", image->GetSpacing());
+    m.Results().Set("origin", image->GetOrigin());
+    m.Results().Set("minimum", statistics.minimum);
+    m.Results().Set("maximum", statistics.maximum);
+    m.Results().Set("mean", statistics.mean);
+  });
+}
