@@ -1,0 +1,379 @@
+#include "obscuraDicomStudy.h"
+
+#include "obscuraError.h"
+#include "obscuraVolumeIO.h"
+
+#include "gdcmDirectory.h"
+#include "gdcmMediaStorage.h"
+#include "gdcmReader.h"
+#include "gdcmScanner.h"
+
+#include "itkGDCMImageIO.h"
+#include "itkImageFileReader.h"
+#include "itkImageSeriesReader.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <sys/stat.h>
+
+namespace obscura
+{
+namespace
+{
+const gdcm::Tag kSeriesUID(0x0020, 0x000e);
+const gdcm::Tag kModality(0x0008, 0x0060);
+const gdcm::Tag kDescription(0x0008, 0x103e);
+const gdcm::Tag kPosition(0x0020, 0x0032);
+const gdcm::Tag kOrientation(0x0020, 0x0037);
+
+/** Cosines written as DS carry about 6 digits; differences below this are the same orientation. */
+constexpr double kOrientationTolerance = 1e-4;
+/** Slices closer than this along the normal (mm) are at the same position. */
+constexpr double kDuplicateTolerance = 1e-3;
+/** Largest accepted angle (degrees) between the slice stacking direction and the slice normal. */
+constexpr double kMaxTiltDegrees = 0.1;
+
+using Vec3 = std::array<double, 3>;
+
+/** What the reader needs to know about one file of the study. */
+struct SliceTags
+{
+  bool hasPosition{ false };
+  bool hasOrientation{ false };
+  Vec3 position{};
+  std::array<double, 6> orientation{};
+};
+
+/** The listing and the per-file tags it was built from, so that reading a series scans the study once. */
+struct StudyScan
+{
+  std::vector<DicomSeriesInfo> series;
+  std::map<std::string, SliceTags> slices;
+};
+
+std::string
+Trim(const char * value)
+{
+  if (!value)
+    return "";
+  std::string s(value);
+  const auto last = s.find_last_not_of(std::string(" \t\r\n\0", 5));
+  const auto first = s.find_first_not_of(" \t\r\n");
+  return last == std::string::npos ? "" : s.substr(first, last - first + 1);
+}
+
+/** Parses a backslash-separated DS value of exactly N numbers; false when it is missing or malformed. */
+template <std::size_t N>
+bool
+ParseNumbers(const std::string & value, std::array<double, N> & out)
+{
+  std::istringstream in(value);
+  std::string item;
+  std::size_t n = 0;
+  while (std::getline(in, item, '\\'))
+  {
+    if (n == N)
+      return false;
+    char * end = nullptr;
+    out[n] = std::strtod(item.c_str(), &end);
+    if (end == item.c_str() || !std::isfinite(out[n]))
+      return false;
+    ++n;
+  }
+  return n == N;
+}
+
+double
+Dot(const Vec3 & a, const Vec3 & b)
+{
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+Vec3
+Cross(const Vec3 & a, const Vec3 & b)
+{
+  return { a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0] };
+}
+
+Vec3
+Normalized(const Vec3 & v)
+{
+  const double n = std::sqrt(Dot(v, v));
+  return { v[0] / n, v[1] / n, v[2] / n };
+}
+
+bool
+SameOrientation(const std::array<double, 6> & a, const std::array<double, 6> & b)
+{
+  for (int i = 0; i < 6; ++i)
+    if (std::abs(a[i] - b[i]) > kOrientationTolerance)
+      return false;
+  return true;
+}
+
+/** The folder to scan for \a path: the directory itself, or the one holding a DICOMDIR. */
+std::string
+StudyFolder(const std::string & path)
+{
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0)
+    throw Error(path, "no such file or directory");
+  if (S_ISDIR(st.st_mode))
+    return path;
+  if (!IsDicomDir(path))
+    throw Error(path, "is neither a directory nor a DICOMDIR");
+  const auto slash = path.find_last_of('/');
+  return slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+}
+
+StudyScan
+ScanStudy(const std::string & path)
+{
+  gdcm::Directory directory;
+  directory.Load(StudyFolder(path), /*recursive=*/true);
+  std::vector<std::string> files = directory.GetFilenames();
+  std::sort(files.begin(), files.end());
+
+  gdcm::Scanner scanner;
+  for (const gdcm::Tag & tag : { kSeriesUID, kModality, kDescription, kPosition, kOrientation })
+    scanner.AddTag(tag);
+  scanner.Scan(files);
+
+  StudyScan scan;
+  std::map<std::string, DicomSeriesInfo> byUID;
+  for (const std::string & file : files)
+  {
+    // Not a key: gdcm could not parse it as DICOM. No series UID: not an image (a DICOMDIR, for instance).
+    if (!scanner.IsKey(file.c_str()))
+      continue;
+    const std::string uid = Trim(scanner.GetValue(file.c_str(), kSeriesUID));
+    if (uid.empty())
+      continue;
+    DicomSeriesInfo & info = byUID[uid];
+    if (info.files.empty())
+    {
+      info.uid = uid;
+      info.modality = Trim(scanner.GetValue(file.c_str(), kModality));
+      info.description = Trim(scanner.GetValue(file.c_str(), kDescription));
+    }
+    info.files.push_back(file);
+    SliceTags & tags = scan.slices[file];
+    tags.hasPosition = ParseNumbers(Trim(scanner.GetValue(file.c_str(), kPosition)), tags.position);
+    tags.hasOrientation = ParseNumbers(Trim(scanner.GetValue(file.c_str(), kOrientation)), tags.orientation);
+  }
+  if (byUID.empty())
+    throw Error(path, "no DICOM images found");
+
+  for (auto & [uid, info] : byUID)
+  {
+    info.sliceCount = static_cast<int>(info.files.size());
+    const SliceTags & first = scan.slices[info.files.front()];
+    info.hasGeometry = true;
+    info.singleOrientation = true;
+    for (const std::string & file : info.files)
+    {
+      const SliceTags & tags = scan.slices[file];
+      info.hasGeometry = info.hasGeometry && tags.hasPosition && tags.hasOrientation;
+      info.singleOrientation = info.singleOrientation && SameOrientation(tags.orientation, first.orientation);
+    }
+    info.singleOrientation = info.singleOrientation && info.hasGeometry;
+    scan.series.push_back(std::move(info));
+  }
+  return scan;
+}
+
+const DicomSeriesInfo &
+ChooseSeries(const StudyScan & scan, const std::string & path, const std::string & uid)
+{
+  if (!uid.empty())
+  {
+    for (const DicomSeriesInfo & info : scan.series)
+      if (info.uid == uid)
+        return info;
+    std::string available;
+    for (const DicomSeriesInfo & info : scan.series)
+      available += (available.empty() ? "" : ", ") + info.uid + " (" + info.modality + ", " +
+                   std::to_string(info.sliceCount) + " slices)";
+    throw Error(path, "no series with UID " + uid + "; available: " + available);
+  }
+  const DicomSeriesInfo * best = nullptr;
+  // scan.series is sorted by UID, so '>' keeps the smallest UID among equally large series.
+  for (const DicomSeriesInfo & info : scan.series)
+    if (info.singleOrientation && (!best || info.sliceCount > best->sliceCount))
+      best = &info;
+  if (!best)
+    throw Error(path, "none of its " + std::to_string(scan.series.size()) +
+                        " series has image geometry with a single orientation (ImagePositionPatient and "
+                        "ImageOrientationPatient); pass a series UID to see why");
+  return *best;
+}
+
+/** The regular grid of a validated series: files sorted along the normal, origin, cosines and slice gap. */
+struct SeriesGeometry
+{
+  std::vector<std::string> sortedFiles;
+  Vec3 origin;
+  Vec3 row, column, normal;
+  double sliceSpacing;
+};
+
+SeriesGeometry
+ValidateGeometry(const DicomSeriesInfo & info, const StudyScan & scan, const std::string & path)
+{
+  const std::string subject = path + ": series " + info.uid;
+  if (info.sliceCount < 2)
+    throw Error(subject, "has only one slice; a volume needs at least 2");
+  if (!info.hasGeometry)
+    throw Error(subject, "has no image geometry (ImagePositionPatient/ImageOrientationPatient missing)");
+  if (!info.singleOrientation)
+    throw Error(subject, "mixes slice orientations (a localizer or several stacks); not a single volume");
+
+  SeriesGeometry g;
+  const std::array<double, 6> & o = scan.slices.at(info.files.front()).orientation;
+  g.row = Normalized({ o[0], o[1], o[2] });
+  g.column = Normalized({ o[3], o[4], o[5] });
+  g.normal = Normalized(Cross(g.row, g.column));
+
+  std::vector<std::pair<double, std::string>> along;
+  for (const std::string & file : info.files)
+    along.emplace_back(Dot(scan.slices.at(file).position, g.normal), file);
+  std::sort(along.begin(), along.end());
+
+  std::vector<double> gaps;
+  for (std::size_t i = 1; i < along.size(); ++i)
+    gaps.push_back(along[i].first - along[i - 1].first);
+  const auto duplicates = std::count_if(gaps.begin(), gaps.end(), [](double gap) { return gap < kDuplicateTolerance; });
+  if (duplicates > 0)
+    throw Error(subject, "has " + std::to_string(duplicates) +
+                           " duplicate slice positions (several acquisitions in one series?)");
+
+  const Vec3 first = scan.slices.at(along.front().second).position;
+  double maxTilt = 0.0;
+  for (const auto & [distance, file] : along)
+  {
+    const Vec3 & p = scan.slices.at(file).position;
+    const Vec3 offset{ p[0] - first[0], p[1] - first[1], p[2] - first[2] };
+    const double normalPart = Dot(offset, g.normal);
+    const double inPlane = std::sqrt(std::max(0.0, Dot(offset, offset) - normalPart * normalPart));
+    maxTilt = std::max(maxTilt, std::atan2(inPlane, std::abs(normalPart)) * 180.0 / M_PI);
+  }
+  if (maxTilt > kMaxTiltDegrees)
+  {
+    std::ostringstream msg;
+    msg << "slice positions are " << maxTilt
+        << " degrees off the slice normal (gantry tilt or sheared stack); not supported";
+    throw Error(subject, msg.str());
+  }
+
+  std::vector<double> sorted = gaps;
+  std::sort(sorted.begin(), sorted.end());
+  // Lower median for an even count: one of the gaps actually present in the series.
+  const double median = sorted[(sorted.size() - 1) / 2];
+  const double tolerance = std::max(0.01, 0.01 * median);
+  if (sorted.back() - median > tolerance || median - sorted.front() > tolerance)
+  {
+    std::ostringstream msg;
+    msg << "has irregular slice spacing (gaps min " << sorted.front() << ", median " << median << ", max "
+        << sorted.back() << " mm); refusing to resample it: choose another series or resample it explicitly";
+    throw Error(subject, msg.str());
+  }
+
+  for (const auto & entry : along)
+    g.sortedFiles.push_back(entry.second);
+  g.origin = first;
+  g.sliceSpacing = median;
+  return g;
+}
+} // namespace
+
+bool
+IsDicomFile(const std::string & path)
+{
+  gdcm::Reader reader;
+  reader.SetFileName(path.c_str());
+  return reader.CanRead();
+}
+
+bool
+IsDicomDir(const std::string & path)
+{
+  gdcm::Reader reader;
+  reader.SetFileName(path.c_str());
+  // The SOP class lives in the file meta group (0002), so nothing past it needs parsing.
+  if (!reader.ReadUpToTag(gdcm::Tag(0x0004, 0x0000)))
+    return false;
+  gdcm::MediaStorage ms;
+  ms.SetFromFile(reader.GetFile());
+  return ms == gdcm::MediaStorage::MediaStorageDirectoryStorage;
+}
+
+std::vector<DicomSeriesInfo>
+ListDicomSeries(const std::string & path)
+{
+  return ScanStudy(path).series;
+}
+
+VolumeType::Pointer
+ReadDicomSeries(const std::string & path, const std::string & uid)
+{
+  const StudyScan scan = ScanStudy(path);
+  const DicomSeriesInfo & info = ChooseSeries(scan, path, uid);
+  const SeriesGeometry g = ValidateGeometry(info, scan, path);
+
+  auto reader = itk::ImageSeriesReader<VolumeType>::New();
+  reader->SetImageIO(itk::GDCMImageIO::New());
+  reader->SetFileNames(g.sortedFiles);
+  try
+  {
+    reader->Update();
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw Error(path + ": series " + info.uid, "cannot read voxels: " + ItkErrorLine(e));
+  }
+  VolumeType::Pointer volume = reader->GetOutput();
+
+  // The geometry validated above is the one the volume gets; ITK's series reader would derive it from the
+  // first and last slices only.
+  VolumeType::PointType origin;
+  VolumeType::SpacingType spacing = volume->GetSpacing();
+  VolumeType::DirectionType direction;
+  for (unsigned int i = 0; i < 3; ++i)
+  {
+    origin[i] = g.origin[i];
+    direction[i][0] = g.row[i];
+    direction[i][1] = g.column[i];
+    direction[i][2] = g.normal[i];
+  }
+  spacing[2] = g.sliceSpacing;
+  volume->SetOrigin(origin);
+  volume->SetSpacing(spacing);
+  volume->SetDirection(direction);
+  return volume;
+}
+
+VolumeType::Pointer
+ReadDicomFile(const std::string & path)
+{
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0)
+    throw Error(path, "no such file or directory");
+  if (!IsDicomFile(path))
+    throw Error(path, "is not a DICOM file");
+  auto reader = itk::ImageFileReader<VolumeType>::New();
+  reader->SetImageIO(itk::GDCMImageIO::New());
+  reader->SetFileName(path);
+  try
+  {
+    reader->Update();
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw Error(path, "cannot read DICOM image: " + ItkErrorLine(e));
+  }
+  return reader->GetOutput();
+}
+} // namespace obscura

@@ -1,0 +1,85 @@
+#ifndef obscuraSegmentation_h
+#define obscuraSegmentation_h
+#include "obscuraImageTypes.h"
+
+#include <array>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace obscura
+{
+/** \brief One named segment of a label map. */
+struct Segment
+{
+  std::string name;
+  unsigned short label{ 0 };
+  /** RGB in 0..1, when the source gave one (Slicer's Segment<N>_Color); WriteSegmentation() makes one up if not. */
+  std::optional<std::array<double, 3>> color;
+};
+
+/** \brief The segments a label map defines, in file order; \a source names the file for error messages. */
+struct LabelTable
+{
+  std::vector<Segment> segments;
+  std::string source;
+};
+
+/** \brief A label map with its table. */
+struct Segmentation
+{
+  LabelMapType::Pointer labelMap;
+  LabelTable table;
+};
+
+/** \brief Reads a label table: a Slicer .seg.nrrd header, or a text table as shipped with atlases (aal.nii.txt).
+ *
+ * Text tables have one segment a line, "<value> <name> [anything else]" separated by blanks or tabs; empty lines
+ * and lines starting with '#' are skipped, and so is value 0, which is background in a label map (JHU's tables
+ * list it as "Unclassified"). For a .seg.nrrd the Segment<N>_Name / _LabelValue / _Layer / _Color keys are read
+ * from the NRRD header (no voxels are read); a missing _LabelValue means N+1, the convention of the Slicer
+ * versions that did not write it. Only single-layer segmentations are supported: a 4D (multi-layer) one, or
+ * segments on a layer other than 0, are a clear error, since overlapping segments cannot be one label map.
+ * Malformed lines, duplicate values and an empty table are errors. */
+LabelTable
+ReadLabelTable(const std::string & path);
+
+/** \brief Reads a label map and its table: the header of a .seg.nrrd, or else a sidecar text table next to the
+ * file ("<file>.txt", or for "<name>.gz" also "<name>.txt", as aal.nii.gz with aal.nii.txt). Without a table,
+ * one segment named "Label_<value>" is made for each non-zero value present, so selection by value still works. */
+Segmentation
+ReadSegmentation(const std::string & path);
+
+/** \brief Writes a Slicer-compatible single-layer .seg.nrrd, atomically (see WriteImage()).
+ *
+ * Each segment of \a table gets Segment<N>_ID, _Name, _LabelValue, _Layer (0), _Color and _Extent (its bounding
+ * box in voxel indices, "0 -1 0 -1 0 -1" when empty) plus the Segmentation_* keys Slicer expects, so that the
+ * file loads in Slicer as a segmentation and reads back with ReadLabelTable(). Segments without a color get a
+ * deterministic one from their label. \a path must end in .seg.nrrd. */
+void
+WriteSegmentation(const LabelMapType * labelMap, const LabelTable & table, const std::string & path);
+
+/** \brief Resolves a segment selection: a comma list of label values or names ("37,38",
+ * "Hippocampus_L,Hippocampus_R", or both mixed). Names are case-sensitive; blanks around items are ignored.
+ * Returns the distinct label values in the order given. An empty spec, an unknown name or a value that is not in
+ * the table is an error naming the table file and listing a few valid names. */
+std::vector<unsigned short>
+SelectSegments(const LabelTable & table, const std::string & spec);
+
+/** \brief Resamples \a mask onto the voxel grid of \a volume (origin, spacing, direction and size), by nearest
+ * neighbour so that labels are never blended into labels that do not exist. The two are matched in physical space
+ * (identity transform): a mask defined on a different grid (an atlas at 1 mm for a 0.5 mm volume, a flipped
+ * axis) lands where it belongs. Voxels of the volume outside the mask get 0; a mask already on the volume's grid
+ * comes back identical (grid points map onto voxel centres). */
+LabelMapType::Pointer
+ResampleLabelMapToVolume(const LabelMapType * mask, const VolumeType * volume);
+
+/** \brief Checks that a selection of a resampled mask is usable: an empty \a selection, or one of which no voxel
+ * lies in the volume, is an error naming \a maskPath ("does not overlap the volume") rather than a silently empty
+ * rendering. Returns the number of selected voxels. */
+std::size_t
+CheckMaskOverlap(const LabelMapType * resampled, const std::vector<unsigned short> & selection,
+                 const std::string & maskPath);
+} // namespace obscura
+#endif

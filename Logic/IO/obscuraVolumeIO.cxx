@@ -1,0 +1,357 @@
+#include "obscuraVolumeIO.h"
+
+#include "obscuraDicomStudy.h"
+#include "obscuraError.h"
+
+#include "itkImageFileReader.h"
+#include "itkImageFileWriter.h"
+#include "itkImageIOFactory.h"
+#include "itkImageRegionConstIterator.h"
+#include "itk_zlib.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace obscura
+{
+namespace
+{
+/** The format a file name promises, for a clearer message than "unknown format" when the content is bad. */
+std::string
+FormatFromExtension(const std::string & path)
+{
+  for (const char * ext : { ".nrrd", ".nhdr" })
+    if (HasExtension(path, ext))
+      return "NRRD";
+  for (const char * ext : { ".nii", ".nii.gz" })
+    if (HasExtension(path, ext))
+      return "NIfTI";
+  for (const char * ext : { ".mha", ".mhd" })
+    if (HasExtension(path, ext))
+      return "MetaImage";
+  if (HasExtension(path, ".dcm"))
+    return "DICOM";
+  return "";
+}
+
+std::string
+SizeString(const itk::ImageIOBase * io)
+{
+  std::ostringstream s;
+  for (unsigned int d = 0; d < io->GetNumberOfDimensions(); ++d)
+    s << (d ? "x" : "") << io->GetDimensions(d);
+  return s.str();
+}
+
+/** Header-level checks shared by volumes and label maps: everything downstream needs a scalar 3D grid. */
+void
+CheckVolumeHeader(const itk::ImageIOBase * io, const std::string & path)
+{
+  const unsigned int dims = io->GetNumberOfDimensions();
+  for (unsigned int d = 0; d < dims; ++d)
+    if (io->GetDimensions(d) == 0)
+      throw Error(path, "is empty (size " + SizeString(io) + ")");
+  // Trailing axes of length 1 (a NIfTI "4D" file with one time point) are harmless; longer ones are not.
+  for (unsigned int d = 3; d < dims; ++d)
+    if (io->GetDimensions(d) > 1)
+      throw Error(path, "is a " + std::to_string(dims) + "D image (" + SizeString(io) + "); a single 3D volume is needed");
+  if (dims < 3 || io->GetDimensions(2) == 1)
+    throw Error(path, "is a 2D image (" + std::to_string(io->GetDimensions(0)) + "x" +
+                        std::to_string(dims > 1 ? io->GetDimensions(1) : 1) + "); a 3D volume is needed");
+  if (io->GetNumberOfComponents() != 1)
+    throw Error(path, "has " + std::to_string(io->GetNumberOfComponents()) +
+                        " components per voxel; a scalar volume is needed");
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    const double s = io->GetSpacing(d);
+    if (!(s > 0.0) || !std::isfinite(s))
+    {
+      std::ostringstream msg;
+      msg << "has invalid spacing " << s << " along axis " << d << "; spacing must be positive";
+      throw Error(path, msg.str());
+    }
+  }
+}
+
+/** Reads the voxels through an ImageIO whose header is already read, turning ITK's exceptions into one line. */
+template <class TImage>
+typename TImage::Pointer
+ReadVoxels(itk::ImageIOBase * io, const std::string & path)
+{
+  auto reader = itk::ImageFileReader<TImage>::New();
+  reader->SetFileName(path);
+  reader->SetImageIO(io);
+  try
+  {
+    reader->Update();
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw Error(path, "cannot read voxels: " + ItkErrorLine(e));
+  }
+  return reader->GetOutput();
+}
+
+/** Two NIfTI traps ITK does not report. Reading "x.nii.gz" next to an "x.nii" takes the header from the first
+ * and the voxels from the second (niftilib's image-name lookup), and a truncated file is read without an error,
+ * the missing voxels left as garbage. Both would hand wrong data to the renderer silently. */
+void
+CheckNiftiFile(const std::string & path, const itk::ImageIOBase * io)
+{
+  if (HasExtension(path, ".nii.gz") && std::filesystem::exists(path.substr(0, path.size() - 3)))
+    throw Error(path, "ambiguous: " + path.substr(0, path.size() - 3) +
+                        " exists beside it and ITK's NIfTI reader would take that file's voxels; rename one");
+  // gzopen reads plain files too: one code path measures the data of .nii and .nii.gz.
+  gzFile file = gzopen(path.c_str(), "rb");
+  if (!file)
+    throw Error(path, "cannot open");
+  char header[352];
+  const int headerBytes = gzread(file, header, sizeof(header));
+  std::int32_t sizeofHeader = 0;
+  float voxOffset = 0;
+  if (headerBytes >= 112)
+  {
+    std::memcpy(&sizeofHeader, header, 4);
+    std::memcpy(&voxOffset, header + 108, 4);
+  }
+  if (sizeofHeader != 348) // byte-swapped or NIfTI-2: leave the size check to ITK
+  {
+    gzclose(file);
+    return;
+  }
+  std::uint64_t total = headerBytes > 0 ? static_cast<std::uint64_t>(headerBytes) : 0;
+  std::vector<char> buffer(1 << 20);
+  for (int n; (n = gzread(file, buffer.data(), static_cast<unsigned>(buffer.size()))) > 0;)
+    total += static_cast<std::uint64_t>(n);
+  gzclose(file);
+  const std::uint64_t expected = static_cast<std::uint64_t>(voxOffset) + io->GetImageSizeInBytes();
+  if (total < expected)
+    throw Error(path, "is truncated: " + std::to_string(total) + " bytes where the header needs " +
+                        std::to_string(expected));
+}
+
+/** A study rather than a file: handed to the DICOM series reader. */
+bool
+IsDicomStudy(const std::string & path, const struct stat & st)
+{
+  return S_ISDIR(st.st_mode) || IsDicomDir(path);
+}
+
+/** The single-file output formats (see WriteImage) and the extension ITK needs to pick the ImageIO. */
+std::string
+OutputExtension(const std::string & path)
+{
+  for (const char * ext : { ".nii.gz", ".nrrd", ".nii", ".mha" })
+    if (HasExtension(path, ext))
+      return ext;
+  throw Error(path, "unsupported output format (use .nrrd, .nii, .nii.gz or .mha: one file, written atomically)");
+}
+} // namespace
+
+bool
+HasExtension(const std::string & path, const std::string & extension)
+{
+  return path.size() >= extension.size() &&
+         path.compare(path.size() - extension.size(), extension.size(), extension) == 0;
+}
+
+std::string
+ItkErrorLine(const itk::ExceptionObject & e)
+{
+  std::string text = e.GetDescription();
+  std::istringstream lines(text);
+  std::string line;
+  while (std::getline(lines, line))
+  {
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first != std::string::npos)
+      return line.substr(first);
+  }
+  return "unknown ITK error";
+}
+
+itk::ImageIOBase::Pointer
+ReadImageHeader(const std::string & path)
+{
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0)
+    throw Error(path, std::string("cannot open: ") + std::strerror(errno));
+  if (S_ISDIR(st.st_mode))
+    throw Error(path, "is a directory, not an image file");
+  if (::access(path.c_str(), R_OK) != 0)
+    throw Error(path, std::string("cannot be read: ") + std::strerror(errno));
+
+  itk::ImageIOBase::Pointer io =
+    itk::ImageIOFactory::CreateImageIO(path.c_str(), itk::ImageIOFactory::IOFileModeEnum::ReadMode);
+  if (!io)
+  {
+    const std::string format = FormatFromExtension(path);
+    if (!format.empty())
+      throw Error(path, "is not a valid " + format + " file (corrupt or truncated header)");
+    throw Error(path, "unknown image format (supported: NRRD .nrrd/.nhdr, NIfTI .nii/.nii.gz, MetaImage "
+                      ".mha/.mhd, DICOM)");
+  }
+  io->SetFileName(path);
+  try
+  {
+    io->ReadImageInformation();
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw Error(path, "cannot read header: " + ItkErrorLine(e));
+  }
+  if (std::string(io->GetNameOfClass()) == "NiftiImageIO")
+    CheckNiftiFile(path, io);
+  return io;
+}
+
+VolumeType::Pointer
+ReadVolume(const std::string & path, const std::string & seriesUID)
+{
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0 && IsDicomStudy(path, st))
+    return ReadDicomSeries(path, seriesUID);
+  if (!seriesUID.empty())
+    throw Error(path, "a series UID (" + seriesUID + ") was given but this is not a DICOM study directory");
+
+  itk::ImageIOBase::Pointer io = ReadImageHeader(path);
+  CheckVolumeHeader(io, path);
+  VolumeType::Pointer volume = ReadVoxels<VolumeType>(io, path);
+
+  itk::SizeValueType nonFinite = 0;
+  for (itk::ImageRegionConstIterator<VolumeType> it(volume, volume->GetBufferedRegion()); !it.IsAtEnd(); ++it)
+    nonFinite += std::isfinite(it.Get()) ? 0 : 1;
+  if (nonFinite > 0)
+    throw Error(path, "has " + std::to_string(nonFinite) + " NaN or infinite voxels");
+  return volume;
+}
+
+LabelMapType::Pointer
+ReadLabelMap(const std::string & path)
+{
+  itk::ImageIOBase::Pointer io = ReadImageHeader(path);
+  CheckVolumeHeader(io, path);
+  // Double holds every integer type's values exactly (up to 2^53), so the checks below see the file's values.
+  using ExactImageType = itk::Image<double, 3>;
+  ExactImageType::Pointer exact = ReadVoxels<ExactImageType>(io, path);
+
+  auto labels = LabelMapType::New();
+  labels->CopyInformation(exact);
+  labels->SetRegions(exact->GetBufferedRegion());
+  labels->Allocate();
+  itk::SizeValueType nonInteger = 0, outOfRange = 0;
+  double example = 0.0;
+  const double * in = exact->GetBufferPointer();
+  LabelMapType::PixelType * out = labels->GetBufferPointer();
+  const itk::SizeValueType n = exact->GetBufferedRegion().GetNumberOfPixels();
+  for (itk::SizeValueType i = 0; i < n; ++i)
+  {
+    const double v = in[i];
+    const bool integer = v == std::floor(v); // false for NaN too
+    if (integer && v >= 0.0 && v <= 65535.0)
+    {
+      out[i] = static_cast<LabelMapType::PixelType>(v);
+      continue;
+    }
+    if (nonInteger + outOfRange == 0)
+      example = v;
+    ++(integer ? outOfRange : nonInteger);
+  }
+  if (nonInteger > 0 || outOfRange > 0)
+  {
+    std::ostringstream msg;
+    msg << "is not a label map: " << nonInteger << " voxels are not integer labels and " << outOfRange
+        << " are outside 0..65535 (e.g. " << example << ")";
+    throw Error(path, msg.str());
+  }
+  return labels;
+}
+
+template <class TImage>
+void
+WriteImage(const TImage * image, const std::string & path)
+{
+  if (!image)
+    throw Error(path, "no image to write");
+  const std::string ext = OutputExtension(path);
+  const std::filesystem::path target(path);
+  const std::filesystem::path dir = target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec))
+    throw Error(path, "output directory " + dir.string() + " does not exist");
+  const std::string name = target.filename().string();
+  // Hidden and unique per process; it keeps the extension, which is how ITK picks the ImageIO.
+  const std::string tmp =
+    (dir / ("." + name.substr(0, name.size() - ext.size()) + ".tmp" + std::to_string(::getpid()) + ext)).string();
+
+  auto writer = itk::ImageFileWriter<TImage>::New();
+  writer->SetInput(image);
+  writer->SetFileName(tmp);
+  writer->SetUseCompression(true);
+  try
+  {
+    writer->Update();
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    std::remove(tmp.c_str());
+    throw Error(path, "cannot write: " + ItkErrorLine(e));
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+  {
+    const int err = errno;
+    std::remove(tmp.c_str());
+    throw Error(path, std::string("cannot write: ") + std::strerror(err));
+  }
+}
+
+template void WriteImage<VolumeType>(const VolumeType *, const std::string &);
+template void WriteImage<LabelMapType>(const LabelMapType *, const std::string &);
+template void WriteImage<AccumulatorImageType>(const AccumulatorImageType *, const std::string &);
+template void WriteImage<RGBVolumeType>(const RGBVolumeType *, const std::string &);
+
+void
+EnsureNotAnInput(const std::string & out, const std::vector<std::string> & inputs)
+{
+  struct stat outStat;
+  if (::stat(out.c_str(), &outStat) != 0)
+    return; // a file that does not exist yet cannot be one of the (existing) inputs
+  for (const std::string & input : inputs)
+  {
+    struct stat inStat;
+    // Device and inode identify the file itself, whatever links or relative paths lead to it.
+    if (::stat(input.c_str(), &inStat) == 0 && inStat.st_dev == outStat.st_dev && inStat.st_ino == outStat.st_ino)
+      throw Error(out, "refusing to overwrite the input " + input);
+  }
+}
+
+void
+OutputGuard::Add(const std::string & path)
+{
+  struct stat st;
+  const bool existed = ::stat(path.c_str(), &st) == 0;
+  m_Entries.push_back({ path, existed, existed ? st.st_dev : 0, existed ? st.st_ino : 0 });
+}
+
+OutputGuard::~OutputGuard()
+{
+  if (m_Committed)
+    return;
+  for (const Entry & e : m_Entries)
+  {
+    struct stat st;
+    if (::stat(e.path.c_str(), &st) != 0)
+      continue;
+    const bool sameFile = e.existed && st.st_dev == e.device && st.st_ino == e.inode;
+    if (!sameFile)
+      std::remove(e.path.c_str());
+  }
+}
+} // namespace obscura

@@ -1,0 +1,109 @@
+#ifndef obscuraVolumeIO_h
+#define obscuraVolumeIO_h
+#include "obscuraImageTypes.h"
+
+#include "itkImageIOBase.h"
+
+#include <string>
+#include <sys/types.h>
+#include <vector>
+
+namespace obscura
+{
+/** \brief Reads the volume a module renders: a file (NRRD .nrrd/.nhdr, NIfTI .nii/.nii.gz, MetaImage .mha/.mhd,
+ * a DICOM file) or a DICOM study (a directory, or a DICOMDIR file), as float32.
+ *
+ * Everything downstream assumes a real 3D grid with positive spacing and finite voxels, so this is where such
+ * inputs are refused, each with a one-line obscura::Error "<path>: <problem>": a missing or unreadable file, an
+ * unknown format, an image that is 2D or has a single slice, several components per voxel, zero or negative
+ * spacing, NaN/Inf voxels, an empty image, and anything ITK itself cannot read. NIfTI scl_slope/scl_inter and
+ * DICOM rescale slope/intercept are applied by the readers. A DICOM study is read by ReadDicomSeries() (see
+ * obscuraDicomStudy.h); \a seriesUID selects its series and is an error for anything that is not a study. */
+VolumeType::Pointer
+ReadVolume(const std::string & path, const std::string & seriesUID = "");
+
+/** \brief Reads a label map: any image whose voxels are integers in 0..65535 (Slicer's label map range).
+ *
+ * Values are checked exactly (the file is read in double), so a probability map or an intensity image given
+ * where a mask is expected is refused ("... voxels are not integer labels") instead of being truncated into
+ * nonsense labels. The header checks are those of ReadVolume(): a mask of a volume is itself a 3D grid. */
+LabelMapType::Pointer
+ReadLabelMap(const std::string & path);
+
+/** \brief Opens an image file and reads its header: the first step of every reader here.
+ *
+ * Gives one-line errors for a missing, unreadable or directory path, an unknown format ("unknown image format"),
+ * a corrupt header ("is not a valid NRRD file"), and ITK's own header errors. The returned ImageIO has read the
+ * header (dimensions, sizes, spacing, component type, metadata) but no voxels. */
+itk::ImageIOBase::Pointer
+ReadImageHeader(const std::string & path);
+
+/** \brief True when the file name \a path ends with \a extension (".nii.gz", ".seg.nrrd": multi-part
+ * extensions, which std::filesystem's extension() does not see). */
+bool
+HasExtension(const std::string & path, const std::string & extension);
+
+/** \brief The first line of an ITK exception's description, without ITK's file/line location: what goes after
+ * "<path>: " in an obscura::Error. */
+std::string
+ItkErrorLine(const itk::ExceptionObject & e);
+
+/** \brief Writes \a image to \a path atomically: to a hidden temporary file in the same directory, then renamed.
+ *
+ * A reader (or a crashed run) therefore never sees a half-written output: on any failure the temporary is
+ * removed, the previous content of \a path (if any) is untouched, and an obscura::Error names \a path. Only
+ * single-file formats are accepted (.nrrd, .nii, .nii.gz, .mha): a detached header (.nhdr, .mhd) names its data
+ * file, which a rename would break. Compression is on. Origin, spacing, direction and the image's metadata
+ * dictionary are written as they are. Instantiated for VolumeType, LabelMapType, AccumulatorImageType and
+ * RGBVolumeType. */
+template <class TImage>
+void
+WriteImage(const TImage * image, const std::string & path);
+
+/** \brief Throws obscura::Error("<out>", "refusing to overwrite the input <input>") when \a out is one of
+ * \a inputs (same file after resolving symbolic links, "..", and hard links).
+ *
+ * Modules call it before any work so that "inputs are never modified" holds even for a user who passes the same
+ * name twice. Inputs that do not exist are ignored (there is nothing to protect). */
+void
+EnsureNotAnInput(const std::string & out, const std::vector<std::string> & inputs);
+
+/** \brief Removes the outputs of a module run that did not finish: RAII, "a failed run leaves nothing".
+ *
+ * Register each output path with Add() before producing it; call Commit() once the run has succeeded. If the
+ * guard is destroyed without Commit() (an exception, an early return), every registered path that was created or
+ * replaced since its Add() is deleted. "Created or replaced" is decided by the file's identity (device and inode):
+ * WriteImage() renames a new file into place, so a replaced output gets a new inode, while a file that was there
+ * before and never written by this run keeps its own and is left alone. */
+class OutputGuard
+{
+public:
+  OutputGuard() = default;
+  OutputGuard(const OutputGuard &) = delete;
+  OutputGuard & operator=(const OutputGuard &) = delete;
+  ~OutputGuard();
+
+  /** Registers \a path as an output of this run, remembering which file (if any) is there now. */
+  void
+  Add(const std::string & path);
+
+  /** Marks the run successful: the outputs are kept. */
+  void
+  Commit()
+  {
+    m_Committed = true;
+  }
+
+private:
+  struct Entry
+  {
+    std::string path;
+    bool existed;
+    dev_t device;
+    ino_t inode;
+  };
+  std::vector<Entry> m_Entries;
+  bool m_Committed{ false };
+};
+} // namespace obscura
+#endif

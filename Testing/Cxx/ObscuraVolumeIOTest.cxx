@@ -1,0 +1,403 @@
+// Volume reading, validation and atomic writing (Logic/IO/obscuraVolumeIO.h) on ITK's example images and on
+// crafted bad inputs. Reference values come from the files' raw bytes (read independently with Python).
+#include "obscuraDicomStudy.h"
+#include "obscuraError.h"
+#include "obscuraTestData.h"
+#include "obscuraVolumeIO.h"
+
+#include "itkImageFileReader.h"
+#include "itkImageRegionConstIterator.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using namespace obscura;
+
+namespace
+{
+const std::string kKmeansT1 = obscura_test::kItkData + "/KmeansTest_T1UCharRaw.nii.gz";
+const std::string kBrain3Slices = obscura_test::kItkData + "/BrainProtonDensity3Slices.mha";
+
+/** A clean scratch directory for one test. */
+std::string
+Scratch(const std::string & name)
+{
+  const fs::path dir = fs::path(obscura_test::TempDir()) / "VolumeIO" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+/** The one-line message of the obscura::Error \a f throws, or "<no error>". */
+std::string
+ErrorOf(const std::function<void()> & f)
+{
+  try
+  {
+    f();
+  }
+  catch (const Error & e)
+  {
+    return e.what();
+  }
+  return "<no error>";
+}
+
+/** The message is one line and contains every one of \a parts (the file and the problem). */
+void
+ExpectMessage(const std::string & message, const std::vector<std::string> & parts)
+{
+  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  for (const std::string & part : parts)
+    EXPECT_NE(message.find(part), std::string::npos) << "'" << part << "' not in: " << message;
+}
+
+std::string
+ReadBytes(const std::string & path)
+{
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void
+WriteBytes(const std::string & path, const std::string & bytes)
+{
+  std::ofstream(path, std::ios::binary) << bytes;
+}
+
+/** A MetaImage with an inline float buffer and a chosen header: the way to craft spacing and NaN cases. */
+void
+WriteCraftedMha(const std::string & path, const std::string & dimSize, const std::string & spacing,
+                const std::vector<float> & voxels)
+{
+  std::string text = "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
+                     "DimSize = " + dimSize + "\nElementSpacing = " + spacing +
+                     "\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n";
+  text.append(reinterpret_cast<const char *>(voxels.data()), voxels.size() * sizeof(float));
+  WriteBytes(path, text);
+}
+
+/** Files in \a dir: after a failed write there must be no output and no temporary. */
+std::vector<std::string>
+Listing(const std::string & dir)
+{
+  std::vector<std::string> names;
+  for (const auto & entry : fs::directory_iterator(dir))
+    names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+template <class TImage>
+void
+ExpectSameGeometry(const TImage * a, const TImage * b, double tolerance)
+{
+  EXPECT_EQ(a->GetLargestPossibleRegion().GetSize(), b->GetLargestPossibleRegion().GetSize());
+  for (unsigned int i = 0; i < 3; ++i)
+  {
+    EXPECT_NEAR(a->GetOrigin()[i], b->GetOrigin()[i], tolerance);
+    EXPECT_NEAR(a->GetSpacing()[i], b->GetSpacing()[i], tolerance);
+    for (unsigned int j = 0; j < 3; ++j)
+      EXPECT_NEAR(a->GetDirection()[i][j], b->GetDirection()[i][j], tolerance);
+  }
+}
+
+template <class TImage>
+void
+ExpectSameVoxels(const TImage * a, const TImage * b)
+{
+  const auto n = a->GetBufferedRegion().GetNumberOfPixels();
+  ASSERT_EQ(n, b->GetBufferedRegion().GetNumberOfPixels());
+  itk::SizeValueType differ = 0;
+  for (itk::SizeValueType i = 0; i < n; ++i)
+    differ += a->GetBufferPointer()[i] == b->GetBufferPointer()[i] ? 0 : 1;
+  EXPECT_EQ(differ, 0u);
+}
+} // namespace
+
+TEST(VolumeIO, ReadsNiftiWithKnownGeometryAndValues)
+{
+  VolumeType::Pointer v = ReadVolume(kKmeansT1);
+  // sform (-2i, 3k-254, 2j) in RAS is, in LPS, origin (0, 254, 0) and axes i->+x, j->+z, k->-y.
+  EXPECT_EQ(v->GetLargestPossibleRegion().GetSize(), (VolumeType::SizeType{ { 128, 128, 62 } }));
+  const double spacing[3] = { 2, 2, 3 }, origin[3] = { 0, 254, 0 };
+  const double direction[3][3] = { { 1, 0, 0 }, { 0, 0, -1 }, { 0, 1, 0 } };
+  for (int i = 0; i < 3; ++i)
+  {
+    EXPECT_NEAR(v->GetSpacing()[i], spacing[i], 1e-6);
+    EXPECT_NEAR(v->GetOrigin()[i], origin[i], 1e-4);
+    for (int j = 0; j < 3; ++j)
+      EXPECT_NEAR(v->GetDirection()[i][j], direction[i][j], 1e-6);
+  }
+  EXPECT_EQ(v->GetPixel({ { 64, 64, 31 } }), 97.0f);
+  double sum = 0;
+  for (itk::ImageRegionConstIterator<VolumeType> it(v, v->GetBufferedRegion()); !it.IsAtEnd(); ++it)
+    sum += it.Get();
+  EXPECT_EQ(sum, 19533798.0); // the int16 voxels' sum, from the file's bytes
+}
+
+TEST(VolumeIO, ReadsMetaImageValues)
+{
+  VolumeType::Pointer v = ReadVolume(kBrain3Slices);
+  EXPECT_EQ(v->GetLargestPossibleRegion().GetSize(), (VolumeType::SizeType{ { 181, 217, 3 } }));
+  EXPECT_EQ(v->GetPixel({ { 90, 108, 1 } }), 228.0f);
+  EXPECT_EQ(v->GetPixel({ { 100, 150, 2 } }), 167.0f);
+}
+
+TEST(VolumeIO, RoundTripKeepsGeometryAndVoxels)
+{
+  const std::string dir = Scratch("roundtrip");
+  for (const std::string & input : { kKmeansT1, kBrain3Slices })
+  {
+    VolumeType::Pointer original = ReadVolume(input);
+    for (const std::string ext : { ".nrrd", ".nii.gz", ".nii", ".mha" })
+    {
+      SCOPED_TRACE(input + " -> " + ext);
+      // One stem per format: an "x.nii" beside an "x.nii.gz" is refused as ambiguous (see below).
+      const std::string out = dir + "/volume" + std::string(ext).replace(0, 1, "_") + ext;
+      WriteImage<VolumeType>(original, out);
+      VolumeType::Pointer back = ReadVolume(out);
+      // NIfTI stores its transform in float32; the others print doubles.
+      ExpectSameGeometry<VolumeType>(original, back, ext.find("nii") != std::string::npos ? 1e-4 : 1e-9);
+      ExpectSameVoxels<VolumeType>(original, back);
+    }
+  }
+  // Only the four outputs: no temporary left behind.
+  EXPECT_EQ(Listing(dir), (std::vector<std::string>{ "volume_mha.mha", "volume_nii.gz.nii.gz", "volume_nii.nii",
+                                                     "volume_nrrd.nrrd" }));
+}
+
+TEST(VolumeIO, AmbiguousNiftiNamesAreRefused)
+{
+  // niftilib would read the header of x.nii.gz and the voxels of x.nii.
+  const std::string dir = Scratch("ambiguous");
+  WriteImage<VolumeType>(ReadVolume(kKmeansT1), dir + "/x.nii");
+  WriteImage<VolumeType>(ReadVolume(kBrain3Slices), dir + "/x.nii.gz");
+  ExpectMessage(ErrorOf([&] { ReadVolume(dir + "/x.nii.gz"); }),
+                { dir + "/x.nii.gz: ambiguous: " + dir + "/x.nii exists beside it" });
+  EXPECT_EQ(ReadVolume(dir + "/x.nii")->GetPixel({ { 64, 64, 31 } }), 97.0f);
+}
+
+TEST(VolumeIO, RoundTripOfOtherPixelTypes)
+{
+  const std::string dir = Scratch("types");
+  VolumeType::Pointer v = ReadVolume(kKmeansT1);
+
+  auto acc = AccumulatorImageType::New();
+  acc->CopyInformation(v);
+  acc->SetRegions(v->GetLargestPossibleRegion());
+  acc->Allocate();
+  auto rgb = RGBVolumeType::New();
+  rgb->CopyInformation(v);
+  rgb->SetRegions(v->GetLargestPossibleRegion());
+  rgb->Allocate();
+  auto labels = LabelMapType::New();
+  labels->CopyInformation(v);
+  labels->SetRegions(v->GetLargestPossibleRegion());
+  labels->Allocate();
+  const auto n = v->GetBufferedRegion().GetNumberOfPixels();
+  for (itk::SizeValueType i = 0; i < n; ++i)
+  {
+    const float x = v->GetBufferPointer()[i];
+    acc->GetBufferPointer()[i] = x / 3.0 + 1e-12 * i; // all 53 bits matter
+    rgb->GetBufferPointer()[i] = RGBVolumeType::PixelType(std::array<float, 3>{ { x, x / 7.0f, -x } }.data());
+    labels->GetBufferPointer()[i] = static_cast<unsigned short>(x * 250); // up to 63750
+  }
+  WriteImage<AccumulatorImageType>(acc, dir + "/acc.nrrd");
+  WriteImage<RGBVolumeType>(rgb, dir + "/rgb.nrrd");
+  WriteImage<LabelMapType>(labels, dir + "/labels.nii.gz");
+
+  auto accBack = itk::ImageFileReader<AccumulatorImageType>::New();
+  accBack->SetFileName(dir + "/acc.nrrd");
+  accBack->Update();
+  ExpectSameGeometry<AccumulatorImageType>(acc, accBack->GetOutput(), 1e-9);
+  ExpectSameVoxels<AccumulatorImageType>(acc, accBack->GetOutput());
+
+  auto rgbBack = itk::ImageFileReader<RGBVolumeType>::New();
+  rgbBack->SetFileName(dir + "/rgb.nrrd");
+  rgbBack->Update();
+  ExpectSameGeometry<RGBVolumeType>(rgb, rgbBack->GetOutput(), 1e-9);
+  ExpectSameVoxels<RGBVolumeType>(rgb, rgbBack->GetOutput());
+
+  LabelMapType::Pointer labelsBack = ReadLabelMap(dir + "/labels.nii.gz");
+  ExpectSameGeometry<LabelMapType>(labels, labelsBack, 1e-4);
+  ExpectSameVoxels<LabelMapType>(labels, labelsBack);
+}
+
+TEST(VolumeIO, MissingAndUnreadableInputs)
+{
+  const std::string dir = Scratch("bad");
+  ExpectMessage(ErrorOf([&] { ReadVolume(dir + "/nothing.nrrd"); }), { dir + "/nothing.nrrd: ", "No such file" });
+
+  const std::string garbage = dir + "/garbage.nrrd";
+  WriteBytes(garbage, "this is not an image\n");
+  ExpectMessage(ErrorOf([&] { ReadVolume(garbage); }), { garbage + ": ", "not a valid NRRD file" });
+
+  const std::string png = obscura_test::kItkData + "/BrainProtonDensitySlice.png";
+  ExpectMessage(ErrorOf([&] { ReadVolume(png); }), { png + ": ", "unknown image format" });
+
+  // An empty directory is an (empty) DICOM study.
+  fs::create_directories(dir + "/empty-study");
+  ExpectMessage(ErrorOf([&] { ReadVolume(dir + "/empty-study"); }), { dir + "/empty-study: no DICOM images found" });
+
+  // A series UID only makes sense for a study.
+  ExpectMessage(ErrorOf([&] { ReadVolume(kBrain3Slices, "1.2.3"); }), { kBrain3Slices + ": ", "not a DICOM study" });
+}
+
+TEST(VolumeIO, TruncatedFilesAreErrors)
+{
+  const std::string dir = Scratch("truncated");
+  VolumeType::Pointer v = ReadVolume(kBrain3Slices);
+  for (const std::string ext : { ".nrrd", ".nii", ".nii.gz" })
+  {
+    const std::string stem = std::string(ext).replace(0, 1, "_");
+    const std::string full = dir + "/full" + stem + ext, cut = dir + "/cut" + stem + ext;
+    WriteImage<VolumeType>(v, full);
+    const std::string bytes = ReadBytes(full);
+    WriteBytes(cut, bytes.substr(0, bytes.size() - 200));
+    EXPECT_EQ(ReadVolume(full)->GetPixel({ { 90, 108, 1 } }), 228.0f);
+    const std::string message = ErrorOf([&] { ReadVolume(cut); });
+    ExpectMessage(message, { cut + ": " });
+    EXPECT_TRUE(message.find("truncated") != std::string::npos || message.find("cannot read voxels") != std::string::npos)
+      << message;
+  }
+}
+
+TEST(VolumeIO, TwoDimensionalImagesAreRefused)
+{
+  const std::string slice2D = obscura_test::kItkData + "/BrainProtonDensitySliceBorder20.mhd";
+  ExpectMessage(ErrorOf([&] { ReadVolume(slice2D); }),
+                { slice2D + ": is a 2D image (221x257); a 3D volume is needed" });
+  // A single DICOM slice is a 3D image of one slice: not a volume either.
+  const std::string ct = obscura_test::kPydicomData + "/CT_small.dcm";
+  ExpectMessage(ErrorOf([&] { ReadVolume(ct); }), { ct + ": is a 2D image (128x128); a 3D volume is needed" });
+  const std::string dir = Scratch("oneslice");
+  WriteCraftedMha(dir + "/one.mha", "3 2 1", "1 1 1", std::vector<float>(6, 0.0f));
+  ExpectMessage(ErrorOf([&] { ReadVolume(dir + "/one.mha"); }), { dir + "/one.mha: is a 2D image (3x2)" });
+}
+
+TEST(VolumeIO, BadSpacingIsRefused)
+{
+  const std::string dir = Scratch("spacing");
+  WriteCraftedMha(dir + "/good.mha", "2 2 2", "1 1 0.5", std::vector<float>(8, 1.0f));
+  EXPECT_EQ(ReadVolume(dir + "/good.mha")->GetSpacing()[2], 0.5);
+  WriteCraftedMha(dir + "/zero.mha", "2 2 2", "1 0 1", std::vector<float>(8, 1.0f));
+  ExpectMessage(ErrorOf([&] { ReadVolume(dir + "/zero.mha"); }),
+                { dir + "/zero.mha: has invalid spacing 0 along axis 1" });
+  WriteCraftedMha(dir + "/negative.mha", "2 2 2", "1 1 -2", std::vector<float>(8, 1.0f));
+  ExpectMessage(ErrorOf([&] { ReadVolume(dir + "/negative.mha"); }),
+                { dir + "/negative.mha: has invalid spacing -2 along axis 2" });
+}
+
+TEST(VolumeIO, NonFiniteVoxelsAreCounted)
+{
+  const std::string dir = Scratch("nan");
+  std::vector<float> voxels(27, 5.0f);
+  voxels[0] = std::numeric_limits<float>::quiet_NaN();
+  voxels[13] = std::numeric_limits<float>::infinity();
+  voxels[26] = -std::numeric_limits<float>::infinity();
+  WriteCraftedMha(dir + "/nan.mha", "3 3 3", "1 1 1", voxels);
+  ExpectMessage(ErrorOf([&] { ReadVolume(dir + "/nan.mha"); }), { dir + "/nan.mha: has 3 NaN or infinite voxels" });
+}
+
+TEST(VolumeIO, EmptyImageIsRefused)
+{
+  const std::string dir = Scratch("empty");
+  WriteCraftedMha(dir + "/empty.mha", "4 0 4", "1 1 1", {});
+  ExpectMessage(ErrorOf([&] { ReadVolume(dir + "/empty.mha"); }), { dir + "/empty.mha: " });
+}
+
+TEST(VolumeIO, LabelMapsMustHoldIntegerLabels)
+{
+  const std::string seg = obscura_test::kItkData + "/KmeansTest_T1KmeansPrelimSegmentation.nii.gz";
+  LabelMapType::Pointer labels = ReadLabelMap(seg);
+  std::vector<long> histogram(7, 0);
+  for (itk::ImageRegionConstIterator<LabelMapType> it(labels, labels->GetBufferedRegion()); !it.IsAtEnd(); ++it)
+    ++histogram.at(it.Get());
+  // Counted from the file's bytes.
+  EXPECT_EQ(histogram, (std::vector<long>{ 126, 729202, 114711, 43423, 24061, 57084, 47201 }));
+  EXPECT_EQ(labels->GetPixel({ { 64, 64, 31 } }), 6);
+
+  const std::string dir = Scratch("labels");
+  WriteCraftedMha(dir + "/fraction.mha", "2 2 2", "1 1 1", { 0, 1, 2, 3, 0.5f, 1, 1, 1 });
+  ExpectMessage(ErrorOf([&] { ReadLabelMap(dir + "/fraction.mha"); }),
+                { dir + "/fraction.mha: is not a label map: 1 voxels are not integer labels and 0 are outside "
+                        "0..65535 (e.g. 0.5)" });
+  WriteCraftedMha(dir + "/range.mha", "2 2 2", "1 1 1", { 0, -1, 2, 70000, 1, 1, 1, 1 });
+  ExpectMessage(ErrorOf([&] { ReadLabelMap(dir + "/range.mha"); }),
+                { dir + "/range.mha: is not a label map: 0 voxels are not integer labels and 2 are outside" });
+}
+
+TEST(VolumeIO, FailedWritesLeaveNothing)
+{
+  const std::string dir = Scratch("failwrite");
+  VolumeType::Pointer v = ReadVolume(kBrain3Slices);
+  // Detached headers cannot be renamed atomically with their data file.
+  ExpectMessage(ErrorOf([&] { WriteImage<VolumeType>(v, dir + "/out.mhd"); }),
+                { dir + "/out.mhd: unsupported output format" });
+  ExpectMessage(ErrorOf([&] { WriteImage<VolumeType>(v, dir + "/no/such/dir/out.nrrd"); }),
+                { dir + "/no/such/dir/out.nrrd: output directory", "does not exist" });
+  // The final rename fails (a directory is in the way): the temporary written before must be gone.
+  fs::create_directories(dir + "/blocked.nrrd/inside");
+  ExpectMessage(ErrorOf([&] { WriteImage<VolumeType>(v, dir + "/blocked.nrrd"); }),
+                { dir + "/blocked.nrrd: cannot write" });
+  EXPECT_EQ(Listing(dir), (std::vector<std::string>{ "blocked.nrrd" }));
+}
+
+TEST(VolumeIO, RefusesToOverwriteAnInput)
+{
+  const std::string dir = Scratch("inputs");
+  const std::string input = dir + "/input.mha";
+  fs::copy_file(kBrain3Slices, input);
+  fs::copy_file(obscura_test::kItkData + "/BrainProtonDensity3Slices.raw", dir + "/BrainProtonDensity3Slices.raw");
+  fs::create_directories(dir + "/sub");
+  fs::create_symlink(input, dir + "/link.mha");
+  fs::create_hard_link(input, dir + "/hard.mha");
+  const std::string before = ReadBytes(input);
+
+  for (const std::string & out : { input, dir + "/sub/../input.mha", dir + "/link.mha", dir + "/hard.mha" })
+    ExpectMessage(ErrorOf([&] { EnsureNotAnInput(out, { kKmeansT1, input }); }),
+                  { out + ": refusing to overwrite the input " + input });
+  EXPECT_EQ(ErrorOf([&] { EnsureNotAnInput(dir + "/other.mha", { input }); }), "<no error>");
+  EXPECT_EQ(ErrorOf([&] { EnsureNotAnInput(kKmeansT1, { input }); }), "<no error>");
+  EXPECT_EQ(ReadBytes(input), before);
+}
+
+TEST(VolumeIO, OutputGuardRemovesWhatAFailedRunWrote)
+{
+  const std::string dir = Scratch("guard");
+  VolumeType::Pointer v = ReadVolume(kBrain3Slices);
+  const std::string created = dir + "/created.nrrd", replaced = dir + "/replaced.nrrd",
+                    untouched = dir + "/untouched.nrrd";
+  WriteImage<VolumeType>(v, replaced);
+  WriteImage<VolumeType>(v, untouched);
+  {
+    OutputGuard guard;
+    guard.Add(created);
+    guard.Add(replaced);
+    guard.Add(untouched);
+    WriteImage<VolumeType>(v, created);
+    WriteImage<VolumeType>(v, replaced);
+    // no Commit(): the run failed
+  }
+  EXPECT_EQ(Listing(dir), (std::vector<std::string>{ "untouched.nrrd" }));
+  {
+    OutputGuard guard;
+    guard.Add(created);
+    WriteImage<VolumeType>(v, created);
+    guard.Commit();
+  }
+  EXPECT_TRUE(obscura_test::FileExists(created));
+}
