@@ -123,8 +123,15 @@ Module::Run(int argc, const char * const * argv, const std::function<void(Module
   }
   catch (const itk::ExceptionObject & e)
   {
-    // The description alone: what() adds ITK's source file and line, which mean nothing to a user.
-    return this->Fail(ExitFailure, e.GetDescription());
+    // The description alone: what() adds ITK's source file and line, which mean nothing to a user, and the
+    // "ITK ERROR: " of ITK's macros would only repeat "error: ".
+    std::string description = e.GetDescription();
+    const std::string prefix = "ITK ERROR: ";
+    if (description.rfind(prefix, 0) == 0)
+    {
+      description.erase(0, prefix.size());
+    }
+    return this->Fail(ExitFailure, description);
   }
   catch (const std::bad_alloc &)
   {

@@ -1,0 +1,399 @@
+// The module host contract: return parameter formatting and atomic write, Execution-Model progress lines, and the
+// mapping of a run's outcome to exit codes, stderr and the removal of its outputs.
+#include "obscuraModule.h"
+
+#include "obscuraError.h"
+#include "obscuraTestData.h"
+
+#include "itkMultiThreaderBase.h"
+#include "itkPoint.h"
+#include "itkShiftScaleImageFilter.h"
+#include "itkSize.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+namespace
+{
+namespace fs = std::filesystem;
+
+/** A fresh, empty scratch directory for one test. */
+fs::path
+Scratch(const std::string & name)
+{
+  const fs::path dir = fs::path(obscura_test::TempDir()) / ("ObscuraModuleTest-" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string
+ReadText(const fs::path & path)
+{
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::vector<std::string>
+Lines(const std::string & text)
+{
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);)
+  {
+    lines.push_back(line);
+  }
+  return lines;
+}
+
+/** Runs a module named "TestModule" on \p args, capturing what it writes. */
+struct RunResult
+{
+  int code;
+  std::string out;
+  std::string err;
+};
+RunResult
+RunModule(obscura::Module & module, std::vector<const char *> args, const std::function<void(obscura::Module &)> & body)
+{
+  args.insert(args.begin(), "TestModule");
+  testing::internal::CaptureStdout();
+  testing::internal::CaptureStderr();
+  const int code = module.Run(static_cast<int>(args.size()), args.data(), body);
+  RunResult result{ code, testing::internal::GetCapturedStdout(), testing::internal::GetCapturedStderr() };
+  return result;
+}
+
+constexpr const char * kDescription = "<?xml version=\"1.0\"?>\n<executable><title>Test</title></executable>\n";
+
+// --- ReturnParameters -------------------------------------------------------------------------------------------
+
+TEST(ReturnParameters, FormatsEachKindAsAHostParsesIt)
+{
+  obscura::ReturnParameters results;
+  results.Set("text", std::string("a b"));
+  results.Set("literal", "c");
+  results.Set("flag", true);
+  results.Set("count", -3);
+  results.Set("big", 18446744073709551615ull);
+  results.Set("tenth", 0.1);
+  results.Set("single", 0.1f); // the float's exact value, not 0.1
+  results.Set("sizes", itk::Size<3>{ { 16, 8, 4 } });
+  itk::Point<double, 3> origin;
+  origin[0] = -1.5;
+  origin[1] = 0.0;
+  origin[2] = 0.1e-300;
+  results.Set("origin", origin);
+  results.Set("none", std::vector<int>{});
+  EXPECT_EQ(results.Format(),
+            "text = a b\n"
+            "literal = c\n"
+            "flag = true\n"
+            "count = -3\n"
+            "big = 18446744073709551615\n"
+            "tenth = 0.10000000000000001\n"
+            "single = 0.10000000149011612\n"
+            "sizes = 16,8,4\n"
+            "origin = -1.5,0,1.0000000000000001e-301\n"
+            "none = \n");
+}
+
+TEST(ReturnParameters, DoublesRoundTrip)
+{
+  for (const double value : { 1.0 / 3.0, -2.718281828459045, 6.02214076e23, 5e-324 })
+  {
+    EXPECT_EQ(std::strtod(obscura::ReturnParameters::ToText(value).c_str(), nullptr), value);
+  }
+}
+
+TEST(ReturnParameters, SettingAgainReplacesInPlace)
+{
+  obscura::ReturnParameters results;
+  results.Set("a", 1);
+  results.Set("b", 2);
+  results.Set("a", 3);
+  EXPECT_EQ(results.Format(), "a = 3\nb = 2\n");
+}
+
+TEST(ReturnParameters, RefusesWhatWouldCorruptTheFile)
+{
+  obscura::ReturnParameters results;
+  EXPECT_THROW(results.Set("two words", 1), obscura::Error);
+  EXPECT_THROW(results.Set("a=b", 1), obscura::Error);
+  EXPECT_THROW(results.Set("1st", 1), obscura::Error);
+  EXPECT_THROW(results.Set("", 1), obscura::Error);
+  EXPECT_THROW(results.Set("note", "line\nbreak"), obscura::Error);
+  EXPECT_EQ(results.Format(), "");
+}
+
+TEST(ReturnParameters, WriteReplacesTheFileAtomically)
+{
+  const fs::path dir = Scratch("Write");
+  const fs::path path = dir / "results.txt";
+  std::ofstream(path) << "stale content that is longer than the new one\n";
+  obscura::ReturnParameters results;
+  results.Set("mean", 0.5);
+  results.Write(path.string());
+  EXPECT_EQ(ReadText(path), "mean = 0.5\n");
+  // Nothing but the file itself is left in the directory (the temporary was renamed).
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+  EXPECT_NE(fs::status(path).permissions() & fs::perms::others_read, fs::perms::none);
+}
+
+TEST(ReturnParameters, WriteFailureNamesTheFile)
+{
+  const std::string path = (Scratch("WriteFailure") / "missing" / "results.txt").string();
+  obscura::ReturnParameters results;
+  results.Set("mean", 0.5);
+  try
+  {
+    results.Write(path);
+    FAIL() << "no error for a file in a missing directory";
+  }
+  catch (const obscura::Error & e)
+  {
+    EXPECT_EQ(std::string(e.what()).rfind(path + ": ", 0), 0u) << e.what();
+  }
+}
+
+// --- ProgressReporter -------------------------------------------------------------------------------------------
+
+TEST(ProgressReporter, WritesExecutionModelLines)
+{
+  std::ostringstream out;
+  obscura::ProgressReporter progress(out);
+  progress.Start("Reading", "a<b>&c.nrrd");
+  progress.Update(0.005); // below the first 1% step: nothing
+  progress.Update(0.42);
+  progress.End();
+  const auto lines = Lines(out.str());
+  ASSERT_EQ(lines.size(), 4u) << out.str();
+  EXPECT_EQ(lines[0], "<filter-start><filter-name>Reading</filter-name><filter-comment>a&lt;b&gt;&amp;c.nrrd"
+                      "</filter-comment></filter-start>");
+  EXPECT_EQ(lines[1], "<filter-progress>0.42</filter-progress>");
+  EXPECT_EQ(lines[2], "<filter-progress>1.00</filter-progress>");
+  EXPECT_TRUE(std::regex_match(
+    lines[3], std::regex("<filter-end><filter-name>Reading</filter-name><filter-time>[0-9]+\\.[0-9]{6}</filter-time>"
+                         "</filter-end>")))
+    << lines[3];
+}
+
+TEST(ProgressReporter, ClampsAndNeverGoesBack)
+{
+  std::ostringstream out;
+  obscura::ProgressReporter progress(out);
+  progress.Update(0.5); // no stage running: ignored
+  progress.Start("Stage");
+  for (const double f : { -1.0, 0.3, 0.2, 0.3, std::numeric_limits<double>::quiet_NaN(), 7.0, 0.9 })
+  {
+    progress.Update(f);
+  }
+  progress.End();
+  progress.End(); // a second End has nothing to end
+  const auto lines = Lines(out.str());
+  ASSERT_EQ(lines.size(), 4u) << out.str();
+  EXPECT_EQ(lines[1], "<filter-progress>0.30</filter-progress>");
+  EXPECT_EQ(lines[2], "<filter-progress>1.00</filter-progress>");
+}
+
+TEST(ProgressReporter, IsRateLimitedAndThreadSafe)
+{
+  std::ostringstream out;
+  obscura::ProgressReporter progress(out);
+  progress.Start("Loop");
+  constexpr int steps = 100000;
+  std::vector<std::thread> workers;
+  for (int t = 0; t < 4; ++t)
+  {
+    workers.emplace_back([&progress, t] {
+      for (int i = t; i < steps; i += 4)
+      {
+        progress.Update(static_cast<double>(i + 1) / steps);
+      }
+    });
+  }
+  for (auto & worker : workers)
+  {
+    worker.join();
+  }
+  progress.End();
+  const auto lines = Lines(out.str());
+  ASSERT_GE(lines.size(), 3u);
+  EXPECT_LE(lines.size(), 102u); // start, at most 100 steps, end
+  double previous = 0.0;
+  const std::regex value("<filter-progress>([01]\\.[0-9]{2})</filter-progress>");
+  for (std::size_t i = 1; i + 1 < lines.size(); ++i)
+  {
+    std::smatch match;
+    ASSERT_TRUE(std::regex_match(lines[i], match, value)) << lines[i];
+    const double v = std::stod(match[1]);
+    EXPECT_GT(v, previous);
+    EXPECT_LE(v, 1.0);
+    previous = v;
+  }
+  EXPECT_EQ(previous, 1.0);
+}
+
+TEST(ProgressReporter, RecordsStageTimesInOrder)
+{
+  std::ostringstream out;
+  obscura::ProgressReporter progress(out);
+  progress.Start("First");
+  progress.Start("Second"); // ends First
+  progress.End();
+  const auto times = progress.StageTimes();
+  ASSERT_EQ(times.size(), 2u);
+  EXPECT_EQ(times[0].first, "First");
+  EXPECT_EQ(times[1].first, "Second");
+  EXPECT_GE(times[0].second, 0.0);
+  EXPECT_GE(times[1].second, 0.0);
+  EXPECT_NE(out.str().find("<filter-end><filter-name>First</filter-name>"), std::string::npos);
+}
+
+TEST(ProgressReporter, ForwardsItkProgressIntoASubRange)
+{
+  std::ostringstream out;
+  obscura::ProgressReporter progress(out);
+  progress.Start("Filter");
+  auto filter = itk::ShiftScaleImageFilter<obscura::VolumeType, obscura::VolumeType>::New();
+  obscura::ObserveProgress(filter, progress, 0.5, 0.9);
+  filter->UpdateProgress(0.5f);
+  EXPECT_EQ(Lines(out.str()).back(), "<filter-progress>0.70</filter-progress>");
+  filter->UpdateProgress(1.0f);
+  EXPECT_EQ(Lines(out.str()).back(), "<filter-progress>0.90</filter-progress>");
+}
+
+// --- Module -----------------------------------------------------------------------------------------------------
+
+TEST(Module, XmlPrintsTheDescriptionBeforeAnyValidation)
+{
+  obscura::Module module("TestModule", kDescription);
+  std::string input;
+  module.App().add_option("input", input)->required();
+  bool ran = false;
+  const RunResult r = RunModule(module, { "--unknown", "--xml" }, [&](obscura::Module &) { ran = true; });
+  EXPECT_EQ(r.code, 0);
+  EXPECT_EQ(r.out, kDescription);
+  EXPECT_EQ(r.err, "");
+  EXPECT_FALSE(ran);
+}
+
+TEST(Module, EchoPrintsTheArgumentsWithoutRunning)
+{
+  obscura::Module module("TestModule", kDescription);
+  std::string input;
+  module.App().add_option("input", input)->required();
+  bool ran = false;
+  const RunResult r = RunModule(module, { "in.nrrd", "--echo" }, [&](obscura::Module &) { ran = true; });
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("in.nrrd"), std::string::npos) << r.out;
+  EXPECT_FALSE(ran);
+}
+
+TEST(Module, UsageErrorsExitTwoWithOneLine)
+{
+  for (const std::vector<const char *> & args :
+       std::vector<std::vector<const char *>>{ { "--bogus" }, {}, { "in", "--threads", "-1" }, { "in", "--threads" } })
+  {
+    obscura::Module module("TestModule", kDescription);
+    std::string input;
+    module.App().add_option("input", input)->required();
+    bool ran = false;
+    const RunResult r = RunModule(module, args, [&](obscura::Module &) { ran = true; });
+    EXPECT_EQ(r.code, obscura::Module::ExitUsage);
+    EXPECT_EQ(Lines(r.err).size(), 1u) << r.err;
+    EXPECT_EQ(r.err.rfind("TestModule: error: ", 0), 0u) << r.err;
+    EXPECT_FALSE(ran);
+  }
+}
+
+TEST(Module, EachErrorKindIsOneLineAndExitsOne)
+{
+  const std::vector<std::pair<std::function<void()>, std::string>> cases{
+    { [] { throw obscura::Error("in.nrrd", "not a volume"); }, "in.nrrd: not a volume" },
+    { [] { itkGenericExceptionMacro(<< "first line\nsecond line"); }, "first line second line" },
+    { [] { throw std::runtime_error("plain"); }, "plain" },
+    { [] { throw 42; }, "unknown error" },
+  };
+  for (const auto & [thrower, message] : cases)
+  {
+    obscura::Module module("TestModule", kDescription);
+    const RunResult r = RunModule(module, {}, [&](obscura::Module &) { thrower(); });
+    EXPECT_EQ(r.code, obscura::Module::ExitFailure);
+    EXPECT_EQ(r.err, "TestModule: error: " + message + "\n");
+  }
+}
+
+TEST(Module, ParseErrorFromTheBodyIsAUsageError)
+{
+  obscura::Module module("TestModule", kDescription);
+  const RunResult r =
+    RunModule(module, {}, [](obscura::Module &) { throw CLI::ValidationError("--size", "must be odd"); });
+  EXPECT_EQ(r.code, obscura::Module::ExitUsage);
+  EXPECT_EQ(Lines(r.err).size(), 1u);
+}
+
+TEST(Module, FailureRemovesTheOutputsThisRunCreated)
+{
+  const fs::path dir = Scratch("Cleanup");
+  const fs::path created = dir / "created.nrrd";
+  const fs::path untouched = dir / "untouched.nrrd";
+  const fs::path returned = dir / "results.txt";
+  std::ofstream(untouched) << "from an earlier run";
+  obscura::Module module("TestModule", kDescription);
+  const std::string rp = returned.string();
+  const RunResult r = RunModule(module, { "--returnparameterfile", rp.c_str() }, [&](obscura::Module & m) {
+    m.RegisterOutput(created.string());
+    m.RegisterOutput(untouched.string());
+    std::ofstream(created) << "partial";
+    m.Results().Set("value", 1);
+    throw obscura::Error("in.nrrd", "failed half way");
+  });
+  EXPECT_EQ(r.code, obscura::Module::ExitFailure);
+  EXPECT_FALSE(fs::exists(created));
+  EXPECT_EQ(ReadText(untouched), "from an earlier run");
+  EXPECT_FALSE(fs::exists(returned)) << "return parameters written by a failed run";
+}
+
+TEST(Module, SuccessKeepsOutputsAndWritesTheReturnParameters)
+{
+  const fs::path dir = Scratch("Success");
+  const fs::path output = dir / "out.nrrd";
+  const std::string rp = (dir / "results.txt").string();
+  obscura::Module module("TestModule", kDescription);
+  const RunResult r = RunModule(module, { "--returnparameterfile", rp.c_str(), "--processinformationaddress", "0x1" },
+                                [&](obscura::Module & m) {
+                                  m.RegisterOutput(output.string());
+                                  m.Progress().Start("Work");
+                                  std::ofstream(output) << "data";
+                                  m.Results().Set("answer", 42);
+                                });
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_TRUE(fs::exists(output));
+  EXPECT_EQ(ReadText(rp), "answer = 42\n");
+  // Run() ends the stage the body left running.
+  EXPECT_NE(r.out.find("<filter-end><filter-name>Work</filter-name>"), std::string::npos) << r.out;
+  ASSERT_EQ(module.Progress().StageTimes().size(), 1u);
+}
+
+TEST(Module, ThreadsSetsItkGlobalDefault)
+{
+  const auto previous = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  obscura::Module module("TestModule", kDescription);
+  itk::ThreadIdType seen = 0;
+  const RunResult r = RunModule(module, { "--threads", "3" }, [&](obscura::Module &) {
+    seen = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  });
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(previous);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(seen, 3u);
+}
+} // namespace
