@@ -1,0 +1,731 @@
+// Transfer functions: Slicer .vp.json round trips, VTK conversion, lookup tables against VTK's own evaluation,
+// opacity correction against its closed form, presets against Slicer's schema, and bad input.
+#include "obscuraError.h"
+#include "obscuraTestData.h"
+#include "obscuraTransferFunction.h"
+
+#include <vtkColorTransferFunction.h>
+#include <vtkNew.h>
+#include <vtkPiecewiseFunction.h>
+#include <vtkVolumeProperty.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace
+{
+using obscura::Classification;
+using obscura::TransferFunction;
+using Json = nlohmann::json;
+namespace fs = std::filesystem;
+
+const char * const kSchemaName = "volume-property-schema-v1.0.0.json";
+
+/** A fresh scratch directory for one test. */
+std::string Scratch(const std::string & name)
+{
+  const fs::path dir = fs::path(obscura_test::TempDir()) / "TransferFunction" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+std::string ReadText(const std::string & path)
+{
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void WriteText(const std::string & path, const std::string & text)
+{
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+std::set<std::string> Listing(const std::string & dir)
+{
+  std::set<std::string> out;
+  for (const auto & e : fs::directory_iterator(dir))
+    out.insert(e.path().filename().string());
+  return out;
+}
+
+/** Every field set away from its default, with midpoints, sharpnesses and doubles that text must carry exactly. */
+TransferFunction Elaborate()
+{
+  TransferFunction tf;
+  tf.SetScalarOpacityPoints({ { -1024.0, 0.0, 0.5, 0.0 },
+                              { 100.125, 0.1, 0.25, 0.3 },
+                              { 400.0 / 3.0 + 200.0, 1.0 / 3.0, 0.7, 0.9 },
+                              { 1500.0, 0.8, 0.5, 1.0 },
+                              { 3071.0, 0.75, 0.5, 0.0 } });
+  tf.SetColorPoints({ { -1024.0, 0.0, 0.0, 0.0, 0.5, 0.0 },
+                      { 150.0, 0.6, 0.1, 1.0 / 7.0, 0.35, 0.5 },
+                      { 700.0, 0.95, 0.9, 0.8, 0.6, 0.2 },
+                      { 3071.0, 1.0, 1.0, 1.0, 0.5, 0.0 } });
+  tf.SetGradientOpacityPoints({ { 0.0, 0.0, 0.5, 0.0 }, { 35.5, 0.2, 0.4, 0.6 }, { 900.0, 1.0, 0.5, 0.0 } });
+  tf.SetDisableGradientOpacity(true);
+  tf.SetScalarOpacityUnitDistance(0.7209135890007019);
+  tf.SetShade(true);
+  tf.SetLighting({ 0.15, 0.8, 0.35, 27.5 });
+  tf.SetInterpolation(TransferFunction::Interpolation::Nearest);
+  tf.SetEffectiveRange(-2048.5, 4000.0);
+  return tf;
+}
+
+/** Runs jsonschema on files (one interpreter for all); empty when they all validate, else the first failure. */
+std::string SchemaProblem(const std::vector<std::string> & files, const std::string & schema)
+{
+  std::string cmd = "/usr/bin/python3 -c 'import json,jsonschema,sys; s = json.load(open(sys.argv[1])); "
+                    "[jsonschema.validate(json.load(open(f)), s) for f in sys.argv[2:]]' '" +
+                    schema + "'";
+  for (const auto & f : files)
+    cmd += " '" + f + "'";
+  const std::string log = obscura_test::TempDir() + "/schema-problem.txt";
+  cmd += " > /dev/null 2> '" + log + "'";
+  if (std::system(cmd.c_str()) == 0)
+    return "";
+  // The last line of the traceback is jsonschema's one-line reason.
+  std::string text = ReadText(log), last;
+  std::stringstream lines(text);
+  for (std::string line; std::getline(lines, line);)
+    if (!line.empty())
+      last = line;
+  return last.empty() ? "validation failed" : last;
+}
+
+bool HaveJsonSchema()
+{
+  return std::system("/usr/bin/python3 -c 'import jsonschema' > /dev/null 2>&1") == 0;
+}
+
+/** The schemas to validate against: the copy in Testing/Data always, Slicer's original in ../shared when present. */
+std::vector<std::string> Schemas()
+{
+  std::vector<std::string> out{ obscura_test::kSourceDir + "/Testing/Data/" + kSchemaName };
+  const std::string shared = obscura_test::kSourceDir + "/../shared/schemas/" + kSchemaName;
+  if (obscura_test::FileExists(shared))
+    out.push_back(shared);
+  return out;
+}
+
+/** x of table entry i, as the table is documented. */
+double Node(const Classification & c, std::size_t i)
+{
+  return c.scalarMin + static_cast<double>(i) * (c.scalarMax - c.scalarMin) / static_cast<double>(c.Size() - 1);
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+TEST(TransferFunction, JsonRoundTripIsExact)
+{
+  const std::string dir = Scratch("roundtrip");
+  const TransferFunction tf = Elaborate();
+  const std::string a = dir + "/a.vp.json";
+  tf.WriteVolumePropertyJson(a);
+  const TransferFunction back = TransferFunction::ReadVolumePropertyJson(a);
+
+  ASSERT_EQ(back.GetScalarOpacityPoints().size(), tf.GetScalarOpacityPoints().size());
+  for (std::size_t i = 0; i < tf.GetScalarOpacityPoints().size(); ++i)
+  {
+    const auto & p = tf.GetScalarOpacityPoints()[i];
+    const auto & q = back.GetScalarOpacityPoints()[i];
+    EXPECT_EQ(q.x, p.x);
+    EXPECT_EQ(q.y, p.y);
+    EXPECT_EQ(q.midpoint, p.midpoint);
+    EXPECT_EQ(q.sharpness, p.sharpness);
+  }
+  ASSERT_EQ(back.GetColorPoints().size(), tf.GetColorPoints().size());
+  for (std::size_t i = 0; i < tf.GetColorPoints().size(); ++i)
+  {
+    const auto & p = tf.GetColorPoints()[i];
+    const auto & q = back.GetColorPoints()[i];
+    EXPECT_EQ(q.x, p.x);
+    EXPECT_EQ(q.r, p.r);
+    EXPECT_EQ(q.g, p.g);
+    EXPECT_EQ(q.b, p.b);
+    EXPECT_EQ(q.midpoint, p.midpoint);
+    EXPECT_EQ(q.sharpness, p.sharpness);
+  }
+  EXPECT_EQ(back.GetGradientOpacityPoints(), tf.GetGradientOpacityPoints());
+  EXPECT_TRUE(back.GetDisableGradientOpacity());
+  EXPECT_EQ(back.GetScalarOpacityUnitDistance(), 0.7209135890007019);
+  EXPECT_TRUE(back.GetShade());
+  EXPECT_EQ(back.GetLighting().ambient, 0.15);
+  EXPECT_EQ(back.GetLighting().diffuse, 0.8);
+  EXPECT_EQ(back.GetLighting().specular, 0.35);
+  EXPECT_EQ(back.GetLighting().specularPower, 27.5);
+  EXPECT_EQ(back.GetInterpolation(), TransferFunction::Interpolation::Nearest);
+  EXPECT_EQ(back.GetEffectiveRange()[0], -2048.5);
+  EXPECT_EQ(back.GetEffectiveRange()[1], 4000.0);
+  EXPECT_TRUE(back == tf);
+
+  // Writing what was read gives the same bytes: nothing drifts over repeated saves.
+  const std::string b = dir + "/b.vp.json";
+  back.WriteVolumePropertyJson(b);
+  EXPECT_EQ(ReadText(b), ReadText(a));
+  // Only the two files: no temporaries left.
+  EXPECT_EQ(Listing(dir), (std::set<std::string>{ "a.vp.json", "b.vp.json" }));
+
+  // Cubic exists in the schema (not in VTK 9.1): the file keeps it.
+  TransferFunction cubic = tf;
+  cubic.SetInterpolation(TransferFunction::Interpolation::Cubic);
+  cubic.WriteVolumePropertyJson(b);
+  EXPECT_EQ(TransferFunction::ReadVolumePropertyJson(b).GetInterpolation(), TransferFunction::Interpolation::Cubic);
+}
+
+TEST(TransferFunction, WrittenFileHasSlicerLayout)
+{
+  const std::string dir = Scratch("layout");
+  const std::string file = dir + "/x.vp.json";
+  Elaborate().WriteVolumePropertyJson(file);
+  const Json j = Json::parse(ReadText(file));
+  EXPECT_NE(j.at("@schema").get<std::string>().find(kSchemaName), std::string::npos);
+  const Json & vp = j.at("volumeProperties").at(0);
+  EXPECT_EQ(vp.at("effectiveRange"), Json::array({ -2048.5, 4000.0 }));
+  EXPECT_EQ(vp.at("interpolationType"), "nearest");
+  const Json & c = vp.at("components").at(0);
+  EXPECT_EQ(c.at("scalarOpacity").at("points").size(), 5u);
+  EXPECT_EQ(c.at("scalarOpacity").at("points").at(1).at("x"), 100.125);
+  EXPECT_EQ(c.at("scalarOpacity").at("points").at(1).at("sharpness"), 0.3);
+  EXPECT_EQ(c.at("rgbTransferFunction").at("points").at(1).at("color"), Json::array({ 0.6, 0.1, 1.0 / 7.0 }));
+  EXPECT_EQ(c.at("gradientOpacity").at("points").size(), 3u);
+  EXPECT_EQ(c.at("disableGradientOpacity"), true);
+  EXPECT_EQ(c.at("lighting").at("specularPower"), 27.5);
+
+  // No gradient opacity: no gradientOpacity key (Slicer then uses none).
+  TransferFunction::Ramp(0.0, 1.0).WriteVolumePropertyJson(file);
+  EXPECT_FALSE(Json::parse(ReadText(file)).at("volumeProperties").at(0).at("components").at(0).contains(
+    "gradientOpacity"));
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+TEST(TransferFunction, VtkRoundTripIsIdentity)
+{
+  TransferFunction tf = Elaborate();
+  // vtkVolumeProperty carries no effective range: the identity holds for the default one (the nodes' span).
+  TransferFunction spanRange = tf;
+  spanRange.SetEffectiveRange(-1024.0, 3071.0);
+  vtkSmartPointer<vtkVolumeProperty> p = spanRange.ToVolumeProperty();
+  EXPECT_TRUE(TransferFunction::FromVolumeProperty(p) == spanRange);
+
+  // What VTK holds, number by number.
+  EXPECT_EQ(p->GetScalarOpacity()->GetSize(), 5);
+  double node[6];
+  p->GetScalarOpacity()->GetNodeValue(2, node);
+  EXPECT_EQ(node[0], 400.0 / 3.0 + 200.0);
+  EXPECT_EQ(node[1], 1.0 / 3.0);
+  EXPECT_EQ(node[2], 0.7);
+  EXPECT_EQ(node[3], 0.9);
+  p->GetRGBTransferFunction()->GetNodeValue(1, node);
+  EXPECT_EQ(node[0], 150.0);
+  EXPECT_EQ(node[3], 1.0 / 7.0);
+  EXPECT_EQ(node[4], 0.35);
+  EXPECT_EQ(node[5], 0.5);
+  EXPECT_TRUE(p->HasGradientOpacity());
+  EXPECT_EQ(p->GetStoredGradientOpacity()->GetSize(), 3);
+  EXPECT_EQ(p->GetDisableGradientOpacity(), 1);
+  EXPECT_EQ(p->GetScalarOpacityUnitDistance(), 0.7209135890007019);
+  EXPECT_EQ(p->GetShade(), 1);
+  EXPECT_EQ(p->GetAmbient(), 0.15);
+  EXPECT_EQ(p->GetDiffuse(), 0.8);
+  EXPECT_EQ(p->GetSpecular(), 0.35);
+  EXPECT_EQ(p->GetSpecularPower(), 27.5);
+  EXPECT_EQ(p->GetInterpolationType(), VTK_NEAREST_INTERPOLATION);
+
+  // Without a gradient function, linear interpolation, shading off.
+  const TransferFunction ramp = TransferFunction::Ramp(10.0, 20.0, 0.5, 0.2, 0.4, 0.6);
+  vtkSmartPointer<vtkVolumeProperty> rp = ramp.ToVolumeProperty();
+  EXPECT_FALSE(rp->HasGradientOpacity());
+  EXPECT_EQ(rp->GetInterpolationType(), VTK_LINEAR_INTERPOLATION);
+  EXPECT_TRUE(TransferFunction::FromVolumeProperty(rp) == ramp);
+
+  // VTK 9.1 has no cubic sampling: it becomes linear there (the one documented loss).
+  tf.SetInterpolation(TransferFunction::Interpolation::Cubic);
+  EXPECT_EQ(tf.ToVolumeProperty()->GetInterpolationType(), VTK_LINEAR_INTERPOLATION);
+}
+
+TEST(TransferFunction, FromVolumePropertyReadsGreyAndRejectsInvalid)
+{
+  vtkNew<vtkVolumeProperty> p;
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(0.0, 0.0);
+  opacity->AddPoint(100.0, 0.5, 0.3, 0.2);
+  vtkNew<vtkPiecewiseFunction> grey;
+  grey->AddPoint(0.0, 0.25);
+  grey->AddPoint(100.0, 0.75);
+  p->SetScalarOpacity(opacity);
+  p->SetColor(grey);
+  const TransferFunction tf = TransferFunction::FromVolumeProperty(p);
+  ASSERT_EQ(tf.GetColorPoints().size(), 2u);
+  EXPECT_EQ(tf.GetColorPoints()[1].r, 0.75);
+  EXPECT_EQ(tf.GetColorPoints()[1].g, 0.75);
+  EXPECT_EQ(tf.GetColorPoints()[1].b, 0.75);
+  EXPECT_EQ(tf.GetScalarOpacityPoints()[1].midpoint, 0.3);
+  EXPECT_EQ(tf.GetScalarOpacityPoints()[1].sharpness, 0.2);
+  EXPECT_TRUE(tf.GetGradientOpacityPoints().empty());
+
+  opacity->AddPoint(50.0, 2.0); // VTK accepts it; a transfer function does not
+  try
+  {
+    TransferFunction::FromVolumeProperty(p);
+    FAIL() << "an opacity of 2 was accepted";
+  }
+  catch (const obscura::Error & e)
+  {
+    EXPECT_STREQ(e.what(), "vtkVolumeProperty: scalarOpacity.points[1].y is 2.0, outside [0,1]");
+  }
+  EXPECT_THROW(TransferFunction::FromVolumeProperty(nullptr), obscura::Error);
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+TEST(TransferFunction, ClassificationEqualsVtkEvaluation)
+{
+  TransferFunction tf = Elaborate();
+  tf.SetDisableGradientOpacity(false);
+  vtkSmartPointer<vtkVolumeProperty> p = tf.ToVolumeProperty();
+  vtkPiecewiseFunction * opacity = p->GetScalarOpacity();
+  vtkColorTransferFunction * color = p->GetRGBTransferFunction();
+  vtkPiecewiseFunction * gradient = p->GetStoredGradientOpacity();
+
+  // Over [-1024, 3071] with 4096 entries the nodes are the integers: the integer control points are table nodes,
+  // and the table is VTK's value there bit for bit.
+  const Classification c = tf.BuildClassification(-1024.0, 3071.0, 4096);
+  ASSERT_EQ(c.Size(), 4096u);
+  ASSERT_EQ(c.rgb.size(), 3u * 4096u);
+  EXPECT_EQ(c.unitDistance, tf.GetScalarOpacityUnitDistance());
+  for (std::size_t i = 0; i < c.Size(); ++i)
+  {
+    const double x = Node(c, i);
+    ASSERT_EQ(x, -1024.0 + static_cast<double>(i));
+    ASSERT_EQ(c.opacity[i], static_cast<float>(opacity->GetValue(x))) << "x = " << x;
+    double rgb[3];
+    color->GetColor(x, rgb);
+    for (int k = 0; k < 3; ++k)
+      ASSERT_EQ(c.rgb[3 * i + k], static_cast<float>(rgb[k])) << "x = " << x << " channel " << k;
+  }
+  // At the control points the table holds the node values themselves.
+  EXPECT_EQ(c.opacity[c.ScalarIndex(-1024.0)], 0.0f);
+  EXPECT_EQ(c.opacity[c.ScalarIndex(1500.0)], 0.8f);
+  EXPECT_EQ(c.opacity[c.ScalarIndex(3071.0)], 0.75f);
+  EXPECT_EQ(c.rgb[3 * c.ScalarIndex(700.0) + 0], 0.95f);
+  EXPECT_EQ(c.rgb[3 * c.ScalarIndex(700.0) + 1], 0.9f);
+  EXPECT_EQ(c.rgb[3 * c.ScalarIndex(700.0) + 2], 0.8f);
+  EXPECT_EQ(c.rgb[3 * c.ScalarIndex(150.0) + 2], static_cast<float>(1.0 / 7.0));
+
+  // Arbitrary sample points: the lookup lands on the nearest node, whose value is VTK's value there (to float
+  // rounding: VTK may round a non-integer node position differently).
+  const Classification d = tf.BuildClassification(-1000.5, 2999.25, 1000);
+  const double step = (d.scalarMax - d.scalarMin) / 999.0;
+  for (double s = -1200.0; s < 3200.0; s += 7.31)
+  {
+    const std::size_t i = d.ScalarIndex(s);
+    const double x = Node(d, i);
+    const double clamped = std::min(std::max(s, d.scalarMin), d.scalarMax);
+    ASSERT_LE(std::abs(clamped - x), 0.5 * step + 1e-9) << "s = " << s;
+    ASSERT_FLOAT_EQ(d.opacity[i], static_cast<float>(opacity->GetValue(x))) << "s = " << s;
+    ASSERT_FLOAT_EQ(d.rgb[3 * i + 1], static_cast<float>(color->GetGreenValue(x))) << "s = " << s;
+  }
+  // Outside the nodes VTK clamps to the end values, and so does the table.
+  const Classification wide = tf.BuildClassification(-5000.0, 5000.0, 101);
+  EXPECT_EQ(wide.opacity.front(), 0.0f);
+  EXPECT_EQ(wide.opacity.back(), 0.75f);
+
+  // The gradient table spans [0, last gradient node] and equals VTK's gradient function there.
+  ASSERT_TRUE(c.UsesGradient());
+  EXPECT_EQ(c.gradientMax, 900.0);
+  ASSERT_EQ(c.gradientOpacity.size(), 4096u);
+  for (std::size_t i = 0; i < c.gradientOpacity.size(); ++i)
+  {
+    const double g = static_cast<double>(i) * 900.0 / 4095.0;
+    ASSERT_FLOAT_EQ(c.gradientOpacity[i], static_cast<float>(gradient->GetValue(g))) << "g = " << g;
+  }
+  EXPECT_EQ(c.gradientOpacity.front(), 0.0f);
+  EXPECT_EQ(c.gradientOpacity.back(), 1.0f);
+  EXPECT_EQ(c.GradientIndex(1e6), 4095u);
+
+  EXPECT_THROW(tf.BuildClassification(5.0, 5.0), obscura::Error);
+  EXPECT_THROW(tf.BuildClassification(0.0, 1.0, 1), obscura::Error);
+  EXPECT_THROW(tf.BuildClassification(0.0, std::nan("")), obscura::Error);
+}
+
+TEST(TransferFunction, UsesGradientOnlyWhenItChangesSomething)
+{
+  TransferFunction tf = TransferFunction::Ramp(0.0, 100.0);
+  EXPECT_FALSE(tf.UsesGradient());
+  EXPECT_FALSE(tf.BuildClassification(0.0, 100.0).UsesGradient());
+  tf.SetGradientOpacityPoints({ { 0.0, 1.0 }, { 255.0, 1.0 } }); // VTK's default: constant 1
+  EXPECT_FALSE(tf.UsesGradient());
+  EXPECT_FALSE(tf.BuildClassification(0.0, 100.0).UsesGradient());
+  tf.SetGradientOpacityPoints({ { 0.0, 0.0 }, { 50.0, 1.0 } });
+  EXPECT_TRUE(tf.UsesGradient());
+  EXPECT_TRUE(tf.BuildClassification(0.0, 100.0).UsesGradient());
+  tf.SetDisableGradientOpacity(true);
+  EXPECT_FALSE(tf.UsesGradient());
+  EXPECT_FALSE(tf.BuildClassification(0.0, 100.0).UsesGradient());
+}
+
+TEST(TransferFunction, FullyTransparentIsDetected)
+{
+  const TransferFunction ramp = TransferFunction::Ramp(1000.0, 2000.0, 0.9);
+  EXPECT_TRUE(ramp.BuildClassification(0.0, 500.0).FullyTransparent());  // data entirely below the ramp
+  EXPECT_FALSE(ramp.BuildClassification(0.0, 1500.0).FullyTransparent());
+
+  TransferFunction zero = TransferFunction::Ramp(0.0, 10.0);
+  zero.SetScalarOpacityPoints({ { 0.0, 0.0 }, { 10.0, 0.0 } });
+  EXPECT_TRUE(zero.BuildClassification(-100.0, 100.0).FullyTransparent());
+
+  // A gradient opacity of 0 everywhere makes scalar * gradient 0 everywhere.
+  TransferFunction noGradient = TransferFunction::Ramp(0.0, 10.0);
+  noGradient.SetGradientOpacityPoints({ { 0.0, 0.0 }, { 100.0, 0.0 } });
+  EXPECT_TRUE(noGradient.BuildClassification(0.0, 10.0).FullyTransparent());
+}
+
+TEST(TransferFunction, RampValues)
+{
+  const TransferFunction grey = TransferFunction::Ramp(100.0, 200.0, 0.8);
+  const Classification c = grey.BuildClassification(0.0, 300.0, 301); // nodes at the integers
+  EXPECT_EQ(c.opacity[50], 0.0f);
+  EXPECT_FLOAT_EQ(c.opacity[150], 0.4f);
+  EXPECT_FLOAT_EQ(c.opacity[200], 0.8f);
+  EXPECT_FLOAT_EQ(c.opacity[300], 0.8f);
+  EXPECT_FLOAT_EQ(c.rgb[3 * 150], 0.5f);
+  EXPECT_FLOAT_EQ(c.rgb[3 * 175 + 2], 0.75f);
+  EXPECT_EQ(grey.GetEffectiveRange(), (std::array<double, 2>{ 100.0, 200.0 }));
+
+  const TransferFunction red = TransferFunction::Ramp(100.0, 200.0, 1.0, 1.0, 0.0, 0.0);
+  const Classification r = red.BuildClassification(0.0, 300.0, 301);
+  EXPECT_EQ(r.rgb[3 * 40], 1.0f);
+  EXPECT_EQ(r.rgb[3 * 250 + 1], 0.0f);
+  EXPECT_FLOAT_EQ(r.opacity[125], 0.25f);
+
+  EXPECT_THROW(TransferFunction::Ramp(5.0, 5.0), obscura::Error);
+  EXPECT_THROW(TransferFunction::Ramp(0.0, 1.0, 1.5), obscura::Error);
+}
+
+TEST(TransferFunction, SettersRejectAndKeepTheOldValue)
+{
+  TransferFunction tf = TransferFunction::Ramp(0.0, 1.0);
+  const TransferFunction before = tf;
+  try
+  {
+    tf.SetScalarOpacityPoints({ { 0.0, 0.0 }, { 1.0, 0.5 }, { 1.0, 0.7 } });
+    FAIL() << "equal x accepted";
+  }
+  catch (const obscura::Error & e)
+  {
+    EXPECT_STREQ(e.what(),
+                 "TransferFunction: scalarOpacity.points[2].x is 1.0, not above points[1].x = 1.0 (x must increase)");
+  }
+  EXPECT_THROW(tf.SetScalarOpacityPoints({}), obscura::Error);
+  EXPECT_THROW(tf.SetColorPoints({ { 0.0, 0.5, -0.1, 0.5 } }), obscura::Error);
+  EXPECT_THROW(tf.SetGradientOpacityPoints({ { 0.0, 0.5, 1.5, 0.0 } }), obscura::Error); // midpoint
+  EXPECT_THROW(tf.SetScalarOpacityUnitDistance(0.0), obscura::Error);
+  EXPECT_THROW(tf.SetScalarOpacityUnitDistance(-1.0), obscura::Error);
+  EXPECT_THROW(tf.SetLighting({ 0.1, 1.2, 0.2, 10.0 }), obscura::Error);
+  EXPECT_THROW(tf.SetEffectiveRange(2.0, 1.0), obscura::Error);
+  EXPECT_TRUE(tf == before);
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+TEST(TransferFunction, OpacityCorrectionClosedFormAndLimits)
+{
+  // 1 - (1 - a)^(d/u) for ordinary values.
+  for (double a : { 0.01, 0.1, 0.5, 0.9, 0.999 })
+    for (double ratio : { 0.125, 0.5, 1.0, 2.0, 3.7 })
+    {
+      const double unit = 0.72;
+      EXPECT_NEAR(Classification::OpacityForStep(a, ratio * unit, unit), 1.0 - std::pow(1.0 - a, ratio), 1e-15)
+        << "a = " << a << " d/u = " << ratio;
+    }
+  // Limits.
+  EXPECT_EQ(Classification::OpacityForStep(0.0, 2.0, 1.0), 0.0);
+  EXPECT_EQ(Classification::OpacityForStep(1.0, 0.01, 1.0), 1.0);
+  EXPECT_EQ(Classification::OpacityForStep(0.4, 0.0, 1.0), 0.0);
+  for (double a : { 1e-9, 0.3, 0.77, 0.999999 })
+    EXPECT_DOUBLE_EQ(Classification::OpacityForStep(a, 1.5, 1.5), a) << "d = unit must give a back";
+  // Two half steps compose to one full step: (1 - a_half)^2 = 1 - a.
+  const double half = Classification::OpacityForStep(0.6, 0.5, 1.0);
+  EXPECT_NEAR(1.0 - (1.0 - half) * (1.0 - half), 0.6, 1e-15);
+
+  // Tiny opacity: 1 - (1 - a)^2 = 2a - a^2 exactly; log1p/expm1 keep full relative precision where the naive
+  // formula loses about 4 of its 16 digits to the cancellation in 1 - (1 - a).
+  const double a = 1e-12;
+  const double exact = 2.0 * a - a * a;
+  const double corrected = Classification::OpacityForStep(a, 2.0, 1.0);
+  EXPECT_LE(std::abs(corrected - exact), 1e-15 * exact);
+  const double naive = 1.0 - std::pow(1.0 - a, 2.0);
+  EXPECT_GT(std::abs(naive - exact), 1e-6 * exact) << "naive formula unexpectedly exact: the test lost its point";
+
+  // The table version applies the same correction per entry.
+  const TransferFunction ramp = TransferFunction::Ramp(0.0, 1.0, 0.5);
+  Classification c = ramp.BuildClassification(0.0, 1.0, 11);
+  c.unitDistance = 2.0;
+  const std::vector<double> t = c.OpacityTableForStep(0.5);
+  ASSERT_EQ(t.size(), c.Size());
+  for (std::size_t i = 0; i < t.size(); ++i)
+    EXPECT_NEAR(t[i], 1.0 - std::pow(1.0 - static_cast<double>(c.opacity[i]), 0.25), 1e-15);
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+TEST(TransferFunction, PresetsLoadAndValidateAgainstSlicerSchema)
+{
+  const std::vector<std::string> names = TransferFunction::PresetNames();
+  for (const char * expected : { "CT-Angio", "CT-Bone", "CT-Bone-Gradient", "MR-Brain", "MRA-Vessels" })
+    EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected << " missing";
+  EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));
+
+  const bool validate = HaveJsonSchema();
+  const std::string dir = Scratch("presets");
+  std::vector<std::string> files;
+  for (const std::string & name : names)
+  {
+    SCOPED_TRACE(name);
+    const TransferFunction tf = TransferFunction::Preset(name);
+    EXPECT_TRUE(TransferFunction::FromVolumeProperty(tf.ToVolumeProperty()) == tf);
+    const std::string file = dir + "/" + name + ".vp.json";
+    tf.WriteVolumePropertyJson(file);
+    EXPECT_TRUE(TransferFunction::ReadVolumePropertyJson(file) == tf);
+    files.push_back(file);                                                            // what Obscura writes
+    files.push_back(TransferFunction::PresetDirectory() + "/" + name + ".vp.json"); // what it ships
+  }
+  // Elaborate() exercises every key the writer can produce, gradient opacity included.
+  files.push_back(dir + "/elaborate.vp.json");
+  Elaborate().WriteVolumePropertyJson(files.back());
+  if (!validate)
+    GTEST_SKIP() << "python3 jsonschema not installed: presets loaded, schema validation skipped";
+  for (const std::string & schema : Schemas())
+  {
+    EXPECT_EQ(SchemaProblem(files, schema), "") << schema;
+    // The validator does run: a colour of 1.5 is refused.
+    Json bad = Json::parse(ReadText(files.back()));
+    bad["volumeProperties"][0]["components"][0]["rgbTransferFunction"]["points"][0]["color"][0] = 1.5;
+    WriteText(dir + "/invalid.json", bad.dump());
+    EXPECT_NE(SchemaProblem({ dir + "/invalid.json" }, schema), "") << schema;
+  }
+}
+
+TEST(TransferFunction, PresetsShowWhatTheyAreFor)
+{
+  // Opacity at a value, from a table whose nodes are the integers.
+  auto opacityAt = [](const std::string & preset, double lo, double hi, double s) {
+    const Classification c =
+      TransferFunction::Preset(preset).BuildClassification(lo, hi, static_cast<std::size_t>(hi - lo) + 1);
+    return c.opacity[c.ScalarIndex(s)];
+  };
+  // CT in HU: air, fat, water and soft tissue transparent; cortical bone dense.
+  EXPECT_EQ(opacityAt("CT-Bone", -1024.0, 3071.0, -1000.0), 0.0f);
+  EXPECT_EQ(opacityAt("CT-Bone", -1024.0, 3071.0, 40.0), 0.0f);
+  EXPECT_GT(opacityAt("CT-Bone", -1024.0, 3071.0, 1000.0), 0.75f);
+  // CT angiography: soft tissue transparent, contrast vessels (300 HU) opaque; CT_AVM.nii.gz spans 0..563 HU.
+  EXPECT_EQ(opacityAt("CT-Angio", -1024.0, 3071.0, 40.0), 0.0f);
+  EXPECT_GT(opacityAt("CT-Angio", -1024.0, 3071.0, 300.0), 0.7f);
+  EXPECT_FALSE(TransferFunction::Preset("CT-Angio").BuildClassification(0.0, 255 * 2.208627462387085).FullyTransparent());
+  // T1 templates (0..255): background and CSF transparent, grey and white matter visible, scalp fat transparent.
+  EXPECT_EQ(opacityAt("MR-Brain", 0.0, 255.0, 0.0), 0.0f);
+  EXPECT_EQ(opacityAt("MR-Brain", 0.0, 255.0, 30.0), 0.0f);
+  EXPECT_GT(opacityAt("MR-Brain", 0.0, 255.0, 80.0), 0.3f);
+  EXPECT_GT(opacityAt("MR-Brain", 0.0, 255.0, 110.0), 0.6f);
+  EXPECT_EQ(opacityAt("MR-Brain", 0.0, 255.0, 200.0), 0.0f);
+  // MRA: only the highest intensities matter.
+  EXPECT_EQ(opacityAt("MRA-Vessels", 0.0, 255.0, 6.0), 0.0f);
+  EXPECT_EQ(opacityAt("MRA-Vessels", 0.0, 255.0, 60.0), 0.0f);
+  EXPECT_GT(opacityAt("MRA-Vessels", 0.0, 255.0, 220.0), 0.7f);
+  // The 2D preset: same scalar opacity as CT-Bone, suppressed where the gradient is small.
+  const TransferFunction g = TransferFunction::Preset("CT-Bone-Gradient");
+  EXPECT_TRUE(g.UsesGradient());
+  EXPECT_FALSE(TransferFunction::Preset("CT-Bone").UsesGradient());
+  EXPECT_EQ(g.GetScalarOpacityPoints(), TransferFunction::Preset("CT-Bone").GetScalarOpacityPoints());
+  const Classification c = g.BuildClassification(-1024.0, 3071.0);
+  EXPECT_EQ(c.gradientOpacity[c.GradientIndex(10.0)], 0.0f);
+  EXPECT_EQ(c.gradientOpacity[c.GradientIndex(1000.0)], 1.0f);
+
+  try
+  {
+    TransferFunction::Preset("No-Such-Preset");
+    FAIL() << "unknown preset accepted";
+  }
+  catch (const obscura::Error & e)
+  {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("Preset: no preset \"No-Such-Preset\"", 0), 0u) << what;
+    EXPECT_NE(what.find("CT-Bone"), std::string::npos) << what;
+  }
+  EXPECT_THROW(TransferFunction::Preset("../Presets/CT-Bone"), obscura::Error);
+}
+
+TEST(TransferFunction, ColorMapsAreWellFormed)
+{
+  for (const char * name : { "viridis", "cool-warm" })
+  {
+    SCOPED_TRACE(name);
+    std::ifstream in(std::string(OBSCURA_RESOURCES_DIR) + "/ColorMaps/" + name + ".csv");
+    ASSERT_TRUE(in.good());
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line, "value,r,g,b");
+    std::vector<double> values;
+    while (std::getline(in, line))
+    {
+      std::stringstream s(line);
+      double v[4];
+      char comma;
+      s >> v[0] >> comma >> v[1] >> comma >> v[2] >> comma >> v[3];
+      ASSERT_FALSE(s.fail()) << line;
+      for (int k = 1; k < 4; ++k)
+        EXPECT_TRUE(v[k] >= 0.0 && v[k] <= 1.0) << line;
+      values.push_back(v[0]);
+    }
+    ASSERT_GE(values.size(), 2u);
+    EXPECT_EQ(values.front(), 0.0);
+    EXPECT_EQ(values.back(), 1.0);
+    EXPECT_TRUE(std::is_sorted(values.begin(), values.end()));
+    EXPECT_EQ(std::adjacent_find(values.begin(), values.end()), values.end());
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+/** Writes a valid file, lets `mutate` break it, reads it and returns the error message ("" when none). */
+std::string ReadError(const std::string & file, const std::function<void(Json &)> & mutate)
+{
+  TransferFunction::Ramp(0.0, 100.0, 0.5).WriteVolumePropertyJson(file);
+  Json j = Json::parse(ReadText(file));
+  mutate(j);
+  WriteText(file, j.dump(1));
+  try
+  {
+    TransferFunction::ReadVolumePropertyJson(file);
+  }
+  catch (const obscura::Error & e)
+  {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(TransferFunction, BadFilesThrowNamingFileAndProblem)
+{
+  const std::string file = Scratch("bad") + "/bad.vp.json";
+  const std::string c = "volumeProperties[0].components[0].";
+  auto component = [](Json & j) -> Json & { return j["volumeProperties"][0]["components"][0]; };
+  const std::vector<std::pair<std::function<void(Json &)>, std::string>> cases = {
+    { [](Json & j) { j.erase("volumeProperties"); }, "volumeProperties is missing" },
+    { [](Json & j) { j["volumeProperties"] = Json::object(); }, "volumeProperties is {}, expected an array" },
+    { [](Json & j) { j["volumeProperties"] = Json::array(); }, "volumeProperties is empty" },
+    { [](Json & j) { j["@schema"] = "https://example.org/other-schema.json"; }, "@schema is" },
+    { [](Json & j) { j["volumeProperties"][0]["components"] = Json::array(); },
+      "volumeProperties[0].components is empty" },
+    { [&](Json & j) { component(j)["scalarOpacity"]["points"][1]["y"] = 1.7; },
+      c + "scalarOpacity.points[1].y is 1.7, outside [0,1]" },
+    { [&](Json & j) { component(j)["scalarOpacity"]["points"][1]["x"] = -5.0; },
+      c + "scalarOpacity.points[1].x is -5.0, not above points[0].x = 0.0 (x must increase)" },
+    { [&](Json & j) { component(j)["scalarOpacity"]["points"] = Json::array(); },
+      c + "scalarOpacity.points is empty" },
+    { [&](Json & j) { component(j).erase("scalarOpacity"); }, c + "scalarOpacity is missing" },
+    { [&](Json & j) { component(j)["scalarOpacity"]["points"][0]["x"] = "abc"; },
+      c + "scalarOpacity.points[0].x is \"abc\", expected a number" },
+    { [&](Json & j) { component(j)["scalarOpacity"]["points"][0].erase("midpoint"); },
+      c + "scalarOpacity.points[0].midpoint is missing" },
+    { [&](Json & j) { component(j)["scalarOpacity"]["points"] = 3; },
+      c + "scalarOpacity.points is 3, expected an array" },
+    { [&](Json & j) { component(j)["shade"] = "yes"; }, c + "shade is \"yes\", expected true or false" },
+    { [&](Json & j) { component(j)["rgbTransferFunction"]["points"][0]["color"][1] = 1.2; },
+      c + "rgbTransferFunction.points[0].color[1] is 1.2, outside [0,1]" },
+    { [&](Json & j) { component(j)["rgbTransferFunction"]["points"][0]["color"] = Json::array({ 0.5, 0.5 }); },
+      c + "rgbTransferFunction.points[0].color has 2 entries, expected 3 (r, g, b)" },
+    { [&](Json & j) { component(j)["scalarOpacityUnitDistance"] = -1.0; },
+      c + "scalarOpacityUnitDistance is -1.0, expected a positive number of mm" },
+    { [&](Json & j) { component(j)["gradientOpacity"] = { { "points", Json::array({ Json{ { "x", 0.0 } } }) } }; },
+      c + "gradientOpacity.points[0].y is missing" },
+    { [&](Json & j) { component(j)["lighting"].erase("ambient"); }, c + "lighting.ambient is missing" },
+    { [](Json & j) { j["volumeProperties"][0]["interpolationType"] = "bicubic"; },
+      "volumeProperties[0].interpolationType is \"bicubic\", expected \"nearest\", \"linear\" or \"cubic\"" },
+    { [](Json & j) { j["volumeProperties"][0]["effectiveRange"] = Json::array({ 1.0 }); },
+      "volumeProperties[0].effectiveRange has 1 entries, expected 2" },
+  };
+  for (const auto & [mutate, problem] : cases)
+  {
+    const std::string what = ReadError(file, mutate);
+    SCOPED_TRACE(what);
+    EXPECT_EQ(what.rfind(file + ": " + problem, 0), 0u) << "expected: " << file << ": " << problem;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << "not one line";
+  }
+
+  // Not JSON at all, and not there at all.
+  WriteText(file, "{ \"@schema\": nope");
+  try
+  {
+    TransferFunction::ReadVolumePropertyJson(file);
+    FAIL() << "garbage accepted";
+  }
+  catch (const obscura::Error & e)
+  {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind(file + ": is not valid JSON: parse error at line 1", 0), 0u) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+  const std::string missing = file + ".absent";
+  try
+  {
+    TransferFunction::ReadVolumePropertyJson(missing);
+    FAIL() << "absent file accepted";
+  }
+  catch (const obscura::Error & e)
+  {
+    EXPECT_STREQ(e.what(), (missing + ": cannot be opened: No such file or directory").c_str());
+  }
+}
+
+TEST(TransferFunction, FailedWriteLeavesNothingBehind)
+{
+  const std::string dir = Scratch("unwritable");
+  const TransferFunction tf = TransferFunction::Ramp(0.0, 1.0);
+
+  // A directory that does not exist.
+  const std::string nowhere = dir + "/no/such/dir/x.vp.json";
+  try
+  {
+    tf.WriteVolumePropertyJson(nowhere);
+    FAIL() << "wrote into a missing directory";
+  }
+  catch (const obscura::Error & e)
+  {
+    EXPECT_STREQ(e.what(), (nowhere + ": cannot be written: No such file or directory").c_str());
+  }
+
+  // The target is a directory: the temporary is written, the rename fails, and the temporary must go.
+  const std::string target = dir + "/occupied.vp.json";
+  fs::create_directories(target + "/inside");
+  const std::set<std::string> before = Listing(dir);
+  try
+  {
+    tf.WriteVolumePropertyJson(target);
+    FAIL() << "replaced a directory";
+  }
+  catch (const obscura::Error & e)
+  {
+    EXPECT_EQ(std::string(e.what()).rfind(target + ": cannot be renamed into place: ", 0), 0u) << e.what();
+  }
+  EXPECT_EQ(Listing(dir), before);
+
+  // A read-only directory (root ignores permissions, so only checked for other users).
+  const std::string ro = dir + "/readonly";
+  fs::create_directories(ro);
+  ::chmod(ro.c_str(), 0555);
+  if (::geteuid() != 0)
+  {
+    EXPECT_THROW(tf.WriteVolumePropertyJson(ro + "/x.vp.json"), obscura::Error);
+    EXPECT_TRUE(Listing(ro).empty());
+  }
+  ::chmod(ro.c_str(), 0755);
+}
+} // namespace
