@@ -67,6 +67,7 @@ Module::RegisterOutput(const std::string & path)
 int
 Module::Fail(int code, const std::string & message)
 {
+  m_Progress.Abort();
   std::cout.flush();
   std::cerr << m_Name << ": error: " << OneLine(message) << std::endl;
   m_Outputs.reset();

@@ -82,6 +82,17 @@ ProgressReporter::End()
   this->EndLocked();
 }
 
+void
+ProgressReporter::Abort()
+{
+  const std::lock_guard<std::mutex> lock(m_Mutex);
+  if (m_Running && m_Bar)
+  {
+    *m_Bar << std::endl;
+  }
+  m_Running = false;
+}
+
 ProgressReporter::StageTimeList
 ProgressReporter::StageTimes() const
 {

@@ -47,6 +47,11 @@ public:
   void
   End();
 
+  /** Stops the running stage because the run failed: no filter-end (the stage did not finish) and no time
+   * recorded; the terminal bar's line is closed so that the error message starts a line of its own. */
+  void
+  Abort();
+
   /** The stages ended so far and their wall times. */
   StageTimeList
   StageTimes() const;

@@ -257,6 +257,22 @@ TEST(ProgressReporter, RecordsStageTimesInOrder)
   EXPECT_NE(out.str().find("<filter-end><filter-name>First</filter-name>"), std::string::npos);
 }
 
+TEST(ProgressReporter, AbortEndsNothing)
+{
+  std::ostringstream out;
+  std::ostringstream bar;
+  obscura::ProgressReporter progress(out, &bar);
+  progress.Start("Failing");
+  progress.Update(0.5);
+  progress.Abort();
+  progress.Update(0.9); // after Abort nothing runs
+  EXPECT_EQ(out.str().find("<filter-end>"), std::string::npos);
+  EXPECT_EQ(Lines(out.str()).size(), 2u);
+  EXPECT_TRUE(progress.StageTimes().empty());
+  EXPECT_EQ(bar.str().back(), '\n') << "the bar's line stays open";
+  EXPECT_NE(bar.str().find("Failing [####################....................] 50%"), std::string::npos) << bar.str();
+}
+
 TEST(ProgressReporter, ForwardsItkProgressIntoASubRange)
 {
   std::ostringstream out;
