@@ -219,8 +219,14 @@ class Run:
     def arguments(self, values=None, positional_only=False):
         """Positional parameters by index, then `--longflag value` (a bare switch for a true boolean)."""
         values = self.values if values is None else values
-        indexed = sorted((p for p in self.module.parameters if p.index is not None and p.name in values),
-                         key=lambda p: p.index)
+        indexed = sorted((p for p in self.module.parameters if p.index is not None), key=lambda p: p.index)
+        while indexed and indexed[-1].name not in values:
+            indexed.pop()  # trailing optional positionals may be left out, the others may not
+        for p in indexed:
+            if p.name not in values:
+                raise AssertionError("%s: positional parameter %s has no value a host could pass; give one in %s"
+                                     % (self.module.name, p.name,
+                                        os.path.join(DATA, self.module.name + ".fixtures.json")))
         args = [values[p.name] for p in indexed]
         if not positional_only:
             for p in self.module.parameters:
