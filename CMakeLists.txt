@@ -16,8 +16,13 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 find_package(ITK 5.2 REQUIRED COMPONENTS
   ITKCommon ITKIOImageBase ITKIONRRD ITKIONIFTI ITKIOMeta ITKIOGDCM ITKImageGrid ITKImageFunction ITKImageIntensity)
 include(${ITK_USE_FILE})
+# Debian's VTK exports rendering targets that name X11, OpenGL and GLEW targets: find those first.
+find_package(X11 REQUIRED)
+find_package(OpenGL REQUIRED)
+find_package(GLEW REQUIRED)
 find_package(VTK 9.1 REQUIRED COMPONENTS
-  CommonCore CommonDataModel CommonMath CommonTransforms FiltersSources RenderingCore)
+  CommonCore CommonDataModel CommonMath CommonTransforms FiltersSources RenderingCore IOXML
+  RenderingVolume RenderingOpenGL2 RenderingVolumeOpenGL2)
 # Debian's OpenImageIOConfig.cmake names /usr/include/opencv4 even when OpenCV is absent; link the libraries
 # directly instead of pulling in OpenCV's headers for nothing.
 find_path(OIIO_INCLUDE_DIR OpenImageIO/imageio.h REQUIRED)

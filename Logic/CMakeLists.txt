@@ -23,5 +23,5 @@ target_compile_definitions(ObscuraTransferFunction PUBLIC OBSCURA_RESOURCES_DIR=
 
 obscura_library(ObscuraLogic ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ObscuraLogic PUBLIC ObscuraFilters ObscuraIO ObscuraTransferFunction
-  VTK::CommonCore VTK::CommonDataModel VTK::CommonMath VTK::CommonTransforms VTK::FiltersSources VTK::RenderingCore
+  VTK::CommonCore VTK::CommonDataModel VTK::CommonMath VTK::CommonTransforms VTK::FiltersSources VTK::RenderingCore VTK::IOXML
   ObscuraOIIO nlohmann_json::nlohmann_json)

@@ -13,9 +13,8 @@ void WriteRenderedImage(const std::vector<float> & rgba, int width, int height, 
   if (rgba.size() != std::size_t(width) * height * 4)
     throw Error(path, "image buffer does not match " + std::to_string(width) + "x" + std::to_string(height));
   std::vector<unsigned char> bytes(rgba.size());
-  std::transform(rgba.begin(), rgba.end(), bytes.begin(), [](float v) {
-    return static_cast<unsigned char>(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
-  });
+  for (std::size_t i = 0; i < rgba.size(); ++i)
+    bytes[i] = i % 4 == 3 ? 255 : static_cast<unsigned char>(std::lround(std::clamp(rgba[i], 0.0f, 1.0f) * 255.0f));
   const std::size_t slash = path.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
   const std::string name = slash == std::string::npos ? path : path.substr(slash + 1);

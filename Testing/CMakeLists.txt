@@ -40,3 +40,8 @@ foreach(_py ${_pytests})
   set_tests_properties(py.${_name} PROPERTIES ENVIRONMENT
     "OBSCURA_BIN=${CMAKE_BINARY_DIR}/bin;OBSCURA_SOURCE=${CMAKE_SOURCE_DIR};OBSCURA_SHARED=${OBSCURA_SHARED_DIR};OBSCURA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;OBSCURA_PYDICOM_DATA=${OBSCURA_PYDICOM_DATA};OBSCURA_ITK_DATA=${OBSCURA_ITK_DATA};OBSCURA_MRICRON_DATA=${OBSCURA_MRICRON_DATA}")
 endforeach()
+
+# Benchmarks are programs, never timed tests (./obscura bench runs them).
+add_executable(ObscuraBench Benchmarks/ObscuraBench.cxx)
+target_link_libraries(ObscuraBench PRIVATE ObscuraLogic VTK::RenderingVolume VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
+vtk_module_autoinit(TARGETS ObscuraBench MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)

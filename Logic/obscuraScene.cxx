@@ -1,0 +1,441 @@
+#include "obscuraScene.h"
+#include "obscuraError.h"
+#include "obscuraRenderedImage.h"
+#include "obscuraSegmentation.h"
+#include "obscuraTransferFunction.h"
+#include "obscuraVTKConversions.h"
+#include "obscuraViewpointSphere.h"
+#include "obscuraVisibilityRayCaster.h"
+#include "obscuraVolumeIO.h"
+#include "obscuraVolumeRenderer.h"
+#include "itkGradientImageFilter.h"
+#include "itkGradientMagnitudeImageFilter.h"
+#include "itkMinimumMaximumImageCalculator.h"
+#include <nlohmann/json.hpp>
+#include <vtkPolyData.h>
+#include <vtkXMLPolyDataWriter.h>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <unistd.h>
+
+namespace obscura
+{
+using json = nlohmann::json;
+
+namespace
+{
+std::string Resolve(const std::string & base, const std::string & p)
+{
+  if (p.empty() || p[0] == '/' || base.empty())
+    return p;
+  return base + "/" + p;
+}
+
+bool IsPresetName(const std::string & tf)
+{
+  return tf.find('/') == std::string::npos && tf.find(".json") == std::string::npos;
+}
+
+std::string Number(double v)
+{
+  std::ostringstream s;
+  s << std::setprecision(17) << v;
+  return s.str();
+}
+
+/** Writes with `write(tmp)` then renames onto `path`, so no half-written file ever carries the final name. */
+void WriteAtomically(const std::string & path, const std::function<bool(const std::string &)> & write)
+{
+  const std::size_t slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
+  const std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
+  const std::size_t dot = name.find_last_of('.');
+  const std::string tmp = dir + "." + name + ".tmp" + std::to_string(::getpid()) + (dot == std::string::npos ? "" : name.substr(dot));
+  if (!write(tmp) || std::rename(tmp.c_str(), path.c_str()) != 0)
+  {
+    std::remove(tmp.c_str());
+    throw Error(path, "cannot write");
+  }
+}
+} // namespace
+
+void Scene::Validate(const std::string & origin) const
+{
+  if (volume.empty())
+    throw Error(origin, "no input volume given");
+  if (!direction && !ViewpointSphere::IsValidCount(viewpoints))
+    throw Error(origin, "viewpoints must be 12, 42, 162, 642 or 2562, not " + std::to_string(viewpoints));
+  if (!direction && (viewpoint < 0 || viewpoint >= viewpoints))
+    throw Error(origin, "viewpoint " + std::to_string(viewpoint) + " is outside 0.." + std::to_string(viewpoints - 1));
+  if (direction && !(std::abs(direction->x) + std::abs(direction->y) + std::abs(direction->z) > 0.0))
+    throw Error(origin, "the view direction is the zero vector");
+  if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
+    throw Error(origin, "image size " + std::to_string(width) + "x" + std::to_string(height) + " is not in 1..16384");
+  if (sampleDistance < 0.0 || raySpacing < 0.0)
+    throw Error(origin, "sample distance and ray spacing must not be negative");
+  if ((maskFocus || outputs.segmentVisibility) && mask.empty())
+    throw Error(origin, "the mask focus effect and segment visibility need a mask");
+  if (contextOpacity < 0.0 || contextOpacity > 1.0)
+    throw Error(origin, "contextOpacity must be in [0, 1]");
+}
+
+Scene ReadScene(const std::string & path, const std::string & outputDirectory)
+{
+  std::ifstream in(path);
+  if (!in)
+    throw Error(path, "cannot open the scene file");
+  json j;
+  try
+  {
+    in >> j;
+  }
+  catch (const json::exception & e)
+  {
+    throw Error(path, std::string("is not valid JSON (") + e.what() + ")");
+  }
+  const std::size_t slash = path.find_last_of('/');
+  const std::string base = slash == std::string::npos ? "." : path.substr(0, slash);
+  Scene s;
+  try
+  {
+    s.name = j.value("name", s.name);
+    s.volume = Resolve(base, j.at("volume").get<std::string>());
+    s.series = j.value("series", "");
+    if (j.contains("mask"))
+    {
+      s.mask = Resolve(base, j["mask"].at("path").get<std::string>());
+      s.segments = j["mask"].value("segments", "");
+      s.contextOpacity = j["mask"].value("contextOpacity", s.contextOpacity);
+    }
+    s.transferFunction = j.value("transferFunction", s.transferFunction);
+    if (!IsPresetName(s.transferFunction))
+      s.transferFunction = Resolve(base, s.transferFunction);
+    if (j.contains("camera"))
+    {
+      const json & c = j["camera"];
+      s.viewpoints = c.value("viewpoints", s.viewpoints);
+      s.viewpoint = c.value("viewpoint", s.viewpoint);
+      if (c.contains("direction"))
+      {
+        const auto d = c["direction"].get<std::vector<double>>();
+        if (d.size() != 3)
+          throw Error(path, "camera.direction needs 3 numbers");
+        s.direction = glm::dvec3(d[0], d[1], d[2]);
+      }
+      s.perspective = c.value("projection", std::string("parallel")) == "perspective";
+    }
+    if (j.contains("render"))
+    {
+      const json & r = j["render"];
+      if (r.contains("size"))
+      {
+        const auto sz = r["size"].get<std::vector<int>>();
+        if (sz.size() != 2)
+          throw Error(path, "render.size needs 2 numbers");
+        s.width = sz[0];
+        s.height = sz[1];
+      }
+      s.sampleDistance = r.value("sampleDistance", s.sampleDistance);
+      if (r.contains("background"))
+      {
+        const auto b = r["background"].get<std::vector<double>>();
+        if (b.size() != 3)
+          throw Error(path, "render.background needs 3 numbers");
+        s.background = glm::dvec3(b[0], b[1], b[2]);
+      }
+    }
+    for (const std::string & e : j.value("effects", std::vector<std::string>{}))
+    {
+      if (e == "shading")
+        s.shading = true;
+      else if (e == "noShading")
+        s.shading = false;
+      else if (e == "mip")
+        s.mip = true;
+      else if (e == "maskFocus")
+        s.maskFocus = true;
+      else
+        throw Error(path, "unknown effect '" + e + "' (shading, noShading, mip, maskFocus)");
+    }
+    if (j.contains("ambientVolume"))
+      s.ambientVolume = Resolve(base, j["ambientVolume"].get<std::string>());
+    s.raySpacing = j.value("raySpacing", s.raySpacing);
+    if (j.contains("outputs"))
+    {
+      const json & o = j["outputs"];
+      const std::string outBase = outputDirectory.empty() ? base : outputDirectory;
+      auto out = [&](const char * key) { return o.contains(key) ? Resolve(outBase, o[key].get<std::string>()) : std::string(); };
+      s.outputs.image = out("image");
+      s.outputs.visibility = out("visibility");
+      s.outputs.viewpointSphere = out("viewpointSphere");
+      s.outputs.transferFunction = out("transferFunction");
+      s.outputs.report = out("report");
+      s.outputs.segmentVisibility = o.value("segmentVisibility", false);
+    }
+  }
+  catch (const json::exception & e)
+  {
+    throw Error(path, std::string("bad scene entry (") + e.what() + ")");
+  }
+  s.Validate(path);
+  return s;
+}
+
+std::vector<PlannedStage> PlanScene(const Scene & s, bool tfUsesGradient)
+{
+  const bool render = !s.outputs.image.empty();
+  const bool shading = render && !s.mip && s.shading.value_or(false);
+  const bool visibility = !s.outputs.visibility.empty() || s.outputs.segmentVisibility;
+  const bool mask = (render && s.maskFocus) || s.outputs.segmentVisibility;
+  const bool gradientVector = shading || (render && !s.mip && tfUsesGradient);
+  const bool gradientMagnitude = visibility && tfUsesGradient && !gradientVector;
+  auto stage = [](const char * name, bool run, const char * why, const char * whyNot) {
+    return PlannedStage{ name, run, run ? why : whyNot };
+  };
+  return {
+    stage("read volume", true, "every output needs the volume", ""),
+    stage("classify", render || visibility, "sample the transfer function for the volume's range", "no render and no visibility"),
+    stage("read mask", mask, "mask focus or segment visibility", "no output or effect uses a mask"),
+    stage("read ambient volume", render && !s.ambientVolume.empty(), "ambient term of the render",
+          "no ambient effect requested"),
+    stage("gradient", gradientVector, "shading or gradient opacity of the render", "unshaded render with a 1D transfer function, or no render"),
+    stage("gradient magnitude", gradientMagnitude, "gradient opacity of the visibility pass", "not needed"),
+    stage("visibility pass", visibility, "visibility volume or segment visibility requested", "no visibility output"),
+    stage("render", render, "image output requested", "no image output"),
+    stage("viewpoint sphere", !s.outputs.viewpointSphere.empty(), "viewpoint sphere output requested", "no sphere output"),
+  };
+}
+
+std::string SceneReport::ToJson() const
+{
+  json j;
+  j["stages"] = json::array();
+  for (const Stage & st : stages)
+    j["stages"].push_back({ { "name", st.name }, { "computed", st.run }, { "reason", st.reason }, { "seconds", st.seconds } });
+  j["results"] = json::object();
+  for (const auto & [k, v] : results)
+    j["results"][k] = v;
+  j["files"] = writtenFiles;
+  return j.dump(2);
+}
+
+SceneReport RunScene(const Scene & s, const SceneProgress & progress)
+{
+  s.Validate("scene " + s.name);
+  OutputGuard guard;
+  for (const std::string * o : { &s.outputs.image, &s.outputs.visibility, &s.outputs.viewpointSphere,
+                                 &s.outputs.transferFunction, &s.outputs.report })
+    if (!o->empty())
+    {
+      std::vector<std::string> inputs{ s.volume };
+      if (!s.mask.empty())
+        inputs.push_back(s.mask);
+      if (!s.ambientVolume.empty())
+        inputs.push_back(s.ambientVolume);
+      if (!IsPresetName(s.transferFunction))
+        inputs.push_back(s.transferFunction);
+      EnsureNotAnInput(*o, inputs);
+      guard.Add(*o);
+    }
+
+  const TransferFunction tf = IsPresetName(s.transferFunction) ? TransferFunction::Preset(s.transferFunction)
+                                                                : TransferFunction::ReadVolumePropertyJson(s.transferFunction);
+  Scene scene = s;
+  if (!scene.shading)
+    scene.shading = tf.GetShade();
+  const std::vector<PlannedStage> plan = PlanScene(scene, tf.UsesGradient());
+  SceneReport report;
+  std::size_t done = 0;
+  auto run = [&](const std::string & name, const std::function<void()> & body) {
+    auto it = std::find_if(plan.begin(), plan.end(), [&](const PlannedStage & p) { return p.name == name; });
+    SceneReport::Stage st{ it->name, it->run, it->reason, 0.0 };
+    if (it->run)
+    {
+      if (progress)
+        progress(name, double(done) / plan.size());
+      const auto t0 = std::chrono::steady_clock::now();
+      body();
+      st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+    ++done;
+    report.stages.push_back(st);
+  };
+
+  VolumeType::Pointer volume;
+  Classification classification;
+  LabelMapType::Pointer labels;
+  std::vector<unsigned short> selection;
+  VolumeType::Pointer ambient, gradientMagnitude;
+  GradientImageType::Pointer gradient;
+  run("read volume", [&] { volume = ReadVolume(s.volume, s.series); });
+  const VolumeGeometry geometry = VolumeGeometry::FromImage(volume.GetPointer());
+  const ViewpointSphere sphere(ViewpointSphere::IsValidCount(s.viewpoints) ? s.viewpoints : 42);
+  const glm::dvec3 viewDirection = s.direction ? *s.direction : sphere.Direction(s.viewpoint);
+
+  run("classify", [&] {
+    auto mm = itk::MinimumMaximumImageCalculator<VolumeType>::New();
+    mm->SetImage(volume);
+    mm->Compute();
+    const double lo = mm->GetMinimum(), hi = mm->GetMaximum() > lo ? mm->GetMaximum() : lo + 1.0;
+    classification = tf.BuildClassification(lo, hi);
+    if (classification.FullyTransparent())
+      throw Error(s.transferFunction, "gives zero opacity over the whole intensity range of " + s.volume +
+                                        " (" + Number(lo) + ".." + Number(hi) + "): nothing would be visible");
+  });
+  run("read mask", [&] {
+    Segmentation seg = ReadSegmentation(s.mask);
+    labels = ResampleLabelMapToVolume(seg.labelMap, volume);
+    if (!s.segments.empty())
+      selection = SelectSegments(seg.table, s.segments);
+    else
+      for (const Segment & sgt : seg.table.segments)
+        selection.push_back(sgt.label);
+    if (selection.empty()) // a label map without a table: every non-zero label present
+    {
+      std::vector<bool> present(65536, false);
+      const unsigned short * p = labels->GetBufferPointer();
+      for (std::size_t i = 0; i < geometry.VoxelCount(); ++i)
+        present[p[i]] = true;
+      for (int l = 1; l < 65536; ++l)
+        if (present[l])
+          selection.push_back(static_cast<unsigned short>(l));
+    }
+    CheckMaskOverlap(labels, selection, s.mask);
+  });
+  run("read ambient volume", [&] {
+    ambient = ReadVolume(s.ambientVolume);
+    if (ambient->GetLargestPossibleRegion() != volume->GetLargestPossibleRegion())
+      throw Error(s.ambientVolume, "is not on the volume's voxel grid");
+  });
+  run("gradient", [&] {
+    auto filter = itk::GradientImageFilter<VolumeType, float, float, GradientImageType>::New();
+    filter->SetInput(volume);
+    filter->Update();
+    gradient = filter->GetOutput();
+  });
+  run("gradient magnitude", [&] {
+    auto filter = itk::GradientMagnitudeImageFilter<VolumeType, VolumeType>::New();
+    filter->SetInput(volume);
+    filter->Update();
+    gradientMagnitude = filter->GetOutput();
+  });
+  run("visibility pass", [&] {
+    VisibilityRayCaster caster;
+    caster.SetVolume(volume);
+    caster.SetClassification(classification);
+    caster.SetRaySpacing(s.raySpacing);
+    caster.SetSampleDistance(s.sampleDistance);
+    if (gradientMagnitude)
+      caster.SetGradientMagnitude(gradientMagnitude);
+    VisibilityRequest request;
+    request.voxelVisibility = !s.outputs.visibility.empty();
+    request.binVisibility = s.outputs.segmentVisibility;
+    if (request.binVisibility)
+    {
+      Binning b;
+      b.mode = Binning::Mode::Label;
+      b.intensityBins = 1;
+      b.labels = labels;
+      b.labelSlot.assign(65536, 0);
+      for (unsigned short l : selection)
+        b.labelSlot[l] = 1;
+      b.slotCount = 2;
+      caster.SetBinning(b);
+    }
+    const VisibilityResult r = caster.Cast(viewDirection, request);
+    report.results.emplace_back("visibleEnergy", Number(r.totalEnergy));
+    report.results.emplace_back("visibilitySamples", std::to_string(r.samples));
+    if (request.binVisibility)
+      report.results.emplace_back("segmentVisibilityFraction",
+                                  Number(r.totalEnergy > 0.0 ? r.binVisibility[1] / r.totalEnergy : 0.0));
+    if (request.voxelVisibility)
+    {
+      auto out = AccumulatorImageType::New();
+      out->CopyInformation(volume);
+      out->SetRegions(volume->GetLargestPossibleRegion());
+      out->Allocate();
+      std::copy(r.voxelVisibility.begin(), r.voxelVisibility.end(), out->GetBufferPointer());
+      WriteImage(out.GetPointer(), s.outputs.visibility);
+      report.writtenFiles.push_back(s.outputs.visibility);
+    }
+  });
+  run("render", [&] {
+    VolumeRenderer renderer;
+    renderer.SetVolume(volume);
+    renderer.SetClassification(classification);
+    if (gradient)
+      renderer.SetGradient(gradient);
+    if (ambient)
+      renderer.SetAmbientVolume(ambient);
+    VolumeType::Pointer focus;
+    if (s.maskFocus)
+    {
+      focus = VolumeType::New();
+      focus->CopyInformation(volume);
+      focus->SetRegions(volume->GetLargestPossibleRegion());
+      focus->Allocate();
+      std::vector<bool> selected(65536, false);
+      for (unsigned short l : selection)
+        selected[l] = true;
+      const unsigned short * lp = labels->GetBufferPointer();
+      float * fp = focus->GetBufferPointer();
+      for (std::size_t i = 0; i < geometry.VoxelCount(); ++i)
+        fp[i] = selected[lp[i]] ? 1.0f : static_cast<float>(s.contextOpacity);
+      renderer.SetOpacityModulation(focus);
+    }
+    RenderSettings rs;
+    rs.width = s.width;
+    rs.height = s.height;
+    rs.sampleDistance = s.sampleDistance;
+    rs.blend = s.mip ? BlendMode::MaximumIntensity : BlendMode::Composite;
+    rs.shade = scene.shading.value_or(false);
+    const auto & light = tf.GetLighting();
+    rs.ambient = light.ambient;
+    rs.diffuse = light.diffuse;
+    rs.specular = light.specular;
+    rs.specularPower = light.specularPower;
+    rs.background = s.background;
+    const Camera camera = Camera::LookingAt(geometry, viewDirection, !s.perspective);
+    const std::vector<float> rgba = renderer.Render(camera, rs);
+    report.results.emplace_back("renderSamples", std::to_string(renderer.LastSampleCount()));
+    WriteRenderedImage(rgba, rs.width, rs.height, s.outputs.image);
+    report.writtenFiles.push_back(s.outputs.image);
+  });
+  run("viewpoint sphere", [&] {
+    std::vector<double> selected(sphere.Size(), 0.0);
+    selected[sphere.Nearest(viewDirection)] = 1.0;
+    auto poly = ViewpointSphereToPolyData(sphere, { { "SelectedViewpoint", selected } }, geometry.radius, geometry.centre);
+    WriteAtomically(s.outputs.viewpointSphere, [&](const std::string & tmp) {
+      vtkNew<vtkXMLPolyDataWriter> writer;
+      writer->SetFileName(tmp.c_str());
+      writer->SetInputData(poly);
+      return writer->Write() == 1;
+    });
+    report.writtenFiles.push_back(s.outputs.viewpointSphere);
+  });
+  if (!s.outputs.transferFunction.empty())
+  {
+    tf.WriteVolumePropertyJson(s.outputs.transferFunction);
+    report.writtenFiles.push_back(s.outputs.transferFunction);
+  }
+  report.results.emplace_back("viewDirection", Number(viewDirection.x) + "," + Number(viewDirection.y) + "," +
+                                                 Number(viewDirection.z));
+  if (!s.outputs.report.empty())
+  {
+    const std::string text = report.ToJson();
+    WriteAtomically(s.outputs.report, [&](const std::string & tmp) {
+      std::ofstream out(tmp);
+      out << text << "\n";
+      return bool(out.flush());
+    });
+    report.writtenFiles.push_back(s.outputs.report);
+  }
+  if (progress)
+    progress("done", 1.0);
+  guard.Commit();
+  return report;
+}
+} // namespace obscura

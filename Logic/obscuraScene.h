@@ -1,0 +1,97 @@
+#ifndef obscuraScene_h
+#define obscuraScene_h
+#include <glm/vec3.hpp>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace obscura
+{
+/** \brief What a user asks for: inputs, transfer function, camera, the outputs wanted and the effects to render.
+ *
+ * A scene is plain data, read from JSON (ReadScene) or filled by a module's command line. Paths inside a scene
+ * file are relative to the file's folder. Effects:
+ *  - "shading": Blinn-Phong on gradient normals (default: the transfer function's own shade flag);
+ *  - "mip": maximum-intensity projection instead of compositing;
+ *  - "maskFocus": focus+context by the mask: opacity kept inside the selected segments, scaled by
+ *    `contextOpacity` outside (needs a mask);
+ *  - an ambient volume (`ambientVolume`): per-voxel ambient term, e.g. an occlusion volume.
+ * Outputs (each optional, a path): image (PNG), visibility (vis(z|v) volume from the camera's viewpoint),
+ * viewpointSphere (.vtp), transferFunction (.vp.json as used), report (JSON of what was computed). */
+struct Scene
+{
+  std::string name = "scene";
+  std::string volume;   ///< volume file or DICOM study (directory or DICOMDIR)
+  std::string series;   ///< DICOM series UID; empty picks the largest 3D series
+  std::string mask;     ///< label map or .seg.nrrd, resampled onto the volume's grid
+  std::string segments; ///< segment names or label values, comma separated; empty selects every label
+  std::string transferFunction = "MR-Brain"; ///< preset name or .vp.json path
+
+  int viewpoints = 42; ///< size of the viewpoint sphere the camera sits on
+  int viewpoint = 0;   ///< index on that sphere
+  std::optional<glm::dvec3> direction; ///< overrides the sphere viewpoint
+  bool perspective = false;
+
+  int width = 512, height = 512;
+  double sampleDistance = 0.0; ///< mm; 0: half the smallest spacing
+  glm::dvec3 background{ 0.0 };
+  std::optional<bool> shading; ///< unset: the transfer function's shade flag
+  bool mip = false;
+  bool maskFocus = false;
+  double contextOpacity = 0.15;
+  std::string ambientVolume;
+
+  double raySpacing = 0.0; ///< visibility rays, mm; 0: the smallest spacing
+
+  struct Outputs
+  {
+    std::string image, visibility, viewpointSphere, transferFunction, report;
+    bool segmentVisibility = false; ///< report the share of visible energy inside the mask's segments
+  } outputs;
+
+  /** Throws obscura::Error naming `origin` (the scene file or "command line") for an inconsistent scene. */
+  void Validate(const std::string & origin) const;
+};
+
+/** Reads a scene JSON file. Relative input paths are resolved against its folder, relative output paths against
+ * `outputDirectory` when given (so a built-in scene can write wherever the user runs it), else the same folder. */
+Scene ReadScene(const std::string & path, const std::string & outputDirectory = "");
+
+/** \brief One step of a plan: whether it runs, and why. */
+struct PlannedStage
+{
+  std::string name;
+  bool run = false;
+  std::string reason; ///< what needs it, or why it is left out
+};
+
+/** \brief The planner: turns a scene into the minimal list of computations. A stage runs only when a requested
+ * output or effect needs it (no ambient volume read without the ambient effect, no gradients for an unshaded
+ * scene with a 1D transfer function, no visibility pass without a visibility output, no mask without a use). */
+std::vector<PlannedStage> PlanScene(const Scene & scene, bool transferFunctionUsesGradient);
+
+/** \brief What a run computed and how long each stage took, plus its scalar results. */
+struct SceneReport
+{
+  struct Stage
+  {
+    std::string name;
+    bool run = false;
+    std::string reason;
+    double seconds = 0.0;
+  };
+  std::vector<Stage> stages;
+  std::vector<std::pair<std::string, std::string>> results; ///< name = value, in computation order
+  std::vector<std::string> writtenFiles;
+  std::string ToJson() const;
+};
+
+/** Progress callback: stage name and fraction in [0, 1] of the whole run. */
+using SceneProgress = std::function<void(const std::string & stage, double fraction)>;
+
+/** \brief Runs a scene: executes the plan, writes the requested outputs (each atomically; a failure removes
+ * what this run wrote) and returns the report. */
+SceneReport RunScene(const Scene & scene, const SceneProgress & progress = {});
+} // namespace obscura
+#endif

@@ -1,0 +1,246 @@
+/** \file
+ * \brief `./obscura bench`: the foundation's speed and memory goals, measured side by side with VTK in one run.
+ *
+ * Prints JSON: the machine, the thread count, and for each dataset present
+ *  - one visibility pass per viewpoint (ray spacing = smallest voxel spacing, step = half of it): median ms over
+ *    several viewpoints, samples, and the peak resident memory of the pass beyond the float volume;
+ *  - a 512x512 shaded render: Obscura's renderer and VTK's vtkFixedPointVolumeRayCastMapper at the same image size,
+ *    sample distance and transfer function, medians over several frames after a warm-up frame (both cache their
+ *    gradients on the first frame). The VTK side needs an X display (./obscura bench provides Xvfb).
+ * Machines are shared and noisy: read the medians and the ratio, not single runs. */
+#include "obscuraTransferFunction.h"
+#include "obscuraVTKConversions.h"
+#include "obscuraViewpointSphere.h"
+#include "obscuraVisibilityRayCaster.h"
+#include "obscuraVolumeIO.h"
+#include "obscuraVolumeRenderer.h"
+#include "itkGradientImageFilter.h"
+#include "itkMinimumMaximumImageCalculator.h"
+#include "itkMultiThreaderBase.h"
+#include <nlohmann/json.hpp>
+#include <vtkCamera.h>
+#include <vtkFixedPointVolumeRayCastMapper.h>
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkVolume.h>
+#include <vtkVolumeProperty.h>
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <sys/stat.h>
+
+using namespace obscura;
+using json = nlohmann::json;
+
+namespace
+{
+double Median(std::vector<double> v)
+{
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+}
+template <class F>
+double Milliseconds(F && f)
+{
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+/** Peak resident set (VmHWM) in MiB; ResetPeak() starts a new peak measurement (Linux clear_refs). */
+double PeakRssMiB()
+{
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmHWM:", 0) == 0)
+      return std::stod(line.substr(6)) / 1024.0;
+  return 0.0;
+}
+double CurrentRssMiB()
+{
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmRSS:", 0) == 0)
+      return std::stod(line.substr(6)) / 1024.0;
+  return 0.0;
+}
+void ResetPeak()
+{
+  std::ofstream("/proc/self/clear_refs") << "5";
+}
+std::string Machine()
+{
+  std::ifstream cpu("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(cpu, line))
+    if (line.rfind("model name", 0) == 0)
+      return line.substr(line.find(':') + 2);
+  return "unknown";
+}
+bool Exists(const std::string & p)
+{
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0;
+}
+
+json BenchVisibility(const VolumeType * volume, const Classification & cls, int viewpoints)
+{
+  const double volumeMiB = double(volume->GetLargestPossibleRegion().GetNumberOfPixels()) * sizeof(float) / (1 << 20);
+  VisibilityRayCaster caster;
+  caster.SetVolume(volume);
+  caster.SetClassification(cls);
+  const ViewpointSphere sphere(12);
+  std::vector<double> ms;
+  std::size_t samples = 0;
+  const double before = CurrentRssMiB();
+  ResetPeak();
+  for (int v = 0; v < viewpoints; ++v)
+  {
+    VisibilityResult r;
+    ms.push_back(Milliseconds([&] { r = caster.Cast(sphere.Direction(v), VisibilityRequest{}); }));
+    samples = std::max(samples, r.samples);
+  }
+  const double peak = PeakRssMiB();
+  return { { "viewpoints_timed", viewpoints },
+           { "ray_spacing_mm", caster.GetRaySpacing() },
+           { "sample_distance_mm", caster.GetSampleDistance() },
+           { "median_ms", Median(ms) },
+           { "runs_ms", ms },
+           { "samples_max", samples },
+           { "float_volume_MiB", volumeMiB },
+           { "rss_before_pass_MiB", before },
+           { "peak_rss_during_pass_MiB", peak },
+           { "peak_beyond_rss_before_MiB", peak - before } };
+}
+
+json BenchRender(const VolumeType * volume, const TransferFunction & tf, const Classification & cls, int frames,
+                 bool withVtk)
+{
+  const int size = 512;
+  const VolumeGeometry geometry = VolumeGeometry::FromImage(volume);
+  const double sampleDistance = 0.5 * geometry.MinSpacing();
+  auto gradientFilter = itk::GradientImageFilter<VolumeType, float, float, GradientImageType>::New();
+  gradientFilter->SetInput(volume);
+  VolumeRenderer renderer;
+  renderer.SetVolume(volume);
+  renderer.SetClassification(cls);
+  RenderSettings settings;
+  settings.width = settings.height = size;
+  settings.sampleDistance = sampleDistance;
+  settings.shade = true;
+  const double firstMs = Milliseconds([&] {
+    gradientFilter->Update(); // first frame includes the gradient, as VTK's first frame does
+    renderer.SetGradient(gradientFilter->GetOutput());
+    renderer.Render(Camera::LookingAt(geometry, { 0, -1, 0 }, false), settings);
+  });
+  std::vector<double> ours;
+  for (int f = 0; f < frames; ++f)
+  {
+    const double a = 2.0 * M_PI * f / frames;
+    const Camera cam = Camera::LookingAt(geometry, { std::sin(a), -std::cos(a), 0.2 }, false);
+    ours.push_back(Milliseconds([&] { renderer.Render(cam, settings); }));
+  }
+  json j = { { "image", "512x512" },
+             { "sample_distance_mm", sampleDistance },
+             { "obscura_first_frame_ms", firstMs },
+             { "obscura_median_ms", Median(ours) },
+             { "obscura_runs_ms", ours } };
+  if (!withVtk)
+  {
+    j["vtk"] = "skipped: no X display (run through ./obscura bench, which starts Xvfb)";
+    return j;
+  }
+  vtkSmartPointer<vtkImageData> image = ToVTKImage(volume);
+  vtkNew<vtkFixedPointVolumeRayCastMapper> mapper;
+  mapper->SetInputData(image);
+  mapper->SetSampleDistance(sampleDistance);
+  mapper->SetInteractiveSampleDistance(sampleDistance);
+  mapper->SetImageSampleDistance(1.0);
+  mapper->SetAutoAdjustSampleDistances(0);
+  mapper->SetLockSampleDistanceToInputSpacing(0);
+  mapper->SetNumberOfThreads(itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads());
+  vtkSmartPointer<vtkVolumeProperty> property = tf.ToVolumeProperty();
+  property->ShadeOn();
+  vtkNew<vtkVolume> actor;
+  actor->SetMapper(mapper);
+  actor->SetProperty(property);
+  vtkNew<vtkRenderer> ren;
+  ren->AddVolume(actor);
+  vtkNew<vtkRenderWindow> window;
+  window->SetOffScreenRendering(1);
+  window->SetSize(size, size);
+  window->AddRenderer(ren);
+  auto place = [&](const glm::dvec3 & d) {
+    ToVTKCamera(Camera::LookingAt(geometry, d, false), ren->GetActiveCamera());
+    ren->ResetCameraClippingRange();
+  };
+  place({ 0, -1, 0 });
+  const double vtkFirst = Milliseconds([&] { window->Render(); });
+  std::vector<double> theirs;
+  for (int f = 0; f < frames; ++f)
+  {
+    const double a = 2.0 * M_PI * f / frames;
+    place({ std::sin(a), -std::cos(a), 0.2 });
+    theirs.push_back(Milliseconds([&] { window->Render(); }));
+  }
+  j["vtk_fixed_point_first_frame_ms"] = vtkFirst;
+  j["vtk_fixed_point_median_ms"] = Median(theirs);
+  j["vtk_fixed_point_runs_ms"] = theirs;
+  j["obscura_over_vtk_ratio"] = Median(ours) / Median(theirs);
+  return j;
+}
+} // namespace
+
+int main(int argc, char ** argv)
+{
+  const std::string shared = argc > 1 ? argv[1] : "";
+  const int frames = argc > 2 ? std::atoi(argv[2]) : 7;
+  const bool display = std::getenv("DISPLAY") != nullptr;
+  json out = { { "machine", Machine() },
+               { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
+               { "goals", { { "visibility_pass_ch2better_ms", 1500 },
+                            { "render_vs_vtk_ratio", 1.0 },
+                            { "visibility_peak_beyond_volume_MiB", 1024 } } } };
+  struct Dataset
+  {
+    std::string name, path, preset;
+  };
+  std::vector<Dataset> datasets = { { "ch2better", "/usr/share/mricron/templates/ch2better.nii.gz", "MR-Brain" } };
+  if (!shared.empty() && Exists(shared + "/data/CT_AVM.nii.gz"))
+    datasets.insert(datasets.begin(), { "CT_AVM", shared + "/data/CT_AVM.nii.gz", "CT-Angio" });
+  try
+  {
+    for (const Dataset & d : datasets)
+    {
+      if (!Exists(d.path))
+        continue;
+      VolumeType::Pointer volume = ReadVolume(d.path);
+      auto mm = itk::MinimumMaximumImageCalculator<VolumeType>::New();
+      mm->SetImage(volume);
+      mm->Compute();
+      const TransferFunction tf = TransferFunction::Preset(d.preset);
+      const Classification cls = tf.BuildClassification(mm->GetMinimum(), mm->GetMaximum());
+      const auto sz = volume->GetLargestPossibleRegion().GetSize();
+      json entry = { { "dataset", d.name },
+                     { "size", { sz[0], sz[1], sz[2] } },
+                     { "voxels", volume->GetLargestPossibleRegion().GetNumberOfPixels() },
+                     { "transfer_function", d.preset } };
+      entry["visibility_pass"] = BenchVisibility(volume, cls, 5);
+      entry["render_512_shaded"] = BenchRender(volume, tf, cls, frames, display);
+      out["datasets"].push_back(entry);
+      std::cerr << "bench: " << d.name << " done" << std::endl;
+    }
+  }
+  catch (const std::exception & e)
+  {
+    std::cerr << "ObscuraBench: error: " << e.what() << std::endl;
+    return 1;
+  }
+  std::cout << out.dump(2) << std::endl;
+  return 0;
+}
