@@ -114,6 +114,19 @@ SameOrientation(const std::array<double, 6> & a, const std::array<double, 6> & b
   return true;
 }
 
+/** Reads only the file meta group (0002) of \a path: cheap, and safe on files that make gdcm's full parsers
+ * abort (a DICOMDIR without offsets trips an assertion in gdcm::Scanner). False when it is no DICOM file. */
+bool
+ReadMediaStorage(const std::string & path, gdcm::MediaStorage & ms)
+{
+  gdcm::Reader reader;
+  reader.SetFileName(path.c_str());
+  if (!reader.ReadUpToTag(gdcm::Tag(0x0004, 0x0000)))
+    return false;
+  ms.SetFromFile(reader.GetFile());
+  return true;
+}
+
 /** The folder to scan for \a path: the directory itself, or the one holding a DICOMDIR. */
 std::string
 StudyFolder(const std::string & path)
@@ -134,7 +147,13 @@ ScanStudy(const std::string & path)
 {
   gdcm::Directory directory;
   directory.Load(StudyFolder(path), /*recursive=*/true);
-  std::vector<std::string> files = directory.GetFilenames();
+  std::vector<std::string> files;
+  for (const std::string & file : directory.GetFilenames())
+  {
+    gdcm::MediaStorage ms;
+    if (ReadMediaStorage(file, ms) && ms != gdcm::MediaStorage::MediaStorageDirectoryStorage)
+      files.push_back(file);
+  }
   std::sort(files.begin(), files.end());
 
   gdcm::Scanner scanner;
@@ -146,7 +165,7 @@ ScanStudy(const std::string & path)
   std::map<std::string, DicomSeriesInfo> byUID;
   for (const std::string & file : files)
   {
-    // Not a key: gdcm could not parse it as DICOM. No series UID: not an image (a DICOMDIR, for instance).
+    // Not a key: gdcm could not parse it as DICOM. No series UID: not an image of a series.
     if (!scanner.IsKey(file.c_str()))
       continue;
     const std::string uid = Trim(scanner.GetValue(file.c_str(), kSeriesUID));
@@ -300,14 +319,8 @@ IsDicomFile(const std::string & path)
 bool
 IsDicomDir(const std::string & path)
 {
-  gdcm::Reader reader;
-  reader.SetFileName(path.c_str());
-  // The SOP class lives in the file meta group (0002), so nothing past it needs parsing.
-  if (!reader.ReadUpToTag(gdcm::Tag(0x0004, 0x0000)))
-    return false;
   gdcm::MediaStorage ms;
-  ms.SetFromFile(reader.GetFile());
-  return ms == gdcm::MediaStorage::MediaStorageDirectoryStorage;
+  return ReadMediaStorage(path, ms) && ms == gdcm::MediaStorage::MediaStorageDirectoryStorage;
 }
 
 std::vector<DicomSeriesInfo>

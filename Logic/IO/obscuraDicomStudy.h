@@ -51,7 +51,9 @@ ReadDicomSeries(const std::string & path, const std::string & uid = "");
 
 /** \brief Reads a single DICOM image file (one or more frames) as float32 with the rescale applied, without the
  * volume checks of ReadDicomSeries(): a single slice is allowed. For inspecting one slice's values and geometry
- * (ReadVolume() refuses a single-slice file, as it needs a volume). */
+ * (ReadVolume() refuses a single-slice file, as it needs a volume). Known limitation: a file whose uncompressed
+ * Pixel Data is cut short (pydicom's MR_truncated.dcm) is read by gdcm with a warning only, the missing bytes
+ * padded; it is not detected here yet. */
 VolumeType::Pointer
 ReadDicomFile(const std::string & path);
 
