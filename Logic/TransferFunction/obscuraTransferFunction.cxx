@@ -396,6 +396,9 @@ void TransferFunction::Check(const std::string & subject,
 
 TransferFunction TransferFunction::ReadVolumePropertyJson(const std::string & path)
 {
+  std::error_code ec;
+  if (fs::is_directory(path, ec))
+    throw Error(path, "is a directory, expected a .vp.json file");
   std::ifstream in(path, std::ios::binary);
   if (!in)
     throw Error(path, std::string("cannot be opened: ") + std::strerror(errno));

@@ -495,15 +495,23 @@ TEST(TransferFunction, PresetsLoadAndValidateAgainstSlicerSchema)
     const std::string file = dir + "/" + name + ".vp.json";
     tf.WriteVolumePropertyJson(file);
     EXPECT_TRUE(TransferFunction::ReadVolumePropertyJson(file) == tf);
+    // The shipped presets are in the writer's canonical form, so a preset saved again does not change.
+    EXPECT_EQ(ReadText(file), ReadText(TransferFunction::PresetDirectory() + "/" + name + ".vp.json"));
     files.push_back(file);                                                            // what Obscura writes
     files.push_back(TransferFunction::PresetDirectory() + "/" + name + ".vp.json"); // what it ships
   }
   // Elaborate() exercises every key the writer can produce, gradient opacity included.
   files.push_back(dir + "/elaborate.vp.json");
   Elaborate().WriteVolumePropertyJson(files.back());
+  // The copy in Testing/Data is Slicer's schema unchanged.
+  const std::vector<std::string> schemas = Schemas();
+  if (schemas.size() > 1)
+  {
+    EXPECT_EQ(ReadText(schemas[0]), ReadText(schemas[1]));
+  }
   if (!validate)
     GTEST_SKIP() << "python3 jsonschema not installed: presets loaded, schema validation skipped";
-  for (const std::string & schema : Schemas())
+  for (const std::string & schema : schemas)
   {
     EXPECT_EQ(SchemaProblem(files, schema), "") << schema;
     // The validator does run: a colour of 1.5 is refused.
@@ -682,6 +690,16 @@ TEST(TransferFunction, BadFilesThrowNamingFileAndProblem)
   catch (const obscura::Error & e)
   {
     EXPECT_STREQ(e.what(), (missing + ": cannot be opened: No such file or directory").c_str());
+  }
+  const std::string directory = fs::path(file).parent_path().string();
+  try
+  {
+    TransferFunction::ReadVolumePropertyJson(directory);
+    FAIL() << "directory accepted";
+  }
+  catch (const obscura::Error & e)
+  {
+    EXPECT_STREQ(e.what(), (directory + ": is a directory, expected a .vp.json file").c_str());
   }
 }
 
