@@ -10,6 +10,7 @@ void VisibilityRayCaster::SetVolume(const VolumeType * volume)
 {
   m_Volume = volume;
   m_Geometry = VolumeGeometry::FromImage(volume);
+  m_EmptySpace.Build(volume);
 }
 
 double VisibilityRayCaster::GetRaySpacing() const
@@ -41,6 +42,7 @@ VisibilityResult VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, con
   const double step = GetSampleDistance();
   const int n = std::max(1, static_cast<int>(std::ceil(2.0 * g.radius / spacing)));
   const std::vector<double> alphaTable = m_Classification.OpacityTableForStep(step);
+  const EmptySpaceMap::BlockFlags visibleBlocks = m_EmptySpace.Classify(m_Classification, alphaTable);
 
   // Strips of columns: a sample touches voxels whose centres lie within one cell diagonal of it, so strips
   // wider than two diagonals never share a voxel with the strip after next.
@@ -93,6 +95,8 @@ VisibilityResult VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, con
         for (long k = static_cast<long>(std::ceil(tEnter / step)); k * step <= tExit; ++k)
         {
           const glm::dvec3 ci = o + (k * step) * dIndex;
+          if (!m_EmptySpace.Visible(visibleBlocks, ci))
+            continue;
           st.Set(ci, g.size);
           ++samples;
           const double value = st.Interpolate(values);

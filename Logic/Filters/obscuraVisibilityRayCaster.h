@@ -1,6 +1,7 @@
 #ifndef obscuraVisibilityRayCaster_h
 #define obscuraVisibilityRayCaster_h
 #include "obscuraClassification.h"
+#include "obscuraEmptySpaceMap.h"
 #include "obscuraImageTypes.h"
 #include "obscuraRayGeometry.h"
 #include <vector>
@@ -68,7 +69,7 @@ struct VisibilityResult
   std::vector<double> rayTransparency; ///< per ray: transparency left where the ray stopped (1 if it missed)
   int raysU = 0, raysW = 0;            ///< ray grid; ray (i, j) is stored at j * raysU + i
   double totalEnergy = 0.0;            ///< sum over rays of rayEnergy (reduced in ray order)
-  std::size_t samples = 0;             ///< samples taken inside the volume
+  std::size_t samples = 0;             ///< samples interpolated (those in transparent blocks are skipped)
 };
 
 /** \brief The visibility ray caster: the measuring instrument of thesis chapters 3, 5 and 8.
@@ -81,6 +82,9 @@ struct VisibilityResult
  *  - added to the sample's bin (vis(b|v)),
  *  - summed per ray (the absorbed energy E); the ray ends when T falls below the early-termination threshold.
  * Per ray, energy + remaining transparency = 1 up to rounding (a telescoping sum).
+ *
+ * Samples in 8^3 blocks that the transfer function leaves fully transparent are skipped (EmptySpaceMap): they
+ * would contribute nothing, so results are unchanged.
  *
  * Determinism: rays are grouped in strips of image-plane columns wide enough that two strips with one strip
  * between them never touch the same voxel. Even strips run in parallel, then odd strips; each voxel therefore
@@ -113,6 +117,7 @@ private:
   const VolumeType * m_Volume = nullptr;
   const VolumeType * m_GradientMagnitude = nullptr;
   VolumeGeometry m_Geometry;
+  EmptySpaceMap m_EmptySpace;
   Classification m_Classification;
   Binning m_Binning;
   double m_RaySpacing = 0.0;

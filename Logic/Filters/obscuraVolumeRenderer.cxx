@@ -29,52 +29,12 @@ void VolumeRenderer::SetVolume(const VolumeType * volume)
 {
   m_Volume = volume;
   m_Geometry = VolumeGeometry::FromImage(volume);
-  BuildEmptySpaceBlocks();
+  m_EmptySpace.Build(volume);
 }
 
 void VolumeRenderer::SetClassification(const Classification & c)
 {
   m_Classification = c;
-}
-
-void VolumeRenderer::BuildEmptySpaceBlocks()
-{
-  const int * n = m_Geometry.size;
-  for (int a = 0; a < 3; ++a)
-    m_Blocks[a] = (n[a] + kBlock - 1) / kBlock;
-  const std::size_t count = std::size_t(m_Blocks[0]) * m_Blocks[1] * m_Blocks[2];
-  m_BlockMin.assign(count, std::numeric_limits<float>::infinity());
-  m_BlockMax.assign(count, -std::numeric_limits<float>::infinity());
-  const float * v = m_Volume->GetBufferPointer();
-  auto threader = itk::MultiThreaderBase::New();
-  // One block slab (z) per work item: the ranges of distinct slabs never overlap.
-  threader->ParallelizeArray(
-    0, m_Blocks[2],
-    [&](itk::SizeValueType bz) {
-      for (int by = 0; by < m_Blocks[1]; ++by)
-        for (int bx = 0; bx < m_Blocks[0]; ++bx)
-        {
-          float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-          // A sample in a block interpolates voxels up to one beyond it: include a one-voxel border.
-          const int z0 = std::max(0, int(bz) * kBlock - 1), z1 = std::min(n[2], int(bz + 1) * kBlock + 1);
-          const int y0 = std::max(0, by * kBlock - 1), y1 = std::min(n[1], (by + 1) * kBlock + 1);
-          const int x0 = std::max(0, bx * kBlock - 1), x1 = std::min(n[0], (bx + 1) * kBlock + 1);
-          for (int z = z0; z < z1; ++z)
-            for (int y = y0; y < y1; ++y)
-            {
-              const float * row = v + (std::size_t(z) * n[1] + y) * n[0];
-              for (int x = x0; x < x1; ++x)
-              {
-                lo = std::min(lo, row[x]);
-                hi = std::max(hi, row[x]);
-              }
-            }
-          const std::size_t b = (std::size_t(bz) * m_Blocks[1] + by) * m_Blocks[0] + bx;
-          m_BlockMin[b] = lo;
-          m_BlockMax[b] = hi;
-        }
-    },
-    nullptr);
 }
 
 std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSettings & s) const
@@ -96,14 +56,9 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
   const Classification & cls = m_Classification;
   const std::vector<double> alphaTable = cls.OpacityTableForStep(step);
 
-  // Blocks whose value range maps to zero opacity everywhere are skipped: nonzeroFrom[i] is the first table
-  // entry at or after i with any opacity.
-  std::vector<int> nonzeroFrom(alphaTable.size() + 1, int(alphaTable.size()));
-  for (int i = int(alphaTable.size()) - 1; i >= 0; --i)
-    nonzeroFrom[i] = alphaTable[i] > 0.0f ? i : nonzeroFrom[i + 1];
-  std::vector<unsigned char> blockVisible(m_BlockMin.size());
-  for (std::size_t b = 0; b < blockVisible.size(); ++b)
-    blockVisible[b] = !composite || nonzeroFrom[cls.ScalarIndex(m_BlockMin[b])] <= int(cls.ScalarIndex(m_BlockMax[b]));
+  // Compositing skips blocks the transfer function leaves transparent; MIP must see every sample.
+  const EmptySpaceMap::BlockFlags visibleBlocks =
+    composite ? m_EmptySpace.Classify(cls, alphaTable) : EmptySpaceMap::BlockFlags(m_EmptySpace.BlockCount(), 1);
 
   const glm::dvec3 forward = glm::normalize(camera.focalPoint - camera.position);
   const glm::dvec3 right = glm::normalize(glm::cross(forward, camera.viewUp));
@@ -148,10 +103,7 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
         for (long k = static_cast<long>(std::ceil(std::max(tEnter, 0.0) / step)); k * step <= tExit; ++k)
         {
           const glm::dvec3 ci = o + (k * step) * d;
-          const int bx = std::clamp(int(std::floor(ci.x + 0.5)), 0, g.size[0] - 1) / kBlock;
-          const int by = std::clamp(int(std::floor(ci.y + 0.5)), 0, g.size[1] - 1) / kBlock;
-          const int bz = std::clamp(int(std::floor(ci.z + 0.5)), 0, g.size[2] - 1) / kBlock;
-          if (!blockVisible[(std::size_t(bz) * m_Blocks[1] + by) * m_Blocks[0] + bx])
+          if (!m_EmptySpace.Visible(visibleBlocks, ci))
             continue;
           st.Set(ci, g.size);
           ++samples;

@@ -1,6 +1,7 @@
 #ifndef obscuraVolumeRenderer_h
 #define obscuraVolumeRenderer_h
 #include "obscuraClassification.h"
+#include "obscuraEmptySpaceMap.h"
 #include "obscuraImageTypes.h"
 #include "obscuraRayGeometry.h"
 #include "itkCovariantVector.h"
@@ -67,7 +68,6 @@ public:
   std::size_t LastSampleCount() const { return m_LastSamples; }
 
 private:
-  void BuildEmptySpaceBlocks();
 
   const VolumeType * m_Volume = nullptr;
   const GradientImageType * m_Gradient = nullptr;
@@ -76,9 +76,7 @@ private:
   const RGBVolumeType * m_ColorModulation = nullptr;
   VolumeGeometry m_Geometry;
   Classification m_Classification;
-  static constexpr int kBlock = 8;
-  int m_Blocks[3] = { 0, 0, 0 };
-  std::vector<float> m_BlockMin, m_BlockMax; ///< value range of each block including a one-voxel border
+  EmptySpaceMap m_EmptySpace;
   mutable std::size_t m_LastSamples = 0;
 };
 } // namespace obscura

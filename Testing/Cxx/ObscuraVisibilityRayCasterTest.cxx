@@ -247,3 +247,46 @@ TEST(VoxelVisibilityImageFilter, KeepsGeometryAndSumsToTheEnergy)
   EXPECT_GT(filter->GetTotalEnergy(), 0.0);
   EXPECT_NEAR(sum, filter->GetTotalEnergy(), 1e-9 * sum);
 }
+
+TEST(VisibilityRayCaster, SkippingTransparentBlocksChangesNothing)
+{
+  // Mostly zero volume (fully transparent under the ramp's threshold) with a random core: compare every ray
+  // with an independent march over the same sample positions that skips nothing.
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  auto volume = MakeVolume(40, 34, 28, 0.7, [&](int x, int y, int z) {
+    return (x > 14 && x < 26 && y > 10 && y < 22 && z > 8 && z < 20) ? u(rng) : 0.f;
+  });
+  const Classification cls = MakeClassification(0.0, 1.0, 256, [](double s) { return s < 0.3 ? 0.f : float(0.6 * s); });
+  VisibilityRayCaster caster;
+  caster.SetVolume(volume);
+  caster.SetClassification(cls);
+  caster.SetEarlyTerminationTransparency(0.0);
+  const glm::dvec3 view(0.4, -0.3, 0.85);
+  const VisibilityResult r = caster.Cast(view, VisibilityRequest{});
+  const VolumeGeometry & g = caster.GetGeometry();
+  const ViewFrame frame(view);
+  const double spacing = caster.GetRaySpacing(), step = caster.GetSampleDistance();
+  const std::vector<double> alpha = cls.OpacityTableForStep(step);
+  const double half = 0.5 * r.raysU * spacing;
+  int compared = 0;
+  for (int j = 0; j < r.raysW; ++j)
+    for (int i = 0; i < r.raysU; ++i)
+    {
+      const glm::dvec3 p = g.centre + g.radius * frame.view + ((i + 0.5) * spacing - half) * frame.u +
+                           ((j + 0.5) * spacing - half) * frame.w;
+      const glm::dvec3 o = g.PhysicalToIndex(p), d = g.physicalToIndex * (-frame.view);
+      double t0, t1, T = 1.0;
+      if (!g.ClipRay(o, d, t0, t1))
+        continue;
+      TrilinearStencil st;
+      for (long k = long(std::ceil(t0 / step)); k * step <= t1; ++k)
+      {
+        st.Set(o + (k * step) * d, g.size);
+        T *= 1.0 - alpha[cls.ScalarIndex(st.Interpolate(volume->GetBufferPointer()))];
+      }
+      EXPECT_NEAR(r.rayTransparency[std::size_t(j) * r.raysU + i], T, 1e-13);
+      compared += T < 1.0;
+    }
+  EXPECT_GT(compared, 50);
+}
