@@ -1,0 +1,282 @@
+// Masks and segments (Logic/IO/obscuraSegmentation.h) on MRIcron's atlases (aal, Harvard-Oxford) and templates
+// (ch2, ch2better), and on ITK's k-means segmentation. References are computed independently: label tables from
+// the text files, resampled labels by mapping each voxel's physical point into the atlas.
+#include "obscuraError.h"
+#include "obscuraSegmentation.h"
+#include "obscuraTestData.h"
+#include "obscuraVolumeIO.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using namespace obscura;
+
+namespace
+{
+const std::string kAal = obscura_test::kMricronData + "/aal.nii.gz";
+const std::string kAalTable = obscura_test::kMricronData + "/aal.nii.txt";
+const std::string kKmeansSeg = obscura_test::kItkData + "/KmeansTest_T1KmeansPrelimSegmentation.nii.gz";
+
+std::string
+ErrorOf(const std::function<void()> & f)
+{
+  try
+  {
+    f();
+  }
+  catch (const Error & e)
+  {
+    return e.what();
+  }
+  return "<no error>";
+}
+
+void
+ExpectMessage(const std::string & message, const std::vector<std::string> & parts)
+{
+  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  for (const std::string & part : parts)
+    EXPECT_NE(message.find(part), std::string::npos) << "'" << part << "' not in: " << message;
+}
+
+std::string
+Scratch(const std::string & name)
+{
+  const fs::path dir = fs::path(obscura_test::TempDir()) / "Segmentation" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+/** Checks every \a stride-th voxel of the resampled mask against the atlas label at the same physical point.
+ * Where the point lies half-way between atlas voxels (a 0.5 mm grid on a 1 mm one), both neighbours are nearest
+ * and either label is right; elsewhere the label must be that of the one nearest voxel. */
+void
+ExpectResampledMatchesAtlas(const LabelMapType * atlas, const VolumeType * volume, const LabelMapType * resampled,
+                            itk::SizeValueType stride, long & inside)
+{
+  ASSERT_EQ(resampled->GetLargestPossibleRegion(), volume->GetLargestPossibleRegion());
+  const auto n = volume->GetLargestPossibleRegion().GetNumberOfPixels();
+  const auto atlasRegion = atlas->GetLargestPossibleRegion();
+  itk::SizeValueType mismatches = 0;
+  for (itk::SizeValueType offset = 0; offset < n; offset += stride)
+  {
+    const auto index = volume->ComputeIndex(offset);
+    VolumeType::PointType point;
+    volume->TransformIndexToPhysicalPoint(index, point);
+    const auto continuous = atlas->TransformPhysicalPointToContinuousIndex<double>(point);
+    // Candidate atlas indices: the rounded one, and both sides along an axis where the point is a tie.
+    std::vector<LabelMapType::IndexType> candidates(1);
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      const double c = continuous[d];
+      const bool tie = std::abs(c - std::floor(c) - 0.5) < 1e-6;
+      const std::size_t count = candidates.size();
+      for (std::size_t i = 0; i < count; ++i)
+      {
+        candidates[i][d] = tie ? static_cast<long>(std::floor(c)) : static_cast<long>(std::lround(c));
+        if (tie)
+        {
+          candidates.push_back(candidates[i]);
+          candidates.back()[d] = static_cast<long>(std::floor(c)) + 1;
+        }
+      }
+    }
+    bool match = false;
+    bool anyLabel = false;
+    for (const auto & candidate : candidates)
+    {
+      const unsigned short expected = atlasRegion.IsInside(candidate) ? atlas->GetPixel(candidate) : 0;
+      match = match || resampled->GetPixel(index) == expected;
+      anyLabel = anyLabel || expected != 0;
+    }
+    inside += anyLabel ? 1 : 0;
+    mismatches += match ? 0 : 1;
+  }
+  EXPECT_EQ(mismatches, 0u);
+}
+} // namespace
+
+TEST(Segmentation, ReadsTheAalTable)
+{
+  const LabelTable table = ReadLabelTable(kAalTable);
+  ASSERT_EQ(table.segments.size(), 116u); // aal.nii.txt: lines 1..116, "<value> <name> <code>"
+  EXPECT_EQ(table.source, kAalTable);
+  EXPECT_EQ(table.segments.front().name, "Precentral_L");
+  EXPECT_EQ(table.segments.front().label, 1);
+  EXPECT_EQ(table.segments[36].name, "Hippocampus_L");
+  EXPECT_EQ(table.segments[36].label, 37);
+  EXPECT_EQ(table.segments.back().name, "Vermis_10");
+  EXPECT_EQ(table.segments.back().label, 116);
+
+  // JHU lists background as "0 Unclassified": skipped, the 48 tracts remain.
+  const LabelTable jhu = ReadLabelTable(obscura_test::kMricronData + "/JHU-WhiteMatter-labels-1mm.nii.txt");
+  EXPECT_EQ(jhu.segments.front().label, 1);
+  EXPECT_EQ(jhu.segments.front().name, "Middle_cerebellar_peduncle");
+}
+
+TEST(Segmentation, SelectionByNameAndByValueAgree)
+{
+  const LabelTable table = ReadLabelTable(kAalTable);
+  EXPECT_EQ(SelectSegments(table, "Hippocampus_L,Hippocampus_R"), (std::vector<unsigned short>{ 37, 38 }));
+  EXPECT_EQ(SelectSegments(table, "37,38"), (std::vector<unsigned short>{ 37, 38 }));
+  EXPECT_EQ(SelectSegments(table, " 38 , Hippocampus_L,37"), (std::vector<unsigned short>{ 38, 37 }));
+
+  ExpectMessage(ErrorOf([&] { SelectSegments(table, "Hippocampus_L,hippocampus_r"); }),
+                { kAalTable + ": no segment named 'hippocampus_r'; valid names include Precentral_L, Precentral_R",
+                  "(116 segments in all)" });
+  ExpectMessage(ErrorOf([&] { SelectSegments(table, "37,117"); }),
+                { kAalTable + ": no segment with label value '117'" });
+  ExpectMessage(ErrorOf([&] { SelectSegments(table, " , "); }), { kAalTable + ": empty segment selection" });
+}
+
+TEST(Segmentation, SidecarTableAndGeneratedTable)
+{
+  const Segmentation aal = ReadSegmentation(kAal);
+  EXPECT_EQ(aal.table.source, kAalTable); // aal.nii.gz -> aal.nii.txt
+  EXPECT_EQ(aal.table.segments.size(), 116u);
+  EXPECT_EQ(aal.labelMap->GetLargestPossibleRegion().GetSize(), (LabelMapType::SizeType{ { 181, 217, 181 } }));
+
+  // No table beside ITK's k-means map: one segment per label present (0 is background).
+  const Segmentation kmeans = ReadSegmentation(kKmeansSeg);
+  ASSERT_EQ(kmeans.table.segments.size(), 6u);
+  EXPECT_EQ(kmeans.table.segments.front().name, "Label_1");
+  EXPECT_EQ(kmeans.table.segments.back().label, 6);
+}
+
+TEST(Segmentation, AalResampledOntoCh2betterMatchesThePhysicalPoints)
+{
+  const LabelMapType::Pointer aal = ReadLabelMap(kAal);
+  const VolumeType::Pointer ch2better = ReadVolume(obscura_test::kMricronData + "/ch2better.nii.gz");
+  ASSERT_EQ(ch2better->GetLargestPossibleRegion().GetSize(), (VolumeType::SizeType{ { 301, 370, 316 } }));
+  const LabelMapType::Pointer resampled = ResampleLabelMapToVolume(aal, ch2better);
+  long inside = 0;
+  // A prime stride samples every row phase, including the half-voxel ties of a 0.5 mm grid on a 1 mm one.
+  ExpectResampledMatchesAtlas(aal, ch2better, resampled, 1009, inside);
+  EXPECT_GT(inside, 5000); // the sample really reaches into the labelled brain
+  const std::vector<unsigned short> hippocampi = SelectSegments(ReadLabelTable(kAalTable), "Hippocampus_L,Hippocampus_R");
+  // Each 1 mm atlas voxel covers 8 voxels of 0.5 mm: the count is about 8 times the atlas count.
+  const std::size_t atlasCount = CheckMaskOverlap(aal, hippocampi, kAal);
+  const std::size_t resampledCount = CheckMaskOverlap(resampled, hippocampi, kAal);
+  EXPECT_NEAR(static_cast<double>(resampledCount) / atlasCount, 8.0, 0.4);
+}
+
+TEST(Segmentation, FlippedAtlasResampledOntoCh2)
+{
+  // Harvard-Oxford's x axis runs the other way from ch2's and its origin differs: physical space must match.
+  const LabelMapType::Pointer ho =
+    ReadLabelMap(obscura_test::kMricronData + "/HarvardOxford-cort-maxprob-thr0-1mm.nii.gz");
+  const VolumeType::Pointer ch2 = ReadVolume(obscura_test::kMricronData + "/ch2.nii.gz");
+  ASSERT_EQ(ho->GetDirection()[0][0] * ch2->GetDirection()[0][0], -1.0);
+  const LabelMapType::Pointer resampled = ResampleLabelMapToVolume(ho, ch2);
+  long inside = 0;
+  ExpectResampledMatchesAtlas(ho, ch2, resampled, 101, inside);
+  EXPECT_GT(inside, 1000);
+}
+
+TEST(Segmentation, MaskOutsideTheVolumeIsAnError)
+{
+  LabelMapType::Pointer aal = ReadLabelMap(kAal);
+  const VolumeType::Pointer ch2 = ReadVolume(obscura_test::kMricronData + "/ch2.nii.gz");
+  auto origin = aal->GetOrigin();
+  origin[0] += 1000.0; // one metre to the side
+  aal->SetOrigin(origin);
+  const LabelMapType::Pointer resampled = ResampleLabelMapToVolume(aal, ch2);
+  ExpectMessage(ErrorOf([&] { CheckMaskOverlap(resampled, { 37, 38 }, kAal); }),
+                { kAal + ": the selected segments (labels 37, 38) do not overlap the volume" });
+  ExpectMessage(ErrorOf([&] { CheckMaskOverlap(resampled, {}, kAal); }), { kAal + ": no segment selected" });
+}
+
+TEST(Segmentation, SegNrrdRoundTrip)
+{
+  const std::string dir = Scratch("segnrrd");
+  const Segmentation kmeans = ReadSegmentation(kKmeansSeg);
+  LabelTable table;
+  table.source = "test";
+  const char * names[6] = { "Background", "CSF", "Gray matter", "White matter", "Fat", "Skull" };
+  for (unsigned short label = 1; label <= 6; ++label)
+    table.segments.push_back({ names[label - 1], label, std::nullopt });
+  table.segments[2].color = std::array<double, 3>{ { 0.25, 0.5, 0.75 } };
+  const std::string path = dir + "/kmeans.seg.nrrd";
+  WriteSegmentation(kmeans.labelMap, table, path);
+  EXPECT_EQ(fs::directory_iterator(dir)->path().filename(), "kmeans.seg.nrrd"); // and nothing else
+
+  const Segmentation back = ReadSegmentation(path);
+  ASSERT_EQ(back.table.segments.size(), 6u);
+  for (std::size_t i = 0; i < 6; ++i)
+  {
+    EXPECT_EQ(back.table.segments[i].name, table.segments[i].name);
+    EXPECT_EQ(back.table.segments[i].label, table.segments[i].label);
+    ASSERT_TRUE(back.table.segments[i].color.has_value());
+  }
+  EXPECT_EQ(*back.table.segments[2].color, (std::array<double, 3>{ { 0.25, 0.5, 0.75 } }));
+  for (unsigned int i = 0; i < 3; ++i)
+  {
+    EXPECT_NEAR(back.labelMap->GetOrigin()[i], kmeans.labelMap->GetOrigin()[i], 1e-9);
+    EXPECT_NEAR(back.labelMap->GetSpacing()[i], kmeans.labelMap->GetSpacing()[i], 1e-9);
+    for (unsigned int j = 0; j < 3; ++j)
+      EXPECT_NEAR(back.labelMap->GetDirection()[i][j], kmeans.labelMap->GetDirection()[i][j], 1e-9);
+  }
+  const auto n = kmeans.labelMap->GetBufferedRegion().GetNumberOfPixels();
+  ASSERT_EQ(back.labelMap->GetBufferedRegion().GetNumberOfPixels(), n);
+  EXPECT_TRUE(std::equal(kmeans.labelMap->GetBufferPointer(), kmeans.labelMap->GetBufferPointer() + n,
+                         back.labelMap->GetBufferPointer()));
+
+  // The extent written for "Fat" (label 5) is its bounding box, computed here by brute force.
+  long box[6] = { 1 << 20, -1, 1 << 20, -1, 1 << 20, -1 };
+  for (itk::SizeValueType offset = 0; offset < n; ++offset)
+    if (kmeans.labelMap->GetBufferPointer()[offset] == 5)
+    {
+      const auto index = kmeans.labelMap->ComputeIndex(offset);
+      for (int d = 0; d < 3; ++d)
+      {
+        box[2 * d] = std::min<long>(box[2 * d], index[d]);
+        box[2 * d + 1] = std::max<long>(box[2 * d + 1], index[d]);
+      }
+    }
+  std::ifstream in(path, std::ios::binary);
+  std::string header, line;
+  while (std::getline(in, line) && !line.empty())
+    header += line + "\n";
+  std::ostringstream extent;
+  extent << "Segment4_Extent:=" << box[0] << " " << box[1] << " " << box[2] << " " << box[3] << " " << box[4] << " "
+         << box[5] << "\n";
+  EXPECT_NE(header.find(extent.str()), std::string::npos) << header;
+  for (const char * key : { "Segment4_ID:=Segment_5\n", "Segment4_Name:=Fat\n", "Segment4_LabelValue:=5\n",
+                            "Segment4_Layer:=0\n", "Segmentation_MasterRepresentation:=Binary labelmap\n",
+                            "space: left-posterior-superior\n" })
+    EXPECT_NE(header.find(key), std::string::npos) << key;
+
+  ExpectMessage(ErrorOf([&] { WriteSegmentation(kmeans.labelMap, table, dir + "/kmeans.nrrd"); }),
+                { dir + "/kmeans.nrrd: a segmentation is written as .seg.nrrd" });
+}
+
+TEST(Segmentation, BadTablesAndMultiLayerSegmentations)
+{
+  const std::string dir = Scratch("bad");
+  std::ofstream(dir + "/bad.txt") << "1 Left\n\n# comment\nseven Right\n";
+  ExpectMessage(ErrorOf([&] { ReadLabelTable(dir + "/bad.txt"); }),
+                { dir + "/bad.txt:4: expected '<label value 0..65535> <name>', got 'seven Right'" });
+  std::ofstream(dir + "/dup.txt") << "1 Left\n1 Right\n";
+  ExpectMessage(ErrorOf([&] { ReadLabelTable(dir + "/dup.txt"); }),
+                { dir + "/dup.txt:2: label value 1 is used by both 'Left' and 'Right'" });
+  std::ofstream(dir + "/empty.txt") << "0 Background\n";
+  ExpectMessage(ErrorOf([&] { ReadLabelTable(dir + "/empty.txt"); }), { dir + "/empty.txt: label table has no segments" });
+
+  // Two layers of 2x2x2, as Slicer writes overlapping segments.
+  std::ofstream(dir + "/layers.seg.nrrd", std::ios::binary)
+    << "NRRD0004\ntype: unsigned char\ndimension: 4\nsizes: 2 2 2 2\nkinds: list domain domain domain\n"
+       "encoding: raw\nSegment0_ID:=a\nSegment0_Name:=a\nSegment0_Layer:=0\nSegment1_ID:=b\nSegment1_Name:=b\n"
+       "Segment1_Layer:=1\n\n"
+    << std::string(16, '\1');
+  ExpectMessage(ErrorOf([&] { ReadSegmentation(dir + "/layers.seg.nrrd"); }),
+                { dir + "/layers.seg.nrrd: is a multi-layer segmentation (2 layers" });
+  ExpectMessage(ErrorOf([&] { ReadLabelTable(dir + "/missing.seg.nrrd"); }), { dir + "/missing.seg.nrrd: cannot open" });
+}
