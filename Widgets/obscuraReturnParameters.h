@@ -2,6 +2,7 @@
 #define obscuraReturnParameters_h
 #include <iterator>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -47,6 +48,11 @@ public:
   ToText(const char * value)
   {
     return value;
+  }
+  static std::string
+  ToText(std::string_view value)
+  {
+    return std::string(value);
   }
   static std::string
   ToText(bool value)

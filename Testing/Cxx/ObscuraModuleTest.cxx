@@ -80,6 +80,7 @@ TEST(ReturnParameters, FormatsEachKindAsAHostParsesIt)
   obscura::ReturnParameters results;
   results.Set("text", std::string("a b"));
   results.Set("literal", "c");
+  results.Set("view", std::string_view("d"));
   results.Set("flag", true);
   results.Set("count", -3);
   results.Set("big", 18446744073709551615ull);
@@ -95,6 +96,7 @@ TEST(ReturnParameters, FormatsEachKindAsAHostParsesIt)
   EXPECT_EQ(results.Format(),
             "text = a b\n"
             "literal = c\n"
+            "view = d\n"
             "flag = true\n"
             "count = -3\n"
             "big = 18446744073709551615\n"

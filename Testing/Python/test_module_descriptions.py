@@ -367,6 +367,7 @@ class ModuleHostTest:
             else:
                 self.assertEqual(end.group(1), stage, "filter-end does not close the running stage")
                 stage = None
+        self.assertIsNone(stage, "stage %s never ended" % stage)
 
     def test_each_flag_is_accepted(self):
         slow = self.module.fixtures.get("slow", False)
