@@ -5,6 +5,7 @@
 #include <glm/vec3.hpp>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace obscura
@@ -37,6 +38,27 @@ public:
     return flags[(std::size_t(bz) * m_Blocks[1] + by) * m_Blocks[0] + bx] != 0;
   }
   std::size_t BlockCount() const { return m_Min.size(); }
+
+  /** Step index of the first sample on the depth grid t = k * step that may lie beyond the block holding the
+   * sample k of the index-space ray o + t d: lets a ray jump over an empty block in one step instead of testing
+   * each of its samples. Samples before it all lie inside the block (a convex box), so none with opacity is missed;
+   * the small backoff re-tests a sample that rounding may put on either side of the face. Always > k. */
+  long NextSampleOutsideBlock(const glm::dvec3 & o, const glm::dvec3 & d, long k, double step) const
+  {
+    const double t = k * step;
+    const glm::dvec3 ci = o + t * d;
+    double exit = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < 3; ++a)
+    {
+      const int b = std::clamp(int(std::floor(ci[a] + 0.5)), 0, m_Size[a] - 1) / kBlock;
+      if (d[a] > 0.0)
+        exit = std::min(exit, ((b + 1) * kBlock - 0.5 - ci[a]) / d[a]);
+      else if (d[a] < 0.0)
+        exit = std::min(exit, (b * kBlock - 0.5 - ci[a]) / d[a]);
+    }
+    const double next = std::ceil((t + exit) / step - 1e-6);
+    return next > double(k + 1) ? static_cast<long>(next) : k + 1;
+  }
 
 private:
   int m_Size[3] = { 0, 0, 0 };

@@ -25,6 +25,14 @@ double VisibilityRayCaster::GetSampleDistance() const
 
 VisibilityResult VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request) const
 {
+  VisibilityResult result;
+  Cast(viewDirection, request, result);
+  return result;
+}
+
+void VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request,
+                               VisibilityResult & result) const
+{
   if (!m_Volume)
     throw Error("visibility ray caster", "no volume set");
   if (m_Classification.Size() < 2)
@@ -50,13 +58,17 @@ VisibilityResult VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, con
   const int stripWidth = static_cast<int>(std::ceil(2.0 * diagonal / spacing)) + 1;
   const int stripCount = (n + stripWidth - 1) / stripWidth;
 
-  VisibilityResult result;
   result.raysU = n;
   result.raysW = n;
   result.rayEnergy.assign(std::size_t(n) * n, 0.0);
   result.rayTransparency.assign(std::size_t(n) * n, 1.0);
   if (request.voxelVisibility)
     result.voxelVisibility.assign(g.VoxelCount(), 0.0);
+  else
+    result.voxelVisibility.clear();
+  result.binVisibility.clear();
+  result.totalEnergy = 0.0;
+  result.samples = 0;
   const int binCount = request.binVisibility ? m_Binning.BinCount() : 0;
   std::vector<std::vector<double>> stripBins(request.binVisibility ? stripCount : 0);
   std::vector<std::size_t> stripSamples(stripCount, 0);
@@ -82,8 +94,10 @@ VisibilityResult VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, con
     std::size_t samples = 0;
     TrilinearStencil st;
     const int i0 = strip * stripWidth, i1 = std::min(n, i0 + stripWidth);
-    for (int i = i0; i < i1; ++i)
-      for (int j = 0; j < n; ++j)
+    // Rows outer, the strip's few columns inner: consecutive rays are neighbours, so the voxels one ray
+    // splats into are still in cache when the next ray reaches them.
+    for (int j = 0; j < n; ++j)
+      for (int i = i0; i < i1; ++i)
       {
         const glm::dvec3 p = front + ((i + 0.5) * spacing - half) * frame.u + ((j + 0.5) * spacing - half) * frame.w;
         const glm::dvec3 o = g.PhysicalToIndex(p);
@@ -92,11 +106,15 @@ VisibilityResult VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, con
           continue;
         double T = 1.0, energy = 0.0;
         // Samples sit on a global depth grid t = k * step so neighbouring rays sample the same planes.
-        for (long k = static_cast<long>(std::ceil(tEnter / step)); k * step <= tExit; ++k)
+        for (long k = static_cast<long>(std::ceil(tEnter / step)), next; k * step <= tExit; k = next)
         {
+          next = k + 1;
           const glm::dvec3 ci = o + (k * step) * dIndex;
           if (!m_EmptySpace.Visible(visibleBlocks, ci))
+          {
+            next = m_EmptySpace.NextSampleOutsideBlock(o, dIndex, k, step);
             continue;
+          }
           st.Set(ci, g.size);
           ++samples;
           const double value = st.Interpolate(values);
@@ -168,6 +186,5 @@ VisibilityResult VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, con
       for (int b = 0; b < binCount; ++b)
         result.binVisibility[b] += partial[b];
   }
-  return result;
 }
 } // namespace obscura

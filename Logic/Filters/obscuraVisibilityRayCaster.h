@@ -2,6 +2,7 @@
 #define obscuraVisibilityRayCaster_h
 #include "obscuraClassification.h"
 #include "obscuraEmptySpaceMap.h"
+#include "obscuraHugePageAllocator.h"
 #include "obscuraImageTypes.h"
 #include "obscuraRayGeometry.h"
 #include <vector>
@@ -63,7 +64,7 @@ struct VisibilityRequest
 /** \brief The measurements of one viewpoint. */
 struct VisibilityResult
 {
-  std::vector<double> voxelVisibility; ///< vis(z|v), one per voxel, x fastest (empty unless requested)
+  std::vector<double, HugePageAllocator<double>> voxelVisibility; ///< vis(z|v), one per voxel, x fastest (empty unless requested)
   std::vector<double> binVisibility;   ///< vis(b|v) (empty unless requested)
   std::vector<double> rayEnergy;       ///< per ray: sum of alpha_i T_i (the absorbed energy)
   std::vector<double> rayTransparency; ///< per ray: transparency left where the ray stopped (1 if it missed)
@@ -112,6 +113,9 @@ public:
 
   /** Casts one viewpoint. `viewDirection` points from the volume centre towards the viewer (need not be unit). */
   VisibilityResult Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request) const;
+  /** The same into an existing result, reusing its buffers: a loop over viewpoints pays the allocation of the
+   * per-voxel buffer once instead of once per viewpoint. */
+  void Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request, VisibilityResult & result) const;
 
 private:
   const VolumeType * m_Volume = nullptr;

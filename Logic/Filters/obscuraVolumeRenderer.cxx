@@ -100,11 +100,15 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
       double tEnter, tExit;
       if (g.ClipRay(o, d, tEnter, tExit))
       {
-        for (long k = static_cast<long>(std::ceil(std::max(tEnter, 0.0) / step)); k * step <= tExit; ++k)
+        for (long k = static_cast<long>(std::ceil(std::max(tEnter, 0.0) / step)), next; k * step <= tExit; k = next)
         {
+          next = k + 1;
           const glm::dvec3 ci = o + (k * step) * d;
           if (!m_EmptySpace.Visible(visibleBlocks, ci))
+          {
+            next = m_EmptySpace.NextSampleOutsideBlock(o, d, k, step);
             continue;
+          }
           st.Set(ci, g.size);
           ++samples;
           const double value = st.Interpolate(values);

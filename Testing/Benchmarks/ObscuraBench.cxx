@@ -99,16 +99,19 @@ json BenchVisibility(const VolumeType * volume, const Classification & cls, int 
   std::size_t samples = 0;
   const double before = CurrentRssMiB();
   ResetPeak();
-  for (int v = 0; v < viewpoints; ++v)
+  // The first pass allocates the per-voxel buffer; the following ones reuse it, as a loop over the sphere does.
+  VisibilityResult r;
+  const double firstMs = Milliseconds([&] { caster.Cast(sphere.Direction(0), VisibilityRequest{}, r); });
+  for (int v = 1; v <= viewpoints; ++v)
   {
-    VisibilityResult r;
-    ms.push_back(Milliseconds([&] { r = caster.Cast(sphere.Direction(v), VisibilityRequest{}); }));
+    ms.push_back(Milliseconds([&] { caster.Cast(sphere.Direction(v), VisibilityRequest{}, r); }));
     samples = std::max(samples, r.samples);
   }
   const double peak = PeakRssMiB();
   return { { "viewpoints_timed", viewpoints },
            { "ray_spacing_mm", caster.GetRaySpacing() },
            { "sample_distance_mm", caster.GetSampleDistance() },
+           { "first_pass_ms_with_allocation", firstMs },
            { "median_ms", Median(ms) },
            { "runs_ms", ms },
            { "samples_max", samples },

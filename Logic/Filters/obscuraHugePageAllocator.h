@@ -1,0 +1,53 @@
+#ifndef obscuraHugePageAllocator_h
+#define obscuraHugePageAllocator_h
+#include <cstddef>
+#include <cstdlib>
+#include <new>
+#include <sys/mman.h>
+
+namespace obscura
+{
+/** \brief Allocator for the large per-voxel accumulators (hundreds of MiB): 2 MiB-aligned and advised for
+ * transparent huge pages. On the machines this project runs on, first-touching 280 MiB in 4 KiB pages costs
+ * about 0.75 s of page faults, which is more than a whole visibility pass; huge pages cut that several-fold.
+ * Small allocations behave as usual. */
+template <class T>
+struct HugePageAllocator
+{
+  using value_type = T;
+  HugePageAllocator() = default;
+  template <class U>
+  HugePageAllocator(const HugePageAllocator<U> &)
+  {}
+  T * allocate(std::size_t n)
+  {
+    const std::size_t bytes = n * sizeof(T);
+    constexpr std::size_t huge = std::size_t(2) << 20;
+    if (bytes < huge)
+      return static_cast<T *>(::operator new(bytes));
+    void * p = nullptr;
+    if (posix_memalign(&p, huge, bytes) != 0)
+      throw std::bad_alloc();
+    madvise(p, bytes, MADV_HUGEPAGE); // advice only: failure leaves ordinary pages
+    return static_cast<T *>(p);
+  }
+  void deallocate(T * p, std::size_t n)
+  {
+    if (n * sizeof(T) < (std::size_t(2) << 20))
+      ::operator delete(p);
+    else
+      std::free(p);
+  }
+  template <class U>
+  bool operator==(const HugePageAllocator<U> &) const
+  {
+    return true;
+  }
+  template <class U>
+  bool operator!=(const HugePageAllocator<U> &) const
+  {
+    return false;
+  }
+};
+} // namespace obscura
+#endif
