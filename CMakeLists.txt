@@ -14,7 +14,8 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(ITK 5.2 REQUIRED COMPONENTS
-  ITKCommon ITKIOImageBase ITKIONRRD ITKIONIFTI ITKIOMeta ITKIOGDCM ITKImageGrid ITKImageFunction ITKImageIntensity)
+  ITKCommon ITKIOImageBase ITKIONRRD ITKIONIFTI ITKIOMeta ITKIOGDCM ITKIOPNG ITKIOJPEG ITKIOTIFF
+  ITKImageGrid ITKImageFunction ITKImageIntensity ITKImageGradient)
 include(${ITK_USE_FILE})
 # Debian's VTK exports rendering targets that name X11, OpenGL and GLEW targets: find those first.
 find_package(X11 REQUIRED)

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
@@ -131,7 +132,15 @@ CheckNiftiFile(const std::string & path, const itk::ImageIOBase * io)
   for (int n; (n = gzread(file, buffer.data(), static_cast<unsigned>(buffer.size()))) > 0;)
     total += static_cast<std::uint64_t>(n);
   gzclose(file);
-  const std::uint64_t expected = static_cast<std::uint64_t>(voxOffset) + io->GetImageSizeInBytes();
+  // The stored size comes from the header's own dim[] and bitpix: ITK reports the size of the pixel type it
+  // converts to (float when scl_slope is set), not of what the file holds.
+  std::int16_t dim[8], bitpix = 0;
+  std::memcpy(dim, header + 40, sizeof(dim));
+  std::memcpy(&bitpix, header + 72, sizeof(bitpix));
+  std::uint64_t voxels = 1;
+  for (int d = 1; d <= std::clamp<int>(dim[0], 1, 7); ++d)
+    voxels *= static_cast<std::uint64_t>(std::max<std::int16_t>(dim[d], 1));
+  const std::uint64_t expected = static_cast<std::uint64_t>(voxOffset) + voxels * std::max<std::int16_t>(bitpix, 8) / 8;
   if (total < expected)
     throw Error(path, "is truncated: " + std::to_string(total) + " bytes where the header needs " +
                         std::to_string(expected));
