@@ -125,16 +125,21 @@ class Parameter:
         return None
 
     def sample_value(self):
-        """A value of the right type for a parameter with nothing better (only for --echo checks)."""
+        """A value of the right type for a parameter with nothing better (only for --echo checks); a vector gets
+        three components, the common case (a direction, a colour): a fixture gives any other length."""
         if self.elements:
             return self.elements[0]
         if self.tag.startswith("integer"):
-            return str(int(self.minimum)) if self.minimum is not None else "1"
-        if self.tag.startswith(("float", "double")):
-            return repr(self.minimum) if self.minimum is not None else "0.5"
-        if self.tag in ("point", "region"):
-            return "0,0,0" if self.tag == "point" else "0,0,0,1,1,1"
-        return "x"
+            value = str(int(self.minimum)) if self.minimum is not None else "1"
+        elif self.tag.startswith(("float", "double")):
+            value = repr(self.minimum) if self.minimum is not None else "0.5"
+        elif self.tag.startswith("region"):
+            return "0,0,0,1,1,1"
+        elif self.tag.startswith("point"):
+            return "0,0,0"
+        else:
+            value = "x"
+        return ",".join([value] * 3) if self.tag.endswith("-vector") else value
 
 
 class Module:
