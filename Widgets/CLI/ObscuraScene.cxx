@@ -1,0 +1,46 @@
+/** \file
+ * \brief ObscuraScene: runs a scene JSON (what `./obscura demo` runs on the built-in scene) and writes its
+ * outputs plus report.json / report.html saying what was computed and how long each stage took. */
+#include "ObscuraSceneDescription.h"
+#include "obscuraError.h"
+#include "obscuraHtmlReport.h"
+#include "obscuraModule.h"
+#include "obscuraScene.h"
+#include <filesystem>
+
+int main(int argc, char ** argv)
+{
+  obscura::Module module("ObscuraScene", kModuleDescription);
+  std::string sceneFile, outputDirectory, volume;
+  CLI::App & app = module.App();
+  app.add_option("sceneFile", sceneFile, "Scene JSON")->required();
+  app.add_option("--outputDirectory", outputDirectory, "Folder for relative outputs and the report");
+  app.add_option("--volume", volume, "Volume or DICOM study replacing the scene's volume");
+
+  return module.Run(argc, argv, [&](obscura::Module & m) {
+    if (!outputDirectory.empty())
+    {
+      std::error_code ec;
+      std::filesystem::create_directories(outputDirectory, ec);
+      if (ec)
+        throw obscura::Error(outputDirectory, "cannot create the output directory (" + ec.message() + ")");
+    }
+    obscura::Scene scene = obscura::ReadScene(sceneFile, outputDirectory);
+    if (!volume.empty())
+      scene.volume = volume;
+    scene.Validate(sceneFile);
+    for (const std::string * o : { &scene.outputs.image, &scene.outputs.visibility, &scene.outputs.viewpointSphere,
+                                   &scene.outputs.transferFunction, &scene.outputs.report })
+      if (!o->empty())
+        m.RegisterOutput(*o);
+    const std::string dir = outputDirectory.empty() ? std::filesystem::path(sceneFile).parent_path().string() : outputDirectory;
+    const std::string html = (dir.empty() ? std::string(".") : dir) + "/report.html";
+    m.RegisterOutput(html);
+    const obscura::SceneReport report =
+      obscura::RunScene(scene, [&](const std::string & stage, double) { m.Progress().Start(stage); });
+    m.Progress().End();
+    obscura::WriteHtmlReport(scene, report, html);
+    for (const auto & [name, value] : report.results)
+      m.Results().Set(name, value);
+  });
+}
