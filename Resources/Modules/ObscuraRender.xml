@@ -17,7 +17,7 @@
       <channel>input</channel>
       <index>0</index>
     </image>
-    <image>
+    <image fileExtensions=".png">
       <name>outputImage</name>
       <label>Output image</label>
       <description><![CDATA[Rendered RGBA image (PNG).]]></description>
