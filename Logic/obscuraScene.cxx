@@ -1,4 +1,5 @@
 #include "obscuraScene.h"
+#include "obscuraCudaDevice.h"
 #include "obscuraError.h"
 #include "obscuraRenderedImage.h"
 #include "obscuraSegmentation.h"
@@ -421,6 +422,11 @@ SceneReport RunScene(const Scene & s, const SceneProgress & progress)
     tf.WriteVolumePropertyJson(s.outputs.transferFunction);
     report.writtenFiles.push_back(s.outputs.transferFunction);
   }
+  // The one-line notice of the CPU fallback: no stage has a GPU kernel yet, and none ever needs a GPU.
+  std::string cudaReason;
+  report.results.emplace_back("computeDevice", CudaDeviceAvailable(cudaReason) ? std::string("CPU (CUDA device present, no "
+                                                                                             "kernel for these stages)")
+                                                                               : "CPU: " + cudaReason);
   report.results.emplace_back("viewDirection", Number(viewDirection.x) + "," + Number(viewDirection.y) + "," +
                                                  Number(viewDirection.z));
   if (!s.outputs.report.empty())

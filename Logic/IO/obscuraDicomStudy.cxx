@@ -7,6 +7,7 @@
 #include "gdcmMediaStorage.h"
 #include "gdcmReader.h"
 #include "gdcmScanner.h"
+#include "gdcmTrace.h"
 
 #include "itkGDCMImageIO.h"
 #include "itkImageFileReader.h"
@@ -15,9 +16,14 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <map>
 #include <sstream>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 namespace obscura
 {
@@ -142,6 +148,91 @@ StudyFolder(const std::string & path)
   return slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
 }
 
+/** Debian's GDCM is built with assertions on: some corrupt or truncated files make its parser abort() the whole
+ * process instead of reporting an error. So every file of a study is first parsed completely (tags and pixel
+ * data) in a forked child; the child reports, file by file, that it is about to read it and whether the read
+ * succeeded. A file the child died on, or could not read, is named in a one-line error before the real reader,
+ * in this process, ever touches it. One fork per study; the files are then in the page cache for the real read.
+ * GDCM reads truncated pixel data with only a warning ("Incomplete Pixel Data") and pads it: the child catches
+ * that warning, so a truncated slice is refused too. The warnings then stay off in this process. */
+} // namespace
+
+void
+CheckDicomFilesParse(const std::vector<std::string> & files)
+{
+  int fds[2];
+  if (files.empty() || ::pipe(fds) != 0)
+    return;
+  const pid_t child = ::fork();
+  if (child < 0)
+  {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    return; // no isolation possible: the readers below still run
+  }
+  if (child == 0)
+  {
+    ::close(fds[0]);
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    if (devnull >= 0)
+      ::dup2(devnull, 2); // GDCM's own diagnostics must not reach the user's terminal
+    std::ostringstream warnings;
+    gdcm::Trace::SetWarningStream(warnings);
+    gdcm::Trace::WarningOn();
+    for (std::uint32_t i = 0; i < files.size(); ++i)
+    {
+      unsigned char record[5];
+      std::memcpy(record, &i, 4);
+      if (::write(fds[1], record, 4) != 4)
+        ::_exit(2);
+      warnings.str("");
+      gdcm::Reader reader;
+      reader.SetFileName(files[i].c_str());
+      const bool read = reader.Read();
+      record[4] = !read ? 0 : (warnings.str().find("Incomplete Pixel Data") != std::string::npos ? 2 : 1);
+      if (::write(fds[1], record + 4, 1) != 1)
+        ::_exit(2);
+    }
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  std::int64_t current = -1;
+  int failure = 0; // 0: none, 1: unreadable, 2: truncated pixel data
+  unsigned char buffer[5];
+  std::size_t have = 0;
+  for (ssize_t n; (n = ::read(fds[0], buffer + have, (have < 4 ? 4 : 5) - have)) > 0;)
+  {
+    have += static_cast<std::size_t>(n);
+    if (have == 4)
+    {
+      std::uint32_t i;
+      std::memcpy(&i, buffer, 4);
+      current = i;
+    }
+    else if (have == 5)
+    {
+      if (buffer[4] != 1)
+      {
+        failure = buffer[4] == 0 ? 1 : 2;
+        break;
+      }
+      have = 0;
+      current = -1;
+    }
+  }
+  ::close(fds[0]);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  gdcm::Trace::WarningOff();
+  if (current >= 0 && (failure != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0))
+    throw Error(files[static_cast<std::size_t>(current)],
+                failure == 2 ? "is truncated: its pixel data is incomplete"
+                             : failure == 1 ? "is corrupt or truncated: the DICOM parser cannot read it"
+                                            : "is corrupt or truncated: the DICOM parser aborts on it");
+}
+
+namespace
+{
 StudyScan
 ScanStudy(const std::string & path)
 {
@@ -156,6 +247,7 @@ ScanStudy(const std::string & path)
   }
   std::sort(files.begin(), files.end());
 
+  CheckDicomFilesParse(files);
   gdcm::Scanner scanner;
   for (const gdcm::Tag & tag : { kSeriesUID, kModality, kDescription, kPosition, kOrientation })
     scanner.AddTag(tag);
@@ -376,6 +468,7 @@ ReadDicomFile(const std::string & path)
     throw Error(path, "no such file or directory");
   if (!IsDicomFile(path))
     throw Error(path, "is not a DICOM file");
+  CheckDicomFilesParse({ path });
   auto reader = itk::ImageFileReader<VolumeType>::New();
   reader->SetImageIO(itk::GDCMImageIO::New());
   reader->SetFileName(path);

@@ -52,10 +52,15 @@ ReadDicomSeries(const std::string & path, const std::string & uid = "");
 /** \brief Reads a single DICOM image file (one or more frames) as float32 with the rescale applied, without the
  * volume checks of ReadDicomSeries(): a single slice is allowed. For inspecting one slice's values and geometry
  * (ReadVolume() refuses a single-slice file, as it needs a volume). Known limitation: a file whose uncompressed
- * Pixel Data is cut short (pydicom's MR_truncated.dcm) is read by gdcm with a warning only, the missing bytes
- * padded; it is not detected here yet. */
+ * Pixel Data is cut short (pydicom's MR_truncated.dcm) is refused by CheckDicomFilesParse. */
 VolumeType::Pointer
 ReadDicomFile(const std::string & path);
+
+/** \brief Parses every file completely (tags and pixel data) in a forked child process and throws a one-line
+ * obscura::Error naming the first file that is corrupt, truncated (incomplete pixel data) or makes GDCM abort.
+ * Debian's GDCM asserts on some corrupt files, which would otherwise kill the calling process. */
+void
+CheckDicomFilesParse(const std::vector<std::string> & files);
 
 /** \brief True when \a path is a readable DICOM file (DICM preamble or a parsable dataset). */
 bool

@@ -230,6 +230,8 @@ ReadVolume(const std::string & path, const std::string & seriesUID)
   if (!seriesUID.empty())
     throw Error(path, "a series UID (" + seriesUID + ") was given but this is not a DICOM study directory");
 
+  if (::stat(path.c_str(), &st) == 0 && IsDicomFile(path))
+    CheckDicomFilesParse({ path });
   itk::ImageIOBase::Pointer io = ReadImageHeader(path);
   CheckVolumeHeader(io, path);
   VolumeType::Pointer volume = ReadVoxels<VolumeType>(io, path);

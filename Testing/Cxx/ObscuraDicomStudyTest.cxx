@@ -230,9 +230,22 @@ TEST(DicomStudy, BadSeriesAreRefusedWithTheReason)
 TEST(DicomStudy, BadFilesAndFolders)
 {
   const std::string truncated = obscura_test::kPydicomData + "/MR_truncated.dcm";
-  // gdcm reads this file's short Pixel Data with a warning only (see the limitation in obscuraDicomStudy.h);
-  // as a volume it is refused all the same, being a single slice.
-  ExpectMessage(ErrorOf([&] { ReadVolume(truncated); }), { truncated + ": is a 2D image (64x64)" });
+  // gdcm reads this file's short Pixel Data with a warning only; CheckDicomFilesParse turns that into an error,
+  // before the single-slice check could hide it.
+  ExpectMessage(ErrorOf([&] { ReadVolume(truncated); }), { truncated + ": is truncated: its pixel data is incomplete" });
+  ExpectMessage(ErrorOf([&] { ReadDicomFile(truncated); }), { truncated + ": is truncated" });
+  // A slice cut short inside a study is named, not skipped (skipping would turn into a spacing error).
+  const std::string study = Scratch("cut-study");
+  const std::string ct5n = obscura_test::kPydicomData + "/dicomdirtests/98892001/CT5N";
+  std::string victim;
+  for (const auto & entry : fs::directory_iterator(ct5n))
+  {
+    fs::copy_file(entry.path(), study + "/" + entry.path().filename().string(), fs::copy_options::overwrite_existing);
+    victim = study + "/" + entry.path().filename().string();
+  }
+  const auto bytes = fs::file_size(victim);
+  fs::resize_file(victim, bytes - 100); // the end of the pixel data
+  ExpectMessage(ErrorOf([&] { ReadVolume(study); }), { victim + ": is truncated" });
   const std::string text = obscura_test::kPydicomData + "/dicomdirtests/README.txt";
   EXPECT_FALSE(IsDicomFile(text));
   ExpectMessage(ErrorOf([&] { ReadDicomFile(text); }), { text + ": is not a DICOM file" });

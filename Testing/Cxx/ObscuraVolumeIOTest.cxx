@@ -245,8 +245,13 @@ TEST(VolumeIO, MissingAndUnreadableInputs)
   WriteBytes(garbage, "this is not an image\n");
   ExpectMessage(ErrorOf([&] { ReadVolume(garbage); }), { garbage + ": ", "not a valid NRRD file" });
 
+  // A format ITK reads but that holds a picture, not a volume (PNG readers are registered).
   const std::string png = obscura_test::kItkData + "/BrainProtonDensitySlice.png";
-  ExpectMessage(ErrorOf([&] { ReadVolume(png); }), { png + ": ", "unknown image format" });
+  ExpectMessage(ErrorOf([&] { ReadVolume(png); }), { png + ": ", "is a 2D image (181x217)" });
+
+  const std::string unknown = dir + "/notes.xyz";
+  WriteBytes(unknown, "plain text\n");
+  ExpectMessage(ErrorOf([&] { ReadVolume(unknown); }), { unknown + ": ", "unknown image format" });
 
   // An empty directory is an (empty) DICOM study.
   fs::create_directories(dir + "/empty-study");

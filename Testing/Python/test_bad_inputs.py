@@ -129,7 +129,9 @@ class BadInputs(unittest.TestCase):
     def test_mask_that_does_not_overlap(self):
         mask = os.path.join(TMP, "far-mask.mha")
         write_mha(mask, origin=(5000, 0, 0), values=[1] * 512, element="MET_UCHAR")
-        self.run_render(self.good, "--mask", mask, inputs=(mask,), names=mask, problem="overlap")
+        tf = os.path.join(os.path.dirname(__file__), "..", "Data", "test-ramp.vp.json")  # visible on 0..49
+        self.run_render(self.good, "--mask", mask, "--transferFunction", tf, inputs=(mask, tf), names=mask,
+                        problem="overlap")
 
     def test_output_onto_an_input_is_refused(self):
         png = os.path.join(TMP, "input-image.png")
