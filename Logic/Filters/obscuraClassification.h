@@ -44,6 +44,26 @@ struct Classification
       return gradientOpacity.size() - 1;
     return static_cast<std::size_t>(t + 0.5);
   }
+  /** ScalarIndex with the division hoisted out of the sample loop: the engines call it for every sample. */
+  struct ScalarIndexer
+  {
+    double minimum, scale;
+    std::size_t last;
+    std::size_t operator()(double s) const
+    {
+      const double t = (s - minimum) * scale;
+      if (!(t > 0.0))
+        return 0;
+      if (t >= double(last))
+        return last;
+      return static_cast<std::size_t>(t + 0.5);
+    }
+  };
+  ScalarIndexer Indexer() const
+  {
+    return { scalarMin, double(opacity.size() - 1) / (scalarMax - scalarMin), opacity.size() - 1 };
+  }
+
   /** Opacity over a step of `step` mm from an opacity per unitDistance: 1 - (1 - a)^(step / unitDistance). */
   static double OpacityForStep(double a, double step, double unitDistance)
   {

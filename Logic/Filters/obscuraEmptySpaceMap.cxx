@@ -46,16 +46,47 @@ void EmptySpaceMap::Build(const VolumeType * volume)
     nullptr);
 }
 
-EmptySpaceMap::BlockFlags EmptySpaceMap::Classify(const Classification & cls, const std::vector<double> & alphaTable) const
+EmptySpaceMap::BlockDistances EmptySpaceMap::Classify(const Classification & cls,
+                                                      const std::vector<double> & alphaTable) const
 {
   // firstOpaqueFrom[i]: the first table entry at or after i with any opacity.
   const int n = int(alphaTable.size());
   std::vector<int> firstOpaqueFrom(n + 1, n);
   for (int i = n - 1; i >= 0; --i)
     firstOpaqueFrom[i] = alphaTable[i] > 0.0 ? i : firstOpaqueFrom[i + 1];
-  BlockFlags flags(m_Min.size());
-  for (std::size_t b = 0; b < flags.size(); ++b)
-    flags[b] = firstOpaqueFrom[cls.ScalarIndex(m_Min[b])] <= int(cls.ScalarIndex(m_Max[b]));
-  return flags;
+  const int bx = m_Blocks[0], by = m_Blocks[1], bz = m_Blocks[2];
+  BlockDistances dist(m_Min.size());
+  for (std::size_t b = 0; b < dist.size(); ++b)
+    dist[b] = firstOpaqueFrom[cls.ScalarIndex(m_Min[b])] <= int(cls.ScalarIndex(m_Max[b])) ? 0 : 255;
+  // Chessboard distance transform: a forward pass over the 13 neighbours already visited, a backward pass over
+  // the other 13. Exact for the chessboard metric.
+  auto pass = [&](int sign) {
+    const int z0 = sign > 0 ? 0 : bz - 1, y0 = sign > 0 ? 0 : by - 1, x0 = sign > 0 ? 0 : bx - 1;
+    for (int z = z0; z >= 0 && z < bz; z += sign)
+      for (int y = y0; y >= 0 && y < by; y += sign)
+        for (int x = x0; x >= 0 && x < bx; x += sign)
+        {
+          unsigned char & d = dist[(std::size_t(z) * by + y) * bx + x];
+          if (d == 0)
+            continue;
+          int best = d;
+          for (int dz = -1; dz <= 0; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+              for (int dx = -1; dx <= 1; ++dx)
+              {
+                // The half of the neighbourhood that precedes (x, y, z) in this pass's order.
+                if (dz == 0 && (dy > 0 || (dy == 0 && dx >= 0)))
+                  continue;
+                const int nx = x + sign * dx, ny = y + sign * dy, nz = z + sign * dz;
+                if (nx < 0 || ny < 0 || nz < 0 || nx >= bx || ny >= by || nz >= bz)
+                  continue;
+                best = std::min(best, dist[(std::size_t(nz) * by + ny) * bx + nx] + 1);
+              }
+          d = static_cast<unsigned char>(std::min(best, 255));
+        }
+  };
+  pass(+1);
+  pass(-1);
+  return dist;
 }
 } // namespace obscura

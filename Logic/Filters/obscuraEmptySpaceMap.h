@@ -10,57 +10,71 @@
 
 namespace obscura
 {
-/** \brief Which 8^3 blocks of a volume a transfer function leaves completely transparent.
+/** \brief Which 4^3 blocks of a volume a transfer function leaves completely transparent, and how far the
+ * transparency around each extends, so rays leap over empty space.
  *
  * Build() records each block's value range, including a one-voxel border because a sample inside a block
- * interpolates voxels up to one beyond it. Classify() then marks a block empty when the transfer function gives
- * zero opacity to every table entry in that range, so skipping its samples changes no result: the ray engines
- * skip them without interpolating. Building costs one pass over the volume; classifying is O(blocks). */
+ * interpolates voxels up to one beyond it. Classify() marks a block empty when the transfer function gives zero
+ * opacity to every table entry in that range, then runs an exact chessboard distance transform over the block
+ * grid (two chamfer passes): a block at distance d has only empty blocks within d - 1 blocks of it. A ray in
+ * such a block may jump to where it leaves that (2d - 1)-block cube in one step. Skipped samples would have had
+ * zero opacity, so no result changes. Building costs one pass over the volume; classifying is O(blocks). */
 class EmptySpaceMap
 {
 public:
-  static constexpr int kBlock = 8;
+  static constexpr int kBlock = 4;
 
-  using BlockFlags = std::vector<unsigned char>;
+  /** Per block: 0 where the block may have opacity, else its chessboard distance (in blocks, capped at 255) to
+   * the nearest such block. */
+  using BlockDistances = std::vector<unsigned char>;
 
   void Build(const VolumeType * volume);
-  /** One flag per block: 1 where `alphaTable` (per-step opacities of `classification`'s scalar table) gives any
-   * opacity to the block's value range. */
-  BlockFlags Classify(const Classification & classification, const std::vector<double> & alphaTable) const;
+  /** Distances for `alphaTable` (per-step opacities of `classification`'s scalar table). */
+  BlockDistances Classify(const Classification & classification, const std::vector<double> & alphaTable) const;
+  /** Distances with every block visible (blend modes that must see every sample). */
+  BlockDistances AllVisible() const { return BlockDistances(m_Min.size(), 0); }
 
-  /** Whether the block holding continuous index ci may have any opacity (its nearest voxel's block: the
-   * trilinear stencil stays within that block's one-voxel border). */
-  bool Visible(const BlockFlags & flags, const glm::dvec3 & ci) const
+  /** Distance of the block holding continuous index ci (its nearest voxel's block: the trilinear stencil stays
+   * within that block's one-voxel border); 0 means the sample may have opacity. */
+  int Distance(const BlockDistances & distances, const glm::dvec3 & ci) const
   {
-    const int bx = std::clamp(int(std::floor(ci.x + 0.5)), 0, m_Size[0] - 1) / kBlock;
-    const int by = std::clamp(int(std::floor(ci.y + 0.5)), 0, m_Size[1] - 1) / kBlock;
-    const int bz = std::clamp(int(std::floor(ci.z + 0.5)), 0, m_Size[2] - 1) / kBlock;
-    return flags[(std::size_t(bz) * m_Blocks[1] + by) * m_Blocks[0] + bx] != 0;
+    int b[3];
+    BlockOf(ci, b);
+    return distances[(std::size_t(b[2]) * m_Blocks[1] + b[1]) * m_Blocks[0] + b[0]];
   }
-  std::size_t BlockCount() const { return m_Min.size(); }
 
-  /** Step index of the first sample on the depth grid t = k * step that may lie beyond the block holding the
-   * sample k of the index-space ray o + t d: lets a ray jump over an empty block in one step instead of testing
-   * each of its samples. Samples before it all lie inside the block (a convex box), so none with opacity is missed;
-   * the small backoff re-tests a sample that rounding may put on either side of the face. Always > k. */
-  long NextSampleOutsideBlock(const glm::dvec3 & o, const glm::dvec3 & d, long k, double step) const
+  /** Step index of the first sample on the depth grid t = k * step that may lie outside the empty cube around
+   * the block of sample k (distance `distance` >= 1) on the index-space ray o + t d. Samples before it all lie in
+   * that cube (convex), so none with opacity is skipped; the small backoff re-tests a sample that rounding may
+   * put on either side of a face. Always > k. */
+  long NextSampleOutsideEmptyCube(const glm::dvec3 & o, const glm::dvec3 & d, long k, double step, int distance) const
   {
     const double t = k * step;
     const glm::dvec3 ci = o + t * d;
+    int b[3];
+    BlockOf(ci, b);
+    const double grow = double(distance - 1) * kBlock;
     double exit = std::numeric_limits<double>::infinity();
     for (int a = 0; a < 3; ++a)
     {
-      const int b = std::clamp(int(std::floor(ci[a] + 0.5)), 0, m_Size[a] - 1) / kBlock;
       if (d[a] > 0.0)
-        exit = std::min(exit, ((b + 1) * kBlock - 0.5 - ci[a]) / d[a]);
+        exit = std::min(exit, ((b[a] + 1) * kBlock - 0.5 + grow - ci[a]) / d[a]);
       else if (d[a] < 0.0)
-        exit = std::min(exit, (b * kBlock - 0.5 - ci[a]) / d[a]);
+        exit = std::min(exit, (b[a] * kBlock - 0.5 - grow - ci[a]) / d[a]);
     }
     const double next = std::ceil((t + exit) / step - 1e-6);
     return next > double(k + 1) ? static_cast<long>(next) : k + 1;
   }
+  std::size_t BlockCount() const { return m_Min.size(); }
 
 private:
+  /** ci lies in the sampled box [-0.5, n - 0.5], so ci + 0.5 >= 0 and truncation rounds to the nearest voxel. */
+  void BlockOf(const glm::dvec3 & ci, int b[3]) const
+  {
+    for (int a = 0; a < 3; ++a)
+      b[a] = std::clamp(static_cast<int>(ci[a] + 0.5), 0, m_Size[a] - 1) / kBlock;
+  }
+
   int m_Size[3] = { 0, 0, 0 };
   int m_Blocks[3] = { 0, 0, 0 };
   std::vector<float> m_Min, m_Max;

@@ -96,33 +96,39 @@ struct TrilinearStencil
   std::size_t offset[8];
   double weight[8];
 
+  /** ci must lie in the sampled box [-0.5, n - 0.5] (the engines clip rays to it). */
   void Set(const glm::dvec3 & ci, const int size[3])
   {
     int i0[3], i1[3];
     double f[3];
     for (int a = 0; a < 3; ++a)
     {
-      const double fl = std::floor(ci[a]);
-      int lo = static_cast<int>(fl);
-      f[a] = ci[a] - fl;
+      // floor(ci) for ci > -1 without a libm call: truncation of a positive number.
+      int lo = static_cast<int>(ci[a] + 1.0) - 1;
+      f[a] = ci[a] - lo;
       int hi = lo + 1;
-      lo = std::clamp(lo, 0, size[a] - 1);
-      hi = std::clamp(hi, 0, size[a] - 1);
+      lo = lo < 0 ? 0 : lo; // the edge voxels extend to the box faces
+      hi = hi > size[a] - 1 ? size[a] - 1 : hi;
+      lo = lo > size[a] - 1 ? size[a] - 1 : lo;
       i0[a] = lo;
       i1[a] = hi;
     }
-    const std::size_t sx = 1, sy = std::size_t(size[0]), sz = std::size_t(size[0]) * size[1];
-    const std::size_t x[2] = { i0[0] * sx, i1[0] * sx }, y[2] = { i0[1] * sy, i1[1] * sy },
+    const std::size_t sy = std::size_t(size[0]), sz = std::size_t(size[0]) * size[1];
+    const std::size_t x[2] = { std::size_t(i0[0]), std::size_t(i1[0]) }, y[2] = { i0[1] * sy, i1[1] * sy },
                       z[2] = { i0[2] * sz, i1[2] * sz };
     const double wx[2] = { 1.0 - f[0], f[0] }, wy[2] = { 1.0 - f[1], f[1] }, wz[2] = { 1.0 - f[2], f[2] };
     int k = 0;
     for (int c = 0; c < 2; ++c)
       for (int b = 0; b < 2; ++b)
+      {
+        const double wyz = wy[b] * wz[c];
+        const std::size_t oyz = y[b] + z[c];
         for (int a = 0; a < 2; ++a, ++k)
         {
-          offset[k] = x[a] + y[b] + z[c];
-          weight[k] = wx[a] * wy[b] * wz[c];
+          offset[k] = x[a] + oyz;
+          weight[k] = wx[a] * wyz;
         }
+      }
   }
   template <class T>
   double Interpolate(const T * data) const

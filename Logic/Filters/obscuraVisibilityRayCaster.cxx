@@ -50,7 +50,7 @@ void VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const Visibilit
   const double step = GetSampleDistance();
   const int n = std::max(1, static_cast<int>(std::ceil(2.0 * g.radius / spacing)));
   const std::vector<double> alphaTable = m_Classification.OpacityTableForStep(step);
-  const EmptySpaceMap::BlockFlags visibleBlocks = m_EmptySpace.Classify(m_Classification, alphaTable);
+  const EmptySpaceMap::BlockDistances emptyDistance = m_EmptySpace.Classify(m_Classification, alphaTable);
 
   // Strips of columns: a sample touches voxels whose centres lie within one cell diagonal of it, so strips
   // wider than two diagonals never share a voxel with the strip after next.
@@ -82,6 +82,7 @@ void VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const Visibilit
   const double half = 0.5 * n * spacing;
   const double threshold = m_EarlyTermination;
   const Classification & cls = m_Classification;
+  const Classification::ScalarIndexer scalarIndex = cls.Indexer();
   const Binning & binning = m_Binning;
 
   auto castStrip = [&](int strip) {
@@ -110,15 +111,15 @@ void VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const Visibilit
         {
           next = k + 1;
           const glm::dvec3 ci = o + (k * step) * dIndex;
-          if (!m_EmptySpace.Visible(visibleBlocks, ci))
+          if (const int empty = m_EmptySpace.Distance(emptyDistance, ci))
           {
-            next = m_EmptySpace.NextSampleOutsideBlock(o, dIndex, k, step);
+            next = m_EmptySpace.NextSampleOutsideEmptyCube(o, dIndex, k, step, empty);
             continue;
           }
           st.Set(ci, g.size);
           ++samples;
           const double value = st.Interpolate(values);
-          double alpha = alphaTable[cls.ScalarIndex(value)];
+          double alpha = alphaTable[scalarIndex(value)];
           double gm = 0.0;
           if (gradient)
           {

@@ -55,10 +55,11 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
   const double step = s.sampleDistance > 0.0 ? s.sampleDistance : 0.5 * g.MinSpacing();
   const Classification & cls = m_Classification;
   const std::vector<double> alphaTable = cls.OpacityTableForStep(step);
+  const Classification::ScalarIndexer scalarIndex = cls.Indexer();
 
   // Compositing skips blocks the transfer function leaves transparent; MIP must see every sample.
-  const EmptySpaceMap::BlockFlags visibleBlocks =
-    composite ? m_EmptySpace.Classify(cls, alphaTable) : EmptySpaceMap::BlockFlags(m_EmptySpace.BlockCount(), 1);
+  const EmptySpaceMap::BlockDistances emptyDistance =
+    composite ? m_EmptySpace.Classify(cls, alphaTable) : m_EmptySpace.AllVisible();
 
   const glm::dvec3 forward = glm::normalize(camera.focalPoint - camera.position);
   const glm::dvec3 right = glm::normalize(glm::cross(forward, camera.viewUp));
@@ -66,6 +67,13 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
   const double halfH = camera.parallel ? camera.parallelScale
                                        : std::tan(0.5 * camera.viewAngle * M_PI / 180.0);
   const double halfW = halfH * s.width / s.height;
+
+  // Specular term nl^p from a table (linear interpolation, error below 1e-5 for p <= 10): std::pow per sample
+  // would cost as much as the interpolation.
+  constexpr int kSpecularEntries = 1024;
+  std::vector<double> specularTable(kSpecularEntries + 2);
+  for (int i = 0; i <= kSpecularEntries + 1; ++i)
+    specularTable[i] = s.specular * std::pow(std::min(1.0, double(i) / kSpecularEntries), s.specularPower);
 
   const float * values = m_Volume->GetBufferPointer();
   const float * grad = m_Gradient ? &m_Gradient->GetBufferPointer()[0][0] : nullptr;
@@ -104,9 +112,9 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
         {
           next = k + 1;
           const glm::dvec3 ci = o + (k * step) * d;
-          if (!m_EmptySpace.Visible(visibleBlocks, ci))
+          if (const int empty = m_EmptySpace.Distance(emptyDistance, ci))
           {
-            next = m_EmptySpace.NextSampleOutsideBlock(o, d, k, step);
+            next = m_EmptySpace.NextSampleOutsideEmptyCube(o, d, k, step, empty);
             continue;
           }
           st.Set(ci, g.size);
@@ -117,12 +125,12 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
             maxValue = std::max(maxValue, value);
             continue;
           }
-          const std::size_t e = cls.ScalarIndex(value);
+          const std::size_t e = scalarIndex(value);
           double alpha = alphaTable[e];
           if (alpha <= 0.0)
             continue;
           glm::dvec3 n(0.0);
-          if (grad)
+          if (shade || gradientOpacity)
           {
             for (int q = 0; q < 8; ++q)
             {
@@ -151,7 +159,9 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
             const double len = glm::length(n);
             // Flat regions have no normal: they get the ambient term only.
             const double nl = len > 1e-12 ? std::abs(glm::dot(n, dir)) / len : 0.0;
-            const double spec = nl > 0.0 ? s.specular * std::pow(nl, s.specularPower) : 0.0;
+            const double x = nl * kSpecularEntries;
+            const int xi = static_cast<int>(x);
+            const double spec = specularTable[xi] + (x - xi) * (specularTable[xi + 1] - specularTable[xi]);
             c = (ka + s.diffuse * nl) * c + glm::dvec3(spec);
           }
           else if (ambientV)

@@ -116,9 +116,13 @@ TEST(SceneRun, ReportListsWhatRanAndWritesOnlyTheRequestedOutputs)
   {
     computed += st.run;
     if (st.name == "gradient" || st.name == "visibility pass" || st.name == "read mask")
+    {
       EXPECT_FALSE(st.run) << st.name;
+    }
     if (!st.run)
+    {
       EXPECT_EQ(st.seconds, 0.0);
+    }
   }
   EXPECT_EQ(computed, 3); // read volume, classify, render
   std::ifstream in(s.outputs.report);

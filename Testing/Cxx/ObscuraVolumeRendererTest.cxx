@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <cmath>
 #include <cstring>
+#include <array>
 #include <random>
 
 using namespace obscura;
@@ -144,4 +145,67 @@ TEST(VolumeRenderer, BitIdenticalForAnyThreadCountAndSkipsEmptySpace)
   for (std::size_t i = 3; i < images[0].size(); i += 4)
     coverage += images[0][i];
   EXPECT_GT(coverage, 10.0);
+}
+
+TEST(VolumeRenderer, EmptySpaceLeapingChangesNoPixel)
+{
+  // Sparse blobs in air. The reference gives air a negligible but non-zero opacity, so no block is empty and
+  // nothing is skipped; the two images must agree to that negligible opacity.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  Scene scene(MakeVolume(48, 40, 36, 0.9, [&](int x, int y, int z) {
+    const bool blob = std::hypot(x - 12.0, y - 10.0, z - 9.0) < 4 || std::hypot(x - 35.0, y - 28.0, z - 25.0) < 6;
+    return blob ? 0.5f + 0.5f * u(rng) : 0.f;
+  }));
+  auto opacity = [](double v) { return v > 0.25 ? float(v) : 0.f; };
+  const Camera cam = Camera::LookingAt(scene.geometry, { 0.3, -0.8, 0.5 }, true);
+  scene.renderer.SetClassification(MakeClassification(0, 1, 256, opacity));
+  const auto leaped = scene.renderer.Render(cam, Unshaded(80));
+  scene.renderer.SetClassification(MakeClassification(0, 1, 256, [&](double v) { return v > 0.25 ? float(v) : 1e-30f; }));
+  const auto full = scene.renderer.Render(cam, Unshaded(80));
+  double covered = 0.0;
+  for (std::size_t i = 0; i < full.size(); ++i)
+  {
+    EXPECT_NEAR(leaped[i], full[i], 1e-6) << i;
+    covered += (i % 4 == 3) ? full[i] : 0.0;
+  }
+  EXPECT_GT(covered, 20.0);
+}
+
+TEST(EmptySpaceMap, DistancesAreExactChessboardDistances)
+{
+  std::mt19937 rng(9);
+  std::uniform_int_distribution<int> pick(0, 999);
+  // A few isolated bright voxels; everything else is 0, which the classification leaves transparent.
+  auto volume = MakeVolume(37, 29, 22, 1.0, [&](int, int, int) { return pick(rng) < 2 ? 1.f : 0.f; });
+  const Classification cls = MakeClassification(0, 1, 16, [](double v) { return v > 0.5 ? 1.f : 0.f; });
+  EmptySpaceMap map;
+  map.Build(volume);
+  const auto distances = map.Classify(cls, cls.OpacityTableForStep(1.0));
+  const int k = EmptySpaceMap::kBlock, nb[3] = { (37 + k - 1) / k, (29 + k - 1) / k, (22 + k - 1) / k };
+  // Brute force: a block is visible when a bright voxel lies in it or its one-voxel border.
+  std::vector<std::array<int, 3>> visible;
+  for (int bz = 0; bz < nb[2]; ++bz)
+    for (int by = 0; by < nb[1]; ++by)
+      for (int bx = 0; bx < nb[0]; ++bx)
+      {
+        bool any = false;
+        for (int z = std::max(0, bz * k - 1); z < std::min(22, bz * k + k + 1); ++z)
+          for (int y = std::max(0, by * k - 1); y < std::min(29, by * k + k + 1); ++y)
+            for (int x = std::max(0, bx * k - 1); x < std::min(37, bx * k + k + 1); ++x)
+              any = any || volume->GetPixel({ { x, y, z } }) > 0.5f;
+        if (any)
+          visible.push_back({ bx, by, bz });
+      }
+  ASSERT_FALSE(visible.empty());
+  for (int bz = 0; bz < nb[2]; ++bz)
+    for (int by = 0; by < nb[1]; ++by)
+      for (int bx = 0; bx < nb[0]; ++bx)
+      {
+        int best = 255;
+        for (const auto & v : visible)
+          best = std::min(best, std::max({ std::abs(v[0] - bx), std::abs(v[1] - by), std::abs(v[2] - bz) }));
+        const glm::dvec3 centre(std::min(bx * k + 1, 36), std::min(by * k + 1, 28), std::min(bz * k + 1, 21));
+        EXPECT_EQ(map.Distance(distances, centre), best) << bx << "," << by << "," << bz;
+      }
 }
