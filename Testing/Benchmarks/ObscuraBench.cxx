@@ -8,6 +8,7 @@
  *    sample distance and transfer function, medians over several frames after a warm-up frame (both cache their
  *    gradients on the first frame). The VTK side needs an X display (./obscura bench provides Xvfb).
  * Machines are shared and noisy: read the medians and the ratio, not single runs. */
+#include "obscuraRenderedImage.h"
 #include "obscuraTransferFunction.h"
 #include "obscuraVTKConversions.h"
 #include "obscuraViewpointSphere.h"
@@ -26,6 +27,9 @@
 #include <vtkRenderer.h>
 #include <vtkVolume.h>
 #include <vtkVolumeProperty.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkWindowToImageFilter.h>
+#include <vtkPointData.h>
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
@@ -121,8 +125,15 @@ json BenchVisibility(const VolumeType * volume, const Classification & cls, int 
            { "peak_beyond_rss_before_MiB", peak - before } };
 }
 
-json BenchRender(const VolumeType * volume, const TransferFunction & tf, const Classification & cls, int frames,
-                 bool withVtk)
+/** OBSCURA_BENCH_IMAGES=<dir> keeps each renderer's first frame there, to check both draw the same scene. */
+void KeepFrame(const std::string & name, const std::vector<float> & rgba, int size)
+{
+  if (const char * dir = std::getenv("OBSCURA_BENCH_IMAGES"))
+    WriteRenderedImage(rgba, size, size, std::string(dir) + "/" + name + ".png");
+}
+
+json BenchRender(const std::string & dataset, const VolumeType * volume, const TransferFunction & tf,
+                 const Classification & cls, int frames, bool withVtk)
 {
   const int size = 512;
   const VolumeGeometry geometry = VolumeGeometry::FromImage(volume);
@@ -142,16 +153,24 @@ json BenchRender(const VolumeType * volume, const TransferFunction & tf, const C
     renderer.Render(Camera::LookingAt(geometry, { 0, -1, 0 }, false), settings);
   });
   std::vector<double> ours;
+  double ourCoverage = 0.0;
   for (int f = 0; f < frames; ++f)
   {
     const double a = 2.0 * M_PI * f / frames;
     const Camera cam = Camera::LookingAt(geometry, { std::sin(a), -std::cos(a), 0.2 }, false);
-    ours.push_back(Milliseconds([&] { renderer.Render(cam, settings); }));
+    std::vector<float> rgba;
+    ours.push_back(Milliseconds([&] { rgba = renderer.Render(cam, settings); }));
+    if (f == 0) // share of pixels the volume covers: both renderers must draw the same thing to compare times
+      KeepFrame(dataset + "-obscura", rgba, size);
+    if (f == 0)
+      for (std::size_t i = 0; i < rgba.size(); i += 4)
+        ourCoverage += (rgba[i] + rgba[i + 1] + rgba[i + 2] > 3.0f / 255.0f) / double(size * size);
   }
   json j = { { "image", "512x512" },
              { "sample_distance_mm", sampleDistance },
              { "obscura_first_frame_ms", firstMs },
              { "obscura_median_ms", Median(ours) },
+             { "obscura_covered_pixel_fraction", ourCoverage },
              { "obscura_runs_ms", ours } };
   if (!withVtk)
   {
@@ -185,12 +204,34 @@ json BenchRender(const VolumeType * volume, const TransferFunction & tf, const C
   place({ 0, -1, 0 });
   const double vtkFirst = Milliseconds([&] { window->Render(); });
   std::vector<double> theirs;
+  double vtkCoverage = 0.0;
   for (int f = 0; f < frames; ++f)
   {
     const double a = 2.0 * M_PI * f / frames;
     place({ std::sin(a), -std::cos(a), 0.2 });
     theirs.push_back(Milliseconds([&] { window->Render(); }));
+    if (f == 0)
+    {
+      vtkNew<vtkWindowToImageFilter> grab;
+      grab->SetInput(window);
+      grab->Update();
+      vtkDataArray * px = grab->GetOutput()->GetPointData()->GetScalars();
+      std::vector<float> rgba(std::size_t(size) * size * 4, 1.0f);
+      for (int y = 0; y < size; ++y) // VTK's rows start at the bottom
+        for (int x = 0; x < size; ++x)
+          for (int c = 0; c < 3; ++c)
+            rgba[(std::size_t(size - 1 - y) * size + x) * 4 + c] = float(px->GetComponent(y * size + x, c) / 255.0);
+      KeepFrame(dataset + "-vtk", rgba, size);
+      for (vtkIdType i = 0; i < px->GetNumberOfTuples(); ++i)
+      {
+        double sum = 0.0;
+        for (int c = 0; c < std::min(3, px->GetNumberOfComponents()); ++c)
+          sum += px->GetComponent(i, c);
+        vtkCoverage += (sum > 3.0) / double(px->GetNumberOfTuples());
+      }
+    }
   }
+  j["vtk_fixed_point_covered_pixel_fraction"] = vtkCoverage;
   j["vtk_fixed_point_first_frame_ms"] = vtkFirst;
   j["vtk_fixed_point_median_ms"] = Median(theirs);
   j["vtk_fixed_point_runs_ms"] = theirs;
@@ -223,6 +264,11 @@ int main(int argc, char ** argv)
       if (!Exists(d.path))
         continue;
       VolumeType::Pointer volume = ReadVolume(d.path);
+      // vtkFixedPointVolumeRayCastMapper ignores vtkImageData's direction matrix: give both renderers the same
+      // axis-aligned grid so they draw the same view (checked by the covered-pixel fractions below).
+      VolumeType::DirectionType identity;
+      identity.SetIdentity();
+      volume->SetDirection(identity);
       auto mm = itk::MinimumMaximumImageCalculator<VolumeType>::New();
       mm->SetImage(volume);
       mm->Compute();
@@ -234,7 +280,7 @@ int main(int argc, char ** argv)
                      { "voxels", volume->GetLargestPossibleRegion().GetNumberOfPixels() },
                      { "transfer_function", d.preset } };
       entry["visibility_pass"] = BenchVisibility(volume, cls, 5);
-      entry["render_512_shaded"] = BenchRender(volume, tf, cls, frames, display);
+      entry["render_512_shaded"] = BenchRender(d.name, volume, tf, cls, frames, display);
       out["datasets"].push_back(entry);
       std::cerr << "bench: " << d.name << " done" << std::endl;
     }
