@@ -111,6 +111,8 @@ Module::Run(int argc, const char * const * argv, const std::function<void(Module
   {
     body(*this);
     m_Progress.End();
+    // The thread count the run used (--threads, else ITK's own default and environment), for the record.
+    m_Results.Set("threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads());
     if (!m_ReturnParameterFile.empty())
     {
       m_Results.Write(m_ReturnParameterFile);

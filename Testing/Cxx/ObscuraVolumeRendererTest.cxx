@@ -209,3 +209,37 @@ TEST(EmptySpaceMap, DistancesAreExactChessboardDistances)
         EXPECT_EQ(map.Distance(distances, centre), best) << bx << "," << by << "," << bz;
       }
 }
+
+TEST(VolumeRenderer, OpacityAndColourModulationScaleEachSample)
+{
+  // A constant, unshaded medium: the closed form of the composite with opacity a*m and colour c*rgb.
+  const int n = 12;
+  Scene scene(MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.5f; }));
+  const double a = 0.2, m = 0.5, step = 0.5;
+  scene.renderer.SetClassification(MakeClassification(0, 1, 3, [=](double) { return float(a); }, 0.8f, 0.8f, 0.8f));
+  auto opacityModulation = MakeVolume(n, n, n, 1.0, [=](int, int, int) { return float(m); });
+  auto colourModulation = RGBVolumeType::New();
+  colourModulation->CopyInformation(scene.volume);
+  colourModulation->SetRegions(scene.volume->GetLargestPossibleRegion());
+  colourModulation->Allocate();
+  itk::Vector<float, 3> rgb;
+  rgb[0] = 1.0f;
+  rgb[1] = 0.5f;
+  rgb[2] = 0.25f;
+  colourModulation->FillBuffer(rgb);
+  scene.renderer.SetOpacityModulation(opacityModulation);
+  scene.renderer.SetColorModulation(colourModulation);
+  RenderSettings s = Unshaded(25);
+  s.sampleDistance = step;
+  const Camera cam = Camera::LookingAt(scene.geometry, { 0, 1, 0 }, true);
+  const auto img = scene.renderer.Render(cam, s);
+  const double distance = glm::length(cam.position - cam.focalPoint);
+  const long N = long(std::floor((distance + 0.5 * n) / step)) - long(std::ceil((distance - 0.5 * n) / step)) + 1;
+  const double aStep = (1.0 - std::pow(1.0 - double(float(a)), step)) * m;
+  const double alpha = 1.0 - std::pow(1.0 - aStep, double(N));
+  const float * p = Pixel(img, 25, 12, 12);
+  EXPECT_NEAR(p[3], alpha, 1e-6);
+  EXPECT_NEAR(p[0], alpha * 0.8 * 1.0, 1e-6);
+  EXPECT_NEAR(p[1], alpha * 0.8 * 0.5, 1e-6);
+  EXPECT_NEAR(p[2], alpha * 0.8 * 0.25, 1e-6);
+}

@@ -459,6 +459,8 @@ class VolumeInfoTest(unittest.TestCase):
 
     def test_threads_do_not_change_results(self):
         results = [self.info("threads%d" % n, "--threads", str(n))[1] for n in (1, 2, 5)]
+        # Every module reports the thread count it ran with; all else must be identical.
+        self.assertEqual([r.pop("threads") for r in results], ["1", "2", "5"])
         self.assertEqual(results[0], results[1])
         self.assertEqual(results[0], results[2])
 
