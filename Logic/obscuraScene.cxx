@@ -20,7 +20,6 @@
 #include <fstream>
 #include <iomanip>
 #include <sstream>
-#include <unistd.h>
 
 namespace obscura
 {
@@ -47,20 +46,6 @@ std::string Number(double v)
   return s.str();
 }
 
-/** Writes with `write(tmp)` then renames onto `path`, so no half-written file ever carries the final name. */
-void WriteAtomically(const std::string & path, const std::function<bool(const std::string &)> & write)
-{
-  const std::size_t slash = path.find_last_of('/');
-  const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
-  const std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
-  const std::size_t dot = name.find_last_of('.');
-  const std::string tmp = dir + "." + name + ".tmp" + std::to_string(::getpid()) + (dot == std::string::npos ? "" : name.substr(dot));
-  if (!write(tmp) || std::rename(tmp.c_str(), path.c_str()) != 0)
-  {
-    std::remove(tmp.c_str());
-    throw Error(path, "cannot write");
-  }
-}
 } // namespace
 
 void Scene::Validate(const std::string & origin) const
@@ -409,7 +394,7 @@ SceneReport RunScene(const Scene & s, const SceneProgress & progress)
     std::vector<double> selected(sphere.Size(), 0.0);
     selected[sphere.Nearest(viewDirection)] = 1.0;
     auto poly = ViewpointSphereToPolyData(sphere, { { "SelectedViewpoint", selected } }, geometry.radius, geometry.centre);
-    WriteAtomically(s.outputs.viewpointSphere, [&](const std::string & tmp) {
+    WriteFileAtomically(s.outputs.viewpointSphere, [&](const std::string & tmp) {
       vtkNew<vtkXMLPolyDataWriter> writer;
       writer->SetFileName(tmp.c_str());
       writer->SetInputData(poly);
@@ -432,7 +417,7 @@ SceneReport RunScene(const Scene & s, const SceneProgress & progress)
   if (!s.outputs.report.empty())
   {
     const std::string text = report.ToJson();
-    WriteAtomically(s.outputs.report, [&](const std::string & tmp) {
+    WriteFileAtomically(s.outputs.report, [&](const std::string & tmp) {
       std::ofstream out(tmp);
       out << text << "\n";
       return bool(out.flush());

@@ -1,10 +1,9 @@
 #include "obscuraHtmlReport.h"
 #include "obscuraError.h"
-#include <cstdio>
+#include "obscuraVolumeIO.h"
 #include <fstream>
 #include <iomanip>
 #include <sstream>
-#include <unistd.h>
 
 namespace obscura
 {
@@ -62,20 +61,10 @@ void WriteHtmlReport(const Scene & scene, const SceneReport & report, const std:
     h << "<li><a href=\"" << Escape(RelativeTo(path, f)) << "\">" << Escape(RelativeTo(path, f)) << "</a></li>\n";
   h << "</ul>\n</body></html>\n";
 
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-  {
+  WriteFileAtomically(path, [&](const std::string & tmp) {
     std::ofstream out(tmp);
     out << h.str();
-    if (!out.flush())
-    {
-      std::remove(tmp.c_str());
-      throw Error(path, "cannot write the report");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-  {
-    std::remove(tmp.c_str());
-    throw Error(path, "cannot move the report into place");
-  }
+    return bool(out.flush());
+  });
 }
 } // namespace obscura

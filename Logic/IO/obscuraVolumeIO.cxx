@@ -285,35 +285,33 @@ ReadLabelMap(const std::string & path)
   return labels;
 }
 
-template <class TImage>
 void
-WriteImage(const TImage * image, const std::string & path)
+WriteFileAtomically(const std::string & path, const std::function<bool(const std::string & temporary)> & write)
 {
-  if (!image)
-    throw Error(path, "no image to write");
-  const std::string ext = OutputExtension(path);
   const std::filesystem::path target(path);
   const std::filesystem::path dir = target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec))
     throw Error(path, "output directory " + dir.string() + " does not exist");
   const std::string name = target.filename().string();
-  // Hidden and unique per process; it keeps the extension, which is how ITK picks the ImageIO.
+  const std::string ext = HasExtension(name, ".nii.gz") ? ".nii.gz" : target.extension().string();
+  // Hidden and unique per process; it keeps the extension, which is how writers pick the format.
   const std::string tmp =
     (dir / ("." + name.substr(0, name.size() - ext.size()) + ".tmp" + std::to_string(::getpid()) + ext)).string();
-
-  auto writer = itk::ImageFileWriter<TImage>::New();
-  writer->SetInput(image);
-  writer->SetFileName(tmp);
-  writer->SetUseCompression(true);
+  bool written = false;
   try
   {
-    writer->Update();
+    written = write(tmp);
   }
-  catch (const itk::ExceptionObject & e)
+  catch (...)
   {
     std::remove(tmp.c_str());
-    throw Error(path, "cannot write: " + ItkErrorLine(e));
+    throw;
+  }
+  if (!written)
+  {
+    std::remove(tmp.c_str());
+    throw Error(path, "cannot write");
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
   {
@@ -321,6 +319,30 @@ WriteImage(const TImage * image, const std::string & path)
     std::remove(tmp.c_str());
     throw Error(path, std::string("cannot write: ") + std::strerror(err));
   }
+}
+
+template <class TImage>
+void
+WriteImage(const TImage * image, const std::string & path)
+{
+  if (!image)
+    throw Error(path, "no image to write");
+  OutputExtension(path); // refuses formats a rename would break
+  WriteFileAtomically(path, [&](const std::string & tmp) {
+    auto writer = itk::ImageFileWriter<TImage>::New();
+    writer->SetInput(image);
+    writer->SetFileName(tmp);
+    writer->SetUseCompression(true);
+    try
+    {
+      writer->Update();
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      throw Error(path, "cannot write: " + ItkErrorLine(e));
+    }
+    return true;
+  });
 }
 
 template void WriteImage<VolumeType>(const VolumeType *, const std::string &);

@@ -4,6 +4,7 @@
 
 #include "itkImageIOBase.h"
 
+#include <functional>
 #include <string>
 #include <sys/types.h>
 #include <vector>
@@ -47,6 +48,13 @@ HasExtension(const std::string & path, const std::string & extension);
  * "<path>: " in an obscura::Error. */
 std::string
 ItkErrorLine(const itk::ExceptionObject & e);
+
+/** \brief Writes a file atomically: \a write fills a hidden temporary in the same directory (named like \a path,
+ * keeping its extension, since writers such as ITK's and OpenImageIO's pick the format from it), which is then
+ * renamed onto \a path. If \a write returns false or throws, or the rename fails, the temporary is removed, the
+ * previous content of \a path is untouched, and an obscura::Error names \a path (\a write may throw its own). */
+void
+WriteFileAtomically(const std::string & path, const std::function<bool(const std::string & temporary)> & write);
 
 /** \brief Writes \a image to \a path atomically: to a hidden temporary file in the same directory, then renamed.
  *

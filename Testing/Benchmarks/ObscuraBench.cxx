@@ -54,23 +54,15 @@ double Milliseconds(F && f)
   f();
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
-/** Peak resident set (VmHWM) in MiB; ResetPeak() starts a new peak measurement (Linux clear_refs). */
-double PeakRssMiB()
+/** A memory figure of this process from /proc/self/status in MiB: "VmHWM:" (peak resident set since the last
+ * ResetPeak()) or "VmRSS:" (resident now). */
+double StatusMiB(const std::string & key)
 {
   std::ifstream status("/proc/self/status");
   std::string line;
   while (std::getline(status, line))
-    if (line.rfind("VmHWM:", 0) == 0)
-      return std::stod(line.substr(6)) / 1024.0;
-  return 0.0;
-}
-double CurrentRssMiB()
-{
-  std::ifstream status("/proc/self/status");
-  std::string line;
-  while (std::getline(status, line))
-    if (line.rfind("VmRSS:", 0) == 0)
-      return std::stod(line.substr(6)) / 1024.0;
+    if (line.rfind(key, 0) == 0)
+      return std::stod(line.substr(key.size())) / 1024.0;
   return 0.0;
 }
 void ResetPeak()
@@ -101,7 +93,7 @@ json BenchVisibility(const VolumeType * volume, const Classification & cls, int 
   const ViewpointSphere sphere(12);
   std::vector<double> ms;
   std::size_t samples = 0;
-  const double before = CurrentRssMiB();
+  const double before = StatusMiB("VmRSS:");
   ResetPeak();
   // The first pass allocates the per-voxel buffer; the following ones reuse it, as a loop over the sphere does.
   VisibilityResult r;
@@ -111,7 +103,7 @@ json BenchVisibility(const VolumeType * volume, const Classification & cls, int 
     ms.push_back(Milliseconds([&] { caster.Cast(sphere.Direction(v), VisibilityRequest{}, r); }));
     samples = std::max(samples, r.samples);
   }
-  const double peak = PeakRssMiB();
+  const double peak = StatusMiB("VmHWM:");
   return { { "viewpoints_timed", viewpoints },
            { "ray_spacing_mm", caster.GetRaySpacing() },
            { "sample_distance_mm", caster.GetSampleDistance() },

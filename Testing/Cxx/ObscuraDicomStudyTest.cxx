@@ -3,6 +3,7 @@
 #include "obscuraDicomStudy.h"
 #include "obscuraError.h"
 #include "obscuraTestData.h"
+#include "obscuraTestErrors.h"
 #include "obscuraVolumeIO.h"
 
 #include "gdcmReader.h"
@@ -18,6 +19,9 @@
 namespace fs = std::filesystem;
 using namespace obscura;
 
+using obscura_test::ErrorOf;
+using obscura_test::ExpectMessage;
+
 namespace
 {
 const std::string kStudy = obscura_test::kPydicomData + "/dicomdirtests";
@@ -32,34 +36,9 @@ const std::string kTinyAlphaUID = "1.2.826.0.1.3680043.8.498.7305210064846280185
 const std::vector<std::string> kCT5NAscending{ "3353", "3023", "2693", "2392", "2062" };
 
 std::string
-ErrorOf(const std::function<void()> & f)
-{
-  try
-  {
-    f();
-  }
-  catch (const Error & e)
-  {
-    return e.what();
-  }
-  return "<no error>";
-}
-
-void
-ExpectMessage(const std::string & message, const std::vector<std::string> & parts)
-{
-  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
-  for (const std::string & part : parts)
-    EXPECT_NE(message.find(part), std::string::npos) << "'" << part << "' not in: " << message;
-}
-
-std::string
 Scratch(const std::string & name)
 {
-  const fs::path dir = fs::path(obscura_test::TempDir()) / "DicomStudy" / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
+  return obscura_test::ScratchDir("DicomStudy", name);
 }
 
 /** Copies a DICOM file, changing its dataset on the way (gdcm keeps every other element as it was). */

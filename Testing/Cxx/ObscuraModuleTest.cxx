@@ -396,7 +396,9 @@ TEST(Module, SuccessKeepsOutputsAndWritesTheReturnParameters)
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   EXPECT_TRUE(fs::exists(output));
-  EXPECT_EQ(ReadText(rp), "answer = 42\n");
+  // The module's own results, then the thread count every run reports.
+  EXPECT_EQ(ReadText(rp), "answer = 42\nthreads = " +
+                            std::to_string(itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads()) + "\n");
   // Run() ends the stage the body left running.
   EXPECT_NE(r.out.find("<filter-end><filter-name>Work</filter-name>"), std::string::npos) << r.out;
   ASSERT_EQ(module.Progress().StageTimes().size(), 1u);

@@ -4,6 +4,7 @@
 #include "obscuraError.h"
 #include "obscuraSegmentation.h"
 #include "obscuraTestData.h"
+#include "obscuraTestErrors.h"
 #include "obscuraVolumeIO.h"
 
 #include <gtest/gtest.h>
@@ -18,6 +19,9 @@
 namespace fs = std::filesystem;
 using namespace obscura;
 
+using obscura_test::ErrorOf;
+using obscura_test::ExpectMessage;
+
 namespace
 {
 const std::string kAal = obscura_test::kMricronData + "/aal.nii.gz";
@@ -25,34 +29,9 @@ const std::string kAalTable = obscura_test::kMricronData + "/aal.nii.txt";
 const std::string kKmeansSeg = obscura_test::kItkData + "/KmeansTest_T1KmeansPrelimSegmentation.nii.gz";
 
 std::string
-ErrorOf(const std::function<void()> & f)
-{
-  try
-  {
-    f();
-  }
-  catch (const Error & e)
-  {
-    return e.what();
-  }
-  return "<no error>";
-}
-
-void
-ExpectMessage(const std::string & message, const std::vector<std::string> & parts)
-{
-  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
-  for (const std::string & part : parts)
-    EXPECT_NE(message.find(part), std::string::npos) << "'" << part << "' not in: " << message;
-}
-
-std::string
 Scratch(const std::string & name)
 {
-  const fs::path dir = fs::path(obscura_test::TempDir()) / "Segmentation" / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
+  return obscura_test::ScratchDir("Segmentation", name);
 }
 
 /** Checks every \a stride-th voxel of the resampled mask against the atlas label at the same physical point.

@@ -3,6 +3,7 @@
 #include "obscuraDicomStudy.h"
 #include "obscuraError.h"
 #include "obscuraTestData.h"
+#include "obscuraTestErrors.h"
 #include "obscuraVolumeIO.h"
 
 #include "itkImageFileReader.h"
@@ -23,6 +24,9 @@
 namespace fs = std::filesystem;
 using namespace obscura;
 
+using obscura_test::ErrorOf;
+using obscura_test::ExpectMessage;
+
 namespace
 {
 const std::string kKmeansT1 = obscura_test::kItkData + "/KmeansTest_T1UCharRaw.nii.gz";
@@ -32,34 +36,7 @@ const std::string kBrain3Slices = obscura_test::kItkData + "/BrainProtonDensity3
 std::string
 Scratch(const std::string & name)
 {
-  const fs::path dir = fs::path(obscura_test::TempDir()) / "VolumeIO" / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
-
-/** The one-line message of the obscura::Error \a f throws, or "<no error>". */
-std::string
-ErrorOf(const std::function<void()> & f)
-{
-  try
-  {
-    f();
-  }
-  catch (const Error & e)
-  {
-    return e.what();
-  }
-  return "<no error>";
-}
-
-/** The message is one line and contains every one of \a parts (the file and the problem). */
-void
-ExpectMessage(const std::string & message, const std::vector<std::string> & parts)
-{
-  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
-  for (const std::string & part : parts)
-    EXPECT_NE(message.find(part), std::string::npos) << "'" << part << "' not in: " << message;
+  return obscura_test::ScratchDir("VolumeIO", name);
 }
 
 std::string
