@@ -290,3 +290,66 @@ TEST(VisibilityRayCaster, SkippingTransparentBlocksChangesNothing)
     }
   EXPECT_GT(compared, 50);
 }
+
+TEST(VisibilityRayCaster, GradientOpacityAndTwoDimensionalBins)
+{
+  // Constant value 0.5 and a gradient magnitude volume that is 3 in the left half and 9 in the right half.
+  // Gradient opacity 0.25 below |g| = 5, 1 above: with rays along x the two halves are separate closed forms,
+  // and every sample's energy lands in the bin (intensity 0.5, gradient 3 or 9).
+  const int n = 16;
+  auto volume = MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.5f; });
+  auto gradient = MakeVolume(n, n, n, 1.0, [](int, int y, int) { return y < 8 ? 3.f : 9.f; });
+  Classification cls = MakeClassification(0.0, 1.0, 3, [](double) { return 0.1f; });
+  cls.gradientMax = 10.0;
+  cls.gradientOpacity.resize(11);
+  for (int i = 0; i <= 10; ++i)
+    cls.gradientOpacity[i] = i < 5 ? 0.25f : 1.0f;
+  VisibilityRayCaster caster;
+  caster.SetVolume(volume);
+  caster.SetGradientMagnitude(gradient);
+  caster.SetClassification(cls);
+  caster.SetEarlyTerminationTransparency(0.0);
+  Binning binning;
+  binning.mode = Binning::Mode::IntensityGradient;
+  binning.intensityBins = 4;
+  binning.gradientBins = 5;
+  binning.gradientMax = 10.0;
+  caster.SetBinning(binning);
+  VisibilityRequest request;
+  request.binVisibility = true;
+  const VisibilityResult r = caster.Cast({ -1, 0, 0 }, request);
+  ASSERT_EQ(r.binVisibility.size(), 20u);
+  // intensity 0.5 -> bin 2 of 4; gradient 3 -> bin 1 of 5, gradient 9 -> bin 4 (the boundary plane y = 7.5
+  // interpolates between them and lands in between).
+  double total = 0.0;
+  for (double b : r.binVisibility)
+    total += b;
+  EXPECT_NEAR(total, r.totalEnergy, 1e-9 * total);
+  EXPECT_GT(r.binVisibility[2 * 5 + 1], 0.2 * total);
+  EXPECT_GT(r.binVisibility[2 * 5 + 4], r.binVisibility[2 * 5 + 1]); // the opaque half absorbs more
+  for (int b = 0; b < 20; ++b)
+    if (b / 5 != 2)
+    {
+      EXPECT_EQ(r.binVisibility[b], 0.0) << b;
+    }
+  // Closed form per ray, well inside each half: N samples of opacity (0.25 or 1) * alpha_step.
+  const VolumeGeometry & g = caster.GetGeometry();
+  const ViewFrame frame({ -1, 0, 0 });
+  const double step = caster.GetSampleDistance(), spacing = caster.GetRaySpacing();
+  const double aStep = 1.0 - std::pow(1.0 - double(0.1f), step / cls.unitDistance);
+  const double tEnter = g.radius - 0.5 * n, tExit = g.radius + 0.5 * n;
+  const long N = long(std::floor(tExit / step)) - long(std::ceil(tEnter / step)) + 1;
+  int checked = 0;
+  for (int j = 0; j < r.raysW; ++j)
+    for (int i = 0; i < r.raysU; ++i)
+    {
+      const glm::dvec3 p = g.centre + ((i + 0.5) * spacing - 0.5 * r.raysU * spacing) * frame.u +
+                           ((j + 0.5) * spacing - 0.5 * r.raysW * spacing) * frame.w;
+      if (std::abs(p.z - 7.5) > 6.0 || std::abs(p.y - 7.5) > 6.0 || std::abs(p.y - 7.5) < 1.0)
+        continue; // near a face or the boundary plane: no single closed form
+      const double factor = p.y < 7.5 ? 0.25 : 1.0;
+      EXPECT_NEAR(r.rayEnergy[std::size_t(j) * r.raysU + i], 1.0 - std::pow(1.0 - factor * aStep, double(N)), 1e-12);
+      ++checked;
+    }
+  EXPECT_GT(checked, 50);
+}
