@@ -424,8 +424,6 @@ SceneReport RunScene(const Scene & s, const SceneProgress & progress)
     });
     report.writtenFiles.push_back(s.outputs.report);
   }
-  if (progress)
-    progress("done", 1.0);
   guard.Commit();
   return report;
 }

@@ -37,13 +37,21 @@ OneLine(const std::string & message)
   }
   return line.empty() ? "unknown error" : line;
 }
+/** Where the Execution-Model progress lines go: stdout, which a host always reads through a pipe. On a terminal
+ * they would only be noise beside the progress bar, so they are dropped there. */
+std::ostream &
+HostProgressStream()
+{
+  static std::ostream discard(nullptr);
+  return ::isatty(STDOUT_FILENO) ? discard : std::cout;
+}
 } // namespace
 
 Module::Module(std::string name, const char * descriptionXml)
   : m_Name(std::move(name))
   , m_Description(descriptionXml)
   , m_App("Obscura command-line module (an Execution-Model description is printed by --xml)", m_Name)
-  , m_Progress(std::cout, ::isatty(STDERR_FILENO) ? &std::cerr : nullptr)
+  , m_Progress(HostProgressStream(), ::isatty(STDERR_FILENO) ? &std::cerr : nullptr)
 {
   const std::string group = "Execution Model";
   // Handled in Run() before parsing; declared so that --help lists it and the parser accepts it.
