@@ -41,7 +41,11 @@ foreach(_py ${_pytests})
     "OBSCURA_BIN=${CMAKE_BINARY_DIR}/bin;OBSCURA_SOURCE=${CMAKE_SOURCE_DIR};OBSCURA_SHARED=${OBSCURA_SHARED_DIR};OBSCURA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;OBSCURA_PYDICOM_DATA=${OBSCURA_PYDICOM_DATA};OBSCURA_ITK_DATA=${OBSCURA_ITK_DATA};OBSCURA_MRICRON_DATA=${OBSCURA_MRICRON_DATA}")
 endforeach()
 
-# Benchmarks are programs, never timed tests (./obscura bench runs them).
-add_executable(ObscuraBench Benchmarks/ObscuraBench.cxx)
-target_link_libraries(ObscuraBench PRIVATE ObscuraLogic VTK::RenderingVolume VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
-vtk_module_autoinit(TARGETS ObscuraBench MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
+# Benchmarks are programs, never timed tests: one per Testing/Benchmarks/<Name>.cxx (./obscura bench runs them all).
+file(GLOB _benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/Benchmarks/*.cxx)
+foreach(_src ${_benches})
+  get_filename_component(_name ${_src} NAME_WE)
+  add_executable(${_name} ${_src})
+  target_link_libraries(${_name} PRIVATE ObscuraLogic VTK::RenderingVolume VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
+  vtk_module_autoinit(TARGETS ${_name} MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
+endforeach()
