@@ -48,6 +48,7 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
   const bool composite = s.blend == BlendMode::Composite;
   const bool shade = composite && s.shade;
   const bool gradientOpacity = composite && m_Classification.UsesGradient();
+  const bool additiveAmbient = m_Ambient && s.ambientMode == RenderSettings::AmbientMode::Additive;
   if ((shade || gradientOpacity) && !m_Gradient)
     throw Error("renderer", "shading or gradient opacity needs a gradient volume");
 
@@ -155,17 +156,21 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
             }
           if (shade)
           {
-            const double ka = s.ambient * (ambientV ? st.Interpolate(ambientV) : 1.0);
+            const double ambientTerm = ambientV ? st.Interpolate(ambientV) : 1.0;
             const double len = glm::length(n);
             // Flat regions have no normal: they get the ambient term only.
             const double nl = len > 1e-12 ? std::abs(glm::dot(n, dir)) / len : 0.0;
             const double x = nl * kSpecularEntries;
             const int xi = static_cast<int>(x);
             const double spec = specularTable[xi] + (x - xi) * (specularTable[xi + 1] - specularTable[xi]);
-            c = (ka + s.diffuse * nl) * c + glm::dvec3(spec);
+            if (additiveAmbient)
+              c = (1.0 - s.ambientWeight) * (s.diffuse * nl * c + glm::dvec3(spec)) +
+                  (s.ambientWeight * s.ambientIntensity * ambientTerm) * c;
+            else
+              c = (s.ambient * ambientTerm + s.diffuse * nl) * c + glm::dvec3(spec);
           }
           else if (ambientV)
-            c *= st.Interpolate(ambientV);
+            c *= s.ambientIntensity * st.Interpolate(ambientV);
           colour += (T * alpha) * c;
           T *= 1.0 - alpha;
           if (T < s.earlyTermination)

@@ -41,6 +41,17 @@ struct RenderSettings
   double ambient = 0.1, diffuse = 0.7, specular = 0.2, specularPower = 10.0; ///< Slicer's defaults
   glm::dvec3 background{ 0.0 };
   double earlyTermination = 0.01; ///< stop a ray once its transparency is below this (thesis: 0.99 opacity)
+  /** How an ambient volume A (ambient occlusion, obscurance) enters a shaded image. Scale: it scales the ambient
+   * coefficient, (k_a A + k_d N.L) C + k_s (N.H)^n. Additive (thesis eq. 3.7): (1 - w)(k_d N.L C + k_s (N.H)^n)
+   * + w k_i A C with w = ambientWeight and k_i = ambientIntensity. Unshaded images always use A k_i C (eq. 3.6). */
+  enum class AmbientMode
+  {
+    Scale,
+    Additive
+  };
+  AmbientMode ambientMode = AmbientMode::Scale;
+  double ambientWeight = 0.5;
+  double ambientIntensity = 1.0;
 };
 
 /** \brief Direct volume rendering by ray casting (thesis sec. 2.3, eqs. 2.4–2.5).

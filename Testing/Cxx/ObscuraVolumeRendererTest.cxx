@@ -243,3 +243,27 @@ TEST(VolumeRenderer, OpacityAndColourModulationScaleEachSample)
   EXPECT_NEAR(p[1], alpha * 0.8 * 0.5, 1e-6);
   EXPECT_NEAR(p[2], alpha * 0.8 * 0.25, 1e-6);
 }
+
+TEST(VolumeRenderer, AmbientOcclusionAsAnAdditiveTerm)
+{
+  // Thesis eq. 3.7 on a flat, opaque region (no normal: N.L = 0): (1 - w) * 0 + w k_i AO C.
+  const int n = 10;
+  Scene scene(MakeVolume(n, n, n, 1.0, [](int, int, int) { return 1.f; }));
+  scene.renderer.SetClassification(MakeClassification(0, 1, 3, [](double) { return 1.f; }, 0.8f, 0.6f, 0.4f));
+  auto gradient = GradientImageType::New();
+  gradient->CopyInformation(scene.volume);
+  gradient->SetRegions(scene.volume->GetLargestPossibleRegion());
+  gradient->Allocate();
+  gradient->FillBuffer(itk::CovariantVector<float, 3>(0.0f));
+  scene.renderer.SetGradient(gradient);
+  auto ao = MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.5f; });
+  scene.renderer.SetAmbientVolume(ao);
+  RenderSettings s = Unshaded(11);
+  s.shade = true;
+  s.ambientMode = RenderSettings::AmbientMode::Additive;
+  s.ambientWeight = 0.4;
+  s.ambientIntensity = 1.5;
+  const auto img = scene.renderer.Render(Camera::LookingAt(scene.geometry, { 1, 0, 0 }, true), s);
+  EXPECT_NEAR(Pixel(img, 11, 5, 5)[0], 0.4 * 1.5 * 0.5 * 0.8, 1e-6);
+  EXPECT_NEAR(Pixel(img, 11, 5, 5)[2], 0.4 * 1.5 * 0.5 * 0.4, 1e-6);
+}
