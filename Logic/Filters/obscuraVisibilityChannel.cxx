@@ -1,0 +1,253 @@
+#include "obscuraVisibilityChannel.h"
+#include "obscuraError.h"
+#include "itkMultiThreaderBase.h"
+#include <glm/geometric.hpp>
+#include <algorithm>
+#include <cmath>
+
+namespace obscura
+{
+namespace
+{
+using DoubleBuffer = std::vector<double, HugePageAllocator<double>>;
+
+/** Runs fn(chunk, begin, end) over fixed chunks of [0, n) in parallel. Chunks are the same for any thread count,
+ * so per-chunk partial sums reduced in chunk order are bit-identical however the work was shared. */
+constexpr std::size_t kChunk = std::size_t(1) << 16;
+template <class F>
+std::size_t ForChunks(std::size_t n, F && fn)
+{
+  const std::size_t chunks = (n + kChunk - 1) / kChunk;
+  itk::MultiThreaderBase::New()->ParallelizeArray(
+    0, chunks,
+    [&](itk::SizeValueType c) {
+      const std::size_t begin = std::size_t(c) * kChunk;
+      fn(std::size_t(c), begin, std::min(n, begin + kChunk));
+    },
+    nullptr);
+  return chunks;
+}
+double SumInOrder(const std::vector<double> & partials)
+{
+  double s = 0.0;
+  for (double p : partials)
+    s += p;
+  return s;
+}
+} // namespace
+
+void VisibilityChannel::SetMask(const LabelMapType * labels, const std::vector<unsigned short> & selection)
+{
+  m_Labels = labels;
+  m_Selected.assign(65536, 0);
+  for (unsigned short l : selection)
+    m_Selected[l] = 1;
+}
+
+double VisibilityChannel::CastViewpoint(std::size_t v, VisibilityResult & buffer) const
+{
+  VisibilityRequest request;
+  request.voxelVisibility = true;
+  m_Caster->Cast(m_Viewpoints[v], request, buffer);
+  double * w = buffer.voxelVisibility.data();
+  const unsigned short * labels = m_Labels ? m_Labels->GetBufferPointer() : nullptr;
+  // vis(v) as the sum over the (masked) voxels, so that sum_z p(z|v) = 1 over the same set the channel uses.
+  std::vector<double> partial((buffer.voxelVisibility.size() + kChunk - 1) / kChunk, 0.0);
+  ForChunks(buffer.voxelVisibility.size(), [&](std::size_t c, std::size_t b, std::size_t e) {
+    double s = 0.0;
+    for (std::size_t z = b; z < e; ++z)
+    {
+      if (labels && !m_Selected[labels[z]])
+        w[z] = 0.0;
+      s += w[z];
+    }
+    partial[c] = s;
+  });
+  return SumInOrder(partial);
+}
+
+void VisibilityChannel::Compute(const ChannelRequest & request, const Progress & progress)
+{
+  if (!m_Caster)
+    throw Error("visibility channel", "no ray caster set");
+  if (m_Viewpoints.empty())
+    throw Error("visibility channel", "no viewpoints");
+  if (request.colorAmbientOcclusion && m_Colors.size() != m_Viewpoints.size())
+    throw Error("visibility channel", "colour ambient occlusion needs one colour per viewpoint");
+  const std::size_t V = m_Viewpoints.size();
+  const std::size_t N = m_Caster->GetGeometry().VoxelCount();
+  const int passes = request.viewpointInformation ? 2 : 1;
+  const bool cao = request.colorAmbientOcclusion;
+
+  DoubleBuffer S(N, 0.0), C(N, 0.0), Sa(cao ? 3 * N : 0, 0.0), Ca(cao ? 3 * N : 0, 0.0);
+  std::vector<double> W(V, 0.0), entropy(request.viewpointEntropy ? V : 0, 0.0);
+  VisibilityResult buffer;
+  for (std::size_t v = 0; v < V; ++v)
+  {
+    W[v] = CastViewpoint(v, buffer);
+    if (W[v] > 0.0)
+    {
+      const double * w = buffer.voxelVisibility.data();
+      const double logW = std::log2(W[v]);
+      const double k[3] = { cao ? 1.0 - m_Colors[v].x : 0.0, cao ? 1.0 - m_Colors[v].y : 0.0,
+                            cao ? 1.0 - m_Colors[v].z : 0.0 };
+      std::vector<double> partial((N + kChunk - 1) / kChunk, 0.0);
+      ForChunks(N, [&](std::size_t c, std::size_t b, std::size_t e) {
+        double wlogp = 0.0;
+        for (std::size_t z = b; z < e; ++z)
+        {
+          if (!(w[z] > 0.0))
+            continue; // 0 log 0 = 0
+          const double logp = std::log2(w[z]) - logW; // log p(z|v)
+          S[z] += w[z];
+          C[z] += w[z] * logp;
+          wlogp += w[z] * logp;
+          if (cao)
+            for (int a = 0; a < 3; ++a)
+            {
+              Sa[3 * z + a] += w[z] * k[a];
+              Ca[3 * z + a] += w[z] * k[a] * logp;
+            }
+        }
+        partial[c] = wlogp;
+      });
+      if (request.viewpointEntropy)
+        entropy[v] = -SumInOrder(partial) / W[v];
+    }
+    if (progress)
+      progress(double(v + 1) / (passes * V));
+  }
+  double T = 0.0;
+  for (double wv : W)
+    T += wv;
+  if (!(T > 0.0))
+    throw Error("transfer function", "no viewpoint sees any voxel (fully transparent over the volume or the mask)");
+  const double logT = std::log2(T);
+
+  // I(z;V) = C/S - log2(S/T), clamped at 0 (see the cancellation note in the header).
+  m_Vomi.assign(N, 0.0);
+  std::vector<double> maxPartial((N + kChunk - 1) / kChunk, 0.0), miPartial(maxPartial.size(), 0.0),
+    seenPartial(maxPartial.size(), 0.0);
+  auto vomiOf = [&](std::size_t z) { return std::max(0.0, C[z] / S[z] - (std::log2(S[z]) - logT)); };
+  ForChunks(N, [&](std::size_t c, std::size_t b, std::size_t e) {
+    double mx = 0.0, mi = 0.0, seen = 0.0;
+    for (std::size_t z = b; z < e; ++z)
+      if (S[z] > 0.0)
+      {
+        const double I = vomiOf(z);
+        m_Vomi[z] = I;
+        mx = std::max(mx, I);
+        mi += S[z] / T * I;
+        seen += 1.0;
+      }
+    maxPartial[c] = mx;
+    miPartial[c] = mi;
+    seenPartial[c] = seen;
+  });
+  m_MaxVomi = *std::max_element(maxPartial.begin(), maxPartial.end());
+  m_MutualInformation = SumInOrder(miPartial);
+  m_Seen = static_cast<std::size_t>(SumInOrder(seenPartial));
+  ForChunks(N, [&](std::size_t, std::size_t b, std::size_t e) {
+    for (std::size_t z = b; z < e; ++z)
+      if (!(S[z] > 0.0))
+        m_Vomi[z] = m_MaxVomi; // unseen: as occluded as the most occluded seen voxel
+  });
+
+  m_Cao.clear();
+  if (cao)
+  {
+    m_Cao.assign(3 * N, 0.0f);
+    const double scale = m_MaxVomi > 0.0 ? 1.0 / m_MaxVomi : 0.0;
+    ForChunks(N, [&](std::size_t, std::size_t b, std::size_t e) {
+      for (std::size_t z = b; z < e; ++z)
+        for (int a = 0; a < 3; ++a)
+        {
+          if (!(S[z] > 0.0))
+            continue; // unseen: 0, fully occluded
+          const double value = (Ca[3 * z + a] - Sa[3 * z + a] * (std::log2(S[z]) - logT)) / S[z];
+          // A channel's sum may be negative (the voxel is seen less than average from that colour's
+          // viewpoints): the displayed value is clamped to [0, 1].
+          m_Cao[3 * z + a] = static_cast<float>(std::clamp(1.0 - value * scale, 0.0, 1.0));
+        }
+    });
+  }
+
+  m_Measures = ViewpointMeasures{};
+  m_Measures.visibility = W;
+  m_Measures.probability.resize(V);
+  for (std::size_t v = 0; v < V; ++v)
+    m_Measures.probability[v] = W[v] / T;
+  m_Measures.entropy = entropy;
+  if (request.viewpointInformation)
+  {
+    m_Measures.mutualInformation.assign(V, 0.0);
+    m_Measures.informativeness.assign(V, 0.0);
+    for (std::size_t v = 0; v < V; ++v)
+    {
+      if (CastViewpoint(v, buffer) > 0.0) // the same cast as in the first pass, bit for bit
+      {
+        const double * w = buffer.voxelVisibility.data();
+        const double logW = std::log2(W[v]);
+        std::vector<double> vmi((N + kChunk - 1) / kChunk, 0.0), inf(vmi.size(), 0.0);
+        ForChunks(N, [&](std::size_t c, std::size_t b, std::size_t e) {
+          double a = 0.0, f = 0.0;
+          for (std::size_t z = b; z < e; ++z)
+          {
+            if (!(w[z] > 0.0))
+              continue;
+            a += w[z] * ((std::log2(w[z]) - logW) - (std::log2(S[z]) - logT)); // w log(p(z|v) / p(z))
+            f += w[z] / S[z] * vomiOf(z);                                      // p(v|z) I(z;V)
+          }
+          vmi[c] = a;
+          inf[c] = f;
+        });
+        m_Measures.mutualInformation[v] = std::max(0.0, SumInOrder(vmi) / W[v]);
+        m_Measures.informativeness[v] = SumInOrder(inf);
+      }
+      if (progress)
+        progress(double(V + v + 1) / (passes * V));
+    }
+  }
+}
+
+std::vector<float> VisibilityChannel::AmbientOcclusion() const
+{
+  std::vector<float> ao(m_Vomi.size());
+  const double scale = m_MaxVomi > 0.0 ? 1.0 / m_MaxVomi : 0.0;
+  std::transform(m_Vomi.begin(), m_Vomi.end(), ao.begin(),
+                 [&](double I) { return static_cast<float>(std::clamp(1.0 - I * scale, 0.0, 1.0)); });
+  return ao;
+}
+
+std::vector<glm::dvec3> InterpolateViewpointColors(const std::vector<glm::dvec3> & viewpoints,
+                                                   const std::vector<glm::dvec3> & directions,
+                                                   const std::vector<glm::dvec3> & colors)
+{
+  if (directions.empty() || directions.size() != colors.size())
+    throw Error("viewpoint colours", "need as many colours as directions, and at least one");
+  std::vector<glm::dvec3> out(viewpoints.size());
+  for (std::size_t i = 0; i < viewpoints.size(); ++i)
+  {
+    const glm::dvec3 v = glm::normalize(viewpoints[i]);
+    glm::dvec3 sum(0.0);
+    double weights = 0.0;
+    bool exact = false;
+    for (std::size_t k = 0; k < directions.size() && !exact; ++k)
+    {
+      const double angle = std::acos(std::clamp(glm::dot(v, glm::normalize(directions[k])), -1.0, 1.0));
+      if (angle < 1e-9)
+      {
+        out[i] = colors[k];
+        exact = true;
+        break;
+      }
+      const double wk = 1.0 / (angle * angle);
+      sum += wk * colors[k];
+      weights += wk;
+    }
+    if (!exact)
+      out[i] = sum / weights;
+  }
+  return out;
+}
+} // namespace obscura

@@ -1,0 +1,341 @@
+// obscura-test-links: ObscuraFilters
+#include "itkMultiThreaderBase.h"
+#include "obscuraError.h"
+#include "obscuraTestVolumes.h"
+#include "obscuraViewpointSphere.h"
+#include "obscuraVisibilityChannel.h"
+#include <gtest/gtest.h>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <array>
+#include <iostream>
+#include <random>
+
+using namespace obscura;
+using obscura_test::MakeClassification;
+using obscura_test::MakeVolume;
+
+namespace
+{
+/** The thesis' definitions applied literally, with p(Z|V) stored: the reference the one-pass channel must match. */
+struct BruteForce
+{
+  std::vector<std::vector<double>> w; // w[v][z] = vis(z|v)
+  std::vector<double> vomi, entropy, vmi, inf, pv;
+  std::vector<std::array<double, 3>> cao;
+  double mi = 0.0;
+
+  BruteForce(const VisibilityRayCaster & caster, const std::vector<glm::dvec3> & views,
+             const std::vector<glm::dvec3> & colours)
+  {
+    const std::size_t V = views.size();
+    for (const auto & d : views)
+    {
+      const VisibilityResult r = caster.Cast(d, VisibilityRequest{});
+      w.emplace_back(r.voxelVisibility.begin(), r.voxelVisibility.end());
+    }
+    const std::size_t N = w[0].size();
+    std::vector<double> W(V, 0.0);
+    double T = 0.0;
+    for (std::size_t v = 0; v < V; ++v)
+    {
+      for (double x : w[v])
+        W[v] += x;
+      T += W[v];
+    }
+    for (std::size_t v = 0; v < V; ++v)
+      pv.push_back(W[v] / T);
+    std::vector<double> pz(N, 0.0);
+    for (std::size_t z = 0; z < N; ++z)
+      for (std::size_t v = 0; v < V; ++v)
+        pz[z] += pv[v] * (W[v] > 0 ? w[v][z] / W[v] : 0.0);
+    vomi.assign(N, 0.0);
+    cao.assign(N, { 0, 0, 0 });
+    for (std::size_t z = 0; z < N; ++z)
+    {
+      if (pz[z] == 0.0)
+        continue;
+      for (std::size_t v = 0; v < V; ++v)
+      {
+        const double pzv = W[v] > 0 ? w[v][z] / W[v] : 0.0;
+        const double pvz = pv[v] * pzv / pz[z];
+        if (pvz > 0.0)
+        {
+          const double Izv = pvz * std::log2(pvz / pv[v]); // an element of the mutual information matrix
+          vomi[z] += Izv;
+          if (!colours.empty())
+            for (int a = 0; a < 3; ++a)
+              cao[z][a] += Izv * (1.0 - colours[v][a]);
+        }
+      }
+      mi += pz[z] * vomi[z];
+    }
+    for (std::size_t v = 0; v < V; ++v)
+    {
+      double h = 0.0, m = 0.0, f = 0.0;
+      for (std::size_t z = 0; z < N; ++z)
+      {
+        const double pzv = W[v] > 0 ? w[v][z] / W[v] : 0.0;
+        if (pzv > 0.0)
+        {
+          h -= pzv * std::log2(pzv);
+          m += pzv * std::log2(pzv / pz[z]);
+          f += pv[v] * pzv / pz[z] * vomi[z];
+        }
+      }
+      entropy.push_back(h);
+      vmi.push_back(m);
+      inf.push_back(f);
+    }
+  }
+};
+
+struct CasterSetup
+{
+  VolumeType::Pointer volume;
+  VisibilityRayCaster caster;
+  CasterSetup(VolumeType::Pointer v, const Classification & c)
+    : volume(v)
+  {
+    caster.SetVolume(volume);
+    caster.SetClassification(c);
+    caster.SetEarlyTerminationTransparency(0.0);
+  }
+};
+
+ChannelRequest Everything()
+{
+  ChannelRequest r;
+  r.colorAmbientOcclusion = true;
+  r.viewpointEntropy = true;
+  r.viewpointInformation = true;
+  return r;
+}
+
+void ExpectRelative(double actual, double expected, double tolerance, const std::string & what)
+{
+  EXPECT_NEAR(actual, expected, tolerance * std::max(1e-300, std::abs(expected)) + 1e-13) << what;
+}
+} // namespace
+
+TEST(VisibilityChannel, OnePassEqualsTheDefinitionsAppliedLiterally)
+{
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  CasterSetup s(MakeVolume(10, 9, 8, 1.0, [&](int, int, int) { return u(rng); }),
+          MakeClassification(0, 1, 64, [](double x) { return float(0.4 * x); }));
+  const ViewpointSphere sphere(42);
+  const std::vector<glm::dvec3> colours =
+    InterpolateViewpointColors(sphere.Directions(), { { 1, 0, 0 }, { -1, 0, 0 }, { 0, 0, 1 } },
+                               { { 1, 0.2, 0.2 }, { 0.2, 0.2, 1 }, { 1, 1, 1 } });
+  VisibilityChannel channel;
+  channel.SetCaster(&s.caster);
+  channel.SetViewpoints(sphere.Directions());
+  channel.SetViewpointColors(colours);
+  channel.Compute(Everything());
+  const BruteForce ref(s.caster, sphere.Directions(), colours);
+  const auto & vomi = channel.VoxelInformation();
+  double maxRef = 0.0;
+  for (double x : ref.vomi)
+    maxRef = std::max(maxRef, x);
+  for (std::size_t z = 0; z < vomi.size(); ++z)
+    ExpectRelative(vomi[z], ref.vomi[z], 1e-9, "VOMI at " + std::to_string(z));
+  ExpectRelative(channel.MaximumVoxelInformation(), maxRef, 1e-9, "max VOMI");
+  ExpectRelative(channel.MutualInformation(), ref.mi, 1e-9, "I(V;Z)");
+  const auto & cao = channel.ColorAmbientOcclusion();
+  for (std::size_t z = 0; z < vomi.size(); ++z)
+    for (int a = 0; a < 3; ++a)
+      // Stored as float; a sum of I(z;v) weighted by one channel can be negative (p(v|z) < p(v) for the
+      // viewpoints of that colour), so the displayed value is clamped to [0, 1].
+      EXPECT_NEAR(cao[3 * z + a], std::clamp(1.0 - ref.cao[z][a] / maxRef, 0.0, 1.0), 1e-6) << z;
+  const ViewpointMeasures & m = channel.Measures();
+  double sumPvVmi = 0.0;
+  for (int v = 0; v < sphere.Size(); ++v)
+  {
+    ExpectRelative(m.probability[v], ref.pv[v], 1e-12, "p(v)");
+    ExpectRelative(m.entropy[v], ref.entropy[v], 1e-9, "VE");
+    ExpectRelative(m.mutualInformation[v], ref.vmi[v], 1e-9, "VMI");
+    ExpectRelative(m.informativeness[v], ref.inf[v], 1e-9, "INF");
+    EXPECT_GE(m.entropy[v], 0.0);
+    EXPECT_GE(m.mutualInformation[v], 0.0);
+    EXPECT_GE(m.informativeness[v], 0.0);
+    sumPvVmi += m.probability[v] * m.mutualInformation[v];
+  }
+  // I(V;Z) = sum_z p(z) I(z;V) = sum_v p(v) I(v;Z) (eqs. 3.1, 3.4).
+  ExpectRelative(sumPvVmi, channel.MutualInformation(), 1e-9, "sum_v p(v) I(v;Z)");
+  double sumPvInf = 0.0; // sum_v INF(v) = sum_z I(z;V) over seen voxels
+  for (int v = 0; v < sphere.Size(); ++v)
+    sumPvInf += m.informativeness[v];
+  double sumVomi = 0.0;
+  for (double x : ref.vomi)
+    sumVomi += x;
+  ExpectRelative(sumPvInf, sumVomi, 1e-9, "sum_v INF(v)");
+}
+
+TEST(VisibilityChannel, OccludedInnerObjectCarriesMoreInformation)
+{
+  // A dense cube hidden inside a translucent shell: the inner voxels are seen through few directions' worth of
+  // remaining transparency, unevenly, so their VOMI is higher than the shell's.
+  const int n = 20;
+  CasterSetup s(MakeVolume(n, n, n, 1.0, [](int x, int y, int z) {
+            const int d = std::max({ std::abs(x - 10), std::abs(y - 10), std::abs(z - 10) });
+            return d <= 3 ? 1.f : (d <= 8 ? 0.5f : 0.f);
+          }),
+          MakeClassification(0, 1, 3, [](double x) { return x >= 1 ? 0.9f : (x > 0 ? 0.15f : 0.f); }));
+  const ViewpointSphere sphere(42);
+  VisibilityChannel channel;
+  channel.SetCaster(&s.caster);
+  channel.SetViewpoints(sphere.Directions());
+  channel.Compute(ChannelRequest{});
+  const auto & I = channel.VoxelInformation();
+  auto at = [&](int x, int y, int z) { return I[(std::size_t(z) * n + y) * n + x]; };
+  EXPECT_GT(at(10, 10, 13), at(10, 10, 18)); // the inner cube's face vs the shell's outer layer
+  const auto ao = channel.AmbientOcclusion();
+  EXPECT_LT(ao[(std::size_t(13) * n + 10) * n + 10], ao[(std::size_t(18) * n + 10) * n + 10]);
+  for (float a : ao)
+  {
+    EXPECT_GE(a, 0.0f);
+    EXPECT_LE(a, 1.0f);
+  }
+}
+
+TEST(VisibilityChannel, SymmetricPhantomHasEvenViewpointMeasures)
+{
+  // A ball seen from every direction alike: VE and VMI vary only with the sampling of the ray grid.
+  const int n = 24;
+  CasterSetup s(MakeVolume(n, n, n, 1.0, [](int x, int y, int z) {
+            return std::hypot(x - 11.5, y - 11.5, z - 11.5) < 9.0 ? 1.f : 0.f;
+          }),
+          MakeClassification(0, 1, 3, [](double x) { return float(0.3 * x); }));
+  s.caster.SetRaySpacing(0.5); // finer rays than voxels: less sampling noise between oblique and axial views
+  const ViewpointSphere sphere(42);
+  VisibilityChannel channel;
+  channel.SetCaster(&s.caster);
+  channel.SetViewpoints(sphere.Directions());
+  ChannelRequest r;
+  r.viewpointEntropy = true;
+  r.viewpointInformation = true;
+  channel.Compute(r);
+  const auto & m = channel.Measures();
+  const auto [emin, emax] = std::minmax_element(m.entropy.begin(), m.entropy.end());
+  std::cout << "VE range " << *emin << " .. " << *emax << ", VMI range "
+            << *std::min_element(m.mutualInformation.begin(), m.mutualInformation.end()) << " .. "
+            << *std::max_element(m.mutualInformation.begin(), m.mutualInformation.end()) << std::endl;
+  EXPECT_LT(*emax - *emin, 0.005 * *emax);
+  const auto [vmin, vmax] = std::minmax_element(m.mutualInformation.begin(), m.mutualInformation.end());
+  EXPECT_LT(*vmax - *vmin, 0.02 * *vmax);
+}
+
+TEST(VisibilityChannel, StiffCasesStayFinite)
+{
+  // A voxel seen from one viewpoint only, visibilities spanning 1e-12..1, a viewpoint that sees nothing.
+  const int n = 12;
+  // Near-opaque front slab (z = 0) and a faint rest: behind the slab visibilities fall to ~1e-12.
+  CasterSetup s(MakeVolume(n, n, n, 1.0, [](int, int, int z) { return z == 0 ? 1.f : 0.5f; }),
+          MakeClassification(0, 1, 3, [](double x) { return x >= 1 ? float(1.0 - 1e-6) : 0.3f; }));
+  std::vector<glm::dvec3> views = { { 0, 0, -1 }, { 0, 0, 1 }, { 1, 0, 0 } };
+  VisibilityChannel channel;
+  channel.SetCaster(&s.caster);
+  channel.SetViewpoints(views);
+  // Mask: only the slab z = 0 counts; from +z it lies behind 11 faint voxels and is seen faintly.
+  auto labels = LabelMapType::New();
+  labels->CopyInformation(s.volume);
+  labels->SetRegions(s.volume->GetLargestPossibleRegion());
+  labels->Allocate();
+  labels->FillBuffer(0);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x)
+      labels->SetPixel({ { x, y, 0 } }, 3);
+  channel.SetMask(labels, { 3 });
+  ChannelRequest r;
+  r.viewpointEntropy = true;
+  r.viewpointInformation = true;
+  channel.Compute(r);
+  for (double I : channel.VoxelInformation())
+  {
+    EXPECT_TRUE(std::isfinite(I));
+    EXPECT_GE(I, 0.0);
+  }
+  for (const auto * list : { &channel.Measures().entropy, &channel.Measures().mutualInformation,
+                             &channel.Measures().informativeness })
+    for (double x : *list)
+      EXPECT_TRUE(std::isfinite(x));
+  // Unmasked voxels are not in Z: they are unseen by definition and get the largest VOMI.
+  EXPECT_EQ(channel.VoxelInformation()[std::size_t(5) * n * n + 60], channel.MaximumVoxelInformation());
+}
+
+TEST(VisibilityChannel, ATransparentTransferFunctionIsAClearError)
+{
+  CasterSetup s(MakeVolume(8, 8, 8, 1.0, [](int, int, int) { return 0.2f; }),
+          MakeClassification(0, 1, 3, [](double) { return 0.f; }));
+  VisibilityChannel channel;
+  channel.SetCaster(&s.caster);
+  channel.SetViewpoints(ViewpointSphere(12).Directions());
+  try
+  {
+    channel.Compute(ChannelRequest{});
+    FAIL() << "no error";
+  }
+  catch (const Error & e)
+  {
+    EXPECT_NE(std::string(e.what()).find("no viewpoint sees any voxel"), std::string::npos) << e.what();
+  }
+}
+
+TEST(VisibilityChannel, BitIdenticalForAnyThreadCountWith2562Viewpoints)
+{
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  CasterSetup s(MakeVolume(32, 32, 32, 1.0, [&](int, int, int) { return u(rng); }),
+          MakeClassification(0, 1, 64, [](double x) { return float(0.05 * x); }));
+  s.caster.SetRaySpacing(2.0); // coarse rays keep 2562 viewpoints quick
+  s.caster.SetSampleDistance(1.0);
+  const ViewpointSphere sphere(2562);
+  std::vector<std::vector<double>> runs;
+  const auto saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  for (int threads : { 1, 3 })
+  {
+    itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(threads);
+    VisibilityChannel channel;
+    channel.SetCaster(&s.caster);
+    channel.SetViewpoints(sphere.Directions());
+    channel.Compute(ChannelRequest{});
+    runs.emplace_back(channel.VoxelInformation().begin(), channel.VoxelInformation().end());
+    for (double I : runs.back())
+      ASSERT_TRUE(std::isfinite(I) && I >= 0.0);
+  }
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(saved);
+  EXPECT_EQ(0, std::memcmp(runs[0].data(), runs[1].data(), runs[0].size() * sizeof(double)));
+}
+
+TEST(VisibilityChannel, UniformViewpointColourGivesScaledAmbientOcclusion)
+{
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  CasterSetup s(MakeVolume(12, 12, 12, 1.0, [&](int, int, int) { return u(rng); }),
+          MakeClassification(0, 1, 64, [](double x) { return float(0.5 * x); }));
+  const ViewpointSphere sphere(12);
+  VisibilityChannel channel;
+  channel.SetCaster(&s.caster);
+  channel.SetViewpoints(sphere.Directions());
+  channel.SetViewpointColors(std::vector<glm::dvec3>(12, glm::dvec3(0.0, 0.5, 1.0)));
+  ChannelRequest r;
+  r.colorAmbientOcclusion = true;
+  channel.Compute(r);
+  const auto ao = channel.AmbientOcclusion();
+  const auto & cao = channel.ColorAmbientOcclusion();
+  for (std::size_t z = 0; z < ao.size(); ++z)
+  {
+    EXPECT_NEAR(cao[3 * z], ao[z], 1e-6);                        // black light: plain AO
+    EXPECT_NEAR(cao[3 * z + 1], 1.0 - 0.5 * (1.0 - ao[z]), 1e-6); // grey light: half the occlusion
+    EXPECT_NEAR(cao[3 * z + 2], 1.0, 1e-6);                      // white light: none
+  }
+}
+
+TEST(VisibilityChannel, FocusContextFactorFollowsEquation39)
+{
+  EXPECT_FLOAT_EQ(FocusContextFactor(0.1f, 0.2, 0.8, 0.5, 2.0), 0.05f);
+  EXPECT_FLOAT_EQ(FocusContextFactor(0.9f, 0.2, 0.8, 0.5, 2.0), 1.8f);
+  EXPECT_FLOAT_EQ(FocusContextFactor(0.5f, 0.2, 0.8, 0.5, 2.0), 1.0f);
+}
