@@ -3,6 +3,7 @@
 #include "obscuraError.h"
 #include "obscuraTestVolumes.h"
 #include "obscuraViewpointSphere.h"
+#include "itkVisibilityChannelImageFilter.h"
 #include "obscuraVisibilityChannel.h"
 #include <gtest/gtest.h>
 #include <algorithm>
@@ -338,4 +339,43 @@ TEST(VisibilityChannel, FocusContextFactorFollowsEquation39)
   EXPECT_FLOAT_EQ(FocusContextFactor(0.1f, 0.2, 0.8, 0.5, 2.0), 0.05f);
   EXPECT_FLOAT_EQ(FocusContextFactor(0.9f, 0.2, 0.8, 0.5, 2.0), 1.8f);
   EXPECT_FLOAT_EQ(FocusContextFactor(0.5f, 0.2, 0.8, 0.5, 2.0), 1.0f);
+}
+
+TEST(VisibilityChannelImageFilter, OutputsKeepGeometryAndMatchTheEngine)
+{
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  auto volume = MakeVolume(12, 10, 9, 1.5, [&](int, int, int) { return u(rng); });
+  VolumeType::PointType origin;
+  origin[0] = 10;
+  origin[1] = -20;
+  origin[2] = 3;
+  volume->SetOrigin(origin);
+  const Classification cls = MakeClassification(0, 1, 64, [](double x) { return float(0.3 * x); });
+  using Filter = itk::VisibilityChannelImageFilter<>;
+  auto filter = Filter::New();
+  filter->SetInput(volume);
+  filter->SetClassification(cls);
+  filter->SetNumberOfViewpoints(12);
+  filter->ComputeAmbientOcclusionOn();
+  filter->Update();
+  auto vomi = filter->GetOutput();
+  auto ao = filter->GetAmbientOcclusionOutput();
+  EXPECT_EQ(vomi->GetOrigin(), volume->GetOrigin());
+  EXPECT_EQ(ao->GetSpacing(), volume->GetSpacing());
+  // The same computation through the engine.
+  VisibilityRayCaster caster;
+  caster.SetVolume(volume);
+  caster.SetClassification(cls);
+  VisibilityChannel channel;
+  channel.SetCaster(&caster);
+  channel.SetViewpoints(ViewpointSphere(12).Directions());
+  channel.Compute(ChannelRequest{});
+  const auto expectedAO = channel.AmbientOcclusion();
+  for (std::size_t z = 0; z < expectedAO.size(); ++z)
+  {
+    EXPECT_EQ(vomi->GetBufferPointer()[z], float(channel.VoxelInformation()[z]));
+    EXPECT_EQ(ao->GetBufferPointer()[z], expectedAO[z]);
+  }
+  EXPECT_TRUE(filter->GetViewpointMeasures().mutualInformation.empty()); // not asked for: no second pass
 }

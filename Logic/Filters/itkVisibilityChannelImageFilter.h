@@ -1,0 +1,111 @@
+#ifndef itkVisibilityChannelImageFilter_h
+#define itkVisibilityChannelImageFilter_h
+#include "itkImageToImageFilter.h"
+#include "obscuraVisibilityChannel.h"
+#include "obscuraViewpointSphere.h"
+
+namespace itk
+{
+/** \class VisibilityChannelImageFilter
+ * \brief Voxel mutual information (VOMI), ambient occlusion and colour ambient occlusion of a volume seen from a
+ * sphere of viewpoints (thesis ch. 3, eqs. 3.5, 3.8), plus the viewpoint measures VE, VMI and INF.
+ *
+ * Output 0 is I(z;V) in bits (float). Output 1, when ComputeAmbientOcclusion is on, is AO = 1 - normalised VOMI.
+ * Output 2, when ComputeColorAmbientOcclusion is on (viewpoint colours required), is the RGB colour AO. Only the
+ * accumulators and passes the requested outputs need are computed (obscura::VisibilityChannel): the viewpoint
+ * mutual information and informativeness need a second pass and are computed only with
+ * ComputeViewpointInformation. The optional second input is a label map on the volume's grid restricting the
+ * voxel set Z to the selected labels. All outputs keep the input's geometry; bit-identical for any thread count.
+ * \ingroup Obscura
+ */
+template <typename TInputImage = obscura::VolumeType, typename TOutputImage = itk::Image<float, 3>>
+class ITK_TEMPLATE_EXPORT VisibilityChannelImageFilter : public ImageToImageFilter<TInputImage, TOutputImage>
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(VisibilityChannelImageFilter);
+
+  using Self = VisibilityChannelImageFilter;
+  using Superclass = ImageToImageFilter<TInputImage, TOutputImage>;
+  using Pointer = SmartPointer<Self>;
+  using ConstPointer = SmartPointer<const Self>;
+  using RGBImageType = obscura::RGBVolumeType;
+  using LabelImageType = obscura::LabelMapType;
+  static_assert(std::is_same<typename TInputImage::PixelType, float>::value && TInputImage::ImageDimension == 3,
+                "VisibilityChannelImageFilter samples float 3D volumes (obscura::VolumeType)");
+
+  itkNewMacro(Self);
+  itkTypeMacro(VisibilityChannelImageFilter, ImageToImageFilter);
+
+  /** Size of the viewpoint sphere (12, 42, 162, 642 or 2562); ignored when SetViewpoints gave directions. */
+  itkSetMacro(NumberOfViewpoints, int);
+  itkGetConstMacro(NumberOfViewpoints, int);
+  itkSetMacro(RaySpacing, double);
+  itkGetConstMacro(RaySpacing, double);
+  itkSetMacro(SampleDistance, double);
+  itkGetConstMacro(SampleDistance, double);
+  itkSetMacro(ComputeAmbientOcclusion, bool);
+  itkGetConstMacro(ComputeAmbientOcclusion, bool);
+  itkBooleanMacro(ComputeAmbientOcclusion);
+  itkSetMacro(ComputeColorAmbientOcclusion, bool);
+  itkGetConstMacro(ComputeColorAmbientOcclusion, bool);
+  itkBooleanMacro(ComputeColorAmbientOcclusion);
+  itkSetMacro(ComputeViewpointEntropy, bool);
+  itkGetConstMacro(ComputeViewpointEntropy, bool);
+  itkBooleanMacro(ComputeViewpointEntropy);
+  itkSetMacro(ComputeViewpointInformation, bool);
+  itkGetConstMacro(ComputeViewpointInformation, bool);
+  itkBooleanMacro(ComputeViewpointInformation);
+
+  void SetClassification(const obscura::Classification & c) { m_Classification = c; this->Modified(); }
+  /** Explicit viewpoint directions (e.g. one viewpoint and its neighbours: VOMI from a subset, sec. 3.4.3). */
+  void SetViewpoints(const std::vector<glm::dvec3> & d) { m_Viewpoints = d; this->Modified(); }
+  /** One colour per viewpoint for colour AO (see obscura::InterpolateViewpointColors). */
+  void SetViewpointColors(const std::vector<glm::dvec3> & c) { m_Colors = c; this->Modified(); }
+  void SetMaskImage(const LabelImageType * labels, const std::vector<unsigned short> & selection)
+  {
+    this->SetNthInput(1, const_cast<LabelImageType *>(labels));
+    m_Selection = selection;
+  }
+  /** The directions used (the sphere's, or those given). */
+  std::vector<glm::dvec3> GetViewpointDirections() const;
+
+  TOutputImage * GetAmbientOcclusionOutput() { return dynamic_cast<TOutputImage *>(this->GetOutput(1)); }
+  RGBImageType * GetColorAmbientOcclusionOutput() { return dynamic_cast<RGBImageType *>(this->ProcessObject::GetOutput(2)); }
+  const obscura::ViewpointMeasures & GetViewpointMeasures() const { return m_Measures; }
+  itkGetConstMacro(MutualInformation, double);
+  itkGetConstMacro(MaximumVoxelInformation, double);
+
+  using DataObjectPointerArraySizeType = ProcessObject::DataObjectPointerArraySizeType;
+  using Superclass::MakeOutput;
+  DataObject::Pointer MakeOutput(DataObjectPointerArraySizeType idx) override;
+
+protected:
+  VisibilityChannelImageFilter();
+  ~VisibilityChannelImageFilter() override = default;
+  void PrintSelf(std::ostream & os, Indent indent) const override;
+  void GenerateInputRequestedRegion() override;
+  void EnlargeOutputRequestedRegion(DataObject * output) override;
+  /** Viewpoint passes schedule their own threads (ray strips, voxel chunks). */
+  void GenerateData() override;
+
+private:
+  int m_NumberOfViewpoints{ 42 };
+  double m_RaySpacing{ 0.0 };
+  double m_SampleDistance{ 0.0 };
+  bool m_ComputeAmbientOcclusion{ false };
+  bool m_ComputeColorAmbientOcclusion{ false };
+  bool m_ComputeViewpointEntropy{ false };
+  bool m_ComputeViewpointInformation{ false };
+  double m_MutualInformation{ 0.0 };
+  double m_MaximumVoxelInformation{ 0.0 };
+  obscura::Classification m_Classification;
+  std::vector<glm::dvec3> m_Viewpoints, m_Colors;
+  std::vector<unsigned short> m_Selection;
+  obscura::ViewpointMeasures m_Measures;
+};
+} // namespace itk
+
+#ifndef ITK_MANUAL_INSTANTIATION
+#  include "itkVisibilityChannelImageFilter.hxx"
+#endif
+#endif

@@ -1,0 +1,116 @@
+#ifndef itkVisibilityChannelImageFilter_hxx
+#define itkVisibilityChannelImageFilter_hxx
+#include "itkVisibilityChannelImageFilter.h"
+#include "itkProgressReporter.h"
+
+namespace itk
+{
+template <typename TInputImage, typename TOutputImage>
+VisibilityChannelImageFilter<TInputImage, TOutputImage>::VisibilityChannelImageFilter()
+{
+  this->SetNumberOfRequiredInputs(1);
+  this->SetNumberOfRequiredOutputs(3);
+  this->SetNthOutput(1, this->MakeOutput(1));
+  this->SetNthOutput(2, this->MakeOutput(2));
+}
+
+template <typename TInputImage, typename TOutputImage>
+DataObject::Pointer
+VisibilityChannelImageFilter<TInputImage, TOutputImage>::MakeOutput(DataObjectPointerArraySizeType idx)
+{
+  if (idx == 2)
+    return RGBImageType::New().GetPointer();
+  return TOutputImage::New().GetPointer();
+}
+
+template <typename TInputImage, typename TOutputImage>
+std::vector<glm::dvec3>
+VisibilityChannelImageFilter<TInputImage, TOutputImage>::GetViewpointDirections() const
+{
+  return m_Viewpoints.empty() ? obscura::ViewpointSphere(m_NumberOfViewpoints).Directions() : m_Viewpoints;
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+VisibilityChannelImageFilter<TInputImage, TOutputImage>::GenerateInputRequestedRegion()
+{
+  Superclass::GenerateInputRequestedRegion();
+  for (unsigned int i = 0; i < this->GetNumberOfIndexedInputs(); ++i)
+    if (auto * input = dynamic_cast<ImageBase<3> *>(const_cast<DataObject *>(this->ProcessObject::GetInput(i))))
+      input->SetRequestedRegionToLargestPossibleRegion();
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+VisibilityChannelImageFilter<TInputImage, TOutputImage>::EnlargeOutputRequestedRegion(DataObject * output)
+{
+  Superclass::EnlargeOutputRequestedRegion(output);
+  output->SetRequestedRegionToLargestPossibleRegion();
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+VisibilityChannelImageFilter<TInputImage, TOutputImage>::GenerateData()
+{
+  const TInputImage * input = this->GetInput();
+  obscura::VisibilityRayCaster caster;
+  caster.SetVolume(input);
+  caster.SetClassification(m_Classification);
+  caster.SetRaySpacing(m_RaySpacing);
+  caster.SetSampleDistance(m_SampleDistance);
+
+  obscura::VisibilityChannel channel;
+  channel.SetCaster(&caster);
+  const std::vector<glm::dvec3> views = this->GetViewpointDirections();
+  channel.SetViewpoints(views);
+  channel.SetViewpointColors(m_Colors);
+  if (const auto * labels = dynamic_cast<const LabelImageType *>(this->ProcessObject::GetInput(1)))
+    channel.SetMask(labels, m_Selection);
+  obscura::ChannelRequest request;
+  request.colorAmbientOcclusion = m_ComputeColorAmbientOcclusion;
+  request.viewpointEntropy = m_ComputeViewpointEntropy;
+  request.viewpointInformation = m_ComputeViewpointInformation;
+  channel.Compute(request, [this](double f) { this->UpdateProgress(static_cast<float>(f)); });
+  m_Measures = channel.Measures();
+  m_MutualInformation = channel.MutualInformation();
+  m_MaximumVoxelInformation = channel.MaximumVoxelInformation();
+
+  auto fill = [&](auto * out, auto && values) {
+    out->CopyInformation(input);
+    out->SetRegions(input->GetLargestPossibleRegion());
+    out->Allocate();
+    std::copy(values.begin(), values.end(), out->GetBufferPointer());
+  };
+  using OutputPixel = typename TOutputImage::PixelType;
+  std::vector<OutputPixel> vomi(channel.VoxelInformation().begin(), channel.VoxelInformation().end());
+  fill(this->GetOutput(0), vomi);
+  if (m_ComputeAmbientOcclusion)
+    fill(this->GetAmbientOcclusionOutput(), channel.AmbientOcclusion());
+  if (m_ComputeColorAmbientOcclusion)
+  {
+    RGBImageType * cao = this->GetColorAmbientOcclusionOutput();
+    cao->CopyInformation(input);
+    cao->SetRegions(input->GetLargestPossibleRegion());
+    cao->Allocate();
+    std::copy(channel.ColorAmbientOcclusion().begin(), channel.ColorAmbientOcclusion().end(),
+              &cao->GetBufferPointer()[0][0]);
+  }
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+VisibilityChannelImageFilter<TInputImage, TOutputImage>::PrintSelf(std::ostream & os, Indent indent) const
+{
+  Superclass::PrintSelf(os, indent);
+  os << indent << "NumberOfViewpoints: " << m_NumberOfViewpoints << " (given directions: " << m_Viewpoints.size()
+     << ")" << std::endl;
+  os << indent << "RaySpacing: " << m_RaySpacing << std::endl;
+  os << indent << "SampleDistance: " << m_SampleDistance << std::endl;
+  os << indent << "ComputeAmbientOcclusion: " << m_ComputeAmbientOcclusion << std::endl;
+  os << indent << "ComputeColorAmbientOcclusion: " << m_ComputeColorAmbientOcclusion << std::endl;
+  os << indent << "ComputeViewpointEntropy: " << m_ComputeViewpointEntropy << std::endl;
+  os << indent << "ComputeViewpointInformation: " << m_ComputeViewpointInformation << std::endl;
+  os << indent << "MutualInformation: " << m_MutualInformation << std::endl;
+}
+} // namespace itk
+#endif
