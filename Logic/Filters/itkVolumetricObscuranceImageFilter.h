@@ -1,0 +1,170 @@
+#ifndef itkVolumetricObscuranceImageFilter_h
+#define itkVolumetricObscuranceImageFilter_h
+#include "itkImageToImageFilter.h"
+#include "obscuraClassification.h"
+#include "obscuraImageTypes.h"
+#include "obscuraVoxelLines.h"
+#include <cmath>
+#include <vector>
+#include <cstdint>
+#include <ostream>
+
+namespace itk
+{
+/** \brief Enumerations of VolumetricObscuranceImageFilter. */
+class ObscuranceEnums
+{
+public:
+  /** The distance function rho(d) of the obscurance integral (thesis sec. 5.3.2, fig. 5.3), d in (0, d_max]. */
+  enum class Rho : uint8_t
+  {
+    AllOrNothing, ///< 0: ambient occlusion
+    Linear,       ///< d / d_max (vicinity shading)
+    Exponential,  ///< 1 - exp(-d / d_max), not normalised
+    SquareRoot    ///< sqrt(d / d_max), the thesis' choice
+  };
+  /** What "density" the occlusion test compares. */
+  enum class Density : uint8_t
+  {
+    Intensity, ///< the voxel values (independent of the transfer function)
+    Opacity    ///< the scalar opacity the classification assigns
+  };
+};
+inline std::ostream & operator<<(std::ostream & os, ObscuranceEnums::Rho r)
+{
+  static const char * names[] = { "AllOrNothing", "Linear", "Exponential", "SquareRoot" };
+  return os << names[int(r)];
+}
+inline std::ostream & operator<<(std::ostream & os, ObscuranceEnums::Density d)
+{
+  return os << (d == ObscuranceEnums::Density::Intensity ? "Intensity" : "Opacity");
+}
+
+/** \class VolumetricObscuranceImageFilter
+ * \brief Volumetric obscurances O(p) and, optionally, colour bleeding W(p) (thesis sec. 5.3.1, eqs. 5.1, 5.3).
+ *
+ * For each direction w of the viewpoint sphere (12 ... 2562 directions, obscura::ViewpointSphere, physical space),
+ * the volume is swept with parallel 3D Bresenham lines (obscura::VoxelLines: every voxel on exactly one line). A
+ * voxel q occludes p in direction w when q is the first voxel along w from p whose density is strictly greater
+ * than p's. With d the distance from p to q, the direction contributes rho(d) when d <= d_max and 1 otherwise;
+ * O(p) is the mean over directions. Along a line the nearest occluder of every voxel is found with the thesis'
+ * stack of still-unoccluded voxels in decreasing density: the current voxel pops (and occludes) every stacked
+ * voxel of lower density, then is pushed. Each voxel is pushed and popped once, so a line costs O(its length)
+ * whatever d_max.
+ *
+ * Distances: one line step is the vector Step() of obscura::VoxelLines; its physical length is the distance
+ * travelled per step, so d = steps * |spacing (.) step| mm. MaximumDistance is given in voxels of the smallest
+ * spacing (d_max mm = MaximumDistance * min spacing): for isotropic volumes, voxels.
+ *
+ * Colour bleeding (spectral obscurances, eq. 5.3, second output, RGB): an occluded direction contributes the
+ * occluder's colour (from the classification) times rho(d); an unoccluded one contributes AmbientColor. It needs
+ * a classification. With Density == Opacity the classification's scalar opacity (per unit distance; gradient
+ * opacity is not used) is the density; opacity is monotone in the per-step opacity, so the unit does not matter.
+ *
+ * Accumulation is in 32-bit fixed point (each direction's term rounded to 1 / floor((2^32 - 1) / directions)),
+ * so sums are exact integers: the output is bit-identical for any thread count and equals a brute-force march
+ * that rounds the same way (Quantize()). Memory: the accumulators (one uint32 per voxel, three more with colour
+ * bleeding), the float output(s) and, for Density == Opacity, one float density volume.
+ *
+ * Threads: ITK's multi-threader, directions one after the other, the lines of one direction in parallel (no two
+ * lines share a voxel).
+ * \ingroup Obscura
+ */
+template <typename TInputImage = obscura::VolumeType, typename TOutputImage = obscura::VolumeType>
+class ITK_TEMPLATE_EXPORT VolumetricObscuranceImageFilter : public ImageToImageFilter<TInputImage, TOutputImage>
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(VolumetricObscuranceImageFilter);
+
+  using Self = VolumetricObscuranceImageFilter;
+  using Superclass = ImageToImageFilter<TInputImage, TOutputImage>;
+  using Pointer = SmartPointer<Self>;
+  using ConstPointer = SmartPointer<const Self>;
+  using InputImageType = TInputImage;
+  using OutputImageType = TOutputImage;
+  using ColorImageType = obscura::RGBVolumeType;
+  using ColorType = typename ColorImageType::PixelType;
+  using RhoEnum = ObscuranceEnums::Rho;
+  using DensityEnum = ObscuranceEnums::Density;
+  using DataObjectPointerArraySizeType = typename Superclass::DataObjectPointerArraySizeType;
+
+  static_assert(std::is_same<typename TInputImage::PixelType, float>::value && TInputImage::ImageDimension == 3,
+                "VolumetricObscuranceImageFilter reads float 3D volumes (obscura::VolumeType)");
+
+  itkNewMacro(Self);
+  itkTypeMacro(VolumetricObscuranceImageFilter, ImageToImageFilter);
+
+  /** Directions of the viewpoint sphere: 12, 42, 162 (default), 642 or 2562. */
+  itkSetMacro(NumberOfDirections, unsigned int);
+  itkGetConstMacro(NumberOfDirections, unsigned int);
+  /** d_max in voxels of the smallest spacing (default 64). */
+  itkSetMacro(MaximumDistance, double);
+  itkGetConstMacro(MaximumDistance, double);
+  itkSetEnumMacro(Rho, RhoEnum);
+  itkGetEnumMacro(Rho, RhoEnum);
+  itkSetEnumMacro(Density, DensityEnum);
+  itkGetEnumMacro(Density, DensityEnum);
+  /** Produce the RGB colour-bleeding output (GetColorOutput()); needs a classification. */
+  itkSetMacro(ColorBleeding, bool);
+  itkGetConstMacro(ColorBleeding, bool);
+  itkBooleanMacro(ColorBleeding);
+  /** Colour of unoccluded directions (default white, as in the thesis). */
+  itkSetMacro(AmbientColor, ColorType);
+  itkGetConstMacro(AmbientColor, ColorType);
+
+  void SetClassification(const obscura::Classification & c)
+  {
+    m_Classification = c;
+    this->Modified();
+  }
+  const obscura::Classification & GetClassification() const { return m_Classification; }
+
+  /** The colour-bleeding volume W (valid after Update() with ColorBleeding on). */
+  ColorImageType * GetColorOutput();
+
+  /** rho at x = d / d_max in (0, 1]. */
+  static double Rho(RhoEnum rho, double x);
+  /** Fixed-point unit for n directions: floor((2^32 - 1) / n), so n terms of at most 1 cannot overflow. */
+  static uint32_t FixedPointScale(unsigned int directions) { return uint32_t(0xffffffffu / directions); }
+  /** The fixed-point term of a value in [0, 1]. */
+  static uint32_t Quantize(double value, uint32_t scale) { return uint32_t(std::lround(value * scale)); }
+  /** What a direction's term is for an occluder k line steps away (k = 1 ... lines.Steps()): the sweep and any
+   * reference computation use this one table. */
+  struct DistanceTable
+  {
+    double stepLength = 0.0;    ///< mm per line step
+    std::vector<double> rho;    ///< rho(k stepLength / d_max), 1 beyond d_max
+    std::vector<uint32_t> rhoQ; ///< Quantize(rho)
+    std::vector<char> within;   ///< k stepLength <= d_max
+  };
+  static DistanceTable MakeDistanceTable(const obscura::VoxelLines & lines, const glm::dvec3 & spacing, double dmaxMM,
+                                         RhoEnum rho, uint32_t scale);
+
+protected:
+  VolumetricObscuranceImageFilter();
+  ~VolumetricObscuranceImageFilter() override = default;
+  void PrintSelf(std::ostream & os, Indent indent) const override;
+  using Superclass::MakeOutput;
+  DataObject::Pointer MakeOutput(DataObjectPointerArraySizeType idx) override;
+  /** Lines cross the whole volume: the whole input is read and the whole output written. */
+  void GenerateInputRequestedRegion() override;
+  void EnlargeOutputRequestedRegion(DataObject * output) override;
+  void VerifyPreconditions() ITKv5_CONST override;
+  /** The sweep schedules its own threads (lines of a direction), so the filter overrides GenerateData. */
+  void GenerateData() override;
+
+private:
+  unsigned int m_NumberOfDirections{ 162 };
+  double m_MaximumDistance{ 64.0 };
+  RhoEnum m_Rho{ RhoEnum::SquareRoot };
+  DensityEnum m_Density{ DensityEnum::Intensity };
+  bool m_ColorBleeding{ false };
+  ColorType m_AmbientColor;
+  obscura::Classification m_Classification;
+};
+} // namespace itk
+
+#ifndef ITK_MANUAL_INSTANTIATION
+#  include "itkVolumetricObscuranceImageFilter.hxx"
+#endif
+#endif

@@ -1,0 +1,404 @@
+// obscura-test-links: ObscuraFilters
+// Volumetric obscurances (thesis sec. 5.3): line geometry, the stack sweep against a brute-force march, extreme
+// cases, the corner phantom of fig. 5.4, thread-count determinism.
+#include "itkVolumetricObscuranceImageFilter.h"
+#include "itkMultiThreaderBase.h"
+#include "obscuraTestVolumes.h"
+#include "obscuraViewpointSphere.h"
+#include "obscuraVoxelLines.h"
+#include "obscuraRayGeometry.h"
+#include <gtest/gtest.h>
+#include <random>
+
+using obscura::VolumeType;
+using Filter = itk::VolumetricObscuranceImageFilter<>;
+using Rho = itk::ObscuranceEnums::Rho;
+using Density = itk::ObscuranceEnums::Density;
+
+namespace
+{
+const Rho kAllRho[] = { Rho::AllOrNothing, Rho::Linear, Rho::Exponential, Rho::SquareRoot };
+
+struct Settings
+{
+  unsigned int directions = 42;
+  double dmax = 4.0;
+  Rho rho = Rho::SquareRoot;
+  Density density = Density::Intensity;
+  bool color = false;
+  obscura::Classification classification;
+  int threads = 0;
+};
+
+struct Result
+{
+  std::vector<float> o;
+  std::vector<float> rgb;
+};
+
+Result RunFilter(const VolumeType * volume, const Settings & s)
+{
+  auto f = Filter::New();
+  f->SetInput(volume);
+  f->SetNumberOfDirections(s.directions);
+  f->SetMaximumDistance(s.dmax);
+  f->SetRho(s.rho);
+  f->SetDensity(s.density);
+  f->SetColorBleeding(s.color);
+  f->SetClassification(s.classification);
+  if (s.threads > 0)
+  {
+    f->GetMultiThreader()->SetMaximumNumberOfThreads(s.threads);
+    f->GetMultiThreader()->SetNumberOfWorkUnits(s.threads);
+  }
+  f->Update();
+  Result r;
+  const std::size_t n = volume->GetLargestPossibleRegion().GetNumberOfPixels();
+  r.o.assign(f->GetOutput()->GetBufferPointer(), f->GetOutput()->GetBufferPointer() + n);
+  if (s.color)
+    for (std::size_t i = 0; i < n; ++i)
+      for (int c = 0; c < 3; ++c)
+        r.rgb.push_back(f->GetColorOutput()->GetBufferPointer()[i][c]);
+  return r;
+}
+
+/** The definition, marched: for every voxel and direction, step along the same line until the first denser voxel
+ * or until d_max; O(d_max) per voxel and direction instead of the stack's O(1) amortised. */
+Result BruteForce(const VolumeType * volume, const Settings & s)
+{
+  const auto g = obscura::VolumeGeometry::FromImage(volume);
+  const std::array<int, 3> size{ g.size[0], g.size[1], g.size[2] };
+  const std::size_t n = std::size_t(size[0]) * size[1] * size[2];
+  const float * in = volume->GetBufferPointer();
+  const auto indexer = s.classification.Size() >= 2 ? s.classification.Indexer()
+                                                    : obscura::Classification::ScalarIndexer{ 0, 0, 0 };
+  std::vector<float> density(in, in + n);
+  if (s.density == Density::Opacity)
+    for (std::size_t i = 0; i < n; ++i)
+      density[i] = s.classification.opacity[indexer(in[i])];
+  const uint32_t scale = Filter::FixedPointScale(s.directions);
+  std::vector<uint32_t> sum(n, 0), csum(3 * n, 0);
+  const double dmax = s.dmax * std::min({ g.spacing.x, g.spacing.y, g.spacing.z });
+  const obscura::ViewpointSphere sphere{ int(s.directions) };
+  for (int d = 0; d < sphere.Size(); ++d)
+  {
+    const obscura::VoxelLines lines(size, g.physicalToIndex * sphere.Direction(d));
+    const auto table = Filter::MakeDistanceTable(lines, g.spacing, dmax, s.rho, scale);
+    for (std::size_t l = 0; l < lines.LineCount(); ++l)
+    {
+      const auto line = lines.GetLine(l);
+      for (int i = line.begin; i < line.end; ++i)
+      {
+        const std::ptrdiff_t p = line.base + lines.StepOffset(i);
+        int found = 0;
+        for (int k = 1; i + k < line.end && table.within[k]; ++k)
+          if (density[line.base + lines.StepOffset(i + k)] > density[p])
+          {
+            found = k;
+            break;
+          }
+        sum[p] += found ? table.rhoQ[found] : scale;
+        if (s.color)
+        {
+          const float * occluder = found ? &s.classification.rgb[3 * indexer(in[line.base + lines.StepOffset(i + found)])]
+                                         : nullptr;
+          for (int c = 0; c < 3; ++c)
+            csum[3 * p + c] += found ? Filter::Quantize(double(occluder[c]) * table.rho[found], scale)
+                                     : Filter::Quantize(1.0, scale);
+        }
+      }
+    }
+  }
+  Result r;
+  const double total = double(scale) * s.directions;
+  for (std::size_t i = 0; i < n; ++i)
+    r.o.push_back(float(sum[i] / total));
+  if (s.color)
+    for (std::size_t i = 0; i < 3 * n; ++i)
+      r.rgb.push_back(float(csum[i] / total));
+  return r;
+}
+
+VolumeType::Pointer RandomVolume(int nx, int ny, int nz, unsigned seed, int levels = 5)
+{
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> u(0, levels - 1); // few levels: many ties, which must not occlude
+  return obscura_test::MakeVolume(nx, ny, nz, 1.0, [&](int, int, int) { return float(u(rng)); });
+}
+
+obscura::Classification GreyRamp()
+{
+  return obscura_test::MakeClassification(0.0, 4.0, 5, [](double s) { return float(s / 4.0); }, 0.8f, 0.4f, 0.2f);
+}
+} // namespace
+
+TEST(VoxelLines, EveryVoxelOnExactlyOneLineAndStepsFollowTheDirection)
+{
+  const obscura::ViewpointSphere sphere(162);
+  for (const std::array<int, 3> size : { std::array<int, 3>{ 7, 5, 3 }, { 1, 6, 4 }, { 5, 1, 1 }, { 1, 1, 1 } })
+    for (int d = 0; d < sphere.Size(); ++d)
+    {
+      const obscura::VoxelLines lines(size, sphere.Direction(d) * glm::dvec3(1.0, 2.0, 0.5));
+      std::vector<int> hits(std::size_t(size[0]) * size[1] * size[2], 0);
+      for (std::size_t l = 0; l < lines.LineCount(); ++l)
+      {
+        const auto line = lines.GetLine(l);
+        for (int s = line.begin; s < line.end; ++s)
+        {
+          const std::ptrdiff_t p = line.base + lines.StepOffset(s);
+          ASSERT_GE(p, 0);
+          ASSERT_LT(p, std::ptrdiff_t(hits.size()));
+          ++hits[p];
+          if (s > line.begin)
+          {
+            // A step moves one voxel along the major axis (in the direction's sense) and at most one elsewhere.
+            const std::ptrdiff_t q = line.base + lines.StepOffset(s - 1);
+            const int dp[3] = { int(p % size[0] - q % size[0]), int((p / size[0]) % size[1] - (q / size[0]) % size[1]),
+                                int(p / (size[0] * size[1]) - q / (size[0] * size[1])) };
+            for (int a = 0; a < 3; ++a)
+            {
+              EXPECT_LE(std::abs(dp[a]), 1);
+              if (dp[a] != 0)
+              {
+                EXPECT_GT(dp[a] * lines.Step()[a], 0.0) << "a step against the direction";
+              }
+            }
+            EXPECT_EQ(std::abs(dp[lines.MajorAxis()]), 1);
+          }
+        }
+      }
+      for (int h : hits)
+        ASSERT_EQ(h, 1) << "direction " << d << " size " << size[0] << "x" << size[1] << "x" << size[2];
+    }
+}
+
+TEST(Obscurance, StackSweepEqualsBruteForceForEveryRho)
+{
+  const auto volume = RandomVolume(9, 7, 6, 1);
+  for (Rho rho : kAllRho)
+    for (double dmax : { 2.0, 4.5, 100.0 })
+    {
+      Settings s;
+      s.rho = rho;
+      s.dmax = dmax;
+      EXPECT_EQ(RunFilter(volume, s).o, BruteForce(volume, s).o) << rho << " dmax " << dmax;
+    }
+}
+
+TEST(Obscurance, OpacityDensityAndColourBleedingEqualBruteForce)
+{
+  auto volume = RandomVolume(8, 9, 5, 2);
+  volume->SetSpacing(itk::Vector<double, 3>(std::array<double, 3>{ 1.0, 0.7, 1.6 }.data()));
+  for (Rho rho : kAllRho)
+  {
+    Settings s;
+    s.rho = rho;
+    s.dmax = 3.0;
+    s.density = Density::Opacity;
+    s.color = true;
+    s.classification = GreyRamp();
+    const Result a = RunFilter(volume, s), b = BruteForce(volume, s);
+    EXPECT_EQ(a.o, b.o) << rho;
+    EXPECT_EQ(a.rgb, b.rgb) << rho;
+  }
+}
+
+TEST(Obscurance, ExtremeCases)
+{
+  const auto random = RandomVolume(10, 8, 7, 3);
+  Settings s;
+  // d_max beyond the volume: every occluder on a line counts; with all-or-nothing (rho free of d_max) a larger
+  // d_max changes nothing.
+  s.dmax = 1000.0;
+  EXPECT_EQ(RunFilter(random, s).o, BruteForce(random, s).o);
+  s.rho = Rho::AllOrNothing;
+  const Result far = RunFilter(random, s);
+  EXPECT_EQ(far.o, BruteForce(random, s).o);
+  s.dmax = 1e6;
+  EXPECT_EQ(RunFilter(random, s).o, far.o);
+  s.rho = Rho::SquareRoot;
+  // d_max = 1 voxel: no sphere direction is axis-aligned, so one line step is longer than 1 and nothing occludes.
+  s.dmax = 1.0;
+  for (float o : RunFilter(random, s).o)
+    ASSERT_EQ(o, 1.0f);
+  // A constant volume: nothing is denser than anything, O = 1 and W = ambient exactly.
+  s.dmax = 64.0;
+  s.color = true;
+  s.classification = GreyRamp();
+  const Result flat = RunFilter(obscura_test::MakeVolume(6, 5, 4, 1.0, [](int, int, int) { return 2.0f; }), s);
+  for (float o : flat.o)
+    ASSERT_EQ(o, 1.0f);
+  for (float c : flat.rgb)
+    ASSERT_EQ(c, 1.0f);
+  s.color = false;
+  // Densities decreasing along the lines (the stack's worst case: everything pushed, popped at once).
+  for (const auto & volume : { obscura_test::MakeVolume(40, 1, 1, 1.0, [](int x, int, int) { return float(-x); }),
+                               obscura_test::MakeVolume(12, 11, 10, 1.0,
+                                                        [](int x, int y, int z) { return float(-(x + 2 * y + 3 * z)); }) })
+    for (double dmax : { 3.0, 64.0 })
+    {
+      s.dmax = dmax;
+      EXPECT_EQ(RunFilter(volume, s).o, BruteForce(volume, s).o);
+    }
+  // One-voxel-thick volumes, each orientation, and a single voxel.
+  s.dmax = 5.0;
+  for (const auto & size : { std::array<int, 3>{ 1, 9, 8 }, { 9, 1, 8 }, { 9, 8, 1 }, { 1, 1, 1 } })
+  {
+    const auto thin = RandomVolume(size[0], size[1], size[2], 4);
+    EXPECT_EQ(RunFilter(thin, s).o, BruteForce(thin, s).o);
+  }
+  // A bright voxel at the end of a 1x1xN column: it is never occluded, its neighbour is (by the directions
+  // close enough to +z that their line steps straight onto it).
+  const auto column = obscura_test::MakeVolume(1, 1, 6, 1.0, [](int, int, int z) { return z == 5 ? 1.0f : 0.0f; });
+  const Result c = RunFilter(column, s);
+  EXPECT_EQ(c.o[5], 1.0f);
+  EXPECT_LT(c.o[4], 1.0f);
+}
+
+TEST(Obscurance, BitIdenticalForAnyThreadCount)
+{
+  const auto volume = RandomVolume(24, 20, 18, 5, 50);
+  Settings s;
+  s.directions = 162;
+  s.dmax = 16;
+  s.color = true;
+  s.classification = GreyRamp();
+  s.threads = 1;
+  const Result one = RunFilter(volume, s);
+  for (int t : { 2, 3, 7 })
+  {
+    s.threads = t;
+    const Result r = RunFilter(volume, s);
+    EXPECT_EQ(r.o, one.o) << t << " threads";
+    EXPECT_EQ(r.rgb, one.rgb) << t << " threads";
+  }
+}
+
+TEST(Obscurance, OutputKeepsGeometryAndParametersAreChecked)
+{
+  auto volume = RandomVolume(5, 4, 3, 6);
+  volume->SetOrigin(itk::Point<double, 3>(std::array<double, 3>{ -3.0, 2.0, 7.0 }.data()));
+  VolumeType::DirectionType dir;
+  dir.Fill(0.0);
+  dir[0][1] = 1.0;
+  dir[1][0] = -1.0;
+  dir[2][2] = 1.0;
+  volume->SetDirection(dir);
+  auto f = Filter::New();
+  f->SetInput(volume);
+  f->SetMaximumDistance(3);
+  f->Update();
+  EXPECT_EQ(f->GetOutput()->GetOrigin(), volume->GetOrigin());
+  EXPECT_EQ(f->GetOutput()->GetDirection(), volume->GetDirection());
+  EXPECT_EQ(f->GetOutput()->GetSpacing(), volume->GetSpacing());
+  EXPECT_EQ(f->GetNumberOfDirections(), 162u);
+  EXPECT_EQ(f->GetRho(), Rho::SquareRoot);
+  std::ostringstream os;
+  f->Print(os);
+  EXPECT_NE(os.str().find("Rho: SquareRoot"), std::string::npos);
+
+  auto bad = Filter::New();
+  bad->SetInput(volume);
+  bad->SetNumberOfDirections(100);
+  EXPECT_THROW(bad->Update(), itk::ExceptionObject);
+  bad->SetNumberOfDirections(12);
+  bad->SetColorBleeding(true); // without a classification
+  EXPECT_THROW(bad->Update(), itk::ExceptionObject);
+  bad->SetColorBleeding(false);
+  bad->SetMaximumDistance(0.0);
+  EXPECT_THROW(bad->Update(), itk::ExceptionObject);
+}
+
+TEST(Obscurance, RhoFunctionsAreTheThesisCurves)
+{
+  for (double x : { 0.01, 0.25, 0.5, 1.0 })
+  {
+    EXPECT_EQ(Filter::Rho(Rho::AllOrNothing, x), 0.0);
+    EXPECT_DOUBLE_EQ(Filter::Rho(Rho::Linear, x), x);
+    EXPECT_NEAR(Filter::Rho(Rho::Exponential, x), 1.0 - std::exp(-x), 1e-15);
+    EXPECT_DOUBLE_EQ(Filter::Rho(Rho::SquareRoot, x), std::sqrt(x));
+  }
+}
+
+namespace
+{
+/** The corner phantom of fig. 5.4: three mutually perpendicular opaque walls (x = 0 green, y = 0 blue, floor z = 0
+ * white), the rest transparent; density from the opacity. */
+struct Corner
+{
+  static constexpr int n = 48;
+  VolumeType::Pointer volume = obscura_test::MakeVolume(n, n, n, 1.0, [](int x, int y, int z) {
+    return z == 0 ? 3.0f : (x == 0 ? 1.0f : (y == 0 ? 2.0f : 0.0f));
+  });
+  obscura::Classification cls = [] {
+    obscura::Classification c = obscura_test::MakeClassification(0.0, 3.0, 4, [](double s) { return s > 0.5 ? 1.f : 0.f; });
+    const float rgb[12] = { 0, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 1 };
+    c.rgb.assign(rgb, rgb + 12);
+    return c;
+  }();
+  Result Run(Rho rho) const
+  {
+    Settings s;
+    s.directions = 162;
+    s.dmax = 24;
+    s.rho = rho;
+    s.density = Density::Opacity;
+    s.color = true;
+    s.classification = cls;
+    return RunFilter(volume, s);
+  }
+  static std::size_t At(int x, int y, int z) { return x + n * (y + std::size_t(n) * z); }
+};
+} // namespace
+
+TEST(Obscurance, CornerPhantomDarkensTowardsTheCornerAndBleedsColours)
+{
+  const Corner corner;
+  const Result r = corner.Run(Rho::SquareRoot);
+  // Along the diagonal the obscurance falls towards the corner.
+  for (int i = 2; i < 40; ++i)
+    EXPECT_LE(r.o[Corner::At(i - 1, i - 1, i - 1)], r.o[Corner::At(i, i, i)]) << i;
+  EXPECT_LT(r.o[Corner::At(1, 1, 1)], r.o[Corner::At(8, 8, 8)]);
+  EXPECT_LT(r.o[Corner::At(8, 8, 8)], r.o[Corner::At(20, 20, 20)]);
+  // Beyond d_max from every wall nothing occludes; the walls themselves are never occluded (nothing is denser).
+  EXPECT_EQ(r.o[Corner::At(30, 30, 30)], 1.0f);
+  EXPECT_EQ(r.o[Corner::At(0, 20, 20)], 1.0f);
+  // Next to one wall, far from the others, about half of the directions hit it (all-or-nothing: they count 0).
+  EXPECT_NEAR(corner.Run(Rho::AllOrNothing).o[Corner::At(1, 30, 30)], 0.5, 0.05);
+  auto rgb = [&](int x, int y, int z) {
+    const std::size_t i = 3 * Corner::At(x, y, z);
+    return std::array<float, 3>{ r.rgb[i], r.rgb[i + 1], r.rgb[i + 2] };
+  };
+  // Air by the green wall is green, by the blue wall blue; on the white floor near each wall the wall's colour bleeds.
+  auto green = rgb(1, 30, 30), blue = rgb(30, 1, 30), floorGreen = rgb(2, 30, 1), floorBlue = rgb(30, 2, 1);
+  EXPECT_GT(green[1], green[0]);
+  EXPECT_GT(green[1], green[2]);
+  EXPECT_GT(blue[2], blue[0]);
+  EXPECT_GT(blue[2], blue[1]);
+  EXPECT_GT(floorGreen[1], floorGreen[2]);
+  EXPECT_GT(floorBlue[2], floorBlue[1]);
+  // Far from the walls: the ambient white.
+  EXPECT_EQ(rgb(40, 40, 40), (std::array<float, 3>{ 1.f, 1.f, 1.f }));
+}
+
+TEST(Obscurance, CornerPhantomOrdersTheRhoFamiliesAsFigure54)
+{
+  // rho_aon <= rho_exp <= rho_lin <= rho_sqrt on (0, 1], so the obscurances are ordered voxel by voxel:
+  // all-or-nothing darkest, then exponential, linear, and square root the lightest.
+  const Corner corner;
+  std::vector<Result> r;
+  for (Rho rho : kAllRho)
+    r.push_back(corner.Run(rho));
+  const int order[4] = { 0, 2, 1, 3 }; // AllOrNothing, Exponential, Linear, SquareRoot
+  for (int k = 1; k < 4; ++k)
+  {
+    double meanLow = 0, meanHigh = 0;
+    for (std::size_t i = 0; i < r[0].o.size(); ++i)
+    {
+      ASSERT_LE(r[order[k - 1]].o[i], r[order[k]].o[i]) << i;
+      meanLow += r[order[k - 1]].o[i];
+      meanHigh += r[order[k]].o[i];
+    }
+    EXPECT_LT(meanLow, meanHigh);
+  }
+}
