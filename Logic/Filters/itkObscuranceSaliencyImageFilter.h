@@ -1,0 +1,74 @@
+#ifndef itkObscuranceSaliencyImageFilter_h
+#define itkObscuranceSaliencyImageFilter_h
+#include "itkImageToImageFilter.h"
+#include "obscuraImageTypes.h"
+
+namespace itk
+{
+/** \class ObscuranceSaliencyImageFilter
+ * \brief Voxel saliency S(z) = |grad O(z)|, the obscurance gradient by the 4D linear regression of Neumann et al.
+ * on a (2 Radius + 1)^3 neighbourhood with inverse-distance weights, scaled to [0, 1] (thesis sec. 5.4, eq. 5.4).
+ *
+ * With c(k) the physical vector from z to neighbour k and w(k) = 1 / |c(k)|, the weighted least-squares plane
+ * O ~ O(z) + g . c has, for the symmetric box, the per-axis solution g_i = sum_k w O(k) c_i(k) / sum_k w c_i(k)^2
+ * (index-aligned axes; the magnitude is the same in any rotated frame). The thesis writes the numerators only
+ * (A, B, C); with isotropic voxels the denominators are one common constant that the scaling to [0, 1] removes,
+ * and with anisotropic voxels they keep the gradient physical. The sum runs over antisymmetric pairs
+ * (O(k) - O(-k)), which halves the work and makes a constant field exactly 0. Outside the image the edge voxel is
+ * repeated (zero-flux Neumann). The output is divided by its maximum (a field with no variation stays 0), so the
+ * whole image is computed in one request. Threaded over output regions; every voxel is computed independently, so
+ * the output is bit-identical for any thread count. Default radius 2 (5^3, the thesis' choice).
+ * \ingroup Obscura
+ */
+template <typename TInputImage = obscura::VolumeType, typename TOutputImage = obscura::VolumeType>
+class ITK_TEMPLATE_EXPORT ObscuranceSaliencyImageFilter : public ImageToImageFilter<TInputImage, TOutputImage>
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(ObscuranceSaliencyImageFilter);
+
+  using Self = ObscuranceSaliencyImageFilter;
+  using Superclass = ImageToImageFilter<TInputImage, TOutputImage>;
+  using Pointer = SmartPointer<Self>;
+  using ConstPointer = SmartPointer<const Self>;
+  using InputImageType = TInputImage;
+  using OutputImageType = TOutputImage;
+  using OutputImageRegionType = typename TOutputImage::RegionType;
+
+  static_assert(TInputImage::ImageDimension == 3 && TOutputImage::ImageDimension == 3, "3D volumes");
+
+  itkNewMacro(Self);
+  itkTypeMacro(ObscuranceSaliencyImageFilter, ImageToImageFilter);
+
+  /** Half-width of the regression box (default 2: 5^3 voxels). */
+  itkSetMacro(Radius, unsigned int);
+  itkGetConstMacro(Radius, unsigned int);
+  /** Largest raw gradient magnitude before scaling (units of O per mm). Valid after Update(). */
+  itkGetConstMacro(MaximumGradient, double);
+
+protected:
+  ObscuranceSaliencyImageFilter();
+  ~ObscuranceSaliencyImageFilter() override = default;
+  void PrintSelf(std::ostream & os, Indent indent) const override;
+  void GenerateInputRequestedRegion() override;
+  /** The scaling needs the global maximum: the whole output is computed. */
+  void EnlargeOutputRequestedRegion(DataObject * output) override;
+  void BeforeThreadedGenerateData() override;
+  void DynamicThreadedGenerateData(const OutputImageRegionType & region) override;
+  void AfterThreadedGenerateData() override;
+
+private:
+  struct Pair
+  {
+    int dx, dy, dz;   ///< the neighbour k; its partner is -k
+    double cx, cy, cz; ///< w(k) c_i(k) / sum w c_i^2
+  };
+  unsigned int m_Radius{ 2 };
+  double m_MaximumGradient{ 0.0 };
+  std::vector<Pair> m_Pairs;
+};
+} // namespace itk
+
+#ifndef ITK_MANUAL_INSTANTIATION
+#  include "itkObscuranceSaliencyImageFilter.hxx"
+#endif
+#endif

@@ -1,0 +1,136 @@
+#ifndef itkObscuranceSaliencyImageFilter_hxx
+#define itkObscuranceSaliencyImageFilter_hxx
+#include "itkObscuranceSaliencyImageFilter.h"
+#include <algorithm>
+#include <cmath>
+
+namespace itk
+{
+template <typename TInputImage, typename TOutputImage>
+ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::ObscuranceSaliencyImageFilter()
+{
+  this->SetNumberOfRequiredInputs(1);
+  this->DynamicMultiThreadingOn();
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::GenerateInputRequestedRegion()
+{
+  Superclass::GenerateInputRequestedRegion();
+  if (auto * input = const_cast<TInputImage *>(this->GetInput()))
+    input->SetRequestedRegionToLargestPossibleRegion();
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::EnlargeOutputRequestedRegion(DataObject * output)
+{
+  Superclass::EnlargeOutputRequestedRegion(output);
+  output->SetRequestedRegionToLargestPossibleRegion();
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::BeforeThreadedGenerateData()
+{
+  if (m_Radius < 1)
+    itkExceptionMacro("Radius must be at least 1");
+  const auto spacing = this->GetInput()->GetSpacing();
+  const int r = int(m_Radius);
+  // Denominators sum_k w c_i^2 over the whole box, then the half box k > 0 (lexicographic) as pairs (k, -k).
+  double norm[3] = { 0.0, 0.0, 0.0 };
+  for (int z = -r; z <= r; ++z)
+    for (int y = -r; y <= r; ++y)
+      for (int x = -r; x <= r; ++x)
+      {
+        const double c[3] = { x * spacing[0], y * spacing[1], z * spacing[2] };
+        const double len = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+        if (len > 0.0)
+          for (int i = 0; i < 3; ++i)
+            norm[i] += c[i] * c[i] / len;
+      }
+  m_Pairs.clear();
+  for (int z = -r; z <= r; ++z)
+    for (int y = -r; y <= r; ++y)
+      for (int x = -r; x <= r; ++x)
+      {
+        if (!(z > 0 || (z == 0 && (y > 0 || (y == 0 && x > 0)))))
+          continue;
+        const double c[3] = { x * spacing[0], y * spacing[1], z * spacing[2] };
+        const double w = 1.0 / std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+        m_Pairs.push_back({ x, y, z, w * c[0] / norm[0], w * c[1] / norm[1], w * c[2] / norm[2] });
+      }
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::DynamicThreadedGenerateData(
+  const OutputImageRegionType & region)
+{
+  const TInputImage * input = this->GetInput();
+  TOutputImage * output = this->GetOutput();
+  const auto & size = input->GetLargestPossibleRegion().GetSize();
+  const auto & start = input->GetLargestPossibleRegion().GetIndex();
+  const int n[3] = { int(size[0]), int(size[1]), int(size[2]) };
+  const std::ptrdiff_t sy = n[0], sz = std::ptrdiff_t(n[0]) * n[1];
+  const auto * in = input->GetBufferPointer();
+  auto * out = output->GetBufferPointer();
+  const int r = int(m_Radius);
+  std::vector<std::ptrdiff_t> offsets(m_Pairs.size());
+  for (std::size_t p = 0; p < m_Pairs.size(); ++p)
+    offsets[p] = m_Pairs[p].dx + m_Pairs[p].dy * sy + m_Pairs[p].dz * sz;
+  auto clampAt = [](int v, int hi) { return v < 0 ? 0 : (v >= hi ? hi - 1 : v); };
+
+  const auto & rs = region.GetSize();
+  const auto & ri = region.GetIndex();
+  for (int z = int(ri[2] - start[2]); z < int(ri[2] - start[2] + rs[2]); ++z)
+    for (int y = int(ri[1] - start[1]); y < int(ri[1] - start[1] + rs[1]); ++y)
+      for (int x = int(ri[0] - start[0]); x < int(ri[0] - start[0] + rs[0]); ++x)
+      {
+        const std::ptrdiff_t centre = x + y * sy + z * sz;
+        const bool interior = x >= r && y >= r && z >= r && x < n[0] - r && y < n[1] - r && z < n[2] - r;
+        double g[3] = { 0.0, 0.0, 0.0 };
+        for (std::size_t p = 0; p < m_Pairs.size(); ++p)
+        {
+          const Pair & k = m_Pairs[p];
+          double diff;
+          if (interior)
+            diff = double(in[centre + offsets[p]]) - double(in[centre - offsets[p]]);
+          else
+            diff = double(in[clampAt(x + k.dx, n[0]) + clampAt(y + k.dy, n[1]) * sy + clampAt(z + k.dz, n[2]) * sz]) -
+                   double(in[clampAt(x - k.dx, n[0]) + clampAt(y - k.dy, n[1]) * sy + clampAt(z - k.dz, n[2]) * sz]);
+          g[0] += diff * k.cx;
+          g[1] += diff * k.cy;
+          g[2] += diff * k.cz;
+        }
+        out[centre] = static_cast<typename TOutputImage::PixelType>(std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]));
+      }
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::AfterThreadedGenerateData()
+{
+  TOutputImage * output = this->GetOutput();
+  auto * out = output->GetBufferPointer();
+  const std::size_t n = output->GetBufferedRegion().GetNumberOfPixels();
+  double maximum = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    maximum = std::max(maximum, double(out[i]));
+  m_MaximumGradient = maximum;
+  if (maximum > 0.0)
+    for (std::size_t i = 0; i < n; ++i)
+      out[i] = static_cast<typename TOutputImage::PixelType>(double(out[i]) / maximum);
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::PrintSelf(std::ostream & os, Indent indent) const
+{
+  Superclass::PrintSelf(os, indent);
+  os << indent << "Radius: " << m_Radius << std::endl;
+  os << indent << "MaximumGradient: " << m_MaximumGradient << std::endl;
+}
+} // namespace itk
+#endif
