@@ -1,0 +1,104 @@
+#ifndef itkSeparableNeighborhoodImageFilter_h
+#define itkSeparableNeighborhoodImageFilter_h
+#include "itkImageToImageFilter.h"
+#include "obscuraSeparablePasses.h"
+
+namespace itk
+{
+/** \class SeparableNeighborhoodImageFilter
+ * \brief Base of Obscura's separable filters over a (2R+1)^3 neighbourhood: the radius, in voxels or in
+ * millimetres, and the pipeline contract they share.
+ *
+ * The radius is per axis in voxels (SetRadius), as the thesis states it (sec. 6.4.1, 7.3.2), or a physical radius
+ * (SetRadiusInMillimetres, > 0 takes precedence) turned into the nearest whole number of voxels on each axis of the
+ * input's spacing, so that on a non-cubic grid the neighbourhood is the same size in mm on every axis.
+ *
+ * The passes run along whole lines, so the filter asks for, and produces, the largest possible region; the output
+ * keeps the input's origin, spacing and direction. Subclasses schedule their passes on ITK's multi-threader in
+ * GenerateData.
+ * \ingroup Obscura
+ */
+template <typename TInputImage, typename TOutputImage>
+class ITK_TEMPLATE_EXPORT SeparableNeighborhoodImageFilter : public ImageToImageFilter<TInputImage, TOutputImage>
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(SeparableNeighborhoodImageFilter);
+
+  using Self = SeparableNeighborhoodImageFilter;
+  using Superclass = ImageToImageFilter<TInputImage, TOutputImage>;
+  using Pointer = SmartPointer<Self>;
+  using ConstPointer = SmartPointer<const Self>;
+  using InputImageType = TInputImage;
+  using OutputImageType = TOutputImage;
+  static constexpr unsigned int ImageDimension = TInputImage::ImageDimension;
+  using RadiusType = Size<ImageDimension>;
+
+  static_assert(ImageDimension == 3 && TOutputImage::ImageDimension == 3, "Obscura's separable filters are 3D");
+
+  itkTypeMacro(SeparableNeighborhoodImageFilter, ImageToImageFilter);
+
+  /** Radius in voxels per axis (default 1). */
+  itkSetMacro(Radius, RadiusType);
+  itkGetConstReferenceMacro(Radius, RadiusType);
+  void
+  SetRadius(SizeValueType r)
+  {
+    RadiusType radius;
+    radius.Fill(r);
+    this->SetRadius(radius);
+  }
+  /** Radius in millimetres; when > 0 it replaces the voxel radius (rounded to voxels per axis). */
+  itkSetMacro(RadiusInMillimetres, double);
+  itkGetConstMacro(RadiusInMillimetres, double);
+
+  /** The radius in voxels the filter uses for \p image (for the input: GetEffectiveRadius(GetInput())). */
+  RadiusType
+  GetEffectiveRadius(const ImageBase<ImageDimension> * image) const
+  {
+    if (m_RadiusInMillimetres > 0.0 && image)
+      return obscura::separable::RadiusFromMillimetres<RadiusType>(image->GetSpacing(), m_RadiusInMillimetres);
+    return m_Radius;
+  }
+
+protected:
+  SeparableNeighborhoodImageFilter() { m_Radius.Fill(1); }
+  ~SeparableNeighborhoodImageFilter() override = default;
+
+  void
+  PrintSelf(std::ostream & os, Indent indent) const override
+  {
+    Superclass::PrintSelf(os, indent);
+    os << indent << "Radius: " << m_Radius << std::endl;
+    os << indent << "RadiusInMillimetres: " << m_RadiusInMillimetres << std::endl;
+  }
+  /** Every pass runs along whole lines: the whole input is read. */
+  void
+  GenerateInputRequestedRegion() override
+  {
+    Superclass::GenerateInputRequestedRegion();
+    for (unsigned int i = 0; i < this->GetNumberOfIndexedInputs(); ++i)
+      if (auto * input = const_cast<TInputImage *>(dynamic_cast<const TInputImage *>(this->ProcessObject::GetInput(i))))
+        input->SetRequestedRegionToLargestPossibleRegion();
+  }
+  void
+  EnlargeOutputRequestedRegion(DataObject * output) override
+  {
+    Superclass::EnlargeOutputRequestedRegion(output);
+    output->SetRequestedRegionToLargestPossibleRegion();
+  }
+  /** Allocates output \p i over the largest possible region. */
+  TOutputImage *
+  AllocateOutput(unsigned int i)
+  {
+    TOutputImage * out = this->GetOutput(i);
+    out->SetBufferedRegion(out->GetLargestPossibleRegion());
+    out->Allocate();
+    return out;
+  }
+
+private:
+  RadiusType m_Radius;
+  double m_RadiusInMillimetres{ 0.0 };
+};
+} // namespace itk
+#endif
