@@ -63,8 +63,9 @@ inline std::ostream & operator<<(std::ostream & os, ObscuranceEnums::Density d)
  *
  * Accumulation is in 32-bit fixed point (each direction's term rounded to 1 / floor((2^32 - 1) / directions)),
  * so sums are exact integers: the output is bit-identical for any thread count and equals a brute-force march
- * that rounds the same way (Quantize()). Memory: the accumulators (one uint32 per voxel, three more with colour
- * bleeding), the float output(s) and, for Density == Opacity, one float density volume.
+ * that rounds the same way (Quantize()). Memory beyond the input: the density interleaved with its uint32
+ * accumulator (two floats' worth per voxel, one cache line per line step) and the float output; colour bleeding adds
+ * three uint32 accumulators and the RGB output.
  *
  * Threads: ITK's multi-threader, directions one after the other, the lines of one direction in parallel (no two
  * lines share a voxel).

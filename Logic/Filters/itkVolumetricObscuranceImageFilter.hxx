@@ -3,6 +3,7 @@
 #include "itkVolumetricObscuranceImageFilter.h"
 #include "itkMultiThreaderBase.h"
 #include "obscuraError.h"
+#include "obscuraHugePageAllocator.h"
 #include "obscuraRayGeometry.h"
 #include "obscuraViewpointSphere.h"
 #include "obscuraVoxelLines.h"
@@ -133,25 +134,30 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
   const std::size_t voxels = std::size_t(size[0]) * size[1] * size[2];
   const float * intensity = input->GetBufferPointer();
 
-  // The density the occlusion test compares: the voxels themselves or their classified opacity.
-  std::vector<float> opacityDensity;
-  const float * density = intensity;
+  // Density and obscurance sum side by side: a line step touches one cache line instead of two, which matters
+  // because steps along the major axis jump whole rows or planes (the sweep is bound by those misses).
   const auto indexer = m_Classification.Size() >= 2 ? m_Classification.Indexer()
                                                      : obscura::Classification::ScalarIndexer{ 0.0, 0.0, 0 };
-  if (m_Density == DensityEnum::Opacity)
-  {
-    opacityDensity.resize(voxels);
-    for (std::size_t i = 0; i < voxels; ++i)
-      opacityDensity[i] = m_Classification.opacity[indexer(intensity[i])];
-    density = opacityDensity.data();
-  }
-
+  // Sums start as if no direction were occluded; an occluded direction then subtracts what it loses.
   const uint32_t scale = FixedPointScale(m_NumberOfDirections);
-  std::vector<uint32_t> sum(voxels, 0u);
-  std::vector<uint32_t> colorSum(color ? 3 * voxels : 0, 0u);
+  const uint32_t unoccluded = scale * m_NumberOfDirections;
+  struct Cell
+  {
+    float density;
+    uint32_t sum;
+  };
+  // Huge pages: a step along z jumps a whole plane, and 4 KiB pages would make nearly every step a TLB miss.
+  std::vector<Cell, obscura::HugePageAllocator<Cell>> cells(voxels);
+  for (std::size_t i = 0; i < voxels; ++i)
+    cells[i] = { m_Density == DensityEnum::Opacity ? m_Classification.opacity[indexer(intensity[i])] : intensity[i],
+                 unoccluded };
+
   uint32_t ambientQ[3];
   for (int c = 0; c < 3; ++c)
     ambientQ[c] = Quantize(std::clamp(double(m_AmbientColor[c]), 0.0, 1.0), scale);
+  std::vector<uint32_t, obscura::HugePageAllocator<uint32_t>> colorSum(color ? 3 * voxels : 0);
+  for (std::size_t i = 0; i < colorSum.size(); ++i)
+    colorSum[i] = ambientQ[i % 3] * m_NumberOfDirections;
   const float * rgb = m_Classification.rgb.data();
 
   const double minSpacing = std::min({ geometry.spacing.x, geometry.spacing.y, geometry.spacing.z });
@@ -166,13 +172,17 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
     const DistanceTable table = MakeDistanceTable(lines, geometry.spacing, dmax, m_Rho, scale);
     const double * rho = table.rho.data();
     const uint32_t * rhoQ = table.rhoQ.data();
-    const char * within = table.within.data();
+    // Farthest occluder that counts, in steps (within[] is monotone).
+    int reach = 0;
+    while (reach < steps && table.within[reach + 1])
+      ++reach;
 
     // Chunks of consecutive lines; lines never share a voxel, so chunks write disjoint voxels.
     const std::size_t lineCount = lines.LineCount();
     const std::size_t chunkSize = 256;
     const std::size_t chunks = (lineCount + chunkSize - 1) / chunkSize;
     const std::ptrdiff_t * offsets = lines.StepOffsets().data();
+    constexpr int kPrefetch = 12;
     threader->ParallelizeArray(
       0, chunks,
       [&](SizeValueType chunk) {
@@ -183,12 +193,19 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
         for (std::size_t l = chunk * chunkSize; l < last; ++l)
         {
           const obscura::VoxelLines::Line line = lines.GetLine(l);
-          int top = 0;
+          // Live stack entries are [bottom, top): an entry more than d_max behind the current voxel can only be
+          // occluded beyond d_max, i.e. it stays unoccluded, which the initial sums already count.
+          int bottom = 0, top = 0;
           for (int s = line.begin; s < line.end; ++s)
           {
             const std::ptrdiff_t voxel = line.base + offsets[s];
-            const float dv = density[voxel];
-            if (top > 0 && dv > stackDensity[top - 1])
+            // The line's future voxels are known: fetch them early so that misses overlap.
+            if (s + kPrefetch < line.end)
+              __builtin_prefetch(&cells[line.base + offsets[s + kPrefetch]], 1);
+            const float dv = cells[voxel].density;
+            while (bottom < top && stackStep[bottom] < s - reach)
+              ++bottom;
+            if (top > bottom && dv > stackDensity[top - 1])
             {
               // This voxel is the nearest occluder of every stacked voxel of lower density.
               const float * occluderColor = color ? rgb + 3 * indexer(intensity[voxel]) : nullptr;
@@ -197,32 +214,20 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
                 --top;
                 const int k = s - stackStep[top];
                 const std::ptrdiff_t p = stackVoxel[top];
-                sum[p] += rhoQ[k];
+                cells[p].sum -= scale - rhoQ[k];
                 if (color)
                 {
+                  // Modular uint32 arithmetic: the final sums are exact whatever the sign of each change.
                   uint32_t * cs = &colorSum[3 * p];
-                  if (!within[k])
-                    for (int c = 0; c < 3; ++c)
-                      cs[c] += ambientQ[c]; // beyond d_max: unoccluded
-                  else
-                    for (int c = 0; c < 3; ++c)
-                      cs[c] += Quantize(double(occluderColor[c]) * rho[k], scale);
+                  for (int c = 0; c < 3; ++c)
+                    cs[c] += Quantize(double(occluderColor[c]) * rho[k], scale) - ambientQ[c];
                 }
-              } while (top > 0 && dv > stackDensity[top - 1]);
+              } while (top > bottom && dv > stackDensity[top - 1]);
             }
             stackStep[top] = s;
             stackDensity[top] = dv;
             stackVoxel[top] = voxel;
             ++top;
-          }
-          // Left on the stack: nothing denser ahead, unoccluded.
-          for (int i = 0; i < top; ++i)
-          {
-            const std::ptrdiff_t p = stackVoxel[i];
-            sum[p] += scale;
-            if (color)
-              for (int c = 0; c < 3; ++c)
-                colorSum[3 * p + c] += ambientQ[c];
           }
         }
       },
@@ -233,7 +238,7 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
   const double total = double(scale) * m_NumberOfDirections;
   auto * out = output->GetBufferPointer();
   for (std::size_t i = 0; i < voxels; ++i)
-    out[i] = static_cast<typename TOutputImage::PixelType>(sum[i] / total);
+    out[i] = static_cast<typename TOutputImage::PixelType>(cells[i].sum / total);
   if (color)
   {
     ColorType * cout = colorOutput->GetBufferPointer();
