@@ -1,6 +1,7 @@
 #include "obscuraScene.h"
 #include "obscuraCudaDevice.h"
 #include "obscuraError.h"
+#include "obscuraInputs.h"
 #include "obscuraRenderedImage.h"
 #include "obscuraSegmentation.h"
 #include "obscuraTransferFunction.h"
@@ -11,7 +12,6 @@
 #include "obscuraVolumeRenderer.h"
 #include "itkGradientImageFilter.h"
 #include "itkGradientMagnitudeImageFilter.h"
-#include "itkMinimumMaximumImageCalculator.h"
 #include <nlohmann/json.hpp>
 #include <vtkPolyData.h>
 #include <vtkXMLPolyDataWriter.h>
@@ -32,11 +32,6 @@ std::string Resolve(const std::string & base, const std::string & p)
   if (p.empty() || p[0] == '/' || base.empty())
     return p;
   return base + "/" + p;
-}
-
-bool IsPresetName(const std::string & tf)
-{
-  return tf.find('/') == std::string::npos && tf.find(".json") == std::string::npos;
 }
 
 std::string Number(double v)
@@ -66,6 +61,10 @@ void Scene::Validate(const std::string & origin) const
     throw Error(origin, "the mask focus effect and segment visibility need a mask");
   if (contextOpacity < 0.0 || contextOpacity > 1.0)
     throw Error(origin, "contextOpacity must be in [0, 1]");
+  if (ambientMode != "scale" && ambientMode != "additive" && ambientMode != "only")
+    throw Error(origin, "ambientMode must be scale, additive or only, not '" + ambientMode + "'");
+  if (ambientWeight < 0.0 || ambientWeight > 1.0)
+    throw Error(origin, "ambientWeight must be in [0, 1]");
 }
 
 Scene ReadScene(const std::string & path, const std::string & outputDirectory)
@@ -148,6 +147,10 @@ Scene ReadScene(const std::string & path, const std::string & outputDirectory)
     }
     if (j.contains("ambientVolume"))
       s.ambientVolume = Resolve(base, j["ambientVolume"].get<std::string>());
+    s.ambientMode = j.value("ambientMode", s.ambientMode);
+    s.ambientWeight = j.value("ambientWeight", s.ambientWeight);
+    if (j.contains("opacityModulationVolume"))
+      s.opacityModulationVolume = Resolve(base, j["opacityModulationVolume"].get<std::string>());
     s.raySpacing = j.value("raySpacing", s.raySpacing);
     if (j.contains("outputs"))
     {
@@ -173,7 +176,7 @@ Scene ReadScene(const std::string & path, const std::string & outputDirectory)
 std::vector<PlannedStage> PlanScene(const Scene & s, bool tfUsesGradient)
 {
   const bool render = !s.outputs.image.empty();
-  const bool shading = render && !s.mip && s.shading.value_or(false);
+  const bool shading = render && !s.mip && s.shading.value_or(false) && s.ambientMode != "only";
   const bool visibility = !s.outputs.visibility.empty() || s.outputs.segmentVisibility;
   const bool mask = (render && s.maskFocus) || s.outputs.segmentVisibility;
   const bool gradientVector = shading || (render && !s.mip && tfUsesGradient);
@@ -187,6 +190,8 @@ std::vector<PlannedStage> PlanScene(const Scene & s, bool tfUsesGradient)
     stage("read mask", mask, "mask focus or segment visibility", "no output or effect uses a mask"),
     stage("read ambient volume", render && !s.ambientVolume.empty(), "ambient term of the render",
           "no ambient effect requested"),
+    stage("read opacity modulation", render && !s.opacityModulationVolume.empty(), "per-voxel opacity factor of the render",
+          "no opacity modulation requested"),
     stage("gradient", gradientVector, "shading or gradient opacity of the render", "unshaded render with a 1D transfer function, or no render"),
     stage("gradient magnitude", gradientMagnitude, "gradient opacity of the visibility pass", "not needed"),
     stage("visibility pass", visibility, "visibility volume or segment visibility requested", "no visibility output"),
@@ -221,14 +226,15 @@ SceneReport RunScene(const Scene & s, const SceneProgress & progress)
         inputs.push_back(s.mask);
       if (!s.ambientVolume.empty())
         inputs.push_back(s.ambientVolume);
+      if (!s.opacityModulationVolume.empty())
+        inputs.push_back(s.opacityModulationVolume);
       if (!IsPresetName(s.transferFunction))
         inputs.push_back(s.transferFunction);
       EnsureNotAnInput(*o, inputs);
       guard.Add(*o);
     }
 
-  const TransferFunction tf = IsPresetName(s.transferFunction) ? TransferFunction::Preset(s.transferFunction)
-                                                                : TransferFunction::ReadVolumePropertyJson(s.transferFunction);
+  const TransferFunction tf = LoadTransferFunction(s.transferFunction);
   Scene scene = s;
   if (!scene.shading)
     scene.shading = tf.GetShade();
@@ -261,41 +267,17 @@ SceneReport RunScene(const Scene & s, const SceneProgress & progress)
   const ViewpointSphere sphere(ViewpointSphere::IsValidCount(s.viewpoints) ? s.viewpoints : 42);
   const glm::dvec3 viewDirection = s.direction ? *s.direction : sphere.Direction(s.viewpoint);
 
-  run("classify", [&] {
-    auto mm = itk::MinimumMaximumImageCalculator<VolumeType>::New();
-    mm->SetImage(volume);
-    mm->Compute();
-    const double lo = mm->GetMinimum(), hi = mm->GetMaximum() > lo ? mm->GetMaximum() : lo + 1.0;
-    classification = tf.BuildClassification(lo, hi);
-    if (classification.FullyTransparent())
-      throw Error(s.transferFunction, "gives zero opacity over the whole intensity range of " + s.volume +
-                                        " (" + Number(lo) + ".." + Number(hi) + "): nothing would be visible");
-  });
-  run("read mask", [&] {
-    Segmentation seg = ReadSegmentation(s.mask);
-    labels = ResampleLabelMapToVolume(seg.labelMap, volume);
-    if (!s.segments.empty())
-      selection = SelectSegments(seg.table, s.segments);
-    else
-      for (const Segment & sgt : seg.table.segments)
-        selection.push_back(sgt.label);
-    if (selection.empty()) // a label map without a table: every non-zero label present
-    {
-      std::vector<bool> present(65536, false);
-      const unsigned short * p = labels->GetBufferPointer();
-      for (std::size_t i = 0; i < geometry.VoxelCount(); ++i)
-        present[p[i]] = true;
-      for (int l = 1; l < 65536; ++l)
-        if (present[l])
-          selection.push_back(static_cast<unsigned short>(l));
-    }
-    CheckMaskOverlap(labels, selection, s.mask);
-  });
-  run("read ambient volume", [&] {
-    ambient = ReadVolume(s.ambientVolume);
-    if (ambient->GetLargestPossibleRegion() != volume->GetLargestPossibleRegion())
-      throw Error(s.ambientVolume, "is not on the volume's voxel grid");
-  });
+  run("classify", [&] { classification = ClassifyVolume(tf, volume, s.transferFunction, s.volume); });
+  run("read mask", [&] { labels = LoadMask(s.mask, s.segments, volume, selection); });
+  auto readOnGrid = [&](const std::string & path) {
+    VolumeType::Pointer v = ReadVolume(path);
+    if (v->GetLargestPossibleRegion() != volume->GetLargestPossibleRegion())
+      throw Error(path, "is not on the volume's voxel grid");
+    return v;
+  };
+  run("read ambient volume", [&] { ambient = readOnGrid(s.ambientVolume); });
+  VolumeType::Pointer opacityModulation;
+  run("read opacity modulation", [&] { opacityModulation = readOnGrid(s.opacityModulationVolume); });
   run("gradient", [&] {
     auto filter = itk::GradientImageFilter<VolumeType, float, float, GradientImageType>::New();
     filter->SetInput(volume);
@@ -370,14 +352,25 @@ SceneReport RunScene(const Scene & s, const SceneProgress & progress)
       float * fp = focus->GetBufferPointer();
       for (std::size_t i = 0; i < geometry.VoxelCount(); ++i)
         fp[i] = selected[lp[i]] ? 1.0f : static_cast<float>(s.contextOpacity);
+      if (opacityModulation) // both: their product
+      {
+        const float * m = opacityModulation->GetBufferPointer();
+        float * fp2 = focus->GetBufferPointer();
+        for (std::size_t i = 0; i < geometry.VoxelCount(); ++i)
+          fp2[i] *= m[i];
+      }
       renderer.SetOpacityModulation(focus);
     }
+    else if (opacityModulation)
+      renderer.SetOpacityModulation(opacityModulation);
     RenderSettings rs;
     rs.width = s.width;
     rs.height = s.height;
     rs.sampleDistance = s.sampleDistance;
     rs.blend = s.mip ? BlendMode::MaximumIntensity : BlendMode::Composite;
-    rs.shade = scene.shading.value_or(false);
+    rs.shade = scene.shading.value_or(false) && s.ambientMode != "only";
+    rs.ambientMode = s.ambientMode == "additive" ? RenderSettings::AmbientMode::Additive : RenderSettings::AmbientMode::Scale;
+    rs.ambientWeight = s.ambientWeight;
     const auto & light = tf.GetLighting();
     rs.ambient = light.ambient;
     rs.diffuse = light.diffuse;

@@ -41,6 +41,11 @@ struct Scene
   bool maskFocus = false;
   double contextOpacity = 0.15;
   std::string ambientVolume;
+  /** How the ambient volume lights the image: "scale" (it scales the ambient coefficient), "additive" (thesis eq.
+   * 3.7, weight ambientWeight) or "only" (eq. 3.6: ambient lighting alone, no diffuse or specular). */
+  std::string ambientMode = "scale";
+  double ambientWeight = 0.5;
+  std::string opacityModulationVolume; ///< per-voxel opacity factor, e.g. VOMI focus+context (eq. 3.9)
 
   double raySpacing = 0.0; ///< visibility rays, mm; 0: the smallest spacing
 

@@ -128,6 +128,27 @@
       <default></default>
     </string>
     <string>
+      <name>ambientMode</name>
+      <longflag>ambientMode</longflag>
+      <label>Ambient mode</label>
+      <description><![CDATA[How the ambient volume lights the image: scale (it scales the ambient coefficient), additive (thesis eq. 3.7, weighted by ambientWeight) or only (eq. 3.6: ambient lighting alone). One of: scale, additive, only.]]></description>
+      <default>scale</default>
+    </string>
+    <double>
+      <name>ambientWeight</name>
+      <longflag>ambientWeight</longflag>
+      <label>Ambient weight</label>
+      <description><![CDATA[w_AO of eq. 3.7 in [0,1] (additive mode).]]></description>
+      <default>0.5</default>
+    </double>
+    <string>
+      <name>opacityModulation</name>
+      <longflag>opacityModulation</longflag>
+      <label>Opacity modulation volume</label>
+      <description><![CDATA[Per-voxel opacity factor on the volume's grid, e.g. ObscuraVisibilityChannel --focusContext (VOMI focus+context, eq. 3.9); it can come from another transfer function than the one rendered.]]></description>
+      <default></default>
+    </string>
+    <string>
       <name>mask</name>
       <longflag>mask</longflag>
       <label>Mask</label>

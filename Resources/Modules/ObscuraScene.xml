@@ -21,7 +21,7 @@
       <name>outputDirectory</name>
       <longflag>outputDirectory</longflag>
       <label>Output directory</label>
-      <description><![CDATA[Folder for the scene's relative output paths and report.html (created if missing); empty: the scene file's folder.]]></description>
+      <description><![CDATA[Folder for the scene's relative output paths and report.html (created if missing); empty: the working directory.]]></description>
       <default></default>
     </directory>
     <string>

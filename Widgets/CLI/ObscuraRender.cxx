@@ -32,6 +32,9 @@ int main(int argc, char ** argv)
   app.add_option("--blend", blend, "composite|mip")->check(CLI::IsMember({ "composite", "mip" }));
   app.add_option("--background", background, "r,g,b")->delimiter(',')->expected(3);
   app.add_option("--ambient", scene.ambientVolume, "Per-voxel ambient volume");
+  app.add_option("--ambientMode", scene.ambientMode, "scale|additive|only")->check(CLI::IsMember({ "scale", "additive", "only" }));
+  app.add_option("--ambientWeight", scene.ambientWeight, "Weight of the additive ambient term")->check(CLI::Range(0.0, 1.0));
+  app.add_option("--opacityModulation", scene.opacityModulationVolume, "Per-voxel opacity factor volume");
   app.add_option("--mask", scene.mask, "Label map or .seg.nrrd for mask focus+context");
   app.add_option("--segments", scene.segments, "Focus segments (names or values)");
   app.add_option("--contextOpacity", scene.contextOpacity, "Opacity factor outside the focus")->check(CLI::Range(0.0, 1.0));

@@ -25,7 +25,10 @@ int main(int argc, char ** argv)
       if (ec)
         throw obscura::Error(outputDirectory, "cannot create the output directory (" + ec.message() + ")");
     }
-    obscura::Scene scene = obscura::ReadScene(sceneFile, outputDirectory);
+    // Relative outputs go to --outputDirectory, else to the working directory (never beside the scene file,
+    // which may be read-only or shared).
+    const std::string dir = outputDirectory.empty() ? std::filesystem::current_path().string() : outputDirectory;
+    obscura::Scene scene = obscura::ReadScene(sceneFile, dir);
     if (!volume.empty())
       scene.volume = volume;
     scene.Validate(sceneFile);
@@ -33,8 +36,7 @@ int main(int argc, char ** argv)
                                    &scene.outputs.transferFunction, &scene.outputs.report })
       if (!o->empty())
         m.RegisterOutput(*o);
-    const std::string dir = outputDirectory.empty() ? std::filesystem::path(sceneFile).parent_path().string() : outputDirectory;
-    const std::string html = (dir.empty() ? std::string(".") : dir) + "/report.html";
+    const std::string html = dir + "/report.html";
     m.RegisterOutput(html);
     const obscura::SceneReport report =
       obscura::RunScene(scene, [&](const std::string & stage, double) { m.Progress().Start(stage); });

@@ -1,0 +1,64 @@
+#include "obscuraInputs.h"
+#include "obscuraError.h"
+#include "obscuraSegmentation.h"
+#include "itkMinimumMaximumImageCalculator.h"
+#include <iomanip>
+#include <sstream>
+
+namespace obscura
+{
+bool IsPresetName(const std::string & tf)
+{
+  return tf.find('/') == std::string::npos && tf.find(".json") == std::string::npos;
+}
+
+TransferFunction LoadTransferFunction(const std::string & presetOrPath)
+{
+  return IsPresetName(presetOrPath) ? TransferFunction::Preset(presetOrPath)
+                                    : TransferFunction::ReadVolumePropertyJson(presetOrPath);
+}
+
+Classification ClassifyVolume(const TransferFunction & tf, const VolumeType * volume, const std::string & tfName,
+                              const std::string & volumeName)
+{
+  auto mm = itk::MinimumMaximumImageCalculator<VolumeType>::New();
+  mm->SetImage(volume);
+  mm->Compute();
+  const double lo = mm->GetMinimum(), hi = mm->GetMaximum() > lo ? mm->GetMaximum() : lo + 1.0;
+  Classification c = tf.BuildClassification(lo, hi);
+  if (c.FullyTransparent())
+  {
+    std::ostringstream range;
+    range << std::setprecision(6) << lo << ".." << hi;
+    throw Error(tfName, "gives zero opacity over the whole intensity range of " + volumeName + " (" + range.str() +
+                          "): nothing would be visible");
+  }
+  return c;
+}
+
+LabelMapType::Pointer LoadMask(const std::string & path, const std::string & segments, const VolumeType * volume,
+                               std::vector<unsigned short> & selection)
+{
+  Segmentation seg = ReadSegmentation(path);
+  LabelMapType::Pointer labels = ResampleLabelMapToVolume(seg.labelMap, volume);
+  selection.clear();
+  if (!segments.empty())
+    selection = SelectSegments(seg.table, segments);
+  else
+    for (const Segment & s : seg.table.segments)
+      selection.push_back(s.label);
+  if (selection.empty()) // a label map without a table: every non-zero label present
+  {
+    std::vector<bool> present(65536, false);
+    const unsigned short * p = labels->GetBufferPointer();
+    const std::size_t n = labels->GetLargestPossibleRegion().GetNumberOfPixels();
+    for (std::size_t i = 0; i < n; ++i)
+      present[p[i]] = true;
+    for (int l = 1; l < 65536; ++l)
+      if (present[l])
+        selection.push_back(static_cast<unsigned short>(l));
+  }
+  CheckMaskOverlap(labels, selection, path);
+  return labels;
+}
+} // namespace obscura

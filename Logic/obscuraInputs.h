@@ -1,0 +1,26 @@
+#ifndef obscuraInputs_h
+#define obscuraInputs_h
+#include "obscuraClassification.h"
+#include "obscuraImageTypes.h"
+#include "obscuraTransferFunction.h"
+#include <string>
+#include <vector>
+
+namespace obscura
+{
+/** \brief A preset name (e.g. "MR-Brain") or a Slicer .vp.json path. */
+TransferFunction LoadTransferFunction(const std::string & presetOrPath);
+bool IsPresetName(const std::string & presetOrPath);
+
+/** \brief Samples a transfer function over the volume's intensity range. A function that leaves the whole range
+ * transparent is an obscura::Error naming it and the volume (nothing could be seen or measured). */
+Classification ClassifyVolume(const TransferFunction & tf, const VolumeType * volume, const std::string & tfName,
+                              const std::string & volumeName);
+
+/** \brief A mask on the volume's grid: reads a label map or .seg.nrrd, resamples it (nearest neighbour), resolves
+ * the segment selection (names or values; empty: every segment of its table, or every non-zero label) and checks
+ * that it overlaps the volume. */
+LabelMapType::Pointer LoadMask(const std::string & path, const std::string & segments, const VolumeType * volume,
+                               std::vector<unsigned short> & selection);
+} // namespace obscura
+#endif

@@ -1,0 +1,225 @@
+#include "obscuraVisibilityChannelLogic.h"
+#include "obscuraError.h"
+#include "obscuraInputs.h"
+#include "obscuraVTKConversions.h"
+#include "obscuraViewpointSphere.h"
+#include "obscuraVolumeIO.h"
+#include "itkVisibilityChannelImageFilter.h"
+#include <vtkPolyData.h>
+#include <vtkXMLPolyDataWriter.h>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <sstream>
+
+namespace obscura
+{
+namespace
+{
+std::string Number(double v)
+{
+  std::ostringstream s;
+  s << std::setprecision(17) << v;
+  return s.str();
+}
+
+bool ParseTriple(const std::string & text, std::array<double, 3> & out)
+{
+  std::istringstream in(text);
+  char c1 = 0, c2 = 0;
+  return static_cast<bool>(in >> out[0] >> c1 >> out[1] >> c2 >> out[2]) && c1 == ',' && c2 == ',' && (in >> std::ws).eof();
+}
+
+template <class TImage, class TValues>
+typename TImage::Pointer ImageLike(const VolumeType * volume, const TValues & values)
+{
+  auto image = TImage::New();
+  image->CopyInformation(volume);
+  image->SetRegions(volume->GetLargestPossibleRegion());
+  image->Allocate();
+  std::copy(values.begin(), values.end(), image->GetBufferPointer());
+  return image;
+}
+} // namespace
+
+void ParseViewpointColors(const std::string & text, std::vector<std::array<double, 3>> & directions,
+                          std::vector<std::array<double, 3>> & colors)
+{
+  std::istringstream list(text);
+  std::string item;
+  while (std::getline(list, item, ';'))
+  {
+    const std::size_t eq = item.find('=');
+    std::array<double, 3> d, c;
+    if (eq == std::string::npos || !ParseTriple(item.substr(0, eq), d) || !ParseTriple(item.substr(eq + 1), c))
+      throw Error("viewpointColors", "'" + item + "' is not x,y,z=r,g,b");
+    for (double v : c)
+      if (!(v >= 0.0 && v <= 1.0))
+        throw Error("viewpointColors", "'" + item + "': colours must lie in [0, 1]");
+    if (std::abs(d[0]) + std::abs(d[1]) + std::abs(d[2]) == 0.0)
+      throw Error("viewpointColors", "'" + item + "': the direction is the zero vector");
+    directions.push_back(d);
+    colors.push_back(c);
+  }
+  if (directions.empty())
+    throw Error("viewpointColors", "no colours given");
+}
+
+NamedResults RunVisibilityChannel(const VisibilityChannelJob & job,
+                                  const std::function<void(const std::string &, double)> & progress)
+{
+  if (!ViewpointSphere::IsValidCount(job.viewpoints))
+    throw Error("viewpoints", std::to_string(job.viewpoints) + " is not one of 12, 42, 162, 642, 2562");
+  if (job.subsetViewpoint >= job.viewpoints)
+    throw Error("subsetViewpoint", std::to_string(job.subsetViewpoint) + " is outside the sphere of " +
+                                     std::to_string(job.viewpoints));
+  OutputGuard guard;
+  std::vector<std::string> inputs{ job.volume };
+  if (!job.mask.empty())
+    inputs.push_back(job.mask);
+  if (!IsPresetName(job.transferFunction))
+    inputs.push_back(job.transferFunction);
+  for (const std::string * o : { &job.vomi, &job.ambientOcclusion, &job.colorAmbientOcclusion, &job.focusContext,
+                                 &job.viewpointTable, &job.viewpointSphere })
+    if (!o->empty())
+    {
+      EnsureNotAnInput(*o, inputs);
+      guard.Add(*o);
+    }
+  auto stage = [&](const std::string & name, double f) {
+    if (progress)
+      progress(name, f);
+  };
+
+  stage("read volume", 0.0);
+  VolumeType::Pointer volume = ReadVolume(job.volume, job.series);
+  const TransferFunction tf = LoadTransferFunction(job.transferFunction);
+  const Classification cls = ClassifyVolume(tf, volume, job.transferFunction, job.volume);
+  LabelMapType::Pointer labels;
+  std::vector<unsigned short> selection;
+  if (!job.mask.empty())
+  {
+    stage("read mask", 0.05);
+    labels = LoadMask(job.mask, job.segments, volume, selection);
+  }
+
+  const ViewpointSphere sphere(job.viewpoints);
+  std::vector<int> used;
+  if (job.subsetViewpoint >= 0)
+  {
+    used.push_back(job.subsetViewpoint);
+    for (int n : sphere.Neighbours(job.subsetViewpoint))
+      used.push_back(n);
+  }
+  else
+    for (int v = 0; v < sphere.Size(); ++v)
+      used.push_back(v);
+  std::vector<glm::dvec3> directions;
+  for (int v : used)
+    directions.push_back(sphere.Direction(v));
+
+  using Filter = itk::VisibilityChannelImageFilter<>;
+  auto filter = Filter::New();
+  filter->SetInput(volume);
+  filter->SetClassification(cls);
+  filter->SetViewpoints(directions);
+  filter->SetRaySpacing(job.raySpacing);
+  filter->SetSampleDistance(job.sampleDistance);
+  if (labels)
+    filter->SetMaskImage(labels, selection);
+  const bool measures = !job.viewpointTable.empty() || !job.viewpointSphere.empty();
+  filter->SetComputeAmbientOcclusion(!job.ambientOcclusion.empty() || !job.focusContext.empty());
+  filter->SetComputeViewpointEntropy(measures);
+  filter->SetComputeViewpointInformation(measures);
+  if (!job.colorAmbientOcclusion.empty())
+  {
+    std::vector<std::array<double, 3>> d, c;
+    ParseViewpointColors(job.viewpointColors, d, c);
+    std::vector<glm::dvec3> gd, gc;
+    for (std::size_t i = 0; i < d.size(); ++i)
+    {
+      gd.emplace_back(d[i][0], d[i][1], d[i][2]);
+      gc.emplace_back(c[i][0], c[i][1], c[i][2]);
+    }
+    filter->SetViewpointColors(InterpolateViewpointColors(directions, gd, gc));
+    filter->ComputeColorAmbientOcclusionOn();
+  }
+  stage("visibility channel", 0.1);
+  filter->Update();
+
+  stage("write outputs", 0.95);
+  if (!job.vomi.empty())
+    WriteImage(filter->GetOutput(), job.vomi);
+  if (!job.ambientOcclusion.empty())
+    WriteImage(filter->GetAmbientOcclusionOutput(), job.ambientOcclusion);
+  if (!job.colorAmbientOcclusion.empty())
+    WriteImage(filter->GetColorAmbientOcclusionOutput(), job.colorAmbientOcclusion);
+  if (!job.focusContext.empty())
+  {
+    // Normalised VOMI = 1 - AO; the factor multiplies any transfer function's opacity (eq. 3.9).
+    const float * ao = filter->GetAmbientOcclusionOutput()->GetBufferPointer();
+    std::vector<float> factor(volume->GetLargestPossibleRegion().GetNumberOfPixels());
+    for (std::size_t z = 0; z < factor.size(); ++z)
+      factor[z] = FocusContextFactor(1.0f - ao[z], job.tl, job.th, job.kl, job.kh);
+    WriteImage(ImageLike<VolumeType>(volume, factor).GetPointer(), job.focusContext);
+  }
+
+  NamedResults results{ { "mutualInformation", Number(filter->GetMutualInformation()) },
+                        { "maximumVOMI", Number(filter->GetMaximumVoxelInformation()) },
+                        { "viewpointsUsed", std::to_string(directions.size()) } };
+  const ViewpointMeasures & m = filter->GetViewpointMeasures();
+  if (measures)
+  {
+    auto arg = [&](const std::vector<double> & values, bool largest) {
+      std::size_t best = 0;
+      for (std::size_t i = 1; i < values.size(); ++i)
+        if (largest ? values[i] > values[best] : values[i] < values[best])
+          best = i;
+      return std::to_string(used[best]);
+    };
+    results.emplace_back("bestViewVE", arg(m.entropy, true));
+    results.emplace_back("worstViewVE", arg(m.entropy, false));
+    results.emplace_back("bestViewVMI", arg(m.mutualInformation, false));
+    results.emplace_back("worstViewVMI", arg(m.mutualInformation, true));
+    results.emplace_back("bestViewINF", arg(m.informativeness, true));
+    results.emplace_back("worstViewINF", arg(m.informativeness, false));
+  }
+  if (!job.viewpointTable.empty())
+    WriteFileAtomically(job.viewpointTable, [&](const std::string & tmp) {
+      std::ofstream out(tmp);
+      out << "index,x,y,z,visibility,p_v,VE,VMI,INF\n" << std::setprecision(17);
+      for (std::size_t i = 0; i < used.size(); ++i)
+        out << used[i] << ',' << directions[i].x << ',' << directions[i].y << ',' << directions[i].z << ','
+            << m.visibility[i] << ',' << m.probability[i] << ',' << m.entropy[i] << ',' << m.mutualInformation[i]
+            << ',' << m.informativeness[i] << '\n';
+      return bool(out.flush());
+    });
+  if (!job.viewpointSphere.empty())
+  {
+    // Viewpoints outside a subset have no measure: NaN, which VTK colours as "no value".
+    const double none = std::numeric_limits<double>::quiet_NaN();
+    std::map<std::string, std::vector<double>> arrays;
+    for (const char * name : { "ViewpointEntropy", "ViewpointMutualInformation", "Informativeness", "Visibility" })
+      arrays[name].assign(sphere.Size(), none);
+    for (std::size_t i = 0; i < used.size(); ++i)
+    {
+      arrays["ViewpointEntropy"][used[i]] = m.entropy[i];
+      arrays["ViewpointMutualInformation"][used[i]] = m.mutualInformation[i];
+      arrays["Informativeness"][used[i]] = m.informativeness[i];
+      arrays["Visibility"][used[i]] = m.visibility[i];
+    }
+    const VolumeGeometry g = VolumeGeometry::FromImage(volume.GetPointer());
+    auto poly = ViewpointSphereToPolyData(sphere, arrays, g.radius, g.centre);
+    WriteFileAtomically(job.viewpointSphere, [&](const std::string & tmp) {
+      vtkNew<vtkXMLPolyDataWriter> writer;
+      writer->SetFileName(tmp.c_str());
+      writer->SetInputData(poly);
+      return writer->Write() == 1;
+    });
+  }
+  guard.Commit();
+  return results;
+}
+} // namespace obscura

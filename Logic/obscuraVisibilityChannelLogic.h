@@ -1,0 +1,38 @@
+#ifndef obscuraVisibilityChannelLogic_h
+#define obscuraVisibilityChannelLogic_h
+#include <array>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace obscura
+{
+/** \brief One visibility-channel run as a host asks for it (thesis ch. 3): inputs, options and output paths. Every
+ * output is optional; only what the requested outputs need is computed (no colour AO asked: no colour
+ * accumulators; no viewpoint table or sphere: no second pass). */
+struct VisibilityChannelJob
+{
+  std::string volume, series, transferFunction = "MR-Brain", mask, segments;
+  int viewpoints = 42;
+  int subsetViewpoint = -1;    ///< >= 0: VOMI from that viewpoint and its neighbours only (sec. 3.4.3)
+  /** "x,y,z=r,g,b;..." colours at a few directions, interpolated over the sphere. The default is a warm light
+   * from the patient's left (+x in LPS) and a cool one from the right, like a cool-and-warm illustration. */
+  std::string viewpointColors = "1,0,0=1,0.6,0.3;-1,0,0=0.3,0.6,1";
+  double raySpacing = 0.0, sampleDistance = 0.0;
+  std::string vomi, ambientOcclusion, colorAmbientOcclusion, focusContext, viewpointTable, viewpointSphere;
+  double tl = 0.0, th = 1.0, kl = 1.0, kh = 1.0; ///< focus+context (eq. 3.9)
+};
+
+using NamedResults = std::vector<std::pair<std::string, std::string>>;
+
+/** \brief Runs the job and writes its outputs atomically (a failure removes what this run wrote). Returns the
+ * scalar results: I(V;Z), the largest VOMI, seen voxels, and the best and worst viewpoint by VE (max), VMI (min)
+ * and INF (max) when viewpoint measures were requested. */
+NamedResults RunVisibilityChannel(const VisibilityChannelJob & job, const std::function<void(const std::string &, double)> & progress = {});
+
+/** Parses "x,y,z=r,g,b;x,y,z=r,g,b" into directions and colours; throws obscura::Error on a malformed list. */
+void ParseViewpointColors(const std::string & text, std::vector<std::array<double, 3>> & directions,
+                          std::vector<std::array<double, 3>> & colors);
+} // namespace obscura
+#endif
