@@ -1,0 +1,211 @@
+/** \file
+ * \brief Obscurance benchmark (thesis sec. 5.3, table 5.1): the stack sweep of itk::VolumetricObscuranceImageFilter.
+ *
+ * Prints JSON: the machine and thread count; for CT_AVM (argv[1]/data/CT_AVM.nii.gz) and ch2better (mricron-data)
+ * when present, 162 directions with d_max = 64 (median of several runs, peak resident memory beyond the input);
+ * on CT_AVM the time for d_max 8, 64 and 256 at 42 directions (the cost must not grow with d_max); and on CT_AVM
+ * shrunk by 2 per axis, error (mean, RMS, max |O - O_2562|) against time for 12, 42, 162 and 642 directions
+ * against a 2562-direction reference. There is no ITK or VTK obscurance filter to run side by side; the anchor is
+ * the thesis' table 5.1 (6:56 for 162 directions on a 256^3 volume, quad-core 2008), and the brute-force march
+ * (O(d_max) per voxel and direction) is timed on a small crop for scale. Machines are shared: read medians. */
+#include "itkVolumetricObscuranceImageFilter.h"
+#include "itkMultiThreaderBase.h"
+#include "itkRegionOfInterestImageFilter.h"
+#include "itkShrinkImageFilter.h"
+#include "obscuraVolumeIO.h"
+#include <nlohmann/json.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <sys/stat.h>
+
+using namespace obscura;
+using json = nlohmann::json;
+using Filter = itk::VolumetricObscuranceImageFilter<>;
+
+namespace
+{
+double Median(std::vector<double> v)
+{
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+}
+double StatusMiB(const std::string & key)
+{
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind(key, 0) == 0)
+      return std::stod(line.substr(key.size())) / 1024.0;
+  return 0.0;
+}
+void ResetPeak() { std::ofstream("/proc/self/clear_refs") << "5"; }
+std::string Machine()
+{
+  std::ifstream cpu("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(cpu, line))
+    if (line.rfind("model name", 0) == 0)
+      return line.substr(line.find(':') + 2);
+  return "unknown";
+}
+bool Exists(const std::string & p)
+{
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0;
+}
+
+/** One obscurance computation: seconds, and the output kept in `out` when given. */
+double Run(const VolumeType * volume, unsigned directions, double dmax, std::vector<float> * out = nullptr)
+{
+  auto f = Filter::New();
+  f->SetInput(volume);
+  f->SetNumberOfDirections(directions);
+  f->SetMaximumDistance(dmax);
+  const auto t0 = std::chrono::steady_clock::now();
+  f->Update();
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (out)
+  {
+    const float * p = f->GetOutput()->GetBufferPointer();
+    out->assign(p, p + volume->GetLargestPossibleRegion().GetNumberOfPixels());
+  }
+  return s;
+}
+
+json Main162(const VolumeType * volume, int runs)
+{
+  const double volumeMiB = double(volume->GetLargestPossibleRegion().GetNumberOfPixels()) * sizeof(float) / (1 << 20);
+  const double before = StatusMiB("VmRSS:");
+  ResetPeak();
+  std::vector<double> s;
+  for (int r = 0; r < runs; ++r)
+    s.push_back(Run(volume, 162, 64.0));
+  const double peak = StatusMiB("VmHWM:");
+  return { { "directions", 162 }, { "dmax_voxels", 64 }, { "runs", runs }, { "median_s", Median(s) },
+           { "seconds", s }, { "input_MiB", volumeMiB }, { "peak_beyond_input_MiB", peak - before },
+           { "peak_beyond_input_in_float_volumes", (peak - before) / volumeMiB } };
+}
+
+VolumeType::Pointer Shrink(const VolumeType * volume, unsigned factor)
+{
+  auto shrink = itk::ShrinkImageFilter<VolumeType, VolumeType>::New();
+  shrink->SetInput(volume);
+  shrink->SetShrinkFactors(factor);
+  shrink->Update();
+  return shrink->GetOutput();
+}
+
+/** Brute-force march (the definition) on a crop, for scale: per voxel and direction up to d_max steps. */
+double BruteForceSeconds(const VolumeType * volume, unsigned directions, double dmax)
+{
+  const auto g = VolumeGeometry::FromImage(volume);
+  const std::array<int, 3> size{ g.size[0], g.size[1], g.size[2] };
+  const float * d = volume->GetBufferPointer();
+  const uint32_t scale = Filter::FixedPointScale(directions);
+  std::vector<uint32_t> sum(std::size_t(size[0]) * size[1] * size[2], 0);
+  const ViewpointSphere sphere{ int(directions) };
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < sphere.Size(); ++k)
+  {
+    const VoxelLines lines(size, g.physicalToIndex * sphere.Direction(k));
+    const auto table = Filter::MakeDistanceTable(lines, g.spacing, dmax, itk::ObscuranceEnums::Rho::SquareRoot, scale);
+    for (std::size_t l = 0; l < lines.LineCount(); ++l)
+    {
+      const auto line = lines.GetLine(l);
+      for (int i = line.begin; i < line.end; ++i)
+      {
+        const std::ptrdiff_t p = line.base + lines.StepOffset(i);
+        int found = 0;
+        for (int j = 1; i + j < line.end && table.within[j]; ++j)
+          if (d[line.base + lines.StepOffset(i + j)] > d[p])
+          {
+            found = j;
+            break;
+          }
+        sum[p] += found ? table.rhoQ[found] : scale;
+      }
+    }
+  }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+} // namespace
+
+int main(int argc, char ** argv)
+{
+  const std::string shared = argc > 1 ? argv[1] : "";
+  json out = { { "machine", Machine() },
+               { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
+               { "goals", { { "CT_AVM_162_dirs_dmax64_s", 5.0 },
+                            { "ch2better_162_dirs_dmax64_s", 20.0 },
+                            { "peak_beyond_input_in_float_volumes", 3.0 } } },
+               { "anchor_thesis_table_5_1", { { "aneurism_256^3_162_dirs_s", 416 }, { "CT_body_256x256x415_162_dirs_s", 902 },
+                                              { "cpu", "Core 2 Quad Q6600 2.4 GHz" } } } };
+  try
+  {
+    const std::string ct = shared + "/data/CT_AVM.nii.gz";
+    if (!shared.empty() && Exists(ct))
+    {
+      VolumeType::Pointer volume = ReadVolume(ct);
+      json j = { { "size", { volume->GetLargestPossibleRegion().GetSize()[0], volume->GetLargestPossibleRegion().GetSize()[1],
+                             volume->GetLargestPossibleRegion().GetSize()[2] } } };
+      j["162_directions"] = Main162(volume, 3);
+      json dm = json::array();
+      for (double dmax : { 8.0, 64.0, 256.0 })
+        dm.push_back({ { "dmax_voxels", dmax }, { "directions", 42 }, { "seconds", Run(volume, 42, dmax) } });
+      j["dmax_independence"] = dm;
+
+      // Error against time, on the volume shrunk by 2 per axis so that the 2562-direction reference stays short.
+      VolumeType::Pointer small = Shrink(volume, 2);
+      std::vector<float> reference, o;
+      const double refSeconds = Run(small, 2562, 32.0, &reference);
+      json et = json::array();
+      for (unsigned n : { 12u, 42u, 162u, 642u })
+      {
+        const double s = Run(small, n, 32.0, &o);
+        double sumAbs = 0, sumSq = 0, maxAbs = 0;
+        for (std::size_t i = 0; i < o.size(); ++i)
+        {
+          const double e = std::abs(double(o[i]) - reference[i]);
+          sumAbs += e;
+          sumSq += e * e;
+          maxAbs = std::max(maxAbs, e);
+        }
+        et.push_back({ { "directions", n }, { "seconds", s }, { "mean_abs_error", sumAbs / o.size() },
+                       { "rms_error", std::sqrt(sumSq / o.size()) }, { "max_abs_error", maxAbs } });
+      }
+      j["error_vs_time"] = { { "volume", "CT_AVM shrunk x2" },
+                             { "size", { small->GetLargestPossibleRegion().GetSize()[0], small->GetLargestPossibleRegion().GetSize()[1],
+                                         small->GetLargestPossibleRegion().GetSize()[2] } },
+                             { "dmax_voxels", 32 }, { "reference_directions", 2562 }, { "reference_seconds", refSeconds },
+                             { "runs", et } };
+
+      // The stack against the brute-force march on a 64^3 crop, d_max 64, 42 directions.
+      auto roi = itk::RegionOfInterestImageFilter<VolumeType, VolumeType>::New();
+      roi->SetInput(volume);
+      VolumeType::RegionType crop({ { 96, 90, 45 } }, { { 64, 64, 64 } });
+      roi->SetRegionOfInterest(crop);
+      roi->Update();
+      VolumeType::Pointer cropped = roi->GetOutput();
+      j["stack_vs_brute_force_64^3_dmax64_42_dirs"] = { { "stack_s", Run(cropped, 42, 64.0) },
+                                                        { "brute_force_single_thread_s", BruteForceSeconds(cropped, 42, 64.0) } };
+      out["CT_AVM"] = j;
+    }
+    const std::string ch2 = "/usr/share/mricron/templates/ch2better.nii.gz";
+    if (Exists(ch2))
+    {
+      VolumeType::Pointer volume = ReadVolume(ch2);
+      out["ch2better"] = { { "size", { volume->GetLargestPossibleRegion().GetSize()[0], volume->GetLargestPossibleRegion().GetSize()[1],
+                                       volume->GetLargestPossibleRegion().GetSize()[2] } },
+                           { "162_directions", Main162(volume, 1) } };
+    }
+  }
+  catch (const std::exception & e)
+  {
+    out["error"] = e.what();
+  }
+  std::cout << out.dump(2) << std::endl;
+  return out.contains("error") ? 1 : 0;
+}
