@@ -1,0 +1,159 @@
+/** \file
+ * \brief Visibility channel benchmark (thesis ch. 3): VOMI + AO with 42 viewpoints on CT_AVM and ch2better
+ * against the goals and the thesis' GPU anchors (table 3.1: 26-40 s for 42 viewpoints on 16-43 M voxels), and AO
+ * error against run time for 12, 42, 162 and 642 viewpoints versus a 2562-viewpoint reference (mean and 99th
+ * percentile absolute error of normalised AO over the voxels the reference sees), on half-resolution CT_AVM and ch2
+ * so that the 2562-viewpoint reference stays affordable. JSON on stdout. */
+#include "obscuraInputs.h"
+#include "obscuraViewpointSphere.h"
+#include "obscuraVisibilityChannel.h"
+#include "obscuraVolumeIO.h"
+#include "itkBinShrinkImageFilter.h"
+#include "itkMultiThreaderBase.h"
+#include <nlohmann/json.hpp>
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <sys/stat.h>
+
+using namespace obscura;
+using json = nlohmann::json;
+
+namespace
+{
+double Seconds(const std::function<void()> & f)
+{
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+double StatusMiB(const std::string & key)
+{
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind(key, 0) == 0)
+      return std::stod(line.substr(key.size())) / 1024.0;
+  return 0.0;
+}
+bool Exists(const std::string & p)
+{
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0;
+}
+
+/** AO of `volume` under `cls` from a sphere of `count` viewpoints, and the seconds it took. */
+std::vector<float> AmbientOcclusion(const VolumeType * volume, const Classification & cls, int count, double & seconds,
+                                    std::vector<double> * seenBy = nullptr)
+{
+  VisibilityRayCaster caster;
+  caster.SetVolume(volume);
+  caster.SetClassification(cls);
+  VisibilityChannel channel;
+  channel.SetCaster(&caster);
+  channel.SetViewpoints(ViewpointSphere(count).Directions());
+  std::vector<float> ao;
+  seconds = Seconds([&] {
+    channel.Compute(ChannelRequest{});
+    ao = channel.AmbientOcclusion();
+  });
+  if (seenBy) // voxels the channel saw: VOMI below the unseen value, or any seen voxel when all tie
+  {
+    seenBy->assign(ao.size(), 0.0);
+    const auto & I = channel.VoxelInformation();
+    for (std::size_t z = 0; z < ao.size(); ++z)
+      (*seenBy)[z] = I[z] < channel.MaximumVoxelInformation() ? 1.0 : 0.0;
+  }
+  return ao;
+}
+} // namespace
+
+int main(int argc, char ** argv)
+{
+  const std::string shared = argc > 1 ? argv[1] : "";
+  json out = { { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
+               { "goals_s", { { "CT_AVM_42_viewpoints", 10 }, { "ch2better_42_viewpoints", 40 } } },
+               { "thesis_anchor_table_3_1_s", { { "body_256x256x415_GPU", 29.716 }, { "beetle_416x416x247_GPU", 40.184 } } } };
+  struct Dataset
+  {
+    std::string name, path, preset;
+  };
+  std::vector<Dataset> full = { { "ch2better", "/usr/share/mricron/templates/ch2better.nii.gz", "MR-Brain" } };
+  std::vector<Dataset> halves = { { "ch2", "/usr/share/mricron/templates/ch2.nii.gz", "MR-Brain" } };
+  if (!shared.empty() && Exists(shared + "/data/CT_AVM.nii.gz"))
+  {
+    full.insert(full.begin(), { "CT_AVM", shared + "/data/CT_AVM.nii.gz", "CT-Angio" });
+    halves.insert(halves.begin(), { "CT_AVM", shared + "/data/CT_AVM.nii.gz", "CT-Angio" });
+  }
+  try
+  {
+    for (const Dataset & d : full)
+    {
+      if (!Exists(d.path))
+        continue;
+      VolumeType::Pointer volume = ReadVolume(d.path);
+      const Classification cls = ClassifyVolume(LoadTransferFunction(d.preset), volume, d.preset, d.path);
+      const double before = StatusMiB("VmRSS:");
+      std::ofstream("/proc/self/clear_refs") << "5";
+      double seconds = 0.0;
+      AmbientOcclusion(volume, cls, 42, seconds);
+      const double voxels = double(volume->GetLargestPossibleRegion().GetNumberOfPixels());
+      out["vomi_ao_42_viewpoints"].push_back({ { "dataset", d.name },
+                                               { "voxels", voxels },
+                                               { "seconds", seconds },
+                                               { "runs", 1 },
+                                               { "peak_beyond_rss_before_MiB", StatusMiB("VmHWM:") - before },
+                                               { "doubles_per_voxel_at_peak", (StatusMiB("VmHWM:") - before) * 1048576.0 / (8.0 * voxels) } });
+      std::cerr << "bench: " << d.name << " 42 viewpoints done" << std::endl;
+    }
+    for (const Dataset & d : halves)
+    {
+      if (!Exists(d.path))
+        continue;
+      auto shrink = itk::BinShrinkImageFilter<VolumeType, VolumeType>::New();
+      shrink->SetInput(ReadVolume(d.path));
+      shrink->SetShrinkFactors(2);
+      shrink->Update();
+      VolumeType::Pointer volume = shrink->GetOutput();
+      const Classification cls = ClassifyVolume(LoadTransferFunction(d.preset), volume, d.preset, d.path);
+      double refSeconds = 0.0;
+      std::vector<double> seen;
+      const std::vector<float> reference = AmbientOcclusion(volume, cls, 2562, refSeconds, &seen);
+      json rows = json::array();
+      for (int count : { 12, 42, 162, 642 })
+      {
+        double seconds = 0.0;
+        const std::vector<float> ao = AmbientOcclusion(volume, cls, count, seconds);
+        std::vector<double> errors;
+        for (std::size_t z = 0; z < ao.size(); ++z)
+          if (seen[z] > 0.0)
+            errors.push_back(std::abs(double(ao[z]) - double(reference[z])));
+        std::sort(errors.begin(), errors.end());
+        double mean = 0.0;
+        for (double e : errors)
+          mean += e;
+        mean /= std::max<std::size_t>(1, errors.size());
+        rows.push_back({ { "viewpoints", count },
+                         { "seconds", seconds },
+                         { "mean_abs_error", mean },
+                         { "p99_abs_error", errors.empty() ? 0.0 : errors[errors.size() * 99 / 100] } });
+      }
+      const auto sz = volume->GetLargestPossibleRegion().GetSize();
+      out["ao_error_vs_time"].push_back({ { "dataset", d.name + " (half resolution)" },
+                                          { "size", { sz[0], sz[1], sz[2] } },
+                                          { "reference_viewpoints", 2562 },
+                                          { "reference_seconds", refSeconds },
+                                          { "voxels_compared", std::count(seen.begin(), seen.end(), 1.0) },
+                                          { "rows", rows } });
+      std::cerr << "bench: " << d.name << " error vs time done" << std::endl;
+    }
+  }
+  catch (const std::exception & e)
+  {
+    std::cerr << "ObscuraBenchVisibilityChannel: error: " << e.what() << std::endl;
+    return 1;
+  }
+  std::cout << out.dump(2) << std::endl;
+  return 0;
+}
