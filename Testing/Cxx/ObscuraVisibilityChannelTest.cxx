@@ -232,8 +232,8 @@ TEST(VisibilityChannel, StiffCasesStayFinite)
 {
   // A voxel seen from one viewpoint only, visibilities spanning 1e-12..1, a viewpoint that sees nothing.
   const int n = 12;
-  // Near-opaque front slab (z = 0) and a faint rest: behind the slab visibilities fall to ~1e-12.
-  CasterSetup s(MakeVolume(n, n, n, 1.0, [](int, int, int z) { return z == 0 ? 1.f : 0.5f; }),
+  // Near-opaque front slab (z = 0, 1) and a faint rest: behind the slab visibilities fall to ~1e-12.
+  CasterSetup s(MakeVolume(n, n, n, 1.0, [](int, int, int z) { return z <= 1 ? 1.f : 0.5f; }),
           MakeClassification(0, 1, 3, [](double x) { return x >= 1 ? float(1.0 - 1e-6) : 0.3f; }));
   std::vector<glm::dvec3> views = { { 0, 0, -1 }, { 0, 0, 1 }, { 1, 0, 0 } };
   VisibilityChannel channel;
@@ -378,4 +378,56 @@ TEST(VisibilityChannelImageFilter, OutputsKeepGeometryAndMatchTheEngine)
     EXPECT_EQ(ao->GetBufferPointer()[z], expectedAO[z]);
   }
   EXPECT_TRUE(filter->GetViewpointMeasures().mutualInformation.empty()); // not asked for: no second pass
+}
+
+TEST(VisibilityChannel, VoxelsSeenFromOneViewpointOnlyHaveMinusLogPv)
+{
+  // Two opposite viewpoints and an opaque middle wall: each half is seen from one viewpoint only, where
+  // p(v|z) = 1 and I(z;V) = -log2 p(v) exactly. A third viewpoint looks along the wall's normal too but the mask
+  // keeps only the front half, which it cannot see past the wall: it sees nothing (vis(v) = 0).
+  const int n = 16;
+  CasterSetup s(MakeVolume(n, n, n, 1.0, [](int, int, int z) { return (z == 7 || z == 8) ? 1.f : 0.3f; }),
+                MakeClassification(0, 1, 3, [](double x) { return x >= 1 ? 1.f : 0.2f; }));
+  const std::vector<glm::dvec3> views = { { 0, 0, -1 }, { 0, 0, 1 }, { 0, 0.001, 1 } };
+  VisibilityChannel channel;
+  channel.SetCaster(&s.caster);
+  channel.SetViewpoints(views);
+  auto labels = LabelMapType::New();
+  labels->CopyInformation(s.volume);
+  labels->SetRegions(s.volume->GetLargestPossibleRegion());
+  labels->Allocate();
+  labels->FillBuffer(0);
+  for (int z = 0; z < 6; ++z) // the half in front of viewpoint 0 (z < 7), behind the wall for 1 and 2
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x)
+        labels->SetPixel({ { x, y, z } }, 1);
+  channel.SetMask(labels, { 1 });
+  ChannelRequest r;
+  r.viewpointEntropy = true;
+  r.viewpointInformation = true;
+  channel.Compute(r);
+  const auto & m = channel.Measures();
+  EXPECT_GT(m.visibility[0], 0.0);
+  EXPECT_EQ(m.visibility[1], 0.0);
+  EXPECT_EQ(m.visibility[2], 0.0);
+  EXPECT_EQ(m.probability[0], 1.0);
+  for (int v = 1; v < 3; ++v) // a viewpoint that sees nothing: every measure defined, zero
+  {
+    EXPECT_EQ(m.entropy[v], 0.0);
+    EXPECT_EQ(m.mutualInformation[v], 0.0);
+    EXPECT_EQ(m.informativeness[v], 0.0);
+  }
+  // Only viewpoint 0 sees the masked voxels: p(v) = 1 and every seen voxel has I(z;V) = -log2 1 = 0.
+  for (int z = 1; z < 5; ++z)
+    EXPECT_EQ(channel.VoxelInformation()[(std::size_t(z) * n + 8) * n + 8], 0.0);
+  EXPECT_EQ(channel.MutualInformation(), 0.0);
+
+  // Without the mask both halves are seen, each from one viewpoint: I(z;V) = -log2 p(v) of its viewpoint.
+  VisibilityChannel open;
+  open.SetCaster(&s.caster);
+  open.SetViewpoints({ views[0], views[1] });
+  open.Compute(r);
+  const auto & p = open.Measures().probability;
+  EXPECT_NEAR(open.VoxelInformation()[(std::size_t(2) * n + 8) * n + 8], -std::log2(p[0]), 1e-12);
+  EXPECT_NEAR(open.VoxelInformation()[(std::size_t(13) * n + 8) * n + 8], -std::log2(p[1]), 1e-12);
 }
