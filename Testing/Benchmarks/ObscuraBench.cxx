@@ -8,6 +8,7 @@
  *    sample distance and transfer function, medians over several frames after a warm-up frame (both cache their
  *    gradients on the first frame). The VTK side needs an X display (./obscura bench provides Xvfb).
  * Machines are shared and noisy: read the medians and the ratio, not single runs. */
+#include "obscuraBenchUtilities.h"
 #include "obscuraRenderedImage.h"
 #include "obscuraTransferFunction.h"
 #include "obscuraVTKConversions.h"
@@ -42,47 +43,7 @@ using json = nlohmann::json;
 
 namespace
 {
-double Median(std::vector<double> v)
-{
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
-}
-template <class F>
-double Milliseconds(F && f)
-{
-  const auto t0 = std::chrono::steady_clock::now();
-  f();
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-/** A memory figure of this process from /proc/self/status in MiB: "VmHWM:" (peak resident set since the last
- * ResetPeak()) or "VmRSS:" (resident now). */
-double StatusMiB(const std::string & key)
-{
-  std::ifstream status("/proc/self/status");
-  std::string line;
-  while (std::getline(status, line))
-    if (line.rfind(key, 0) == 0)
-      return std::stod(line.substr(key.size())) / 1024.0;
-  return 0.0;
-}
-void ResetPeak()
-{
-  std::ofstream("/proc/self/clear_refs") << "5";
-}
-std::string Machine()
-{
-  std::ifstream cpu("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(cpu, line))
-    if (line.rfind("model name", 0) == 0)
-      return line.substr(line.find(':') + 2);
-  return "unknown";
-}
-bool Exists(const std::string & p)
-{
-  struct stat st;
-  return ::stat(p.c_str(), &st) == 0;
-}
+using namespace obscura_bench;
 
 json BenchVisibility(const VolumeType * volume, const Classification & cls, int viewpoints)
 {

@@ -4,6 +4,7 @@
  * error against run time for 12, 42, 162 and 642 viewpoints versus a 2562-viewpoint reference (mean and 99th
  * percentile absolute error of normalised AO over the voxels the reference sees), on half-resolution CT_AVM and ch2
  * so that the 2562-viewpoint reference stays affordable. JSON on stdout. */
+#include "obscuraBenchUtilities.h"
 #include "obscuraInputs.h"
 #include "obscuraViewpointSphere.h"
 #include "obscuraVisibilityChannel.h"
@@ -22,26 +23,7 @@ using json = nlohmann::json;
 
 namespace
 {
-double Seconds(const std::function<void()> & f)
-{
-  const auto t0 = std::chrono::steady_clock::now();
-  f();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-double StatusMiB(const std::string & key)
-{
-  std::ifstream status("/proc/self/status");
-  std::string line;
-  while (std::getline(status, line))
-    if (line.rfind(key, 0) == 0)
-      return std::stod(line.substr(key.size())) / 1024.0;
-  return 0.0;
-}
-bool Exists(const std::string & p)
-{
-  struct stat st;
-  return ::stat(p.c_str(), &st) == 0;
-}
+using namespace obscura_bench;
 
 /** AO of `volume` under `cls` from a sphere of `count` viewpoints, and the seconds it took. */
 std::vector<float> AmbientOcclusion(const VolumeType * volume, const Classification & cls, int count, double & seconds,
@@ -71,6 +53,7 @@ std::vector<float> AmbientOcclusion(const VolumeType * volume, const Classificat
 
 int main(int argc, char ** argv)
 {
+  using namespace obscura_bench;
   const std::string shared = argc > 1 ? argv[1] : "";
   json out = { { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
                { "goals_s", { { "CT_AVM_42_viewpoints", 10 }, { "ch2better_42_viewpoints", 40 } } },
@@ -95,7 +78,7 @@ int main(int argc, char ** argv)
       VolumeType::Pointer volume = ReadVolume(d.path);
       const Classification cls = ClassifyVolume(LoadTransferFunction(d.preset), volume, d.preset, d.path);
       const double before = StatusMiB("VmRSS:");
-      std::ofstream("/proc/self/clear_refs") << "5";
+      ResetPeak();
       double seconds = 0.0;
       AmbientOcclusion(volume, cls, 42, seconds);
       const double voxels = double(volume->GetLargestPossibleRegion().GetNumberOfPixels());
