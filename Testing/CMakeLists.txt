@@ -46,6 +46,6 @@ file(GLOB _benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/Benchmarks/*.cx
 foreach(_src ${_benches})
   get_filename_component(_name ${_src} NAME_WE)
   add_executable(${_name} ${_src})
-  target_link_libraries(${_name} PRIVATE ObscuraLogic VTK::RenderingVolume VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
+  target_link_libraries(${_name} PRIVATE ObscuraWidgets VTK::RenderingVolume VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
   vtk_module_autoinit(TARGETS ${_name} MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
 endforeach()

@@ -2,7 +2,9 @@
 file(GLOB _widgets_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cxx)
 add_library(ObscuraWidgets STATIC ${_widgets_src})
 target_include_directories(ObscuraWidgets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ObscuraWidgets PUBLIC ObscuraLogic nlohmann_json::nlohmann_json)
+# PLplot for plots (its CMake export names every binding and driver; the C library is all we need).
+find_library(PLPLOT_LIBRARY plplot REQUIRED)
+target_link_libraries(ObscuraWidgets PUBLIC ObscuraLogic nlohmann_json::nlohmann_json ${PLPLOT_LIBRARY})
 if(TARGET CLI11::CLI11)
   target_link_libraries(ObscuraWidgets PUBLIC CLI11::CLI11)
 endif()

@@ -6,6 +6,7 @@
  * so that the 2562-viewpoint reference stays affordable. JSON on stdout. */
 #include "obscuraBenchUtilities.h"
 #include "obscuraInputs.h"
+#include "obscuraPlot.h"
 #include "obscuraViewpointSphere.h"
 #include "obscuraVisibilityChannel.h"
 #include "obscuraVolumeIO.h"
@@ -13,6 +14,7 @@
 #include "itkMultiThreaderBase.h"
 #include <nlohmann/json.hpp>
 #include <algorithm>
+#include <cstdlib>
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -69,6 +71,7 @@ int main(int argc, char ** argv)
     full.insert(full.begin(), { "CT_AVM", shared + "/data/CT_AVM.nii.gz", "CT-Angio" });
     halves.insert(halves.begin(), { "CT_AVM", shared + "/data/CT_AVM.nii.gz", "CT-Angio" });
   }
+  std::vector<PlotSeries> plotted;
   try
   {
     for (const Dataset & d : full)
@@ -122,6 +125,13 @@ int main(int argc, char ** argv)
                          { "mean_abs_error", mean },
                          { "p99_abs_error", errors.empty() ? 0.0 : errors[errors.size() * 99 / 100] } });
       }
+      PlotSeries curve{ d.name + " (half resolution)", {}, {} };
+      for (const auto & row : rows)
+      {
+        curve.x.push_back(row["seconds"].get<double>());
+        curve.y.push_back(std::max(1e-6, row["mean_abs_error"].get<double>()));
+      }
+      plotted.push_back(curve);
       const auto sz = volume->GetLargestPossibleRegion().GetSize();
       out["ao_error_vs_time"].push_back({ { "dataset", d.name + " (half resolution)" },
                                           { "size", { sz[0], sz[1], sz[2] } },
@@ -136,6 +146,15 @@ int main(int argc, char ** argv)
   {
     std::cerr << "ObscuraBenchVisibilityChannel: error: " << e.what() << std::endl;
     return 1;
+  }
+  // The plot of the table: error against time, one curve per dataset (12, 42, 162, 642 viewpoints).
+  if (!plotted.empty())
+  {
+    const char * dir = std::getenv("OBSCURA_BENCH_OUT");
+    const std::string plot = std::string(dir ? dir : ".") + "/ao-error-vs-time.svg";
+    WriteLinePlot(plot, "VOMI AO: error against run time (12, 42, 162, 642 viewpoints vs 2562)", "seconds",
+                  "mean |AO - AO(2562)|", plotted, true, true);
+    out["ao_error_vs_time_plot"] = plot;
   }
   std::cout << out.dump(2) << std::endl;
   return 0;
