@@ -21,6 +21,7 @@
 #include "itkSmoothingRecursiveGaussianImageFilter.h"
 #include "itkSpatialImportanceImageFilter.h"
 #include "itkVolumetricAmbientOcclusionImageFilter.h"
+#include "obscuraBenchUtilities.h"
 #include "obscuraVolumeIO.h"
 #include <nlohmann/json.hpp>
 #include <algorithm>
@@ -31,48 +32,11 @@
 
 using namespace obscura;
 using json = nlohmann::json;
+using namespace obscura_bench;
 using AO = itk::VolumetricAmbientOcclusionImageFilter<VolumeType>;
 
 namespace
 {
-double
-Median(std::vector<double> v)
-{
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
-}
-double
-StatusMiB(const std::string & key)
-{
-  std::ifstream status("/proc/self/status");
-  std::string line;
-  while (std::getline(status, line))
-    if (line.rfind(key, 0) == 0)
-      return std::stod(line.substr(key.size())) / 1024.0;
-  return 0.0;
-}
-void
-ResetPeak()
-{
-  std::ofstream("/proc/self/clear_refs") << "5";
-}
-std::string
-Machine()
-{
-  std::ifstream cpu("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(cpu, line))
-    if (line.rfind("model name", 0) == 0)
-      return line.substr(line.find(':') + 2);
-  return "unknown";
-}
-bool
-Exists(const std::string & p)
-{
-  struct stat st;
-  return ::stat(p.c_str(), &st) == 0;
-}
-
 /** Median ms of \p runs fresh filters made by \p make (each Update()d, output dropped), and the peak RSS
  * beyond what was resident before, in MiB. */
 template <class Make>
