@@ -1,4 +1,5 @@
 // obscura-test-links: ObscuraFilters
+#include "itkImageRegionIteratorWithIndex.h"
 #include "itkMultiThreaderBase.h"
 #include "obscuraError.h"
 #include "obscuraTestVolumes.h"
@@ -104,6 +105,18 @@ struct CasterSetup
     caster.SetEarlyTerminationTransparency(0.0);
   }
 };
+
+/** A label map on the volume's grid: `label` on the slices z0 <= z < z1, 0 elsewhere. */
+LabelMapType::Pointer SlabLabels(const VolumeType * volume, int z0, int z1, unsigned short label)
+{
+  auto labels = LabelMapType::New();
+  labels->CopyInformation(volume);
+  labels->SetRegions(volume->GetLargestPossibleRegion());
+  labels->Allocate();
+  for (itk::ImageRegionIteratorWithIndex<LabelMapType> it(labels, labels->GetLargestPossibleRegion()); !it.IsAtEnd(); ++it)
+    it.Set(it.GetIndex()[2] >= z0 && it.GetIndex()[2] < z1 ? label : 0);
+  return labels;
+}
 
 ChannelRequest Everything()
 {
@@ -240,14 +253,7 @@ TEST(VisibilityChannel, StiffCasesStayFinite)
   channel.SetCaster(&s.caster);
   channel.SetViewpoints(views);
   // Mask: only the slab z = 0 counts; from +z it lies behind 11 faint voxels and is seen faintly.
-  auto labels = LabelMapType::New();
-  labels->CopyInformation(s.volume);
-  labels->SetRegions(s.volume->GetLargestPossibleRegion());
-  labels->Allocate();
-  labels->FillBuffer(0);
-  for (int y = 0; y < n; ++y)
-    for (int x = 0; x < n; ++x)
-      labels->SetPixel({ { x, y, 0 } }, 3);
+  auto labels = SlabLabels(s.volume, 0, 1, 3);
   channel.SetMask(labels, { 3 });
   ChannelRequest r;
   r.viewpointEntropy = true;
@@ -392,15 +398,7 @@ TEST(VisibilityChannel, VoxelsSeenFromOneViewpointOnlyHaveMinusLogPv)
   VisibilityChannel channel;
   channel.SetCaster(&s.caster);
   channel.SetViewpoints(views);
-  auto labels = LabelMapType::New();
-  labels->CopyInformation(s.volume);
-  labels->SetRegions(s.volume->GetLargestPossibleRegion());
-  labels->Allocate();
-  labels->FillBuffer(0);
-  for (int z = 0; z < 6; ++z) // the half in front of viewpoint 0 (z < 7), behind the wall for 1 and 2
-    for (int y = 0; y < n; ++y)
-      for (int x = 0; x < n; ++x)
-        labels->SetPixel({ { x, y, z } }, 1);
+  auto labels = SlabLabels(s.volume, 0, 6, 1); // the half in front of viewpoint 0, behind the wall for 1 and 2
   channel.SetMask(labels, { 1 });
   ChannelRequest r;
   r.viewpointEntropy = true;

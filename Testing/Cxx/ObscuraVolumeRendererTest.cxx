@@ -36,6 +36,16 @@ RenderSettings Unshaded(int size)
   return s;
 }
 const float * Pixel(const std::vector<float> & img, int w, int x, int y) { return &img[(std::size_t(y) * w + x) * 4]; }
+/** A gradient volume of zeros on the volume's grid: a flat region, where shading has no normal. */
+GradientImageType::Pointer ZeroGradientLike(const VolumeType * volume)
+{
+  auto gradient = GradientImageType::New();
+  gradient->CopyInformation(volume);
+  gradient->SetRegions(volume->GetLargestPossibleRegion());
+  gradient->Allocate();
+  gradient->FillBuffer(itk::CovariantVector<float, 3>(0.0f));
+  return gradient;
+}
 } // namespace
 
 TEST(VolumeRenderer, ConstantMediumMatchesClosedForm)
@@ -99,11 +109,7 @@ TEST(VolumeRenderer, ShadingOfAFlatRegionIsAmbientOnly)
   const int n = 10;
   Scene scene(MakeVolume(n, n, n, 1.0, [](int, int, int) { return 1.f; }));
   scene.renderer.SetClassification(MakeClassification(0, 1, 3, [](double) { return 1.f; }, 0.8f, 0.8f, 0.8f));
-  auto gradient = GradientImageType::New();
-  gradient->CopyInformation(scene.volume);
-  gradient->SetRegions(scene.volume->GetLargestPossibleRegion());
-  gradient->Allocate();
-  gradient->FillBuffer(itk::CovariantVector<float, 3>(0.0f));
+  auto gradient = ZeroGradientLike(scene.volume);
   scene.renderer.SetGradient(gradient);
   RenderSettings s = Unshaded(11);
   s.shade = true;
@@ -250,11 +256,7 @@ TEST(VolumeRenderer, AmbientOcclusionAsAnAdditiveTerm)
   const int n = 10;
   Scene scene(MakeVolume(n, n, n, 1.0, [](int, int, int) { return 1.f; }));
   scene.renderer.SetClassification(MakeClassification(0, 1, 3, [](double) { return 1.f; }, 0.8f, 0.6f, 0.4f));
-  auto gradient = GradientImageType::New();
-  gradient->CopyInformation(scene.volume);
-  gradient->SetRegions(scene.volume->GetLargestPossibleRegion());
-  gradient->Allocate();
-  gradient->FillBuffer(itk::CovariantVector<float, 3>(0.0f));
+  auto gradient = ZeroGradientLike(scene.volume);
   scene.renderer.SetGradient(gradient);
   auto ao = MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.5f; });
   scene.renderer.SetAmbientVolume(ao);
