@@ -42,7 +42,8 @@ Scene RenderOnly()
 /** A 24^3 test volume with a bright ball, written as MetaImage, and a ramp transfer function. */
 struct Fixture
 {
-  std::string dir = obscura_test::TempDir() + "/scene";
+  // One folder per test: ctest runs the tests of this file in parallel processes.
+  std::string dir = obscura_test::TempDir() + "/scene-" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
   std::string volume = dir + "/ball.mha";
   std::string tf = dir + "/ramp.vp.json";
   Fixture()
