@@ -84,7 +84,7 @@ public:
   std::size_t SeenVoxels() const { return m_Seen; }
 
 private:
-  /** Casts viewpoint v into m_Buffer, masked; returns vis(v). */
+  /** Casts viewpoint v into `buffer` (reused across viewpoints), zeroes voxels outside the mask, returns vis(v). */
   double CastViewpoint(std::size_t v, VisibilityResult & buffer) const;
 
   const VisibilityRayCaster * m_Caster = nullptr;
