@@ -12,6 +12,9 @@ namespace obscura
 TransferFunction LoadTransferFunction(const std::string & presetOrPath);
 bool IsPresetName(const std::string & presetOrPath);
 
+/** A double with enough digits to read back exactly (17 significant), for return parameters and reports. */
+std::string FormatNumber(double value);
+
 /** \brief Samples a transfer function over the volume's intensity range. A function that leaves the whole range
  * transparent is an obscura::Error naming it and the volume (nothing could be seen or measured). */
 Classification ClassifyVolume(const TransferFunction & tf, const VolumeType * volume, const std::string & tfName,

@@ -18,8 +18,6 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
-#include <iomanip>
-#include <sstream>
 
 namespace obscura
 {
@@ -32,13 +30,6 @@ std::string Resolve(const std::string & base, const std::string & p)
   if (p.empty() || p[0] == '/' || base.empty())
     return p;
   return base + "/" + p;
-}
-
-std::string Number(double v)
-{
-  std::ostringstream s;
-  s << std::setprecision(17) << v;
-  return s.str();
 }
 
 } // namespace
@@ -314,17 +305,14 @@ SceneReport RunScene(const Scene & s, const SceneProgress & progress)
       caster.SetBinning(b);
     }
     const VisibilityResult r = caster.Cast(viewDirection, request);
-    report.results.emplace_back("visibleEnergy", Number(r.totalEnergy));
+    report.results.emplace_back("visibleEnergy", FormatNumber(r.totalEnergy));
     report.results.emplace_back("visibilitySamples", std::to_string(r.samples));
     if (request.binVisibility)
       report.results.emplace_back("segmentVisibilityFraction",
-                                  Number(r.totalEnergy > 0.0 ? r.binVisibility[1] / r.totalEnergy : 0.0));
+                                  FormatNumber(r.totalEnergy > 0.0 ? r.binVisibility[1] / r.totalEnergy : 0.0));
     if (request.voxelVisibility)
     {
-      auto out = AccumulatorImageType::New();
-      out->CopyInformation(volume);
-      out->SetRegions(volume->GetLargestPossibleRegion());
-      out->Allocate();
+      auto out = AllocateLike<AccumulatorImageType>(volume.GetPointer());
       std::copy(r.voxelVisibility.begin(), r.voxelVisibility.end(), out->GetBufferPointer());
       WriteImage(out.GetPointer(), s.outputs.visibility);
       report.writtenFiles.push_back(s.outputs.visibility);
@@ -341,10 +329,7 @@ SceneReport RunScene(const Scene & s, const SceneProgress & progress)
     VolumeType::Pointer focus;
     if (s.maskFocus)
     {
-      focus = VolumeType::New();
-      focus->CopyInformation(volume);
-      focus->SetRegions(volume->GetLargestPossibleRegion());
-      focus->Allocate();
+      focus = AllocateLike<VolumeType>(volume.GetPointer());
       std::vector<bool> selected(65536, false);
       for (unsigned short l : selection)
         selected[l] = true;
@@ -405,8 +390,8 @@ SceneReport RunScene(const Scene & s, const SceneProgress & progress)
   report.results.emplace_back("computeDevice", CudaDeviceAvailable(cudaReason) ? std::string("CPU (CUDA device present, no "
                                                                                              "kernel for these stages)")
                                                                                : "CPU: " + cudaReason);
-  report.results.emplace_back("viewDirection", Number(viewDirection.x) + "," + Number(viewDirection.y) + "," +
-                                                 Number(viewDirection.z));
+  report.results.emplace_back("viewDirection", FormatNumber(viewDirection.x) + "," + FormatNumber(viewDirection.y) + "," +
+                                                 FormatNumber(viewDirection.z));
   if (!s.outputs.report.empty())
   {
     const std::string text = report.ToJson();

@@ -18,13 +18,6 @@ namespace obscura
 {
 namespace
 {
-std::string Number(double v)
-{
-  std::ostringstream s;
-  s << std::setprecision(17) << v;
-  return s.str();
-}
-
 bool ParseTriple(const std::string & text, std::array<double, 3> & out)
 {
   std::istringstream in(text);
@@ -32,16 +25,6 @@ bool ParseTriple(const std::string & text, std::array<double, 3> & out)
   return static_cast<bool>(in >> out[0] >> c1 >> out[1] >> c2 >> out[2]) && c1 == ',' && c2 == ',' && (in >> std::ws).eof();
 }
 
-template <class TImage, class TValues>
-typename TImage::Pointer ImageLike(const VolumeType * volume, const TValues & values)
-{
-  auto image = TImage::New();
-  image->CopyInformation(volume);
-  image->SetRegions(volume->GetLargestPossibleRegion());
-  image->Allocate();
-  std::copy(values.begin(), values.end(), image->GetBufferPointer());
-  return image;
-}
 } // namespace
 
 void ParseViewpointColors(const std::string & text, std::vector<std::array<double, 3>> & directions,
@@ -163,11 +146,13 @@ NamedResults RunVisibilityChannel(const VisibilityChannelJob & job,
     std::vector<float> factor(volume->GetLargestPossibleRegion().GetNumberOfPixels());
     for (std::size_t z = 0; z < factor.size(); ++z)
       factor[z] = FocusContextFactor(1.0f - ao[z], job.tl, job.th, job.kl, job.kh);
-    WriteImage(ImageLike<VolumeType>(volume, factor).GetPointer(), job.focusContext);
+    auto image = AllocateLike<VolumeType>(volume.GetPointer());
+    std::copy(factor.begin(), factor.end(), image->GetBufferPointer());
+    WriteImage(image.GetPointer(), job.focusContext);
   }
 
-  NamedResults results{ { "mutualInformation", Number(filter->GetMutualInformation()) },
-                        { "maximumVOMI", Number(filter->GetMaximumVoxelInformation()) },
+  NamedResults results{ { "mutualInformation", FormatNumber(filter->GetMutualInformation()) },
+                        { "maximumVOMI", FormatNumber(filter->GetMaximumVoxelInformation()) },
                         { "viewpointsUsed", std::to_string(directions.size()) } };
   const ViewpointMeasures & m = filter->GetViewpointMeasures();
   if (measures)

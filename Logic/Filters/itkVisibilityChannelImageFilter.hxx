@@ -76,7 +76,7 @@ VisibilityChannelImageFilter<TInputImage, TOutputImage>::GenerateData()
   m_MaximumVoxelInformation = channel.MaximumVoxelInformation();
 
   auto fill = [&](auto * out, auto && values) {
-    out->CopyInformation(input);
+    out->CopyInformation(input); // the pipeline's own output objects: allocated in place
     out->SetRegions(input->GetLargestPossibleRegion());
     out->Allocate();
     std::copy(values.begin(), values.end(), out->GetBufferPointer());

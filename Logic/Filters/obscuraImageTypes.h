@@ -12,5 +12,16 @@ using LabelMapType = itk::Image<unsigned short, 3>;
 /** Accumulated per-voxel quantities (visibility and the like) are double: they sum many small terms. */
 using AccumulatorImageType = itk::Image<double, 3>;
 using RGBVolumeType = itk::Image<itk::Vector<float, 3>, 3>;
+
+/** A new image of type TImage on the grid of `reference` (origin, spacing, direction, size), allocated. */
+template <class TImage, class TReference>
+typename TImage::Pointer AllocateLike(const TReference * reference)
+{
+  auto image = TImage::New();
+  image->CopyInformation(reference);
+  image->SetRegions(reference->GetLargestPossibleRegion());
+  image->Allocate();
+  return image;
+}
 } // namespace obscura
 #endif

@@ -4,6 +4,7 @@
 
 #include "obscuraError.h"
 #include "obscuraTestData.h"
+#include "obscuraTestErrors.h"
 
 #include "itkMultiThreaderBase.h"
 #include "itkPoint.h"
@@ -26,10 +27,7 @@ namespace fs = std::filesystem;
 fs::path
 Scratch(const std::string & name)
 {
-  const fs::path dir = fs::path(obscura_test::TempDir()) / ("ObscuraModuleTest-" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
+  return obscura_test::ScratchDir("Module", name);
 }
 
 std::string

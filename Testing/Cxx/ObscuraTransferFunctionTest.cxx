@@ -2,6 +2,7 @@
 // opacity correction against its closed form, presets against Slicer's schema, and bad input.
 #include "obscuraError.h"
 #include "obscuraTestData.h"
+#include "obscuraTestErrors.h"
 #include "obscuraTransferFunction.h"
 
 #include <vtkColorTransferFunction.h>
@@ -33,10 +34,7 @@ const char * const kSchemaName = "volume-property-schema-v1.0.0.json";
 /** A fresh scratch directory for one test. */
 std::string Scratch(const std::string & name)
 {
-  const fs::path dir = fs::path(obscura_test::TempDir()) / "TransferFunction" / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
+  return obscura_test::ScratchDir("TransferFunction", name);
 }
 
 std::string ReadText(const std::string & path)
