@@ -84,8 +84,101 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
   std::vector<float> image(std::size_t(s.width) * s.height * 4);
   std::atomic<std::size_t> totalSamples{ 0 };
 
-  auto renderRow = [&](itk::SizeValueType row) {
+  // One sample's premultiplication inputs: opacity for this step and shaded colour. Returns false for a sample
+  // that contributes nothing.
+  auto classifySample = [&](const TrilinearStencil & st, double value, const glm::dvec3 & dir, double & alpha,
+                            glm::dvec3 & c) -> bool {
+    const std::size_t e = scalarIndex(value);
+    alpha = alphaTable[e];
+    if (alpha <= 0.0)
+      return false;
+    glm::dvec3 n(0.0);
+    if (shade || gradientOpacity)
+    {
+      for (int q = 0; q < 8; ++q)
+      {
+        const float * gq = grad + 3 * st.offset[q];
+        n += st.weight[q] * glm::dvec3(gq[0], gq[1], gq[2]);
+      }
+      if (gradientOpacity)
+        alpha *= cls.gradientOpacity[cls.GradientIndex(glm::length(n))];
+    }
+    if (opacityV)
+      alpha = std::min(1.0, alpha * st.Interpolate(opacityV));
+    if (alpha <= 0.0)
+      return false;
+    c = glm::dvec3(cls.rgb[3 * e], cls.rgb[3 * e + 1], cls.rgb[3 * e + 2]);
+    if (colourV)
+      for (int ch = 0; ch < 3; ++ch)
+      {
+        double m = 0.0;
+        for (int q = 0; q < 8; ++q)
+          m += st.weight[q] * colourV[3 * st.offset[q] + ch];
+        c[ch] *= m;
+      }
+    if (shade)
+    {
+      const double ambientTerm = ambientV ? st.Interpolate(ambientV) : 1.0;
+      const double len = glm::length(n);
+      // Flat regions have no normal: they get the ambient term only.
+      const double nl = len > 1e-12 ? std::abs(glm::dot(n, dir)) / len : 0.0;
+      const double x = nl * kSpecularEntries;
+      const int xi = static_cast<int>(x);
+      const double spec = specularTable[xi] + (x - xi) * (specularTable[xi + 1] - specularTable[xi]);
+      if (additiveAmbient)
+        c = (1.0 - s.ambientWeight) * (s.diffuse * nl * c + glm::dvec3(spec)) +
+            (s.ambientWeight * s.ambientIntensity * ambientTerm) * c;
+      else
+        c = (s.ambient * ambientTerm + s.diffuse * nl) * c + glm::dvec3(spec);
+    }
+    else if (ambientV)
+      c *= s.ambientIntensity * st.Interpolate(ambientV);
+    return true;
+  };
+
+  // Marches the ray o + t d (index space) over [tEnter, tExit], compositing into colour and T (or tracking the
+  // maximum for MIP). Returns false once the ray is opaque enough to stop.
+  struct RayState
+  {
+    glm::dvec3 colour{ 0.0 };
+    double T = 1.0;
+    double maxValue = -std::numeric_limits<double>::infinity();
+    std::size_t samples = 0;
     TrilinearStencil st;
+  };
+  auto marchSegment = [&](const glm::dvec3 & o, const glm::dvec3 & d, const glm::dvec3 & dir, double tEnter,
+                          double tExit, RayState & ray) -> bool {
+    for (long k = static_cast<long>(std::ceil(std::max(tEnter, 0.0) / step)), next; k * step <= tExit; k = next)
+    {
+      next = k + 1;
+      const glm::dvec3 ci = o + (k * step) * d;
+      if (const int empty = m_EmptySpace.Distance(emptyDistance, ci))
+      {
+        next = m_EmptySpace.NextSampleOutsideEmptyCube(o, d, k, step, empty);
+        continue;
+      }
+      ray.st.Set(ci, g.size);
+      ++ray.samples;
+      const double value = ray.st.Interpolate(values);
+      if (!composite)
+      {
+        ray.maxValue = std::max(ray.maxValue, value);
+        continue;
+      }
+      double alpha;
+      glm::dvec3 c;
+      if (!classifySample(ray.st, value, dir, alpha, c))
+        continue;
+      ray.colour += (ray.T * alpha) * c;
+      ray.T *= 1.0 - alpha;
+      if (ray.T < s.earlyTermination)
+        return false;
+    }
+    return true;
+  };
+
+  auto renderRow = [&](itk::SizeValueType row) {
+    RayState ray;
     std::size_t samples = 0;
     const double py = halfH * (1.0 - 2.0 * (row + 0.5) / s.height);
     for (int col = 0; col < s.width; ++col)
@@ -104,82 +197,19 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
       }
       const glm::dvec3 o = g.PhysicalToIndex(origin);
       const glm::dvec3 d = g.physicalToIndex * dir;
-      glm::dvec3 colour(0.0);
-      double T = 1.0, maxValue = -std::numeric_limits<double>::infinity();
+      ray.colour = glm::dvec3(0.0);
+      ray.T = 1.0;
+      ray.maxValue = -std::numeric_limits<double>::infinity();
+      ray.samples = 0;
       double tEnter, tExit;
       if (g.ClipRay(o, d, tEnter, tExit))
+        marchSegment(o, d, dir, tEnter, tExit, ray);
+      samples += ray.samples;
+      glm::dvec3 colour = ray.colour;
+      double T = ray.T;
+      if (!composite && ray.maxValue > -std::numeric_limits<double>::infinity())
       {
-        for (long k = static_cast<long>(std::ceil(std::max(tEnter, 0.0) / step)), next; k * step <= tExit; k = next)
-        {
-          next = k + 1;
-          const glm::dvec3 ci = o + (k * step) * d;
-          if (const int empty = m_EmptySpace.Distance(emptyDistance, ci))
-          {
-            next = m_EmptySpace.NextSampleOutsideEmptyCube(o, d, k, step, empty);
-            continue;
-          }
-          st.Set(ci, g.size);
-          ++samples;
-          const double value = st.Interpolate(values);
-          if (!composite)
-          {
-            maxValue = std::max(maxValue, value);
-            continue;
-          }
-          const std::size_t e = scalarIndex(value);
-          double alpha = alphaTable[e];
-          if (alpha <= 0.0)
-            continue;
-          glm::dvec3 n(0.0);
-          if (shade || gradientOpacity)
-          {
-            for (int q = 0; q < 8; ++q)
-            {
-              const float * gq = grad + 3 * st.offset[q];
-              n += st.weight[q] * glm::dvec3(gq[0], gq[1], gq[2]);
-            }
-            if (gradientOpacity)
-              alpha *= cls.gradientOpacity[cls.GradientIndex(glm::length(n))];
-          }
-          if (opacityV)
-            alpha = std::min(1.0, alpha * st.Interpolate(opacityV));
-          if (alpha <= 0.0)
-            continue;
-          glm::dvec3 c(cls.rgb[3 * e], cls.rgb[3 * e + 1], cls.rgb[3 * e + 2]);
-          if (colourV)
-            for (int ch = 0; ch < 3; ++ch)
-            {
-              double m = 0.0;
-              for (int q = 0; q < 8; ++q)
-                m += st.weight[q] * colourV[3 * st.offset[q] + ch];
-              c[ch] *= m;
-            }
-          if (shade)
-          {
-            const double ambientTerm = ambientV ? st.Interpolate(ambientV) : 1.0;
-            const double len = glm::length(n);
-            // Flat regions have no normal: they get the ambient term only.
-            const double nl = len > 1e-12 ? std::abs(glm::dot(n, dir)) / len : 0.0;
-            const double x = nl * kSpecularEntries;
-            const int xi = static_cast<int>(x);
-            const double spec = specularTable[xi] + (x - xi) * (specularTable[xi + 1] - specularTable[xi]);
-            if (additiveAmbient)
-              c = (1.0 - s.ambientWeight) * (s.diffuse * nl * c + glm::dvec3(spec)) +
-                  (s.ambientWeight * s.ambientIntensity * ambientTerm) * c;
-            else
-              c = (s.ambient * ambientTerm + s.diffuse * nl) * c + glm::dvec3(spec);
-          }
-          else if (ambientV)
-            c *= s.ambientIntensity * st.Interpolate(ambientV);
-          colour += (T * alpha) * c;
-          T *= 1.0 - alpha;
-          if (T < s.earlyTermination)
-            break;
-        }
-      }
-      if (!composite && maxValue > -std::numeric_limits<double>::infinity())
-      {
-        const std::size_t e = cls.ScalarIndex(maxValue);
+        const std::size_t e = cls.ScalarIndex(ray.maxValue);
         const double alpha = cls.opacity[e];
         colour = alpha * glm::dvec3(cls.rgb[3 * e], cls.rgb[3 * e + 1], cls.rgb[3 * e + 2]);
         T = 1.0 - alpha;
