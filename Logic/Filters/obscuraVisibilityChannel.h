@@ -2,6 +2,7 @@
 #define obscuraVisibilityChannel_h
 #include "obscuraHugePageAllocator.h"
 #include "obscuraImageTypes.h"
+#include "obscuraOpacityModulation.h"
 #include "obscuraVisibilityRayCaster.h"
 #include <glm/vec3.hpp>
 #include <functional>
@@ -109,11 +110,7 @@ std::vector<glm::dvec3> InterpolateViewpointColors(const std::vector<glm::dvec3>
  * VOMI was computed with) gives A'(z). */
 inline float FocusContextFactor(float normalizedVomi, double tl, double th, double kl, double kh)
 {
-  if (normalizedVomi < tl)
-    return static_cast<float>(kl * normalizedVomi);
-  if (normalizedVomi > th)
-    return static_cast<float>(kh * normalizedVomi);
-  return 1.0f;
+  return ThresholdedOpacityFactor(normalizedVomi, tl, th, kl, kh);
 }
 } // namespace obscura
 #endif

@@ -1,6 +1,7 @@
 #include "obscuraVolumeRenderer.h"
 #include "obscuraError.h"
 #include "itkMultiThreaderBase.h"
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <algorithm>
 #include <atomic>
@@ -9,6 +10,20 @@
 
 namespace obscura
 {
+namespace
+{
+/** A uniform number in [0, 1) from a 64-bit key and a seed (SplitMix64's finaliser): a counter-based generator,
+ * so a sample's number depends on what the sample is, not on the order threads reach it. */
+double UniformFromKey(std::uint64_t key, std::uint64_t seed)
+{
+  std::uint64_t z = key + seed * 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  return static_cast<double>(z >> 11) * 0x1.0p-53;
+}
+} // namespace
+
 Camera Camera::LookingAt(const VolumeGeometry & geometry, const glm::dvec3 & direction, bool parallel)
 {
   Camera c;
@@ -49,6 +64,10 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
   const bool shade = composite && s.shade;
   const bool gradientOpacity = composite && m_Classification.UsesGradient();
   const bool additiveAmbient = m_Ambient && s.ambientMode == RenderSettings::AmbientMode::Additive;
+  const bool multiplyAmbient = m_Ambient && s.ambientMode == RenderSettings::AmbientMode::Multiply;
+  const bool remapAmbient = s.ambientLow > 0.0 || s.ambientHigh < 1.0;
+  if (s.ambientLow > s.ambientHigh)
+    throw Error("renderer", "ambient low must not exceed high");
   if ((shade || gradientOpacity) && !m_Gradient)
     throw Error("renderer", "shading or gradient opacity needs a gradient volume");
 
@@ -81,13 +100,21 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
   const float * ambientV = m_Ambient ? m_Ambient->GetBufferPointer() : nullptr;
   const float * opacityV = m_OpacityModulation ? m_OpacityModulation->GetBufferPointer() : nullptr;
   const float * colourV = m_ColorModulation ? &m_ColorModulation->GetBufferPointer()[0][0] : nullptr;
+  const float * offsetV = m_ColorOffset && s.colorOffsetScale != 0.0 ? m_ColorOffset->GetBufferPointer() : nullptr;
+  const float * stippleV = m_Stipple ? m_Stipple->GetBufferPointer() : nullptr;
+  auto ambientAt = [&](const TrilinearStencil & st) {
+    const double a = st.Interpolate(ambientV);
+    if (!remapAmbient)
+      return a;
+    return a < s.ambientLow ? 0.0 : a > s.ambientHigh ? 1.0 : a;
+  };
   std::vector<float> image(std::size_t(s.width) * s.height * 4);
   std::atomic<std::size_t> totalSamples{ 0 };
 
   // One sample's premultiplication inputs: opacity for this step and shaded colour. Returns false for a sample
   // that contributes nothing.
-  auto classifySample = [&](const TrilinearStencil & st, double value, const glm::dvec3 & dir, double & alpha,
-                            glm::dvec3 & c) -> bool {
+  auto classifySample = [&](const TrilinearStencil & st, double value, const glm::dvec3 & dir,
+                            std::uint64_t sampleKey, double & alpha, glm::dvec3 & c) -> bool {
     const std::size_t e = scalarIndex(value);
     alpha = alphaTable[e];
     if (alpha <= 0.0)
@@ -116,9 +143,17 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
           m += st.weight[q] * colourV[3 * st.offset[q] + ch];
         c[ch] *= m;
       }
+    if (stippleV)
+    {
+      // Eq. 7.6 replaces the sample's colour by white or black; opacity stays the transfer function's.
+      const double n = st.Interpolate(stippleV);
+      const bool white = n >= s.stippleThreshold || s.stippleDensity * n >= UniformFromKey(sampleKey, s.stippleSeed);
+      c = glm::dvec3(white ? 1.0 : 0.0);
+      return true;
+    }
     if (shade)
     {
-      const double ambientTerm = ambientV ? st.Interpolate(ambientV) : 1.0;
+      const double ambientTerm = ambientV ? ambientAt(st) : 1.0;
       const double len = glm::length(n);
       // Flat regions have no normal: they get the ambient term only.
       const double nl = len > 1e-12 ? std::abs(glm::dot(n, dir)) / len : 0.0;
@@ -128,11 +163,15 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
       if (additiveAmbient)
         c = (1.0 - s.ambientWeight) * (s.diffuse * nl * c + glm::dvec3(spec)) +
             (s.ambientWeight * s.ambientIntensity * ambientTerm) * c;
+      else if (multiplyAmbient)
+        c = (s.diffuse * nl * c + glm::dvec3(spec)) * ambientTerm;
       else
         c = (s.ambient * ambientTerm + s.diffuse * nl) * c + glm::dvec3(spec);
     }
     else if (ambientV)
-      c *= s.ambientIntensity * st.Interpolate(ambientV);
+      c *= s.ambientIntensity * ambientAt(st);
+    if (offsetV)
+      c = glm::max(c + glm::dvec3(s.colorOffsetScale * st.Interpolate(offsetV)), glm::dvec3(0.0));
     return true;
   };
 
@@ -147,7 +186,7 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
     TrilinearStencil st;
   };
   auto marchSegment = [&](const glm::dvec3 & o, const glm::dvec3 & d, const glm::dvec3 & dir, double tEnter,
-                          double tExit, RayState & ray) -> bool {
+                          double tExit, std::uint64_t pixel, RayState & ray) -> bool {
     for (long k = static_cast<long>(std::ceil(std::max(tEnter, 0.0) / step)), next; k * step <= tExit; k = next)
     {
       next = k + 1;
@@ -167,7 +206,7 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
       }
       double alpha;
       glm::dvec3 c;
-      if (!classifySample(ray.st, value, dir, alpha, c))
+      if (!classifySample(ray.st, value, dir, (pixel << 24) ^ static_cast<std::uint64_t>(k), alpha, c))
         continue;
       ray.colour += (ray.T * alpha) * c;
       ray.T *= 1.0 - alpha;
@@ -203,7 +242,7 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
       ray.samples = 0;
       double tEnter, tExit;
       if (g.ClipRay(o, d, tEnter, tExit))
-        marchSegment(o, d, dir, tEnter, tExit, ray);
+        marchSegment(o, d, dir, tEnter, tExit, std::uint64_t(row) * s.width + col, ray);
       samples += ray.samples;
       glm::dvec3 colour = ray.colour;
       double T = ray.T;

@@ -5,6 +5,7 @@
 #include "obscuraImageTypes.h"
 #include "obscuraRayGeometry.h"
 #include "itkCovariantVector.h"
+#include <cstdint>
 #include <vector>
 
 namespace obscura
@@ -47,11 +48,25 @@ struct RenderSettings
   enum class AmbientMode
   {
     Scale,
-    Additive
+    Additive,
+    Multiply ///< thesis eq. 5.5: (k_d N.L C + k_s (N.H)^n) A, the local lighting darkened by the obscurance
   };
   AmbientMode ambientMode = AmbientMode::Scale;
   double ambientWeight = 0.5;
   double ambientIntensity = 1.0;
+  /** The thesis' low/high remapping of obscurance (sec. 5.5.1): A < low becomes 0, A > high becomes 1, values in
+   * between keep their own value. low = 0, high = 1 leaves A as it is; low = high makes it binary. */
+  double ambientLow = 0.0, ambientHigh = 1.0;
+
+  /** Colour modulation by an offset volume D (thesis eqs. 7.3–7.4): every channel of the lit sample colour gets
+   * + colorOffsetScale * D (clamped at 0). D is ΔD, or |ΔD|, in whatever unit the caller chose. */
+  double colorOffsetScale = 0.0;
+
+  /** Stippling (thesis eq. 7.6) on a normalised importance volume n in [0, 1]: a sample is white when n >= t or
+   * f n >= r, black otherwise, where r in [0, 1) is a per-sample random number drawn from (seed, pixel, sample
+   * index) by a counter-based generator, so the image is the same on every run and for any thread count. */
+  double stippleThreshold = 1.0, stippleDensity = 1.0;
+  std::uint64_t stippleSeed = 1;
 };
 
 /** \brief Direct volume rendering by ray casting (thesis sec. 2.3, eqs. 2.4–2.5).
@@ -72,6 +87,10 @@ public:
   void SetAmbientVolume(const VolumeType * v) { m_Ambient = v; }
   void SetOpacityModulation(const VolumeType * v) { m_OpacityModulation = v; }
   void SetColorModulation(const RGBVolumeType * v) { m_ColorModulation = v; }
+  /** Per-voxel colour offset D of RenderSettings::colorOffsetScale (eqs. 7.3–7.4). */
+  void SetColorOffset(const VolumeType * v) { m_ColorOffset = v; }
+  /** Normalised importance that drives stippling (eq. 7.6); when set, samples are drawn white or black. */
+  void SetStippleVolume(const VolumeType * v) { m_Stipple = v; }
 
   /** Renders into rgba (width * height * 4 floats, row 0 at the top). */
   std::vector<float> Render(const Camera & camera, const RenderSettings & settings) const;
@@ -85,6 +104,8 @@ private:
   const VolumeType * m_Ambient = nullptr;
   const VolumeType * m_OpacityModulation = nullptr;
   const RGBVolumeType * m_ColorModulation = nullptr;
+  const VolumeType * m_ColorOffset = nullptr;
+  const VolumeType * m_Stipple = nullptr;
   VolumeGeometry m_Geometry;
   Classification m_Classification;
   EmptySpaceMap m_EmptySpace;
