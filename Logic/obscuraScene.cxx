@@ -2,6 +2,7 @@
 #include "obscuraCudaDevice.h"
 #include "obscuraError.h"
 #include "obscuraInputs.h"
+#include "obscuraOpacityModulation.h"
 #include "obscuraRenderedImage.h"
 #include "obscuraSegmentation.h"
 #include "obscuraTransferFunction.h"
@@ -15,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <vtkPolyData.h>
 #include <vtkXMLPolyDataWriter.h>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -52,8 +54,18 @@ void Scene::Validate(const std::string & origin) const
     throw Error(origin, "the mask focus effect and segment visibility need a mask");
   if (contextOpacity < 0.0 || contextOpacity > 1.0)
     throw Error(origin, "contextOpacity must be in [0, 1]");
-  if (ambientMode != "scale" && ambientMode != "additive" && ambientMode != "only")
-    throw Error(origin, "ambientMode must be scale, additive or only, not '" + ambientMode + "'");
+  if (ambientMode != "scale" && ambientMode != "additive" && ambientMode != "only" && ambientMode != "obscurance")
+    throw Error(origin, "ambientMode must be scale, additive, only or obscurance, not '" + ambientMode + "'");
+  if (!(0.0 <= ambientLow && ambientLow <= ambientHigh && ambientHigh <= 1.0))
+    throw Error(origin, "ambientLow and ambientHigh must satisfy 0 <= low <= high <= 1");
+  if (importance.color != "none" && importance.color != "raw" && importance.color != "absolute")
+    throw Error(origin, "importance colour must be none, raw or absolute, not '" + importance.color + "'");
+  if (importance.Used() && importance.volume.empty())
+    throw Error(origin, "the spatial-importance effects need an importance volume");
+  if (importance.stippleDensity < 0.0)
+    throw Error(origin, "the stipple density factor must not be negative");
+  if (saliencyThreshold < 0.0 || saliencyThreshold > 1.0 || saliencyGain < 0.0)
+    throw Error(origin, "saliency threshold must be in [0, 1] and its gain not negative");
   if (ambientWeight < 0.0 || ambientWeight > 1.0)
     throw Error(origin, "ambientWeight must be in [0, 1]");
 }
@@ -142,6 +154,40 @@ Scene ReadScene(const std::string & path, const std::string & outputDirectory)
     s.ambientWeight = j.value("ambientWeight", s.ambientWeight);
     if (j.contains("opacityModulationVolume"))
       s.opacityModulationVolume = Resolve(base, j["opacityModulationVolume"].get<std::string>());
+    s.ambientLow = j.value("ambientLow", s.ambientLow);
+    s.ambientHigh = j.value("ambientHigh", s.ambientHigh);
+    if (j.contains("importance"))
+    {
+      const json & im = j["importance"];
+      Scene::Importance & i = s.importance;
+      i.volume = Resolve(base, im.at("volume").get<std::string>());
+      i.color = im.value("color", i.color);
+      i.lambda = im.value("lambda", i.lambda);
+      if (im.contains("opacity"))
+      {
+        const json & o = im["opacity"];
+        i.opacity = true;
+        i.tl = o.value("tl", i.tl);
+        i.th = o.value("th", i.th);
+        i.kl = o.value("kl", i.kl);
+        i.kh = o.value("kh", i.kh);
+      }
+      if (im.contains("stipple"))
+      {
+        const json & st = im["stipple"];
+        i.stipple = true;
+        i.stippleThreshold = st.value("threshold", i.stippleThreshold);
+        i.stippleDensity = st.value("density", i.stippleDensity);
+        i.stippleSeed = st.value("seed", i.stippleSeed);
+      }
+    }
+    if (j.contains("saliency"))
+    {
+      const json & sa = j["saliency"];
+      s.saliencyVolume = Resolve(base, sa.at("volume").get<std::string>());
+      s.saliencyThreshold = sa.value("threshold", s.saliencyThreshold);
+      s.saliencyGain = sa.value("gain", s.saliencyGain);
+    }
     s.raySpacing = j.value("raySpacing", s.raySpacing);
     if (j.contains("outputs"))
     {
@@ -183,6 +229,10 @@ std::vector<PlannedStage> PlanScene(const Scene & s, bool tfUsesGradient)
           "no ambient effect requested"),
     stage("read opacity modulation", render && !s.opacityModulationVolume.empty(), "per-voxel opacity factor of the render",
           "no opacity modulation requested"),
+    stage("read importance volume", render && s.importance.Used(), "spatial-importance colour, opacity or stippling",
+          "no spatial-importance effect requested"),
+    stage("read saliency volume", render && !s.saliencyVolume.empty(), "saliency opacity modulation",
+          "no saliency effect requested"),
     stage("gradient", gradientVector, "shading or gradient opacity of the render", "unshaded render with a 1D transfer function, or no render"),
     stage("gradient magnitude", gradientMagnitude, "gradient opacity of the visibility pass", "not needed"),
     stage("visibility pass", visibility, "visibility volume or segment visibility requested", "no visibility output"),
@@ -217,8 +267,9 @@ SceneReport RunScene(const Scene & s, const SceneProgress & progress)
         inputs.push_back(s.mask);
       if (!s.ambientVolume.empty())
         inputs.push_back(s.ambientVolume);
-      if (!s.opacityModulationVolume.empty())
-        inputs.push_back(s.opacityModulationVolume);
+      for (const std::string * extra : { &s.opacityModulationVolume, &s.importance.volume, &s.saliencyVolume })
+        if (!extra->empty())
+          inputs.push_back(*extra);
       if (!IsPresetName(s.transferFunction))
         inputs.push_back(s.transferFunction);
       EnsureNotAnInput(*o, inputs);
@@ -269,6 +320,9 @@ SceneReport RunScene(const Scene & s, const SceneProgress & progress)
   run("read ambient volume", [&] { ambient = readOnGrid(s.ambientVolume); });
   VolumeType::Pointer opacityModulation;
   run("read opacity modulation", [&] { opacityModulation = readOnGrid(s.opacityModulationVolume); });
+  VolumeType::Pointer importance, saliency;
+  run("read importance volume", [&] { importance = readOnGrid(s.importance.volume); });
+  run("read saliency volume", [&] { saliency = readOnGrid(s.saliencyVolume); });
   run("gradient", [&] {
     auto filter = itk::GradientImageFilter<VolumeType, float, float, GradientImageType>::New();
     filter->SetInput(volume);
@@ -326,36 +380,76 @@ SceneReport RunScene(const Scene & s, const SceneProgress & progress)
       renderer.SetGradient(gradient);
     if (ambient)
       renderer.SetAmbientVolume(ambient);
-    VolumeType::Pointer focus;
+    // Every opacity factor the scene asks for (mask focus, a factor volume, eq. 7.5, saliency), multiplied.
+    std::vector<VolumeType::Pointer> factors;
     if (s.maskFocus)
     {
-      focus = AllocateLike<VolumeType>(volume.GetPointer());
       std::vector<bool> selected(65536, false);
       for (unsigned short l : selection)
         selected[l] = true;
+      auto focus = AllocateLike<VolumeType>(volume.GetPointer());
       const unsigned short * lp = labels->GetBufferPointer();
       float * fp = focus->GetBufferPointer();
       for (std::size_t i = 0; i < geometry.VoxelCount(); ++i)
         fp[i] = selected[lp[i]] ? 1.0f : static_cast<float>(s.contextOpacity);
-      if (opacityModulation) // both: their product
-      {
-        const float * m = opacityModulation->GetBufferPointer();
-        float * fp2 = focus->GetBufferPointer();
-        for (std::size_t i = 0; i < geometry.VoxelCount(); ++i)
-          fp2[i] *= m[i];
-      }
-      renderer.SetOpacityModulation(focus);
+      factors.push_back(focus);
     }
-    else if (opacityModulation)
-      renderer.SetOpacityModulation(opacityModulation);
+    if (opacityModulation)
+      factors.push_back(opacityModulation);
+    VolumeType::Pointer normalizedImportance;
+    if (importance && (s.importance.opacity || s.importance.stipple))
+      normalizedImportance = NormalizedAbsolute(importance);
+    if (s.importance.opacity)
+    {
+      const Scene::Importance & im = s.importance;
+      factors.push_back(MapVolume(normalizedImportance, [&im](float x) { return ThresholdedOpacityFactor(x, im.tl, im.th, im.kl, im.kh); }));
+    }
+    if (saliency)
+      factors.push_back(MapVolume(saliency, [&s](float x) { return SaliencyOpacityFactor(x, s.saliencyThreshold, s.saliencyGain); }));
+    VolumeType::Pointer opacityFactor;
+    if (!factors.empty())
+    {
+      opacityFactor = factors.size() == 1 ? factors[0] : MapVolume(factors[0], [](float x) { return x; });
+      float * out = opacityFactor->GetBufferPointer();
+      for (std::size_t f = 1; f < factors.size(); ++f)
+      {
+        const float * m = factors[f]->GetBufferPointer();
+        for (std::size_t i = 0; i < geometry.VoxelCount(); ++i)
+          out[i] *= m[i];
+      }
+      renderer.SetOpacityModulation(opacityFactor);
+    }
+    VolumeType::Pointer colourOffset;
+    double offsetScale = 0.0;
+    if (s.importance.color != "none")
+    {
+      // ΔD in units of the volume's intensity range, so λ means the same on CT and MR (the thesis' volumes are
+      // normalised to [0, 1]).
+      const float * v = volume->GetBufferPointer();
+      const auto [lo, hi] = std::minmax_element(v, v + geometry.VoxelCount());
+      const double range = *hi - *lo;
+      offsetScale = range > 0.0 ? s.importance.lambda / range : 0.0;
+      colourOffset = s.importance.color == "absolute" ? MapVolume(importance, [](float x) { return std::abs(x); }) : importance;
+      renderer.SetColorOffset(colourOffset);
+    }
+    if (s.importance.stipple)
+      renderer.SetStippleVolume(normalizedImportance);
     RenderSettings rs;
     rs.width = s.width;
     rs.height = s.height;
     rs.sampleDistance = s.sampleDistance;
     rs.blend = s.mip ? BlendMode::MaximumIntensity : BlendMode::Composite;
     rs.shade = scene.shading.value_or(false) && s.ambientMode != "only";
-    rs.ambientMode = s.ambientMode == "additive" ? RenderSettings::AmbientMode::Additive : RenderSettings::AmbientMode::Scale;
+    rs.ambientMode = s.ambientMode == "additive"     ? RenderSettings::AmbientMode::Additive
+                     : s.ambientMode == "obscurance" ? RenderSettings::AmbientMode::Multiply
+                                                     : RenderSettings::AmbientMode::Scale;
     rs.ambientWeight = s.ambientWeight;
+    rs.ambientLow = s.ambientLow;
+    rs.ambientHigh = s.ambientHigh;
+    rs.colorOffsetScale = offsetScale;
+    rs.stippleThreshold = s.importance.stippleThreshold;
+    rs.stippleDensity = s.importance.stippleDensity;
+    rs.stippleSeed = s.importance.stippleSeed;
     const auto & light = tf.GetLighting();
     rs.ambient = light.ambient;
     rs.diffuse = light.diffuse;

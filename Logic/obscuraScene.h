@@ -45,7 +45,31 @@ struct Scene
    * 3.7, weight ambientWeight) or "only" (eq. 3.6: ambient lighting alone, no diffuse or specular). */
   std::string ambientMode = "scale";
   double ambientWeight = 0.5;
+  /** Obscurance remap (thesis sec. 5.5.1): ambient values below low become 0, above high 1. "obscurance" is the
+   * ambientMode of eq. 5.5: (k_d N.L C + k_s (N.H)^n) O. */
+  double ambientLow = 0.0, ambientHigh = 1.0;
   std::string opacityModulationVolume; ///< per-voxel opacity factor, e.g. VOMI focus+context (eq. 3.9)
+
+  /** Spatial-importance effects (thesis ch. 7) on a ΔD volume (ObscuraSpatialImportance). colour: "none", "raw"
+   * (I + λ ΔD, eq. 7.3) or "absolute" (I + λ |ΔD|, eq. 7.4), with ΔD in units of the volume's intensity range;
+   * opacity: eq. 7.5 on |ΔD| normalised to [0, 1]; stipple: eq. 7.6 on the same normalised |ΔD|. */
+  struct Importance
+  {
+    std::string volume;
+    std::string color = "none";
+    double lambda = 0.0;
+    bool opacity = false;
+    double tl = 1.0, th = 1.0, kl = 1.0, kh = 1.0;
+    bool stipple = false;
+    double stippleThreshold = 1.0, stippleDensity = 1.0;
+    unsigned long long stippleSeed = 1;
+    bool Used() const { return color != "none" || opacity || stipple; }
+  } importance;
+
+  /** Saliency opacity (thesis sec. 5.5.2; AO-gradient modulation, sec. 6.4.2): a saliency volume in [0, 1]
+   * (obscurance saliency, or the AO gradient); voxels below threshold vanish, the most salient get gain. */
+  std::string saliencyVolume;
+  double saliencyThreshold = 0.2, saliencyGain = 1.0;
 
   double raySpacing = 0.0; ///< visibility rays, mm; 0: the smallest spacing
 

@@ -131,7 +131,7 @@
       <name>ambientMode</name>
       <longflag>ambientMode</longflag>
       <label>Ambient mode</label>
-      <description><![CDATA[How the ambient volume lights the image: scale (it scales the ambient coefficient), additive (thesis eq. 3.7, weighted by ambientWeight) or only (eq. 3.6: ambient lighting alone). One of: scale, additive, only.]]></description>
+      <description><![CDATA[How the ambient volume lights the image: scale (it scales the ambient coefficient), additive (thesis eq. 3.7, weighted by ambientWeight) or only (eq. 3.6: ambient lighting alone). One of: scale, additive, only, obscurance (thesis eq. 5.5: the diffuse and specular light multiplied by the obscurance, no ambient term).]]></description>
       <default>scale</default>
     </string>
     <double>
@@ -140,6 +140,30 @@
       <label>Ambient weight</label>
       <description><![CDATA[w_AO of eq. 3.7 in [0,1] (additive mode).]]></description>
       <default>0.5</default>
+    </double>
+    <double>
+      <name>ambientLow</name>
+      <longflag>ambientLow</longflag>
+      <label>Obscurance low</label>
+      <description><![CDATA[Thesis sec. 5.5.1: ambient values below low become 0 (black).]]></description>
+      <default>0</default>
+      <constraints>
+        <minimum>0</minimum>
+        <maximum>1</maximum>
+        <step>0.05</step>
+      </constraints>
+    </double>
+    <double>
+      <name>ambientHigh</name>
+      <longflag>ambientHigh</longflag>
+      <label>Obscurance high</label>
+      <description><![CDATA[Thesis sec. 5.5.1: ambient values above high become 1 (unoccluded); values between low and high are kept.]]></description>
+      <default>1</default>
+      <constraints>
+        <minimum>0</minimum>
+        <maximum>1</maximum>
+        <step>0.05</step>
+      </constraints>
     </double>
     <string>
       <name>opacityModulation</name>
@@ -174,6 +198,120 @@
         <maximum>1</maximum>
         <step>0.05</step>
       </constraints>
+    </double>
+  </parameters>
+  <parameters>
+    <label>Illustrative effects</label>
+    <description><![CDATA[Spatial importance (thesis ch. 7) and saliency (ch. 5, 6) effects.]]></description>
+    <string>
+      <name>importance</name>
+      <longflag>importance</longflag>
+      <label>Spatial importance volume</label>
+      <description><![CDATA[ΔD = G*V - V on the volume grid (ObscuraSpatialImportance); used by the importance colour, opacity and stippling effects.]]></description>
+      <default></default>
+    </string>
+    <string>
+      <name>importanceColor</name>
+      <longflag>importanceColor</longflag>
+      <label>Importance colour</label>
+      <description><![CDATA[Colour modulation: none, raw (I + λ ΔD, eq. 7.3) or absolute (I + λ |ΔD|, eq. 7.4); ΔD in units of the intensity range of the volume. One of: none, raw, absolute.]]></description>
+      <default>none</default>
+    </string>
+    <double>
+      <name>importanceLambda</name>
+      <longflag>importanceLambda</longflag>
+      <label>λ</label>
+      <description><![CDATA[Factor λ of eqs. 7.3-7.4 (the thesis uses -10..20).]]></description>
+      <default>0</default>
+    </double>
+    <boolean>
+      <name>importanceOpacity</name>
+      <longflag>importanceOpacity</longflag>
+      <label>Importance opacity</label>
+      <description><![CDATA[Opacity modulation by the normalised |ΔD| (eq. 7.5) with tl, th, kl, kh.]]></description>
+      <default>false</default>
+    </boolean>
+    <double>
+      <name>tl</name>
+      <longflag>tl</longflag>
+      <label>t_l</label>
+      <description><![CDATA[Low threshold of eq. 7.5.]]></description>
+      <default>1</default>
+    </double>
+    <double>
+      <name>th</name>
+      <longflag>th</longflag>
+      <label>t_h</label>
+      <description><![CDATA[High threshold of eq. 7.5.]]></description>
+      <default>1</default>
+    </double>
+    <double>
+      <name>kl</name>
+      <longflag>kl</longflag>
+      <label>k_l</label>
+      <description><![CDATA[Factor below t_l (eq. 7.5).]]></description>
+      <default>1</default>
+    </double>
+    <double>
+      <name>kh</name>
+      <longflag>kh</longflag>
+      <label>k_h</label>
+      <description><![CDATA[Factor above t_h (eq. 7.5).]]></description>
+      <default>1</default>
+    </double>
+    <boolean>
+      <name>stipple</name>
+      <longflag>stipple</longflag>
+      <label>Stippling</label>
+      <description><![CDATA[Stipple rendering by the normalised |ΔD| (eq. 7.6): white samples where |ΔD| >= t or f |ΔD| >= r, black otherwise, r a seeded per-sample random number.]]></description>
+      <default>false</default>
+    </boolean>
+    <double>
+      <name>stippleThreshold</name>
+      <longflag>stippleThreshold</longflag>
+      <label>Stipple threshold t</label>
+      <description><![CDATA[t of eq. 7.6.]]></description>
+      <default>1</default>
+    </double>
+    <double>
+      <name>stippleDensity</name>
+      <longflag>stippleDensity</longflag>
+      <label>Stipple density f</label>
+      <description><![CDATA[f of eq. 7.6.]]></description>
+      <default>1</default>
+    </double>
+    <integer>
+      <name>stippleSeed</name>
+      <longflag>stippleSeed</longflag>
+      <label>Stipple seed</label>
+      <description><![CDATA[Seed of the per-sample random numbers (same seed, same image).]]></description>
+      <default>1</default>
+    </integer>
+    <string>
+      <name>saliency</name>
+      <longflag>saliency</longflag>
+      <label>Saliency volume</label>
+      <description><![CDATA[Saliency in [0,1] on the volume grid (ObscuraObscurances --saliency, or ObscuraVolumetricAO --aoGradient) for saliency opacity modulation (thesis sec. 5.5.2, 6.4.2).]]></description>
+      <default></default>
+    </string>
+    <double>
+      <name>saliencyThreshold</name>
+      <longflag>saliencyThreshold</longflag>
+      <label>Saliency threshold</label>
+      <description><![CDATA[Voxels with saliency below it become transparent.]]></description>
+      <default>0.2</default>
+      <constraints>
+        <minimum>0</minimum>
+        <maximum>1</maximum>
+        <step>0.05</step>
+      </constraints>
+    </double>
+    <double>
+      <name>saliencyGain</name>
+      <longflag>saliencyGain</longflag>
+      <label>Saliency gain</label>
+      <description><![CDATA[Opacity factor at saliency 1, rising linearly from 1 at the threshold (2 doubles the most salient).]]></description>
+      <default>1</default>
     </double>
   </parameters>
 </executable>

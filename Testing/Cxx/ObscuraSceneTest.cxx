@@ -97,6 +97,55 @@ TEST(ScenePlanner, EachOutputOrEffectAddsOnlyItsStages)
   Scene ambient = RenderOnly();
   ambient.ambientVolume = "ao.nrrd";
   EXPECT_TRUE(Runs(PlanScene(ambient, false), "read ambient volume"));
+
+  // An importance volume is read only for an effect that uses it.
+  Scene importance = RenderOnly();
+  importance.importance.volume = "dd.nrrd";
+  EXPECT_FALSE(Runs(PlanScene(importance, false), "read importance volume"));
+  importance.importance.stipple = true;
+  EXPECT_TRUE(Runs(PlanScene(importance, false), "read importance volume"));
+  importance.outputs.image.clear();
+  EXPECT_FALSE(Runs(PlanScene(importance, false), "read importance volume"));
+  Scene saliency = RenderOnly();
+  saliency.saliencyVolume = "s.nrrd";
+  EXPECT_TRUE(Runs(PlanScene(saliency, false), "read saliency volume"));
+  EXPECT_FALSE(Runs(PlanScene(RenderOnly(), false), "read saliency volume"));
+}
+
+TEST(SceneFile, IllustrativeEffectsAreRead)
+{
+  Fixture f;
+  const std::string path = f.dir + "/effects.json";
+  std::ofstream(path) << R"({"volume": "a.nrrd", "ambientVolume": "o.nrrd", "ambientMode": "obscurance",
+    "ambientLow": 0.4, "ambientHigh": 0.6,
+    "importance": {"volume": "dd.nrrd", "color": "absolute", "lambda": -5,
+                   "opacity": {"tl": 0.5, "th": 0.9, "kl": 2, "kh": 3}, "stipple": {"threshold": 0.8, "density": 2, "seed": 9}},
+    "saliency": {"volume": "s.nrrd", "threshold": 0.3, "gain": 2}})";
+  const Scene s = ReadScene(path);
+  EXPECT_EQ(s.ambientMode, "obscurance");
+  EXPECT_EQ(s.ambientLow, 0.4);
+  EXPECT_EQ(s.ambientHigh, 0.6);
+  EXPECT_EQ(s.importance.volume, f.dir + "/dd.nrrd");
+  EXPECT_EQ(s.importance.color, "absolute");
+  EXPECT_EQ(s.importance.lambda, -5.0);
+  EXPECT_TRUE(s.importance.opacity);
+  EXPECT_EQ(s.importance.tl, 0.5);
+  EXPECT_EQ(s.importance.kh, 3.0);
+  EXPECT_TRUE(s.importance.stipple);
+  EXPECT_EQ(s.importance.stippleDensity, 2.0);
+  EXPECT_EQ(s.importance.stippleSeed, 9u);
+  EXPECT_EQ(s.saliencyVolume, f.dir + "/s.nrrd");
+  EXPECT_EQ(s.saliencyGain, 2.0);
+
+  Scene bad = s;
+  bad.ambientLow = 0.7; // above high
+  EXPECT_THROW(bad.Validate("x"), Error);
+  bad = s;
+  bad.importance.volume.clear(); // effects without their volume
+  EXPECT_THROW(bad.Validate("x"), Error);
+  bad = s;
+  bad.importance.color = "loud";
+  EXPECT_THROW(bad.Validate("x"), Error);
 }
 
 TEST(SceneRun, ReportListsWhatRanAndWritesOnlyTheRequestedOutputs)

@@ -82,6 +82,40 @@ class RenderModule(unittest.TestCase):
                               "--transferFunction", os.path.join(DATA, "test-ramp.vp.json"))
         self.check(proc, out, (20, 20))
 
+    def test_illustrative_effects_are_reproducible_and_change_the_image(self):
+        # Spatial importance of ch2, then stippling combined with eq. 7.5 opacity (fig. 7.9), and eq. 7.4 colour.
+        volume = os.path.join(MRICRON, "ch2.nii.gz")
+        delta = os.path.join(TMP, "ch2-deltaD.nrrd")
+        proc = subprocess.run([os.path.join(BIN, "ObscuraSpatialImportance"), volume, delta, "--radius", "3"],
+                              capture_output=True, text=True, timeout=300)
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        common = ("--size", "64,64", "--viewpoints", "12", "--viewpoint", "3")
+
+        def digest(*extra):
+            proc, out, _ = render(volume, "OUT", *common, *extra)
+            self.check(proc, out, (64, 64))
+            with open(out, "rb") as f:
+                return hashlib.sha256(f.read()).hexdigest()
+        plain = digest()
+        stipple = ("--importance", delta, "--stipple", "--stippleThreshold", "1", "--stippleDensity", "2",
+                   "--importanceOpacity", "--tl", "1", "--th", "1", "--kl", "1")
+        runs = {digest(*stipple, "--threads", t) for t in ("1", "2")}
+        self.assertEqual(len(runs), 1)
+        self.assertNotIn(plain, runs)
+        self.assertNotEqual(digest(*stipple, "--stippleSeed", "7"), runs.pop())
+        colour = digest("--importance", delta, "--importanceColor", "absolute", "--importanceLambda", "10")
+        self.assertNotEqual(colour, plain)
+        saliency = digest("--saliency", delta, "--saliencyThreshold", "0.5")  # any [0,1] volume will do
+        self.assertNotEqual(saliency, plain)
+
+    def test_an_effect_without_its_volume_is_refused(self):
+        volume = os.path.join(DATA, "test-volume.mha")
+        proc, out, _ = render(volume, "OUT", "--size", "16,16", "--stipple")
+        self.assertEqual(proc.returncode, 1)
+        self.assertEqual(len(proc.stderr.strip().splitlines()), 1, proc.stderr)
+        self.assertIn("importance volume", proc.stderr)
+        self.assertFalse(os.path.exists(out))
+
 
 if __name__ == "__main__":
     unittest.main()

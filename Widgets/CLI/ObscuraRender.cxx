@@ -32,12 +32,31 @@ int main(int argc, char ** argv)
   app.add_option("--blend", blend, "composite|mip")->check(CLI::IsMember({ "composite", "mip" }));
   app.add_option("--background", background, "r,g,b")->delimiter(',')->expected(3);
   app.add_option("--ambient", scene.ambientVolume, "Per-voxel ambient volume");
-  app.add_option("--ambientMode", scene.ambientMode, "scale|additive|only")->check(CLI::IsMember({ "scale", "additive", "only" }));
+  app.add_option("--ambientMode", scene.ambientMode, "scale|additive|only|obscurance")
+    ->check(CLI::IsMember({ "scale", "additive", "only", "obscurance" }));
+  app.add_option("--ambientLow", scene.ambientLow, "Ambient values below become 0")->check(CLI::Range(0.0, 1.0));
+  app.add_option("--ambientHigh", scene.ambientHigh, "Ambient values above become 1")->check(CLI::Range(0.0, 1.0));
   app.add_option("--ambientWeight", scene.ambientWeight, "Weight of the additive ambient term")->check(CLI::Range(0.0, 1.0));
   app.add_option("--opacityModulation", scene.opacityModulationVolume, "Per-voxel opacity factor volume");
   app.add_option("--mask", scene.mask, "Label map or .seg.nrrd for mask focus+context");
   app.add_option("--segments", scene.segments, "Focus segments (names or values)");
   app.add_option("--contextOpacity", scene.contextOpacity, "Opacity factor outside the focus")->check(CLI::Range(0.0, 1.0));
+  obscura::Scene::Importance & im = scene.importance;
+  app.add_option("--importance", im.volume, "Spatial importance volume (ΔD)");
+  app.add_option("--importanceColor", im.color, "none|raw|absolute")->check(CLI::IsMember({ "none", "raw", "absolute" }));
+  app.add_option("--importanceLambda", im.lambda, "λ of eqs. 7.3-7.4");
+  app.add_flag("--importanceOpacity", im.opacity, "Opacity modulation by |ΔD| (eq. 7.5)");
+  app.add_option("--tl", im.tl, "t_l of eq. 7.5");
+  app.add_option("--th", im.th, "t_h of eq. 7.5");
+  app.add_option("--kl", im.kl, "k_l of eq. 7.5")->check(CLI::NonNegativeNumber);
+  app.add_option("--kh", im.kh, "k_h of eq. 7.5")->check(CLI::NonNegativeNumber);
+  app.add_flag("--stipple", im.stipple, "Stippling by |ΔD| (eq. 7.6)");
+  app.add_option("--stippleThreshold", im.stippleThreshold, "t of eq. 7.6");
+  app.add_option("--stippleDensity", im.stippleDensity, "f of eq. 7.6")->check(CLI::NonNegativeNumber);
+  app.add_option("--stippleSeed", im.stippleSeed, "Seed of the stipple random numbers");
+  app.add_option("--saliency", scene.saliencyVolume, "Saliency volume in [0,1]");
+  app.add_option("--saliencyThreshold", scene.saliencyThreshold, "Saliency below it: transparent")->check(CLI::Range(0.0, 1.0));
+  app.add_option("--saliencyGain", scene.saliencyGain, "Opacity factor at saliency 1")->check(CLI::NonNegativeNumber);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     scene.transferFunction = tfFile.empty() ? preset : tfFile;
