@@ -32,6 +32,13 @@
       <default></default>
     </string>
     <string>
+      <name>aoGradient</name>
+      <longflag>aoGradient</longflag>
+      <label>AO gradient</label>
+      <description><![CDATA[Also write |∇AO| by the 4D linear regression of Neumann et al. (5x5x5, inverse-distance weights), scaled to [0,1]: the opacity modulation of thesis sec. 6.4.2 (use it as ObscuraRender --saliency).]]></description>
+      <default></default>
+    </string>
+    <string>
       <name>seriesUID</name>
       <longflag>seriesUID</longflag>
       <label>DICOM series UID</label>

@@ -1,9 +1,10 @@
 /** \file
  * \brief ObscuraVolumetricAO: volumetric ambient occlusion of a volume (thesis ch. 6) by the CDF reconstruction,
  * the Gaussian CDF, Penner's Chebyshev estimate or the exact count, and optionally the box variance or the
- * variance opacity factor of eq. 6.13. */
+ * variance opacity factor of eq. 6.13, and optionally the AO gradient for the opacity modulation of sec. 6.4.2. */
 #include "ObscuraVolumetricAODescription.h"
 #include "itkBoxMeanVarianceImageFilter.h"
+#include "itkObscuranceSaliencyImageFilter.h"
 #include "itkVolumetricAmbientOcclusionImageFilter.h"
 #include "obscuraModule.h"
 
@@ -14,13 +15,14 @@ main(int argc, char ** argv)
 {
   using AO = itk::VolumetricAmbientOcclusionImageFilter<obscura::VolumeType>;
   obscura::Module module("ObscuraVolumetricAO", kModuleDescription);
-  std::string input, output, variancePath, seriesUID, method = "cdf", erf = "approx", ties = "background";
+  std::string input, output, variancePath, gradientPath, seriesUID, method = "cdf", erf = "approx", ties = "background";
   unsigned int radius = 10;
   double radiusMm = 0.0, sigmaMax2 = 0.0;
   CLI::App & app = module.App();
   app.add_option("inputVolume", input, "Volume file or DICOM study directory")->required();
   app.add_option("outputVolume", output, "Ambient occlusion (.nrrd, .nii, .nii.gz, .mha)")->required();
   app.add_option("--variance", variancePath, "Also write the box variance (or the eq. 6.13 factor)");
+  app.add_option("--aoGradient", gradientPath, "Also write |grad AO| scaled to [0,1] (sec. 6.4.2)");
   app.add_option("--seriesUID", seriesUID, "DICOM series to read from a study");
   app.add_option("--method", method, "cdf|gaussian|chebyshev|exact")
     ->check(CLI::IsMember({ "cdf", "gaussian", "chebyshev", "exact" }));
@@ -37,6 +39,11 @@ main(int argc, char ** argv)
     {
       obscura::EnsureNotAnInput(variancePath, { input });
       m.RegisterOutput(variancePath);
+    }
+    if (!gradientPath.empty())
+    {
+      obscura::EnsureNotAnInput(gradientPath, { input });
+      m.RegisterOutput(gradientPath);
     }
     m.Progress().Start("Reading", input);
     const obscura::VolumeType::Pointer volume = obscura::ReadVolume(input, seriesUID);
@@ -74,6 +81,16 @@ main(int argc, char ** argv)
             static_cast<float>(obscura::VarianceOpacityFactor(variance->GetBufferPointer()[i], sigmaMax2));
       m.Progress().Start("Writing", variancePath);
       obscura::WriteImage(static_cast<const obscura::VolumeType *>(variance), variancePath);
+    }
+    if (!gradientPath.empty())
+    {
+      // Sec. 6.4.2: the AO gradient marks salient regions; the same 4D regression as the obscurance saliency.
+      m.Progress().Start("AO gradient", "4D linear regression, 5x5x5");
+      auto gradient = itk::ObscuranceSaliencyImageFilter<>::New();
+      gradient->SetInput(out);
+      gradient->Update();
+      m.Progress().Start("Writing", gradientPath);
+      obscura::WriteImage(gradient->GetOutput(), gradientPath);
     }
     m.Progress().End();
     m.Results().Set("radiusVoxels", ao->GetEffectiveRadius(volume));
