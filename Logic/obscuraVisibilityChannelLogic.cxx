@@ -4,7 +4,6 @@
 #include "obscuraVTKConversions.h"
 #include "obscuraViewpointSphere.h"
 #include "obscuraVolumeIO.h"
-#include "itkVisibilityChannelImageFilter.h"
 #include <vtkPolyData.h>
 #include <vtkXMLPolyDataWriter.h>
 #include <cmath>
@@ -103,19 +102,14 @@ NamedResults RunVisibilityChannel(const VisibilityChannelJob & job,
   for (int v : used)
     directions.push_back(sphere.Direction(v));
 
-  using Filter = itk::VisibilityChannelImageFilter<>;
-  auto filter = Filter::New();
-  filter->SetInput(volume);
-  filter->SetClassification(cls);
-  filter->SetViewpoints(directions);
-  filter->SetRaySpacing(job.raySpacing);
-  filter->SetSampleDistance(job.sampleDistance);
-  if (labels)
-    filter->SetMaskImage(labels, selection);
-  const bool measures = !job.viewpointTable.empty() || !job.viewpointSphere.empty();
-  filter->SetComputeAmbientOcclusion(!job.ambientOcclusion.empty() || !job.focusContext.empty());
-  filter->SetComputeViewpointEntropy(measures);
-  filter->SetComputeViewpointInformation(measures);
+  VisibilityChannelSettings settings;
+  settings.directions = directions;
+  settings.raySpacing = job.raySpacing;
+  settings.sampleDistance = job.sampleDistance;
+  settings.vomi = !job.vomi.empty();
+  settings.ambientOcclusion = !job.ambientOcclusion.empty() || !job.focusContext.empty();
+  settings.measures = !job.viewpointTable.empty() || !job.viewpointSphere.empty();
+  const bool measures = settings.measures;
   if (!job.colorAmbientOcclusion.empty())
   {
     std::vector<std::array<double, 3>> d, c;
@@ -126,23 +120,22 @@ NamedResults RunVisibilityChannel(const VisibilityChannelJob & job,
       gd.emplace_back(d[i][0], d[i][1], d[i][2]);
       gc.emplace_back(c[i][0], c[i][1], c[i][2]);
     }
-    filter->SetViewpointColors(InterpolateViewpointColors(directions, gd, gc));
-    filter->ComputeColorAmbientOcclusionOn();
+    settings.viewpointColors = InterpolateViewpointColors(directions, gd, gc);
   }
   stage("visibility channel", 0.1);
-  filter->Update();
+  const VisibilityChannelOutputs channel = ComputeVisibilityChannel(volume, cls, labels, selection, settings);
 
   stage("write outputs", 0.95);
   if (!job.vomi.empty())
-    WriteImage(filter->GetOutput(), job.vomi);
+    WriteImage(channel.vomi.GetPointer(), job.vomi);
   if (!job.ambientOcclusion.empty())
-    WriteImage(filter->GetAmbientOcclusionOutput(), job.ambientOcclusion);
+    WriteImage(channel.ambientOcclusion.GetPointer(), job.ambientOcclusion);
   if (!job.colorAmbientOcclusion.empty())
-    WriteImage(filter->GetColorAmbientOcclusionOutput(), job.colorAmbientOcclusion);
+    WriteImage(channel.colorAmbientOcclusion.GetPointer(), job.colorAmbientOcclusion);
   if (!job.focusContext.empty())
   {
     // Normalised VOMI = 1 - AO; the factor multiplies any transfer function's opacity (eq. 3.9).
-    const float * ao = filter->GetAmbientOcclusionOutput()->GetBufferPointer();
+    const float * ao = channel.ambientOcclusion->GetBufferPointer();
     std::vector<float> factor(volume->GetLargestPossibleRegion().GetNumberOfPixels());
     for (std::size_t z = 0; z < factor.size(); ++z)
       factor[z] = FocusContextFactor(1.0f - ao[z], job.tl, job.th, job.kl, job.kh);
@@ -151,10 +144,10 @@ NamedResults RunVisibilityChannel(const VisibilityChannelJob & job,
     WriteImage(image.GetPointer(), job.focusContext);
   }
 
-  NamedResults results{ { "mutualInformation", FormatNumber(filter->GetMutualInformation()) },
-                        { "maximumVOMI", FormatNumber(filter->GetMaximumVoxelInformation()) },
+  NamedResults results{ { "mutualInformation", FormatNumber(channel.mutualInformation) },
+                        { "maximumVOMI", FormatNumber(channel.maximumVOMI) },
                         { "viewpointsUsed", std::to_string(directions.size()) } };
-  const ViewpointMeasures & m = filter->GetViewpointMeasures();
+  const ViewpointMeasures & m = channel.measures;
   if (measures)
   {
     auto arg = [&](const std::vector<double> & values, bool largest) {

@@ -1,5 +1,6 @@
 #ifndef obscuraVisibilityChannelLogic_h
 #define obscuraVisibilityChannelLogic_h
+#include "obscuraIlluminationLogic.h"
 #include <array>
 #include <functional>
 #include <string>
@@ -23,8 +24,6 @@ struct VisibilityChannelJob
   std::string vomi, ambientOcclusion, colorAmbientOcclusion, focusContext, viewpointTable, viewpointSphere;
   double tl = 0.0, th = 1.0, kl = 1.0, kh = 1.0; ///< focus+context (eq. 3.9)
 };
-
-using NamedResults = std::vector<std::pair<std::string, std::string>>;
 
 /** \brief Runs the job and writes its outputs atomically (a failure removes what this run wrote). Returns the
  * scalar results: I(V;Z), the largest VOMI, seen voxels, and the best and worst viewpoint by VE (max), VMI (min)

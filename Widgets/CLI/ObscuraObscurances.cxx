@@ -2,34 +2,16 @@
  * \brief ObscuraObscurances: volumetric obscurances, colour bleeding, obscurance saliency and viewpoint saliency
  * of a volume or DICOM study (thesis chapter 5).
  *
- * A front end over itk::VolumetricObscuranceImageFilter, itk::ObscuranceSaliencyImageFilter and
- * obscura::ComputeViewpointSaliency: each optional output is computed only when its path is given. */
+ * A front end over obscura::ComputeObscurances (the logic a host calls): it reads, computes only the outputs whose
+ * paths are given, and writes. */
 #include "ObscuraObscurancesDescription.h"
-#include "itkMinimumMaximumImageCalculator.h"
-#include "itkObscuranceSaliencyImageFilter.h"
-#include "itkVolumetricObscuranceImageFilter.h"
 #include "obscuraError.h"
+#include "obscuraIlluminationLogic.h"
+#include "obscuraInputs.h"
 #include "obscuraModule.h"
-#include "obscuraTransferFunction.h"
-#include "obscuraViewpointSaliency.h"
 
-#include <filesystem>
 #include <fstream>
 #include <iomanip>
-#include <map>
-
-namespace
-{
-using ObscuranceFilter = itk::VolumetricObscuranceImageFilter<>;
-
-obscura::TransferFunction LoadTransferFunction(const std::string & name)
-{
-  const auto presets = obscura::TransferFunction::PresetNames();
-  if (!std::filesystem::exists(name) && std::find(presets.begin(), presets.end(), name) != presets.end())
-    return obscura::TransferFunction::Preset(name);
-  return obscura::TransferFunction::ReadVolumePropertyJson(name);
-}
-} // namespace
 
 int main(int argc, char ** argv)
 {
@@ -77,66 +59,30 @@ int main(int argc, char ** argv)
     const obscura::VolumeType::Pointer volume = obscura::ReadVolume(input, seriesUID);
     obscura::Classification classification;
     if (!tfName.empty())
-    {
-      const obscura::TransferFunction tf = LoadTransferFunction(tfName);
-      auto mm = itk::MinimumMaximumImageCalculator<obscura::VolumeType>::New();
-      mm->SetImage(volume);
-      mm->Compute();
-      const double lo = mm->GetMinimum(), hi = mm->GetMaximum() > lo ? mm->GetMaximum() : lo + 1.0;
-      classification = tf.BuildClassification(lo, hi);
-    }
+      classification = obscura::ClassifyVolume(obscura::LoadTransferFunction(tfName), volume, tfName, input);
 
-    m.Progress().Start("obscurances", std::to_string(directions) + " directions");
-    auto filter = ObscuranceFilter::New();
-    filter->SetInput(volume);
-    filter->SetNumberOfDirections(directions);
-    filter->SetMaximumDistance(dmax);
-    const std::map<std::string, itk::ObscuranceEnums::Rho> rhos{
-      { "sqrt", itk::ObscuranceEnums::Rho::SquareRoot },
-      { "linear", itk::ObscuranceEnums::Rho::Linear },
-      { "exponential", itk::ObscuranceEnums::Rho::Exponential },
-      { "all-or-nothing", itk::ObscuranceEnums::Rho::AllOrNothing }
-    };
-    filter->SetRho(rhos.at(rho));
-    filter->SetDensity(density == "opacity" ? itk::ObscuranceEnums::Density::Opacity
-                                            : itk::ObscuranceEnums::Density::Intensity);
-    filter->SetClassification(classification);
-    filter->SetColorBleeding(!colorPath.empty());
-    ObscuranceFilter::ColorType ambientColor;
-    for (int c = 0; c < 3; ++c)
-      ambientColor[c] = float(ambient[c]);
-    filter->SetAmbientColor(ambientColor);
-    obscura::ObserveProgress(filter, m.Progress());
-    filter->Update();
-    const obscura::VolumeType * obscurance = filter->GetOutput();
-    double minimum = 1.0, mean = 0.0;
-    const std::size_t voxels = obscurance->GetBufferedRegion().GetNumberOfPixels();
-    for (std::size_t i = 0; i < voxels; ++i)
-    {
-      minimum = std::min(minimum, double(obscurance->GetBufferPointer()[i]));
-      mean += obscurance->GetBufferPointer()[i];
-    }
-    m.Results().Set("obscuranceMinimum", minimum);
-    m.Results().Set("obscuranceMean", mean / double(voxels));
-    m.Results().Set("directions", directions);
-
-    obscura::VolumeType::Pointer saliency;
-    if (!saliencyPath.empty() || !tablePath.empty())
-    {
-      m.Progress().Start("saliency");
-      auto s = itk::ObscuranceSaliencyImageFilter<>::New();
-      s->SetInput(obscurance);
-      obscura::ObserveProgress(s, m.Progress());
-      s->Update();
-      saliency = s->GetOutput();
-      m.Results().Set("maximumObscuranceGradient", s->GetMaximumGradient());
-    }
+    obscura::ObscuranceSettings settings;
+    settings.directions = directions;
+    settings.dmax = dmax;
+    settings.rho = rho;
+    settings.density = density;
+    settings.colorBleeding = !colorPath.empty();
+    settings.ambientColor = { ambient[0], ambient[1], ambient[2] };
+    settings.saliency = !saliencyPath.empty() || !tablePath.empty();
+    settings.saliencyViewpoints = tablePath.empty() ? 0 : viewpoints;
+    std::string running;
+    const obscura::ObscuranceOutputs out =
+      obscura::ComputeObscurances(volume, classification, settings, [&](const std::string & stage, double f) {
+        if (stage != running)
+          m.Progress().Start(running = stage);
+        m.Progress().Update(f);
+      });
+    for (const auto & [name, value] : out.results)
+      m.Results().Set(name, value);
     if (!tablePath.empty())
     {
-      m.Progress().Start("viewpoint saliency", std::to_string(viewpoints) + " viewpoints");
       const obscura::ViewpointSphere sphere(viewpoints);
-      const obscura::ViewpointSaliency vs = obscura::ComputeViewpointSaliency(
-        volume, classification, saliency, sphere, nullptr, [&](int done, int total) { m.Progress().Update(double(done) / total); });
+      const obscura::ViewpointSaliency & vs = out.viewpointSaliency;
       obscura::WriteFileAtomically(tablePath, [&](const std::string & temporary) {
         std::ofstream csv(temporary);
         csv << "viewpoint,x,y,z,saliency,projectedArea,saliencyPerArea\n" << std::setprecision(17);
@@ -145,17 +91,13 @@ int main(int argc, char ** argv)
               << vs.saliency[v] << ',' << vs.projectedArea[v] << ',' << vs.saliencyPerArea[v] << '\n';
         return bool(csv.flush());
       });
-      m.Results().Set("mostSalientViewpoint", vs.mostSalient);
-      m.Results().Set("leastSalientViewpoint", vs.leastSalient);
-      m.Results().Set("mostSalientPerAreaViewpoint", vs.mostSalientPerArea);
     }
-
     m.Progress().Start("write");
-    obscura::WriteImage(obscurance, output);
+    obscura::WriteImage(out.obscurance.GetPointer(), output);
     if (!colorPath.empty())
-      obscura::WriteImage(filter->GetColorOutput(), colorPath);
+      obscura::WriteImage(out.colorBleeding.GetPointer(), colorPath);
     if (!saliencyPath.empty())
-      obscura::WriteImage(saliency.GetPointer(), saliencyPath);
+      obscura::WriteImage(out.saliency.GetPointer(), saliencyPath);
     m.Progress().End();
   });
 }

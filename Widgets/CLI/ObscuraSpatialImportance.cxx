@@ -1,7 +1,7 @@
 /** \file
  * \brief ObscuraSpatialImportance: the spatial importance map Delta D = G*V - V (thesis eq. 7.1) of a volume. */
 #include "ObscuraSpatialImportanceDescription.h"
-#include "itkSpatialImportanceImageFilter.h"
+#include "obscuraIlluminationLogic.h"
 #include "obscuraModule.h"
 
 #include <algorithm>
@@ -26,19 +26,11 @@ main(int argc, char ** argv)
     m.Progress().Start("Reading", input);
     const obscura::VolumeType::Pointer volume = obscura::ReadVolume(input, seriesUID);
     m.Progress().Start("Spatial importance", "G*V - V");
-    auto filter = itk::SpatialImportanceImageFilter<obscura::VolumeType>::New();
-    filter->SetInput(volume);
-    filter->SetRadius(radius);
-    filter->SetRadiusInMillimetres(radiusMm);
-    filter->Update();
-    const obscura::VolumeType * delta = filter->GetOutput();
-    const std::size_t n = delta->GetBufferedRegion().GetNumberOfPixels();
-    const auto [lo, hi] = std::minmax_element(delta->GetBufferPointer(), delta->GetBufferPointer() + n);
+    const obscura::SpatialImportanceOutputs out = obscura::ComputeSpatialImportance(volume, radius, radiusMm);
     m.Progress().Start("Writing", output);
-    obscura::WriteImage(delta, output);
+    obscura::WriteImage(out.delta.GetPointer(), output);
     m.Progress().End();
-    m.Results().Set("radiusVoxels", filter->GetEffectiveRadius(volume));
-    m.Results().Set("minimum", *lo);
-    m.Results().Set("maximum", *hi);
+    for (const auto & [name, value] : out.results)
+      m.Results().Set(name, value);
   });
 }

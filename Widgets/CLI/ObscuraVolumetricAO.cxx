@@ -3,9 +3,7 @@
  * the Gaussian CDF, Penner's Chebyshev estimate or the exact count, and optionally the box variance or the
  * variance opacity factor of eq. 6.13, and optionally the AO gradient for the opacity modulation of sec. 6.4.2. */
 #include "ObscuraVolumetricAODescription.h"
-#include "itkBoxMeanVarianceImageFilter.h"
-#include "itkObscuranceSaliencyImageFilter.h"
-#include "itkVolumetricAmbientOcclusionImageFilter.h"
+#include "obscuraIlluminationLogic.h"
 #include "obscuraModule.h"
 
 #include <map>
@@ -13,7 +11,6 @@
 int
 main(int argc, char ** argv)
 {
-  using AO = itk::VolumetricAmbientOcclusionImageFilter<obscura::VolumeType>;
   obscura::Module module("ObscuraVolumetricAO", kModuleDescription);
   std::string input, output, variancePath, gradientPath, seriesUID, method = "cdf", erf = "approx", ties = "background";
   unsigned int radius = 10;
@@ -47,57 +44,26 @@ main(int argc, char ** argv)
     }
     m.Progress().Start("Reading", input);
     const obscura::VolumeType::Pointer volume = obscura::ReadVolume(input, seriesUID);
-    const std::map<std::string, AO::Method> methods = { { "cdf", AO::Method::CDFReconstruction },
-                                                        { "gaussian", AO::Method::GaussianCDF },
-                                                        { "chebyshev", AO::Method::Chebyshev },
-                                                        { "exact", AO::Method::Exact } };
-    m.Progress().Start("Ambient occlusion", method);
-    auto ao = AO::New();
-    ao->SetInput(volume);
-    ao->SetRadius(radius);
-    ao->SetRadiusInMillimetres(radiusMm);
-    ao->SetMethod(methods.at(method));
-    ao->SetApproximateErf(erf == "approx");
-    ao->SetTieCorrection(ties == "background");
-    ao->Update();
-    const obscura::VolumeType * out = ao->GetOutput();
-    const std::size_t n = out->GetBufferedRegion().GetNumberOfPixels();
-    double sum = 0.0;
-    for (std::size_t i = 0; i < n; ++i)
-      sum += out->GetBufferPointer()[i];
+    obscura::VolumetricAOSettings settings;
+    settings.method = method;
+    settings.radius = radius;
+    settings.radiusMm = radiusMm;
+    settings.approximateErf = erf == "approx";
+    settings.tieCorrection = ties == "background";
+    settings.variance = !variancePath.empty();
+    settings.sigmaMax2 = sigmaMax2;
+    settings.aoGradient = !gradientPath.empty();
+    const obscura::VolumetricAOOutputs out = obscura::ComputeVolumetricAO(volume, settings, [&](const std::string & stage, double) {
+      m.Progress().Start(stage == "variance" && sigmaMax2 > 0 ? "opacity factor (eq. 6.13)" : stage, stage == "ambient occlusion" ? method : "");
+    });
     m.Progress().Start("Writing", output);
-    obscura::WriteImage(out, output);
-    if (!variancePath.empty())
-    {
-      m.Progress().Start("Variance", sigmaMax2 > 0 ? "opacity factor (eq. 6.13)" : "box variance");
-      auto moments = itk::BoxMeanVarianceImageFilter<obscura::VolumeType>::New();
-      moments->SetInput(volume);
-      moments->SetRadius(ao->GetEffectiveRadius(volume));
-      moments->Update();
-      obscura::VolumeType * variance = moments->GetVarianceOutput();
-      if (sigmaMax2 > 0)
-        for (std::size_t i = 0; i < n; ++i)
-          variance->GetBufferPointer()[i] =
-            static_cast<float>(obscura::VarianceOpacityFactor(variance->GetBufferPointer()[i], sigmaMax2));
-      m.Progress().Start("Writing", variancePath);
-      obscura::WriteImage(static_cast<const obscura::VolumeType *>(variance), variancePath);
-    }
-    if (!gradientPath.empty())
-    {
-      // Sec. 6.4.2: the AO gradient marks salient regions; the same 4D regression as the obscurance saliency.
-      m.Progress().Start("AO gradient", "4D linear regression, 5x5x5");
-      auto gradient = itk::ObscuranceSaliencyImageFilter<>::New();
-      gradient->SetInput(out);
-      gradient->Update();
-      m.Progress().Start("Writing", gradientPath);
-      obscura::WriteImage(gradient->GetOutput(), gradientPath);
-    }
+    obscura::WriteImage(out.ambientOcclusion.GetPointer(), output);
+    if (out.variance)
+      obscura::WriteImage(out.variance.GetPointer(), variancePath);
+    if (out.aoGradient)
+      obscura::WriteImage(out.aoGradient.GetPointer(), gradientPath);
     m.Progress().End();
-    m.Results().Set("radiusVoxels", ao->GetEffectiveRadius(volume));
-    m.Results().Set("meanOcclusion", n ? sum / static_cast<double>(n) : 0.0);
-    if (std::isnan(ao->GetTieValueUsed()))
-      m.Results().Set("tieValue", std::string("none"));
-    else
-      m.Results().Set("tieValue", ao->GetTieValueUsed());
+    for (const auto & [name, value] : out.results)
+      m.Results().Set(name, value);
   });
 }
