@@ -53,7 +53,11 @@ void CopyGeometryFromVTK(vtkImageData * image, TImage * out, const std::string &
 }
 } // namespace
 
-vtkSmartPointer<vtkImageData> ToVTKImage(const VolumeType * volume)
+namespace
+{
+/** An ITK image of float pixels with `components` floats each -> vtkImageData with its geometry. */
+template <typename TImage>
+vtkSmartPointer<vtkImageData> ToVTKImageOf(const TImage * volume, int components, const float * values)
 {
   auto image = vtkSmartPointer<vtkImageData>::New();
   const auto size = volume->GetLargestPossibleRegion().GetSize();
@@ -67,10 +71,22 @@ vtkSmartPointer<vtkImageData> ToVTKImage(const VolumeType * volume)
   image->SetDirectionMatrix(m);
   vtkNew<vtkFloatArray> scalars;
   scalars->SetName("ImageScalars");
-  scalars->SetNumberOfValues(vtkIdType(volume->GetLargestPossibleRegion().GetNumberOfPixels()));
-  std::copy_n(volume->GetBufferPointer(), scalars->GetNumberOfValues(), scalars->GetPointer(0));
+  scalars->SetNumberOfComponents(components);
+  scalars->SetNumberOfTuples(vtkIdType(volume->GetLargestPossibleRegion().GetNumberOfPixels()));
+  std::copy_n(values, scalars->GetNumberOfValues(), scalars->GetPointer(0));
   image->GetPointData()->SetScalars(scalars);
   return image;
+}
+} // namespace
+
+vtkSmartPointer<vtkImageData> ToVTKImage(const VolumeType * volume)
+{
+  return ToVTKImageOf(volume, 1, volume->GetBufferPointer());
+}
+
+vtkSmartPointer<vtkImageData> ToVTKImage(const RGBVolumeType * volume)
+{
+  return ToVTKImageOf(volume, 3, &volume->GetBufferPointer()[0][0]);
 }
 
 VolumeType::Pointer FromVTKImage(vtkImageData * image, const std::string & what)

@@ -17,6 +17,8 @@ namespace obscura
 /** \brief ITK volume -> vtkImageData with the same origin, spacing and direction matrix (VTK 9 keeps it), voxel
  * values copied as float. What a host receives. */
 vtkSmartPointer<vtkImageData> ToVTKImage(const VolumeType * volume);
+/** \brief An RGB volume (colour bleeding, colour AO) as three float components per voxel. */
+vtkSmartPointer<vtkImageData> ToVTKImage(const RGBVolumeType * volume);
 /** \brief vtkImageData (one scalar component, any numeric type) -> ITK float volume with the same geometry.
  * Throws obscura::Error for an empty, 2D or multi-component image. */
 VolumeType::Pointer FromVTKImage(vtkImageData * image, const std::string & what = "vtkImageData");

@@ -1,0 +1,237 @@
+#include "vtkObscuraLogic.h"
+#include "obscuraError.h"
+#include "obscuraInputs.h"
+#include "obscuraRayGeometry.h"
+#include "obscuraVTKConversions.h"
+#include "obscuraViewpointSphere.h"
+#include "obscuraVolumeRenderer.h"
+#include <vtkCamera.h>
+#include <vtkDoubleArray.h>
+#include <vtkImageData.h>
+#include <vtkObjectFactory.h>
+#include <vtkPolyData.h>
+#include <vtkTable.h>
+#include <vtkVolumeProperty.h>
+#include <map>
+
+vtkStandardNewMacro(vtkObscuraLogic);
+
+vtkObscuraLogic::vtkObscuraLogic()
+  : TransferFunction(obscura::TransferFunction::Preset("MR-Brain"))
+{
+}
+
+void vtkObscuraLogic::PrintSelf(ostream & os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Volume: " << (this->Volume ? "set" : "(none)") << "\n";
+  os << indent << "LabelMap: " << (this->Labels ? "set" : "(none)") << ", " << this->Selection.size() << " labels selected\n";
+  os << indent << "TransferFunction: " << this->TransferFunctionName << "\n";
+  os << indent << "Viewpoints: " << this->Viewpoints << "\n";
+  os << indent << "RaySpacing: " << this->RaySpacing << "\n";
+  os << indent << "SampleDistance: " << this->SampleDistance << "\n";
+}
+
+void vtkObscuraLogic::SetVolume(vtkImageData * volume)
+{
+  this->Volume = obscura::FromVTKImage(volume, "volume");
+  this->Labels = nullptr;
+  this->ClassesValid = false;
+  this->Modified();
+}
+
+void vtkObscuraLogic::SetLabelMap(vtkImageData * labels, const std::vector<unsigned short> & selected)
+{
+  this->RequireVolume("a label map");
+  if (!labels)
+  {
+    this->Labels = nullptr;
+    this->Selection.clear();
+    this->Modified();
+    return;
+  }
+  auto map = obscura::LabelMapFromVTKImage(labels, "label map");
+  if (map->GetLargestPossibleRegion() != this->Volume->GetLargestPossibleRegion())
+    throw obscura::Error("label map", "is not on the volume's voxel grid");
+  this->Selection = selected;
+  if (this->Selection.empty())
+  {
+    std::vector<bool> seen(65536, false);
+    const unsigned short * p = map->GetBufferPointer();
+    for (std::size_t i = 0, n = map->GetLargestPossibleRegion().GetNumberOfPixels(); i < n; ++i)
+      seen[p[i]] = true;
+    for (int l = 1; l < 65536; ++l)
+      if (seen[l])
+        this->Selection.push_back(static_cast<unsigned short>(l));
+  }
+  this->Labels = map;
+  this->Modified();
+}
+
+void vtkObscuraLogic::SetVolumeProperty(vtkVolumeProperty * property)
+{
+  this->TransferFunction = obscura::TransferFunction::FromVolumeProperty(property);
+  this->TransferFunctionName = "vtkVolumeProperty";
+  this->ClassesValid = false;
+  this->Modified();
+}
+
+void vtkObscuraLogic::SetTransferFunctionPreset(const std::string & name)
+{
+  if (!obscura::IsPresetName(name))
+    throw obscura::Error(name, "is not a transfer-function preset");
+  this->TransferFunction = obscura::TransferFunction::Preset(name);
+  this->TransferFunctionName = name;
+  this->ClassesValid = false;
+  this->Modified();
+}
+
+vtkSmartPointer<vtkVolumeProperty> vtkObscuraLogic::GetVolumeProperty() const
+{
+  return this->TransferFunction.ToVolumeProperty();
+}
+
+void vtkObscuraLogic::RequireVolume(const char * what) const
+{
+  if (!this->Volume)
+    throw obscura::Error("vtkObscuraLogic", std::string("set a volume before ") + what);
+}
+
+const obscura::Classification & vtkObscuraLogic::Classification()
+{
+  this->RequireVolume("classifying");
+  if (!this->ClassesValid)
+  {
+    this->Classes = obscura::ClassifyVolume(this->TransferFunction, this->Volume, this->TransferFunctionName, "volume");
+    this->ClassesValid = true;
+  }
+  return this->Classes;
+}
+
+namespace
+{
+obscura::VisibilityChannelSettings ChannelSettings(int viewpoints, double raySpacing, double sampleDistance)
+{
+  if (!obscura::ViewpointSphere::IsValidCount(viewpoints))
+    throw obscura::Error("viewpoints", std::to_string(viewpoints) + " is not one of 12, 42, 162, 642, 2562");
+  const obscura::ViewpointSphere sphere(viewpoints);
+  obscura::VisibilityChannelSettings s;
+  for (int v = 0; v < sphere.Size(); ++v)
+    s.directions.push_back(sphere.Direction(v));
+  s.raySpacing = raySpacing;
+  s.sampleDistance = sampleDistance;
+  return s;
+}
+const char * const kMeasureColumns[] = { "visibility", "p_v", "VE", "VMI", "INF" };
+} // namespace
+
+vtkSmartPointer<vtkImageData> vtkObscuraLogic::ComputeAmbientOcclusion()
+{
+  obscura::VisibilityChannelSettings s = ChannelSettings(this->Viewpoints, this->RaySpacing, this->SampleDistance);
+  s.ambientOcclusion = true;
+  const auto out = obscura::ComputeVisibilityChannel(this->Volume, this->Classification(), this->Labels, this->Selection, s);
+  return obscura::ToVTKImage(out.ambientOcclusion);
+}
+
+vtkSmartPointer<vtkTable> vtkObscuraLogic::ComputeViewpointMeasures()
+{
+  obscura::VisibilityChannelSettings s = ChannelSettings(this->Viewpoints, this->RaySpacing, this->SampleDistance);
+  s.measures = true;
+  const auto out = obscura::ComputeVisibilityChannel(this->Volume, this->Classification(), this->Labels, this->Selection, s);
+  const obscura::ViewpointMeasures & m = out.measures;
+  const std::vector<double> * columns[] = { &m.visibility, &m.probability, &m.entropy, &m.mutualInformation, &m.informativeness };
+  auto table = vtkSmartPointer<vtkTable>::New();
+  auto add = [&](const char * name, const std::vector<double> & values) {
+    vtkNew<vtkDoubleArray> a;
+    a->SetName(name);
+    for (double v : values)
+      a->InsertNextValue(v);
+    table->AddColumn(a);
+  };
+  std::vector<double> index, x, y, z;
+  for (std::size_t v = 0; v < s.directions.size(); ++v)
+  {
+    index.push_back(double(v));
+    x.push_back(s.directions[v].x);
+    y.push_back(s.directions[v].y);
+    z.push_back(s.directions[v].z);
+  }
+  add("index", index);
+  add("x", x);
+  add("y", y);
+  add("z", z);
+  for (int c = 0; c < 5; ++c)
+    add(kMeasureColumns[c], *columns[c]);
+  return table;
+}
+
+vtkIdType vtkObscuraLogic::BestViewRow(vtkTable * measures, const std::string & measure)
+{
+  const std::map<std::string, bool> largestIsBest{ { "VE", true }, { "INF", true }, { "VMI", false } };
+  if (!largestIsBest.count(measure))
+    throw obscura::Error("best view", "'" + measure + "' is not VE, VMI or INF");
+  vtkDataArray * column = measures ? vtkDataArray::SafeDownCast(measures->GetColumnByName(measure.c_str())) : nullptr;
+  if (!column || column->GetNumberOfTuples() == 0)
+    throw obscura::Error("best view", "the table has no " + measure + " column");
+  const bool largest = largestIsBest.at(measure);
+  vtkIdType best = 0;
+  for (vtkIdType r = 1; r < column->GetNumberOfTuples(); ++r) // lowest index on ties, as the modules report
+    if (largest ? column->GetTuple1(r) > column->GetTuple1(best) : column->GetTuple1(r) < column->GetTuple1(best))
+      best = r;
+  return best;
+}
+
+void vtkObscuraLogic::GetBestViewCamera(vtkTable * measures, const std::string & measure, vtkCamera * camera) const
+{
+  this->RequireVolume("choosing a view");
+  const vtkIdType row = BestViewRow(measures, measure);
+  const glm::dvec3 direction(measures->GetValueByName(row, "x").ToDouble(), measures->GetValueByName(row, "y").ToDouble(),
+                             measures->GetValueByName(row, "z").ToDouble());
+  const obscura::VolumeGeometry g = obscura::VolumeGeometry::FromImage(this->Volume.GetPointer());
+  obscura::ToVTKCamera(obscura::Camera::LookingAt(g, direction, true), camera);
+}
+
+vtkSmartPointer<vtkPolyData> vtkObscuraLogic::GetViewpointSphere(vtkTable * measures) const
+{
+  this->RequireVolume("placing the sphere");
+  const obscura::ViewpointSphere sphere(this->Viewpoints);
+  std::map<std::string, std::vector<double>> arrays;
+  if (measures)
+  {
+    if (measures->GetNumberOfRows() != sphere.Size())
+      throw obscura::Error("viewpoint sphere", "the table's rows do not match the sphere of " + std::to_string(sphere.Size()));
+    for (const char * name : kMeasureColumns)
+      if (vtkDataArray * a = vtkDataArray::SafeDownCast(measures->GetColumnByName(name)))
+        for (vtkIdType r = 0; r < a->GetNumberOfTuples(); ++r)
+          arrays[name].push_back(a->GetTuple1(r));
+  }
+  const obscura::VolumeGeometry g = obscura::VolumeGeometry::FromImage(this->Volume.GetPointer());
+  return obscura::ViewpointSphereToPolyData(sphere, arrays, g.radius, g.centre);
+}
+
+vtkObscuraLogic::ObscuranceImages vtkObscuraLogic::ComputeObscurances(const obscura::ObscuranceSettings & settings)
+{
+  this->RequireVolume("obscurances");
+  const bool needsClasses = settings.density == "opacity" || settings.colorBleeding || settings.saliencyViewpoints > 0;
+  const obscura::Classification none;
+  const auto out = obscura::ComputeObscurances(this->Volume, needsClasses ? this->Classification() : none, settings);
+  ObscuranceImages images;
+  images.obscurance = obscura::ToVTKImage(out.obscurance);
+  if (out.saliency)
+    images.saliency = obscura::ToVTKImage(out.saliency);
+  if (out.colorBleeding)
+    images.colorBleeding = obscura::ToVTKImage(out.colorBleeding);
+  return images;
+}
+
+vtkSmartPointer<vtkImageData> vtkObscuraLogic::ComputeVolumetricAmbientOcclusion(const obscura::VolumetricAOSettings & settings)
+{
+  this->RequireVolume("volumetric ambient occlusion");
+  return obscura::ToVTKImage(obscura::ComputeVolumetricAO(this->Volume, settings).ambientOcclusion);
+}
+
+vtkSmartPointer<vtkImageData> vtkObscuraLogic::ComputeSpatialImportance(unsigned int radius, double radiusMm)
+{
+  this->RequireVolume("spatial importance");
+  return obscura::ToVTKImage(obscura::ComputeSpatialImportance(this->Volume, radius, radiusMm).delta);
+}
