@@ -254,7 +254,7 @@ std::string SceneReport::ToJson() const
   return j.dump(2);
 }
 
-SceneReport RunScene(const Scene & s, const SceneProgress & progress)
+SceneReport RunScene(const Scene & s, const SceneProgress & progress, const VolumeCache * cache)
 {
   s.Validate("scene " + s.name);
   OutputGuard guard;
@@ -304,7 +304,17 @@ SceneReport RunScene(const Scene & s, const SceneProgress & progress)
   std::vector<unsigned short> selection;
   VolumeType::Pointer ambient, gradientMagnitude;
   GradientImageType::Pointer gradient;
-  run("read volume", [&] { volume = ReadVolume(s.volume, s.series); });
+  auto cached = [&](const std::string & path) -> VolumeType::Pointer {
+    if (cache)
+      if (auto it = cache->find(path); it != cache->end())
+        return it->second;
+    return nullptr;
+  };
+  run("read volume", [&] {
+    volume = cached(s.volume);
+    if (!volume)
+      volume = ReadVolume(s.volume, s.series);
+  });
   const VolumeGeometry geometry = VolumeGeometry::FromImage(volume.GetPointer());
   const ViewpointSphere sphere(ViewpointSphere::IsValidCount(s.viewpoints) ? s.viewpoints : 42);
   const glm::dvec3 viewDirection = s.direction ? *s.direction : sphere.Direction(s.viewpoint);
@@ -312,7 +322,9 @@ SceneReport RunScene(const Scene & s, const SceneProgress & progress)
   run("classify", [&] { classification = ClassifyVolume(tf, volume, s.transferFunction, s.volume); });
   run("read mask", [&] { labels = LoadMask(s.mask, s.segments, volume, selection); });
   auto readOnGrid = [&](const std::string & path) {
-    VolumeType::Pointer v = ReadVolume(path);
+    VolumeType::Pointer v = cached(path);
+    if (!v)
+      v = ReadVolume(path);
     if (v->GetLargestPossibleRegion() != volume->GetLargestPossibleRegion())
       throw Error(path, "is not on the volume's voxel grid");
     return v;

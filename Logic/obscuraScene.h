@@ -1,7 +1,9 @@
 #ifndef obscuraScene_h
 #define obscuraScene_h
 #include <glm/vec3.hpp>
+#include "itkImage.h"
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -119,8 +121,11 @@ struct SceneReport
 /** Progress callback: stage name and fraction in [0, 1] of the whole run. */
 using SceneProgress = std::function<void(const std::string & stage, double fraction)>;
 
+/** Volumes a caller already holds, by the path a scene names them with (read once, rendered many times). */
+using VolumeCache = std::map<std::string, itk::SmartPointer<itk::Image<float, 3>>>;
+
 /** \brief Runs a scene: executes the plan, writes the requested outputs (each atomically; a failure removes
- * what this run wrote) and returns the report. */
-SceneReport RunScene(const Scene & scene, const SceneProgress & progress = {});
+ * what this run wrote) and returns the report. Volumes found in `cache` are taken from it instead of read. */
+SceneReport RunScene(const Scene & scene, const SceneProgress & progress = {}, const VolumeCache * cache = nullptr);
 } // namespace obscura
 #endif

@@ -1,0 +1,436 @@
+#include "obscuraSession.h"
+#include "obscuraError.h"
+#include "obscuraIlluminationLogic.h"
+#include "obscuraInputs.h"
+#include "obscuraSliceImage.h"
+#include "obscuraVTKConversions.h"
+#include "obscuraViewpointSphere.h"
+#include "obscuraVolumeIO.h"
+#include <nlohmann/json.hpp>
+#include <vtkPolyData.h>
+#include <vtkXMLPolyDataWriter.h>
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <set>
+
+namespace obscura
+{
+using json = nlohmann::json;
+
+namespace
+{
+const std::set<std::string> kOutputs{ "vomiAO", "viewpointMeasures", "obscurance", "colorBleeding", "saliency",
+                                      "volumetricAO", "aoGradient", "spatialImportance" };
+const std::set<std::string> kEffects{ "shaded", "maskFocus", "vomiAO", "obscurance", "saliency", "volumetricAO", "aoGradient",
+                                      "importanceColor", "importanceOpacity", "stipple", "stippleOpacity" };
+
+/** What the session's outputs and renders need computed. */
+struct Needs
+{
+  bool ao = false, measures = false, obscurance = false, colorBleeding = false, saliency = false, volumetricAO = false,
+       aoGradient = false, importance = false, mask = false;
+  explicit Needs(const Session & s)
+  {
+    auto wants = [&](const char * o) { return std::find(s.outputs.begin(), s.outputs.end(), o) != s.outputs.end(); };
+    auto renders = [&](std::initializer_list<const char *> effects) {
+      for (const Session::Render & r : s.renders)
+        for (const char * e : effects)
+          if (r.effect == e)
+            return true;
+      return false;
+    };
+    ao = wants("vomiAO") || renders({ "vomiAO" });
+    measures = wants("viewpointMeasures");
+    saliency = wants("saliency") || renders({ "saliency" });
+    colorBleeding = wants("colorBleeding");
+    obscurance = wants("obscurance") || renders({ "obscurance" }) || saliency || colorBleeding;
+    aoGradient = wants("aoGradient") || renders({ "aoGradient" });
+    volumetricAO = wants("volumetricAO") || renders({ "volumetricAO" }) || aoGradient;
+    importance = wants("spatialImportance") || renders({ "importanceColor", "importanceOpacity", "stipple", "stippleOpacity" });
+    mask = renders({ "maskFocus" });
+  }
+};
+
+std::string Resolve(const std::string & base, const std::string & p)
+{
+  return p.empty() || p[0] == '/' ? p : base + "/" + p;
+}
+} // namespace
+
+void Session::Validate(const std::string & origin) const
+{
+  if (volume.empty())
+    throw Error(origin, "no input volume given");
+  if (!ViewpointSphere::IsValidCount(viewpoints) || !ViewpointSphere::IsValidCount(obscurance.directions))
+    throw Error(origin, "viewpoints and obscurance directions must be 12, 42, 162, 642 or 2562");
+  for (const std::string & o : outputs)
+    if (!kOutputs.count(o))
+      throw Error(origin, "unknown output '" + o + "'");
+  std::set<std::string> names;
+  for (const Render & r : renders)
+  {
+    if (!kEffects.count(r.effect))
+      throw Error(origin, "render '" + r.name + "': unknown effect '" + r.effect + "'");
+    if (r.name.empty() || r.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_") != std::string::npos)
+      throw Error(origin, "render names must be letters, digits, '-' or '_', not '" + r.name + "'");
+    if (!names.insert(r.name).second)
+      throw Error(origin, "two renders are named '" + r.name + "'");
+    if (r.effect == "maskFocus" && mask.empty())
+      throw Error(origin, "render '" + r.name + "': maskFocus needs a mask");
+  }
+  if (!(contextOpacity >= 0.0 && contextOpacity <= 1.0))
+    throw Error(origin, "contextOpacity must be in [0, 1]");
+  if (!(obscurance.dmax > 0.0))
+    throw Error(origin, "obscurance dmax must be positive");
+}
+
+Session ReadSession(const std::string & path)
+{
+  std::ifstream in(path);
+  if (!in)
+    throw Error(path, "cannot open the session file");
+  json j;
+  try
+  {
+    in >> j;
+  }
+  catch (const json::exception & e)
+  {
+    throw Error(path, std::string("is not valid JSON (") + e.what() + ")");
+  }
+  const std::string base = std::filesystem::path(path).parent_path().string();
+  Session s;
+  try
+  {
+    s.name = j.value("name", s.name);
+    s.volume = Resolve(base.empty() ? "." : base, j.at("volume").get<std::string>());
+    s.series = j.value("series", "");
+    if (j.contains("mask"))
+    {
+      s.mask = Resolve(base.empty() ? "." : base, j["mask"].at("path").get<std::string>());
+      s.segments = j["mask"].value("segments", "");
+      s.contextOpacity = j["mask"].value("contextOpacity", s.contextOpacity);
+    }
+    s.transferFunction = j.value("transferFunction", s.transferFunction);
+    if (!IsPresetName(s.transferFunction))
+      s.transferFunction = Resolve(base.empty() ? "." : base, s.transferFunction);
+    s.viewpoints = j.value("viewpoints", s.viewpoints);
+    s.raySpacing = j.value("raySpacing", s.raySpacing);
+    if (j.contains("render"))
+    {
+      const json & r = j["render"];
+      if (r.contains("size"))
+      {
+        const auto sz = r["size"].get<std::vector<int>>();
+        if (sz.size() != 2)
+          throw Error(path, "render.size needs 2 numbers");
+        s.width = sz[0];
+        s.height = sz[1];
+      }
+      if (r.contains("background"))
+      {
+        const auto b = r["background"].get<std::vector<double>>();
+        if (b.size() != 3)
+          throw Error(path, "render.background needs 3 numbers");
+        s.background = glm::dvec3(b[0], b[1], b[2]);
+      }
+      if (r.contains("direction"))
+      {
+        const auto d = r["direction"].get<std::vector<double>>();
+        if (d.size() != 3)
+          throw Error(path, "render.direction needs 3 numbers");
+        s.direction = glm::dvec3(d[0], d[1], d[2]);
+      }
+    }
+    if (j.contains("obscurance"))
+    {
+      s.obscurance.directions = j["obscurance"].value("directions", s.obscurance.directions);
+      s.obscurance.dmax = j["obscurance"].value("dmax", s.obscurance.dmax);
+      s.obscurance.rho = j["obscurance"].value("rho", s.obscurance.rho);
+    }
+    if (j.contains("volumetricAO"))
+    {
+      s.volumetricAO.method = j["volumetricAO"].value("method", s.volumetricAO.method);
+      s.volumetricAO.radius = j["volumetricAO"].value("radius", s.volumetricAO.radius);
+    }
+    if (j.contains("spatialImportance"))
+    {
+      s.spatialImportance.radius = j["spatialImportance"].value("radius", s.spatialImportance.radius);
+      s.spatialImportance.lambda = j["spatialImportance"].value("lambda", s.spatialImportance.lambda);
+    }
+    s.outputs = j.value("outputs", std::vector<std::string>{});
+    for (const json & r : j.value("renders", json::array()))
+      s.renders.push_back({ r.at("name").get<std::string>(), r.at("effect").get<std::string>() });
+  }
+  catch (const json::exception & e)
+  {
+    throw Error(path, std::string("bad session entry (") + e.what() + ")");
+  }
+  s.Validate(path);
+  return s;
+}
+
+SessionReport RunSession(const Session & s, const std::string & dir, const SceneProgress & progress)
+{
+  s.Validate("session " + s.name);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec)
+    throw Error(dir, "cannot create the output directory (" + ec.message() + ")");
+  const Needs needs(s);
+  OutputGuard guard;
+  std::vector<std::string> inputs{ s.volume };
+  if (!s.mask.empty())
+    inputs.push_back(s.mask);
+  SessionReport report;
+  auto output = [&](const std::string & file) {
+    const std::string path = dir + "/" + file;
+    EnsureNotAnInput(path, inputs);
+    guard.Add(path);
+    report.run.writtenFiles.push_back(path);
+    return path;
+  };
+
+  struct Planned
+  {
+    std::string name;
+    bool run;
+    std::string reason;
+  };
+  const auto why = [](bool run, const char * yes, const char * no) { return Planned{ "", run, run ? yes : no }; };
+  std::vector<Planned> plan;
+  auto plan_ = [&](const char * name, Planned p) {
+    p.name = name;
+    plan.push_back(p);
+  };
+  plan_("read volume", why(true, "everything needs it", ""));
+  plan_("visibility channel", why(needs.ao || needs.measures, "VOMI ambient occlusion or the best view is asked for",
+                                  "no VOMI output, effect or best view asked for"));
+  plan_("obscurances", why(needs.obscurance, "an obscurance output or effect", "no obscurance output or effect"));
+  plan_("volumetric AO", why(needs.volumetricAO, "a volumetric AO output or effect", "no volumetric AO output or effect"));
+  plan_("spatial importance", why(needs.importance, "a spatial-importance output or effect", "no spatial-importance output or effect"));
+  for (const Session::Render & r : s.renders)
+    plan_(("render " + r.name).c_str(), why(true, "requested render", ""));
+  std::size_t done = 0;
+  auto run = [&](const std::string & name, const std::function<void()> & body) {
+    const Planned & p = *std::find_if(plan.begin(), plan.end(), [&](const Planned & q) { return q.name == name; });
+    SceneReport::Stage st{ p.name, p.run, p.reason, 0.0 };
+    if (p.run)
+    {
+      if (progress)
+        progress(name, double(done) / plan.size());
+      const auto t0 = std::chrono::steady_clock::now();
+      body();
+      st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+    ++done;
+    report.run.stages.push_back(st);
+  };
+  auto result = [&](const std::string & k, const std::string & v) { report.run.results.emplace_back(k, v); };
+
+  VolumeCache cache; // every volume the renders read, by the path it is written to
+  VolumeType::Pointer volume;
+  Classification classification;
+  const ColorMap viridis = ColorMap::Load("viridis");
+  auto writeVolume = [&](const VolumeType * v, const std::string & file, const std::string & title, const std::string & caption) {
+    const std::string path = output(file);
+    WriteImage(v, path);
+    cache[path] = const_cast<VolumeType *>(v);
+    const std::string slices = output("slices-" + std::filesystem::path(file).stem().string() + ".png");
+    const ValueRange range = WriteMidSlices(v, viridis, slices);
+    report.figures.push_back({ title, slices, "slices", caption, range.minimum, range.maximum, viridis.CssGradient() });
+    return path;
+  };
+  std::map<std::string, std::string> written; // output name -> path
+
+  run("read volume", [&] {
+    volume = ReadVolume(s.volume, s.series);
+    cache[s.volume] = volume;
+    classification = ClassifyVolume(LoadTransferFunction(s.transferFunction), volume, s.transferFunction, s.volume);
+    const auto size = volume->GetLargestPossibleRegion().GetSize();
+    result("dimensions", std::to_string(size[0]) + "x" + std::to_string(size[1]) + "x" + std::to_string(size[2]));
+  });
+  const VolumeGeometry geometry = VolumeGeometry::FromImage(volume.GetPointer());
+  glm::dvec3 viewDirection = s.direction ? *s.direction : glm::dvec3(0.55, -0.45, 0.7);
+
+  run("visibility channel", [&] {
+    const ViewpointSphere sphere(s.viewpoints);
+    VisibilityChannelSettings settings;
+    for (int v = 0; v < sphere.Size(); ++v)
+      settings.directions.push_back(sphere.Direction(v));
+    settings.raySpacing = s.raySpacing;
+    settings.ambientOcclusion = needs.ao;
+    settings.measures = needs.measures;
+    const VisibilityChannelOutputs out = ComputeVisibilityChannel(volume, classification, nullptr, {}, settings);
+    result("mutualInformation", FormatNumber(out.mutualInformation));
+    if (out.ambientOcclusion)
+      written["vomiAO"] = writeVolume(out.ambientOcclusion, "vomi-ao.nrrd", "Ambient occlusion from VOMI (ch. 3)",
+                                      std::to_string(s.viewpoints) + " viewpoints; 1 - normalised I(z;V)");
+    if (!needs.measures)
+      return;
+    const ViewpointMeasures & m = out.measures;
+    auto & t = report.viewpoints;
+    t.directions = settings.directions;
+    t.names = { "VE", "VMI", "INF" };
+    t.values = { m.entropy, m.mutualInformation, m.informativeness };
+    const bool largest[3] = { true, false, true };
+    for (int k = 0; k < 3; ++k)
+    {
+      const auto & v = t.values[k];
+      t.best.push_back(int((largest[k] ? std::max_element(v.begin(), v.end()) : std::min_element(v.begin(), v.end())) - v.begin()));
+      result("bestView" + t.names[k], std::to_string(t.best.back()));
+    }
+    t.chosen = t.best[1]; // minimum VMI: the most representative view (thesis sec. 3.5)
+    viewDirection = sphere.Direction(t.chosen);
+    const std::string csv = output("viewpoints.csv");
+    WriteFileAtomically(csv, [&](const std::string & tmp) {
+      std::ofstream f(tmp);
+      f << "index,x,y,z,VE,VMI,INF\n" << std::setprecision(17);
+      for (int v = 0; v < sphere.Size(); ++v)
+        f << v << ',' << t.directions[v].x << ',' << t.directions[v].y << ',' << t.directions[v].z << ',' << m.entropy[v]
+          << ',' << m.mutualInformation[v] << ',' << m.informativeness[v] << '\n';
+      return bool(f.flush());
+    });
+    auto poly = ViewpointSphereToPolyData(sphere, { { "VE", m.entropy }, { "VMI", m.mutualInformation }, { "INF", m.informativeness } },
+                                          geometry.radius, geometry.centre);
+    const std::string vtp = output("viewpoints.vtp");
+    WriteFileAtomically(vtp, [&](const std::string & tmp) {
+      vtkNew<vtkXMLPolyDataWriter> writer;
+      writer->SetFileName(tmp.c_str());
+      writer->SetInputData(poly);
+      return writer->Write() == 1;
+    });
+  });
+
+  run("obscurances", [&] {
+    ObscuranceSettings settings;
+    settings.directions = s.obscurance.directions;
+    settings.dmax = s.obscurance.dmax;
+    settings.rho = s.obscurance.rho;
+    settings.density = needs.colorBleeding ? "opacity" : "intensity";
+    settings.colorBleeding = needs.colorBleeding;
+    settings.saliency = needs.saliency;
+    const ObscuranceOutputs out = ComputeObscurances(volume, classification, settings);
+    for (const auto & [k, v] : out.results)
+      result(k, v);
+    const std::string setting = std::to_string(s.obscurance.directions) + " directions, d_max " + FormatNumber(s.obscurance.dmax) +
+                                " voxels, rho " + s.obscurance.rho;
+    written["obscurance"] = writeVolume(out.obscurance, "obscurance.nrrd", "Obscurance (ch. 5)", setting);
+    if (out.saliency)
+      written["saliency"] = writeVolume(out.saliency, "saliency.nrrd", "Obscurance saliency |grad O| (eq. 5.4)", "scaled to [0, 1]");
+    if (out.colorBleeding)
+    {
+      const std::string path = output("color-bleeding.nrrd");
+      WriteImage(out.colorBleeding.GetPointer(), path);
+      const std::string slices = output("slices-color-bleeding.png");
+      WriteMidSlices(out.colorBleeding.GetPointer(), slices);
+      report.figures.push_back({ "Colour bleeding (eq. 5.3)", slices, "rgbSlices", setting + "; opacity density", 0, 0, "" });
+    }
+  });
+
+  run("volumetric AO", [&] {
+    VolumetricAOSettings settings;
+    settings.method = s.volumetricAO.method;
+    settings.radius = s.volumetricAO.radius;
+    settings.aoGradient = needs.aoGradient;
+    const VolumetricAOOutputs out = ComputeVolumetricAO(volume, settings);
+    for (const auto & [k, v] : out.results)
+      result("volumetricAO_" + k, v);
+    written["volumetricAO"] = writeVolume(out.ambientOcclusion, "volumetric-ao.nrrd", "Volumetric ambient occlusion (ch. 6)",
+                                          s.volumetricAO.method + ", radius " + std::to_string(s.volumetricAO.radius) + " voxels");
+    if (out.aoGradient)
+      written["aoGradient"] = writeVolume(out.aoGradient, "ao-gradient.nrrd", "AO gradient (sec. 6.4.2)", "scaled to [0, 1]");
+  });
+
+  run("spatial importance", [&] {
+    const SpatialImportanceOutputs out = ComputeSpatialImportance(volume, s.spatialImportance.radius);
+    for (const auto & [k, v] : out.results)
+      result("spatialImportance_" + k, v);
+    written["spatialImportance"] = writeVolume(out.delta, "spatial-importance.nrrd", "Spatial importance ΔD = G*V - V (eq. 7.1)",
+                                               "radius " + std::to_string(s.spatialImportance.radius) + " voxels");
+  });
+
+  result("viewDirection", FormatNumber(viewDirection.x) + "," + FormatNumber(viewDirection.y) + "," + FormatNumber(viewDirection.z));
+  for (const Session::Render & r : s.renders)
+    run("render " + r.name, [&] {
+      Scene scene;
+      scene.name = r.name;
+      scene.volume = s.volume;
+      scene.series = s.series;
+      scene.transferFunction = s.transferFunction;
+      scene.direction = viewDirection;
+      scene.perspective = true;
+      scene.width = s.width;
+      scene.height = s.height;
+      scene.background = s.background;
+      scene.shading = true;
+      scene.outputs.image = output("render-" + r.name + ".png");
+      std::string caption = "shaded, transfer function " + s.transferFunction;
+      const std::string & e = r.effect;
+      if (e == "maskFocus")
+      {
+        scene.mask = s.mask;
+        scene.segments = s.segments;
+        scene.maskFocus = true;
+        scene.contextOpacity = s.contextOpacity;
+        caption = "focus on " + (s.segments.empty() ? std::string("the mask") : s.segments) + ", context opacity " + FormatNumber(s.contextOpacity);
+      }
+      else if (e == "vomiAO" || e == "volumetricAO")
+      {
+        scene.ambientVolume = written.at(e);
+        scene.ambientMode = "additive";
+        caption = "ambient occlusion added to Blinn-Phong (eq. 3.7, weight 0.5)";
+      }
+      else if (e == "obscurance")
+      {
+        scene.ambientVolume = written.at(e);
+        scene.ambientMode = "obscurance";
+        caption = "Blinn-Phong times obscurance (eq. 5.5)";
+      }
+      else if (e == "saliency" || e == "aoGradient")
+      {
+        scene.saliencyVolume = written.at(e);
+        scene.saliencyThreshold = 0.1;
+        scene.saliencyGain = 2.0;
+        caption = "opacity by saliency: below 0.1 transparent, the most salient doubled";
+      }
+      else if (e != "shaded")
+      {
+        scene.importance.volume = written.at("spatialImportance");
+        if (e == "importanceColor")
+        {
+          scene.importance.color = "absolute";
+          scene.importance.lambda = s.spatialImportance.lambda;
+          caption = "I + λ|ΔD| (eq. 7.4), λ = " + FormatNumber(s.spatialImportance.lambda);
+        }
+        if (e == "importanceOpacity" || e == "stippleOpacity")
+        {
+          scene.importance.opacity = true;
+          scene.importance.kl = 2.0;
+          caption = "opacity by |ΔD| (eq. 7.5: t_l = t_h = 1, k_l = 2)";
+        }
+        if (e == "stipple" || e == "stippleOpacity")
+        {
+          scene.importance.stipple = true;
+          scene.shading = false;
+          caption = std::string(e == "stipple" ? "" : caption + "; ") + "stippling by |ΔD| (eq. 7.6: t = 1, f = 1)";
+        }
+      }
+      const SceneReport sr = RunScene(scene, {}, &cache);
+      report.figures.push_back({ r.name, scene.outputs.image, "render", caption, 0, 0, "" });
+      for (const auto & [k, v] : sr.results)
+        if (k == "renderSamples")
+        {
+          std::string id = r.name;
+          std::replace(id.begin(), id.end(), '-', '_');
+          result("renderSamples_" + id, v);
+        }
+    });
+  guard.Commit();
+  return report;
+}
+} // namespace obscura

@@ -1,0 +1,88 @@
+#ifndef obscuraSession_h
+#define obscuraSession_h
+#include "obscuraScene.h"
+#include <glm/vec3.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace obscura
+{
+/** \brief A study session: one volume (and atlas), the thesis' techniques a user wants to see, and the renders that
+ * show them. What `./obscura demo` runs.
+ *
+ * Computations are implied by what is asked: a render effect or an output needs it, or it is left out (and the
+ * report says why). Outputs (names): vomiAO, viewpointMeasures (VE/VMI/INF per viewpoint: the best view then
+ * places every render's camera), obscurance, colorBleeding, saliency, volumetricAO, aoGradient, spatialImportance.
+ * Render effects: shaded, maskFocus, vomiAO (eq. 3.7), obscurance (eq. 5.5), saliency (sec. 5.5.2), volumetricAO,
+ * aoGradient (sec. 6.4.2), importanceColor (eq. 7.4), importanceOpacity (eq. 7.5), stipple (eq. 7.6),
+ * stippleOpacity (fig. 7.9). */
+struct Session
+{
+  std::string name = "session";
+  std::string volume, series, mask, segments, transferFunction = "MR-Brain";
+  double contextOpacity = 0.2;
+  int viewpoints = 42;
+  double raySpacing = 0.0; ///< visibility rays, mm; 0: the smallest spacing
+  int width = 512, height = 512;
+  glm::dvec3 background{ 0.08, 0.08, 0.1 };
+  std::optional<glm::dvec3> direction; ///< camera direction when no best view is computed
+  struct
+  {
+    int directions = 42;
+    double dmax = 32.0;
+    std::string rho = "sqrt";
+  } obscurance;
+  struct
+  {
+    std::string method = "gaussian";
+    unsigned int radius = 10;
+  } volumetricAO;
+  struct
+  {
+    unsigned int radius = 10;
+    double lambda = 10.0;
+  } spatialImportance;
+  std::vector<std::string> outputs;
+  struct Render
+  {
+    std::string name, effect;
+  };
+  std::vector<Render> renders;
+
+  /** Throws obscura::Error naming `origin` for unknown outputs or effects and inconsistent settings. */
+  void Validate(const std::string & origin) const;
+};
+
+/** Reads a session JSON; relative inputs are resolved against its folder. */
+Session ReadSession(const std::string & path);
+
+/** \brief What a session produced, for the report: the stages with their times, scalar results, files, and the
+ * figures and tables to show. */
+struct SessionReport
+{
+  SceneReport run;
+  struct Figure
+  {
+    std::string title, file, kind; ///< kind: render | slices | rgbSlices
+    std::string caption;
+    double minimum = 0.0, maximum = 0.0; ///< colour bar range (slices)
+    std::string colorBar;                ///< CSS gradient of the colour map (slices)
+  };
+  std::vector<Figure> figures;
+  struct ViewpointTable
+  {
+    std::vector<glm::dvec3> directions;
+    std::vector<std::string> names;            ///< measure names
+    std::vector<std::vector<double>> values;   ///< per measure, per viewpoint
+    std::vector<int> best;                     ///< per measure, the best viewpoint
+    int chosen = -1;                           ///< the viewpoint the renders used
+  } viewpoints;
+};
+
+/** \brief Runs a session into `outputDirectory` (created if needed): computes what its renders and outputs need,
+ * writes the volumes (NRRD), tables (CSV), the viewpoint sphere (.vtp), mid-slice figures and renders (PNG). A
+ * failure removes everything this run wrote. */
+SessionReport RunSession(const Session & session, const std::string & outputDirectory, const SceneProgress & progress = {});
+} // namespace obscura
+#endif

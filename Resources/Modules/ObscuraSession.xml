@@ -1,0 +1,35 @@
+<?xml version="1.0" encoding="utf-8"?>
+<executable>
+  <category>Obscura</category>
+  <title>Obscura Study Session</title>
+  <description><![CDATA[Runs a study session (JSON): one volume or DICOM study with its atlas, the thesis' techniques to apply (VOMI ambient occlusion and best views, obscurances, volumetric ambient occlusion, spatial importance) and the renders that show them. Only what the renders and outputs need is computed. Writes every computed volume (NRRD), the viewpoint table (CSV) and sphere (.vtp), mid-slice figures and renders (PNG), and report.html / report.json listing what was computed, why and how long it took. What ./obscura demo runs. Return parameters: the session's scalar results (mutualInformation, bestViewVE, bestViewVMI, bestViewINF, obscuranceMean, viewDirection, ...).]]></description>
+  <version>0.1.0</version>
+  <documentation-url></documentation-url>
+  <license>BSD-3-Clause</license>
+  <contributor>Obscura project</contributor>
+  <parameters>
+    <label>Session</label>
+    <description><![CDATA[The session and where its outputs go.]]></description>
+    <file fileExtensions=".json">
+      <name>sessionFile</name>
+      <label>Session file</label>
+      <description><![CDATA[Session JSON (see Resources/Scenes/demo.json). Relative input paths are resolved against its folder.]]></description>
+      <channel>input</channel>
+      <index>0</index>
+    </file>
+    <directory>
+      <name>outputDirectory</name>
+      <longflag>outputDirectory</longflag>
+      <label>Output directory</label>
+      <description><![CDATA[Folder for every output and the report (created if missing); empty: the working directory.]]></description>
+      <default></default>
+    </directory>
+    <string>
+      <name>volume</name>
+      <longflag>volume</longflag>
+      <label>Volume override</label>
+      <description><![CDATA[Volume file or DICOM study that replaces the session's volume (its atlas then still has to overlap it).]]></description>
+      <default></default>
+    </string>
+  </parameters>
+</executable>

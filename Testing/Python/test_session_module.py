@@ -1,0 +1,97 @@
+"""ObscuraSession (what ./obscura demo runs) as a host runs it: it computes only what the renders and outputs need,
+writes every file its report lists, and refuses a bad session with one line and no outputs."""
+import json
+import os
+import re
+import shutil
+import subprocess
+import unittest
+
+BIN = os.environ["OBSCURA_BIN"]
+TMP = os.path.join(os.environ.get("OBSCURA_TEST_TMP", "/tmp"), "session-module")
+DATA = os.path.join(os.environ["OBSCURA_SOURCE"], "Testing", "Data")
+
+
+def session(name, **changes):
+    """A copy of the test session with some entries replaced, written beside the test data it names."""
+    with open(os.path.join(DATA, "test-session.json")) as f:
+        s = json.load(f)
+    s.update(changes)
+    for key in ("volume", "transferFunction"):
+        s[key] = os.path.join(DATA, s[key])
+    s["mask"]["path"] = os.path.join(DATA, s["mask"]["path"])
+    path = os.path.join(TMP, name + ".json")
+    with open(path, "w") as f:
+        json.dump(s, f)
+    return path
+
+
+def run(path, out):
+    return subprocess.run([os.path.join(BIN, "ObscuraSession"), path, "--outputDirectory", out,
+                           "--returnparameterfile", os.path.join(TMP, os.path.basename(out) + ".rp.txt")],
+                          capture_output=True, text=True, timeout=300)
+
+
+class SessionModule(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        shutil.rmtree(TMP, ignore_errors=True)
+        os.makedirs(TMP)
+
+    def test_full_session_writes_what_its_report_lists(self):
+        out = os.path.join(TMP, "full")
+        proc = run(session("full"), out)
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        with open(os.path.join(out, "report.json")) as f:
+            report = json.load(f)
+        computed = {s["name"]: s["computed"] for s in report["stages"]}
+        for stage in ("visibility channel", "obscurances", "volumetric AO", "spatial importance", "render stipple"):
+            self.assertTrue(computed[stage], stage)
+        for path in report["files"]:
+            self.assertTrue(os.path.getsize(path) > 0, path)
+        with open(os.path.join(out, "report.html")) as f:
+            html = f.read()
+        for figure in report["figures"]:
+            self.assertIn('src="%s"' % os.path.relpath(figure["file"], out), html)
+        # The renders use the best view by VMI, which the viewpoint table also gives.
+        best = report["viewpoints"]["bestVMI"]
+        vmi = report["viewpoints"]["VMI"]
+        self.assertEqual(best, min(range(len(vmi)), key=lambda i: (vmi[i], i)))
+        self.assertEqual(report["viewpoints"]["chosen"], best)
+        self.assertEqual(html.count("<svg"), 3)  # VE, VMI, INF spheres
+
+    def test_only_what_the_renders_need_is_computed(self):
+        out = os.path.join(TMP, "shaded-only")
+        proc = run(session("shaded-only", outputs=[], renders=[{"name": "plain", "effect": "shaded"}]), out)
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        with open(os.path.join(out, "report.json")) as f:
+            report = json.load(f)
+        computed = {s["name"]: s["computed"] for s in report["stages"]}
+        for stage in ("visibility channel", "obscurances", "volumetric AO", "spatial importance"):
+            self.assertFalse(computed[stage], stage)
+        self.assertEqual(sorted(os.listdir(out)), ["render-plain.png", "report.html", "report.json"])
+        # Stippling alone needs the spatial importance and nothing else.
+        out = os.path.join(TMP, "stipple-only")
+        proc = run(session("stipple-only", outputs=[], renders=[{"name": "s", "effect": "stipple"}]), out)
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        with open(os.path.join(out, "report.json")) as f:
+            computed = {s["name"]: s["computed"] for s in json.load(f)["stages"]}
+        self.assertTrue(computed["spatial importance"])
+        self.assertFalse(computed["obscurances"] or computed["volumetric AO"] or computed["visibility channel"])
+
+    def test_a_bad_session_is_one_line_and_leaves_nothing(self):
+        out = os.path.join(TMP, "bad")
+        for name, changes, words in (("effect", {"renders": [{"name": "x", "effect": "sparkle"}]}, "sparkle"),
+                                     ("output", {"outputs": ["everything"]}, "everything"),
+                                     ("views", {"viewpoints": 13}, "viewpoints")):
+            proc = run(session("bad-" + name, **changes), out)
+            self.assertEqual(proc.returncode, 1, proc.stderr)
+            lines = proc.stderr.strip().splitlines()
+            self.assertEqual(len(lines), 1, proc.stderr)
+            self.assertIn(words, lines[0])
+            self.assertTrue(re.match(r"ObscuraSession: error: ", lines[0]), lines[0])
+            self.assertFalse(os.path.exists(out) and os.listdir(out), os.listdir(out) if os.path.exists(out) else None)
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -1,0 +1,168 @@
+#include "obscuraSessionReport.h"
+#include "obscuraHtmlReport.h"
+#include "obscuraInputs.h"
+#include "obscuraSliceImage.h"
+#include <nlohmann/json.hpp>
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+namespace obscura
+{
+namespace
+{
+std::string Rgb(const glm::dvec3 & c)
+{
+  std::ostringstream s;
+  s << "rgb(" << int(std::lround(255 * c.r)) << "," << int(std::lround(255 * c.g)) << "," << int(std::lround(255 * c.b)) << ")";
+  return s.str();
+}
+
+/** One measure on the viewpoint sphere as inline SVG: two orthographic discs (the hemispheres facing the patient's
+ * anterior and posterior, superior up), each viewpoint a dot coloured by the measure, the chosen view ringed. */
+std::string SphereSvg(const SessionReport::ViewpointTable & t, std::size_t measure, const ColorMap & map)
+{
+  const std::vector<double> & v = t.values[measure];
+  const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+  const double span = *hi - *lo;
+  constexpr double r = 80.0, cy = 95.0;
+  std::ostringstream svg;
+  svg << std::setprecision(5) << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"380\" height=\"200\" viewBox=\"0 0 380 200\">";
+  const char * label[2] = { "anterior", "posterior" };
+  for (int side = 0; side < 2; ++side)
+  {
+    const double cx = 95.0 + side * 190.0;
+    svg << "<circle cx=\"" << cx << "\" cy=\"" << cy << "\" r=\"" << r << "\" fill=\"#f4f4f4\" stroke=\"#999\"/>"
+        << "<text x=\"" << cx << "\" y=\"195\" font-size=\"12\" text-anchor=\"middle\">" << label[side] << "</text>";
+    for (std::size_t i = 0; i < t.directions.size(); ++i)
+    {
+      const glm::dvec3 & d = t.directions[i];
+      // LPS: anterior is -y. The anterior disc shows y < 0 with the patient's right (-x) on the left, as facing them.
+      const double facing = side == 0 ? -d.y : d.y;
+      if (facing < 0.0)
+        continue;
+      const double x = cx + r * (side == 0 ? -d.x : d.x), y = cy - r * d.z;
+      const double value = span > 0.0 ? (v[i] - *lo) / span : 0.5;
+      svg << "<circle cx=\"" << x << "\" cy=\"" << y << "\" r=\"6\" fill=\"" << Rgb(map.At(value)) << "\"";
+      if (int(i) == t.chosen)
+        svg << " stroke=\"#d00\" stroke-width=\"3\"";
+      svg << "><title>viewpoint " << i << ": " << t.names[measure] << " = " << v[i] << "</title></circle>";
+    }
+  }
+  svg << "</svg>";
+  return svg.str();
+}
+
+std::string ColorBar(const std::string & gradient, double lo, double hi)
+{
+  std::ostringstream h;
+  h << std::setprecision(4) << "<div class=\"bar\"><span>" << lo << "</span><span class=\"ramp\" style=\"background:" << gradient
+    << "\"></span><span>" << hi << "</span></div>";
+  return h.str();
+}
+} // namespace
+
+void WriteSessionReport(const Session & s, const SessionReport & report, const std::string & path)
+{
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Obscura: " << HtmlEscape(s.name) << "</title>\n<style>"
+       "body{font-family:sans-serif;margin:2em;max-width:84em;color:#222}table{border-collapse:collapse}"
+       "td,th{border:1px solid #ccc;padding:.3em .6em;text-align:left}.skip{color:#888}"
+       ".grid{display:flex;flex-wrap:wrap;gap:1.2em}.fig{width:24em}.fig.wide{width:40em}.fig img{width:100%;border:1px solid #ddd}"
+       ".cap{font-size:.85em;color:#555}.bar{display:flex;align-items:center;gap:.5em;font-size:.8em}"
+       ".ramp{display:inline-block;height:.9em;width:14em;border:1px solid #999}</style></head><body>\n";
+  h << "<h1>" << HtmlEscape(s.name) << "</h1>\n<p>Volume <code>" << HtmlEscape(s.volume) << "</code>";
+  for (const auto & [k, v] : report.run.results)
+    if (k == "dimensions")
+      h << " (" << HtmlEscape(v) << " voxels)";
+  if (!s.mask.empty())
+    h << "; atlas <code>" << HtmlEscape(s.mask) << "</code>, regions " << HtmlEscape(s.segments.empty() ? "all" : s.segments);
+  h << "; transfer function <code>" << HtmlEscape(s.transferFunction) << "</code>. Illumination and view selection after "
+       "M. Ruiz (2011).</p>\n";
+  double total = 0.0;
+  for (const auto & st : report.run.stages)
+    total += st.seconds;
+  h << "<p>Computed in " << std::fixed << std::setprecision(1) << total << " s; only what the renders and outputs below need "
+       "(see <a href=\"#computed\">what was computed</a>).</p>\n";
+  h.unsetf(std::ios::floatfield);
+
+  auto figures = [&](const std::string & title, std::initializer_list<const char *> kinds, const std::string & intro) {
+    bool any = false;
+    for (const auto & f : report.figures)
+      any |= std::find_if(kinds.begin(), kinds.end(), [&](const char * k) { return f.kind == k; }) != kinds.end();
+    if (!any)
+      return;
+    h << "<h2>" << title << "</h2>\n<p class=\"cap\">" << intro << "</p>\n<div class=\"grid\">\n";
+    for (const auto & f : report.figures)
+    {
+      if (std::find_if(kinds.begin(), kinds.end(), [&](const char * k) { return f.kind == k; }) == kinds.end())
+        continue;
+      h << "<div class=\"fig" << (f.kind == "render" ? "" : " wide") << "\"><img src=\"" << HtmlEscape(PathRelativeTo(path, f.file))
+        << "\" alt=\"" << HtmlEscape(f.title) << "\"><div><b>" << HtmlEscape(f.title) << "</b></div><div class=\"cap\">"
+        << HtmlEscape(f.caption) << "</div>";
+      if (f.kind == "slices")
+        h << ColorBar(f.colorBar, f.minimum, f.maximum);
+      h << "</div>\n";
+    }
+    h << "</div>\n";
+  };
+  const auto & t = report.viewpoints;
+  figures("Renders", { "render" },
+          t.chosen >= 0 ? "Every effect from the best view (viewpoint " + std::to_string(t.chosen) + ", minimum VMI)."
+                        : "Every effect from the session's camera.");
+  if (!t.values.empty())
+  {
+    const ColorMap map = ColorMap::Load("viridis");
+    h << "<h2>Viewpoint spheres</h2>\n<p class=\"cap\">" << t.directions.size()
+      << " viewpoints coloured by viewpoint entropy (VE, best largest), viewpoint mutual information (VMI, best smallest) and "
+         "informativeness (INF, best largest); the ring marks the view the renders use.</p>\n<div class=\"grid\">\n";
+    for (std::size_t m = 0; m < t.names.size(); ++m)
+    {
+      const auto [lo, hi] = std::minmax_element(t.values[m].begin(), t.values[m].end());
+      h << "<div class=\"fig wide\">" << SphereSvg(t, m, map) << "<div><b>" << t.names[m] << "</b> (bits), best viewpoint "
+        << t.best[m] << "</div>" << ColorBar(map.CssGradient(), *lo, *hi) << "</div>\n";
+    }
+    h << "</div>\n";
+  }
+  figures("Computed volumes", { "slices", "rgbSlices" }, "Mid-slices: axial, coronal, sagittal (superior up).");
+  h << "<div id=\"computed\"></div>\n";
+  WriteRunTables(h, report.run, path);
+  h << "</body></html>\n";
+  WriteHtmlFile(path, h.str());
+}
+
+void WriteSessionReportJson(const Session & s, const SessionReport & report, const std::string & path)
+{
+  using json = nlohmann::json;
+  json j;
+  j["name"] = s.name;
+  j["volume"] = s.volume;
+  j["mask"] = s.mask;
+  j["segments"] = s.segments;
+  j["transferFunction"] = s.transferFunction;
+  j["stages"] = json::array();
+  for (const auto & st : report.run.stages)
+    j["stages"].push_back({ { "name", st.name }, { "computed", st.run }, { "reason", st.reason }, { "seconds", st.seconds } });
+  j["results"] = json::object();
+  for (const auto & [k, v] : report.run.results)
+    j["results"][k] = v;
+  j["files"] = report.run.writtenFiles;
+  j["figures"] = json::array();
+  for (const auto & f : report.figures)
+    j["figures"].push_back({ { "title", f.title }, { "file", f.file }, { "kind", f.kind }, { "caption", f.caption },
+                             { "minimum", f.minimum }, { "maximum", f.maximum } });
+  if (!report.viewpoints.values.empty())
+  {
+    json v;
+    v["chosen"] = report.viewpoints.chosen;
+    for (std::size_t m = 0; m < report.viewpoints.names.size(); ++m)
+    {
+      v[report.viewpoints.names[m]] = report.viewpoints.values[m];
+      v["best" + report.viewpoints.names[m]] = report.viewpoints.best[m];
+    }
+    j["viewpoints"] = v;
+  }
+  WriteHtmlFile(path, j.dump(2) + "\n");
+}
+} // namespace obscura
