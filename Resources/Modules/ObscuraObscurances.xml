@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="utf-8"?>
 <executable>
-  <category>Obscura</category>
+  <category>Obscura.Illumination</category>
   <title>Obscura Obscurances</title>
   <description><![CDATA[Volumetric obscurances: for every direction of the viewpoint sphere the volume is swept with parallel voxel lines, and each voxel's nearest occluder (the first voxel of higher density within the maximum distance) gives rho(d); the obscurance is the mean over directions (1: open, 0: fully occluded). A stack of still-unoccluded voxels in decreasing density makes the cost independent of the maximum distance. Optional colour bleeding (the occluder's transfer-function colour weighted by rho, the ambient colour for unoccluded directions), saliency (the obscurance gradient by 4D linear regression on 5x5x5 voxels, scaled to [0,1]) and a table of viewpoint saliency (saliency-weighted voxel visibility per viewpoint, also per unit of projected area). Return parameters: obscuranceMinimum, obscuranceMean, directions; with a saliency output maximumObscuranceGradient; with a viewpoint table mostSalientViewpoint, leastSalientViewpoint, mostSalientPerAreaViewpoint. Thesis: M. Ruiz 2011, chapter 5 (eqs. 5.1, 5.3, 5.4, 5.6).]]></description>
   <version>0.1.0</version>

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="utf-8"?>
 <executable>
-  <category>Obscura</category>
+  <category>Obscura.Illumination</category>
   <title>Obscura Spatial Importance</title>
   <description><![CDATA[Spatial importance map Delta D = G*V - V of a volume (thesis M. Ruiz 2011, eq. 7.1): the difference between a Gaussian blur of the intensities and the intensities, positive next to denser material and negative next to lighter material. The Gaussian has a radius of R voxels, sigma = R/3, taps sampled at voxel centres and normalised to sum 1, clamped borders (sec. 7.3.2). The output is float32 on the input's grid (origin, spacing, direction). Return parameters: radiusVoxels (x,y,z radius used), minimum and maximum of Delta D.]]></description>
   <version>0.1.0</version>

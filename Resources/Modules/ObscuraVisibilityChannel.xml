@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="utf-8"?>
 <executable>
-  <category>Obscura</category>
+  <category>Obscura.Illumination</category>
   <title>Obscura Visibility Channel</title>
   <description><![CDATA[The information channel between a sphere of viewpoints and the voxels (M. Ruiz 2011, ch. 3): voxel mutual information (VOMI), ambient occlusion and colour ambient occlusion from one ray-casting pass per viewpoint, focus+context opacity, and the viewpoint measures entropy (VE), mutual information (VMI) and informativeness (INF) with the best and worst views. Only what the requested outputs need is computed. Return parameters: mutualInformation, maximumVOMI, viewpointsUsed, and with a viewpoint table or sphere bestViewVE, worstViewVE, bestViewVMI, worstViewVMI, bestViewINF, worstViewINF (viewpoint indices).]]></description>
   <version>0.1.0</version>

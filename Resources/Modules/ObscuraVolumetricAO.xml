@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="utf-8"?>
 <executable>
-  <category>Obscura</category>
+  <category>Obscura.Illumination</category>
   <title>Obscura Volumetric Ambient Occlusion</title>
   <description><![CDATA[Volumetric ambient occlusion (thesis M. Ruiz 2011, ch. 6): for each voxel p the unoccluded share Pr[v <= v_p] of the sphere of radius R around it (eq. 6.4), in [0, 1] (1: nothing denser around), estimated from separable box statistics of the sphere's bounding box: CDF reconstruction t^beta from minimum, maximum and mean (eqs. 6.5-6.8), Gaussian CDF from mean and variance (eq. 6.9, erf by Winitzki's approximation, eqs. 6.10-6.11, or exactly), Penner's one-sided Chebyshev estimate, or the exact count (slow reference). Ties: a neighbour equal to v_p counts as unoccluded; the CDF and Gaussian estimators add the exact share of the box at the background value (the input's minimum) as a point mass unless ties is none. Optionally writes the box variance, or the variance opacity factor min(sigma^2/sigma^2_max, 1) of eq. 6.13. Return parameters: radiusVoxels (x,y,z radius used), meanOcclusion (mean AO over the volume), tieValue (background value used, or none).]]></description>
   <version>0.1.0</version>
