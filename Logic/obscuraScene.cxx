@@ -2,6 +2,7 @@
 #include "obscuraCudaDevice.h"
 #include "obscuraError.h"
 #include "obscuraInputs.h"
+#include "obscuraJsonInputs.h"
 #include "obscuraOpacityModulation.h"
 #include "obscuraRenderedImage.h"
 #include "obscuraSegmentation.h"
@@ -27,12 +28,6 @@ using json = nlohmann::json;
 
 namespace
 {
-std::string Resolve(const std::string & base, const std::string & p)
-{
-  if (p.empty() || p[0] == '/' || base.empty())
-    return p;
-  return base + "/" + p;
-}
 
 } // namespace
 
@@ -72,35 +67,12 @@ void Scene::Validate(const std::string & origin) const
 
 Scene ReadScene(const std::string & path, const std::string & outputDirectory)
 {
-  std::ifstream in(path);
-  if (!in)
-    throw Error(path, "cannot open the scene file");
-  json j;
-  try
-  {
-    in >> j;
-  }
-  catch (const json::exception & e)
-  {
-    throw Error(path, std::string("is not valid JSON (") + e.what() + ")");
-  }
-  const std::size_t slash = path.find_last_of('/');
-  const std::string base = slash == std::string::npos ? "." : path.substr(0, slash);
+  const json j = ReadJsonFile(path, "scene file");
+  const std::string base = FolderOf(path);
   Scene s;
   try
   {
-    s.name = j.value("name", s.name);
-    s.volume = Resolve(base, j.at("volume").get<std::string>());
-    s.series = j.value("series", "");
-    if (j.contains("mask"))
-    {
-      s.mask = Resolve(base, j["mask"].at("path").get<std::string>());
-      s.segments = j["mask"].value("segments", "");
-      s.contextOpacity = j["mask"].value("contextOpacity", s.contextOpacity);
-    }
-    s.transferFunction = j.value("transferFunction", s.transferFunction);
-    if (!IsPresetName(s.transferFunction))
-      s.transferFunction = Resolve(base, s.transferFunction);
+    ReadStudyEntries(j, base, s);
     if (j.contains("camera"))
     {
       const json & c = j["camera"];
@@ -108,9 +80,7 @@ Scene ReadScene(const std::string & path, const std::string & outputDirectory)
       s.viewpoint = c.value("viewpoint", s.viewpoint);
       if (c.contains("direction"))
       {
-        const auto d = c["direction"].get<std::vector<double>>();
-        if (d.size() != 3)
-          throw Error(path, "camera.direction needs 3 numbers");
+        const auto d = JsonNumbers(c, "direction", 3, path);
         s.direction = glm::dvec3(d[0], d[1], d[2]);
       }
       s.perspective = c.value("projection", std::string("parallel")) == "perspective";
@@ -120,18 +90,14 @@ Scene ReadScene(const std::string & path, const std::string & outputDirectory)
       const json & r = j["render"];
       if (r.contains("size"))
       {
-        const auto sz = r["size"].get<std::vector<int>>();
-        if (sz.size() != 2)
-          throw Error(path, "render.size needs 2 numbers");
-        s.width = sz[0];
-        s.height = sz[1];
+        const auto sz = JsonNumbers(r, "size", 2, path);
+        s.width = int(sz[0]);
+        s.height = int(sz[1]);
       }
       s.sampleDistance = r.value("sampleDistance", s.sampleDistance);
       if (r.contains("background"))
       {
-        const auto b = r["background"].get<std::vector<double>>();
-        if (b.size() != 3)
-          throw Error(path, "render.background needs 3 numbers");
+        const auto b = JsonNumbers(r, "background", 3, path);
         s.background = glm::dvec3(b[0], b[1], b[2]);
       }
     }
@@ -149,18 +115,18 @@ Scene ReadScene(const std::string & path, const std::string & outputDirectory)
         throw Error(path, "unknown effect '" + e + "' (shading, noShading, mip, maskFocus)");
     }
     if (j.contains("ambientVolume"))
-      s.ambientVolume = Resolve(base, j["ambientVolume"].get<std::string>());
+      s.ambientVolume = ResolvePath(base, j["ambientVolume"].get<std::string>());
     s.ambientMode = j.value("ambientMode", s.ambientMode);
     s.ambientWeight = j.value("ambientWeight", s.ambientWeight);
     if (j.contains("opacityModulationVolume"))
-      s.opacityModulationVolume = Resolve(base, j["opacityModulationVolume"].get<std::string>());
+      s.opacityModulationVolume = ResolvePath(base, j["opacityModulationVolume"].get<std::string>());
     s.ambientLow = j.value("ambientLow", s.ambientLow);
     s.ambientHigh = j.value("ambientHigh", s.ambientHigh);
     if (j.contains("importance"))
     {
       const json & im = j["importance"];
       Scene::Importance & i = s.importance;
-      i.volume = Resolve(base, im.at("volume").get<std::string>());
+      i.volume = ResolvePath(base, im.at("volume").get<std::string>());
       i.color = im.value("color", i.color);
       i.lambda = im.value("lambda", i.lambda);
       if (im.contains("opacity"))
@@ -184,7 +150,7 @@ Scene ReadScene(const std::string & path, const std::string & outputDirectory)
     if (j.contains("saliency"))
     {
       const json & sa = j["saliency"];
-      s.saliencyVolume = Resolve(base, sa.at("volume").get<std::string>());
+      s.saliencyVolume = ResolvePath(base, sa.at("volume").get<std::string>());
       s.saliencyThreshold = sa.value("threshold", s.saliencyThreshold);
       s.saliencyGain = sa.value("gain", s.saliencyGain);
     }
@@ -193,7 +159,7 @@ Scene ReadScene(const std::string & path, const std::string & outputDirectory)
     {
       const json & o = j["outputs"];
       const std::string outBase = outputDirectory.empty() ? base : outputDirectory;
-      auto out = [&](const char * key) { return o.contains(key) ? Resolve(outBase, o[key].get<std::string>()) : std::string(); };
+      auto out = [&](const char * key) { return o.contains(key) ? ResolvePath(outBase, o[key].get<std::string>()) : std::string(); };
       s.outputs.image = out("image");
       s.outputs.visibility = out("visibility");
       s.outputs.viewpointSphere = out("viewpointSphere");

@@ -2,6 +2,7 @@
 #include "obscuraError.h"
 #include "obscuraIlluminationLogic.h"
 #include "obscuraInputs.h"
+#include "obscuraJsonInputs.h"
 #include "obscuraSliceImage.h"
 #include "obscuraVTKConversions.h"
 #include "obscuraViewpointSphere.h"
@@ -55,10 +56,6 @@ struct Needs
   }
 };
 
-std::string Resolve(const std::string & base, const std::string & p)
-{
-  return p.empty() || p[0] == '/' ? p : base + "/" + p;
-}
 } // namespace
 
 void Session::Validate(const std::string & origin) const
@@ -90,34 +87,11 @@ void Session::Validate(const std::string & origin) const
 
 Session ReadSession(const std::string & path)
 {
-  std::ifstream in(path);
-  if (!in)
-    throw Error(path, "cannot open the session file");
-  json j;
-  try
-  {
-    in >> j;
-  }
-  catch (const json::exception & e)
-  {
-    throw Error(path, std::string("is not valid JSON (") + e.what() + ")");
-  }
-  const std::string base = std::filesystem::path(path).parent_path().string();
+  const json j = ReadJsonFile(path, "session file");
   Session s;
   try
   {
-    s.name = j.value("name", s.name);
-    s.volume = Resolve(base.empty() ? "." : base, j.at("volume").get<std::string>());
-    s.series = j.value("series", "");
-    if (j.contains("mask"))
-    {
-      s.mask = Resolve(base.empty() ? "." : base, j["mask"].at("path").get<std::string>());
-      s.segments = j["mask"].value("segments", "");
-      s.contextOpacity = j["mask"].value("contextOpacity", s.contextOpacity);
-    }
-    s.transferFunction = j.value("transferFunction", s.transferFunction);
-    if (!IsPresetName(s.transferFunction))
-      s.transferFunction = Resolve(base.empty() ? "." : base, s.transferFunction);
+    ReadStudyEntries(j, FolderOf(path), s);
     s.viewpoints = j.value("viewpoints", s.viewpoints);
     s.raySpacing = j.value("raySpacing", s.raySpacing);
     if (j.contains("render"))
@@ -125,24 +99,18 @@ Session ReadSession(const std::string & path)
       const json & r = j["render"];
       if (r.contains("size"))
       {
-        const auto sz = r["size"].get<std::vector<int>>();
-        if (sz.size() != 2)
-          throw Error(path, "render.size needs 2 numbers");
-        s.width = sz[0];
-        s.height = sz[1];
+        const auto sz = JsonNumbers(r, "size", 2, path);
+        s.width = int(sz[0]);
+        s.height = int(sz[1]);
       }
       if (r.contains("background"))
       {
-        const auto b = r["background"].get<std::vector<double>>();
-        if (b.size() != 3)
-          throw Error(path, "render.background needs 3 numbers");
+        const auto b = JsonNumbers(r, "background", 3, path);
         s.background = glm::dvec3(b[0], b[1], b[2]);
       }
       if (r.contains("direction"))
       {
-        const auto d = r["direction"].get<std::vector<double>>();
-        if (d.size() != 3)
-          throw Error(path, "render.direction needs 3 numbers");
+        const auto d = JsonNumbers(r, "direction", 3, path);
         s.direction = glm::dvec3(d[0], d[1], d[2]);
       }
     }
