@@ -7,9 +7,10 @@ import json
 import os
 import re
 import shutil
-import struct
 import subprocess
 import unittest
+
+from test_report_screenshot import read_png
 
 BIN = os.environ["OBSCURA_BIN"]
 SOURCE = os.environ["OBSCURA_SOURCE"]
@@ -74,13 +75,6 @@ def nrrd_sizes(path):
         head = f.read(4096)
     assert head.startswith(b"NRRD"), path
     return re.search(rb"\nsizes: ([0-9 ]+)\n", head).group(1).decode().replace(" ", ",")
-
-
-def png_size(path):
-    with open(path, "rb") as f:
-        head = f.read(24)
-    assert head[:8] == b"\x89PNG\r\n\x1a\n", path
-    return struct.unpack(">II", head[16:24])
 
 
 def digest(path):
@@ -165,7 +159,7 @@ class SnakemakeWorkflow(unittest.TestCase):
             for name in ("ambient-occlusion.nrrd", "obscurances.nrrd", "volumetric-ao.nrrd",
                          "spatial-importance.nrrd"):
                 self.assertEqual(nrrd_sizes(os.path.join(folder, name)), dimensions, name)
-            self.assertEqual(png_size(os.path.join(folder, "render.png")), (40, 30))
+            self.assertEqual(read_png(os.path.join(folder, "render.png"))[:2], (40, 30))
             rp = {step: return_parameters(os.path.join(folder, name)) for step, name in WORKFLOW_RP.items()}
             self.assertEqual(rp["info"]["dimensions"], dimensions)
             self.assertEqual(rp["visibility"]["viewpointsUsed"], "12")
@@ -214,6 +208,23 @@ class SnakemakeWorkflow(unittest.TestCase):
         self.assertIn("Nothing to be done", dry)
         self.assertEqual(jobs_run(dry), set())
         self.assertEqual(tree(self.results), after)
+
+    def test_a_broken_study_fails_with_the_module_error_and_no_outputs(self):
+        folder = os.path.join(TMP, "broken")
+        os.makedirs(os.path.join(folder, "studies"))
+        with open(os.path.join(folder, "studies", "broken.nrrd"), "w") as f:
+            f.write("not a volume\n")
+        config = os.path.join(folder, "config.json")
+        with open(config, "w") as f:
+            json.dump(dict(CONFIG, studies=os.path.join(folder, "studies")), f)
+        proc = subprocess.run([SNAKEMAKE, "--cores", "2", "--keep-going", "-s", SNAKEFILE, "--configfile", config,
+                               "--directory", folder], capture_output=True, text=True, timeout=300,
+                              env=dict(os.environ, XDG_CACHE_HOME=os.path.join(folder, "cache")))
+        self.assertNotEqual(proc.returncode, 0)
+        with open(os.path.join(folder, "results", "logs", "broken", "info.log")) as f:
+            self.assertIn("ObscuraVolumeInfo: error: " + os.path.join(folder, "studies", "broken.nrrd") + ": ",
+                          f.read())
+        self.assertEqual(os.listdir(os.path.join(folder, "results")), ["logs"])  # no output, no summary
 
 
 if __name__ == "__main__":
