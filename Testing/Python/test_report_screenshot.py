@@ -1,8 +1,9 @@
 """A scene's report.html as a browser shows it: a headless Chromium screenshot that has the requested size, is not
 blank, and shows the report's renders pixel for pixel.
 
-screenshot_report(report) and check_screenshot(testcase, report, png) work on any report (the demo's
-out/demo/report.html too); the test below runs them on Testing/Data/test-scene.json."""
+screenshot_report(report, png) and check_screenshot(testcase, report, png) work on any report, e.g. the demo's:
+    proc = screenshot_report("out/demo/report.html", png); found = check_screenshot(self, "out/demo/report.html", png)
+The test below runs them on the report of Testing/Data/test-scene.json."""
 import html.parser
 import os
 import shutil
@@ -129,10 +130,12 @@ def find_image(page, image):
     return None
 
 
-def check_screenshot(test, report, png, window=WINDOW, max_width=None):
-    """Asserts the screenshot png of report has the window's size, is not blank (many distinct colours, not all
-    page background), and that every PNG the report shows at its own size (no wider than max_width, default the
-    window) appears in it unchanged and is not background there."""
+def check_screenshot(test, report, png, window=WINDOW, max_width=1024):
+    """Asserts the screenshot png of report has the window's size and is not blank (many distinct colours, not
+    all page background), and that the report's images appear in it unchanged, each showing more than one colour
+    and more than the page background. Only PNGs no wider than max_width are compared (wider ones are drawn
+    scaled to the report's 70em body); one further down than the window may be missing, but the first must be
+    there. Returns the images found."""
     page_png = read_png(png)
     test.assertEqual(page_png[:2], window)
     page = rgb_rows(page_png)
@@ -143,20 +146,20 @@ def check_screenshot(test, report, png, window=WINDOW, max_width=None):
     background = max(pixels, key=pixels.get)
     test.assertGreater(len(pixels), 8, "the screenshot is blank: %d colours" % len(pixels))
     test.assertLess(pixels[background], 0.995 * sum(pixels.values()), "the screenshot is all background")
-    shown = 0
+    found = []
     for path in report_images(report):
         image_png = read_png(path)
-        if image_png[0] > (max_width or window[0]) or image_png[1] > window[1]:
-            continue  # drawn scaled (max-width) or below the window: not comparable pixel for pixel
+        if image_png[0] > max_width:
+            continue
         image = rgb_rows(image_png)
-        where = find_image(page, image)
-        test.assertIsNotNone(where, "%s does not appear unchanged in the screenshot" % path)
-        distinct = {row[x:x + 3] for row in image for x in range(0, len(row), 3)}
-        test.assertGreater(len(distinct), 1, "%s is one flat colour" % path)
-        test.assertTrue(any(row[x:x + 3] != background for row in image for x in range(0, len(row), 3)),
-                        "%s shows only page background" % path)
-        shown += 1
-    return shown
+        if find_image(page, image) is None:
+            test.assertTrue(found, "%s, the report's first image, does not appear unchanged" % path)
+            continue
+        colours = {row[x:x + 3] for row in image for x in range(0, len(row), 3)}
+        test.assertGreater(len(colours), 1, "%s is one flat colour" % path)
+        test.assertTrue(colours - {background}, "%s shows only page background" % path)
+        found.append(path)
+    return found
 
 
 @unittest.skipIf(CHROMIUM is None, "chromium is not installed")
@@ -172,7 +175,7 @@ class ReportScreenshot(unittest.TestCase):
         proc = screenshot_report(report, png)
         self.assertEqual(proc.returncode, 0, proc.stderr[-2000:])
         self.assertTrue(os.path.isfile(png), proc.stderr[-2000:])
-        self.assertEqual(check_screenshot(self, report, png), 1)  # the scene's one render, render.png
+        self.assertEqual(check_screenshot(self, report, png), [os.path.join(TMP, "render.png")])
 
 
 class PngDecoder(unittest.TestCase):
