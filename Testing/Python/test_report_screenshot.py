@@ -177,6 +177,21 @@ class ReportScreenshot(unittest.TestCase):
         self.assertTrue(os.path.isfile(png), proc.stderr[-2000:])
         self.assertEqual(check_screenshot(self, report, png), [os.path.join(TMP, "render.png")])
 
+    def test_session_report_screenshot(self):
+        # The demo's page (ObscuraSession's report) on the small test session: renders are drawn scaled there,
+        # so only the page itself is checked (its size, and that it is neither blank nor all background).
+        out = os.path.join(TMP, "session")
+        shutil.rmtree(out, ignore_errors=True)
+        os.makedirs(out)
+        run = subprocess.run([os.path.join(BIN, "ObscuraSession"), os.path.join(DATA, "test-session.json"),
+                              "--outputDirectory", out], capture_output=True, text=True, timeout=300)
+        self.assertEqual(run.returncode, 0, run.stderr)
+        report = os.path.join(out, "report.html")
+        png = os.path.join(out, "report.png")
+        proc = screenshot_report(report, png)
+        self.assertEqual(proc.returncode, 0, proc.stderr[-2000:])
+        self.assertEqual(check_screenshot(self, report, png, max_width=0), [])
+
 
 class PngDecoder(unittest.TestCase):
     def test_every_row_filter_gives_the_pixels_back(self):
