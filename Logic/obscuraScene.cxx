@@ -220,7 +220,7 @@ std::string SceneReport::ToJson() const
   return j.dump(2);
 }
 
-SceneReport RunScene(const Scene & s, const SceneProgress & progress, const VolumeCache * cache)
+SceneReport RunScene(const Scene & s, const SceneProgress & progress, SceneCache * cache)
 {
   s.Validate("scene " + s.name);
   OutputGuard guard;
@@ -272,7 +272,7 @@ SceneReport RunScene(const Scene & s, const SceneProgress & progress, const Volu
   GradientImageType::Pointer gradient;
   auto cached = [&](const std::string & path) -> VolumeType::Pointer {
     if (cache)
-      if (auto it = cache->find(path); it != cache->end())
+      if (auto it = cache->volumes.find(path); it != cache->volumes.end())
         return it->second;
     return nullptr;
   };
@@ -302,10 +302,20 @@ SceneReport RunScene(const Scene & s, const SceneProgress & progress, const Volu
   run("read importance volume", [&] { importance = readOnGrid(s.importance.volume); });
   run("read saliency volume", [&] { saliency = readOnGrid(s.saliencyVolume); });
   run("gradient", [&] {
+    if (cache && cache->gradient && cache->gradientOf == s.volume)
+    {
+      gradient = cache->gradient;
+      return;
+    }
     auto filter = itk::GradientImageFilter<VolumeType, float, float, GradientImageType>::New();
     filter->SetInput(volume);
     filter->Update();
     gradient = filter->GetOutput();
+    if (cache)
+    {
+      cache->gradientOf = s.volume;
+      cache->gradient = gradient;
+    }
   });
   run("gradient magnitude", [&] {
     auto filter = itk::GradientMagnitudeImageFilter<VolumeType, VolumeType>::New();

@@ -1,6 +1,7 @@
 #ifndef obscuraScene_h
 #define obscuraScene_h
 #include <glm/vec3.hpp>
+#include "itkCovariantVector.h"
 #include "itkImage.h"
 #include <functional>
 #include <map>
@@ -121,11 +122,17 @@ struct SceneReport
 /** Progress callback: stage name and fraction in [0, 1] of the whole run. */
 using SceneProgress = std::function<void(const std::string & stage, double fraction)>;
 
-/** Volumes a caller already holds, by the path a scene names them with (read once, rendered many times). */
-using VolumeCache = std::map<std::string, itk::SmartPointer<itk::Image<float, 3>>>;
+/** What a caller already holds, to render many scenes of one study without reading or deriving it again: volumes
+ * by the path a scene names them with, and the gradient of the scene volume (filled by the first run that needs it). */
+struct SceneCache
+{
+  std::map<std::string, itk::SmartPointer<itk::Image<float, 3>>> volumes;
+  std::string gradientOf; ///< the volume path the gradient belongs to
+  itk::SmartPointer<itk::Image<itk::CovariantVector<float, 3>, 3>> gradient;
+};
 
 /** \brief Runs a scene: executes the plan, writes the requested outputs (each atomically; a failure removes
  * what this run wrote) and returns the report. Volumes found in `cache` are taken from it instead of read. */
-SceneReport RunScene(const Scene & scene, const SceneProgress & progress = {}, const VolumeCache * cache = nullptr);
+SceneReport RunScene(const Scene & scene, const SceneProgress & progress = {}, SceneCache * cache = nullptr);
 } // namespace obscura
 #endif

@@ -17,6 +17,7 @@
 #include <iomanip>
 #include <map>
 #include <set>
+#include <sstream>
 
 namespace obscura
 {
@@ -56,6 +57,13 @@ struct Needs
   }
 };
 
+/** A number for a caption: 4 significant digits (report.json and the results keep the full value). */
+std::string Brief(double v)
+{
+  std::ostringstream s;
+  s << std::setprecision(4) << v;
+  return s.str();
+}
 } // namespace
 
 void Session::Validate(const std::string & origin) const
@@ -200,14 +208,14 @@ SessionReport RunSession(const Session & s, const std::string & dir, const Scene
   };
   auto result = [&](const std::string & k, const std::string & v) { report.run.results.emplace_back(k, v); };
 
-  VolumeCache cache; // every volume the renders read, by the path it is written to
+  SceneCache cache; // every volume the renders read, by the path it is written to, and the gradient
   VolumeType::Pointer volume;
   Classification classification;
   const ColorMap viridis = ColorMap::Load("viridis");
   auto writeVolume = [&](const VolumeType * v, const std::string & file, const std::string & title, const std::string & caption) {
     const std::string path = output(file);
     WriteImage(v, path);
-    cache[path] = const_cast<VolumeType *>(v);
+    cache.volumes[path] = const_cast<VolumeType *>(v);
     const std::string slices = output("slices-" + std::filesystem::path(file).stem().string() + ".png");
     const ValueRange range = WriteMidSlices(v, viridis, slices);
     report.figures.push_back({ title, slices, "slices", caption, range.minimum, range.maximum, viridis.CssGradient() });
@@ -217,7 +225,7 @@ SessionReport RunSession(const Session & s, const std::string & dir, const Scene
 
   run("read volume", [&] {
     volume = ReadVolume(s.volume, s.series);
-    cache[s.volume] = volume;
+    cache.volumes[s.volume] = volume;
     classification = ClassifyVolume(LoadTransferFunction(s.transferFunction), volume, s.transferFunction, s.volume);
     const auto size = volume->GetLargestPossibleRegion().GetSize();
     result("dimensions", std::to_string(size[0]) + "x" + std::to_string(size[1]) + "x" + std::to_string(size[2]));
@@ -285,7 +293,7 @@ SessionReport RunSession(const Session & s, const std::string & dir, const Scene
     const ObscuranceOutputs out = ComputeObscurances(volume, classification, settings);
     for (const auto & [k, v] : out.results)
       result(k, v);
-    const std::string setting = std::to_string(s.obscurance.directions) + " directions, d_max " + FormatNumber(s.obscurance.dmax) +
+    const std::string setting = std::to_string(s.obscurance.directions) + " directions, d_max " + Brief(s.obscurance.dmax) +
                                 " voxels, rho " + s.obscurance.rho;
     written["obscurance"] = writeVolume(out.obscurance, "obscurance.nrrd", "Obscurance (ch. 5)", setting);
     if (out.saliency)
@@ -345,7 +353,7 @@ SessionReport RunSession(const Session & s, const std::string & dir, const Scene
         scene.segments = s.segments;
         scene.maskFocus = true;
         scene.contextOpacity = s.contextOpacity;
-        caption = "focus on " + (s.segments.empty() ? std::string("the mask") : s.segments) + ", context opacity " + FormatNumber(s.contextOpacity);
+        caption = "focus on " + (s.segments.empty() ? std::string("the mask") : s.segments) + ", context opacity " + Brief(s.contextOpacity);
       }
       else if (e == "vomiAO" || e == "volumetricAO")
       {
@@ -373,7 +381,7 @@ SessionReport RunSession(const Session & s, const std::string & dir, const Scene
         {
           scene.importance.color = "absolute";
           scene.importance.lambda = s.spatialImportance.lambda;
-          caption = "I + λ|ΔD| (eq. 7.4), λ = " + FormatNumber(s.spatialImportance.lambda);
+          caption = "I + λ|ΔD| (eq. 7.4), λ = " + Brief(s.spatialImportance.lambda);
         }
         if (e == "importanceOpacity" || e == "stippleOpacity")
         {

@@ -69,7 +69,7 @@ void WriteSessionReport(const Session & s, const SessionReport & report, const s
   h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Obscura: " << HtmlEscape(s.name) << "</title>\n<style>"
        "body{font-family:sans-serif;margin:2em;max-width:84em;color:#222}table{border-collapse:collapse}"
        "td,th{border:1px solid #ccc;padding:.3em .6em;text-align:left}.skip{color:#888}"
-       ".grid{display:flex;flex-wrap:wrap;gap:1.2em}.fig{width:24em}.fig.wide{width:40em}.fig img{width:100%;border:1px solid #ddd}"
+       ".grid{display:flex;flex-wrap:wrap;gap:1.2em}.fig{width:24em}.fig.wide{width:40em}.fig.sphere{width:25em}.fig img{width:100%;border:1px solid #ddd}"
        ".cap{font-size:.85em;color:#555}.bar{display:flex;align-items:center;gap:.5em;font-size:.8em}"
        ".ramp{display:inline-block;height:.9em;width:14em;border:1px solid #999}</style></head><body>\n";
   h << "<h1>" << HtmlEscape(s.name) << "</h1>\n<p>Volume <code>" << HtmlEscape(s.volume) << "</code>";
@@ -120,7 +120,7 @@ void WriteSessionReport(const Session & s, const SessionReport & report, const s
     for (std::size_t m = 0; m < t.names.size(); ++m)
     {
       const auto [lo, hi] = std::minmax_element(t.values[m].begin(), t.values[m].end());
-      h << "<div class=\"fig wide\">" << SphereSvg(t, m, map) << "<div><b>" << t.names[m] << "</b> (bits), best viewpoint "
+      h << "<div class=\"fig sphere\">" << SphereSvg(t, m, map) << "<div><b>" << t.names[m] << "</b> (bits), best viewpoint "
         << t.best[m] << "</div>" << ColorBar(map.CssGradient(), *lo, *hi) << "</div>\n";
     }
     h << "</div>\n";
