@@ -19,22 +19,30 @@ BoxMinimumMaximumImageFilter<TInputImage, TOutputImage>::GenerateData()
   const auto * in = input->GetBufferPointer();
   MultiThreaderBase * threader = this->GetMultiThreader();
 
-  // x lines then y rows of each slice; the x results go straight into the outputs, then y runs in place there.
+  // x lines, eight at a time (interleaved), then y rows of each slice; the x results go straight into the
+  // outputs, then y runs in place there.
   threader->ParallelizeArray(
     0, nz,
     [&](SizeValueType z) {
-      thread_local std::vector<float> line;
+      thread_local std::vector<float> block, blockMin, blockMax;
       thread_local WindowScratch<float> scratch;
-      line.resize(nx);
+      block.resize(nx * kLineBlock);
+      blockMin.resize(nx * kLineBlock);
+      blockMax.resize(nx * kLineBlock);
       float * smin = lo + z * slice;
       float * smax = hi + z * slice;
-      for (std::size_t y = 0; y < ny; ++y)
+      for (std::size_t y0 = 0; y0 < ny; y0 += kLineBlock)
       {
-        const auto * src = in + z * slice + y * nx;
-        for (std::size_t x = 0; x < nx; ++x)
-          line[x] = static_cast<float>(src[x]);
-        WindowReduceRows<MinOp>(line.data(), 1, nx, 1, r[0], smin + y * nx, 1, scratch);
-        WindowReduceRows<MaxOp>(line.data(), 1, nx, 1, r[0], smax + y * nx, 1, scratch);
+        const std::size_t count = LinesInBlock(y0, ny);
+        const auto * src = in + z * slice + y0 * nx;
+        GatherLineBlock(nx, count, [&](std::size_t j, std::size_t x) { return static_cast<float>(src[j * nx + x]); },
+                        block.data());
+        WindowReduceRows<MinOp, kLineBlock>(block.data(), kLineBlock, nx, kLineBlock, r[0], blockMin.data(),
+                                            kLineBlock, scratch);
+        WindowReduceRows<MaxOp, kLineBlock>(block.data(), kLineBlock, nx, kLineBlock, r[0], blockMax.data(),
+                                            kLineBlock, scratch);
+        ScatterLineBlock(blockMin.data(), nx, count, smin + y0 * nx, nx);
+        ScatterLineBlock(blockMax.data(), nx, count, smax + y0 * nx, nx);
       }
       WindowReduceRows<MinOp>(smin, nx, ny, nx, r[1], smin, nx, scratch);
       WindowReduceRows<MaxOp>(smax, nx, ny, nx, r[1], smax, nx, scratch);

@@ -1,6 +1,7 @@
 #ifndef itkSeparableNeighborhoodImageFilter_h
 #define itkSeparableNeighborhoodImageFilter_h
 #include "itkImageToImageFilter.h"
+#include "obscuraHugePageAllocator.h"
 #include "obscuraSeparablePasses.h"
 
 namespace itk
@@ -86,13 +87,16 @@ protected:
     Superclass::EnlargeOutputRequestedRegion(output);
     output->SetRequestedRegionToLargestPossibleRegion();
   }
-  /** Allocates output \p i over the largest possible region. */
+  /** Allocates output \p i over the largest possible region, in huge pages where the system offers them (the
+   * passes write every voxel; on 4 KiB pages the first-touch faults cost as much as a pass). */
   TOutputImage *
   AllocateOutput(unsigned int i)
   {
     TOutputImage * out = this->GetOutput(i);
     out->SetBufferedRegion(out->GetLargestPossibleRegion());
     out->Allocate();
+    obscura::AdviseHugePages(out->GetBufferPointer(),
+                             out->GetPixelContainer()->Size() * sizeof(typename TOutputImage::PixelType));
     return out;
   }
 

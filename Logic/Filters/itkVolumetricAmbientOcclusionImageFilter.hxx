@@ -23,7 +23,7 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::GenerateData()
   MultiThreaderBase * threader = this->GetMultiThreader();
   const unsigned int workUnits = this->GetNumberOfWorkUnits();
 
-  // The exact share of the box at the tie value: a box mean of its indicator (the indicator is freed at once).
+  // The exact share of the box at the tie value: a box mean of its indicator, read on the fly.
   typename FloatImageType::Pointer tieShare;
   const bool ties = m_TieCorrection && m_Method != Method::Chebyshev;
   if (ties)
@@ -31,26 +31,27 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::GenerateData()
     double b = m_TieValue;
     if (std::isnan(b))
     {
-      b = std::numeric_limits<double>::infinity();
-      for (std::size_t i = 0; i < slice * nz; ++i)
-        b = std::min(b, static_cast<double>(in[i]));
+      std::vector<double> sliceMin(nz);
+      threader->ParallelizeArray(
+        0, nz,
+        [&](SizeValueType z) {
+          double v = std::numeric_limits<double>::infinity();
+          for (std::size_t i = z * slice; i < (z + 1) * slice; ++i)
+            v = std::min(v, static_cast<double>(in[i]));
+          sliceMin[z] = v;
+        },
+        nullptr);
+      b = *std::min_element(sliceMin.begin(), sliceMin.end());
     }
     m_TieValueUsed = b;
-    auto indicator = FloatImageType::New();
-    indicator->CopyInformation(input);
-    indicator->SetRegions(input->GetLargestPossibleRegion());
-    indicator->Allocate();
-    float * p = indicator->GetBufferPointer();
-    for (std::size_t i = 0; i < slice * nz; ++i)
-      p[i] = static_cast<double>(in[i]) == b ? 1.0f : 0.0f;
-    auto share = BoxMeanVarianceImageFilter<FloatImageType, FloatImageType>::New();
-    share->SetInput(indicator);
-    share->SetRadius(radius);
-    share->ComputeVarianceOff();
-    share->SetNumberOfWorkUnits(workUnits);
-    share->Update();
-    tieShare = share->GetMeanOutput();
-    tieShare->DisconnectPipeline();
+    tieShare = FloatImageType::New();
+    tieShare->CopyInformation(input);
+    tieShare->SetRegions(input->GetLargestPossibleRegion());
+    tieShare->Allocate();
+    obscura::AdviseHugePages(tieShare->GetBufferPointer(), slice * nz * sizeof(float));
+    obscura::separable::BoxMomentPasses(
+      [in, b](std::size_t i) { return static_cast<double>(in[i]) == b ? 1.0 : 0.0; }, size, radius,
+      tieShare->GetBufferPointer(), nullptr, threader);
   }
   typename FloatImageType::Pointer lo, hi;
   if (m_Method == Method::CDFReconstruction)

@@ -182,38 +182,56 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
     const std::size_t chunkSize = 256;
     const std::size_t chunks = (lineCount + chunkSize - 1) / chunkSize;
     const std::ptrdiff_t * offsets = lines.StepOffsets().data();
-    constexpr int kPrefetch = 12;
     threader->ParallelizeArray(
       0, chunks,
       [&](SizeValueType chunk) {
         std::vector<int> stackStep(steps);
-        std::vector<float> stackDensity(steps);
-        std::vector<std::ptrdiff_t> stackVoxel(steps);
+        std::vector<float> stackDensity(steps), lineDensity(steps);
+        std::vector<std::ptrdiff_t> lineVoxel(steps);
         const std::size_t last = std::min(lineCount, (chunk + 1) * chunkSize);
+        obscura::VoxelLines::Line next = lines.GetLine(chunk * chunkSize);
         for (std::size_t l = chunk * chunkSize; l < last; ++l)
         {
-          const obscura::VoxelLines::Line line = lines.GetLine(l);
-          // Live stack entries are [bottom, top): an entry more than d_max behind the current voxel can only be
-          // occluded beyond d_max, i.e. it stays unoccluded, which the initial sums already count.
-          int bottom = 0, top = 0;
-          for (int s = line.begin; s < line.end; ++s)
+          const obscura::VoxelLines::Line line = next;
+          const int length = line.end - line.begin;
+          if (l + 1 < last)
+            next = lines.GetLine(l + 1);
+          else
+            next.begin = next.end = 0;
+          // The next line's cells are fetched while this line's stack runs (one prefetch per step), so that its
+          // gather finds them in the cache: the stack is bound by branches, the gather by memory latency.
+          const std::ptrdiff_t * nextOffsets = offsets + next.begin;
+          const int nextLength = next.end - next.begin;
+          // Gather the line's densities first: a loop without data-dependent branches keeps many cache misses in
+          // flight (steps along the major axis jump whole rows or planes), where the stack loop below would wait
+          // for each one behind its mispredicted pops. The stack then works on cache-resident copies, and the
+          // sums it updates are in the cache lines this gather just loaded.
+          for (int i = 0; i < length; ++i)
           {
-            const std::ptrdiff_t voxel = line.base + offsets[s];
-            // The line's future voxels are known: fetch them early so that misses overlap.
-            if (s + kPrefetch < line.end)
-              __builtin_prefetch(&cells[line.base + offsets[s + kPrefetch]], 1);
-            const float dv = cells[voxel].density;
-            while (bottom < top && stackStep[bottom] < s - reach)
+            const std::ptrdiff_t voxel = line.base + offsets[line.begin + i];
+            lineVoxel[i] = voxel;
+            lineDensity[i] = cells[voxel].density;
+          }
+          // Live stack entries are [bottom, top), positions i along the line: an entry more than d_max behind the
+          // current voxel can only be occluded beyond d_max, i.e. it stays unoccluded, which the initial sums
+          // already count.
+          int bottom = 0, top = 0;
+          for (int i = 0; i < length; ++i)
+          {
+            if (i < nextLength)
+              __builtin_prefetch(&cells[next.base + nextOffsets[i]], 1);
+            const float dv = lineDensity[i];
+            while (bottom < top && stackStep[bottom] < i - reach)
               ++bottom;
             if (top > bottom && dv > stackDensity[top - 1])
             {
               // This voxel is the nearest occluder of every stacked voxel of lower density.
-              const float * occluderColor = color ? rgb + 3 * indexer(intensity[voxel]) : nullptr;
+              const float * occluderColor = color ? rgb + 3 * indexer(intensity[lineVoxel[i]]) : nullptr;
               do
               {
                 --top;
-                const int k = s - stackStep[top];
-                const std::ptrdiff_t p = stackVoxel[top];
+                const int k = i - stackStep[top];
+                const std::ptrdiff_t p = lineVoxel[stackStep[top]];
                 cells[p].sum -= scale - rhoQ[k];
                 if (color)
                 {
@@ -224,9 +242,8 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
                 }
               } while (top > bottom && dv > stackDensity[top - 1]);
             }
-            stackStep[top] = s;
+            stackStep[top] = i;
             stackDensity[top] = dv;
-            stackVoxel[top] = voxel;
             ++top;
           }
         }

@@ -1,12 +1,25 @@
 #ifndef obscuraHugePageAllocator_h
 #define obscuraHugePageAllocator_h
 #include <cstddef>
+#include <cstdint>
 #include <cstdlib>
 #include <new>
 #include <sys/mman.h>
 
 namespace obscura
 {
+/** Advises transparent huge pages for the whole 2 MiB pages inside [p, p + bytes) (an ITK image buffer that is
+ * allocated but not yet touched): its first-touch page faults then come 512 times fewer. Advice only. */
+inline void
+AdviseHugePages(void * p, std::size_t bytes)
+{
+  constexpr std::uintptr_t huge = std::uintptr_t(2) << 20;
+  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(p) + huge - 1) & ~(huge - 1);
+  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(huge - 1);
+  if (end > begin)
+    madvise(reinterpret_cast<void *>(begin), end - begin, MADV_HUGEPAGE);
+}
+
 /** \brief Allocator for the large per-voxel accumulators (hundreds of MiB): 2 MiB-aligned and advised for
  * transparent huge pages. On the machines this project runs on, first-touching 280 MiB in 4 KiB pages costs
  * about 0.75 s of page faults, which is more than a whole visibility pass; huge pages cut that several-fold.

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -43,6 +44,61 @@ GaussianHalfKernel(unsigned int radius)
   return out;
 }
 
+namespace detail
+{
+using Float4 = float __attribute__((vector_size(16)));
+inline Float4
+Load4(const float * p)
+{
+  Float4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void
+Store4(float * p, Float4 v)
+{
+  std::memcpy(p, &v, sizeof v);
+}
+
+/** o[l] = w[0] c[l] + w[1] (a[1][l] + b[1][l]) + ... + w[r] (a[r][l] + b[r][l]), summed left to right in float, for
+ * l in [0, lanes). Sixteen lanes at a time stay in registers across all taps (one load per tap and lane, one
+ * store per lane); every lane sees the same operations in the same order as the scalar tail, so the result does
+ * not depend on where a lane falls. */
+inline void
+SymmetricTaps(const float * c, const float * const * a, const float * const * b, const float * w, std::size_t r,
+              std::size_t lanes, float * o)
+{
+  std::size_t l = 0;
+  for (; l + 16 <= lanes; l += 16)
+  {
+    const Float4 w0 = { w[0], w[0], w[0], w[0] };
+    Float4 s0 = w0 * Load4(c + l), s1 = w0 * Load4(c + l + 4), s2 = w0 * Load4(c + l + 8),
+           s3 = w0 * Load4(c + l + 12);
+    for (std::size_t k = 1; k <= r; ++k)
+    {
+      const Float4 wk = { w[k], w[k], w[k], w[k] };
+      const float * pa = a[k] + l;
+      const float * pb = b[k] + l;
+      s0 += wk * (Load4(pa) + Load4(pb));
+      s1 += wk * (Load4(pa + 4) + Load4(pb + 4));
+      s2 += wk * (Load4(pa + 8) + Load4(pb + 8));
+      s3 += wk * (Load4(pa + 12) + Load4(pb + 12));
+    }
+    Store4(o + l, s0);
+    Store4(o + l + 4, s1);
+    Store4(o + l + 8, s2);
+    Store4(o + l + 12, s3);
+  }
+  for (; l < lanes; ++l)
+  {
+    float sum = w[0] * c[l];
+    for (std::size_t k = 1; k <= r; ++k)
+      sum += w[k] * (a[k][l] + b[k][l]);
+    o[l] = sum;
+  }
+}
+} // namespace detail
+
 /** Convolves one line of \p n values with a symmetric kernel, clamped borders. \p padded is scratch of at least
  * n + 2R floats; \p in may be of any arithmetic type. */
 template <class TIn>
@@ -58,15 +114,13 @@ ConvolveLine(const TIn * in, std::size_t n, const std::vector<float> & half, flo
   for (std::size_t i = 0; i < n; ++i)
     padded[r + i] = static_cast<float>(in[i]);
   const float * c = padded + r;
-  const float w0 = half[0];
-  for (std::size_t i = 0; i < n; ++i)
-    out[i] = w0 * c[i];
-  for (std::size_t k = 1; k <= r; ++k) // k outer, i inner: a vector loop per tap, same order for every voxel
+  std::vector<const float *> a(r + 1), b(r + 1);
+  for (std::size_t k = 1; k <= r; ++k)
   {
-    const float wk = half[k];
-    for (std::size_t i = 0; i < n; ++i)
-      out[i] += wk * (c[i - k] + c[i + k]);
+    a[k] = c - k;
+    b[k] = c + k;
   }
+  detail::SymmetricTaps(c, a.data(), b.data(), half.data(), r, n, out);
 }
 
 /** Convolves across rows (see the file comment) with a symmetric kernel, clamped borders. \p out must not
@@ -77,21 +131,15 @@ ConvolveRows(const float * in, std::ptrdiff_t inStride, std::size_t n, std::size
 {
   const std::ptrdiff_t r = static_cast<std::ptrdiff_t>(half.size()) - 1;
   const std::ptrdiff_t last = static_cast<std::ptrdiff_t>(n) - 1;
+  std::vector<const float *> a(r + 1), b(r + 1);
   for (std::ptrdiff_t i = 0; i <= last; ++i)
   {
-    float * o = out + i * outStride;
-    const float * c = in + i * inStride;
-    const float w0 = half[0];
-    for (std::size_t l = 0; l < lanes; ++l)
-      o[l] = w0 * c[l];
     for (std::ptrdiff_t k = 1; k <= r; ++k)
     {
-      const float * a = in + std::max<std::ptrdiff_t>(i - k, 0) * inStride;
-      const float * b = in + std::min<std::ptrdiff_t>(i + k, last) * inStride;
-      const float wk = half[k];
-      for (std::size_t l = 0; l < lanes; ++l)
-        o[l] += wk * (a[l] + b[l]);
+      a[k] = in + std::max<std::ptrdiff_t>(i - k, 0) * inStride;
+      b[k] = in + std::min<std::ptrdiff_t>(i + k, last) * inStride;
     }
+    detail::SymmetricTaps(in + i * inStride, a.data(), b.data(), half.data(), r, lanes, out + i * outStride);
   }
 }
 
@@ -139,12 +187,14 @@ struct WindowScratch
  * starting at padded row j is h[j] (+) g[j + 2R] (one block only when j starts a block, which keeps sums exact
  * for a non-idempotent Op). A sum thus adds at most 2w terms, each partial sum over one block: the rounding
  * of a long running or prefix sum never arises. g and h are complete before any output is written, so \p out
- * may be \p in (in-place). */
-template <class Op, class T>
+ * may be \p in (in-place). Each lane sees the same operations whatever the number of lanes; \p FixedLanes, when
+ * not 0, is the lane count known at compile time (the interleaved line blocks of GatherLineBlock vectorise then). */
+template <class Op, std::size_t FixedLanes = 0, class T>
 inline void
-WindowReduceRows(const T * in, std::ptrdiff_t inStride, std::size_t n, std::size_t lanes, unsigned int radius,
+WindowReduceRows(const T * in, std::ptrdiff_t inStride, std::size_t n, std::size_t laneCount, unsigned int radius,
                  T * out, std::ptrdiff_t outStride, WindowScratch<T> & scratch)
 {
+  const std::size_t lanes = FixedLanes ? FixedLanes : laneCount;
   if (radius == 0)
   {
     if (out != in)
@@ -157,61 +207,93 @@ WindowReduceRows(const T * in, std::ptrdiff_t inStride, std::size_t n, std::size
   T * g = scratch.g.data();
   T * h = scratch.h.data();
   const T identity = Op::template Identity<T>();
-  auto row = [&](std::size_t j, std::size_t l) -> T {
-    return (j < radius || j >= radius + n) ? identity : in[(j - radius) * inStride + l];
-  };
-  for (std::size_t j = 0; j < m; ++j)
+  auto padding = [&](std::size_t j) { return j < radius || j >= radius + n; };
+  auto rowOf = [&](std::size_t j) { return in + (j - radius) * inStride; };
+  for (std::size_t j = 0, phase = 0; j < m; ++j, phase = phase + 1 == w ? 0 : phase + 1)
   {
     T * gj = g + j * lanes;
-    if (j % w == 0)
-      for (std::size_t l = 0; l < lanes; ++l)
-        gj[l] = row(j, l);
+    if (phase == 0)
+    {
+      if (padding(j))
+        std::fill(gj, gj + lanes, identity);
+      else
+        std::copy(rowOf(j), rowOf(j) + lanes, gj);
+    }
     else
     {
       const T * gp = gj - lanes;
-      if (j < radius || j >= radius + n)
-        for (std::size_t l = 0; l < lanes; ++l)
-          gj[l] = gp[l];
+      if (padding(j))
+        std::copy(gp, gp + lanes, gj);
       else
       {
-        const T * a = in + (j - radius) * inStride;
+        const T * a = rowOf(j);
         for (std::size_t l = 0; l < lanes; ++l)
           gj[l] = Op::Apply(gp[l], a[l]);
       }
     }
   }
-  for (std::size_t j = m; j-- > 0;)
+  for (std::size_t j = m, phase = (m - 1) % w; j-- > 0; phase = phase == 0 ? w - 1 : phase - 1)
   {
     T * hj = h + j * lanes;
-    if (j % w == w - 1 || j == m - 1)
-      for (std::size_t l = 0; l < lanes; ++l)
-        hj[l] = row(j, l);
+    if (phase == w - 1 || j == m - 1)
+    {
+      if (padding(j))
+        std::fill(hj, hj + lanes, identity);
+      else
+        std::copy(rowOf(j), rowOf(j) + lanes, hj);
+    }
     else
     {
       const T * hn = hj + lanes;
-      if (j < radius || j >= radius + n)
-        for (std::size_t l = 0; l < lanes; ++l)
-          hj[l] = hn[l];
+      if (padding(j))
+        std::copy(hn, hn + lanes, hj);
       else
       {
-        const T * a = in + (j - radius) * inStride;
+        const T * a = rowOf(j);
         for (std::size_t l = 0; l < lanes; ++l)
           hj[l] = Op::Apply(a[l], hn[l]);
       }
     }
   }
-  for (std::size_t i = 0; i < n; ++i) // output i: padded window [i, i + 2R]
+  for (std::size_t i = 0, phase = 0; i < n; ++i, phase = phase + 1 == w ? 0 : phase + 1) // padded window [i, i + 2R]
   {
     T * o = out + i * outStride;
     const T * hi = h + i * lanes;
     const T * gi = g + (i + 2 * radius) * lanes;
-    if (i % w == 0)
-      for (std::size_t l = 0; l < lanes; ++l)
-        o[l] = hi[l];
+    if (phase == 0)
+      std::copy(hi, hi + lanes, o);
     else
       for (std::size_t l = 0; l < lanes; ++l)
         o[l] = Op::Apply(hi[l], gi[l]);
   }
+}
+
+/** Lines along x processed kLineBlock at a time: rows y0 ... y0 + 7 of a slice interleaved as t[x * 8 + j], so
+ * a pass along x becomes a pass across rows of 8 lanes (vectorised) instead of 8 scalar lines. Past the last
+ * row the block repeats it (those lanes are computed and dropped). */
+constexpr std::size_t kLineBlock = 8;
+inline std::size_t
+LinesInBlock(std::size_t y0, std::size_t ny)
+{
+  return std::min(kLineBlock, ny - y0);
+}
+/** t[x * 8 + j] = value(min(j, count - 1), x) for x < nx. */
+template <class T, class Value>
+inline void
+GatherLineBlock(std::size_t nx, std::size_t count, Value && value, T * t)
+{
+  for (std::size_t x = 0; x < nx; ++x)
+    for (std::size_t j = 0; j < kLineBlock; ++j)
+      t[x * kLineBlock + j] = value(std::min(j, count - 1), x);
+}
+/** rows[j * rowStride + x] = t[x * 8 + j] for j < count. */
+template <class T, class TOut>
+inline void
+ScatterLineBlock(const T * t, std::size_t nx, std::size_t count, TOut * rows, std::size_t rowStride)
+{
+  for (std::size_t j = 0; j < count; ++j)
+    for (std::size_t x = 0; x < nx; ++x)
+      rows[j * rowStride + x] = static_cast<TOut>(t[x * kLineBlock + j]);
 }
 
 /** Per-axis radius in voxels for a radius of \p millimetres on a grid of \p spacing: the nearest whole number of
