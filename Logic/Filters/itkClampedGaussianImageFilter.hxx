@@ -7,25 +7,26 @@ namespace obscura
 {
 namespace separable
 {
-/** The three passes of ClampedGaussianImageFilter over a volume of \p size: out = G*in, or G*in - in when
- * \p subtractInput (the spatial importance of eq. 7.1, subtracted as each voxel's last pass writes it, which
- * saves a pass over two volumes). \p out is allocated, of the same size, and is the only volume written. */
-template <class TIn, class TRadius, class TSize>
+/** The three passes of ClampedGaussianImageFilter over a volume of \p size with the half kernels \p kx, \p ky,
+ * \p kz (GaussianHalfKernel): out = G*in, or G*in - in when \p subtractInput (the spatial importance of eq. 7.1,
+ * subtracted as each voxel's last pass writes it, which saves a pass over two volumes). \p out is allocated, of
+ * the same size, and is the only volume written. */
+template <class TIn, class TSize>
 void
-ClampedGaussianPasses(const TIn * in, const TSize & size, const TRadius & radius, float * out,
-                      itk::MultiThreaderBase * threader, bool subtractInput)
+ClampedGaussianPasses(const TIn * in, const TSize & size, const std::vector<float> & kx, const std::vector<float> & ky,
+                      const std::vector<float> & kz, float * out, itk::MultiThreaderBase * threader,
+                      bool subtractInput)
 {
   const std::size_t nx = size[0], ny = size[1], nz = size[2], slice = nx * ny;
-  const std::vector<float> kx = GaussianHalfKernel(radius[0]), ky = GaussianHalfKernel(radius[1]),
-                           kz = GaussianHalfKernel(radius[2]);
-  const bool lastPassXY = radius[2] == 0;
+  const std::size_t padding = kx.size() - 1;
+  const bool lastPassXY = kz.size() == 1;
   // x then y on each slice, in thread-local buffers that stay in cache.
   threader->ParallelizeArray(
     0, nz,
     [&](itk::SizeValueType z) {
       thread_local std::vector<float> lines, padded;
       lines.resize(slice);
-      padded.resize(nx + 2 * radius[0]);
+      padded.resize(nx + 2 * padding);
       for (std::size_t y = 0; y < ny; ++y)
         ConvolveLine(in + z * slice + y * nx, nx, kx, lines.data() + y * nx, padded.data());
       float * o = out + z * slice;
@@ -71,8 +72,11 @@ ClampedGaussianImageFilter<TInputImage, TOutputImage>::GenerateData()
 {
   const TInputImage * input = this->GetInput();
   TOutputImage * output = this->AllocateOutput(0);
+  const RadiusType r = this->GetEffectiveRadius(input);
+  using obscura::separable::GaussianHalfKernel;
   obscura::separable::ClampedGaussianPasses(input->GetBufferPointer(), input->GetLargestPossibleRegion().GetSize(),
-                                            this->GetEffectiveRadius(input), output->GetBufferPointer(),
+                                            GaussianHalfKernel(r[0]), GaussianHalfKernel(r[1]),
+                                            GaussianHalfKernel(r[2]), output->GetBufferPointer(),
                                             this->GetMultiThreader(), false);
 }
 } // namespace itk

@@ -35,8 +35,11 @@ protected:
   {
     const TInputImage * input = this->GetInput();
     TOutputImage * output = this->AllocateOutput(0);
+    const auto r = this->GetEffectiveRadius(input);
+    using obscura::separable::GaussianHalfKernel;
     obscura::separable::ClampedGaussianPasses(input->GetBufferPointer(), input->GetLargestPossibleRegion().GetSize(),
-                                              this->GetEffectiveRadius(input), output->GetBufferPointer(),
+                                              GaussianHalfKernel(r[0]), GaussianHalfKernel(r[1]),
+                                              GaussianHalfKernel(r[2]), output->GetBufferPointer(),
                                               this->GetMultiThreader(), true);
   }
 };

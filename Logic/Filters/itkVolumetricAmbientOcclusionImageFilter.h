@@ -4,6 +4,7 @@
 #include "obscuraAmbientOcclusionEstimators.h"
 #include <array>
 #include <limits>
+#include <vector>
 
 namespace itk
 {
@@ -76,6 +77,14 @@ public:
   itkGetConstMacro(TieValue, double);
   /** The tie value used by the last update (NaN when no tie correction ran). */
   itkGetConstMacro(TieValueUsed, double);
+
+  /** The offsets of the exact count: inside the ellipsoid sum (d_i / R_i)^2 <= 1 (an axis of radius 0
+   * contributes offset 0 only). */
+  static std::vector<std::array<long, 3>> SphereOffsets(const RadiusType & radius);
+  /** The exact AO of eq. 6.4 at voxel (x, y, z) of \p input: the share of the voxels at \p offsets inside the
+   * volume whose value is <= v_p (what Method::Exact computes everywhere; for error tables on a sample). */
+  static double ExactOcclusionAt(const TInputImage * input, const std::vector<std::array<long, 3>> & offsets, long x,
+                                 long y, long z);
 
 protected:
   VolumetricAmbientOcclusionImageFilter() = default;

@@ -119,15 +119,9 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::GenerateData()
 }
 
 template <typename TInputImage, typename TOutputImage>
-void
-VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::ExactCount(const RadiusType & radius)
+std::vector<std::array<long, 3>>
+VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::SphereOffsets(const RadiusType & radius)
 {
-  const TInputImage * input = this->GetInput();
-  float * out = this->AllocateOutput(0)->GetBufferPointer();
-  const auto size = input->GetLargestPossibleRegion().GetSize();
-  const long nx = size[0], ny = size[1], nz = size[2];
-  const auto * in = input->GetBufferPointer();
-  // Offsets inside the ellipsoid sum (d_i / R_i)^2 <= 1 (an axis of radius 0 contributes offset 0 only).
   std::vector<std::array<long, 3>> offsets;
   const long rx = radius[0], ry = radius[1], rz = radius[2];
   auto term = [](long d, long r) { return r == 0 ? 0.0 : double(d) * d / (double(r) * r); };
@@ -136,25 +130,46 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::ExactCount(con
       for (long dx = -rx; dx <= rx; ++dx)
         if (term(dx, rx) + term(dy, ry) + term(dz, rz) <= 1.0 + 1e-12)
           offsets.push_back({ dx, dy, dz });
+  return offsets;
+}
+
+template <typename TInputImage, typename TOutputImage>
+double
+VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::ExactOcclusionAt(
+  const TInputImage * input, const std::vector<std::array<long, 3>> & offsets, long x, long y, long z)
+{
+  const auto size = input->GetLargestPossibleRegion().GetSize();
+  const long nx = size[0], ny = size[1], nz = size[2];
+  const auto * in = input->GetBufferPointer();
+  const auto vp = in[(z * ny + y) * nx + x];
+  std::size_t inside = 0, unoccluded = 0;
+  for (const auto & o : offsets)
+  {
+    const long qx = x + o[0], qy = y + o[1], qz = z + o[2];
+    if (qx < 0 || qy < 0 || qz < 0 || qx >= nx || qy >= ny || qz >= nz)
+      continue;
+    ++inside;
+    unoccluded += in[(qz * ny + qy) * nx + qx] <= vp;
+  }
+  return double(unoccluded) / double(inside);
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::ExactCount(const RadiusType & radius)
+{
+  const TInputImage * input = this->GetInput();
+  float * out = this->AllocateOutput(0)->GetBufferPointer();
+  const auto size = input->GetLargestPossibleRegion().GetSize();
+  const long nx = size[0], ny = size[1];
+  const std::vector<std::array<long, 3>> offsets = SphereOffsets(radius);
   this->GetMultiThreader()->ParallelizeArray(
-    0, nz,
+    0, size[2],
     [&](SizeValueType zu) {
       const long z = static_cast<long>(zu);
       for (long y = 0; y < ny; ++y)
         for (long x = 0; x < nx; ++x)
-        {
-          const auto vp = in[(z * ny + y) * nx + x];
-          std::size_t inside = 0, unoccluded = 0;
-          for (const auto & o : offsets)
-          {
-            const long qx = x + o[0], qy = y + o[1], qz = z + o[2];
-            if (qx < 0 || qy < 0 || qz < 0 || qx >= nx || qy >= ny || qz >= nz)
-              continue;
-            ++inside;
-            unoccluded += in[(qz * ny + qy) * nx + qx] <= vp;
-          }
-          out[(z * ny + y) * nx + x] = static_cast<float>(double(unoccluded) / double(inside));
-        }
+          out[(z * ny + y) * nx + x] = static_cast<float>(ExactOcclusionAt(input, offsets, x, y, z));
     },
     nullptr);
 }

@@ -22,15 +22,14 @@ namespace obscura
 {
 namespace separable
 {
-/** Half of a Gaussian kernel of radius \p radius voxels: w[0] is the centre tap, w[k] the weight at +-k.
- * sigma = radius / 3, taps sampled at voxel centres and normalised so that w[0] + 2 sum w[k] = 1 (sec. 7.3.2).
+/** Half of a sampled Gaussian of standard deviation \p sigma voxels truncated at \p radius voxels: w[0] is the
+ * centre tap, w[k] the weight at +-k, taps sampled at voxel centres and normalised so that w[0] + 2 sum w[k] = 1.
  * Radius 0 is the identity {1}. */
 inline std::vector<float>
-GaussianHalfKernel(unsigned int radius)
+GaussianHalfKernel(unsigned int radius, double sigma)
 {
   if (radius == 0)
     return { 1.0f };
-  const double sigma = radius / 3.0;
   std::vector<double> w(radius + 1);
   double sum = 0.0;
   for (unsigned int k = 0; k <= radius; ++k)
@@ -42,6 +41,12 @@ GaussianHalfKernel(unsigned int radius)
   for (unsigned int k = 0; k <= radius; ++k)
     out[k] = static_cast<float>(w[k] / sum);
   return out;
+}
+/** The thesis' kernel of radius \p radius voxels: sigma = radius / 3, truncated at 3 sigma (sec. 7.3.2). */
+inline std::vector<float>
+GaussianHalfKernel(unsigned int radius)
+{
+  return GaussianHalfKernel(radius, radius / 3.0);
 }
 
 namespace detail

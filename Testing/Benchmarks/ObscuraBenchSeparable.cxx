@@ -9,15 +9,16 @@
  *  - the four box moments (min, max, mean, variance) against ITK's BoxMeanImageFilter (mean only);
  *  - AO by the CDF reconstruction and the Gaussian CDF;
  *  - the peak resident memory of each, beyond the input volume.
- * Then, on CT_AVM at half resolution (or ch2 without it), R = 5: mean and 99th-percentile |AO - exact| of each
- * estimator and erf variant, with and without the tie mass, over all voxels and over non-background voxels, and
- * their run times. JSON on stdout; machines are noisy: read medians and ratios. */
+ * Then, on CT_AVM and ch2 at full resolution, R = 5 and 10: mean and 99th-percentile |AO - exact| of each
+ * estimator and erf variant, with and without the tie mass, over all voxels and over visible (non-background)
+ * voxels, against the exact count on a 100 000-voxel sample, with their run times; and the Gaussian truncated at
+ * 3 sigma against 12 sigma. JSON on stdout; machines are noisy: read medians and ratios. */
 #include "itkBoxMeanImageFilter.h"
 #include "itkBoxMeanVarianceImageFilter.h"
 #include "itkBoxMinimumMaximumImageFilter.h"
+#include "itkClampedGaussianImageFilter.h"
 #include "itkDiscreteGaussianImageFilter.h"
 #include "itkMultiThreaderBase.h"
-#include "itkShrinkImageFilter.h"
 #include "itkSmoothingRecursiveGaussianImageFilter.h"
 #include "itkSpatialImportanceImageFilter.h"
 #include "itkVolumetricAmbientOcclusionImageFilter.h"
@@ -156,27 +157,71 @@ Percentile(std::vector<double> v, double p)
   return v[k];
 }
 
-json
-ErrorTable(const VolumeType * v, unsigned radius)
+double
+MeanOf(const std::vector<double> & e)
 {
-  auto run = [&](AO::Method m, bool approx, bool ties, double & ms) {
-    auto f = AO::New();
-    f->SetInput(v);
-    f->SetRadius(radius);
-    f->SetMethod(m);
-    f->SetApproximateErf(approx);
-    f->SetTieCorrection(ties);
-    const auto t0 = std::chrono::steady_clock::now();
-    f->Update();
-    ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    VolumeType::Pointer out = f->GetOutput();
-    return out;
-  };
-  double exactMs = 0;
-  VolumeType::Pointer exact = run(AO::Method::Exact, true, false, exactMs);
+  double s = 0;
+  for (double x : e)
+    s += x;
+  return e.empty() ? 0.0 : s / e.size();
+}
+
+/** Mean and 99th percentile of |a - b| at \p at (linear indices), over all of them and over those where the
+ * input is not the background value (the visible voxels: CT air and MRI background are what a transfer
+ * function makes transparent). */
+json
+ErrorsAt(const float * a, const std::vector<double> & reference, const std::vector<std::size_t> & at, const float * in,
+         float background)
+{
+  std::vector<double> all, visible;
+  for (std::size_t k = 0; k < at.size(); ++k)
+  {
+    const double e = std::abs(double(a[at[k]]) - reference[k]);
+    all.push_back(e);
+    if (in[at[k]] != background)
+      visible.push_back(e);
+  }
+  return { { "mean_abs_error_all", MeanOf(all) },
+           { "p99_abs_error_all", Percentile(all, 0.99) },
+           { "mean_abs_error_visible", MeanOf(visible) },
+           { "p99_abs_error_visible", Percentile(visible, 0.99) },
+           { "visible_share", all.empty() ? 0.0 : double(visible.size()) / all.size() } };
+}
+
+/** AO estimators (a)-(c), each erf variant, with and without the tie mass: full-volume run time and error against
+ * the exact count (d) at a sample of \p samples voxels (one at a random place in each run of n / samples voxels;
+ * the exact count over every voxel is O(R^3) per voxel, minutes at R = 10). */
+json
+ErrorTable(const VolumeType * v, unsigned radius, std::size_t samples)
+{
   const std::size_t n = v->GetLargestPossibleRegion().GetNumberOfPixels();
+  const auto size = v->GetLargestPossibleRegion().GetSize();
   const float * in = v->GetBufferPointer();
   const float background = *std::min_element(in, in + n);
+  const std::size_t step = std::max<std::size_t>(1, n / samples);
+  std::vector<std::size_t> at;
+  uint64_t state = 88172645463325252ull;
+  for (std::size_t first = 0; first + step <= n; first += step)
+  {
+    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+    at.push_back(first + state % step);
+  }
+  AO::RadiusType r;
+  r.Fill(radius);
+  const auto offsets = AO::SphereOffsets(r);
+  std::vector<double> exact(at.size());
+  auto threader = itk::MultiThreaderBase::New();
+  const auto t0 = std::chrono::steady_clock::now();
+  threader->ParallelizeArray(
+    0, at.size(),
+    [&](itk::SizeValueType k) {
+      const std::size_t i = at[k];
+      exact[k] = AO::ExactOcclusionAt(v, offsets, long(i % size[0]), long(i / size[0] % size[1]),
+                                      long(i / (size[0] * size[1])));
+    },
+    nullptr);
+  const double exactMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+
   json rows = json::array();
   struct Variant
   {
@@ -184,42 +229,71 @@ ErrorTable(const VolumeType * v, unsigned radius)
     AO::Method method;
     bool approx, ties;
   };
-  for (const Variant & c : { Variant{ "cdf_reconstruction", AO::Method::CDFReconstruction, true, false },
-                             Variant{ "cdf_reconstruction+tie_mass", AO::Method::CDFReconstruction, true, true },
-                             Variant{ "gaussian_winitzki", AO::Method::GaussianCDF, true, false },
-                             Variant{ "gaussian_std_erf", AO::Method::GaussianCDF, false, false },
-                             Variant{ "gaussian_winitzki+tie_mass", AO::Method::GaussianCDF, true, true },
-                             Variant{ "gaussian_std_erf+tie_mass", AO::Method::GaussianCDF, false, true },
-                             Variant{ "chebyshev_penner", AO::Method::Chebyshev, true, false } })
+  for (const Variant & c : { Variant{ "a_cdf_reconstruction", AO::Method::CDFReconstruction, true, false },
+                             Variant{ "a_cdf_reconstruction+tie_mass", AO::Method::CDFReconstruction, true, true },
+                             Variant{ "b_gaussian_winitzki", AO::Method::GaussianCDF, true, false },
+                             Variant{ "b_gaussian_std_erf", AO::Method::GaussianCDF, false, false },
+                             Variant{ "b_gaussian_winitzki+tie_mass", AO::Method::GaussianCDF, true, true },
+                             Variant{ "b_gaussian_std_erf+tie_mass", AO::Method::GaussianCDF, false, true },
+                             Variant{ "c_chebyshev_penner", AO::Method::Chebyshev, true, false } })
   {
-    double ms = 0;
-    VolumeType::Pointer a = run(c.method, c.approx, c.ties, ms);
-    std::vector<double> all, visible;
-    all.reserve(n);
-    for (std::size_t i = 0; i < n; ++i)
-    {
-      const double e = std::abs(double(a->GetBufferPointer()[i]) - exact->GetBufferPointer()[i]);
-      all.push_back(e);
-      if (in[i] != background)
-        visible.push_back(e);
-    }
-    auto mean = [](const std::vector<double> & e) {
-      double s = 0;
-      for (double x : e)
-        s += x;
-      return e.empty() ? 0.0 : s / e.size();
-    };
-    rows.push_back({ { "estimator", c.name },
-                     { "ms", ms },
-                     { "mean_abs_error_all", mean(all) },
-                     { "p99_abs_error_all", Percentile(all, 0.99) },
-                     { "mean_abs_error_non_background", mean(visible) },
-                     { "p99_abs_error_non_background", Percentile(visible, 0.99) } });
+    auto f = AO::New();
+    f->SetInput(v);
+    f->SetRadius(radius);
+    f->SetMethod(c.method);
+    f->SetApproximateErf(c.approx);
+    f->SetTieCorrection(c.ties);
+    const auto t1 = std::chrono::steady_clock::now();
+    f->Update();
+    json row = ErrorsAt(f->GetOutput()->GetBufferPointer(), exact, at, in, background);
+    row["estimator"] = c.name;
+    row["ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
+    rows.push_back(row);
   }
   return { { "radius_voxels", radius },
            { "background_value", background },
-           { "exact_ms", exactMs },
+           { "sampled_voxels", at.size() },
+           { "d_exact_sampled_ms", exactMs },
+           { "d_exact_whole_volume_ms_extrapolated", exactMs * double(n) / double(at.size()) },
            { "estimators", rows } };
+}
+
+/** The thesis' Gaussian (sigma = R/3 truncated at R = 3 sigma) against the same sigma truncated at 12 sigma
+ * (weights beyond are below 1e-31 of the centre: untruncated in float): |Delta D_3sigma - Delta D_12sigma| over
+ * every voxel, and both run times. */
+json
+TruncationTable(const VolumeType * v, unsigned radius)
+{
+  using namespace obscura::separable;
+  const std::size_t n = v->GetLargestPossibleRegion().GetNumberOfPixels();
+  const auto size = v->GetLargestPossibleRegion().GetSize();
+  auto threader = itk::MultiThreaderBase::New();
+  auto run = [&](unsigned truncation, std::vector<float> & out) {
+    out.resize(n);
+    const auto k = GaussianHalfKernel(truncation, radius / 3.0);
+    const auto t0 = std::chrono::steady_clock::now();
+    ClampedGaussianPasses(v->GetBufferPointer(), size, k, k, k, out.data(), threader, true);
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  };
+  std::vector<float> truncated, wide;
+  const double msTruncated = run(radius, truncated), msWide = run(4 * radius, wide);
+  std::vector<double> e(n);
+  double maxAbs = 0;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    e[i] = std::abs(double(truncated[i]) - wide[i]);
+    maxAbs = std::max(maxAbs, e[i]);
+  }
+  const float * in = v->GetBufferPointer();
+  const auto [lo, hi] = std::minmax_element(in, in + n);
+  return { { "radius_voxels", radius },
+           { "sigma_voxels", radius / 3.0 },
+           { "truncated_3sigma_ms", msTruncated },
+           { "truncated_12sigma_ms", msWide },
+           { "mean_abs_difference", MeanOf(e) },
+           { "p99_abs_difference", Percentile(e, 0.99) },
+           { "max_abs_difference", maxAbs },
+           { "intensity_range", double(*hi) - double(*lo) } };
 }
 } // namespace
 
@@ -255,17 +329,26 @@ main(int argc, char ** argv)
       out["datasets"].push_back(entry);
       std::cerr << "bench separable: " << name << " done" << std::endl;
     }
-    // Error table on a half-resolution volume so that the exact O(R^3) count stays cheap.
-    const std::string small = Exists(ct) ? ct : "/usr/share/mricron/templates/ch2.nii.gz";
-    if (Exists(small))
+    // Error against time for R = 5 and 10 on CT_AVM and ch2 (full resolution; the exact count on a sample).
+    std::vector<std::pair<std::string, std::string>> tables;
+    if (Exists(ct))
+      tables.emplace_back("CT_AVM", ct);
+    tables.emplace_back("ch2", "/usr/share/mricron/templates/ch2.nii.gz");
+    for (const auto & [name, path] : tables)
     {
-      auto shrink = itk::ShrinkImageFilter<VolumeType, VolumeType>::New();
-      shrink->SetInput(ReadVolume(small));
-      shrink->SetShrinkFactors(2);
-      shrink->Update();
-      json table = ErrorTable(shrink->GetOutput(), 5);
-      table["dataset"] = (Exists(ct) ? "CT_AVM" : "ch2") + std::string(" shrunk by 2");
-      out["ao_error_vs_time"] = table;
+      if (!Exists(path))
+        continue;
+      VolumeType::Pointer v = ReadVolume(path);
+      for (unsigned radius : { 5u, 10u })
+      {
+        json table = ErrorTable(v, radius, 100000);
+        table["dataset"] = name;
+        out["ao_error_vs_time"].push_back(table);
+        json truncation = TruncationTable(v, radius);
+        truncation["dataset"] = name;
+        out["gaussian_truncation"].push_back(truncation);
+      }
+      std::cerr << "bench separable: error tables on " << name << " done" << std::endl;
     }
   }
   catch (const std::exception & e)

@@ -521,3 +521,133 @@ TEST(VolumetricAmbientOcclusion, BitIdenticalForAnyThreadCount)
   for (std::size_t i = 0; i < a.size(); ++i)
     EXPECT_TRUE(SameBits(a[i], b[i])) << i;
 }
+
+// The vector paths against the plain order of operations they must reproduce bit for bit.
+TEST(SeparablePasses, SymmetricTapsBlocksEqualThePlainOrderBitForBit)
+{
+  std::mt19937 rng(40);
+  std::uniform_real_distribution<float> u(-1500.f, 3000.f);
+  for (std::size_t lanes : { 1, 15, 16, 37, 64 })
+    for (std::size_t r : { 0, 1, 4, 10 })
+    {
+      const auto w = separable::GaussianHalfKernel(unsigned(r));
+      std::vector<std::vector<float>> rows(2 * r + 1, std::vector<float>(lanes));
+      for (auto & row : rows)
+        for (float & x : row)
+          x = u(rng);
+      std::vector<const float *> a(r + 1), b(r + 1);
+      for (std::size_t k = 1; k <= r; ++k)
+      {
+        a[k] = rows[r - k].data();
+        b[k] = rows[r + k].data();
+      }
+      std::vector<float> out(lanes), plain(lanes);
+      separable::detail::SymmetricTaps(rows[r].data(), a.data(), b.data(), w.data(), r, lanes, out.data());
+      for (std::size_t l = 0; l < lanes; ++l) // the loop the filters ran before: o = w0 c, then o += wk (a + b)
+      {
+        plain[l] = w[0] * rows[r][l];
+        for (std::size_t k = 1; k <= r; ++k)
+          plain[l] += w[k] * (rows[r - k][l] + rows[r + k][l]);
+      }
+      EXPECT_EQ(std::memcmp(out.data(), plain.data(), lanes * sizeof(float)), 0) << lanes << " lanes, R " << r;
+    }
+}
+
+TEST(SeparablePasses, InterleavedLineBlocksEqualOneLineAtATimeBitForBit)
+{
+  std::mt19937 rng(41);
+  std::uniform_real_distribution<double> u(-1024.0, 3071.0);
+  const std::size_t nx = 29;
+  for (std::size_t ny : { 1, 5, 8, 13 })
+    for (unsigned r : { 0u, 1u, 3u, 40u })
+    {
+      std::vector<double> v(nx * ny), blocked(nx * ny), single(nx * ny), block(nx * separable::kLineBlock);
+      for (double & x : v)
+        x = u(rng);
+      separable::WindowScratch<double> scratch;
+      for (std::size_t y0 = 0; y0 < ny; y0 += separable::kLineBlock)
+      {
+        const std::size_t count = separable::LinesInBlock(y0, ny);
+        separable::GatherLineBlock(nx, count, [&](std::size_t j, std::size_t x) { return v[(y0 + j) * nx + x]; },
+                                   block.data());
+        separable::WindowReduceRows<separable::SumOp, separable::kLineBlock>(
+          block.data(), separable::kLineBlock, nx, separable::kLineBlock, r, block.data(), separable::kLineBlock,
+          scratch);
+        separable::ScatterLineBlock(block.data(), nx, count, blocked.data() + y0 * nx, nx);
+      }
+      for (std::size_t y = 0; y < ny; ++y)
+        separable::WindowReduceRows<separable::SumOp>(v.data() + y * nx, 1, nx, 1, r, single.data() + y * nx, 1,
+                                                      scratch);
+      EXPECT_EQ(std::memcmp(blocked.data(), single.data(), v.size() * sizeof(double)), 0) << ny << " lines, R " << r;
+      for (std::size_t y = 0; y < ny; ++y) // and the sums are the box sums
+        for (std::size_t x = 0; x < nx; ++x)
+        {
+          double s = 0;
+          for (std::size_t q = x > r ? x - r : 0; q <= std::min(nx - 1, x + r); ++q)
+            s += v[y * nx + q];
+          ASSERT_NEAR(single[y * nx + x], s, 1e-9 * (1 + std::abs(s)));
+        }
+    }
+}
+
+TEST(SeparableGaussian, MatchesBruteForceOnRowsLongerThanAVectorBlock)
+{
+  auto v = RandomVolume(37, 19, 6, 42, -1024.f, 3071.f, true);
+  for (const Radius & r : { R3(3, 3, 3), R3(10, 2, 1) })
+  {
+    auto f = RunFilter<Gaussian>(v, r);
+    auto d = RunFilter<Importance>(v, r);
+    const auto ref = ReferenceGaussian(v, r);
+    const float * out = f->GetOutput()->GetBufferPointer();
+    const float * delta = d->GetOutput()->GetBufferPointer();
+    for (std::size_t i = 0; i < ref.size(); ++i)
+    {
+      ASSERT_NEAR(out[i], ref[i], 2e-3) << "radius " << r << " voxel " << i;
+      ASSERT_EQ(delta[i], out[i] - v->GetBufferPointer()[i]) << "G*V - V, as the last pass writes it";
+    }
+  }
+}
+
+TEST(BoxMoments, MatchBruteForceOnRowsLongerThanALineBlock)
+{
+  auto v = RandomVolume(45, 21, 5, 43, 0.f, 9.f, true);
+  CheckMoments(v, R3(3, 2, 1), 1e-4, 1e-5, 1e-5);
+  CheckMoments(RandomVolume(70, 3, 2, 44, -1024.f, 3071.f, true), R3(5, 1, 1), 1e-3, 1e-5, 1e-4);
+  const Grid g(v);
+  auto f = RunFilter<MinMax>(v, R3(4, 3, 1));
+  for (long z = 0; z < g.nz; ++z)
+    for (long y = 0; y < g.ny; ++y)
+      for (long x = 0; x < g.nx; ++x)
+      {
+        float a = INFINITY, b = -INFINITY;
+        ForBox(g, x, y, z, R3(4, 3, 1), [&](long q) {
+          a = std::min(a, v->GetBufferPointer()[q]);
+          b = std::max(b, v->GetBufferPointer()[q]);
+        });
+        ASSERT_EQ(f->GetMinimumOutput()->GetBufferPointer()[g.Index(x, y, z)], a);
+        ASSERT_EQ(f->GetMaximumOutput()->GetBufferPointer()[g.Index(x, y, z)], b);
+      }
+}
+
+TEST(VolumetricAmbientOcclusion, ExactOcclusionAtCountsTheEllipsoidOfAnAnisotropicRadius)
+{
+  auto v = RandomVolume(10, 7, 6, 45, 0.f, 4.f, true);
+  const auto offsets = AO::SphereOffsets(R3(3, 2, 1));
+  const Grid g(v);
+  const float * in = v->GetBufferPointer();
+  for (long z = 0; z < g.nz; ++z)
+    for (long y = 0; y < g.ny; ++y)
+      for (long x = 0; x < g.nx; ++x)
+      {
+        int n = 0, le = 0;
+        ForBox(g, x, y, z, R3(3, 2, 1), [&](long q) {
+          const long dx = q % g.nx - x, dy = (q / g.nx) % g.ny - y, dz = q / (g.nx * g.ny) - z;
+          if (4 * dx * dx + 9 * dy * dy + 36 * dz * dz <= 36) // (dx/3)^2 + (dy/2)^2 + dz^2 <= 1
+          {
+            ++n;
+            le += in[q] <= in[g.Index(x, y, z)];
+          }
+        });
+        ASSERT_EQ(AO::ExactOcclusionAt(v, offsets, x, y, z), double(le) / n);
+      }
+}
