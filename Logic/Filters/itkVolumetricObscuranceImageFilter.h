@@ -68,7 +68,9 @@ inline std::ostream & operator<<(std::ostream & os, ObscuranceEnums::Density d)
  * three uint32 accumulators and the RGB output.
  *
  * Threads: ITK's multi-threader, directions one after the other, the lines of one direction in parallel (no two
- * lines share a voxel).
+ * lines share a voxel). The sweep is bound by memory latency (a line step along y or z jumps a row or a plane):
+ * each line first gathers its densities in a branch-free loop, so that many misses are in flight at once, and
+ * while its stack runs it prefetches the next line's cells.
  * \ingroup Obscura
  */
 template <typename TInputImage = obscura::VolumeType, typename TOutputImage = obscura::VolumeType>
