@@ -23,7 +23,7 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::GenerateData()
   MultiThreaderBase * threader = this->GetMultiThreader();
   const unsigned int workUnits = this->GetNumberOfWorkUnits();
 
-  // The exact share of the box at the tie value: a box mean of its indicator (the indicator is freed at once).
+  // The exact share of the box at the tie value: a box mean of its indicator, read on the fly.
   typename FloatImageType::Pointer tieShare;
   const bool ties = m_TieCorrection && m_Method != Method::Chebyshev;
   if (ties)
@@ -31,26 +31,27 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::GenerateData()
     double b = m_TieValue;
     if (std::isnan(b))
     {
-      b = std::numeric_limits<double>::infinity();
-      for (std::size_t i = 0; i < slice * nz; ++i)
-        b = std::min(b, static_cast<double>(in[i]));
+      std::vector<double> sliceMin(nz);
+      threader->ParallelizeArray(
+        0, nz,
+        [&](SizeValueType z) {
+          double v = std::numeric_limits<double>::infinity();
+          for (std::size_t i = z * slice; i < (z + 1) * slice; ++i)
+            v = std::min(v, static_cast<double>(in[i]));
+          sliceMin[z] = v;
+        },
+        nullptr);
+      b = *std::min_element(sliceMin.begin(), sliceMin.end());
     }
     m_TieValueUsed = b;
-    auto indicator = FloatImageType::New();
-    indicator->CopyInformation(input);
-    indicator->SetRegions(input->GetLargestPossibleRegion());
-    indicator->Allocate();
-    float * p = indicator->GetBufferPointer();
-    for (std::size_t i = 0; i < slice * nz; ++i)
-      p[i] = static_cast<double>(in[i]) == b ? 1.0f : 0.0f;
-    auto share = BoxMeanVarianceImageFilter<FloatImageType, FloatImageType>::New();
-    share->SetInput(indicator);
-    share->SetRadius(radius);
-    share->ComputeVarianceOff();
-    share->SetNumberOfWorkUnits(workUnits);
-    share->Update();
-    tieShare = share->GetMeanOutput();
-    tieShare->DisconnectPipeline();
+    tieShare = FloatImageType::New();
+    tieShare->CopyInformation(input);
+    tieShare->SetRegions(input->GetLargestPossibleRegion());
+    tieShare->Allocate();
+    obscura::AdviseHugePages(tieShare->GetBufferPointer(), slice * nz * sizeof(float));
+    obscura::separable::BoxMomentPasses(
+      [in, b](std::size_t i) { return static_cast<double>(in[i]) == b ? 1.0 : 0.0; }, size, radius,
+      tieShare->GetBufferPointer(), nullptr, threader);
   }
   typename FloatImageType::Pointer lo, hi;
   if (m_Method == Method::CDFReconstruction)
@@ -118,15 +119,9 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::GenerateData()
 }
 
 template <typename TInputImage, typename TOutputImage>
-void
-VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::ExactCount(const RadiusType & radius)
+std::vector<std::array<long, 3>>
+VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::SphereOffsets(const RadiusType & radius)
 {
-  const TInputImage * input = this->GetInput();
-  float * out = this->AllocateOutput(0)->GetBufferPointer();
-  const auto size = input->GetLargestPossibleRegion().GetSize();
-  const long nx = size[0], ny = size[1], nz = size[2];
-  const auto * in = input->GetBufferPointer();
-  // Offsets inside the ellipsoid sum (d_i / R_i)^2 <= 1 (an axis of radius 0 contributes offset 0 only).
   std::vector<std::array<long, 3>> offsets;
   const long rx = radius[0], ry = radius[1], rz = radius[2];
   auto term = [](long d, long r) { return r == 0 ? 0.0 : double(d) * d / (double(r) * r); };
@@ -135,25 +130,46 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::ExactCount(con
       for (long dx = -rx; dx <= rx; ++dx)
         if (term(dx, rx) + term(dy, ry) + term(dz, rz) <= 1.0 + 1e-12)
           offsets.push_back({ dx, dy, dz });
+  return offsets;
+}
+
+template <typename TInputImage, typename TOutputImage>
+double
+VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::ExactOcclusionAt(
+  const TInputImage * input, const std::vector<std::array<long, 3>> & offsets, long x, long y, long z)
+{
+  const auto size = input->GetLargestPossibleRegion().GetSize();
+  const long nx = size[0], ny = size[1], nz = size[2];
+  const auto * in = input->GetBufferPointer();
+  const auto vp = in[(z * ny + y) * nx + x];
+  std::size_t inside = 0, unoccluded = 0;
+  for (const auto & o : offsets)
+  {
+    const long qx = x + o[0], qy = y + o[1], qz = z + o[2];
+    if (qx < 0 || qy < 0 || qz < 0 || qx >= nx || qy >= ny || qz >= nz)
+      continue;
+    ++inside;
+    unoccluded += in[(qz * ny + qy) * nx + qx] <= vp;
+  }
+  return double(unoccluded) / double(inside);
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::ExactCount(const RadiusType & radius)
+{
+  const TInputImage * input = this->GetInput();
+  float * out = this->AllocateOutput(0)->GetBufferPointer();
+  const auto size = input->GetLargestPossibleRegion().GetSize();
+  const long nx = size[0], ny = size[1];
+  const std::vector<std::array<long, 3>> offsets = SphereOffsets(radius);
   this->GetMultiThreader()->ParallelizeArray(
-    0, nz,
+    0, size[2],
     [&](SizeValueType zu) {
       const long z = static_cast<long>(zu);
       for (long y = 0; y < ny; ++y)
         for (long x = 0; x < nx; ++x)
-        {
-          const auto vp = in[(z * ny + y) * nx + x];
-          std::size_t inside = 0, unoccluded = 0;
-          for (const auto & o : offsets)
-          {
-            const long qx = x + o[0], qy = y + o[1], qz = z + o[2];
-            if (qx < 0 || qy < 0 || qz < 0 || qx >= nx || qy >= ny || qz >= nz)
-              continue;
-            ++inside;
-            unoccluded += in[(qz * ny + qy) * nx + qx] <= vp;
-          }
-          out[(z * ny + y) * nx + x] = static_cast<float>(double(unoccluded) / double(inside));
-        }
+          out[(z * ny + y) * nx + x] = static_cast<float>(ExactOcclusionAt(input, offsets, x, y, z));
     },
     nullptr);
 }
