@@ -322,11 +322,11 @@ TEST(Obscurance, RhoFunctionsAreTheThesisCurves)
 
 namespace
 {
-/** The corner phantom of fig. 5.4: three mutually perpendicular opaque walls (x = 0 green, y = 0 blue, floor z = 0
+/** The thesis' corner phantom (128^3, fig. 5.4; d_max = 64 voxels as there): three mutually perpendicular opaque walls (x = 0 green, y = 0 blue, floor z = 0
  * white), the rest transparent; density from the opacity. */
 struct Corner
 {
-  static constexpr int n = 48;
+  static constexpr int n = 128;
   VolumeType::Pointer volume = obscura_test::MakeVolume(n, n, n, 1.0, [](int x, int y, int z) {
     return z == 0 ? 3.0f : (x == 0 ? 1.0f : (y == 0 ? 2.0f : 0.0f));
   });
@@ -340,7 +340,7 @@ struct Corner
   {
     Settings s;
     s.directions = 162;
-    s.dmax = 24;
+    s.dmax = 64;
     s.rho = rho;
     s.density = Density::Opacity;
     s.color = true;
@@ -361,16 +361,16 @@ TEST(Obscurance, CornerPhantomDarkensTowardsTheCornerAndBleedsColours)
   EXPECT_LT(r.o[Corner::At(1, 1, 1)], r.o[Corner::At(8, 8, 8)]);
   EXPECT_LT(r.o[Corner::At(8, 8, 8)], r.o[Corner::At(20, 20, 20)]);
   // Beyond d_max from every wall nothing occludes; the walls themselves are never occluded (nothing is denser).
-  EXPECT_EQ(r.o[Corner::At(30, 30, 30)], 1.0f);
+  EXPECT_EQ(r.o[Corner::At(80, 80, 80)], 1.0f);
   EXPECT_EQ(r.o[Corner::At(0, 20, 20)], 1.0f);
   // Next to one wall, far from the others, about half of the directions hit it (all-or-nothing: they count 0).
-  EXPECT_NEAR(corner.Run(Rho::AllOrNothing).o[Corner::At(1, 30, 30)], 0.5, 0.05);
+  EXPECT_NEAR(corner.Run(Rho::AllOrNothing).o[Corner::At(1, 80, 80)], 0.5, 0.05);
   auto rgb = [&](int x, int y, int z) {
     const std::size_t i = 3 * Corner::At(x, y, z);
     return std::array<float, 3>{ r.rgb[i], r.rgb[i + 1], r.rgb[i + 2] };
   };
   // Air by the green wall is green, by the blue wall blue; on the white floor near each wall the wall's colour bleeds.
-  auto green = rgb(1, 30, 30), blue = rgb(30, 1, 30), floorGreen = rgb(2, 30, 1), floorBlue = rgb(30, 2, 1);
+  auto green = rgb(1, 80, 80), blue = rgb(80, 1, 80), floorGreen = rgb(2, 80, 1), floorBlue = rgb(80, 2, 1);
   EXPECT_GT(green[1], green[0]);
   EXPECT_GT(green[1], green[2]);
   EXPECT_GT(blue[2], blue[0]);
@@ -378,7 +378,7 @@ TEST(Obscurance, CornerPhantomDarkensTowardsTheCornerAndBleedsColours)
   EXPECT_GT(floorGreen[1], floorGreen[2]);
   EXPECT_GT(floorBlue[2], floorBlue[1]);
   // Far from the walls: the ambient white.
-  EXPECT_EQ(rgb(40, 40, 40), (std::array<float, 3>{ 1.f, 1.f, 1.f }));
+  EXPECT_EQ(rgb(100, 100, 100), (std::array<float, 3>{ 1.f, 1.f, 1.f }));
 }
 
 TEST(Obscurance, CornerPhantomOrdersTheRhoFamiliesAsFigure54)
