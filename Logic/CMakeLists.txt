@@ -16,12 +16,12 @@ target_link_libraries(ObscuraFilters PUBLIC ${ITK_LIBRARIES} ObscuraCuda)
 obscura_library(ObscuraIO ${CMAKE_CURRENT_SOURCE_DIR}/IO)
 target_link_libraries(ObscuraIO PUBLIC ObscuraFilters ${ITK_LIBRARIES} gdcmMSFF gdcmDSED gdcmCommon nlohmann_json::nlohmann_json)
 
-obscura_library(ObscuraTransferFunction ${CMAKE_CURRENT_SOURCE_DIR}/TransferFunction)
-target_link_libraries(ObscuraTransferFunction PUBLIC ObscuraFilters ObscuraIO
+obscura_library(ObscuraTransferFunctions ${CMAKE_CURRENT_SOURCE_DIR}/TransferFunction)
+target_link_libraries(ObscuraTransferFunctions PUBLIC ObscuraFilters ObscuraIO
   VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore nlohmann_json::nlohmann_json)
-target_compile_definitions(ObscuraTransferFunction PUBLIC OBSCURA_RESOURCES_DIR="${OBSCURA_RESOURCES_DIR}")
+target_compile_definitions(ObscuraTransferFunctions PUBLIC OBSCURA_RESOURCES_DIR="${OBSCURA_RESOURCES_DIR}")
 
 obscura_library(ObscuraLogic ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ObscuraLogic PUBLIC ObscuraFilters ObscuraIO ObscuraTransferFunction
+target_link_libraries(ObscuraLogic PUBLIC ObscuraFilters ObscuraIO ObscuraTransferFunctions
   VTK::CommonCore VTK::CommonDataModel VTK::CommonMath VTK::CommonTransforms VTK::FiltersSources VTK::RenderingCore VTK::IOXML
   ObscuraOIIO nlohmann_json::nlohmann_json)

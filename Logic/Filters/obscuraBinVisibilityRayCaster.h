@@ -1,0 +1,106 @@
+#ifndef obscuraBinVisibilityRayCaster_h
+#define obscuraBinVisibilityRayCaster_h
+#include "obscuraImageTypes.h"
+#include "obscuraRayGeometry.h"
+#include <cstdint>
+#include <vector>
+
+namespace obscura
+{
+/** \brief How a sample falls into a bin of the channel V -> B (thesis sec. 8.3.1, 8.4.1.1, 8.4.1.2).
+ *
+ * intensity bin = floor((v - intensityLow) / intensityWidth) clamped to [0, intensityBins); with gradientBins > 1
+ * the bin is intensity bin * gradientBins + floor(|grad| / gradientWidth) (clamped); with slotCount > 1 (a mask)
+ * it is offset by slot * intensityBins * gradientBins, the slot being the nearest voxel's entry of the slot map:
+ * the thesis' mask bit generalised to several segments. Data with its own levels (integers, or a scale slope) use
+ * intensityLow = min - step/2 and intensityWidth = step, so that every level is the centre of its own bin. */
+struct BinLayout
+{
+  int intensityBins = 256;
+  double intensityLow = 0.0, intensityWidth = 1.0 / 256.0;
+  int gradientBins = 1;
+  double gradientWidth = 1.0;
+  int slotCount = 1;
+
+  int BinCount() const { return intensityBins * gradientBins * slotCount; }
+  int IntensityBin(double v) const { return Clamp((v - intensityLow) / intensityWidth, intensityBins); }
+  int GradientBin(double g) const { return Clamp(g / gradientWidth, gradientBins); }
+  int Bin(double v, double g, int slot) const
+  {
+    return (slot * intensityBins + IntensityBin(v)) * gradientBins + (gradientBins > 1 ? GradientBin(g) : 0);
+  }
+  /** Centre of a bin's intensity interval and of its gradient interval. */
+  double IntensityCentre(int bin) const
+  {
+    return intensityLow + ((bin / gradientBins) % intensityBins + 0.5) * intensityWidth;
+  }
+  double GradientCentre(int bin) const { return (bin % gradientBins + 0.5) * gradientWidth; }
+  int Slot(int bin) const { return bin / (gradientBins * intensityBins); }
+  static int Clamp(double t, int n)
+  {
+    if (!(t > 0.0))
+      return 0; // also NaN
+    return t >= n ? n - 1 : static_cast<int>(t);
+  }
+};
+
+/** \brief The visibility ray caster of the transfer-function optimiser: per-bin coverage e_b for an opacity per bin.
+ *
+ * The opacity of a sample is the opacity of its bin (post-classification of the trilinearly interpolated intensity
+ * and gradient magnitude, nearest-voxel slot), as a renderer applying the transfer function would see it; alpha is
+ * the opacity per sample step. Front-to-back compositing gives the sample the visibility alpha_b * T, so the
+ * visibility of bin b from the viewpoint is vis(b|v) = alpha_b * e_b with e_b = sum of T over its samples: the
+ * factor e_i of eq. 8.17. Only e_b is accumulated: it is what the gradient needs when alpha_b = 0 (p_b / alpha_b =
+ * e_b / E stays finite, so a bin can leave zero), and vis(b|v) follows from it. No per-voxel output.
+ *
+ * Geometry as VisibilityRayCaster: parallel rays `raySpacing` mm apart over the bounding sphere's disc, samples on
+ * a global depth grid `sampleDistance` mm apart, early termination below a transparency. Rays are cut into fixed
+ * blocks of rows whose partial sums are reduced in block order, so results are bit-identical for any thread count. */
+class BinVisibilityRayCaster
+{
+public:
+  struct Result
+  {
+    std::vector<double> coverage; ///< e_b: sum of the transparency in front of each sample of bin b
+    /** With weights w: O_b = sum over samples l of bin b of sum over the samples m behind l on its ray of
+     * w_b(m) vis_m. Then d(sum_j w_j vis(j|v))/d alpha_b = w_b e_b - O_b / (1 - alpha_b): the exact derivative
+     * with the occlusion that the thesis' eq. 8.18 neglects (reverse mode along each ray). */
+    std::vector<double> occlusion;
+    double energy = 0.0;          ///< E = sum over rays of the absorbed energy (1 - final transparency)
+    double maximumEnergy = 0.0;   ///< E_max: rays that meet at least one sample (each absorbs 1 when opaque)
+    std::size_t samples = 0;
+  };
+
+  void SetVolume(const VolumeType * volume);
+  /** Needed when layout.gradientBins > 1. */
+  void SetGradientMagnitude(const VolumeType * gradient) { m_Gradient = gradient; }
+  /** Slot per voxel (0..slotCount-1) on the volume's grid; needed when layout.slotCount > 1. */
+  void SetSlots(const std::vector<std::uint8_t> * slots) { m_Slots = slots; }
+  void SetLayout(const BinLayout & layout) { m_Layout = layout; }
+  const BinLayout & GetLayout() const { return m_Layout; }
+  /** Millimetres between rays; 0 (default) the smallest voxel spacing. */
+  void SetRaySpacing(double mm) { m_RaySpacing = mm; }
+  /** Millimetres between samples; 0 (default) the smallest voxel spacing. */
+  void SetSampleDistance(double mm) { m_SampleDistance = mm; }
+  /** A ray stops below this transparency (default 1e-12, far below what a renderer keeps: a hidden bin must keep
+   * a coverage e_b > 0, or its gradient vanishes and the optimiser can never uncover it). */
+  void SetEarlyTerminationTransparency(double t) { m_EarlyTermination = t; }
+  double GetRaySpacing() const { return m_RaySpacing > 0.0 ? m_RaySpacing : m_Geometry.MinSpacing(); }
+  double GetSampleDistance() const { return m_SampleDistance > 0.0 ? m_SampleDistance : m_Geometry.MinSpacing(); }
+  const VolumeGeometry & GetGeometry() const { return m_Geometry; }
+
+  /** Casts one viewpoint (direction from the centre towards the viewer) with `alpha[b]` per sample step; with
+   * `weights` (one per bin) also the occlusion sums of the adjoint (Result::occlusion). */
+  void Cast(const glm::dvec3 & viewDirection, const std::vector<double> & alpha, Result & result,
+            const std::vector<double> * weights = nullptr) const;
+
+private:
+  const VolumeType * m_Volume = nullptr;
+  const VolumeType * m_Gradient = nullptr;
+  const std::vector<std::uint8_t> * m_Slots = nullptr;
+  VolumeGeometry m_Geometry;
+  BinLayout m_Layout;
+  double m_RaySpacing = 0.0, m_SampleDistance = 0.0, m_EarlyTermination = 1e-12;
+};
+} // namespace obscura
+#endif

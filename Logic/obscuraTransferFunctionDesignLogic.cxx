@@ -1,0 +1,555 @@
+#include "obscuraTransferFunctionDesignLogic.h"
+#include "obscuraError.h"
+#include "obscuraInputs.h"
+#include "obscuraSegmentation.h"
+#include "obscuraViewpointSphere.h"
+#include "obscuraVolumeIO.h"
+#include "itkGradientMagnitudeImageFilter.h"
+#include "itkMinimumMaximumImageCalculator.h"
+#include <glm/geometric.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <optional>
+#include <sstream>
+
+namespace obscura
+{
+namespace
+{
+std::string Trim(std::string s)
+{
+  s.erase(0, s.find_first_not_of(" \t"));
+  s.erase(s.find_last_not_of(" \t") + 1);
+  return s;
+}
+
+std::vector<std::string> Split(const std::string & text, char c)
+{
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  std::string item;
+  while (std::getline(in, item, c))
+    if (!Trim(item).empty())
+      out.push_back(Trim(item));
+  return out;
+}
+
+double ParseWeight(const std::string & text, const std::string & what, const std::string & item)
+{
+  std::size_t used = 0;
+  double w = 0.0;
+  try
+  {
+    w = std::stod(text, &used);
+  }
+  catch (const std::exception &)
+  {
+    used = 0;
+  }
+  if (used != text.size() || !std::isfinite(w) || w < 0.0)
+    throw Error(what, "'" + item + "': the importance must be a number >= 0");
+  return w;
+}
+
+/** The data's own levels: at most 4096 distinct values on a lattice min + k * step. */
+bool OwnLevels(const VolumeType * volume, double lo, double hi, double & step, int & count)
+{
+  std::vector<float> distinct;
+  const float * v = volume->GetBufferPointer();
+  const std::size_t n = volume->GetLargestPossibleRegion().GetNumberOfPixels();
+  float last = std::numeric_limits<float>::quiet_NaN();
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    if (v[i] == last)
+      continue;
+    last = v[i];
+    auto it = std::lower_bound(distinct.begin(), distinct.end(), last);
+    if (it == distinct.end() || *it != last)
+    {
+      if (distinct.size() >= 4096)
+        return false;
+      distinct.insert(it, last);
+    }
+  }
+  if (distinct.size() < 2)
+    return false;
+  step = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 1; i < distinct.size(); ++i)
+    step = std::min(step, double(distinct[i]) - double(distinct[i - 1]));
+  const double k = (hi - lo) / step;
+  if (k + 1.5 > 4096.0)
+    return false;
+  for (float d : distinct) // every value on the lattice (float storage: a relative tolerance)
+  {
+    const double t = (double(d) - lo) / step;
+    if (std::abs(t - std::round(t)) > 1e-3)
+      return false;
+  }
+  count = static_cast<int>(std::round(k)) + 1;
+  return true;
+}
+
+void CheckJob(const TransferFunctionDesignJob & job)
+{
+  if (!(job.beta >= 0.0 && job.beta <= 1.0))
+    throw Error("beta", "must lie in [0, 1]");
+  if (!(job.threshold > 0.0))
+    throw Error("threshold", "must be > 0");
+  if (job.maxIterations < 0)
+    throw Error("maxIterations", "must be >= 0");
+  if (job.bins != 0 && (job.bins < 2 || job.bins > 4096))
+    throw Error("bins", std::to_string(job.bins) + " is not 0 (automatic) or 2..4096");
+  if (job.gradientBins < 0 || job.gradientBins > 256)
+    throw Error("gradientBins", std::to_string(job.gradientBins) + " is not 0 (1D) or 1..256");
+  if (job.divergence != "global" && job.divergence != "viewpoint" && job.divergence != "euclidean")
+    throw Error("divergence", "'" + job.divergence + "' is not global, viewpoint or euclidean");
+  if (job.viewpoint < 0 || job.viewpoint >= job.viewpoints)
+    throw Error("viewpoint", std::to_string(job.viewpoint) + " is outside the " + std::to_string(job.viewpoints) +
+                               " viewpoints");
+  if (!job.segments.empty() && job.mask.empty())
+    throw Error("segments", "segment importance needs a --mask");
+  if (job.raySpacing < 0.0 || job.sampleDistance < 0.0)
+    throw Error("raySpacing", "ray spacing and sample distance must be >= 0");
+}
+
+void WriteCsv(const std::string & path, const std::function<void(std::ostream &)> & body)
+{
+  WriteFileAtomically(path, [&](const std::string & tmp) {
+    std::ofstream out(tmp);
+    out << std::setprecision(17);
+    body(out);
+    return bool(out.flush());
+  });
+}
+} // namespace
+
+std::vector<glm::dvec3> DesignViewpoints(int count)
+{
+  if (count == 6)
+    return { { 1, 0, 0 }, { -1, 0, 0 }, { 0, 1, 0 }, { 0, -1, 0 }, { 0, 0, 1 }, { 0, 0, -1 } };
+  if (count == 20)
+  {
+    const ViewpointSphere ico(12);
+    std::vector<glm::dvec3> out;
+    for (const auto & t : ico.Triangles())
+      out.push_back(glm::normalize(ico.Direction(t[0]) + ico.Direction(t[1]) + ico.Direction(t[2])));
+    return out;
+  }
+  if (count == 2562 || !ViewpointSphere::IsValidCount(count))
+    throw Error("viewpoints", std::to_string(count) + " is not one of 6, 12, 20, 42, 162, 642");
+  return ViewpointSphere(count).Directions();
+}
+
+std::unique_ptr<TransferFunctionDesign> PrepareDesign(const TransferFunctionDesignJob & job, VolumeType::Pointer volume)
+{
+  CheckJob(job);
+  auto d = std::make_unique<TransferFunctionDesign>();
+  d->volume = volume ? volume : ReadVolume(job.volume, job.series);
+  const std::size_t voxels = d->volume->GetLargestPossibleRegion().GetNumberOfPixels();
+  auto mm = itk::MinimumMaximumImageCalculator<VolumeType>::New();
+  mm->SetImage(d->volume);
+  mm->Compute();
+  d->minimum = mm->GetMinimum();
+  d->maximum = mm->GetMaximum();
+  if (!(d->maximum > d->minimum))
+    throw Error(job.volume, "has one intensity only (" + FormatNumber(d->minimum) + "): nothing to tell apart");
+
+  // Segments: each listed segment its own slot, the rest (slot 0) the context '*'.
+  if (!job.mask.empty())
+  {
+    Segmentation seg = ReadSegmentation(job.mask);
+    LabelMapType::Pointer labels = ResampleLabelMapToVolume(seg.labelMap, d->volume);
+    std::vector<std::uint8_t> slotOf(65536, 0);
+    std::vector<unsigned short> all;
+    const std::vector<std::string> items =
+      job.segments.empty() ? std::vector<std::string>{} : Split(job.segments, ',');
+    for (const std::string & item : items)
+    {
+      const std::size_t eq = item.find('=');
+      const std::string name = Trim(item.substr(0, eq));
+      const double w = eq == std::string::npos ? 1.0 : ParseWeight(Trim(item.substr(eq + 1)), "segments", item);
+      if (name == "*")
+      {
+        d->slotImportance[0] = w;
+        continue;
+      }
+      for (unsigned short label : SelectSegments(seg.table, name))
+      {
+        if (slotOf[label])
+          throw Error("segments", "'" + name + "' is listed twice");
+        if (d->slotNames.size() >= 255)
+          throw Error("segments", "more than 254 segments");
+        slotOf[label] = static_cast<std::uint8_t>(d->slotNames.size());
+        std::string shown = name;
+        for (const Segment & s : seg.table.segments)
+          if (s.label == label)
+            shown = s.name;
+        d->slotNames.push_back(shown);
+        d->slotImportance.push_back(w);
+        all.push_back(label);
+      }
+    }
+    if (all.empty())
+      throw Error("segments", "no segment listed for the mask " + job.mask + " (e.g. --segments Name=1,*=0.2)");
+    CheckMaskOverlap(labels, all, job.mask);
+    d->slots.resize(voxels);
+    const unsigned short * l = labels->GetBufferPointer();
+    for (std::size_t z = 0; z < voxels; ++z)
+      d->slots[z] = slotOf[l[z]];
+  }
+
+  BinLayout & L = d->layout;
+  double step = 0.0;
+  int levels = 0;
+  if (job.bins == 0 && job.gradientBins < 2 && OwnLevels(d->volume, d->minimum, d->maximum, step, levels))
+  {
+    d->ownLevels = true;
+    L.intensityBins = levels;
+    L.intensityLow = d->minimum - 0.5 * step;
+    L.intensityWidth = step;
+  }
+  else
+  {
+    L.intensityBins = job.bins ? job.bins : 256;
+    L.intensityLow = d->minimum;
+    L.intensityWidth = (d->maximum - d->minimum) / L.intensityBins;
+  }
+  L.slotCount = static_cast<int>(d->slotNames.size());
+  if (job.gradientBins > 1)
+  {
+    auto filter = itk::GradientMagnitudeImageFilter<VolumeType, VolumeType>::New();
+    filter->SetInput(d->volume);
+    filter->Update();
+    d->gradient = filter->GetOutput();
+    auto gm = itk::MinimumMaximumImageCalculator<VolumeType>::New();
+    gm->SetImage(d->gradient);
+    gm->Compute();
+    L.gradientBins = job.gradientBins;
+    L.gradientWidth = gm->GetMaximum() > 0.0 ? gm->GetMaximum() / job.gradientBins : 1.0;
+  }
+  if (L.BinCount() > (1 << 22))
+    throw Error("bins", std::to_string(L.BinCount()) + " bins (intensity x gradient x segments) are too many");
+
+  d->stats = ComputeBinStatistics(d->volume, d->gradient, d->slots.empty() ? nullptr : &d->slots, L);
+  d->importance.assign(L.BinCount(), 1.0);
+  for (int b = 0; b < L.BinCount(); ++b)
+    d->importance[b] = d->slotImportance[L.Slot(b)];
+  if (!job.intensityImportance.empty())
+  {
+    struct Range
+    {
+      double lo, hi, w;
+    };
+    std::vector<Range> ranges;
+    double rest = 1.0;
+    for (const std::string & item : Split(job.intensityImportance, ','))
+    {
+      const std::size_t eq = item.find('=');
+      if (eq == std::string::npos)
+        throw Error("intensityImportance", "'" + item + "' is not lo:hi=w or *=w");
+      const double w = ParseWeight(Trim(item.substr(eq + 1)), "intensityImportance", item);
+      const std::string range = Trim(item.substr(0, eq));
+      if (range == "*")
+      {
+        rest = w;
+        continue;
+      }
+      const std::size_t colon = range.find(':');
+      Range r{ 0, 0, w };
+      try
+      {
+        if (colon == std::string::npos)
+          throw std::invalid_argument("no colon");
+        std::size_t u1 = 0, u2 = 0;
+        const std::string a = Trim(range.substr(0, colon)), b = Trim(range.substr(colon + 1));
+        r.lo = std::stod(a, &u1);
+        r.hi = std::stod(b, &u2);
+        if (u1 != a.size() || u2 != b.size() || !(r.lo <= r.hi))
+          throw std::invalid_argument("bad");
+      }
+      catch (const std::exception &)
+      {
+        throw Error("intensityImportance", "'" + item + "' is not lo:hi=w with lo <= hi");
+      }
+      ranges.push_back(r);
+    }
+    for (int b = 0; b < L.BinCount(); ++b)
+    {
+      const double c = L.IntensityCentre(b);
+      double w = rest;
+      for (const Range & r : ranges)
+        if (c >= r.lo && c <= r.hi)
+        {
+          w = r.w;
+          break;
+        }
+      d->importance[b] *= w;
+    }
+  }
+  d->target = BuildTarget(ParseTarget(job.target), d->stats, L, d->importance);
+
+  d->caster.SetVolume(d->volume);
+  d->caster.SetLayout(L);
+  if (d->gradient)
+    d->caster.SetGradientMagnitude(d->gradient);
+  if (!d->slots.empty())
+    d->caster.SetSlots(&d->slots);
+  d->caster.SetRaySpacing(job.raySpacing);
+  d->caster.SetSampleDistance(job.sampleDistance);
+  d->directions = DesignViewpoints(job.viewpoints);
+  d->objective.SetCaster(&d->caster);
+  d->objective.SetViewpoints(d->directions);
+  d->objective.SetTarget(d->target);
+  d->objective.SetBeta(job.beta);
+  d->objective.SetDivergence(job.divergence == "global"      ? DivergenceKind::Global
+                             : job.divergence == "viewpoint" ? DivergenceKind::Viewpoint
+                                                             : DivergenceKind::Euclidean,
+                             job.viewpoint);
+  return d;
+}
+
+std::vector<double> InitialOpacities(const TransferFunctionDesign & d, const TransferFunction * tf)
+{
+  const BinLayout & L = d.layout;
+  std::vector<double> alpha(L.BinCount(), 0.0);
+  const double c0 = L.intensityLow + 0.5 * L.intensityWidth;
+  const double c1 = L.intensityLow + (L.intensityBins - 0.5) * L.intensityWidth;
+  std::vector<double> scalar(L.intensityBins), grad(L.gradientBins, 1.0);
+  const double step = d.caster.GetSampleDistance();
+  if (tf)
+  {
+    const Classification c = tf->BuildClassification(c0, c1 > c0 ? c1 : c0 + 1.0, std::max(2, L.intensityBins));
+    for (int i = 0; i < L.intensityBins; ++i)
+      scalar[i] = Classification::OpacityForStep(c.opacity[i], step, c.unitDistance);
+    if (c.UsesGradient() && L.gradientBins > 1)
+      for (int gb = 0; gb < L.gradientBins; ++gb)
+        grad[gb] = c.gradientOpacity[c.GradientIndex(L.GradientCentre(gb))];
+  }
+  else
+    for (int i = 0; i < L.intensityBins; ++i) // the linear ramp of the thesis
+      scalar[i] = std::clamp((c0 + i * L.intensityWidth - d.minimum) / (d.maximum - d.minimum), 0.0, 1.0);
+  for (int b = 0; b < L.BinCount(); ++b)
+    alpha[b] = scalar[(b / L.gradientBins) % L.intensityBins] * grad[b % L.gradientBins];
+  return alpha;
+}
+
+TransferFunction DesignedTransferFunction(const TransferFunctionDesign & d, const std::vector<double> & alpha,
+                                          const TransferFunction & colour)
+{
+  const BinLayout & L = d.layout;
+  const double span = L.intensityBins * L.intensityWidth; // slot offset on the augmented axis
+  TransferFunction tf = colour;
+  std::vector<double> scalar(L.intensityBins * L.slotCount, 0.0), grad(L.gradientBins, 1.0);
+  if (L.gradientBins > 1)
+  {
+    // Best separable alpha(i, g) ~ s(i) h(g) (Slicer's 2D opacity is a product), weighted by occurrence:
+    // alternating least squares from h = 1.
+    const int nS = L.intensityBins * L.slotCount;
+    for (int round = 0; round < 20; ++round)
+    {
+      for (int s = 0; s < nS; ++s)
+      {
+        double num = 0.0, den = 0.0;
+        for (int gb = 0; gb < L.gradientBins; ++gb)
+        {
+          const int b = s * L.gradientBins + gb;
+          const double w = d.stats.occurrence[b] + 1e-9;
+          num += w * alpha[b] * grad[gb];
+          den += w * grad[gb] * grad[gb];
+        }
+        scalar[s] = den > 0.0 ? std::clamp(num / den, 0.0, 1.0) : 0.0;
+      }
+      double top = 0.0;
+      for (int gb = 0; gb < L.gradientBins; ++gb)
+      {
+        double num = 0.0, den = 0.0;
+        for (int s = 0; s < nS; ++s)
+        {
+          const int b = s * L.gradientBins + gb;
+          const double w = d.stats.occurrence[b] + 1e-9;
+          num += w * alpha[b] * scalar[s];
+          den += w * scalar[s] * scalar[s];
+        }
+        grad[gb] = den > 0.0 ? std::max(0.0, num / den) : 0.0;
+        top = std::max(top, grad[gb]);
+      }
+      if (top > 0.0)
+        for (double & h : grad)
+          h /= top; // gradient opacity in [0, 1]; the scale goes to s on the next round
+    }
+    std::vector<TransferFunction::OpacityPoint> gpoints;
+    for (int gb = 0; gb < L.gradientBins; ++gb)
+      gpoints.push_back({ L.GradientCentre(gb), grad[gb], 0.5, 0.0 });
+    tf.SetGradientOpacityPoints(gpoints);
+    tf.SetDisableGradientOpacity(false);
+  }
+  else
+  {
+    scalar = alpha;
+    tf.SetGradientOpacityPoints({});
+  }
+  std::vector<TransferFunction::OpacityPoint> points;
+  for (std::size_t s = 0; s < scalar.size(); ++s)
+    points.push_back({ L.intensityLow + (double(s) + 0.5) * L.intensityWidth, std::clamp(scalar[s], 0.0, 1.0), 0.5, 0.0 });
+  tf.SetScalarOpacityPoints(points);
+  if (L.slotCount > 1) // the same colours on every slot's copy of the intensity axis
+  {
+    std::vector<TransferFunction::ColorPoint> colours;
+    for (int s = 0; s < L.slotCount; ++s)
+      for (TransferFunction::ColorPoint c : colour.GetColorPoints())
+      {
+        c.x = std::clamp(c.x, L.intensityLow, L.intensityLow + span - 1e-9 * span) + s * span;
+        if (colours.empty() || c.x > colours.back().x)
+          colours.push_back(c);
+      }
+    tf.SetColorPoints(colours);
+  }
+  tf.SetScalarOpacityUnitDistance(d.caster.GetSampleDistance());
+  tf.SetEffectiveRange(L.intensityLow, L.intensityLow + L.slotCount * span);
+  return tf;
+}
+
+std::vector<double> SlotShares(const TransferFunctionDesign & d, const std::vector<double> & p)
+{
+  std::vector<double> share(d.layout.slotCount, 0.0);
+  for (std::size_t b = 0; b < p.size(); ++b)
+    share[d.layout.Slot(static_cast<int>(b))] += p[b];
+  return share;
+}
+
+TransferFunctionDesignOutcome RunTransferFunctionDesign(const TransferFunctionDesignJob & job,
+                                                        const std::function<void(const std::string &, double)> & progress)
+{
+  CheckJob(job);
+  OutputGuard guard;
+  std::vector<std::string> inputs{ job.volume };
+  for (const std::string * s : { &job.mask, &job.initialTransferFunction, &job.color })
+    if (!s->empty() && !IsPresetName(*s))
+      inputs.push_back(*s);
+  std::vector<std::string> reportFiles;
+  if (!job.report.empty())
+  {
+    std::error_code ec;
+    std::filesystem::create_directories(job.report, ec);
+    if (ec || !std::filesystem::is_directory(job.report))
+      throw Error(job.report, "cannot create the report folder");
+    for (const char * f : { "objective.csv", "distributions.csv", "segments.csv", "opacities.csv" })
+      reportFiles.push_back((std::filesystem::path(job.report) / f).string());
+  }
+  std::vector<std::string> outputs = reportFiles;
+  outputs.push_back(job.output);
+  if (!job.augmentedVolume.empty())
+    outputs.push_back(job.augmentedVolume);
+  for (const std::string & o : outputs)
+  {
+    EnsureNotAnInput(o, inputs);
+    guard.Add(o);
+  }
+  if (!job.augmentedVolume.empty() && job.mask.empty())
+    throw Error("augmentedVolume", "needs a --mask (without one the volume itself is what the transfer function maps)");
+  auto stage = [&](const std::string & name, double f) {
+    if (progress)
+      progress(name, f);
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  stage("prepare bins and target", 0.0);
+  // Read the transfer functions before the volume work, so that a bad file fails fast.
+  std::optional<TransferFunction> initial;
+  if (!job.initialTransferFunction.empty())
+    initial = LoadTransferFunction(job.initialTransferFunction);
+  std::unique_ptr<TransferFunctionDesign> d = PrepareDesign(job);
+  const TransferFunction colour = !job.color.empty() ? LoadTransferFunction(job.color)
+                                  : initial          ? *initial
+                                                     : TransferFunction::Ramp(d->minimum, d->maximum);
+  std::vector<double> alpha0 = InitialOpacities(*d, initial ? &*initial : nullptr);
+
+  stage("optimise", 0.05);
+  TransferFunctionOptimizer optimizer;
+  TransferFunctionOptimizer::Options options;
+  options.threshold = job.threshold;
+  options.maxIterations = job.maxIterations;
+  optimizer.SetOptions(options);
+  const TransferFunctionOptimizer::Result r = optimizer.Run(d->objective, alpha0);
+
+  stage("write outputs", 0.95);
+  const TransferFunction tf = DesignedTransferFunction(*d, r.alpha, colour);
+  tf.WriteVolumePropertyJson(job.output);
+  if (!job.augmentedVolume.empty())
+  {
+    auto image = AllocateLike<VolumeType>(d->volume.GetPointer());
+    const float * v = d->volume->GetBufferPointer();
+    float * out = image->GetBufferPointer();
+    const double span = d->layout.intensityBins * d->layout.intensityWidth;
+    for (std::size_t z = 0; z < d->slots.size(); ++z)
+      out[z] = static_cast<float>(v[z] + d->slots[z] * span);
+    WriteImage(image.GetPointer(), job.augmentedVolume);
+  }
+  const std::vector<double> shareInitial = SlotShares(*d, r.initial.p), shareFinal = SlotShares(*d, r.best.p);
+  const std::vector<double> shareTarget = SlotShares(*d, d->target), shareVoxels = SlotShares(*d, d->stats.occurrence);
+  double voxels = 0.0;
+  for (double o : d->stats.occurrence)
+    voxels += o;
+  auto segmentShare = [&](const std::vector<double> & s, double norm) {
+    double sum = 0.0;
+    for (std::size_t k = 1; k < s.size(); ++k)
+      sum += s[k];
+    return sum / norm;
+  };
+  if (!job.report.empty())
+  {
+    const BinLayout & L = d->layout;
+    WriteCsv(reportFiles[0], [&](std::ostream & out) {
+      out << "iteration,seconds,objective,divergence,energy,energyFraction\n";
+      for (const auto & h : r.history)
+        out << h.iteration << ',' << h.seconds << ',' << h.objective << ',' << h.divergence << ',' << h.energy << ','
+            << h.energy / std::max(1.0, r.best.maximumEnergy) << '\n';
+    });
+    WriteCsv(reportFiles[1], [&](std::ostream & out) {
+      out << "bin,slot,intensity,gradient,occurrence,target,initial,final\n";
+      for (int b = 0; b < L.BinCount(); ++b)
+        out << b << ',' << L.Slot(b) << ',' << L.IntensityCentre(b) << ',' << (L.gradientBins > 1 ? L.GradientCentre(b) : 0.0)
+            << ',' << d->stats.occurrence[b] << ',' << d->target[b] << ',' << r.initial.p[b] << ',' << r.best.p[b] << '\n';
+    });
+    WriteCsv(reportFiles[2], [&](std::ostream & out) {
+      out << "slot,name,importance,voxelShare,targetShare,initialShare,finalShare\n";
+      for (int s = 0; s < L.slotCount; ++s)
+        out << s << ',' << d->slotNames[s] << ',' << d->slotImportance[s] << ',' << shareVoxels[s] / voxels << ','
+            << shareTarget[s] << ',' << shareInitial[s] << ',' << shareFinal[s] << '\n';
+    });
+    WriteCsv(reportFiles[3], [&](std::ostream & out) {
+      out << "bin,initialOpacity,finalOpacity,finalGradient\n";
+      for (int b = 0; b < L.BinCount(); ++b)
+        out << b << ',' << alpha0[b] << ',' << r.alpha[b] << ',' << r.best.gradient[b] << '\n';
+    });
+  }
+  guard.Commit();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  TransferFunctionDesignOutcome outcome;
+  outcome.history = r.history;
+  outcome.target = d->target;
+  outcome.initial = r.initial.p;
+  outcome.final = r.best.p;
+  NamedResults & out = outcome.results;
+  out = { { "divergence", FormatNumber(r.best.divergence) },
+                    { "initialDivergence", FormatNumber(r.initial.divergence) },
+                    { "objective", FormatNumber(r.best.objective) },
+                    { "iterations", std::to_string(r.iterations) },
+                    { "converged", r.converged ? "true" : "false" },
+                    { "stopReason", r.stopReason },
+                    { "bins", std::to_string(d->layout.BinCount()) },
+                    { "visibleEnergyFraction", FormatNumber(r.best.energy / std::max(1.0, r.best.maximumEnergy)) },
+                    { "seconds", FormatNumber(seconds) } };
+  if (d->layout.slotCount > 1)
+  {
+    out.emplace_back("segmentVisibilityShare", FormatNumber(segmentShare(shareFinal, 1.0)));
+    out.emplace_back("initialSegmentVisibilityShare", FormatNumber(segmentShare(shareInitial, 1.0)));
+    out.emplace_back("segmentVoxelShare", FormatNumber(segmentShare(shareVoxels, voxels)));
+  }
+  return outcome;
+}
+} // namespace obscura

@@ -1,0 +1,88 @@
+#ifndef obscuraTransferFunctionDesignLogic_h
+#define obscuraTransferFunctionDesignLogic_h
+#include "obscuraTransferFunction.h"
+#include "obscuraTransferFunctionOptimizer.h"
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace obscura
+{
+/** \brief One automatic transfer-function design (thesis ch. 8) as a host asks for it. */
+struct TransferFunctionDesignJob
+{
+  std::string volume, series, output;
+  std::string target = "occurrence";    ///< product of uniform|occurrence|depth|intensity|gradient, e.g. occurrence*gradient
+  std::string mask;                     ///< label map or .seg.nrrd
+  std::string segments;                 ///< "Hippocampus_L=1,Hippocampus_R=1,*=0.2" (names or values; weight 1 if none)
+  std::string intensityImportance;      ///< "lo:hi=w,...,*=w" (bin centres in [lo, hi] get w; others *, default 1)
+  std::string divergence = "global";    ///< global | viewpoint | euclidean
+  int viewpoint = 0;                    ///< for viewpoint (VID)
+  double beta = 0.0;
+  int viewpoints = 6;                   ///< 6, 12, 20, 42, 162, 642
+  int bins = 0;                         ///< 0: the data's own levels if at most 4096 (else 256); 2D: 0 means 256
+  int gradientBins = 0;                 ///< > 1: 2D bins intensity x gradient magnitude
+  double threshold = 0.001;
+  int maxIterations = 100;
+  std::string initialTransferFunction;  ///< .vp.json or preset; empty: the linear ramp
+  std::string color;                    ///< colour from this preset or .vp.json; empty: the initial one or grey
+  std::string report;                   ///< folder for CSV and plots
+  std::string augmentedVolume;          ///< with a mask: the volume with the slot offset added (what the TF maps)
+  double raySpacing = 0.0, sampleDistance = 0.0; ///< mm; 0: the smallest voxel spacing
+};
+
+/** \brief A prepared design problem: volume, bins, slots, target and the objective, for the module, tests and
+ * benchmarks. Slot 0 is the context (`*`), slot s > 0 the s-th listed segment. */
+struct TransferFunctionDesign
+{
+  VolumeType::Pointer volume, gradient;
+  std::vector<std::uint8_t> slots;
+  std::vector<std::string> slotNames{ "*" };
+  std::vector<double> slotImportance{ 1.0 };
+  double minimum = 0.0, maximum = 1.0;
+  bool ownLevels = false; ///< bins are the data's own intensity levels
+  BinLayout layout;
+  BinStatistics stats;
+  std::vector<double> importance, target;
+  BinVisibilityRayCaster caster;
+  TransferFunctionObjective objective;
+  std::vector<glm::dvec3> directions;
+
+  TransferFunctionDesign() = default;
+  TransferFunctionDesign(const TransferFunctionDesign &) = delete;
+  TransferFunctionDesign & operator=(const TransferFunctionDesign &) = delete;
+};
+
+/** Viewpoint sets: 6 (the axes), 20 (icosahedron face centres), 12, 42, 162, 642 (subdivided icosahedron). */
+std::vector<glm::dvec3> DesignViewpoints(int count);
+/** Loads and prepares everything but the optimisation (the volume is read unless `volume` is given). */
+std::unique_ptr<TransferFunctionDesign> PrepareDesign(const TransferFunctionDesignJob & job,
+                                                      VolumeType::Pointer volume = nullptr);
+/** Per-step opacity per bin from a transfer function (scalar x gradient opacity at the bin centres, corrected from
+ * its unit distance to the sample distance), or the linear ramp 0..1 over the intensity range when `tf` is null. */
+std::vector<double> InitialOpacities(const TransferFunctionDesign & d, const TransferFunction * tf);
+/** The volume property for an opacity vector: one scalar-opacity point per bin centre (on the augmented axis with
+ * slots), unit distance = sample distance; 2D bins are written as the best separable scalar x gradient opacity. */
+TransferFunction DesignedTransferFunction(const TransferFunctionDesign & d, const std::vector<double> & alpha,
+                                          const TransferFunction & colour);
+/** Share of the visibility distribution p per slot. */
+std::vector<double> SlotShares(const TransferFunctionDesign & d, const std::vector<double> & p);
+
+using NamedResults = std::vector<std::pair<std::string, std::string>>;
+/** What a run returns: the scalar results and the series a report plots (Widgets draws them). */
+struct TransferFunctionDesignOutcome
+{
+  NamedResults results;
+  std::vector<TransferFunctionOptimizer::Iteration> history;
+  std::vector<double> target, initial, final;
+};
+/** Runs the job: optimises, writes the volume property (and the report, the augmented volume) atomically.
+ * The report folder gets objective.csv, distributions.csv, segments.csv and opacities.csv. Results: divergence,
+ * initialDivergence, objective, iterations, converged, stopReason, bins, visibleEnergyFraction, seconds and, with a
+ * mask, segmentVisibilityShare, initialSegmentVisibilityShare, segmentVoxelShare (all listed segments together). */
+TransferFunctionDesignOutcome RunTransferFunctionDesign(const TransferFunctionDesignJob & job,
+                                                        const std::function<void(const std::string &, double)> & progress = {});
+} // namespace obscura
+#endif

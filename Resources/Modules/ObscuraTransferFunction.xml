@@ -1,0 +1,165 @@
+<?xml version="1.0" encoding="utf-8"?>
+<executable>
+  <category>Obscura</category>
+  <title>Obscura Transfer Function</title>
+  <description><![CDATA[Automatic transfer functions by informational divergence (M. Ruiz 2011, ch. 8): steepest descent on the opacity per bin, with the analytic gradient, minimises the divergence between the visibility distribution p(B) seen from a set of viewpoints and a target distribution q(B) built from occurrence, depth, intensity or gradient and an importance given by intensity ranges or by segments of a mask. Return parameters: divergence, initialDivergence, objective, iterations, converged, stopReason, bins, visibleEnergyFraction, seconds, and with a mask segmentVisibilityShare, initialSegmentVisibilityShare, segmentVoxelShare (listed segments together).]]></description>
+  <version>0.1.0</version>
+  <documentation-url></documentation-url>
+  <license>BSD-3-Clause</license>
+  <contributor>Obscura project</contributor>
+  <parameters>
+    <label>Input and output</label>
+    <description><![CDATA[The volume and the designed volume property.]]></description>
+    <image>
+      <name>inputVolume</name>
+      <label>Input volume</label>
+      <description><![CDATA[Volume file or DICOM study directory.]]></description>
+      <channel>input</channel>
+      <index>0</index>
+    </image>
+    <file fileExtensions=".vp.json">
+      <name>outputVolumeProperty</name>
+      <label>Output volume property</label>
+      <description><![CDATA[Slicer volume property (.vp.json): one scalar opacity point per bin centre reproducing the optimised opacities (per sample distance), the colour function given or a preset.]]></description>
+      <channel>output</channel>
+      <index>1</index>
+    </file>
+  </parameters>
+  <parameters>
+    <label>Design</label>
+    <description><![CDATA[Target, importance, divergence, optimiser.]]></description>
+    <string>
+      <name>seriesUID</name>
+      <longflag>seriesUID</longflag>
+      <label>DICOM series UID</label>
+      <description><![CDATA[Series to read from a DICOM study; empty reads the largest 3D series.]]></description>
+      <default></default>
+    </string>
+    <string>
+      <name>target</name>
+      <longflag>target</longflag>
+      <label>Target distribution</label>
+      <description><![CDATA[Target q(B) (sec. 8.4.1): a product of uniform, occurrence, depth (eq. 8.9), intensity (eq. 8.10) and gradient (eq. 8.11, needs gradientBins) joined by *, e.g. occurrence*gradient; then multiplied by the importance and normalised.]]></description>
+      <default>occurrence</default>
+    </string>
+    <string>
+      <name>mask</name>
+      <longflag>mask</longflag>
+      <label>Mask</label>
+      <description><![CDATA[Label map or .seg.nrrd whose segments get their own bins (the thesis' mask bit, one slot per listed segment).]]></description>
+      <default></default>
+    </string>
+    <string>
+      <name>segments</name>
+      <longflag>segments</longflag>
+      <label>Segment importance</label>
+      <description><![CDATA[Segments of the mask by name or value with their importance, and * for everything else (context), e.g. Hippocampus_L=1,Hippocampus_R=1,*=0.2. A segment without =w has importance 1; * defaults to 1.]]></description>
+      <default></default>
+    </string>
+    <string>
+      <name>intensityImportance</name>
+      <longflag>intensityImportance</longflag>
+      <label>Intensity importance</label>
+      <description><![CDATA[Importance by intensity ranges (bin centres in [lo,hi]), e.g. 200:3000=1,*=0.2 (first matching range; * defaults to 1).]]></description>
+      <default></default>
+    </string>
+    <string>
+      <name>divergence</name>
+      <longflag>divergence</longflag>
+      <label>Divergence</label>
+      <description><![CDATA[global (GID, eq. 8.12), viewpoint (VID, eq. 8.13, one viewpoint) or euclidean (Correa and Ma).]]></description>
+      <default>global</default>
+    </string>
+    <integer>
+      <name>viewpoint</name>
+      <longflag>viewpoint</longflag>
+      <label>Viewpoint</label>
+      <description><![CDATA[Index of the viewpoint used by the viewpoint divergence.]]></description>
+      <default>0</default>
+    </integer>
+    <double>
+      <name>beta</name>
+      <longflag>beta</longflag>
+      <label>Beta</label>
+      <description><![CDATA[Weight of the opacity term in F = (1 - beta) D - beta E/Emax (eq. 8.14), in [0, 1].]]></description>
+      <default>0</default>
+    </double>
+    <integer>
+      <name>viewpoints</name>
+      <longflag>viewpoints</longflag>
+      <label>Viewpoints</label>
+      <description><![CDATA[Uniformly distributed viewpoints. One of: 6, 12, 20, 42, 162, 642.]]></description>
+      <default>6</default>
+    </integer>
+    <integer>
+      <name>bins</name>
+      <longflag>bins</longflag>
+      <label>Intensity bins</label>
+      <description><![CDATA[0: the data's own intensity levels when it has at most 4096 on a regular lattice (else 256); or 2..4096 uniform bins.]]></description>
+      <default>0</default>
+    </integer>
+    <integer>
+      <name>gradientBins</name>
+      <longflag>gradientBins</longflag>
+      <label>Gradient bins</label>
+      <description><![CDATA[Gradient-magnitude bins for 2D intensity x gradient bins (e.g. 16, with 256 intensity bins by default); 0 for 1D.]]></description>
+      <default>0</default>
+    </integer>
+    <double>
+      <name>threshold</name>
+      <longflag>threshold</longflag>
+      <label>Threshold</label>
+      <description><![CDATA[Stop when the divergence falls below this (with beta > 0: when F improves by less over 5 iterations).]]></description>
+      <default>0.001</default>
+    </double>
+    <integer>
+      <name>maxIterations</name>
+      <longflag>maxIterations</longflag>
+      <label>Iteration cap</label>
+      <description><![CDATA[Most iterations of the steepest descent.]]></description>
+      <default>100</default>
+    </integer>
+    <string>
+      <name>initialTransferFunction</name>
+      <longflag>initialTransferFunction</longflag>
+      <label>Initial transfer function</label>
+      <description><![CDATA[Start from this .vp.json or preset (MR-Brain, CT-Bone, CT-Angio, CT-Bone-Gradient, MRA-Vessels); empty starts from the linear ramp.]]></description>
+      <default></default>
+    </string>
+    <string>
+      <name>color</name>
+      <longflag>color</longflag>
+      <label>Colour function</label>
+      <description><![CDATA[Take the colour function from this .vp.json or preset; empty: that of the initial transfer function, else a grey ramp.]]></description>
+      <default></default>
+    </string>
+    <string>
+      <name>report</name>
+      <longflag>report</longflag>
+      <label>Report folder</label>
+      <description><![CDATA[Output folder: objective.csv/.svg (per iteration, fig. 8.4), distributions.csv/.svg (target, initial and final, fig. 8.3), segments.csv, opacities.csv.]]></description>
+      <default></default>
+    </string>
+    <string>
+      <name>augmentedVolume</name>
+      <longflag>augmentedVolume</longflag>
+      <label>Augmented volume</label>
+      <description><![CDATA[Output with a mask: the volume plus the segment offset (slot x intensity span), the axis the written transfer function maps.]]></description>
+      <default></default>
+    </string>
+    <double>
+      <name>raySpacing</name>
+      <longflag>raySpacing</longflag>
+      <label>Ray spacing (mm)</label>
+      <description><![CDATA[Distance between parallel rays; 0 uses the smallest voxel spacing.]]></description>
+      <default>0</default>
+    </double>
+    <double>
+      <name>sampleDistance</name>
+      <longflag>sampleDistance</longflag>
+      <label>Sample distance (mm)</label>
+      <description><![CDATA[Distance between samples along a ray and the written unit distance; 0 uses the smallest voxel spacing.]]></description>
+      <default>0</default>
+    </double>
+  </parameters>
+</executable>

@@ -1,0 +1,195 @@
+/** \file
+ * \brief Automatic transfer functions (thesis ch. 8): GID with 6 viewpoints to 0.001 on CT_AVM (occurrence target)
+ * and on ch2 with the aal hippocampus at importance 1 and the rest 0.2, against the goal (< 10 s) and the thesis'
+ * anchor (table 8.1: 5-56 s with a GTX 280 doing the visibility); one objective + gradient evaluation on ch2better
+ * (goal < 1.5 s); and the error-vs-time table on ch2 + aal: divergence reached, the same transfer function's
+ * divergence re-measured by a reference (42 viewpoints, rays and samples 1 voxel apart) and the hippocampus'
+ * visibility share, for thresholds 0.01/0.001/0.0001, 6/20/42 viewpoints and ray spacing 1/2/4 voxels.
+ * JSON on stdout; `argv[1]` is ../shared. */
+#include "obscuraBenchUtilities.h"
+#include "obscuraPlot.h"
+#include "obscuraTransferFunctionDesignLogic.h"
+#include "itkMultiThreaderBase.h"
+#include <nlohmann/json.hpp>
+#include <cstdlib>
+#include <iostream>
+
+using namespace obscura;
+using json = nlohmann::json;
+
+namespace
+{
+using namespace obscura_bench;
+const std::string kTemplates = "/usr/share/mricron/templates";
+
+struct Run
+{
+  double seconds = 0.0;
+  TransferFunctionOptimizer::Result result;
+};
+
+Run Optimise(TransferFunctionDesign & d, double threshold, int maxIterations = 200)
+{
+  TransferFunctionOptimizer optimizer;
+  TransferFunctionOptimizer::Options o;
+  o.threshold = threshold;
+  o.maxIterations = maxIterations;
+  optimizer.SetOptions(o);
+  Run run;
+  run.seconds = Seconds([&] { run.result = optimizer.Run(d.objective, InitialOpacities(d, nullptr)); });
+  return run;
+}
+
+double Share(const TransferFunctionDesign & d, const std::vector<double> & p)
+{
+  const std::vector<double> s = SlotShares(d, p);
+  double sum = 0.0;
+  for (std::size_t k = 1; k < s.size(); ++k)
+    sum += s[k];
+  return sum;
+}
+
+TransferFunctionDesignJob Ch2Job(const std::string & segments = "Hippocampus_L=1,Hippocampus_R=1,*=0.2")
+{
+  TransferFunctionDesignJob job;
+  job.volume = kTemplates + "/ch2.nii.gz";
+  job.mask = kTemplates + "/aal.nii.gz";
+  job.segments = segments;
+  return job;
+}
+} // namespace
+
+int main(int argc, char ** argv)
+{
+  const std::string shared = argc > 1 ? argv[1] : "";
+  json out = { { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
+               { "machine", Machine() },
+               { "goals_s", { { "GID_6_viewpoints_to_0.001", 10 }, { "objective_and_gradient_ch2better", 1.5 } } },
+               { "thesis_anchor_table_8_1_s",
+                 { { "CT-body_GID_Occ_0.001", 20.70 }, { "CT-tooth_GID_OccImp_0.001", 9.49 },
+                   { "CT-head_GID_OccGradInt_0.001", 29.45 }, { "MRI-healthy_GID_OccImp_mask_0.001", 29.32 },
+                   { "range", "5-56 s, Core 2 Quad Q9550 + GTX 280 (visibility on the GPU)" } } } };
+  try
+  {
+    // 1. The goal runs: GID, 6 viewpoints, threshold 0.001, from the linear ramp; median of 3.
+    std::vector<std::pair<std::string, TransferFunctionDesignJob>> goals;
+    if (!shared.empty() && Exists(shared + "/data/CT_AVM.nii.gz"))
+    {
+      TransferFunctionDesignJob ct;
+      ct.volume = shared + "/data/CT_AVM.nii.gz";
+      goals.emplace_back("CT_AVM occurrence", ct);
+    }
+    goals.emplace_back("ch2 + aal hippocampus 1, rest 0.2", Ch2Job());
+    for (auto & [name, job] : goals)
+    {
+      auto d = PrepareDesign(job);
+      std::vector<double> times;
+      Run run;
+      for (int k = 0; k < 3; ++k)
+      {
+        run = Optimise(*d, 0.001);
+        times.push_back(run.seconds);
+      }
+      const auto sz = d->volume->GetLargestPossibleRegion().GetSize();
+      json row = { { "dataset", name },
+                   { "size", { sz[0], sz[1], sz[2] } },
+                   { "bins", d->layout.BinCount() },
+                   { "own_levels", d->ownLevels },
+                   { "median_seconds", Median(times) },
+                   { "runs", times },
+                   { "iterations", run.result.iterations },
+                   { "converged", run.result.converged },
+                   { "initial_divergence", run.result.initial.divergence },
+                   { "divergence", run.result.best.divergence },
+                   { "seconds_per_iteration", Median(times) / std::max(1, run.result.iterations + 1) } };
+      if (d->layout.slotCount > 1)
+      {
+        row["segment_share_initial"] = Share(*d, run.result.initial.p);
+        row["segment_share_final"] = Share(*d, run.result.best.p);
+        row["segment_voxel_share"] = Share(*d, d->stats.occurrence) / double(d->volume->GetLargestPossibleRegion().GetNumberOfPixels());
+      }
+      out["gid_6_viewpoints_to_0.001"].push_back(row);
+      std::cerr << "bench: " << name << " " << Median(times) << " s" << std::endl;
+    }
+    // The unweighted run on the same bins, for the share comparison.
+    {
+      auto d = PrepareDesign(Ch2Job("Hippocampus_L=1,Hippocampus_R=1,*=1"));
+      const Run run = Optimise(*d, 0.001);
+      out["ch2_unweighted_segment_share_final"] = Share(*d, run.result.best.p);
+    }
+
+    // 2. One objective + gradient evaluation on ch2better (GID, 6 viewpoints, linear ramp); median of 5.
+    if (Exists(kTemplates + "/ch2better.nii.gz"))
+    {
+      TransferFunctionDesignJob job;
+      job.volume = kTemplates + "/ch2better.nii.gz";
+      auto d = PrepareDesign(job);
+      const std::vector<double> alpha = InitialOpacities(*d, nullptr);
+      std::vector<double> times;
+      for (int k = 0; k < 5; ++k)
+        times.push_back(Seconds([&] { d->objective.Evaluate(alpha); }));
+      const auto sz = d->volume->GetLargestPossibleRegion().GetSize();
+      out["objective_and_gradient_ch2better"] = { { "size", { sz[0], sz[1], sz[2] } },
+                                                  { "bins", d->layout.BinCount() },
+                                                  { "median_seconds", Median(times) },
+                                                  { "runs", times } };
+      std::cerr << "bench: ch2better evaluation " << Median(times) << " s" << std::endl;
+    }
+
+    // 3. Error against time on ch2 + aal.
+    TransferFunctionDesignJob refJob = Ch2Job();
+    refJob.viewpoints = 42;
+    auto reference = PrepareDesign(refJob);
+    json table = json::array();
+    std::vector<PlotSeries> curves;
+    auto row = [&](const std::string & knob, double value, int viewpoints, double spacing, double threshold) {
+      TransferFunctionDesignJob job = Ch2Job();
+      job.viewpoints = viewpoints;
+      auto d = PrepareDesign(job);
+      const double mm = d->caster.GetGeometry().MinSpacing();
+      d->caster.SetRaySpacing(spacing * mm);
+      const Run run = Optimise(*d, threshold);
+      const auto ref = reference->objective.Evaluate(run.result.alpha, false);
+      table.push_back({ { "knob", knob },
+                        { "threshold", threshold },
+                        { "viewpoints", viewpoints },
+                        { "ray_spacing_voxels", spacing },
+                        { "seconds", run.seconds },
+                        { "iterations", run.result.iterations },
+                        { "divergence_reached", run.result.best.divergence },
+                        { "divergence_reference", ref.divergence },
+                        { "segment_share", Share(*d, run.result.best.p) },
+                        { "segment_share_reference", Share(*reference, ref.p) } });
+      std::cerr << "bench: " << knob << " " << value << " " << run.seconds << " s" << std::endl;
+      return std::make_pair(run.seconds, ref.divergence);
+    };
+    for (const auto & [knob, values] :
+         std::vector<std::pair<std::string, std::vector<double>>>{ { "threshold", { 0.01, 0.001, 0.0001 } },
+                                                                  { "viewpoints", { 6, 20, 42 } },
+                                                                  { "ray_spacing_voxels", { 1, 2, 4 } } })
+    {
+      PlotSeries curve{ knob, {}, {} };
+      for (double v : values)
+      {
+        const auto [s, e] = row(knob, v, knob == "viewpoints" ? int(v) : 6, knob == "ray_spacing_voxels" ? v : 1.0,
+                                knob == "threshold" ? v : 0.001);
+        curve.x.push_back(s);
+        curve.y.push_back(std::max(1e-9, e));
+      }
+      curves.push_back(curve);
+    }
+    out["error_vs_time_ch2_aal"] = { { "reference", "42 viewpoints, rays and samples 1 voxel apart" }, { "rows", table } };
+    const char * dir = std::getenv("OBSCURA_BENCH_OUT");
+    const std::string plot = std::string(dir ? dir : ".") + "/transfer-function-error-vs-time.svg";
+    WriteLinePlot(plot, "Automatic TF: reference divergence against run time (ch2 + aal)", "seconds",
+                  "D_KL at the reference (bits)", curves, true, true);
+    out["error_vs_time_plot"] = plot;
+  }
+  catch (const std::exception & e)
+  {
+    std::cerr << "ObscuraBenchTransferFunction: error: " << e.what() << std::endl;
+    return 1;
+  }
+  std::cout << out.dump(2) << std::endl;
+  return 0;
+}
