@@ -21,6 +21,7 @@ namespace obscura
 {
 namespace
 {
+
 std::string Trim(std::string s)
 {
   s.erase(0, s.find_first_not_of(" \t"));
@@ -81,8 +82,8 @@ bool OwnLevels(const VolumeType * volume, double lo, double hi, double & step, i
   step = std::numeric_limits<double>::infinity();
   for (std::size_t i = 1; i < distinct.size(); ++i)
     step = std::min(step, double(distinct[i]) - double(distinct[i - 1]));
-  const double k = (hi - lo) / step;
-  if (k + 1.5 > 4096.0)
+  const double k = std::round((hi - lo) / step);
+  if (k + 1.0 > 4096.0)
     return false;
   for (float d : distinct) // every value on the lattice (float storage: a relative tolerance)
   {
@@ -90,7 +91,7 @@ bool OwnLevels(const VolumeType * volume, double lo, double hi, double & step, i
     if (std::abs(t - std::round(t)) > 1e-3)
       return false;
   }
-  count = static_cast<int>(std::round(k)) + 1;
+  count = static_cast<int>(k) + 1;
   return true;
 }
 
@@ -113,6 +114,8 @@ void CheckJob(const TransferFunctionDesignJob & job)
                                " viewpoints");
   if (!job.segments.empty() && job.mask.empty())
     throw Error("segments", "segment importance needs a --mask");
+  if (job.gradient != "exact" && job.gradient != "thesis")
+    throw Error("gradient", "'" + job.gradient + "' is not exact or thesis");
   if (job.raySpacing < 0.0 || job.sampleDistance < 0.0)
     throw Error("raySpacing", "ray spacing and sample distance must be >= 0");
 }
@@ -306,6 +309,7 @@ std::unique_ptr<TransferFunctionDesign> PrepareDesign(const TransferFunctionDesi
   d->objective.SetViewpoints(d->directions);
   d->objective.SetTarget(d->target);
   d->objective.SetBeta(job.beta);
+  d->objective.SetGradientModel(job.gradient == "thesis" ? GradientModel::Thesis : GradientModel::Exact);
   d->objective.SetDivergence(job.divergence == "global"      ? DivergenceKind::Global
                              : job.divergence == "viewpoint" ? DivergenceKind::Viewpoint
                                                              : DivergenceKind::Euclidean,
@@ -332,7 +336,7 @@ std::vector<double> InitialOpacities(const TransferFunctionDesign & d, const Tra
   }
   else
     for (int i = 0; i < L.intensityBins; ++i) // the linear ramp of the thesis
-      scalar[i] = std::clamp((c0 + i * L.intensityWidth - d.minimum) / (d.maximum - d.minimum), 0.0, 1.0);
+      scalar[i] = kRampMaximumOpacity * std::clamp((c0 + i * L.intensityWidth - d.minimum) / (d.maximum - d.minimum), 0.0, 1.0);
   for (int b = 0; b < L.BinCount(); ++b)
     alpha[b] = scalar[(b / L.gradientBins) % L.intensityBins] * grad[b % L.gradientBins];
   return alpha;

@@ -20,6 +20,7 @@ struct TransferFunctionDesignJob
   std::string intensityImportance;      ///< "lo:hi=w,...,*=w" (bin centres in [lo, hi] get w; others *, default 1)
   std::string divergence = "global";    ///< global | viewpoint | euclidean
   int viewpoint = 0;                    ///< for viewpoint (VID)
+  std::string gradient = "thesis";      ///< thesis (eqs. 8.16-8.26) | exact (occlusion included, one more cast)
   double beta = 0.0;
   int viewpoints = 6;                   ///< 6, 12, 20, 42, 162, 642
   int bins = 0;                         ///< 0: the data's own levels if at most 4096 (else 256); 2D: 0 means 256
@@ -55,13 +56,18 @@ struct TransferFunctionDesign
   TransferFunctionDesign & operator=(const TransferFunctionDesign &) = delete;
 };
 
+/** Top of the default linear ramp, per sample step: transparent enough (100 samples of the brightest tissue keep
+ * 0.95^100 = 0.6% of the light) that deep structures start visible. Neither gradient can uncover a structure
+ * that starts hidden: its visibility p_b, and so its pull on D, is multiplicative in p_b and vanishes with it. */
+constexpr double kRampMaximumOpacity = 0.05;
 /** Viewpoint sets: 6 (the axes), 20 (icosahedron face centres), 12, 42, 162, 642 (subdivided icosahedron). */
 std::vector<glm::dvec3> DesignViewpoints(int count);
 /** Loads and prepares everything but the optimisation (the volume is read unless `volume` is given). */
 std::unique_ptr<TransferFunctionDesign> PrepareDesign(const TransferFunctionDesignJob & job,
                                                       VolumeType::Pointer volume = nullptr);
 /** Per-step opacity per bin from a transfer function (scalar x gradient opacity at the bin centres, corrected from
- * its unit distance to the sample distance), or the linear ramp 0..1 over the intensity range when `tf` is null. */
+ * its unit distance to the sample distance), or the linear ramp 0..kRampMaximumOpacity over the intensity range
+ * when `tf` is null. */
 std::vector<double> InitialOpacities(const TransferFunctionDesign & d, const TransferFunction * tf);
 /** The volume property for an opacity vector: one scalar-opacity point per bin centre (on the augmented axis with
  * slots), unit distance = sample distance; 2D bins are written as the best separable scalar x gradient opacity. */

@@ -108,7 +108,7 @@ private:
   DivergenceKind m_Kind = DivergenceKind::Global;
   int m_Viewpoint = 0;
   double m_Beta = 0.0;
-  GradientModel m_Gradient = GradientModel::Exact;
+  GradientModel m_Gradient = GradientModel::Thesis;
 };
 
 /** \brief Steepest descent on the opacity vector (sec. 8.4.3): A_t = A_{t-1} - s * grad F with a step per bin,

@@ -77,6 +77,13 @@
       <description><![CDATA[Index of the viewpoint used by the viewpoint divergence.]]></description>
       <default>0</default>
     </integer>
+    <string>
+      <name>gradient</name>
+      <longflag>gradient</longflag>
+      <label>Gradient</label>
+      <description><![CDATA[exact: the derivative of the rendered objective with occlusion (a second, adjoint cast per iteration); thesis: eqs. 8.16-8.26, which take the transparency in front of every sample as fixed (one cast per iteration).]]></description>
+      <default>thesis</default>
+    </string>
     <double>
       <name>beta</name>
       <longflag>beta</longflag>
@@ -123,7 +130,7 @@
       <name>initialTransferFunction</name>
       <longflag>initialTransferFunction</longflag>
       <label>Initial transfer function</label>
-      <description><![CDATA[Start from this .vp.json or preset (MR-Brain, CT-Bone, CT-Angio, CT-Bone-Gradient, MRA-Vessels); empty starts from the linear ramp.]]></description>
+      <description><![CDATA[Start from this .vp.json or preset (MR-Brain, CT-Bone, CT-Angio, CT-Bone-Gradient, MRA-Vessels); empty starts from the linear ramp 0..0.05 per sample.]]></description>
       <default></default>
     </string>
     <string>

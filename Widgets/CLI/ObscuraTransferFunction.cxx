@@ -23,6 +23,7 @@ int main(int argc, char ** argv)
   app.add_option("--divergence", job.divergence, "global|viewpoint|euclidean")
     ->check(CLI::IsMember({ "global", "viewpoint", "euclidean" }));
   app.add_option("--viewpoint", job.viewpoint, "Viewpoint index for the viewpoint divergence");
+  app.add_option("--gradient", job.gradient, "exact|thesis")->check(CLI::IsMember({ "exact", "thesis" }));
   app.add_option("--beta", job.beta, "Weight of the opacity term")->check(CLI::Range(0.0, 1.0));
   app.add_option("--viewpoints", job.viewpoints, "Viewpoints")->check(CLI::IsMember({ 6, 12, 20, 42, 162, 642 }));
   app.add_option("--bins", job.bins, "Intensity bins; 0: the data's own levels (at most 4096) or 256");

@@ -1,0 +1,444 @@
+// Automatic transfer functions (thesis ch. 8): gradients against finite differences of the rendered objective,
+// the numerical corner cases, convergence on ch2 with the aal hippocampus, the written volume property, thread
+// determinism and bad inputs.
+#include "itkMultiThreaderBase.h"
+#include "obscuraTestData.h"
+#include "obscuraTestErrors.h"
+#include "obscuraTestVolumes.h"
+#include "obscuraTransferFunctionDesignLogic.h"
+#include "obscuraVolumeIO.h"
+#include <gtest/gtest.h>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <iostream>
+
+using namespace obscura;
+using obscura_test::MakeVolume;
+
+namespace
+{
+/** Nested shells: 4 levels 0 (outside), 1, 2, 3 (core) in a 20^3 cube. */
+VolumeType::Pointer Shells(int n = 20)
+{
+  return MakeVolume(n, n, n, 1.0, [n](int x, int y, int z) {
+    const double c = 0.5 * (n - 1), r = std::sqrt((x - c) * (x - c) + (y - c) * (y - c) + (z - c) * (z - c));
+    return r < 3 ? 3.f : r < 6 ? 2.f : r < 9 ? 1.f : 0.f;
+  });
+}
+
+std::unique_ptr<TransferFunctionDesign> Design(VolumeType::Pointer v, const std::string & target = "occurrence",
+                                               int viewpoints = 6, const std::string & divergence = "global")
+{
+  TransferFunctionDesignJob job;
+  job.volume = "shells";
+  job.target = target;
+  job.viewpoints = viewpoints;
+  job.divergence = divergence;
+  return PrepareDesign(job, v);
+}
+
+/** Central finite differences of the rendered objective F (every step re-renders all viewpoints). */
+std::vector<double> FiniteDifferences(const TransferFunctionObjective & f, const std::vector<double> & alpha, double h)
+{
+  std::vector<double> g(alpha.size());
+  for (std::size_t i = 0; i < alpha.size(); ++i)
+  {
+    std::vector<double> a = alpha, b = alpha;
+    a[i] += h;
+    b[i] -= h;
+    g[i] = (f.Evaluate(a, false).objective - f.Evaluate(b, false).objective) / (2 * h);
+  }
+  return g;
+}
+
+double Cosine(const std::vector<double> & a, const std::vector<double> & b)
+{
+  double ab = 0, aa = 0, bb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+  {
+    ab += a[i] * b[i];
+    aa += a[i] * a[i];
+    bb += b[i] * b[i];
+  }
+  return ab / std::sqrt(aa * bb);
+}
+} // namespace
+
+TEST(TransferFunctionDesign, OwnLevelsTargetsAndChannel)
+{
+  auto d = Design(Shells(), "occurrence");
+  ASSERT_TRUE(d->ownLevels);
+  ASSERT_EQ(d->layout.BinCount(), 4);
+  double sum = 0;
+  for (double o : d->stats.occurrence)
+    sum += o;
+  EXPECT_EQ(sum, 8000.0);
+  for (int b = 0; b < 4; ++b)
+  {
+    EXPECT_DOUBLE_EQ(d->layout.IntensityCentre(b), b); // every level is its bin's centre
+    EXPECT_NEAR(d->target[b], d->stats.occurrence[b] / 8000.0, 1e-15);
+  }
+  // eq. 8.10: occurrence * (centre - lowest edge) = occ * (b + 0.5).
+  auto di = Design(Shells(), "occurrence*intensity");
+  double norm = 0;
+  for (int b = 0; b < 4; ++b)
+    norm += d->stats.occurrence[b] * (b + 0.5);
+  for (int b = 0; b < 4; ++b)
+    EXPECT_NEAR(di->target[b], d->stats.occurrence[b] * (b + 0.5) / norm, 1e-15);
+  // eq. 8.9: the core (max distance smallest) weighs most per voxel.
+  auto dd = Design(Shells(), "depth");
+  EXPECT_GT(dd->target[3] / d->stats.occurrence[3], dd->target[1] / d->stats.occurrence[1]);
+  // Channel: p(b) = sum_v p(v) p(b|v) equals the pooled distribution the objective uses.
+  const std::vector<double> alpha{ 0.02, 0.1, 0.2, 0.4 };
+  const auto v = d->objective.Evaluate(alpha, false);
+  const auto pv = d->objective.ViewpointDistributions(alpha);
+  std::vector<double> visV;
+  double visAll = 0;
+  for (const auto & dir : d->directions)
+  {
+    BinVisibilityRayCaster::Result r;
+    d->caster.Cast(dir, alpha, r);
+    double vis = 0;
+    for (int b = 0; b < 4; ++b)
+      vis += alpha[b] * r.coverage[b];
+    visV.push_back(vis);
+    visAll += vis;
+    // Energy (sum over rays of 1 - T) equals sum_b vis(b|v) up to rounding.
+    EXPECT_NEAR(r.energy, vis, 1e-9 * vis);
+  }
+  for (int b = 0; b < 4; ++b)
+  {
+    double pb = 0;
+    for (std::size_t k = 0; k < pv.size(); ++k)
+      pb += visV[k] / visAll * pv[k][b];
+    EXPECT_NEAR(pb, v.p[b], 1e-14);
+  }
+}
+
+TEST(TransferFunctionDesign, GradientsAgainstFiniteDifferencesOfTheRenderedObjective)
+{
+  for (const std::string divergence : { "global", "viewpoint", "euclidean" })
+    for (double beta : { 0.0, 0.5 })
+    {
+      auto d = Design(Shells(), "occurrence", 6, divergence);
+      d->objective.SetBeta(beta);
+      const std::vector<double> alpha{ 0.01, 0.05, 0.1, 0.2 };
+      const std::vector<double> fd = FiniteDifferences(d->objective, alpha, 1e-6);
+      d->objective.SetGradientModel(GradientModel::Exact);
+      const std::vector<double> exact = d->objective.Evaluate(alpha).gradient;
+      d->objective.SetGradientModel(GradientModel::Thesis);
+      const std::vector<double> thesis = d->objective.Evaluate(alpha).gradient;
+      double worstExact = 0, worstThesis = 0, scale = 0;
+      for (double g : fd)
+        scale = std::max(scale, std::abs(g));
+      for (int b = 0; b < 4; ++b)
+      {
+        worstExact = std::max(worstExact, std::abs(exact[b] - fd[b]) / scale);
+        worstThesis = std::max(worstThesis, std::abs(thesis[b] - fd[b]) / scale);
+      }
+      std::cout << divergence << " beta " << beta << ": max |grad - FD| / max |FD|: exact " << worstExact
+                << ", thesis (eqs. 8.16-8.26) " << worstThesis << ", cosine(thesis, FD) " << Cosine(thesis, fd)
+                << std::endl;
+      // The exact gradient is the derivative of the rendered objective.
+      EXPECT_LT(worstExact, 1e-5) << divergence;
+      // The thesis' gradient neglects the occlusion (eq. 8.18) and the 1/(1-p) renormalisation differs from the
+      // exact derivative of p = e alpha / E by a factor 1/(1 - p_i): it points the same way but is not equal.
+      EXPECT_GT(Cosine(thesis, fd), 0.8) << divergence;
+    }
+  // The neglected term is the occlusion: at 10x lower opacities the thesis' gradient (rescaled by 1 - p_i, the
+  // factor its renormalisation adds) approaches the finite differences.
+  auto d = Design(Shells());
+  std::vector<double> previous;
+  for (double scale : { 1.0, 0.1, 0.01 })
+  {
+    std::vector<double> alpha{ 0.01 * scale, 0.05 * scale, 0.1 * scale, 0.2 * scale };
+    const auto v = d->objective.Evaluate(alpha);
+    const std::vector<double> fd = FiniteDifferences(d->objective, alpha, 1e-7 * scale);
+    double worst = 0, top = 0;
+    for (int b = 0; b < 4; ++b)
+    {
+      top = std::max(top, std::abs(fd[b]));
+      worst = std::max(worst, std::abs(v.gradient[b] * (1 - v.p[b]) - fd[b]));
+    }
+    std::cout << "opacity scale " << scale << ": thesis gradient x (1 - p) vs FD, max error / max |FD| "
+              << worst / top << std::endl;
+    previous.push_back(worst / top);
+  }
+  EXPECT_LT(previous[2], previous[0]);
+  EXPECT_LT(previous[2], 0.05);
+}
+
+TEST(TransferFunctionDesign, ZeroOpacityLeavesZero)
+{
+  auto d = Design(Shells());
+  const std::vector<double> alpha{ 0.02, 0.0, 0.1, 0.2 };
+  for (GradientModel m : { GradientModel::Thesis, GradientModel::Exact })
+  {
+    d->objective.SetGradientModel(m);
+    const auto v = d->objective.Evaluate(alpha);
+    EXPECT_TRUE(std::isfinite(v.gradient[1]));
+    EXPECT_LT(v.gradient[1], 0.0); // q_1 > 0 and the bin is reachable: increase it
+  }
+  TransferFunctionOptimizer opt;
+  TransferFunctionOptimizer::Options o;
+  o.maxIterations = 1;
+  opt.SetOptions(o);
+  const auto r = opt.Run(d->objective, alpha);
+  EXPECT_GT(r.alpha[1], 0.0);
+}
+
+TEST(TransferFunctionDesign, DominantBinNearOne)
+{
+  // p_0 = 1 - 1e-13: the 1/(1 - p_0) of eq. 8.24 with its sums over the other bins taken directly.
+  const std::vector<double> e{ 1.0, 1e-13, 0.0 }, alpha{ 1.0, 1.0, 0.5 }, q{ 0.5, 0.25, 0.25 };
+  const std::vector<double> g = DivergenceGradient(DivergenceKind::Global, e, alpha, q);
+  const long double E = 1.0L + 1e-13L, p1 = 1e-13L / E, p0 = 1.0L / E;
+  // (log(p0/q0) - D) / (1 - p0) = log(p0/q0) - log(p1/q1) exactly for two visible bins.
+  const long double expect = (1.0L / E) * (std::log2(p0 / 0.5L) - std::log2(p1 / 0.25L));
+  EXPECT_NEAR(g[0], double(expect), 1e-9 * std::abs(double(expect)));
+  for (double v : g)
+    EXPECT_TRUE(std::isfinite(v));
+  // Exactly 1 (nothing else visible): nothing to renormalise against, no change.
+  const std::vector<double> g1 = DivergenceGradient(DivergenceKind::Global, { 1.0, 0.0, 0.0 }, alpha, q);
+  EXPECT_EQ(g1[0], 0.0);
+  const std::vector<double> ge = DivergenceGradient(DivergenceKind::Euclidean, e, alpha, q);
+  for (double v : ge)
+    EXPECT_TRUE(std::isfinite(v));
+}
+
+TEST(TransferFunctionDesign, ZeroTargetWhereVisibleIsFiniteAndDrivenToZero)
+{
+  const std::vector<double> p{ 0.5, 0.5 }, q{ 1.0, 0.0 };
+  EXPECT_NEAR(KullbackLeibler(p, q), 0.5 * std::log2(0.5 / 1.0) + 0.5 * std::log2(0.5 / kTargetFloor), 1e-12);
+  auto d = Design(Shells());
+  std::vector<double> importance{ 1, 1, 0, 1 }; // level 2 must not be seen
+  d->target = BuildTarget({ TargetFactor::Occurrence }, d->stats, d->layout, importance);
+  d->objective.SetTarget(d->target);
+  EXPECT_EQ(d->target[2], 0.0);
+  TransferFunctionOptimizer opt;
+  const auto r = opt.Run(d->objective, { 0.02, 0.05, 0.1, 0.2 });
+  EXPECT_TRUE(std::isfinite(r.best.divergence));
+  EXPECT_EQ(r.alpha[2], 0.0);
+  EXPECT_TRUE(r.converged) << r.stopReason << " D " << r.best.divergence;
+}
+
+TEST(TransferFunctionDesign, EmptyBinsAndUnreachableTarget)
+{
+  // Uniform bins over [0, 3] with 8 bins: levels 0..3 fill 4 of them, the others are empty.
+  TransferFunctionDesignJob job;
+  job.volume = "shells";
+  job.bins = 8;
+  job.target = "uniform";
+  auto d = PrepareDesign(job, Shells());
+  int empty = 0;
+  for (int b = 0; b < 8; ++b)
+    if (d->stats.occurrence[b] == 0)
+    {
+      ++empty;
+      EXPECT_EQ(d->target[b], 0.0); // eq. 8.7 over the bins that exist
+    }
+  EXPECT_EQ(empty, 4);
+  TransferFunctionOptimizer opt;
+  const auto r = opt.Run(d->objective, InitialOpacities(*d, nullptr));
+  for (double g : r.best.gradient)
+    EXPECT_TRUE(std::isfinite(g));
+  EXPECT_TRUE(r.converged) << r.stopReason;
+
+  // Unreachable: the core hidden behind a shell that is opaque and (for this test) outside the optimisation.
+  auto u = Design(Shells());
+  std::vector<double> q{ 0.0, 0.0, 0.0, 1.0 };
+  u->objective.SetTarget(q);
+  TransferFunctionOptimizer::Options o;
+  o.maxIterations = 15;
+  opt.SetOptions(o);
+  const auto ru = opt.Run(u->objective, { 0.0, kMaximumOpacity, kMaximumOpacity, 0.5 });
+  EXPECT_TRUE(std::isfinite(ru.best.divergence));
+  EXPECT_LE(ru.best.divergence, ru.initial.divergence);
+}
+
+TEST(TransferFunctionDesign, FullyOccludedSegment)
+{
+  // Slot 1 = the core; the shell around it opaque: the segment's bins get no coverage at all.
+  TransferFunctionDesign d;
+  d.volume = Shells();
+  const std::size_t n = 8000;
+  d.slots.assign(n, 0);
+  const float * v = d.volume->GetBufferPointer();
+  for (std::size_t z = 0; z < n; ++z)
+    d.slots[z] = v[z] == 3.f ? 1 : 0;
+  d.layout.intensityBins = 4;
+  d.layout.intensityLow = -0.5;
+  d.layout.intensityWidth = 1.0;
+  d.layout.slotCount = 2;
+  d.caster.SetVolume(d.volume);
+  d.caster.SetLayout(d.layout);
+  d.caster.SetSlots(&d.slots);
+  d.stats = ComputeBinStatistics(d.volume, nullptr, &d.slots, d.layout);
+  EXPECT_EQ(d.stats.occurrence[4 + 3], double(std::count(v, v + n, 3.f))); // the core's voxels, all in slot 1
+  EXPECT_EQ(d.stats.occurrence[3], 0.0);
+  std::vector<double> importance(8, 0.2);
+  importance[7] = 1.0;
+  d.target = BuildTarget({ TargetFactor::Occurrence }, d.stats, d.layout, importance);
+  d.objective.SetCaster(&d.caster);
+  d.objective.SetViewpoints(DesignViewpoints(6));
+  d.objective.SetTarget(d.target);
+  std::vector<double> alpha(8, 0.0);
+  alpha[1] = alpha[2] = kMaximumOpacity; // opaque shells
+  alpha[7] = 0.5;
+  for (GradientModel m : { GradientModel::Thesis, GradientModel::Exact })
+  {
+    d.objective.SetGradientModel(m);
+    const auto val = d.objective.Evaluate(alpha);
+    EXPECT_EQ(val.coverage[7], 0.0);
+    EXPECT_EQ(SlotShares(d, val.p)[1], 0.0);
+    for (double g : val.gradient)
+      EXPECT_TRUE(std::isfinite(g));
+    EXPECT_EQ(val.gradient[7], 0.0); // no ray reaches it: its opacity changes nothing
+  }
+}
+
+TEST(TransferFunctionDesign, FourThousandNinetySixBins)
+{
+  auto v = MakeVolume(24, 24, 24, 1.0, [](int x, int y, int z) { return float((x * 577 + y * 24 + z * 7) % 4096); });
+  auto d = Design(v);
+  ASSERT_TRUE(d->ownLevels);
+  EXPECT_EQ(d->layout.BinCount(), 4096);
+  TransferFunctionOptimizer opt;
+  TransferFunctionOptimizer::Options o;
+  o.maxIterations = 30;
+  opt.SetOptions(o);
+  const auto r = opt.Run(d->objective, InitialOpacities(*d, nullptr));
+  for (double g : r.best.gradient)
+    ASSERT_TRUE(std::isfinite(g));
+  EXPECT_LT(r.best.divergence, 0.5 * r.initial.divergence);
+}
+
+TEST(TransferFunctionDesign, BetaZeroAndOne)
+{
+  auto d = Design(Shells());
+  TransferFunctionOptimizer opt;
+  const std::vector<double> start{ 0.02, 0.05, 0.1, 0.2 };
+  d->objective.SetBeta(0.0);
+  const auto r0 = opt.Run(d->objective, start);
+  EXPECT_TRUE(r0.converged);
+  EXPECT_LE(r0.best.divergence, 0.001);
+  EXPECT_DOUBLE_EQ(r0.best.objective, r0.best.divergence); // F = D at beta = 0
+  d->objective.SetBeta(1.0); // F = -E / E_max: every reachable bin goes opaque
+  const auto r1 = opt.Run(d->objective, start);
+  EXPECT_GT(r1.best.energy, r0.best.energy);
+  for (int b = 0; b < 4; ++b)
+    EXPECT_GE(r1.alpha[b], start[b]); // dE/dalpha_i = e_i >= 0: nothing becomes more transparent
+  EXPECT_GT(r1.best.energy / r1.best.maximumEnergy, 0.99);
+  EXPECT_NEAR(r1.best.objective, -r1.best.energy / r1.best.maximumEnergy, 1e-12);
+  d->objective.SetBeta(1.0 - 1e-9);
+  const auto r2 = opt.Run(d->objective, start);
+  EXPECT_TRUE(std::isfinite(r2.best.objective));
+}
+
+TEST(TransferFunctionDesign, WrittenVolumePropertyReproducesTheOpacities)
+{
+  auto d = Design(Shells());
+  const std::vector<double> alpha{ 0.0, 0.25, 0.5, kMaximumOpacity };
+  const std::string dir = obscura_test::ScratchDir("TransferFunctionDesign", "vp");
+  const std::string path = dir + "/out.vp.json";
+  DesignedTransferFunction(*d, alpha, TransferFunction::Ramp(0, 3)).WriteVolumePropertyJson(path);
+  const TransferFunction back = TransferFunction::ReadVolumePropertyJson(path);
+  EXPECT_DOUBLE_EQ(back.GetScalarOpacityUnitDistance(), d->caster.GetSampleDistance());
+  const Classification c = back.BuildClassification(0.0, 3.0, 4); // at the bin centres
+  for (int b = 0; b < 4; ++b)
+    EXPECT_NEAR(c.opacity[b], alpha[b], 1e-7);
+  const std::vector<double> again = InitialOpacities(*d, &back);
+  for (int b = 0; b < 4; ++b)
+    EXPECT_NEAR(again[b], alpha[b], 1e-6);
+}
+
+TEST(TransferFunctionDesign, BitIdenticalForOneAndTwoThreads)
+{
+  auto d = Design(Shells(24));
+  d->objective.SetGradientModel(GradientModel::Exact);
+  const std::vector<double> alpha{ 0.02, 0.05, 0.1, 0.2 };
+  const auto before = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(1);
+  const auto a = d->objective.Evaluate(alpha);
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(2);
+  const auto b = d->objective.Evaluate(alpha);
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(before);
+  EXPECT_EQ(std::memcmp(a.gradient.data(), b.gradient.data(), 4 * sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(a.coverage.data(), b.coverage.data(), 4 * sizeof(double)), 0);
+  EXPECT_EQ(a.divergence, b.divergence);
+}
+
+TEST(TransferFunctionDesign, BadInputs)
+{
+  using obscura_test::ErrorOf;
+  using obscura_test::ExpectMessage;
+  ExpectMessage(ErrorOf([] { ParseTarget("occurrence*colour"); }), { "target", "colour" });
+  auto run = [](const std::function<void(TransferFunctionDesignJob &)> & edit) {
+    return ErrorOf([&] {
+      TransferFunctionDesignJob job;
+      job.volume = "shells";
+      edit(job);
+      PrepareDesign(job, Shells());
+    });
+  };
+  ExpectMessage(run([](auto & j) { j.beta = 1.5; }), { "beta" });
+  ExpectMessage(run([](auto & j) { j.bins = 1; }), { "bins" });
+  ExpectMessage(run([](auto & j) { j.viewpoints = 7; }), { "viewpoint" });
+  ExpectMessage(run([](auto & j) { j.divergence = "chi2"; }), { "divergence", "chi2" });
+  ExpectMessage(run([](auto & j) { j.segments = "A=1"; }), { "segments", "mask" });
+  ExpectMessage(run([](auto & j) { j.intensityImportance = "5=1"; }), { "intensityImportance", "5=1" });
+  ExpectMessage(run([](auto & j) { j.target = "gradient"; }), { "target", "gradient bins" });
+  ExpectMessage(run([](auto & j) { j.intensityImportance = "*=0"; }), { "target", "zero" });
+  ExpectMessage(run([](auto & j) { j.viewpoint = 6; }), { "viewpoint", "6" });
+  if (obscura_test::FileExists(obscura_test::kMricronData + "/aal.nii.gz"))
+  {
+    const std::string aal = obscura_test::kMricronData + "/aal.nii.gz";
+    ExpectMessage(ErrorOf([&] {
+                    TransferFunctionDesignJob job;
+                    job.volume = obscura_test::kMricronData + "/ch2.nii.gz";
+                    job.mask = aal;
+                    job.segments = "Hippocampus_X=1";
+                    PrepareDesign(job);
+                  }),
+                  { "Hippocampus_X" });
+    ExpectMessage(ErrorOf([&] {
+                    TransferFunctionDesignJob job;
+                    job.volume = obscura_test::kMricronData + "/ch2.nii.gz";
+                    job.mask = aal;
+                    job.segments = "Hippocampus_L=heavy";
+                    PrepareDesign(job);
+                  }),
+                  { "segments", "heavy" });
+  }
+}
+
+TEST(TransferFunctionDesign, Ch2HippocampusConverges)
+{
+  const std::string ch2 = obscura_test::kMricronData + "/ch2.nii.gz", aal = obscura_test::kMricronData + "/aal.nii.gz";
+  if (!obscura_test::FileExists(ch2) || !obscura_test::FileExists(aal))
+    GTEST_SKIP() << "no mricron templates";
+  VolumeType::Pointer volume = ReadVolume(ch2);
+  double shares[2];
+  for (int weighted = 1; weighted >= 0; --weighted)
+  {
+    TransferFunctionDesignJob job;
+    job.volume = ch2;
+    job.mask = aal;
+    job.segments = weighted ? "Hippocampus_L=1,Hippocampus_R=1,*=0.2" : "Hippocampus_L=1,Hippocampus_R=1,*=1";
+    job.raySpacing = 2.0; // rays 2 voxels apart keep the test short (the bench measures the effect)
+    auto d = PrepareDesign(job, volume);
+    EXPECT_EQ(d->layout.slotCount, 3);
+    TransferFunctionOptimizer opt;
+    const auto r = opt.Run(d->objective, InitialOpacities(*d, nullptr));
+    EXPECT_TRUE(r.converged) << r.stopReason;
+    EXPECT_LT(r.best.divergence, 0.001);
+    const std::vector<double> s = SlotShares(*d, r.best.p);
+    shares[weighted] = s[1] + s[2];
+    std::cout << (weighted ? "importance 1 / 0.2" : "unweighted") << ": D " << r.initial.divergence << " -> "
+              << r.best.divergence << " in " << r.iterations << " iterations, hippocampus share "
+              << SlotShares(*d, r.initial.p)[1] + SlotShares(*d, r.initial.p)[2] << " -> " << shares[weighted]
+              << std::endl;
+  }
+  EXPECT_GT(shares[1], 2.0 * shares[0]);
+}
