@@ -438,10 +438,6 @@ TransferFunctionDesignOutcome RunTransferFunctionDesign(const TransferFunctionDe
   std::vector<std::string> reportFiles;
   if (!job.report.empty())
   {
-    std::error_code ec;
-    std::filesystem::create_directories(job.report, ec);
-    if (ec || !std::filesystem::is_directory(job.report))
-      throw Error(job.report, "cannot create the report folder");
     for (const char * f : { "objective.csv", "distributions.csv", "segments.csv", "opacities.csv" })
       reportFiles.push_back((std::filesystem::path(job.report) / f).string());
   }
@@ -472,15 +468,18 @@ TransferFunctionDesignOutcome RunTransferFunctionDesign(const TransferFunctionDe
                                                      : TransferFunction::Ramp(d->minimum, d->maximum);
   std::vector<double> alpha0 = InitialOpacities(*d, initial ? &*initial : nullptr);
 
-  stage("optimise", 0.05);
+  stage("optimise", 0.0);
   TransferFunctionOptimizer optimizer;
   TransferFunctionOptimizer::Options options;
   options.threshold = job.threshold;
   options.maxIterations = job.maxIterations;
   optimizer.SetOptions(options);
-  const TransferFunctionOptimizer::Result r = optimizer.Run(d->objective, alpha0);
+  const TransferFunctionOptimizer::Result r =
+    optimizer.Run(d->objective, alpha0, [&](const TransferFunctionOptimizer::Iteration & it) {
+      stage("optimise", job.maxIterations ? double(it.iteration) / job.maxIterations : 1.0);
+    });
 
-  stage("write outputs", 0.95);
+  stage("write outputs", 0.0);
   const TransferFunction tf = DesignedTransferFunction(*d, r.alpha, colour);
   tf.WriteVolumePropertyJson(job.output);
   if (!job.augmentedVolume.empty())
@@ -506,6 +505,10 @@ TransferFunctionDesignOutcome RunTransferFunctionDesign(const TransferFunctionDe
   };
   if (!job.report.empty())
   {
+    std::error_code ec; // made only now, so that a run failing earlier leaves no folder behind
+    std::filesystem::create_directories(job.report, ec);
+    if (ec || !std::filesystem::is_directory(job.report))
+      throw Error(job.report, "cannot create the report folder");
     const BinLayout & L = d->layout;
     WriteCsv(reportFiles[0], [&](std::ostream & out) {
       out << "iteration,seconds,objective,divergence,energy,energyFraction\n";

@@ -84,7 +84,7 @@ struct TransferFunctionDesignOutcome
   std::vector<TransferFunctionOptimizer::Iteration> history;
   std::vector<double> target, initial, final;
 };
-/** Runs the job: optimises, writes the volume property (and the report, the augmented volume) atomically.
+/** Runs the job (progress gets a stage name and the fraction done within it): optimises, writes the volume property (and the report, the augmented volume) atomically.
  * The report folder gets objective.csv, distributions.csv, segments.csv and opacities.csv. Results: divergence,
  * initialDivergence, objective, iterations, converged, stopReason, bins, visibleEnergyFraction, seconds and, with a
  * mask, segmentVisibilityShare, initialSegmentVisibilityShare, segmentVoxelShare (all listed segments together). */

@@ -46,8 +46,13 @@ int main(int argc, char ** argv)
     if (!job.report.empty())
       for (const char * f : { "objective.svg", "distributions.svg" })
         m.RegisterOutput((report / f).string());
-    const obscura::TransferFunctionDesignOutcome outcome = obscura::RunTransferFunctionDesign(
-      job, [&](const std::string & stage, double) { m.Progress().Start(stage); });
+    std::string running;
+    const obscura::TransferFunctionDesignOutcome outcome =
+      obscura::RunTransferFunctionDesign(job, [&](const std::string & stage, double fraction) {
+        if (stage != running)
+          m.Progress().Start(running = stage);
+        m.Progress().Update(fraction);
+      });
     if (!job.report.empty())
     {
       m.Progress().Start("plots");
