@@ -48,6 +48,7 @@ void BinVisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const std::v
   const double half = 0.5 * n * spacing, threshold = m_EarlyTermination;
   const double * a = alpha.data();
   const std::size_t sy = std::size_t(g.size[0]), sz = sy * g.size[1];
+  const double invWidth = 1.0 / L.intensityWidth, invGradientWidth = 1.0 / L.gradientWidth;
   const double lastX = g.size[0] - 1, lastY = g.size[1] - 1, lastZ = g.size[2] - 1;
 
   auto castBlock = [&](int block) {
@@ -118,7 +119,11 @@ void BinVisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const std::v
               slot = slots[st.offset[nearest]];
             }
           }
-          const int b = L.Bin(v, gm, slot);
+          // L.Bin() with the divisions hoisted out of the loop.
+          int b = (slot * L.intensityBins + BinLayout::Clamp((v - L.intensityLow) * invWidth, L.intensityBins)) *
+                  L.gradientBins;
+          if (gradient)
+            b += BinLayout::Clamp(gm * invGradientWidth, L.gradientBins);
           e[b] += T;
           if (occ)
             ray.emplace_back(b, w[b] * a[b] * T);
