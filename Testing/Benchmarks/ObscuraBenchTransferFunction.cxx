@@ -12,6 +12,7 @@
 #include "itkMultiThreaderBase.h"
 #include <nlohmann/json.hpp>
 #include <cstdlib>
+#include <ctime>
 #include <iostream>
 
 using namespace obscura;
@@ -24,11 +25,11 @@ const std::string kTemplates = "/usr/share/mricron/templates";
 
 struct Run
 {
-  double seconds = 0.0;
+  double seconds = 0.0, cpuSeconds = 0.0; // wall, and process CPU (all threads): the machine is shared
   TransferFunctionOptimizer::Result result;
 };
 
-Run Optimise(TransferFunctionDesign & d, double threshold, int maxIterations = 200)
+Run Optimise(TransferFunctionDesign & d, double threshold, int maxIterations = 50)
 {
   TransferFunctionOptimizer optimizer;
   TransferFunctionOptimizer::Options o;
@@ -36,7 +37,9 @@ Run Optimise(TransferFunctionDesign & d, double threshold, int maxIterations = 2
   o.maxIterations = maxIterations;
   optimizer.SetOptions(o);
   Run run;
+  const std::clock_t c0 = std::clock();
   run.seconds = Seconds([&] { run.result = optimizer.Run(d.objective, InitialOpacities(d, nullptr)); });
+  run.cpuSeconds = double(std::clock() - c0) / CLOCKS_PER_SEC;
   return run;
 }
 
@@ -97,6 +100,7 @@ int main(int argc, char ** argv)
                    { "own_levels", d->ownLevels },
                    { "median_seconds", Median(times) },
                    { "runs", times },
+                   { "cpu_seconds_last_run", run.cpuSeconds },
                    { "iterations", run.result.iterations },
                    { "converged", run.result.converged },
                    { "initial_divergence", run.result.initial.divergence },
@@ -155,7 +159,9 @@ int main(int argc, char ** argv)
                         { "viewpoints", viewpoints },
                         { "ray_spacing_voxels", spacing },
                         { "seconds", run.seconds },
+                        { "cpu_seconds", run.cpuSeconds },
                         { "iterations", run.result.iterations },
+                        { "converged", run.result.converged },
                         { "divergence_reached", run.result.best.divergence },
                         { "divergence_reference", ref.divergence },
                         { "segment_share", Share(*d, run.result.best.p) },
