@@ -37,6 +37,74 @@ void VolumeRenderer::SetClassification(const Classification & c)
   m_Classification = c;
 }
 
+void VolumeRenderer::SetExplosion(const glm::dvec3 & axis, const std::vector<double> & planes,
+                                  const std::vector<double> & translations)
+{
+  if (planes.empty())
+  {
+    m_ExplosionPlanes.clear();
+    m_ExplosionTranslations.clear();
+    return;
+  }
+  if (!(glm::length(axis) > 0.0))
+    throw Error("explosion", "the axis is the zero vector");
+  if (translations.size() != planes.size() + 1)
+    throw Error("explosion", std::to_string(planes.size()) + " planes need " + std::to_string(planes.size() + 1) +
+                               " translations, not " + std::to_string(translations.size()));
+  for (std::size_t i = 1; i < planes.size(); ++i)
+    if (!(planes[i] > planes[i - 1]))
+      throw Error("explosion", "plane offsets must increase");
+  for (std::size_t i = 1; i < translations.size(); ++i)
+    if (!(translations[i] >= translations[i - 1]))
+      throw Error("explosion", "translations must not decrease (slabs would overlap)");
+  m_ExplosionAxis = glm::normalize(axis);
+  m_ExplosionPlanes = planes;
+  m_ExplosionTranslations = translations;
+}
+
+void VolumeRenderer::ExplodedSegments(const glm::dvec3 & origin, const glm::dvec3 & dir, const glm::dvec3 & o,
+                                      const glm::dvec3 & d, double step, std::vector<RaySegment> & out) const
+{
+  // Slab k shows the volume point q = p - t_k a where the displaced point p = origin + t dir; q is in the slab when
+  // its offset (origin - c).a - t_k + t (dir.a) lies in [plane_{k-1}, plane_k).
+  const VolumeGeometry & g = m_Geometry;
+  const glm::dvec3 & a = m_ExplosionAxis;
+  const double base = glm::dot(origin - g.centre, a), slope = glm::dot(dir, a);
+  const double inf = std::numeric_limits<double>::infinity();
+  out.clear();
+  for (std::size_t k = 0; k < m_ExplosionTranslations.size(); ++k)
+  {
+    const double tk = m_ExplosionTranslations[k];
+    const double lo = k == 0 ? -inf : m_ExplosionPlanes[k - 1];
+    const double hi = k == m_ExplosionPlanes.size() ? inf : m_ExplosionPlanes[k];
+    double ta = -inf, tb = inf;
+    if (std::abs(slope) < 1e-12)
+    {
+      const double offset = base - tk;
+      if (!(offset >= lo && offset < hi))
+        continue;
+    }
+    else
+    {
+      // Half-open slabs: a sample exactly on a plane belongs to the slab above it only.
+      ta = (lo - base + tk) / slope;
+      tb = (hi - base + tk) / slope;
+      if (ta > tb)
+        std::swap(ta, tb);
+      tb -= 1e-9 * step;
+    }
+    RaySegment s;
+    s.origin = o - g.physicalToIndex * (tk * a);
+    if (!g.ClipRay(s.origin, d, s.t0, s.t1))
+      continue;
+    s.t0 = std::max(s.t0, ta);
+    s.t1 = std::min(s.t1, tb);
+    if (s.t0 <= s.t1)
+      out.push_back(s);
+  }
+  std::sort(out.begin(), out.end(), [](const RaySegment & x, const RaySegment & y) { return x.t0 < y.t0; });
+}
+
 std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSettings & s) const
 {
   if (!m_Volume)
@@ -87,6 +155,7 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
   auto renderRow = [&](itk::SizeValueType row) {
     TrilinearStencil st;
     std::size_t samples = 0;
+    std::vector<RaySegment> segments;
     const double py = halfH * (1.0 - 2.0 * (row + 0.5) / s.height);
     for (int col = 0; col < s.width; ++col)
     {
@@ -107,8 +176,22 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
       glm::dvec3 colour(0.0);
       double T = 1.0, maxValue = -std::numeric_limits<double>::infinity();
       double tEnter, tExit;
-      if (g.ClipRay(o, d, tEnter, tExit))
+      // One segment, the box clip, unless an exploded view splits the ray into its displaced slabs.
+      segments.clear();
+      if (m_ExplosionPlanes.empty())
       {
+        if (g.ClipRay(o, d, tEnter, tExit))
+          segments.push_back({ o, tEnter, tExit });
+      }
+      else
+        ExplodedSegments(origin, dir, o, d, step, segments);
+      for (const RaySegment & segment : segments)
+      {
+        if (&segment != &segments.front() && T < s.earlyTermination)
+          break;
+        const glm::dvec3 & o = segment.origin;
+        tEnter = segment.t0;
+        tExit = segment.t1;
         for (long k = static_cast<long>(std::ceil(std::max(tEnter, 0.0) / step)), next; k * step <= tExit; k = next)
         {
           next = k + 1;

@@ -73,13 +73,31 @@ public:
   void SetOpacityModulation(const VolumeType * v) { m_OpacityModulation = v; }
   void SetColorModulation(const RGBVolumeType * v) { m_ColorModulation = v; }
 
+  /** Exploded view (thesis figs. 4.4-4.5): slab k lies between planes[k-1] and planes[k] (offsets in mm along
+   * `axis` from the volume centre, ascending; slab 0 and the last are open) and is drawn displaced by
+   * translations[k] mm along the axis (planes.size() + 1 of them, non-decreasing so slabs never overlap). A ray
+   * visits the displaced slabs front to back and samples the volume at x - t_k axis inside slab k only. Empty
+   * planes switch it off (the default): rendering is then exactly the plain path. Throws obscura::Error on sizes
+   * that do not match, planes out of order or decreasing translations. */
+  void SetExplosion(const glm::dvec3 & axis, const std::vector<double> & planes, const std::vector<double> & translations);
+
   /** Renders into rgba (width * height * 4 floats, row 0 at the top). */
   std::vector<float> Render(const Camera & camera, const RenderSettings & settings) const;
   /** Samples taken by the last Render (for reports and benchmarks). */
   std::size_t LastSampleCount() const { return m_LastSamples; }
 
 private:
+  struct RaySegment
+  {
+    glm::dvec3 origin; ///< index-space ray origin, shifted by the slab's translation
+    double t0, t1;
+  };
+  /** The pieces of a ray (physical origin and direction; index-space o, d) inside each displaced slab, front first. */
+  void ExplodedSegments(const glm::dvec3 & origin, const glm::dvec3 & dir, const glm::dvec3 & o, const glm::dvec3 & d,
+                        double step, std::vector<RaySegment> & out) const;
 
+  glm::dvec3 m_ExplosionAxis{ 0.0 };
+  std::vector<double> m_ExplosionPlanes, m_ExplosionTranslations;
   const VolumeType * m_Volume = nullptr;
   const GradientImageType * m_Gradient = nullptr;
   const VolumeType * m_Ambient = nullptr;

@@ -1,0 +1,259 @@
+#include "obscuraEntropyRate.h"
+#include "obscuraError.h"
+#include "itkMultiThreaderBase.h"
+#include <glm/geometric.hpp>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace obscura
+{
+namespace
+{
+constexpr std::uint64_t kDenseLimit = std::uint64_t(1) << 22; // 16 MiB of 32-bit counts
+
+template <class T>
+double EntropyOfCountsT(const T * counts, std::size_t n)
+{
+  double total = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    total += double(counts[i]);
+  if (!(total > 0.0))
+    return 0.0;
+  // -sum p log p with p = c / T: a single occupied bin gives exactly 0 (log2 1), never a rounding residue that
+  // would make a constant region look divisible.
+  double h = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (counts[i])
+    {
+      const double p = double(counts[i]) / total;
+      h -= p * std::log2(p);
+    }
+  return h;
+}
+
+/** Entropy of a multiset of codes: sort, then count runs. */
+double EntropyOfCodes(std::vector<std::uint64_t> & codes)
+{
+  std::sort(codes.begin(), codes.end());
+  std::vector<std::uint64_t> counts;
+  for (std::size_t i = 0; i < codes.size();)
+  {
+    std::size_t j = i;
+    while (j < codes.size() && codes[j] == codes[i])
+      ++j;
+    counts.push_back(j - i);
+    i = j;
+  }
+  return EntropyOfCountsT(counts.data(), counts.size());
+}
+} // namespace
+
+double EntropyOfCounts(const std::uint64_t * counts, std::size_t n)
+{
+  return EntropyOfCountsT(counts, n);
+}
+
+BlockEntropyCounter::BlockEntropyCounter(int bins, int blockLength)
+  : m_Bins(bins)
+  , m_Length(blockLength)
+{
+  if (bins < 1)
+    throw Error("entropy rate", "the bin count must be at least 1, not " + std::to_string(bins));
+  if (blockLength < 1 || blockLength > 64)
+    throw Error("entropy rate", "the block length must lie in [1, 64], not " + std::to_string(blockLength));
+  std::uint64_t space = 1;
+  m_ShortSpace = 1;
+  for (int i = 0; i < blockLength; ++i)
+  {
+    if (space > (std::uint64_t(1) << 62) / std::uint64_t(bins))
+      throw Error("entropy rate", std::to_string(bins) + "^" + std::to_string(blockLength) +
+                                    " block codes do not fit in 63 bits");
+    if (i < blockLength - 1)
+      m_ShortSpace *= std::uint64_t(bins);
+    space *= std::uint64_t(bins);
+  }
+  m_Dense = space <= kDenseLimit;
+  if (m_Dense)
+  {
+    m_LongCounts.assign(space, 0);
+    m_ShortCounts.assign(m_ShortSpace, 0);
+  }
+}
+
+void BlockEntropyCounter::Merge(const BlockEntropyCounter & o)
+{
+  if (o.m_Bins != m_Bins || o.m_Length != m_Length)
+    throw Error("entropy rate", "cannot merge counters of different bins or block lengths");
+  m_LongTotal += o.m_LongTotal;
+  m_ShortTotal += o.m_ShortTotal;
+  if (m_Dense)
+  {
+    for (std::size_t i = 0; i < m_LongCounts.size(); ++i)
+      m_LongCounts[i] += o.m_LongCounts[i];
+    for (std::size_t i = 0; i < m_ShortCounts.size(); ++i)
+      m_ShortCounts[i] += o.m_ShortCounts[i];
+  }
+  else
+  {
+    m_LongCodes.insert(m_LongCodes.end(), o.m_LongCodes.begin(), o.m_LongCodes.end());
+    m_ShortCodes.insert(m_ShortCodes.end(), o.m_ShortCodes.begin(), o.m_ShortCodes.end());
+  }
+}
+
+double BlockEntropyCounter::LongBlockEntropy() const
+{
+  return m_Dense ? EntropyOfCountsT(m_LongCounts.data(), m_LongCounts.size()) : EntropyOfCodes(m_LongCodes);
+}
+
+double BlockEntropyCounter::ShortBlockEntropy() const
+{
+  if (m_Length == 1)
+    return 0.0; // H(X^0) = 0
+  return m_Dense ? EntropyOfCountsT(m_ShortCounts.data(), m_ShortCounts.size()) : EntropyOfCodes(m_ShortCodes);
+}
+
+void EntropyRateEstimator::SetVolume(const VolumeType * volume)
+{
+  m_Volume = volume;
+  m_Geometry = VolumeGeometry::FromImage(volume);
+  UpdateRange();
+}
+
+void EntropyRateEstimator::SetMask(const LabelMapType * labels, const std::vector<unsigned short> & selection)
+{
+  m_Labels = labels;
+  m_Selected.assign(65536, selection.empty());
+  m_Selected[0] = false;
+  for (unsigned short s : selection)
+    m_Selected[s] = true;
+  UpdateRange();
+}
+
+void EntropyRateEstimator::SetParameters(const EntropyRateParameters & p)
+{
+  if (!(p.raySpacing >= 0.0) || !(p.sampleDistance >= 0.0))
+    throw Error("entropy rate", "ray spacing and sample distance must be non-negative");
+  if (p.bins < 1 || p.bins > 65536)
+    throw Error("entropy rate", "bins must lie in [1, 65536], not " + std::to_string(p.bins));
+  BlockEntropyCounter validate(p.bins, p.blockLength); // throws when N^L block codes do not fit
+  m_Parameters = p;
+}
+
+double EntropyRateEstimator::GetRaySpacing() const
+{
+  return m_Parameters.raySpacing > 0.0 ? m_Parameters.raySpacing : m_Geometry.MinSpacing();
+}
+
+double EntropyRateEstimator::GetSampleDistance() const
+{
+  return m_Parameters.sampleDistance > 0.0 ? m_Parameters.sampleDistance : m_Geometry.MinSpacing();
+}
+
+void EntropyRateEstimator::UpdateRange()
+{
+  if (!m_Volume)
+    return;
+  const float * v = m_Volume->GetBufferPointer();
+  const unsigned short * l = m_Labels ? m_Labels->GetBufferPointer() : nullptr;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  const std::size_t n = m_Geometry.VoxelCount();
+  for (std::size_t i = 0; i < n; ++i)
+    if (!l || m_Selected[l[i]])
+    {
+      lo = std::min(lo, double(v[i]));
+      hi = std::max(hi, double(v[i]));
+    }
+  if (!(lo <= hi))
+    throw Error("entropy rate", "the mask selects no voxel");
+  m_Min = lo;
+  m_Max = hi;
+}
+
+BlockEntropyCounter EntropyRateEstimator::Count(const glm::dvec3 & direction, std::size_t * sampleCount) const
+{
+  if (!m_Volume)
+    throw Error("entropy rate", "no volume set");
+  if (!(glm::length(direction) > 0.0))
+    throw Error("entropy rate", "the direction is the zero vector");
+  const VolumeGeometry & g = m_Geometry;
+  const EntropyRateParameters & p = m_Parameters;
+  BlockEntropyCounter counter(p.bins, p.blockLength);
+  const ViewFrame frame(direction);
+  const double x = GetRaySpacing(), y = GetSampleDistance();
+  // The ray grid and the sample planes are symmetric about the centre: v and -v see the same points.
+  const int n = std::max(1, static_cast<int>(std::ceil(2.0 * g.radius / x)));
+  const double half = 0.5 * (n - 1) * x;
+  const glm::dvec3 dIndex = g.physicalToIndex * frame.view * y; // one sample step in index space
+  const int kMax = static_cast<int>(std::ceil(g.radius / y));
+  const float * values = m_Volume->GetBufferPointer();
+  const unsigned short * labels = m_Labels ? m_Labels->GetBufferPointer() : nullptr;
+  const double lo = m_Min, scale = m_Max > m_Min ? p.bins / (m_Max - m_Min) : 0.0;
+  const int top = p.bins - 1;
+  const std::size_t sy = std::size_t(g.size[0]), sz = sy * g.size[1];
+  TrilinearStencil st;
+  std::size_t samples = 0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i)
+    {
+      // Ray through the centre plane point; sample k sits at centre-plane point + k * y * view.
+      const glm::dvec3 q = g.centre + (i * x - half) * frame.u + (j * x - half) * frame.w;
+      const glm::dvec3 o = g.PhysicalToIndex(q);
+      double t0, t1;
+      if (!g.ClipRay(o, dIndex, t0, t1))
+        continue;
+      // Samples k * y from the centre plane inside the box [t0, t1]: clipped exactly, so no per-sample box test.
+      const int k0 = std::max(-kMax, static_cast<int>(std::ceil(t0)));
+      const int k1 = std::min(kMax, static_cast<int>(std::floor(t1)));
+      counter.Break();
+      for (int k = k0; k <= k1; ++k)
+      {
+        const glm::dvec3 ci = o + double(k) * dIndex;
+        if (labels)
+        {
+          const std::size_t nx = std::size_t(std::min(g.size[0] - 1, std::max(0, int(std::lround(ci.x)))));
+          const std::size_t ny = std::size_t(std::min(g.size[1] - 1, std::max(0, int(std::lround(ci.y)))));
+          const std::size_t nz = std::size_t(std::min(g.size[2] - 1, std::max(0, int(std::lround(ci.z)))));
+          if (!m_Selected[labels[nx + ny * sy + nz * sz]])
+          {
+            counter.Break();
+            continue;
+          }
+        }
+        st.Set(ci, g.size);
+        const double t = (st.Interpolate(values) - lo) * scale;
+        counter.Push(t > 0.0 ? std::min(top, static_cast<int>(t)) : 0);
+        ++samples;
+      }
+    }
+  if (sampleCount)
+    *sampleCount = samples;
+  return counter;
+}
+
+EntropyRateEstimator::SphereRates EntropyRateEstimator::Sphere(const ViewpointSphere & sphere) const
+{
+  SphereRates r;
+  r.rate.assign(sphere.Size(), 0.0);
+  std::vector<int> firsts;
+  for (int v = 0; v < sphere.Size(); ++v)
+    if (sphere.Antipode(v) > v)
+      firsts.push_back(v);
+  std::vector<std::size_t> samples(firsts.size(), 0);
+  itk::MultiThreaderBase::New()->ParallelizeArray(
+    0, firsts.size(),
+    [&](itk::SizeValueType i) {
+      const int v = firsts[i];
+      r.rate[v] = Count(sphere.Direction(v), &samples[i]).EntropyRate();
+      r.rate[sphere.Antipode(v)] = r.rate[v];
+    },
+    nullptr);
+  r.evaluated = static_cast<int>(firsts.size());
+  for (std::size_t s : samples)
+    r.samples += s;
+  for (int v = 1; v < sphere.Size(); ++v)
+    if (r.rate[v] < r.rate[r.best])
+      r.best = v;
+  return r;
+}
+} // namespace obscura
