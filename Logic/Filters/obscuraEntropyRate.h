@@ -96,7 +96,7 @@ private:
 double EntropyOfCounts(const std::uint64_t * counts, std::size_t n);
 
 /** \brief Parameters of the entropy-rate probe (thesis sec. 4.4): ray spacing x and sample distance y in mm (0:
- * the smallest voxel spacing), N intensity bins over the volume's (or the mask's) intensity range, block length L. */
+ * twice the smallest voxel spacing for x, the smallest voxel spacing for y), N intensity bins over the volume's (or the mask's) intensity range, block length L. */
 struct EntropyRateParameters
 {
   double raySpacing = 0.0;

@@ -60,7 +60,7 @@
       <name>raySpacing</name>
       <longflag>raySpacing</longflag>
       <label>Ray spacing (mm)</label>
-      <description><![CDATA[Entropy rate: distance x between parallel rays; 0 uses the smallest voxel spacing.]]></description>
+      <description><![CDATA[Entropy rate: distance x between parallel rays; 0 uses twice the smallest voxel spacing.]]></description>
       <default>0</default>
     </double>
     <double>

@@ -157,6 +157,7 @@ TEST(EntropyRate, RaysSampleVoxelValues)
   e.SetVolume(v);
   EntropyRateParameters par;
   par.bins = 4;
+  par.raySpacing = 1.0;
   e.SetParameters(par);
   std::size_t samples = 0;
   const BlockEntropyCounter c = e.Count({ 1, 0, 0 }, &samples);
@@ -184,6 +185,7 @@ TEST(EntropyRate, PeriodicAndConstantAlongAnAxis)
   e.SetVolume(v);
   EntropyRateParameters par;
   par.bins = 3;
+  par.raySpacing = 1.0;
   e.SetParameters(par);
   // Rays of 65 samples hold 63 3-blocks and 64 2-blocks, whose phase frequencies differ by O(1/65): the estimate
   // is 0 up to that finite-length residue (the long-sequence limit is tested above); constant runs give exactly 0.

@@ -19,7 +19,7 @@ int main(int argc, char ** argv)
   app.add_option("--slabs", job.slabs, "Number of slabs")->check(CLI::PositiveNumber);
   app.add_option("--threshold", job.threshold, "Minimum gain (top-down) or NMI (bottom-up)");
   app.add_option("--viewpoints", job.viewpoints, "Viewpoint sphere size")->check(CLI::IsMember({ 12, 42, 162, 642, 2562 }));
-  app.add_option("--raySpacing", job.entropy.raySpacing, "mm between rays; 0: smallest spacing")->check(CLI::NonNegativeNumber);
+  app.add_option("--raySpacing", job.entropy.raySpacing, "mm between rays; 0: twice the smallest spacing")->check(CLI::NonNegativeNumber);
   app.add_option("--sampleDistance", job.entropy.sampleDistance, "mm between samples; 0: smallest spacing")
     ->check(CLI::NonNegativeNumber);
   app.add_option("--bins", job.entropy.bins, "Intensity bins")->check(CLI::Range(2, 255));
