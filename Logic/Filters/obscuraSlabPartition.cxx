@@ -68,8 +68,14 @@ SlabGrid ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, i
     extent[1] = std::max(extent[1], std::abs(glm::dot(d, grid.w)));
     extent[2] = std::max(extent[2], std::abs(glm::dot(d, grid.axis)));
   }
-  // Cells of `spacing` centred on the region cover it; a region of n voxels along a volume axis gives n cells.
-  auto cells = [&](double e) { return std::max(1, static_cast<int>(std::ceil(2.0 * e / grid.spacing - 1e-9))); };
+  // Cells of `spacing` centred on the region cover it; a region of n voxels along a volume axis gives n cells. When
+  // the extent is not a whole number of cells the count is made odd, so the region's centre is a grid point and
+  // even a one-voxel region is seen from an oblique axis.
+  auto cells = [&](double e) {
+    const double c = 2.0 * e / grid.spacing;
+    const int n = std::max(1, static_cast<int>(std::ceil(c - 1e-9)));
+    return std::abs(c - std::round(c)) < 1e-9 || n % 2 == 1 ? n : n + 1;
+  };
   grid.nu = cells(extent[0]);
   grid.nw = cells(extent[1]);
   grid.slices = cells(extent[2]);
@@ -264,128 +270,96 @@ SlabPartition TopDownPartition(const std::vector<std::uint64_t> & histograms, in
 
 namespace
 {
-template <class T>
-SlabPartition Group(const SlabGrid & grid, const std::vector<int> & units, const std::vector<int> & unitStart,
-                    int slabs, double threshold)
+/** Slice-pair joint histograms summed over the pairs of two unit ranges. */
+class PairCounter
 {
-  const int m = static_cast<int>(units.size());
-  const int N = grid.bins, stride = N + 1; // the excluded symbol N gets its own row and column, dropped after
-  const std::size_t pixels = grid.PixelsPerSlice();
-  // Pixels that are counted in no slice never pair: drop them.
-  std::vector<std::uint32_t> kept;
-  for (std::size_t p = 0; p < pixels; ++p)
-    for (int u : units)
-      if (grid.Slice(u)[p] != grid.Excluded())
-      {
-        kept.push_back(static_cast<std::uint32_t>(p));
-        break;
-      }
-  const std::size_t P = kept.size();
-  std::vector<std::uint8_t> sym(std::size_t(m) * P);
-  for (int a = 0; a < m; ++a)
-    for (std::size_t q = 0; q < P; ++q)
-      sym[std::size_t(a) * P + q] = grid.Slice(units[a])[kept[q]];
-  const std::size_t cells = std::size_t(N) * N;
-  auto pairIndex = [m](int a, int b) { // a < b, row-major upper triangle
-    return std::size_t(a) * (2 * std::size_t(m) - a - 1) / 2 + (b - a - 1);
-  };
-  std::vector<T> joint(std::size_t(m) * (m - 1) / 2 * cells, 0);
-
-  // Every slice pair once; work item t takes rows t and m - 1 - t so items cost the same.
-  itk::MultiThreaderBase::New()->ParallelizeArray(
-    0, (m + 1) / 2,
-    [&](itk::SizeValueType t) {
-      std::vector<std::uint32_t> h(4 * std::size_t(stride) * stride);
-      std::vector<std::uint16_t> code(P);
-      const int rows[2] = { int(t), m - 1 - int(t) };
-      for (int r = 0; r < (rows[0] == rows[1] ? 1 : 2); ++r)
-      {
-        const int a = rows[r];
-        const std::uint8_t * sa = &sym[std::size_t(a) * P];
-        for (std::size_t q = 0; q < P; ++q)
-          code[q] = static_cast<std::uint16_t>(sa[q] * stride);
-        for (int b = a + 1; b < m; ++b)
+public:
+  PairCounter(const SlabGrid & grid, const std::vector<int> & units)
+    : m_N(grid.bins)
+    , m_Stride(grid.bins + 1)
+  {
+    // Pixels counted in no slice never pair: drop them.
+    const std::size_t pixels = grid.PixelsPerSlice();
+    std::vector<std::uint32_t> kept;
+    for (std::size_t p = 0; p < pixels; ++p)
+      for (int u : units)
+        if (grid.Slice(u)[p] != grid.Excluded())
         {
-          std::fill(h.begin(), h.end(), 0u);
-          const std::uint8_t * sb = &sym[std::size_t(b) * P];
-          std::uint32_t * h0 = h.data(), * h1 = h0 + stride * stride, * h2 = h1 + stride * stride,
-                        * h3 = h2 + stride * stride;
-          std::size_t q = 0;
-          // Four histograms: runs of equal pairs (background) would otherwise serialise on one counter.
-          for (; q + 4 <= P; q += 4)
-          {
-            ++h0[code[q] + sb[q]];
-            ++h1[code[q + 1] + sb[q + 1]];
-            ++h2[code[q + 2] + sb[q + 2]];
-            ++h3[code[q + 3] + sb[q + 3]];
-          }
-          for (; q < P; ++q)
-            ++h0[code[q] + sb[q]];
-          T * out = &joint[pairIndex(a, b) * cells];
-          for (int x = 0; x < N; ++x)
-            for (int y = 0; y < N; ++y)
-            {
-              const std::size_t c = std::size_t(x) * stride + y;
-              out[std::size_t(x) * N + y] = T(h0[c]) + T(h1[c]) + T(h2[c]) + T(h3[c]);
-            }
+          kept.push_back(static_cast<std::uint32_t>(p));
+          break;
         }
-      }
-    },
-    nullptr);
+    m_P = kept.size();
+    m_Symbols.resize(units.size() * m_P);
+    for (std::size_t a = 0; a < units.size(); ++a)
+      for (std::size_t q = 0; q < m_P; ++q)
+        m_Symbols[a * m_P + q] = grid.Slice(units[a])[kept[q]];
+  }
+  std::size_t Cells() const { return std::size_t(m_N) * m_N; }
 
-  SlabPartition result;
-  result.histogramBytes = joint.size() * sizeof(T);
-  std::vector<int> next(m), prev(m);
-  std::vector<double> nmi(m, 0.0); // NMI between slab a and the slab after it
-  for (int a = 0; a < m; ++a)
+  /** out (N x N, rows from units [a0, a1), columns from [b0, b1)) = the sum of the slice-pair histograms. Rows run
+   * in parallel into their own buffers, summed in row order: integers, so the same for any thread count. */
+  void Sum(int a0, int a1, int b0, int b1, std::uint64_t * out, std::vector<std::uint64_t> & rows,
+           bool parallel = true) const
   {
-    next[a] = a + 1 < m ? a + 1 : -1;
-    prev[a] = a - 1;
-    if (a + 1 < m)
-      nmi[a] = NormalizedMutualInformation(&joint[pairIndex(a, a + 1) * cells], N);
-  }
-  auto at = [&](int a, int b) { return &joint[pairIndex(std::min(a, b), std::max(a, b)) * cells]; };
-  int alive = m;
-  while (alive > slabs)
-  {
-    int pick = -1;
-    for (int a = 0; a >= 0 && a < m; a = next[a])
-      if (next[a] >= 0 && (pick < 0 || nmi[a] > nmi[pick]))
-        pick = a;
-    if (pick < 0 || !(nmi[pick] > threshold))
-      break;
-    const int b = next[pick];
-    // J(A u B, K) = J(A, K) + J(B, K): B's histograms are added onto A's (rows of J(min, max) are the lower slab, so
-    // a slab before A keeps its rows; J(B, K) for K after B is in the same orientation as J(A, K)).
-    for (int k = 0; k >= 0; k = next[k])
+    if (a1 - a0 < b1 - b0) // hand out the longer range: count J^T and transpose
     {
-      if (k == pick || k == b)
-        continue;
-      T * dst = at(pick, k);
-      const T * src = at(b, k);
-      for (std::size_t c = 0; c < cells; ++c)
-        dst[c] += src[c];
+      Sum(b0, b1, a0, a1, out, rows, parallel);
+      for (int x = 0; x < m_N; ++x)
+        for (int y = x + 1; y < m_N; ++y)
+          std::swap(out[std::size_t(x) * m_N + y], out[std::size_t(y) * m_N + x]);
+      return;
     }
-    next[pick] = next[b];
-    if (next[b] >= 0)
-      prev[next[b]] = pick;
-    --alive;
-    if (next[pick] >= 0)
-      nmi[pick] = NormalizedMutualInformation(at(pick, next[pick]), N);
-    if (prev[pick] >= 0)
-      nmi[prev[pick]] = NormalizedMutualInformation(at(prev[pick], pick), N);
+    const int na = a1 - a0;
+    rows.assign(std::size_t(na) * Cells(), 0);
+    auto row = [&](itk::SizeValueType r) {
+      std::vector<std::uint32_t> h(4 * std::size_t(m_Stride) * m_Stride);
+      std::vector<std::uint16_t> code(m_P);
+      const std::uint8_t * sa = &m_Symbols[std::size_t(a0 + r) * m_P];
+      for (std::size_t q = 0; q < m_P; ++q)
+        code[q] = static_cast<std::uint16_t>(sa[q] * m_Stride);
+      std::uint64_t * acc = &rows[r * Cells()];
+      const std::size_t plane = std::size_t(m_Stride) * m_Stride;
+      for (int b = b0; b < b1; ++b)
+      {
+        std::fill(h.begin(), h.end(), 0u);
+        const std::uint8_t * sb = &m_Symbols[std::size_t(b) * m_P];
+        std::uint32_t *h0 = h.data(), *h1 = h0 + plane, *h2 = h1 + plane, *h3 = h2 + plane;
+        std::size_t q = 0;
+        // Four histograms: runs of equal pairs (background) would otherwise serialise on one counter.
+        for (; q + 4 <= m_P; q += 4)
+        {
+          ++h0[code[q] + sb[q]];
+          ++h1[code[q + 1] + sb[q + 1]];
+          ++h2[code[q + 2] + sb[q + 2]];
+          ++h3[code[q + 3] + sb[q + 3]];
+        }
+        for (; q < m_P; ++q)
+          ++h0[code[q] + sb[q]];
+        // The excluded symbol N has its own row and column, dropped here.
+        for (int x = 0; x < m_N; ++x)
+          for (int y = 0; y < m_N; ++y)
+          {
+            const std::size_t c = std::size_t(x) * m_Stride + y;
+            acc[std::size_t(x) * m_N + y] += std::uint64_t(h0[c]) + h1[c] + h2[c] + h3[c];
+          }
+      }
+    };
+    if (!parallel || na == 1 || std::size_t(na) * (b1 - b0) * m_P < (std::size_t(1) << 20)) // little work
+      for (int r = 0; r < na; ++r)
+        row(r);
+    else
+      itk::MultiThreaderBase::New()->ParallelizeArray(0, na, row, nullptr);
+    std::fill(out, out + Cells(), 0);
+    for (int r = 0; r < na; ++r)
+      for (std::size_t c = 0; c < Cells(); ++c)
+        out[c] += rows[std::size_t(r) * Cells() + c];
   }
-  for (int a = 0; a >= 0; a = next[a])
-  {
-    result.starts.push_back(a == 0 ? 0 : unitStart[a]);
-    if (next[a] >= 0)
-    {
-      result.score.push_back(nmi[a]);
-      result.order.push_back(0);
-    }
-  }
-  return result;
-}
+
+private:
+  int m_N, m_Stride;
+  std::size_t m_P = 0;
+  std::vector<std::uint8_t> m_Symbols; ///< units x kept pixels
+};
 } // namespace
 
 SlabPartition BottomUpGrouping(const SlabGrid & grid, int slabs, double threshold)
@@ -396,7 +370,7 @@ SlabPartition BottomUpGrouping(const SlabGrid & grid, int slabs, double threshol
     throw Error("bottom-up grouping", "the slab grid is empty");
   // Units are the slices with counted pixels; an empty slice joins the unit before it (the first unit starts at 0).
   std::vector<int> units, unitStart;
-  std::uint64_t counted = 0, largest = 0;
+  std::uint64_t counted = 0;
   for (int k = 0; k < grid.slices; ++k)
   {
     const std::uint8_t * s = grid.Slice(k);
@@ -404,16 +378,84 @@ SlabPartition BottomUpGrouping(const SlabGrid & grid, int slabs, double threshol
     if (!c)
       continue;
     counted += c;
-    largest = std::max(largest, c);
     unitStart.push_back(units.empty() ? 0 : k);
     units.push_back(k);
   }
   if (units.empty())
     throw Error("bottom-up grouping", "no slice has a counted voxel");
-  // J(A, B) counts at most pixels * |A| * |B| <= pixels * m^2 / 4 pairs: 32-bit counts halve the memory when that fits.
-  const double m = double(units.size());
-  SlabPartition r = double(largest) * m * m / 4.0 < 4.0e9 ? Group<std::uint32_t>(grid, units, unitStart, slabs, threshold)
-                                                         : Group<std::uint64_t>(grid, units, unitStart, slabs, threshold);
+  // Only the joint histograms of adjacent slabs are kept. Merging A and B (P before, C after) needs J(P, A u B) =
+  // J(P, A) + J(P, B) and J(A u B, C) = J(A, C) + J(B, C); the slice pairs of J(P, B) and J(A, C) have just become
+  // neighbours and are counted now. Slabs only grow, so a slice pair becomes neighbours once: no pair is counted
+  // twice, and memory stays O(slabs N^2) instead of O(slices^2 N^2).
+  const PairCounter counter(grid, units);
+  const int m = static_cast<int>(units.size());
+  const std::size_t cells = counter.Cells();
+  std::vector<std::uint64_t> rows, scratch(cells);
+  std::vector<std::vector<std::uint64_t>> joint(m); // joint[a]: J(slab a, the slab after it)
+  std::vector<int> next(m), prev(m), last(m);
+  std::vector<double> nmi(m, 0.0);
+  for (int a = 0; a < m; ++a)
+  {
+    next[a] = a + 1 < m ? a + 1 : -1;
+    prev[a] = a - 1;
+    last[a] = a + 1;
+  }
+  // Adjacent slices: one pair each, the pairs in parallel.
+  itk::MultiThreaderBase::New()->ParallelizeArray(
+    0, std::max(0, m - 1),
+    [&](itk::SizeValueType a) {
+      std::vector<std::uint64_t> r;
+      joint[a].resize(cells);
+      counter.Sum(int(a), int(a) + 1, int(a) + 1, int(a) + 2, joint[a].data(), r, false);
+      nmi[a] = NormalizedMutualInformation(joint[a].data(), grid.bins);
+    },
+    nullptr);
+  std::size_t peakBytes = 0;
+  int alive = m;
+  while (alive > slabs)
+  {
+    int pick = -1;
+    for (int a = 0; a >= 0; a = next[a])
+      if (next[a] >= 0 && (pick < 0 || nmi[a] > nmi[pick]))
+        pick = a;
+    if (pick < 0 || !(nmi[pick] > threshold))
+      break;
+    const int b = next[pick], c = next[b], p = prev[pick];
+    if (p >= 0) // J(P, A u B) = J(P, A) + J(P, B)
+    {
+      counter.Sum(p, last[p], b, last[b], scratch.data(), rows);
+      for (std::size_t k = 0; k < cells; ++k)
+        joint[p][k] += scratch[k];
+      nmi[p] = NormalizedMutualInformation(joint[p].data(), grid.bins);
+    }
+    if (c >= 0) // J(A u B, C) = J(A, C) + J(B, C)
+    {
+      counter.Sum(pick, last[pick], c, last[c], scratch.data(), rows);
+      for (std::size_t k = 0; k < cells; ++k)
+        joint[b][k] += scratch[k];
+      joint[pick].swap(joint[b]);
+      nmi[pick] = NormalizedMutualInformation(joint[pick].data(), grid.bins);
+      prev[c] = pick;
+    }
+    else
+      nmi[pick] = 0.0;
+    std::vector<std::uint64_t>().swap(joint[b]);
+    next[pick] = c;
+    last[pick] = last[b];
+    --alive;
+    peakBytes = std::max(peakBytes, rows.capacity() * sizeof(std::uint64_t));
+  }
+  SlabPartition r;
+  for (int a = 0; a >= 0; a = next[a])
+  {
+    r.starts.push_back(unitStart[a]);
+    if (next[a] >= 0)
+    {
+      r.score.push_back(nmi[a]);
+      r.order.push_back(0);
+    }
+  }
+  r.histogramBytes = std::size_t(m) * cells * sizeof(std::uint64_t) + peakBytes;
   r.counted = counted;
   return r;
 }

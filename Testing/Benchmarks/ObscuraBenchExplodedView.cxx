@@ -17,6 +17,7 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 #include <cmath>
+#include <ctime>
 #include <iostream>
 
 using namespace obscura;
@@ -50,6 +51,12 @@ double ItkResampleSeconds(const VolumeType * volume, const SlabGrid & g)
   f->SetOutputDirection(direction);
   f->SetOutputOrigin(origin);
   return Seconds([&] { f->Update(); });
+}
+
+/** CPU seconds of this process (all threads): on a shared machine, wall time / CPU time shows the contention. */
+double CpuSeconds()
+{
+  return double(std::clock()) / CLOCKS_PER_SEC;
 }
 
 double AngleDegrees(const glm::dvec3 & a, const glm::dvec3 & b)
@@ -97,12 +104,15 @@ int main(int argc, char ** argv)
       e.SetParameters({});
       EntropyRateEstimator::SphereRates rates;
       std::vector<double> t;
+      const double cpu0 = CpuSeconds();
       for (int i = 0; i < runs; ++i)
         t.push_back(Seconds([&] { rates = e.Sphere(sphere); }));
+      const double viewCpu = (CpuSeconds() - cpu0) / runs;
       r["most_structured_view"] = { { "median_s", Median(t) },
                                     { "viewpoints", 42 },
                                     { "cast", rates.evaluated },
                                     { "samples", rates.samples },
+                                    { "cpu_s_per_run", viewCpu },
                                     { "best", rates.best },
                                     { "entropy_rate", rates.rate[rates.best] },
                                     { "ratio_vs_thesis_111s", 111.0 / Median(t) } };
@@ -120,8 +130,10 @@ int main(int argc, char ** argv)
         td.push_back(Seconds([&] { top = TopDownPartition(SliceHistograms(grid), grid.bins, 8); }));
       ResetPeak();
       const double rssBefore = StatusMiB("VmRSS:");
+      const double cpu1 = CpuSeconds();
       for (int i = 0; i < runs; ++i)
         tb.push_back(Seconds([&] { bottom = BottomUpGrouping(grid, 8); }));
+      const double bottomCpu = (CpuSeconds() - cpu1) / runs;
       const double peak = StatusMiB("VmHWM:");
       r["slab_grid"] = { { "slices", grid.slices },
                          { "pixels_per_slice", grid.PixelsPerSlice() },
@@ -137,6 +149,7 @@ int main(int argc, char ** argv)
                            { "with_resample_s", Median(tb) + Median(tr) },
                            { "slabs", bottom.Slabs() },
                            { "starts", bottom.starts },
+                           { "cpu_s_per_run", bottomCpu },
                            { "joint_histograms_MiB", bottom.histogramBytes / 1048576.0 },
                            { "peak_rss_growth_MiB", peak - rssBefore },
                            { "ratio_vs_thesis_G8_28.9s", 28.9 / (Median(tb) + Median(tr)) } };
