@@ -193,7 +193,6 @@ BlockEntropyCounter EntropyRateEstimator::Count(const glm::dvec3 & direction, st
   const double lo = m_Min, scale = m_Max > m_Min ? p.bins / (m_Max - m_Min) : 0.0;
   const int top = p.bins - 1;
   const std::size_t sy = std::size_t(g.size[0]), sz = sy * g.size[1];
-  const int nx1 = g.size[0] - 1, ny1 = g.size[1] - 1, nz1 = g.size[2] - 1;
   std::size_t samples = 0;
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i)
@@ -222,20 +221,7 @@ BlockEntropyCounter EntropyRateEstimator::Count(const glm::dvec3 & direction, st
             continue;
           }
         }
-        // Trilinear in float with edge clamping (the stencil's rule, without its offset and weight tables).
-        int x0 = static_cast<int>(ci.x + 1.0) - 1, y0 = static_cast<int>(ci.y + 1.0) - 1,
-            z0 = static_cast<int>(ci.z + 1.0) - 1;
-        const float fx = float(ci.x - x0), fy = float(ci.y - y0), fz = float(ci.z - z0);
-        const int x1 = std::min(x0 + 1, nx1), y1 = std::min(y0 + 1, ny1), z1 = std::min(z0 + 1, nz1);
-        x0 = std::max(x0, 0);
-        y0 = std::max(y0, 0);
-        z0 = std::max(z0, 0);
-        const float * p00 = values + z0 * sz + y0 * sy, * p01 = values + z0 * sz + y1 * sy;
-        const float * p10 = values + z1 * sz + y0 * sy, * p11 = values + z1 * sz + y1 * sy;
-        const float c00 = p00[x0] + fx * (p00[x1] - p00[x0]), c01 = p01[x0] + fx * (p01[x1] - p01[x0]);
-        const float c10 = p10[x0] + fx * (p10[x1] - p10[x0]), c11 = p11[x0] + fx * (p11[x1] - p11[x0]);
-        const float c0 = c00 + fy * (c01 - c00), c1 = c10 + fy * (c11 - c10);
-        const double t = (double(c0 + fz * (c1 - c0)) - lo) * scale;
+        const double t = (double(SampleTrilinear(values, g.size, ci)) - lo) * scale;
         counter.Push(t > 0.0 ? std::min(top, static_cast<int>(t)) : 0);
         ++samples;
       }

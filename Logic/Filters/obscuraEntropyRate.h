@@ -3,11 +3,31 @@
 #include "obscuraImageTypes.h"
 #include "obscuraRayGeometry.h"
 #include "obscuraViewpointSphere.h"
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
 namespace obscura
 {
+/** Trilinear interpolation in float at a continuous index inside the sampled box [-0.5, n - 0.5], with the edge
+ * clamping of TrilinearStencil but without its offset and weight tables: the inner loop of the chapter-4 probes. */
+inline float SampleTrilinear(const float * values, const int size[3], const glm::dvec3 & ci)
+{
+  const std::size_t sy = std::size_t(size[0]), sz = sy * size[1];
+  int x0 = static_cast<int>(ci.x + 1.0) - 1, y0 = static_cast<int>(ci.y + 1.0) - 1, z0 = static_cast<int>(ci.z + 1.0) - 1;
+  const float fx = float(ci.x - x0), fy = float(ci.y - y0), fz = float(ci.z - z0);
+  const int x1 = std::min(x0 + 1, size[0] - 1), y1 = std::min(y0 + 1, size[1] - 1), z1 = std::min(z0 + 1, size[2] - 1);
+  x0 = std::max(x0, 0);
+  y0 = std::max(y0, 0);
+  z0 = std::max(z0, 0);
+  const float *p00 = values + z0 * sz + y0 * sy, *p01 = values + z0 * sz + y1 * sy;
+  const float *p10 = values + z1 * sz + y0 * sy, *p11 = values + z1 * sz + y1 * sy;
+  const float c00 = p00[x0] + fx * (p00[x1] - p00[x0]), c01 = p01[x0] + fx * (p01[x1] - p01[x0]);
+  const float c10 = p10[x0] + fx * (p10[x1] - p10[x0]), c11 = p11[x0] + fx * (p11[x1] - p11[x0]);
+  const float c0 = c00 + fy * (c01 - c00), c1 = c10 + fy * (c11 - c10);
+  return c0 + fz * (c1 - c0);
+}
+
 /** \brief Block entropies H(X^L) and H(X^{L-1}) of symbol sequences and the entropy-rate estimate
  * h = H(X^L) - H(X^{L-1}) (thesis eq. 4.4).
  *

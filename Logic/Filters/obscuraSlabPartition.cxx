@@ -87,20 +87,22 @@ SlabGrid ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, i
   itk::MultiThreaderBase::New()->ParallelizeArray(
     0, grid.slices,
     [&](itk::SizeValueType k) {
-      TrilinearStencil st;
       std::uint8_t * out = grid.symbols.data() + k * grid.PixelsPerSlice();
       const glm::dvec3 sliceCentre = regionCentre + (double(k) - 0.5 * (grid.slices - 1)) * grid.spacing * grid.axis;
-      for (int j = 0; j < grid.nw; ++j)
-        for (int i = 0; i < grid.nu; ++i, ++out)
+      const glm::dvec3 du = g.physicalToIndex * (grid.spacing * grid.u); // one pixel along a row, in index space
+      for (int j = 0; j < grid.nw; ++j, out += grid.nu)
+      {
+        const glm::dvec3 rowStart = sliceCentre - 0.5 * (grid.nu - 1) * grid.spacing * grid.u +
+                                    (j - 0.5 * (grid.nw - 1)) * grid.spacing * grid.w;
+        const glm::dvec3 o = g.PhysicalToIndex(rowStart);
+        // The row's pixels inside the sampled box, clipped once instead of tested one by one.
+        double t0, t1;
+        if (!g.ClipRay(o, du, t0, t1))
+          continue;
+        const int i0 = std::max(0, static_cast<int>(std::ceil(t0))), i1 = std::min(grid.nu - 1, static_cast<int>(std::floor(t1)));
+        for (int i = i0; i <= i1; ++i)
         {
-          const glm::dvec3 p = sliceCentre + (i - 0.5 * (grid.nu - 1)) * grid.spacing * grid.u +
-                               (j - 0.5 * (grid.nw - 1)) * grid.spacing * grid.w;
-          const glm::dvec3 ci = g.PhysicalToIndex(p);
-          bool inside = true;
-          for (int a = 0; a < 3; ++a)
-            inside = inside && ci[a] >= -0.5 && ci[a] <= g.size[a] - 0.5;
-          if (!inside)
-            continue;
+          const glm::dvec3 ci = o + double(i) * du;
           if (label)
           {
             std::size_t n[3];
@@ -109,10 +111,10 @@ SlabGrid ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, i
             if (!selected[label[n[0] + n[1] * sy + n[2] * sz]])
               continue;
           }
-          st.Set(ci, g.size);
-          const double t = (st.Interpolate(values) - vmin) * scale;
-          *out = static_cast<std::uint8_t>(t > 0.0 ? std::min(bins - 1, static_cast<int>(t)) : 0);
+          const double t = (double(SampleTrilinear(values, g.size, ci)) - vmin) * scale;
+          out[i] = static_cast<std::uint8_t>(t > 0.0 ? std::min(bins - 1, static_cast<int>(t)) : 0);
         }
+      }
     },
     nullptr);
   if (std::all_of(grid.symbols.begin(), grid.symbols.end(), [&](std::uint8_t s) { return s == grid.Excluded(); }))

@@ -65,7 +65,7 @@ struct SlabPartition
   std::vector<double> score;
   std::vector<int> order;
   std::uint64_t counted = 0;      ///< voxels that entered the histograms
-  std::size_t histogramBytes = 0; ///< peak memory of the joint histograms (bottom-up)
+  std::size_t histogramBytes = 0; ///< memory of the joint histograms and their per-row buffers (bottom-up)
   int Slabs() const { return static_cast<int>(starts.size()); }
 };
 
@@ -77,10 +77,11 @@ SlabPartition TopDownPartition(const std::vector<std::uint64_t> & histograms, in
 /** \brief Bottom-up grouping (sec. 4.5.2): from single slices (those with counted pixels), repeatedly merge the
  * adjacent pair of highest NMI (eq. 4.8) while more than `slabs` remain and that NMI exceeds `threshold`. The joint
  * histogram of two slabs pairs every slice of one with every slice of the other at corresponding pixels, so it is
- * the sum of slice-pair histograms: all slice pairs are counted once (in parallel, one pair per work item), and a
- * merge of slabs A and B adds B's joint histograms with every other slab onto A's (O(slabs N^2)), instead of
- * recounting voxels. Counts are integers, so the result is the same for any thread count. Ties go to the lowest
- * slice. Empty slices (no counted pixel) join the slab before them (or after, at the start). */
+ * the sum of slice-pair histograms and J(A u B, C) = J(A, C) + J(B, C). Only adjacent slabs' histograms are kept; a
+ * merge counts the slice pairs that have just become neighbours (J(P, B) and J(A, C)), so each slice pair is counted
+ * at most once and memory is O(slabs N^2). Counts are integers, summed in a fixed order: the result is the same for
+ * any thread count. Ties go to the lowest slice. Empty slices (no counted pixel) join the slab before them (or
+ * after, at the start). */
 SlabPartition BottomUpGrouping(const SlabGrid & grid, int slabs, double threshold = 0.0);
 } // namespace obscura
 #endif

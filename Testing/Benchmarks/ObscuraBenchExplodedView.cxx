@@ -154,7 +154,7 @@ int main(int argc, char ** argv)
                            { "peak_rss_growth_MiB", peak - rssBefore },
                            { "ratio_vs_thesis_G8_28.9s", 28.9 / (Median(tb) + Median(tr)) } };
 
-      if (large)
+      if (large || (argc > 3 && std::string(argv[3]) == "nosweep")) // argv[3] = nosweep: goals only
       {
         out[d.name] = r;
         continue;
