@@ -194,38 +194,44 @@ BlockEntropyCounter EntropyRateEstimator::Count(const glm::dvec3 & direction, st
   const int top = p.bins - 1;
   const std::size_t sy = std::size_t(g.size[0]), sz = sy * g.size[1];
   std::size_t samples = 0;
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i)
-    {
-      // Ray through the centre plane point; sample k sits at centre-plane point + k * y * view.
-      const glm::dvec3 q = g.centre + (i * x - half) * frame.u + (j * x - half) * frame.w;
-      const glm::dvec3 o = g.PhysicalToIndex(q);
-      double t0, t1;
-      if (!g.ClipRay(o, dIndex, t0, t1))
-        continue;
-      // Samples k * y from the centre plane inside the box [t0, t1]: clipped exactly, so no per-sample box test.
-      const int k0 = std::max(-kMax, static_cast<int>(std::ceil(t0)));
-      const int k1 = std::min(kMax, static_cast<int>(std::floor(t1)));
-      counter.Break();
-      for (int k = k0; k <= k1; ++k)
-      {
-        const glm::dvec3 ci = o + double(k) * dIndex;
-        if (labels)
+  // Rays in tiles of kTile x kTile: neighbouring rays read the same cache lines, and a tile's lines stay in cache
+  // between its rays (row by row, a ray's lines are gone by the time the next row passes). Block counts do not
+  // depend on the order rays are visited.
+  constexpr int kTile = 8;
+  for (int tj = 0; tj < n; tj += kTile)
+    for (int ti = 0; ti < n; ti += kTile)
+      for (int j = tj; j < std::min(n, tj + kTile); ++j)
+        for (int i = ti; i < std::min(n, ti + kTile); ++i)
         {
-          const std::size_t nx = std::size_t(std::min(g.size[0] - 1, std::max(0, int(std::lround(ci.x)))));
-          const std::size_t ny = std::size_t(std::min(g.size[1] - 1, std::max(0, int(std::lround(ci.y)))));
-          const std::size_t nz = std::size_t(std::min(g.size[2] - 1, std::max(0, int(std::lround(ci.z)))));
-          if (!m_Selected[labels[nx + ny * sy + nz * sz]])
-          {
-            counter.Break();
+          // Ray through the centre plane point; sample k sits at centre-plane point + k * y * view.
+          const glm::dvec3 q = g.centre + (i * x - half) * frame.u + (j * x - half) * frame.w;
+          const glm::dvec3 o = g.PhysicalToIndex(q);
+          double t0, t1;
+          if (!g.ClipRay(o, dIndex, t0, t1))
             continue;
+          // Samples k * y from the centre plane inside the box [t0, t1]: clipped exactly, so no per-sample box test.
+          const int k0 = std::max(-kMax, static_cast<int>(std::ceil(t0)));
+          const int k1 = std::min(kMax, static_cast<int>(std::floor(t1)));
+          counter.Break();
+          for (int k = k0; k <= k1; ++k)
+          {
+            const glm::dvec3 ci = o + double(k) * dIndex;
+            if (labels)
+            {
+              const std::size_t nx = std::size_t(std::min(g.size[0] - 1, std::max(0, int(std::lround(ci.x)))));
+              const std::size_t ny = std::size_t(std::min(g.size[1] - 1, std::max(0, int(std::lround(ci.y)))));
+              const std::size_t nz = std::size_t(std::min(g.size[2] - 1, std::max(0, int(std::lround(ci.z)))));
+              if (!m_Selected[labels[nx + ny * sy + nz * sz]])
+              {
+                counter.Break();
+                continue;
+              }
+            }
+            const double t = (double(SampleTrilinear(values, g.size, ci)) - lo) * scale;
+            counter.Push(t > 0.0 ? std::min(top, static_cast<int>(t)) : 0);
+            ++samples;
           }
         }
-        const double t = (double(SampleTrilinear(values, g.size, ci)) - lo) * scale;
-        counter.Push(t > 0.0 ? std::min(top, static_cast<int>(t)) : 0);
-        ++samples;
-      }
-    }
   if (sampleCount)
     *sampleCount = samples;
   return counter;
