@@ -197,7 +197,7 @@ BlockEntropyCounter EntropyRateEstimator::Count(const glm::dvec3 & direction, st
   // Rays in tiles of kTile x kTile: neighbouring rays read the same cache lines, and a tile's lines stay in cache
   // between its rays (row by row, a ray's lines are gone by the time the next row passes). Block counts do not
   // depend on the order rays are visited.
-  constexpr int kTile = 8;
+  constexpr int kTile = 16;
   for (int tj = 0; tj < n; tj += kTile)
     for (int ti = 0; ti < n; ti += kTile)
       for (int j = tj; j < std::min(n, tj + kTile); ++j)
