@@ -2,7 +2,7 @@
 #define obscuraExplodedViewLogic_h
 #include "obscuraEntropyRate.h"
 #include "obscuraSlabPartition.h"
-#include "obscuraVisibilityChannelLogic.h"
+#include "obscuraIlluminationLogic.h" // NamedResults
 #include <vtkSmartPointer.h>
 #include <functional>
 #include <string>

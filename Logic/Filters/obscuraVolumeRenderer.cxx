@@ -1,6 +1,7 @@
 #include "obscuraVolumeRenderer.h"
 #include "obscuraError.h"
 #include "itkMultiThreaderBase.h"
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <algorithm>
 #include <atomic>
@@ -9,6 +10,20 @@
 
 namespace obscura
 {
+namespace
+{
+/** A uniform number in [0, 1) from a 64-bit key and a seed (SplitMix64's finaliser): a counter-based generator,
+ * so a sample's number depends on what the sample is, not on the order threads reach it. */
+double UniformFromKey(std::uint64_t key, std::uint64_t seed)
+{
+  std::uint64_t z = key + seed * 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  return static_cast<double>(z >> 11) * 0x1.0p-53;
+}
+} // namespace
+
 Camera Camera::LookingAt(const VolumeGeometry & geometry, const glm::dvec3 & direction, bool parallel)
 {
   Camera c;
@@ -117,6 +132,10 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
   const bool shade = composite && s.shade;
   const bool gradientOpacity = composite && m_Classification.UsesGradient();
   const bool additiveAmbient = m_Ambient && s.ambientMode == RenderSettings::AmbientMode::Additive;
+  const bool multiplyAmbient = m_Ambient && s.ambientMode == RenderSettings::AmbientMode::Multiply;
+  const bool remapAmbient = s.ambientLow > 0.0 || s.ambientHigh < 1.0;
+  if (s.ambientLow > s.ambientHigh)
+    throw Error("renderer", "ambient low must not exceed high");
   if ((shade || gradientOpacity) && !m_Gradient)
     throw Error("renderer", "shading or gradient opacity needs a gradient volume");
 
@@ -149,11 +168,124 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
   const float * ambientV = m_Ambient ? m_Ambient->GetBufferPointer() : nullptr;
   const float * opacityV = m_OpacityModulation ? m_OpacityModulation->GetBufferPointer() : nullptr;
   const float * colourV = m_ColorModulation ? &m_ColorModulation->GetBufferPointer()[0][0] : nullptr;
+  const float * offsetV = m_ColorOffset && s.colorOffsetScale != 0.0 ? m_ColorOffset->GetBufferPointer() : nullptr;
+  const float * stippleV = m_Stipple ? m_Stipple->GetBufferPointer() : nullptr;
+  auto ambientAt = [&](const TrilinearStencil & st) {
+    const double a = st.Interpolate(ambientV);
+    if (!remapAmbient)
+      return a;
+    return a < s.ambientLow ? 0.0 : a > s.ambientHigh ? 1.0 : a;
+  };
   std::vector<float> image(std::size_t(s.width) * s.height * 4);
   std::atomic<std::size_t> totalSamples{ 0 };
 
-  auto renderRow = [&](itk::SizeValueType row) {
+  // One sample's premultiplication inputs: opacity for this step and shaded colour. Returns false for a sample
+  // that contributes nothing.
+  auto classifySample = [&](const TrilinearStencil & st, double value, const glm::dvec3 & dir,
+                            std::uint64_t sampleKey, double & alpha, glm::dvec3 & c) -> bool {
+    const std::size_t e = scalarIndex(value);
+    alpha = alphaTable[e];
+    if (alpha <= 0.0)
+      return false;
+    glm::dvec3 n(0.0);
+    if (shade || gradientOpacity)
+    {
+      for (int q = 0; q < 8; ++q)
+      {
+        const float * gq = grad + 3 * st.offset[q];
+        n += st.weight[q] * glm::dvec3(gq[0], gq[1], gq[2]);
+      }
+      if (gradientOpacity)
+        alpha *= cls.gradientOpacity[cls.GradientIndex(glm::length(n))];
+    }
+    if (opacityV)
+      alpha = std::min(1.0, alpha * st.Interpolate(opacityV));
+    if (alpha <= 0.0)
+      return false;
+    c = glm::dvec3(cls.rgb[3 * e], cls.rgb[3 * e + 1], cls.rgb[3 * e + 2]);
+    if (colourV)
+      for (int ch = 0; ch < 3; ++ch)
+      {
+        double m = 0.0;
+        for (int q = 0; q < 8; ++q)
+          m += st.weight[q] * colourV[3 * st.offset[q] + ch];
+        c[ch] *= m;
+      }
+    if (stippleV)
+    {
+      // Eq. 7.6 replaces the sample's colour by white or black; opacity stays the transfer function's.
+      const double n = st.Interpolate(stippleV);
+      const bool white = n >= s.stippleThreshold || s.stippleDensity * n >= UniformFromKey(sampleKey, s.stippleSeed);
+      c = glm::dvec3(white ? 1.0 : 0.0);
+      return true;
+    }
+    if (shade)
+    {
+      const double ambientTerm = ambientV ? ambientAt(st) : 1.0;
+      const double len = glm::length(n);
+      // Flat regions have no normal: they get the ambient term only.
+      const double nl = len > 1e-12 ? std::abs(glm::dot(n, dir)) / len : 0.0;
+      const double x = nl * kSpecularEntries;
+      const int xi = static_cast<int>(x);
+      const double spec = specularTable[xi] + (x - xi) * (specularTable[xi + 1] - specularTable[xi]);
+      if (additiveAmbient)
+        c = (1.0 - s.ambientWeight) * (s.diffuse * nl * c + glm::dvec3(spec)) +
+            (s.ambientWeight * s.ambientIntensity * ambientTerm) * c;
+      else if (multiplyAmbient)
+        c = (s.diffuse * nl * c + glm::dvec3(spec)) * ambientTerm;
+      else
+        c = (s.ambient * ambientTerm + s.diffuse * nl) * c + glm::dvec3(spec);
+    }
+    else if (ambientV)
+      c *= s.ambientIntensity * ambientAt(st);
+    if (offsetV)
+      c = glm::max(c + glm::dvec3(s.colorOffsetScale * st.Interpolate(offsetV)), glm::dvec3(0.0));
+    return true;
+  };
+
+  // Marches the ray o + t d (index space) over [tEnter, tExit], compositing into colour and T (or tracking the
+  // maximum for MIP). Returns false once the ray is opaque enough to stop.
+  struct RayState
+  {
+    glm::dvec3 colour{ 0.0 };
+    double T = 1.0;
+    double maxValue = -std::numeric_limits<double>::infinity();
+    std::size_t samples = 0;
     TrilinearStencil st;
+  };
+  auto marchSegment = [&](const glm::dvec3 & o, const glm::dvec3 & d, const glm::dvec3 & dir, double tEnter,
+                          double tExit, std::uint64_t pixel, RayState & ray) -> bool {
+    for (long k = static_cast<long>(std::ceil(std::max(tEnter, 0.0) / step)), next; k * step <= tExit; k = next)
+    {
+      next = k + 1;
+      const glm::dvec3 ci = o + (k * step) * d;
+      if (const int empty = m_EmptySpace.Distance(emptyDistance, ci))
+      {
+        next = m_EmptySpace.NextSampleOutsideEmptyCube(o, d, k, step, empty);
+        continue;
+      }
+      ray.st.Set(ci, g.size);
+      ++ray.samples;
+      const double value = ray.st.Interpolate(values);
+      if (!composite)
+      {
+        ray.maxValue = std::max(ray.maxValue, value);
+        continue;
+      }
+      double alpha;
+      glm::dvec3 c;
+      if (!classifySample(ray.st, value, dir, (pixel << 24) ^ static_cast<std::uint64_t>(k), alpha, c))
+        continue;
+      ray.colour += (ray.T * alpha) * c;
+      ray.T *= 1.0 - alpha;
+      if (ray.T < s.earlyTermination)
+        return false;
+    }
+    return true;
+  };
+
+  auto renderRow = [&](itk::SizeValueType row) {
+    RayState ray;
     std::size_t samples = 0;
     std::vector<RaySegment> segments;
     const double py = halfH * (1.0 - 2.0 * (row + 0.5) / s.height);
@@ -173,96 +305,30 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
       }
       const glm::dvec3 o = g.PhysicalToIndex(origin);
       const glm::dvec3 d = g.physicalToIndex * dir;
-      glm::dvec3 colour(0.0);
-      double T = 1.0, maxValue = -std::numeric_limits<double>::infinity();
+      ray.colour = glm::dvec3(0.0);
+      ray.T = 1.0;
+      ray.maxValue = -std::numeric_limits<double>::infinity();
+      ray.samples = 0;
       double tEnter, tExit;
-      // One segment, the box clip, unless an exploded view splits the ray into its displaced slabs.
-      segments.clear();
       if (m_ExplosionPlanes.empty())
       {
         if (g.ClipRay(o, d, tEnter, tExit))
-          segments.push_back({ o, tEnter, tExit });
+          marchSegment(o, d, dir, tEnter, tExit, std::uint64_t(row) * s.width + col, ray);
       }
       else
+      {
+        // An exploded view: the ray's pieces in the displaced slabs, front to back.
         ExplodedSegments(origin, dir, o, d, step, segments);
-      for (const RaySegment & segment : segments)
-      {
-        if (&segment != &segments.front() && T < s.earlyTermination)
-          break;
-        const glm::dvec3 & o = segment.origin;
-        tEnter = segment.t0;
-        tExit = segment.t1;
-        for (long k = static_cast<long>(std::ceil(std::max(tEnter, 0.0) / step)), next; k * step <= tExit; k = next)
-        {
-          next = k + 1;
-          const glm::dvec3 ci = o + (k * step) * d;
-          if (const int empty = m_EmptySpace.Distance(emptyDistance, ci))
-          {
-            next = m_EmptySpace.NextSampleOutsideEmptyCube(o, d, k, step, empty);
-            continue;
-          }
-          st.Set(ci, g.size);
-          ++samples;
-          const double value = st.Interpolate(values);
-          if (!composite)
-          {
-            maxValue = std::max(maxValue, value);
-            continue;
-          }
-          const std::size_t e = scalarIndex(value);
-          double alpha = alphaTable[e];
-          if (alpha <= 0.0)
-            continue;
-          glm::dvec3 n(0.0);
-          if (shade || gradientOpacity)
-          {
-            for (int q = 0; q < 8; ++q)
-            {
-              const float * gq = grad + 3 * st.offset[q];
-              n += st.weight[q] * glm::dvec3(gq[0], gq[1], gq[2]);
-            }
-            if (gradientOpacity)
-              alpha *= cls.gradientOpacity[cls.GradientIndex(glm::length(n))];
-          }
-          if (opacityV)
-            alpha = std::min(1.0, alpha * st.Interpolate(opacityV));
-          if (alpha <= 0.0)
-            continue;
-          glm::dvec3 c(cls.rgb[3 * e], cls.rgb[3 * e + 1], cls.rgb[3 * e + 2]);
-          if (colourV)
-            for (int ch = 0; ch < 3; ++ch)
-            {
-              double m = 0.0;
-              for (int q = 0; q < 8; ++q)
-                m += st.weight[q] * colourV[3 * st.offset[q] + ch];
-              c[ch] *= m;
-            }
-          if (shade)
-          {
-            const double ambientTerm = ambientV ? st.Interpolate(ambientV) : 1.0;
-            const double len = glm::length(n);
-            // Flat regions have no normal: they get the ambient term only.
-            const double nl = len > 1e-12 ? std::abs(glm::dot(n, dir)) / len : 0.0;
-            const double x = nl * kSpecularEntries;
-            const int xi = static_cast<int>(x);
-            const double spec = specularTable[xi] + (x - xi) * (specularTable[xi + 1] - specularTable[xi]);
-            if (additiveAmbient)
-              c = (1.0 - s.ambientWeight) * (s.diffuse * nl * c + glm::dvec3(spec)) +
-                  (s.ambientWeight * s.ambientIntensity * ambientTerm) * c;
-            else
-              c = (s.ambient * ambientTerm + s.diffuse * nl) * c + glm::dvec3(spec);
-          }
-          else if (ambientV)
-            c *= s.ambientIntensity * st.Interpolate(ambientV);
-          colour += (T * alpha) * c;
-          T *= 1.0 - alpha;
-          if (T < s.earlyTermination)
+        for (const RaySegment & segment : segments)
+          if (!marchSegment(segment.origin, d, dir, segment.t0, segment.t1, std::uint64_t(row) * s.width + col, ray))
             break;
-        }
       }
-      if (!composite && maxValue > -std::numeric_limits<double>::infinity())
+      samples += ray.samples;
+      glm::dvec3 colour = ray.colour;
+      double T = ray.T;
+      if (!composite && ray.maxValue > -std::numeric_limits<double>::infinity())
       {
-        const std::size_t e = cls.ScalarIndex(maxValue);
+        const std::size_t e = cls.ScalarIndex(ray.maxValue);
         const double alpha = cls.opacity[e];
         colour = alpha * glm::dvec3(cls.rgb[3 * e], cls.rgb[3 * e + 1], cls.rgb[3 * e + 2]);
         T = 1.0 - alpha;
