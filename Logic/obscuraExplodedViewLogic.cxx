@@ -125,6 +125,28 @@ void WritePolyData(vtkPolyData * poly, const std::string & path)
 }
 } // namespace
 
+ExplodedView ComputeExplodedView(const VolumeType * volume, const LabelMapType * labels,
+                                 const std::vector<unsigned short> & selection, const ExplodedViewJob & settings)
+{
+  const ViewpointSphere sphere(settings.viewpoints);
+  EntropyRateEstimator estimator;
+  estimator.SetVolume(volume);
+  if (labels)
+    estimator.SetMask(labels, selection);
+  estimator.SetParameters(settings.entropy);
+  ExplodedView view;
+  view.rates = estimator.Sphere(sphere);
+  const glm::dvec3 axis = sphere.Direction(view.rates.best);
+  const SlabGrid grid = ResampleAlongAxis(volume, axis, settings.entropy.bins, 0.0, labels, selection);
+  const SlabPartition partition = settings.strategy == "top-down"
+                                    ? TopDownPartition(SliceHistograms(grid), grid.bins, settings.slabs, settings.threshold)
+                                    : BottomUpGrouping(grid, settings.slabs, settings.threshold);
+  const VolumeGeometry g = VolumeGeometry::FromImage(volume);
+  view.table = MakeSlabTable(grid, partition, settings.strategy, settings.gap > 0.0 ? settings.gap : 0.1 * g.radius);
+  view.countedVoxels = partition.counted;
+  return view;
+}
+
 NamedResults RunExplodedView(const ExplodedViewJob & job, const std::function<void(const std::string &, double)> & progress)
 {
   if (job.strategy != "top-down" && job.strategy != "bottom-up")
@@ -169,23 +191,12 @@ NamedResults RunExplodedView(const ExplodedViewJob & job, const std::function<vo
   }
 
   stage("most structured view", 0.1);
+  const ExplodedView view = ComputeExplodedView(volume, labels, selection, job);
   const ViewpointSphere sphere(job.viewpoints);
-  EntropyRateEstimator estimator;
-  estimator.SetVolume(volume);
-  if (labels)
-    estimator.SetMask(labels, selection);
-  estimator.SetParameters(job.entropy);
-  const EntropyRateEstimator::SphereRates rates = estimator.Sphere(sphere);
+  const EntropyRateEstimator::SphereRates & rates = view.rates;
   const glm::dvec3 axis = sphere.Direction(rates.best);
-
-  stage("slab partition", 0.6);
-  const SlabGrid grid = ResampleAlongAxis(volume, axis, job.entropy.bins, 0.0, labels, selection);
-  const SlabPartition partition = job.strategy == "top-down"
-                                    ? TopDownPartition(SliceHistograms(grid), grid.bins, job.slabs, job.threshold)
-                                    : BottomUpGrouping(grid, job.slabs, job.threshold);
+  const SlabTable & table = view.table;
   const VolumeGeometry g = VolumeGeometry::FromImage(volume.GetPointer());
-  const double gap = job.gap > 0.0 ? job.gap : 0.1 * g.radius;
-  const SlabTable table = MakeSlabTable(grid, partition, job.strategy, gap);
 
   stage("write outputs", 0.8);
   if (!job.slabTable.empty())
@@ -248,6 +259,6 @@ NamedResults RunExplodedView(const ExplodedViewJob & job, const std::function<vo
            { "entropyRate", FormatNumber(rates.rate[rates.best]) },
            { "slabCount", std::to_string(table.Slabs()) },
            { "viewpointsEvaluated", std::to_string(rates.evaluated) },
-           { "countedVoxels", std::to_string(partition.counted) } };
+           { "countedVoxels", std::to_string(view.countedVoxels) } };
 }
 } // namespace obscura

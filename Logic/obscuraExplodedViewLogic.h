@@ -58,6 +58,18 @@ struct ExplodedViewJob
   std::string slabTable, planes, render, viewpointTable, viewpointSphere;
 };
 
+/** \brief The in-memory result: the entropy rate of every viewpoint and the slab table along the best one. */
+struct ExplodedView
+{
+  EntropyRateEstimator::SphereRates rates;
+  SlabTable table;
+  std::uint64_t countedVoxels = 0; ///< voxels that entered the slab histograms
+};
+/** Most structured view and slab partition of a volume (optionally restricted to the selected labels), with the
+ * job's strategy, slab count, threshold, viewpoints, entropy-rate parameters and gap; paths in it are ignored. */
+ExplodedView ComputeExplodedView(const VolumeType * volume, const LabelMapType * labels,
+                                 const std::vector<unsigned short> & selection, const ExplodedViewJob & settings);
+
 /** Runs the job (most structured view, slab partition, outputs written atomically; a failure removes what this
  * run wrote). Returns axis, bestViewpoint, entropyRate, slabCount (and viewpointsEvaluated, countedVoxels). */
 NamedResults RunExplodedView(const ExplodedViewJob & job, const std::function<void(const std::string &, double)> & progress = {});

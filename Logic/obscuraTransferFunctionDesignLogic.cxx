@@ -148,7 +148,8 @@ std::vector<glm::dvec3> DesignViewpoints(int count)
   return ViewpointSphere(count).Directions();
 }
 
-std::unique_ptr<TransferFunctionDesign> PrepareDesign(const TransferFunctionDesignJob & job, VolumeType::Pointer volume)
+std::unique_ptr<TransferFunctionDesign> PrepareDesign(const TransferFunctionDesignJob & job, VolumeType::Pointer volume,
+                                                      const Segmentation * segmentation)
 {
   CheckJob(job);
   auto d = std::make_unique<TransferFunctionDesign>();
@@ -165,7 +166,7 @@ std::unique_ptr<TransferFunctionDesign> PrepareDesign(const TransferFunctionDesi
   // Segments: each listed segment its own slot, the rest (slot 0) the context '*'.
   if (!job.mask.empty())
   {
-    Segmentation seg = ReadSegmentation(job.mask);
+    const Segmentation seg = segmentation ? *segmentation : ReadSegmentation(job.mask);
     LabelMapType::Pointer labels = ResampleLabelMapToVolume(seg.labelMap, d->volume);
     std::vector<std::uint8_t> slotOf(65536, 0);
     std::vector<unsigned short> all;
@@ -426,6 +427,35 @@ std::vector<double> SlotShares(const TransferFunctionDesign & d, const std::vect
   return share;
 }
 
+DesignResult OptimiseDesign(TransferFunctionDesign & d, const TransferFunctionDesignJob & job, const TransferFunction * initial,
+                            const TransferFunction & colour, const std::function<void(const std::string &, double)> & progress)
+{
+  DesignResult out;
+  out.alpha0 = InitialOpacities(d, initial);
+  TransferFunctionOptimizer optimizer;
+  TransferFunctionOptimizer::Options options;
+  options.threshold = job.threshold;
+  options.maxIterations = job.maxIterations;
+  optimizer.SetOptions(options);
+  out.result = optimizer.Run(d.objective, out.alpha0, [&](const TransferFunctionOptimizer::Iteration & it) {
+    if (progress)
+      progress("optimise", job.maxIterations ? double(it.iteration) / job.maxIterations : 1.0);
+  });
+  out.transferFunction = DesignedTransferFunction(d, out.result.alpha, colour);
+  return out;
+}
+
+VolumeType::Pointer AugmentedVolume(const TransferFunctionDesign & d)
+{
+  auto image = AllocateLike<VolumeType>(d.volume.GetPointer());
+  const float * v = d.volume->GetBufferPointer();
+  float * out = image->GetBufferPointer();
+  const double span = d.layout.intensityBins * d.layout.intensityWidth;
+  for (std::size_t z = 0; z < d.slots.size(); ++z)
+    out[z] = static_cast<float>(v[z] + d.slots[z] * span);
+  return image;
+}
+
 TransferFunctionDesignOutcome RunTransferFunctionDesign(const TransferFunctionDesignJob & job,
                                                         const std::function<void(const std::string &, double)> & progress)
 {
@@ -466,32 +496,15 @@ TransferFunctionDesignOutcome RunTransferFunctionDesign(const TransferFunctionDe
   const TransferFunction colour = !job.color.empty() ? LoadTransferFunction(job.color)
                                   : initial          ? *initial
                                                      : TransferFunction::Ramp(d->minimum, d->maximum);
-  std::vector<double> alpha0 = InitialOpacities(*d, initial ? &*initial : nullptr);
-
   stage("optimise", 0.0);
-  TransferFunctionOptimizer optimizer;
-  TransferFunctionOptimizer::Options options;
-  options.threshold = job.threshold;
-  options.maxIterations = job.maxIterations;
-  optimizer.SetOptions(options);
-  const TransferFunctionOptimizer::Result r =
-    optimizer.Run(d->objective, alpha0, [&](const TransferFunctionOptimizer::Iteration & it) {
-      stage("optimise", job.maxIterations ? double(it.iteration) / job.maxIterations : 1.0);
-    });
-
+  const DesignResult run = OptimiseDesign(*d, job, initial ? &*initial : nullptr, colour, progress);
+  const std::vector<double> & alpha0 = run.alpha0;
+  const TransferFunctionOptimizer::Result & r = run.result;
   stage("write outputs", 0.0);
-  const TransferFunction tf = DesignedTransferFunction(*d, r.alpha, colour);
+  const TransferFunction & tf = run.transferFunction;
   tf.WriteVolumePropertyJson(job.output);
   if (!job.augmentedVolume.empty())
-  {
-    auto image = AllocateLike<VolumeType>(d->volume.GetPointer());
-    const float * v = d->volume->GetBufferPointer();
-    float * out = image->GetBufferPointer();
-    const double span = d->layout.intensityBins * d->layout.intensityWidth;
-    for (std::size_t z = 0; z < d->slots.size(); ++z)
-      out[z] = static_cast<float>(v[z] + d->slots[z] * span);
-    WriteImage(image.GetPointer(), job.augmentedVolume);
-  }
+    WriteImage(AugmentedVolume(*d).GetPointer(), job.augmentedVolume);
   const std::vector<double> shareInitial = SlotShares(*d, r.initial.p), shareFinal = SlotShares(*d, r.best.p);
   const std::vector<double> shareTarget = SlotShares(*d, d->target), shareVoxels = SlotShares(*d, d->stats.occurrence);
   double voxels = 0.0;

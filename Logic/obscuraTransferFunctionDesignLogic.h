@@ -1,5 +1,6 @@
 #ifndef obscuraTransferFunctionDesignLogic_h
 #define obscuraTransferFunctionDesignLogic_h
+#include "obscuraSegmentation.h"
 #include "obscuraTransferFunction.h"
 #include "obscuraTransferFunctionOptimizer.h"
 #include <functional>
@@ -62,9 +63,11 @@ struct TransferFunctionDesign
 constexpr double kRampMaximumOpacity = 0.05;
 /** Viewpoint sets: 6 (the axes), 20 (icosahedron face centres), 12, 42, 162, 642 (subdivided icosahedron). */
 std::vector<glm::dvec3> DesignViewpoints(int count);
-/** Loads and prepares everything but the optimisation (the volume is read unless `volume` is given). */
+/** Loads and prepares everything but the optimisation (the volume is read unless `volume` is given; the mask is
+ * read from job.mask unless `segmentation` is given, job.mask then only naming it in messages). */
 std::unique_ptr<TransferFunctionDesign> PrepareDesign(const TransferFunctionDesignJob & job,
-                                                      VolumeType::Pointer volume = nullptr);
+                                                      VolumeType::Pointer volume = nullptr,
+                                                      const Segmentation * segmentation = nullptr);
 /** Per-step opacity per bin from a transfer function (scalar x gradient opacity at the bin centres, corrected from
  * its unit distance to the sample distance), or the linear ramp 0..kRampMaximumOpacity over the intensity range
  * when `tf` is null. */
@@ -73,6 +76,19 @@ std::vector<double> InitialOpacities(const TransferFunctionDesign & d, const Tra
  * slots), unit distance = sample distance; 2D bins are written as the best separable scalar x gradient opacity. */
 TransferFunction DesignedTransferFunction(const TransferFunctionDesign & d, const std::vector<double> & alpha,
                                           const TransferFunction & colour);
+/** \brief An optimised design: the starting opacities, the optimiser's result and the transfer function it gives. */
+struct DesignResult
+{
+  std::vector<double> alpha0;
+  TransferFunctionOptimizer::Result result;
+  TransferFunction transferFunction;
+};
+/** Optimises a prepared design from `initial` (null: the linear ramp) with the job's threshold and iteration cap;
+ * `colour` gives the written function's colours. */
+DesignResult OptimiseDesign(TransferFunctionDesign & d, const TransferFunctionDesignJob & job, const TransferFunction * initial,
+                            const TransferFunction & colour, const std::function<void(const std::string &, double)> & progress = {});
+/** With a mask: the volume the designed transfer function maps (value + slot x intensity span, thesis sec. 8.4.1.2). */
+VolumeType::Pointer AugmentedVolume(const TransferFunctionDesign & d);
 /** Share of the visibility distribution p per slot. */
 std::vector<double> SlotShares(const TransferFunctionDesign & d, const std::vector<double> & p);
 

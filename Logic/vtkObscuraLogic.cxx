@@ -9,6 +9,8 @@
 #include <vtkDoubleArray.h>
 #include <vtkImageData.h>
 #include <vtkObjectFactory.h>
+#include <vtkPlane.h>
+#include <vtkTransform.h>
 #include <vtkPolyData.h>
 #include <vtkTable.h>
 #include <vtkVolumeProperty.h>
@@ -234,4 +236,76 @@ vtkSmartPointer<vtkImageData> vtkObscuraLogic::ComputeSpatialImportance(unsigned
 {
   this->RequireVolume("spatial importance");
   return obscura::ToVTKImage(obscura::ComputeSpatialImportance(this->Volume, radius, radiusMm).delta);
+}
+
+vtkObscuraLogic::DesignedTransferFunction vtkObscuraLogic::DesignTransferFunction(const obscura::TransferFunctionDesignJob & settings)
+{
+  this->RequireVolume("designing a transfer function");
+  obscura::TransferFunctionDesignJob job = settings;
+  job.volume = "volume";
+  job.output = job.report = job.augmentedVolume = job.initialTransferFunction = job.color = "";
+  obscura::Segmentation segmentation;
+  const bool segments = !job.segments.empty();
+  if (segments)
+  {
+    if (!this->Labels)
+      throw obscura::Error("segments", "need a label map (SetLabelMap)");
+    segmentation.labelMap = this->Labels;
+    job.mask = "label map";
+  }
+  auto design = obscura::PrepareDesign(job, this->Volume, segments ? &segmentation : nullptr);
+  const obscura::DesignResult run =
+    obscura::OptimiseDesign(*design, job, nullptr, this->TransferFunction);
+  DesignedTransferFunction out;
+  out.property = run.transferFunction.ToVolumeProperty();
+  if (segments)
+    out.augmentedVolume = obscura::ToVTKImage(obscura::AugmentedVolume(*design));
+  out.history = vtkSmartPointer<vtkTable>::New();
+  const char * names[] = { "iteration", "objective", "divergence", "energy", "seconds" };
+  for (const char * name : names)
+  {
+    vtkNew<vtkDoubleArray> a;
+    a->SetName(name);
+    out.history->AddColumn(a);
+  }
+  for (const auto & it : run.result.history)
+  {
+    const double row[] = { double(it.iteration), it.objective, it.divergence, it.energy, it.seconds };
+    for (int c = 0; c < 5; ++c)
+      vtkDoubleArray::SafeDownCast(out.history->GetColumn(c))->InsertNextValue(row[c]);
+  }
+  out.divergence = run.result.best.divergence;
+  out.converged = run.result.converged;
+  return out;
+}
+
+vtkObscuraLogic::ExplodedViewParts vtkObscuraLogic::ComputeExplodedView(const obscura::ExplodedViewJob & settings)
+{
+  this->RequireVolume("an exploded view");
+  if (!obscura::ViewpointSphere::IsValidCount(settings.viewpoints))
+    throw obscura::Error("viewpoints", std::to_string(settings.viewpoints) + " is not one of 12, 42, 162, 642, 2562");
+  const obscura::ExplodedView view = obscura::ComputeExplodedView(this->Volume, this->Labels, this->Selection, settings);
+  ExplodedViewParts out;
+  out.table = view.table;
+  out.planes = obscura::CuttingPlanes(view.table);
+  out.transforms = obscura::SlabTransforms(view.table);
+  const obscura::VolumeGeometry g = obscura::VolumeGeometry::FromImage(this->Volume.GetPointer());
+  out.planesPolyData = obscura::CuttingPlanesToPolyData(view.table, 2.0 * g.radius);
+  const obscura::ViewpointSphere sphere(settings.viewpoints);
+  out.entropyRates = vtkSmartPointer<vtkTable>::New();
+  const char * names[] = { "index", "x", "y", "z", "entropyRate" };
+  for (const char * name : names)
+  {
+    vtkNew<vtkDoubleArray> a;
+    a->SetName(name);
+    out.entropyRates->AddColumn(a);
+  }
+  for (int v = 0; v < sphere.Size(); ++v)
+  {
+    const glm::dvec3 d = sphere.Direction(v);
+    const double row[] = { double(v), d.x, d.y, d.z, view.rates.rate[v] };
+    for (int c = 0; c < 5; ++c)
+      vtkDoubleArray::SafeDownCast(out.entropyRates->GetColumn(c))->InsertNextValue(row[c]);
+  }
+  return out;
 }

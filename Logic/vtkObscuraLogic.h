@@ -1,7 +1,9 @@
 #ifndef vtkObscuraLogic_h
 #define vtkObscuraLogic_h
 #include "obscuraClassification.h"
+#include "obscuraExplodedViewLogic.h"
 #include "obscuraIlluminationLogic.h"
+#include "obscuraTransferFunctionDesignLogic.h"
 #include "obscuraImageTypes.h"
 #include "obscuraTransferFunction.h"
 #include <vtkObject.h>
@@ -11,7 +13,9 @@
 
 class vtkCamera;
 class vtkImageData;
+class vtkPlane;
 class vtkPolyData;
+class vtkTransform;
 class vtkTable;
 class vtkVolumeProperty;
 
@@ -71,6 +75,32 @@ public:
   vtkSmartPointer<vtkImageData> ComputeVolumetricAmbientOcclusion(const obscura::VolumetricAOSettings & settings);
   /** Spatial importance ΔD = G*V - V (thesis ch. 7). */
   vtkSmartPointer<vtkImageData> ComputeSpatialImportance(unsigned int radius, double radiusMm = 0.0);
+
+  /** Automatic transfer function (thesis ch. 8) by the job's target, divergence, importance and stopping rule
+   * (its paths are ignored; segments refer to the label map set here, by value, e.g. "37=1,38=1,*=0.2"). With
+   * segments, the property maps the augmented volume (value + segment offset), returned beside it. */
+  struct DesignedTransferFunction
+  {
+    vtkSmartPointer<vtkVolumeProperty> property;
+    vtkSmartPointer<vtkImageData> augmentedVolume; ///< only with segments
+    vtkSmartPointer<vtkTable> history;             ///< iteration, objective, divergence, energy, seconds
+    double divergence = 0.0;
+    bool converged = false;
+  };
+  DesignedTransferFunction DesignTransferFunction(const obscura::TransferFunctionDesignJob & settings);
+
+  /** Exploded view (thesis ch. 4) of the volume, restricted to the label map's selection when one is set: the
+   * most structured view's axis, the cutting planes and the per-slab translations, the planes as vtkPolyData and
+   * the entropy rate per viewpoint (columns index, x, y, z, entropyRate). */
+  struct ExplodedViewParts
+  {
+    obscura::SlabTable table;
+    std::vector<vtkSmartPointer<vtkPlane>> planes;
+    std::vector<vtkSmartPointer<vtkTransform>> transforms;
+    vtkSmartPointer<vtkPolyData> planesPolyData;
+    vtkSmartPointer<vtkTable> entropyRates;
+  };
+  ExplodedViewParts ComputeExplodedView(const obscura::ExplodedViewJob & settings);
 
 protected:
   vtkObscuraLogic();

@@ -18,6 +18,7 @@
 #include <vtkPointData.h>
 #include <vtkPolyData.h>
 #include <vtkTable.h>
+#include <vtkPlane.h>
 #include <vtkVolumeProperty.h>
 #include <fstream>
 #include <map>
@@ -142,6 +143,73 @@ TEST(HostLogic, ObscurancesVolumetricAOAndSpatialImportanceMatchTheModules)
 
   h.Module("ObscuraSpatialImportance", kVolume + " " + h.dir + "/dd.nrrd --radius 2");
   ExpectSameVoxels(h.logic->ComputeSpatialImportance(2), h.dir + "/dd.nrrd");
+}
+
+TEST(HostLogic, ExplodedViewMatchesTheModule)
+{
+  Host h;
+  const auto rp = h.Module("ObscuraExplodedView", kVolume + " --viewpoints 12 --slabs 3 --slabTable " + h.dir + "/slabs.csv");
+  obscura::ExplodedViewJob job;
+  job.viewpoints = 12;
+  job.slabs = 3;
+  const auto parts = h.logic->ComputeExplodedView(job);
+  ASSERT_EQ(std::to_string(parts.table.Slabs()), rp.at("slabCount"));
+  EXPECT_EQ(parts.planes.size(), std::size_t(parts.table.Slabs() - 1));
+  EXPECT_EQ(parts.transforms.size(), std::size_t(parts.table.Slabs()));
+  EXPECT_EQ(parts.planesPolyData->GetNumberOfCells(), parts.table.Slabs() - 1);
+  ASSERT_EQ(parts.entropyRates->GetNumberOfRows(), 12);
+  vtkIdType best = 0;
+  for (vtkIdType r = 1; r < 12; ++r)
+    if (parts.entropyRates->GetValue(r, 4).ToDouble() < parts.entropyRates->GetValue(best, 4).ToDouble())
+      best = r;
+  EXPECT_EQ(std::to_string(best), rp.at("bestViewpoint"));
+  // The slab faces equal the module's table to the last digit.
+  std::ifstream csv(h.dir + "/slabs.csv");
+  std::string line;
+  std::getline(csv, line);
+  for (int i = 0; std::getline(csv, line); ++i)
+  {
+    std::vector<std::string> cells;
+    std::istringstream in(line);
+    for (std::string c; std::getline(in, c, ',');)
+      cells.push_back(c);
+    ASSERT_GE(cells.size(), 7u);
+    EXPECT_EQ(parts.table.start[i], std::stod(cells[5])) << "slab " << i;
+    EXPECT_EQ(parts.table.end[i], std::stod(cells[6])) << "slab " << i;
+  }
+  // A vtkPlane per inner face, on the axis through the centre.
+  for (std::size_t k = 0; k < parts.planes.size(); ++k)
+  {
+    const double * n = parts.planes[k]->GetNormal();
+    EXPECT_NEAR(n[0] * parts.table.axis.x + n[1] * parts.table.axis.y + n[2] * parts.table.axis.z, 1.0, 1e-12);
+  }
+}
+
+TEST(HostLogic, DesignedTransferFunctionMatchesTheModule)
+{
+  Host h;
+  const auto rp = h.Module("ObscuraTransferFunction", kVolume + " " + h.dir + "/designed.vp.json --viewpoints 6 --maxIterations 5");
+  obscura::TransferFunctionDesignJob job;
+  job.viewpoints = 6;
+  job.maxIterations = 5;
+  const auto designed = h.logic->DesignTransferFunction(job);
+  ASSERT_NE(designed.property, nullptr);
+  EXPECT_EQ(designed.augmentedVolume, nullptr); // no segments: the volume itself is what it maps
+  const auto fromModule = TransferFunction::ReadVolumePropertyJson(h.dir + "/designed.vp.json").GetScalarOpacityPoints();
+  const auto fromLogic = TransferFunction::FromVolumeProperty(designed.property).GetScalarOpacityPoints();
+  ASSERT_EQ(fromLogic.size(), fromModule.size());
+  for (std::size_t i = 0; i < fromLogic.size(); ++i)
+  {
+    EXPECT_EQ(fromLogic[i].x, fromModule[i].x) << i;
+    EXPECT_NEAR(fromLogic[i].y, fromModule[i].y, 1e-15) << i;
+  }
+  // beta = 0: the objective is the divergence, and the best-so-far kept is the history's minimum.
+  ASSERT_GE(designed.history->GetNumberOfRows(), 1);
+  double lowest = designed.history->GetValueByName(0, "divergence").ToDouble();
+  for (vtkIdType r = 1; r < designed.history->GetNumberOfRows(); ++r)
+    lowest = std::min(lowest, designed.history->GetValueByName(r, "divergence").ToDouble());
+  EXPECT_EQ(lowest, designed.divergence);
+  EXPECT_NEAR(designed.divergence, std::stod(rp.at("divergence")), 1e-15);
 }
 
 TEST(HostLogic, ColourBleedingComesBackAsThreeComponents)
