@@ -302,20 +302,18 @@ SceneReport RunScene(const Scene & s, const SceneProgress & progress, SceneCache
   run("read importance volume", [&] { importance = readOnGrid(s.importance.volume); });
   run("read saliency volume", [&] { saliency = readOnGrid(s.saliencyVolume); });
   run("gradient", [&] {
-    if (cache && cache->gradient && cache->gradientOf == s.volume)
-    {
-      gradient = cache->gradient;
-      return;
-    }
+    if (cache)
+      if (auto it = cache->gradients.find(s.volume); it != cache->gradients.end())
+      {
+        gradient = it->second;
+        return;
+      }
     auto filter = itk::GradientImageFilter<VolumeType, float, float, GradientImageType>::New();
     filter->SetInput(volume);
     filter->Update();
     gradient = filter->GetOutput();
     if (cache)
-    {
-      cache->gradientOf = s.volume;
-      cache->gradient = gradient;
-    }
+      cache->gradients[s.volume] = gradient;
   });
   run("gradient magnitude", [&] {
     auto filter = itk::GradientMagnitudeImageFilter<VolumeType, VolumeType>::New();

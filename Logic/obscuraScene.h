@@ -123,12 +123,12 @@ struct SceneReport
 using SceneProgress = std::function<void(const std::string & stage, double fraction)>;
 
 /** What a caller already holds, to render many scenes of one study without reading or deriving it again: volumes
- * by the path a scene names them with, and the gradient of the scene volume (filled by the first run that needs it). */
+ * by the path a scene names them with, and gradients (filled by the first run that needs one). */
 struct SceneCache
 {
   std::map<std::string, itk::SmartPointer<itk::Image<float, 3>>> volumes;
-  std::string gradientOf; ///< the volume path the gradient belongs to
-  itk::SmartPointer<itk::Image<itk::CovariantVector<float, 3>, 3>> gradient;
+  /** Gradients by volume path: the normals a scene of that volume is shaded with. */
+  std::map<std::string, itk::SmartPointer<itk::Image<itk::CovariantVector<float, 3>, 3>>> gradients;
 };
 
 /** \brief Runs a scene: executes the plan, writes the requested outputs (each atomically; a failure removes

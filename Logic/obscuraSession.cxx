@@ -1,5 +1,7 @@
 #include "obscuraSession.h"
 #include "obscuraError.h"
+#include "obscuraExplodedViewLogic.h"
+#include "obscuraTransferFunctionDesignLogic.h"
 #include "obscuraIlluminationLogic.h"
 #include "obscuraInputs.h"
 #include "obscuraJsonInputs.h"
@@ -16,6 +18,7 @@
 #include <fstream>
 #include <iomanip>
 #include <map>
+#include <cstdlib>
 #include <set>
 #include <sstream>
 
@@ -26,15 +29,17 @@ using json = nlohmann::json;
 namespace
 {
 const std::set<std::string> kOutputs{ "vomiAO", "viewpointMeasures", "obscurance", "colorBleeding", "saliency",
-                                      "volumetricAO", "aoGradient", "spatialImportance" };
+                                      "volumetricAO", "aoGradient", "spatialImportance", "designedTransferFunction",
+                                      "explodedView" };
 const std::set<std::string> kEffects{ "shaded", "maskFocus", "vomiAO", "obscurance", "saliency", "volumetricAO", "aoGradient",
-                                      "importanceColor", "importanceOpacity", "stipple", "stippleOpacity" };
+                                      "importanceColor", "importanceOpacity", "stipple", "stippleOpacity", "designedTF",
+                                      "exploded" };
 
 /** What the session's outputs and renders need computed. */
 struct Needs
 {
   bool ao = false, measures = false, obscurance = false, colorBleeding = false, saliency = false, volumetricAO = false,
-       aoGradient = false, importance = false, mask = false;
+       aoGradient = false, importance = false, mask = false, design = false, exploded = false;
   explicit Needs(const Session & s)
   {
     auto wants = [&](const char * o) { return std::find(s.outputs.begin(), s.outputs.end(), o) != s.outputs.end(); };
@@ -54,6 +59,8 @@ struct Needs
     volumetricAO = wants("volumetricAO") || renders({ "volumetricAO" }) || aoGradient;
     importance = wants("spatialImportance") || renders({ "importanceColor", "importanceOpacity", "stipple", "stippleOpacity" });
     mask = renders({ "maskFocus" });
+    design = wants("designedTransferFunction") || renders({ "designedTF" });
+    exploded = wants("explodedView") || renders({ "exploded" });
   }
 };
 
@@ -89,6 +96,8 @@ void Session::Validate(const std::string & origin) const
   }
   if (!(contextOpacity >= 0.0 && contextOpacity <= 1.0))
     throw Error(origin, "contextOpacity must be in [0, 1]");
+  if (!segments.empty() && mask.empty())
+    throw Error(origin, "segments are given without a mask");
   if (!(obscurance.dmax > 0.0))
     throw Error(origin, "obscurance dmax must be positive");
 }
@@ -137,6 +146,22 @@ Session ReadSession(const std::string & path)
     {
       s.spatialImportance.radius = j["spatialImportance"].value("radius", s.spatialImportance.radius);
       s.spatialImportance.lambda = j["spatialImportance"].value("lambda", s.spatialImportance.lambda);
+    }
+    if (j.contains("design"))
+    {
+      const json & d = j["design"];
+      s.design.segments = d.value("segments", s.design.segments);
+      s.design.target = d.value("target", s.design.target);
+      s.design.viewpoints = d.value("viewpoints", s.design.viewpoints);
+      s.design.threshold = d.value("threshold", s.design.threshold);
+      s.design.maxIterations = d.value("maxIterations", s.design.maxIterations);
+      s.design.raySpacing = d.value("raySpacing", s.design.raySpacing);
+    }
+    if (j.contains("exploded"))
+    {
+      s.exploded.strategy = j["exploded"].value("strategy", s.exploded.strategy);
+      s.exploded.slabs = j["exploded"].value("slabs", s.exploded.slabs);
+      s.exploded.viewpoints = j["exploded"].value("viewpoints", s.exploded.viewpoints);
     }
     s.outputs = j.value("outputs", std::vector<std::string>{});
     for (const json & r : j.value("renders", json::array()))
@@ -189,8 +214,11 @@ SessionReport RunSession(const Session & s, const std::string & dir, const Scene
   plan_("obscurances", why(needs.obscurance, "an obscurance output or effect", "no obscurance output or effect"));
   plan_("volumetric AO", why(needs.volumetricAO, "a volumetric AO output or effect", "no volumetric AO output or effect"));
   plan_("spatial importance", why(needs.importance, "a spatial-importance output or effect", "no spatial-importance output or effect"));
+  plan_("transfer function design", why(needs.design, "the designed transfer function is asked for or rendered",
+                                        "no designed transfer function asked for"));
+  plan_("exploded view", why(needs.exploded, "an exploded view is asked for or rendered", "no exploded view asked for"));
   for (const Session::Render & r : s.renders)
-    plan_(("render " + r.name).c_str(), why(true, "requested render", ""));
+    plan_(("render " + r.name).c_str(), why(true, r.effect == "exploded" ? "requested render (drawn by the exploded-view stage)" : "requested render", ""));
   std::size_t done = 0;
   auto run = [&](const std::string & name, const std::function<void()> & body) {
     const Planned & p = *std::find_if(plan.begin(), plan.end(), [&](const Planned & q) { return q.name == name; });
@@ -330,9 +358,106 @@ SessionReport RunSession(const Session & s, const std::string & dir, const Scene
                                                "radius " + std::to_string(s.spatialImportance.radius) + " voxels");
   });
 
+  std::string designedTF, designedVolume = s.volume;
+  run("transfer function design", [&] {
+    TransferFunctionDesignJob job;
+    job.volume = s.volume;
+    job.series = s.series;
+    job.target = s.design.target;
+    job.viewpoints = s.design.viewpoints;
+    job.threshold = s.design.threshold;
+    job.maxIterations = s.design.maxIterations;
+    job.raySpacing = s.design.raySpacing;
+    job.color = s.transferFunction;
+    job.segments = s.design.segments;
+    if (job.segments.empty() && !s.segments.empty())
+    {
+      // Each focus segment important, the rest context (thesis sec. 8.4.1.2).
+      std::istringstream names(s.segments);
+      for (std::string name; std::getline(names, name, ',');)
+        job.segments += name + "=1,";
+      job.segments += "*=0.2";
+    }
+    if (!job.segments.empty())
+    {
+      job.mask = s.mask;
+      job.augmentedVolume = output("designed-volume.nrrd");
+      designedVolume = job.augmentedVolume;
+    }
+    job.output = designedTF = output("designed-transfer-function.vp.json");
+    job.report = dir + "/transfer-function";
+    for (const char * f : { "objective.csv", "distributions.csv", "segments.csv", "opacities.csv" })
+      output(std::string("transfer-function/") + f);
+    const TransferFunctionDesignOutcome outcome = RunTransferFunctionDesign(job);
+    for (const auto & [k, v] : outcome.results)
+      result("design_" + k, v);
+    SessionReport::Design & d = report.design;
+    for (const auto & it : outcome.history)
+    {
+      d.iteration.push_back(it.iteration);
+      d.objective.push_back(it.objective);
+      d.divergence.push_back(it.divergence);
+    }
+    d.target = outcome.target;
+    d.initial = outcome.initial;
+    d.final = outcome.final;
+  });
+
+  run("exploded view", [&] {
+    ExplodedViewJob job;
+    job.volume = s.volume;
+    job.series = s.series;
+    if (!s.mask.empty() && !s.segments.empty())
+    {
+      job.mask = s.mask;
+      job.labels = s.segments;
+    }
+    job.strategy = s.exploded.strategy;
+    job.slabs = s.exploded.slabs;
+    job.viewpoints = s.exploded.viewpoints;
+    job.transferFunction = s.transferFunction;
+    job.width = s.width;
+    job.height = s.height;
+    job.slabTable = output("slabs.csv");
+    job.planes = output("slab-planes.vtp");
+    job.viewpointTable = output("entropy-rates.csv");
+    const bool render = std::any_of(s.renders.begin(), s.renders.end(), [](const Session::Render & r) { return r.effect == "exploded"; });
+    if (render)
+      job.render = output("render-exploded.png");
+    for (const auto & [k, v] : RunExplodedView(job))
+      result("exploded_" + k, v);
+    SessionReport::Table table{ "Slabs of the exploded view (" + s.exploded.strategy + ", most structured view by entropy rate)", job.slabTable, {}, {} };
+    std::ifstream csv(job.slabTable);
+    std::string line;
+    auto cells = [](const std::string & l) {
+      std::vector<std::string> c;
+      std::istringstream in(l);
+      for (std::string x; std::getline(in, x, ',');)
+      {
+        // Numbers as a reader wants them on the page (the CSV keeps every digit).
+        char * end = nullptr;
+        const double v = std::strtod(x.c_str(), &end);
+        c.push_back(!x.empty() && *end == '\0' && x.find('.') != std::string::npos ? Brief(v) : x);
+      }
+      return c;
+    };
+    if (std::getline(csv, line))
+      table.header = cells(line);
+    while (std::getline(csv, line))
+      table.rows.push_back(cells(line));
+    report.tables.push_back(table);
+    if (render)
+      report.figures.push_back({ "exploded", job.render, "render",
+                                 std::to_string(s.exploded.slabs) + " slabs " + s.exploded.strategy + " along the most structured view" +
+                                   (job.mask.empty() ? "" : " of " + s.segments) + ", seen from the side",
+                                 0, 0, "" });
+  });
+
   result("viewDirection", FormatNumber(viewDirection.x) + "," + FormatNumber(viewDirection.y) + "," + FormatNumber(viewDirection.z));
   for (const Session::Render & r : s.renders)
     run("render " + r.name, [&] {
+      if (r.effect == "exploded")
+        return; // drawn by the exploded-view stage
       Scene scene;
       scene.name = r.name;
       scene.volume = s.volume;
@@ -373,6 +498,16 @@ SessionReport RunSession(const Session & s, const std::string & dir, const Scene
         scene.saliencyThreshold = 0.1;
         scene.saliencyGain = 2.0;
         caption = "opacity by saliency: below 0.1 transparent, the most salient doubled";
+      }
+      else if (e == "designedTF")
+      {
+        scene.volume = designedVolume;
+        scene.transferFunction = designedTF;
+        // Shaded with the anatomy's normals, not those of the segment offsets the augmented volume adds.
+        if (auto g = cache.gradients.find(s.volume); g != cache.gradients.end())
+          cache.gradients[designedVolume] = g->second;
+        caption = "transfer function designed by informational divergence (ch. 8)" +
+                  std::string(designedVolume == s.volume ? "" : ", focus segments weighted 1, the rest 0.2");
       }
       else if (e != "shaded")
       {

@@ -13,10 +13,11 @@ namespace obscura
  *
  * Computations are implied by what is asked: a render effect or an output needs it, or it is left out (and the
  * report says why). Outputs (names): vomiAO, viewpointMeasures (VE/VMI/INF per viewpoint: the best view then
- * places every render's camera), obscurance, colorBleeding, saliency, volumetricAO, aoGradient, spatialImportance.
+ * places every render's camera), obscurance, colorBleeding, saliency, volumetricAO, aoGradient, spatialImportance,
+ * designedTransferFunction, explodedView.
  * Render effects: shaded, maskFocus, vomiAO (eq. 3.7), obscurance (eq. 5.5), saliency (sec. 5.5.2), volumetricAO,
  * aoGradient (sec. 6.4.2), importanceColor (eq. 7.4), importanceOpacity (eq. 7.5), stipple (eq. 7.6),
- * stippleOpacity (fig. 7.9). */
+ * stippleOpacity (fig. 7.9), designedTF (the designed transfer function, ch. 8), exploded (ch. 4). */
 struct Session
 {
   std::string name = "session";
@@ -43,6 +44,20 @@ struct Session
     unsigned int radius = 10;
     double lambda = 10.0;
   } spatialImportance;
+  /** Transfer-function design (ch. 8): importance per segment; empty: each focus segment 1, the rest 0.2. */
+  struct
+  {
+    std::string segments, target = "occurrence";
+    int viewpoints = 6;
+    double threshold = 0.001, raySpacing = 0.0;
+    int maxIterations = 50;
+  } design;
+  /** Exploded view of the focus segments (ch. 4). */
+  struct
+  {
+    std::string strategy = "top-down";
+    int slabs = 6, viewpoints = 42;
+  } exploded;
   std::vector<std::string> outputs;
   struct Render
   {
@@ -78,6 +93,21 @@ struct SessionReport
     std::vector<int> best;                     ///< per measure, the best viewpoint
     int chosen = -1;                           ///< the viewpoint the renders used
   } viewpoints;
+  /** The transfer-function design's series (figs. 8.3 and 8.4), when it ran. */
+  struct Design
+  {
+    std::vector<double> iteration, objective, divergence;
+    std::vector<double> target, initial, final; ///< per bin
+    std::vector<std::string> segmentShares;     ///< "name: initial -> final" visibility shares
+  } design;
+  /** Tables to show (e.g. the slab table): a title, a header and rows of text. */
+  struct Table
+  {
+    std::string title, file;
+    std::vector<std::string> header;
+    std::vector<std::vector<std::string>> rows;
+  };
+  std::vector<Table> tables;
 };
 
 /** \brief Runs a session into `outputDirectory` (created if needed): computes what its renders and outputs need,

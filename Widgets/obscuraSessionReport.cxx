@@ -1,6 +1,7 @@
 #include "obscuraSessionReport.h"
 #include "obscuraHtmlReport.h"
 #include "obscuraInputs.h"
+#include "obscuraPlot.h"
 #include "obscuraSliceImage.h"
 #include <nlohmann/json.hpp>
 #include <algorithm>
@@ -124,6 +125,42 @@ void WriteSessionReport(const Session & s, const SessionReport & report, const s
         << t.best[m] << "</div>" << ColorBar(map.CssGradient(), *lo, *hi) << "</div>\n";
     }
     h << "</div>\n";
+  }
+  const SessionReport::Design & d = report.design;
+  if (!d.iteration.empty())
+  {
+    // Figs. 8.4 and 8.3: the objective per iteration, and the target, initial and final visibility distributions.
+    const std::string dir = path.substr(0, path.find_last_of('/') + 1);
+    std::vector<double> bins(d.target.size());
+    for (std::size_t b = 0; b < bins.size(); ++b)
+      bins[b] = double(b);
+    std::vector<double> divergence;
+    for (double v : d.divergence)
+      divergence.push_back(std::max(v, 1e-12));
+    WriteLinePlot(dir + "design-objective.svg", "Transfer-function design: divergence per iteration", "iteration",
+                  "D(p||q) (bits)", { { "divergence", d.iteration, divergence } }, false, true);
+    WriteLinePlot(dir + "design-distributions.svg", "Visibility distributions over the bins", "bin", "probability",
+                  { { "target q", bins, d.target }, { "initial p", bins, d.initial }, { "final p", bins, d.final } });
+    h << "<h2>Transfer-function design</h2>\n<p class=\"cap\">Opacity optimised so that the visibility distribution over "
+         "the bins approaches the target (thesis ch. 8); the results table gives the divergence reached and the focus "
+         "segments' share of visibility.</p>\n<div class=\"grid\"><div class=\"fig wide\"><img src=\"design-objective.svg\" "
+         "alt=\"objective\"></div><div class=\"fig wide\"><img src=\"design-distributions.svg\" alt=\"distributions\"></div></div>\n";
+  }
+  for (const auto & t : report.tables)
+  {
+    h << "<h2>" << HtmlEscape(t.title) << "</h2>\n<table><tr>";
+    for (const auto & c : t.header)
+      h << "<th>" << HtmlEscape(c) << "</th>";
+    h << "</tr>\n";
+    for (const auto & row : t.rows)
+    {
+      h << "<tr>";
+      for (const auto & c : row)
+        h << "<td>" << HtmlEscape(c) << "</td>";
+      h << "</tr>\n";
+    }
+    h << "</table>\n<p class=\"cap\"><a href=\"" << HtmlEscape(PathRelativeTo(path, t.file)) << "\">" << HtmlEscape(PathRelativeTo(path, t.file))
+      << "</a></p>\n";
   }
   figures("Computed volumes", { "slices", "rgbSlices" }, "Mid-slices: axial, coronal, sagittal (superior up).");
   h << "<div id=\"computed\"></div>\n";

@@ -45,8 +45,15 @@ class SessionModule(unittest.TestCase):
         with open(os.path.join(out, "report.json")) as f:
             report = json.load(f)
         computed = {s["name"]: s["computed"] for s in report["stages"]}
-        for stage in ("visibility channel", "obscurances", "volumetric AO", "spatial importance", "render stipple"):
+        for stage in ("visibility channel", "obscurances", "volumetric AO", "spatial importance", "render stipple",
+                      "transfer function design", "exploded view"):
             self.assertTrue(computed[stage], stage)
+        # The designed transfer function validates as a Slicer volume property and its slab table has its slabs.
+        with open(os.path.join(out, "designed-transfer-function.vp.json")) as f:
+            self.assertIn("volumeProperties", json.load(f))
+        with open(os.path.join(out, "slabs.csv")) as f:
+            self.assertEqual(len(f.read().strip().splitlines()) - 1, int(report["results"]["exploded_slabCount"]))
+        self.assertIn("design_divergence", report["results"])
         for path in report["files"]:
             self.assertTrue(os.path.getsize(path) > 0, path)
         with open(os.path.join(out, "report.html")) as f:
@@ -67,7 +74,8 @@ class SessionModule(unittest.TestCase):
         with open(os.path.join(out, "report.json")) as f:
             report = json.load(f)
         computed = {s["name"]: s["computed"] for s in report["stages"]}
-        for stage in ("visibility channel", "obscurances", "volumetric AO", "spatial importance"):
+        for stage in ("visibility channel", "obscurances", "volumetric AO", "spatial importance",
+                      "transfer function design", "exploded view"):
             self.assertFalse(computed[stage], stage)
         self.assertEqual(sorted(os.listdir(out)), ["render-plain.png", "report.html", "report.json"])
         # Stippling alone needs the spatial importance and nothing else.

@@ -24,8 +24,8 @@ int main(int argc, char ** argv)
       session.volume = volume;
     session.Validate(sessionFile);
     const std::string html = dir + "/report.html", json = dir + "/report.json";
-    m.RegisterOutput(html);
-    m.RegisterOutput(json);
+    for (const char * page : { "report.html", "report.json", "design-objective.svg", "design-distributions.svg" })
+      m.RegisterOutput(dir + "/" + page);
     const obscura::SessionReport report =
       obscura::RunSession(session, dir, [&](const std::string & stage, double) { m.Progress().Start(stage); });
     m.Progress().End();
