@@ -403,6 +403,7 @@ SessionReport RunSession(const Session & s, const std::string & dir, const Scene
     d.final = outcome.final;
   });
 
+  SessionReport::Figure explodedFigure; // shown with the renders, in the order the session lists them
   run("exploded view", [&] {
     ExplodedViewJob job;
     job.volume = s.volume;
@@ -447,17 +448,20 @@ SessionReport RunSession(const Session & s, const std::string & dir, const Scene
       table.rows.push_back(cells(line));
     report.tables.push_back(table);
     if (render)
-      report.figures.push_back({ "exploded", job.render, "render",
+      explodedFigure = SessionReport::Figure{ "exploded", job.render, "render",
                                  std::to_string(s.exploded.slabs) + " slabs " + s.exploded.strategy + " along the most structured view" +
                                    (job.mask.empty() ? "" : " of " + s.segments) + ", seen from the side",
-                                 0, 0, "" });
+                                 0, 0, "" };
   });
 
   result("viewDirection", FormatNumber(viewDirection.x) + "," + FormatNumber(viewDirection.y) + "," + FormatNumber(viewDirection.z));
   for (const Session::Render & r : s.renders)
     run("render " + r.name, [&] {
       if (r.effect == "exploded")
-        return; // drawn by the exploded-view stage
+      {
+        report.figures.push_back(explodedFigure); // drawn by the exploded-view stage
+        return;
+      }
       Scene scene;
       scene.name = r.name;
       scene.volume = s.volume;
