@@ -169,12 +169,7 @@ NamedResults RunExplodedView(const ExplodedViewJob & job, const std::function<vo
     inputs.push_back(job.mask);
   if (!job.render.empty() && !IsPresetName(job.transferFunction))
     inputs.push_back(job.transferFunction);
-  for (const std::string * o : { &job.slabTable, &job.planes, &job.render, &job.viewpointTable, &job.viewpointSphere })
-    if (!o->empty())
-    {
-      EnsureNotAnInput(*o, inputs);
-      guard.Add(*o);
-    }
+  GuardOutputs(guard, inputs, { &job.slabTable, &job.planes, &job.render, &job.viewpointTable, &job.viewpointSphere });
   auto stage = [&](const std::string & name, double f) {
     if (progress)
       progress(name, f);

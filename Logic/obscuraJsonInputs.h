@@ -72,5 +72,21 @@ void ReadStudyEntries(const nlohmann::json & j, const std::string & base, TStudy
   if (!IsPresetName(s.transferFunction))
     s.transferFunction = ResolvePath(base, s.transferFunction);
 }
+/** The image entries of a "render" object shared by scenes and sessions: size [w, h] and background [r, g, b]. */
+template <typename TStudy>
+void ReadImageEntries(const nlohmann::json & r, const std::string & path, TStudy & s)
+{
+  if (r.contains("size"))
+  {
+    const auto sz = JsonNumbers(r, "size", 2, path);
+    s.width = int(sz[0]);
+    s.height = int(sz[1]);
+  }
+  if (r.contains("background"))
+  {
+    const auto b = JsonNumbers(r, "background", 3, path);
+    s.background = glm::dvec3(b[0], b[1], b[2]);
+  }
+}
 } // namespace obscura
 #endif

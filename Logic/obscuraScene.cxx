@@ -88,18 +88,8 @@ Scene ReadScene(const std::string & path, const std::string & outputDirectory)
     if (j.contains("render"))
     {
       const json & r = j["render"];
-      if (r.contains("size"))
-      {
-        const auto sz = JsonNumbers(r, "size", 2, path);
-        s.width = int(sz[0]);
-        s.height = int(sz[1]);
-      }
+      ReadImageEntries(r, path, s);
       s.sampleDistance = r.value("sampleDistance", s.sampleDistance);
-      if (r.contains("background"))
-      {
-        const auto b = JsonNumbers(r, "background", 3, path);
-        s.background = glm::dvec3(b[0], b[1], b[2]);
-      }
     }
     for (const std::string & e : j.value("effects", std::vector<std::string>{}))
     {

@@ -114,17 +114,7 @@ Session ReadSession(const std::string & path)
     if (j.contains("render"))
     {
       const json & r = j["render"];
-      if (r.contains("size"))
-      {
-        const auto sz = JsonNumbers(r, "size", 2, path);
-        s.width = int(sz[0]);
-        s.height = int(sz[1]);
-      }
-      if (r.contains("background"))
-      {
-        const auto b = JsonNumbers(r, "background", 3, path);
-        s.background = glm::dvec3(b[0], b[1], b[2]);
-      }
+      ReadImageEntries(r, path, s);
       if (r.contains("direction"))
       {
         const auto d = JsonNumbers(r, "direction", 3, path);

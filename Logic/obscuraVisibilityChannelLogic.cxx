@@ -63,13 +63,8 @@ NamedResults RunVisibilityChannel(const VisibilityChannelJob & job,
     inputs.push_back(job.mask);
   if (!IsPresetName(job.transferFunction))
     inputs.push_back(job.transferFunction);
-  for (const std::string * o : { &job.vomi, &job.ambientOcclusion, &job.colorAmbientOcclusion, &job.focusContext,
-                                 &job.viewpointTable, &job.viewpointSphere })
-    if (!o->empty())
-    {
-      EnsureNotAnInput(*o, inputs);
-      guard.Add(*o);
-    }
+  GuardOutputs(guard, inputs, { &job.vomi, &job.ambientOcclusion, &job.colorAmbientOcclusion, &job.focusContext,
+                                &job.viewpointTable, &job.viewpointSphere });
   auto stage = [&](const std::string & name, double f) {
     if (progress)
       progress(name, f);

@@ -125,6 +125,25 @@ obscura::VisibilityChannelSettings ChannelSettings(int viewpoints, double raySpa
   return s;
 }
 const char * const kMeasureColumns[] = { "visibility", "p_v", "VE", "VMI", "INF" };
+
+/** A table of double columns with these names. */
+vtkSmartPointer<vtkTable> NewTable(std::initializer_list<const char *> names)
+{
+  auto table = vtkSmartPointer<vtkTable>::New();
+  for (const char * name : names)
+  {
+    vtkNew<vtkDoubleArray> a;
+    a->SetName(name);
+    table->AddColumn(a);
+  }
+  return table;
+}
+void AppendRow(vtkTable * table, std::initializer_list<double> row)
+{
+  int c = 0;
+  for (double v : row)
+    vtkDoubleArray::SafeDownCast(table->GetColumn(c++))->InsertNextValue(v);
+}
 } // namespace
 
 vtkSmartPointer<vtkImageData> vtkObscuraLogic::ComputeAmbientOcclusion()
@@ -260,20 +279,9 @@ vtkObscuraLogic::DesignedTransferFunction vtkObscuraLogic::DesignTransferFunctio
   out.property = run.transferFunction.ToVolumeProperty();
   if (segments)
     out.augmentedVolume = obscura::ToVTKImage(obscura::AugmentedVolume(*design));
-  out.history = vtkSmartPointer<vtkTable>::New();
-  const char * names[] = { "iteration", "objective", "divergence", "energy", "seconds" };
-  for (const char * name : names)
-  {
-    vtkNew<vtkDoubleArray> a;
-    a->SetName(name);
-    out.history->AddColumn(a);
-  }
+  out.history = NewTable({ "iteration", "objective", "divergence", "energy", "seconds" });
   for (const auto & it : run.result.history)
-  {
-    const double row[] = { double(it.iteration), it.objective, it.divergence, it.energy, it.seconds };
-    for (int c = 0; c < 5; ++c)
-      vtkDoubleArray::SafeDownCast(out.history->GetColumn(c))->InsertNextValue(row[c]);
-  }
+    AppendRow(out.history, { double(it.iteration), it.objective, it.divergence, it.energy, it.seconds });
   out.divergence = run.result.best.divergence;
   out.converged = run.result.converged;
   return out;
@@ -292,20 +300,11 @@ vtkObscuraLogic::ExplodedViewParts vtkObscuraLogic::ComputeExplodedView(const ob
   const obscura::VolumeGeometry g = obscura::VolumeGeometry::FromImage(this->Volume.GetPointer());
   out.planesPolyData = obscura::CuttingPlanesToPolyData(view.table, 2.0 * g.radius);
   const obscura::ViewpointSphere sphere(settings.viewpoints);
-  out.entropyRates = vtkSmartPointer<vtkTable>::New();
-  const char * names[] = { "index", "x", "y", "z", "entropyRate" };
-  for (const char * name : names)
-  {
-    vtkNew<vtkDoubleArray> a;
-    a->SetName(name);
-    out.entropyRates->AddColumn(a);
-  }
+  out.entropyRates = NewTable({ "index", "x", "y", "z", "entropyRate" });
   for (int v = 0; v < sphere.Size(); ++v)
   {
     const glm::dvec3 d = sphere.Direction(v);
-    const double row[] = { double(v), d.x, d.y, d.z, view.rates.rate[v] };
-    for (int c = 0; c < 5; ++c)
-      vtkDoubleArray::SafeDownCast(out.entropyRates->GetColumn(c))->InsertNextValue(row[c]);
+    AppendRow(out.entropyRates, { double(v), d.x, d.y, d.z, view.rates.rate[v] });
   }
   return out;
 }

@@ -387,4 +387,13 @@ OutputGuard::~OutputGuard()
       std::remove(e.path.c_str());
   }
 }
+void GuardOutputs(OutputGuard & guard, const std::vector<std::string> & inputs, std::initializer_list<const std::string *> outputs)
+{
+  for (const std::string * o : outputs)
+    if (!o->empty())
+    {
+      EnsureNotAnInput(*o, inputs);
+      guard.Add(*o);
+    }
+}
 } // namespace obscura

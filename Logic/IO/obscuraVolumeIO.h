@@ -5,6 +5,7 @@
 #include "itkImageIOBase.h"
 
 #include <functional>
+#include <initializer_list>
 #include <string>
 #include <sys/types.h>
 #include <vector>
@@ -113,5 +114,9 @@ private:
   std::vector<Entry> m_Entries;
   bool m_Committed{ false };
 };
+
+/** Checks every non-empty output path against the inputs (EnsureNotAnInput) and registers it with `guard`: what a
+ * run does before it writes anything. */
+void GuardOutputs(OutputGuard & guard, const std::vector<std::string> & inputs, std::initializer_list<const std::string *> outputs);
 } // namespace obscura
 #endif
