@@ -2,8 +2,9 @@
  * \brief ObscuraAccuracyReport: gathers the error-against-run-time tables of every benchmark program into one
  * report (`./obscura bench --accuracy`): accuracy.json, accuracy.html and one error-versus-time plot per table.
  *
- * Reads the benchmarks' combined JSON on stdin. A table is any array whose rows are objects holding "seconds" and
- * at least one error figure (a key containing "error", e.g. mean_abs_error, p99_abs_error); its other scalar keys
+ * Reads the benchmarks' combined JSON on stdin. A table is any array whose rows are objects holding a run time
+ * ("seconds", or milliseconds: "ms" or the first key ending in "_ms") and at least one error figure (a key containing
+ * "error" or "difference", e.g. mean_abs_error, p99_abs_error, mean_abs_difference); its other scalar keys
  * name the setting (viewpoints, directions, estimator, ...), and the path of keys leading to it (program, table,
  * dataset) names the approximation. So each benchmark keeps its own layout and every table it adds is gathered. */
 #include "obscuraHtmlReport.h"
@@ -26,23 +27,56 @@ struct Table
   std::vector<json> rows;
 };
 
+bool IsErrorKey(const std::string & k)
+{
+  return k.find("error") != std::string::npos || k.find("difference") != std::string::npos;
+}
+
+/** The row's run time in seconds and the key it came from; "" when it has none. */
+std::string TimeKey(const json & r)
+{
+  if (r.contains("seconds") && r["seconds"].is_number())
+    return "seconds";
+  if (r.contains("ms") && r["ms"].is_number())
+    return "ms";
+  for (const auto & [k, v] : r.items())
+    if (k.size() > 3 && k.compare(k.size() - 3, 3, "_ms") == 0 && v.is_number())
+      return k;
+  return "";
+}
+double SecondsOf(const json & r)
+{
+  const std::string k = TimeKey(r);
+  return k == "seconds" ? r[k].get<double>() : r[k].get<double>() / 1000.0;
+}
+
 bool IsRow(const json & r)
 {
-  if (!r.is_object() || !r.contains("seconds") || !r["seconds"].is_number())
+  if (!r.is_object() || TimeKey(r).empty())
     return false;
   for (const auto & [k, v] : r.items())
-    if (k.find("error") != std::string::npos && v.is_number())
+    if (IsErrorKey(k) && v.is_number())
       return true;
   return false;
 }
 
-/** The label of an object inside a path: its "dataset"/"name"/"estimator" when it has one. */
+/** The label of an object inside a path: its "dataset"/"name"/"estimator" when it has one, with its radius. */
 std::string LabelOf(const json & j)
 {
+  std::string label;
   for (const char * k : { "dataset", "name", "approximation", "estimator", "method" })
     if (j.is_object() && j.contains(k) && j[k].is_string())
-      return j[k].get<std::string>();
-  return "";
+    {
+      label = j[k].get<std::string>();
+      break;
+    }
+  for (const char * k : { "radius_voxels", "radius" })
+    if (!label.empty() && j.contains(k) && j[k].is_number())
+    {
+      label += " " + std::string(k) + " " + j[k].dump();
+      break;
+    }
+  return label;
 }
 
 void Collect(const json & j, const std::string & path, std::vector<Table> & tables)
@@ -57,8 +91,8 @@ void Collect(const json & j, const std::string & path, std::vector<Table> & tabl
         t.rows.push_back(r);
         for (const auto & [k, v] : r.items())
         {
-          auto & keys = k.find("error") != std::string::npos && v.is_number() ? t.errorKeys : t.settingKeys;
-          if (k != "seconds" && (v.is_primitive()) && std::find(keys.begin(), keys.end(), k) == keys.end())
+          auto & keys = IsErrorKey(k) && v.is_number() ? t.errorKeys : t.settingKeys;
+          if (k != TimeKey(r) && v.is_primitive() && std::find(keys.begin(), keys.end(), k) == keys.end())
             keys.push_back(k);
         }
       }
@@ -130,8 +164,8 @@ int main(int argc, char ** argv)
           h << "<td>" << (r.contains(k) ? obscura::HtmlEscape(Cell(r[k])) : "") << "</td>";
         for (const auto & k : table.errorKeys)
           h << "<td>" << (r.contains(k) ? Cell(r[k]) : "") << "</td>";
-        h << "<td>" << Cell(r["seconds"]) << "</td></tr>\n";
-        const double e = r.value(table.errorKeys.front(), 0.0), s = r["seconds"].get<double>();
+        const double e = r.value(table.errorKeys.front(), 0.0), s = SecondsOf(r);
+        h << "<td>" << Cell(json(s)) << "</td></tr>\n";
         plottable &= e > 0.0 && s > 0.0;
         series.x.push_back(s);
         series.y.push_back(e);

@@ -25,11 +25,14 @@ class AccuracyReport(unittest.TestCase):
                                   {"viewpoints": 12, "seconds": 0.5, "mean_abs_error": 0.04, "p99_abs_error": 0.2},
                                   {"viewpoints": 42, "seconds": 1.5, "mean_abs_error": 0.01, "p99_abs_error": 0.07}]}]},
             "ObscuraBenchB": {"estimators": [{"estimator": "gaussian", "seconds": 0.3, "mean_error": 0.1},
-                                             {"estimator": "cdf", "seconds": 0.2, "mean_error": 0.2}]},
+                                             {"estimator": "cdf", "seconds": 0.2, "mean_error": 0.2}],
+                              # times in milliseconds, errors as differences (a truncation study)
+                              "truncation": [{"radius": 5, "truncated_3sigma_ms": 25.0, "mean_abs_difference": 0.01},
+                                             {"radius": 10, "truncated_3sigma_ms": 62.0, "mean_abs_difference": 0.02}]},
         }
         proc = report(data)
         self.assertEqual(proc.returncode, 0, proc.stderr)
-        self.assertEqual(json.loads(proc.stdout)["tables"], 2)
+        self.assertEqual(json.loads(proc.stdout)["tables"], 3)
         with open(os.path.join(TMP, "accuracy.json")) as f:
             tables = json.load(f)
         names = [t["approximation"] for t in tables]
@@ -38,9 +41,9 @@ class AccuracyReport(unittest.TestCase):
         self.assertEqual(tables[names.index("ObscuraBenchB / estimators")]["rows"][1]["mean_error"], 0.2)
         with open(os.path.join(TMP, "accuracy.html")) as f:
             html = f.read()
-        for text in ("viewpoints", "p99_abs_error", "gaussian", "0.07"):
-            self.assertIn(text, html)
-        self.assertEqual(len([p for p in os.listdir(TMP) if p.endswith(".svg")]), 2)
+        for text in ("viewpoints", "p99_abs_error", "gaussian", "0.07", "mean_abs_difference", "0.062"):
+            self.assertIn(text, html)  # 62 ms shown as 0.062 s
+        self.assertEqual(len([p for p in os.listdir(TMP) if p.endswith(".svg")]), 3)
 
     def test_input_without_tables_is_an_error(self):
         proc = report({"ObscuraBenchA": {"speed": [{"seconds": 1.0}]}})
