@@ -165,7 +165,7 @@ Session ReadSession(const std::string & path)
   return s;
 }
 
-SessionReport RunSession(const Session & s, const std::string & dir, const SceneProgress & progress)
+SessionReport RunSession(const Session & s, const std::string & dir, const SceneProgress & progress, const SessionFinish & finish)
 {
   s.Validate("session " + s.name);
   std::error_code ec;
@@ -173,6 +173,22 @@ SessionReport RunSession(const Session & s, const std::string & dir, const Scene
   if (ec)
     throw Error(dir, "cannot create the output directory (" + ec.message() + ")");
   const Needs needs(s);
+  // Folders the run makes go too when it fails (after the guard below has removed their files: declared first).
+  struct FolderCleanup
+  {
+    std::vector<std::string> folders;
+    bool keep = false;
+    ~FolderCleanup()
+    {
+      for (const std::string & f : folders)
+        if (!keep)
+        {
+          std::error_code ec;
+          std::filesystem::remove(f, ec); // only when empty: never a folder the user had filled
+        }
+    }
+  } cleanup;
+  std::vector<std::string> & createdFolders = cleanup.folders;
   OutputGuard guard;
   std::vector<std::string> inputs{ s.volume };
   if (!s.mask.empty())
@@ -376,6 +392,7 @@ SessionReport RunSession(const Session & s, const std::string & dir, const Scene
     }
     job.output = designedTF = output("designed-transfer-function.vp.json");
     job.report = dir + "/transfer-function";
+    createdFolders.push_back(job.report);
     for (const char * f : { "objective.csv", "distributions.csv", "segments.csv", "opacities.csv" })
       output(std::string("transfer-function/") + f);
     const TransferFunctionDesignOutcome outcome = RunTransferFunctionDesign(job);
@@ -535,7 +552,15 @@ SessionReport RunSession(const Session & s, const std::string & dir, const Scene
           result("renderSamples_" + id, v);
         }
     });
+  if (finish)
+    finish(report, [&](const std::string & file) {
+      const std::string path = dir + "/" + file;
+      EnsureNotAnInput(path, inputs);
+      guard.Add(path);
+      return path;
+    });
   guard.Commit();
+  cleanup.keep = true;
   return report;
 }
 } // namespace obscura

@@ -2,6 +2,7 @@
 #define obscuraSession_h
 #include "obscuraScene.h"
 #include <glm/vec3.hpp>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -111,8 +112,12 @@ struct SessionReport
 };
 
 /** \brief Runs a session into `outputDirectory` (created if needed): computes what its renders and outputs need,
- * writes the volumes (NRRD), tables (CSV), the viewpoint sphere (.vtp), mid-slice figures and renders (PNG). A
- * failure removes everything this run wrote. */
-SessionReport RunSession(const Session & session, const std::string & outputDirectory, const SceneProgress & progress = {});
+ * writes the volumes (NRRD), tables (CSV), the viewpoint sphere (.vtp), mid-slice figures and renders (PNG), then
+ * calls `finish` (the report pages). A failure anywhere removes everything this run wrote. */
+/** Called once everything is computed, before the run's outputs are kept: `output(name)` registers a further file
+ * in the output directory (a report page) so that a failure while writing it removes the whole run's outputs. */
+using SessionFinish = std::function<void(const SessionReport & report, const std::function<std::string(const std::string &)> & output)>;
+SessionReport RunSession(const Session & session, const std::string & outputDirectory, const SceneProgress & progress = {},
+                         const SessionFinish & finish = {});
 } // namespace obscura
 #endif

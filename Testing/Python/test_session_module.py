@@ -100,6 +100,14 @@ class SessionModule(unittest.TestCase):
             self.assertTrue(re.match(r"ObscuraSession: error: ", lines[0]), lines[0])
             self.assertFalse(os.path.exists(out) and os.listdir(out), os.listdir(out) if os.path.exists(out) else None)
 
+    def test_a_report_that_cannot_be_written_removes_the_whole_run(self):
+        out = os.path.join(TMP, "blocked")
+        os.makedirs(os.path.join(out, "report.html"))  # a folder where the page should go
+        proc = run(session("blocked"), out)
+        self.assertEqual(proc.returncode, 1, proc.stderr)
+        self.assertEqual(len(proc.stderr.strip().splitlines()), 1, proc.stderr)
+        self.assertEqual(os.listdir(out), ["report.html"])  # nothing of the run is left
+
 
 if __name__ == "__main__":
     unittest.main()

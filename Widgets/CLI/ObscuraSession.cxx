@@ -23,14 +23,18 @@ int main(int argc, char ** argv)
     if (!volume.empty())
       session.volume = volume;
     session.Validate(sessionFile);
-    const std::string html = dir + "/report.html", json = dir + "/report.json";
-    for (const char * page : { "report.html", "report.json", "design-objective.svg", "design-distributions.svg" })
-      m.RegisterOutput(dir + "/" + page);
-    const obscura::SessionReport report =
-      obscura::RunSession(session, dir, [&](const std::string & stage, double) { m.Progress().Start(stage); });
+    // The pages are written inside the run, so a failure while writing them removes every output of the run.
+    const obscura::SessionReport report = obscura::RunSession(
+      session, dir, [&](const std::string & stage, double) { m.Progress().Start(stage); },
+      [&](const obscura::SessionReport & r, const std::function<std::string(const std::string &)> & output) {
+        m.Progress().Start("report");
+        for (const char * plot : { "design-objective.svg", "design-distributions.svg" })
+          if (!r.design.iteration.empty())
+            output(plot);
+        obscura::WriteSessionReport(session, r, output("report.html"));
+        obscura::WriteSessionReportJson(session, r, output("report.json"));
+      });
     m.Progress().End();
-    obscura::WriteSessionReport(session, report, html);
-    obscura::WriteSessionReportJson(session, report, json);
     for (const auto & [name, value] : report.run.results)
       m.Results().Set(name, value);
   });
