@@ -251,10 +251,15 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
     double T = 1.0;
     double maxValue = -std::numeric_limits<double>::infinity();
     std::size_t samples = 0;
-    TrilinearStencil st;
   };
   auto marchSegment = [&](const glm::dvec3 & o, const glm::dvec3 & d, const glm::dvec3 & dir, double tEnter,
                           double tExit, std::uint64_t pixel, RayState & ray) -> bool {
+    // The running state in locals (registers) for the sample loop, written back once.
+    TrilinearStencil st;
+    glm::dvec3 colour = ray.colour;
+    double T = ray.T, maxValue = ray.maxValue;
+    std::size_t samples = 0;
+    bool open = true;
     for (long k = static_cast<long>(std::ceil(std::max(tEnter, 0.0) / step)), next; k * step <= tExit; k = next)
     {
       next = k + 1;
@@ -264,24 +269,31 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
         next = m_EmptySpace.NextSampleOutsideEmptyCube(o, d, k, step, empty);
         continue;
       }
-      ray.st.Set(ci, g.size);
-      ++ray.samples;
-      const double value = ray.st.Interpolate(values);
+      st.Set(ci, g.size);
+      ++samples;
+      const double value = st.Interpolate(values);
       if (!composite)
       {
-        ray.maxValue = std::max(ray.maxValue, value);
+        maxValue = std::max(maxValue, value);
         continue;
       }
       double alpha;
       glm::dvec3 c;
-      if (!classifySample(ray.st, value, dir, (pixel << 24) ^ static_cast<std::uint64_t>(k), alpha, c))
+      if (!classifySample(st, value, dir, (pixel << 24) ^ static_cast<std::uint64_t>(k), alpha, c))
         continue;
-      ray.colour += (ray.T * alpha) * c;
-      ray.T *= 1.0 - alpha;
-      if (ray.T < s.earlyTermination)
-        return false;
+      colour += (T * alpha) * c;
+      T *= 1.0 - alpha;
+      if (T < s.earlyTermination)
+      {
+        open = false;
+        break;
+      }
     }
-    return true;
+    ray.colour = colour;
+    ray.T = T;
+    ray.maxValue = maxValue;
+    ray.samples += samples;
+    return open;
   };
 
   auto renderRow = [&](itk::SizeValueType row) {
