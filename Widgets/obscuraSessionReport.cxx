@@ -39,11 +39,12 @@ std::string SphereSvg(const SessionReport::ViewpointTable & t, std::size_t measu
     for (std::size_t i = 0; i < t.directions.size(); ++i)
     {
       const glm::dvec3 & d = t.directions[i];
-      // LPS: anterior is -y. The anterior disc shows y < 0 with the patient's right (-x) on the left, as facing them.
+      // LPS: anterior is -y, left +x. Facing the patient (anterior disc) their right (-x) is on the left; from
+      // behind (posterior disc) it is on the right.
       const double facing = side == 0 ? -d.y : d.y;
       if (facing < 0.0)
         continue;
-      const double x = cx + r * (side == 0 ? -d.x : d.x), y = cy - r * d.z;
+      const double x = cx + r * (side == 0 ? d.x : -d.x), y = cy - r * d.z;
       const double value = span > 0.0 ? (v[i] - *lo) / span : 0.5;
       svg << "<circle cx=\"" << x << "\" cy=\"" << y << "\" r=\"6\" fill=\"" << Rgb(map.At(value)) << "\"";
       if (int(i) == t.chosen)
