@@ -177,8 +177,10 @@ int main(int argc, char ** argv)
       PlotSeries curve{ knob, {}, {} };
       for (double v : values)
       {
-        const auto [s, e] = row(knob, v, knob == "viewpoints" ? int(v) : 6, knob == "ray_spacing_voxels" ? v : 1.0,
-                                knob == "threshold" ? v : 0.001);
+        // 42 viewpoints with rays 1 voxel apart run past 12 minutes here: that row casts rays 2 voxels apart (the
+        // ray-spacing rows show what that costs in divergence), and says so in its ray_spacing_voxels.
+        const double spacing = knob == "ray_spacing_voxels" ? v : knob == "viewpoints" && v == 42 ? 2.0 : 1.0;
+        const auto [s, e] = row(knob, v, knob == "viewpoints" ? int(v) : 6, spacing, knob == "threshold" ? v : 0.001);
         curve.x.push_back(s);
         curve.y.push_back(std::max(1e-9, e));
       }
