@@ -168,27 +168,29 @@ Session ReadSession(const std::string & path)
 SessionReport RunSession(const Session & s, const std::string & dir, const SceneProgress & progress, const SessionFinish & finish)
 {
   s.Validate("session " + s.name);
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec)
-    throw Error(dir, "cannot create the output directory (" + ec.message() + ")");
   const Needs needs(s);
-  // Folders the run makes go too when it fails (after the guard below has removed their files: declared first).
+  // Folders the run makes go too when it fails, innermost first, after the guard below has removed their files
+  // (it is declared later, so it is destroyed first).
   struct FolderCleanup
   {
     std::vector<std::string> folders;
     bool keep = false;
     ~FolderCleanup()
     {
-      for (const std::string & f : folders)
-        if (!keep)
-        {
-          std::error_code ec;
-          std::filesystem::remove(f, ec); // only when empty: never a folder the user had filled
-        }
+      for (auto f = folders.rbegin(); f != folders.rend() && !keep; ++f)
+      {
+        std::error_code ec;
+        std::filesystem::remove(*f, ec); // only when empty: never a folder the user had filled
+      }
     }
   } cleanup;
   std::vector<std::string> & createdFolders = cleanup.folders;
+  std::error_code ec;
+  if (!std::filesystem::exists(dir))
+    createdFolders.push_back(dir);
+  std::filesystem::create_directories(dir, ec);
+  if (ec)
+    throw Error(dir, "cannot create the output directory (" + ec.message() + ")");
   OutputGuard guard;
   std::vector<std::string> inputs{ s.volume };
   if (!s.mask.empty())

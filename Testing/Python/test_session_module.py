@@ -107,6 +107,12 @@ class SessionModule(unittest.TestCase):
         self.assertEqual(proc.returncode, 1, proc.stderr)
         self.assertEqual(len(proc.stderr.strip().splitlines()), 1, proc.stderr)
         self.assertEqual(os.listdir(out), ["report.html"])  # nothing of the run is left
+        # A failing run leaves no output folder it made itself.
+        fresh = os.path.join(TMP, "fresh", "out")
+        proc = run(session("fresh", renders=[{"name": "x", "effect": "maskFocus"}],
+                           mask={"path": os.path.join(DATA, "test-volume.mha"), "segments": "9999"}), fresh)
+        self.assertEqual(proc.returncode, 1, proc.stderr)
+        self.assertFalse(os.path.exists(fresh), os.listdir(fresh) if os.path.exists(fresh) else None)
 
 
 if __name__ == "__main__":
