@@ -43,6 +43,20 @@ Classification ClassifyVolume(const TransferFunction & tf, const VolumeType * vo
   return c;
 }
 
+std::vector<unsigned short> LabelsPresent(const LabelMapType * labels)
+{
+  std::vector<bool> present(65536, false);
+  const unsigned short * p = labels->GetBufferPointer();
+  const std::size_t n = labels->GetLargestPossibleRegion().GetNumberOfPixels();
+  for (std::size_t i = 0; i < n; ++i)
+    present[p[i]] = true;
+  std::vector<unsigned short> out;
+  for (int l = 1; l < 65536; ++l)
+    if (present[l])
+      out.push_back(static_cast<unsigned short>(l));
+  return out;
+}
+
 LabelMapType::Pointer LoadMask(const std::string & path, const std::string & segments, const VolumeType * volume,
                                std::vector<unsigned short> & selection)
 {
@@ -55,16 +69,7 @@ LabelMapType::Pointer LoadMask(const std::string & path, const std::string & seg
     for (const Segment & s : seg.table.segments)
       selection.push_back(s.label);
   if (selection.empty()) // a label map without a table: every non-zero label present
-  {
-    std::vector<bool> present(65536, false);
-    const unsigned short * p = labels->GetBufferPointer();
-    const std::size_t n = labels->GetLargestPossibleRegion().GetNumberOfPixels();
-    for (std::size_t i = 0; i < n; ++i)
-      present[p[i]] = true;
-    for (int l = 1; l < 65536; ++l)
-      if (present[l])
-        selection.push_back(static_cast<unsigned short>(l));
-  }
+    selection = LabelsPresent(labels);
   CheckMaskOverlap(labels, selection, path);
   return labels;
 }

@@ -20,6 +20,9 @@ std::string FormatNumber(double value);
 Classification ClassifyVolume(const TransferFunction & tf, const VolumeType * volume, const std::string & tfName,
                               const std::string & volumeName);
 
+/** Every non-zero label value a label map holds, ascending. */
+std::vector<unsigned short> LabelsPresent(const LabelMapType * labels);
+
 /** \brief A mask on the volume's grid: reads a label map or .seg.nrrd, resamples it (nearest neighbour), resolves
  * the segment selection (names or values; empty: every segment of its table, or every non-zero label) and checks
  * that it overlaps the volume. */

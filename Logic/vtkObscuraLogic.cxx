@@ -55,17 +55,7 @@ void vtkObscuraLogic::SetLabelMap(vtkImageData * labels, const std::vector<unsig
   auto map = obscura::LabelMapFromVTKImage(labels, "label map");
   if (map->GetLargestPossibleRegion() != this->Volume->GetLargestPossibleRegion())
     throw obscura::Error("label map", "is not on the volume's voxel grid");
-  this->Selection = selected;
-  if (this->Selection.empty())
-  {
-    std::vector<bool> seen(65536, false);
-    const unsigned short * p = map->GetBufferPointer();
-    for (std::size_t i = 0, n = map->GetLargestPossibleRegion().GetNumberOfPixels(); i < n; ++i)
-      seen[p[i]] = true;
-    for (int l = 1; l < 65536; ++l)
-      if (seen[l])
-        this->Selection.push_back(static_cast<unsigned short>(l));
-  }
+  this->Selection = selected.empty() ? obscura::LabelsPresent(map) : selected;
   this->Labels = map;
   this->Modified();
 }
