@@ -246,6 +246,12 @@ TEST(HostLogic, MisuseIsAClearError)
   vtkNew<vtkTable> empty;
   obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { vtkObscuraLogic::BestViewRow(empty, "VE"); }), { "VE" });
   obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { vtkObscuraLogic::BestViewRow(empty, "XYZ"); }), { "XYZ" });
+  obscura::TransferFunctionDesignJob design;
+  design.segments = "1=1,*=0.2";
+  obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { h.logic->DesignTransferFunction(design); }), { "label map" });
+  obscura::ExplodedViewJob exploded;
+  exploded.viewpoints = 13;
+  obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { h.logic->ComputeExplodedView(exploded); }), { "13" });
   h.logic->SetViewpoints(13);
   obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { h.logic->ComputeAmbientOcclusion(); }), { "13" });
 }
