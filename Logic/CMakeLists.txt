@@ -1,27 +1,50 @@
-# Layers, lowest first: Filters (ITK filters and ray engines) <- IO, TransferFunction <- Logic.
-# Each folder is one static library; sources are picked up by glob so areas can grow independently.
+# One library per folder, lowest first. A folder may include only from the folders below it (Testing's
+# py.test_layering checks every include against these ranks):
+#   Core  <-  IO  <-  TransferFunction  <-  RayCasting  <-  Study  <-  the chapters  <-  Logic (scenes, sessions, host)
+# The chapters (VisibilityChannel ch. 3, ExplodedViews ch. 4, Obscurances ch. 5, VolumetricAO ch. 6,
+# SpatialImportance ch. 7, TransferFunctionDesign ch. 8) are siblings: none includes another.
+# Sources are picked up by glob so a folder can grow; a folder's tests live in its Testing/ (see Testing/).
 function(obscura_library name dir)
   file(GLOB _src CONFIGURE_DEPENDS ${dir}/*.cxx)
-  if(NOT _src) # a layer still being written: keep the target so dependants configure
-    set(_src ${CMAKE_CURRENT_BINARY_DIR}/${name}Empty.cxx)
-    file(WRITE ${_src} "")
+  if(_src)
+    add_library(${name} STATIC ${_src})
+    target_include_directories(${name} PUBLIC ${dir})
+    target_link_libraries(${name} PUBLIC ${ARGN})
+  else() # header-only (Core's ITK filter templates)
+    add_library(${name} INTERFACE)
+    target_include_directories(${name} INTERFACE ${dir})
+    target_link_libraries(${name} INTERFACE ${ARGN})
   endif()
-  add_library(${name} STATIC ${_src})
-  target_include_directories(${name} PUBLIC ${dir})
 endfunction()
+set(_here ${CMAKE_CURRENT_SOURCE_DIR})
 
-obscura_library(ObscuraFilters ${CMAKE_CURRENT_SOURCE_DIR}/Filters)
-target_link_libraries(ObscuraFilters PUBLIC ${ITK_LIBRARIES} ObscuraCuda)
-
-obscura_library(ObscuraIO ${CMAKE_CURRENT_SOURCE_DIR}/IO)
-target_link_libraries(ObscuraIO PUBLIC ObscuraFilters ${ITK_LIBRARIES} gdcmMSFF gdcmDSED gdcmCommon nlohmann_json::nlohmann_json)
-
-obscura_library(ObscuraTransferFunctions ${CMAKE_CURRENT_SOURCE_DIR}/TransferFunction)
-target_link_libraries(ObscuraTransferFunctions PUBLIC ObscuraFilters ObscuraIO
+# Images, errors, allocators, classification, the separable passes and their ITK filters.
+obscura_library(ObscuraCore ${_here}/Core ${ITK_LIBRARIES})
+# Volumes, DICOM studies, segmentations, PNG renders and slices.
+obscura_library(ObscuraIO ${_here}/IO ObscuraCore gdcmMSFF gdcmDSED gdcmCommon nlohmann_json::nlohmann_json ObscuraOIIO)
+# Slicer volume properties (.vp.json) and their presets.
+obscura_library(ObscuraTransferFunctions ${_here}/TransferFunction ObscuraCore ObscuraIO
   VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore nlohmann_json::nlohmann_json)
 target_compile_definitions(ObscuraTransferFunctions PUBLIC OBSCURA_RESOURCES_DIR="${OBSCURA_RESOURCES_DIR}")
+# Ray geometry, the viewpoint sphere, the visibility casters, the empty-space map and the volume renderer.
+obscura_library(ObscuraRayCasting ${_here}/RayCasting ObscuraCore)
+# A study's inputs as the logic takes them (volume, mask, transfer function) and their VTK forms.
+obscura_library(ObscuraStudy ${_here}/Study ObscuraIO ObscuraTransferFunctions ObscuraRayCasting
+  VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore nlohmann_json::nlohmann_json)
 
-obscura_library(ObscuraLogic ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ObscuraLogic PUBLIC ObscuraFilters ObscuraIO ObscuraTransferFunctions
-  VTK::CommonCore VTK::CommonDataModel VTK::CommonMath VTK::CommonTransforms VTK::FiltersSources VTK::RenderingCore VTK::IOXML
-  ObscuraOIIO nlohmann_json::nlohmann_json)
+# The thesis chapters: each one's filters and engines, and its logic.
+obscura_library(ObscuraCh3VisibilityChannel ${_here}/VisibilityChannel ObscuraStudy VTK::IOXML)
+obscura_library(ObscuraCh4ExplodedViews ${_here}/ExplodedViews ObscuraStudy VTK::CommonTransforms VTK::CommonMath)
+obscura_library(ObscuraCh5Obscurances ${_here}/Obscurances ObscuraRayCasting)
+obscura_library(ObscuraCh6VolumetricAO ${_here}/VolumetricAO ObscuraCore)
+obscura_library(ObscuraCh7SpatialImportance ${_here}/SpatialImportance ObscuraCore)
+obscura_library(ObscuraCh8TransferFunctionDesign ${_here}/TransferFunctionDesign ObscuraStudy)
+# Folder and library of each chapter, for the tests (a folder's tests link its library).
+set(OBSCURA_CHAPTERS 3 VisibilityChannel 4 ExplodedViews 5 Obscurances 6 VolumetricAO 7 SpatialImportance
+  8 TransferFunctionDesign PARENT_SCOPE)
+
+# Scenes, sessions and the VTK-facing host logic: what the modules and a host call.
+obscura_library(ObscuraLogic ${_here} ObscuraCh3VisibilityChannel ObscuraCh4ExplodedViews ObscuraCh5Obscurances
+  ObscuraCh6VolumetricAO ObscuraCh7SpatialImportance ObscuraCh8TransferFunctionDesign ObscuraCuda
+  VTK::CommonCore VTK::CommonDataModel VTK::CommonMath VTK::CommonTransforms VTK::FiltersSources VTK::RenderingCore
+  VTK::IOXML ObscuraOIIO nlohmann_json::nlohmann_json)

@@ -2,7 +2,10 @@
 #define vtkObscuraLogic_h
 #include "obscuraClassification.h"
 #include "obscuraExplodedViewLogic.h"
-#include "obscuraIlluminationLogic.h"
+#include "obscuraObscuranceLogic.h"
+#include "obscuraSpatialImportanceLogic.h"
+#include "obscuraVisibilityChannelLogic.h"
+#include "obscuraVolumetricAOLogic.h"
 #include "obscuraTransferFunctionDesignLogic.h"
 #include "obscuraImageTypes.h"
 #include "obscuraTransferFunction.h"

@@ -12,15 +12,27 @@ set(OBSCURA_PYDICOM_DATA /usr/lib/python3/dist-packages/pydicom/data/test_files)
 get_filename_component(OBSCURA_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
 configure_file(obscuraTestData.h.in ${CMAKE_CURRENT_BINARY_DIR}/obscuraTestData.h @ONLY)
 
-# One GoogleTest executable per Testing/Cxx/<Name>Test.cxx. It links ObscuraWidgets (hence everything) unless
-# its first line names the lowest layer it needs: `// obscura-test-links: ObscuraFilters`.
-file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/Cxx/*Test.cxx)
+# One GoogleTest executable per <Name>Test.cxx: a folder's own tests in Logic/<Folder>/Testing/ link that folder's
+# library, the cross-layer ones in Testing/Cxx/ link ObscuraWidgets (hence everything). A first line
+# `// obscura-test-links: <targets>` names the libraries instead.
+set(_folder_targets Core ObscuraCore IO ObscuraIO TransferFunction ObscuraTransferFunctions RayCasting ObscuraRayCasting
+  Study ObscuraStudy)
+set(_chapters ${OBSCURA_CHAPTERS})
+while(_chapters)
+  list(POP_FRONT _chapters _number _chapter)
+  list(APPEND _folder_targets ${_chapter} ObscuraCh${_number}${_chapter})
+endwhile()
+file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/Cxx/*Test.cxx ${CMAKE_SOURCE_DIR}/Logic/*/Testing/*Test.cxx)
 foreach(_src ${_tests})
   get_filename_component(_name ${_src} NAME_WE)
   file(STRINGS ${_src} _links LIMIT_COUNT 1 REGEX "^// obscura-test-links: ")
   if(_links)
     string(REPLACE "// obscura-test-links: " "" _links "${_links}")
     separate_arguments(_links)
+  elseif(_src MATCHES "/Logic/([A-Za-z]+)/Testing/")
+    list(FIND _folder_targets ${CMAKE_MATCH_1} _at)
+    math(EXPR _at "${_at} + 1")
+    list(GET _folder_targets ${_at} _links)
   else()
     set(_links ObscuraWidgets)
   endif()

@@ -6,7 +6,7 @@
  * paths are given, and writes. */
 #include "ObscuraObscurancesDescription.h"
 #include "obscuraError.h"
-#include "obscuraIlluminationLogic.h"
+#include "obscuraObscuranceLogic.h"
 #include "obscuraInputs.h"
 #include "obscuraModule.h"
 

@@ -1,7 +1,7 @@
 /** \file
  * \brief ObscuraSpatialImportance: the spatial importance map Delta D = G*V - V (thesis eq. 7.1) of a volume. */
 #include "ObscuraSpatialImportanceDescription.h"
-#include "obscuraIlluminationLogic.h"
+#include "obscuraSpatialImportanceLogic.h"
 #include "obscuraModule.h"
 
 #include <algorithm>

@@ -3,7 +3,7 @@
  * the Gaussian CDF, Penner's Chebyshev estimate or the exact count, and optionally the box variance or the
  * variance opacity factor of eq. 6.13, and optionally the AO gradient for the opacity modulation of sec. 6.4.2. */
 #include "ObscuraVolumetricAODescription.h"
-#include "obscuraIlluminationLogic.h"
+#include "obscuraVolumetricAOLogic.h"
 #include "obscuraModule.h"
 
 #include <map>

@@ -2,6 +2,7 @@
 #define obscuraInputs_h
 #include "obscuraClassification.h"
 #include "obscuraImageTypes.h"
+#include "obscuraResults.h" // FormatNumber
 #include "obscuraTransferFunction.h"
 #include <string>
 #include <vector>
@@ -11,9 +12,6 @@ namespace obscura
 /** \brief A preset name (e.g. "MR-Brain") or a Slicer .vp.json path. */
 TransferFunction LoadTransferFunction(const std::string & presetOrPath);
 bool IsPresetName(const std::string & presetOrPath);
-
-/** A double with enough digits to read back exactly (17 significant), for return parameters and reports. */
-std::string FormatNumber(double value);
 
 /** \brief Samples a transfer function over the volume's intensity range. A function that leaves the whole range
  * transparent is an obscura::Error naming it and the volume (nothing could be seen or measured). */

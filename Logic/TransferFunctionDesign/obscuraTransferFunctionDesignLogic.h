@@ -1,5 +1,6 @@
 #ifndef obscuraTransferFunctionDesignLogic_h
 #define obscuraTransferFunctionDesignLogic_h
+#include "obscuraResults.h"
 #include "obscuraSegmentation.h"
 #include "obscuraTransferFunction.h"
 #include "obscuraTransferFunctionOptimizer.h"
@@ -92,7 +93,6 @@ VolumeType::Pointer AugmentedVolume(const TransferFunctionDesign & d);
 /** Share of the visibility distribution p per slot. */
 std::vector<double> SlotShares(const TransferFunctionDesign & d, const std::vector<double> & p);
 
-using NamedResults = std::vector<std::pair<std::string, std::string>>;
 /** What a run returns: the scalar results and the series a report plots (Widgets draws them). */
 struct TransferFunctionDesignOutcome
 {

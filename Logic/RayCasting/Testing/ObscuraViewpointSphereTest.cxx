@@ -1,4 +1,3 @@
-// obscura-test-links: ObscuraFilters
 #include "obscuraError.h"
 #include "obscuraViewpointSphere.h"
 #include <glm/geometric.hpp>

@@ -1,4 +1,3 @@
-// obscura-test-links: ObscuraFilters
 #include "itkImageRegionIteratorWithIndex.h"
 #include "itkMultiThreaderBase.h"
 #include "itkVoxelVisibilityImageFilter.h"

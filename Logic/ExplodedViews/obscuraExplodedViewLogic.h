@@ -2,7 +2,7 @@
 #define obscuraExplodedViewLogic_h
 #include "obscuraEntropyRate.h"
 #include "obscuraSlabPartition.h"
-#include "obscuraIlluminationLogic.h" // NamedResults
+#include "obscuraResults.h"
 #include <vtkSmartPointer.h>
 #include <functional>
 #include <string>

@@ -12,13 +12,6 @@ bool IsPresetName(const std::string & tf)
   return tf.find('/') == std::string::npos && tf.find(".json") == std::string::npos;
 }
 
-std::string FormatNumber(double value)
-{
-  std::ostringstream s;
-  s << std::setprecision(17) << value;
-  return s.str();
-}
-
 TransferFunction LoadTransferFunction(const std::string & presetOrPath)
 {
   return IsPresetName(presetOrPath) ? TransferFunction::Preset(presetOrPath)

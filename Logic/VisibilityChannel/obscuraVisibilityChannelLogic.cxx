@@ -1,4 +1,5 @@
 #include "obscuraVisibilityChannelLogic.h"
+#include "itkVisibilityChannelImageFilter.h"
 #include "obscuraError.h"
 #include "obscuraInputs.h"
 #include "obscuraVTKConversions.h"
@@ -15,6 +16,41 @@
 
 namespace obscura
 {
+VisibilityChannelOutputs ComputeVisibilityChannel(const VolumeType * volume, const Classification & classification,
+                                                  const LabelMapType * labels, const std::vector<unsigned short> & selection,
+                                                  const VisibilityChannelSettings & s)
+{
+  using Filter = itk::VisibilityChannelImageFilter<>;
+  auto filter = Filter::New();
+  filter->SetInput(volume);
+  filter->SetClassification(classification);
+  filter->SetViewpoints(s.directions);
+  filter->SetRaySpacing(s.raySpacing);
+  filter->SetSampleDistance(s.sampleDistance);
+  if (labels)
+    filter->SetMaskImage(labels, selection);
+  filter->SetComputeAmbientOcclusion(s.ambientOcclusion);
+  filter->SetComputeViewpointEntropy(s.measures);
+  filter->SetComputeViewpointInformation(s.measures);
+  if (!s.viewpointColors.empty())
+  {
+    filter->SetViewpointColors(s.viewpointColors);
+    filter->ComputeColorAmbientOcclusionOn();
+  }
+  filter->Update();
+  VisibilityChannelOutputs out;
+  if (s.vomi)
+    out.vomi = filter->GetOutput();
+  if (s.ambientOcclusion)
+    out.ambientOcclusion = filter->GetAmbientOcclusionOutput();
+  if (!s.viewpointColors.empty())
+    out.colorAmbientOcclusion = filter->GetColorAmbientOcclusionOutput();
+  out.measures = filter->GetViewpointMeasures();
+  out.mutualInformation = filter->GetMutualInformation();
+  out.maximumVOMI = filter->GetMaximumVoxelInformation();
+  return out;
+}
+
 namespace
 {
 bool ParseTriple(const std::string & text, std::array<double, 3> & out)

@@ -1,6 +1,9 @@
 #ifndef obscuraVisibilityChannelLogic_h
 #define obscuraVisibilityChannelLogic_h
-#include "obscuraIlluminationLogic.h"
+#include "obscuraClassification.h"
+#include "obscuraImageTypes.h"
+#include "obscuraResults.h"
+#include "obscuraVisibilityChannel.h"
 #include <array>
 #include <functional>
 #include <string>
@@ -9,6 +12,25 @@
 
 namespace obscura
 {
+/** Visibility channel (thesis ch. 3) over `directions` (a sphere, or a subset of it). */
+struct VisibilityChannelSettings
+{
+  std::vector<glm::dvec3> directions;
+  double raySpacing = 0.0, sampleDistance = 0.0;
+  bool vomi = false, ambientOcclusion = false, measures = false;
+  std::vector<glm::dvec3> viewpointColors; ///< one per direction: colour ambient occlusion when not empty
+};
+struct VisibilityChannelOutputs
+{
+  VolumeType::Pointer vomi, ambientOcclusion;
+  RGBVolumeType::Pointer colorAmbientOcclusion;
+  ViewpointMeasures measures; ///< filled when settings.measures
+  double mutualInformation = 0.0, maximumVOMI = 0.0;
+};
+VisibilityChannelOutputs ComputeVisibilityChannel(const VolumeType * volume, const Classification & classification,
+                                                  const LabelMapType * labels, const std::vector<unsigned short> & selection,
+                                                  const VisibilityChannelSettings & settings);
+
 /** \brief One visibility-channel run as a host asks for it (thesis ch. 3): inputs, options and output paths. Every
  * output is optional; only what the requested outputs need is computed (no colour AO asked: no colour
  * accumulators; no viewpoint table or sphere: no second pass). */

@@ -1,4 +1,3 @@
-// obscura-test-links: ObscuraFilters
 #include "itkMultiThreaderBase.h"
 #include "obscuraError.h"
 #include "obscuraTestVolumes.h"

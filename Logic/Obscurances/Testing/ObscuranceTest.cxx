@@ -1,4 +1,3 @@
-// obscura-test-links: ObscuraFilters
 // Volumetric obscurances (thesis sec. 5.3): line geometry, the stack sweep against a brute-force march, extreme
 // cases, the corner phantom of fig. 5.4, thread-count determinism.
 #include "itkVolumetricObscuranceImageFilter.h"

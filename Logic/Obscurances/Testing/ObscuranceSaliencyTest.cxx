@@ -1,4 +1,3 @@
-// obscura-test-links: ObscuraFilters
 // Obscurance saliency (thesis sec. 5.4, eq. 5.4) against a brute-force regression, and viewpoint saliency
 // (sec. 5.5.2, eq. 5.6) against the visibility filter.
 #include "itkObscuranceSaliencyImageFilter.h"

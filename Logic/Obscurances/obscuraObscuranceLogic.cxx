@@ -1,0 +1,77 @@
+#include "obscuraObscuranceLogic.h"
+#include "obscuraError.h"
+#include "itkObscuranceSaliencyImageFilter.h"
+#include "itkVolumetricObscuranceImageFilter.h"
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace obscura
+{
+ObscuranceOutputs ComputeObscurances(const VolumeType * volume, const Classification & classification,
+                                     const ObscuranceSettings & s, const StageProgress & progress)
+{
+  using Filter = itk::VolumetricObscuranceImageFilter<VolumeType>;
+  const std::map<std::string, itk::ObscuranceEnums::Rho> rhos{ { "sqrt", itk::ObscuranceEnums::Rho::SquareRoot },
+                                                               { "linear", itk::ObscuranceEnums::Rho::Linear },
+                                                               { "exponential", itk::ObscuranceEnums::Rho::Exponential },
+                                                               { "all-or-nothing", itk::ObscuranceEnums::Rho::AllOrNothing } };
+  if (!rhos.count(s.rho))
+    throw Error("rho", "'" + s.rho + "' is not sqrt, linear, exponential or all-or-nothing");
+  if (s.density != "intensity" && s.density != "opacity")
+    throw Error("density", "'" + s.density + "' is not intensity or opacity");
+  if (s.saliencyViewpoints > 0 && !s.saliency)
+    throw Error("viewpoint saliency", "needs the voxel saliency");
+  auto filter = Filter::New();
+  filter->SetInput(volume);
+  filter->SetNumberOfDirections(s.directions);
+  filter->SetMaximumDistance(s.dmax);
+  filter->SetRho(rhos.at(s.rho));
+  filter->SetDensity(s.density == "opacity" ? itk::ObscuranceEnums::Density::Opacity : itk::ObscuranceEnums::Density::Intensity);
+  filter->SetClassification(classification);
+  filter->SetColorBleeding(s.colorBleeding);
+  Filter::ColorType ambient;
+  for (int c = 0; c < 3; ++c)
+    ambient[c] = static_cast<float>(s.ambientColor[c]);
+  filter->SetAmbientColor(ambient);
+  Observe(filter, progress, "obscurances");
+  filter->Update();
+
+  ObscuranceOutputs out;
+  out.obscurance = filter->GetOutput();
+  if (s.colorBleeding)
+    out.colorBleeding = filter->GetColorOutput();
+  const float * o = out.obscurance->GetBufferPointer();
+  const std::size_t voxels = out.obscurance->GetBufferedRegion().GetNumberOfPixels();
+  double minimum = 1.0, mean = 0.0;
+  for (std::size_t i = 0; i < voxels; ++i)
+  {
+    minimum = std::min(minimum, double(o[i]));
+    mean += o[i];
+  }
+  out.results = { { "obscuranceMinimum", FormatNumber(minimum) },
+                  { "obscuranceMean", FormatNumber(mean / double(voxels)) },
+                  { "directions", std::to_string(s.directions) } };
+  if (s.saliency)
+  {
+    auto saliency = itk::ObscuranceSaliencyImageFilter<>::New();
+    saliency->SetInput(out.obscurance);
+    Observe(saliency, progress, "saliency");
+    saliency->Update();
+    out.saliency = saliency->GetOutput();
+    out.results.emplace_back("maximumObscuranceGradient", FormatNumber(saliency->GetMaximumGradient()));
+  }
+  if (s.saliencyViewpoints > 0)
+  {
+    const ViewpointSphere sphere(s.saliencyViewpoints);
+    out.viewpointSaliency = ComputeViewpointSaliency(volume, classification, out.saliency, sphere, nullptr, [&](int done, int total) {
+      Report(progress, "viewpoint saliency", double(done) / total);
+    });
+    out.results.emplace_back("mostSalientViewpoint", std::to_string(out.viewpointSaliency.mostSalient));
+    out.results.emplace_back("leastSalientViewpoint", std::to_string(out.viewpointSaliency.leastSalient));
+    out.results.emplace_back("mostSalientPerAreaViewpoint", std::to_string(out.viewpointSaliency.mostSalientPerArea));
+  }
+  return out;
+}
+
+} // namespace obscura
