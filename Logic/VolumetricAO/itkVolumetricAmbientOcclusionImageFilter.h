@@ -4,10 +4,31 @@
 #include "obscuraAmbientOcclusionEstimators.h"
 #include <array>
 #include <limits>
+#include <ostream>
 #include <vector>
 
 namespace itk
 {
+/** \brief Enumerations of VolumetricAmbientOcclusionImageFilter. */
+class VolumetricAmbientOcclusionEnums
+{
+public:
+  /** How VAO(p) is estimated (see the filter). */
+  enum class Method : uint8_t
+  {
+    CDFReconstruction,
+    GaussianCDF,
+    Chebyshev,
+    Exact
+  };
+};
+inline std::ostream &
+operator<<(std::ostream & os, VolumetricAmbientOcclusionEnums::Method m)
+{
+  static const char * names[] = { "CDFReconstruction", "GaussianCDF", "Chebyshev", "Exact" };
+  return os << names[int(m)];
+}
+
 /** \class VolumetricAmbientOcclusionImageFilter
  * \brief Volumetric ambient occlusion VAO(p) = Pr[v <= v_p] over the sphere of radius R around each voxel
  * (thesis ch. 6, eq. 6.4): the unoccluded share of the neighbourhood, in [0, 1] (1: nothing denser around).
@@ -44,13 +65,7 @@ public:
 
   static_assert(std::is_same<typename TOutputImage::PixelType, float>::value, "the output is float");
 
-  enum class Method
-  {
-    CDFReconstruction,
-    GaussianCDF,
-    Chebyshev,
-    Exact
-  };
+  using Method = VolumetricAmbientOcclusionEnums::Method;
 
   itkNewMacro(Self);
   itkTypeMacro(VolumetricAmbientOcclusionImageFilter, SeparableNeighborhoodImageFilter);
