@@ -2,7 +2,8 @@
 # py.test_layering checks every include against these ranks):
 #   Core  <-  IO  <-  TransferFunction  <-  RayCasting  <-  Study  <-  the chapters  <-  Logic (scenes, sessions, host)
 # The chapters (VisibilityChannel ch. 3, ExplodedViews ch. 4, Obscurances ch. 5, VolumetricAO ch. 6,
-# SpatialImportance ch. 7, TransferFunctionDesign ch. 8) are siblings: none includes another.
+# SpatialImportance ch. 7, TransferFunctionDesign ch. 8) are ranked in thesis order: a chapter may build on an
+# earlier one, as the thesis does (ch. 6's AO gradient is the saliency of sec. 5.4), never on a later one.
 # Sources are picked up by glob so a folder can grow; a folder's tests live in its Testing/ (see Testing/).
 function(obscura_library name dir)
   file(GLOB _src CONFIGURE_DEPENDS ${dir}/*.cxx)
@@ -22,10 +23,11 @@ set(_here ${CMAKE_CURRENT_SOURCE_DIR})
 obscura_library(ObscuraCore ${_here}/Core ${ITK_LIBRARIES})
 # Volumes, DICOM studies, segmentations, PNG renders and slices.
 obscura_library(ObscuraIO ${_here}/IO ObscuraCore gdcmMSFF gdcmDSED gdcmCommon nlohmann_json::nlohmann_json ObscuraOIIO)
+# Where presets and colour maps are found in a build tree.
+target_compile_definitions(ObscuraIO PUBLIC OBSCURA_RESOURCES_DIR="${OBSCURA_RESOURCES_DIR}")
 # Slicer volume properties (.vp.json) and their presets.
 obscura_library(ObscuraTransferFunctions ${_here}/TransferFunction ObscuraCore ObscuraIO
   VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore nlohmann_json::nlohmann_json)
-target_compile_definitions(ObscuraTransferFunctions PUBLIC OBSCURA_RESOURCES_DIR="${OBSCURA_RESOURCES_DIR}")
 # Ray geometry, the viewpoint sphere, the visibility casters, the empty-space map and the volume renderer.
 obscura_library(ObscuraRayCasting ${_here}/RayCasting ObscuraCore)
 # A study's inputs as the logic takes them (volume, mask, transfer function) and their VTK forms.
@@ -36,7 +38,7 @@ obscura_library(ObscuraStudy ${_here}/Study ObscuraIO ObscuraTransferFunctions O
 obscura_library(ObscuraCh3VisibilityChannel ${_here}/VisibilityChannel ObscuraStudy VTK::IOXML)
 obscura_library(ObscuraCh4ExplodedViews ${_here}/ExplodedViews ObscuraStudy VTK::CommonTransforms VTK::CommonMath)
 obscura_library(ObscuraCh5Obscurances ${_here}/Obscurances ObscuraRayCasting)
-obscura_library(ObscuraCh6VolumetricAO ${_here}/VolumetricAO ObscuraCore)
+obscura_library(ObscuraCh6VolumetricAO ${_here}/VolumetricAO ObscuraCh5Obscurances) # the AO gradient is sec. 5.4's
 obscura_library(ObscuraCh7SpatialImportance ${_here}/SpatialImportance ObscuraCore)
 obscura_library(ObscuraCh8TransferFunctionDesign ${_here}/TransferFunctionDesign ObscuraStudy)
 # Folder and library of each chapter, for the tests (a folder's tests link its library).

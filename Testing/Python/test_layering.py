@@ -1,5 +1,5 @@
 """The folders' dependency direction (Logic/CMakeLists.txt): a file includes only headers of its own folder or of
-folders below it, and the chapters, which are siblings, never include one another."""
+folders below it, and a chapter includes only from earlier chapters."""
 import os
 import pathlib
 import re
@@ -15,12 +15,13 @@ RANKS = {
     "Logic/TransferFunction": 2,
     "Logic/RayCasting": 3,
     "Logic/Study": 4,
-    "Logic/VisibilityChannel": 5,
-    "Logic/ExplodedViews": 5,
-    "Logic/Obscurances": 5,
-    "Logic/VolumetricAO": 5,
-    "Logic/SpatialImportance": 5,
-    "Logic/TransferFunctionDesign": 5,
+    # The chapters in thesis order: a chapter may build on an earlier one, never on a later one.
+    "Logic/VisibilityChannel": 5.3,
+    "Logic/ExplodedViews": 5.4,
+    "Logic/Obscurances": 5.5,
+    "Logic/VolumetricAO": 5.6,
+    "Logic/SpatialImportance": 5.7,
+    "Logic/TransferFunctionDesign": 5.8,
     "Logic": 6,
     "Widgets": 7,
 }
@@ -69,8 +70,8 @@ class Layering(unittest.TestCase):
         self.assertEqual(wrong, [])
 
     def test_a_wrong_include_is_caught(self):
-        # The rule itself: a chapter including a sibling, or Core including IO, is refused.
-        self.assertGreaterEqual(RANKS["Logic/Obscurances"], RANKS["Logic/VisibilityChannel"])
+        # The rule itself: an earlier chapter including a later one, or Core including IO, is refused.
+        self.assertGreater(RANKS["Logic/VolumetricAO"], RANKS["Logic/Obscurances"])
         self.assertGreaterEqual(RANKS["Logic/Core"], RANKS["cuda"])
         self.assertLess(RANKS["Logic/Core"], RANKS["Logic/IO"])
 
