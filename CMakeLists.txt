@@ -11,7 +11,18 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 # No -ffast-math anywhere: results must be bit-identical across thread counts and runs.
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-Wall;-Wextra;-Wno-unused-parameter>")
+option(OBSCURA_WERROR "Treat compiler warnings as errors (CI builds)" OFF)
+if(OBSCURA_WERROR)
+  add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-Werror>")
+endif()
+# Sanitizer builds (CI): "address,undefined" or "thread". Every failure is fatal, with a symbolised stack.
+set(OBSCURA_SANITIZE "" CACHE STRING "Sanitizers to build with: address,undefined or thread")
+if(OBSCURA_SANITIZE)
+  set(_sanitize -fsanitize=${OBSCURA_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:${_sanitize}>")
+  add_link_options(${_sanitize})
+endif()
 
 find_package(ITK 5.2 REQUIRED COMPONENTS
   ITKCommon ITKIOImageBase ITKIONRRD ITKIONIFTI ITKIOMeta ITKIOGDCM ITKIOPNG ITKIOJPEG ITKIOTIFF

@@ -15,6 +15,8 @@ configure_file(obscuraTestData.h.in ${CMAKE_CURRENT_BINARY_DIR}/obscuraTestData.
 # One GoogleTest executable per <Name>Test.cxx: a folder's own tests in Logic/<Folder>/Testing/ link that folder's
 # library, the cross-layer ones in Testing/Cxx/ link ObscuraWidgets (hence everything). A first line
 # `// obscura-test-links: <targets>` names the libraries instead.
+# Tests of bit-identical results for any thread or work-unit count (what the ThreadSanitizer build runs).
+set(OBSCURA_DETERMINISM_TESTS "BitIdentical|ThreadSafe|WorkUnits" CACHE STRING "Regular expression of determinism test names")
 set(_folder_targets Core ObscuraCore IO ObscuraIO TransferFunction ObscuraTransferFunctions RayCasting ObscuraRayCasting
   Study ObscuraStudy)
 set(_chapters ${OBSCURA_CHAPTERS})
@@ -22,6 +24,8 @@ while(_chapters)
   list(POP_FRONT _chapters _number _chapter)
   list(APPEND _folder_targets ${_chapter} ObscuraCh${_number}${_chapter})
 endwhile()
+# Test helpers live beside the tests that use them (a folder's Testing/); benchmarks may use them too.
+file(GLOB _test_dirs LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/Logic/*/Testing)
 file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/Cxx/*Test.cxx ${CMAKE_SOURCE_DIR}/Logic/*/Testing/*Test.cxx)
 foreach(_src ${_tests})
   get_filename_component(_name ${_src} NAME_WE)
@@ -37,11 +41,20 @@ foreach(_src ${_tests})
     set(_links ObscuraWidgets)
   endif()
   add_executable(${_name} ${_src})
-  target_include_directories(${_name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/Cxx)
+  target_include_directories(${_name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/Cxx ${_test_dirs})
   target_link_libraries(${_name} PRIVATE ${_links} GTest::gtest GTest::gtest_main)
-  gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "OBSCURA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 120
+    PROPERTIES LABELS unit ENVIRONMENT "OBSCURA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  list(APPEND _unit_tests ${_name})
+  # The executables holding thread-count determinism tests, for the ThreadSanitizer build.
+  file(STRINGS ${_src} _determinism REGEX "${OBSCURA_DETERMINISM_TESTS}")
+  if(_determinism)
+    list(APPEND _determinism_tests ${_name})
+  endif()
 endforeach()
+# What the sanitizer configurations build (./obscura test --ci): every unit test, and the determinism tests.
+add_custom_target(obscura_unit_tests DEPENDS ${_unit_tests})
+add_custom_target(obscura_determinism_tests DEPENDS ${_determinism_tests})
 
 # Python tests drive the module executables as an Execution-Model host would (Testing/Python/test_*.py).
 file(GLOB _pytests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/Python/test_*.py)
@@ -49,7 +62,7 @@ foreach(_py ${_pytests})
   get_filename_component(_name ${_py} NAME_WE)
   add_test(NAME py.${_name} COMMAND ${OBSCURA_PYTHON} -m unittest -v ${_name}
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/Python)
-  set_tests_properties(py.${_name} PROPERTIES ENVIRONMENT
+  set_tests_properties(py.${_name} PROPERTIES LABELS host ENVIRONMENT
     "OBSCURA_BIN=${CMAKE_BINARY_DIR}/bin;OBSCURA_SOURCE=${CMAKE_SOURCE_DIR};OBSCURA_SHARED=${OBSCURA_SHARED_DIR};OBSCURA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;OBSCURA_PYDICOM_DATA=${OBSCURA_PYDICOM_DATA};OBSCURA_ITK_DATA=${OBSCURA_ITK_DATA};OBSCURA_MRICRON_DATA=${OBSCURA_MRICRON_DATA}")
 endforeach()
 
@@ -58,6 +71,7 @@ file(GLOB _benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/Benchmarks/*.cx
 foreach(_src ${_benches})
   get_filename_component(_name ${_src} NAME_WE)
   add_executable(${_name} ${_src})
+  target_include_directories(${_name} PRIVATE ${_test_dirs})
   target_link_libraries(${_name} PRIVATE ObscuraWidgets VTK::RenderingVolume VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
   vtk_module_autoinit(TARGETS ${_name} MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
 endforeach()

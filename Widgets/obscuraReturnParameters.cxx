@@ -1,5 +1,6 @@
 #include "obscuraReturnParameters.h"
 
+#include "obscuraAtomicFile.h"
 #include "obscuraError.h"
 
 #include <algorithm>
@@ -74,34 +75,18 @@ ReturnParameters::Format() const
 void
 ReturnParameters::Write(const std::string & path) const
 {
-  // The temporary lives next to the target so that rename() stays within one file system and is atomic.
-  std::string temporary = path + ".XXXXXX";
-  const int fd = ::mkstemp(temporary.data());
-  if (fd < 0)
+  AtomicFile file(path);
+  if (file.CreationError() != 0)
   {
-    throw Error(path, std::string("cannot create the return parameter file: ") + std::strerror(errno));
+    throw Error(path, std::string("cannot create the return parameter file: ") + std::strerror(file.CreationError()));
   }
-  const std::string text = this->Format();
-  // mkstemp creates the file 0600; a return parameter file is as readable as any other output.
-  const mode_t mask = ::umask(0);
-  ::umask(mask);
-  int error = 0;
-  errno = 0;
-  if (::write(fd, text.data(), text.size()) != static_cast<ssize_t>(text.size()) || ::fchmod(fd, 0666 & ~mask) != 0)
+  int error = file.Write(this->Format());
+  if (error == 0)
   {
-    error = errno != 0 ? errno : EIO; // a short write sets no errno
-  }
-  if (::close(fd) != 0 && error == 0)
-  {
-    error = errno;
-  }
-  if (error == 0 && std::rename(temporary.c_str(), path.c_str()) != 0)
-  {
-    error = errno;
+    error = file.Commit();
   }
   if (error != 0)
   {
-    std::remove(temporary.c_str());
     throw Error(path, std::string("cannot write the return parameter file: ") + std::strerror(error));
   }
 }

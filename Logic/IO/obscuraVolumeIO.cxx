@@ -1,4 +1,5 @@
 #include "obscuraVolumeIO.h"
+#include "obscuraAtomicFile.h"
 
 #include "obscuraDicomStudy.h"
 #include "obscuraError.h"
@@ -293,32 +294,13 @@ WriteFileAtomically(const std::string & path, const std::function<bool(const std
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec))
     throw Error(path, "output directory " + dir.string() + " does not exist");
-  const std::string name = target.filename().string();
-  const std::string ext = HasExtension(name, ".nii.gz") ? ".nii.gz" : target.extension().string();
-  // Hidden and unique per process; it keeps the extension, which is how writers pick the format.
-  const std::string tmp =
-    (dir / ("." + name.substr(0, name.size() - ext.size()) + ".tmp" + std::to_string(::getpid()) + ext)).string();
-  bool written = false;
-  try
-  {
-    written = write(tmp);
-  }
-  catch (...)
-  {
-    std::remove(tmp.c_str());
-    throw;
-  }
-  if (!written)
-  {
-    std::remove(tmp.c_str());
+  AtomicFile file(path);
+  if (file.CreationError() != 0)
+    throw Error(path, std::string("cannot write: ") + std::strerror(file.CreationError()));
+  if (!write(file.Temporary())) // a throw leaves the temporary to AtomicFile's destructor
     throw Error(path, "cannot write");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-  {
-    const int err = errno;
-    std::remove(tmp.c_str());
+  if (const int err = file.Commit())
     throw Error(path, std::string("cannot write: ") + std::strerror(err));
-  }
 }
 
 template <class TImage>

@@ -1,5 +1,6 @@
 #include "obscuraTransferFunction.h"
 
+#include "obscuraAtomicFile.h"
 #include "obscuraError.h"
 
 #include <vtkColorTransferFunction.h>
@@ -181,50 +182,6 @@ private:
 
   std::string Path;
 };
-
-/** Writes `text` to `path` through a temporary file in the same directory and a rename, so readers never see a
- * partial file and a failure leaves nothing behind. */
-void WriteFileAtomically(const std::string & path, const std::string & text)
-{
-  static std::atomic<unsigned> counter{ 0 };
-  const fs::path target(path);
-  const fs::path tmp = target.parent_path() / ("." + target.filename().string() + ".tmp-" +
-                                               std::to_string(::getpid()) + "-" + std::to_string(counter++));
-  // O_EXCL: never clobber another writer's temporary; 0666 lets the umask decide as for any new file.
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-  if (fd < 0)
-    throw Error(path, std::string("cannot be written: ") + std::strerror(errno));
-  auto fail = [&](const char * what) {
-    const int e = errno;
-    ::unlink(tmp.c_str());
-    throw Error(path, std::string(what) + std::strerror(e));
-  };
-  for (std::size_t done = 0; done < text.size();)
-  {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR)
-      continue;
-    if (n <= 0)
-    {
-      const int e = errno;
-      ::close(fd);
-      errno = e;
-      fail("cannot be written: ");
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0)
-  {
-    const int e = errno;
-    ::close(fd);
-    errno = e;
-    fail("cannot be written: ");
-  }
-  if (::close(fd) != 0)
-    fail("cannot be written: ");
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    fail("cannot be renamed into place: ");
-}
 
 void AddNodes(vtkPiecewiseFunction * f, const std::vector<TransferFunction::OpacityPoint> & points)
 {
@@ -507,7 +464,7 @@ void TransferFunction::WriteVolumePropertyJson(const std::string & path) const
                           { "scatteringAnisotropy", 0.0 },
                           { "components", Json::array({ component }) } };
   const Json root = { { "@schema", kSchemaUrl }, { "volumeProperties", Json::array({ volumeProperty }) } };
-  WriteFileAtomically(path, root.dump(2) + "\n");
+  WriteTextFileAtomically(path, root.dump(2) + "\n");
 }
 
 vtkSmartPointer<vtkVolumeProperty> TransferFunction::ToVolumeProperty() const

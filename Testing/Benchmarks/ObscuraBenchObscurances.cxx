@@ -13,6 +13,7 @@
 #include "itkRegionOfInterestImageFilter.h"
 #include "itkShrinkImageFilter.h"
 #include "obscuraBenchUtilities.h"
+#include "obscuraObscuranceBruteForce.h"
 #include "obscuraVolumeIO.h"
 #include <nlohmann/json.hpp>
 #include <algorithm>
@@ -70,37 +71,15 @@ VolumeType::Pointer Shrink(const VolumeType * volume, unsigned factor)
   return shrink->GetOutput();
 }
 
-/** Brute-force march (the definition) on a crop, for scale: per voxel and direction up to d_max steps. */
+/** Brute-force march (the definition, obscura_test::BruteForce) on a crop, for scale: per voxel and direction up to
+ * d_max steps, d_max in voxels as the filter takes it. */
 double BruteForceSeconds(const VolumeType * volume, unsigned directions, double dmax)
 {
-  const auto g = VolumeGeometry::FromImage(volume);
-  const std::array<int, 3> size{ g.size[0], g.size[1], g.size[2] };
-  const float * d = volume->GetBufferPointer();
-  const uint32_t scale = Filter::FixedPointScale(directions);
-  std::vector<uint32_t> sum(std::size_t(size[0]) * size[1] * size[2], 0);
-  const ViewpointSphere sphere{ int(directions) };
+  obscura_test::ObscuranceSettings settings;
+  settings.directions = directions;
+  settings.dmax = dmax;
   const auto t0 = std::chrono::steady_clock::now();
-  for (int k = 0; k < sphere.Size(); ++k)
-  {
-    const VoxelLines lines(size, g.physicalToIndex * sphere.Direction(k));
-    const auto table = Filter::MakeDistanceTable(lines, g.spacing, dmax, itk::ObscuranceEnums::Rho::SquareRoot, scale);
-    for (std::size_t l = 0; l < lines.LineCount(); ++l)
-    {
-      const auto line = lines.GetLine(l);
-      for (int i = line.begin; i < line.end; ++i)
-      {
-        const std::ptrdiff_t p = line.base + lines.StepOffset(i);
-        int found = 0;
-        for (int j = 1; i + j < line.end && table.within[j]; ++j)
-          if (d[line.base + lines.StepOffset(i + j)] > d[p])
-          {
-            found = j;
-            break;
-          }
-        sum[p] += found ? table.rhoQ[found] : scale;
-      }
-    }
-  }
+  obscura_test::BruteForce(volume, settings);
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 } // namespace
