@@ -320,19 +320,23 @@ SceneReport RunScene(const Scene & s, const SceneProgress & progress, SceneCache
     if (gradientMagnitude)
       caster.SetGradientMagnitude(gradientMagnitude);
     VisibilityRequest request;
+    std::vector<std::uint8_t> segmentSlots;
     request.voxelVisibility = !s.outputs.visibility.empty();
     request.binVisibility = s.outputs.segmentVisibility;
     if (request.binVisibility)
     {
-      Binning b;
-      b.mode = Binning::Mode::Label;
-      b.intensityBins = 1;
-      b.labels = labels;
-      b.labelSlot.assign(65536, 0);
+      // Two slots, inside the selected segments or not, one intensity bin each.
+      BinLayout layout = BinLayout::Uniform(0.0, 1.0, 1);
+      layout.slotCount = 2;
+      std::vector<bool> selected(65536, false);
       for (unsigned short l : selection)
-        b.labelSlot[l] = 1;
-      b.slotCount = 2;
-      caster.SetBinning(b);
+        selected[l] = true;
+      const unsigned short * label = labels->GetBufferPointer();
+      segmentSlots.resize(labels->GetLargestPossibleRegion().GetNumberOfPixels());
+      for (std::size_t v = 0; v < segmentSlots.size(); ++v)
+        segmentSlots[v] = selected[label[v]] ? 1 : 0;
+      caster.SetBinLayout(layout);
+      caster.SetSlots(&segmentSlots);
     }
     const VisibilityResult r = caster.Cast(viewDirection, request);
     report.results.emplace_back("visibleEnergy", FormatNumber(r.totalEnergy));

@@ -1,5 +1,6 @@
 #ifndef obscuraBinVisibilityRayCaster_h
 #define obscuraBinVisibilityRayCaster_h
+#include "obscuraBinLayout.h"
 #include "obscuraImageTypes.h"
 #include "obscuraRayGeometry.h"
 #include <cstdint>
@@ -7,43 +8,6 @@
 
 namespace obscura
 {
-/** \brief How a sample falls into a bin of the channel V -> B (thesis sec. 8.3.1, 8.4.1.1, 8.4.1.2).
- *
- * intensity bin = floor((v - intensityLow) / intensityWidth) clamped to [0, intensityBins); with gradientBins > 1
- * the bin is intensity bin * gradientBins + floor(|grad| / gradientWidth) (clamped); with slotCount > 1 (a mask)
- * it is offset by slot * intensityBins * gradientBins, the slot being the nearest voxel's entry of the slot map:
- * the thesis' mask bit generalised to several segments. Data with its own levels (integers, or a scale slope) use
- * intensityLow = min - step/2 and intensityWidth = step, so that every level is the centre of its own bin. */
-struct BinLayout
-{
-  int intensityBins = 256;
-  double intensityLow = 0.0, intensityWidth = 1.0 / 256.0;
-  int gradientBins = 1;
-  double gradientWidth = 1.0;
-  int slotCount = 1;
-
-  int BinCount() const { return intensityBins * gradientBins * slotCount; }
-  int IntensityBin(double v) const { return Clamp((v - intensityLow) / intensityWidth, intensityBins); }
-  int GradientBin(double g) const { return Clamp(g / gradientWidth, gradientBins); }
-  int Bin(double v, double g, int slot) const
-  {
-    return (slot * intensityBins + IntensityBin(v)) * gradientBins + (gradientBins > 1 ? GradientBin(g) : 0);
-  }
-  /** Centre of a bin's intensity interval and of its gradient interval. */
-  double IntensityCentre(int bin) const
-  {
-    return intensityLow + ((bin / gradientBins) % intensityBins + 0.5) * intensityWidth;
-  }
-  double GradientCentre(int bin) const { return (bin % gradientBins + 0.5) * gradientWidth; }
-  int Slot(int bin) const { return bin / (gradientBins * intensityBins); }
-  static int Clamp(double t, int n)
-  {
-    if (!(t > 0.0))
-      return 0; // also NaN
-    return t >= n ? n - 1 : static_cast<int>(t);
-  }
-};
-
 /** \brief The visibility ray caster of the transfer-function optimiser: per-bin coverage e_b for an opacity per bin.
  *
  * The opacity of a sample is the opacity of its bin (post-classification of the trilinearly interpolated intensity

@@ -47,6 +47,28 @@ public:
    * the block of sample k (distance `distance` >= 1) on the index-space ray o + t d. Samples before it all lie in
    * that cube (convex), so none with opacity is skipped; the small backoff re-tests a sample that rounding may
    * put on either side of a face. Always > k. */
+  /** The one ray march of the visibility caster and the renderer: the samples of the ray o + t d (index space) on
+   * the global depth grid t = k * step (so neighbouring rays sample the same planes), from k = ceil(tStart / step)
+   * while k * step <= tExit, leaping over the empty cubes of `distances`. `sample(ci, k)` is called for every
+   * other sample, ci its continuous index; the march stops when it returns false (early ray termination). */
+  template <typename TSample>
+  void MarchSamples(const BlockDistances & distances, const glm::dvec3 & o, const glm::dvec3 & d, double tStart,
+                    double tExit, double step, TSample && sample) const
+  {
+    for (long k = static_cast<long>(std::ceil(tStart / step)), next; k * step <= tExit; k = next)
+    {
+      next = k + 1;
+      const glm::dvec3 ci = o + (k * step) * d;
+      if (const int empty = Distance(distances, ci))
+      {
+        next = NextSampleOutsideEmptyCube(o, d, k, step, empty);
+        continue;
+      }
+      if (!sample(ci, k))
+        return;
+    }
+  }
+
   long NextSampleOutsideEmptyCube(const glm::dvec3 & o, const glm::dvec3 & d, long k, double step, int distance) const
   {
     const double t = k * step;

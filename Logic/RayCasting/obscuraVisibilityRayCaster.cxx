@@ -38,11 +38,11 @@ void VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const Visibilit
   if (m_Classification.Size() < 2)
     throw Error("visibility ray caster", "no transfer function set");
   const bool needGradient = m_Classification.UsesGradient() ||
-                            (request.binVisibility && m_Binning.mode == Binning::Mode::IntensityGradient);
+                            (request.binVisibility && m_Layout.gradientBins > 1);
   if (needGradient && !m_GradientMagnitude)
     throw Error("visibility ray caster", "the transfer function or binning needs a gradient magnitude volume");
-  if (request.binVisibility && m_Binning.mode == Binning::Mode::Label && !m_Binning.labels)
-    throw Error("visibility ray caster", "label binning needs a label map on the volume's grid");
+  if (request.binVisibility && m_Layout.slotCount > 1 && (!m_Slots || m_Slots->size() != m_Geometry.VoxelCount()))
+    throw Error("visibility ray caster", "slots need a slot map on the volume's grid");
 
   const VolumeGeometry & g = m_Geometry;
   const ViewFrame frame(viewDirection);
@@ -69,21 +69,20 @@ void VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const Visibilit
   result.binVisibility.clear();
   result.totalEnergy = 0.0;
   result.samples = 0;
-  const int binCount = request.binVisibility ? m_Binning.BinCount() : 0;
+  const int binCount = request.binVisibility ? m_Layout.BinCount() : 0;
   std::vector<std::vector<double>> stripBins(request.binVisibility ? stripCount : 0);
   std::vector<std::size_t> stripSamples(stripCount, 0);
 
   const float * values = m_Volume->GetBufferPointer();
   const float * gradient = needGradient ? m_GradientMagnitude->GetBufferPointer() : nullptr;
-  const unsigned short * labels =
-    (request.binVisibility && m_Binning.mode == Binning::Mode::Label) ? m_Binning.labels->GetBufferPointer() : nullptr;
+  const std::uint8_t * slots = (request.binVisibility && m_Layout.slotCount > 1) ? m_Slots->data() : nullptr;
   const glm::dvec3 dIndex = g.physicalToIndex * (-frame.view); // index units per mm along the ray
   const glm::dvec3 front = g.centre + g.radius * frame.view;
   const double half = 0.5 * n * spacing;
   const double threshold = m_EarlyTermination;
   const Classification & cls = m_Classification;
   const Classification::ScalarIndexer scalarIndex = cls.Indexer();
-  const Binning & binning = m_Binning;
+  const BinLayout & layout = m_Layout;
 
   auto castStrip = [&](int strip) {
     std::vector<double> * bins = nullptr;
@@ -106,16 +105,7 @@ void VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const Visibilit
         if (!g.ClipRay(o, dIndex, tEnter, tExit))
           continue;
         double T = 1.0, energy = 0.0;
-        // Samples sit on a global depth grid t = k * step so neighbouring rays sample the same planes.
-        for (long k = static_cast<long>(std::ceil(tEnter / step)), next; k * step <= tExit; k = next)
-        {
-          next = k + 1;
-          const glm::dvec3 ci = o + (k * step) * dIndex;
-          if (const int empty = m_EmptySpace.Distance(emptyDistance, ci))
-          {
-            next = m_EmptySpace.NextSampleOutsideEmptyCube(o, dIndex, k, step, empty);
-            continue;
-          }
+        m_EmptySpace.MarchSamples(emptyDistance, o, dIndex, tEnter, tExit, step, [&](const glm::dvec3 & ci, long) {
           st.Set(ci, g.size);
           ++samples;
           const double value = st.Interpolate(values);
@@ -128,7 +118,7 @@ void VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const Visibilit
               alpha *= cls.gradientOpacity[cls.GradientIndex(gm)];
           }
           if (alpha <= 0.0)
-            continue;
+            return true;
           const double c = alpha * T;
           energy += c;
           if (request.voxelVisibility)
@@ -139,26 +129,21 @@ void VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const Visibilit
           }
           if (bins)
           {
-            int b = Binning::Quantise(value, binning.intensityMin, binning.intensityMax, binning.intensityBins);
-            if (binning.mode == Binning::Mode::IntensityGradient)
-              b = b * binning.gradientBins + Binning::Quantise(gm, 0.0, binning.gradientMax, binning.gradientBins);
-            else if (labels)
+            int slot = 0;
+            if (slots)
             {
-              // Nearest voxel's label: the largest trilinear weight (ties to the lowest corner).
+              // Nearest voxel's slot: the largest trilinear weight (ties to the lowest corner).
               int nearest = 0;
               for (int q = 1; q < 8; ++q)
                 if (st.weight[q] > st.weight[nearest])
                   nearest = q;
-              const unsigned short label = labels[st.offset[nearest]];
-              const int slot = label < binning.labelSlot.size() ? binning.labelSlot[label] : 0;
-              b += slot * binning.intensityBins;
+              slot = slots[st.offset[nearest]];
             }
-            (*bins)[b] += c;
+            (*bins)[layout.Bin(value, gm, slot)] += c;
           }
           T *= 1.0 - alpha;
-          if (T < threshold)
-            break;
-        }
+          return T >= threshold;
+        });
         const std::size_t r = std::size_t(j) * n + i;
         result.rayEnergy[r] = energy;
         result.rayTransparency[r] = T;

@@ -1,64 +1,21 @@
 #ifndef obscuraVisibilityRayCaster_h
 #define obscuraVisibilityRayCaster_h
+#include "obscuraBinLayout.h"
 #include "obscuraClassification.h"
 #include "obscuraEmptySpaceMap.h"
 #include "obscuraHugePageAllocator.h"
 #include "obscuraImageTypes.h"
 #include "obscuraRayGeometry.h"
+#include <cstdint>
 #include <vector>
 
 namespace obscura
 {
-/** \brief How a sample is assigned to a bin for per-bin visibility vis(b|v) (thesis sec. 8.3.1).
- *
- * Intensity: bin of the interpolated intensity over [intensityMin, intensityMax] in intensityBins bins.
- * IntensityGradient: intensity bin * gradientBins + bin of the interpolated gradient magnitude over
- * [0, gradientMax] (needs a gradient magnitude volume). Label: the thesis' mask bit generalised: the nearest
- * voxel's label selects a slot (labelSlot[label], 0 for "outside every segment") and the bin is
- * slot * intensityBins + intensity bin, i.e. the augmented intensity value + slot * (max + 1). */
-struct Binning
-{
-  enum class Mode
-  {
-    Intensity,
-    IntensityGradient,
-    Label
-  };
-  Mode mode = Mode::Intensity;
-  int intensityBins = 256;
-  double intensityMin = 0.0, intensityMax = 1.0;
-  int gradientBins = 16;
-  double gradientMax = 1.0;
-  const LabelMapType * labels = nullptr;  ///< on the volume's grid (resample masks first)
-  std::vector<int> labelSlot;             ///< label value -> slot; labels beyond the table go to slot 0
-  int slotCount = 1;
-
-  int BinCount() const
-  {
-    switch (mode)
-    {
-      case Mode::IntensityGradient:
-        return intensityBins * gradientBins;
-      case Mode::Label:
-        return intensityBins * slotCount;
-      default:
-        return intensityBins;
-    }
-  }
-  static int Quantise(double v, double lo, double hi, int n)
-  {
-    const double t = (v - lo) / (hi - lo) * n;
-    if (!(t > 0.0))
-      return 0;
-    return t >= n ? n - 1 : static_cast<int>(t);
-  }
-};
-
 /** What one cast should produce: each output is computed only when asked for. */
 struct VisibilityRequest
 {
   bool voxelVisibility = true; ///< vis(z|v) for every voxel
-  bool binVisibility = false;  ///< vis(b|v) for the Binning
+  bool binVisibility = false;  ///< vis(b|v) for the bin layout
 };
 
 /** \brief The measurements of one viewpoint. */
@@ -96,7 +53,7 @@ class VisibilityRayCaster
 {
 public:
   void SetVolume(const VolumeType * volume);
-  /** Needed only when the classification uses gradient opacity or the binning is IntensityGradient. */
+  /** Needed only when the classification uses gradient opacity or the bin layout has gradient bins. */
   void SetGradientMagnitude(const VolumeType * gradientMagnitude) { m_GradientMagnitude = gradientMagnitude; }
   void SetClassification(const Classification & c) { m_Classification = c; }
   /** Millimetres between parallel rays; 0 (default) means the smallest voxel spacing. */
@@ -105,7 +62,11 @@ public:
   void SetSampleDistance(double mm) { m_SampleDistance = mm; }
   /** A ray stops when its transparency drops below this (default 1e-4). */
   void SetEarlyTerminationTransparency(double t) { m_EarlyTermination = t; }
-  void SetBinning(const Binning & b) { m_Binning = b; }
+  /** The bins of vis(b|v) (intensity, gradient magnitude, slot: obscuraBinLayout.h). */
+  void SetBinLayout(const BinLayout & layout) { m_Layout = layout; }
+  /** Slot per voxel (0..slotCount-1) on the volume's grid; needed when the layout has slotCount > 1. A sample
+   * takes the slot of its nearest voxel (the largest trilinear weight, ties to the lowest corner). */
+  void SetSlots(const std::vector<std::uint8_t> * slots) { m_Slots = slots; }
 
   double GetRaySpacing() const;
   double GetSampleDistance() const;
@@ -123,7 +84,8 @@ private:
   VolumeGeometry m_Geometry;
   EmptySpaceMap m_EmptySpace;
   Classification m_Classification;
-  Binning m_Binning;
+  BinLayout m_Layout;
+  const std::vector<std::uint8_t> * m_Slots = nullptr;
   double m_RaySpacing = 0.0;
   double m_SampleDistance = 0.0;
   double m_EarlyTermination = 1e-4;

@@ -260,35 +260,28 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
     double T = ray.T, maxValue = ray.maxValue;
     std::size_t samples = 0;
     bool open = true;
-    for (long k = static_cast<long>(std::ceil(std::max(tEnter, 0.0) / step)), next; k * step <= tExit; k = next)
-    {
-      next = k + 1;
-      const glm::dvec3 ci = o + (k * step) * d;
-      if (const int empty = m_EmptySpace.Distance(emptyDistance, ci))
-      {
-        next = m_EmptySpace.NextSampleOutsideEmptyCube(o, d, k, step, empty);
-        continue;
-      }
+    m_EmptySpace.MarchSamples(emptyDistance, o, d, std::max(tEnter, 0.0), tExit, step, [&](const glm::dvec3 & ci, long k) {
       st.Set(ci, g.size);
       ++samples;
       const double value = st.Interpolate(values);
       if (!composite)
       {
         maxValue = std::max(maxValue, value);
-        continue;
+        return true;
       }
       double alpha;
       glm::dvec3 c;
       if (!classifySample(st, value, dir, (pixel << 24) ^ static_cast<std::uint64_t>(k), alpha, c))
-        continue;
+        return true;
       colour += (T * alpha) * c;
       T *= 1.0 - alpha;
       if (T < s.earlyTermination)
       {
         open = false;
-        break;
+        return false;
       }
-    }
+      return true;
+    });
     ray.colour = colour;
     ray.T = T;
     ray.maxValue = maxValue;

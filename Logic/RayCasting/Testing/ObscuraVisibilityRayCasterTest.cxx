@@ -125,9 +125,7 @@ TEST(VisibilityRayCaster, BitIdenticalForAnyThreadCount)
   VisibilityRayCaster caster;
   caster.SetVolume(volume);
   caster.SetClassification(Ramp(0.5));
-  Binning binning;
-  binning.intensityBins = 64;
-  caster.SetBinning(binning);
+  caster.SetBinLayout(BinLayout::Uniform(0.0, 1.0, 64));
   VisibilityRequest request;
   request.binVisibility = true;
   const auto saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
@@ -162,14 +160,13 @@ TEST(VisibilityRayCaster, BinVisibilityPartitionsTheEnergy)
   VisibilityRayCaster caster;
   caster.SetVolume(volume);
   caster.SetClassification(Ramp(0.4));
-  Binning binning;
-  binning.mode = Binning::Mode::Label;
-  binning.intensityBins = 32;
-  binning.labels = labels;
-  binning.labelSlot.assign(8, 0);
-  binning.labelSlot[7] = 1;
-  binning.slotCount = 2;
-  caster.SetBinning(binning);
+  BinLayout layout = BinLayout::Uniform(0.0, 1.0, 32);
+  layout.slotCount = 2;
+  std::vector<std::uint8_t> slots(labels->GetLargestPossibleRegion().GetNumberOfPixels());
+  for (std::size_t v = 0; v < slots.size(); ++v)
+    slots[v] = labels->GetBufferPointer()[v] == 7 ? 1 : 0;
+  caster.SetBinLayout(layout);
+  caster.SetSlots(&slots);
   VisibilityRequest request;
   request.binVisibility = true;
   // Looking along -x from the +x side: the background half is in front, the segment behind.
@@ -308,12 +305,10 @@ TEST(VisibilityRayCaster, GradientOpacityAndTwoDimensionalBins)
   caster.SetGradientMagnitude(gradient);
   caster.SetClassification(cls);
   caster.SetEarlyTerminationTransparency(0.0);
-  Binning binning;
-  binning.mode = Binning::Mode::IntensityGradient;
-  binning.intensityBins = 4;
-  binning.gradientBins = 5;
-  binning.gradientMax = 10.0;
-  caster.SetBinning(binning);
+  BinLayout layout = BinLayout::Uniform(0.0, 1.0, 4);
+  layout.gradientBins = 5;
+  layout.gradientWidth = 10.0 / 5;
+  caster.SetBinLayout(layout);
   VisibilityRequest request;
   request.binVisibility = true;
   const VisibilityResult r = caster.Cast({ -1, 0, 0 }, request);
