@@ -36,7 +36,7 @@ obscura_library(ObscuraStudy ${_here}/Study ObscuraIO ObscuraTransferFunctions O
 
 # The thesis chapters: each one's filters and engines, and its logic.
 obscura_library(ObscuraCh3VisibilityChannel ${_here}/VisibilityChannel ObscuraStudy VTK::IOXML)
-obscura_library(ObscuraCh4ExplodedViews ${_here}/ExplodedViews ObscuraStudy VTK::CommonTransforms VTK::CommonMath)
+obscura_library(ObscuraCh4ExplodedViews ${_here}/ExplodedViews ObscuraStudy VTK::CommonTransforms VTK::CommonMath VTK::IOXML)
 obscura_library(ObscuraCh5Obscurances ${_here}/Obscurances ObscuraRayCasting)
 obscura_library(ObscuraCh6VolumetricAO ${_here}/VolumetricAO ObscuraCh5Obscurances) # the AO gradient is sec. 5.4's
 obscura_library(ObscuraCh7SpatialImportance ${_here}/SpatialImportance ObscuraCore)
