@@ -8,6 +8,9 @@ target_link_libraries(ObscuraWidgets PUBLIC ObscuraLogic nlohmann_json::nlohmann
 if(TARGET CLI11::CLI11)
   target_link_libraries(ObscuraWidgets PUBLIC CLI11::CLI11)
 endif()
+# pugixml reads a module's description, from which obscura::Module builds its command line (Debian libpugixml-dev).
+find_package(pugixml REQUIRED)
+target_link_libraries(ObscuraWidgets PRIVATE pugixml::pugixml)
 
 # One executable per Widgets/CLI/<Module>.cxx; its Execution-Model description Resources/Modules/<Module>.xml is
 # compiled in, so `<Module> --xml` never depends on where the binary was installed.

@@ -1,6 +1,7 @@
 #ifndef obscuraModule_h
 #define obscuraModule_h
 #include "obscuraProgress.h"
+#include "obscuraResults.h"
 #include "obscuraReturnParameters.h"
 #include "obscuraVolumeIO.h"
 
@@ -9,6 +10,8 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <type_traits>
+#include <vector>
 
 namespace obscura
 {
@@ -16,13 +19,14 @@ namespace obscura
  * \brief The host contract of an Obscura command-line module: what every Widgets/CLI/<Module>.cxx main() shares
  * so that 3D Slicer (or any Execution-Model host) can discover, run and read it.
  *
- * A module declares its own options on App() (CLI11), matching its XML description, and hands its work to Run():
+ * The module's XML description is its one parameter source: the command line is built from it at run time. A
+ * main only binds its variables to the parameters by name, and hands its work to Run():
  * \code
  * int main(int argc, char ** argv)
  * {
  *   obscura::Module module("ObscuraVolumeInfo", kModuleDescription);
  *   std::string input;
- *   module.App().add_option("inputVolume", input, "Volume file or DICOM directory")->required();
+ *   module.Bind("inputVolume", input);
  *   return module.Run(argc, argv, [&](obscura::Module & m) {
  *     m.Progress().Start("Reading", input);
  *     ...
@@ -30,6 +34,17 @@ namespace obscura
  *   });
  * }
  * \endcode
+ * Bind() takes from the parameter's XML element: the name (a positional by `index`, else `--longflag` and/or
+ * `-flag`), the help (`description`), the help group (the enclosing `<parameters>`' `label`), the default
+ * (written into the variable at once), `constraints` (minimum and maximum, inclusive), enumeration `element`s, a
+ * boolean as a switch, and a vector (`integer-vector`, `double-vector`, `point`, ...) as one comma-separated
+ * value with as many components as a non-empty default has. An indexed parameter is required. What the
+ * Execution Model cannot say (a half-open range, the length of a vector without a default, an optional
+ * positional) the main adds to the CLI::Option that Bind() returns. The bindings are checked: Run() fails
+ * before parsing, with a programming error, when a main binds a name the description does not declare, binds
+ * one twice or to a variable of another kind, binds positionals out of index order, or leaves a parameter of
+ * the description unbound.
+ *
  * Run() gives every module the same behaviour:
  * - `--xml` prints the embedded description and exits 0 before anything else is parsed or checked (a host
  *   calls `Module --xml` with no other argument); `--help` prints the options; `--echo` prints the parsed
@@ -42,7 +57,8 @@ namespace obscura
  * - Failure: exactly one line `<Name>: error: <message>` on stderr, the outputs registered with
  *   RegisterOutput() that this run created or replaced are removed, and the exit code says why:
  *   ExitUsage for a command line that does not parse (CLI::ParseError, also when the body throws one),
- *   ExitFailure for bad input or a runtime error (obscura::Error, itk::ExceptionObject, std::exception). */
+ *   ExitFailure for bad input or a runtime error (obscura::Error, itk::ExceptionObject, std::exception), and for
+ *   bindings that do not match the description (a programming error, reported whatever the arguments but --xml). */
 class Module
 {
 public:
@@ -57,7 +73,25 @@ public:
    * \param descriptionXml the Execution-Model description (kModuleDescription from "<Name>Description.h"). */
   Module(std::string name, const char * descriptionXml);
 
-  /** Where the module adds its own options and positionals, before Run(). */
+  /** Extra command-line names of a bound parameter. */
+  enum class Alias
+  {
+    None,
+    /** An indexed parameter may also be given as `--<name>`, for people typing it (a host passes it by index). */
+    LongFlagByName
+  };
+
+  /** Binds \p variable to the description's parameter \p name (see the class comment): the parameter's default is
+   * written into \p variable now, the command-line value when Run() parses. T is std::string for a text, file or
+   * image parameter, an integral type for an integer, a floating-point type for a float or double, bool for a
+   * boolean, and a std::vector of those for a vector. Returns the option, for what the description cannot
+   * express; never throws (Run() reports a wrong binding). */
+  template <typename T>
+  CLI::Option *
+  Bind(const std::string & name, T & variable, Alias alias = Alias::None);
+
+  /** The command-line parser, for an option outside the description (a test's); a module binds its parameters
+   * with Bind(). */
   CLI::App &
   App()
   {
@@ -84,18 +118,128 @@ public:
   void
   RegisterOutput(const std::string & path);
 
+  /** What the fraction a logic passes to its obscura::StageProgress means. */
+  enum class ProgressFractions
+  {
+    /** The completed fraction of the named stage: a stage starts when the name changes, and the fraction is its
+     * progress. */
+    WithinStage,
+    /** The whole run's fraction, passed once as each stage starts: each call starts the named stage, and the
+     * fraction, which is not the stage's own, is not shown. */
+    OfTheRun
+  };
+
+  /** The progress callback to hand a logic: its stages and their progress become Progress()'s. */
+  obscura::StageProgress
+  StageProgress(ProgressFractions fractions = ProgressFractions::WithinStage);
+
   /** Parses the command line, runs \p body and maps its outcome to an exit code (see the class comment).
    * Returns the code for main() to return; never throws. */
   int
   Run(int argc, const char * const * argv, const std::function<void(Module &)> & body);
 
 private:
+  /** What a bound variable holds, as far as the description's parameter types go. */
+  enum class ValueKind
+  {
+    Text,
+    Integer,
+    Real,
+    Flag,
+    IntegerList,
+    RealList,
+    TextList,
+    Other
+  };
+  template <typename T>
+  struct IsVector : std::false_type
+  {};
+  template <typename T, typename A>
+  struct IsVector<std::vector<T, A>> : std::true_type
+  {};
+  template <typename T>
+  static constexpr ValueKind
+  ScalarKind()
+  {
+    if constexpr (std::is_same_v<T, bool>)
+      return ValueKind::Flag;
+    else if constexpr (std::is_integral_v<T>)
+      return ValueKind::Integer;
+    else if constexpr (std::is_floating_point_v<T>)
+      return ValueKind::Real;
+    else if constexpr (std::is_same_v<T, std::string>)
+      return ValueKind::Text;
+    else
+      return ValueKind::Other;
+  }
+  template <typename T>
+  static constexpr ValueKind
+  KindOf()
+  {
+    if constexpr (IsVector<T>::value)
+    {
+      constexpr ValueKind element = ScalarKind<typename T::value_type>();
+      return element == ValueKind::Integer ? ValueKind::IntegerList
+             : element == ValueKind::Real  ? ValueKind::RealList
+             : element == ValueKind::Text  ? ValueKind::TextList
+                                           : ValueKind::Other;
+    }
+    else
+      return ScalarKind<T>();
+  }
+
+  /** One parameter of the description. */
+  struct Parameter
+  {
+    std::string tag; // the element's name: integer, string-enumeration, image, ...
+    std::string name;
+    std::string flag;      // without the dash
+    std::string longflag;  // without the dashes
+    int index = -1;        // -1: not positional
+    bool returned = false; // a simple parameter on the output channel: a return parameter, not an option
+    std::string group;
+    std::string description;
+    bool hasDefault = false;
+    std::string defaultText;
+    std::vector<std::string> elements;
+    bool constrained = false;
+    double minimum = 0.0;
+    double maximum = 0.0;
+    CLI::Option * option = nullptr; // set once bound
+  };
+
+  /** The parameter \p name when a variable of \p kind may be bound to it; else records the problem and returns
+   * nullptr. */
+  Parameter *
+  Declared(const std::string & name, ValueKind kind);
+  /** The parameter's names on the command line ("inputVolume", "-f,--long"). */
+  std::string
+  OptionNames(const Parameter & parameter, Alias alias);
+  /** What the description says beyond the names, help and variable: help group, required, the count of a
+   * vector, its delimiter, range and enumeration. */
+  void
+  Configure(Parameter & parameter, CLI::Option * option, ValueKind kind);
+  /** Records a programming error, which Run() reports. */
+  void
+  Problem(const std::string & message);
+  template <typename T>
+  static bool
+  ParseDefault(const std::string & text, T & variable);
+  /** An option outside the module's parser, for a refused binding, so that Bind() always returns one. */
+  template <typename T>
+  CLI::Option *
+  Unbound(T & variable);
+
   int
   Fail(int code, const std::string & message);
 
   std::string m_Name;
   const char * m_Description;
+  std::vector<Parameter> m_Parameters;
+  std::vector<std::string> m_Problems; // programming errors: the description and the bindings disagree
+  std::vector<int> m_BoundIndices;     // the indices of the positionals, in the order they were bound
   CLI::App m_App;
+  CLI::App m_Unbound;
   ProgressReporter m_Progress;
   ReturnParameters m_Results;
   std::optional<OutputGuard> m_Outputs{ std::in_place }; // reset() removes what a failed run produced
@@ -103,5 +247,78 @@ private:
   std::string m_ProcessInformationAddress;
   unsigned int m_Threads = 0;
 };
+
+template <typename T>
+bool
+Module::ParseDefault(const std::string & text, T & variable)
+{
+  if constexpr (IsVector<T>::value)
+  {
+    // Each component as the command line reads it: a default parses exactly as the same text typed.
+    T values;
+    std::string rest = text;
+    while (!rest.empty())
+    {
+      const std::size_t comma = rest.find(',');
+      typename T::value_type value{};
+      if (!CLI::detail::lexical_cast(CLI::detail::trim_copy(rest.substr(0, comma)), value))
+        return false;
+      values.push_back(value);
+      rest = comma == std::string::npos ? std::string() : rest.substr(comma + 1);
+    }
+    variable = values;
+    return true;
+  }
+  else if constexpr (std::is_same_v<T, std::string>)
+  {
+    variable = text;
+    return true;
+  }
+  else
+    return CLI::detail::lexical_cast(text, variable);
+}
+
+template <typename T>
+CLI::Option *
+Module::Unbound(T & variable)
+{
+  const std::string name = "--unbound" + std::to_string(m_Unbound.get_options().size());
+  if constexpr (KindOf<T>() == ValueKind::Flag)
+    return m_Unbound.add_flag(name, variable);
+  else
+    return m_Unbound.add_option(name, variable);
+}
+
+template <typename T>
+CLI::Option *
+Module::Bind(const std::string & name, T & variable, Alias alias)
+{
+  constexpr ValueKind kind = KindOf<T>();
+  Parameter * parameter = this->Declared(name, kind);
+  if (!parameter)
+  {
+    return this->Unbound(variable);
+  }
+  if (parameter->hasDefault && !ParseDefault(parameter->defaultText, variable))
+  {
+    this->Problem("the default \"" + parameter->defaultText + "\" of " + name + " is no value of its <" +
+                  parameter->tag + ">");
+  }
+  try
+  {
+    CLI::Option * option = nullptr;
+    if constexpr (kind == ValueKind::Flag)
+      option = m_App.add_flag(OptionNames(*parameter, alias), variable, parameter->description);
+    else
+      option = m_App.add_option(OptionNames(*parameter, alias), variable, parameter->description);
+    this->Configure(*parameter, option, kind);
+    return option;
+  }
+  catch (const CLI::Error & e)
+  {
+    this->Problem(name + " cannot be an option (" + std::string(e.what()) + ")");
+    return this->Unbound(variable);
+  }
+}
 } // namespace obscura
 #endif
