@@ -16,27 +16,23 @@
 int main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraObscurances", kModuleDescription);
-  std::string input, output, seriesUID, rho = "sqrt", density = "intensity", tfName, colorPath, saliencyPath, tablePath;
-  int directions = 162, viewpoints = 42;
-  double dmax = 64.0;
-  std::vector<double> ambient{ 1.0, 1.0, 1.0 };
-  CLI::App & app = module.App();
-  app.add_option("inputVolume", input, "Volume file or DICOM study directory")->required();
-  app.add_option("outputVolume", output, "Obscurance volume")->required();
-  app.add_option("--seriesUID", seriesUID, "DICOM series UID");
-  app.add_option("--directions", directions, "Directions of the viewpoint sphere")
-    ->check(CLI::IsMember({ 12, 42, 162, 642, 2562 }));
-  app.add_option("--dmax", dmax, "Maximum occluder distance (voxels)")->check(CLI::PositiveNumber);
-  app.add_option("--rho", rho, "sqrt|linear|exponential|all-or-nothing")
-    ->check(CLI::IsMember({ "sqrt", "linear", "exponential", "all-or-nothing" }));
-  app.add_option("--density", density, "intensity|opacity")->check(CLI::IsMember({ "intensity", "opacity" }));
-  app.add_option("--transferFunction", tfName, "Slicer volume property (.vp.json) or preset name");
-  app.add_option("--ambientColor", ambient, "r,g,b of unoccluded directions")->delimiter(',')->expected(3);
-  app.add_option("--colorBleeding", colorPath, "RGB colour-bleeding volume");
-  app.add_option("--saliency", saliencyPath, "Saliency volume");
-  app.add_option("--viewpointTable", tablePath, "CSV of viewpoint saliency");
-  app.add_option("--viewpoints", viewpoints, "Viewpoints of the saliency table")
-    ->check(CLI::IsMember({ 12, 42, 162, 642, 2562 }));
+  std::string input, output, seriesUID, rho, density, tfName, colorPath, saliencyPath, tablePath;
+  int directions{}, viewpoints{};
+  double dmax{};
+  std::vector<double> ambient;
+  module.Bind("inputVolume", input);
+  module.Bind("outputVolume", output);
+  module.Bind("seriesUID", seriesUID);
+  module.Bind("directions", directions)->check(CLI::IsMember({ 12, 42, 162, 642, 2562 }));
+  module.Bind("dmax", dmax)->check(CLI::PositiveNumber);
+  module.Bind("rho", rho)->check(CLI::IsMember({ "sqrt", "linear", "exponential", "all-or-nothing" }));
+  module.Bind("density", density)->check(CLI::IsMember({ "intensity", "opacity" }));
+  module.Bind("transferFunction", tfName);
+  module.Bind("ambientColor", ambient);
+  module.Bind("colorBleeding", colorPath);
+  module.Bind("saliency", saliencyPath);
+  module.Bind("viewpointTable", tablePath);
+  module.Bind("viewpoints", viewpoints)->check(CLI::IsMember({ 12, 42, 162, 642, 2562 }));
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     const bool needClassification = density == "opacity" || !colorPath.empty() || !tablePath.empty();
@@ -70,13 +66,8 @@ int main(int argc, char ** argv)
     settings.ambientColor = { ambient[0], ambient[1], ambient[2] };
     settings.saliency = !saliencyPath.empty() || !tablePath.empty();
     settings.saliencyViewpoints = tablePath.empty() ? 0 : viewpoints;
-    std::string running;
     const obscura::ObscuranceOutputs out =
-      obscura::ComputeObscurances(volume, classification, settings, [&](const std::string & stage, double f) {
-        if (stage != running)
-          m.Progress().Start(running = stage);
-        m.Progress().Update(f);
-      });
+      obscura::ComputeObscurances(volume, classification, settings, m.StageProgress());
     for (const auto & [name, value] : out.results)
       m.Results().Set(name, value);
     if (!tablePath.empty())

@@ -12,10 +12,9 @@ int main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraScene", kModuleDescription);
   std::string sceneFile, outputDirectory, volume;
-  CLI::App & app = module.App();
-  app.add_option("sceneFile", sceneFile, "Scene JSON")->required();
-  app.add_option("--outputDirectory", outputDirectory, "Folder for relative outputs and the report");
-  app.add_option("--volume", volume, "Volume or DICOM study replacing the scene's volume");
+  module.Bind("sceneFile", sceneFile);
+  module.Bind("outputDirectory", outputDirectory);
+  module.Bind("volume", volume);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     if (!outputDirectory.empty())
@@ -39,7 +38,7 @@ int main(int argc, char ** argv)
     const std::string html = dir + "/report.html";
     m.RegisterOutput(html);
     const obscura::SceneReport report =
-      obscura::RunScene(scene, [&](const std::string & stage, double) { m.Progress().Start(stage); });
+      obscura::RunScene(scene, m.StageProgress(obscura::Module::ProgressFractions::OfTheRun));
     m.Progress().End();
     obscura::WriteHtmlReport(scene, report, html);
     for (const auto & [name, value] : report.results)

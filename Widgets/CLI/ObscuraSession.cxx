@@ -12,10 +12,9 @@ int main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraSession", kModuleDescription);
   std::string sessionFile, outputDirectory, volume;
-  CLI::App & app = module.App();
-  app.add_option("sessionFile", sessionFile, "Session JSON")->required();
-  app.add_option("--outputDirectory", outputDirectory, "Folder for the outputs and the report");
-  app.add_option("--volume", volume, "Volume or DICOM study replacing the session's volume");
+  module.Bind("sessionFile", sessionFile);
+  module.Bind("outputDirectory", outputDirectory);
+  module.Bind("volume", volume);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     const std::string dir = outputDirectory.empty() ? std::filesystem::current_path().string() : outputDirectory;
@@ -25,7 +24,7 @@ int main(int argc, char ** argv)
     session.Validate(sessionFile);
     // The pages are written inside the run, so a failure while writing them removes every output of the run.
     const obscura::SessionReport report = obscura::RunSession(
-      session, dir, [&](const std::string & stage, double) { m.Progress().Start(stage); },
+      session, dir, m.StageProgress(obscura::Module::ProgressFractions::OfTheRun),
       [&](const obscura::SessionReport & r, const std::function<std::string(const std::string &)> & output) {
         m.Progress().Start("report");
         for (const char * plot : { "design-objective.svg", "design-distributions.svg" })

@@ -11,14 +11,13 @@ main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraSpatialImportance", kModuleDescription);
   std::string input, output, seriesUID;
-  unsigned int radius = 10;
-  double radiusMm = 0.0;
-  CLI::App & app = module.App();
-  app.add_option("inputVolume", input, "Volume file or DICOM study directory")->required();
-  app.add_option("outputVolume", output, "Delta D (.nrrd, .nii, .nii.gz, .mha)")->required();
-  app.add_option("--seriesUID", seriesUID, "DICOM series to read from a study");
-  app.add_option("--radius", radius, "Kernel radius in voxels (sigma = R/3)")->check(CLI::Range(0, 200));
-  app.add_option("--radiusMm", radiusMm, "Kernel radius in mm (> 0 replaces --radius)")->check(CLI::NonNegativeNumber);
+  unsigned int radius{};
+  double radiusMm{};
+  module.Bind("inputVolume", input);
+  module.Bind("outputVolume", output);
+  module.Bind("seriesUID", seriesUID);
+  module.Bind("radius", radius);
+  module.Bind("radiusMm", radiusMm)->check(CLI::NonNegativeNumber);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     obscura::EnsureNotAnInput(output, { input });

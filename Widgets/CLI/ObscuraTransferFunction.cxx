@@ -12,31 +12,28 @@ int main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraTransferFunction", kModuleDescription);
   obscura::TransferFunctionDesignJob job;
-  CLI::App & app = module.App();
-  app.add_option("inputVolume", job.volume, "Volume file or DICOM study directory")->required();
-  app.add_option("outputVolumeProperty", job.output, "Output: Slicer volume property (.vp.json)")->required();
-  app.add_option("--seriesUID", job.series, "DICOM series UID");
-  app.add_option("--target", job.target, "uniform|occurrence|depth|intensity|gradient, joined by *");
-  app.add_option("--mask", job.mask, "Label map or .seg.nrrd");
-  app.add_option("--segments", job.segments, "Name=importance,...,*=context importance");
-  app.add_option("--intensityImportance", job.intensityImportance, "lo:hi=importance,...,*=importance");
-  app.add_option("--divergence", job.divergence, "global|viewpoint|euclidean")
-    ->check(CLI::IsMember({ "global", "viewpoint", "euclidean" }));
-  app.add_option("--viewpoint", job.viewpoint, "Viewpoint index for the viewpoint divergence");
-  app.add_option("--gradient", job.gradient, "exact|thesis")->check(CLI::IsMember({ "exact", "thesis" }));
-  app.add_option("--beta", job.beta, "Weight of the opacity term")->check(CLI::Range(0.0, 1.0));
-  app.add_option("--viewpoints", job.viewpoints, "Viewpoints")->check(CLI::IsMember({ 6, 12, 20, 42, 162, 642 }));
-  app.add_option("--bins", job.bins, "Intensity bins; 0: the data's own levels (at most 4096) or 256");
-  app.add_option("--gradientBins", job.gradientBins, "Gradient-magnitude bins; 0: 1D");
-  app.add_option("--threshold", job.threshold, "Stop below this divergence")->check(CLI::PositiveNumber);
-  app.add_option("--maxIterations", job.maxIterations, "Iteration cap")->check(CLI::NonNegativeNumber);
-  app.add_option("--initialTransferFunction", job.initialTransferFunction, "Start from this .vp.json or preset");
-  app.add_option("--color", job.color, "Colour function from this .vp.json or preset");
-  app.add_option("--report", job.report, "Output: report folder (CSV and SVG)");
-  app.add_option("--augmentedVolume", job.augmentedVolume, "Output: volume with the segment offsets (with --mask)");
-  app.add_option("--raySpacing", job.raySpacing, "mm between rays; 0: smallest spacing")->check(CLI::NonNegativeNumber);
-  app.add_option("--sampleDistance", job.sampleDistance, "mm between samples; 0: smallest spacing")
-    ->check(CLI::NonNegativeNumber);
+  module.Bind("inputVolume", job.volume);
+  module.Bind("outputVolumeProperty", job.output);
+  module.Bind("seriesUID", job.series);
+  module.Bind("target", job.target);
+  module.Bind("mask", job.mask);
+  module.Bind("segments", job.segments);
+  module.Bind("intensityImportance", job.intensityImportance);
+  module.Bind("divergence", job.divergence)->check(CLI::IsMember({ "global", "viewpoint", "euclidean" }));
+  module.Bind("viewpoint", job.viewpoint);
+  module.Bind("gradient", job.gradient)->check(CLI::IsMember({ "exact", "thesis" }));
+  module.Bind("beta", job.beta)->check(CLI::Range(0.0, 1.0));
+  module.Bind("viewpoints", job.viewpoints)->check(CLI::IsMember({ 6, 12, 20, 42, 162, 642 }));
+  module.Bind("bins", job.bins);
+  module.Bind("gradientBins", job.gradientBins);
+  module.Bind("threshold", job.threshold)->check(CLI::PositiveNumber);
+  module.Bind("maxIterations", job.maxIterations)->check(CLI::NonNegativeNumber);
+  module.Bind("initialTransferFunction", job.initialTransferFunction);
+  module.Bind("color", job.color);
+  module.Bind("report", job.report);
+  module.Bind("augmentedVolume", job.augmentedVolume);
+  module.Bind("raySpacing", job.raySpacing)->check(CLI::NonNegativeNumber);
+  module.Bind("sampleDistance", job.sampleDistance)->check(CLI::NonNegativeNumber);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     m.RegisterOutput(job.output);
@@ -46,13 +43,7 @@ int main(int argc, char ** argv)
     if (!job.report.empty())
       for (const char * f : { "objective.svg", "distributions.svg" })
         m.RegisterOutput((report / f).string());
-    std::string running;
-    const obscura::TransferFunctionDesignOutcome outcome =
-      obscura::RunTransferFunctionDesign(job, [&](const std::string & stage, double fraction) {
-        if (stage != running)
-          m.Progress().Start(running = stage);
-        m.Progress().Update(fraction);
-      });
+    const obscura::TransferFunctionDesignOutcome outcome = obscura::RunTransferFunctionDesign(job, m.StageProgress());
     if (!job.report.empty())
     {
       m.Progress().Start("plots");

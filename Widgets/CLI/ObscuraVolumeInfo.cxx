@@ -58,12 +58,11 @@ main(int argc, char ** argv)
   std::string input;
   std::string output;
   std::string seriesUID;
-  CLI::App & app = module.App();
-  app.add_option("inputVolume", input, "Volume file or DICOM study directory")->required();
-  // Positional as the description must have it (an image is indexed in the Execution Model); --outputVolume is
-  // the same option by name, for people typing it.
-  app.add_option("outputVolume,--outputVolume", output, "Write the volume as read (.nrrd, .nii, .nii.gz, .mha)");
-  app.add_option("--seriesUID", seriesUID, "DICOM series to read from a study");
+  module.Bind("inputVolume", input);
+  // Positional as the description must have it (an image is indexed in the Execution Model), and optional;
+  // --outputVolume is the same option by name, for people typing it.
+  module.Bind("outputVolume", output, obscura::Module::Alias::LongFlagByName)->required(false);
+  module.Bind("seriesUID", seriesUID);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     if (!output.empty())

@@ -12,22 +12,20 @@ int
 main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraVolumetricAO", kModuleDescription);
-  std::string input, output, variancePath, gradientPath, seriesUID, method = "cdf", erf = "approx", ties = "background";
-  unsigned int radius = 10;
-  double radiusMm = 0.0, sigmaMax2 = 0.0;
-  CLI::App & app = module.App();
-  app.add_option("inputVolume", input, "Volume file or DICOM study directory")->required();
-  app.add_option("outputVolume", output, "Ambient occlusion (.nrrd, .nii, .nii.gz, .mha)")->required();
-  app.add_option("--variance", variancePath, "Also write the box variance (or the eq. 6.13 factor)");
-  app.add_option("--aoGradient", gradientPath, "Also write |grad AO| scaled to [0,1] (sec. 6.4.2)");
-  app.add_option("--seriesUID", seriesUID, "DICOM series to read from a study");
-  app.add_option("--method", method, "cdf|gaussian|chebyshev|exact")
-    ->check(CLI::IsMember({ "cdf", "gaussian", "chebyshev", "exact" }));
-  app.add_option("--radius", radius, "Sphere radius in voxels")->check(CLI::Range(0, 200));
-  app.add_option("--radiusMm", radiusMm, "Sphere radius in mm (> 0 replaces --radius)")->check(CLI::NonNegativeNumber);
-  app.add_option("--erf", erf, "approx|exact")->check(CLI::IsMember({ "approx", "exact" }));
-  app.add_option("--ties", ties, "background|none")->check(CLI::IsMember({ "background", "none" }));
-  app.add_option("--sigmaMax2", sigmaMax2, "sigma^2_max of eq. 6.13")->check(CLI::NonNegativeNumber);
+  std::string input, output, variancePath, gradientPath, seriesUID, method, erf, ties;
+  unsigned int radius{};
+  double radiusMm{}, sigmaMax2{};
+  module.Bind("inputVolume", input);
+  module.Bind("outputVolume", output);
+  module.Bind("variance", variancePath);
+  module.Bind("aoGradient", gradientPath);
+  module.Bind("seriesUID", seriesUID);
+  module.Bind("method", method)->check(CLI::IsMember({ "cdf", "gaussian", "chebyshev", "exact" }));
+  module.Bind("radius", radius);
+  module.Bind("radiusMm", radiusMm)->check(CLI::NonNegativeNumber);
+  module.Bind("erf", erf)->check(CLI::IsMember({ "approx", "exact" }));
+  module.Bind("ties", ties)->check(CLI::IsMember({ "background", "none" }));
+  module.Bind("sigmaMax2", sigmaMax2)->check(CLI::NonNegativeNumber);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     obscura::EnsureNotAnInput(output, { input });
