@@ -1,5 +1,6 @@
-// The module host contract: return parameter formatting and atomic write, Execution-Model progress lines, and the
-// mapping of a run's outcome to exit codes, stderr and the removal of its outputs.
+// The module host contract: return parameter formatting and atomic write, Execution-Model progress lines, the
+// command line built from the module's description and the checks of a main's bindings, and the mapping of a run's
+// outcome to exit codes, stderr and the removal of its outputs.
 #include "obscuraModule.h"
 
 #include "obscuraError.h"
@@ -413,5 +414,339 @@ TEST(Module, ThreadsSetsItkGlobalDefault)
   itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(previous);
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(seen, 3u);
+}
+
+// --- Module: the command line from the description ----------------------------------------------------------
+
+/** A description with one parameter of each kind a module binds. */
+constexpr const char * kParameters = R"xml(<?xml version="1.0"?>
+<executable>
+  <title>Test</title>
+  <parameters>
+    <label>Input/Output</label>
+    <image>
+      <name>inputVolume</name>
+      <description><![CDATA[The volume.]]></description>
+      <channel>input</channel>
+      <index>0</index>
+    </image>
+    <image>
+      <name>outputVolume</name>
+      <channel>output</channel>
+      <index>1</index>
+    </image>
+  </parameters>
+  <parameters>
+    <label>Settings</label>
+    <integer>
+      <name>radius</name>
+      <longflag>radius</longflag>
+      <description><![CDATA[Radius in voxels.]]></description>
+      <default>10</default>
+      <constraints>
+        <minimum>0</minimum>
+        <maximum>200</maximum>
+        <step>1</step>
+      </constraints>
+    </integer>
+    <double>
+      <name>weight</name>
+      <flag>w</flag>
+      <longflag>--weight</longflag>
+      <default>0.15</default>
+    </double>
+    <string-enumeration>
+      <name>method</name>
+      <longflag>method</longflag>
+      <default>cdf</default>
+      <element>cdf</element>
+      <element>exact</element>
+    </string-enumeration>
+    <integer-enumeration>
+      <name>viewpoints</name>
+      <longflag>viewpoints</longflag>
+      <default>42</default>
+      <element>12</element>
+      <element>42</element>
+    </integer-enumeration>
+    <boolean>
+      <name>stipple</name>
+      <longflag>stipple</longflag>
+      <default>false</default>
+    </boolean>
+    <integer-vector>
+      <name>size</name>
+      <longflag>size</longflag>
+      <default>512,256</default>
+    </integer-vector>
+    <point>
+      <name>seed</name>
+      <longflag>seed</longflag>
+      <default></default>
+    </point>
+    <string>
+      <name>label</name>
+      <longflag>label</longflag>
+      <default></default>
+    </string>
+  </parameters>
+</executable>
+)xml";
+
+/** The variables a main binds to kParameters, bound in the description's order. */
+struct Bound
+{
+  std::string input, output, method, label = "before";
+  unsigned int radius = 0;
+  double weight = 0.0;
+  int viewpoints = 0;
+  bool stipple = true;
+  std::vector<int> size;
+  std::vector<double> seed{ 1.0 };
+
+  explicit Bound(obscura::Module & module)
+  {
+    module.Bind("inputVolume", input);
+    module.Bind("outputVolume", output);
+    module.Bind("radius", radius);
+    module.Bind("weight", weight);
+    module.Bind("method", method);
+    module.Bind("viewpoints", viewpoints);
+    module.Bind("stipple", stipple);
+    module.Bind("size", size);
+    module.Bind("seed", seed)->expected(3);
+    module.Bind("label", label);
+  }
+};
+
+TEST(ModuleBind, WritesTheDescriptionsDefaults)
+{
+  obscura::Module module("TestModule", kParameters);
+  const Bound b(module);
+  EXPECT_EQ(b.radius, 10u);
+  EXPECT_EQ(b.weight, 0.15);
+  EXPECT_EQ(b.method, "cdf");
+  EXPECT_EQ(b.viewpoints, 42);
+  EXPECT_FALSE(b.stipple);
+  EXPECT_EQ(b.size, (std::vector<int>{ 512, 256 }));
+  EXPECT_TRUE(b.seed.empty());
+  EXPECT_EQ(b.label, "");
+  EXPECT_TRUE(b.input.empty());
+}
+
+TEST(ModuleBind, ParsesTheCommandLineTheDescriptionDeclares)
+{
+  obscura::Module module("TestModule", kParameters);
+  const Bound b(module);
+  bool ran = false;
+  const RunResult r = RunModule(module,
+                                { "in.nrrd", "out.nrrd", "--radius", "3", "-w", "0.5", "--method", "exact",
+                                  "--viewpoints", "12", "--stipple", "--size", "8,4", "--seed", "1,2,3", "--label",
+                                  "a b" },
+                                [&](obscura::Module &) { ran = true; });
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(ran);
+  EXPECT_EQ(b.input, "in.nrrd");
+  EXPECT_EQ(b.output, "out.nrrd");
+  EXPECT_EQ(b.radius, 3u);
+  EXPECT_EQ(b.weight, 0.5);
+  EXPECT_EQ(b.method, "exact");
+  EXPECT_EQ(b.viewpoints, 12);
+  EXPECT_TRUE(b.stipple);
+  EXPECT_EQ(b.size, (std::vector<int>{ 8, 4 }));
+  EXPECT_EQ(b.seed, (std::vector<double>{ 1.0, 2.0, 3.0 }));
+  EXPECT_EQ(b.label, "a b");
+}
+
+TEST(ModuleBind, RefusesWhatTheDescriptionRulesOut)
+{
+  for (const std::vector<const char *> & extra : std::vector<std::vector<const char *>>{
+         { "--radius", "201" },
+         { "--radius", "-1" },
+         { "--method", "other" },
+         { "--viewpoints", "13" },
+         { "--size", "8" },
+         { "--size", "8,4,2" },
+         { "--seed", "1,2" },
+         { "--weight", "heavy" },
+       })
+  {
+    obscura::Module module("TestModule", kParameters);
+    const Bound b(module);
+    std::vector<const char *> args{ "in.nrrd", "out.nrrd" };
+    args.insert(args.end(), extra.begin(), extra.end());
+    bool ran = false;
+    const RunResult r = RunModule(module, args, [&](obscura::Module &) { ran = true; });
+    EXPECT_EQ(r.code, obscura::Module::ExitUsage) << extra[0] << " " << extra[1];
+    EXPECT_EQ(Lines(r.err).size(), 1u) << r.err;
+    EXPECT_EQ(r.err.rfind("TestModule: error: ", 0), 0u) << r.err;
+    EXPECT_FALSE(ran);
+  }
+}
+
+TEST(ModuleBind, IndexedParametersAreRequired)
+{
+  obscura::Module module("TestModule", kParameters);
+  const Bound b(module);
+  const RunResult r = RunModule(module, { "in.nrrd" }, [](obscura::Module &) {});
+  EXPECT_EQ(r.code, obscura::Module::ExitUsage);
+  EXPECT_NE(r.err.find("outputVolume"), std::string::npos) << r.err;
+}
+
+TEST(ModuleBind, HelpShowsTheDescriptionsGroupsAndTexts)
+{
+  obscura::Module module("TestModule", kParameters);
+  const Bound b(module);
+  const RunResult r = RunModule(module, { "--help" }, [](obscura::Module &) {});
+  EXPECT_EQ(r.code, 0);
+  for (const char * text : { "Settings:", "--radius", "Radius in voxels.", "-w,--weight", "The volume.", "--xml" })
+  {
+    EXPECT_NE(r.out.find(text), std::string::npos) << text << " in\n" << r.out;
+  }
+}
+
+TEST(ModuleBind, AnIndexedParameterMayAlsoTakeItsNameAsALongFlag)
+{
+  obscura::Module aliased("TestModule", kParameters);
+  std::string input, output, method, label;
+  unsigned int radius = 0;
+  double weight = 0.0;
+  int viewpoints = 0;
+  bool stipple = false;
+  std::vector<int> size;
+  std::vector<double> seed;
+  aliased.Bind("inputVolume", input);
+  aliased.Bind("outputVolume", output, obscura::Module::Alias::LongFlagByName)->required(false);
+  aliased.Bind("radius", radius);
+  aliased.Bind("weight", weight);
+  aliased.Bind("method", method);
+  aliased.Bind("viewpoints", viewpoints);
+  aliased.Bind("stipple", stipple);
+  aliased.Bind("size", size);
+  aliased.Bind("seed", seed);
+  aliased.Bind("label", label);
+  const RunResult r = RunModule(aliased, { "in.nrrd", "--outputVolume", "out.nrrd" }, [](obscura::Module &) {});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(output, "out.nrrd");
+}
+
+/** Runs \p bind's bindings of kParameters and expects a programming error naming \p needle. */
+void
+ExpectProgrammingError(const std::function<void(obscura::Module &, Bound &)> & bind, const std::string & needle)
+{
+  obscura::Module module("TestModule", kParameters);
+  Bound b(module);
+  bind(module, b);
+  bool ran = false;
+  const RunResult r = RunModule(module, { "in.nrrd", "out.nrrd" }, [&](obscura::Module &) { ran = true; });
+  EXPECT_EQ(r.code, obscura::Module::ExitFailure) << needle;
+  EXPECT_EQ(Lines(r.err).size(), 1u) << r.err;
+  EXPECT_EQ(r.err.rfind("TestModule: error: programming error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+  EXPECT_FALSE(ran);
+  // --xml still answers: a host can read the description of a broken module.
+  EXPECT_EQ(RunModule(module, { "--xml" }, [](obscura::Module &) {}).code, 0);
+}
+
+TEST(ModuleBind, AnUndeclaredNameIsAProgrammingError)
+{
+  int other = 0;
+  ExpectProgrammingError([&](obscura::Module & m, Bound &) { m.Bind("other", other)->check(CLI::PositiveNumber); },
+                         "binds other, which TestModule.xml does not declare");
+}
+
+TEST(ModuleBind, BindingTwiceIsAProgrammingError)
+{
+  unsigned int again = 0;
+  ExpectProgrammingError([&](obscura::Module & m, Bound &) { m.Bind("radius", again); }, "binds radius twice");
+}
+
+TEST(ModuleBind, AnUnboundParameterIsAProgrammingError)
+{
+  obscura::Module module("TestModule", kParameters);
+  std::string input, output;
+  module.Bind("inputVolume", input);
+  module.Bind("outputVolume", output);
+  const RunResult r = RunModule(module, { "--help" }, [](obscura::Module &) {});
+  EXPECT_EQ(r.code, obscura::Module::ExitFailure);
+  EXPECT_EQ(Lines(r.err).size(), 1u) << r.err;
+  for (const char * name : { "radius", "weight", "method", "viewpoints", "stipple", "size", "seed", "label" })
+  {
+    EXPECT_NE(r.err.find("leaves " + std::string(name) + " of TestModule.xml unbound"), std::string::npos) << r.err;
+  }
+}
+
+TEST(ModuleBind, AVariableOfAnotherTypeIsAProgrammingError)
+{
+  obscura::Module module("TestModule", kParameters);
+  std::string input, output, radius;
+  module.Bind("inputVolume", input);
+  module.Bind("outputVolume", output);
+  module.Bind("radius", radius);
+  const RunResult r = RunModule(module, {}, [](obscura::Module &) {});
+  EXPECT_EQ(r.code, obscura::Module::ExitFailure);
+  EXPECT_NE(r.err.find("binds the <integer> radius to a variable of another type"), std::string::npos) << r.err;
+}
+
+TEST(ModuleBind, PositionalsOutOfIndexOrderAreAProgrammingError)
+{
+  obscura::Module module("TestModule", kParameters);
+  std::string input, output;
+  module.Bind("outputVolume", output);
+  module.Bind("inputVolume", input);
+  const RunResult r = RunModule(module, {}, [](obscura::Module &) {});
+  EXPECT_EQ(r.code, obscura::Module::ExitFailure);
+  EXPECT_NE(r.err.find("out of index order"), std::string::npos) << r.err;
+}
+
+TEST(ModuleBind, ADescriptionThatDoesNotParseIsAProgrammingError)
+{
+  obscura::Module module("TestModule", "<executable><parameters>");
+  const RunResult r = RunModule(module, {}, [](obscura::Module &) {});
+  EXPECT_EQ(r.code, obscura::Module::ExitFailure);
+  EXPECT_NE(r.err.find("TestModule.xml does not parse"), std::string::npos) << r.err;
+}
+
+// --- Module: StageProgress --------------------------------------------------------------------------------------
+
+std::vector<std::string>
+StageNames(const obscura::ProgressReporter & progress)
+{
+  std::vector<std::string> names;
+  for (const auto & [name, seconds] : progress.StageTimes())
+  {
+    names.push_back(name);
+  }
+  return names;
+}
+
+TEST(ModuleStageProgress, WithinStageStartsAStageWhenTheNameChanges)
+{
+  obscura::Module module("TestModule", kDescription);
+  const RunResult r = RunModule(module, {}, [](obscura::Module & m) {
+    const obscura::StageProgress progress = m.StageProgress();
+    progress("read", 0.0);
+    progress("compute", 0.25);
+    progress("compute", 0.5);
+    progress("write", 0.0);
+  });
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(StageNames(module.Progress()), (std::vector<std::string>{ "read", "compute", "write" }));
+  EXPECT_NE(r.out.find("<filter-progress>0.50</filter-progress>"), std::string::npos) << r.out;
+}
+
+TEST(ModuleStageProgress, OfTheRunStartsAStageEachCallAndShowsNoFraction)
+{
+  obscura::Module module("TestModule", kDescription);
+  const RunResult r = RunModule(module, {}, [](obscura::Module & m) {
+    const obscura::StageProgress progress = m.StageProgress(obscura::Module::ProgressFractions::OfTheRun);
+    progress("read", 0.0);
+    progress("compute", 0.5);
+    progress("write", 0.9);
+  });
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(StageNames(module.Progress()), (std::vector<std::string>{ "read", "compute", "write" }));
+  EXPECT_EQ(r.out.find("<filter-progress>0.50</filter-progress>"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("<filter-progress>0.90</filter-progress>"), std::string::npos) << r.out;
 }
 } // namespace

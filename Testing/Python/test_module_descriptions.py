@@ -394,6 +394,51 @@ class ModuleHostTest:
                     proc = run.run(args + (["--echo"] if slow else []))
                 self.assertEqual(proc.returncode, 0, run.describe())
 
+    # --- the command line is the description -------------------------------------------------------------
+
+    def test_every_parameter_is_on_the_command_line(self):
+        """obscura::Module builds the command line from the description: each parameter parses (checked with
+        --echo, which parses and exits without running), with its default or, without one, a sample value."""
+        run = Run(self.module, "echo")
+        minimal = {p.name: run.values[p.name] for p in self.module.parameters
+                   if p.index is not None and p.name in run.values}
+        proc = run.run(run.arguments(minimal) + ["--echo"])
+        self.assertEqual(proc.returncode, 0, run.describe())
+        for p in self.module.parameters:
+            if p.index is not None or not p.option or (p.channel == "output" and not p.is_file):
+                continue
+            with self.subTest(flag=p.option):
+                if p.tag == "boolean":
+                    value = True
+                elif p.default is not None and p.default.strip():
+                    value = p.default.strip()
+                else:
+                    value = p.sample_value()
+                proc = run.run(run.arguments(dict(minimal, **{p.name: value})) + ["--echo"])
+                self.assertEqual(proc.returncode, 0, run.describe())
+
+    def test_every_option_is_described(self):
+        """Every option --help lists is a parameter of the description (an indexed one may also take its name as a
+        long flag) or one of those obscura::Module gives every module; the positionals are the indexed parameters,
+        in index order."""
+        p = subprocess.run([self.module.executable, "--help"], capture_output=True, text=True, timeout=60)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        described = {"h"} | COMMON_FLAGS
+        for q in self.module.parameters:
+            described |= {f for f in (q.flag, q.longflag) if f}
+            if q.index is not None:
+                described.add(q.name)
+        listed = set()
+        for names in re.findall(r"^ +(-[^\s]+)", p.stdout, re.M):
+            listed |= {n.lstrip("-") for n in names.split(",") if n.startswith("-")}
+        self.assertTrue(listed, "no option in --help:\n" + p.stdout)
+        self.assertEqual(sorted(listed - described), [], "options --help lists that the description lacks")
+        section = re.search(r"^POSITIONALS:\n((?: +\S.*\n)*)", p.stdout, re.M | re.I)
+        positionals = [line.split()[0] for line in section.group(1).splitlines()] if section else []
+        indexed = [q.name for q in sorted((q for q in self.module.parameters if q.index is not None),
+                                          key=lambda q: q.index)]
+        self.assertEqual(positionals, indexed, p.stdout)
+
     def test_unknown_flag_is_a_usage_error(self):
         run = Run(self.module, "unknown")
         p = run.run(run.arguments(positional_only=True) + ["--obscura-no-such-flag"])
