@@ -429,12 +429,13 @@ class ModuleHostTest:
             if q.index is not None:
                 described.add(q.name)
         listed = set()
-        for names in re.findall(r"^ +(-[^\s]+)", p.stdout, re.M):
+        # CLI11 writes a name two spaces in and a description it moves to a line of its own further in.
+        for names in re.findall(r"^  (-\S+)", p.stdout, re.M):
             listed |= {n.lstrip("-") for n in names.split(",") if n.startswith("-")}
         self.assertTrue(listed, "no option in --help:\n" + p.stdout)
         self.assertEqual(sorted(listed - described), [], "options --help lists that the description lacks")
         section = re.search(r"^POSITIONALS:\n((?: +\S.*\n)*)", p.stdout, re.M | re.I)
-        positionals = [line.split()[0] for line in section.group(1).splitlines()] if section else []
+        positionals = re.findall(r"^  (\S+)", section.group(1), re.M) if section else []
         indexed = [q.name for q in sorted((q for q in self.module.parameters if q.index is not None),
                                           key=lambda q: q.index)]
         self.assertEqual(positionals, indexed, p.stdout)
