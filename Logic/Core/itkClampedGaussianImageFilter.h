@@ -14,7 +14,11 @@ namespace itk
  *
  * Compared with ITK: DiscreteGaussianImageFilter with variance (R/3)^2 and maximum kernel width 2R+1 computes the
  * same blur with a kernel normalised after truncation but with zero-flux Neumann borders; the recursive Gaussian
- * is untruncated. Threaded with ITK's multi-threader; bit-identical for any thread count.
+ * is untruncated. Threaded with ITK's multi-threader (the filter's number of work units, its progress and abort);
+ * bit-identical for any number of work units.
+ *
+ * SpatialImportanceImageFilter is this filter with SubtractInput on (G*V - V, subtracted as the last pass writes
+ * each voxel); the flag is protected so that a ClampedGaussianImageFilter is always a blur.
  * \ingroup Obscura
  */
 template <typename TInputImage, typename TOutputImage = Image<float, 3>>
@@ -37,7 +41,17 @@ public:
 protected:
   ClampedGaussianImageFilter() = default;
   ~ClampedGaussianImageFilter() override = default;
-  void GenerateData() override;
+  void
+  PrintSelf(std::ostream & os, Indent indent) const override;
+  void
+  GenerateData() override;
+
+  /** Output G*V - V instead of G*V (SpatialImportanceImageFilter). */
+  itkSetMacro(SubtractInput, bool);
+  itkGetConstMacro(SubtractInput, bool);
+
+private:
+  bool m_SubtractInput{ false };
 };
 } // namespace itk
 

@@ -1,6 +1,7 @@
 #ifndef itkSeparableNeighborhoodImageFilter_h
 #define itkSeparableNeighborhoodImageFilter_h
-#include "itkImageToImageFilter.h"
+#include "itkWholeImageFilter.h"
+#include "obscuraFilterThreading.h"
 #include "obscuraHugePageAllocator.h"
 #include "obscuraSeparablePasses.h"
 
@@ -14,19 +15,20 @@ namespace itk
  * (SetRadiusInMillimetres, > 0 takes precedence) turned into the nearest whole number of voxels on each axis of the
  * input's spacing, so that on a non-cubic grid the neighbourhood is the same size in mm on every axis.
  *
- * The passes run along whole lines, so the filter asks for, and produces, the largest possible region; the output
- * keeps the input's origin, spacing and direction. Subclasses schedule their passes on ITK's multi-threader in
- * GenerateData.
+ * The passes run along whole lines, so the filter asks for, and produces, the largest possible region
+ * (WholeImageFilter); the output keeps the input's origin, spacing and direction. Subclasses run their passes in
+ * GenerateData with obscura::ParallelizeArray on the filter's multi-threader, with its number of work units,
+ * reporting its progress and stopped by AbortGenerateData.
  * \ingroup Obscura
  */
 template <typename TInputImage, typename TOutputImage>
-class ITK_TEMPLATE_EXPORT SeparableNeighborhoodImageFilter : public ImageToImageFilter<TInputImage, TOutputImage>
+class ITK_TEMPLATE_EXPORT SeparableNeighborhoodImageFilter : public WholeImageFilter<TInputImage, TOutputImage>
 {
 public:
   ITK_DISALLOW_COPY_AND_MOVE(SeparableNeighborhoodImageFilter);
 
   using Self = SeparableNeighborhoodImageFilter;
-  using Superclass = ImageToImageFilter<TInputImage, TOutputImage>;
+  using Superclass = WholeImageFilter<TInputImage, TOutputImage>;
   using Pointer = SmartPointer<Self>;
   using ConstPointer = SmartPointer<const Self>;
   using InputImageType = TInputImage;
@@ -36,7 +38,7 @@ public:
 
   static_assert(ImageDimension == 3 && TOutputImage::ImageDimension == 3, "Obscura's separable filters are 3D");
 
-  itkTypeMacro(SeparableNeighborhoodImageFilter, ImageToImageFilter);
+  itkTypeMacro(SeparableNeighborhoodImageFilter, WholeImageFilter);
 
   /** Radius in voxels per axis (default 1). */
   itkSetMacro(Radius, RadiusType);
@@ -71,21 +73,6 @@ protected:
     Superclass::PrintSelf(os, indent);
     os << indent << "Radius: " << m_Radius << std::endl;
     os << indent << "RadiusInMillimetres: " << m_RadiusInMillimetres << std::endl;
-  }
-  /** Every pass runs along whole lines: the whole input is read. */
-  void
-  GenerateInputRequestedRegion() override
-  {
-    Superclass::GenerateInputRequestedRegion();
-    for (unsigned int i = 0; i < this->GetNumberOfIndexedInputs(); ++i)
-      if (auto * input = const_cast<TInputImage *>(dynamic_cast<const TInputImage *>(this->ProcessObject::GetInput(i))))
-        input->SetRequestedRegionToLargestPossibleRegion();
-  }
-  void
-  EnlargeOutputRequestedRegion(DataObject * output) override
-  {
-    Superclass::EnlargeOutputRequestedRegion(output);
-    output->SetRequestedRegionToLargestPossibleRegion();
   }
   /** Allocates output \p i over the largest possible region, in huge pages where the system offers them (the
    * passes write every voxel; on 4 KiB pages the first-touch faults cost as much as a pass). */

@@ -1,6 +1,6 @@
 #ifndef itkObscuranceSaliencyImageFilter_h
 #define itkObscuranceSaliencyImageFilter_h
-#include "itkImageToImageFilter.h"
+#include "itkWholeImageFilter.h"
 #include "obscuraImageTypes.h"
 
 namespace itk
@@ -16,18 +16,18 @@ namespace itk
  * and with anisotropic voxels they keep the gradient physical. The sum runs over antisymmetric pairs
  * (O(k) - O(-k)), which halves the work and makes a constant field exactly 0. Outside the image the edge voxel is
  * repeated (zero-flux Neumann). The output is divided by its maximum (a field with no variation stays 0), so the
- * whole image is computed in one request. Threaded over output regions; every voxel is computed independently, so
- * the output is bit-identical for any thread count. Default radius 2 (5^3, the thesis' choice).
+ * whole image is computed in one request. Threaded over output regions (DynamicThreadedGenerateData); every voxel
+ * is computed independently, so the output is bit-identical for any number of work units. Default radius 2 (5^3, the thesis' choice).
  * \ingroup Obscura
  */
 template <typename TInputImage = obscura::VolumeType, typename TOutputImage = obscura::VolumeType>
-class ITK_TEMPLATE_EXPORT ObscuranceSaliencyImageFilter : public ImageToImageFilter<TInputImage, TOutputImage>
+class ITK_TEMPLATE_EXPORT ObscuranceSaliencyImageFilter : public WholeImageFilter<TInputImage, TOutputImage>
 {
 public:
   ITK_DISALLOW_COPY_AND_MOVE(ObscuranceSaliencyImageFilter);
 
   using Self = ObscuranceSaliencyImageFilter;
-  using Superclass = ImageToImageFilter<TInputImage, TOutputImage>;
+  using Superclass = WholeImageFilter<TInputImage, TOutputImage>;
   using Pointer = SmartPointer<Self>;
   using ConstPointer = SmartPointer<const Self>;
   using InputImageType = TInputImage;
@@ -37,7 +37,7 @@ public:
   static_assert(TInputImage::ImageDimension == 3 && TOutputImage::ImageDimension == 3, "3D volumes");
 
   itkNewMacro(Self);
-  itkTypeMacro(ObscuranceSaliencyImageFilter, ImageToImageFilter);
+  itkTypeMacro(ObscuranceSaliencyImageFilter, WholeImageFilter);
 
   /** Half-width of the regression box (default 2: 5^3 voxels). */
   itkSetMacro(Radius, unsigned int);
@@ -49,9 +49,9 @@ protected:
   ObscuranceSaliencyImageFilter();
   ~ObscuranceSaliencyImageFilter() override = default;
   void PrintSelf(std::ostream & os, Indent indent) const override;
-  void GenerateInputRequestedRegion() override;
-  /** The scaling needs the global maximum: the whole output is computed. */
-  void EnlargeOutputRequestedRegion(DataObject * output) override;
+  /** The scaling needs the global maximum: the whole output is computed (WholeImageFilter), over regions that
+   * ImageSource's threading splits into the filter's number of work units, reporting progress and honouring
+   * AbortGenerateData. */
   void BeforeThreadedGenerateData() override;
   void DynamicThreadedGenerateData(const OutputImageRegionType & region) override;
   void AfterThreadedGenerateData() override;

@@ -15,23 +15,6 @@ ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::ObscuranceSaliencyImag
 
 template <typename TInputImage, typename TOutputImage>
 void
-ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::GenerateInputRequestedRegion()
-{
-  Superclass::GenerateInputRequestedRegion();
-  if (auto * input = const_cast<TInputImage *>(this->GetInput()))
-    input->SetRequestedRegionToLargestPossibleRegion();
-}
-
-template <typename TInputImage, typename TOutputImage>
-void
-ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::EnlargeOutputRequestedRegion(DataObject * output)
-{
-  Superclass::EnlargeOutputRequestedRegion(output);
-  output->SetRequestedRegionToLargestPossibleRegion();
-}
-
-template <typename TInputImage, typename TOutputImage>
-void
 ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::BeforeThreadedGenerateData()
 {
   if (m_Radius < 1)

@@ -1,6 +1,6 @@
 #ifndef itkVolumetricObscuranceImageFilter_h
 #define itkVolumetricObscuranceImageFilter_h
-#include "itkImageToImageFilter.h"
+#include "itkWholeImageFilter.h"
 #include "obscuraClassification.h"
 #include "obscuraImageTypes.h"
 #include "obscuraVoxelLines.h"
@@ -67,20 +67,21 @@ inline std::ostream & operator<<(std::ostream & os, ObscuranceEnums::Density d)
  * accumulator (two floats' worth per voxel, one cache line per line step) and the float output; colour bleeding adds
  * three uint32 accumulators and the RGB output.
  *
- * Threads: ITK's multi-threader, directions one after the other, the lines of one direction in parallel (no two
- * lines share a voxel). The sweep is bound by memory latency (a line step along y or z jumps a row or a plane):
+ * Threads: the filter's multi-threader with the filter's number of work units, directions one after the other,
+ * the lines of one direction in parallel (no two lines share a voxel); each direction is an equal share of the
+ * progress, and AbortGenerateData stops the sweep (itk::ProcessAborted) within or after the current direction. The sweep is bound by memory latency (a line step along y or z jumps a row or a plane):
  * each line first gathers its densities in a branch-free loop, so that many misses are in flight at once, and
  * while its stack runs it prefetches the next line's cells.
  * \ingroup Obscura
  */
 template <typename TInputImage = obscura::VolumeType, typename TOutputImage = obscura::VolumeType>
-class ITK_TEMPLATE_EXPORT VolumetricObscuranceImageFilter : public ImageToImageFilter<TInputImage, TOutputImage>
+class ITK_TEMPLATE_EXPORT VolumetricObscuranceImageFilter : public WholeImageFilter<TInputImage, TOutputImage>
 {
 public:
   ITK_DISALLOW_COPY_AND_MOVE(VolumetricObscuranceImageFilter);
 
   using Self = VolumetricObscuranceImageFilter;
-  using Superclass = ImageToImageFilter<TInputImage, TOutputImage>;
+  using Superclass = WholeImageFilter<TInputImage, TOutputImage>;
   using Pointer = SmartPointer<Self>;
   using ConstPointer = SmartPointer<const Self>;
   using InputImageType = TInputImage;
@@ -95,7 +96,7 @@ public:
                 "VolumetricObscuranceImageFilter reads float 3D volumes (obscura::VolumeType)");
 
   itkNewMacro(Self);
-  itkTypeMacro(VolumetricObscuranceImageFilter, ImageToImageFilter);
+  itkTypeMacro(VolumetricObscuranceImageFilter, WholeImageFilter);
 
   /** Directions of the viewpoint sphere: 12, 42, 162 (default), 642 or 2562. */
   itkSetMacro(NumberOfDirections, unsigned int);
@@ -149,11 +150,10 @@ protected:
   void PrintSelf(std::ostream & os, Indent indent) const override;
   using Superclass::MakeOutput;
   DataObject::Pointer MakeOutput(DataObjectPointerArraySizeType idx) override;
-  /** Lines cross the whole volume: the whole input is read and the whole output written. */
-  void GenerateInputRequestedRegion() override;
-  void EnlargeOutputRequestedRegion(DataObject * output) override;
   void VerifyPreconditions() ITKv5_CONST override;
-  /** The sweep schedules its own threads (lines of a direction), so the filter overrides GenerateData. */
+  /** The sweep runs the lines of one direction in parallel, direction after direction (each direction a share of
+   * the progress), on the filter's multi-threader with its number of work units; lines cross the whole volume, so
+   * the whole input is read and the whole output written (WholeImageFilter). */
   void GenerateData() override;
 
 private:

@@ -1,8 +1,8 @@
 #ifndef itkVolumetricObscuranceImageFilter_hxx
 #define itkVolumetricObscuranceImageFilter_hxx
 #include "itkVolumetricObscuranceImageFilter.h"
-#include "itkMultiThreaderBase.h"
 #include "obscuraError.h"
+#include "obscuraFilterThreading.h"
 #include "obscuraHugePageAllocator.h"
 #include "obscuraRayGeometry.h"
 #include "obscuraViewpointSphere.h"
@@ -84,23 +84,6 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::MakeDistanceTable(co
 
 template <typename TInputImage, typename TOutputImage>
 void
-VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateInputRequestedRegion()
-{
-  Superclass::GenerateInputRequestedRegion();
-  if (auto * input = const_cast<TInputImage *>(this->GetInput()))
-    input->SetRequestedRegionToLargestPossibleRegion();
-}
-
-template <typename TInputImage, typename TOutputImage>
-void
-VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::EnlargeOutputRequestedRegion(DataObject * output)
-{
-  Superclass::EnlargeOutputRequestedRegion(output);
-  output->SetRequestedRegionToLargestPossibleRegion();
-}
-
-template <typename TInputImage, typename TOutputImage>
-void
 VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::VerifyPreconditions() ITKv5_CONST
 {
   Superclass::VerifyPreconditions();
@@ -163,7 +146,6 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
   const double minSpacing = std::min({ geometry.spacing.x, geometry.spacing.y, geometry.spacing.z });
   const double dmax = m_MaximumDistance * minSpacing; // mm
   const obscura::ViewpointSphere sphere{ int(m_NumberOfDirections) };
-  MultiThreaderBase * threader = this->GetMultiThreader();
 
   for (int dir = 0; dir < sphere.Size(); ++dir)
   {
@@ -182,8 +164,9 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
     const std::size_t chunkSize = 256;
     const std::size_t chunks = (lineCount + chunkSize - 1) / chunkSize;
     const std::ptrdiff_t * offsets = lines.StepOffsets().data();
-    threader->ParallelizeArray(
-      0, chunks,
+    obscura::ParallelizeArray(
+      obscura::ProgressShare::New(this, float(dir) / float(sphere.Size()), float(dir + 1) / float(sphere.Size())), 0,
+      chunks,
       [&](SizeValueType chunk) {
         std::vector<int> stackStep(steps);
         std::vector<float> stackDensity(steps), lineDensity(steps);
@@ -247,9 +230,7 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
             ++top;
           }
         }
-      },
-      nullptr);
-    this->UpdateProgress(float(dir + 1) / float(sphere.Size()));
+      });
   }
 
   const double total = double(scale) * m_NumberOfDirections;

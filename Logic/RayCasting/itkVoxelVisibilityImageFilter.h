@@ -1,6 +1,6 @@
 #ifndef itkVoxelVisibilityImageFilter_h
 #define itkVoxelVisibilityImageFilter_h
-#include "itkImageToImageFilter.h"
+#include "itkWholeImageFilter.h"
 #include "obscuraVisibilityRayCaster.h"
 
 namespace itk
@@ -17,17 +17,19 @@ namespace itk
  * The input must be a float volume (obscura::VolumeType). An optional second input, the gradient magnitude, is
  * required only by a transfer function with gradient opacity.
  *
- * Multi-threaded with ITK's multi-threader; the output is bit-identical for any number of threads.
+ * Multi-threaded on the filter's multi-threader with its number of work units (the ray caster is given the
+ * filter: it reports the filter's progress over its two strip phases and stops on AbortGenerateData); the output
+ * is bit-identical for any number of work units.
  * \ingroup Obscura
  */
 template <typename TInputImage = obscura::VolumeType, typename TOutputImage = obscura::AccumulatorImageType>
-class ITK_TEMPLATE_EXPORT VoxelVisibilityImageFilter : public ImageToImageFilter<TInputImage, TOutputImage>
+class ITK_TEMPLATE_EXPORT VoxelVisibilityImageFilter : public WholeImageFilter<TInputImage, TOutputImage>
 {
 public:
   ITK_DISALLOW_COPY_AND_MOVE(VoxelVisibilityImageFilter);
 
   using Self = VoxelVisibilityImageFilter;
-  using Superclass = ImageToImageFilter<TInputImage, TOutputImage>;
+  using Superclass = WholeImageFilter<TInputImage, TOutputImage>;
   using Pointer = SmartPointer<Self>;
   using ConstPointer = SmartPointer<const Self>;
   using InputImageType = TInputImage;
@@ -38,7 +40,7 @@ public:
                 "VoxelVisibilityImageFilter samples float 3D volumes (obscura::VolumeType)");
 
   itkNewMacro(Self);
-  itkTypeMacro(VoxelVisibilityImageFilter, ImageToImageFilter);
+  itkTypeMacro(VoxelVisibilityImageFilter, WholeImageFilter);
 
   /** Direction from the volume centre towards the viewer, in physical space. */
   itkSetMacro(ViewDirection, VectorType);
@@ -62,15 +64,17 @@ public:
   const obscura::Classification & GetClassification() const { return m_Classification; }
 
   void SetGradientMagnitudeImage(const TInputImage * g) { this->SetNthInput(1, const_cast<TInputImage *>(g)); }
+  const TInputImage * GetGradientMagnitudeImage() const
+  {
+    return dynamic_cast<const TInputImage *>(this->ProcessObject::GetInput(1));
+  }
 
 protected:
   VoxelVisibilityImageFilter();
   ~VoxelVisibilityImageFilter() override = default;
   void PrintSelf(std::ostream & os, Indent indent) const override;
-  /** Every ray may cross any voxel: the whole input is needed. */
-  void GenerateInputRequestedRegion() override;
-  void EnlargeOutputRequestedRegion(DataObject * output) override;
-  /** The ray engine schedules its own threads (strips of rays), so the filter overrides GenerateData. */
+  /** Every ray may cross any voxel: the whole input is needed (WholeImageFilter). The ray engine runs its own loops
+   * (strips of rays), to which the filter lends its threader, work units, progress and abort. */
   void GenerateData() override;
 
 private:

@@ -16,24 +16,6 @@ VoxelVisibilityImageFilter<TInputImage, TOutputImage>::VoxelVisibilityImageFilte
 
 template <typename TInputImage, typename TOutputImage>
 void
-VoxelVisibilityImageFilter<TInputImage, TOutputImage>::GenerateInputRequestedRegion()
-{
-  Superclass::GenerateInputRequestedRegion();
-  for (unsigned int i = 0; i < this->GetNumberOfIndexedInputs(); ++i)
-    if (auto * input = const_cast<TInputImage *>(dynamic_cast<const TInputImage *>(this->ProcessObject::GetInput(i))))
-      input->SetRequestedRegionToLargestPossibleRegion();
-}
-
-template <typename TInputImage, typename TOutputImage>
-void
-VoxelVisibilityImageFilter<TInputImage, TOutputImage>::EnlargeOutputRequestedRegion(DataObject * output)
-{
-  Superclass::EnlargeOutputRequestedRegion(output);
-  output->SetRequestedRegionToLargestPossibleRegion();
-}
-
-template <typename TInputImage, typename TOutputImage>
-void
 VoxelVisibilityImageFilter<TInputImage, TOutputImage>::GenerateData()
 {
   const TInputImage * input = this->GetInput();
@@ -52,7 +34,7 @@ VoxelVisibilityImageFilter<TInputImage, TOutputImage>::GenerateData()
   obscura::VisibilityRequest request;
   request.voxelVisibility = true;
   const obscura::VisibilityResult result =
-    caster.Cast(glm::dvec3(m_ViewDirection[0], m_ViewDirection[1], m_ViewDirection[2]), request);
+    caster.Cast(glm::dvec3(m_ViewDirection[0], m_ViewDirection[1], m_ViewDirection[2]), request, this);
   m_TotalEnergy = result.totalEnergy;
   using OutputPixelType = typename TOutputImage::PixelType;
   std::transform(result.voxelVisibility.begin(), result.voxelVisibility.end(), output->GetBufferPointer(),

@@ -1,6 +1,6 @@
 #include "obscuraVisibilityRayCaster.h"
 #include "obscuraError.h"
-#include "itkMultiThreaderBase.h"
+#include "obscuraFilterThreading.h"
 #include <glm/geometric.hpp>
 #include <cmath>
 
@@ -23,15 +23,16 @@ double VisibilityRayCaster::GetSampleDistance() const
   return m_SampleDistance > 0.0 ? m_SampleDistance : 0.5 * m_Geometry.MinSpacing();
 }
 
-VisibilityResult VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request) const
+VisibilityResult VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request,
+                                           itk::ProcessObject * filter) const
 {
   VisibilityResult result;
-  Cast(viewDirection, request, result);
+  Cast(viewDirection, request, result, filter);
   return result;
 }
 
 void VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request,
-                               VisibilityResult & result) const
+                               VisibilityResult & result, itk::ProcessObject * filter) const
 {
   if (!m_Volume)
     throw Error("visibility ray caster", "no volume set");
@@ -151,14 +152,15 @@ void VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const Visibilit
     stripSamples[strip] = samples;
   };
 
-  auto threader = itk::MultiThreaderBase::New();
+  // Even strips, then odd strips: each phase is half of the filter's progress (all of it for a single strip).
+  const float phaseShare = stripCount > 1 ? 0.5f : 1.0f;
   for (int phase = 0; phase < 2; ++phase)
   {
     const int count = (stripCount - phase + 1) / 2;
     if (count <= 0)
       continue;
-    threader->ParallelizeArray(
-      0, count, [&](itk::SizeValueType s) { castStrip(static_cast<int>(2 * s + phase)); }, nullptr);
+    ParallelizeArray(ProgressShare::New(filter, phaseShare * phase, phaseShare * (phase + 1)), 0, count,
+                     [&](itk::SizeValueType s) { castStrip(static_cast<int>(2 * s + phase)); });
   }
 
   for (double e : result.rayEnergy)

@@ -9,6 +9,11 @@
 #include <cstdint>
 #include <vector>
 
+namespace itk
+{
+class ProcessObject;
+}
+
 namespace obscura
 {
 /** What one cast should produce: each output is computed only when asked for. */
@@ -47,8 +52,10 @@ struct VisibilityResult
  * Determinism: rays are grouped in strips of image-plane columns wide enough that two strips with one strip
  * between them never touch the same voxel. Even strips run in parallel, then odd strips; each voxel therefore
  * receives its contributions in the same order whatever the thread count, and per-strip bin partials are reduced
- * in strip order. Results are bit-identical for any number of threads. Threads come from ITK's multi-threader,
- * so ITK's global thread settings apply. */
+ * in strip order. Results are bit-identical for any number of threads. Threads come from ITK's multi-threader:
+ * the one of the filter a cast is given (with its number of work units; each of the two strip phases is half of
+ * its progress, and its AbortGenerateData stops the cast with itk::ProcessAborted), or else one with ITK's global
+ * settings. */
 class VisibilityRayCaster
 {
 public:
@@ -72,11 +79,15 @@ public:
   double GetSampleDistance() const;
   const VolumeGeometry & GetGeometry() const { return m_Geometry; }
 
-  /** Casts one viewpoint. `viewDirection` points from the volume centre towards the viewer (need not be unit). */
-  VisibilityResult Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request) const;
+  /** Casts one viewpoint. `viewDirection` points from the volume centre towards the viewer (need not be unit).
+   * `filter`, when given, is the ITK filter (or obscura::ProgressShare of one) the cast runs for: its threads and
+   * work units, its progress, its abort (see obscuraFilterThreading.h). */
+  VisibilityResult Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request,
+                        itk::ProcessObject * filter = nullptr) const;
   /** The same into an existing result, reusing its buffers: a loop over viewpoints pays the allocation of the
    * per-voxel buffer once instead of once per viewpoint. */
-  void Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request, VisibilityResult & result) const;
+  void Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request, VisibilityResult & result,
+            itk::ProcessObject * filter = nullptr) const;
 
 private:
   const VolumeType * m_Volume = nullptr;

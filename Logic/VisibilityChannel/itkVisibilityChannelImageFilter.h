@@ -1,6 +1,6 @@
 #ifndef itkVisibilityChannelImageFilter_h
 #define itkVisibilityChannelImageFilter_h
-#include "itkImageToImageFilter.h"
+#include "itkWholeImageFilter.h"
 #include "obscuraVisibilityChannel.h"
 #include "obscuraViewpointSphere.h"
 
@@ -15,17 +15,19 @@ namespace itk
  * accumulators and passes the requested outputs need are computed (obscura::VisibilityChannel): the viewpoint
  * mutual information and informativeness need a second pass and are computed only with
  * ComputeViewpointInformation. The optional second input is a label map on the volume's grid restricting the
- * voxel set Z to the selected labels. All outputs keep the input's geometry; bit-identical for any thread count.
+ * voxel set Z to the selected labels. All outputs keep the input's geometry; bit-identical for any number of work
+ * units. The engine runs on the filter's multi-threader with its number of work units, each viewpoint's cast a
+ * share of the filter's progress, and AbortGenerateData stops it (itk::ProcessAborted) within the current cast.
  * \ingroup Obscura
  */
 template <typename TInputImage = obscura::VolumeType, typename TOutputImage = itk::Image<float, 3>>
-class ITK_TEMPLATE_EXPORT VisibilityChannelImageFilter : public ImageToImageFilter<TInputImage, TOutputImage>
+class ITK_TEMPLATE_EXPORT VisibilityChannelImageFilter : public WholeImageFilter<TInputImage, TOutputImage>
 {
 public:
   ITK_DISALLOW_COPY_AND_MOVE(VisibilityChannelImageFilter);
 
   using Self = VisibilityChannelImageFilter;
-  using Superclass = ImageToImageFilter<TInputImage, TOutputImage>;
+  using Superclass = WholeImageFilter<TInputImage, TOutputImage>;
   using Pointer = SmartPointer<Self>;
   using ConstPointer = SmartPointer<const Self>;
   using RGBImageType = obscura::RGBVolumeType;
@@ -34,7 +36,7 @@ public:
                 "VisibilityChannelImageFilter samples float 3D volumes (obscura::VolumeType)");
 
   itkNewMacro(Self);
-  itkTypeMacro(VisibilityChannelImageFilter, ImageToImageFilter);
+  itkTypeMacro(VisibilityChannelImageFilter, WholeImageFilter);
 
   /** Size of the viewpoint sphere (12, 42, 162, 642 or 2562); ignored when SetViewpoints gave directions. */
   itkSetMacro(NumberOfViewpoints, int);
@@ -57,15 +59,25 @@ public:
   itkBooleanMacro(ComputeViewpointInformation);
 
   void SetClassification(const obscura::Classification & c) { m_Classification = c; this->Modified(); }
+  const obscura::Classification & GetClassification() const { return m_Classification; }
   /** Explicit viewpoint directions (e.g. one viewpoint and its neighbours: VOMI from a subset, sec. 3.4.3). */
   void SetViewpoints(const std::vector<glm::dvec3> & d) { m_Viewpoints = d; this->Modified(); }
+  const std::vector<glm::dvec3> & GetViewpoints() const { return m_Viewpoints; }
   /** One colour per viewpoint for colour AO (see obscura::InterpolateViewpointColors). */
   void SetViewpointColors(const std::vector<glm::dvec3> & c) { m_Colors = c; this->Modified(); }
+  const std::vector<glm::dvec3> & GetViewpointColors() const { return m_Colors; }
+  /** The label map restricting Z (second input; nullptr: every voxel) and the labels selected in it. */
   void SetMaskImage(const LabelImageType * labels, const std::vector<unsigned short> & selection)
   {
     this->SetNthInput(1, const_cast<LabelImageType *>(labels));
     m_Selection = selection;
+    this->Modified();
   }
+  const LabelImageType * GetMaskImage() const
+  {
+    return dynamic_cast<const LabelImageType *>(this->ProcessObject::GetInput(1));
+  }
+  const std::vector<unsigned short> & GetMaskSelection() const { return m_Selection; }
   /** The directions used (the sphere's, or those given). */
   std::vector<glm::dvec3> GetViewpointDirections() const;
 
@@ -83,9 +95,8 @@ protected:
   VisibilityChannelImageFilter();
   ~VisibilityChannelImageFilter() override = default;
   void PrintSelf(std::ostream & os, Indent indent) const override;
-  void GenerateInputRequestedRegion() override;
-  void EnlargeOutputRequestedRegion(DataObject * output) override;
-  /** Viewpoint passes schedule their own threads (ray strips, voxel chunks). */
+  /** Viewpoint passes run in the engine (ray strips, voxel chunks), on this filter's threads; every input (the
+   * label map too) is read whole and every output written whole (WholeImageFilter). */
   void GenerateData() override;
 
 private:

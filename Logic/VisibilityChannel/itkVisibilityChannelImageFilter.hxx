@@ -1,7 +1,6 @@
 #ifndef itkVisibilityChannelImageFilter_hxx
 #define itkVisibilityChannelImageFilter_hxx
 #include "itkVisibilityChannelImageFilter.h"
-#include "itkProgressReporter.h"
 
 namespace itk
 {
@@ -32,24 +31,6 @@ VisibilityChannelImageFilter<TInputImage, TOutputImage>::GetViewpointDirections(
 
 template <typename TInputImage, typename TOutputImage>
 void
-VisibilityChannelImageFilter<TInputImage, TOutputImage>::GenerateInputRequestedRegion()
-{
-  Superclass::GenerateInputRequestedRegion();
-  for (unsigned int i = 0; i < this->GetNumberOfIndexedInputs(); ++i)
-    if (auto * input = dynamic_cast<ImageBase<3> *>(const_cast<DataObject *>(this->ProcessObject::GetInput(i))))
-      input->SetRequestedRegionToLargestPossibleRegion();
-}
-
-template <typename TInputImage, typename TOutputImage>
-void
-VisibilityChannelImageFilter<TInputImage, TOutputImage>::EnlargeOutputRequestedRegion(DataObject * output)
-{
-  Superclass::EnlargeOutputRequestedRegion(output);
-  output->SetRequestedRegionToLargestPossibleRegion();
-}
-
-template <typename TInputImage, typename TOutputImage>
-void
 VisibilityChannelImageFilter<TInputImage, TOutputImage>::GenerateData()
 {
   const TInputImage * input = this->GetInput();
@@ -70,7 +51,7 @@ VisibilityChannelImageFilter<TInputImage, TOutputImage>::GenerateData()
   request.colorAmbientOcclusion = m_ComputeColorAmbientOcclusion;
   request.viewpointEntropy = m_ComputeViewpointEntropy;
   request.viewpointInformation = m_ComputeViewpointInformation;
-  channel.Compute(request, [this](double f) { this->UpdateProgress(static_cast<float>(f)); });
+  channel.Compute(request, {}, this); // the engine reports this filter's progress (a share per viewpoint cast)
   m_Measures = channel.Measures();
   m_MutualInformation = channel.MutualInformation();
   m_MaximumVoxelInformation = channel.MaximumVoxelInformation();
@@ -110,7 +91,11 @@ VisibilityChannelImageFilter<TInputImage, TOutputImage>::PrintSelf(std::ostream 
   os << indent << "ComputeColorAmbientOcclusion: " << m_ComputeColorAmbientOcclusion << std::endl;
   os << indent << "ComputeViewpointEntropy: " << m_ComputeViewpointEntropy << std::endl;
   os << indent << "ComputeViewpointInformation: " << m_ComputeViewpointInformation << std::endl;
+  os << indent << "TransferFunctionEntries: " << m_Classification.Size() << std::endl;
+  os << indent << "ViewpointColors: " << m_Colors.size() << std::endl;
+  os << indent << "MaskSelection: " << m_Selection.size() << " labels" << std::endl;
   os << indent << "MutualInformation: " << m_MutualInformation << std::endl;
+  os << indent << "MaximumVoxelInformation: " << m_MaximumVoxelInformation << std::endl;
 }
 } // namespace itk
 #endif

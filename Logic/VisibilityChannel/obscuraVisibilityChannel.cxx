@@ -1,6 +1,6 @@
 #include "obscuraVisibilityChannel.h"
 #include "obscuraError.h"
-#include "itkMultiThreaderBase.h"
+#include "obscuraFilterThreading.h"
 #include <glm/geometric.hpp>
 #include <algorithm>
 #include <cmath>
@@ -11,14 +11,15 @@ namespace
 {
 using DoubleBuffer = std::vector<double, HugePageAllocator<double>>;
 
-/** Runs fn(chunk, begin, end) over fixed chunks of [0, n) in parallel. Chunks are the same for any thread count,
- * so per-chunk partial sums reduced in chunk order are bit-identical however the work was shared. */
+/** Runs fn(chunk, begin, end) over fixed chunks of [0, n) in parallel, on the threads of `filter` (FilterThreader;
+ * these loops report no progress: the casts do). Chunks are the same for any thread count, so per-chunk partial
+ * sums reduced in chunk order are bit-identical however the work was shared. */
 constexpr std::size_t kChunk = std::size_t(1) << 16;
 template <class F>
-std::size_t ForChunks(std::size_t n, F && fn)
+std::size_t ForChunks(const itk::ProcessObject * filter, std::size_t n, F && fn)
 {
   const std::size_t chunks = (n + kChunk - 1) / kChunk;
-  itk::MultiThreaderBase::New()->ParallelizeArray(
+  FilterThreader(filter)->ParallelizeArray(
     0, chunks,
     [&](itk::SizeValueType c) {
       const std::size_t begin = std::size_t(c) * kChunk;
@@ -44,16 +45,16 @@ void VisibilityChannel::SetMask(const LabelMapType * labels, const std::vector<u
     m_Selected[l] = 1;
 }
 
-double VisibilityChannel::CastViewpoint(std::size_t v, VisibilityResult & buffer) const
+double VisibilityChannel::CastViewpoint(std::size_t v, VisibilityResult & buffer, itk::ProcessObject * filter) const
 {
   VisibilityRequest request;
   request.voxelVisibility = true;
-  m_Caster->Cast(m_Viewpoints[v], request, buffer);
+  m_Caster->Cast(m_Viewpoints[v], request, buffer, filter);
   double * w = buffer.voxelVisibility.data();
   const unsigned short * labels = m_Labels ? m_Labels->GetBufferPointer() : nullptr;
   // vis(v) as the sum over the (masked) voxels, so that sum_z p(z|v) = 1 over the same set the channel uses.
   std::vector<double> partial((buffer.voxelVisibility.size() + kChunk - 1) / kChunk, 0.0);
-  ForChunks(buffer.voxelVisibility.size(), [&](std::size_t c, std::size_t b, std::size_t e) {
+  ForChunks(filter, buffer.voxelVisibility.size(), [&](std::size_t c, std::size_t b, std::size_t e) {
     double s = 0.0;
     for (std::size_t z = b; z < e; ++z)
     {
@@ -66,7 +67,7 @@ double VisibilityChannel::CastViewpoint(std::size_t v, VisibilityResult & buffer
   return SumInOrder(partial);
 }
 
-void VisibilityChannel::Compute(const ChannelRequest & request, const Progress & progress)
+void VisibilityChannel::Compute(const ChannelRequest & request, const Progress & progress, itk::ProcessObject * filter)
 {
   if (!m_Caster)
     throw Error("visibility channel", "no ray caster set");
@@ -84,7 +85,7 @@ void VisibilityChannel::Compute(const ChannelRequest & request, const Progress &
   VisibilityResult buffer;
   for (std::size_t v = 0; v < V; ++v)
   {
-    W[v] = CastViewpoint(v, buffer);
+    W[v] = CastViewpoint(v, buffer, ProgressShare::New(filter, float(v) / (passes * V), float(v + 1) / (passes * V)));
     if (W[v] > 0.0)
     {
       const double * w = buffer.voxelVisibility.data();
@@ -92,7 +93,7 @@ void VisibilityChannel::Compute(const ChannelRequest & request, const Progress &
       const double k[3] = { cao ? 1.0 - m_Colors[v].x : 0.0, cao ? 1.0 - m_Colors[v].y : 0.0,
                             cao ? 1.0 - m_Colors[v].z : 0.0 };
       std::vector<double> partial((N + kChunk - 1) / kChunk, 0.0);
-      ForChunks(N, [&](std::size_t c, std::size_t b, std::size_t e) {
+      ForChunks(filter, N, [&](std::size_t c, std::size_t b, std::size_t e) {
         double wlogp = 0.0;
         for (std::size_t z = b; z < e; ++z)
         {
@@ -129,7 +130,7 @@ void VisibilityChannel::Compute(const ChannelRequest & request, const Progress &
   std::vector<double> maxPartial((N + kChunk - 1) / kChunk, 0.0), miPartial(maxPartial.size(), 0.0),
     seenPartial(maxPartial.size(), 0.0);
   auto vomiOf = [&](std::size_t z) { return std::max(0.0, C[z] / S[z] - (std::log2(S[z]) - logT)); };
-  ForChunks(N, [&](std::size_t c, std::size_t b, std::size_t e) {
+  ForChunks(filter, N, [&](std::size_t c, std::size_t b, std::size_t e) {
     double mx = 0.0, mi = 0.0, seen = 0.0;
     for (std::size_t z = b; z < e; ++z)
       if (S[z] > 0.0)
@@ -147,7 +148,7 @@ void VisibilityChannel::Compute(const ChannelRequest & request, const Progress &
   m_MaxVomi = *std::max_element(maxPartial.begin(), maxPartial.end());
   m_MutualInformation = SumInOrder(miPartial);
   m_Seen = static_cast<std::size_t>(SumInOrder(seenPartial));
-  ForChunks(N, [&](std::size_t, std::size_t b, std::size_t e) {
+  ForChunks(filter, N, [&](std::size_t, std::size_t b, std::size_t e) {
     for (std::size_t z = b; z < e; ++z)
       if (!(S[z] > 0.0))
         m_Vomi[z] = m_MaxVomi; // unseen: as occluded as the most occluded seen voxel
@@ -158,7 +159,7 @@ void VisibilityChannel::Compute(const ChannelRequest & request, const Progress &
   {
     m_Cao.assign(3 * N, 0.0f);
     const double scale = m_MaxVomi > 0.0 ? 1.0 / m_MaxVomi : 0.0;
-    ForChunks(N, [&](std::size_t, std::size_t b, std::size_t e) {
+    ForChunks(filter, N, [&](std::size_t, std::size_t b, std::size_t e) {
       for (std::size_t z = b; z < e; ++z)
         for (int a = 0; a < 3; ++a)
         {
@@ -184,12 +185,14 @@ void VisibilityChannel::Compute(const ChannelRequest & request, const Progress &
     m_Measures.informativeness.assign(V, 0.0);
     for (std::size_t v = 0; v < V; ++v)
     {
-      if (CastViewpoint(v, buffer) > 0.0) // the same cast as in the first pass, bit for bit
+      itk::ProcessObject::Pointer share =
+        ProgressShare::New(filter, float(V + v) / (passes * V), float(V + v + 1) / (passes * V)).GetPointer();
+      if (CastViewpoint(v, buffer, share) > 0.0) // the same cast as in the first pass, bit for bit
       {
         const double * w = buffer.voxelVisibility.data();
         const double logW = std::log2(W[v]);
         std::vector<double> vmi((N + kChunk - 1) / kChunk, 0.0), inf(vmi.size(), 0.0);
-        ForChunks(N, [&](std::size_t c, std::size_t b, std::size_t e) {
+        ForChunks(filter, N, [&](std::size_t c, std::size_t b, std::size_t e) {
           double a = 0.0, f = 0.0;
           for (std::size_t z = b; z < e; ++z)
           {

@@ -67,7 +67,11 @@ public:
   /** Restrict Z to voxels whose label is selected (labels on the volume's grid); nullptr: every voxel. */
   void SetMask(const LabelMapType * labels, const std::vector<unsigned short> & selection);
 
-  void Compute(const ChannelRequest & request, const Progress & progress = {});
+  /** `progress` hears the fraction done after each viewpoint. `filter`, when given, is the ITK filter the
+   * computation runs for: every loop runs on its threader with its number of work units, each viewpoint's cast is
+   * that viewpoint's share of the filter's progress, and the filter's AbortGenerateData stops the casts with
+   * itk::ProcessAborted (see obscuraFilterThreading.h). */
+  void Compute(const ChannelRequest & request, const Progress & progress = {}, itk::ProcessObject * filter = nullptr);
 
   using VoxelValues = std::vector<double, HugePageAllocator<double>>;
   /** I(z;V) in bits per voxel (x fastest), with the unseen-voxel rule above. Double: with S, C and the caster's
@@ -86,7 +90,7 @@ public:
 
 private:
   /** Casts viewpoint v into `buffer` (reused across viewpoints), zeroes voxels outside the mask, returns vis(v). */
-  double CastViewpoint(std::size_t v, VisibilityResult & buffer) const;
+  double CastViewpoint(std::size_t v, VisibilityResult & buffer, itk::ProcessObject * filter = nullptr) const;
 
   const VisibilityRayCaster * m_Caster = nullptr;
   std::vector<glm::dvec3> m_Viewpoints, m_Colors;

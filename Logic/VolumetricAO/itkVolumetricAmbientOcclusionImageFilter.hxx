@@ -1,9 +1,7 @@
 #ifndef itkVolumetricAmbientOcclusionImageFilter_hxx
 #define itkVolumetricAmbientOcclusionImageFilter_hxx
 #include "itkVolumetricAmbientOcclusionImageFilter.h"
-#include "itkBoxMeanVarianceImageFilter.h"
-#include "itkBoxMinimumMaximumImageFilter.h"
-#include "itkMultiThreaderBase.h"
+#include "obscuraSeparableFilterPasses.h"
 
 namespace itk
 {
@@ -20,101 +18,97 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::GenerateData()
   const auto size = input->GetLargestPossibleRegion().GetSize();
   const std::size_t nx = size[0], ny = size[1], nz = size[2], slice = nx * ny;
   const auto * in = input->GetBufferPointer();
-  MultiThreaderBase * threader = this->GetMultiThreader();
-  const unsigned int workUnits = this->GetNumberOfWorkUnits();
+  auto newVolume = [&]() {
+    typename FloatImageType::Pointer v = FloatImageType::New();
+    v->CopyInformation(input);
+    v->SetRegions(input->GetLargestPossibleRegion());
+    v->Allocate();
+    obscura::AdviseHugePages(v->GetBufferPointer(), slice * nz * sizeof(float));
+    return v;
+  };
+
+  // Each parallel loop is an equal share of the progress: the minimum (when the tie value is the input's), the two
+  // passes of each box statistic, the estimate.
+  const bool ties = m_TieCorrection && m_Method != Method::Chebyshev;
+  const bool findMinimum = ties && std::isnan(m_TieValue);
+  const unsigned loops = (findMinimum ? 1 : 0) + (ties ? 2 : 0) + (m_Method == Method::CDFReconstruction ? 2 : 0) + 2 + 1;
+  unsigned done = 0;
+  auto share = [&](unsigned count) {
+    const float start = float(done) / float(loops);
+    done += count;
+    return obscura::ProgressShare::New(this, start, float(done) / float(loops));
+  };
 
   // The exact share of the box at the tie value: a box mean of its indicator, read on the fly.
   typename FloatImageType::Pointer tieShare;
-  const bool ties = m_TieCorrection && m_Method != Method::Chebyshev;
   if (ties)
   {
     double b = m_TieValue;
-    if (std::isnan(b))
+    if (findMinimum)
     {
       std::vector<double> sliceMin(nz);
-      threader->ParallelizeArray(
-        0, nz,
-        [&](SizeValueType z) {
-          double v = std::numeric_limits<double>::infinity();
-          for (std::size_t i = z * slice; i < (z + 1) * slice; ++i)
-            v = std::min(v, static_cast<double>(in[i]));
-          sliceMin[z] = v;
-        },
-        nullptr);
+      obscura::ParallelizeArray(share(1), 0, nz, [&](SizeValueType z) {
+        double v = std::numeric_limits<double>::infinity();
+        for (std::size_t i = z * slice; i < (z + 1) * slice; ++i)
+          v = std::min(v, static_cast<double>(in[i]));
+        sliceMin[z] = v;
+      });
       b = *std::min_element(sliceMin.begin(), sliceMin.end());
     }
     m_TieValueUsed = b;
-    tieShare = FloatImageType::New();
-    tieShare->CopyInformation(input);
-    tieShare->SetRegions(input->GetLargestPossibleRegion());
-    tieShare->Allocate();
-    obscura::AdviseHugePages(tieShare->GetBufferPointer(), slice * nz * sizeof(float));
+    tieShare = newVolume();
     obscura::separable::BoxMomentPasses(
       [in, b](std::size_t i) { return static_cast<double>(in[i]) == b ? 1.0 : 0.0; }, size, radius,
-      tieShare->GetBufferPointer(), nullptr, threader);
+      tieShare->GetBufferPointer(), nullptr, share(2));
   }
+  // The box statistics the method needs, by the passes of BoxMinimumMaximumImageFilter and
+  // BoxMeanVarianceImageFilter.
   typename FloatImageType::Pointer lo, hi;
   if (m_Method == Method::CDFReconstruction)
   {
-    auto minmax = BoxMinimumMaximumImageFilter<TInputImage, FloatImageType>::New();
-    minmax->SetInput(input);
-    minmax->SetRadius(radius);
-    minmax->SetNumberOfWorkUnits(workUnits);
-    minmax->Update();
-    lo = minmax->GetMinimumOutput();
-    hi = minmax->GetMaximumOutput();
-    lo->DisconnectPipeline();
-    hi->DisconnectPipeline();
+    lo = newVolume();
+    hi = newVolume();
+    obscura::separable::BoxMinimumMaximumPasses(in, size, radius, lo->GetBufferPointer(), hi->GetBufferPointer(),
+                                                share(2));
   }
-  auto moments = BoxMeanVarianceImageFilter<TInputImage, FloatImageType>::New();
-  moments->SetInput(input);
-  moments->SetRadius(radius);
-  moments->SetComputeVariance(m_Method != Method::CDFReconstruction);
-  moments->SetNumberOfWorkUnits(workUnits);
-  moments->Update();
-  typename FloatImageType::Pointer mean = moments->GetMeanOutput(), variance;
-  mean->DisconnectPipeline();
+  typename FloatImageType::Pointer mean = newVolume(), variance;
   if (m_Method != Method::CDFReconstruction)
-  {
-    variance = moments->GetVarianceOutput();
-    variance->DisconnectPipeline();
-  }
-  moments = nullptr;
+    variance = newVolume();
+  obscura::separable::BoxMomentPasses([in](std::size_t i) { return static_cast<double>(in[i]); }, size, radius,
+                                      mean->GetBufferPointer(), variance ? variance->GetBufferPointer() : nullptr,
+                                      share(2));
 
   // The estimate overwrites the mean, voxel by voxel.
   float * m = mean->GetBufferPointer();
   const float * v2 = variance ? variance->GetBufferPointer() : nullptr;
   const float * vmin = lo ? lo->GetBufferPointer() : nullptr;
   const float * vmax = hi ? hi->GetBufferPointer() : nullptr;
-  const float * share = tieShare ? tieShare->GetBufferPointer() : nullptr;
+  const float * tieFraction = tieShare ? tieShare->GetBufferPointer() : nullptr;
   const Method method = m_Method;
   const bool approximate = m_ApproximateErf;
   const double b = m_TieValueUsed;
-  threader->ParallelizeArray(
-    0, nz,
-    [&](SizeValueType z) {
-      for (std::size_t i = z * slice; i < (z + 1) * slice; ++i)
+  obscura::ParallelizeArray(share(1), 0, nz, [&](SizeValueType z) {
+    for (std::size_t i = z * slice; i < (z + 1) * slice; ++i)
+    {
+      const double vp = static_cast<double>(in[i]);
+      obscura::TieMass tie;
+      if (tieFraction)
+        tie = { b, static_cast<double>(tieFraction[i]) };
+      double ao = 1.0;
+      switch (method)
       {
-        const double vp = static_cast<double>(in[i]);
-        obscura::TieMass tie;
-        if (share)
-          tie = { b, static_cast<double>(share[i]) };
-        double ao = 1.0;
-        switch (method)
-        {
-          case Method::CDFReconstruction:
-            ao = obscura::CdfReconstructionOcclusion(vp, vmin[i], vmax[i], m[i], tie);
-            break;
-          case Method::GaussianCDF:
-            ao = obscura::GaussianOcclusion(vp, m[i], v2[i], approximate, tie);
-            break;
-          default:
-            ao = obscura::ChebyshevOcclusion(vp, m[i], v2[i]);
-        }
-        m[i] = static_cast<float>(ao);
+        case Method::CDFReconstruction:
+          ao = obscura::CdfReconstructionOcclusion(vp, vmin[i], vmax[i], m[i], tie);
+          break;
+        case Method::GaussianCDF:
+          ao = obscura::GaussianOcclusion(vp, m[i], v2[i], approximate, tie);
+          break;
+        default:
+          ao = obscura::ChebyshevOcclusion(vp, m[i], v2[i]);
       }
-    },
-    nullptr);
+      m[i] = static_cast<float>(ao);
+    }
+  });
   this->GraftOutput(mean);
 }
 
@@ -163,15 +157,12 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::ExactCount(con
   const auto size = input->GetLargestPossibleRegion().GetSize();
   const long nx = size[0], ny = size[1];
   const std::vector<std::array<long, 3>> offsets = SphereOffsets(radius);
-  this->GetMultiThreader()->ParallelizeArray(
-    0, size[2],
-    [&](SizeValueType zu) {
-      const long z = static_cast<long>(zu);
-      for (long y = 0; y < ny; ++y)
-        for (long x = 0; x < nx; ++x)
-          out[(z * ny + y) * nx + x] = static_cast<float>(ExactOcclusionAt(input, offsets, x, y, z));
-    },
-    nullptr);
+  obscura::ParallelizeArray(this, 0, size[2], [&](SizeValueType zu) {
+    const long z = static_cast<long>(zu);
+    for (long y = 0; y < ny; ++y)
+      for (long x = 0; x < nx; ++x)
+        out[(z * ny + y) * nx + x] = static_cast<float>(ExactOcclusionAt(input, offsets, x, y, z));
+  });
 }
 
 template <typename TInputImage, typename TOutputImage>
@@ -179,8 +170,7 @@ void
 VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::PrintSelf(std::ostream & os, Indent indent) const
 {
   Superclass::PrintSelf(os, indent);
-  static const char * names[] = { "CDFReconstruction", "GaussianCDF", "Chebyshev", "Exact" };
-  os << indent << "Method: " << names[static_cast<int>(m_Method)] << std::endl;
+  os << indent << "Method: " << m_Method << std::endl;
   os << indent << "ApproximateErf: " << m_ApproximateErf << std::endl;
   os << indent << "TieCorrection: " << m_TieCorrection << std::endl;
   os << indent << "TieValue: " << m_TieValue << std::endl;
