@@ -505,7 +505,9 @@ TEST(FilterConventions, AbortGenerateDataStopsTheRun)
     ASSERT_GT(abortedAt, 0.0f);
     // The run stopped in the loop that saw the abort: no loop after it ran (a filter of one loop stops in it).
     if (fullThreader->m_WorkUnits.size() > 1)
+    {
       EXPECT_LT(threader->m_WorkUnits.size(), fullThreader->m_WorkUnits.size()) << "aborted at " << abortedAt;
+    }
 
     // The next update runs to the end and gives the full result.
     f->RemoveObserver(progressTag);
