@@ -135,11 +135,20 @@ template <class F>
 void
 ParallelizeArray(itk::ProcessObject * filter, itk::SizeValueType first, itk::SizeValueType last, F && fn)
 {
-  FilterThreader(filter)->ParallelizeArray(first, last, std::forward<F>(fn), filter);
+  try
+  {
+    FilterThreader(filter)->ParallelizeArray(first, last, std::forward<F>(fn), filter);
+  }
+  catch (const itk::ProcessAborted &)
+  {
+    CheckAbort(filter); // the same exception, named after the filter rather than a share of it
+    throw;
+  }
   if (filter)
   {
     CheckAbort(filter);
-    filter->UpdateProgress(1.0f); // the loop is done, also when it had one index (the threader reports none then)
+    if (filter->GetProgress() < 1.0f)
+      filter->UpdateProgress(1.0f); // the loop is done, also when it had one index (the threader reports none then)
   }
 }
 } // namespace obscura
