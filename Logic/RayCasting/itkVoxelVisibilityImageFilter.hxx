@@ -23,8 +23,11 @@ VoxelVisibilityImageFilter<TInputImage, TOutputImage>::GenerateData()
   output->SetBufferedRegion(output->GetRequestedRegion());
   output->Allocate();
 
+  // The engine runs its loops for this filter (the filter passed through, rather than progress at stage
+  // granularity): the empty-space map and both strip phases on this filter's threader with its number of work
+  // units, the phases reporting this filter's progress (half each) and stopping on AbortGenerateData.
   obscura::VisibilityRayCaster caster;
-  caster.SetVolume(input);
+  caster.SetVolume(input, this);
   if (const auto * gm = dynamic_cast<const TInputImage *>(this->ProcessObject::GetInput(1)))
     caster.SetGradientMagnitude(gm);
   caster.SetClassification(m_Classification);

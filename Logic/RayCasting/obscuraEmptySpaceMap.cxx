@@ -1,10 +1,10 @@
 #include "obscuraEmptySpaceMap.h"
-#include "itkMultiThreaderBase.h"
+#include "obscuraFilterThreading.h"
 #include <limits>
 
 namespace obscura
 {
-void EmptySpaceMap::Build(const VolumeType * volume)
+void EmptySpaceMap::Build(const VolumeType * volume, const itk::ProcessObject * filter)
 {
   const auto size = volume->GetLargestPossibleRegion().GetSize();
   for (int a = 0; a < 3; ++a)
@@ -18,7 +18,7 @@ void EmptySpaceMap::Build(const VolumeType * volume)
   m_Max.assign(count, -std::numeric_limits<float>::infinity());
   const float * v = volume->GetBufferPointer();
   // One slab of blocks per work item: slabs write disjoint entries, so any thread count gives the same map.
-  itk::MultiThreaderBase::New()->ParallelizeArray(
+  FilterThreader(filter)->ParallelizeArray(
     0, m_Blocks[2],
     [&](itk::SizeValueType bz) {
       for (int by = 0; by < m_Blocks[1]; ++by)

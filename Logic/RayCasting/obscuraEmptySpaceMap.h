@@ -8,6 +8,11 @@
 #include <limits>
 #include <vector>
 
+namespace itk
+{
+class ProcessObject;
+}
+
 namespace obscura
 {
 /** \brief Which 4^3 blocks of a volume a transfer function leaves completely transparent, and how far the
@@ -28,7 +33,8 @@ public:
    * the nearest such block. */
   using BlockDistances = std::vector<unsigned char>;
 
-  void Build(const VolumeType * volume);
+  /** `filter`, when given, lends its threader and number of work units (see obscuraFilterThreading.h). */
+  void Build(const VolumeType * volume, const itk::ProcessObject * filter = nullptr);
   /** Distances for `alphaTable` (per-step opacities of `classification`'s scalar table). */
   BlockDistances Classify(const Classification & classification, const std::vector<double> & alphaTable) const;
   /** Distances with every block visible (blend modes that must see every sample). */

@@ -6,11 +6,11 @@
 
 namespace obscura
 {
-void VisibilityRayCaster::SetVolume(const VolumeType * volume)
+void VisibilityRayCaster::SetVolume(const VolumeType * volume, const itk::ProcessObject * filter)
 {
   m_Volume = volume;
   m_Geometry = VolumeGeometry::FromImage(volume);
-  m_EmptySpace.Build(volume);
+  m_EmptySpace.Build(volume, filter);
 }
 
 double VisibilityRayCaster::GetRaySpacing() const

@@ -59,7 +59,8 @@ struct VisibilityResult
 class VisibilityRayCaster
 {
 public:
-  void SetVolume(const VolumeType * volume);
+  /** `filter`, when given, lends its threader and work units to the empty-space map built here. */
+  void SetVolume(const VolumeType * volume, const itk::ProcessObject * filter = nullptr);
   /** Needed only when the classification uses gradient opacity or the bin layout has gradient bins. */
   void SetGradientMagnitude(const VolumeType * gradientMagnitude) { m_GradientMagnitude = gradientMagnitude; }
   void SetClassification(const Classification & c) { m_Classification = c; }

@@ -34,8 +34,11 @@ void
 VisibilityChannelImageFilter<TInputImage, TOutputImage>::GenerateData()
 {
   const TInputImage * input = this->GetInput();
+  // The engines run their loops for this filter (passed through, rather than progress per viewpoint only): every
+  // loop on this filter's threader with its number of work units, each viewpoint's cast a share of this filter's
+  // progress that stops on AbortGenerateData.
   obscura::VisibilityRayCaster caster;
-  caster.SetVolume(input);
+  caster.SetVolume(input, this);
   caster.SetClassification(m_Classification);
   caster.SetRaySpacing(m_RaySpacing);
   caster.SetSampleDistance(m_SampleDistance);
