@@ -6,11 +6,13 @@
  * AbortGenerateData, as ITK's own filters are.
  *
  * ITK 5.2's threaders do half of this when given the filter (MultiThreaderBase::ParallelizeArray's last argument):
- * they report 0 to 1 over the loop as its work units complete, and between work units they throw
- * itk::ProcessAborted when the filter's AbortGenerateData is set. They do not take the filter's number of work units
- * (ProcessObject::SetNumberOfWorkUnits only stores it; ImageSource copies it to the threader before its own loop),
- * and a filter made of several loops would report 0 to 1 once per loop. Here every loop sets the threader's work units
- * from the filter it is given, and a filter of several loops gives each one a ProgressShare of its progress. */
+ * they report 0 to 1 over the loop as its work units complete, and as they report they throw itk::ProcessAborted
+ * when the filter's AbortGenerateData is set (the pool threader checks on the calling thread once its own work unit
+ * is done; the other work units are already queued and finish, so a loop stops at its end). They do not take the
+ * filter's number of work units (ProcessObject::SetNumberOfWorkUnits only stores it; ImageSource copies it to the
+ * threader before its own loop), and a filter made of several loops would report 0 to 1 once per loop. Here every
+ * loop sets the threader's work units from the filter it is given, checks the abort once more after the loop (so a
+ * filter never starts its next loop), and a filter of several loops gives each one a ProgressShare of its progress. */
 #include "itkMultiThreaderBase.h"
 #include "itkProcessObject.h"
 #include <string>
