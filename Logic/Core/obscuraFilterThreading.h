@@ -53,7 +53,8 @@ public:
     share->m_End = end;
     share->SetMultiThreader(filter->GetMultiThreader());
     share->SetNumberOfWorkUnits(filter->GetNumberOfWorkUnits());
-    share->AddObserver(itk::ProgressEvent(), [self = share.GetPointer()](const itk::EventObject &) { self->Forward(); });
+    share->AddObserver(itk::ProgressEvent(),
+                       [self = share.GetPointer()](const itk::EventObject &) { self->Forward(); });
     return share;
   }
 
@@ -84,8 +85,8 @@ protected:
   PrintSelf(std::ostream & os, itk::Indent indent) const override
   {
     Superclass::PrintSelf(os, indent);
-    os << indent << "Share: [" << m_Start << ", " << m_End << "] of " << (m_Filter ? m_Filter->GetNameOfClass() : "none")
-       << std::endl;
+    os << indent << "Share: [" << m_Start << ", " << m_End << "] of "
+       << (m_Filter ? m_Filter->GetNameOfClass() : "none") << std::endl;
   }
 
 private:

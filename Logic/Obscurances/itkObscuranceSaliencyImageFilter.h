@@ -17,7 +17,8 @@ namespace itk
  * (O(k) - O(-k)), which halves the work and makes a constant field exactly 0. Outside the image the edge voxel is
  * repeated (zero-flux Neumann). The output is divided by its maximum (a field with no variation stays 0), so the
  * whole image is computed in one request. Threaded over output regions (DynamicThreadedGenerateData); every voxel
- * is computed independently, so the output is bit-identical for any number of work units. Default radius 2 (5^3, the thesis' choice).
+ * is computed independently, so the output is bit-identical for any number of work units. Default radius 2 (5^3,
+ * the thesis' choice).
  * \ingroup Obscura
  */
 template <typename TInputImage = obscura::VolumeType, typename TOutputImage = obscura::VolumeType>

@@ -69,7 +69,8 @@ inline std::ostream & operator<<(std::ostream & os, ObscuranceEnums::Density d)
  *
  * Threads: the filter's multi-threader with the filter's number of work units, directions one after the other,
  * the lines of one direction in parallel (no two lines share a voxel); each direction is an equal share of the
- * progress, and AbortGenerateData stops the sweep (itk::ProcessAborted) within or after the current direction. The sweep is bound by memory latency (a line step along y or z jumps a row or a plane):
+ * progress, and AbortGenerateData stops the sweep (itk::ProcessAborted) at the end of the current direction. The
+ * sweep is bound by memory latency (a line step along y or z jumps a row or a plane):
  * each line first gathers its densities in a branch-free loop, so that many misses are in flight at once, and
  * while its stack runs it prefetches the next line's cells.
  * \ingroup Obscura

@@ -17,7 +17,7 @@ namespace itk
  * ComputeViewpointInformation. The optional second input is a label map on the volume's grid restricting the
  * voxel set Z to the selected labels. All outputs keep the input's geometry; bit-identical for any number of work
  * units. The engine runs on the filter's multi-threader with its number of work units, each viewpoint's cast a
- * share of the filter's progress, and AbortGenerateData stops it (itk::ProcessAborted) within the current cast.
+ * share of the filter's progress, and AbortGenerateData stops it (itk::ProcessAborted) after the current strip phase.
  * \ingroup Obscura
  */
 template <typename TInputImage = obscura::VolumeType, typename TOutputImage = itk::Image<float, 3>>

@@ -31,7 +31,8 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::GenerateData()
   // passes of each box statistic, the estimate.
   const bool ties = m_TieCorrection && m_Method != Method::Chebyshev;
   const bool findMinimum = ties && std::isnan(m_TieValue);
-  const unsigned loops = (findMinimum ? 1 : 0) + (ties ? 2 : 0) + (m_Method == Method::CDFReconstruction ? 2 : 0) + 2 + 1;
+  const unsigned loops =
+    (findMinimum ? 1 : 0) + (ties ? 2 : 0) + (m_Method == Method::CDFReconstruction ? 2 : 0) + 2 + 1;
   unsigned done = 0;
   auto share = [&](unsigned count) {
     const float start = float(done) / float(loops);
