@@ -19,5 +19,7 @@ TEST(CudaDevice, AbsentDeviceMeansCpuWithAOneLineReason)
     EXPECT_NE(reason.find("CPU"), std::string::npos) << reason;
   }
   else if (available)
+  {
     EXPECT_TRUE(reason.empty());
+  }
 }

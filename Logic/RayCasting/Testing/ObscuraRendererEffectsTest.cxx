@@ -59,8 +59,12 @@ void ExpectImagesNear(const std::vector<float> & a, const std::vector<float> & b
 {
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i)
+  {
     if (i % 4 != 3)
+    {
       ASSERT_NEAR(a[i], scaleOfB * b[i], tol) << "at " << i;
+    }
+  }
 }
 } // namespace
 
