@@ -35,7 +35,7 @@ Result RunFilter(const VolumeType * volume, const Settings & s)
   if (s.threads > 0)
   {
     f->GetMultiThreader()->SetMaximumNumberOfThreads(s.threads);
-    f->GetMultiThreader()->SetNumberOfWorkUnits(s.threads);
+    f->SetNumberOfWorkUnits(s.threads); // the filter hands its own setting to its threader
   }
   f->Update();
   Result r;
