@@ -20,7 +20,9 @@ endif()
 set(OBSCURA_SANITIZE "" CACHE STRING "Sanitizers to build with: address,undefined or thread")
 if(OBSCURA_SANITIZE)
   set(_sanitize -fsanitize=${OBSCURA_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
-  add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:${_sanitize}>")
+  # GCC 12's flow analysis under the sanitizers' instrumentation reports libstdc++'s own std::function (inside
+  # std::regex) as maybe-uninitialized at -O1: a known false positive, so that warning alone stays a warning.
+  add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:${_sanitize};-Wno-error=maybe-uninitialized>")
   add_link_options(${_sanitize})
 endif()
 
