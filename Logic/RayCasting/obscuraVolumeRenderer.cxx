@@ -5,6 +5,7 @@
 #include <glm/geometric.hpp>
 #include <algorithm>
 #include <atomic>
+#include <type_traits>
 #include <limits>
 #include <cmath>
 
@@ -122,6 +123,11 @@ void VolumeRenderer::ExplodedSegments(const glm::dvec3 & origin, const glm::dvec
 
 std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSettings & s) const
 {
+  return Render(camera, s, nullptr);
+}
+
+std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMeasures * measures) const
+{
   if (!m_Volume)
     throw Error("renderer", "no volume set");
   if (m_Classification.Size() < 2)
@@ -138,6 +144,8 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
     throw Error("renderer", "ambient low must not exceed high");
   if ((shade || gradientOpacity) && !m_Gradient)
     throw Error("renderer", "shading or gradient opacity needs a gradient volume");
+  if (measures && !composite)
+    throw Error("renderer", "focus measures need composite blending (maximum-intensity projection has no front-to-back share)");
 
   const VolumeGeometry & g = m_Geometry;
   const double step = s.sampleDistance > 0.0 ? s.sampleDistance : 0.5 * g.MinSpacing();
@@ -178,6 +186,17 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
   };
   std::vector<float> image(std::size_t(s.width) * s.height * 4);
   std::atomic<std::size_t> totalSamples{ 0 };
+  // The focus measures' state, only when asked for: per-pixel records (reduced in pixel order afterwards) and the
+  // maps' geometric silhouettes.
+  std::vector<FocusPixel> focusPixels;
+  MaskSilhouette silhouette;
+  const std::uint8_t * focusV = nullptr;
+  if (measures)
+  {
+    silhouette.Build(g, m_FocusMask, m_ObjectMask);
+    focusPixels.resize(std::size_t(s.width) * s.height);
+    focusV = m_FocusMask ? m_FocusMask->data() : nullptr;
+  }
 
   // One sample's premultiplication inputs: opacity for this step and shaded colour. Returns false for a sample
   // that contributes nothing.
@@ -251,13 +270,19 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
     double T = 1.0;
     double maxValue = -std::numeric_limits<double>::infinity();
     std::size_t samples = 0;
+    double focus = 0.0;    ///< F of the focus measures: sum of T alpha over focus samples
+    bool focusHit = false; ///< a focus sample was composited
   };
-  auto marchSegment = [&](const glm::dvec3 & o, const glm::dvec3 & d, const glm::dvec3 & dir, double tEnter,
-                          double tExit, std::uint64_t pixel, RayState & ray) -> bool {
+  // kMeasure (a std::integral_constant) compiles the focus measures' sample work in or out: the plain path is the
+  // same code as without them.
+  auto marchSegment = [&](auto kMeasure, const glm::dvec3 & o, const glm::dvec3 & d, const glm::dvec3 & dir,
+                          double tEnter, double tExit, std::uint64_t pixel, RayState & ray) -> bool {
     // The running state in locals (registers) for the sample loop, written back once.
     TrilinearStencil st;
     glm::dvec3 colour = ray.colour;
     double T = ray.T, maxValue = ray.maxValue;
+    double focus = ray.focus;
+    bool focusHit = ray.focusHit;
     std::size_t samples = 0;
     bool open = true;
     m_EmptySpace.MarchSamples(emptyDistance, o, d, std::max(tEnter, 0.0), tExit, step, [&](const glm::dvec3 & ci, long k) {
@@ -273,6 +298,12 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
       glm::dvec3 c;
       if (!classifySample(st, value, dir, (pixel << 24) ^ static_cast<std::uint64_t>(k), alpha, c))
         return true;
+      if constexpr (decltype(kMeasure)::value)
+        if (focusV && focusV[NearestVoxel(st)])
+        {
+          focus += T * alpha;
+          focusHit = true;
+        }
       colour += (T * alpha) * c;
       T *= 1.0 - alpha;
       if (T < s.earlyTermination)
@@ -286,10 +317,16 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
     ray.T = T;
     ray.maxValue = maxValue;
     ray.samples += samples;
+    if constexpr (decltype(kMeasure)::value)
+    {
+      ray.focus = focus;
+      ray.focusHit = focusHit;
+    }
     return open;
   };
 
-  auto renderRow = [&](itk::SizeValueType row) {
+  auto renderRow = [&](auto kMeasure, itk::SizeValueType row) {
+    constexpr bool measure = decltype(kMeasure)::value;
     RayState ray;
     std::size_t samples = 0;
     std::vector<RaySegment> segments;
@@ -314,19 +351,31 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
       ray.T = 1.0;
       ray.maxValue = -std::numeric_limits<double>::infinity();
       ray.samples = 0;
+      ray.focus = 0.0;
+      ray.focusHit = false;
+      std::uint8_t silhouetteBits = 0;
       double tEnter, tExit;
       if (m_ExplosionPlanes.empty())
       {
         if (g.ClipRay(o, d, tEnter, tExit))
-          marchSegment(o, d, dir, tEnter, tExit, std::uint64_t(row) * s.width + col, ray);
+        {
+          marchSegment(kMeasure, o, d, dir, tEnter, tExit, std::uint64_t(row) * s.width + col, ray);
+          // The silhouettes see the maps' cells whatever the opacity, skipping or early termination did.
+          if constexpr (measure)
+            silhouetteBits = silhouette.Trace(o, d, std::max(tEnter, 0.0), tExit, 0);
+        }
       }
       else
       {
         // An exploded view: the ray's pieces in the displaced slabs, front to back.
         ExplodedSegments(origin, dir, o, d, step, segments);
         for (const RaySegment & segment : segments)
-          if (!marchSegment(segment.origin, d, dir, segment.t0, segment.t1, std::uint64_t(row) * s.width + col, ray))
+          if (!marchSegment(kMeasure, segment.origin, d, dir, segment.t0, segment.t1,
+                            std::uint64_t(row) * s.width + col, ray))
             break;
+        if constexpr (measure)
+          for (const RaySegment & segment : segments)
+            silhouetteBits = silhouette.Trace(segment.origin, d, std::max(segment.t0, 0.0), segment.t1, silhouetteBits);
       }
       samples += ray.samples;
       glm::dvec3 colour = ray.colour;
@@ -343,11 +392,25 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
       for (int ch = 0; ch < 3; ++ch)
         px4[ch] = static_cast<float>(std::min(1.0, colour[ch]));
       px4[3] = static_cast<float>(1.0 - T);
+      if constexpr (measure)
+      {
+        FocusPixel & fp = focusPixels[std::size_t(row) * s.width + col];
+        fp.focus = ray.focus;
+        fp.total = 1.0 - T;
+        fp.silhouette = silhouetteBits | (ray.focusHit ? FocusPixel::kFocus | FocusPixel::kObject : 0);
+      }
     }
     totalSamples += samples;
   };
-  itk::MultiThreaderBase::New()->ParallelizeArray(0, s.height, renderRow, nullptr);
+  if (measures)
+    itk::MultiThreaderBase::New()->ParallelizeArray(
+      0, s.height, [&](itk::SizeValueType row) { renderRow(std::true_type{}, row); }, nullptr);
+  else
+    itk::MultiThreaderBase::New()->ParallelizeArray(
+      0, s.height, [&](itk::SizeValueType row) { renderRow(std::false_type{}, row); }, nullptr);
   m_LastSamples = totalSamples;
+  if (measures)
+    *measures = ReduceFocusMeasures(focusPixels, s.width, s.height);
   return image;
 }
 } // namespace obscura

@@ -2,6 +2,7 @@
 #define obscuraVolumeRenderer_h
 #include "obscuraClassification.h"
 #include "obscuraEmptySpaceMap.h"
+#include "obscuraFocusMeasures.h"
 #include "obscuraImageTypes.h"
 #include "obscuraRayGeometry.h"
 #include "itkCovariantVector.h"
@@ -100,8 +101,18 @@ public:
    * that do not match, planes out of order or decreasing translations. */
   void SetExplosion(const glm::dvec3 & axis, const std::vector<double> & planes, const std::vector<double> & translations);
 
+  /** The focus map and the object map of the focus measures (obscuraFocusMeasures.h): one byte per voxel of the
+   * volume's grid in buffer order, non-zero inside (the object: voxels that are not background). Null clears a
+   * map. Read only by a Render that asks for measures; the vectors must outlive it. */
+  void SetFocusMask(const std::vector<std::uint8_t> * mask) { m_FocusMask = mask; }
+  void SetObjectMask(const std::vector<std::uint8_t> * mask) { m_ObjectMask = mask; }
+
   /** Renders into rgba (width * height * 4 floats, row 0 at the top). */
   std::vector<float> Render(const Camera & camera, const RenderSettings & settings) const;
+  /** Render(camera, settings) and, when `measures` is not null, the image-space focus measures of that very image
+   * (FocusMeasures), exploded views included. The image is bit-identical to Render(camera, settings); with a null
+   * `measures` nothing more is computed. Measures need composite blending (throws obscura::Error for MIP). */
+  std::vector<float> Render(const Camera & camera, const RenderSettings & settings, FocusMeasures * measures) const;
   /** Samples taken by the last Render (for reports and benchmarks). */
   std::size_t LastSampleCount() const { return m_LastSamples; }
 
@@ -124,6 +135,8 @@ private:
   const RGBVolumeType * m_ColorModulation = nullptr;
   const VolumeType * m_ColorOffset = nullptr;
   const VolumeType * m_Stipple = nullptr;
+  const std::vector<std::uint8_t> * m_FocusMask = nullptr;
+  const std::vector<std::uint8_t> * m_ObjectMask = nullptr;
   VolumeGeometry m_Geometry;
   Classification m_Classification;
   EmptySpaceMap m_EmptySpace;
