@@ -1,0 +1,178 @@
+// Framing a physical box (obscuraFraming.h): projected extents against closed forms, and in a rendered image.
+#include "obscuraError.h"
+#include "obscuraFraming.h"
+#include "obscuraTestVolumes.h"
+#include "obscuraVolumeRenderer.h"
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+#include <cmath>
+
+using namespace obscura;
+using obscura_test::MakeClassification;
+using obscura_test::MakeVolume;
+
+namespace
+{
+VolumeGeometry
+Geometry(int n, double spacing)
+{
+  auto v = MakeVolume(n, n, n, spacing, [](int, int, int) { return 0.f; });
+  return VolumeGeometry::FromImage(v.GetPointer());
+}
+
+PhysicalBox
+Box(glm::dvec3 lo, glm::dvec3 hi)
+{
+  PhysicalBox b;
+  b.lo = lo;
+  b.hi = hi;
+  return b;
+}
+} // namespace
+
+TEST(Framing, ParallelBoxFillsTheClosedFormFraction)
+{
+  const VolumeGeometry g = Geometry(100, 1.0);
+  // 40 mm along y, 10 along z, seen from +x: image x is world y (|right| = 40 / 2), image y is world z (up = 10 / 2).
+  const PhysicalBox box = Box({ 30, 20, 40 }, { 50, 60, 50 });
+  for (double aspect : { 1.0, 2.0, 0.5 })
+    for (double zoom : { 1.0, 1.5, 0.6 })
+    {
+      const Camera c = FramingCamera(g, box, { 1, 0, 0 }, true, aspect, zoom);
+      EXPECT_TRUE(c.parallel);
+      EXPECT_NEAR(glm::length(c.focalPoint - box.Centre()), 0.0, 1e-12);
+      // Closed form: parallelScale = max(10 / 2, (40 / 2) / aspect) / (0.9 zoom).
+      const double scale = std::max(5.0, 20.0 / aspect) / (kFramingFill * zoom);
+      EXPECT_NEAR(c.parallelScale, scale, 1e-9);
+      const ImageExtent e = ProjectedExtent(c, box, aspect);
+      EXPECT_NEAR(e.xMax, 20.0 / (scale * aspect), 1e-9);
+      EXPECT_NEAR(e.xMin, -e.xMax, 1e-9);
+      EXPECT_NEAR(e.yMax, 5.0 / scale, 1e-9);
+      EXPECT_NEAR(std::max(e.xMax, e.yMax), kFramingFill * zoom, 1e-9);
+      // At zoom 1 the larger projected extent spans at least 70% of the image's smaller side.
+      if (zoom == 1.0)
+      {
+        const double spanX = (e.xMax - e.xMin) * aspect, spanY = e.yMax - e.yMin; // in half-heights
+        EXPECT_GE(std::max(spanX, spanY) / (2.0 * std::min(aspect, 1.0)), 0.7);
+      }
+      // The camera is outside the volume: nothing in front of the box is cut away.
+      EXPECT_GT(glm::length(c.position - g.centre), g.radius);
+    }
+}
+
+TEST(Framing, PerspectiveCubeClosedFormDistance)
+{
+  const VolumeGeometry g = Geometry(64, 1.0);
+  const double s = 40.0;
+  const glm::dvec3 centre = g.centre;
+  const PhysicalBox box = Box(centre - s / 2, centre + s / 2);
+  const Camera c = FramingCamera(g, box, { 0, 0, 1 }, false);
+  // Head on, the near face's corners decide: D = s/2 + (s/2) / (0.9 tan 15 deg).
+  const double tanHalf = std::tan(15.0 * M_PI / 180.0);
+  const double D = s / 2 + (s / 2) / (kFramingFill * tanHalf);
+  EXPECT_NEAR(glm::length(c.position - centre), D, 1e-9);
+  EXPECT_DOUBLE_EQ(c.viewAngle, 30.0);
+  const ImageExtent e = ProjectedExtent(c, box, 1.0);
+  EXPECT_NEAR(e.xMax, kFramingFill, 1e-9);
+  EXPECT_NEAR(e.yMax, kFramingFill, 1e-9);
+  EXPECT_NEAR(e.xMin, -kFramingFill, 1e-9);
+  // The span covers more than 70% of the side.
+  EXPECT_GE(0.5 * (e.xMax - e.xMin), 0.7);
+}
+
+TEST(Framing, SmallBoxDeepInsideNarrowsTheLens)
+{
+  // A 6 mm box at the centre of a 200 mm volume: moving close would put the camera inside the volume, so it stays
+  // outside the bounding sphere and the view angle narrows until the box fills 0.9 of the half-image.
+  const VolumeGeometry g = Geometry(200, 1.0);
+  const PhysicalBox box = Box(g.centre - 3.0, g.centre + 3.0);
+  const glm::dvec3 dir = glm::normalize(glm::dvec3(1, 2, -0.5));
+  const Camera c = FramingCamera(g, box, dir, false);
+  const double distance = glm::length(c.position - box.Centre());
+  EXPECT_NEAR(distance, g.radius, 1e-9); // box centre = volume centre
+  EXPECT_LT(c.viewAngle, 5.0);
+  const ImageExtent e = ProjectedExtent(c, box, 1.0);
+  EXPECT_NEAR(std::max({ e.xMax, -e.xMin, e.yMax, -e.yMin }), kFramingFill, 1e-9);
+  // Parallel: scale from the projected half extents; oblique, so compare with the brute-force maximum.
+  const Camera p = FramingCamera(g, box, dir, true, 1.0, 2.0);
+  const ImageExtent ep = ProjectedExtent(p, box, 1.0);
+  EXPECT_NEAR(std::max({ ep.xMax, -ep.xMin, ep.yMax, -ep.yMin }), 2.0 * kFramingFill, 1e-9);
+}
+
+TEST(Framing, MaskBoundsCoverTheVoxelCells)
+{
+  auto v = MakeVolume(10, 12, 8, 2.0, [](int, int, int) { return 0.f; });
+  VolumeType::PointType origin;
+  origin[0] = 5;
+  origin[1] = -3;
+  origin[2] = 1;
+  v->SetOrigin(origin);
+  const VolumeGeometry g = VolumeGeometry::FromImage(v.GetPointer());
+  std::vector<std::uint8_t> mask(g.VoxelCount(), 0);
+  EXPECT_TRUE(MaskBounds(g, mask).Empty());
+  mask[(std::size_t(2) * 12 + 4) * 10 + 3] = 1; // voxel (3, 4, 2)
+  mask[(std::size_t(5) * 12 + 9) * 10 + 6] = 1; // voxel (6, 9, 5)
+  const PhysicalBox b = MaskBounds(g, mask);
+  EXPECT_NEAR(b.lo.x, 5 + 2 * 2.5, 1e-12);
+  EXPECT_NEAR(b.hi.x, 5 + 2 * 6.5, 1e-12);
+  EXPECT_NEAR(b.lo.y, -3 + 2 * 3.5, 1e-12);
+  EXPECT_NEAR(b.hi.y, -3 + 2 * 9.5, 1e-12);
+  EXPECT_NEAR(b.lo.z, 1 + 2 * 1.5, 1e-12);
+  EXPECT_NEAR(b.hi.z, 1 + 2 * 5.5, 1e-12);
+  const PhysicalBox all = VolumeBounds(g);
+  EXPECT_NEAR(all.lo.x, 5 - 1.0, 1e-12);
+  EXPECT_NEAR(all.hi.z, 1 + 2 * 7.5, 1e-12);
+  EXPECT_THROW(MaskBounds(g, std::vector<std::uint8_t>(3, 1)), obscura::Error);
+}
+
+TEST(Framing, RenderedObjectSpansTheFramedFraction)
+{
+  // An opaque cube of 8 voxels in a 40-voxel volume: framed from +y, its silhouette spans 0.9 of the image, where
+  // the volume-box framing of Camera::LookingAt gives it a fifth.
+  const int n = 40, size = 101;
+  auto volume = MakeVolume(n, n, n, 1.0, [](int x, int y, int z) {
+    return x >= 10 && x < 18 && y >= 16 && y < 24 && z >= 20 && z < 28 ? 1.f : 0.f;
+  });
+  const VolumeGeometry g = VolumeGeometry::FromImage(volume.GetPointer());
+  std::vector<std::uint8_t> object(g.VoxelCount());
+  for (std::size_t i = 0; i < object.size(); ++i)
+    object[i] = volume->GetBufferPointer()[i] > 0.5f;
+  VolumeRenderer r;
+  r.SetVolume(volume);
+  r.SetClassification(MakeClassification(0, 1, 2, [](double v) { return v > 0.5 ? 1.f : 0.f; }));
+  RenderSettings s;
+  s.width = s.height = size;
+  s.shade = false;
+  auto spanOf = [&](const Camera & c) {
+    const auto img = r.Render(c, s);
+    int lo = size, hi = -1;
+    for (int row = 0; row < size; ++row)
+      for (int col = 0; col < size; ++col)
+        if (img[(std::size_t(row) * size + col) * 4 + 3] > 0.5f)
+        {
+          lo = std::min(lo, col);
+          hi = std::max(hi, col);
+        }
+    return hi - lo + 1;
+  };
+  const PhysicalBox box = MaskBounds(g, object);
+  for (bool parallel : { true, false })
+  {
+    const int framed = spanOf(FramingCamera(g, box, { 0, 1, 0 }, parallel));
+    // The cube's face spans 0.9 of the image; the trilinear edge (value 1/2 at the cell faces) is within a pixel.
+    EXPECT_NEAR(framed, kFramingFill * size, 2.0) << parallel;
+    EXPECT_GE(framed, 0.7 * size);
+    EXPECT_LT(spanOf(Camera::LookingAt(g, { 0, 1, 0 }, parallel)), 0.3 * size);
+  }
+}
+
+TEST(Framing, RefusesDegenerateInput)
+{
+  const VolumeGeometry g = Geometry(10, 1.0);
+  const PhysicalBox box = Box({ 1, 1, 1 }, { 5, 5, 5 });
+  EXPECT_THROW(FramingCamera(g, PhysicalBox{}, { 1, 0, 0 }, true), obscura::Error);
+  EXPECT_THROW(FramingCamera(g, box, { 0, 0, 0 }, true), obscura::Error);
+  EXPECT_THROW(FramingCamera(g, box, { 1, 0, 0 }, true, 1.0, 0.0), obscura::Error);
+  EXPECT_THROW(FramingCamera(g, box, { 1, 0, 0 }, false, -1.0), obscura::Error);
+  EXPECT_THROW(FramingCamera(g, Box({ 1, 1, 1 }, { 1, 1, 1 }), { 1, 0, 0 }, true), obscura::Error);
+}

@@ -1,0 +1,360 @@
+#include "obscuraBackground.h"
+#include "obscuraError.h"
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <sstream>
+
+namespace obscura
+{
+namespace
+{
+struct Grid
+{
+  int n[3];
+  std::size_t count;
+  explicit Grid(const VolumeType * volume)
+  {
+    if (!volume)
+      throw Error("background", "no volume");
+    const auto size = volume->GetBufferedRegion().GetSize();
+    for (int a = 0; a < 3; ++a)
+      n[a] = static_cast<int>(size[a]);
+    count = std::size_t(n[0]) * n[1] * n[2];
+    if (count == 0)
+      throw Error("background", "the volume is empty");
+  }
+  /** Whether the faces across axis a are border: not when the volume is a slab along a (fewer voxels than a
+   * quarter of its longest axis), whose faces across a are its own slices. */
+  bool FacesAcross(int a) const { return 4 * n[a] >= std::max(n[0], std::max(n[1], n[2])); }
+  /** Calls f(index) for every border voxel, each once, in buffer order. */
+  template <class F>
+  void ForEachBorderVoxel(F && f) const
+  {
+    const bool fx = FacesAcross(0), fy = FacesAcross(1), fz = FacesAcross(2);
+    for (int z = 0; z < n[2]; ++z)
+      for (int y = 0; y < n[1]; ++y)
+      {
+        const std::size_t row = (std::size_t(z) * n[1] + y) * n[0];
+        if ((fz && (z == 0 || z == n[2] - 1)) || (fy && (y == 0 || y == n[1] - 1)))
+          for (int x = 0; x < n[0]; ++x)
+            f(row + x);
+        else if (fx)
+        {
+          f(row);
+          if (n[0] > 1)
+            f(row + n[0] - 1);
+        }
+      }
+  }
+};
+
+/** Binary dilation (any voxel of the window set) or erosion (all set) of `m` along one axis with the window
+ * [i - r, i + r]: running sums, O(voxels) whatever r. Outside the volume counts as unset, so an erosion never
+ * keeps a voxel nearer the border than r and a closing never bridges the gap between the object and the border. */
+void
+BoxPass(std::vector<std::uint8_t> & m, const int n[3], int axis, int r, bool dilate)
+{
+  if (r <= 0)
+    return;
+  const std::size_t stride = axis == 0 ? 1 : axis == 1 ? std::size_t(n[0]) : std::size_t(n[0]) * n[1];
+  const int len = n[axis];
+  std::vector<int> prefix(len + 1);
+  std::vector<std::uint8_t> line(len);
+  for (std::size_t start = 0; start < m.size(); ++start)
+  {
+    // Each line once, from the voxel whose coordinate along `axis` is 0.
+    if ((start / stride) % len != 0)
+      continue;
+    for (int i = 0; i < len; ++i)
+    {
+      line[i] = m[start + i * stride];
+      prefix[i + 1] = prefix[i] + (line[i] != 0);
+    }
+    for (int i = 0; i < len; ++i)
+    {
+      const int a = std::max(0, i - r), b = std::min(len - 1, i + r);
+      const int set = prefix[b + 1] - prefix[a];
+      m[start + i * stride] = dilate ? set > 0 : set == 2 * r + 1;
+    }
+  }
+}
+
+/** Step 6 of the rule: the object closed with a box of half widths `radius` mm (whole voxels per axis), united
+ * with itself, then dilated by `margin` mm. Returns the number of background voxels left. */
+std::size_t
+CloseObject(std::vector<std::uint8_t> & object, const VolumeType * volume, const int n[3], double radius,
+            double margin)
+{
+  int r[3], m[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    r[a] = static_cast<int>(radius / volume->GetSpacing()[a] + 0.5);
+    m[a] = static_cast<int>(margin / volume->GetSpacing()[a] + 0.5);
+  }
+  std::vector<std::uint8_t> closed = object;
+  for (int a = 0; a < 3; ++a)
+    BoxPass(closed, n, a, r[a], true);
+  for (int a = 0; a < 3; ++a)
+    BoxPass(closed, n, a, r[a], false);
+  for (std::size_t i = 0; i < object.size(); ++i)
+    object[i] |= closed[i];
+  for (int a = 0; a < 3; ++a)
+    BoxPass(object, n, a, m[a], true);
+  std::size_t background = 0;
+  for (std::size_t i = 0; i < object.size(); ++i)
+    background += !object[i];
+  return background;
+}
+
+/** Step 5 of the rule: a 6-connected flood fill from the border through voxels in `range`; clears `object` there.
+ * Returns the number of background voxels. TIndex is 32-bit when the volume allows (half the stack's memory). */
+template <class TIndex>
+std::size_t
+FloodFromBorder(const Grid & grid, const float * v, const IntensityRange & range, std::vector<std::uint8_t> & object)
+{
+  std::vector<TIndex> stack;
+  std::size_t filled = 0;
+  auto push = [&](std::size_t i) {
+    if (object[i] && range.Contains(v[i]))
+    {
+      object[i] = 0;
+      ++filled;
+      stack.push_back(static_cast<TIndex>(i));
+    }
+  };
+  grid.ForEachBorderVoxel(push);
+  const std::size_t sx = 1, sy = std::size_t(grid.n[0]), sz = sy * grid.n[1];
+  while (!stack.empty())
+  {
+    const std::size_t i = stack.back();
+    stack.pop_back();
+    const int x = int(i % sy), y = int((i / sy) % grid.n[1]), z = int(i / sz);
+    if (x > 0)
+      push(i - sx);
+    if (x + 1 < grid.n[0])
+      push(i + sx);
+    if (y > 0)
+      push(i - sy);
+    if (y + 1 < grid.n[1])
+      push(i + sy);
+    if (z > 0)
+      push(i - sz);
+    if (z + 1 < grid.n[2])
+      push(i + sz);
+  }
+  return filled;
+}
+
+std::size_t
+Flood(const Grid & grid, const float * v, const IntensityRange & range, std::vector<std::uint8_t> & object)
+{
+  if (range.Empty())
+    return 0;
+  if (grid.count <= std::numeric_limits<std::uint32_t>::max())
+    return FloodFromBorder<std::uint32_t>(grid, v, range, object);
+  return FloodFromBorder<std::size_t>(grid, v, range, object);
+}
+
+std::string
+Percent(double f)
+{
+  std::ostringstream s;
+  s.precision(3);
+  s << 100.0 * f << "%";
+  return s.str();
+}
+
+std::string
+RangeText(const IntensityRange & r)
+{
+  std::ostringstream s;
+  s.precision(9);
+  s << "[" << r.lo << ", " << r.hi << "]";
+  return s.str();
+}
+} // namespace
+
+IntensityRange
+ParseIntensityRange(const std::string & text, const std::string & what)
+{
+  if (text == "none")
+    return IntensityRange{};
+  const std::size_t colon = text.find(':');
+  auto number = [&](const std::string & part) {
+    const char * begin = part.c_str();
+    char * end = nullptr;
+    const double x = std::strtod(begin, &end);
+    if (part.empty() || end != begin + part.size() || !std::isfinite(x))
+      throw Error(what, "'" + text + "' is not lo:hi with two finite numbers (or none)");
+    return x;
+  };
+  if (colon == std::string::npos || text.find(':', colon + 1) != std::string::npos)
+    throw Error(what, "'" + text + "' is not lo:hi with two finite numbers (or none)");
+  IntensityRange r;
+  r.lo = number(text.substr(0, colon));
+  r.hi = number(text.substr(colon + 1));
+  if (r.lo > r.hi)
+    throw Error(what, "'" + text + "' has lo above hi");
+  return r;
+}
+
+Background
+BackgroundFromRange(const VolumeType * volume, const IntensityRange & range, double closingRadius, double margin)
+{
+  const Grid grid(volume);
+  if (!(closingRadius >= 0.0) || !(margin >= 0.0))
+    throw Error("background", "the closing radius and the margin must not be negative");
+  Background b;
+  b.object.assign(grid.count, 1);
+  b.range = range;
+  b.backgroundVoxels = Flood(grid, volume->GetBufferPointer(), range, b.object);
+  if (b.backgroundVoxels && b.backgroundVoxels < grid.count)
+    b.backgroundVoxels = CloseObject(b.object, volume, grid.n, closingRadius, margin);
+  b.rule = range.Empty() ? "no background (none given)"
+                         : "given range " + RangeText(range) + " grown from the border: " +
+                             Percent(b.BackgroundFraction()) + " of the voxels";
+  return b;
+}
+
+Background
+DetectBackground(const VolumeType * volume, const BackgroundDetectionOptions & o)
+{
+  const Grid grid(volume);
+  if (o.bins < 2 || !(o.tailFraction >= 0.0 && o.tailFraction <= 1.0) ||
+      !(o.borderFraction >= 0.0 && o.borderFraction <= 1.0) || o.smoothing < 0 || !(o.valleyRise >= 0.0) ||
+      !(o.closingRadius >= 0.0) || !(o.margin >= 0.0))
+    throw Error("background", "detection options out of range");
+  const float * v = volume->GetBufferPointer();
+  Background none;
+  none.object.assign(grid.count, 1);
+
+  // 1. The histogram over the finite voxels' [min, max], in double.
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (std::size_t i = 0; i < grid.count; ++i)
+    if (std::isfinite(v[i]))
+    {
+      lo = std::min(lo, double(v[i]));
+      hi = std::max(hi, double(v[i]));
+    }
+  if (!(lo < hi))
+  {
+    none.rule = "no background: the volume is constant";
+    return none;
+  }
+  const int bins = o.bins;
+  const double scale = bins / (hi - lo);
+  auto binOf = [&](double x) { return std::min(bins - 1, static_cast<int>((x - lo) * scale)); };
+  std::vector<double> histogram(bins, 0.0), border(bins, 0.0);
+  for (std::size_t i = 0; i < grid.count; ++i)
+    if (std::isfinite(v[i]))
+      histogram[binOf(v[i])] += 1.0;
+  double borderVoxels = 0.0;
+  grid.ForEachBorderVoxel([&](std::size_t i) {
+    if (std::isfinite(v[i]))
+    {
+      border[binOf(v[i])] += 1.0;
+      borderVoxels += 1.0;
+    }
+  });
+
+  // 2. The border's mode (ties to the lower bin).
+  const int mode = int(std::max_element(border.begin(), border.end()) - border.begin());
+
+  // 3. Out from the mode while the bins stay above the tail and the smoothed histogram keeps falling.
+  std::vector<double> smooth(bins, 0.0);
+  for (int i = 0; i < bins; ++i)
+  {
+    const int a = std::max(0, i - o.smoothing), b = std::min(bins - 1, i + o.smoothing);
+    for (int j = a; j <= b; ++j)
+      smooth[i] += histogram[j];
+    smooth[i] /= double(b - a + 1);
+  }
+  const double tail = o.tailFraction * histogram[mode];
+  // A rise of the smoothed histogram by valleyRise over its lowest value since the mode is the next mode's flank:
+  // the range then ends at that lowest bin (the valley). Noise on a plateau rises far less.
+  auto walk = [&](int step) {
+    int end = mode, valley = mode;
+    double lowest = smooth[mode];
+    for (int next = mode + step; next >= 0 && next < bins && histogram[next] >= tail; next += step)
+    {
+      if (smooth[next] > (1.0 + o.valleyRise) * lowest)
+        return valley;
+      if (smooth[next] <= lowest)
+      {
+        lowest = smooth[next];
+        valley = next;
+      }
+      end = next;
+    }
+    return end;
+  };
+  const int first = walk(-1), last = walk(+1);
+  // The range is the voxel values the bins hold, so "in range" and "in those bins" are the same test.
+  IntensityRange range;
+  range.lo = std::numeric_limits<double>::infinity();
+  range.hi = -range.lo;
+  for (std::size_t i = 0; i < grid.count; ++i)
+    if (std::isfinite(v[i]))
+    {
+      const int b = binOf(v[i]);
+      if (b >= first && b <= last)
+      {
+        range.lo = std::min(range.lo, double(v[i]));
+        range.hi = std::max(range.hi, double(v[i]));
+      }
+    }
+
+  // 4. An extreme of the intensities, and most of the border.
+  if (first != 0 && last != bins - 1)
+  {
+    none.rule = "no background: the border's mode " + RangeText(range) +
+                " is neither the lowest nor the highest intensity (tissue cut by the field of view)";
+    return none;
+  }
+  double inRange = 0.0;
+  for (int b = first; b <= last; ++b)
+    inRange += border[b];
+  if (inRange < o.borderFraction * borderVoxels)
+  {
+    none.rule = "no background: the border's mode " + RangeText(range) + " holds only " +
+                Percent(inRange / borderVoxels) + " of the border";
+    return none;
+  }
+
+  // 5. Grown from the border.
+  Background b;
+  b.object.assign(grid.count, 1);
+  b.range = range;
+  b.backgroundVoxels = Flood(grid, v, range, b.object);
+  // 7. Everything background means nothing to tell apart.
+  if (b.backgroundVoxels == grid.count)
+  {
+    none.rule = "no background: the border's mode " + RangeText(range) + " fills the whole volume";
+    return none;
+  }
+  // 6. Narrow clefts into the object are the object's.
+  if (b.backgroundVoxels)
+    b.backgroundVoxels = CloseObject(b.object, volume, grid.n, o.closingRadius, o.margin);
+  b.rule = std::string(first == 0 ? "lowest" : "highest") + "-intensity border mode " + RangeText(range) +
+           " grown from the border: " + Percent(b.BackgroundFraction()) + " of the voxels";
+  return b;
+}
+
+std::vector<std::uint8_t>
+MaskFromIntensityRanges(const VolumeType * volume, const std::vector<IntensityRange> & ranges)
+{
+  const Grid grid(volume);
+  const float * v = volume->GetBufferPointer();
+  std::vector<std::uint8_t> mask(grid.count, 0);
+  for (std::size_t i = 0; i < grid.count; ++i)
+    for (const IntensityRange & r : ranges)
+      if (r.Contains(v[i]))
+      {
+        mask[i] = 1;
+        break;
+      }
+  return mask;
+}
+} // namespace obscura

@@ -1,0 +1,145 @@
+#include "obscuraFraming.h"
+#include "obscuraError.h"
+#include <glm/geometric.hpp>
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace obscura
+{
+namespace
+{
+/** The renderer's image axes for a camera (obscuraVolumeRenderer.cxx builds them the same way). */
+void
+ImageAxes(const Camera & c, glm::dvec3 & forward, glm::dvec3 & right, glm::dvec3 & up)
+{
+  forward = glm::normalize(c.focalPoint - c.position);
+  right = glm::normalize(glm::cross(forward, c.viewUp));
+  up = glm::cross(right, forward);
+}
+
+PhysicalBox
+IndexBoxBounds(const VolumeGeometry & g, const glm::dvec3 & lo, const glm::dvec3 & hi)
+{
+  PhysicalBox box;
+  for (int i = 0; i < 8; ++i)
+    box.Extend(g.IndexToPhysical({ (i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y, (i & 4) ? hi.z : lo.z }));
+  return box;
+}
+} // namespace
+
+PhysicalBox
+MaskBounds(const VolumeGeometry & g, const std::vector<std::uint8_t> & mask)
+{
+  if (mask.size() != g.VoxelCount())
+    throw Error("mask bounds", std::to_string(mask.size()) + " voxels for a volume of " + std::to_string(g.VoxelCount()));
+  int lo[3] = { g.size[0], g.size[1], g.size[2] }, hi[3] = { -1, -1, -1 };
+  std::size_t i = 0;
+  for (int z = 0; z < g.size[2]; ++z)
+    for (int y = 0; y < g.size[1]; ++y)
+      for (int x = 0; x < g.size[0]; ++x, ++i)
+        if (mask[i])
+        {
+          const int p[3] = { x, y, z };
+          for (int a = 0; a < 3; ++a)
+          {
+            lo[a] = std::min(lo[a], p[a]);
+            hi[a] = std::max(hi[a], p[a]);
+          }
+        }
+  if (hi[0] < 0)
+    return PhysicalBox{};
+  // The voxels' cells: half a voxel beyond the outermost centres.
+  return IndexBoxBounds(g, glm::dvec3(lo[0], lo[1], lo[2]) - 0.5, glm::dvec3(hi[0], hi[1], hi[2]) + 0.5);
+}
+
+PhysicalBox
+VolumeBounds(const VolumeGeometry & g)
+{
+  return IndexBoxBounds(g, glm::dvec3(-0.5), glm::dvec3(g.size[0], g.size[1], g.size[2]) - 0.5);
+}
+
+ImageExtent
+ProjectedExtent(const Camera & c, const PhysicalBox & box, double aspect)
+{
+  glm::dvec3 forward, right, up;
+  ImageAxes(c, forward, right, up);
+  const double halfH = c.parallel ? c.parallelScale : std::tan(0.5 * c.viewAngle * M_PI / 180.0);
+  ImageExtent e{ std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                 std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity() };
+  for (int i = 0; i < 8; ++i)
+  {
+    const glm::dvec3 rel = box.Corner(i) - c.position;
+    double x = glm::dot(rel, right), y = glm::dot(rel, up);
+    if (!c.parallel)
+    {
+      const double z = glm::dot(rel, forward);
+      x /= z;
+      y /= z;
+    }
+    x /= halfH * aspect;
+    y /= halfH;
+    e.xMin = std::min(e.xMin, x);
+    e.xMax = std::max(e.xMax, x);
+    e.yMin = std::min(e.yMin, y);
+    e.yMax = std::max(e.yMax, y);
+  }
+  return e;
+}
+
+Camera
+FramingCamera(const VolumeGeometry & g, const PhysicalBox & box, const glm::dvec3 & direction, bool parallel,
+              double aspect, double zoom)
+{
+  if (box.Empty() || !std::isfinite(box.lo.x + box.lo.y + box.lo.z + box.hi.x + box.hi.y + box.hi.z))
+    throw Error("framing", "the box to frame is empty");
+  if (!(glm::length(direction) > 0.0))
+    throw Error("framing", "the view direction is the zero vector");
+  if (!(zoom > 0.0) || !std::isfinite(zoom))
+    throw Error("framing", "zoom must be positive");
+  if (!(aspect > 0.0) || !std::isfinite(aspect))
+    throw Error("framing", "the image aspect must be positive");
+  Camera c = Camera::LookingAt(g, direction, parallel); // its view-up and view angle
+  const glm::dvec3 view = glm::normalize(direction);
+  const glm::dvec3 centre = box.Centre();
+  c.focalPoint = centre;
+  // Axes as the renderer builds them; they depend on the view only, not on the distance.
+  c.position = centre + view;
+  glm::dvec3 forward, right, up;
+  ImageAxes(c, forward, right, up);
+  const double fill = kFramingFill * zoom;
+  double across[8], towards[8], widest = 0.0;
+  for (int i = 0; i < 8; ++i)
+  {
+    const glm::dvec3 rel = box.Corner(i) - centre;
+    across[i] = std::max(std::abs(glm::dot(rel, up)), std::abs(glm::dot(rel, right)) / aspect);
+    towards[i] = glm::dot(rel, view);
+    widest = std::max(widest, across[i]);
+  }
+  if (!(widest > 0.0))
+    throw Error("framing", "the box has no extent across the view");
+  // Outside the volume's bounding sphere, so no part of the volume in front of the box is cut away.
+  const double outside = glm::length(centre - g.centre) + g.radius;
+  if (parallel)
+  {
+    c.parallelScale = widest / fill;
+    c.position = centre + (outside + g.radius) * view;
+    return c;
+  }
+  const double tanHalf = std::tan(0.5 * c.viewAngle * M_PI / 180.0);
+  double distance = 0.0;
+  for (int i = 0; i < 8; ++i)
+    distance = std::max(distance, towards[i] + across[i] / (fill * tanHalf));
+  if (distance < outside)
+  {
+    // A small box deep inside: stay outside and narrow the lens instead of moving in.
+    distance = outside;
+    double needed = 0.0;
+    for (int i = 0; i < 8; ++i)
+      needed = std::max(needed, across[i] / (distance - towards[i]));
+    c.viewAngle = 2.0 * std::atan(needed / fill) * 180.0 / M_PI;
+  }
+  c.position = centre + distance * view;
+  return c;
+}
+} // namespace obscura

@@ -1,0 +1,72 @@
+#ifndef obscuraFraming_h
+#define obscuraFraming_h
+#include "obscuraRayGeometry.h"
+#include "obscuraVolumeRenderer.h"
+#include <glm/vec3.hpp>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace obscura
+{
+/** \brief An axis-aligned box in physical (LPS) space; empty (lo > hi) by default. */
+struct PhysicalBox
+{
+  glm::dvec3 lo{ std::numeric_limits<double>::infinity() };
+  glm::dvec3 hi{ -std::numeric_limits<double>::infinity() };
+  bool Empty() const { return !(lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z); }
+  glm::dvec3 Centre() const { return 0.5 * (lo + hi); }
+  /** Corner i (bit 0: x, bit 1: y, bit 2: z; a set bit takes hi). */
+  glm::dvec3 Corner(int i) const { return { (i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y, (i & 4) ? hi.z : lo.z }; }
+  void Extend(const glm::dvec3 & p)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      lo[a] = std::min(lo[a], p[a]);
+      hi[a] = std::max(hi[a], p[a]);
+    }
+  }
+};
+
+/** The physical box bounding the cells of the voxels where `mask` (one byte per voxel, buffer order) is non-zero:
+ * the box of the object map, or of the visible voxels; empty when no voxel is set. For an oblique volume it bounds
+ * the transformed index box. Throws obscura::Error when the mask's size is not the voxel count. */
+PhysicalBox
+MaskBounds(const VolumeGeometry & geometry, const std::vector<std::uint8_t> & mask);
+
+/** The physical box bounding the whole sampled volume. */
+PhysicalBox
+VolumeBounds(const VolumeGeometry & geometry);
+
+/** \brief Where a box projects in a camera's image: normalised coordinates, -1 and 1 at the image's edges
+ * (x to the right, y up; aspect = width / height). */
+struct ImageExtent
+{
+  double xMin, xMax, yMin, yMax;
+};
+ImageExtent
+ProjectedExtent(const Camera & camera, const PhysicalBox & box, double aspect);
+
+/** Fraction of the half-image the farthest projected corner of a framed box reaches at zoom 1. */
+constexpr double kFramingFill = 0.9;
+
+/** \brief A camera that frames `box` from `direction` (a unit direction from the box towards the camera, as for
+ * Camera::LookingAt, whose view-up it takes).
+ *
+ * The camera looks at the box's centre. Its scale is set so the box corner that projects farthest from the image
+ * centre, horizontally (divided by `aspect`) or vertically, lands at kFramingFill * zoom of the half-image: at zoom 1
+ * the whole box is in view with a margin, and its larger projected extent spans at least 0.9 of the image's
+ * smaller side (parallel: exactly 0.9 of the limiting side, since a box projects symmetrically; perspective: the
+ * near corners reach 0.9, the far ones a little less). zoom > 1 magnifies (the box may be cropped), < 1 shrinks.
+ *  - parallel: parallelScale = max over corners of max(|y|, |x| / aspect) / (kFramingFill * zoom); the camera
+ *    sits 2 radii of the volume's bounding sphere beyond the box centre, outside the whole volume.
+ *  - perspective: the view angle stays 30 degrees and the camera moves to the distance D = max over corners of
+ *    (b + max(|y|, |x| / aspect) / (kFramingFill * zoom * tan 15 deg)), b the corner's offset towards the camera,
+ *    unless that would put the camera inside the volume's bounding sphere (a small box deep inside: the volume in
+ *    front of it would be cut away); then it stays just outside the sphere and narrows the view angle instead.
+ * Throws obscura::Error for an empty or flat-on-view box, a zero direction, or zoom or aspect not positive. */
+Camera
+FramingCamera(const VolumeGeometry & geometry, const PhysicalBox & box, const glm::dvec3 & direction, bool parallel,
+              double aspect = 1.0, double zoom = 1.0);
+} // namespace obscura
+#endif
