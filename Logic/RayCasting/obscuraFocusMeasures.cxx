@@ -28,12 +28,13 @@ WalkCells(const glm::dvec3 & o, const glm::dvec3 & d, double tA, double tB, int 
           const int lo[3], const int hi[3], TVisit && visit)
 {
   int c[3], stepA[3];
-  double tNext[3];
-  auto boundary = [&](int a) { return ((stepA[a] > 0 ? c[a] + 1 : c[a]) * h - 0.5 - o[a]) / d[a]; };
+  double tNext[3], inverse[3];
+  auto boundary = [&](int a) { return ((stepA[a] > 0 ? c[a] + 1 : c[a]) * h - 0.5 - o[a]) * inverse[a]; };
   for (int a = 0; a < 3; ++a)
   {
     c[a] = start[a];
     stepA[a] = d[a] > 0.0 ? 1 : d[a] < 0.0 ? -1 : 0;
+    inverse[a] = stepA[a] ? 1.0 / d[a] : 0.0;
     tNext[a] = stepA[a] ? boundary(a) : std::numeric_limits<double>::infinity();
   }
   double t = tA;
@@ -48,6 +49,23 @@ WalkCells(const glm::dvec3 & o, const glm::dvec3 & d, double tA, double tB, int 
       return;
     t = tNext[a];
     tNext[a] = boundary(a);
+  }
+}
+/** Voxel boxes as { x0, y0, z0, x1, y1, z1 }, empty when x1 < x0. */
+void
+EmptyBox(int b[6])
+{
+  b[0] = b[1] = b[2] = std::numeric_limits<int>::max();
+  b[3] = b[4] = b[5] = -1;
+}
+void
+ExtendBox(int b[6], int x, int y, int z)
+{
+  const int p[3] = { x, y, z };
+  for (int a = 0; a < 3; ++a)
+  {
+    b[a] = std::min(b[a], p[a]);
+    b[3 + a] = std::max(b[3 + a], p[a]);
   }
 }
 } // namespace
@@ -119,7 +137,8 @@ MaskSilhouette::Build(const VolumeGeometry & g, const std::vector<std::uint8_t> 
   m_Object = object ? object->data() : nullptr;
   m_BlockBits.assign(std::size_t(m_Blocks[0]) * m_Blocks[1] * m_Blocks[2], 0);
   const int * n = m_Size;
-  // One slab of blocks per work item: disjoint writes, the same map for any thread count.
+  // One slab of blocks per work item: disjoint writes, the same map for any thread count. Each block's bits are
+  // the OR of its voxels' bytes, taken branch-free a block row at a time.
   itk::MultiThreaderBase::New()->ParallelizeArray(
     0, m_Blocks[2],
     [&](itk::SizeValueType bz) {
@@ -128,39 +147,93 @@ MaskSilhouette::Build(const VolumeGeometry & g, const std::vector<std::uint8_t> 
         {
           const std::size_t row = (std::size_t(z) * n[1] + y) * n[0];
           std::uint8_t * bits = &m_BlockBits[(std::size_t(bz) * m_Blocks[1] + y / kBlock) * m_Blocks[0]];
-          for (int x = 0; x < n[0]; ++x)
+          for (int bx = 0; bx < m_Blocks[0]; ++bx)
           {
-            std::uint8_t b = (!m_Object || m_Object[row + x]) ? FocusPixel::kObject : 0;
-            if (m_Focus && m_Focus[row + x])
-              b |= FocusPixel::kFocus | FocusPixel::kObject;
-            bits[x / kBlock] |= b;
+            std::uint8_t f = 0, ob = m_Object ? 0 : 1;
+            for (int x = bx * kBlock; x < std::min(n[0], (bx + 1) * kBlock); ++x)
+            {
+              f |= m_Focus ? m_Focus[row + x] : 0;
+              ob |= m_Object ? m_Object[row + x] : 0;
+            }
+            bits[bx] |= (ob ? FocusPixel::kObject : 0) | (f ? FocusPixel::kFocus | FocusPixel::kObject : 0);
           }
         }
     },
     nullptr);
+  // The maps' boxes, to whole blocks (a walk clipped to them misses nothing).
+  EmptyBox(m_FocusBox);
+  EmptyBox(m_ObjectBox);
+  std::size_t i = 0;
+  for (int bz = 0; bz < m_Blocks[2]; ++bz)
+    for (int by = 0; by < m_Blocks[1]; ++by)
+      for (int bx = 0; bx < m_Blocks[0]; ++bx, ++i)
+      {
+        const int lo[3] = { bx * kBlock, by * kBlock, bz * kBlock };
+        const int hi[3] = { std::min(n[0], lo[0] + kBlock) - 1, std::min(n[1], lo[1] + kBlock) - 1,
+                            std::min(n[2], lo[2] + kBlock) - 1 };
+        if (m_BlockBits[i] & FocusPixel::kFocus)
+        {
+          ExtendBox(m_FocusBox, lo[0], lo[1], lo[2]);
+          ExtendBox(m_FocusBox, hi[0], hi[1], hi[2]);
+        }
+        if (m_BlockBits[i] & FocusPixel::kObject)
+        {
+          ExtendBox(m_ObjectBox, lo[0], lo[1], lo[2]);
+          ExtendBox(m_ObjectBox, hi[0], hi[1], hi[2]);
+        }
+      }
 }
 
 std::uint8_t
 MaskSilhouette::Trace(const glm::dvec3 & o, const glm::dvec3 & d, double tA, double tB, std::uint8_t found) const
 {
-  // Without a focus map only the object can be found.
-  const std::uint8_t goal = m_Focus ? (FocusPixel::kFocus | FocusPixel::kObject) : FocusPixel::kObject;
-  if ((found & goal) == goal || !(tA <= tB))
+  if (!(tA <= tB))
     return found;
-  const glm::dvec3 p = o + tA * d;
-  int voxel[3], block[3];
+  // The focus first, within its own box (most rays miss a small focus's box and cost nothing more); finding it
+  // finds the object too. Then the object, within its box, up to its first voxel.
+  if (m_Focus && !(found & FocusPixel::kFocus))
+    found = Walk(o, d, tA, tB, FocusPixel::kFocus, m_FocusBox, found);
+  if (!(found & FocusPixel::kObject))
+    found = Walk(o, d, tA, tB, FocusPixel::kObject, m_ObjectBox, found);
+  return found;
+}
+
+std::uint8_t
+MaskSilhouette::Walk(const glm::dvec3 & o, const glm::dvec3 & d, double tA, double tB, std::uint8_t goal,
+                     const int box[6], std::uint8_t found) const
+{
+  // Clip to the cells of the map's voxel box: outside it the walk can find nothing.
+  if (box[3] < box[0])
+    return found;
   for (int a = 0; a < 3; ++a)
   {
-    voxel[a] = VoxelOf(p[a], m_Size[a]);
-    block[a] = voxel[a] / kBlock;
+    const double lo = box[a] - 0.5, hi = box[3 + a] + 0.5;
+    if (d[a] == 0.0)
+    {
+      if (o[a] < lo || o[a] > hi)
+        return found;
+      continue;
+    }
+    double t0 = (lo - o[a]) / d[a], t1 = (hi - o[a]) / d[a];
+    if (t0 > t1)
+      std::swap(t0, t1);
+    tA = std::max(tA, t0);
+    tB = std::min(tB, t1);
   }
-  const int blockLo[3] = { 0, 0, 0 };
-  const int blockHi[3] = { m_Blocks[0] - 1, m_Blocks[1] - 1, m_Blocks[2] - 1 };
+  if (!(tA <= tB))
+    return found;
+  const glm::dvec3 p = o + tA * d;
+  int block[3], blockLo[3], blockHi[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    blockLo[a] = box[a] / kBlock;
+    blockHi[a] = box[3 + a] / kBlock;
+    block[a] = std::clamp(VoxelOf(p[a], m_Size[a]) / kBlock, blockLo[a], blockHi[a]);
+  }
   const std::size_t sy = std::size_t(m_Size[0]), sz = sy * m_Size[1];
   WalkCells(o, d, tA, tB, kBlock, block, blockLo, blockHi, [&](const int b[3], double t0, double) {
-    const std::uint8_t bits = m_BlockBits[(std::size_t(b[2]) * m_Blocks[1] + b[1]) * m_Blocks[0] + b[0]];
-    if (!(bits & goal & ~found))
-      return true; // nothing new in this block: leap over it
+    if (!(m_BlockBits[(std::size_t(b[2]) * m_Blocks[1] + b[1]) * m_Blocks[0] + b[0]] & goal))
+      return true; // nothing of the map in this block: leap over it
     // The voxels of this block the ray crosses, from where it enters the block; the block's range bounds the walk
     // (the entry point lies on a face, so its nearest voxel may round to the neighbouring block: clamp it).
     int lo[3], hi[3], start[3];
@@ -177,9 +250,9 @@ MaskSilhouette::Trace(const glm::dvec3 & o, const glm::dvec3 & d, double tA, dou
         found |= FocusPixel::kObject;
       if (m_Focus && m_Focus[i])
         found |= FocusPixel::kFocus | FocusPixel::kObject;
-      return (found & bits & goal) != (bits & goal); // this block has nothing more to give once its bits are found
+      return !(found & goal);
     });
-    return (found & goal) != goal;
+    return !(found & goal);
   });
   return found;
 }

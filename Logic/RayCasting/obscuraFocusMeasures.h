@@ -12,11 +12,13 @@ namespace obscura
  *
  * The renderer computes, per pixel and front to back, A = 1 - T (the pixel's accumulated opacity, as in its alpha
  * but in double) and F = sum of T_i alpha_i over the samples i whose nearest voxel (the largest trilinear weight,
- * ties to the lowest corner, as the visibility caster takes slots) is in the focus map. F <= A always. Silhouettes
- * are geometric, independent of opacity, empty-space skipping and early termination: a pixel is in the focus
- * silhouette when its ray (each displaced slab's piece of it, in an exploded view) crosses the cell of a focus
- * voxel, in the object silhouette when it crosses the cell of an object voxel or of a focus voxel (a focus voxel
- * always counts as object). Without an object map every voxel is object; without a focus map nothing is focus.
+ * ties to the lowest corner, as the visibility caster takes slots) is in the focus map, on rays in the focus
+ * silhouette (so F > 0 only there, and rays that miss the focus cost no test per sample). F <= A always.
+ * Silhouettes are geometric, independent of opacity, empty-space skipping and early termination: a pixel is in
+ * the focus silhouette when its ray (each displaced slab's piece of it, in an exploded view) crosses the cell of a
+ * focus voxel, in the object silhouette when it crosses the cell of an object voxel or of a focus voxel (a focus
+ * voxel always counts as object). Without an object map every voxel is object; without a focus map nothing is
+ * focus.
  *
  * With FS the focus silhouette, OS the object silhouette, C = OS \ FS (the context) and O = all pixels \ OS:
  *   focusCoverage   = #{p in FS : F_p > 0 and F_p >= kCoveredShare * A_p} / #FS
@@ -90,10 +92,10 @@ NearestVoxel(const TrilinearStencil & st)
  * A voxel's cell is the unit cube around its centre in continuous index space, (i - 1/2, i + 1/2] on each axis
  * (the upper face belongs to it, as a sample exactly halfway takes the lower voxel), edge cells extending to the
  * sampled box's faces. Trace() walks the cells a ray segment crosses (Amanatides and Woo's grid traversal) at two
- * levels: over 4^3 blocks, descending to voxels only in blocks that hold a voxel of a map not yet found, and stops
- * once both are found. Rays through empty blocks therefore cost a few steps per block, and nothing here depends on
- * the transfer function. A ray grazing a cell's edge or corner within rounding may be reported on either side; the
- * renderer also counts any focus sample it composites, so a pixel with F > 0 is always in the focus silhouette. */
+ * levels, for each map within the map's own voxel box: over 4^3 blocks, descending to voxels only in blocks that
+ * hold a voxel of the map, up to its first voxel. Rays that miss a map's box cost one slab test, rays through
+ * empty blocks a few steps per block, and nothing here depends on the transfer function. A ray grazing a cell's edge or corner within rounding may be reported on either side
+ * (and the sample it takes in that corner counted or not with it). */
 class MaskSilhouette
 {
 public:
@@ -107,7 +109,13 @@ public:
   std::uint8_t Trace(const glm::dvec3 & o, const glm::dvec3 & d, double tA, double tB, std::uint8_t found) const;
 
 private:
+  /** Walks the blocks and voxels of the segment inside `box` (a map's voxel box) until a voxel of `goal` is found. */
+  std::uint8_t Walk(const glm::dvec3 & o, const glm::dvec3 & d, double tA, double tB, std::uint8_t goal,
+                    const int box[6], std::uint8_t found) const;
+
   int m_Size[3] = { 0, 0, 0 };
+  int m_FocusBox[6] = { 0, 0, 0, -1, -1, -1 };  ///< voxel box of the focus map: x0, y0, z0, x1, y1, z1
+  int m_ObjectBox[6] = { 0, 0, 0, -1, -1, -1 }; ///< voxel box of the object (focus included)
   int m_Blocks[3] = { 0, 0, 0 };
   const std::uint8_t * m_Focus = nullptr;
   const std::uint8_t * m_Object = nullptr;

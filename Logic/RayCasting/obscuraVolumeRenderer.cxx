@@ -9,6 +9,17 @@
 #include <limits>
 #include <cmath>
 
+// Inlining as the compiler chose it before the focus measures' instantiation of the ray march existed: the sample
+// classification inside the march, the march out of line. Two instantiations of the march made GCC outline the
+// classification instead, a call per sample that cost the plain path about 5%.
+#if defined(__GNUC__)
+#define OBSCURA_ALWAYS_INLINE __attribute__((always_inline))
+#define OBSCURA_NOINLINE __attribute__((noinline))
+#else
+#define OBSCURA_ALWAYS_INLINE
+#define OBSCURA_NOINLINE
+#endif
+
 namespace obscura
 {
 namespace
@@ -201,7 +212,7 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
   // One sample's premultiplication inputs: opacity for this step and shaded colour. Returns false for a sample
   // that contributes nothing.
   auto classifySample = [&](const TrilinearStencil & st, double value, const glm::dvec3 & dir,
-                            std::uint64_t sampleKey, double & alpha, glm::dvec3 & c) -> bool {
+                            std::uint64_t sampleKey, double & alpha, glm::dvec3 & c) OBSCURA_ALWAYS_INLINE -> bool {
     const std::size_t e = scalarIndex(value);
     alpha = alphaTable[e];
     if (alpha <= 0.0)
@@ -270,13 +281,14 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
     double T = 1.0;
     double maxValue = -std::numeric_limits<double>::infinity();
     std::size_t samples = 0;
-    double focus = 0.0;    ///< F of the focus measures: sum of T alpha over focus samples
-    bool focusHit = false; ///< a focus sample was composited
+    double focus = 0.0;      ///< F of the focus measures: sum of T alpha over focus samples
+    bool focusHit = false;   ///< a focus sample was composited
+    bool checkFocus = false; ///< the ray crosses the focus silhouette, so its samples may be focus samples
   };
   // kMeasure (a std::integral_constant) compiles the focus measures' sample work in or out: the plain path is the
   // same code as without them.
   auto marchSegment = [&](auto kMeasure, const glm::dvec3 & o, const glm::dvec3 & d, const glm::dvec3 & dir,
-                          double tEnter, double tExit, std::uint64_t pixel, RayState & ray) -> bool {
+                          double tEnter, double tExit, std::uint64_t pixel, RayState & ray) OBSCURA_NOINLINE -> bool {
     // The running state in locals (registers) for the sample loop, written back once.
     TrilinearStencil st;
     glm::dvec3 colour = ray.colour;
@@ -299,7 +311,7 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
       if (!classifySample(st, value, dir, (pixel << 24) ^ static_cast<std::uint64_t>(k), alpha, c))
         return true;
       if constexpr (decltype(kMeasure)::value)
-        if (focusV && focusV[NearestVoxel(st)])
+        if (ray.checkFocus && focusV[NearestVoxel(st)])
         {
           focus += T * alpha;
           focusHit = true;
@@ -359,23 +371,30 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
       {
         if (g.ClipRay(o, d, tEnter, tExit))
         {
-          marchSegment(kMeasure, o, d, dir, tEnter, tExit, std::uint64_t(row) * s.width + col, ray);
-          // The silhouettes see the maps' cells whatever the opacity, skipping or early termination did.
+          // The silhouettes see the maps' cells whatever opacity, skipping or early termination do; only a ray
+          // that crosses the focus needs its samples tested (most rays of a small focus do not).
           if constexpr (measure)
+          {
             silhouetteBits = silhouette.Trace(o, d, std::max(tEnter, 0.0), tExit, 0);
+            ray.checkFocus = (silhouetteBits & FocusPixel::kFocus) != 0;
+          }
+          marchSegment(kMeasure, o, d, dir, tEnter, tExit, std::uint64_t(row) * s.width + col, ray);
         }
       }
       else
       {
         // An exploded view: the ray's pieces in the displaced slabs, front to back.
         ExplodedSegments(origin, dir, o, d, step, segments);
+        if constexpr (measure)
+        {
+          for (const RaySegment & segment : segments)
+            silhouetteBits = silhouette.Trace(segment.origin, d, std::max(segment.t0, 0.0), segment.t1, silhouetteBits);
+          ray.checkFocus = (silhouetteBits & FocusPixel::kFocus) != 0;
+        }
         for (const RaySegment & segment : segments)
           if (!marchSegment(kMeasure, segment.origin, d, dir, segment.t0, segment.t1,
                             std::uint64_t(row) * s.width + col, ray))
             break;
-        if constexpr (measure)
-          for (const RaySegment & segment : segments)
-            silhouetteBits = silhouette.Trace(segment.origin, d, std::max(segment.t0, 0.0), segment.t1, silhouetteBits);
       }
       samples += ray.samples;
       glm::dvec3 colour = ray.colour;
@@ -397,7 +416,7 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
         FocusPixel & fp = focusPixels[std::size_t(row) * s.width + col];
         fp.focus = ray.focus;
         fp.total = 1.0 - T;
-        fp.silhouette = silhouetteBits | (ray.focusHit ? FocusPixel::kFocus | FocusPixel::kObject : 0);
+        fp.silhouette = silhouetteBits;
       }
     }
     totalSamples += samples;
