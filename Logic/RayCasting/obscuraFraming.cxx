@@ -53,6 +53,20 @@ MaskBounds(const VolumeGeometry & g, const std::vector<std::uint8_t> & mask)
   return IndexBoxBounds(g, glm::dvec3(lo[0], lo[1], lo[2]) - 0.5, glm::dvec3(hi[0], hi[1], hi[2]) + 0.5);
 }
 
+std::vector<std::uint8_t>
+VisibleVoxels(const VolumeType * volume, const Classification & classification)
+{
+  if (!volume || classification.Size() < 2)
+    throw Error("visible voxels", "needs a volume and a transfer function");
+  const std::size_t count = volume->GetBufferedRegion().GetNumberOfPixels();
+  const float * v = volume->GetBufferPointer();
+  const Classification::ScalarIndexer index = classification.Indexer();
+  std::vector<std::uint8_t> visible(count);
+  for (std::size_t i = 0; i < count; ++i)
+    visible[i] = classification.opacity[index(v[i])] > 0.0f;
+  return visible;
+}
+
 PhysicalBox
 VolumeBounds(const VolumeGeometry & g)
 {

@@ -34,6 +34,12 @@ struct PhysicalBox
 PhysicalBox
 MaskBounds(const VolumeGeometry & geometry, const std::vector<std::uint8_t> & mask);
 
+/** The voxels a transfer function shows: 1 where the opacity of the voxel's own value is above zero (the scalar
+ * table's nearest entry; gradient opacity is not applied, so this is a superset of what a render shows). With
+ * MaskBounds, the box of the visible voxels to frame. */
+std::vector<std::uint8_t>
+VisibleVoxels(const VolumeType * volume, const Classification & classification);
+
 /** The physical box bounding the whole sampled volume. */
 PhysicalBox
 VolumeBounds(const VolumeGeometry & geometry);

@@ -166,6 +166,22 @@ TEST(Framing, RenderedObjectSpansTheFramedFraction)
   }
 }
 
+TEST(Framing, VisibleVoxelsFollowTheTransferFunction)
+{
+  auto v = MakeVolume(6, 5, 4, 1.0, [](int x, int y, int z) { return x == 2 && y == 3 && z == 1 ? 0.9f : (x == 5 ? 0.4f : 0.f); });
+  const VolumeGeometry g = VolumeGeometry::FromImage(v.GetPointer());
+  const auto visible = VisibleVoxels(v, MakeClassification(0, 1, 11, [](double s) { return s > 0.5 ? 1.f : 0.f; }));
+  std::size_t n = 0;
+  for (auto b : visible)
+    n += b;
+  EXPECT_EQ(n, 1u);
+  EXPECT_EQ(visible[(std::size_t(1) * 5 + 3) * 6 + 2], 1);
+  const PhysicalBox box = MaskBounds(g, visible);
+  EXPECT_NEAR(box.lo.x, 1.5, 1e-12);
+  EXPECT_NEAR(box.hi.z, 1.5, 1e-12);
+  EXPECT_THROW(VisibleVoxels(v, Classification{}), obscura::Error);
+}
+
 TEST(Framing, RefusesDegenerateInput)
 {
   const VolumeGeometry g = Geometry(10, 1.0);
