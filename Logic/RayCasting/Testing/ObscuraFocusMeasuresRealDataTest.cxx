@@ -5,6 +5,7 @@
 #include "itkMultiThreaderBase.h"
 #include "obscuraBackground.h"
 #include "obscuraFraming.h"
+#include "obscuraRenderedImage.h"
 #include "obscuraTestData.h"
 #include "obscuraTestVolumes.h"
 #include "obscuraVolumeIO.h"
@@ -90,6 +91,25 @@ TEST(FocusMeasuresRealData, Ch2betHippocampiMeasuresLeaveTheImageUnchanged)
   EXPECT_GT(m.contextPixels, std::size_t(s.width) * s.height / 4); // framed: the brain fills the view
   // The background is transparent, and the object map has a margin beyond the interpolation's reach: no fog.
   EXPECT_EQ(m.fogLevel, 0.0);
+  // Framed on the object: the brain spans at least 70% of the image along its longer extent (anterior-posterior,
+  // horizontal in this view), in perspective, where its box's near face reaches 90%.
+  int top = s.height, bottom = -1, left = s.width, right = -1;
+  for (int row = 0; row < s.height; ++row)
+    for (int col = 0; col < s.width; ++col)
+      if (plain[(std::size_t(row) * s.width + col) * 4 + 3] > 0.0f)
+      {
+        top = std::min(top, row);
+        bottom = std::max(bottom, row);
+        left = std::min(left, col);
+        right = std::max(right, col);
+      }
+  std::cout << "brain extent: " << right - left + 1 << " x " << bottom - top + 1 << " of " << s.width << " x "
+            << s.height << std::endl;
+  EXPECT_GE(std::max(right - left, bottom - top) + 1, 0.7 * s.height);
+  // The pictures, to look at: the render and its coverage map.
+  const std::string dir = obscura_test::TempDir();
+  WriteRenderedImage(plain, s.width, s.height, dir + "/focus-ch2bet-render.png");
+  WriteRenderedImage(m.coverageMap, s.width, s.height, dir + "/focus-ch2bet-coverage.png");
 
   // An opaque background (the "visible grey box"): fog is what it shows outside the object.
   r.SetClassification(obscura_test::MakeClassification(0, maximum, 256, [&](double v) { return v <= 0.0 ? 0.01f : float(0.02 * v / maximum); }));

@@ -6,6 +6,7 @@
 #include "obscuraVolumeRenderer.h"
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -364,6 +365,37 @@ TEST(FocusMeasures, ObliqueSilhouetteMatchesABruteForceCellTest)
     }
   EXPECT_GT(expected, 30u);
   EXPECT_NEAR(double(fm.focusPixels), double(expected), double(ambiguous));
+}
+
+TEST(FocusMeasures, FocusOfOneVoxelAndFocusOnTheBorder)
+{
+  // One voxel, and a slab on the volume's face (its cells reach the sampled box's face at -1/2): the silhouettes
+  // are the pixels whose rays cross those cells, and in a constant medium every such pixel has F > 0.
+  const int n = 12, size = 64;
+  Medium m(n, 0.3);
+  for (int which = 0; which < 2; ++which)
+  {
+    auto inside = [&](int x, int y, int z) { return which == 0 ? (x == 4 && y == 7 && z == 9) : x <= 1; };
+    const auto focus = MapOf(m.g, inside);
+    m.renderer.SetFocusMask(&focus);
+    FocusMeasures fm;
+    m.renderer.Render(m.cam, Unshaded(size), &fm);
+    std::size_t expected = 0;
+    glm::dvec3 o, d;
+    for (int row = 0; row < size; ++row)
+      for (int col = 0; col < size; ++col)
+      {
+        PixelRay(m.cam, m.g, size, size, col, row, o, d);
+        const bool inBox = o.x >= -0.5 && o.x <= n - 0.5 && o.y >= -0.5 && o.y <= n - 0.5;
+        const int vx = std::clamp(VoxelAt(o.x), 0, n - 1), vy = std::clamp(VoxelAt(o.y), 0, n - 1);
+        expected += inBox && (which == 0 ? (vx == 4 && vy == 7) : vx <= 1);
+      }
+    EXPECT_GT(expected, 0u) << which;
+    EXPECT_EQ(fm.focusPixels, expected) << which;
+    // The one voxel is behind 2 voxels of medium (z 10 and 11): not covered; the slab runs the whole depth.
+    EXPECT_EQ(fm.focusCoverage, which == 0 ? 0.0 : 1.0) << which;
+    EXPECT_GT(fm.focusOpacity, 0.0) << which;
+  }
 }
 
 TEST(FocusMeasures, BitIdenticalForAnyThreadCount)
