@@ -12,7 +12,7 @@
 #include "obscuraVolumeRenderer.h"
 #include <gtest/gtest.h>
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cstdlib>
 #include <cstring>
 #include <functional>
@@ -22,7 +22,8 @@ using namespace obscura;
 
 namespace
 {
-/** Medians of `runs` interleaved timings of a and b (seconds): the machines are noisy, pairs share the noise. */
+/** Medians of `runs` interleaved timings of a and b (seconds of CPU time over all threads, which a loaded machine
+ * disturbs less than wall time): the machines are noisy, pairs share the noise. */
 void
 InterleavedMedians(const std::function<void()> & a, const std::function<void()> & b, int runs, double & ta, double & tb)
 {
@@ -31,9 +32,9 @@ InterleavedMedians(const std::function<void()> & a, const std::function<void()> 
   {
     for (int which = 0; which < 2; ++which)
     {
-      const auto start = std::chrono::steady_clock::now();
+      const std::clock_t start = std::clock();
       (which ? b : a)();
-      (which ? sb : sa).push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      (which ? sb : sa).push_back(double(std::clock() - start) / CLOCKS_PER_SEC);
     }
   }
   std::sort(sa.begin(), sa.end());
@@ -81,7 +82,7 @@ TEST(FocusMeasuresRealData, Ch2betHippocampiMeasuresLeaveTheImageUnchanged)
   ASSERT_EQ(plain.size(), measured.size());
   EXPECT_EQ(0, std::memcmp(plain.data(), measured.data(), plain.size() * sizeof(float)));
   std::cout << s.width << "x" << s.height << " ch2bet render: " << 1e3 * tPlain << " ms plain, " << 1e3 * tMeasured
-            << " ms with focus measures (" << 100.0 * (tMeasured / tPlain - 1.0) << "% more; medians, "
+            << " ms with focus measures (CPU time, " << 100.0 * (tMeasured / tPlain - 1.0) << "% more; medians, "
             << itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() << " threads), focusCoverage "
             << m.focusCoverage << ", focusImageShare " << m.focusImageShare << ", contextCoverage "
             << m.contextCoverage << ", fogLevel " << m.fogLevel << ", focus pixels " << m.focusPixels << std::endl;
