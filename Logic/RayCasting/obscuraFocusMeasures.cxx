@@ -160,6 +160,15 @@ MaskSilhouette::Build(const VolumeGeometry & g, const std::vector<std::uint8_t> 
         }
     },
     nullptr);
+  // Superblock bits: the OR of their blocks'.
+  for (int a = 0; a < 3; ++a)
+    m_Supers[a] = (m_Blocks[a] + kSuper - 1) / kSuper;
+  m_SuperBits.assign(std::size_t(m_Supers[0]) * m_Supers[1] * m_Supers[2], 0);
+  for (int bz = 0, j = 0; bz < m_Blocks[2]; ++bz)
+    for (int by = 0; by < m_Blocks[1]; ++by)
+      for (int bx = 0; bx < m_Blocks[0]; ++bx, ++j)
+        m_SuperBits[(std::size_t(bz / kSuper) * m_Supers[1] + by / kSuper) * m_Supers[0] + bx / kSuper] |=
+          m_BlockBits[j];
   // The maps' boxes, to whole blocks (a walk clipped to them misses nothing).
   EmptyBox(m_FocusBox);
   EmptyBox(m_ObjectBox);
@@ -222,20 +231,11 @@ MaskSilhouette::Walk(const glm::dvec3 & o, const glm::dvec3 & d, double tA, doub
   }
   if (!(tA <= tB))
     return found;
-  const glm::dvec3 p = o + tA * d;
-  int block[3], blockLo[3], blockHi[3];
-  for (int a = 0; a < 3; ++a)
-  {
-    blockLo[a] = box[a] / kBlock;
-    blockHi[a] = box[3 + a] / kBlock;
-    block[a] = std::clamp(VoxelOf(p[a], m_Size[a]) / kBlock, blockLo[a], blockHi[a]);
-  }
+  // Three levels: superblocks of kSuper^3 blocks, blocks, voxels; each level descends only where its bits hold
+  // the goal, from where the ray enters the cell (a point on a face, whose nearest voxel may round into the
+  // neighbouring cell: clamped to the cell's range).
   const std::size_t sy = std::size_t(m_Size[0]), sz = sy * m_Size[1];
-  WalkCells(o, d, tA, tB, kBlock, block, blockLo, blockHi, [&](const int b[3], double t0, double) {
-    if (!(m_BlockBits[(std::size_t(b[2]) * m_Blocks[1] + b[1]) * m_Blocks[0] + b[0]] & goal))
-      return true; // nothing of the map in this block: leap over it
-    // The voxels of this block the ray crosses, from where it enters the block; the block's range bounds the walk
-    // (the entry point lies on a face, so its nearest voxel may round to the neighbouring block: clamp it).
+  auto voxels = [&](const int b[3], double t0) {
     int lo[3], hi[3], start[3];
     const glm::dvec3 q = o + t0 * d;
     for (int a = 0; a < 3; ++a)
@@ -253,6 +253,35 @@ MaskSilhouette::Walk(const glm::dvec3 & o, const glm::dvec3 & d, double tA, doub
       return !(found & goal);
     });
     return !(found & goal);
+  };
+  auto blocks = [&](const int sb[3], double t0) {
+    int lo[3], hi[3], start[3];
+    const glm::dvec3 q = o + t0 * d;
+    for (int a = 0; a < 3; ++a)
+    {
+      lo[a] = std::max(sb[a] * kSuper, box[a] / kBlock);
+      hi[a] = std::min(sb[a] * kSuper + kSuper - 1, box[3 + a] / kBlock);
+      start[a] = std::clamp(VoxelOf(q[a], m_Size[a]) / kBlock, lo[a], hi[a]);
+    }
+    WalkCells(o, d, t0, tB, kBlock, start, lo, hi, [&](const int b[3], double t1, double) {
+      if (!(m_BlockBits[(std::size_t(b[2]) * m_Blocks[1] + b[1]) * m_Blocks[0] + b[0]] & goal))
+        return true; // nothing of the map in this block: leap over it
+      return voxels(b, t1);
+    });
+    return !(found & goal);
+  };
+  const glm::dvec3 p = o + tA * d;
+  int start[3], lo[3], hi[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    lo[a] = box[a] / (kBlock * kSuper);
+    hi[a] = box[3 + a] / (kBlock * kSuper);
+    start[a] = std::clamp(VoxelOf(p[a], m_Size[a]) / (kBlock * kSuper), lo[a], hi[a]);
+  }
+  WalkCells(o, d, tA, tB, kBlock * kSuper, start, lo, hi, [&](const int sb[3], double t0, double) {
+    if (!(m_SuperBits[(std::size_t(sb[2]) * m_Supers[1] + sb[1]) * m_Supers[0] + sb[0]] & goal))
+      return true; // nothing of the map in this superblock
+    return blocks(sb, t0);
   });
   return found;
 }

@@ -91,15 +91,16 @@ NearestVoxel(const TrilinearStencil & st)
  *
  * A voxel's cell is the unit cube around its centre in continuous index space, (i - 1/2, i + 1/2] on each axis
  * (the upper face belongs to it, as a sample exactly halfway takes the lower voxel), edge cells extending to the
- * sampled box's faces. Trace() walks the cells a ray segment crosses (Amanatides and Woo's grid traversal) at two
- * levels, for each map within the map's own voxel box: over 4^3 blocks, descending to voxels only in blocks that
- * hold a voxel of the map, up to its first voxel. Rays that miss a map's box cost one slab test, rays through
+ * sampled box's faces. Trace() walks the cells a ray segment crosses (Amanatides and Woo's grid traversal) at three
+ * levels, for each map within the map's own voxel box: over superblocks of 16^3 voxels, their 4^3 blocks, and
+ * voxels, descending only into cells that hold a voxel of the map, up to its first voxel. Rays that miss a map's box cost one slab test, rays through
  * empty blocks a few steps per block, and nothing here depends on the transfer function. A ray grazing a cell's edge or corner within rounding may be reported on either side
  * (and the sample it takes in that corner counted or not with it). */
 class MaskSilhouette
 {
 public:
   static constexpr int kBlock = 4;
+  static constexpr int kSuper = 4; ///< blocks per superblock along each axis
   /** `focus` and `object` hold one byte per voxel in buffer order (non-zero = inside) or are null; null object
    * means every voxel is object. Throws obscura::Error when a map's size is not the voxel count. */
   void Build(const VolumeGeometry & geometry, const std::vector<std::uint8_t> * focus,
@@ -120,6 +121,8 @@ private:
   const std::uint8_t * m_Focus = nullptr;
   const std::uint8_t * m_Object = nullptr;
   std::vector<std::uint8_t> m_BlockBits; ///< per block: the bits of the voxels it holds
+  int m_Supers[3] = { 0, 0, 0 };
+  std::vector<std::uint8_t> m_SuperBits; ///< per superblock (kSuper^3 blocks): the bits of its blocks
 };
 } // namespace obscura
 #endif

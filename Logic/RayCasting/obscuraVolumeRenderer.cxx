@@ -295,6 +295,7 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
     double T = ray.T, maxValue = ray.maxValue;
     double focus = ray.focus;
     bool focusHit = ray.focusHit;
+    const bool checkFocus = ray.checkFocus;
     std::size_t samples = 0;
     bool open = true;
     m_EmptySpace.MarchSamples(emptyDistance, o, d, std::max(tEnter, 0.0), tExit, step, [&](const glm::dvec3 & ci, long k) {
@@ -311,7 +312,7 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
       if (!classifySample(st, value, dir, (pixel << 24) ^ static_cast<std::uint64_t>(k), alpha, c))
         return true;
       if constexpr (decltype(kMeasure)::value)
-        if (ray.checkFocus && focusV[NearestVoxel(st)])
+        if (checkFocus && focusV[NearestVoxel(st)])
         {
           focus += T * alpha;
           focusHit = true;
