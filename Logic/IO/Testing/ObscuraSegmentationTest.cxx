@@ -259,3 +259,228 @@ TEST(Segmentation, BadTablesAndMultiLayerSegmentations)
                 { dir + "/layers.seg.nrrd: is a multi-layer segmentation (2 layers" });
   ExpectMessage(ErrorOf([&] { ReadLabelTable(dir + "/missing.seg.nrrd"); }), { dir + "/missing.seg.nrrd: cannot open" });
 }
+
+// ---------------------------------------------------------------------------------------------------------------
+// Segment colours: MRIcron's binary colour tables, the colour's source, the palette.
+namespace
+{
+std::string
+ReadBytes(const std::string & path)
+{
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::array<double, 3>
+Rgb255(int r, int g, int b)
+{
+  return { r / 255.0, g / 255.0, b / 255.0 };
+}
+
+/** A 2x2x2 label map with labels 0, 1, 2, 300 (and background), written to \a path. */
+void
+WriteSmallLabelMap(const std::string & path)
+{
+  auto map = LabelMapType::New();
+  map->SetRegions(LabelMapType::SizeType{ { 2, 2, 2 } });
+  map->Allocate();
+  const unsigned short labels[8] = { 0, 1, 2, 300, 0, 0, 0, 0 };
+  std::copy(labels, labels + 8, map->GetBufferPointer());
+  WriteImage<LabelMapType>(map, path);
+}
+
+/** 768 bytes, planar: entry i is (i, 255 - i, 7). */
+std::string
+PlanarLut()
+{
+  std::string bytes(768, '\0');
+  for (int i = 0; i < 256; ++i)
+  {
+    bytes[i] = static_cast<char>(i);
+    bytes[256 + i] = static_cast<char>(255 - i);
+    bytes[512 + i] = static_cast<char>(7);
+  }
+  return bytes;
+}
+} // namespace
+
+TEST(SegmentColors, ReadsMricronLookupTablePlanar)
+{
+  const std::string lutPath = obscura_test::kMricronData + "/aal.nii.lut";
+  if (!obscura_test::FileExists(lutPath))
+    GTEST_SKIP() << lutPath << " absent (package mricron-data): the colour table reader is not checked on it";
+  const std::string bytes = ReadBytes(lutPath);
+  ASSERT_EQ(bytes.size(), 768u);
+  const auto lut = ReadLookupTable(lutPath);
+  // 256 reds, then 256 greens, then 256 blues.
+  for (int i = 0; i < 256; ++i)
+    for (int c = 0; c < 3; ++c)
+      ASSERT_EQ(lut[i][c], static_cast<unsigned char>(bytes[256 * c + i]) / 255.0) << i << " " << c;
+  // Known entries of aal.nii.lut (xxd): the background is white, AAL's left and right of a structure share a
+  // colour, the hippocampi (37, 38) are yellow.
+  EXPECT_EQ(lut[0], Rgb255(255, 255, 255));
+  EXPECT_EQ(lut[1], Rgb255(204, 204, 204));
+  EXPECT_EQ(lut[3], Rgb255(203, 149, 149));
+  EXPECT_EQ(lut[3], lut[4]);
+  EXPECT_EQ(lut[37], Rgb255(203, 203, 0));
+  EXPECT_EQ(lut[38], lut[37]);
+
+  // The layout is the one of every MRIcron .lut: read so, the hot-iron map is a red ramp from black (interleaved
+  // bytes would give greys), and bone is grey with a blue tint.
+  const std::string hot = obscura_test::kMricronData + "/../lut/HOTIRON.lut";
+  if (obscura_test::FileExists(hot))
+  {
+    const auto h = ReadLookupTable(hot);
+    EXPECT_EQ(h[0], Rgb255(0, 0, 0));
+    EXPECT_EQ(h[1], Rgb255(2, 0, 0));
+    EXPECT_EQ(h[7], Rgb255(14, 0, 0));
+    EXPECT_EQ(h[255], Rgb255(255, 255, 255));
+    for (int i = 0; i < 255; ++i)
+      for (int c = 0; c < 3; ++c)
+        EXPECT_LE(h[i][c], h[i + 1][c]) << i;
+  }
+}
+
+TEST(SegmentColors, SourcePrecedence)
+{
+  // An atlas with a .lut beside it: every segment from the table, entry = label value.
+  if (obscura_test::FileExists(obscura_test::kMricronData + "/aal.nii.lut"))
+  {
+    const auto lut = ReadLookupTable(obscura_test::kMricronData + "/aal.nii.lut");
+    EXPECT_EQ(FindLookupTable(kAal), obscura_test::kMricronData + "/aal.nii.lut"); // aal.nii.gz -> aal.nii.lut
+    const Segmentation aal = ReadSegmentation(kAal);
+    for (const Segment & s : aal.table.segments)
+    {
+      ASSERT_TRUE(s.color.has_value()) << s.name;
+      EXPECT_EQ(s.colorSource, SegmentColorSource::LookupTable) << s.name;
+      EXPECT_EQ(*s.color, lut[s.label]) << s.name;
+    }
+  }
+  // A text table read alone has no colours (as before).
+  EXPECT_FALSE(ReadLabelTable(kAalTable).segments.front().color.has_value());
+  EXPECT_EQ(ReadLabelTable(kAalTable).segments.front().colorSource, SegmentColorSource::None);
+
+  const std::string dir = Scratch("colours");
+  const std::string map = dir + "/small.nii.gz";
+  WriteSmallLabelMap(map);
+  std::ofstream(dir + "/small.nii.txt") << "1 One\n2 Two\n300 Big\n";
+  // No colour table: the palette, by rank in label order.
+  Segmentation seg = ReadSegmentation(map);
+  ASSERT_EQ(seg.table.segments.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i)
+  {
+    EXPECT_EQ(seg.table.segments[i].colorSource, SegmentColorSource::Palette);
+    EXPECT_EQ(*seg.table.segments[i].color, CategoricalPalette()[i]);
+  }
+  // A colour table as <stem>.lut: labels 1 and 2 from it, 300 (beyond its 256 entries) from the palette.
+  std::ofstream(dir + "/small.nii.lut", std::ios::binary) << PlanarLut();
+  seg = ReadSegmentation(map);
+  EXPECT_EQ(seg.table.segments[0].colorSource, SegmentColorSource::LookupTable);
+  EXPECT_EQ(*seg.table.segments[0].color, Rgb255(1, 254, 7));
+  EXPECT_EQ(*seg.table.segments[1].color, Rgb255(2, 253, 7));
+  EXPECT_EQ(seg.table.segments[2].colorSource, SegmentColorSource::Palette);
+  EXPECT_EQ(*seg.table.segments[2].color, CategoricalPalette()[2]);
+  // <file>.lut comes first.
+  std::string other = PlanarLut();
+  other[1] = static_cast<char>(99);
+  std::ofstream(dir + "/small.nii.gz.lut", std::ios::binary) << other;
+  EXPECT_EQ(FindLookupTable(map), dir + "/small.nii.gz.lut");
+  EXPECT_EQ(*ReadSegmentation(map).table.segments[0].color, Rgb255(99, 254, 7));
+
+  // A .seg.nrrd: its own Segment<N>_Color first, the colour table beside it for a segment without one.
+  std::ofstream(dir + "/two.seg.nrrd", std::ios::binary)
+    << "NRRD0004\ntype: unsigned short\ndimension: 3\nsizes: 2 1 2\nendian: little\nencoding: raw\n"
+       "Segment0_ID:=a\nSegment0_Name:=a\nSegment0_LabelValue:=1\nSegment0_Color:=0.25 0.5 0.75\n"
+       "Segment1_ID:=b\nSegment1_Name:=b\nSegment1_LabelValue:=2\n\n"
+    << std::string("\1\0\2\0\0\0\0\0", 8);
+  seg = ReadSegmentation(dir + "/two.seg.nrrd");
+  ASSERT_EQ(seg.table.segments.size(), 2u);
+  EXPECT_EQ(seg.table.segments[0].colorSource, SegmentColorSource::Segmentation);
+  EXPECT_EQ(*seg.table.segments[0].color, (std::array<double, 3>{ { 0.25, 0.5, 0.75 } }));
+  EXPECT_EQ(seg.table.segments[1].colorSource, SegmentColorSource::Palette);
+  EXPECT_EQ(*seg.table.segments[1].color, CategoricalPalette()[1]);
+  std::ofstream(dir + "/two.seg.nrrd.lut", std::ios::binary) << PlanarLut();
+  seg = ReadSegmentation(dir + "/two.seg.nrrd");
+  EXPECT_EQ(seg.table.segments[0].colorSource, SegmentColorSource::Segmentation);
+  EXPECT_EQ(seg.table.segments[1].colorSource, SegmentColorSource::LookupTable);
+  EXPECT_EQ(*seg.table.segments[1].color, Rgb255(2, 253, 7));
+
+  // Palette colours are written as made up; read back, all colours are the file's own.
+  LabelTable written;
+  written.source = "test";
+  written.segments.push_back({ "One", 1, Rgb255(1, 254, 7), SegmentColorSource::LookupTable });
+  written.segments.push_back({ "Two", 2, CategoricalPalette()[1], SegmentColorSource::Palette });
+  WriteSegmentation(ReadLabelMap(map), written, dir + "/p.seg.nrrd");
+  const std::string header = ReadBytes(dir + "/p.seg.nrrd");
+  EXPECT_NE(header.find("Segment0_ColorAutoGenerated:=0\n"), std::string::npos);
+  EXPECT_NE(header.find("Segment1_ColorAutoGenerated:=1\n"), std::string::npos);
+  EXPECT_EQ(ReadSegmentation(dir + "/p.seg.nrrd").table.segments[1].colorSource, SegmentColorSource::Segmentation);
+}
+
+TEST(SegmentColors, PaletteIsDeterministic)
+{
+  // Okabe & Ito's colours, black left out; none is grey.
+  const auto & palette = CategoricalPalette();
+  ASSERT_EQ(palette.size(), 7u);
+  EXPECT_EQ(palette[0], Rgb255(230, 159, 0));
+  EXPECT_EQ(palette[1], Rgb255(86, 180, 233));
+  EXPECT_EQ(palette[2], Rgb255(0, 158, 115));
+  EXPECT_EQ(palette[3], Rgb255(240, 228, 66));
+  EXPECT_EQ(palette[4], Rgb255(0, 114, 178));
+  EXPECT_EQ(palette[5], Rgb255(213, 94, 0));
+  EXPECT_EQ(palette[6], Rgb255(204, 121, 167));
+  for (const auto & c : palette)
+    EXPECT_GT(std::max({ c[0], c[1], c[2] }) - std::min({ c[0], c[1], c[2] }), 0.3);
+
+  // By rank in label order, whatever the order of the table's lines; the palette repeats every 7 labels.
+  LabelTable shuffled;
+  shuffled.source = "shuffled";
+  for (unsigned short label : { 9, 3, 20, 1, 5, 8, 2, 4, 7, 6 })
+    shuffled.segments.push_back({ "L" + std::to_string(label), label, std::nullopt });
+  LabelTable again = shuffled;
+  AssignSegmentColors(shuffled, "");
+  std::reverse(again.segments.begin(), again.segments.end());
+  AssignSegmentColors(again, "");
+  const std::vector<unsigned short> sorted{ 1, 2, 3, 4, 5, 6, 7, 8, 9, 20 };
+  for (const Segment & s : shuffled.segments)
+  {
+    const std::size_t rank = std::find(sorted.begin(), sorted.end(), s.label) - sorted.begin();
+    EXPECT_EQ(s.colorSource, SegmentColorSource::Palette);
+    EXPECT_EQ(*s.color, palette[rank % 7]) << s.name;
+    for (const Segment & t : again.segments)
+    {
+      if (t.label == s.label)
+      {
+        EXPECT_EQ(*t.color, *s.color) << s.name;
+      }
+    }
+  }
+
+  // ITK's k-means map (no table, no colour table): labels 1..6 get the first six colours, on every read.
+  const Segmentation a = ReadSegmentation(kKmeansSeg), b = ReadSegmentation(kKmeansSeg);
+  ASSERT_EQ(a.table.segments.size(), 6u);
+  for (std::size_t i = 0; i < 6; ++i)
+  {
+    EXPECT_EQ(*a.table.segments[i].color, palette[i]);
+    EXPECT_EQ(*b.table.segments[i].color, *a.table.segments[i].color);
+  }
+}
+
+TEST(SegmentColors, BadLookupTableIsAnErrorNamingTheFile)
+{
+  const std::string dir = Scratch("badlut");
+  std::ofstream(dir + "/short.lut", std::ios::binary) << std::string(767, '\1');
+  ExpectMessage(ErrorOf([&] { ReadLookupTable(dir + "/short.lut"); }),
+                { dir + "/short.lut: is 767 bytes; a binary colour table (.lut) is 768: 256 red, 256 green, 256 blue bytes" });
+  std::ofstream(dir + "/text.lut") << "0 0 0 0\n1 255 0 0\n";
+  ExpectMessage(ErrorOf([&] { ReadLookupTable(dir + "/text.lut"); }), { dir + "/text.lut: is 18 bytes" });
+  ExpectMessage(ErrorOf([&] { ReadLookupTable(dir + "/missing.lut"); }), { dir + "/missing.lut: cannot open colour table" });
+  // Found beside a label map, the bad table stops the read with the same message.
+  WriteSmallLabelMap(dir + "/small.nii");
+  std::ofstream(dir + "/small.nii.lut", std::ios::binary) << std::string(1024, '\0');
+  const std::string message = ErrorOf([&] { ReadSegmentation(dir + "/small.nii"); });
+  ExpectMessage(message, { dir + "/small.nii.lut: is 1024 bytes" });
+  EXPECT_EQ(message.find('\n'), std::string::npos);
+}
