@@ -44,7 +44,7 @@ GreyRamp::At(double value, const IntensityAxis & axis) const
     return this->dark;
   const double first = axis.BinCentre(0, 0), last = axis.BinCentre(0, axis.intensityBins - 1);
   const double t = std::clamp((value - first) / (last - first), 0.0, 1.0);
-  return this->dark + (this->light - this->dark) * t;
+  return (1.0 - t) * this->dark + t * this->light;
 }
 
 TransferFunction

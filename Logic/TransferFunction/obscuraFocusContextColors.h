@@ -52,7 +52,8 @@ struct GreyRamp
   double
   AtBin(int bin, int bins) const
   {
-    return bins > 1 ? this->dark + (this->light - this->dark) * bin / (bins - 1.0) : this->dark;
+    const double t = bins > 1 ? bin / (bins - 1.0) : 0.0;
+    return (1.0 - t) * this->dark + t * this->light; // exactly dark and light at the ends
   }
   /** Grey level of intensity `value` on `axis` (slot 0): the ramp between bin centres, clamped at the ends. */
   double

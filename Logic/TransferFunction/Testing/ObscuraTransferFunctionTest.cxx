@@ -1,6 +1,7 @@
 // Transfer functions: Slicer .vp.json round trips, VTK conversion, lookup tables against VTK's own evaluation,
 // opacity correction against its closed form, presets against Slicer's schema, and bad input.
 #include "obscuraError.h"
+#include "obscuraFocusContextColors.h"
 #include "obscuraTestData.h"
 #include "obscuraTestErrors.h"
 #include "obscuraTransferFunction.h"
@@ -13,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -745,3 +747,311 @@ TEST(TransferFunction, FailedWriteLeavesNothingBehind)
   ::chmod(ro.c_str(), 0755);
 }
 } // namespace
+
+// ---------------------------------------------------------------------------------------------------------------
+// Focus+context colours (thesis sec. 8.5, fig. 8.7): a grey context and coloured focus segments.
+namespace
+{
+using obscura::FocusContextColors;
+using obscura::GreyRamp;
+using obscura::IntensityAxis;
+using Rgb = std::array<double, 3>;
+using obscura_test::ErrorOf;
+using obscura_test::ExpectMessage;
+
+/** The colour function of \a tf as VTK evaluates it (what Slicer and the ray engines' tables see). */
+Rgb ColourAt(const TransferFunction & tf, double x)
+{
+  Rgb c;
+  tf.ToVolumeProperty()->GetRGBTransferFunction(0)->GetColor(x, c.data());
+  return c;
+}
+
+/** VTK's interpolation between two equal nodes, (1 - t) c + t c, is c to within rounding. */
+void ExpectColour(const Rgb & c, const Rgb & expected)
+{
+  for (int ch = 0; ch < 3; ++ch)
+    EXPECT_NEAR(c[ch], expected[ch], 1e-12) << "channel " << ch;
+}
+
+/** \a tf with the colour points of \a coloured: what FocusContextColors() must give. */
+TransferFunction WithColoursOf(TransferFunction tf, const TransferFunction & coloured)
+{
+  tf.SetColorPoints(coloured.GetColorPoints());
+  return tf;
+}
+
+/** CT-like: 256 bins of 16 from -1024 (span 4096), two focus slots. */
+IntensityAxis CtAxis()
+{
+  IntensityAxis axis;
+  axis.intensityLow = -1024.0;
+  axis.intensityWidth = 16.0;
+  axis.intensityBins = 256;
+  return axis;
+}
+} // namespace
+
+TEST(FocusContextColors, ValuesAtBinCentresOfEverySlot)
+{
+  const IntensityAxis axis = CtAxis();
+  const GreyRamp ramp;
+  const std::vector<Rgb> focus{ { 0.9, 0.6, 0.0 }, { 0.0, 0.45, 0.7 } };
+  const TransferFunction out = FocusContextColors(Elaborate(), axis, focus);
+  vtkSmartPointer<vtkVolumeProperty> property = out.ToVolumeProperty();
+  vtkColorTransferFunction * colour = property->GetRGBTransferFunction(0);
+  for (int slot = 0; slot < 3; ++slot)
+    for (int bin = 0; bin < axis.intensityBins; ++bin)
+    {
+      SCOPED_TRACE("slot " + std::to_string(slot) + " bin " + std::to_string(bin));
+      Rgb c;
+      colour->GetColor(axis.BinCentre(slot, bin), c.data());
+      if (slot == 0)
+      {
+        // The ramp: 0.2 at the lowest bin's centre, 0.9 at the highest's, linear in between; grey.
+        const double t = bin / 255.0, grey = (1.0 - t) * 0.2 + t * 0.9;
+        EXPECT_NEAR(c[0], grey, 1e-12);
+        EXPECT_EQ(c[0], c[1]);
+        EXPECT_EQ(c[1], c[2]);
+        EXPECT_EQ(ramp.AtBin(bin, axis.intensityBins), grey);
+      }
+      else
+        ExpectColour(c, focus[slot - 1]); // the segment's colour, whatever the intensity
+    }
+  // The ends of the ramp are exact; slots do not bleed: just below a slot's start the previous slot's colour holds.
+  ExpectColour(ColourAt(out, axis.BinCentre(0, 0)), (Rgb{ 0.2, 0.2, 0.2 }));
+  ExpectColour(ColourAt(out, axis.BinCentre(0, 255)), (Rgb{ 0.9, 0.9, 0.9 }));
+  ExpectColour(ColourAt(out, axis.intensityLow), (Rgb{ 0.2, 0.2, 0.2 }));
+  const double span = axis.Span();
+  ExpectColour(ColourAt(out, axis.intensityLow + span - 1e-6 * span), (Rgb{ 0.9, 0.9, 0.9 }));
+  ExpectColour(ColourAt(out, axis.intensityLow + span), focus[0]);
+  ExpectColour(ColourAt(out, axis.intensityLow + 2 * span - 1e-6 * span), focus[0]);
+  ExpectColour(ColourAt(out, axis.intensityLow + 2 * span), focus[1]);
+  ExpectColour(ColourAt(out, axis.intensityLow + 3 * span + 100.0), focus[1]); // clamped beyond the last slot
+  // Between bin centres the context is GreyRamp::At, the grey FocusColorModulation() gives a plain volume.
+  for (double v : { -1020.0, -500.3, 0.0, 1234.5, 3067.0, 3070.0 })
+    EXPECT_NEAR(ColourAt(out, v)[0], ramp.At(v, axis), 1e-12) << v;
+  // The nodes hold the definition exactly: four for the ramp (start, first and last bin centre, end), two per
+  // focus slot (start, end).
+  const auto & nodes = out.GetColorPoints();
+  ASSERT_EQ(nodes.size(), 4u + 2u * focus.size());
+  const double ramp0[4][2] = { { axis.intensityLow, 0.2 }, { axis.BinCentre(0, 0), 0.2 }, { axis.BinCentre(0, 255), 0.9 },
+                               { axis.intensityLow + span - 1e-9 * span, 0.9 } };
+  for (int i = 0; i < 4; ++i)
+  {
+    EXPECT_EQ(nodes[i].x, ramp0[i][0]) << i;
+    EXPECT_EQ((Rgb{ nodes[i].r, nodes[i].g, nodes[i].b }), (Rgb{ ramp0[i][1], ramp0[i][1], ramp0[i][1] })) << i;
+  }
+  for (std::size_t s = 1; s <= focus.size(); ++s)
+    for (std::size_t k = 0; k < 2; ++k)
+    {
+      const auto & p = nodes[4 + 2 * (s - 1) + k];
+      EXPECT_EQ(p.x, axis.intensityLow + s * span + (k ? span - 1e-9 * span : 0.0));
+      EXPECT_EQ((Rgb{ p.r, p.g, p.b }), focus[s - 1]);
+    }
+}
+
+TEST(FocusContextColors, OnlyTheColourIsReplaced)
+{
+  const IntensityAxis axis = CtAxis();
+  const std::vector<Rgb> focus{ { 0.9, 0.6, 0.0 } };
+  // Elaborate(): gradient opacity (disabled), shading, lighting, nearest interpolation, an explicit range.
+  const TransferFunction tf = Elaborate();
+  const TransferFunction out = FocusContextColors(tf, axis, focus);
+  EXPECT_TRUE(out == WithColoursOf(tf, out));
+  EXPECT_EQ(out.GetScalarOpacityPoints(), tf.GetScalarOpacityPoints());
+  EXPECT_EQ(out.GetGradientOpacityPoints(), tf.GetGradientOpacityPoints());
+  EXPECT_EQ(out.GetDisableGradientOpacity(), tf.GetDisableGradientOpacity());
+  EXPECT_EQ(out.GetShade(), tf.GetShade());
+  EXPECT_TRUE(out.GetLighting() == tf.GetLighting());
+  EXPECT_EQ(out.GetScalarOpacityUnitDistance(), tf.GetScalarOpacityUnitDistance());
+  EXPECT_EQ(out.GetInterpolation(), tf.GetInterpolation());
+  EXPECT_EQ(out.GetEffectiveRange(), tf.GetEffectiveRange());
+  // The sampled opacity the engines use is the same over the whole augmented axis.
+  const Classification a = tf.BuildClassification(axis.intensityLow, axis.intensityLow + 2 * axis.Span(), 1024);
+  const Classification b = out.BuildClassification(axis.intensityLow, axis.intensityLow + 2 * axis.Span(), 1024);
+  EXPECT_EQ(a.opacity, b.opacity);
+  EXPECT_EQ(a.unitDistance, b.unitDistance);
+  EXPECT_EQ(a.gradientOpacity, b.gradientOpacity);
+
+  // A preset without an explicit range keeps its range, not the span of the new colour nodes; with a gradient
+  // opacity that is applied (CT-Bone-Gradient) it stays applied.
+  for (const char * name : { "CT-Bone", "CT-Bone-Gradient", "MR-Brain" })
+  {
+    SCOPED_TRACE(name);
+    const TransferFunction preset = TransferFunction::Preset(name);
+    const TransferFunction wrapped = FocusContextColors(preset, axis, focus);
+    EXPECT_TRUE(wrapped == WithColoursOf(preset, wrapped));
+    EXPECT_EQ(wrapped.GetEffectiveRange(), preset.GetEffectiveRange());
+    EXPECT_EQ(wrapped.UsesGradient(), preset.UsesGradient());
+  }
+  // A plain volume (no focus colours): the ramp alone.
+  const TransferFunction plain = FocusContextColors(tf, IntensityAxis::Uniform(0.0, 255.0, 255), {});
+  EXPECT_EQ(plain.GetColorPoints().size(), 4u);
+  ExpectColour(ColourAt(plain, 1000.0), (Rgb{ 0.9, 0.9, 0.9 }));
+}
+
+TEST(FocusContextColors, WrittenPropertyValidatesAndReadsBack)
+{
+  const std::string dir = Scratch("focuscontext");
+  const IntensityAxis axis = CtAxis();
+  const TransferFunction out =
+    FocusContextColors(TransferFunction::Preset("CT-Bone"), axis, { { 0.9, 0.6, 0.0 }, { 0.0, 0.45, 0.7 } });
+  const std::string file = dir + "/focus.vp.json";
+  out.WriteVolumePropertyJson(file);
+  EXPECT_TRUE(TransferFunction::ReadVolumePropertyJson(file) == out);
+  if (!HaveJsonSchema())
+    GTEST_SKIP() << "python3 jsonschema not installed: written and read back, schema validation skipped";
+  for (const std::string & schema : Schemas())
+    EXPECT_EQ(SchemaProblem({ file }, schema), "") << schema;
+}
+
+TEST(FocusContextColors, BadArgumentsAreErrors)
+{
+  const TransferFunction tf;
+  IntensityAxis none = CtAxis();
+  none.intensityBins = 0;
+  ExpectMessage(ErrorOf([&] { FocusContextColors(tf, none, {}); }),
+                { "FocusContextColors: the intensity axis needs at least one bin of positive, finite width" });
+  IntensityAxis flat = CtAxis();
+  flat.intensityWidth = 0.0;
+  EXPECT_NE(ErrorOf([&] { FocusContextColors(tf, flat, {}); }), "");
+  ExpectMessage(ErrorOf([&] { FocusContextColors(tf, CtAxis(), { { 0.1, 0.2, 0.3 }, { 0.1, 1.5, 0.3 } }); }),
+                { "FocusContextColors: the colour of focus slot 2 has a component 1.5" });
+  GreyRamp bright;
+  bright.light = 2.0;
+  ExpectMessage(ErrorOf([&] { FocusContextColors(tf, CtAxis(), {}, bright); }),
+                { "FocusContextColors: the grey ramp's light end" });
+  // One bin: a constant grey context, still a valid function.
+  IntensityAxis one = CtAxis();
+  one.intensityBins = 1;
+  const TransferFunction single = FocusContextColors(tf, one, { { 1.0, 0.0, 0.0 } });
+  ExpectColour(ColourAt(single, one.BinCentre(0, 0)), (Rgb{ 0.2, 0.2, 0.2 }));
+  ExpectColour(ColourAt(single, one.BinCentre(1, 0)), (Rgb{ 1.0, 0.0, 0.0 }));
+}
+
+TEST(FocusContextColors, FocusSegmentColoursStayColoured)
+{
+  using obscura::Segment;
+  using obscura::SegmentColorSource;
+  const auto & palette = obscura::CategoricalPalette();
+  obscura::LabelTable table;
+  table.source = "table.txt";
+  table.segments = { { "Grey", 1, Rgb{ 0.8, 0.8, 0.8 }, SegmentColorSource::LookupTable },
+                     { "Black", 2, Rgb{ 0.0, 0.0, 0.0 }, SegmentColorSource::LookupTable },
+                     { "Yellow", 3, Rgb{ 0.8, 0.8, 0.0 }, SegmentColorSource::LookupTable },
+                     { "AlsoYellow", 4, Rgb{ 0.8, 0.8, 0.0 }, SegmentColorSource::LookupTable },
+                     { "None", 5, std::nullopt, SegmentColorSource::None },
+                     { "Orange", 6, palette[0], SegmentColorSource::Segmentation } };
+  // Coloured ones keep their colour (shared colours too); grey, black and missing ones get the first palette
+  // colour the focus does not use yet.
+  std::vector<Segment> focus = obscura::FocusSegmentColors(table, { 3, 4, 1, 6, 2, 5 });
+  ASSERT_EQ(focus.size(), 6u);
+  EXPECT_EQ(focus[0].name, "Yellow");
+  EXPECT_EQ(*focus[0].color, (Rgb{ 0.8, 0.8, 0.0 }));
+  EXPECT_EQ(focus[0].colorSource, SegmentColorSource::LookupTable);
+  EXPECT_EQ(*focus[1].color, (Rgb{ 0.8, 0.8, 0.0 }));
+  EXPECT_EQ(*focus[2].color, palette[0]);
+  EXPECT_EQ(focus[2].colorSource, SegmentColorSource::Palette);
+  EXPECT_EQ(*focus[3].color, palette[0]); // its own colour, even if the palette gave it to another already
+  EXPECT_EQ(*focus[4].color, palette[1]);
+  EXPECT_EQ(*focus[5].color, palette[2]);
+  // distinct: a colour an earlier focus segment has is replaced too.
+  focus = obscura::FocusSegmentColors(table, { 3, 4, 6 }, true);
+  EXPECT_EQ(*focus[0].color, (Rgb{ 0.8, 0.8, 0.0 }));
+  EXPECT_EQ(*focus[1].color, palette[0]);
+  EXPECT_EQ(*focus[2].color, palette[1]);
+  ExpectMessage(ErrorOf([&] { obscura::FocusSegmentColors(table, { 3, 9 }); }),
+                { "table.txt: no segment with label value 9 to colour" });
+
+  // The demo's focus: AAL's hippocampi are yellow in aal.nii.lut, and stay so.
+  const std::string aal = obscura_test::kMricronData + "/aal.nii.gz";
+  if (obscura_test::FileExists(obscura_test::kMricronData + "/aal.nii.lut"))
+  {
+    const obscura::Segmentation seg = obscura::ReadSegmentation(aal);
+    focus = obscura::FocusSegmentColors(seg.table, obscura::SelectSegments(seg.table, "Hippocampus_L,Hippocampus_R"));
+    EXPECT_EQ(*focus[0].color, (Rgb{ 203 / 255.0, 203 / 255.0, 0.0 }));
+    EXPECT_EQ(*focus[1].color, *focus[0].color);
+    // Precentral_L is grey (204, 204, 204) there: it gets a palette colour.
+    focus = obscura::FocusSegmentColors(seg.table, obscura::SelectSegments(seg.table, "Precentral_L"));
+    EXPECT_EQ(*focus[0].color, palette[0]);
+  }
+}
+
+TEST(FocusContextColors, ColourModulationVolumeOfAPlainVolume)
+{
+  using obscura::LabelMapType;
+  using obscura::Segment;
+  using obscura::SegmentColorSource;
+  using obscura::VolumeType;
+  // 5x4x3 voxels, values 0..59 (x + 5y + 20z); labels: x == 1 is segment 7, x == 3 segment 9, y == 3 label 2.
+  auto volume = VolumeType::New();
+  volume->SetRegions(VolumeType::SizeType{ { 5, 4, 3 } });
+  volume->SetSpacing(0.5);
+  volume->Allocate();
+  auto labels = obscura::AllocateLike<LabelMapType>(volume.GetPointer());
+  for (unsigned z = 0; z < 3; ++z)
+    for (unsigned y = 0; y < 4; ++y)
+      for (unsigned x = 0; x < 5; ++x)
+      {
+        const VolumeType::IndexType index{ { x, y, z } };
+        volume->SetPixel(index, static_cast<float>(x + 5 * y + 20 * z));
+        labels->SetPixel(index, static_cast<unsigned short>(x == 1 ? 7 : x == 3 ? 9 : y == 3 ? 2 : 0));
+      }
+  const std::vector<Segment> focus{ { "seven", 7, Rgb{ 1.0, 0.5, 0.0 }, SegmentColorSource::LookupTable },
+                                    { "nine", 9, Rgb{ 0.0, 0.25, 0.75 }, SegmentColorSource::Palette } };
+  const IntensityAxis axis = IntensityAxis::Uniform(0.0, 59.0, 10);
+  GreyRamp ramp;
+  ramp.dark = 0.1;
+  ramp.light = 0.7;
+  const obscura::RGBVolumeType::Pointer m = obscura::FocusColorModulation(volume, labels, focus, axis, ramp);
+  EXPECT_EQ(m->GetLargestPossibleRegion(), volume->GetLargestPossibleRegion());
+  EXPECT_EQ(m->GetSpacing(), volume->GetSpacing());
+  // Bin centres 2.95 .. 56.05: the grey of value v is 0.1 + 0.6 (v - 2.95) / 53.1, clamped.
+  for (unsigned z = 0; z < 3; ++z)
+    for (unsigned y = 0; y < 4; ++y)
+      for (unsigned x = 0; x < 5; ++x)
+      {
+        const VolumeType::IndexType index{ { x, y, z } };
+        const double v = x + 5 * y + 20 * z;
+        const auto c = m->GetPixel(index);
+        Rgb expected;
+        if (x == 1)
+          expected = *focus[0].color;
+        else if (x == 3)
+          expected = *focus[1].color;
+        else
+          expected.fill(0.1 + 0.6 * std::clamp((v - 2.95) / 53.1, 0.0, 1.0)); // up to rounding
+        for (int ch = 0; ch < 3; ++ch)
+          EXPECT_NEAR(c[ch], expected[ch], 1e-6) << x << " " << y << " " << z;
+        if (x == 1 || x == 3)
+        {
+          EXPECT_EQ(c[0], static_cast<float>(expected[0])); // exact: the colour, cast to float
+          EXPECT_EQ(c[2], static_cast<float>(expected[2]));
+        }
+        else
+          EXPECT_EQ(c[0], static_cast<float>(ramp.At(v, axis))); // label 2 is context too
+      }
+
+  // WhiteColors: the colour function is white everywhere, the rest untouched.
+  const TransferFunction tf = Elaborate();
+  const TransferFunction white = obscura::WhiteColors(tf);
+  EXPECT_TRUE(white == WithColoursOf(tf, white));
+  for (double x : { -5000.0, -1024.0, 0.0, 700.0, 9000.0 })
+    ExpectColour(ColourAt(white, x), (Rgb{ 1.0, 1.0, 1.0 }));
+
+  // Refusals.
+  auto small = obscura::AllocateLike<LabelMapType>(
+    obscura::AllocateLike<VolumeType>(volume.GetPointer()).GetPointer());
+  small->SetRegions(LabelMapType::SizeType{ { 2, 2, 2 } });
+  small->Allocate();
+  ExpectMessage(ErrorOf([&] { obscura::FocusColorModulation(volume, small, focus, axis); }),
+                { "FocusColorModulation: the label map is not on the volume's grid" });
+  std::vector<Segment> uncoloured = focus;
+  uncoloured[1].color.reset();
+  ExpectMessage(ErrorOf([&] { obscura::FocusColorModulation(volume, labels, uncoloured, axis); }),
+                { "FocusColorModulation: focus segment 'nine' has no colour" });
+  std::vector<Segment> twice{ focus[0], focus[0] };
+  ExpectMessage(ErrorOf([&] { obscura::FocusColorModulation(volume, labels, twice, axis); }),
+                { "FocusColorModulation: label value 7 is listed twice" });
+}
