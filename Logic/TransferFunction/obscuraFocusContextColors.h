@@ -73,7 +73,13 @@ struct GreyRamp
  * opacity, unit distance, shading, lighting, interpolation, effective range) is kept as it is, so this wraps a
  * designed transfer function or a preset alike. Without focus colours only the context ramp is set (a plain
  * volume). Throws obscura::Error("FocusContextColors", ...) for an axis without bins or of zero width, or a
- * colour outside [0, 1]. */
+ * colour outside [0, 1].
+ *
+ * The function is right on the axis; a renderer that interpolates the augmented volume trilinearly is not: a
+ * sample between a context voxel (slot 0) and one of slot 3 reads a value in slot 1 or 2, so segment borders show
+ * other slots' colours and opacities (seen on ch2bet + AAL with three focus segments). Render masks with the plain
+ * volume, WhiteColors() and FocusColorModulation(), or look up the slot of the nearest voxel as the bin casters
+ * do. */
 TransferFunction
 FocusContextColors(const TransferFunction & tf, const IntensityAxis & axis,
                    const std::vector<std::array<double, 3>> & focusColors, const GreyRamp & ramp = GreyRamp());
