@@ -22,10 +22,10 @@ set(_here ${CMAKE_CURRENT_SOURCE_DIR})
 obscura_library(ObscuraCore ${_here}/Core ${ITK_LIBRARIES})
 # Volumes, DICOM studies, segmentations, PNG renders and slices.
 obscura_library(ObscuraIO ${_here}/IO ObscuraCore gdcmMSFF gdcmDSED gdcmCommon nlohmann_json::nlohmann_json ObscuraOIIO)
+target_compile_definitions(ObscuraIO PUBLIC OBSCURA_RESOURCES_DIR="${OBSCURA_RESOURCES_DIR}") # the colour maps
 # Slicer volume properties (.vp.json) and their presets.
 obscura_library(ObscuraTransferFunctions ${_here}/TransferFunction ObscuraCore ObscuraIO
   VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore nlohmann_json::nlohmann_json)
-target_compile_definitions(ObscuraTransferFunctions PUBLIC OBSCURA_RESOURCES_DIR="${OBSCURA_RESOURCES_DIR}")
 # Ray geometry, the viewpoint sphere, the visibility casters, the empty-space map and the volume renderer.
 obscura_library(ObscuraRayCasting ${_here}/RayCasting ObscuraCore)
 # A study's inputs as the logic takes them (volume, mask, transfer function) and their VTK forms.

@@ -2,6 +2,7 @@
 #include "obscuraError.h"
 #include "obscuraAmbientOcclusionEstimators.h"
 #include "itkBoxMeanVarianceImageFilter.h"
+#include "itkObscuranceSaliencyImageFilter.h"
 #include "itkVolumetricAmbientOcclusionImageFilter.h"
 #include <algorithm>
 #include <cmath>
