@@ -30,7 +30,7 @@ obscura_library(ObscuraTransferFunctions ${_here}/TransferFunction ObscuraCore O
 obscura_library(ObscuraRayCasting ${_here}/RayCasting ObscuraCore)
 # A study's inputs as the logic takes them (volume, mask, transfer function) and their VTK forms.
 obscura_library(ObscuraStudy ${_here}/Study ObscuraIO ObscuraTransferFunctions ObscuraRayCasting
-  VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore nlohmann_json::nlohmann_json)
+  VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::IOXML nlohmann_json::nlohmann_json)
 
 # The thesis chapters: each one's filters and engines, and its logic.
 obscura_library(ObscuraCh3VisibilityChannel ${_here}/VisibilityChannel ObscuraStudy VTK::IOXML)

@@ -16,7 +16,6 @@
 #include "itkGradientMagnitudeImageFilter.h"
 #include <nlohmann/json.hpp>
 #include <vtkPolyData.h>
-#include <vtkXMLPolyDataWriter.h>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -25,11 +24,6 @@
 namespace obscura
 {
 using json = nlohmann::json;
-
-namespace
-{
-
-} // namespace
 
 void Scene::Validate(const std::string & origin) const
 {
@@ -174,43 +168,209 @@ std::vector<PlannedStage> PlanScene(const Scene & s, bool tfUsesGradient)
   const bool mask = (render && s.maskFocus) || s.outputs.segmentVisibility;
   const bool gradientVector = shading || (render && !s.mip && tfUsesGradient);
   const bool gradientMagnitude = visibility && tfUsesGradient && !gradientVector;
-  auto stage = [](const char * name, bool run, const char * why, const char * whyNot) {
-    return PlannedStage{ name, run, run ? why : whyNot };
-  };
   return {
-    stage("read volume", true, "every output needs the volume", ""),
-    stage("classify", render || visibility, "sample the transfer function for the volume's range", "no render and no visibility"),
-    stage("read mask", mask, "mask focus or segment visibility", "no output or effect uses a mask"),
-    stage("read ambient volume", render && !s.ambientVolume.empty(), "ambient term of the render",
-          "no ambient effect requested"),
-    stage("read opacity modulation", render && !s.opacityModulationVolume.empty(), "per-voxel opacity factor of the render",
-          "no opacity modulation requested"),
-    stage("read importance volume", render && s.importance.Used(), "spatial-importance colour, opacity or stippling",
-          "no spatial-importance effect requested"),
-    stage("read saliency volume", render && !s.saliencyVolume.empty(), "saliency opacity modulation",
-          "no saliency effect requested"),
-    stage("gradient", gradientVector, "shading or gradient opacity of the render", "unshaded render with a 1D transfer function, or no render"),
-    stage("gradient magnitude", gradientMagnitude, "gradient opacity of the visibility pass", "not needed"),
-    stage("visibility pass", visibility, "visibility volume or segment visibility requested", "no visibility output"),
-    stage("render", render, "image output requested", "no image output"),
-    stage("viewpoint sphere", !s.outputs.viewpointSphere.empty(), "viewpoint sphere output requested", "no sphere output"),
+    PlanStage("read volume", true, "every output needs the volume", ""),
+    PlanStage("classify", render || visibility, "sample the transfer function for the volume's range", "no render and no visibility"),
+    PlanStage("read mask", mask, "mask focus or segment visibility", "no output or effect uses a mask"),
+    PlanStage("read ambient volume", render && !s.ambientVolume.empty(), "ambient term of the render",
+              "no ambient effect requested"),
+    PlanStage("read opacity modulation", render && !s.opacityModulationVolume.empty(), "per-voxel opacity factor of the render",
+              "no opacity modulation requested"),
+    PlanStage("read importance volume", render && s.importance.Used(), "spatial-importance colour, opacity or stippling",
+              "no spatial-importance effect requested"),
+    PlanStage("read saliency volume", render && !s.saliencyVolume.empty(), "saliency opacity modulation",
+              "no saliency effect requested"),
+    PlanStage("gradient", gradientVector, "shading or gradient opacity of the render", "unshaded render with a 1D transfer function, or no render"),
+    PlanStage("gradient magnitude", gradientMagnitude, "gradient opacity of the visibility pass", "not needed"),
+    PlanStage("visibility pass", visibility, "visibility volume or segment visibility requested", "no visibility output"),
+    PlanStage("render", render, "image output requested", "no image output"),
+    PlanStage("viewpoint sphere", !s.outputs.viewpointSphere.empty(), "viewpoint sphere output requested", "no sphere output"),
   };
 }
 
-std::string SceneReport::ToJson() const
+namespace
 {
-  json j;
-  j["stages"] = json::array();
-  for (const Stage & st : stages)
-    j["stages"].push_back({ { "name", st.name }, { "computed", st.run }, { "reason", st.reason }, { "seconds", st.seconds } });
-  j["results"] = json::object();
-  for (const auto & [k, v] : results)
-    j["results"][k] = v;
-  j["files"] = writtenFiles;
-  return j.dump(2);
+/** What a scene run reads and derives, stage by stage. */
+struct SceneData
+{
+  VolumeType::Pointer volume;
+  Classification classification;
+  LabelMapType::Pointer labels;
+  std::vector<unsigned short> selection;
+  VolumeType::Pointer ambient, gradientMagnitude, opacityModulation, importance, saliency;
+  GradientImageType::Pointer gradient;
+};
+
+/** Every path a scene reads, so that no output replaces one of them. */
+std::vector<std::string>
+SceneInputs(const Scene & s)
+{
+  std::vector<std::string> inputs{ s.volume };
+  if (!s.mask.empty())
+    inputs.push_back(s.mask);
+  if (!s.ambientVolume.empty())
+    inputs.push_back(s.ambientVolume);
+  for (const std::string * extra : { &s.opacityModulationVolume, &s.importance.volume, &s.saliencyVolume })
+    if (!extra->empty())
+      inputs.push_back(*extra);
+  if (!IsPresetName(s.transferFunction))
+    inputs.push_back(s.transferFunction);
+  return inputs;
 }
 
-SceneReport RunScene(const Scene & s, const SceneProgress & progress, SceneCache * cache)
+/** The mask focus: 1 inside the selected labels, the context opacity outside. */
+VolumeType::Pointer
+MaskFocusFactor(const Scene & s, const SceneData & d)
+{
+  std::vector<bool> selected(65536, false);
+  for (unsigned short l : d.selection)
+    selected[l] = true;
+  auto focus = AllocateLike<VolumeType>(d.volume.GetPointer());
+  const unsigned short * lp = d.labels->GetBufferPointer();
+  float * fp = focus->GetBufferPointer();
+  const std::size_t voxels = d.volume->GetLargestPossibleRegion().GetNumberOfPixels();
+  for (std::size_t i = 0; i < voxels; ++i)
+    fp[i] = selected[lp[i]] ? 1.0f : static_cast<float>(s.contextOpacity);
+  return focus;
+}
+
+/** The product of every opacity factor the scene asks for (mask focus, a factor volume, eq. 7.5, saliency), or
+ * null when it asks for none. */
+VolumeType::Pointer
+OpacityFactor(const Scene & s, const SceneData & d, const VolumeType * normalizedImportance)
+{
+  std::vector<VolumeType::Pointer> factors;
+  if (s.maskFocus)
+    factors.push_back(MaskFocusFactor(s, d));
+  if (d.opacityModulation)
+    factors.push_back(d.opacityModulation);
+  if (s.importance.opacity)
+  {
+    const Scene::Importance & im = s.importance;
+    factors.push_back(MapVolume(normalizedImportance, [&im](float x) { return ThresholdedOpacityFactor(x, im.tl, im.th, im.kl, im.kh); }));
+  }
+  if (d.saliency)
+    factors.push_back(MapVolume(d.saliency, [&s](float x) { return SaliencyOpacityFactor(x, s.saliencyThreshold, s.saliencyGain); }));
+  if (factors.empty())
+    return nullptr;
+  VolumeType::Pointer opacityFactor = factors.size() == 1 ? factors[0] : MapVolume(factors[0], [](float x) { return x; });
+  float * out = opacityFactor->GetBufferPointer();
+  const std::size_t voxels = d.volume->GetLargestPossibleRegion().GetNumberOfPixels();
+  for (std::size_t f = 1; f < factors.size(); ++f)
+  {
+    const float * m = factors[f]->GetBufferPointer();
+    for (std::size_t i = 0; i < voxels; ++i)
+      out[i] *= m[i];
+  }
+  return opacityFactor;
+}
+
+/** The visibility pass from the view direction: visible energy, and the voxel or segment visibility asked for. */
+void
+CastVisibility(const Scene & s, const SceneData & d, const glm::dvec3 & viewDirection, StageRunner & run)
+{
+  VisibilityRayCaster caster;
+  caster.SetVolume(d.volume);
+  caster.SetClassification(d.classification);
+  caster.SetRaySpacing(s.raySpacing);
+  caster.SetSampleDistance(s.sampleDistance);
+  if (d.gradientMagnitude)
+    caster.SetGradientMagnitude(d.gradientMagnitude);
+  VisibilityRequest request;
+  request.voxelVisibility = !s.outputs.visibility.empty();
+  request.binVisibility = s.outputs.segmentVisibility;
+  if (request.binVisibility)
+  {
+    Binning b;
+    b.mode = Binning::Mode::Label;
+    b.intensityBins = 1;
+    b.labels = d.labels;
+    b.labelSlot.assign(65536, 0);
+    for (unsigned short l : d.selection)
+      b.labelSlot[l] = 1;
+    b.slotCount = 2;
+    caster.SetBinning(b);
+  }
+  const VisibilityResult r = caster.Cast(viewDirection, request);
+  run.Result("visibleEnergy", FormatNumber(r.totalEnergy));
+  run.Result("visibilitySamples", std::to_string(r.samples));
+  if (request.binVisibility)
+    run.Result("segmentVisibilityFraction", FormatNumber(r.totalEnergy > 0.0 ? r.binVisibility[1] / r.totalEnergy : 0.0));
+  if (request.voxelVisibility)
+  {
+    auto out = AllocateLike<AccumulatorImageType>(d.volume.GetPointer());
+    std::copy(r.voxelVisibility.begin(), r.voxelVisibility.end(), out->GetBufferPointer());
+    WriteImage(out.GetPointer(), s.outputs.visibility);
+    run.Written(s.outputs.visibility);
+  }
+}
+
+/** The render: every effect of the scene on the renderer, then the image. `shade`: the scene's shading resolved
+ * against the transfer function's flag. */
+void
+RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, bool shade, const glm::dvec3 & viewDirection,
+            StageRunner & run)
+{
+  const VolumeGeometry geometry = VolumeGeometry::FromImage(d.volume.GetPointer());
+  VolumeRenderer renderer;
+  renderer.SetVolume(d.volume);
+  renderer.SetClassification(d.classification);
+  if (d.gradient)
+    renderer.SetGradient(d.gradient);
+  if (d.ambient)
+    renderer.SetAmbientVolume(d.ambient);
+  VolumeType::Pointer normalizedImportance;
+  if (d.importance && (s.importance.opacity || s.importance.stipple))
+    normalizedImportance = NormalizedAbsolute(d.importance);
+  const VolumeType::Pointer opacityFactor = OpacityFactor(s, d, normalizedImportance); // the renderer keeps a pointer
+  if (opacityFactor)
+    renderer.SetOpacityModulation(opacityFactor);
+  VolumeType::Pointer colourOffset;
+  double offsetScale = 0.0;
+  if (s.importance.color != "none")
+  {
+    // ΔD in units of the volume's intensity range, so λ means the same on CT and MR (the thesis' volumes are
+    // normalised to [0, 1]).
+    const float * v = d.volume->GetBufferPointer();
+    const auto [lo, hi] = std::minmax_element(v, v + geometry.VoxelCount());
+    const double range = *hi - *lo;
+    offsetScale = range > 0.0 ? s.importance.lambda / range : 0.0;
+    colourOffset = s.importance.color == "absolute" ? MapVolume(d.importance, [](float x) { return std::abs(x); }) : d.importance;
+    renderer.SetColorOffset(colourOffset);
+  }
+  if (s.importance.stipple)
+    renderer.SetStippleVolume(normalizedImportance);
+  RenderSettings rs;
+  rs.width = s.width;
+  rs.height = s.height;
+  rs.sampleDistance = s.sampleDistance;
+  rs.blend = s.mip ? BlendMode::MaximumIntensity : BlendMode::Composite;
+  rs.shade = shade && s.ambientMode != "only";
+  rs.ambientMode = s.ambientMode == "additive"     ? RenderSettings::AmbientMode::Additive
+                   : s.ambientMode == "obscurance" ? RenderSettings::AmbientMode::Multiply
+                                                   : RenderSettings::AmbientMode::Scale;
+  rs.ambientWeight = s.ambientWeight;
+  rs.ambientLow = s.ambientLow;
+  rs.ambientHigh = s.ambientHigh;
+  rs.colorOffsetScale = offsetScale;
+  rs.stippleThreshold = s.importance.stippleThreshold;
+  rs.stippleDensity = s.importance.stippleDensity;
+  rs.stippleSeed = s.importance.stippleSeed;
+  const auto & light = tf.GetLighting();
+  rs.ambient = light.ambient;
+  rs.diffuse = light.diffuse;
+  rs.specular = light.specular;
+  rs.specularPower = light.specularPower;
+  rs.background = s.background;
+  const Camera camera = Camera::LookingAt(geometry, viewDirection, !s.perspective);
+  const std::vector<float> rgba = renderer.Render(camera, rs);
+  run.Result("renderSamples", std::to_string(renderer.LastSampleCount()));
+  WriteRenderedImage(rgba, rs.width, rs.height, s.outputs.image);
+  run.Written(s.outputs.image);
+}
+} // namespace
+
+SceneReport RunScene(const Scene & s, const StageProgress & progress, SceneCache * cache)
 {
   s.Validate("scene " + s.name);
   OutputGuard guard;
@@ -218,259 +378,91 @@ SceneReport RunScene(const Scene & s, const SceneProgress & progress, SceneCache
                                  &s.outputs.transferFunction, &s.outputs.report })
     if (!o->empty())
     {
-      std::vector<std::string> inputs{ s.volume };
-      if (!s.mask.empty())
-        inputs.push_back(s.mask);
-      if (!s.ambientVolume.empty())
-        inputs.push_back(s.ambientVolume);
-      for (const std::string * extra : { &s.opacityModulationVolume, &s.importance.volume, &s.saliencyVolume })
-        if (!extra->empty())
-          inputs.push_back(*extra);
-      if (!IsPresetName(s.transferFunction))
-        inputs.push_back(s.transferFunction);
-      EnsureNotAnInput(*o, inputs);
+      EnsureNotAnInput(*o, SceneInputs(s));
       guard.Add(*o);
     }
 
   const TransferFunction tf = LoadTransferFunction(s.transferFunction);
-  Scene scene = s;
-  if (!scene.shading)
-    scene.shading = tf.GetShade();
-  const std::vector<PlannedStage> plan = PlanScene(scene, tf.UsesGradient());
+  const bool shade = s.shading.value_or(tf.GetShade());
+  Scene planned = s;
+  planned.shading = shade;
   SceneReport report;
-  std::size_t done = 0;
-  auto run = [&](const std::string & name, const std::function<void()> & body) {
-    auto it = std::find_if(plan.begin(), plan.end(), [&](const PlannedStage & p) { return p.name == name; });
-    SceneReport::Stage st{ it->name, it->run, it->reason, 0.0 };
-    if (it->run)
-    {
-      if (progress)
-        progress(name, double(done) / plan.size());
-      const auto t0 = std::chrono::steady_clock::now();
-      body();
-      st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    }
-    ++done;
-    report.stages.push_back(st);
-  };
+  StageRunner run(PlanScene(planned, tf.UsesGradient()), report, progress);
 
-  VolumeType::Pointer volume;
-  Classification classification;
-  LabelMapType::Pointer labels;
-  std::vector<unsigned short> selection;
-  VolumeType::Pointer ambient, gradientMagnitude;
-  GradientImageType::Pointer gradient;
+  SceneData d;
   auto cached = [&](const std::string & path) -> VolumeType::Pointer {
     if (cache)
       if (auto it = cache->volumes.find(path); it != cache->volumes.end())
         return it->second;
     return nullptr;
   };
-  run("read volume", [&] {
-    volume = cached(s.volume);
-    if (!volume)
-      volume = ReadVolume(s.volume, s.series);
-  });
-  const VolumeGeometry geometry = VolumeGeometry::FromImage(volume.GetPointer());
-  const ViewpointSphere sphere(ViewpointSphere::IsValidCount(s.viewpoints) ? s.viewpoints : 42);
-  const glm::dvec3 viewDirection = s.direction ? *s.direction : sphere.Direction(s.viewpoint);
-
-  run("classify", [&] { classification = ClassifyVolume(tf, volume, s.transferFunction, s.volume); });
-  run("read mask", [&] { labels = LoadMask(s.mask, s.segments, volume, selection); });
   auto readOnGrid = [&](const std::string & path) {
     VolumeType::Pointer v = cached(path);
     if (!v)
       v = ReadVolume(path);
-    if (v->GetLargestPossibleRegion() != volume->GetLargestPossibleRegion())
+    if (v->GetLargestPossibleRegion() != d.volume->GetLargestPossibleRegion())
       throw Error(path, "is not on the volume's voxel grid");
     return v;
   };
-  run("read ambient volume", [&] { ambient = readOnGrid(s.ambientVolume); });
-  VolumeType::Pointer opacityModulation;
-  run("read opacity modulation", [&] { opacityModulation = readOnGrid(s.opacityModulationVolume); });
-  VolumeType::Pointer importance, saliency;
-  run("read importance volume", [&] { importance = readOnGrid(s.importance.volume); });
-  run("read saliency volume", [&] { saliency = readOnGrid(s.saliencyVolume); });
-  run("gradient", [&] {
+  run.Run("read volume", [&] {
+    d.volume = cached(s.volume);
+    if (!d.volume)
+      d.volume = ReadVolume(s.volume, s.series);
+  });
+  const VolumeGeometry geometry = VolumeGeometry::FromImage(d.volume.GetPointer());
+  const ViewpointSphere sphere(ViewpointSphere::IsValidCount(s.viewpoints) ? s.viewpoints : 42);
+  const glm::dvec3 viewDirection = s.direction ? *s.direction : sphere.Direction(s.viewpoint);
+
+  run.Run("classify", [&] { d.classification = ClassifyVolume(tf, d.volume, s.transferFunction, s.volume); });
+  run.Run("read mask", [&] { d.labels = LoadMask(s.mask, s.segments, d.volume, d.selection); });
+  run.Run("read ambient volume", [&] { d.ambient = readOnGrid(s.ambientVolume); });
+  run.Run("read opacity modulation", [&] { d.opacityModulation = readOnGrid(s.opacityModulationVolume); });
+  run.Run("read importance volume", [&] { d.importance = readOnGrid(s.importance.volume); });
+  run.Run("read saliency volume", [&] { d.saliency = readOnGrid(s.saliencyVolume); });
+  run.Run("gradient", [&] {
     if (cache)
       if (auto it = cache->gradients.find(s.volume); it != cache->gradients.end())
       {
-        gradient = it->second;
+        d.gradient = it->second;
         return;
       }
     auto filter = itk::GradientImageFilter<VolumeType, float, float, GradientImageType>::New();
-    filter->SetInput(volume);
+    filter->SetInput(d.volume);
     filter->Update();
-    gradient = filter->GetOutput();
+    d.gradient = filter->GetOutput();
     if (cache)
-      cache->gradients[s.volume] = gradient;
+      cache->gradients[s.volume] = d.gradient;
   });
-  run("gradient magnitude", [&] {
+  run.Run("gradient magnitude", [&] {
     auto filter = itk::GradientMagnitudeImageFilter<VolumeType, VolumeType>::New();
-    filter->SetInput(volume);
+    filter->SetInput(d.volume);
     filter->Update();
-    gradientMagnitude = filter->GetOutput();
+    d.gradientMagnitude = filter->GetOutput();
   });
-  run("visibility pass", [&] {
-    VisibilityRayCaster caster;
-    caster.SetVolume(volume);
-    caster.SetClassification(classification);
-    caster.SetRaySpacing(s.raySpacing);
-    caster.SetSampleDistance(s.sampleDistance);
-    if (gradientMagnitude)
-      caster.SetGradientMagnitude(gradientMagnitude);
-    VisibilityRequest request;
-    request.voxelVisibility = !s.outputs.visibility.empty();
-    request.binVisibility = s.outputs.segmentVisibility;
-    if (request.binVisibility)
-    {
-      Binning b;
-      b.mode = Binning::Mode::Label;
-      b.intensityBins = 1;
-      b.labels = labels;
-      b.labelSlot.assign(65536, 0);
-      for (unsigned short l : selection)
-        b.labelSlot[l] = 1;
-      b.slotCount = 2;
-      caster.SetBinning(b);
-    }
-    const VisibilityResult r = caster.Cast(viewDirection, request);
-    report.results.emplace_back("visibleEnergy", FormatNumber(r.totalEnergy));
-    report.results.emplace_back("visibilitySamples", std::to_string(r.samples));
-    if (request.binVisibility)
-      report.results.emplace_back("segmentVisibilityFraction",
-                                  FormatNumber(r.totalEnergy > 0.0 ? r.binVisibility[1] / r.totalEnergy : 0.0));
-    if (request.voxelVisibility)
-    {
-      auto out = AllocateLike<AccumulatorImageType>(volume.GetPointer());
-      std::copy(r.voxelVisibility.begin(), r.voxelVisibility.end(), out->GetBufferPointer());
-      WriteImage(out.GetPointer(), s.outputs.visibility);
-      report.writtenFiles.push_back(s.outputs.visibility);
-    }
-  });
-  run("render", [&] {
-    VolumeRenderer renderer;
-    renderer.SetVolume(volume);
-    renderer.SetClassification(classification);
-    if (gradient)
-      renderer.SetGradient(gradient);
-    if (ambient)
-      renderer.SetAmbientVolume(ambient);
-    // Every opacity factor the scene asks for (mask focus, a factor volume, eq. 7.5, saliency), multiplied.
-    std::vector<VolumeType::Pointer> factors;
-    if (s.maskFocus)
-    {
-      std::vector<bool> selected(65536, false);
-      for (unsigned short l : selection)
-        selected[l] = true;
-      auto focus = AllocateLike<VolumeType>(volume.GetPointer());
-      const unsigned short * lp = labels->GetBufferPointer();
-      float * fp = focus->GetBufferPointer();
-      for (std::size_t i = 0; i < geometry.VoxelCount(); ++i)
-        fp[i] = selected[lp[i]] ? 1.0f : static_cast<float>(s.contextOpacity);
-      factors.push_back(focus);
-    }
-    if (opacityModulation)
-      factors.push_back(opacityModulation);
-    VolumeType::Pointer normalizedImportance;
-    if (importance && (s.importance.opacity || s.importance.stipple))
-      normalizedImportance = NormalizedAbsolute(importance);
-    if (s.importance.opacity)
-    {
-      const Scene::Importance & im = s.importance;
-      factors.push_back(MapVolume(normalizedImportance, [&im](float x) { return ThresholdedOpacityFactor(x, im.tl, im.th, im.kl, im.kh); }));
-    }
-    if (saliency)
-      factors.push_back(MapVolume(saliency, [&s](float x) { return SaliencyOpacityFactor(x, s.saliencyThreshold, s.saliencyGain); }));
-    VolumeType::Pointer opacityFactor;
-    if (!factors.empty())
-    {
-      opacityFactor = factors.size() == 1 ? factors[0] : MapVolume(factors[0], [](float x) { return x; });
-      float * out = opacityFactor->GetBufferPointer();
-      for (std::size_t f = 1; f < factors.size(); ++f)
-      {
-        const float * m = factors[f]->GetBufferPointer();
-        for (std::size_t i = 0; i < geometry.VoxelCount(); ++i)
-          out[i] *= m[i];
-      }
-      renderer.SetOpacityModulation(opacityFactor);
-    }
-    VolumeType::Pointer colourOffset;
-    double offsetScale = 0.0;
-    if (s.importance.color != "none")
-    {
-      // ΔD in units of the volume's intensity range, so λ means the same on CT and MR (the thesis' volumes are
-      // normalised to [0, 1]).
-      const float * v = volume->GetBufferPointer();
-      const auto [lo, hi] = std::minmax_element(v, v + geometry.VoxelCount());
-      const double range = *hi - *lo;
-      offsetScale = range > 0.0 ? s.importance.lambda / range : 0.0;
-      colourOffset = s.importance.color == "absolute" ? MapVolume(importance, [](float x) { return std::abs(x); }) : importance;
-      renderer.SetColorOffset(colourOffset);
-    }
-    if (s.importance.stipple)
-      renderer.SetStippleVolume(normalizedImportance);
-    RenderSettings rs;
-    rs.width = s.width;
-    rs.height = s.height;
-    rs.sampleDistance = s.sampleDistance;
-    rs.blend = s.mip ? BlendMode::MaximumIntensity : BlendMode::Composite;
-    rs.shade = scene.shading.value_or(false) && s.ambientMode != "only";
-    rs.ambientMode = s.ambientMode == "additive"     ? RenderSettings::AmbientMode::Additive
-                     : s.ambientMode == "obscurance" ? RenderSettings::AmbientMode::Multiply
-                                                     : RenderSettings::AmbientMode::Scale;
-    rs.ambientWeight = s.ambientWeight;
-    rs.ambientLow = s.ambientLow;
-    rs.ambientHigh = s.ambientHigh;
-    rs.colorOffsetScale = offsetScale;
-    rs.stippleThreshold = s.importance.stippleThreshold;
-    rs.stippleDensity = s.importance.stippleDensity;
-    rs.stippleSeed = s.importance.stippleSeed;
-    const auto & light = tf.GetLighting();
-    rs.ambient = light.ambient;
-    rs.diffuse = light.diffuse;
-    rs.specular = light.specular;
-    rs.specularPower = light.specularPower;
-    rs.background = s.background;
-    const Camera camera = Camera::LookingAt(geometry, viewDirection, !s.perspective);
-    const std::vector<float> rgba = renderer.Render(camera, rs);
-    report.results.emplace_back("renderSamples", std::to_string(renderer.LastSampleCount()));
-    WriteRenderedImage(rgba, rs.width, rs.height, s.outputs.image);
-    report.writtenFiles.push_back(s.outputs.image);
-  });
-  run("viewpoint sphere", [&] {
+  run.Run("visibility pass", [&] { CastVisibility(s, d, viewDirection, run); });
+  run.Run("render", [&] { RenderImage(s, d, tf, shade, viewDirection, run); });
+  run.Run("viewpoint sphere", [&] {
     std::vector<double> selected(sphere.Size(), 0.0);
     selected[sphere.Nearest(viewDirection)] = 1.0;
-    auto poly = ViewpointSphereToPolyData(sphere, { { "SelectedViewpoint", selected } }, geometry.radius, geometry.centre);
-    WriteFileAtomically(s.outputs.viewpointSphere, [&](const std::string & tmp) {
-      vtkNew<vtkXMLPolyDataWriter> writer;
-      writer->SetFileName(tmp.c_str());
-      writer->SetInputData(poly);
-      return writer->Write() == 1;
-    });
-    report.writtenFiles.push_back(s.outputs.viewpointSphere);
+    WritePolyDataAtomically(ViewpointSphereToPolyData(sphere, { { "SelectedViewpoint", selected } }, geometry.radius, geometry.centre),
+                            s.outputs.viewpointSphere);
+    run.Written(s.outputs.viewpointSphere);
   });
   if (!s.outputs.transferFunction.empty())
   {
     tf.WriteVolumePropertyJson(s.outputs.transferFunction);
-    report.writtenFiles.push_back(s.outputs.transferFunction);
+    run.Written(s.outputs.transferFunction);
   }
   // The one-line notice of the CPU fallback: no stage has a GPU kernel yet, and none ever needs a GPU.
   std::string cudaReason;
-  report.results.emplace_back("computeDevice", CudaDeviceAvailable(cudaReason) ? std::string("CPU (CUDA device present, no "
-                                                                                             "kernel for these stages)")
-                                                                               : "CPU: " + cudaReason);
-  report.results.emplace_back("viewDirection", FormatNumber(viewDirection.x) + "," + FormatNumber(viewDirection.y) + "," +
-                                                 FormatNumber(viewDirection.z));
+  run.Result("computeDevice", CudaDeviceAvailable(cudaReason) ? std::string("CPU (CUDA device present, no kernel for these stages)")
+                                                              : "CPU: " + cudaReason);
+  run.Result("viewDirection", FormatNumber(viewDirection.x) + "," + FormatNumber(viewDirection.y) + "," + FormatNumber(viewDirection.z));
   if (!s.outputs.report.empty())
   {
     const std::string text = report.ToJson();
-    WriteFileAtomically(s.outputs.report, [&](const std::string & tmp) {
-      std::ofstream out(tmp);
-      out << text << "\n";
-      return bool(out.flush());
-    });
-    report.writtenFiles.push_back(s.outputs.report);
+    WriteTextAtomically(s.outputs.report, [&](std::ostream & out) { out << text << "\n"; });
+    run.Written(s.outputs.report);
   }
   guard.Commit();
   return report;

@@ -1,5 +1,6 @@
 #ifndef obscuraScene_h
 #define obscuraScene_h
+#include "obscuraStageRunner.h"
 #include <glm/vec3.hpp>
 #include "itkCovariantVector.h"
 #include "itkImage.h"
@@ -90,37 +91,13 @@ struct Scene
  * `outputDirectory` when given (so a built-in scene can write wherever the user runs it), else the same folder. */
 Scene ReadScene(const std::string & path, const std::string & outputDirectory = "");
 
-/** \brief One step of a plan: whether it runs, and why. */
-struct PlannedStage
-{
-  std::string name;
-  bool run = false;
-  std::string reason; ///< what needs it, or why it is left out
-};
-
 /** \brief The planner: turns a scene into the minimal list of computations. A stage runs only when a requested
  * output or effect needs it (no ambient volume read without the ambient effect, no gradients for an unshaded
  * scene with a 1D transfer function, no visibility pass without a visibility output, no mask without a use). */
 std::vector<PlannedStage> PlanScene(const Scene & scene, bool transferFunctionUsesGradient);
 
-/** \brief What a run computed and how long each stage took, plus its scalar results. */
-struct SceneReport
-{
-  struct Stage
-  {
-    std::string name;
-    bool run = false;
-    std::string reason;
-    double seconds = 0.0;
-  };
-  std::vector<Stage> stages;
-  std::vector<std::pair<std::string, std::string>> results; ///< name = value, in computation order
-  std::vector<std::string> writtenFiles;
-  std::string ToJson() const;
-};
-
-/** Progress callback: stage name and fraction in [0, 1] of the whole run. */
-using SceneProgress = std::function<void(const std::string & stage, double fraction)>;
+/** What a scene run computed (stages, times, results, files). */
+using SceneReport = StageReport;
 
 /** What a caller already holds, to render many scenes of one study without reading or deriving it again: volumes
  * by the path a scene names them with, and gradients (filled by the first run that needs one). */
@@ -133,6 +110,6 @@ struct SceneCache
 
 /** \brief Runs a scene: executes the plan, writes the requested outputs (each atomically; a failure removes
  * what this run wrote) and returns the report. Volumes found in `cache` are taken from it instead of read. */
-SceneReport RunScene(const Scene & scene, const SceneProgress & progress = {}, SceneCache * cache = nullptr);
+SceneReport RunScene(const Scene & scene, const StageProgress & progress = {}, SceneCache * cache = nullptr);
 } // namespace obscura
 #endif

@@ -73,6 +73,10 @@ struct Session
 /** Reads a session JSON; relative inputs are resolved against its folder. */
 Session ReadSession(const std::string & path);
 
+/** \brief The session's planner: the stages a session runs (read volume, the chapters its outputs and renders
+ * need, one stage per render), each with why it runs or is left out. */
+std::vector<PlannedStage> PlanSession(const Session & session);
+
 /** \brief What a session produced, for the report: the stages with their times, scalar results, files, and the
  * figures and tables to show. */
 struct SessionReport
@@ -117,7 +121,7 @@ struct SessionReport
 /** Called once everything is computed, before the run's outputs are kept: `output(name)` registers a further file
  * in the output directory (a report page) so that a failure while writing it removes the whole run's outputs. */
 using SessionFinish = std::function<void(const SessionReport & report, const std::function<std::string(const std::string &)> & output)>;
-SessionReport RunSession(const Session & session, const std::string & outputDirectory, const SceneProgress & progress = {},
+SessionReport RunSession(const Session & session, const std::string & outputDirectory, const StageProgress & progress = {},
                          const SessionFinish & finish = {});
 } // namespace obscura
 #endif

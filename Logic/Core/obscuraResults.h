@@ -13,7 +13,10 @@ namespace obscura
 {
 /** Scalar results of a computation, name = value, in the order they were computed. */
 using NamedResults = std::vector<std::pair<std::string, std::string>>;
-/** Progress of one computation: stage name and fraction in [0, 1] within the stage. */
+/** Progress of a computation, the one progress type of the logic: `stage` names what runs now and `fraction` in
+ * [0, 1] is the part of that stage done (0 when it starts, not the part of the whole run). A run of several stages
+ * (a scene, a session) reports each stage it runs once, with 0, when the stage starts; a chapter's computation
+ * reports its own stages, with fractions as its filters progress. */
 using StageProgress = std::function<void(const std::string & stage, double fraction)>;
 
 /** A number as a return parameter: 17 significant digits, so it reads back to the same double. */

@@ -147,7 +147,7 @@ ExplodedView ComputeExplodedView(const VolumeType * volume, const LabelMapType *
   return view;
 }
 
-NamedResults RunExplodedView(const ExplodedViewJob & job, const std::function<void(const std::string &, double)> & progress)
+NamedResults RunExplodedView(const ExplodedViewJob & job, const StageProgress & progress)
 {
   if (job.strategy != "top-down" && job.strategy != "bottom-up")
     throw Error("strategy", "'" + job.strategy + "' is not top-down or bottom-up");

@@ -72,6 +72,6 @@ ExplodedView ComputeExplodedView(const VolumeType * volume, const LabelMapType *
 
 /** Runs the job (most structured view, slab partition, outputs written atomically; a failure removes what this
  * run wrote). Returns axis, bestViewpoint, entropyRate, slabCount (and viewpointsEvaluated, countedVoxels). */
-NamedResults RunExplodedView(const ExplodedViewJob & job, const std::function<void(const std::string &, double)> & progress = {});
+NamedResults RunExplodedView(const ExplodedViewJob & job, const StageProgress & progress = {});
 } // namespace obscura
 #endif

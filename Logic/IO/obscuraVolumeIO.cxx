@@ -16,6 +16,8 @@
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iomanip>
 #include <sstream>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -319,6 +321,17 @@ WriteFileAtomically(const std::string & path, const std::function<bool(const std
     std::remove(tmp.c_str());
     throw Error(path, std::string("cannot write: ") + std::strerror(err));
   }
+}
+
+void
+WriteTextAtomically(const std::string & path, const std::function<void(std::ostream & out)> & body)
+{
+  WriteFileAtomically(path, [&](const std::string & tmp) {
+    std::ofstream out(tmp);
+    out << std::setprecision(17);
+    body(out);
+    return bool(out.flush());
+  });
 }
 
 template <class TImage>

@@ -6,6 +6,7 @@
 
 #include <functional>
 #include <initializer_list>
+#include <ostream>
 #include <string>
 #include <sys/types.h>
 #include <vector>
@@ -56,6 +57,11 @@ ItkErrorLine(const itk::ExceptionObject & e);
  * previous content of \a path is untouched, and an obscura::Error names \a path (\a write may throw its own). */
 void
 WriteFileAtomically(const std::string & path, const std::function<bool(const std::string & temporary)> & write);
+
+/** \brief Writes a text file (a CSV table, a report) atomically: \a body fills a stream whose numbers are written
+ * with 17 significant digits, so they read back to the same double. */
+void
+WriteTextAtomically(const std::string & path, const std::function<void(std::ostream & out)> & body);
 
 /** \brief Writes \a image to \a path atomically: to a hidden temporary file in the same directory, then renamed.
  *

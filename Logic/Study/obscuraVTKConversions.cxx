@@ -1,5 +1,6 @@
 #include "obscuraVTKConversions.h"
 #include "obscuraError.h"
+#include "obscuraVolumeIO.h"
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkDoubleArray.h>
@@ -9,6 +10,7 @@
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
+#include <vtkXMLPolyDataWriter.h>
 #include <algorithm>
 #include <cmath>
 
@@ -161,6 +163,17 @@ vtkSmartPointer<vtkPolyData> ViewpointSphereToPolyData(const ViewpointSphere & s
   if (!measures.empty())
     poly->GetPointData()->SetActiveScalars(measures.begin()->first.c_str());
   return poly;
+}
+
+void
+WritePolyDataAtomically(vtkPolyData * polyData, const std::string & path)
+{
+  WriteFileAtomically(path, [&](const std::string & tmp) {
+    vtkNew<vtkXMLPolyDataWriter> writer;
+    writer->SetFileName(tmp.c_str());
+    writer->SetInputData(polyData);
+    return writer->Write() == 1;
+  });
 }
 
 void ToVTKCamera(const Camera & camera, vtkCamera * out)

@@ -31,6 +31,8 @@ LabelMapType::Pointer LabelMapFromVTKImage(vtkImageData * image, const std::stri
 vtkSmartPointer<vtkPolyData> ViewpointSphereToPolyData(const ViewpointSphere & sphere,
                                                        const std::map<std::string, std::vector<double>> & measures,
                                                        double radius = 1.0, const glm::dvec3 & centre = glm::dvec3(0.0));
+/** \brief Writes a vtkPolyData as XML (.vtp) atomically (obscura::WriteFileAtomically). */
+void WritePolyDataAtomically(vtkPolyData * polyData, const std::string & path);
 /** \brief Copies an Obscura camera (LPS, VTK conventions) into a vtkCamera. */
 void ToVTKCamera(const Camera & camera, vtkCamera * out);
 } // namespace obscura

@@ -428,7 +428,7 @@ std::vector<double> SlotShares(const TransferFunctionDesign & d, const std::vect
 }
 
 DesignResult OptimiseDesign(TransferFunctionDesign & d, const TransferFunctionDesignJob & job, const TransferFunction * initial,
-                            const TransferFunction & colour, const std::function<void(const std::string &, double)> & progress)
+                            const TransferFunction & colour, const StageProgress & progress)
 {
   DesignResult out;
   out.alpha0 = InitialOpacities(d, initial);
@@ -457,7 +457,7 @@ VolumeType::Pointer AugmentedVolume(const TransferFunctionDesign & d)
 }
 
 TransferFunctionDesignOutcome RunTransferFunctionDesign(const TransferFunctionDesignJob & job,
-                                                        const std::function<void(const std::string &, double)> & progress)
+                                                        const StageProgress & progress)
 {
   CheckJob(job);
   OutputGuard guard;

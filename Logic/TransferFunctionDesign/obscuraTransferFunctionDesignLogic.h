@@ -87,7 +87,7 @@ struct DesignResult
 /** Optimises a prepared design from `initial` (null: the linear ramp) with the job's threshold and iteration cap;
  * `colour` gives the written function's colours. */
 DesignResult OptimiseDesign(TransferFunctionDesign & d, const TransferFunctionDesignJob & job, const TransferFunction * initial,
-                            const TransferFunction & colour, const std::function<void(const std::string &, double)> & progress = {});
+                            const TransferFunction & colour, const StageProgress & progress = {});
 /** With a mask: the volume the designed transfer function maps (value + slot x intensity span, thesis sec. 8.4.1.2). */
 VolumeType::Pointer AugmentedVolume(const TransferFunctionDesign & d);
 /** Share of the visibility distribution p per slot. */
@@ -105,6 +105,6 @@ struct TransferFunctionDesignOutcome
  * initialDivergence, objective, iterations, converged, stopReason, bins, visibleEnergyFraction, seconds and, with a
  * mask, segmentVisibilityShare, initialSegmentVisibilityShare, segmentVoxelShare (all listed segments together). */
 TransferFunctionDesignOutcome RunTransferFunctionDesign(const TransferFunctionDesignJob & job,
-                                                        const std::function<void(const std::string &, double)> & progress = {});
+                                                        const StageProgress & progress = {});
 } // namespace obscura
 #endif

@@ -86,7 +86,7 @@ void ParseViewpointColors(const std::string & text, std::vector<std::array<doubl
 }
 
 NamedResults RunVisibilityChannel(const VisibilityChannelJob & job,
-                                  const std::function<void(const std::string &, double)> & progress)
+                                  const StageProgress & progress)
 {
   if (!ViewpointSphere::IsValidCount(job.viewpoints))
     throw Error("viewpoints", std::to_string(job.viewpoints) + " is not one of 12, 42, 162, 642, 2562");

@@ -50,7 +50,7 @@ struct VisibilityChannelJob
 /** \brief Runs the job and writes its outputs atomically (a failure removes what this run wrote). Returns the
  * scalar results: I(V;Z), the largest VOMI, seen voxels, and the best and worst viewpoint by VE (max), VMI (min)
  * and INF (max) when viewpoint measures were requested. */
-NamedResults RunVisibilityChannel(const VisibilityChannelJob & job, const std::function<void(const std::string &, double)> & progress = {});
+NamedResults RunVisibilityChannel(const VisibilityChannelJob & job, const StageProgress & progress = {});
 
 /** Parses "x,y,z=r,g,b;x,y,z=r,g,b" into directions and colours; throws obscura::Error on a malformed list. */
 void ParseViewpointColors(const std::string & text, std::vector<std::array<double, 3>> & directions,

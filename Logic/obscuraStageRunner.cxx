@@ -1,0 +1,64 @@
+#include "obscuraStageRunner.h"
+#include "obscuraError.h"
+#include <nlohmann/json.hpp>
+#include <algorithm>
+#include <chrono>
+
+namespace obscura
+{
+PlannedStage
+PlanStage(const std::string & name, bool run, const std::string & why, const std::string & whyNot)
+{
+  return PlannedStage{ name, run, run ? why : whyNot };
+}
+
+std::string
+StageReport::ToJson() const
+{
+  using json = nlohmann::json;
+  json j;
+  j["stages"] = json::array();
+  for (const Stage & st : stages)
+    j["stages"].push_back({ { "name", st.name }, { "computed", st.run }, { "reason", st.reason }, { "seconds", st.seconds } });
+  j["results"] = json::object();
+  for (const auto & [k, v] : results)
+    j["results"][k] = v;
+  j["files"] = writtenFiles;
+  return j.dump(2);
+}
+
+StageRunner::StageRunner(std::vector<PlannedStage> plan, StageReport & report, StageProgress progress)
+  : m_Plan(std::move(plan))
+  , m_Report(report)
+  , m_Progress(std::move(progress))
+{}
+
+void
+StageRunner::Run(const std::string & name, const std::function<void()> & body)
+{
+  const auto it = std::find_if(m_Plan.begin(), m_Plan.end(), [&](const PlannedStage & p) { return p.name == name; });
+  if (it == m_Plan.end())
+    throw Error(name, "is not a stage of the plan");
+  StageReport::Stage st{ it->name, it->run, it->reason, 0.0 };
+  if (it->run)
+  {
+    obscura::Report(m_Progress, name, 0.0);
+    const auto t0 = std::chrono::steady_clock::now();
+    body();
+    st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  m_Report.stages.push_back(st);
+}
+
+void
+StageRunner::Result(const std::string & name, const std::string & value)
+{
+  m_Report.results.emplace_back(name, value);
+}
+
+void
+StageRunner::Written(const std::string & path)
+{
+  m_Report.writtenFiles.push_back(path);
+}
+} // namespace obscura
