@@ -127,11 +127,13 @@ Session ReadSession(const std::string & path)
     {
       s.obscurance.directions = j["obscurance"].value("directions", s.obscurance.directions);
       s.obscurance.dmax = j["obscurance"].value("dmax", s.obscurance.dmax);
-      s.obscurance.rho = j["obscurance"].value("rho", s.obscurance.rho);
+      if (j["obscurance"].contains("rho"))
+        s.obscurance.rho = ParseRho(j["obscurance"]["rho"].get<std::string>(), "rho");
     }
     if (j.contains("volumetricAO"))
     {
-      s.volumetricAO.method = j["volumetricAO"].value("method", s.volumetricAO.method);
+      if (j["volumetricAO"].contains("method"))
+        s.volumetricAO.method = ParseVolumetricAOMethod(j["volumetricAO"]["method"].get<std::string>(), "method");
       s.volumetricAO.radius = j["volumetricAO"].value("radius", s.volumetricAO.radius);
     }
     if (j.contains("spatialImportance"))
@@ -413,14 +415,14 @@ SessionRun::Obscurances()
   settings.directions = s.obscurance.directions;
   settings.dmax = s.obscurance.dmax;
   settings.rho = s.obscurance.rho;
-  settings.density = m_Needs.colorBleeding ? "opacity" : "intensity";
+  settings.density = m_Needs.colorBleeding ? itk::ObscuranceEnums::Density::Opacity : itk::ObscuranceEnums::Density::Intensity;
   settings.colorBleeding = m_Needs.colorBleeding;
   settings.saliency = m_Needs.saliency;
   const ObscuranceOutputs out = ComputeObscurances(m_Volume, m_Classification, settings);
   for (const auto & [k, v] : out.results)
     m_Run.Result(k, v);
   const std::string setting = std::to_string(s.obscurance.directions) + " directions, d_max " + Brief(s.obscurance.dmax) +
-                              " voxels, rho " + s.obscurance.rho;
+                              " voxels, rho " + RhoName(s.obscurance.rho);
   m_Written["obscurance"] = WriteVolume(out.obscurance, "obscurance.nrrd", "Obscurance (ch. 5)", setting);
   if (out.saliency)
     m_Written["saliency"] = WriteVolume(out.saliency, "saliency.nrrd", "Obscurance saliency |grad O| (eq. 5.4)", "scaled to [0, 1]");
@@ -446,7 +448,7 @@ SessionRun::VolumetricAO()
   for (const auto & [k, v] : out.results)
     m_Run.Result("volumetricAO_" + k, v);
   m_Written["volumetricAO"] = WriteVolume(out.ambientOcclusion, "volumetric-ao.nrrd", "Volumetric ambient occlusion (ch. 6)",
-                                          s.volumetricAO.method + ", radius " + std::to_string(s.volumetricAO.radius) + " voxels");
+                                          VolumetricAOMethodName(s.volumetricAO.method) + ", radius " + std::to_string(s.volumetricAO.radius) + " voxels");
   if (out.aoGradient)
     m_Written["aoGradient"] = WriteVolume(out.aoGradient, "ao-gradient.nrrd", "AO gradient (sec. 6.4.2)", "scaled to [0, 1]");
 }

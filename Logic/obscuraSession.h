@@ -1,6 +1,8 @@
 #ifndef obscuraSession_h
 #define obscuraSession_h
 #include "obscuraScene.h"
+#include "obscuraObscuranceLogic.h"
+#include "obscuraVolumetricAOLogic.h"
 #include <glm/vec3.hpp>
 #include <functional>
 #include <optional>
@@ -33,11 +35,11 @@ struct Session
   {
     int directions = 42;
     double dmax = 32.0;
-    std::string rho = "sqrt";
+    itk::ObscuranceEnums::Rho rho = itk::ObscuranceEnums::Rho::SquareRoot;
   } obscurance;
   struct
   {
-    std::string method = "gaussian";
+    itk::VolumetricAmbientOcclusionEnums::Method method = itk::VolumetricAmbientOcclusionEnums::Method::GaussianCDF;
     unsigned int radius = 10;
   } volumetricAO;
   struct

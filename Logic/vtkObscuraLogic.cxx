@@ -223,7 +223,7 @@ vtkSmartPointer<vtkPolyData> vtkObscuraLogic::GetViewpointSphere(vtkTable * meas
 vtkObscuraLogic::ObscuranceImages vtkObscuraLogic::ComputeObscurances(const obscura::ObscuranceSettings & settings)
 {
   this->RequireVolume("obscurances");
-  const bool needsClasses = settings.density == "opacity" || settings.colorBleeding || settings.saliencyViewpoints > 0;
+  const bool needsClasses = settings.density == itk::ObscuranceEnums::Density::Opacity || settings.colorBleeding || settings.saliencyViewpoints > 0;
   const obscura::Classification none;
   const auto out = obscura::ComputeObscurances(this->Volume, needsClasses ? this->Classification() : none, settings);
   ObscuranceImages images;

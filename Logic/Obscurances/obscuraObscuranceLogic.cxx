@@ -8,26 +8,52 @@
 
 namespace obscura
 {
+namespace
+{
+const std::map<std::string, itk::ObscuranceEnums::Rho> kRhos{ { "sqrt", itk::ObscuranceEnums::Rho::SquareRoot },
+                                                              { "linear", itk::ObscuranceEnums::Rho::Linear },
+                                                              { "exponential", itk::ObscuranceEnums::Rho::Exponential },
+                                                              { "all-or-nothing", itk::ObscuranceEnums::Rho::AllOrNothing } };
+} // namespace
+
+itk::ObscuranceEnums::Rho
+ParseRho(const std::string & text, const std::string & origin)
+{
+  const auto it = kRhos.find(text);
+  if (it == kRhos.end())
+    throw Error(origin, "'" + text + "' is not sqrt, linear, exponential or all-or-nothing");
+  return it->second;
+}
+
+std::string
+RhoName(itk::ObscuranceEnums::Rho rho)
+{
+  for (const auto & [name, value] : kRhos)
+    if (value == rho)
+      return name;
+  return "unknown";
+}
+
+itk::ObscuranceEnums::Density
+ParseDensity(const std::string & text, const std::string & origin)
+{
+  if (text != "intensity" && text != "opacity")
+    throw Error(origin, "'" + text + "' is not intensity or opacity");
+  return text == "opacity" ? itk::ObscuranceEnums::Density::Opacity : itk::ObscuranceEnums::Density::Intensity;
+}
+
 ObscuranceOutputs ComputeObscurances(const VolumeType * volume, const Classification & classification,
                                      const ObscuranceSettings & s, const StageProgress & progress)
 {
   using Filter = itk::VolumetricObscuranceImageFilter<VolumeType>;
-  const std::map<std::string, itk::ObscuranceEnums::Rho> rhos{ { "sqrt", itk::ObscuranceEnums::Rho::SquareRoot },
-                                                               { "linear", itk::ObscuranceEnums::Rho::Linear },
-                                                               { "exponential", itk::ObscuranceEnums::Rho::Exponential },
-                                                               { "all-or-nothing", itk::ObscuranceEnums::Rho::AllOrNothing } };
-  if (!rhos.count(s.rho))
-    throw Error("rho", "'" + s.rho + "' is not sqrt, linear, exponential or all-or-nothing");
-  if (s.density != "intensity" && s.density != "opacity")
-    throw Error("density", "'" + s.density + "' is not intensity or opacity");
   if (s.saliencyViewpoints > 0 && !s.saliency)
     throw Error("viewpoint saliency", "needs the voxel saliency");
   auto filter = Filter::New();
   filter->SetInput(volume);
   filter->SetNumberOfDirections(s.directions);
   filter->SetMaximumDistance(s.dmax);
-  filter->SetRho(rhos.at(s.rho));
-  filter->SetDensity(s.density == "opacity" ? itk::ObscuranceEnums::Density::Opacity : itk::ObscuranceEnums::Density::Intensity);
+  filter->SetRho(s.rho);
+  filter->SetDensity(s.density);
   filter->SetClassification(classification);
   filter->SetColorBleeding(s.colorBleeding);
   Filter::ColorType ambient;

@@ -4,6 +4,7 @@
 #include "obscuraImageTypes.h"
 #include "obscuraResults.h"
 #include "obscuraViewpointSaliency.h"
+#include "itkVolumetricObscuranceImageFilter.h"
 #include <array>
 #include <string>
 #include <vector>
@@ -13,12 +14,13 @@ namespace obscura
 /** The in-memory computation of this chapter, shared by the command-line modules (which add file reading and
  * writing), the scenes and sessions, and the VTK-facing host logic (which adds conversions). It computes only the
  * outputs its settings ask for. */
-/** Obscurances (thesis ch. 5). rho: sqrt | linear | exponential | all-or-nothing; density: intensity | opacity. */
+/** Obscurances (thesis ch. 5): the distance function rho and the density the occlusion test compares. */
 struct ObscuranceSettings
 {
   int directions = 162;
   double dmax = 64.0;
-  std::string rho = "sqrt", density = "intensity";
+  itk::ObscuranceEnums::Rho rho = itk::ObscuranceEnums::Rho::SquareRoot;
+  itk::ObscuranceEnums::Density density = itk::ObscuranceEnums::Density::Intensity;
   bool colorBleeding = false;
   std::array<double, 3> ambientColor{ 1.0, 1.0, 1.0 };
   bool saliency = false;          ///< S(z) = |grad O| in [0, 1]
@@ -31,6 +33,16 @@ struct ObscuranceOutputs
   ViewpointSaliency viewpointSaliency; ///< filled when saliencyViewpoints > 0
   NamedResults results;                ///< obscuranceMinimum, obscuranceMean, directions, maximumObscuranceGradient, ...
 };
+/** rho as a user writes it: sqrt | linear | exponential | all-or-nothing; throws obscura::Error naming `origin`. */
+itk::ObscuranceEnums::Rho
+ParseRho(const std::string & text, const std::string & origin);
+/** The name ParseRho reads. */
+std::string
+RhoName(itk::ObscuranceEnums::Rho rho);
+/** The density as a user writes it: intensity | opacity; throws obscura::Error naming `origin`. */
+itk::ObscuranceEnums::Density
+ParseDensity(const std::string & text, const std::string & origin);
+
 ObscuranceOutputs ComputeObscurances(const VolumeType * volume, const Classification & classification,
                                      const ObscuranceSettings & settings, const StageProgress & progress = {});
 

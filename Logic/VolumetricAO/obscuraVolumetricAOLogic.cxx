@@ -10,21 +10,42 @@
 
 namespace obscura
 {
+namespace
+{
+using Method = itk::VolumetricAmbientOcclusionEnums::Method;
+const std::map<std::string, Method> kMethods = { { "cdf", Method::CDFReconstruction },
+                                                 { "gaussian", Method::GaussianCDF },
+                                                 { "chebyshev", Method::Chebyshev },
+                                                 { "exact", Method::Exact } };
+} // namespace
+
+itk::VolumetricAmbientOcclusionEnums::Method
+ParseVolumetricAOMethod(const std::string & text, const std::string & origin)
+{
+  const auto it = kMethods.find(text);
+  if (it == kMethods.end())
+    throw Error(origin, "'" + text + "' is not cdf, gaussian, chebyshev or exact");
+  return it->second;
+}
+
+std::string
+VolumetricAOMethodName(itk::VolumetricAmbientOcclusionEnums::Method method)
+{
+  for (const auto & [name, value] : kMethods)
+    if (value == method)
+      return name;
+  return "unknown";
+}
+
 VolumetricAOOutputs ComputeVolumetricAO(const VolumeType * volume, const VolumetricAOSettings & s, const StageProgress & progress)
 {
   using AO = itk::VolumetricAmbientOcclusionImageFilter<VolumeType>;
-  const std::map<std::string, AO::Method> methods = { { "cdf", AO::Method::CDFReconstruction },
-                                                      { "gaussian", AO::Method::GaussianCDF },
-                                                      { "chebyshev", AO::Method::Chebyshev },
-                                                      { "exact", AO::Method::Exact } };
-  if (!methods.count(s.method))
-    throw Error("method", "'" + s.method + "' is not cdf, gaussian, chebyshev or exact");
   Report(progress, "ambient occlusion", 0.0);
   auto ao = AO::New();
   ao->SetInput(volume);
   ao->SetRadius(s.radius);
   ao->SetRadiusInMillimetres(s.radiusMm);
-  ao->SetMethod(methods.at(s.method));
+  ao->SetMethod(s.method);
   ao->SetApproximateErf(s.approximateErf);
   ao->SetTieCorrection(s.tieCorrection);
   ao->Update();

@@ -2,6 +2,7 @@
 #define obscuraVolumetricAOLogic_h
 #include "obscuraImageTypes.h"
 #include "obscuraResults.h"
+#include "itkVolumetricAmbientOcclusionImageFilter.h"
 #include <array>
 #include <string>
 #include <vector>
@@ -11,10 +12,10 @@ namespace obscura
 /** The in-memory computation of this chapter, shared by the command-line modules (which add file reading and
  * writing), the scenes and sessions, and the VTK-facing host logic (which adds conversions). It computes only the
  * outputs its settings ask for. */
-/** Volumetric ambient occlusion (thesis ch. 6). method: cdf | gaussian | chebyshev | exact. */
+/** Volumetric ambient occlusion (thesis ch. 6): how VAO(p) is estimated, and the sphere's radius. */
 struct VolumetricAOSettings
 {
-  std::string method = "cdf";
+  itk::VolumetricAmbientOcclusionEnums::Method method = itk::VolumetricAmbientOcclusionEnums::Method::CDFReconstruction;
   unsigned int radius = 10;
   double radiusMm = 0.0;
   bool approximateErf = true, tieCorrection = true;
@@ -27,6 +28,13 @@ struct VolumetricAOOutputs
   VolumeType::Pointer ambientOcclusion, variance, aoGradient;
   NamedResults results; ///< radiusVoxels, meanOcclusion, tieValue
 };
+/** The method as a user writes it: cdf | gaussian | chebyshev | exact; throws obscura::Error naming `origin`. */
+itk::VolumetricAmbientOcclusionEnums::Method
+ParseVolumetricAOMethod(const std::string & text, const std::string & origin);
+/** The name ParseVolumetricAOMethod reads. */
+std::string
+VolumetricAOMethodName(itk::VolumetricAmbientOcclusionEnums::Method method);
+
 VolumetricAOOutputs ComputeVolumetricAO(const VolumeType * volume, const VolumetricAOSettings & settings,
                                         const StageProgress & progress = {});
 

@@ -137,7 +137,7 @@ TEST(HostLogic, ObscurancesVolumetricAOAndSpatialImportanceMatchTheModules)
 
   h.Module("ObscuraVolumetricAO", kVolume + " " + h.dir + "/vao.nrrd --method gaussian --radius 2");
   VolumetricAOSettings ao;
-  ao.method = "gaussian";
+  ao.method = itk::VolumetricAmbientOcclusionEnums::Method::GaussianCDF;
   ao.radius = 2;
   ExpectSameVoxels(h.logic->ComputeVolumetricAmbientOcclusion(ao), h.dir + "/vao.nrrd");
 
@@ -218,7 +218,7 @@ TEST(HostLogic, ColourBleedingComesBackAsThreeComponents)
   ObscuranceSettings os;
   os.directions = 12;
   os.dmax = 4;
-  os.density = "opacity";
+  os.density = itk::ObscuranceEnums::Density::Opacity;
   os.colorBleeding = true;
   const auto out = h.logic->ComputeObscurances(os);
   ASSERT_NE(out.colorBleeding, nullptr);

@@ -64,8 +64,8 @@ int main(int argc, char ** argv)
     obscura::ObscuranceSettings settings;
     settings.directions = directions;
     settings.dmax = dmax;
-    settings.rho = rho;
-    settings.density = density;
+    settings.rho = obscura::ParseRho(rho, "--rho");
+    settings.density = obscura::ParseDensity(density, "--density");
     settings.colorBleeding = !colorPath.empty();
     settings.ambientColor = { ambient[0], ambient[1], ambient[2] };
     settings.saliency = !saliencyPath.empty() || !tablePath.empty();

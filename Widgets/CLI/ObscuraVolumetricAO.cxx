@@ -45,7 +45,7 @@ main(int argc, char ** argv)
     m.Progress().Start("Reading", input);
     const obscura::VolumeType::Pointer volume = obscura::ReadVolume(input, seriesUID);
     obscura::VolumetricAOSettings settings;
-    settings.method = method;
+    settings.method = obscura::ParseVolumetricAOMethod(method, "--method");
     settings.radius = radius;
     settings.radiusMm = radiusMm;
     settings.approximateErf = erf == "approx";
