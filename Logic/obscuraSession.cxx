@@ -144,7 +144,8 @@ Session ReadSession(const std::string & path)
     if (j.contains("design"))
     {
       const json & d = j["design"];
-      s.design.segments = d.value("segments", s.design.segments);
+      if (d.contains("segments"))
+        s.design.segments = ParseSegmentImportance(d["segments"].get<std::string>(), "segments");
       s.design.target = d.value("target", s.design.target);
       s.design.viewpoints = d.value("viewpoints", s.design.viewpoints);
       s.design.threshold = d.value("threshold", s.design.threshold);
@@ -480,11 +481,9 @@ SessionRun::DesignTransferFunction()
   job.segments = s.design.segments;
   if (job.segments.empty() && !s.segments.empty())
   {
-    // Each focus segment important, the rest context (thesis sec. 8.4.1.2).
-    std::istringstream names(s.segments);
-    for (std::string name; std::getline(names, name, ',');)
-      job.segments += name + "=1,";
-    job.segments += "*=0.2";
+    // Each focus segment important (weight 1), the rest context (thesis sec. 8.4.1.2).
+    job.segments = ParseSegmentImportance(s.segments, "segments");
+    job.segments.push_back({ "*", 0.2 });
   }
   if (!job.segments.empty())
   {

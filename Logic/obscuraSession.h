@@ -1,6 +1,7 @@
 #ifndef obscuraSession_h
 #define obscuraSession_h
 #include "obscuraScene.h"
+#include "obscuraTransferFunctionDesignLogic.h"
 #include "obscuraObscuranceLogic.h"
 #include "obscuraVolumetricAOLogic.h"
 #include <glm/vec3.hpp>
@@ -50,7 +51,8 @@ struct Session
   /** Transfer-function design (ch. 8): importance per segment; empty: each focus segment 1, the rest 0.2. */
   struct
   {
-    std::string segments, target = "occurrence";
+    std::vector<SegmentImportance> segments;
+    std::string target = "occurrence";
     int viewpoints = 6;
     double threshold = 0.001, raySpacing = 0.0;
     int maxIterations = 50;

@@ -57,6 +57,60 @@ double ParseWeight(const std::string & text, const std::string & what, const std
   return w;
 }
 
+} // namespace
+
+std::vector<SegmentImportance>
+ParseSegmentImportance(const std::string & text, const std::string & origin)
+{
+  std::vector<SegmentImportance> out;
+  for (const std::string & item : Split(text, ','))
+  {
+    const std::size_t eq = item.find('=');
+    out.push_back({ Trim(item.substr(0, eq)), eq == std::string::npos ? 1.0 : ParseWeight(Trim(item.substr(eq + 1)), origin, item) });
+  }
+  return out;
+}
+
+IntensityImportance
+ParseIntensityImportance(const std::string & text, const std::string & origin)
+{
+  IntensityImportance out;
+  for (const std::string & item : Split(text, ','))
+  {
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos)
+      throw Error(origin, "'" + item + "' is not lo:hi=w or *=w");
+    const double w = ParseWeight(Trim(item.substr(eq + 1)), origin, item);
+    const std::string range = Trim(item.substr(0, eq));
+    if (range == "*")
+    {
+      out.rest = w;
+      continue;
+    }
+    const std::size_t colon = range.find(':');
+    IntensityImportance::Range r{ 0, 0, w };
+    try
+    {
+      if (colon == std::string::npos)
+        throw std::invalid_argument("no colon");
+      std::size_t u1 = 0, u2 = 0;
+      const std::string a = Trim(range.substr(0, colon)), b = Trim(range.substr(colon + 1));
+      r.low = std::stod(a, &u1);
+      r.high = std::stod(b, &u2);
+      if (u1 != a.size() || u2 != b.size() || !(r.low <= r.high))
+        throw std::invalid_argument("bad");
+    }
+    catch (const std::exception &)
+    {
+      throw Error(origin, "'" + item + "' is not lo:hi=w with lo <= hi");
+    }
+    out.ranges.push_back(r);
+  }
+  return out;
+}
+
+namespace
+{
 /** The data's own levels: at most 4096 distinct values on a lattice min + k * step. */
 bool OwnLevels(const VolumeType * volume, double lo, double hi, double & step, int & count)
 {
@@ -170,13 +224,10 @@ std::unique_ptr<TransferFunctionDesign> PrepareDesign(const TransferFunctionDesi
     LabelMapType::Pointer labels = ResampleLabelMapToVolume(seg.labelMap, d->volume);
     std::vector<std::uint8_t> slotOf(65536, 0);
     std::vector<unsigned short> all;
-    const std::vector<std::string> items =
-      job.segments.empty() ? std::vector<std::string>{} : Split(job.segments, ',');
-    for (const std::string & item : items)
+    for (const SegmentImportance & item : job.segments)
     {
-      const std::size_t eq = item.find('=');
-      const std::string name = Trim(item.substr(0, eq));
-      const double w = eq == std::string::npos ? 1.0 : ParseWeight(Trim(item.substr(eq + 1)), "segments", item);
+      const std::string & name = item.segment;
+      const double w = item.weight;
       if (name == "*")
       {
         d->slotImportance[0] = w;
@@ -243,58 +294,20 @@ std::unique_ptr<TransferFunctionDesign> PrepareDesign(const TransferFunctionDesi
   d->importance.assign(L.BinCount(), 1.0);
   for (int b = 0; b < L.BinCount(); ++b)
     d->importance[b] = d->slotImportance[L.Slot(b)];
-  if (!job.intensityImportance.empty())
-  {
-    struct Range
-    {
-      double lo, hi, w;
-    };
-    std::vector<Range> ranges;
-    double rest = 1.0;
-    for (const std::string & item : Split(job.intensityImportance, ','))
-    {
-      const std::size_t eq = item.find('=');
-      if (eq == std::string::npos)
-        throw Error("intensityImportance", "'" + item + "' is not lo:hi=w or *=w");
-      const double w = ParseWeight(Trim(item.substr(eq + 1)), "intensityImportance", item);
-      const std::string range = Trim(item.substr(0, eq));
-      if (range == "*")
-      {
-        rest = w;
-        continue;
-      }
-      const std::size_t colon = range.find(':');
-      Range r{ 0, 0, w };
-      try
-      {
-        if (colon == std::string::npos)
-          throw std::invalid_argument("no colon");
-        std::size_t u1 = 0, u2 = 0;
-        const std::string a = Trim(range.substr(0, colon)), b = Trim(range.substr(colon + 1));
-        r.lo = std::stod(a, &u1);
-        r.hi = std::stod(b, &u2);
-        if (u1 != a.size() || u2 != b.size() || !(r.lo <= r.hi))
-          throw std::invalid_argument("bad");
-      }
-      catch (const std::exception &)
-      {
-        throw Error("intensityImportance", "'" + item + "' is not lo:hi=w with lo <= hi");
-      }
-      ranges.push_back(r);
-    }
+  const IntensityImportance & intensity = job.intensityImportance;
+  if (!intensity.ranges.empty() || intensity.rest != 1.0)
     for (int b = 0; b < L.BinCount(); ++b)
     {
       const double c = L.IntensityCentre(b);
-      double w = rest;
-      for (const Range & r : ranges)
-        if (c >= r.lo && c <= r.hi)
+      double w = intensity.rest;
+      for (const IntensityImportance::Range & r : intensity.ranges)
+        if (c >= r.low && c <= r.high)
         {
-          w = r.w;
+          w = r.weight;
           break;
         }
       d->importance[b] *= w;
     }
-  }
   d->target = BuildTarget(ParseTarget(job.target), d->stats, L, d->importance);
 
   d->caster.SetVolume(d->volume);

@@ -12,14 +12,40 @@
 
 namespace obscura
 {
+/** The importance of one segment (a name or label value of the mask; "*": every voxel outside the listed ones). */
+struct SegmentImportance
+{
+  std::string segment;
+  double weight = 1.0;
+};
+/** The importance of intensity ranges: bin centres in [low, high] get the weight of the first range holding them,
+ * the other bins `rest`. */
+struct IntensityImportance
+{
+  struct Range
+  {
+    double low = 0.0, high = 0.0, weight = 1.0;
+  };
+  std::vector<Range> ranges;
+  double rest = 1.0;
+};
+
+/** The segment importance as a user writes it, "Hippocampus_L=1,Hippocampus_R=1,*=0.2" (names or values; weight 1
+ * if none); throws obscura::Error naming `origin` for a weight that is not a number >= 0. */
+std::vector<SegmentImportance>
+ParseSegmentImportance(const std::string & text, const std::string & origin);
+/** The intensity importance as a user writes it, "lo:hi=w,...,*=w"; throws obscura::Error naming `origin`. */
+IntensityImportance
+ParseIntensityImportance(const std::string & text, const std::string & origin);
+
 /** \brief One automatic transfer-function design (thesis ch. 8) as a host asks for it. */
 struct TransferFunctionDesignJob
 {
   std::string volume, series, output;
   std::string target = "occurrence";    ///< product of uniform|occurrence|depth|intensity|gradient, e.g. occurrence*gradient
   std::string mask;                     ///< label map or .seg.nrrd
-  std::string segments;                 ///< "Hippocampus_L=1,Hippocampus_R=1,*=0.2" (names or values; weight 1 if none)
-  std::string intensityImportance;      ///< "lo:hi=w,...,*=w" (bin centres in [lo, hi] get w; others *, default 1)
+  std::vector<SegmentImportance> segments; ///< per listed segment of the mask, and "*" for the rest (ParseSegmentImportance)
+  IntensityImportance intensityImportance; ///< per intensity range (ParseIntensityImportance)
   std::string divergence = "global";    ///< global | viewpoint | euclidean
   int viewpoint = 0;                    ///< for viewpoint (VID)
   std::string gradient = "thesis";      ///< thesis (eqs. 8.16-8.26) | exact (occlusion included, one more cast)

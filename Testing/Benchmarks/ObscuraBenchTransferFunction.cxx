@@ -57,7 +57,7 @@ TransferFunctionDesignJob Ch2Job(const std::string & segments = "Hippocampus_L=1
   TransferFunctionDesignJob job;
   job.volume = kTemplates + "/ch2.nii.gz";
   job.mask = kTemplates + "/aal.nii.gz";
-  job.segments = segments;
+  job.segments = ParseSegmentImportance(segments, "segments");
   return job;
 }
 } // namespace

@@ -247,7 +247,7 @@ TEST(HostLogic, MisuseIsAClearError)
   obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { vtkObscuraLogic::BestViewRow(empty, "VE"); }), { "VE" });
   obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { vtkObscuraLogic::BestViewRow(empty, "XYZ"); }), { "XYZ" });
   obscura::TransferFunctionDesignJob design;
-  design.segments = "1=1,*=0.2";
+  design.segments = { { "1", 1.0 }, { "*", 0.2 } };
   obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { h.logic->DesignTransferFunction(design); }), { "label map" });
   obscura::ExplodedViewJob exploded;
   exploded.viewpoints = 13;

@@ -12,14 +12,15 @@ int main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraTransferFunction", kModuleDescription);
   obscura::TransferFunctionDesignJob job;
+  std::string segments, intensityImportance;
   CLI::App & app = module.App();
   app.add_option("inputVolume", job.volume, "Volume file or DICOM study directory")->required();
   app.add_option("outputVolumeProperty", job.output, "Output: Slicer volume property (.vp.json)")->required();
   app.add_option("--seriesUID", job.series, "DICOM series UID");
   app.add_option("--target", job.target, "uniform|occurrence|depth|intensity|gradient, joined by *");
   app.add_option("--mask", job.mask, "Label map or .seg.nrrd");
-  app.add_option("--segments", job.segments, "Name=importance,...,*=context importance");
-  app.add_option("--intensityImportance", job.intensityImportance, "lo:hi=importance,...,*=importance");
+  app.add_option("--segments", segments, "Name=importance,...,*=context importance");
+  app.add_option("--intensityImportance", intensityImportance, "lo:hi=importance,...,*=importance");
   app.add_option("--divergence", job.divergence, "global|viewpoint|euclidean")
     ->check(CLI::IsMember({ "global", "viewpoint", "euclidean" }));
   app.add_option("--viewpoint", job.viewpoint, "Viewpoint index for the viewpoint divergence");
@@ -39,6 +40,8 @@ int main(int argc, char ** argv)
     ->check(CLI::NonNegativeNumber);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
+    job.segments = obscura::ParseSegmentImportance(segments, "segments");
+    job.intensityImportance = obscura::ParseIntensityImportance(intensityImportance, "intensityImportance");
     m.RegisterOutput(job.output);
     if (!job.augmentedVolume.empty())
       m.RegisterOutput(job.augmentedVolume);

@@ -386,10 +386,10 @@ TEST(TransferFunctionDesign, BadInputs)
   ExpectMessage(run([](auto & j) { j.bins = 1; }), { "bins" });
   ExpectMessage(run([](auto & j) { j.viewpoints = 7; }), { "viewpoint" });
   ExpectMessage(run([](auto & j) { j.divergence = "chi2"; }), { "divergence", "chi2" });
-  ExpectMessage(run([](auto & j) { j.segments = "A=1"; }), { "segments", "mask" });
-  ExpectMessage(run([](auto & j) { j.intensityImportance = "5=1"; }), { "intensityImportance", "5=1" });
+  ExpectMessage(run([](auto & j) { j.segments = ParseSegmentImportance("A=1", "segments"); }), { "segments", "mask" });
+  ExpectMessage(run([](auto & j) { j.intensityImportance = ParseIntensityImportance("5=1", "intensityImportance"); }), { "intensityImportance", "5=1" });
   ExpectMessage(run([](auto & j) { j.target = "gradient"; }), { "target", "gradient bins" });
-  ExpectMessage(run([](auto & j) { j.intensityImportance = "*=0"; }), { "target", "zero" });
+  ExpectMessage(run([](auto & j) { j.intensityImportance = ParseIntensityImportance("*=0", "intensityImportance"); }), { "target", "zero" });
   ExpectMessage(run([](auto & j) { j.viewpoint = 6; }), { "viewpoint", "6" });
   if (obscura_test::FileExists(obscura_test::kMricronData + "/aal.nii.gz"))
   {
@@ -398,7 +398,7 @@ TEST(TransferFunctionDesign, BadInputs)
                     TransferFunctionDesignJob job;
                     job.volume = obscura_test::kMricronData + "/ch2.nii.gz";
                     job.mask = aal;
-                    job.segments = "Hippocampus_X=1";
+                    job.segments = ParseSegmentImportance("Hippocampus_X=1", "segments");
                     PrepareDesign(job);
                   }),
                   { "Hippocampus_X" });
@@ -406,7 +406,7 @@ TEST(TransferFunctionDesign, BadInputs)
                     TransferFunctionDesignJob job;
                     job.volume = obscura_test::kMricronData + "/ch2.nii.gz";
                     job.mask = aal;
-                    job.segments = "Hippocampus_L=heavy";
+                    job.segments = ParseSegmentImportance("Hippocampus_L=heavy", "segments");
                     PrepareDesign(job);
                   }),
                   { "segments", "heavy" });
@@ -425,7 +425,7 @@ TEST(TransferFunctionDesign, Ch2HippocampusConverges)
     TransferFunctionDesignJob job;
     job.volume = ch2;
     job.mask = aal;
-    job.segments = weighted ? "Hippocampus_L=1,Hippocampus_R=1,*=0.2" : "Hippocampus_L=1,Hippocampus_R=1,*=1";
+    job.segments = ParseSegmentImportance(weighted ? "Hippocampus_L=1,Hippocampus_R=1,*=0.2" : "Hippocampus_L=1,Hippocampus_R=1,*=1", "segments");
     job.raySpacing = 2.0; // rays 2 voxels apart keep the test short (the bench measures the effect)
     auto d = PrepareDesign(job, volume);
     EXPECT_EQ(d->layout.slotCount, 3);
