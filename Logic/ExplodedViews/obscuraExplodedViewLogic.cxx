@@ -13,7 +13,6 @@
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkTransform.h>
-#include <vtkXMLPolyDataWriter.h>
 #include <glm/geometric.hpp>
 #include <cmath>
 #include <fstream>
@@ -112,19 +111,6 @@ vtkSmartPointer<vtkPolyData> CuttingPlanesToPolyData(const SlabTable & table, do
   return poly;
 }
 
-namespace
-{
-void WritePolyData(vtkPolyData * poly, const std::string & path)
-{
-  WriteFileAtomically(path, [&](const std::string & tmp) {
-    vtkNew<vtkXMLPolyDataWriter> writer;
-    writer->SetFileName(tmp.c_str());
-    writer->SetInputData(poly);
-    return writer->Write() == 1;
-  });
-}
-} // namespace
-
 ExplodedView ComputeExplodedView(const VolumeType * volume, const LabelMapType * labels,
                                  const std::vector<unsigned short> & selection, const ExplodedViewJob & settings)
 {
@@ -195,11 +181,9 @@ NamedResults RunExplodedView(const ExplodedViewJob & job, const StageProgress & 
 
   stage("write outputs", 0.8);
   if (!job.slabTable.empty())
-    WriteFileAtomically(job.slabTable, [&](const std::string & tmp) {
-      std::ofstream out(tmp);
+    WriteTextAtomically(job.slabTable, [&](std::ostream & out) {
       out << "slab,strategy,axis_x,axis_y,axis_z,start_mm,end_mm,thickness_mm,first_slice,slices,voxels,"
-             "translation_mm,score_before\n"
-          << std::setprecision(17);
+             "translation_mm,score_before\n";
       for (int i = 0; i < table.Slabs(); ++i)
       {
         out << i << ',' << table.strategy << ',' << axis.x << ',' << axis.y << ',' << axis.z << ',' << table.start[i]
@@ -209,25 +193,22 @@ NamedResults RunExplodedView(const ExplodedViewJob & job, const StageProgress & 
           out << table.boundaryScore[i - 1];
         out << '\n';
       }
-      return bool(out.flush());
     });
   if (!job.planes.empty())
-    WritePolyData(CuttingPlanesToPolyData(table, 2.0 * g.radius), job.planes);
+    WritePolyDataAtomically(CuttingPlanesToPolyData(table, 2.0 * g.radius), job.planes);
   if (!job.viewpointTable.empty())
-    WriteFileAtomically(job.viewpointTable, [&](const std::string & tmp) {
-      std::ofstream out(tmp);
+    WriteTextAtomically(job.viewpointTable, [&](std::ostream & out) {
       // Antipodes sample the same points in reverse order and have the same rate: only one of each pair is cast.
-      out << "index,x,y,z,entropy_rate,cast\n" << std::setprecision(17);
+      out << "index,x,y,z,entropy_rate,cast\n";
       for (int v = 0; v < sphere.Size(); ++v)
       {
         const glm::dvec3 & d = sphere.Direction(v);
         out << v << ',' << d.x << ',' << d.y << ',' << d.z << ',' << rates.rate[v] << ','
             << (sphere.Antipode(v) > v ? 1 : 0) << '\n';
       }
-      return bool(out.flush());
     });
   if (!job.viewpointSphere.empty())
-    WritePolyData(ViewpointSphereToPolyData(sphere, { { "EntropyRate", rates.rate } }, g.radius, g.centre),
+    WritePolyDataAtomically(ViewpointSphereToPolyData(sphere, { { "EntropyRate", rates.rate } }, g.radius, g.centre),
                   job.viewpointSphere);
   if (!job.render.empty())
   {

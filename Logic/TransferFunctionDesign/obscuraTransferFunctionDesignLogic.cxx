@@ -174,15 +174,6 @@ void CheckJob(const TransferFunctionDesignJob & job)
     throw Error("raySpacing", "ray spacing and sample distance must be >= 0");
 }
 
-void WriteCsv(const std::string & path, const std::function<void(std::ostream &)> & body)
-{
-  WriteFileAtomically(path, [&](const std::string & tmp) {
-    std::ofstream out(tmp);
-    out << std::setprecision(17);
-    body(out);
-    return bool(out.flush());
-  });
-}
 } // namespace
 
 std::vector<glm::dvec3> DesignViewpoints(int count)
@@ -536,25 +527,25 @@ TransferFunctionDesignOutcome RunTransferFunctionDesign(const TransferFunctionDe
     if (ec || !std::filesystem::is_directory(job.report))
       throw Error(job.report, "cannot create the report folder");
     const BinLayout & L = d->layout;
-    WriteCsv(reportFiles[0], [&](std::ostream & out) {
+    WriteTextAtomically(reportFiles[0], [&](std::ostream & out) {
       out << "iteration,seconds,objective,divergence,energy,energyFraction\n";
       for (const auto & h : r.history)
         out << h.iteration << ',' << h.seconds << ',' << h.objective << ',' << h.divergence << ',' << h.energy << ','
             << h.energy / std::max(1.0, r.best.maximumEnergy) << '\n';
     });
-    WriteCsv(reportFiles[1], [&](std::ostream & out) {
+    WriteTextAtomically(reportFiles[1], [&](std::ostream & out) {
       out << "bin,slot,intensity,gradient,occurrence,target,initial,final\n";
       for (int b = 0; b < L.BinCount(); ++b)
         out << b << ',' << L.Slot(b) << ',' << L.IntensityCentre(b) << ',' << (L.gradientBins > 1 ? L.GradientCentre(b) : 0.0)
             << ',' << d->stats.occurrence[b] << ',' << d->target[b] << ',' << r.initial.p[b] << ',' << r.best.p[b] << '\n';
     });
-    WriteCsv(reportFiles[2], [&](std::ostream & out) {
+    WriteTextAtomically(reportFiles[2], [&](std::ostream & out) {
       out << "slot,name,importance,voxelShare,targetShare,initialShare,finalShare\n";
       for (int s = 0; s < L.slotCount; ++s)
         out << s << ',' << d->slotNames[s] << ',' << d->slotImportance[s] << ',' << shareVoxels[s] / voxels << ','
             << shareTarget[s] << ',' << shareInitial[s] << ',' << shareFinal[s] << '\n';
     });
-    WriteCsv(reportFiles[3], [&](std::ostream & out) {
+    WriteTextAtomically(reportFiles[3], [&](std::ostream & out) {
       out << "bin,initialOpacity,finalOpacity,finalGradient\n";
       for (int b = 0; b < L.BinCount(); ++b)
         out << b << ',' << alpha0[b] << ',' << r.alpha[b] << ',' << r.best.gradient[b] << '\n';

@@ -6,7 +6,6 @@
 #include "obscuraViewpointSphere.h"
 #include "obscuraVolumeIO.h"
 #include <vtkPolyData.h>
-#include <vtkXMLPolyDataWriter.h>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -196,14 +195,12 @@ NamedResults RunVisibilityChannel(const VisibilityChannelJob & job,
     results.emplace_back("worstViewINF", arg(m.informativeness, false));
   }
   if (!job.viewpointTable.empty())
-    WriteFileAtomically(job.viewpointTable, [&](const std::string & tmp) {
-      std::ofstream out(tmp);
-      out << "index,x,y,z,visibility,p_v,VE,VMI,INF\n" << std::setprecision(17);
+    WriteTextAtomically(job.viewpointTable, [&](std::ostream & out) {
+      out << "index,x,y,z,visibility,p_v,VE,VMI,INF\n";
       for (std::size_t i = 0; i < used.size(); ++i)
         out << used[i] << ',' << directions[i].x << ',' << directions[i].y << ',' << directions[i].z << ','
             << m.visibility[i] << ',' << m.probability[i] << ',' << m.entropy[i] << ',' << m.mutualInformation[i]
             << ',' << m.informativeness[i] << '\n';
-      return bool(out.flush());
     });
   if (!job.viewpointSphere.empty())
   {
@@ -220,13 +217,7 @@ NamedResults RunVisibilityChannel(const VisibilityChannelJob & job,
       arrays["Visibility"][used[i]] = m.visibility[i];
     }
     const VolumeGeometry g = VolumeGeometry::FromImage(volume.GetPointer());
-    auto poly = ViewpointSphereToPolyData(sphere, arrays, g.radius, g.centre);
-    WriteFileAtomically(job.viewpointSphere, [&](const std::string & tmp) {
-      vtkNew<vtkXMLPolyDataWriter> writer;
-      writer->SetFileName(tmp.c_str());
-      writer->SetInputData(poly);
-      return writer->Write() == 1;
-    });
+    WritePolyDataAtomically(ViewpointSphereToPolyData(sphere, arrays, g.radius, g.centre), job.viewpointSphere);
   }
   guard.Commit();
   return results;
