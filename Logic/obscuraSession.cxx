@@ -146,7 +146,8 @@ Session ReadSession(const std::string & path)
       const json & d = j["design"];
       if (d.contains("segments"))
         s.design.segments = ParseSegmentImportance(d["segments"].get<std::string>(), "segments");
-      s.design.target = d.value("target", s.design.target);
+      if (d.contains("target"))
+        s.design.target = ParseTarget(d["target"].get<std::string>());
       s.design.viewpoints = d.value("viewpoints", s.design.viewpoints);
       s.design.threshold = d.value("threshold", s.design.threshold);
       s.design.maxIterations = d.value("maxIterations", s.design.maxIterations);

@@ -52,7 +52,7 @@ struct Session
   struct
   {
     std::vector<SegmentImportance> segments;
-    std::string target = "occurrence";
+    std::vector<TargetFactor> target{ TargetFactor::Occurrence };
     int viewpoints = 6;
     double threshold = 0.001, raySpacing = 0.0;
     int maxIterations = 50;

@@ -109,6 +109,22 @@ ParseIntensityImportance(const std::string & text, const std::string & origin)
   return out;
 }
 
+DivergenceKind
+ParseDivergence(const std::string & text, const std::string & origin)
+{
+  if (text != "global" && text != "viewpoint" && text != "euclidean")
+    throw Error(origin, "'" + text + "' is not global, viewpoint or euclidean");
+  return text == "global" ? DivergenceKind::Global : text == "viewpoint" ? DivergenceKind::Viewpoint : DivergenceKind::Euclidean;
+}
+
+GradientModel
+ParseGradientModel(const std::string & text, const std::string & origin)
+{
+  if (text != "exact" && text != "thesis")
+    throw Error(origin, "'" + text + "' is not exact or thesis");
+  return text == "thesis" ? GradientModel::Thesis : GradientModel::Exact;
+}
+
 namespace
 {
 /** The data's own levels: at most 4096 distinct values on a lattice min + k * step. */
@@ -161,15 +177,11 @@ void CheckJob(const TransferFunctionDesignJob & job)
     throw Error("bins", std::to_string(job.bins) + " is not 0 (automatic) or 2..4096");
   if (job.gradientBins < 0 || job.gradientBins > 256)
     throw Error("gradientBins", std::to_string(job.gradientBins) + " is not 0 (1D) or 1..256");
-  if (job.divergence != "global" && job.divergence != "viewpoint" && job.divergence != "euclidean")
-    throw Error("divergence", "'" + job.divergence + "' is not global, viewpoint or euclidean");
   if (job.viewpoint < 0 || job.viewpoint >= job.viewpoints)
     throw Error("viewpoint", std::to_string(job.viewpoint) + " is outside the " + std::to_string(job.viewpoints) +
                                " viewpoints");
   if (!job.segments.empty() && job.mask.empty())
     throw Error("segments", "segment importance needs a --mask");
-  if (job.gradient != "exact" && job.gradient != "thesis")
-    throw Error("gradient", "'" + job.gradient + "' is not exact or thesis");
   if (job.raySpacing < 0.0 || job.sampleDistance < 0.0)
     throw Error("raySpacing", "ray spacing and sample distance must be >= 0");
 }
@@ -299,7 +311,7 @@ std::unique_ptr<TransferFunctionDesign> PrepareDesign(const TransferFunctionDesi
         }
       d->importance[b] *= w;
     }
-  d->target = BuildTarget(ParseTarget(job.target), d->stats, L, d->importance);
+  d->target = BuildTarget(job.target, d->stats, L, d->importance);
 
   d->caster.SetVolume(d->volume);
   d->caster.SetLayout(L);
@@ -314,11 +326,8 @@ std::unique_ptr<TransferFunctionDesign> PrepareDesign(const TransferFunctionDesi
   d->objective.SetViewpoints(d->directions);
   d->objective.SetTarget(d->target);
   d->objective.SetBeta(job.beta);
-  d->objective.SetGradientModel(job.gradient == "thesis" ? GradientModel::Thesis : GradientModel::Exact);
-  d->objective.SetDivergence(job.divergence == "global"      ? DivergenceKind::Global
-                             : job.divergence == "viewpoint" ? DivergenceKind::Viewpoint
-                                                             : DivergenceKind::Euclidean,
-                             job.viewpoint);
+  d->objective.SetGradientModel(job.gradient);
+  d->objective.SetDivergence(job.divergence, job.viewpoint);
   return d;
 }
 

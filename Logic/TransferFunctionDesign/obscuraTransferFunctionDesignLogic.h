@@ -38,17 +38,24 @@ ParseSegmentImportance(const std::string & text, const std::string & origin);
 IntensityImportance
 ParseIntensityImportance(const std::string & text, const std::string & origin);
 
+/** The divergence as a user writes it: global | viewpoint | euclidean; throws obscura::Error naming `origin`. */
+DivergenceKind
+ParseDivergence(const std::string & text, const std::string & origin);
+/** The gradient model as a user writes it: thesis | exact; throws obscura::Error naming `origin`. */
+GradientModel
+ParseGradientModel(const std::string & text, const std::string & origin);
+
 /** \brief One automatic transfer-function design (thesis ch. 8) as a host asks for it. */
 struct TransferFunctionDesignJob
 {
   std::string volume, series, output;
-  std::string target = "occurrence";    ///< product of uniform|occurrence|depth|intensity|gradient, e.g. occurrence*gradient
+  std::vector<TargetFactor> target{ TargetFactor::Occurrence }; ///< product of factors (ParseTarget: "occurrence*gradient")
   std::string mask;                     ///< label map or .seg.nrrd
   std::vector<SegmentImportance> segments; ///< per listed segment of the mask, and "*" for the rest (ParseSegmentImportance)
   IntensityImportance intensityImportance; ///< per intensity range (ParseIntensityImportance)
-  std::string divergence = "global";    ///< global | viewpoint | euclidean
+  DivergenceKind divergence = DivergenceKind::Global;
   int viewpoint = 0;                    ///< for viewpoint (VID)
-  std::string gradient = "thesis";      ///< thesis (eqs. 8.16-8.26) | exact (occlusion included, one more cast)
+  GradientModel gradient = GradientModel::Thesis; ///< thesis (eqs. 8.16-8.26) or exact (occlusion included, one more cast)
   double beta = 0.0;
   int viewpoints = 6;                   ///< 6, 12, 20, 42, 162, 642
   int bins = 0;                         ///< 0: the data's own levels if at most 4096 (else 256); 2D: 0 means 256

@@ -12,19 +12,19 @@ int main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraTransferFunction", kModuleDescription);
   obscura::TransferFunctionDesignJob job;
-  std::string segments, intensityImportance;
+  std::string segments, intensityImportance, target = "occurrence", divergence = "global", gradient = "thesis";
   CLI::App & app = module.App();
   app.add_option("inputVolume", job.volume, "Volume file or DICOM study directory")->required();
   app.add_option("outputVolumeProperty", job.output, "Output: Slicer volume property (.vp.json)")->required();
   app.add_option("--seriesUID", job.series, "DICOM series UID");
-  app.add_option("--target", job.target, "uniform|occurrence|depth|intensity|gradient, joined by *");
+  app.add_option("--target", target, "uniform|occurrence|depth|intensity|gradient, joined by *");
   app.add_option("--mask", job.mask, "Label map or .seg.nrrd");
   app.add_option("--segments", segments, "Name=importance,...,*=context importance");
   app.add_option("--intensityImportance", intensityImportance, "lo:hi=importance,...,*=importance");
-  app.add_option("--divergence", job.divergence, "global|viewpoint|euclidean")
+  app.add_option("--divergence", divergence, "global|viewpoint|euclidean")
     ->check(CLI::IsMember({ "global", "viewpoint", "euclidean" }));
   app.add_option("--viewpoint", job.viewpoint, "Viewpoint index for the viewpoint divergence");
-  app.add_option("--gradient", job.gradient, "exact|thesis")->check(CLI::IsMember({ "exact", "thesis" }));
+  app.add_option("--gradient", gradient, "exact|thesis")->check(CLI::IsMember({ "exact", "thesis" }));
   app.add_option("--beta", job.beta, "Weight of the opacity term")->check(CLI::Range(0.0, 1.0));
   app.add_option("--viewpoints", job.viewpoints, "Viewpoints")->check(CLI::IsMember({ 6, 12, 20, 42, 162, 642 }));
   app.add_option("--bins", job.bins, "Intensity bins; 0: the data's own levels (at most 4096) or 256");
@@ -42,6 +42,9 @@ int main(int argc, char ** argv)
   return module.Run(argc, argv, [&](obscura::Module & m) {
     job.segments = obscura::ParseSegmentImportance(segments, "segments");
     job.intensityImportance = obscura::ParseIntensityImportance(intensityImportance, "intensityImportance");
+    job.target = obscura::ParseTarget(target);
+    job.divergence = obscura::ParseDivergence(divergence, "divergence");
+    job.gradient = obscura::ParseGradientModel(gradient, "gradient");
     m.RegisterOutput(job.output);
     if (!job.augmentedVolume.empty())
       m.RegisterOutput(job.augmentedVolume);
@@ -69,8 +72,8 @@ int main(int argc, char ** argv)
         positive &= curve.y.back() > 0.0;
       }
       obscura::WriteLinePlot((report / "objective.svg").string(),
-                             "Objective per iteration (" + job.divergence + ", " + job.target + ")", "iteration",
-                             job.divergence == "euclidean" ? "||p - q||" : "bits", { curve }, false, positive);
+                             "Objective per iteration (" + divergence + ", " + target + ")", "iteration",
+                             job.divergence == obscura::DivergenceKind::Euclidean ? "||p - q||" : "bits", { curve }, false, positive);
       std::vector<obscura::PlotSeries> dist{ { "target q", {}, {} }, { "initial p", {}, {} }, { "final p", {}, {} } };
       for (std::size_t b = 0; b < outcome.target.size(); ++b)
         for (int s = 0; s < 3; ++s)
@@ -78,7 +81,7 @@ int main(int argc, char ** argv)
           dist[s].x.push_back(double(b));
           dist[s].y.push_back(s == 0 ? outcome.target[b] : s == 1 ? outcome.initial[b] : outcome.final[b]);
         }
-      obscura::WriteLinePlot((report / "distributions.svg").string(), "Visibility distributions (" + job.target + ")",
+      obscura::WriteLinePlot((report / "distributions.svg").string(), "Visibility distributions (" + target + ")",
                              "bin", "probability", dist);
     }
     for (const auto & [name, value] : outcome.results)

@@ -32,9 +32,9 @@ std::unique_ptr<TransferFunctionDesign> Design(VolumeType::Pointer v, const std:
 {
   TransferFunctionDesignJob job;
   job.volume = "shells";
-  job.target = target;
+  job.target = ParseTarget(target);
   job.viewpoints = viewpoints;
-  job.divergence = divergence;
+  job.divergence = ParseDivergence(divergence, "divergence");
   return PrepareDesign(job, v);
 }
 
@@ -229,7 +229,7 @@ TEST(TransferFunctionDesign, EmptyBinsAndUnreachableTarget)
   TransferFunctionDesignJob job;
   job.volume = "shells";
   job.bins = 8;
-  job.target = "uniform";
+  job.target = { TargetFactor::Uniform };
   auto d = PrepareDesign(job, Shells());
   int empty = 0;
   for (int b = 0; b < 8; ++b)
@@ -385,10 +385,10 @@ TEST(TransferFunctionDesign, BadInputs)
   ExpectMessage(run([](auto & j) { j.beta = 1.5; }), { "beta" });
   ExpectMessage(run([](auto & j) { j.bins = 1; }), { "bins" });
   ExpectMessage(run([](auto & j) { j.viewpoints = 7; }), { "viewpoint" });
-  ExpectMessage(run([](auto & j) { j.divergence = "chi2"; }), { "divergence", "chi2" });
+  ExpectMessage(run([](auto & j) { j.divergence = ParseDivergence("chi2", "divergence"); }), { "divergence", "chi2" });
   ExpectMessage(run([](auto & j) { j.segments = ParseSegmentImportance("A=1", "segments"); }), { "segments", "mask" });
   ExpectMessage(run([](auto & j) { j.intensityImportance = ParseIntensityImportance("5=1", "intensityImportance"); }), { "intensityImportance", "5=1" });
-  ExpectMessage(run([](auto & j) { j.target = "gradient"; }), { "target", "gradient bins" });
+  ExpectMessage(run([](auto & j) { j.target = ParseTarget("gradient"); }), { "target", "gradient bins" });
   ExpectMessage(run([](auto & j) { j.intensityImportance = ParseIntensityImportance("*=0", "intensityImportance"); }), { "target", "zero" });
   ExpectMessage(run([](auto & j) { j.viewpoint = 6; }), { "viewpoint", "6" });
   if (obscura_test::FileExists(obscura_test::kMricronData + "/aal.nii.gz"))
