@@ -155,7 +155,8 @@ Session ReadSession(const std::string & path)
     }
     if (j.contains("exploded"))
     {
-      s.exploded.strategy = j["exploded"].value("strategy", s.exploded.strategy);
+      if (j["exploded"].contains("strategy"))
+        s.exploded.strategy = ParseSlabStrategy(j["exploded"]["strategy"].get<std::string>(), "strategy");
       s.exploded.slabs = j["exploded"].value("slabs", s.exploded.slabs);
       s.exploded.viewpoints = j["exploded"].value("viewpoints", s.exploded.viewpoints);
     }
@@ -539,10 +540,10 @@ SessionRun::ExplodedView()
   for (const auto & [k, v] : RunExplodedView(job))
     m_Run.Result("exploded_" + k, v);
   m_Report.tables.push_back(
-    ReadTableForReport("Slabs of the exploded view (" + s.exploded.strategy + ", most structured view by entropy rate)", job.slabTable));
+    ReadTableForReport("Slabs of the exploded view (" + SlabStrategyName(s.exploded.strategy) + ", most structured view by entropy rate)", job.slabTable));
   if (render)
     m_ExplodedFigure = SessionReport::Figure{ "exploded", job.render, "render",
-                                              std::to_string(s.exploded.slabs) + " slabs " + s.exploded.strategy +
+                                              std::to_string(s.exploded.slabs) + " slabs " + SlabStrategyName(s.exploded.strategy) +
                                                 " along the most structured view" + (job.mask.empty() ? "" : " of " + s.segments) +
                                                 ", seen from the side",
                                               0, 0, "" };

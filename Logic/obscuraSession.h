@@ -1,6 +1,7 @@
 #ifndef obscuraSession_h
 #define obscuraSession_h
 #include "obscuraScene.h"
+#include "obscuraExplodedViewLogic.h"
 #include "obscuraTransferFunctionDesignLogic.h"
 #include "obscuraObscuranceLogic.h"
 #include "obscuraVolumetricAOLogic.h"
@@ -60,7 +61,7 @@ struct Session
   /** Exploded view of the focus segments (ch. 4). */
   struct
   {
-    std::string strategy = "top-down";
+    SlabStrategy strategy = SlabStrategy::TopDown;
     int slabs = 6, viewpoints = 42;
   } exploded;
   std::vector<std::string> outputs;

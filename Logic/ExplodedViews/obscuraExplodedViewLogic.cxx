@@ -21,7 +21,21 @@
 
 namespace obscura
 {
-SlabTable MakeSlabTable(const SlabGrid & grid, const SlabPartition & partition, const std::string & strategy, double gap)
+SlabStrategy
+ParseSlabStrategy(const std::string & text, const std::string & origin)
+{
+  if (text != "top-down" && text != "bottom-up")
+    throw Error(origin, "'" + text + "' is not top-down or bottom-up");
+  return text == "top-down" ? SlabStrategy::TopDown : SlabStrategy::BottomUp;
+}
+
+std::string
+SlabStrategyName(SlabStrategy strategy)
+{
+  return strategy == SlabStrategy::TopDown ? "top-down" : "bottom-up";
+}
+
+SlabTable MakeSlabTable(const SlabGrid & grid, const SlabPartition & partition, SlabStrategy strategy, double gap)
 {
   SlabTable t;
   t.axis = grid.axis;
@@ -124,7 +138,7 @@ ExplodedView ComputeExplodedView(const VolumeType * volume, const LabelMapType *
   view.rates = estimator.Sphere(sphere);
   const glm::dvec3 axis = sphere.Direction(view.rates.best);
   const SlabGrid grid = ResampleAlongAxis(volume, axis, settings.entropy.bins, 0.0, labels, selection);
-  const SlabPartition partition = settings.strategy == "top-down"
+  const SlabPartition partition = settings.strategy == SlabStrategy::TopDown
                                     ? TopDownPartition(SliceHistograms(grid), grid.bins, settings.slabs, settings.threshold)
                                     : BottomUpGrouping(grid, settings.slabs, settings.threshold);
   const VolumeGeometry g = VolumeGeometry::FromImage(volume);
@@ -135,8 +149,6 @@ ExplodedView ComputeExplodedView(const VolumeType * volume, const LabelMapType *
 
 NamedResults RunExplodedView(const ExplodedViewJob & job, const StageProgress & progress)
 {
-  if (job.strategy != "top-down" && job.strategy != "bottom-up")
-    throw Error("strategy", "'" + job.strategy + "' is not top-down or bottom-up");
   if (job.slabs < 1)
     throw Error("slabs", "must be at least 1, not " + std::to_string(job.slabs));
   if (!ViewpointSphere::IsValidCount(job.viewpoints))
@@ -186,7 +198,7 @@ NamedResults RunExplodedView(const ExplodedViewJob & job, const StageProgress & 
              "translation_mm,score_before\n";
       for (int i = 0; i < table.Slabs(); ++i)
       {
-        out << i << ',' << table.strategy << ',' << axis.x << ',' << axis.y << ',' << axis.z << ',' << table.start[i]
+        out << i << ',' << SlabStrategyName(table.strategy) << ',' << axis.x << ',' << axis.y << ',' << axis.z << ',' << table.start[i]
             << ',' << table.end[i] << ',' << table.end[i] - table.start[i] << ',' << table.firstSlice[i] << ','
             << table.sliceCount[i] << ',' << table.voxels[i] << ',' << table.translation[i] << ',';
         if (i > 0)

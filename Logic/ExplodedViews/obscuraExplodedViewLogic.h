@@ -14,13 +14,27 @@ class vtkTransform;
 
 namespace obscura
 {
+/** How the slabs are found: cutting top-down at the largest information gain, or merging bottom-up the slices of
+ * largest normalised mutual information (thesis sec. 4.3). */
+enum class SlabStrategy
+{
+  TopDown,
+  BottomUp
+};
+/** The strategy as a user writes it: top-down | bottom-up; throws obscura::Error naming `origin`. */
+SlabStrategy
+ParseSlabStrategy(const std::string & text, const std::string & origin);
+/** The name ParseSlabStrategy reads ("top-down", "bottom-up"). */
+std::string
+SlabStrategyName(SlabStrategy strategy);
+
 /** \brief The slabs of an exploded view (thesis ch. 4) in physical terms: what a host needs to cut and move.
  * Offsets are mm along `axis` from the volume centre; slab i spans [start[i], end[i]). */
 struct SlabTable
 {
   glm::dvec3 axis{ 0, 0, 1 };
   glm::dvec3 centre{ 0.0 };        ///< the volume centre the offsets are measured from
-  std::string strategy;            ///< "top-down" or "bottom-up"
+  SlabStrategy strategy = SlabStrategy::TopDown;
   std::vector<double> start, end;  ///< offsets of each slab's faces
   std::vector<int> firstSlice, sliceCount;
   std::vector<std::uint64_t> voxels; ///< counted (masked) voxels per slab
@@ -33,7 +47,7 @@ struct SlabTable
 
 /** Builds the table from a partition of a grid; slab k is displaced by gap * (k - (K - 1) / 2), so the explosion
  * keeps its centre. */
-SlabTable MakeSlabTable(const SlabGrid & grid, const SlabPartition & partition, const std::string & strategy, double gap);
+SlabTable MakeSlabTable(const SlabGrid & grid, const SlabPartition & partition, SlabStrategy strategy, double gap);
 
 /** One vtkPlane per inner cutting plane (origin on the axis through the volume centre, normal = axis). */
 std::vector<vtkSmartPointer<vtkPlane>> CuttingPlanes(const SlabTable & table);
@@ -47,7 +61,7 @@ vtkSmartPointer<vtkPolyData> CuttingPlanesToPolyData(const SlabTable & table, do
 struct ExplodedViewJob
 {
   std::string volume, series, mask, labels;
-  std::string strategy = "top-down"; ///< or "bottom-up"
+  SlabStrategy strategy = SlabStrategy::TopDown;
   int slabs = 4;
   double threshold = 0.0; ///< top-down: minimum gain of a cut; bottom-up: minimum NMI of a merge
   int viewpoints = 42;

@@ -10,12 +10,12 @@ int main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraExplodedView", kModuleDescription);
   obscura::ExplodedViewJob job;
-  std::string preset = "MR-Brain", tfFile;
+  std::string preset = "MR-Brain", tfFile, strategy = "top-down";
   std::vector<int> size{ 512, 512 };
   CLI::App & app = module.App();
   app.add_option("inputVolume", job.volume, "Volume file or DICOM study directory")->required();
   app.add_option("--seriesUID", job.series, "DICOM series UID");
-  app.add_option("--strategy", job.strategy, "top-down|bottom-up")->check(CLI::IsMember({ "top-down", "bottom-up" }));
+  app.add_option("--strategy", strategy, "top-down|bottom-up")->check(CLI::IsMember({ "top-down", "bottom-up" }));
   app.add_option("--slabs", job.slabs, "Number of slabs")->check(CLI::PositiveNumber);
   app.add_option("--threshold", job.threshold, "Minimum gain (top-down) or NMI (bottom-up)");
   app.add_option("--viewpoints", job.viewpoints, "Viewpoint sphere size")->check(CLI::IsMember({ 12, 42, 162, 642, 2562 }));
@@ -38,6 +38,7 @@ int main(int argc, char ** argv)
   app.add_option("--viewpointSphere", job.viewpointSphere, "Output: viewpoint sphere (.vtp) coloured by entropy rate");
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
+    job.strategy = obscura::ParseSlabStrategy(strategy, "strategy");
     job.transferFunction = tfFile.empty() ? preset : tfFile;
     job.width = size[0];
     job.height = size[1];

@@ -709,7 +709,7 @@ TEST(ExplodedView, SlabTablePlanesAndTransforms)
   const Layers model;
   const SlabGrid grid = ResampleAlongAxis(model.volume, model.normal, 32);
   const SlabPartition p = TopDownPartition(SliceHistograms(grid), grid.bins, 6);
-  const SlabTable t = MakeSlabTable(grid, p, "top-down", 10.0);
+  const SlabTable t = MakeSlabTable(grid, p, SlabStrategy::TopDown, 10.0);
   ASSERT_EQ(t.Slabs(), 6);
   std::uint64_t voxels = 0;
   for (int i = 0; i < 6; ++i)
