@@ -61,9 +61,10 @@ bool ParseTriple(const std::string & text, std::array<double, 3> & out)
 
 } // namespace
 
-void ParseViewpointColors(const std::string & text, std::vector<std::array<double, 3>> & directions,
-                          std::vector<std::array<double, 3>> & colors)
+std::vector<ViewpointColor>
+ParseViewpointColors(const std::string & text, const std::string & origin)
 {
+  std::vector<ViewpointColor> out;
   std::istringstream list(text);
   std::string item;
   while (std::getline(list, item, ';'))
@@ -71,17 +72,17 @@ void ParseViewpointColors(const std::string & text, std::vector<std::array<doubl
     const std::size_t eq = item.find('=');
     std::array<double, 3> d, c;
     if (eq == std::string::npos || !ParseTriple(item.substr(0, eq), d) || !ParseTriple(item.substr(eq + 1), c))
-      throw Error("viewpointColors", "'" + item + "' is not x,y,z=r,g,b");
+      throw Error(origin, "'" + item + "' is not x,y,z=r,g,b");
     for (double v : c)
       if (!(v >= 0.0 && v <= 1.0))
-        throw Error("viewpointColors", "'" + item + "': colours must lie in [0, 1]");
+        throw Error(origin, "'" + item + "': colours must lie in [0, 1]");
     if (std::abs(d[0]) + std::abs(d[1]) + std::abs(d[2]) == 0.0)
-      throw Error("viewpointColors", "'" + item + "': the direction is the zero vector");
-    directions.push_back(d);
-    colors.push_back(c);
+      throw Error(origin, "'" + item + "': the direction is the zero vector");
+    out.push_back({ glm::dvec3(d[0], d[1], d[2]), glm::dvec3(c[0], c[1], c[2]) });
   }
-  if (directions.empty())
-    throw Error("viewpointColors", "no colours given");
+  if (out.empty())
+    throw Error(origin, "no colours given");
+  return out;
 }
 
 NamedResults RunVisibilityChannel(const VisibilityChannelJob & job,
@@ -142,13 +143,13 @@ NamedResults RunVisibilityChannel(const VisibilityChannelJob & job,
   const bool measures = settings.measures;
   if (!job.colorAmbientOcclusion.empty())
   {
-    std::vector<std::array<double, 3>> d, c;
-    ParseViewpointColors(job.viewpointColors, d, c);
+    if (job.viewpointColors.empty())
+      throw Error("viewpointColors", "no colours given");
     std::vector<glm::dvec3> gd, gc;
-    for (std::size_t i = 0; i < d.size(); ++i)
+    for (const ViewpointColor & vc : job.viewpointColors)
     {
-      gd.emplace_back(d[i][0], d[i][1], d[i][2]);
-      gc.emplace_back(c[i][0], c[i][1], c[i][2]);
+      gd.push_back(vc.direction);
+      gc.push_back(vc.color);
     }
     settings.viewpointColors = InterpolateViewpointColors(directions, gd, gc);
   }

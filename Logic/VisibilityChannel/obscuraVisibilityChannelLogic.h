@@ -31,6 +31,16 @@ VisibilityChannelOutputs ComputeVisibilityChannel(const VolumeType * volume, con
                                                   const LabelMapType * labels, const std::vector<unsigned short> & selection,
                                                   const VisibilityChannelSettings & settings);
 
+/** A colour at a direction of the viewpoint sphere; colour ambient occlusion interpolates them over the sphere. */
+struct ViewpointColor
+{
+  glm::dvec3 direction, color;
+};
+/** Parses "x,y,z=r,g,b;x,y,z=r,g,b" (colours in [0, 1], non-zero directions); throws obscura::Error naming
+ * `origin` on a malformed or empty list. */
+std::vector<ViewpointColor>
+ParseViewpointColors(const std::string & text, const std::string & origin);
+
 /** \brief One visibility-channel run as a host asks for it (thesis ch. 3): inputs, options and output paths. Every
  * output is optional; only what the requested outputs need is computed (no colour AO asked: no colour
  * accumulators; no viewpoint table or sphere: no second pass). */
@@ -39,9 +49,9 @@ struct VisibilityChannelJob
   std::string volume, series, transferFunction = "MR-Brain", mask, segments;
   int viewpoints = 42;
   int subsetViewpoint = -1;    ///< >= 0: VOMI from that viewpoint and its neighbours only (sec. 3.4.3)
-  /** "x,y,z=r,g,b;..." colours at a few directions, interpolated over the sphere. The default is a warm light
-   * from the patient's left (+x in LPS) and a cool one from the right, like a cool-and-warm illustration. */
-  std::string viewpointColors = "1,0,0=1,0.6,0.3;-1,0,0=0.3,0.6,1";
+  /** Colours at a few directions, interpolated over the sphere (ParseViewpointColors). The default is a warm
+   * light from the patient's left (+x in LPS) and a cool one from the right, like a cool-and-warm illustration. */
+  std::vector<ViewpointColor> viewpointColors{ { { 1, 0, 0 }, { 1, 0.6, 0.3 } }, { { -1, 0, 0 }, { 0.3, 0.6, 1 } } };
   double raySpacing = 0.0, sampleDistance = 0.0;
   std::string vomi, ambientOcclusion, colorAmbientOcclusion, focusContext, viewpointTable, viewpointSphere;
   double tl = 0.0, th = 1.0, kl = 1.0, kh = 1.0; ///< focus+context (eq. 3.9)
@@ -52,8 +62,5 @@ struct VisibilityChannelJob
  * and INF (max) when viewpoint measures were requested. */
 NamedResults RunVisibilityChannel(const VisibilityChannelJob & job, const StageProgress & progress = {});
 
-/** Parses "x,y,z=r,g,b;x,y,z=r,g,b" into directions and colours; throws obscura::Error on a malformed list. */
-void ParseViewpointColors(const std::string & text, std::vector<std::array<double, 3>> & directions,
-                          std::vector<std::array<double, 3>> & colors);
 } // namespace obscura
 #endif

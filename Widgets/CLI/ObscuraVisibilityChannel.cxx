@@ -10,7 +10,7 @@ int main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraVisibilityChannel", kModuleDescription);
   obscura::VisibilityChannelJob job;
-  std::string preset = "MR-Brain", tfFile;
+  std::string preset = "MR-Brain", tfFile, viewpointColors = "1,0,0=1,0.6,0.3;-1,0,0=0.3,0.6,1";
   CLI::App & app = module.App();
   app.add_option("inputVolume", job.volume, "Volume file or DICOM study directory")->required();
   app.add_option("--seriesUID", job.series, "DICOM series UID");
@@ -19,7 +19,7 @@ int main(int argc, char ** argv)
     ->check(CLI::IsMember({ "MR-Brain", "CT-Bone", "CT-Angio", "CT-Bone-Gradient", "MRA-Vessels" }));
   app.add_option("--viewpoints", job.viewpoints, "Viewpoint sphere size")->check(CLI::IsMember({ 12, 42, 162, 642, 2562 }));
   app.add_option("--subsetViewpoint", job.subsetViewpoint, "VOMI from this viewpoint and its neighbours");
-  app.add_option("--viewpointColors", job.viewpointColors, "x,y,z=r,g,b;... colours at a few directions");
+  app.add_option("--viewpointColors", viewpointColors, "x,y,z=r,g,b;... colours at a few directions");
   app.add_option("--raySpacing", job.raySpacing, "mm between rays; 0: smallest spacing")->check(CLI::NonNegativeNumber);
   app.add_option("--sampleDistance", job.sampleDistance, "mm between samples; 0: half the smallest spacing")
     ->check(CLI::NonNegativeNumber);
@@ -37,6 +37,8 @@ int main(int argc, char ** argv)
   app.add_option("--viewpointSphere", job.viewpointSphere, "Output: viewpoint sphere (.vtp) coloured by each measure");
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
+    if (!job.colorAmbientOcclusion.empty()) // the colours are only read for colour ambient occlusion
+      job.viewpointColors = obscura::ParseViewpointColors(viewpointColors, "viewpointColors");
     job.transferFunction = tfFile.empty() ? preset : tfFile;
     for (const std::string * o : { &job.vomi, &job.ambientOcclusion, &job.colorAmbientOcclusion, &job.focusContext,
                                    &job.viewpointTable, &job.viewpointSphere })
