@@ -172,7 +172,8 @@ Session ReadSession(const std::string & path)
   return s;
 }
 
-std::vector<PlannedStage> PlanSession(const Session & s)
+std::vector<PlannedStage>
+PlanSession(const Session & s)
 {
   const Needs needs(s);
   std::vector<PlannedStage> plan{
