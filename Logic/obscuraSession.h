@@ -1,6 +1,10 @@
 #ifndef obscuraSession_h
 #define obscuraSession_h
 #include "obscuraScene.h"
+#include "obscuraExplodedViewLogic.h"
+#include "obscuraTransferFunctionDesignLogic.h"
+#include "obscuraObscuranceLogic.h"
+#include "obscuraVolumetricAOLogic.h"
 #include <glm/vec3.hpp>
 #include <functional>
 #include <optional>
@@ -33,11 +37,11 @@ struct Session
   {
     int directions = 42;
     double dmax = 32.0;
-    std::string rho = "sqrt";
+    itk::ObscuranceEnums::Rho rho = itk::ObscuranceEnums::Rho::SquareRoot;
   } obscurance;
   struct
   {
-    std::string method = "gaussian";
+    itk::VolumetricAmbientOcclusionEnums::Method method = itk::VolumetricAmbientOcclusionEnums::Method::GaussianCDF;
     unsigned int radius = 10;
   } volumetricAO;
   struct
@@ -48,7 +52,8 @@ struct Session
   /** Transfer-function design (ch. 8): importance per segment; empty: each focus segment 1, the rest 0.2. */
   struct
   {
-    std::string segments, target = "occurrence";
+    std::vector<SegmentImportance> segments;
+    std::vector<TargetFactor> target{ TargetFactor::Occurrence };
     int viewpoints = 6;
     double threshold = 0.001, raySpacing = 0.0;
     int maxIterations = 50;
@@ -56,7 +61,7 @@ struct Session
   /** Exploded view of the focus segments (ch. 4). */
   struct
   {
-    std::string strategy = "top-down";
+    SlabStrategy strategy = SlabStrategy::TopDown;
     int slabs = 6, viewpoints = 42;
   } exploded;
   std::vector<std::string> outputs;
@@ -72,6 +77,10 @@ struct Session
 
 /** Reads a session JSON; relative inputs are resolved against its folder. */
 Session ReadSession(const std::string & path);
+
+/** \brief The session's planner: the stages a session runs (read volume, the chapters its outputs and renders
+ * need, one stage per render), each with why it runs or is left out. */
+std::vector<PlannedStage> PlanSession(const Session & session);
 
 /** \brief What a session produced, for the report: the stages with their times, scalar results, files, and the
  * figures and tables to show. */
@@ -117,7 +126,7 @@ struct SessionReport
 /** Called once everything is computed, before the run's outputs are kept: `output(name)` registers a further file
  * in the output directory (a report page) so that a failure while writing it removes the whole run's outputs. */
 using SessionFinish = std::function<void(const SessionReport & report, const std::function<std::string(const std::string &)> & output)>;
-SessionReport RunSession(const Session & session, const std::string & outputDirectory, const SceneProgress & progress = {},
+SessionReport RunSession(const Session & session, const std::string & outputDirectory, const StageProgress & progress = {},
                          const SessionFinish & finish = {});
 } // namespace obscura
 #endif

@@ -13,7 +13,6 @@
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkTransform.h>
-#include <vtkXMLPolyDataWriter.h>
 #include <glm/geometric.hpp>
 #include <cmath>
 #include <fstream>
@@ -22,7 +21,21 @@
 
 namespace obscura
 {
-SlabTable MakeSlabTable(const SlabGrid & grid, const SlabPartition & partition, const std::string & strategy, double gap)
+SlabStrategy
+ParseSlabStrategy(const std::string & text, const std::string & origin)
+{
+  if (text != "top-down" && text != "bottom-up")
+    throw Error(origin, "'" + text + "' is not top-down or bottom-up");
+  return text == "top-down" ? SlabStrategy::TopDown : SlabStrategy::BottomUp;
+}
+
+std::string
+SlabStrategyName(SlabStrategy strategy)
+{
+  return strategy == SlabStrategy::TopDown ? "top-down" : "bottom-up";
+}
+
+SlabTable MakeSlabTable(const SlabGrid & grid, const SlabPartition & partition, SlabStrategy strategy, double gap)
 {
   SlabTable t;
   t.axis = grid.axis;
@@ -112,19 +125,6 @@ vtkSmartPointer<vtkPolyData> CuttingPlanesToPolyData(const SlabTable & table, do
   return poly;
 }
 
-namespace
-{
-void WritePolyData(vtkPolyData * poly, const std::string & path)
-{
-  WriteFileAtomically(path, [&](const std::string & tmp) {
-    vtkNew<vtkXMLPolyDataWriter> writer;
-    writer->SetFileName(tmp.c_str());
-    writer->SetInputData(poly);
-    return writer->Write() == 1;
-  });
-}
-} // namespace
-
 ExplodedView ComputeExplodedView(const VolumeType * volume, const LabelMapType * labels,
                                  const std::vector<unsigned short> & selection, const ExplodedViewJob & settings)
 {
@@ -138,7 +138,7 @@ ExplodedView ComputeExplodedView(const VolumeType * volume, const LabelMapType *
   view.rates = estimator.Sphere(sphere);
   const glm::dvec3 axis = sphere.Direction(view.rates.best);
   const SlabGrid grid = ResampleAlongAxis(volume, axis, settings.entropy.bins, 0.0, labels, selection);
-  const SlabPartition partition = settings.strategy == "top-down"
+  const SlabPartition partition = settings.strategy == SlabStrategy::TopDown
                                     ? TopDownPartition(SliceHistograms(grid), grid.bins, settings.slabs, settings.threshold)
                                     : BottomUpGrouping(grid, settings.slabs, settings.threshold);
   const VolumeGeometry g = VolumeGeometry::FromImage(volume);
@@ -147,10 +147,8 @@ ExplodedView ComputeExplodedView(const VolumeType * volume, const LabelMapType *
   return view;
 }
 
-NamedResults RunExplodedView(const ExplodedViewJob & job, const std::function<void(const std::string &, double)> & progress)
+NamedResults RunExplodedView(const ExplodedViewJob & job, const StageProgress & progress)
 {
-  if (job.strategy != "top-down" && job.strategy != "bottom-up")
-    throw Error("strategy", "'" + job.strategy + "' is not top-down or bottom-up");
   if (job.slabs < 1)
     throw Error("slabs", "must be at least 1, not " + std::to_string(job.slabs));
   if (!ViewpointSphere::IsValidCount(job.viewpoints))
@@ -195,39 +193,34 @@ NamedResults RunExplodedView(const ExplodedViewJob & job, const std::function<vo
 
   stage("write outputs", 0.8);
   if (!job.slabTable.empty())
-    WriteFileAtomically(job.slabTable, [&](const std::string & tmp) {
-      std::ofstream out(tmp);
+    WriteTextAtomically(job.slabTable, [&](std::ostream & out) {
       out << "slab,strategy,axis_x,axis_y,axis_z,start_mm,end_mm,thickness_mm,first_slice,slices,voxels,"
-             "translation_mm,score_before\n"
-          << std::setprecision(17);
+             "translation_mm,score_before\n";
       for (int i = 0; i < table.Slabs(); ++i)
       {
-        out << i << ',' << table.strategy << ',' << axis.x << ',' << axis.y << ',' << axis.z << ',' << table.start[i]
+        out << i << ',' << SlabStrategyName(table.strategy) << ',' << axis.x << ',' << axis.y << ',' << axis.z << ',' << table.start[i]
             << ',' << table.end[i] << ',' << table.end[i] - table.start[i] << ',' << table.firstSlice[i] << ','
             << table.sliceCount[i] << ',' << table.voxels[i] << ',' << table.translation[i] << ',';
         if (i > 0)
           out << table.boundaryScore[i - 1];
         out << '\n';
       }
-      return bool(out.flush());
     });
   if (!job.planes.empty())
-    WritePolyData(CuttingPlanesToPolyData(table, 2.0 * g.radius), job.planes);
+    WritePolyDataAtomically(CuttingPlanesToPolyData(table, 2.0 * g.radius), job.planes);
   if (!job.viewpointTable.empty())
-    WriteFileAtomically(job.viewpointTable, [&](const std::string & tmp) {
-      std::ofstream out(tmp);
+    WriteTextAtomically(job.viewpointTable, [&](std::ostream & out) {
       // Antipodes sample the same points in reverse order and have the same rate: only one of each pair is cast.
-      out << "index,x,y,z,entropy_rate,cast\n" << std::setprecision(17);
+      out << "index,x,y,z,entropy_rate,cast\n";
       for (int v = 0; v < sphere.Size(); ++v)
       {
         const glm::dvec3 & d = sphere.Direction(v);
         out << v << ',' << d.x << ',' << d.y << ',' << d.z << ',' << rates.rate[v] << ','
             << (sphere.Antipode(v) > v ? 1 : 0) << '\n';
       }
-      return bool(out.flush());
     });
   if (!job.viewpointSphere.empty())
-    WritePolyData(ViewpointSphereToPolyData(sphere, { { "EntropyRate", rates.rate } }, g.radius, g.centre),
+    WritePolyDataAtomically(ViewpointSphereToPolyData(sphere, { { "EntropyRate", rates.rate } }, g.radius, g.centre),
                   job.viewpointSphere);
   if (!job.render.empty())
   {

@@ -17,6 +17,8 @@
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iomanip>
 #include <sstream>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -301,6 +303,17 @@ WriteFileAtomically(const std::string & path, const std::function<bool(const std
     throw Error(path, "cannot write");
   if (const int err = file.Commit())
     throw Error(path, std::string("cannot write: ") + std::strerror(err));
+}
+
+void
+WriteTextAtomically(const std::string & path, const std::function<void(std::ostream & out)> & body)
+{
+  WriteFileAtomically(path, [&](const std::string & tmp) {
+    std::ofstream out(tmp);
+    out << std::setprecision(17);
+    body(out);
+    return bool(out.flush());
+  });
 }
 
 template <class TImage>

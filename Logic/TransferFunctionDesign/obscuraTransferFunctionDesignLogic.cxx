@@ -57,6 +57,76 @@ double ParseWeight(const std::string & text, const std::string & what, const std
   return w;
 }
 
+} // namespace
+
+std::vector<SegmentImportance>
+ParseSegmentImportance(const std::string & text, const std::string & origin)
+{
+  std::vector<SegmentImportance> out;
+  for (const std::string & item : Split(text, ','))
+  {
+    const std::size_t eq = item.find('=');
+    out.push_back({ Trim(item.substr(0, eq)), eq == std::string::npos ? 1.0 : ParseWeight(Trim(item.substr(eq + 1)), origin, item) });
+  }
+  return out;
+}
+
+IntensityImportance
+ParseIntensityImportance(const std::string & text, const std::string & origin)
+{
+  IntensityImportance out;
+  for (const std::string & item : Split(text, ','))
+  {
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos)
+      throw Error(origin, "'" + item + "' is not lo:hi=w or *=w");
+    const double w = ParseWeight(Trim(item.substr(eq + 1)), origin, item);
+    const std::string range = Trim(item.substr(0, eq));
+    if (range == "*")
+    {
+      out.rest = w;
+      continue;
+    }
+    const std::size_t colon = range.find(':');
+    IntensityImportance::Range r{ 0, 0, w };
+    try
+    {
+      if (colon == std::string::npos)
+        throw std::invalid_argument("no colon");
+      std::size_t u1 = 0, u2 = 0;
+      const std::string a = Trim(range.substr(0, colon)), b = Trim(range.substr(colon + 1));
+      r.low = std::stod(a, &u1);
+      r.high = std::stod(b, &u2);
+      if (u1 != a.size() || u2 != b.size() || !(r.low <= r.high))
+        throw std::invalid_argument("bad");
+    }
+    catch (const std::exception &)
+    {
+      throw Error(origin, "'" + item + "' is not lo:hi=w with lo <= hi");
+    }
+    out.ranges.push_back(r);
+  }
+  return out;
+}
+
+DivergenceKind
+ParseDivergence(const std::string & text, const std::string & origin)
+{
+  if (text != "global" && text != "viewpoint" && text != "euclidean")
+    throw Error(origin, "'" + text + "' is not global, viewpoint or euclidean");
+  return text == "global" ? DivergenceKind::Global : text == "viewpoint" ? DivergenceKind::Viewpoint : DivergenceKind::Euclidean;
+}
+
+GradientModel
+ParseGradientModel(const std::string & text, const std::string & origin)
+{
+  if (text != "exact" && text != "thesis")
+    throw Error(origin, "'" + text + "' is not exact or thesis");
+  return text == "thesis" ? GradientModel::Thesis : GradientModel::Exact;
+}
+
+namespace
+{
 /** The data's own levels: at most 4096 distinct values on a lattice min + k * step. */
 bool OwnLevels(const VolumeType * volume, double lo, double hi, double & step, int & count)
 {
@@ -107,28 +177,15 @@ void CheckJob(const TransferFunctionDesignJob & job)
     throw Error("bins", std::to_string(job.bins) + " is not 0 (automatic) or 2..4096");
   if (job.gradientBins < 0 || job.gradientBins > 256)
     throw Error("gradientBins", std::to_string(job.gradientBins) + " is not 0 (1D) or 1..256");
-  if (job.divergence != "global" && job.divergence != "viewpoint" && job.divergence != "euclidean")
-    throw Error("divergence", "'" + job.divergence + "' is not global, viewpoint or euclidean");
   if (job.viewpoint < 0 || job.viewpoint >= job.viewpoints)
     throw Error("viewpoint", std::to_string(job.viewpoint) + " is outside the " + std::to_string(job.viewpoints) +
                                " viewpoints");
   if (!job.segments.empty() && job.mask.empty())
     throw Error("segments", "segment importance needs a --mask");
-  if (job.gradient != "exact" && job.gradient != "thesis")
-    throw Error("gradient", "'" + job.gradient + "' is not exact or thesis");
   if (job.raySpacing < 0.0 || job.sampleDistance < 0.0)
     throw Error("raySpacing", "ray spacing and sample distance must be >= 0");
 }
 
-void WriteCsv(const std::string & path, const std::function<void(std::ostream &)> & body)
-{
-  WriteFileAtomically(path, [&](const std::string & tmp) {
-    std::ofstream out(tmp);
-    out << std::setprecision(17);
-    body(out);
-    return bool(out.flush());
-  });
-}
 } // namespace
 
 std::vector<glm::dvec3> DesignViewpoints(int count)
@@ -170,13 +227,10 @@ std::unique_ptr<TransferFunctionDesign> PrepareDesign(const TransferFunctionDesi
     LabelMapType::Pointer labels = ResampleLabelMapToVolume(seg.labelMap, d->volume);
     std::vector<std::uint8_t> slotOf(65536, 0);
     std::vector<unsigned short> all;
-    const std::vector<std::string> items =
-      job.segments.empty() ? std::vector<std::string>{} : Split(job.segments, ',');
-    for (const std::string & item : items)
+    for (const SegmentImportance & item : job.segments)
     {
-      const std::size_t eq = item.find('=');
-      const std::string name = Trim(item.substr(0, eq));
-      const double w = eq == std::string::npos ? 1.0 : ParseWeight(Trim(item.substr(eq + 1)), "segments", item);
+      const std::string & name = item.segment;
+      const double w = item.weight;
       if (name == "*")
       {
         d->slotImportance[0] = w;
@@ -243,59 +297,21 @@ std::unique_ptr<TransferFunctionDesign> PrepareDesign(const TransferFunctionDesi
   d->importance.assign(L.BinCount(), 1.0);
   for (int b = 0; b < L.BinCount(); ++b)
     d->importance[b] = d->slotImportance[L.Slot(b)];
-  if (!job.intensityImportance.empty())
-  {
-    struct Range
-    {
-      double lo, hi, w;
-    };
-    std::vector<Range> ranges;
-    double rest = 1.0;
-    for (const std::string & item : Split(job.intensityImportance, ','))
-    {
-      const std::size_t eq = item.find('=');
-      if (eq == std::string::npos)
-        throw Error("intensityImportance", "'" + item + "' is not lo:hi=w or *=w");
-      const double w = ParseWeight(Trim(item.substr(eq + 1)), "intensityImportance", item);
-      const std::string range = Trim(item.substr(0, eq));
-      if (range == "*")
-      {
-        rest = w;
-        continue;
-      }
-      const std::size_t colon = range.find(':');
-      Range r{ 0, 0, w };
-      try
-      {
-        if (colon == std::string::npos)
-          throw std::invalid_argument("no colon");
-        std::size_t u1 = 0, u2 = 0;
-        const std::string a = Trim(range.substr(0, colon)), b = Trim(range.substr(colon + 1));
-        r.lo = std::stod(a, &u1);
-        r.hi = std::stod(b, &u2);
-        if (u1 != a.size() || u2 != b.size() || !(r.lo <= r.hi))
-          throw std::invalid_argument("bad");
-      }
-      catch (const std::exception &)
-      {
-        throw Error("intensityImportance", "'" + item + "' is not lo:hi=w with lo <= hi");
-      }
-      ranges.push_back(r);
-    }
+  const IntensityImportance & intensity = job.intensityImportance;
+  if (!intensity.ranges.empty() || intensity.rest != 1.0)
     for (int b = 0; b < L.BinCount(); ++b)
     {
       const double c = L.IntensityCentre(b);
-      double w = rest;
-      for (const Range & r : ranges)
-        if (c >= r.lo && c <= r.hi)
+      double w = intensity.rest;
+      for (const IntensityImportance::Range & r : intensity.ranges)
+        if (c >= r.low && c <= r.high)
         {
-          w = r.w;
+          w = r.weight;
           break;
         }
       d->importance[b] *= w;
     }
-  }
-  d->target = BuildTarget(ParseTarget(job.target), d->stats, L, d->importance);
+  d->target = BuildTarget(job.target, d->stats, L, d->importance);
 
   d->caster.SetVolume(d->volume);
   d->caster.SetLayout(L);
@@ -310,11 +326,8 @@ std::unique_ptr<TransferFunctionDesign> PrepareDesign(const TransferFunctionDesi
   d->objective.SetViewpoints(d->directions);
   d->objective.SetTarget(d->target);
   d->objective.SetBeta(job.beta);
-  d->objective.SetGradientModel(job.gradient == "thesis" ? GradientModel::Thesis : GradientModel::Exact);
-  d->objective.SetDivergence(job.divergence == "global"      ? DivergenceKind::Global
-                             : job.divergence == "viewpoint" ? DivergenceKind::Viewpoint
-                                                             : DivergenceKind::Euclidean,
-                             job.viewpoint);
+  d->objective.SetGradientModel(job.gradient);
+  d->objective.SetDivergence(job.divergence, job.viewpoint);
   return d;
 }
 
@@ -428,7 +441,7 @@ std::vector<double> SlotShares(const TransferFunctionDesign & d, const std::vect
 }
 
 DesignResult OptimiseDesign(TransferFunctionDesign & d, const TransferFunctionDesignJob & job, const TransferFunction * initial,
-                            const TransferFunction & colour, const std::function<void(const std::string &, double)> & progress)
+                            const TransferFunction & colour, const StageProgress & progress)
 {
   DesignResult out;
   out.alpha0 = InitialOpacities(d, initial);
@@ -457,7 +470,7 @@ VolumeType::Pointer AugmentedVolume(const TransferFunctionDesign & d)
 }
 
 TransferFunctionDesignOutcome RunTransferFunctionDesign(const TransferFunctionDesignJob & job,
-                                                        const std::function<void(const std::string &, double)> & progress)
+                                                        const StageProgress & progress)
 {
   CheckJob(job);
   OutputGuard guard;
@@ -523,25 +536,25 @@ TransferFunctionDesignOutcome RunTransferFunctionDesign(const TransferFunctionDe
     if (ec || !std::filesystem::is_directory(job.report))
       throw Error(job.report, "cannot create the report folder");
     const BinLayout & L = d->layout;
-    WriteCsv(reportFiles[0], [&](std::ostream & out) {
+    WriteTextAtomically(reportFiles[0], [&](std::ostream & out) {
       out << "iteration,seconds,objective,divergence,energy,energyFraction\n";
       for (const auto & h : r.history)
         out << h.iteration << ',' << h.seconds << ',' << h.objective << ',' << h.divergence << ',' << h.energy << ','
             << h.energy / std::max(1.0, r.best.maximumEnergy) << '\n';
     });
-    WriteCsv(reportFiles[1], [&](std::ostream & out) {
+    WriteTextAtomically(reportFiles[1], [&](std::ostream & out) {
       out << "bin,slot,intensity,gradient,occurrence,target,initial,final\n";
       for (int b = 0; b < L.BinCount(); ++b)
         out << b << ',' << L.Slot(b) << ',' << L.IntensityCentre(b) << ',' << (L.gradientBins > 1 ? L.GradientCentre(b) : 0.0)
             << ',' << d->stats.occurrence[b] << ',' << d->target[b] << ',' << r.initial.p[b] << ',' << r.best.p[b] << '\n';
     });
-    WriteCsv(reportFiles[2], [&](std::ostream & out) {
+    WriteTextAtomically(reportFiles[2], [&](std::ostream & out) {
       out << "slot,name,importance,voxelShare,targetShare,initialShare,finalShare\n";
       for (int s = 0; s < L.slotCount; ++s)
         out << s << ',' << d->slotNames[s] << ',' << d->slotImportance[s] << ',' << shareVoxels[s] / voxels << ','
             << shareTarget[s] << ',' << shareInitial[s] << ',' << shareFinal[s] << '\n';
     });
-    WriteCsv(reportFiles[3], [&](std::ostream & out) {
+    WriteTextAtomically(reportFiles[3], [&](std::ostream & out) {
       out << "bin,initialOpacity,finalOpacity,finalGradient\n";
       for (int b = 0; b < L.BinCount(); ++b)
         out << b << ',' << alpha0[b] << ',' << r.alpha[b] << ',' << r.best.gradient[b] << '\n';

@@ -12,17 +12,50 @@
 
 namespace obscura
 {
+/** The importance of one segment (a name or label value of the mask; "*": every voxel outside the listed ones). */
+struct SegmentImportance
+{
+  std::string segment;
+  double weight = 1.0;
+};
+/** The importance of intensity ranges: bin centres in [low, high] get the weight of the first range holding them,
+ * the other bins `rest`. */
+struct IntensityImportance
+{
+  struct Range
+  {
+    double low = 0.0, high = 0.0, weight = 1.0;
+  };
+  std::vector<Range> ranges;
+  double rest = 1.0;
+};
+
+/** The segment importance as a user writes it, "Hippocampus_L=1,Hippocampus_R=1,*=0.2" (names or values; weight 1
+ * if none); throws obscura::Error naming `origin` for a weight that is not a number >= 0. */
+std::vector<SegmentImportance>
+ParseSegmentImportance(const std::string & text, const std::string & origin);
+/** The intensity importance as a user writes it, "lo:hi=w,...,*=w"; throws obscura::Error naming `origin`. */
+IntensityImportance
+ParseIntensityImportance(const std::string & text, const std::string & origin);
+
+/** The divergence as a user writes it: global | viewpoint | euclidean; throws obscura::Error naming `origin`. */
+DivergenceKind
+ParseDivergence(const std::string & text, const std::string & origin);
+/** The gradient model as a user writes it: thesis | exact; throws obscura::Error naming `origin`. */
+GradientModel
+ParseGradientModel(const std::string & text, const std::string & origin);
+
 /** \brief One automatic transfer-function design (thesis ch. 8) as a host asks for it. */
 struct TransferFunctionDesignJob
 {
   std::string volume, series, output;
-  std::string target = "occurrence";    ///< product of uniform|occurrence|depth|intensity|gradient, e.g. occurrence*gradient
+  std::vector<TargetFactor> target{ TargetFactor::Occurrence }; ///< product of factors (ParseTarget: "occurrence*gradient")
   std::string mask;                     ///< label map or .seg.nrrd
-  std::string segments;                 ///< "Hippocampus_L=1,Hippocampus_R=1,*=0.2" (names or values; weight 1 if none)
-  std::string intensityImportance;      ///< "lo:hi=w,...,*=w" (bin centres in [lo, hi] get w; others *, default 1)
-  std::string divergence = "global";    ///< global | viewpoint | euclidean
+  std::vector<SegmentImportance> segments; ///< per listed segment of the mask, and "*" for the rest (ParseSegmentImportance)
+  IntensityImportance intensityImportance; ///< per intensity range (ParseIntensityImportance)
+  DivergenceKind divergence = DivergenceKind::Global;
   int viewpoint = 0;                    ///< for viewpoint (VID)
-  std::string gradient = "thesis";      ///< thesis (eqs. 8.16-8.26) | exact (occlusion included, one more cast)
+  GradientModel gradient = GradientModel::Thesis; ///< thesis (eqs. 8.16-8.26) or exact (occlusion included, one more cast)
   double beta = 0.0;
   int viewpoints = 6;                   ///< 6, 12, 20, 42, 162, 642
   int bins = 0;                         ///< 0: the data's own levels if at most 4096 (else 256); 2D: 0 means 256
@@ -87,7 +120,7 @@ struct DesignResult
 /** Optimises a prepared design from `initial` (null: the linear ramp) with the job's threshold and iteration cap;
  * `colour` gives the written function's colours. */
 DesignResult OptimiseDesign(TransferFunctionDesign & d, const TransferFunctionDesignJob & job, const TransferFunction * initial,
-                            const TransferFunction & colour, const std::function<void(const std::string &, double)> & progress = {});
+                            const TransferFunction & colour, const StageProgress & progress = {});
 /** With a mask: the volume the designed transfer function maps (value + slot x intensity span, thesis sec. 8.4.1.2). */
 VolumeType::Pointer AugmentedVolume(const TransferFunctionDesign & d);
 /** Share of the visibility distribution p per slot. */
@@ -105,6 +138,6 @@ struct TransferFunctionDesignOutcome
  * initialDivergence, objective, iterations, converged, stopReason, bins, visibleEnergyFraction, seconds and, with a
  * mask, segmentVisibilityShare, initialSegmentVisibilityShare, segmentVoxelShare (all listed segments together). */
 TransferFunctionDesignOutcome RunTransferFunctionDesign(const TransferFunctionDesignJob & job,
-                                                        const std::function<void(const std::string &, double)> & progress = {});
+                                                        const StageProgress & progress = {});
 } // namespace obscura
 #endif

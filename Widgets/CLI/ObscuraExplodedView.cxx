@@ -10,11 +10,11 @@ int main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraExplodedView", kModuleDescription);
   obscura::ExplodedViewJob job;
-  std::string preset, tfFile;
+  std::string preset, tfFile, strategy;
   std::vector<int> size;
   module.Bind("inputVolume", job.volume);
   module.Bind("seriesUID", job.series);
-  module.Bind("strategy", job.strategy)->check(CLI::IsMember({ "top-down", "bottom-up" }));
+  module.Bind("strategy", strategy)->check(CLI::IsMember({ "top-down", "bottom-up" }));
   module.Bind("slabs", job.slabs)->check(CLI::PositiveNumber);
   module.Bind("threshold", job.threshold);
   module.Bind("viewpoints", job.viewpoints)->check(CLI::IsMember({ 12, 42, 162, 642, 2562 }));
@@ -36,6 +36,7 @@ int main(int argc, char ** argv)
   module.Bind("viewpointSphere", job.viewpointSphere);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
+    job.strategy = obscura::ParseSlabStrategy(strategy, "strategy");
     job.transferFunction = tfFile.empty() ? preset : tfFile;
     job.width = size[0];
     job.height = size[1];

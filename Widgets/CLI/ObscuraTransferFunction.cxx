@@ -12,16 +12,17 @@ int main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraTransferFunction", kModuleDescription);
   obscura::TransferFunctionDesignJob job;
+  std::string segments, intensityImportance, target, divergence, gradient; // parsed into the job in Run
   module.Bind("inputVolume", job.volume);
   module.Bind("outputVolumeProperty", job.output);
   module.Bind("seriesUID", job.series);
-  module.Bind("target", job.target);
+  module.Bind("target", target);
   module.Bind("mask", job.mask);
-  module.Bind("segments", job.segments);
-  module.Bind("intensityImportance", job.intensityImportance);
-  module.Bind("divergence", job.divergence)->check(CLI::IsMember({ "global", "viewpoint", "euclidean" }));
+  module.Bind("segments", segments);
+  module.Bind("intensityImportance", intensityImportance);
+  module.Bind("divergence", divergence)->check(CLI::IsMember({ "global", "viewpoint", "euclidean" }));
   module.Bind("viewpoint", job.viewpoint);
-  module.Bind("gradient", job.gradient)->check(CLI::IsMember({ "exact", "thesis" }));
+  module.Bind("gradient", gradient)->check(CLI::IsMember({ "exact", "thesis" }));
   module.Bind("beta", job.beta)->check(CLI::Range(0.0, 1.0));
   module.Bind("viewpoints", job.viewpoints)->check(CLI::IsMember({ 6, 12, 20, 42, 162, 642 }));
   module.Bind("bins", job.bins);
@@ -36,6 +37,11 @@ int main(int argc, char ** argv)
   module.Bind("sampleDistance", job.sampleDistance)->check(CLI::NonNegativeNumber);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
+    job.segments = obscura::ParseSegmentImportance(segments, "segments");
+    job.intensityImportance = obscura::ParseIntensityImportance(intensityImportance, "intensityImportance");
+    job.target = obscura::ParseTarget(target);
+    job.divergence = obscura::ParseDivergence(divergence, "divergence");
+    job.gradient = obscura::ParseGradientModel(gradient, "gradient");
     m.RegisterOutput(job.output);
     if (!job.augmentedVolume.empty())
       m.RegisterOutput(job.augmentedVolume);
@@ -57,8 +63,8 @@ int main(int argc, char ** argv)
         positive &= curve.y.back() > 0.0;
       }
       obscura::WriteLinePlot((report / "objective.svg").string(),
-                             "Objective per iteration (" + job.divergence + ", " + job.target + ")", "iteration",
-                             job.divergence == "euclidean" ? "||p - q||" : "bits", { curve }, false, positive);
+                             "Objective per iteration (" + divergence + ", " + target + ")", "iteration",
+                             job.divergence == obscura::DivergenceKind::Euclidean ? "||p - q||" : "bits", { curve }, false, positive);
       std::vector<obscura::PlotSeries> dist{ { "target q", {}, {} }, { "initial p", {}, {} }, { "final p", {}, {} } };
       for (std::size_t b = 0; b < outcome.target.size(); ++b)
         for (int s = 0; s < 3; ++s)
@@ -66,7 +72,7 @@ int main(int argc, char ** argv)
           dist[s].x.push_back(double(b));
           dist[s].y.push_back(s == 0 ? outcome.target[b] : s == 1 ? outcome.initial[b] : outcome.final[b]);
         }
-      obscura::WriteLinePlot((report / "distributions.svg").string(), "Visibility distributions (" + job.target + ")",
+      obscura::WriteLinePlot((report / "distributions.svg").string(), "Visibility distributions (" + target + ")",
                              "bin", "probability", dist);
     }
     for (const auto & [name, value] : outcome.results)

@@ -10,7 +10,7 @@ int main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraVisibilityChannel", kModuleDescription);
   obscura::VisibilityChannelJob job;
-  std::string preset, tfFile;
+  std::string preset, tfFile, viewpointColors;
   module.Bind("inputVolume", job.volume);
   module.Bind("seriesUID", job.series);
   module.Bind("transferFunction", tfFile);
@@ -18,7 +18,7 @@ int main(int argc, char ** argv)
     ->check(CLI::IsMember({ "MR-Brain", "CT-Bone", "CT-Angio", "CT-Bone-Gradient", "MRA-Vessels" }));
   module.Bind("viewpoints", job.viewpoints)->check(CLI::IsMember({ 12, 42, 162, 642, 2562 }));
   module.Bind("subsetViewpoint", job.subsetViewpoint);
-  module.Bind("viewpointColors", job.viewpointColors);
+  module.Bind("viewpointColors", viewpointColors);
   module.Bind("raySpacing", job.raySpacing)->check(CLI::NonNegativeNumber);
   module.Bind("sampleDistance", job.sampleDistance)->check(CLI::NonNegativeNumber);
   module.Bind("mask", job.mask);
@@ -35,6 +35,8 @@ int main(int argc, char ** argv)
   module.Bind("viewpointSphere", job.viewpointSphere);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
+    if (!job.colorAmbientOcclusion.empty()) // the colours are only read for colour ambient occlusion
+      job.viewpointColors = obscura::ParseViewpointColors(viewpointColors, "viewpointColors");
     job.transferFunction = tfFile.empty() ? preset : tfFile;
     for (const std::string * o : { &job.vomi, &job.ambientOcclusion, &job.colorAmbientOcclusion, &job.focusContext,
                                    &job.viewpointTable, &job.viewpointSphere })
