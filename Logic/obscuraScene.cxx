@@ -25,7 +25,8 @@ namespace obscura
 {
 using json = nlohmann::json;
 
-void Scene::Validate(const std::string & origin) const
+void
+Scene::Validate(const std::string & origin) const
 {
   if (volume.empty())
     throw Error(origin, "no input volume given");
@@ -59,11 +60,12 @@ void Scene::Validate(const std::string & origin) const
     throw Error(origin, "ambientWeight must be in [0, 1]");
 }
 
-Scene ReadScene(const std::string & path, const std::string & outputDirectory)
+Scene
+ReadScene(const std::string & path, const std::string & outputDirectory)
 {
-  const json j = ReadJsonFile(path, "scene file");
+  const json        j = ReadJsonFile(path, "scene file");
   const std::string base = FolderOf(path);
-  Scene s;
+  Scene             s;
   try
   {
     ReadStudyEntries(j, base, s);
@@ -108,7 +110,7 @@ Scene ReadScene(const std::string & path, const std::string & outputDirectory)
     s.ambientHigh = j.value("ambientHigh", s.ambientHigh);
     if (j.contains("importance"))
     {
-      const json & im = j["importance"];
+      const json &        im = j["importance"];
       Scene::Importance & i = s.importance;
       i.volume = ResolvePath(base, im.at("volume").get<std::string>());
       i.color = im.value("color", i.color);
@@ -141,9 +143,11 @@ Scene ReadScene(const std::string & path, const std::string & outputDirectory)
     s.raySpacing = j.value("raySpacing", s.raySpacing);
     if (j.contains("outputs"))
     {
-      const json & o = j["outputs"];
+      const json &      o = j["outputs"];
       const std::string outBase = outputDirectory.empty() ? base : outputDirectory;
-      auto out = [&](const char * key) { return o.contains(key) ? ResolvePath(outBase, o[key].get<std::string>()) : std::string(); };
+      auto              out = [&](const char * key) {
+        return o.contains(key) ? ResolvePath(outBase, o[key].get<std::string>()) : std::string();
+      };
       s.outputs.image = out("image");
       s.outputs.visibility = out("visibility");
       s.outputs.viewpointSphere = out("viewpointSphere");
@@ -160,7 +164,8 @@ Scene ReadScene(const std::string & path, const std::string & outputDirectory)
   return s;
 }
 
-std::vector<PlannedStage> PlanScene(const Scene & s, bool tfUsesGradient)
+std::vector<PlannedStage>
+PlanScene(const Scene & s, bool tfUsesGradient)
 {
   const bool render = !s.outputs.image.empty();
   const bool shading = render && !s.mip && s.shading.value_or(false) && s.ambientMode != "only";
@@ -170,21 +175,37 @@ std::vector<PlannedStage> PlanScene(const Scene & s, bool tfUsesGradient)
   const bool gradientMagnitude = visibility && tfUsesGradient && !gradientVector;
   return {
     PlanStage("read volume", true, "every output needs the volume", ""),
-    PlanStage("classify", render || visibility, "sample the transfer function for the volume's range", "no render and no visibility"),
+    PlanStage("classify",
+              render || visibility,
+              "sample the transfer function for the volume's range",
+              "no render and no visibility"),
     PlanStage("read mask", mask, "mask focus or segment visibility", "no output or effect uses a mask"),
-    PlanStage("read ambient volume", render && !s.ambientVolume.empty(), "ambient term of the render",
+    PlanStage("read ambient volume",
+              render && !s.ambientVolume.empty(),
+              "ambient term of the render",
               "no ambient effect requested"),
-    PlanStage("read opacity modulation", render && !s.opacityModulationVolume.empty(), "per-voxel opacity factor of the render",
+    PlanStage("read opacity modulation",
+              render && !s.opacityModulationVolume.empty(),
+              "per-voxel opacity factor of the render",
               "no opacity modulation requested"),
-    PlanStage("read importance volume", render && s.importance.Used(), "spatial-importance colour, opacity or stippling",
+    PlanStage("read importance volume",
+              render && s.importance.Used(),
+              "spatial-importance colour, opacity or stippling",
               "no spatial-importance effect requested"),
-    PlanStage("read saliency volume", render && !s.saliencyVolume.empty(), "saliency opacity modulation",
+    PlanStage("read saliency volume",
+              render && !s.saliencyVolume.empty(),
+              "saliency opacity modulation",
               "no saliency effect requested"),
-    PlanStage("gradient", gradientVector, "shading or gradient opacity of the render", "unshaded render with a 1D transfer function, or no render"),
+    PlanStage("gradient",
+              gradientVector,
+              "shading or gradient opacity of the render",
+              "unshaded render with a 1D transfer function, or no render"),
     PlanStage("gradient magnitude", gradientMagnitude, "gradient opacity of the visibility pass", "not needed"),
-    PlanStage("visibility pass", visibility, "visibility volume or segment visibility requested", "no visibility output"),
+    PlanStage(
+      "visibility pass", visibility, "visibility volume or segment visibility requested", "no visibility output"),
     PlanStage("render", render, "image output requested", "no image output"),
-    PlanStage("viewpoint sphere", !s.outputs.viewpointSphere.empty(), "viewpoint sphere output requested", "no sphere output"),
+    PlanStage(
+      "viewpoint sphere", !s.outputs.viewpointSphere.empty(), "viewpoint sphere output requested", "no sphere output"),
   };
 }
 
@@ -193,12 +214,12 @@ namespace
 /** What a scene run reads and derives, stage by stage. */
 struct SceneData
 {
-  VolumeType::Pointer volume;
-  Classification classification;
-  LabelMapType::Pointer labels;
+  VolumeType::Pointer         volume;
+  Classification              classification;
+  LabelMapType::Pointer       labels;
   std::vector<unsigned short> selection;
-  VolumeType::Pointer ambient, gradientMagnitude, opacityModulation, importance, saliency;
-  GradientImageType::Pointer gradient;
+  VolumeType::Pointer         ambient, gradientMagnitude, opacityModulation, importance, saliency;
+  GradientImageType::Pointer  gradient;
 };
 
 /** Every path a scene reads, so that no output replaces one of them. */
@@ -225,10 +246,10 @@ MaskFocusFactor(const Scene & s, const SceneData & d)
   std::vector<bool> selected(65536, false);
   for (unsigned short l : d.selection)
     selected[l] = true;
-  auto focus = AllocateLike<VolumeType>(d.volume.GetPointer());
+  auto                   focus = AllocateLike<VolumeType>(d.volume.GetPointer());
   const unsigned short * lp = d.labels->GetBufferPointer();
-  float * fp = focus->GetBufferPointer();
-  const std::size_t voxels = d.volume->GetLargestPossibleRegion().GetNumberOfPixels();
+  float *                fp = focus->GetBufferPointer();
+  const std::size_t      voxels = d.volume->GetLargestPossibleRegion().GetNumberOfPixels();
   for (std::size_t i = 0; i < voxels; ++i)
     fp[i] = selected[lp[i]] ? 1.0f : static_cast<float>(s.contextOpacity);
   return focus;
@@ -247,14 +268,17 @@ OpacityFactor(const Scene & s, const SceneData & d, const VolumeType * normalize
   if (s.importance.opacity)
   {
     const Scene::Importance & im = s.importance;
-    factors.push_back(MapVolume(normalizedImportance, [&im](float x) { return ThresholdedOpacityFactor(x, im.tl, im.th, im.kl, im.kh); }));
+    factors.push_back(MapVolume(normalizedImportance,
+                                [&im](float x) { return ThresholdedOpacityFactor(x, im.tl, im.th, im.kl, im.kh); }));
   }
   if (d.saliency)
-    factors.push_back(MapVolume(d.saliency, [&s](float x) { return SaliencyOpacityFactor(x, s.saliencyThreshold, s.saliencyGain); }));
+    factors.push_back(
+      MapVolume(d.saliency, [&s](float x) { return SaliencyOpacityFactor(x, s.saliencyThreshold, s.saliencyGain); }));
   if (factors.empty())
     return nullptr;
-  VolumeType::Pointer opacityFactor = factors.size() == 1 ? factors[0] : MapVolume(factors[0], [](float x) { return x; });
-  float * out = opacityFactor->GetBufferPointer();
+  VolumeType::Pointer opacityFactor =
+    factors.size() == 1 ? factors[0] : MapVolume(factors[0], [](float x) { return x; });
+  float *           out = opacityFactor->GetBufferPointer();
   const std::size_t voxels = d.volume->GetLargestPossibleRegion().GetNumberOfPixels();
   for (std::size_t f = 1; f < factors.size(); ++f)
   {
@@ -276,7 +300,7 @@ CastVisibility(const Scene & s, const SceneData & d, const glm::dvec3 & viewDire
   caster.SetSampleDistance(s.sampleDistance);
   if (d.gradientMagnitude)
     caster.SetGradientMagnitude(d.gradientMagnitude);
-  VisibilityRequest request;
+  VisibilityRequest         request;
   std::vector<std::uint8_t> segmentSlots;
   request.voxelVisibility = !s.outputs.visibility.empty();
   request.binVisibility = s.outputs.segmentVisibility;
@@ -299,7 +323,8 @@ CastVisibility(const Scene & s, const SceneData & d, const glm::dvec3 & viewDire
   run.Result("visibleEnergy", FormatNumber(r.totalEnergy));
   run.Result("visibilitySamples", std::to_string(r.samples));
   if (request.binVisibility)
-    run.Result("segmentVisibilityFraction", FormatNumber(r.totalEnergy > 0.0 ? r.binVisibility[1] / r.totalEnergy : 0.0));
+    run.Result("segmentVisibilityFraction",
+               FormatNumber(r.totalEnergy > 0.0 ? r.binVisibility[1] / r.totalEnergy : 0.0));
   if (request.voxelVisibility)
   {
     auto out = AllocateLike<AccumulatorImageType>(d.volume.GetPointer());
@@ -312,11 +337,11 @@ CastVisibility(const Scene & s, const SceneData & d, const glm::dvec3 & viewDire
 /** The render: every effect of the scene on the renderer, then the image. `shade`: the scene's shading resolved
  * against the transfer function's flag. */
 void
-RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, bool shade, const glm::dvec3 & viewDirection,
-            StageRunner & run)
+RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, bool shade,
+            const glm::dvec3 & viewDirection, StageRunner & run)
 {
   const VolumeGeometry geometry = VolumeGeometry::FromImage(d.volume.GetPointer());
-  VolumeRenderer renderer;
+  VolumeRenderer       renderer;
   renderer.SetVolume(d.volume);
   renderer.SetClassification(d.classification);
   if (d.gradient)
@@ -330,7 +355,7 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
   if (opacityFactor)
     renderer.SetOpacityModulation(opacityFactor);
   VolumeType::Pointer colourOffset;
-  double offsetScale = 0.0;
+  double              offsetScale = 0.0;
   if (s.importance.color != "none")
   {
     // ΔD in units of the volume's intensity range, so λ means the same on CT and MR (the thesis' volumes are
@@ -339,7 +364,8 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
     const auto [lo, hi] = std::minmax_element(v, v + geometry.VoxelCount());
     const double range = *hi - *lo;
     offsetScale = range > 0.0 ? s.importance.lambda / range : 0.0;
-    colourOffset = s.importance.color == "absolute" ? MapVolume(d.importance, [](float x) { return std::abs(x); }) : d.importance;
+    colourOffset =
+      s.importance.color == "absolute" ? MapVolume(d.importance, [](float x) { return std::abs(x); }) : d.importance;
     renderer.SetColorOffset(colourOffset);
   }
   if (s.importance.stipple)
@@ -366,7 +392,7 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
   rs.specular = light.specular;
   rs.specularPower = light.specularPower;
   rs.background = s.background;
-  const Camera camera = Camera::LookingAt(geometry, viewDirection, !s.perspective);
+  const Camera             camera = Camera::LookingAt(geometry, viewDirection, !s.perspective);
   const std::vector<float> rgba = renderer.Render(camera, rs);
   run.Result("renderSamples", std::to_string(renderer.LastSampleCount()));
   WriteRenderedImage(rgba, rs.width, rs.height, s.outputs.image);
@@ -374,12 +400,16 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
 }
 } // namespace
 
-SceneReport RunScene(const Scene & s, const StageProgress & progress, SceneCache * cache)
+SceneReport
+RunScene(const Scene & s, const StageProgress & progress, SceneCache * cache)
 {
   s.Validate("scene " + s.name);
   OutputGuard guard;
-  for (const std::string * o : { &s.outputs.image, &s.outputs.visibility, &s.outputs.viewpointSphere,
-                                 &s.outputs.transferFunction, &s.outputs.report })
+  for (const std::string * o : { &s.outputs.image,
+                                 &s.outputs.visibility,
+                                 &s.outputs.viewpointSphere,
+                                 &s.outputs.transferFunction,
+                                 &s.outputs.report })
     if (!o->empty())
     {
       EnsureNotAnInput(*o, SceneInputs(s));
@@ -387,14 +417,14 @@ SceneReport RunScene(const Scene & s, const StageProgress & progress, SceneCache
     }
 
   const TransferFunction tf = LoadTransferFunction(s.transferFunction);
-  const bool shade = s.shading.value_or(tf.GetShade());
-  Scene planned = s;
+  const bool             shade = s.shading.value_or(tf.GetShade());
+  Scene                  planned = s;
   planned.shading = shade;
   SceneReport report;
   StageRunner run(PlanScene(planned, tf.UsesGradient()), report, progress);
 
   SceneData d;
-  auto cached = [&](const std::string & path) -> VolumeType::Pointer {
+  auto      cached = [&](const std::string & path) -> VolumeType::Pointer {
     if (cache)
       if (auto it = cache->volumes.find(path); it != cache->volumes.end())
         return it->second;
@@ -413,9 +443,9 @@ SceneReport RunScene(const Scene & s, const StageProgress & progress, SceneCache
     if (!d.volume)
       d.volume = ReadVolume(s.volume, s.series);
   });
-  const VolumeGeometry geometry = VolumeGeometry::FromImage(d.volume.GetPointer());
+  const VolumeGeometry  geometry = VolumeGeometry::FromImage(d.volume.GetPointer());
   const ViewpointSphere sphere(ViewpointSphere::IsValidCount(s.viewpoints) ? s.viewpoints : 42);
-  const glm::dvec3 viewDirection = s.direction ? *s.direction : sphere.Direction(s.viewpoint);
+  const glm::dvec3      viewDirection = s.direction ? *s.direction : sphere.Direction(s.viewpoint);
 
   run.Run("classify", [&] { d.classification = ClassifyVolume(tf, d.volume, s.transferFunction, s.volume); });
   run.Run("read mask", [&] { d.labels = LoadMask(s.mask, s.segments, d.volume, d.selection); });
@@ -448,8 +478,9 @@ SceneReport RunScene(const Scene & s, const StageProgress & progress, SceneCache
   run.Run("viewpoint sphere", [&] {
     std::vector<double> selected(sphere.Size(), 0.0);
     selected[sphere.Nearest(viewDirection)] = 1.0;
-    WritePolyDataAtomically(ViewpointSphereToPolyData(sphere, { { "SelectedViewpoint", selected } }, geometry.radius, geometry.centre),
-                            s.outputs.viewpointSphere);
+    WritePolyDataAtomically(
+      ViewpointSphereToPolyData(sphere, { { "SelectedViewpoint", selected } }, geometry.radius, geometry.centre),
+      s.outputs.viewpointSphere);
     run.Written(s.outputs.viewpointSphere);
   });
   if (!s.outputs.transferFunction.empty())
@@ -459,9 +490,11 @@ SceneReport RunScene(const Scene & s, const StageProgress & progress, SceneCache
   }
   // The one-line notice of the CPU fallback: no stage has a GPU kernel yet, and none ever needs a GPU.
   std::string cudaReason;
-  run.Result("computeDevice", CudaDeviceAvailable(cudaReason) ? std::string("CPU (CUDA device present, no kernel for these stages)")
-                                                              : "CPU: " + cudaReason);
-  run.Result("viewDirection", FormatNumber(viewDirection.x) + "," + FormatNumber(viewDirection.y) + "," + FormatNumber(viewDirection.z));
+  run.Result("computeDevice",
+             CudaDeviceAvailable(cudaReason) ? std::string("CPU (CUDA device present, no kernel for these stages)")
+                                             : "CPU: " + cudaReason);
+  run.Result("viewDirection",
+             FormatNumber(viewDirection.x) + "," + FormatNumber(viewDirection.y) + "," + FormatNumber(viewDirection.z));
   if (!s.outputs.report.empty())
   {
     const std::string text = report.ToJson();

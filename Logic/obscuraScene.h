@@ -32,26 +32,26 @@ struct Scene
   std::string segments; ///< segment names or label values, comma separated; empty selects every label
   std::string transferFunction = "MR-Brain"; ///< preset name or .vp.json path
 
-  int viewpoints = 42; ///< size of the viewpoint sphere the camera sits on
-  int viewpoint = 0;   ///< index on that sphere
-  std::optional<glm::dvec3> direction; ///< overrides the sphere viewpoint
-  bool perspective = false;
+  int                       viewpoints = 42; ///< size of the viewpoint sphere the camera sits on
+  int                       viewpoint = 0;   ///< index on that sphere
+  std::optional<glm::dvec3> direction;       ///< overrides the sphere viewpoint
+  bool                      perspective = false;
 
-  int width = 512, height = 512;
-  double sampleDistance = 0.0; ///< mm; 0: half the smallest spacing
-  glm::dvec3 background{ 0.0 };
+  int                 width = 512, height = 512;
+  double              sampleDistance = 0.0; ///< mm; 0: half the smallest spacing
+  glm::dvec3          background{ 0.0 };
   std::optional<bool> shading; ///< unset: the transfer function's shade flag
-  bool mip = false;
-  bool maskFocus = false;
-  double contextOpacity = 0.15;
-  std::string ambientVolume;
+  bool                mip = false;
+  bool                maskFocus = false;
+  double              contextOpacity = 0.15;
+  std::string         ambientVolume;
   /** How the ambient volume lights the image: "scale" (it scales the ambient coefficient), "additive" (thesis eq.
    * 3.7, weight ambientWeight) or "only" (eq. 3.6: ambient lighting alone, no diffuse or specular). */
   std::string ambientMode = "scale";
-  double ambientWeight = 0.5;
+  double      ambientWeight = 0.5;
   /** Obscurance remap (thesis sec. 5.5.1): ambient values below low become 0, above high 1. "obscurance" is the
    * ambientMode of eq. 5.5: (k_d N.L C + k_s (N.H)^n) O. */
-  double ambientLow = 0.0, ambientHigh = 1.0;
+  double      ambientLow = 0.0, ambientHigh = 1.0;
   std::string opacityModulationVolume; ///< per-voxel opacity factor, e.g. VOMI focus+context (eq. 3.9)
 
   /** Spatial-importance effects (thesis ch. 7) on a ΔD volume (ObscuraSpatialImportance). colour: "none", "raw"
@@ -59,42 +59,49 @@ struct Scene
    * opacity: eq. 7.5 on |ΔD| normalised to [0, 1]; stipple: eq. 7.6 on the same normalised |ΔD|. */
   struct Importance
   {
-    std::string volume;
-    std::string color = "none";
-    double lambda = 0.0;
-    bool opacity = false;
-    double tl = 1.0, th = 1.0, kl = 1.0, kh = 1.0;
-    bool stipple = false;
-    double stippleThreshold = 1.0, stippleDensity = 1.0;
+    std::string        volume;
+    std::string        color = "none";
+    double             lambda = 0.0;
+    bool               opacity = false;
+    double             tl = 1.0, th = 1.0, kl = 1.0, kh = 1.0;
+    bool               stipple = false;
+    double             stippleThreshold = 1.0, stippleDensity = 1.0;
     unsigned long long stippleSeed = 1;
-    bool Used() const { return color != "none" || opacity || stipple; }
+    bool
+    Used() const
+    {
+      return color != "none" || opacity || stipple;
+    }
   } importance;
 
   /** Saliency opacity (thesis sec. 5.5.2; AO-gradient modulation, sec. 6.4.2): a saliency volume in [0, 1]
    * (obscurance saliency, or the AO gradient); voxels below threshold vanish, the most salient get gain. */
   std::string saliencyVolume;
-  double saliencyThreshold = 0.2, saliencyGain = 1.0;
+  double      saliencyThreshold = 0.2, saliencyGain = 1.0;
 
   double raySpacing = 0.0; ///< visibility rays, mm; 0: the smallest spacing
 
   struct Outputs
   {
     std::string image, visibility, viewpointSphere, transferFunction, report;
-    bool segmentVisibility = false; ///< report the share of visible energy inside the mask's segments
+    bool        segmentVisibility = false; ///< report the share of visible energy inside the mask's segments
   } outputs;
 
   /** Throws obscura::Error naming `origin` (the scene file or "command line") for an inconsistent scene. */
-  void Validate(const std::string & origin) const;
+  void
+  Validate(const std::string & origin) const;
 };
 
 /** Reads a scene JSON file. Relative input paths are resolved against its folder, relative output paths against
  * `outputDirectory` when given (so a built-in scene can write wherever the user runs it), else the same folder. */
-Scene ReadScene(const std::string & path, const std::string & outputDirectory = "");
+Scene
+ReadScene(const std::string & path, const std::string & outputDirectory = "");
 
 /** \brief The planner: turns a scene into the minimal list of computations. A stage runs only when a requested
  * output or effect needs it (no ambient volume read without the ambient effect, no gradients for an unshaded
  * scene with a 1D transfer function, no visibility pass without a visibility output, no mask without a use). */
-std::vector<PlannedStage> PlanScene(const Scene & scene, bool transferFunctionUsesGradient);
+std::vector<PlannedStage>
+PlanScene(const Scene & scene, bool transferFunctionUsesGradient);
 
 /** What a scene run computed (stages, times, results, files). */
 using SceneReport = StageReport;
@@ -110,6 +117,7 @@ struct SceneCache
 
 /** \brief Runs a scene: executes the plan, writes the requested outputs (each atomically; a failure removes
  * what this run wrote) and returns the report. Volumes found in `cache` are taken from it instead of read. */
-SceneReport RunScene(const Scene & scene, const StageProgress & progress = {}, SceneCache * cache = nullptr);
+SceneReport
+RunScene(const Scene & scene, const StageProgress & progress = {}, SceneCache * cache = nullptr);
 } // namespace obscura
 #endif

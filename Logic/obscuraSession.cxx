@@ -30,12 +30,14 @@ using json = nlohmann::json;
 
 namespace
 {
-const std::set<std::string> kOutputs{ "vomiAO", "viewpointMeasures", "obscurance", "colorBleeding", "saliency",
-                                      "volumetricAO", "aoGradient", "spatialImportance", "designedTransferFunction",
+const std::set<std::string> kOutputs{ "vomiAO",        "viewpointMeasures", "obscurance",
+                                      "colorBleeding", "saliency",          "volumetricAO",
+                                      "aoGradient",    "spatialImportance", "designedTransferFunction",
                                       "explodedView" };
-const std::set<std::string> kEffects{ "shaded", "maskFocus", "vomiAO", "obscurance", "saliency", "volumetricAO", "aoGradient",
-                                      "importanceColor", "importanceOpacity", "stipple", "stippleOpacity", "designedTF",
-                                      "exploded" };
+const std::set<std::string> kEffects{
+  "shaded",          "maskFocus",         "vomiAO",  "obscurance",     "saliency",   "volumetricAO", "aoGradient",
+  "importanceColor", "importanceOpacity", "stipple", "stippleOpacity", "designedTF", "exploded"
+};
 
 /** What the session's outputs and renders need computed. */
 struct Needs
@@ -59,7 +61,8 @@ struct Needs
     obscurance = wants("obscurance") || renders({ "obscurance" }) || saliency || colorBleeding;
     aoGradient = wants("aoGradient") || renders({ "aoGradient" });
     volumetricAO = wants("volumetricAO") || renders({ "volumetricAO" }) || aoGradient;
-    importance = wants("spatialImportance") || renders({ "importanceColor", "importanceOpacity", "stipple", "stippleOpacity" });
+    importance =
+      wants("spatialImportance") || renders({ "importanceColor", "importanceOpacity", "stipple", "stippleOpacity" });
     mask = renders({ "maskFocus" });
     design = wants("designedTransferFunction") || renders({ "designedTF" });
     exploded = wants("explodedView") || renders({ "exploded" });
@@ -67,7 +70,8 @@ struct Needs
 };
 
 /** A number for a caption: 4 significant digits (report.json and the results keep the full value). */
-std::string Brief(double v)
+std::string
+Brief(double v)
 {
   std::ostringstream s;
   s << std::setprecision(4) << v;
@@ -75,7 +79,8 @@ std::string Brief(double v)
 }
 } // namespace
 
-void Session::Validate(const std::string & origin) const
+void
+Session::Validate(const std::string & origin) const
 {
   if (volume.empty())
     throw Error(origin, "no input volume given");
@@ -89,7 +94,8 @@ void Session::Validate(const std::string & origin) const
   {
     if (!kEffects.count(r.effect))
       throw Error(origin, "render '" + r.name + "': unknown effect '" + r.effect + "'");
-    if (r.name.empty() || r.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_") != std::string::npos)
+    if (r.name.empty() || r.name.find_first_not_of(
+                            "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_") != std::string::npos)
       throw Error(origin, "render names must be letters, digits, '-' or '_', not '" + r.name + "'");
     if (!names.insert(r.name).second)
       throw Error(origin, "two renders are named '" + r.name + "'");
@@ -104,10 +110,11 @@ void Session::Validate(const std::string & origin) const
     throw Error(origin, "obscurance dmax must be positive");
 }
 
-Session ReadSession(const std::string & path)
+Session
+ReadSession(const std::string & path)
 {
   const json j = ReadJsonFile(path, "session file");
-  Session s;
+  Session    s;
   try
   {
     ReadStudyEntries(j, FolderOf(path), s);
@@ -175,21 +182,33 @@ Session ReadSession(const std::string & path)
 std::vector<PlannedStage>
 PlanSession(const Session & s)
 {
-  const Needs needs(s);
+  const Needs               needs(s);
   std::vector<PlannedStage> plan{
     PlanStage("read volume", true, "everything needs it", ""),
-    PlanStage("visibility channel", needs.ao || needs.measures, "VOMI ambient occlusion or the best view is asked for",
+    PlanStage("visibility channel",
+              needs.ao || needs.measures,
+              "VOMI ambient occlusion or the best view is asked for",
               "no VOMI output, effect or best view asked for"),
     PlanStage("obscurances", needs.obscurance, "an obscurance output or effect", "no obscurance output or effect"),
-    PlanStage("volumetric AO", needs.volumetricAO, "a volumetric AO output or effect", "no volumetric AO output or effect"),
-    PlanStage("spatial importance", needs.importance, "a spatial-importance output or effect", "no spatial-importance output or effect"),
-    PlanStage("transfer function design", needs.design, "the designed transfer function is asked for or rendered",
+    PlanStage(
+      "volumetric AO", needs.volumetricAO, "a volumetric AO output or effect", "no volumetric AO output or effect"),
+    PlanStage("spatial importance",
+              needs.importance,
+              "a spatial-importance output or effect",
+              "no spatial-importance output or effect"),
+    PlanStage("transfer function design",
+              needs.design,
+              "the designed transfer function is asked for or rendered",
               "no designed transfer function asked for"),
-    PlanStage("exploded view", needs.exploded, "an exploded view is asked for or rendered", "no exploded view asked for"),
+    PlanStage(
+      "exploded view", needs.exploded, "an exploded view is asked for or rendered", "no exploded view asked for"),
   };
   for (const Session::Render & r : s.renders)
-    plan.push_back(PlanStage("render " + r.name, true,
-                             r.effect == "exploded" ? "requested render (drawn by the exploded-view stage)" : "requested render", ""));
+    plan.push_back(
+      PlanStage("render " + r.name,
+                true,
+                r.effect == "exploded" ? "requested render (drawn by the exploded-view stage)" : "requested render",
+                ""));
   return plan;
 }
 
@@ -212,15 +231,15 @@ SessionReport::Table
 ReadTableForReport(const std::string & title, const std::string & path)
 {
   SessionReport::Table table{ title, path, {}, {} };
-  std::ifstream csv(path);
-  std::string line;
-  auto cells = [](const std::string & l) {
+  std::ifstream        csv(path);
+  std::string          line;
+  auto                 cells = [](const std::string & l) {
     std::vector<std::string> c;
-    std::istringstream in(l);
+    std::istringstream       in(l);
     for (std::string x; std::getline(in, x, ',');)
     {
       // Numbers as a reader wants them on the page (the CSV keeps every digit).
-      char * end = nullptr;
+      char *       end = nullptr;
       const double v = std::strtod(x.c_str(), &end);
       c.push_back(!x.empty() && *end == '\0' && x.find('.') != std::string::npos ? Brief(v) : x);
     }
@@ -285,8 +304,9 @@ public:
   void
   ReportViewDirection()
   {
-    m_Run.Result("viewDirection", FormatNumber(m_ViewDirection.x) + "," + FormatNumber(m_ViewDirection.y) + "," +
-                                    FormatNumber(m_ViewDirection.z));
+    m_Run.Result("viewDirection",
+                 FormatNumber(m_ViewDirection.x) + "," + FormatNumber(m_ViewDirection.y) + "," +
+                   FormatNumber(m_ViewDirection.z));
   }
 
   /** Calls `finish` (the report pages, each registered with the guard), then keeps the run's outputs. */
@@ -324,23 +344,24 @@ private:
     WriteImage(v, path);
     m_Cache.volumes[path] = const_cast<VolumeType *>(v);
     const std::string slices = Output("slices-" + std::filesystem::path(file).stem().string() + ".png");
-    const ValueRange range = WriteMidSlices(v, m_Viridis, slices);
-    m_Report.figures.push_back({ title, slices, "slices", caption, range.minimum, range.maximum, m_Viridis.CssGradient() });
+    const ValueRange  range = WriteMidSlices(v, m_Viridis, slices);
+    m_Report.figures.push_back(
+      { title, slices, "slices", caption, range.minimum, range.maximum, m_Viridis.CssGradient() });
     return path;
   }
 
-  const Session & m_Session;
-  const std::string m_Dir;
-  const Needs m_Needs;
-  SessionReport m_Report;
-  StageRunner m_Run;
+  const Session &          m_Session;
+  const std::string        m_Dir;
+  const Needs              m_Needs;
+  SessionReport            m_Report;
+  StageRunner              m_Run;
   std::vector<std::string> m_Inputs;
   // Folders the run makes go too when it fails, innermost first, after the guard has removed their files (the
   // guard is declared later, so it is destroyed first).
   struct FolderCleanup
   {
     std::vector<std::string> folders;
-    bool keep = false;
+    bool                     keep = false;
     ~FolderCleanup()
     {
       for (auto f = folders.rbegin(); f != folders.rend() && !keep; ++f)
@@ -350,15 +371,15 @@ private:
       }
     }
   } m_Cleanup;
-  OutputGuard m_Guard;
-  SceneCache m_Cache; // every volume the renders read, by the path it is written to, and the gradient
+  OutputGuard         m_Guard;
+  SceneCache          m_Cache; // every volume the renders read, by the path it is written to, and the gradient
   VolumeType::Pointer m_Volume;
-  Classification m_Classification;
-  const ColorMap m_Viridis = ColorMap::Load("viridis");
+  Classification      m_Classification;
+  const ColorMap      m_Viridis = ColorMap::Load("viridis");
   glm::dvec3 m_ViewDirection{ 0.55, -0.45, 0.7 }; // the camera direction unless the session or the best view gives one
-  std::map<std::string, std::string> m_Written; // output name -> path
-  std::string m_DesignedTF, m_DesignedVolume;
-  SessionReport::Figure m_ExplodedFigure; // shown with the renders, in the order the session lists them
+  std::map<std::string, std::string> m_Written;   // output name -> path
+  std::string                        m_DesignedTF, m_DesignedVolume;
+  SessionReport::Figure              m_ExplodedFigure; // shown with the renders, in the order the session lists them
 };
 
 void
@@ -375,8 +396,8 @@ SessionRun::ReadInputs()
 void
 SessionRun::VisibilityChannel()
 {
-  const Session & s = m_Session;
-  const ViewpointSphere sphere(s.viewpoints);
+  const Session &           s = m_Session;
+  const ViewpointSphere     sphere(s.viewpoints);
   VisibilityChannelSettings settings;
   for (int v = 0; v < sphere.Size(); ++v)
     settings.directions.push_back(sphere.Direction(v));
@@ -386,12 +407,14 @@ SessionRun::VisibilityChannel()
   const VisibilityChannelOutputs out = ComputeVisibilityChannel(m_Volume, m_Classification, nullptr, {}, settings);
   m_Run.Result("mutualInformation", FormatNumber(out.mutualInformation));
   if (out.ambientOcclusion)
-    m_Written["vomiAO"] = WriteVolume(out.ambientOcclusion, "vomi-ao.nrrd", "Ambient occlusion from VOMI (ch. 3)",
+    m_Written["vomiAO"] = WriteVolume(out.ambientOcclusion,
+                                      "vomi-ao.nrrd",
+                                      "Ambient occlusion from VOMI (ch. 3)",
                                       std::to_string(s.viewpoints) + " viewpoints; 1 - normalised I(z;V)");
   if (!m_Needs.measures)
     return;
   const ViewpointMeasures & m = out.measures;
-  auto & t = m_Report.viewpoints;
+  auto &                    t = m_Report.viewpoints;
   t.directions = settings.directions;
   t.names = { "VE", "VMI", "INF" };
   t.values = { m.entropy, m.mutualInformation, m.informativeness };
@@ -399,51 +422,58 @@ SessionRun::VisibilityChannel()
   for (int k = 0; k < 3; ++k)
   {
     const auto & v = t.values[k];
-    t.best.push_back(int((largest[k] ? std::max_element(v.begin(), v.end()) : std::min_element(v.begin(), v.end())) - v.begin()));
+    t.best.push_back(
+      int((largest[k] ? std::max_element(v.begin(), v.end()) : std::min_element(v.begin(), v.end())) - v.begin()));
     m_Run.Result("bestView" + t.names[k], std::to_string(t.best.back()));
   }
   t.chosen = t.best[1]; // minimum VMI: the most representative view (thesis sec. 3.5)
   m_ViewDirection = sphere.Direction(t.chosen);
   WriteViewpointTable(Output("viewpoints.csv"), t.directions, m);
   const VolumeGeometry geometry = VolumeGeometry::FromImage(m_Volume.GetPointer());
-  auto poly = ViewpointSphereToPolyData(sphere, { { "VE", m.entropy }, { "VMI", m.mutualInformation }, { "INF", m.informativeness } },
-                                        geometry.radius, geometry.centre);
+  auto                 poly =
+    ViewpointSphereToPolyData(sphere,
+                              { { "VE", m.entropy }, { "VMI", m.mutualInformation }, { "INF", m.informativeness } },
+                              geometry.radius,
+                              geometry.centre);
   WritePolyDataAtomically(poly, Output("viewpoints.vtp"));
 }
 
 void
 SessionRun::Obscurances()
 {
-  const Session & s = m_Session;
+  const Session &    s = m_Session;
   ObscuranceSettings settings;
   settings.directions = s.obscurance.directions;
   settings.dmax = s.obscurance.dmax;
   settings.rho = s.obscurance.rho;
-  settings.density = m_Needs.colorBleeding ? itk::ObscuranceEnums::Density::Opacity : itk::ObscuranceEnums::Density::Intensity;
+  settings.density =
+    m_Needs.colorBleeding ? itk::ObscuranceEnums::Density::Opacity : itk::ObscuranceEnums::Density::Intensity;
   settings.colorBleeding = m_Needs.colorBleeding;
   settings.saliency = m_Needs.saliency;
   const ObscuranceOutputs out = ComputeObscurances(m_Volume, m_Classification, settings);
   for (const auto & [k, v] : out.results)
     m_Run.Result(k, v);
-  const std::string setting = std::to_string(s.obscurance.directions) + " directions, d_max " + Brief(s.obscurance.dmax) +
-                              " voxels, rho " + RhoName(s.obscurance.rho);
+  const std::string setting = std::to_string(s.obscurance.directions) + " directions, d_max " +
+                              Brief(s.obscurance.dmax) + " voxels, rho " + RhoName(s.obscurance.rho);
   m_Written["obscurance"] = WriteVolume(out.obscurance, "obscurance.nrrd", "Obscurance (ch. 5)", setting);
   if (out.saliency)
-    m_Written["saliency"] = WriteVolume(out.saliency, "saliency.nrrd", "Obscurance saliency |grad O| (eq. 5.4)", "scaled to [0, 1]");
+    m_Written["saliency"] =
+      WriteVolume(out.saliency, "saliency.nrrd", "Obscurance saliency |grad O| (eq. 5.4)", "scaled to [0, 1]");
   if (out.colorBleeding)
   {
     const std::string path = Output("color-bleeding.nrrd");
     WriteImage(out.colorBleeding.GetPointer(), path);
     const std::string slices = Output("slices-color-bleeding.png");
     WriteMidSlices(out.colorBleeding.GetPointer(), slices);
-    m_Report.figures.push_back({ "Colour bleeding (eq. 5.3)", slices, "rgbSlices", setting + "; opacity density", 0, 0, "" });
+    m_Report.figures.push_back(
+      { "Colour bleeding (eq. 5.3)", slices, "rgbSlices", setting + "; opacity density", 0, 0, "" });
   }
 }
 
 void
 SessionRun::VolumetricAO()
 {
-  const Session & s = m_Session;
+  const Session &      s = m_Session;
   VolumetricAOSettings settings;
   settings.method = s.volumetricAO.method;
   settings.radius = s.volumetricAO.radius;
@@ -451,27 +481,33 @@ SessionRun::VolumetricAO()
   const VolumetricAOOutputs out = ComputeVolumetricAO(m_Volume, settings);
   for (const auto & [k, v] : out.results)
     m_Run.Result("volumetricAO_" + k, v);
-  m_Written["volumetricAO"] = WriteVolume(out.ambientOcclusion, "volumetric-ao.nrrd", "Volumetric ambient occlusion (ch. 6)",
-                                          VolumetricAOMethodName(s.volumetricAO.method) + ", radius " + std::to_string(s.volumetricAO.radius) + " voxels");
+  m_Written["volumetricAO"] = WriteVolume(out.ambientOcclusion,
+                                          "volumetric-ao.nrrd",
+                                          "Volumetric ambient occlusion (ch. 6)",
+                                          VolumetricAOMethodName(s.volumetricAO.method) + ", radius " +
+                                            std::to_string(s.volumetricAO.radius) + " voxels");
   if (out.aoGradient)
-    m_Written["aoGradient"] = WriteVolume(out.aoGradient, "ao-gradient.nrrd", "AO gradient (sec. 6.4.2)", "scaled to [0, 1]");
+    m_Written["aoGradient"] =
+      WriteVolume(out.aoGradient, "ao-gradient.nrrd", "AO gradient (sec. 6.4.2)", "scaled to [0, 1]");
 }
 
 void
 SessionRun::SpatialImportance()
 {
-  const Session & s = m_Session;
+  const Session &                s = m_Session;
   const SpatialImportanceOutputs out = ComputeSpatialImportance(m_Volume, s.spatialImportance.radius);
   for (const auto & [k, v] : out.results)
     m_Run.Result("spatialImportance_" + k, v);
-  m_Written["spatialImportance"] = WriteVolume(out.delta, "spatial-importance.nrrd", "Spatial importance ΔD = G*V - V (eq. 7.1)",
+  m_Written["spatialImportance"] = WriteVolume(out.delta,
+                                               "spatial-importance.nrrd",
+                                               "Spatial importance ΔD = G*V - V (eq. 7.1)",
                                                "radius " + std::to_string(s.spatialImportance.radius) + " voxels");
 }
 
 void
 SessionRun::DesignTransferFunction()
 {
-  const Session & s = m_Session;
+  const Session &           s = m_Session;
   TransferFunctionDesignJob job;
   job.volume = s.volume;
   job.series = s.series;
@@ -535,19 +571,26 @@ SessionRun::ExplodedView()
   job.slabTable = Output("slabs.csv");
   job.planes = Output("slab-planes.vtp");
   job.viewpointTable = Output("entropy-rates.csv");
-  const bool render = std::any_of(s.renders.begin(), s.renders.end(), [](const Session::Render & r) { return r.effect == "exploded"; });
+  const bool render =
+    std::any_of(s.renders.begin(), s.renders.end(), [](const Session::Render & r) { return r.effect == "exploded"; });
   if (render)
     job.render = Output("render-exploded.png");
   for (const auto & [k, v] : RunExplodedView(job))
     m_Run.Result("exploded_" + k, v);
-  m_Report.tables.push_back(
-    ReadTableForReport("Slabs of the exploded view (" + SlabStrategyName(s.exploded.strategy) + ", most structured view by entropy rate)", job.slabTable));
+  m_Report.tables.push_back(ReadTableForReport("Slabs of the exploded view (" + SlabStrategyName(s.exploded.strategy) +
+                                                 ", most structured view by entropy rate)",
+                                               job.slabTable));
   if (render)
-    m_ExplodedFigure = SessionReport::Figure{ "exploded", job.render, "render",
-                                              std::to_string(s.exploded.slabs) + " slabs " + SlabStrategyName(s.exploded.strategy) +
-                                                " along the most structured view" + (job.mask.empty() ? "" : " of " + s.segments) +
-                                                ", seen from the side",
-                                              0, 0, "" };
+    m_ExplodedFigure =
+      SessionReport::Figure{ "exploded",
+                             job.render,
+                             "render",
+                             std::to_string(s.exploded.slabs) + " slabs " + SlabStrategyName(s.exploded.strategy) +
+                               " along the most structured view" + (job.mask.empty() ? "" : " of " + s.segments) +
+                               ", seen from the side",
+                             0,
+                             0,
+                             "" };
 }
 
 void
@@ -571,7 +614,7 @@ SessionRun::Render(const Session::Render & r)
   scene.background = s.background;
   scene.shading = true;
   scene.outputs.image = Output("render-" + r.name + ".png");
-  std::string caption = "shaded, transfer function " + s.transferFunction;
+  std::string         caption = "shaded, transfer function " + s.transferFunction;
   const std::string & e = r.effect;
   if (e == "maskFocus")
   {
@@ -579,7 +622,8 @@ SessionRun::Render(const Session::Render & r)
     scene.segments = s.segments;
     scene.maskFocus = true;
     scene.contextOpacity = s.contextOpacity;
-    caption = "focus on " + (s.segments.empty() ? std::string("the mask") : s.segments) + ", context opacity " + Brief(s.contextOpacity);
+    caption = "focus on " + (s.segments.empty() ? std::string("the mask") : s.segments) + ", context opacity " +
+              Brief(s.contextOpacity);
   }
   else if (e == "vomiAO" || e == "volumetricAO")
   {
@@ -644,10 +688,11 @@ SessionRun::Render(const Session::Render & r)
 }
 } // namespace
 
-SessionReport RunSession(const Session & s, const std::string & dir, const StageProgress & progress, const SessionFinish & finish)
+SessionReport
+RunSession(const Session & s, const std::string & dir, const StageProgress & progress, const SessionFinish & finish)
 {
   s.Validate("session " + s.name);
-  SessionRun session(s, dir, progress);
+  SessionRun    session(s, dir, progress);
   StageRunner & run = session.Stages();
   run.Run("read volume", [&] { session.ReadInputs(); });
   run.Run("visibility channel", [&] { session.VisibilityChannel(); });

@@ -25,44 +25,44 @@ namespace obscura
  * stippleOpacity (fig. 7.9), designedTF (the designed transfer function, ch. 8), exploded (ch. 4). */
 struct Session
 {
-  std::string name = "session";
-  std::string volume, series, mask, segments, transferFunction = "MR-Brain";
-  double contextOpacity = 0.2;
-  int viewpoints = 42;
-  double raySpacing = 0.0; ///< visibility rays, mm; 0: the smallest spacing
-  int width = 512, height = 512;
-  glm::dvec3 background{ 0.08, 0.08, 0.1 };
+  std::string               name = "session";
+  std::string               volume, series, mask, segments, transferFunction = "MR-Brain";
+  double                    contextOpacity = 0.2;
+  int                       viewpoints = 42;
+  double                    raySpacing = 0.0; ///< visibility rays, mm; 0: the smallest spacing
+  int                       width = 512, height = 512;
+  glm::dvec3                background{ 0.08, 0.08, 0.1 };
   std::optional<glm::dvec3> direction; ///< camera direction when no best view is computed
   struct
   {
-    int directions = 42;
-    double dmax = 32.0;
+    int                       directions = 42;
+    double                    dmax = 32.0;
     itk::ObscuranceEnums::Rho rho = itk::ObscuranceEnums::Rho::SquareRoot;
   } obscurance;
   struct
   {
     itk::VolumetricAmbientOcclusionEnums::Method method = itk::VolumetricAmbientOcclusionEnums::Method::GaussianCDF;
-    unsigned int radius = 10;
+    unsigned int                                 radius = 10;
   } volumetricAO;
   struct
   {
     unsigned int radius = 10;
-    double lambda = 10.0;
+    double       lambda = 10.0;
   } spatialImportance;
   /** Transfer-function design (ch. 8): importance per segment; empty: each focus segment 1, the rest 0.2. */
   struct
   {
     std::vector<SegmentImportance> segments;
-    std::vector<TargetFactor> target{ TargetFactor::Occurrence };
-    int viewpoints = 6;
-    double threshold = 0.001, raySpacing = 0.0;
-    int maxIterations = 50;
+    std::vector<TargetFactor>      target{ TargetFactor::Occurrence };
+    int                            viewpoints = 6;
+    double                         threshold = 0.001, raySpacing = 0.0;
+    int                            maxIterations = 50;
   } design;
   /** Exploded view of the focus segments (ch. 4). */
   struct
   {
     SlabStrategy strategy = SlabStrategy::TopDown;
-    int slabs = 6, viewpoints = 42;
+    int          slabs = 6, viewpoints = 42;
   } exploded;
   std::vector<std::string> outputs;
   struct Render
@@ -72,15 +72,18 @@ struct Session
   std::vector<Render> renders;
 
   /** Throws obscura::Error naming `origin` for unknown outputs or effects and inconsistent settings. */
-  void Validate(const std::string & origin) const;
+  void
+  Validate(const std::string & origin) const;
 };
 
 /** Reads a session JSON; relative inputs are resolved against its folder. */
-Session ReadSession(const std::string & path);
+Session
+ReadSession(const std::string & path);
 
 /** \brief The session's planner: the stages a session runs (read volume, the chapters its outputs and renders
  * need, one stage per render), each with why it runs or is left out. */
-std::vector<PlannedStage> PlanSession(const Session & session);
+std::vector<PlannedStage>
+PlanSession(const Session & session);
 
 /** \brief What a session produced, for the report: the stages with their times, scalar results, files, and the
  * figures and tables to show. */
@@ -91,30 +94,30 @@ struct SessionReport
   {
     std::string title, file, kind; ///< kind: render | slices | rgbSlices
     std::string caption;
-    double minimum = 0.0, maximum = 0.0; ///< colour bar range (slices)
-    std::string colorBar;                ///< CSS gradient of the colour map (slices)
+    double      minimum = 0.0, maximum = 0.0; ///< colour bar range (slices)
+    std::string colorBar;                     ///< CSS gradient of the colour map (slices)
   };
   std::vector<Figure> figures;
   struct ViewpointTable
   {
-    std::vector<glm::dvec3> directions;
-    std::vector<std::string> names;            ///< measure names
-    std::vector<std::vector<double>> values;   ///< per measure, per viewpoint
-    std::vector<int> best;                     ///< per measure, the best viewpoint
-    int chosen = -1;                           ///< the viewpoint the renders used
+    std::vector<glm::dvec3>          directions;
+    std::vector<std::string>         names;       ///< measure names
+    std::vector<std::vector<double>> values;      ///< per measure, per viewpoint
+    std::vector<int>                 best;        ///< per measure, the best viewpoint
+    int                              chosen = -1; ///< the viewpoint the renders used
   } viewpoints;
   /** The transfer-function design's series (figs. 8.3 and 8.4), when it ran. */
   struct Design
   {
-    std::vector<double> iteration, objective, divergence;
-    std::vector<double> target, initial, final; ///< per bin
-    std::vector<std::string> segmentShares;     ///< "name: initial -> final" visibility shares
+    std::vector<double>      iteration, objective, divergence;
+    std::vector<double>      target, initial, final; ///< per bin
+    std::vector<std::string> segmentShares;          ///< "name: initial -> final" visibility shares
   } design;
   /** Tables to show (e.g. the slab table): a title, a header and rows of text. */
   struct Table
   {
-    std::string title, file;
-    std::vector<std::string> header;
+    std::string                           title, file;
+    std::vector<std::string>              header;
     std::vector<std::vector<std::string>> rows;
   };
   std::vector<Table> tables;
@@ -125,8 +128,10 @@ struct SessionReport
  * calls `finish` (the report pages). A failure anywhere removes everything this run wrote. */
 /** Called once everything is computed, before the run's outputs are kept: `output(name)` registers a further file
  * in the output directory (a report page) so that a failure while writing it removes the whole run's outputs. */
-using SessionFinish = std::function<void(const SessionReport & report, const std::function<std::string(const std::string &)> & output)>;
-SessionReport RunSession(const Session & session, const std::string & outputDirectory, const StageProgress & progress = {},
-                         const SessionFinish & finish = {});
+using SessionFinish =
+  std::function<void(const SessionReport & report, const std::function<std::string(const std::string &)> & output)>;
+SessionReport
+RunSession(const Session & session, const std::string & outputDirectory, const StageProgress & progress = {},
+           const SessionFinish & finish = {});
 } // namespace obscura
 #endif

@@ -19,7 +19,8 @@ StageReport::ToJson() const
   json j;
   j["stages"] = json::array();
   for (const Stage & st : stages)
-    j["stages"].push_back({ { "name", st.name }, { "computed", st.run }, { "reason", st.reason }, { "seconds", st.seconds } });
+    j["stages"].push_back(
+      { { "name", st.name }, { "computed", st.run }, { "reason", st.reason }, { "seconds", st.seconds } });
   j["results"] = json::object();
   for (const auto & [k, v] : results)
     j["results"][k] = v;

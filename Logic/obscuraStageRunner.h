@@ -11,7 +11,7 @@ namespace obscura
 struct PlannedStage
 {
   std::string name;
-  bool run = false;
+  bool        run = false;
   std::string reason; ///< what needs it, or why it is left out
 };
 
@@ -26,14 +26,15 @@ struct StageReport
   struct Stage
   {
     std::string name;
-    bool run = false;
+    bool        run = false;
     std::string reason;
-    double seconds = 0.0;
+    double      seconds = 0.0;
   };
-  std::vector<Stage> stages;
-  NamedResults results;
+  std::vector<Stage>       stages;
+  NamedResults             results;
   std::vector<std::string> writtenFiles;
-  std::string ToJson() const;
+  std::string
+  ToJson() const;
 };
 
 /** \class StageRunner
@@ -69,8 +70,8 @@ public:
 
 private:
   std::vector<PlannedStage> m_Plan;
-  StageReport & m_Report;
-  StageProgress m_Progress;
+  StageReport &             m_Report;
+  StageProgress             m_Progress;
 };
 } // namespace obscura
 #endif

@@ -20,21 +20,23 @@ vtkStandardNewMacro(vtkObscuraLogic);
 
 vtkObscuraLogic::vtkObscuraLogic()
   : TransferFunction(obscura::TransferFunction::Preset("MR-Brain"))
-{
-}
+{}
 
-void vtkObscuraLogic::PrintSelf(ostream & os, vtkIndent indent)
+void
+vtkObscuraLogic::PrintSelf(ostream & os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Volume: " << (this->Volume ? "set" : "(none)") << "\n";
-  os << indent << "LabelMap: " << (this->Labels ? "set" : "(none)") << ", " << this->Selection.size() << " labels selected\n";
+  os << indent << "LabelMap: " << (this->Labels ? "set" : "(none)") << ", " << this->Selection.size()
+     << " labels selected\n";
   os << indent << "TransferFunction: " << this->TransferFunctionName << "\n";
   os << indent << "Viewpoints: " << this->Viewpoints << "\n";
   os << indent << "RaySpacing: " << this->RaySpacing << "\n";
   os << indent << "SampleDistance: " << this->SampleDistance << "\n";
 }
 
-void vtkObscuraLogic::SetVolume(vtkImageData * volume)
+void
+vtkObscuraLogic::SetVolume(vtkImageData * volume)
 {
   this->Volume = obscura::FromVTKImage(volume, "volume");
   this->Labels = nullptr;
@@ -42,7 +44,8 @@ void vtkObscuraLogic::SetVolume(vtkImageData * volume)
   this->Modified();
 }
 
-void vtkObscuraLogic::SetLabelMap(vtkImageData * labels, const std::vector<unsigned short> & selected)
+void
+vtkObscuraLogic::SetLabelMap(vtkImageData * labels, const std::vector<unsigned short> & selected)
 {
   this->RequireVolume("a label map");
   if (!labels)
@@ -60,7 +63,8 @@ void vtkObscuraLogic::SetLabelMap(vtkImageData * labels, const std::vector<unsig
   this->Modified();
 }
 
-void vtkObscuraLogic::SetVolumeProperty(vtkVolumeProperty * property)
+void
+vtkObscuraLogic::SetVolumeProperty(vtkVolumeProperty * property)
 {
   this->TransferFunction = obscura::TransferFunction::FromVolumeProperty(property);
   this->TransferFunctionName = "vtkVolumeProperty";
@@ -68,7 +72,8 @@ void vtkObscuraLogic::SetVolumeProperty(vtkVolumeProperty * property)
   this->Modified();
 }
 
-void vtkObscuraLogic::SetTransferFunctionPreset(const std::string & name)
+void
+vtkObscuraLogic::SetTransferFunctionPreset(const std::string & name)
 {
   if (!obscura::IsPresetName(name))
     throw obscura::Error(name, "is not a transfer-function preset");
@@ -78,18 +83,21 @@ void vtkObscuraLogic::SetTransferFunctionPreset(const std::string & name)
   this->Modified();
 }
 
-vtkSmartPointer<vtkVolumeProperty> vtkObscuraLogic::GetVolumeProperty() const
+vtkSmartPointer<vtkVolumeProperty>
+vtkObscuraLogic::GetVolumeProperty() const
 {
   return this->TransferFunction.ToVolumeProperty();
 }
 
-void vtkObscuraLogic::RequireVolume(const char * what) const
+void
+vtkObscuraLogic::RequireVolume(const char * what) const
 {
   if (!this->Volume)
     throw obscura::Error("vtkObscuraLogic", std::string("set a volume before ") + what);
 }
 
-const obscura::Classification & vtkObscuraLogic::Classification()
+const obscura::Classification &
+vtkObscuraLogic::Classification()
 {
   this->RequireVolume("classifying");
   if (!this->ClassesValid)
@@ -102,11 +110,12 @@ const obscura::Classification & vtkObscuraLogic::Classification()
 
 namespace
 {
-obscura::VisibilityChannelSettings ChannelSettings(int viewpoints, double raySpacing, double sampleDistance)
+obscura::VisibilityChannelSettings
+ChannelSettings(int viewpoints, double raySpacing, double sampleDistance)
 {
   if (!obscura::ViewpointSphere::IsValidCount(viewpoints))
     throw obscura::Error("viewpoints", std::to_string(viewpoints) + " is not one of 12, 42, 162, 642, 2562");
-  const obscura::ViewpointSphere sphere(viewpoints);
+  const obscura::ViewpointSphere     sphere(viewpoints);
   obscura::VisibilityChannelSettings s;
   for (int v = 0; v < sphere.Size(); ++v)
     s.directions.push_back(sphere.Direction(v));
@@ -117,7 +126,8 @@ obscura::VisibilityChannelSettings ChannelSettings(int viewpoints, double raySpa
 const char * const kMeasureColumns[] = { "visibility", "p_v", "VE", "VMI", "INF" };
 
 /** A table of double columns with these names. */
-vtkSmartPointer<vtkTable> NewTable(std::initializer_list<const char *> names)
+vtkSmartPointer<vtkTable>
+NewTable(std::initializer_list<const char *> names)
 {
   auto table = vtkSmartPointer<vtkTable>::New();
   for (const char * name : names)
@@ -128,7 +138,8 @@ vtkSmartPointer<vtkTable> NewTable(std::initializer_list<const char *> names)
   }
   return table;
 }
-void AppendRow(vtkTable * table, std::initializer_list<double> row)
+void
+AppendRow(vtkTable * table, std::initializer_list<double> row)
 {
   int c = 0;
   for (double v : row)
@@ -136,21 +147,27 @@ void AppendRow(vtkTable * table, std::initializer_list<double> row)
 }
 } // namespace
 
-vtkSmartPointer<vtkImageData> vtkObscuraLogic::ComputeAmbientOcclusion()
+vtkSmartPointer<vtkImageData>
+vtkObscuraLogic::ComputeAmbientOcclusion()
 {
   obscura::VisibilityChannelSettings s = ChannelSettings(this->Viewpoints, this->RaySpacing, this->SampleDistance);
   s.ambientOcclusion = true;
-  const auto out = obscura::ComputeVisibilityChannel(this->Volume, this->Classification(), this->Labels, this->Selection, s);
+  const auto out =
+    obscura::ComputeVisibilityChannel(this->Volume, this->Classification(), this->Labels, this->Selection, s);
   return obscura::ToVTKImage(out.ambientOcclusion);
 }
 
-vtkSmartPointer<vtkTable> vtkObscuraLogic::ComputeViewpointMeasures()
+vtkSmartPointer<vtkTable>
+vtkObscuraLogic::ComputeViewpointMeasures()
 {
   obscura::VisibilityChannelSettings s = ChannelSettings(this->Viewpoints, this->RaySpacing, this->SampleDistance);
   s.measures = true;
-  const auto out = obscura::ComputeVisibilityChannel(this->Volume, this->Classification(), this->Labels, this->Selection, s);
+  const auto out =
+    obscura::ComputeVisibilityChannel(this->Volume, this->Classification(), this->Labels, this->Selection, s);
   const obscura::ViewpointMeasures & m = out.measures;
-  const std::vector<double> * columns[] = { &m.visibility, &m.probability, &m.entropy, &m.mutualInformation, &m.informativeness };
+  const std::vector<double> *        columns[] = {
+           &m.visibility, &m.probability, &m.entropy, &m.mutualInformation, &m.informativeness
+  };
   auto table = vtkSmartPointer<vtkTable>::New();
   auto add = [&](const char * name, const std::vector<double> & values) {
     vtkNew<vtkDoubleArray> a;
@@ -176,7 +193,8 @@ vtkSmartPointer<vtkTable> vtkObscuraLogic::ComputeViewpointMeasures()
   return table;
 }
 
-vtkIdType vtkObscuraLogic::BestViewRow(vtkTable * measures, const std::string & measure)
+vtkIdType
+vtkObscuraLogic::BestViewRow(vtkTable * measures, const std::string & measure)
 {
   const std::map<std::string, bool> largestIsBest{ { "VE", true }, { "INF", true }, { "VMI", false } };
   if (!largestIsBest.count(measure))
@@ -185,32 +203,36 @@ vtkIdType vtkObscuraLogic::BestViewRow(vtkTable * measures, const std::string & 
   if (!column || column->GetNumberOfTuples() == 0)
     throw obscura::Error("best view", "the table has no " + measure + " column");
   const bool largest = largestIsBest.at(measure);
-  vtkIdType best = 0;
+  vtkIdType  best = 0;
   for (vtkIdType r = 1; r < column->GetNumberOfTuples(); ++r) // lowest index on ties, as the modules report
     if (largest ? column->GetTuple1(r) > column->GetTuple1(best) : column->GetTuple1(r) < column->GetTuple1(best))
       best = r;
   return best;
 }
 
-void vtkObscuraLogic::GetBestViewCamera(vtkTable * measures, const std::string & measure, vtkCamera * camera) const
+void
+vtkObscuraLogic::GetBestViewCamera(vtkTable * measures, const std::string & measure, vtkCamera * camera) const
 {
   this->RequireVolume("choosing a view");
-  const vtkIdType row = BestViewRow(measures, measure);
-  const glm::dvec3 direction(measures->GetValueByName(row, "x").ToDouble(), measures->GetValueByName(row, "y").ToDouble(),
+  const vtkIdType               row = BestViewRow(measures, measure);
+  const glm::dvec3              direction(measures->GetValueByName(row, "x").ToDouble(),
+                             measures->GetValueByName(row, "y").ToDouble(),
                              measures->GetValueByName(row, "z").ToDouble());
   const obscura::VolumeGeometry g = obscura::VolumeGeometry::FromImage(this->Volume.GetPointer());
   obscura::ToVTKCamera(obscura::Camera::LookingAt(g, direction, true), camera);
 }
 
-vtkSmartPointer<vtkPolyData> vtkObscuraLogic::GetViewpointSphere(vtkTable * measures) const
+vtkSmartPointer<vtkPolyData>
+vtkObscuraLogic::GetViewpointSphere(vtkTable * measures) const
 {
   this->RequireVolume("placing the sphere");
-  const obscura::ViewpointSphere sphere(this->Viewpoints);
+  const obscura::ViewpointSphere             sphere(this->Viewpoints);
   std::map<std::string, std::vector<double>> arrays;
   if (measures)
   {
     if (measures->GetNumberOfRows() != sphere.Size())
-      throw obscura::Error("viewpoint sphere", "the table's rows do not match the sphere of " + std::to_string(sphere.Size()));
+      throw obscura::Error("viewpoint sphere",
+                           "the table's rows do not match the sphere of " + std::to_string(sphere.Size()));
     for (const char * name : kMeasureColumns)
       if (vtkDataArray * a = vtkDataArray::SafeDownCast(measures->GetColumnByName(name)))
         for (vtkIdType r = 0; r < a->GetNumberOfTuples(); ++r)
@@ -220,10 +242,12 @@ vtkSmartPointer<vtkPolyData> vtkObscuraLogic::GetViewpointSphere(vtkTable * meas
   return obscura::ViewpointSphereToPolyData(sphere, arrays, g.radius, g.centre);
 }
 
-vtkObscuraLogic::ObscuranceImages vtkObscuraLogic::ComputeObscurances(const obscura::ObscuranceSettings & settings)
+vtkObscuraLogic::ObscuranceImages
+vtkObscuraLogic::ComputeObscurances(const obscura::ObscuranceSettings & settings)
 {
   this->RequireVolume("obscurances");
-  const bool needsClasses = settings.density == itk::ObscuranceEnums::Density::Opacity || settings.colorBleeding || settings.saliencyViewpoints > 0;
+  const bool needsClasses = settings.density == itk::ObscuranceEnums::Density::Opacity || settings.colorBleeding ||
+                            settings.saliencyViewpoints > 0;
   const obscura::Classification none;
   const auto out = obscura::ComputeObscurances(this->Volume, needsClasses ? this->Classification() : none, settings);
   ObscuranceImages images;
@@ -235,26 +259,29 @@ vtkObscuraLogic::ObscuranceImages vtkObscuraLogic::ComputeObscurances(const obsc
   return images;
 }
 
-vtkSmartPointer<vtkImageData> vtkObscuraLogic::ComputeVolumetricAmbientOcclusion(const obscura::VolumetricAOSettings & settings)
+vtkSmartPointer<vtkImageData>
+vtkObscuraLogic::ComputeVolumetricAmbientOcclusion(const obscura::VolumetricAOSettings & settings)
 {
   this->RequireVolume("volumetric ambient occlusion");
   return obscura::ToVTKImage(obscura::ComputeVolumetricAO(this->Volume, settings).ambientOcclusion);
 }
 
-vtkSmartPointer<vtkImageData> vtkObscuraLogic::ComputeSpatialImportance(unsigned int radius, double radiusMm)
+vtkSmartPointer<vtkImageData>
+vtkObscuraLogic::ComputeSpatialImportance(unsigned int radius, double radiusMm)
 {
   this->RequireVolume("spatial importance");
   return obscura::ToVTKImage(obscura::ComputeSpatialImportance(this->Volume, radius, radiusMm).delta);
 }
 
-vtkObscuraLogic::DesignedTransferFunction vtkObscuraLogic::DesignTransferFunction(const obscura::TransferFunctionDesignJob & settings)
+vtkObscuraLogic::DesignedTransferFunction
+vtkObscuraLogic::DesignTransferFunction(const obscura::TransferFunctionDesignJob & settings)
 {
   this->RequireVolume("designing a transfer function");
   obscura::TransferFunctionDesignJob job = settings;
   job.volume = "volume";
   job.output = job.report = job.augmentedVolume = job.initialTransferFunction = job.color = "";
   obscura::Segmentation segmentation;
-  const bool segments = !job.segments.empty();
+  const bool            segments = !job.segments.empty();
   if (segments)
   {
     if (!this->Labels)
@@ -262,10 +289,9 @@ vtkObscuraLogic::DesignedTransferFunction vtkObscuraLogic::DesignTransferFunctio
     segmentation.labelMap = this->Labels;
     job.mask = "label map";
   }
-  auto design = obscura::PrepareDesign(job, this->Volume, segments ? &segmentation : nullptr);
-  const obscura::DesignResult run =
-    obscura::OptimiseDesign(*design, job, nullptr, this->TransferFunction);
-  DesignedTransferFunction out;
+  auto                        design = obscura::PrepareDesign(job, this->Volume, segments ? &segmentation : nullptr);
+  const obscura::DesignResult run = obscura::OptimiseDesign(*design, job, nullptr, this->TransferFunction);
+  DesignedTransferFunction    out;
   out.property = run.transferFunction.ToVolumeProperty();
   if (segments)
     out.augmentedVolume = obscura::ToVTKImage(obscura::AugmentedVolume(*design));
@@ -277,12 +303,14 @@ vtkObscuraLogic::DesignedTransferFunction vtkObscuraLogic::DesignTransferFunctio
   return out;
 }
 
-vtkObscuraLogic::ExplodedViewParts vtkObscuraLogic::ComputeExplodedView(const obscura::ExplodedViewJob & settings)
+vtkObscuraLogic::ExplodedViewParts
+vtkObscuraLogic::ComputeExplodedView(const obscura::ExplodedViewJob & settings)
 {
   this->RequireVolume("an exploded view");
   if (!obscura::ViewpointSphere::IsValidCount(settings.viewpoints))
     throw obscura::Error("viewpoints", std::to_string(settings.viewpoints) + " is not one of 12, 42, 162, 642, 2562");
-  const obscura::ExplodedView view = obscura::ComputeExplodedView(this->Volume, this->Labels, this->Selection, settings);
+  const obscura::ExplodedView view =
+    obscura::ComputeExplodedView(this->Volume, this->Labels, this->Selection, settings);
   ExplodedViewParts out;
   out.table = view.table;
   out.planes = obscura::CuttingPlanes(view.table);

@@ -35,21 +35,28 @@ class vtkVolumeProperty;
 class vtkObscuraLogic : public vtkObject
 {
 public:
-  static vtkObscuraLogic * New();
+  static vtkObscuraLogic *
+  New();
   vtkTypeMacro(vtkObscuraLogic, vtkObject);
-  void PrintSelf(ostream & os, vtkIndent indent) override;
+  void
+  PrintSelf(ostream & os, vtkIndent indent) override;
 
   /** The volume (one scalar component). Throws obscura::Error for an empty, 2D or multi-component image. */
-  void SetVolume(vtkImageData * volume);
+  void
+  SetVolume(vtkImageData * volume);
   /** A label map on the volume's grid; `selectedLabels` empty selects every non-zero label. nullptr clears it. */
-  void SetLabelMap(vtkImageData * labels, const std::vector<unsigned short> & selectedLabels = {});
+  void
+  SetLabelMap(vtkImageData * labels, const std::vector<unsigned short> & selectedLabels = {});
   /** The transfer function: a VTK volume property (component 0) or a preset name (MR-Brain, CT-Bone, ...). */
-  void SetVolumeProperty(vtkVolumeProperty * property);
-  void SetTransferFunctionPreset(const std::string & name);
+  void
+  SetVolumeProperty(vtkVolumeProperty * property);
+  void
+  SetTransferFunctionPreset(const std::string & name);
   /** The transfer function in use, as a new vtkVolumeProperty. */
-  vtkSmartPointer<vtkVolumeProperty> GetVolumeProperty() const;
+  vtkSmartPointer<vtkVolumeProperty>
+  GetVolumeProperty() const;
 
-  vtkSetMacro(Viewpoints, int);   ///< viewpoint sphere size (12, 42, 162, 642, 2562)
+  vtkSetMacro(Viewpoints, int); ///< viewpoint sphere size (12, 42, 162, 642, 2562)
   vtkGetMacro(Viewpoints, int);
   vtkSetMacro(RaySpacing, double); ///< visibility rays, mm; 0: the smallest spacing
   vtkGetMacro(RaySpacing, double);
@@ -57,27 +64,35 @@ public:
   vtkGetMacro(SampleDistance, double);
 
   /** Ambient occlusion from VOMI, 1 - I(z;V)/max (thesis ch. 3). */
-  vtkSmartPointer<vtkImageData> ComputeAmbientOcclusion();
+  vtkSmartPointer<vtkImageData>
+  ComputeAmbientOcclusion();
   /** Viewpoint entropy, mutual information and informativeness per viewpoint (columns index, x, y, z,
    * visibility, p_v, VE, VMI, INF; thesis eqs. 3.2, 3.3, 3.10). */
-  vtkSmartPointer<vtkTable> ComputeViewpointMeasures();
+  vtkSmartPointer<vtkTable>
+  ComputeViewpointMeasures();
   /** The camera at the best viewpoint of a measures table: VE or INF largest, VMI smallest (thesis sec. 3.5). */
-  void GetBestViewCamera(vtkTable * measures, const std::string & measure, vtkCamera * camera) const;
+  void
+  GetBestViewCamera(vtkTable * measures, const std::string & measure, vtkCamera * camera) const;
   /** The row index of that best viewpoint. */
-  static vtkIdType BestViewRow(vtkTable * measures, const std::string & measure);
+  static vtkIdType
+  BestViewRow(vtkTable * measures, const std::string & measure);
   /** The viewpoint sphere around the volume, its points carrying the table's measures as point data. */
-  vtkSmartPointer<vtkPolyData> GetViewpointSphere(vtkTable * measures) const;
+  vtkSmartPointer<vtkPolyData>
+  GetViewpointSphere(vtkTable * measures) const;
 
   /** Obscurances (thesis ch. 5): the obscurance volume; colour bleeding and saliency when asked. */
   struct ObscuranceImages
   {
     vtkSmartPointer<vtkImageData> obscurance, colorBleeding, saliency;
   };
-  ObscuranceImages ComputeObscurances(const obscura::ObscuranceSettings & settings);
+  ObscuranceImages
+  ComputeObscurances(const obscura::ObscuranceSettings & settings);
   /** Volumetric ambient occlusion (thesis ch. 6). */
-  vtkSmartPointer<vtkImageData> ComputeVolumetricAmbientOcclusion(const obscura::VolumetricAOSettings & settings);
+  vtkSmartPointer<vtkImageData>
+  ComputeVolumetricAmbientOcclusion(const obscura::VolumetricAOSettings & settings);
   /** Spatial importance ΔD = G*V - V (thesis ch. 7). */
-  vtkSmartPointer<vtkImageData> ComputeSpatialImportance(unsigned int radius, double radiusMm = 0.0);
+  vtkSmartPointer<vtkImageData>
+  ComputeSpatialImportance(unsigned int radius, double radiusMm = 0.0);
 
   /** Automatic transfer function (thesis ch. 8) by the job's target, divergence, importance and stopping rule
    * (its paths are ignored; segments refer to the label map set here, by value, e.g. "37=1,38=1,*=0.2"). With
@@ -85,25 +100,27 @@ public:
   struct DesignedTransferFunction
   {
     vtkSmartPointer<vtkVolumeProperty> property;
-    vtkSmartPointer<vtkImageData> augmentedVolume; ///< only with segments
-    vtkSmartPointer<vtkTable> history;             ///< iteration, objective, divergence, energy, seconds
-    double divergence = 0.0;
-    bool converged = false;
+    vtkSmartPointer<vtkImageData>      augmentedVolume; ///< only with segments
+    vtkSmartPointer<vtkTable>          history;         ///< iteration, objective, divergence, energy, seconds
+    double                             divergence = 0.0;
+    bool                               converged = false;
   };
-  DesignedTransferFunction DesignTransferFunction(const obscura::TransferFunctionDesignJob & settings);
+  DesignedTransferFunction
+  DesignTransferFunction(const obscura::TransferFunctionDesignJob & settings);
 
   /** Exploded view (thesis ch. 4) of the volume, restricted to the label map's selection when one is set: the
    * most structured view's axis, the cutting planes and the per-slab translations, the planes as vtkPolyData and
    * the entropy rate per viewpoint (columns index, x, y, z, entropyRate). */
   struct ExplodedViewParts
   {
-    obscura::SlabTable table;
-    std::vector<vtkSmartPointer<vtkPlane>> planes;
+    obscura::SlabTable                         table;
+    std::vector<vtkSmartPointer<vtkPlane>>     planes;
     std::vector<vtkSmartPointer<vtkTransform>> transforms;
-    vtkSmartPointer<vtkPolyData> planesPolyData;
-    vtkSmartPointer<vtkTable> entropyRates;
+    vtkSmartPointer<vtkPolyData>               planesPolyData;
+    vtkSmartPointer<vtkTable>                  entropyRates;
   };
-  ExplodedViewParts ComputeExplodedView(const obscura::ExplodedViewJob & settings);
+  ExplodedViewParts
+  ComputeExplodedView(const obscura::ExplodedViewJob & settings);
 
 protected:
   vtkObscuraLogic();
@@ -111,18 +128,21 @@ protected:
 
 private:
   vtkObscuraLogic(const vtkObscuraLogic &) = delete;
-  void operator=(const vtkObscuraLogic &) = delete;
-  const obscura::Classification & Classification();
-  void RequireVolume(const char * what) const;
+  void
+  operator=(const vtkObscuraLogic &) = delete;
+  const obscura::Classification &
+  Classification();
+  void
+  RequireVolume(const char * what) const;
 
-  obscura::VolumeType::Pointer Volume;
+  obscura::VolumeType::Pointer   Volume;
   obscura::LabelMapType::Pointer Labels;
-  std::vector<unsigned short> Selection;
-  obscura::TransferFunction TransferFunction;
-  std::string TransferFunctionName = "MR-Brain";
-  obscura::Classification Classes;
-  bool ClassesValid = false;
-  int Viewpoints = 42;
-  double RaySpacing = 0.0, SampleDistance = 0.0;
+  std::vector<unsigned short>    Selection;
+  obscura::TransferFunction      TransferFunction;
+  std::string                    TransferFunctionName = "MR-Brain";
+  obscura::Classification        Classes;
+  bool                           ClassesValid = false;
+  int                            Viewpoints = 42;
+  double                         RaySpacing = 0.0, SampleDistance = 0.0;
 };
 #endif

@@ -24,7 +24,7 @@ std::string
 OneLine(const std::string & message)
 {
   std::string line;
-  bool space = false;
+  bool        space = false;
   for (const char c : message)
   {
     const bool blank = c == '\n' || c == '\r' || c == '\t' || c == ' ';
@@ -55,8 +55,8 @@ HostProgressStream()
 bool
 TakesText(const std::string & tag)
 {
-  static const std::set<std::string> tags{ "string",    "string-enumeration", "file",  "directory",   "image",
-                                           "geometry",  "transform",          "table", "measurement", "pointfile" };
+  static const std::set<std::string> tags{ "string",   "string-enumeration", "file",  "directory",   "image",
+                                           "geometry", "transform",          "table", "measurement", "pointfile" };
   return tags.count(tag) > 0;
 }
 bool
@@ -121,7 +121,7 @@ Module::Module(std::string name, const char * descriptionXml)
   , m_App("Obscura command-line module (an Execution-Model description is printed by --xml)", m_Name)
   , m_Progress(HostProgressStream(), ::isatty(STDERR_FILENO) ? &std::cerr : nullptr)
 {
-  pugi::xml_document document;
+  pugi::xml_document           document;
   const pugi::xml_parse_result parsed = document.load_string(descriptionXml);
   if (!parsed)
   {
@@ -181,8 +181,7 @@ Module::Module(std::string name, const char * descriptionXml)
   // Handled in Run() before parsing; declared so that --help lists it and the parser accepts it.
   m_App.add_flag("--xml", "Print the module's XML description and exit")->group(group);
   m_App.add_flag("--echo", "Print the parsed arguments and exit without running")->group(group);
-  m_App.add_option("--returnparameterfile", m_ReturnParameterFile, "File to write the simple results to")
-    ->group(group);
+  m_App.add_option("--returnparameterfile", m_ReturnParameterFile, "File to write the simple results to")->group(group);
   m_App.add_option("--processinformationaddress", m_ProcessInformationAddress, "Accepted for Slicer; ignored")
     ->group(group);
   m_App.add_option("--threads", m_Threads, "ITK threads (0: ITK's default, or ITK_GLOBAL_DEFAULT_NUMBER_OF_THREADS)")
@@ -283,7 +282,8 @@ Module::OptionNames(const Parameter & p, Alias alias)
     }
     else
     {
-      this->Problem("main() gives " + p.name + " a long flag by name, which only an indexed parameter without one takes");
+      this->Problem("main() gives " + p.name +
+                    " a long flag by name, which only an indexed parameter without one takes");
     }
   }
   if (names.empty())
@@ -302,8 +302,7 @@ Module::Configure(Parameter & p, CLI::Option * option, ValueKind kind)
   {
     option->required(); // a host passes every indexed parameter
   }
-  const bool list =
-    kind == ValueKind::IntegerList || kind == ValueKind::RealList || kind == ValueKind::TextList;
+  const bool list = kind == ValueKind::IntegerList || kind == ValueKind::RealList || kind == ValueKind::TextList;
   if (list)
   {
     option->delimiter(',');
@@ -333,11 +332,11 @@ Module::Configure(Parameter & p, CLI::Option * option, ValueKind kind)
   if (integer || real)
   {
     std::vector<long long> integers;
-    std::vector<double> reals;
+    std::vector<double>    reals;
     for (const std::string & e : p.elements)
     {
       long long i = 0;
-      double r = 0.0;
+      double    r = 0.0;
       if (integer ? !CLI::detail::lexical_cast(e, i) : !CLI::detail::lexical_cast(e, r))
       {
         this->Problem("the element \"" + e + "\" of " + p.name + " is no value of its <" + p.tag + ">");
@@ -441,7 +440,7 @@ Module::Run(int argc, const char * const * argv, const std::function<void(Module
   {
     // The description alone: what() adds ITK's source file and line, which mean nothing to a user, and the
     // "ITK ERROR: " of ITK's macros would only repeat "error: ".
-    std::string description = e.GetDescription();
+    std::string       description = e.GetDescription();
     const std::string prefix = "ITK ERROR: ";
     if (description.rfind(prefix, 0) == 0)
     {

@@ -193,19 +193,19 @@ private:
   {
     std::string tag; // the element's name: integer, string-enumeration, image, ...
     std::string name;
-    std::string flag;      // without the dash
-    std::string longflag;  // without the dashes
-    int index = -1;        // -1: not positional
-    bool returned = false; // a simple parameter on the output channel: a return parameter, not an option
+    std::string flag;             // without the dash
+    std::string longflag;         // without the dashes
+    int         index = -1;       // -1: not positional
+    bool        returned = false; // a simple parameter on the output channel: a return parameter, not an option
     std::string group;
     std::string description;
-    bool hasDefault = false;
+    bool        hasDefault = false;
     std::string defaultText;
     std::vector<std::string> elements;
-    bool constrained = false;
-    double minimum = 0.0;
-    double maximum = 0.0;
-    CLI::Option * option = nullptr; // set once bound
+    bool                     constrained = false;
+    double                   minimum = 0.0;
+    double                   maximum = 0.0;
+    CLI::Option *            option = nullptr; // set once bound
   };
 
   /** The parameter \p name when a variable of \p kind may be bound to it; else records the problem and returns
@@ -233,19 +233,19 @@ private:
   int
   Fail(int code, const std::string & message);
 
-  std::string m_Name;
-  const char * m_Description;
-  std::vector<Parameter> m_Parameters;
-  std::vector<std::string> m_Problems; // programming errors: the description and the bindings disagree
-  std::vector<int> m_BoundIndices;     // the indices of the positionals, in the order they were bound
-  CLI::App m_App;
-  CLI::App m_Unbound;
-  ProgressReporter m_Progress;
-  ReturnParameters m_Results;
+  std::string                m_Name;
+  const char *               m_Description;
+  std::vector<Parameter>     m_Parameters;
+  std::vector<std::string>   m_Problems;     // programming errors: the description and the bindings disagree
+  std::vector<int>           m_BoundIndices; // the indices of the positionals, in the order they were bound
+  CLI::App                   m_App;
+  CLI::App                   m_Unbound;
+  ProgressReporter           m_Progress;
+  ReturnParameters           m_Results;
   std::optional<OutputGuard> m_Outputs{ std::in_place }; // reset() removes what a failed run produced
-  std::string m_ReturnParameterFile;
-  std::string m_ProcessInformationAddress;
-  unsigned int m_Threads = 0;
+  std::string                m_ReturnParameterFile;
+  std::string                m_ProcessInformationAddress;
+  unsigned int               m_Threads = 0;
 };
 
 template <typename T>
@@ -255,11 +255,11 @@ Module::ParseDefault(const std::string & text, T & variable)
   if constexpr (IsVector<T>::value)
   {
     // Each component as the command line reads it: a default parses exactly as the same text typed.
-    T values;
+    T           values;
     std::string rest = text;
     while (!rest.empty())
     {
-      const std::size_t comma = rest.find(',');
+      const std::size_t      comma = rest.find(',');
       typename T::value_type value{};
       if (!CLI::detail::lexical_cast(CLI::detail::trim_copy(rest.substr(0, comma)), value))
         return false;
@@ -294,7 +294,7 @@ CLI::Option *
 Module::Bind(const std::string & name, T & variable, Alias alias)
 {
   constexpr ValueKind kind = KindOf<T>();
-  Parameter * parameter = this->Declared(name, kind);
+  Parameter *         parameter = this->Declared(name, kind);
   if (!parameter)
   {
     return this->Unbound(variable);

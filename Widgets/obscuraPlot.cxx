@@ -9,10 +9,11 @@
 
 namespace obscura
 {
-void WriteLinePlot(const std::string & path, const std::string & title, const std::string & xLabel,
-                   const std::string & yLabel, const std::vector<PlotSeries> & series, bool logX, bool logY)
+void
+WriteLinePlot(const std::string & path, const std::string & title, const std::string & xLabel,
+              const std::string & yLabel, const std::vector<PlotSeries> & series, bool logX, bool logY)
 {
-  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  double                           x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   std::vector<std::vector<double>> xs, ys;
   for (const PlotSeries & s : series)
   {
@@ -34,8 +35,8 @@ void WriteLinePlot(const std::string & path, const std::string & title, const st
   }
   if (series.empty())
     throw Error(path, "nothing to plot");
-  const double padX = x1 > x0 ? 0.05 * (x1 - x0) : 0.5, padY = y1 > y0 ? 0.05 * (y1 - y0) : 0.5;
-  static std::mutex plplot; // PLplot keeps global state
+  const double                padX = x1 > x0 ? 0.05 * (x1 - x0) : 0.5, padY = y1 > y0 ? 0.05 * (y1 - y0) : 0.5;
+  static std::mutex           plplot; // PLplot keeps global state
   std::lock_guard<std::mutex> lock(plplot);
   WriteFileAtomically(path, [&](const std::string & tmp) {
     plsdev("svg");
@@ -45,7 +46,7 @@ void WriteLinePlot(const std::string & path, const std::string & title, const st
     plcol0(1);
     plenv(x0 - padX, x1 + padX, y0 - padY, y1 + padY, 0, (logX ? 10 : 0) + (logY ? 20 : 0));
     pllab(xLabel.c_str(), yLabel.c_str(), title.c_str());
-    std::vector<PLINT> colours, styles;
+    std::vector<PLINT>        colours, styles;
     std::vector<const char *> names;
     for (std::size_t s = 0; s < series.size(); ++s)
     {
@@ -57,16 +58,43 @@ void WriteLinePlot(const std::string & path, const std::string & title, const st
       styles.push_back(1);
       names.push_back(series[s].name.c_str());
     }
-    const PLINT n = static_cast<PLINT>(series.size());
-    std::vector<PLINT> opts(n, PL_LEGEND_LINE), boxColours(n, 0), boxPatterns(n, 0), symbolColours(colours);
-    std::vector<PLFLT> boxScales(n, 0.0), lineWidths(n, 1.0), boxLineWidths(n, 0.0), symbolScales(n, 1.0);
-    std::vector<PLINT> symbolNumbers(n, 0);
+    const PLINT               n = static_cast<PLINT>(series.size());
+    std::vector<PLINT>        opts(n, PL_LEGEND_LINE), boxColours(n, 0), boxPatterns(n, 0), symbolColours(colours);
+    std::vector<PLFLT>        boxScales(n, 0.0), lineWidths(n, 1.0), boxLineWidths(n, 0.0), symbolScales(n, 1.0);
+    std::vector<PLINT>        symbolNumbers(n, 0);
     std::vector<const char *> symbols(n, "");
-    PLFLT width = 0, height = 0;
-    pllegend(&width, &height, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, 0, 0.0, 0.0, 0.1, 15, 1, 1, 0, 0, n,
-             opts.data(), 1.0, 1.0, 2.0, 1.0, colours.data(), names.data(), boxColours.data(), boxPatterns.data(),
-             boxScales.data(), lineWidths.data(), colours.data(), styles.data(), lineWidths.data(),
-             symbolColours.data(), symbolScales.data(), symbolNumbers.data(), symbols.data());
+    PLFLT                     width = 0, height = 0;
+    pllegend(&width,
+             &height,
+             PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
+             0,
+             0.0,
+             0.0,
+             0.1,
+             15,
+             1,
+             1,
+             0,
+             0,
+             n,
+             opts.data(),
+             1.0,
+             1.0,
+             2.0,
+             1.0,
+             colours.data(),
+             names.data(),
+             boxColours.data(),
+             boxPatterns.data(),
+             boxScales.data(),
+             lineWidths.data(),
+             colours.data(),
+             styles.data(),
+             lineWidths.data(),
+             symbolColours.data(),
+             symbolScales.data(),
+             symbolNumbers.data(),
+             symbols.data());
     plend();
     return true;
   });

@@ -62,7 +62,7 @@ void
 ProgressReporter::Update(double fraction)
 {
   // NaN compares false everywhere and so never advances the bar.
-  const int percent = static_cast<int>(std::floor(std::clamp(fraction, 0.0, 1.0) * 100.0));
+  const int                         percent = static_cast<int>(std::floor(std::clamp(fraction, 0.0, 1.0) * 100.0));
   const std::lock_guard<std::mutex> lock(m_Mutex);
   if (!m_Running || !(percent > m_Percent))
   {
@@ -134,7 +134,7 @@ ProgressReporter::DrawBar(int percent)
     return;
   }
   constexpr int width = 40;
-  const int filled = percent * width / 100;
+  const int     filled = percent * width / 100;
   *m_Bar << '\r' << m_Name << " [" << std::string(filled, '#') << std::string(width - filled, '.') << "] " << percent
          << '%' << std::flush;
 }

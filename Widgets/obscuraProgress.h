@@ -63,14 +63,14 @@ private:
   void
   DrawBar(int percent);
 
-  std::ostream & m_Host;
-  std::ostream * m_Bar;
+  std::ostream &     m_Host;
+  std::ostream *     m_Bar;
   mutable std::mutex m_Mutex;
-  bool m_Running = false;
-  std::string m_Name;
-  Clock::time_point m_StartTime;
-  int m_Percent = 0; // last percentage written in the running stage
-  StageTimeList m_StageTimes;
+  bool               m_Running = false;
+  std::string        m_Name;
+  Clock::time_point  m_StartTime;
+  int                m_Percent = 0; // last percentage written in the running stage
+  StageTimeList      m_StageTimes;
 };
 
 /** \class ProgressCommand
@@ -101,8 +101,8 @@ protected:
 
 private:
   ProgressReporter * m_Reporter = nullptr;
-  double m_A = 0.0;
-  double m_B = 1.0;
+  double             m_A = 0.0;
+  double             m_B = 1.0;
 };
 
 /** Observes \p filter's progress, reported on \p reporter within [a,b]; returns the observer tag. */

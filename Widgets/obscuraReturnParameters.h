@@ -89,7 +89,7 @@ public:
   static std::string
   ToText(const C & values)
   {
-    std::string text;
+    std::string  text;
     const char * separator = "";
     for (const auto & v : values)
     {

@@ -13,23 +13,27 @@ namespace obscura
 {
 namespace
 {
-std::string Rgb(const glm::dvec3 & c)
+std::string
+Rgb(const glm::dvec3 & c)
 {
   std::ostringstream s;
-  s << "rgb(" << int(std::lround(255 * c.r)) << "," << int(std::lround(255 * c.g)) << "," << int(std::lround(255 * c.b)) << ")";
+  s << "rgb(" << int(std::lround(255 * c.r)) << "," << int(std::lround(255 * c.g)) << "," << int(std::lround(255 * c.b))
+    << ")";
   return s.str();
 }
 
 /** One measure on the viewpoint sphere as inline SVG: two orthographic discs (the hemispheres facing the patient's
  * anterior and posterior, superior up), each viewpoint a dot coloured by the measure, the chosen view ringed. */
-std::string SphereSvg(const SessionReport::ViewpointTable & t, std::size_t measure, const ColorMap & map)
+std::string
+SphereSvg(const SessionReport::ViewpointTable & t, std::size_t measure, const ColorMap & map)
 {
   const std::vector<double> & v = t.values[measure];
   const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
-  const double span = *hi - *lo;
-  constexpr double r = 80.0, cy = 95.0;
+  const double       span = *hi - *lo;
+  constexpr double   r = 80.0, cy = 95.0;
   std::ostringstream svg;
-  svg << std::setprecision(5) << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"380\" height=\"200\" viewBox=\"0 0 380 200\">";
+  svg << std::setprecision(5)
+      << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"380\" height=\"200\" viewBox=\"0 0 380 200\">";
   const char * label[2] = { "anterior", "posterior" };
   for (int side = 0; side < 2; ++side)
   {
@@ -56,22 +60,26 @@ std::string SphereSvg(const SessionReport::ViewpointTable & t, std::size_t measu
   return svg.str();
 }
 
-std::string ColorBar(const std::string & gradient, double lo, double hi)
+std::string
+ColorBar(const std::string & gradient, double lo, double hi)
 {
   std::ostringstream h;
-  h << std::setprecision(4) << "<div class=\"bar\"><span>" << lo << "</span><span class=\"ramp\" style=\"background:" << gradient
-    << "\"></span><span>" << hi << "</span></div>";
+  h << std::setprecision(4) << "<div class=\"bar\"><span>" << lo
+    << "</span><span class=\"ramp\" style=\"background:" << gradient << "\"></span><span>" << hi << "</span></div>";
   return h.str();
 }
 } // namespace
 
-void WriteSessionReport(const Session & s, const SessionReport & report, const std::string & path)
+void
+WriteSessionReport(const Session & s, const SessionReport & report, const std::string & path)
 {
   std::ostringstream h;
-  h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Obscura: " << HtmlEscape(s.name) << "</title>\n<style>"
+  h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Obscura: " << HtmlEscape(s.name)
+    << "</title>\n<style>"
        "body{font-family:sans-serif;margin:2em;max-width:84em;color:#222}table{border-collapse:collapse}"
        "td,th{border:1px solid #ccc;padding:.3em .6em;text-align:left}.skip{color:#888}"
-       ".grid{display:flex;flex-wrap:wrap;gap:1.2em}.fig{width:24em}.fig.wide{width:40em}.fig.sphere{width:25em}.fig img{width:100%;border:1px solid #ddd}"
+       ".grid{display:flex;flex-wrap:wrap;gap:1.2em}.fig{width:24em}.fig.wide{width:40em}.fig.sphere{width:25em}.fig "
+       "img{width:100%;border:1px solid #ddd}"
        ".cap{font-size:.85em;color:#555}.bar{display:flex;align-items:center;gap:.5em;font-size:.8em}"
        ".ramp{display:inline-block;height:.9em;width:14em;border:1px solid #999}</style></head><body>\n";
   h << "<h1>" << HtmlEscape(s.name) << "</h1>\n<p>Volume <code>" << HtmlEscape(s.volume) << "</code>";
@@ -79,13 +87,16 @@ void WriteSessionReport(const Session & s, const SessionReport & report, const s
     if (k == "dimensions")
       h << " (" << HtmlEscape(v) << " voxels)";
   if (!s.mask.empty())
-    h << "; atlas <code>" << HtmlEscape(s.mask) << "</code>, regions " << HtmlEscape(s.segments.empty() ? "all" : s.segments);
-  h << "; transfer function <code>" << HtmlEscape(s.transferFunction) << "</code>. Illumination and view selection after "
+    h << "; atlas <code>" << HtmlEscape(s.mask) << "</code>, regions "
+      << HtmlEscape(s.segments.empty() ? "all" : s.segments);
+  h << "; transfer function <code>" << HtmlEscape(s.transferFunction)
+    << "</code>. Illumination and view selection after "
        "M. Ruiz (2011).</p>\n";
   double total = 0.0;
   for (const auto & st : report.run.stages)
     total += st.seconds;
-  h << "<p>Computed in " << std::fixed << std::setprecision(1) << total << " s; only what the renders and outputs below need "
+  h << "<p>Computed in " << std::fixed << std::setprecision(1) << total
+    << " s; only what the renders and outputs below need "
        "(see <a href=\"#computed\">what was computed</a>).</p>\n";
   h.unsetf(std::ios::floatfield);
 
@@ -100,9 +111,9 @@ void WriteSessionReport(const Session & s, const SessionReport & report, const s
     {
       if (std::find_if(kinds.begin(), kinds.end(), [&](const char * k) { return f.kind == k; }) == kinds.end())
         continue;
-      h << "<div class=\"fig" << (f.kind == "render" ? "" : " wide") << "\"><img src=\"" << HtmlEscape(PathRelativeTo(path, f.file))
-        << "\" alt=\"" << HtmlEscape(f.title) << "\"><div><b>" << HtmlEscape(f.title) << "</b></div><div class=\"cap\">"
-        << HtmlEscape(f.caption) << "</div>";
+      h << "<div class=\"fig" << (f.kind == "render" ? "" : " wide") << "\"><img src=\""
+        << HtmlEscape(PathRelativeTo(path, f.file)) << "\" alt=\"" << HtmlEscape(f.title) << "\"><div><b>"
+        << HtmlEscape(f.title) << "</b></div><div class=\"cap\">" << HtmlEscape(f.caption) << "</div>";
       if (f.kind == "slices")
         h << ColorBar(f.colorBar, f.minimum, f.maximum);
       h << "</div>\n";
@@ -110,20 +121,23 @@ void WriteSessionReport(const Session & s, const SessionReport & report, const s
     h << "</div>\n";
   };
   const auto & t = report.viewpoints;
-  figures("Renders", { "render" },
+  figures("Renders",
+          { "render" },
           t.chosen >= 0 ? "Every effect from the best view (viewpoint " + std::to_string(t.chosen) + ", minimum VMI)."
                         : "Every effect from the session's camera.");
   if (!t.values.empty())
   {
     const ColorMap map = ColorMap::Load("viridis");
     h << "<h2>Viewpoint spheres</h2>\n<p class=\"cap\">" << t.directions.size()
-      << " viewpoints coloured by viewpoint entropy (VE, best largest), viewpoint mutual information (VMI, best smallest) and "
+      << " viewpoints coloured by viewpoint entropy (VE, best largest), viewpoint mutual information (VMI, best "
+         "smallest) and "
          "informativeness (INF, best largest); the ring marks the view the renders use.</p>\n<div class=\"grid\">\n";
     for (std::size_t m = 0; m < t.names.size(); ++m)
     {
       const auto [lo, hi] = std::minmax_element(t.values[m].begin(), t.values[m].end());
-      h << "<div class=\"fig sphere\">" << SphereSvg(t, m, map) << "<div><b>" << t.names[m] << "</b> (bits), best viewpoint "
-        << t.best[m] << "</div>" << ColorBar(map.CssGradient(), *lo, *hi) << "</div>\n";
+      h << "<div class=\"fig sphere\">" << SphereSvg(t, m, map) << "<div><b>" << t.names[m]
+        << "</b> (bits), best viewpoint " << t.best[m] << "</div>" << ColorBar(map.CssGradient(), *lo, *hi)
+        << "</div>\n";
     }
     h << "</div>\n";
   }
@@ -131,21 +145,32 @@ void WriteSessionReport(const Session & s, const SessionReport & report, const s
   if (!d.iteration.empty())
   {
     // Figs. 8.4 and 8.3: the objective per iteration, and the target, initial and final visibility distributions.
-    const std::string dir = path.substr(0, path.find_last_of('/') + 1);
+    const std::string   dir = path.substr(0, path.find_last_of('/') + 1);
     std::vector<double> bins(d.target.size());
     for (std::size_t b = 0; b < bins.size(); ++b)
       bins[b] = double(b);
     std::vector<double> divergence;
     for (double v : d.divergence)
       divergence.push_back(std::max(v, 1e-12));
-    WriteLinePlot(dir + "design-objective.svg", "Transfer-function design: divergence per iteration", "iteration",
-                  "D(p||q) (bits)", { { "divergence", d.iteration, divergence } }, false, true);
-    WriteLinePlot(dir + "design-distributions.svg", "Visibility distributions over the bins", "bin", "probability",
+    WriteLinePlot(dir + "design-objective.svg",
+                  "Transfer-function design: divergence per iteration",
+                  "iteration",
+                  "D(p||q) (bits)",
+                  { { "divergence", d.iteration, divergence } },
+                  false,
+                  true);
+    WriteLinePlot(dir + "design-distributions.svg",
+                  "Visibility distributions over the bins",
+                  "bin",
+                  "probability",
                   { { "target q", bins, d.target }, { "initial p", bins, d.initial }, { "final p", bins, d.final } });
-    h << "<h2>Transfer-function design</h2>\n<p class=\"cap\">Opacity optimised so that the visibility distribution over "
+    h << "<h2>Transfer-function design</h2>\n<p class=\"cap\">Opacity optimised so that the visibility distribution "
+         "over "
          "the bins approaches the target (thesis ch. 8); the results table gives the divergence reached and the focus "
-         "segments' share of visibility.</p>\n<div class=\"grid\"><div class=\"fig wide\"><img src=\"design-objective.svg\" "
-         "alt=\"objective\"></div><div class=\"fig wide\"><img src=\"design-distributions.svg\" alt=\"distributions\"></div></div>\n";
+         "segments' share of visibility.</p>\n<div class=\"grid\"><div class=\"fig wide\"><img "
+         "src=\"design-objective.svg\" "
+         "alt=\"objective\"></div><div class=\"fig wide\"><img src=\"design-distributions.svg\" "
+         "alt=\"distributions\"></div></div>\n";
   }
   for (const auto & t : report.tables)
   {
@@ -160,8 +185,8 @@ void WriteSessionReport(const Session & s, const SessionReport & report, const s
         h << "<td>" << HtmlEscape(c) << "</td>";
       h << "</tr>\n";
     }
-    h << "</table>\n<p class=\"cap\"><a href=\"" << HtmlEscape(PathRelativeTo(path, t.file)) << "\">" << HtmlEscape(PathRelativeTo(path, t.file))
-      << "</a></p>\n";
+    h << "</table>\n<p class=\"cap\"><a href=\"" << HtmlEscape(PathRelativeTo(path, t.file)) << "\">"
+      << HtmlEscape(PathRelativeTo(path, t.file)) << "</a></p>\n";
   }
   figures("Computed volumes", { "slices", "rgbSlices" }, "Mid-slices: axial, coronal, sagittal (superior up).");
   h << "<div id=\"computed\"></div>\n";
@@ -170,7 +195,8 @@ void WriteSessionReport(const Session & s, const SessionReport & report, const s
   WriteHtmlFile(path, h.str());
 }
 
-void WriteSessionReportJson(const Session & s, const SessionReport & report, const std::string & path)
+void
+WriteSessionReportJson(const Session & s, const SessionReport & report, const std::string & path)
 {
   using json = nlohmann::json;
   json j;
@@ -181,15 +207,20 @@ void WriteSessionReportJson(const Session & s, const SessionReport & report, con
   j["transferFunction"] = s.transferFunction;
   j["stages"] = json::array();
   for (const auto & st : report.run.stages)
-    j["stages"].push_back({ { "name", st.name }, { "computed", st.run }, { "reason", st.reason }, { "seconds", st.seconds } });
+    j["stages"].push_back(
+      { { "name", st.name }, { "computed", st.run }, { "reason", st.reason }, { "seconds", st.seconds } });
   j["results"] = json::object();
   for (const auto & [k, v] : report.run.results)
     j["results"][k] = v;
   j["files"] = report.run.writtenFiles;
   j["figures"] = json::array();
   for (const auto & f : report.figures)
-    j["figures"].push_back({ { "title", f.title }, { "file", f.file }, { "kind", f.kind }, { "caption", f.caption },
-                             { "minimum", f.minimum }, { "maximum", f.maximum } });
+    j["figures"].push_back({ { "title", f.title },
+                             { "file", f.file },
+                             { "kind", f.kind },
+                             { "caption", f.caption },
+                             { "minimum", f.minimum },
+                             { "maximum", f.maximum } });
   if (!report.viewpoints.values.empty())
   {
     json v;

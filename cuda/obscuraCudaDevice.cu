@@ -3,11 +3,16 @@
 
 namespace obscura
 {
-bool CudaCompiledIn() { return true; }
-
-bool CudaDeviceAvailable(std::string & reason)
+bool
+CudaCompiledIn()
 {
-  int count = 0;
+  return true;
+}
+
+bool
+CudaDeviceAvailable(std::string & reason)
+{
+  int               count = 0;
   const cudaError_t err = cudaGetDeviceCount(&count);
   if (err != cudaSuccess || count == 0)
   {

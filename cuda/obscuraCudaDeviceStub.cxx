@@ -2,9 +2,14 @@
 
 namespace obscura
 {
-bool CudaCompiledIn() { return false; }
+bool
+CudaCompiledIn()
+{
+  return false;
+}
 
-bool CudaDeviceAvailable(std::string & reason)
+bool
+CudaDeviceAvailable(std::string & reason)
 {
   reason = "built without CUDA; using the CPU path";
   return false;

@@ -44,8 +44,16 @@ public:
   itkGetConstMacro(ComputeVariance, bool);
   itkBooleanMacro(ComputeVariance);
 
-  TOutputImage * GetMeanOutput() { return this->GetOutput(0); }
-  TOutputImage * GetVarianceOutput() { return this->GetOutput(1); }
+  TOutputImage *
+  GetMeanOutput()
+  {
+    return this->GetOutput(0);
+  }
+  TOutputImage *
+  GetVarianceOutput()
+  {
+    return this->GetOutput(1);
+  }
 
 protected:
   BoxMeanVarianceImageFilter()
@@ -60,7 +68,8 @@ protected:
     Superclass::PrintSelf(os, indent);
     os << indent << "ComputeVariance: " << m_ComputeVariance << std::endl;
   }
-  void GenerateData() override;
+  void
+  GenerateData() override;
 
 private:
   bool m_ComputeVariance{ true };

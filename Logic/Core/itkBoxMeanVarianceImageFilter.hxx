@@ -10,8 +10,8 @@ void
 BoxMeanVarianceImageFilter<TInputImage, TOutputImage>::GenerateData()
 {
   const TInputImage * input = this->GetInput();
-  float * meanOut = this->AllocateOutput(0)->GetBufferPointer();
-  float * varOut = nullptr;
+  float *             meanOut = this->AllocateOutput(0)->GetBufferPointer();
+  float *             varOut = nullptr;
   if (m_ComputeVariance)
     varOut = this->AllocateOutput(1)->GetBufferPointer();
   else // an empty output rather than a stale one
@@ -21,8 +21,11 @@ BoxMeanVarianceImageFilter<TInputImage, TOutputImage>::GenerateData()
   }
   const auto * in = input->GetBufferPointer();
   obscura::separable::BoxMomentPasses([in](std::size_t i) { return static_cast<double>(in[i]); },
-                                      input->GetLargestPossibleRegion().GetSize(), this->GetEffectiveRadius(input),
-                                      meanOut, varOut, this);
+                                      input->GetLargestPossibleRegion().GetSize(),
+                                      this->GetEffectiveRadius(input),
+                                      meanOut,
+                                      varOut,
+                                      this);
 }
 } // namespace itk
 #endif

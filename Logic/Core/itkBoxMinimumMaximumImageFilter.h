@@ -32,8 +32,16 @@ public:
   itkNewMacro(Self);
   itkTypeMacro(BoxMinimumMaximumImageFilter, SeparableNeighborhoodImageFilter);
 
-  TOutputImage * GetMinimumOutput() { return this->GetOutput(0); }
-  TOutputImage * GetMaximumOutput() { return this->GetOutput(1); }
+  TOutputImage *
+  GetMinimumOutput()
+  {
+    return this->GetOutput(0);
+  }
+  TOutputImage *
+  GetMaximumOutput()
+  {
+    return this->GetOutput(1);
+  }
 
 protected:
   BoxMinimumMaximumImageFilter()
@@ -42,7 +50,8 @@ protected:
     this->SetNthOutput(1, this->MakeOutput(1));
   }
   ~BoxMinimumMaximumImageFilter() override = default;
-  void GenerateData() override;
+  void
+  GenerateData() override;
 };
 } // namespace itk
 

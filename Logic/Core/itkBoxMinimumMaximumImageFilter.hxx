@@ -10,10 +10,14 @@ void
 BoxMinimumMaximumImageFilter<TInputImage, TOutputImage>::GenerateData()
 {
   const TInputImage * input = this->GetInput();
-  float * lo = this->AllocateOutput(0)->GetBufferPointer();
-  float * hi = this->AllocateOutput(1)->GetBufferPointer();
-  obscura::separable::BoxMinimumMaximumPasses(input->GetBufferPointer(), input->GetLargestPossibleRegion().GetSize(),
-                                              this->GetEffectiveRadius(input), lo, hi, this);
+  float *             lo = this->AllocateOutput(0)->GetBufferPointer();
+  float *             hi = this->AllocateOutput(1)->GetBufferPointer();
+  obscura::separable::BoxMinimumMaximumPasses(input->GetBufferPointer(),
+                                              input->GetLargestPossibleRegion().GetSize(),
+                                              this->GetEffectiveRadius(input),
+                                              lo,
+                                              hi,
+                                              this);
 }
 } // namespace itk
 #endif

@@ -22,7 +22,8 @@ namespace itk
  * \ingroup Obscura
  */
 template <typename TInputImage, typename TOutputImage = Image<float, 3>>
-class ITK_TEMPLATE_EXPORT ClampedGaussianImageFilter : public SeparableNeighborhoodImageFilter<TInputImage, TOutputImage>
+class ITK_TEMPLATE_EXPORT ClampedGaussianImageFilter
+  : public SeparableNeighborhoodImageFilter<TInputImage, TOutputImage>
 {
 public:
   ITK_DISALLOW_COPY_AND_MOVE(ClampedGaussianImageFilter);

@@ -10,12 +10,16 @@ void
 ClampedGaussianImageFilter<TInputImage, TOutputImage>::GenerateData()
 {
   const TInputImage * input = this->GetInput();
-  TOutputImage * output = this->AllocateOutput(0);
-  const RadiusType r = this->GetEffectiveRadius(input);
+  TOutputImage *      output = this->AllocateOutput(0);
+  const RadiusType    r = this->GetEffectiveRadius(input);
   using obscura::separable::GaussianHalfKernel;
-  obscura::separable::ClampedGaussianPasses(input->GetBufferPointer(), input->GetLargestPossibleRegion().GetSize(),
-                                            GaussianHalfKernel(r[0]), GaussianHalfKernel(r[1]),
-                                            GaussianHalfKernel(r[2]), output->GetBufferPointer(), this,
+  obscura::separable::ClampedGaussianPasses(input->GetBufferPointer(),
+                                            input->GetLargestPossibleRegion().GetSize(),
+                                            GaussianHalfKernel(r[0]),
+                                            GaussianHalfKernel(r[1]),
+                                            GaussianHalfKernel(r[2]),
+                                            output->GetBufferPointer(),
+                                            this,
                                             m_SubtractInput);
 }
 

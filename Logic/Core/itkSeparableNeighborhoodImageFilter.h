@@ -89,7 +89,7 @@ protected:
 
 private:
   RadiusType m_Radius;
-  double m_RadiusInMillimetres{ 0.0 };
+  double     m_RadiusInMillimetres{ 0.0 };
 };
 } // namespace itk
 #endif

@@ -13,18 +13,27 @@ namespace obscura
  * scalarOpacity(s) * gradientOpacity(|grad s|) (Slicer's 2D convention); otherwise no gradient is needed. */
 struct Classification
 {
-  double scalarMin = 0.0; ///< value of the first table entry
-  double scalarMax = 1.0; ///< value of the last table entry
-  std::vector<float> rgb;     ///< 3 * n colour entries in [0,1]
-  std::vector<float> opacity; ///< n entries in [0,1], per unitDistance
-  double unitDistance = 1.0;  ///< mm (Slicer's scalarOpacityUnitDistance)
-  double gradientMax = 1.0;   ///< |grad| of the last gradient entry (units of intensity per mm)
-  std::vector<float> gradientOpacity; ///< optional, m entries in [0,1]
+  double             scalarMin = 0.0;    ///< value of the first table entry
+  double             scalarMax = 1.0;    ///< value of the last table entry
+  std::vector<float> rgb;                ///< 3 * n colour entries in [0,1]
+  std::vector<float> opacity;            ///< n entries in [0,1], per unitDistance
+  double             unitDistance = 1.0; ///< mm (Slicer's scalarOpacityUnitDistance)
+  double             gradientMax = 1.0;  ///< |grad| of the last gradient entry (units of intensity per mm)
+  std::vector<float> gradientOpacity;    ///< optional, m entries in [0,1]
 
-  std::size_t Size() const { return opacity.size(); }
-  bool UsesGradient() const { return !gradientOpacity.empty(); }
+  std::size_t
+  Size() const
+  {
+    return opacity.size();
+  }
+  bool
+  UsesGradient() const
+  {
+    return !gradientOpacity.empty();
+  }
   /** Index of the table entry for scalar value s (nearest, clamped to the table). */
-  std::size_t ScalarIndex(double s) const
+  std::size_t
+  ScalarIndex(double s) const
   {
     const double n1 = static_cast<double>(opacity.size() - 1);
     const double t = (s - scalarMin) / (scalarMax - scalarMin) * n1;
@@ -34,7 +43,8 @@ struct Classification
       return opacity.size() - 1;
     return static_cast<std::size_t>(t + 0.5);
   }
-  std::size_t GradientIndex(double g) const
+  std::size_t
+  GradientIndex(double g) const
   {
     const double n1 = static_cast<double>(gradientOpacity.size() - 1);
     const double t = g / gradientMax * n1;
@@ -47,9 +57,10 @@ struct Classification
   /** ScalarIndex with the division hoisted out of the sample loop: the engines call it for every sample. */
   struct ScalarIndexer
   {
-    double minimum, scale;
+    double      minimum, scale;
     std::size_t last;
-    std::size_t operator()(double s) const
+    std::size_t
+    operator()(double s) const
     {
       const double t = (s - minimum) * scale;
       if (!(t > 0.0))
@@ -59,13 +70,15 @@ struct Classification
       return static_cast<std::size_t>(t + 0.5);
     }
   };
-  ScalarIndexer Indexer() const
+  ScalarIndexer
+  Indexer() const
   {
     return { scalarMin, double(opacity.size() - 1) / (scalarMax - scalarMin), opacity.size() - 1 };
   }
 
   /** Opacity over a step of `step` mm from an opacity per unitDistance: 1 - (1 - a)^(step / unitDistance). */
-  static double OpacityForStep(double a, double step, double unitDistance)
+  static double
+  OpacityForStep(double a, double step, double unitDistance)
   {
     if (a >= 1.0)
       return 1.0;
@@ -76,7 +89,8 @@ struct Classification
   }
   /** The whole opacity table corrected for a step (what the engines look up per sample). Double, since the
    * per-step opacities of thin media are small and are multiplied along hundreds of samples. */
-  std::vector<double> OpacityTableForStep(double step) const
+  std::vector<double>
+  OpacityTableForStep(double step) const
   {
     std::vector<double> out(opacity.size());
     for (std::size_t i = 0; i < opacity.size(); ++i)
@@ -84,7 +98,8 @@ struct Classification
     return out;
   }
   /** True when no entry has any opacity: nothing can be seen. */
-  bool FullyTransparent() const
+  bool
+  FullyTransparent() const
   {
     for (float a : opacity)
       if (a > 0.0f)

@@ -98,8 +98,8 @@ private:
   }
 
   itk::ProcessObject * m_Filter{ nullptr };
-  float m_Start{ 0.0f };
-  float m_End{ 1.0f };
+  float                m_Start{ 0.0f };
+  float                m_End{ 1.0f };
 };
 
 /** The multi-threader a loop for \p filter runs on: the filter's, set to the filter's number of work units; for no

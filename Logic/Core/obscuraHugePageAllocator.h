@@ -14,8 +14,8 @@ inline void
 AdviseHugePages(void * p, std::size_t bytes)
 {
   constexpr std::uintptr_t huge = std::uintptr_t(2) << 20;
-  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(p) + huge - 1) & ~(huge - 1);
-  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(huge - 1);
+  const std::uintptr_t     begin = (reinterpret_cast<std::uintptr_t>(p) + huge - 1) & ~(huge - 1);
+  const std::uintptr_t     end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(huge - 1);
   if (end > begin)
     madvise(reinterpret_cast<void *>(begin), end - begin, MADV_HUGEPAGE);
 }
@@ -32,9 +32,10 @@ struct HugePageAllocator
   template <class U>
   HugePageAllocator(const HugePageAllocator<U> &)
   {}
-  T * allocate(std::size_t n)
+  T *
+  allocate(std::size_t n)
   {
-    const std::size_t bytes = n * sizeof(T);
+    const std::size_t     bytes = n * sizeof(T);
     constexpr std::size_t huge = std::size_t(2) << 20;
     if (bytes < huge)
       return static_cast<T *>(::operator new(bytes));
@@ -44,7 +45,8 @@ struct HugePageAllocator
     madvise(p, bytes, MADV_HUGEPAGE); // advice only: failure leaves ordinary pages
     return static_cast<T *>(p);
   }
-  void deallocate(T * p, std::size_t n)
+  void
+  deallocate(T * p, std::size_t n)
   {
     if (n * sizeof(T) < (std::size_t(2) << 20))
       ::operator delete(p);
@@ -52,12 +54,14 @@ struct HugePageAllocator
       std::free(p);
   }
   template <class U>
-  bool operator==(const HugePageAllocator<U> &) const
+  bool
+  operator==(const HugePageAllocator<U> &) const
   {
     return true;
   }
   template <class U>
-  bool operator!=(const HugePageAllocator<U> &) const
+  bool
+  operator!=(const HugePageAllocator<U> &) const
   {
     return false;
   }

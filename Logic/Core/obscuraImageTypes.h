@@ -15,7 +15,8 @@ using RGBVolumeType = itk::Image<itk::Vector<float, 3>, 3>;
 
 /** A new image of type TImage on the grid of `reference` (origin, spacing, direction, size), allocated. */
 template <class TImage, class TReference>
-typename TImage::Pointer AllocateLike(const TReference * reference)
+typename TImage::Pointer
+AllocateLike(const TReference * reference)
 {
   auto image = TImage::New();
   image->CopyInformation(reference);

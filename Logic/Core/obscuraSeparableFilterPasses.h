@@ -27,57 +27,51 @@ namespace separable
 template <class TIn, class TSize>
 void
 ClampedGaussianPasses(const TIn * in, const TSize & size, const std::vector<float> & kx, const std::vector<float> & ky,
-                      const std::vector<float> & kz, float * out, itk::ProcessObject * filter,
-                      bool subtractInput)
+                      const std::vector<float> & kz, float * out, itk::ProcessObject * filter, bool subtractInput)
 {
   const std::size_t nx = size[0], ny = size[1], nz = size[2], slice = nx * ny;
   const std::size_t padding = kx.size() - 1;
-  const bool lastPassXY = kz.size() == 1;
+  const bool        lastPassXY = kz.size() == 1;
   // x then y on each slice, in thread-local buffers that stay in cache.
-  ParallelizeArray(
-    ProgressShare::New(filter, 0.0f, lastPassXY ? 1.0f : 0.5f), 0, nz,
-    [&](itk::SizeValueType z) {
-      thread_local std::vector<float> lines, padded;
-      lines.resize(slice);
-      padded.resize(nx + 2 * padding);
-      for (std::size_t y = 0; y < ny; ++y)
-        ConvolveLine(in + z * slice + y * nx, nx, kx, lines.data() + y * nx, padded.data());
-      float * o = out + z * slice;
-      ConvolveRows(lines.data(), nx, ny, nx, ky, o, nx);
-      if (lastPassXY && subtractInput)
-        for (std::size_t i = 0; i < slice; ++i)
-          o[i] -= static_cast<float>(in[z * slice + i]);
-    });
+  ParallelizeArray(ProgressShare::New(filter, 0.0f, lastPassXY ? 1.0f : 0.5f), 0, nz, [&](itk::SizeValueType z) {
+    thread_local std::vector<float> lines, padded;
+    lines.resize(slice);
+    padded.resize(nx + 2 * padding);
+    for (std::size_t y = 0; y < ny; ++y)
+      ConvolveLine(in + z * slice + y * nx, nx, kx, lines.data() + y * nx, padded.data());
+    float * o = out + z * slice;
+    ConvolveRows(lines.data(), nx, ny, nx, ky, o, nx);
+    if (lastPassXY && subtractInput)
+      for (std::size_t i = 0; i < slice; ++i)
+        o[i] -= static_cast<float>(in[z * slice + i]);
+  });
   if (lastPassXY)
     return;
   // z in place, one y-row of the volume (nz rows of nx voxels) at a time.
-  ParallelizeArray(
-    ProgressShare::New(filter, 0.5f, 1.0f), 0, ny,
-    [&](itk::SizeValueType y) {
-      thread_local std::vector<float> column;
-      column.resize(nz * nx);
-      ConvolveRows(out + y * nx, slice, nz, nx, kz, column.data(), nx);
-      for (std::size_t z = 0; z < nz; ++z)
+  ParallelizeArray(ProgressShare::New(filter, 0.5f, 1.0f), 0, ny, [&](itk::SizeValueType y) {
+    thread_local std::vector<float> column;
+    column.resize(nz * nx);
+    ConvolveRows(out + y * nx, slice, nz, nx, kz, column.data(), nx);
+    for (std::size_t z = 0; z < nz; ++z)
+    {
+      const float * c = column.data() + z * nx;
+      float *       o = out + z * slice + y * nx;
+      if (subtractInput)
       {
-        const float * c = column.data() + z * nx;
-        float * o = out + z * slice + y * nx;
-        if (subtractInput)
-        {
-          const TIn * v = in + z * slice + y * nx;
-          for (std::size_t x = 0; x < nx; ++x)
-            o[x] = c[x] - static_cast<float>(v[x]);
-        }
-        else
-          std::copy(c, c + nx, o);
+        const TIn * v = in + z * slice + y * nx;
+        for (std::size_t x = 0; x < nx; ++x)
+          o[x] = c[x] - static_cast<float>(v[x]);
       }
-    });
+      else
+        std::copy(c, c + nx, o);
+    }
+  });
 }
 /** The same on \p threader, with its number of work units, without progress (callers outside a filter). */
 template <class TIn, class TSize>
 void
 ClampedGaussianPasses(const TIn * in, const TSize & size, const std::vector<float> & kx, const std::vector<float> & ky,
-                      const std::vector<float> & kz, float * out, itk::MultiThreaderBase * threader,
-                      bool subtractInput)
+                      const std::vector<float> & kz, float * out, itk::MultiThreaderBase * threader, bool subtractInput)
 {
   ClampedGaussianPasses(in, size, kx, ky, kz, out, ProgressShare::ForThreader(threader).GetPointer(), subtractInput);
 }
@@ -90,8 +84,8 @@ void
 BoxMomentPasses(Value && value, const TSize & size, const TRadius & r, float * meanOut, float * varOut,
                 itk::ProcessObject * filter)
 {
-  const bool variance = varOut != nullptr;
-  const std::size_t nx = size[0], ny = size[1], nz = size[2], slice = nx * ny;
+  const bool          variance = varOut != nullptr;
+  const std::size_t   nx = size[0], ny = size[1], nz = size[2], slice = nx * ny;
   std::vector<double> countX(nx), countY(ny), countZ(nz);
   for (std::size_t i = 0; i < nx; ++i)
     countX[i] = static_cast<double>(WindowCount(i, nx, r[0]));
@@ -101,116 +95,118 @@ BoxMomentPasses(Value && value, const TSize & size, const TRadius & r, float * m
     countZ[i] = static_cast<double>(WindowCount(i, nz, r[2]));
 
   // Pass 1, per slice: xy-box sums of d = v - slice mean and d^2 in double.
-  ParallelizeArray(
-    ProgressShare::New(filter, 0.0f, 0.5f), 0, nz,
-    [&](itk::SizeValueType z) {
-      thread_local std::vector<double> s1, s2, block1, block2;
-      thread_local WindowScratch<double> scratch;
-      s1.resize(slice);
-      block1.resize(nx * kLineBlock);
+  ParallelizeArray(ProgressShare::New(filter, 0.0f, 0.5f), 0, nz, [&](itk::SizeValueType z) {
+    thread_local std::vector<double>   s1, s2, block1, block2;
+    thread_local WindowScratch<double> scratch;
+    s1.resize(slice);
+    block1.resize(nx * kLineBlock);
+    if (variance)
+    {
+      s2.resize(slice);
+      block2.resize(nx * kLineBlock);
+    }
+    const std::size_t first = z * slice;
+    double            total = 0.0;
+    for (std::size_t i = 0; i < slice; ++i)
+      total += value(first + i);
+    const double reference = total / static_cast<double>(slice);
+    // x lines eight at a time, interleaved.
+    for (std::size_t y0 = 0; y0 < ny; y0 += kLineBlock)
+    {
+      const std::size_t count = LinesInBlock(y0, ny);
+      const std::size_t row0 = first + y0 * nx;
+      auto              shifted = [&](std::size_t j, std::size_t x) { return value(row0 + j * nx + x) - reference; };
+      GatherLineBlock(nx, count, shifted, block1.data());
+      WindowReduceRows<SumOp, kLineBlock>(
+        block1.data(), kLineBlock, nx, kLineBlock, r[0], block1.data(), kLineBlock, scratch);
+      ScatterLineBlock(block1.data(), nx, count, s1.data() + y0 * nx, nx);
       if (variance)
       {
-        s2.resize(slice);
-        block2.resize(nx * kLineBlock);
+        GatherLineBlock(
+          nx,
+          count,
+          [&](std::size_t j, std::size_t x) {
+            const double d = shifted(j, x);
+            return d * d;
+          },
+          block2.data());
+        WindowReduceRows<SumOp, kLineBlock>(
+          block2.data(), kLineBlock, nx, kLineBlock, r[0], block2.data(), kLineBlock, scratch);
+        ScatterLineBlock(block2.data(), nx, count, s2.data() + y0 * nx, nx);
       }
-      const std::size_t first = z * slice;
-      double total = 0.0;
-      for (std::size_t i = 0; i < slice; ++i)
-        total += value(first + i);
-      const double reference = total / static_cast<double>(slice);
-      // x lines eight at a time, interleaved.
-      for (std::size_t y0 = 0; y0 < ny; y0 += kLineBlock)
+    }
+    WindowReduceRows<SumOp>(s1.data(), nx, ny, nx, r[1], s1.data(), nx, scratch);
+    if (variance)
+      WindowReduceRows<SumOp>(s2.data(), nx, ny, nx, r[1], s2.data(), nx, scratch);
+    for (std::size_t y = 0; y < ny; ++y)
+      for (std::size_t x = 0; x < nx; ++x)
       {
-        const std::size_t count = LinesInBlock(y0, ny);
-        const std::size_t row0 = first + y0 * nx;
-        auto shifted = [&](std::size_t j, std::size_t x) { return value(row0 + j * nx + x) - reference; };
-        GatherLineBlock(nx, count, shifted, block1.data());
-        WindowReduceRows<SumOp, kLineBlock>(block1.data(), kLineBlock, nx, kLineBlock, r[0], block1.data(),
-                                            kLineBlock, scratch);
-        ScatterLineBlock(block1.data(), nx, count, s1.data() + y0 * nx, nx);
+        const std::size_t i = y * nx + x;
+        const double      n = countX[x] * countY[y];
+        const double      m = s1[i] / n; // mean of d
+        meanOut[first + i] = static_cast<float>(reference + m - value(first + i));
         if (variance)
-        {
-          GatherLineBlock(nx, count, [&](std::size_t j, std::size_t x) { const double d = shifted(j, x); return d * d; },
-                          block2.data());
-          WindowReduceRows<SumOp, kLineBlock>(block2.data(), kLineBlock, nx, kLineBlock, r[0], block2.data(),
-                                              kLineBlock, scratch);
-          ScatterLineBlock(block2.data(), nx, count, s2.data() + y0 * nx, nx);
-        }
+          varOut[z * slice + i] = static_cast<float>(std::max(0.0, s2[i] / n - m * m));
       }
-      WindowReduceRows<SumOp>(s1.data(), nx, ny, nx, r[1], s1.data(), nx, scratch);
-      if (variance)
-        WindowReduceRows<SumOp>(s2.data(), nx, ny, nx, r[1], s2.data(), nx, scratch);
-      for (std::size_t y = 0; y < ny; ++y)
-        for (std::size_t x = 0; x < nx; ++x)
-        {
-          const std::size_t i = y * nx + x;
-          const double n = countX[x] * countY[y];
-          const double m = s1[i] / n; // mean of d
-          meanOut[first + i] = static_cast<float>(reference + m - value(first + i));
-          if (variance)
-            varOut[z * slice + i] = static_cast<float>(std::max(0.0, s2[i] / n - m * m));
-        }
-    });
+  });
 
   // Pass 2, per y-row, in blocks of x so that the columns being combined stay in cache: combine the xy-boxes
   // along z in double, shifted by each column's mean.
   constexpr std::size_t kBlock = 32;
-  ParallelizeArray(
-    ProgressShare::New(filter, 0.5f, 1.0f), 0, ny,
-    [&](itk::SizeValueType y) {
-      thread_local std::vector<double> b, c, a, reference;
-      thread_local WindowScratch<double> scratch;
-      for (std::size_t x0 = 0; x0 < nx; x0 += kBlock)
+  ParallelizeArray(ProgressShare::New(filter, 0.5f, 1.0f), 0, ny, [&](itk::SizeValueType y) {
+    thread_local std::vector<double>   b, c, a, reference;
+    thread_local WindowScratch<double> scratch;
+    for (std::size_t x0 = 0; x0 < nx; x0 += kBlock)
+    {
+      const std::size_t w = std::min(kBlock, nx - x0);
+      b.resize(nz * w);
+      reference.assign(w, 0.0);
+      if (variance)
       {
-        const std::size_t w = std::min(kBlock, nx - x0);
-        b.resize(nz * w);
-        reference.assign(w, 0.0);
-        if (variance)
-        {
-          a.resize(nz * w);
-          c.resize(nz * w);
-        }
-        for (std::size_t z = 0; z < nz; ++z)
-        {
-          const std::size_t o = z * slice + y * nx + x0;
-          for (std::size_t x = 0; x < w; ++x)
-          {
-            b[z * w + x] = value(o + x) + static_cast<double>(meanOut[o + x]);
-            reference[x] += b[z * w + x];
-            if (variance)
-              a[z * w + x] = varOut[o + x];
-          }
-        }
+        a.resize(nz * w);
+        c.resize(nz * w);
+      }
+      for (std::size_t z = 0; z < nz; ++z)
+      {
+        const std::size_t o = z * slice + y * nx + x0;
         for (std::size_t x = 0; x < w; ++x)
-          reference[x] /= static_cast<double>(nz);
-        for (std::size_t z = 0; z < nz; ++z)
-          for (std::size_t x = 0; x < w; ++x)
-          {
-            const double d = b[z * w + x] - reference[x];
-            b[z * w + x] = d;
-            if (variance)
-              c[z * w + x] = d * d;
-          }
-        WindowReduceRows<SumOp>(b.data(), w, nz, w, r[2], b.data(), w, scratch);
-        if (variance)
         {
-          WindowReduceRows<SumOp>(a.data(), w, nz, w, r[2], a.data(), w, scratch);
-          WindowReduceRows<SumOp>(c.data(), w, nz, w, r[2], c.data(), w, scratch);
-        }
-        for (std::size_t z = 0; z < nz; ++z)
-        {
-          const std::size_t o = z * slice + y * nx + x0;
-          const double n = countZ[z];
-          for (std::size_t x = 0; x < w; ++x)
-          {
-            const double m = b[z * w + x] / n;
-            meanOut[o + x] = static_cast<float>(reference[x] + m);
-            if (variance)
-              varOut[o + x] = static_cast<float>(std::max(0.0, a[z * w + x] / n + (c[z * w + x] / n - m * m)));
-          }
+          b[z * w + x] = value(o + x) + static_cast<double>(meanOut[o + x]);
+          reference[x] += b[z * w + x];
+          if (variance)
+            a[z * w + x] = varOut[o + x];
         }
       }
-    });
+      for (std::size_t x = 0; x < w; ++x)
+        reference[x] /= static_cast<double>(nz);
+      for (std::size_t z = 0; z < nz; ++z)
+        for (std::size_t x = 0; x < w; ++x)
+        {
+          const double d = b[z * w + x] - reference[x];
+          b[z * w + x] = d;
+          if (variance)
+            c[z * w + x] = d * d;
+        }
+      WindowReduceRows<SumOp>(b.data(), w, nz, w, r[2], b.data(), w, scratch);
+      if (variance)
+      {
+        WindowReduceRows<SumOp>(a.data(), w, nz, w, r[2], a.data(), w, scratch);
+        WindowReduceRows<SumOp>(c.data(), w, nz, w, r[2], c.data(), w, scratch);
+      }
+      for (std::size_t z = 0; z < nz; ++z)
+      {
+        const std::size_t o = z * slice + y * nx + x0;
+        const double      n = countZ[z];
+        for (std::size_t x = 0; x < w; ++x)
+        {
+          const double m = b[z * w + x] / n;
+          meanOut[o + x] = static_cast<float>(reference[x] + m);
+          if (variance)
+            varOut[o + x] = static_cast<float>(std::max(0.0, a[z * w + x] / n + (c[z * w + x] / n - m * m)));
+        }
+      }
+    }
+  });
 }
 /** The passes of BoxMinimumMaximumImageFilter over a volume \p in of \p size: the minimum over the (2R+1)^3 box
  * (truncated to the volume) into \p lo, the maximum into \p hi, for \p filter (obscura::ParallelizeArray). */
@@ -222,32 +218,30 @@ BoxMinimumMaximumPasses(const TIn * in, const TSize & size, const TRadius & r, f
   const std::size_t nx = size[0], ny = size[1], nz = size[2], slice = nx * ny;
   // x lines, eight at a time (interleaved), then y rows of each slice; the x results go straight into the
   // outputs, then y runs in place there.
-  ParallelizeArray(
-    ProgressShare::New(filter, 0.0f, r[2] == 0 ? 1.0f : 0.5f), 0, nz,
-    [&](itk::SizeValueType z) {
-      thread_local std::vector<float> block, blockMin, blockMax;
-      thread_local WindowScratch<float> scratch;
-      block.resize(nx * kLineBlock);
-      blockMin.resize(nx * kLineBlock);
-      blockMax.resize(nx * kLineBlock);
-      float * smin = lo + z * slice;
-      float * smax = hi + z * slice;
-      for (std::size_t y0 = 0; y0 < ny; y0 += kLineBlock)
-      {
-        const std::size_t count = LinesInBlock(y0, ny);
-        const auto * src = in + z * slice + y0 * nx;
-        GatherLineBlock(nx, count, [&](std::size_t j, std::size_t x) { return static_cast<float>(src[j * nx + x]); },
-                        block.data());
-        WindowReduceRows<MinOp, kLineBlock>(block.data(), kLineBlock, nx, kLineBlock, r[0], blockMin.data(),
-                                            kLineBlock, scratch);
-        WindowReduceRows<MaxOp, kLineBlock>(block.data(), kLineBlock, nx, kLineBlock, r[0], blockMax.data(),
-                                            kLineBlock, scratch);
-        ScatterLineBlock(blockMin.data(), nx, count, smin + y0 * nx, nx);
-        ScatterLineBlock(blockMax.data(), nx, count, smax + y0 * nx, nx);
-      }
-      WindowReduceRows<MinOp>(smin, nx, ny, nx, r[1], smin, nx, scratch);
-      WindowReduceRows<MaxOp>(smax, nx, ny, nx, r[1], smax, nx, scratch);
-    });
+  ParallelizeArray(ProgressShare::New(filter, 0.0f, r[2] == 0 ? 1.0f : 0.5f), 0, nz, [&](itk::SizeValueType z) {
+    thread_local std::vector<float>   block, blockMin, blockMax;
+    thread_local WindowScratch<float> scratch;
+    block.resize(nx * kLineBlock);
+    blockMin.resize(nx * kLineBlock);
+    blockMax.resize(nx * kLineBlock);
+    float * smin = lo + z * slice;
+    float * smax = hi + z * slice;
+    for (std::size_t y0 = 0; y0 < ny; y0 += kLineBlock)
+    {
+      const std::size_t count = LinesInBlock(y0, ny);
+      const auto *      src = in + z * slice + y0 * nx;
+      GatherLineBlock(
+        nx, count, [&](std::size_t j, std::size_t x) { return static_cast<float>(src[j * nx + x]); }, block.data());
+      WindowReduceRows<MinOp, kLineBlock>(
+        block.data(), kLineBlock, nx, kLineBlock, r[0], blockMin.data(), kLineBlock, scratch);
+      WindowReduceRows<MaxOp, kLineBlock>(
+        block.data(), kLineBlock, nx, kLineBlock, r[0], blockMax.data(), kLineBlock, scratch);
+      ScatterLineBlock(blockMin.data(), nx, count, smin + y0 * nx, nx);
+      ScatterLineBlock(blockMax.data(), nx, count, smax + y0 * nx, nx);
+    }
+    WindowReduceRows<MinOp>(smin, nx, ny, nx, r[1], smin, nx, scratch);
+    WindowReduceRows<MaxOp>(smax, nx, ny, nx, r[1], smax, nx, scratch);
+  });
   if (r[2] == 0)
     return;
   ParallelizeArray(ProgressShare::New(filter, 0.5f, 1.0f), 0, ny, [&](itk::SizeValueType y) {

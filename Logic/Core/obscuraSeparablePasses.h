@@ -31,7 +31,7 @@ GaussianHalfKernel(unsigned int radius, double sigma)
   if (radius == 0)
     return { 1.0f };
   std::vector<double> w(radius + 1);
-  double sum = 0.0;
+  double              sum = 0.0;
   for (unsigned int k = 0; k <= radius; ++k)
   {
     w[k] = std::exp(-0.5 * (k * k) / (sigma * sigma));
@@ -77,11 +77,10 @@ SymmetricTaps(const float * c, const float * const * a, const float * const * b,
   for (; l + 16 <= lanes; l += 16)
   {
     const Float4 w0 = { w[0], w[0], w[0], w[0] };
-    Float4 s0 = w0 * Load4(c + l), s1 = w0 * Load4(c + l + 4), s2 = w0 * Load4(c + l + 8),
-           s3 = w0 * Load4(c + l + 12);
+    Float4 s0 = w0 * Load4(c + l), s1 = w0 * Load4(c + l + 4), s2 = w0 * Load4(c + l + 8), s3 = w0 * Load4(c + l + 12);
     for (std::size_t k = 1; k <= r; ++k)
     {
-      const Float4 wk = { w[k], w[k], w[k], w[k] };
+      const Float4  wk = { w[k], w[k], w[k], w[k] };
       const float * pa = a[k] + l;
       const float * pb = b[k] + l;
       s0 += wk * (Load4(pa) + Load4(pb));
@@ -118,7 +117,7 @@ ConvolveLine(const TIn * in, std::size_t n, const std::vector<float> & half, flo
   }
   for (std::size_t i = 0; i < n; ++i)
     padded[r + i] = static_cast<float>(in[i]);
-  const float * c = padded + r;
+  const float *              c = padded + r;
   std::vector<const float *> a(r + 1), b(r + 1);
   for (std::size_t k = 1; k <= r; ++k)
   {
@@ -134,8 +133,8 @@ inline void
 ConvolveRows(const float * in, std::ptrdiff_t inStride, std::size_t n, std::size_t lanes,
              const std::vector<float> & half, float * out, std::ptrdiff_t outStride)
 {
-  const std::ptrdiff_t r = static_cast<std::ptrdiff_t>(half.size()) - 1;
-  const std::ptrdiff_t last = static_cast<std::ptrdiff_t>(n) - 1;
+  const std::ptrdiff_t       r = static_cast<std::ptrdiff_t>(half.size()) - 1;
+  const std::ptrdiff_t       last = static_cast<std::ptrdiff_t>(n) - 1;
   std::vector<const float *> a(r + 1), b(r + 1);
   for (std::ptrdiff_t i = 0; i <= last; ++i)
   {
@@ -151,23 +150,47 @@ ConvolveRows(const float * in, std::ptrdiff_t inStride, std::size_t n, std::size
 struct MinOp
 {
   template <class T>
-  static T Identity() { return std::numeric_limits<T>::infinity(); }
+  static T
+  Identity()
+  {
+    return std::numeric_limits<T>::infinity();
+  }
   template <class T>
-  static T Apply(T a, T b) { return std::min(a, b); }
+  static T
+  Apply(T a, T b)
+  {
+    return std::min(a, b);
+  }
 };
 struct MaxOp
 {
   template <class T>
-  static T Identity() { return -std::numeric_limits<T>::infinity(); }
+  static T
+  Identity()
+  {
+    return -std::numeric_limits<T>::infinity();
+  }
   template <class T>
-  static T Apply(T a, T b) { return std::max(a, b); }
+  static T
+  Apply(T a, T b)
+  {
+    return std::max(a, b);
+  }
 };
 struct SumOp
 {
   template <class T>
-  static T Identity() { return T(0); }
+  static T
+  Identity()
+  {
+    return T(0);
+  }
   template <class T>
-  static T Apply(T a, T b) { return a + b; }
+  static T
+  Apply(T a, T b)
+  {
+    return a + b;
+  }
 };
 
 /** Scratch for WindowReduceRows: two buffers of (n + 2R) * lanes values. */
@@ -175,7 +198,8 @@ template <class T>
 struct WindowScratch
 {
   std::vector<T> g, h;
-  void Reserve(std::size_t n, std::size_t lanes, unsigned int radius)
+  void
+  Reserve(std::size_t n, std::size_t lanes, unsigned int radius)
   {
     const std::size_t size = (n + 2 * radius) * lanes;
     if (g.size() < size)
@@ -209,11 +233,11 @@ WindowReduceRows(const T * in, std::ptrdiff_t inStride, std::size_t n, std::size
   }
   scratch.Reserve(n, lanes, radius);
   const std::size_t w = 2 * radius + 1, m = n + 2 * radius;
-  T * g = scratch.g.data();
-  T * h = scratch.h.data();
-  const T identity = Op::template Identity<T>();
-  auto padding = [&](std::size_t j) { return j < radius || j >= radius + n; };
-  auto rowOf = [&](std::size_t j) { return in + (j - radius) * inStride; };
+  T *               g = scratch.g.data();
+  T *               h = scratch.h.data();
+  const T           identity = Op::template Identity<T>();
+  auto              padding = [&](std::size_t j) { return j < radius || j >= radius + n; };
+  auto              rowOf = [&](std::size_t j) { return in + (j - radius) * inStride; };
   for (std::size_t j = 0, phase = 0; j < m; ++j, phase = phase + 1 == w ? 0 : phase + 1)
   {
     T * gj = g + j * lanes;
@@ -262,7 +286,7 @@ WindowReduceRows(const T * in, std::ptrdiff_t inStride, std::size_t n, std::size
   }
   for (std::size_t i = 0, phase = 0; i < n; ++i, phase = phase + 1 == w ? 0 : phase + 1) // padded window [i, i + 2R]
   {
-    T * o = out + i * outStride;
+    T *       o = out + i * outStride;
     const T * hi = h + i * lanes;
     const T * gi = g + (i + 2 * radius) * lanes;
     if (phase == 0)

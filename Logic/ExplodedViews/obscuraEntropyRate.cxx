@@ -13,7 +13,8 @@ namespace
 constexpr std::uint64_t kDenseLimit = std::uint64_t(1) << 22; // 16 MiB of 32-bit counts
 
 template <class T>
-double EntropyOfCountsT(const T * counts, std::size_t n)
+double
+EntropyOfCountsT(const T * counts, std::size_t n)
 {
   double total = 0.0;
   for (std::size_t i = 0; i < n; ++i)
@@ -33,7 +34,8 @@ double EntropyOfCountsT(const T * counts, std::size_t n)
 }
 
 /** Entropy of a multiset of codes: sort, then count runs. */
-double EntropyOfCodes(std::vector<std::uint64_t> & codes)
+double
+EntropyOfCodes(std::vector<std::uint64_t> & codes)
 {
   std::sort(codes.begin(), codes.end());
   std::vector<std::uint64_t> counts;
@@ -49,7 +51,8 @@ double EntropyOfCodes(std::vector<std::uint64_t> & codes)
 }
 } // namespace
 
-double EntropyOfCounts(const std::uint64_t * counts, std::size_t n)
+double
+EntropyOfCounts(const std::uint64_t * counts, std::size_t n)
 {
   return EntropyOfCountsT(counts, n);
 }
@@ -67,8 +70,8 @@ BlockEntropyCounter::BlockEntropyCounter(int bins, int blockLength)
   for (int i = 0; i < blockLength; ++i)
   {
     if (space > (std::uint64_t(1) << 62) / std::uint64_t(bins))
-      throw Error("entropy rate", std::to_string(bins) + "^" + std::to_string(blockLength) +
-                                    " block codes do not fit in 63 bits");
+      throw Error("entropy rate",
+                  std::to_string(bins) + "^" + std::to_string(blockLength) + " block codes do not fit in 63 bits");
     if (i < blockLength - 1)
       m_ShortSpace *= std::uint64_t(bins);
     space *= std::uint64_t(bins);
@@ -81,7 +84,8 @@ BlockEntropyCounter::BlockEntropyCounter(int bins, int blockLength)
   }
 }
 
-void BlockEntropyCounter::Merge(const BlockEntropyCounter & o)
+void
+BlockEntropyCounter::Merge(const BlockEntropyCounter & o)
 {
   if (o.m_Bins != m_Bins || o.m_Length != m_Length)
     throw Error("entropy rate", "cannot merge counters of different bins or block lengths");
@@ -101,26 +105,30 @@ void BlockEntropyCounter::Merge(const BlockEntropyCounter & o)
   }
 }
 
-double BlockEntropyCounter::LongBlockEntropy() const
+double
+BlockEntropyCounter::LongBlockEntropy() const
 {
   return m_Dense ? EntropyOfCountsT(m_LongCounts.data(), m_LongCounts.size()) : EntropyOfCodes(m_LongCodes);
 }
 
-double BlockEntropyCounter::ShortBlockEntropy() const
+double
+BlockEntropyCounter::ShortBlockEntropy() const
 {
   if (m_Length == 1)
     return 0.0; // H(X^0) = 0
   return m_Dense ? EntropyOfCountsT(m_ShortCounts.data(), m_ShortCounts.size()) : EntropyOfCodes(m_ShortCodes);
 }
 
-void EntropyRateEstimator::SetVolume(const VolumeType * volume)
+void
+EntropyRateEstimator::SetVolume(const VolumeType * volume)
 {
   m_Volume = volume;
   m_Geometry = VolumeGeometry::FromImage(volume);
   UpdateRange();
 }
 
-void EntropyRateEstimator::SetMask(const LabelMapType * labels, const std::vector<unsigned short> & selection)
+void
+EntropyRateEstimator::SetMask(const LabelMapType * labels, const std::vector<unsigned short> & selection)
 {
   m_Labels = labels;
   m_Selected.assign(65536, selection.empty());
@@ -130,7 +138,8 @@ void EntropyRateEstimator::SetMask(const LabelMapType * labels, const std::vecto
   UpdateRange();
 }
 
-void EntropyRateEstimator::SetParameters(const EntropyRateParameters & p)
+void
+EntropyRateEstimator::SetParameters(const EntropyRateParameters & p)
 {
   if (!(p.raySpacing >= 0.0) || !(p.sampleDistance >= 0.0))
     throw Error("entropy rate", "ray spacing and sample distance must be non-negative");
@@ -140,26 +149,29 @@ void EntropyRateEstimator::SetParameters(const EntropyRateParameters & p)
   m_Parameters = p;
 }
 
-double EntropyRateEstimator::GetRaySpacing() const
+double
+EntropyRateEstimator::GetRaySpacing() const
 {
   // Default: two smallest spacings. The benchmark's sweep (ch2, CT_AVM) keeps the chosen axis and the rates within
   // a few per cent of half-spacing rays at a quarter of the rays; the sample distance, unlike x, changes the rates.
   return m_Parameters.raySpacing > 0.0 ? m_Parameters.raySpacing : 2.0 * m_Geometry.MinSpacing();
 }
 
-double EntropyRateEstimator::GetSampleDistance() const
+double
+EntropyRateEstimator::GetSampleDistance() const
 {
   return m_Parameters.sampleDistance > 0.0 ? m_Parameters.sampleDistance : m_Geometry.MinSpacing();
 }
 
-void EntropyRateEstimator::UpdateRange()
+void
+EntropyRateEstimator::UpdateRange()
 {
   if (!m_Volume)
     return;
-  const float * v = m_Volume->GetBufferPointer();
+  const float *          v = m_Volume->GetBufferPointer();
   const unsigned short * l = m_Labels ? m_Labels->GetBufferPointer() : nullptr;
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  const std::size_t n = m_Geometry.VoxelCount();
+  double                 lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  const std::size_t      n = m_Geometry.VoxelCount();
   for (std::size_t i = 0; i < n; ++i)
     if (!l || m_Selected[l[i]])
     {
@@ -172,28 +184,29 @@ void EntropyRateEstimator::UpdateRange()
   m_Max = hi;
 }
 
-BlockEntropyCounter EntropyRateEstimator::Count(const glm::dvec3 & direction, std::size_t * sampleCount) const
+BlockEntropyCounter
+EntropyRateEstimator::Count(const glm::dvec3 & direction, std::size_t * sampleCount) const
 {
   if (!m_Volume)
     throw Error("entropy rate", "no volume set");
   if (!(glm::length(direction) > 0.0))
     throw Error("entropy rate", "the direction is the zero vector");
-  const VolumeGeometry & g = m_Geometry;
+  const VolumeGeometry &        g = m_Geometry;
   const EntropyRateParameters & p = m_Parameters;
-  BlockEntropyCounter counter(p.bins, p.blockLength);
-  const ViewFrame frame(direction);
-  const double x = GetRaySpacing(), y = GetSampleDistance();
+  BlockEntropyCounter           counter(p.bins, p.blockLength);
+  const ViewFrame               frame(direction);
+  const double                  x = GetRaySpacing(), y = GetSampleDistance();
   // The ray grid and the sample planes are symmetric about the centre: v and -v see the same points.
-  const int n = std::max(1, static_cast<int>(std::ceil(2.0 * g.radius / x)));
-  const double half = 0.5 * (n - 1) * x;
-  const glm::dvec3 dIndex = g.physicalToIndex * frame.view * y; // one sample step in index space
-  const int kMax = static_cast<int>(std::ceil(g.radius / y));
-  const float * values = m_Volume->GetBufferPointer();
+  const int              n = std::max(1, static_cast<int>(std::ceil(2.0 * g.radius / x)));
+  const double           half = 0.5 * (n - 1) * x;
+  const glm::dvec3       dIndex = g.physicalToIndex * frame.view * y; // one sample step in index space
+  const int              kMax = static_cast<int>(std::ceil(g.radius / y));
+  const float *          values = m_Volume->GetBufferPointer();
   const unsigned short * labels = m_Labels ? m_Labels->GetBufferPointer() : nullptr;
-  const double lo = m_Min, scale = m_Max > m_Min ? p.bins / (m_Max - m_Min) : 0.0;
-  const int top = p.bins - 1;
-  const std::size_t sy = std::size_t(g.size[0]), sz = sy * g.size[1];
-  std::size_t samples = 0;
+  const double           lo = m_Min, scale = m_Max > m_Min ? p.bins / (m_Max - m_Min) : 0.0;
+  const int              top = p.bins - 1;
+  const std::size_t      sy = std::size_t(g.size[0]), sz = sy * g.size[1];
+  std::size_t            samples = 0;
   // Rays in tiles of kTile x kTile: neighbouring rays read the same cache lines, and a tile's lines stay in cache
   // between its rays (row by row, a ray's lines are gone by the time the next row passes). Block counts do not
   // depend on the order rays are visited.
@@ -206,7 +219,7 @@ BlockEntropyCounter EntropyRateEstimator::Count(const glm::dvec3 & direction, st
           // Ray through the centre plane point; sample k sits at centre-plane point + k * y * view.
           const glm::dvec3 q = g.centre + (i * x - half) * frame.u + (j * x - half) * frame.w;
           const glm::dvec3 o = g.PhysicalToIndex(q);
-          double t0, t1;
+          double           t0, t1;
           if (!g.ClipRay(o, dIndex, t0, t1))
             continue;
           // Samples k * y from the centre plane inside the box [t0, t1]: clipped exactly, so no per-sample box test.
@@ -237,7 +250,8 @@ BlockEntropyCounter EntropyRateEstimator::Count(const glm::dvec3 & direction, st
   return counter;
 }
 
-EntropyRateEstimator::SphereRates EntropyRateEstimator::Sphere(const ViewpointSphere & sphere) const
+EntropyRateEstimator::SphereRates
+EntropyRateEstimator::Sphere(const ViewpointSphere & sphere) const
 {
   SphereRates r;
   r.rate.assign(sphere.Size(), 0.0);
@@ -247,7 +261,8 @@ EntropyRateEstimator::SphereRates EntropyRateEstimator::Sphere(const ViewpointSp
       firsts.push_back(v);
   std::vector<std::size_t> samples(firsts.size(), 0);
   itk::MultiThreaderBase::New()->ParallelizeArray(
-    0, firsts.size(),
+    0,
+    firsts.size(),
     [&](itk::SizeValueType i) {
       const int v = firsts[i];
       r.rate[v] = Count(sphere.Direction(v), &samples[i]).EntropyRate();

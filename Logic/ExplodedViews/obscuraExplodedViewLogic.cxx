@@ -35,7 +35,8 @@ SlabStrategyName(SlabStrategy strategy)
   return strategy == SlabStrategy::TopDown ? "top-down" : "bottom-up";
 }
 
-SlabTable MakeSlabTable(const SlabGrid & grid, const SlabPartition & partition, SlabStrategy strategy, double gap)
+SlabTable
+MakeSlabTable(const SlabGrid & grid, const SlabPartition & partition, SlabStrategy strategy, double gap)
 {
   SlabTable t;
   t.axis = grid.axis;
@@ -62,12 +63,13 @@ SlabTable MakeSlabTable(const SlabGrid & grid, const SlabPartition & partition, 
   return t;
 }
 
-std::vector<vtkSmartPointer<vtkPlane>> CuttingPlanes(const SlabTable & table)
+std::vector<vtkSmartPointer<vtkPlane>>
+CuttingPlanes(const SlabTable & table)
 {
   std::vector<vtkSmartPointer<vtkPlane>> planes;
   for (double offset : table.Planes())
   {
-    auto p = vtkSmartPointer<vtkPlane>::New();
+    auto             p = vtkSmartPointer<vtkPlane>::New();
     const glm::dvec3 o = table.centre + offset * table.axis;
     p->SetOrigin(o.x, o.y, o.z);
     p->SetNormal(table.axis.x, table.axis.y, table.axis.z);
@@ -76,7 +78,8 @@ std::vector<vtkSmartPointer<vtkPlane>> CuttingPlanes(const SlabTable & table)
   return planes;
 }
 
-std::vector<vtkSmartPointer<vtkTransform>> SlabTransforms(const SlabTable & table)
+std::vector<vtkSmartPointer<vtkTransform>>
+SlabTransforms(const SlabTable & table)
 {
   std::vector<vtkSmartPointer<vtkTransform>> transforms;
   for (double t : table.translation)
@@ -88,23 +91,24 @@ std::vector<vtkSmartPointer<vtkTransform>> SlabTransforms(const SlabTable & tabl
   return transforms;
 }
 
-vtkSmartPointer<vtkPolyData> CuttingPlanesToPolyData(const SlabTable & table, double size)
+vtkSmartPointer<vtkPolyData>
+CuttingPlanesToPolyData(const SlabTable & table, double size)
 {
-  const ViewFrame frame(table.axis);
+  const ViewFrame   frame(table.axis);
   vtkNew<vtkPoints> points;
   points->SetDataTypeToDouble();
-  vtkNew<vtkCellArray> quads;
+  vtkNew<vtkCellArray>   quads;
   vtkNew<vtkDoubleArray> boundary, offsetArray, score;
   boundary->SetName("Boundary");
   offsetArray->SetName("Offset");
   score->SetName("Score");
   const std::vector<double> planes = table.Planes();
-  const double h = 0.5 * size;
+  const double              h = 0.5 * size;
   for (std::size_t i = 0; i < planes.size(); ++i)
   {
     const glm::dvec3 o = table.centre + planes[i] * table.axis;
-    vtkIdType ids[4];
-    const double su[4] = { -h, h, h, -h }, sw[4] = { -h, -h, h, h };
+    vtkIdType        ids[4];
+    const double     su[4] = { -h, h, h, -h }, sw[4] = { -h, -h, h, h };
     for (int c = 0; c < 4; ++c)
     {
       const glm::dvec3 p = o + su[c] * frame.u + sw[c] * frame.w;
@@ -125,29 +129,32 @@ vtkSmartPointer<vtkPolyData> CuttingPlanesToPolyData(const SlabTable & table, do
   return poly;
 }
 
-ExplodedView ComputeExplodedView(const VolumeType * volume, const LabelMapType * labels,
-                                 const std::vector<unsigned short> & selection, const ExplodedViewJob & settings)
+ExplodedView
+ComputeExplodedView(const VolumeType * volume, const LabelMapType * labels,
+                    const std::vector<unsigned short> & selection, const ExplodedViewJob & settings)
 {
   const ViewpointSphere sphere(settings.viewpoints);
-  EntropyRateEstimator estimator;
+  EntropyRateEstimator  estimator;
   estimator.SetVolume(volume);
   if (labels)
     estimator.SetMask(labels, selection);
   estimator.SetParameters(settings.entropy);
   ExplodedView view;
   view.rates = estimator.Sphere(sphere);
-  const glm::dvec3 axis = sphere.Direction(view.rates.best);
-  const SlabGrid grid = ResampleAlongAxis(volume, axis, settings.entropy.bins, 0.0, labels, selection);
-  const SlabPartition partition = settings.strategy == SlabStrategy::TopDown
-                                    ? TopDownPartition(SliceHistograms(grid), grid.bins, settings.slabs, settings.threshold)
-                                    : BottomUpGrouping(grid, settings.slabs, settings.threshold);
+  const glm::dvec3    axis = sphere.Direction(view.rates.best);
+  const SlabGrid      grid = ResampleAlongAxis(volume, axis, settings.entropy.bins, 0.0, labels, selection);
+  const SlabPartition partition =
+    settings.strategy == SlabStrategy::TopDown
+      ? TopDownPartition(SliceHistograms(grid), grid.bins, settings.slabs, settings.threshold)
+      : BottomUpGrouping(grid, settings.slabs, settings.threshold);
   const VolumeGeometry g = VolumeGeometry::FromImage(volume);
   view.table = MakeSlabTable(grid, partition, settings.strategy, settings.gap > 0.0 ? settings.gap : 0.1 * g.radius);
   view.countedVoxels = partition.counted;
   return view;
 }
 
-NamedResults RunExplodedView(const ExplodedViewJob & job, const StageProgress & progress)
+NamedResults
+RunExplodedView(const ExplodedViewJob & job, const StageProgress & progress)
 {
   if (job.slabs < 1)
     throw Error("slabs", "must be at least 1, not " + std::to_string(job.slabs));
@@ -161,7 +168,7 @@ NamedResults RunExplodedView(const ExplodedViewJob & job, const StageProgress & 
     throw Error("threshold", "must be a finite number");
   if (!(job.gap >= 0.0))
     throw Error("gap", "must be non-negative");
-  OutputGuard guard;
+  OutputGuard              guard;
   std::vector<std::string> inputs{ job.volume };
   if (!job.mask.empty())
     inputs.push_back(job.mask);
@@ -174,8 +181,8 @@ NamedResults RunExplodedView(const ExplodedViewJob & job, const StageProgress & 
   };
 
   stage("read volume", 0.0);
-  VolumeType::Pointer volume = ReadVolume(job.volume, job.series);
-  LabelMapType::Pointer labels;
+  VolumeType::Pointer         volume = ReadVolume(job.volume, job.series);
+  LabelMapType::Pointer       labels;
   std::vector<unsigned short> selection;
   if (!job.mask.empty())
   {
@@ -184,12 +191,12 @@ NamedResults RunExplodedView(const ExplodedViewJob & job, const StageProgress & 
   }
 
   stage("most structured view", 0.1);
-  const ExplodedView view = ComputeExplodedView(volume, labels, selection, job);
-  const ViewpointSphere sphere(job.viewpoints);
+  const ExplodedView                        view = ComputeExplodedView(volume, labels, selection, job);
+  const ViewpointSphere                     sphere(job.viewpoints);
   const EntropyRateEstimator::SphereRates & rates = view.rates;
-  const glm::dvec3 axis = sphere.Direction(rates.best);
-  const SlabTable & table = view.table;
-  const VolumeGeometry g = VolumeGeometry::FromImage(volume.GetPointer());
+  const glm::dvec3                          axis = sphere.Direction(rates.best);
+  const SlabTable &                         table = view.table;
+  const VolumeGeometry                      g = VolumeGeometry::FromImage(volume.GetPointer());
 
   stage("write outputs", 0.8);
   if (!job.slabTable.empty())
@@ -198,9 +205,10 @@ NamedResults RunExplodedView(const ExplodedViewJob & job, const StageProgress & 
              "translation_mm,score_before\n";
       for (int i = 0; i < table.Slabs(); ++i)
       {
-        out << i << ',' << SlabStrategyName(table.strategy) << ',' << axis.x << ',' << axis.y << ',' << axis.z << ',' << table.start[i]
-            << ',' << table.end[i] << ',' << table.end[i] - table.start[i] << ',' << table.firstSlice[i] << ','
-            << table.sliceCount[i] << ',' << table.voxels[i] << ',' << table.translation[i] << ',';
+        out << i << ',' << SlabStrategyName(table.strategy) << ',' << axis.x << ',' << axis.y << ',' << axis.z << ','
+            << table.start[i] << ',' << table.end[i] << ',' << table.end[i] - table.start[i] << ','
+            << table.firstSlice[i] << ',' << table.sliceCount[i] << ',' << table.voxels[i] << ','
+            << table.translation[i] << ',';
         if (i > 0)
           out << table.boundaryScore[i - 1];
         out << '\n';
@@ -221,20 +229,21 @@ NamedResults RunExplodedView(const ExplodedViewJob & job, const StageProgress & 
     });
   if (!job.viewpointSphere.empty())
     WritePolyDataAtomically(ViewpointSphereToPolyData(sphere, { { "EntropyRate", rates.rate } }, g.radius, g.centre),
-                  job.viewpointSphere);
+                            job.viewpointSphere);
   if (!job.render.empty())
   {
     stage("render", 0.9);
     const TransferFunction tf = LoadTransferFunction(job.transferFunction);
-    const Classification cls = ClassifyVolume(tf, volume, job.transferFunction, job.volume);
-    VolumeRenderer renderer;
+    const Classification   cls = ClassifyVolume(tf, volume, job.transferFunction, job.volume);
+    VolumeRenderer         renderer;
     renderer.SetVolume(volume);
     renderer.SetClassification(cls);
     renderer.SetExplosion(axis, table.Planes(), table.translation);
     // Seen from the side (perpendicular to the axis) so the gaps show; the view grows with the spread.
     Camera camera = Camera::LookingAt(g, ViewFrame(axis).u, true);
     camera.parallelScale += 0.5 * (table.translation.back() - table.translation.front());
-    camera.position = camera.focalPoint + 2.0 * camera.parallelScale * glm::normalize(camera.position - camera.focalPoint);
+    camera.position =
+      camera.focalPoint + 2.0 * camera.parallelScale * glm::normalize(camera.position - camera.focalPoint);
     RenderSettings settings;
     settings.width = job.width;
     settings.height = job.height;

@@ -9,8 +9,9 @@
 
 namespace obscura
 {
-SlabGrid ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, int bins, double spacing,
-                           const LabelMapType * labels, const std::vector<unsigned short> & selection)
+SlabGrid
+ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, int bins, double spacing,
+                  const LabelMapType * labels, const std::vector<unsigned short> & selection)
 {
   if (bins < 2 || bins > 255)
     throw Error("slab partition", "bins must lie in [2, 255], not " + std::to_string(bins));
@@ -19,16 +20,16 @@ SlabGrid ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, i
   if (!(spacing >= 0.0))
     throw Error("slab partition", "the spacing must be non-negative");
   const VolumeGeometry g = VolumeGeometry::FromImage(volume);
-  std::vector<bool> selected(65536, selection.empty());
+  std::vector<bool>    selected(65536, selection.empty());
   selected[0] = false;
   for (unsigned short s : selection)
     selected[s] = true;
-  const float * values = volume->GetBufferPointer();
+  const float *          values = volume->GetBufferPointer();
   const unsigned short * label = labels ? labels->GetBufferPointer() : nullptr;
 
   // The counted region: its index box and intensity range.
-  int lo[3] = { g.size[0], g.size[1], g.size[2] }, hi[3] = { -1, -1, -1 };
-  double vmin = std::numeric_limits<double>::infinity(), vmax = -vmin;
+  int         lo[3] = { g.size[0], g.size[1], g.size[2] }, hi[3] = { -1, -1, -1 };
+  double      vmin = std::numeric_limits<double>::infinity(), vmax = -vmin;
   std::size_t i = 0;
   for (int z = 0; z < g.size[2]; ++z)
     for (int y = 0; y < g.size[1]; ++y)
@@ -47,7 +48,7 @@ SlabGrid ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, i
   if (hi[0] < 0)
     throw Error("slab partition", "the mask selects no voxel");
 
-  SlabGrid grid;
+  SlabGrid        grid;
   const ViewFrame frame(axis);
   grid.axis = frame.view;
   grid.u = frame.u;
@@ -58,11 +59,11 @@ SlabGrid ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, i
   grid.intensityMin = vmin;
   grid.intensityMax = vmax;
   const glm::dvec3 regionCentre = g.IndexToPhysical(0.5 * glm::dvec3(lo[0] + hi[0], lo[1] + hi[1], lo[2] + hi[2]));
-  double extent[3] = { 0, 0, 0 };
+  double           extent[3] = { 0, 0, 0 };
   for (int c = 0; c < 8; ++c)
   {
-    const glm::dvec3 corner((c & 1 ? hi[0] + 0.5 : lo[0] - 0.5), (c & 2 ? hi[1] + 0.5 : lo[1] - 0.5),
-                            (c & 4 ? hi[2] + 0.5 : lo[2] - 0.5));
+    const glm::dvec3 corner(
+      (c & 1 ? hi[0] + 0.5 : lo[0] - 0.5), (c & 2 ? hi[1] + 0.5 : lo[1] - 0.5), (c & 4 ? hi[2] + 0.5 : lo[2] - 0.5));
     const glm::dvec3 d = g.IndexToPhysical(corner) - regionCentre;
     extent[0] = std::max(extent[0], std::abs(glm::dot(d, grid.u)));
     extent[1] = std::max(extent[1], std::abs(glm::dot(d, grid.w)));
@@ -73,7 +74,7 @@ SlabGrid ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, i
   // even a one-voxel region is seen from an oblique axis.
   auto cells = [&](double e) {
     const double c = 2.0 * e / grid.spacing;
-    const int n = std::max(1, static_cast<int>(std::ceil(c - 1e-9)));
+    const int    n = std::max(1, static_cast<int>(std::ceil(c - 1e-9)));
     return std::abs(c - std::round(c)) < 1e-9 || n % 2 == 1 ? n : n + 1;
   };
   grid.nu = cells(extent[0]);
@@ -82,24 +83,26 @@ SlabGrid ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, i
   grid.firstOffset = glm::dot(regionCentre - g.centre, grid.axis) - 0.5 * (grid.slices - 1) * grid.spacing;
   grid.symbols.assign(std::size_t(grid.slices) * grid.PixelsPerSlice(), grid.Excluded());
 
-  const double scale = vmax > vmin ? bins / (vmax - vmin) : 0.0;
+  const double      scale = vmax > vmin ? bins / (vmax - vmin) : 0.0;
   const std::size_t sy = std::size_t(g.size[0]), sz = sy * g.size[1];
   itk::MultiThreaderBase::New()->ParallelizeArray(
-    0, grid.slices,
+    0,
+    grid.slices,
     [&](itk::SizeValueType k) {
-      std::uint8_t * out = grid.symbols.data() + k * grid.PixelsPerSlice();
+      std::uint8_t *   out = grid.symbols.data() + k * grid.PixelsPerSlice();
       const glm::dvec3 sliceCentre = regionCentre + (double(k) - 0.5 * (grid.slices - 1)) * grid.spacing * grid.axis;
       const glm::dvec3 du = g.physicalToIndex * (grid.spacing * grid.u); // one pixel along a row, in index space
       for (int j = 0; j < grid.nw; ++j, out += grid.nu)
       {
-        const glm::dvec3 rowStart = sliceCentre - 0.5 * (grid.nu - 1) * grid.spacing * grid.u +
-                                    (j - 0.5 * (grid.nw - 1)) * grid.spacing * grid.w;
+        const glm::dvec3 rowStart =
+          sliceCentre - 0.5 * (grid.nu - 1) * grid.spacing * grid.u + (j - 0.5 * (grid.nw - 1)) * grid.spacing * grid.w;
         const glm::dvec3 o = g.PhysicalToIndex(rowStart);
         // The row's pixels inside the sampled box, clipped once instead of tested one by one.
         double t0, t1;
         if (!g.ClipRay(o, du, t0, t1))
           continue;
-        const int i0 = std::max(0, static_cast<int>(std::ceil(t0))), i1 = std::min(grid.nu - 1, static_cast<int>(std::floor(t1)));
+        const int i0 = std::max(0, static_cast<int>(std::ceil(t0))),
+                  i1 = std::min(grid.nu - 1, static_cast<int>(std::floor(t1)));
         for (int i = i0; i <= i1; ++i)
         {
           const glm::dvec3 ci = o + double(i) * du;
@@ -122,13 +125,14 @@ SlabGrid ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, i
   return grid;
 }
 
-std::vector<std::uint64_t> SliceHistograms(const SlabGrid & grid)
+std::vector<std::uint64_t>
+SliceHistograms(const SlabGrid & grid)
 {
   std::vector<std::uint64_t> h(std::size_t(grid.slices) * grid.bins, 0);
   for (int k = 0; k < grid.slices; ++k)
   {
     const std::uint8_t * s = grid.Slice(k);
-    std::uint64_t * hk = h.data() + std::size_t(k) * grid.bins;
+    std::uint64_t *      hk = h.data() + std::size_t(k) * grid.bins;
     for (std::size_t p = 0; p < grid.PixelsPerSlice(); ++p)
       if (s[p] != grid.Excluded())
         ++hk[s[p]];
@@ -138,7 +142,8 @@ std::vector<std::uint64_t> SliceHistograms(const SlabGrid & grid)
 
 namespace
 {
-std::uint64_t Total(const std::uint64_t * h, int bins)
+std::uint64_t
+Total(const std::uint64_t * h, int bins)
 {
   std::uint64_t t = 0;
   for (int b = 0; b < bins; ++b)
@@ -147,7 +152,8 @@ std::uint64_t Total(const std::uint64_t * h, int bins)
 }
 } // namespace
 
-double JensenShannonOfCounts(const std::uint64_t * h1, const std::uint64_t * h2, int bins)
+double
+JensenShannonOfCounts(const std::uint64_t * h1, const std::uint64_t * h2, int bins)
 {
   const std::uint64_t v1 = Total(h1, bins), v2 = Total(h2, bins);
   if (!v1 || !v2)
@@ -156,11 +162,13 @@ double JensenShannonOfCounts(const std::uint64_t * h1, const std::uint64_t * h2,
   for (int b = 0; b < bins; ++b)
     mix[b] = h1[b] + h2[b];
   const double pi1 = double(v1) / double(v1 + v2), pi2 = double(v2) / double(v1 + v2);
-  const double js = EntropyOfCounts(mix.data(), bins) - pi1 * EntropyOfCounts(h1, bins) - pi2 * EntropyOfCounts(h2, bins);
+  const double js =
+    EntropyOfCounts(mix.data(), bins) - pi1 * EntropyOfCounts(h1, bins) - pi2 * EntropyOfCounts(h2, bins);
   return std::max(0.0, js); // JS >= 0; rounding may leave -1e-16
 }
 
-double InformationGain(const std::uint64_t * h1, const std::uint64_t * h2, int bins, std::uint64_t total)
+double
+InformationGain(const std::uint64_t * h1, const std::uint64_t * h2, int bins, std::uint64_t total)
 {
   if (!total)
     return 0.0;
@@ -169,11 +177,12 @@ double InformationGain(const std::uint64_t * h1, const std::uint64_t * h2, int b
 }
 
 template <class T>
-double NormalizedMutualInformation(const T * joint, int bins)
+double
+NormalizedMutualInformation(const T * joint, int bins)
 {
   // Cells (x, y) and (y, x) are summed as a pair and the marginals' entropies are added, so NMI(J) and NMI(J^T)
   // are bit-identical: reversing the slice order never changes a merge.
-  double total = 0.0;
+  double              total = 0.0;
   std::vector<double> rows(bins, 0.0), cols(bins, 0.0);
   for (int x = 0; x < bins; ++x)
     for (int y = 0; y < bins; ++y)
@@ -185,7 +194,7 @@ double NormalizedMutualInformation(const T * joint, int bins)
     }
   if (!(total > 0.0))
     return 0.0;
-  auto clog = [](double c) { return c > 0.0 ? c * std::log2(c) : 0.0; };
+  auto   clog = [](double c) { return c > 0.0 ? c * std::log2(c) : 0.0; };
   double cells = 0.0;
   for (int x = 0; x < bins; ++x)
     for (int y = x; y < bins; ++y)
@@ -204,16 +213,19 @@ double NormalizedMutualInformation(const T * joint, int bins)
     return 1.0;
   return std::min(1.0, std::max(0.0, ((hx + hy) - hxy) / hxy));
 }
-template double NormalizedMutualInformation<std::uint32_t>(const std::uint32_t *, int);
-template double NormalizedMutualInformation<std::uint64_t>(const std::uint64_t *, int);
+template double
+NormalizedMutualInformation<std::uint32_t>(const std::uint32_t *, int);
+template double
+NormalizedMutualInformation<std::uint64_t>(const std::uint64_t *, int);
 
-SlabPartition TopDownPartition(const std::vector<std::uint64_t> & histograms, int bins, int slabs, double minGain)
+SlabPartition
+TopDownPartition(const std::vector<std::uint64_t> & histograms, int bins, int slabs, double minGain)
 {
   if (bins < 1 || histograms.size() % std::size_t(bins) != 0 || histograms.empty())
     throw Error("top-down partition", "slice histograms do not match the bin count");
   if (slabs < 1)
     throw Error("top-down partition", "the slab count must be at least 1, not " + std::to_string(slabs));
-  const int n = static_cast<int>(histograms.size() / bins);
+  const int                  n = static_cast<int>(histograms.size() / bins);
   std::vector<std::uint64_t> prefix(std::size_t(n + 1) * bins, 0);
   for (int k = 0; k < n; ++k)
     for (int b = 0; b < bins; ++b)
@@ -223,7 +235,7 @@ SlabPartition TopDownPartition(const std::vector<std::uint64_t> & histograms, in
   std::vector<std::uint64_t> h1(bins), h2(bins);
   struct Cut
   {
-    int at = -1;
+    int    at = -1;
     double gain = 0.0;
   };
   auto bestCut = [&](int s, int e) {
@@ -241,8 +253,8 @@ SlabPartition TopDownPartition(const std::vector<std::uint64_t> & histograms, in
     }
     return best;
   };
-  std::vector<int> starts{ 0 };
-  std::vector<Cut> cuts{ bestCut(0, n) };
+  std::vector<int>                    starts{ 0 };
+  std::vector<Cut>                    cuts{ bestCut(0, n) };
   std::vector<std::pair<int, double>> made; // (slice, gain) in the order cuts were made
   while (static_cast<int>(starts.size()) < slabs)
   {
@@ -281,7 +293,7 @@ public:
     , m_Stride(grid.bins + 1)
   {
     // Pixels counted in no slice never pair: drop them.
-    const std::size_t pixels = grid.PixelsPerSlice();
+    const std::size_t          pixels = grid.PixelsPerSlice();
     std::vector<std::uint32_t> kept;
     for (std::size_t p = 0; p < pixels; ++p)
       for (int u : units)
@@ -296,12 +308,17 @@ public:
       for (std::size_t q = 0; q < m_P; ++q)
         m_Symbols[a * m_P + q] = grid.Slice(units[a])[kept[q]];
   }
-  std::size_t Cells() const { return std::size_t(m_N) * m_N; }
+  std::size_t
+  Cells() const
+  {
+    return std::size_t(m_N) * m_N;
+  }
 
   /** out (N x N, rows from units [a0, a1), columns from [b0, b1)) = the sum of the slice-pair histograms. Rows run
    * in parallel into their own buffers, summed in row order: integers, so the same for any thread count. */
-  void Sum(int a0, int a1, int b0, int b1, std::uint64_t * out, std::vector<std::uint64_t> & rows,
-           bool parallel = true) const
+  void
+  Sum(int a0, int a1, int b0, int b1, std::uint64_t * out, std::vector<std::uint64_t> & rows,
+      bool parallel = true) const
   {
     if (a1 - a0 < b1 - b0) // hand out the longer range: count J^T and transpose
     {
@@ -316,17 +333,17 @@ public:
     auto row = [&](itk::SizeValueType r) {
       std::vector<std::uint32_t> h(4 * std::size_t(m_Stride) * m_Stride);
       std::vector<std::uint16_t> code(m_P);
-      const std::uint8_t * sa = &m_Symbols[std::size_t(a0 + r) * m_P];
+      const std::uint8_t *       sa = &m_Symbols[std::size_t(a0 + r) * m_P];
       for (std::size_t q = 0; q < m_P; ++q)
         code[q] = static_cast<std::uint16_t>(sa[q] * m_Stride);
-      std::uint64_t * acc = &rows[r * Cells()];
+      std::uint64_t *   acc = &rows[r * Cells()];
       const std::size_t plane = std::size_t(m_Stride) * m_Stride;
       for (int b = b0; b < b1; ++b)
       {
         std::fill(h.begin(), h.end(), 0u);
         const std::uint8_t * sb = &m_Symbols[std::size_t(b) * m_P];
-        std::uint32_t *h0 = h.data(), *h1 = h0 + plane, *h2 = h1 + plane, *h3 = h2 + plane;
-        std::size_t q = 0;
+        std::uint32_t *      h0 = h.data(), *h1 = h0 + plane, *h2 = h1 + plane, *h3 = h2 + plane;
+        std::size_t          q = 0;
         // Four histograms: runs of equal pairs (background) would otherwise serialise on one counter.
         for (; q + 4 <= m_P; q += 4)
         {
@@ -358,13 +375,14 @@ public:
   }
 
 private:
-  int m_N, m_Stride;
-  std::size_t m_P = 0;
+  int                       m_N, m_Stride;
+  std::size_t               m_P = 0;
   std::vector<std::uint8_t> m_Symbols; ///< units x kept pixels
 };
 } // namespace
 
-SlabPartition BottomUpGrouping(const SlabGrid & grid, int slabs, double threshold)
+SlabPartition
+BottomUpGrouping(const SlabGrid & grid, int slabs, double threshold)
 {
   if (slabs < 1)
     throw Error("bottom-up grouping", "the slab count must be at least 1, not " + std::to_string(slabs));
@@ -372,11 +390,11 @@ SlabPartition BottomUpGrouping(const SlabGrid & grid, int slabs, double threshol
     throw Error("bottom-up grouping", "the slab grid is empty");
   // Units are the slices with counted pixels; an empty slice joins the unit before it (the first unit starts at 0).
   std::vector<int> units, unitStart;
-  std::uint64_t counted = 0;
+  std::uint64_t    counted = 0;
   for (int k = 0; k < grid.slices; ++k)
   {
     const std::uint8_t * s = grid.Slice(k);
-    const std::uint64_t c = grid.PixelsPerSlice() - std::count(s, s + grid.PixelsPerSlice(), grid.Excluded());
+    const std::uint64_t  c = grid.PixelsPerSlice() - std::count(s, s + grid.PixelsPerSlice(), grid.Excluded());
     if (!c)
       continue;
     counted += c;
@@ -389,13 +407,13 @@ SlabPartition BottomUpGrouping(const SlabGrid & grid, int slabs, double threshol
   // J(P, A) + J(P, B) and J(A u B, C) = J(A, C) + J(B, C); the slice pairs of J(P, B) and J(A, C) have just become
   // neighbours and are counted now. Slabs only grow, so a slice pair becomes neighbours once: no pair is counted
   // twice, and memory stays O(slabs N^2) instead of O(slices^2 N^2).
-  const PairCounter counter(grid, units);
-  const int m = static_cast<int>(units.size());
-  const std::size_t cells = counter.Cells();
-  std::vector<std::uint64_t> rows, scratch(cells);
+  const PairCounter                       counter(grid, units);
+  const int                               m = static_cast<int>(units.size());
+  const std::size_t                       cells = counter.Cells();
+  std::vector<std::uint64_t>              rows, scratch(cells);
   std::vector<std::vector<std::uint64_t>> joint(m); // joint[a]: J(slab a, the slab after it)
-  std::vector<int> next(m), prev(m), last(m);
-  std::vector<double> nmi(m, 0.0);
+  std::vector<int>                        next(m), prev(m), last(m);
+  std::vector<double>                     nmi(m, 0.0);
   for (int a = 0; a < m; ++a)
   {
     next[a] = a + 1 < m ? a + 1 : -1;
@@ -404,7 +422,8 @@ SlabPartition BottomUpGrouping(const SlabGrid & grid, int slabs, double threshol
   }
   // Adjacent slices: one pair each, the pairs in parallel.
   itk::MultiThreaderBase::New()->ParallelizeArray(
-    0, std::max(0, m - 1),
+    0,
+    std::max(0, m - 1),
     [&](itk::SizeValueType a) {
       std::vector<std::uint64_t> r;
       joint[a].resize(cells);
@@ -413,7 +432,7 @@ SlabPartition BottomUpGrouping(const SlabGrid & grid, int slabs, double threshol
     },
     nullptr);
   std::size_t peakBytes = 0;
-  int alive = m;
+  int         alive = m;
   while (alive > slabs)
   {
     int pick = -1;

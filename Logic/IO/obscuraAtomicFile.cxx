@@ -26,9 +26,9 @@ AtomicFile::AtomicFile(const std::string & path)
   : m_Path(path)
 {
   static std::atomic<unsigned> counter{ 0 };
-  const std::filesystem::path target(path);
-  const std::string name = target.filename().string();
-  const std::string ext = ExtensionOf(name);
+  const std::filesystem::path  target(path);
+  const std::string            name = target.filename().string();
+  const std::string            ext = ExtensionOf(name);
   m_Temporary = (target.parent_path() / ("." + name.substr(0, name.size() - ext.size()) + ".tmp" +
                                          std::to_string(::getpid()) + "-" + std::to_string(counter++) + ext))
                   .string();

@@ -42,8 +42,8 @@ public:
 
 private:
   std::string m_Path, m_Temporary;
-  int m_CreationError = 0;
-  bool m_Committed = false;
+  int         m_CreationError = 0;
+  bool        m_Committed = false;
 };
 
 /** \brief Writes \a path atomically from \a text; an obscura::Error "<path>: cannot be written: <reason>" (or

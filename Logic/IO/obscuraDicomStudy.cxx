@@ -47,16 +47,16 @@ using Vec3 = std::array<double, 3>;
 /** What the reader needs to know about one file of the study. */
 struct SliceTags
 {
-  bool hasPosition{ false };
-  bool hasOrientation{ false };
-  Vec3 position{};
+  bool                  hasPosition{ false };
+  bool                  hasOrientation{ false };
+  Vec3                  position{};
   std::array<double, 6> orientation{};
 };
 
 /** The listing and the per-file tags it was built from, so that reading a series scans the study once. */
 struct StudyScan
 {
-  std::vector<DicomSeriesInfo> series;
+  std::vector<DicomSeriesInfo>     series;
   std::map<std::string, SliceTags> slices;
 };
 
@@ -66,8 +66,8 @@ Trim(const char * value)
   if (!value)
     return "";
   std::string s(value);
-  const auto last = s.find_last_not_of(std::string(" \t\r\n\0", 5));
-  const auto first = s.find_first_not_of(" \t\r\n");
+  const auto  last = s.find_last_not_of(std::string(" \t\r\n\0", 5));
+  const auto  first = s.find_first_not_of(" \t\r\n");
   return last == std::string::npos ? "" : s.substr(first, last - first + 1);
 }
 
@@ -77,8 +77,8 @@ bool
 ParseNumbers(const std::string & value, std::array<double, N> & out)
 {
   std::istringstream in(value);
-  std::string item;
-  std::size_t n = 0;
+  std::string        item;
+  std::size_t        n = 0;
   while (std::getline(in, item, '\\'))
   {
     if (n == N)
@@ -196,10 +196,10 @@ CheckDicomFilesParse(const std::vector<std::string> & files)
     ::_exit(0);
   }
   ::close(fds[1]);
-  std::int64_t current = -1;
-  int failure = 0; // 0: none, 1: unreadable, 2: truncated pixel data
+  std::int64_t  current = -1;
+  int           failure = 0; // 0: none, 1: unreadable, 2: truncated pixel data
   unsigned char buffer[5];
-  std::size_t have = 0;
+  std::size_t   have = 0;
   for (ssize_t n; (n = ::read(fds[0], buffer + have, (have < 4 ? 4 : 5) - have)) > 0;)
   {
     have += static_cast<std::size_t>(n);
@@ -226,9 +226,9 @@ CheckDicomFilesParse(const std::vector<std::string> & files)
   gdcm::Trace::WarningOff();
   if (current >= 0 && (failure != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0))
     throw Error(files[static_cast<std::size_t>(current)],
-                failure == 2 ? "is truncated: its pixel data is incomplete"
-                             : failure == 1 ? "is corrupt or truncated: the DICOM parser cannot read it"
-                                            : "is corrupt or truncated: the DICOM parser aborts on it");
+                failure == 2   ? "is truncated: its pixel data is incomplete"
+                : failure == 1 ? "is corrupt or truncated: the DICOM parser cannot read it"
+                               : "is corrupt or truncated: the DICOM parser aborts on it");
 }
 
 namespace
@@ -253,7 +253,7 @@ ScanStudy(const std::string & path)
     scanner.AddTag(tag);
   scanner.Scan(files);
 
-  StudyScan scan;
+  StudyScan                              scan;
   std::map<std::string, DicomSeriesInfo> byUID;
   for (const std::string & file : files)
   {
@@ -316,9 +316,10 @@ ChooseSeries(const StudyScan & scan, const std::string & path, const std::string
     if (info.singleOrientation && (!best || info.sliceCount > best->sliceCount))
       best = &info;
   if (!best)
-    throw Error(path, "none of its " + std::to_string(scan.series.size()) +
-                        " series has image geometry with a single orientation (ImagePositionPatient and "
-                        "ImageOrientationPatient); pass a series UID to see why");
+    throw Error(path,
+                "none of its " + std::to_string(scan.series.size()) +
+                  " series has image geometry with a single orientation (ImagePositionPatient and "
+                  "ImageOrientationPatient); pass a series UID to see why");
   return *best;
 }
 
@@ -326,9 +327,9 @@ ChooseSeries(const StudyScan & scan, const std::string & path, const std::string
 struct SeriesGeometry
 {
   std::vector<std::string> sortedFiles;
-  Vec3 origin;
-  Vec3 row, column, normal;
-  double sliceSpacing;
+  Vec3                     origin;
+  Vec3                     row, column, normal;
+  double                   sliceSpacing;
 };
 
 SeriesGeometry
@@ -342,7 +343,7 @@ ValidateGeometry(const DicomSeriesInfo & info, const StudyScan & scan, const std
   if (!info.singleOrientation)
     throw Error(subject, "mixes slice orientations (a localizer or several stacks); not a single volume");
 
-  SeriesGeometry g;
+  SeriesGeometry                g;
   const std::array<double, 6> & o = scan.slices.at(info.files.front()).orientation;
   g.row = Normalized({ o[0], o[1], o[2] });
   g.column = Normalized({ o[3], o[4], o[5] });
@@ -358,15 +359,16 @@ ValidateGeometry(const DicomSeriesInfo & info, const StudyScan & scan, const std
     gaps.push_back(along[i].first - along[i - 1].first);
   const auto duplicates = std::count_if(gaps.begin(), gaps.end(), [](double gap) { return gap < kDuplicateTolerance; });
   if (duplicates > 0)
-    throw Error(subject, "has " + std::to_string(duplicates) +
-                           " duplicate slice positions (several acquisitions in one series?)");
+    throw Error(subject,
+                "has " + std::to_string(duplicates) +
+                  " duplicate slice positions (several acquisitions in one series?)");
 
   const Vec3 first = scan.slices.at(along.front().second).position;
-  double maxTilt = 0.0;
+  double     maxTilt = 0.0;
   for (const auto & [distance, file] : along)
   {
     const Vec3 & p = scan.slices.at(file).position;
-    const Vec3 offset{ p[0] - first[0], p[1] - first[1], p[2] - first[2] };
+    const Vec3   offset{ p[0] - first[0], p[1] - first[1], p[2] - first[2] };
     const double normalPart = Dot(offset, g.normal);
     const double inPlane = std::sqrt(std::max(0.0, Dot(offset, offset) - normalPart * normalPart));
     maxTilt = std::max(maxTilt, std::atan2(inPlane, std::abs(normalPart)) * 180.0 / M_PI);
@@ -424,9 +426,9 @@ ListDicomSeries(const std::string & path)
 VolumeType::Pointer
 ReadDicomSeries(const std::string & path, const std::string & uid)
 {
-  const StudyScan scan = ScanStudy(path);
+  const StudyScan         scan = ScanStudy(path);
   const DicomSeriesInfo & info = ChooseSeries(scan, path, uid);
-  const SeriesGeometry g = ValidateGeometry(info, scan, path);
+  const SeriesGeometry    g = ValidateGeometry(info, scan, path);
 
   auto reader = itk::ImageSeriesReader<VolumeType>::New();
   reader->SetImageIO(itk::GDCMImageIO::New());
@@ -443,8 +445,8 @@ ReadDicomSeries(const std::string & path, const std::string & uid)
 
   // The geometry validated above is the one the volume gets; ITK's series reader would derive it from the
   // first and last slices only.
-  VolumeType::PointType origin;
-  VolumeType::SpacingType spacing = volume->GetSpacing();
+  VolumeType::PointType     origin;
+  VolumeType::SpacingType   spacing = volume->GetSpacing();
   VolumeType::DirectionType direction;
   for (unsigned int i = 0; i < 3; ++i)
   {

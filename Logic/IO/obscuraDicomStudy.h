@@ -10,14 +10,14 @@ namespace obscura
 /** \brief One DICOM series of a study, as listed by ListDicomSeries(). */
 struct DicomSeriesInfo
 {
-  std::string uid;         ///< SeriesInstanceUID (0020,000E)
-  std::string modality;    ///< Modality (0008,0060), e.g. "CT"
-  std::string description; ///< SeriesDescription (0008,103E), may be empty
-  int sliceCount{ 0 };     ///< number of image files of the series
+  std::string uid;             ///< SeriesInstanceUID (0020,000E)
+  std::string modality;        ///< Modality (0008,0060), e.g. "CT"
+  std::string description;     ///< SeriesDescription (0008,103E), may be empty
+  int         sliceCount{ 0 }; ///< number of image files of the series
   /** Every file has ImagePositionPatient (0020,0032) and ImageOrientationPatient (0020,0037). */
   bool hasGeometry{ false };
   /** hasGeometry and all slices share one orientation: a candidate volume (a 3-plane localizer is not). */
-  bool singleOrientation{ false };
+  bool                     singleOrientation{ false };
   std::vector<std::string> files; ///< the series' files, sorted by name (not by position)
 };
 

@@ -7,7 +7,8 @@
 
 namespace obscura
 {
-void WriteRenderedImage(const std::vector<float> & rgba, int width, int height, const std::string & path)
+void
+WriteRenderedImage(const std::vector<float> & rgba, int width, int height, const std::string & path)
 {
   if (rgba.size() != std::size_t(width) * height * 4)
     throw Error(path, "image buffer does not match " + std::to_string(width) + "x" + std::to_string(height));

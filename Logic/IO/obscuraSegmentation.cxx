@@ -55,8 +55,9 @@ AddSegment(LabelTable & table, Segment segment, const std::string & where)
 {
   for (const Segment & s : table.segments)
     if (s.label == segment.label)
-      throw Error(where, "label value " + std::to_string(segment.label) + " is used by both '" + s.name + "' and '" +
-                           segment.name + "'");
+      throw Error(where,
+                  "label value " + std::to_string(segment.label) + " is used by both '" + s.name + "' and '" +
+                    segment.name + "'");
   table.segments.push_back(std::move(segment));
 }
 
@@ -72,11 +73,11 @@ ReadTextTable(const std::string & path)
   for (int lineNumber = 1; std::getline(in, line); ++lineNumber)
   {
     std::istringstream fields(line);
-    std::string valueText, name;
+    std::string        valueText, name;
     if (!(fields >> valueText) || valueText[0] == '#')
       continue;
     const std::string where = path + ":" + std::to_string(lineNumber);
-    unsigned short label = 0;
+    unsigned short    label = 0;
     if (!ParseLabel(valueText, label) || !(fields >> name))
       throw Error(where, "expected '<label value 0..65535> <name>', got '" + line + "'");
     if (label != 0)
@@ -91,11 +92,12 @@ ReadTextTable(const std::string & path)
 void
 CheckSingleLayer(const itk::ImageIOBase * io, const std::string & path)
 {
-  const unsigned int layers = io->GetNumberOfDimensions() > 3 ? static_cast<unsigned int>(io->GetDimensions(0))
-                                                             : io->GetNumberOfComponents();
+  const unsigned int layers =
+    io->GetNumberOfDimensions() > 3 ? static_cast<unsigned int>(io->GetDimensions(0)) : io->GetNumberOfComponents();
   if (io->GetNumberOfDimensions() > 3 || io->GetNumberOfComponents() > 1)
-    throw Error(path, "is a multi-layer segmentation (" + std::to_string(layers) +
-                        " layers, overlapping segments); only single-layer (3D label map) .seg.nrrd is supported");
+    throw Error(path,
+                "is a multi-layer segmentation (" + std::to_string(layers) +
+                  " layers, overlapping segments); only single-layer (3D label map) .seg.nrrd is supported");
 }
 
 LabelTable
@@ -104,7 +106,7 @@ ReadSegNrrdTable(const std::string & path)
   itk::ImageIOBase::Pointer io = ReadImageHeader(path);
   CheckSingleLayer(io, path);
   const itk::MetaDataDictionary & dict = io->GetMetaDataDictionary();
-  LabelTable table;
+  LabelTable                      table;
   table.source = path;
   for (int n = 0;; ++n)
   {
@@ -113,8 +115,8 @@ ReadSegNrrdTable(const std::string & path)
       break;
     const std::string layer = GetString(dict, prefix + "Layer");
     if (!layer.empty() && layer != "0")
-      throw Error(path, "segment " + std::to_string(n) + " is on layer " + layer +
-                          "; only single-layer .seg.nrrd is supported");
+      throw Error(
+        path, "segment " + std::to_string(n) + " is on layer " + layer + "; only single-layer .seg.nrrd is supported");
     Segment segment;
     segment.name = GetString(dict, prefix + "Name");
     const std::string labelText = GetString(dict, prefix + "LabelValue");
@@ -123,7 +125,7 @@ ReadSegNrrdTable(const std::string & path)
     else if (!ParseLabel(labelText, segment.label) || segment.label == 0)
       throw Error(path, prefix + "LabelValue '" + labelText + "' is not a label value 1..65535");
     std::array<double, 3> rgb;
-    std::istringstream color(GetString(dict, prefix + "Color"));
+    std::istringstream    color(GetString(dict, prefix + "Color"));
     if (color >> rgb[0] >> rgb[1] >> rgb[2])
     {
       segment.color = rgb;
@@ -165,13 +167,13 @@ std::map<unsigned short, std::array<long, 6>>
 LabelExtents(const LabelMapType * labelMap)
 {
   std::map<unsigned short, std::array<long, 6>> extents;
-  for (itk::ImageRegionConstIteratorWithIndex<LabelMapType> it(labelMap, labelMap->GetBufferedRegion());
-       !it.IsAtEnd(); ++it)
+  for (itk::ImageRegionConstIteratorWithIndex<LabelMapType> it(labelMap, labelMap->GetBufferedRegion()); !it.IsAtEnd();
+       ++it)
   {
     if (it.Get() == 0)
       continue;
     const auto index = it.GetIndex();
-    auto found = extents.find(it.Get());
+    auto       found = extents.find(it.Get());
     if (found == extents.end())
     {
       extents[it.Get()] = { index[0], index[0], index[1], index[1], index[2], index[2] };
@@ -215,7 +217,7 @@ ReadSegmentation(const std::string & path)
       AssignSegmentColors(result.table, FindLookupTable(path));
       return result;
     }
-  std::set<unsigned short> present;
+  std::set<unsigned short>        present;
   const LabelMapType::PixelType * p = result.labelMap->GetBufferPointer();
   present.insert(p, p + result.labelMap->GetBufferedRegion().GetNumberOfPixels());
   present.erase(0);
@@ -234,8 +236,9 @@ ReadLookupTable(const std::string & path)
     throw Error(path, "cannot open colour table");
   std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (bytes.size() != 768)
-    throw Error(path, "is " + std::to_string(bytes.size()) +
-                        " bytes; a binary colour table (.lut) is 768: 256 red, 256 green, 256 blue bytes");
+    throw Error(path,
+                "is " + std::to_string(bytes.size()) +
+                  " bytes; a binary colour table (.lut) is 768: 256 red, 256 green, 256 blue bytes");
   std::array<std::array<double, 3>, 256> lut;
   for (int i = 0; i < 256; ++i)
     for (int c = 0; c < 3; ++c)
@@ -260,7 +263,7 @@ CategoricalPalette()
 {
   // Okabe & Ito (2008), "Color Universal Design", in 8-bit sRGB as published.
   static const std::vector<std::array<double, 3>> palette = [] {
-    const int rgb[7][3] = { { 230, 159, 0 }, { 86, 180, 233 }, { 0, 158, 115 }, { 240, 228, 66 },
+    const int rgb[7][3] = { { 230, 159, 0 }, { 86, 180, 233 }, { 0, 158, 115 },  { 240, 228, 66 },
                             { 0, 114, 178 }, { 213, 94, 0 },   { 204, 121, 167 } };
     std::vector<std::array<double, 3>> out;
     for (const auto & c : rgb)
@@ -305,17 +308,17 @@ WriteSegmentation(const LabelMapType * labelMap, const LabelTable & table, const
   if (!labelMap)
     throw Error(path, "no label map to write");
 
-  const auto extents = LabelExtents(labelMap);
+  const auto              extents = LabelExtents(labelMap);
   itk::MetaDataDictionary dict;
   itk::EncapsulateMetaData<std::string>(dict, "Segmentation_MasterRepresentation", "Binary labelmap");
   itk::EncapsulateMetaData<std::string>(dict, "Segmentation_ContainedRepresentationNames", "Binary labelmap|");
   itk::EncapsulateMetaData<std::string>(dict, "Segmentation_ReferenceImageExtentOffset", "0 0 0");
   for (std::size_t n = 0; n < table.segments.size(); ++n)
   {
-    const Segment & segment = table.segments[n];
-    const std::string prefix = "Segment" + std::to_string(n) + "_";
+    const Segment &             segment = table.segments[n];
+    const std::string           prefix = "Segment" + std::to_string(n) + "_";
     const std::array<double, 3> rgb = segment.color ? *segment.color : DefaultColor(segment.label);
-    std::ostringstream color, extent;
+    std::ostringstream          color, extent;
     color << rgb[0] << " " << rgb[1] << " " << rgb[2];
     const auto found = extents.find(segment.label);
     if (found == extents.end())
@@ -329,7 +332,10 @@ WriteSegmentation(const LabelMapType * labelMap, const LabelTable & table, const
     itk::EncapsulateMetaData<std::string>(dict, prefix + "LabelValue", std::to_string(segment.label));
     itk::EncapsulateMetaData<std::string>(dict, prefix + "Layer", "0");
     itk::EncapsulateMetaData<std::string>(dict, prefix + "Color", color.str());
-    itk::EncapsulateMetaData<std::string>(dict, prefix + "ColorAutoGenerated", segment.color && segment.colorSource != SegmentColorSource::Palette ? "0" : "1");
+    itk::EncapsulateMetaData<std::string>(dict,
+                                          prefix + "ColorAutoGenerated",
+                                          segment.color && segment.colorSource != SegmentColorSource::Palette ? "0"
+                                                                                                              : "1");
     itk::EncapsulateMetaData<std::string>(dict, prefix + "Extent", extent.str());
   }
 
@@ -353,8 +359,8 @@ SelectSegments(const LabelTable & table, const std::string & spec)
     return names + " (" + std::to_string(table.segments.size()) + " segments in all)";
   };
   std::vector<unsigned short> selection;
-  std::istringstream items(spec);
-  std::string item;
+  std::istringstream          items(spec);
+  std::string                 item;
   while (std::getline(items, item, ','))
   {
     const auto first = item.find_first_not_of(" \t");
@@ -362,13 +368,14 @@ SelectSegments(const LabelTable & table, const std::string & spec)
       continue;
     item = item.substr(first, item.find_last_not_of(" \t") - first + 1);
     unsigned short value = 0;
-    const bool isValue = ParseLabel(item, value);
-    const auto found = std::find_if(table.segments.begin(), table.segments.end(), [&](const Segment & s) {
+    const bool     isValue = ParseLabel(item, value);
+    const auto     found = std::find_if(table.segments.begin(), table.segments.end(), [&](const Segment & s) {
       return isValue ? s.label == value : s.name == item;
     });
     if (found == table.segments.end())
-      throw Error(table.source, "no segment " + std::string(isValue ? "with label value " : "named ") + "'" + item +
-                                  "'; valid names include " + validNames());
+      throw Error(table.source,
+                  "no segment " + std::string(isValue ? "with label value " : "named ") + "'" + item +
+                    "'; valid names include " + validNames());
     if (std::find(selection.begin(), selection.end(), found->label) == selection.end())
       selection.push_back(found->label);
   }
@@ -398,15 +405,15 @@ CheckMaskOverlap(const LabelMapType * resampled, const std::vector<unsigned shor
   if (selection.empty())
     throw Error(maskPath, "no segment selected");
   std::vector<bool> selected(65536, false);
-  std::string labels;
+  std::string       labels;
   for (unsigned short label : selection)
   {
     selected[label] = true;
     labels += (labels.empty() ? "" : ", ") + std::to_string(label);
   }
-  std::size_t count = 0;
+  std::size_t                     count = 0;
   const LabelMapType::PixelType * p = resampled->GetBufferPointer();
-  const std::size_t n = resampled->GetBufferedRegion().GetNumberOfPixels();
+  const std::size_t               n = resampled->GetBufferedRegion().GetNumberOfPixels();
   for (std::size_t i = 0; i < n; ++i)
     count += selected[p[i]] ? 1 : 0;
   if (count == 0)

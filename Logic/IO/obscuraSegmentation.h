@@ -22,26 +22,26 @@ enum class SegmentColorSource
 /** \brief One named segment of a label map. */
 struct Segment
 {
-  std::string name;
+  std::string    name;
   unsigned short label{ 0 };
   /** RGB in 0..1, when the source gave one (Slicer's Segment<N>_Color); WriteSegmentation() makes one up if not.
    * ReadSegmentation() gives every segment one (see AssignSegmentColors()). */
   std::optional<std::array<double, 3>> color;
-  SegmentColorSource colorSource{ SegmentColorSource::None };
+  SegmentColorSource                   colorSource{ SegmentColorSource::None };
 };
 
 /** \brief The segments a label map defines, in file order; \a source names the file for error messages. */
 struct LabelTable
 {
   std::vector<Segment> segments;
-  std::string source;
+  std::string          source;
 };
 
 /** \brief A label map with its table. */
 struct Segmentation
 {
   LabelMapType::Pointer labelMap;
-  LabelTable table;
+  LabelTable            table;
 };
 
 /** \brief Reads a label table: a Slicer .seg.nrrd header, or a text table as shipped with atlases (aal.nii.txt).

@@ -9,10 +9,11 @@
 
 namespace obscura
 {
-ColorMap ColorMap::Load(const std::string & name)
+ColorMap
+ColorMap::Load(const std::string & name)
 {
   const std::string path = std::string(OBSCURA_RESOURCES_DIR) + "/ColorMaps/" + name + ".csv";
-  std::ifstream in(path);
+  std::ifstream     in(path);
   if (!in)
     throw Error(path, "cannot open the colour map");
   ColorMap map;
@@ -22,8 +23,8 @@ ColorMap ColorMap::Load(const std::string & name)
   while (std::getline(in, line))
   {
     std::istringstream row(line);
-    double v, r, g, b;
-    char c1, c2, c3;
+    double             v, r, g, b;
+    char               c1, c2, c3;
     if (!(row >> v >> c1 >> r >> c2 >> g >> c3 >> b))
       throw Error(path, "bad colour map row '" + line + "'");
     if (!map.m_Values.empty() && !(v > map.m_Values.back()))
@@ -36,18 +37,20 @@ ColorMap ColorMap::Load(const std::string & name)
   return map;
 }
 
-glm::dvec3 ColorMap::At(double t) const
+glm::dvec3
+ColorMap::At(double t) const
 {
   if (!(t > m_Values.front()))
     return m_Colors.front();
   if (t >= m_Values.back())
     return m_Colors.back();
   const std::size_t i = std::upper_bound(m_Values.begin(), m_Values.end(), t) - m_Values.begin();
-  const double f = (t - m_Values[i - 1]) / (m_Values[i] - m_Values[i - 1]);
+  const double      f = (t - m_Values[i - 1]) / (m_Values[i] - m_Values[i - 1]);
   return m_Colors[i - 1] + f * (m_Colors[i] - m_Colors[i - 1]);
 }
 
-std::string ColorMap::CssGradient() const
+std::string
+ColorMap::CssGradient() const
 {
   std::ostringstream css;
   css << "linear-gradient(to right";
@@ -62,26 +65,27 @@ namespace
 {
 /** Lays the three mid-slices side by side and fills each pixel from the voxel index it shows. */
 template <typename TImage>
-void DrawMidSlices(const TImage * volume, const std::function<glm::dvec3(std::size_t)> & colourOf, const std::string & path)
+void
+DrawMidSlices(const TImage * volume, const std::function<glm::dvec3(std::size_t)> & colourOf, const std::string & path)
 {
-  const auto size = volume->GetLargestPossibleRegion().GetSize();
-  const auto spacing = volume->GetSpacing();
+  const auto   size = volume->GetLargestPossibleRegion().GetSize();
+  const auto   spacing = volume->GetSpacing();
   const double pixel = std::min({ spacing[0], spacing[1], spacing[2] });
-  int extent[3];
+  int          extent[3];
   for (int a = 0; a < 3; ++a)
     extent[a] = std::max(1, int(std::lround(size[a] * spacing[a] / pixel)));
   // Panels: axial (x across, y down), coronal (x across, z up), sagittal (y across, z up).
-  const int panels[3][2] = { { 0, 1 }, { 0, 2 }, { 1, 2 } };
-  const int fixedAxis[3] = { 2, 1, 0 };
+  const int     panels[3][2] = { { 0, 1 }, { 0, 2 }, { 1, 2 } };
+  const int     fixedAxis[3] = { 2, 1, 0 };
   constexpr int gap = 4;
-  int width = 2 * gap, height = 0;
+  int           width = 2 * gap, height = 0;
   for (const auto & p : panels)
   {
     width += extent[p[0]];
     height = std::max(height, extent[p[1]]);
   }
   std::vector<float> rgba(std::size_t(width) * height * 4, 0.0f);
-  int x0 = 0;
+  int                x0 = 0;
   for (int k = 0; k < 3; ++k)
   {
     const int u = panels[k][0], v = panels[k][1];
@@ -94,7 +98,7 @@ void DrawMidSlices(const TImage * volume, const std::function<glm::dvec3(std::si
         const std::size_t j = std::min<std::size_t>(size[v] - 1, std::size_t((py + 0.5) * pixel / spacing[v]));
         index[v] = v == 2 ? size[v] - 1 - j : j; // superior up
         const glm::dvec3 c = colourOf(index[0] + size[0] * (index[1] + size[1] * index[2]));
-        float * out = &rgba[(std::size_t(py) * width + x0 + px) * 4];
+        float *          out = &rgba[(std::size_t(py) * width + x0 + px) * 4];
         for (int ch = 0; ch < 3; ++ch)
           out[ch] = static_cast<float>(std::clamp(c[ch], 0.0, 1.0));
         out[3] = 1.0f;
@@ -105,11 +109,12 @@ void DrawMidSlices(const TImage * volume, const std::function<glm::dvec3(std::si
 }
 } // namespace
 
-ValueRange WriteMidSlices(const VolumeType * volume, const ColorMap & map, const std::string & path)
+ValueRange
+WriteMidSlices(const VolumeType * volume, const ColorMap & map, const std::string & path)
 {
-  const float * v = volume->GetBufferPointer();
+  const float *     v = volume->GetBufferPointer();
   const std::size_t n = volume->GetLargestPossibleRegion().GetNumberOfPixels();
-  ValueRange range{ std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity() };
+  ValueRange        range{ std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity() };
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isnan(v[i]))
     {
@@ -119,17 +124,22 @@ ValueRange WriteMidSlices(const VolumeType * volume, const ColorMap & map, const
   if (!(range.minimum <= range.maximum)) // all NaN
     range = { 0.0, 0.0 };
   const double span = range.maximum - range.minimum;
-  DrawMidSlices(volume, [&](std::size_t i) {
-    if (std::isnan(v[i]))
-      return glm::dvec3(0.0);
-    return map.At(span > 0.0 ? (v[i] - range.minimum) / span : 0.5);
-  }, path);
+  DrawMidSlices(
+    volume,
+    [&](std::size_t i) {
+      if (std::isnan(v[i]))
+        return glm::dvec3(0.0);
+      return map.At(span > 0.0 ? (v[i] - range.minimum) / span : 0.5);
+    },
+    path);
   return range;
 }
 
-void WriteMidSlices(const RGBVolumeType * volume, const std::string & path)
+void
+WriteMidSlices(const RGBVolumeType * volume, const std::string & path)
 {
   const auto * p = volume->GetBufferPointer();
-  DrawMidSlices(volume, [&](std::size_t i) { return glm::dvec3(p[i][0], p[i][1], p[i][2]); }, path);
+  DrawMidSlices(
+    volume, [&](std::size_t i) { return glm::dvec3(p[i][0], p[i][1], p[i][2]); }, path);
 }
 } // namespace obscura

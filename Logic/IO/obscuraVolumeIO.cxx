@@ -65,13 +65,15 @@ CheckVolumeHeader(const itk::ImageIOBase * io, const std::string & path)
   // Trailing axes of length 1 (a NIfTI "4D" file with one time point) are harmless; longer ones are not.
   for (unsigned int d = 3; d < dims; ++d)
     if (io->GetDimensions(d) > 1)
-      throw Error(path, "is a " + std::to_string(dims) + "D image (" + SizeString(io) + "); a single 3D volume is needed");
+      throw Error(path,
+                  "is a " + std::to_string(dims) + "D image (" + SizeString(io) + "); a single 3D volume is needed");
   if (dims < 3 || io->GetDimensions(2) == 1)
-    throw Error(path, "is a 2D image (" + std::to_string(io->GetDimensions(0)) + "x" +
-                        std::to_string(dims > 1 ? io->GetDimensions(1) : 1) + "); a 3D volume is needed");
+    throw Error(path,
+                "is a 2D image (" + std::to_string(io->GetDimensions(0)) + "x" +
+                  std::to_string(dims > 1 ? io->GetDimensions(1) : 1) + "); a 3D volume is needed");
   if (io->GetNumberOfComponents() != 1)
-    throw Error(path, "has " + std::to_string(io->GetNumberOfComponents()) +
-                        " components per voxel; a scalar volume is needed");
+    throw Error(
+      path, "has " + std::to_string(io->GetNumberOfComponents()) + " components per voxel; a scalar volume is needed");
   for (unsigned int d = 0; d < 3; ++d)
   {
     const double s = io->GetSpacing(d);
@@ -110,16 +112,17 @@ void
 CheckNiftiFile(const std::string & path, const itk::ImageIOBase * io)
 {
   if (HasExtension(path, ".nii.gz") && std::filesystem::exists(path.substr(0, path.size() - 3)))
-    throw Error(path, "ambiguous: " + path.substr(0, path.size() - 3) +
-                        " exists beside it and ITK's NIfTI reader would take that file's voxels; rename one");
+    throw Error(path,
+                "ambiguous: " + path.substr(0, path.size() - 3) +
+                  " exists beside it and ITK's NIfTI reader would take that file's voxels; rename one");
   // gzopen reads plain files too: one code path measures the data of .nii and .nii.gz.
   gzFile file = gzopen(path.c_str(), "rb");
   if (!file)
     throw Error(path, "cannot open");
-  char header[352];
-  const int headerBytes = gzread(file, header, sizeof(header));
+  char         header[352];
+  const int    headerBytes = gzread(file, header, sizeof(header));
   std::int32_t sizeofHeader = 0;
-  float voxOffset = 0;
+  float        voxOffset = 0;
   if (headerBytes >= 112)
   {
     std::memcpy(&sizeofHeader, header, 4);
@@ -130,7 +133,7 @@ CheckNiftiFile(const std::string & path, const itk::ImageIOBase * io)
     gzclose(file);
     return;
   }
-  std::uint64_t total = headerBytes > 0 ? static_cast<std::uint64_t>(headerBytes) : 0;
+  std::uint64_t     total = headerBytes > 0 ? static_cast<std::uint64_t>(headerBytes) : 0;
   std::vector<char> buffer(1 << 20);
   for (int n; (n = gzread(file, buffer.data(), static_cast<unsigned>(buffer.size()))) > 0;)
     total += static_cast<std::uint64_t>(n);
@@ -145,8 +148,8 @@ CheckNiftiFile(const std::string & path, const itk::ImageIOBase * io)
     voxels *= static_cast<std::uint64_t>(std::max<std::int16_t>(dim[d], 1));
   const std::uint64_t expected = static_cast<std::uint64_t>(voxOffset) + voxels * std::max<std::int16_t>(bitpix, 8) / 8;
   if (total < expected)
-    throw Error(path, "is truncated: " + std::to_string(total) + " bytes where the header needs " +
-                        std::to_string(expected));
+    throw Error(path,
+                "is truncated: " + std::to_string(total) + " bytes where the header needs " + std::to_string(expected));
 }
 
 /** A study rather than a file: handed to the DICOM series reader. */
@@ -177,9 +180,9 @@ HasExtension(const std::string & path, const std::string & extension)
 std::string
 ItkErrorLine(const itk::ExceptionObject & e)
 {
-  std::string text = e.GetDescription();
+  std::string        text = e.GetDescription();
   std::istringstream lines(text);
-  std::string line;
+  std::string        line;
   while (std::getline(lines, line))
   {
     const auto first = line.find_first_not_of(" \t\r");
@@ -207,8 +210,9 @@ ReadImageHeader(const std::string & path)
     const std::string format = FormatFromExtension(path);
     if (!format.empty())
       throw Error(path, "is not a valid " + format + " file (corrupt or truncated header)");
-    throw Error(path, "unknown image format (supported: NRRD .nrrd/.nhdr, NIfTI .nii/.nii.gz, MetaImage "
-                      ".mha/.mhd, DICOM)");
+    throw Error(path,
+                "unknown image format (supported: NRRD .nrrd/.nhdr, NIfTI .nii/.nii.gz, MetaImage "
+                ".mha/.mhd, DICOM)");
   }
   io->SetFileName(path);
   try
@@ -260,15 +264,15 @@ ReadLabelMap(const std::string & path)
   labels->CopyInformation(exact);
   labels->SetRegions(exact->GetBufferedRegion());
   labels->Allocate();
-  itk::SizeValueType nonInteger = 0, outOfRange = 0;
-  double example = 0.0;
-  const double * in = exact->GetBufferPointer();
+  itk::SizeValueType        nonInteger = 0, outOfRange = 0;
+  double                    example = 0.0;
+  const double *            in = exact->GetBufferPointer();
   LabelMapType::PixelType * out = labels->GetBufferPointer();
-  const itk::SizeValueType n = exact->GetBufferedRegion().GetNumberOfPixels();
+  const itk::SizeValueType  n = exact->GetBufferedRegion().GetNumberOfPixels();
   for (itk::SizeValueType i = 0; i < n; ++i)
   {
     const double v = in[i];
-    const bool integer = v == std::floor(v); // false for NaN too
+    const bool   integer = v == std::floor(v); // false for NaN too
     if (integer && v >= 0.0 && v <= 65535.0)
     {
       out[i] = static_cast<LabelMapType::PixelType>(v);
@@ -293,7 +297,7 @@ WriteFileAtomically(const std::string & path, const std::function<bool(const std
 {
   const std::filesystem::path target(path);
   const std::filesystem::path dir = target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
-  std::error_code ec;
+  std::error_code             ec;
   if (!std::filesystem::is_directory(dir, ec))
     throw Error(path, "output directory " + dir.string() + " does not exist");
   AtomicFile file(path);
@@ -340,10 +344,14 @@ WriteImage(const TImage * image, const std::string & path)
   });
 }
 
-template void WriteImage<VolumeType>(const VolumeType *, const std::string &);
-template void WriteImage<LabelMapType>(const LabelMapType *, const std::string &);
-template void WriteImage<AccumulatorImageType>(const AccumulatorImageType *, const std::string &);
-template void WriteImage<RGBVolumeType>(const RGBVolumeType *, const std::string &);
+template void
+WriteImage<VolumeType>(const VolumeType *, const std::string &);
+template void
+WriteImage<LabelMapType>(const LabelMapType *, const std::string &);
+template void
+WriteImage<AccumulatorImageType>(const AccumulatorImageType *, const std::string &);
+template void
+WriteImage<RGBVolumeType>(const RGBVolumeType *, const std::string &);
 
 void
 EnsureNotAnInput(const std::string & out, const std::vector<std::string> & inputs)
@@ -364,7 +372,7 @@ void
 OutputGuard::Add(const std::string & path)
 {
   struct stat st;
-  const bool existed = ::stat(path.c_str(), &st) == 0;
+  const bool  existed = ::stat(path.c_str(), &st) == 0;
   m_Entries.push_back({ path, existed, existed ? st.st_dev : 0, existed ? st.st_ino : 0 });
 }
 
@@ -382,7 +390,9 @@ OutputGuard::~OutputGuard()
       std::remove(e.path.c_str());
   }
 }
-void GuardOutputs(OutputGuard & guard, const std::vector<std::string> & inputs, std::initializer_list<const std::string *> outputs)
+void
+GuardOutputs(OutputGuard & guard, const std::vector<std::string> & inputs,
+             std::initializer_list<const std::string *> outputs)
 {
   for (const std::string * o : outputs)
     if (!o->empty())

@@ -95,7 +95,8 @@ class OutputGuard
 public:
   OutputGuard() = default;
   OutputGuard(const OutputGuard &) = delete;
-  OutputGuard & operator=(const OutputGuard &) = delete;
+  OutputGuard &
+  operator=(const OutputGuard &) = delete;
   ~OutputGuard();
 
   /** Registers \a path as an output of this run, remembering which file (if any) is there now. */
@@ -113,16 +114,18 @@ private:
   struct Entry
   {
     std::string path;
-    bool existed;
-    dev_t device;
-    ino_t inode;
+    bool        existed;
+    dev_t       device;
+    ino_t       inode;
   };
   std::vector<Entry> m_Entries;
-  bool m_Committed{ false };
+  bool               m_Committed{ false };
 };
 
 /** Checks every non-empty output path against the inputs (EnsureNotAnInput) and registers it with `guard`: what a
  * run does before it writes anything. */
-void GuardOutputs(OutputGuard & guard, const std::vector<std::string> & inputs, std::initializer_list<const std::string *> outputs);
+void
+GuardOutputs(OutputGuard & guard, const std::vector<std::string> & inputs,
+             std::initializer_list<const std::string *> outputs);
 } // namespace obscura
 #endif

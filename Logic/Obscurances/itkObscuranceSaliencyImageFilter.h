@@ -49,22 +49,26 @@ public:
 protected:
   ObscuranceSaliencyImageFilter();
   ~ObscuranceSaliencyImageFilter() override = default;
-  void PrintSelf(std::ostream & os, Indent indent) const override;
+  void
+  PrintSelf(std::ostream & os, Indent indent) const override;
   /** The scaling needs the global maximum: the whole output is computed (WholeImageFilter), over regions that
    * ImageSource's threading splits into the filter's number of work units, reporting progress and honouring
    * AbortGenerateData. */
-  void BeforeThreadedGenerateData() override;
-  void DynamicThreadedGenerateData(const OutputImageRegionType & region) override;
-  void AfterThreadedGenerateData() override;
+  void
+  BeforeThreadedGenerateData() override;
+  void
+  DynamicThreadedGenerateData(const OutputImageRegionType & region) override;
+  void
+  AfterThreadedGenerateData() override;
 
 private:
   struct Pair
   {
-    int dx, dy, dz;   ///< the neighbour k; its partner is -k
+    int    dx, dy, dz; ///< the neighbour k; its partner is -k
     double cx, cy, cz; ///< w(k) c_i(k) / sum w c_i^2
   };
-  unsigned int m_Radius{ 2 };
-  double m_MaximumGradient{ 0.0 };
+  unsigned int      m_Radius{ 2 };
+  double            m_MaximumGradient{ 0.0 };
   std::vector<Pair> m_Pairs;
 };
 } // namespace itk

@@ -20,7 +20,7 @@ ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::BeforeThreadedGenerate
   if (m_Radius < 1)
     itkExceptionMacro("Radius must be at least 1");
   const auto spacing = this->GetInput()->GetSpacing();
-  const int r = int(m_Radius);
+  const int  r = int(m_Radius);
   // Denominators sum_k w c_i^2 over the whole box, then the half box k > 0 (lexicographic) as pairs (k, -k).
   double norm[3] = { 0.0, 0.0, 0.0 };
   for (int z = -r; z <= r; ++z)
@@ -51,15 +51,15 @@ void
 ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::DynamicThreadedGenerateData(
   const OutputImageRegionType & region)
 {
-  const TInputImage * input = this->GetInput();
-  TOutputImage * output = this->GetOutput();
-  const auto & size = input->GetLargestPossibleRegion().GetSize();
-  const auto & start = input->GetLargestPossibleRegion().GetIndex();
-  const int n[3] = { int(size[0]), int(size[1]), int(size[2]) };
-  const std::ptrdiff_t sy = n[0], sz = std::ptrdiff_t(n[0]) * n[1];
-  const auto * in = input->GetBufferPointer();
-  auto * out = output->GetBufferPointer();
-  const int r = int(m_Radius);
+  const TInputImage *         input = this->GetInput();
+  TOutputImage *              output = this->GetOutput();
+  const auto &                size = input->GetLargestPossibleRegion().GetSize();
+  const auto &                start = input->GetLargestPossibleRegion().GetIndex();
+  const int                   n[3] = { int(size[0]), int(size[1]), int(size[2]) };
+  const std::ptrdiff_t        sy = n[0], sz = std::ptrdiff_t(n[0]) * n[1];
+  const auto *                in = input->GetBufferPointer();
+  auto *                      out = output->GetBufferPointer();
+  const int                   r = int(m_Radius);
   std::vector<std::ptrdiff_t> offsets(m_Pairs.size());
   for (std::size_t p = 0; p < m_Pairs.size(); ++p)
     offsets[p] = m_Pairs[p].dx + m_Pairs[p].dy * sy + m_Pairs[p].dz * sz;
@@ -72,12 +72,12 @@ ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::DynamicThreadedGenerat
       for (int x = int(ri[0] - start[0]); x < int(ri[0] - start[0] + rs[0]); ++x)
       {
         const std::ptrdiff_t centre = x + y * sy + z * sz;
-        const bool interior = x >= r && y >= r && z >= r && x < n[0] - r && y < n[1] - r && z < n[2] - r;
-        double g[3] = { 0.0, 0.0, 0.0 };
+        const bool           interior = x >= r && y >= r && z >= r && x < n[0] - r && y < n[1] - r && z < n[2] - r;
+        double               g[3] = { 0.0, 0.0, 0.0 };
         for (std::size_t p = 0; p < m_Pairs.size(); ++p)
         {
           const Pair & k = m_Pairs[p];
-          double diff;
+          double       diff;
           if (interior)
             diff = double(in[centre + offsets[p]]) - double(in[centre - offsets[p]]);
           else
@@ -95,10 +95,10 @@ template <typename TInputImage, typename TOutputImage>
 void
 ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::AfterThreadedGenerateData()
 {
-  TOutputImage * output = this->GetOutput();
-  auto * out = output->GetBufferPointer();
+  TOutputImage *    output = this->GetOutput();
+  auto *            out = output->GetBufferPointer();
   const std::size_t n = output->GetBufferedRegion().GetNumberOfPixels();
-  double maximum = 0.0;
+  double            maximum = 0.0;
   for (std::size_t i = 0; i < n; ++i)
     maximum = std::max(maximum, double(out[i]));
   m_MaximumGradient = maximum;

@@ -30,12 +30,14 @@ public:
     Opacity    ///< the scalar opacity the classification assigns
   };
 };
-inline std::ostream & operator<<(std::ostream & os, ObscuranceEnums::Rho r)
+inline std::ostream &
+operator<<(std::ostream & os, ObscuranceEnums::Rho r)
 {
   static const char * names[] = { "AllOrNothing", "Linear", "Exponential", "SquareRoot" };
   return os << names[int(r)];
 }
-inline std::ostream & operator<<(std::ostream & os, ObscuranceEnums::Density d)
+inline std::ostream &
+operator<<(std::ostream & os, ObscuranceEnums::Density d)
 {
   return os << (d == ObscuranceEnums::Density::Intensity ? "Intensity" : "Opacity");
 }
@@ -117,53 +119,73 @@ public:
   itkSetMacro(AmbientColor, ColorType);
   itkGetConstMacro(AmbientColor, ColorType);
 
-  void SetClassification(const obscura::Classification & c)
+  void
+  SetClassification(const obscura::Classification & c)
   {
     m_Classification = c;
     this->Modified();
   }
-  const obscura::Classification & GetClassification() const { return m_Classification; }
+  const obscura::Classification &
+  GetClassification() const
+  {
+    return m_Classification;
+  }
 
   /** The colour-bleeding volume W (valid after Update() with ColorBleeding on). */
-  ColorImageType * GetColorOutput();
+  ColorImageType *
+  GetColorOutput();
 
   /** rho at x = d / d_max in (0, 1]. */
-  static double Rho(RhoEnum rho, double x);
+  static double
+  Rho(RhoEnum rho, double x);
   /** Fixed-point unit for n directions: floor((2^32 - 1) / n), so n terms of at most 1 cannot overflow. */
-  static uint32_t FixedPointScale(unsigned int directions) { return uint32_t(0xffffffffu / directions); }
+  static uint32_t
+  FixedPointScale(unsigned int directions)
+  {
+    return uint32_t(0xffffffffu / directions);
+  }
   /** The fixed-point term of a value in [0, 1]. */
-  static uint32_t Quantize(double value, uint32_t scale) { return uint32_t(std::lround(value * scale)); }
+  static uint32_t
+  Quantize(double value, uint32_t scale)
+  {
+    return uint32_t(std::lround(value * scale));
+  }
   /** What a direction's term is for an occluder k line steps away (k = 1 ... lines.Steps()): the sweep and any
    * reference computation use this one table. */
   struct DistanceTable
   {
-    double stepLength = 0.0;    ///< mm per line step
-    std::vector<double> rho;    ///< rho(k stepLength / d_max), 1 beyond d_max
-    std::vector<uint32_t> rhoQ; ///< Quantize(rho)
-    std::vector<char> within;   ///< k stepLength <= d_max
+    double                stepLength = 0.0; ///< mm per line step
+    std::vector<double>   rho;              ///< rho(k stepLength / d_max), 1 beyond d_max
+    std::vector<uint32_t> rhoQ;             ///< Quantize(rho)
+    std::vector<char>     within;           ///< k stepLength <= d_max
   };
-  static DistanceTable MakeDistanceTable(const obscura::VoxelLines & lines, const glm::dvec3 & spacing, double dmaxMM,
-                                         RhoEnum rho, uint32_t scale);
+  static DistanceTable
+  MakeDistanceTable(const obscura::VoxelLines & lines, const glm::dvec3 & spacing, double dmaxMM, RhoEnum rho,
+                    uint32_t scale);
 
 protected:
   VolumetricObscuranceImageFilter();
   ~VolumetricObscuranceImageFilter() override = default;
-  void PrintSelf(std::ostream & os, Indent indent) const override;
+  void
+  PrintSelf(std::ostream & os, Indent indent) const override;
   using Superclass::MakeOutput;
-  DataObject::Pointer MakeOutput(DataObjectPointerArraySizeType idx) override;
-  void VerifyPreconditions() ITKv5_CONST override;
+  DataObject::Pointer
+  MakeOutput(DataObjectPointerArraySizeType idx) override;
+  void
+  VerifyPreconditions() ITKv5_CONST override;
   /** The sweep runs the lines of one direction in parallel, direction after direction (each direction a share of
    * the progress), on the filter's multi-threader with its number of work units; lines cross the whole volume, so
    * the whole input is read and the whole output written (WholeImageFilter). */
-  void GenerateData() override;
+  void
+  GenerateData() override;
 
 private:
-  unsigned int m_NumberOfDirections{ 162 };
-  double m_MaximumDistance{ 64.0 };
-  RhoEnum m_Rho{ RhoEnum::SquareRoot };
-  DensityEnum m_Density{ DensityEnum::Intensity };
-  bool m_ColorBleeding{ false };
-  ColorType m_AmbientColor;
+  unsigned int            m_NumberOfDirections{ 162 };
+  double                  m_MaximumDistance{ 64.0 };
+  RhoEnum                 m_Rho{ RhoEnum::SquareRoot };
+  DensityEnum             m_Density{ DensityEnum::Intensity };
+  bool                    m_ColorBleeding{ false };
+  ColorType               m_AmbientColor;
   obscura::Classification m_Classification;
 };
 } // namespace itk

@@ -58,13 +58,13 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::Rho(RhoEnum rho, dou
 template <typename TInputImage, typename TOutputImage>
 auto
 VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::MakeDistanceTable(const obscura::VoxelLines & lines,
-                                                                               const glm::dvec3 & spacing,
-                                                                               double dmax, RhoEnum rhoFunction,
-                                                                               uint32_t scale) -> DistanceTable
+                                                                              const glm::dvec3 & spacing, double dmax,
+                                                                              RhoEnum rhoFunction, uint32_t scale)
+  -> DistanceTable
 {
-  const int steps = lines.Steps();
+  const int        steps = lines.Steps();
   const glm::dvec3 stepMM = lines.Step() * spacing;
-  DistanceTable t;
+  DistanceTable    t;
   t.stepLength = std::sqrt(stepMM.x * stepMM.x + stepMM.y * stepMM.y + stepMM.z * stepMM.z);
   t.rho.assign(steps + 1, 1.0);
   t.rhoQ.assign(steps + 1, scale);
@@ -100,11 +100,11 @@ void
 VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
 {
   const TInputImage * input = this->GetInput();
-  TOutputImage * output = this->GetOutput();
+  TOutputImage *      output = this->GetOutput();
   output->SetBufferedRegion(output->GetRequestedRegion());
   output->Allocate();
   ColorImageType * colorOutput = this->GetColorOutput();
-  const bool color = m_ColorBleeding;
+  const bool       color = m_ColorBleeding;
   if (color)
   {
     colorOutput->CopyInformation(output);
@@ -113,20 +113,20 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
   }
 
   const obscura::VolumeGeometry geometry = obscura::VolumeGeometry::FromImage(input);
-  const std::array<int, 3> size{ geometry.size[0], geometry.size[1], geometry.size[2] };
-  const std::size_t voxels = std::size_t(size[0]) * size[1] * size[2];
-  const float * intensity = input->GetBufferPointer();
+  const std::array<int, 3>      size{ geometry.size[0], geometry.size[1], geometry.size[2] };
+  const std::size_t             voxels = std::size_t(size[0]) * size[1] * size[2];
+  const float *                 intensity = input->GetBufferPointer();
 
   // Density and obscurance sum side by side: a line step touches one cache line instead of two, which matters
   // because steps along the major axis jump whole rows or planes (the sweep is bound by those misses).
-  const auto indexer = m_Classification.Size() >= 2 ? m_Classification.Indexer()
-                                                     : obscura::Classification::ScalarIndexer{ 0.0, 0.0, 0 };
+  const auto indexer =
+    m_Classification.Size() >= 2 ? m_Classification.Indexer() : obscura::Classification::ScalarIndexer{ 0.0, 0.0, 0 };
   // Sums start as if no direction were occluded; an occluded direction then subtracts what it loses.
   const uint32_t scale = FixedPointScale(m_NumberOfDirections);
   const uint32_t unoccluded = scale * m_NumberOfDirections;
   struct Cell
   {
-    float density;
+    float    density;
     uint32_t sum;
   };
   // Huge pages: a step along z jumps a whole plane, and 4 KiB pages would make nearly every step a TLB miss.
@@ -143,40 +143,41 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
     colorSum[i] = ambientQ[i % 3] * m_NumberOfDirections;
   const float * rgb = m_Classification.rgb.data();
 
-  const double minSpacing = std::min({ geometry.spacing.x, geometry.spacing.y, geometry.spacing.z });
-  const double dmax = m_MaximumDistance * minSpacing; // mm
+  const double                   minSpacing = std::min({ geometry.spacing.x, geometry.spacing.y, geometry.spacing.z });
+  const double                   dmax = m_MaximumDistance * minSpacing; // mm
   const obscura::ViewpointSphere sphere{ int(m_NumberOfDirections) };
 
   for (int dir = 0; dir < sphere.Size(); ++dir)
   {
     const obscura::VoxelLines lines(size, geometry.physicalToIndex * sphere.Direction(dir));
-    const int steps = lines.Steps();
-    const DistanceTable table = MakeDistanceTable(lines, geometry.spacing, dmax, m_Rho, scale);
-    const double * rho = table.rho.data();
-    const uint32_t * rhoQ = table.rhoQ.data();
+    const int                 steps = lines.Steps();
+    const DistanceTable       table = MakeDistanceTable(lines, geometry.spacing, dmax, m_Rho, scale);
+    const double *            rho = table.rho.data();
+    const uint32_t *          rhoQ = table.rhoQ.data();
     // Farthest occluder that counts, in steps (within[] is monotone).
     int reach = 0;
     while (reach < steps && table.within[reach + 1])
       ++reach;
 
     // Chunks of consecutive lines; lines never share a voxel, so chunks write disjoint voxels.
-    const std::size_t lineCount = lines.LineCount();
-    const std::size_t chunkSize = 256;
-    const std::size_t chunks = (lineCount + chunkSize - 1) / chunkSize;
+    const std::size_t      lineCount = lines.LineCount();
+    const std::size_t      chunkSize = 256;
+    const std::size_t      chunks = (lineCount + chunkSize - 1) / chunkSize;
     const std::ptrdiff_t * offsets = lines.StepOffsets().data();
     obscura::ParallelizeArray(
-      obscura::ProgressShare::New(this, float(dir) / float(sphere.Size()), float(dir + 1) / float(sphere.Size())), 0,
+      obscura::ProgressShare::New(this, float(dir) / float(sphere.Size()), float(dir + 1) / float(sphere.Size())),
+      0,
       chunks,
       [&](SizeValueType chunk) {
-        std::vector<int> stackStep(steps);
-        std::vector<float> stackDensity(steps), lineDensity(steps);
+        std::vector<int>            stackStep(steps);
+        std::vector<float>          stackDensity(steps), lineDensity(steps);
         std::vector<std::ptrdiff_t> lineVoxel(steps);
-        const std::size_t last = std::min(lineCount, (chunk + 1) * chunkSize);
-        obscura::VoxelLines::Line next = lines.GetLine(chunk * chunkSize);
+        const std::size_t           last = std::min(lineCount, (chunk + 1) * chunkSize);
+        obscura::VoxelLines::Line   next = lines.GetLine(chunk * chunkSize);
         for (std::size_t l = chunk * chunkSize; l < last; ++l)
         {
           const obscura::VoxelLines::Line line = next;
-          const int length = line.end - line.begin;
+          const int                       length = line.end - line.begin;
           if (l + 1 < last)
             next = lines.GetLine(l + 1);
           else
@@ -184,7 +185,7 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
           // The next line's cells are fetched while this line's stack runs (one prefetch per step), so that its
           // gather finds them in the cache: the stack is bound by branches, the gather by memory latency.
           const std::ptrdiff_t * nextOffsets = offsets + next.begin;
-          const int nextLength = next.end - next.begin;
+          const int              nextLength = next.end - next.begin;
           // Gather the line's densities first: a loop without data-dependent branches keeps many cache misses in
           // flight (steps along the major axis jump whole rows or planes), where the stack loop below would wait
           // for each one behind its mispredicted pops. The stack then works on cache-resident copies, and the
@@ -213,7 +214,7 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
               do
               {
                 --top;
-                const int k = i - stackStep[top];
+                const int            k = i - stackStep[top];
                 const std::ptrdiff_t p = lineVoxel[stackStep[top]];
                 cells[p].sum -= scale - rhoQ[k];
                 if (color)
@@ -234,7 +235,7 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
   }
 
   const double total = double(scale) * m_NumberOfDirections;
-  auto * out = output->GetBufferPointer();
+  auto *       out = output->GetBufferPointer();
   for (std::size_t i = 0; i < voxels; ++i)
     out[i] = static_cast<typename TOutputImage::PixelType>(cells[i].sum / total);
   if (color)

@@ -13,7 +13,8 @@ namespace
 const std::map<std::string, itk::ObscuranceEnums::Rho> kRhos{ { "sqrt", itk::ObscuranceEnums::Rho::SquareRoot },
                                                               { "linear", itk::ObscuranceEnums::Rho::Linear },
                                                               { "exponential", itk::ObscuranceEnums::Rho::Exponential },
-                                                              { "all-or-nothing", itk::ObscuranceEnums::Rho::AllOrNothing } };
+                                                              { "all-or-nothing",
+                                                                itk::ObscuranceEnums::Rho::AllOrNothing } };
 } // namespace
 
 itk::ObscuranceEnums::Rho
@@ -42,8 +43,9 @@ ParseDensity(const std::string & text, const std::string & origin)
   return text == "opacity" ? itk::ObscuranceEnums::Density::Opacity : itk::ObscuranceEnums::Density::Intensity;
 }
 
-ObscuranceOutputs ComputeObscurances(const VolumeType * volume, const Classification & classification,
-                                     const ObscuranceSettings & s, const StageProgress & progress)
+ObscuranceOutputs
+ComputeObscurances(const VolumeType * volume, const Classification & classification, const ObscuranceSettings & s,
+                   const StageProgress & progress)
 {
   using Filter = itk::VolumetricObscuranceImageFilter<VolumeType>;
   if (s.saliencyViewpoints > 0 && !s.saliency)
@@ -67,9 +69,9 @@ ObscuranceOutputs ComputeObscurances(const VolumeType * volume, const Classifica
   out.obscurance = filter->GetOutput();
   if (s.colorBleeding)
     out.colorBleeding = filter->GetColorOutput();
-  const float * o = out.obscurance->GetBufferPointer();
+  const float *     o = out.obscurance->GetBufferPointer();
   const std::size_t voxels = out.obscurance->GetBufferedRegion().GetNumberOfPixels();
-  double minimum = 1.0, mean = 0.0;
+  double            minimum = 1.0, mean = 0.0;
   for (std::size_t i = 0; i < voxels; ++i)
   {
     minimum = std::min(minimum, double(o[i]));
@@ -90,9 +92,10 @@ ObscuranceOutputs ComputeObscurances(const VolumeType * volume, const Classifica
   if (s.saliencyViewpoints > 0)
   {
     const ViewpointSphere sphere(s.saliencyViewpoints);
-    out.viewpointSaliency = ComputeViewpointSaliency(volume, classification, out.saliency, sphere, nullptr, [&](int done, int total) {
-      Report(progress, "viewpoint saliency", double(done) / total);
-    });
+    out.viewpointSaliency =
+      ComputeViewpointSaliency(volume, classification, out.saliency, sphere, nullptr, [&](int done, int total) {
+        Report(progress, "viewpoint saliency", double(done) / total);
+      });
     out.results.emplace_back("mostSalientViewpoint", std::to_string(out.viewpointSaliency.mostSalient));
     out.results.emplace_back("leastSalientViewpoint", std::to_string(out.viewpointSaliency.leastSalient));
     out.results.emplace_back("mostSalientPerAreaViewpoint", std::to_string(out.viewpointSaliency.mostSalientPerArea));

@@ -17,21 +17,21 @@ namespace obscura
 /** Obscurances (thesis ch. 5): the distance function rho and the density the occlusion test compares. */
 struct ObscuranceSettings
 {
-  int directions = 162;
-  double dmax = 64.0;
-  itk::ObscuranceEnums::Rho rho = itk::ObscuranceEnums::Rho::SquareRoot;
+  int                           directions = 162;
+  double                        dmax = 64.0;
+  itk::ObscuranceEnums::Rho     rho = itk::ObscuranceEnums::Rho::SquareRoot;
   itk::ObscuranceEnums::Density density = itk::ObscuranceEnums::Density::Intensity;
-  bool colorBleeding = false;
-  std::array<double, 3> ambientColor{ 1.0, 1.0, 1.0 };
-  bool saliency = false;          ///< S(z) = |grad O| in [0, 1]
-  int saliencyViewpoints = 0;     ///< > 0: viewpoint saliency S(v) over a sphere of that size (needs the saliency)
+  bool                          colorBleeding = false;
+  std::array<double, 3>         ambientColor{ 1.0, 1.0, 1.0 };
+  bool                          saliency = false; ///< S(z) = |grad O| in [0, 1]
+  int saliencyViewpoints = 0; ///< > 0: viewpoint saliency S(v) over a sphere of that size (needs the saliency)
 };
 struct ObscuranceOutputs
 {
-  VolumeType::Pointer obscurance, saliency;
+  VolumeType::Pointer    obscurance, saliency;
   RGBVolumeType::Pointer colorBleeding;
-  ViewpointSaliency viewpointSaliency; ///< filled when saliencyViewpoints > 0
-  NamedResults results;                ///< obscuranceMinimum, obscuranceMean, directions, maximumObscuranceGradient, ...
+  ViewpointSaliency      viewpointSaliency; ///< filled when saliencyViewpoints > 0
+  NamedResults           results; ///< obscuranceMinimum, obscuranceMean, directions, maximumObscuranceGradient, ...
 };
 /** rho as a user writes it: sqrt | linear | exponential | all-or-nothing; throws obscura::Error naming `origin`. */
 itk::ObscuranceEnums::Rho
@@ -43,8 +43,9 @@ RhoName(itk::ObscuranceEnums::Rho rho);
 itk::ObscuranceEnums::Density
 ParseDensity(const std::string & text, const std::string & origin);
 
-ObscuranceOutputs ComputeObscurances(const VolumeType * volume, const Classification & classification,
-                                     const ObscuranceSettings & settings, const StageProgress & progress = {});
+ObscuranceOutputs
+ComputeObscurances(const VolumeType * volume, const Classification & classification,
+                   const ObscuranceSettings & settings, const StageProgress & progress = {});
 
 } // namespace obscura
 #endif

@@ -4,10 +4,10 @@
 
 namespace obscura
 {
-ViewpointSaliency ComputeViewpointSaliency(const VolumeType * volume, const Classification & classification,
-                                           const VolumeType * saliency, const ViewpointSphere & sphere,
-                                           const VolumeType * gradientMagnitude,
-                                           const std::function<void(int, int)> & progress)
+ViewpointSaliency
+ComputeViewpointSaliency(const VolumeType * volume, const Classification & classification, const VolumeType * saliency,
+                         const ViewpointSphere & sphere, const VolumeType * gradientMagnitude,
+                         const std::function<void(int, int)> & progress)
 {
   if (!volume || !saliency)
     throw Error("ViewpointSaliency", "needs a volume and its saliency");
@@ -17,12 +17,12 @@ ViewpointSaliency ComputeViewpointSaliency(const VolumeType * volume, const Clas
   caster.SetVolume(volume);
   caster.SetGradientMagnitude(gradientMagnitude);
   caster.SetClassification(classification);
-  const double raySpacing = caster.GetRaySpacing();
+  const double      raySpacing = caster.GetRaySpacing();
   VisibilityRequest request;
   request.voxelVisibility = true;
-  VisibilityResult result;
+  VisibilityResult  result;
   ViewpointSaliency out;
-  const int n = sphere.Size();
+  const int         n = sphere.Size();
   out.saliency.resize(n);
   out.projectedArea.resize(n);
   out.saliencyPerArea.resize(n);

@@ -18,14 +18,14 @@ struct ViewpointSaliency
   std::vector<double> saliency;        ///< S(v), one per viewpoint
   std::vector<double> projectedArea;   ///< mm^2
   std::vector<double> saliencyPerArea; ///< S(v) / area (0 where nothing is seen)
-  int mostSalient = 0, leastSalient = 0, mostSalientPerArea = 0; ///< lowest index on ties
+  int                 mostSalient = 0, leastSalient = 0, mostSalientPerArea = 0; ///< lowest index on ties
 };
 
 /** Casts every viewpoint of `sphere`; `saliency` must be on the grid of `volume`. `gradientMagnitude` is needed only
  * for a classification with gradient opacity. `progress(done, total)` is called after each viewpoint. */
-ViewpointSaliency ComputeViewpointSaliency(const VolumeType * volume, const Classification & classification,
-                                           const VolumeType * saliency, const ViewpointSphere & sphere,
-                                           const VolumeType * gradientMagnitude = nullptr,
-                                           const std::function<void(int, int)> & progress = {});
+ViewpointSaliency
+ComputeViewpointSaliency(const VolumeType * volume, const Classification & classification, const VolumeType * saliency,
+                         const ViewpointSphere & sphere, const VolumeType * gradientMagnitude = nullptr,
+                         const std::function<void(int, int)> & progress = {});
 } // namespace obscura
 #endif

@@ -8,7 +8,8 @@ namespace obscura
 namespace
 {
 /** Steps s where lo <= values[s] <= hi, for values monotone in s: an interval, found by bisection. */
-void MonotoneInterval(const std::vector<int> & values, bool increasing, int lo, int hi, int & begin, int & end)
+void
+MonotoneInterval(const std::vector<int> & values, bool increasing, int lo, int hi, int & begin, int & end)
 {
   if (increasing)
   {
@@ -60,11 +61,12 @@ VoxelLines::VoxelLines(const std::array<int, 3> & size, const glm::dvec3 & d)
   m_CountV = size[m_MinorB] + *maxB - *minB;
 }
 
-VoxelLines::Line VoxelLines::GetLine(std::size_t l) const
+VoxelLines::Line
+VoxelLines::GetLine(std::size_t l) const
 {
   const int u = m_MinU + int(l % std::size_t(m_CountU));
   const int v = m_MinV + int(l / std::size_t(m_CountU));
-  int b0, e0, b1, e1;
+  int       b0, e0, b1, e1;
   MonotoneInterval(m_A, m_Step[m_MinorA] >= 0, -u, m_Size[m_MinorA] - 1 - u, b0, e0);
   MonotoneInterval(m_B, m_Step[m_MinorB] >= 0, -v, m_Size[m_MinorB] - 1 - v, b1, e1);
   Line line;

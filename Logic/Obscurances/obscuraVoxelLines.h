@@ -31,28 +31,53 @@ public:
   struct Line
   {
     std::ptrdiff_t base = 0;
-    int begin = 0;
-    int end = 0;
+    int            begin = 0;
+    int            end = 0;
   };
-  std::size_t LineCount() const { return std::size_t(m_CountU) * std::size_t(m_CountV); }
-  Line GetLine(std::size_t l) const;
+  std::size_t
+  LineCount() const
+  {
+    return std::size_t(m_CountU) * std::size_t(m_CountV);
+  }
+  Line
+  GetLine(std::size_t l) const;
   /** Linear offset (x fastest) of the template's voxel at step s, 0 <= s < Steps(). */
-  std::ptrdiff_t StepOffset(int s) const { return m_StepOffset[s]; }
-  const std::vector<std::ptrdiff_t> & StepOffsets() const { return m_StepOffset; }
+  std::ptrdiff_t
+  StepOffset(int s) const
+  {
+    return m_StepOffset[s];
+  }
+  const std::vector<std::ptrdiff_t> &
+  StepOffsets() const
+  {
+    return m_StepOffset;
+  }
   /** Steps of the template: the grid size along the major axis. */
-  int Steps() const { return static_cast<int>(m_StepOffset.size()); }
-  int MajorAxis() const { return m_Major; }
+  int
+  Steps() const
+  {
+    return static_cast<int>(m_StepOffset.size());
+  }
+  int
+  MajorAxis() const
+  {
+    return m_Major;
+  }
   /** The direction scaled to |e_major| = 1: one step is this vector in index space. */
-  const glm::dvec3 & Step() const { return m_Step; }
+  const glm::dvec3 &
+  Step() const
+  {
+    return m_Step;
+  }
 
 private:
-  int m_Major = 0, m_MinorA = 1, m_MinorB = 2;
-  glm::dvec3 m_Step{ 0.0 };
-  std::array<int, 3> m_Size{};
+  int                           m_Major = 0, m_MinorA = 1, m_MinorB = 2;
+  glm::dvec3                    m_Step{ 0.0 };
+  std::array<int, 3>            m_Size{};
   std::array<std::ptrdiff_t, 3> m_Stride{};
-  std::vector<int> m_A, m_B; ///< template minor coordinates per step (monotone)
-  std::vector<std::ptrdiff_t> m_StepOffset;
-  int m_MinU = 0, m_MinV = 0, m_CountU = 0, m_CountV = 0;
+  std::vector<int>              m_A, m_B; ///< template minor coordinates per step (monotone)
+  std::vector<std::ptrdiff_t>   m_StepOffset;
+  int                           m_MinU = 0, m_MinV = 0, m_CountU = 0, m_CountV = 0;
 };
 } // namespace obscura
 #endif

@@ -56,15 +56,25 @@ public:
   /** Sum of vis(z|v) over all rays, i.e. vis(v). Valid after Update(). */
   itkGetConstMacro(TotalEnergy, double);
 
-  void SetClassification(const obscura::Classification & c)
+  void
+  SetClassification(const obscura::Classification & c)
   {
     m_Classification = c;
     this->Modified();
   }
-  const obscura::Classification & GetClassification() const { return m_Classification; }
+  const obscura::Classification &
+  GetClassification() const
+  {
+    return m_Classification;
+  }
 
-  void SetGradientMagnitudeImage(const TInputImage * g) { this->SetNthInput(1, const_cast<TInputImage *>(g)); }
-  const TInputImage * GetGradientMagnitudeImage() const
+  void
+  SetGradientMagnitudeImage(const TInputImage * g)
+  {
+    this->SetNthInput(1, const_cast<TInputImage *>(g));
+  }
+  const TInputImage *
+  GetGradientMagnitudeImage() const
   {
     return dynamic_cast<const TInputImage *>(this->ProcessObject::GetInput(1));
   }
@@ -72,17 +82,19 @@ public:
 protected:
   VoxelVisibilityImageFilter();
   ~VoxelVisibilityImageFilter() override = default;
-  void PrintSelf(std::ostream & os, Indent indent) const override;
+  void
+  PrintSelf(std::ostream & os, Indent indent) const override;
   /** Every ray may cross any voxel: the whole input is needed (WholeImageFilter). The ray engine runs its own loops
    * (strips of rays), to which the filter lends its threader, work units, progress and abort. */
-  void GenerateData() override;
+  void
+  GenerateData() override;
 
 private:
-  VectorType m_ViewDirection;
-  double m_RaySpacing{ 0.0 };
-  double m_SampleDistance{ 0.0 };
-  double m_EarlyTerminationTransparency{ 1e-4 };
-  double m_TotalEnergy{ 0.0 };
+  VectorType              m_ViewDirection;
+  double                  m_RaySpacing{ 0.0 };
+  double                  m_SampleDistance{ 0.0 };
+  double                  m_EarlyTerminationTransparency{ 1e-4 };
+  double                  m_TotalEnergy{ 0.0 };
   obscura::Classification m_Classification;
 };
 } // namespace itk

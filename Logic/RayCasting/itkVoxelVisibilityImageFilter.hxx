@@ -19,7 +19,7 @@ void
 VoxelVisibilityImageFilter<TInputImage, TOutputImage>::GenerateData()
 {
   const TInputImage * input = this->GetInput();
-  TOutputImage * output = this->GetOutput();
+  TOutputImage *      output = this->GetOutput();
   output->SetBufferedRegion(output->GetRequestedRegion());
   output->Allocate();
 
@@ -40,7 +40,9 @@ VoxelVisibilityImageFilter<TInputImage, TOutputImage>::GenerateData()
     caster.Cast(glm::dvec3(m_ViewDirection[0], m_ViewDirection[1], m_ViewDirection[2]), request, this);
   m_TotalEnergy = result.totalEnergy;
   using OutputPixelType = typename TOutputImage::PixelType;
-  std::transform(result.voxelVisibility.begin(), result.voxelVisibility.end(), output->GetBufferPointer(),
+  std::transform(result.voxelVisibility.begin(),
+                 result.voxelVisibility.end(),
+                 output->GetBufferPointer(),
                  [](double v) { return static_cast<OutputPixelType>(v); });
 }
 

@@ -12,7 +12,7 @@ namespace
 {
 struct Grid
 {
-  int n[3];
+  int         n[3];
   std::size_t count;
   explicit Grid(const VolumeType * volume)
   {
@@ -27,10 +27,15 @@ struct Grid
   }
   /** Whether the faces across axis a are border: not when the volume is a slab along a (fewer voxels than a
    * quarter of its longest axis), whose faces across a are its own slices. */
-  bool FacesAcross(int a) const { return 4 * n[a] >= std::max(n[0], std::max(n[1], n[2])); }
+  bool
+  FacesAcross(int a) const
+  {
+    return 4 * n[a] >= std::max(n[0], std::max(n[1], n[2]));
+  }
   /** Calls f(index) for every border voxel, each once, in buffer order. */
   template <class F>
-  void ForEachBorderVoxel(F && f) const
+  void
+  ForEachBorderVoxel(F && f) const
   {
     const bool fx = FacesAcross(0), fy = FacesAcross(1), fz = FacesAcross(2);
     for (int z = 0; z < n[2]; ++z)
@@ -58,9 +63,9 @@ BoxPass(std::vector<std::uint8_t> & m, const int n[3], int axis, int r, bool dil
 {
   if (r <= 0)
     return;
-  const std::size_t stride = axis == 0 ? 1 : axis == 1 ? std::size_t(n[0]) : std::size_t(n[0]) * n[1];
-  const int len = n[axis];
-  std::vector<int> prefix(len + 1);
+  const std::size_t         stride = axis == 0 ? 1 : axis == 1 ? std::size_t(n[0]) : std::size_t(n[0]) * n[1];
+  const int                 len = n[axis];
+  std::vector<int>          prefix(len + 1);
   std::vector<std::uint8_t> line(len);
   for (std::size_t start = 0; start < m.size(); ++start)
   {
@@ -84,8 +89,7 @@ BoxPass(std::vector<std::uint8_t> & m, const int n[3], int axis, int r, bool dil
 /** Step 6 of the rule: the object closed with a box of half widths `radius` mm (whole voxels per axis), united
  * with itself, then dilated by `margin` mm. Returns the number of background voxels left. */
 std::size_t
-CloseObject(std::vector<std::uint8_t> & object, const VolumeType * volume, const int n[3], double radius,
-            double margin)
+CloseObject(std::vector<std::uint8_t> & object, const VolumeType * volume, const int n[3], double radius, double margin)
 {
   int r[3], m[3];
   for (int a = 0; a < 3; ++a)
@@ -115,8 +119,8 @@ std::size_t
 FloodFromBorder(const Grid & grid, const float * v, const IntensityRange & range, std::vector<std::uint8_t> & object)
 {
   std::vector<TIndex> stack;
-  std::size_t filled = 0;
-  auto push = [&](std::size_t i) {
+  std::size_t         filled = 0;
+  auto                push = [&](std::size_t i) {
     if (object[i] && range.Contains(v[i]))
     {
       object[i] = 0;
@@ -182,9 +186,9 @@ ParseIntensityRange(const std::string & text, const std::string & what)
   if (text == "none")
     return IntensityRange{};
   const std::size_t colon = text.find(':');
-  auto number = [&](const std::string & part) {
+  auto              number = [&](const std::string & part) {
     const char * begin = part.c_str();
-    char * end = nullptr;
+    char *       end = nullptr;
     const double x = std::strtod(begin, &end);
     if (part.empty() || end != begin + part.size() || !std::isfinite(x))
       throw Error(what, "'" + text + "' is not lo:hi with two finite numbers (or none)");
@@ -213,8 +217,8 @@ BackgroundFromRange(const VolumeType * volume, const IntensityRange & range, dou
   if (b.backgroundVoxels && b.backgroundVoxels < grid.count)
     b.backgroundVoxels = CloseObject(b.object, volume, grid.n, closingRadius, margin);
   b.rule = range.Empty() ? "no background (none given)"
-                         : "given range " + RangeText(range) + " grown from the border: " +
-                             Percent(b.BackgroundFraction()) + " of the voxels";
+                         : "given range " + RangeText(range) +
+                             " grown from the border: " + Percent(b.BackgroundFraction()) + " of the voxels";
   return b;
 }
 
@@ -227,7 +231,7 @@ DetectBackground(const VolumeType * volume, const BackgroundDetectionOptions & o
       !(o.closingRadius >= 0.0) || !(o.margin >= 0.0))
     throw Error("background", "detection options out of range");
   const float * v = volume->GetBufferPointer();
-  Background none;
+  Background    none;
   none.object.assign(grid.count, 1);
 
   // 1. The histogram over the finite voxels' [min, max], in double.
@@ -243,9 +247,9 @@ DetectBackground(const VolumeType * volume, const BackgroundDetectionOptions & o
     none.rule = "no background: the volume is constant";
     return none;
   }
-  const int bins = o.bins;
-  const double scale = bins / (hi - lo);
-  auto binOf = [&](double x) { return std::min(bins - 1, static_cast<int>((x - lo) * scale)); };
+  const int           bins = o.bins;
+  const double        scale = bins / (hi - lo);
+  auto                binOf = [&](double x) { return std::min(bins - 1, static_cast<int>((x - lo) * scale)); };
   std::vector<double> histogram(bins, 0.0), border(bins, 0.0);
   for (std::size_t i = 0; i < grid.count; ++i)
     if (std::isfinite(v[i]))
@@ -275,7 +279,7 @@ DetectBackground(const VolumeType * volume, const BackgroundDetectionOptions & o
   // A rise of the smoothed histogram by valleyRise over its lowest value since the mode is the next mode's flank:
   // the range then ends at that lowest bin (the valley). Noise on a plateau rises far less.
   auto walk = [&](int step) {
-    int end = mode, valley = mode;
+    int    end = mode, valley = mode;
     double lowest = smooth[mode];
     for (int next = mode + step; next >= 0 && next < bins && histogram[next] >= tail; next += step)
     {
@@ -345,8 +349,8 @@ DetectBackground(const VolumeType * volume, const BackgroundDetectionOptions & o
 std::vector<std::uint8_t>
 MaskFromIntensityRanges(const VolumeType * volume, const std::vector<IntensityRange> & ranges)
 {
-  const Grid grid(volume);
-  const float * v = volume->GetBufferPointer();
+  const Grid                grid(volume);
+  const float *             v = volume->GetBufferPointer();
   std::vector<std::uint8_t> mask(grid.count, 0);
   for (std::size_t i = 0; i < grid.count; ++i)
     for (const IntensityRange & r : ranges)

@@ -12,8 +12,16 @@ namespace obscura
 struct IntensityRange
 {
   double lo = 1.0, hi = 0.0;
-  bool Empty() const { return !(lo <= hi); }
-  bool Contains(double v) const { return lo <= v && v <= hi; }
+  bool
+  Empty() const
+  {
+    return !(lo <= hi);
+  }
+  bool
+  Contains(double v) const
+  {
+    return lo <= v && v <= hi;
+  }
 };
 
 /** \brief Parses a user's intensity range at the edge (a `--background` option): "lo:hi" with two finite numbers,
@@ -30,12 +38,20 @@ ParseIntensityRange(const std::string & text, const std::string & what = "--back
  * reports). */
 struct Background
 {
-  IntensityRange range;
+  IntensityRange            range;
   std::vector<std::uint8_t> object;
-  std::size_t backgroundVoxels = 0;
-  std::string rule;
-  bool Found() const { return backgroundVoxels > 0; }
-  double BackgroundFraction() const { return object.empty() ? 0.0 : double(backgroundVoxels) / double(object.size()); }
+  std::size_t               backgroundVoxels = 0;
+  std::string               rule;
+  bool
+  Found() const
+  {
+    return backgroundVoxels > 0;
+  }
+  double
+  BackgroundFraction() const
+  {
+    return object.empty() ? 0.0 : double(backgroundVoxels) / double(object.size());
+  }
 };
 
 /** Default half width (mm) of the box that closes the object (step 6 of DetectBackground()). */
@@ -46,11 +62,11 @@ constexpr double kBackgroundMargin = 2.0;
 /** \brief The parameters of DetectBackground()'s rule. */
 struct BackgroundDetectionOptions
 {
-  int bins = 256;               ///< histogram bins over [min, max]
-  double tailFraction = 0.01;   ///< the range ends where a bin holds less than this fraction of the mode's count
-  double borderFraction = 0.5;  ///< the range must hold at least this fraction of the border voxels
-  double valleyRise = 0.5;      ///< a valley: the smoothed histogram rises this much above its lowest since the mode
-  int smoothing = 2;            ///< half width (bins) of the moving average the valley test looks at
+  int    bins = 256;           ///< histogram bins over [min, max]
+  double tailFraction = 0.01;  ///< the range ends where a bin holds less than this fraction of the mode's count
+  double borderFraction = 0.5; ///< the range must hold at least this fraction of the border voxels
+  double valleyRise = 0.5;     ///< a valley: the smoothed histogram rises this much above its lowest since the mode
+  int    smoothing = 2;        ///< half width (bins) of the moving average the valley test looks at
   double closingRadius = kBackgroundClosingRadius; ///< mm; clefts narrower than about twice this are object
   double margin = kBackgroundMargin;               ///< mm the object is dilated by at the end
 };

@@ -24,27 +24,50 @@ struct BinLayout
     return layout;
   }
 
-  int intensityBins = 256;
+  int    intensityBins = 256;
   double intensityLow = 0.0, intensityWidth = 1.0 / 256.0;
-  int gradientBins = 1;
+  int    gradientBins = 1;
   double gradientWidth = 1.0;
-  int slotCount = 1;
+  int    slotCount = 1;
 
-  int BinCount() const { return intensityBins * gradientBins * slotCount; }
-  int IntensityBin(double v) const { return Clamp((v - intensityLow) / intensityWidth, intensityBins); }
-  int GradientBin(double g) const { return Clamp(g / gradientWidth, gradientBins); }
-  int Bin(double v, double g, int slot) const
+  int
+  BinCount() const
+  {
+    return intensityBins * gradientBins * slotCount;
+  }
+  int
+  IntensityBin(double v) const
+  {
+    return Clamp((v - intensityLow) / intensityWidth, intensityBins);
+  }
+  int
+  GradientBin(double g) const
+  {
+    return Clamp(g / gradientWidth, gradientBins);
+  }
+  int
+  Bin(double v, double g, int slot) const
   {
     return (slot * intensityBins + IntensityBin(v)) * gradientBins + (gradientBins > 1 ? GradientBin(g) : 0);
   }
   /** Centre of a bin's intensity interval and of its gradient interval. */
-  double IntensityCentre(int bin) const
+  double
+  IntensityCentre(int bin) const
   {
     return intensityLow + ((bin / gradientBins) % intensityBins + 0.5) * intensityWidth;
   }
-  double GradientCentre(int bin) const { return (bin % gradientBins + 0.5) * gradientWidth; }
-  int Slot(int bin) const { return bin / (gradientBins * intensityBins); }
-  static int Clamp(double t, int n)
+  double
+  GradientCentre(int bin) const
+  {
+    return (bin % gradientBins + 0.5) * gradientWidth;
+  }
+  int
+  Slot(int bin) const
+  {
+    return bin / (gradientBins * intensityBins);
+  }
+  static int
+  Clamp(double t, int n)
   {
     if (!(t > 0.0))
       return 0; // also NaN

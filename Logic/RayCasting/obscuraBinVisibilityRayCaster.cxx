@@ -5,51 +5,54 @@
 
 namespace obscura
 {
-void BinVisibilityRayCaster::SetVolume(const VolumeType * volume)
+void
+BinVisibilityRayCaster::SetVolume(const VolumeType * volume)
 {
   m_Volume = volume;
   m_Geometry = VolumeGeometry::FromImage(volume);
 }
 
-void BinVisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const std::vector<double> & alpha,
-                                  Result & result, const std::vector<double> * weights) const
+void
+BinVisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const std::vector<double> & alpha, Result & result,
+                             const std::vector<double> * weights) const
 {
   if (!m_Volume)
     throw Error("bin visibility ray caster", "no volume set");
   const BinLayout L = m_Layout;
-  const int binCount = L.BinCount();
+  const int       binCount = L.BinCount();
   if (static_cast<int>(alpha.size()) != binCount)
-    throw Error("bin visibility ray caster", "the opacity vector has " + std::to_string(alpha.size()) +
-                                               " entries for " + std::to_string(binCount) + " bins");
+    throw Error("bin visibility ray caster",
+                "the opacity vector has " + std::to_string(alpha.size()) + " entries for " + std::to_string(binCount) +
+                  " bins");
   if (L.gradientBins > 1 && !m_Gradient)
     throw Error("bin visibility ray caster", "gradient bins need a gradient magnitude volume");
   if (L.slotCount > 1 && (!m_Slots || m_Slots->size() != m_Geometry.VoxelCount()))
     throw Error("bin visibility ray caster", "slots need a slot map on the volume's grid");
 
   const VolumeGeometry & g = m_Geometry;
-  const ViewFrame frame(viewDirection);
-  const double spacing = GetRaySpacing(), step = GetSampleDistance();
-  const int n = std::max(1, static_cast<int>(std::ceil(2.0 * g.radius / spacing)));
+  const ViewFrame        frame(viewDirection);
+  const double           spacing = GetRaySpacing(), step = GetSampleDistance();
+  const int              n = std::max(1, static_cast<int>(std::ceil(2.0 * g.radius / spacing)));
   // Fixed blocks of rows, whatever the thread count: the reduction order never changes.
-  const int rowsPerBlock = 4;
-  const int blocks = (n + rowsPerBlock - 1) / rowsPerBlock;
+  const int                        rowsPerBlock = 4;
+  const int                        blocks = (n + rowsPerBlock - 1) / rowsPerBlock;
   std::vector<std::vector<double>> partial(blocks), partialOcclusion(weights ? blocks : 0);
   if (weights && static_cast<int>(weights->size()) != binCount)
     throw Error("bin visibility ray caster", "the weight vector does not match the bins");
-  const double * w = weights ? weights->data() : nullptr;
-  std::vector<double> blockEnergy(blocks, 0.0), blockRays(blocks, 0.0);
+  const double *           w = weights ? weights->data() : nullptr;
+  std::vector<double>      blockEnergy(blocks, 0.0), blockRays(blocks, 0.0);
   std::vector<std::size_t> blockSamples(blocks, 0);
 
-  const float * values = m_Volume->GetBufferPointer();
-  const float * gradient = L.gradientBins > 1 ? m_Gradient->GetBufferPointer() : nullptr;
+  const float *        values = m_Volume->GetBufferPointer();
+  const float *        gradient = L.gradientBins > 1 ? m_Gradient->GetBufferPointer() : nullptr;
   const std::uint8_t * slots = L.slotCount > 1 ? m_Slots->data() : nullptr;
-  const glm::dvec3 dIndex = g.physicalToIndex * (-frame.view);
-  const glm::dvec3 front = g.centre + g.radius * frame.view;
-  const double half = 0.5 * n * spacing, threshold = m_EarlyTermination;
-  const double * a = alpha.data();
-  const std::size_t sy = std::size_t(g.size[0]), sz = sy * g.size[1];
-  const double invWidth = 1.0 / L.intensityWidth, invGradientWidth = 1.0 / L.gradientWidth;
-  const double lastX = g.size[0] - 1, lastY = g.size[1] - 1, lastZ = g.size[2] - 1;
+  const glm::dvec3     dIndex = g.physicalToIndex * (-frame.view);
+  const glm::dvec3     front = g.centre + g.radius * frame.view;
+  const double         half = 0.5 * n * spacing, threshold = m_EarlyTermination;
+  const double *       a = alpha.data();
+  const std::size_t    sy = std::size_t(g.size[0]), sz = sy * g.size[1];
+  const double         invWidth = 1.0 / L.intensityWidth, invGradientWidth = 1.0 / L.gradientWidth;
+  const double         lastX = g.size[0] - 1, lastY = g.size[1] - 1, lastZ = g.size[2] - 1;
 
   auto castBlock = [&](int block) {
     std::vector<double> & e = partial[block];
@@ -61,16 +64,16 @@ void BinVisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const std::v
       occ = partialOcclusion[block].data();
     }
     std::vector<std::pair<int, double>> ray; // the adjoint's samples: bin, w_b alpha_b T
-    double energy = 0.0, rays = 0.0;
-    std::size_t samples = 0;
-    TrilinearStencil st;
-    const int j0 = block * rowsPerBlock, j1 = std::min(n, j0 + rowsPerBlock);
+    double                              energy = 0.0, rays = 0.0;
+    std::size_t                         samples = 0;
+    TrilinearStencil                    st;
+    const int                           j0 = block * rowsPerBlock, j1 = std::min(n, j0 + rowsPerBlock);
     for (int j = j0; j < j1; ++j)
       for (int i = 0; i < n; ++i)
       {
         const glm::dvec3 p = front + ((i + 0.5) * spacing - half) * frame.u + ((j + 0.5) * spacing - half) * frame.w;
         const glm::dvec3 o = g.PhysicalToIndex(p);
-        double tEnter, tExit;
+        double           tEnter, tExit;
         if (!g.ClipRay(o, dIndex, tEnter, tExit))
           continue;
         const long k0 = static_cast<long>(std::ceil(tEnter / step));
@@ -84,17 +87,18 @@ void BinVisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const std::v
           const glm::dvec3 ci = o + (k * step) * dIndex;
           ++samples;
           double v, gm = 0.0;
-          int slot = 0;
+          int    slot = 0;
           if (ci.x >= 0.0 && ci.y >= 0.0 && ci.z >= 0.0 && ci.x < lastX && ci.y < lastY && ci.z < lastZ)
           {
             // Inside the voxel-centre lattice (nearly every sample): the 8 corners without clamping.
-            const int ix = static_cast<int>(ci.x), iy = static_cast<int>(ci.y), iz = static_cast<int>(ci.z);
-            const double fx = ci.x - ix, fy = ci.y - iy, fz = ci.z - iz;
+            const int         ix = static_cast<int>(ci.x), iy = static_cast<int>(ci.y), iz = static_cast<int>(ci.z);
+            const double      fx = ci.x - ix, fy = ci.y - iy, fz = ci.z - iz;
             const std::size_t base = ix + iy * sy + iz * sz;
-            auto trilinear = [&](const float * f) {
+            auto              trilinear = [&](const float * f) {
               const float * c = f + base;
-              const double x00 = c[0] + fx * (c[1] - c[0]), x10 = c[sy] + fx * (c[sy + 1] - c[sy]);
-              const double x01 = c[sz] + fx * (c[sz + 1] - c[sz]), x11 = c[sz + sy] + fx * (c[sz + sy + 1] - c[sz + sy]);
+              const double  x00 = c[0] + fx * (c[1] - c[0]), x10 = c[sy] + fx * (c[sy + 1] - c[sy]);
+              const double  x01 = c[sz] + fx * (c[sz + 1] - c[sz]),
+                           x11 = c[sz + sy] + fx * (c[sz + sy + 1] - c[sz + sy]);
               const double y0 = x00 + fy * (x10 - x00), y1 = x01 + fy * (x11 - x01);
               return y0 + fz * (y1 - y0);
             };

@@ -30,41 +30,83 @@ public:
      * w_b(m) vis_m. Then d(sum_j w_j vis(j|v))/d alpha_b = w_b e_b - O_b / (1 - alpha_b): the exact derivative
      * with the occlusion that the thesis' eq. 8.18 neglects (reverse mode along each ray). */
     std::vector<double> occlusion;
-    double energy = 0.0;          ///< E = sum over rays of the absorbed energy (1 - final transparency)
-    double maximumEnergy = 0.0;   ///< E_max: rays that meet at least one sample (each absorbs 1 when opaque)
-    std::size_t samples = 0;
+    double              energy = 0.0;        ///< E = sum over rays of the absorbed energy (1 - final transparency)
+    double              maximumEnergy = 0.0; ///< E_max: rays that meet at least one sample (each absorbs 1 when opaque)
+    std::size_t         samples = 0;
   };
 
-  void SetVolume(const VolumeType * volume);
+  void
+  SetVolume(const VolumeType * volume);
   /** Needed when layout.gradientBins > 1. */
-  void SetGradientMagnitude(const VolumeType * gradient) { m_Gradient = gradient; }
+  void
+  SetGradientMagnitude(const VolumeType * gradient)
+  {
+    m_Gradient = gradient;
+  }
   /** Slot per voxel (0..slotCount-1) on the volume's grid; needed when layout.slotCount > 1. */
-  void SetSlots(const std::vector<std::uint8_t> * slots) { m_Slots = slots; }
-  void SetLayout(const BinLayout & layout) { m_Layout = layout; }
-  const BinLayout & GetLayout() const { return m_Layout; }
+  void
+  SetSlots(const std::vector<std::uint8_t> * slots)
+  {
+    m_Slots = slots;
+  }
+  void
+  SetLayout(const BinLayout & layout)
+  {
+    m_Layout = layout;
+  }
+  const BinLayout &
+  GetLayout() const
+  {
+    return m_Layout;
+  }
   /** Millimetres between rays; 0 (default) the smallest voxel spacing. */
-  void SetRaySpacing(double mm) { m_RaySpacing = mm; }
+  void
+  SetRaySpacing(double mm)
+  {
+    m_RaySpacing = mm;
+  }
   /** Millimetres between samples; 0 (default) the smallest voxel spacing. */
-  void SetSampleDistance(double mm) { m_SampleDistance = mm; }
+  void
+  SetSampleDistance(double mm)
+  {
+    m_SampleDistance = mm;
+  }
   /** A ray stops below this transparency (default 1e-12, far below what a renderer keeps: a hidden bin must keep
    * a coverage e_b > 0, or its gradient vanishes and the optimiser can never uncover it). */
-  void SetEarlyTerminationTransparency(double t) { m_EarlyTermination = t; }
-  double GetRaySpacing() const { return m_RaySpacing > 0.0 ? m_RaySpacing : m_Geometry.MinSpacing(); }
-  double GetSampleDistance() const { return m_SampleDistance > 0.0 ? m_SampleDistance : m_Geometry.MinSpacing(); }
-  const VolumeGeometry & GetGeometry() const { return m_Geometry; }
+  void
+  SetEarlyTerminationTransparency(double t)
+  {
+    m_EarlyTermination = t;
+  }
+  double
+  GetRaySpacing() const
+  {
+    return m_RaySpacing > 0.0 ? m_RaySpacing : m_Geometry.MinSpacing();
+  }
+  double
+  GetSampleDistance() const
+  {
+    return m_SampleDistance > 0.0 ? m_SampleDistance : m_Geometry.MinSpacing();
+  }
+  const VolumeGeometry &
+  GetGeometry() const
+  {
+    return m_Geometry;
+  }
 
   /** Casts one viewpoint (direction from the centre towards the viewer) with `alpha[b]` per sample step; with
    * `weights` (one per bin) also the occlusion sums of the adjoint (Result::occlusion). */
-  void Cast(const glm::dvec3 & viewDirection, const std::vector<double> & alpha, Result & result,
-            const std::vector<double> * weights = nullptr) const;
+  void
+  Cast(const glm::dvec3 & viewDirection, const std::vector<double> & alpha, Result & result,
+       const std::vector<double> * weights = nullptr) const;
 
 private:
-  const VolumeType * m_Volume = nullptr;
-  const VolumeType * m_Gradient = nullptr;
+  const VolumeType *                m_Volume = nullptr;
+  const VolumeType *                m_Gradient = nullptr;
   const std::vector<std::uint8_t> * m_Slots = nullptr;
-  VolumeGeometry m_Geometry;
-  BinLayout m_Layout;
-  double m_RaySpacing = 0.0, m_SampleDistance = 0.0, m_EarlyTermination = 1e-12;
+  VolumeGeometry                    m_Geometry;
+  BinLayout                         m_Layout;
+  double                            m_RaySpacing = 0.0, m_SampleDistance = 0.0, m_EarlyTermination = 1e-12;
 };
 } // namespace obscura
 #endif

@@ -4,7 +4,8 @@
 
 namespace obscura
 {
-void EmptySpaceMap::Build(const VolumeType * volume, const itk::ProcessObject * filter)
+void
+EmptySpaceMap::Build(const VolumeType * volume, const itk::ProcessObject * filter)
 {
   const auto size = volume->GetLargestPossibleRegion().GetSize();
   for (int a = 0; a < 3; ++a)
@@ -12,19 +13,20 @@ void EmptySpaceMap::Build(const VolumeType * volume, const itk::ProcessObject * 
     m_Size[a] = int(size[a]);
     m_Blocks[a] = (m_Size[a] + kBlock - 1) / kBlock;
   }
-  const int * n = m_Size;
+  const int *       n = m_Size;
   const std::size_t count = std::size_t(m_Blocks[0]) * m_Blocks[1] * m_Blocks[2];
   m_Min.assign(count, std::numeric_limits<float>::infinity());
   m_Max.assign(count, -std::numeric_limits<float>::infinity());
   const float * v = volume->GetBufferPointer();
   // One slab of blocks per work item: slabs write disjoint entries, so any thread count gives the same map.
   FilterThreader(filter)->ParallelizeArray(
-    0, m_Blocks[2],
+    0,
+    m_Blocks[2],
     [&](itk::SizeValueType bz) {
       for (int by = 0; by < m_Blocks[1]; ++by)
         for (int bx = 0; bx < m_Blocks[0]; ++bx)
         {
-          float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+          float     lo = std::numeric_limits<float>::infinity(), hi = -lo;
           const int z0 = std::max(0, int(bz) * kBlock - 1), z1 = std::min(n[2], int(bz + 1) * kBlock + 1);
           const int y0 = std::max(0, by * kBlock - 1), y1 = std::min(n[1], (by + 1) * kBlock + 1);
           const int x0 = std::max(0, bx * kBlock - 1), x1 = std::min(n[0], (bx + 1) * kBlock + 1);
@@ -46,15 +48,15 @@ void EmptySpaceMap::Build(const VolumeType * volume, const itk::ProcessObject * 
     nullptr);
 }
 
-EmptySpaceMap::BlockDistances EmptySpaceMap::Classify(const Classification & cls,
-                                                      const std::vector<double> & alphaTable) const
+EmptySpaceMap::BlockDistances
+EmptySpaceMap::Classify(const Classification & cls, const std::vector<double> & alphaTable) const
 {
   // firstOpaqueFrom[i]: the first table entry at or after i with any opacity.
-  const int n = int(alphaTable.size());
+  const int        n = int(alphaTable.size());
   std::vector<int> firstOpaqueFrom(n + 1, n);
   for (int i = n - 1; i >= 0; --i)
     firstOpaqueFrom[i] = alphaTable[i] > 0.0 ? i : firstOpaqueFrom[i + 1];
-  const int bx = m_Blocks[0], by = m_Blocks[1], bz = m_Blocks[2];
+  const int      bx = m_Blocks[0], by = m_Blocks[1], bz = m_Blocks[2];
   BlockDistances dist(m_Min.size());
   for (std::size_t b = 0; b < dist.size(); ++b)
     dist[b] = firstOpaqueFrom[cls.ScalarIndex(m_Min[b])] <= int(cls.ScalarIndex(m_Max[b])) ? 0 : 255;

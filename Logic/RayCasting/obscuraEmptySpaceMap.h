@@ -34,15 +34,22 @@ public:
   using BlockDistances = std::vector<unsigned char>;
 
   /** `filter`, when given, lends its threader and number of work units (see obscuraFilterThreading.h). */
-  void Build(const VolumeType * volume, const itk::ProcessObject * filter = nullptr);
+  void
+  Build(const VolumeType * volume, const itk::ProcessObject * filter = nullptr);
   /** Distances for `alphaTable` (per-step opacities of `classification`'s scalar table). */
-  BlockDistances Classify(const Classification & classification, const std::vector<double> & alphaTable) const;
+  BlockDistances
+  Classify(const Classification & classification, const std::vector<double> & alphaTable) const;
   /** Distances with every block visible (blend modes that must see every sample). */
-  BlockDistances AllVisible() const { return BlockDistances(m_Min.size(), 0); }
+  BlockDistances
+  AllVisible() const
+  {
+    return BlockDistances(m_Min.size(), 0);
+  }
 
   /** Distance of the block holding continuous index ci (its nearest voxel's block: the trilinear stencil stays
    * within that block's one-voxel border); 0 means the sample may have opacity. */
-  int Distance(const BlockDistances & distances, const glm::dvec3 & ci) const
+  int
+  Distance(const BlockDistances & distances, const glm::dvec3 & ci) const
   {
     int b[3];
     BlockOf(ci, b);
@@ -58,8 +65,9 @@ public:
    * while k * step <= tExit, leaping over the empty cubes of `distances`. `sample(ci, k)` is called for every
    * other sample, ci its continuous index; the march stops when it returns false (early ray termination). */
   template <typename TSample>
-  void MarchSamples(const BlockDistances & distances, const glm::dvec3 & o, const glm::dvec3 & d, double tStart,
-                    double tExit, double step, TSample && sample) const
+  void
+  MarchSamples(const BlockDistances & distances, const glm::dvec3 & o, const glm::dvec3 & d, double tStart,
+               double tExit, double step, TSample && sample) const
   {
     for (long k = static_cast<long>(std::ceil(tStart / step)), next; k * step <= tExit; k = next)
     {
@@ -75,14 +83,15 @@ public:
     }
   }
 
-  long NextSampleOutsideEmptyCube(const glm::dvec3 & o, const glm::dvec3 & d, long k, double step, int distance) const
+  long
+  NextSampleOutsideEmptyCube(const glm::dvec3 & o, const glm::dvec3 & d, long k, double step, int distance) const
   {
-    const double t = k * step;
+    const double     t = k * step;
     const glm::dvec3 ci = o + t * d;
-    int b[3];
+    int              b[3];
     BlockOf(ci, b);
     const double grow = double(distance - 1) * kBlock;
-    double exit = std::numeric_limits<double>::infinity();
+    double       exit = std::numeric_limits<double>::infinity();
     for (int a = 0; a < 3; ++a)
     {
       if (d[a] > 0.0)
@@ -93,18 +102,23 @@ public:
     const double next = std::ceil((t + exit) / step - 1e-6);
     return next > double(k + 1) ? static_cast<long>(next) : k + 1;
   }
-  std::size_t BlockCount() const { return m_Min.size(); }
+  std::size_t
+  BlockCount() const
+  {
+    return m_Min.size();
+  }
 
 private:
   /** ci lies in the sampled box [-0.5, n - 0.5], so ci + 0.5 >= 0 and truncation rounds to the nearest voxel. */
-  void BlockOf(const glm::dvec3 & ci, int b[3]) const
+  void
+  BlockOf(const glm::dvec3 & ci, int b[3]) const
   {
     for (int a = 0; a < 3; ++a)
       b[a] = std::clamp(static_cast<int>(ci[a] + 0.5), 0, m_Size[a] - 1) / kBlock;
   }
 
-  int m_Size[3] = { 0, 0, 0 };
-  int m_Blocks[3] = { 0, 0, 0 };
+  int                m_Size[3] = { 0, 0, 0 };
+  int                m_Blocks[3] = { 0, 0, 0 };
   std::vector<float> m_Min, m_Max;
 };
 } // namespace obscura

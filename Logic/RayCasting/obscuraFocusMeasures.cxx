@@ -24,12 +24,12 @@ VoxelOf(double x, int n)
  * t1) returns false to stop. */
 template <class TVisit>
 void
-WalkCells(const glm::dvec3 & o, const glm::dvec3 & d, double tA, double tB, int h, const int start[3],
-          const int lo[3], const int hi[3], TVisit && visit)
+WalkCells(const glm::dvec3 & o, const glm::dvec3 & d, double tA, double tB, int h, const int start[3], const int lo[3],
+          const int hi[3], TVisit && visit)
 {
-  int c[3], stepA[3];
+  int    c[3], stepA[3];
   double tNext[3], inverse[3];
-  auto boundary = [&](int a) { return ((stepA[a] > 0 ? c[a] + 1 : c[a]) * h - 0.5 - o[a]) * inverse[a]; };
+  auto   boundary = [&](int a) { return ((stepA[a] > 0 ? c[a] + 1 : c[a]) * h - 0.5 - o[a]) * inverse[a]; };
   for (int a = 0; a < 3; ++a)
   {
     c[a] = start[a];
@@ -40,7 +40,7 @@ WalkCells(const glm::dvec3 & o, const glm::dvec3 & d, double tA, double tB, int 
   double t = tA;
   for (;;)
   {
-    const int a = tNext[0] <= tNext[1] ? (tNext[0] <= tNext[2] ? 0 : 2) : (tNext[1] <= tNext[2] ? 1 : 2);
+    const int    a = tNext[0] <= tNext[1] ? (tNext[0] <= tNext[2] ? 0 : 2) : (tNext[1] <= tNext[2] ? 1 : 2);
     const double tOut = std::min(tNext[a], tB);
     if (!visit(c, t, tOut) || tNext[a] >= tB)
       return;
@@ -74,8 +74,9 @@ FocusMeasures
 ReduceFocusMeasures(const std::vector<FocusPixel> & pixels, int width, int height)
 {
   if (width <= 0 || height <= 0 || pixels.size() != std::size_t(width) * std::size_t(height))
-    throw Error("focus measures", std::to_string(pixels.size()) + " pixels for a " + std::to_string(width) + " x " +
-                                    std::to_string(height) + " image");
+    throw Error("focus measures",
+                std::to_string(pixels.size()) + " pixels for a " + std::to_string(width) + " x " +
+                  std::to_string(height) + " image");
   FocusMeasures m;
   m.width = width;
   m.height = height;
@@ -84,7 +85,7 @@ ReduceFocusMeasures(const std::vector<FocusPixel> & pixels, int width, int heigh
   for (std::size_t i = 0; i < pixels.size(); ++i)
   {
     const FocusPixel & p = pixels[i];
-    float * rgb = &m.coverageMap[4 * i];
+    float *            rgb = &m.coverageMap[4 * i];
     m.focusOpacity += p.focus;
     m.totalOpacity += p.total;
     if (p.silhouette & FocusPixel::kFocus)
@@ -140,13 +141,14 @@ MaskSilhouette::Build(const VolumeGeometry & g, const std::vector<std::uint8_t> 
   // One slab of blocks per work item: disjoint writes, the same map for any thread count. Each block's bits are
   // the OR of its voxels' bytes, taken branch-free a block row at a time.
   itk::MultiThreaderBase::New()->ParallelizeArray(
-    0, m_Blocks[2],
+    0,
+    m_Blocks[2],
     [&](itk::SizeValueType bz) {
       for (int z = int(bz) * kBlock; z < std::min(n[2], int(bz + 1) * kBlock); ++z)
         for (int y = 0; y < n[1]; ++y)
         {
           const std::size_t row = (std::size_t(z) * n[1] + y) * n[0];
-          std::uint8_t * bits = &m_BlockBits[(std::size_t(bz) * m_Blocks[1] + y / kBlock) * m_Blocks[0]];
+          std::uint8_t *    bits = &m_BlockBits[(std::size_t(bz) * m_Blocks[1] + y / kBlock) * m_Blocks[0]];
           for (int bx = 0; bx < m_Blocks[0]; ++bx)
           {
             std::uint8_t f = 0, ob = m_Object ? 0 : 1;
@@ -178,7 +180,8 @@ MaskSilhouette::Build(const VolumeGeometry & g, const std::vector<std::uint8_t> 
       for (int bx = 0; bx < m_Blocks[0]; ++bx, ++i)
       {
         const int lo[3] = { bx * kBlock, by * kBlock, bz * kBlock };
-        const int hi[3] = { std::min(n[0], lo[0] + kBlock) - 1, std::min(n[1], lo[1] + kBlock) - 1,
+        const int hi[3] = { std::min(n[0], lo[0] + kBlock) - 1,
+                            std::min(n[1], lo[1] + kBlock) - 1,
                             std::min(n[2], lo[2] + kBlock) - 1 };
         if (m_BlockBits[i] & FocusPixel::kFocus)
         {
@@ -235,8 +238,8 @@ MaskSilhouette::Walk(const glm::dvec3 & o, const glm::dvec3 & d, double tA, doub
   // the goal, from where the ray enters the cell (a point on a face, whose nearest voxel may round into the
   // neighbouring cell: clamped to the cell's range).
   const std::size_t sy = std::size_t(m_Size[0]), sz = sy * m_Size[1];
-  auto voxels = [&](const int b[3], double t0) {
-    int lo[3], hi[3], start[3];
+  auto              voxels = [&](const int b[3], double t0) {
+    int              lo[3], hi[3], start[3];
     const glm::dvec3 q = o + t0 * d;
     for (int a = 0; a < 3; ++a)
     {
@@ -255,7 +258,7 @@ MaskSilhouette::Walk(const glm::dvec3 & o, const glm::dvec3 & d, double tA, doub
     return !(found & goal);
   };
   auto blocks = [&](const int sb[3], double t0) {
-    int lo[3], hi[3], start[3];
+    int              lo[3], hi[3], start[3];
     const glm::dvec3 q = o + t0 * d;
     for (int a = 0; a < 3; ++a)
     {
@@ -271,7 +274,7 @@ MaskSilhouette::Walk(const glm::dvec3 & o, const glm::dvec3 & d, double tA, doub
     return !(found & goal);
   };
   const glm::dvec3 p = o + tA * d;
-  int start[3], lo[3], hi[3];
+  int              start[3], lo[3], hi[3];
   for (int a = 0; a < 3; ++a)
   {
     lo[a] = box[a] / (kBlock * kSuper);

@@ -35,7 +35,7 @@ struct FocusMeasures
   static constexpr double kCoveredShare = 0.5; ///< a focus pixel is covered when F >= this * A (and F > 0)
   static constexpr double kContextKept = 0.2;  ///< a context pixel is kept when A >= this
 
-  int width = 0, height = 0;
+  int    width = 0, height = 0;
   double focusCoverage = 0.0;
   double focusImageShare = 0.0;
   double contextCoverage = 0.0;
@@ -46,28 +46,44 @@ struct FocusMeasures
   std::size_t contextPixels = 0;     ///< #C
   std::size_t keptContextPixels = 0; ///< pixels of C with A >= kContextKept
   std::size_t outsidePixels = 0;     ///< #O
-  double focusOpacity = 0.0;         ///< sum of F over all pixels
-  double totalOpacity = 0.0;         ///< sum of A over all pixels
-  double outsideOpacity = 0.0;       ///< sum of A over O
+  double      focusOpacity = 0.0;    ///< sum of F over all pixels
+  double      totalOpacity = 0.0;    ///< sum of A over all pixels
+  double      outsideOpacity = 0.0;  ///< sum of A over O
 
   /** width * height RGBA floats, row 0 at the top (as the renderer's image, for WriteRenderedImage):
    * covered focus green (0, 1, 0), uncovered focus red (1, 0, 0), kept context light grey (0.6), context not kept
    * dark grey (0.25), outside the object blue with intensity A (fog), all with alpha 1. */
   std::vector<float> coverageMap;
 
-  bool HasFocus() const { return focusPixels > 0; }
-  bool HasOpacity() const { return totalOpacity > 0.0; }
-  bool HasContext() const { return contextPixels > 0; }
-  bool HasOutside() const { return outsidePixels > 0; }
+  bool
+  HasFocus() const
+  {
+    return focusPixels > 0;
+  }
+  bool
+  HasOpacity() const
+  {
+    return totalOpacity > 0.0;
+  }
+  bool
+  HasContext() const
+  {
+    return contextPixels > 0;
+  }
+  bool
+  HasOutside() const
+  {
+    return outsidePixels > 0;
+  }
 };
 
 /** \brief What the renderer records per pixel for the focus measures. */
 struct FocusPixel
 {
   static constexpr std::uint8_t kFocus = 1, kObject = 2;
-  double focus = 0.0; ///< F
-  double total = 0.0; ///< A = 1 - T
-  std::uint8_t silhouette = 0; ///< kFocus | kObject bits
+  double                        focus = 0.0;    ///< F
+  double                        total = 0.0;    ///< A = 1 - T
+  std::uint8_t                  silhouette = 0; ///< kFocus | kObject bits
 };
 
 /** The measures of a width * height image from its pixels (row-major, row 0 at the top), reduced in pixel order.
@@ -93,9 +109,10 @@ NearestVoxel(const TrilinearStencil & st)
  * (the upper face belongs to it, as a sample exactly halfway takes the lower voxel), edge cells extending to the
  * sampled box's faces. Trace() walks the cells a ray segment crosses (Amanatides and Woo's grid traversal) at three
  * levels, for each map within the map's own voxel box: over superblocks of 16^3 voxels, their 4^3 blocks, and
- * voxels, descending only into cells that hold a voxel of the map, up to its first voxel. Rays that miss a map's box cost one slab test, rays through
- * empty blocks a few steps per block, and nothing here depends on the transfer function. A ray grazing a cell's edge or corner within rounding may be reported on either side
- * (and the sample it takes in that corner counted or not with it). */
+ * voxels, descending only into cells that hold a voxel of the map, up to its first voxel. Rays that miss a map's box
+ * cost one slab test, rays through empty blocks a few steps per block, and nothing here depends on the transfer
+ * function. A ray grazing a cell's edge or corner within rounding may be reported on either side (and the sample it
+ * takes in that corner counted or not with it). */
 class MaskSilhouette
 {
 public:
@@ -103,25 +120,28 @@ public:
   static constexpr int kSuper = 4; ///< blocks per superblock along each axis
   /** `focus` and `object` hold one byte per voxel in buffer order (non-zero = inside) or are null; null object
    * means every voxel is object. Throws obscura::Error when a map's size is not the voxel count. */
-  void Build(const VolumeGeometry & geometry, const std::vector<std::uint8_t> * focus,
-             const std::vector<std::uint8_t> * object);
+  void
+  Build(const VolumeGeometry & geometry, const std::vector<std::uint8_t> * focus,
+        const std::vector<std::uint8_t> * object);
   /** The FocusPixel bits the index-space segment o + t d, t in [tA, tB] (already clipped to the sampled box),
    * crosses, given the bits `found` already (they are kept and not searched again). */
-  std::uint8_t Trace(const glm::dvec3 & o, const glm::dvec3 & d, double tA, double tB, std::uint8_t found) const;
+  std::uint8_t
+  Trace(const glm::dvec3 & o, const glm::dvec3 & d, double tA, double tB, std::uint8_t found) const;
 
 private:
   /** Walks the blocks and voxels of the segment inside `box` (a map's voxel box) until a voxel of `goal` is found. */
-  std::uint8_t Walk(const glm::dvec3 & o, const glm::dvec3 & d, double tA, double tB, std::uint8_t goal,
-                    const int box[6], std::uint8_t found) const;
+  std::uint8_t
+  Walk(const glm::dvec3 & o, const glm::dvec3 & d, double tA, double tB, std::uint8_t goal, const int box[6],
+       std::uint8_t found) const;
 
-  int m_Size[3] = { 0, 0, 0 };
-  int m_FocusBox[6] = { 0, 0, 0, -1, -1, -1 };  ///< voxel box of the focus map: x0, y0, z0, x1, y1, z1
-  int m_ObjectBox[6] = { 0, 0, 0, -1, -1, -1 }; ///< voxel box of the object (focus included)
-  int m_Blocks[3] = { 0, 0, 0 };
+  int                  m_Size[3] = { 0, 0, 0 };
+  int                  m_FocusBox[6] = { 0, 0, 0, -1, -1, -1 };  ///< voxel box of the focus map: x0, y0, z0, x1, y1, z1
+  int                  m_ObjectBox[6] = { 0, 0, 0, -1, -1, -1 }; ///< voxel box of the object (focus included)
+  int                  m_Blocks[3] = { 0, 0, 0 };
   const std::uint8_t * m_Focus = nullptr;
   const std::uint8_t * m_Object = nullptr;
   std::vector<std::uint8_t> m_BlockBits; ///< per block: the bits of the voxels it holds
-  int m_Supers[3] = { 0, 0, 0 };
+  int                       m_Supers[3] = { 0, 0, 0 };
   std::vector<std::uint8_t> m_SuperBits; ///< per superblock (kSuper^3 blocks): the bits of its blocks
 };
 } // namespace obscura

@@ -32,8 +32,9 @@ PhysicalBox
 MaskBounds(const VolumeGeometry & g, const std::vector<std::uint8_t> & mask)
 {
   if (mask.size() != g.VoxelCount())
-    throw Error("mask bounds", std::to_string(mask.size()) + " voxels for a volume of " + std::to_string(g.VoxelCount()));
-  int lo[3] = { g.size[0], g.size[1], g.size[2] }, hi[3] = { -1, -1, -1 };
+    throw Error("mask bounds",
+                std::to_string(mask.size()) + " voxels for a volume of " + std::to_string(g.VoxelCount()));
+  int         lo[3] = { g.size[0], g.size[1], g.size[2] }, hi[3] = { -1, -1, -1 };
   std::size_t i = 0;
   for (int z = 0; z < g.size[2]; ++z)
     for (int y = 0; y < g.size[1]; ++y)
@@ -58,10 +59,10 @@ VisibleVoxels(const VolumeType * volume, const Classification & classification)
 {
   if (!volume || classification.Size() < 2)
     throw Error("visible voxels", "needs a volume and a transfer function");
-  const std::size_t count = volume->GetBufferedRegion().GetNumberOfPixels();
-  const float * v = volume->GetBufferPointer();
+  const std::size_t                   count = volume->GetBufferedRegion().GetNumberOfPixels();
+  const float *                       v = volume->GetBufferPointer();
   const Classification::ScalarIndexer index = classification.Indexer();
-  std::vector<std::uint8_t> visible(count);
+  std::vector<std::uint8_t>           visible(count);
   for (std::size_t i = 0; i < count; ++i)
     visible[i] = classification.opacity[index(v[i])] > 0.0f;
   return visible;
@@ -79,12 +80,14 @@ ProjectedExtent(const Camera & c, const PhysicalBox & box, double aspect)
   glm::dvec3 forward, right, up;
   ImageAxes(c, forward, right, up);
   const double halfH = c.parallel ? c.parallelScale : std::tan(0.5 * c.viewAngle * M_PI / 180.0);
-  ImageExtent e{ std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
-                 std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity() };
+  ImageExtent  e{ std::numeric_limits<double>::infinity(),
+                 -std::numeric_limits<double>::infinity(),
+                 std::numeric_limits<double>::infinity(),
+                 -std::numeric_limits<double>::infinity() };
   for (int i = 0; i < 8; ++i)
   {
     const glm::dvec3 rel = box.Corner(i) - c.position;
-    double x = glm::dot(rel, right), y = glm::dot(rel, up);
+    double           x = glm::dot(rel, right), y = glm::dot(rel, up);
     if (!c.parallel)
     {
       const double z = glm::dot(rel, forward);
@@ -113,7 +116,7 @@ FramingCamera(const VolumeGeometry & g, const PhysicalBox & box, const glm::dvec
     throw Error("framing", "zoom must be positive");
   if (!(aspect > 0.0) || !std::isfinite(aspect))
     throw Error("framing", "the image aspect must be positive");
-  Camera c = Camera::LookingAt(g, direction, parallel); // its view-up and view angle
+  Camera           c = Camera::LookingAt(g, direction, parallel); // its view-up and view angle
   const glm::dvec3 view = glm::normalize(direction);
   const glm::dvec3 centre = box.Centre();
   c.focalPoint = centre;
@@ -122,7 +125,7 @@ FramingCamera(const VolumeGeometry & g, const PhysicalBox & box, const glm::dvec
   glm::dvec3 forward, right, up;
   ImageAxes(c, forward, right, up);
   const double fill = kFramingFill * zoom;
-  double across[8], towards[8], widest = 0.0;
+  double       across[8], towards[8], widest = 0.0;
   for (int i = 0; i < 8; ++i)
   {
     const glm::dvec3 rel = box.Corner(i) - centre;
@@ -141,7 +144,7 @@ FramingCamera(const VolumeGeometry & g, const PhysicalBox & box, const glm::dvec
     return c;
   }
   const double tanHalf = std::tan(0.5 * c.viewAngle * M_PI / 180.0);
-  double distance = 0.0;
+  double       distance = 0.0;
   for (int i = 0; i < 8; ++i)
     distance = std::max(distance, towards[i] + across[i] / (fill * tanHalf));
   if (distance < outside)

@@ -14,11 +14,24 @@ struct PhysicalBox
 {
   glm::dvec3 lo{ std::numeric_limits<double>::infinity() };
   glm::dvec3 hi{ -std::numeric_limits<double>::infinity() };
-  bool Empty() const { return !(lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z); }
-  glm::dvec3 Centre() const { return 0.5 * (lo + hi); }
+  bool
+  Empty() const
+  {
+    return !(lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z);
+  }
+  glm::dvec3
+  Centre() const
+  {
+    return 0.5 * (lo + hi);
+  }
   /** Corner i (bit 0: x, bit 1: y, bit 2: z; a set bit takes hi). */
-  glm::dvec3 Corner(int i) const { return { (i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y, (i & 4) ? hi.z : lo.z }; }
-  void Extend(const glm::dvec3 & p)
+  glm::dvec3
+  Corner(int i) const
+  {
+    return { (i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y, (i & 4) ? hi.z : lo.z };
+  }
+  void
+  Extend(const glm::dvec3 & p)
   {
     for (int a = 0; a < 3; ++a)
     {

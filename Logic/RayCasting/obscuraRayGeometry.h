@@ -17,20 +17,21 @@ namespace obscura
  * the image's physical extent and a one-voxel-thick volume is still seen. */
 struct VolumeGeometry
 {
-  int size[3] = { 0, 0, 0 };
+  int        size[3] = { 0, 0, 0 };
   glm::dvec3 origin{ 0.0 };
   glm::dmat3 indexToPhysical{ 1.0 }; ///< direction * diag(spacing); columns are the index axes
   glm::dmat3 physicalToIndex{ 1.0 };
   glm::dvec3 spacing{ 1.0 };
   glm::dvec3 centre{ 0.0 }; ///< physical centre of the sampled box
-  double radius = 0.0;      ///< radius of the sphere bounding the sampled box (mm)
+  double     radius = 0.0;  ///< radius of the sphere bounding the sampled box (mm)
 
   template <class TImage>
-  static VolumeGeometry FromImage(const TImage * image)
+  static VolumeGeometry
+  FromImage(const TImage * image)
   {
     VolumeGeometry g;
-    const auto & region = image->GetLargestPossibleRegion();
-    glm::dmat3 direction(1.0);
+    const auto &   region = image->GetLargestPossibleRegion();
+    glm::dmat3     direction(1.0);
     for (int c = 0; c < 3; ++c)
     {
       g.size[c] = static_cast<int>(region.GetSize()[c]);
@@ -50,22 +51,43 @@ struct VolumeGeometry
       for (int sy = -1; sy <= 1; sy += 2)
         for (int sz = -1; sz <= 1; sz += 2)
         {
-          const glm::dvec3 corner = g.indexToPhysical * glm::dvec3(sx * 0.5 * g.size[0], sy * 0.5 * g.size[1],
-                                                                   sz * 0.5 * g.size[2]);
+          const glm::dvec3 corner =
+            g.indexToPhysical * glm::dvec3(sx * 0.5 * g.size[0], sy * 0.5 * g.size[1], sz * 0.5 * g.size[2]);
           r2 = std::max(r2, corner.x * corner.x + corner.y * corner.y + corner.z * corner.z);
         }
     g.radius = std::sqrt(r2);
     return g;
   }
 
-  glm::dvec3 IndexToPhysical(const glm::dvec3 & index) const { return origin + indexToPhysical * index; }
-  glm::dvec3 PhysicalToIndex(const glm::dvec3 & p) const { return physicalToIndex * (p - origin); }
-  double MinSpacing() const { return std::min(spacing.x, std::min(spacing.y, spacing.z)); }
-  double MaxSpacing() const { return std::max(spacing.x, std::max(spacing.y, spacing.z)); }
-  std::size_t VoxelCount() const { return std::size_t(size[0]) * size[1] * size[2]; }
+  glm::dvec3
+  IndexToPhysical(const glm::dvec3 & index) const
+  {
+    return origin + indexToPhysical * index;
+  }
+  glm::dvec3
+  PhysicalToIndex(const glm::dvec3 & p) const
+  {
+    return physicalToIndex * (p - origin);
+  }
+  double
+  MinSpacing() const
+  {
+    return std::min(spacing.x, std::min(spacing.y, spacing.z));
+  }
+  double
+  MaxSpacing() const
+  {
+    return std::max(spacing.x, std::max(spacing.y, spacing.z));
+  }
+  std::size_t
+  VoxelCount() const
+  {
+    return std::size_t(size[0]) * size[1] * size[2];
+  }
 
   /** Clips the index-space ray o + t d to the sampled box; returns false when it misses. */
-  bool ClipRay(const glm::dvec3 & o, const glm::dvec3 & d, double & tEnter, double & tExit) const
+  bool
+  ClipRay(const glm::dvec3 & o, const glm::dvec3 & d, double & tEnter, double & tExit) const
   {
     tEnter = -std::numeric_limits<double>::infinity();
     tExit = std::numeric_limits<double>::infinity();
@@ -94,12 +116,13 @@ struct VolumeGeometry
 struct TrilinearStencil
 {
   std::size_t offset[8];
-  double weight[8];
+  double      weight[8];
 
   /** ci must lie in the sampled box [-0.5, n - 0.5] (the engines clip rays to it). */
-  void Set(const glm::dvec3 & ci, const int size[3])
+  void
+  Set(const glm::dvec3 & ci, const int size[3])
   {
-    int i0[3], i1[3];
+    int    i0[3], i1[3];
     double f[3];
     for (int a = 0; a < 3; ++a)
     {
@@ -117,11 +140,11 @@ struct TrilinearStencil
     const std::size_t x[2] = { std::size_t(i0[0]), std::size_t(i1[0]) }, y[2] = { i0[1] * sy, i1[1] * sy },
                       z[2] = { i0[2] * sz, i1[2] * sz };
     const double wx[2] = { 1.0 - f[0], f[0] }, wy[2] = { 1.0 - f[1], f[1] }, wz[2] = { 1.0 - f[2], f[2] };
-    int k = 0;
+    int          k = 0;
     for (int c = 0; c < 2; ++c)
       for (int b = 0; b < 2; ++b)
       {
-        const double wyz = wy[b] * wz[c];
+        const double      wyz = wy[b] * wz[c];
         const std::size_t oyz = y[b] + z[c];
         for (int a = 0; a < 2; ++a, ++k)
         {
@@ -131,7 +154,8 @@ struct TrilinearStencil
       }
   }
   template <class T>
-  double Interpolate(const T * data) const
+  double
+  Interpolate(const T * data) const
   {
     double v = 0.0;
     for (int k = 0; k < 8; ++k)

@@ -8,7 +8,8 @@
 
 namespace obscura
 {
-bool ViewpointSphere::IsValidCount(int count)
+bool
+ViewpointSphere::IsValidCount(int count)
 {
   return count == 12 || count == 42 || count == 162 || count == 642 || count == 2562;
 }
@@ -23,16 +24,15 @@ ViewpointSphere::ViewpointSphere(int count)
                               { phi, 0, -1 }, { phi, 0, 1 }, { -phi, 0, -1 }, { -phi, 0, 1 } };
   for (const auto & r : raw)
     m_Directions.push_back(glm::normalize(glm::dvec3(r[0], r[1], r[2])));
-  m_Triangles = { { 0, 11, 5 }, { 0, 5, 1 },  { 0, 1, 7 },   { 0, 7, 10 }, { 0, 10, 11 },
-                  { 1, 5, 9 },  { 5, 11, 4 }, { 11, 10, 2 }, { 10, 7, 6 }, { 7, 1, 8 },
-                  { 3, 9, 4 },  { 3, 4, 2 },  { 3, 2, 6 },   { 3, 6, 8 },  { 3, 8, 9 },
-                  { 4, 9, 5 },  { 2, 4, 11 }, { 6, 2, 10 },  { 8, 6, 7 },  { 9, 8, 1 } };
+  m_Triangles = { { 0, 11, 5 },  { 0, 5, 1 },  { 0, 1, 7 },  { 0, 7, 10 }, { 0, 10, 11 }, { 1, 5, 9 }, { 5, 11, 4 },
+                  { 11, 10, 2 }, { 10, 7, 6 }, { 7, 1, 8 },  { 3, 9, 4 },  { 3, 4, 2 },   { 3, 2, 6 }, { 3, 6, 8 },
+                  { 3, 8, 9 },   { 4, 9, 5 },  { 2, 4, 11 }, { 6, 2, 10 }, { 8, 6, 7 },   { 9, 8, 1 } };
   while (Size() < count)
   {
     std::map<std::pair<int, int>, int> midpoints; // edge (low, high) -> new vertex
-    auto midpoint = [&](int a, int b) {
+    auto                               midpoint = [&](int a, int b) {
       const std::pair<int, int> key(std::min(a, b), std::max(a, b));
-      auto it = midpoints.find(key);
+      auto                      it = midpoints.find(key);
       if (it != midpoints.end())
         return it->second;
       m_Directions.push_back(glm::normalize(m_Directions[a] + m_Directions[b]));
@@ -70,9 +70,10 @@ ViewpointSphere::ViewpointSphere(int count)
     m_Antipodes[i] = Nearest(-m_Directions[i]);
 }
 
-int ViewpointSphere::Nearest(const glm::dvec3 & direction) const
+int
+ViewpointSphere::Nearest(const glm::dvec3 & direction) const
 {
-  int best = 0;
+  int    best = 0;
   double bestDot = -2.0;
   for (int i = 0; i < Size(); ++i)
   {
@@ -86,7 +87,8 @@ int ViewpointSphere::Nearest(const glm::dvec3 & direction) const
   return best;
 }
 
-double ViewpointSphere::MaxNeighbourAngle() const
+double
+ViewpointSphere::MaxNeighbourAngle() const
 {
   double worst = 0.0;
   for (int i = 0; i < Size(); ++i)

@@ -19,25 +19,52 @@ public:
   /** Throws obscura::Error unless count is one of 12, 42, 162, 642, 2562. */
   explicit ViewpointSphere(int count);
 
-  static bool IsValidCount(int count);
-  int Size() const { return static_cast<int>(m_Directions.size()); }
-  const glm::dvec3 & Direction(int i) const { return m_Directions[i]; }
-  const std::vector<glm::dvec3> & Directions() const { return m_Directions; }
+  static bool
+  IsValidCount(int count);
+  int
+  Size() const
+  {
+    return static_cast<int>(m_Directions.size());
+  }
+  const glm::dvec3 &
+  Direction(int i) const
+  {
+    return m_Directions[i];
+  }
+  const std::vector<glm::dvec3> &
+  Directions() const
+  {
+    return m_Directions;
+  }
   /** Viewpoints sharing a triangle edge with i, ascending (5 for the 12 original vertices, 6 otherwise). */
-  const std::vector<int> & Neighbours(int i) const { return m_Neighbours[i]; }
-  const std::vector<std::array<int, 3>> & Triangles() const { return m_Triangles; }
+  const std::vector<int> &
+  Neighbours(int i) const
+  {
+    return m_Neighbours[i];
+  }
+  const std::vector<std::array<int, 3>> &
+  Triangles() const
+  {
+    return m_Triangles;
+  }
   /** Index of the viewpoint closest to a (not necessarily unit) direction. */
-  int Nearest(const glm::dvec3 & direction) const;
+  int
+  Nearest(const glm::dvec3 & direction) const;
   /** Index of the opposite viewpoint. */
-  int Antipode(int i) const { return m_Antipodes[i]; }
+  int
+  Antipode(int i) const
+  {
+    return m_Antipodes[i];
+  }
   /** Largest angle (radians) between a viewpoint and its neighbours: the sphere's "step". */
-  double MaxNeighbourAngle() const;
+  double
+  MaxNeighbourAngle() const;
 
 private:
-  std::vector<glm::dvec3> m_Directions;
-  std::vector<std::vector<int>> m_Neighbours;
+  std::vector<glm::dvec3>         m_Directions;
+  std::vector<std::vector<int>>   m_Neighbours;
   std::vector<std::array<int, 3>> m_Triangles;
-  std::vector<int> m_Antipodes;
+  std::vector<int>                m_Antipodes;
 };
 } // namespace obscura
 #endif

@@ -6,58 +6,62 @@
 
 namespace obscura
 {
-void VisibilityRayCaster::SetVolume(const VolumeType * volume, const itk::ProcessObject * filter)
+void
+VisibilityRayCaster::SetVolume(const VolumeType * volume, const itk::ProcessObject * filter)
 {
   m_Volume = volume;
   m_Geometry = VolumeGeometry::FromImage(volume);
   m_EmptySpace.Build(volume, filter);
 }
 
-double VisibilityRayCaster::GetRaySpacing() const
+double
+VisibilityRayCaster::GetRaySpacing() const
 {
   return m_RaySpacing > 0.0 ? m_RaySpacing : m_Geometry.MinSpacing();
 }
 
-double VisibilityRayCaster::GetSampleDistance() const
+double
+VisibilityRayCaster::GetSampleDistance() const
 {
   return m_SampleDistance > 0.0 ? m_SampleDistance : 0.5 * m_Geometry.MinSpacing();
 }
 
-VisibilityResult VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request,
-                                           itk::ProcessObject * filter) const
+VisibilityResult
+VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request,
+                          itk::ProcessObject * filter) const
 {
   VisibilityResult result;
   Cast(viewDirection, request, result, filter);
   return result;
 }
 
-void VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request,
-                               VisibilityResult & result, itk::ProcessObject * filter) const
+void
+VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request,
+                          VisibilityResult & result, itk::ProcessObject * filter) const
 {
   if (!m_Volume)
     throw Error("visibility ray caster", "no volume set");
   if (m_Classification.Size() < 2)
     throw Error("visibility ray caster", "no transfer function set");
-  const bool needGradient = m_Classification.UsesGradient() ||
-                            (request.binVisibility && m_Layout.gradientBins > 1);
+  const bool needGradient = m_Classification.UsesGradient() || (request.binVisibility && m_Layout.gradientBins > 1);
   if (needGradient && !m_GradientMagnitude)
     throw Error("visibility ray caster", "the transfer function or binning needs a gradient magnitude volume");
   if (request.binVisibility && m_Layout.slotCount > 1 && (!m_Slots || m_Slots->size() != m_Geometry.VoxelCount()))
     throw Error("visibility ray caster", "slots need a slot map on the volume's grid");
 
-  const VolumeGeometry & g = m_Geometry;
-  const ViewFrame frame(viewDirection);
-  const double spacing = GetRaySpacing();
-  const double step = GetSampleDistance();
-  const int n = std::max(1, static_cast<int>(std::ceil(2.0 * g.radius / spacing)));
-  const std::vector<double> alphaTable = m_Classification.OpacityTableForStep(step);
+  const VolumeGeometry &              g = m_Geometry;
+  const ViewFrame                     frame(viewDirection);
+  const double                        spacing = GetRaySpacing();
+  const double                        step = GetSampleDistance();
+  const int                           n = std::max(1, static_cast<int>(std::ceil(2.0 * g.radius / spacing)));
+  const std::vector<double>           alphaTable = m_Classification.OpacityTableForStep(step);
   const EmptySpaceMap::BlockDistances emptyDistance = m_EmptySpace.Classify(m_Classification, alphaTable);
 
   // Strips of columns: a sample touches voxels whose centres lie within one cell diagonal of it, so strips
   // wider than two diagonals never share a voxel with the strip after next.
   const double diagonal = std::sqrt(g.spacing.x * g.spacing.x + g.spacing.y * g.spacing.y + g.spacing.z * g.spacing.z);
-  const int stripWidth = static_cast<int>(std::ceil(2.0 * diagonal / spacing)) + 1;
-  const int stripCount = (n + stripWidth - 1) / stripWidth;
+  const int    stripWidth = static_cast<int>(std::ceil(2.0 * diagonal / spacing)) + 1;
+  const int    stripCount = (n + stripWidth - 1) / stripWidth;
 
   result.raysU = n;
   result.raysW = n;
@@ -70,20 +74,20 @@ void VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const Visibilit
   result.binVisibility.clear();
   result.totalEnergy = 0.0;
   result.samples = 0;
-  const int binCount = request.binVisibility ? m_Layout.BinCount() : 0;
+  const int                        binCount = request.binVisibility ? m_Layout.BinCount() : 0;
   std::vector<std::vector<double>> stripBins(request.binVisibility ? stripCount : 0);
-  std::vector<std::size_t> stripSamples(stripCount, 0);
+  std::vector<std::size_t>         stripSamples(stripCount, 0);
 
-  const float * values = m_Volume->GetBufferPointer();
-  const float * gradient = needGradient ? m_GradientMagnitude->GetBufferPointer() : nullptr;
-  const std::uint8_t * slots = (request.binVisibility && m_Layout.slotCount > 1) ? m_Slots->data() : nullptr;
-  const glm::dvec3 dIndex = g.physicalToIndex * (-frame.view); // index units per mm along the ray
-  const glm::dvec3 front = g.centre + g.radius * frame.view;
-  const double half = 0.5 * n * spacing;
-  const double threshold = m_EarlyTermination;
+  const float *          values = m_Volume->GetBufferPointer();
+  const float *          gradient = needGradient ? m_GradientMagnitude->GetBufferPointer() : nullptr;
+  const std::uint8_t *   slots = (request.binVisibility && m_Layout.slotCount > 1) ? m_Slots->data() : nullptr;
+  const glm::dvec3       dIndex = g.physicalToIndex * (-frame.view); // index units per mm along the ray
+  const glm::dvec3       front = g.centre + g.radius * frame.view;
+  const double           half = 0.5 * n * spacing;
+  const double           threshold = m_EarlyTermination;
   const Classification & cls = m_Classification;
   const Classification::ScalarIndexer scalarIndex = cls.Indexer();
-  const BinLayout & layout = m_Layout;
+  const BinLayout &                   layout = m_Layout;
 
   auto castStrip = [&](int strip) {
     std::vector<double> * bins = nullptr;
@@ -92,9 +96,9 @@ void VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const Visibilit
       stripBins[strip].assign(binCount, 0.0);
       bins = &stripBins[strip];
     }
-    std::size_t samples = 0;
+    std::size_t      samples = 0;
     TrilinearStencil st;
-    const int i0 = strip * stripWidth, i1 = std::min(n, i0 + stripWidth);
+    const int        i0 = strip * stripWidth, i1 = std::min(n, i0 + stripWidth);
     // Rows outer, the strip's few columns inner: consecutive rays are neighbours, so the voxels one ray
     // splats into are still in cache when the next ray reaches them.
     for (int j = 0; j < n; ++j)
@@ -102,7 +106,7 @@ void VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const Visibilit
       {
         const glm::dvec3 p = front + ((i + 0.5) * spacing - half) * frame.u + ((j + 0.5) * spacing - half) * frame.w;
         const glm::dvec3 o = g.PhysicalToIndex(p);
-        double tEnter, tExit;
+        double           tEnter, tExit;
         if (!g.ClipRay(o, dIndex, tEnter, tExit))
           continue;
         double T = 1.0, energy = 0.0;
@@ -110,8 +114,8 @@ void VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const Visibilit
           st.Set(ci, g.size);
           ++samples;
           const double value = st.Interpolate(values);
-          double alpha = alphaTable[scalarIndex(value)];
-          double gm = 0.0;
+          double       alpha = alphaTable[scalarIndex(value)];
+          double       gm = 0.0;
           if (gradient)
           {
             gm = st.Interpolate(gradient);
@@ -159,7 +163,9 @@ void VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const Visibilit
     const int count = (stripCount - phase + 1) / 2;
     if (count <= 0)
       continue;
-    ParallelizeArray(ProgressShare::New(filter, phaseShare * phase, phaseShare * (phase + 1)), 0, count,
+    ParallelizeArray(ProgressShare::New(filter, phaseShare * phase, phaseShare * (phase + 1)),
+                     0,
+                     count,
                      [&](itk::SizeValueType s) { castStrip(static_cast<int>(2 * s + phase)); });
   }
 

@@ -26,13 +26,14 @@ struct VisibilityRequest
 /** \brief The measurements of one viewpoint. */
 struct VisibilityResult
 {
-  std::vector<double, HugePageAllocator<double>> voxelVisibility; ///< vis(z|v), one per voxel, x fastest (empty unless requested)
-  std::vector<double> binVisibility;   ///< vis(b|v) (empty unless requested)
-  std::vector<double> rayEnergy;       ///< per ray: sum of alpha_i T_i (the absorbed energy)
-  std::vector<double> rayTransparency; ///< per ray: transparency left where the ray stopped (1 if it missed)
-  int raysU = 0, raysW = 0;            ///< ray grid; ray (i, j) is stored at j * raysU + i
-  double totalEnergy = 0.0;            ///< sum over rays of rayEnergy (reduced in ray order)
-  std::size_t samples = 0;             ///< samples interpolated (those in transparent blocks are skipped)
+  std::vector<double, HugePageAllocator<double>>
+                      voxelVisibility;      ///< vis(z|v), one per voxel, x fastest (empty unless requested)
+  std::vector<double> binVisibility;        ///< vis(b|v) (empty unless requested)
+  std::vector<double> rayEnergy;            ///< per ray: sum of alpha_i T_i (the absorbed energy)
+  std::vector<double> rayTransparency;      ///< per ray: transparency left where the ray stopped (1 if it missed)
+  int                 raysU = 0, raysW = 0; ///< ray grid; ray (i, j) is stored at j * raysU + i
+  double              totalEnergy = 0.0;    ///< sum over rays of rayEnergy (reduced in ray order)
+  std::size_t         samples = 0;          ///< samples interpolated (those in transparent blocks are skipped)
 };
 
 /** \brief The visibility ray caster: the measuring instrument of thesis chapters 3, 5 and 8.
@@ -60,47 +61,84 @@ class VisibilityRayCaster
 {
 public:
   /** `filter`, when given, lends its threader and work units to the empty-space map built here. */
-  void SetVolume(const VolumeType * volume, const itk::ProcessObject * filter = nullptr);
+  void
+  SetVolume(const VolumeType * volume, const itk::ProcessObject * filter = nullptr);
   /** Needed only when the classification uses gradient opacity or the bin layout has gradient bins. */
-  void SetGradientMagnitude(const VolumeType * gradientMagnitude) { m_GradientMagnitude = gradientMagnitude; }
-  void SetClassification(const Classification & c) { m_Classification = c; }
+  void
+  SetGradientMagnitude(const VolumeType * gradientMagnitude)
+  {
+    m_GradientMagnitude = gradientMagnitude;
+  }
+  void
+  SetClassification(const Classification & c)
+  {
+    m_Classification = c;
+  }
   /** Millimetres between parallel rays; 0 (default) means the smallest voxel spacing. */
-  void SetRaySpacing(double mm) { m_RaySpacing = mm; }
+  void
+  SetRaySpacing(double mm)
+  {
+    m_RaySpacing = mm;
+  }
   /** Millimetres between samples along a ray; 0 (default) means half the smallest voxel spacing. */
-  void SetSampleDistance(double mm) { m_SampleDistance = mm; }
+  void
+  SetSampleDistance(double mm)
+  {
+    m_SampleDistance = mm;
+  }
   /** A ray stops when its transparency drops below this (default 1e-4). */
-  void SetEarlyTerminationTransparency(double t) { m_EarlyTermination = t; }
+  void
+  SetEarlyTerminationTransparency(double t)
+  {
+    m_EarlyTermination = t;
+  }
   /** The bins of vis(b|v) (intensity, gradient magnitude, slot: obscuraBinLayout.h). */
-  void SetBinLayout(const BinLayout & layout) { m_Layout = layout; }
+  void
+  SetBinLayout(const BinLayout & layout)
+  {
+    m_Layout = layout;
+  }
   /** Slot per voxel (0..slotCount-1) on the volume's grid; needed when the layout has slotCount > 1. A sample
    * takes the slot of its nearest voxel (the largest trilinear weight, ties to the lowest corner). */
-  void SetSlots(const std::vector<std::uint8_t> * slots) { m_Slots = slots; }
+  void
+  SetSlots(const std::vector<std::uint8_t> * slots)
+  {
+    m_Slots = slots;
+  }
 
-  double GetRaySpacing() const;
-  double GetSampleDistance() const;
-  const VolumeGeometry & GetGeometry() const { return m_Geometry; }
+  double
+  GetRaySpacing() const;
+  double
+  GetSampleDistance() const;
+  const VolumeGeometry &
+  GetGeometry() const
+  {
+    return m_Geometry;
+  }
 
   /** Casts one viewpoint. `viewDirection` points from the volume centre towards the viewer (need not be unit).
    * `filter`, when given, is the ITK filter (or obscura::ProgressShare of one) the cast runs for: its threads and
    * work units, its progress, its abort (see obscuraFilterThreading.h). */
-  VisibilityResult Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request,
-                        itk::ProcessObject * filter = nullptr) const;
+  VisibilityResult
+  Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request,
+       itk::ProcessObject * filter = nullptr) const;
   /** The same into an existing result, reusing its buffers: a loop over viewpoints pays the allocation of the
    * per-voxel buffer once instead of once per viewpoint. */
-  void Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request, VisibilityResult & result,
-            itk::ProcessObject * filter = nullptr) const;
+  void
+  Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request, VisibilityResult & result,
+       itk::ProcessObject * filter = nullptr) const;
 
 private:
-  const VolumeType * m_Volume = nullptr;
-  const VolumeType * m_GradientMagnitude = nullptr;
-  VolumeGeometry m_Geometry;
-  EmptySpaceMap m_EmptySpace;
-  Classification m_Classification;
-  BinLayout m_Layout;
+  const VolumeType *                m_Volume = nullptr;
+  const VolumeType *                m_GradientMagnitude = nullptr;
+  VolumeGeometry                    m_Geometry;
+  EmptySpaceMap                     m_EmptySpace;
+  Classification                    m_Classification;
+  BinLayout                         m_Layout;
   const std::vector<std::uint8_t> * m_Slots = nullptr;
-  double m_RaySpacing = 0.0;
-  double m_SampleDistance = 0.0;
-  double m_EarlyTermination = 1e-4;
+  double                            m_RaySpacing = 0.0;
+  double                            m_SampleDistance = 0.0;
+  double                            m_EarlyTermination = 1e-4;
 };
 } // namespace obscura
 #endif

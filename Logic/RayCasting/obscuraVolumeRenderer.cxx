@@ -13,11 +13,11 @@
 // classification inside the march, the march out of line. Two instantiations of the march made GCC outline the
 // classification instead, a call per sample that cost the plain path about 5%.
 #if defined(__GNUC__)
-#define OBSCURA_ALWAYS_INLINE __attribute__((always_inline))
-#define OBSCURA_NOINLINE __attribute__((noinline))
+#  define OBSCURA_ALWAYS_INLINE __attribute__((always_inline))
+#  define OBSCURA_NOINLINE __attribute__((noinline))
 #else
-#define OBSCURA_ALWAYS_INLINE
-#define OBSCURA_NOINLINE
+#  define OBSCURA_ALWAYS_INLINE
+#  define OBSCURA_NOINLINE
 #endif
 
 namespace obscura
@@ -26,7 +26,8 @@ namespace
 {
 /** A uniform number in [0, 1) from a 64-bit key and a seed (SplitMix64's finaliser): a counter-based generator,
  * so a sample's number depends on what the sample is, not on the order threads reach it. */
-double UniformFromKey(std::uint64_t key, std::uint64_t seed)
+double
+UniformFromKey(std::uint64_t key, std::uint64_t seed)
 {
   std::uint64_t z = key + seed * 0x9E3779B97F4A7C15ull;
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
@@ -36,9 +37,10 @@ double UniformFromKey(std::uint64_t key, std::uint64_t seed)
 }
 } // namespace
 
-Camera Camera::LookingAt(const VolumeGeometry & geometry, const glm::dvec3 & direction, bool parallel)
+Camera
+Camera::LookingAt(const VolumeGeometry & geometry, const glm::dvec3 & direction, bool parallel)
 {
-  Camera c;
+  Camera          c;
   const ViewFrame frame(direction);
   c.parallel = parallel;
   c.focalPoint = geometry.centre;
@@ -52,20 +54,23 @@ Camera Camera::LookingAt(const VolumeGeometry & geometry, const glm::dvec3 & dir
   return c;
 }
 
-void VolumeRenderer::SetVolume(const VolumeType * volume)
+void
+VolumeRenderer::SetVolume(const VolumeType * volume)
 {
   m_Volume = volume;
   m_Geometry = VolumeGeometry::FromImage(volume);
   m_EmptySpace.Build(volume);
 }
 
-void VolumeRenderer::SetClassification(const Classification & c)
+void
+VolumeRenderer::SetClassification(const Classification & c)
 {
   m_Classification = c;
 }
 
-void VolumeRenderer::SetExplosion(const glm::dvec3 & axis, const std::vector<double> & planes,
-                                  const std::vector<double> & translations)
+void
+VolumeRenderer::SetExplosion(const glm::dvec3 & axis, const std::vector<double> & planes,
+                             const std::vector<double> & translations)
 {
   if (planes.empty())
   {
@@ -76,8 +81,9 @@ void VolumeRenderer::SetExplosion(const glm::dvec3 & axis, const std::vector<dou
   if (!(glm::length(axis) > 0.0))
     throw Error("explosion", "the axis is the zero vector");
   if (translations.size() != planes.size() + 1)
-    throw Error("explosion", std::to_string(planes.size()) + " planes need " + std::to_string(planes.size() + 1) +
-                               " translations, not " + std::to_string(translations.size()));
+    throw Error("explosion",
+                std::to_string(planes.size()) + " planes need " + std::to_string(planes.size() + 1) +
+                  " translations, not " + std::to_string(translations.size()));
   for (std::size_t i = 1; i < planes.size(); ++i)
     if (!(planes[i] > planes[i - 1]))
       throw Error("explosion", "plane offsets must increase");
@@ -89,22 +95,23 @@ void VolumeRenderer::SetExplosion(const glm::dvec3 & axis, const std::vector<dou
   m_ExplosionTranslations = translations;
 }
 
-void VolumeRenderer::ExplodedSegments(const glm::dvec3 & origin, const glm::dvec3 & dir, const glm::dvec3 & o,
-                                      const glm::dvec3 & d, double step, std::vector<RaySegment> & out) const
+void
+VolumeRenderer::ExplodedSegments(const glm::dvec3 & origin, const glm::dvec3 & dir, const glm::dvec3 & o,
+                                 const glm::dvec3 & d, double step, std::vector<RaySegment> & out) const
 {
   // Slab k shows the volume point q = p - t_k a where the displaced point p = origin + t dir; q is in the slab when
   // its offset (origin - c).a - t_k + t (dir.a) lies in [plane_{k-1}, plane_k).
   const VolumeGeometry & g = m_Geometry;
-  const glm::dvec3 & a = m_ExplosionAxis;
-  const double base = glm::dot(origin - g.centre, a), slope = glm::dot(dir, a);
-  const double inf = std::numeric_limits<double>::infinity();
+  const glm::dvec3 &     a = m_ExplosionAxis;
+  const double           base = glm::dot(origin - g.centre, a), slope = glm::dot(dir, a);
+  const double           inf = std::numeric_limits<double>::infinity();
   out.clear();
   for (std::size_t k = 0; k < m_ExplosionTranslations.size(); ++k)
   {
     const double tk = m_ExplosionTranslations[k];
     const double lo = k == 0 ? -inf : m_ExplosionPlanes[k - 1];
     const double hi = k == m_ExplosionPlanes.size() ? inf : m_ExplosionPlanes[k];
-    double ta = -inf, tb = inf;
+    double       ta = -inf, tb = inf;
     if (std::abs(slope) < 1e-12)
     {
       const double offset = base - tk;
@@ -132,12 +139,14 @@ void VolumeRenderer::ExplodedSegments(const glm::dvec3 & origin, const glm::dvec
   std::sort(out.begin(), out.end(), [](const RaySegment & x, const RaySegment & y) { return x.t0 < y.t0; });
 }
 
-std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSettings & s) const
+std::vector<float>
+VolumeRenderer::Render(const Camera & camera, const RenderSettings & s) const
 {
   return Render(camera, s, nullptr);
 }
 
-std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMeasures * measures) const
+std::vector<float>
+VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMeasures * measures) const
 {
   if (!m_Volume)
     throw Error("renderer", "no volume set");
@@ -156,12 +165,13 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
   if ((shade || gradientOpacity) && !m_Gradient)
     throw Error("renderer", "shading or gradient opacity needs a gradient volume");
   if (measures && !composite)
-    throw Error("renderer", "focus measures need composite blending (maximum-intensity projection has no front-to-back share)");
+    throw Error("renderer",
+                "focus measures need composite blending (maximum-intensity projection has no front-to-back share)");
 
-  const VolumeGeometry & g = m_Geometry;
-  const double step = s.sampleDistance > 0.0 ? s.sampleDistance : 0.5 * g.MinSpacing();
-  const Classification & cls = m_Classification;
-  const std::vector<double> alphaTable = cls.OpacityTableForStep(step);
+  const VolumeGeometry &              g = m_Geometry;
+  const double                        step = s.sampleDistance > 0.0 ? s.sampleDistance : 0.5 * g.MinSpacing();
+  const Classification &              cls = m_Classification;
+  const std::vector<double>           alphaTable = cls.OpacityTableForStep(step);
   const Classification::ScalarIndexer scalarIndex = cls.Indexer();
 
   // Compositing skips blocks the transfer function leaves transparent; MIP must see every sample.
@@ -171,13 +181,12 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
   const glm::dvec3 forward = glm::normalize(camera.focalPoint - camera.position);
   const glm::dvec3 right = glm::normalize(glm::cross(forward, camera.viewUp));
   const glm::dvec3 up = glm::cross(right, forward);
-  const double halfH = camera.parallel ? camera.parallelScale
-                                       : std::tan(0.5 * camera.viewAngle * M_PI / 180.0);
-  const double halfW = halfH * s.width / s.height;
+  const double     halfH = camera.parallel ? camera.parallelScale : std::tan(0.5 * camera.viewAngle * M_PI / 180.0);
+  const double     halfW = halfH * s.width / s.height;
 
   // Specular term nl^p from a table (linear interpolation, error below 1e-5 for p <= 10): std::pow per sample
   // would cost as much as the interpolation.
-  constexpr int kSpecularEntries = 1024;
+  constexpr int       kSpecularEntries = 1024;
   std::vector<double> specularTable(kSpecularEntries + 2);
   for (int i = 0; i <= kSpecularEntries + 1; ++i)
     specularTable[i] = s.specular * std::pow(std::min(1.0, double(i) / kSpecularEntries), s.specularPower);
@@ -189,19 +198,19 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
   const float * colourV = m_ColorModulation ? &m_ColorModulation->GetBufferPointer()[0][0] : nullptr;
   const float * offsetV = m_ColorOffset && s.colorOffsetScale != 0.0 ? m_ColorOffset->GetBufferPointer() : nullptr;
   const float * stippleV = m_Stipple ? m_Stipple->GetBufferPointer() : nullptr;
-  auto ambientAt = [&](const TrilinearStencil & st) {
+  auto          ambientAt = [&](const TrilinearStencil & st) {
     const double a = st.Interpolate(ambientV);
     if (!remapAmbient)
       return a;
     return a < s.ambientLow ? 0.0 : a > s.ambientHigh ? 1.0 : a;
   };
-  std::vector<float> image(std::size_t(s.width) * s.height * 4);
+  std::vector<float>       image(std::size_t(s.width) * s.height * 4);
   std::atomic<std::size_t> totalSamples{ 0 };
   // The focus measures' state, only when asked for: per-pixel records (reduced in pixel order afterwards) and the
   // maps' geometric silhouettes.
   std::vector<FocusPixel> focusPixels;
-  MaskSilhouette silhouette;
-  const std::uint8_t * focusV = nullptr;
+  MaskSilhouette          silhouette;
+  const std::uint8_t *    focusV = nullptr;
   if (measures)
   {
     silhouette.Build(g, m_FocusMask, m_ObjectMask);
@@ -211,8 +220,12 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
 
   // One sample's premultiplication inputs: opacity for this step and shaded colour. Returns false for a sample
   // that contributes nothing.
-  auto classifySample = [&](const TrilinearStencil & st, double value, const glm::dvec3 & dir,
-                            std::uint64_t sampleKey, double & alpha, glm::dvec3 & c) OBSCURA_ALWAYS_INLINE -> bool {
+  auto classifySample = [&](const TrilinearStencil & st,
+                            double                   value,
+                            const glm::dvec3 &       dir,
+                            std::uint64_t            sampleKey,
+                            double &                 alpha,
+                            glm::dvec3 &             c) OBSCURA_ALWAYS_INLINE -> bool {
     const std::size_t e = scalarIndex(value);
     alpha = alphaTable[e];
     if (alpha <= 0.0)
@@ -245,7 +258,7 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
     {
       // Eq. 7.6 replaces the sample's colour by white or black; opacity stays the transfer function's.
       const double n = st.Interpolate(stippleV);
-      const bool white = n >= s.stippleThreshold || s.stippleDensity * n >= UniformFromKey(sampleKey, s.stippleSeed);
+      const bool   white = n >= s.stippleThreshold || s.stippleDensity * n >= UniformFromKey(sampleKey, s.stippleSeed);
       c = glm::dvec3(white ? 1.0 : 0.0);
       return true;
     }
@@ -256,7 +269,7 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
       // Flat regions have no normal: they get the ambient term only.
       const double nl = len > 1e-12 ? std::abs(glm::dot(n, dir)) / len : 0.0;
       const double x = nl * kSpecularEntries;
-      const int xi = static_cast<int>(x);
+      const int    xi = static_cast<int>(x);
       const double spec = specularTable[xi] + (x - xi) * (specularTable[xi + 1] - specularTable[xi]);
       if (additiveAmbient)
         c = (1.0 - s.ambientWeight) * (s.diffuse * nl * c + glm::dvec3(spec)) +
@@ -277,55 +290,62 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
   // maximum for MIP). Returns false once the ray is opaque enough to stop.
   struct RayState
   {
-    glm::dvec3 colour{ 0.0 };
-    double T = 1.0;
-    double maxValue = -std::numeric_limits<double>::infinity();
+    glm::dvec3  colour{ 0.0 };
+    double      T = 1.0;
+    double      maxValue = -std::numeric_limits<double>::infinity();
     std::size_t samples = 0;
-    double focus = 0.0;      ///< F of the focus measures: sum of T alpha over focus samples
-    bool focusHit = false;   ///< a focus sample was composited
-    bool checkFocus = false; ///< the ray crosses the focus silhouette, so its samples may be focus samples
+    double      focus = 0.0;        ///< F of the focus measures: sum of T alpha over focus samples
+    bool        focusHit = false;   ///< a focus sample was composited
+    bool        checkFocus = false; ///< the ray crosses the focus silhouette, so its samples may be focus samples
   };
   // kMeasure (a std::integral_constant) compiles the focus measures' sample work in or out: the plain path is the
   // same code as without them.
-  auto marchSegment = [&](auto kMeasure, const glm::dvec3 & o, const glm::dvec3 & d, const glm::dvec3 & dir,
-                          double tEnter, double tExit, std::uint64_t pixel, RayState & ray) OBSCURA_NOINLINE -> bool {
+  auto marchSegment = [&](auto               kMeasure,
+                          const glm::dvec3 & o,
+                          const glm::dvec3 & d,
+                          const glm::dvec3 & dir,
+                          double             tEnter,
+                          double             tExit,
+                          std::uint64_t      pixel,
+                          RayState &         ray) OBSCURA_NOINLINE -> bool {
     // The running state in locals (registers) for the sample loop, written back once.
     TrilinearStencil st;
-    glm::dvec3 colour = ray.colour;
-    double T = ray.T, maxValue = ray.maxValue;
-    double focus = ray.focus;
-    bool focusHit = ray.focusHit;
-    const bool checkFocus = ray.checkFocus;
-    std::size_t samples = 0;
-    bool open = true;
-    m_EmptySpace.MarchSamples(emptyDistance, o, d, std::max(tEnter, 0.0), tExit, step, [&](const glm::dvec3 & ci, long k) {
-      st.Set(ci, g.size);
-      ++samples;
-      const double value = st.Interpolate(values);
-      if (!composite)
-      {
-        maxValue = std::max(maxValue, value);
-        return true;
-      }
-      double alpha;
-      glm::dvec3 c;
-      if (!classifySample(st, value, dir, (pixel << 24) ^ static_cast<std::uint64_t>(k), alpha, c))
-        return true;
-      if constexpr (decltype(kMeasure)::value)
-        if (checkFocus && focusV[NearestVoxel(st)])
+    glm::dvec3       colour = ray.colour;
+    double           T = ray.T, maxValue = ray.maxValue;
+    double           focus = ray.focus;
+    bool             focusHit = ray.focusHit;
+    const bool       checkFocus = ray.checkFocus;
+    std::size_t      samples = 0;
+    bool             open = true;
+    m_EmptySpace.MarchSamples(
+      emptyDistance, o, d, std::max(tEnter, 0.0), tExit, step, [&](const glm::dvec3 & ci, long k) {
+        st.Set(ci, g.size);
+        ++samples;
+        const double value = st.Interpolate(values);
+        if (!composite)
         {
-          focus += T * alpha;
-          focusHit = true;
+          maxValue = std::max(maxValue, value);
+          return true;
         }
-      colour += (T * alpha) * c;
-      T *= 1.0 - alpha;
-      if (T < s.earlyTermination)
-      {
-        open = false;
-        return false;
-      }
-      return true;
-    });
+        double     alpha;
+        glm::dvec3 c;
+        if (!classifySample(st, value, dir, (pixel << 24) ^ static_cast<std::uint64_t>(k), alpha, c))
+          return true;
+        if constexpr (decltype(kMeasure)::value)
+          if (checkFocus && focusV[NearestVoxel(st)])
+          {
+            focus += T * alpha;
+            focusHit = true;
+          }
+        colour += (T * alpha) * c;
+        T *= 1.0 - alpha;
+        if (T < s.earlyTermination)
+        {
+          open = false;
+          return false;
+        }
+        return true;
+      });
     ray.colour = colour;
     ray.T = T;
     ray.maxValue = maxValue;
@@ -339,15 +359,15 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
   };
 
   auto renderRow = [&](auto kMeasure, itk::SizeValueType row) {
-    constexpr bool measure = decltype(kMeasure)::value;
-    RayState ray;
-    std::size_t samples = 0;
+    constexpr bool          measure = decltype(kMeasure)::value;
+    RayState                ray;
+    std::size_t             samples = 0;
     std::vector<RaySegment> segments;
-    const double py = halfH * (1.0 - 2.0 * (row + 0.5) / s.height);
+    const double            py = halfH * (1.0 - 2.0 * (row + 0.5) / s.height);
     for (int col = 0; col < s.width; ++col)
     {
       const double px = halfW * (2.0 * (col + 0.5) / s.width - 1.0);
-      glm::dvec3 origin, dir;
+      glm::dvec3   origin, dir;
       if (camera.parallel)
       {
         origin = camera.position + px * right + py * up;
@@ -367,7 +387,7 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
       ray.focus = 0.0;
       ray.focusHit = false;
       std::uint8_t silhouetteBits = 0;
-      double tEnter, tExit;
+      double       tEnter, tExit;
       if (m_ExplosionPlanes.empty())
       {
         if (g.ClipRay(o, d, tEnter, tExit))
@@ -393,17 +413,17 @@ std::vector<float> VolumeRenderer::Render(const Camera & camera, const RenderSet
           ray.checkFocus = (silhouetteBits & FocusPixel::kFocus) != 0;
         }
         for (const RaySegment & segment : segments)
-          if (!marchSegment(kMeasure, segment.origin, d, dir, segment.t0, segment.t1,
-                            std::uint64_t(row) * s.width + col, ray))
+          if (!marchSegment(
+                kMeasure, segment.origin, d, dir, segment.t0, segment.t1, std::uint64_t(row) * s.width + col, ray))
             break;
       }
       samples += ray.samples;
       glm::dvec3 colour = ray.colour;
-      double T = ray.T;
+      double     T = ray.T;
       if (!composite && ray.maxValue > -std::numeric_limits<double>::infinity())
       {
         const std::size_t e = cls.ScalarIndex(ray.maxValue);
-        const double alpha = cls.opacity[e];
+        const double      alpha = cls.opacity[e];
         colour = alpha * glm::dvec3(cls.rgb[3 * e], cls.rgb[3 * e + 1], cls.rgb[3 * e + 2]);
         T = 1.0 - alpha;
       }

@@ -18,13 +18,14 @@ using GradientImageType = itk::Image<itk::CovariantVector<float, 3>, 3>;
 struct Camera
 {
   glm::dvec3 position{ 0, 0, 1 }, focalPoint{ 0 }, viewUp{ 0, 0, 1 };
-  bool parallel = true;
-  double parallelScale = 100.0;
-  double viewAngle = 30.0;
+  bool       parallel = true;
+  double     parallelScale = 100.0;
+  double     viewAngle = 30.0;
 
   /** A camera on the viewpoint sphere: looking at the volume centre from `direction`, far enough for the
    * bounding sphere to fill the view. viewUp is the sphere frame's w axis, or patient superior when usable. */
-  static Camera LookingAt(const VolumeGeometry & geometry, const glm::dvec3 & direction, bool parallel);
+  static Camera
+  LookingAt(const VolumeGeometry & geometry, const glm::dvec3 & direction, bool parallel);
 };
 
 enum class BlendMode
@@ -36,13 +37,13 @@ enum class BlendMode
 /** \brief Everything about how an image is made, apart from the volume and the camera. */
 struct RenderSettings
 {
-  int width = 512, height = 512;
-  double sampleDistance = 0.0; ///< mm; 0 means half the smallest voxel spacing
-  BlendMode blend = BlendMode::Composite;
-  bool shade = true; ///< Blinn-Phong on gradient normals (needs a gradient volume)
-  double ambient = 0.1, diffuse = 0.7, specular = 0.2, specularPower = 10.0; ///< Slicer's defaults
+  int        width = 512, height = 512;
+  double     sampleDistance = 0.0; ///< mm; 0 means half the smallest voxel spacing
+  BlendMode  blend = BlendMode::Composite;
+  bool       shade = true; ///< Blinn-Phong on gradient normals (needs a gradient volume)
+  double     ambient = 0.1, diffuse = 0.7, specular = 0.2, specularPower = 10.0; ///< Slicer's defaults
   glm::dvec3 background{ 0.0 };
-  double earlyTermination = 0.01; ///< stop a ray once its transparency is below this (thesis: 0.99 opacity)
+  double     earlyTermination = 0.01; ///< stop a ray once its transparency is below this (thesis: 0.99 opacity)
   /** How an ambient volume A (ambient occlusion, obscurance) enters a shaded image. Scale: it scales the ambient
    * coefficient, (k_a A + k_d N.L) C + k_s (N.H)^n. Additive (thesis eq. 3.7): (1 - w)(k_d N.L C + k_s (N.H)^n)
    * + w k_i A C with w = ambientWeight and k_i = ambientIntensity. Unshaded images always use A k_i C (eq. 3.6). */
@@ -53,8 +54,8 @@ struct RenderSettings
     Multiply ///< thesis eq. 5.5: (k_d N.L C + k_s (N.H)^n) A, the local lighting darkened by the obscurance
   };
   AmbientMode ambientMode = AmbientMode::Scale;
-  double ambientWeight = 0.5;
-  double ambientIntensity = 1.0;
+  double      ambientWeight = 0.5;
+  double      ambientIntensity = 1.0;
   /** The thesis' low/high remapping of obscurance (sec. 5.5.1): A < low becomes 0, A > high becomes 1, values in
    * between keep their own value. low = 0, high = 1 leaves A as it is; low = high makes it binary. */
   double ambientLow = 0.0, ambientHigh = 1.0;
@@ -66,7 +67,7 @@ struct RenderSettings
   /** Stippling (thesis eq. 7.6) on a normalised importance volume n in [0, 1]: a sample is white when n >= t or
    * f n >= r, black otherwise, where r in [0, 1) is a per-sample random number drawn from (seed, pixel, sample
    * index) by a counter-based generator, so the image is the same on every run and for any thread count. */
-  double stippleThreshold = 1.0, stippleDensity = 1.0;
+  double        stippleThreshold = 1.0, stippleDensity = 1.0;
   std::uint64_t stippleSeed = 1;
 };
 
@@ -81,17 +82,43 @@ struct RenderSettings
 class VolumeRenderer
 {
 public:
-  void SetVolume(const VolumeType * volume);
+  void
+  SetVolume(const VolumeType * volume);
   /** Needed when shading or when the transfer function has gradient opacity. */
-  void SetGradient(const GradientImageType * gradient) { m_Gradient = gradient; }
-  void SetClassification(const Classification & c);
-  void SetAmbientVolume(const VolumeType * v) { m_Ambient = v; }
-  void SetOpacityModulation(const VolumeType * v) { m_OpacityModulation = v; }
-  void SetColorModulation(const RGBVolumeType * v) { m_ColorModulation = v; }
+  void
+  SetGradient(const GradientImageType * gradient)
+  {
+    m_Gradient = gradient;
+  }
+  void
+  SetClassification(const Classification & c);
+  void
+  SetAmbientVolume(const VolumeType * v)
+  {
+    m_Ambient = v;
+  }
+  void
+  SetOpacityModulation(const VolumeType * v)
+  {
+    m_OpacityModulation = v;
+  }
+  void
+  SetColorModulation(const RGBVolumeType * v)
+  {
+    m_ColorModulation = v;
+  }
   /** Per-voxel colour offset D of RenderSettings::colorOffsetScale (eqs. 7.3–7.4). */
-  void SetColorOffset(const VolumeType * v) { m_ColorOffset = v; }
+  void
+  SetColorOffset(const VolumeType * v)
+  {
+    m_ColorOffset = v;
+  }
   /** Normalised importance that drives stippling (eq. 7.6); when set, samples are drawn white or black. */
-  void SetStippleVolume(const VolumeType * v) { m_Stipple = v; }
+  void
+  SetStippleVolume(const VolumeType * v)
+  {
+    m_Stipple = v;
+  }
 
   /** Exploded view (thesis figs. 4.4-4.5): slab k lies between planes[k-1] and planes[k] (offsets in mm along
    * `axis` from the volume centre, ascending; slab 0 and the last are open) and is drawn displaced by
@@ -99,48 +126,64 @@ public:
    * visits the displaced slabs front to back and samples the volume at x - t_k axis inside slab k only. Empty
    * planes switch it off (the default): rendering is then exactly the plain path. Throws obscura::Error on sizes
    * that do not match, planes out of order or decreasing translations. */
-  void SetExplosion(const glm::dvec3 & axis, const std::vector<double> & planes, const std::vector<double> & translations);
+  void
+  SetExplosion(const glm::dvec3 & axis, const std::vector<double> & planes, const std::vector<double> & translations);
 
   /** The focus map and the object map of the focus measures (obscuraFocusMeasures.h): one byte per voxel of the
    * volume's grid in buffer order, non-zero inside (the object: voxels that are not background). Null clears a
    * map. Read only by a Render that asks for measures; the vectors must outlive it. */
-  void SetFocusMask(const std::vector<std::uint8_t> * mask) { m_FocusMask = mask; }
-  void SetObjectMask(const std::vector<std::uint8_t> * mask) { m_ObjectMask = mask; }
+  void
+  SetFocusMask(const std::vector<std::uint8_t> * mask)
+  {
+    m_FocusMask = mask;
+  }
+  void
+  SetObjectMask(const std::vector<std::uint8_t> * mask)
+  {
+    m_ObjectMask = mask;
+  }
 
   /** Renders into rgba (width * height * 4 floats, row 0 at the top). */
-  std::vector<float> Render(const Camera & camera, const RenderSettings & settings) const;
+  std::vector<float>
+  Render(const Camera & camera, const RenderSettings & settings) const;
   /** Render(camera, settings) and, when `measures` is not null, the image-space focus measures of that very image
    * (FocusMeasures), exploded views included. The image is bit-identical to Render(camera, settings); with a null
    * `measures` nothing more is computed. Measures need composite blending (throws obscura::Error for MIP). */
-  std::vector<float> Render(const Camera & camera, const RenderSettings & settings, FocusMeasures * measures) const;
+  std::vector<float>
+  Render(const Camera & camera, const RenderSettings & settings, FocusMeasures * measures) const;
   /** Samples taken by the last Render (for reports and benchmarks). */
-  std::size_t LastSampleCount() const { return m_LastSamples; }
+  std::size_t
+  LastSampleCount() const
+  {
+    return m_LastSamples;
+  }
 
 private:
   struct RaySegment
   {
     glm::dvec3 origin; ///< index-space ray origin, shifted by the slab's translation
-    double t0, t1;
+    double     t0, t1;
   };
   /** The pieces of a ray (physical origin and direction; index-space o, d) inside each displaced slab, front first. */
-  void ExplodedSegments(const glm::dvec3 & origin, const glm::dvec3 & dir, const glm::dvec3 & o, const glm::dvec3 & d,
-                        double step, std::vector<RaySegment> & out) const;
+  void
+  ExplodedSegments(const glm::dvec3 & origin, const glm::dvec3 & dir, const glm::dvec3 & o, const glm::dvec3 & d,
+                   double step, std::vector<RaySegment> & out) const;
 
-  glm::dvec3 m_ExplosionAxis{ 0.0 };
-  std::vector<double> m_ExplosionPlanes, m_ExplosionTranslations;
-  const VolumeType * m_Volume = nullptr;
-  const GradientImageType * m_Gradient = nullptr;
-  const VolumeType * m_Ambient = nullptr;
-  const VolumeType * m_OpacityModulation = nullptr;
-  const RGBVolumeType * m_ColorModulation = nullptr;
-  const VolumeType * m_ColorOffset = nullptr;
-  const VolumeType * m_Stipple = nullptr;
+  glm::dvec3                        m_ExplosionAxis{ 0.0 };
+  std::vector<double>               m_ExplosionPlanes, m_ExplosionTranslations;
+  const VolumeType *                m_Volume = nullptr;
+  const GradientImageType *         m_Gradient = nullptr;
+  const VolumeType *                m_Ambient = nullptr;
+  const VolumeType *                m_OpacityModulation = nullptr;
+  const RGBVolumeType *             m_ColorModulation = nullptr;
+  const VolumeType *                m_ColorOffset = nullptr;
+  const VolumeType *                m_Stipple = nullptr;
   const std::vector<std::uint8_t> * m_FocusMask = nullptr;
   const std::vector<std::uint8_t> * m_ObjectMask = nullptr;
-  VolumeGeometry m_Geometry;
-  Classification m_Classification;
-  EmptySpaceMap m_EmptySpace;
-  mutable std::size_t m_LastSamples = 0;
+  VolumeGeometry                    m_Geometry;
+  Classification                    m_Classification;
+  EmptySpaceMap                     m_EmptySpace;
+  mutable std::size_t               m_LastSamples = 0;
 };
 } // namespace obscura
 #endif

@@ -7,7 +7,8 @@
 
 namespace obscura
 {
-SpatialImportanceOutputs ComputeSpatialImportance(const VolumeType * volume, unsigned int radius, double radiusMm)
+SpatialImportanceOutputs
+ComputeSpatialImportance(const VolumeType * volume, unsigned int radius, double radiusMm)
 {
   auto filter = itk::SpatialImportanceImageFilter<VolumeType>::New();
   filter->SetInput(volume);

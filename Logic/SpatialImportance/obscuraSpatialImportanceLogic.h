@@ -15,8 +15,9 @@ namespace obscura
 struct SpatialImportanceOutputs
 {
   VolumeType::Pointer delta;
-  NamedResults results; ///< radiusVoxels, minimum, maximum
+  NamedResults        results; ///< radiusVoxels, minimum, maximum
 };
-SpatialImportanceOutputs ComputeSpatialImportance(const VolumeType * volume, unsigned int radius, double radiusMm = 0.0);
+SpatialImportanceOutputs
+ComputeSpatialImportance(const VolumeType * volume, unsigned int radius, double radiusMm = 0.0);
 } // namespace obscura
 #endif

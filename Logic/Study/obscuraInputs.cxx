@@ -7,40 +7,45 @@
 
 namespace obscura
 {
-bool IsPresetName(const std::string & tf)
+bool
+IsPresetName(const std::string & tf)
 {
   return tf.find('/') == std::string::npos && tf.find(".json") == std::string::npos;
 }
 
-TransferFunction LoadTransferFunction(const std::string & presetOrPath)
+TransferFunction
+LoadTransferFunction(const std::string & presetOrPath)
 {
   return IsPresetName(presetOrPath) ? TransferFunction::Preset(presetOrPath)
                                     : TransferFunction::ReadVolumePropertyJson(presetOrPath);
 }
 
-Classification ClassifyVolume(const TransferFunction & tf, const VolumeType * volume, const std::string & tfName,
-                              const std::string & volumeName)
+Classification
+ClassifyVolume(const TransferFunction & tf, const VolumeType * volume, const std::string & tfName,
+               const std::string & volumeName)
 {
   auto mm = itk::MinimumMaximumImageCalculator<VolumeType>::New();
   mm->SetImage(volume);
   mm->Compute();
-  const double lo = mm->GetMinimum(), hi = mm->GetMaximum() > lo ? mm->GetMaximum() : lo + 1.0;
+  const double   lo = mm->GetMinimum(), hi = mm->GetMaximum() > lo ? mm->GetMaximum() : lo + 1.0;
   Classification c = tf.BuildClassification(lo, hi);
   if (c.FullyTransparent())
   {
     std::ostringstream range;
     range << std::setprecision(6) << lo << ".." << hi;
-    throw Error(tfName, "gives zero opacity over the whole intensity range of " + volumeName + " (" + range.str() +
-                          "): nothing would be visible");
+    throw Error(tfName,
+                "gives zero opacity over the whole intensity range of " + volumeName + " (" + range.str() +
+                  "): nothing would be visible");
   }
   return c;
 }
 
-std::vector<unsigned short> LabelsPresent(const LabelMapType * labels)
+std::vector<unsigned short>
+LabelsPresent(const LabelMapType * labels)
 {
-  std::vector<bool> present(65536, false);
+  std::vector<bool>      present(65536, false);
   const unsigned short * p = labels->GetBufferPointer();
-  const std::size_t n = labels->GetLargestPossibleRegion().GetNumberOfPixels();
+  const std::size_t      n = labels->GetLargestPossibleRegion().GetNumberOfPixels();
   for (std::size_t i = 0; i < n; ++i)
     present[p[i]] = true;
   std::vector<unsigned short> out;
@@ -50,10 +55,11 @@ std::vector<unsigned short> LabelsPresent(const LabelMapType * labels)
   return out;
 }
 
-LabelMapType::Pointer LoadMask(const std::string & path, const std::string & segments, const VolumeType * volume,
-                               std::vector<unsigned short> & selection)
+LabelMapType::Pointer
+LoadMask(const std::string & path, const std::string & segments, const VolumeType * volume,
+         std::vector<unsigned short> & selection)
 {
-  Segmentation seg = ReadSegmentation(path);
+  Segmentation          seg = ReadSegmentation(path);
   LabelMapType::Pointer labels = ResampleLabelMapToVolume(seg.labelMap, volume);
   selection.clear();
   if (!segments.empty())

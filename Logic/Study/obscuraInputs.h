@@ -10,21 +10,26 @@
 namespace obscura
 {
 /** \brief A preset name (e.g. "MR-Brain") or a Slicer .vp.json path. */
-TransferFunction LoadTransferFunction(const std::string & presetOrPath);
-bool IsPresetName(const std::string & presetOrPath);
+TransferFunction
+LoadTransferFunction(const std::string & presetOrPath);
+bool
+IsPresetName(const std::string & presetOrPath);
 
 /** \brief Samples a transfer function over the volume's intensity range. A function that leaves the whole range
  * transparent is an obscura::Error naming it and the volume (nothing could be seen or measured). */
-Classification ClassifyVolume(const TransferFunction & tf, const VolumeType * volume, const std::string & tfName,
-                              const std::string & volumeName);
+Classification
+ClassifyVolume(const TransferFunction & tf, const VolumeType * volume, const std::string & tfName,
+               const std::string & volumeName);
 
 /** Every non-zero label value a label map holds, ascending. */
-std::vector<unsigned short> LabelsPresent(const LabelMapType * labels);
+std::vector<unsigned short>
+LabelsPresent(const LabelMapType * labels);
 
 /** \brief A mask on the volume's grid: reads a label map or .seg.nrrd, resamples it (nearest neighbour), resolves
  * the segment selection (names or values; empty: every segment of its table, or every non-zero label) and checks
  * that it overlaps the volume. */
-LabelMapType::Pointer LoadMask(const std::string & path, const std::string & segments, const VolumeType * volume,
-                               std::vector<unsigned short> & selection);
+LabelMapType::Pointer
+LoadMask(const std::string & path, const std::string & segments, const VolumeType * volume,
+         std::vector<unsigned short> & selection);
 } // namespace obscura
 #endif

@@ -13,7 +13,8 @@ namespace obscura
 /** \brief What scene and session files share: reading the JSON, resolving paths, and the study entries. */
 
 /** Parses a JSON file; a missing or malformed file is an obscura::Error naming it. */
-inline nlohmann::json ReadJsonFile(const std::string & path, const std::string & what)
+inline nlohmann::json
+ReadJsonFile(const std::string & path, const std::string & what)
 {
   std::ifstream in(path);
   if (!in)
@@ -31,14 +32,16 @@ inline nlohmann::json ReadJsonFile(const std::string & path, const std::string &
 }
 
 /** The folder of a file ("." for a bare name). */
-inline std::string FolderOf(const std::string & path)
+inline std::string
+FolderOf(const std::string & path)
 {
   const std::size_t slash = path.find_last_of('/');
   return slash == std::string::npos ? "." : path.substr(0, slash);
 }
 
 /** A path relative to `base` unless absolute (or empty). */
-inline std::string ResolvePath(const std::string & base, const std::string & p)
+inline std::string
+ResolvePath(const std::string & base, const std::string & p)
 {
   if (p.empty() || p[0] == '/' || base.empty())
     return p;
@@ -46,7 +49,8 @@ inline std::string ResolvePath(const std::string & base, const std::string & p)
 }
 
 /** `n` numbers under `key` of `j` (e.g. a size or a colour); an error names the file and the key. */
-inline std::vector<double> JsonNumbers(const nlohmann::json & j, const char * key, std::size_t n, const std::string & path)
+inline std::vector<double>
+JsonNumbers(const nlohmann::json & j, const char * key, std::size_t n, const std::string & path)
 {
   const auto v = j.at(key).get<std::vector<double>>();
   if (v.size() != n)
@@ -57,7 +61,8 @@ inline std::vector<double> JsonNumbers(const nlohmann::json & j, const char * ke
 /** The study entries of a scene or session: name, volume, series, mask {path, segments, contextOpacity} and the
  * transfer function, paths resolved against `base`. */
 template <typename TStudy>
-void ReadStudyEntries(const nlohmann::json & j, const std::string & base, TStudy & s)
+void
+ReadStudyEntries(const nlohmann::json & j, const std::string & base, TStudy & s)
 {
   s.name = j.value("name", s.name);
   s.volume = ResolvePath(base, j.at("volume").get<std::string>());
@@ -74,7 +79,8 @@ void ReadStudyEntries(const nlohmann::json & j, const std::string & base, TStudy
 }
 /** The image entries of a "render" object shared by scenes and sessions: size [w, h] and background [r, g, b]. */
 template <typename TStudy>
-void ReadImageEntries(const nlohmann::json & r, const std::string & path, TStudy & s)
+void
+ReadImageEntries(const nlohmann::json & r, const std::string & path, TStudy & s)
 {
   if (r.contains("size"))
   {

@@ -19,7 +19,8 @@ namespace obscura
 namespace
 {
 template <class TImage>
-void CopyGeometryFromVTK(vtkImageData * image, TImage * out, const std::string & what)
+void
+CopyGeometryFromVTK(vtkImageData * image, TImage * out, const std::string & what)
 {
   const int * dims = image->GetDimensions();
   if (image->GetNumberOfPoints() == 0)
@@ -28,9 +29,9 @@ void CopyGeometryFromVTK(vtkImageData * image, TImage * out, const std::string &
     throw Error(what, "is a 2D image; a 3D volume is needed");
   if (image->GetNumberOfScalarComponents() != 1)
     throw Error(what, "has " + std::to_string(image->GetNumberOfScalarComponents()) + " components; one is needed");
-  typename TImage::SizeType size;
-  typename TImage::PointType origin;
-  typename TImage::SpacingType spacing;
+  typename TImage::SizeType      size;
+  typename TImage::PointType     origin;
+  typename TImage::SpacingType   spacing;
   typename TImage::DirectionType direction;
   for (int a = 0; a < 3; ++a)
   {
@@ -59,9 +60,10 @@ namespace
 {
 /** An ITK image of float pixels with `components` floats each -> vtkImageData with its geometry. */
 template <typename TImage>
-vtkSmartPointer<vtkImageData> ToVTKImageOf(const TImage * volume, int components, const float * values)
+vtkSmartPointer<vtkImageData>
+ToVTKImageOf(const TImage * volume, int components, const float * values)
 {
-  auto image = vtkSmartPointer<vtkImageData>::New();
+  auto       image = vtkSmartPointer<vtkImageData>::New();
   const auto size = volume->GetLargestPossibleRegion().GetSize();
   image->SetDimensions(int(size[0]), int(size[1]), int(size[2]));
   image->SetOrigin(volume->GetOrigin()[0], volume->GetOrigin()[1], volume->GetOrigin()[2]);
@@ -81,24 +83,27 @@ vtkSmartPointer<vtkImageData> ToVTKImageOf(const TImage * volume, int components
 }
 } // namespace
 
-vtkSmartPointer<vtkImageData> ToVTKImage(const VolumeType * volume)
+vtkSmartPointer<vtkImageData>
+ToVTKImage(const VolumeType * volume)
 {
   return ToVTKImageOf(volume, 1, volume->GetBufferPointer());
 }
 
-vtkSmartPointer<vtkImageData> ToVTKImage(const RGBVolumeType * volume)
+vtkSmartPointer<vtkImageData>
+ToVTKImage(const RGBVolumeType * volume)
 {
   return ToVTKImageOf(volume, 3, &volume->GetBufferPointer()[0][0]);
 }
 
-VolumeType::Pointer FromVTKImage(vtkImageData * image, const std::string & what)
+VolumeType::Pointer
+FromVTKImage(vtkImageData * image, const std::string & what)
 {
   if (!image)
     throw Error(what, "is missing");
   auto out = VolumeType::New();
   CopyGeometryFromVTK(image, out.GetPointer(), what);
   vtkDataArray * scalars = image->GetPointData()->GetScalars();
-  float * p = out->GetBufferPointer();
+  float *        p = out->GetBufferPointer();
   for (vtkIdType i = 0; i < scalars->GetNumberOfTuples(); ++i)
   {
     const double v = scalars->GetComponent(i, 0);
@@ -109,13 +114,14 @@ VolumeType::Pointer FromVTKImage(vtkImageData * image, const std::string & what)
   return out;
 }
 
-LabelMapType::Pointer LabelMapFromVTKImage(vtkImageData * image, const std::string & what)
+LabelMapType::Pointer
+LabelMapFromVTKImage(vtkImageData * image, const std::string & what)
 {
   if (!image)
     throw Error(what, "is missing");
   auto out = LabelMapType::New();
   CopyGeometryFromVTK(image, out.GetPointer(), what);
-  vtkDataArray * scalars = image->GetPointData()->GetScalars();
+  vtkDataArray *   scalars = image->GetPointData()->GetScalars();
   unsigned short * p = out->GetBufferPointer();
   for (vtkIdType i = 0; i < scalars->GetNumberOfTuples(); ++i)
   {
@@ -127,9 +133,9 @@ LabelMapType::Pointer LabelMapFromVTKImage(vtkImageData * image, const std::stri
   return out;
 }
 
-vtkSmartPointer<vtkPolyData> ViewpointSphereToPolyData(const ViewpointSphere & sphere,
-                                                       const std::map<std::string, std::vector<double>> & measures,
-                                                       double radius, const glm::dvec3 & centre)
+vtkSmartPointer<vtkPolyData>
+ViewpointSphereToPolyData(const ViewpointSphere & sphere, const std::map<std::string, std::vector<double>> & measures,
+                          double radius, const glm::dvec3 & centre)
 {
   vtkNew<vtkPoints> points;
   points->SetDataTypeToDouble();
@@ -152,8 +158,9 @@ vtkSmartPointer<vtkPolyData> ViewpointSphereToPolyData(const ViewpointSphere & s
   for (const auto & [name, values] : measures)
   {
     if (int(values.size()) != sphere.Size())
-      throw Error("viewpoint measure " + name, "has " + std::to_string(values.size()) + " values for " +
-                                                  std::to_string(sphere.Size()) + " viewpoints");
+      throw Error("viewpoint measure " + name,
+                  "has " + std::to_string(values.size()) + " values for " + std::to_string(sphere.Size()) +
+                    " viewpoints");
     vtkNew<vtkDoubleArray> array;
     array->SetName(name.c_str());
     for (double v : values)
@@ -176,7 +183,8 @@ WritePolyDataAtomically(vtkPolyData * polyData, const std::string & path)
   });
 }
 
-void ToVTKCamera(const Camera & camera, vtkCamera * out)
+void
+ToVTKCamera(const Camera & camera, vtkCamera * out)
 {
   out->SetPosition(camera.position.x, camera.position.y, camera.position.z);
   out->SetFocalPoint(camera.focalPoint.x, camera.focalPoint.y, camera.focalPoint.z);

@@ -62,7 +62,7 @@ FocusContextColors(const TransferFunction & tf, const IntensityAxis & axis,
   const double span = axis.Span();
   const double end = 1e-9 * span; // a slot's colour holds up to this close to the next slot's start
   std::vector<TransferFunction::ColorPoint> points;
-  auto add = [&points](double x, double grey, const std::array<double, 3> * c) {
+  auto                                      add = [&points](double x, double grey, const std::array<double, 3> * c) {
     if (!points.empty() && !(x > points.back().x))
       return; // a single bin: its centre's node is already there
     TransferFunction::ColorPoint p;
@@ -84,7 +84,7 @@ FocusContextColors(const TransferFunction & tf, const IntensityAxis & axis,
     add(start + span - end, 0.0, &focusColors[s - 1]);
   }
 
-  TransferFunction out = tf;
+  TransferFunction            out = tf;
   const std::array<double, 2> range = tf.GetEffectiveRange();
   out.SetColorPoints(points);
   out.SetEffectiveRange(range[0], range[1]); // an implicit range would follow the new colour nodes
@@ -94,21 +94,20 @@ FocusContextColors(const TransferFunction & tf, const IntensityAxis & axis,
 std::vector<Segment>
 FocusSegmentColors(const LabelTable & table, const std::vector<unsigned short> & selection, bool distinct)
 {
-  std::vector<Segment> focus;
+  std::vector<Segment>               focus;
   std::vector<std::array<double, 3>> used;
   for (unsigned short label : selection)
   {
-    const auto found = std::find_if(table.segments.begin(), table.segments.end(),
-                                    [label](const Segment & s) { return s.label == label; });
+    const auto found = std::find_if(
+      table.segments.begin(), table.segments.end(), [label](const Segment & s) { return s.label == label; });
     if (found == table.segments.end())
       throw Error(table.source, "no segment with label value " + std::to_string(label) + " to colour");
-    Segment segment = *found;
-    const bool taken =
-      segment.color && distinct && std::find(used.begin(), used.end(), *segment.color) != used.end();
+    Segment    segment = *found;
+    const bool taken = segment.color && distinct && std::find(used.begin(), used.end(), *segment.color) != used.end();
     if (!segment.color || Achromatic(*segment.color) || taken)
     {
       const auto & palette = CategoricalPalette();
-      auto free = std::find_if(palette.begin(), palette.end(), [&used](const std::array<double, 3> & c) {
+      auto         free = std::find_if(palette.begin(), palette.end(), [&used](const std::array<double, 3> & c) {
         return std::find(used.begin(), used.end(), c) == used.end();
       });
       // More focus segments than palette colours: reuse them in turn.
@@ -124,8 +123,8 @@ FocusSegmentColors(const LabelTable & table, const std::vector<unsigned short> &
 TransferFunction
 WhiteColors(const TransferFunction & tf)
 {
-  TransferFunction out = tf;
-  const std::array<double, 2> range = tf.GetEffectiveRange();
+  TransferFunction             out = tf;
+  const std::array<double, 2>  range = tf.GetEffectiveRange();
   TransferFunction::ColorPoint white;
   white.x = tf.GetColorPoints().front().x;
   white.r = white.g = white.b = 1.0;
@@ -156,11 +155,11 @@ FocusColorModulation(const VolumeType * volume, const LabelMapType * labels, con
       throw Error(subject, "label value " + std::to_string(s.label) + " is listed twice");
     focusOf[s.label] = i + 1;
   }
-  auto out = AllocateLike<RGBVolumeType>(volume);
-  const float * v = volume->GetBufferPointer();
-  const unsigned short * l = labels->GetBufferPointer();
+  auto                    out = AllocateLike<RGBVolumeType>(volume);
+  const float *           v = volume->GetBufferPointer();
+  const unsigned short *  l = labels->GetBufferPointer();
   itk::Vector<float, 3> * rgb = out->GetBufferPointer();
-  const std::size_t n = volume->GetLargestPossibleRegion().GetNumberOfPixels();
+  const std::size_t       n = volume->GetLargestPossibleRegion().GetNumberOfPixels();
   for (std::size_t z = 0; z < n; ++z)
   {
     const std::size_t f = focusOf[l[z]];

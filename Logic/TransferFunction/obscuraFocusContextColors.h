@@ -18,7 +18,7 @@ struct IntensityAxis
 {
   double intensityLow = 0.0;
   double intensityWidth = 1.0 / 256.0;
-  int intensityBins = 256;
+  int    intensityBins = 256;
 
   /** `bins` equal bins over [minimum, maximum], as BinLayout::Uniform. */
   static IntensityAxis

@@ -38,14 +38,15 @@ const char * const kSchemaUrl = "https://raw.githubusercontent.com/slicer/slicer
 struct InterpolationName
 {
   TransferFunction::Interpolation type;
-  const char * name;
+  const char *                    name;
 };
 const InterpolationName kInterpolationNames[] = { { TransferFunction::Interpolation::Nearest, "nearest" },
                                                   { TransferFunction::Interpolation::Linear, "linear" },
                                                   { TransferFunction::Interpolation::Cubic, "cubic" } };
 
 /** A number as JSON writes it (shortest text that reads back to the same double), for messages. */
-std::string Show(double v)
+std::string
+Show(double v)
 {
   if (!std::isfinite(v))
   {
@@ -57,17 +58,20 @@ std::string Show(double v)
 }
 
 /** A JSON value for a message: one line, cut short when long. */
-std::string Show(const Json & v)
+std::string
+Show(const Json & v)
 {
   std::string s = v.dump();
   return s.size() > 40 ? s.substr(0, 37) + "..." : s;
 }
 
-std::string Child(const std::string & where, const std::string & key)
+std::string
+Child(const std::string & where, const std::string & key)
 {
   return where.empty() ? key : where + "." + key;
 }
-std::string Item(const std::string & where, std::size_t i)
+std::string
+Item(const std::string & where, std::size_t i)
 {
   return where + "[" + std::to_string(i) + "]";
 }
@@ -80,47 +84,55 @@ public:
     : Path(path)
   {}
 
-  [[noreturn]] void Fail(const std::string & where, const std::string & problem) const
+  [[noreturn]] void
+  Fail(const std::string & where, const std::string & problem) const
   {
     throw Error(this->Path, (where.empty() ? std::string("the top level") : where) + " " + problem);
   }
-  const Json & Object(const Json & v, const std::string & where) const
+  const Json &
+  Object(const Json & v, const std::string & where) const
   {
     if (!v.is_object())
       this->Fail(where, "is " + Show(v) + ", expected an object");
     return v;
   }
-  const Json & Array(const Json & v, const std::string & where) const
+  const Json &
+  Array(const Json & v, const std::string & where) const
   {
     if (!v.is_array())
       this->Fail(where, "is " + Show(v) + ", expected an array");
     return v;
   }
-  double Number(const Json & v, const std::string & where) const
+  double
+  Number(const Json & v, const std::string & where) const
   {
     if (!v.is_number())
       this->Fail(where, "is " + Show(v) + ", expected a number");
     return v.get<double>();
   }
-  bool Boolean(const Json & v, const std::string & where) const
+  bool
+  Boolean(const Json & v, const std::string & where) const
   {
     if (!v.is_boolean())
       this->Fail(where, "is " + Show(v) + ", expected true or false");
     return v.get<bool>();
   }
-  std::string String(const Json & v, const std::string & where) const
+  std::string
+  String(const Json & v, const std::string & where) const
   {
     if (!v.is_string())
       this->Fail(where, "is " + Show(v) + ", expected a string");
     return v.get<std::string>();
   }
   /** The member `key` of an object already checked with Object(), or nullptr. */
-  static const Json * Find(const Json & object, const char * key)
+  static const Json *
+  Find(const Json & object, const char * key)
   {
     const auto it = object.find(key);
     return it == object.end() ? nullptr : &*it;
   }
-  const Json & Require(const Json & object, const std::string & where, const char * key) const
+  const Json &
+  Require(const Json & object, const std::string & where, const char * key) const
   {
     const Json * v = Find(object, key);
     if (!v)
@@ -128,16 +140,18 @@ public:
     return *v;
   }
   /** A non-empty array member, e.g. volumeProperties (only its first item is read). */
-  const Json & FirstItem(const Json & object, const std::string & where, const char * key) const
+  const Json &
+  FirstItem(const Json & object, const std::string & where, const char * key) const
   {
     const std::string at = Child(where, key);
-    const Json & a = this->Array(this->Require(object, where, key), at);
+    const Json &      a = this->Array(this->Require(object, where, key), at);
     if (a.empty())
       this->Fail(at, "is empty");
     return this->Object(a.front(), Item(at, 0));
   }
   /** The points of a piecewise function object (schema: x, y, midpoint, sharpness all required). */
-  std::vector<TransferFunction::OpacityPoint> Piecewise(const Json & function, const std::string & where) const
+  std::vector<TransferFunction::OpacityPoint>
+  Piecewise(const Json & function, const std::string & where) const
   {
     std::vector<TransferFunction::OpacityPoint> out;
     for (const auto & [p, at] : this->Points(function, where))
@@ -148,13 +162,14 @@ public:
     return out;
   }
   /** The points of a colour function object (schema: x, color[3], midpoint, sharpness all required). */
-  std::vector<TransferFunction::ColorPoint> Colors(const Json & function, const std::string & where) const
+  std::vector<TransferFunction::ColorPoint>
+  Colors(const Json & function, const std::string & where) const
   {
     std::vector<TransferFunction::ColorPoint> out;
     for (const auto & [p, at] : this->Points(function, where))
     {
       const std::string colorAt = at + ".color";
-      const Json & color = this->Array(this->Require(p, at, "color"), colorAt);
+      const Json &      color = this->Array(this->Require(p, at, "color"), colorAt);
       if (color.size() != 3)
         this->Fail(colorAt, "has " + std::to_string(color.size()) + " entries, expected 3 (r, g, b)");
       out.push_back({ this->Number(this->Require(p, at, "x"), at + ".x"),
@@ -169,11 +184,12 @@ public:
 
 private:
   /** Each point object of `function.points` with its location. */
-  std::vector<std::pair<const Json &, std::string>> Points(const Json & function, const std::string & where) const
+  std::vector<std::pair<const Json &, std::string>>
+  Points(const Json & function, const std::string & where) const
   {
     this->Object(function, where);
     const std::string at = Child(where, "points");
-    const Json & points = this->Array(this->Require(function, where, "points"), at);
+    const Json &      points = this->Array(this->Require(function, where, "points"), at);
     std::vector<std::pair<const Json &, std::string>> out;
     for (std::size_t i = 0; i < points.size(); ++i)
       out.emplace_back(this->Object(points[i], Item(at, i)), Item(at, i));
@@ -183,13 +199,15 @@ private:
   std::string Path;
 };
 
-void AddNodes(vtkPiecewiseFunction * f, const std::vector<TransferFunction::OpacityPoint> & points)
+void
+AddNodes(vtkPiecewiseFunction * f, const std::vector<TransferFunction::OpacityPoint> & points)
 {
   for (const auto & p : points)
     f->AddPoint(p.x, p.y, p.midpoint, p.sharpness);
 }
 
-std::vector<TransferFunction::OpacityPoint> Nodes(vtkPiecewiseFunction * f)
+std::vector<TransferFunction::OpacityPoint>
+Nodes(vtkPiecewiseFunction * f)
 {
   std::vector<TransferFunction::OpacityPoint> out(static_cast<std::size_t>(f->GetSize()));
   for (std::size_t i = 0; i < out.size(); ++i)
@@ -201,7 +219,8 @@ std::vector<TransferFunction::OpacityPoint> Nodes(vtkPiecewiseFunction * f)
   return out;
 }
 
-Json PiecewiseJson(const std::vector<TransferFunction::OpacityPoint> & points)
+Json
+PiecewiseJson(const std::vector<TransferFunction::OpacityPoint> & points)
 {
   Json a = Json::array();
   for (const auto & p : points)
@@ -210,15 +229,18 @@ Json PiecewiseJson(const std::vector<TransferFunction::OpacityPoint> & points)
 }
 } // namespace
 
-bool TransferFunction::OpacityPoint::operator==(const OpacityPoint & o) const
+bool
+TransferFunction::OpacityPoint::operator==(const OpacityPoint & o) const
 {
   return x == o.x && y == o.y && midpoint == o.midpoint && sharpness == o.sharpness;
 }
-bool TransferFunction::ColorPoint::operator==(const ColorPoint & o) const
+bool
+TransferFunction::ColorPoint::operator==(const ColorPoint & o) const
 {
   return x == o.x && r == o.r && g == o.g && b == o.b && midpoint == o.midpoint && sharpness == o.sharpness;
 }
-bool TransferFunction::Lighting::operator==(const Lighting & o) const
+bool
+TransferFunction::Lighting::operator==(const Lighting & o) const
 {
   return ambient == o.ambient && diffuse == o.diffuse && specular == o.specular && specularPower == o.specularPower;
 }
@@ -229,7 +251,8 @@ TransferFunction::TransferFunction()
 {}
 
 template <class Change>
-void TransferFunction::Modify(Change change)
+void
+TransferFunction::Modify(Change change)
 {
   TransferFunction changed(*this);
   change(changed);
@@ -237,32 +260,39 @@ void TransferFunction::Modify(Change change)
   *this = std::move(changed);
 }
 
-void TransferFunction::SetScalarOpacityPoints(const std::vector<OpacityPoint> & points)
+void
+TransferFunction::SetScalarOpacityPoints(const std::vector<OpacityPoint> & points)
 {
   this->Modify([&](TransferFunction & t) { t.ScalarOpacity = points; });
 }
-void TransferFunction::SetColorPoints(const std::vector<ColorPoint> & points)
+void
+TransferFunction::SetColorPoints(const std::vector<ColorPoint> & points)
 {
   this->Modify([&](TransferFunction & t) { t.Color = points; });
 }
-void TransferFunction::SetGradientOpacityPoints(const std::vector<OpacityPoint> & points)
+void
+TransferFunction::SetGradientOpacityPoints(const std::vector<OpacityPoint> & points)
 {
   this->Modify([&](TransferFunction & t) { t.GradientOpacity = points; });
 }
-void TransferFunction::SetScalarOpacityUnitDistance(double mm)
+void
+TransferFunction::SetScalarOpacityUnitDistance(double mm)
 {
   this->Modify([&](TransferFunction & t) { t.ScalarOpacityUnitDistance = mm; });
 }
-void TransferFunction::SetLighting(const Lighting & lighting)
+void
+TransferFunction::SetLighting(const Lighting & lighting)
 {
   this->Modify([&](TransferFunction & t) { t.Light = lighting; });
 }
-void TransferFunction::SetEffectiveRange(double lo, double hi)
+void
+TransferFunction::SetEffectiveRange(double lo, double hi)
 {
   this->Modify([&](TransferFunction & t) { t.EffectiveRange = std::array<double, 2>{ lo, hi }; });
 }
 
-std::array<double, 2> TransferFunction::GetEffectiveRange() const
+std::array<double, 2>
+TransferFunction::GetEffectiveRange() const
 {
   if (this->EffectiveRange)
     return *this->EffectiveRange;
@@ -271,15 +301,17 @@ std::array<double, 2> TransferFunction::GetEffectiveRange() const
            std::max(this->ScalarOpacity.back().x, this->Color.back().x) };
 }
 
-bool TransferFunction::UsesGradient() const
+bool
+TransferFunction::UsesGradient() const
 {
   // A gradient function that is 1 at every node is 1 everywhere (VTK interpolates between node values).
-  return !this->DisableGradientOpacity &&
-         std::any_of(this->GradientOpacity.begin(), this->GradientOpacity.end(),
-                     [](const OpacityPoint & p) { return p.y != 1.0; });
+  return !this->DisableGradientOpacity && std::any_of(this->GradientOpacity.begin(),
+                                                      this->GradientOpacity.end(),
+                                                      [](const OpacityPoint & p) { return p.y != 1.0; });
 }
 
-bool TransferFunction::operator==(const TransferFunction & o) const
+bool
+TransferFunction::operator==(const TransferFunction & o) const
 {
   return this->ScalarOpacity == o.ScalarOpacity && this->Color == o.Color &&
          this->GradientOpacity == o.GradientOpacity && this->DisableGradientOpacity == o.DisableGradientOpacity &&
@@ -288,9 +320,9 @@ bool TransferFunction::operator==(const TransferFunction & o) const
          this->GetEffectiveRange() == o.GetEffectiveRange();
 }
 
-void TransferFunction::Check(const std::string & subject,
-                             const std::string & volumeWhere,
-                             const std::string & componentWhere) const
+void
+TransferFunction::Check(const std::string & subject, const std::string & volumeWhere,
+                        const std::string & componentWhere) const
 {
   auto fail = [&](const std::string & where, const std::string & problem) {
     throw Error(subject, where + " " + problem);
@@ -315,8 +347,9 @@ void TransferFunction::Check(const std::string & subject,
       finite(at + ".x", points[i].x);
       // vtkPiecewiseFunction::AddPoint replaces a node at an equal x, so equal x would silently lose a node.
       if (i > 0 && !(points[i].x > points[i - 1].x))
-        fail(at + ".x", "is " + Show(points[i].x) + ", not above points[" + std::to_string(i - 1) + "].x = " +
-                          Show(points[i - 1].x) + " (x must increase)");
+        fail(at + ".x",
+             "is " + Show(points[i].x) + ", not above points[" + std::to_string(i - 1) +
+               "].x = " + Show(points[i - 1].x) + " (x must increase)");
       values(at, points[i]);
       unit(at + ".midpoint", points[i].midpoint);
       unit(at + ".sharpness", points[i].sharpness);
@@ -351,7 +384,8 @@ void TransferFunction::Check(const std::string & subject,
   }
 }
 
-TransferFunction TransferFunction::ReadVolumePropertyJson(const std::string & path)
+TransferFunction
+TransferFunction::ReadVolumePropertyJson(const std::string & path)
 {
   std::error_code ec;
   if (fs::is_directory(path, ec))
@@ -368,7 +402,7 @@ TransferFunction TransferFunction::ReadVolumePropertyJson(const std::string & pa
   {
     // what() is "[json.exception.parse_error.101] parse error at line L, column C: ..."; keep from "parse error".
     const std::string what = e.what();
-    const auto at = what.find("parse error");
+    const auto        at = what.find("parse error");
     throw Error(path, "is not valid JSON: " + (at == std::string::npos ? what : what.substr(at)));
   }
 
@@ -381,9 +415,9 @@ TransferFunction TransferFunction::ReadVolumePropertyJson(const std::string & pa
     r.Fail("@schema", "is " + Show(Json(schema)) + ", expected Slicer's volume-property-schema-v1.x.y.json");
 
   const std::string vpAt = "volumeProperties[0]";
-  const Json & vp = r.FirstItem(root, "", "volumeProperties");
+  const Json &      vp = r.FirstItem(root, "", "volumeProperties");
   const std::string cAt = vpAt + ".components[0]";
-  const Json & c = r.FirstItem(vp, vpAt, "components");
+  const Json &      c = r.FirstItem(vp, vpAt, "components");
 
   TransferFunction tf;
   if (const Json * v = JsonReader::Find(vp, "effectiveRange"))
@@ -398,7 +432,8 @@ TransferFunction TransferFunction::ReadVolumePropertyJson(const std::string & pa
   {
     const std::string at = vpAt + ".interpolationType";
     const std::string name = r.String(*v, at);
-    const auto it = std::find_if(std::begin(kInterpolationNames), std::end(kInterpolationNames),
+    const auto        it = std::find_if(std::begin(kInterpolationNames),
+                                 std::end(kInterpolationNames),
                                  [&](const InterpolationName & n) { return name == n.name; });
     if (it == std::end(kInterpolationNames))
       r.Fail(at, "is " + Show(*v) + ", expected \"nearest\", \"linear\" or \"cubic\"");
@@ -428,7 +463,8 @@ TransferFunction TransferFunction::ReadVolumePropertyJson(const std::string & pa
   return tf;
 }
 
-void TransferFunction::WriteVolumePropertyJson(const std::string & path) const
+void
+TransferFunction::WriteVolumePropertyJson(const std::string & path) const
 {
   Json colors = Json::array();
   for (const auto & p : this->Color)
@@ -452,22 +488,24 @@ void TransferFunction::WriteVolumePropertyJson(const std::string & path) const
 
   const auto range = this->GetEffectiveRange();
   const auto interpolation =
-    std::find_if(std::begin(kInterpolationNames), std::end(kInterpolationNames),
-                 [&](const InterpolationName & n) { return n.type == this->InterpolationType; });
+    std::find_if(std::begin(kInterpolationNames), std::end(kInterpolationNames), [&](const InterpolationName & n) {
+      return n.type == this->InterpolationType;
+    });
   // The keys this class does not model get Slicer's defaults for one independent component.
-  Json volumeProperty = { { "effectiveRange", Json::array({ range[0], range[1] }) },
-                          { "isoSurfaceValues", Json::array() },
-                          { "independentComponents", true },
-                          { "interpolationType", interpolation->name },
-                          { "useClippedVoxelIntensity", false },
-                          { "clippedVoxelIntensity", 0.0 },
-                          { "scatteringAnisotropy", 0.0 },
-                          { "components", Json::array({ component }) } };
+  Json       volumeProperty = { { "effectiveRange", Json::array({ range[0], range[1] }) },
+                                { "isoSurfaceValues", Json::array() },
+                                { "independentComponents", true },
+                                { "interpolationType", interpolation->name },
+                                { "useClippedVoxelIntensity", false },
+                                { "clippedVoxelIntensity", 0.0 },
+                                { "scatteringAnisotropy", 0.0 },
+                                { "components", Json::array({ component }) } };
   const Json root = { { "@schema", kSchemaUrl }, { "volumeProperties", Json::array({ volumeProperty }) } };
   WriteTextFileAtomically(path, root.dump(2) + "\n");
 }
 
-vtkSmartPointer<vtkVolumeProperty> TransferFunction::ToVolumeProperty() const
+vtkSmartPointer<vtkVolumeProperty>
+TransferFunction::ToVolumeProperty() const
 {
   vtkNew<vtkPiecewiseFunction> opacity;
   AddNodes(opacity, this->ScalarOpacity);
@@ -497,7 +535,8 @@ vtkSmartPointer<vtkVolumeProperty> TransferFunction::ToVolumeProperty() const
   return property;
 }
 
-TransferFunction TransferFunction::FromVolumeProperty(vtkVolumeProperty * property)
+TransferFunction
+TransferFunction::FromVolumeProperty(vtkVolumeProperty * property)
 {
   if (!property)
     throw Error("vtkVolumeProperty", "is null");
@@ -526,26 +565,28 @@ TransferFunction TransferFunction::FromVolumeProperty(vtkVolumeProperty * proper
   tf.DisableGradientOpacity = property->GetDisableGradientOpacity(0) != 0;
   tf.ScalarOpacityUnitDistance = property->GetScalarOpacityUnitDistance(0);
   tf.Shade = property->GetShade(0) != 0;
-  tf.Light = { property->GetAmbient(0), property->GetDiffuse(0), property->GetSpecular(0),
-               property->GetSpecularPower(0) };
+  tf.Light = {
+    property->GetAmbient(0), property->GetDiffuse(0), property->GetSpecular(0), property->GetSpecularPower(0)
+  };
   tf.InterpolationType =
     property->GetInterpolationType() == VTK_NEAREST_INTERPOLATION ? Interpolation::Nearest : Interpolation::Linear;
   tf.Check("vtkVolumeProperty", "", "");
   return tf;
 }
 
-Classification TransferFunction::BuildClassification(double scalarMin, double scalarMax, std::size_t n) const
+Classification
+TransferFunction::BuildClassification(double scalarMin, double scalarMax, std::size_t n) const
 {
   if (!(std::isfinite(scalarMin) && std::isfinite(scalarMax) && scalarMin < scalarMax))
     throw Error("BuildClassification",
                 "scalar range [" + Show(scalarMin) + ", " + Show(scalarMax) + "] is not a finite increasing interval");
   if (n < 2 || n > static_cast<std::size_t>(INT_MAX / 3))
-    throw Error("BuildClassification", "table size " + std::to_string(n) + " is outside [2, " +
-                                         std::to_string(INT_MAX / 3) + "]");
+    throw Error("BuildClassification",
+                "table size " + std::to_string(n) + " is outside [2, " + std::to_string(INT_MAX / 3) + "]");
   // Sample the very VTK functions a VTK mapper would use, so the tables mean what the volume property means.
   const vtkSmartPointer<vtkVolumeProperty> property = this->ToVolumeProperty();
-  const int size = static_cast<int>(n);
-  Classification c;
+  const int                                size = static_cast<int>(n);
+  Classification                           c;
   c.scalarMin = scalarMin;
   c.scalarMax = scalarMax;
   c.unitDistance = this->ScalarOpacityUnitDistance;
@@ -569,7 +610,8 @@ Classification TransferFunction::BuildClassification(double scalarMin, double sc
   return c;
 }
 
-TransferFunction TransferFunction::Ramp(double lo, double hi, double maxOpacity, double r, double g, double b)
+TransferFunction
+TransferFunction::Ramp(double lo, double hi, double maxOpacity, double r, double g, double b)
 {
   if (!(lo < hi))
     throw Error("Ramp", "lo = " + Show(lo) + " is not below hi = " + Show(hi));
@@ -579,17 +621,19 @@ TransferFunction TransferFunction::Ramp(double lo, double hi, double maxOpacity,
   return tf;
 }
 
-TransferFunction TransferFunction::Ramp(double lo, double hi, double maxOpacity)
+TransferFunction
+TransferFunction::Ramp(double lo, double hi, double maxOpacity)
 {
   TransferFunction tf = Ramp(lo, hi, maxOpacity, 0.0, 0.0, 0.0);
   tf.SetColorPoints({ { lo, 0.0, 0.0, 0.0 }, { hi, 1.0, 1.0, 1.0 } });
   return tf;
 }
 
-std::string TransferFunction::PresetDirectory()
+std::string
+TransferFunction::PresetDirectory()
 {
   std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  const fs::path  exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec)
   {
     const fs::path installed = (exe.parent_path() / ".." / "share" / "obscura" / "Presets").lexically_normal();
@@ -599,11 +643,12 @@ std::string TransferFunction::PresetDirectory()
   return std::string(OBSCURA_RESOURCES_DIR) + "/Presets";
 }
 
-std::vector<std::string> TransferFunction::PresetNames()
+std::vector<std::string>
+TransferFunction::PresetNames()
 {
   static const std::string suffix = ".vp.json";
   std::vector<std::string> names;
-  std::error_code ec;
+  std::error_code          ec;
   for (const auto & entry : fs::directory_iterator(PresetDirectory(), ec))
   {
     const std::string file = entry.path().filename().string();
@@ -614,7 +659,8 @@ std::vector<std::string> TransferFunction::PresetNames()
   return names;
 }
 
-TransferFunction TransferFunction::Preset(const std::string & name)
+TransferFunction
+TransferFunction::Preset(const std::string & name)
 {
   const std::vector<std::string> names = PresetNames();
   if (std::find(names.begin(), names.end(), name) == names.end())
@@ -622,8 +668,9 @@ TransferFunction TransferFunction::Preset(const std::string & name)
     std::string available;
     for (const auto & n : names)
       available += (available.empty() ? "" : ", ") + n;
-    throw Error("Preset", "no preset \"" + name + "\" in " + PresetDirectory() + " (available: " +
-                            (available.empty() ? "none" : available) + ")");
+    throw Error("Preset",
+                "no preset \"" + name + "\" in " + PresetDirectory() +
+                  " (available: " + (available.empty() ? "none" : available) + ")");
   }
   return ReadVolumePropertyJson(PresetDirectory() + "/" + name + ".vp.json");
 }

@@ -22,28 +22,31 @@ namespace obscura
 namespace
 {
 
-std::string Trim(std::string s)
+std::string
+Trim(std::string s)
 {
   s.erase(0, s.find_first_not_of(" \t"));
   s.erase(s.find_last_not_of(" \t") + 1);
   return s;
 }
 
-std::vector<std::string> Split(const std::string & text, char c)
+std::vector<std::string>
+Split(const std::string & text, char c)
 {
   std::vector<std::string> out;
-  std::istringstream in(text);
-  std::string item;
+  std::istringstream       in(text);
+  std::string              item;
   while (std::getline(in, item, c))
     if (!Trim(item).empty())
       out.push_back(Trim(item));
   return out;
 }
 
-double ParseWeight(const std::string & text, const std::string & what, const std::string & item)
+double
+ParseWeight(const std::string & text, const std::string & what, const std::string & item)
 {
   std::size_t used = 0;
-  double w = 0.0;
+  double      w = 0.0;
   try
   {
     w = std::stod(text, &used);
@@ -66,7 +69,8 @@ ParseSegmentImportance(const std::string & text, const std::string & origin)
   for (const std::string & item : Split(text, ','))
   {
     const std::size_t eq = item.find('=');
-    out.push_back({ Trim(item.substr(0, eq)), eq == std::string::npos ? 1.0 : ParseWeight(Trim(item.substr(eq + 1)), origin, item) });
+    out.push_back({ Trim(item.substr(0, eq)),
+                    eq == std::string::npos ? 1.0 : ParseWeight(Trim(item.substr(eq + 1)), origin, item) });
   }
   return out;
 }
@@ -80,20 +84,20 @@ ParseIntensityImportance(const std::string & text, const std::string & origin)
     const std::size_t eq = item.find('=');
     if (eq == std::string::npos)
       throw Error(origin, "'" + item + "' is not lo:hi=w or *=w");
-    const double w = ParseWeight(Trim(item.substr(eq + 1)), origin, item);
+    const double      w = ParseWeight(Trim(item.substr(eq + 1)), origin, item);
     const std::string range = Trim(item.substr(0, eq));
     if (range == "*")
     {
       out.rest = w;
       continue;
     }
-    const std::size_t colon = range.find(':');
+    const std::size_t          colon = range.find(':');
     IntensityImportance::Range r{ 0, 0, w };
     try
     {
       if (colon == std::string::npos)
         throw std::invalid_argument("no colon");
-      std::size_t u1 = 0, u2 = 0;
+      std::size_t       u1 = 0, u2 = 0;
       const std::string a = Trim(range.substr(0, colon)), b = Trim(range.substr(colon + 1));
       r.low = std::stod(a, &u1);
       r.high = std::stod(b, &u2);
@@ -114,7 +118,9 @@ ParseDivergence(const std::string & text, const std::string & origin)
 {
   if (text != "global" && text != "viewpoint" && text != "euclidean")
     throw Error(origin, "'" + text + "' is not global, viewpoint or euclidean");
-  return text == "global" ? DivergenceKind::Global : text == "viewpoint" ? DivergenceKind::Viewpoint : DivergenceKind::Euclidean;
+  return text == "global"      ? DivergenceKind::Global
+         : text == "viewpoint" ? DivergenceKind::Viewpoint
+                               : DivergenceKind::Euclidean;
 }
 
 GradientModel
@@ -128,12 +134,13 @@ ParseGradientModel(const std::string & text, const std::string & origin)
 namespace
 {
 /** The data's own levels: at most 4096 distinct values on a lattice min + k * step. */
-bool OwnLevels(const VolumeType * volume, double lo, double hi, double & step, int & count)
+bool
+OwnLevels(const VolumeType * volume, double lo, double hi, double & step, int & count)
 {
   std::vector<float> distinct;
-  const float * v = volume->GetBufferPointer();
-  const std::size_t n = volume->GetLargestPossibleRegion().GetNumberOfPixels();
-  float last = std::numeric_limits<float>::quiet_NaN();
+  const float *      v = volume->GetBufferPointer();
+  const std::size_t  n = volume->GetLargestPossibleRegion().GetNumberOfPixels();
+  float              last = std::numeric_limits<float>::quiet_NaN();
   for (std::size_t i = 0; i < n; ++i)
   {
     if (v[i] == last)
@@ -165,7 +172,8 @@ bool OwnLevels(const VolumeType * volume, double lo, double hi, double & step, i
   return true;
 }
 
-void CheckJob(const TransferFunctionDesignJob & job)
+void
+CheckJob(const TransferFunctionDesignJob & job)
 {
   if (!(job.beta >= 0.0 && job.beta <= 1.0))
     throw Error("beta", "must lie in [0, 1]");
@@ -178,8 +186,8 @@ void CheckJob(const TransferFunctionDesignJob & job)
   if (job.gradientBins < 0 || job.gradientBins > 256)
     throw Error("gradientBins", std::to_string(job.gradientBins) + " is not 0 (1D) or 1..256");
   if (job.viewpoint < 0 || job.viewpoint >= job.viewpoints)
-    throw Error("viewpoint", std::to_string(job.viewpoint) + " is outside the " + std::to_string(job.viewpoints) +
-                               " viewpoints");
+    throw Error("viewpoint",
+                std::to_string(job.viewpoint) + " is outside the " + std::to_string(job.viewpoints) + " viewpoints");
   if (!job.segments.empty() && job.mask.empty())
     throw Error("segments", "segment importance needs a --mask");
   if (job.raySpacing < 0.0 || job.sampleDistance < 0.0)
@@ -188,13 +196,14 @@ void CheckJob(const TransferFunctionDesignJob & job)
 
 } // namespace
 
-std::vector<glm::dvec3> DesignViewpoints(int count)
+std::vector<glm::dvec3>
+DesignViewpoints(int count)
 {
   if (count == 6)
     return { { 1, 0, 0 }, { -1, 0, 0 }, { 0, 1, 0 }, { 0, -1, 0 }, { 0, 0, 1 }, { 0, 0, -1 } };
   if (count == 20)
   {
-    const ViewpointSphere ico(12);
+    const ViewpointSphere   ico(12);
     std::vector<glm::dvec3> out;
     for (const auto & t : ico.Triangles())
       out.push_back(glm::normalize(ico.Direction(t[0]) + ico.Direction(t[1]) + ico.Direction(t[2])));
@@ -205,14 +214,14 @@ std::vector<glm::dvec3> DesignViewpoints(int count)
   return ViewpointSphere(count).Directions();
 }
 
-std::unique_ptr<TransferFunctionDesign> PrepareDesign(const TransferFunctionDesignJob & job, VolumeType::Pointer volume,
-                                                      const Segmentation * segmentation)
+std::unique_ptr<TransferFunctionDesign>
+PrepareDesign(const TransferFunctionDesignJob & job, VolumeType::Pointer volume, const Segmentation * segmentation)
 {
   CheckJob(job);
   auto d = std::make_unique<TransferFunctionDesign>();
   d->volume = volume ? volume : ReadVolume(job.volume, job.series);
   const std::size_t voxels = d->volume->GetLargestPossibleRegion().GetNumberOfPixels();
-  auto mm = itk::MinimumMaximumImageCalculator<VolumeType>::New();
+  auto              mm = itk::MinimumMaximumImageCalculator<VolumeType>::New();
   mm->SetImage(d->volume);
   mm->Compute();
   d->minimum = mm->GetMinimum();
@@ -223,14 +232,14 @@ std::unique_ptr<TransferFunctionDesign> PrepareDesign(const TransferFunctionDesi
   // Segments: each listed segment its own slot, the rest (slot 0) the context '*'.
   if (!job.mask.empty())
   {
-    const Segmentation seg = segmentation ? *segmentation : ReadSegmentation(job.mask);
-    LabelMapType::Pointer labels = ResampleLabelMapToVolume(seg.labelMap, d->volume);
-    std::vector<std::uint8_t> slotOf(65536, 0);
+    const Segmentation          seg = segmentation ? *segmentation : ReadSegmentation(job.mask);
+    LabelMapType::Pointer       labels = ResampleLabelMapToVolume(seg.labelMap, d->volume);
+    std::vector<std::uint8_t>   slotOf(65536, 0);
     std::vector<unsigned short> all;
     for (const SegmentImportance & item : job.segments)
     {
       const std::string & name = item.segment;
-      const double w = item.weight;
+      const double        w = item.weight;
       if (name == "*")
       {
         d->slotImportance[0] = w;
@@ -262,8 +271,8 @@ std::unique_ptr<TransferFunctionDesign> PrepareDesign(const TransferFunctionDesi
   }
 
   BinLayout & L = d->layout;
-  double step = 0.0;
-  int levels = 0;
+  double      step = 0.0;
+  int         levels = 0;
   if (job.bins == 0 && job.gradientBins < 2 && OwnLevels(d->volume, d->minimum, d->maximum, step, levels))
   {
     d->ownLevels = true;
@@ -302,7 +311,7 @@ std::unique_ptr<TransferFunctionDesign> PrepareDesign(const TransferFunctionDesi
     for (int b = 0; b < L.BinCount(); ++b)
     {
       const double c = L.IntensityCentre(b);
-      double w = intensity.rest;
+      double       w = intensity.rest;
       for (const IntensityImportance::Range & r : intensity.ranges)
         if (c >= r.low && c <= r.high)
         {
@@ -331,14 +340,15 @@ std::unique_ptr<TransferFunctionDesign> PrepareDesign(const TransferFunctionDesi
   return d;
 }
 
-std::vector<double> InitialOpacities(const TransferFunctionDesign & d, const TransferFunction * tf)
+std::vector<double>
+InitialOpacities(const TransferFunctionDesign & d, const TransferFunction * tf)
 {
-  const BinLayout & L = d.layout;
+  const BinLayout &   L = d.layout;
   std::vector<double> alpha(L.BinCount(), 0.0);
-  const double c0 = L.intensityLow + 0.5 * L.intensityWidth;
-  const double c1 = L.intensityLow + (L.intensityBins - 0.5) * L.intensityWidth;
+  const double        c0 = L.intensityLow + 0.5 * L.intensityWidth;
+  const double        c1 = L.intensityLow + (L.intensityBins - 0.5) * L.intensityWidth;
   std::vector<double> scalar(L.intensityBins), grad(L.gradientBins, 1.0);
-  const double step = d.caster.GetSampleDistance();
+  const double        step = d.caster.GetSampleDistance();
   if (tf)
   {
     const Classification c = tf->BuildClassification(c0, c1 > c0 ? c1 : c0 + 1.0, std::max(2, L.intensityBins));
@@ -350,18 +360,20 @@ std::vector<double> InitialOpacities(const TransferFunctionDesign & d, const Tra
   }
   else
     for (int i = 0; i < L.intensityBins; ++i) // the linear ramp of the thesis
-      scalar[i] = kRampMaximumOpacity * std::clamp((c0 + i * L.intensityWidth - d.minimum) / (d.maximum - d.minimum), 0.0, 1.0);
+      scalar[i] =
+        kRampMaximumOpacity * std::clamp((c0 + i * L.intensityWidth - d.minimum) / (d.maximum - d.minimum), 0.0, 1.0);
   for (int b = 0; b < L.BinCount(); ++b)
     alpha[b] = scalar[(b / L.gradientBins) % L.intensityBins] * grad[b % L.gradientBins];
   return alpha;
 }
 
-TransferFunction DesignedTransferFunction(const TransferFunctionDesign & d, const std::vector<double> & alpha,
-                                          const TransferFunction & colour)
+TransferFunction
+DesignedTransferFunction(const TransferFunctionDesign & d, const std::vector<double> & alpha,
+                         const TransferFunction & colour)
 {
-  const BinLayout & L = d.layout;
-  const double span = L.intensityBins * L.intensityWidth; // slot offset on the augmented axis
-  TransferFunction tf = colour;
+  const BinLayout &   L = d.layout;
+  const double        span = L.intensityBins * L.intensityWidth; // slot offset on the augmented axis
+  TransferFunction    tf = colour;
   std::vector<double> scalar(L.intensityBins * L.slotCount, 0.0), grad(L.gradientBins, 1.0);
   if (L.gradientBins > 1)
   {
@@ -375,7 +387,7 @@ TransferFunction DesignedTransferFunction(const TransferFunctionDesign & d, cons
         double num = 0.0, den = 0.0;
         for (int gb = 0; gb < L.gradientBins; ++gb)
         {
-          const int b = s * L.gradientBins + gb;
+          const int    b = s * L.gradientBins + gb;
           const double w = d.stats.occurrence[b] + 1e-9;
           num += w * alpha[b] * grad[gb];
           den += w * grad[gb] * grad[gb];
@@ -388,7 +400,7 @@ TransferFunction DesignedTransferFunction(const TransferFunctionDesign & d, cons
         double num = 0.0, den = 0.0;
         for (int s = 0; s < nS; ++s)
         {
-          const int b = s * L.gradientBins + gb;
+          const int    b = s * L.gradientBins + gb;
           const double w = d.stats.occurrence[b] + 1e-9;
           num += w * alpha[b] * scalar[s];
           den += w * scalar[s] * scalar[s];
@@ -413,7 +425,8 @@ TransferFunction DesignedTransferFunction(const TransferFunctionDesign & d, cons
   }
   std::vector<TransferFunction::OpacityPoint> points;
   for (std::size_t s = 0; s < scalar.size(); ++s)
-    points.push_back({ L.intensityLow + (double(s) + 0.5) * L.intensityWidth, std::clamp(scalar[s], 0.0, 1.0), 0.5, 0.0 });
+    points.push_back(
+      { L.intensityLow + (double(s) + 0.5) * L.intensityWidth, std::clamp(scalar[s], 0.0, 1.0), 0.5, 0.0 });
   tf.SetScalarOpacityPoints(points);
   if (L.slotCount > 1) // the same colours on every slot's copy of the intensity axis
   {
@@ -432,7 +445,8 @@ TransferFunction DesignedTransferFunction(const TransferFunctionDesign & d, cons
   return tf;
 }
 
-std::vector<double> SlotShares(const TransferFunctionDesign & d, const std::vector<double> & p)
+std::vector<double>
+SlotShares(const TransferFunctionDesign & d, const std::vector<double> & p)
 {
   std::vector<double> share(d.layout.slotCount, 0.0);
   for (std::size_t b = 0; b < p.size(); ++b)
@@ -440,12 +454,13 @@ std::vector<double> SlotShares(const TransferFunctionDesign & d, const std::vect
   return share;
 }
 
-DesignResult OptimiseDesign(TransferFunctionDesign & d, const TransferFunctionDesignJob & job, const TransferFunction * initial,
-                            const TransferFunction & colour, const StageProgress & progress)
+DesignResult
+OptimiseDesign(TransferFunctionDesign & d, const TransferFunctionDesignJob & job, const TransferFunction * initial,
+               const TransferFunction & colour, const StageProgress & progress)
 {
   DesignResult out;
   out.alpha0 = InitialOpacities(d, initial);
-  TransferFunctionOptimizer optimizer;
+  TransferFunctionOptimizer          optimizer;
   TransferFunctionOptimizer::Options options;
   options.threshold = job.threshold;
   options.maxIterations = job.maxIterations;
@@ -458,22 +473,23 @@ DesignResult OptimiseDesign(TransferFunctionDesign & d, const TransferFunctionDe
   return out;
 }
 
-VolumeType::Pointer AugmentedVolume(const TransferFunctionDesign & d)
+VolumeType::Pointer
+AugmentedVolume(const TransferFunctionDesign & d)
 {
-  auto image = AllocateLike<VolumeType>(d.volume.GetPointer());
+  auto          image = AllocateLike<VolumeType>(d.volume.GetPointer());
   const float * v = d.volume->GetBufferPointer();
-  float * out = image->GetBufferPointer();
-  const double span = d.layout.intensityBins * d.layout.intensityWidth;
+  float *       out = image->GetBufferPointer();
+  const double  span = d.layout.intensityBins * d.layout.intensityWidth;
   for (std::size_t z = 0; z < d.slots.size(); ++z)
     out[z] = static_cast<float>(v[z] + d.slots[z] * span);
   return image;
 }
 
-TransferFunctionDesignOutcome RunTransferFunctionDesign(const TransferFunctionDesignJob & job,
-                                                        const StageProgress & progress)
+TransferFunctionDesignOutcome
+RunTransferFunctionDesign(const TransferFunctionDesignJob & job, const StageProgress & progress)
 {
   CheckJob(job);
-  OutputGuard guard;
+  OutputGuard              guard;
   std::vector<std::string> inputs{ job.volume };
   for (const std::string * s : { &job.mask, &job.initialTransferFunction, &job.color })
     if (!s->empty() && !IsPresetName(*s))
@@ -506,11 +522,11 @@ TransferFunctionDesignOutcome RunTransferFunctionDesign(const TransferFunctionDe
   if (!job.initialTransferFunction.empty())
     initial = LoadTransferFunction(job.initialTransferFunction);
   std::unique_ptr<TransferFunctionDesign> d = PrepareDesign(job);
-  const TransferFunction colour = !job.color.empty() ? LoadTransferFunction(job.color)
-                                  : initial          ? *initial
-                                                     : TransferFunction::Ramp(d->minimum, d->maximum);
+  const TransferFunction                  colour = !job.color.empty() ? LoadTransferFunction(job.color)
+                                                   : initial          ? *initial
+                                                                      : TransferFunction::Ramp(d->minimum, d->maximum);
   stage("optimise", 0.0);
-  const DesignResult run = OptimiseDesign(*d, job, initial ? &*initial : nullptr, colour, progress);
+  const DesignResult          run = OptimiseDesign(*d, job, initial ? &*initial : nullptr, colour, progress);
   const std::vector<double> & alpha0 = run.alpha0;
   const TransferFunctionOptimizer::Result & r = run.result;
   stage("write outputs", 0.0);
@@ -520,7 +536,7 @@ TransferFunctionDesignOutcome RunTransferFunctionDesign(const TransferFunctionDe
     WriteImage(AugmentedVolume(*d).GetPointer(), job.augmentedVolume);
   const std::vector<double> shareInitial = SlotShares(*d, r.initial.p), shareFinal = SlotShares(*d, r.best.p);
   const std::vector<double> shareTarget = SlotShares(*d, d->target), shareVoxels = SlotShares(*d, d->stats.occurrence);
-  double voxels = 0.0;
+  double                    voxels = 0.0;
   for (double o : d->stats.occurrence)
     voxels += o;
   auto segmentShare = [&](const std::vector<double> & s, double norm) {
@@ -545,8 +561,9 @@ TransferFunctionDesignOutcome RunTransferFunctionDesign(const TransferFunctionDe
     WriteTextAtomically(reportFiles[1], [&](std::ostream & out) {
       out << "bin,slot,intensity,gradient,occurrence,target,initial,final\n";
       for (int b = 0; b < L.BinCount(); ++b)
-        out << b << ',' << L.Slot(b) << ',' << L.IntensityCentre(b) << ',' << (L.gradientBins > 1 ? L.GradientCentre(b) : 0.0)
-            << ',' << d->stats.occurrence[b] << ',' << d->target[b] << ',' << r.initial.p[b] << ',' << r.best.p[b] << '\n';
+        out << b << ',' << L.Slot(b) << ',' << L.IntensityCentre(b) << ','
+            << (L.gradientBins > 1 ? L.GradientCentre(b) : 0.0) << ',' << d->stats.occurrence[b] << ',' << d->target[b]
+            << ',' << r.initial.p[b] << ',' << r.best.p[b] << '\n';
     });
     WriteTextAtomically(reportFiles[2], [&](std::ostream & out) {
       out << "slot,name,importance,voxelShare,targetShare,initialShare,finalShare\n";
@@ -561,7 +578,7 @@ TransferFunctionDesignOutcome RunTransferFunctionDesign(const TransferFunctionDe
     });
   }
   guard.Commit();
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double                  seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   TransferFunctionDesignOutcome outcome;
   outcome.history = r.history;
   outcome.target = d->target;
@@ -569,14 +586,14 @@ TransferFunctionDesignOutcome RunTransferFunctionDesign(const TransferFunctionDe
   outcome.final = r.best.p;
   NamedResults & out = outcome.results;
   out = { { "divergence", FormatNumber(r.best.divergence) },
-                    { "initialDivergence", FormatNumber(r.initial.divergence) },
-                    { "objective", FormatNumber(r.best.objective) },
-                    { "iterations", std::to_string(r.iterations) },
-                    { "converged", r.converged ? "true" : "false" },
-                    { "stopReason", r.stopReason },
-                    { "bins", std::to_string(d->layout.BinCount()) },
-                    { "visibleEnergyFraction", FormatNumber(r.best.energy / std::max(1.0, r.best.maximumEnergy)) },
-                    { "seconds", FormatNumber(seconds) } };
+          { "initialDivergence", FormatNumber(r.initial.divergence) },
+          { "objective", FormatNumber(r.best.objective) },
+          { "iterations", std::to_string(r.iterations) },
+          { "converged", r.converged ? "true" : "false" },
+          { "stopReason", r.stopReason },
+          { "bins", std::to_string(d->layout.BinCount()) },
+          { "visibleEnergyFraction", FormatNumber(r.best.energy / std::max(1.0, r.best.maximumEnergy)) },
+          { "seconds", FormatNumber(seconds) } };
   if (d->layout.slotCount > 1)
   {
     out.emplace_back("segmentVisibilityShare", FormatNumber(segmentShare(shareFinal, 1.0)));

@@ -8,16 +8,17 @@
 
 namespace obscura
 {
-BinStatistics ComputeBinStatistics(const VolumeType * volume, const VolumeType * gradient,
-                                   const std::vector<std::uint8_t> * slots, const BinLayout & layout)
+BinStatistics
+ComputeBinStatistics(const VolumeType * volume, const VolumeType * gradient, const std::vector<std::uint8_t> * slots,
+                     const BinLayout & layout)
 {
   const VolumeGeometry g = VolumeGeometry::FromImage(volume);
-  BinStatistics s;
+  BinStatistics        s;
   s.occurrence.assign(layout.BinCount(), 0.0);
   s.maximumDistance.assign(layout.BinCount(), 0.0);
   const float * v = volume->GetBufferPointer();
   const float * gm = layout.gradientBins > 1 ? gradient->GetBufferPointer() : nullptr;
-  std::size_t z = 0;
+  std::size_t   z = 0;
   for (int k = 0; k < g.size[2]; ++k)
     for (int j = 0; j < g.size[1]; ++j)
       for (int i = 0; i < g.size[0]; ++i, ++z)
@@ -31,11 +32,12 @@ BinStatistics ComputeBinStatistics(const VolumeType * volume, const VolumeType *
   return s;
 }
 
-std::vector<TargetFactor> ParseTarget(const std::string & text)
+std::vector<TargetFactor>
+ParseTarget(const std::string & text)
 {
   std::vector<TargetFactor> out;
-  std::istringstream in(text);
-  std::string item;
+  std::istringstream        in(text);
+  std::string               item;
   while (std::getline(in, item, '*'))
   {
     item.erase(0, item.find_first_not_of(" \t"));
@@ -51,19 +53,21 @@ std::vector<TargetFactor> ParseTarget(const std::string & text)
     else if (item == "gradient")
       out.push_back(TargetFactor::Gradient);
     else
-      throw Error("target", "'" + item + "' is not one of uniform, occurrence, depth, intensity, gradient (joined by *)");
+      throw Error("target",
+                  "'" + item + "' is not one of uniform, occurrence, depth, intensity, gradient (joined by *)");
   }
   if (out.empty())
     throw Error("target", "empty target");
   return out;
 }
 
-std::vector<double> BuildTarget(const std::vector<TargetFactor> & factors, const BinStatistics & stats,
-                                const BinLayout & layout, const std::vector<double> & importance)
+std::vector<double>
+BuildTarget(const std::vector<TargetFactor> & factors, const BinStatistics & stats, const BinLayout & layout,
+            const std::vector<double> & importance)
 {
-  const int n = layout.BinCount();
+  const int           n = layout.BinCount();
   std::vector<double> q(n, 0.0);
-  double sum = 0.0;
+  double              sum = 0.0;
   for (int b = 0; b < n; ++b)
   {
     if (stats.occurrence[b] <= 0.0)
@@ -99,7 +103,8 @@ std::vector<double> BuildTarget(const std::vector<TargetFactor> & factors, const
   return q;
 }
 
-double KullbackLeibler(const std::vector<double> & p, const std::vector<double> & q)
+double
+KullbackLeibler(const std::vector<double> & p, const std::vector<double> & q)
 {
   double d = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i)
@@ -108,7 +113,8 @@ double KullbackLeibler(const std::vector<double> & p, const std::vector<double> 
   return d;
 }
 
-double EuclideanDistance(const std::vector<double> & p, const std::vector<double> & q)
+double
+EuclideanDistance(const std::vector<double> & p, const std::vector<double> & q)
 {
   double s = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i)
@@ -119,7 +125,8 @@ double EuclideanDistance(const std::vector<double> & p, const std::vector<double
 namespace
 {
 /** p = alpha e / E; when nothing is visible (E = 0) the limit of equal vanishing opacities, e / sum e. */
-std::vector<double> Distribution(const std::vector<double> & e, const std::vector<double> & alpha, double & E)
+std::vector<double>
+Distribution(const std::vector<double> & e, const std::vector<double> & alpha, double & E)
 {
   E = 0.0;
   for (std::size_t i = 0; i < e.size(); ++i)
@@ -140,24 +147,25 @@ std::vector<double> Distribution(const std::vector<double> & e, const std::vecto
 }
 } // namespace
 
-std::vector<double> DivergenceGradient(DivergenceKind kind, const std::vector<double> & coverage,
-                                       const std::vector<double> & alpha, const std::vector<double> & q)
+std::vector<double>
+DivergenceGradient(DivergenceKind kind, const std::vector<double> & coverage, const std::vector<double> & alpha,
+                   const std::vector<double> & q)
 {
-  const std::size_t n = coverage.size();
-  double E = 0.0;
+  const std::size_t         n = coverage.size();
+  double                    E = 0.0;
   const std::vector<double> p = Distribution(coverage, alpha, E);
-  double eSum = 0.0;
+  double                    eSum = 0.0;
   for (double v : coverage)
     eSum += v;
-  const double norm = E > 0.0 ? E : eSum * kOpacityFloor; // e / norm = p / alpha
+  const double        norm = E > 0.0 ? E : eSum * kOpacityFloor; // e / norm = p / alpha
   std::vector<double> grad(n, 0.0);
   if (!(norm > 0.0))
     return grad; // nothing is reachable at all
   const bool kl = kind != DivergenceKind::Euclidean;
-  auto term = [&](std::size_t j) { // the summand whose weighted mean is subtracted
+  auto       term = [&](std::size_t j) { // the summand whose weighted mean is subtracted
     return kl ? (p[j] > 0.0 ? std::log2(p[j] / std::max(q[j], kTargetFloor)) : 0.0) : p[j] - q[j];
   };
-  double D = 0.0, S = 0.0; // D: divergence (KL) or ||p - q||; S: sum_j p_j term_j
+  double      D = 0.0, S = 0.0; // D: divergence (KL) or ||p - q||; S: sum_j p_j term_j
   std::size_t major = n;
   for (std::size_t j = 0; j < n; ++j)
   {
@@ -173,7 +181,7 @@ std::vector<double> DivergenceGradient(DivergenceKind kind, const std::vector<do
     if (!(coverage[i] > 0.0))
       continue; // never reached by a ray: alpha_i changes nothing
     const double r = coverage[i] / norm;
-    double ti = term(i);
+    double       ti = term(i);
     if (kl && !(p[i] > 0.0)) // alpha_i = 0: the limit at a vanishing opacity
       ti = std::log2(r * kOpacityFloor / std::max(q[i], kTargetFloor));
     double g;
@@ -195,20 +203,21 @@ std::vector<double> DivergenceGradient(DivergenceKind kind, const std::vector<do
   return grad;
 }
 
-void TransferFunctionObjective::SetDivergence(DivergenceKind kind, int viewpoint)
+void
+TransferFunctionObjective::SetDivergence(DivergenceKind kind, int viewpoint)
 {
   m_Kind = kind;
   m_Viewpoint = viewpoint;
 }
 
-TransferFunctionObjective::Value TransferFunctionObjective::Evaluate(const std::vector<double> & alpha,
-                                                                     bool gradient) const
+TransferFunctionObjective::Value
+TransferFunctionObjective::Evaluate(const std::vector<double> & alpha, bool gradient) const
 {
   if (!m_Caster || m_Directions.empty())
     throw Error("transfer function objective", "no caster or no viewpoints");
   if (m_Kind == DivergenceKind::Viewpoint && (m_Viewpoint < 0 || m_Viewpoint >= int(m_Directions.size())))
-    throw Error("viewpoint", std::to_string(m_Viewpoint) + " is outside the " + std::to_string(m_Directions.size()) +
-                               " viewpoints");
+    throw Error("viewpoint",
+                std::to_string(m_Viewpoint) + " is outside the " + std::to_string(m_Directions.size()) + " viewpoints");
   if (m_Target.size() != alpha.size())
     throw Error("transfer function objective", "target and opacity vector differ in size");
   Value v;
@@ -224,7 +233,8 @@ TransferFunctionObjective::Value TransferFunctionObjective::Evaluate(const std::
     v.maximumEnergy += r.maximumEnergy;
   }
   v.p = Distribution(v.coverage, alpha, v.energy);
-  v.divergence = m_Kind == DivergenceKind::Euclidean ? EuclideanDistance(v.p, m_Target) : KullbackLeibler(v.p, m_Target);
+  v.divergence =
+    m_Kind == DivergenceKind::Euclidean ? EuclideanDistance(v.p, m_Target) : KullbackLeibler(v.p, m_Target);
   const double emax = v.maximumEnergy > 0.0 ? v.maximumEnergy : 1.0;
   v.objective = (1.0 - m_Beta) * v.divergence - m_Beta * v.energy / emax;
   if (gradient && m_Gradient == GradientModel::Thesis)
@@ -236,11 +246,11 @@ TransferFunctionObjective::Value TransferFunctionObjective::Evaluate(const std::
   else if (gradient)
   {
     // dF/dvis_j = W_j; dF/dalpha_i = W_i e_i - O_i / (1 - alpha_i), O from a second, adjoint cast.
-    const std::size_t n = alpha.size();
-    const double E = v.energy > 0.0 ? v.energy : 1.0;
+    const std::size_t   n = alpha.size();
+    const double        E = v.energy > 0.0 ? v.energy : 1.0;
     std::vector<double> direct(n, 0.0), weight(n, 0.0);
-    const bool kl = m_Kind != DivergenceKind::Euclidean;
-    double S = 0.0;
+    const bool          kl = m_Kind != DivergenceKind::Euclidean;
+    double              S = 0.0;
     for (std::size_t j = 0; j < n; ++j)
       S += v.p[j] * (v.p[j] - m_Target[j]);
     for (std::size_t j = 0; j < n; ++j)
@@ -277,10 +287,11 @@ TransferFunctionObjective::Value TransferFunctionObjective::Evaluate(const std::
   return v;
 }
 
-std::vector<std::vector<double>> TransferFunctionObjective::ViewpointDistributions(const std::vector<double> & alpha) const
+std::vector<std::vector<double>>
+TransferFunctionObjective::ViewpointDistributions(const std::vector<double> & alpha) const
 {
   std::vector<std::vector<double>> out;
-  BinVisibilityRayCaster::Result r;
+  BinVisibilityRayCaster::Result   r;
   for (const glm::dvec3 & d : m_Directions)
   {
     m_Caster->Cast(d, alpha, r);
@@ -290,31 +301,34 @@ std::vector<std::vector<double>> TransferFunctionObjective::ViewpointDistributio
   return out;
 }
 
-TransferFunctionOptimizer::Result TransferFunctionOptimizer::Run(const TransferFunctionObjective & objective,
-                                                                 std::vector<double> alpha,
-                                                                 const std::function<void(const Iteration &)> & observer) const
+TransferFunctionOptimizer::Result
+TransferFunctionOptimizer::Run(const TransferFunctionObjective & objective, std::vector<double> alpha,
+                               const std::function<void(const Iteration &)> & observer) const
 {
-  const Options & o = m_Options;
+  const Options &   o = m_Options;
   const std::size_t n = alpha.size();
   for (double & a : alpha)
     a = std::clamp(std::isfinite(a) ? a : 0.0, 0.0, kMaximumOpacity);
   const auto t0 = std::chrono::steady_clock::now();
-  auto record = [&](Result & res, int it, const TransferFunctionObjective::Value & v) {
-    const Iteration rec{ it, v.objective, v.divergence, v.energy,
+  auto       record = [&](Result & res, int it, const TransferFunctionObjective::Value & v) {
+    const Iteration rec{ it,
+                         v.objective,
+                         v.divergence,
+                         v.energy,
                          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() };
     res.history.push_back(rec);
     if (observer)
       observer(rec);
   };
-  Result res;
+  Result                           res;
   TransferFunctionObjective::Value current = objective.Evaluate(alpha);
   res.initial = current;
   res.best = current;
   res.alpha = alpha;
   record(res, 0, current);
-  std::vector<double> eta(n, o.initialStep), previous(n, 0.0);
-  const bool beta0 = objective.GetBeta() <= 0.0;
-  const bool euclidean = objective.GetDivergence() == DivergenceKind::Euclidean;
+  std::vector<double>         eta(n, o.initialStep), previous(n, 0.0);
+  const bool                  beta0 = objective.GetBeta() <= 0.0;
+  const bool                  euclidean = objective.GetDivergence() == DivergenceKind::Euclidean;
   const std::vector<double> & q = objective.GetTarget();
   auto done = [&](const TransferFunctionObjective::Value & v) { return beta0 && v.divergence <= o.threshold; };
   if (done(current))
@@ -348,7 +362,7 @@ TransferFunctionOptimizer::Result TransferFunctionOptimizer::Run(const TransferF
         eta[i] = std::min(eta[i] * o.stepGrowth, 1.0); // at most the model's full correction
       previous[i] = g;
       const double p = current.p[i], r = current.coverage[i] / E;
-      double s = eta[i] * std::max(alpha[i], kStepOpacityFloor) * std::max(1.0 - p, 1e-12) / r;
+      double       s = eta[i] * std::max(alpha[i], kStepOpacityFloor) * std::max(1.0 - p, 1e-12) / r;
       if (euclidean)
         s *= current.divergence / std::max(std::max(p, q[i]), 1e-12);
       const double a = std::clamp(alpha[i] - s * g, 0.0, kMaximumOpacity);

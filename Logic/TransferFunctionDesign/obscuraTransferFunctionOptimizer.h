@@ -20,13 +20,14 @@ constexpr double kStepOpacityFloor = 1e-3;
 /** \brief Per-bin statistics of the volume the targets are built from (sec. 8.4.1). */
 struct BinStatistics
 {
-  std::vector<double> occurrence;     ///< voxels per bin
-  std::vector<double> maximumDistance; ///< max |z - c| (mm) of the bin's voxels (eq. 8.9); 0 for empty bins
-  double maximumDistanceAll = 0.0;    ///< d_max
+  std::vector<double> occurrence;               ///< voxels per bin
+  std::vector<double> maximumDistance;          ///< max |z - c| (mm) of the bin's voxels (eq. 8.9); 0 for empty bins
+  double              maximumDistanceAll = 0.0; ///< d_max
 };
 /** Counts the bins of every voxel (the voxel's own intensity, gradient and slot). */
-BinStatistics ComputeBinStatistics(const VolumeType * volume, const VolumeType * gradient,
-                                   const std::vector<std::uint8_t> * slots, const BinLayout & layout);
+BinStatistics
+ComputeBinStatistics(const VolumeType * volume, const VolumeType * gradient, const std::vector<std::uint8_t> * slots,
+                     const BinLayout & layout);
 
 /** Global target factors (eqs. 8.7-8.11); a target is a product of them, e.g. occurrence*gradient. */
 enum class TargetFactor
@@ -38,10 +39,12 @@ enum class TargetFactor
   Gradient    ///< gradient bin centre (eq. 8.11, needs gradient bins)
 };
 /** Parses "occurrence*gradient*depth" (names: uniform, occurrence, depth, intensity, gradient). */
-std::vector<TargetFactor> ParseTarget(const std::string & text);
+std::vector<TargetFactor>
+ParseTarget(const std::string & text);
 /** q(b) = prod factors * importance(b), normalised (sec. 8.4.1.2). Throws obscura::Error when it sums to 0. */
-std::vector<double> BuildTarget(const std::vector<TargetFactor> & factors, const BinStatistics & stats,
-                                const BinLayout & layout, const std::vector<double> & importance);
+std::vector<double>
+BuildTarget(const std::vector<TargetFactor> & factors, const BinStatistics & stats, const BinLayout & layout,
+            const std::vector<double> & importance);
 
 /** The distance between the visibility distribution p and the target q. */
 enum class DivergenceKind
@@ -52,8 +55,10 @@ enum class DivergenceKind
 };
 
 /** D_KL(p||q) in bits with 0 log 0 = 0 and the target floor kTargetFloor. */
-double KullbackLeibler(const std::vector<double> & p, const std::vector<double> & q);
-double EuclideanDistance(const std::vector<double> & p, const std::vector<double> & q);
+double
+KullbackLeibler(const std::vector<double> & p, const std::vector<double> & q);
+double
+EuclideanDistance(const std::vector<double> & p, const std::vector<double> & q);
 
 /** \brief dD/dalpha_i under the thesis' model p_i = e_i alpha_i / E (eqs. 8.17-8.24):
  *  KL: p_i / (alpha_i (1 - p_i)) (log2(p_i / q_i) - D); Euclidean: the same derivation for ||p - q||:
@@ -61,8 +66,9 @@ double EuclideanDistance(const std::vector<double> & p, const std::vector<double
  * p_i / alpha_i is taken as e_i / E (its value at any alpha_i, so alpha_i = 0 is no division), the one bin with
  * p_i > 1/2 gets 1 - p_i and its sums over the other bins directly (no cancellation as p_i -> 1; exactly 1: 0),
  * and alpha_i = 0 is evaluated at kOpacityFloor. `coverage` is e, `alpha` the opacities, E = sum alpha e. */
-std::vector<double> DivergenceGradient(DivergenceKind kind, const std::vector<double> & coverage,
-                                       const std::vector<double> & alpha, const std::vector<double> & q);
+std::vector<double>
+DivergenceGradient(DivergenceKind kind, const std::vector<double> & coverage, const std::vector<double> & alpha,
+                   const std::vector<double> & q);
 
 /** Which gradient the objective gives. */
 enum class GradientModel
@@ -81,71 +87,120 @@ class TransferFunctionObjective
 public:
   struct Value
   {
-    double objective = 0.0, divergence = 0.0, energy = 0.0, maximumEnergy = 0.0;
+    double              objective = 0.0, divergence = 0.0, energy = 0.0, maximumEnergy = 0.0;
     std::vector<double> p;        ///< visibility distribution over the bins
     std::vector<double> coverage; ///< e (pooled over viewpoints for GID and Euclidean)
     std::vector<double> gradient; ///< dF/dalpha
   };
-  void SetCaster(const BinVisibilityRayCaster * caster) { m_Caster = caster; }
-  void SetViewpoints(const std::vector<glm::dvec3> & directions) { m_Directions = directions; }
-  void SetTarget(const std::vector<double> & q) { m_Target = q; }
-  void SetDivergence(DivergenceKind kind, int viewpoint = 0);
-  void SetBeta(double beta) { m_Beta = beta; }
-  void SetGradientModel(GradientModel m) { m_Gradient = m; }
-  GradientModel GetGradientModel() const { return m_Gradient; }
-  double GetBeta() const { return m_Beta; }
-  const std::vector<double> & GetTarget() const { return m_Target; }
-  DivergenceKind GetDivergence() const { return m_Kind; }
+  void
+  SetCaster(const BinVisibilityRayCaster * caster)
+  {
+    m_Caster = caster;
+  }
+  void
+  SetViewpoints(const std::vector<glm::dvec3> & directions)
+  {
+    m_Directions = directions;
+  }
+  void
+  SetTarget(const std::vector<double> & q)
+  {
+    m_Target = q;
+  }
+  void
+  SetDivergence(DivergenceKind kind, int viewpoint = 0);
+  void
+  SetBeta(double beta)
+  {
+    m_Beta = beta;
+  }
+  void
+  SetGradientModel(GradientModel m)
+  {
+    m_Gradient = m;
+  }
+  GradientModel
+  GetGradientModel() const
+  {
+    return m_Gradient;
+  }
+  double
+  GetBeta() const
+  {
+    return m_Beta;
+  }
+  const std::vector<double> &
+  GetTarget() const
+  {
+    return m_Target;
+  }
+  DivergenceKind
+  GetDivergence() const
+  {
+    return m_Kind;
+  }
   /** Renders every viewpoint (only the chosen one for VID) under alpha and evaluates F; with `gradient` also dF. */
-  Value Evaluate(const std::vector<double> & alpha, bool gradient = true) const;
+  Value
+  Evaluate(const std::vector<double> & alpha, bool gradient = true) const;
   /** Visibility distribution of each viewpoint p(B|v) under alpha (for reports). */
-  std::vector<std::vector<double>> ViewpointDistributions(const std::vector<double> & alpha) const;
+  std::vector<std::vector<double>>
+  ViewpointDistributions(const std::vector<double> & alpha) const;
 
 private:
   const BinVisibilityRayCaster * m_Caster = nullptr;
-  std::vector<glm::dvec3> m_Directions;
-  std::vector<double> m_Target;
-  DivergenceKind m_Kind = DivergenceKind::Global;
-  int m_Viewpoint = 0;
-  double m_Beta = 0.0;
-  GradientModel m_Gradient = GradientModel::Thesis;
+  std::vector<glm::dvec3>        m_Directions;
+  std::vector<double>            m_Target;
+  DivergenceKind                 m_Kind = DivergenceKind::Global;
+  int                            m_Viewpoint = 0;
+  double                         m_Beta = 0.0;
+  GradientModel                  m_Gradient = GradientModel::Thesis;
 };
 
 /** \brief Steepest descent on the opacity vector (sec. 8.4.3): A_t = A_{t-1} - s * grad F with a step per bin,
  * s_i = eta_i alpha_i (1 - p_i) E / e_i, the inverse of the scale of the bin's own gradient (eq. 8.24), so that the
  * step is the same for 256 or 4096 bins; eta_i (initialStep) is halved when the bin's gradient changes sign (the
- * minimum was passed) and grows by stepGrowth (up to 1) while it keeps its sign. Opacities are clamped to [0, kMaximumOpacity]; the best A so far is kept, and an iteration that makes F
- * worse than the best restarts from the best with every eta halved. Stops when D <= threshold (beta = 0: F <= threshold,
- * as the thesis), for beta > 0 when the best F improved by less than `threshold` over 5 iterations, when no step
- * can change anything, or after maxIterations. */
+ * minimum was passed) and grows by stepGrowth (up to 1) while it keeps its sign. Opacities are clamped to [0,
+ * kMaximumOpacity]; the best A so far is kept, and an iteration that makes F worse than the best restarts from the best
+ * with every eta halved. Stops when D <= threshold (beta = 0: F <= threshold, as the thesis), for beta > 0 when the
+ * best F improved by less than `threshold` over 5 iterations, when no step can change anything, or after maxIterations.
+ */
 class TransferFunctionOptimizer
 {
 public:
   struct Options
   {
     double threshold = 0.001;
-    int maxIterations = 100;
+    int    maxIterations = 100;
     double initialStep = 0.5; ///< eta: the fraction of the model's exact correction taken at first
     double stepGrowth = 1.2;  ///< eta grows while the bin's gradient keeps its sign, up to 1
   };
   struct Iteration
   {
-    int iteration;
+    int    iteration;
     double objective, divergence, energy, seconds;
   };
   struct Result
   {
-    std::vector<double> alpha;   ///< the best opacity vector
+    std::vector<double>              alpha; ///< the best opacity vector
     TransferFunctionObjective::Value best, initial;
-    std::vector<Iteration> history;
-    int iterations = 0;
-    bool converged = false;
-    std::string stopReason;
+    std::vector<Iteration>           history;
+    int                              iterations = 0;
+    bool                             converged = false;
+    std::string                      stopReason;
   };
-  void SetOptions(const Options & o) { m_Options = o; }
-  const Options & GetOptions() const { return m_Options; }
-  Result Run(const TransferFunctionObjective & objective, std::vector<double> alpha,
-             const std::function<void(const Iteration &)> & observer = {}) const;
+  void
+  SetOptions(const Options & o)
+  {
+    m_Options = o;
+  }
+  const Options &
+  GetOptions() const
+  {
+    return m_Options;
+  }
+  Result
+  Run(const TransferFunctionObjective & objective, std::vector<double> alpha,
+      const std::function<void(const Iteration &)> & observer = {}) const;
 
 private:
   Options m_Options;

@@ -58,61 +58,110 @@ public:
   itkGetConstMacro(ComputeViewpointInformation, bool);
   itkBooleanMacro(ComputeViewpointInformation);
 
-  void SetClassification(const obscura::Classification & c) { m_Classification = c; this->Modified(); }
-  const obscura::Classification & GetClassification() const { return m_Classification; }
+  void
+  SetClassification(const obscura::Classification & c)
+  {
+    m_Classification = c;
+    this->Modified();
+  }
+  const obscura::Classification &
+  GetClassification() const
+  {
+    return m_Classification;
+  }
   /** Explicit viewpoint directions (e.g. one viewpoint and its neighbours: VOMI from a subset, sec. 3.4.3). */
-  void SetViewpoints(const std::vector<glm::dvec3> & d) { m_Viewpoints = d; this->Modified(); }
-  const std::vector<glm::dvec3> & GetViewpoints() const { return m_Viewpoints; }
+  void
+  SetViewpoints(const std::vector<glm::dvec3> & d)
+  {
+    m_Viewpoints = d;
+    this->Modified();
+  }
+  const std::vector<glm::dvec3> &
+  GetViewpoints() const
+  {
+    return m_Viewpoints;
+  }
   /** One colour per viewpoint for colour AO (see obscura::InterpolateViewpointColors). */
-  void SetViewpointColors(const std::vector<glm::dvec3> & c) { m_Colors = c; this->Modified(); }
-  const std::vector<glm::dvec3> & GetViewpointColors() const { return m_Colors; }
+  void
+  SetViewpointColors(const std::vector<glm::dvec3> & c)
+  {
+    m_Colors = c;
+    this->Modified();
+  }
+  const std::vector<glm::dvec3> &
+  GetViewpointColors() const
+  {
+    return m_Colors;
+  }
   /** The label map restricting Z (second input; nullptr: every voxel) and the labels selected in it. */
-  void SetMaskImage(const LabelImageType * labels, const std::vector<unsigned short> & selection)
+  void
+  SetMaskImage(const LabelImageType * labels, const std::vector<unsigned short> & selection)
   {
     this->SetNthInput(1, const_cast<LabelImageType *>(labels));
     m_Selection = selection;
     this->Modified();
   }
-  const LabelImageType * GetMaskImage() const
+  const LabelImageType *
+  GetMaskImage() const
   {
     return dynamic_cast<const LabelImageType *>(this->ProcessObject::GetInput(1));
   }
-  const std::vector<unsigned short> & GetMaskSelection() const { return m_Selection; }
+  const std::vector<unsigned short> &
+  GetMaskSelection() const
+  {
+    return m_Selection;
+  }
   /** The directions used (the sphere's, or those given). */
-  std::vector<glm::dvec3> GetViewpointDirections() const;
+  std::vector<glm::dvec3>
+  GetViewpointDirections() const;
 
-  TOutputImage * GetAmbientOcclusionOutput() { return dynamic_cast<TOutputImage *>(this->GetOutput(1)); }
-  RGBImageType * GetColorAmbientOcclusionOutput() { return dynamic_cast<RGBImageType *>(this->ProcessObject::GetOutput(2)); }
-  const obscura::ViewpointMeasures & GetViewpointMeasures() const { return m_Measures; }
+  TOutputImage *
+  GetAmbientOcclusionOutput()
+  {
+    return dynamic_cast<TOutputImage *>(this->GetOutput(1));
+  }
+  RGBImageType *
+  GetColorAmbientOcclusionOutput()
+  {
+    return dynamic_cast<RGBImageType *>(this->ProcessObject::GetOutput(2));
+  }
+  const obscura::ViewpointMeasures &
+  GetViewpointMeasures() const
+  {
+    return m_Measures;
+  }
   itkGetConstMacro(MutualInformation, double);
   itkGetConstMacro(MaximumVoxelInformation, double);
 
   using DataObjectPointerArraySizeType = ProcessObject::DataObjectPointerArraySizeType;
   using Superclass::MakeOutput;
-  DataObject::Pointer MakeOutput(DataObjectPointerArraySizeType idx) override;
+  DataObject::Pointer
+  MakeOutput(DataObjectPointerArraySizeType idx) override;
 
 protected:
   VisibilityChannelImageFilter();
   ~VisibilityChannelImageFilter() override = default;
-  void PrintSelf(std::ostream & os, Indent indent) const override;
+  void
+  PrintSelf(std::ostream & os, Indent indent) const override;
   /** Viewpoint passes run in the engine (ray strips, voxel chunks), on this filter's threads; every input (the
    * label map too) is read whole and every output written whole (WholeImageFilter). */
-  void GenerateData() override;
+  void
+  GenerateData() override;
 
 private:
-  int m_NumberOfViewpoints{ 42 };
-  double m_RaySpacing{ 0.0 };
-  double m_SampleDistance{ 0.0 };
-  bool m_ComputeAmbientOcclusion{ false };
-  bool m_ComputeColorAmbientOcclusion{ false };
-  bool m_ComputeViewpointEntropy{ false };
-  bool m_ComputeViewpointInformation{ false };
-  double m_MutualInformation{ 0.0 };
-  double m_MaximumVoxelInformation{ 0.0 };
-  obscura::Classification m_Classification;
-  std::vector<glm::dvec3> m_Viewpoints, m_Colors;
+  int                         m_NumberOfViewpoints{ 42 };
+  double                      m_RaySpacing{ 0.0 };
+  double                      m_SampleDistance{ 0.0 };
+  bool                        m_ComputeAmbientOcclusion{ false };
+  bool                        m_ComputeColorAmbientOcclusion{ false };
+  bool                        m_ComputeViewpointEntropy{ false };
+  bool                        m_ComputeViewpointInformation{ false };
+  double                      m_MutualInformation{ 0.0 };
+  double                      m_MaximumVoxelInformation{ 0.0 };
+  obscura::Classification     m_Classification;
+  std::vector<glm::dvec3>     m_Viewpoints, m_Colors;
   std::vector<unsigned short> m_Selection;
-  obscura::ViewpointMeasures m_Measures;
+  obscura::ViewpointMeasures  m_Measures;
 };
 } // namespace itk
 

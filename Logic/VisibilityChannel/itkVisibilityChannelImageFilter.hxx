@@ -76,8 +76,8 @@ VisibilityChannelImageFilter<TInputImage, TOutputImage>::GenerateData()
     cao->CopyInformation(input);
     cao->SetRegions(input->GetLargestPossibleRegion());
     cao->Allocate();
-    std::copy(channel.ColorAmbientOcclusion().begin(), channel.ColorAmbientOcclusion().end(),
-              &cao->GetBufferPointer()[0][0]);
+    std::copy(
+      channel.ColorAmbientOcclusion().begin(), channel.ColorAmbientOcclusion().end(), &cao->GetBufferPointer()[0][0]);
   }
 }
 
@@ -86,8 +86,8 @@ void
 VisibilityChannelImageFilter<TInputImage, TOutputImage>::PrintSelf(std::ostream & os, Indent indent) const
 {
   Superclass::PrintSelf(os, indent);
-  os << indent << "NumberOfViewpoints: " << m_NumberOfViewpoints << " (given directions: " << m_Viewpoints.size()
-     << ")" << std::endl;
+  os << indent << "NumberOfViewpoints: " << m_NumberOfViewpoints << " (given directions: " << m_Viewpoints.size() << ")"
+     << std::endl;
   os << indent << "RaySpacing: " << m_RaySpacing << std::endl;
   os << indent << "SampleDistance: " << m_SampleDistance << std::endl;
   os << indent << "ComputeAmbientOcclusion: " << m_ComputeAmbientOcclusion << std::endl;

@@ -16,11 +16,13 @@ using DoubleBuffer = std::vector<double, HugePageAllocator<double>>;
  * sums reduced in chunk order are bit-identical however the work was shared. */
 constexpr std::size_t kChunk = std::size_t(1) << 16;
 template <class F>
-std::size_t ForChunks(const itk::ProcessObject * filter, std::size_t n, F && fn)
+std::size_t
+ForChunks(const itk::ProcessObject * filter, std::size_t n, F && fn)
 {
   const std::size_t chunks = (n + kChunk - 1) / kChunk;
   FilterThreader(filter)->ParallelizeArray(
-    0, chunks,
+    0,
+    chunks,
     [&](itk::SizeValueType c) {
       const std::size_t begin = std::size_t(c) * kChunk;
       fn(std::size_t(c), begin, std::min(n, begin + kChunk));
@@ -28,7 +30,8 @@ std::size_t ForChunks(const itk::ProcessObject * filter, std::size_t n, F && fn)
     nullptr);
   return chunks;
 }
-double SumInOrder(const std::vector<double> & partials)
+double
+SumInOrder(const std::vector<double> & partials)
 {
   double s = 0.0;
   for (double p : partials)
@@ -37,7 +40,8 @@ double SumInOrder(const std::vector<double> & partials)
 }
 } // namespace
 
-void VisibilityChannel::SetMask(const LabelMapType * labels, const std::vector<unsigned short> & selection)
+void
+VisibilityChannel::SetMask(const LabelMapType * labels, const std::vector<unsigned short> & selection)
 {
   m_Labels = labels;
   m_Selected.assign(65536, 0);
@@ -45,12 +49,13 @@ void VisibilityChannel::SetMask(const LabelMapType * labels, const std::vector<u
     m_Selected[l] = 1;
 }
 
-double VisibilityChannel::CastViewpoint(std::size_t v, VisibilityResult & buffer, itk::ProcessObject * filter) const
+double
+VisibilityChannel::CastViewpoint(std::size_t v, VisibilityResult & buffer, itk::ProcessObject * filter) const
 {
   VisibilityRequest request;
   request.voxelVisibility = true;
   m_Caster->Cast(m_Viewpoints[v], request, buffer, filter);
-  double * w = buffer.voxelVisibility.data();
+  double *               w = buffer.voxelVisibility.data();
   const unsigned short * labels = m_Labels ? m_Labels->GetBufferPointer() : nullptr;
   // vis(v) as the sum over the (masked) voxels, so that sum_z p(z|v) = 1 over the same set the channel uses.
   std::vector<double> partial((buffer.voxelVisibility.size() + kChunk - 1) / kChunk, 0.0);
@@ -67,7 +72,8 @@ double VisibilityChannel::CastViewpoint(std::size_t v, VisibilityResult & buffer
   return SumInOrder(partial);
 }
 
-void VisibilityChannel::Compute(const ChannelRequest & request, const Progress & progress, itk::ProcessObject * filter)
+void
+VisibilityChannel::Compute(const ChannelRequest & request, const Progress & progress, itk::ProcessObject * filter)
 {
   if (!m_Caster)
     throw Error("visibility channel", "no ray caster set");
@@ -77,20 +83,21 @@ void VisibilityChannel::Compute(const ChannelRequest & request, const Progress &
     throw Error("visibility channel", "colour ambient occlusion needs one colour per viewpoint");
   const std::size_t V = m_Viewpoints.size();
   const std::size_t N = m_Caster->GetGeometry().VoxelCount();
-  const int passes = request.viewpointInformation ? 2 : 1;
-  const bool cao = request.colorAmbientOcclusion;
+  const int         passes = request.viewpointInformation ? 2 : 1;
+  const bool        cao = request.colorAmbientOcclusion;
 
-  DoubleBuffer S(N, 0.0), C(N, 0.0), Sa(cao ? 3 * N : 0, 0.0), Ca(cao ? 3 * N : 0, 0.0);
+  DoubleBuffer        S(N, 0.0), C(N, 0.0), Sa(cao ? 3 * N : 0, 0.0), Ca(cao ? 3 * N : 0, 0.0);
   std::vector<double> W(V, 0.0), entropy(request.viewpointEntropy ? V : 0, 0.0);
-  VisibilityResult buffer;
+  VisibilityResult    buffer;
   for (std::size_t v = 0; v < V; ++v)
   {
     W[v] = CastViewpoint(v, buffer, ProgressShare::New(filter, float(v) / (passes * V), float(v + 1) / (passes * V)));
     if (W[v] > 0.0)
     {
       const double * w = buffer.voxelVisibility.data();
-      const double logW = std::log2(W[v]);
-      const double k[3] = { cao ? 1.0 - m_Colors[v].x : 0.0, cao ? 1.0 - m_Colors[v].y : 0.0,
+      const double   logW = std::log2(W[v]);
+      const double   k[3] = { cao ? 1.0 - m_Colors[v].x : 0.0,
+                            cao ? 1.0 - m_Colors[v].y : 0.0,
                             cao ? 1.0 - m_Colors[v].z : 0.0 };
       std::vector<double> partial((N + kChunk - 1) / kChunk, 0.0);
       ForChunks(filter, N, [&](std::size_t c, std::size_t b, std::size_t e) {
@@ -98,7 +105,7 @@ void VisibilityChannel::Compute(const ChannelRequest & request, const Progress &
         for (std::size_t z = b; z < e; ++z)
         {
           if (!(w[z] > 0.0))
-            continue; // 0 log 0 = 0
+            continue;                                 // 0 log 0 = 0
           const double logp = std::log2(w[z]) - logW; // log p(z|v)
           S[z] += w[z];
           C[z] += w[z] * logp;
@@ -189,8 +196,8 @@ void VisibilityChannel::Compute(const ChannelRequest & request, const Progress &
         ProgressShare::New(filter, float(V + v) / (passes * V), float(V + v + 1) / (passes * V)).GetPointer();
       if (CastViewpoint(v, buffer, share) > 0.0) // the same cast as in the first pass, bit for bit
       {
-        const double * w = buffer.voxelVisibility.data();
-        const double logW = std::log2(W[v]);
+        const double *      w = buffer.voxelVisibility.data();
+        const double        logW = std::log2(W[v]);
         std::vector<double> vmi((N + kChunk - 1) / kChunk, 0.0), inf(vmi.size(), 0.0);
         ForChunks(filter, N, [&](std::size_t c, std::size_t b, std::size_t e) {
           double a = 0.0, f = 0.0;
@@ -213,18 +220,20 @@ void VisibilityChannel::Compute(const ChannelRequest & request, const Progress &
   }
 }
 
-std::vector<float> VisibilityChannel::AmbientOcclusion() const
+std::vector<float>
+VisibilityChannel::AmbientOcclusion() const
 {
   std::vector<float> ao(m_Vomi.size());
-  const double scale = m_MaxVomi > 0.0 ? 1.0 / m_MaxVomi : 0.0;
-  std::transform(m_Vomi.begin(), m_Vomi.end(), ao.begin(),
-                 [&](double I) { return static_cast<float>(std::clamp(1.0 - I * scale, 0.0, 1.0)); });
+  const double       scale = m_MaxVomi > 0.0 ? 1.0 / m_MaxVomi : 0.0;
+  std::transform(m_Vomi.begin(), m_Vomi.end(), ao.begin(), [&](double I) {
+    return static_cast<float>(std::clamp(1.0 - I * scale, 0.0, 1.0));
+  });
   return ao;
 }
 
-std::vector<glm::dvec3> InterpolateViewpointColors(const std::vector<glm::dvec3> & viewpoints,
-                                                   const std::vector<glm::dvec3> & directions,
-                                                   const std::vector<glm::dvec3> & colors)
+std::vector<glm::dvec3>
+InterpolateViewpointColors(const std::vector<glm::dvec3> & viewpoints, const std::vector<glm::dvec3> & directions,
+                           const std::vector<glm::dvec3> & colors)
 {
   if (directions.empty() || directions.size() != colors.size())
     throw Error("viewpoint colours", "need as many colours as directions, and at least one");
@@ -232,9 +241,9 @@ std::vector<glm::dvec3> InterpolateViewpointColors(const std::vector<glm::dvec3>
   for (std::size_t i = 0; i < viewpoints.size(); ++i)
   {
     const glm::dvec3 v = glm::normalize(viewpoints[i]);
-    glm::dvec3 sum(0.0);
-    double weights = 0.0;
-    bool exact = false;
+    glm::dvec3       sum(0.0);
+    double           weights = 0.0;
+    bool             exact = false;
     for (std::size_t k = 0; k < directions.size() && !exact; ++k)
     {
       const double angle = std::acos(std::clamp(glm::dot(v, glm::normalize(directions[k])), -1.0, 1.0));

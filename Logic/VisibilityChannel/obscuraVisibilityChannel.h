@@ -22,11 +22,11 @@ struct ChannelRequest
 /** \brief Per-viewpoint measures (thesis eqs. 3.2, 3.3, 3.10); entries are empty unless requested. */
 struct ViewpointMeasures
 {
-  std::vector<double> visibility;      ///< vis(v) = sum_z vis(z|v)
-  std::vector<double> probability;     ///< p(v) = vis(v) / sum_v vis(v)
-  std::vector<double> entropy;         ///< H(Z|v), bits
+  std::vector<double> visibility;        ///< vis(v) = sum_z vis(z|v)
+  std::vector<double> probability;       ///< p(v) = vis(v) / sum_v vis(v)
+  std::vector<double> entropy;           ///< H(Z|v), bits
   std::vector<double> mutualInformation; ///< I(v;Z), bits
-  std::vector<double> informativeness; ///< INF(v) = sum_z p(v|z) I(z;V), bits
+  std::vector<double> informativeness;   ///< INF(v) = sum_z p(v|z) I(z;V), bits
 };
 
 /** \brief The information channel V -> Z between a set of viewpoints and the voxels, and its reversal Z -> V
@@ -59,60 +59,101 @@ public:
   using Progress = std::function<void(double)>;
 
   /** The caster must be configured (volume, transfer function, spacing); it is used as is. */
-  void SetCaster(const VisibilityRayCaster * caster) { m_Caster = caster; }
+  void
+  SetCaster(const VisibilityRayCaster * caster)
+  {
+    m_Caster = caster;
+  }
   /** Viewpoint directions (from the volume centre to the viewer), e.g. a ViewpointSphere or a subset of it. */
-  void SetViewpoints(const std::vector<glm::dvec3> & directions) { m_Viewpoints = directions; }
+  void
+  SetViewpoints(const std::vector<glm::dvec3> & directions)
+  {
+    m_Viewpoints = directions;
+  }
   /** One RGB colour in [0,1] per viewpoint, for colour ambient occlusion. */
-  void SetViewpointColors(const std::vector<glm::dvec3> & colors) { m_Colors = colors; }
+  void
+  SetViewpointColors(const std::vector<glm::dvec3> & colors)
+  {
+    m_Colors = colors;
+  }
   /** Restrict Z to voxels whose label is selected (labels on the volume's grid); nullptr: every voxel. */
-  void SetMask(const LabelMapType * labels, const std::vector<unsigned short> & selection);
+  void
+  SetMask(const LabelMapType * labels, const std::vector<unsigned short> & selection);
 
   /** `progress` hears the fraction done after each viewpoint. `filter`, when given, is the ITK filter the
    * computation runs for: every loop runs on its threader with its number of work units, each viewpoint's cast is
    * that viewpoint's share of the filter's progress, and the filter's AbortGenerateData stops the casts with
    * itk::ProcessAborted (see obscuraFilterThreading.h). */
-  void Compute(const ChannelRequest & request, const Progress & progress = {}, itk::ProcessObject * filter = nullptr);
+  void
+  Compute(const ChannelRequest & request, const Progress & progress = {}, itk::ProcessObject * filter = nullptr);
 
   using VoxelValues = std::vector<double, HugePageAllocator<double>>;
   /** I(z;V) in bits per voxel (x fastest), with the unseen-voxel rule above. Double: with S, C and the caster's
    * buffer that is 4 doubles per voxel at the peak (6 more with colour AO). */
-  const VoxelValues & VoxelInformation() const { return m_Vomi; }
-  double MaximumVoxelInformation() const { return m_MaxVomi; }
+  const VoxelValues &
+  VoxelInformation() const
+  {
+    return m_Vomi;
+  }
+  double
+  MaximumVoxelInformation() const
+  {
+    return m_MaxVomi;
+  }
   /** 1 - I(z;V) / max I: the ambient occlusion of sec. 3.4.1 (1: unoccluded). */
-  std::vector<float> AmbientOcclusion() const;
+  std::vector<float>
+  AmbientOcclusion() const;
   /** Per voxel r,g,b: 1 - CAO_a(z) / max I(z;V); for a single colour c on every viewpoint this is
    * 1 - (1 - c) * normalised VOMI, so white light gives 1 and black light gives the plain AO. */
-  const std::vector<float> & ColorAmbientOcclusion() const { return m_Cao; }
-  const ViewpointMeasures & Measures() const { return m_Measures; }
+  const std::vector<float> &
+  ColorAmbientOcclusion() const
+  {
+    return m_Cao;
+  }
+  const ViewpointMeasures &
+  Measures() const
+  {
+    return m_Measures;
+  }
   /** I(V;Z) = sum_z p(z) I(z;V), bits. */
-  double MutualInformation() const { return m_MutualInformation; }
-  std::size_t SeenVoxels() const { return m_Seen; }
+  double
+  MutualInformation() const
+  {
+    return m_MutualInformation;
+  }
+  std::size_t
+  SeenVoxels() const
+  {
+    return m_Seen;
+  }
 
 private:
   /** Casts viewpoint v into `buffer` (reused across viewpoints), zeroes voxels outside the mask, returns vis(v). */
-  double CastViewpoint(std::size_t v, VisibilityResult & buffer, itk::ProcessObject * filter = nullptr) const;
+  double
+  CastViewpoint(std::size_t v, VisibilityResult & buffer, itk::ProcessObject * filter = nullptr) const;
 
   const VisibilityRayCaster * m_Caster = nullptr;
-  std::vector<glm::dvec3> m_Viewpoints, m_Colors;
-  const LabelMapType * m_Labels = nullptr;
-  std::vector<unsigned char> m_Selected;
-  VoxelValues m_Vomi;
-  std::vector<float> m_Cao;
-  double m_MaxVomi = 0.0, m_MutualInformation = 0.0;
-  std::size_t m_Seen = 0;
-  ViewpointMeasures m_Measures;
+  std::vector<glm::dvec3>     m_Viewpoints, m_Colors;
+  const LabelMapType *        m_Labels = nullptr;
+  std::vector<unsigned char>  m_Selected;
+  VoxelValues                 m_Vomi;
+  std::vector<float>          m_Cao;
+  double                      m_MaxVomi = 0.0, m_MutualInformation = 0.0;
+  std::size_t                 m_Seen = 0;
+  ViewpointMeasures           m_Measures;
 };
 
 /** \brief Colours for every viewpoint from colours given at a few directions: inverse angular-distance weighting
  * (power 2) on the sphere, exact at the given directions. */
-std::vector<glm::dvec3> InterpolateViewpointColors(const std::vector<glm::dvec3> & viewpoints,
-                                                   const std::vector<glm::dvec3> & directions,
-                                                   const std::vector<glm::dvec3> & colors);
+std::vector<glm::dvec3>
+InterpolateViewpointColors(const std::vector<glm::dvec3> & viewpoints, const std::vector<glm::dvec3> & directions,
+                           const std::vector<glm::dvec3> & colors);
 
 /** \brief Focus+context opacity factor from normalised VOMI (thesis eq. 3.9): k_l * I if I < t_l, k_h * I if
  * I > t_h, else 1. Multiplying a transfer function's opacity by it (any transfer function, not only the one the
  * VOMI was computed with) gives A'(z). */
-inline float FocusContextFactor(float normalizedVomi, double tl, double th, double kl, double kh)
+inline float
+FocusContextFactor(float normalizedVomi, double tl, double th, double kl, double kh)
 {
   return ThresholdedOpacityFactor(normalizedVomi, tl, th, kl, kh);
 }

@@ -15,9 +15,9 @@
 
 namespace obscura
 {
-VisibilityChannelOutputs ComputeVisibilityChannel(const VolumeType * volume, const Classification & classification,
-                                                  const LabelMapType * labels, const std::vector<unsigned short> & selection,
-                                                  const VisibilityChannelSettings & s)
+VisibilityChannelOutputs
+ComputeVisibilityChannel(const VolumeType * volume, const Classification & classification, const LabelMapType * labels,
+                         const std::vector<unsigned short> & selection, const VisibilityChannelSettings & s)
 {
   using Filter = itk::VisibilityChannelImageFilter<>;
   auto filter = Filter::New();
@@ -52,11 +52,13 @@ VisibilityChannelOutputs ComputeVisibilityChannel(const VolumeType * volume, con
 
 namespace
 {
-bool ParseTriple(const std::string & text, std::array<double, 3> & out)
+bool
+ParseTriple(const std::string & text, std::array<double, 3> & out)
 {
   std::istringstream in(text);
-  char c1 = 0, c2 = 0;
-  return static_cast<bool>(in >> out[0] >> c1 >> out[1] >> c2 >> out[2]) && c1 == ',' && c2 == ',' && (in >> std::ws).eof();
+  char               c1 = 0, c2 = 0;
+  return static_cast<bool>(in >> out[0] >> c1 >> out[1] >> c2 >> out[2]) && c1 == ',' && c2 == ',' &&
+         (in >> std::ws).eof();
 }
 
 } // namespace
@@ -65,11 +67,11 @@ std::vector<ViewpointColor>
 ParseViewpointColors(const std::string & text, const std::string & origin)
 {
   std::vector<ViewpointColor> out;
-  std::istringstream list(text);
-  std::string item;
+  std::istringstream          list(text);
+  std::string                 item;
   while (std::getline(list, item, ';'))
   {
-    const std::size_t eq = item.find('=');
+    const std::size_t     eq = item.find('=');
     std::array<double, 3> d, c;
     if (eq == std::string::npos || !ParseTriple(item.substr(0, eq), d) || !ParseTriple(item.substr(eq + 1), c))
       throw Error(origin, "'" + item + "' is not x,y,z=r,g,b");
@@ -85,32 +87,38 @@ ParseViewpointColors(const std::string & text, const std::string & origin)
   return out;
 }
 
-NamedResults RunVisibilityChannel(const VisibilityChannelJob & job,
-                                  const StageProgress & progress)
+NamedResults
+RunVisibilityChannel(const VisibilityChannelJob & job, const StageProgress & progress)
 {
   if (!ViewpointSphere::IsValidCount(job.viewpoints))
     throw Error("viewpoints", std::to_string(job.viewpoints) + " is not one of 12, 42, 162, 642, 2562");
   if (job.subsetViewpoint >= job.viewpoints)
-    throw Error("subsetViewpoint", std::to_string(job.subsetViewpoint) + " is outside the sphere of " +
-                                     std::to_string(job.viewpoints));
-  OutputGuard guard;
+    throw Error("subsetViewpoint",
+                std::to_string(job.subsetViewpoint) + " is outside the sphere of " + std::to_string(job.viewpoints));
+  OutputGuard              guard;
   std::vector<std::string> inputs{ job.volume };
   if (!job.mask.empty())
     inputs.push_back(job.mask);
   if (!IsPresetName(job.transferFunction))
     inputs.push_back(job.transferFunction);
-  GuardOutputs(guard, inputs, { &job.vomi, &job.ambientOcclusion, &job.colorAmbientOcclusion, &job.focusContext,
-                                &job.viewpointTable, &job.viewpointSphere });
+  GuardOutputs(guard,
+               inputs,
+               { &job.vomi,
+                 &job.ambientOcclusion,
+                 &job.colorAmbientOcclusion,
+                 &job.focusContext,
+                 &job.viewpointTable,
+                 &job.viewpointSphere });
   auto stage = [&](const std::string & name, double f) {
     if (progress)
       progress(name, f);
   };
 
   stage("read volume", 0.0);
-  VolumeType::Pointer volume = ReadVolume(job.volume, job.series);
-  const TransferFunction tf = LoadTransferFunction(job.transferFunction);
-  const Classification cls = ClassifyVolume(tf, volume, job.transferFunction, job.volume);
-  LabelMapType::Pointer labels;
+  VolumeType::Pointer         volume = ReadVolume(job.volume, job.series);
+  const TransferFunction      tf = LoadTransferFunction(job.transferFunction);
+  const Classification        cls = ClassifyVolume(tf, volume, job.transferFunction, job.volume);
+  LabelMapType::Pointer       labels;
   std::vector<unsigned short> selection;
   if (!job.mask.empty())
   {
@@ -119,7 +127,7 @@ NamedResults RunVisibilityChannel(const VisibilityChannelJob & job,
   }
 
   const ViewpointSphere sphere(job.viewpoints);
-  std::vector<int> used;
+  std::vector<int>      used;
   if (job.subsetViewpoint >= 0)
   {
     used.push_back(job.subsetViewpoint);
@@ -166,7 +174,7 @@ NamedResults RunVisibilityChannel(const VisibilityChannelJob & job,
   if (!job.focusContext.empty())
   {
     // Normalised VOMI = 1 - AO; the factor multiplies any transfer function's opacity (eq. 3.9).
-    const float * ao = channel.ambientOcclusion->GetBufferPointer();
+    const float *      ao = channel.ambientOcclusion->GetBufferPointer();
     std::vector<float> factor(volume->GetLargestPossibleRegion().GetNumberOfPixels());
     for (std::size_t z = 0; z < factor.size(); ++z)
       factor[z] = FocusContextFactor(1.0f - ao[z], job.tl, job.th, job.kl, job.kh);
@@ -175,7 +183,7 @@ NamedResults RunVisibilityChannel(const VisibilityChannelJob & job,
     WriteImage(image.GetPointer(), job.focusContext);
   }
 
-  NamedResults results{ { "mutualInformation", FormatNumber(channel.mutualInformation) },
+  NamedResults              results{ { "mutualInformation", FormatNumber(channel.mutualInformation) },
                         { "maximumVOMI", FormatNumber(channel.maximumVOMI) },
                         { "viewpointsUsed", std::to_string(directions.size()) } };
   const ViewpointMeasures & m = channel.measures;
@@ -200,13 +208,13 @@ NamedResults RunVisibilityChannel(const VisibilityChannelJob & job,
       out << "index,x,y,z,visibility,p_v,VE,VMI,INF\n";
       for (std::size_t i = 0; i < used.size(); ++i)
         out << used[i] << ',' << directions[i].x << ',' << directions[i].y << ',' << directions[i].z << ','
-            << m.visibility[i] << ',' << m.probability[i] << ',' << m.entropy[i] << ',' << m.mutualInformation[i]
-            << ',' << m.informativeness[i] << '\n';
+            << m.visibility[i] << ',' << m.probability[i] << ',' << m.entropy[i] << ',' << m.mutualInformation[i] << ','
+            << m.informativeness[i] << '\n';
     });
   if (!job.viewpointSphere.empty())
   {
     // Viewpoints outside a subset have no measure: NaN, which VTK colours as "no value".
-    const double none = std::numeric_limits<double>::quiet_NaN();
+    const double                               none = std::numeric_limits<double>::quiet_NaN();
     std::map<std::string, std::vector<double>> arrays;
     for (const char * name : { "ViewpointEntropy", "ViewpointMutualInformation", "Informativeness", "Visibility" })
       arrays[name].assign(sphere.Size(), none);

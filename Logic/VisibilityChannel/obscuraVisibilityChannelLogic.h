@@ -16,20 +16,20 @@ namespace obscura
 struct VisibilityChannelSettings
 {
   std::vector<glm::dvec3> directions;
-  double raySpacing = 0.0, sampleDistance = 0.0;
-  bool vomi = false, ambientOcclusion = false, measures = false;
+  double                  raySpacing = 0.0, sampleDistance = 0.0;
+  bool                    vomi = false, ambientOcclusion = false, measures = false;
   std::vector<glm::dvec3> viewpointColors; ///< one per direction: colour ambient occlusion when not empty
 };
 struct VisibilityChannelOutputs
 {
-  VolumeType::Pointer vomi, ambientOcclusion;
+  VolumeType::Pointer    vomi, ambientOcclusion;
   RGBVolumeType::Pointer colorAmbientOcclusion;
-  ViewpointMeasures measures; ///< filled when settings.measures
-  double mutualInformation = 0.0, maximumVOMI = 0.0;
+  ViewpointMeasures      measures; ///< filled when settings.measures
+  double                 mutualInformation = 0.0, maximumVOMI = 0.0;
 };
-VisibilityChannelOutputs ComputeVisibilityChannel(const VolumeType * volume, const Classification & classification,
-                                                  const LabelMapType * labels, const std::vector<unsigned short> & selection,
-                                                  const VisibilityChannelSettings & settings);
+VisibilityChannelOutputs
+ComputeVisibilityChannel(const VolumeType * volume, const Classification & classification, const LabelMapType * labels,
+                         const std::vector<unsigned short> & selection, const VisibilityChannelSettings & settings);
 
 /** A colour at a direction of the viewpoint sphere; colour ambient occlusion interpolates them over the sphere. */
 struct ViewpointColor
@@ -47,20 +47,21 @@ ParseViewpointColors(const std::string & text, const std::string & origin);
 struct VisibilityChannelJob
 {
   std::string volume, series, transferFunction = "MR-Brain", mask, segments;
-  int viewpoints = 42;
-  int subsetViewpoint = -1;    ///< >= 0: VOMI from that viewpoint and its neighbours only (sec. 3.4.3)
+  int         viewpoints = 42;
+  int         subsetViewpoint = -1; ///< >= 0: VOMI from that viewpoint and its neighbours only (sec. 3.4.3)
   /** Colours at a few directions, interpolated over the sphere (ParseViewpointColors). The default is a warm
    * light from the patient's left (+x in LPS) and a cool one from the right, like a cool-and-warm illustration. */
   std::vector<ViewpointColor> viewpointColors{ { { 1, 0, 0 }, { 1, 0.6, 0.3 } }, { { -1, 0, 0 }, { 0.3, 0.6, 1 } } };
-  double raySpacing = 0.0, sampleDistance = 0.0;
+  double                      raySpacing = 0.0, sampleDistance = 0.0;
   std::string vomi, ambientOcclusion, colorAmbientOcclusion, focusContext, viewpointTable, viewpointSphere;
-  double tl = 0.0, th = 1.0, kl = 1.0, kh = 1.0; ///< focus+context (eq. 3.9)
+  double      tl = 0.0, th = 1.0, kl = 1.0, kh = 1.0; ///< focus+context (eq. 3.9)
 };
 
 /** \brief Runs the job and writes its outputs atomically (a failure removes what this run wrote). Returns the
  * scalar results: I(V;Z), the largest VOMI, seen voxels, and the best and worst viewpoint by VE (max), VMI (min)
  * and INF (max) when viewpoint measures were requested. */
-NamedResults RunVisibilityChannel(const VisibilityChannelJob & job, const StageProgress & progress = {});
+NamedResults
+RunVisibilityChannel(const VisibilityChannelJob & job, const StageProgress & progress = {});
 
 } // namespace obscura
 #endif

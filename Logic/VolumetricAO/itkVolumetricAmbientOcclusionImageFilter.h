@@ -79,7 +79,11 @@ public:
       this->Modified();
     }
   }
-  Method GetMethod() const { return m_Method; }
+  Method
+  GetMethod() const
+  {
+    return m_Method;
+  }
   /** Winitzki's erf (true, default) or std::erf, for GaussianCDF. */
   itkSetMacro(ApproximateErf, bool);
   itkGetConstMacro(ApproximateErf, bool);
@@ -95,24 +99,28 @@ public:
 
   /** The offsets of the exact count: inside the ellipsoid sum (d_i / R_i)^2 <= 1 (an axis of radius 0
    * contributes offset 0 only). */
-  static std::vector<std::array<long, 3>> SphereOffsets(const RadiusType & radius);
+  static std::vector<std::array<long, 3>>
+  SphereOffsets(const RadiusType & radius);
   /** The exact AO of eq. 6.4 at voxel (x, y, z) of \p input: the share of the voxels at \p offsets inside the
    * volume whose value is <= v_p (what Method::Exact computes everywhere; for error tables on a sample). */
-  static double ExactOcclusionAt(const TInputImage * input, const std::vector<std::array<long, 3>> & offsets, long x,
-                                 long y, long z);
+  static double
+  ExactOcclusionAt(const TInputImage * input, const std::vector<std::array<long, 3>> & offsets, long x, long y, long z);
 
 protected:
   VolumetricAmbientOcclusionImageFilter() = default;
   ~VolumetricAmbientOcclusionImageFilter() override = default;
-  void PrintSelf(std::ostream & os, Indent indent) const override;
-  void GenerateData() override;
+  void
+  PrintSelf(std::ostream & os, Indent indent) const override;
+  void
+  GenerateData() override;
 
 private:
-  void ExactCount(const RadiusType & radius);
+  void
+  ExactCount(const RadiusType & radius);
 
   Method m_Method{ Method::CDFReconstruction };
-  bool m_ApproximateErf{ true };
-  bool m_TieCorrection{ true };
+  bool   m_ApproximateErf{ true };
+  bool   m_TieCorrection{ true };
   double m_TieValue{ std::numeric_limits<double>::quiet_NaN() };
   double m_TieValueUsed{ std::numeric_limits<double>::quiet_NaN() };
 };

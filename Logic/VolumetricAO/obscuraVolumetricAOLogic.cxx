@@ -37,7 +37,8 @@ VolumetricAOMethodName(itk::VolumetricAmbientOcclusionEnums::Method method)
   return "unknown";
 }
 
-VolumetricAOOutputs ComputeVolumetricAO(const VolumeType * volume, const VolumetricAOSettings & s, const StageProgress & progress)
+VolumetricAOOutputs
+ComputeVolumetricAO(const VolumeType * volume, const VolumetricAOSettings & s, const StageProgress & progress)
 {
   using AO = itk::VolumetricAmbientOcclusionImageFilter<VolumeType>;
   Report(progress, "ambient occlusion", 0.0);
@@ -52,13 +53,14 @@ VolumetricAOOutputs ComputeVolumetricAO(const VolumeType * volume, const Volumet
   VolumetricAOOutputs out;
   out.ambientOcclusion = ao->GetOutput();
   const std::size_t n = out.ambientOcclusion->GetBufferedRegion().GetNumberOfPixels();
-  double sum = 0.0;
+  double            sum = 0.0;
   for (std::size_t i = 0; i < n; ++i)
     sum += out.ambientOcclusion->GetBufferPointer()[i];
   const auto radius = ao->GetEffectiveRadius(volume);
   out.results = { { "radiusVoxels", FormatRadius(radius) },
                   { "meanOcclusion", FormatNumber(n ? sum / double(n) : 0.0) },
-                  { "tieValue", std::isnan(ao->GetTieValueUsed()) ? std::string("none") : FormatNumber(ao->GetTieValueUsed()) } };
+                  { "tieValue",
+                    std::isnan(ao->GetTieValueUsed()) ? std::string("none") : FormatNumber(ao->GetTieValueUsed()) } };
   if (s.variance)
   {
     Report(progress, "variance", 0.0);

@@ -16,17 +16,17 @@ namespace obscura
 struct VolumetricAOSettings
 {
   itk::VolumetricAmbientOcclusionEnums::Method method = itk::VolumetricAmbientOcclusionEnums::Method::CDFReconstruction;
-  unsigned int radius = 10;
-  double radiusMm = 0.0;
-  bool approximateErf = true, tieCorrection = true;
-  bool variance = false;  ///< the box variance, or the eq. 6.13 factor when sigmaMax2 > 0
+  unsigned int                                 radius = 10;
+  double                                       radiusMm = 0.0;
+  bool                                         approximateErf = true, tieCorrection = true;
+  bool   variance = false; ///< the box variance, or the eq. 6.13 factor when sigmaMax2 > 0
   double sigmaMax2 = 0.0;
-  bool aoGradient = false; ///< |grad AO| in [0, 1] (sec. 6.4.2)
+  bool   aoGradient = false; ///< |grad AO| in [0, 1] (sec. 6.4.2)
 };
 struct VolumetricAOOutputs
 {
   VolumeType::Pointer ambientOcclusion, variance, aoGradient;
-  NamedResults results; ///< radiusVoxels, meanOcclusion, tieValue
+  NamedResults        results; ///< radiusVoxels, meanOcclusion, tieValue
 };
 /** The method as a user writes it: cdf | gaussian | chebyshev | exact; throws obscura::Error naming `origin`. */
 itk::VolumetricAmbientOcclusionEnums::Method
@@ -35,8 +35,9 @@ ParseVolumetricAOMethod(const std::string & text, const std::string & origin);
 std::string
 VolumetricAOMethodName(itk::VolumetricAmbientOcclusionEnums::Method method);
 
-VolumetricAOOutputs ComputeVolumetricAO(const VolumeType * volume, const VolumetricAOSettings & settings,
-                                        const StageProgress & progress = {});
+VolumetricAOOutputs
+ComputeVolumetricAO(const VolumeType * volume, const VolumetricAOSettings & settings,
+                    const StageProgress & progress = {});
 
 } // namespace obscura
 #endif

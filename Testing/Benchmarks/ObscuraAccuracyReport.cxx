@@ -22,18 +22,20 @@ namespace
 {
 struct Table
 {
-  std::string name;
+  std::string              name;
   std::vector<std::string> settingKeys, errorKeys;
-  std::vector<json> rows;
+  std::vector<json>        rows;
 };
 
-bool IsErrorKey(const std::string & k)
+bool
+IsErrorKey(const std::string & k)
 {
   return k.find("error") != std::string::npos || k.find("difference") != std::string::npos;
 }
 
 /** The row's run time in seconds and the key it came from; "" when it has none. */
-std::string TimeKey(const json & r)
+std::string
+TimeKey(const json & r)
 {
   if (r.contains("seconds") && r["seconds"].is_number())
     return "seconds";
@@ -44,13 +46,15 @@ std::string TimeKey(const json & r)
       return k;
   return "";
 }
-double SecondsOf(const json & r)
+double
+SecondsOf(const json & r)
 {
   const std::string k = TimeKey(r);
   return k == "seconds" ? r[k].get<double>() : r[k].get<double>() / 1000.0;
 }
 
-bool IsRow(const json & r)
+bool
+IsRow(const json & r)
 {
   if (!r.is_object() || TimeKey(r).empty())
     return false;
@@ -61,7 +65,8 @@ bool IsRow(const json & r)
 }
 
 /** The label of an object inside a path: its "dataset"/"name"/"estimator" when it has one, with its radius. */
-std::string LabelOf(const json & j)
+std::string
+LabelOf(const json & j)
 {
   std::string label;
   for (const char * k : { "dataset", "name", "approximation", "estimator", "method" })
@@ -79,7 +84,8 @@ std::string LabelOf(const json & j)
   return label;
 }
 
-void Collect(const json & j, const std::string & path, std::vector<Table> & tables)
+void
+Collect(const json & j, const std::string & path, std::vector<Table> & tables)
 {
   if (j.is_array())
   {
@@ -110,7 +116,8 @@ void Collect(const json & j, const std::string & path, std::vector<Table> & tabl
       Collect(v, path.empty() ? k : path + " / " + k, tables);
 }
 
-std::string Cell(const json & v)
+std::string
+Cell(const json & v)
 {
   if (v.is_string())
     return v.get<std::string>();
@@ -123,7 +130,8 @@ std::string Cell(const json & v)
 }
 } // namespace
 
-int main(int argc, char ** argv)
+int
+main(int argc, char ** argv)
 {
   if (argc != 2)
   {
@@ -143,7 +151,8 @@ int main(int argc, char ** argv)
     h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Obscura: error against run time</title><style>"
          "body{font-family:sans-serif;margin:2em;max-width:80em}table{border-collapse:collapse;margin-bottom:1em}"
          "td,th{border:1px solid #ccc;padding:.2em .5em}img{max-width:40em}</style></head><body>\n"
-         "<h1>Error against run time, for every approximation</h1>\n<p>Each table: an approximation at several settings, "
+         "<h1>Error against run time, for every approximation</h1>\n<p>Each table: an approximation at several "
+         "settings, "
          "its error against the benchmark's reference and its run time (seconds, this machine).</p>\n";
     json summary = json::array();
     for (std::size_t t = 0; t < tables.size(); ++t)
@@ -156,7 +165,7 @@ int main(int argc, char ** argv)
         h << "<th>" << obscura::HtmlEscape(k) << "</th>";
       h << "<th>seconds</th></tr>\n";
       obscura::PlotSeries series{ table.errorKeys.front(), {}, {} };
-      bool plottable = true;
+      bool                plottable = true;
       for (const json & r : table.rows)
       {
         h << "<tr>";
@@ -174,7 +183,8 @@ int main(int argc, char ** argv)
       if (plottable && series.x.size() > 1)
       {
         const std::string plot = "accuracy-" + std::to_string(t) + ".svg";
-        obscura::WriteLinePlot(dir + "/" + plot, table.name, "seconds", table.errorKeys.front(), { series }, true, true);
+        obscura::WriteLinePlot(
+          dir + "/" + plot, table.name, "seconds", table.errorKeys.front(), { series }, true, true);
         h << "<img src=\"" << plot << "\" alt=\"" << obscura::HtmlEscape(table.name) << "\">\n";
       }
       summary.push_back({ { "approximation", table.name }, { "rows", table.rows } });

@@ -45,20 +45,21 @@ namespace
 {
 using namespace obscura_bench;
 
-json BenchVisibility(const VolumeType * volume, const Classification & cls, int viewpoints)
+json
+BenchVisibility(const VolumeType * volume, const Classification & cls, int viewpoints)
 {
   const double volumeMiB = double(volume->GetLargestPossibleRegion().GetNumberOfPixels()) * sizeof(float) / (1 << 20);
   VisibilityRayCaster caster;
   caster.SetVolume(volume);
   caster.SetClassification(cls);
   const ViewpointSphere sphere(12);
-  std::vector<double> ms;
-  std::size_t samples = 0;
-  const double before = StatusMiB("VmRSS:");
+  std::vector<double>   ms;
+  std::size_t           samples = 0;
+  const double          before = StatusMiB("VmRSS:");
   ResetPeak();
   // The first pass allocates the per-voxel buffer; the following ones reuse it, as a loop over the sphere does.
   VisibilityResult r;
-  const double firstMs = Milliseconds([&] { caster.Cast(sphere.Direction(0), VisibilityRequest{}, r); });
+  const double     firstMs = Milliseconds([&] { caster.Cast(sphere.Direction(0), VisibilityRequest{}, r); });
   for (int v = 1; v <= viewpoints; ++v)
   {
     ms.push_back(Milliseconds([&] { caster.Cast(sphere.Direction(v), VisibilityRequest{}, r); }));
@@ -79,19 +80,21 @@ json BenchVisibility(const VolumeType * volume, const Classification & cls, int 
 }
 
 /** OBSCURA_BENCH_IMAGES=<dir> keeps each renderer's first frame there, to check both draw the same scene. */
-void KeepFrame(const std::string & name, const std::vector<float> & rgba, int size)
+void
+KeepFrame(const std::string & name, const std::vector<float> & rgba, int size)
 {
   if (const char * dir = std::getenv("OBSCURA_BENCH_IMAGES"))
     WriteRenderedImage(rgba, size, size, std::string(dir) + "/" + name + ".png");
 }
 
-json BenchRender(const std::string & dataset, const VolumeType * volume, const TransferFunction & tf,
-                 const Classification & cls, int frames, bool withVtk)
+json
+BenchRender(const std::string & dataset, const VolumeType * volume, const TransferFunction & tf,
+            const Classification & cls, int frames, bool withVtk)
 {
-  const int size = 512;
+  const int            size = 512;
   const VolumeGeometry geometry = VolumeGeometry::FromImage(volume);
-  const double sampleDistance = 0.5 * geometry.MinSpacing();
-  auto gradientFilter = itk::GradientImageFilter<VolumeType, float, float, GradientImageType>::New();
+  const double         sampleDistance = 0.5 * geometry.MinSpacing();
+  auto                 gradientFilter = itk::GradientImageFilter<VolumeType, float, float, GradientImageType>::New();
   gradientFilter->SetInput(volume);
   VolumeRenderer renderer;
   renderer.SetVolume(volume);
@@ -100,17 +103,17 @@ json BenchRender(const std::string & dataset, const VolumeType * volume, const T
   settings.width = settings.height = size;
   settings.sampleDistance = sampleDistance;
   settings.shade = true;
-  const double firstMs = Milliseconds([&] {
+  const double        firstMs = Milliseconds([&] {
     gradientFilter->Update(); // first frame includes the gradient, as VTK's first frame does
     renderer.SetGradient(gradientFilter->GetOutput());
     renderer.Render(Camera::LookingAt(geometry, { 0, -1, 0 }, false), settings);
   });
   std::vector<double> ours;
-  double ourCoverage = 0.0;
+  double              ourCoverage = 0.0;
   for (int f = 0; f < frames; ++f)
   {
-    const double a = 2.0 * M_PI * f / frames;
-    const Camera cam = Camera::LookingAt(geometry, { std::sin(a), -std::cos(a), 0.2 }, false);
+    const double       a = 2.0 * M_PI * f / frames;
+    const Camera       cam = Camera::LookingAt(geometry, { std::sin(a), -std::cos(a), 0.2 }, false);
     std::vector<float> rgba;
     ours.push_back(Milliseconds([&] { rgba = renderer.Render(cam, settings); }));
     if (f == 0) // share of pixels the volume covers: both renderers must draw the same thing to compare times
@@ -130,7 +133,7 @@ json BenchRender(const std::string & dataset, const VolumeType * volume, const T
     j["vtk"] = "skipped: no X display (run through ./obscura bench, which starts Xvfb)";
     return j;
   }
-  vtkSmartPointer<vtkImageData> image = ToVTKImage(volume);
+  vtkSmartPointer<vtkImageData>            image = ToVTKImage(volume);
   vtkNew<vtkFixedPointVolumeRayCastMapper> mapper;
   mapper->SetInputData(image);
   mapper->SetSampleDistance(sampleDistance);
@@ -155,9 +158,9 @@ json BenchRender(const std::string & dataset, const VolumeType * volume, const T
     ren->ResetCameraClippingRange();
   };
   place({ 0, -1, 0 });
-  const double vtkFirst = Milliseconds([&] { window->Render(); });
+  const double        vtkFirst = Milliseconds([&] { window->Render(); });
   std::vector<double> theirs;
-  double vtkCoverage = 0.0;
+  double              vtkCoverage = 0.0;
   for (int f = 0; f < frames; ++f)
   {
     const double a = 2.0 * M_PI * f / frames;
@@ -168,7 +171,7 @@ json BenchRender(const std::string & dataset, const VolumeType * volume, const T
       vtkNew<vtkWindowToImageFilter> grab;
       grab->SetInput(window);
       grab->Update();
-      vtkDataArray * px = grab->GetOutput()->GetPointData()->GetScalars();
+      vtkDataArray *     px = grab->GetOutput()->GetPointData()->GetScalars();
       std::vector<float> rgba(std::size_t(size) * size * 4, 1.0f);
       for (int y = 0; y < size; ++y) // VTK's rows start at the bottom
         for (int x = 0; x < size; ++x)
@@ -193,16 +196,18 @@ json BenchRender(const std::string & dataset, const VolumeType * volume, const T
 }
 } // namespace
 
-int main(int argc, char ** argv)
+int
+main(int argc, char ** argv)
 {
   const std::string shared = argc > 1 ? argv[1] : "";
-  const int frames = argc > 2 ? std::atoi(argv[2]) : 7;
-  const bool display = std::getenv("DISPLAY") != nullptr;
-  json out = { { "machine", Machine() },
-               { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
-               { "goals", { { "visibility_pass_ch2better_ms", 1500 },
-                            { "render_vs_vtk_ratio", 1.0 },
-                            { "visibility_peak_beyond_volume_MiB", 1024 } } } };
+  const int         frames = argc > 2 ? std::atoi(argv[2]) : 7;
+  const bool        display = std::getenv("DISPLAY") != nullptr;
+  json              out = { { "machine", Machine() },
+                            { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
+                            { "goals",
+                              { { "visibility_pass_ch2better_ms", 1500 },
+                                { "render_vs_vtk_ratio", 1.0 },
+                                { "visibility_peak_beyond_volume_MiB", 1024 } } } };
   struct Dataset
   {
     std::string name, path, preset;
@@ -226,12 +231,12 @@ int main(int argc, char ** argv)
       mm->SetImage(volume);
       mm->Compute();
       const TransferFunction tf = TransferFunction::Preset(d.preset);
-      const Classification cls = tf.BuildClassification(mm->GetMinimum(), mm->GetMaximum());
-      const auto sz = volume->GetLargestPossibleRegion().GetSize();
-      json entry = { { "dataset", d.name },
-                     { "size", { sz[0], sz[1], sz[2] } },
-                     { "voxels", volume->GetLargestPossibleRegion().GetNumberOfPixels() },
-                     { "transfer_function", d.preset } };
+      const Classification   cls = tf.BuildClassification(mm->GetMinimum(), mm->GetMaximum());
+      const auto             sz = volume->GetLargestPossibleRegion().GetSize();
+      json                   entry = { { "dataset", d.name },
+                                       { "size", { sz[0], sz[1], sz[2] } },
+                                       { "voxels", volume->GetLargestPossibleRegion().GetNumberOfPixels() },
+                                       { "transfer_function", d.preset } };
       entry["visibility_pass"] = BenchVisibility(volume, cls, 5);
       entry["render_512_shaded"] = BenchRender(d.name, volume, tf, cls, frames, display);
       out["datasets"].push_back(entry);

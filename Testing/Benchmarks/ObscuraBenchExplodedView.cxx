@@ -27,7 +27,8 @@ using json = nlohmann::json;
 namespace
 {
 /** ITK's resampler on the slab grid (origin, spacing, direction [u w axis]): what a user would otherwise call. */
-double ItkResampleSeconds(const VolumeType * volume, const SlabGrid & g)
+double
+ItkResampleSeconds(const VolumeType * volume, const SlabGrid & g)
 {
   using Filter = itk::ResampleImageFilter<VolumeType, VolumeType>;
   auto f = Filter::New();
@@ -37,12 +38,12 @@ double ItkResampleSeconds(const VolumeType * volume, const SlabGrid & g)
   VolumeType::SpacingType spacing;
   spacing.Fill(g.spacing);
   VolumeType::DirectionType direction;
-  const glm::dvec3 cols[3] = { g.u, g.w, g.axis };
+  const glm::dvec3          cols[3] = { g.u, g.w, g.axis };
   for (int c = 0; c < 3; ++c)
     for (int r = 0; r < 3; ++r)
       direction[r][c] = cols[c][r];
-  const glm::dvec3 o = g.volumeCentre + g.firstOffset * g.axis - 0.5 * (g.nu - 1) * g.spacing * g.u -
-                       0.5 * (g.nw - 1) * g.spacing * g.w;
+  const glm::dvec3 o =
+    g.volumeCentre + g.firstOffset * g.axis - 0.5 * (g.nu - 1) * g.spacing * g.u - 0.5 * (g.nw - 1) * g.spacing * g.w;
   VolumeType::PointType origin;
   for (int a = 0; a < 3; ++a)
     origin[a] = o[a];
@@ -54,29 +55,35 @@ double ItkResampleSeconds(const VolumeType * volume, const SlabGrid & g)
 }
 
 /** CPU seconds of this process (all threads): on a shared machine, wall time / CPU time shows the contention. */
-double CpuSeconds()
+double
+CpuSeconds()
 {
   return double(std::clock()) / CLOCKS_PER_SEC;
 }
 
-double AngleDegrees(const glm::dvec3 & a, const glm::dvec3 & b)
+double
+AngleDegrees(const glm::dvec3 & a, const glm::dvec3 & b)
 {
   // Axes: v and -v are the same axis.
   return std::acos(std::min(1.0, std::abs(glm::dot(a, b)))) * 180.0 / M_PI;
 }
 } // namespace
 
-int main(int argc, char ** argv)
+int
+main(int argc, char ** argv)
 {
   const std::string shared = argc > 1 ? argv[1] : "";
-  const int threads = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
-  json out = { { "threads", threads },
-               { "machine", Machine() },
-               { "goals", { { "most_structured_view_42_s", 3.0 }, { "top_down_8_s", 0.5 }, { "bottom_up_8_s", 2.0 },
-                            { "joint_histograms_ch2better_MiB", 256 } } },
-               { "thesis_anchor_table_4_1_s",
-                 { { "human_body_256x256x415", { { "best_view", 111.0 }, { "P8", 2.0 }, { "G8", 28.9 } } },
-                   { "hematoma_512x512x45", { { "best_view", 55.5 }, { "P8", 1.2 }, { "G8", 6.3 } } } } } };
+  const int         threads = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  json              out = { { "threads", threads },
+                            { "machine", Machine() },
+                            { "goals",
+                              { { "most_structured_view_42_s", 3.0 },
+                                { "top_down_8_s", 0.5 },
+                                { "bottom_up_8_s", 2.0 },
+                                { "joint_histograms_ch2better_MiB", 256 } } },
+                            { "thesis_anchor_table_4_1_s",
+                              { { "human_body_256x256x415", { { "best_view", 111.0 }, { "P8", 2.0 }, { "G8", 28.9 } } },
+                                { "hematoma_512x512x45", { { "best_view", 55.5 }, { "P8", 1.2 }, { "G8", 6.3 } } } } } };
   struct Dataset
   {
     std::string name, path;
@@ -93,18 +100,18 @@ int main(int argc, char ** argv)
       if (!Exists(d.path) || (argc > 2 && d.name != argv[2])) // argv[2]: one data set only
         continue;
       // ch2better (35 M voxels at 0.5 mm) is here for the memory goal: one run of each step, no sweep.
-      const bool large = d.name == "ch2better";
-      const int runs = large ? 1 : 3;
+      const bool          large = d.name == "ch2better";
+      const int           runs = large ? 1 : 3;
       VolumeType::Pointer volume = ReadVolume(d.path);
-      const auto size = volume->GetLargestPossibleRegion().GetSize();
-      json r = { { "size", { size[0], size[1], size[2] } } };
+      const auto          size = volume->GetLargestPossibleRegion().GetSize();
+      json                r = { { "size", { size[0], size[1], size[2] } } };
 
       EntropyRateEstimator e;
       e.SetVolume(volume);
       e.SetParameters({});
       EntropyRateEstimator::SphereRates rates;
-      std::vector<double> t;
-      const double cpu0 = CpuSeconds();
+      std::vector<double>               t;
+      const double                      cpu0 = CpuSeconds();
       for (int i = 0; i < runs; ++i)
         t.push_back(Seconds([&] { rates = e.Sphere(sphere); }));
       const double viewCpu = (CpuSeconds() - cpu0) / runs;
@@ -118,7 +125,7 @@ int main(int argc, char ** argv)
                                     { "ratio_vs_thesis_111s", 111.0 / Median(t) } };
       const glm::dvec3 axis = sphere.Direction(rates.best);
 
-      SlabGrid grid;
+      SlabGrid            grid;
       std::vector<double> tr, ti, td, tb;
       for (int i = 0; i < runs; ++i)
       {
@@ -163,13 +170,13 @@ int main(int argc, char ** argv)
       const double s0 = VolumeGeometry::FromImage(volume.GetPointer()).MinSpacing();
       struct Sweep
       {
-        std::string name;
+        std::string         name;
         std::vector<double> values;
       };
       const std::vector<Sweep> sweeps = { { "raySpacing_x_mm", { 0.5 * s0, s0, 2 * s0, 4 * s0 } },
                                           { "sampleDistance_y_mm", { 0.5 * s0, s0, 2 * s0, 4 * s0 } },
                                           { "bins_N", { 128, 64, 32, 16, 8 } } };
-      json table = json::array();
+      json                     table = json::array();
       for (const Sweep & sw : sweeps)
       {
         EntropyRateEstimator::SphereRates ref;
@@ -184,7 +191,7 @@ int main(int argc, char ** argv)
             p.bins = int(sw.values[k]);
           e.SetParameters(p);
           EntropyRateEstimator::SphereRates rr;
-          const double sec = Seconds([&] { rr = e.Sphere(sphere); });
+          const double                      sec = Seconds([&] { rr = e.Sphere(sphere); });
           if (k == 0)
             ref = rr;
           double maxRel = 0.0, meanAbs = 0.0;
@@ -204,7 +211,7 @@ int main(int argc, char ** argv)
             return idx;
           };
           const auto a = lowest(ref.rate), b = lowest(rr.rate);
-          int common = 0;
+          int        common = 0;
           for (int x : a)
             common += std::count(b.begin(), b.end(), x) ? 1 : 0;
           table.push_back({ { "parameter", sw.name },

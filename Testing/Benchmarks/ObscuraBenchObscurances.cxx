@@ -31,7 +31,8 @@ using namespace obscura_bench;
 namespace
 {
 /** One obscurance computation: seconds, and the output kept in `out` when given. */
-double Run(const VolumeType * volume, unsigned directions, double dmax, std::vector<float> * out = nullptr)
+double
+Run(const VolumeType * volume, unsigned directions, double dmax, std::vector<float> * out = nullptr)
 {
   auto f = Filter::New();
   f->SetInput(volume);
@@ -48,7 +49,8 @@ double Run(const VolumeType * volume, unsigned directions, double dmax, std::vec
   return s;
 }
 
-json Main162(const VolumeType * volume, int runs)
+json
+Main162(const VolumeType * volume, int runs)
 {
   const double volumeMiB = double(volume->GetLargestPossibleRegion().GetNumberOfPixels()) * sizeof(float) / (1 << 20);
   const double before = StatusMiB("VmRSS:");
@@ -57,12 +59,18 @@ json Main162(const VolumeType * volume, int runs)
   for (int r = 0; r < runs; ++r)
     s.push_back(Run(volume, 162, 64.0));
   const double peak = StatusMiB("VmHWM:");
-  return { { "directions", 162 }, { "dmax_voxels", 64 }, { "runs", runs }, { "median_s", Median(s) },
-           { "seconds", s }, { "input_MiB", volumeMiB }, { "peak_beyond_input_MiB", peak - before },
+  return { { "directions", 162 },
+           { "dmax_voxels", 64 },
+           { "runs", runs },
+           { "median_s", Median(s) },
+           { "seconds", s },
+           { "input_MiB", volumeMiB },
+           { "peak_beyond_input_MiB", peak - before },
            { "peak_beyond_input_in_float_volumes", (peak - before) / volumeMiB } };
 }
 
-VolumeType::Pointer Shrink(const VolumeType * volume, unsigned factor)
+VolumeType::Pointer
+Shrink(const VolumeType * volume, unsigned factor)
 {
   auto shrink = itk::ShrinkImageFilter<VolumeType, VolumeType>::New();
   shrink->SetInput(volume);
@@ -73,7 +81,8 @@ VolumeType::Pointer Shrink(const VolumeType * volume, unsigned factor)
 
 /** Brute-force march (the definition, obscura_test::BruteForce) on a crop, for scale: per voxel and direction up to
  * d_max steps, d_max in voxels as the filter takes it. */
-double BruteForceSeconds(const VolumeType * volume, unsigned directions, double dmax)
+double
+BruteForceSeconds(const VolumeType * volume, unsigned directions, double dmax)
 {
   obscura_test::ObscuranceSettings settings;
   settings.directions = directions;
@@ -84,24 +93,30 @@ double BruteForceSeconds(const VolumeType * volume, unsigned directions, double 
 }
 } // namespace
 
-int main(int argc, char ** argv)
+int
+main(int argc, char ** argv)
 {
   const std::string shared = argc > 1 ? argv[1] : "";
-  json out = { { "machine", Machine() },
-               { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
-               { "goals", { { "CT_AVM_162_dirs_dmax64_s", 5.0 },
-                            { "ch2better_162_dirs_dmax64_s", 20.0 },
-                            { "peak_beyond_input_in_float_volumes", 3.0 } } },
-               { "anchor_thesis_table_5_1", { { "aneurism_256^3_162_dirs_s", 416 }, { "CT_body_256x256x415_162_dirs_s", 902 },
-                                              { "cpu", "Core 2 Quad Q6600 2.4 GHz" } } } };
+  json              out = { { "machine", Machine() },
+                            { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
+                            { "goals",
+                              { { "CT_AVM_162_dirs_dmax64_s", 5.0 },
+                                { "ch2better_162_dirs_dmax64_s", 20.0 },
+                                { "peak_beyond_input_in_float_volumes", 3.0 } } },
+                            { "anchor_thesis_table_5_1",
+                              { { "aneurism_256^3_162_dirs_s", 416 },
+                                { "CT_body_256x256x415_162_dirs_s", 902 },
+                                { "cpu", "Core 2 Quad Q6600 2.4 GHz" } } } };
   try
   {
     const std::string ct = shared + "/data/CT_AVM.nii.gz";
     if (!shared.empty() && Exists(ct))
     {
       VolumeType::Pointer volume = ReadVolume(ct);
-      json j = { { "size", { volume->GetLargestPossibleRegion().GetSize()[0], volume->GetLargestPossibleRegion().GetSize()[1],
-                             volume->GetLargestPossibleRegion().GetSize()[2] } } };
+      json                j = { { "size",
+                                  { volume->GetLargestPossibleRegion().GetSize()[0],
+                                    volume->GetLargestPossibleRegion().GetSize()[1],
+                                    volume->GetLargestPossibleRegion().GetSize()[2] } } };
       j["162_directions"] = Main162(volume, 3);
       json dm = json::array();
       for (double dmax : { 8.0, 64.0, 256.0 })
@@ -110,13 +125,13 @@ int main(int argc, char ** argv)
 
       // Error against time, on the volume shrunk by 2 per axis so that the 2562-direction reference stays short.
       VolumeType::Pointer small = Shrink(volume, 2);
-      std::vector<float> reference, o;
-      const double refSeconds = Run(small, 2562, 32.0, &reference);
-      json et = json::array();
+      std::vector<float>  reference, o;
+      const double        refSeconds = Run(small, 2562, 32.0, &reference);
+      json                et = json::array();
       for (unsigned n : { 12u, 42u, 162u, 642u })
       {
         const double s = Run(small, n, 32.0, &o);
-        double sumAbs = 0, sumSq = 0, maxAbs = 0;
+        double       sumAbs = 0, sumSq = 0, maxAbs = 0;
         for (std::size_t i = 0; i < o.size(); ++i)
         {
           const double e = std::abs(double(o[i]) - reference[i]);
@@ -124,13 +139,20 @@ int main(int argc, char ** argv)
           sumSq += e * e;
           maxAbs = std::max(maxAbs, e);
         }
-        et.push_back({ { "directions", n }, { "seconds", s }, { "mean_abs_error", sumAbs / o.size() },
-                       { "rms_error", std::sqrt(sumSq / o.size()) }, { "max_abs_error", maxAbs } });
+        et.push_back({ { "directions", n },
+                       { "seconds", s },
+                       { "mean_abs_error", sumAbs / o.size() },
+                       { "rms_error", std::sqrt(sumSq / o.size()) },
+                       { "max_abs_error", maxAbs } });
       }
       j["error_vs_time"] = { { "volume", "CT_AVM shrunk x2" },
-                             { "size", { small->GetLargestPossibleRegion().GetSize()[0], small->GetLargestPossibleRegion().GetSize()[1],
-                                         small->GetLargestPossibleRegion().GetSize()[2] } },
-                             { "dmax_voxels", 32 }, { "reference_directions", 2562 }, { "reference_seconds", refSeconds },
+                             { "size",
+                               { small->GetLargestPossibleRegion().GetSize()[0],
+                                 small->GetLargestPossibleRegion().GetSize()[1],
+                                 small->GetLargestPossibleRegion().GetSize()[2] } },
+                             { "dmax_voxels", 32 },
+                             { "reference_directions", 2562 },
+                             { "reference_seconds", refSeconds },
                              { "runs", et } };
 
       // The stack against the brute-force march on a 64^3 crop, d_max 64, 42 directions.
@@ -140,16 +162,19 @@ int main(int argc, char ** argv)
       roi->SetRegionOfInterest(crop);
       roi->Update();
       VolumeType::Pointer cropped = roi->GetOutput();
-      j["stack_vs_brute_force_64^3_dmax64_42_dirs"] = { { "stack_s", Run(cropped, 42, 64.0) },
-                                                        { "brute_force_single_thread_s", BruteForceSeconds(cropped, 42, 64.0) } };
+      j["stack_vs_brute_force_64^3_dmax64_42_dirs"] = {
+        { "stack_s", Run(cropped, 42, 64.0) }, { "brute_force_single_thread_s", BruteForceSeconds(cropped, 42, 64.0) }
+      };
       out["CT_AVM"] = j;
     }
     const std::string ch2 = "/usr/share/mricron/templates/ch2better.nii.gz";
     if (Exists(ch2))
     {
       VolumeType::Pointer volume = ReadVolume(ch2);
-      out["ch2better"] = { { "size", { volume->GetLargestPossibleRegion().GetSize()[0], volume->GetLargestPossibleRegion().GetSize()[1],
-                                       volume->GetLargestPossibleRegion().GetSize()[2] } },
+      out["ch2better"] = { { "size",
+                             { volume->GetLargestPossibleRegion().GetSize()[0],
+                               volume->GetLargestPossibleRegion().GetSize()[1],
+                               volume->GetLargestPossibleRegion().GetSize()[2] } },
                            { "162_directions", Main162(volume, 1) } };
     }
   }

@@ -45,16 +45,18 @@ json
 Time(Make && make, int runs)
 {
   std::vector<double> ms;
-  const double before = StatusMiB("VmRSS:");
+  const double        before = StatusMiB("VmRSS:");
   ResetPeak();
   for (int i = 0; i < runs; ++i)
   {
-    auto f = make();
+    auto       f = make();
     const auto t0 = std::chrono::steady_clock::now();
     f->Update();
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
-  return { { "median_ms", Median(ms) }, { "runs_ms", ms }, { "peak_rss_beyond_before_MiB", StatusMiB("VmHWM:") - before } };
+  return { { "median_ms", Median(ms) },
+           { "runs_ms", ms },
+           { "peak_rss_beyond_before_MiB", StatusMiB("VmHWM:") - before } };
 }
 
 json
@@ -62,7 +64,7 @@ BenchDataset(const VolumeType * v, unsigned radius, int runs, bool discrete)
 {
   const double sigma = radius / 3.0;
   const double volumeMiB = double(v->GetLargestPossibleRegion().GetNumberOfPixels()) * 4 / (1 << 20);
-  json j;
+  json         j;
   j["float_volume_MiB"] = volumeMiB;
   j["radius_voxels"] = radius;
   j["spatial_importance"] = Time(
@@ -102,7 +104,7 @@ BenchDataset(const VolumeType * v, unsigned radius, int runs, bool discrete)
   }
   j["box_min_max_mean_variance"] = [&] {
     std::vector<double> ms;
-    const double before = StatusMiB("VmRSS:");
+    const double        before = StatusMiB("VmRSS:");
     ResetPeak();
     for (int i = 0; i < runs; ++i)
     {
@@ -117,7 +119,8 @@ BenchDataset(const VolumeType * v, unsigned radius, int runs, bool discrete)
       b->Update();
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     }
-    return json{ { "median_ms", Median(ms) }, { "runs_ms", ms },
+    return json{ { "median_ms", Median(ms) },
+                 { "runs_ms", ms },
                  { "peak_rss_beyond_before_MiB", StatusMiB("VmHWM:") - before } };
   }();
   j["itk_box_mean"] = Time(
@@ -140,7 +143,8 @@ BenchDataset(const VolumeType * v, unsigned radius, int runs, bool discrete)
       },
       runs);
   auto ms = [&](const char * k) { return j[k]["median_ms"].get<double>(); };
-  j["ratios"] = { { "recursive_gaussian_over_spatial_importance", ms("itk_smoothing_recursive_gaussian") / ms("spatial_importance") },
+  j["ratios"] = { { "recursive_gaussian_over_spatial_importance",
+                    ms("itk_smoothing_recursive_gaussian") / ms("spatial_importance") },
                   { "box_mean_over_four_box_moments", ms("itk_box_mean") / ms("box_min_max_mean_variance") } };
   if (discrete)
     j["ratios"]["discrete_gaussian_over_spatial_importance"] = ms("itk_discrete_gaussian") / ms("spatial_importance");
@@ -194,13 +198,13 @@ ErrorsAt(const float * a, const std::vector<double> & reference, const std::vect
 json
 ErrorTable(const VolumeType * v, unsigned radius, std::size_t samples)
 {
-  const std::size_t n = v->GetLargestPossibleRegion().GetNumberOfPixels();
-  const auto size = v->GetLargestPossibleRegion().GetSize();
-  const float * in = v->GetBufferPointer();
-  const float background = *std::min_element(in, in + n);
-  const std::size_t step = std::max<std::size_t>(1, n / samples);
+  const std::size_t        n = v->GetLargestPossibleRegion().GetNumberOfPixels();
+  const auto               size = v->GetLargestPossibleRegion().GetSize();
+  const float *            in = v->GetBufferPointer();
+  const float              background = *std::min_element(in, in + n);
+  const std::size_t        step = std::max<std::size_t>(1, n / samples);
   std::vector<std::size_t> at;
-  uint64_t state = 88172645463325252ull;
+  uint64_t                 state = 88172645463325252ull;
   for (std::size_t first = 0; first + step <= n; first += step)
   {
     state ^= state << 13, state ^= state >> 7, state ^= state << 17;
@@ -208,16 +212,17 @@ ErrorTable(const VolumeType * v, unsigned radius, std::size_t samples)
   }
   AO::RadiusType r;
   r.Fill(radius);
-  const auto offsets = AO::SphereOffsets(r);
+  const auto          offsets = AO::SphereOffsets(r);
   std::vector<double> exact(at.size());
-  auto threader = itk::MultiThreaderBase::New();
-  const auto t0 = std::chrono::steady_clock::now();
+  auto                threader = itk::MultiThreaderBase::New();
+  const auto          t0 = std::chrono::steady_clock::now();
   threader->ParallelizeArray(
-    0, at.size(),
+    0,
+    at.size(),
     [&](itk::SizeValueType k) {
       const std::size_t i = at[k];
-      exact[k] = AO::ExactOcclusionAt(v, offsets, long(i % size[0]), long(i / size[0] % size[1]),
-                                      long(i / (size[0] * size[1])));
+      exact[k] =
+        AO::ExactOcclusionAt(v, offsets, long(i % size[0]), long(i / size[0] % size[1]), long(i / (size[0] * size[1])));
     },
     nullptr);
   const double exactMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -226,8 +231,8 @@ ErrorTable(const VolumeType * v, unsigned radius, std::size_t samples)
   struct Variant
   {
     const char * name;
-    AO::Method method;
-    bool approx, ties;
+    AO::Method   method;
+    bool         approx, ties;
   };
   for (const Variant & c : { Variant{ "a_cdf_reconstruction", AO::Method::CDFReconstruction, true, false },
                              Variant{ "a_cdf_reconstruction+tie_mass", AO::Method::CDFReconstruction, true, true },
@@ -266,19 +271,19 @@ TruncationTable(const VolumeType * v, unsigned radius)
 {
   using namespace obscura::separable;
   const std::size_t n = v->GetLargestPossibleRegion().GetNumberOfPixels();
-  const auto size = v->GetLargestPossibleRegion().GetSize();
-  auto threader = itk::MultiThreaderBase::New();
-  auto run = [&](unsigned truncation, std::vector<float> & out) {
+  const auto        size = v->GetLargestPossibleRegion().GetSize();
+  auto              threader = itk::MultiThreaderBase::New();
+  auto              run = [&](unsigned truncation, std::vector<float> & out) {
     out.resize(n);
     const auto k = GaussianHalfKernel(truncation, radius / 3.0);
     const auto t0 = std::chrono::steady_clock::now();
     ClampedGaussianPasses(v->GetBufferPointer(), size, k, k, k, out.data(), threader, true);
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   };
-  std::vector<float> truncated, wide;
-  const double msTruncated = run(radius, truncated), msWide = run(4 * radius, wide);
+  std::vector<float>  truncated, wide;
+  const double        msTruncated = run(radius, truncated), msWide = run(4 * radius, wide);
   std::vector<double> e(n);
-  double maxAbs = 0;
+  double              maxAbs = 0;
   for (std::size_t i = 0; i < n; ++i)
   {
     e[i] = std::abs(double(truncated[i]) - wide[i]);
@@ -300,18 +305,18 @@ TruncationTable(const VolumeType * v, unsigned radius)
 int
 main(int argc, char ** argv)
 {
-  const std::string shared = argc > 1 ? argv[1] : "";
-  const int runs = argc > 2 ? std::atoi(argv[2]) : 3;
-  json out = { { "machine", Machine() },
-               { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
-               { "goals",
-                 { { "spatial_importance_R10_CT_AVM_vs_recursive_gaussian_ratio", 4.0 },
-                   { "spatial_importance_R10_CT_AVM_vs_discrete_gaussian_ratio", 10.0 },
-                   { "spatial_importance_R10_ch2better_ms", 500 },
-                   { "four_box_moments_R10_CT_AVM_vs_box_mean_ratio", 1.0 },
-                   { "ao_cdf_or_gaussian_R10_ch2better_ms", 1000 } } } };
+  const std::string                                shared = argc > 1 ? argv[1] : "";
+  const int                                        runs = argc > 2 ? std::atoi(argv[2]) : 3;
+  json                                             out = { { "machine", Machine() },
+                                                           { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
+                                                           { "goals",
+                                                             { { "spatial_importance_R10_CT_AVM_vs_recursive_gaussian_ratio", 4.0 },
+                                                               { "spatial_importance_R10_CT_AVM_vs_discrete_gaussian_ratio", 10.0 },
+                                                               { "spatial_importance_R10_ch2better_ms", 500 },
+                                                               { "four_box_moments_R10_CT_AVM_vs_box_mean_ratio", 1.0 },
+                                                               { "ao_cdf_or_gaussian_R10_ch2better_ms", 1000 } } } };
   std::vector<std::pair<std::string, std::string>> datasets;
-  const std::string ct = shared + "/data/CT_AVM.nii.gz";
+  const std::string                                ct = shared + "/data/CT_AVM.nii.gz";
   if (!shared.empty() && Exists(ct))
     datasets.emplace_back("CT_AVM", ct);
   datasets.emplace_back("ch2better", "/usr/share/mricron/templates/ch2better.nii.gz");
@@ -322,8 +327,8 @@ main(int argc, char ** argv)
       if (!Exists(path))
         continue;
       VolumeType::Pointer v = ReadVolume(path);
-      const auto sz = v->GetLargestPossibleRegion().GetSize();
-      json entry = BenchDataset(v, 10, runs, name == "CT_AVM");
+      const auto          sz = v->GetLargestPossibleRegion().GetSize();
+      json                entry = BenchDataset(v, 10, runs, name == "CT_AVM");
       entry["dataset"] = name;
       entry["size"] = { sz[0], sz[1], sz[2] };
       out["datasets"].push_back(entry);

@@ -29,30 +29,33 @@ struct Run
   TransferFunctionOptimizer::Result result;
 };
 
-Run Optimise(TransferFunctionDesign & d, double threshold, int maxIterations = 50)
+Run
+Optimise(TransferFunctionDesign & d, double threshold, int maxIterations = 50)
 {
-  TransferFunctionOptimizer optimizer;
+  TransferFunctionOptimizer          optimizer;
   TransferFunctionOptimizer::Options o;
   o.threshold = threshold;
   o.maxIterations = maxIterations;
   optimizer.SetOptions(o);
-  Run run;
+  Run                run;
   const std::clock_t c0 = std::clock();
   run.seconds = Seconds([&] { run.result = optimizer.Run(d.objective, InitialOpacities(d, nullptr)); });
   run.cpuSeconds = double(std::clock() - c0) / CLOCKS_PER_SEC;
   return run;
 }
 
-double Share(const TransferFunctionDesign & d, const std::vector<double> & p)
+double
+Share(const TransferFunctionDesign & d, const std::vector<double> & p)
 {
   const std::vector<double> s = SlotShares(d, p);
-  double sum = 0.0;
+  double                    sum = 0.0;
   for (std::size_t k = 1; k < s.size(); ++k)
     sum += s[k];
   return sum;
 }
 
-TransferFunctionDesignJob Ch2Job(const std::string & segments = "Hippocampus_L=1,Hippocampus_R=1,*=0.2")
+TransferFunctionDesignJob
+Ch2Job(const std::string & segments = "Hippocampus_L=1,Hippocampus_R=1,*=0.2")
 {
   TransferFunctionDesignJob job;
   job.volume = kTemplates + "/ch2.nii.gz";
@@ -62,16 +65,19 @@ TransferFunctionDesignJob Ch2Job(const std::string & segments = "Hippocampus_L=1
 }
 } // namespace
 
-int main(int argc, char ** argv)
+int
+main(int argc, char ** argv)
 {
   const std::string shared = argc > 1 ? argv[1] : "";
-  json out = { { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
-               { "machine", Machine() },
-               { "goals_s", { { "GID_6_viewpoints_to_0.001", 10 }, { "objective_and_gradient_ch2better", 1.5 } } },
-               { "thesis_anchor_table_8_1_s",
-                 { { "CT-body_GID_Occ_0.001", 20.70 }, { "CT-tooth_GID_OccImp_0.001", 9.49 },
-                   { "CT-head_GID_OccGradInt_0.001", 29.45 }, { "MRI-healthy_GID_OccImp_mask_0.001", 29.32 },
-                   { "range", "5-56 s, Core 2 Quad Q9550 + GTX 280 (visibility on the GPU)" } } } };
+  json              out = { { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
+                            { "machine", Machine() },
+                            { "goals_s", { { "GID_6_viewpoints_to_0.001", 10 }, { "objective_and_gradient_ch2better", 1.5 } } },
+                            { "thesis_anchor_table_8_1_s",
+                              { { "CT-body_GID_Occ_0.001", 20.70 },
+                                { "CT-tooth_GID_OccImp_0.001", 9.49 },
+                                { "CT-head_GID_OccGradInt_0.001", 29.45 },
+                                { "MRI-healthy_GID_OccImp_mask_0.001", 29.32 },
+                                { "range", "5-56 s, Core 2 Quad Q9550 + GTX 280 (visibility on the GPU)" } } } };
   try
   {
     // 1. The goal runs: GID, 6 viewpoints, threshold 0.001, from the linear ramp; median of 3.
@@ -85,39 +91,40 @@ int main(int argc, char ** argv)
     goals.emplace_back("ch2 + aal hippocampus 1, rest 0.2", Ch2Job());
     for (auto & [name, job] : goals)
     {
-      auto d = PrepareDesign(job);
+      auto                d = PrepareDesign(job);
       std::vector<double> times;
-      Run run;
+      Run                 run;
       for (int k = 0; k < 3; ++k)
       {
         run = Optimise(*d, 0.001);
         times.push_back(run.seconds);
       }
       const auto sz = d->volume->GetLargestPossibleRegion().GetSize();
-      json row = { { "dataset", name },
-                   { "size", { sz[0], sz[1], sz[2] } },
-                   { "bins", d->layout.BinCount() },
-                   { "own_levels", d->ownLevels },
-                   { "median_seconds", Median(times) },
-                   { "runs", times },
-                   { "cpu_seconds_last_run", run.cpuSeconds },
-                   { "iterations", run.result.iterations },
-                   { "converged", run.result.converged },
-                   { "initial_divergence", run.result.initial.divergence },
-                   { "divergence", run.result.best.divergence },
-                   { "seconds_per_iteration", Median(times) / std::max(1, run.result.iterations + 1) } };
+      json       row = { { "dataset", name },
+                         { "size", { sz[0], sz[1], sz[2] } },
+                         { "bins", d->layout.BinCount() },
+                         { "own_levels", d->ownLevels },
+                         { "median_seconds", Median(times) },
+                         { "runs", times },
+                         { "cpu_seconds_last_run", run.cpuSeconds },
+                         { "iterations", run.result.iterations },
+                         { "converged", run.result.converged },
+                         { "initial_divergence", run.result.initial.divergence },
+                         { "divergence", run.result.best.divergence },
+                         { "seconds_per_iteration", Median(times) / std::max(1, run.result.iterations + 1) } };
       if (d->layout.slotCount > 1)
       {
         row["segment_share_initial"] = Share(*d, run.result.initial.p);
         row["segment_share_final"] = Share(*d, run.result.best.p);
-        row["segment_voxel_share"] = Share(*d, d->stats.occurrence) / double(d->volume->GetLargestPossibleRegion().GetNumberOfPixels());
+        row["segment_voxel_share"] =
+          Share(*d, d->stats.occurrence) / double(d->volume->GetLargestPossibleRegion().GetNumberOfPixels());
       }
       out["gid_6_viewpoints_to_0.001"].push_back(row);
       std::cerr << "bench: " << name << " " << Median(times) << " s" << std::endl;
     }
     // The unweighted run on the same bins, for the share comparison.
     {
-      auto d = PrepareDesign(Ch2Job("Hippocampus_L=1,Hippocampus_R=1,*=1"));
+      auto      d = PrepareDesign(Ch2Job("Hippocampus_L=1,Hippocampus_R=1,*=1"));
       const Run run = Optimise(*d, 0.001);
       out["ch2_unweighted_segment_share_final"] = Share(*d, run.result.best.p);
     }
@@ -127,9 +134,9 @@ int main(int argc, char ** argv)
     {
       TransferFunctionDesignJob job;
       job.volume = kTemplates + "/ch2better.nii.gz";
-      auto d = PrepareDesign(job);
+      auto                      d = PrepareDesign(job);
       const std::vector<double> alpha = InitialOpacities(*d, nullptr);
-      std::vector<double> times;
+      std::vector<double>       times;
       for (int k = 0; k < 5; ++k)
         times.push_back(Seconds([&] { d->objective.Evaluate(alpha); }));
       const auto sz = d->volume->GetLargestPossibleRegion().GetSize();
@@ -143,16 +150,16 @@ int main(int argc, char ** argv)
     // 3. Error against time on ch2 + aal.
     TransferFunctionDesignJob refJob = Ch2Job();
     refJob.viewpoints = 42;
-    auto reference = PrepareDesign(refJob);
-    json table = json::array();
+    auto                    reference = PrepareDesign(refJob);
+    json                    table = json::array();
     std::vector<PlotSeries> curves;
     auto row = [&](const std::string & knob, double value, int viewpoints, double spacing, double threshold) {
       TransferFunctionDesignJob job = Ch2Job();
       job.viewpoints = viewpoints;
-      auto d = PrepareDesign(job);
+      auto         d = PrepareDesign(job);
       const double mm = d->caster.GetGeometry().MinSpacing();
       d->caster.SetRaySpacing(spacing * mm);
-      const Run run = Optimise(*d, threshold);
+      const Run  run = Optimise(*d, threshold);
       const auto ref = reference->objective.Evaluate(run.result.alpha, false);
       table.push_back({ { "knob", knob },
                         { "threshold", threshold },
@@ -171,8 +178,8 @@ int main(int argc, char ** argv)
     };
     for (const auto & [knob, values] :
          std::vector<std::pair<std::string, std::vector<double>>>{ { "threshold", { 0.01, 0.001, 0.0001 } },
-                                                                  { "viewpoints", { 6, 20, 42 } },
-                                                                  { "ray_spacing_voxels", { 1, 2, 4 } } })
+                                                                   { "viewpoints", { 6, 20, 42 } },
+                                                                   { "ray_spacing_voxels", { 1, 2, 4 } } })
     {
       PlotSeries curve{ knob, {}, {} };
       for (double v : values)
@@ -186,11 +193,17 @@ int main(int argc, char ** argv)
       }
       curves.push_back(curve);
     }
-    out["error_vs_time_ch2_aal"] = { { "reference", "42 viewpoints, rays and samples 1 voxel apart" }, { "rows", table } };
-    const char * dir = std::getenv("OBSCURA_BENCH_OUT");
+    out["error_vs_time_ch2_aal"] = { { "reference", "42 viewpoints, rays and samples 1 voxel apart" },
+                                     { "rows", table } };
+    const char *      dir = std::getenv("OBSCURA_BENCH_OUT");
     const std::string plot = std::string(dir ? dir : ".") + "/transfer-function-error-vs-time.svg";
-    WriteLinePlot(plot, "Automatic TF: reference divergence against run time (ch2 + aal)", "seconds",
-                  "D_KL at the reference (bits)", curves, true, true);
+    WriteLinePlot(plot,
+                  "Automatic TF: reference divergence against run time (ch2 + aal)",
+                  "seconds",
+                  "D_KL at the reference (bits)",
+                  curves,
+                  true,
+                  true);
     out["error_vs_time_plot"] = plot;
   }
   catch (const std::exception & e)

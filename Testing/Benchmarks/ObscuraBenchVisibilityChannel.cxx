@@ -28,8 +28,9 @@ namespace
 using namespace obscura_bench;
 
 /** AO of `volume` under `cls` from a sphere of `count` viewpoints, and the seconds it took. */
-std::vector<float> AmbientOcclusion(const VolumeType * volume, const Classification & cls, int count, double & seconds,
-                                    std::vector<double> * seenBy = nullptr)
+std::vector<float>
+AmbientOcclusion(const VolumeType * volume, const Classification & cls, int count, double & seconds,
+                 std::vector<double> * seenBy = nullptr)
 {
   VisibilityRayCaster caster;
   caster.SetVolume(volume);
@@ -53,13 +54,15 @@ std::vector<float> AmbientOcclusion(const VolumeType * volume, const Classificat
 }
 } // namespace
 
-int main(int argc, char ** argv)
+int
+main(int argc, char ** argv)
 {
   using namespace obscura_bench;
   const std::string shared = argc > 1 ? argv[1] : "";
-  json out = { { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
-               { "goals_s", { { "CT_AVM_42_viewpoints", 10 }, { "ch2better_42_viewpoints", 40 } } },
-               { "thesis_anchor_table_3_1_s", { { "body_256x256x415_GPU", 29.716 }, { "beetle_416x416x247_GPU", 40.184 } } } };
+  json              out = { { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
+                            { "goals_s", { { "CT_AVM_42_viewpoints", 10 }, { "ch2better_42_viewpoints", 40 } } },
+                            { "thesis_anchor_table_3_1_s",
+                              { { "body_256x256x415_GPU", 29.716 }, { "beetle_416x416x247_GPU", 40.184 } } } };
   struct Dataset
   {
     std::string name, path, preset;
@@ -78,19 +81,20 @@ int main(int argc, char ** argv)
     {
       if (!Exists(d.path))
         continue;
-      VolumeType::Pointer volume = ReadVolume(d.path);
+      VolumeType::Pointer  volume = ReadVolume(d.path);
       const Classification cls = ClassifyVolume(LoadTransferFunction(d.preset), volume, d.preset, d.path);
-      const double before = StatusMiB("VmRSS:");
+      const double         before = StatusMiB("VmRSS:");
       ResetPeak();
       double seconds = 0.0;
       AmbientOcclusion(volume, cls, 42, seconds);
       const double voxels = double(volume->GetLargestPossibleRegion().GetNumberOfPixels());
-      out["vomi_ao_42_viewpoints"].push_back({ { "dataset", d.name },
-                                               { "voxels", voxels },
-                                               { "seconds", seconds },
-                                               { "runs", 1 },
-                                               { "peak_beyond_rss_before_MiB", StatusMiB("VmHWM:") - before },
-                                               { "doubles_per_voxel_at_peak", (StatusMiB("VmHWM:") - before) * 1048576.0 / (8.0 * voxels) } });
+      out["vomi_ao_42_viewpoints"].push_back(
+        { { "dataset", d.name },
+          { "voxels", voxels },
+          { "seconds", seconds },
+          { "runs", 1 },
+          { "peak_beyond_rss_before_MiB", StatusMiB("VmHWM:") - before },
+          { "doubles_per_voxel_at_peak", (StatusMiB("VmHWM:") - before) * 1048576.0 / (8.0 * voxels) } });
       std::cerr << "bench: " << d.name << " 42 viewpoints done" << std::endl;
     }
     for (const Dataset & d : halves)
@@ -101,17 +105,17 @@ int main(int argc, char ** argv)
       shrink->SetInput(ReadVolume(d.path));
       shrink->SetShrinkFactors(2);
       shrink->Update();
-      VolumeType::Pointer volume = shrink->GetOutput();
-      const Classification cls = ClassifyVolume(LoadTransferFunction(d.preset), volume, d.preset, d.path);
-      double refSeconds = 0.0;
-      std::vector<double> seen;
+      VolumeType::Pointer      volume = shrink->GetOutput();
+      const Classification     cls = ClassifyVolume(LoadTransferFunction(d.preset), volume, d.preset, d.path);
+      double                   refSeconds = 0.0;
+      std::vector<double>      seen;
       const std::vector<float> reference = AmbientOcclusion(volume, cls, 2562, refSeconds, &seen);
-      json rows = json::array();
+      json                     rows = json::array();
       for (int count : { 12, 42, 162, 642 })
       {
-        double seconds = 0.0;
+        double                   seconds = 0.0;
         const std::vector<float> ao = AmbientOcclusion(volume, cls, count, seconds);
-        std::vector<double> errors;
+        std::vector<double>      errors;
         for (std::size_t z = 0; z < ao.size(); ++z)
           if (seen[z] > 0.0)
             errors.push_back(std::abs(double(ao[z]) - double(reference[z])));
@@ -150,10 +154,15 @@ int main(int argc, char ** argv)
   // The plot of the table: error against time, one curve per dataset (12, 42, 162, 642 viewpoints).
   if (!plotted.empty())
   {
-    const char * dir = std::getenv("OBSCURA_BENCH_OUT");
+    const char *      dir = std::getenv("OBSCURA_BENCH_OUT");
     const std::string plot = std::string(dir ? dir : ".") + "/ao-error-vs-time.svg";
-    WriteLinePlot(plot, "VOMI AO: error against run time (12, 42, 162, 642 viewpoints vs 2562)", "seconds",
-                  "mean |AO - AO(2562)|", plotted, true, true);
+    WriteLinePlot(plot,
+                  "VOMI AO: error against run time (12, 42, 162, 642 viewpoints vs 2562)",
+                  "seconds",
+                  "mean |AO - AO(2562)|",
+                  plotted,
+                  true,
+                  true);
     out["ao_error_vs_time_plot"] = plot;
   }
   std::cout << out.dump(2) << std::endl;

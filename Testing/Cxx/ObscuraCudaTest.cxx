@@ -8,9 +8,9 @@
 TEST(CudaDevice, AbsentDeviceMeansCpuWithAOneLineReason)
 {
   struct stat st;
-  const bool gpuNode = ::stat("/dev/nvidia0", &st) == 0;
+  const bool  gpuNode = ::stat("/dev/nvidia0", &st) == 0;
   std::string reason;
-  const bool available = obscura::CudaDeviceAvailable(reason);
+  const bool  available = obscura::CudaDeviceAvailable(reason);
   if (!obscura::CudaCompiledIn() || !gpuNode)
   {
     EXPECT_FALSE(available);

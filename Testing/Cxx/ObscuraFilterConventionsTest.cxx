@@ -1,8 +1,9 @@
-// obscura-test-links: ObscuraCh3VisibilityChannel ObscuraCh5Obscurances ObscuraCh6VolumetricAO ObscuraCh7SpatialImportance
-// Every Obscura ITK filter behaves like an ITK filter, checked as ITK's own tests check theirs (itkTestingMacros.h):
-// class names and PrintSelf, Set/Get round trips, every setter calls Modified(), the filter's number of work units
-// is the one its loops (and the engines it calls) run with, and gives the same bytes for 1, 3 and 7 work units,
-// progress is reported during the run and reaches 1, and AbortGenerateData stops a run with itk::ProcessAborted.
+// obscura-test-links: ObscuraCh3VisibilityChannel ObscuraCh5Obscurances ObscuraCh6VolumetricAO
+// ObscuraCh7SpatialImportance Every Obscura ITK filter behaves like an ITK filter, checked as ITK's own tests check
+// theirs (itkTestingMacros.h): class names and PrintSelf, Set/Get round trips, every setter calls Modified(), the
+// filter's number of work units is the one its loops (and the engines it calls) run with, and gives the same bytes for
+// 1, 3 and 7 work units, progress is reported during the run and reaches 1, and AbortGenerateData stops a run with
+// itk::ProcessAborted.
 #include "itkBoxMeanVarianceImageFilter.h"
 #include "itkBoxMinimumMaximumImageFilter.h"
 #include "itkClampedGaussianImageFilter.h"
@@ -69,11 +70,11 @@ std::vector<std::vector<char>>
 OutputBytes(itk::ProcessObject * filter)
 {
   std::vector<std::vector<char>> bytes;
-  auto add = [&](const auto * image) {
+  auto                           add = [&](const auto * image) {
     if (!image)
       return false;
     const std::size_t n = image->GetBufferedRegion().GetNumberOfPixels() * sizeof(*image->GetBufferPointer());
-    const char * p = reinterpret_cast<const char *>(image->GetBufferPointer());
+    const char *      p = reinterpret_cast<const char *>(image->GetBufferPointer());
     bytes.emplace_back(p, p + n);
     return true;
   };
@@ -89,7 +90,7 @@ OutputBytes(itk::ProcessObject * filter)
 /** A filter under test: how to make it on its input, ready to Update. */
 struct Case
 {
-  std::string name;
+  std::string                                  name;
   std::function<itk::ProcessObject::Pointer()> make;
 };
 
@@ -97,7 +98,7 @@ VolumeType::Pointer
 TestVolume()
 {
   // 21 = 3 * 7 slices, rows and columns: 1, 3 and 7 work units all split the loops evenly.
-  std::mt19937 rng(7);
+  std::mt19937                          rng(7);
   std::uniform_real_distribution<float> noise(0.0f, 0.2f);
   return MakeVolume(21, 21, 21, 1.0, [&](int x, int y, int z) {
     const double r = std::sqrt((x - 10.0) * (x - 10.0) + (y - 9.0) * (y - 9.0) + (z - 11.0) * (z - 11.0));
@@ -107,15 +108,16 @@ TestVolume()
 obscura::Classification
 TestClassification()
 {
-  return MakeClassification(0.0, 1.0, 64, [](double s) { return float(s > 0.5 ? 0.6 : 0.02); }, 1.0f, 0.5f, 0.25f);
+  return MakeClassification(
+    0.0, 1.0, 64, [](double s) { return float(s > 0.5 ? 0.6 : 0.02); }, 1.0f, 0.5f, 0.25f);
 }
 
 std::vector<Case>
 Cases()
 {
   static VolumeType::Pointer volume = TestVolume();
-  const VolumeType * v = volume;
-  std::vector<Case> cases;
+  const VolumeType *         v = volume;
+  std::vector<Case>          cases;
   cases.push_back({ "ClampedGaussian", [v] {
                      auto f = itk::ClampedGaussianImageFilter<VolumeType>::New();
                      f->SetInput(v);
@@ -303,7 +305,9 @@ ExerciseRayFilters()
   ITK_TEST_SET_GET_VALUE(642u, obscurance->GetNumberOfDirections());
   obscurance->SetMaximumDistance(12.5);
   ITK_TEST_SET_GET_VALUE(12.5, obscurance->GetMaximumDistance());
-  for (auto rho : { Obscurance::RhoEnum::AllOrNothing, Obscurance::RhoEnum::Linear, Obscurance::RhoEnum::Exponential,
+  for (auto rho : { Obscurance::RhoEnum::AllOrNothing,
+                    Obscurance::RhoEnum::Linear,
+                    Obscurance::RhoEnum::Exponential,
                     Obscurance::RhoEnum::SquareRoot })
   {
     obscurance->SetRho(rho);
@@ -366,7 +370,7 @@ TEST(FilterConventions, EnumerationsPrintTheirNames)
 
 TEST(FilterConventions, EverySetterCallsModified)
 {
-  auto gaussian = itk::ClampedGaussianImageFilter<VolumeType>::New();
+  auto         gaussian = itk::ClampedGaussianImageFilter<VolumeType>::New();
   itk::Size<3> radius;
   radius.Fill(5);
   EXPECT_TRUE(Modifies(gaussian.GetPointer(), [&] { gaussian->SetRadius(radius); }));
@@ -382,8 +386,8 @@ TEST(FilterConventions, EverySetterCallsModified)
   EXPECT_TRUE(Modifies(ao.GetPointer(), [&] { ao->SetTieValue(3.0); }));
 
   const obscura::Classification c = TestClassification();
-  auto visibility = itk::VoxelVisibilityImageFilter<>::New();
-  itk::Vector<double, 3> d;
+  auto                          visibility = itk::VoxelVisibilityImageFilter<>::New();
+  itk::Vector<double, 3>        d;
   d.Fill(1.0);
   EXPECT_TRUE(Modifies(visibility.GetPointer(), [&] { visibility->SetViewDirection(d); }));
   EXPECT_TRUE(Modifies(visibility.GetPointer(), [&] { visibility->SetRaySpacing(2.0); }));
@@ -438,7 +442,7 @@ TEST(FilterConventions, NumberOfWorkUnitsIsHonouredAndResultsAreBitIdentical)
     {
       SCOPED_TRACE("work units " + std::to_string(units));
       itk::ProcessObject::Pointer f = c.make();
-      auto threader = RecordingThreader::New();
+      auto                        threader = RecordingThreader::New();
       f->SetMultiThreader(threader);
       f->SetNumberOfWorkUnits(units);
       f->Update();
@@ -479,18 +483,18 @@ TEST(FilterConventions, AbortGenerateDataStopsTheRun)
   for (const Case & c : Cases())
   {
     SCOPED_TRACE(c.name);
-    auto fullThreader = RecordingThreader::New();
+    auto                        fullThreader = RecordingThreader::New();
     itk::ProcessObject::Pointer reference = c.make();
     reference->SetMultiThreader(fullThreader);
     reference->SetNumberOfWorkUnits(3);
     reference->Update();
 
     itk::ProcessObject::Pointer f = c.make();
-    auto threader = RecordingThreader::New();
+    auto                        threader = RecordingThreader::New();
     f->SetMultiThreader(threader);
     f->SetNumberOfWorkUnits(3);
-    bool aborted = false;
-    float abortedAt = -1.0f;
+    bool                aborted = false;
+    float               abortedAt = -1.0f;
     const unsigned long progressTag = f->AddObserver(itk::ProgressEvent(), [&](const itk::EventObject &) {
       const float p = f->GetProgress();
       if (abortedAt < 0.0f && p > 0.0f && p < 1.0f) // a host's cancel button during the run

@@ -32,12 +32,14 @@ const std::string kVolume = obscura_test::kSourceDir + "/Testing/Data/test-volum
 
 struct Host
 {
-  std::string dir = obscura_test::ScratchDir("HostLogic", ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  vtkSmartPointer<vtkImageData> image = ToVTKImage(ReadVolume(kVolume)); // what the host holds in memory
+  std::string dir =
+    obscura_test::ScratchDir("HostLogic", ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  vtkSmartPointer<vtkImageData>      image = ToVTKImage(ReadVolume(kVolume)); // what the host holds in memory
   vtkSmartPointer<vtkVolumeProperty> property =
-    TransferFunction::ReadVolumePropertyJson(obscura_test::kSourceDir + "/Testing/Data/test-ramp.vp.json").ToVolumeProperty();
+    TransferFunction::ReadVolumePropertyJson(obscura_test::kSourceDir + "/Testing/Data/test-ramp.vp.json")
+      .ToVolumeProperty();
   vtkNew<vtkObscuraLogic> logic;
-  std::string tfFile = dir + "/tf.vp.json";
+  std::string             tfFile = dir + "/tf.vp.json";
 
   Host()
   {
@@ -48,13 +50,15 @@ struct Host
     TransferFunction::FromVolumeProperty(property).WriteVolumePropertyJson(tfFile);
   }
   /** Runs a module; returns its return parameters. */
-  std::map<std::string, std::string> Module(const std::string & name, const std::string & args) const
+  std::map<std::string, std::string>
+  Module(const std::string & name, const std::string & args) const
   {
     const std::string rp = dir + "/" + name + ".rp.txt";
-    const std::string cmd = obscura_test::kBinDir + "/" + name + " " + args + " --returnparameterfile " + rp + " > /dev/null";
+    const std::string cmd =
+      obscura_test::kBinDir + "/" + name + " " + args + " --returnparameterfile " + rp + " > /dev/null";
     EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
     std::map<std::string, std::string> values;
-    std::ifstream in(rp);
+    std::ifstream                      in(rp);
     for (std::string line; std::getline(in, line);)
     {
       const std::size_t eq = line.find(" = ");
@@ -65,7 +69,8 @@ struct Host
   }
 };
 
-void ExpectSameVoxels(vtkImageData * fromLogic, const std::string & moduleOutput)
+void
+ExpectSameVoxels(vtkImageData * fromLogic, const std::string & moduleOutput)
 {
   ASSERT_NE(fromLogic, nullptr);
   const VolumeType::Pointer a = FromVTKImage(fromLogic), b = ReadVolume(moduleOutput);
@@ -73,7 +78,7 @@ void ExpectSameVoxels(vtkImageData * fromLogic, const std::string & moduleOutput
   EXPECT_EQ(a->GetOrigin(), b->GetOrigin());
   EXPECT_EQ(a->GetSpacing(), b->GetSpacing());
   const std::size_t n = a->GetLargestPossibleRegion().GetNumberOfPixels();
-  std::size_t differing = 0;
+  std::size_t       differing = 0;
   for (std::size_t i = 0; i < n; ++i)
     differing += a->GetBufferPointer()[i] != b->GetBufferPointer()[i];
   EXPECT_EQ(differing, 0u) << moduleOutput;
@@ -82,27 +87,29 @@ void ExpectSameVoxels(vtkImageData * fromLogic, const std::string & moduleOutput
 
 TEST(HostLogic, VisibilityChannelMatchesTheModule)
 {
-  Host h;
-  const auto rp = h.Module("ObscuraVisibilityChannel", kVolume + " --transferFunction " + h.tfFile + " --viewpoints 12 --ambientOcclusion " +
-                                                          h.dir + "/ao.nrrd --viewpointTable " + h.dir + "/vp.csv");
+  Host       h;
+  const auto rp = h.Module("ObscuraVisibilityChannel",
+                           kVolume + " --transferFunction " + h.tfFile + " --viewpoints 12 --ambientOcclusion " +
+                             h.dir + "/ao.nrrd --viewpointTable " + h.dir + "/vp.csv");
   ExpectSameVoxels(h.logic->ComputeAmbientOcclusion(), h.dir + "/ao.nrrd");
 
   vtkSmartPointer<vtkTable> table = h.logic->ComputeViewpointMeasures();
   ASSERT_EQ(table->GetNumberOfRows(), 12);
   // The table equals the module's CSV, value for value (17 significant digits round-trip).
   std::ifstream csv(h.dir + "/vp.csv");
-  std::string line;
+  std::string   line;
   std::getline(csv, line);
   EXPECT_EQ(line, "index,x,y,z,visibility,p_v,VE,VMI,INF");
   for (vtkIdType r = 0; std::getline(csv, line); ++r)
   {
     std::istringstream in(line);
-    std::string cell;
+    std::string        cell;
     for (int c = 0; std::getline(in, cell, ','); ++c)
       EXPECT_EQ(table->GetValue(r, c).ToDouble(), std::stod(cell)) << "row " << r << " column " << c;
   }
   for (const char * measure : { "VE", "VMI", "INF" })
-    EXPECT_EQ(std::to_string(vtkObscuraLogic::BestViewRow(table, measure)), rp.at(std::string("bestView") + measure)) << measure;
+    EXPECT_EQ(std::to_string(vtkObscuraLogic::BestViewRow(table, measure)), rp.at(std::string("bestView") + measure))
+      << measure;
 
   // The best-view camera looks at the volume centre from the best viewpoint's direction.
   vtkNew<vtkCamera> camera;
@@ -125,7 +132,8 @@ TEST(HostLogic, VisibilityChannelMatchesTheModule)
 TEST(HostLogic, ObscurancesVolumetricAOAndSpatialImportanceMatchTheModules)
 {
   Host h;
-  h.Module("ObscuraObscurances", kVolume + " " + h.dir + "/o.nrrd --directions 42 --dmax 8 --saliency " + h.dir + "/s.nrrd");
+  h.Module("ObscuraObscurances",
+           kVolume + " " + h.dir + "/o.nrrd --directions 42 --dmax 8 --saliency " + h.dir + "/s.nrrd");
   ObscuranceSettings os;
   os.directions = 42;
   os.dmax = 8;
@@ -147,8 +155,9 @@ TEST(HostLogic, ObscurancesVolumetricAOAndSpatialImportanceMatchTheModules)
 
 TEST(HostLogic, ExplodedViewMatchesTheModule)
 {
-  Host h;
-  const auto rp = h.Module("ObscuraExplodedView", kVolume + " --viewpoints 12 --slabs 3 --slabTable " + h.dir + "/slabs.csv");
+  Host       h;
+  const auto rp =
+    h.Module("ObscuraExplodedView", kVolume + " --viewpoints 12 --slabs 3 --slabTable " + h.dir + "/slabs.csv");
   obscura::ExplodedViewJob job;
   job.viewpoints = 12;
   job.slabs = 3;
@@ -165,12 +174,12 @@ TEST(HostLogic, ExplodedViewMatchesTheModule)
   EXPECT_EQ(std::to_string(best), rp.at("bestViewpoint"));
   // The slab faces equal the module's table to the last digit.
   std::ifstream csv(h.dir + "/slabs.csv");
-  std::string line;
+  std::string   line;
   std::getline(csv, line);
   for (int i = 0; std::getline(csv, line); ++i)
   {
     std::vector<std::string> cells;
-    std::istringstream in(line);
+    std::istringstream       in(line);
     for (std::string c; std::getline(in, c, ',');)
       cells.push_back(c);
     ASSERT_GE(cells.size(), 7u);
@@ -187,15 +196,17 @@ TEST(HostLogic, ExplodedViewMatchesTheModule)
 
 TEST(HostLogic, DesignedTransferFunctionMatchesTheModule)
 {
-  Host h;
-  const auto rp = h.Module("ObscuraTransferFunction", kVolume + " " + h.dir + "/designed.vp.json --viewpoints 6 --maxIterations 5");
+  Host       h;
+  const auto rp =
+    h.Module("ObscuraTransferFunction", kVolume + " " + h.dir + "/designed.vp.json --viewpoints 6 --maxIterations 5");
   obscura::TransferFunctionDesignJob job;
   job.viewpoints = 6;
   job.maxIterations = 5;
   const auto designed = h.logic->DesignTransferFunction(job);
   ASSERT_NE(designed.property, nullptr);
   EXPECT_EQ(designed.augmentedVolume, nullptr); // no segments: the volume itself is what it maps
-  const auto fromModule = TransferFunction::ReadVolumePropertyJson(h.dir + "/designed.vp.json").GetScalarOpacityPoints();
+  const auto fromModule =
+    TransferFunction::ReadVolumePropertyJson(h.dir + "/designed.vp.json").GetScalarOpacityPoints();
   const auto fromLogic = TransferFunction::FromVolumeProperty(designed.property).GetScalarOpacityPoints();
   ASSERT_EQ(fromLogic.size(), fromModule.size());
   for (std::size_t i = 0; i < fromLogic.size(); ++i)
@@ -214,7 +225,7 @@ TEST(HostLogic, DesignedTransferFunctionMatchesTheModule)
 
 TEST(HostLogic, ColourBleedingComesBackAsThreeComponents)
 {
-  Host h;
+  Host               h;
   ObscuranceSettings os;
   os.directions = 12;
   os.dmax = 4;
@@ -238,7 +249,8 @@ TEST(HostLogic, MisuseIsAClearError)
   vtkNew<vtkObscuraLogic> logic;
   obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { logic->ComputeSpatialImportance(2); }), { "set a volume" });
   Host h;
-  obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { h.logic->SetTransferFunctionPreset("Sparkle"); }), { "Sparkle", "preset" });
+  obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { h.logic->SetTransferFunctionPreset("Sparkle"); }),
+                              { "Sparkle", "preset" });
   vtkNew<vtkImageData> small;
   small->SetDimensions(2, 2, 2);
   small->AllocateScalars(VTK_UNSIGNED_SHORT, 1);

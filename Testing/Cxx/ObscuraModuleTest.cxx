@@ -34,7 +34,7 @@ Scratch(const std::string & name)
 std::string
 ReadText(const fs::path & path)
 {
-  std::ifstream in(path);
+  std::ifstream     in(path);
   std::stringstream text;
   text << in.rdbuf();
   return text.str();
@@ -44,7 +44,7 @@ std::vector<std::string>
 Lines(const std::string & text)
 {
   std::vector<std::string> lines;
-  std::istringstream in(text);
+  std::istringstream       in(text);
   for (std::string line; std::getline(in, line);)
   {
     lines.push_back(line);
@@ -55,7 +55,7 @@ Lines(const std::string & text)
 /** Runs a module named "TestModule" on \p args, capturing what it writes. */
 struct RunResult
 {
-  int code;
+  int         code;
   std::string out;
   std::string err;
 };
@@ -150,7 +150,7 @@ TEST(ReturnParameters, WriteReplacesTheFileAtomically)
 
 TEST(ReturnParameters, WriteFailureNamesTheFile)
 {
-  const std::string path = (Scratch("WriteFailure") / "missing" / "results.txt").string();
+  const std::string         path = (Scratch("WriteFailure") / "missing" / "results.txt").string();
   obscura::ReturnParameters results;
   results.Set("mean", 0.5);
   try
@@ -168,7 +168,7 @@ TEST(ReturnParameters, WriteFailureNamesTheFile)
 
 TEST(ProgressReporter, WritesExecutionModelLines)
 {
-  std::ostringstream out;
+  std::ostringstream        out;
   obscura::ProgressReporter progress(out);
   progress.Start("Reading", "a<b>&c.nrrd");
   progress.Update(0.005); // below the first 1% step: nothing
@@ -176,19 +176,21 @@ TEST(ProgressReporter, WritesExecutionModelLines)
   progress.End();
   const auto lines = Lines(out.str());
   ASSERT_EQ(lines.size(), 4u) << out.str();
-  EXPECT_EQ(lines[0], "<filter-start><filter-name>Reading</filter-name><filter-comment>a&lt;b&gt;&amp;c.nrrd"
-                      "</filter-comment></filter-start>");
+  EXPECT_EQ(lines[0],
+            "<filter-start><filter-name>Reading</filter-name><filter-comment>a&lt;b&gt;&amp;c.nrrd"
+            "</filter-comment></filter-start>");
   EXPECT_EQ(lines[1], "<filter-progress>0.42</filter-progress>");
   EXPECT_EQ(lines[2], "<filter-progress>1.00</filter-progress>");
   EXPECT_TRUE(std::regex_match(
-    lines[3], std::regex("<filter-end><filter-name>Reading</filter-name><filter-time>[0-9]+\\.[0-9]{6}</filter-time>"
-                         "</filter-end>")))
+    lines[3],
+    std::regex("<filter-end><filter-name>Reading</filter-name><filter-time>[0-9]+\\.[0-9]{6}</filter-time>"
+               "</filter-end>")))
     << lines[3];
 }
 
 TEST(ProgressReporter, ClampsAndNeverGoesBack)
 {
-  std::ostringstream out;
+  std::ostringstream        out;
   obscura::ProgressReporter progress(out);
   progress.Update(0.5); // no stage running: ignored
   progress.Start("Stage");
@@ -206,10 +208,10 @@ TEST(ProgressReporter, ClampsAndNeverGoesBack)
 
 TEST(ProgressReporter, IsRateLimitedAndThreadSafe)
 {
-  std::ostringstream out;
+  std::ostringstream        out;
   obscura::ProgressReporter progress(out);
   progress.Start("Loop");
-  constexpr int steps = 100000;
+  constexpr int            steps = 100000;
   std::vector<std::thread> workers;
   for (int t = 0; t < 4; ++t)
   {
@@ -228,7 +230,7 @@ TEST(ProgressReporter, IsRateLimitedAndThreadSafe)
   const auto lines = Lines(out.str());
   ASSERT_GE(lines.size(), 3u);
   EXPECT_LE(lines.size(), 102u); // start, at most 100 steps, end
-  double previous = 0.0;
+  double           previous = 0.0;
   const std::regex value("<filter-progress>([01]\\.[0-9]{2})</filter-progress>");
   for (std::size_t i = 1; i + 1 < lines.size(); ++i)
   {
@@ -244,7 +246,7 @@ TEST(ProgressReporter, IsRateLimitedAndThreadSafe)
 
 TEST(ProgressReporter, RecordsStageTimesInOrder)
 {
-  std::ostringstream out;
+  std::ostringstream        out;
   obscura::ProgressReporter progress(out);
   progress.Start("First");
   progress.Start("Second"); // ends First
@@ -260,8 +262,8 @@ TEST(ProgressReporter, RecordsStageTimesInOrder)
 
 TEST(ProgressReporter, AbortEndsNothing)
 {
-  std::ostringstream out;
-  std::ostringstream bar;
+  std::ostringstream        out;
+  std::ostringstream        bar;
   obscura::ProgressReporter progress(out, &bar);
   progress.Start("Failing");
   progress.Update(0.5);
@@ -276,7 +278,7 @@ TEST(ProgressReporter, AbortEndsNothing)
 
 TEST(ProgressReporter, ForwardsItkProgressIntoASubRange)
 {
-  std::ostringstream out;
+  std::ostringstream        out;
   obscura::ProgressReporter progress(out);
   progress.Start("Filter");
   auto filter = itk::ShiftScaleImageFilter<obscura::VolumeType, obscura::VolumeType>::New();
@@ -292,9 +294,9 @@ TEST(ProgressReporter, ForwardsItkProgressIntoASubRange)
 TEST(Module, XmlPrintsTheDescriptionBeforeAnyValidation)
 {
   obscura::Module module("TestModule", kDescription);
-  std::string input;
+  std::string     input;
   module.App().add_option("input", input)->required();
-  bool ran = false;
+  bool            ran = false;
   const RunResult r = RunModule(module, { "--unknown", "--xml" }, [&](obscura::Module &) { ran = true; });
   EXPECT_EQ(r.code, 0);
   EXPECT_EQ(r.out, kDescription);
@@ -305,9 +307,9 @@ TEST(Module, XmlPrintsTheDescriptionBeforeAnyValidation)
 TEST(Module, EchoPrintsTheArgumentsWithoutRunning)
 {
   obscura::Module module("TestModule", kDescription);
-  std::string input;
+  std::string     input;
   module.App().add_option("input", input)->required();
-  bool ran = false;
+  bool            ran = false;
   const RunResult r = RunModule(module, { "in.nrrd", "--echo" }, [&](obscura::Module &) { ran = true; });
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("in.nrrd"), std::string::npos) << r.out;
@@ -320,9 +322,9 @@ TEST(Module, UsageErrorsExitTwoWithOneLine)
        std::vector<std::vector<const char *>>{ { "--bogus" }, {}, { "in", "--threads", "-1" }, { "in", "--threads" } })
   {
     obscura::Module module("TestModule", kDescription);
-    std::string input;
+    std::string     input;
     module.App().add_option("input", input)->required();
-    bool ran = false;
+    bool            ran = false;
     const RunResult r = RunModule(module, args, [&](obscura::Module &) { ran = true; });
     EXPECT_EQ(r.code, obscura::Module::ExitUsage);
     EXPECT_EQ(Lines(r.err).size(), 1u) << r.err;
@@ -364,9 +366,9 @@ TEST(Module, FailureRemovesTheOutputsThisRunCreated)
   const fs::path untouched = dir / "untouched.nrrd";
   const fs::path returned = dir / "results.txt";
   std::ofstream(untouched) << "from an earlier run";
-  obscura::Module module("TestModule", kDescription);
+  obscura::Module   module("TestModule", kDescription);
   const std::string rp = returned.string();
-  const RunResult r = RunModule(module, { "--returnparameterfile", rp.c_str() }, [&](obscura::Module & m) {
+  const RunResult   r = RunModule(module, { "--returnparameterfile", rp.c_str() }, [&](obscura::Module & m) {
     m.RegisterOutput(created.string());
     m.RegisterOutput(untouched.string());
     std::ofstream(created) << "partial";
@@ -381,23 +383,24 @@ TEST(Module, FailureRemovesTheOutputsThisRunCreated)
 
 TEST(Module, SuccessKeepsOutputsAndWritesTheReturnParameters)
 {
-  const fs::path dir = Scratch("Success");
-  const fs::path output = dir / "out.nrrd";
+  const fs::path    dir = Scratch("Success");
+  const fs::path    output = dir / "out.nrrd";
   const std::string rp = (dir / "results.txt").string();
-  obscura::Module module("TestModule", kDescription);
-  const RunResult r = RunModule(module, { "--returnparameterfile", rp.c_str(), "--processinformationaddress", "0x1" },
-                                [&](obscura::Module & m) {
-                                  m.RegisterOutput(output.string());
-                                  m.Progress().Start("Work");
-                                  std::ofstream(output) << "data";
-                                  m.Results().Set("answer", 42);
-                                });
+  obscura::Module   module("TestModule", kDescription);
+  const RunResult   r = RunModule(
+    module, { "--returnparameterfile", rp.c_str(), "--processinformationaddress", "0x1" }, [&](obscura::Module & m) {
+      m.RegisterOutput(output.string());
+      m.Progress().Start("Work");
+      std::ofstream(output) << "data";
+      m.Results().Set("answer", 42);
+    });
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   EXPECT_TRUE(fs::exists(output));
   // The module's own results, then the thread count every run reports.
-  EXPECT_EQ(ReadText(rp), "answer = 42\nthreads = " +
-                            std::to_string(itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads()) + "\n");
+  EXPECT_EQ(ReadText(rp),
+            "answer = 42\nthreads = " + std::to_string(itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads()) +
+              "\n");
   // Run() ends the stage the body left running.
   EXPECT_NE(r.out.find("<filter-end><filter-name>Work</filter-name>"), std::string::npos) << r.out;
   ASSERT_EQ(module.Progress().StageTimes().size(), 1u);
@@ -405,10 +408,10 @@ TEST(Module, SuccessKeepsOutputsAndWritesTheReturnParameters)
 
 TEST(Module, ThreadsSetsItkGlobalDefault)
 {
-  const auto previous = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
-  obscura::Module module("TestModule", kDescription);
+  const auto        previous = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  obscura::Module   module("TestModule", kDescription);
   itk::ThreadIdType seen = 0;
-  const RunResult r = RunModule(module, { "--threads", "3" }, [&](obscura::Module &) {
+  const RunResult   r = RunModule(module, { "--threads", "3" }, [&](obscura::Module &) {
     seen = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
   });
   itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(previous);
@@ -496,12 +499,12 @@ constexpr const char * kParameters = R"xml(<?xml version="1.0"?>
 /** The variables a main binds to kParameters, bound in the description's order. */
 struct Bound
 {
-  std::string input, output, method, label = "before";
-  unsigned int radius = 0;
-  double weight = 0.0;
-  int viewpoints = 0;
-  bool stipple = true;
-  std::vector<int> size;
+  std::string         input, output, method, label = "before";
+  unsigned int        radius = 0;
+  double              weight = 0.0;
+  int                 viewpoints = 0;
+  bool                stipple = true;
+  std::vector<int>    size;
   std::vector<double> seed{ 1.0 };
 
   explicit Bound(obscura::Module & module)
@@ -522,7 +525,7 @@ struct Bound
 TEST(ModuleBind, WritesTheDescriptionsDefaults)
 {
   obscura::Module module("TestModule", kParameters);
-  const Bound b(module);
+  const Bound     b(module);
   EXPECT_EQ(b.radius, 10u);
   EXPECT_EQ(b.weight, 0.15);
   EXPECT_EQ(b.method, "cdf");
@@ -537,11 +540,25 @@ TEST(ModuleBind, WritesTheDescriptionsDefaults)
 TEST(ModuleBind, ParsesTheCommandLineTheDescriptionDeclares)
 {
   obscura::Module module("TestModule", kParameters);
-  const Bound b(module);
-  bool ran = false;
+  const Bound     b(module);
+  bool            ran = false;
   const RunResult r = RunModule(module,
-                                { "in.nrrd", "out.nrrd", "--radius", "3", "-w", "0.5", "--method", "exact",
-                                  "--viewpoints", "12", "--stipple", "--size", "8,4", "--seed", "1,2,3", "--label",
+                                { "in.nrrd",
+                                  "out.nrrd",
+                                  "--radius",
+                                  "3",
+                                  "-w",
+                                  "0.5",
+                                  "--method",
+                                  "exact",
+                                  "--viewpoints",
+                                  "12",
+                                  "--stipple",
+                                  "--size",
+                                  "8,4",
+                                  "--seed",
+                                  "1,2,3",
+                                  "--label",
                                   "a b" },
                                 [&](obscura::Module &) { ran = true; });
   EXPECT_EQ(r.code, 0) << r.err;
@@ -571,11 +588,11 @@ TEST(ModuleBind, RefusesWhatTheDescriptionRulesOut)
          { "--weight", "heavy" },
        })
   {
-    obscura::Module module("TestModule", kParameters);
-    const Bound b(module);
+    obscura::Module           module("TestModule", kParameters);
+    const Bound               b(module);
     std::vector<const char *> args{ "in.nrrd", "out.nrrd" };
     args.insert(args.end(), extra.begin(), extra.end());
-    bool ran = false;
+    bool            ran = false;
     const RunResult r = RunModule(module, args, [&](obscura::Module &) { ran = true; });
     EXPECT_EQ(r.code, obscura::Module::ExitUsage) << extra[0] << " " << extra[1];
     EXPECT_EQ(Lines(r.err).size(), 1u) << r.err;
@@ -587,7 +604,7 @@ TEST(ModuleBind, RefusesWhatTheDescriptionRulesOut)
 TEST(ModuleBind, IndexedParametersAreRequired)
 {
   obscura::Module module("TestModule", kParameters);
-  const Bound b(module);
+  const Bound     b(module);
   const RunResult r = RunModule(module, { "in.nrrd" }, [](obscura::Module &) {});
   EXPECT_EQ(r.code, obscura::Module::ExitUsage);
   EXPECT_NE(r.err.find("outputVolume"), std::string::npos) << r.err;
@@ -596,7 +613,7 @@ TEST(ModuleBind, IndexedParametersAreRequired)
 TEST(ModuleBind, HelpShowsTheDescriptionsGroupsAndTexts)
 {
   obscura::Module module("TestModule", kParameters);
-  const Bound b(module);
+  const Bound     b(module);
   const RunResult r = RunModule(module, { "--help" }, [](obscura::Module &) {});
   EXPECT_EQ(r.code, 0);
   for (const char * text : { "Settings:", "--radius", "Radius in voxels.", "-w,--weight", "The volume.", "--xml" })
@@ -607,13 +624,13 @@ TEST(ModuleBind, HelpShowsTheDescriptionsGroupsAndTexts)
 
 TEST(ModuleBind, AnIndexedParameterMayAlsoTakeItsNameAsALongFlag)
 {
-  obscura::Module aliased("TestModule", kParameters);
-  std::string input, output, method, label;
-  unsigned int radius = 0;
-  double weight = 0.0;
-  int viewpoints = 0;
-  bool stipple = false;
-  std::vector<int> size;
+  obscura::Module     aliased("TestModule", kParameters);
+  std::string         input, output, method, label;
+  unsigned int        radius = 0;
+  double              weight = 0.0;
+  int                 viewpoints = 0;
+  bool                stipple = false;
+  std::vector<int>    size;
   std::vector<double> seed;
   aliased.Bind("inputVolume", input);
   aliased.Bind("outputVolume", output, obscura::Module::Alias::LongFlagByName)->required(false);
@@ -635,9 +652,9 @@ void
 ExpectProgrammingError(const std::function<void(obscura::Module &, Bound &)> & bind, const std::string & needle)
 {
   obscura::Module module("TestModule", kParameters);
-  Bound b(module);
+  Bound           b(module);
   bind(module, b);
-  bool ran = false;
+  bool            ran = false;
   const RunResult r = RunModule(module, { "in.nrrd", "out.nrrd" }, [&](obscura::Module &) { ran = true; });
   EXPECT_EQ(r.code, obscura::Module::ExitFailure) << needle;
   EXPECT_EQ(Lines(r.err).size(), 1u) << r.err;
@@ -664,7 +681,7 @@ TEST(ModuleBind, BindingTwiceIsAProgrammingError)
 TEST(ModuleBind, AnUnboundParameterIsAProgrammingError)
 {
   obscura::Module module("TestModule", kParameters);
-  std::string input, output;
+  std::string     input, output;
   module.Bind("inputVolume", input);
   module.Bind("outputVolume", output);
   const RunResult r = RunModule(module, { "--help" }, [](obscura::Module &) {});
@@ -679,7 +696,7 @@ TEST(ModuleBind, AnUnboundParameterIsAProgrammingError)
 TEST(ModuleBind, AVariableOfAnotherTypeIsAProgrammingError)
 {
   obscura::Module module("TestModule", kParameters);
-  std::string input, output, radius;
+  std::string     input, output, radius;
   module.Bind("inputVolume", input);
   module.Bind("outputVolume", output);
   module.Bind("radius", radius);
@@ -691,7 +708,7 @@ TEST(ModuleBind, AVariableOfAnotherTypeIsAProgrammingError)
 TEST(ModuleBind, PositionalsOutOfIndexOrderAreAProgrammingError)
 {
   obscura::Module module("TestModule", kParameters);
-  std::string input, output;
+  std::string     input, output;
   module.Bind("outputVolume", output);
   module.Bind("inputVolume", input);
   const RunResult r = RunModule(module, {}, [](obscura::Module &) {});

@@ -10,14 +10,19 @@ TEST(Plot, WritesAnSvgWithItsLabelsAndLegend)
 {
   const std::string path = obscura_test::TempDir() + "/plot.svg";
   std::filesystem::remove(path);
-  obscura::WriteLinePlot(path, "AO error against run time", "seconds", "mean |AO - reference|",
-                         { { "CT_AVM", { 0.5, 1.5, 5.4 }, { 0.28, 0.18, 0.10 } }, { "ch2", { 0.3, 0.9, 3.5 }, { 0.36, 0.23, 0.13 } } },
-                         true, true);
-  std::ifstream in(path);
+  obscura::WriteLinePlot(
+    path,
+    "AO error against run time",
+    "seconds",
+    "mean |AO - reference|",
+    { { "CT_AVM", { 0.5, 1.5, 5.4 }, { 0.28, 0.18, 0.10 } }, { "ch2", { 0.3, 0.9, 3.5 }, { 0.36, 0.23, 0.13 } } },
+    true,
+    true);
+  std::ifstream     in(path);
   std::stringstream text;
   text << in.rdbuf();
   // PLplot writes text as character references (&#x63;): decode them before looking for the labels.
-  std::string svg;
+  std::string       svg;
   const std::string raw = text.str();
   for (std::size_t i = 0; i < raw.size(); ++i)
   {

@@ -23,7 +23,8 @@ namespace fs = std::filesystem;
 
 namespace
 {
-bool Runs(const std::vector<PlannedStage> & plan, const std::string & name)
+bool
+Runs(const std::vector<PlannedStage> & plan, const std::string & name)
 {
   for (const PlannedStage & p : plan)
     if (p.name == name)
@@ -31,7 +32,8 @@ bool Runs(const std::vector<PlannedStage> & plan, const std::string & name)
   ADD_FAILURE() << "no stage " << name;
   return false;
 }
-Scene RenderOnly()
+Scene
+RenderOnly()
 {
   Scene s;
   s.volume = "v.nrrd";
@@ -43,7 +45,8 @@ Scene RenderOnly()
 struct Fixture
 {
   // One folder per test: ctest runs the tests of this file in parallel processes.
-  std::string dir = obscura_test::TempDir() + "/scene-" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  std::string dir =
+    obscura_test::TempDir() + "/scene-" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
   std::string volume = dir + "/ball.mha";
   std::string tf = dir + "/ramp.vp.json";
   Fixture()
@@ -114,7 +117,7 @@ TEST(ScenePlanner, EachOutputOrEffectAddsOnlyItsStages)
 
 TEST(SceneFile, IllustrativeEffectsAreRead)
 {
-  Fixture f;
+  Fixture           f;
   const std::string path = f.dir + "/effects.json";
   std::ofstream(path) << R"({"volume": "a.nrrd", "ambientVolume": "o.nrrd", "ambientMode": "obscurance",
     "ambientLow": 0.4, "ambientHigh": 0.6,
@@ -151,7 +154,7 @@ TEST(SceneFile, IllustrativeEffectsAreRead)
 TEST(SceneRun, ReportListsWhatRanAndWritesOnlyTheRequestedOutputs)
 {
   Fixture f;
-  Scene s;
+  Scene   s;
   s.volume = f.volume;
   s.transferFunction = f.tf;
   s.width = s.height = 48;
@@ -176,7 +179,7 @@ TEST(SceneRun, ReportListsWhatRanAndWritesOnlyTheRequestedOutputs)
   }
   EXPECT_EQ(computed, 3); // read volume, classify, render
   std::ifstream in(s.outputs.report);
-  const auto j = nlohmann::json::parse(in);
+  const auto    j = nlohmann::json::parse(in);
   EXPECT_EQ(j["stages"].size(), report.stages.size());
 }
 
@@ -193,7 +196,8 @@ TEST(SceneRun, SegmentVisibilityIsTheShareOfEnergyInsideTheMask)
     labels->CopyInformation(v);
     labels->SetRegions(v->GetLargestPossibleRegion());
     labels->Allocate();
-    for (itk::ImageRegionIteratorWithIndex<LabelMapType> it(labels, labels->GetLargestPossibleRegion()); !it.IsAtEnd(); ++it)
+    for (itk::ImageRegionIteratorWithIndex<LabelMapType> it(labels, labels->GetLargestPossibleRegion()); !it.IsAtEnd();
+         ++it)
       it.Set(((it.GetIndex()[2] >= 12) == (half == 0)) ? 5 : 0);
     const std::string mask = f.dir + "/half" + std::to_string(half) + ".nrrd";
     WriteImage(labels.GetPointer(), mask);
@@ -214,7 +218,7 @@ TEST(SceneRun, SegmentVisibilityIsTheShareOfEnergyInsideTheMask)
 
 TEST(SceneRun, ATransparentTransferFunctionIsAClearErrorAndLeavesNothing)
 {
-  Fixture f;
+  Fixture           f;
   const std::string clear = f.dir + "/clear.vp.json";
   TransferFunction::Ramp(500.0, 600.0, 1.0).WriteVolumePropertyJson(clear); // above the data's range
   Scene s;
@@ -237,8 +241,8 @@ TEST(SceneRun, ATransparentTransferFunctionIsAClearErrorAndLeavesNothing)
 TEST(SceneRun, AMaskThatMissesTheVolumeFailsWithoutPartialOutputs)
 {
   Fixture f;
-  auto v = ReadVolume(f.volume);
-  auto labels = LabelMapType::New();
+  auto    v = ReadVolume(f.volume);
+  auto    labels = LabelMapType::New();
   labels->CopyInformation(v);
   auto origin = v->GetOrigin();
   origin[0] += 1000.0; // a metre away
@@ -262,9 +266,11 @@ TEST(SceneRun, AMaskThatMissesTheVolumeFailsWithoutPartialOutputs)
 
 TEST(SceneFile, BadScenesAreOneLineErrorsNamingTheFile)
 {
-  Fixture f;
+  Fixture           f;
   const std::string path = f.dir + "/bad.json";
-  for (const char * text : { "{ not json", R"({"outputs": {}})", R"({"volume": "a.nrrd", "effects": ["sparkle"]})",
+  for (const char * text : { "{ not json",
+                             R"({"outputs": {}})",
+                             R"({"volume": "a.nrrd", "effects": ["sparkle"]})",
                              R"({"volume": "a.nrrd", "camera": {"viewpoints": 100}})",
                              R"({"volume": "a.nrrd", "render": {"size": [0, 10]}})" })
   {
@@ -332,7 +338,7 @@ TEST(VTKConversions, LabelMapsMustHoldLabels)
 TEST(VTKConversions, ViewpointSphereAsPolyDataCarriesItsMeasures)
 {
   const ViewpointSphere sphere(42);
-  std::vector<double> measure(42);
+  std::vector<double>   measure(42);
   for (int i = 0; i < 42; ++i)
     measure[i] = 0.5 * i;
   auto poly = ViewpointSphereToPolyData(sphere, { { "ViewpointEntropy", measure } }, 10.0, { 1, 2, 3 });
@@ -352,7 +358,7 @@ TEST(VTKConversions, CameraKeepsPoseAndProjection)
   VolumeGeometry g;
   g.centre = { 10, 20, 30 };
   g.radius = 50;
-  const Camera c = Camera::LookingAt(g, { 1, 0, 0 }, false);
+  const Camera      c = Camera::LookingAt(g, { 1, 0, 0 }, false);
   vtkNew<vtkCamera> vc;
   ToVTKCamera(c, vc);
   EXPECT_NEAR(vc->GetFocalPoint()[1], 20.0, 1e-12);

@@ -28,7 +28,7 @@ namespace
 VolumeType::Pointer
 RandomVolume(int nx, int ny, int nz, unsigned seed, float lo, float hi, bool integers = false)
 {
-  std::mt19937 rng(seed);
+  std::mt19937                          rng(seed);
   std::uniform_real_distribution<float> u(lo, hi);
   return MakeVolume(nx, ny, nz, 1.0, [&](int, int, int) {
     const float v = u(rng);
@@ -54,8 +54,16 @@ struct Grid
     ny = s[1];
     nz = s[2];
   }
-  long Index(long x, long y, long z) const { return (z * ny + y) * nx + x; }
-  long Count() const { return nx * ny * nz; }
+  long
+  Index(long x, long y, long z) const
+  {
+    return (z * ny + y) * nx + x;
+  }
+  long
+  Count() const
+  {
+    return nx * ny * nz;
+  }
 };
 /** Calls f(q) for every voxel q of the box of radius r around (x, y, z), truncated to the volume. */
 template <class F>
@@ -83,21 +91,21 @@ RunFilter(const VolumeType * v, const Radius & r, int threads = 0)
 std::vector<double>
 ReferenceGaussian(const VolumeType * v, const Radius & r)
 {
-  const Grid g(v);
+  const Grid          g(v);
   std::vector<double> cur(v->GetBufferPointer(), v->GetBufferPointer() + g.Count()), next(cur.size());
-  const long n[3] = { g.nx, g.ny, g.nz };
+  const long          n[3] = { g.nx, g.ny, g.nz };
   for (int axis = 0; axis < 3; ++axis)
   {
-    const long rad = r[axis];
+    const long          rad = r[axis];
     std::vector<double> w(2 * rad + 1);
-    double sum = 0;
+    double              sum = 0;
     for (long k = -rad; k <= rad; ++k)
       sum += w[k + rad] = rad == 0 ? 1.0 : std::exp(-0.5 * k * k / ((rad / 3.0) * (rad / 3.0)));
     for (long z = 0; z < g.nz; ++z)
       for (long y = 0; y < g.ny; ++y)
         for (long x = 0; x < g.nx; ++x)
         {
-          long p[3] = { x, y, z };
+          long   p[3] = { x, y, z };
           double acc = 0;
           for (long k = -rad; k <= rad; ++k)
           {
@@ -140,8 +148,8 @@ TEST(SeparableGaussian, MatchesBruteForceWithClampedBorders)
   auto v = RandomVolume(13, 9, 7, 1, -1024.f, 3071.f);
   for (const Radius & r : { R3(0, 0, 0), R3(1, 1, 1), R3(2, 2, 2), R3(5, 5, 5), R3(20, 20, 20), R3(3, 0, 2) })
   {
-    auto f = RunFilter<Gaussian>(v, r);
-    const auto ref = ReferenceGaussian(v, r);
+    auto          f = RunFilter<Gaussian>(v, r);
+    const auto    ref = ReferenceGaussian(v, r);
     const float * out = f->GetOutput()->GetBufferPointer();
     for (std::size_t i = 0; i < ref.size(); ++i)
       ASSERT_NEAR(out[i], ref[i], 2e-3) << "radius " << r << " voxel " << i;
@@ -150,7 +158,7 @@ TEST(SeparableGaussian, MatchesBruteForceWithClampedBorders)
 
 TEST(SeparableGaussian, BitIdenticalForAnyThreadCountAndKeepsGeometry)
 {
-  auto v = RandomVolume(31, 17, 23, 2, 0.f, 255.f);
+  auto                    v = RandomVolume(31, 17, 23, 2, 0.f, 255.f);
   VolumeType::SpacingType sp;
   sp[0] = 0.5;
   sp[1] = 0.75;
@@ -174,7 +182,7 @@ TEST(SeparableGaussian, BitIdenticalForAnyThreadCountAndKeepsGeometry)
 
 TEST(SeparableGaussian, RadiusInMillimetresPerAxis)
 {
-  auto v = RandomVolume(20, 20, 20, 3, 0.f, 1.f);
+  auto                    v = RandomVolume(20, 20, 20, 3, 0.f, 1.f);
   VolumeType::SpacingType sp;
   sp[0] = 0.5;
   sp[1] = 1.0;
@@ -192,15 +200,15 @@ TEST(SeparableGaussian, RadiusInMillimetresPerAxis)
 
 TEST(SpatialImportance, IsBlurMinusVolume)
 {
-  auto v = RandomVolume(16, 12, 10, 4, -1024.f, 3071.f);
-  auto d = RunFilter<Importance>(v, R3(3, 3, 3));
-  auto g = RunFilter<Gaussian>(v, R3(3, 3, 3));
+  auto       v = RandomVolume(16, 12, 10, 4, -1024.f, 3071.f);
+  auto       d = RunFilter<Importance>(v, R3(3, 3, 3));
+  auto       g = RunFilter<Gaussian>(v, R3(3, 3, 3));
   const Grid grid(v);
   for (long i = 0; i < grid.Count(); ++i)
     ASSERT_EQ(d->GetOutput()->GetBufferPointer()[i], g->GetOutput()->GetBufferPointer()[i] - v->GetBufferPointer()[i]);
   // A linear ramp is kept by a symmetric kernel away from the borders: Delta D = 0 there; a flat volume: ~0.
-  auto ramp = MakeVolume(24, 24, 24, 1.0, [](int x, int y, int z) { return float(3 * x - 2 * y + z + 1000); });
-  auto rd = RunFilter<Importance>(ramp, R3(4, 4, 4));
+  auto       ramp = MakeVolume(24, 24, 24, 1.0, [](int x, int y, int z) { return float(3 * x - 2 * y + z + 1000); });
+  auto       rd = RunFilter<Importance>(ramp, R3(4, 4, 4));
   const Grid rg(ramp);
   for (long z = 4; z < 20; ++z)
     for (long y = 4; y < 20; ++y)
@@ -214,13 +222,14 @@ TEST(SpatialImportance, IsBlurMinusVolume)
 
 TEST(BoxMinimumMaximum, MatchesBruteForceWithTiesAndAnyRadius)
 {
-  for (auto v : { RandomVolume(11, 8, 6, 5, 0.f, 5.f, true), RandomVolume(9, 7, 1, 6, -1024.f, 3071.f),
+  for (auto v : { RandomVolume(11, 8, 6, 5, 0.f, 5.f, true),
+                  RandomVolume(9, 7, 1, 6, -1024.f, 3071.f),
                   RandomVolume(1, 1, 12, 7, 0.f, 1e6f) })
   {
     const Grid g(v);
     for (const Radius & r : { R3(0, 0, 0), R3(1, 1, 1), R3(2, 1, 3), R3(4, 4, 4), R3(30, 30, 30) })
     {
-      auto f = RunFilter<MinMax>(v, r);
+      auto          f = RunFilter<MinMax>(v, r);
       const float * lo = f->GetMinimumOutput()->GetBufferPointer();
       const float * hi = f->GetMaximumOutput()->GetBufferPointer();
       for (long z = 0; z < g.nz; ++z)
@@ -246,8 +255,8 @@ void
 CheckMoments(const VolumeType * v, const Radius & r, double meanTolerance, double relativeVarianceTolerance,
              double absoluteVarianceTolerance)
 {
-  const Grid g(v);
-  auto f = RunFilter<Moments>(v, r);
+  const Grid    g(v);
+  auto          f = RunFilter<Moments>(v, r);
   const float * mean = f->GetMeanOutput()->GetBufferPointer();
   const float * var = f->GetVarianceOutput()->GetBufferPointer();
   for (long z = 0; z < g.nz; ++z)
@@ -262,7 +271,7 @@ CheckMoments(const VolumeType * v, const Radius & r, double meanTolerance, doubl
         const long double m = s / n;
         ForBox(g, x, y, z, r, [&](long q) { s2 += (v->GetBufferPointer()[q] - m) * (v->GetBufferPointer()[q] - m); });
         const double refVar = double(s2 / n);
-        const long i = g.Index(x, y, z);
+        const long   i = g.Index(x, y, z);
         ASSERT_NEAR(mean[i], double(m), meanTolerance) << r << " at " << x << "," << y << "," << z;
         ASSERT_NEAR(var[i], refVar, absoluteVarianceTolerance + relativeVarianceTolerance * refVar)
           << r << " at " << x << "," << y << "," << z;
@@ -275,9 +284,9 @@ TEST(BoxMeanVariance, MatchesBruteForce)
 {
   CheckMoments(RandomVolume(12, 9, 7, 8, 0.f, 255.f), R3(1, 1, 1), 1e-4, 1e-5, 1e-6);
   CheckMoments(RandomVolume(12, 9, 7, 9, -1024.f, 3071.f, true), R3(2, 3, 1), 1e-3, 1e-5, 1e-4);
-  CheckMoments(RandomVolume(8, 8, 1, 10, 0.f, 10.f), R3(3, 3, 3), 1e-5, 1e-5, 1e-7);      // one voxel thick
-  CheckMoments(RandomVolume(5, 4, 3, 11, 0.f, 10.f), R3(20, 20, 20), 1e-5, 1e-5, 1e-7);   // R > volume
-  CheckMoments(RandomVolume(6, 6, 6, 12, 0.f, 10.f), R3(0, 0, 0), 0.0, 0.0, 0.0);         // R = 0: v and 0
+  CheckMoments(RandomVolume(8, 8, 1, 10, 0.f, 10.f), R3(3, 3, 3), 1e-5, 1e-5, 1e-7);    // one voxel thick
+  CheckMoments(RandomVolume(5, 4, 3, 11, 0.f, 10.f), R3(20, 20, 20), 1e-5, 1e-5, 1e-7); // R > volume
+  CheckMoments(RandomVolume(6, 6, 6, 12, 0.f, 10.f), R3(0, 0, 0), 0.0, 0.0, 0.0);       // R = 0: v and 0
 }
 
 TEST(BoxMeanVariance, NoCancellationOnCTValuesWithTinyVariance)
@@ -289,14 +298,14 @@ TEST(BoxMeanVariance, NoCancellationOnCTValuesWithTinyVariance)
   CheckMoments(v, R3(2, 2, 2), 1e-4, 1e-3, 1e-9);
   // The textbook float formula E[v^2] - E[v]^2 cannot see it: it is off by more than the variance itself.
   const Grid g(v);
-  float s = 0, s2 = 0;
-  int n = 0;
+  float      s = 0, s2 = 0;
+  int        n = 0;
   ForBox(g, 12, 8, 6, R3(2, 2, 2), [&](long q) {
     s += v->GetBufferPointer()[q];
     s2 += v->GetBufferPointer()[q] * v->GetBufferPointer()[q];
     ++n;
   });
-  auto f = RunFilter<Moments>(v, R3(2, 2, 2));
+  auto        f = RunFilter<Moments>(v, R3(2, 2, 2));
   const float ours = f->GetVarianceOutput()->GetBufferPointer()[g.Index(12, 8, 6)];
   EXPECT_GT(std::abs(s2 / n - (s / n) * (s / n) - ours), ours);
   // Flat regions: variance exactly 0 and the mean exact, at any offset.
@@ -380,11 +389,16 @@ TEST(AmbientOcclusionEstimators, TieMassGivesTheTiedShareAtTheTieValue)
 {
   // 30% of the box at the background b = -1024, the rest spread above: at v_p = b the count is exactly 0.3.
   const TieMass tie{ -1024.0, 0.3 };
-  const double mean = 0.3 * -1024.0 + 0.7 * 500.0;
+  const double  mean = 0.3 * -1024.0 + 0.7 * 500.0;
   EXPECT_NEAR(CdfReconstructionOcclusion(-1024.0, -1024.0, 1000.0, mean, tie), 0.3, 1e-12);
   EXPECT_EQ(CdfReconstructionOcclusion(-1024.0, -1024.0, 1000.0, mean), 0.0); // without: t^beta at t = 0
-  EXPECT_NEAR(GaussianOcclusion(-1024.0, mean, 1e5, true, tie), 0.3 + 0.7 * GaussianOcclusion(-1024.0, 500.0,
-    (1e5 + (mean + 1024.0) * (mean + 1024.0)) / 0.7 - std::pow((mean + 1024.0) / 0.7, 2), true), 1e-9);
+  EXPECT_NEAR(
+    GaussianOcclusion(-1024.0, mean, 1e5, true, tie),
+    0.3 + 0.7 * GaussianOcclusion(-1024.0,
+                                  500.0,
+                                  (1e5 + (mean + 1024.0) * (mean + 1024.0)) / 0.7 - std::pow((mean + 1024.0) / 0.7, 2),
+                                  true),
+    1e-9);
   EXPECT_EQ(GaussianOcclusion(-1024.0, -1024.0, 0.0, true, { -1024.0, 1.0 }), 1.0);
 }
 
@@ -410,7 +424,7 @@ AllMethods(const VolumeType * v, const Radius & r, double mm = 0.0, int threads 
       if (threads)
         f->SetNumberOfWorkUnits(threads);
       f->Update();
-      const Grid g(v);
+      const Grid    g(v);
       const float * a = f->GetOutput()->GetBufferPointer();
       for (long i = 0; i < g.Count(); ++i)
         EXPECT_TRUE(a[i] >= 0.0f && a[i] <= 1.0f) << "method " << int(m) << " voxel " << i << " = " << a[i];
@@ -442,7 +456,7 @@ TEST(VolumetricAmbientOcclusion, StiffInputsStayInUnitIntervalWithoutNaN)
   AllMethods(RandomVolume(8, 8, 8, 22, 1e6f - 10.f, 1e6f + 10.f), R3(2, 2, 2));
   // Two values only: E = min or E = max in many boxes.
   AllMethods(MakeVolume(9, 9, 9, 1.0, [](int x, int, int) { return x < 3 ? 0.f : 100.f; }), R3(2, 2, 2));
-  auto aniso = RandomVolume(12, 10, 6, 23, 0.f, 100.f);
+  auto                    aniso = RandomVolume(12, 10, 6, 23, 0.f, 100.f);
   VolumeType::SpacingType sp;
   sp[0] = 0.5;
   sp[1] = 1.0;
@@ -464,7 +478,7 @@ TEST(VolumetricAmbientOcclusion, ExactCountMatchesTheSphereDefinition)
     for (long y = 0; y < g.ny; ++y)
       for (long x = 0; x < g.nx; ++x)
       {
-        int n = 0, le = 0;
+        int         n = 0, le = 0;
         const float vp = v->GetBufferPointer()[g.Index(x, y, z)];
         ForBox(g, x, y, z, R3(2, 2, 2), [&](long q) {
           const long qx = q % g.nx, qy = (q / g.nx) % g.ny, qz = q / (g.nx * g.ny);
@@ -481,7 +495,7 @@ TEST(VolumetricAmbientOcclusion, ExactCountMatchesTheSphereDefinition)
 TEST(VolumetricAmbientOcclusion, TieCorrectionIsExactOnBackgroundVoxels)
 {
   // Air at -1024 with tissue strictly above: at an air voxel the estimate is the air share of its box.
-  std::mt19937 rng(40);
+  std::mt19937                          rng(40);
   std::uniform_real_distribution<float> u(0.f, 1.f);
   auto v = MakeVolume(14, 12, 10, 1.0, [&](int, int, int) { return u(rng) < 0.4f ? -1024.f : 40.f + 1000.f * u(rng); });
   const Grid g(v);
@@ -525,12 +539,12 @@ TEST(VolumetricAmbientOcclusion, BitIdenticalForAnyThreadCount)
 // The vector paths against the plain order of operations they must reproduce bit for bit.
 TEST(SeparablePasses, SymmetricTapsBlocksEqualThePlainOrderBitForBit)
 {
-  std::mt19937 rng(40);
+  std::mt19937                          rng(40);
   std::uniform_real_distribution<float> u(-1500.f, 3000.f);
   for (std::size_t lanes : { 1, 15, 16, 37, 64 })
     for (std::size_t r : { 0, 1, 4, 10 })
     {
-      const auto w = separable::GaussianHalfKernel(unsigned(r));
+      const auto                      w = separable::GaussianHalfKernel(unsigned(r));
       std::vector<std::vector<float>> rows(2 * r + 1, std::vector<float>(lanes));
       for (auto & row : rows)
         for (float & x : row)
@@ -555,9 +569,9 @@ TEST(SeparablePasses, SymmetricTapsBlocksEqualThePlainOrderBitForBit)
 
 TEST(SeparablePasses, InterleavedLineBlocksEqualOneLineAtATimeBitForBit)
 {
-  std::mt19937 rng(41);
+  std::mt19937                           rng(41);
   std::uniform_real_distribution<double> u(-1024.0, 3071.0);
-  const std::size_t nx = 29;
+  const std::size_t                      nx = 29;
   for (std::size_t ny : { 1, 5, 8, 13 })
     for (unsigned r : { 0u, 1u, 3u, 40u })
     {
@@ -568,16 +582,21 @@ TEST(SeparablePasses, InterleavedLineBlocksEqualOneLineAtATimeBitForBit)
       for (std::size_t y0 = 0; y0 < ny; y0 += separable::kLineBlock)
       {
         const std::size_t count = separable::LinesInBlock(y0, ny);
-        separable::GatherLineBlock(nx, count, [&](std::size_t j, std::size_t x) { return v[(y0 + j) * nx + x]; },
-                                   block.data());
-        separable::WindowReduceRows<separable::SumOp, separable::kLineBlock>(
-          block.data(), separable::kLineBlock, nx, separable::kLineBlock, r, block.data(), separable::kLineBlock,
-          scratch);
+        separable::GatherLineBlock(
+          nx, count, [&](std::size_t j, std::size_t x) { return v[(y0 + j) * nx + x]; }, block.data());
+        separable::WindowReduceRows<separable::SumOp, separable::kLineBlock>(block.data(),
+                                                                             separable::kLineBlock,
+                                                                             nx,
+                                                                             separable::kLineBlock,
+                                                                             r,
+                                                                             block.data(),
+                                                                             separable::kLineBlock,
+                                                                             scratch);
         separable::ScatterLineBlock(block.data(), nx, count, blocked.data() + y0 * nx, nx);
       }
       for (std::size_t y = 0; y < ny; ++y)
-        separable::WindowReduceRows<separable::SumOp>(v.data() + y * nx, 1, nx, 1, r, single.data() + y * nx, 1,
-                                                      scratch);
+        separable::WindowReduceRows<separable::SumOp>(
+          v.data() + y * nx, 1, nx, 1, r, single.data() + y * nx, 1, scratch);
       EXPECT_EQ(std::memcmp(blocked.data(), single.data(), v.size() * sizeof(double)), 0) << ny << " lines, R " << r;
       for (std::size_t y = 0; y < ny; ++y) // and the sums are the box sums
         for (std::size_t x = 0; x < nx; ++x)
@@ -595,9 +614,9 @@ TEST(SeparableGaussian, MatchesBruteForceOnRowsLongerThanAVectorBlock)
   auto v = RandomVolume(37, 19, 6, 42, -1024.f, 3071.f, true);
   for (const Radius & r : { R3(3, 3, 3), R3(10, 2, 1) })
   {
-    auto f = RunFilter<Gaussian>(v, r);
-    auto d = RunFilter<Importance>(v, r);
-    const auto ref = ReferenceGaussian(v, r);
+    auto          f = RunFilter<Gaussian>(v, r);
+    auto          d = RunFilter<Importance>(v, r);
+    const auto    ref = ReferenceGaussian(v, r);
     const float * out = f->GetOutput()->GetBufferPointer();
     const float * delta = d->GetOutput()->GetBufferPointer();
     for (std::size_t i = 0; i < ref.size(); ++i)
@@ -614,7 +633,7 @@ TEST(BoxMoments, MatchBruteForceOnRowsLongerThanALineBlock)
   CheckMoments(v, R3(3, 2, 1), 1e-4, 1e-5, 1e-5);
   CheckMoments(RandomVolume(70, 3, 2, 44, -1024.f, 3071.f, true), R3(5, 1, 1), 1e-3, 1e-5, 1e-4);
   const Grid g(v);
-  auto f = RunFilter<MinMax>(v, R3(4, 3, 1));
+  auto       f = RunFilter<MinMax>(v, R3(4, 3, 1));
   for (long z = 0; z < g.nz; ++z)
     for (long y = 0; y < g.ny; ++y)
       for (long x = 0; x < g.nx; ++x)
@@ -631,9 +650,9 @@ TEST(BoxMoments, MatchBruteForceOnRowsLongerThanALineBlock)
 
 TEST(VolumetricAmbientOcclusion, ExactOcclusionAtCountsTheEllipsoidOfAnAnisotropicRadius)
 {
-  auto v = RandomVolume(10, 7, 6, 45, 0.f, 4.f, true);
-  const auto offsets = AO::SphereOffsets(R3(3, 2, 1));
-  const Grid g(v);
+  auto          v = RandomVolume(10, 7, 6, 45, 0.f, 4.f, true);
+  const auto    offsets = AO::SphereOffsets(R3(3, 2, 1));
+  const Grid    g(v);
   const float * in = v->GetBufferPointer();
   for (long z = 0; z < g.nz; ++z)
     for (long y = 0; y < g.ny; ++y)

@@ -11,7 +11,8 @@
 namespace obscura_test
 {
 /** The one-line message of the obscura::Error \a f throws, or "<no error>". */
-inline std::string ErrorOf(const std::function<void()> & f)
+inline std::string
+ErrorOf(const std::function<void()> & f)
 {
   try
   {
@@ -25,7 +26,8 @@ inline std::string ErrorOf(const std::function<void()> & f)
 }
 
 /** The message is one line and contains every one of \a parts (the file and the problem). */
-inline void ExpectMessage(const std::string & message, const std::vector<std::string> & parts)
+inline void
+ExpectMessage(const std::string & message, const std::vector<std::string> & parts)
 {
   EXPECT_EQ(message.find('\n'), std::string::npos) << message;
   for (const std::string & part : parts)
@@ -33,7 +35,8 @@ inline void ExpectMessage(const std::string & message, const std::vector<std::st
 }
 
 /** An empty scratch folder <TempDir>/<suite>/<name>. */
-inline std::string ScratchDir(const std::string & suite, const std::string & name)
+inline std::string
+ScratchDir(const std::string & suite, const std::string & name)
 {
   const std::filesystem::path dir = std::filesystem::path(TempDir()) / suite / name;
   std::filesystem::remove_all(dir);

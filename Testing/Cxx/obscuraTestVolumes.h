@@ -7,12 +7,13 @@
 namespace obscura_test
 {
 /** A float volume of the given size and spacing (origin 0, identity direction), filled by f(x, y, z). */
-inline obscura::VolumeType::Pointer MakeVolume(int nx, int ny, int nz, double spacing,
-                                               const std::function<float(int, int, int)> & f)
+inline obscura::VolumeType::Pointer
+MakeVolume(int nx, int ny, int nz, double spacing, const std::function<float(int, int, int)> & f)
 {
-  auto image = obscura::VolumeType::New();
-  obscura::VolumeType::SizeType size = { { static_cast<itk::SizeValueType>(nx), static_cast<itk::SizeValueType>(ny),
-                                           static_cast<itk::SizeValueType>(nz) } };
+  auto                          image = obscura::VolumeType::New();
+  obscura::VolumeType::SizeType size = {
+    { static_cast<itk::SizeValueType>(nx), static_cast<itk::SizeValueType>(ny), static_cast<itk::SizeValueType>(nz) }
+  };
   image->SetRegions(size);
   obscura::VolumeType::SpacingType sp;
   sp.Fill(spacing);
@@ -27,8 +28,9 @@ inline obscura::VolumeType::Pointer MakeVolume(int nx, int ny, int nz, double sp
 }
 
 /** A classification over [lo, hi] with n entries: opacity(s) and a constant colour. */
-inline obscura::Classification MakeClassification(double lo, double hi, int n, const std::function<float(double)> & opacity,
-                                                  float r = 1.f, float g = 1.f, float b = 1.f)
+inline obscura::Classification
+MakeClassification(double lo, double hi, int n, const std::function<float(double)> & opacity, float r = 1.f,
+                   float g = 1.f, float b = 1.f)
 {
   obscura::Classification c;
   c.scalarMin = lo;

@@ -6,12 +6,13 @@
 #include "obscuraExplodedViewLogic.h"
 #include "obscuraModule.h"
 
-int main(int argc, char ** argv)
+int
+main(int argc, char ** argv)
 {
-  obscura::Module module("ObscuraExplodedView", kModuleDescription);
+  obscura::Module          module("ObscuraExplodedView", kModuleDescription);
   obscura::ExplodedViewJob job;
-  std::string preset, tfFile, strategy;
-  std::vector<int> size;
+  std::string              preset, tfFile, strategy;
+  std::vector<int>         size;
   module.Bind("inputVolume", job.volume);
   module.Bind("seriesUID", job.series);
   module.Bind("strategy", strategy)->check(CLI::IsMember({ "top-down", "bottom-up" }));
@@ -40,7 +41,8 @@ int main(int argc, char ** argv)
     job.transferFunction = tfFile.empty() ? preset : tfFile;
     job.width = size[0];
     job.height = size[1];
-    for (const std::string * o : { &job.slabTable, &job.planes, &job.render, &job.viewpointTable, &job.viewpointSphere })
+    for (const std::string * o :
+         { &job.slabTable, &job.planes, &job.render, &job.viewpointTable, &job.viewpointSphere })
       if (!o->empty())
         m.RegisterOutput(*o);
     const obscura::NamedResults results =

@@ -13,12 +13,13 @@
 #include <fstream>
 #include <iomanip>
 
-int main(int argc, char ** argv)
+int
+main(int argc, char ** argv)
 {
-  obscura::Module module("ObscuraObscurances", kModuleDescription);
-  std::string input, output, seriesUID, rho, density, tfName, colorPath, saliencyPath, tablePath;
-  int directions{}, viewpoints{};
-  double dmax{};
+  obscura::Module     module("ObscuraObscurances", kModuleDescription);
+  std::string         input, output, seriesUID, rho, density, tfName, colorPath, saliencyPath, tablePath;
+  int                 directions{}, viewpoints{};
+  double              dmax{};
   std::vector<double> ambient;
   module.Bind("inputVolume", input);
   module.Bind("outputVolume", output);
@@ -37,7 +38,8 @@ int main(int argc, char ** argv)
   return module.Run(argc, argv, [&](obscura::Module & m) {
     const bool needClassification = density == "opacity" || !colorPath.empty() || !tablePath.empty();
     if (needClassification && tfName.empty())
-      throw obscura::Error("--transferFunction", "is needed for opacity density, colour bleeding and the viewpoint table");
+      throw obscura::Error("--transferFunction",
+                           "is needed for opacity density, colour bleeding and the viewpoint table");
     for (double c : ambient)
       if (!(c >= 0.0 && c <= 1.0))
         throw obscura::Error("--ambientColor", "components must lie in [0,1]");
@@ -53,7 +55,7 @@ int main(int argc, char ** argv)
 
     m.Progress().Start("read volume", input);
     const obscura::VolumeType::Pointer volume = obscura::ReadVolume(input, seriesUID);
-    obscura::Classification classification;
+    obscura::Classification            classification;
     if (!tfName.empty())
       classification = obscura::ClassifyVolume(obscura::LoadTransferFunction(tfName), volume, tfName, input);
 
@@ -72,14 +74,14 @@ int main(int argc, char ** argv)
       m.Results().Set(name, value);
     if (!tablePath.empty())
     {
-      const obscura::ViewpointSphere sphere(viewpoints);
+      const obscura::ViewpointSphere     sphere(viewpoints);
       const obscura::ViewpointSaliency & vs = out.viewpointSaliency;
       obscura::WriteFileAtomically(tablePath, [&](const std::string & temporary) {
         std::ofstream csv(temporary);
         csv << "viewpoint,x,y,z,saliency,projectedArea,saliencyPerArea\n" << std::setprecision(17);
         for (int v = 0; v < sphere.Size(); ++v)
-          csv << v << ',' << sphere.Direction(v).x << ',' << sphere.Direction(v).y << ',' << sphere.Direction(v).z << ','
-              << vs.saliency[v] << ',' << vs.projectedArea[v] << ',' << vs.saliencyPerArea[v] << '\n';
+          csv << v << ',' << sphere.Direction(v).x << ',' << sphere.Direction(v).y << ',' << sphere.Direction(v).z
+              << ',' << vs.saliency[v] << ',' << vs.projectedArea[v] << ',' << vs.saliencyPerArea[v] << '\n';
         return bool(csv.flush());
       });
     }

@@ -7,13 +7,14 @@
 #include "obscuraModule.h"
 #include "obscuraScene.h"
 
-int main(int argc, char ** argv)
+int
+main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraRender", kModuleDescription);
-  obscura::Scene scene;
+  obscura::Scene  scene;
   scene.name = "ObscuraRender";
-  std::string preset, tfFile, projection, blend;
-  std::vector<int> size;
+  std::string         preset, tfFile, projection, blend;
+  std::vector<int>    size;
   std::vector<double> direction, background;
   module.Bind("inputVolume", scene.volume);
   module.Bind("outputImage", scene.outputs.image);

@@ -8,10 +8,11 @@
 #include "obscuraScene.h"
 #include <filesystem>
 
-int main(int argc, char ** argv)
+int
+main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraScene", kModuleDescription);
-  std::string sceneFile, outputDirectory, volume;
+  std::string     sceneFile, outputDirectory, volume;
   module.Bind("sceneFile", sceneFile);
   module.Bind("outputDirectory", outputDirectory);
   module.Bind("volume", volume);
@@ -27,12 +28,15 @@ int main(int argc, char ** argv)
     // Relative outputs go to --outputDirectory, else to the working directory (never beside the scene file,
     // which may be read-only or shared).
     const std::string dir = outputDirectory.empty() ? std::filesystem::current_path().string() : outputDirectory;
-    obscura::Scene scene = obscura::ReadScene(sceneFile, dir);
+    obscura::Scene    scene = obscura::ReadScene(sceneFile, dir);
     if (!volume.empty())
       scene.volume = volume;
     scene.Validate(sceneFile);
-    for (const std::string * o : { &scene.outputs.image, &scene.outputs.visibility, &scene.outputs.viewpointSphere,
-                                   &scene.outputs.transferFunction, &scene.outputs.report })
+    for (const std::string * o : { &scene.outputs.image,
+                                   &scene.outputs.visibility,
+                                   &scene.outputs.viewpointSphere,
+                                   &scene.outputs.transferFunction,
+                                   &scene.outputs.report })
       if (!o->empty())
         m.RegisterOutput(*o);
     const std::string html = dir + "/report.html";

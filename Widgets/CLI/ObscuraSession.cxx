@@ -8,23 +8,26 @@
 #include "obscuraSessionReport.h"
 #include <filesystem>
 
-int main(int argc, char ** argv)
+int
+main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraSession", kModuleDescription);
-  std::string sessionFile, outputDirectory, volume;
+  std::string     sessionFile, outputDirectory, volume;
   module.Bind("sessionFile", sessionFile);
   module.Bind("outputDirectory", outputDirectory);
   module.Bind("volume", volume);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     const std::string dir = outputDirectory.empty() ? std::filesystem::current_path().string() : outputDirectory;
-    obscura::Session session = obscura::ReadSession(sessionFile);
+    obscura::Session  session = obscura::ReadSession(sessionFile);
     if (!volume.empty())
       session.volume = volume;
     session.Validate(sessionFile);
     // The pages are written inside the run, so a failure while writing them removes every output of the run.
     const obscura::SessionReport report = obscura::RunSession(
-      session, dir, m.StageProgress(obscura::Module::ProgressFractions::OfTheRun),
+      session,
+      dir,
+      m.StageProgress(obscura::Module::ProgressFractions::OfTheRun),
       [&](const obscura::SessionReport & r, const std::function<std::string(const std::string &)> & output) {
         m.Progress().Start("report");
         for (const char * plot : { "design-objective.svg", "design-distributions.svg" })

@@ -10,9 +10,9 @@ int
 main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraSpatialImportance", kModuleDescription);
-  std::string input, output, seriesUID;
-  unsigned int radius{};
-  double radiusMm{};
+  std::string     input, output, seriesUID;
+  unsigned int    radius{};
+  double          radiusMm{};
   module.Bind("inputVolume", input);
   module.Bind("outputVolume", output);
   module.Bind("seriesUID", seriesUID);

@@ -8,9 +8,10 @@
 #include "obscuraTransferFunctionDesignLogic.h"
 #include <filesystem>
 
-int main(int argc, char ** argv)
+int
+main(int argc, char ** argv)
 {
-  obscura::Module module("ObscuraTransferFunction", kModuleDescription);
+  obscura::Module                    module("ObscuraTransferFunction", kModuleDescription);
   obscura::TransferFunctionDesignJob job;
   std::string segments, intensityImportance, target, divergence, gradient; // parsed into the job in Run
   module.Bind("inputVolume", job.volume);
@@ -55,7 +56,7 @@ int main(int argc, char ** argv)
       m.Progress().Start("plots");
       // Fig. 8.4: the objective per iteration; fig. 8.3: target, initial and final visibility distributions.
       obscura::PlotSeries curve{ job.beta > 0.0 ? "F(A)" : "divergence", {}, {} };
-      bool positive = true;
+      bool                positive = true;
       for (const auto & h : outcome.history)
       {
         curve.x.push_back(h.iteration);
@@ -63,8 +64,12 @@ int main(int argc, char ** argv)
         positive &= curve.y.back() > 0.0;
       }
       obscura::WriteLinePlot((report / "objective.svg").string(),
-                             "Objective per iteration (" + divergence + ", " + target + ")", "iteration",
-                             job.divergence == obscura::DivergenceKind::Euclidean ? "||p - q||" : "bits", { curve }, false, positive);
+                             "Objective per iteration (" + divergence + ", " + target + ")",
+                             "iteration",
+                             job.divergence == obscura::DivergenceKind::Euclidean ? "||p - q||" : "bits",
+                             { curve },
+                             false,
+                             positive);
       std::vector<obscura::PlotSeries> dist{ { "target q", {}, {} }, { "initial p", {}, {} }, { "final p", {}, {} } };
       for (std::size_t b = 0; b < outcome.target.size(); ++b)
         for (int s = 0; s < 3; ++s)
@@ -72,8 +77,11 @@ int main(int argc, char ** argv)
           dist[s].x.push_back(double(b));
           dist[s].y.push_back(s == 0 ? outcome.target[b] : s == 1 ? outcome.initial[b] : outcome.final[b]);
         }
-      obscura::WriteLinePlot((report / "distributions.svg").string(), "Visibility distributions (" + target + ")",
-                             "bin", "probability", dist);
+      obscura::WriteLinePlot((report / "distributions.svg").string(),
+                             "Visibility distributions (" + target + ")",
+                             "bin",
+                             "probability",
+                             dist);
     }
     for (const auto & [name, value] : outcome.results)
       m.Results().Set(name, value);

@@ -6,11 +6,12 @@
 #include "obscuraModule.h"
 #include "obscuraVisibilityChannelLogic.h"
 
-int main(int argc, char ** argv)
+int
+main(int argc, char ** argv)
 {
-  obscura::Module module("ObscuraVisibilityChannel", kModuleDescription);
+  obscura::Module               module("ObscuraVisibilityChannel", kModuleDescription);
   obscura::VisibilityChannelJob job;
-  std::string preset, tfFile, viewpointColors;
+  std::string                   preset, tfFile, viewpointColors;
   module.Bind("inputVolume", job.volume);
   module.Bind("seriesUID", job.series);
   module.Bind("transferFunction", tfFile);
@@ -38,8 +39,12 @@ int main(int argc, char ** argv)
     if (!job.colorAmbientOcclusion.empty()) // the colours are only read for colour ambient occlusion
       job.viewpointColors = obscura::ParseViewpointColors(viewpointColors, "viewpointColors");
     job.transferFunction = tfFile.empty() ? preset : tfFile;
-    for (const std::string * o : { &job.vomi, &job.ambientOcclusion, &job.colorAmbientOcclusion, &job.focusContext,
-                                   &job.viewpointTable, &job.viewpointSphere })
+    for (const std::string * o : { &job.vomi,
+                                   &job.ambientOcclusion,
+                                   &job.colorAmbientOcclusion,
+                                   &job.focusContext,
+                                   &job.viewpointTable,
+                                   &job.viewpointSphere })
       if (!o->empty())
         m.RegisterOutput(*o);
     const obscura::NamedResults results =

@@ -27,12 +27,12 @@ struct IntensityStatistics
 IntensityStatistics
 ComputeStatistics(const obscura::VolumeType * image, obscura::ProgressReporter & progress)
 {
-  const auto region = image->GetBufferedRegion();
-  const auto size = region.GetSize();
-  IntensityStatistics statistics;
-  double total = 0.0;
+  const auto                                         region = image->GetBufferedRegion();
+  const auto                                         size = region.GetSize();
+  IntensityStatistics                                statistics;
+  double                                             total = 0.0;
   itk::ImageRegionConstIterator<obscura::VolumeType> it(image, region);
-  const itk::SizeValueType lines = size[1] * size[2];
+  const itk::SizeValueType                           lines = size[1] * size[2];
   for (itk::SizeValueType line = 0; line < lines; ++line)
   {
     double lineSum = 0.0;
@@ -55,9 +55,9 @@ int
 main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraVolumeInfo", kModuleDescription);
-  std::string input;
-  std::string output;
-  std::string seriesUID;
+  std::string     input;
+  std::string     output;
+  std::string     seriesUID;
   module.Bind("inputVolume", input);
   // Positional as the description must have it (an image is indexed in the Execution Model), and optional;
   // --outputVolume is the same option by name, for people typing it.

@@ -12,9 +12,9 @@ int
 main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraVolumetricAO", kModuleDescription);
-  std::string input, output, variancePath, gradientPath, seriesUID, method, erf, ties;
-  unsigned int radius{};
-  double radiusMm{}, sigmaMax2{};
+  std::string     input, output, variancePath, gradientPath, seriesUID, method, erf, ties;
+  unsigned int    radius{};
+  double          radiusMm{}, sigmaMax2{};
   module.Bind("inputVolume", input);
   module.Bind("outputVolume", output);
   module.Bind("variance", variancePath);
@@ -42,7 +42,7 @@ main(int argc, char ** argv)
     }
     m.Progress().Start("Reading", input);
     const obscura::VolumeType::Pointer volume = obscura::ReadVolume(input, seriesUID);
-    obscura::VolumetricAOSettings settings;
+    obscura::VolumetricAOSettings      settings;
     settings.method = obscura::ParseVolumetricAOMethod(method, "--method");
     settings.radius = radius;
     settings.radiusMm = radiusMm;
@@ -51,9 +51,11 @@ main(int argc, char ** argv)
     settings.variance = !variancePath.empty();
     settings.sigmaMax2 = sigmaMax2;
     settings.aoGradient = !gradientPath.empty();
-    const obscura::VolumetricAOOutputs out = obscura::ComputeVolumetricAO(volume, settings, [&](const std::string & stage, double) {
-      m.Progress().Start(stage == "variance" && sigmaMax2 > 0 ? "opacity factor (eq. 6.13)" : stage, stage == "ambient occlusion" ? method : "");
-    });
+    const obscura::VolumetricAOOutputs out =
+      obscura::ComputeVolumetricAO(volume, settings, [&](const std::string & stage, double) {
+        m.Progress().Start(stage == "variance" && sigmaMax2 > 0 ? "opacity factor (eq. 6.13)" : stage,
+                           stage == "ambient occlusion" ? method : "");
+      });
     m.Progress().Start("Writing", output);
     obscura::WriteImage(out.ambientOcclusion.GetPointer(), output);
     if (out.variance)

@@ -22,7 +22,8 @@ using obscura_test::MakeVolume;
 
 namespace
 {
-double H(const std::vector<double> & p)
+double
+H(const std::vector<double> & p)
 {
   double h = 0.0;
   for (double x : p)
@@ -30,15 +31,20 @@ double H(const std::vector<double> & p)
       h -= x * std::log2(x);
   return h;
 }
-double Hb(double q) { return H({ q, 1.0 - q }); }
+double
+Hb(double q)
+{
+  return H({ q, 1.0 - q });
+}
 
 /** Brute-force block entropy of a set of sequences: every block of `length` in a std::map. */
-double BruteBlockEntropy(const std::vector<std::vector<int>> & seqs, int length)
+double
+BruteBlockEntropy(const std::vector<std::vector<int>> & seqs, int length)
 {
   if (length == 0)
     return 0.0;
   std::map<std::vector<int>, double> counts;
-  double total = 0.0;
+  double                             total = 0.0;
   for (const auto & s : seqs)
     for (std::size_t i = 0; i + length <= s.size(); ++i)
     {
@@ -51,7 +57,8 @@ double BruteBlockEntropy(const std::vector<std::vector<int>> & seqs, int length)
   return H(p);
 }
 
-BlockEntropyCounter CountSequence(const std::vector<int> & s, int bins, int L)
+BlockEntropyCounter
+CountSequence(const std::vector<int> & s, int bins, int L)
 {
   BlockEntropyCounter c(bins, L);
   for (int x : s)
@@ -71,10 +78,10 @@ struct ThreadCount
 
 TEST(EntropyRate, IidSequenceGivesItsEntropy)
 {
-  const std::vector<double> p{ 0.5, 0.25, 0.125, 0.125 }; // H = 1.75 bits
-  std::mt19937 rng(7);
+  const std::vector<double>       p{ 0.5, 0.25, 0.125, 0.125 }; // H = 1.75 bits
+  std::mt19937                    rng(7);
   std::discrete_distribution<int> draw(p.begin(), p.end());
-  std::vector<int> s(2000000);
+  std::vector<int>                s(2000000);
   for (int & x : s)
     x = draw(rng);
   const BlockEntropyCounter c = CountSequence(s, 4, 3);
@@ -97,12 +104,12 @@ TEST(EntropyRate, PeriodicSequenceGivesZero)
 
 TEST(EntropyRate, MarkovChainGivesItsRate)
 {
-  const double a = 0.1, b = 0.3; // P(0 -> 1), P(1 -> 0)
-  const double pi0 = b / (a + b), rate = pi0 * Hb(a) + (1.0 - pi0) * Hb(b);
-  std::mt19937 rng(11);
+  const double                           a = 0.1, b = 0.3; // P(0 -> 1), P(1 -> 0)
+  const double                           pi0 = b / (a + b), rate = pi0 * Hb(a) + (1.0 - pi0) * Hb(b);
+  std::mt19937                           rng(11);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  std::vector<int> s(3000000);
-  int x = 0;
+  std::vector<int>                       s(3000000);
+  int                                    x = 0;
   for (int & v : s)
   {
     x = x == 0 ? (u(rng) < a ? 1 : 0) : (u(rng) < b ? 0 : 1);
@@ -115,10 +122,10 @@ TEST(EntropyRate, MarkovChainGivesItsRate)
 
 TEST(EntropyRate, BlockEntropiesMatchBruteForceAndSequencesBreak)
 {
-  std::mt19937 rng(3);
+  std::mt19937                       rng(3);
   std::uniform_int_distribution<int> sym(0, 5);
-  std::vector<std::vector<int>> seqs(40);
-  BlockEntropyCounter dense(6, 3), sparse(200, 3); // 200^3 > 2^22: the sorted-code histogram
+  std::vector<std::vector<int>>      seqs(40);
+  BlockEntropyCounter                dense(6, 3), sparse(200, 3); // 200^3 > 2^22: the sorted-code histogram
   for (auto & s : seqs)
   {
     s.resize(1 + rng() % 30);
@@ -149,24 +156,24 @@ TEST(EntropyRate, RaysSampleVoxelValues)
 {
   // 65^3 unit voxels: the ray grid is odd (113 rays a side) and centred, so rays along x hit voxel centres and the
   // samples are the voxels themselves. Voxels i.i.d. over 4 levels: h along x is H(p) (closed form).
-  const std::vector<double> p{ 0.4, 0.3, 0.2, 0.1 };
-  std::mt19937 rng(5);
+  const std::vector<double>       p{ 0.4, 0.3, 0.2, 0.1 };
+  std::mt19937                    rng(5);
   std::discrete_distribution<int> draw(p.begin(), p.end());
-  auto v = MakeVolume(65, 65, 65, 1.0, [&](int, int, int) { return float(draw(rng)); });
-  EntropyRateEstimator e;
+  auto                            v = MakeVolume(65, 65, 65, 1.0, [&](int, int, int) { return float(draw(rng)); });
+  EntropyRateEstimator            e;
   e.SetVolume(v);
   EntropyRateParameters par;
   par.bins = 4;
   par.raySpacing = 1.0;
   e.SetParameters(par);
-  std::size_t samples = 0;
+  std::size_t               samples = 0;
   const BlockEntropyCounter c = e.Count({ 1, 0, 0 }, &samples);
   EXPECT_EQ(samples, std::size_t(65) * 65 * 65);
   EXPECT_EQ(c.LongBlocks(), std::size_t(65) * 65 * 63);
   EXPECT_NEAR(c.EntropyRate(), H(p), 0.01);
   // Each ray one sequence: the counter of the rays equals counting the voxel rows by hand.
   BlockEntropyCounter rows(4, 3);
-  const float * d = v->GetBufferPointer();
+  const float *       d = v->GetBufferPointer();
   for (int z = 0; z < 65; ++z)
     for (int y = 0; y < 65; ++y)
     {
@@ -180,7 +187,7 @@ TEST(EntropyRate, RaysSampleVoxelValues)
 TEST(EntropyRate, PeriodicAndConstantAlongAnAxis)
 {
   // Period 4 along x, constant along y and z: h = 0 along x (periodic) and along y (constant runs).
-  auto v = MakeVolume(65, 33, 33, 1.0, [](int x, int, int) { return float((x % 4 == 3) ? 1 : x % 4); });
+  auto                 v = MakeVolume(65, 33, 33, 1.0, [](int x, int, int) { return float((x % 4 == 3) ? 1 : x % 4); });
   EntropyRateEstimator e;
   e.SetVolume(v);
   EntropyRateParameters par;
@@ -196,7 +203,7 @@ TEST(EntropyRate, PeriodicAndConstantAlongAnAxis)
 
 TEST(EntropyRate, AntipodesGiveTheSameRateAndAreCastOnce)
 {
-  std::mt19937 rng(9);
+  std::mt19937                          rng(9);
   std::uniform_real_distribution<float> u(0.f, 1.f);
   auto v = MakeVolume(20, 17, 14, 1.5, [&](int x, int y, int z) { return std::sin(0.4f * x + 0.2f * y) + u(rng); });
   EntropyRateEstimator e;
@@ -221,8 +228,8 @@ namespace
 // Layers perpendicular to a sphere direction that is tilted against every cube axis (an icosahedron vertex).
 struct Layers
 {
-  glm::dvec3 normal;
-  double thickness = 12.0;
+  glm::dvec3          normal;
+  double              thickness = 12.0;
   VolumeType::Pointer volume;
   Layers()
   {
@@ -230,7 +237,7 @@ struct Layers
     const double c = 31.5;
     volume = MakeVolume(64, 64, 64, 1.0, [&](int x, int y, int z) {
       const double s = glm::dot(glm::dvec3(x - c, y - c, z - c), normal);
-      const int m = std::clamp(int(std::floor(s / thickness)) + 3, 0, 5);
+      const int    m = std::clamp(int(std::floor(s / thickness)) + 3, 0, 5);
       return float(10 * m);
     });
   }
@@ -239,14 +246,14 @@ struct Layers
 
 TEST(ExplodedView, SixLayersMostStructuredViewAndCuts)
 {
-  const Layers model;
+  const Layers          model;
   const ViewpointSphere sphere(42);
-  EntropyRateEstimator e;
+  EntropyRateEstimator  e;
   e.SetVolume(model.volume);
   e.SetParameters({});
-  const auto r = e.Sphere(sphere);
+  const auto       r = e.Sphere(sphere);
   const glm::dvec3 best = sphere.Direction(r.best);
-  const double step = sphere.MaxNeighbourAngle();
+  const double     step = sphere.MaxNeighbourAngle();
   // Eq. 4.4 measures unpredictability along the rays: rays inside a layer (views edge-on to the layers) see
   // constant runs, h ~ 0, while rays along the normal change material every `thickness` mm. So the lowest rate lies
   // on the great circle perpendicular to the normal (within one sphere step), and the normal has the highest.
@@ -258,7 +265,7 @@ TEST(ExplodedView, SixLayersMostStructuredViewAndCuts)
 
   // Slabs perpendicular to the layer normal: top-down cuts fall on the five material boundaries (offsets
   // -2t, -t, 0, t, 2t from the centre), within one slice.
-  const SlabGrid grid = ResampleAlongAxis(model.volume, model.normal, 32);
+  const SlabGrid      grid = ResampleAlongAxis(model.volume, model.normal, 32);
   const SlabPartition p = TopDownPartition(SliceHistograms(grid), grid.bins, 6);
   ASSERT_EQ(p.Slabs(), 6);
   for (int i = 1; i < 6; ++i)
@@ -272,12 +279,12 @@ TEST(ExplodedView, BottomUpFindsTexturedLayers)
 {
   // Six layers of six slices along z; each layer repeats its own random in-plane pattern, so slices of one layer
   // are identical (NMI 1) and slices of two layers independent (NMI near 0).
-  std::mt19937 rng(17);
+  std::mt19937       rng(17);
   std::vector<float> pattern(6 * 16 * 16);
   for (float & p : pattern)
     p = float(rng() % 8);
   auto v = MakeVolume(16, 16, 36, 1.0, [&](int x, int y, int z) { return pattern[(z / 6) * 256 + y * 16 + x]; });
-  const SlabGrid grid = ResampleAlongAxis(v, { 0, 0, 1 }, 8);
+  const SlabGrid      grid = ResampleAlongAxis(v, { 0, 0, 1 }, 8);
   const SlabPartition q = BottomUpGrouping(grid, 6);
   EXPECT_EQ(q.starts, (std::vector<int>{ 0, 6, 12, 18, 24, 30 }));
   for (double s : q.score)
@@ -294,7 +301,7 @@ TEST(SlabPartition, JensenShannonAndGainMatchDefinitions)
   std::mt19937 rng(21);
   for (int trial = 0; trial < 50; ++trial)
   {
-    const int n = 2 + trial % 7;
+    const int                  n = 2 + trial % 7;
     std::vector<std::uint64_t> h1(n), h2(n);
     for (int b = 0; b < n; ++b)
     {
@@ -309,7 +316,7 @@ TEST(SlabPartition, JensenShannonAndGainMatchDefinitions)
       v1 += h1[b];
       v2 += h2[b];
     }
-    const double pi1 = v1 / (v1 + v2), pi2 = v2 / (v1 + v2);
+    const double        pi1 = v1 / (v1 + v2), pi2 = v2 / (v1 + v2);
     std::vector<double> p1(n), p2(n), mix(n);
     for (int b = 0; b < n; ++b)
     {
@@ -336,7 +343,7 @@ TEST(SlabPartition, NmiMatchesDefinitionAndLiesInUnitInterval)
   std::mt19937 rng(31);
   for (int trial = 0; trial < 100; ++trial)
   {
-    const int n = 2 + trial % 9;
+    const int                  n = 2 + trial % 9;
     std::vector<std::uint64_t> j(n * n);
     for (auto & c : j)
       c = rng() % 4 == 0 ? 0 : rng() % 100;
@@ -385,34 +392,37 @@ TEST(SlabPartition, NmiMatchesDefinitionAndLiesInUnitInterval)
 
 namespace
 {
-SlabGrid RandomGrid(int slices, int nu, int nw, int bins, unsigned seed, double excluded = 0.0)
+SlabGrid
+RandomGrid(int slices, int nu, int nw, int bins, unsigned seed, double excluded = 0.0)
 {
   SlabGrid g;
   g.nu = nu;
   g.nw = nw;
   g.slices = slices;
   g.bins = bins;
-  std::mt19937 rng(seed);
+  std::mt19937                           rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
   // Slices drift through a few regimes so that merges have structure.
   for (int k = 0; k < slices; ++k)
     for (int p = 0; p < nu * nw; ++p)
     {
       const int regime = (k * 3) / slices;
-      g.symbols.push_back(u(rng) < excluded ? g.Excluded()
-                                            : std::uint8_t((regime * 2 + (p % 3) + (u(rng) < 0.3 ? rng() % bins : 0)) % bins));
+      g.symbols.push_back(u(rng) < excluded
+                            ? g.Excluded()
+                            : std::uint8_t((regime * 2 + (p % 3) + (u(rng) < 0.3 ? rng() % bins : 0)) % bins));
     }
   return g;
 }
 
 /** Bottom-up by recounting every joint histogram from the voxels (the definition, no incremental sums). */
-std::vector<int> BruteBottomUp(const SlabGrid & g, int slabs, std::vector<double> & scores)
+std::vector<int>
+BruteBottomUp(const SlabGrid & g, int slabs, std::vector<double> & scores)
 {
   std::vector<std::pair<int, int>> s; // [first, last) slices
   for (int k = 0; k < g.slices; ++k)
     s.push_back({ k, k + 1 });
   const int N = g.bins;
-  auto nmi = [&](std::pair<int, int> a, std::pair<int, int> b) {
+  auto      nmi = [&](std::pair<int, int> a, std::pair<int, int> b) {
     std::vector<std::uint64_t> j(N * N, 0);
     for (int x = a.first; x < a.second; ++x)
       for (int y = b.first; y < b.second; ++y)
@@ -423,7 +433,7 @@ std::vector<int> BruteBottomUp(const SlabGrid & g, int slabs, std::vector<double
   };
   while (int(s.size()) > slabs)
   {
-    int pick = 0;
+    int    pick = 0;
     double best = -1;
     for (std::size_t i = 0; i + 1 < s.size(); ++i)
     {
@@ -456,9 +466,9 @@ TEST(SlabPartition, BottomUpMatchesRecountingFromVoxels)
     const SlabGrid g = RandomGrid(14, 6, 5, 6, seed, seed == 3 ? 0.3 : 0.0);
     for (int slabs : { 1, 3, 7 })
     {
-      std::vector<double> scores;
+      std::vector<double>    scores;
       const std::vector<int> starts = BruteBottomUp(g, slabs, scores);
-      const SlabPartition p = BottomUpGrouping(g, slabs);
+      const SlabPartition    p = BottomUpGrouping(g, slabs);
       EXPECT_EQ(p.starts, starts) << seed << " " << slabs;
       ASSERT_EQ(p.score.size(), scores.size());
       for (std::size_t i = 0; i < scores.size(); ++i)
@@ -469,13 +479,13 @@ TEST(SlabPartition, BottomUpMatchesRecountingFromVoxels)
 
 TEST(SlabPartition, TopDownMatchesExhaustiveFirstCut)
 {
-  const SlabGrid g = RandomGrid(20, 4, 4, 5, 8);
+  const SlabGrid                   g = RandomGrid(20, 4, 4, 5, 8);
   const std::vector<std::uint64_t> h = SliceHistograms(g);
-  const SlabPartition p = TopDownPartition(h, 5, 2);
+  const SlabPartition              p = TopDownPartition(h, 5, 2);
   ASSERT_EQ(p.Slabs(), 2);
   // Exhaustive: the gain of every cut from summed voxel histograms.
   double best = -1;
-  int at = -1;
+  int    at = -1;
   for (int c = 1; c < 20; ++c)
   {
     std::vector<std::uint64_t> a(5, 0), b(5, 0);
@@ -502,9 +512,11 @@ TEST(SlabPartition, TopDownMatchesExhaustiveFirstCut)
 TEST(SlabPartition, MergeOrderInvariantToSliceReversal)
 {
   const SlabGrid g = RandomGrid(30, 7, 6, 8, 42, 0.1);
-  SlabGrid r = g;
+  SlabGrid       r = g;
   for (int k = 0; k < g.slices; ++k)
-    std::copy(g.Slice(k), g.Slice(k) + g.PixelsPerSlice(), r.symbols.begin() + std::size_t(g.slices - 1 - k) * g.PixelsPerSlice());
+    std::copy(g.Slice(k),
+              g.Slice(k) + g.PixelsPerSlice(),
+              r.symbols.begin() + std::size_t(g.slices - 1 - k) * g.PixelsPerSlice());
   for (int slabs : { 2, 5, 11 })
   {
     const SlabPartition a = BottomUpGrouping(g, slabs), b = BottomUpGrouping(r, slabs);
@@ -525,7 +537,7 @@ TEST(ExplodedView, ConstantVolume)
   // No structure: every direction has h = 0, the tie goes to viewpoint 0 (documented choice). Top-down finds no cut
   // with a gain, so the volume stays one slab; bottom-up sees NMI 1 everywhere (each slice holds one value) and
   // merges from the first slice on while more slabs than asked remain.
-  auto v = MakeVolume(9, 10, 11, 1.0, [](int, int, int) { return 3.f; });
+  auto                 v = MakeVolume(9, 10, 11, 1.0, [](int, int, int) { return 3.f; });
   EntropyRateEstimator e;
   e.SetVolume(v);
   e.SetParameters({});
@@ -544,7 +556,7 @@ TEST(ExplodedView, ConstantVolume)
 
 TEST(ExplodedView, OneSliceOneVoxelMaskAndTooManySlabs)
 {
-  auto one = MakeVolume(6, 5, 1, 1.0, [](int x, int y, int) { return float(x + y); });
+  auto           one = MakeVolume(6, 5, 1, 1.0, [](int x, int y, int) { return float(x + y); });
   const SlabGrid g1 = ResampleAlongAxis(one, { 0, 0, 1 }, 16);
   EXPECT_EQ(g1.slices, 1);
   EXPECT_EQ(TopDownPartition(SliceHistograms(g1), 16, 5).Slabs(), 1);
@@ -574,7 +586,7 @@ TEST(ExplodedView, OneSliceOneVoxelMaskAndTooManySlabs)
   EXPECT_EQ(e.Rate({ 0, 0, 1 }), 0.0);
 
   // More slabs than slices: every slice its own slab, no more.
-  auto five = MakeVolume(4, 4, 5, 1.0, [](int x, int, int z) { return float(z * z + (x & 1)); });
+  auto           five = MakeVolume(4, 4, 5, 1.0, [](int x, int, int z) { return float(z * z + (x & 1)); });
   const SlabGrid g5 = ResampleAlongAxis(five, { 0, 0, 1 }, 32);
   EXPECT_EQ(TopDownPartition(SliceHistograms(g5), 32, 10).Slabs(), 5);
   EXPECT_EQ(BottomUpGrouping(g5, 10).Slabs(), 5);
@@ -582,7 +594,7 @@ TEST(ExplodedView, OneSliceOneVoxelMaskAndTooManySlabs)
 
 TEST(ExplodedView, AxisAlignedGridIsTheVolumesOwnSlices)
 {
-  auto v = MakeVolume(7, 6, 5, 2.0, [](int x, int y, int z) { return float(x + 7 * y + 42 * z); });
+  auto           v = MakeVolume(7, 6, 5, 2.0, [](int x, int y, int z) { return float(x + 7 * y + 42 * z); });
   const SlabGrid g = ResampleAlongAxis(v, { 0, 0, 1 }, 210);
   ASSERT_EQ(g.slices, 5);
   EXPECT_EQ(g.nu * g.nw, 42);
@@ -602,13 +614,13 @@ TEST(ExplodedView, AxisAlignedGridIsTheVolumesOwnSlices)
 
 TEST(ExplodedView, OneAndTwoThreadsBitIdentical)
 {
-  const Layers model;
-  std::vector<double> rates[2];
+  const Layers              model;
+  std::vector<double>       rates[2];
   std::vector<std::uint8_t> symbols[2];
-  SlabPartition parts[2];
+  SlabPartition             parts[2];
   for (int t = 0; t < 2; ++t)
   {
-    ThreadCount threads(t + 1);
+    ThreadCount          threads(t + 1);
     EntropyRateEstimator e;
     e.SetVolume(model.volume);
     e.SetParameters({ 1.5, 1.0, 32, 3 });
@@ -636,7 +648,10 @@ TEST(ExplodedView, BadInputs)
   mask->CopyInformation(v);
   mask->SetRegions(v->GetLargestPossibleRegion());
   mask->Allocate(true);
-  obscura_test::ExpectMessage(ErrorOf([&] { ResampleAlongAxis(v, { 0, 0, 1 }, 8, 0.0, mask); }), { "mask selects no voxel" });
+  obscura_test::ExpectMessage(ErrorOf([&] {
+                                ResampleAlongAxis(v, { 0, 0, 1 }, 8, 0.0, mask);
+                              }),
+                              { "mask selects no voxel" });
   EntropyRateEstimator e;
   e.SetVolume(v);
   obscura_test::ExpectMessage(ErrorOf([&] { e.SetMask(mask, {}); }), { "mask selects no voxel" });
@@ -647,7 +662,9 @@ TEST(ExplodedView, BadInputs)
   obscura_test::ExpectMessage(ErrorOf([&] { TopDownPartition(SliceHistograms(g), 8, 0); }), { "slab count" });
   obscura_test::ExpectMessage(ErrorOf([&] { TopDownPartition({ 1, 2, 3 }, 8, 2); }), { "bin count" });
   VolumeRenderer renderer;
-  obscura_test::ExpectMessage(ErrorOf([&] { renderer.SetExplosion({ 0, 0, 1 }, { 1.0, 0.5 }, { 0, 1, 2 }); }),
+  obscura_test::ExpectMessage(ErrorOf([&] {
+                                renderer.SetExplosion({ 0, 0, 1 }, { 1.0, 0.5 }, { 0, 1, 2 });
+                              }),
                               { "explosion", "increase" });
   obscura_test::ExpectMessage(ErrorOf([&] { renderer.SetExplosion({ 0, 0, 1 }, { 1.0 }, { 0 }); }), { "translations" });
   obscura_test::ExpectMessage(ErrorOf([&] { renderer.SetExplosion({ 0, 0, 1 }, { 1.0 }, { 2, 1 }); }), { "overlap" });
@@ -659,7 +676,7 @@ TEST(ExplodedView, RendererDisplacesSlabsAlongTheAxis)
 {
   // Two blobs, one above z = 0 and one below; seen along x with z up. Moving the upper slab by 4 pixels (parallel
   // projection) moves its image 4 rows up and leaves the lower half as it was.
-  auto v = MakeVolume(32, 32, 32, 1.0, [](int x, int y, int z) {
+  auto           v = MakeVolume(32, 32, 32, 1.0, [](int x, int y, int z) {
     const double a = std::hypot(x - 15.5, y - 12.0, z - 22.0), b = std::hypot(x - 15.5, y - 20.0, z - 8.0);
     return float(a < 6 ? 1.0 : (b < 5 ? 0.6 : 0.0));
   });
@@ -667,21 +684,21 @@ TEST(ExplodedView, RendererDisplacesSlabsAlongTheAxis)
   r.SetVolume(v);
   r.SetClassification(obscura_test::MakeClassification(0, 1, 64, [](double s) { return s > 0.3 ? 0.3 : 0.0; }));
   const VolumeGeometry g = VolumeGeometry::FromImage(v.GetPointer());
-  const Camera cam = Camera::LookingAt(g, { 1, 0, 0 }, true);
-  RenderSettings s;
+  const Camera         cam = Camera::LookingAt(g, { 1, 0, 0 }, true);
+  RenderSettings       s;
   s.width = s.height = 64;
   s.shade = false;
   const std::vector<float> plain = r.Render(cam, s);
   r.SetExplosion({ 0, 0, 1 }, { 0.0 }, { 0.0, 0.0 });
   const std::vector<float> zero = r.Render(cam, s);
-  double maxDiff = 0.0;
+  double                   maxDiff = 0.0;
   for (std::size_t i = 0; i < plain.size(); ++i)
     maxDiff = std::max(maxDiff, double(std::abs(plain[i] - zero[i])));
   EXPECT_LT(maxDiff, 1e-5); // a zero explosion is the plain image (samples on the plane belong to one slab)
   const double pixel = 2.0 * cam.parallelScale / s.height;
   r.SetExplosion({ 0, 0, 1 }, { 0.0 }, { 0.0, 4 * pixel });
   const std::vector<float> moved = r.Render(cam, s);
-  int compared = 0;
+  int                      compared = 0;
   for (int row = 0; row < s.height; ++row)
     for (int col = 0; col < s.width; ++col)
     {
@@ -706,10 +723,10 @@ TEST(ExplodedView, RendererDisplacesSlabsAlongTheAxis)
 
 TEST(ExplodedView, SlabTablePlanesAndTransforms)
 {
-  const Layers model;
-  const SlabGrid grid = ResampleAlongAxis(model.volume, model.normal, 32);
+  const Layers        model;
+  const SlabGrid      grid = ResampleAlongAxis(model.volume, model.normal, 32);
   const SlabPartition p = TopDownPartition(SliceHistograms(grid), grid.bins, 6);
-  const SlabTable t = MakeSlabTable(grid, p, SlabStrategy::TopDown, 10.0);
+  const SlabTable     t = MakeSlabTable(grid, p, SlabStrategy::TopDown, 10.0);
   ASSERT_EQ(t.Slabs(), 6);
   std::uint64_t voxels = 0;
   for (int i = 0; i < 6; ++i)
@@ -733,7 +750,7 @@ TEST(ExplodedView, SlabTablePlanesAndTransforms)
     const double d = planes[i]->EvaluateFunction(t.centre.x, t.centre.y, t.centre.z);
     EXPECT_NEAR(d, -t.Planes()[i], 1e-9);
   }
-  double moved[3];
+  double       moved[3];
   const double origin[3] = { 0, 0, 0 };
   transforms[5]->TransformPoint(origin, moved);
   EXPECT_NEAR(glm::dot(glm::dvec3(moved[0], moved[1], moved[2]), t.axis), 25.0, 1e-9);

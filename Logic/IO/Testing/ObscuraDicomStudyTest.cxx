@@ -27,9 +27,9 @@ namespace
 const std::string kStudy = obscura_test::kPydicomData + "/dicomdirtests";
 const std::string kCT5N = kStudy + "/98892001/CT5N";
 const std::string kCT5NUID = "1.3.6.1.4.1.5962.1.1.0.0.0.1194734704.16302.0.6";
-const std::string kCT2UID = "1.3.6.1.4.1.5962.1.1.0.0.0.1196530851.28319.0.2";  // one slice 200 mm away
-const std::string kCT2NUID = "1.3.6.1.4.1.5962.1.1.0.0.0.1194734704.16302.0.2"; // two scouts, two planes
-const std::string kMR700UID = "1.3.6.1.4.1.5962.1.1.0.0.0.1196533885.18148.0.118"; // rotating localizer
+const std::string kCT2UID = "1.3.6.1.4.1.5962.1.1.0.0.0.1196530851.28319.0.2";         // one slice 200 mm away
+const std::string kCT2NUID = "1.3.6.1.4.1.5962.1.1.0.0.0.1194734704.16302.0.2";        // two scouts, two planes
+const std::string kMR700UID = "1.3.6.1.4.1.5962.1.1.0.0.0.1196533885.18148.0.118";     // rotating localizer
 const std::string kLocalizerUID = "1.3.6.1.4.1.5962.1.1.0.0.0.1196533885.18148.0.481"; // one slice
 const std::string kTinyAlphaUID = "1.2.826.0.1.3680043.8.498.73052100648462801855733330064330327590";
 // CT5N's files from the lowest slice (z = -1.2375) to the highest (z = 8.7625); stored in reverse order.
@@ -78,8 +78,8 @@ TEST(DicomStudy, ListsTheMixedStudy)
   for (const DicomSeriesInfo & s : series)
     files += s.sliceCount;
   EXPECT_EQ(files, 81);
-  EXPECT_TRUE(std::is_sorted(series.begin(), series.end(),
-                             [](const DicomSeriesInfo & a, const DicomSeriesInfo & b) { return a.uid < b.uid; }));
+  EXPECT_TRUE(std::is_sorted(
+    series.begin(), series.end(), [](const DicomSeriesInfo & a, const DicomSeriesInfo & b) { return a.uid < b.uid; }));
 
   auto find = [&series](const std::string & uid) {
     auto it = std::find_if(series.begin(), series.end(), [&uid](const DicomSeriesInfo & s) { return s.uid == uid; });
@@ -193,11 +193,13 @@ TEST(DicomStudy, SingleFileValuesMatchPydicom)
 
 TEST(DicomStudy, BadSeriesAreRefusedWithTheReason)
 {
-  ExpectMessage(ErrorOf([] { ReadDicomSeries(kStudy, kCT2UID); }),
-                { kStudy + ": series " + kCT2UID + ": has irregular slice spacing (gaps min 1.25, median 1.25, max 202.5 mm)" });
+  ExpectMessage(
+    ErrorOf([] { ReadDicomSeries(kStudy, kCT2UID); }),
+    { kStudy + ": series " + kCT2UID + ": has irregular slice spacing (gaps min 1.25, median 1.25, max 202.5 mm)" });
   ExpectMessage(ErrorOf([] { ReadDicomSeries(kStudy, kCT2NUID); }),
                 { kStudy + ": series " + kCT2NUID + ": mixes slice orientations" });
-  ExpectMessage(ErrorOf([] { ReadVolume(kStudy, kMR700UID); }), { kStudy + ": series " + kMR700UID + ": mixes slice orientations" });
+  ExpectMessage(ErrorOf([] { ReadVolume(kStudy, kMR700UID); }),
+                { kStudy + ": series " + kMR700UID + ": mixes slice orientations" });
   ExpectMessage(ErrorOf([] { ReadDicomSeries(kStudy, kLocalizerUID); }),
                 { kStudy + ": series " + kLocalizerUID + ": has only one slice; a volume needs at least 2" });
   ExpectMessage(ErrorOf([] { ReadDicomSeries(kStudy, kTinyAlphaUID); }),
@@ -211,12 +213,13 @@ TEST(DicomStudy, BadFilesAndFolders)
   const std::string truncated = obscura_test::kPydicomData + "/MR_truncated.dcm";
   // gdcm reads this file's short Pixel Data with a warning only; CheckDicomFilesParse turns that into an error,
   // before the single-slice check could hide it.
-  ExpectMessage(ErrorOf([&] { ReadVolume(truncated); }), { truncated + ": is truncated: its pixel data is incomplete" });
+  ExpectMessage(ErrorOf([&] { ReadVolume(truncated); }),
+                { truncated + ": is truncated: its pixel data is incomplete" });
   ExpectMessage(ErrorOf([&] { ReadDicomFile(truncated); }), { truncated + ": is truncated" });
   // A slice cut short inside a study is named, not skipped (skipping would turn into a spacing error).
   const std::string study = Scratch("cut-study");
   const std::string ct5n = obscura_test::kPydicomData + "/dicomdirtests/98892001/CT5N";
-  std::string victim;
+  std::string       victim;
   for (const auto & entry : fs::directory_iterator(ct5n))
   {
     fs::copy_file(entry.path(), study + "/" + entry.path().filename().string(), fs::copy_options::overwrite_existing);
@@ -243,7 +246,8 @@ TEST(DicomStudy, DuplicatePositionsAreRefused)
   for (const std::string & f : kCT5NAscending)
     fs::copy_file(kCT5N + "/" + f, dir + "/" + f);
   fs::copy_file(kCT5N + "/2693", dir + "/2693-again");
-  ExpectMessage(ErrorOf([&] { ReadVolume(dir); }), { dir + ": series " + kCT5NUID + ": has 1 duplicate slice positions" });
+  ExpectMessage(ErrorOf([&] { ReadVolume(dir); }),
+                { dir + ": series " + kCT5NUID + ": has 1 duplicate slice positions" });
 }
 
 TEST(DicomStudy, GantryTiltIsRefused)
@@ -272,13 +276,13 @@ TEST(DicomStudy, SignedTwelveBitPixelsAreSignExtended)
   // CT5N rewritten as Bits Stored 12 / High Bit 11 / signed, with junk in the 4 unused high bits: a reader that
   // ignores Bits Stored would see 0xAFFF = -20481 instead of the 12-bit value -1.
   const std::string dir = Scratch("bits12");
-  const uint16_t words[3] = { 0xAFFF /* -1 */, 0x5123 /* 0x123 = 291 */, 0x0800 /* -2048 */ };
+  const uint16_t    words[3] = { 0xAFFF /* -1 */, 0x5123 /* 0x123 = 291 */, 0x0800 /* -2048 */ };
   for (const std::string & f : kCT5NAscending)
     CopyEdited(kCT5N + "/" + f, dir + "/" + f, [&words](gdcm::DataSet & ds) {
       const uint16_t bitsStored = 12, highBit = 11;
       SetBytes(ds, gdcm::Tag(0x0028, 0x0101), std::string(reinterpret_cast<const char *>(&bitsStored), 2));
       SetBytes(ds, gdcm::Tag(0x0028, 0x0102), std::string(reinterpret_cast<const char *>(&highBit), 2));
-      gdcm::DataElement pixels = ds.GetDataElement(gdcm::Tag(0x7fe0, 0x0010));
+      gdcm::DataElement     pixels = ds.GetDataElement(gdcm::Tag(0x7fe0, 0x0010));
       std::vector<uint16_t> data(16 * 16, 0x0400); // 1024: 0 HU
       std::copy(words, words + 3, data.begin());
       pixels.SetByteValue(reinterpret_cast<const char *>(data.data()), static_cast<uint32_t>(data.size() * 2));

@@ -42,12 +42,12 @@ ExpectResampledMatchesAtlas(const LabelMapType * atlas, const VolumeType * volum
                             itk::SizeValueType stride, long & inside)
 {
   ASSERT_EQ(resampled->GetLargestPossibleRegion(), volume->GetLargestPossibleRegion());
-  const auto n = volume->GetLargestPossibleRegion().GetNumberOfPixels();
-  const auto atlasRegion = atlas->GetLargestPossibleRegion();
+  const auto         n = volume->GetLargestPossibleRegion().GetNumberOfPixels();
+  const auto         atlasRegion = atlas->GetLargestPossibleRegion();
   itk::SizeValueType mismatches = 0;
   for (itk::SizeValueType offset = 0; offset < n; offset += stride)
   {
-    const auto index = volume->ComputeIndex(offset);
+    const auto            index = volume->ComputeIndex(offset);
     VolumeType::PointType point;
     volume->TransformIndexToPhysicalPoint(index, point);
     const auto continuous = atlas->TransformPhysicalPointToContinuousIndex<double>(point);
@@ -55,8 +55,8 @@ ExpectResampledMatchesAtlas(const LabelMapType * atlas, const VolumeType * volum
     std::vector<LabelMapType::IndexType> candidates(1);
     for (unsigned int d = 0; d < 3; ++d)
     {
-      const double c = continuous[d];
-      const bool tie = std::abs(c - std::floor(c) - 0.5) < 1e-6;
+      const double      c = continuous[d];
+      const bool        tie = std::abs(c - std::floor(c) - 0.5) < 1e-6;
       const std::size_t count = candidates.size();
       for (std::size_t i = 0; i < count; ++i)
       {
@@ -133,14 +133,15 @@ TEST(Segmentation, SidecarTableAndGeneratedTable)
 TEST(Segmentation, AalResampledOntoCh2betterMatchesThePhysicalPoints)
 {
   const LabelMapType::Pointer aal = ReadLabelMap(kAal);
-  const VolumeType::Pointer ch2better = ReadVolume(obscura_test::kMricronData + "/ch2better.nii.gz");
+  const VolumeType::Pointer   ch2better = ReadVolume(obscura_test::kMricronData + "/ch2better.nii.gz");
   ASSERT_EQ(ch2better->GetLargestPossibleRegion().GetSize(), (VolumeType::SizeType{ { 301, 370, 316 } }));
   const LabelMapType::Pointer resampled = ResampleLabelMapToVolume(aal, ch2better);
-  long inside = 0;
+  long                        inside = 0;
   // A prime stride samples every row phase, including the half-voxel ties of a 0.5 mm grid on a 1 mm one.
   ExpectResampledMatchesAtlas(aal, ch2better, resampled, 1009, inside);
   EXPECT_GT(inside, 5000); // the sample really reaches into the labelled brain
-  const std::vector<unsigned short> hippocampi = SelectSegments(ReadLabelTable(kAalTable), "Hippocampus_L,Hippocampus_R");
+  const std::vector<unsigned short> hippocampi =
+    SelectSegments(ReadLabelTable(kAalTable), "Hippocampus_L,Hippocampus_R");
   // Each 1 mm atlas voxel covers 8 voxels of 0.5 mm: the count is about 8 times the atlas count.
   const std::size_t atlasCount = CheckMaskOverlap(aal, hippocampi, kAal);
   const std::size_t resampledCount = CheckMaskOverlap(resampled, hippocampi, kAal);
@@ -155,29 +156,31 @@ TEST(Segmentation, FlippedAtlasResampledOntoCh2)
   const VolumeType::Pointer ch2 = ReadVolume(obscura_test::kMricronData + "/ch2.nii.gz");
   ASSERT_EQ(ho->GetDirection()[0][0] * ch2->GetDirection()[0][0], -1.0);
   const LabelMapType::Pointer resampled = ResampleLabelMapToVolume(ho, ch2);
-  long inside = 0;
+  long                        inside = 0;
   ExpectResampledMatchesAtlas(ho, ch2, resampled, 101, inside);
   EXPECT_GT(inside, 1000);
 }
 
 TEST(Segmentation, MaskOutsideTheVolumeIsAnError)
 {
-  LabelMapType::Pointer aal = ReadLabelMap(kAal);
+  LabelMapType::Pointer     aal = ReadLabelMap(kAal);
   const VolumeType::Pointer ch2 = ReadVolume(obscura_test::kMricronData + "/ch2.nii.gz");
-  auto origin = aal->GetOrigin();
+  auto                      origin = aal->GetOrigin();
   origin[0] += 1000.0; // one metre to the side
   aal->SetOrigin(origin);
   const LabelMapType::Pointer resampled = ResampleLabelMapToVolume(aal, ch2);
-  ExpectMessage(ErrorOf([&] { CheckMaskOverlap(resampled, { 37, 38 }, kAal); }),
+  ExpectMessage(ErrorOf([&] {
+                  CheckMaskOverlap(resampled, { 37, 38 }, kAal);
+                }),
                 { kAal + ": the selected segments (labels 37, 38) do not overlap the volume" });
   ExpectMessage(ErrorOf([&] { CheckMaskOverlap(resampled, {}, kAal); }), { kAal + ": no segment selected" });
 }
 
 TEST(Segmentation, SegNrrdRoundTrip)
 {
-  const std::string dir = Scratch("segnrrd");
+  const std::string  dir = Scratch("segnrrd");
   const Segmentation kmeans = ReadSegmentation(kKmeansSeg);
-  LabelTable table;
+  LabelTable         table;
   table.source = "test";
   const char * names[6] = { "Background", "CSF", "Gray matter", "White matter", "Fat", "Skull" };
   for (unsigned short label = 1; label <= 6; ++label)
@@ -205,8 +208,8 @@ TEST(Segmentation, SegNrrdRoundTrip)
   }
   const auto n = kmeans.labelMap->GetBufferedRegion().GetNumberOfPixels();
   ASSERT_EQ(back.labelMap->GetBufferedRegion().GetNumberOfPixels(), n);
-  EXPECT_TRUE(std::equal(kmeans.labelMap->GetBufferPointer(), kmeans.labelMap->GetBufferPointer() + n,
-                         back.labelMap->GetBufferPointer()));
+  EXPECT_TRUE(std::equal(
+    kmeans.labelMap->GetBufferPointer(), kmeans.labelMap->GetBufferPointer() + n, back.labelMap->GetBufferPointer()));
 
   // The extent written for "Fat" (label 5) is its bounding box, computed here by brute force.
   long box[6] = { 1 << 20, -1, 1 << 20, -1, 1 << 20, -1 };
@@ -221,15 +224,18 @@ TEST(Segmentation, SegNrrdRoundTrip)
       }
     }
   std::ifstream in(path, std::ios::binary);
-  std::string header, line;
+  std::string   header, line;
   while (std::getline(in, line) && !line.empty())
     header += line + "\n";
   std::ostringstream extent;
   extent << "Segment4_Extent:=" << box[0] << " " << box[1] << " " << box[2] << " " << box[3] << " " << box[4] << " "
          << box[5] << "\n";
   EXPECT_NE(header.find(extent.str()), std::string::npos) << header;
-  for (const char * key : { "Segment4_ID:=Segment_5\n", "Segment4_Name:=Fat\n", "Segment4_LabelValue:=5\n",
-                            "Segment4_Layer:=0\n", "Segmentation_MasterRepresentation:=Binary labelmap\n",
+  for (const char * key : { "Segment4_ID:=Segment_5\n",
+                            "Segment4_Name:=Fat\n",
+                            "Segment4_LabelValue:=5\n",
+                            "Segment4_Layer:=0\n",
+                            "Segmentation_MasterRepresentation:=Binary labelmap\n",
                             "space: left-posterior-superior\n" })
     EXPECT_NE(header.find(key), std::string::npos) << key;
 
@@ -247,7 +253,8 @@ TEST(Segmentation, BadTablesAndMultiLayerSegmentations)
   ExpectMessage(ErrorOf([&] { ReadLabelTable(dir + "/dup.txt"); }),
                 { dir + "/dup.txt:2: label value 1 is used by both 'Left' and 'Right'" });
   std::ofstream(dir + "/empty.txt") << "0 Background\n";
-  ExpectMessage(ErrorOf([&] { ReadLabelTable(dir + "/empty.txt"); }), { dir + "/empty.txt: label table has no segments" });
+  ExpectMessage(ErrorOf([&] { ReadLabelTable(dir + "/empty.txt"); }),
+                { dir + "/empty.txt: label table has no segments" });
 
   // Two layers of 2x2x2, as Slicer writes overlapping segments.
   std::ofstream(dir + "/layers.seg.nrrd", std::ios::binary)
@@ -257,7 +264,8 @@ TEST(Segmentation, BadTablesAndMultiLayerSegmentations)
     << std::string(16, '\1');
   ExpectMessage(ErrorOf([&] { ReadSegmentation(dir + "/layers.seg.nrrd"); }),
                 { dir + "/layers.seg.nrrd: is a multi-layer segmentation (2 layers" });
-  ExpectMessage(ErrorOf([&] { ReadLabelTable(dir + "/missing.seg.nrrd"); }), { dir + "/missing.seg.nrrd: cannot open" });
+  ExpectMessage(ErrorOf([&] { ReadLabelTable(dir + "/missing.seg.nrrd"); }),
+                { dir + "/missing.seg.nrrd: cannot open" });
 }
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -267,7 +275,7 @@ namespace
 std::string
 ReadBytes(const std::string & path)
 {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream     in(path, std::ios::binary);
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
@@ -472,11 +480,13 @@ TEST(SegmentColors, BadLookupTableIsAnErrorNamingTheFile)
 {
   const std::string dir = Scratch("badlut");
   std::ofstream(dir + "/short.lut", std::ios::binary) << std::string(767, '\1');
-  ExpectMessage(ErrorOf([&] { ReadLookupTable(dir + "/short.lut"); }),
-                { dir + "/short.lut: is 767 bytes; a binary colour table (.lut) is 768: 256 red, 256 green, 256 blue bytes" });
+  ExpectMessage(
+    ErrorOf([&] { ReadLookupTable(dir + "/short.lut"); }),
+    { dir + "/short.lut: is 767 bytes; a binary colour table (.lut) is 768: 256 red, 256 green, 256 blue bytes" });
   std::ofstream(dir + "/text.lut") << "0 0 0 0\n1 255 0 0\n";
   ExpectMessage(ErrorOf([&] { ReadLookupTable(dir + "/text.lut"); }), { dir + "/text.lut: is 18 bytes" });
-  ExpectMessage(ErrorOf([&] { ReadLookupTable(dir + "/missing.lut"); }), { dir + "/missing.lut: cannot open colour table" });
+  ExpectMessage(ErrorOf([&] { ReadLookupTable(dir + "/missing.lut"); }),
+                { dir + "/missing.lut: cannot open colour table" });
   // Found beside a label map, the bad table stops the read with the same message.
   WriteSmallLabelMap(dir + "/small.nii");
   std::ofstream(dir + "/small.nii.lut", std::ios::binary) << std::string(1024, '\0');

@@ -42,7 +42,7 @@ Scratch(const std::string & name)
 std::string
 ReadBytes(const std::string & path)
 {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream      in(path, std::ios::binary);
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
@@ -60,8 +60,8 @@ WriteCraftedMha(const std::string & path, const std::string & dimSize, const std
                 const std::vector<float> & voxels)
 {
   std::string text = "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
-                     "DimSize = " + dimSize + "\nElementSpacing = " + spacing +
-                     "\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n";
+                     "DimSize = " +
+                     dimSize + "\nElementSpacing = " + spacing + "\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n";
   text.append(reinterpret_cast<const char *>(voxels.data()), voxels.size() * sizeof(float));
   WriteBytes(path, text);
 }
@@ -152,8 +152,9 @@ TEST(VolumeIO, RoundTripKeepsGeometryAndVoxels)
     }
   }
   // Only the four outputs: no temporary left behind.
-  EXPECT_EQ(Listing(dir), (std::vector<std::string>{ "volume_mha.mha", "volume_nii.gz.nii.gz", "volume_nii.nii",
-                                                     "volume_nrrd.nrrd" }));
+  EXPECT_EQ(
+    Listing(dir),
+    (std::vector<std::string>{ "volume_mha.mha", "volume_nii.gz.nii.gz", "volume_nii.nii", "volume_nrrd.nrrd" }));
 }
 
 TEST(VolumeIO, AmbiguousNiftiNamesAreRefused)
@@ -169,7 +170,7 @@ TEST(VolumeIO, AmbiguousNiftiNamesAreRefused)
 
 TEST(VolumeIO, RoundTripOfOtherPixelTypes)
 {
-  const std::string dir = Scratch("types");
+  const std::string   dir = Scratch("types");
   VolumeType::Pointer v = ReadVolume(kKmeansT1);
 
   auto acc = AccumulatorImageType::New();
@@ -240,7 +241,7 @@ TEST(VolumeIO, MissingAndUnreadableInputs)
 
 TEST(VolumeIO, TruncatedFilesAreErrors)
 {
-  const std::string dir = Scratch("truncated");
+  const std::string   dir = Scratch("truncated");
   VolumeType::Pointer v = ReadVolume(kBrain3Slices);
   for (const std::string ext : { ".nrrd", ".nii", ".nii.gz" })
   {
@@ -252,7 +253,8 @@ TEST(VolumeIO, TruncatedFilesAreErrors)
     EXPECT_EQ(ReadVolume(full)->GetPixel({ { 90, 108, 1 } }), 228.0f);
     const std::string message = ErrorOf([&] { ReadVolume(cut); });
     ExpectMessage(message, { cut + ": " });
-    EXPECT_TRUE(message.find("truncated") != std::string::npos || message.find("cannot read voxels") != std::string::npos)
+    EXPECT_TRUE(message.find("truncated") != std::string::npos ||
+                message.find("cannot read voxels") != std::string::npos)
       << message;
   }
 }
@@ -285,7 +287,7 @@ TEST(VolumeIO, BadSpacingIsRefused)
 
 TEST(VolumeIO, NonFiniteVoxelsAreCounted)
 {
-  const std::string dir = Scratch("nan");
+  const std::string  dir = Scratch("nan");
   std::vector<float> voxels(27, 5.0f);
   voxels[0] = std::numeric_limits<float>::quiet_NaN();
   voxels[13] = std::numeric_limits<float>::infinity();
@@ -303,9 +305,9 @@ TEST(VolumeIO, EmptyImageIsRefused)
 
 TEST(VolumeIO, LabelMapsMustHoldIntegerLabels)
 {
-  const std::string seg = obscura_test::kItkData + "/KmeansTest_T1KmeansPrelimSegmentation.nii.gz";
+  const std::string     seg = obscura_test::kItkData + "/KmeansTest_T1KmeansPrelimSegmentation.nii.gz";
   LabelMapType::Pointer labels = ReadLabelMap(seg);
-  std::vector<long> histogram(7, 0);
+  std::vector<long>     histogram(7, 0);
   for (itk::ImageRegionConstIterator<LabelMapType> it(labels, labels->GetBufferedRegion()); !it.IsAtEnd(); ++it)
     ++histogram.at(it.Get());
   // Counted from the file's bytes.
@@ -324,7 +326,7 @@ TEST(VolumeIO, LabelMapsMustHoldIntegerLabels)
 
 TEST(VolumeIO, FailedWritesLeaveNothing)
 {
-  const std::string dir = Scratch("failwrite");
+  const std::string   dir = Scratch("failwrite");
   VolumeType::Pointer v = ReadVolume(kBrain3Slices);
   // Detached headers cannot be renamed atomically with their data file.
   ExpectMessage(ErrorOf([&] { WriteImage<VolumeType>(v, dir + "/out.mhd"); }),
@@ -350,7 +352,9 @@ TEST(VolumeIO, RefusesToOverwriteAnInput)
   const std::string before = ReadBytes(input);
 
   for (const std::string & out : { input, dir + "/sub/../input.mha", dir + "/link.mha", dir + "/hard.mha" })
-    ExpectMessage(ErrorOf([&] { EnsureNotAnInput(out, { kKmeansT1, input }); }),
+    ExpectMessage(ErrorOf([&] {
+                    EnsureNotAnInput(out, { kKmeansT1, input });
+                  }),
                   { out + ": refusing to overwrite the input " + input });
   EXPECT_EQ(ErrorOf([&] { EnsureNotAnInput(dir + "/other.mha", { input }); }), "<no error>");
   EXPECT_EQ(ErrorOf([&] { EnsureNotAnInput(kKmeansT1, { input }); }), "<no error>");
@@ -359,9 +363,9 @@ TEST(VolumeIO, RefusesToOverwriteAnInput)
 
 TEST(VolumeIO, OutputGuardRemovesWhatAFailedRunWrote)
 {
-  const std::string dir = Scratch("guard");
+  const std::string   dir = Scratch("guard");
   VolumeType::Pointer v = ReadVolume(kBrain3Slices);
-  const std::string created = dir + "/created.nrrd", replaced = dir + "/replaced.nrrd",
+  const std::string   created = dir + "/created.nrrd", replaced = dir + "/replaced.nrrd",
                     untouched = dir + "/untouched.nrrd";
   WriteImage<VolumeType>(v, replaced);
   WriteImage<VolumeType>(v, untouched);

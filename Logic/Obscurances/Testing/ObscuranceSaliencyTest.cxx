@@ -13,7 +13,8 @@ using Saliency = itk::ObscuranceSaliencyImageFilter<>;
 
 namespace
 {
-VolumeType::Pointer RunSaliency(const VolumeType * o, int threads = 0)
+VolumeType::Pointer
+RunSaliency(const VolumeType * o, int threads = 0)
 {
   auto f = Saliency::New();
   f->SetInput(o);
@@ -30,12 +31,13 @@ VolumeType::Pointer RunSaliency(const VolumeType * o, int threads = 0)
 
 /** Weighted least squares O(k) ~ a + g . c(k) over the whole 5^3 box, w = 1 / |c|, solved as the normal equations
  * (the box is symmetric, so they decouple per axis), edge voxels repeated; then scaled by the maximum. */
-std::vector<double> BruteForce(const VolumeType * o)
+std::vector<double>
+BruteForce(const VolumeType * o)
 {
   const auto size = o->GetLargestPossibleRegion().GetSize();
   const auto sp = o->GetSpacing();
-  const int n[3] = { int(size[0]), int(size[1]), int(size[2]) };
-  auto at = [&](int x, int y, int z) {
+  const int  n[3] = { int(size[0]), int(size[1]), int(size[2]) };
+  auto       at = [&](int x, int y, int z) {
     x = std::clamp(x, 0, n[0] - 1);
     y = std::clamp(y, 0, n[1] - 1);
     z = std::clamp(z, 0, n[2] - 1);
@@ -73,11 +75,11 @@ std::vector<double> BruteForce(const VolumeType * o)
 
 TEST(ObscuranceSaliency, EqualsBruteForceRegression)
 {
-  std::mt19937 rng(11);
+  std::mt19937                          rng(11);
   std::uniform_real_distribution<float> u(0.f, 1.f);
   auto o = obscura_test::MakeVolume(9, 8, 7, 1.0, [&](int, int, int) { return u(rng); });
   o->SetSpacing(itk::Vector<double, 3>(std::array<double, 3>{ 1.0, 1.5, 2.0 }.data()));
-  const auto s = RunSaliency(o);
+  const auto                s = RunSaliency(o);
   const std::vector<double> ref = BruteForce(o);
   for (std::size_t i = 0; i < ref.size(); ++i)
     ASSERT_NEAR(s->GetBufferPointer()[i], ref[i], 2e-6) << i;
@@ -111,9 +113,10 @@ TEST(ViewpointSaliency, IsSaliencyWeightedVisibility)
   const auto volume = obscura_test::MakeVolume(12, 12, 12, 1.0, [](int x, int y, int z) {
     return (x > 2 && x < 7 && y > 3 && y < 9 && z > 4 && z < 10) ? 1.0f : 0.0f;
   });
-  const auto saliency = obscura_test::MakeVolume(12, 12, 12, 1.0, [](int x, int y, int z) { return float(x + 2 * y) / 40.f; });
+  const auto saliency =
+    obscura_test::MakeVolume(12, 12, 12, 1.0, [](int x, int y, int z) { return float(x + 2 * y) / 40.f; });
   const auto cls = obscura_test::MakeClassification(0.0, 1.0, 64, [](double s) { return float(0.6 * s); });
-  const obscura::ViewpointSphere sphere(12);
+  const obscura::ViewpointSphere   sphere(12);
   const obscura::ViewpointSaliency vs = obscura::ComputeViewpointSaliency(volume, cls, saliency, sphere);
   ASSERT_EQ(vs.saliency.size(), 12u);
   for (int v : { 0, 5, 11 })

@@ -22,7 +22,8 @@ const Rho kAllRho[] = { Rho::AllOrNothing, Rho::Linear, Rho::Exponential, Rho::S
 using Settings = obscura_test::ObscuranceSettings;
 using Result = obscura_test::ObscuranceResult;
 
-Result RunFilter(const VolumeType * volume, const Settings & s)
+Result
+RunFilter(const VolumeType * volume, const Settings & s)
 {
   auto f = Filter::New();
   f->SetInput(volume);
@@ -38,7 +39,7 @@ Result RunFilter(const VolumeType * volume, const Settings & s)
     f->SetNumberOfWorkUnits(s.threads); // the filter hands its own setting to its threader
   }
   f->Update();
-  Result r;
+  Result            r;
   const std::size_t n = volume->GetLargestPossibleRegion().GetNumberOfPixels();
   r.o.assign(f->GetOutput()->GetBufferPointer(), f->GetOutput()->GetBufferPointer() + n);
   if (s.color)
@@ -50,16 +51,19 @@ Result RunFilter(const VolumeType * volume, const Settings & s)
 
 using obscura_test::BruteForce;
 
-VolumeType::Pointer RandomVolume(int nx, int ny, int nz, unsigned seed, int levels = 5)
+VolumeType::Pointer
+RandomVolume(int nx, int ny, int nz, unsigned seed, int levels = 5)
 {
-  std::mt19937 rng(seed);
+  std::mt19937                       rng(seed);
   std::uniform_int_distribution<int> u(0, levels - 1); // few levels: many ties, which must not occlude
   return obscura_test::MakeVolume(nx, ny, nz, 1.0, [&](int, int, int) { return float(u(rng)); });
 }
 
-obscura::Classification GreyRamp()
+obscura::Classification
+GreyRamp()
 {
-  return obscura_test::MakeClassification(0.0, 4.0, 5, [](double s) { return float(s / 4.0); }, 0.8f, 0.4f, 0.2f);
+  return obscura_test::MakeClassification(
+    0.0, 4.0, 5, [](double s) { return float(s / 4.0); }, 0.8f, 0.4f, 0.2f);
 }
 } // namespace
 
@@ -70,7 +74,7 @@ TEST(VoxelLines, EveryVoxelOnExactlyOneLineAndStepsFollowTheDirection)
     for (int d = 0; d < sphere.Size(); ++d)
     {
       const obscura::VoxelLines lines(size, sphere.Direction(d) * glm::dvec3(1.0, 2.0, 0.5));
-      std::vector<int> hits(std::size_t(size[0]) * size[1] * size[2], 0);
+      std::vector<int>          hits(std::size_t(size[0]) * size[1] * size[2], 0);
       for (std::size_t l = 0; l < lines.LineCount(); ++l)
       {
         const auto line = lines.GetLine(l);
@@ -84,8 +88,9 @@ TEST(VoxelLines, EveryVoxelOnExactlyOneLineAndStepsFollowTheDirection)
           {
             // A step moves one voxel along the major axis (in the direction's sense) and at most one elsewhere.
             const std::ptrdiff_t q = line.base + lines.StepOffset(s - 1);
-            const int dp[3] = { int(p % size[0] - q % size[0]), int((p / size[0]) % size[1] - (q / size[0]) % size[1]),
-                                int(p / (size[0] * size[1]) - q / (size[0] * size[1])) };
+            const int            dp[3] = { int(p % size[0] - q % size[0]),
+                                           int((p / size[0]) % size[1] - (q / size[0]) % size[1]),
+                                           int(p / (size[0] * size[1]) - q / (size[0] * size[1])) };
             for (int a = 0; a < 3; ++a)
             {
               EXPECT_LE(std::abs(dp[a]), 1);
@@ -137,7 +142,7 @@ TEST(Obscurance, OpacityDensityAndColourBleedingEqualBruteForce)
 TEST(Obscurance, ExtremeCases)
 {
   const auto random = RandomVolume(10, 8, 7, 3);
-  Settings s;
+  Settings   s;
   // d_max beyond the volume: every occluder on a line counts; with all-or-nothing (rho free of d_max) a larger
   // d_max changes nothing.
   s.dmax = 1000.0;
@@ -163,9 +168,9 @@ TEST(Obscurance, ExtremeCases)
     ASSERT_EQ(c, 1.0f);
   s.color = false;
   // Densities decreasing along the lines (the stack's worst case: everything pushed, popped at once).
-  for (const auto & volume : { obscura_test::MakeVolume(40, 1, 1, 1.0, [](int x, int, int) { return float(-x); }),
-                               obscura_test::MakeVolume(12, 11, 10, 1.0,
-                                                        [](int x, int y, int z) { return float(-(x + 2 * y + 3 * z)); }) })
+  for (const auto & volume :
+       { obscura_test::MakeVolume(40, 1, 1, 1.0, [](int x, int, int) { return float(-x); }),
+         obscura_test::MakeVolume(12, 11, 10, 1.0, [](int x, int y, int z) { return float(-(x + 2 * y + 3 * z)); }) })
     for (double dmax : { 3.0, 64.0 })
     {
       s.dmax = dmax;
@@ -180,7 +185,7 @@ TEST(Obscurance, ExtremeCases)
   }
   // A bright voxel at the end of a 1x1xN column: it is never occluded, its neighbour is (by the directions
   // close enough to +z that their line steps straight onto it).
-  const auto column = obscura_test::MakeVolume(1, 1, 6, 1.0, [](int, int, int z) { return z == 5 ? 1.0f : 0.0f; });
+  const auto   column = obscura_test::MakeVolume(1, 1, 6, 1.0, [](int, int, int z) { return z == 5 ? 1.0f : 0.0f; });
   const Result c = RunFilter(column, s);
   EXPECT_EQ(c.o[5], 1.0f);
   EXPECT_LT(c.o[4], 1.0f);
@@ -189,7 +194,7 @@ TEST(Obscurance, ExtremeCases)
 TEST(Obscurance, BitIdenticalForAnyThreadCount)
 {
   const auto volume = RandomVolume(24, 20, 18, 5, 50);
-  Settings s;
+  Settings   s;
   s.directions = 162;
   s.dmax = 16;
   s.color = true;
@@ -253,21 +258,22 @@ TEST(Obscurance, RhoFunctionsAreTheThesisCurves)
 
 namespace
 {
-/** The thesis' corner phantom (128^3, fig. 5.4; d_max = 64 voxels as there): three mutually perpendicular opaque walls (x = 0 green, y = 0 blue, floor z = 0
- * white), the rest transparent; density from the opacity. */
+/** The thesis' corner phantom (128^3, fig. 5.4; d_max = 64 voxels as there): three mutually perpendicular opaque walls
+ * (x = 0 green, y = 0 blue, floor z = 0 white), the rest transparent; density from the opacity. */
 struct Corner
 {
   static constexpr int n = 128;
-  VolumeType::Pointer volume = obscura_test::MakeVolume(n, n, n, 1.0, [](int x, int y, int z) {
-    return z == 0 ? 3.0f : (x == 0 ? 1.0f : (y == 0 ? 2.0f : 0.0f));
-  });
+  VolumeType::Pointer  volume = obscura_test::MakeVolume(
+    n, n, n, 1.0, [](int x, int y, int z) { return z == 0 ? 3.0f : (x == 0 ? 1.0f : (y == 0 ? 2.0f : 0.0f)); });
   obscura::Classification cls = [] {
-    obscura::Classification c = obscura_test::MakeClassification(0.0, 3.0, 4, [](double s) { return s > 0.5 ? 1.f : 0.f; });
+    obscura::Classification c =
+      obscura_test::MakeClassification(0.0, 3.0, 4, [](double s) { return s > 0.5 ? 1.f : 0.f; });
     const float rgb[12] = { 0, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 1 };
     c.rgb.assign(rgb, rgb + 12);
     return c;
   }();
-  Result Run(Rho rho) const
+  Result
+  Run(Rho rho) const
   {
     Settings s;
     s.directions = 162;
@@ -278,7 +284,11 @@ struct Corner
     s.classification = cls;
     return RunFilter(volume, s);
   }
-  static std::size_t At(int x, int y, int z) { return x + n * (y + std::size_t(n) * z); }
+  static std::size_t
+  At(int x, int y, int z)
+  {
+    return x + n * (y + std::size_t(n) * z);
+  }
 };
 } // namespace
 
@@ -316,7 +326,7 @@ TEST(Obscurance, CornerPhantomOrdersTheRhoFamiliesAsFigure54)
 {
   // rho_aon <= rho_exp <= rho_lin <= rho_sqrt on (0, 1], so the obscurances are ordered voxel by voxel:
   // all-or-nothing darkest, then exponential, linear, and square root the lightest.
-  const Corner corner;
+  const Corner        corner;
   std::vector<Result> r;
   for (Rho rho : kAllRho)
     r.push_back(corner.Run(rho));

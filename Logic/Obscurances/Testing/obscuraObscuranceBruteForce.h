@@ -17,13 +17,13 @@ using Density = itk::ObscuranceEnums::Density;
 
 struct ObscuranceSettings
 {
-  unsigned int directions = 42;
-  double dmax = 4.0;
-  Rho rho = Rho::SquareRoot;
-  Density density = Density::Intensity;
-  bool color = false;
+  unsigned int            directions = 42;
+  double                  dmax = 4.0;
+  Rho                     rho = Rho::SquareRoot;
+  Density                 density = Density::Intensity;
+  bool                    color = false;
   obscura::Classification classification;
-  int threads = 0;
+  int                     threads = 0;
 };
 
 struct ObscuranceResult
@@ -37,19 +37,19 @@ struct ObscuranceResult
 inline ObscuranceResult
 BruteForce(const obscura::VolumeType * volume, const ObscuranceSettings & s)
 {
-  const auto g = obscura::VolumeGeometry::FromImage(volume);
+  const auto               g = obscura::VolumeGeometry::FromImage(volume);
   const std::array<int, 3> size{ g.size[0], g.size[1], g.size[2] };
-  const std::size_t n = std::size_t(size[0]) * size[1] * size[2];
-  const float * in = volume->GetBufferPointer();
-  const auto indexer = s.classification.Size() >= 2 ? s.classification.Indexer()
-                                                    : obscura::Classification::ScalarIndexer{ 0, 0, 0 };
+  const std::size_t        n = std::size_t(size[0]) * size[1] * size[2];
+  const float *            in = volume->GetBufferPointer();
+  const auto               indexer =
+    s.classification.Size() >= 2 ? s.classification.Indexer() : obscura::Classification::ScalarIndexer{ 0, 0, 0 };
   std::vector<float> density(in, in + n);
   if (s.density == Density::Opacity)
     for (std::size_t i = 0; i < n; ++i)
       density[i] = s.classification.opacity[indexer(in[i])];
-  const uint32_t scale = itk::VolumetricObscuranceImageFilter<>::FixedPointScale(s.directions);
-  std::vector<uint32_t> sum(n, 0), csum(3 * n, 0);
-  const double dmax = s.dmax * std::min({ g.spacing.x, g.spacing.y, g.spacing.z });
+  const uint32_t                 scale = itk::VolumetricObscuranceImageFilter<>::FixedPointScale(s.directions);
+  std::vector<uint32_t>          sum(n, 0), csum(3 * n, 0);
+  const double                   dmax = s.dmax * std::min({ g.spacing.x, g.spacing.y, g.spacing.z });
   const obscura::ViewpointSphere sphere{ int(s.directions) };
   for (int d = 0; d < sphere.Size(); ++d)
   {
@@ -61,7 +61,7 @@ BruteForce(const obscura::VolumeType * volume, const ObscuranceSettings & s)
       for (int i = line.begin; i < line.end; ++i)
       {
         const std::ptrdiff_t p = line.base + lines.StepOffset(i);
-        int found = 0;
+        int                  found = 0;
         for (int k = 1; i + k < line.end && table.within[k]; ++k)
           if (density[line.base + lines.StepOffset(i + k)] > density[p])
           {
@@ -71,17 +71,18 @@ BruteForce(const obscura::VolumeType * volume, const ObscuranceSettings & s)
         sum[p] += found ? table.rhoQ[found] : scale;
         if (s.color)
         {
-          const float * occluder = found ? &s.classification.rgb[3 * indexer(in[line.base + lines.StepOffset(i + found)])]
-                                         : nullptr;
+          const float * occluder =
+            found ? &s.classification.rgb[3 * indexer(in[line.base + lines.StepOffset(i + found)])] : nullptr;
           for (int c = 0; c < 3; ++c)
-            csum[3 * p + c] += found ? itk::VolumetricObscuranceImageFilter<>::Quantize(double(occluder[c]) * table.rho[found], scale)
-                                     : itk::VolumetricObscuranceImageFilter<>::Quantize(1.0, scale);
+            csum[3 * p + c] +=
+              found ? itk::VolumetricObscuranceImageFilter<>::Quantize(double(occluder[c]) * table.rho[found], scale)
+                    : itk::VolumetricObscuranceImageFilter<>::Quantize(1.0, scale);
         }
       }
     }
   }
   ObscuranceResult r;
-  const double total = double(scale) * s.directions;
+  const double     total = double(scale) * s.directions;
   for (std::size_t i = 0; i < n; ++i)
     r.o.push_back(float(sum[i] / total));
   if (s.color)

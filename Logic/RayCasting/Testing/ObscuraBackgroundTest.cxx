@@ -26,11 +26,11 @@ InSphere(int x, int y, int z, double r)
 VolumeType::Pointer
 SphereInAir(float scale = 1.f)
 {
-  std::mt19937 rng(4);
+  std::mt19937                          rng(4);
   std::uniform_real_distribution<float> noise(0.f, 2.f), tissue(90.f, 110.f);
   return MakeVolume(kN, kN, kN, 1.0, [&](int x, int y, int z) {
     const float air = noise(rng), t = tissue(rng);
-    const bool cavity = InSphere(x, y, z, 4.0);
+    const bool  cavity = InSphere(x, y, z, 4.0);
     return scale * (InSphere(x, y, z, 12.0) && !cavity ? t : air);
   });
 }
@@ -80,7 +80,7 @@ TEST(Background, DarkAirAroundASphereKeepsTheCavity)
 TEST(Background, BrightBackgroundIsFoundAsTheHighestMode)
 {
   // A dark object (50, with a darker core of 10: the lowest intensity is object) in bright fluid (200).
-  const auto v = MakeVolume(kN, kN, kN, 1.0, [](int x, int y, int z) {
+  const auto       v = MakeVolume(kN, kN, kN, 1.0, [](int x, int y, int z) {
     return InSphere(x, y, z, 12.0) ? (InSphere(x, y, z, 5.0) ? 10.f : 50.f) : 200.f;
   });
   const Background b = DetectBackground(v, Bare());
@@ -151,7 +151,7 @@ TEST(Background, HugeAndTinyIntensitiesGiveTheSameObject)
 
 TEST(Background, UserRangeOverridesTheRule)
 {
-  const auto v = SphereInAir();
+  const auto       v = SphereInAir();
   const Background given = BackgroundFromRange(v, ParseIntensityRange("0:2"), 0.0, 0.0);
   EXPECT_EQ(given.object, SphereMap(12.0));
   EXPECT_NE(given.rule.find("given"), std::string::npos);
@@ -166,12 +166,12 @@ TEST(Background, UserRangeOverridesTheRule)
 TEST(Background, ClosingFillsNarrowCleftsAndTheMarginDilates)
 {
   // A cube of tissue with a 2-voxel slot and a 12-voxel notch, both open to the air above it.
-  const auto v = MakeVolume(40, 40, 40, 1.0, [](int x, int y, int z) {
+  const auto                 v = MakeVolume(40, 40, 40, 1.0, [](int x, int y, int z) {
     const bool cube = x >= 8 && x <= 31 && y >= 8 && y <= 31 && z >= 8 && z <= 31;
     const bool slot = x >= 19 && x <= 20 && z >= 20, notch = y >= 12 && y <= 23 && x >= 24 && z >= 16;
     return cube && !slot && !notch ? 100.f : 0.f;
   });
-  auto at = [](int x, int y, int z) { return (std::size_t(z) * 40 + y) * 40 + x; };
+  auto                       at = [](int x, int y, int z) { return (std::size_t(z) * 40 + y) * 40 + x; };
   BackgroundDetectionOptions o = Bare();
   o.closingRadius = 4.0;
   Background b = DetectBackground(v, o);
@@ -231,17 +231,18 @@ TEST(Background, MaskFromIntensityRanges)
 
 TEST(Background, Ch2betObjectCoversTheAtlasBrain)
 {
-  const std::string ch2bet = obscura_test::kMricronData + "/ch2bet.nii.gz", aal = obscura_test::kMricronData + "/aal.nii.gz";
+  const std::string ch2bet = obscura_test::kMricronData + "/ch2bet.nii.gz",
+                    aal = obscura_test::kMricronData + "/aal.nii.gz";
   if (!obscura_test::FileExists(ch2bet) || !obscura_test::FileExists(aal))
     GTEST_SKIP() << "no mricron templates";
-  const VolumeType::Pointer volume = ReadVolume(ch2bet);
+  const VolumeType::Pointer   volume = ReadVolume(ch2bet);
   const LabelMapType::Pointer labels = ReadLabelMap(aal);
   ASSERT_EQ(labels->GetLargestPossibleRegion().GetSize(), volume->GetLargestPossibleRegion().GetSize());
   const Background b = DetectBackground(volume);
   ASSERT_TRUE(b.Found()) << b.rule;
   std::cout << "ch2bet: " << b.rule << std::endl;
   EXPECT_EQ(b.range.lo, 0.0);
-  std::size_t labelled = 0, inside = 0;
+  std::size_t            labelled = 0, inside = 0;
   const unsigned short * l = labels->GetBufferPointer();
   for (std::size_t i = 0; i < b.object.size(); ++i)
     if (l[i])
@@ -262,13 +263,13 @@ TEST(Background, CtAvmBackgroundIsPlausible)
   if (!obscura_test::FileExists(ct))
     GTEST_SKIP() << "no " << ct;
   const VolumeType::Pointer volume = ReadVolume(ct);
-  const Background b = DetectBackground(volume);
+  const Background          b = DetectBackground(volume);
   ASSERT_TRUE(b.Found()) << b.rule;
   std::cout << "CT_AVM: " << b.rule << std::endl;
   EXPECT_EQ(b.range.lo, 0.0);
   // The contrast-filled vessels (250 and above) are never background.
   const float * v = volume->GetBufferPointer();
-  std::size_t lost = 0;
+  std::size_t   lost = 0;
   for (std::size_t i = 0; i < b.object.size(); ++i)
     lost += v[i] >= 250.f && !b.object[i];
   EXPECT_EQ(lost, 0u);
@@ -284,11 +285,11 @@ TEST(Background, ItkBrainSlicesBackgroundIsPlausible)
   if (!obscura_test::FileExists(path))
     GTEST_SKIP() << "no " << path;
   const VolumeType::Pointer volume = ReadVolume(path);
-  const Background b = DetectBackground(volume);
+  const Background          b = DetectBackground(volume);
   std::cout << "BrainProtonDensity3Slices: " << b.rule << std::endl;
   ASSERT_TRUE(b.Found()) << b.rule;
   // The head is in the middle of the slices.
-  const auto size = volume->GetLargestPossibleRegion().GetSize();
+  const auto        size = volume->GetLargestPossibleRegion().GetSize();
   const std::size_t centre = (std::size_t(size[2] / 2) * size[1] + size[1] / 2) * size[0] + size[0] / 2;
   EXPECT_EQ(b.object[centre], 1);
   EXPECT_GT(b.BackgroundFraction(), 0.1);

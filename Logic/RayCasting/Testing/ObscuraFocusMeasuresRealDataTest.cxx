@@ -46,28 +46,30 @@ InterleavedMedians(const std::function<void()> & a, const std::function<void()> 
 
 TEST(FocusMeasuresRealData, Ch2betHippocampiMeasuresLeaveTheImageUnchanged)
 {
-  const std::string ch2bet = obscura_test::kMricronData + "/ch2bet.nii.gz", aal = obscura_test::kMricronData + "/aal.nii.gz";
+  const std::string ch2bet = obscura_test::kMricronData + "/ch2bet.nii.gz",
+                    aal = obscura_test::kMricronData + "/aal.nii.gz";
   if (!obscura_test::FileExists(ch2bet) || !obscura_test::FileExists(aal))
     GTEST_SKIP() << "no mricron templates";
-  const VolumeType::Pointer volume = ReadVolume(ch2bet);
+  const VolumeType::Pointer   volume = ReadVolume(ch2bet);
   const LabelMapType::Pointer labels = ReadLabelMap(aal);
-  const Background background = DetectBackground(volume);
+  const Background            background = DetectBackground(volume);
   ASSERT_TRUE(background.Found()) << background.rule;
   std::vector<std::uint8_t> focus(background.object.size());
   for (std::size_t i = 0; i < focus.size(); ++i)
     focus[i] = labels->GetBufferPointer()[i] == 37 || labels->GetBufferPointer()[i] == 38; // Hippocampus_L, _R
 
   const VolumeGeometry g = VolumeGeometry::FromImage(volume.GetPointer());
-  VolumeRenderer r;
+  VolumeRenderer       r;
   r.SetVolume(volume);
   float maximum = 0.f;
   for (std::size_t i = 0; i < focus.size(); ++i)
     maximum = std::max(maximum, volume->GetBufferPointer()[i]);
   // A faint brain: the background (0) is transparent, the tissue thin enough to see into.
-  r.SetClassification(obscura_test::MakeClassification(0, maximum, 256, [&](double v) { return v <= 0.0 ? 0.f : float(0.02 * v / maximum); }));
+  r.SetClassification(obscura_test::MakeClassification(
+    0, maximum, 256, [&](double v) { return v <= 0.0 ? 0.f : float(0.02 * v / maximum); }));
   r.SetFocusMask(&focus);
   r.SetObjectMask(&background.object);
-  const char * sizeText = std::getenv("OBSCURA_FOCUS_BENCH_SIZE");
+  const char *   sizeText = std::getenv("OBSCURA_FOCUS_BENCH_SIZE");
   RenderSettings s;
   s.width = s.height = sizeText ? std::max(16, std::atoi(sizeText)) : 192;
   s.shade = false;
@@ -75,17 +77,17 @@ TEST(FocusMeasuresRealData, Ch2betHippocampiMeasuresLeaveTheImageUnchanged)
   const Camera cam = FramingCamera(g, MaskBounds(g, background.object), { -1, 0, 0 }, false);
 
   std::vector<float> plain, measured;
-  FocusMeasures m;
-  double tPlain, tMeasured;
-  InterleavedMedians([&] { plain = r.Render(cam, s); }, [&] { measured = r.Render(cam, s, &m); }, sizeText ? 9 : 3,
-                     tPlain, tMeasured);
+  FocusMeasures      m;
+  double             tPlain, tMeasured;
+  InterleavedMedians(
+    [&] { plain = r.Render(cam, s); }, [&] { measured = r.Render(cam, s, &m); }, sizeText ? 9 : 3, tPlain, tMeasured);
   ASSERT_EQ(plain.size(), measured.size());
   EXPECT_EQ(0, std::memcmp(plain.data(), measured.data(), plain.size() * sizeof(float)));
   std::cout << s.width << "x" << s.height << " ch2bet render: " << 1e3 * tPlain << " ms plain, " << 1e3 * tMeasured
             << " ms with focus measures (CPU time, " << 100.0 * (tMeasured / tPlain - 1.0) << "% more; medians, "
             << itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() << " threads), focusCoverage "
-            << m.focusCoverage << ", focusImageShare " << m.focusImageShare << ", contextCoverage "
-            << m.contextCoverage << ", fogLevel " << m.fogLevel << ", focus pixels " << m.focusPixels << std::endl;
+            << m.focusCoverage << ", focusImageShare " << m.focusImageShare << ", contextCoverage " << m.contextCoverage
+            << ", fogLevel " << m.fogLevel << ", focus pixels " << m.focusPixels << std::endl;
   EXPECT_GT(m.focusPixels, std::size_t(s.width) * s.height / 200);
   EXPECT_GT(m.focusOpacity, 0.0);
   EXPECT_LT(m.focusImageShare, 0.5); // a faint brain in front still takes most of the opacity
@@ -113,7 +115,8 @@ TEST(FocusMeasuresRealData, Ch2betHippocampiMeasuresLeaveTheImageUnchanged)
   WriteRenderedImage(m.coverageMap, s.width, s.height, dir + "/focus-ch2bet-coverage.png");
 
   // An opaque background (the "visible grey box"): fog is what it shows outside the object.
-  r.SetClassification(obscura_test::MakeClassification(0, maximum, 256, [&](double v) { return v <= 0.0 ? 0.01f : float(0.02 * v / maximum); }));
+  r.SetClassification(obscura_test::MakeClassification(
+    0, maximum, 256, [&](double v) { return v <= 0.0 ? 0.01f : float(0.02 * v / maximum); }));
   FocusMeasures foggy;
   r.Render(cam, s, &foggy);
   EXPECT_GT(foggy.fogLevel, 0.01);

@@ -33,7 +33,7 @@ std::vector<std::uint8_t>
 MapOf(const VolumeGeometry & g, const std::function<bool(int, int, int)> & inside)
 {
   std::vector<std::uint8_t> m(g.VoxelCount());
-  std::size_t i = 0;
+  std::size_t               i = 0;
   for (int z = 0; z < g.size[2]; ++z)
     for (int y = 0; y < g.size[1]; ++y)
       for (int x = 0; x < g.size[0]; ++x)
@@ -55,8 +55,8 @@ PixelRay(const Camera & cam, const VolumeGeometry & g, int w, int h, int col, in
   const glm::dvec3 forward = glm::normalize(cam.focalPoint - cam.position);
   const glm::dvec3 right = glm::normalize(glm::cross(forward, cam.viewUp));
   const glm::dvec3 up = glm::cross(right, forward);
-  const double halfH = cam.parallelScale, halfW = halfH * w / h;
-  const double px = halfW * (2.0 * (col + 0.5) / w - 1.0), py = halfH * (1.0 - 2.0 * (row + 0.5) / h);
+  const double     halfH = cam.parallelScale, halfW = halfH * w / h;
+  const double     px = halfW * (2.0 * (col + 0.5) / w - 1.0), py = halfH * (1.0 - 2.0 * (row + 0.5) / h);
   o = g.PhysicalToIndex(cam.position + px * right + py * up);
   d = g.physicalToIndex * forward;
 }
@@ -82,9 +82,9 @@ SamplesInZ(const VolumeGeometry & g, const glm::dvec3 & o, const glm::dvec3 & d,
 struct Medium
 {
   VolumeType::Pointer volume;
-  VolumeGeometry g;
-  VolumeRenderer renderer;
-  Camera cam;
+  VolumeGeometry      g;
+  VolumeRenderer      renderer;
+  Camera              cam;
   Medium(int n, double a)
     : volume(MakeVolume(n, n, n, 1.0, [](int, int, int) { return 1.f; }))
     , g(VolumeGeometry::FromImage(volume.GetPointer()))
@@ -125,18 +125,19 @@ ExpectSameMeasures(const FocusMeasures & a, const FocusMeasures & b)
 void
 CheckFocusCube(double a, int c0, int c1, int z0, int z1, int size, bool covered)
 {
-  const int n = 20;
-  Medium m(n, a);
-  const auto focus = MapOf(m.g, [&](int x, int y, int z) { return x >= c0 && x <= c1 && y >= c0 && y <= c1 && z >= z0 && z <= z1; });
+  const int  n = 20;
+  Medium     m(n, a);
+  const auto focus =
+    MapOf(m.g, [&](int x, int y, int z) { return x >= c0 && x <= c1 && y >= c0 && y <= c1 && z >= z0 && z <= z1; });
   m.renderer.SetFocusMask(&focus);
   RenderSettings s = Unshaded(size);
   s.sampleDistance = 0.5;
   FocusMeasures fm;
-  const auto image = m.renderer.Render(m.cam, s, &fm);
+  const auto    image = m.renderer.Render(m.cam, s, &fm);
 
   // Pixel counts from the pixel rays' (x, y) cells.
   std::size_t focusPixels = 0, boxPixels = 0;
-  glm::dvec3 o, d, oBox;
+  glm::dvec3  o, d, oBox;
   for (int row = 0; row < size; ++row)
     for (int col = 0; col < size; ++col)
     {
@@ -151,9 +152,9 @@ CheckFocusCube(double a, int c0, int c1, int z0, int z1, int size, bool covered)
   ASSERT_GT(focusPixels, 0u);
   // The classification stores opacities in float.
   const double as = Classification::OpacityForStep(double(float(a)), s.sampleDistance, 1.0);
-  const long front = SamplesInZ(m.g, oBox, d, s.sampleDistance, z1 + 1, n - 1);
-  const long inFocus = SamplesInZ(m.g, oBox, d, s.sampleDistance, z0, z1);
-  const long all = SamplesInZ(m.g, oBox, d, s.sampleDistance, 0, n - 1);
+  const long   front = SamplesInZ(m.g, oBox, d, s.sampleDistance, z1 + 1, n - 1);
+  const long   inFocus = SamplesInZ(m.g, oBox, d, s.sampleDistance, z0, z1);
+  const long   all = SamplesInZ(m.g, oBox, d, s.sampleDistance, 0, n - 1);
   const double F = std::pow(1.0 - as, double(front)) * (1.0 - std::pow(1.0 - as, double(inFocus)));
   const double A = 1.0 - std::pow(1.0 - as, double(all));
 
@@ -191,7 +192,7 @@ TEST(FocusMeasures, FocusHiddenByOpaqueContextHasCoverageZero)
 {
   // Opaque context: early termination stops every ray before it reaches the focus, whose silhouette is still
   // found geometrically.
-  Medium m(20, 0.999);
+  Medium     m(20, 0.999);
   const auto focus = MapOf(m.g, [](int x, int y, int z) { return x >= 6 && x <= 13 && y >= 6 && y <= 13 && z <= 5; });
   m.renderer.SetFocusMask(&focus);
   RenderSettings s = Unshaded(32);
@@ -215,10 +216,10 @@ TEST(FocusMeasures, EmptyContextGivesCoverageOneAndNoFog)
 {
   // Only a focus slab (x in [6, 13], all y and z) has opacity; along x the interpolated value exceeds 1/2 exactly
   // where the nearest voxel is in the slab, so every opaque sample is a focus sample.
-  const int n = 20;
-  auto volume = MakeVolume(n, n, n, 1.0, [](int x, int, int) { return x >= 6 && x <= 13 ? 1.f : 0.f; });
+  const int            n = 20;
+  auto                 volume = MakeVolume(n, n, n, 1.0, [](int x, int, int) { return x >= 6 && x <= 13 ? 1.f : 0.f; });
   const VolumeGeometry g = VolumeGeometry::FromImage(volume.GetPointer());
-  VolumeRenderer r;
+  VolumeRenderer       r;
   r.SetVolume(volume);
   r.SetClassification(MakeClassification(0, 1, 2, [](double v) { return v > 0.5 ? 0.3f : 0.f; }));
   const auto focus = MapOf(g, [](int x, int, int) { return x >= 6 && x <= 13; });
@@ -238,17 +239,17 @@ TEST(FocusMeasures, FogOutsideTheObjectMatchesClosedForm)
 {
   // A fog of opacity a everywhere; the object is a column x in [8, 11]; the view lies inside the box, so every
   // pixel outside the object's silhouette sees the fog over the whole depth: fogLevel = 1 - (1 - a)^k.
-  const int n = 20;
+  const int    n = 20;
   const double a = 0.05;
-  Medium m(n, a);
-  const auto object = MapOf(m.g, [](int x, int, int) { return x >= 8 && x <= 11; });
+  Medium       m(n, a);
+  const auto   object = MapOf(m.g, [](int x, int, int) { return x >= 8 && x <= 11; });
   m.renderer.SetObjectMask(&object);
   m.cam.parallelScale = 8.0;
   RenderSettings s = Unshaded(30);
   s.sampleDistance = 0.7;
   FocusMeasures fm;
   m.renderer.Render(m.cam, s, &fm);
-  glm::dvec3 o, d;
+  glm::dvec3  o, d;
   std::size_t outside = 0;
   for (int row = 0; row < 30; ++row)
     for (int col = 0; col < 30; ++col)
@@ -262,29 +263,30 @@ TEST(FocusMeasures, FogOutsideTheObjectMatchesClosedForm)
   EXPECT_EQ(fm.focusPixels, 0u); // no focus map: no focus
   EXPECT_EQ(fm.focusCoverage, 0.0);
   const double af = double(float(a)); // the classification stores opacities in float
-  EXPECT_NEAR(fm.fogLevel, 1.0 - std::pow(1.0 - Classification::OpacityForStep(af, s.sampleDistance, 1.0), double(k)), 1e-12);
+  EXPECT_NEAR(
+    fm.fogLevel, 1.0 - std::pow(1.0 - Classification::OpacityForStep(af, s.sampleDistance, 1.0), double(k)), 1e-12);
   EXPECT_NEAR(fm.fogLevel, 1.0 - std::pow(1.0 - af, k * s.sampleDistance), 1e-12);
 }
 
 TEST(FocusMeasures, SilhouettesIgnoreEmptySpaceSkipping)
 {
   // A transparent volume: every block is skipped and no sample is taken, yet the maps' silhouettes are found.
-  const int n = 24;
-  auto volume = MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.f; });
+  const int            n = 24;
+  auto                 volume = MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.f; });
   const VolumeGeometry g = VolumeGeometry::FromImage(volume.GetPointer());
-  VolumeRenderer r;
+  VolumeRenderer       r;
   r.SetVolume(volume);
   r.SetClassification(MakeClassification(0, 1, 2, [](double v) { return v > 0.5 ? 1.f : 0.f; }));
   const auto focus = MapOf(g, [](int x, int y, int z) { return x >= 5 && x <= 9 && y >= 10 && y <= 15 && z == 12; });
   const auto object = MapOf(g, [](int x, int y, int) { return x >= 3 && x <= 20 && y >= 3 && y <= 20; });
   r.SetFocusMask(&focus);
   r.SetObjectMask(&object);
-  const Camera cam = Camera::LookingAt(g, { 0, 0, 1 }, true);
+  const Camera  cam = Camera::LookingAt(g, { 0, 0, 1 }, true);
   FocusMeasures fm;
   r.Render(cam, Unshaded(48), &fm);
   EXPECT_EQ(r.LastSampleCount(), 0u);
   std::size_t focusPixels = 0, objectPixels = 0;
-  glm::dvec3 o, d;
+  glm::dvec3  o, d;
   for (int row = 0; row < 48; ++row)
     for (int col = 0; col < 48; ++col)
     {
@@ -308,32 +310,32 @@ TEST(FocusMeasures, ObliqueSilhouetteMatchesABruteForceCellTest)
 {
   // A perspective view from an oblique direction: the focus silhouette against a brute-force test of the pixel
   // rays against every focus cell (slab intersection of the ray with each cell).
-  const int n = 16;
-  auto volume = MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.f; });
+  const int            n = 16;
+  auto                 volume = MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.f; });
   const VolumeGeometry g = VolumeGeometry::FromImage(volume.GetPointer());
-  VolumeRenderer r;
+  VolumeRenderer       r;
   r.SetVolume(volume);
   r.SetClassification(MakeClassification(0, 1, 2, [](double) { return 0.f; }));
   auto inFocus = [](int x, int y, int z) { return (x - 6) * (x - 6) + (y - 9) * (y - 9) + (z - 7) * (z - 7) <= 6; };
   const auto focus = MapOf(g, inFocus);
   r.SetFocusMask(&focus);
-  const Camera cam = Camera::LookingAt(g, glm::normalize(glm::dvec3(0.3, -0.5, 0.8)), false);
-  const int size = 40;
+  const Camera  cam = Camera::LookingAt(g, glm::normalize(glm::dvec3(0.3, -0.5, 0.8)), false);
+  const int     size = 40;
   FocusMeasures fm;
   r.Render(cam, Unshaded(size), &fm);
   const glm::dvec3 forward = glm::normalize(cam.focalPoint - cam.position);
   const glm::dvec3 right = glm::normalize(glm::cross(forward, cam.viewUp));
   const glm::dvec3 up = glm::cross(right, forward);
-  const double halfH = std::tan(0.5 * cam.viewAngle * M_PI / 180.0);
-  std::size_t expected = 0, ambiguous = 0;
+  const double     halfH = std::tan(0.5 * cam.viewAngle * M_PI / 180.0);
+  std::size_t      expected = 0, ambiguous = 0;
   for (int row = 0; row < size; ++row)
     for (int col = 0; col < size; ++col)
     {
-      const double px = halfH * (2.0 * (col + 0.5) / size - 1.0), py = halfH * (1.0 - 2.0 * (row + 0.5) / size);
+      const double     px = halfH * (2.0 * (col + 0.5) / size - 1.0), py = halfH * (1.0 - 2.0 * (row + 0.5) / size);
       const glm::dvec3 o = g.PhysicalToIndex(cam.position);
       const glm::dvec3 d = g.physicalToIndex * glm::normalize(forward + px * right + py * up);
       // The smallest margin by which the ray misses or hits any focus cell decides whether rounding could matter.
-      bool hit = false;
+      bool   hit = false;
       double closest = 1e9;
       for (int z = 0; z < n; ++z)
         for (int y = 0; y < n; ++y)
@@ -341,7 +343,7 @@ TEST(FocusMeasures, ObliqueSilhouetteMatchesABruteForceCellTest)
           {
             if (!inFocus(x, y, z))
               continue;
-            double t0 = -1e300, t1 = 1e300;
+            double       t0 = -1e300, t1 = 1e300;
             const double c[3] = { double(x), double(y), double(z) };
             for (int a = 0; a < 3; ++a)
             {
@@ -357,7 +359,7 @@ TEST(FocusMeasures, ObliqueSilhouetteMatchesABruteForceCellTest)
       expected += hit;
       ambiguous += closest < 1e-9;
       const float * cell = &fm.coverageMap[4 * (std::size_t(row) * size + col)];
-      const bool inSilhouette = cell[0] == 1.0f && cell[1] == 0.0f && cell[2] == 0.0f; // uncovered focus: red
+      const bool    inSilhouette = cell[0] == 1.0f && cell[1] == 0.0f && cell[2] == 0.0f; // uncovered focus: red
       if (closest >= 1e-9)
       {
         EXPECT_EQ(inSilhouette, hit) << col << ", " << row;
@@ -372,22 +374,22 @@ TEST(FocusMeasures, FocusOfOneVoxelAndFocusOnTheBorder)
   // One voxel, and a slab on the volume's face (its cells reach the sampled box's face at -1/2): the silhouettes
   // are the pixels whose rays cross those cells, and in a constant medium every such pixel has F > 0.
   const int n = 12, size = 64;
-  Medium m(n, 0.3);
+  Medium    m(n, 0.3);
   for (int which = 0; which < 2; ++which)
   {
-    auto inside = [&](int x, int y, int z) { return which == 0 ? (x == 4 && y == 7 && z == 9) : x <= 1; };
+    auto       inside = [&](int x, int y, int z) { return which == 0 ? (x == 4 && y == 7 && z == 9) : x <= 1; };
     const auto focus = MapOf(m.g, inside);
     m.renderer.SetFocusMask(&focus);
     FocusMeasures fm;
     m.renderer.Render(m.cam, Unshaded(size), &fm);
     std::size_t expected = 0;
-    glm::dvec3 o, d;
+    glm::dvec3  o, d;
     for (int row = 0; row < size; ++row)
       for (int col = 0; col < size; ++col)
       {
         PixelRay(m.cam, m.g, size, size, col, row, o, d);
         const bool inBox = o.x >= -0.5 && o.x <= n - 0.5 && o.y >= -0.5 && o.y <= n - 0.5;
-        const int vx = std::clamp(VoxelAt(o.x), 0, n - 1), vy = std::clamp(VoxelAt(o.y), 0, n - 1);
+        const int  vx = std::clamp(VoxelAt(o.x), 0, n - 1), vy = std::clamp(VoxelAt(o.y), 0, n - 1);
         expected += inBox && (which == 0 ? (vx == 4 && vy == 7) : vx <= 1);
       }
     EXPECT_GT(expected, 0u) << which;
@@ -400,25 +402,24 @@ TEST(FocusMeasures, FocusOfOneVoxelAndFocusOnTheBorder)
 
 TEST(FocusMeasures, BitIdenticalForAnyThreadCount)
 {
-  std::mt19937 rng(3);
+  std::mt19937                          rng(3);
   std::uniform_real_distribution<float> u(0.f, 1.f);
-  auto volume = MakeVolume(36, 32, 28, 0.9, [&](int x, int y, int z) {
-    return std::hypot(x - 18.0, y - 16.0, z - 14.0) < 12 ? u(rng) : 0.f;
-  });
+  auto                                  volume = MakeVolume(
+    36, 32, 28, 0.9, [&](int x, int y, int z) { return std::hypot(x - 18.0, y - 16.0, z - 14.0) < 12 ? u(rng) : 0.f; });
   const VolumeGeometry g = VolumeGeometry::FromImage(volume.GetPointer());
-  VolumeRenderer r;
+  VolumeRenderer       r;
   r.SetVolume(volume);
   r.SetClassification(MakeClassification(0, 1, 64, [](double s) { return s < 0.3 ? 0.f : float(0.5 * s); }));
   const auto focus = MapOf(g, [](int x, int y, int z) { return std::hypot(x - 16.0, y - 15.0, z - 12.0) < 5; });
   const auto object = MapOf(g, [](int x, int y, int z) { return std::hypot(x - 18.0, y - 16.0, z - 14.0) < 12; });
   r.SetFocusMask(&focus);
   r.SetObjectMask(&object);
-  const Camera cam = Camera::LookingAt(g, glm::normalize(glm::dvec3(0.4, 0.8, -0.3)), false);
+  const Camera   cam = Camera::LookingAt(g, glm::normalize(glm::dvec3(0.4, 0.8, -0.3)), false);
   RenderSettings s = Unshaded(57);
   s.earlyTermination = 0.01;
-  const auto saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  const auto                      saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
   std::vector<std::vector<float>> images;
-  std::vector<FocusMeasures> measures;
+  std::vector<FocusMeasures>      measures;
   for (int t : { 1, 2, 3 })
   {
     itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(t);
@@ -439,13 +440,13 @@ TEST(FocusMeasures, MeasuresLeaveTheImageBitIdentical)
 {
   // Shaded, with early termination and a focus: asking for the measures changes no bit of the image, plain or
   // exploded.
-  std::mt19937 rng(8);
+  std::mt19937                          rng(8);
   std::uniform_real_distribution<float> u(0.f, 1.f);
-  auto volume = MakeVolume(30, 30, 30, 1.0, [&](int x, int y, int z) {
+  auto                                  volume = MakeVolume(30, 30, 30, 1.0, [&](int x, int y, int z) {
     return std::hypot(x - 15.0, y - 15.0, z - 15.0) < 11 ? 0.3f + 0.7f * u(rng) : 0.f;
   });
-  const VolumeGeometry g = VolumeGeometry::FromImage(volume.GetPointer());
-  auto gradient = GradientImageType::New();
+  const VolumeGeometry                  g = VolumeGeometry::FromImage(volume.GetPointer());
+  auto                                  gradient = GradientImageType::New();
   gradient->CopyInformation(volume);
   gradient->SetRegions(volume->GetLargestPossibleRegion());
   gradient->Allocate();
@@ -454,25 +455,26 @@ TEST(FocusMeasures, MeasuresLeaveTheImageBitIdentical)
   VolumeRenderer r;
   r.SetVolume(volume);
   r.SetGradient(gradient);
-  r.SetClassification(MakeClassification(0, 1, 128, [](double s) { return s < 0.4 ? 0.f : float(s); }, 0.9f, 0.6f, 0.3f));
-  const auto focus = MapOf(g, [](int x, int y, int z) { return std::hypot(x - 12.0, y - 16.0, z - 15.0) < 4; });
+  r.SetClassification(MakeClassification(
+    0, 1, 128, [](double s) { return s < 0.4 ? 0.f : float(s); }, 0.9f, 0.6f, 0.3f));
+  const auto     focus = MapOf(g, [](int x, int y, int z) { return std::hypot(x - 12.0, y - 16.0, z - 15.0) < 4; });
   RenderSettings s;
   s.width = 48;
   s.height = 40;
   const Camera cam = Camera::LookingAt(g, glm::normalize(glm::dvec3(-0.5, 0.6, 0.6)), true);
-  const auto before = r.Render(cam, s);
+  const auto   before = r.Render(cam, s);
   r.SetFocusMask(&focus);
   FocusMeasures fm;
-  const auto measured = r.Render(cam, s, &fm);
-  const auto after = r.Render(cam, s);
+  const auto    measured = r.Render(cam, s, &fm);
+  const auto    after = r.Render(cam, s);
   EXPECT_TRUE(SameBits(before, measured));
   EXPECT_TRUE(SameBits(before, after));
   EXPECT_GT(fm.focusPixels, 0u);
 
   r.SetExplosion({ 1, 0, 0 }, { -3.0, 4.0 }, { -6.0, 0.0, 5.0 });
-  const auto exploded = r.Render(cam, s);
+  const auto    exploded = r.Render(cam, s);
   FocusMeasures efm;
-  const auto explodedMeasured = r.Render(cam, s, &efm);
+  const auto    explodedMeasured = r.Render(cam, s, &efm);
   EXPECT_TRUE(SameBits(exploded, explodedMeasured));
   EXPECT_GT(efm.focusPixels, 0u);
 }
@@ -480,16 +482,16 @@ TEST(FocusMeasures, MeasuresLeaveTheImageBitIdentical)
 TEST(FocusMeasures, ExplodedViewMovesTheSilhouetteWithItsSlab)
 {
   // A focus cube right of the cutting plane: its slab moves +5 mm along x, and so does its silhouette.
-  const int n = 20;
-  Medium m(n, 0.1);
+  const int  n = 20;
+  Medium     m(n, 0.1);
   const auto focus = MapOf(m.g, [](int x, int y, int z) { return x >= 12 && x <= 16 && y >= 4 && y <= 9 && z >= 5; });
   m.renderer.SetFocusMask(&focus);
   m.renderer.SetExplosion({ 1, 0, 0 }, { 0.0 }, { -5.0, 5.0 });
-  const int size = 50;
+  const int     size = 50;
   FocusMeasures fm;
   m.renderer.Render(m.cam, Unshaded(size), &fm);
   std::size_t expected = 0;
-  glm::dvec3 o, d;
+  glm::dvec3  o, d;
   for (int row = 0; row < size; ++row)
     for (int col = 0; col < size; ++col)
     {
@@ -512,9 +514,9 @@ TEST(FocusMeasures, ExplodedViewMovesTheSilhouetteWithItsSlab)
 
 TEST(FocusMeasures, RefusesMaximumIntensityProjectionAndWrongSizes)
 {
-  Medium m(8, 0.1);
+  Medium         m(8, 0.1);
   RenderSettings s = Unshaded(8);
-  FocusMeasures fm;
+  FocusMeasures  fm;
   s.blend = BlendMode::MaximumIntensity;
   EXPECT_THROW(m.renderer.Render(m.cam, s, &fm), obscura::Error);
   EXPECT_NO_THROW(m.renderer.Render(m.cam, s)); // MIP itself still renders
@@ -541,13 +543,13 @@ TEST(FocusMeasures, ReductionDegenerateCases)
   EXPECT_EQ(none.coverageMap.size(), 24u);
   // Hand-made pixels: covered at exactly half, uncovered below, F = 0 never covered, context threshold 0.2.
   std::vector<FocusPixel> p(6);
-  const std::uint8_t fo = FocusPixel::kFocus | FocusPixel::kObject;
-  p[0] = { 0.25, 0.5, fo };                  // exactly half: covered
-  p[1] = { 0.2, 0.5, fo };                   // below half
-  p[2] = { 0.0, 0.0, fo };                   // transparent focus pixel: not covered
-  p[3] = { 0.0, 0.2, FocusPixel::kObject };  // context kept at exactly 0.2
-  p[4] = { 0.0, 0.1, FocusPixel::kObject };  // context lost
-  p[5] = { 0.0, 0.3, 0 };                    // fog
+  const std::uint8_t      fo = FocusPixel::kFocus | FocusPixel::kObject;
+  p[0] = { 0.25, 0.5, fo };                 // exactly half: covered
+  p[1] = { 0.2, 0.5, fo };                  // below half
+  p[2] = { 0.0, 0.0, fo };                  // transparent focus pixel: not covered
+  p[3] = { 0.0, 0.2, FocusPixel::kObject }; // context kept at exactly 0.2
+  p[4] = { 0.0, 0.1, FocusPixel::kObject }; // context lost
+  p[5] = { 0.0, 0.3, 0 };                   // fog
   const FocusMeasures m = ReduceFocusMeasures(p, 2, 3);
   EXPECT_EQ(m.focusPixels, 3u);
   EXPECT_EQ(m.coveredPixels, 1u);

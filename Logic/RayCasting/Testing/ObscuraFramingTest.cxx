@@ -63,10 +63,10 @@ TEST(Framing, ParallelBoxFillsTheClosedFormFraction)
 TEST(Framing, PerspectiveCubeClosedFormDistance)
 {
   const VolumeGeometry g = Geometry(64, 1.0);
-  const double s = 40.0;
-  const glm::dvec3 centre = g.centre;
-  const PhysicalBox box = Box(centre - s / 2, centre + s / 2);
-  const Camera c = FramingCamera(g, box, { 0, 0, 1 }, false);
+  const double         s = 40.0;
+  const glm::dvec3     centre = g.centre;
+  const PhysicalBox    box = Box(centre - s / 2, centre + s / 2);
+  const Camera         c = FramingCamera(g, box, { 0, 0, 1 }, false);
   // Head on, the near face's corners decide: D = s/2 + (s/2) / (0.9 tan 15 deg).
   const double tanHalf = std::tan(15.0 * M_PI / 180.0);
   const double D = s / 2 + (s / 2) / (kFramingFill * tanHalf);
@@ -85,29 +85,29 @@ TEST(Framing, SmallBoxDeepInsideNarrowsTheLens)
   // A 6 mm box at the centre of a 200 mm volume: moving close would put the camera inside the volume, so it stays
   // outside the bounding sphere and the view angle narrows until the box fills 0.9 of the half-image.
   const VolumeGeometry g = Geometry(200, 1.0);
-  const PhysicalBox box = Box(g.centre - 3.0, g.centre + 3.0);
-  const glm::dvec3 dir = glm::normalize(glm::dvec3(1, 2, -0.5));
-  const Camera c = FramingCamera(g, box, dir, false);
-  const double distance = glm::length(c.position - box.Centre());
+  const PhysicalBox    box = Box(g.centre - 3.0, g.centre + 3.0);
+  const glm::dvec3     dir = glm::normalize(glm::dvec3(1, 2, -0.5));
+  const Camera         c = FramingCamera(g, box, dir, false);
+  const double         distance = glm::length(c.position - box.Centre());
   EXPECT_NEAR(distance, g.radius, 1e-9); // box centre = volume centre
   EXPECT_LT(c.viewAngle, 5.0);
   const ImageExtent e = ProjectedExtent(c, box, 1.0);
   EXPECT_NEAR(std::max({ e.xMax, -e.xMin, e.yMax, -e.yMin }), kFramingFill, 1e-9);
   // Parallel: scale from the projected half extents; oblique, so compare with the brute-force maximum.
-  const Camera p = FramingCamera(g, box, dir, true, 1.0, 2.0);
+  const Camera      p = FramingCamera(g, box, dir, true, 1.0, 2.0);
   const ImageExtent ep = ProjectedExtent(p, box, 1.0);
   EXPECT_NEAR(std::max({ ep.xMax, -ep.xMin, ep.yMax, -ep.yMin }), 2.0 * kFramingFill, 1e-9);
 }
 
 TEST(Framing, MaskBoundsCoverTheVoxelCells)
 {
-  auto v = MakeVolume(10, 12, 8, 2.0, [](int, int, int) { return 0.f; });
+  auto                  v = MakeVolume(10, 12, 8, 2.0, [](int, int, int) { return 0.f; });
   VolumeType::PointType origin;
   origin[0] = 5;
   origin[1] = -3;
   origin[2] = 1;
   v->SetOrigin(origin);
-  const VolumeGeometry g = VolumeGeometry::FromImage(v.GetPointer());
+  const VolumeGeometry      g = VolumeGeometry::FromImage(v.GetPointer());
   std::vector<std::uint8_t> mask(g.VoxelCount(), 0);
   EXPECT_TRUE(MaskBounds(g, mask).Empty());
   mask[(std::size_t(2) * 12 + 4) * 10 + 3] = 1; // voxel (3, 4, 2)
@@ -129,11 +129,11 @@ TEST(Framing, RenderedObjectSpansTheFramedFraction)
 {
   // An opaque cube of 8 voxels in a 40-voxel volume: framed from +y, its silhouette spans 0.9 of the image, where
   // the volume-box framing of Camera::LookingAt gives it a fifth.
-  const int n = 40, size = 101;
-  auto volume = MakeVolume(n, n, n, 1.0, [](int x, int y, int z) {
+  const int                 n = 40, size = 101;
+  auto                      volume = MakeVolume(n, n, n, 1.0, [](int x, int y, int z) {
     return x >= 10 && x < 18 && y >= 16 && y < 24 && z >= 20 && z < 28 ? 1.f : 0.f;
   });
-  const VolumeGeometry g = VolumeGeometry::FromImage(volume.GetPointer());
+  const VolumeGeometry      g = VolumeGeometry::FromImage(volume.GetPointer());
   std::vector<std::uint8_t> object(g.VoxelCount());
   for (std::size_t i = 0; i < object.size(); ++i)
     object[i] = volume->GetBufferPointer()[i] > 0.5f;
@@ -145,7 +145,7 @@ TEST(Framing, RenderedObjectSpansTheFramedFraction)
   s.shade = false;
   auto spanOf = [&](const Camera & c) {
     const auto img = r.Render(c, s);
-    int lo = size, hi = -1;
+    int        lo = size, hi = -1;
     for (int row = 0; row < size; ++row)
       for (int col = 0; col < size; ++col)
         if (img[(std::size_t(row) * size + col) * 4 + 3] > 0.5f)
@@ -168,9 +168,10 @@ TEST(Framing, RenderedObjectSpansTheFramedFraction)
 
 TEST(Framing, VisibleVoxelsFollowTheTransferFunction)
 {
-  auto v = MakeVolume(6, 5, 4, 1.0, [](int x, int y, int z) { return x == 2 && y == 3 && z == 1 ? 0.9f : (x == 5 ? 0.4f : 0.f); });
+  auto v = MakeVolume(
+    6, 5, 4, 1.0, [](int x, int y, int z) { return x == 2 && y == 3 && z == 1 ? 0.9f : (x == 5 ? 0.4f : 0.f); });
   const VolumeGeometry g = VolumeGeometry::FromImage(v.GetPointer());
-  const auto visible = VisibleVoxels(v, MakeClassification(0, 1, 11, [](double s) { return s > 0.5 ? 1.f : 0.f; }));
+  const auto  visible = VisibleVoxels(v, MakeClassification(0, 1, 11, [](double s) { return s > 0.5 ? 1.f : 0.f; }));
   std::size_t n = 0;
   for (auto b : visible)
     n += b;
@@ -185,7 +186,7 @@ TEST(Framing, VisibleVoxelsFollowTheTransferFunction)
 TEST(Framing, RefusesDegenerateInput)
 {
   const VolumeGeometry g = Geometry(10, 1.0);
-  const PhysicalBox box = Box({ 1, 1, 1 }, { 5, 5, 5 });
+  const PhysicalBox    box = Box({ 1, 1, 1 }, { 5, 5, 5 });
   EXPECT_THROW(FramingCamera(g, PhysicalBox{}, { 1, 0, 0 }, true), obscura::Error);
   EXPECT_THROW(FramingCamera(g, box, { 0, 0, 0 }, true), obscura::Error);
   EXPECT_THROW(FramingCamera(g, box, { 1, 0, 0 }, true, 1.0, 0.0), obscura::Error);

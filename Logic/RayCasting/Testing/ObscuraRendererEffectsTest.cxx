@@ -21,10 +21,10 @@ constexpr int kN = 12, kImage = 24;
 /** A lit block: constant opacity, a constant gradient along x and the camera on +x, so N.L = 1 everywhere. */
 struct LitBlock
 {
-  VolumeType::Pointer volume = MakeVolume(kN, kN, kN, 1.0, [](int, int, int) { return 0.5f; });
+  VolumeType::Pointer        volume = MakeVolume(kN, kN, kN, 1.0, [](int, int, int) { return 0.5f; });
   GradientImageType::Pointer gradient = GradientImageType::New();
-  VolumeGeometry geometry = VolumeGeometry::FromImage(volume.GetPointer());
-  VolumeRenderer renderer;
+  VolumeGeometry             geometry = VolumeGeometry::FromImage(volume.GetPointer());
+  VolumeRenderer             renderer;
   LitBlock(float opacity = 0.2f)
   {
     gradient->CopyInformation(volume);
@@ -36,14 +36,17 @@ struct LitBlock
     gradient->FillBuffer(gx);
     renderer.SetVolume(volume);
     renderer.SetGradient(gradient);
-    renderer.SetClassification(MakeClassification(0, 1, 3, [=](double) { return opacity; }, 0.8f, 0.6f, 0.4f));
+    renderer.SetClassification(MakeClassification(
+      0, 1, 3, [=](double) { return opacity; }, 0.8f, 0.6f, 0.4f));
   }
-  std::vector<float> Render(const RenderSettings & s) const
+  std::vector<float>
+  Render(const RenderSettings & s) const
   {
     return renderer.Render(Camera::LookingAt(geometry, { 1, 0, 0 }, true), s);
   }
 };
-RenderSettings Settings(bool shade)
+RenderSettings
+Settings(bool shade)
 {
   RenderSettings s;
   s.width = s.height = kImage;
@@ -51,11 +54,13 @@ RenderSettings Settings(bool shade)
   s.earlyTermination = 0.0;
   return s;
 }
-VolumeType::Pointer Constant(float v)
+VolumeType::Pointer
+Constant(float v)
 {
   return MakeVolume(kN, kN, kN, 1.0, [=](int, int, int) { return v; });
 }
-void ExpectImagesNear(const std::vector<float> & a, const std::vector<float> & b, double scaleOfB, double tol)
+void
+ExpectImagesNear(const std::vector<float> & a, const std::vector<float> & b, double scaleOfB, double tol)
 {
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i)
@@ -72,11 +77,11 @@ TEST(RendererEffects, ObscuranceMultipliesTheLocalLighting)
 {
   // Eq. 5.5: (k_d N.L C + k_s (N.H)^n) O. With O = 1 it is Blinn-Phong without the ambient term; with O = 0.5 the
   // premultiplied colour halves (opacity is untouched).
-  LitBlock block;
+  LitBlock       block;
   RenderSettings s = Settings(true);
   s.ambient = 0.0;
   const auto blinnPhong = block.Render(s);
-  auto one = Constant(1.0f), half = Constant(0.5f);
+  auto       one = Constant(1.0f), half = Constant(0.5f);
   s.ambient = 0.3; // ignored by eq. 5.5
   s.ambientMode = RenderSettings::AmbientMode::Multiply;
   block.renderer.SetAmbientVolume(one);
@@ -91,7 +96,7 @@ TEST(RendererEffects, ObscuranceMultipliesTheLocalLighting)
 TEST(RendererEffects, LowHighRemapOfObscurance)
 {
   // Sec. 5.5.1: below low -> 0 (black), above high -> 1, in between unchanged.
-  LitBlock block;
+  LitBlock       block;
   RenderSettings s = Settings(true);
   s.ambientMode = RenderSettings::AmbientMode::Multiply;
   auto one = Constant(1.0f), o = Constant(0.3f);
@@ -121,10 +126,10 @@ TEST(RendererEffects, LowHighRemapOfObscurance)
 TEST(RendererEffects, ColourOffsetAddsLambdaTimesDeltaWeightedByOpacity)
 {
   // Eq. 7.3 on an unshaded block over black: sum_k T_k a_k (C + l D) = image(0) + l D alpha.
-  LitBlock block;
+  LitBlock       block;
   RenderSettings s = Settings(false);
-  const auto base = block.Render(s);
-  auto d = Constant(0.1f);
+  const auto     base = block.Render(s);
+  auto           d = Constant(0.1f);
   block.renderer.SetColorOffset(d);
   s.colorOffsetScale = 0.5;
   const auto offset = block.Render(s);
@@ -146,7 +151,7 @@ TEST(RendererEffects, ColourOffsetAddsLambdaTimesDeltaWeightedByOpacity)
 
 TEST(RendererEffects, StipplingDrawsWhiteWithTheProbabilityOfEquation76)
 {
-  LitBlock block(0.05f);
+  LitBlock       block(0.05f);
   RenderSettings s = Settings(false);
   s.width = s.height = 64;
   auto n = Constant(0.5f);
@@ -203,8 +208,10 @@ TEST(RendererEffects, OpacityFactorsOfEquation75AndSaliency)
 
 TEST(RendererEffects, NormalizedAbsoluteImportanceHandlesFlatAndNaN)
 {
-  auto delta = MakeVolume(4, 1, 1, 1.0, [](int x, int, int) { return x == 0 ? -4.0f : x == 1 ? 2.0f : x == 2 ? 0.0f : std::numeric_limits<float>::quiet_NaN(); });
-  auto n = NormalizedAbsolute(delta);
+  auto          delta = MakeVolume(4, 1, 1, 1.0, [](int x, int, int) {
+    return x == 0 ? -4.0f : x == 1 ? 2.0f : x == 2 ? 0.0f : std::numeric_limits<float>::quiet_NaN();
+  });
+  auto          n = NormalizedAbsolute(delta);
   const float * p = n->GetBufferPointer();
   EXPECT_EQ(p[0], 1.0f);
   EXPECT_EQ(p[1], 0.5f);

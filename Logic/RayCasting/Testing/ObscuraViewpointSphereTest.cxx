@@ -13,12 +13,12 @@ class ViewpointSphereCounts : public ::testing::TestWithParam<int>
 
 TEST_P(ViewpointSphereCounts, IsASubdividedIcosahedron)
 {
-  const int count = GetParam();
+  const int             count = GetParam();
   const ViewpointSphere sphere(count);
   ASSERT_EQ(sphere.Size(), count);
   // Euler: a triangulated sphere has F = 2V - 4 faces and E = 3V - 6 edges.
   EXPECT_EQ(static_cast<int>(sphere.Triangles().size()), 2 * count - 4);
-  int edges = 0, fives = 0;
+  int        edges = 0, fives = 0;
   glm::dvec3 sum(0.0);
   for (int i = 0; i < count; ++i)
   {

@@ -17,13 +17,15 @@ using obscura_test::MakeVolume;
 
 namespace
 {
-VolumeType::Pointer RandomVolume(int n, unsigned seed)
+VolumeType::Pointer
+RandomVolume(int n, unsigned seed)
 {
-  std::mt19937 rng(seed);
+  std::mt19937                          rng(seed);
   std::uniform_real_distribution<float> u(0.f, 1.f);
   return MakeVolume(n, n + 3, n - 2, 1.0, [&](int, int, int) { return u(rng); });
 }
-Classification Ramp(double maxOpacity)
+Classification
+Ramp(double maxOpacity)
 {
   return MakeClassification(0.0, 1.0, 256, [=](double s) { return static_cast<float>(maxOpacity * s); });
 }
@@ -31,7 +33,7 @@ Classification Ramp(double maxOpacity)
 
 TEST(VisibilityRayCaster, EveryRayConservesEnergy)
 {
-  auto volume = RandomVolume(20, 1);
+  auto                volume = RandomVolume(20, 1);
   VisibilityRayCaster caster;
   caster.SetVolume(volume);
   caster.SetClassification(Ramp(0.3));
@@ -57,7 +59,7 @@ TEST(VisibilityRayCaster, EveryRayConservesEnergy)
 
 TEST(VisibilityRayCaster, EarlyTerminationStillConserves)
 {
-  auto volume = RandomVolume(16, 2);
+  auto                volume = RandomVolume(16, 2);
   VisibilityRayCaster caster;
   caster.SetVolume(volume);
   caster.SetClassification(Ramp(0.9));
@@ -76,21 +78,21 @@ TEST(VisibilityRayCaster, EarlyTerminationStillConserves)
 TEST(VisibilityRayCaster, ConstantMediumMatchesBeerLambert)
 {
   // Constant value, opacity a per mm: a ray crossing N samples absorbs 1 - (1 - a_step)^N (closed form).
-  const int n = 12;
-  auto volume = MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.5f; });
-  const double a = double(0.1f), step = 0.5; // the table stores float opacities
+  const int           n = 12;
+  auto                volume = MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.5f; });
+  const double        a = double(0.1f), step = 0.5; // the table stores float opacities
   VisibilityRayCaster caster;
   caster.SetVolume(volume);
   caster.SetClassification(MakeClassification(0.0, 1.0, 3, [=](double) { return float(a); }));
   caster.SetSampleDistance(step);
   caster.SetEarlyTerminationTransparency(0.0);
   const VisibilityResult r = caster.Cast({ 0, 0, -1 }, VisibilityRequest{}); // rays travel along +z
-  const double R = caster.GetGeometry().radius;
+  const double           R = caster.GetGeometry().radius;
   // The box spans z in [-0.5, n - 0.5] index = physical; the front plane is R before the centre.
-  const double tEnter = R - 0.5 * n, tExit = R + 0.5 * n;
-  const long N = static_cast<long>(std::floor(tExit / step)) - static_cast<long>(std::ceil(tEnter / step)) + 1;
-  const double aStep = 1.0 - std::pow(1.0 - a, step);
-  const double expected = 1.0 - std::pow(1.0 - aStep, double(N));
+  const double      tEnter = R - 0.5 * n, tExit = R + 0.5 * n;
+  const long        N = static_cast<long>(std::floor(tExit / step)) - static_cast<long>(std::ceil(tEnter / step)) + 1;
+  const double      aStep = 1.0 - std::pow(1.0 - a, step);
+  const double      expected = 1.0 - std::pow(1.0 - aStep, double(N));
   const std::size_t centre = std::size_t(r.raysW / 2) * r.raysU + r.raysU / 2;
   EXPECT_NEAR(r.rayEnergy[centre], expected, 1e-12);
 }
@@ -99,13 +101,13 @@ TEST(VisibilityRayCaster, OpaqueFirstSlabTakesAllVisibility)
 {
   const int n = 16;
   // Slab z in {0, 1} is value 1 (opaque), the rest 0.5 (semi-transparent).
-  auto volume = MakeVolume(n, n, n, 1.0, [](int, int, int z) { return z <= 1 ? 1.f : 0.5f; });
+  auto                volume = MakeVolume(n, n, n, 1.0, [](int, int, int z) { return z <= 1 ? 1.f : 0.5f; });
   VisibilityRayCaster caster;
   caster.SetVolume(volume);
   caster.SetClassification(MakeClassification(0.0, 1.0, 3, [](double s) { return s >= 1.0 ? 1.f : 0.2f; }));
   caster.SetEarlyTerminationTransparency(0.0);
   const VisibilityResult r = caster.Cast({ 0, 0, -1 }, VisibilityRequest{}); // viewer on the z = 0 side
-  double slab = 0.0, behind = 0.0;
+  double                 slab = 0.0, behind = 0.0;
   for (int z = 0; z < n; ++z)
     for (int i = 0; i < n * n; ++i)
       (z <= 2 ? slab : behind) += r.voxelVisibility[std::size_t(z) * n * n + i];
@@ -121,14 +123,14 @@ TEST(VisibilityRayCaster, OpaqueFirstSlabTakesAllVisibility)
 
 TEST(VisibilityRayCaster, BitIdenticalForAnyThreadCount)
 {
-  auto volume = RandomVolume(24, 3);
+  auto                volume = RandomVolume(24, 3);
   VisibilityRayCaster caster;
   caster.SetVolume(volume);
   caster.SetClassification(Ramp(0.5));
   caster.SetBinLayout(BinLayout::Uniform(0.0, 1.0, 64));
   VisibilityRequest request;
   request.binVisibility = true;
-  const auto saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  const auto                    saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
   std::vector<VisibilityResult> results;
   for (int threads : { 1, 2, 3, 8 })
   {
@@ -139,10 +141,14 @@ TEST(VisibilityRayCaster, BitIdenticalForAnyThreadCount)
   for (std::size_t k = 1; k < results.size(); ++k)
   {
     ASSERT_EQ(results[k].voxelVisibility.size(), results[0].voxelVisibility.size());
-    EXPECT_EQ(0, std::memcmp(results[k].voxelVisibility.data(), results[0].voxelVisibility.data(),
-                             results[0].voxelVisibility.size() * sizeof(double)));
-    EXPECT_EQ(0, std::memcmp(results[k].binVisibility.data(), results[0].binVisibility.data(),
-                             results[0].binVisibility.size() * sizeof(double)));
+    EXPECT_EQ(0,
+              std::memcmp(results[k].voxelVisibility.data(),
+                          results[0].voxelVisibility.data(),
+                          results[0].voxelVisibility.size() * sizeof(double)));
+    EXPECT_EQ(0,
+              std::memcmp(results[k].binVisibility.data(),
+                          results[0].binVisibility.data(),
+                          results[0].binVisibility.size() * sizeof(double)));
     EXPECT_EQ(results[k].totalEnergy, results[0].totalEnergy);
   }
 }
@@ -155,7 +161,8 @@ TEST(VisibilityRayCaster, BinVisibilityPartitionsTheEnergy)
   labels->CopyInformation(volume);
   labels->SetRegions(volume->GetLargestPossibleRegion());
   labels->Allocate();
-  for (itk::ImageRegionIteratorWithIndex<LabelMapType> it(labels, labels->GetLargestPossibleRegion()); !it.IsAtEnd(); ++it)
+  for (itk::ImageRegionIteratorWithIndex<LabelMapType> it(labels, labels->GetLargestPossibleRegion()); !it.IsAtEnd();
+       ++it)
     it.Set(it.GetIndex()[0] < 9 ? 7 : 0);
   VisibilityRayCaster caster;
   caster.SetVolume(volume);
@@ -189,7 +196,7 @@ TEST(VisibilityRayCaster, BinVisibilityPartitionsTheEnergy)
 
 TEST(VisibilityRayCaster, TransparentTransferFunctionSeesNothing)
 {
-  auto volume = RandomVolume(10, 5);
+  auto                volume = RandomVolume(10, 5);
   VisibilityRayCaster caster;
   caster.SetVolume(volume);
   caster.SetClassification(Ramp(0.0));
@@ -201,7 +208,7 @@ TEST(VisibilityRayCaster, TransparentTransferFunctionSeesNothing)
 
 TEST(VisibilityRayCaster, GradientOpacityNeedsAGradientVolume)
 {
-  auto volume = RandomVolume(8, 6);
+  auto                volume = RandomVolume(8, 6);
   VisibilityRayCaster caster;
   caster.SetVolume(volume);
   Classification c = Ramp(0.5);
@@ -212,7 +219,7 @@ TEST(VisibilityRayCaster, GradientOpacityNeedsAGradientVolume)
 
 TEST(VoxelVisibilityImageFilter, KeepsGeometryAndSumsToTheEnergy)
 {
-  auto volume = RandomVolume(14, 7);
+  auto                  volume = RandomVolume(14, 7);
   VolumeType::PointType origin;
   origin[0] = -20;
   origin[1] = 5;
@@ -238,7 +245,8 @@ TEST(VoxelVisibilityImageFilter, KeepsGeometryAndSumsToTheEnergy)
   EXPECT_EQ(out->GetSpacing(), volume->GetSpacing());
   EXPECT_EQ(out->GetDirection(), volume->GetDirection());
   double sum = 0.0;
-  for (itk::ImageRegionConstIterator<AccumulatorImageType> it(out, out->GetLargestPossibleRegion()); !it.IsAtEnd(); ++it)
+  for (itk::ImageRegionConstIterator<AccumulatorImageType> it(out, out->GetLargestPossibleRegion()); !it.IsAtEnd();
+       ++it)
     sum += it.Get();
   EXPECT_GT(filter->GetTotalEnergy(), 0.0);
   EXPECT_NEAR(sum, filter->GetTotalEnergy(), 1e-9 * sum);
@@ -248,31 +256,31 @@ TEST(VisibilityRayCaster, SkippingTransparentBlocksChangesNothing)
 {
   // Mostly zero volume (fully transparent under the ramp's threshold) with a random core: compare every ray
   // with an independent march over the same sample positions that skips nothing.
-  std::mt19937 rng(8);
+  std::mt19937                          rng(8);
   std::uniform_real_distribution<float> u(0.f, 1.f);
-  auto volume = MakeVolume(40, 34, 28, 0.7, [&](int x, int y, int z) {
+  auto                                  volume = MakeVolume(40, 34, 28, 0.7, [&](int x, int y, int z) {
     return (x > 14 && x < 26 && y > 10 && y < 22 && z > 8 && z < 20) ? u(rng) : 0.f;
   });
   const Classification cls = MakeClassification(0.0, 1.0, 256, [](double s) { return s < 0.3 ? 0.f : float(0.6 * s); });
-  VisibilityRayCaster caster;
+  VisibilityRayCaster  caster;
   caster.SetVolume(volume);
   caster.SetClassification(cls);
   caster.SetEarlyTerminationTransparency(0.0);
-  const glm::dvec3 view(0.4, -0.3, 0.85);
-  const VisibilityResult r = caster.Cast(view, VisibilityRequest{});
-  const VolumeGeometry & g = caster.GetGeometry();
-  const ViewFrame frame(view);
-  const double spacing = caster.GetRaySpacing(), step = caster.GetSampleDistance();
+  const glm::dvec3          view(0.4, -0.3, 0.85);
+  const VisibilityResult    r = caster.Cast(view, VisibilityRequest{});
+  const VolumeGeometry &    g = caster.GetGeometry();
+  const ViewFrame           frame(view);
+  const double              spacing = caster.GetRaySpacing(), step = caster.GetSampleDistance();
   const std::vector<double> alpha = cls.OpacityTableForStep(step);
-  const double half = 0.5 * r.raysU * spacing;
-  int compared = 0;
+  const double              half = 0.5 * r.raysU * spacing;
+  int                       compared = 0;
   for (int j = 0; j < r.raysW; ++j)
     for (int i = 0; i < r.raysU; ++i)
     {
       const glm::dvec3 p = g.centre + g.radius * frame.view + ((i + 0.5) * spacing - half) * frame.u +
                            ((j + 0.5) * spacing - half) * frame.w;
       const glm::dvec3 o = g.PhysicalToIndex(p), d = g.physicalToIndex * (-frame.view);
-      double t0, t1, T = 1.0;
+      double           t0, t1, T = 1.0;
       if (!g.ClipRay(o, d, t0, t1))
         continue;
       TrilinearStencil st;
@@ -292,9 +300,9 @@ TEST(VisibilityRayCaster, GradientOpacityAndTwoDimensionalBins)
   // Constant value 0.5 and a gradient magnitude volume that is 3 in the left half and 9 in the right half.
   // Gradient opacity 0.25 below |g| = 5, 1 above: with rays along x the two halves are separate closed forms,
   // and every sample's energy lands in the bin (intensity 0.5, gradient 3 or 9).
-  const int n = 16;
-  auto volume = MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.5f; });
-  auto gradient = MakeVolume(n, n, n, 1.0, [](int, int y, int) { return y < 8 ? 3.f : 9.f; });
+  const int      n = 16;
+  auto           volume = MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.5f; });
+  auto           gradient = MakeVolume(n, n, n, 1.0, [](int, int y, int) { return y < 8 ? 3.f : 9.f; });
   Classification cls = MakeClassification(0.0, 1.0, 3, [](double) { return 0.1f; });
   cls.gradientMax = 10.0;
   cls.gradientOpacity.resize(11);
@@ -328,12 +336,12 @@ TEST(VisibilityRayCaster, GradientOpacityAndTwoDimensionalBins)
     }
   // Closed form per ray, well inside each half: N samples of opacity (0.25 or 1) * alpha_step.
   const VolumeGeometry & g = caster.GetGeometry();
-  const ViewFrame frame({ -1, 0, 0 });
-  const double step = caster.GetSampleDistance(), spacing = caster.GetRaySpacing();
-  const double aStep = 1.0 - std::pow(1.0 - double(0.1f), step / cls.unitDistance);
-  const double tEnter = g.radius - 0.5 * n, tExit = g.radius + 0.5 * n;
-  const long N = long(std::floor(tExit / step)) - long(std::ceil(tEnter / step)) + 1;
-  int checked = 0;
+  const ViewFrame        frame({ -1, 0, 0 });
+  const double           step = caster.GetSampleDistance(), spacing = caster.GetRaySpacing();
+  const double           aStep = 1.0 - std::pow(1.0 - double(0.1f), step / cls.unitDistance);
+  const double           tEnter = g.radius - 0.5 * n, tExit = g.radius + 0.5 * n;
+  const long             N = long(std::floor(tExit / step)) - long(std::ceil(tEnter / step)) + 1;
+  int                    checked = 0;
   for (int j = 0; j < r.raysW; ++j)
     for (int i = 0; i < r.raysU; ++i)
     {

@@ -17,8 +17,8 @@ namespace
 struct Scene
 {
   VolumeType::Pointer volume;
-  VolumeGeometry geometry;
-  VolumeRenderer renderer;
+  VolumeGeometry      geometry;
+  VolumeRenderer      renderer;
   explicit Scene(VolumeType::Pointer v)
     : volume(v)
     , geometry(VolumeGeometry::FromImage(v.GetPointer()))
@@ -26,7 +26,8 @@ struct Scene
     renderer.SetVolume(volume);
   }
 };
-RenderSettings Unshaded(int size)
+RenderSettings
+Unshaded(int size)
 {
   RenderSettings s;
   s.width = s.height = size;
@@ -34,9 +35,14 @@ RenderSettings Unshaded(int size)
   s.earlyTermination = 0.0;
   return s;
 }
-const float * Pixel(const std::vector<float> & img, int w, int x, int y) { return &img[(std::size_t(y) * w + x) * 4]; }
+const float *
+Pixel(const std::vector<float> & img, int w, int x, int y)
+{
+  return &img[(std::size_t(y) * w + x) * 4];
+}
 /** A gradient volume of zeros on the volume's grid: a flat region, where shading has no normal. */
-GradientImageType::Pointer ZeroGradientLike(const VolumeType * volume)
+GradientImageType::Pointer
+ZeroGradientLike(const VolumeType * volume)
 {
   auto gradient = GradientImageType::New();
   gradient->CopyInformation(volume);
@@ -49,21 +55,22 @@ GradientImageType::Pointer ZeroGradientLike(const VolumeType * volume)
 
 TEST(VolumeRenderer, ConstantMediumMatchesClosedForm)
 {
-  const int n = 20;
-  Scene scene(MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.5f; }));
+  const int    n = 20;
+  Scene        scene(MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.5f; }));
   const double a = 0.05, step = 0.25;
-  scene.renderer.SetClassification(MakeClassification(0, 1, 3, [=](double) { return float(a); }, 1.f, 0.5f, 0.25f));
+  scene.renderer.SetClassification(MakeClassification(
+    0, 1, 3, [=](double) { return float(a); }, 1.f, 0.5f, 0.25f));
   RenderSettings s = Unshaded(33);
   s.sampleDistance = step;
   s.background = { 0.0, 0.0, 1.0 };
-  Camera cam = Camera::LookingAt(scene.geometry, { 0, 0, 1 }, true);
+  Camera     cam = Camera::LookingAt(scene.geometry, { 0, 0, 1 }, true);
   const auto img = scene.renderer.Render(cam, s);
   // The centre pixel's ray crosses the box along z: N samples on the depth grid from the camera.
-  const double distance = glm::length(cam.position - cam.focalPoint);
-  const double tEnter = distance - 0.5 * n, tExit = distance + 0.5 * n;
-  const long N = long(std::floor(tExit / step)) - long(std::ceil(tEnter / step)) + 1;
-  const double aStep = 1.0 - std::pow(1.0 - a, step);
-  const double alpha = 1.0 - std::pow(1.0 - aStep, double(N));
+  const double  distance = glm::length(cam.position - cam.focalPoint);
+  const double  tEnter = distance - 0.5 * n, tExit = distance + 0.5 * n;
+  const long    N = long(std::floor(tExit / step)) - long(std::ceil(tEnter / step)) + 1;
+  const double  aStep = 1.0 - std::pow(1.0 - a, step);
+  const double  alpha = 1.0 - std::pow(1.0 - aStep, double(N));
   const float * p = Pixel(img, 33, 16, 16);
   EXPECT_NEAR(p[0], alpha * 1.0, 1e-6);
   EXPECT_NEAR(p[1], alpha * 0.5, 1e-6);
@@ -82,9 +89,9 @@ TEST(VolumeRenderer, MaximumIntensityProjectionFindsTheBrightestVoxel)
   scene.renderer.SetClassification(MakeClassification(0, 1, 11, [](double s) { return float(s); }));
   RenderSettings s = Unshaded(31);
   s.blend = BlendMode::MaximumIntensity;
-  const auto img = scene.renderer.Render(Camera::LookingAt(scene.geometry, { 0, 0, 1 }, true), s);
+  const auto    img = scene.renderer.Render(Camera::LookingAt(scene.geometry, { 0, 0, 1 }, true), s);
   const float * centre = Pixel(img, 31, 15, 15);
-  EXPECT_NEAR(centre[3], 1.0, 1e-6); // the max value 1 maps to opacity 1
+  EXPECT_NEAR(centre[3], 1.0, 1e-6);          // the max value 1 maps to opacity 1
   const float * off = Pixel(img, 31, 15, 10); // inside the box's projection, away from the bright voxel
   EXPECT_NEAR(off[3], 0.1, 1e-6);
 }
@@ -92,11 +99,11 @@ TEST(VolumeRenderer, MaximumIntensityProjectionFindsTheBrightestVoxel)
 TEST(VolumeRenderer, AmbientVolumeScalesTheColour)
 {
   const int n = 10;
-  Scene scene(MakeVolume(n, n, n, 1.0, [](int, int, int) { return 1.f; }));
+  Scene     scene(MakeVolume(n, n, n, 1.0, [](int, int, int) { return 1.f; }));
   scene.renderer.SetClassification(MakeClassification(0, 1, 3, [](double) { return 1.f; }));
-  auto ambient = MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.25f; });
+  auto         ambient = MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.25f; });
   const Camera cam = Camera::LookingAt(scene.geometry, { 1, 0, 0 }, true);
-  const auto plain = scene.renderer.Render(cam, Unshaded(21));
+  const auto   plain = scene.renderer.Render(cam, Unshaded(21));
   scene.renderer.SetAmbientVolume(ambient);
   const auto dimmed = scene.renderer.Render(cam, Unshaded(21));
   EXPECT_NEAR(Pixel(plain, 21, 10, 10)[0], 1.0, 1e-6);
@@ -106,8 +113,9 @@ TEST(VolumeRenderer, AmbientVolumeScalesTheColour)
 TEST(VolumeRenderer, ShadingOfAFlatRegionIsAmbientOnly)
 {
   const int n = 10;
-  Scene scene(MakeVolume(n, n, n, 1.0, [](int, int, int) { return 1.f; }));
-  scene.renderer.SetClassification(MakeClassification(0, 1, 3, [](double) { return 1.f; }, 0.8f, 0.8f, 0.8f));
+  Scene     scene(MakeVolume(n, n, n, 1.0, [](int, int, int) { return 1.f; }));
+  scene.renderer.SetClassification(MakeClassification(
+    0, 1, 3, [](double) { return 1.f; }, 0.8f, 0.8f, 0.8f));
   auto gradient = ZeroGradientLike(scene.volume);
   scene.renderer.SetGradient(gradient);
   RenderSettings s = Unshaded(11);
@@ -127,7 +135,7 @@ TEST(VolumeRenderer, ShadingNeedsAGradient)
 
 TEST(VolumeRenderer, BitIdenticalForAnyThreadCountAndSkipsEmptySpace)
 {
-  std::mt19937 rng(11);
+  std::mt19937                          rng(11);
   std::uniform_real_distribution<float> u(0.f, 1.f);
   // Random blob in the middle, zeros around it: empty-space skipping must not change the image.
   Scene scene(MakeVolume(40, 36, 30, 0.8, [&](int x, int y, int z) {
@@ -135,8 +143,8 @@ TEST(VolumeRenderer, BitIdenticalForAnyThreadCountAndSkipsEmptySpace)
     return r < 10 ? u(rng) : 0.f;
   }));
   scene.renderer.SetClassification(MakeClassification(0, 1, 256, [](double s) { return s < 0.2 ? 0.f : float(s); }));
-  const Camera cam = Camera::LookingAt(scene.geometry, { 0.2, 0.9, -0.4 }, false);
-  const auto saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  const Camera                    cam = Camera::LookingAt(scene.geometry, { 0.2, 0.9, -0.4 }, false);
+  const auto                      saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
   std::vector<std::vector<float>> images;
   for (int t : { 1, 2, 5 })
   {
@@ -156,19 +164,20 @@ TEST(VolumeRenderer, EmptySpaceLeapingChangesNoPixel)
 {
   // Sparse blobs in air. The reference gives air a negligible but non-zero opacity, so no block is empty and
   // nothing is skipped; the two images must agree to that negligible opacity.
-  std::mt19937 rng(5);
+  std::mt19937                          rng(5);
   std::uniform_real_distribution<float> u(0.f, 1.f);
-  Scene scene(MakeVolume(48, 40, 36, 0.9, [&](int x, int y, int z) {
+  Scene                                 scene(MakeVolume(48, 40, 36, 0.9, [&](int x, int y, int z) {
     const bool blob = std::hypot(x - 12.0, y - 10.0, z - 9.0) < 4 || std::hypot(x - 35.0, y - 28.0, z - 25.0) < 6;
     return blob ? 0.5f + 0.5f * u(rng) : 0.f;
   }));
-  auto opacity = [](double v) { return v > 0.25 ? float(v) : 0.f; };
-  const Camera cam = Camera::LookingAt(scene.geometry, { 0.3, -0.8, 0.5 }, true);
+  auto                                  opacity = [](double v) { return v > 0.25 ? float(v) : 0.f; };
+  const Camera                          cam = Camera::LookingAt(scene.geometry, { 0.3, -0.8, 0.5 }, true);
   scene.renderer.SetClassification(MakeClassification(0, 1, 256, opacity));
   const auto leaped = scene.renderer.Render(cam, Unshaded(80));
-  scene.renderer.SetClassification(MakeClassification(0, 1, 256, [&](double v) { return v > 0.25 ? float(v) : 1e-30f; }));
+  scene.renderer.SetClassification(
+    MakeClassification(0, 1, 256, [&](double v) { return v > 0.25 ? float(v) : 1e-30f; }));
   const auto full = scene.renderer.Render(cam, Unshaded(80));
-  double covered = 0.0;
+  double     covered = 0.0;
   for (std::size_t i = 0; i < full.size(); ++i)
   {
     EXPECT_NEAR(leaped[i], full[i], 1e-6) << i;
@@ -179,15 +188,15 @@ TEST(VolumeRenderer, EmptySpaceLeapingChangesNoPixel)
 
 TEST(EmptySpaceMap, DistancesAreExactChessboardDistances)
 {
-  std::mt19937 rng(9);
+  std::mt19937                       rng(9);
   std::uniform_int_distribution<int> pick(0, 999);
   // A few isolated bright voxels; everything else is 0, which the classification leaves transparent.
-  auto volume = MakeVolume(37, 29, 22, 1.0, [&](int, int, int) { return pick(rng) < 2 ? 1.f : 0.f; });
+  auto                 volume = MakeVolume(37, 29, 22, 1.0, [&](int, int, int) { return pick(rng) < 2 ? 1.f : 0.f; });
   const Classification cls = MakeClassification(0, 1, 16, [](double v) { return v > 0.5 ? 1.f : 0.f; });
-  EmptySpaceMap map;
+  EmptySpaceMap        map;
   map.Build(volume);
   const auto distances = map.Classify(cls, cls.OpacityTableForStep(1.0));
-  const int k = EmptySpaceMap::kBlock, nb[3] = { (37 + k - 1) / k, (29 + k - 1) / k, (22 + k - 1) / k };
+  const int  k = EmptySpaceMap::kBlock, nb[3] = { (37 + k - 1) / k, (29 + k - 1) / k, (22 + k - 1) / k };
   // Brute force: a block is visible when a bright voxel lies in it or its one-voxel border.
   std::vector<std::array<int, 3>> visible;
   for (int bz = 0; bz < nb[2]; ++bz)
@@ -218,10 +227,11 @@ TEST(EmptySpaceMap, DistancesAreExactChessboardDistances)
 TEST(VolumeRenderer, OpacityAndColourModulationScaleEachSample)
 {
   // A constant, unshaded medium: the closed form of the composite with opacity a*m and colour c*rgb.
-  const int n = 12;
-  Scene scene(MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.5f; }));
+  const int    n = 12;
+  Scene        scene(MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.5f; }));
   const double a = 0.2, m = 0.5, step = 0.5;
-  scene.renderer.SetClassification(MakeClassification(0, 1, 3, [=](double) { return float(a); }, 0.8f, 0.8f, 0.8f));
+  scene.renderer.SetClassification(MakeClassification(
+    0, 1, 3, [=](double) { return float(a); }, 0.8f, 0.8f, 0.8f));
   auto opacityModulation = MakeVolume(n, n, n, 1.0, [=](int, int, int) { return float(m); });
   auto colourModulation = RGBVolumeType::New();
   colourModulation->CopyInformation(scene.volume);
@@ -236,12 +246,12 @@ TEST(VolumeRenderer, OpacityAndColourModulationScaleEachSample)
   scene.renderer.SetColorModulation(colourModulation);
   RenderSettings s = Unshaded(25);
   s.sampleDistance = step;
-  const Camera cam = Camera::LookingAt(scene.geometry, { 0, 1, 0 }, true);
-  const auto img = scene.renderer.Render(cam, s);
-  const double distance = glm::length(cam.position - cam.focalPoint);
-  const long N = long(std::floor((distance + 0.5 * n) / step)) - long(std::ceil((distance - 0.5 * n) / step)) + 1;
-  const double aStep = (1.0 - std::pow(1.0 - double(float(a)), step)) * m;
-  const double alpha = 1.0 - std::pow(1.0 - aStep, double(N));
+  const Camera  cam = Camera::LookingAt(scene.geometry, { 0, 1, 0 }, true);
+  const auto    img = scene.renderer.Render(cam, s);
+  const double  distance = glm::length(cam.position - cam.focalPoint);
+  const long    N = long(std::floor((distance + 0.5 * n) / step)) - long(std::ceil((distance - 0.5 * n) / step)) + 1;
+  const double  aStep = (1.0 - std::pow(1.0 - double(float(a)), step)) * m;
+  const double  alpha = 1.0 - std::pow(1.0 - aStep, double(N));
   const float * p = Pixel(img, 25, 12, 12);
   EXPECT_NEAR(p[3], alpha, 1e-6);
   EXPECT_NEAR(p[0], alpha * 0.8 * 1.0, 1e-6);
@@ -253,8 +263,9 @@ TEST(VolumeRenderer, AmbientOcclusionAsAnAdditiveTerm)
 {
   // Thesis eq. 3.7 on a flat, opaque region (no normal: N.L = 0): (1 - w) * 0 + w k_i AO C.
   const int n = 10;
-  Scene scene(MakeVolume(n, n, n, 1.0, [](int, int, int) { return 1.f; }));
-  scene.renderer.SetClassification(MakeClassification(0, 1, 3, [](double) { return 1.f; }, 0.8f, 0.6f, 0.4f));
+  Scene     scene(MakeVolume(n, n, n, 1.0, [](int, int, int) { return 1.f; }));
+  scene.renderer.SetClassification(MakeClassification(
+    0, 1, 3, [](double) { return 1.f; }, 0.8f, 0.6f, 0.4f));
   auto gradient = ZeroGradientLike(scene.volume);
   scene.renderer.SetGradient(gradient);
   auto ao = MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.5f; });

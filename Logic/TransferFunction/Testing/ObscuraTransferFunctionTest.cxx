@@ -34,25 +34,29 @@ namespace fs = std::filesystem;
 const char * const kSchemaName = "volume-property-schema-v1.0.0.json";
 
 /** A fresh scratch directory for one test. */
-std::string Scratch(const std::string & name)
+std::string
+Scratch(const std::string & name)
 {
   return obscura_test::ScratchDir("TransferFunction", name);
 }
 
-std::string ReadText(const std::string & path)
+std::string
+ReadText(const std::string & path)
 {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream     in(path, std::ios::binary);
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
 }
 
-void WriteText(const std::string & path, const std::string & text)
+void
+WriteText(const std::string & path, const std::string & text)
 {
   std::ofstream(path, std::ios::binary) << text;
 }
 
-std::set<std::string> Listing(const std::string & dir)
+std::set<std::string>
+Listing(const std::string & dir)
 {
   std::set<std::string> out;
   for (const auto & e : fs::directory_iterator(dir))
@@ -61,7 +65,8 @@ std::set<std::string> Listing(const std::string & dir)
 }
 
 /** Every field set away from its default, with midpoints, sharpnesses and doubles that text must carry exactly. */
-TransferFunction Elaborate()
+TransferFunction
+Elaborate()
 {
   TransferFunction tf;
   tf.SetScalarOpacityPoints({ { -1024.0, 0.0, 0.5, 0.0 },
@@ -84,7 +89,8 @@ TransferFunction Elaborate()
 }
 
 /** Runs jsonschema on files (one interpreter for all); empty when they all validate, else the first failure. */
-std::string SchemaProblem(const std::vector<std::string> & files, const std::string & schema)
+std::string
+SchemaProblem(const std::vector<std::string> & files, const std::string & schema)
 {
   std::string cmd = "/usr/bin/python3 -c 'import json,jsonschema,sys; s = json.load(open(sys.argv[1])); "
                     "[jsonschema.validate(json.load(open(f)), s) for f in sys.argv[2:]]' '" +
@@ -96,7 +102,7 @@ std::string SchemaProblem(const std::vector<std::string> & files, const std::str
   if (std::system(cmd.c_str()) == 0)
     return "";
   // The last line of the traceback is jsonschema's one-line reason.
-  std::string text = ReadText(log), last;
+  std::string       text = ReadText(log), last;
   std::stringstream lines(text);
   for (std::string line; std::getline(lines, line);)
     if (!line.empty())
@@ -104,23 +110,26 @@ std::string SchemaProblem(const std::vector<std::string> & files, const std::str
   return last.empty() ? "validation failed" : last;
 }
 
-bool HaveJsonSchema()
+bool
+HaveJsonSchema()
 {
   return std::system("/usr/bin/python3 -c 'import jsonschema' > /dev/null 2>&1") == 0;
 }
 
 /** The schemas to validate against: the copy in Testing/Data always, Slicer's original in ../shared when present. */
-std::vector<std::string> Schemas()
+std::vector<std::string>
+Schemas()
 {
   std::vector<std::string> out{ obscura_test::kSourceDir + "/Testing/Data/" + kSchemaName };
-  const std::string shared = obscura_test::kSourceDir + "/../shared/schemas/" + kSchemaName;
+  const std::string        shared = obscura_test::kSourceDir + "/../shared/schemas/" + kSchemaName;
   if (obscura_test::FileExists(shared))
     out.push_back(shared);
   return out;
 }
 
 /** x of table entry i, as the table is documented. */
-double Node(const Classification & c, std::size_t i)
+double
+Node(const Classification & c, std::size_t i)
 {
   return c.scalarMin + static_cast<double>(i) * (c.scalarMax - c.scalarMin) / static_cast<double>(c.Size() - 1);
 }
@@ -128,9 +137,9 @@ double Node(const Classification & c, std::size_t i)
 // ---------------------------------------------------------------------------------------------------------------
 TEST(TransferFunction, JsonRoundTripIsExact)
 {
-  const std::string dir = Scratch("roundtrip");
+  const std::string      dir = Scratch("roundtrip");
   const TransferFunction tf = Elaborate();
-  const std::string a = dir + "/a.vp.json";
+  const std::string      a = dir + "/a.vp.json";
   tf.WriteVolumePropertyJson(a);
   const TransferFunction back = TransferFunction::ReadVolumePropertyJson(a);
 
@@ -204,8 +213,8 @@ TEST(TransferFunction, WrittenFileHasSlicerLayout)
 
   // No gradient opacity: no gradientOpacity key (Slicer then uses none).
   TransferFunction::Ramp(0.0, 1.0).WriteVolumePropertyJson(file);
-  EXPECT_FALSE(Json::parse(ReadText(file)).at("volumeProperties").at(0).at("components").at(0).contains(
-    "gradientOpacity"));
+  EXPECT_FALSE(
+    Json::parse(ReadText(file)).at("volumeProperties").at(0).at("components").at(0).contains("gradientOpacity"));
 }
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -243,7 +252,7 @@ TEST(TransferFunction, VtkRoundTripIsIdentity)
   EXPECT_EQ(p->GetInterpolationType(), VTK_NEAREST_INTERPOLATION);
 
   // Without a gradient function, linear interpolation, shading off.
-  const TransferFunction ramp = TransferFunction::Ramp(10.0, 20.0, 0.5, 0.2, 0.4, 0.6);
+  const TransferFunction             ramp = TransferFunction::Ramp(10.0, 20.0, 0.5, 0.2, 0.4, 0.6);
   vtkSmartPointer<vtkVolumeProperty> rp = ramp.ToVolumeProperty();
   EXPECT_FALSE(rp->HasGradientOpacity());
   EXPECT_EQ(rp->GetInterpolationType(), VTK_LINEAR_INTERPOLATION);
@@ -256,7 +265,7 @@ TEST(TransferFunction, VtkRoundTripIsIdentity)
 
 TEST(TransferFunction, FromVolumePropertyReadsGreyAndRejectsInvalid)
 {
-  vtkNew<vtkVolumeProperty> p;
+  vtkNew<vtkVolumeProperty>    p;
   vtkNew<vtkPiecewiseFunction> opacity;
   opacity->AddPoint(0.0, 0.0);
   opacity->AddPoint(100.0, 0.5, 0.3, 0.2);
@@ -293,9 +302,9 @@ TEST(TransferFunction, ClassificationEqualsVtkEvaluation)
   TransferFunction tf = Elaborate();
   tf.SetDisableGradientOpacity(false);
   vtkSmartPointer<vtkVolumeProperty> p = tf.ToVolumeProperty();
-  vtkPiecewiseFunction * opacity = p->GetScalarOpacity();
-  vtkColorTransferFunction * color = p->GetRGBTransferFunction();
-  vtkPiecewiseFunction * gradient = p->GetStoredGradientOpacity();
+  vtkPiecewiseFunction *             opacity = p->GetScalarOpacity();
+  vtkColorTransferFunction *         color = p->GetRGBTransferFunction();
+  vtkPiecewiseFunction *             gradient = p->GetStoredGradientOpacity();
 
   // Over [-1024, 3071] with 4096 entries the nodes are the integers: the integer control points are table nodes,
   // and the table is VTK's value there bit for bit.
@@ -325,12 +334,12 @@ TEST(TransferFunction, ClassificationEqualsVtkEvaluation)
   // Arbitrary sample points: the lookup lands on the nearest node, whose value is VTK's value there (to float
   // rounding: VTK may round a non-integer node position differently).
   const Classification d = tf.BuildClassification(-1000.5, 2999.25, 1000);
-  const double step = (d.scalarMax - d.scalarMin) / 999.0;
+  const double         step = (d.scalarMax - d.scalarMin) / 999.0;
   for (double s = -1200.0; s < 3200.0; s += 7.31)
   {
     const std::size_t i = d.ScalarIndex(s);
-    const double x = Node(d, i);
-    const double clamped = std::min(std::max(s, d.scalarMin), d.scalarMax);
+    const double      x = Node(d, i);
+    const double      clamped = std::min(std::max(s, d.scalarMin), d.scalarMax);
     ASSERT_LE(std::abs(clamped - x), 0.5 * step + 1e-9) << "s = " << s;
     ASSERT_FLOAT_EQ(d.opacity[i], static_cast<float>(opacity->GetValue(x))) << "s = " << s;
     ASSERT_FLOAT_EQ(d.rgb[3 * i + 1], static_cast<float>(color->GetGreenValue(x))) << "s = " << s;
@@ -377,7 +386,7 @@ TEST(TransferFunction, UsesGradientOnlyWhenItChangesSomething)
 TEST(TransferFunction, FullyTransparentIsDetected)
 {
   const TransferFunction ramp = TransferFunction::Ramp(1000.0, 2000.0, 0.9);
-  EXPECT_TRUE(ramp.BuildClassification(0.0, 500.0).FullyTransparent());  // data entirely below the ramp
+  EXPECT_TRUE(ramp.BuildClassification(0.0, 500.0).FullyTransparent()); // data entirely below the ramp
   EXPECT_FALSE(ramp.BuildClassification(0.0, 1500.0).FullyTransparent());
 
   TransferFunction zero = TransferFunction::Ramp(0.0, 10.0);
@@ -393,7 +402,7 @@ TEST(TransferFunction, FullyTransparentIsDetected)
 TEST(TransferFunction, RampValues)
 {
   const TransferFunction grey = TransferFunction::Ramp(100.0, 200.0, 0.8);
-  const Classification c = grey.BuildClassification(0.0, 300.0, 301); // nodes at the integers
+  const Classification   c = grey.BuildClassification(0.0, 300.0, 301); // nodes at the integers
   EXPECT_EQ(c.opacity[50], 0.0f);
   EXPECT_FLOAT_EQ(c.opacity[150], 0.4f);
   EXPECT_FLOAT_EQ(c.opacity[200], 0.8f);
@@ -403,7 +412,7 @@ TEST(TransferFunction, RampValues)
   EXPECT_EQ(grey.GetEffectiveRange(), (std::array<double, 2>{ 100.0, 200.0 }));
 
   const TransferFunction red = TransferFunction::Ramp(100.0, 200.0, 1.0, 1.0, 0.0, 0.0);
-  const Classification r = red.BuildClassification(0.0, 300.0, 301);
+  const Classification   r = red.BuildClassification(0.0, 300.0, 301);
   EXPECT_EQ(r.rgb[3 * 40], 1.0f);
   EXPECT_EQ(r.rgb[3 * 250 + 1], 0.0f);
   EXPECT_FLOAT_EQ(r.opacity[125], 0.25f);
@@ -414,7 +423,7 @@ TEST(TransferFunction, RampValues)
 
 TEST(TransferFunction, SettersRejectAndKeepTheOldValue)
 {
-  TransferFunction tf = TransferFunction::Ramp(0.0, 1.0);
+  TransferFunction       tf = TransferFunction::Ramp(0.0, 1.0);
   const TransferFunction before = tf;
   try
   {
@@ -468,7 +477,7 @@ TEST(TransferFunction, OpacityCorrectionClosedFormAndLimits)
 
   // The table version applies the same correction per entry.
   const TransferFunction ramp = TransferFunction::Ramp(0.0, 1.0, 0.5);
-  Classification c = ramp.BuildClassification(0.0, 1.0, 11);
+  Classification         c = ramp.BuildClassification(0.0, 1.0, 11);
   c.unitDistance = 2.0;
   const std::vector<double> t = c.OpacityTableForStep(0.5);
   ASSERT_EQ(t.size(), c.Size());
@@ -484,8 +493,8 @@ TEST(TransferFunction, PresetsLoadAndValidateAgainstSlicerSchema)
     EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected << " missing";
   EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));
 
-  const bool validate = HaveJsonSchema();
-  const std::string dir = Scratch("presets");
+  const bool               validate = HaveJsonSchema();
+  const std::string        dir = Scratch("presets");
   std::vector<std::string> files;
   for (const std::string & name : names)
   {
@@ -497,7 +506,7 @@ TEST(TransferFunction, PresetsLoadAndValidateAgainstSlicerSchema)
     EXPECT_TRUE(TransferFunction::ReadVolumePropertyJson(file) == tf);
     // The shipped presets are in the writer's canonical form, so a preset saved again does not change.
     EXPECT_EQ(ReadText(file), ReadText(TransferFunction::PresetDirectory() + "/" + name + ".vp.json"));
-    files.push_back(file);                                                            // what Obscura writes
+    files.push_back(file);                                                          // what Obscura writes
     files.push_back(TransferFunction::PresetDirectory() + "/" + name + ".vp.json"); // what it ships
   }
   // Elaborate() exercises every key the writer can produce, gradient opacity included.
@@ -537,7 +546,8 @@ TEST(TransferFunction, PresetsShowWhatTheyAreFor)
   // CT angiography: soft tissue transparent, contrast vessels (300 HU) opaque; CT_AVM.nii.gz spans 0..563 HU.
   EXPECT_EQ(opacityAt("CT-Angio", -1024.0, 3071.0, 40.0), 0.0f);
   EXPECT_GT(opacityAt("CT-Angio", -1024.0, 3071.0, 300.0), 0.7f);
-  EXPECT_FALSE(TransferFunction::Preset("CT-Angio").BuildClassification(0.0, 255 * 2.208627462387085).FullyTransparent());
+  EXPECT_FALSE(
+    TransferFunction::Preset("CT-Angio").BuildClassification(0.0, 255 * 2.208627462387085).FullyTransparent());
   // T1 templates (0..255): background and CSF transparent, grey and white matter visible, scalp fat transparent.
   EXPECT_EQ(opacityAt("MR-Brain", 0.0, 255.0, 0.0), 0.0f);
   EXPECT_EQ(opacityAt("MR-Brain", 0.0, 255.0, 30.0), 0.0f);
@@ -585,8 +595,8 @@ TEST(TransferFunction, ColorMapsAreWellFormed)
     while (std::getline(in, line))
     {
       std::stringstream s(line);
-      double v[4];
-      char comma;
+      double            v[4];
+      char              comma;
       s >> v[0] >> comma >> v[1] >> comma >> v[2] >> comma >> v[3];
       ASSERT_FALSE(s.fail()) << line;
       for (int k = 1; k < 4; ++k)
@@ -603,7 +613,8 @@ TEST(TransferFunction, ColorMapsAreWellFormed)
 
 // ---------------------------------------------------------------------------------------------------------------
 /** Writes a valid file, lets `mutate` break it, reads it and returns the error message ("" when none). */
-std::string ReadError(const std::string & file, const std::function<void(Json &)> & mutate)
+std::string
+ReadError(const std::string & file, const std::function<void(Json &)> & mutate)
 {
   TransferFunction::Ramp(0.0, 100.0, 0.5).WriteVolumePropertyJson(file);
   Json j = Json::parse(ReadText(file));
@@ -624,7 +635,7 @@ TEST(TransferFunction, BadFilesThrowNamingFileAndProblem)
 {
   const std::string file = Scratch("bad") + "/bad.vp.json";
   const std::string c = "volumeProperties[0].components[0].";
-  auto component = [](Json & j) -> Json & { return j["volumeProperties"][0]["components"][0]; };
+  auto              component = [](Json & j) -> Json & { return j["volumeProperties"][0]["components"][0]; };
   const std::vector<std::pair<std::function<void(Json &)>, std::string>> cases = {
     { [](Json & j) { j.erase("volumeProperties"); }, "volumeProperties is missing" },
     { [](Json & j) { j["volumeProperties"] = Json::object(); }, "volumeProperties is {}, expected an array" },
@@ -636,8 +647,7 @@ TEST(TransferFunction, BadFilesThrowNamingFileAndProblem)
       c + "scalarOpacity.points[1].y is 1.7, outside [0,1]" },
     { [&](Json & j) { component(j)["scalarOpacity"]["points"][1]["x"] = -5.0; },
       c + "scalarOpacity.points[1].x is -5.0, not above points[0].x = 0.0 (x must increase)" },
-    { [&](Json & j) { component(j)["scalarOpacity"]["points"] = Json::array(); },
-      c + "scalarOpacity.points is empty" },
+    { [&](Json & j) { component(j)["scalarOpacity"]["points"] = Json::array(); }, c + "scalarOpacity.points is empty" },
     { [&](Json & j) { component(j).erase("scalarOpacity"); }, c + "scalarOpacity is missing" },
     { [&](Json & j) { component(j)["scalarOpacity"]["points"][0]["x"] = "abc"; },
       c + "scalarOpacity.points[0].x is \"abc\", expected a number" },
@@ -648,11 +658,15 @@ TEST(TransferFunction, BadFilesThrowNamingFileAndProblem)
     { [&](Json & j) { component(j)["shade"] = "yes"; }, c + "shade is \"yes\", expected true or false" },
     { [&](Json & j) { component(j)["rgbTransferFunction"]["points"][0]["color"][1] = 1.2; },
       c + "rgbTransferFunction.points[0].color[1] is 1.2, outside [0,1]" },
-    { [&](Json & j) { component(j)["rgbTransferFunction"]["points"][0]["color"] = Json::array({ 0.5, 0.5 }); },
+    { [&](Json & j) {
+       component(j)["rgbTransferFunction"]["points"][0]["color"] = Json::array({ 0.5, 0.5 });
+     },
       c + "rgbTransferFunction.points[0].color has 2 entries, expected 3 (r, g, b)" },
     { [&](Json & j) { component(j)["scalarOpacityUnitDistance"] = -1.0; },
       c + "scalarOpacityUnitDistance is -1.0, expected a positive number of mm" },
-    { [&](Json & j) { component(j)["gradientOpacity"] = { { "points", Json::array({ Json{ { "x", 0.0 } } }) } }; },
+    { [&](Json & j) {
+       component(j)["gradientOpacity"] = { { "points", Json::array({ Json{ { "x", 0.0 } } }) } };
+     },
       c + "gradientOpacity.points[0].y is missing" },
     { [&](Json & j) { component(j)["lighting"].erase("ambient"); }, c + "lighting.ambient is missing" },
     { [](Json & j) { j["volumeProperties"][0]["interpolationType"] = "bicubic"; },
@@ -705,7 +719,7 @@ TEST(TransferFunction, BadFilesThrowNamingFileAndProblem)
 
 TEST(TransferFunction, FailedWriteLeavesNothingBehind)
 {
-  const std::string dir = Scratch("unwritable");
+  const std::string      dir = Scratch("unwritable");
   const TransferFunction tf = TransferFunction::Ramp(0.0, 1.0);
 
   // A directory that does not exist.
@@ -760,7 +774,8 @@ using obscura_test::ErrorOf;
 using obscura_test::ExpectMessage;
 
 /** The colour function of \a tf as VTK evaluates it (what Slicer and the ray engines' tables see). */
-Rgb ColourAt(const TransferFunction & tf, double x)
+Rgb
+ColourAt(const TransferFunction & tf, double x)
 {
   Rgb c;
   tf.ToVolumeProperty()->GetRGBTransferFunction(0)->GetColor(x, c.data());
@@ -768,21 +783,24 @@ Rgb ColourAt(const TransferFunction & tf, double x)
 }
 
 /** VTK's interpolation between two equal nodes, (1 - t) c + t c, is c to within rounding. */
-void ExpectColour(const Rgb & c, const Rgb & expected)
+void
+ExpectColour(const Rgb & c, const Rgb & expected)
 {
   for (int ch = 0; ch < 3; ++ch)
     EXPECT_NEAR(c[ch], expected[ch], 1e-12) << "channel " << ch;
 }
 
 /** \a tf with the colour points of \a coloured: what FocusContextColors() must give. */
-TransferFunction WithColoursOf(TransferFunction tf, const TransferFunction & coloured)
+TransferFunction
+WithColoursOf(TransferFunction tf, const TransferFunction & coloured)
 {
   tf.SetColorPoints(coloured.GetColorPoints());
   return tf;
 }
 
 /** CT-like: 256 bins of 16 from -1024 (span 4096), two focus slots. */
-IntensityAxis CtAxis()
+IntensityAxis
+CtAxis()
 {
   IntensityAxis axis;
   axis.intensityLow = -1024.0;
@@ -794,12 +812,12 @@ IntensityAxis CtAxis()
 
 TEST(FocusContextColors, ValuesAtBinCentresOfEverySlot)
 {
-  const IntensityAxis axis = CtAxis();
-  const GreyRamp ramp;
-  const std::vector<Rgb> focus{ { 0.9, 0.6, 0.0 }, { 0.0, 0.45, 0.7 } };
-  const TransferFunction out = FocusContextColors(Elaborate(), axis, focus);
+  const IntensityAxis                axis = CtAxis();
+  const GreyRamp                     ramp;
+  const std::vector<Rgb>             focus{ { 0.9, 0.6, 0.0 }, { 0.0, 0.45, 0.7 } };
+  const TransferFunction             out = FocusContextColors(Elaborate(), axis, focus);
   vtkSmartPointer<vtkVolumeProperty> property = out.ToVolumeProperty();
-  vtkColorTransferFunction * colour = property->GetRGBTransferFunction(0);
+  vtkColorTransferFunction *         colour = property->GetRGBTransferFunction(0);
   for (int slot = 0; slot < 3; ++slot)
     for (int bin = 0; bin < axis.intensityBins; ++bin)
     {
@@ -835,7 +853,9 @@ TEST(FocusContextColors, ValuesAtBinCentresOfEverySlot)
   // focus slot (start, end).
   const auto & nodes = out.GetColorPoints();
   ASSERT_EQ(nodes.size(), 4u + 2u * focus.size());
-  const double ramp0[4][2] = { { axis.intensityLow, 0.2 }, { axis.BinCentre(0, 0), 0.2 }, { axis.BinCentre(0, 255), 0.9 },
+  const double ramp0[4][2] = { { axis.intensityLow, 0.2 },
+                               { axis.BinCentre(0, 0), 0.2 },
+                               { axis.BinCentre(0, 255), 0.9 },
                                { axis.intensityLow + span - 1e-9 * span, 0.9 } };
   for (int i = 0; i < 4; ++i)
   {
@@ -853,7 +873,7 @@ TEST(FocusContextColors, ValuesAtBinCentresOfEverySlot)
 
 TEST(FocusContextColors, OnlyTheColourIsReplaced)
 {
-  const IntensityAxis axis = CtAxis();
+  const IntensityAxis    axis = CtAxis();
   const std::vector<Rgb> focus{ { 0.9, 0.6, 0.0 } };
   // Elaborate(): gradient opacity (disabled), shading, lighting, nearest interpolation, an explicit range.
   const TransferFunction tf = Elaborate();
@@ -893,8 +913,8 @@ TEST(FocusContextColors, OnlyTheColourIsReplaced)
 
 TEST(FocusContextColors, WrittenPropertyValidatesAndReadsBack)
 {
-  const std::string dir = Scratch("focuscontext");
-  const IntensityAxis axis = CtAxis();
+  const std::string      dir = Scratch("focuscontext");
+  const IntensityAxis    axis = CtAxis();
   const TransferFunction out =
     FocusContextColors(TransferFunction::Preset("CT-Bone"), axis, { { 0.9, 0.6, 0.0 }, { 0.0, 0.45, 0.7 } });
   const std::string file = dir + "/focus.vp.json";
@@ -909,14 +929,16 @@ TEST(FocusContextColors, WrittenPropertyValidatesAndReadsBack)
 TEST(FocusContextColors, BadArgumentsAreErrors)
 {
   const TransferFunction tf;
-  IntensityAxis none = CtAxis();
+  IntensityAxis          none = CtAxis();
   none.intensityBins = 0;
   ExpectMessage(ErrorOf([&] { FocusContextColors(tf, none, {}); }),
                 { "FocusContextColors: the intensity axis needs at least one bin of positive, finite width" });
   IntensityAxis flat = CtAxis();
   flat.intensityWidth = 0.0;
   EXPECT_NE(ErrorOf([&] { FocusContextColors(tf, flat, {}); }), "");
-  ExpectMessage(ErrorOf([&] { FocusContextColors(tf, CtAxis(), { { 0.1, 0.2, 0.3 }, { 0.1, 1.5, 0.3 } }); }),
+  ExpectMessage(ErrorOf([&] {
+                  FocusContextColors(tf, CtAxis(), { { 0.1, 0.2, 0.3 }, { 0.1, 1.5, 0.3 } });
+                }),
                 { "FocusContextColors: the colour of focus slot 2 has a component 1.5" });
   GreyRamp bright;
   bright.light = 2.0;
@@ -934,7 +956,7 @@ TEST(FocusContextColors, FocusSegmentColoursStayColoured)
 {
   using obscura::Segment;
   using obscura::SegmentColorSource;
-  const auto & palette = obscura::CategoricalPalette();
+  const auto &        palette = obscura::CategoricalPalette();
   obscura::LabelTable table;
   table.source = "table.txt";
   table.segments = { { "Grey", 1, Rgb{ 0.8, 0.8, 0.8 }, SegmentColorSource::LookupTable },
@@ -961,7 +983,9 @@ TEST(FocusContextColors, FocusSegmentColoursStayColoured)
   EXPECT_EQ(*focus[0].color, (Rgb{ 0.8, 0.8, 0.0 }));
   EXPECT_EQ(*focus[1].color, palette[0]);
   EXPECT_EQ(*focus[2].color, palette[1]);
-  ExpectMessage(ErrorOf([&] { obscura::FocusSegmentColors(table, { 3, 9 }); }),
+  ExpectMessage(ErrorOf([&] {
+                  obscura::FocusSegmentColors(table, { 3, 9 });
+                }),
                 { "table.txt: no segment with label value 9 to colour" });
 
   // The demo's focus: AAL's hippocampi are yellow in aal.nii.lut, and stay so.
@@ -1000,8 +1024,8 @@ TEST(FocusContextColors, ColourModulationVolumeOfAPlainVolume)
       }
   const std::vector<Segment> focus{ { "seven", 7, Rgb{ 1.0, 0.5, 0.0 }, SegmentColorSource::LookupTable },
                                     { "nine", 9, Rgb{ 0.0, 0.25, 0.75 }, SegmentColorSource::Palette } };
-  const IntensityAxis axis = IntensityAxis::Uniform(0.0, 59.0, 10);
-  GreyRamp ramp;
+  const IntensityAxis        axis = IntensityAxis::Uniform(0.0, 59.0, 10);
+  GreyRamp                   ramp;
   ramp.dark = 0.1;
   ramp.light = 0.7;
   const obscura::RGBVolumeType::Pointer m = obscura::FocusColorModulation(volume, labels, focus, axis, ramp);
@@ -1013,9 +1037,9 @@ TEST(FocusContextColors, ColourModulationVolumeOfAPlainVolume)
       for (unsigned x = 0; x < 5; ++x)
       {
         const VolumeType::IndexType index{ { x, y, z } };
-        const double v = x + 5 * y + 20 * z;
-        const auto c = m->GetPixel(index);
-        Rgb expected;
+        const double                v = x + 5 * y + 20 * z;
+        const auto                  c = m->GetPixel(index);
+        Rgb                         expected;
         if (x == 1)
           expected = *focus[0].color;
         else if (x == 3)
@@ -1041,8 +1065,7 @@ TEST(FocusContextColors, ColourModulationVolumeOfAPlainVolume)
     ExpectColour(ColourAt(white, x), (Rgb{ 1.0, 1.0, 1.0 }));
 
   // Refusals.
-  auto small = obscura::AllocateLike<LabelMapType>(
-    obscura::AllocateLike<VolumeType>(volume.GetPointer()).GetPointer());
+  auto small = obscura::AllocateLike<LabelMapType>(obscura::AllocateLike<VolumeType>(volume.GetPointer()).GetPointer());
   small->SetRegions(LabelMapType::SizeType{ { 2, 2, 2 } });
   small->Allocate();
   ExpectMessage(ErrorOf([&] { obscura::FocusColorModulation(volume, small, focus, axis); }),

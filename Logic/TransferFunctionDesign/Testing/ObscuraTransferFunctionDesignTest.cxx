@@ -19,7 +19,8 @@ using obscura_test::MakeVolume;
 namespace
 {
 /** Nested shells: 4 levels 0 (outside), 1, 2, 3 (core) in a 20^3 cube. */
-VolumeType::Pointer Shells(int n = 20)
+VolumeType::Pointer
+Shells(int n = 20)
 {
   return MakeVolume(n, n, n, 1.0, [n](int x, int y, int z) {
     const double c = 0.5 * (n - 1), r = std::sqrt((x - c) * (x - c) + (y - c) * (y - c) + (z - c) * (z - c));
@@ -27,8 +28,9 @@ VolumeType::Pointer Shells(int n = 20)
   });
 }
 
-std::unique_ptr<TransferFunctionDesign> Design(VolumeType::Pointer v, const std::string & target = "occurrence",
-                                               int viewpoints = 6, const std::string & divergence = "global")
+std::unique_ptr<TransferFunctionDesign>
+Design(VolumeType::Pointer v, const std::string & target = "occurrence", int viewpoints = 6,
+       const std::string & divergence = "global")
 {
   TransferFunctionDesignJob job;
   job.volume = "shells";
@@ -39,7 +41,8 @@ std::unique_ptr<TransferFunctionDesign> Design(VolumeType::Pointer v, const std:
 }
 
 /** Central finite differences of the rendered objective F (every step re-renders all viewpoints). */
-std::vector<double> FiniteDifferences(const TransferFunctionObjective & f, const std::vector<double> & alpha, double h)
+std::vector<double>
+FiniteDifferences(const TransferFunctionObjective & f, const std::vector<double> & alpha, double h)
 {
   std::vector<double> g(alpha.size());
   for (std::size_t i = 0; i < alpha.size(); ++i)
@@ -52,7 +55,8 @@ std::vector<double> FiniteDifferences(const TransferFunctionObjective & f, const
   return g;
 }
 
-double Cosine(const std::vector<double> & a, const std::vector<double> & b)
+double
+Cosine(const std::vector<double> & a, const std::vector<double> & b)
 {
   double ab = 0, aa = 0, bb = 0;
   for (std::size_t i = 0; i < a.size(); ++i)
@@ -80,7 +84,7 @@ TEST(TransferFunctionDesign, OwnLevelsTargetsAndChannel)
     EXPECT_NEAR(d->target[b], d->stats.occurrence[b] / 8000.0, 1e-15);
   }
   // eq. 8.10: occurrence * (centre - lowest edge) = occ * (b + 0.5).
-  auto di = Design(Shells(), "occurrence*intensity");
+  auto   di = Design(Shells(), "occurrence*intensity");
   double norm = 0;
   for (int b = 0; b < 4; ++b)
     norm += d->stats.occurrence[b] * (b + 0.5);
@@ -91,10 +95,10 @@ TEST(TransferFunctionDesign, OwnLevelsTargetsAndChannel)
   EXPECT_GT(dd->target[3] / d->stats.occurrence[3], dd->target[1] / d->stats.occurrence[1]);
   // Channel: p(b) = sum_v p(v) p(b|v) equals the pooled distribution the objective uses.
   const std::vector<double> alpha{ 0.02, 0.1, 0.2, 0.4 };
-  const auto v = d->objective.Evaluate(alpha, false);
-  const auto pv = d->objective.ViewpointDistributions(alpha);
-  std::vector<double> visV;
-  double visAll = 0;
+  const auto                v = d->objective.Evaluate(alpha, false);
+  const auto                pv = d->objective.ViewpointDistributions(alpha);
+  std::vector<double>       visV;
+  double                    visAll = 0;
   for (const auto & dir : d->directions)
   {
     BinVisibilityRayCaster::Result r;
@@ -129,7 +133,7 @@ TEST(TransferFunctionDesign, GradientsAgainstFiniteDifferencesOfTheRenderedObjec
       const std::vector<double> exact = d->objective.Evaluate(alpha).gradient;
       d->objective.SetGradientModel(GradientModel::Thesis);
       const std::vector<double> thesis = d->objective.Evaluate(alpha).gradient;
-      double worstExact = 0, worstThesis = 0, scale = 0;
+      double                    worstExact = 0, worstThesis = 0, scale = 0;
       for (double g : fd)
         scale = std::max(scale, std::abs(g));
       for (int b = 0; b < 4; ++b)
@@ -148,21 +152,21 @@ TEST(TransferFunctionDesign, GradientsAgainstFiniteDifferencesOfTheRenderedObjec
     }
   // The neglected term is the occlusion: at 10x lower opacities the thesis' gradient (rescaled by 1 - p_i, the
   // factor its renormalisation adds) approaches the finite differences.
-  auto d = Design(Shells());
+  auto                d = Design(Shells());
   std::vector<double> previous;
   for (double scale : { 1.0, 0.1, 0.01 })
   {
-    std::vector<double> alpha{ 0.01 * scale, 0.05 * scale, 0.1 * scale, 0.2 * scale };
-    const auto v = d->objective.Evaluate(alpha);
+    std::vector<double>       alpha{ 0.01 * scale, 0.05 * scale, 0.1 * scale, 0.2 * scale };
+    const auto                v = d->objective.Evaluate(alpha);
     const std::vector<double> fd = FiniteDifferences(d->objective, alpha, 1e-7 * scale);
-    double worst = 0, top = 0;
+    double                    worst = 0, top = 0;
     for (int b = 0; b < 4; ++b)
     {
       top = std::max(top, std::abs(fd[b]));
       worst = std::max(worst, std::abs(v.gradient[b] * (1 - v.p[b]) - fd[b]));
     }
-    std::cout << "opacity scale " << scale << ": thesis gradient x (1 - p) vs FD, max error / max |FD| "
-              << worst / top << std::endl;
+    std::cout << "opacity scale " << scale << ": thesis gradient x (1 - p) vs FD, max error / max |FD| " << worst / top
+              << std::endl;
     previous.push_back(worst / top);
   }
   EXPECT_LT(previous[2], previous[0]);
@@ -171,7 +175,7 @@ TEST(TransferFunctionDesign, GradientsAgainstFiniteDifferencesOfTheRenderedObjec
 
 TEST(TransferFunctionDesign, ZeroOpacityLeavesZero)
 {
-  auto d = Design(Shells());
+  auto                      d = Design(Shells());
   const std::vector<double> alpha{ 0.02, 0.0, 0.1, 0.2 };
   for (GradientModel m : { GradientModel::Thesis, GradientModel::Exact })
   {
@@ -180,7 +184,7 @@ TEST(TransferFunctionDesign, ZeroOpacityLeavesZero)
     EXPECT_TRUE(std::isfinite(v.gradient[1]));
     EXPECT_LT(v.gradient[1], 0.0); // q_1 > 0 and the bin is reachable: increase it
   }
-  TransferFunctionOptimizer opt;
+  TransferFunctionOptimizer          opt;
   TransferFunctionOptimizer::Options o;
   o.maxIterations = 1;
   opt.SetOptions(o);
@@ -193,7 +197,7 @@ TEST(TransferFunctionDesign, DominantBinNearOne)
   // p_0 = 1 - 1e-13: the 1/(1 - p_0) of eq. 8.24 with its sums over the other bins taken directly.
   const std::vector<double> e{ 1.0, 1e-13, 0.0 }, alpha{ 1.0, 1.0, 0.5 }, q{ 0.5, 0.25, 0.25 };
   const std::vector<double> g = DivergenceGradient(DivergenceKind::Global, e, alpha, q);
-  const long double E = 1.0L + 1e-13L, p1 = 1e-13L / E, p0 = 1.0L / E;
+  const long double         E = 1.0L + 1e-13L, p1 = 1e-13L / E, p0 = 1.0L / E;
   // (log(p0/q0) - D) / (1 - p0) = log(p0/q0) - log(p1/q1) exactly for two visible bins.
   const long double expect = (1.0L / E) * (std::log2(p0 / 0.5L) - std::log2(p1 / 0.25L));
   EXPECT_NEAR(g[0], double(expect), 1e-9 * std::abs(double(expect)));
@@ -211,13 +215,13 @@ TEST(TransferFunctionDesign, ZeroTargetWhereVisibleIsFiniteAndDrivenToZero)
 {
   const std::vector<double> p{ 0.5, 0.5 }, q{ 1.0, 0.0 };
   EXPECT_NEAR(KullbackLeibler(p, q), 0.5 * std::log2(0.5 / 1.0) + 0.5 * std::log2(0.5 / kTargetFloor), 1e-12);
-  auto d = Design(Shells());
+  auto                d = Design(Shells());
   std::vector<double> importance{ 1, 1, 0, 1 }; // level 2 must not be seen
   d->target = BuildTarget({ TargetFactor::Occurrence }, d->stats, d->layout, importance);
   d->objective.SetTarget(d->target);
   EXPECT_EQ(d->target[2], 0.0);
   TransferFunctionOptimizer opt;
-  const auto r = opt.Run(d->objective, { 0.02, 0.05, 0.1, 0.2 });
+  const auto                r = opt.Run(d->objective, { 0.02, 0.05, 0.1, 0.2 });
   EXPECT_TRUE(std::isfinite(r.best.divergence));
   EXPECT_EQ(r.alpha[2], 0.0);
   EXPECT_TRUE(r.converged) << r.stopReason << " D " << r.best.divergence;
@@ -231,7 +235,7 @@ TEST(TransferFunctionDesign, EmptyBinsAndUnreachableTarget)
   job.bins = 8;
   job.target = { TargetFactor::Uniform };
   auto d = PrepareDesign(job, Shells());
-  int empty = 0;
+  int  empty = 0;
   for (int b = 0; b < 8; ++b)
     if (d->stats.occurrence[b] == 0)
     {
@@ -240,13 +244,13 @@ TEST(TransferFunctionDesign, EmptyBinsAndUnreachableTarget)
     }
   EXPECT_EQ(empty, 4);
   TransferFunctionOptimizer opt;
-  const auto r = opt.Run(d->objective, InitialOpacities(*d, nullptr));
+  const auto                r = opt.Run(d->objective, InitialOpacities(*d, nullptr));
   for (double g : r.best.gradient)
     EXPECT_TRUE(std::isfinite(g));
   EXPECT_TRUE(r.converged) << r.stopReason;
 
   // Unreachable: the core hidden behind a shell that is opaque and (for this test) outside the optimisation.
-  auto u = Design(Shells());
+  auto                u = Design(Shells());
   std::vector<double> q{ 0.0, 0.0, 0.0, 1.0 };
   u->objective.SetTarget(q);
   TransferFunctionOptimizer::Options o;
@@ -304,7 +308,7 @@ TEST(TransferFunctionDesign, FourThousandNinetySixBins)
   auto d = Design(v);
   ASSERT_TRUE(d->ownLevels);
   EXPECT_EQ(d->layout.BinCount(), 4096);
-  TransferFunctionOptimizer opt;
+  TransferFunctionOptimizer          opt;
   TransferFunctionOptimizer::Options o;
   o.maxIterations = 30;
   opt.SetOptions(o);
@@ -316,7 +320,7 @@ TEST(TransferFunctionDesign, FourThousandNinetySixBins)
 
 TEST(TransferFunctionDesign, BetaZeroAndOne)
 {
-  auto d = Design(Shells());
+  auto                      d = Design(Shells());
   TransferFunctionOptimizer opt;
   const std::vector<double> start{ 0.02, 0.05, 0.1, 0.2 };
   d->objective.SetBeta(0.0);
@@ -324,7 +328,7 @@ TEST(TransferFunctionDesign, BetaZeroAndOne)
   EXPECT_TRUE(r0.converged);
   EXPECT_LE(r0.best.divergence, 0.001);
   EXPECT_DOUBLE_EQ(r0.best.objective, r0.best.divergence); // F = D at beta = 0
-  d->objective.SetBeta(1.0); // F = -E / E_max: every reachable bin goes opaque
+  d->objective.SetBeta(1.0);                               // F = -E / E_max: every reachable bin goes opaque
   const auto r1 = opt.Run(d->objective, start);
   EXPECT_GT(r1.best.energy, r0.best.energy);
   for (int b = 0; b < 4; ++b)
@@ -338,10 +342,10 @@ TEST(TransferFunctionDesign, BetaZeroAndOne)
 
 TEST(TransferFunctionDesign, WrittenVolumePropertyReproducesTheOpacities)
 {
-  auto d = Design(Shells());
+  auto                      d = Design(Shells());
   const std::vector<double> alpha{ 0.0, 0.25, 0.5, kMaximumOpacity };
-  const std::string dir = obscura_test::ScratchDir("TransferFunctionDesign", "vp");
-  const std::string path = dir + "/out.vp.json";
+  const std::string         dir = obscura_test::ScratchDir("TransferFunctionDesign", "vp");
+  const std::string         path = dir + "/out.vp.json";
   DesignedTransferFunction(*d, alpha, TransferFunction::Ramp(0, 3)).WriteVolumePropertyJson(path);
   const TransferFunction back = TransferFunction::ReadVolumePropertyJson(path);
   EXPECT_DOUBLE_EQ(back.GetScalarOpacityUnitDistance(), d->caster.GetSampleDistance());
@@ -358,7 +362,7 @@ TEST(TransferFunctionDesign, BitIdenticalForOneAndTwoThreads)
   auto d = Design(Shells(24));
   d->objective.SetGradientModel(GradientModel::Exact);
   const std::vector<double> alpha{ 0.02, 0.05, 0.1, 0.2 };
-  const auto before = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  const auto                before = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
   itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(1);
   const auto a = d->objective.Evaluate(alpha);
   itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(2);
@@ -387,9 +391,11 @@ TEST(TransferFunctionDesign, BadInputs)
   ExpectMessage(run([](auto & j) { j.viewpoints = 7; }), { "viewpoint" });
   ExpectMessage(run([](auto & j) { j.divergence = ParseDivergence("chi2", "divergence"); }), { "divergence", "chi2" });
   ExpectMessage(run([](auto & j) { j.segments = ParseSegmentImportance("A=1", "segments"); }), { "segments", "mask" });
-  ExpectMessage(run([](auto & j) { j.intensityImportance = ParseIntensityImportance("5=1", "intensityImportance"); }), { "intensityImportance", "5=1" });
+  ExpectMessage(run([](auto & j) { j.intensityImportance = ParseIntensityImportance("5=1", "intensityImportance"); }),
+                { "intensityImportance", "5=1" });
   ExpectMessage(run([](auto & j) { j.target = ParseTarget("gradient"); }), { "target", "gradient bins" });
-  ExpectMessage(run([](auto & j) { j.intensityImportance = ParseIntensityImportance("*=0", "intensityImportance"); }), { "target", "zero" });
+  ExpectMessage(run([](auto & j) { j.intensityImportance = ParseIntensityImportance("*=0", "intensityImportance"); }),
+                { "target", "zero" });
   ExpectMessage(run([](auto & j) { j.viewpoint = 6; }), { "viewpoint", "6" });
   if (obscura_test::FileExists(obscura_test::kMricronData + "/aal.nii.gz"))
   {
@@ -419,18 +425,19 @@ TEST(TransferFunctionDesign, Ch2HippocampusConverges)
   if (!obscura_test::FileExists(ch2) || !obscura_test::FileExists(aal))
     GTEST_SKIP() << "no mricron templates";
   VolumeType::Pointer volume = ReadVolume(ch2);
-  double shares[2];
+  double              shares[2];
   for (int weighted = 1; weighted >= 0; --weighted)
   {
     TransferFunctionDesignJob job;
     job.volume = ch2;
     job.mask = aal;
-    job.segments = ParseSegmentImportance(weighted ? "Hippocampus_L=1,Hippocampus_R=1,*=0.2" : "Hippocampus_L=1,Hippocampus_R=1,*=1", "segments");
+    job.segments = ParseSegmentImportance(
+      weighted ? "Hippocampus_L=1,Hippocampus_R=1,*=0.2" : "Hippocampus_L=1,Hippocampus_R=1,*=1", "segments");
     job.raySpacing = 2.0; // rays 2 voxels apart keep the test short (the bench measures the effect)
     auto d = PrepareDesign(job, volume);
     EXPECT_EQ(d->layout.slotCount, 3);
     TransferFunctionOptimizer opt;
-    const auto r = opt.Run(d->objective, InitialOpacities(*d, nullptr));
+    const auto                r = opt.Run(d->objective, InitialOpacities(*d, nullptr));
     EXPECT_TRUE(r.converged) << r.stopReason;
     EXPECT_LT(r.best.divergence, 0.001);
     const std::vector<double> s = SlotShares(*d, r.best.p);

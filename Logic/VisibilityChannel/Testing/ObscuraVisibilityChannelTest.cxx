@@ -22,10 +22,10 @@ namespace
 /** The thesis' definitions applied literally, with p(Z|V) stored: the reference the one-pass channel must match. */
 struct BruteForce
 {
-  std::vector<std::vector<double>> w; // w[v][z] = vis(z|v)
-  std::vector<double> vomi, entropy, vmi, inf, pv;
+  std::vector<std::vector<double>>   w; // w[v][z] = vis(z|v)
+  std::vector<double>                vomi, entropy, vmi, inf, pv;
   std::vector<std::array<double, 3>> cao;
-  double mi = 0.0;
+  double                             mi = 0.0;
 
   BruteForce(const VisibilityRayCaster & caster, const std::vector<glm::dvec3> & views,
              const std::vector<glm::dvec3> & colours)
@@ -36,9 +36,9 @@ struct BruteForce
       const VisibilityResult r = caster.Cast(d, VisibilityRequest{});
       w.emplace_back(r.voxelVisibility.begin(), r.voxelVisibility.end());
     }
-    const std::size_t N = w[0].size();
+    const std::size_t   N = w[0].size();
     std::vector<double> W(V, 0.0);
-    double T = 0.0;
+    double              T = 0.0;
     for (std::size_t v = 0; v < V; ++v)
     {
       for (double x : w[v])
@@ -106,18 +106,21 @@ struct CasterSetup
 };
 
 /** A label map on the volume's grid: `label` on the slices z0 <= z < z1, 0 elsewhere. */
-LabelMapType::Pointer SlabLabels(const VolumeType * volume, int z0, int z1, unsigned short label)
+LabelMapType::Pointer
+SlabLabels(const VolumeType * volume, int z0, int z1, unsigned short label)
 {
   auto labels = LabelMapType::New();
   labels->CopyInformation(volume);
   labels->SetRegions(volume->GetLargestPossibleRegion());
   labels->Allocate();
-  for (itk::ImageRegionIteratorWithIndex<LabelMapType> it(labels, labels->GetLargestPossibleRegion()); !it.IsAtEnd(); ++it)
+  for (itk::ImageRegionIteratorWithIndex<LabelMapType> it(labels, labels->GetLargestPossibleRegion()); !it.IsAtEnd();
+       ++it)
     it.Set(it.GetIndex()[2] >= z0 && it.GetIndex()[2] < z1 ? label : 0);
   return labels;
 }
 
-ChannelRequest Everything()
+ChannelRequest
+Everything()
 {
   ChannelRequest r;
   r.colorAmbientOcclusion = true;
@@ -126,7 +129,8 @@ ChannelRequest Everything()
   return r;
 }
 
-void ExpectRelative(double actual, double expected, double tolerance, const std::string & what)
+void
+ExpectRelative(double actual, double expected, double tolerance, const std::string & what)
 {
   EXPECT_NEAR(actual, expected, tolerance * std::max(1e-300, std::abs(expected)) + 1e-13) << what;
 }
@@ -134,22 +138,21 @@ void ExpectRelative(double actual, double expected, double tolerance, const std:
 
 TEST(VisibilityChannel, OnePassEqualsTheDefinitionsAppliedLiterally)
 {
-  std::mt19937 rng(1);
+  std::mt19937                          rng(1);
   std::uniform_real_distribution<float> u(0.f, 1.f);
-  CasterSetup s(MakeVolume(10, 9, 8, 1.0, [&](int, int, int) { return u(rng); }),
-          MakeClassification(0, 1, 64, [](double x) { return float(0.4 * x); }));
-  const ViewpointSphere sphere(42);
-  const std::vector<glm::dvec3> colours =
-    InterpolateViewpointColors(sphere.Directions(), { { 1, 0, 0 }, { -1, 0, 0 }, { 0, 0, 1 } },
-                               { { 1, 0.2, 0.2 }, { 0.2, 0.2, 1 }, { 1, 1, 1 } });
+  CasterSetup                           s(MakeVolume(10, 9, 8, 1.0, [&](int, int, int) { return u(rng); }),
+                MakeClassification(0, 1, 64, [](double x) { return float(0.4 * x); }));
+  const ViewpointSphere                 sphere(42);
+  const std::vector<glm::dvec3>         colours = InterpolateViewpointColors(
+    sphere.Directions(), { { 1, 0, 0 }, { -1, 0, 0 }, { 0, 0, 1 } }, { { 1, 0.2, 0.2 }, { 0.2, 0.2, 1 }, { 1, 1, 1 } });
   VisibilityChannel channel;
   channel.SetCaster(&s.caster);
   channel.SetViewpoints(sphere.Directions());
   channel.SetViewpointColors(colours);
   channel.Compute(Everything());
   const BruteForce ref(s.caster, sphere.Directions(), colours);
-  const auto & vomi = channel.VoxelInformation();
-  double maxRef = 0.0;
+  const auto &     vomi = channel.VoxelInformation();
+  double           maxRef = 0.0;
   for (double x : ref.vomi)
     maxRef = std::max(maxRef, x);
   for (std::size_t z = 0; z < vomi.size(); ++z)
@@ -163,7 +166,7 @@ TEST(VisibilityChannel, OnePassEqualsTheDefinitionsAppliedLiterally)
       // viewpoints of that colour), so the displayed value is clamped to [0, 1].
       EXPECT_NEAR(cao[3 * z + a], std::clamp(1.0 - ref.cao[z][a] / maxRef, 0.0, 1.0), 1e-6) << z;
   const ViewpointMeasures & m = channel.Measures();
-  double sumPvVmi = 0.0;
+  double                    sumPvVmi = 0.0;
   for (int v = 0; v < sphere.Size(); ++v)
   {
     ExpectRelative(m.probability[v], ref.pv[v], 1e-12, "p(v)");
@@ -190,19 +193,23 @@ TEST(VisibilityChannel, OccludedInnerObjectCarriesMoreInformation)
 {
   // A dense cube hidden inside a translucent shell: the inner voxels are seen through few directions' worth of
   // remaining transparency, unevenly, so their VOMI is higher than the shell's.
-  const int n = 20;
-  CasterSetup s(MakeVolume(n, n, n, 1.0, [](int x, int y, int z) {
-            const int d = std::max({ std::abs(x - 10), std::abs(y - 10), std::abs(z - 10) });
-            return d <= 3 ? 1.f : (d <= 8 ? 0.5f : 0.f);
-          }),
-          MakeClassification(0, 1, 3, [](double x) { return x >= 1 ? 0.9f : (x > 0 ? 0.15f : 0.f); }));
+  const int             n = 20;
+  CasterSetup           s(MakeVolume(n,
+                           n,
+                           n,
+                           1.0,
+                           [](int x, int y, int z) {
+                             const int d = std::max({ std::abs(x - 10), std::abs(y - 10), std::abs(z - 10) });
+                             return d <= 3 ? 1.f : (d <= 8 ? 0.5f : 0.f);
+                           }),
+                MakeClassification(0, 1, 3, [](double x) { return x >= 1 ? 0.9f : (x > 0 ? 0.15f : 0.f); }));
   const ViewpointSphere sphere(42);
-  VisibilityChannel channel;
+  VisibilityChannel     channel;
   channel.SetCaster(&s.caster);
   channel.SetViewpoints(sphere.Directions());
   channel.Compute(ChannelRequest{});
   const auto & I = channel.VoxelInformation();
-  auto at = [&](int x, int y, int z) { return I[(std::size_t(z) * n + y) * n + x]; };
+  auto         at = [&](int x, int y, int z) { return I[(std::size_t(z) * n + y) * n + x]; };
   EXPECT_GT(at(10, 10, 13), at(10, 10, 18)); // the inner cube's face vs the shell's outer layer
   const auto ao = channel.AmbientOcclusion();
   EXPECT_LT(ao[(std::size_t(13) * n + 10) * n + 10], ao[(std::size_t(18) * n + 10) * n + 10]);
@@ -216,14 +223,14 @@ TEST(VisibilityChannel, OccludedInnerObjectCarriesMoreInformation)
 TEST(VisibilityChannel, SymmetricPhantomHasEvenViewpointMeasures)
 {
   // A ball seen from every direction alike: VE and VMI vary only with the sampling of the ray grid.
-  const int n = 24;
-  CasterSetup s(MakeVolume(n, n, n, 1.0, [](int x, int y, int z) {
-            return std::hypot(x - 11.5, y - 11.5, z - 11.5) < 9.0 ? 1.f : 0.f;
-          }),
-          MakeClassification(0, 1, 3, [](double x) { return float(0.3 * x); }));
+  const int   n = 24;
+  CasterSetup s(
+    MakeVolume(
+      n, n, n, 1.0, [](int x, int y, int z) { return std::hypot(x - 11.5, y - 11.5, z - 11.5) < 9.0 ? 1.f : 0.f; }),
+    MakeClassification(0, 1, 3, [](double x) { return float(0.3 * x); }));
   s.caster.SetRaySpacing(0.5); // finer rays than voxels: less sampling noise between oblique and axial views
   const ViewpointSphere sphere(42);
-  VisibilityChannel channel;
+  VisibilityChannel     channel;
   channel.SetCaster(&s.caster);
   channel.SetViewpoints(sphere.Directions());
   ChannelRequest r;
@@ -245,10 +252,10 @@ TEST(VisibilityChannel, StiffCasesStayFinite)
   // A voxel seen from one viewpoint only, visibilities spanning 1e-12..1, a viewpoint that sees nothing.
   const int n = 12;
   // Near-opaque front slab (z = 0, 1) and a faint rest: behind the slab visibilities fall to ~1e-12.
-  CasterSetup s(MakeVolume(n, n, n, 1.0, [](int, int, int z) { return z <= 1 ? 1.f : 0.5f; }),
-          MakeClassification(0, 1, 3, [](double x) { return x >= 1 ? float(1.0 - 1e-6) : 0.3f; }));
+  CasterSetup             s(MakeVolume(n, n, n, 1.0, [](int, int, int z) { return z <= 1 ? 1.f : 0.5f; }),
+                MakeClassification(0, 1, 3, [](double x) { return x >= 1 ? float(1.0 - 1e-6) : 0.3f; }));
   std::vector<glm::dvec3> views = { { 0, 0, -1 }, { 0, 0, 1 }, { 1, 0, 0 } };
-  VisibilityChannel channel;
+  VisibilityChannel       channel;
   channel.SetCaster(&s.caster);
   channel.SetViewpoints(views);
   // Mask: only the slab z = 0 counts; from +z it lies behind 11 faint voxels and is seen faintly.
@@ -263,8 +270,8 @@ TEST(VisibilityChannel, StiffCasesStayFinite)
     EXPECT_TRUE(std::isfinite(I));
     EXPECT_GE(I, 0.0);
   }
-  for (const auto * list : { &channel.Measures().entropy, &channel.Measures().mutualInformation,
-                             &channel.Measures().informativeness })
+  for (const auto * list :
+       { &channel.Measures().entropy, &channel.Measures().mutualInformation, &channel.Measures().informativeness })
     for (double x : *list)
       EXPECT_TRUE(std::isfinite(x));
   // Unmasked voxels are not in Z: they are unseen by definition and get the largest VOMI.
@@ -273,8 +280,8 @@ TEST(VisibilityChannel, StiffCasesStayFinite)
 
 TEST(VisibilityChannel, ATransparentTransferFunctionIsAClearError)
 {
-  CasterSetup s(MakeVolume(8, 8, 8, 1.0, [](int, int, int) { return 0.2f; }),
-          MakeClassification(0, 1, 3, [](double) { return 0.f; }));
+  CasterSetup       s(MakeVolume(8, 8, 8, 1.0, [](int, int, int) { return 0.2f; }),
+                MakeClassification(0, 1, 3, [](double) { return 0.f; }));
   VisibilityChannel channel;
   channel.SetCaster(&s.caster);
   channel.SetViewpoints(ViewpointSphere(12).Directions());
@@ -291,15 +298,15 @@ TEST(VisibilityChannel, ATransparentTransferFunctionIsAClearError)
 
 TEST(VisibilityChannel, BitIdenticalForAnyThreadCountWith2562Viewpoints)
 {
-  std::mt19937 rng(2);
+  std::mt19937                          rng(2);
   std::uniform_real_distribution<float> u(0.f, 1.f);
-  CasterSetup s(MakeVolume(32, 32, 32, 1.0, [&](int, int, int) { return u(rng); }),
-          MakeClassification(0, 1, 64, [](double x) { return float(0.05 * x); }));
+  CasterSetup                           s(MakeVolume(32, 32, 32, 1.0, [&](int, int, int) { return u(rng); }),
+                MakeClassification(0, 1, 64, [](double x) { return float(0.05 * x); }));
   s.caster.SetRaySpacing(2.0); // coarse rays keep 2562 viewpoints quick
   s.caster.SetSampleDistance(1.0);
-  const ViewpointSphere sphere(2562);
+  const ViewpointSphere            sphere(2562);
   std::vector<std::vector<double>> runs;
-  const auto saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  const auto                       saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
   for (int threads : { 1, 3 })
   {
     itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(threads);
@@ -317,25 +324,25 @@ TEST(VisibilityChannel, BitIdenticalForAnyThreadCountWith2562Viewpoints)
 
 TEST(VisibilityChannel, UniformViewpointColourGivesScaledAmbientOcclusion)
 {
-  std::mt19937 rng(3);
+  std::mt19937                          rng(3);
   std::uniform_real_distribution<float> u(0.f, 1.f);
-  CasterSetup s(MakeVolume(12, 12, 12, 1.0, [&](int, int, int) { return u(rng); }),
-          MakeClassification(0, 1, 64, [](double x) { return float(0.5 * x); }));
-  const ViewpointSphere sphere(12);
-  VisibilityChannel channel;
+  CasterSetup                           s(MakeVolume(12, 12, 12, 1.0, [&](int, int, int) { return u(rng); }),
+                MakeClassification(0, 1, 64, [](double x) { return float(0.5 * x); }));
+  const ViewpointSphere                 sphere(12);
+  VisibilityChannel                     channel;
   channel.SetCaster(&s.caster);
   channel.SetViewpoints(sphere.Directions());
   channel.SetViewpointColors(std::vector<glm::dvec3>(12, glm::dvec3(0.0, 0.5, 1.0)));
   ChannelRequest r;
   r.colorAmbientOcclusion = true;
   channel.Compute(r);
-  const auto ao = channel.AmbientOcclusion();
+  const auto   ao = channel.AmbientOcclusion();
   const auto & cao = channel.ColorAmbientOcclusion();
   for (std::size_t z = 0; z < ao.size(); ++z)
   {
-    EXPECT_NEAR(cao[3 * z], ao[z], 1e-6);                        // black light: plain AO
+    EXPECT_NEAR(cao[3 * z], ao[z], 1e-6);                         // black light: plain AO
     EXPECT_NEAR(cao[3 * z + 1], 1.0 - 0.5 * (1.0 - ao[z]), 1e-6); // grey light: half the occlusion
-    EXPECT_NEAR(cao[3 * z + 2], 1.0, 1e-6);                      // white light: none
+    EXPECT_NEAR(cao[3 * z + 2], 1.0, 1e-6);                       // white light: none
   }
 }
 
@@ -348,10 +355,10 @@ TEST(VisibilityChannel, FocusContextFactorFollowsEquation39)
 
 TEST(VisibilityChannelImageFilter, OutputsKeepGeometryAndMatchTheEngine)
 {
-  std::mt19937 rng(4);
+  std::mt19937                          rng(4);
   std::uniform_real_distribution<float> u(0.f, 1.f);
-  auto volume = MakeVolume(12, 10, 9, 1.5, [&](int, int, int) { return u(rng); });
-  VolumeType::PointType origin;
+  auto                                  volume = MakeVolume(12, 10, 9, 1.5, [&](int, int, int) { return u(rng); });
+  VolumeType::PointType                 origin;
   origin[0] = 10;
   origin[1] = -20;
   origin[2] = 3;
@@ -390,11 +397,11 @@ TEST(VisibilityChannel, VoxelsSeenFromOneViewpointOnlyHaveMinusLogPv)
   // Two opposite viewpoints and an opaque middle wall: each half is seen from one viewpoint only, where
   // p(v|z) = 1 and I(z;V) = -log2 p(v) exactly. A third viewpoint looks along the wall's normal too but the mask
   // keeps only the front half, which it cannot see past the wall: it sees nothing (vis(v) = 0).
-  const int n = 16;
+  const int   n = 16;
   CasterSetup s(MakeVolume(n, n, n, 1.0, [](int, int, int z) { return (z == 7 || z == 8) ? 1.f : 0.3f; }),
                 MakeClassification(0, 1, 3, [](double x) { return x >= 1 ? 1.f : 0.2f; }));
   const std::vector<glm::dvec3> views = { { 0, 0, -1 }, { 0, 0, 1 }, { 0, 0.001, 1 } };
-  VisibilityChannel channel;
+  VisibilityChannel             channel;
   channel.SetCaster(&s.caster);
   channel.SetViewpoints(views);
   auto labels = SlabLabels(s.volume, 0, 6, 1); // the half in front of viewpoint 0, behind the wall for 1 and 2
