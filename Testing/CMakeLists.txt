@@ -53,7 +53,7 @@ foreach(_src ${_tests})
   endif()
 endforeach()
 # What the sanitizer configurations build (./obscura test --ci): every unit test, and the determinism tests.
-add_custom_target(obscura_unit_tests DEPENDS ${_unit_tests})
+add_custom_target(obscura_unit_tests DEPENDS ${_unit_tests} ${OBSCURA_MODULES}) # host-logic tests run the modules
 add_custom_target(obscura_determinism_tests DEPENDS ${_determinism_tests})
 
 # Python tests drive the module executables as an Execution-Model host would (Testing/Python/test_*.py).
