@@ -1,5 +1,5 @@
-// obscura-test-links: ObscuraCh3VisibilityChannel ObscuraCh5Obscurances ObscuraCh6VolumetricAO
-// ObscuraCh7SpatialImportance Every Obscura ITK filter behaves like an ITK filter, checked as ITK's own tests check
+// obscura-test-links: ObscuraCh3VisibilityChannel ObscuraCh5Obscurances ObscuraCh6VolumetricAO ObscuraCh7SpatialImportance
+// Every Obscura ITK filter behaves like an ITK filter, checked as ITK's own tests check
 // theirs (itkTestingMacros.h): class names and PrintSelf, Set/Get round trips, every setter calls Modified(), the
 // filter's number of work units is the one its loops (and the engines it calls) run with, and gives the same bytes for
 // 1, 3 and 7 work units, progress is reported during the run and reaches 1, and AbortGenerateData stops a run with
@@ -9,7 +9,7 @@
 #include "itkClampedGaussianImageFilter.h"
 #include "itkCommand.h"
 #include "itkObscuranceSaliencyImageFilter.h"
-#include "itkPoolMultiThreader.h"
+#include "itkPlatformMultiThreader.h"
 #include "itkSpatialImportanceImageFilter.h"
 #include "itkTestingMacros.h"
 #include "itkVisibilityChannelImageFilter.h"
@@ -33,16 +33,18 @@ using obscura_test::MakeVolume;
 
 namespace
 {
-/** A pool threader that records, for every loop run on it, the number of work units it was split into: what the
- * loop actually ran with, whoever set it (the filter, ImageSource, or an engine given the filter). */
-class RecordingThreader : public itk::PoolMultiThreader
+/** A threader that records, for every loop run on it, the number of work units it was split into: what the loop
+ * actually ran with, whoever set it (the filter, ImageSource, or an engine given the filter). ITK's platform threader
+ * (threads created and joined per loop), whose hand-over ThreadSanitizer follows; the pool's futures wait in
+ * uninstrumented libstdc++ code, which it cannot see. */
+class RecordingThreader : public itk::PlatformMultiThreader
 {
 public:
   using Self = RecordingThreader;
-  using Superclass = itk::PoolMultiThreader;
+  using Superclass = itk::PlatformMultiThreader;
   using Pointer = itk::SmartPointer<Self>;
   itkNewMacro(Self);
-  itkTypeMacro(RecordingThreader, PoolMultiThreader);
+  itkTypeMacro(RecordingThreader, PlatformMultiThreader);
 
   void
   ParallelizeArray(itk::SizeValueType first, itk::SizeValueType last, ArrayThreadingFunctorType f,
