@@ -10,6 +10,7 @@
 #include "itkCommand.h"
 #include "itkObscuranceSaliencyImageFilter.h"
 #include "itkPlatformMultiThreader.h"
+#include "itkPoolMultiThreader.h"
 #include "itkSpatialImportanceImageFilter.h"
 #include "itkTestingMacros.h"
 #include "itkVisibilityChannelImageFilter.h"
@@ -34,17 +35,20 @@ using obscura_test::MakeVolume;
 namespace
 {
 /** A threader that records, for every loop run on it, the number of work units it was split into: what the loop
- * actually ran with, whoever set it (the filter, ImageSource, or an engine given the filter). ITK's platform threader
- * (threads created and joined per loop), whose hand-over ThreadSanitizer follows; the pool's futures wait in
- * uninstrumented libstdc++ code, which it cannot see. */
-class RecordingThreader : public itk::PlatformMultiThreader
+ * actually ran with, whoever set it (the filter, ImageSource, or an engine given the filter). On ITK's pool threader
+ * (a host's default, which reports progress per chunk) or its platform threader (threads created and joined per
+ * loop), whose hand-over ThreadSanitizer follows: the pool's futures wait in uninstrumented libstdc++ code. */
+template <typename TThreader>
+class RecordingThreaderOn : public TThreader
 {
 public:
-  using Self = RecordingThreader;
-  using Superclass = itk::PlatformMultiThreader;
+  using Self = RecordingThreaderOn;
+  using Superclass = TThreader;
   using Pointer = itk::SmartPointer<Self>;
+  using typename Superclass::ArrayThreadingFunctorType;
+  using typename Superclass::ThreadingFunctorType;
   itkNewMacro(Self);
-  itkTypeMacro(RecordingThreader, PlatformMultiThreader);
+  itkTypeMacro(RecordingThreaderOn, TThreader);
 
   void
   ParallelizeArray(itk::SizeValueType first, itk::SizeValueType last, ArrayThreadingFunctorType f,
@@ -63,9 +67,11 @@ public:
   std::vector<itk::ThreadIdType> m_WorkUnits;
 
 protected:
-  RecordingThreader() = default;
-  ~RecordingThreader() override = default;
+  RecordingThreaderOn() = default;
+  ~RecordingThreaderOn() override = default;
 };
+using RecordingThreader = RecordingThreaderOn<itk::PoolMultiThreader>;
+using JoiningRecordingThreader = RecordingThreaderOn<itk::PlatformMultiThreader>;
 
 /** The bytes of every output image of \p filter that holds data. */
 std::vector<std::vector<char>>
@@ -444,7 +450,7 @@ TEST(FilterConventions, NumberOfWorkUnitsIsHonouredAndResultsAreBitIdentical)
     {
       SCOPED_TRACE("work units " + std::to_string(units));
       itk::ProcessObject::Pointer f = c.make();
-      auto                        threader = RecordingThreader::New();
+      auto                        threader = JoiningRecordingThreader::New();
       f->SetMultiThreader(threader);
       f->SetNumberOfWorkUnits(units);
       f->Update();
