@@ -29,6 +29,7 @@ file(GLOB _test_dirs LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/Logic/*/Testing)
 file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/Cxx/*Test.cxx ${CMAKE_SOURCE_DIR}/Logic/*/Testing/*Test.cxx)
 foreach(_src ${_tests})
   get_filename_component(_name ${_src} NAME_WE)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_src}) # its first line is read here
   file(STRINGS ${_src} _links LIMIT_COUNT 1 REGEX "^// obscura-test-links: ")
   if(_links)
     string(REPLACE "// obscura-test-links: " "" _links "${_links}")
