@@ -12,11 +12,12 @@ set(OBSCURA_PYDICOM_DATA /usr/lib/python3/dist-packages/pydicom/data/test_files)
 get_filename_component(OBSCURA_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
 configure_file(obscuraTestData.h.in ${CMAKE_CURRENT_BINARY_DIR}/obscuraTestData.h @ONLY)
 
+# Tests of bit-identical results for any thread or work-unit count (what the ThreadSanitizer build runs).
+set(OBSCURA_DETERMINISM_TESTS "BitIdentical|ThreadSafe|WorkUnits" CACHE STRING "Regular expression of determinism test names")
+
 # One GoogleTest executable per <Name>Test.cxx: a folder's own tests in Logic/<Folder>/Testing/ link that folder's
 # library, the cross-layer ones in Testing/Cxx/ link ObscuraWidgets (hence everything). A first line
 # `// obscura-test-links: <targets>` names the libraries instead.
-# Tests of bit-identical results for any thread or work-unit count (what the ThreadSanitizer build runs).
-set(OBSCURA_DETERMINISM_TESTS "BitIdentical|ThreadSafe|WorkUnits" CACHE STRING "Regular expression of determinism test names")
 set(_folder_targets Core ObscuraCore IO ObscuraIO TransferFunction ObscuraTransferFunctions RayCasting ObscuraRayCasting
   Study ObscuraStudy)
 set(_chapters ${OBSCURA_CHAPTERS})
