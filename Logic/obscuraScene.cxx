@@ -1,6 +1,8 @@
 #include "obscuraScene.h"
 #include "obscuraCudaDevice.h"
 #include "obscuraError.h"
+#include "obscuraFocusContextColors.h"
+#include "obscuraFraming.h"
 #include "obscuraInputs.h"
 #include "obscuraJsonInputs.h"
 #include "obscuraOpacityModulation.h"
@@ -58,6 +60,35 @@ Scene::Validate(const std::string & origin) const
     throw Error(origin, "saliency threshold must be in [0, 1] and its gain not negative");
   if (ambientWeight < 0.0 || ambientWeight > 1.0)
     throw Error(origin, "ambientWeight must be in [0, 1]");
+  if (focusContext != "cutaway" && focusContext != "uniform")
+    throw Error(origin, "focusContext must be cutaway or uniform, not '" + focusContext + "'");
+  if (framing != "object" && framing != "volume")
+    throw Error(origin, "framing must be object or volume, not '" + framing + "'");
+  if (!(zoom > 0.0 && zoom <= 100.0))
+    throw Error(origin, "zoom must be in (0, 100]");
+  if (!focusRanges.empty())
+    FocusRanges(focusRanges, origin);
+  if (mip && (!outputs.coverageMap.empty()))
+    throw Error(origin, "the coverage map measures a composited image, not a maximum-intensity projection");
+  if (!outputs.coverageMap.empty() && outputs.image.empty())
+    throw Error(origin, "the coverage map needs an image output");
+}
+
+std::vector<IntensityRange>
+FocusRanges(const std::string & text, const std::string & origin)
+{
+  std::vector<IntensityRange> ranges;
+  std::size_t                 start = 0;
+  while (start <= text.size())
+  {
+    const std::size_t    end = std::min(text.find(',', start), text.size());
+    const IntensityRange r = ParseIntensityRange(text.substr(start, end - start), origin + ": focusRanges");
+    if (r.Empty())
+      throw Error(origin, "focusRanges: '" + text.substr(start, end - start) + "' is not lo:hi");
+    ranges.push_back(r);
+    start = end + 1;
+  }
+  return ranges;
 }
 
 Scene
@@ -80,6 +111,22 @@ ReadScene(const std::string & path, const std::string & outputDirectory)
         s.direction = glm::dvec3(d[0], d[1], d[2]);
       }
       s.perspective = c.value("projection", std::string("parallel")) == "perspective";
+      s.framing = c.value("framing", s.framing);
+      s.zoom = c.value("zoom", s.zoom);
+    }
+    if (j.contains("mask"))
+    {
+      s.focusContext = j["mask"].value("focusContext", s.focusContext);
+      s.focusColors = j["mask"].value("focusColors", s.focusColors);
+    }
+    s.focusRanges = j.value("focusRanges", s.focusRanges);
+    if (j.contains("slotMap"))
+      s.slotMap = ResolvePath(base, j["slotMap"].get<std::string>());
+    if (j.contains("backgroundRange"))
+    {
+      const std::string range = j["backgroundRange"].get<std::string>();
+      if (range != "auto")
+        s.backgroundRange = ParseIntensityRange(range, path + ": backgroundRange");
     }
     if (j.contains("render"))
     {
@@ -153,6 +200,7 @@ ReadScene(const std::string & path, const std::string & outputDirectory)
       s.outputs.viewpointSphere = out("viewpointSphere");
       s.outputs.transferFunction = out("transferFunction");
       s.outputs.report = out("report");
+      s.outputs.coverageMap = out("coverageMap");
       s.outputs.segmentVisibility = o.value("segmentVisibility", false);
     }
   }
@@ -173,6 +221,7 @@ PlanScene(const Scene & s, bool tfUsesGradient)
   const bool mask = (render && s.maskFocus) || s.outputs.segmentVisibility;
   const bool gradientVector = shading || (render && !s.mip && tfUsesGradient);
   const bool gradientMagnitude = visibility && tfUsesGradient && !gradientVector;
+  const bool composite = render && !s.mip;
   return {
     PlanStage("read volume", true, "every output needs the volume", ""),
     PlanStage("classify",
@@ -180,6 +229,14 @@ PlanScene(const Scene & s, bool tfUsesGradient)
               "sample the transfer function for the volume's range",
               "no render and no visibility"),
     PlanStage("read mask", mask, "mask focus or segment visibility", "no output or effect uses a mask"),
+    PlanStage("read slot map",
+              render && !s.slotMap.empty(),
+              "the designed transfer function's slot per voxel",
+              "no slot map given"),
+    PlanStage("detect background",
+              composite || (render && s.framing == "object"),
+              "framing on the object and the fog measure",
+              "no composited render"),
     PlanStage("read ambient volume",
               render && !s.ambientVolume.empty(),
               "ambient term of the render",
@@ -214,12 +271,16 @@ namespace
 /** What a scene run reads and derives, stage by stage. */
 struct SceneData
 {
-  VolumeType::Pointer         volume;
-  Classification              classification;
-  LabelMapType::Pointer       labels;
-  std::vector<unsigned short> selection;
-  VolumeType::Pointer         ambient, gradientMagnitude, opacityModulation, importance, saliency;
-  GradientImageType::Pointer  gradient;
+  VolumeType::Pointer               volume;
+  Classification                    classification;
+  LabelMapType::Pointer             labels;
+  LabelTable                        table;
+  std::vector<unsigned short>       selection;
+  std::vector<std::uint8_t>         slots;   ///< the slot map, one byte per voxel
+  std::vector<Classification>       perSlot; ///< with a slot map: each slot's classification of the plain volume
+  std::shared_ptr<const Background> background;
+  VolumeType::Pointer               ambient, gradientMagnitude, opacityModulation, importance, saliency;
+  GradientImageType::Pointer        gradient;
 };
 
 /** Every path a scene reads, so that no output replaces one of them. */
@@ -236,7 +297,110 @@ SceneInputs(const Scene & s)
       inputs.push_back(*extra);
   if (!IsPresetName(s.transferFunction))
     inputs.push_back(s.transferFunction);
+  if (!s.slotMap.empty())
+    inputs.push_back(s.slotMap);
   return inputs;
+}
+
+/** One byte per voxel: 1 where the voxel's label is one of the selected segments. */
+std::vector<std::uint8_t>
+SelectedVoxels(const LabelMapType * labels, const std::vector<unsigned short> & selection)
+{
+  std::vector<bool> selected(65536, false);
+  for (unsigned short l : selection)
+    selected[l] = true;
+  const unsigned short *    lp = labels->GetBufferPointer();
+  std::vector<std::uint8_t> out(labels->GetLargestPossibleRegion().GetNumberOfPixels());
+  for (std::size_t i = 0; i < out.size(); ++i)
+    out[i] = selected[lp[i]] ? 1 : 0;
+  return out;
+}
+
+/** The focus of the measures: the selected segments (mask focus), the slots above 0, or the focus intensities. */
+std::vector<std::uint8_t>
+FocusMap(const Scene & s, const SceneData & d)
+{
+  if (s.maskFocus)
+    return SelectedVoxels(d.labels, d.selection);
+  if (!d.slots.empty())
+  {
+    std::vector<std::uint8_t> focus(d.slots.size());
+    for (std::size_t i = 0; i < focus.size(); ++i)
+      focus[i] = d.slots[i] > 0 ? 1 : 0;
+    return focus;
+  }
+  if (!s.focusRanges.empty())
+    return MaskFromIntensityRanges(d.volume, FocusRanges(s.focusRanges, "scene " + s.name));
+  return {};
+}
+
+/** The voxels the render can show: visible under their own classification (their slot's, with a slot map), and
+ * not background. */
+std::vector<std::uint8_t>
+ShownVoxels(const SceneData & d)
+{
+  std::vector<std::uint8_t> shown;
+  if (d.perSlot.empty())
+    shown = VisibleVoxels(d.volume, d.classification);
+  else
+  {
+    shown.assign(d.slots.size(), 0);
+    for (std::size_t slot = 0; slot < d.perSlot.size(); ++slot)
+    {
+      const std::vector<std::uint8_t> visible = VisibleVoxels(d.volume, d.perSlot[slot]);
+      for (std::size_t i = 0; i < shown.size(); ++i)
+        if (d.slots[i] == slot)
+          shown[i] = visible[i];
+    }
+  }
+  if (d.background)
+    for (std::size_t i = 0; i < shown.size(); ++i)
+      shown[i] &= d.background->object[i];
+  return shown;
+}
+
+/** Mean luminance (Rec. 709) of the image over the object's silhouette, the pixels the coverage map does not
+ * draw as outside (blue, no red or green); -1 when no pixel is object. */
+double
+ObjectLuminance(const std::vector<float> & rgba, const FocusMeasures & m)
+{
+  double      sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t p = 0; 4 * p < m.coverageMap.size(); ++p)
+  {
+    if (m.coverageMap[4 * p] == 0.0f && m.coverageMap[4 * p + 1] == 0.0f)
+      continue;
+    sum += 0.2126 * rgba[4 * p] + 0.7152 * rgba[4 * p + 1] + 0.0722 * rgba[4 * p + 2];
+    ++n;
+  }
+  return n ? sum / double(n) : -1.0;
+}
+
+/** The camera: on the object's box (`framing` object) or the volume's bounding sphere, magnified by `zoom`. */
+Camera
+SceneCamera(const Scene & s, const SceneData & d, const VolumeGeometry & geometry, const glm::dvec3 & direction,
+            StageRunner & run)
+{
+  const double aspect = double(s.width) / double(s.height);
+  if (s.framing == "object")
+  {
+    const std::vector<std::uint8_t> shown = ShownVoxels(d);
+    if (std::any_of(shown.begin(), shown.end(), [](std::uint8_t v) { return v != 0; }))
+    {
+      // A voxel's trilinear samples reach one voxel from its centre.
+      const auto sp = d.volume->GetSpacing();
+      run.Result("framing", "object");
+      return FramingCameraOnVoxels(
+        geometry, shown, direction, !s.perspective, aspect, s.zoom, std::max({ sp[0], sp[1], sp[2] }));
+    }
+    run.Result("framing", "volume (nothing of the object is visible)");
+  }
+  else
+    run.Result("framing", "volume");
+  Camera camera = Camera::LookingAt(geometry, direction, !s.perspective);
+  camera.parallelScale /= s.zoom;
+  camera.viewAngle = 2.0 * std::atan(std::tan(0.5 * camera.viewAngle * M_PI / 180.0) / s.zoom) * 180.0 / M_PI;
+  return camera;
 }
 
 /** The mask focus: 1 inside the selected labels, the context opacity outside. */
@@ -261,7 +425,7 @@ VolumeType::Pointer
 OpacityFactor(const Scene & s, const SceneData & d, const VolumeType * normalizedImportance)
 {
   std::vector<VolumeType::Pointer> factors;
-  if (s.maskFocus)
+  if (s.maskFocus && s.focusContext == "uniform")
     factors.push_back(MaskFocusFactor(s, d));
   if (d.opacityModulation)
     factors.push_back(d.opacityModulation);
@@ -334,6 +498,36 @@ CastVisibility(const Scene & s, const SceneData & d, const glm::dvec3 & viewDire
   }
 }
 
+/** The slot map of a designed transfer function and each slot's classification of the plain volume. The slot
+ * count is read off the function's effective range, [low, low + slots * span) with span the intensity span of the
+ * volume (the design lays its bins over [min, max], or its own levels over [min - step / 2, max + step / 2]). */
+void
+ReadSlots(const Scene & s, const TransferFunction & tf, SceneData & d)
+{
+  const LabelMapType::Pointer map = ReadLabelMap(s.slotMap);
+  if (map->GetLargestPossibleRegion() != d.volume->GetLargestPossibleRegion())
+    throw Error(s.slotMap, "is not on the volume's voxel grid");
+  const unsigned short * l = map->GetBufferPointer();
+  const std::size_t      voxels = map->GetLargestPossibleRegion().GetNumberOfPixels();
+  unsigned short         top = 0;
+  for (std::size_t i = 0; i < voxels; ++i)
+    top = std::max(top, l[i]);
+  const float * v = d.volume->GetBufferPointer();
+  const auto [lo, hi] = std::minmax_element(v, v + voxels);
+  const std::array<double, 2> range = tf.GetEffectiveRange();
+  const double                span = double(*hi) - double(*lo);
+  const int                   slotCount = span > 0.0 ? int(std::floor((range[1] - range[0]) / span + 1e-9)) : 0;
+  if (top > 255 || slotCount < 1 || top >= slotCount)
+    throw Error(s.slotMap,
+                "holds slot " + std::to_string(top) + " but the transfer function " + s.transferFunction + " has " +
+                  std::to_string(std::max(slotCount, 0)) + " slots on its axis");
+  d.slots.resize(voxels);
+  for (std::size_t i = 0; i < voxels; ++i)
+    d.slots[i] = static_cast<std::uint8_t>(l[i]);
+  // PENDING(renderer) d.perSlot = SlotClassifications(tf, slotCount, range[0], (range[1] - range[0]) / slotCount, *lo,
+  // *hi);
+}
+
 /** The render: every effect of the scene on the renderer, then the image. `shade`: the scene's shading resolved
  * against the transfer function's flag. */
 void
@@ -344,6 +538,26 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
   VolumeRenderer       renderer;
   renderer.SetVolume(d.volume);
   renderer.SetClassification(d.classification);
+  // PENDING(renderer) if (!d.perSlot.empty())
+  // PENDING(renderer)   renderer.SetSlots(&d.slots, d.perSlot);
+  // The focus and the object of the measures (and of the cutaway); the renderer keeps pointers to both.
+  const std::vector<std::uint8_t> focus = FocusMap(s, d);
+  if (!focus.empty())
+    renderer.SetFocusMask(&focus);
+  if (d.background)
+    renderer.SetObjectMask(&d.background->object);
+  RGBVolumeType::Pointer focusColours;
+  if (s.maskFocus && s.focusColors)
+  {
+    // Thesis fig. 8.7: the focus segments in their own colours, the context a grey ramp of its intensity.
+    const float * v = d.volume->GetBufferPointer();
+    const auto [lo, hi] = std::minmax_element(v, v + geometry.VoxelCount());
+    focusColours = FocusColorModulation(d.volume,
+                                        d.labels,
+                                        FocusSegmentColors(d.table, d.selection, true),
+                                        IntensityAxis::Uniform(*lo, *hi > *lo ? *hi : *lo + 1.0, 256));
+    renderer.SetColorModulation(focusColours);
+  }
   if (d.gradient)
     renderer.SetGradient(d.gradient);
   if (d.ambient)
@@ -392,11 +606,39 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
   rs.specular = light.specular;
   rs.specularPower = light.specularPower;
   rs.background = s.background;
-  const Camera             camera = Camera::LookingAt(geometry, viewDirection, !s.perspective);
-  const std::vector<float> rgba = renderer.Render(camera, rs);
+  if (s.maskFocus && s.focusContext == "cutaway")
+  {
+    // PENDING(renderer) rs.focusContext = RenderSettings::FocusContext::Cutaway;
+    // PENDING(renderer) rs.contextOpacity = s.contextOpacity;
+  }
+  const Camera             camera = SceneCamera(s, d, geometry, viewDirection, run);
+  FocusMeasures            measures;
+  const bool               measure = !s.mip;
+  const std::vector<float> rgba = renderer.Render(camera, rs, measure ? &measures : nullptr);
   run.Result("renderSamples", std::to_string(renderer.LastSampleCount()));
+  if (measure)
+  {
+    // Each measure beside its denominator: a 0 over no pixel is "undefined", not "hidden" (obscuraFocusMeasures.h).
+    if (measures.HasFocus())
+    {
+      run.Result("focusCoverage", FormatNumber(measures.focusCoverage));
+      run.Result("focusImageShare", FormatNumber(measures.focusImageShare));
+      run.Result("focusPixels", std::to_string(measures.focusPixels));
+    }
+    if (measures.HasContext())
+      run.Result("contextCoverage", FormatNumber(measures.contextCoverage));
+    if (measures.HasOutside())
+      run.Result("fogLevel", FormatNumber(measures.fogLevel));
+    if (const double l = ObjectLuminance(rgba, measures); l >= 0.0)
+      run.Result("objectLuminance", FormatNumber(l));
+  }
   WriteRenderedImage(rgba, rs.width, rs.height, s.outputs.image);
   run.Written(s.outputs.image);
+  if (!s.outputs.coverageMap.empty())
+  {
+    WriteRenderedImage(measures.coverageMap, rs.width, rs.height, s.outputs.coverageMap);
+    run.Written(s.outputs.coverageMap);
+  }
 }
 } // namespace
 
@@ -409,7 +651,8 @@ RunScene(const Scene & s, const StageProgress & progress, SceneCache * cache)
                                  &s.outputs.visibility,
                                  &s.outputs.viewpointSphere,
                                  &s.outputs.transferFunction,
-                                 &s.outputs.report })
+                                 &s.outputs.report,
+                                 &s.outputs.coverageMap })
     if (!o->empty())
     {
       EnsureNotAnInput(*o, SceneInputs(s));
@@ -447,8 +690,30 @@ RunScene(const Scene & s, const StageProgress & progress, SceneCache * cache)
   const ViewpointSphere sphere(ViewpointSphere::IsValidCount(s.viewpoints) ? s.viewpoints : 42);
   const glm::dvec3      viewDirection = s.direction ? *s.direction : sphere.Direction(s.viewpoint);
 
-  run.Run("classify", [&] { d.classification = ClassifyVolume(tf, d.volume, s.transferFunction, s.volume); });
-  run.Run("read mask", [&] { d.labels = LoadMask(s.mask, s.segments, d.volume, d.selection); });
+  run.Run("classify", [&] {
+    // Focus colours come from the colour modulation volume, on a white colour function.
+    const bool white = s.maskFocus && s.focusColors && !s.outputs.image.empty();
+    d.classification = ClassifyVolume(white ? WhiteColors(tf) : tf, d.volume, s.transferFunction, s.volume);
+  });
+  run.Run("read mask", [&] { d.labels = LoadMask(s.mask, s.segments, d.volume, d.selection, &d.table); });
+  run.Run("read slot map", [&] { ReadSlots(s, tf, d); });
+  run.Run("detect background", [&] {
+    const std::string key =
+      s.volume + "|" +
+      (s.backgroundRange ? FormatNumber(s.backgroundRange->lo) + ":" + FormatNumber(s.backgroundRange->hi)
+                         : std::string("auto"));
+    if (cache)
+      if (auto it = cache->backgrounds.find(key); it != cache->backgrounds.end())
+        d.background = it->second;
+    if (!d.background)
+      d.background = std::make_shared<const Background>(
+        s.backgroundRange ? BackgroundFromRange(d.volume, *s.backgroundRange) : DetectBackground(d.volume));
+    if (cache)
+      cache->backgrounds[key] = d.background;
+    const IntensityRange & r = d.background->range;
+    run.Result("backgroundRange", r.Empty() ? std::string("none") : FormatNumber(r.lo) + ":" + FormatNumber(r.hi));
+    run.Result("backgroundVoxelShare", FormatNumber(d.background->BackgroundFraction()));
+  });
   run.Run("read ambient volume", [&] { d.ambient = readOnGrid(s.ambientVolume); });
   run.Run("read opacity modulation", [&] { d.opacityModulation = readOnGrid(s.opacityModulationVolume); });
   run.Run("read importance volume", [&] { d.importance = readOnGrid(s.importance.volume); });

@@ -1,11 +1,13 @@
 #ifndef obscuraScene_h
 #define obscuraScene_h
+#include "obscuraBackground.h"
 #include "obscuraStageRunner.h"
 #include <glm/vec3.hpp>
 #include "itkCovariantVector.h"
 #include "itkImage.h"
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,11 +20,18 @@ namespace obscura
  * file are relative to the file's folder. Effects:
  *  - "shading": Blinn-Phong on gradient normals (default: the transfer function's own shade flag);
  *  - "mip": maximum-intensity projection instead of compositing;
- *  - "maskFocus": focus+context by the mask: opacity kept inside the selected segments, scaled by
- *    `contextOpacity` outside (needs a mask);
+ *  - "maskFocus": focus+context by the mask (needs a mask): the selected segments keep their opacity and show in
+ *    their own colours over a greyscale context (thesis fig. 8.7, `focusColors`); the context is cut away where it
+ *    hides them (`focusContext` "cutaway") or thinned everywhere by `contextOpacity` ("uniform");
  *  - an ambient volume (`ambientVolume`): per-voxel ambient term, e.g. an occlusion volume.
+ * Framing: the camera looks at the box of the voxels the transfer function shows, background excluded, so the
+ * object fills the image (`framing` "object", `zoom`); "volume" frames the volume's bounding sphere instead.
+ * Every composited render reports the image-space focus measures (obscuraFocusMeasures.h): the focus is the
+ * selected segments (maskFocus), the slots above 0 of a slot map, or the `focusRanges` intensities; the object is
+ * what is not background (`backgroundRange`, detected when unset).
  * Outputs (each optional, a path): image (PNG), visibility (vis(z|v) volume from the camera's viewpoint),
- * viewpointSphere (.vtp), transferFunction (.vp.json as used), report (JSON of what was computed). */
+ * viewpointSphere (.vtp), transferFunction (.vp.json as used), report (JSON of what was computed), coverageMap
+ * (PNG of the focus measures: covered focus green, hidden focus red, context grey, fog blue). */
 struct Scene
 {
   std::string name = "scene";
@@ -44,7 +53,22 @@ struct Scene
   bool                mip = false;
   bool                maskFocus = false;
   double              contextOpacity = 0.15;
-  std::string         ambientVolume;
+  /** maskFocus: "cutaway" lowers the context's opacity to contextOpacity only where it hides the focus (its
+   * projected silhouette and a margin around it) and keeps it elsewhere; "uniform" scales every context voxel. */
+  std::string focusContext = "cutaway";
+  bool        focusColors = true; ///< maskFocus: focus segments in their table colours, the context a grey ramp
+  /** The focus when there is no mask: intensity ranges "lo:hi,lo:hi" (e.g. contrast-filled vessels). */
+  std::string focusRanges;
+  /** A slot per voxel (0 context, s > 0 the s-th segment of a designed transfer function): the transfer function is
+   * then read on the augmented axis, slot s at value + s * span (thesis sec. 8.4.1.2), and each sample is
+   * classified by its nearest voxel's slot, so segment borders do not mix slots. */
+  std::string slotMap;
+  std::string framing = "object"; ///< "object" or "volume"
+  double      zoom = 1.0;         ///< > 1 magnifies the framed box
+  /** The background's intensity range (not a tissue: it is excluded from the object); unset: detected
+   * (DetectBackground); an empty range: no background. */
+  std::optional<IntensityRange> backgroundRange;
+  std::string                   ambientVolume;
   /** How the ambient volume lights the image: "scale" (it scales the ambient coefficient), "additive" (thesis eq.
    * 3.7, weight ambientWeight) or "only" (eq. 3.6: ambient lighting alone, no diffuse or specular). */
   std::string ambientMode = "scale";
@@ -83,7 +107,7 @@ struct Scene
 
   struct Outputs
   {
-    std::string image, visibility, viewpointSphere, transferFunction, report;
+    std::string image, visibility, viewpointSphere, transferFunction, report, coverageMap;
     bool        segmentVisibility = false; ///< report the share of visible energy inside the mask's segments
   } outputs;
 
@@ -91,6 +115,11 @@ struct Scene
   void
   Validate(const std::string & origin) const;
 };
+
+/** The focus intensity ranges as a user writes them, "lo:hi,lo:hi" (ParseIntensityRange each); throws
+ * obscura::Error naming `origin` otherwise. */
+std::vector<IntensityRange>
+FocusRanges(const std::string & text, const std::string & origin);
 
 /** Reads a scene JSON file. Relative input paths are resolved against its folder, relative output paths against
  * `outputDirectory` when given (so a built-in scene can write wherever the user runs it), else the same folder. */
@@ -113,6 +142,8 @@ struct SceneCache
   std::map<std::string, itk::SmartPointer<itk::Image<float, 3>>> volumes;
   /** Gradients by volume path: the normals a scene of that volume is shaded with. */
   std::map<std::string, itk::SmartPointer<itk::Image<itk::CovariantVector<float, 3>, 3>>> gradients;
+  /** Backgrounds by volume path and range ("auto" when detected). */
+  std::map<std::string, std::shared_ptr<const Background>> backgrounds;
 };
 
 /** \brief Runs a scene: executes the plan, writes the requested outputs (each atomically; a failure removes

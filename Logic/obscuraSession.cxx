@@ -44,6 +44,7 @@ struct Needs
 {
   bool ao = false, measures = false, obscurance = false, colorBleeding = false, saliency = false, volumetricAO = false,
        aoGradient = false, importance = false, mask = false, design = false, exploded = false;
+  bool focusView = false; ///< the focus renders get the best view of the focus segments
   explicit Needs(const Session & s)
   {
     auto wants = [&](const char * o) { return std::find(s.outputs.begin(), s.outputs.end(), o) != s.outputs.end(); };
@@ -66,6 +67,7 @@ struct Needs
     mask = renders({ "maskFocus" });
     design = wants("designedTransferFunction") || renders({ "designedTF" });
     exploded = wants("explodedView") || renders({ "exploded" });
+    focusView = measures && !s.mask.empty() && !s.segments.empty() && renders({ "maskFocus", "designedTF" });
   }
 };
 
@@ -104,6 +106,8 @@ Session::Validate(const std::string & origin) const
   }
   if (!(contextOpacity >= 0.0 && contextOpacity <= 1.0))
     throw Error(origin, "contextOpacity must be in [0, 1]");
+  if (focusContext != "cutaway" && focusContext != "uniform")
+    throw Error(origin, "focusContext must be cutaway or uniform, not '" + focusContext + "'");
   if (!segments.empty() && mask.empty())
     throw Error(origin, "segments are given without a mask");
   if (!(obscurance.dmax > 0.0))
@@ -118,6 +122,8 @@ ReadSession(const std::string & path)
   try
   {
     ReadStudyEntries(j, FolderOf(path), s);
+    if (j.contains("mask"))
+      s.focusContext = j["mask"].value("focusContext", s.focusContext);
     s.viewpoints = j.value("viewpoints", s.viewpoints);
     s.raySpacing = j.value("raySpacing", s.raySpacing);
     if (j.contains("render"))
@@ -159,6 +165,8 @@ ReadSession(const std::string & path)
       s.design.threshold = d.value("threshold", s.design.threshold);
       s.design.maxIterations = d.value("maxIterations", s.design.maxIterations);
       s.design.raySpacing = d.value("raySpacing", s.design.raySpacing);
+      if (d.contains("focusShare"))
+        s.design.focusShare = d["focusShare"].get<double>();
     }
     if (j.contains("exploded"))
     {
@@ -287,6 +295,9 @@ public:
   ReadInputs();
   void
   VisibilityChannel();
+  /** The best view of the focus segments (minimum VMI over their voxels), added to the viewpoint table. */
+  void
+  FocusView(VisibilityChannelSettings settings);
   void
   Obscurances();
   void
@@ -304,9 +315,12 @@ public:
   void
   ReportViewDirection()
   {
-    m_Run.Result("viewDirection",
-                 FormatNumber(m_ViewDirection.x) + "," + FormatNumber(m_ViewDirection.y) + "," +
-                   FormatNumber(m_ViewDirection.z));
+    auto text = [](const glm::dvec3 & d) {
+      return FormatNumber(d.x) + "," + FormatNumber(d.y) + "," + FormatNumber(d.z);
+    };
+    m_Run.Result("viewDirection", text(m_ViewDirection));
+    if (m_FocusViewDirection)
+      m_Run.Result("focusViewDirection", text(*m_FocusViewDirection));
   }
 
   /** Calls `finish` (the report pages, each registered with the guard), then keeps the run's outputs. */
@@ -346,7 +360,7 @@ private:
     const std::string slices = Output("slices-" + std::filesystem::path(file).stem().string() + ".png");
     const ValueRange  range = WriteMidSlices(v, m_Viridis, slices);
     m_Report.figures.push_back(
-      { title, slices, "slices", caption, range.minimum, range.maximum, m_Viridis.CssGradient() });
+      { title, slices, "slices", caption, range.minimum, range.maximum, m_Viridis.CssGradient(), "", "" });
     return path;
   }
 
@@ -377,8 +391,9 @@ private:
   Classification      m_Classification;
   const ColorMap      m_Viridis = ColorMap::Load("viridis");
   glm::dvec3 m_ViewDirection{ 0.55, -0.45, 0.7 }; // the camera direction unless the session or the best view gives one
-  std::map<std::string, std::string> m_Written;   // output name -> path
-  std::string                        m_DesignedTF, m_DesignedVolume;
+  std::optional<glm::dvec3>          m_FocusViewDirection; // the focus renders' view: the focus' best (min VMI)
+  std::map<std::string, std::string> m_Written;            // output name -> path
+  std::string                        m_DesignedTF, m_DesignedVolume, m_DesignedSlots, m_DesignCaption;
   SessionReport::Figure              m_ExplodedFigure; // shown with the renders, in the order the session lists them
 };
 
@@ -436,6 +451,30 @@ SessionRun::VisibilityChannel()
                               geometry.radius,
                               geometry.centre);
   WritePolyDataAtomically(poly, Output("viewpoints.vtp"));
+  if (m_Needs.focusView)
+    FocusView(settings);
+}
+
+void
+SessionRun::FocusView(VisibilityChannelSettings settings)
+{
+  // The measures restricted to the focus segments' voxels (thesis sec. 3.5 on a region of interest): the view
+  // that is most representative of the focus, which the whole brain's best view (seen from above) is not.
+  const Session &             s = m_Session;
+  std::vector<unsigned short> selection;
+  const LabelMapType::Pointer labels = LoadMask(s.mask, s.segments, m_Volume, selection);
+  settings.ambientOcclusion = false;
+  settings.measures = true;
+  const ViewpointMeasures m =
+    ComputeVisibilityChannel(m_Volume, m_Classification, labels, selection, settings).measures;
+  auto & t = m_Report.viewpoints;
+  t.names.push_back("VMI (focus)");
+  t.values.push_back(m.mutualInformation);
+  const auto & v = t.values.back();
+  t.best.push_back(int(std::min_element(v.begin(), v.end()) - v.begin()));
+  t.focusChosen = t.best.back();
+  m_FocusViewDirection = settings.directions[t.focusChosen];
+  m_Run.Result("bestViewVMIFocus", std::to_string(t.focusChosen));
 }
 
 void
@@ -466,7 +505,7 @@ SessionRun::Obscurances()
     const std::string slices = Output("slices-color-bleeding.png");
     WriteMidSlices(out.colorBleeding.GetPointer(), slices);
     m_Report.figures.push_back(
-      { "Colour bleeding (eq. 5.3)", slices, "rgbSlices", setting + "; opacity density", 0, 0, "" });
+      { "Colour bleeding (eq. 5.3)", slices, "rgbSlices", setting + "; opacity density", 0, 0, "", "", "" });
   }
 }
 
@@ -516,11 +555,14 @@ SessionRun::DesignTransferFunction()
   job.threshold = s.design.threshold;
   job.maxIterations = s.design.maxIterations;
   job.raySpacing = s.design.raySpacing;
-  job.color = s.transferFunction;
+  // Only the opacity is designed: shading, lighting and gradient opacity are the session preset's; the colours are
+  // the focus segments' over a grey context with a mask (fig. 8.7), the preset's without one.
+  // PENDING(design) job.appearance = s.transferFunction;
   job.segments = s.design.segments;
+  // PENDING(design) job.focusShare = s.design.focusShare;
   if (job.segments.empty() && !s.segments.empty())
   {
-    // Each focus segment important (weight 1), the rest context (thesis sec. 8.4.1.2).
+    // Each focus segment important, the rest context (thesis sec. 8.4.1.2); the focus share sets their ratio.
     job.segments = ParseSegmentImportance(s.segments, "segments");
     job.segments.push_back({ "*", 0.2 });
   }
@@ -528,8 +570,14 @@ SessionRun::DesignTransferFunction()
   {
     job.mask = s.mask;
     job.augmentedVolume = Output("designed-volume.nrrd");
+    // PENDING(design) job.slotMap = m_DesignedSlots = Output("designed-slots.nrrd");
     m_DesignedVolume = job.augmentedVolume;
+    m_DesignCaption = s.design.focusShare ? ", focus segments given " + Brief(*s.design.focusShare) +
+                                              " of the target visibility, in colour over a grey context"
+                                          : ", focus segments weighted 1, the rest 0.2";
   }
+  else
+    job.color = s.transferFunction;
   job.output = m_DesignedTF = Output("designed-transfer-function.vp.json");
   job.report = m_Dir + "/transfer-function";
   m_Cleanup.folders.push_back(job.report);
@@ -590,6 +638,8 @@ SessionRun::ExplodedView()
                                ", seen from the side",
                              0,
                              0,
+                             "",
+                             "",
                              "" };
 }
 
@@ -607,7 +657,11 @@ SessionRun::Render(const Session::Render & r)
   scene.volume = s.volume;
   scene.series = s.series;
   scene.transferFunction = s.transferFunction;
-  scene.direction = m_ViewDirection;
+  // Renders of the focus look from the focus' best view; the others from the whole volume's.
+  const bool focused = r.effect == "maskFocus" || (r.effect == "designedTF" && !m_DesignedSlots.empty());
+  scene.direction = focused && m_FocusViewDirection ? *m_FocusViewDirection : m_ViewDirection;
+  if (focused)
+    scene.outputs.coverageMap = Output("coverage-" + r.name + ".png");
   scene.perspective = true;
   scene.width = s.width;
   scene.height = s.height;
@@ -622,8 +676,10 @@ SessionRun::Render(const Session::Render & r)
     scene.segments = s.segments;
     scene.maskFocus = true;
     scene.contextOpacity = s.contextOpacity;
-    caption = "focus on " + (s.segments.empty() ? std::string("the mask") : s.segments) + ", context opacity " +
-              Brief(s.contextOpacity);
+    scene.focusContext = s.focusContext;
+    caption = "focus on " + (s.segments.empty() ? std::string("the mask") : s.segments) + " in colour, context " +
+              (s.focusContext == "cutaway" ? "cut away to opacity " + Brief(s.contextOpacity) + " where it hides them"
+                                           : "opacity x " + Brief(s.contextOpacity));
   }
   else if (e == "vomiAO" || e == "volumetricAO")
   {
@@ -646,13 +702,12 @@ SessionRun::Render(const Session::Render & r)
   }
   else if (e == "designedTF")
   {
-    scene.volume = m_DesignedVolume;
+    // The plain volume with the design's slot map: each sample classified by its nearest voxel's slot, so the
+    // segment borders do not mix slots as the augmented volume's trilinear samples would.
     scene.transferFunction = m_DesignedTF;
-    // Shaded with the anatomy's normals, not those of the segment offsets the augmented volume adds.
-    if (auto g = m_Cache.gradients.find(s.volume); g != m_Cache.gradients.end())
-      m_Cache.gradients[m_DesignedVolume] = g->second;
-    caption = "transfer function designed by informational divergence (ch. 8)" +
-              std::string(m_DesignedVolume == s.volume ? "" : ", focus segments weighted 1, the rest 0.2");
+    scene.slotMap = m_DesignedSlots;
+    scene.shading.reset(); // the designed property's own shade flag (kept from the preset it started from)
+    caption = "transfer function designed by informational divergence (ch. 8)" + m_DesignCaption;
   }
   else if (e != "shaded")
   {
@@ -676,15 +731,28 @@ SessionRun::Render(const Session::Render & r)
       caption = std::string(e == "stipple" ? "" : caption + "; ") + "stippling by |ΔD| (eq. 7.6: t = 1, f = 1)";
     }
   }
-  const SceneReport sr = RunScene(scene, {}, &m_Cache);
-  m_Report.figures.push_back({ r.name, scene.outputs.image, "render", caption, 0, 0, "" });
+  const SceneReport     sr = RunScene(scene, {}, &m_Cache);
+  SessionReport::Figure figure{
+    r.name, scene.outputs.image, "render", caption, 0, 0, "", scene.outputs.coverageMap, ""
+  };
+  std::string id = r.name;
+  std::replace(id.begin(), id.end(), '-', '_');
+  std::map<std::string, std::string> measured;
   for (const auto & [k, v] : sr.results)
-    if (k == "renderSamples")
+    if (k == "renderSamples" || k == "focusCoverage" || k == "focusImageShare" || k == "contextCoverage" ||
+        k == "fogLevel" || k == "objectLuminance")
     {
-      std::string id = r.name;
-      std::replace(id.begin(), id.end(), '-', '_');
-      m_Run.Result("renderSamples_" + id, v);
+      m_Run.Result(k + "_" + id, v);
+      measured[k] = v;
     }
+  auto brief = [&](const char * k) { return measured.count(k) ? Brief(std::stod(measured[k])) : std::string("-"); };
+  if (focused)
+    figure.measures = "focus covered " + brief("focusCoverage") + " of its silhouette (image share " +
+                      brief("focusImageShare") + "), context kept " + brief("contextCoverage") + ", fog " +
+                      brief("fogLevel");
+  else if (measured.count("fogLevel"))
+    figure.measures = "context kept " + brief("contextCoverage") + ", fog " + brief("fogLevel");
+  m_Report.figures.push_back(figure);
 }
 } // namespace
 

@@ -28,6 +28,7 @@ struct Session
   std::string               name = "session";
   std::string               volume, series, mask, segments, transferFunction = "MR-Brain";
   double                    contextOpacity = 0.2;
+  std::string               focusContext = "cutaway"; ///< maskFocus renders: cutaway or uniform (Scene)
   int                       viewpoints = 42;
   double                    raySpacing = 0.0; ///< visibility rays, mm; 0: the smallest spacing
   int                       width = 512, height = 512;
@@ -57,6 +58,9 @@ struct Session
     int                            viewpoints = 6;
     double                         threshold = 0.001, raySpacing = 0.0;
     int                            maxIterations = 50;
+    /** The share of all visibility the target gives the focus segments (their importances solved for it); unset:
+     * the importances as given (focus 1, the rest 0.2 by default). */
+    std::optional<double> focusShare;
   } design;
   /** Exploded view of the focus segments (ch. 4). */
   struct
@@ -96,6 +100,8 @@ struct SessionReport
     std::string caption;
     double      minimum = 0.0, maximum = 0.0; ///< colour bar range (slices)
     std::string colorBar;                     ///< CSS gradient of the colour map (slices)
+    std::string coverageMap;                  ///< the focus measures' map beside a focus render (PNG)
+    std::string measures;                     ///< the image-space focus measures in words
   };
   std::vector<Figure> figures;
   struct ViewpointTable
@@ -105,6 +111,7 @@ struct SessionReport
     std::vector<std::vector<double>> values;      ///< per measure, per viewpoint
     std::vector<int>                 best;        ///< per measure, the best viewpoint
     int                              chosen = -1; ///< the viewpoint the renders used
+    int focusChosen = -1; ///< the viewpoint the focus renders used (the "VMI (focus)" measure's best)
   } viewpoints;
   /** The transfer-function design's series (figs. 8.3 and 8.4), when it ran. */
   struct Design

@@ -45,8 +45,13 @@ foreach(_src ${_tests})
   add_executable(${_name} ${_src})
   target_include_directories(${_name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/Cxx ${_test_dirs})
   target_link_libraries(${_name} PRIVATE ${_links} GTest::gtest GTest::gtest_main)
+  # *AcceptanceTest.cxx: whole jobs on real data, run in the Release build only (not under the sanitizers' -L unit).
+  set(_label unit)
+  if(_name MATCHES "AcceptanceTest$")
+    set(_label acceptance)
+  endif()
   gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 120
-    PROPERTIES LABELS unit ENVIRONMENT "OBSCURA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+    PROPERTIES LABELS ${_label} ENVIRONMENT "OBSCURA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
   list(APPEND _unit_tests ${_name})
   # The executables holding thread-count determinism tests, for the ThreadSanitizer build.
   file(STRINGS ${_src} _determinism REGEX "${OBSCURA_DETERMINISM_TESTS}")

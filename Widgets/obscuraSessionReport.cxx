@@ -51,7 +51,7 @@ SphereSvg(const SessionReport::ViewpointTable & t, std::size_t measure, const Co
       const double x = cx + r * (side == 0 ? d.x : -d.x), y = cy - r * d.z;
       const double value = span > 0.0 ? (v[i] - *lo) / span : 0.5;
       svg << "<circle cx=\"" << x << "\" cy=\"" << y << "\" r=\"6\" fill=\"" << Rgb(map.At(value)) << "\"";
-      if (int(i) == t.chosen)
+      if (int(i) == (t.names[measure].find("(focus)") != std::string::npos ? t.focusChosen : t.chosen))
         svg << " stroke=\"#d00\" stroke-width=\"3\"";
       svg << "><title>viewpoint " << i << ": " << t.names[measure] << " = " << v[i] << "</title></circle>";
     }
@@ -81,7 +81,9 @@ WriteSessionReport(const Session & s, const SessionReport & report, const std::s
        ".grid{display:flex;flex-wrap:wrap;gap:1.2em}.fig{width:24em}.fig.wide{width:40em}.fig.sphere{width:25em}.fig "
        "img{width:100%;border:1px solid #ddd}"
        ".cap{font-size:.85em;color:#555}.bar{display:flex;align-items:center;gap:.5em;font-size:.8em}"
-       ".ramp{display:inline-block;height:.9em;width:14em;border:1px solid #999}</style></head><body>\n";
+       ".ramp{display:inline-block;height:.9em;width:14em;border:1px solid #999}"
+       ".cov{display:flex;gap:.6em;align-items:center;margin-top:.3em}.cov "
+       "img{width:7em;flex:none}</style></head><body>\n";
   h << "<h1>" << HtmlEscape(s.name) << "</h1>\n<p>Volume <code>" << HtmlEscape(s.volume) << "</code>";
   for (const auto & [k, v] : report.run.results)
     if (k == "dimensions")
@@ -114,6 +116,13 @@ WriteSessionReport(const Session & s, const SessionReport & report, const std::s
       h << "<div class=\"fig" << (f.kind == "render" ? "" : " wide") << "\"><img src=\""
         << HtmlEscape(PathRelativeTo(path, f.file)) << "\" alt=\"" << HtmlEscape(f.title) << "\"><div><b>"
         << HtmlEscape(f.title) << "</b></div><div class=\"cap\">" << HtmlEscape(f.caption) << "</div>";
+      if (!f.coverageMap.empty())
+        h << "<div class=\"cov\"><img src=\"" << HtmlEscape(PathRelativeTo(path, f.coverageMap))
+          << "\" alt=\"coverage map of " << HtmlEscape(f.title) << "\"><span class=\"cap\">Coverage map: focus "
+          << "<span style=\"color:#0a0\">covered</span> or <span style=\"color:#d00\">hidden</span>, context "
+          << "kept (light grey) or thin (dark grey), fog blue.</span></div>";
+      if (!f.measures.empty())
+        h << "<div class=\"cap\">" << HtmlEscape(f.measures) << "</div>";
       if (f.kind == "slices")
         h << ColorBar(f.colorBar, f.minimum, f.maximum);
       h << "</div>\n";
@@ -123,8 +132,13 @@ WriteSessionReport(const Session & s, const SessionReport & report, const std::s
   const auto & t = report.viewpoints;
   figures("Renders",
           { "render" },
-          t.chosen >= 0 ? "Every effect from the best view (viewpoint " + std::to_string(t.chosen) + ", minimum VMI)."
-                        : "Every effect from the session's camera.");
+          (t.chosen >= 0 ? "Every effect from the best view (viewpoint " + std::to_string(t.chosen) + ", minimum VMI)"
+                         : std::string("Every effect from the session's camera")) +
+            (t.focusChosen >= 0
+               ? "; the focus renders from the focus' best view (viewpoint " + std::to_string(t.focusChosen) +
+                   ", minimum VMI over the focus segments' voxels, where they are most representative)."
+               : std::string(".")) +
+            " Renders are framed on the visible object, background excluded.");
   if (!t.values.empty())
   {
     const ColorMap map = ColorMap::Load("viridis");
@@ -220,11 +234,15 @@ WriteSessionReportJson(const Session & s, const SessionReport & report, const st
                              { "kind", f.kind },
                              { "caption", f.caption },
                              { "minimum", f.minimum },
-                             { "maximum", f.maximum } });
+                             { "maximum", f.maximum },
+                             { "coverageMap", f.coverageMap },
+                             { "measures", f.measures } });
   if (!report.viewpoints.values.empty())
   {
     json v;
     v["chosen"] = report.viewpoints.chosen;
+    if (report.viewpoints.focusChosen >= 0)
+      v["focusChosen"] = report.viewpoints.focusChosen;
     for (std::size_t m = 0; m < report.viewpoints.names.size(); ++m)
     {
       v[report.viewpoints.names[m]] = report.viewpoints.values[m];

@@ -1,5 +1,6 @@
 #include "obscuraFraming.h"
 #include "obscuraError.h"
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <algorithm>
 #include <cmath>
@@ -104,21 +105,24 @@ ProjectedExtent(const Camera & c, const PhysicalBox & box, double aspect)
   return e;
 }
 
-Camera
-FramingCamera(const VolumeGeometry & g, const PhysicalBox & box, const glm::dvec3 & direction, bool parallel,
-              double aspect, double zoom)
+namespace
 {
-  if (box.Empty() || !std::isfinite(box.lo.x + box.lo.y + box.lo.z + box.hi.x + box.hi.y + box.hi.z))
-    throw Error("framing", "the box to frame is empty");
+void
+CheckFraming(const glm::dvec3 & direction, double aspect, double zoom)
+{
   if (!(glm::length(direction) > 0.0))
     throw Error("framing", "the view direction is the zero vector");
   if (!(zoom > 0.0) || !std::isfinite(zoom))
     throw Error("framing", "zoom must be positive");
   if (!(aspect > 0.0) || !std::isfinite(aspect))
     throw Error("framing", "the image aspect must be positive");
-  Camera           c = Camera::LookingAt(g, direction, parallel); // its view-up and view angle
-  const glm::dvec3 view = glm::normalize(direction);
-  const glm::dvec3 centre = box.Centre();
+}
+
+/** The camera math of FramingCamera for any 8 corners around `centre`: `c` already looks from `view`. */
+Camera
+FrameCorners(const VolumeGeometry & g, Camera c, const glm::dvec3 & view, const glm::dvec3 & centre,
+             const glm::dvec3 (&corner)[8], double aspect, double zoom)
+{
   c.focalPoint = centre;
   // Axes as the renderer builds them; they depend on the view only, not on the distance.
   c.position = centre + view;
@@ -128,7 +132,7 @@ FramingCamera(const VolumeGeometry & g, const PhysicalBox & box, const glm::dvec
   double       across[8], towards[8], widest = 0.0;
   for (int i = 0; i < 8; ++i)
   {
-    const glm::dvec3 rel = box.Corner(i) - centre;
+    const glm::dvec3 rel = corner[i] - centre;
     across[i] = std::max(std::abs(glm::dot(rel, up)), std::abs(glm::dot(rel, right)) / aspect);
     towards[i] = glm::dot(rel, view);
     widest = std::max(widest, across[i]);
@@ -137,7 +141,7 @@ FramingCamera(const VolumeGeometry & g, const PhysicalBox & box, const glm::dvec
     throw Error("framing", "the box has no extent across the view");
   // Outside the volume's bounding sphere, so no part of the volume in front of the box is cut away.
   const double outside = glm::length(centre - g.centre) + g.radius;
-  if (parallel)
+  if (c.parallel)
   {
     c.parallelScale = widest / fill;
     c.position = centre + (outside + g.radius) * view;
@@ -158,5 +162,61 @@ FramingCamera(const VolumeGeometry & g, const PhysicalBox & box, const glm::dvec
   }
   c.position = centre + distance * view;
   return c;
+}
+} // namespace
+
+Camera
+FramingCamera(const VolumeGeometry & g, const PhysicalBox & box, const glm::dvec3 & direction, bool parallel,
+              double aspect, double zoom)
+{
+  if (box.Empty() || !std::isfinite(box.lo.x + box.lo.y + box.lo.z + box.hi.x + box.hi.y + box.hi.z))
+    throw Error("framing", "the box to frame is empty");
+  CheckFraming(direction, aspect, zoom);
+  glm::dvec3 corner[8];
+  for (int i = 0; i < 8; ++i)
+    corner[i] = box.Corner(i);
+  return FrameCorners(
+    g, Camera::LookingAt(g, direction, parallel), glm::normalize(direction), box.Centre(), corner, aspect, zoom);
+}
+
+Camera
+FramingCameraOnVoxels(const VolumeGeometry & g, const std::vector<std::uint8_t> & mask, const glm::dvec3 & direction,
+                      bool parallel, double aspect, double zoom, double padding)
+{
+  if (mask.size() != g.VoxelCount())
+    throw Error("framing", std::to_string(mask.size()) + " voxels for a volume of " + std::to_string(g.VoxelCount()));
+  CheckFraming(direction, aspect, zoom);
+  const Camera     looking = Camera::LookingAt(g, direction, parallel); // its view-up and view angle
+  const glm::dvec3 view = glm::normalize(direction);
+  Camera           axes = looking;
+  axes.focalPoint = g.centre;
+  axes.position = g.centre + view;
+  glm::dvec3 forward, right, up;
+  ImageAxes(axes, forward, right, up);
+  // The voxel centres' extent along the camera's own axes: the box aligned with the view, the tightest a parallel
+  // projection of them allows (an axis-aligned box seen obliquely projects up to sqrt 3 times wider).
+  glm::dvec3  lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+  std::size_t i = 0;
+  for (int z = 0; z < g.size[2]; ++z)
+    for (int y = 0; y < g.size[1]; ++y)
+      for (int x = 0; x < g.size[0]; ++x, ++i)
+        if (mask[i])
+        {
+          const glm::dvec3 p = g.IndexToPhysical(glm::dvec3(x, y, z));
+          const glm::dvec3 a(glm::dot(p, right), glm::dot(p, up), glm::dot(p, view));
+          lo = glm::min(lo, a);
+          hi = glm::max(hi, a);
+        }
+  if (!(lo.x <= hi.x))
+    throw Error("framing", "no voxel to frame");
+  lo -= glm::dvec3(padding);
+  hi += glm::dvec3(padding);
+  const glm::dvec3 mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+  const glm::dvec3 centre = mid.x * right + mid.y * up + mid.z * view;
+  glm::dvec3       corner[8];
+  for (int c = 0; c < 8; ++c)
+    corner[c] = centre + ((c & 1) ? half.x : -half.x) * right + ((c & 2) ? half.y : -half.y) * up +
+                ((c & 4) ? half.z : -half.z) * view;
+  return FrameCorners(g, looking, view, centre, corner, aspect, zoom);
 }
 } // namespace obscura

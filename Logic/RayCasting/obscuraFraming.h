@@ -87,5 +87,17 @@ constexpr double kFramingFill = 0.9;
 Camera
 FramingCamera(const VolumeGeometry & geometry, const PhysicalBox & box, const glm::dvec3 & direction, bool parallel,
               double aspect = 1.0, double zoom = 1.0);
+
+/** \brief A camera that frames the voxels where `mask` is set as tightly as the view allows (e.g. the visible
+ * object): FramingCamera's rule applied to the box aligned with the camera's own axes (right, up, view) around the
+ * voxel centres, grown by `padding` mm on every side (the reach of a sample beyond a voxel's centre). Parallel: the
+ * object's farthest voxel lands at kFramingFill * zoom of the half-image on the limiting side, whatever the view
+ * (a box aligned with the volume's axes, seen obliquely, projects up to sqrt 3 times wider than a round object
+ * inside it). Throws obscura::Error when no voxel is set or the size is not the voxel count, and as
+ * FramingCamera for the direction, aspect and zoom. */
+Camera
+FramingCameraOnVoxels(const VolumeGeometry & geometry, const std::vector<std::uint8_t> & mask,
+                      const glm::dvec3 & direction, bool parallel, double aspect = 1.0, double zoom = 1.0,
+                      double padding = 0.0);
 } // namespace obscura
 #endif

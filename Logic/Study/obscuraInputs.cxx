@@ -1,4 +1,5 @@
 #include "obscuraInputs.h"
+#include <algorithm>
 #include "obscuraError.h"
 #include "obscuraSegmentation.h"
 #include "itkMinimumMaximumImageCalculator.h"
@@ -57,7 +58,7 @@ LabelsPresent(const LabelMapType * labels)
 
 LabelMapType::Pointer
 LoadMask(const std::string & path, const std::string & segments, const VolumeType * volume,
-         std::vector<unsigned short> & selection)
+         std::vector<unsigned short> & selection, LabelTable * table)
 {
   Segmentation          seg = ReadSegmentation(path);
   LabelMapType::Pointer labels = ResampleLabelMapToVolume(seg.labelMap, volume);
@@ -70,6 +71,13 @@ LoadMask(const std::string & path, const std::string & segments, const VolumeTyp
   if (selection.empty()) // a label map without a table: every non-zero label present
     selection = LabelsPresent(labels);
   CheckMaskOverlap(labels, selection, path);
+  if (table)
+  {
+    *table = seg.table;
+    for (unsigned short l : selection)
+      if (std::none_of(table->segments.begin(), table->segments.end(), [l](const Segment & t) { return t.label == l; }))
+        table->segments.push_back({ std::to_string(l), l, std::nullopt, SegmentColorSource::None });
+  }
   return labels;
 }
 } // namespace obscura

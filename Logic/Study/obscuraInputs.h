@@ -3,6 +3,7 @@
 #include "obscuraClassification.h"
 #include "obscuraImageTypes.h"
 #include "obscuraResults.h" // FormatNumber
+#include "obscuraSegmentation.h"
 #include "obscuraTransferFunction.h"
 #include <string>
 #include <vector>
@@ -27,9 +28,10 @@ LabelsPresent(const LabelMapType * labels);
 
 /** \brief A mask on the volume's grid: reads a label map or .seg.nrrd, resamples it (nearest neighbour), resolves
  * the segment selection (names or values; empty: every segment of its table, or every non-zero label) and checks
- * that it overlaps the volume. */
+ * that it overlaps the volume. With `table`, also its label table, holding every selected label (a label the file's
+ * table lacks is added by value, without a colour). */
 LabelMapType::Pointer
 LoadMask(const std::string & path, const std::string & segments, const VolumeType * volume,
-         std::vector<unsigned short> & selection);
+         std::vector<unsigned short> & selection, LabelTable * table = nullptr);
 } // namespace obscura
 #endif

@@ -2,7 +2,7 @@
 <executable>
   <category>Obscura</category>
   <title>Obscura Volume Render</title>
-  <description><![CDATA[Direct volume rendering by ray casting (front-to-back compositing with early ray termination, Blinn-Phong shading on gradient normals, or maximum-intensity projection) of a volume or DICOM study into a PNG image, with the camera on the viewpoint sphere or along a given direction. Optional per-voxel ambient term (e.g. an ambient occlusion volume) and mask focus+context. Only what the requested image needs is computed: gradients only for shading or gradient opacity. Return parameters: renderSamples (samples interpolated), viewDirection (x,y,z used). Thesis: M. Ruiz 2011, sec. 2.3.]]></description>
+  <description><![CDATA[Direct volume rendering by ray casting (front-to-back compositing with early ray termination, Blinn-Phong shading on gradient normals, or maximum-intensity projection) of a volume or DICOM study into a PNG image, with the camera on the viewpoint sphere or along a given direction. Optional per-voxel ambient term (e.g. an ambient occlusion volume) and mask focus+context. Only what the requested image needs is computed: gradients only for shading or gradient opacity. Renders are framed on the visible object. Return parameters: renderSamples (samples interpolated), viewDirection (x,y,z used), framing, backgroundRange, backgroundVoxelShare, and the image-space focus measures of composited renders: focusCoverage (share of the focus silhouette's pixels where the focus gives at least half the opacity), focusImageShare, contextCoverage (share of the context's pixels with opacity at least 0.2) and fogLevel (mean opacity outside the object). Thesis: M. Ruiz 2011, sec. 2.3.]]></description>
   <version>0.1.0</version>
   <documentation-url></documentation-url>
   <license>BSD-3-Clause</license>
@@ -191,7 +191,7 @@
       <name>contextOpacity</name>
       <longflag>contextOpacity</longflag>
       <label>Context opacity</label>
-      <description><![CDATA[Opacity factor outside the focus segments (used with a mask).]]></description>
+      <description><![CDATA[Opacity factor of the context where it hides the focus segments (cutaway), or everywhere outside them (uniform).]]></description>
       <default>0.15</default>
       <constraints>
         <minimum>0</minimum>
@@ -199,6 +199,73 @@
         <step>0.05</step>
       </constraints>
     </double>
+    <string-enumeration>
+      <name>focusContext</name>
+      <longflag>focusContext</longflag>
+      <label>Focus+context</label>
+      <description><![CDATA[How the context is thinned around the focus segments: cutaway (only where it hides them: over their projected silhouette and a margin around it, keeping the rest of the context as the transfer function shows it) or uniform (every context voxel's opacity times contextOpacity, the behaviour before 0.2).]]></description>
+      <default>cutaway</default>
+      <element>cutaway</element>
+      <element>uniform</element>
+    </string-enumeration>
+    <string-enumeration>
+      <name>focusColors</name>
+      <longflag>focusColors</longflag>
+      <label>Focus colours</label>
+      <description><![CDATA[segments: the focus segments in their colours (the label table's, e.g. aal.nii.lut beside the atlas, a .seg.nrrd segment's, else a fixed palette) over a greyscale context (thesis fig. 8.7); transferFunction: the transfer function's colours everywhere.]]></description>
+      <default>segments</default>
+      <element>segments</element>
+      <element>transferFunction</element>
+    </string-enumeration>
+    <string>
+      <name>focusRanges</name>
+      <longflag>focusRanges</longflag>
+      <label>Focus intensities</label>
+      <description><![CDATA[Without a mask: intensity ranges lo:hi,lo:hi that are the focus of the coverage measures (e.g. 250:563 for contrast-filled vessels).]]></description>
+      <default></default>
+    </string>
+    <string>
+      <name>slotMap</name>
+      <longflag>slotMap</longflag>
+      <label>Slot map</label>
+      <description><![CDATA[Slot per voxel written by ObscuraTransferFunction --slotMap: the volume property is then read on its augmented axis (slot s at value + s * span, thesis sec. 8.4.1.2), each sample classified by its nearest voxel's slot.]]></description>
+      <default></default>
+    </string>
+  </parameters>
+  <parameters>
+    <label>Framing and measures</label>
+    <description><![CDATA[What the camera frames, what is background, and the image-space focus measures.]]></description>
+    <string-enumeration>
+      <name>framing</name>
+      <longflag>framing</longflag>
+      <label>Framing</label>
+      <description><![CDATA[object: the camera frames the box of the voxels the transfer function shows, background excluded, so the object spans 0.9 of the image's smaller side; volume: the volume's bounding sphere.]]></description>
+      <default>object</default>
+      <element>object</element>
+      <element>volume</element>
+    </string-enumeration>
+    <double>
+      <name>zoom</name>
+      <longflag>zoom</longflag>
+      <label>Zoom</label>
+      <description><![CDATA[Magnification of the framed view (greater than 1 magnifies).]]></description>
+      <default>1</default>
+    </double>
+    <string>
+      <name>backgroundRange</name>
+      <longflag>backgroundRange</longflag>
+      <label>Background intensities</label>
+      <description><![CDATA[auto (detected: the border's intensity mode grown from the volume's border, then closed), lo:hi (that range, grown from the border), or none. The background is not part of the object: it is left out of the framing and the fog measure.]]></description>
+      <default>auto</default>
+    </string>
+    <image fileExtensions=".png">
+      <name>coverageMap</name>
+      <longflag>coverageMap</longflag>
+      <label>Coverage map</label>
+      <description><![CDATA[PNG of the focus measures: covered focus green, hidden focus red, kept context light grey, thin context dark grey, fog blue.]]></description>
+      <channel>output</channel>
+      <default></default>
+    </image>
   </parameters>
   <parameters>
     <label>Illustrative effects</label>

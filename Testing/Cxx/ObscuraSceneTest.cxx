@@ -1,4 +1,5 @@
 #include "obscuraError.h"
+#include "obscuraFraming.h"
 #include "obscuraScene.h"
 #include "obscuraTestData.h"
 #include "obscuraTestVolumes.h"
@@ -6,6 +7,7 @@
 #include "obscuraVTKConversions.h"
 #include "obscuraVolumeIO.h"
 #include "itkImageRegionIteratorWithIndex.h"
+#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
@@ -177,10 +179,176 @@ TEST(SceneRun, ReportListsWhatRanAndWritesOnlyTheRequestedOutputs)
       EXPECT_EQ(st.seconds, 0.0);
     }
   }
-  EXPECT_EQ(computed, 3); // read volume, classify, render
+  EXPECT_EQ(computed, 4); // read volume, classify, detect background (framing and fog), render
   std::ifstream in(s.outputs.report);
   const auto    j = nlohmann::json::parse(in);
   EXPECT_EQ(j["stages"].size(), report.stages.size());
+}
+
+namespace
+{
+/** The PNG's pixels (RGB 8 bit), row 0 at the top. */
+std::vector<unsigned char>
+ReadPng(const std::string & path, int & width, int & height)
+{
+  auto in = OIIO::ImageInput::open(path);
+  if (!in)
+    return {};
+  width = in->spec().width;
+  height = in->spec().height;
+  std::vector<unsigned char> rgba(std::size_t(width) * height * in->spec().nchannels);
+  in->read_image(0, 0, 0, in->spec().nchannels, OIIO::TypeDesc::UINT8, rgba.data());
+  std::vector<unsigned char> rgb;
+  for (std::size_t p = 0; p < std::size_t(width) * height; ++p)
+    for (int c = 0; c < 3; ++c)
+      rgb.push_back(rgba[p * in->spec().nchannels + c]);
+  return rgb;
+}
+/** Columns and rows spanned by pixels that are not the (black) background, as a fraction of the image side. */
+std::pair<double, double>
+ObjectSpan(const std::string & png)
+{
+  int                              w = 0, h = 0;
+  const std::vector<unsigned char> rgb = ReadPng(png, w, h);
+  int                              x0 = w, x1 = -1, y0 = h, y1 = -1;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+    {
+      const unsigned char * p = &rgb[3 * (std::size_t(y) * w + x)];
+      if (p[0] + p[1] + p[2] > 0)
+      {
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x);
+        y0 = std::min(y0, y);
+        y1 = std::max(y1, y);
+      }
+    }
+  return { x1 >= x0 ? double(x1 - x0 + 1) / w : 0.0, y1 >= y0 ? double(y1 - y0 + 1) / h : 0.0 };
+}
+std::string
+Result(const SceneReport & r, const std::string & key)
+{
+  for (const auto & [k, v] : r.results)
+    if (k == key)
+      return v;
+  return "";
+}
+/** A small ball (radius 5 voxels) off-centre in a 48^3 box of zeros, and a label map of its core. */
+struct SmallObject
+{
+  std::string dir =
+    obscura_test::TempDir() + "/scene-object-" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  std::string volume = dir + "/small.mha", labels = dir + "/labels.nrrd", tf = dir + "/ramp.vp.json";
+  SmallObject()
+  {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    auto v = obscura_test::MakeVolume(48, 48, 48, 1.0, [](int x, int y, int z) {
+      return float(100.0 * (std::hypot(x - 30.0, y - 20.0, z - 24.0) < 5.0));
+    });
+    WriteImage(v.GetPointer(), volume);
+    auto l = LabelMapType::New();
+    l->CopyInformation(v);
+    l->SetRegions(v->GetLargestPossibleRegion());
+    l->Allocate();
+    itk::ImageRegionIteratorWithIndex<LabelMapType> it(l, l->GetLargestPossibleRegion());
+    for (; !it.IsAtEnd(); ++it)
+    {
+      const auto i = it.GetIndex();
+      it.Set(std::hypot(i[0] - 30.0, i[1] - 20.0, i[2] - 24.0) < 2.5 ? 1 : 0);
+    }
+    WriteImage(l.GetPointer(), labels);
+    TransferFunction::Ramp(10.0, 100.0, 0.8).WriteVolumePropertyJson(tf);
+  }
+};
+} // namespace
+
+TEST(SceneRun, ObjectFramingMakesTheVisibleObjectSpanTheImage)
+{
+  // A ball of diameter 10 in a 48 mm box: framed on the volume it spans 10 / (2 x bounding radius 41.6) ~ 12% of
+  // the image; framed on the object, its box projects (axis view, parallel) onto exactly kFramingFill of the side.
+  SmallObject f;
+  Scene       s;
+  s.volume = f.volume;
+  s.transferFunction = f.tf;
+  s.width = s.height = 96;
+  s.shading = false;
+  s.direction = glm::dvec3(0, 0, 1);
+  s.outputs.image = f.dir + "/object.png";
+  const SceneReport object = RunScene(s);
+  EXPECT_EQ(Result(object, "framing"), "object");
+  const auto [ox, oy] = ObjectSpan(s.outputs.image);
+  // The framed box is the cells of the voxels inside radius 5, grown by the half voxel trilinear samples reach
+  // beyond them; the ramp from 10 shows samples up to 0.9 voxel beyond the outer voxels' centres, so the ball
+  // spans kFramingFill of the image within a pixel.
+  EXPECT_GE(std::min(ox, oy), 0.70);
+  EXPECT_LE(std::max(ox, oy), kFramingFill + 1.5 / 96);
+  s.framing = "volume";
+  s.outputs.image = f.dir + "/volume.png";
+  const SceneReport volume = RunScene(s);
+  EXPECT_EQ(Result(volume, "framing"), "volume");
+  const auto [vx, vy] = ObjectSpan(s.outputs.image);
+  EXPECT_LT(std::max(vx, vy), 0.2);
+  s.zoom = 2.0;
+  s.outputs.image = f.dir + "/zoomed.png";
+  RunScene(s);
+  const auto [zx, zy] = ObjectSpan(s.outputs.image);
+  EXPECT_NEAR(zx, 2.0 * vx, 2.5 / 96);
+  EXPECT_NEAR(zy, 2.0 * vy, 2.5 / 96);
+}
+
+TEST(SceneRun, FocusMeasuresAndTheCoverageMapAreReported)
+{
+  SmallObject f;
+  Scene       s;
+  s.volume = f.volume;
+  s.transferFunction = f.tf;
+  s.mask = f.labels;
+  s.maskFocus = true;
+  s.width = s.height = 64;
+  s.direction = glm::dvec3(0, 0, 1);
+  s.framing = "volume"; // so that pixels lie outside the object (framed on it, its margin fills the image)
+  s.outputs.image = f.dir + "/focus.png";
+  s.outputs.coverageMap = f.dir + "/coverage.png";
+  const SceneReport r = RunScene(s);
+  for (const char * k : { "focusCoverage", "focusImageShare", "contextCoverage", "fogLevel", "backgroundRange" })
+    EXPECT_FALSE(Result(r, k).empty()) << k;
+  const double coverage = std::stod(Result(r, "focusCoverage"));
+  EXPECT_GE(coverage, 0.0);
+  EXPECT_LE(coverage, 1.0);
+  // Outside the object (the ball and its 2 mm margin) every voxel is 0, which the ramp from 10 leaves transparent.
+  EXPECT_EQ(std::stod(Result(r, "fogLevel")), 0.0);
+  EXPECT_EQ(Result(r, "backgroundRange"), "0:0");
+  int w = 0, h = 0;
+  EXPECT_EQ(ReadPng(s.outputs.coverageMap, w, h).size(), std::size_t(3 * 64 * 64));
+  EXPECT_EQ(w, 64);
+  EXPECT_EQ(h, 64);
+  // A MIP has no compositing to measure.
+  s.mip = true;
+  EXPECT_THROW(RunScene(s), Error);
+}
+
+TEST(SceneRun, FocusContextFramingAndBackgroundSettingsAreChecked)
+{
+  Scene s = RenderOnly();
+  s.focusContext = "ghost";
+  EXPECT_THROW(s.Validate("t"), Error);
+  s = RenderOnly();
+  s.framing = "sphere";
+  EXPECT_THROW(s.Validate("t"), Error);
+  s = RenderOnly();
+  s.zoom = 0.0;
+  EXPECT_THROW(s.Validate("t"), Error);
+  s = RenderOnly();
+  s.focusRanges = "250:563,x";
+  EXPECT_THROW(s.Validate("t"), Error);
+  s.focusRanges = "250:563,600:700";
+  EXPECT_NO_THROW(s.Validate("t"));
+  EXPECT_EQ(FocusRanges(s.focusRanges, "t").size(), 2u);
+  s = RenderOnly();
+  s.outputs.image.clear();
+  s.outputs.coverageMap = "c.png";
+  EXPECT_THROW(s.Validate("t"), Error);
 }
 
 TEST(SceneRun, SegmentVisibilityIsTheShareOfEnergyInsideTheMask)

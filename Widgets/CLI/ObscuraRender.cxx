@@ -39,6 +39,16 @@ main(int argc, char ** argv)
   module.Bind("mask", scene.mask);
   module.Bind("segments", scene.segments);
   module.Bind("contextOpacity", scene.contextOpacity);
+  module.Bind("focusContext", scene.focusContext);
+  std::string focusColors;
+  module.Bind("focusColors", focusColors);
+  module.Bind("focusRanges", scene.focusRanges);
+  module.Bind("slotMap", scene.slotMap);
+  module.Bind("framing", scene.framing);
+  module.Bind("zoom", scene.zoom);
+  std::string backgroundRange;
+  module.Bind("backgroundRange", backgroundRange);
+  module.Bind("coverageMap", scene.outputs.coverageMap);
   obscura::Scene::Importance & im = scene.importance;
   module.Bind("importance", im.volume);
   module.Bind("importanceColor", im.color)->check(CLI::IsMember({ "none", "raw", "absolute" }));
@@ -66,8 +76,13 @@ main(int argc, char ** argv)
     scene.mip = blend == "mip";
     scene.background = glm::dvec3(background[0], background[1], background[2]);
     scene.maskFocus = !scene.mask.empty();
+    scene.focusColors = focusColors == "segments";
+    if (backgroundRange != "auto")
+      scene.backgroundRange = obscura::ParseIntensityRange(backgroundRange, "--backgroundRange");
     scene.Validate("command line");
     m.RegisterOutput(scene.outputs.image);
+    if (!scene.outputs.coverageMap.empty())
+      m.RegisterOutput(scene.outputs.coverageMap);
     const obscura::SceneReport report =
       obscura::RunScene(scene, m.StageProgress(obscura::Module::ProgressFractions::OfTheRun));
     m.Progress().End();

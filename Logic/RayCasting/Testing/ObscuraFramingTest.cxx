@@ -193,3 +193,34 @@ TEST(Framing, RefusesDegenerateInput)
   EXPECT_THROW(FramingCamera(g, box, { 1, 0, 0 }, false, -1.0), obscura::Error);
   EXPECT_THROW(FramingCamera(g, Box({ 1, 1, 1 }, { 1, 1, 1 }), { 1, 0, 0 }, true), obscura::Error);
 }
+
+TEST(Framing, VoxelFramingIsTightForARoundObjectSeenObliquely)
+{
+  // A ball of radius 10 voxels: along any view its centres' extent is 2 x 10 (within a voxel), so a parallel
+  // camera framing them with padding p has parallelScale (10 + p) / kFramingFill; its box, seen along the diagonal,
+  // projects to a hexagon sqrt(2) x wider across (and 2 / sqrt(3) x taller): the box framing is looser.
+  const int                 n = 40;
+  auto                      volume = MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.f; });
+  const VolumeGeometry      g = VolumeGeometry::FromImage(volume.GetPointer());
+  std::vector<std::uint8_t> ball(g.VoxelCount(), 0);
+  std::size_t               i = 0;
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x, ++i)
+        ball[i] = std::hypot(x - 19.5, y - 19.5, z - 19.5) <= 10.0;
+  const glm::dvec3 diagonal = glm::normalize(glm::dvec3(1, 1, 1));
+  const double     padding = 1.0;
+  const Camera     tight = FramingCameraOnVoxels(g, ball, diagonal, true, 1.0, 1.0, padding);
+  EXPECT_NEAR(tight.parallelScale, (10.0 + padding) / kFramingFill, 1.0 / kFramingFill);
+  EXPECT_LE(tight.parallelScale, (10.0 + padding) / kFramingFill + 1e-9);
+  const Camera box = FramingCamera(g, MaskBounds(g, ball), diagonal, true);
+  EXPECT_GT(box.parallelScale, 1.1 * tight.parallelScale);
+  // The camera looks at the ball's centre, from the view direction, outside the volume.
+  EXPECT_NEAR(glm::length(glm::cross(tight.focalPoint - g.centre, diagonal)), 0.0, 1.0);
+  EXPECT_GT(glm::dot(tight.position - tight.focalPoint, diagonal), g.radius);
+  // zoom 2 halves the scale; an empty mask and a wrong size are errors.
+  EXPECT_NEAR(
+    FramingCameraOnVoxels(g, ball, diagonal, true, 1.0, 2.0, padding).parallelScale, 0.5 * tight.parallelScale, 1e-9);
+  EXPECT_THROW(FramingCameraOnVoxels(g, std::vector<std::uint8_t>(g.VoxelCount(), 0), diagonal, true), Error);
+  EXPECT_THROW(FramingCameraOnVoxels(g, std::vector<std::uint8_t>(3, 1), diagonal, true), Error);
+}
