@@ -199,24 +199,20 @@
         <step>0.05</step>
       </constraints>
     </double>
-    <string-enumeration>
+    <string>
       <name>focusContext</name>
       <longflag>focusContext</longflag>
       <label>Focus+context</label>
-      <description><![CDATA[How the context is thinned around the focus segments: cutaway (only where it hides them: over their projected silhouette and a margin around it, keeping the rest of the context as the transfer function shows it) or uniform (every context voxel's opacity times contextOpacity, the behaviour before 0.2).]]></description>
+      <description><![CDATA[How the context is thinned around the focus segments: cutaway (only where it hides them: over their projected silhouette and a margin around it, keeping the rest of the context as the transfer function shows it) or uniform (every context voxel's opacity times contextOpacity, the behaviour before 0.2). One of: cutaway, uniform.]]></description>
       <default>cutaway</default>
-      <element>cutaway</element>
-      <element>uniform</element>
-    </string-enumeration>
-    <string-enumeration>
+    </string>
+    <string>
       <name>focusColors</name>
       <longflag>focusColors</longflag>
       <label>Focus colours</label>
-      <description><![CDATA[segments: the focus segments in their colours (the label table's, e.g. aal.nii.lut beside the atlas, a .seg.nrrd segment's, else a fixed palette) over a greyscale context (thesis fig. 8.7); transferFunction: the transfer function's colours everywhere.]]></description>
+      <description><![CDATA[segments: the focus segments in their colours (the label table's, e.g. aal.nii.lut beside the atlas, a .seg.nrrd segment's, else a fixed palette) over a greyscale context (thesis fig. 8.7); transferFunction: the transfer function's colours everywhere. One of: segments, transferFunction.]]></description>
       <default>segments</default>
-      <element>segments</element>
-      <element>transferFunction</element>
-    </string-enumeration>
+    </string>
     <string>
       <name>focusRanges</name>
       <longflag>focusRanges</longflag>
@@ -235,15 +231,13 @@
   <parameters>
     <label>Framing and measures</label>
     <description><![CDATA[What the camera frames, what is background, and the image-space focus measures.]]></description>
-    <string-enumeration>
+    <string>
       <name>framing</name>
       <longflag>framing</longflag>
       <label>Framing</label>
-      <description><![CDATA[object: the camera frames the box of the voxels the transfer function shows, background excluded, so the object spans 0.9 of the image's smaller side; volume: the volume's bounding sphere.]]></description>
+      <description><![CDATA[object: the camera frames the box of the voxels the transfer function shows, background excluded, so the object spans 0.9 of the image's smaller side; volume: the volume's bounding sphere. One of: object, volume.]]></description>
       <default>object</default>
-      <element>object</element>
-      <element>volume</element>
-    </string-enumeration>
+    </string>
     <double>
       <name>zoom</name>
       <longflag>zoom</longflag>

@@ -65,7 +65,15 @@ class SessionModule(unittest.TestCase):
         vmi = report["viewpoints"]["VMI"]
         self.assertEqual(best, min(range(len(vmi)), key=lambda i: (vmi[i], i)))
         self.assertEqual(report["viewpoints"]["chosen"], best)
-        self.assertEqual(html.count("<svg"), 3)  # VE, VMI, INF spheres
+        # VE, VMI, INF spheres, and the focus' VMI over its voxels when the session renders a focus.
+        focus = "VMI (focus)" in report["viewpoints"]
+        self.assertEqual(html.count("<svg"), 4 if focus else 3)
+        if focus:
+            fvmi = report["viewpoints"]["VMI (focus)"]
+            self.assertEqual(report["viewpoints"]["focusChosen"], min(range(len(fvmi)), key=lambda i: (fvmi[i], i)))
+            for figure in report["figures"]:
+                if figure["coverageMap"]:
+                    self.assertIn('src="%s"' % os.path.relpath(figure["coverageMap"], out), html)
 
     def test_only_what_the_renders_need_is_computed(self):
         out = os.path.join(TMP, "shaded-only")

@@ -39,13 +39,13 @@ main(int argc, char ** argv)
   module.Bind("mask", scene.mask);
   module.Bind("segments", scene.segments);
   module.Bind("contextOpacity", scene.contextOpacity);
-  module.Bind("focusContext", scene.focusContext);
+  module.Bind("focusContext", scene.focusContext)->check(CLI::IsMember({ "cutaway", "uniform" }));
   std::string focusColors;
-  module.Bind("focusColors", focusColors);
+  module.Bind("focusColors", focusColors)->check(CLI::IsMember({ "segments", "transferFunction" }));
   module.Bind("focusRanges", scene.focusRanges);
   module.Bind("slotMap", scene.slotMap);
-  module.Bind("framing", scene.framing);
-  module.Bind("zoom", scene.zoom);
+  module.Bind("framing", scene.framing)->check(CLI::IsMember({ "object", "volume" }));
+  module.Bind("zoom", scene.zoom)->check(CLI::PositiveNumber);
   std::string backgroundRange;
   module.Bind("backgroundRange", backgroundRange);
   module.Bind("coverageMap", scene.outputs.coverageMap);
