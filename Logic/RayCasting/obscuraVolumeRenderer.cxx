@@ -1,5 +1,6 @@
 #include "obscuraVolumeRenderer.h"
 #include "obscuraError.h"
+#include "obscuraFocusCutaway.h"
 #include "itkMultiThreaderBase.h"
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -66,6 +67,32 @@ void
 VolumeRenderer::SetClassification(const Classification & c)
 {
   m_Classification = c;
+}
+
+void
+VolumeRenderer::SetSlots(const std::vector<std::uint8_t> * slots, std::vector<Classification> perSlot)
+{
+  if (!slots)
+  {
+    m_Slots = nullptr;
+    m_SlotClassifications.clear();
+    return;
+  }
+  if (!m_Volume)
+    throw Error("slots", "set the volume before its slots");
+  if (slots->size() != m_Geometry.VoxelCount())
+    throw Error("slots",
+                std::to_string(slots->size()) + " voxels for a volume of " + std::to_string(m_Geometry.VoxelCount()));
+  const std::uint8_t largest = slots->empty() ? 0 : *std::max_element(slots->begin(), slots->end());
+  if (perSlot.size() <= largest)
+    throw Error("slots",
+                "slot " + std::to_string(largest) + " has no classification (" + std::to_string(perSlot.size()) +
+                  " given)");
+  for (std::size_t k = 0; k < perSlot.size(); ++k)
+    if (perSlot[k].Size() < 2 || perSlot[k].rgb.size() != 3 * perSlot[k].Size())
+      throw Error("slots", "the classification of slot " + std::to_string(k) + " is empty or malformed");
+  m_Slots = slots;
+  m_SlotClassifications = std::move(perSlot);
 }
 
 void
@@ -150,13 +177,40 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
 {
   if (!m_Volume)
     throw Error("renderer", "no volume set");
-  if (m_Classification.Size() < 2)
+  const bool slotted = m_Slots != nullptr;
+  if (slotted && m_Slots->size() != m_Geometry.VoxelCount())
+    throw Error("slots", "the slot map no longer matches the volume (set it again after SetVolume)");
+  if (!slotted && m_Classification.Size() < 2)
     throw Error("renderer", "no transfer function set");
   if (s.width <= 0 || s.height <= 0)
     throw Error("renderer", "image size must be positive");
   const bool composite = s.blend == BlendMode::Composite;
-  const bool shade = composite && s.shade;
-  const bool gradientOpacity = composite && m_Classification.UsesGradient();
+  const bool cutaway = composite && s.focusContext == RenderSettings::FocusContext::Cutaway && m_FocusMask;
+  if (cutaway && m_FocusMask->size() != m_Geometry.VoxelCount())
+    throw Error("focus map",
+                std::to_string(m_FocusMask->size()) + " voxels for a volume of " +
+                  std::to_string(m_Geometry.VoxelCount()));
+  if (cutaway && !(s.cutawayMargin >= 0.0 && std::isfinite(s.cutawayMargin)))
+    throw Error("cutawayMargin", "must be a finite fraction of the image >= 0, not " + std::to_string(s.cutawayMargin));
+  const bool             shade = composite && s.shade;
+  const VolumeGeometry & g = m_Geometry;
+  const double           step = s.sampleDistance > 0.0 ? s.sampleDistance : 0.5 * g.MinSpacing();
+  // One table per slot (the plain classification alone without slots): what a sample of that slot looks up.
+  struct SlotTable
+  {
+    const Classification *        cls;
+    std::vector<double>           alpha;
+    Classification::ScalarIndexer index;
+  };
+  std::vector<SlotTable> tables;
+  auto addTable = [&](const Classification & c) { tables.push_back({ &c, c.OpacityTableForStep(step), c.Indexer() }); };
+  if (slotted)
+    std::for_each(m_SlotClassifications.begin(), m_SlotClassifications.end(), addTable);
+  else
+    addTable(m_Classification);
+  bool gradientOpacity = false;
+  for (const SlotTable & t : tables)
+    gradientOpacity = gradientOpacity || (composite && t.cls->UsesGradient());
   const bool additiveAmbient = m_Ambient && s.ambientMode == RenderSettings::AmbientMode::Additive;
   const bool multiplyAmbient = m_Ambient && s.ambientMode == RenderSettings::AmbientMode::Multiply;
   const bool remapAmbient = s.ambientLow > 0.0 || s.ambientHigh < 1.0;
@@ -168,15 +222,20 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
     throw Error("renderer",
                 "focus measures need composite blending (maximum-intensity projection has no front-to-back share)");
 
-  const VolumeGeometry &              g = m_Geometry;
-  const double                        step = s.sampleDistance > 0.0 ? s.sampleDistance : 0.5 * g.MinSpacing();
-  const Classification &              cls = m_Classification;
-  const std::vector<double>           alphaTable = cls.OpacityTableForStep(step);
-  const Classification::ScalarIndexer scalarIndex = cls.Indexer();
+  const Classification &      cls = *tables[0].cls;
+  const std::vector<double> & alphaTable = tables[0].alpha;
 
-  // Compositing skips blocks the transfer function leaves transparent; MIP must see every sample.
-  const EmptySpaceMap::BlockDistances emptyDistance =
+  // Compositing skips blocks the transfer function leaves transparent; MIP must see every sample. With slots a
+  // block is empty only when it is for every slot: the distance to the union of the slots' non-empty blocks is the
+  // smallest of the slots' distances.
+  EmptySpaceMap::BlockDistances emptyDistance =
     composite ? m_EmptySpace.Classify(cls, alphaTable) : m_EmptySpace.AllVisible();
+  for (std::size_t k = 1; composite && k < tables.size(); ++k)
+  {
+    const EmptySpaceMap::BlockDistances other = m_EmptySpace.Classify(*tables[k].cls, tables[k].alpha);
+    for (std::size_t b = 0; b < emptyDistance.size(); ++b)
+      emptyDistance[b] = std::min(emptyDistance[b], other[b]);
+  }
 
   const glm::dvec3 forward = glm::normalize(camera.focalPoint - camera.position);
   const glm::dvec3 right = glm::normalize(glm::cross(forward, camera.viewUp));
@@ -198,7 +257,8 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
   const float * colourV = m_ColorModulation ? &m_ColorModulation->GetBufferPointer()[0][0] : nullptr;
   const float * offsetV = m_ColorOffset && s.colorOffsetScale != 0.0 ? m_ColorOffset->GetBufferPointer() : nullptr;
   const float * stippleV = m_Stipple ? m_Stipple->GetBufferPointer() : nullptr;
-  auto          ambientAt = [&](const TrilinearStencil & st) {
+  const std::uint8_t * slotsV = slotted ? m_Slots->data() : nullptr;
+  auto                 ambientAt = [&](const TrilinearStencil & st) {
     const double a = st.Interpolate(ambientV);
     if (!remapAmbient)
       return a;
@@ -210,24 +270,118 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
   // maps' geometric silhouettes.
   std::vector<FocusPixel> focusPixels;
   MaskSilhouette          silhouette;
-  const std::uint8_t *    focusV = nullptr;
+  const std::uint8_t *    focusV = (measures || cutaway) && m_FocusMask ? m_FocusMask->data() : nullptr;
   if (measures)
   {
     silhouette.Build(g, m_FocusMask, m_ObjectMask);
     focusPixels.resize(std::size_t(s.width) * s.height);
-    focusV = m_FocusMask ? m_FocusMask->data() : nullptr;
   }
 
-  // One sample's premultiplication inputs: opacity for this step and shaded colour. Returns false for a sample
-  // that contributes nothing.
-  auto classifySample = [&](const TrilinearStencil & st,
+  // The ray of pixel (row, col) in physical space.
+  auto pixelRay = [&](int row, int col, glm::dvec3 & origin, glm::dvec3 & dir) {
+    const double py = halfH * (1.0 - 2.0 * (row + 0.5) / s.height);
+    const double px = halfW * (2.0 * (col + 0.5) / s.width - 1.0);
+    if (camera.parallel)
+    {
+      origin = camera.position + px * right + py * up;
+      dir = forward;
+    }
+    else
+    {
+      origin = camera.position;
+      dir = glm::normalize(forward + px * right + py * up);
+    }
+  };
+  // The cutaway's cut: where each ray first samples the focus (on the march's own depth grid, nearest-voxel rule),
+  // then the funnel around the silhouette those depths draw.
+  FocusCutaway cut;
+  if (cutaway)
+  {
+    // The focus' voxel box as cells in continuous index space, a hair wider: samples outside it cannot be focus.
+    const double inf = std::numeric_limits<double>::infinity();
+    double       box[6] = { inf, inf, inf, -inf, -inf, -inf };
+    std::size_t  i = 0;
+    for (int z = 0; z < g.size[2]; ++z)
+      for (int y = 0; y < g.size[1]; ++y)
+        for (int x = 0; x < g.size[0]; ++x, ++i)
+          if (focusV[i])
+          {
+            const double p[3] = { double(x), double(y), double(z) };
+            for (int a = 0; a < 3; ++a)
+            {
+              box[a] = std::min(box[a], p[a] - 0.5 - 1e-6);
+              box[3 + a] = std::max(box[3 + a], p[a] + 0.5 + 1e-6);
+            }
+          }
+    std::vector<double> entry(std::size_t(s.width) * s.height, std::numeric_limits<double>::infinity());
+    auto                entryOf = [&](const glm::dvec3 & o, const glm::dvec3 & d, double tA, double tB) {
+      for (int a = 0; a < 3; ++a)
+      {
+        if (d[a] == 0.0)
+        {
+          if (o[a] < box[a] || o[a] > box[3 + a])
+            return std::numeric_limits<double>::infinity();
+          continue;
+        }
+        double t0 = (box[a] - o[a]) / d[a], t1 = (box[3 + a] - o[a]) / d[a];
+        if (t0 > t1)
+          std::swap(t0, t1);
+        tA = std::max(tA, t0);
+        tB = std::min(tB, t1);
+      }
+      TrilinearStencil st;
+      for (long k = static_cast<long>(std::ceil(std::max(tA, 0.0) / step)); k * step <= tB; ++k)
+      {
+        st.Set(o + (k * step) * d, g.size);
+        if (focusV[NearestVoxel(st)])
+          return k * step;
+      }
+      return std::numeric_limits<double>::infinity();
+    };
+    if (box[3] >= box[0])
+      itk::MultiThreaderBase::New()->ParallelizeArray(
+        0,
+        s.height,
+        [&](itk::SizeValueType row) {
+          std::vector<RaySegment> segments;
+          for (int col = 0; col < s.width; ++col)
+          {
+            glm::dvec3 origin, dir;
+            pixelRay(int(row), col, origin, dir);
+            const glm::dvec3 o = g.PhysicalToIndex(origin);
+            const glm::dvec3 d = g.physicalToIndex * dir;
+            double &         e = entry[std::size_t(row) * s.width + col];
+            double           tEnter, tExit;
+            if (m_ExplosionPlanes.empty())
+            {
+              if (g.ClipRay(o, d, tEnter, tExit))
+                e = entryOf(o, d, tEnter, tExit);
+              continue;
+            }
+            // Displaced slabs are visited in increasing t: the first slab whose piece reaches the focus.
+            ExplodedSegments(origin, dir, o, d, step, segments);
+            for (const RaySegment & segment : segments)
+              if ((e = entryOf(segment.origin, d, segment.t0, segment.t1)) < std::numeric_limits<double>::infinity())
+                break;
+          }
+        },
+        nullptr);
+    cut =
+      FocusCutaway::Build(entry, s.width, s.height, s.contextOpacity, s.cutawayMargin * std::min(s.width, s.height));
+  }
+
+  // One sample's premultiplication inputs: opacity for this step and shaded colour, from the classification `t`
+  // (the sample's slot's). Returns false for a sample that contributes nothing.
+  auto classifySample = [&](const SlotTable &        t,
+                            const TrilinearStencil & st,
                             double                   value,
                             const glm::dvec3 &       dir,
                             std::uint64_t            sampleKey,
                             double &                 alpha,
                             glm::dvec3 &             c) OBSCURA_ALWAYS_INLINE -> bool {
-    const std::size_t e = scalarIndex(value);
-    alpha = alphaTable[e];
+    const Classification & sc = *t.cls;
+    const std::size_t      e = t.index(value);
+    alpha = t.alpha[e];
     if (alpha <= 0.0)
       return false;
     glm::dvec3 n(0.0);
@@ -238,14 +392,14 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
         const float * gq = grad + 3 * st.offset[q];
         n += st.weight[q] * glm::dvec3(gq[0], gq[1], gq[2]);
       }
-      if (gradientOpacity)
-        alpha *= cls.gradientOpacity[cls.GradientIndex(glm::length(n))];
+      if (gradientOpacity && sc.UsesGradient())
+        alpha *= sc.gradientOpacity[sc.GradientIndex(glm::length(n))];
     }
     if (opacityV)
       alpha = std::min(1.0, alpha * st.Interpolate(opacityV));
     if (alpha <= 0.0)
       return false;
-    c = glm::dvec3(cls.rgb[3 * e], cls.rgb[3 * e + 1], cls.rgb[3 * e + 2]);
+    c = glm::dvec3(sc.rgb[3 * e], sc.rgb[3 * e + 1], sc.rgb[3 * e + 2]);
     if (colourV)
       for (int ch = 0; ch < 3; ++ch)
       {
@@ -293,14 +447,17 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
     glm::dvec3  colour{ 0.0 };
     double      T = 1.0;
     double      maxValue = -std::numeric_limits<double>::infinity();
+    std::size_t maxSlot = 0; ///< the slot of the maximum's sample (MIP with slots)
     std::size_t samples = 0;
     double      focus = 0.0;        ///< F of the focus measures: sum of T alpha over focus samples
     bool        focusHit = false;   ///< a focus sample was composited
     bool        checkFocus = false; ///< the ray crosses the focus silhouette, so its samples may be focus samples
+    double      cutFloor = 0.0;     ///< the cutaway: the least T context samples in front of cutDepth may leave
+    double      cutDepth = 0.0;
   };
-  // kMeasure (a std::integral_constant) compiles the focus measures' sample work in or out: the plain path is the
-  // same code as without them.
-  auto marchSegment = [&](auto               kMeasure,
+  // kExtended (a std::integral_constant) compiles the per-sample work of the focus measures, slots and the cutaway
+  // in or out: the plain path is the same code as without them.
+  auto marchSegment = [&](auto               kExtended,
                           const glm::dvec3 & o,
                           const glm::dvec3 & d,
                           const glm::dvec3 & dir,
@@ -308,37 +465,78 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
                           double             tExit,
                           std::uint64_t      pixel,
                           RayState &         ray) OBSCURA_NOINLINE -> bool {
+    constexpr bool extended = decltype(kExtended)::value;
     // The running state in locals (registers) for the sample loop, written back once.
     TrilinearStencil st;
     glm::dvec3       colour = ray.colour;
     double           T = ray.T, maxValue = ray.maxValue;
+    std::size_t      maxSlot = ray.maxSlot;
     double           focus = ray.focus;
     bool             focusHit = ray.focusHit;
     const bool       checkFocus = ray.checkFocus;
-    std::size_t      samples = 0;
-    bool             open = true;
+    const bool       cutting = ray.cutFloor > 0.0;
+    // Per sample, the nearest voxel is looked up only when something needs it (a slot, the focus map).
+    const bool  nearestNeeded = slotsV || checkFocus || cutting;
+    std::size_t samples = 0;
+    bool        open = true;
     m_EmptySpace.MarchSamples(
       emptyDistance, o, d, std::max(tEnter, 0.0), tExit, step, [&](const glm::dvec3 & ci, long k) {
         st.Set(ci, g.size);
         ++samples;
         const double value = st.Interpolate(values);
-        if (!composite)
+        if constexpr (!extended)
         {
-          maxValue = std::max(maxValue, value);
-          return true;
+          if (!composite)
+          {
+            maxValue = std::max(maxValue, value);
+            return true;
+          }
+          double     alpha;
+          glm::dvec3 c;
+          if (!classifySample(tables[0], st, value, dir, (pixel << 24) ^ static_cast<std::uint64_t>(k), alpha, c))
+            return true;
+          colour += (T * alpha) * c;
+          T *= 1.0 - alpha;
         }
-        double     alpha;
-        glm::dvec3 c;
-        if (!classifySample(st, value, dir, (pixel << 24) ^ static_cast<std::uint64_t>(k), alpha, c))
-          return true;
-        if constexpr (decltype(kMeasure)::value)
-          if (checkFocus && focusV[NearestVoxel(st)])
+        else
+        {
+          std::size_t slot = 0;
+          bool        inFocus = false;
+          if (nearestNeeded)
+          {
+            const std::size_t nearest = NearestVoxel(st);
+            slot = slotsV ? slotsV[nearest] : 0;
+            inFocus = focusV && focusV[nearest];
+          }
+          if (!composite)
+          {
+            if (value > maxValue)
+            {
+              maxValue = value;
+              maxSlot = slot;
+            }
+            return true;
+          }
+          double     alpha;
+          glm::dvec3 c;
+          if (!classifySample(tables[slot], st, value, dir, (pixel << 24) ^ static_cast<std::uint64_t>(k), alpha, c))
+            return true;
+          // The cut: context in front of the focus accumulates at most the pixel's limit (1 - cutFloor); the sample
+          // that crosses it is thinned to reach it exactly, the ones after it vanish.
+          if (cutting && !inFocus && k * step < ray.cutDepth && T * (1.0 - alpha) < ray.cutFloor)
+          {
+            alpha = T > ray.cutFloor ? 1.0 - ray.cutFloor / T : 0.0;
+            if (!(alpha > 0.0))
+              return true;
+          }
+          if (checkFocus && inFocus)
           {
             focus += T * alpha;
             focusHit = true;
           }
-        colour += (T * alpha) * c;
-        T *= 1.0 - alpha;
+          colour += (T * alpha) * c;
+          T *= 1.0 - alpha;
+        }
         if (T < s.earlyTermination)
         {
           open = false;
@@ -350,42 +548,40 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
     ray.T = T;
     ray.maxValue = maxValue;
     ray.samples += samples;
-    if constexpr (decltype(kMeasure)::value)
+    if constexpr (extended)
     {
+      ray.maxSlot = maxSlot;
       ray.focus = focus;
       ray.focusHit = focusHit;
     }
     return open;
   };
 
-  auto renderRow = [&](auto kMeasure, itk::SizeValueType row) {
-    constexpr bool          measure = decltype(kMeasure)::value;
+  auto renderRow = [&](auto kExtended, itk::SizeValueType row) {
+    constexpr bool          extended = decltype(kExtended)::value;
     RayState                ray;
     std::size_t             samples = 0;
     std::vector<RaySegment> segments;
-    const double            py = halfH * (1.0 - 2.0 * (row + 0.5) / s.height);
     for (int col = 0; col < s.width; ++col)
     {
-      const double px = halfW * (2.0 * (col + 0.5) / s.width - 1.0);
-      glm::dvec3   origin, dir;
-      if (camera.parallel)
-      {
-        origin = camera.position + px * right + py * up;
-        dir = forward;
-      }
-      else
-      {
-        origin = camera.position;
-        dir = glm::normalize(forward + px * right + py * up);
-      }
-      const glm::dvec3 o = g.PhysicalToIndex(origin);
-      const glm::dvec3 d = g.physicalToIndex * dir;
+      glm::dvec3 origin, dir;
+      pixelRay(int(row), col, origin, dir);
+      const glm::dvec3  o = g.PhysicalToIndex(origin);
+      const glm::dvec3  d = g.physicalToIndex * dir;
+      const std::size_t pixel = std::size_t(row) * s.width + col;
       ray.colour = glm::dvec3(0.0);
       ray.T = 1.0;
       ray.maxValue = -std::numeric_limits<double>::infinity();
+      ray.maxSlot = 0;
       ray.samples = 0;
       ray.focus = 0.0;
       ray.focusHit = false;
+      if constexpr (extended)
+        if (cutaway)
+        {
+          ray.cutFloor = 1.0 - cut.limit[pixel];
+          ray.cutDepth = cut.depth[pixel];
+        }
       std::uint8_t silhouetteBits = 0;
       double       tEnter, tExit;
       if (m_ExplosionPlanes.empty())
@@ -394,27 +590,29 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
         {
           // The silhouettes see the maps' cells whatever opacity, skipping or early termination do; only a ray
           // that crosses the focus needs its samples tested (most rays of a small focus do not).
-          if constexpr (measure)
-          {
-            silhouetteBits = silhouette.Trace(o, d, std::max(tEnter, 0.0), tExit, 0);
-            ray.checkFocus = (silhouetteBits & FocusPixel::kFocus) != 0;
-          }
-          marchSegment(kMeasure, o, d, dir, tEnter, tExit, std::uint64_t(row) * s.width + col, ray);
+          if constexpr (extended)
+            if (measures)
+            {
+              silhouetteBits = silhouette.Trace(o, d, std::max(tEnter, 0.0), tExit, 0);
+              ray.checkFocus = (silhouetteBits & FocusPixel::kFocus) != 0;
+            }
+          marchSegment(kExtended, o, d, dir, tEnter, tExit, pixel, ray);
         }
       }
       else
       {
         // An exploded view: the ray's pieces in the displaced slabs, front to back.
         ExplodedSegments(origin, dir, o, d, step, segments);
-        if constexpr (measure)
-        {
-          for (const RaySegment & segment : segments)
-            silhouetteBits = silhouette.Trace(segment.origin, d, std::max(segment.t0, 0.0), segment.t1, silhouetteBits);
-          ray.checkFocus = (silhouetteBits & FocusPixel::kFocus) != 0;
-        }
+        if constexpr (extended)
+          if (measures)
+          {
+            for (const RaySegment & segment : segments)
+              silhouetteBits =
+                silhouette.Trace(segment.origin, d, std::max(segment.t0, 0.0), segment.t1, silhouetteBits);
+            ray.checkFocus = (silhouetteBits & FocusPixel::kFocus) != 0;
+          }
         for (const RaySegment & segment : segments)
-          if (!marchSegment(
-                kMeasure, segment.origin, d, dir, segment.t0, segment.t1, std::uint64_t(row) * s.width + col, ray))
+          if (!marchSegment(kExtended, segment.origin, d, dir, segment.t0, segment.t1, pixel, ray))
             break;
       }
       samples += ray.samples;
@@ -422,27 +620,30 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
       double     T = ray.T;
       if (!composite && ray.maxValue > -std::numeric_limits<double>::infinity())
       {
-        const std::size_t e = cls.ScalarIndex(ray.maxValue);
-        const double      alpha = cls.opacity[e];
-        colour = alpha * glm::dvec3(cls.rgb[3 * e], cls.rgb[3 * e + 1], cls.rgb[3 * e + 2]);
+        const Classification & mc = *tables[ray.maxSlot].cls;
+        const std::size_t      e = mc.ScalarIndex(ray.maxValue);
+        const double           alpha = mc.opacity[e];
+        colour = alpha * glm::dvec3(mc.rgb[3 * e], mc.rgb[3 * e + 1], mc.rgb[3 * e + 2]);
         T = 1.0 - alpha;
       }
       colour += T * s.background;
-      float * px4 = &image[(std::size_t(row) * s.width + col) * 4];
+      float * px4 = &image[pixel * 4];
       for (int ch = 0; ch < 3; ++ch)
         px4[ch] = static_cast<float>(std::min(1.0, colour[ch]));
       px4[3] = static_cast<float>(1.0 - T);
-      if constexpr (measure)
-      {
-        FocusPixel & fp = focusPixels[std::size_t(row) * s.width + col];
-        fp.focus = ray.focus;
-        fp.total = 1.0 - T;
-        fp.silhouette = silhouetteBits;
-      }
+      if constexpr (extended)
+        if (measures)
+        {
+          FocusPixel & fp = focusPixels[pixel];
+          fp.focus = ray.focus;
+          fp.total = 1.0 - T;
+          fp.silhouette = silhouetteBits;
+        }
     }
     totalSamples += samples;
   };
-  if (measures)
+  // Measures, slots and the cutaway take the extended march; everything else the plain one.
+  if (measures || slotted || cutaway)
     itk::MultiThreaderBase::New()->ParallelizeArray(
       0, s.height, [&](itk::SizeValueType row) { renderRow(std::true_type{}, row); }, nullptr);
   else

@@ -69,6 +69,27 @@ struct RenderSettings
    * index) by a counter-based generator, so the image is the same on every run and for any thread count. */
   double        stippleThreshold = 1.0, stippleDensity = 1.0;
   std::uint64_t stippleSeed = 1;
+
+  /** Focus+context with a focus map (VolumeRenderer::SetFocusMask), composite blending only. Off renders as without
+   * it (the uniform mode, every context voxel's opacity times a constant, is the caller's opacity-modulation
+   * volume). Cutaway (importance-driven, view-dependent: Viola et al. 2004, Bruckner et al. 2006) lowers the
+   * opacity of context samples only where they hide the focus: on pixels whose ray reaches the focus, in front of
+   * the depth where it first does, the context's opacity is multiplied by contextOpacity, rising smoothly to 1 over
+   * cutawayMargin (a fraction of the image's smaller side) outside the focus' silhouette (FocusCutaway). Context
+   * behind the focus and beyond the margin is untouched, so the brain around the cut keeps its look.
+   *
+   * Defaults measured on ch2bet + AAL hippocampi, MR-Brain, shaded, 256 x 256, framed on the object, 7 views
+   * (focusCoverage / contextCoverage / fogLevel; the issue's bar: >= 0.8, >= 0.5, < 0.01):
+   *   uniform x0.15 (opacity modulation):  see ObscuraFocusCutawayRealDataTest's table
+   *   Cutaway, defaults:                    see ObscuraFocusCutawayRealDataTest's table */
+  enum class FocusContext
+  {
+    Off,
+    Cutaway
+  };
+  FocusContext focusContext = FocusContext::Off;
+  double       contextOpacity = 0.15; ///< Cutaway: factor on the context's opacity in front of the focus, in [0, 1]
+  double       cutawayMargin = 0.05;  ///< Cutaway: the funnel's width outside the silhouette, a fraction, >= 0
 };
 
 /** \brief Direct volume rendering by ray casting (thesis sec. 2.3, eqs. 2.4–2.5).
@@ -131,7 +152,8 @@ public:
 
   /** The focus map and the object map of the focus measures (obscuraFocusMeasures.h): one byte per voxel of the
    * volume's grid in buffer order, non-zero inside (the object: voxels that are not background). Null clears a
-   * map. Read only by a Render that asks for measures; the vectors must outlive it. */
+   * map. Read by a Render that asks for measures, and the focus map by RenderSettings::FocusContext::Cutaway; the
+   * vectors must outlive it. */
   void
   SetFocusMask(const std::vector<std::uint8_t> * mask)
   {
@@ -142,6 +164,17 @@ public:
   {
     m_ObjectMask = mask;
   }
+
+  /** Per-slot classification (segment-wise transfer functions, thesis sec. 8.4.1.2, without the augmented
+   * volume's border shells): `slots` holds one byte per voxel in buffer order (0 the context, s > 0 the s-th focus
+   * segment) and a sample is classified by perSlot[s], s the slot of its nearest voxel (NearestVoxel(), the
+   * visibility casters' rule), its intensity still interpolated from the plain volume. Gradient opacity, shading
+   * and every other hook are unchanged; empty space is skipped only where every slot's classification is
+   * transparent. Replaces SetClassification's while set; null clears it. The vector must outlive the renders.
+   * Throws obscura::Error when no volume is set, the size is not the voxel count, perSlot has no entry for the
+   * largest slot value or a classification is empty. */
+  void
+  SetSlots(const std::vector<std::uint8_t> * slots, std::vector<Classification> perSlot);
 
   /** Renders into rgba (width * height * 4 floats, row 0 at the top). */
   std::vector<float>
@@ -180,6 +213,8 @@ private:
   const VolumeType *                m_Stipple = nullptr;
   const std::vector<std::uint8_t> * m_FocusMask = nullptr;
   const std::vector<std::uint8_t> * m_ObjectMask = nullptr;
+  const std::vector<std::uint8_t> * m_Slots = nullptr;
+  std::vector<Classification>       m_SlotClassifications;
   VolumeGeometry                    m_Geometry;
   Classification                    m_Classification;
   EmptySpaceMap                     m_EmptySpace;
