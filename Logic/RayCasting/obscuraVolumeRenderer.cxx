@@ -277,8 +277,8 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
     focusPixels.resize(std::size_t(s.width) * s.height);
   }
 
-  // The ray of pixel (row, col) in physical space.
-  auto pixelRay = [&](int row, int col, glm::dvec3 & origin, glm::dvec3 & dir) {
+  // The ray of pixel (row, col): physical origin and direction, and the same ray in index space (o, d).
+  auto pixelRay = [&](int row, int col, glm::dvec3 & origin, glm::dvec3 & dir, glm::dvec3 & o, glm::dvec3 & d) {
     const double py = halfH * (1.0 - 2.0 * (row + 0.5) / s.height);
     const double px = halfW * (2.0 * (col + 0.5) / s.width - 1.0);
     if (camera.parallel)
@@ -291,6 +291,8 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
       origin = camera.position;
       dir = glm::normalize(forward + px * right + py * up);
     }
+    o = g.PhysicalToIndex(origin);
+    d = g.physicalToIndex * dir;
   };
   // The cutaway's cut: where each ray first samples the focus (on the march's own depth grid, nearest-voxel rule),
   // then the funnel around the silhouette those depths draw.
@@ -346,12 +348,10 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
           std::vector<RaySegment> segments;
           for (int col = 0; col < s.width; ++col)
           {
-            glm::dvec3 origin, dir;
-            pixelRay(int(row), col, origin, dir);
-            const glm::dvec3 o = g.PhysicalToIndex(origin);
-            const glm::dvec3 d = g.physicalToIndex * dir;
-            double &         e = entry[std::size_t(row) * s.width + col];
-            double           tEnter, tExit;
+            glm::dvec3 origin, dir, o, d;
+            pixelRay(int(row), col, origin, dir, o, d);
+            double & e = entry[std::size_t(row) * s.width + col];
+            double   tEnter, tExit;
             if (m_ExplosionPlanes.empty())
             {
               if (g.ClipRay(o, d, tEnter, tExit))
@@ -564,10 +564,8 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
     std::vector<RaySegment> segments;
     for (int col = 0; col < s.width; ++col)
     {
-      glm::dvec3 origin, dir;
-      pixelRay(int(row), col, origin, dir);
-      const glm::dvec3  o = g.PhysicalToIndex(origin);
-      const glm::dvec3  d = g.physicalToIndex * dir;
+      glm::dvec3 origin, dir, o, d;
+      pixelRay(int(row), col, origin, dir, o, d);
       const std::size_t pixel = std::size_t(row) * s.width + col;
       ray.colour = glm::dvec3(0.0);
       ray.T = 1.0;

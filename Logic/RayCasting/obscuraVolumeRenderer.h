@@ -70,26 +70,34 @@ struct RenderSettings
   double        stippleThreshold = 1.0, stippleDensity = 1.0;
   std::uint64_t stippleSeed = 1;
 
-  /** Focus+context with a focus map (VolumeRenderer::SetFocusMask), composite blending only. Off renders as without
-   * it (the uniform mode, every context voxel's opacity times a constant, is the caller's opacity-modulation
-   * volume). Cutaway (importance-driven, view-dependent: Viola et al. 2004, Bruckner et al. 2006) lowers the
-   * opacity of context samples only where they hide the focus: on pixels whose ray reaches the focus, in front of
-   * the depth where it first does, the context's opacity is multiplied by contextOpacity, rising smoothly to 1 over
-   * cutawayMargin (a fraction of the image's smaller side) outside the focus' silhouette (FocusCutaway). Context
-   * behind the focus and beyond the margin is untouched, so the brain around the cut keeps its look.
+  /** Focus+context with a focus map (VolumeRenderer::SetFocusMask), composite blending only; Off renders as
+   * without it. Uniform (every context voxel's opacity times a constant, today's mask focus) stays the caller's
+   * opacity-modulation volume. Cutaway (importance-driven and view-dependent: Viola et al. 2004, Bruckner et al.
+   * 2006) thins the context only where it hides the focus: on a pixel whose ray reaches the focus, the context in
+   * front of the depth where the ray first samples it may accumulate at most contextOpacity (the sample crossing
+   * that limit is thinned to it, the later ones in front vanish), so the context's first surfaces stay as a faint
+   * shape cue over the focus. Outside the focus' silhouette the limit rises smoothly to 1 over cutawayMargin, at
+   * the nearest silhouette pixel's depth (FocusCutaway); context behind the focus and beyond the margin is left as
+   * it is, bit for bit.
    *
-   * Defaults measured on ch2bet + AAL hippocampi, MR-Brain, shaded, 256 x 256, framed on the object, 7 views
-   * (focusCoverage / contextCoverage / fogLevel; the issue's bar: >= 0.8, >= 0.5, < 0.01):
-   *   uniform x0.15 (opacity modulation):  see ObscuraFocusCutawayRealDataTest's table
-   *   Cutaway, defaults:                    see ObscuraFocusCutawayRealDataTest's table */
+   * Chosen on ch2bet + AAL hippocampi (MR-Brain, white colours with FocusColorModulation, shaded, 256 x 256, framed
+   * on the object; ObscuraFocusCutawayRealDataTest with OBSCURA_CUTAWAY_TABLE=1), focusCoverage over the six axis
+   * views (min..max; contextCoverage 0.88..0.91 and fogLevel 0 in every row; the issue's bar: >= 0.8, >= 0.5,
+   * < 0.01):
+   *   no focus+context                 0.000..0.003
+   *   uniform 0.15                     0.000..0.033
+   *   cutaway contextOpacity 0         0.907..0.949   (margin 0.02, 0.05, 0.1 alike: the margin is a look only)
+   *   cutaway contextOpacity 0.15      0.885..0.925   (the default: a ghost of the cortex over the focus)
+   *   cutaway contextOpacity 0.3       0.855..0.885
+   * A margin of 0.02 leaves a hard rim, 0.1 a wide pale halo; 0.05 reads as a cut. */
   enum class FocusContext
   {
     Off,
     Cutaway
   };
   FocusContext focusContext = FocusContext::Off;
-  double       contextOpacity = 0.15; ///< Cutaway: factor on the context's opacity in front of the focus, in [0, 1]
-  double       cutawayMargin = 0.05;  ///< Cutaway: the funnel's width outside the silhouette, a fraction, >= 0
+  double       contextOpacity = 0.15; ///< Cutaway: the most opacity the context in front of the focus keeps, [0, 1]
+  double       cutawayMargin = 0.05;  ///< Cutaway: the funnel's width, a fraction of the image's smaller side, >= 0
 };
 
 /** \brief Direct volume rendering by ray casting (thesis sec. 2.3, eqs. 2.4–2.5).
@@ -97,7 +105,8 @@ struct RenderSettings
  * Front-to-back compositing of post-classified trilinear samples with early ray termination, Blinn-Phong shading
  * on gradient normals with a headlight, maximum-intensity projection, and the per-voxel hooks the illumination
  * chapters plug into: an ambient term that scales the ambient coefficient (ambient occlusion, obscurances), an
- * opacity multiplier and an RGB colour multiplier. Empty space is skipped with a block grid of value ranges that
+ * opacity multiplier and an RGB colour multiplier; per-slot classification of segments (SetSlots) and the cutaway
+ * focus+context mode (RenderSettings::focusContext). Empty space is skipped with a block grid of value ranges that
  * the transfer function maps to zero opacity. Pixels are independent, so the image is the same for any number of
  * threads. The output is premultiplied RGBA composited over the background (alpha = 1 - transparency). */
 class VolumeRenderer

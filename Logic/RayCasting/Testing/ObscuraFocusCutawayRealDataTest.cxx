@@ -2,7 +2,8 @@
 // The cutaway focus+context render on the demo's data (ch2bet, the AAL hippocampi), where present: the bar
 // (focusCoverage >= 0.8, contextCoverage >= 0.5, fogLevel < 0.01) for the default cutaway from the left, where the
 // uniform context factor of today's mask focus stays far below it. OBSCURA_CUTAWAY_TABLE=1 prints the table the
-// defaults were chosen by (modes x the 6 axis views, 256 x 256); OBSCURA_CUTAWAY_PNG=dir writes the pictures there.
+// defaults were chosen by (modes x the 6 axis views, 256 x 256, or OBSCURA_CUTAWAY_SIZE); OBSCURA_CUTAWAY_PNG=dir
+// writes the pictures there.
 #include "itkGradientImageFilter.h"
 #include "itkMultiThreaderBase.h"
 #include "obscuraBackground.h"
@@ -126,7 +127,8 @@ TEST(FocusCutawayRealData, Ch2betHippocampiVisibleThroughTheCut)
     GTEST_SKIP() << "no mricron templates";
   const char *   pngDir = std::getenv("OBSCURA_CUTAWAY_PNG");
   const bool     table = std::getenv("OBSCURA_CUTAWAY_TABLE") != nullptr;
-  const int      size = table ? 256 : 192;
+  const char *   sizeText = std::getenv("OBSCURA_CUTAWAY_SIZE");
+  const int      size = sizeText ? std::max(16, std::atoi(sizeText)) : table ? 256 : 192;
   RenderSettings off = demo.Settings(size);
   RenderSettings cutaway = off;
   cutaway.focusContext = RenderSettings::FocusContext::Cutaway; // its defaults
