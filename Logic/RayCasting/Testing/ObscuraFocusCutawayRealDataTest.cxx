@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <cstdlib>
 #include <iomanip>
 #include <iostream>
@@ -42,6 +43,7 @@ struct Demo
   VolumeGeometry             g;
   VolumeRenderer             renderer;
   TransferFunction           tf;
+  float                      lowest = 0.0f, highest = 0.0f; ///< the volume's intensity range
 
   bool
   Load()
@@ -61,7 +63,9 @@ struct Demo
     uniform->CopyInformation(volume);
     uniform->SetRegions(volume->GetLargestPossibleRegion());
     uniform->Allocate();
-    float lo = volume->GetBufferPointer()[0], hi = lo;
+    float & lo = lowest;
+    float & hi = highest;
+    lo = hi = volume->GetBufferPointer()[0];
     for (std::size_t i = 0; i < focus.size(); ++i)
     {
       const unsigned short l = labels->GetBufferPointer()[i];
@@ -139,11 +143,12 @@ TEST(FocusCutawayRealData, Ch2betHippocampiVisibleThroughTheCut)
     RenderSettings settings;
     bool           uniform;
   };
-  std::vector<Mode>       modes{ { "uniform 0.15", off, true }, { "cutaway (defaults)", cutaway, false } };
+  std::vector<Mode>       modes{ { "plain", off, false },
+                           { "uniform 0.15", off, true },
+                           { "cutaway (defaults)", cutaway, false } };
   std::vector<glm::dvec3> views{ { -1, 0, 0 } }; // from the patient's right, as the measures' real-data test
   if (table)
   {
-    modes.insert(modes.begin(), Mode{ "plain", off, false });
     for (double c : { 0.0, 0.3 })
       for (double margin : { 0.02, 0.05, 0.1 })
       {
@@ -180,6 +185,23 @@ TEST(FocusCutawayRealData, Ch2betHippocampiVisibleThroughTheCut)
       }
       if (view != glm::dvec3(-1, 0, 0))
         continue;
+      if (mode.name == "plain")
+      {
+        // Slots on real data: the hippocampi as slots 1 and 2, every slot with the same classification, is the
+        // plain render bit for bit (and its cost beside it).
+        std::vector<std::uint8_t> slots(demo.focus.size());
+        for (std::size_t i = 0; i < slots.size(); ++i)
+          slots[i] = demo.focus[i] ? std::uint8_t(1 + (i % 2)) : 0;
+        const Classification c = demo.tf.BuildClassification(demo.lowest, demo.highest);
+        demo.renderer.SetSlots(&slots, { c, c, c });
+        FocusMeasures slotted;
+        double        slotSeconds;
+        const auto    slotImage = demo.Render(view, mode.settings, false, slotted, slotSeconds);
+        demo.renderer.SetSlots(nullptr, {});
+        EXPECT_EQ(0, std::memcmp(slotImage.data(), image.data(), image.size() * sizeof(float)));
+        std::cout << std::left << std::setw(24) << "slots (3, alike)"
+                  << " " << ViewName(view) << "  seconds " << slotSeconds << std::endl;
+      }
       if (mode.name == "uniform 0.15")
       {
         EXPECT_LT(m.focusCoverage, 0.5); // today's mask focus hides the hippocampi
