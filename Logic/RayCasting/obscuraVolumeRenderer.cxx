@@ -38,6 +38,47 @@ UniformFromKey(std::uint64_t key, std::uint64_t seed)
 }
 } // namespace
 
+/** The rays of an image's pixels: the camera's frame, computed once per render. */
+struct VolumeRenderer::PixelRays
+{
+  const Camera &         camera;
+  const VolumeGeometry & g;
+  int                    width, height;
+  glm::dvec3             forward, right, up;
+  double                 halfH, halfW;
+
+  PixelRays(const Camera & c, const VolumeGeometry & geometry, int w, int h)
+    : camera(c)
+    , g(geometry)
+    , width(w)
+    , height(h)
+    , forward(glm::normalize(c.focalPoint - c.position))
+    , right(glm::normalize(glm::cross(forward, c.viewUp)))
+    , up(glm::cross(right, forward))
+    , halfH(c.parallel ? c.parallelScale : std::tan(0.5 * c.viewAngle * M_PI / 180.0))
+    , halfW(halfH * w / h)
+  {}
+  /** Pixel (row, col)'s ray: physical origin and direction, and the same ray in index space (o, d). */
+  void
+  Get(int row, int col, glm::dvec3 & origin, glm::dvec3 & dir, glm::dvec3 & o, glm::dvec3 & d) const
+  {
+    const double py = halfH * (1.0 - 2.0 * (row + 0.5) / height);
+    const double px = halfW * (2.0 * (col + 0.5) / width - 1.0);
+    if (camera.parallel)
+    {
+      origin = camera.position + px * right + py * up;
+      dir = forward;
+    }
+    else
+    {
+      origin = camera.position;
+      dir = glm::normalize(forward + px * right + py * up);
+    }
+    o = g.PhysicalToIndex(origin);
+    d = g.physicalToIndex * dir;
+  }
+};
+
 Camera
 Camera::LookingAt(const VolumeGeometry & geometry, const glm::dvec3 & direction, bool parallel)
 {
@@ -166,6 +207,81 @@ VolumeRenderer::ExplodedSegments(const glm::dvec3 & origin, const glm::dvec3 & d
   std::sort(out.begin(), out.end(), [](const RaySegment & x, const RaySegment & y) { return x.t0 < y.t0; });
 }
 
+std::vector<double>
+VolumeRenderer::FocusEntryDepths(const PixelRays & rays, double step) const
+{
+  const VolumeGeometry & g = m_Geometry;
+  const std::uint8_t *   focusV = m_FocusMask->data();
+  // The focus' voxel box as cells in continuous index space, a hair wider: samples outside it cannot be focus.
+  const double inf = std::numeric_limits<double>::infinity();
+  double       box[6] = { inf, inf, inf, -inf, -inf, -inf };
+  std::size_t  i = 0;
+  for (int z = 0; z < g.size[2]; ++z)
+    for (int y = 0; y < g.size[1]; ++y)
+      for (int x = 0; x < g.size[0]; ++x, ++i)
+        if (focusV[i])
+        {
+          const double p[3] = { double(x), double(y), double(z) };
+          for (int a = 0; a < 3; ++a)
+          {
+            box[a] = std::min(box[a], p[a] - 0.5 - 1e-6);
+            box[3 + a] = std::max(box[3 + a], p[a] + 0.5 + 1e-6);
+          }
+        }
+  std::vector<double> entry(std::size_t(rays.width) * rays.height, std::numeric_limits<double>::infinity());
+  auto                entryOf = [&](const glm::dvec3 & o, const glm::dvec3 & d, double tA, double tB) {
+    for (int a = 0; a < 3; ++a)
+    {
+      if (d[a] == 0.0)
+      {
+        if (o[a] < box[a] || o[a] > box[3 + a])
+          return std::numeric_limits<double>::infinity();
+        continue;
+      }
+      double t0 = (box[a] - o[a]) / d[a], t1 = (box[3 + a] - o[a]) / d[a];
+      if (t0 > t1)
+        std::swap(t0, t1);
+      tA = std::max(tA, t0);
+      tB = std::min(tB, t1);
+    }
+    TrilinearStencil st;
+    for (long k = static_cast<long>(std::ceil(std::max(tA, 0.0) / step)); k * step <= tB; ++k)
+    {
+      st.Set(o + (k * step) * d, g.size);
+      if (focusV[NearestVoxel(st)])
+        return k * step;
+    }
+    return std::numeric_limits<double>::infinity();
+  };
+  if (box[3] >= box[0])
+    itk::MultiThreaderBase::New()->ParallelizeArray(
+      0,
+      rays.height,
+      [&](itk::SizeValueType row) {
+        std::vector<RaySegment> segments;
+        for (int col = 0; col < rays.width; ++col)
+        {
+          glm::dvec3 origin, dir, o, d;
+          rays.Get(int(row), col, origin, dir, o, d);
+          double & e = entry[std::size_t(row) * rays.width + col];
+          double   tEnter, tExit;
+          if (m_ExplosionPlanes.empty())
+          {
+            if (g.ClipRay(o, d, tEnter, tExit))
+              e = entryOf(o, d, tEnter, tExit);
+            continue;
+          }
+          // Displaced slabs are visited in increasing t: the first slab whose piece reaches the focus.
+          ExplodedSegments(origin, dir, o, d, step, segments);
+          for (const RaySegment & segment : segments)
+            if ((e = entryOf(segment.origin, d, segment.t0, segment.t1)) < std::numeric_limits<double>::infinity())
+              break;
+        }
+      },
+      nullptr);
+  return entry;
+}
+
 std::vector<float>
 VolumeRenderer::Render(const Camera & camera, const RenderSettings & s) const
 {
@@ -237,11 +353,7 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
       emptyDistance[b] = std::min(emptyDistance[b], other[b]);
   }
 
-  const glm::dvec3 forward = glm::normalize(camera.focalPoint - camera.position);
-  const glm::dvec3 right = glm::normalize(glm::cross(forward, camera.viewUp));
-  const glm::dvec3 up = glm::cross(right, forward);
-  const double     halfH = camera.parallel ? camera.parallelScale : std::tan(0.5 * camera.viewAngle * M_PI / 180.0);
-  const double     halfW = halfH * s.width / s.height;
+  const PixelRays rays(camera, g, s.width, s.height);
 
   // Specular term nl^p from a table (linear interpolation, error below 1e-5 for p <= 10): std::pow per sample
   // would cost as much as the interpolation.
@@ -277,98 +389,12 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
     focusPixels.resize(std::size_t(s.width) * s.height);
   }
 
-  // The ray of pixel (row, col): physical origin and direction, and the same ray in index space (o, d).
-  auto pixelRay = [&](int row, int col, glm::dvec3 & origin, glm::dvec3 & dir, glm::dvec3 & o, glm::dvec3 & d) {
-    const double py = halfH * (1.0 - 2.0 * (row + 0.5) / s.height);
-    const double px = halfW * (2.0 * (col + 0.5) / s.width - 1.0);
-    if (camera.parallel)
-    {
-      origin = camera.position + px * right + py * up;
-      dir = forward;
-    }
-    else
-    {
-      origin = camera.position;
-      dir = glm::normalize(forward + px * right + py * up);
-    }
-    o = g.PhysicalToIndex(origin);
-    d = g.physicalToIndex * dir;
-  };
-  // The cutaway's cut: where each ray first samples the focus (on the march's own depth grid, nearest-voxel rule),
-  // then the funnel around the silhouette those depths draw.
+  // The cutaway's cut: where each ray first samples the focus, then the funnel around the silhouette those depths
+  // draw.
   FocusCutaway cut;
   if (cutaway)
-  {
-    // The focus' voxel box as cells in continuous index space, a hair wider: samples outside it cannot be focus.
-    const double inf = std::numeric_limits<double>::infinity();
-    double       box[6] = { inf, inf, inf, -inf, -inf, -inf };
-    std::size_t  i = 0;
-    for (int z = 0; z < g.size[2]; ++z)
-      for (int y = 0; y < g.size[1]; ++y)
-        for (int x = 0; x < g.size[0]; ++x, ++i)
-          if (focusV[i])
-          {
-            const double p[3] = { double(x), double(y), double(z) };
-            for (int a = 0; a < 3; ++a)
-            {
-              box[a] = std::min(box[a], p[a] - 0.5 - 1e-6);
-              box[3 + a] = std::max(box[3 + a], p[a] + 0.5 + 1e-6);
-            }
-          }
-    std::vector<double> entry(std::size_t(s.width) * s.height, std::numeric_limits<double>::infinity());
-    auto                entryOf = [&](const glm::dvec3 & o, const glm::dvec3 & d, double tA, double tB) {
-      for (int a = 0; a < 3; ++a)
-      {
-        if (d[a] == 0.0)
-        {
-          if (o[a] < box[a] || o[a] > box[3 + a])
-            return std::numeric_limits<double>::infinity();
-          continue;
-        }
-        double t0 = (box[a] - o[a]) / d[a], t1 = (box[3 + a] - o[a]) / d[a];
-        if (t0 > t1)
-          std::swap(t0, t1);
-        tA = std::max(tA, t0);
-        tB = std::min(tB, t1);
-      }
-      TrilinearStencil st;
-      for (long k = static_cast<long>(std::ceil(std::max(tA, 0.0) / step)); k * step <= tB; ++k)
-      {
-        st.Set(o + (k * step) * d, g.size);
-        if (focusV[NearestVoxel(st)])
-          return k * step;
-      }
-      return std::numeric_limits<double>::infinity();
-    };
-    if (box[3] >= box[0])
-      itk::MultiThreaderBase::New()->ParallelizeArray(
-        0,
-        s.height,
-        [&](itk::SizeValueType row) {
-          std::vector<RaySegment> segments;
-          for (int col = 0; col < s.width; ++col)
-          {
-            glm::dvec3 origin, dir, o, d;
-            pixelRay(int(row), col, origin, dir, o, d);
-            double & e = entry[std::size_t(row) * s.width + col];
-            double   tEnter, tExit;
-            if (m_ExplosionPlanes.empty())
-            {
-              if (g.ClipRay(o, d, tEnter, tExit))
-                e = entryOf(o, d, tEnter, tExit);
-              continue;
-            }
-            // Displaced slabs are visited in increasing t: the first slab whose piece reaches the focus.
-            ExplodedSegments(origin, dir, o, d, step, segments);
-            for (const RaySegment & segment : segments)
-              if ((e = entryOf(segment.origin, d, segment.t0, segment.t1)) < std::numeric_limits<double>::infinity())
-                break;
-          }
-        },
-        nullptr);
-    cut =
-      FocusCutaway::Build(entry, s.width, s.height, s.contextOpacity, s.cutawayMargin * std::min(s.width, s.height));
-  }
+    cut = FocusCutaway::Build(
+      FocusEntryDepths(rays, step), s.width, s.height, s.contextOpacity, s.cutawayMargin * std::min(s.width, s.height));
 
   // One sample's premultiplication inputs: opacity for this step and shaded colour, from the classification `t`
   // (the sample's slot's). Returns false for a sample that contributes nothing.
@@ -565,7 +591,7 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
     for (int col = 0; col < s.width; ++col)
     {
       glm::dvec3 origin, dir, o, d;
-      pixelRay(int(row), col, origin, dir, o, d);
+      rays.Get(int(row), col, origin, dir, o, d);
       const std::size_t pixel = std::size_t(row) * s.width + col;
       ray.colour = glm::dvec3(0.0);
       ray.T = 1.0;

@@ -201,6 +201,11 @@ public:
   }
 
 private:
+  struct PixelRays;
+  /** Per pixel, the depth at which its ray first samples the focus map (+infinity where it does not): on the
+   * march's depth grid t = k step with the nearest-voxel rule, through each displaced slab's piece in turn. */
+  std::vector<double>
+  FocusEntryDepths(const PixelRays & rays, double step) const;
   struct RaySegment
   {
     glm::dvec3 origin; ///< index-space ray origin, shifted by the slab's translation
