@@ -252,6 +252,10 @@ TEST(FocusCutaway, DeepFocusSeenWhereUniformHidesIt)
   // Beyond the margin (0.05 * 64 = 3.2 pixels; one more for the two silhouettes' grazing rays) nothing changes.
   const int differing = ExpectUnchangedAwayFromFocus(plainImage, cutImage, cut, 0.05 * 64 + 1.5);
   EXPECT_GE(differing, int(0.9 * cut.focusPixels));
+  // A limit of 1 cuts nothing.
+  RenderSettings none = Phantom::Settings(RenderSettings::FocusContext::Cutaway);
+  none.contextOpacity = 1.0;
+  EXPECT_TRUE(SameBits(plainImage, p.renderer.Render(p.cam, none)));
   // The context behind the focus is kept: a centre pixel accumulates more than the focus alone.
   const std::size_t centre = (32 * 64 + 32);
   EXPECT_GT(cutImage[4 * centre + 3], 0.99f);
