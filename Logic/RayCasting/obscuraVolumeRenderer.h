@@ -69,6 +69,35 @@ struct RenderSettings
    * index) by a counter-based generator, so the image is the same on every run and for any thread count. */
   double        stippleThreshold = 1.0, stippleDensity = 1.0;
   std::uint64_t stippleSeed = 1;
+
+  /** Focus+context with a focus map (VolumeRenderer::SetFocusMask), composite blending only; Off renders as
+   * without it. Uniform (every context voxel's opacity times a constant, today's mask focus) stays the caller's
+   * opacity-modulation volume. Cutaway (importance-driven and view-dependent: Viola et al. 2004, Bruckner et al.
+   * 2006) thins the context only where it hides the focus: on a pixel whose ray reaches the focus, the context in
+   * front of the depth where the ray first samples it may accumulate at most contextOpacity (the sample crossing
+   * that limit is thinned to it, the later ones in front vanish), so the context's first surfaces stay as a faint
+   * shape cue over the focus. Outside the focus' silhouette the limit rises smoothly to 1 over cutawayMargin, at
+   * the nearest silhouette pixel's depth (FocusCutaway); context behind the focus and beyond the margin is left as
+   * it is, bit for bit.
+   *
+   * Chosen on ch2bet + AAL hippocampi (MR-Brain, white colours with FocusColorModulation, shaded, 256 x 256, framed
+   * on the object; ObscuraFocusCutawayRealDataTest with OBSCURA_CUTAWAY_TABLE=1), focusCoverage over the six axis
+   * views (min..max; contextCoverage 0.88..0.91 and fogLevel 0 in every row; the issue's bar: >= 0.8, >= 0.5,
+   * < 0.01):
+   *   no focus+context                 0.000..0.003
+   *   uniform 0.15                     0.000..0.033
+   *   cutaway contextOpacity 0         0.907..0.949   (margin 0.02, 0.05, 0.1 alike: the margin is a look only)
+   *   cutaway contextOpacity 0.15      0.885..0.925   (the default: a ghost of the cortex over the focus)
+   *   cutaway contextOpacity 0.3       0.855..0.885
+   * A margin of 0.02 leaves a hard rim, 0.1 a wide pale halo; 0.05 reads as a cut. */
+  enum class FocusContext
+  {
+    Off,
+    Cutaway
+  };
+  FocusContext focusContext = FocusContext::Off;
+  double       contextOpacity = 0.15; ///< Cutaway: the most opacity the context in front of the focus keeps, [0, 1]
+  double       cutawayMargin = 0.05;  ///< Cutaway: the funnel's width, a fraction of the image's smaller side, >= 0
 };
 
 /** \brief Direct volume rendering by ray casting (thesis sec. 2.3, eqs. 2.4–2.5).
@@ -76,7 +105,8 @@ struct RenderSettings
  * Front-to-back compositing of post-classified trilinear samples with early ray termination, Blinn-Phong shading
  * on gradient normals with a headlight, maximum-intensity projection, and the per-voxel hooks the illumination
  * chapters plug into: an ambient term that scales the ambient coefficient (ambient occlusion, obscurances), an
- * opacity multiplier and an RGB colour multiplier. Empty space is skipped with a block grid of value ranges that
+ * opacity multiplier and an RGB colour multiplier; per-slot classification of segments (SetSlots) and the cutaway
+ * focus+context mode (RenderSettings::focusContext). Empty space is skipped with a block grid of value ranges that
  * the transfer function maps to zero opacity. Pixels are independent, so the image is the same for any number of
  * threads. The output is premultiplied RGBA composited over the background (alpha = 1 - transparency). */
 class VolumeRenderer
@@ -131,7 +161,8 @@ public:
 
   /** The focus map and the object map of the focus measures (obscuraFocusMeasures.h): one byte per voxel of the
    * volume's grid in buffer order, non-zero inside (the object: voxels that are not background). Null clears a
-   * map. Read only by a Render that asks for measures; the vectors must outlive it. */
+   * map. Read by a Render that asks for measures, and the focus map by RenderSettings::FocusContext::Cutaway; the
+   * vectors must outlive it. */
   void
   SetFocusMask(const std::vector<std::uint8_t> * mask)
   {
@@ -142,6 +173,17 @@ public:
   {
     m_ObjectMask = mask;
   }
+
+  /** Per-slot classification (segment-wise transfer functions, thesis sec. 8.4.1.2, without the augmented
+   * volume's border shells): `slots` holds one byte per voxel in buffer order (0 the context, s > 0 the s-th focus
+   * segment) and a sample is classified by perSlot[s], s the slot of its nearest voxel (NearestVoxel(), the
+   * visibility casters' rule), its intensity still interpolated from the plain volume. Gradient opacity, shading
+   * and every other hook are unchanged; empty space is skipped only where every slot's classification is
+   * transparent. Replaces SetClassification's while set; null clears it. The vector must outlive the renders.
+   * Throws obscura::Error when no volume is set, the size is not the voxel count, perSlot has no entry for the
+   * largest slot value or a classification is empty. */
+  void
+  SetSlots(const std::vector<std::uint8_t> * slots, std::vector<Classification> perSlot);
 
   /** Renders into rgba (width * height * 4 floats, row 0 at the top). */
   std::vector<float>
@@ -159,6 +201,11 @@ public:
   }
 
 private:
+  struct PixelRays;
+  /** Per pixel, the depth at which its ray first samples the focus map (+infinity where it does not): on the
+   * march's depth grid t = k step with the nearest-voxel rule, through each displaced slab's piece in turn. */
+  std::vector<double>
+  FocusEntryDepths(const PixelRays & rays, double step) const;
   struct RaySegment
   {
     glm::dvec3 origin; ///< index-space ray origin, shifted by the slab's translation
@@ -180,6 +227,8 @@ private:
   const VolumeType *                m_Stipple = nullptr;
   const std::vector<std::uint8_t> * m_FocusMask = nullptr;
   const std::vector<std::uint8_t> * m_ObjectMask = nullptr;
+  const std::vector<std::uint8_t> * m_Slots = nullptr;
+  std::vector<Classification>       m_SlotClassifications;
   VolumeGeometry                    m_Geometry;
   Classification                    m_Classification;
   EmptySpaceMap                     m_EmptySpace;
