@@ -1,9 +1,12 @@
 #include "obscuraTransferFunctionDesignLogic.h"
 #include "obscuraError.h"
+#include "obscuraFocusContextColors.h"
+#include "obscuraFraming.h"
 #include "obscuraInputs.h"
 #include "obscuraSegmentation.h"
 #include "obscuraViewpointSphere.h"
 #include "obscuraVolumeIO.h"
+#include "itkGradientImageFilter.h"
 #include "itkGradientMagnitudeImageFilter.h"
 #include "itkMinimumMaximumImageCalculator.h"
 #include <glm/geometric.hpp>
@@ -192,6 +195,34 @@ CheckJob(const TransferFunctionDesignJob & job)
     throw Error("segments", "segment importance needs a --mask");
   if (job.raySpacing < 0.0 || job.sampleDistance < 0.0)
     throw Error("raySpacing", "ray spacing and sample distance must be >= 0");
+  if (job.focusShare)
+    FocusWeight(1.0, 1.0, *job.focusShare); // the share's own checks, before any volume work
+}
+
+/** Sum of `v` over the bins whose flag in `bins` (0 where `bins` is shorter) equals `inside`. */
+double
+MassOn(const std::vector<std::uint8_t> & bins, const std::vector<double> & v, bool inside)
+{
+  double sum = 0.0;
+  for (std::size_t b = 0; b < v.size(); ++b)
+    if ((b < bins.size() && bins[b]) == inside)
+      sum += v[b];
+  return sum;
+}
+
+/** Rec. 709 luminance of the premultiplied image (over black), averaged over the pixels of `silhouette`. */
+double
+MeanLuminance(const std::vector<float> & rgba, const std::vector<std::uint8_t> & silhouette)
+{
+  double      sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < silhouette.size(); ++i)
+    if (silhouette[i])
+    {
+      sum += 0.2126 * rgba[4 * i] + 0.7152 * rgba[4 * i + 1] + 0.0722 * rgba[4 * i + 2];
+      ++n;
+    }
+  return n ? sum / double(n) : 0.0;
 }
 
 } // namespace
@@ -214,6 +245,80 @@ DesignViewpoints(int count)
   return ViewpointSphere(count).Directions();
 }
 
+std::vector<std::uint8_t>
+BackgroundBins(const BinLayout & layout, const IntensityRange & background)
+{
+  std::vector<std::uint8_t> out(layout.BinCount(), 0);
+  if (background.Empty())
+    return out;
+  for (int b = 0; b < layout.BinCount(); ++b)
+  {
+    const double centre = layout.IntensityCentre(b), low = centre - 0.5 * layout.intensityWidth;
+    const bool   holdsRange = low <= background.lo && background.hi <= low + layout.intensityWidth;
+    out[b] = layout.Slot(b) == 0 && (background.Contains(centre) || holdsRange);
+  }
+  return out;
+}
+
+std::vector<std::uint8_t>
+FocusBins(const BinLayout & layout, const std::vector<double> & slotImportance, const IntensityImportance & intensity)
+{
+  std::vector<std::uint8_t> out(layout.BinCount(), 0);
+  bool                      any = false;
+  for (int b = 0; b < layout.BinCount(); ++b)
+  {
+    const int slot = layout.Slot(b);
+    if (layout.slotCount > 1)
+      out[b] = slot > 0 && slot < int(slotImportance.size()) && slotImportance[slot] > 0.0;
+    else
+    {
+      const double c = layout.IntensityCentre(b);
+      for (const IntensityImportance::Range & r : intensity.ranges)
+        if (c >= r.low && c <= r.high)
+        {
+          out[b] = r.weight > intensity.rest; // the first range holding the bin decides, as for its importance
+          break;
+        }
+    }
+    any |= out[b] != 0;
+  }
+  if (!any && layout.slotCount == 1)
+    out.clear();
+  return out;
+}
+
+double
+FocusWeight(double focusMass, double contextMass, double share)
+{
+  if (!(share > 0.0 && share < 1.0))
+    throw Error("focusShare",
+                FormatNumber(share) +
+                  " is outside (0, 1): a share of 1 leaves the context no target mass, so the context vanishes; "
+                  "0 makes the focus vanish");
+  if (!(focusMass > 0.0))
+    throw Error("focusShare", "the focus has no target mass (its bins are empty or weighted 0)");
+  if (!(contextMass > 0.0))
+    throw Error("focusShare", "the context has no target mass (*=0, or every non-background voxel is focus)");
+  return share * contextMass / ((1.0 - share) * focusMass);
+}
+
+double
+BinShare(const std::vector<std::uint8_t> & bins, const std::vector<double> & p)
+{
+  return MassOn(bins, p, true);
+}
+
+std::vector<double>
+ScaleOpacities(const std::vector<double> & alpha, double k)
+{
+  std::vector<double> out(alpha.size());
+  if (k == 1.0)
+    return alpha; // bit-exact: the unscaled design is written as optimised
+  for (std::size_t b = 0; b < alpha.size(); ++b)
+    out[b] = alpha[b] > 0.0 ? std::min(1.0 - std::pow(1.0 - std::min(alpha[b], 1.0), k), kMaximumOpacity) : 0.0;
+  return out;
+}
+
 std::unique_ptr<TransferFunctionDesign>
 PrepareDesign(const TransferFunctionDesignJob & job, VolumeType::Pointer volume, const Segmentation * segmentation)
 {
@@ -228,6 +333,7 @@ PrepareDesign(const TransferFunctionDesignJob & job, VolumeType::Pointer volume,
   d->maximum = mm->GetMaximum();
   if (!(d->maximum > d->minimum))
     throw Error(job.volume, "has one intensity only (" + FormatNumber(d->minimum) + "): nothing to tell apart");
+  d->background = job.background ? BackgroundFromRange(d->volume, *job.background) : DetectBackground(d->volume);
 
   // Segments: each listed segment its own slot, the rest (slot 0) the context '*'.
   if (!job.mask.empty())
@@ -264,6 +370,8 @@ PrepareDesign(const TransferFunctionDesignJob & job, VolumeType::Pointer volume,
     if (all.empty())
       throw Error("segments", "no segment listed for the mask " + job.mask + " (e.g. --segments Name=1,*=0.2)");
     CheckMaskOverlap(labels, all, job.mask);
+    d->selection = all;
+    d->table = seg.table;
     d->slots.resize(voxels);
     const unsigned short * l = labels->GetBufferPointer();
     for (std::size_t z = 0; z < voxels; ++z)
@@ -320,8 +428,6 @@ PrepareDesign(const TransferFunctionDesignJob & job, VolumeType::Pointer volume,
         }
       d->importance[b] *= w;
     }
-  d->target = BuildTarget(job.target, d->stats, L, d->importance);
-
   d->caster.SetVolume(d->volume);
   d->caster.SetLayout(L);
   if (d->gradient)
@@ -331,6 +437,48 @@ PrepareDesign(const TransferFunctionDesignJob & job, VolumeType::Pointer volume,
   d->caster.SetRaySpacing(job.raySpacing);
   d->caster.SetSampleDistance(job.sampleDistance);
   d->directions = DesignViewpoints(job.viewpoints);
+  // A bin no sample of the design's viewpoints falls in can never be seen at this sampling, as an empty bin: it
+  // gets no target (else its mass is out of reach and the divergence cannot fall below it).
+  {
+    const std::vector<double>      transparent(L.BinCount(), 0.0);
+    BinVisibilityRayCaster::Result cast;
+    d->sampled.assign(L.BinCount(), 0);
+    for (std::size_t v = 0; v < d->directions.size(); ++v)
+      if (job.divergence != DivergenceKind::Viewpoint || int(v) == job.viewpoint)
+      {
+        d->caster.Cast(d->directions[v], transparent, cast);
+        for (int b = 0; b < L.BinCount(); ++b)
+          d->sampled[b] |= cast.coverage[b] > 0.0;
+      }
+  }
+  d->pinned = BackgroundBins(L, d->background.range);
+  for (int b = 0; b < L.BinCount(); ++b)
+    if (d->pinned[b] || !d->sampled[b])
+      d->importance[b] = 0.0;
+  d->focus = FocusBins(L, d->slotImportance, intensity);
+  d->target = BuildTarget(job.target, d->stats, L, d->importance);
+  if (job.focusShare)
+  {
+    if (d->focus.empty())
+      throw Error("focusShare",
+                  "needs a focus: a --mask with --segments, or an --intensityImportance range weighted above *");
+    const double focusVoxels = MassOn(d->focus, d->stats.occurrence, true);
+    if (focusVoxels < kMinimumFocusVoxels)
+      throw Error("focusShare",
+                  "the focus holds " + FormatNumber(focusVoxels) + " voxel(s), fewer than " +
+                    FormatNumber(kMinimumFocusVoxels) +
+                    " (3x3x3): rays sample it only mixed with its context; give importances (--segments) instead");
+    d->focusWeight =
+      FocusWeight(MassOn(d->focus, d->target, true), MassOn(d->focus, d->target, false), *job.focusShare);
+    for (int b = 0; b < L.BinCount(); ++b)
+      if (d->focus[b])
+        d->importance[b] *= d->focusWeight;
+    for (std::size_t s = 1; L.slotCount > 1 && s < d->slotImportance.size(); ++s)
+      if (d->slotImportance[s] > 0.0)
+        d->slotImportance[s] *= d->focusWeight;
+    d->target = BuildTarget(job.target, d->stats, L, d->importance);
+  }
+
   d->objective.SetCaster(&d->caster);
   d->objective.SetViewpoints(d->directions);
   d->objective.SetTarget(d->target);
@@ -419,10 +567,7 @@ DesignedTransferFunction(const TransferFunctionDesign & d, const std::vector<dou
     tf.SetDisableGradientOpacity(false);
   }
   else
-  {
-    scalar = alpha;
-    tf.SetGradientOpacityPoints({});
-  }
+    scalar = alpha; // the appearance's gradient opacity, if any, is kept: it shapes the render, not the design
   std::vector<TransferFunction::OpacityPoint> points;
   for (std::size_t s = 0; s < scalar.size(); ++s)
     points.push_back(
@@ -460,16 +605,127 @@ OptimiseDesign(TransferFunctionDesign & d, const TransferFunctionDesignJob & job
 {
   DesignResult out;
   out.alpha0 = InitialOpacities(d, initial);
+  for (std::size_t b = 0; b < d.pinned.size(); ++b)
+    if (d.pinned[b])
+      out.alpha0[b] = 0.0; // the background starts transparent and stays so
   TransferFunctionOptimizer          optimizer;
   TransferFunctionOptimizer::Options options;
   options.threshold = job.threshold;
   options.maxIterations = job.maxIterations;
+  options.pinned = d.pinned;
   optimizer.SetOptions(options);
   out.result = optimizer.Run(d.objective, out.alpha0, [&](const TransferFunctionOptimizer::Iteration & it) {
     if (progress)
       progress("optimise", job.maxIterations ? double(it.iteration) / job.maxIterations : 1.0);
   });
   out.transferFunction = DesignedTransferFunction(d, out.result.alpha, colour);
+  return out;
+}
+
+TransferFunction
+WrittenTransferFunction(const TransferFunctionDesign & d, const std::vector<double> & alpha,
+                        const TransferFunction & appearance, bool focusColours)
+{
+  const TransferFunction tf = DesignedTransferFunction(d, alpha, appearance);
+  if (!focusColours || d.layout.slotCount < 2)
+    return tf;
+  std::vector<std::array<double, 3>> colours;
+  for (const Segment & s : FocusSegmentColors(d.table, d.selection, true))
+    colours.push_back(*s.color);
+  IntensityAxis axis;
+  axis.intensityLow = d.layout.intensityLow;
+  axis.intensityWidth = d.layout.intensityWidth;
+  axis.intensityBins = d.layout.intensityBins;
+  return FocusContextColors(tf, axis, colours);
+}
+
+LabelMapType::Pointer
+SlotMap(const TransferFunctionDesign & d)
+{
+  if (d.slots.empty())
+    return nullptr;
+  auto             image = AllocateLike<LabelMapType>(d.volume.GetPointer());
+  unsigned short * out = image->GetBufferPointer();
+  std::copy(d.slots.begin(), d.slots.end(), out);
+  return image;
+}
+
+OpacityScale
+LegibleOpacityScale(const TransferFunctionDesign & d, const std::vector<double> & alpha,
+                    const TransferFunction & appearance, bool focusColours, const glm::dvec3 & direction)
+{
+  const VolumeGeometry geometry = VolumeGeometry::FromImage(d.volume.GetPointer());
+  auto                 gradientFilter = itk::GradientImageFilter<VolumeType, float, float, GradientImageType>::New();
+  gradientFilter->SetInput(d.volume);
+  gradientFilter->Update();
+  const GradientImageType::Pointer  gradient = gradientFilter->GetOutput();
+  const std::vector<std::uint8_t> * object = d.background.Found() ? &d.background.object : nullptr;
+  const PhysicalBox                 box = object ? MaskBounds(geometry, *object) : VolumeBounds(geometry);
+  const Camera                      camera = FramingCamera(geometry, box, direction, true);
+  auto                              settingsOf = [](const TransferFunction & tf) {
+    RenderSettings rs;
+    rs.width = rs.height = 128;
+    rs.shade = tf.GetShade();
+    rs.ambient = tf.GetLighting().ambient;
+    rs.diffuse = tf.GetLighting().diffuse;
+    rs.specular = tf.GetLighting().specular;
+    rs.specularPower = tf.GetLighting().specularPower;
+    return rs;
+  };
+  OpacityScale out;
+  // The appearance on the plain volume; its coverage map gives the object's silhouette (context pixels are grey,
+  // r > 0; pixels outside the object are blue, r = g = 0).
+  std::vector<std::uint8_t> silhouette;
+  {
+    VolumeRenderer renderer;
+    renderer.SetVolume(d.volume);
+    renderer.SetGradient(gradient);
+    renderer.SetClassification(appearance.BuildClassification(d.minimum, d.maximum));
+    renderer.SetObjectMask(object);
+    FocusMeasures            measures;
+    const std::vector<float> image = renderer.Render(camera, settingsOf(appearance), &measures);
+    silhouette.resize(image.size() / 4);
+    for (std::size_t i = 0; i < silhouette.size(); ++i)
+      silhouette[i] = measures.coverageMap[4 * i] > 0.0f || measures.coverageMap[4 * i + 1] > 0.0f;
+    out.presetLuminance = MeanLuminance(image, silhouette);
+    ++out.renders;
+  }
+  const VolumeType::Pointer augmented = d.slots.empty() ? d.volume : AugmentedVolume(d);
+  VolumeRenderer            renderer;
+  renderer.SetVolume(augmented);
+  renderer.SetGradient(gradient); // the plain volume's: the slot offsets are no edges
+  const double top = d.layout.intensityLow + d.layout.slotCount * d.layout.intensityBins * d.layout.intensityWidth;
+  auto         luminance = [&](double k) {
+    const TransferFunction tf = WrittenTransferFunction(d, ScaleOpacities(alpha, k), appearance, focusColours);
+    renderer.SetClassification(tf.BuildClassification(
+      d.layout.intensityLow, top, std::max<std::size_t>(4096, 4 * std::size_t(d.layout.BinCount()))));
+    ++out.renders;
+    return MeanLuminance(renderer.Render(camera, settingsOf(tf)), silhouette);
+  };
+  const double goal = kLegibleLuminanceRatio * out.presetLuminance;
+  out.luminance = luminance(1.0);
+  if (out.luminance >= goal)
+    return out;
+  double lo = 1.0, hi = 2.0, atHi = luminance(hi);
+  while (atHi < goal && hi < kMaximumOpacityScale)
+  {
+    lo = hi;
+    hi *= 2.0;
+    atHi = luminance(hi);
+  }
+  while (atHi >= goal && hi / lo > 1.05)
+  {
+    const double mid = std::sqrt(lo * hi), atMid = luminance(mid);
+    if (atMid >= goal)
+    {
+      hi = mid;
+      atHi = atMid;
+    }
+    else
+      lo = mid;
+  }
+  out.scale = hi;
+  out.luminance = atHi;
   return out;
 }
 
@@ -491,7 +747,7 @@ RunTransferFunctionDesign(const TransferFunctionDesignJob & job, const StageProg
   CheckJob(job);
   OutputGuard              guard;
   std::vector<std::string> inputs{ job.volume };
-  for (const std::string * s : { &job.mask, &job.initialTransferFunction, &job.color })
+  for (const std::string * s : { &job.mask, &job.initialTransferFunction, &job.color, &job.appearance })
     if (!s->empty() && !IsPresetName(*s))
       inputs.push_back(*s);
   std::vector<std::string> reportFiles;
@@ -504,6 +760,8 @@ RunTransferFunctionDesign(const TransferFunctionDesignJob & job, const StageProg
   outputs.push_back(job.output);
   if (!job.augmentedVolume.empty())
     outputs.push_back(job.augmentedVolume);
+  if (!job.slotMap.empty())
+    outputs.push_back(job.slotMap);
   for (const std::string & o : outputs)
   {
     EnsureNotAnInput(o, inputs);
@@ -511,6 +769,8 @@ RunTransferFunctionDesign(const TransferFunctionDesignJob & job, const StageProg
   }
   if (!job.augmentedVolume.empty() && job.mask.empty())
     throw Error("augmentedVolume", "needs a --mask (without one the volume itself is what the transfer function maps)");
+  if (!job.slotMap.empty() && job.mask.empty())
+    throw Error("slotMap", "needs a --mask (without one every voxel is context, slot 0)");
   auto stage = [&](const std::string & name, double f) {
     if (progress)
       progress(name, f);
@@ -518,22 +778,40 @@ RunTransferFunctionDesign(const TransferFunctionDesignJob & job, const StageProg
   const auto t0 = std::chrono::steady_clock::now();
   stage("prepare bins and target", 0.0);
   // Read the transfer functions before the volume work, so that a bad file fails fast.
-  std::optional<TransferFunction> initial;
+  std::optional<TransferFunction> initial, colourFrom, appearanceFrom;
   if (!job.initialTransferFunction.empty())
     initial = LoadTransferFunction(job.initialTransferFunction);
+  if (!job.color.empty())
+    colourFrom = LoadTransferFunction(job.color);
+  if (!job.appearance.empty())
+    appearanceFrom = LoadTransferFunction(job.appearance);
   std::unique_ptr<TransferFunctionDesign> d = PrepareDesign(job);
-  const TransferFunction                  colour = !job.color.empty() ? LoadTransferFunction(job.color)
-                                                   : initial          ? *initial
-                                                                      : TransferFunction::Ramp(d->minimum, d->maximum);
+  // Only the opacity is designed: shading, lighting, interpolation and gradient opacity come from the function
+  // the design starts from (initial, else color, else appearance); the colours from color, else (with a mask)
+  // the focus+context colours, else from that same function.
+  const std::optional<TransferFunction> & reference = initial ? initial : colourFrom ? colourFrom : appearanceFrom;
+  TransferFunction appearance = reference ? *reference : TransferFunction::Ramp(d->minimum, d->maximum);
+  if (colourFrom)
+    appearance.SetColorPoints(colourFrom->GetColorPoints());
+  const bool focusColours = !colourFrom && d->layout.slotCount > 1;
   stage("optimise", 0.0);
-  const DesignResult          run = OptimiseDesign(*d, job, initial ? &*initial : nullptr, colour, progress);
+  const DesignResult          run = OptimiseDesign(*d, job, initial ? &*initial : nullptr, appearance, progress);
   const std::vector<double> & alpha0 = run.alpha0;
   const TransferFunctionOptimizer::Result & r = run.result;
+  stage("opacity scale", 0.0);
+  OpacityScale scale;
+  if (reference)
+    scale = LegibleOpacityScale(*d, r.alpha, *reference, focusColours, d->directions.front());
+  const std::vector<double> written = ScaleOpacities(r.alpha, scale.scale);
+  const double              scaledDivergence =
+    scale.scale == 1.0 ? r.best.divergence : d->objective.Evaluate(written, false).divergence;
   stage("write outputs", 0.0);
-  const TransferFunction & tf = run.transferFunction;
+  const TransferFunction tf = WrittenTransferFunction(*d, written, appearance, focusColours);
   tf.WriteVolumePropertyJson(job.output);
   if (!job.augmentedVolume.empty())
     WriteImage(AugmentedVolume(*d).GetPointer(), job.augmentedVolume);
+  if (!job.slotMap.empty())
+    WriteImage(SlotMap(*d).GetPointer(), job.slotMap);
   const std::vector<double> shareInitial = SlotShares(*d, r.initial.p), shareFinal = SlotShares(*d, r.best.p);
   const std::vector<double> shareTarget = SlotShares(*d, d->target), shareVoxels = SlotShares(*d, d->stats.occurrence);
   double                    voxels = 0.0;
@@ -572,9 +850,9 @@ RunTransferFunctionDesign(const TransferFunctionDesignJob & job, const StageProg
             << shareTarget[s] << ',' << shareInitial[s] << ',' << shareFinal[s] << '\n';
     });
     WriteTextAtomically(reportFiles[3], [&](std::ostream & out) {
-      out << "bin,initialOpacity,finalOpacity,finalGradient\n";
+      out << "bin,initialOpacity,finalOpacity,finalGradient,writtenOpacity\n";
       for (int b = 0; b < L.BinCount(); ++b)
-        out << b << ',' << alpha0[b] << ',' << r.alpha[b] << ',' << r.best.gradient[b] << '\n';
+        out << b << ',' << alpha0[b] << ',' << r.alpha[b] << ',' << r.best.gradient[b] << ',' << written[b] << '\n';
     });
   }
   guard.Commit();
@@ -600,6 +878,24 @@ RunTransferFunctionDesign(const TransferFunctionDesignJob & job, const StageProg
     out.emplace_back("initialSegmentVisibilityShare", FormatNumber(segmentShare(shareInitial, 1.0)));
     out.emplace_back("segmentVoxelShare", FormatNumber(segmentShare(shareVoxels, voxels)));
   }
+  const IntensityRange & bg = d->background.range;
+  out.emplace_back("backgroundRange", bg.Empty() ? "none" : FormatNumber(bg.lo) + ":" + FormatNumber(bg.hi));
+  out.emplace_back("backgroundVoxelShare", FormatNumber(MassOn(d->pinned, d->stats.occurrence, true) / voxels));
+  if (!d->focus.empty())
+  {
+    if (job.focusShare)
+      out.emplace_back("focusShareAsked", FormatNumber(*job.focusShare));
+    out.emplace_back("focusShareTarget", FormatNumber(BinShare(d->focus, d->target)));
+    out.emplace_back("initialFocusShare", FormatNumber(BinShare(d->focus, r.initial.p)));
+    out.emplace_back("focusShareReached", FormatNumber(BinShare(d->focus, r.best.p)));
+  }
+  out.emplace_back("opacityScale", FormatNumber(scale.scale));
+  if (reference)
+  {
+    out.emplace_back("luminance", FormatNumber(scale.luminance));
+    out.emplace_back("presetLuminance", FormatNumber(scale.presetLuminance));
+  }
+  out.emplace_back("finalDivergenceScaled", FormatNumber(scaledDivergence));
   return outcome;
 }
 } // namespace obscura

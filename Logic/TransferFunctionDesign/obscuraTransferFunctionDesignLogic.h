@@ -1,11 +1,13 @@
 #ifndef obscuraTransferFunctionDesignLogic_h
 #define obscuraTransferFunctionDesignLogic_h
+#include "obscuraBackground.h"
 #include "obscuraResults.h"
 #include "obscuraSegmentation.h"
 #include "obscuraTransferFunction.h"
 #include "obscuraTransferFunctionOptimizer.h"
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -67,34 +69,93 @@ struct TransferFunctionDesignJob
   double      threshold = 0.001;
   int         maxIterations = 100;
   std::string initialTransferFunction; ///< .vp.json or preset; empty: the linear ramp
-  std::string color;                   ///< colour from this preset or .vp.json; empty: the initial one or grey
-  std::string report;                  ///< folder for CSV and plots
-  std::string augmentedVolume;         ///< with a mask: the volume with the slot offset added (what the TF maps)
+  std::string color; ///< colour from this preset or .vp.json; empty: focus+context colours with a mask, else the
+                     ///< appearance's (initial, else `appearance`) or grey
+  /** Preset or .vp.json whose shading, lighting, interpolation and gradient opacity (and colour, see `color`) the
+   * written function keeps when neither initialTransferFunction nor color is given (the scene's preset); it is
+   * also the render the opacity scale is made as legible as (LegibleOpacityScale). */
+  std::string appearance;
+  std::string report;          ///< folder for CSV and plots
+  std::string augmentedVolume; ///< with a mask: the volume with the slot offset added (what the TF maps)
+  std::string slotMap;         ///< with a mask: label map of slots, 0 context, s the s-th listed segment
   double      raySpacing = 0.0, sampleDistance = 0.0; ///< mm; 0: the smallest voxel spacing
+  /** The background (see BackgroundBins): unset detects it (DetectBackground), a range is the user's override
+   * (ParseIntensityRange: "lo:hi", or "none", the empty range, for no background). */
+  std::optional<IntensityRange> background;
+  /** The focus' share of the target in (0, 1), solved for (see FocusWeight); unset keeps the importances. */
+  std::optional<double> focusShare;
 };
 
 /** \brief A prepared design problem: volume, bins, slots, target and the objective, for the module, tests and
  * benchmarks. Slot 0 is the context (`*`), slot s > 0 the s-th listed segment. */
 struct TransferFunctionDesign
 {
-  VolumeType::Pointer       volume, gradient;
-  std::vector<std::uint8_t> slots;
-  std::vector<std::string>  slotNames{ "*" };
-  std::vector<double>       slotImportance{ 1.0 };
-  double                    minimum = 0.0, maximum = 1.0;
-  bool                      ownLevels = false; ///< bins are the data's own intensity levels
-  BinLayout                 layout;
-  BinStatistics             stats;
-  std::vector<double>       importance, target;
-  BinVisibilityRayCaster    caster;
-  TransferFunctionObjective objective;
-  std::vector<glm::dvec3>   directions;
+  VolumeType::Pointer         volume, gradient;
+  std::vector<std::uint8_t>   slots;
+  std::vector<std::string>    slotNames{ "*" };
+  std::vector<double>         slotImportance{ 1.0 };
+  double                      minimum = 0.0, maximum = 1.0;
+  bool                        ownLevels = false; ///< bins are the data's own intensity levels
+  BinLayout                   layout;
+  BinStatistics               stats;
+  std::vector<double>         importance, target;
+  Background                  background; ///< the object map and the background range (job.background)
+  std::vector<std::uint8_t>   pinned;     ///< per bin: 1 = background, zero importance and opacity throughout
+  std::vector<std::uint8_t>   sampled;    ///< per bin: 1 = a sample of the viewpoints falls in it (else no target)
+  std::vector<std::uint8_t>   focus;      ///< per bin: 1 = focus (FocusBins); empty without a focus
+  std::vector<unsigned short> selection;  ///< the label of slot s > 0 is selection[s - 1]
+  LabelTable                  table;      ///< the mask's table (segment colours)
+  double                      focusWeight = 1.0; ///< w_f / w_c solved for job.focusShare (1 when not asked)
+  BinVisibilityRayCaster      caster;
+  TransferFunctionObjective   objective;
+  std::vector<glm::dvec3>     directions;
 
   TransferFunctionDesign() = default;
   TransferFunctionDesign(const TransferFunctionDesign &) = delete;
   TransferFunctionDesign &
   operator=(const TransferFunctionDesign &) = delete;
 };
+
+/** \brief The background bins (issue 13: the background is not a tissue): 1 for each bin of the context slot
+ * (slot 0) whose intensity centre lies in `background`, or whose interval holds all of it (a range narrower than
+ * a bin, such as air at one value in coarse bins), else 0 (none for an empty range).
+ *
+ * The rule of a design: these bins get zero importance (no target mass, whatever the target's factors), start at
+ * zero opacity and are pinned there by the optimiser (TransferFunctionOptimizer::Options::pinned), so the written
+ * function gives them 0 and the final distribution p gives them exactly 0. Bins are pinned by intensity, not by
+ * voxel: a transfer function cannot tell the air around the head from dark voxels of the same value inside it,
+ * which are therefore transparent too. Focus slots (s > 0) are never pinned: a segment's own voxels are what the
+ * user asked to see, whatever their value. */
+std::vector<std::uint8_t>
+BackgroundBins(const BinLayout & layout, const IntensityRange & background);
+
+/** \brief The focus bins: with a mask, every bin of a listed segment with importance > 0 (slots s > 0); without
+ * one, the bins whose intensity centre lies in an intensity-importance range weighted above the rest. Empty when
+ * there is no focus (no mask and no range above the rest). */
+std::vector<std::uint8_t>
+FocusBins(const BinLayout & layout, const std::vector<double> & slotImportance, const IntensityImportance & intensity);
+
+/** Smallest focus (in voxels) a focus share is solved for: 3x3x3, the smallest block with a voxel whose every
+ * trilinear sample has it as nearest voxel; a smaller focus is sampled only in mixture with its context. */
+constexpr double kMinimumFocusVoxels = 27.0;
+
+/** \brief The focus-share solve (issue 13, item 3): the ratio w_f / w_c = s C / ((1 - s) F) of the weight of the
+ * focus bins to that of the context bins that gives the focus the share `share` of all target mass, F and C being
+ * the target masses of focus and context before it. One common factor per group keeps the target's shape within
+ * the focus and within the context: explicit importances (--segments Name=w) keep their ratios, and focusShare
+ * rescales their common factor. Throws obscura::Error("focusShare", ...) for a share outside (0, 1) (1 leaves
+ * the context no target mass, so it would vanish; 0 the focus), or F or C not > 0. */
+double
+FocusWeight(double focusMass, double contextMass, double share);
+
+/** Share of a distribution (target q or visibility p) on the bins where `bins` is 1. */
+double
+BinShare(const std::vector<std::uint8_t> & bins, const std::vector<double> & p);
+
+/** Opacities of a k times longer unit step: 1 - (1 - alpha)^k (the opacity correction), 0 kept at 0 and capped at
+ * kMaximumOpacity; k = 1 returns alpha as it is. */
+std::vector<double>
+ScaleOpacities(const std::vector<double> & alpha, double k);
 
 /** Top of the default linear ramp, per sample step: transparent enough (100 samples of the brightest tissue keep
  * 0.95^100 = 0.6% of the light) that deep structures start visible. Neither gradient can uncover a structure
@@ -104,7 +165,10 @@ constexpr double kRampMaximumOpacity = 0.05;
 std::vector<glm::dvec3>
 DesignViewpoints(int count);
 /** Loads and prepares everything but the optimisation (the volume is read unless `volume` is given; the mask is
- * read from job.mask unless `segmentation` is given, job.mask then only naming it in messages). */
+ * read from job.mask unless `segmentation` is given, job.mask then only naming it in messages). The importance
+ * is 0 on the background bins (BackgroundBins) and on bins no sample of the viewpoints falls in (at this ray
+ * spacing and sample distance they can never be seen, like an empty bin); the focus share, if asked, is solved
+ * on what remains. */
 std::unique_ptr<TransferFunctionDesign>
 PrepareDesign(const TransferFunctionDesignJob & job, VolumeType::Pointer volume = nullptr,
               const Segmentation * segmentation = nullptr);
@@ -113,8 +177,9 @@ PrepareDesign(const TransferFunctionDesignJob & job, VolumeType::Pointer volume 
  * when `tf` is null. */
 std::vector<double>
 InitialOpacities(const TransferFunctionDesign & d, const TransferFunction * tf);
-/** The volume property for an opacity vector: one scalar-opacity point per bin centre (on the augmented axis with
- * slots), unit distance = sample distance; 2D bins are written as the best separable scalar x gradient opacity. */
+/** The volume property for an opacity vector (`colour` gives everything else: colours, shading, lighting,
+ * interpolation and, for 1D bins, gradient opacity): one scalar-opacity point per bin centre (on the augmented axis
+ * with slots), unit distance = sample distance; 2D bins are written as the best separable scalar x gradient opacity. */
 TransferFunction
 DesignedTransferFunction(const TransferFunctionDesign & d, const std::vector<double> & alpha,
                          const TransferFunction & colour);
@@ -125,14 +190,50 @@ struct DesignResult
   TransferFunctionOptimizer::Result result;
   TransferFunction                  transferFunction;
 };
-/** Optimises a prepared design from `initial` (null: the linear ramp) with the job's threshold and iteration cap;
- * `colour` gives the written function's colours. */
+/** Optimises a prepared design from `initial` (null: the linear ramp) with the job's threshold and iteration cap,
+ * the background bins starting at 0 and pinned there; `colour` gives the written function's colours. */
 DesignResult
 OptimiseDesign(TransferFunctionDesign & d, const TransferFunctionDesignJob & job, const TransferFunction * initial,
                const TransferFunction & colour, const StageProgress & progress = {});
 /** With a mask: the volume the designed transfer function maps (value + slot x intensity span, thesis sec. 8.4.1.2). */
 VolumeType::Pointer
 AugmentedVolume(const TransferFunctionDesign & d);
+/** The function a design writes for opacities `alpha`: DesignedTransferFunction on `appearance`, with a mask and
+ * `focusColours` the focus+context colours of fig. 8.7 (FocusContextColors: each focus segment the colour of its
+ * label table entry, distinct; the context a grey ramp). */
+TransferFunction
+WrittenTransferFunction(const TransferFunctionDesign & d, const std::vector<double> & alpha,
+                        const TransferFunction & appearance, bool focusColours);
+/** Slot per voxel (0 context, s the s-th listed segment) on the volume's grid, for a renderer that classifies per
+ * slot; null without a mask. */
+LabelMapType::Pointer
+SlotMap(const TransferFunctionDesign & d);
+
+/** Mean luminance over the object the opacity scale asks the design's render to reach, as a fraction of the
+ * appearance's render: the bar of issue 13 (0.7) with a margin for other image sizes and views. */
+constexpr double kLegibleLuminanceRatio = 0.75;
+/** Largest opacity scale searched. */
+constexpr double kMaximumOpacityScale = 256.0;
+/** \brief The overall opacity level of a design (issue 13, item 8). */
+struct OpacityScale
+{
+  double scale = 1.0;           ///< k of ScaleOpacities
+  double luminance = 0.0;       ///< mean Rec. 709 luminance of the design's render over the object's silhouette
+  double presetLuminance = 0.0; ///< the same for the appearance's render of the plain volume
+  int    renders = 0;
+};
+/** \brief The smallest opacity scale k >= 1 (ScaleOpacities) whose render is as legible as the appearance's.
+ *
+ * Both are rendered shaded as their functions say, 128 x 128, parallel, framed on the object (the background
+ * detection's object map) from `direction`, with the plain volume's gradient: the appearance on the plain volume,
+ * the design on the augmented volume with a mask (segment borders mix slots there, harmless for a mean). The
+ * luminance is averaged over the object's silhouette (FocusMeasures' coverage map: the pixels whose ray crosses
+ * an object voxel). k = 1 when the design's render already reaches kLegibleLuminanceRatio of the appearance's;
+ * else k doubles until it does (at most kMaximumOpacityScale), then a bisection on log k narrows it to 5%. */
+OpacityScale
+LegibleOpacityScale(const TransferFunctionDesign & d, const std::vector<double> & alpha,
+                    const TransferFunction & appearance, bool focusColours, const glm::dvec3 & direction);
+
 /** Share of the visibility distribution p per slot. */
 std::vector<double>
 SlotShares(const TransferFunctionDesign & d, const std::vector<double> & p);
@@ -148,7 +249,10 @@ struct TransferFunctionDesignOutcome
  * (and the report, the augmented volume) atomically. The report folder gets objective.csv, distributions.csv,
  * segments.csv and opacities.csv. Results: divergence, initialDivergence, objective, iterations, converged, stopReason,
  * bins, visibleEnergyFraction, seconds and, with a mask, segmentVisibilityShare, initialSegmentVisibilityShare,
- * segmentVoxelShare (all listed segments together). */
+ * segmentVoxelShare (all listed segments together); backgroundRange ("lo:hi" or "none"), backgroundVoxelShare (the
+ * voxels in the pinned bins); with a focus focusShareTarget, initialFocusShare, focusShareReached (of the final p)
+ * and focusShareAsked with job.focusShare; with an appearance (initial, color or appearance) opacityScale,
+ * luminance, presetLuminance; finalDivergenceScaled (the divergence at the written, scaled opacities). */
 TransferFunctionDesignOutcome
 RunTransferFunctionDesign(const TransferFunctionDesignJob & job, const StageProgress & progress = {});
 } // namespace obscura

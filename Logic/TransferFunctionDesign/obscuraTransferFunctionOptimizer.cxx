@@ -307,6 +307,10 @@ TransferFunctionOptimizer::Run(const TransferFunctionObjective & objective, std:
 {
   const Options &   o = m_Options;
   const std::size_t n = alpha.size();
+  if (!o.pinned.empty() && o.pinned.size() != n)
+    throw Error("transfer function optimiser",
+                std::to_string(o.pinned.size()) + " pinned flags for " + std::to_string(n) + " bins");
+  auto pinned = [&](std::size_t i) { return !o.pinned.empty() && o.pinned[i]; };
   for (double & a : alpha)
     a = std::clamp(std::isfinite(a) ? a : 0.0, 0.0, kMaximumOpacity);
   const auto t0 = std::chrono::steady_clock::now();
@@ -354,7 +358,7 @@ TransferFunctionOptimizer::Run(const TransferFunctionObjective & objective, std:
     for (std::size_t i = 0; i < n; ++i)
     {
       const double g = current.gradient[i];
-      if (g == 0.0 || !(current.coverage[i] > 0.0))
+      if (g == 0.0 || !(current.coverage[i] > 0.0) || pinned(i))
         continue;
       if (g * previous[i] < 0.0)
         eta[i] *= 0.5; // passed this bin's minimum

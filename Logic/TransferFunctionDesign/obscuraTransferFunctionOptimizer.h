@@ -163,6 +163,7 @@ private:
  * kMaximumOpacity]; the best A so far is kept, and an iteration that makes F worse than the best restarts from the best
  * with every eta halved. Stops when D <= threshold (beta = 0: F <= threshold, as the thesis), for beta > 0 when the
  * best F improved by less than `threshold` over 5 iterations, when no step can change anything, or after maxIterations.
+ * Pinned bins (Options::pinned) keep their starting opacity exactly: they take no step, whatever their gradient.
  */
 class TransferFunctionOptimizer
 {
@@ -173,6 +174,9 @@ public:
     int    maxIterations = 100;
     double initialStep = 0.5; ///< eta: the fraction of the model's exact correction taken at first
     double stepGrowth = 1.2;  ///< eta grows while the bin's gradient keeps its sign, up to 1
+    /** Per bin, 1 = held at its starting opacity (a design's background bins, at 0); empty pins nothing, else one
+     * entry per bin (Run throws obscura::Error otherwise). */
+    std::vector<std::uint8_t> pinned;
   };
   struct Iteration
   {

@@ -2,7 +2,7 @@
 <executable>
   <category>Obscura</category>
   <title>Obscura Transfer Function</title>
-  <description><![CDATA[Automatic transfer functions by informational divergence (M. Ruiz 2011, ch. 8): steepest descent on the opacity per bin, with the analytic gradient, minimises the divergence between the visibility distribution p(B) seen from a set of viewpoints and a target distribution q(B) built from occurrence, depth, intensity or gradient and an importance given by intensity ranges or by segments of a mask. Return parameters: divergence, initialDivergence, objective, iterations, converged, stopReason, bins, visibleEnergyFraction, seconds, and with a mask segmentVisibilityShare, initialSegmentVisibilityShare, segmentVoxelShare (listed segments together).]]></description>
+  <description><![CDATA[Automatic transfer functions by informational divergence (M. Ruiz 2011, ch. 8): steepest descent on the opacity per bin, with the analytic gradient, minimises the divergence between the visibility distribution p(B) seen from a set of viewpoints and a target distribution q(B) built from occurrence, depth, intensity or gradient and an importance given by intensity ranges or by segments of a mask. Return parameters: divergence, initialDivergence, objective, iterations, converged, stopReason, bins, visibleEnergyFraction, seconds, and with a mask segmentVisibilityShare, initialSegmentVisibilityShare, segmentVoxelShare (listed segments together); backgroundRange (lo:hi or none) and backgroundVoxelShare (voxels in the background bins, which get no target and zero opacity); with a focus (the listed segments, or the intensity ranges weighted above the rest) focusShareTarget, initialFocusShare, focusShareReached (shares of the target and of the initial and final visibility distributions) and with focusShare focusShareAsked; opacityScale and, with an initial, colour or appearance function, luminance and presetLuminance (mean luminance over the object of a small render of the design and of that function); finalDivergenceScaled (the divergence at the written, scaled opacities).]]></description>
   <version>0.1.0</version>
   <documentation-url></documentation-url>
   <license>BSD-3-Clause</license>
@@ -137,7 +137,7 @@
       <name>color</name>
       <longflag>color</longflag>
       <label>Colour function</label>
-      <description><![CDATA[Take the colour function from this .vp.json or preset; empty: that of the initial transfer function, else a grey ramp.]]></description>
+      <description><![CDATA[Take the colour function from this .vp.json or preset; empty: with a mask the focus+context colours (thesis fig. 8.7: each focus segment its colour from the label table, the .seg.nrrd or a categorical palette, the context a grey ramp), else the colours of the initial or appearance function, else a grey ramp.]]></description>
       <default></default>
     </string>
     <string>
@@ -168,5 +168,32 @@
       <description><![CDATA[Distance between samples along a ray and the written unit distance; 0 uses the smallest voxel spacing.]]></description>
       <default>0</default>
     </double>
+    <string>
+      <name>background</name>
+      <longflag>background</longflag>
+      <label>Background</label>
+      <description><![CDATA[The background, which is not a tissue: its context bins (those whose intensity centre lies in the range, or that hold the whole range) get no target mass and zero opacity, throughout the optimisation. Empty or auto: detected (the border's intensity mode at an extreme of the range, grown from the border); lo:hi an explicit range (e.g. -1024:-900); none: no background. Segment bins are never background.]]></description>
+      <default></default>
+    </string>
+    <double>
+      <name>focusShare</name>
+      <longflag>focusShare</longflag>
+      <label>Focus share</label>
+      <description><![CDATA[Share s in (0, 1) of the target the focus gets: the listed segments with importance > 0 (with a mask), else the intensity-importance ranges weighted above *. The focus' weights are rescaled by one common factor w = s C / ((1 - s) F) (F, C: focus and context target masses), so the target keeps its shape within the focus and within the context and explicit importances keep their ratios. 1 would give the context no target mass (it would vanish), 0 the focus; both are refused, and so is a focus of fewer than 27 voxels. Unset: the importances as given.]]></description>
+    </double>
+    <string>
+      <name>appearance</name>
+      <longflag>appearance</longflag>
+      <label>Appearance</label>
+      <description><![CDATA[Preset (MR-Brain, CT-Angio, ...) or .vp.json whose shading, lighting, interpolation, gradient opacity and colours the written function keeps when neither initialTransferFunction nor color is given (only the opacity is designed). The designed opacities are scaled (1 - (1 - alpha)^k, k >= 1) until a small render is at least 0.75 as bright over the object as this function's own render.]]></description>
+      <default></default>
+    </string>
+    <string>
+      <name>slotMap</name>
+      <longflag>slotMap</longflag>
+      <label>Slot map</label>
+      <description><![CDATA[Output with a mask: a label map of the slot of every voxel (0 context, s the s-th listed segment), so that a renderer can classify per slot without the border mixing of the augmented volume.]]></description>
+      <default></default>
+    </string>
   </parameters>
 </executable>

@@ -1,10 +1,13 @@
 """ObscuraTransferFunction as a host runs it: the volume property validates against Slicer's schema and its opacity
 points are the optimised opacities, the report holds what figs. 8.3 and 8.4 plot, the segment's importance raises
-its visibility share, and bad inputs fail with one line and leave nothing behind."""
+its visibility share, the focus share, background, appearance and slot map options do what they say, and bad inputs
+fail with one line and leave nothing behind."""
 import csv
+import gzip
 import json
 import os
 import shutil
+import struct
 import subprocess
 import unittest
 
@@ -104,6 +107,75 @@ class TransferFunctionModule(unittest.TestCase):
             self.assertIn(needle, proc.stderr)
             self.assertFalse(os.path.exists(out), args)
             self.assertFalse(os.path.exists(report), args)
+
+
+    def test_focus_share_background_appearance_and_slot_map(self):
+        out = os.path.join(TMP, "share.vp.json")
+        report = os.path.join(TMP, "share")
+        slots = os.path.join(TMP, "share-slots.nrrd")
+        appearance = os.path.join(DATA, "test-ramp.vp.json")
+        proc, r = run(VOLUME, out, "--mask", LABELS, "--segments", "1", "--focusShare", "0.3", "--report", report,
+                      "--slotMap", slots, "--appearance", appearance, "--background", "none")
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertEqual(float(r["focusShareAsked"]), 0.3)
+        self.assertAlmostEqual(float(r["focusShareTarget"]), 0.3, places=9)
+        self.assertEqual(r["backgroundRange"], "none")
+        self.assertEqual(float(r["backgroundVoxelShare"]), 0.0)
+        for name in ("initialFocusShare", "focusShareReached", "finalDivergenceScaled"):
+            self.assertTrue(0.0 <= float(r[name]) < 10.0, name)
+        # The written property keeps the appearance's shading and lighting; only the opacity is designed, scaled.
+        with open(appearance) as f:
+            look = json.load(f)["volumeProperties"][0]["components"][0]
+        with open(out) as f:
+            written = json.load(f)["volumeProperties"][0]["components"][0]
+        self.assertEqual(written["shade"], look["shade"])
+        self.assertEqual(written["lighting"], look["lighting"])
+        scale = float(r["opacityScale"])
+        self.assertGreaterEqual(scale, 1.0)
+        if scale < 256.0:
+            self.assertGreaterEqual(float(r["luminance"]), 0.75 * float(r["presetLuminance"]))
+        points = written["scalarOpacity"]["points"]
+        opacities = rows(os.path.join(report, "opacities.csv"))
+        for point, row in zip(points, opacities):
+            alpha = float(row["finalOpacity"])
+            self.assertAlmostEqual(float(row["writtenOpacity"]), 1.0 - (1.0 - alpha) ** scale, places=9)
+            self.assertAlmostEqual(point["y"], float(row["writtenOpacity"]), places=12)
+        # The slot map: 0 context, 1 the listed segment, as many voxels as segmentVoxelShare says.
+        with open(slots, "rb") as f:
+            raw = f.read()
+        head, data = raw.split(b"\n\n", 1)
+        fields = dict(line.split(": ", 1) for line in head.decode().splitlines()[1:] if ": " in line)
+        self.assertEqual(fields["type"], "unsigned short")
+        sizes = [int(v) for v in fields["sizes"].split()]
+        count = sizes[0] * sizes[1] * sizes[2]
+        if fields.get("encoding") == "gzip":
+            data = gzip.decompress(data)
+        values = struct.unpack("<%dH" % count, data[:2 * count])
+        self.assertEqual(set(values), {0, 1})
+        self.assertAlmostEqual(values.count(1) / count, float(r["segmentVoxelShare"]), places=9)
+
+    def test_new_options_bad_inputs_are_one_line_errors_and_leave_nothing(self):
+        out = os.path.join(TMP, "bad-new.vp.json")
+        report = os.path.join(TMP, "bad-new-report")
+        slots = os.path.join(TMP, "bad-new-slots.nrrd")
+        mask = ["--mask", LABELS, "--segments", "1"]
+        for args, needle in ((mask + ["--focusShare", "0"], "focusShare"),
+                             (mask + ["--focusShare", "1"], "context vanishes"),
+                             (mask + ["--focusShare", "1.5"], "focusShare"),
+                             (mask + ["--focusShare", "half"], "focusShare"),
+                             (["--focusShare", "0.4"], "needs a focus"),
+                             (["--background", "10-20"], "background"),
+                             (["--background", "20:10"], "background"),
+                             (["--appearance", "No-Such-Preset"], "No-Such-Preset"),
+                             (["--appearance", os.path.join(TMP, "none.vp.json")], "none.vp.json"),
+                             (["--slotMap", slots], "slotMap"),
+                             (mask + ["--slotMap", slots, "--focusShare", "0"], "focusShare")):
+            proc, _ = run(VOLUME, out, "--report", report, *args)
+            self.assertNotEqual(proc.returncode, 0, args)
+            self.assertEqual(len(proc.stderr.strip().splitlines()), 1, proc.stderr)
+            self.assertIn(needle, proc.stderr)
+            for path in (out, report, slots):
+                self.assertFalse(os.path.exists(path), (args, path))
 
 
 if __name__ == "__main__":

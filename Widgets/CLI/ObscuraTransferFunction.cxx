@@ -13,7 +13,8 @@ main(int argc, char ** argv)
 {
   obscura::Module                    module("ObscuraTransferFunction", kModuleDescription);
   obscura::TransferFunctionDesignJob job;
-  std::string segments, intensityImportance, target, divergence, gradient; // parsed into the job in Run
+  std::string segments, intensityImportance, target, divergence, gradient, background; // parsed into the job in Run
+  double      focusShare = 0.0;
   module.Bind("inputVolume", job.volume);
   module.Bind("outputVolumeProperty", job.output);
   module.Bind("seriesUID", job.series);
@@ -36,6 +37,10 @@ main(int argc, char ** argv)
   module.Bind("augmentedVolume", job.augmentedVolume);
   module.Bind("raySpacing", job.raySpacing)->check(CLI::NonNegativeNumber);
   module.Bind("sampleDistance", job.sampleDistance)->check(CLI::NonNegativeNumber);
+  module.Bind("background", background);
+  CLI::Option * focusShareOption = module.Bind("focusShare", focusShare);
+  module.Bind("appearance", job.appearance);
+  module.Bind("slotMap", job.slotMap);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     job.segments = obscura::ParseSegmentImportance(segments, "segments");
@@ -43,9 +48,14 @@ main(int argc, char ** argv)
     job.target = obscura::ParseTarget(target);
     job.divergence = obscura::ParseDivergence(divergence, "divergence");
     job.gradient = obscura::ParseGradientModel(gradient, "gradient");
+    if (!background.empty() && background != "auto")
+      job.background = obscura::ParseIntensityRange(background, "background");
+    if (focusShareOption->count() > 0)
+      job.focusShare = focusShare;
     m.RegisterOutput(job.output);
-    if (!job.augmentedVolume.empty())
-      m.RegisterOutput(job.augmentedVolume);
+    for (const std::string * path : { &job.augmentedVolume, &job.slotMap })
+      if (!path->empty())
+        m.RegisterOutput(*path);
     const std::filesystem::path report(job.report);
     if (!job.report.empty())
       for (const char * f : { "objective.svg", "distributions.svg" })

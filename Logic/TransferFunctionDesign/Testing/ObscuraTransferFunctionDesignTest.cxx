@@ -1,7 +1,9 @@
 // Automatic transfer functions (thesis ch. 8): gradients against finite differences of the rendered objective,
 // the numerical corner cases, convergence on ch2 with the aal hippocampus, the written volume property, thread
-// determinism and bad inputs.
+// determinism and bad inputs; the background rule, the focus share, the written appearance and its opacity scale.
+#include "itkImageRegionConstIteratorWithIndex.h"
 #include "itkMultiThreaderBase.h"
+#include "itkRegionOfInterestImageFilter.h"
 #include "obscuraTestData.h"
 #include "obscuraTestErrors.h"
 #include "obscuraTestVolumes.h"
@@ -34,6 +36,7 @@ Design(VolumeType::Pointer v, const std::string & target = "occurrence", int vie
 {
   TransferFunctionDesignJob job;
   job.volume = "shells";
+  job.background = IntensityRange{}; // the thesis' design over every bin: these tests check its equations
   job.target = ParseTarget(target);
   job.viewpoints = viewpoints;
   job.divergence = ParseDivergence(divergence, "divergence");
@@ -232,6 +235,7 @@ TEST(TransferFunctionDesign, EmptyBinsAndUnreachableTarget)
   // Uniform bins over [0, 3] with 8 bins: levels 0..3 fill 4 of them, the others are empty.
   TransferFunctionDesignJob job;
   job.volume = "shells";
+  job.background = IntensityRange{}; // eq. 8.7 over every bin with voxels, the background's included
   job.bins = 8;
   job.target = { TargetFactor::Uniform };
   auto d = PrepareDesign(job, Shells());
@@ -448,4 +452,365 @@ TEST(TransferFunctionDesign, Ch2HippocampusConverges)
               << std::endl;
   }
   EXPECT_GT(shares[1], 2.0 * shares[0]);
+}
+
+namespace
+{
+/** Shells with a mask: label 1 on the core (level 3), label 2 on the x < 10 half of level 2, and label 3 in the
+ * table only (no voxel). */
+Segmentation
+ShellSegments(const VolumeType * v)
+{
+  Segmentation seg;
+  seg.labelMap = AllocateLike<LabelMapType>(v);
+  const float *    value = v->GetBufferPointer();
+  unsigned short * label = seg.labelMap->GetBufferPointer();
+  const int        n = static_cast<int>(v->GetLargestPossibleRegion().GetSize()[0]);
+  for (std::size_t z = 0; z < v->GetLargestPossibleRegion().GetNumberOfPixels(); ++z)
+    label[z] = value[z] == 3.f ? 1 : value[z] == 2.f && int(z % n) < n / 2 ? 2 : 0;
+  seg.table.source = "shells-labels";
+  seg.table.segments = { { "Core", 1, std::array<double, 3>{ 1.0, 0.5, 0.0 }, SegmentColorSource::LookupTable },
+                         { "Half", 2, std::array<double, 3>{ 0.0, 0.6, 0.9 }, SegmentColorSource::LookupTable },
+                         { "Absent", 3, std::array<double, 3>{ 0.9, 0.9, 0.0 }, SegmentColorSource::LookupTable } };
+  return seg;
+}
+
+TransferFunctionDesignJob
+ShellJob(const std::string & segments, std::optional<double> share)
+{
+  TransferFunctionDesignJob job;
+  job.volume = "shells";
+  job.mask = "shells-labels";
+  job.segments = ParseSegmentImportance(segments, "segments");
+  job.focusShare = share;
+  return job;
+}
+} // namespace
+
+TEST(TransferFunctionDesign, BackgroundBinsAreTheContextSlotsInRange)
+{
+  BinLayout L = BinLayout::Uniform(0.0, 4.0, 4); // centres 0.5, 1.5, 2.5, 3.5
+  L.slotCount = 2;
+  const std::vector<std::uint8_t> b = BackgroundBins(L, IntensityRange{ 0.0, 1.5 });
+  EXPECT_EQ(b, (std::vector<std::uint8_t>{ 1, 1, 0, 0, 0, 0, 0, 0 }));             // slot 1 (a focus) never
+  EXPECT_EQ(BackgroundBins(L, IntensityRange{}), std::vector<std::uint8_t>(8, 0)); // "none"
+  EXPECT_EQ(BackgroundBins(L, IntensityRange{ 3.5, 3.5 }), (std::vector<std::uint8_t>{ 0, 0, 0, 1, 0, 0, 0, 0 }));
+  // A range narrower than a bin pins the bin holding it (air at one value), also at the clamped top edge.
+  EXPECT_EQ(BackgroundBins(L, IntensityRange{ 0.1, 0.2 }), (std::vector<std::uint8_t>{ 1, 0, 0, 0, 0, 0, 0, 0 }));
+  EXPECT_EQ(BackgroundBins(L, IntensityRange{ 4.0, 4.0 }), (std::vector<std::uint8_t>{ 0, 0, 0, 1, 0, 0, 0, 0 }));
+  EXPECT_EQ(BackgroundBins(L, IntensityRange{ 0.6, 1.6 }), (std::vector<std::uint8_t>{ 0, 1, 0, 0, 0, 0, 0, 0 }));
+}
+
+TEST(TransferFunctionDesign, BackgroundHasNoTargetAndStaysTransparent)
+{
+  TransferFunctionDesignJob job; // automatic: the border of the shells is level 0
+  job.volume = "shells";
+  auto d = PrepareDesign(job, Shells());
+  ASSERT_TRUE(d->background.Found());
+  EXPECT_TRUE(d->background.range.Contains(0.0));
+  EXPECT_FALSE(d->background.range.Contains(1.0));
+  EXPECT_EQ(d->pinned, (std::vector<std::uint8_t>{ 1, 0, 0, 0 }));
+  EXPECT_EQ(d->target[0], 0.0);
+  const double tissue = d->stats.occurrence[1] + d->stats.occurrence[2] + d->stats.occurrence[3];
+  for (int b = 1; b < 4; ++b)
+    EXPECT_NEAR(d->target[b], d->stats.occurrence[b] / tissue, 1e-15); // occurrence over the tissue only
+  const DesignResult r = OptimiseDesign(*d, job, nullptr, TransferFunction::Ramp(0, 3));
+  EXPECT_EQ(r.alpha0[0], 0.0);
+  EXPECT_EQ(r.result.alpha[0], 0.0); // pinned, exactly
+  EXPECT_EQ(r.result.best.p[0], 0.0);
+  EXPECT_TRUE(r.result.converged) << r.result.stopReason;
+  EXPECT_EQ(r.transferFunction.GetScalarOpacityPoints()[0].y, 0.0);
+  // The user's override: no background at all, or another range.
+  job.background = ParseIntensityRange("none");
+  EXPECT_EQ(PrepareDesign(job, Shells())->pinned, std::vector<std::uint8_t>(4, 0));
+  job.background = ParseIntensityRange("0:1");
+  EXPECT_EQ(PrepareDesign(job, Shells())->pinned, (std::vector<std::uint8_t>{ 1, 1, 0, 0 }));
+  // The optimiser holds pinned bins whatever their gradient, and refuses flags of the wrong length.
+  TransferFunctionOptimizer          opt;
+  TransferFunctionOptimizer::Options o;
+  o.pinned = { 0, 0, 1, 0 };
+  opt.SetOptions(o);
+  EXPECT_EQ(opt.Run(d->objective, { 0.0, 0.05, 0.123, 0.2 }).alpha[2], 0.123);
+  o.pinned = { 1 };
+  opt.SetOptions(o);
+  obscura_test::ExpectMessage(obscura_test::ErrorOf([&] {
+                                opt.Run(d->objective, { 0.0, 0.1, 0.1, 0.1 });
+                              }),
+                              { "pinned", "4 bins" });
+}
+
+TEST(TransferFunctionDesign, BackgroundThatIsNotTheLowestIntensity)
+{
+  // A bright border (200, e.g. fluid around a phantom) around tissue 50 and 100 holding a dark cyst (0).
+  auto                      v = MakeVolume(24, 24, 24, 1.0, [](int x, int y, int z) {
+    const double r = std::sqrt((x - 11.5) * (x - 11.5) + (y - 11.5) * (y - 11.5) + (z - 11.5) * (z - 11.5));
+    return r < 3 ? 0.f : r < 6 ? 100.f : r < 9 ? 50.f : 200.f;
+  });
+  TransferFunctionDesignJob job;
+  job.volume = "bright border";
+  job.bins = 4; // centres 25, 75, 125, 175 over [0, 200]: 200 falls in the last bin
+  auto d = PrepareDesign(job, v);
+  EXPECT_TRUE(d->background.range.Contains(200.0));
+  EXPECT_FALSE(d->background.range.Contains(0.0));
+  EXPECT_EQ(d->pinned, (std::vector<std::uint8_t>{ 0, 0, 0, 1 }));
+  EXPECT_GT(d->target[0], 0.0); // the dark cyst is tissue
+  EXPECT_EQ(d->target[3], 0.0);
+  const DesignResult r = OptimiseDesign(*d, job, nullptr, TransferFunction::Ramp(0, 200));
+  EXPECT_EQ(r.result.alpha[3], 0.0);
+  EXPECT_EQ(r.result.best.p[3], 0.0);
+  EXPECT_GT(r.result.alpha[0], 0.0);
+}
+
+TEST(TransferFunctionDesign, FocusWeightClosedForm)
+{
+  EXPECT_DOUBLE_EQ(FocusWeight(2.0, 6.0, 0.4), 0.4 * 6.0 / (0.6 * 2.0));
+  // The share it gives: w F / (w F + C) = s.
+  const double w = FocusWeight(1e-9, 1.0, 0.25);
+  EXPECT_NEAR(w * 1e-9 / (w * 1e-9 + 1.0), 0.25, 1e-15);
+  using obscura_test::ErrorOf;
+  using obscura_test::ExpectMessage;
+  ExpectMessage(ErrorOf([] { FocusWeight(1, 1, 1.0); }), { "focusShare", "context vanishes" });
+  ExpectMessage(ErrorOf([] { FocusWeight(1, 1, 0.0); }), { "focusShare", "focus vanish" });
+  ExpectMessage(ErrorOf([] { FocusWeight(1, 1, std::nan("")); }), { "focusShare", "outside (0, 1)" });
+  ExpectMessage(ErrorOf([] { FocusWeight(0, 1, 0.5); }), { "focusShare", "focus has no target mass" });
+  ExpectMessage(ErrorOf([] { FocusWeight(1, 0, 0.5); }), { "focusShare", "context has no target mass" });
+}
+
+TEST(TransferFunctionDesign, FocusShareOfTheTargetKeepsItsShape)
+{
+  const VolumeType::Pointer v = Shells();
+  const Segmentation        seg = ShellSegments(v);
+  TransferFunctionDesignJob plainJob = ShellJob("Core=1,Half=0.5,*=0.2", std::nullopt);
+  plainJob.background = IntensityRange{};
+  auto plain = PrepareDesign(plainJob, v, &seg);
+  ASSERT_EQ(plain->layout.slotCount, 3);
+  EXPECT_EQ(plain->selection, (std::vector<unsigned short>{ 1, 2 }));
+  TransferFunctionDesignJob job = plainJob;
+  for (double s : { 0.4, 1e-6, 0.999999 })
+  {
+    job.focusShare = s;
+    auto d = PrepareDesign(job, v, &seg);
+    EXPECT_NEAR(BinShare(d->focus, d->target), s, 1e-12);
+    const double F = BinShare(plain->focus, plain->target);
+    EXPECT_NEAR(d->focusWeight, s * (1 - F) / ((1 - s) * F), 1e-12 * d->focusWeight);
+    // Within the focus and within the context, the target is the unsolved one rescaled by one factor each.
+    const double inFocus = s / F, inContext = (1 - s) / (1 - F);
+    for (int b = 0; b < d->layout.BinCount(); ++b)
+      EXPECT_NEAR(d->target[b], plain->target[b] * (d->focus[b] ? inFocus : inContext), 1e-12) << b;
+    // The listed weights keep their ratio (Core : Half = 1 : 0.5).
+    EXPECT_DOUBLE_EQ(d->slotImportance[2] / d->slotImportance[1], 0.5);
+  }
+  // A listed segment of weight 0 is neither focus nor context: it keeps no target.
+  job = ShellJob("Core=1,Half=0,*=1", 0.3);
+  job.background = IntensityRange{};
+  auto z = PrepareDesign(job, v, &seg);
+  EXPECT_NEAR(BinShare(z->focus, z->target), 0.3, 1e-12);
+  for (int b = 0; b < z->layout.BinCount(); ++b)
+    if (z->layout.Slot(b) == 2)
+    {
+      EXPECT_EQ(z->target[b], 0.0);
+    }
+  // The design reaches it.
+  job = ShellJob("Core,Half", 0.4);
+  auto       d = PrepareDesign(job, v, &seg);
+  const auto r = OptimiseDesign(*d, job, nullptr, TransferFunction::Ramp(0, 3));
+  EXPECT_TRUE(r.result.converged) << r.result.stopReason;
+  EXPECT_NEAR(BinShare(d->focus, r.result.best.p), 0.4, 0.08);
+}
+
+TEST(TransferFunctionDesign, FocusShareOnIntensityRanges)
+{
+  TransferFunctionDesignJob job;
+  job.volume = "shells";
+  job.intensityImportance = ParseIntensityImportance("3:3=1,1:1=0.1,*=0.2", "intensityImportance");
+  job.focusShare = 0.3;
+  auto d = PrepareDesign(job, Shells());
+  EXPECT_EQ(d->focus, (std::vector<std::uint8_t>{ 0, 0, 0, 1 })); // only the range weighted above the rest
+  EXPECT_NEAR(BinShare(d->focus, d->target), 0.3, 1e-12);
+  // The context keeps its own ratio 0.1 : 0.2 per voxel.
+  EXPECT_NEAR(d->target[1] / d->stats.occurrence[1] / (d->target[2] / d->stats.occurrence[2]), 0.5, 1e-12);
+  const auto r = OptimiseDesign(*d, job, nullptr, TransferFunction::Ramp(0, 3));
+  EXPECT_TRUE(r.result.converged) << r.result.stopReason;
+  EXPECT_NEAR(BinShare(d->focus, r.result.best.p), 0.3, 0.06);
+}
+
+TEST(TransferFunctionDesign, FocusShareRefusals)
+{
+  using obscura_test::ErrorOf;
+  using obscura_test::ExpectMessage;
+  const VolumeType::Pointer v = Shells();
+  const Segmentation        seg = ShellSegments(v);
+  auto                      prepare = [&](TransferFunctionDesignJob job, const Segmentation * s) {
+    return ErrorOf([&] { PrepareDesign(job, v, s); });
+  };
+  ExpectMessage(prepare(ShellJob("Core", 1.0), &seg), { "focusShare", "context vanishes" });
+  ExpectMessage(prepare(ShellJob("Core", 0.0), &seg), { "focusShare", "focus vanish" });
+  ExpectMessage(prepare(ShellJob("Core,*=0", 0.5), &seg), { "focusShare", "context has no target mass" });
+  TransferFunctionDesignJob none;
+  none.volume = "shells";
+  none.focusShare = 0.4;
+  ExpectMessage(prepare(none, nullptr), { "focusShare", "needs a focus" });
+  none.intensityImportance = ParseIntensityImportance("3:3=0.1,*=0.2", "intensityImportance"); // nothing above *
+  ExpectMessage(prepare(none, nullptr), { "focusShare", "needs a focus" });
+  // A focus of one voxel: refused for a share, kept for explicit importances.
+  Segmentation one = seg;
+  one.labelMap = AllocateLike<LabelMapType>(v.GetPointer());
+  one.labelMap->FillBuffer(0);
+  one.labelMap->GetBufferPointer()[10 * 400 + 10 * 20 + 10] = 1;
+  ExpectMessage(prepare(ShellJob("Core", 0.4), &one), { "focusShare", "1 voxel", "27" });
+  EXPECT_EQ(prepare(ShellJob("Core=1,*=0.2", std::nullopt), &one), "<no error>");
+  // Listed labels that are all absent from the mask.
+  ExpectMessage(prepare(ShellJob("Absent", 0.4), &seg), { "shells-labels", "overlap" });
+  ExpectMessage(prepare(ShellJob("Absent=1,*=0.2", std::nullopt), &seg), { "shells-labels", "overlap" });
+}
+
+TEST(TransferFunctionDesign, WrittenFunctionKeepsTheAppearanceAndColoursTheFocus)
+{
+  EXPECT_EQ(ScaleOpacities({ 0.0, 0.1, 0.5 }, 1.0), (std::vector<double>{ 0.0, 0.1, 0.5 }));
+  EXPECT_EQ(ScaleOpacities({ 0.5 }, 1e6)[0], kMaximumOpacity);
+  const std::vector<double> k2 = ScaleOpacities({ 0.0, 0.1, 0.5 }, 2.0);
+  EXPECT_EQ(k2[0], 0.0);
+  EXPECT_NEAR(k2[1], 0.19, 1e-15);
+  EXPECT_NEAR(k2[2], 0.75, 1e-15);
+  const VolumeType::Pointer v = Shells();
+  const Segmentation        seg = ShellSegments(v);
+  TransferFunctionDesignJob job = ShellJob("Core,Half", 0.4);
+  auto                      d = PrepareDesign(job, v, &seg);
+  TransferFunction          look = TransferFunction::Ramp(0, 3, 0.5, 0.8, 0.7, 0.6);
+  look.SetShade(true);
+  look.SetLighting({ 0.3, 0.6, 0.4, 25.0 });
+  look.SetInterpolation(TransferFunction::Interpolation::Nearest);
+  look.SetGradientOpacityPoints({ { 0.0, 0.2, 0.5, 0.0 }, { 2.0, 1.0, 0.5, 0.0 } });
+  const std::vector<double> alpha(d->layout.BinCount(), 0.1);
+  for (bool colours : { false, true })
+  {
+    const TransferFunction tf = WrittenTransferFunction(*d, alpha, look, colours);
+    EXPECT_TRUE(tf.GetShade());
+    EXPECT_EQ(tf.GetLighting(), look.GetLighting());
+    EXPECT_EQ(tf.GetInterpolation(), TransferFunction::Interpolation::Nearest);
+    EXPECT_EQ(tf.GetGradientOpacityPoints(), look.GetGradientOpacityPoints());
+    const double         span = d->layout.intensityBins * d->layout.intensityWidth;
+    const Classification c = tf.BuildClassification(d->layout.intensityLow, d->layout.intensityLow + 3 * span, 1201);
+    const std::size_t    core = c.ScalarIndex(d->layout.intensityLow + span + 3.5 * d->layout.intensityWidth);
+    EXPECT_NEAR(c.rgb[3 * core], colours ? 1.0 : 0.8, 1e-6); // slot 1 = Core: its table colour (1, 0.5, 0)
+    EXPECT_NEAR(c.rgb[3 * core + 1], colours ? 0.5 : 0.7, 1e-6);
+  }
+  const LabelMapType::Pointer map = SlotMap(*d);
+  EXPECT_TRUE(std::equal(d->slots.begin(), d->slots.end(), map->GetBufferPointer()));
+  EXPECT_EQ(map->GetSpacing(), v->GetSpacing());
+}
+
+TEST(TransferFunctionDesign, OpacityScaleMakesTheDesignAsLegibleAsThePreset)
+{
+  // A faint design (0.002 per step) against an opaque appearance: the scale raises it to 0.75 of the preset's
+  // luminance; an opaque design needs no scale.
+  const VolumeType::Pointer v = MakeVolume(32, 32, 32, 1.0, [](int x, int y, int z) {
+    const double r = std::sqrt((x - 15.5) * (x - 15.5) + (y - 15.5) * (y - 15.5) + (z - 15.5) * (z - 15.5));
+    return r < 6 ? 3.f : r < 12 ? 2.f : 0.f;
+  });
+  TransferFunctionDesignJob job;
+  job.volume = "spheres";
+  auto d = PrepareDesign(job, v);
+  ASSERT_TRUE(d->background.Found());
+  TransferFunction preset = TransferFunction::Ramp(0, 3, 0.6);
+  preset.SetShade(true);
+  std::vector<double> faint(d->layout.BinCount(), 0.002);
+  faint[0] = 0.0;
+  const OpacityScale s = LegibleOpacityScale(*d, faint, preset, false, { 1, 0, 0 });
+  EXPECT_GT(s.presetLuminance, 0.05);
+  EXPECT_GT(s.scale, 1.0);
+  EXPECT_GE(s.luminance, kLegibleLuminanceRatio * s.presetLuminance);
+  EXPECT_LE(s.scale, kMaximumOpacityScale);
+  // Minimal within the bisection's 5%: 5% less does not reach the bar.
+  const OpacityScale below = LegibleOpacityScale(*d, ScaleOpacities(faint, s.scale / 1.06), preset, false, { 1, 0, 0 });
+  EXPECT_GT(below.scale, 1.0);
+  std::vector<double> opaque(d->layout.BinCount(), 0.9);
+  opaque[0] = 0.0;
+  const OpacityScale one = LegibleOpacityScale(*d, opaque, preset, false, { 1, 0, 0 });
+  EXPECT_EQ(one.scale, 1.0);
+  EXPECT_EQ(one.renders, 2);
+  EXPECT_GE(one.luminance, kLegibleLuminanceRatio * one.presetLuminance);
+}
+
+namespace
+{
+/** A focus-share design on ch2bet: the reached share in the final p (6 viewpoints, rays 4 mm apart, samples 2 mm
+ * apart: coarse, to keep the test short) and the background's p. */
+void
+ExpectShareReached(const VolumeType::Pointer & volume, const Segmentation & seg, const std::string & segments,
+                   double share, double minVoxelShare, double maxVoxelShare)
+{
+  TransferFunctionDesignJob job;
+  job.volume = "ch2bet";
+  job.mask = seg.table.source;
+  job.segments = ParseSegmentImportance(segments, "segments");
+  job.focusShare = share;
+  job.raySpacing = 4.0;
+  job.sampleDistance = 2.0;
+  job.maxIterations = 300; // the hippocampi take about 210 at this sampling (a 100-fold enrichment of the focus)
+  auto         d = PrepareDesign(job, volume, &seg);
+  const double voxels = double(d->slots.size());
+  double       focusVoxels = 0;
+  for (std::uint8_t s : d->slots)
+    focusVoxels += s > 0;
+  EXPECT_GT(focusVoxels / voxels, minVoxelShare);
+  EXPECT_LT(focusVoxels / voxels, maxVoxelShare);
+  EXPECT_NEAR(BinShare(d->focus, d->target), share, 1e-12);
+  const DesignResult r = OptimiseDesign(*d, job, nullptr, TransferFunction::Ramp(0, 255));
+  const double       reached = BinShare(d->focus, r.result.best.p);
+  std::cout << segments << ": " << focusVoxels / voxels << " of the voxels, background " << d->background.range.lo
+            << ":" << d->background.range.hi << ", share " << BinShare(d->focus, r.result.initial.p) << " -> "
+            << reached << " (asked " << share << ") in " << r.result.iterations << " iterations, D "
+            << r.result.best.divergence << std::endl;
+  EXPECT_TRUE(r.result.converged) << r.result.stopReason;
+  EXPECT_NEAR(reached, share, 0.2 * share);
+  for (std::size_t b = 0; b < d->pinned.size(); ++b)
+    if (d->pinned[b])
+    {
+      EXPECT_EQ(r.result.best.p[b], 0.0);
+    }
+}
+} // namespace
+
+TEST(TransferFunctionDesign, Ch2betFocusShareSmallAndLargeSegments)
+{
+  const std::string ch2 = obscura_test::kMricronData + "/ch2bet.nii.gz";
+  const std::string aal = obscura_test::kMricronData + "/aal.nii.gz";
+  if (!obscura_test::FileExists(ch2) || !obscura_test::FileExists(aal))
+    GTEST_SKIP() << "no mricron templates";
+  // The brain's bounding box (voxels > 0), so that half the brain is a large share of the voxels.
+  const VolumeType::Pointer full = ReadVolume(ch2);
+  const auto                fullSize = full->GetLargestPossibleRegion().GetSize();
+  itk::Index<3>             lo{ { long(fullSize[0]), long(fullSize[1]), long(fullSize[2]) } }, hi{ { 0, 0, 0 } };
+  for (itk::ImageRegionConstIteratorWithIndex<VolumeType> it(full, full->GetLargestPossibleRegion()); !it.IsAtEnd();
+       ++it)
+    if (it.Get() > 0.f)
+      for (int a = 0; a < 3; ++a)
+      {
+        lo[a] = std::min(lo[a], it.GetIndex()[a]);
+        hi[a] = std::max(hi[a], it.GetIndex()[a]);
+      }
+  itk::ImageRegion<3> box;
+  box.SetIndex(lo);
+  for (int a = 0; a < 3; ++a)
+    box.SetSize(a, hi[a] - lo[a] + 1);
+  auto crop = itk::RegionOfInterestImageFilter<VolumeType, VolumeType>::New();
+  crop->SetInput(full);
+  crop->SetRegionOfInterest(box);
+  crop->Update();
+  const VolumeType::Pointer volume = crop->GetOutput();
+  Segmentation              atlas = ReadSegmentation(aal);
+  atlas.table.source = aal;
+  // Deep and small: the hippocampi (< 0.5% of the voxels).
+  ExpectShareReached(volume, atlas, "Hippocampus_L,Hippocampus_R", 0.4, 0.0, 0.005);
+  // Large: the brain's voxels left of the middle (> 20% of the voxels).
+  Segmentation half;
+  half.labelMap = AllocateLike<LabelMapType>(volume.GetPointer());
+  const auto    size = volume->GetLargestPossibleRegion().GetSize();
+  const float * v = volume->GetBufferPointer();
+  for (std::size_t z = 0; z < volume->GetLargestPossibleRegion().GetNumberOfPixels(); ++z)
+    half.labelMap->GetBufferPointer()[z] = v[z] > 0.f && (z % size[0]) < size[0] / 2 ? 1 : 0;
+  half.table.source = "left half";
+  half.table.segments = { { "Half", 1, std::nullopt, SegmentColorSource::None } };
+  ExpectShareReached(volume, half, "Half", 0.4, 0.2, 1.0);
 }
