@@ -802,9 +802,8 @@ RunTransferFunctionDesign(const TransferFunctionDesignJob & job, const StageProg
   OpacityScale scale;
   if (reference)
     scale = LegibleOpacityScale(*d, r.alpha, *reference, focusColours, d->directions.front());
-  const std::vector<double> written = ScaleOpacities(r.alpha, scale.scale);
-  const double              scaledDivergence =
-    scale.scale == 1.0 ? r.best.divergence : d->objective.Evaluate(written, false).divergence;
+  const std::vector<double>              written = ScaleOpacities(r.alpha, scale.scale);
+  const TransferFunctionObjective::Value scaled = scale.scale == 1.0 ? r.best : d->objective.Evaluate(written, false);
   stage("write outputs", 0.0);
   const TransferFunction tf = WrittenTransferFunction(*d, written, appearance, focusColours);
   tf.WriteVolumePropertyJson(job.output);
@@ -888,6 +887,7 @@ RunTransferFunctionDesign(const TransferFunctionDesignJob & job, const StageProg
     out.emplace_back("focusShareTarget", FormatNumber(BinShare(d->focus, d->target)));
     out.emplace_back("initialFocusShare", FormatNumber(BinShare(d->focus, r.initial.p)));
     out.emplace_back("focusShareReached", FormatNumber(BinShare(d->focus, r.best.p)));
+    out.emplace_back("focusShareScaled", FormatNumber(BinShare(d->focus, scaled.p)));
   }
   out.emplace_back("opacityScale", FormatNumber(scale.scale));
   if (reference)
@@ -895,7 +895,7 @@ RunTransferFunctionDesign(const TransferFunctionDesignJob & job, const StageProg
     out.emplace_back("luminance", FormatNumber(scale.luminance));
     out.emplace_back("presetLuminance", FormatNumber(scale.presetLuminance));
   }
-  out.emplace_back("finalDivergenceScaled", FormatNumber(scaledDivergence));
+  out.emplace_back("finalDivergenceScaled", FormatNumber(scaled.divergence));
   return outcome;
 }
 } // namespace obscura

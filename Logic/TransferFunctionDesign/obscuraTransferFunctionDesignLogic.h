@@ -251,8 +251,9 @@ struct TransferFunctionDesignOutcome
  * bins, visibleEnergyFraction, seconds and, with a mask, segmentVisibilityShare, initialSegmentVisibilityShare,
  * segmentVoxelShare (all listed segments together); backgroundRange ("lo:hi" or "none"), backgroundVoxelShare (the
  * voxels in the pinned bins); with a focus focusShareTarget, initialFocusShare, focusShareReached (of the final p)
- * and focusShareAsked with job.focusShare; with an appearance (initial, color or appearance) opacityScale,
- * luminance, presetLuminance; finalDivergenceScaled (the divergence at the written, scaled opacities). */
+ * and focusShareAsked with job.focusShare; opacityScale and, with an appearance (initial, color or appearance),
+ * luminance and presetLuminance; finalDivergenceScaled and, with a focus, focusShareScaled: the divergence and the
+ * focus' share at the written, scaled opacities (the scale trades the design's distribution for legibility). */
 TransferFunctionDesignOutcome
 RunTransferFunctionDesign(const TransferFunctionDesignJob & job, const StageProgress & progress = {});
 } // namespace obscura

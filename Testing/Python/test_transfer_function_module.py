@@ -121,7 +121,7 @@ class TransferFunctionModule(unittest.TestCase):
         self.assertAlmostEqual(float(r["focusShareTarget"]), 0.3, places=9)
         self.assertEqual(r["backgroundRange"], "none")
         self.assertEqual(float(r["backgroundVoxelShare"]), 0.0)
-        for name in ("initialFocusShare", "focusShareReached", "finalDivergenceScaled"):
+        for name in ("initialFocusShare", "focusShareReached", "focusShareScaled", "finalDivergenceScaled"):
             self.assertTrue(0.0 <= float(r[name]) < 10.0, name)
         # The written property keeps the appearance's shading and lighting; only the opacity is designed, scaled.
         with open(appearance) as f:

@@ -730,6 +730,14 @@ TEST(TransferFunctionDesign, OpacityScaleMakesTheDesignAsLegibleAsThePreset)
   EXPECT_EQ(one.scale, 1.0);
   EXPECT_EQ(one.renders, 2);
   EXPECT_GE(one.luminance, kLegibleLuminanceRatio * one.presetLuminance);
+  // The same for any thread count.
+  const auto before = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(1);
+  const OpacityScale single = LegibleOpacityScale(*d, faint, preset, false, { 1, 0, 0 });
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(before);
+  EXPECT_EQ(single.scale, s.scale);
+  EXPECT_EQ(single.luminance, s.luminance);
+  EXPECT_EQ(single.presetLuminance, s.presetLuminance);
 }
 
 namespace
