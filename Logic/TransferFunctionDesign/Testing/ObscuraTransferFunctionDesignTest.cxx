@@ -714,9 +714,13 @@ TEST(TransferFunctionDesign, OpacityScaleMakesTheDesignAsLegibleAsThePreset)
   ASSERT_TRUE(d->background.Found());
   TransferFunction preset = TransferFunction::Ramp(0, 3, 0.6);
   preset.SetShade(true);
-  std::vector<double> faint(d->layout.BinCount(), 0.002);
-  faint[0] = 0.0;
-  const OpacityScale s = LegibleOpacityScale(*d, faint, preset, false, { 1, 0, 0 });
+  auto flat = [&](double alpha) { // every bin but the background's
+    std::vector<double> out(d->layout.BinCount(), alpha);
+    out[0] = 0.0;
+    return out;
+  };
+  const std::vector<double> faint = flat(0.002);
+  const OpacityScale        s = LegibleOpacityScale(*d, faint, preset, false, { 1, 0, 0 });
   EXPECT_GT(s.presetLuminance, 0.05);
   EXPECT_GT(s.scale, 1.0);
   EXPECT_GE(s.luminance, kLegibleLuminanceRatio * s.presetLuminance);
@@ -724,9 +728,7 @@ TEST(TransferFunctionDesign, OpacityScaleMakesTheDesignAsLegibleAsThePreset)
   // Minimal within the bisection's 5%: 5% less does not reach the bar.
   const OpacityScale below = LegibleOpacityScale(*d, ScaleOpacities(faint, s.scale / 1.06), preset, false, { 1, 0, 0 });
   EXPECT_GT(below.scale, 1.0);
-  std::vector<double> opaque(d->layout.BinCount(), 0.9);
-  opaque[0] = 0.0;
-  const OpacityScale one = LegibleOpacityScale(*d, opaque, preset, false, { 1, 0, 0 });
+  const OpacityScale one = LegibleOpacityScale(*d, flat(0.9), preset, false, { 1, 0, 0 });
   EXPECT_EQ(one.scale, 1.0);
   EXPECT_EQ(one.renders, 2);
   EXPECT_GE(one.luminance, kLegibleLuminanceRatio * one.presetLuminance);
