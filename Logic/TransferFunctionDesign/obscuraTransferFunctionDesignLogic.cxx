@@ -197,6 +197,10 @@ CheckJob(const TransferFunctionDesignJob & job)
     throw Error("raySpacing", "ray spacing and sample distance must be >= 0");
   if (job.focusShare)
     FocusWeight(1.0, 1.0, *job.focusShare); // the share's own checks, before any volume work
+  if (!(job.opacityScale == 0.0 || (job.opacityScale >= 1.0 && job.opacityScale <= kMaximumOpacityScale)))
+    throw Error("opacityScale",
+                FormatNumber(job.opacityScale) + " is not 0 (automatic) or in [1, " +
+                  FormatNumber(kMaximumOpacityScale) + "]");
 }
 
 /** Sum of `v` over the bins whose flag in `bins` (0 where `bins` is shorter) equals `inside`. */
@@ -800,7 +804,9 @@ RunTransferFunctionDesign(const TransferFunctionDesignJob & job, const StageProg
   const TransferFunctionOptimizer::Result & r = run.result;
   stage("opacity scale", 0.0);
   OpacityScale scale;
-  if (reference)
+  if (job.opacityScale > 0.0)
+    scale.scale = job.opacityScale;
+  else if (reference)
     scale = LegibleOpacityScale(*d, r.alpha, *reference, focusColours, d->directions.front());
   const std::vector<double>              written = ScaleOpacities(r.alpha, scale.scale);
   const TransferFunctionObjective::Value scaled = scale.scale == 1.0 ? r.best : d->objective.Evaluate(written, false);
@@ -890,7 +896,7 @@ RunTransferFunctionDesign(const TransferFunctionDesignJob & job, const StageProg
     out.emplace_back("focusShareScaled", FormatNumber(BinShare(d->focus, scaled.p)));
   }
   out.emplace_back("opacityScale", FormatNumber(scale.scale));
-  if (reference)
+  if (reference && scale.renders > 0)
   {
     out.emplace_back("luminance", FormatNumber(scale.luminance));
     out.emplace_back("presetLuminance", FormatNumber(scale.presetLuminance));

@@ -84,6 +84,9 @@ struct TransferFunctionDesignJob
   std::optional<IntensityRange> background;
   /** The focus' share of the target in (0, 1), solved for (see FocusWeight); unset keeps the importances. */
   std::optional<double> focusShare;
+  /** k of ScaleOpacities on the written opacities: 0 chooses it (LegibleOpacityScale, with an appearance), 1 writes
+   * the design as optimised (the legibility scale can cost the focus most of its share: see focusShareScaled). */
+  double opacityScale = 0.0;
 };
 
 /** \brief A prepared design problem: volume, bins, slots, target and the objective, for the module, tests and

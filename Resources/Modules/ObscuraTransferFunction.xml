@@ -188,6 +188,13 @@
       <description><![CDATA[Preset (MR-Brain, CT-Angio, ...) or .vp.json whose shading, lighting, interpolation, gradient opacity and colours the written function keeps when neither initialTransferFunction nor color is given (only the opacity is designed). The designed opacities are scaled (1 - (1 - alpha)^k, k >= 1) until a small render is at least 0.75 as bright over the object as this function's own render.]]></description>
       <default></default>
     </string>
+    <double>
+      <name>opacityScale</name>
+      <longflag>opacityScale</longflag>
+      <label>Opacity scale</label>
+      <description><![CDATA[k of the written opacities 1 - (1 - alpha)^k: 0 chooses it so the design renders at least 0.75 as bright as its appearance (initial, colour or appearance function; without one 1); 1 writes the design as optimised; at most 256. A large k costs a small deep focus much of its share (focusShareScaled).]]></description>
+      <default>0</default>
+    </double>
     <string>
       <name>slotMap</name>
       <longflag>slotMap</longflag>

@@ -134,6 +134,15 @@ class TransferFunctionModule(unittest.TestCase):
         self.assertGreaterEqual(scale, 1.0)
         if scale < 256.0:
             self.assertGreaterEqual(float(r["luminance"]), 0.75 * float(r["presetLuminance"]))
+        # An explicit scale is written as given.
+        fixed = os.path.join(TMP, "share-fixed.vp.json")
+        proc, rf = run(VOLUME, fixed, "--mask", LABELS, "--segments", "1", "--focusShare", "0.3", "--appearance",
+                       appearance, "--opacityScale", "1")
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertEqual(float(rf["opacityScale"]), 1.0)
+        self.assertEqual(rf["finalDivergenceScaled"], rf["divergence"])
+        self.assertEqual(rf["focusShareScaled"], rf["focusShareReached"])
+        self.assertNotIn("luminance", rf)
         points = written["scalarOpacity"]["points"]
         opacities = rows(os.path.join(report, "opacities.csv"))
         for point, row in zip(points, opacities):
@@ -169,6 +178,7 @@ class TransferFunctionModule(unittest.TestCase):
                              (["--appearance", "No-Such-Preset"], "No-Such-Preset"),
                              (["--appearance", os.path.join(TMP, "none.vp.json")], "none.vp.json"),
                              (["--slotMap", slots], "slotMap"),
+                             (["--opacityScale", "0.5"], "opacityScale"),
                              (mask + ["--slotMap", slots, "--focusShare", "0"], "focusShare")):
             proc, _ = run(VOLUME, out, "--report", report, *args)
             self.assertNotEqual(proc.returncode, 0, args)

@@ -41,6 +41,7 @@ main(int argc, char ** argv)
   CLI::Option * focusShareOption = module.Bind("focusShare", focusShare);
   module.Bind("appearance", job.appearance);
   module.Bind("slotMap", job.slotMap);
+  module.Bind("opacityScale", job.opacityScale);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     job.segments = obscura::ParseSegmentImportance(segments, "segments");

@@ -401,6 +401,9 @@ TEST(TransferFunctionDesign, BadInputs)
   ExpectMessage(run([](auto & j) { j.intensityImportance = ParseIntensityImportance("*=0", "intensityImportance"); }),
                 { "target", "zero" });
   ExpectMessage(run([](auto & j) { j.viewpoint = 6; }), { "viewpoint", "6" });
+  ExpectMessage(run([](auto & j) { j.opacityScale = 0.5; }), { "opacityScale", "0.5", "[1, 256]" });
+  ExpectMessage(run([](auto & j) { j.opacityScale = std::nan(""); }), { "opacityScale" });
+  ExpectMessage(run([](auto & j) { j.focusShare = 1.0; }), { "focusShare", "context vanishes" });
   if (obscura_test::FileExists(obscura_test::kMricronData + "/aal.nii.gz"))
   {
     const std::string aal = obscura_test::kMricronData + "/aal.nii.gz";
