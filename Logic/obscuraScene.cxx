@@ -8,6 +8,7 @@
 #include "obscuraOpacityModulation.h"
 #include "obscuraRenderedImage.h"
 #include "obscuraSegmentation.h"
+#include "obscuraSlotClassification.h"
 #include "obscuraTransferFunction.h"
 #include "obscuraVTKConversions.h"
 #include "obscuraViewpointSphere.h"
@@ -524,8 +525,7 @@ ReadSlots(const Scene & s, const TransferFunction & tf, SceneData & d)
   d.slots.resize(voxels);
   for (std::size_t i = 0; i < voxels; ++i)
     d.slots[i] = static_cast<std::uint8_t>(l[i]);
-  // PENDING(renderer) d.perSlot = SlotClassifications(tf, slotCount, range[0], (range[1] - range[0]) / slotCount, *lo,
-  // *hi);
+  d.perSlot = SlotClassifications(tf, slotCount, range[0], (range[1] - range[0]) / slotCount, *lo, *hi);
 }
 
 /** The render: every effect of the scene on the renderer, then the image. `shade`: the scene's shading resolved
@@ -538,8 +538,8 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
   VolumeRenderer       renderer;
   renderer.SetVolume(d.volume);
   renderer.SetClassification(d.classification);
-  // PENDING(renderer) if (!d.perSlot.empty())
-  // PENDING(renderer)   renderer.SetSlots(&d.slots, d.perSlot);
+  if (!d.perSlot.empty())
+    renderer.SetSlots(&d.slots, d.perSlot);
   // The focus and the object of the measures (and of the cutaway); the renderer keeps pointers to both.
   const std::vector<std::uint8_t> focus = FocusMap(s, d);
   if (!focus.empty())
@@ -606,10 +606,11 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
   rs.specular = light.specular;
   rs.specularPower = light.specularPower;
   rs.background = s.background;
-  if (s.maskFocus && s.focusContext == "cutaway")
+  // The cutaway lets the named focus through: the mask's segments, or the designed function's focus slots.
+  if ((s.maskFocus || !d.slots.empty()) && s.focusContext == "cutaway")
   {
-    // PENDING(renderer) rs.focusContext = RenderSettings::FocusContext::Cutaway;
-    // PENDING(renderer) rs.contextOpacity = s.contextOpacity;
+    rs.focusContext = RenderSettings::FocusContext::Cutaway;
+    rs.contextOpacity = s.contextOpacity;
   }
   const Camera             camera = SceneCamera(s, d, geometry, viewDirection, run);
   FocusMeasures            measures;

@@ -53,8 +53,9 @@ struct Scene
   bool                mip = false;
   bool                maskFocus = false;
   double              contextOpacity = 0.15;
-  /** maskFocus: "cutaway" lowers the context's opacity to contextOpacity only where it hides the focus (its
-   * projected silhouette and a margin around it) and keeps it elsewhere; "uniform" scales every context voxel. */
+  /** The focus of maskFocus or of a slot map: "cutaway" lets the context in front of the focus build up at most
+   * contextOpacity on the focus' projected silhouette (rising to the full context over a margin around it) and keeps
+   * it elsewhere (RenderSettings::FocusContext); "uniform" (maskFocus only) scales every context voxel's opacity. */
   std::string focusContext = "cutaway";
   bool        focusColors = true; ///< maskFocus: focus segments in their table colours, the context a grey ramp
   /** The focus when there is no mask: intensity ranges "lo:hi,lo:hi" (e.g. contrast-filled vessels). */

@@ -557,9 +557,9 @@ SessionRun::DesignTransferFunction()
   job.raySpacing = s.design.raySpacing;
   // Only the opacity is designed: shading, lighting and gradient opacity are the session preset's; the colours are
   // the focus segments' over a grey context with a mask (fig. 8.7), the preset's without one.
-  // PENDING(design) job.appearance = s.transferFunction;
+  job.appearance = s.transferFunction;
   job.segments = s.design.segments;
-  // PENDING(design) job.focusShare = s.design.focusShare;
+  job.focusShare = s.design.focusShare;
   if (job.segments.empty() && !s.segments.empty())
   {
     // Each focus segment important, the rest context (thesis sec. 8.4.1.2); the focus share sets their ratio.
@@ -570,7 +570,7 @@ SessionRun::DesignTransferFunction()
   {
     job.mask = s.mask;
     job.augmentedVolume = Output("designed-volume.nrrd");
-    // PENDING(design) job.slotMap = m_DesignedSlots = Output("designed-slots.nrrd");
+    job.slotMap = m_DesignedSlots = Output("designed-slots.nrrd");
     m_DesignedVolume = job.augmentedVolume;
     m_DesignCaption = s.design.focusShare ? ", focus segments given " + Brief(*s.design.focusShare) +
                                               " of the target visibility, in colour over a grey context"
@@ -706,6 +706,8 @@ SessionRun::Render(const Session::Render & r)
     // segment borders do not mix slots as the augmented volume's trilinear samples would.
     scene.transferFunction = m_DesignedTF;
     scene.slotMap = m_DesignedSlots;
+    scene.focusContext = s.focusContext;
+    scene.contextOpacity = s.contextOpacity;
     scene.shading.reset(); // the designed property's own shade flag (kept from the preset it started from)
     caption = "transfer function designed by informational divergence (ch. 8)" + m_DesignCaption;
   }
