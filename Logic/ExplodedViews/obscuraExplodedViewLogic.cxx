@@ -1,11 +1,14 @@
 #include "obscuraExplodedViewLogic.h"
+#include "obscuraBackground.h"
 #include "obscuraError.h"
+#include "obscuraFocusContextColors.h"
 #include "obscuraInputs.h"
 #include "obscuraRenderedImage.h"
 #include "obscuraVTKConversions.h"
 #include "obscuraViewpointSphere.h"
 #include "obscuraVolumeIO.h"
 #include "obscuraVolumeRenderer.h"
+#include "itkMultiThreaderBase.h"
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkDoubleArray.h>
@@ -14,9 +17,11 @@
 #include <vtkPolyData.h>
 #include <vtkTransform.h>
 #include <glm/geometric.hpp>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <map>
 
 namespace obscura
@@ -141,16 +146,221 @@ ComputeExplodedView(const VolumeType * volume, const LabelMapType * labels,
   estimator.SetParameters(settings.entropy);
   ExplodedView view;
   view.rates = estimator.Sphere(sphere);
-  const glm::dvec3    axis = sphere.Direction(view.rates.best);
-  const SlabGrid      grid = ResampleAlongAxis(volume, axis, settings.entropy.bins, 0.0, labels, selection);
-  const SlabPartition partition =
-    settings.strategy == SlabStrategy::TopDown
-      ? TopDownPartition(SliceHistograms(grid), grid.bins, settings.slabs, settings.threshold)
-      : BottomUpGrouping(grid, settings.slabs, settings.threshold);
+  const glm::dvec3 axis = sphere.Direction(view.rates.best);
+  const SlabGrid   grid = ResampleAlongAxis(volume, axis, settings.entropy.bins, 0.0, labels, selection);
+  // With a focus every inner plane must cut through it; without one every boundary may be cut, as before.
+  const bool           focus = labels != nullptr;
+  const SlabPartition  partition = settings.strategy == SlabStrategy::TopDown
+                                     ? TopDownPartition(SliceHistograms(grid),
+                                                       grid.bins,
+                                                       settings.slabs,
+                                                       settings.threshold,
+                                                       focus ? CrossingBoundaries(grid) : std::vector<bool>())
+                                    : BottomUpGrouping(grid, settings.slabs, settings.threshold, focus);
   const VolumeGeometry g = VolumeGeometry::FromImage(volume);
   view.table = MakeSlabTable(grid, partition, settings.strategy, settings.gap > 0.0 ? settings.gap : 0.1 * g.radius);
   view.countedVoxels = partition.counted;
   return view;
+}
+
+std::vector<std::uint8_t>
+SelectedVoxels(const LabelMapType * labels, const std::vector<unsigned short> & selection)
+{
+  std::vector<bool> selected(65536, false);
+  for (unsigned short s : selection)
+    selected[s] = true;
+  const unsigned short *    p = labels->GetBufferPointer();
+  std::vector<std::uint8_t> focus(labels->GetLargestPossibleRegion().GetNumberOfPixels());
+  for (std::size_t i = 0; i < focus.size(); ++i)
+    focus[i] = selected[p[i]] ? 1 : 0;
+  return focus;
+}
+
+PhysicalBox
+ExplodedBounds(const PhysicalBox & box, const SlabTable & table)
+{
+  if (box.Empty() || table.translation.empty())
+    return box;
+  const double lo = *std::min_element(table.translation.begin(), table.translation.end());
+  const double hi = *std::max_element(table.translation.begin(), table.translation.end());
+  PhysicalBox  out = box;
+  for (int c = 0; c < 8; ++c)
+  {
+    out.Extend(box.Corner(c) + lo * table.axis);
+    out.Extend(box.Corner(c) + hi * table.axis);
+  }
+  return out;
+}
+
+glm::dvec3
+ExplodedViewDirection(const glm::dvec3 & axis, const glm::dvec3 & side, double elevation)
+{
+  const ViewFrame frame(axis);
+  glm::dvec3      s = side - glm::dot(side, frame.view) * frame.view;
+  s = glm::length(s) > 1e-9 * std::max(1.0, glm::length(side)) ? glm::normalize(s) : frame.u;
+  const double e = elevation * M_PI / 180.0;
+  return glm::normalize(std::cos(e) * s + std::sin(e) * frame.view);
+}
+
+std::vector<std::uint8_t>
+ContextInFrontOfFocus(const VolumeGeometry & g, const std::vector<std::uint8_t> & focus, const SlabTable & slabs,
+                      const Camera & camera, int width, int height)
+{
+  if (!camera.parallel)
+    throw Error("context in front of the focus", "needs a parallel camera");
+  if (width <= 0 || height <= 0)
+    throw Error("context in front of the focus", "image size must be positive");
+  const std::size_t n = g.VoxelCount();
+  if (focus.size() != n)
+    throw Error("context in front of the focus",
+                "the focus map has " + std::to_string(focus.size()) + " voxels, not " + std::to_string(n));
+  // The renderer's image plane: pixel (col, row) is the ray through position + px right + py up.
+  const glm::dvec3          forward = glm::normalize(camera.focalPoint - camera.position);
+  const glm::dvec3          right = glm::normalize(glm::cross(forward, camera.viewUp));
+  const glm::dvec3          up = glm::cross(right, forward);
+  const double              halfH = camera.parallelScale, halfW = halfH * width / height;
+  const double              pixel = 2.0 * halfH / height;
+  const std::vector<double> planes = slabs.start.size() > 1 ? slabs.Planes() : std::vector<double>();
+  auto                      moved = [&](const glm::dvec3 & p) {
+    if (planes.empty())
+      return p;
+    const double offset = glm::dot(p - slabs.centre, slabs.axis);
+    const auto   k = std::upper_bound(planes.begin(), planes.end(), offset) - planes.begin();
+    return p + slabs.translation[k] * slabs.axis;
+  };
+  struct Projected
+  {
+    double col, row, depth;
+  };
+  auto project = [&](std::size_t i) {
+    const std::size_t x = i % g.size[0], y = (i / g.size[0]) % g.size[1], z = i / (std::size_t(g.size[0]) * g.size[1]);
+    const glm::dvec3  q = moved(g.IndexToPhysical(glm::dvec3(x, y, z))) - camera.position;
+    return Projected{ (glm::dot(q, right) / halfW + 1.0) * 0.5 * width - 0.5,
+                      (1.0 - glm::dot(q, up) / halfH) * 0.5 * height - 0.5,
+                      glm::dot(q, forward) };
+  };
+  // Farthest focus depth per pixel, each focus voxel over the pixels its cell can cover: context anywhere in front of
+  // it hides some focus, also between two parts of the focus along the ray (its sections on two slabs).
+  const double        reach = 0.5 * glm::length(g.spacing) / pixel;
+  const int           r = static_cast<int>(std::ceil(reach));
+  std::vector<double> depth(std::size_t(width) * height, -std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < n; ++i)
+    if (focus[i])
+    {
+      const Projected p = project(i);
+      const int       c0 = static_cast<int>(std::lround(p.col)), r0 = static_cast<int>(std::lround(p.row));
+      for (int row = std::max(0, r0 - r); row <= std::min(height - 1, r0 + r); ++row)
+        for (int col = std::max(0, c0 - r); col <= std::min(width - 1, c0 + r); ++col)
+        {
+          double & d = depth[std::size_t(row) * width + col];
+          d = std::max(d, p.depth);
+        }
+    }
+  std::vector<std::uint8_t> front(n, 0);
+  itk::MultiThreaderBase::New()->ParallelizeArray(
+    0,
+    g.size[2],
+    [&](itk::SizeValueType z) {
+      const std::size_t first = std::size_t(z) * g.size[0] * g.size[1],
+                        last = first + std::size_t(g.size[0]) * g.size[1];
+      for (std::size_t i = first; i < last; ++i)
+        if (!focus[i])
+        {
+          const Projected p = project(i);
+          const long      col = std::lround(p.col), row = std::lround(p.row);
+          // Pixels without focus keep depth -infinity: nothing there is in front of it.
+          if (col >= 0 && col < width && row >= 0 && row < height)
+          {
+            const double d = depth[std::size_t(row) * width + col];
+            front[i] = p.depth < d ? 1 : 0;
+          }
+        }
+    },
+    nullptr);
+  return front;
+}
+
+VolumeType::Pointer
+ContextOpacityModulation(const VolumeType * volume, const std::vector<std::uint8_t> & thinned, double factor)
+{
+  if (!(factor > 0.0 && factor <= 1.0))
+    throw Error("contextOpacity", "must lie in (0, 1], not " + FormatNumber(factor));
+  const std::size_t n = volume->GetLargestPossibleRegion().GetNumberOfPixels();
+  if (thinned.size() != n)
+    throw Error("contextOpacity",
+                "the map of voxels to thin has " + std::to_string(thinned.size()) + " voxels, not " +
+                  std::to_string(n));
+  auto out = VolumeType::New();
+  out->CopyInformation(volume);
+  out->SetRegions(volume->GetLargestPossibleRegion());
+  out->Allocate();
+  float * f = out->GetBufferPointer();
+  for (std::size_t i = 0; i < n; ++i)
+    f[i] = thinned[i] ? static_cast<float>(factor) : 1.0f;
+  return out;
+}
+
+ExplodedFocusRender
+RenderExplodedFocus(const VolumeType * volume, const LabelMapType * labels,
+                    const std::vector<unsigned short> & selection, const LabelTable & table,
+                    const TransferFunction & tf, const SlabTable & slabs, int width, int height, double contextOpacity)
+{
+  if (!(contextOpacity >= 0.0 && contextOpacity <= 1.0))
+    throw Error("contextOpacity", "must lie in (0, 1] (or 0: chosen), not " + FormatNumber(contextOpacity));
+  const VolumeGeometry g = VolumeGeometry::FromImage(volume);
+  const float *        v = volume->GetBufferPointer();
+  const std::size_t    n = g.VoxelCount();
+  const auto [vmin, vmax] = std::minmax_element(v, v + n);
+  const RGBVolumeType::Pointer colours = FocusColorModulation(
+    volume, labels, FocusSegmentColors(table, selection, true), IntensityAxis::Uniform(*vmin, *vmax, 256));
+  const Classification            cls = ClassifyVolume(WhiteColors(tf), volume, "transferFunction", "the volume");
+  const std::vector<std::uint8_t> focus = SelectedVoxels(labels, selection);
+  std::vector<std::uint8_t>       object = DetectBackground(volume).object;
+
+  // Framed on what can be seen of the object (the whole volume when nothing is), wherever the slabs move it.
+  std::vector<std::uint8_t> shown = VisibleVoxels(volume, cls);
+  for (std::size_t i = 0; i < n; ++i)
+    shown[i] = shown[i] && object[i];
+  PhysicalBox box = MaskBounds(g, shown);
+  if (box.Empty())
+    box = VolumeBounds(g);
+  const PhysicalBox   focusBox = MaskBounds(g, focus);
+  ExplodedFocusRender out;
+  const glm::dvec3 direction = ExplodedViewDirection(slabs.axis, focusBox.Centre() - box.Centre(), kExplodedElevation);
+  out.camera = FramingCamera(g, ExplodedBounds(box, slabs), direction, true, double(width) / height);
+
+  VolumeRenderer renderer;
+  renderer.SetVolume(volume);
+  renderer.SetClassification(cls);
+  renderer.SetColorModulation(colours);
+  renderer.SetExplosion(slabs.axis, slabs.Planes(), slabs.translation);
+  renderer.SetFocusMask(&focus);
+  renderer.SetObjectMask(&object);
+  RenderSettings settings;
+  settings.width = width;
+  settings.height = height;
+  settings.shade = false;
+  // The cut faces first (factor 1), then the context in front of the focus thinned by quarters until the focus
+  // shows: tens of mm of brain in front need a factor far below 1/64 (ch2bet: 1/4096 for its hippocampi).
+  std::vector<double> factors;
+  for (int k = 0; k < kExplodedContextSteps && contextOpacity == 0.0; ++k)
+    factors.push_back(std::ldexp(1.0, -2 * k));
+  if (contextOpacity > 0.0)
+    factors.push_back(contextOpacity);
+  std::vector<std::uint8_t> front;
+  for (double f : factors)
+  {
+    if (f < 1.0 && front.empty())
+      front = ContextInFrontOfFocus(g, focus, slabs, out.camera, width, height);
+    const VolumeType::Pointer modulation = f < 1.0 ? ContextOpacityModulation(volume, front, f) : nullptr;
+    renderer.SetOpacityModulation(modulation);
+    out.image = renderer.Render(out.camera, settings, &out.measures);
+    out.contextOpacity = f;
+    ++out.renders;
+    if (out.measures.focusCoverage >= kExplodedCoverageTarget)
+      break;
+  }
+  return out;
 }
 
 NamedResults
@@ -168,13 +378,21 @@ RunExplodedView(const ExplodedViewJob & job, const StageProgress & progress)
     throw Error("threshold", "must be a finite number");
   if (!(job.gap >= 0.0))
     throw Error("gap", "must be non-negative");
+  if (!(job.contextOpacity >= 0.0 && job.contextOpacity <= 1.0))
+    throw Error("contextOpacity",
+                "must lie in (0, 1] (or 0: chosen automatically), not " + FormatNumber(job.contextOpacity));
+  if (!job.coverageMap.empty() && (job.mask.empty() || job.render.empty()))
+    throw Error("coverageMap", "needs a mask and a render (it maps the focus render's measures)");
   OutputGuard              guard;
   std::vector<std::string> inputs{ job.volume };
   if (!job.mask.empty())
     inputs.push_back(job.mask);
   if (!job.render.empty() && !IsPresetName(job.transferFunction))
     inputs.push_back(job.transferFunction);
-  GuardOutputs(guard, inputs, { &job.slabTable, &job.planes, &job.render, &job.viewpointTable, &job.viewpointSphere });
+  GuardOutputs(
+    guard,
+    inputs,
+    { &job.slabTable, &job.planes, &job.render, &job.viewpointTable, &job.viewpointSphere, &job.coverageMap });
   auto stage = [&](const std::string & name, double f) {
     if (progress)
       progress(name, f);
@@ -230,7 +448,29 @@ RunExplodedView(const ExplodedViewJob & job, const StageProgress & progress)
   if (!job.viewpointSphere.empty())
     WritePolyDataAtomically(ViewpointSphereToPolyData(sphere, { { "EntropyRate", rates.rate } }, g.radius, g.centre),
                             job.viewpointSphere);
-  if (!job.render.empty())
+  NamedResults measures;
+  if (!job.render.empty() && labels)
+  {
+    stage("render", 0.9);
+    const ExplodedFocusRender r = RenderExplodedFocus(volume,
+                                                      labels,
+                                                      selection,
+                                                      ReadSegmentation(job.mask).table,
+                                                      LoadTransferFunction(job.transferFunction),
+                                                      table,
+                                                      job.width,
+                                                      job.height,
+                                                      job.contextOpacity);
+    WriteRenderedImage(r.image, job.width, job.height, job.render);
+    if (!job.coverageMap.empty())
+      WriteRenderedImage(r.measures.coverageMap, job.width, job.height, job.coverageMap);
+    measures = { { "focusCoverage", FormatNumber(r.measures.focusCoverage) },
+                 { "focusImageShare", FormatNumber(r.measures.focusImageShare) },
+                 { "contextCoverage", FormatNumber(r.measures.contextCoverage) },
+                 { "fogLevel", FormatNumber(r.measures.fogLevel) },
+                 { "contextOpacity", FormatNumber(r.contextOpacity) } };
+  }
+  else if (!job.render.empty())
   {
     stage("render", 0.9);
     const TransferFunction tf = LoadTransferFunction(job.transferFunction);
@@ -251,11 +491,13 @@ RunExplodedView(const ExplodedViewJob & job, const StageProgress & progress)
     WriteRenderedImage(renderer.Render(camera, settings), job.width, job.height, job.render);
   }
   guard.Commit();
-  return { { "axis", FormatNumber(axis.x) + "," + FormatNumber(axis.y) + "," + FormatNumber(axis.z) },
-           { "bestViewpoint", std::to_string(rates.best) },
-           { "entropyRate", FormatNumber(rates.rate[rates.best]) },
-           { "slabCount", std::to_string(table.Slabs()) },
-           { "viewpointsEvaluated", std::to_string(rates.evaluated) },
-           { "countedVoxels", std::to_string(view.countedVoxels) } };
+  NamedResults results{ { "axis", FormatNumber(axis.x) + "," + FormatNumber(axis.y) + "," + FormatNumber(axis.z) },
+                        { "bestViewpoint", std::to_string(rates.best) },
+                        { "entropyRate", FormatNumber(rates.rate[rates.best]) },
+                        { "slabCount", std::to_string(table.Slabs()) },
+                        { "viewpointsEvaluated", std::to_string(rates.evaluated) },
+                        { "countedVoxels", std::to_string(view.countedVoxels) } };
+  results.insert(results.end(), measures.begin(), measures.end());
+  return results;
 }
 } // namespace obscura

@@ -218,14 +218,34 @@ NormalizedMutualInformation<std::uint32_t>(const std::uint32_t *, int);
 template double
 NormalizedMutualInformation<std::uint64_t>(const std::uint64_t *, int);
 
+std::vector<bool>
+CrossingBoundaries(const SlabGrid & grid)
+{
+  std::vector<bool> counted(grid.slices);
+  for (int k = 0; k < grid.slices; ++k)
+  {
+    const std::uint8_t * s = grid.Slice(k);
+    counted[k] = std::any_of(s, s + grid.PixelsPerSlice(), [&](std::uint8_t v) { return v != grid.Excluded(); });
+  }
+  std::vector<bool> crossing(std::size_t(grid.slices) + 1, false);
+  for (int k = 1; k < grid.slices; ++k)
+    crossing[k] = counted[k - 1] && counted[k];
+  return crossing;
+}
+
 SlabPartition
-TopDownPartition(const std::vector<std::uint64_t> & histograms, int bins, int slabs, double minGain)
+TopDownPartition(const std::vector<std::uint64_t> & histograms, int bins, int slabs, double minGain,
+                 const std::vector<bool> & cuttable)
 {
   if (bins < 1 || histograms.size() % std::size_t(bins) != 0 || histograms.empty())
     throw Error("top-down partition", "slice histograms do not match the bin count");
   if (slabs < 1)
     throw Error("top-down partition", "the slab count must be at least 1, not " + std::to_string(slabs));
-  const int                  n = static_cast<int>(histograms.size() / bins);
+  const int n = static_cast<int>(histograms.size() / bins);
+  if (!cuttable.empty() && cuttable.size() != std::size_t(n) + 1)
+    throw Error("top-down partition",
+                "the allowed cuts cover " + std::to_string(cuttable.size()) + " boundaries, not " +
+                  std::to_string(n + 1));
   std::vector<std::uint64_t> prefix(std::size_t(n + 1) * bins, 0);
   for (int k = 0; k < n; ++k)
     for (int b = 0; b < bins; ++b)
@@ -242,6 +262,8 @@ TopDownPartition(const std::vector<std::uint64_t> & histograms, int bins, int sl
     Cut best;
     for (int c = s + 1; c < e; ++c)
     {
+      if (!cuttable.empty() && !cuttable[c])
+        continue;
       for (int b = 0; b < bins; ++b)
       {
         h1[b] = prefix[std::size_t(c) * bins + b] - prefix[std::size_t(s) * bins + b];
@@ -382,7 +404,7 @@ private:
 } // namespace
 
 SlabPartition
-BottomUpGrouping(const SlabGrid & grid, int slabs, double threshold)
+BottomUpGrouping(const SlabGrid & grid, int slabs, double threshold, bool crossingOnly)
 {
   if (slabs < 1)
     throw Error("bottom-up grouping", "the slab count must be at least 1, not " + std::to_string(slabs));
@@ -433,14 +455,27 @@ BottomUpGrouping(const SlabGrid & grid, int slabs, double threshold)
     nullptr);
   std::size_t peakBytes = 0;
   int         alive = m;
-  while (alive > slabs)
+  // A boundary lies at the start of a slab's first unit; it is in a gap when the slice before that unit is empty.
+  auto gapBefore = [&](int a) { return crossingOnly && a > 0 && units[a] - units[a - 1] > 1; };
+  int  gaps = 0;
+  for (int a = 1; a < m; ++a)
+    gaps += gapBefore(a) ? 1 : 0;
+  while (alive > slabs || gaps > 0)
   {
     int pick = -1;
-    for (int a = 0; a >= 0; a = next[a])
-      if (next[a] >= 0 && (pick < 0 || nmi[a] > nmi[pick]))
+    for (int a = 0; a >= 0 && pick < 0; a = next[a])
+      if (next[a] >= 0 && gapBefore(next[a]))
         pick = a;
-    if (pick < 0 || !(nmi[pick] > threshold))
-      break;
+    if (pick >= 0)
+      --gaps;
+    else
+    {
+      for (int a = 0; a >= 0; a = next[a])
+        if (next[a] >= 0 && (pick < 0 || nmi[a] > nmi[pick]))
+          pick = a;
+      if (pick < 0 || !(nmi[pick] > threshold))
+        break;
+    }
     const int b = next[pick], c = next[b], p = prev[pick];
     if (p >= 0) // J(P, A u B) = J(P, A) + J(P, B)
     {

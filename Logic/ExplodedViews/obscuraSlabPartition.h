@@ -98,11 +98,22 @@ struct SlabPartition
   }
 };
 
+/** \brief The boundaries that cut through the counted region: entry k (of slices + 1) is true when slices k - 1 and
+ * k both hold counted pixels, so a plane there has the region on both of its faces. Entries 0 and `slices` (the
+ * grid's outer faces) and the boundaries next to an empty slice (beyond the region, or in a gap between two parts
+ * of it, as between the left and right hippocampus) are false. */
+std::vector<bool>
+CrossingBoundaries(const SlabGrid & grid);
+
 /** \brief Top-down partitioning (sec. 4.5.1): from one slab, repeatedly make the cut of largest information gain
  * (eq. 4.6) over all slabs, until `slabs` slabs or no cut gains more than `minGain`. Slice histograms are summed by
- * prefix sums, so each candidate cut costs O(N). Ties go to the lowest slice. `histograms` is SliceHistograms(). */
+ * prefix sums, so each candidate cut costs O(N). Ties go to the lowest slice. `histograms` is SliceHistograms().
+ * `cuttable` (empty: every boundary) restricts the cuts to the boundaries k it marks true (a cut before slice k,
+ * CrossingBoundaries()); with fewer allowed cuts than slabs - 1 the partition has fewer slabs. Throws
+ * obscura::Error when `cuttable` is not empty and its size is not the slice count + 1. */
 SlabPartition
-TopDownPartition(const std::vector<std::uint64_t> & histograms, int bins, int slabs, double minGain = 0.0);
+TopDownPartition(const std::vector<std::uint64_t> & histograms, int bins, int slabs, double minGain = 0.0,
+                 const std::vector<bool> & cuttable = {});
 
 /** \brief Bottom-up grouping (sec. 4.5.2): from single slices (those with counted pixels), repeatedly merge the
  * adjacent pair of highest NMI (eq. 4.8) while more than `slabs` remain and that NMI exceeds `threshold`. The joint
@@ -111,8 +122,10 @@ TopDownPartition(const std::vector<std::uint64_t> & histograms, int bins, int sl
  * merge counts the slice pairs that have just become neighbours (J(P, B) and J(A, C)), so each slice pair is counted
  * at most once and memory is O(slabs N^2). Counts are integers, summed in a fixed order: the result is the same for
  * any thread count. Ties go to the lowest slice. Empty slices (no counted pixel) join the slab before them (or
- * after, at the start). */
+ * after, at the start). With `crossingOnly`, every boundary is a crossing one (CrossingBoundaries()): slabs on the
+ * two sides of a run of empty slices are merged first, whatever their NMI, the slab count or the threshold, so no
+ * plane falls in a gap of the region. */
 SlabPartition
-BottomUpGrouping(const SlabGrid & grid, int slabs, double threshold = 0.0);
+BottomUpGrouping(const SlabGrid & grid, int slabs, double threshold = 0.0, bool crossingOnly = false);
 } // namespace obscura
 #endif

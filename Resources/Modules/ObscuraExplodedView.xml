@@ -2,7 +2,7 @@
 <executable>
   <category>Obscura</category>
   <title>Obscura Exploded View</title>
-  <description><![CDATA[Similarity-based exploded views (M. Ruiz 2011, ch. 4): the most structured view is the viewpoint of lowest entropy rate h = H(X^L) - H(X^(L-1)) of the intensities along a bundle of parallel rays (eq. 4.4); the volume, or the masked region, is resampled in slices perpendicular to it and partitioned into slabs top-down by information gain (Jensen-Shannon divergence, eq. 4.6) or bottom-up by normalised mutual information (eq. 4.8). Outputs: slab table, cutting planes, per-viewpoint entropy rates and an exploded rendering. Return parameters: axis (x,y,z), bestViewpoint, entropyRate, slabCount, viewpointsEvaluated, countedVoxels.]]></description>
+  <description><![CDATA[Similarity-based exploded views (M. Ruiz 2011, ch. 4): the most structured view is the viewpoint of lowest entropy rate h = H(X^L) - H(X^(L-1)) of the intensities along a bundle of parallel rays (eq. 4.4); the volume, or the masked region, is resampled in slices perpendicular to it and partitioned into slabs top-down by information gain (Jensen-Shannon divergence, eq. 4.6) or bottom-up by normalised mutual information (eq. 4.8). Outputs: slab table, cutting planes, per-viewpoint entropy rates and an exploded rendering. With a mask the slabs open the focus: every inner cutting plane has focus voxels on both faces, and the rendering shows the focus segments in their colours (the mask's colour table) on the cut faces and between the slabs, the rest in grey, framed on the object and seen obliquely from the side of the focus. Return parameters: axis (x,y,z), bestViewpoint, entropyRate, slabCount, viewpointsEvaluated, countedVoxels; with a mask and a rendering also focusCoverage, focusImageShare, contextCoverage, fogLevel (image-space focus measures of the rendering) and contextOpacity.]]></description>
   <version>0.1.0</version>
   <documentation-url></documentation-url>
   <license>BSD-3-Clause</license>
@@ -88,7 +88,7 @@
       <name>mask</name>
       <longflag>mask</longflag>
       <label>Mask</label>
-      <description><![CDATA[Label map or .seg.nrrd: only voxels of the selected labels enter the entropy rate and the slab histograms, and the slabs cover their region.]]></description>
+      <description><![CDATA[Label map or .seg.nrrd: only voxels of the selected labels enter the entropy rate and the slab histograms; the cutting planes cut through their region (a plane in a gap of the focus is never made), and the rendering shows them in colour.]]></description>
       <default></default>
     </string>
     <string>
@@ -119,6 +119,13 @@
       <description><![CDATA[Built-in transfer function for the rendering. One of: MR-Brain, CT-Bone, CT-Angio, CT-Bone-Gradient, MRA-Vessels.]]></description>
       <default>MR-Brain</default>
     </string>
+    <double>
+      <name>contextOpacity</name>
+      <longflag>contextOpacity</longflag>
+      <label>Context opacity</label>
+      <description><![CDATA[With a mask: factor in (0, 1] on the opacity of the context in front of the focus (what hides it from the camera; the rest of the brain keeps its opacity) in the rendering; 0 chooses it: 1 if the cut faces alone show the focus on at least half of its pixels (focusCoverage 0.5), else the first of 1/4, 1/16, ..., 4^-7 that does.]]></description>
+      <default>0</default>
+    </double>
     <integer-vector>
       <name>size</name>
       <longflag>size</longflag>
@@ -145,6 +152,13 @@
       <longflag>render</longflag>
       <label>Exploded rendering</label>
       <description><![CDATA[Output: PNG of the slabs displaced along the axis, seen from the side.]]></description>
+      <default></default>
+    </string>
+    <string>
+      <name>coverageMap</name>
+      <longflag>coverageMap</longflag>
+      <label>Coverage map</label>
+      <description><![CDATA[Output (with a mask and a rendering): PNG of the focus measures per pixel: covered focus green, uncovered focus red, kept context light grey, faint context dark grey, fog outside the object blue.]]></description>
       <default></default>
     </string>
     <string>

@@ -29,10 +29,12 @@ main(int argc, char ** argv)
   module.Bind("transferFunction", tfFile);
   module.Bind("preset", preset)
     ->check(CLI::IsMember({ "MR-Brain", "CT-Bone", "CT-Angio", "CT-Bone-Gradient", "MRA-Vessels" }));
+  module.Bind("contextOpacity", job.contextOpacity)->check(CLI::Range(0.0, 1.0));
   module.Bind("size", size)->check(CLI::PositiveNumber);
   module.Bind("slabTable", job.slabTable);
   module.Bind("planes", job.planes);
   module.Bind("render", job.render);
+  module.Bind("coverageMap", job.coverageMap);
   module.Bind("viewpointTable", job.viewpointTable);
   module.Bind("viewpointSphere", job.viewpointSphere);
 
@@ -42,7 +44,7 @@ main(int argc, char ** argv)
     job.width = size[0];
     job.height = size[1];
     for (const std::string * o :
-         { &job.slabTable, &job.planes, &job.render, &job.viewpointTable, &job.viewpointSphere })
+         { &job.slabTable, &job.planes, &job.render, &job.viewpointTable, &job.viewpointSphere, &job.coverageMap })
       if (!o->empty())
         m.RegisterOutput(*o);
     const obscura::NamedResults results =

@@ -5,6 +5,9 @@
 #include "obscuraSlabPartition.h"
 #include "obscuraTestErrors.h"
 #include "obscuraTestVolumes.h"
+#include "obscuraInputs.h"
+#include "obscuraTestData.h"
+#include "obscuraVolumeIO.h"
 #include "obscuraVolumeRenderer.h"
 #include "itkMultiThreaderBase.h"
 #include <vtkPlane.h>
@@ -13,8 +16,12 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
 #include <map>
 #include <random>
+#include <sstream>
 
 using namespace obscura;
 using obscura_test::ErrorOf;
@@ -757,4 +764,437 @@ TEST(ExplodedView, SlabTablePlanesAndTransforms)
   const auto poly = CuttingPlanesToPolyData(t, 100.0);
   EXPECT_EQ(poly->GetNumberOfCells(), 5);
   EXPECT_EQ(poly->GetNumberOfPoints(), 20);
+}
+
+// ---- Exploded views that open the focus (issue 13, item 7) -------------------------------------------------------
+
+namespace
+{
+/** Ten layers of four slices along z, each repeating its own random 40 x 40 pattern of 8 levels: the most
+ * structured view is the z axis (constant runs along it), with or without a mask inside. */
+VolumeType::Pointer
+LayeredBox()
+{
+  std::mt19937       rng(23);
+  std::vector<float> pattern(10 * 40 * 40);
+  for (float & p : pattern)
+    p = float(rng() % 8);
+  return MakeVolume(40, 40, 40, 1.0, [&](int x, int y, int z) { return 1.0f + pattern[(z / 4) * 1600 + y * 40 + x]; });
+}
+
+/** A label map on the volume's grid: `label` where inside(x, y, z), else 0. */
+LabelMapType::Pointer
+LabelsWhere(const VolumeType * v, unsigned short label, const std::function<bool(int, int, int)> & inside)
+{
+  auto labels = LabelMapType::New();
+  labels->CopyInformation(v);
+  labels->SetRegions(v->GetLargestPossibleRegion());
+  labels->Allocate(true);
+  const auto size = v->GetLargestPossibleRegion().GetSize();
+  for (int z = 0; z < int(size[2]); ++z)
+    for (int y = 0; y < int(size[1]); ++y)
+      for (int x = 0; x < int(size[0]); ++x)
+        if (inside(x, y, z))
+          labels->SetPixel({ { x, y, z } }, label);
+  return labels;
+}
+
+bool
+InBall(int x, int y, int z, const glm::dvec3 & c, double r)
+{
+  return glm::length(glm::dvec3(x, y, z) - c) <= r;
+}
+
+ExplodedViewJob
+FocusJob(SlabStrategy strategy, int slabs)
+{
+  ExplodedViewJob job;
+  job.strategy = strategy;
+  job.slabs = slabs;
+  job.entropy.bins = 8;
+  return job;
+}
+
+/** Opacity 0.05 over the whole intensity range [1, 8] of LayeredBox(): thick enough to hide a deep focus. */
+TransferFunction
+DenseTissue()
+{
+  TransferFunction tf;
+  tf.SetScalarOpacityPoints({ { 0.0, 0.0 }, { 0.5, 0.0 }, { 1.0, 0.3 }, { 8.0, 0.3 } });
+  tf.SetColorPoints({ { 0.0, 1.0, 1.0, 1.0 } });
+  tf.SetShade(false);
+  return tf;
+}
+
+LabelTable
+OneSegment(unsigned short label, const std::array<double, 3> & colour)
+{
+  LabelTable t;
+  t.source = "test table";
+  t.segments.push_back({ "Focus", label, colour, SegmentColorSource::LookupTable });
+  return t;
+}
+} // namespace
+
+TEST(ExplodedFocus, CrossingBoundariesHaveTheRegionOnBothFaces)
+{
+  // Focus voxels on z = 1, 2 and 4 (z = 3 is a gap): the grid covers z = 1..4, and only the boundary between its
+  // slices 0 and 1 (z = 1 | 2) has the focus on both faces; none next to the gap, none at the grid's faces.
+  auto           v = MakeVolume(3, 3, 6, 1.0, [](int x, int, int z) { return float(x + z); });
+  auto           labels = LabelsWhere(v, 2, [](int x, int, int z) { return x == 1 && (z == 1 || z == 2 || z == 4); });
+  const SlabGrid g = ResampleAlongAxis(v, { 0, 0, 1 }, 8, 0.0, labels, { 2 });
+  ASSERT_EQ(g.slices, 4); // the masked region's box: z = 1..4
+  EXPECT_EQ(CrossingBoundaries(g), (std::vector<bool>{ false, true, false, false, false }));
+  // Top-down keeps to them: one cut possible, so two slabs however many are asked; a wrong-sized list is an error.
+  const SlabPartition p = TopDownPartition(SliceHistograms(g), 8, 4, 0.0, CrossingBoundaries(g));
+  EXPECT_EQ(p.starts, (std::vector<int>{ 0, 1 }));
+  obscura_test::ExpectMessage(ErrorOf([&] { TopDownPartition(SliceHistograms(g), 8, 4, 0.0, { true }); }),
+                              { "top-down partition", "5" });
+  // Bottom-up merges across the gap first, even when more slabs than units are asked.
+  EXPECT_EQ(BottomUpGrouping(g, 4, 0.0, true).starts, (std::vector<int>{ 0, 1 }));
+  EXPECT_EQ(BottomUpGrouping(g, 4, 0.0, false).starts, (std::vector<int>{ 0, 1, 3 }));
+}
+
+TEST(ExplodedFocus, PlanesCutThroughAnOffCentreBall)
+{
+  // Closed form: a ball of radius r about c spans (c.a - r, c.a + r) along the axis a (offsets from the volume
+  // centre); a plane crossing it lies strictly inside, within r - 1/2 (the voxel centres of the two slices beside it
+  // are in the ball). Without the mask the same volume is cut over its whole height, outside the ball too.
+  const VolumeType::Pointer v = LayeredBox();
+  const glm::dvec3          c(26, 14, 24);
+  const double              r = 8.0;
+  auto                      labels = LabelsWhere(v, 7, [&](int x, int y, int z) { return InBall(x, y, z, c, r); });
+  const glm::dvec3          centre(19.5);
+  for (SlabStrategy strategy : { SlabStrategy::TopDown, SlabStrategy::BottomUp })
+  {
+    const ExplodedView view = ComputeExplodedView(v, labels, { 7 }, FocusJob(strategy, 6));
+    ASSERT_NEAR(std::abs(view.table.axis.z), 1.0, 1e-12) << SlabStrategyName(strategy);
+    const double ca = glm::dot(c - centre, view.table.axis);
+    EXPECT_EQ(view.table.Slabs(), 6) << SlabStrategyName(strategy);
+    for (double p : view.table.Planes())
+      EXPECT_LE(std::abs(p - ca), r - 0.5 + 1e-9) << SlabStrategyName(strategy) << " plane " << p;
+  }
+  const ExplodedView whole = ComputeExplodedView(v, nullptr, {}, FocusJob(SlabStrategy::TopDown, 6));
+  const double       ca = glm::dot(c - centre, whole.table.axis);
+  int                outside = 0;
+  for (double p : whole.table.Planes())
+    outside += std::abs(p - ca) > r ? 1 : 0;
+  EXPECT_GT(outside, 0);
+}
+
+TEST(ExplodedFocus, NoPlaneInTheGapBetweenTwoBalls)
+{
+  // Two balls along z with empty slices between them (as the left and right hippocampus along a lateral axis): a
+  // plane in the gap would cut no focus. Without the crossing rule the top-down cut of largest gain is there.
+  const VolumeType::Pointer v = LayeredBox();
+  const glm::dvec3          lower(20, 20, 9), upper(20, 20, 30);
+  const double              r = 5.0;
+  auto                      labels =
+    LabelsWhere(v, 4, [&](int x, int y, int z) { return InBall(x, y, z, lower, r) || InBall(x, y, z, upper, r); });
+  const glm::dvec3 centre(19.5);
+  auto             inABall = [&](double p, const glm::dvec3 & axis) {
+    return std::abs(p - glm::dot(lower - centre, axis)) <= r - 0.5 + 1e-9 ||
+           std::abs(p - glm::dot(upper - centre, axis)) <= r - 0.5 + 1e-9;
+  };
+  for (SlabStrategy strategy : { SlabStrategy::TopDown, SlabStrategy::BottomUp })
+  {
+    const ExplodedView view = ComputeExplodedView(v, labels, { 4 }, FocusJob(strategy, 5));
+    ASSERT_NEAR(std::abs(view.table.axis.z), 1.0, 1e-12);
+    EXPECT_GE(view.table.Slabs(), 2) << SlabStrategyName(strategy);
+    for (double p : view.table.Planes())
+      EXPECT_TRUE(inABall(p, view.table.axis)) << SlabStrategyName(strategy) << " plane " << p;
+  }
+  const SlabGrid      g = ResampleAlongAxis(v, { 0, 0, 1 }, 8, 0.0, labels, { 4 });
+  const SlabPartition free = TopDownPartition(SliceHistograms(g), 8, 5);
+  bool                inGap = false;
+  for (int i = 1; i < free.Slabs(); ++i)
+    inGap = inGap || !inABall(g.BoundaryOffset(free.starts[i]), { 0, 0, 1 });
+  EXPECT_TRUE(inGap);
+}
+
+TEST(ExplodedFocus, FocusInOneOrTwoSlicesGivesFewerSlabs)
+{
+  // A plate one voxel thick across z: no plane can have it on both faces, so one slab (the plain render) however
+  // many are asked. Two slices thick: one plane, between them. (Along z directly: rays across a thin plate see runs
+  // too short for any block, so many directions tie at rate 0 and the most structured view is not the point here.)
+  const VolumeType::Pointer v = LayeredBox();
+  for (int thickness : { 1, 2 })
+  {
+    auto           labels = LabelsWhere(v, 9, [&](int x, int y, int z) {
+      return z >= 19 && z < 19 + thickness && x >= 8 && x < 30 && y >= 10 && y < 28; // z = 19 | 20: two layers
+    });
+    const SlabGrid g = ResampleAlongAxis(v, { 0, 0, 1 }, 8, 0.0, labels, { 9 });
+    ASSERT_EQ(g.slices, thickness);
+    const SlabPartition p = TopDownPartition(SliceHistograms(g), 8, 6, 0.0, CrossingBoundaries(g));
+    const SlabTable     table = MakeSlabTable(g, p, SlabStrategy::TopDown, 3.0);
+    EXPECT_EQ(table.Slabs(), thickness);
+    EXPECT_EQ(BottomUpGrouping(g, 6, 0.0, true).Slabs(), thickness);
+    if (thickness == 2)
+    {
+      ASSERT_EQ(table.Planes().size(), 1u);
+      EXPECT_NEAR(table.Planes()[0], 19.5 - 19.5, 1e-9);
+    }
+    // The render still works: with no plane it is the plain path, framed and measured alike.
+    const ExplodedFocusRender out =
+      RenderExplodedFocus(v, labels, { 9 }, OneSegment(9, { 1, 0, 0 }), DenseTissue(), table, 48, 40, 1.0);
+    EXPECT_EQ(out.image.size(), 48u * 40u * 4u);
+    EXPECT_GT(out.measures.focusPixels, 0u);
+  }
+}
+
+TEST(ExplodedFocus, FocusShowsInItsColourAndTheContextIsThinnedOnlyAsNeeded)
+{
+  // A ball deep in dense tissue. Covered pixels (F >= A / 2) show the focus' red: with a white colour function every
+  // sample's colour is its modulation, a blend of red (1, 0, 0) and greys, so red exceeds green and green equals
+  // blue. The automatic
+  // context factor is the first of 1, 1/4, ... reaching the target: the factor four times as large does not.
+  const VolumeType::Pointer v = LayeredBox();
+  auto labels = LabelsWhere(v, 5, [&](int x, int y, int z) { return InBall(x, y, z, { 22, 18, 21 }, 7.0); });
+  const ExplodedView        view = ComputeExplodedView(v, labels, { 5 }, FocusJob(SlabStrategy::TopDown, 4));
+  const LabelTable          table = OneSegment(5, { 1, 0, 0 });
+  const ExplodedFocusRender chosen = RenderExplodedFocus(v, labels, { 5 }, table, DenseTissue(), view.table, 64, 64);
+  ASSERT_TRUE(chosen.measures.HasFocus());
+  EXPECT_GE(chosen.measures.focusCoverage, kExplodedCoverageTarget);
+  EXPECT_LE(chosen.contextOpacity, 1.0);
+  if (chosen.contextOpacity < 1.0)
+  {
+    const ExplodedFocusRender denser =
+      RenderExplodedFocus(v, labels, { 5 }, table, DenseTissue(), view.table, 64, 64, 4.0 * chosen.contextOpacity);
+    EXPECT_LT(denser.measures.focusCoverage, kExplodedCoverageTarget);
+  }
+  int covered = 0;
+  for (std::size_t p = 0; p < std::size_t(64 * 64); ++p)
+  {
+    const float * m = &chosen.measures.coverageMap[4 * p];
+    if (m[0] == 0.0f && m[1] == 1.0f && m[2] == 0.0f)
+    {
+      const float * c = &chosen.image[4 * p];
+      EXPECT_GT(c[0], c[1] + 0.1f) << p;
+      EXPECT_NEAR(c[1], c[2], 1e-6) << p;
+      ++covered;
+    }
+  }
+  EXPECT_EQ(std::size_t(covered), chosen.measures.coveredPixels);
+  obscura_test::ExpectMessage(
+    ErrorOf([&] { RenderExplodedFocus(v, labels, { 5 }, table, DenseTissue(), view.table, 8, 8, 1.5); }),
+    { "contextOpacity", "(0, 1]" });
+}
+
+TEST(ExplodedFocus, FramingViewDirectionAndModulationClosedForms)
+{
+  // The view: 30 degrees above the planes, from the side given (made perpendicular to the axis).
+  const glm::dvec3 d = ExplodedViewDirection({ 0, 0, 2 }, { 3, 0, 5 }, 30.0);
+  EXPECT_NEAR(d.x, std::cos(M_PI / 6), 1e-12);
+  EXPECT_NEAR(d.y, 0.0, 1e-12);
+  EXPECT_NEAR(d.z, 0.5, 1e-12);
+  const glm::dvec3 along = ExplodedViewDirection({ 0, 0, 1 }, { 0, 0, 4 }, 30.0); // no side: the frame's u
+  EXPECT_NEAR(glm::dot(along, ViewFrame({ 0, 0, 1 }).u), std::cos(M_PI / 6), 1e-12);
+  // The exploded box: swept by the smallest and largest translation along the axis.
+  PhysicalBox box;
+  box.Extend({ 0, 0, 0 });
+  box.Extend({ 1, 2, 3 });
+  SlabTable t;
+  t.axis = { 0, 0, 1 };
+  t.translation = { -2.0, 0.0, 5.0 };
+  const PhysicalBox e = ExplodedBounds(box, t);
+  EXPECT_EQ(e.lo, glm::dvec3(0, 0, -2));
+  EXPECT_EQ(e.hi, glm::dvec3(1, 2, 8));
+  // The modulation: the factor on the voxels marked, 1 elsewhere; factors outside (0, 1] are refused.
+  auto                            v = MakeVolume(2, 2, 1, 1.0, [](int, int, int) { return 1.f; });
+  const std::vector<std::uint8_t> thinned{ 0, 1, 0, 0 };
+  const VolumeType::Pointer       m = ContextOpacityModulation(v, thinned, 0.25);
+  EXPECT_EQ(std::vector<float>(m->GetBufferPointer(), m->GetBufferPointer() + 4),
+            (std::vector<float>{ 1.f, 0.25f, 1.f, 1.f }));
+  obscura_test::ExpectMessage(ErrorOf([&] { ContextOpacityModulation(v, thinned, 0.0); }), { "contextOpacity" });
+  obscura_test::ExpectMessage(ErrorOf([&] { ContextOpacityModulation(v, { 1 }, 0.5); }), { "contextOpacity", "1" });
+}
+
+TEST(ExplodedFocus, ContextInFrontOfABallIsItsShadowTowardsTheCamera)
+{
+  // Closed form, seen along -x (camera on +x): a ball of radius R about c hides the context voxels q with
+  // (q - c) . x > sqrt(R^2 - d^2), d the distance of q from the line through c along x; nothing behind or beside it.
+  // Voxels within 2 voxels of the silhouette's rim or the ball's surface are left to the splat's footprint (a cell's
+  // half diagonal rounded up to whole pixels) and rounding either way.
+  auto                      v = MakeVolume(32, 32, 32, 1.0, [](int, int, int) { return 1.f; });
+  const glm::dvec3          c(14, 17, 15);
+  const double              R = 6.0;
+  std::vector<std::uint8_t> focus(32 * 32 * 32);
+  std::size_t               i = 0;
+  for (int z = 0; z < 32; ++z)
+    for (int y = 0; y < 32; ++y)
+      for (int x = 0; x < 32; ++x, ++i)
+        focus[i] = InBall(x, y, z, c, R);
+  const VolumeGeometry g = VolumeGeometry::FromImage(v.GetPointer());
+  for (double shift : { 0.0, 40.0 })
+  {
+    // Exploded: the slab above the centre (z > 15.5) moved 40 mm up with its half of the ball and its context; seen
+    // across the axis the same voxels hide the focus (both must move, or the upper half would be missed).
+    SlabTable t;
+    t.axis = { 0, 0, 1 };
+    t.centre = g.centre;
+    t.start = { -16.0 };
+    t.translation = { 0.0 };
+    if (shift > 0.0)
+    {
+      t.start = { -16.0, 0.0 };
+      t.translation = { 0.0, shift };
+    }
+    const Camera                    cam = FramingCamera(g, ExplodedBounds(VolumeBounds(g), t), { 1, 0, 0 }, true);
+    const std::vector<std::uint8_t> front = ContextInFrontOfFocus(g, focus, t, cam, 160, 160);
+    int                             inFront = 0;
+    i = 0;
+    for (int z = 0; z < 32; ++z)
+      for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x, ++i)
+        {
+          if (focus[i])
+          {
+            EXPECT_EQ(front[i], 0);
+            continue;
+          }
+          const double d = std::hypot(y - c.y, z - c.z), depth = d < R ? std::sqrt(R * R - d * d) : 0.0;
+          if (d < R - 2.0 && x - c.x > depth + 2.0)
+          {
+            EXPECT_EQ(front[i], 1) << x << ' ' << y << ' ' << z;
+            ++inFront;
+          }
+          else if (d > R + 2.0 || x - c.x < -depth - 2.0 || x < c.x - R)
+          {
+            EXPECT_EQ(front[i], 0) << x << ' ' << y << ' ' << z;
+          }
+        }
+    EXPECT_GT(inFront, 400); // the clearly-hidden set is not empty (457 voxels)
+  }
+  Camera perspective = FramingCamera(g, VolumeBounds(g), { 1, 0, 0 }, false);
+  obscura_test::ExpectMessage(ErrorOf([&] { ContextInFrontOfFocus(g, focus, SlabTable{}, perspective, 8, 8); }),
+                              { "parallel camera" });
+}
+
+TEST(ExplodedFocus, OneAndTwoThreadsBitIdentical)
+{
+  const VolumeType::Pointer v = LayeredBox();
+  auto labels = LabelsWhere(v, 5, [&](int x, int y, int z) { return InBall(x, y, z, { 22, 18, 21 }, 7.0); });
+  const ExplodedView  view = ComputeExplodedView(v, labels, { 5 }, FocusJob(SlabStrategy::TopDown, 4));
+  ExplodedFocusRender out[2];
+  for (int t = 0; t < 2; ++t)
+  {
+    ThreadCount threads(t + 1);
+    out[t] = RenderExplodedFocus(v, labels, { 5 }, OneSegment(5, { 0, 0.5, 1 }), DenseTissue(), view.table, 40, 32);
+  }
+  EXPECT_EQ(out[0].image, out[1].image);
+  EXPECT_EQ(out[0].measures.coverageMap, out[1].measures.coverageMap);
+  EXPECT_EQ(out[0].measures.focusCoverage, out[1].measures.focusCoverage);
+  EXPECT_EQ(out[0].contextOpacity, out[1].contextOpacity);
+}
+
+TEST(ExplodedFocus, JobErrorsNameTheOptionOrFile)
+{
+  // A mask whose table lists the asked labels but holds none of them; options that contradict each other.
+  const std::string         dir = obscura_test::ScratchDir("ExplodedFocus", "JobErrors");
+  const VolumeType::Pointer v = LayeredBox();
+  WriteImage(v.GetPointer(), dir + "/box.mha");
+  auto labels = LabelsWhere(v, 3, [](int x, int y, int z) { return x == 5 && y == 6 && z < 9; });
+  WriteImage(labels.GetPointer(), dir + "/labels.nrrd");
+  {
+    std::ofstream table(dir + "/labels.nrrd.txt");
+    table << "3 Three\n5 Five\n6 Six\n";
+  }
+  DenseTissue().WriteVolumePropertyJson(dir + "/dense.vp.json");
+  ExplodedViewJob job = FocusJob(SlabStrategy::TopDown, 3);
+  job.viewpoints = 12;
+  job.transferFunction = dir + "/dense.vp.json";
+  job.width = job.height = 32;
+  job.volume = dir + "/box.mha";
+  job.mask = dir + "/labels.nrrd";
+  job.slabTable = dir + "/slabs.csv";
+  job.labels = "Five,Six";
+  obscura_test::ExpectMessage(ErrorOf([&] { RunExplodedView(job); }), { "labels.nrrd", "do not overlap the volume" });
+  EXPECT_FALSE(obscura_test::FileExists(job.slabTable));
+  job.labels = "Seven";
+  obscura_test::ExpectMessage(ErrorOf([&] { RunExplodedView(job); }), { "labels.nrrd", "Seven" });
+  job.labels = "Three";
+  job.coverageMap = dir + "/coverage.png";
+  obscura_test::ExpectMessage(ErrorOf([&] { RunExplodedView(job); }), { "coverageMap", "render" });
+  job.render = dir + "/render.png";
+  job.contextOpacity = 2.0;
+  obscura_test::ExpectMessage(ErrorOf([&] { RunExplodedView(job); }), { "contextOpacity", "(0, 1]" });
+  EXPECT_FALSE(obscura_test::FileExists(job.render));
+  // And a good run returns the measures, writes the map beside the render, and a mask-free run keeps its results.
+  job.contextOpacity = 0.0;
+  const NamedResults                 results = RunExplodedView(job);
+  std::map<std::string, std::string> r(results.begin(), results.end());
+  for (const char * key : { "focusCoverage", "focusImageShare", "contextCoverage", "fogLevel", "contextOpacity" })
+    EXPECT_EQ(r.count(key), 1u) << key;
+  EXPECT_TRUE(obscura_test::FileExists(job.coverageMap));
+  job.mask.clear();
+  job.coverageMap.clear();
+  const NamedResults plain = RunExplodedView(job);
+  EXPECT_EQ(plain.size(), 6u);
+}
+
+TEST(ExplodedFocus, Ch2betHippocampiOnTheCutFaces)
+{
+  // The demo's exploded view: ch2bet with the AAL hippocampi, top-down, 6 slabs, 42 viewpoints, 512 x 512.
+  const std::string ch2bet = obscura_test::kMricronData + "/ch2bet.nii.gz";
+  const std::string aal = obscura_test::kMricronData + "/aal.nii.gz";
+  if (!obscura_test::FileExists(ch2bet) || !obscura_test::FileExists(aal))
+    GTEST_SKIP() << "mricron-data (ch2bet, aal) not installed";
+  const std::string dir = obscura_test::ScratchDir("ExplodedFocus", "Ch2bet");
+  ExplodedViewJob   job;
+  job.volume = ch2bet;
+  job.mask = aal;
+  job.labels = "Hippocampus_L,Hippocampus_R";
+  job.strategy = SlabStrategy::TopDown;
+  job.slabs = 6;
+  job.viewpoints = 42;
+  job.render = dir + "/render-exploded.png";
+  job.coverageMap = dir + "/coverage-exploded.png";
+  job.slabTable = dir + "/slabs.csv";
+  const NamedResults                 results = RunExplodedView(job);
+  std::map<std::string, std::string> r(results.begin(), results.end());
+  EXPECT_EQ(r["slabCount"], "6");
+
+  // Every inner plane has hippocampus voxels within one voxel on both of its sides (so inside their extent).
+  const VolumeType::Pointer   volume = ReadVolume(ch2bet);
+  std::vector<unsigned short> selection;
+  const LabelMapType::Pointer labels = LoadMask(aal, job.labels, volume, selection);
+  const VolumeGeometry        g = VolumeGeometry::FromImage(volume.GetPointer());
+  glm::dvec3                  axis;
+  ASSERT_EQ(std::sscanf(r["axis"].c_str(), "%lf,%lf,%lf", &axis.x, &axis.y, &axis.z), 3);
+  std::vector<double>             offsets;
+  const std::vector<std::uint8_t> focus = SelectedVoxels(labels, selection);
+  std::size_t                     i = 0;
+  for (int z = 0; z < g.size[2]; ++z)
+    for (int y = 0; y < g.size[1]; ++y)
+      for (int x = 0; x < g.size[0]; ++x, ++i)
+        if (focus[i])
+          offsets.push_back(glm::dot(g.IndexToPhysical(glm::dvec3(x, y, z)) - g.centre, axis));
+  std::ifstream csv(job.slabTable);
+  std::string   line;
+  std::getline(csv, line);
+  int planes = 0;
+  for (int row = 0; std::getline(csv, line); ++row)
+  {
+    // slab,strategy,axis_x,axis_y,axis_z,start_mm,...: the start of every slab but the first is a plane.
+    std::stringstream cells(line);
+    std::string       cell;
+    for (int c = 0; c < 6; ++c)
+      std::getline(cells, cell, ',');
+    if (row == 0)
+      continue;
+    const double p = std::stod(cell);
+    const auto   below = std::count_if(offsets.begin(), offsets.end(), [&](double o) { return o < p && o > p - 1.0; });
+    const auto   above = std::count_if(offsets.begin(), offsets.end(), [&](double o) { return o > p && o < p + 1.0; });
+    EXPECT_GT(below, 0) << "plane " << p;
+    EXPECT_GT(above, 0) << "plane " << p;
+    ++planes;
+  }
+  EXPECT_EQ(planes, 5);
+
+  // The bars (see the report): the focus shows on at least half its pixels, no fog, the brain kept around it.
+  EXPECT_GE(std::stod(r["focusCoverage"]), 0.5);
+  EXPECT_LT(std::stod(r["fogLevel"]), 0.01);
+  EXPECT_GE(std::stod(r["contextCoverage"]), 0.5);
+  EXPECT_GT(std::stod(r["focusImageShare"]), 0.0);
+  EXPECT_TRUE(obscura_test::FileExists(job.coverageMap));
 }
