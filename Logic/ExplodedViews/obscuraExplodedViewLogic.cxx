@@ -300,6 +300,12 @@ ContextOpacityModulation(const VolumeType * volume, const std::vector<std::uint8
   return out;
 }
 
+std::pair<int, int>
+ExplodedSearchGrid(int width, int height)
+{
+  return { std::max(1, width / 2), std::max(1, height / 2) };
+}
+
 ExplodedFocusRender
 RenderExplodedFocus(const VolumeType * volume, const LabelMapType * labels,
                     const std::vector<unsigned short> & selection, const LabelTable & table,
@@ -337,27 +343,39 @@ RenderExplodedFocus(const VolumeType * volume, const LabelMapType * labels,
   renderer.SetFocusMask(&focus);
   renderer.SetObjectMask(&object);
   RenderSettings settings;
-  settings.width = width;
-  settings.height = height;
   settings.shade = false;
-  // The cut faces first (factor 1), then the context in front of the focus thinned by quarters until the focus
-  // shows: tens of mm of brain in front need a factor far below 1/64 (ch2bet: 1/4096 for its hippocampi).
-  std::vector<double> factors;
-  for (int k = 0; k < kExplodedContextSteps && contextOpacity == 0.0; ++k)
-    factors.push_back(std::ldexp(1.0, -2 * k));
-  if (contextOpacity > 0.0)
-    factors.push_back(contextOpacity);
-  std::vector<std::uint8_t> front;
-  for (double f : factors)
-  {
-    if (f < 1.0 && front.empty())
-      front = ContextInFrontOfFocus(g, focus, slabs, out.camera, width, height);
-    const VolumeType::Pointer modulation = f < 1.0 ? ContextOpacityModulation(volume, front, f) : nullptr;
+  // One render with the context in front of the focus (found on this render's pixel grid) scaled by f.
+  auto render = [&](double f, int w, int h, FocusMeasures & measures) {
+    const VolumeType::Pointer modulation =
+      f < 1.0 ? ContextOpacityModulation(volume, ContextInFrontOfFocus(g, focus, slabs, out.camera, w, h), f) : nullptr;
     renderer.SetOpacityModulation(modulation);
-    out.image = renderer.Render(out.camera, settings, &out.measures);
-    out.contextOpacity = f;
+    settings.width = w;
+    settings.height = h;
     ++out.renders;
-    if (out.measures.focusCoverage >= kExplodedCoverageTarget)
+    return renderer.Render(out.camera, settings, &measures);
+  };
+  if (contextOpacity > 0.0)
+  {
+    out.contextOpacity = contextOpacity;
+    out.image = render(contextOpacity, width, height, out.measures);
+    return out;
+  }
+  // The cut faces first (factor 1), then the context in front thinned by quarters until the focus shows (tens of mm
+  // of brain in front need far less than 1/64): searched on ExplodedSearchGrid() (a quarter of the cost), then
+  // confirmed at full size, going on down the factors there if the full image falls short.
+  const auto [sw, sh] = ExplodedSearchGrid(width, height);
+  int k = 0;
+  for (FocusMeasures m; k + 1 < kExplodedContextSteps; ++k)
+  {
+    render(std::ldexp(1.0, -2 * k), sw, sh, m);
+    if (m.focusCoverage >= kExplodedCoverageTarget)
+      break;
+  }
+  for (;; ++k)
+  {
+    out.contextOpacity = std::ldexp(1.0, -2 * k);
+    out.image = render(out.contextOpacity, width, height, out.measures);
+    if (out.measures.focusCoverage >= kExplodedCoverageTarget || k + 1 == kExplodedContextSteps)
       break;
   }
   return out;

@@ -10,6 +10,7 @@
 #include <vtkSmartPointer.h>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 class vtkPlane;
@@ -156,6 +157,10 @@ ContextInFrontOfFocus(const VolumeGeometry & geometry, const std::vector<std::ui
 VolumeType::Pointer
 ContextOpacityModulation(const VolumeType * volume, const std::vector<std::uint8_t> & thinned, double factor);
 
+/** The image size the automatic context opacity is searched on: half the width and height (at least 1). */
+std::pair<int, int>
+ExplodedSearchGrid(int width, int height);
+
 /** \brief A focus exploded render and its measures. */
 struct ExplodedFocusRender
 {
@@ -163,7 +168,7 @@ struct ExplodedFocusRender
   FocusMeasures      measures;
   Camera             camera;
   double             contextOpacity = 1.0; ///< the factor used
-  int                renders = 0;          ///< renders made to choose it
+  int                renders = 0;          ///< renders made, the search's included
 };
 
 /** \brief Renders the exploded view of a masked volume with its focus in colour (thesis fig. 8.7 on the cut faces).
@@ -177,7 +182,10 @@ struct ExplodedFocusRender
  * (ContextInFrontOfFocus()), so the brain around and behind it keeps its opacity and shape; `contextOpacity` in
  * (0, 1] is used as given, 0 tries 1, 1/4, 1/16, ..., 4^-7 and keeps the first whose focusCoverage reaches
  * kExplodedCoverageTarget (the cut faces alone first; the last factor when none does), so the context is thinned
- * only as much as the focus needs. Unshaded, as the plain exploded render. */
+ * only as much as the focus needs. The search renders on ExplodedSearchGrid() (a quarter of the pixels); the factor
+ * found is then rendered at full size, and while that image falls short the next factors are tried at full size, so
+ * the returned measures (of the returned image) reach the target whenever a factor does. Unshaded, as the plain
+ * exploded render. */
 ExplodedFocusRender
 RenderExplodedFocus(const VolumeType * volume, const LabelMapType * labels,
                     const std::vector<unsigned short> & selection, const LabelTable & table,

@@ -958,9 +958,17 @@ TEST(ExplodedFocus, FocusShowsInItsColourAndTheContextIsThinnedOnlyAsNeeded)
   EXPECT_LE(chosen.contextOpacity, 1.0);
   if (chosen.contextOpacity < 1.0)
   {
-    const ExplodedFocusRender denser =
+    // The factor before it failed on the search's grid or at the size asked (a given factor renders once).
+    const auto [sw, sh] = ExplodedSearchGrid(64, 64);
+    EXPECT_EQ(sw, 32);
+    EXPECT_EQ(sh, 32);
+    const ExplodedFocusRender small =
+      RenderExplodedFocus(v, labels, { 5 }, table, DenseTissue(), view.table, sw, sh, 4.0 * chosen.contextOpacity);
+    const ExplodedFocusRender full =
       RenderExplodedFocus(v, labels, { 5 }, table, DenseTissue(), view.table, 64, 64, 4.0 * chosen.contextOpacity);
-    EXPECT_LT(denser.measures.focusCoverage, kExplodedCoverageTarget);
+    EXPECT_EQ(full.renders, 1);
+    EXPECT_TRUE(small.measures.focusCoverage < kExplodedCoverageTarget ||
+                full.measures.focusCoverage < kExplodedCoverageTarget);
   }
   int covered = 0;
   for (std::size_t p = 0; p < std::size_t(64 * 64); ++p)
