@@ -221,60 +221,69 @@ ContextInFrontOfFocus(const VolumeGeometry & g, const std::vector<std::uint8_t> 
   const double              halfH = camera.parallelScale, halfW = halfH * width / height;
   const double              pixel = 2.0 * halfH / height;
   const std::vector<double> planes = slabs.start.size() > 1 ? slabs.Planes() : std::vector<double>();
-  auto                      moved = [&](const glm::dvec3 & p) {
-    if (planes.empty())
-      return p;
-    const double offset = glm::dot(p - slabs.centre, slabs.axis);
-    const auto   k = std::upper_bound(planes.begin(), planes.end(), offset) - planes.begin();
-    return p + slabs.translation[k] * slabs.axis;
-  };
+  // A voxel's image coordinates (col, row, depth) are affine in its index, plus its slab's translation (an offset
+  // along the axis, also affine): a row of voxels is walked with constant steps.
   struct Projected
   {
     double col, row, depth;
   };
-  auto project = [&](std::size_t i) {
-    const std::size_t x = i % g.size[0], y = (i / g.size[0]) % g.size[1], z = i / (std::size_t(g.size[0]) * g.size[1]);
-    const glm::dvec3  q = moved(g.IndexToPhysical(glm::dvec3(x, y, z))) - camera.position;
-    return Projected{ (glm::dot(q, right) / halfW + 1.0) * 0.5 * width - 0.5,
-                      (1.0 - glm::dot(q, up) / halfH) * 0.5 * height - 0.5,
-                      glm::dot(q, forward) };
+  const glm::dvec3 toCol = (0.5 * width / halfW) * right, toRow = (-0.5 * height / halfH) * up;
+  const Projected  moveBy{ glm::dot(slabs.axis, toCol), glm::dot(slabs.axis, toRow), glm::dot(slabs.axis, forward) };
+  const glm::dvec3 step = g.indexToPhysical[0]; // one voxel along x, in mm
+  const Projected  perVoxel{ glm::dot(step, toCol), glm::dot(step, toRow), glm::dot(step, forward) };
+  const double     offsetPerVoxel = glm::dot(step, slabs.axis);
+  // Visits voxel x of row (y, z) with its projection: f(i, projected).
+  auto walkRow = [&](int y, int z, const auto & f) {
+    const glm::dvec3 p0 = g.IndexToPhysical(glm::dvec3(0, y, z));
+    const glm::dvec3 q0 = p0 - camera.position;
+    const Projected  first{ glm::dot(q0, toCol) + 0.5 * width - 0.5,
+                           glm::dot(q0, toRow) + 0.5 * height - 0.5,
+                           glm::dot(q0, forward) };
+    const double     offset0 = glm::dot(p0 - slabs.centre, slabs.axis);
+    std::size_t      i = (std::size_t(z) * g.size[1] + y) * g.size[0];
+    for (int x = 0; x < g.size[0]; ++x, ++i)
+    {
+      double t = 0.0;
+      if (!planes.empty())
+        t =
+          slabs
+            .translation[std::upper_bound(planes.begin(), planes.end(), offset0 + x * offsetPerVoxel) - planes.begin()];
+      f(i,
+        Projected{ first.col + x * perVoxel.col + t * moveBy.col,
+                   first.row + x * perVoxel.row + t * moveBy.row,
+                   first.depth + x * perVoxel.depth + t * moveBy.depth });
+    }
   };
   // Farthest focus depth per pixel, each focus voxel over the pixels its cell can cover: context anywhere in front of
   // it hides some focus, also between two parts of the focus along the ray (its sections on two slabs).
   const double        reach = 0.5 * glm::length(g.spacing) / pixel;
   const int           r = static_cast<int>(std::ceil(reach));
   std::vector<double> depth(std::size_t(width) * height, -std::numeric_limits<double>::infinity());
-  for (std::size_t i = 0; i < n; ++i)
-    if (focus[i])
-    {
-      const Projected p = project(i);
-      const int       c0 = static_cast<int>(std::lround(p.col)), r0 = static_cast<int>(std::lround(p.row));
-      for (int row = std::max(0, r0 - r); row <= std::min(height - 1, r0 + r); ++row)
-        for (int col = std::max(0, c0 - r); col <= std::min(width - 1, c0 + r); ++col)
-        {
-          double & d = depth[std::size_t(row) * width + col];
-          d = std::max(d, p.depth);
-        }
-    }
+  for (int z = 0; z < g.size[2]; ++z)
+    for (int y = 0; y < g.size[1]; ++y)
+      walkRow(y, z, [&](std::size_t i, const Projected & p) {
+        if (!focus[i])
+          return;
+        const int c0 = static_cast<int>(std::lround(p.col)), r0 = static_cast<int>(std::lround(p.row));
+        for (int row = std::max(0, r0 - r); row <= std::min(height - 1, r0 + r); ++row)
+          for (int col = std::max(0, c0 - r); col <= std::min(width - 1, c0 + r); ++col)
+          {
+            double & d = depth[std::size_t(row) * width + col];
+            d = std::max(d, p.depth);
+          }
+      });
   std::vector<std::uint8_t> front(n, 0);
   itk::MultiThreaderBase::New()->ParallelizeArray(
     0,
     g.size[2],
     [&](itk::SizeValueType z) {
-      const std::size_t first = std::size_t(z) * g.size[0] * g.size[1],
-                        last = first + std::size_t(g.size[0]) * g.size[1];
-      for (std::size_t i = first; i < last; ++i)
-        if (!focus[i])
-        {
-          const Projected p = project(i);
-          const long      col = std::lround(p.col), row = std::lround(p.row);
+      for (int y = 0; y < g.size[1]; ++y)
+        walkRow(y, int(z), [&](std::size_t i, const Projected & p) {
+          const long col = std::lround(p.col), row = std::lround(p.row);
           // Pixels without focus keep depth -infinity: nothing there is in front of it.
-          if (col >= 0 && col < width && row >= 0 && row < height)
-          {
-            const double d = depth[std::size_t(row) * width + col];
-            front[i] = p.depth < d ? 1 : 0;
-          }
-        }
+          if (!focus[i] && col >= 0 && col < width && row >= 0 && row < height)
+            front[i] = p.depth < depth[std::size_t(row) * width + col] ? 1 : 0;
+        });
     },
     nullptr);
   return front;
@@ -344,10 +353,14 @@ RenderExplodedFocus(const VolumeType * volume, const LabelMapType * labels,
   renderer.SetObjectMask(&object);
   RenderSettings settings;
   settings.shade = false;
-  // One render with the context in front of the focus (found on this render's pixel grid) scaled by f.
+  // One render with the context in front of the focus scaled by f; what is in front depends on the pixel grid only,
+  // so it is found once per grid.
+  std::map<std::pair<int, int>, std::vector<std::uint8_t>> front;
   auto render = [&](double f, int w, int h, FocusMeasures & measures) {
-    const VolumeType::Pointer modulation =
-      f < 1.0 ? ContextOpacityModulation(volume, ContextInFrontOfFocus(g, focus, slabs, out.camera, w, h), f) : nullptr;
+    std::vector<std::uint8_t> & inFront = front[{ w, h }];
+    if (f < 1.0 && inFront.empty())
+      inFront = ContextInFrontOfFocus(g, focus, slabs, out.camera, w, h);
+    const VolumeType::Pointer modulation = f < 1.0 ? ContextOpacityModulation(volume, inFront, f) : nullptr;
     renderer.SetOpacityModulation(modulation);
     settings.width = w;
     settings.height = h;
