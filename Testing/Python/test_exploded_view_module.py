@@ -2,6 +2,7 @@
 stacking axis; bottom-up and top-down cuts fall between the layers), ch2 when installed, and bad inputs (one line on
 stderr naming the file and the problem, non-zero exit, no outputs left)."""
 import csv
+import json
 import os
 import random
 import shutil
@@ -18,6 +19,22 @@ MRICRON = os.environ.get("OBSCURA_MRICRON_DATA", "/usr/share/mricron/templates")
 def run(*args):
     return subprocess.run([os.path.join(BIN, "ObscuraExplodedView")] + [str(a) for a in args],
                           capture_output=True, text=True, timeout=600)
+
+
+def write_tf(path):
+    """A volume property showing the layers' intensities 0..7 (MR-Brain shows none of them)."""
+    points = [{"x": x, "y": y, "midpoint": 0.5, "sharpness": 0.0} for x, y in ((-1.0, 0.3), (8.0, 0.3))]
+    colour = [{"x": 0.0, "color": [1.0, 1.0, 1.0], "midpoint": 0.5, "sharpness": 0.0}]
+    with open(os.path.join(os.environ["OBSCURA_SOURCE"], "Resources", "Presets", "MR-Brain.vp.json")) as f:
+        vp = json.load(f)
+    comp = vp["volumeProperties"][0]["components"][0]
+    comp["scalarOpacity"]["points"] = points
+    comp["rgbTransferFunction"]["points"] = colour
+    comp["shade"] = False
+    vp["volumeProperties"][0]["effectiveRange"] = [-1.0, 8.0]
+    with open(path, "w") as f:
+        json.dump(vp, f)
+    return path
 
 
 def read_params(path):
@@ -111,6 +128,46 @@ class ExplodedViewModule(unittest.TestCase):
         self.expect_error([self.layers, "--mask", self.labels, "--labels", "9", "--slabTable", table], "9",
                           "not|no ", [table])
         self.expect_error([self.layers, "--slabTable", self.layers], "layers.mha", "input", [])
+
+    def test_focus_render_returns_its_measures(self):
+        # A ball of label 3 inside the layers: the planes cut through it (every plane within its extent along z), the
+        # render and its coverage map are written, and the four focus measures come back as return parameters.
+        labels = [0] * (20 * 20 * 30)
+        for z in range(30):
+            for y in range(20):
+                for x in range(20):
+                    if (x - 12) ** 2 + (y - 9) ** 2 + (z - 17) ** 2 <= 25:
+                        labels[x + 20 * y + 400 * z] = 3
+        ball = os.path.join(TMP, "ball.mha")
+        write_mha(ball, size=(20, 20, 30), values=labels, element="MET_UCHAR")
+        tf = os.path.join(TMP, "layers.vp.json")
+        outs = [os.path.join(TMP, n) for n in ("ball.csv", "ball.png", "ball-coverage.png")]
+        rp = os.path.join(TMP, "ball.txt")
+        proc = run(self.layers, "--mask", ball, "--labels", "3", "--slabs", 4, "--bins", 8, "--viewpoints", 42,
+                   "--transferFunction", write_tf(tf), "--slabTable", outs[0],
+                   "--render", outs[1], "--coverageMap", outs[2], "--size", "64,48", "--returnparameterfile", rp)
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        params = read_params(rp)
+        for key in ("focusCoverage", "focusImageShare", "contextCoverage", "fogLevel", "contextOpacity"):
+            self.assertIn(key, params)
+            self.assertTrue(0.0 <= float(params[key]) <= 1.0, key)
+        self.assertGreaterEqual(float(params["focusCoverage"]), 0.5)
+        axis_z = float(params["axis"].split(",")[2])
+        self.assertAlmostEqual(abs(axis_z), 1.0, places=12)
+        with open(outs[0]) as f:
+            rows = list(csv.DictReader(f))
+        centre = (17 - 14.5) * axis_z  # the ball's centre along the axis, from the volume centre
+        for r in rows[1:]:
+            self.assertLessEqual(abs(float(r["start_mm"]) - centre), 4.5 + 1e-9)
+        for o in outs:
+            self.assertGreater(os.path.getsize(o), 0, o)
+
+    def test_focus_render_bad_inputs(self):
+        table, cov = os.path.join(TMP, "bad2.csv"), os.path.join(TMP, "bad2.png")
+        self.expect_error([self.layers, "--mask", self.labels, "--labels", "3", "--coverageMap", cov, "--slabTable",
+                           table], "coverageMap", "render", [table, cov])
+        self.expect_error([self.layers, "--contextOpacity", 1.5, "--slabTable", table], "contextOpacity",
+                          "1.5|range|\\[0", [table])
 
     def test_one_voxel_mask(self):
         table, rp = os.path.join(TMP, "one.csv"), os.path.join(TMP, "one.txt")
