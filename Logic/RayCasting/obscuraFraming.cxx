@@ -186,37 +186,66 @@ FramingCameraOnVoxels(const VolumeGeometry & g, const std::vector<std::uint8_t> 
   if (mask.size() != g.VoxelCount())
     throw Error("framing", std::to_string(mask.size()) + " voxels for a volume of " + std::to_string(g.VoxelCount()));
   CheckFraming(direction, aspect, zoom);
-  const Camera     looking = Camera::LookingAt(g, direction, parallel); // its view-up and view angle
+  Camera           c = Camera::LookingAt(g, direction, parallel); // its view-up and view angle
   const glm::dvec3 view = glm::normalize(direction);
-  Camera           axes = looking;
-  axes.focalPoint = g.centre;
-  axes.position = g.centre + view;
+  c.focalPoint = g.centre;
+  c.position = g.centre + view;
   glm::dvec3 forward, right, up;
-  ImageAxes(axes, forward, right, up);
-  // The voxel centres' extent along the camera's own axes: the box aligned with the view, the tightest a parallel
-  // projection of them allows (an axis-aligned box seen obliquely projects up to sqrt 3 times wider).
-  glm::dvec3  lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
-  std::size_t i = 0;
-  for (int z = 0; z < g.size[2]; ++z)
-    for (int y = 0; y < g.size[1]; ++y)
-      for (int x = 0; x < g.size[0]; ++x, ++i)
-        if (mask[i])
-        {
-          const glm::dvec3 p = g.IndexToPhysical(glm::dvec3(x, y, z));
-          const glm::dvec3 a(glm::dot(p, right), glm::dot(p, up), glm::dot(p, view));
-          lo = glm::min(lo, a);
-          hi = glm::max(hi, a);
-        }
+  ImageAxes(c, forward, right, up);
+  auto forEachVoxel = [&](auto && f) {
+    std::size_t i = 0;
+    for (int z = 0; z < g.size[2]; ++z)
+      for (int y = 0; y < g.size[1]; ++y)
+        for (int x = 0; x < g.size[0]; ++x, ++i)
+          if (mask[i])
+            f(g.IndexToPhysical(glm::dvec3(x, y, z)));
+  };
+  // The centre: the middle of the voxel centres' extent along the camera's own axes.
+  glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+  forEachVoxel([&](const glm::dvec3 & p) {
+    const glm::dvec3 a(glm::dot(p, right), glm::dot(p, up), glm::dot(p, view));
+    lo = glm::min(lo, a);
+    hi = glm::max(hi, a);
+  });
   if (!(lo.x <= hi.x))
     throw Error("framing", "no voxel to frame");
-  lo -= glm::dvec3(padding);
-  hi += glm::dvec3(padding);
-  const glm::dvec3 mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+  const glm::dvec3 mid = 0.5 * (lo + hi);
   const glm::dvec3 centre = mid.x * right + mid.y * up + mid.z * view;
-  glm::dvec3       corner[8];
-  for (int c = 0; c < 8; ++c)
-    corner[c] = centre + ((c & 1) ? half.x : -half.x) * right + ((c & 2) ? half.y : -half.y) * up +
-                ((c & 4) ? half.z : -half.z) * view;
-  return FrameCorners(g, looking, view, centre, corner, aspect, zoom);
+  c.focalPoint = centre;
+  const double fill = kFramingFill * zoom;
+  const double outside = glm::length(centre - g.centre) + g.radius;
+  // Each voxel's offset across the view (the limiting side's, padded) and towards the camera.
+  auto across = [&](const glm::dvec3 & rel) {
+    return std::max(std::abs(glm::dot(rel, up)), std::abs(glm::dot(rel, right)) / aspect) + padding;
+  };
+  if (parallel)
+  {
+    double widest = 0.0;
+    forEachVoxel([&](const glm::dvec3 & p) { widest = std::max(widest, across(p - centre)); });
+    c.parallelScale = widest / fill;
+    c.position = centre + (outside + g.radius) * view;
+    return c;
+  }
+  // Perspective, exact for every voxel: one at offset a across and t towards the camera is inside the view at
+  // distance D when a / (D - t) <= fill tan(half angle), that is D >= t + a / (fill tan(half angle)).
+  const double tanHalf = std::tan(0.5 * c.viewAngle * M_PI / 180.0);
+  double       distance = 0.0;
+  forEachVoxel([&](const glm::dvec3 & p) {
+    const glm::dvec3 rel = p - centre;
+    distance = std::max(distance, glm::dot(rel, view) + padding + across(rel) / (fill * tanHalf));
+  });
+  if (distance < outside)
+  {
+    // A small object deep inside: stay outside and narrow the lens instead of moving in.
+    distance = outside;
+    double needed = 0.0;
+    forEachVoxel([&](const glm::dvec3 & p) {
+      const glm::dvec3 rel = p - centre;
+      needed = std::max(needed, across(rel) / (distance - glm::dot(rel, view) - padding));
+    });
+    c.viewAngle = 2.0 * std::atan(needed / fill) * 180.0 / M_PI;
+  }
+  c.position = centre + distance * view;
+  return c;
 }
 } // namespace obscura

@@ -89,11 +89,14 @@ FramingCamera(const VolumeGeometry & geometry, const PhysicalBox & box, const gl
               double aspect = 1.0, double zoom = 1.0);
 
 /** \brief A camera that frames the voxels where `mask` is set as tightly as the view allows (e.g. the visible
- * object): FramingCamera's rule applied to the box aligned with the camera's own axes (right, up, view) around the
- * voxel centres, grown by `padding` mm on every side (the reach of a sample beyond a voxel's centre). Parallel: the
- * object's farthest voxel lands at kFramingFill * zoom of the half-image on the limiting side, whatever the view
- * (a box aligned with the volume's axes, seen obliquely, projects up to sqrt 3 times wider than a round object
- * inside it). Throws obscura::Error when no voxel is set or the size is not the voxel count, and as
+ * object), each voxel taken as a point grown by `padding` mm (the reach of a sample beyond a voxel's centre).
+ * The camera looks at the middle of the voxels' extent along its own axes (right, up, view). Parallel: the farthest
+ * voxel lands at kFramingFill * zoom of the half-image on the limiting side, whatever the view (a box aligned with
+ * the volume's axes, seen obliquely, projects up to sqrt 3 times wider than a round object inside it).
+ * Perspective (view angle 30 degrees): the distance is the smallest at which every voxel is within kFramingFill *
+ * zoom of the half-angle, D = max over voxels of (t + a / (kFramingFill * zoom * tan 15 deg)), with a its offset
+ * across and t towards the camera; inside the volume's bounding sphere it stays outside and narrows the angle, as
+ * FramingCamera. Throws obscura::Error when no voxel is set or the size is not the voxel count, and as
  * FramingCamera for the direction, aspect and zoom. */
 Camera
 FramingCameraOnVoxels(const VolumeGeometry & geometry, const std::vector<std::uint8_t> & mask,

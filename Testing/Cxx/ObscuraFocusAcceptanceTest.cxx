@@ -83,6 +83,5 @@ TEST(FocusAcceptance, Ch2BetterWithTheAtlasResampledToItsGrid)
 {
   if (!fs::exists(kTemplates + "ch2better.nii.gz") || !fs::exists(kTemplates + "aal.nii.gz"))
     GTEST_SKIP() << "no mricron templates";
-  ExpectTheFocusIsShown(
-    Results(RunSession(DemoFocusSession(kTemplates + "ch2better.nii.gz"), TestDir()).run.results));
+  ExpectTheFocusIsShown(Results(RunSession(DemoFocusSession(kTemplates + "ch2better.nii.gz"), TestDir()).run.results));
 }

@@ -221,6 +221,26 @@ TEST(Framing, VoxelFramingIsTightForARoundObjectSeenObliquely)
   // zoom 2 halves the scale; an empty mask and a wrong size are errors.
   EXPECT_NEAR(
     FramingCameraOnVoxels(g, ball, diagonal, true, 1.0, 2.0, padding).parallelScale, 0.5 * tight.parallelScale, 1e-9);
+  // Perspective: every voxel (padded) inside kFramingFill of the half-angle, the outermost exactly on it.
+  const Camera persp = FramingCameraOnVoxels(g, ball, diagonal, false, 1.0, 1.0, padding);
+  const double limit = kFramingFill * std::tan(0.5 * persp.viewAngle * M_PI / 180.0);
+  // The renderer's image axes.
+  const glm::dvec3 forward = glm::normalize(persp.focalPoint - persp.position);
+  const glm::dvec3 right = glm::normalize(glm::cross(forward, persp.viewUp));
+  const glm::dvec3 up = glm::cross(right, forward);
+  double           widest = 0.0;
+  i = 0;
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x, ++i)
+        if (ball[i])
+        {
+          const glm::dvec3 rel = g.IndexToPhysical(glm::dvec3(x, y, z)) - persp.position;
+          const double     depth = glm::dot(rel, forward) - padding;
+          widest =
+            std::max(widest, (std::max(std::abs(glm::dot(rel, up)), std::abs(glm::dot(rel, right))) + padding) / depth);
+        }
+  EXPECT_NEAR(widest, limit, 1e-9);
   EXPECT_THROW(FramingCameraOnVoxels(g, std::vector<std::uint8_t>(g.VoxelCount(), 0), diagonal, true), Error);
   EXPECT_THROW(FramingCameraOnVoxels(g, std::vector<std::uint8_t>(3, 1), diagonal, true), Error);
 }
