@@ -606,8 +606,9 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
   rs.specular = light.specular;
   rs.specularPower = light.specularPower;
   rs.background = s.background;
-  // The cutaway lets the named focus through: the mask's segments, or the designed function's focus slots.
-  if ((s.maskFocus || !d.slots.empty()) && s.focusContext == "cutaway")
+  // The cutaway lets the named focus through: the mask's segments, the designed function's focus slots, or the
+  // focus intensities.
+  if (!focus.empty() && s.focusContext == "cutaway")
   {
     rs.focusContext = RenderSettings::FocusContext::Cutaway;
     rs.contextOpacity = s.contextOpacity;

@@ -79,6 +79,20 @@ Brief(double v)
   s << std::setprecision(4) << v;
   return s.str();
 }
+/** A render's image-space focus measures (obscuraFocusMeasures.h) for its caption; "-" where one is undefined. */
+std::string
+MeasuresInWords(const std::map<std::string, std::string> & measured, bool focus)
+{
+  auto brief = [&](const char * k) {
+    const auto it = measured.find(k);
+    return it == measured.end() ? std::string("-") : Brief(std::stod(it->second));
+  };
+  const std::string context = "context kept " + brief("contextCoverage") + ", fog " + brief("fogLevel");
+  if (!focus)
+    return context;
+  return "focus covered " + brief("focusCoverage") + " of its silhouette (image share " + brief("focusImageShare") +
+         "), " + context;
+}
 } // namespace
 
 void
@@ -623,8 +637,14 @@ SessionRun::ExplodedView()
     std::any_of(s.renders.begin(), s.renders.end(), [](const Session::Render & r) { return r.effect == "exploded"; });
   if (render)
     job.render = Output("render-exploded.png");
+  if (render && !job.mask.empty())
+    job.coverageMap = Output("coverage-exploded.png");
+  std::map<std::string, std::string> measured;
   for (const auto & [k, v] : RunExplodedView(job))
+  {
     m_Run.Result("exploded_" + k, v);
+    measured[k] = v;
+  }
   m_Report.tables.push_back(ReadTableForReport("Slabs of the exploded view (" + SlabStrategyName(s.exploded.strategy) +
                                                  ", most structured view by entropy rate)",
                                                job.slabTable));
@@ -639,8 +659,13 @@ SessionRun::ExplodedView()
                              0,
                              0,
                              "",
-                             "",
+                             job.coverageMap,
                              "" };
+  if (!job.coverageMap.empty())
+  {
+    m_ExplodedFigure.measures = MeasuresInWords(measured, true) + "; context in front of the focus at opacity x " +
+                                (measured.count("contextOpacity") ? Brief(std::stod(measured["contextOpacity"])) : "-");
+  }
 }
 
 void
@@ -747,13 +772,8 @@ SessionRun::Render(const Session::Render & r)
       m_Run.Result(k + "_" + id, v);
       measured[k] = v;
     }
-  auto brief = [&](const char * k) { return measured.count(k) ? Brief(std::stod(measured[k])) : std::string("-"); };
-  if (focused)
-    figure.measures = "focus covered " + brief("focusCoverage") + " of its silhouette (image share " +
-                      brief("focusImageShare") + "), context kept " + brief("contextCoverage") + ", fog " +
-                      brief("fogLevel");
-  else if (measured.count("fogLevel"))
-    figure.measures = "context kept " + brief("contextCoverage") + ", fog " + brief("fogLevel");
+  if (focused || measured.count("fogLevel"))
+    figure.measures = MeasuresInWords(measured, focused);
   m_Report.figures.push_back(figure);
 }
 } // namespace

@@ -8,6 +8,7 @@
 #include "obscuraTransferFunctionDesignLogic.h"
 #include <gtest/gtest.h>
 #include <filesystem>
+#include <iostream>
 #include <map>
 
 using namespace obscura;
@@ -84,4 +85,46 @@ TEST(FocusAcceptance, Ch2BetterWithTheAtlasResampledToItsGrid)
   if (!fs::exists(kTemplates + "ch2better.nii.gz") || !fs::exists(kTemplates + "aal.nii.gz"))
     GTEST_SKIP() << "no mricron templates";
   ExpectTheFocusIsShown(Results(RunSession(DemoFocusSession(kTemplates + "ch2better.nii.gz"), TestDir()).run.results));
+}
+
+TEST(FocusAcceptance, CtAngiographyVesselsByIntensityImportance)
+{
+  // No mask: the focus is the contrast-filled vessels' intensities, given importance 1 against 0.2 for the rest.
+  const std::string ct = obscura_test::kSharedData + "/CT_AVM.nii.gz";
+  if (!fs::exists(ct))
+    GTEST_SKIP() << "no " << ct;
+  const std::string         dir = TestDir();
+  TransferFunctionDesignJob job;
+  job.volume = ct;
+  job.intensityImportance = ParseIntensityImportance("250:563=1,*=0.2", "test");
+  job.appearance = "CT-Angio";
+  job.focusShare = 0.8;
+  job.viewpoints = 6;
+  job.raySpacing = 2.0;
+  job.maxIterations = 50;
+  job.output = dir + "/designed.vp.json";
+  fs::create_directories(dir);
+  const auto design = Results(RunTransferFunctionDesign(job).results);
+  EXPECT_EQ(design.at("converged"), "true");
+  // The designed function and the preset it starts from, from the same view (anterior), framed alike.
+  Scene designed;
+  designed.volume = ct;
+  designed.transferFunction = job.output;
+  designed.focusRanges = "250:563";
+  designed.direction = glm::dvec3(0, -1, 0);
+  designed.width = designed.height = 384;
+  designed.outputs.image = dir + "/designed.png";
+  Scene preset = designed;
+  preset.transferFunction = "CT-Angio";
+  preset.outputs.image = dir + "/preset.png";
+  const auto d = Results(RunScene(designed).results);
+  const auto p = Results(RunScene(preset).results);
+  EXPECT_GE(Number(d, "focusCoverage"), 0.8);
+  EXPECT_LT(Number(d, "fogLevel"), 0.01);
+  EXPECT_GE(Number(d, "objectLuminance"), 0.7 * Number(p, "objectLuminance"));
+  std::cout << "CT_AVM designed: focusCoverage " << d.at("focusCoverage") << ", fog " << d.at("fogLevel")
+            << ", luminance " << d.at("objectLuminance") << " (preset " << p.at("objectLuminance")
+            << ", its focusCoverage " << p.at("focusCoverage") << "); design " << design.at("iterations")
+            << " iterations, focus share " << design.at("focusShareReached") << ", opacity scale "
+            << design.at("opacityScale") << std::endl;
 }
