@@ -252,14 +252,13 @@
       <description><![CDATA[auto (detected: the border's intensity mode grown from the volume's border, then closed), lo:hi (that range, grown from the border), or none. The background is not part of the object: it is left out of the framing and the fog measure.]]></description>
       <default>auto</default>
     </string>
-    <image fileExtensions=".png">
+    <string>
       <name>coverageMap</name>
       <longflag>coverageMap</longflag>
       <label>Coverage map</label>
-      <description><![CDATA[PNG of the focus measures: covered focus green, hidden focus red, kept context light grey, thin context dark grey, fog blue.]]></description>
-      <channel>output</channel>
+      <description><![CDATA[Output (composited renders): PNG of the focus measures: covered focus green, hidden focus red, kept context light grey, thin context dark grey, fog blue.]]></description>
       <default></default>
-    </image>
+    </string>
   </parameters>
   <parameters>
     <label>Illustrative effects</label>
