@@ -296,7 +296,6 @@ public:
       m_Inputs.push_back(s.mask);
     if (s.direction)
       m_ViewDirection = *s.direction;
-    m_DesignedVolume = s.volume;
   }
 
   StageRunner &
@@ -407,7 +406,7 @@ private:
   glm::dvec3 m_ViewDirection{ 0.55, -0.45, 0.7 }; // the camera direction unless the session or the best view gives one
   std::optional<glm::dvec3>          m_FocusViewDirection; // the focus renders' view: the focus' best (min VMI)
   std::map<std::string, std::string> m_Written;            // output name -> path
-  std::string                        m_DesignedTF, m_DesignedVolume, m_DesignedSlots, m_DesignCaption;
+  std::string                        m_DesignedTF, m_DesignedSlots, m_DesignCaption;
   SessionReport::Figure              m_ExplodedFigure; // shown with the renders, in the order the session lists them
 };
 
@@ -585,7 +584,6 @@ SessionRun::DesignTransferFunction()
     job.mask = s.mask;
     job.augmentedVolume = Output("designed-volume.nrrd");
     job.slotMap = m_DesignedSlots = Output("designed-slots.nrrd");
-    m_DesignedVolume = job.augmentedVolume;
     m_DesignCaption = s.design.focusShare ? ", focus segments given " + Brief(*s.design.focusShare) +
                                               " of the target visibility, in colour over a grey context"
                                           : ", focus segments weighted 1, the rest 0.2";
