@@ -1,6 +1,7 @@
 #include "obscuraScene.h"
 #include "obscuraCudaDevice.h"
 #include "obscuraError.h"
+#include "obscuraExplodedViewLogic.h" // SelectedVoxels, the focus map of a mask
 #include "obscuraFocusContextColors.h"
 #include "obscuraFraming.h"
 #include "obscuraInputs.h"
@@ -301,20 +302,6 @@ SceneInputs(const Scene & s)
   if (!s.slotMap.empty())
     inputs.push_back(s.slotMap);
   return inputs;
-}
-
-/** One byte per voxel: 1 where the voxel's label is one of the selected segments. */
-std::vector<std::uint8_t>
-SelectedVoxels(const LabelMapType * labels, const std::vector<unsigned short> & selection)
-{
-  std::vector<bool> selected(65536, false);
-  for (unsigned short l : selection)
-    selected[l] = true;
-  const unsigned short *    lp = labels->GetBufferPointer();
-  std::vector<std::uint8_t> out(labels->GetLargestPossibleRegion().GetNumberOfPixels());
-  for (std::size_t i = 0; i < out.size(); ++i)
-    out[i] = selected[lp[i]] ? 1 : 0;
-  return out;
 }
 
 /** The focus of the measures: the selected segments (mask focus), the slots above 0, or the focus intensities. */
