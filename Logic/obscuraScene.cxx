@@ -347,23 +347,6 @@ ShownVoxels(const SceneData & d)
   return shown;
 }
 
-/** Mean luminance (Rec. 709) of the image over the object's silhouette, the pixels the coverage map does not
- * draw as outside (blue, no red or green); -1 when no pixel is object. */
-double
-ObjectLuminance(const std::vector<float> & rgba, const FocusMeasures & m)
-{
-  double      sum = 0.0;
-  std::size_t n = 0;
-  for (std::size_t p = 0; 4 * p < m.coverageMap.size(); ++p)
-  {
-    if (m.coverageMap[4 * p] == 0.0f && m.coverageMap[4 * p + 1] == 0.0f)
-      continue;
-    sum += 0.2126 * rgba[4 * p] + 0.7152 * rgba[4 * p + 1] + 0.0722 * rgba[4 * p + 2];
-    ++n;
-  }
-  return n ? sum / double(n) : -1.0;
-}
-
 /** The camera: on the object's box (`framing` object) or the volume's bounding sphere, magnified by `zoom`. */
 Camera
 SceneCamera(const Scene & s, const SceneData & d, const VolumeGeometry & geometry, const glm::dvec3 & direction,
@@ -618,8 +601,9 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
       run.Result("contextCoverage", FormatNumber(measures.contextCoverage));
     if (measures.HasOutside())
       run.Result("fogLevel", FormatNumber(measures.fogLevel));
-    if (const double l = ObjectLuminance(rgba, measures); l >= 0.0)
-      run.Result("objectLuminance", FormatNumber(l));
+    const std::vector<std::uint8_t> object = ObjectSilhouette(measures);
+    if (std::find(object.begin(), object.end(), 1) != object.end())
+      run.Result("objectLuminance", FormatNumber(MeanLuminance(rgba, object)));
   }
   WriteRenderedImage(rgba, rs.width, rs.height, s.outputs.image);
   run.Written(s.outputs.image);

@@ -288,4 +288,26 @@ MaskSilhouette::Walk(const glm::dvec3 & o, const glm::dvec3 & d, double tA, doub
   });
   return found;
 }
+std::vector<std::uint8_t>
+ObjectSilhouette(const FocusMeasures & m)
+{
+  std::vector<std::uint8_t> silhouette(m.coverageMap.size() / 4);
+  for (std::size_t i = 0; i < silhouette.size(); ++i)
+    silhouette[i] = m.coverageMap[4 * i] > 0.0f || m.coverageMap[4 * i + 1] > 0.0f;
+  return silhouette;
+}
+
+double
+MeanLuminance(const std::vector<float> & rgba, const std::vector<std::uint8_t> & pixels)
+{
+  double      sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < pixels.size(); ++i)
+    if (pixels[i])
+    {
+      sum += 0.2126 * rgba[4 * i] + 0.7152 * rgba[4 * i + 1] + 0.0722 * rgba[4 * i + 2];
+      ++n;
+    }
+  return n ? sum / double(n) : 0.0;
+}
 } // namespace obscura

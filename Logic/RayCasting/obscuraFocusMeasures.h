@@ -77,6 +77,16 @@ struct FocusMeasures
   }
 };
 
+/** The object's silhouette of a measured render, one byte per pixel: 1 where the coverage map draws focus or
+ * context (red or green above 0), 0 outside the object (blue only). */
+std::vector<std::uint8_t>
+ObjectSilhouette(const FocusMeasures & measures);
+
+/** Rec. 709 luminance of a premultiplied RGBA image (over its background), averaged over the pixels set in
+ * `pixels`; 0 when none is. */
+double
+MeanLuminance(const std::vector<float> & rgba, const std::vector<std::uint8_t> & pixels);
+
 /** \brief What the renderer records per pixel for the focus measures. */
 struct FocusPixel
 {

@@ -214,21 +214,6 @@ MassOn(const std::vector<std::uint8_t> & bins, const std::vector<double> & v, bo
   return sum;
 }
 
-/** Rec. 709 luminance of the premultiplied image (over black), averaged over the pixels of `silhouette`. */
-double
-MeanLuminance(const std::vector<float> & rgba, const std::vector<std::uint8_t> & silhouette)
-{
-  double      sum = 0.0;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < silhouette.size(); ++i)
-    if (silhouette[i])
-    {
-      sum += 0.2126 * rgba[4 * i] + 0.7152 * rgba[4 * i + 1] + 0.0722 * rgba[4 * i + 2];
-      ++n;
-    }
-  return n ? sum / double(n) : 0.0;
-}
-
 } // namespace
 
 std::vector<glm::dvec3>
@@ -677,8 +662,7 @@ LegibleOpacityScale(const TransferFunctionDesign & d, const std::vector<double> 
     return rs;
   };
   OpacityScale out;
-  // The appearance on the plain volume; its coverage map gives the object's silhouette (context pixels are grey,
-  // r > 0; pixels outside the object are blue, r = g = 0).
+  // The appearance on the plain volume; its measures give the object's silhouette.
   std::vector<std::uint8_t> silhouette;
   {
     VolumeRenderer renderer;
@@ -688,9 +672,7 @@ LegibleOpacityScale(const TransferFunctionDesign & d, const std::vector<double> 
     renderer.SetObjectMask(object);
     FocusMeasures            measures;
     const std::vector<float> image = renderer.Render(camera, settingsOf(appearance), &measures);
-    silhouette.resize(image.size() / 4);
-    for (std::size_t i = 0; i < silhouette.size(); ++i)
-      silhouette[i] = measures.coverageMap[4 * i] > 0.0f || measures.coverageMap[4 * i + 1] > 0.0f;
+    silhouette = ObjectSilhouette(measures);
     out.presetLuminance = MeanLuminance(image, silhouette);
     ++out.renders;
   }
