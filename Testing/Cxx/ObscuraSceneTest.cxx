@@ -328,6 +328,41 @@ TEST(SceneRun, FocusMeasuresAndTheCoverageMapAreReported)
   EXPECT_THROW(RunScene(s), Error);
 }
 
+TEST(SceneRun, ASlotMapThatDoesNotFitIsAnErrorAndLeavesNothing)
+{
+  SmallObject f;
+  Scene       s;
+  s.volume = f.volume;
+  s.transferFunction = f.tf; // a plain ramp over [10, 100]: no room for slot 1 on its axis
+  s.slotMap = f.labels;
+  s.width = s.height = 16;
+  s.outputs.image = f.dir + "/slots.png";
+  auto message = [&] {
+    try
+    {
+      RunScene(s);
+    }
+    catch (const Error & e)
+    {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message().find("holds slot 1 but the transfer function"), std::string::npos);
+  EXPECT_FALSE(fs::exists(s.outputs.image));
+  // A slot map on another grid.
+  auto small = obscura_test::MakeVolume(8, 8, 8, 1.0, [](int, int, int) { return 0.f; });
+  auto l = LabelMapType::New();
+  l->CopyInformation(small);
+  l->SetRegions(small->GetLargestPossibleRegion());
+  l->Allocate();
+  l->FillBuffer(0);
+  s.slotMap = f.dir + "/small-slots.nrrd";
+  WriteImage(l.GetPointer(), s.slotMap);
+  EXPECT_NE(message().find("is not on the volume's voxel grid"), std::string::npos);
+  EXPECT_FALSE(fs::exists(s.outputs.image));
+}
+
 TEST(SceneRun, FocusContextFramingAndBackgroundSettingsAreChecked)
 {
   Scene s = RenderOnly();
