@@ -306,11 +306,10 @@ public:
 
   void
   ReadInputs();
+  /** The channel's outputs and viewpoint measures, and from the same casts the focus segments' own best view
+   * (minimum VMI over their voxels), added to the viewpoint table. */
   void
   VisibilityChannel();
-  /** The best view of the focus segments (minimum VMI over their voxels), added to the viewpoint table. */
-  void
-  FocusView(VisibilityChannelSettings settings);
   void
   Obscurances();
   void
@@ -432,6 +431,16 @@ SessionRun::VisibilityChannel()
   settings.raySpacing = s.raySpacing;
   settings.ambientOcclusion = m_Needs.ao;
   settings.measures = m_Needs.measures;
+  // The measures restricted to the focus segments' voxels (thesis sec. 3.5 on a region of interest), from the
+  // same casts: the view most representative of the focus, which the whole brain's best view (from above) is not.
+  std::vector<unsigned short> focusSelection;
+  LabelMapType::Pointer       focusLabels;
+  if (m_Needs.measures && m_Needs.focusView)
+  {
+    focusLabels = LoadMask(s.mask, s.segments, m_Volume, focusSelection);
+    settings.focusLabels = focusLabels;
+    settings.focusSelection = focusSelection;
+  }
   const VisibilityChannelOutputs out = ComputeVisibilityChannel(m_Volume, m_Classification, nullptr, {}, settings);
   m_Run.Result("mutualInformation", FormatNumber(out.mutualInformation));
   if (out.ambientOcclusion)
@@ -464,27 +473,17 @@ SessionRun::VisibilityChannel()
                               geometry.radius,
                               geometry.centre);
   WritePolyDataAtomically(poly, Output("viewpoints.vtp"));
-  if (m_Needs.focusView)
-    FocusView(settings);
-}
-
-void
-SessionRun::FocusView(VisibilityChannelSettings settings)
-{
-  // The measures restricted to the focus segments' voxels (thesis sec. 3.5 on a region of interest): the view
-  // that is most representative of the focus, which the whole brain's best view (seen from above) is not.
-  const Session &             s = m_Session;
-  std::vector<unsigned short> selection;
-  const LabelMapType::Pointer labels = LoadMask(s.mask, s.segments, m_Volume, selection);
-  settings.ambientOcclusion = false;
-  settings.measures = true;
-  const ViewpointMeasures m =
-    ComputeVisibilityChannel(m_Volume, m_Classification, labels, selection, settings).measures;
-  auto & t = m_Report.viewpoints;
+  if (!focusLabels)
+    return;
+  const std::vector<double> & focusVMI = out.focusMeasures.mutualInformation;
+  if (focusVMI.empty())
+  {
+    m_Run.Result("bestViewVMIFocus", "none (no viewpoint sees the focus; its renders use the best view)");
+    return;
+  }
   t.names.push_back("VMI (focus)");
-  t.values.push_back(m.mutualInformation);
-  const auto & v = t.values.back();
-  t.best.push_back(int(std::min_element(v.begin(), v.end()) - v.begin()));
+  t.values.push_back(focusVMI);
+  t.best.push_back(int(std::min_element(focusVMI.begin(), focusVMI.end()) - focusVMI.begin()));
   t.focusChosen = t.best.back();
   m_FocusViewDirection = settings.directions[t.focusChosen];
   m_Run.Result("bestViewVMIFocus", std::to_string(t.focusChosen));

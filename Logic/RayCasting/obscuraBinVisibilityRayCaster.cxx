@@ -10,144 +10,262 @@ BinVisibilityRayCaster::SetVolume(const VolumeType * volume)
 {
   m_Volume = volume;
   m_Geometry = VolumeGeometry::FromImage(volume);
+  ClearCache();
+}
+
+void
+BinVisibilityRayCaster::ClearCache()
+{
+  m_Cache.clear();
+  m_CachedBytes = 0;
+}
+
+BinVisibilityRayCaster::Rays
+BinVisibilityRayCaster::Prepare(const glm::dvec3 & viewDirection) const
+{
+  if (!m_Volume)
+    throw Error("bin visibility ray caster", "no volume set");
+  const BinLayout & L = m_Layout;
+  if (L.gradientBins > 1 && !m_Gradient)
+    throw Error("bin visibility ray caster", "gradient bins need a gradient magnitude volume");
+  if (L.slotCount > 1 && (!m_Slots || m_Slots->size() != m_Geometry.VoxelCount()))
+    throw Error("bin visibility ray caster", "slots need a slot map on the volume's grid");
+  Rays r;
+  r.frame = ViewFrame(viewDirection);
+  r.spacing = GetRaySpacing();
+  r.n = std::max(1, static_cast<int>(std::ceil(2.0 * m_Geometry.radius / r.spacing)));
+  r.blocks = (r.n + kRowsPerBlock - 1) / kRowsPerBlock;
+  return r;
+}
+
+template <class Visit>
+void
+BinVisibilityRayCaster::WalkBlock(const Rays & rays, int block, Visit && visit) const
+{
+  const VolumeGeometry & g = m_Geometry;
+  const BinLayout &      L = m_Layout;
+  const double           spacing = rays.spacing, step = GetSampleDistance();
+  const float *          values = m_Volume->GetBufferPointer();
+  const float *          gradient = L.gradientBins > 1 ? m_Gradient->GetBufferPointer() : nullptr;
+  const std::uint8_t *   slots = L.slotCount > 1 ? m_Slots->data() : nullptr;
+  const glm::dvec3       dIndex = g.physicalToIndex * (-rays.frame.view);
+  const glm::dvec3       front = g.centre + g.radius * rays.frame.view;
+  const double           half = 0.5 * rays.n * spacing;
+  const std::size_t      sy = std::size_t(g.size[0]), sz = sy * g.size[1];
+  const double           invWidth = 1.0 / L.intensityWidth, invGradientWidth = 1.0 / L.gradientWidth;
+  const double           lastX = g.size[0] - 1, lastY = g.size[1] - 1, lastZ = g.size[2] - 1;
+  TrilinearStencil       st;
+  const int              j0 = block * kRowsPerBlock, j1 = std::min(rays.n, j0 + kRowsPerBlock);
+  for (int j = j0; j < j1; ++j)
+    for (int i = 0; i < rays.n; ++i)
+    {
+      const glm::dvec3 p =
+        front + ((i + 0.5) * spacing - half) * rays.frame.u + ((j + 0.5) * spacing - half) * rays.frame.w;
+      const glm::dvec3 o = g.PhysicalToIndex(p);
+      double           tEnter, tExit;
+      if (!g.ClipRay(o, dIndex, tEnter, tExit))
+        continue;
+      const long k0 = static_cast<long>(std::ceil(tEnter / step));
+      if (k0 * step > tExit)
+        continue; // grazes the box between two sample planes
+      visit.BeginRay();
+      for (long k = k0; k * step <= tExit; ++k)
+      {
+        const glm::dvec3 ci = o + (k * step) * dIndex;
+        double           v, gm = 0.0;
+        int              slot = 0;
+        if (ci.x >= 0.0 && ci.y >= 0.0 && ci.z >= 0.0 && ci.x < lastX && ci.y < lastY && ci.z < lastZ)
+        {
+          // Inside the voxel-centre lattice (nearly every sample): the 8 corners without clamping.
+          const int         ix = static_cast<int>(ci.x), iy = static_cast<int>(ci.y), iz = static_cast<int>(ci.z);
+          const double      fx = ci.x - ix, fy = ci.y - iy, fz = ci.z - iz;
+          const std::size_t base = ix + iy * sy + iz * sz;
+          auto              trilinear = [&](const float * f) {
+            const float * c = f + base;
+            const double  x00 = c[0] + fx * (c[1] - c[0]), x10 = c[sy] + fx * (c[sy + 1] - c[sy]);
+            const double  x01 = c[sz] + fx * (c[sz + 1] - c[sz]),
+                         x11 = c[sz + sy] + fx * (c[sz + sy + 1] - c[sz + sy]);
+            const double y0 = x00 + fy * (x10 - x00), y1 = x01 + fy * (x11 - x01);
+            return y0 + fz * (y1 - y0);
+          };
+          v = trilinear(values);
+          if (gradient)
+            gm = trilinear(gradient);
+          if (slots) // nearest voxel (ties to the lower corner)
+            slot = slots[base + (fx > 0.5 ? 1 : 0) + (fy > 0.5 ? sy : 0) + (fz > 0.5 ? sz : 0)];
+        }
+        else
+        {
+          st.Set(ci, g.size);
+          v = st.Interpolate(values);
+          if (gradient)
+            gm = st.Interpolate(gradient);
+          if (slots)
+          {
+            int nearest = 0; // the largest trilinear weight, ties to the lowest corner
+            for (int q = 1; q < 8; ++q)
+              if (st.weight[q] > st.weight[nearest])
+                nearest = q;
+            slot = slots[st.offset[nearest]];
+          }
+        }
+        // L.Bin() with the divisions hoisted out of the loop.
+        int b = (slot * L.intensityBins + BinLayout::Clamp((v - L.intensityLow) * invWidth, L.intensityBins)) *
+                L.gradientBins;
+        if (gradient)
+          b += BinLayout::Clamp(gm * invGradientWidth, L.gradientBins);
+        if (!visit.Sample(b))
+          break;
+      }
+      visit.EndRay();
+    }
+}
+
+void
+BinVisibilityRayCaster::CacheBins(const std::vector<glm::dvec3> & directions, std::size_t maximumBytes)
+{
+  ClearCache();
+  if (m_Layout.BinCount() > 65536)
+    return; // the bins do not fit 16 bits: every cast walks the volume
+  for (const glm::dvec3 & direction : directions)
+  {
+    const Rays              rays = Prepare(direction);
+    std::vector<BlockBins>  blocks(rays.blocks);
+    auto                    threader = itk::MultiThreaderBase::New();
+    threader->ParallelizeArray(
+      0,
+      rays.blocks,
+      [&](itk::SizeValueType b) {
+        struct Record // every sample to the box's far side: the cast's own early termination still applies
+        {
+          BlockBins & out;
+          void
+          BeginRay()
+          {}
+          bool
+          Sample(int bin)
+          {
+            out.bins.push_back(static_cast<std::uint16_t>(bin));
+            return true;
+          }
+          void
+          EndRay()
+          {
+            out.rayEnds.push_back(out.bins.size());
+          }
+        } record{ blocks[b] };
+        WalkBlock(rays, static_cast<int>(b), record);
+        blocks[b].bins.shrink_to_fit();
+      },
+      nullptr);
+    std::size_t bytes = 0;
+    for (const BlockBins & b : blocks)
+      bytes += b.bins.size() * sizeof(std::uint16_t) + b.rayEnds.size() * sizeof(std::size_t);
+    if (m_CachedBytes + bytes > maximumBytes)
+      return; // the directions cached so far stay; the others walk the volume
+    m_CachedBytes += bytes;
+    m_Cache.push_back({ direction, std::move(blocks) });
+  }
 }
 
 void
 BinVisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const std::vector<double> & alpha, Result & result,
                              const std::vector<double> * weights) const
 {
-  if (!m_Volume)
-    throw Error("bin visibility ray caster", "no volume set");
-  const BinLayout L = m_Layout;
-  const int       binCount = L.BinCount();
+  const Rays rays = Prepare(viewDirection);
+  const int  binCount = m_Layout.BinCount();
   if (static_cast<int>(alpha.size()) != binCount)
     throw Error("bin visibility ray caster",
                 "the opacity vector has " + std::to_string(alpha.size()) + " entries for " + std::to_string(binCount) +
                   " bins");
-  if (L.gradientBins > 1 && !m_Gradient)
-    throw Error("bin visibility ray caster", "gradient bins need a gradient magnitude volume");
-  if (L.slotCount > 1 && (!m_Slots || m_Slots->size() != m_Geometry.VoxelCount()))
-    throw Error("bin visibility ray caster", "slots need a slot map on the volume's grid");
-
-  const VolumeGeometry & g = m_Geometry;
-  const ViewFrame        frame(viewDirection);
-  const double           spacing = GetRaySpacing(), step = GetSampleDistance();
-  const int              n = std::max(1, static_cast<int>(std::ceil(2.0 * g.radius / spacing)));
-  // Fixed blocks of rows, whatever the thread count: the reduction order never changes.
-  const int                        rowsPerBlock = 4;
-  const int                        blocks = (n + rowsPerBlock - 1) / rowsPerBlock;
-  std::vector<std::vector<double>> partial(blocks), partialOcclusion(weights ? blocks : 0);
   if (weights && static_cast<int>(weights->size()) != binCount)
     throw Error("bin visibility ray caster", "the weight vector does not match the bins");
-  const double *           w = weights ? weights->data() : nullptr;
-  std::vector<double>      blockEnergy(blocks, 0.0), blockRays(blocks, 0.0);
-  std::vector<std::size_t> blockSamples(blocks, 0);
+  const std::vector<BlockBins> * cached = nullptr;
+  for (const CachedDirection & c : m_Cache)
+    if (c.direction == viewDirection)
+      cached = &c.blocks;
 
-  const float *        values = m_Volume->GetBufferPointer();
-  const float *        gradient = L.gradientBins > 1 ? m_Gradient->GetBufferPointer() : nullptr;
-  const std::uint8_t * slots = L.slotCount > 1 ? m_Slots->data() : nullptr;
-  const glm::dvec3     dIndex = g.physicalToIndex * (-frame.view);
-  const glm::dvec3     front = g.centre + g.radius * frame.view;
-  const double         half = 0.5 * n * spacing, threshold = m_EarlyTermination;
-  const double *       a = alpha.data();
-  const std::size_t    sy = std::size_t(g.size[0]), sz = sy * g.size[1];
-  const double         invWidth = 1.0 / L.intensityWidth, invGradientWidth = 1.0 / L.gradientWidth;
-  const double         lastX = g.size[0] - 1, lastY = g.size[1] - 1, lastZ = g.size[2] - 1;
+  // Fixed blocks of rows, whatever the thread count: the reduction order never changes.
+  const int                        blocks = rays.blocks;
+  std::vector<std::vector<double>> partial(blocks), partialOcclusion(weights ? blocks : 0);
+  const double *                   w = weights ? weights->data() : nullptr;
+  std::vector<double>              blockEnergy(blocks, 0.0), blockRays(blocks, 0.0);
+  std::vector<std::size_t>         blockSamples(blocks, 0);
+  const double                     threshold = m_EarlyTermination;
+  const double *                   a = alpha.data();
 
+  // Front-to-back compositing of one block's rays, sample by sample; the same arithmetic whether the bins come
+  // from the volume or from the cache, so a cached cast is bit-identical to a walked one.
+  struct Composite
+  {
+    double *                              e;
+    double *                              occ;
+    const double *                        w;
+    const double *                        a;
+    double                                threshold;
+    std::vector<std::pair<int, double>> & ray; // the adjoint's samples: bin, w_b alpha_b T
+    double                                energy = 0.0, rays = 0.0, T = 1.0;
+    std::size_t                           samples = 0;
+    void
+    BeginRay()
+    {
+      rays += 1.0;
+      T = 1.0;
+      ray.clear();
+    }
+    bool
+    Sample(int b)
+    {
+      ++samples;
+      e[b] += T;
+      if (occ)
+        ray.emplace_back(b, w[b] * a[b] * T);
+      T *= 1.0 - a[b];
+      return !(T < threshold);
+    }
+    void
+    EndRay()
+    {
+      energy += 1.0 - T;
+      // sum over the samples m behind sample l of w_b(m) alpha T_m, accumulated per bin of l: summed from the
+      // back, so no suffix is a difference of two large prefixes.
+      double behind = 0.0;
+      for (std::size_t m = ray.size(); m-- > 0;)
+      {
+        occ[ray[m].first] += behind;
+        behind += ray[m].second;
+      }
+    }
+  };
   auto castBlock = [&](int block) {
-    std::vector<double> & e = partial[block];
-    e.assign(binCount, 0.0);
+    partial[block].assign(binCount, 0.0);
     double * occ = nullptr;
     if (w)
     {
       partialOcclusion[block].assign(binCount, 0.0);
       occ = partialOcclusion[block].data();
     }
-    std::vector<std::pair<int, double>> ray; // the adjoint's samples: bin, w_b alpha_b T
-    double                              energy = 0.0, rays = 0.0;
-    std::size_t                         samples = 0;
-    TrilinearStencil                    st;
-    const int                           j0 = block * rowsPerBlock, j1 = std::min(n, j0 + rowsPerBlock);
-    for (int j = j0; j < j1; ++j)
-      for (int i = 0; i < n; ++i)
+    std::vector<std::pair<int, double>> ray;
+    Composite                           c{ partial[block].data(), occ, w, a, threshold, ray };
+    if (cached)
+    {
+      const BlockBins & bins = (*cached)[block];
+      std::size_t       begin = 0;
+      for (const std::size_t end : bins.rayEnds)
       {
-        const glm::dvec3 p = front + ((i + 0.5) * spacing - half) * frame.u + ((j + 0.5) * spacing - half) * frame.w;
-        const glm::dvec3 o = g.PhysicalToIndex(p);
-        double           tEnter, tExit;
-        if (!g.ClipRay(o, dIndex, tEnter, tExit))
-          continue;
-        const long k0 = static_cast<long>(std::ceil(tEnter / step));
-        if (k0 * step > tExit)
-          continue; // grazes the box between two sample planes
-        rays += 1.0;
-        double T = 1.0;
-        ray.clear();
-        for (long k = k0; k * step <= tExit; ++k)
+        c.BeginRay();
+        for (std::size_t k = begin; k < end && c.Sample(bins.bins[k]); ++k)
         {
-          const glm::dvec3 ci = o + (k * step) * dIndex;
-          ++samples;
-          double v, gm = 0.0;
-          int    slot = 0;
-          if (ci.x >= 0.0 && ci.y >= 0.0 && ci.z >= 0.0 && ci.x < lastX && ci.y < lastY && ci.z < lastZ)
-          {
-            // Inside the voxel-centre lattice (nearly every sample): the 8 corners without clamping.
-            const int         ix = static_cast<int>(ci.x), iy = static_cast<int>(ci.y), iz = static_cast<int>(ci.z);
-            const double      fx = ci.x - ix, fy = ci.y - iy, fz = ci.z - iz;
-            const std::size_t base = ix + iy * sy + iz * sz;
-            auto              trilinear = [&](const float * f) {
-              const float * c = f + base;
-              const double  x00 = c[0] + fx * (c[1] - c[0]), x10 = c[sy] + fx * (c[sy + 1] - c[sy]);
-              const double  x01 = c[sz] + fx * (c[sz + 1] - c[sz]),
-                           x11 = c[sz + sy] + fx * (c[sz + sy + 1] - c[sz + sy]);
-              const double y0 = x00 + fy * (x10 - x00), y1 = x01 + fy * (x11 - x01);
-              return y0 + fz * (y1 - y0);
-            };
-            v = trilinear(values);
-            if (gradient)
-              gm = trilinear(gradient);
-            if (slots) // nearest voxel (ties to the lower corner)
-              slot = slots[base + (fx > 0.5 ? 1 : 0) + (fy > 0.5 ? sy : 0) + (fz > 0.5 ? sz : 0)];
-          }
-          else
-          {
-            st.Set(ci, g.size);
-            v = st.Interpolate(values);
-            if (gradient)
-              gm = st.Interpolate(gradient);
-            if (slots)
-            {
-              int nearest = 0; // the largest trilinear weight, ties to the lowest corner
-              for (int q = 1; q < 8; ++q)
-                if (st.weight[q] > st.weight[nearest])
-                  nearest = q;
-              slot = slots[st.offset[nearest]];
-            }
-          }
-          // L.Bin() with the divisions hoisted out of the loop.
-          int b = (slot * L.intensityBins + BinLayout::Clamp((v - L.intensityLow) * invWidth, L.intensityBins)) *
-                  L.gradientBins;
-          if (gradient)
-            b += BinLayout::Clamp(gm * invGradientWidth, L.gradientBins);
-          e[b] += T;
-          if (occ)
-            ray.emplace_back(b, w[b] * a[b] * T);
-          T *= 1.0 - a[b];
-          if (T < threshold)
-            break;
         }
-        energy += 1.0 - T;
-        // sum over the samples m behind sample l of w_b(m) alpha T_m, accumulated per bin of l: summed from the
-        // back, so no suffix is a difference of two large prefixes.
-        double behind = 0.0;
-        for (std::size_t m = ray.size(); m-- > 0;)
-        {
-          occ[ray[m].first] += behind;
-          behind += ray[m].second;
-        }
+        c.EndRay();
+        begin = end;
       }
-    blockEnergy[block] = energy;
-    blockRays[block] = rays;
-    blockSamples[block] = samples;
+    }
+    else
+      WalkBlock(rays, block, c);
+    blockEnergy[block] = c.energy;
+    blockRays[block] = c.rays;
+    blockSamples[block] = c.samples;
   };
   auto threader = itk::MultiThreaderBase::New();
   threader->ParallelizeArray(

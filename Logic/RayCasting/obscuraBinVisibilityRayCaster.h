@@ -19,7 +19,11 @@ namespace obscura
  *
  * Geometry as VisibilityRayCaster: parallel rays `raySpacing` mm apart over the bounding sphere's disc, samples on
  * a global depth grid `sampleDistance` mm apart, early termination below a transparency. Rays are cut into fixed
- * blocks of rows whose partial sums are reduced in block order, so results are bit-identical for any thread count. */
+ * blocks of rows whose partial sums are reduced in block order, so results are bit-identical for any thread count.
+ *
+ * The bins a ray's samples fall in do not depend on the opacities, and an optimiser casts the same viewpoints at
+ * every iteration: CacheBins() keeps them (16 bits a sample) so that a cast from a cached direction only
+ * composites, with the same arithmetic in the same order, hence the same result bit for bit. */
 class BinVisibilityRayCaster
 {
 public:
@@ -35,6 +39,7 @@ public:
     std::size_t         samples = 0;
   };
 
+  /** Every setter of what the samples' bins depend on drops the cache. */
   void
   SetVolume(const VolumeType * volume);
   /** Needed when layout.gradientBins > 1. */
@@ -42,17 +47,20 @@ public:
   SetGradientMagnitude(const VolumeType * gradient)
   {
     m_Gradient = gradient;
+    ClearCache();
   }
   /** Slot per voxel (0..slotCount-1) on the volume's grid; needed when layout.slotCount > 1. */
   void
   SetSlots(const std::vector<std::uint8_t> * slots)
   {
     m_Slots = slots;
+    ClearCache();
   }
   void
   SetLayout(const BinLayout & layout)
   {
     m_Layout = layout;
+    ClearCache();
   }
   const BinLayout &
   GetLayout() const
@@ -64,12 +72,14 @@ public:
   SetRaySpacing(double mm)
   {
     m_RaySpacing = mm;
+    ClearCache();
   }
   /** Millimetres between samples; 0 (default) the smallest voxel spacing. */
   void
   SetSampleDistance(double mm)
   {
     m_SampleDistance = mm;
+    ClearCache();
   }
   /** A ray stops below this transparency (default 1e-12, far below what a renderer keeps: a hidden bin must keep
    * a coverage e_b > 0, or its gradient vanishes and the optimiser can never uncover it). */
@@ -100,7 +110,54 @@ public:
   Cast(const glm::dvec3 & viewDirection, const std::vector<double> & alpha, Result & result,
        const std::vector<double> * weights = nullptr) const;
 
+  /** Walks the rays of these directions once and keeps every sample's bin, until the cache would pass
+   * `maximumBytes` (the directions after that are walked at each cast). No cache when the bins do not fit 16
+   * bits. Set the volume, layout, gradient, slots and spacings first. */
+  void
+  CacheBins(const std::vector<glm::dvec3> & directions, std::size_t maximumBytes = std::size_t(1) << 30);
+  void
+  ClearCache();
+  std::size_t
+  CachedBytes() const
+  {
+    return m_CachedBytes;
+  }
+  std::size_t
+  CachedDirections() const
+  {
+    return m_Cache.size();
+  }
+
 private:
+  static constexpr int kRowsPerBlock = 4;
+  /** The ray grid of one direction. */
+  struct Rays
+  {
+    ViewFrame frame{ glm::dvec3(0.0, 0.0, 1.0) };
+    double    spacing = 0.0;
+    int       n = 0, blocks = 0;
+  };
+  /** One block's rays (those that meet a sample), their samples' bins front to back. */
+  struct BlockBins
+  {
+    std::vector<std::uint16_t> bins;
+    std::vector<std::size_t>   rayEnds;
+  };
+  struct CachedDirection
+  {
+    glm::dvec3             direction;
+    std::vector<BlockBins> blocks;
+  };
+  Rays
+  Prepare(const glm::dvec3 & viewDirection) const;
+  /** Calls visit.BeginRay(), visit.Sample(bin) per sample front to back (false stops the ray) and
+   * visit.EndRay() for each ray of the block that meets a sample. */
+  template <class Visit>
+  void
+  WalkBlock(const Rays & rays, int block, Visit && visit) const;
+
+  std::vector<CachedDirection> m_Cache;
+  std::size_t                  m_CachedBytes = 0;
   const VolumeType *                m_Volume = nullptr;
   const VolumeType *                m_Gradient = nullptr;
   const std::vector<std::uint8_t> * m_Slots = nullptr;

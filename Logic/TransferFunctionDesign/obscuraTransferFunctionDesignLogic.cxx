@@ -426,6 +426,11 @@ PrepareDesign(const TransferFunctionDesignJob & job, VolumeType::Pointer volume,
   d->caster.SetRaySpacing(job.raySpacing);
   d->caster.SetSampleDistance(job.sampleDistance);
   d->directions = DesignViewpoints(job.viewpoints);
+  // Every iteration casts these viewpoints again: their samples' bins are walked once.
+  if (job.divergence == DivergenceKind::Viewpoint && job.viewpoint >= 0 && job.viewpoint < int(d->directions.size()))
+    d->caster.CacheBins({ d->directions[job.viewpoint] });
+  else
+    d->caster.CacheBins(d->directions);
   // A bin no sample of the design's viewpoints falls in can never be seen at this sampling, as an empty bin: it
   // gets no target (else its mass is out of reach and the divergence cannot fall below it).
   {

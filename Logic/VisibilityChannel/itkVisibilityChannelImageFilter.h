@@ -111,6 +111,20 @@ public:
   {
     return m_Selection;
   }
+  /** A focus inside Z (third input; nullptr: none) whose viewpoint measures come from the same casts
+   * (obscura::VisibilityChannel::SetFocus); needs ComputeViewpointInformation. */
+  void
+  SetFocusImage(const LabelImageType * labels, const std::vector<unsigned short> & selection)
+  {
+    this->SetNthInput(2, const_cast<LabelImageType *>(labels));
+    m_FocusSelection = selection;
+    this->Modified();
+  }
+  const LabelImageType *
+  GetFocusImage() const
+  {
+    return dynamic_cast<const LabelImageType *>(this->ProcessObject::GetInput(2));
+  }
   /** The directions used (the sphere's, or those given). */
   std::vector<glm::dvec3>
   GetViewpointDirections() const;
@@ -129,6 +143,11 @@ public:
   GetViewpointMeasures() const
   {
     return m_Measures;
+  }
+  const obscura::ViewpointMeasures &
+  GetFocusViewpointMeasures() const
+  {
+    return m_FocusMeasures;
   }
   itkGetConstMacro(MutualInformation, double);
   itkGetConstMacro(MaximumVoxelInformation, double);
@@ -160,8 +179,8 @@ private:
   double                      m_MaximumVoxelInformation{ 0.0 };
   obscura::Classification     m_Classification;
   std::vector<glm::dvec3>     m_Viewpoints, m_Colors;
-  std::vector<unsigned short> m_Selection;
-  obscura::ViewpointMeasures  m_Measures;
+  std::vector<unsigned short> m_Selection, m_FocusSelection;
+  obscura::ViewpointMeasures  m_Measures, m_FocusMeasures;
 };
 } // namespace itk
 

@@ -50,12 +50,15 @@ VisibilityChannelImageFilter<TInputImage, TOutputImage>::GenerateData()
   channel.SetViewpointColors(m_Colors);
   if (const auto * labels = dynamic_cast<const LabelImageType *>(this->ProcessObject::GetInput(1)))
     channel.SetMask(labels, m_Selection);
+  if (const auto * focus = dynamic_cast<const LabelImageType *>(this->ProcessObject::GetInput(2)))
+    channel.SetFocus(focus, m_FocusSelection);
   obscura::ChannelRequest request;
   request.colorAmbientOcclusion = m_ComputeColorAmbientOcclusion;
   request.viewpointEntropy = m_ComputeViewpointEntropy;
   request.viewpointInformation = m_ComputeViewpointInformation;
   channel.Compute(request, {}, this); // the engine reports this filter's progress (a share per viewpoint cast)
   m_Measures = channel.Measures();
+  m_FocusMeasures = channel.FocusMeasures();
   m_MutualInformation = channel.MutualInformation();
   m_MaximumVoxelInformation = channel.MaximumVoxelInformation();
 
@@ -97,6 +100,7 @@ VisibilityChannelImageFilter<TInputImage, TOutputImage>::PrintSelf(std::ostream 
   os << indent << "TransferFunctionEntries: " << m_Classification.Size() << std::endl;
   os << indent << "ViewpointColors: " << m_Colors.size() << std::endl;
   os << indent << "MaskSelection: " << m_Selection.size() << " labels" << std::endl;
+  os << indent << "FocusSelection: " << m_FocusSelection.size() << " labels" << std::endl;
   os << indent << "MutualInformation: " << m_MutualInformation << std::endl;
   os << indent << "MaximumVoxelInformation: " << m_MaximumVoxelInformation << std::endl;
 }

@@ -49,6 +49,15 @@ VisibilityChannel::SetMask(const LabelMapType * labels, const std::vector<unsign
     m_Selected[l] = 1;
 }
 
+void
+VisibilityChannel::SetFocus(const LabelMapType * labels, const std::vector<unsigned short> & selection)
+{
+  m_FocusLabels = labels;
+  m_FocusSelected.assign(65536, 0);
+  for (unsigned short l : selection)
+    m_FocusSelected[l] = 1;
+}
+
 double
 VisibilityChannel::CastViewpoint(std::size_t v, VisibilityResult & buffer, itk::ProcessObject * filter) const
 {
@@ -86,8 +95,14 @@ VisibilityChannel::Compute(const ChannelRequest & request, const Progress & prog
   const int         passes = request.viewpointInformation ? 2 : 1;
   const bool        cao = request.colorAmbientOcclusion;
 
+  if (m_FocusLabels && !request.viewpointInformation)
+    throw Error("visibility channel", "the focus' viewpoint measures come from the second pass (viewpointInformation)");
+  // The focus F: its voxels' p(z|v) = w_v(z) / W^F_v, with the same S(z) (a sum over viewpoints, voxel by voxel).
+  const unsigned short * focus = m_FocusLabels ? m_FocusLabels->GetBufferPointer() : nullptr;
+  auto                   inFocus = [&](std::size_t z) { return m_FocusSelected[focus[z]] != 0; };
+
   DoubleBuffer        S(N, 0.0), C(N, 0.0), Sa(cao ? 3 * N : 0, 0.0), Ca(cao ? 3 * N : 0, 0.0);
-  std::vector<double> W(V, 0.0), entropy(request.viewpointEntropy ? V : 0, 0.0);
+  std::vector<double> W(V, 0.0), entropy(request.viewpointEntropy ? V : 0, 0.0), WF(focus ? V : 0, 0.0);
   VisibilityResult    buffer;
   for (std::size_t v = 0; v < V; ++v)
   {
@@ -99,9 +114,9 @@ VisibilityChannel::Compute(const ChannelRequest & request, const Progress & prog
       const double   k[3] = { cao ? 1.0 - m_Colors[v].x : 0.0,
                             cao ? 1.0 - m_Colors[v].y : 0.0,
                             cao ? 1.0 - m_Colors[v].z : 0.0 };
-      std::vector<double> partial((N + kChunk - 1) / kChunk, 0.0);
+      std::vector<double> partial((N + kChunk - 1) / kChunk, 0.0), focusPartial(focus ? partial.size() : 0, 0.0);
       ForChunks(filter, N, [&](std::size_t c, std::size_t b, std::size_t e) {
-        double wlogp = 0.0;
+        double wlogp = 0.0, wF = 0.0;
         for (std::size_t z = b; z < e; ++z)
         {
           if (!(w[z] > 0.0))
@@ -110,6 +125,8 @@ VisibilityChannel::Compute(const ChannelRequest & request, const Progress & prog
           S[z] += w[z];
           C[z] += w[z] * logp;
           wlogp += w[z] * logp;
+          if (focus && inFocus(z))
+            wF += w[z];
           if (cao)
             for (int a = 0; a < 3; ++a)
             {
@@ -118,9 +135,13 @@ VisibilityChannel::Compute(const ChannelRequest & request, const Progress & prog
             }
         }
         partial[c] = wlogp;
+        if (focus)
+          focusPartial[c] = wF;
       });
       if (request.viewpointEntropy)
         entropy[v] = -SumInOrder(partial) / W[v];
+      if (focus)
+        WF[v] = SumInOrder(focusPartial);
     }
     if (progress)
       progress(double(v + 1) / (passes * V));
@@ -186,10 +207,25 @@ VisibilityChannel::Compute(const ChannelRequest & request, const Progress & prog
   for (std::size_t v = 0; v < V; ++v)
     m_Measures.probability[v] = W[v] / T;
   m_Measures.entropy = entropy;
+  m_FocusMeasures = ViewpointMeasures{};
+  double TF = 0.0;
+  for (double wv : WF)
+    TF += wv;
+  const bool focusSeen = TF > 0.0;
+  if (focus)
+  {
+    m_FocusMeasures.visibility = WF;
+    m_FocusMeasures.probability.assign(V, 0.0);
+    for (std::size_t v = 0; v < V && focusSeen; ++v)
+      m_FocusMeasures.probability[v] = WF[v] / TF;
+  }
+  const double logTF = focusSeen ? std::log2(TF) : 0.0;
   if (request.viewpointInformation)
   {
     m_Measures.mutualInformation.assign(V, 0.0);
     m_Measures.informativeness.assign(V, 0.0);
+    if (focusSeen)
+      m_FocusMeasures.mutualInformation.assign(V, 0.0);
     for (std::size_t v = 0; v < V; ++v)
     {
       itk::ProcessObject::Pointer share =
@@ -198,21 +234,30 @@ VisibilityChannel::Compute(const ChannelRequest & request, const Progress & prog
       {
         const double *      w = buffer.voxelVisibility.data();
         const double        logW = std::log2(W[v]);
-        std::vector<double> vmi((N + kChunk - 1) / kChunk, 0.0), inf(vmi.size(), 0.0);
+        const bool          focusHere = focusSeen && WF[v] > 0.0;
+        const double        logWF = focusHere ? std::log2(WF[v]) : 0.0;
+        std::vector<double> vmi((N + kChunk - 1) / kChunk, 0.0), inf(vmi.size(), 0.0),
+          focusVmi(focusHere ? vmi.size() : 0, 0.0);
         ForChunks(filter, N, [&](std::size_t c, std::size_t b, std::size_t e) {
-          double a = 0.0, f = 0.0;
+          double a = 0.0, f = 0.0, aF = 0.0;
           for (std::size_t z = b; z < e; ++z)
           {
             if (!(w[z] > 0.0))
               continue;
             a += w[z] * ((std::log2(w[z]) - logW) - (std::log2(S[z]) - logT)); // w log(p(z|v) / p(z))
             f += w[z] / S[z] * vomiOf(z);                                      // p(v|z) I(z;V)
+            if (focusHere && inFocus(z))                                       // the same over F alone
+              aF += w[z] * ((std::log2(w[z]) - logWF) - (std::log2(S[z]) - logTF));
           }
           vmi[c] = a;
           inf[c] = f;
+          if (focusHere)
+            focusVmi[c] = aF;
         });
         m_Measures.mutualInformation[v] = std::max(0.0, SumInOrder(vmi) / W[v]);
         m_Measures.informativeness[v] = SumInOrder(inf);
+        if (focusHere)
+          m_FocusMeasures.mutualInformation[v] = std::max(0.0, SumInOrder(focusVmi) / WF[v]);
       }
       if (progress)
         progress(double(V + v + 1) / (passes * V));

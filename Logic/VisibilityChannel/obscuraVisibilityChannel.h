@@ -79,6 +79,12 @@ public:
   /** Restrict Z to voxels whose label is selected (labels on the volume's grid); nullptr: every voxel. */
   void
   SetMask(const LabelMapType * labels, const std::vector<unsigned short> & selection);
+  /** A focus F inside Z (labels on the volume's grid; nullptr: none) whose own viewpoint measures FocusMeasures()
+   * are computed in the same casts: p(z|v) = w_v(z) / W^F_v over F with the same S(z) (a voxel's sum over the
+   * viewpoints), hence exactly what a channel masked to F gives, bit for bit, at no extra cast. Needs
+   * viewpointInformation (its I(v;F) comes from the second pass). */
+  void
+  SetFocus(const LabelMapType * labels, const std::vector<unsigned short> & selection);
 
   /** `progress` hears the fraction done after each viewpoint. `filter`, when given, is the ITK filter the
    * computation runs for: every loop runs on its threader with its number of work units, each viewpoint's cast is
@@ -115,6 +121,13 @@ public:
   {
     return m_Measures;
   }
+  /** With a focus: visibility and probability per viewpoint, and mutualInformation I(v;F) (empty when no viewpoint
+   * sees the focus; probability then all 0). Entropy and informativeness are not computed for the focus. */
+  const ViewpointMeasures &
+  FocusMeasures() const
+  {
+    return m_FocusMeasures;
+  }
   /** I(V;Z) = sum_z p(z) I(z;V), bits. */
   double
   MutualInformation() const
@@ -134,13 +147,13 @@ private:
 
   const VisibilityRayCaster * m_Caster = nullptr;
   std::vector<glm::dvec3>     m_Viewpoints, m_Colors;
-  const LabelMapType *        m_Labels = nullptr;
-  std::vector<unsigned char>  m_Selected;
+  const LabelMapType *        m_Labels = nullptr, *m_FocusLabels = nullptr;
+  std::vector<unsigned char>  m_Selected, m_FocusSelected;
   VoxelValues                 m_Vomi;
   std::vector<float>          m_Cao;
   double                      m_MaxVomi = 0.0, m_MutualInformation = 0.0;
   std::size_t                 m_Seen = 0;
-  ViewpointMeasures           m_Measures;
+  ViewpointMeasures           m_Measures, m_FocusMeasures;
 };
 
 /** \brief Colours for every viewpoint from colours given at a few directions: inverse angular-distance weighting

@@ -28,6 +28,8 @@ ComputeVisibilityChannel(const VolumeType * volume, const Classification & class
   filter->SetSampleDistance(s.sampleDistance);
   if (labels)
     filter->SetMaskImage(labels, selection);
+  if (s.focusLabels)
+    filter->SetFocusImage(s.focusLabels, s.focusSelection);
   filter->SetComputeAmbientOcclusion(s.ambientOcclusion);
   filter->SetComputeViewpointEntropy(s.measures);
   filter->SetComputeViewpointInformation(s.measures);
@@ -45,6 +47,7 @@ ComputeVisibilityChannel(const VolumeType * volume, const Classification & class
   if (!s.viewpointColors.empty())
     out.colorAmbientOcclusion = filter->GetColorAmbientOcclusionOutput();
   out.measures = filter->GetViewpointMeasures();
+  out.focusMeasures = filter->GetFocusViewpointMeasures();
   out.mutualInformation = filter->GetMutualInformation();
   out.maximumVOMI = filter->GetMaximumVoxelInformation();
   return out;

@@ -19,12 +19,17 @@ struct VisibilityChannelSettings
   double                  raySpacing = 0.0, sampleDistance = 0.0;
   bool                    vomi = false, ambientOcclusion = false, measures = false;
   std::vector<glm::dvec3> viewpointColors; ///< one per direction: colour ambient occlusion when not empty
+  /** A focus whose viewpoint measures come from the same casts (with `measures`): e.g. the segments a session
+   * renders, for their own best view. */
+  const LabelMapType *        focusLabels = nullptr;
+  std::vector<unsigned short> focusSelection;
 };
 struct VisibilityChannelOutputs
 {
   VolumeType::Pointer    vomi, ambientOcclusion;
   RGBVolumeType::Pointer colorAmbientOcclusion;
-  ViewpointMeasures      measures; ///< filled when settings.measures
+  ViewpointMeasures      measures;      ///< filled when settings.measures
+  ViewpointMeasures      focusMeasures; ///< with settings.focusLabels (VisibilityChannel::FocusMeasures)
   double                 mutualInformation = 0.0, maximumVOMI = 0.0;
 };
 VisibilityChannelOutputs

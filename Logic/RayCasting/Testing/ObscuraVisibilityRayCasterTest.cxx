@@ -1,6 +1,7 @@
 #include "itkImageRegionIteratorWithIndex.h"
 #include "itkMultiThreaderBase.h"
 #include "itkVoxelVisibilityImageFilter.h"
+#include "obscuraBinVisibilityRayCaster.h"
 #include "obscuraError.h"
 #include "obscuraTestVolumes.h"
 #include "obscuraViewpointSphere.h"
@@ -192,6 +193,76 @@ TEST(VisibilityRayCaster, BinVisibilityPartitionsTheEnergy)
       for (int x = 0; x < 9; ++x)
         leftVoxels += r.voxelVisibility[(std::size_t(z) * 21 + y) * 18 + x];
   EXPECT_NEAR(inside, leftVoxels, 0.1 * leftVoxels);
+}
+
+TEST(BinVisibilityRayCaster, CachedCastsAreBitIdenticalToWalkedOnes)
+{
+  // Intensity, gradient and slot bins, oblique directions, early termination and the adjoint's weights: a cast
+  // from the cache must give exactly what walking the volume gives.
+  auto                      volume = RandomVolume(14, 9), gradient = RandomVolume(14, 10);
+  std::vector<std::uint8_t> slots(volume->GetLargestPossibleRegion().GetNumberOfPixels());
+  for (std::size_t v = 0; v < slots.size(); ++v)
+    slots[v] = v % 14 < 7 ? 1 : 0;
+  BinLayout layout = BinLayout::Uniform(0.0, 1.0, 16);
+  layout.slotCount = 2;
+  layout.gradientBins = 3;
+  layout.gradientWidth = 1.0 / 3.0;
+  BinVisibilityRayCaster caster;
+  caster.SetVolume(volume);
+  caster.SetGradientMagnitude(gradient);
+  caster.SetSlots(&slots);
+  caster.SetLayout(layout);
+  caster.SetRaySpacing(0.7);
+  caster.SetSampleDistance(0.6);
+  caster.SetEarlyTerminationTransparency(1e-3);
+  const std::vector<glm::dvec3> directions = ViewpointSphere(12).Directions();
+  std::mt19937                  rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int                              n = layout.BinCount();
+  std::vector<double>                    alpha(n), weights(n);
+  for (int b = 0; b < n; ++b)
+  {
+    alpha[b] = b % 5 == 0 ? 0.0 : b % 7 == 0 ? 0.999 : 0.3 * u(rng); // transparent, nearly opaque, in between
+    weights[b] = 2.0 * u(rng) - 1.0;
+  }
+  auto castAll = [&] {
+    std::vector<BinVisibilityRayCaster::Result> out(directions.size());
+    for (std::size_t d = 0; d < directions.size(); ++d)
+      caster.Cast(directions[d], alpha, out[d], &weights);
+    return out;
+  };
+  auto expectSame = [&](const std::vector<BinVisibilityRayCaster::Result> & a,
+                        const std::vector<BinVisibilityRayCaster::Result> & b) {
+    for (std::size_t d = 0; d < a.size(); ++d)
+    {
+      EXPECT_EQ(a[d].coverage, b[d].coverage) << d;
+      EXPECT_EQ(a[d].occlusion, b[d].occlusion) << d;
+      EXPECT_EQ(a[d].energy, b[d].energy) << d;
+      EXPECT_EQ(a[d].maximumEnergy, b[d].maximumEnergy) << d;
+      EXPECT_EQ(a[d].samples, b[d].samples) << d;
+    }
+  };
+  const auto walked = castAll();
+  caster.CacheBins(directions);
+  ASSERT_EQ(caster.CachedDirections(), directions.size());
+  EXPECT_GT(caster.CachedBytes(), 0u);
+  const auto cached = castAll();
+  expectSame(walked, cached);
+  alpha.assign(n, 0.0); // transparent: every sample of every ray
+  std::vector<BinVisibilityRayCaster::Result> full(1);
+  caster.Cast(directions[0], alpha, full[0]);
+  EXPECT_LT(walked[0].samples, full[0].samples); // the early termination was exercised
+
+  // What the bins depend on drops the cache; a budget too small for one direction caches none, and casts still
+  // walk the volume.
+  caster.SetLayout(layout);
+  EXPECT_EQ(caster.CachedDirections(), 0u);
+  EXPECT_EQ(caster.CachedBytes(), 0u);
+  caster.CacheBins(directions, 1);
+  EXPECT_EQ(caster.CachedDirections(), 0u);
+  std::vector<BinVisibilityRayCaster::Result> walkedAgain(1);
+  caster.Cast(directions[0], alpha, walkedAgain[0]);
+  expectSame(full, walkedAgain);
 }
 
 TEST(VisibilityRayCaster, TransparentTransferFunctionSeesNothing)

@@ -189,6 +189,53 @@ TEST(VisibilityChannel, OnePassEqualsTheDefinitionsAppliedLiterally)
   ExpectRelative(sumPvInf, sumVomi, 1e-9, "sum_v INF(v)");
 }
 
+TEST(VisibilityChannel, FocusMeasuresEqualAChannelMaskedToTheFocus)
+{
+  // The focus' measures come from the whole channel's casts; they must be what a channel restricted to the focus
+  // computes, bit for bit, and the whole channel's own results must not change.
+  std::mt19937                          rng(7);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  CasterSetup                           s(MakeVolume(10, 9, 8, 1.0, [&](int, int, int) { return u(rng); }),
+                MakeClassification(0, 1, 64, [](double x) { return float(0.4 * x); }));
+  const ViewpointSphere                 sphere(42);
+  const auto                            labels = SlabLabels(s.volume, 2, 5, 3);
+  VisibilityChannel                     whole, focused, masked;
+  for (VisibilityChannel * c : { &whole, &focused, &masked })
+  {
+    c->SetCaster(&s.caster);
+    c->SetViewpoints(sphere.Directions());
+  }
+  focused.SetFocus(labels, { 3 });
+  masked.SetMask(labels, { 3 });
+  ChannelRequest measures;
+  measures.viewpointEntropy = measures.viewpointInformation = true;
+  for (VisibilityChannel * c : { &whole, &focused, &masked })
+    c->Compute(measures);
+  const ViewpointMeasures & f = focused.FocusMeasures();
+  EXPECT_EQ(f.visibility, masked.Measures().visibility);
+  EXPECT_EQ(f.probability, masked.Measures().probability);
+  EXPECT_EQ(f.mutualInformation, masked.Measures().mutualInformation);
+  ASSERT_EQ(f.mutualInformation.size(), std::size_t(sphere.Size()));
+  EXPECT_GT(*std::max_element(f.mutualInformation.begin(), f.mutualInformation.end()), 0.0);
+  EXPECT_EQ(focused.Measures().mutualInformation, whole.Measures().mutualInformation);
+  EXPECT_EQ(focused.Measures().entropy, whole.Measures().entropy);
+  EXPECT_EQ(focused.VoxelInformation(), whole.VoxelInformation());
+  EXPECT_TRUE(whole.FocusMeasures().visibility.empty()); // no focus, no focus measures
+
+  // A focus no voxel carries: seen from nowhere, no I(v;F) and p(v) 0, not NaN.
+  VisibilityChannel absent;
+  absent.SetCaster(&s.caster);
+  absent.SetViewpoints(sphere.Directions());
+  absent.SetFocus(labels, { 9 });
+  absent.Compute(measures);
+  EXPECT_TRUE(absent.FocusMeasures().mutualInformation.empty());
+  for (double p : absent.FocusMeasures().probability)
+    EXPECT_EQ(p, 0.0);
+  // I(v;F) needs the second pass.
+  ChannelRequest firstPassOnly;
+  EXPECT_THROW(focused.Compute(firstPassOnly), Error);
+}
+
 TEST(VisibilityChannel, OccludedInnerObjectCarriesMoreInformation)
 {
   // A dense cube hidden inside a translucent shell: the inner voxels are seen through few directions' worth of
