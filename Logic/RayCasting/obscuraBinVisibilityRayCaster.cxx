@@ -83,9 +83,8 @@ BinVisibilityRayCaster::WalkBlock(const Rays & rays, int block, Visit && visit) 
           auto              trilinear = [&](const float * f) {
             const float * c = f + base;
             const double  x00 = c[0] + fx * (c[1] - c[0]), x10 = c[sy] + fx * (c[sy + 1] - c[sy]);
-            const double  x01 = c[sz] + fx * (c[sz + 1] - c[sz]),
-                         x11 = c[sz + sy] + fx * (c[sz + sy + 1] - c[sz + sy]);
-            const double y0 = x00 + fy * (x10 - x00), y1 = x01 + fy * (x11 - x01);
+            const double  x01 = c[sz] + fx * (c[sz + 1] - c[sz]), x11 = c[sz + sy] + fx * (c[sz + sy + 1] - c[sz + sy]);
+            const double  y0 = x00 + fy * (x10 - x00), y1 = x01 + fy * (x11 - x01);
             return y0 + fz * (y1 - y0);
           };
           v = trilinear(values);
@@ -129,9 +128,9 @@ BinVisibilityRayCaster::CacheBins(const std::vector<glm::dvec3> & directions, st
     return; // the bins do not fit 16 bits: every cast walks the volume
   for (const glm::dvec3 & direction : directions)
   {
-    const Rays              rays = Prepare(direction);
-    std::vector<BlockBins>  blocks(rays.blocks);
-    auto                    threader = itk::MultiThreaderBase::New();
+    const Rays             rays = Prepare(direction);
+    std::vector<BlockBins> blocks(rays.blocks);
+    auto                   threader = itk::MultiThreaderBase::New();
     threader->ParallelizeArray(
       0,
       rays.blocks,
@@ -255,8 +254,7 @@ BinVisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const std::vector
       {
         c.BeginRay();
         for (std::size_t k = begin; k < end && c.Sample(bins.bins[k]); ++k)
-        {
-        }
+        {}
         c.EndRay();
         begin = end;
       }

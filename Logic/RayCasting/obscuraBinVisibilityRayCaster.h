@@ -156,8 +156,8 @@ private:
   void
   WalkBlock(const Rays & rays, int block, Visit && visit) const;
 
-  std::vector<CachedDirection> m_Cache;
-  std::size_t                  m_CachedBytes = 0;
+  std::vector<CachedDirection>      m_Cache;
+  std::size_t                       m_CachedBytes = 0;
   const VolumeType *                m_Volume = nullptr;
   const VolumeType *                m_Gradient = nullptr;
   const std::vector<std::uint8_t> * m_Slots = nullptr;

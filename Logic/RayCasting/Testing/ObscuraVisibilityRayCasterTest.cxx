@@ -215,8 +215,8 @@ TEST(BinVisibilityRayCaster, CachedCastsAreBitIdenticalToWalkedOnes)
   caster.SetRaySpacing(0.7);
   caster.SetSampleDistance(0.6);
   caster.SetEarlyTerminationTransparency(1e-3);
-  const std::vector<glm::dvec3> directions = ViewpointSphere(12).Directions();
-  std::mt19937                  rng(3);
+  const std::vector<glm::dvec3>          directions = ViewpointSphere(12).Directions();
+  std::mt19937                           rng(3);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const int                              n = layout.BinCount();
   std::vector<double>                    alpha(n), weights(n);
