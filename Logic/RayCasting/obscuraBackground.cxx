@@ -56,32 +56,63 @@ struct Grid
 };
 
 /** Binary dilation (any voxel of the window set) or erosion (all set) of `m` along one axis with the window
- * [i - r, i + r]: running sums, O(voxels) whatever r. Outside the volume counts as unset, so an erosion never
- * keeps a voxel nearer the border than r and a closing never bridges the gap between the object and the border. */
+ * [i - r, i + r]: a count slid along each line, O(voxels) whatever r. Across x the lines are the buffer's rows;
+ * across y and z a whole row (or slice) of lines slides at once, so every read and write is sequential. Outside
+ * the volume counts as unset, so an erosion never keeps a voxel nearer the border than r and a closing never
+ * bridges the gap between the object and the border. */
 void
 BoxPass(std::vector<std::uint8_t> & m, const int n[3], int axis, int r, bool dilate)
 {
   if (r <= 0)
     return;
-  const std::size_t         stride = axis == 0 ? 1 : axis == 1 ? std::size_t(n[0]) : std::size_t(n[0]) * n[1];
-  const int                 len = n[axis];
-  std::vector<int>          prefix(len + 1);
-  std::vector<std::uint8_t> line(len);
-  for (std::size_t start = 0; start < m.size(); ++start)
+  const int len = n[axis], full = 2 * r + 1;
+  if (axis == 0)
   {
-    // Each line once, from the voxel whose coordinate along `axis` is 0.
-    if ((start / stride) % len != 0)
-      continue;
-    for (int i = 0; i < len; ++i)
+    std::vector<std::uint8_t> line(len);
+    for (std::size_t base = 0; base < m.size(); base += len)
     {
-      line[i] = m[start + i * stride];
-      prefix[i + 1] = prefix[i] + (line[i] != 0);
+      std::copy(m.begin() + base, m.begin() + base + len, line.begin());
+      int count = 0;
+      for (int k = 0; k <= std::min(r, len - 1); ++k)
+        count += line[k] != 0;
+      for (int i = 0; i < len; ++i)
+      {
+        m[base + i] = dilate ? count > 0 : count == full;
+        if (i + r + 1 < len)
+          count += line[i + r + 1] != 0;
+        if (i - r >= 0)
+          count -= line[i - r] != 0;
+      }
     }
+    return;
+  }
+  const std::size_t               stride = axis == 1 ? std::size_t(n[0]) : std::size_t(n[0]) * n[1];
+  const std::size_t               block = stride * len;
+  const std::vector<std::uint8_t> in = m; // the window behind reads rows already written
+  std::vector<int>                count(stride);
+  for (std::size_t base = 0; base < m.size(); base += block)
+  {
+    std::fill(count.begin(), count.end(), 0);
+    auto add = [&](int row, int sign) {
+      const std::uint8_t * src = in.data() + base + std::size_t(row) * stride;
+      for (std::size_t x = 0; x < stride; ++x)
+        count[x] += sign * (src[x] != 0);
+    };
+    for (int k = 0; k <= std::min(r, len - 1); ++k)
+      add(k, 1);
     for (int i = 0; i < len; ++i)
     {
-      const int a = std::max(0, i - r), b = std::min(len - 1, i + r);
-      const int set = prefix[b + 1] - prefix[a];
-      m[start + i * stride] = dilate ? set > 0 : set == 2 * r + 1;
+      std::uint8_t * dst = m.data() + base + std::size_t(i) * stride;
+      if (dilate)
+        for (std::size_t x = 0; x < stride; ++x)
+          dst[x] = count[x] > 0;
+      else
+        for (std::size_t x = 0; x < stride; ++x)
+          dst[x] = count[x] == full;
+      if (i + r + 1 < len)
+        add(i + r + 1, 1);
+      if (i - r >= 0)
+        add(i - r, -1);
     }
   }
 }
@@ -113,40 +144,55 @@ CloseObject(std::vector<std::uint8_t> & object, const VolumeType * volume, const
 }
 
 /** Step 5 of the rule: a 6-connected flood fill from the border through voxels in `range`; clears `object` there.
- * Returns the number of background voxels. TIndex is 32-bit when the volume allows (half the stack's memory). */
+ * Returns the number of background voxels. A scanline fill: each seed fills its whole run along x and seeds the
+ * runs beside it in the four neighbouring rows, so coordinates are divided out once per run, not per voxel. TIndex
+ * is 32-bit when the volume allows (half the stack's memory). */
 template <class TIndex>
 std::size_t
 FloodFromBorder(const Grid & grid, const float * v, const IntensityRange & range, std::vector<std::uint8_t> & object)
 {
+  const int           nx = grid.n[0], ny = grid.n[1], nz = grid.n[2];
+  auto                open = [&](std::size_t i) { return object[i] && range.Contains(v[i]); };
   std::vector<TIndex> stack;
-  std::size_t         filled = 0;
-  auto                push = [&](std::size_t i) {
-    if (object[i] && range.Contains(v[i]))
-    {
-      object[i] = 0;
-      ++filled;
+  grid.ForEachBorderVoxel([&](std::size_t i) {
+    if (open(i))
       stack.push_back(static_cast<TIndex>(i));
-    }
+  });
+  // One seed per run of open voxels of `row` within [l, r].
+  auto seedRuns = [&](std::size_t row, int l, int r) {
+    const std::size_t base = row * nx;
+    for (int x = l; x <= r; ++x)
+      if (open(base + x))
+      {
+        stack.push_back(static_cast<TIndex>(base + x));
+        while (x + 1 <= r && open(base + x + 1))
+          ++x;
+      }
   };
-  grid.ForEachBorderVoxel(push);
-  const std::size_t sx = 1, sy = std::size_t(grid.n[0]), sz = sy * grid.n[1];
+  std::size_t filled = 0;
   while (!stack.empty())
   {
     const std::size_t i = stack.back();
     stack.pop_back();
-    const int x = int(i % sy), y = int((i / sy) % grid.n[1]), z = int(i / sz);
-    if (x > 0)
-      push(i - sx);
-    if (x + 1 < grid.n[0])
-      push(i + sx);
+    if (!open(i))
+      continue; // filled since it was seeded
+    const std::size_t row = i / nx, base = row * nx;
+    int               l = int(i - base), r = l;
+    while (l > 0 && open(base + l - 1))
+      --l;
+    while (r + 1 < nx && open(base + r + 1))
+      ++r;
+    std::fill(object.begin() + base + l, object.begin() + base + r + 1, std::uint8_t(0));
+    filled += std::size_t(r - l + 1);
+    const int y = int(row % ny), z = int(row / ny);
     if (y > 0)
-      push(i - sy);
-    if (y + 1 < grid.n[1])
-      push(i + sy);
+      seedRuns(row - 1, l, r);
+    if (y + 1 < ny)
+      seedRuns(row + 1, l, r);
     if (z > 0)
-      push(i - sz);
-    if (z + 1 < grid.n[2])
-      push(i + sz);
+      seedRuns(row - ny, l, r);
+    if (z + 1 < nz)
+      seedRuns(row + ny, l, r);
   }
   return filled;
 }

@@ -196,6 +196,85 @@ TEST(Background, ClosingFillsNarrowCleftsAndTheMarginDilates)
   EXPECT_EQ(d.backgroundVoxels, b.object.size() - Count(b.object));
 }
 
+TEST(Background, FloodAndClosingEqualTheDefinitionsAppliedVoxelByVoxel)
+{
+  // Random speckle, so the background has holes, tunnels and overhangs the scanline fill and the sliding boxes must
+  // get exactly right: the reference floods voxel by voxel (6 neighbours) and closes with whole boxes per voxel.
+  const int                             nx = 23, ny = 19, nz = 17;
+  std::mt19937                          rng(11);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  const VolumeType::Pointer             v = MakeVolume(nx, ny, nz, 1.0, [&](int, int, int) { return u(rng); });
+  IntensityRange                        range;
+  range.lo = 0.0;
+  range.hi = 0.36; // near the 3D site-percolation threshold (0.31): a tortuous background, often one path only
+  const auto                at = [&](int x, int y, int z) { return (std::size_t(z) * ny + y) * nx + x; };
+  const float *             f = v->GetBufferPointer();
+  std::vector<std::uint8_t> object(std::size_t(nx) * ny * nz, 1);
+  std::vector<std::size_t>  queue;
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y)
+      for (int x = 0; x < nx; ++x)
+        if ((x == 0 || y == 0 || z == 0 || x == nx - 1 || y == ny - 1 || z == nz - 1) && range.Contains(f[at(x, y, z)]))
+        {
+          object[at(x, y, z)] = 0;
+          queue.push_back(at(x, y, z));
+        }
+  for (std::size_t q = 0; q < queue.size(); ++q)
+  {
+    const int x = int(queue[q] % nx), y = int(queue[q] / nx % ny), z = int(queue[q] / (std::size_t(nx) * ny));
+    const int d[6][3] = { { 1, 0, 0 }, { -1, 0, 0 }, { 0, 1, 0 }, { 0, -1, 0 }, { 0, 0, 1 }, { 0, 0, -1 } };
+    for (const auto & e : d)
+    {
+      const int a = x + e[0], b = y + e[1], c = z + e[2];
+      if (a >= 0 && b >= 0 && c >= 0 && a < nx && b < ny && c < nz && object[at(a, b, c)] &&
+          range.Contains(f[at(a, b, c)]))
+      {
+        object[at(a, b, c)] = 0;
+        queue.push_back(at(a, b, c));
+      }
+    }
+  }
+  const std::size_t flooded = queue.size();
+  ASSERT_GT(flooded, object.size() / 20);
+  ASSERT_LT(flooded, object.size());
+  // Box dilation: any voxel of the box set; erosion: every voxel of the box set, outside the volume unset.
+  auto box = [&](const std::vector<std::uint8_t> & in, int w, bool dilate) {
+    std::vector<std::uint8_t> out(in.size());
+    for (int z = 0; z < nz; ++z)
+      for (int y = 0; y < ny; ++y)
+        for (int x = 0; x < nx; ++x)
+        {
+          bool any = false, all = true;
+          for (int c = z - w; c <= z + w; ++c)
+            for (int b = y - w; b <= y + w; ++b)
+              for (int a = x - w; a <= x + w; ++a)
+              {
+                const bool set = a >= 0 && b >= 0 && c >= 0 && a < nx && b < ny && c < nz && in[at(a, b, c)];
+                any = any || set;
+                all = all && set;
+              }
+          out[at(x, y, z)] = dilate ? any : all;
+        }
+    return out;
+  };
+  for (const auto & [r, m] : { std::pair{ 2, 1 }, std::pair{ 1, 0 }, std::pair{ 0, 1 } })
+  {
+    std::vector<std::uint8_t> expected = object;
+    if (r > 0)
+    {
+      const std::vector<std::uint8_t> closed = box(box(object, r, true), r, false);
+      for (std::size_t i = 0; i < expected.size(); ++i)
+        expected[i] |= closed[i];
+    }
+    if (m > 0)
+      expected = box(expected, m, true);
+    const Background b = BackgroundFromRange(v, range, double(r), double(m));
+    EXPECT_EQ(b.object, expected) << "closing " << r << ", margin " << m;
+    EXPECT_EQ(b.backgroundVoxels, expected.size() - Count(expected));
+  }
+  EXPECT_EQ(BackgroundFromRange(v, range, 0.0, 0.0).backgroundVoxels, flooded);
+}
+
 TEST(Background, ParsesRangesAndRefusesNonsense)
 {
   IntensityRange r = ParseIntensityRange("-1024:-900");
