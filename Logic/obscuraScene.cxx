@@ -615,6 +615,12 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
 }
 } // namespace
 
+std::string
+SceneCache::BackgroundKey(const std::string & volume, const std::optional<IntensityRange> & range)
+{
+  return volume + "|" + (range ? FormatNumber(range->lo) + ":" + FormatNumber(range->hi) : std::string("auto"));
+}
+
 SceneReport
 RunScene(const Scene & s, const StageProgress & progress, SceneCache * cache)
 {
@@ -671,10 +677,7 @@ RunScene(const Scene & s, const StageProgress & progress, SceneCache * cache)
   run.Run("read mask", [&] { d.labels = LoadMask(s.mask, s.segments, d.volume, d.selection, &d.table); });
   run.Run("read slot map", [&] { ReadSlots(s, tf, d); });
   run.Run("detect background", [&] {
-    const std::string key =
-      s.volume + "|" +
-      (s.backgroundRange ? FormatNumber(s.backgroundRange->lo) + ":" + FormatNumber(s.backgroundRange->hi)
-                         : std::string("auto"));
+    const std::string key = SceneCache::BackgroundKey(s.volume, s.backgroundRange);
     if (cache)
       if (auto it = cache->backgrounds.find(key); it != cache->backgrounds.end())
         d.background = it->second;
@@ -683,6 +686,8 @@ RunScene(const Scene & s, const StageProgress & progress, SceneCache * cache)
         s.backgroundRange ? BackgroundFromRange(d.volume, *s.backgroundRange) : DetectBackground(d.volume));
     if (cache)
       cache->backgrounds[key] = d.background;
+    if (d.labels) // the mask must belong to this volume
+      CheckMaskInObject(d.labels, d.selection, d.background->object, s.mask, s.volume);
     const IntensityRange & r = d.background->range;
     run.Result("backgroundRange", r.Empty() ? std::string("none") : FormatNumber(r.lo) + ":" + FormatNumber(r.hi));
     run.Result("backgroundVoxelShare", FormatNumber(d.background->BackgroundFraction()));

@@ -143,8 +143,11 @@ struct SceneCache
   std::map<std::string, itk::SmartPointer<itk::Image<float, 3>>> volumes;
   /** Gradients by volume path: the normals a scene of that volume is shaded with. */
   std::map<std::string, itk::SmartPointer<itk::Image<itk::CovariantVector<float, 3>, 3>>> gradients;
-  /** Backgrounds by volume path and range ("auto" when detected). */
+  /** Backgrounds by BackgroundKey(). */
   std::map<std::string, std::shared_ptr<const Background>> backgrounds;
+  /** The volume path and the background range ("auto" when detected). */
+  static std::string
+  BackgroundKey(const std::string & volume, const std::optional<IntensityRange> & range);
 };
 
 /** \brief Runs a scene: executes the plan, writes the requested outputs (each atomically; a failure removes

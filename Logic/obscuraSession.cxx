@@ -201,6 +201,47 @@ ReadSession(const std::string & path)
   return s;
 }
 
+Session
+StudySession(Session s, const std::string & volume, const std::string & series, const std::string & mask,
+             const std::string & segments)
+{
+  if (volume.empty())
+    throw Error("volume", "no study given");
+  if (!segments.empty() && mask.empty())
+    throw Error("segments", "are given without a --mask (the study's own label map or .seg.nrrd)");
+  const std::string atlas = s.mask;
+  s.volume = volume;
+  s.series = series;
+  s.mask = mask;
+  s.segments = segments;
+  std::filesystem::path name = std::filesystem::path(volume).lexically_normal();
+  if (name.filename().empty())
+    name = name.parent_path(); // a DICOM folder given with a trailing slash
+  std::string file = name.filename().string();
+  for (const std::string suffix : { ".gz", ".nii", ".nrrd", ".nhdr", ".mha", ".mhd" })
+    if (file.size() > suffix.size() && file.compare(file.size() - suffix.size(), suffix.size(), suffix) == 0)
+      file.erase(file.size() - suffix.size());
+  s.name = "Study " + file + (series.empty() ? "" : " (series " + series + ")");
+  if (!mask.empty())
+    return s;
+  const std::string            why = atlas.empty()
+                                       ? std::string("needs a mask: give --mask FILE --segments NAMES (the study's own label map)")
+                                       : "needs a mask: the session's atlas (" + std::filesystem::path(atlas).filename().string() +
+                                ") belongs to its own volume, not to this study; give --mask FILE --segments NAMES";
+  std::vector<Session::Render> kept;
+  for (const Session::Render & r : s.renders)
+    if (r.effect == "maskFocus")
+      s.leftOut.push_back({ "render " + r.name, why });
+    else
+      kept.push_back(r);
+  s.renders = kept;
+  if (s.design.focusShare)
+    s.leftOut.push_back({ "design focus share " + Brief(*s.design.focusShare), why });
+  s.design.focusShare.reset();
+  s.design.segments.clear();
+  return s;
+}
+
 std::vector<PlannedStage>
 PlanSession(const Session & s)
 {
@@ -231,6 +272,8 @@ PlanSession(const Session & s)
                 true,
                 r.effect == "exploded" ? "requested render (drawn by the exploded-view stage)" : "requested render",
                 ""));
+  for (const Session::LeftOut & l : s.leftOut)
+    plan.push_back(PlanStage(l.name, false, "", l.reason));
   return plan;
 }
 
@@ -415,6 +458,17 @@ SessionRun::ReadInputs()
   const Session & s = m_Session;
   m_Volume = ReadVolume(s.volume, s.series);
   m_Cache.volumes[s.volume] = m_Volume;
+  if (!s.mask.empty())
+  {
+    // A mask of another study (an atlas in another space) is refused before anything is computed; the background
+    // found for the check is the one every render of this volume uses.
+    std::vector<unsigned short> selection;
+    const LabelMapType::Pointer labels = LoadMask(s.mask, s.segments, m_Volume, selection);
+    auto                        background = std::make_shared<const Background>(DetectBackground(m_Volume));
+    m_Cache.backgrounds[SceneCache::BackgroundKey(s.volume, std::nullopt)] = background;
+    m_Run.Result("maskShareInObject",
+                 FormatNumber(CheckMaskInObject(labels, selection, background->object, s.mask, s.volume)));
+  }
   m_Classification = ClassifyVolume(LoadTransferFunction(s.transferFunction), m_Volume, s.transferFunction, s.volume);
   const auto size = m_Volume->GetLargestPossibleRegion().GetSize();
   m_Run.Result("dimensions", std::to_string(size[0]) + "x" + std::to_string(size[1]) + "x" + std::to_string(size[2]));
@@ -791,6 +845,8 @@ RunSession(const Session & s, const std::string & dir, const StageProgress & pro
   session.ReportViewDirection();
   for (const Session::Render & r : s.renders)
     run.Run("render " + r.name, [&] { session.Render(r); });
+  for (const Session::LeftOut & l : s.leftOut)
+    run.Run(l.name, [] {}); // reported as not computed, with its reason
   return session.Finish(finish);
 }
 } // namespace obscura

@@ -74,6 +74,13 @@ struct Session
     std::string name, effect;
   };
   std::vector<Render> renders;
+  /** Renders and settings this study cannot have (e.g. mask renders without a mask), each with the reason the
+   * report gives; filled by StudySession(). */
+  struct LeftOut
+  {
+    std::string name, reason;
+  };
+  std::vector<LeftOut> leftOut;
 
   /** Throws obscura::Error naming `origin` for unknown outputs or effects and inconsistent settings. */
   void
@@ -83,6 +90,15 @@ struct Session
 /** Reads a session JSON; relative inputs are resolved against its folder. */
 Session
 ReadSession(const std::string & path);
+
+/** \brief The session on a user's own study: `volume` (a file or DICOM study; `series` picks one) replaces the
+ * session's data, not only its volume. The session's mask is an atlas of its own volume, so it goes too unless
+ * `mask` names the study's own (with `segments`); without a mask the renders that need one (maskFocus) are left
+ * out and the design has no focus share, each with its reason in Session::leftOut. The name says whose study it
+ * is. */
+Session
+StudySession(Session session, const std::string & volume, const std::string & series, const std::string & mask,
+             const std::string & segments);
 
 /** \brief The session's planner: the stages a session runs (read volume, the chapters its outputs and renders
  * need, one stage per render), each with why it runs or is left out. */

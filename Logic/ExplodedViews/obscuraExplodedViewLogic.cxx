@@ -318,7 +318,8 @@ ExplodedSearchGrid(int width, int height)
 ExplodedFocusRender
 RenderExplodedFocus(const VolumeType * volume, const LabelMapType * labels,
                     const std::vector<unsigned short> & selection, const LabelTable & table,
-                    const TransferFunction & tf, const SlabTable & slabs, int width, int height, double contextOpacity)
+                    const TransferFunction & tf, const SlabTable & slabs, int width, int height, double contextOpacity,
+                    const std::vector<std::uint8_t> * objectMap)
 {
   if (!(contextOpacity >= 0.0 && contextOpacity <= 1.0))
     throw Error("contextOpacity", "must lie in (0, 1] (or 0: chosen), not " + FormatNumber(contextOpacity));
@@ -330,7 +331,7 @@ RenderExplodedFocus(const VolumeType * volume, const LabelMapType * labels,
     volume, labels, FocusSegmentColors(table, selection, true), IntensityAxis::Uniform(*vmin, *vmax, 256));
   const Classification            cls = ClassifyVolume(WhiteColors(tf), volume, "transferFunction", "the volume");
   const std::vector<std::uint8_t> focus = SelectedVoxels(labels, selection);
-  std::vector<std::uint8_t>       object = DetectBackground(volume).object;
+  const std::vector<std::uint8_t> object = objectMap ? *objectMap : DetectBackground(volume).object;
 
   // Framed on what can be seen of the object (the whole volume when nothing is), wherever the slabs move it.
   std::vector<std::uint8_t> shown = VisibleVoxels(volume, cls);
@@ -433,10 +434,13 @@ RunExplodedView(const ExplodedViewJob & job, const StageProgress & progress)
   VolumeType::Pointer         volume = ReadVolume(job.volume, job.series);
   LabelMapType::Pointer       labels;
   std::vector<unsigned short> selection;
+  Background                  background;
   if (!job.mask.empty())
   {
     stage("read mask", 0.05);
     labels = LoadMask(job.mask, job.labels, volume, selection);
+    background = DetectBackground(volume);
+    CheckMaskInObject(labels, selection, background.object, job.mask, job.volume);
   }
 
   stage("most structured view", 0.1);
@@ -491,7 +495,8 @@ RunExplodedView(const ExplodedViewJob & job, const StageProgress & progress)
                                                       table,
                                                       job.width,
                                                       job.height,
-                                                      job.contextOpacity);
+                                                      job.contextOpacity,
+                                                      &background.object);
     WriteRenderedImage(r.image, job.width, job.height, job.render);
     if (!job.coverageMap.empty())
       WriteRenderedImage(r.measures.coverageMap, job.width, job.height, job.coverageMap);

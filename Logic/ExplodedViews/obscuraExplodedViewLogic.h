@@ -185,12 +185,12 @@ struct ExplodedFocusRender
  * only as much as the focus needs. The search renders on ExplodedSearchGrid() (a quarter of the pixels); the factor
  * found is then rendered at full size, and while that image falls short the next factors are tried at full size, so
  * the returned measures (of the returned image) reach the target whenever a factor does. Unshaded, as the plain
- * exploded render. */
+ * exploded render. `objectMap`: the volume's object (obscuraBackground.h) when the caller has it; else detected. */
 ExplodedFocusRender
 RenderExplodedFocus(const VolumeType * volume, const LabelMapType * labels,
                     const std::vector<unsigned short> & selection, const LabelTable & table,
                     const TransferFunction & tf, const SlabTable & slabs, int width, int height,
-                    double contextOpacity = 0.0);
+                    double contextOpacity = 0.0, const std::vector<std::uint8_t> * objectMap = nullptr);
 
 /** Runs the job (most structured view, slab partition, outputs written atomically; a failure removes what this
  * run wrote). Returns axis, bestViewpoint, entropyRate, slabCount (and viewpointsEvaluated, countedVoxels); with a

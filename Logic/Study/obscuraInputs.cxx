@@ -80,4 +80,36 @@ LoadMask(const std::string & path, const std::string & segments, const VolumeTyp
   }
   return labels;
 }
+
+double
+CheckMaskInObject(const LabelMapType * labels, const std::vector<unsigned short> & selection,
+                  const std::vector<std::uint8_t> & object, const std::string & maskPath,
+                  const std::string & volumePath)
+{
+  const std::size_t n = labels->GetBufferedRegion().GetNumberOfPixels();
+  if (object.size() != n)
+    throw Error(maskPath, "the object map is not on the mask's grid");
+  std::vector<std::uint8_t> selected(65536, 0);
+  for (unsigned short l : selection)
+    selected[l] = 1;
+  const unsigned short * l = labels->GetBufferPointer();
+  std::size_t            inside = 0, all = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (selected[l[i]])
+    {
+      ++all;
+      inside += object[i] != 0;
+    }
+  const double share = all ? double(inside) / double(all) : 0.0;
+  if (share < kMinimumMaskShareInObject)
+  {
+    std::ostringstream text;
+    text << "only " << std::fixed << std::setprecision(1) << 100.0 * share
+         << "% of the selected segments' voxels lie inside the object of " << volumePath
+         << " (its non-background voxels; at least " << 100.0 * kMinimumMaskShareInObject
+         << "% must): the mask does not belong to this study (another space or another subject?)";
+    throw Error(maskPath, text.str());
+  }
+  return share;
+}
 } // namespace obscura

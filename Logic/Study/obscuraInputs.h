@@ -5,6 +5,7 @@
 #include "obscuraResults.h" // FormatNumber
 #include "obscuraSegmentation.h"
 #include "obscuraTransferFunction.h"
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -33,5 +34,18 @@ LabelsPresent(const LabelMapType * labels);
 LabelMapType::Pointer
 LoadMask(const std::string & path, const std::string & segments, const VolumeType * volume,
          std::vector<unsigned short> & selection, LabelTable * table = nullptr);
+
+/** The least share of a mask's selected voxels that must lie in the study's object for the mask to belong to it. */
+constexpr double kMinimumMaskShareInObject = 0.8;
+
+/** \brief Refuses a mask that does not belong to the study: one whose selected segments (on the volume's grid)
+ * lie mostly outside the volume's object (its non-background voxels, obscuraBackground.h), as an atlas in another
+ * space or of another subject does (the MNI atlas on a head CT). An obscura::Error naming both files and the share
+ * when under kMinimumMaskShareInObject of the selected voxels are in the object; returns that share otherwise. A
+ * volume without a detected background (object everywhere) accepts any mask that overlaps it. */
+double
+CheckMaskInObject(const LabelMapType * labels, const std::vector<unsigned short> & selection,
+                  const std::vector<std::uint8_t> & object, const std::string & maskPath,
+                  const std::string & volumePath);
 } // namespace obscura
 #endif

@@ -359,6 +359,7 @@ PrepareDesign(const TransferFunctionDesignJob & job, VolumeType::Pointer volume,
     if (all.empty())
       throw Error("segments", "no segment listed for the mask " + job.mask + " (e.g. --segments Name=1,*=0.2)");
     CheckMaskOverlap(labels, all, job.mask);
+    CheckMaskInObject(labels, all, d->background.object, job.mask, job.volume);
     d->selection = all;
     d->table = seg.table;
     d->slots.resize(voxels);

@@ -1,5 +1,6 @@
 #include "obscuraVisibilityChannelLogic.h"
 #include "itkVisibilityChannelImageFilter.h"
+#include "obscuraBackground.h"
 #include "obscuraError.h"
 #include "obscuraInputs.h"
 #include "obscuraVTKConversions.h"
@@ -127,6 +128,7 @@ RunVisibilityChannel(const VisibilityChannelJob & job, const StageProgress & pro
   {
     stage("read mask", 0.05);
     labels = LoadMask(job.mask, job.segments, volume, selection);
+    CheckMaskInObject(labels, selection, DetectBackground(volume).object, job.mask, job.volume);
   }
 
   const ViewpointSphere sphere(job.viewpoints);

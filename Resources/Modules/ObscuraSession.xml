@@ -27,8 +27,29 @@
     <string>
       <name>volume</name>
       <longflag>volume</longflag>
-      <label>Volume override</label>
-      <description><![CDATA[Volume file or DICOM study that replaces the session's volume (its atlas then still has to overlap it).]]></description>
+      <label>Study</label>
+      <description><![CDATA[Volume file or DICOM study that replaces the session's data: its atlas is not applied to the study (an atlas belongs to its own volume) unless --mask names the study's own; renders that need a mask are then left out, and the report says why.]]></description>
+      <default></default>
+    </string>
+    <string>
+      <name>seriesUID</name>
+      <longflag>seriesUID</longflag>
+      <label>Series</label>
+      <description><![CDATA[Series to read from a --volume DICOM study; empty reads the largest 3D series.]]></description>
+      <default></default>
+    </string>
+    <string>
+      <name>mask</name>
+      <longflag>mask</longflag>
+      <label>Mask</label>
+      <description><![CDATA[Label map or .seg.nrrd of the study (replaces the session's); at least 80% of its selected voxels must lie inside the study's object (non-background voxels).]]></description>
+      <default></default>
+    </string>
+    <string>
+      <name>segments</name>
+      <longflag>segments</longflag>
+      <label>Segments</label>
+      <description><![CDATA[Names or label values of the focus segments in the mask, comma separated (replaces the session's).]]></description>
       <default></default>
     </string>
   </parameters>

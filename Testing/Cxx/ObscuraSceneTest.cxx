@@ -1,7 +1,9 @@
 #include "obscuraError.h"
 #include "obscuraFraming.h"
+#include "obscuraInputs.h"
 #include "obscuraScene.h"
 #include "obscuraTestData.h"
+#include "obscuraTestErrors.h"
 #include "obscuraTestVolumes.h"
 #include "obscuraTransferFunction.h"
 #include "obscuraVTKConversions.h"
@@ -465,6 +467,38 @@ TEST(SceneRun, AMaskThatMissesTheVolumeFailsWithoutPartialOutputs)
   EXPECT_THROW(RunScene(s), Error);
   EXPECT_FALSE(fs::exists(s.outputs.image));
   EXPECT_FALSE(fs::exists(s.outputs.visibility));
+}
+
+TEST(MaskInObject, TheShareOfTheSelectedVoxelsInsideTheObjectDecides)
+{
+  // 10^3 voxels: label 3 on x < 5 (500 voxels), label 4 on the rest; the object is x < k.
+  const int n = 10;
+  auto      labels = LabelMapType::New();
+  labels->SetRegions(LabelMapType::RegionType({ 0, 0, 0 }, { n, n, n }));
+  labels->Allocate();
+  for (itk::ImageRegionIteratorWithIndex<LabelMapType> it(labels, labels->GetLargestPossibleRegion()); !it.IsAtEnd();
+       ++it)
+    it.Set(it.GetIndex()[0] < 5 ? 3 : 4);
+  auto objectBelow = [&](int k) {
+    std::vector<std::uint8_t> object(std::size_t(n) * n * n);
+    for (std::size_t i = 0; i < object.size(); ++i)
+      object[i] = int(i % n) < k;
+    return object;
+  };
+  // Exactly at the least share (400 of 500) the mask belongs; one slice fewer (300 of 500) it does not.
+  EXPECT_DOUBLE_EQ(CheckMaskInObject(labels, { 3 }, objectBelow(4), "m.nrrd", "v.nrrd"), 0.8);
+  EXPECT_DOUBLE_EQ(kMinimumMaskShareInObject, 0.8);
+  obscura_test::ExpectMessage(
+    obscura_test::ErrorOf([&] { CheckMaskInObject(labels, { 3 }, objectBelow(3), "m.nrrd", "v.nrrd"); }),
+    { "m.nrrd: only 60.0% of the selected segments' voxels lie inside the object of v.nrrd",
+      "does not belong to this study" });
+  // The share is over the selected labels together: {3, 4} with the object x < 9 is 900 of 1000.
+  EXPECT_DOUBLE_EQ(CheckMaskInObject(labels, { 3, 4 }, objectBelow(9), "m.nrrd", "v.nrrd"), 0.9);
+  // No background found: the object is everywhere and any overlapping mask belongs.
+  EXPECT_DOUBLE_EQ(CheckMaskInObject(labels, { 4 }, objectBelow(n), "m.nrrd", "v.nrrd"), 1.0);
+  // A selection no voxel carries has share 0: refused (LoadMask says first that it does not overlap).
+  EXPECT_THROW(CheckMaskInObject(labels, { 7 }, objectBelow(n), "m.nrrd", "v.nrrd"), Error);
+  EXPECT_THROW(CheckMaskInObject(labels, { 3 }, std::vector<std::uint8_t>(5, 1), "m.nrrd", "v.nrrd"), Error);
 }
 
 TEST(SceneFile, BadScenesAreOneLineErrorsNamingTheFile)

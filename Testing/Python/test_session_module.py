@@ -122,6 +122,62 @@ class SessionModule(unittest.TestCase):
         self.assertEqual(proc.returncode, 1, proc.stderr)
         self.assertFalse(os.path.exists(fresh), os.listdir(fresh) if os.path.exists(fresh) else None)
 
+    def test_a_study_replaces_the_sessions_data_not_only_its_volume(self):
+        # The session's atlas belongs to its own volume: with a study and no mask of its own it is not applied, the
+        # mask renders and the focus share are left out with their reason, and the report names the study.
+        out = os.path.join(TMP, "study")
+        study = os.path.join(TMP, "my-head.mha")
+        shutil.copy(os.path.join(DATA, "test-volume.mha"), study)
+        path = session("study", design={"focusShare": 0.4, "viewpoints": 6, "maxIterations": 5})
+        proc = subprocess.run([os.path.join(BIN, "ObscuraSession"), path, "--outputDirectory", out, "--volume", study],
+                              capture_output=True, text=True, timeout=300)
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        with open(os.path.join(out, "report.json")) as f:
+            report = json.load(f)
+        self.assertEqual(report["name"], "Study my-head")
+        self.assertEqual(report["volume"], study)
+        self.assertFalse(report.get("mask"))
+        stages = {s["name"]: s for s in report["stages"]}
+        for left in ("render focus", "design focus share 0.4"):
+            self.assertFalse(stages[left]["computed"], left)
+            self.assertIn("needs a mask", stages[left]["reason"])
+            self.assertIn("test-sphere-labels.mha", stages[left]["reason"])
+        self.assertTrue(stages["render vomi-ao"]["computed"])
+        self.assertFalse(os.path.exists(os.path.join(out, "render-focus.png")))
+        with open(os.path.join(out, "report.html")) as f:
+            html = f.read()
+        self.assertIn("Study my-head", html)
+        self.assertNotIn("test-sphere-labels.mha</code>, regions", html)
+        # The study's own mask comes back in with --mask and --segments.
+        out = os.path.join(TMP, "study-masked")
+        proc = subprocess.run([os.path.join(BIN, "ObscuraSession"), path, "--outputDirectory", out, "--volume", study,
+                               "--mask", os.path.join(DATA, "test-sphere-labels.mha"), "--segments", "1"],
+                              capture_output=True, text=True, timeout=300)
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        with open(os.path.join(out, "report.json")) as f:
+            report = json.load(f)
+        self.assertTrue({s["name"]: s for s in report["stages"]}["render focus"]["computed"])
+        self.assertEqual(float(report["results"]["maskShareInObject"]), 1.0)
+
+    def test_the_mni_atlas_on_a_head_ct_is_refused(self):
+        ct = os.path.join(os.environ.get("OBSCURA_SHARED", ""), "data", "CT_AVM.nii.gz")
+        atlas = os.path.join(os.environ.get("OBSCURA_MRICRON_DATA", ""), "aal.nii.gz")
+        if not (os.path.exists(ct) and os.path.exists(atlas)):
+            self.skipTest("needs ../shared/data/CT_AVM.nii.gz and mricron-data's aal.nii.gz")
+        out = os.path.join(TMP, "wrong-atlas")
+        proc = subprocess.run([os.path.join(BIN, "ObscuraSession"), session("wrong-atlas"), "--outputDirectory", out,
+                               "--volume", ct, "--mask", atlas, "--segments", "Hippocampus_L,Hippocampus_R"],
+                              capture_output=True, text=True, timeout=300)
+        self.assertEqual(proc.returncode, 1, proc.stderr)
+        lines = proc.stderr.strip().splitlines()
+        self.assertEqual(len(lines), 1, proc.stderr)
+        for words in (atlas, ct, "does not belong to this study"):
+            self.assertIn(words, lines[0])
+        # Half the MNI hippocampi fall in the CT's object by chance (its dilated vessel tree): refused all the same.
+        share = float(re.search(r"only ([0-9.]+)%", lines[0]).group(1))
+        self.assertLess(share, 80.0)
+        self.assertFalse(os.path.exists(out))
+
 
 if __name__ == "__main__":
     unittest.main()

@@ -12,16 +12,28 @@ int
 main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraSession", kModuleDescription);
-  std::string     sessionFile, outputDirectory, volume;
+  std::string     sessionFile, outputDirectory, volume, series, mask, segments;
   module.Bind("sessionFile", sessionFile);
   module.Bind("outputDirectory", outputDirectory);
   module.Bind("volume", volume);
+  module.Bind("seriesUID", series);
+  module.Bind("mask", mask);
+  module.Bind("segments", segments);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     const std::string dir = outputDirectory.empty() ? std::filesystem::current_path().string() : outputDirectory;
     obscura::Session  session = obscura::ReadSession(sessionFile);
     if (!volume.empty())
-      session.volume = volume;
+      session = obscura::StudySession(session, volume, series, mask, segments);
+    else
+    {
+      if (!series.empty())
+        throw obscura::Error("seriesUID", "picks a series of a --volume DICOM study; no --volume given");
+      if (!mask.empty())
+        session.mask = mask;
+      if (!segments.empty())
+        session.segments = segments;
+    }
     session.Validate(sessionFile);
     // The pages are written inside the run, so a failure while writing them removes every output of the run.
     const obscura::SessionReport report = obscura::RunSession(
