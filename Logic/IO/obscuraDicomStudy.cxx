@@ -1,6 +1,7 @@
 #include "obscuraDicomStudy.h"
 
 #include "obscuraError.h"
+#include "obscuraFilterThreading.h"
 #include "obscuraVolumeIO.h"
 
 #include "gdcmDirectory.h"
@@ -18,6 +19,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <iomanip>
+#include <iostream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <sys/stat.h>
@@ -39,8 +43,12 @@ const gdcm::Tag kOrientation(0x0020, 0x0037);
 constexpr double kOrientationTolerance = 1e-4;
 /** Slices closer than this along the normal (mm) are at the same position. */
 constexpr double kDuplicateTolerance = 1e-3;
-/** Largest accepted angle (degrees) between the slice stacking direction and the slice normal. */
+/** Largest angle (degrees) between the slice stacking direction and the slice normal of a regular series. */
 constexpr double kMaxTiltDegrees = 0.1;
+/** Beyond these a series is refused rather than regularised: a steeper tilt is no gantry's (a sheared or
+ * mislabelled stack), and a wider gap is missing slices or a second stack, not acquisition jitter. */
+constexpr double kMaxRegularisedTiltDegrees = 30.0;
+constexpr double kMaxGapOverMedian = 2.0;
 
 using Vec3 = std::array<double, 3>;
 
@@ -323,13 +331,15 @@ ChooseSeries(const StudyScan & scan, const std::string & path, const std::string
   return *best;
 }
 
-/** The regular grid of a validated series: files sorted along the normal, origin, cosines and slice gap. */
+/** A validated series: files and positions sorted along the normal, cosines, gaps and whether it is regular. */
 struct SeriesGeometry
 {
   std::vector<std::string> sortedFiles;
-  Vec3                     origin;
+  std::vector<Vec3>        positions; ///< ImagePositionPatient of sortedFiles
   Vec3                     row, column, normal;
-  double                   sliceSpacing;
+  double                   sliceSpacing; ///< the median gap
+  double                   gapMin, gapMax, tiltDegrees, largestDisplacement;
+  bool                     regular; ///< the slices stacked as they are form the volume
 };
 
 SeriesGeometry
@@ -363,42 +373,158 @@ ValidateGeometry(const DicomSeriesInfo & info, const StudyScan & scan, const std
                 "has " + std::to_string(duplicates) +
                   " duplicate slice positions (several acquisitions in one series?)");
 
-  const Vec3 first = scan.slices.at(along.front().second).position;
-  double     maxTilt = 0.0;
-  for (const auto & [distance, file] : along)
-  {
-    const Vec3 & p = scan.slices.at(file).position;
-    const Vec3   offset{ p[0] - first[0], p[1] - first[1], p[2] - first[2] };
-    const double normalPart = Dot(offset, g.normal);
-    const double inPlane = std::sqrt(std::max(0.0, Dot(offset, offset) - normalPart * normalPart));
-    maxTilt = std::max(maxTilt, std::atan2(inPlane, std::abs(normalPart)) * 180.0 / M_PI);
-  }
-  if (maxTilt > kMaxTiltDegrees)
-  {
-    std::ostringstream msg;
-    msg << "slice positions are " << maxTilt
-        << " degrees off the slice normal (gantry tilt or sheared stack); not supported";
-    throw Error(subject, msg.str());
-  }
-
   std::vector<double> sorted = gaps;
   std::sort(sorted.begin(), sorted.end());
   // Lower median for an even count: one of the gaps actually present in the series.
-  const double median = sorted[(sorted.size() - 1) / 2];
-  const double tolerance = std::max(0.01, 0.01 * median);
-  if (sorted.back() - median > tolerance || median - sorted.front() > tolerance)
-  {
-    std::ostringstream msg;
-    msg << "has irregular slice spacing (gaps min " << sorted.front() << ", median " << median << ", max "
-        << sorted.back() << " mm); refusing to resample it: choose another series or resample it explicitly";
-    throw Error(subject, msg.str());
-  }
+  g.sliceSpacing = sorted[(sorted.size() - 1) / 2];
+  g.gapMin = sorted.front();
+  g.gapMax = sorted.back();
 
   for (const auto & entry : along)
+  {
     g.sortedFiles.push_back(entry.second);
-  g.origin = first;
-  g.sliceSpacing = median;
+    g.positions.push_back(scan.slices.at(entry.second).position);
+  }
+  const Vec3 & first = g.positions.front();
+  g.tiltDegrees = 0.0;
+  g.largestDisplacement = 0.0;
+  for (std::size_t k = 0; k < g.positions.size(); ++k)
+  {
+    const Vec3 & p = g.positions[k];
+    const Vec3   offset{ p[0] - first[0], p[1] - first[1], p[2] - first[2] };
+    const double normalPart = Dot(offset, g.normal);
+    const double inPlane = std::hypot(Dot(offset, g.row), Dot(offset, g.column)); // no cancellation
+    g.tiltDegrees = std::max(g.tiltDegrees, std::atan2(inPlane, std::abs(normalPart)) * 180.0 / M_PI);
+    // Where a reader that stacks the slices at the median gap would put this slice.
+    const double stacked = static_cast<double>(k) * g.sliceSpacing;
+    const Vec3   error{ offset[0] - stacked * g.normal[0],
+                      offset[1] - stacked * g.normal[1],
+                      offset[2] - stacked * g.normal[2] };
+    g.largestDisplacement = std::max(g.largestDisplacement, std::sqrt(Dot(error, error)));
+  }
+
+  std::ostringstream gapText;
+  gapText << "gaps min " << g.gapMin << ", median " << g.sliceSpacing << ", max " << g.gapMax << " mm";
+  if (g.tiltDegrees > kMaxRegularisedTiltDegrees)
+  {
+    std::ostringstream msg;
+    msg << "slice positions are " << g.tiltDegrees
+        << " degrees off the slice normal (gantry tilt or sheared stack), beyond the " << kMaxRegularisedTiltDegrees
+        << " degrees that are regularised";
+    throw Error(subject, msg.str());
+  }
+  const double tolerance = std::max(0.01, 0.01 * g.sliceSpacing);
+  if (g.gapMax > kMaxGapOverMedian * g.sliceSpacing + tolerance)
+    throw Error(subject,
+                "has irregular slice spacing (" + gapText.str() +
+                  "): a gap over twice the median (missing slices or a second stack?) is not regularised; choose "
+                  "another series or resample it explicitly");
+  g.regular = g.tiltDegrees <= kMaxTiltDegrees && g.gapMax - g.sliceSpacing <= tolerance &&
+              g.sliceSpacing - g.gapMin <= tolerance;
   return g;
+}
+
+/** Samples slice \a k of \a stacked bilinearly at in-plane pixel coordinates (su, sv); false when the point is
+ * outside the slice's pixel centres (up to a rounding tolerance). */
+bool
+SampleSlice(const VolumeType * stacked, itk::IndexValueType k, double su, double sv, double & value)
+{
+  constexpr double eps = 1e-6; // pixels: positions parsed from DS values and rebuilt in double
+  const auto &     size = stacked->GetBufferedRegion().GetSize();
+  const double     w = static_cast<double>(size[0]), h = static_cast<double>(size[1]);
+  if (su < -eps || sv < -eps || su > w - 1.0 + eps || sv > h - 1.0 + eps)
+    return false;
+  su = std::clamp(su, 0.0, w - 1.0);
+  sv = std::clamp(sv, 0.0, h - 1.0);
+  const auto    i0 = static_cast<itk::SizeValueType>(std::floor(su));
+  const auto    j0 = static_cast<itk::SizeValueType>(std::floor(sv));
+  const auto    i1 = std::min(i0 + 1, size[0] - 1), j1 = std::min(j0 + 1, size[1] - 1);
+  const double  fu = su - static_cast<double>(i0), fv = sv - static_cast<double>(j0);
+  const float * slice = stacked->GetBufferPointer() + static_cast<itk::SizeValueType>(k) * size[0] * size[1];
+  const double  v00 = slice[j0 * size[0] + i0], v10 = slice[j0 * size[0] + i1];
+  const double  v01 = slice[j1 * size[0] + i0], v11 = slice[j1 * size[0] + i1];
+  value = (1.0 - fv) * ((1.0 - fu) * v00 + fu * v10) + fv * ((1.0 - fu) * v01 + fu * v11);
+  return true;
+}
+
+/** Resamples the acquired slices (\a stacked, one slice per index k in g's order) onto the regular grid that
+ * ReadDicomSeries() documents. Every voxel is computed on its own, so the result does not depend on threads. */
+VolumeType::Pointer
+Regularise(const VolumeType * stacked, const SeriesGeometry & g)
+{
+  const auto   inSize = stacked->GetBufferedRegion().GetSize();
+  const double sx = stacked->GetSpacing()[0], sy = stacked->GetSpacing()[1];
+  const auto   count = g.positions.size();
+  // The slices' origins in the (row, column, normal) frame.
+  std::vector<double> u(count), v(count), t(count);
+  for (std::size_t k = 0; k < count; ++k)
+  {
+    u[k] = Dot(g.positions[k], g.row);
+    v[k] = Dot(g.positions[k], g.column);
+    t[k] = Dot(g.positions[k], g.normal);
+  }
+  const double uMin = *std::min_element(u.begin(), u.end()), vMin = *std::min_element(v.begin(), v.end());
+  const double uMax = *std::max_element(u.begin(), u.end()) + static_cast<double>(inSize[0] - 1) * sx;
+  const double vMax = *std::max_element(v.begin(), v.end()) + static_cast<double>(inSize[1] - 1) * sy;
+  // The fewest samples that reach the far edge; the 1e-6 keeps an exact multiple from gaining a voxel.
+  auto samples = [](double extent, double spacing) {
+    return static_cast<itk::SizeValueType>(std::ceil(extent / spacing - 1e-6)) + 1;
+  };
+  const VolumeType::SizeType size{
+    { samples(uMax - uMin, sx), samples(vMax - vMin, sy), samples(t.back() - t.front(), g.sliceSpacing) }
+  };
+
+  auto                      out = VolumeType::New();
+  VolumeType::PointType     origin;
+  VolumeType::SpacingType   spacing;
+  VolumeType::DirectionType direction;
+  for (unsigned int i = 0; i < 3; ++i)
+  {
+    origin[i] = uMin * g.row[i] + vMin * g.column[i] + t.front() * g.normal[i];
+    direction[i][0] = g.row[i];
+    direction[i][1] = g.column[i];
+    direction[i][2] = g.normal[i];
+  }
+  spacing[0] = sx;
+  spacing[1] = sy;
+  spacing[2] = g.sliceSpacing;
+  out->SetRegions(size);
+  out->SetOrigin(origin);
+  out->SetSpacing(spacing);
+  out->SetDirection(direction);
+  out->Allocate();
+
+  const float *    in = stacked->GetBufferPointer();
+  const float      minimum = *std::min_element(in, in + stacked->GetBufferedRegion().GetNumberOfPixels());
+  float *          voxels = out->GetBufferPointer();
+  constexpr double kWeightTolerance = 1e-9; // changes a value by under a float's rounding
+  const double     slabTolerance = kWeightTolerance * (t.back() - t.front());
+  ParallelizeArray(nullptr, 0, size[2], [&](itk::SizeValueType z) {
+    float *      plane = voxels + z * size[0] * size[1];
+    const double tz = t.front() + static_cast<double>(z) * g.sliceSpacing;
+    if (tz > t.back() + slabTolerance)
+    {
+      std::fill(plane, plane + size[0] * size[1], minimum);
+      return;
+    }
+    // The acquired slices k and k + 1 around tz, and tz's weight w on k + 1.
+    const auto above = std::upper_bound(t.begin(), t.end(), tz) - t.begin();
+    const auto k = static_cast<itk::IndexValueType>(std::clamp<std::ptrdiff_t>(above - 1, 0, count - 2));
+    // A plane on an acquired slice (up to the rounding of DS positions) takes that slice alone: its neighbour's
+    // edge must not cut it.
+    const double rawW = (tz - t[k]) / (t[k + 1] - t[k]);
+    const double w = rawW < kWeightTolerance ? 0.0 : (rawW > 1.0 - kWeightTolerance ? 1.0 : rawW);
+    for (itk::SizeValueType y = 0; y < size[1]; ++y)
+      for (itk::SizeValueType x = 0; x < size[0]; ++x)
+      {
+        const double pu = uMin + static_cast<double>(x) * sx, pv = vMin + static_cast<double>(y) * sy;
+        double       low = 0.0, high = 0.0;
+        const bool   haveLow = w == 1.0 || SampleSlice(stacked, k, (pu - u[k]) / sx, (pv - v[k]) / sy, low);
+        const bool haveHigh = w == 0.0 || SampleSlice(stacked, k + 1, (pu - u[k + 1]) / sx, (pv - v[k + 1]) / sy, high);
+        plane[y * size[0] + x] = haveLow && haveHigh ? static_cast<float>((1.0 - w) * low + w * high) : minimum;
+      }
+  });
+  return out;
 }
 } // namespace
 
@@ -424,24 +550,53 @@ ListDicomSeries(const std::string & path)
 }
 
 VolumeType::Pointer
-ReadDicomSeries(const std::string & path, const std::string & uid)
+ReadDicomSeries(const std::string & path, const std::string & uid, VolumeReadNotes * notes)
 {
   const StudyScan         scan = ScanStudy(path);
   const DicomSeriesInfo & info = ChooseSeries(scan, path, uid);
   const SeriesGeometry    g = ValidateGeometry(info, scan, path);
+  const std::string       subject = path + ": series " + info.uid;
 
   auto reader = itk::ImageSeriesReader<VolumeType>::New();
   reader->SetImageIO(itk::GDCMImageIO::New());
   reader->SetFileNames(g.sortedFiles);
+  // The spacing is checked above; ITK's own check would print a warning for every series regularised here.
+  reader->SetSpacingWarningRelThreshold(std::numeric_limits<double>::max());
   try
   {
     reader->Update();
   }
   catch (const itk::ExceptionObject & e)
   {
-    throw Error(path + ": series " + info.uid, "cannot read voxels: " + ItkErrorLine(e));
+    throw Error(subject, "cannot read voxels: " + ItkErrorLine(e));
   }
   VolumeType::Pointer volume = reader->GetOutput();
+
+  if (notes)
+  {
+    notes->tiltDegrees = g.tiltDegrees;
+    notes->gapMin = g.gapMin;
+    notes->gapMedian = g.sliceSpacing;
+    notes->gapMax = g.gapMax;
+    notes->largestDisplacementMm = g.largestDisplacement;
+  }
+  if (!g.regular)
+  {
+    VolumeType::Pointer regular = Regularise(volume, g);
+    const auto &        size = regular->GetLargestPossibleRegion().GetSize();
+    std::ostringstream  notice;
+    notice << std::fixed << std::setprecision(2) << subject << ": regularised (tilt " << g.tiltDegrees
+           << " degrees, gaps min " << g.gapMin << ", median " << g.sliceSpacing << ", max " << g.gapMax
+           << " mm; largest voxel displacement " << g.largestDisplacement << " mm): resampled linearly onto " << size[0]
+           << "x" << size[1] << "x" << size[2] << " voxels, " << g.sliceSpacing << " mm apart along the slice normal";
+    std::cerr << notice.str() << "\n";
+    if (notes)
+    {
+      notes->regularised = true;
+      notes->notice = notice.str();
+    }
+    return regular;
+  }
 
   // The geometry validated above is the one the volume gets; ITK's series reader would derive it from the
   // first and last slices only.
@@ -450,7 +605,7 @@ ReadDicomSeries(const std::string & path, const std::string & uid)
   VolumeType::DirectionType direction;
   for (unsigned int i = 0; i < 3; ++i)
   {
-    origin[i] = g.origin[i];
+    origin[i] = g.positions.front()[i];
     direction[i][0] = g.row[i];
     direction[i][1] = g.column[i];
     direction[i][2] = g.normal[i];

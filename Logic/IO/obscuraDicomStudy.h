@@ -7,6 +7,8 @@
 
 namespace obscura
 {
+struct VolumeReadNotes; // obscuraVolumeIO.h
+
 /** \brief One DICOM series of a study, as listed by ListDicomSeries(). */
 struct DicomSeriesInfo
 {
@@ -40,14 +42,21 @@ ListDicomSeries(const std::string & path);
  * origin is the lowest slice, its direction the cosines and its third spacing the median gap between slices.
  * Bits Stored, High Bit and Pixel Representation (e.g. signed 12-bit CT) are honoured by GDCM.
  *
+ * A regular series (slice positions within 0.1 degree of the normal, every gap within max(0.01 mm, 1%) of the
+ * median: DS values carry few digits) is the slices stacked as they are. A gantry-tilted or unevenly spaced series
+ * is regularised, as 3D Slicer's acquisition geometry regularisation and dcm2niix's tilt correction do: resampled
+ * onto the grid with the slices' row, column and normal as its axes, their pixel spacing in-plane, the median gap
+ * along the normal, and an extent that covers every slice. Each voxel is interpolated linearly between the two
+ * acquired slices around it along the normal, each sampled bilinearly at the voxel's (sheared) in-plane position;
+ * voxels outside the acquired slab (beyond the last slice or a slice's edge) get the series' minimum value. The
+ * one-line notice ("<path>: series <uid>: regularised ...", with the tilt, the min/median/max gaps and the largest
+ * displacement) is printed on stderr and returned in \a notes, which also receives the figures for any series.
+ *
  * Refused, with a one-line error naming \a path and the series UID: a series of one slice, missing geometry,
- * mixed orientations, gantry tilt (slice positions more than 0.1 degree off the normal), duplicate positions, and
- * irregular slice spacing. Irregular spacing is refused, with the min/median/max gaps, rather than resampled onto
- * a regular grid: resampling would silently invent the data of the missing slices in a volume a clinician looks
- * at, while an explicit refusal lets the user pick the series or resample knowingly with another tool. Gaps within
- * max(0.01 mm, 1% of the median gap) of the median count as regular (DS values carry few digits). */
+ * mixed orientations, duplicate positions, a tilt over 30 degrees, and a gap over twice the median (a missing
+ * stretch or a second stack: interpolating across it would invent the data of a volume a clinician looks at). */
 VolumeType::Pointer
-ReadDicomSeries(const std::string & path, const std::string & uid = "");
+ReadDicomSeries(const std::string & path, const std::string & uid = "", VolumeReadNotes * notes = nullptr);
 
 /** \brief Reads a single DICOM image file (one or more frames) as float32 with the rescale applied, without the
  * volume checks of ReadDicomSeries(): a single slice is allowed. For inspecting one slice's values and geometry

@@ -229,11 +229,13 @@ ReadImageHeader(const std::string & path)
 }
 
 VolumeType::Pointer
-ReadVolume(const std::string & path, const std::string & seriesUID)
+ReadVolume(const std::string & path, const std::string & seriesUID, VolumeReadNotes * notes)
 {
+  if (notes)
+    *notes = VolumeReadNotes();
   struct stat st;
   if (::stat(path.c_str(), &st) == 0 && IsDicomStudy(path, st))
-    return ReadDicomSeries(path, seriesUID);
+    return ReadDicomSeries(path, seriesUID, notes);
   if (!seriesUID.empty())
     throw Error(path, "a series UID (" + seriesUID + ") was given but this is not a DICOM study directory");
 

@@ -13,6 +13,23 @@
 
 namespace obscura
 {
+/** \brief What ReadVolume() found and did beyond reading the voxels, for a caller's report. For a DICOM series the
+ * geometry figures are always filled; for any other file they stay 0 and \a regularised false. */
+struct VolumeReadNotes
+{
+  /** The series was resampled onto a regular grid (gantry tilt or uneven slice gaps; see ReadDicomSeries()). */
+  bool regularised{ false };
+  /** The one-line notice printed on stderr when regularised ("<path>: series <uid>: regularised ..."), else empty. */
+  std::string notice;
+  double      tiltDegrees{ 0.0 }; ///< largest angle between a slice's offset from the first slice and the normal
+  double      gapMin{ 0.0 };      ///< smallest gap between consecutive slices along the normal (mm)
+  double      gapMedian{ 0.0 };   ///< the (lower) median gap: the regular grid's slice spacing (mm)
+  double      gapMax{ 0.0 };      ///< largest gap (mm)
+  /** Largest distance (mm) between where an acquired slice lies and where stacking the slices at the median gap
+   * along the normal from the first slice would put it: how far a voxel moves if the series is taken as regular. */
+  double largestDisplacementMm{ 0.0 };
+};
+
 /** \brief Reads the volume a module renders: a file (NRRD .nrrd/.nhdr, NIfTI .nii/.nii.gz, MetaImage .mha/.mhd,
  * a DICOM file) or a DICOM study (a directory, or a DICOMDIR file), as float32.
  *
@@ -21,9 +38,11 @@ namespace obscura
  * unknown format, an image that is 2D or has a single slice, several components per voxel, zero or negative
  * spacing, NaN/Inf voxels, an empty image, and anything ITK itself cannot read. NIfTI scl_slope/scl_inter and
  * DICOM rescale slope/intercept are applied by the readers. A DICOM study is read by ReadDicomSeries() (see
- * obscuraDicomStudy.h); \a seriesUID selects its series and is an error for anything that is not a study. */
+ * obscuraDicomStudy.h); \a seriesUID selects its series and is an error for anything that is not a study.
+ * \a notes, when given, is reset and then receives what the DICOM reader found (a tilted or unevenly spaced series
+ * is regularised, with a notice). */
 VolumeType::Pointer
-ReadVolume(const std::string & path, const std::string & seriesUID = "");
+ReadVolume(const std::string & path, const std::string & seriesUID = "", VolumeReadNotes * notes = nullptr);
 
 /** \brief Reads a label map: any image whose voxels are integers in 0..65535 (Slicer's label map range).
  *

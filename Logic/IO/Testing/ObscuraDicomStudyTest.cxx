@@ -9,10 +9,19 @@
 #include "gdcmReader.h"
 #include "gdcmWriter.h"
 
+#include "itkGDCMImageIO.h"
+#include "itkImageRegionConstIteratorWithIndex.h"
+#include "itkImageSeriesReader.h"
+#include "itkMultiThreaderBase.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <limits>
 #include <filesystem>
 #include <functional>
 
@@ -250,25 +259,306 @@ TEST(DicomStudy, DuplicatePositionsAreRefused)
                 { dir + ": series " + kCT5NUID + ": has 1 duplicate slice positions" });
 }
 
-TEST(DicomStudy, GantryTiltIsRefused)
+TEST(DicomStudy, RegularSeriesIsReadAsStackedWithoutNotice)
 {
+  // The slices stacked by ITK's own series reader, in the ascending order, are the reference.
+  auto reader = itk::ImageSeriesReader<VolumeType>::New();
+  reader->SetImageIO(itk::GDCMImageIO::New());
+  std::vector<std::string> files;
+  for (const std::string & f : kCT5NAscending)
+    files.push_back(kCT5N + "/" + f);
+  reader->SetFileNames(files);
+  reader->Update();
+  VolumeType::Pointer stacked = reader->GetOutput();
+
+  VolumeReadNotes notes;
+  notes.regularised = true; // reset by the reader
+  notes.notice = "stale";
+  VolumeType::Pointer v = ReadVolume(kCT5N, "", &notes);
+  EXPECT_FALSE(notes.regularised);
+  EXPECT_EQ(notes.notice, "");
+  EXPECT_NEAR(notes.tiltDegrees, 0.0, 1e-9);
+  EXPECT_NEAR(notes.gapMin, 2.5, 1e-9);
+  EXPECT_NEAR(notes.gapMedian, 2.5, 1e-9);
+  EXPECT_NEAR(notes.gapMax, 2.5, 1e-9);
+  EXPECT_NEAR(notes.largestDisplacementMm, 0.0, 1e-9);
+  ASSERT_EQ(v->GetLargestPossibleRegion(), stacked->GetLargestPossibleRegion());
+  EXPECT_EQ(std::memcmp(v->GetBufferPointer(), stacked->GetBufferPointer(), 16 * 16 * 5 * sizeof(float)), 0);
+  EXPECT_EQ(v->GetSpacing(), stacked->GetSpacing());
+  EXPECT_EQ(v->GetOrigin(), stacked->GetOrigin());
+
+  // A file that is no DICOM series leaves the notes at their defaults.
+  const std::string nrrd = Scratch("notes") + "/v.nrrd";
+  WriteImage(v.GetPointer(), nrrd);
+  notes.regularised = true;
+  notes.gapMedian = 7.0;
+  ReadVolume(nrrd, "", &notes);
+  EXPECT_FALSE(notes.regularised);
+  EXPECT_EQ(notes.gapMedian, 0.0);
+}
+
+namespace
+{
+// Crafted series: 16 columns x 12 rows, 0.4 mm between columns and 0.5 mm between rows, oblique cosines with exact
+// decimal values. A slice is placed by its origin (u, v, t) in the (row, column, normal) frame and stores
+// f + 1024 (rescale intercept -1024), f linear in the patient position: every stored value is an integer.
+using Vec = std::array<double, 3>;
+const Vec                    kRow{ 0.6, 0.8, 0.0 }, kColumn{ 0.0, 0.0, -1.0 }, kNormal{ -0.8, 0.6, 0.0 };
+constexpr double             kSx = 0.4, kSy = 0.5;
+constexpr itk::SizeValueType kColumns = 16, kRows = 12;
+constexpr double             kAlpha = 10.0, kBeta = 40.0, kGamma = -10.0, kOffset = 1500.0;
+
+double
+Linear(double u, double v, double t)
+{
+  return kAlpha * u + kBeta * v + kGamma * t + kOffset;
+}
+
+double
+DotV(const Vec & a, const Vec & b)
+{
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+void
+WriteCraftedSeries(const std::string & dir, const std::vector<Vec> & frames)
+{
+  const std::string template_ = kCT5N + "/" + kCT5NAscending[0];
+  for (std::size_t k = 0; k < frames.size(); ++k)
+  {
+    const auto [u0, v0, t0] = frames[k];
+    CopyEdited(template_, dir + "/slice" + std::to_string(k), [&](gdcm::DataSet & ds) {
+      char position[128];
+      std::snprintf(position,
+                    sizeof(position),
+                    "%.6f\\%.6f\\%.6f",
+                    u0 * kRow[0] + v0 * kColumn[0] + t0 * kNormal[0],
+                    u0 * kRow[1] + v0 * kColumn[1] + t0 * kNormal[1],
+                    u0 * kRow[2] + v0 * kColumn[2] + t0 * kNormal[2]);
+      SetBytes(ds, kPositionTag, position);
+      SetBytes(ds, gdcm::Tag(0x0020, 0x0037), "0.6\\0.8\\0\\0\\0\\-1");
+      SetBytes(ds, gdcm::Tag(0x0028, 0x0030), "0.5\\0.4"); // row spacing \ column spacing
+      const uint16_t rows = kRows, columns = kColumns;
+      SetBytes(ds, gdcm::Tag(0x0028, 0x0010), std::string(reinterpret_cast<const char *>(&rows), 2));
+      SetBytes(ds, gdcm::Tag(0x0028, 0x0011), std::string(reinterpret_cast<const char *>(&columns), 2));
+      std::vector<int16_t> data(kRows * kColumns);
+      for (itk::SizeValueType j = 0; j < kRows; ++j)
+        for (itk::SizeValueType i = 0; i < kColumns; ++i)
+          data[j * kColumns + i] = static_cast<int16_t>(std::lround(Linear(u0 + i * kSx, v0 + j * kSy, t0) + 1024.0));
+      gdcm::DataElement pixels = ds.GetDataElement(gdcm::Tag(0x7fe0, 0x0010));
+      pixels.SetByteValue(reinterpret_cast<const char *>(data.data()), static_cast<uint32_t>(data.size() * 2));
+      ds.Replace(pixels);
+    });
+  }
+}
+
+/** Checks a regularised crafted series voxel by voxel against the definition: inside the acquired slab (between
+ * the first and last slice along the normal, and within the pixel centres of the slices weighted at the voxel's
+ * (sheared) in-plane position) the linear function itself, outside it the series' minimum. Returns the number of
+ * voxels inside. */
+std::size_t
+ExpectLinearInsideMinimumOutside(const VolumeType * v, const std::vector<Vec> & frames)
+{
+  double minimum = std::numeric_limits<double>::max();
+  for (const auto & [u0, v0, t0] : frames)
+    for (itk::SizeValueType j = 0; j < kRows; ++j)
+      for (itk::SizeValueType i = 0; i < kColumns; ++i)
+        minimum = std::min(minimum, Linear(u0 + i * kSx, v0 + j * kSy, t0));
+  auto        within = [](double value, double high) { return value >= -1e-9 && value <= high + 1e-9; };
+  std::size_t inside = 0, wrong = 0;
+  for (itk::ImageRegionConstIteratorWithIndex<VolumeType> it(v, v->GetLargestPossibleRegion()); !it.IsAtEnd(); ++it)
+  {
+    VolumeType::PointType x;
+    v->TransformIndexToPhysicalPoint(it.GetIndex(), x);
+    const Vec    p{ x[0], x[1], x[2] };
+    const double u = DotV(p, kRow), w = DotV(p, kColumn), t = DotV(p, kNormal);
+    bool         in = within(t - frames.front()[2], frames.back()[2] - frames.front()[2]);
+    for (std::size_t k = 0; in && k + 1 < frames.size(); ++k)
+    {
+      const double t0 = frames[k][2], t1 = frames[k + 1][2];
+      if (t < t0 - 1e-9 || t > t1 + 1e-9 || (t > t1 - 1e-9 && k + 2 < frames.size()))
+        continue; // not this pair (a voxel on an inner slice belongs to the pair above it)
+      for (std::size_t s : { k, k + 1 })
+        if (std::abs(t - frames[s][2]) < std::abs(t1 - t0) - 1e-9) // a slice of weight > 0
+          in = in && within((u - frames[s][0]) / kSx, kColumns - 1.0) && within((w - frames[s][1]) / kSy, kRows - 1.0);
+      break;
+    }
+    const double expected = in ? Linear(u, w, t) : minimum;
+    inside += in ? 1 : 0;
+    if (std::abs(it.Get() - expected) > 1e-6 * std::abs(expected))
+      if (++wrong <= 5)
+        ADD_FAILURE() << "voxel " << it.GetIndex() << (in ? " inside" : " outside") << ": " << it.Get()
+                      << " instead of " << expected;
+  }
+  EXPECT_EQ(wrong, 0u);
+  return inside;
+}
+
+void
+ExpectGrid(const VolumeType * v, const VolumeType::SizeType & size, const Vec & origin, double sliceSpacing)
+{
+  EXPECT_EQ(v->GetLargestPossibleRegion().GetSize(), size);
+  for (unsigned int i = 0; i < 3; ++i)
+  {
+    EXPECT_NEAR(v->GetOrigin()[i], origin[0] * kRow[i] + origin[1] * kColumn[i] + origin[2] * kNormal[i], 1e-9);
+    EXPECT_NEAR(v->GetDirection()[i][0], kRow[i], 1e-12);
+    EXPECT_NEAR(v->GetDirection()[i][1], kColumn[i], 1e-12);
+    EXPECT_NEAR(v->GetDirection()[i][2], kNormal[i], 1e-12);
+  }
+  EXPECT_NEAR(v->GetSpacing()[0], kSx, 1e-9);
+  EXPECT_NEAR(v->GetSpacing()[1], kSy, 1e-9);
+  EXPECT_NEAR(v->GetSpacing()[2], sliceSpacing, 1e-9);
+}
+} // namespace
+
+TEST(DicomStudy, TiltedSeriesAreRegularised)
+{
+  if (!obscura_test::FileExists(kCT5N))
+    GTEST_SKIP() << kCT5N << " absent (python3-pydicom): the crafted series are built from it";
+  struct Case
+  {
+    const char *         name;
+    Vec                  shift; // of each slice's origin per slice, in the frame
+    VolumeType::SizeType size;
+    double               tilt, displacement;
+    const char *         figures;
+  };
+  // 0.4 mm along the column per 1.5 mm: atan(4/15); (0.6, 0.8) mm in-plane per 1.8 mm: atan(1/1.8). Both shifts
+  // fall between pixel centres, so the bilinear sampling is exercised. Sizes by hand: (extent / spacing) + 1,
+  // rounded up, e.g. 15 x 0.4 + 4 x 0.6 = 8.4 mm of rows -> 22 columns.
+  const Case cases[] = {
+    { "tilt15",
+      { 0.0, 0.4, 1.5 },
+      { { 16, 16, 5 } },
+      std::atan(0.4 / 1.5) * 180 / M_PI,
+      1.6,
+      "regularised (tilt 14.93 degrees, gaps min 1.50, median 1.50, max 1.50 mm; largest voxel displacement 1.60 "
+      "mm): resampled linearly onto 16x16x5 voxels, 1.50 mm apart along the slice normal" },
+    { "tilt29",
+      { 0.6, 0.8, 1.8 },
+      { { 22, 19, 5 } },
+      std::atan(1.0 / 1.8) * 180 / M_PI,
+      4.0,
+      "regularised (tilt 29.05 degrees, gaps min 1.80, median 1.80, max 1.80 mm; largest voxel displacement 4.00 mm)" },
+  };
+  for (const Case & c : cases)
+  {
+    SCOPED_TRACE(c.name);
+    std::vector<Vec> frames;
+    for (int k = 0; k < 5; ++k)
+      frames.push_back({ 3.0 + k * c.shift[0], -20.0 + k * c.shift[1], 40.0 + k * c.shift[2] });
+    const std::string dir = Scratch(c.name);
+    WriteCraftedSeries(dir, frames);
+    VolumeReadNotes     notes;
+    VolumeType::Pointer v = ReadVolume(dir, "", &notes);
+    EXPECT_TRUE(notes.regularised);
+    EXPECT_NEAR(notes.tiltDegrees, c.tilt, 1e-6);
+    EXPECT_NEAR(notes.gapMin, c.shift[2], 1e-9);
+    EXPECT_NEAR(notes.gapMedian, c.shift[2], 1e-9);
+    EXPECT_NEAR(notes.gapMax, c.shift[2], 1e-9);
+    EXPECT_NEAR(notes.largestDisplacementMm, c.displacement, 1e-6);
+    ExpectMessage(notes.notice, { dir + ": series " + kCT5NUID + ": " + c.figures });
+    ExpectGrid(v, c.size, frames.front(), c.shift[2]);
+    const std::size_t inside = ExpectLinearInsideMinimumOutside(v, frames);
+    // The slab is the slices' own footprint: at least one slice's worth and less than the box around them.
+    EXPECT_GE(inside, 5 * kRows * kColumns * 7 / 10);
+    EXPECT_LT(inside, v->GetLargestPossibleRegion().GetNumberOfPixels());
+  }
+}
+
+TEST(DicomStudy, UnevenlySpacedSeriesAreRegularised)
+{
+  if (!obscura_test::FileExists(kCT5N))
+    GTEST_SKIP() << kCT5N << " absent (python3-pydicom): the crafted series are built from it";
+  // Gaps 1, 1, 2, 1, 1.5 mm (median 1, the largest twice it: the limit), untilted and tilted by atan(0.25).
+  const double along[] = { 0.0, 1.0, 2.0, 4.0, 5.0, 6.5 };
+  for (const double slope : { 0.0, 0.25 })
+  {
+    SCOPED_TRACE(slope);
+    std::vector<Vec> frames;
+    for (const double t : along)
+      frames.push_back({ 3.0, -20.0 + slope * t, 40.0 + t });
+    const std::string dir = Scratch(slope == 0.0 ? "uneven" : "uneven-tilted");
+    WriteCraftedSeries(dir, frames);
+    VolumeReadNotes     notes;
+    VolumeType::Pointer v = ReadVolume(dir, "", &notes);
+    EXPECT_TRUE(notes.regularised);
+    EXPECT_NEAR(notes.tiltDegrees, std::atan(slope) * 180 / M_PI, 1e-6);
+    EXPECT_NEAR(notes.gapMin, 1.0, 1e-9);
+    EXPECT_NEAR(notes.gapMedian, 1.0, 1e-9);
+    EXPECT_NEAR(notes.gapMax, 2.0, 1e-9);
+    // Stacked at 1 mm the last slice would sit at 5 mm instead of 6.5 mm (and, tilted, 1.625 mm off in-plane).
+    EXPECT_NEAR(notes.largestDisplacementMm, std::hypot(1.5, 1.625 * slope / 0.25), 1e-6);
+    ExpectMessage(notes.notice, { "gaps min 1.00, median 1.00, max 2.00 mm", "1.00 mm apart along the slice normal" });
+    // 6.5 mm at 1 mm: 8 planes, the last beyond the slab. Tilted: 1.625 + 11 x 0.5 mm of columns -> 16 rows.
+    ExpectGrid(v, { { 16, slope == 0.0 ? 12u : 16u, 8 } }, frames.front(), 1.0);
+    const std::size_t inside = ExpectLinearInsideMinimumOutside(v, frames);
+    EXPECT_GE(inside, 6 * kRows * kColumns * 7 / 10);
+    // The planes at 3 mm and 6 mm fall between slices (weights 1/2 and 2/3): the blend itself is checked there.
+    EXPECT_NE(v->GetPixel({ { 5, 5, 3 } }), v->GetPixel({ { 5, 5, 2 } }));
+  }
+}
+
+TEST(DicomStudy, RegularisationIsBitIdenticalForAnyThreadCount)
+{
+  if (!obscura_test::FileExists(kCT5N))
+    GTEST_SKIP() << kCT5N << " absent (python3-pydicom): the crafted series are built from it";
+  std::vector<Vec> frames;
+  for (const double t : { 0.0, 1.0, 2.0, 4.0, 5.0, 6.5 })
+    frames.push_back({ 3.0 + 0.1 * t, -20.0 + 0.25 * t, 40.0 + t });
+  const std::string dir = Scratch("threads");
+  WriteCraftedSeries(dir, frames);
+  const auto saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(1);
+  VolumeType::Pointer one = ReadVolume(dir);
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(4);
+  VolumeType::Pointer four = ReadVolume(dir);
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(saved);
+  ASSERT_EQ(one->GetLargestPossibleRegion(), four->GetLargestPossibleRegion());
+  EXPECT_EQ(std::memcmp(one->GetBufferPointer(),
+                        four->GetBufferPointer(),
+                        one->GetLargestPossibleRegion().GetNumberOfPixels() * sizeof(float)),
+            0);
+}
+
+TEST(DicomStudy, TiltAndGapsBeyondTheLimitsAreRefused)
+{
+  if (!obscura_test::FileExists(kCT5N))
+    GTEST_SKIP() << kCT5N << " absent (python3-pydicom): the crafted series are built from it";
+  // 1.05 mm in-plane per 1.5 mm: 35.0 degrees.
+  std::vector<Vec> frames;
+  for (int k = 0; k < 5; ++k)
+    frames.push_back({ 3.0, -20.0 + 1.05 * k, 40.0 + 1.5 * k });
+  const std::string steep = Scratch("tilt35");
+  WriteCraftedSeries(steep, frames);
+  ExpectMessage(ErrorOf([&] { ReadVolume(steep); }),
+                { steep + ": series " + kCT5NUID + ": slice positions are 34.99",
+                  "degrees off the slice normal (gantry tilt or sheared stack), beyond the 30 degrees that are "
+                  "regularised" });
+  // Gaps 1, 1, 3, 1, 1 mm: 3 times the median.
+  frames.clear();
+  for (const double t : { 0.0, 1.0, 2.0, 5.0, 6.0, 7.0 })
+    frames.push_back({ 3.0, -20.0, 40.0 + t });
+  const std::string gap = Scratch("gap3");
+  WriteCraftedSeries(gap, frames);
+  ExpectMessage(ErrorOf([&] { ReadVolume(gap); }),
+                { gap + ": series " + kCT5NUID + ": has irregular slice spacing (gaps min 1, median 1, max 3 mm)",
+                  "a gap over twice the median" });
+
+  // CT5N sheared by 5 degrees (real pixel data) is now read, on the 5-slice grid of its own cosines.
   const std::string dir = Scratch("tilt");
-  // Shift each slice along y by tan(5 deg) * its height: a 5 degree sheared stack, same 2.5 mm gaps along z.
   for (std::size_t k = 0; k < kCT5NAscending.size(); ++k)
     CopyEdited(kCT5N + "/" + kCT5NAscending[k], dir + "/" + kCT5NAscending[k], [k](gdcm::DataSet & ds) {
       const double y = -143.0 + std::tan(5.0 * M_PI / 180.0) * 2.5 * k, z = -1.2375 + 2.5 * k;
       SetBytes(ds, kPositionTag, "-72.199997\\" + std::to_string(y) + "\\" + std::to_string(z));
     });
-  const std::string message = ErrorOf([&] { ReadVolume(dir); });
-  ExpectMessage(message, { dir + ": series " + kCT5NUID + ": slice positions are 5", "degrees off the slice normal" });
-
-  // The unsheared copies read fine: the edit itself is not what is refused.
-  const std::string straight = Scratch("straight");
-  for (std::size_t k = 0; k < kCT5NAscending.size(); ++k)
-    CopyEdited(kCT5N + "/" + kCT5NAscending[k], straight + "/" + kCT5NAscending[k], [k](gdcm::DataSet & ds) {
-      SetBytes(ds, kPositionTag, "-72.199997\\-143.0\\" + std::to_string(-1.2375 + 2.5 * k));
-    });
-  EXPECT_NEAR(ReadVolume(straight)->GetSpacing()[2], 2.5, 1e-6);
+  VolumeReadNotes     notes;
+  VolumeType::Pointer v = ReadVolume(dir, "", &notes);
+  EXPECT_TRUE(notes.regularised);
+  EXPECT_NEAR(notes.tiltDegrees, 5.0, 1e-4);
+  EXPECT_EQ(v->GetLargestPossibleRegion().GetSize()[2], 5u);
+  // Voxel (7, 9) of the lowest slice is an acquired pixel, unmoved: its HU value.
+  EXPECT_EQ(v->GetPixel({ { 7, 9, 0 } }), -74.0f);
 }
 
 TEST(DicomStudy, SignedTwelveBitPixelsAreSignExtended)
