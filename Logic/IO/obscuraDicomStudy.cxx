@@ -424,28 +424,60 @@ ValidateGeometry(const DicomSeriesInfo & info, const StudyScan & scan, const std
   return g;
 }
 
-/** Samples slice \a k of \a stacked bilinearly at in-plane pixel coordinates (su, sv); false when the point is
- * outside the slice's pixel centres (up to a rounding tolerance). */
-bool
-SampleSlice(const VolumeType * stacked, itk::IndexValueType k, double su, double sv, double & value)
+/** One acquired slice sampled bilinearly along one output row: the row's in-plane offset from the slice is the
+ * same for every voxel, so the slice's two rows around it, their weight and the voxels that fall inside are found
+ * once. */
+class SliceRowSampler
 {
-  constexpr double eps = 1e-6; // pixels: positions parsed from DS values and rebuilt in double
-  const auto &     size = stacked->GetBufferedRegion().GetSize();
-  const double     w = static_cast<double>(size[0]), h = static_cast<double>(size[1]);
-  if (su < -eps || sv < -eps || su > w - 1.0 + eps || sv > h - 1.0 + eps)
-    return false;
-  su = std::clamp(su, 0.0, w - 1.0);
-  sv = std::clamp(sv, 0.0, h - 1.0);
-  const auto    i0 = static_cast<itk::SizeValueType>(std::floor(su));
-  const auto    j0 = static_cast<itk::SizeValueType>(std::floor(sv));
-  const auto    i1 = std::min(i0 + 1, size[0] - 1), j1 = std::min(j0 + 1, size[1] - 1);
-  const double  fu = su - static_cast<double>(i0), fv = sv - static_cast<double>(j0);
-  const float * slice = stacked->GetBufferPointer() + static_cast<itk::SizeValueType>(k) * size[0] * size[1];
-  const double  v00 = slice[j0 * size[0] + i0], v10 = slice[j0 * size[0] + i1];
-  const double  v01 = slice[j1 * size[0] + i0], v11 = slice[j1 * size[0] + i1];
-  value = (1.0 - fv) * ((1.0 - fu) * v00 + fu * v10) + fv * ((1.0 - fu) * v01 + fu * v11);
-  return true;
-}
+public:
+  /** Row of \a stacked's slice \a k at row coordinate \a sv (pixels); the output voxel x sits at column
+   * coordinate su0 + x. Positions are parsed from DS values and rebuilt in double, hence the tolerance. */
+  SliceRowSampler(const VolumeType * stacked, itk::SizeValueType k, double su0, double sv, itk::SizeValueType xCount)
+    : m_Width(stacked->GetBufferedRegion().GetSize()[0])
+    , m_Su0(su0)
+  {
+    constexpr double eps = 1e-6;
+    const auto       height = stacked->GetBufferedRegion().GetSize()[1];
+    const double     lastColumn = static_cast<double>(m_Width - 1), lastRow = static_cast<double>(height - 1);
+    if (sv < -eps || sv > lastRow + eps)
+      return; // no voxel of the row is inside
+    sv = std::clamp(sv, 0.0, lastRow);
+    const auto j0 = std::min(static_cast<itk::SizeValueType>(std::floor(sv)), height > 1 ? height - 2 : 0);
+    m_Fv = sv - static_cast<double>(j0);
+    m_Row0 = stacked->GetBufferPointer() + (k * height + j0) * m_Width;
+    m_Row1 = height > 1 ? m_Row0 + m_Width : m_Row0;
+    const double first = std::ceil(-eps - su0), last = std::floor(lastColumn + eps - su0);
+    m_Begin = static_cast<itk::SizeValueType>(std::clamp(first, 0.0, static_cast<double>(xCount)));
+    m_End = static_cast<itk::SizeValueType>(std::clamp(last + 1.0, 0.0, static_cast<double>(xCount)));
+  }
+
+  /** Whether voxel x falls within the slice's pixel centres. */
+  bool
+  Inside(itk::SizeValueType x) const
+  {
+    return x >= m_Begin && x < m_End;
+  }
+
+  /** The bilinear value at voxel x, which must be Inside(). */
+  double
+  At(itk::SizeValueType x) const
+  {
+    const double su = std::clamp(m_Su0 + static_cast<double>(x), 0.0, static_cast<double>(m_Width - 1));
+    const auto   i0 = std::min(static_cast<itk::SizeValueType>(std::floor(su)), m_Width > 1 ? m_Width - 2 : 0);
+    const auto   i1 = m_Width > 1 ? i0 + 1 : i0;
+    const double fu = su - static_cast<double>(i0);
+    return (1.0 - m_Fv) * ((1.0 - fu) * m_Row0[i0] + fu * m_Row0[i1]) +
+           m_Fv * ((1.0 - fu) * m_Row1[i0] + fu * m_Row1[i1]);
+  }
+
+private:
+  itk::SizeValueType m_Width;
+  double             m_Su0;
+  double             m_Fv{ 0.0 };
+  const float *      m_Row0{ nullptr };
+  const float *      m_Row1{ nullptr };
+  itk::SizeValueType m_Begin{ 0 }, m_End{ 0 };
+};
 
 /** Resamples the acquired slices (\a stacked, one slice per index k in g's order) onto the regular grid that
  * ReadDicomSeries() documents. Every voxel is computed on its own, so the result does not depend on threads. */
@@ -509,20 +541,28 @@ Regularise(const VolumeType * stacked, const SeriesGeometry & g)
     }
     // The acquired slices k and k + 1 around tz, and tz's weight w on k + 1.
     const auto above = std::upper_bound(t.begin(), t.end(), tz) - t.begin();
-    const auto k = static_cast<itk::IndexValueType>(std::clamp<std::ptrdiff_t>(above - 1, 0, count - 2));
+    const auto k = static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(above - 1, 0, std::ptrdiff_t(count) - 2));
     // A plane on an acquired slice (up to the rounding of DS positions) takes that slice alone: its neighbour's
     // edge must not cut it.
     const double rawW = (tz - t[k]) / (t[k + 1] - t[k]);
     const double w = rawW < kWeightTolerance ? 0.0 : (rawW > 1.0 - kWeightTolerance ? 1.0 : rawW);
+    const double su0Low = (uMin - u[k]) / sx, su0High = (uMin - u[k + 1]) / sx;
     for (itk::SizeValueType y = 0; y < size[1]; ++y)
+    {
+      const double          pv = vMin + static_cast<double>(y) * sy;
+      const SliceRowSampler low(stacked, k, su0Low, (pv - v[k]) / sy, size[0]);
+      const SliceRowSampler high(stacked, k + 1, su0High, (pv - v[k + 1]) / sy, size[0]);
+      float *               row = plane + y * size[0];
       for (itk::SizeValueType x = 0; x < size[0]; ++x)
       {
-        const double pu = uMin + static_cast<double>(x) * sx, pv = vMin + static_cast<double>(y) * sy;
-        double       low = 0.0, high = 0.0;
-        const bool   haveLow = w == 1.0 || SampleSlice(stacked, k, (pu - u[k]) / sx, (pv - v[k]) / sy, low);
-        const bool haveHigh = w == 0.0 || SampleSlice(stacked, k + 1, (pu - u[k + 1]) / sx, (pv - v[k + 1]) / sy, high);
-        plane[y * size[0] + x] = haveLow && haveHigh ? static_cast<float>((1.0 - w) * low + w * high) : minimum;
+        // A slice of weight 0 does not bound the slab.
+        const bool inside = (w == 1.0 || low.Inside(x)) && (w == 0.0 || high.Inside(x));
+        row[x] = !inside    ? minimum
+                 : w == 0.0 ? static_cast<float>(low.At(x))
+                 : w == 1.0 ? static_cast<float>(high.At(x))
+                            : static_cast<float>((1.0 - w) * low.At(x) + w * high.At(x));
       }
+    }
   });
   return out;
 }
