@@ -327,7 +327,8 @@ WriteCraftedSeries(const std::string & dir, const std::vector<Vec> & frames)
   for (std::size_t k = 0; k < frames.size(); ++k)
   {
     const auto [u0, v0, t0] = frames[k];
-    CopyEdited(template_, dir + "/slice" + std::to_string(k), [&](gdcm::DataSet & ds) {
+    // Named from the highest slice down, as CT5N's files are: the reader sorts by position, not by name.
+    CopyEdited(template_, dir + "/slice" + std::to_string(frames.size() - k), [&](gdcm::DataSet & ds) {
       char position[128];
       std::snprintf(position,
                     sizeof(position),
@@ -418,6 +419,7 @@ TEST(DicomStudy, TiltedSeriesAreRegularised)
   struct Case
   {
     const char *         name;
+    int                  slices;
     Vec                  shift; // of each slice's origin per slice, in the frame
     VolumeType::SizeType size;
     double               tilt, displacement;
@@ -428,6 +430,7 @@ TEST(DicomStudy, TiltedSeriesAreRegularised)
   // rounded up, e.g. 15 x 0.4 + 4 x 0.6 = 8.4 mm of rows -> 22 columns.
   const Case cases[] = {
     { "tilt15",
+      5,
       { 0.0, 0.4, 1.5 },
       { { 16, 16, 5 } },
       std::atan(0.4 / 1.5) * 180 / M_PI,
@@ -435,17 +438,27 @@ TEST(DicomStudy, TiltedSeriesAreRegularised)
       "regularised (tilt 14.93 degrees, gaps min 1.50, median 1.50, max 1.50 mm; largest voxel displacement 1.60 "
       "mm): resampled linearly onto 16x16x5 voxels, 1.50 mm apart along the slice normal" },
     { "tilt29",
+      5,
       { 0.6, 0.8, 1.8 },
       { { 22, 19, 5 } },
       std::atan(1.0 / 1.8) * 180 / M_PI,
       4.0,
       "regularised (tilt 29.05 degrees, gaps min 1.80, median 1.80, max 1.80 mm; largest voxel displacement 4.00 mm)" },
+    // The smallest series: one pair of slices, one gap.
+    { "tilt15-two-slices",
+      2,
+      { 0.0, 0.4, 1.5 },
+      { { 16, 13, 2 } },
+      std::atan(0.4 / 1.5) * 180 / M_PI,
+      0.4,
+      "regularised (tilt 14.93 degrees, gaps min 1.50, median 1.50, max 1.50 mm; largest voxel displacement 0.40 "
+      "mm): resampled linearly onto 16x13x2 voxels" },
   };
   for (const Case & c : cases)
   {
     SCOPED_TRACE(c.name);
     std::vector<Vec> frames;
-    for (int k = 0; k < 5; ++k)
+    for (int k = 0; k < c.slices; ++k)
       frames.push_back({ 3.0 + k * c.shift[0], -20.0 + k * c.shift[1], 40.0 + k * c.shift[2] });
     const std::string dir = Scratch(c.name);
     WriteCraftedSeries(dir, frames);
@@ -461,7 +474,7 @@ TEST(DicomStudy, TiltedSeriesAreRegularised)
     ExpectGrid(v, c.size, frames.front(), c.shift[2]);
     const std::size_t inside = ExpectLinearInsideMinimumOutside(v, frames);
     // The slab is the slices' own footprint: at least one slice's worth and less than the box around them.
-    EXPECT_GE(inside, 5 * kRows * kColumns * 7 / 10);
+    EXPECT_GE(inside, c.slices * kRows * kColumns * 7 / 10);
     EXPECT_LT(inside, v->GetLargestPossibleRegion().GetNumberOfPixels());
   }
 }
@@ -497,6 +510,23 @@ TEST(DicomStudy, UnevenlySpacedSeriesAreRegularised)
     // The planes at 3 mm and 6 mm fall between slices (weights 1/2 and 2/3): the blend itself is checked there.
     EXPECT_NE(v->GetPixel({ { 5, 5, 3 } }), v->GetPixel({ { 5, 5, 2 } }));
   }
+}
+
+TEST(DicomStudy, AnEvenNumberOfGapsTakesTheLowerMedian)
+{
+  if (!obscura_test::FileExists(kCT5N))
+    GTEST_SKIP() << kCT5N << " absent (python3-pydicom): the crafted series are built from it";
+  // Gaps 1 and 2 mm: the lower median, 1 mm, is a gap of the series; 2 mm is then at the limit.
+  const std::vector<Vec> frames{ { 3.0, -20.0, 40.0 }, { 3.0, -20.0, 41.0 }, { 3.0, -20.0, 43.0 } };
+  const std::string      dir = Scratch("even-gaps");
+  WriteCraftedSeries(dir, frames);
+  VolumeReadNotes     notes;
+  VolumeType::Pointer v = ReadVolume(dir, "", &notes);
+  EXPECT_NEAR(notes.gapMedian, 1.0, 1e-9);
+  EXPECT_NEAR(notes.largestDisplacementMm, 1.0, 1e-9); // the last slice, at 3 mm instead of 2 mm
+  ExpectGrid(v, { { 16, 12, 4 } }, frames.front(), 1.0);
+  // Every voxel is inside: the plane at 2 mm lies halfway between the slices at 1 and 3 mm.
+  EXPECT_EQ(ExpectLinearInsideMinimumOutside(v, frames), 16u * 12u * 4u);
 }
 
 TEST(DicomStudy, RegularisationIsBitIdenticalForAnyThreadCount)
