@@ -403,8 +403,6 @@ ValidateGeometry(const DicomSeriesInfo & info, const StudyScan & scan, const std
     g.largestDisplacement = std::max(g.largestDisplacement, std::sqrt(Dot(error, error)));
   }
 
-  std::ostringstream gapText;
-  gapText << "gaps min " << g.gapMin << ", median " << g.sliceSpacing << ", max " << g.gapMax << " mm";
   if (g.tiltDegrees > kMaxRegularisedTiltDegrees)
   {
     std::ostringstream msg;
@@ -415,10 +413,13 @@ ValidateGeometry(const DicomSeriesInfo & info, const StudyScan & scan, const std
   }
   const double tolerance = std::max(0.01, 0.01 * g.sliceSpacing);
   if (g.gapMax > kMaxGapOverMedian * g.sliceSpacing + tolerance)
-    throw Error(subject,
-                "has irregular slice spacing (" + gapText.str() +
-                  "): a gap over twice the median (missing slices or a second stack?) is not regularised; choose "
-                  "another series or resample it explicitly");
+  {
+    std::ostringstream msg;
+    msg << "has irregular slice spacing (gaps min " << g.gapMin << ", median " << g.sliceSpacing << ", max " << g.gapMax
+        << " mm): a gap over twice the median (missing slices or a second stack?) is not regularised; "
+        << "choose another series or resample it explicitly";
+    throw Error(subject, msg.str());
+  }
   g.regular = g.tiltDegrees <= kMaxTiltDegrees && g.gapMax - g.sliceSpacing <= tolerance &&
               g.sliceSpacing - g.gapMin <= tolerance;
   return g;
