@@ -24,7 +24,7 @@ namespace obscura
  *     - MR (arbitrary units): a bright sparse tail, R = (q99 - base) / (q50 - base) >= kAngioTailRatio over the
  *       tissue, base the background's highest intensity (the volume's lowest without a background): vessels far
  *       brighter than the bulk of the tissue. R measured: ch2bet 1.29, ch2better 1.28, MR_Gd 1.61, ITK's
- *       KmeansTest_T1UCharRaw 2.62, BrainProtonDensity3Slices 1.48; chris_MRA 4.5, CT_AVM (as if MR) 5.6.
+ *       KmeansTest_T1UCharRaw 2.62, BrainProtonDensity3Slices 1.44; chris_MRA 4.54, CT_AVM (as if MR) 5.63.
  *  3. The preset: CT-Angio or CT-Bone for CT, MRA-Vessels or MR-Brain for MR. Presets are absolute in intensity
  *     (Resources/README.md), and nothing downstream rescales them (ClassifyVolume samples the preset over the
  *     volume's own range), so:
