@@ -588,6 +588,23 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
   const bool               measure = !s.mip;
   const std::vector<float> rgba = renderer.Render(camera, rs, measure ? &measures : nullptr);
   run.Result("renderSamples", std::to_string(renderer.LastSampleCount()));
+  {
+    // How much of the frame the picture fills: the box of the pixels the render makes at least 5% opaque, its
+    // larger side over the image's smaller side (what the object framing aims at).
+    int x0 = rs.width, x1 = -1, y0 = rs.height, y1 = -1;
+    for (int y = 0; y < rs.height; ++y)
+      for (int x = 0; x < rs.width; ++x)
+        if (rgba[4 * (std::size_t(y) * rs.width + x) + 3] >= 0.05f)
+        {
+          x0 = std::min(x0, x);
+          x1 = std::max(x1, x);
+          y0 = std::min(y0, y);
+          y1 = std::max(y1, y);
+        }
+    if (x1 >= 0)
+      run.Result("objectSpan",
+                 FormatNumber(double(std::max(x1 - x0 + 1, y1 - y0 + 1)) / std::min(rs.width, rs.height)));
+  }
   if (measure)
   {
     // Each measure beside its denominator: a 0 over no pixel is "undefined", not "hidden" (obscuraFocusMeasures.h).

@@ -6,8 +6,10 @@
 #include "obscuraSpatialImportanceLogic.h"
 #include "obscuraVisibilityChannelLogic.h"
 #include "obscuraVolumetricAOLogic.h"
+#include "obscuraDicomStudy.h"
 #include "obscuraInputs.h"
 #include "obscuraJsonInputs.h"
+#include "obscuraStudyDefaults.h"
 #include "obscuraSliceImage.h"
 #include "obscuraVTKConversions.h"
 #include "obscuraViewpointSphere.h"
@@ -124,8 +126,8 @@ Session::Validate(const std::string & origin) const
     throw Error(origin, "focusContext must be cutaway or uniform, not '" + focusContext + "'");
   if (!segments.empty() && mask.empty())
     throw Error(origin, "segments are given without a mask");
-  if (!(obscurance.dmax > 0.0))
-    throw Error(origin, "obscurance dmax must be positive");
+  if (!(obscurance.dmax >= 0.0))
+    throw Error(origin, "obscurance dmax must not be negative (0: from the object's size)");
 }
 
 Session
@@ -140,6 +142,7 @@ ReadSession(const std::string & path)
       s.focusContext = j["mask"].value("focusContext", s.focusContext);
     s.viewpoints = j.value("viewpoints", s.viewpoints);
     s.raySpacing = j.value("raySpacing", s.raySpacing);
+    s.modality = j.value("modality", s.modality);
     if (j.contains("render"))
     {
       const json & r = j["render"];
@@ -203,7 +206,7 @@ ReadSession(const std::string & path)
 
 Session
 StudySession(Session s, const std::string & volume, const std::string & series, const std::string & mask,
-             const std::string & segments)
+             const std::string & segments, const std::string & transferFunction)
 {
   if (volume.empty())
     throw Error("volume", "no study given");
@@ -222,6 +225,11 @@ StudySession(Session s, const std::string & volume, const std::string & series, 
     if (file.size() > suffix.size() && file.compare(file.size() - suffix.size(), suffix.size(), suffix) == 0)
       file.erase(file.size() - suffix.size());
   s.name = "Study " + file + (series.empty() ? "" : " (series " + series + ")");
+  s.transferFunction = transferFunction.empty() ? "auto" : transferFunction;
+  s.modality.clear();
+  s.volumetricAO.radius = 0;
+  s.obscurance.dmax = 0.0;
+  s.spatialImportance.radius = 0;
   if (!mask.empty())
     return s;
   const std::string            why = atlas.empty()
@@ -349,6 +357,9 @@ public:
 
   void
   ReadInputs();
+  /** The "auto" settings from the study's data (StudyDefaults), each choice and its override in the report. */
+  void
+  ChooseDefaults(const Background & background);
   /** The channel's outputs and viewpoint measures, and from the same casts the focus segments' own best view
    * (minimum VMI over their voxels), added to the viewpoint table. */
   void
@@ -419,7 +430,7 @@ private:
     return path;
   }
 
-  const Session &          m_Session;
+  Session                  m_Session; // its "auto" settings resolved by ReadInputs()
   const std::string        m_Dir;
   const Needs              m_Needs;
   SessionReport            m_Report;
@@ -456,22 +467,70 @@ void
 SessionRun::ReadInputs()
 {
   const Session & s = m_Session;
-  m_Volume = ReadVolume(s.volume, s.series);
+  VolumeReadNotes notes;
+  m_Volume = ReadVolume(s.volume, s.series, &notes);
   m_Cache.volumes[s.volume] = m_Volume;
+  if (notes.regularised)
+    m_Run.Result("volumeRegularised", notes.notice);
+  // The background every render of this volume uses: for the mask check and the defaults, found once.
+  std::shared_ptr<const Background> background;
+  auto                              objectOf = [&]() -> const Background & {
+    if (!background)
+    {
+      background = std::make_shared<const Background>(DetectBackground(m_Volume));
+      m_Cache.backgrounds[SceneCache::BackgroundKey(s.volume, std::nullopt)] = background;
+    }
+    return *background;
+  };
   if (!s.mask.empty())
   {
-    // A mask of another study (an atlas in another space) is refused before anything is computed; the background
-    // found for the check is the one every render of this volume uses.
+    // A mask of another study (an atlas in another space) is refused before anything is computed.
     std::vector<unsigned short> selection;
     const LabelMapType::Pointer labels = LoadMask(s.mask, s.segments, m_Volume, selection);
-    auto                        background = std::make_shared<const Background>(DetectBackground(m_Volume));
-    m_Cache.backgrounds[SceneCache::BackgroundKey(s.volume, std::nullopt)] = background;
     m_Run.Result("maskShareInObject",
-                 FormatNumber(CheckMaskInObject(labels, selection, background->object, s.mask, s.volume)));
+                 FormatNumber(CheckMaskInObject(labels, selection, objectOf().object, s.mask, s.volume)));
   }
+  if (s.transferFunction == "auto" || s.volumetricAO.radius == 0 || s.obscurance.dmax == 0.0 ||
+      s.spatialImportance.radius == 0)
+    ChooseDefaults(objectOf());
   m_Classification = ClassifyVolume(LoadTransferFunction(s.transferFunction), m_Volume, s.transferFunction, s.volume);
   const auto size = m_Volume->GetLargestPossibleRegion().GetSize();
   m_Run.Result("dimensions", std::to_string(size[0]) + "x" + std::to_string(size[1]) + "x" + std::to_string(size[2]));
+}
+
+void
+SessionRun::ChooseDefaults(const Background & background)
+{
+  Session &       s = m_Session;
+  std::string     modality = s.modality;
+  std::error_code ec;
+  if (modality.empty() && std::filesystem::is_directory(s.volume, ec))
+  {
+    int slices = -1; // the series read: the named one, else the largest (as ReadVolume picks it)
+    for (const DicomSeriesInfo & info : ListDicomSeries(s.volume))
+      if (s.series.empty() ? info.sliceCount > slices : info.uid == s.series)
+      {
+        modality = info.modality;
+        slices = info.sliceCount;
+      }
+  }
+  const StudyDefaults d = ChooseStudyDefaults(m_Volume, modality, background);
+  if (s.transferFunction == "auto")
+  {
+    s.transferFunction = Output("study-transfer-function.vp.json");
+    d.transferFunction.WriteVolumePropertyJson(s.transferFunction);
+    m_Run.Result("transferFunctionChosen", d.preset.empty() ? std::string("grey ramp") : d.preset);
+    m_Report.notes.push_back(d.presetReason);
+  }
+  if (s.volumetricAO.radius == 0 || s.obscurance.dmax == 0.0 || s.spatialImportance.radius == 0)
+    m_Report.notes.push_back(d.sizeReason);
+  if (s.volumetricAO.radius == 0)
+    s.volumetricAO.radius = d.volumetricAORadius;
+  if (s.obscurance.dmax == 0.0)
+    s.obscurance.dmax = d.obscuranceDmax;
+  if (s.spatialImportance.radius == 0)
+    s.spatialImportance.radius = d.spatialImportanceRadius;
+  m_Run.Result("objectSizeMm", FormatNumber(d.objectSizeMm));
 }
 
 void
@@ -818,7 +877,7 @@ SessionRun::Render(const Session::Render & r)
   std::map<std::string, std::string> measured;
   for (const auto & [k, v] : sr.results)
     if (k == "renderSamples" || k == "focusCoverage" || k == "focusImageShare" || k == "contextCoverage" ||
-        k == "fogLevel" || k == "objectLuminance")
+        k == "fogLevel" || k == "objectLuminance" || k == "objectSpan")
     {
       m_Run.Result(k + "_" + id, v);
       measured[k] = v;

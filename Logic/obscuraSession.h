@@ -25,8 +25,11 @@ namespace obscura
  * stippleOpacity (fig. 7.9), designedTF (the designed transfer function, ch. 8), exploded (ch. 4). */
 struct Session
 {
-  std::string               name = "session";
+  std::string name = "session";
+  /** transferFunction "auto": chosen from the data (ChooseStudyDefaults, obscuraStudyDefaults.h), written beside
+   * the outputs as study-transfer-function.vp.json. */
   std::string               volume, series, mask, segments, transferFunction = "MR-Brain";
+  std::string               modality; ///< DICOM's Modality for the "auto" choice (a DICOM study's own when empty)
   double                    contextOpacity = 0.2;
   std::string               focusContext = "cutaway"; ///< maskFocus renders: cutaway or uniform (Scene)
   int                       viewpoints = 42;
@@ -37,17 +40,17 @@ struct Session
   struct
   {
     int                       directions = 42;
-    double                    dmax = 32.0;
+    double                    dmax = 32.0; ///< voxels; 0: from the object's size in mm (StudyDefaults)
     itk::ObscuranceEnums::Rho rho = itk::ObscuranceEnums::Rho::SquareRoot;
   } obscurance;
   struct
   {
     itk::VolumetricAmbientOcclusionEnums::Method method = itk::VolumetricAmbientOcclusionEnums::Method::GaussianCDF;
-    unsigned int                                 radius = 10;
+    unsigned int                                 radius = 10; ///< voxels; 0: from the object's size in mm
   } volumetricAO;
   struct
   {
-    unsigned int radius = 10;
+    unsigned int radius = 10; ///< voxels; 0: from the object's size in mm
     double       lambda = 10.0;
   } spatialImportance;
   /** Transfer-function design (ch. 8): importance per segment; empty: each focus segment 1, the rest 0.2. */
@@ -95,10 +98,11 @@ ReadSession(const std::string & path);
  * session's data, not only its volume. The session's mask is an atlas of its own volume, so it goes too unless
  * `mask` names the study's own (with `segments`); without a mask the renders that need one (maskFocus) are left
  * out and the design has no focus share, each with its reason in Session::leftOut. The name says whose study it
- * is. */
+ * is. The transfer function (unless `transferFunction` names one) and the filters' radii are chosen from the
+ * study's data ("auto", 0), since the session's were chosen for its own volume. */
 Session
 StudySession(Session session, const std::string & volume, const std::string & series, const std::string & mask,
-             const std::string & segments);
+             const std::string & segments, const std::string & transferFunction = "");
 
 /** \brief The session's planner: the stages a session runs (read volume, the chapters its outputs and renders
  * need, one stage per render), each with why it runs or is left out. */
@@ -144,6 +148,8 @@ struct SessionReport
     std::vector<std::vector<std::string>> rows;
   };
   std::vector<Table> tables;
+  /** Sentences on what was chosen for the user and how to override it (the defaults from the study's data). */
+  std::vector<std::string> notes;
 };
 
 /** \brief Runs a session into `outputDirectory` (created if needed): computes what its renders and outputs need,

@@ -94,6 +94,16 @@ WriteSessionReport(const Session & s, const SessionReport & report, const std::s
   h << "; transfer function <code>" << HtmlEscape(s.transferFunction)
     << "</code>. Illumination and view selection after "
        "M. Ruiz (2011).</p>\n";
+  // What was chosen for the user from the study's data, and what this study cannot have: each with its reason.
+  if (!report.notes.empty() || !s.leftOut.empty())
+  {
+    h << "<ul class=\"notes\">\n";
+    for (const std::string & n : report.notes)
+      h << "<li>" << HtmlEscape(n) << "</li>\n";
+    for (const Session::LeftOut & l : s.leftOut)
+      h << "<li>Left out: " << HtmlEscape(l.name) << ": " << HtmlEscape(l.reason) << "</li>\n";
+    h << "</ul>\n";
+  }
   double total = 0.0;
   for (const auto & st : report.run.stages)
     total += st.seconds;
@@ -219,6 +229,7 @@ WriteSessionReportJson(const Session & s, const SessionReport & report, const st
   j["mask"] = s.mask;
   j["segments"] = s.segments;
   j["transferFunction"] = s.transferFunction;
+  j["notes"] = report.notes;
   j["stages"] = json::array();
   for (const auto & st : report.run.stages)
     j["stages"].push_back(

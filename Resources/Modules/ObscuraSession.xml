@@ -52,5 +52,12 @@
       <description><![CDATA[Names or label values of the focus segments in the mask, comma separated (replaces the session's).]]></description>
       <default></default>
     </string>
+    <string>
+      <name>transferFunction</name>
+      <longflag>transferFunction</longflag>
+      <label>Transfer function</label>
+      <description><![CDATA[A preset name, a Slicer volume property (.vp.json), or auto (chosen from the data: the modality, else the intensities). With --volume and none given: auto.]]></description>
+      <default></default>
+    </string>
   </parameters>
 </executable>

@@ -12,19 +12,20 @@ int
 main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraSession", kModuleDescription);
-  std::string     sessionFile, outputDirectory, volume, series, mask, segments;
+  std::string     sessionFile, outputDirectory, volume, series, mask, segments, transferFunction;
   module.Bind("sessionFile", sessionFile);
   module.Bind("outputDirectory", outputDirectory);
   module.Bind("volume", volume);
   module.Bind("seriesUID", series);
   module.Bind("mask", mask);
   module.Bind("segments", segments);
+  module.Bind("transferFunction", transferFunction);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     const std::string dir = outputDirectory.empty() ? std::filesystem::current_path().string() : outputDirectory;
     obscura::Session  session = obscura::ReadSession(sessionFile);
     if (!volume.empty())
-      session = obscura::StudySession(session, volume, series, mask, segments);
+      session = obscura::StudySession(session, volume, series, mask, segments, transferFunction);
     else
     {
       if (!series.empty())
@@ -33,6 +34,8 @@ main(int argc, char ** argv)
         session.mask = mask;
       if (!segments.empty())
         session.segments = segments;
+      if (!transferFunction.empty())
+        session.transferFunction = transferFunction;
     }
     session.Validate(sessionFile);
     // The pages are written inside the run, so a failure while writing them removes every output of the run.
