@@ -38,24 +38,30 @@ SumInOrder(const std::vector<double> & partials)
     s += p;
   return s;
 }
+
+/** A lookup table over every label value: 1 for the selected ones. */
+std::vector<unsigned char>
+SelectedLabels(const std::vector<unsigned short> & selection)
+{
+  std::vector<unsigned char> selected(65536, 0);
+  for (unsigned short l : selection)
+    selected[l] = 1;
+  return selected;
+}
 } // namespace
 
 void
 VisibilityChannel::SetMask(const LabelMapType * labels, const std::vector<unsigned short> & selection)
 {
   m_Labels = labels;
-  m_Selected.assign(65536, 0);
-  for (unsigned short l : selection)
-    m_Selected[l] = 1;
+  m_Selected = SelectedLabels(selection);
 }
 
 void
 VisibilityChannel::SetFocus(const LabelMapType * labels, const std::vector<unsigned short> & selection)
 {
   m_FocusLabels = labels;
-  m_FocusSelected.assign(65536, 0);
-  for (unsigned short l : selection)
-    m_FocusSelected[l] = 1;
+  m_FocusSelected = SelectedLabels(selection);
 }
 
 double
