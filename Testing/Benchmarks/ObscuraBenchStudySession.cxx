@@ -30,10 +30,10 @@ main(int argc, char ** argv)
     { "CT5N", "/usr/lib/python3/dist-packages/pydicom/data/test_files/dicomdirtests/98892001/CT5N" },
     { "ch2better", "/usr/share/mricron/templates/ch2better.nii.gz" },
   };
-  json out = { { "machine", Machine() },
-               { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
-               { "session", sessionFile },
-               { "studies", json::array() } };
+  json              out = { { "machine", Machine() },
+                            { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
+                            { "session", sessionFile },
+                            { "studies", json::array() } };
   const std::string dir = (std::filesystem::temp_directory_path() / "obscura-bench-study-session").string();
   try
   {
