@@ -458,6 +458,8 @@ private:
   const ColorMap      m_Viridis = ColorMap::Load("viridis");
   glm::dvec3 m_ViewDirection{ 0.55, -0.45, 0.7 }; // the camera direction unless the session or the best view gives one
   std::optional<glm::dvec3>          m_FocusViewDirection; // the focus renders' view: the focus' best (min VMI)
+  LabelMapType::Pointer              m_Labels;             // the session's mask on the volume's grid, read once
+  std::vector<unsigned short>        m_Selection;          // its focus segments' labels
   std::map<std::string, std::string> m_Written;            // output name -> path
   std::string                        m_DesignedTF, m_DesignedSlots, m_DesignCaption;
   SessionReport::Figure              m_ExplodedFigure; // shown with the renders, in the order the session lists them
@@ -485,10 +487,9 @@ SessionRun::ReadInputs()
   if (!s.mask.empty())
   {
     // A mask of another study (an atlas in another space) is refused before anything is computed.
-    std::vector<unsigned short> selection;
-    const LabelMapType::Pointer labels = LoadMask(s.mask, s.segments, m_Volume, selection);
+    m_Labels = LoadMask(s.mask, s.segments, m_Volume, m_Selection);
     m_Run.Result("maskShareInObject",
-                 FormatNumber(CheckMaskInObject(labels, selection, objectOf().object, s.mask, s.volume)));
+                 FormatNumber(CheckMaskInObject(m_Labels, m_Selection, objectOf().object, s.mask, s.volume)));
   }
   if (s.transferFunction == "auto" || s.volumetricAO.radius == 0 || s.obscurance.dmax == 0.0 ||
       s.spatialImportance.radius == 0)
@@ -546,13 +547,11 @@ SessionRun::VisibilityChannel()
   settings.measures = m_Needs.measures;
   // The measures restricted to the focus segments' voxels (thesis sec. 3.5 on a region of interest), from the
   // same casts: the view most representative of the focus, which the whole brain's best view (from above) is not.
-  std::vector<unsigned short> focusSelection;
-  LabelMapType::Pointer       focusLabels;
-  if (m_Needs.measures && m_Needs.focusView)
+  const bool focus = m_Needs.measures && m_Needs.focusView; // focusView needs a mask: ReadInputs read it
+  if (focus)
   {
-    focusLabels = LoadMask(s.mask, s.segments, m_Volume, focusSelection);
-    settings.focusLabels = focusLabels;
-    settings.focusSelection = focusSelection;
+    settings.focusLabels = m_Labels;
+    settings.focusSelection = m_Selection;
   }
   const VisibilityChannelOutputs out = ComputeVisibilityChannel(m_Volume, m_Classification, nullptr, {}, settings);
   m_Run.Result("mutualInformation", FormatNumber(out.mutualInformation));
@@ -586,7 +585,7 @@ SessionRun::VisibilityChannel()
                               geometry.radius,
                               geometry.centre);
   WritePolyDataAtomically(poly, Output("viewpoints.vtp"));
-  if (!focusLabels)
+  if (!focus)
     return;
   const std::vector<double> & focusVMI = out.focusMeasures.mutualInformation;
   if (focusVMI.empty())

@@ -159,6 +159,20 @@ class SessionModule(unittest.TestCase):
         self.assertTrue({s["name"]: s for s in report["stages"]}["render focus"]["computed"])
         self.assertEqual(float(report["results"]["maskShareInObject"]), 1.0)
 
+    def test_study_options_that_do_not_fit_are_one_line_and_leave_nothing(self):
+        path = session("study-bad")
+        study = os.path.join(DATA, "test-volume.mha")
+        for args, words in ((["--volume", study, "--segments", "1"], "segments: are given without a --mask"),
+                            (["--seriesUID", "1.2.3"], "seriesUID: picks a series of a --volume DICOM study")):
+            out = os.path.join(TMP, "study-bad")
+            proc = subprocess.run([os.path.join(BIN, "ObscuraSession"), path, "--outputDirectory", out] + args,
+                                  capture_output=True, text=True, timeout=300)
+            self.assertEqual(proc.returncode, 1, proc.stderr)
+            lines = proc.stderr.strip().splitlines()
+            self.assertEqual(len(lines), 1, proc.stderr)
+            self.assertIn(words, lines[0])
+            self.assertFalse(os.path.exists(out))
+
     def test_the_mni_atlas_on_a_head_ct_is_refused(self):
         ct = os.path.join(os.environ.get("OBSCURA_SHARED", ""), "data", "CT_AVM.nii.gz")
         atlas = os.path.join(os.environ.get("OBSCURA_MRICRON_DATA", ""), "aal.nii.gz")
