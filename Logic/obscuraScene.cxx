@@ -3,6 +3,7 @@
 #include "obscuraError.h"
 #include "obscuraExplodedViewLogic.h" // SelectedVoxels, the focus map of a mask
 #include "obscuraFocusContextColors.h"
+#include "obscuraExposure.h"
 #include "obscuraFraming.h"
 #include "obscuraInputs.h"
 #include "obscuraJsonInputs.h"
@@ -52,6 +53,10 @@ Scene::Validate(const std::string & origin) const
     throw Error(origin, "ambientMode must be scale, additive, only or obscurance, not '" + ambientMode + "'");
   if (!(0.0 <= ambientLow && ambientLow <= ambientHigh && ambientHigh <= 1.0))
     throw Error(origin, "ambientLow and ambientHigh must satisfy 0 <= low <= high <= 1");
+  if (ambientHighFromSurface && ambientLow != 0.0)
+    throw Error(origin, "ambientHigh auto needs ambientLow 0");
+  if (!(importance.stippleCoverage >= 0.0 && importance.stippleCoverage < 1.0))
+    throw Error(origin, "stipple coverage must be in (0, 1), or 0 for the density as given");
   if (importance.color != "none" && importance.color != "raw" && importance.color != "absolute")
     throw Error(origin, "importance colour must be none, raw or absolute, not '" + importance.color + "'");
   if (importance.Used() && importance.volume.empty())
@@ -156,7 +161,14 @@ ReadScene(const std::string & path, const std::string & outputDirectory)
     if (j.contains("opacityModulationVolume"))
       s.opacityModulationVolume = ResolvePath(base, j["opacityModulationVolume"].get<std::string>());
     s.ambientLow = j.value("ambientLow", s.ambientLow);
-    s.ambientHigh = j.value("ambientHigh", s.ambientHigh);
+    if (j.contains("ambientHigh") && j["ambientHigh"].is_string())
+    {
+      if (j["ambientHigh"].get<std::string>() != "auto")
+        throw Error(path, "ambientHigh must be a number or \"auto\"");
+      s.ambientHighFromSurface = true;
+    }
+    else
+      s.ambientHigh = j.value("ambientHigh", s.ambientHigh);
     if (j.contains("importance"))
     {
       const json &        im = j["importance"];
@@ -179,6 +191,7 @@ ReadScene(const std::string & path, const std::string & outputDirectory)
         i.stipple = true;
         i.stippleThreshold = st.value("threshold", i.stippleThreshold);
         i.stippleDensity = st.value("density", i.stippleDensity);
+        i.stippleCoverage = st.value("coverage", i.stippleCoverage);
         i.stippleSeed = st.value("seed", i.stippleSeed);
       }
     }
@@ -347,22 +360,25 @@ ShownVoxels(const SceneData & d)
   return shown;
 }
 
+/// A pixel at least this opaque shows the object: what the span measures and the framing tightens onto.
+constexpr float kDrawnAlpha = 0.05f;
+
 /** The camera: on the object's box (`framing` object) or the volume's bounding sphere, magnified by `zoom`. */
 Camera
 SceneCamera(const Scene & s, const SceneData & d, const VolumeGeometry & geometry, const glm::dvec3 & direction,
-            StageRunner & run)
+            StageRunner & run, bool & onObject)
 {
+  onObject = false;
   const double aspect = double(s.width) / double(s.height);
   if (s.framing == "object")
   {
     const std::vector<std::uint8_t> shown = ShownVoxels(d);
     if (std::any_of(shown.begin(), shown.end(), [](std::uint8_t v) { return v != 0; }))
     {
-      // A voxel's trilinear samples reach one voxel from its centre.
-      const auto sp = d.volume->GetSpacing();
+      // A voxel's trilinear samples reach one voxel from its centre along each axis.
       run.Result("framing", "object");
-      return FramingCameraOnVoxels(
-        geometry, shown, direction, !s.perspective, aspect, s.zoom, std::max({ sp[0], sp[1], sp[2] }));
+      onObject = true;
+      return FramingCameraOnVoxels(geometry, shown, direction, !s.perspective, aspect, s.zoom, 1.0);
     }
     run.Result("framing", "volume (nothing of the object is visible)");
   }
@@ -569,6 +585,22 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
   rs.colorOffsetScale = offsetScale;
   rs.stippleThreshold = s.importance.stippleThreshold;
   rs.stippleDensity = s.importance.stippleDensity;
+  // The effects' brightness from the data (obscuraExposure.h), on the exposed surface of what the render shows.
+  if ((s.ambientHighFromSurface && d.ambient) || (s.importance.stippleCoverage > 0.0 && normalizedImportance))
+  {
+    const std::vector<std::uint8_t> surface = ExposedSurface(geometry, ShownVoxels(d));
+    if (s.ambientHighFromSurface && d.ambient)
+    {
+      rs.ambientHigh = ObscuranceHighFromSurface(d.ambient->GetBufferPointer(), surface);
+      run.Result("ambientHigh", FormatNumber(rs.ambientHigh));
+    }
+    if (s.importance.stippleCoverage > 0.0 && normalizedImportance)
+    {
+      rs.stippleDensity = StippleDensityForCoverage(
+        normalizedImportance->GetBufferPointer(), surface, rs.stippleThreshold, s.importance.stippleCoverage);
+      run.Result("stippleDensity", FormatNumber(rs.stippleDensity));
+    }
+  }
   rs.stippleSeed = s.importance.stippleSeed;
   const auto & light = tf.GetLighting();
   rs.ambient = light.ambient;
@@ -583,7 +615,27 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
     rs.focusContext = RenderSettings::FocusContext::Cutaway;
     rs.contextOpacity = s.contextOpacity;
   }
-  const Camera             camera = SceneCamera(s, d, geometry, viewDirection, run);
+  bool   onObject = false;
+  Camera camera = SceneCamera(s, d, geometry, viewDirection, run, onObject);
+  if (onObject)
+  {
+    // The voxel framing bounds every sample a shown voxel can reach; a translucent object draws less. A preview
+    // at a quarter of the size (at least 96 pixels across) finds what is drawn, grown by one preview pixel, and
+    // the camera tightens onto it.
+    RenderSettings preview = rs;
+    preview.width = std::min(rs.width, std::max(96, rs.width / 4));
+    preview.height = std::max(1, static_cast<int>(std::lround(double(preview.width) * rs.height / rs.width)));
+    ImageExtent drawn = OpaqueExtent(renderer.Render(camera, preview), preview.width, preview.height, kDrawnAlpha);
+    drawn = { drawn.xMin - 2.0 / preview.width,
+              drawn.xMax + 2.0 / preview.width,
+              drawn.yMin - 2.0 / preview.height,
+              drawn.yMax + 2.0 / preview.height };
+    const Camera tight = ReframeOnImageExtent(camera, drawn, double(rs.width) / rs.height, s.zoom);
+    const double halfBefore = camera.parallel ? camera.parallelScale : std::tan(0.5 * camera.viewAngle * M_PI / 180.0);
+    const double halfAfter = tight.parallel ? tight.parallelScale : std::tan(0.5 * tight.viewAngle * M_PI / 180.0);
+    run.Result("framingTightened", FormatNumber(halfBefore / halfAfter));
+    camera = tight;
+  }
   FocusMeasures            measures;
   const bool               measure = !s.mip;
   const std::vector<float> rgba = renderer.Render(camera, rs, measure ? &measures : nullptr);
@@ -591,19 +643,11 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
   {
     // How much of the frame the picture fills: the box of the pixels the render makes at least 5% opaque, its
     // larger side over the image's smaller side (what the object framing aims at).
-    int x0 = rs.width, x1 = -1, y0 = rs.height, y1 = -1;
-    for (int y = 0; y < rs.height; ++y)
-      for (int x = 0; x < rs.width; ++x)
-        if (rgba[4 * (std::size_t(y) * rs.width + x) + 3] >= 0.05f)
-        {
-          x0 = std::min(x0, x);
-          x1 = std::max(x1, x);
-          y0 = std::min(y0, y);
-          y1 = std::max(y1, y);
-        }
-    if (x1 >= 0)
+    const ImageExtent e = OpaqueExtent(rgba, rs.width, rs.height, kDrawnAlpha);
+    if (e.xMin <= e.xMax)
       run.Result("objectSpan",
-                 FormatNumber(double(std::max(x1 - x0 + 1, y1 - y0 + 1)) / std::min(rs.width, rs.height)));
+                 FormatNumber(std::max(0.5 * (e.xMax - e.xMin) * rs.width, 0.5 * (e.yMax - e.yMin) * rs.height) /
+                              std::min(rs.width, rs.height)));
   }
   if (measure)
   {
@@ -620,7 +664,7 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
       run.Result("fogLevel", FormatNumber(measures.fogLevel));
     const std::vector<std::uint8_t> object = ObjectSilhouette(measures);
     if (std::find(object.begin(), object.end(), 1) != object.end())
-      run.Result("objectLuminance", FormatNumber(MeanLuminance(rgba, object)));
+      run.Result("objectLuminance", FormatNumber(ShownLuminance(rgba, object, rs.background)));
   }
   WriteRenderedImage(rgba, rs.width, rs.height, s.outputs.image);
   run.Written(s.outputs.image);

@@ -76,7 +76,10 @@ struct Scene
   double      ambientWeight = 0.5;
   /** Obscurance remap (thesis sec. 5.5.1): ambient values below low become 0, above high 1. "obscurance" is the
    * ambientMode of eq. 5.5: (k_d N.L C + k_s (N.H)^n) O. */
-  double      ambientLow = 0.0, ambientHigh = 1.0;
+  double ambientLow = 0.0, ambientHigh = 1.0;
+  /** ambientHigh "auto": the lower quartile of the ambient volume on the exposed surface of what the render shows
+   * (ObscuranceHighFromSurface), reported as the result ambientHigh; needs ambientLow 0. */
+  bool        ambientHighFromSurface = false;
   std::string opacityModulationVolume; ///< per-voxel opacity factor, e.g. VOMI focus+context (eq. 3.9)
 
   /** Spatial-importance effects (thesis ch. 7) on a ΔD volume (ObscuraSpatialImportance). colour: "none", "raw"
@@ -84,13 +87,16 @@ struct Scene
    * opacity: eq. 7.5 on |ΔD| normalised to [0, 1]; stipple: eq. 7.6 on the same normalised |ΔD|. */
   struct Importance
   {
-    std::string        volume;
-    std::string        color = "none";
-    double             lambda = 0.0;
-    bool               opacity = false;
-    double             tl = 1.0, th = 1.0, kl = 1.0, kh = 1.0;
-    bool               stipple = false;
-    double             stippleThreshold = 1.0, stippleDensity = 1.0;
+    std::string volume;
+    std::string color = "none";
+    double      lambda = 0.0;
+    bool        opacity = false;
+    double      tl = 1.0, th = 1.0, kl = 1.0, kh = 1.0;
+    bool        stipple = false;
+    double      stippleThreshold = 1.0, stippleDensity = 1.0;
+    /** When in (0, 1): the density f is chosen so that this share of the exposed surface's samples is expected
+     * white (StippleDensityForCoverage), reported as the result stippleDensity; 0: f is stippleDensity. */
+    double             stippleCoverage = 0.0;
     unsigned long long stippleSeed = 1;
     bool
     Used() const

@@ -32,6 +32,9 @@ using json = nlohmann::json;
 
 namespace
 {
+/// The share of the exposed surface a default stipple render draws white: 0.4 leaves it a stippled grey, not a white
+/// silhouette (Session::spatialImportance.stippleDensity 0).
+constexpr double            kStippleSurfaceCoverage = 0.4;
 const std::set<std::string> kOutputs{ "vomiAO",        "viewpointMeasures", "obscurance",
                                       "colorBleeding", "saliency",          "volumetricAO",
                                       "aoGradient",    "spatialImportance", "designedTransferFunction",
@@ -128,6 +131,10 @@ Session::Validate(const std::string & origin) const
     throw Error(origin, "segments are given without a mask");
   if (!(obscurance.dmax >= 0.0))
     throw Error(origin, "obscurance dmax must not be negative (0: from the object's size)");
+  if (!(obscurance.high >= 0.0 && obscurance.high <= 1.0))
+    throw Error(origin, "obscurance high must be in [0, 1] (0: from the exposed surface)");
+  if (!(spatialImportance.stippleDensity >= 0.0))
+    throw Error(origin, "spatialImportance stippleDensity must not be negative (0: half the surface white)");
 }
 
 Session
@@ -157,6 +164,7 @@ ReadSession(const std::string & path)
     {
       s.obscurance.directions = j["obscurance"].value("directions", s.obscurance.directions);
       s.obscurance.dmax = j["obscurance"].value("dmax", s.obscurance.dmax);
+      s.obscurance.high = j["obscurance"].value("high", s.obscurance.high);
       if (j["obscurance"].contains("rho"))
         s.obscurance.rho = ParseRho(j["obscurance"]["rho"].get<std::string>(), "rho");
     }
@@ -170,6 +178,8 @@ ReadSession(const std::string & path)
     {
       s.spatialImportance.radius = j["spatialImportance"].value("radius", s.spatialImportance.radius);
       s.spatialImportance.lambda = j["spatialImportance"].value("lambda", s.spatialImportance.lambda);
+      s.spatialImportance.stippleDensity =
+        j["spatialImportance"].value("stippleDensity", s.spatialImportance.stippleDensity);
     }
     if (j.contains("design"))
     {
@@ -825,7 +835,11 @@ SessionRun::Render(const Session::Render & r)
   {
     scene.ambientVolume = m_Written.at(e);
     scene.ambientMode = "obscurance";
-    caption = "Blinn-Phong times obscurance (eq. 5.5)";
+    scene.ambientHighFromSurface = s.obscurance.high == 0.0;
+    scene.ambientHigh = scene.ambientHighFromSurface ? 1.0 : s.obscurance.high;
+    caption = "Blinn-Phong times obscurance (eq. 5.5), remapped to 1 above high = " +
+              (scene.ambientHighFromSurface ? std::string("the exposed surface's lower quartile (obscurance.high 0)")
+                                            : Brief(s.obscurance.high));
   }
   else if (e == "saliency" || e == "aoGradient")
   {
@@ -863,11 +877,24 @@ SessionRun::Render(const Session::Render & r)
     if (e == "stipple" || e == "stippleOpacity")
     {
       scene.importance.stipple = true;
+      scene.importance.stippleDensity =
+        s.spatialImportance.stippleDensity > 0.0 ? s.spatialImportance.stippleDensity : 1.0;
+      scene.importance.stippleCoverage = s.spatialImportance.stippleDensity > 0.0 ? 0.0 : kStippleSurfaceCoverage;
       scene.shading = false;
-      caption = std::string(e == "stipple" ? "" : caption + "; ") + "stippling by |ΔD| (eq. 7.6: t = 1, f = 1)";
+      caption =
+        std::string(e == "stipple" ? "" : caption + "; ") + "stippling by |ΔD| (eq. 7.6: t = 1, f = " +
+        (s.spatialImportance.stippleDensity > 0.0 ? Brief(s.spatialImportance.stippleDensity)
+                                                  : std::string("chosen for 40% of the exposed surface white")) +
+        ")";
     }
   }
-  const SceneReport     sr = RunScene(scene, {}, &m_Cache);
+  const SceneReport sr = RunScene(scene, {}, &m_Cache);
+  // The values chosen from the data, in the caption beside the rule that chose them.
+  for (const auto & [k, v] : sr.results)
+    if (k == "ambientHigh")
+      caption += " = " + Brief(std::stod(v));
+    else if (k == "stippleDensity")
+      caption += ": f = " + Brief(std::stod(v));
   SessionReport::Figure figure{
     r.name, scene.outputs.image, "render", caption, 0, 0, "", scene.outputs.coverageMap, ""
   };
@@ -876,7 +903,7 @@ SessionRun::Render(const Session::Render & r)
   std::map<std::string, std::string> measured;
   for (const auto & [k, v] : sr.results)
     if (k == "renderSamples" || k == "focusCoverage" || k == "focusImageShare" || k == "contextCoverage" ||
-        k == "fogLevel" || k == "objectLuminance" || k == "objectSpan")
+        k == "fogLevel" || k == "objectLuminance" || k == "objectSpan" || k == "ambientHigh" || k == "stippleDensity")
     {
       m_Run.Result(k + "_" + id, v);
       measured[k] = v;

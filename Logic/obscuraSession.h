@@ -42,6 +42,9 @@ struct Session
     int                       directions = 42;
     double                    dmax = 32.0; ///< voxels; 0: from the object's size in mm (StudyDefaults)
     itk::ObscuranceEnums::Rho rho = itk::ObscuranceEnums::Rho::SquareRoot;
+    /** The obscurance render's remap high (sec. 5.5.1, low 0): obscurances above it light fully; 0: the lower quartile
+     * of the exposed surface (ObscuranceHighFromSurface), 1: eq. 5.5 as printed. */
+    double high = 0.0;
   } obscurance;
   struct
   {
@@ -52,6 +55,9 @@ struct Session
   {
     unsigned int radius = 10; ///< voxels; 0: from the object's size in mm
     double       lambda = 10.0;
+    /** Eq. 7.6's stipple density f (threshold t = 1); 0: the f that makes 40% of the exposed surface's samples white
+     * (StippleDensityForCoverage), 1: the thesis' figures. */
+    double stippleDensity = 0.0;
   } spatialImportance;
   /** Transfer-function design (ch. 8): importance per segment; empty: each focus segment 1, the rest 0.2. */
   struct

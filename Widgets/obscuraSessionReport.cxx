@@ -91,9 +91,16 @@ WriteSessionReport(const Session & s, const SessionReport & report, const std::s
   if (!s.mask.empty())
     h << "; atlas <code>" << HtmlEscape(s.mask) << "</code>, regions "
       << HtmlEscape(s.segments.empty() ? "all" : s.segments);
-  h << "; transfer function <code>" << HtmlEscape(s.transferFunction)
-    << "</code>. Illumination and view selection after "
-       "M. Ruiz (2011).</p>\n";
+  // "auto" names the rule, not the function: the preset it chose, as the notes below explain.
+  std::string chosen;
+  for (const auto & [k, v] : report.run.results)
+    if (k == "transferFunctionChosen")
+      chosen = v;
+  if (chosen.empty())
+    h << "; transfer function <code>" << HtmlEscape(s.transferFunction) << "</code>";
+  else
+    h << "; transfer function " << HtmlEscape(chosen) << " (chosen from the data)";
+  h << ". Illumination and view selection after M. Ruiz (2011).</p>\n";
   // What was chosen for the user from the study's data, and what this study cannot have: each with its reason.
   if (!report.notes.empty() || !s.leftOut.empty())
   {

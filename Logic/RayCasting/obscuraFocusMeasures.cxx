@@ -310,4 +310,22 @@ MeanLuminance(const std::vector<float> & rgba, const std::vector<std::uint8_t> &
     }
   return n ? sum / double(n) : 0.0;
 }
+
+double
+ShownLuminance(const std::vector<float> & rgba, const std::vector<std::uint8_t> & pixels, const glm::dvec3 & background)
+{
+  if (rgba.size() != 4 * pixels.size())
+    throw Error("shown luminance", "the pixel set does not match the image");
+  const double bgLuminance = 0.2126 * background.r + 0.7152 * background.g + 0.0722 * background.b;
+  double       sum = 0.0, opacity = 0.0;
+  for (std::size_t i = 0; i < pixels.size(); ++i)
+    if (pixels[i])
+    {
+      const double alpha = rgba[4 * i + 3];
+      // Luminance is linear in the colour, so the background's share comes off the pixel's luminance directly.
+      sum += 0.2126 * rgba[4 * i] + 0.7152 * rgba[4 * i + 1] + 0.0722 * rgba[4 * i + 2] - (1.0 - alpha) * bgLuminance;
+      opacity += alpha;
+    }
+  return opacity > 0.0 ? std::max(0.0, sum / opacity) : 0.0;
+}
 } // namespace obscura

@@ -87,6 +87,15 @@ ObjectSilhouette(const FocusMeasures & measures);
 double
 MeanLuminance(const std::vector<float> & rgba, const std::vector<std::uint8_t> & pixels);
 
+/** How bright what a render draws is: the Rec. 709 luminance of the object's own colour (the pixel's colour minus
+ * the background seen through it, (1 - alpha) * background), averaged over the pixels set in `pixels` with each
+ * pixel weighted by its opacity alpha: sum L(rgb - (1 - alpha) bg) / sum alpha. Unlike MeanLuminance it neither
+ * counts the background's colour nor lets a mostly transparent object (vessels in a head) read as dark; 0 when
+ * no set pixel is opaque at all. */
+double
+ShownLuminance(const std::vector<float> & rgba, const std::vector<std::uint8_t> & pixels,
+               const glm::dvec3 & background);
+
 /** \brief What the renderer records per pixel for the focus measures. */
 struct FocusPixel
 {

@@ -181,7 +181,7 @@ FramingCamera(const VolumeGeometry & g, const PhysicalBox & box, const glm::dvec
 
 Camera
 FramingCameraOnVoxels(const VolumeGeometry & g, const std::vector<std::uint8_t> & mask, const glm::dvec3 & direction,
-                      bool parallel, double aspect, double zoom, double padding)
+                      bool parallel, double aspect, double zoom, double reach)
 {
   if (mask.size() != g.VoxelCount())
     throw Error("framing", std::to_string(mask.size()) + " voxels for a volume of " + std::to_string(g.VoxelCount()));
@@ -214,9 +214,18 @@ FramingCameraOnVoxels(const VolumeGeometry & g, const std::vector<std::uint8_t> 
   c.focalPoint = centre;
   const double fill = kFramingFill * zoom;
   const double outside = glm::length(centre - g.centre) + g.radius;
+  // A sample reaches `reach` voxels from a centre along each index axis: that box projects onto a unit axis u as
+  // reach * sum_a |(indexToPhysical column a) . u|, so an anisotropic volume is padded by each axis' own spacing.
+  auto reachAlong = [&](const glm::dvec3 & u) {
+    double r = 0.0;
+    for (int a = 0; a < 3; ++a)
+      r += std::abs(glm::dot(g.indexToPhysical[a], u));
+    return reach * r;
+  };
+  const double reachUp = reachAlong(up), reachRight = reachAlong(right), reachView = reachAlong(view);
   // Each voxel's offset across the view (the limiting side's, padded) and towards the camera.
   auto across = [&](const glm::dvec3 & rel) {
-    return std::max(std::abs(glm::dot(rel, up)), std::abs(glm::dot(rel, right)) / aspect) + padding;
+    return std::max(std::abs(glm::dot(rel, up)) + reachUp, (std::abs(glm::dot(rel, right)) + reachRight) / aspect);
   };
   if (parallel)
   {
@@ -232,7 +241,7 @@ FramingCameraOnVoxels(const VolumeGeometry & g, const std::vector<std::uint8_t> 
   double       distance = 0.0;
   forEachVoxel([&](const glm::dvec3 & p) {
     const glm::dvec3 rel = p - centre;
-    distance = std::max(distance, glm::dot(rel, view) + padding + across(rel) / (fill * tanHalf));
+    distance = std::max(distance, glm::dot(rel, view) + reachView + across(rel) / (fill * tanHalf));
   });
   if (distance < outside)
   {
@@ -241,11 +250,69 @@ FramingCameraOnVoxels(const VolumeGeometry & g, const std::vector<std::uint8_t> 
     double needed = 0.0;
     forEachVoxel([&](const glm::dvec3 & p) {
       const glm::dvec3 rel = p - centre;
-      needed = std::max(needed, across(rel) / (distance - glm::dot(rel, view) - padding));
+      needed = std::max(needed, across(rel) / (distance - glm::dot(rel, view) - reachView));
     });
     c.viewAngle = 2.0 * std::atan(needed / fill) * 180.0 / M_PI;
   }
   c.position = centre + distance * view;
   return c;
+}
+ImageExtent
+OpaqueExtent(const std::vector<float> & rgba, int width, int height, float alpha)
+{
+  if (width <= 0 || height <= 0 || rgba.size() != 4 * std::size_t(width) * std::size_t(height))
+    throw Error("opaque extent",
+                "the image buffer does not match " + std::to_string(width) + "x" + std::to_string(height));
+  int x0 = width, x1 = -1, y0 = height, y1 = -1;
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      if (rgba[4 * (std::size_t(y) * width + x) + 3] >= alpha)
+      {
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x);
+        y0 = std::min(y0, y);
+        y1 = std::max(y1, y);
+      }
+  if (x1 < 0)
+    return { std::numeric_limits<double>::infinity(),
+             -std::numeric_limits<double>::infinity(),
+             std::numeric_limits<double>::infinity(),
+             -std::numeric_limits<double>::infinity() };
+  // Column c spans [2c / w - 1, 2 (c + 1) / w - 1]; row r spans y in [1 - 2 (r + 1) / h, 1 - 2 r / h].
+  return {
+    2.0 * x0 / width - 1.0, 2.0 * (x1 + 1) / width - 1.0, 1.0 - 2.0 * (y1 + 1) / height, 1.0 - 2.0 * y0 / height
+  };
+}
+
+Camera
+ReframeOnImageExtent(const Camera & c, const ImageExtent & e, double aspect, double zoom)
+{
+  CheckFraming(c.focalPoint - c.position, aspect, zoom);
+  const double fill = kFramingFill * zoom;
+  if (!(e.xMin <= e.xMax && e.yMin <= e.yMax) || e.xMin <= -1.0 || e.xMax >= 1.0 || e.yMin <= -1.0 || e.yMax >= 1.0)
+    return c;
+  const double cx = 0.5 * (e.xMin + e.xMax), cy = 0.5 * (e.yMin + e.yMax);
+  // The extent about its centre, in units of the half-image: its larger half-side lands on fill.
+  const double half = std::max(0.5 * (e.xMax - e.xMin), 0.5 * (e.yMax - e.yMin));
+  if (!(half > 0.0) || half >= fill)
+    return c;
+  glm::dvec3 forward, right, up;
+  ImageAxes(c, forward, right, up);
+  const double halfH = c.parallel ? c.parallelScale : std::tan(0.5 * c.viewAngle * M_PI / 180.0);
+  const double ratio = half / fill;
+  Camera       r = c;
+  if (c.parallel)
+  {
+    const glm::dvec3 shift = (cx * halfH * aspect) * right + (cy * halfH) * up;
+    r.position += shift;
+    r.focalPoint += shift;
+    r.parallelScale = c.parallelScale * ratio;
+    return r;
+  }
+  const double     distance = glm::length(c.focalPoint - c.position);
+  const glm::dvec3 towards = glm::normalize(forward + (cx * halfH * aspect) * right + (cy * halfH) * up);
+  r.focalPoint = c.position + distance * towards;
+  r.viewAngle = 2.0 * std::atan(halfH * ratio) * 180.0 / M_PI;
+  return r;
 }
 } // namespace obscura

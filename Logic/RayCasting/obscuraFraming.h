@@ -89,7 +89,8 @@ FramingCamera(const VolumeGeometry & geometry, const PhysicalBox & box, const gl
               double aspect = 1.0, double zoom = 1.0);
 
 /** \brief A camera that frames the voxels where `mask` is set as tightly as the view allows (e.g. the visible
- * object), each voxel taken as a point grown by `padding` mm (the reach of a sample beyond a voxel's centre).
+ * object), each voxel taken as the box `reach` voxels around its centre along each index axis (trilinear samples
+ * reach 1 voxel), projected with each axis' own spacing: an anisotropic volume is not padded by its coarsest axis.
  * The camera looks at the middle of the voxels' extent along its own axes (right, up, view). Parallel: the farthest
  * voxel lands at kFramingFill * zoom of the half-image on the limiting side, whatever the view (a box aligned with
  * the volume's axes, seen obliquely, projects up to sqrt 3 times wider than a round object inside it).
@@ -101,6 +102,23 @@ FramingCamera(const VolumeGeometry & geometry, const PhysicalBox & box, const gl
 Camera
 FramingCameraOnVoxels(const VolumeGeometry & geometry, const std::vector<std::uint8_t> & mask,
                       const glm::dvec3 & direction, bool parallel, double aspect = 1.0, double zoom = 1.0,
-                      double padding = 0.0);
+                      double reach = 0.0);
+
+/** \brief The camera that makes what `camera` drew in `extent` (normalised image coordinates, as ImageExtent, e.g.
+ * the box of a preview render's opaque pixels) fill kFramingFill * zoom of the half-image on its limiting side,
+ * centred. Framing on voxels bounds every sample a voxel can reach; a translucent object draws less than that
+ * (near its silhouette the rays cross too little of it to show), and this tightens the frame to what is drawn.
+ * Parallel: pans by the extent's centre and scales parallelScale by max(half-width, half-height) / fill, exact.
+ * Perspective: turns to look at the extent's centre from the same position and narrows the view angle by the same
+ * ratio of tangents, exact at the centre and to first order in the extent's angular offset.
+ * Returns `camera` unchanged when the extent is empty, already touches an image edge (what lies beyond it is
+ * unknown) or would have to grow. */
+/** The extent (normalised image coordinates, pixel edges, row 0 at the top as the renderer writes it) of the
+ * pixels of a width x height RGBA image whose alpha is at least `alpha`; empty (min > max) when none is. */
+ImageExtent
+OpaqueExtent(const std::vector<float> & rgba, int width, int height, float alpha);
+
+Camera
+ReframeOnImageExtent(const Camera & camera, const ImageExtent & extent, double aspect, double zoom = 1.0);
 } // namespace obscura
 #endif

@@ -59,5 +59,12 @@
       <description><![CDATA[A preset name, a Slicer volume property (.vp.json), or auto (chosen from the data: the modality, else the intensities). With --volume and none given: auto.]]></description>
       <default></default>
     </string>
+    <string>
+      <name>modality</name>
+      <longflag>modality</longflag>
+      <label>Modality</label>
+      <description><![CDATA[The study's modality as DICOM names it (CT, MR, ...), for the auto transfer function: it is read before the intensity statistics. Empty: a DICOM study's own Modality, none for other files.]]></description>
+      <default></default>
+    </string>
   </parameters>
 </executable>

@@ -153,6 +153,21 @@ TEST(SceneFile, IllustrativeEffectsAreRead)
   bad = s;
   bad.importance.color = "loud";
   EXPECT_THROW(bad.Validate("x"), Error);
+
+  // The data-driven settings: ambientHigh "auto" (low 0 only) and a stipple coverage in (0, 1).
+  std::ofstream(path) << R"({"volume": "a.nrrd", "ambientVolume": "o.nrrd", "ambientMode": "obscurance",
+    "ambientHigh": "auto", "importance": {"volume": "dd.nrrd", "stipple": {"coverage": 0.4}}})";
+  const Scene automatic = ReadScene(path);
+  EXPECT_TRUE(automatic.ambientHighFromSurface);
+  EXPECT_EQ(automatic.importance.stippleCoverage, 0.4);
+  bad = automatic;
+  bad.ambientLow = 0.1;
+  EXPECT_THROW(bad.Validate("x"), Error);
+  bad = automatic;
+  bad.importance.stippleCoverage = 1.0;
+  EXPECT_THROW(bad.Validate("x"), Error);
+  std::ofstream(path) << R"({"volume": "a.nrrd", "ambientHigh": "bright"})";
+  EXPECT_THROW(ReadScene(path), Error);
 }
 
 TEST(SceneRun, ReportListsWhatRanAndWritesOnlyTheRequestedOutputs)
@@ -602,4 +617,54 @@ TEST(VTKConversions, CameraKeepsPoseAndProjection)
   EXPECT_NEAR(vc->GetDistance(), 50.0 / std::sin(15.0 * M_PI / 180.0), 1e-9); // the sphere fills the 30 deg view
   EXPECT_FALSE(vc->GetParallelProjection());
   EXPECT_NEAR(vc->GetViewUp()[2], 1.0, 1e-12); // patient superior is up
+}
+
+namespace
+{
+std::string
+FileBytes(const std::string & path)
+{
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+} // namespace
+
+TEST(SceneRun, DataDrivenObscuranceHighRendersAsItsExplicitValue)
+{
+  // The ball's ambient volume: 0.2 + 0.6 x / 23 along x. "auto" must report the lower quartile of it over the
+  // exposed surface of the shown ball (recomputed here by brute force) and render exactly as that value given.
+  Fixture f;
+  auto    ramp = obscura_test::MakeVolume(24, 24, 24, 1.5, [](int x, int, int) { return float(0.2 + 0.6 * x / 23.0); });
+  const std::string ambient = f.dir + "/ambient.mha";
+  WriteImage(ramp.GetPointer(), ambient);
+  Scene s;
+  s.volume = f.volume;
+  s.transferFunction = f.tf;
+  s.width = s.height = 48;
+  s.direction = glm::dvec3(0, 0, 1);
+  s.shading = true;
+  s.ambientVolume = ambient;
+  s.ambientMode = "obscurance";
+  s.ambientHighFromSurface = true;
+  s.outputs.image = f.dir + "/auto.png";
+  const double       high = std::stod(Result(RunScene(s), "ambientHigh"));
+  std::vector<float> surfaceValues;
+  auto               inside = [](int x, int y, int z) {
+    return x >= 0 && y >= 0 && z >= 0 && x < 24 && y < 24 && z < 24 &&
+           std::hypot(x - 11.5, y - 11.5, z - 11.5) < 8.0; // the ramp shows the ball (100), not the air (0)
+  };
+  for (int z = 0; z < 24; ++z)
+    for (int y = 0; y < 24; ++y)
+      for (int x = 0; x < 24; ++x)
+        if (inside(x, y, z) && !(inside(x - 1, y, z) && inside(x + 1, y, z) && inside(x, y - 1, z) &&
+                                 inside(x, y + 1, z) && inside(x, y, z - 1) && inside(x, y, z + 1)))
+          surfaceValues.push_back(float(0.2 + 0.6 * x / 23.0));
+  std::sort(surfaceValues.begin(), surfaceValues.end());
+  EXPECT_FLOAT_EQ(float(high), surfaceValues[(surfaceValues.size() - 1) / 4]);
+  Scene given = s;
+  given.ambientHighFromSurface = false;
+  given.ambientHigh = high;
+  given.outputs.image = f.dir + "/given.png";
+  RunScene(given);
+  EXPECT_EQ(FileBytes(s.outputs.image), FileBytes(given.outputs.image));
 }

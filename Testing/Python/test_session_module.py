@@ -148,6 +148,10 @@ class SessionModule(unittest.TestCase):
             html = f.read()
         self.assertIn("Study my-head", html)
         self.assertNotIn("test-sphere-labels.mha</code>, regions", html)
+        # The intro names the transfer function "auto" chose, not the rule.
+        chosen = report["results"]["transferFunctionChosen"]
+        self.assertIn("transfer function %s (chosen from the data)" % chosen, html)
+        self.assertNotIn("<code>auto</code>", html)
         # The study's own mask comes back in with --mask and --segments.
         out = os.path.join(TMP, "study-masked")
         proc = subprocess.run([os.path.join(BIN, "ObscuraSession"), path, "--outputDirectory", out, "--volume", study,
@@ -158,6 +162,27 @@ class SessionModule(unittest.TestCase):
             report = json.load(f)
         self.assertTrue({s["name"]: s for s in report["stages"]}["render focus"]["computed"])
         self.assertEqual(float(report["results"]["maskShareInObject"]), 1.0)
+
+    def test_the_modality_flag_decides_the_auto_transfer_function_before_the_intensities(self):
+        # A volume file carries no modality: the intensities decide, unless --modality names one (CT: a CT preset).
+        study = os.path.join(TMP, "modality-head.mha")
+        shutil.copy(os.path.join(DATA, "test-volume.mha"), study)
+        path = session("modality", renders=[{"name": "shaded", "effect": "shaded"}], outputs=[])
+        chosen = {}
+        for modality in ("", "CT", "MR"):
+            out = os.path.join(TMP, "modality-" + (modality or "none"))
+            args = ["--modality", modality] if modality else []
+            proc = subprocess.run([os.path.join(BIN, "ObscuraSession"), path, "--outputDirectory", out,
+                                   "--volume", study] + args, capture_output=True, text=True, timeout=300)
+            self.assertEqual(proc.returncode, 0, proc.stderr)
+            with open(os.path.join(out, "report.json")) as f:
+                report = json.load(f)
+            chosen[modality] = report["results"]["transferFunctionChosen"]
+            if modality:
+                self.assertTrue(any(("modality " + modality).lower() in n.lower() for n in report["notes"]),
+                                report["notes"])
+        self.assertTrue(chosen["CT"].startswith("CT-"), chosen)
+        self.assertTrue(chosen["MR"].startswith("MR"), chosen)
 
     def test_study_options_that_do_not_fit_are_one_line_and_leave_nothing(self):
         path = session("study-bad")

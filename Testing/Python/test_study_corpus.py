@@ -1,8 +1,9 @@
 """The main job on every real study the set-up installs or ../shared holds, with no tuning (issue 18, item 5): the
 default session (Testing/Data/corpus-session.json: every effect but the mask's, the heavy stages at small settings,
-transfer function and radii chosen from the data) must run, and no render may fog the frame. The object's span and
-luminance per render are printed beside the bar they are held to; each study skips visibly where its data is
-absent."""
+transfer function and radii chosen from the data) must run, and in every measured render the object must span at
+least 70% of the frame's smaller side, fog it by under 0.01 and show a mean luminance (its own colour, opacity
+weighted: obscuraFocusMeasures.h's ShownLuminance) between 0.25 and 0.85. Each figure is printed beside its bar;
+each study skips visibly where its data is absent."""
 import json
 import os
 import shutil
@@ -40,6 +41,7 @@ class StudyCorpus(unittest.TestCase):
 
     def test_the_default_session_runs_on_every_study_without_fog(self):
         ran = 0
+        missed = []  # every render that misses a bar, all reported together
         for name, path in STUDIES.items():
             with self.subTest(study=name):
                 if not os.path.exists(path):
@@ -63,7 +65,13 @@ class StudyCorpus(unittest.TestCase):
                     luminance = float(results.get("objectLuminance_" + r, "nan"))
                     print("  %-28s fog %.4f (bar < %g)  span %.3f (bar >= %g)  luminance %.3f (bar %g..%g)"
                           % (r, fog, FOG_BAR, span, SPAN_BAR, luminance, *LUMINANCE_BAR))
-                    self.assertLess(fog, FOG_BAR, "%s: %s" % (name, r))
+                    if fog >= FOG_BAR:
+                        missed.append("%s %s: fog %.4f" % (name, r, fog))
+                    if span < SPAN_BAR:
+                        missed.append("%s %s: span %.3f" % (name, r, span))
+                    if not LUMINANCE_BAR[0] <= luminance <= LUMINANCE_BAR[1]:
+                        missed.append("%s %s: luminance %.3f" % (name, r, luminance))
+        self.assertEqual(missed, [])
         if ran == 0:
             self.skipTest("no real study is installed")
 

@@ -12,7 +12,7 @@ int
 main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraSession", kModuleDescription);
-  std::string     sessionFile, outputDirectory, volume, series, mask, segments, transferFunction;
+  std::string     sessionFile, outputDirectory, volume, series, mask, segments, transferFunction, modality;
   module.Bind("sessionFile", sessionFile);
   module.Bind("outputDirectory", outputDirectory);
   module.Bind("volume", volume);
@@ -20,6 +20,7 @@ main(int argc, char ** argv)
   module.Bind("mask", mask);
   module.Bind("segments", segments);
   module.Bind("transferFunction", transferFunction);
+  module.Bind("modality", modality);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     const std::string dir = outputDirectory.empty() ? std::filesystem::current_path().string() : outputDirectory;
@@ -37,6 +38,8 @@ main(int argc, char ** argv)
       if (!transferFunction.empty())
         session.transferFunction = transferFunction;
     }
+    if (!modality.empty())
+      session.modality = modality; // what "auto" reads before the intensities: a NIfTI file has none of its own
     session.Validate(sessionFile);
     // The pages are written inside the run, so a failure while writing them removes every output of the run.
     const obscura::SessionReport report = obscura::RunSession(

@@ -564,3 +564,28 @@ TEST(FocusMeasures, ReductionDegenerateCases)
   EXPECT_EQ(m.coverageMap[22], 0.3f); // fog: blue = A
   EXPECT_THROW(ReduceFocusMeasures(p, 3, 3), obscura::Error);
 }
+
+TEST(FocusMeasures, ShownLuminanceIsTheObjectsOwnColourWeightedByOpacity)
+{
+  // Three object pixels over a grey-blue background bg: an opaque white one (L = 1), a 25%-opaque red one whose own
+  // colour is (0.8, 0, 0) before compositing (L = 0.2126 * 0.8), and a fully transparent one (weight 0); a fourth
+  // pixel outside the object is ignored. Weighted: (1 * 1 + 0.25 * 0.2126 * 0.8) / 1.25.
+  const glm::dvec3   bg(0.1, 0.2, 0.4);
+  auto               over = [&](glm::dvec3 c, double a) { return c * a + (1.0 - a) * bg; };
+  std::vector<float> rgba;
+  for (auto [c, a] : { std::pair{ glm::dvec3(1.0), 1.0 },
+                       std::pair{ glm::dvec3(0.8, 0, 0), 0.25 },
+                       std::pair{ glm::dvec3(0.5), 0.0 },
+                       std::pair{ glm::dvec3(1.0), 1.0 } })
+  {
+    const glm::dvec3 p = over(c, a);
+    rgba.insert(rgba.end(), { float(p.r), float(p.g), float(p.b), float(a) });
+  }
+  const std::vector<std::uint8_t> object{ 1, 1, 1, 0 };
+  EXPECT_NEAR(ShownLuminance(rgba, object, bg), (1.0 + 0.25 * 0.2126 * 0.8) / 1.25, 1e-6);
+  // MeanLuminance counts the background seen through the transparent pixels as the object's brightness.
+  EXPECT_LT(MeanLuminance(rgba, object), ShownLuminance(rgba, object, bg));
+  // Nothing opaque: 0, not a division by zero; a set of the wrong size is refused.
+  EXPECT_EQ(ShownLuminance(rgba, { 0, 0, 1, 0 }, bg), 0.0);
+  EXPECT_THROW(ShownLuminance(rgba, { 1, 1 }, bg), obscura::Error);
+}

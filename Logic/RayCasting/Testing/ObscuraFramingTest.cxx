@@ -197,8 +197,9 @@ TEST(Framing, RefusesDegenerateInput)
 TEST(Framing, VoxelFramingIsTightForARoundObjectSeenObliquely)
 {
   // A ball of radius 10 voxels: along any view its centres' extent is 2 x 10 (within a voxel), so a parallel
-  // camera framing them with padding p has parallelScale (10 + p) / kFramingFill; its box, seen along the diagonal,
-  // projects to a hexagon sqrt(2) x wider across (and 2 / sqrt(3) x taller): the box framing is looser.
+  // camera framing them, each grown by the box of one voxel around it (which projects onto an image axis u as
+  // sum_a |u_a| on this unit grid), has parallelScale (10 + that reach) / kFramingFill; its box, seen along the
+  // diagonal, projects to a hexagon sqrt(2) x wider across (and 2 / sqrt(3) x taller): the box framing is looser.
   const int                 n = 40;
   auto                      volume = MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.f; });
   const VolumeGeometry      g = VolumeGeometry::FromImage(volume.GetPointer());
@@ -209,10 +210,17 @@ TEST(Framing, VoxelFramingIsTightForARoundObjectSeenObliquely)
       for (int x = 0; x < n; ++x, ++i)
         ball[i] = std::hypot(x - 19.5, y - 19.5, z - 19.5) <= 10.0;
   const glm::dvec3 diagonal = glm::normalize(glm::dvec3(1, 1, 1));
-  const double     padding = 1.0;
-  const Camera     tight = FramingCameraOnVoxels(g, ball, diagonal, true, 1.0, 1.0, padding);
-  EXPECT_NEAR(tight.parallelScale, (10.0 + padding) / kFramingFill, 1.0 / kFramingFill);
-  EXPECT_LE(tight.parallelScale, (10.0 + padding) / kFramingFill + 1e-9);
+  const double     reach = 1.0;
+  auto             l1 = [](const glm::dvec3 & u) { return std::abs(u.x) + std::abs(u.y) + std::abs(u.z); };
+  const Camera     tight = FramingCameraOnVoxels(g, ball, diagonal, true, 1.0, 1.0, reach);
+  {
+    const glm::dvec3 forward = glm::normalize(tight.focalPoint - tight.position);
+    const glm::dvec3 right = glm::normalize(glm::cross(forward, tight.viewUp));
+    const glm::dvec3 up = glm::cross(right, forward);
+    const double     pad = reach * std::max(l1(up), l1(right));
+    EXPECT_NEAR(tight.parallelScale, (10.0 + pad) / kFramingFill, 1.0 / kFramingFill);
+    EXPECT_LE(tight.parallelScale, (10.0 + pad) / kFramingFill + 1e-9);
+  }
   const Camera box = FramingCamera(g, MaskBounds(g, ball), diagonal, true);
   EXPECT_GT(box.parallelScale, 1.1 * tight.parallelScale);
   // The camera looks at the ball's centre, from the view direction, outside the volume.
@@ -220,9 +228,9 @@ TEST(Framing, VoxelFramingIsTightForARoundObjectSeenObliquely)
   EXPECT_GT(glm::dot(tight.position - tight.focalPoint, diagonal), g.radius);
   // zoom 2 halves the scale; an empty mask and a wrong size are errors.
   EXPECT_NEAR(
-    FramingCameraOnVoxels(g, ball, diagonal, true, 1.0, 2.0, padding).parallelScale, 0.5 * tight.parallelScale, 1e-9);
-  // Perspective: every voxel (padded) inside kFramingFill of the half-angle, the outermost exactly on it.
-  const Camera persp = FramingCameraOnVoxels(g, ball, diagonal, false, 1.0, 1.0, padding);
+    FramingCameraOnVoxels(g, ball, diagonal, true, 1.0, 2.0, reach).parallelScale, 0.5 * tight.parallelScale, 1e-9);
+  // Perspective: every voxel's reach box inside kFramingFill of the half-angle, the outermost exactly on it.
+  const Camera persp = FramingCameraOnVoxels(g, ball, diagonal, false, 1.0, 1.0, reach);
   const double limit = kFramingFill * std::tan(0.5 * persp.viewAngle * M_PI / 180.0);
   // The renderer's image axes.
   const glm::dvec3 forward = glm::normalize(persp.focalPoint - persp.position);
@@ -236,11 +244,81 @@ TEST(Framing, VoxelFramingIsTightForARoundObjectSeenObliquely)
         if (ball[i])
         {
           const glm::dvec3 rel = g.IndexToPhysical(glm::dvec3(x, y, z)) - persp.position;
-          const double     depth = glm::dot(rel, forward) - padding;
-          widest =
-            std::max(widest, (std::max(std::abs(glm::dot(rel, up)), std::abs(glm::dot(rel, right))) + padding) / depth);
+          const double     depth = glm::dot(rel, forward) - reach * l1(forward);
+          widest = std::max(
+            widest,
+            std::max(std::abs(glm::dot(rel, up)) + reach * l1(up), std::abs(glm::dot(rel, right)) + reach * l1(right)) /
+              depth);
         }
   EXPECT_NEAR(widest, limit, 1e-9);
   EXPECT_THROW(FramingCameraOnVoxels(g, std::vector<std::uint8_t>(g.VoxelCount(), 0), diagonal, true), Error);
   EXPECT_THROW(FramingCameraOnVoxels(g, std::vector<std::uint8_t>(3, 1), diagonal, true), Error);
+}
+
+TEST(Framing, AnAnisotropicVolumeIsPaddedByEachAxisOwnSpacing)
+{
+  // Thin CT-like slabs (0.5 x 0.5 x 2.5 mm, 16 x 16 x 5) seen along z: across the view the voxel centres reach
+  // 7.5 x 0.5 mm from the middle, and a sample one voxel beyond them, 0.5 mm more. The slice spacing (2.5 mm) must
+  // not pad the in-plane extent: the scale is (3.75 + 0.5) / kFramingFill exactly.
+  auto         volume = MakeVolume(16, 16, 5, 1.0, [](int, int, int) { return 0.f; });
+  const double spacing[3] = { 0.5, 0.5, 2.5 };
+  volume->SetSpacing(spacing);
+  const VolumeGeometry            g = VolumeGeometry::FromImage(volume.GetPointer());
+  const std::vector<std::uint8_t> all(g.VoxelCount(), 1);
+  const Camera                    c = FramingCameraOnVoxels(g, all, glm::dvec3(0, 0, 1), true, 1.0, 1.0, 1.0);
+  EXPECT_NEAR(c.parallelScale, (3.75 + 0.5) / kFramingFill, 1e-9);
+  // Seen along x, the slices' own spacing pads the extent that crosses them: z spans 2 x 5 mm, plus 2.5 mm.
+  const Camera side = FramingCameraOnVoxels(g, all, glm::dvec3(1, 0, 0), true, 1.0, 1.0, 1.0);
+  EXPECT_NEAR(side.parallelScale, (5.0 + 2.5) / kFramingFill, 1e-9);
+}
+
+TEST(Framing, OpaqueExtentIsThePixelEdgesOfTheOpaquePixels)
+{
+  // An 8 x 4 image with opaque pixels at (col 2, row 1) and (col 5, row 2): x from 2 * 2 / 8 - 1 to 2 * 6 / 8 - 1,
+  // y from 1 - 2 * 3 / 4 to 1 - 2 * 1 / 4 (row 0 at the top).
+  std::vector<float> rgba(8 * 4 * 4, 0.0f);
+  rgba[4 * (1 * 8 + 2) + 3] = 0.5f;
+  rgba[4 * (2 * 8 + 5) + 3] = 0.05f;
+  rgba[4 * (3 * 8 + 7) + 3] = 0.04f; // below the threshold
+  const ImageExtent e = OpaqueExtent(rgba, 8, 4, 0.05f);
+  EXPECT_DOUBLE_EQ(e.xMin, -0.5);
+  EXPECT_DOUBLE_EQ(e.xMax, 0.5);
+  EXPECT_DOUBLE_EQ(e.yMin, -0.5);
+  EXPECT_DOUBLE_EQ(e.yMax, 0.5);
+  const ImageExtent none = OpaqueExtent(std::vector<float>(8 * 4 * 4, 0.0f), 8, 4, 0.05f);
+  EXPECT_GT(none.xMin, none.xMax);
+  EXPECT_THROW(OpaqueExtent(rgba, 8, 5, 0.05f), Error);
+}
+
+TEST(Framing, ReframingOnADrawnExtentCentresItAndFillsTheFramedFraction)
+{
+  auto                 volume = MakeVolume(20, 20, 20, 1.0, [](int, int, int) { return 0.f; });
+  const VolumeGeometry g = VolumeGeometry::FromImage(volume.GetPointer());
+  const double         aspect = 1.5;
+  // Parallel, exact: a box physically at known coordinates projects (ProjectedExtent) after reframing onto
+  // [-fill, fill] on its limiting side, centred on both.
+  PhysicalBox box;
+  box.Extend(glm::dvec3(2, 3, 4));
+  box.Extend(glm::dvec3(6, 5, 9));
+  const Camera      wide = Camera::LookingAt(g, glm::dvec3(0, 0, 1), true);
+  const ImageExtent before = ProjectedExtent(wide, box, aspect);
+  const Camera      tight = ReframeOnImageExtent(wide, before, aspect);
+  const ImageExtent after = ProjectedExtent(tight, box, aspect);
+  EXPECT_NEAR(after.xMin + after.xMax, 0.0, 1e-12);
+  EXPECT_NEAR(after.yMin + after.yMax, 0.0, 1e-12);
+  EXPECT_NEAR(std::max(after.xMax, after.yMax), kFramingFill, 1e-12);
+  // Perspective: the extent's centre direction becomes the view axis and the larger half-side lands on fill
+  // (to first order off the axis: within 2% here).
+  const Camera      persp = Camera::LookingAt(g, glm::dvec3(0, 0, 1), false);
+  const ImageExtent pb = ProjectedExtent(persp, box, aspect);
+  const ImageExtent pa = ProjectedExtent(ReframeOnImageExtent(persp, pb, aspect), box, aspect);
+  EXPECT_NEAR(std::max(pa.xMax - pa.xMin, pa.yMax - pa.yMin) / 2.0, kFramingFill, 0.02);
+  EXPECT_NEAR(pa.xMin + pa.xMax, 0.0, 0.02);
+  // Unchanged when nothing is drawn, when the drawing touches an edge (it may go on beyond it), or when the
+  // extent already fills more than the fraction.
+  auto same = [&](const Camera & a) { return a.parallelScale == wide.parallelScale && a.position == wide.position; };
+  EXPECT_TRUE(same(ReframeOnImageExtent(wide, OpaqueExtent(std::vector<float>(16, 0.0f), 2, 2, 0.05f), aspect)));
+  EXPECT_TRUE(same(ReframeOnImageExtent(wide, { -1.0, 0.2, -0.2, 0.2 }, aspect)));
+  EXPECT_TRUE(same(ReframeOnImageExtent(wide, { -0.95, 0.95, -0.2, 0.2 }, aspect)));
+  EXPECT_THROW(ReframeOnImageExtent(wide, before, 0.0), Error);
 }
