@@ -7,9 +7,18 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
+# Tests and benchmarks go into bin/; the command-line modules into a folder of their own (Slicer's extension layout,
+# the same relative path in the build tree and under an install prefix), which a host may probe whole.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(OBSCURA_MODULE_DIR lib/Obscura/cli-modules)
+# Install layout, relative to the prefix. TransferFunction::PresetDirectory() finds share/obscura/Presets from a
+# module's own path through these, so they move together.
+set(OBSCURA_LIBRARY_DIR lib)
+set(OBSCURA_INCLUDE_DIR include/Obscura)
+set(OBSCURA_SHARE_DIR share/obscura)
+set(OBSCURA_CMAKE_DIR lib/cmake/Obscura)
 # No -ffast-math anywhere: results must be bit-identical across thread counts and runs.
 add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-Wall;-Wextra;-Wno-unused-parameter>")
 option(OBSCURA_WERROR "Treat compiler warnings as errors (CI builds)" OFF)
@@ -26,17 +35,20 @@ if(OBSCURA_SANITIZE)
   add_link_options(${_sanitize})
 endif()
 
-find_package(ITK 5.2 REQUIRED COMPONENTS
-  ITKCommon ITKIOImageBase ITKIONRRD ITKIONIFTI ITKIOMeta ITKIOGDCM ITKIOPNG ITKIOJPEG ITKIOTIFF
-  ITKImageGrid ITKImageFunction ITKImageIntensity ITKImageGradient)
+# The components are listed once: ObscuraConfig.cmake finds the same for a downstream project.
+set(OBSCURA_ITK_COMPONENTS ITKCommon ITKIOImageBase ITKIONRRD ITKIONIFTI ITKIOMeta ITKIOGDCM ITKIOPNG ITKIOJPEG
+  ITKIOTIFF ITKImageGrid ITKImageFunction ITKImageIntensity ITKImageGradient)
+include(${CMAKE_SOURCE_DIR}/cmake/ObscuraInstall.cmake)
+
+find_package(ITK 5.2 REQUIRED COMPONENTS ${OBSCURA_ITK_COMPONENTS})
 include(${ITK_USE_FILE})
 # Debian's VTK exports rendering targets that name X11, OpenGL and GLEW targets: find those first.
 find_package(X11 REQUIRED)
 find_package(OpenGL REQUIRED)
 find_package(GLEW REQUIRED)
-find_package(VTK 9.1 REQUIRED COMPONENTS
-  CommonCore CommonDataModel CommonMath CommonTransforms FiltersSources RenderingCore IOXML
+set(OBSCURA_VTK_COMPONENTS CommonCore CommonDataModel CommonMath CommonTransforms FiltersSources RenderingCore IOXML
   RenderingVolume RenderingOpenGL2 RenderingVolumeOpenGL2)
+find_package(VTK 9.1 REQUIRED COMPONENTS ${OBSCURA_VTK_COMPONENTS})
 # Debian's OpenImageIOConfig.cmake names /usr/include/opencv4 even when OpenCV is absent; link the libraries
 # directly instead of pulling in OpenCV's headers for nothing.
 find_path(OIIO_INCLUDE_DIR OpenImageIO/imageio.h REQUIRED)
@@ -45,6 +57,7 @@ find_library(OIIO_UTIL_LIBRARY OpenImageIO_Util REQUIRED)
 add_library(ObscuraOIIO INTERFACE)
 target_include_directories(ObscuraOIIO INTERFACE ${OIIO_INCLUDE_DIR})
 target_link_libraries(ObscuraOIIO INTERFACE ${OIIO_LIBRARY} ${OIIO_UTIL_LIBRARY})
+obscura_install_library(ObscuraOIIO "")
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 QUIET)
 find_package(GDCM REQUIRED)
@@ -69,6 +82,7 @@ set(OBSCURA_RESOURCES_DIR ${CMAKE_SOURCE_DIR}/Resources)
 add_subdirectory(cuda)
 add_subdirectory(Logic)
 add_subdirectory(Widgets)
+include(${CMAKE_SOURCE_DIR}/cmake/ObscuraPackage.cmake)
 
 include(CTest)
 if(BUILD_TESTING)

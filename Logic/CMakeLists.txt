@@ -5,17 +5,20 @@
 # SpatialImportance ch. 7, TransferFunctionDesign ch. 8) are ranked in thesis order: a chapter may build on an
 # earlier one, as the thesis does (ch. 6's AO gradient is the saliency of sec. 5.4), never on a later one.
 # Sources are picked up by glob so a folder can grow; a folder's tests live in its Testing/ (see Testing/).
+# Each is installed and exported (cmake/ObscuraInstall.cmake): its headers go to one flat include folder.
 function(obscura_library name dir)
   file(GLOB _src CONFIGURE_DEPENDS ${dir}/*.cxx)
+  set(_include $<BUILD_INTERFACE:${dir}> $<INSTALL_INTERFACE:${OBSCURA_INCLUDE_DIR}>)
   if(_src)
     add_library(${name} STATIC ${_src})
-    target_include_directories(${name} PUBLIC ${dir})
+    target_include_directories(${name} PUBLIC ${_include})
     target_link_libraries(${name} PUBLIC ${ARGN})
   else() # header-only (Core's ITK filter templates)
     add_library(${name} INTERFACE)
-    target_include_directories(${name} INTERFACE ${dir})
+    target_include_directories(${name} INTERFACE ${_include})
     target_link_libraries(${name} INTERFACE ${ARGN})
   endif()
+  obscura_install_library(${name} ${dir})
 endfunction()
 set(_here ${CMAKE_CURRENT_SOURCE_DIR})
 
@@ -23,11 +26,14 @@ set(_here ${CMAKE_CURRENT_SOURCE_DIR})
 obscura_library(ObscuraCore ${_here}/Core ${ITK_LIBRARIES})
 # Volumes, DICOM studies, segmentations, PNG renders and slices.
 obscura_library(ObscuraIO ${_here}/IO ObscuraCore gdcmMSFF gdcmDSED gdcmCommon nlohmann_json::nlohmann_json ObscuraOIIO)
-# Where presets and colour maps are found in a build tree.
-target_compile_definitions(ObscuraIO PUBLIC OBSCURA_RESOURCES_DIR="${OBSCURA_RESOURCES_DIR}")
+# Where presets and colour maps are found in a build tree; an installed library finds them from the program's path.
+target_compile_definitions(ObscuraIO PUBLIC $<BUILD_INTERFACE:OBSCURA_RESOURCES_DIR="${OBSCURA_RESOURCES_DIR}">)
 # Slicer volume properties (.vp.json) and their presets.
 obscura_library(ObscuraTransferFunctions ${_here}/TransferFunction ObscuraCore ObscuraIO
   VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore nlohmann_json::nlohmann_json)
+# The install layout, from which an installed program finds the presets (TransferFunction::PresetDirectory()).
+target_compile_definitions(ObscuraTransferFunctions PRIVATE OBSCURA_MODULE_DIR="${OBSCURA_MODULE_DIR}"
+  OBSCURA_SHARE_DIR="${OBSCURA_SHARE_DIR}")
 # Ray geometry, the viewpoint sphere, the visibility casters, the empty-space map and the volume renderer.
 obscura_library(ObscuraRayCasting ${_here}/RayCasting ObscuraCore)
 # A study's inputs as the logic takes them (volume, mask, transfer function) and their VTK forms.

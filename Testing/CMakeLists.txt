@@ -63,15 +63,23 @@ endforeach()
 add_custom_target(obscura_unit_tests DEPENDS ${_unit_tests} ${OBSCURA_MODULES}) # host-logic tests run the modules
 add_custom_target(obscura_determinism_tests DEPENDS ${_determinism_tests})
 
-# Python tests drive the module executables as an Execution-Model host would (Testing/Python/test_*.py).
+# Python tests drive the module executables as an Execution-Model host would (Testing/Python/test_*.py), from the
+# module folder. test_package*.py install the build (cmake --install, cpack) and build against it: label package.
 file(GLOB _pytests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/Python/test_*.py)
+find_program(OBSCURA_CCACHE ccache)
 foreach(_py ${_pytests})
   get_filename_component(_name ${_py} NAME_WE)
   add_test(NAME py.${_name} COMMAND ${OBSCURA_PYTHON} -m unittest -v ${_name}
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/Python)
-  set_tests_properties(py.${_name} PROPERTIES LABELS host ENVIRONMENT
-    "OBSCURA_BIN=${CMAKE_BINARY_DIR}/bin;OBSCURA_SOURCE=${CMAKE_SOURCE_DIR};OBSCURA_SHARED=${OBSCURA_SHARED_DIR};OBSCURA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;OBSCURA_PYDICOM_DATA=${OBSCURA_PYDICOM_DATA};OBSCURA_ITK_DATA=${OBSCURA_ITK_DATA};OBSCURA_MRICRON_DATA=${OBSCURA_MRICRON_DATA}")
+  set(_label host)
+  if(_name MATCHES "^test_package")
+    set(_label package)
+  endif()
+  set_tests_properties(py.${_name} PROPERTIES LABELS ${_label} ENVIRONMENT
+    "OBSCURA_BIN=${CMAKE_BINARY_DIR}/${OBSCURA_MODULE_DIR};OBSCURA_MODULE_DIR=${OBSCURA_MODULE_DIR};OBSCURA_BUILD=${CMAKE_BINARY_DIR};OBSCURA_CMAKE=${CMAKE_COMMAND};OBSCURA_CPACK=${CMAKE_CPACK_COMMAND};OBSCURA_CCACHE=${OBSCURA_CCACHE};OBSCURA_SOURCE=${CMAKE_SOURCE_DIR};OBSCURA_SHARED=${OBSCURA_SHARED_DIR};OBSCURA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;OBSCURA_PYDICOM_DATA=${OBSCURA_PYDICOM_DATA};OBSCURA_ITK_DATA=${OBSCURA_ITK_DATA};OBSCURA_MRICRON_DATA=${OBSCURA_MRICRON_DATA}")
 endforeach()
+# The two package tests both run the install step; one at a time.
+set_tests_properties(py.test_package_install py.test_package_deb PROPERTIES RESOURCE_LOCK obscura_install TIMEOUT 300)
 
 # Benchmarks are programs, never timed tests: one per Testing/Benchmarks/<Name>.cxx (./obscura bench runs them all).
 file(GLOB _benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/Benchmarks/*.cxx)

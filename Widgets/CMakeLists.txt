@@ -1,7 +1,8 @@
 # Widgets: Qt-free reporting (progress, return parameters, reports) and the command-line module front ends.
 file(GLOB _widgets_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cxx)
 add_library(ObscuraWidgets STATIC ${_widgets_src})
-target_include_directories(ObscuraWidgets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(ObscuraWidgets PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${OBSCURA_INCLUDE_DIR}>)
 # PLplot for plots (its CMake export names every binding and driver; the C library is all we need).
 find_library(PLPLOT_LIBRARY plplot REQUIRED)
 target_link_libraries(ObscuraWidgets PUBLIC ObscuraLogic nlohmann_json::nlohmann_json ${PLPLOT_LIBRARY})
@@ -11,9 +12,11 @@ endif()
 # pugixml reads a module's description, from which obscura::Module builds its command line (Debian libpugixml-dev).
 find_package(pugixml REQUIRED)
 target_link_libraries(ObscuraWidgets PRIVATE pugixml::pugixml)
+obscura_install_library(ObscuraWidgets ${CMAKE_CURRENT_SOURCE_DIR})
 
-# One executable per Widgets/CLI/<Module>.cxx; its Execution-Model description Resources/Modules/<Module>.xml is
-# compiled in, so `<Module> --xml` never depends on where the binary was installed.
+# One executable per Widgets/CLI/<Module>.cxx, in the module folder (build/lib/Obscura/cli-modules, installed to
+# <prefix>/lib/Obscura/cli-modules); its Execution-Model description Resources/Modules/<Module>.xml is compiled in,
+# so `<Module> --xml` never depends on where the binary was installed.
 file(GLOB _modules CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/CLI/*.cxx)
 set(OBSCURA_MODULES "")
 foreach(_src ${_modules})
@@ -29,6 +32,7 @@ foreach(_src ${_modules})
   add_executable(${_name} ${_src} ${_gen})
   target_include_directories(${_name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
   target_link_libraries(${_name} PRIVATE ObscuraWidgets)
+  obscura_install_module(${_name})
   list(APPEND OBSCURA_MODULES ${_name})
 endforeach()
 set(OBSCURA_MODULES ${OBSCURA_MODULES} PARENT_SCOPE)

@@ -42,14 +42,6 @@ OneLine(const std::string & message)
   }
   return line.empty() ? "unknown error" : line;
 }
-/** Where the Execution-Model progress lines go: stdout, which a host always reads through a pipe. On a terminal
- * they would only be noise beside the progress bar, so they are dropped there. */
-std::ostream &
-HostProgressStream()
-{
-  static std::ostream discard(nullptr);
-  return ::isatty(STDOUT_FILENO) ? discard : std::cout;
-}
 
 /** The Execution-Model parameter types and what a variable bound to each holds. */
 bool
@@ -119,7 +111,7 @@ Module::Module(std::string name, const char * descriptionXml)
   : m_Name(std::move(name))
   , m_Description(descriptionXml)
   , m_App("Obscura command-line module (an Execution-Model description is printed by --xml)", m_Name)
-  , m_Progress(HostProgressStream(), ::isatty(STDERR_FILENO) ? &std::cerr : nullptr)
+  , m_Progress(std::cout) // Run() chooses the streams once the command line is parsed
 {
   pugi::xml_document           document;
   const pugi::xml_parse_result parsed = document.load_string(descriptionXml);
@@ -359,6 +351,15 @@ Module::Configure(Parameter & p, CLI::Option * option, ValueKind kind)
   }
 }
 
+void
+Module::ChooseReader()
+{
+  // A host reads stdout through a pipe, or asks for a return parameter file; a person sees a terminal.
+  const bool host = !::isatty(STDOUT_FILENO) || !m_ReturnParameterFile.empty();
+  m_Progress.SetStreams(host ? &std::cout : nullptr, !host && ::isatty(STDERR_FILENO) ? &std::cerr : nullptr);
+  m_Progress.SetMinimumInterval(host ? 0.1 : 0.0);
+}
+
 int
 Module::Fail(int code, const std::string & message)
 {
@@ -419,10 +420,11 @@ Module::Run(int argc, const char * const * argv, const std::function<void(Module
   {
     itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(m_Threads);
   }
+  this->ChooseReader();
   try
   {
     body(*this);
-    m_Progress.End();
+    m_Progress.Finish();
     // The thread count the run used (--threads, else ITK's own default and environment), for the record.
     m_Results.Set("threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads());
     if (!m_ReturnParameterFile.empty())
@@ -430,6 +432,7 @@ Module::Run(int argc, const char * const * argv, const std::function<void(Module
       m_Results.Write(m_ReturnParameterFile);
     }
     m_Outputs->Commit();
+    std::cout << (m_Summary.empty() ? m_Results.Summary() : m_Summary) << std::flush;
     return ExitSuccess;
   }
   catch (const CLI::ParseError & e)

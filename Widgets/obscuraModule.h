@@ -51,6 +51,10 @@ namespace obscura
  *   arguments and exits 0 without running (a cheap check of a command line).
  * - `--returnparameterfile PATH`: Results() is written there, atomically, after a successful run only.
  * - `--processinformationaddress ADDR`: passed by Slicer for in-process modules; accepted and ignored.
+ * - Who reads it: a host when stdout is not a terminal or `--returnparameterfile` is given, and then stdout
+ *   carries the Execution-Model progress lines (ProgressReporter, at most one per 0.1 s within a stage); else a
+ *   person, and a one-line bar is drawn on stderr (when it is a terminal) instead. Either way a successful run
+ *   ends by printing its results on stdout: Results() as `name: value` lines, or what SetSummary() gave.
  * - `--threads N`: ITK's global default thread count (0 keeps ITK's default, which ITK 5.2 takes from the
  *   environment variables listed in ITK_NUMBER_OF_THREADS_ENV_LIST, by default NSLOTS and
  *   ITK_GLOBAL_DEFAULT_NUMBER_OF_THREADS, else the number of cores).
@@ -117,6 +121,13 @@ public:
    * again when this run created or replaced it (obscura::OutputGuard). An output left alone is kept. */
   void
   RegisterOutput(const std::string & path);
+
+  /** Replaces what a successful run prints on stdout (by default Results().Summary()), e.g. with a table. */
+  void
+  SetSummary(std::string text)
+  {
+    m_Summary = std::move(text);
+  }
 
   /** What the fraction a logic passes to its obscura::StageProgress means. */
   enum class ProgressFractions
@@ -230,6 +241,9 @@ private:
   CLI::Option *
   Unbound(T & variable);
 
+  /** Points the progress at a host (stdout) or at a person (the bar on stderr); see the class comment. */
+  void
+  ChooseReader();
   int
   Fail(int code, const std::string & message);
 
@@ -243,6 +257,7 @@ private:
   ProgressReporter           m_Progress;
   ReturnParameters           m_Results;
   std::optional<OutputGuard> m_Outputs{ std::in_place }; // reset() removes what a failed run produced
+  std::string                m_Summary;
   std::string                m_ReturnParameterFile;
   std::string                m_ProcessInformationAddress;
   unsigned int               m_Threads = 0;

@@ -40,9 +40,25 @@ EscapeXml(const std::string & text)
 } // namespace
 
 ProgressReporter::ProgressReporter(std::ostream & hostStream, std::ostream * terminalBar)
-  : m_Host(hostStream)
+  : m_Host(&hostStream)
   , m_Bar(terminalBar)
 {}
+
+void
+ProgressReporter::SetStreams(std::ostream * hostStream, std::ostream * terminalBar)
+{
+  const std::lock_guard<std::mutex> lock(m_Mutex);
+  m_Host = hostStream;
+  m_Bar = terminalBar;
+}
+
+void
+ProgressReporter::SetMinimumInterval(double seconds)
+{
+  const std::lock_guard<std::mutex> lock(m_Mutex);
+  m_MinimumInterval =
+    std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(std::max(seconds, 0.0)));
+}
 
 void
 ProgressReporter::Start(const std::string & name, const std::string & comment)
@@ -52,9 +68,13 @@ ProgressReporter::Start(const std::string & name, const std::string & comment)
   m_Running = true;
   m_Name = name;
   m_Percent = 0;
+  m_HostPercent = 0;
   m_StartTime = Clock::now();
-  m_Host << "<filter-start><filter-name>" << EscapeXml(name) << "</filter-name><filter-comment>" << EscapeXml(comment)
-         << "</filter-comment></filter-start>" << std::endl;
+  if (m_Host)
+  {
+    *m_Host << "<filter-start><filter-name>" << EscapeXml(name) << "</filter-name><filter-comment>"
+            << EscapeXml(comment) << "</filter-comment></filter-start>" << std::endl;
+  }
   this->DrawBar(0);
 }
 
@@ -69,10 +89,16 @@ ProgressReporter::Update(double fraction)
     return;
   }
   m_Percent = percent;
-  char value[8];
-  std::snprintf(value, sizeof(value), "%.2f", percent / 100.0);
-  m_Host << "<filter-progress>" << value << "</filter-progress>" << std::endl;
   this->DrawBar(percent);
+  const Clock::time_point now = Clock::now();
+  if (m_Host && (m_HostPercent == 0 || now - m_LastLine >= m_MinimumInterval))
+  {
+    m_HostPercent = percent;
+    m_LastLine = now;
+    char value[8];
+    std::snprintf(value, sizeof(value), "%.2f", percent / 100.0);
+    *m_Host << "<filter-progress>" << value << "</filter-progress>" << std::endl;
+  }
 }
 
 void
@@ -83,13 +109,26 @@ ProgressReporter::End()
 }
 
 void
+ProgressReporter::Finish()
+{
+  const std::lock_guard<std::mutex> lock(m_Mutex);
+  this->EndLocked();
+  if (m_Bar && m_BarShown)
+  {
+    *m_Bar << "\r\033[K" << std::flush; // back to the line's start, and clear it
+  }
+  m_BarShown = false;
+}
+
+void
 ProgressReporter::Abort()
 {
   const std::lock_guard<std::mutex> lock(m_Mutex);
   if (m_Running && m_Bar)
   {
-    *m_Bar << std::endl;
+    *m_Bar << std::endl; // the bar stays, showing where the run stopped, above the error
   }
+  m_BarShown = false;
   m_Running = false;
 }
 
@@ -110,18 +149,21 @@ ProgressReporter::EndLocked()
   if (m_Percent < 100)
   {
     m_Percent = 100;
-    m_Host << "<filter-progress>1.00</filter-progress>" << std::endl;
     this->DrawBar(100);
   }
+  if (m_Host && m_HostPercent < 100)
+  {
+    *m_Host << "<filter-progress>1.00</filter-progress>" << std::endl;
+  }
+  m_HostPercent = 100;
   const double seconds = std::chrono::duration<double>(Clock::now() - m_StartTime).count();
   m_StageTimes.emplace_back(m_Name, seconds);
-  char time[32];
-  std::snprintf(time, sizeof(time), "%.6f", seconds);
-  m_Host << "<filter-end><filter-name>" << EscapeXml(m_Name) << "</filter-name><filter-time>" << time
-         << "</filter-time></filter-end>" << std::endl;
-  if (m_Bar)
+  if (m_Host)
   {
-    *m_Bar << std::endl;
+    char time[32];
+    std::snprintf(time, sizeof(time), "%.6f", seconds);
+    *m_Host << "<filter-end><filter-name>" << EscapeXml(m_Name) << "</filter-name><filter-time>" << time
+            << "</filter-time></filter-end>" << std::endl;
   }
   m_Running = false;
 }
@@ -135,8 +177,10 @@ ProgressReporter::DrawBar(int percent)
   }
   constexpr int width = 40;
   const int     filled = percent * width / 100;
+  // One line for the whole run: each stage redraws it, and "\033[K" clears what a longer stage name left.
   *m_Bar << '\r' << m_Name << " [" << std::string(filled, '#') << std::string(width - filled, '.') << "] " << percent
-         << '%' << std::flush;
+         << '%' << "\033[K" << std::flush;
+  m_BarShown = true;
 }
 
 void

@@ -23,8 +23,9 @@ namespace obscura
  * <filter-end><filter-name>NAME</filter-name><filter-time>SECONDS</filter-time></filter-end>
  * \endcode
  * one flushed line each. Progress values are clamped to [0,1], never go back within a stage, and are written in
- * 1% steps only, so a voxel loop that calls Update() millions of times writes at most 100 lines. When a terminal
- * is attached, a human-readable bar is drawn on stderr as well (a host reads stdout only).
+ * 1% steps only, so a voxel loop that calls Update() millions of times writes at most 100 lines; with
+ * SetMinimumInterval() fewer still. For a person at a terminal the module draws a one-line bar instead
+ * (SetStreams()): '\r'-redrawn, every stage on the same line, erased by Finish().
  *
  * Update() may be called from any thread (ITK filters report progress from their worker threads). */
 class ProgressReporter
@@ -37,6 +38,15 @@ public:
    * \param terminalBar where the human bar goes, or nullptr for none. */
   explicit ProgressReporter(std::ostream & hostStream, std::ostream * terminalBar = nullptr);
 
+  /** Where the lines go from now on: the Execution-Model lines to \p hostStream, the bar to \p terminalBar
+   * (nullptr: nowhere). A module chooses once it knows whether a host or a person reads it. */
+  void
+  SetStreams(std::ostream * hostStream, std::ostream * terminalBar);
+  /** Writes a stage's progress lines at most every \p seconds (its first one and the final 1.00 always), so that a
+   * stage of milliseconds does not flood a host's log with 100 lines. 0 (the default): every 1% step. */
+  void
+  SetMinimumInterval(double seconds);
+
   /** Starts a stage, ending the running one first. \p name is short (it becomes a key of StageTimes()). */
   void
   Start(const std::string & name, const std::string & comment = std::string());
@@ -46,6 +56,9 @@ public:
   /** Ends the running stage (progress 1, its filter-end line, its time recorded); does nothing when none runs. */
   void
   End();
+  /** Ends the running stage and erases the bar, so that what the run prints next starts a clean line. */
+  void
+  Finish();
 
   /** Stops the running stage because the run failed: no filter-end (the stage did not finish) and no time
    * recorded; the terminal bar's line is closed so that the error message starts a line of its own. */
@@ -63,13 +76,17 @@ private:
   void
   DrawBar(int percent);
 
-  std::ostream &     m_Host;
+  std::ostream *     m_Host;
   std::ostream *     m_Bar;
   mutable std::mutex m_Mutex;
+  Clock::duration    m_MinimumInterval{ 0 };
   bool               m_Running = false;
+  bool               m_BarShown = false; // the bar's line holds something to erase
   std::string        m_Name;
   Clock::time_point  m_StartTime;
-  int                m_Percent = 0; // last percentage written in the running stage
+  Clock::time_point  m_LastLine;        // when the running stage's last progress line was written
+  int                m_Percent = 0;     // the running stage's percentage (never goes back)
+  int                m_HostPercent = 0; // the last one written to the host stream
   StageTimeList      m_StageTimes;
 };
 

@@ -72,6 +72,17 @@ ReturnParameters::Format() const
   return text;
 }
 
+std::string
+ReturnParameters::Summary() const
+{
+  std::string text;
+  for (const auto & [name, value] : m_Lines)
+  {
+    text += name + ": " + value + "\n";
+  }
+  return text;
+}
+
 void
 ReturnParameters::Write(const std::string & path) const
 {

@@ -32,6 +32,9 @@ public:
   /** The file's contents: every `name = value` line, each ending in '\n'. */
   std::string
   Format() const;
+  /** The same values as a person reads them on a terminal: one `name: value` line each. */
+  std::string
+  Summary() const;
 
   /** Writes Format() to \p path atomically: a temporary file in the same directory, then a rename, so a reader
    * never sees a partial file. Throws obscura::Error naming the file when it cannot be written. */

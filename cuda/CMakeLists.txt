@@ -9,4 +9,6 @@ if(OBSCURA_HAVE_CUDA)
 else()
   add_library(ObscuraCuda STATIC obscuraCudaDeviceStub.cxx)
 endif()
-target_include_directories(ObscuraCuda PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(ObscuraCuda PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${OBSCURA_INCLUDE_DIR}>)
+obscura_install_library(ObscuraCuda ${CMAKE_CURRENT_SOURCE_DIR})

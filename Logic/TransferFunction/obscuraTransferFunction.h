@@ -124,8 +124,9 @@ public:
   /** \brief Names (without `.vp.json`) of the presets in PresetDirectory(), sorted. */
   static std::vector<std::string>
   PresetNames();
-  /** \brief Where presets are read from: `<executable dir>/../share/obscura/Presets` when it exists (an installed
-   * layout), otherwise the source tree's Resources/Presets (OBSCURA_RESOURCES_DIR). */
+  /** \brief Where presets are read from: `<prefix>/share/obscura/Presets` when the running program lies in an
+   * install prefix, as a module (`<prefix>/lib/Obscura/cli-modules`) or another program (`<prefix>/bin`), so an
+   * install or a package stays relocatable; otherwise (the build tree) the source tree's Resources/Presets. */
   static std::string
   PresetDirectory();
 

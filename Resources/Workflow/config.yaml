@@ -6,7 +6,8 @@
 studies: studies
 # Where the per-study results, the logs and summary.csv go.
 results: results
-# Folder holding the module executables; empty: the build/bin of the repository holding this Snakefile.
+# Folder holding the module executables; empty: the install's lib/Obscura/cli-modules (an installed Snakefile), else
+# build/lib/Obscura/cli-modules of the repository holding this Snakefile.
 bin: ""
 # ITK threads per job (also the job's thread count for Snakemake's scheduler and for cluster submission).
 threads: 1

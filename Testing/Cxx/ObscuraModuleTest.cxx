@@ -106,6 +106,16 @@ TEST(ReturnParameters, FormatsEachKindAsAHostParsesIt)
             "none = \n");
 }
 
+TEST(ReturnParameters, SummaryIsOneNameColonValueLineEach)
+{
+  obscura::ReturnParameters results;
+  EXPECT_EQ(results.Summary(), "");
+  results.Set("mean", 11.5);
+  results.Set("dimensions", std::vector<int>{ 4, 3, 2 });
+  results.Set("mean", 0.1); // replaced in place, every digit kept
+  EXPECT_EQ(results.Summary(), "mean: 0.10000000000000001\ndimensions: 4,3,2\n");
+}
+
 TEST(ReturnParameters, DoublesRoundTrip)
 {
   for (const double value : { 1.0 / 3.0, -2.718281828459045, 6.02214076e23, 5e-324 })
@@ -291,6 +301,74 @@ TEST(ProgressReporter, ForwardsItkProgressIntoASubRange)
 
 // --- Module -----------------------------------------------------------------------------------------------------
 
+TEST(ProgressReporter, MinimumIntervalKeepsEachStagesFirstAndLastLine)
+{
+  std::ostringstream        out;
+  obscura::ProgressReporter progress(out);
+  progress.SetMinimumInterval(3600.0); // no second line within a stage in this test's lifetime
+  for (const char * stage : { "One", "Two" })
+  {
+    progress.Start(stage);
+    progress.Update(0.1);
+    progress.Update(0.5);
+    progress.Update(0.9);
+  }
+  progress.End();
+  const std::vector<std::string> lines = Lines(out.str());
+  ASSERT_EQ(lines.size(), 8u) << out.str();
+  for (const std::size_t stage : { 0u, 4u })
+  {
+    EXPECT_EQ(lines[stage + 1], "<filter-progress>0.10</filter-progress>");
+    EXPECT_EQ(lines[stage + 2], "<filter-progress>1.00</filter-progress>");
+  }
+  EXPECT_EQ(progress.StageTimes().size(), 2u);
+}
+
+TEST(ProgressReporter, NegativeIntervalIsNone)
+{
+  std::ostringstream        out;
+  obscura::ProgressReporter progress(out);
+  progress.SetMinimumInterval(-1.0);
+  progress.Start("Work");
+  progress.Update(0.1);
+  progress.Update(0.2);
+  EXPECT_EQ(Lines(out.str()).size(), 3u) << out.str();
+}
+
+TEST(ProgressReporter, TheBarIsOneLineErasedByFinish)
+{
+  std::ostringstream        bar;
+  obscura::ProgressReporter progress(std::cout);
+  progress.SetStreams(nullptr, &bar); // a person: no Execution-Model lines at all
+  progress.Start("Reading");
+  progress.Update(0.5);
+  progress.Start("Statistics");
+  progress.Finish();
+  const std::string text = bar.str();
+  EXPECT_EQ(text.find('\n'), std::string::npos) << text;
+  EXPECT_EQ(text.rfind("\rReading [" + std::string(40, '.') + "] 0%\033[K", 0), 0u) << text;
+  EXPECT_NE(text.find("\rReading [####################....................] 50%\033[K"), std::string::npos);
+  EXPECT_NE(text.find("\rStatistics [########################################] 100%\033[K"), std::string::npos);
+  EXPECT_EQ(text.substr(text.size() - 4), "\r\033[K") << "Finish() clears the line";
+  EXPECT_EQ(progress.StageTimes().size(), 2u);
+  const std::size_t length = text.size();
+  progress.Finish(); // nothing drawn since: nothing to erase
+  EXPECT_EQ(bar.str().size(), length);
+}
+
+TEST(ProgressReporter, NoStreamsStillRecordsTheStages)
+{
+  obscura::ProgressReporter progress(std::cout);
+  progress.SetStreams(nullptr, nullptr);
+  testing::internal::CaptureStdout();
+  progress.Start("Work");
+  progress.Update(0.5);
+  progress.Finish();
+  EXPECT_EQ(testing::internal::GetCapturedStdout(), "");
+  ASSERT_EQ(progress.StageTimes().size(), 1u);
+  EXPECT_EQ(progress.StageTimes()[0].first, "Work");
+}
+
 TEST(Module, XmlPrintsTheDescriptionBeforeAnyValidation)
 {
   obscura::Module module("TestModule", kDescription);
@@ -404,6 +482,47 @@ TEST(Module, SuccessKeepsOutputsAndWritesTheReturnParameters)
   // Run() ends the stage the body left running.
   EXPECT_NE(r.out.find("<filter-end><filter-name>Work</filter-name>"), std::string::npos) << r.out;
   ASSERT_EQ(module.Progress().StageTimes().size(), 1u);
+}
+
+TEST(Module, ASuccessfulRunPrintsItsResultsAfterTheProgress)
+{
+  obscura::Module module("TestModule", kDescription);
+  const RunResult r = RunModule(module, {}, [&](obscura::Module & m) {
+    m.Progress().Start("Work");
+    m.Results().Set("answer", 42);
+    m.Results().Set("size", std::vector<int>{ 4, 3, 2 });
+  });
+  EXPECT_EQ(r.code, 0) << r.err;
+  const std::vector<std::string> lines = Lines(r.out);
+  ASSERT_GE(lines.size(), 3u) << r.out;
+  EXPECT_EQ(std::vector<std::string>(lines.end() - 3, lines.end()),
+            (std::vector<std::string>{ "answer: 42",
+                                       "size: 4,3,2",
+                                       "threads: " +
+                                         std::to_string(itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads()) }));
+  EXPECT_EQ(lines[0].rfind("<filter-start><filter-name>Work</filter-name>", 0), 0u) << r.out;
+}
+
+TEST(Module, SetSummaryReplacesTheResultLines)
+{
+  obscura::Module module("TestModule", kDescription);
+  const RunResult r = RunModule(module, {}, [&](obscura::Module & m) {
+    m.Results().Set("answer", 42);
+    m.SetSummary("Answer      42\n");
+  });
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "Answer      42\n");
+}
+
+TEST(Module, AFailedRunPrintsNoResults)
+{
+  obscura::Module module("TestModule", kDescription);
+  const RunResult r = RunModule(module, {}, [&](obscura::Module & m) {
+    m.Results().Set("answer", 42);
+    throw obscura::Error("input.nrrd", "unreadable");
+  });
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.out.find("answer"), std::string::npos) << r.out;
 }
 
 TEST(Module, ThreadsSetsItkGlobalDefault)
@@ -741,6 +860,7 @@ TEST(ModuleStageProgress, WithinStageStartsAStageWhenTheNameChanges)
 {
   obscura::Module module("TestModule", kDescription);
   const RunResult r = RunModule(module, {}, [](obscura::Module & m) {
+    m.Progress().SetMinimumInterval(0.0); // every step: these calls come microseconds apart
     const obscura::StageProgress progress = m.StageProgress();
     progress("read", 0.0);
     progress("compute", 0.25);

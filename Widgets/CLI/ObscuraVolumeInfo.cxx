@@ -1,6 +1,7 @@
 /** \file
  * \brief ObscuraVolumeInfo: reads a volume as every Obscura module reads it and reports its geometry and
- * intensity range as return parameters, optionally writing the volume as read (a DICOM study to NRRD, say).
+ * intensity range as return parameters and as a table on stdout, optionally writing the volume as read (a DICOM
+ * study to NRRD, say).
  *
  * It is also the smallest complete example of the module host contract (obscura::Module). */
 #include "ObscuraVolumeInfoDescription.h"
@@ -10,7 +11,9 @@
 #include "itkImageRegionConstIterator.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <limits>
+#include <string>
 
 namespace
 {
@@ -48,6 +51,47 @@ ComputeStatistics(const obscura::VolumeType * image, obscura::ProgressReporter &
   }
   statistics.mean = total / static_cast<double>(region.GetNumberOfPixels());
   return statistics;
+}
+
+/** A vector's components joined by " x " (sizes, spacings) or ", " (a point), in %g: for reading, where the return
+ * parameters keep every digit. */
+template <typename V>
+std::string
+Joined(const V & values, const char * separator)
+{
+  std::string text;
+  for (unsigned int i = 0; i < V::Dimension; ++i)
+  {
+    char value[32];
+    std::snprintf(value, sizeof(value), "%g", static_cast<double>(values[i]));
+    text += (i ? separator : "") + std::string(value);
+  }
+  return text;
+}
+
+/** The geometry and statistics table a person reads on the terminal. */
+std::string
+Table(const std::string & input, const obscura::VolumeType * image, const IntensityStatistics & statistics)
+{
+  const auto &           size = image->GetLargestPossibleRegion().GetSize();
+  const auto &           spacing = image->GetSpacing();
+  itk::Vector<double, 3> extent;
+  for (unsigned int i = 0; i < 3; ++i)
+    extent[i] = static_cast<double>(size[i]) * spacing[i];
+  char        numbers[96];
+  std::string text = "Volume      " + input + "\n";
+  text += "Dimensions  " + Joined(size, " x ") + " (" +
+          std::to_string(image->GetLargestPossibleRegion().GetNumberOfPixels()) + " voxels)\n";
+  text += "Spacing     " + Joined(spacing, " x ") + " mm\n";
+  text += "Extent      " + Joined(extent, " x ") + " mm\n";
+  text += "Origin      " + Joined(image->GetOrigin(), ", ") + " mm (LPS)\n";
+  std::snprintf(numbers,
+                sizeof(numbers),
+                "Minimum     %.9g\nMaximum     %.9g\nMean        %.9g\n",
+                statistics.minimum,
+                statistics.maximum,
+                statistics.mean);
+  return text + numbers;
 }
 } // namespace
 
@@ -87,5 +131,6 @@ main(int argc, char ** argv)
     m.Results().Set("minimum", statistics.minimum);
     m.Results().Set("maximum", statistics.maximum);
     m.Results().Set("mean", statistics.mean);
+    m.SetSummary(Table(input, image, statistics));
   });
 }
