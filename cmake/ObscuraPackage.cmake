@@ -21,6 +21,8 @@ install(FILES ${CMAKE_BINARY_DIR}/ObscuraConfig.cmake ${CMAKE_BINARY_DIR}/Obscur
 
 # `cpack -G DEB` in the build tree: one package holding the whole install under /usr, so the modules land in
 # /usr/lib/Obscura/cli-modules. Its run-time dependencies come from dpkg-shlibdeps on the modules.
+# CPack installs what is built, as `cmake --install` does, instead of first building every test and benchmark.
+set(CMAKE_SKIP_INSTALL_ALL_DEPENDENCY ON)
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME obscura)
 set(CPACK_PACKAGE_VENDOR "Obscura project")
@@ -32,4 +34,7 @@ set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+# The headers and static libraries are for building against it (find_package(Obscura)), which needs these too.
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS
+  "libinsighttoolkit5-dev, libvtk9-dev, libgdcm-dev, libopenimageio-dev, libplplot-dev, nlohmann-json3-dev, libpugixml-dev, libcli11-dev")
 include(CPack)

@@ -22,15 +22,15 @@ SPACING = (0.5, 0.75, 1.25)
 ORIGIN = (-4.0, 2.0, 10.0)
 
 
-def write_volume(path):
-    """A raw little-endian float NRRD in LPS, written with the standard library only."""
+def write_volume(path, scale=1.0):
+    """A raw little-endian float NRRD in LPS (values i * scale), written with the standard library only."""
     header = ("NRRD0004\ntype: float\ndimension: 3\nspace: left-posterior-superior\nsizes: %d %d %d\n"
               "space directions: (%g,0,0) (0,%g,0) (0,0,%g)\nspace origin: (%g,%g,%g)\nencoding: raw\n"
               "endian: little\n\n") % (SIZE + SPACING + ORIGIN)
     count = SIZE[0] * SIZE[1] * SIZE[2]
     with open(path, "wb") as f:
         f.write(header.encode("ascii"))
-        f.write(struct.pack("<%df" % count, *range(count)))
+        f.write(struct.pack("<%df" % count, *(i * scale for i in range(count))))
 
 
 def run(args, **kwargs):
@@ -44,7 +44,7 @@ class PresetLookup:
         modules = os.path.join(prefix, MODULE_DIR)
         presets = os.path.join(prefix, "share", "obscura", "Presets")
         volume = os.path.join(scratch, "ramp.nrrd")
-        write_volume(volume)
+        write_volume(volume, scale=10.0)  # 0..230: MR-Brain's range is 0..255
         # Taken out of this copy only: a module that still read the source tree's presets would find it.
         os.remove(os.path.join(presets, "CT-Bone.vp.json"))
         render = os.path.join(modules, "ObscuraRender")
