@@ -64,21 +64,22 @@ ReturnParameters::SetText(const std::string & name, const std::string & value)
 std::string
 ReturnParameters::Format() const
 {
-  std::string text;
-  for (const auto & [name, value] : m_Lines)
-  {
-    text += name + " = " + value + "\n";
-  }
-  return text;
+  return this->Lines(" = ");
 }
 
 std::string
 ReturnParameters::Summary() const
 {
+  return this->Lines(": ");
+}
+
+std::string
+ReturnParameters::Lines(const char * separator) const
+{
   std::string text;
   for (const auto & [name, value] : m_Lines)
   {
-    text += name + ": " + value + "\n";
+    text += name + separator + value + "\n";
   }
   return text;
 }

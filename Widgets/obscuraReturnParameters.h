@@ -105,6 +105,9 @@ public:
 private:
   void
   SetText(const std::string & name, const std::string & value);
+  /** One `name<separator>value` line per parameter. */
+  std::string
+  Lines(const char * separator) const;
 
   std::vector<std::pair<std::string, std::string>> m_Lines;
 };

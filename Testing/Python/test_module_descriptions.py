@@ -35,7 +35,7 @@ import xml.etree.ElementTree as ET
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE = os.environ.get("OBSCURA_SOURCE", os.path.normpath(os.path.join(HERE, "..", "..")))
-BIN = os.environ.get("OBSCURA_BIN", os.path.join(SOURCE, "build", "bin"))
+BIN = os.environ.get("OBSCURA_BIN", os.path.join(SOURCE, "build", "lib", "Obscura", "cli-modules"))
 SHARED = os.environ.get("OBSCURA_SHARED", os.path.normpath(os.path.join(SOURCE, "..", "shared")))
 TMP = os.environ.get("OBSCURA_TEST_TMP", tempfile.gettempdir())
 DATA = os.path.join(SOURCE, "Testing", "Data")

@@ -69,7 +69,8 @@ Joined(const V & values, const char * separator)
   return text;
 }
 
-/** The geometry and statistics table a person reads on the terminal. */
+/** The geometry and statistics table a person reads on the terminal: the voxel range to a float's 7 digits (563.2,
+ * not 563.200012), the mean, which is a double, to 9. */
 std::string
 Table(const std::string & input, const obscura::VolumeType * image, const IntensityStatistics & statistics)
 {
@@ -87,7 +88,7 @@ Table(const std::string & input, const obscura::VolumeType * image, const Intens
   text += "Origin      " + Joined(image->GetOrigin(), ", ") + " mm (LPS)\n";
   std::snprintf(numbers,
                 sizeof(numbers),
-                "Minimum     %.9g\nMaximum     %.9g\nMean        %.9g\n",
+                "Minimum     %.7g\nMaximum     %.7g\nMean        %.9g\n",
                 statistics.minimum,
                 statistics.maximum,
                 statistics.mean);
