@@ -1,12 +1,14 @@
 /** \file
  * \brief A downstream program built against an installed Obscura: one ITK filter checked against its definition,
- * and the host logic checked against the filter. Prints one line per check; exits non-zero when one fails.
+ * and the host logic checked against the filter. Prints one line per check, then where it found the presets;
+ * exits non-zero when a check fails.
  *
  * The volume is an impulse: 1 at the centre voxel of a 7^3 grid, 0 elsewhere. With radius R = 1 (sigma = R/3)
  * the kernel is w(0) = 1 / (1 + 2 exp(-4.5)), w(+-1) = exp(-4.5) w(0), so G*V is w(i) w(j) w(k) around the
  * centre, and Delta D = G*V - V (thesis eq. 7.1) is w(0)^3 - 1 at the centre and w(1) w(0)^2 beside it. */
 #include "itkSpatialImportanceImageFilter.h"
 #include "obscuraImageTypes.h"
+#include "obscuraTransferFunction.h"
 #include "vtkObscuraLogic.h"
 
 #include <vtkImageData.h>
@@ -76,6 +78,8 @@ main()
     for (int i = 0; i < n * n * n; ++i)
       largest = std::max(largest, std::abs(double(host[i]) - double(delta->GetBufferPointer()[i])));
     Check("host logic against the filter, largest difference", largest, 0.0, 0.0);
+    // Installed in <prefix>/bin, it reads the install's presets (the host logic starts with MR-Brain).
+    std::printf("presets: %s\n", obscura::TransferFunction::PresetDirectory().c_str());
   }
   catch (const std::exception & e)
   {

@@ -6,7 +6,7 @@ import shutil
 import subprocess
 import unittest
 
-BIN = os.environ["OBSCURA_BIN"]
+BIN = os.environ["OBSCURA_PROGRAMS"]  # build/bin: a benchmark tool, not a module
 TMP = os.path.join(os.environ.get("OBSCURA_TEST_TMP", "/tmp"), "accuracy-report")
 
 
