@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -322,9 +323,26 @@ WriteTextAtomically(const std::string & path, const std::function<void(std::ostr
   });
 }
 
+namespace
+{
+std::atomic<WriteCompression> gDefaultWriteCompression{ WriteCompression::Raw };
+}
+
+void
+SetDefaultWriteCompression(WriteCompression compression)
+{
+  gDefaultWriteCompression = compression;
+}
+
+WriteCompression
+GetDefaultWriteCompression()
+{
+  return gDefaultWriteCompression;
+}
+
 template <class TImage>
 void
-WriteImage(const TImage * image, const std::string & path)
+WriteImage(const TImage * image, const std::string & path, WriteCompression compression)
 {
   if (!image)
     throw Error(path, "no image to write");
@@ -333,7 +351,9 @@ WriteImage(const TImage * image, const std::string & path)
     auto writer = itk::ImageFileWriter<TImage>::New();
     writer->SetInput(image);
     writer->SetFileName(tmp);
-    writer->SetUseCompression(true);
+    writer->SetUseCompression(compression == WriteCompression::Gzip);
+    if (compression == WriteCompression::Gzip)
+      writer->SetCompressionLevel(kGzipLevel);
     try
     {
       writer->Update();
@@ -347,13 +367,13 @@ WriteImage(const TImage * image, const std::string & path)
 }
 
 template void
-WriteImage<VolumeType>(const VolumeType *, const std::string &);
+WriteImage<VolumeType>(const VolumeType *, const std::string &, WriteCompression);
 template void
-WriteImage<LabelMapType>(const LabelMapType *, const std::string &);
+WriteImage<LabelMapType>(const LabelMapType *, const std::string &, WriteCompression);
 template void
-WriteImage<AccumulatorImageType>(const AccumulatorImageType *, const std::string &);
+WriteImage<AccumulatorImageType>(const AccumulatorImageType *, const std::string &, WriteCompression);
 template void
-WriteImage<RGBVolumeType>(const RGBVolumeType *, const std::string &);
+WriteImage<RGBVolumeType>(const RGBVolumeType *, const std::string &, WriteCompression);
 
 void
 EnsureNotAnInput(const std::string & out, const std::vector<std::string> & inputs)

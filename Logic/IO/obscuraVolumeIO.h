@@ -82,17 +82,45 @@ WriteFileAtomically(const std::string & path, const std::function<bool(const std
 void
 WriteTextAtomically(const std::string & path, const std::function<void(std::ostream & out)> & body);
 
+/** \brief How WriteImage() stores the voxels. Raw is what hosts read fastest (a 9.5 M-voxel float volume is written
+ * in tens of ms, against about 0.6 s gzipped); Gzip is zlib at kGzipLevel, for users who want small files. */
+enum class WriteCompression
+{
+  Raw,
+  Gzip
+};
+/** The zlib level of WriteCompression::Gzip (ITK's ImageFileWriter::SetCompressionLevel; NRRD, NIfTI and
+ * MetaImage all take zlib's 1..9): 1, the fastest, since volumes of floats compress little better at higher
+ * levels while taking several times as long. */
+constexpr int kGzipLevel = 1;
+
+/** The compression WriteImage(image, path) uses in this process: Raw until a module's --compress sets Gzip. Set it
+ * before any work starts (it is read by every write, from any thread). */
+void
+SetDefaultWriteCompression(WriteCompression compression);
+WriteCompression
+GetDefaultWriteCompression();
+
 /** \brief Writes \a image to \a path atomically: to a hidden temporary file in the same directory, then renamed.
  *
  * A reader (or a crashed run) therefore never sees a half-written output: on any failure the temporary is
  * removed, the previous content of \a path (if any) is untouched, and an obscura::Error names \a path. Only
  * single-file formats are accepted (.nrrd, .nii, .nii.gz, .mha): a detached header (.nhdr, .mhd) names its data
- * file, which a rename would break. Compression is on. Origin, spacing, direction and the image's metadata
- * dictionary are written as they are. Instantiated for VolumeType, LabelMapType, AccumulatorImageType and
- * RGBVolumeType. */
+ * file, which a rename would break. The voxels are written raw unless \a compression says gzip (see
+ * WriteCompression). Origin, spacing, direction and the image's metadata dictionary are written as they are.
+ * Instantiated for VolumeType, LabelMapType, AccumulatorImageType and RGBVolumeType. */
 template <class TImage>
 void
-WriteImage(const TImage * image, const std::string & path);
+WriteImage(const TImage * image, const std::string & path, WriteCompression compression);
+
+/** \brief WriteImage() with the process's default compression (SetDefaultWriteCompression(): raw unless a module
+ * was given --compress). */
+template <class TImage>
+void
+WriteImage(const TImage * image, const std::string & path)
+{
+  WriteImage(image, path, GetDefaultWriteCompression());
+}
 
 /** \brief Throws obscura::Error("<out>", "refusing to overwrite the input <input>") when \a out is one of
  * \a inputs (same file after resolving symbolic links, "..", and hard links).

@@ -31,5 +31,12 @@
       <description><![CDATA[Volume file or DICOM study that replaces the scene's volume (its mask then still has to overlap it).]]></description>
       <default></default>
     </string>
+    <boolean>
+      <name>compress</name>
+      <longflag>compress</longflag>
+      <label>Compress output volumes</label>
+      <description><![CDATA[Write the output volumes gzip-compressed (zlib level 1) for smaller files; by default they are written raw, which hosts read and the module writes fastest.]]></description>
+      <default>false</default>
+    </boolean>
   </parameters>
 </executable>

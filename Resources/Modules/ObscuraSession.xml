@@ -59,5 +59,12 @@
       <description><![CDATA[A preset name, a Slicer volume property (.vp.json), or auto (chosen from the data: the modality, else the intensities). With --volume and none given: auto.]]></description>
       <default></default>
     </string>
+    <boolean>
+      <name>compress</name>
+      <longflag>compress</longflag>
+      <label>Compress output volumes</label>
+      <description><![CDATA[Write the output volumes gzip-compressed (zlib level 1) for smaller files; by default they are written raw, which hosts read and the module writes fastest.]]></description>
+      <default>false</default>
+    </boolean>
   </parameters>
 </executable>

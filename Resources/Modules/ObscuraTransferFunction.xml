@@ -24,6 +24,13 @@
       <channel>output</channel>
       <index>1</index>
     </file>
+    <boolean>
+      <name>compress</name>
+      <longflag>compress</longflag>
+      <label>Compress output volumes</label>
+      <description><![CDATA[Write the output volumes gzip-compressed (zlib level 1) for smaller files; by default they are written raw, which hosts read and the module writes fastest.]]></description>
+      <default>false</default>
+    </boolean>
   </parameters>
   <parameters>
     <label>Design</label>

@@ -45,6 +45,13 @@
       <description><![CDATA[Series to read from a DICOM study; empty reads the largest 3D series.]]></description>
       <default></default>
     </string>
+    <boolean>
+      <name>compress</name>
+      <longflag>compress</longflag>
+      <label>Compress output volumes</label>
+      <description><![CDATA[Write the output volumes gzip-compressed (zlib level 1) for smaller files; by default they are written raw, which hosts read and the module writes fastest.]]></description>
+      <default>false</default>
+    </boolean>
   </parameters>
   <parameters>
     <label>Estimator</label>

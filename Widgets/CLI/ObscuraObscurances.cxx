@@ -35,7 +35,11 @@ main(int argc, char ** argv)
   module.Bind("viewpointTable", tablePath);
   module.Bind("viewpoints", viewpoints)->check(CLI::IsMember({ 12, 42, 162, 642, 2562 }));
 
+  bool compress = false;
+  module.Bind("compress", compress);
+
   return module.Run(argc, argv, [&](obscura::Module & m) {
+    obscura::SetDefaultWriteCompression(compress ? obscura::WriteCompression::Gzip : obscura::WriteCompression::Raw);
     const bool needClassification = density == "opacity" || !colorPath.empty() || !tablePath.empty();
     if (needClassification && tfName.empty())
       throw obscura::Error("--transferFunction",

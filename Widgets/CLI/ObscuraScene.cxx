@@ -17,7 +17,11 @@ main(int argc, char ** argv)
   module.Bind("outputDirectory", outputDirectory);
   module.Bind("volume", volume);
 
+  bool compress = false;
+  module.Bind("compress", compress);
+
   return module.Run(argc, argv, [&](obscura::Module & m) {
+    obscura::SetDefaultWriteCompression(compress ? obscura::WriteCompression::Gzip : obscura::WriteCompression::Raw);
     if (!outputDirectory.empty())
     {
       std::error_code ec;

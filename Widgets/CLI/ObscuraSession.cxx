@@ -21,7 +21,11 @@ main(int argc, char ** argv)
   module.Bind("segments", segments);
   module.Bind("transferFunction", transferFunction);
 
+  bool compress = false;
+  module.Bind("compress", compress);
+
   return module.Run(argc, argv, [&](obscura::Module & m) {
+    obscura::SetDefaultWriteCompression(compress ? obscura::WriteCompression::Gzip : obscura::WriteCompression::Raw);
     const std::string dir = outputDirectory.empty() ? std::filesystem::current_path().string() : outputDirectory;
     obscura::Session  session = obscura::ReadSession(sessionFile);
     if (!volume.empty())

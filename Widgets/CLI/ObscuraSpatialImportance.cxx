@@ -19,7 +19,11 @@ main(int argc, char ** argv)
   module.Bind("radius", radius);
   module.Bind("radiusMm", radiusMm)->check(CLI::NonNegativeNumber);
 
+  bool compress = false;
+  module.Bind("compress", compress);
+
   return module.Run(argc, argv, [&](obscura::Module & m) {
+    obscura::SetDefaultWriteCompression(compress ? obscura::WriteCompression::Gzip : obscura::WriteCompression::Raw);
     obscura::EnsureNotAnInput(output, { input });
     m.RegisterOutput(output);
     m.Progress().Start("Reading", input);

@@ -43,7 +43,11 @@ main(int argc, char ** argv)
   module.Bind("slotMap", job.slotMap);
   module.Bind("opacityScale", job.opacityScale);
 
+  bool compress = false;
+  module.Bind("compress", compress);
+
   return module.Run(argc, argv, [&](obscura::Module & m) {
+    obscura::SetDefaultWriteCompression(compress ? obscura::WriteCompression::Gzip : obscura::WriteCompression::Raw);
     job.segments = obscura::ParseSegmentImportance(segments, "segments");
     job.intensityImportance = obscura::ParseIntensityImportance(intensityImportance, "intensityImportance");
     job.target = obscura::ParseTarget(target);

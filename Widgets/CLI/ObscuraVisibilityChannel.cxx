@@ -35,7 +35,11 @@ main(int argc, char ** argv)
   module.Bind("viewpointTable", job.viewpointTable);
   module.Bind("viewpointSphere", job.viewpointSphere);
 
+  bool compress = false;
+  module.Bind("compress", compress);
+
   return module.Run(argc, argv, [&](obscura::Module & m) {
+    obscura::SetDefaultWriteCompression(compress ? obscura::WriteCompression::Gzip : obscura::WriteCompression::Raw);
     if (!job.colorAmbientOcclusion.empty()) // the colours are only read for colour ambient occlusion
       job.viewpointColors = obscura::ParseViewpointColors(viewpointColors, "viewpointColors");
     job.transferFunction = tfFile.empty() ? preset : tfFile;

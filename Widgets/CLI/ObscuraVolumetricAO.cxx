@@ -27,7 +27,11 @@ main(int argc, char ** argv)
   module.Bind("ties", ties)->check(CLI::IsMember({ "background", "none" }));
   module.Bind("sigmaMax2", sigmaMax2)->check(CLI::NonNegativeNumber);
 
+  bool compress = false;
+  module.Bind("compress", compress);
+
   return module.Run(argc, argv, [&](obscura::Module & m) {
+    obscura::SetDefaultWriteCompression(compress ? obscura::WriteCompression::Gzip : obscura::WriteCompression::Raw);
     obscura::EnsureNotAnInput(output, { input });
     m.RegisterOutput(output);
     if (!variancePath.empty())
