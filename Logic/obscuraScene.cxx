@@ -16,7 +16,7 @@
 #include "obscuraVisibilityRayCaster.h"
 #include "obscuraVolumeIO.h"
 #include "obscuraVolumeRenderer.h"
-#include "itkGradientImageFilter.h"
+#include "itkCentralDifferenceGradientImageFilter.h"
 #include "itkGradientMagnitudeImageFilter.h"
 #include <nlohmann/json.hpp>
 #include <vtkPolyData.h>
@@ -720,7 +720,7 @@ RunScene(const Scene & s, const StageProgress & progress, SceneCache * cache)
         d.gradient = it->second;
         return;
       }
-    auto filter = itk::GradientImageFilter<VolumeType, float, float, GradientImageType>::New();
+    auto filter = itk::CentralDifferenceGradientImageFilter<VolumeType, GradientImageType>::New();
     filter->SetInput(d.volume);
     filter->Update();
     d.gradient = filter->GetOutput();
