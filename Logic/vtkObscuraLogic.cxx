@@ -1,120 +1,116 @@
 #include "vtkObscuraLogic.h"
+#include "obscuraClassification.h"
 #include "obscuraError.h"
+#include "obscuraExplodedViewLogic.h"
+#include "obscuraImageTypes.h"
 #include "obscuraInputs.h"
+#include "obscuraObscuranceLogic.h"
 #include "obscuraRayGeometry.h"
+#include "obscuraSpatialImportanceLogic.h"
+#include "obscuraTransferFunction.h"
+#include "obscuraTransferFunctionDesignLogic.h"
 #include "obscuraVTKConversions.h"
 #include "obscuraViewpointSphere.h"
+#include "obscuraVisibilityChannelLogic.h"
 #include "obscuraVolumeRenderer.h"
+#include "obscuraVolumetricAOLogic.h"
 #include <vtkCamera.h>
+#include <vtkCommand.h>
 #include <vtkDoubleArray.h>
 #include <vtkImageData.h>
 #include <vtkObjectFactory.h>
 #include <vtkPlane.h>
-#include <vtkTransform.h>
 #include <vtkPolyData.h>
 #include <vtkTable.h>
+#include <vtkTransform.h>
 #include <vtkVolumeProperty.h>
+#include <algorithm>
 #include <map>
+#include <new>
+#include <optional>
 
 vtkStandardNewMacro(vtkObscuraLogic);
 
-vtkObscuraLogic::vtkObscuraLogic()
-  : TransferFunction(obscura::TransferFunction::Preset("MR-Brain"))
-{}
-
-void
-vtkObscuraLogic::PrintSelf(ostream & os, vtkIndent indent)
+struct vtkObscuraLogic::Internals
 {
-  this->Superclass::PrintSelf(os, indent);
-  os << indent << "Volume: " << (this->Volume ? "set" : "(none)") << "\n";
-  os << indent << "LabelMap: " << (this->Labels ? "set" : "(none)") << ", " << this->Selection.size()
-     << " labels selected\n";
-  os << indent << "TransferFunction: " << this->TransferFunctionName << "\n";
-  os << indent << "Viewpoints: " << this->Viewpoints << "\n";
-  os << indent << "RaySpacing: " << this->RaySpacing << "\n";
-  os << indent << "SampleDistance: " << this->SampleDistance << "\n";
-}
+  obscura::VolumeType::Pointer     volume;
+  obscura::LabelMapType::Pointer   labels;
+  std::vector<unsigned short>      selection;
+  obscura::TransferFunction        transferFunction = obscura::TransferFunction::Preset("MR-Brain");
+  std::string                      transferFunctionName = "MR-Brain";
+  obscura::Classification          classes;
+  bool                             classesValid = false;
+  std::map<unsigned short, double> segmentImportance;
+  std::optional<double>            contextImportance;
+  std::string                      lastError;
 
-void
-vtkObscuraLogic::SetVolume(vtkImageData * volume)
-{
-  this->Volume = obscura::FromVTKImage(volume, "volume");
-  this->Labels = nullptr;
-  this->ClassesValid = false;
-  this->Modified();
-}
-
-void
-vtkObscuraLogic::SetLabelMap(vtkImageData * labels, const std::vector<unsigned short> & selected)
-{
-  this->RequireVolume("a label map");
-  if (!labels)
+  void
+  RequireVolume(const char * what) const
   {
-    this->Labels = nullptr;
-    this->Selection.clear();
-    this->Modified();
-    return;
+    if (!this->volume)
+      throw obscura::Error("vtkObscuraLogic", std::string("set a volume before ") + what);
   }
-  auto map = obscura::LabelMapFromVTKImage(labels, "label map");
-  if (map->GetLargestPossibleRegion() != this->Volume->GetLargestPossibleRegion())
-    throw obscura::Error("label map", "is not on the volume's voxel grid");
-  this->Selection = selected.empty() ? obscura::LabelsPresent(map) : selected;
-  this->Labels = map;
-  this->Modified();
-}
-
-void
-vtkObscuraLogic::SetVolumeProperty(vtkVolumeProperty * property)
-{
-  this->TransferFunction = obscura::TransferFunction::FromVolumeProperty(property);
-  this->TransferFunctionName = "vtkVolumeProperty";
-  this->ClassesValid = false;
-  this->Modified();
-}
-
-void
-vtkObscuraLogic::SetTransferFunctionPreset(const std::string & name)
-{
-  if (!obscura::IsPresetName(name))
-    throw obscura::Error(name, "is not a transfer-function preset");
-  this->TransferFunction = obscura::TransferFunction::Preset(name);
-  this->TransferFunctionName = name;
-  this->ClassesValid = false;
-  this->Modified();
-}
-
-vtkSmartPointer<vtkVolumeProperty>
-vtkObscuraLogic::GetVolumeProperty() const
-{
-  return this->TransferFunction.ToVolumeProperty();
-}
-
-void
-vtkObscuraLogic::RequireVolume(const char * what) const
-{
-  if (!this->Volume)
-    throw obscura::Error("vtkObscuraLogic", std::string("set a volume before ") + what);
-}
-
-const obscura::Classification &
-vtkObscuraLogic::Classification()
-{
-  this->RequireVolume("classifying");
-  if (!this->ClassesValid)
+  const obscura::Classification &
+  Classification()
   {
-    this->Classes = obscura::ClassifyVolume(this->TransferFunction, this->Volume, this->TransferFunctionName, "volume");
-    this->ClassesValid = true;
+    this->RequireVolume("classifying");
+    if (!this->classesValid)
+    {
+      this->classes =
+        obscura::ClassifyVolume(this->transferFunction, this->volume, this->transferFunctionName, "volume");
+      this->classesValid = true;
+    }
+    return this->classes;
   }
-  return this->Classes;
-}
+};
 
 namespace
 {
+/** The one line a module prints after "<Module>: error: " for what \a body threw, or empty when it threw nothing:
+ * the same mapping as obscura::Module::Run(), so a host and a module word a failure alike. */
+template <class TBody>
+std::string
+FailureOf(TBody && body)
+{
+  try
+  {
+    body();
+    return "";
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    std::string       description = e.GetDescription();
+    const std::string prefix = "ITK ERROR: ";
+    if (description.rfind(prefix, 0) == 0)
+      description.erase(0, prefix.size());
+    return description.substr(0, description.find('\n'));
+  }
+  catch (const std::bad_alloc &)
+  {
+    return "out of memory";
+  }
+  catch (const std::exception & e)
+  {
+    const std::string what = e.what();
+    return what.substr(0, what.find('\n'));
+  }
+  catch (...)
+  {
+    return "unknown error";
+  }
+}
+
+void
+RequireSphere(int count, const char * option)
+{
+  if (!obscura::ViewpointSphere::IsValidCount(count))
+    throw obscura::Error(option, std::to_string(count) + " is not one of 12, 42, 162, 642, 2562");
+}
+
 obscura::VisibilityChannelSettings
 ChannelSettings(int viewpoints, double raySpacing, double sampleDistance)
 {
-  if (!obscura::ViewpointSphere::IsValidCount(viewpoints))
-    throw obscura::Error("viewpoints", std::to_string(viewpoints) + " is not one of 12, 42, 162, 642, 2562");
+  RequireSphere(viewpoints, "Viewpoints");
   const obscura::ViewpointSphere     sphere(viewpoints);
   obscura::VisibilityChannelSettings s;
   for (int v = 0; v < sphere.Size(); ++v)
@@ -147,182 +143,469 @@ AppendRow(vtkTable * table, std::initializer_list<double> row)
 }
 } // namespace
 
+vtkObscuraLogic::vtkObscuraLogic()
+  : Internal(new Internals)
+{}
+
+vtkObscuraLogic::~vtkObscuraLogic() = default;
+
+void
+vtkObscuraLogic::PrintSelf(ostream & os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  const Internals & in = *this->Internal;
+  os << indent << "Volume: " << (in.volume ? "set" : "(none)") << "\n";
+  os << indent << "LabelMap: " << (in.labels ? "set" : "(none)") << ", " << in.selection.size() << " labels selected\n";
+  os << indent << "TransferFunction: " << in.transferFunctionName << "\n";
+  os << indent << "Viewpoints: " << this->Viewpoints << "\n";
+  os << indent << "RaySpacing: " << this->RaySpacing << "\n";
+  os << indent << "SampleDistance: " << this->SampleDistance << "\n";
+  os << indent << "ObscuranceDirections: " << this->ObscuranceDirections << "\n";
+  os << indent << "ObscuranceMaximumDistance: " << this->ObscuranceMaximumDistance << "\n";
+  os << indent << "ObscuranceRhoFunction: " << this->ObscuranceRhoFunction << "\n";
+  os << indent << "ObscuranceDensityKind: " << this->ObscuranceDensityKind << "\n";
+  os << indent << "AmbientColor: " << this->AmbientColor[0] << " " << this->AmbientColor[1] << " "
+     << this->AmbientColor[2] << "\n";
+  os << indent << "VolumetricAOMethod: " << this->VolumetricAOMethod << "\n";
+  os << indent << "VolumetricAORadius: " << this->VolumetricAORadius << "\n";
+  os << indent << "VolumetricAORadiusMm: " << this->VolumetricAORadiusMm << "\n";
+  os << indent << "ApproximateErf: " << this->ApproximateErf << "\n";
+  os << indent << "TieCorrection: " << this->TieCorrection << "\n";
+  os << indent << "DesignDivergenceKind: " << this->DesignDivergenceKind << "\n";
+  os << indent << "DesignGradientModel: " << this->DesignGradientModel << "\n";
+  os << indent << "DesignViewpoint: " << this->DesignViewpoint << "\n";
+  os << indent << "DesignViewpoints: " << this->DesignViewpoints << "\n";
+  os << indent << "DesignBeta: " << this->DesignBeta << "\n";
+  os << indent << "DesignMaxIterations: " << this->DesignMaxIterations << "\n";
+  os << indent << "DesignThreshold: " << this->DesignThreshold << "\n";
+  os << indent << "SegmentImportances: " << in.segmentImportance.size() << "\n";
+  os << indent << "ExplodedSlabStrategy: " << this->ExplodedSlabStrategy << "\n";
+  os << indent << "Slabs: " << this->Slabs << "\n";
+  os << indent << "SlabThreshold: " << this->SlabThreshold << "\n";
+  os << indent << "ExplodedViewpoints: " << this->ExplodedViewpoints << "\n";
+  os << indent << "SlabGap: " << this->SlabGap << "\n";
+  os << indent << "LastErrorMessage: " << in.lastError << "\n";
+}
+
+std::string
+vtkObscuraLogic::GetLastErrorMessage() const
+{
+  return this->Internal->lastError;
+}
+
+void
+vtkObscuraLogic::Fail(const std::string & message)
+{
+  this->Internal->lastError = message;
+  this->InvokeEvent(vtkCommand::ErrorEvent, const_cast<char *>(this->Internal->lastError.c_str()));
+}
+
+bool
+vtkObscuraLogic::Guard(const std::function<void()> & body)
+{
+  this->Internal->lastError.clear();
+  const std::string message = FailureOf(body);
+  if (message.empty())
+    return true;
+  this->Fail(message);
+  return false;
+}
+
+bool
+vtkObscuraLogic::SetVolume(vtkImageData * volume)
+{
+  Internals & in = *this->Internal;
+  const bool  ok = this->Guard([&] {
+    if (!volume)
+      throw obscura::Error("volume", "no vtkImageData given");
+    in.volume = obscura::FromVTKImage(volume, "volume");
+  });
+  if (!ok)
+    return false;
+  in.labels = nullptr;
+  in.selection.clear();
+  in.classesValid = false;
+  this->Modified();
+  return true;
+}
+
+bool
+vtkObscuraLogic::SetLabelMap(vtkImageData * labels, const std::vector<unsigned short> & selected)
+{
+  Internals &                    in = *this->Internal;
+  obscura::LabelMapType::Pointer map;
+  const bool                     ok = this->Guard([&] {
+    in.RequireVolume("a label map");
+    if (labels)
+    {
+      map = obscura::LabelMapFromVTKImage(labels, "label map");
+      if (map->GetLargestPossibleRegion() != in.volume->GetLargestPossibleRegion())
+        throw obscura::Error("label map", "is not on the volume's voxel grid");
+    }
+  });
+  if (!ok)
+    return false;
+  in.selection = !map ? std::vector<unsigned short>() : selected.empty() ? obscura::LabelsPresent(map) : selected;
+  in.labels = map;
+  this->Modified();
+  return true;
+}
+
+bool
+vtkObscuraLogic::SetVolumeProperty(vtkVolumeProperty * property)
+{
+  Internals & in = *this->Internal;
+  const bool  ok = this->Guard([&] {
+    if (!property)
+      throw obscura::Error("volume property", "no vtkVolumeProperty given");
+    in.transferFunction = obscura::TransferFunction::FromVolumeProperty(property);
+  });
+  if (!ok)
+    return false;
+  in.transferFunctionName = "vtkVolumeProperty";
+  in.classesValid = false;
+  this->Modified();
+  return true;
+}
+
+bool
+vtkObscuraLogic::SetTransferFunctionPreset(const std::string & name)
+{
+  Internals & in = *this->Internal;
+  const bool  ok = this->Guard([&] {
+    if (!obscura::IsPresetName(name))
+      throw obscura::Error(name, "is not a transfer-function preset");
+    in.transferFunction = obscura::TransferFunction::Preset(name);
+  });
+  if (!ok)
+    return false;
+  in.transferFunctionName = name;
+  in.classesValid = false;
+  this->Modified();
+  return true;
+}
+
+vtkSmartPointer<vtkVolumeProperty>
+vtkObscuraLogic::GetVolumeProperty() const
+{
+  return this->Internal->transferFunction.ToVolumeProperty();
+}
+
 vtkSmartPointer<vtkImageData>
 vtkObscuraLogic::ComputeAmbientOcclusion()
 {
-  obscura::VisibilityChannelSettings s = ChannelSettings(this->Viewpoints, this->RaySpacing, this->SampleDistance);
-  s.ambientOcclusion = true;
-  const auto out =
-    obscura::ComputeVisibilityChannel(this->Volume, this->Classification(), this->Labels, this->Selection, s);
-  return obscura::ToVTKImage(out.ambientOcclusion);
+  Internals &                   in = *this->Internal;
+  vtkSmartPointer<vtkImageData> image;
+  const bool                    ok = this->Guard([&] {
+    obscura::VisibilityChannelSettings s = ChannelSettings(this->Viewpoints, this->RaySpacing, this->SampleDistance);
+    s.ambientOcclusion = true;
+    in.RequireVolume("ambient occlusion");
+    image = obscura::ToVTKImage(
+      obscura::ComputeVisibilityChannel(in.volume, in.Classification(), in.labels, in.selection, s).ambientOcclusion);
+  });
+  if (!ok)
+    return nullptr;
+  return image;
 }
 
 vtkSmartPointer<vtkTable>
 vtkObscuraLogic::ComputeViewpointMeasures()
 {
-  obscura::VisibilityChannelSettings s = ChannelSettings(this->Viewpoints, this->RaySpacing, this->SampleDistance);
-  s.measures = true;
-  const auto out =
-    obscura::ComputeVisibilityChannel(this->Volume, this->Classification(), this->Labels, this->Selection, s);
-  const obscura::ViewpointMeasures & m = out.measures;
-  const std::vector<double> *        columns[] = {
-           &m.visibility, &m.probability, &m.entropy, &m.mutualInformation, &m.informativeness
-  };
-  auto table = vtkSmartPointer<vtkTable>::New();
-  auto add = [&](const char * name, const std::vector<double> & values) {
-    vtkNew<vtkDoubleArray> a;
-    a->SetName(name);
-    for (double v : values)
-      a->InsertNextValue(v);
-    table->AddColumn(a);
-  };
-  std::vector<double> index, x, y, z;
-  for (std::size_t v = 0; v < s.directions.size(); ++v)
-  {
-    index.push_back(double(v));
-    x.push_back(s.directions[v].x);
-    y.push_back(s.directions[v].y);
-    z.push_back(s.directions[v].z);
-  }
-  add("index", index);
-  add("x", x);
-  add("y", y);
-  add("z", z);
-  for (int c = 0; c < 5; ++c)
-    add(kMeasureColumns[c], *columns[c]);
+  Internals &               in = *this->Internal;
+  vtkSmartPointer<vtkTable> table;
+  const bool                ok = this->Guard([&] {
+    obscura::VisibilityChannelSettings s = ChannelSettings(this->Viewpoints, this->RaySpacing, this->SampleDistance);
+    s.measures = true;
+    in.RequireVolume("viewpoint measures");
+    const auto out = obscura::ComputeVisibilityChannel(in.volume, in.Classification(), in.labels, in.selection, s);
+    const obscura::ViewpointMeasures & m = out.measures;
+    const std::vector<double> *        columns[] = {
+             &m.visibility, &m.probability, &m.entropy, &m.mutualInformation, &m.informativeness
+    };
+    table = NewTable({ "index", "x", "y", "z", "visibility", "p_v", "VE", "VMI", "INF" });
+    for (std::size_t v = 0; v < s.directions.size(); ++v)
+      AppendRow(table,
+                { double(v),
+                  s.directions[v].x,
+                  s.directions[v].y,
+                  s.directions[v].z,
+                  (*columns[0])[v],
+                  (*columns[1])[v],
+                  (*columns[2])[v],
+                  (*columns[3])[v],
+                  (*columns[4])[v] });
+  });
+  if (!ok)
+    return nullptr;
   return table;
 }
 
 vtkIdType
-vtkObscuraLogic::BestViewRow(vtkTable * measures, const std::string & measure)
+vtkObscuraLogic::GetBestViewRow(vtkTable * measures, int measure)
 {
-  const std::map<std::string, bool> largestIsBest{ { "VE", true }, { "INF", true }, { "VMI", false } };
-  if (!largestIsBest.count(measure))
-    throw obscura::Error("best view", "'" + measure + "' is not VE, VMI or INF");
-  vtkDataArray * column = measures ? vtkDataArray::SafeDownCast(measures->GetColumnByName(measure.c_str())) : nullptr;
-  if (!column || column->GetNumberOfTuples() == 0)
-    throw obscura::Error("best view", "the table has no " + measure + " column");
-  const bool largest = largestIsBest.at(measure);
   vtkIdType  best = 0;
-  for (vtkIdType r = 1; r < column->GetNumberOfTuples(); ++r) // lowest index on ties, as the modules report
-    if (largest ? column->GetTuple1(r) > column->GetTuple1(best) : column->GetTuple1(r) < column->GetTuple1(best))
-      best = r;
+  const bool ok = this->Guard([&] {
+    static const char * const names[] = { "VE", "VMI", "INF" };
+    if (measure < ViewpointEntropy || measure > Informativeness)
+      throw obscura::Error("best view", std::to_string(measure) + " is not a ViewMeasure (VE, VMI or INF)");
+    const std::string name = names[measure];
+    vtkDataArray *    column = measures ? vtkDataArray::SafeDownCast(measures->GetColumnByName(name.c_str())) : nullptr;
+    if (!column || column->GetNumberOfTuples() == 0)
+      throw obscura::Error("best view", "the table has no " + name + " column");
+    const bool largest = measure != ViewpointMutualInformation;
+    for (vtkIdType r = 1; r < column->GetNumberOfTuples(); ++r) // lowest index on ties, as the modules report
+      if (largest ? column->GetTuple1(r) > column->GetTuple1(best) : column->GetTuple1(r) < column->GetTuple1(best))
+        best = r;
+  });
+  if (!ok)
+    return -1;
   return best;
 }
 
-void
-vtkObscuraLogic::GetBestViewCamera(vtkTable * measures, const std::string & measure, vtkCamera * camera) const
+bool
+vtkObscuraLogic::GetBestViewCamera(vtkTable * measures, int measure, vtkCamera * camera)
 {
-  this->RequireVolume("choosing a view");
-  const vtkIdType               row = BestViewRow(measures, measure);
-  const glm::dvec3              direction(measures->GetValueByName(row, "x").ToDouble(),
-                             measures->GetValueByName(row, "y").ToDouble(),
-                             measures->GetValueByName(row, "z").ToDouble());
-  const obscura::VolumeGeometry g = obscura::VolumeGeometry::FromImage(this->Volume.GetPointer());
-  obscura::ToVTKCamera(obscura::Camera::LookingAt(g, direction, true), camera);
+  Internals &     in = *this->Internal;
+  const vtkIdType row = this->GetBestViewRow(measures, measure);
+  if (row < 0)
+    return false;
+  const bool ok = this->Guard([&] {
+    in.RequireVolume("choosing a view");
+    if (!camera)
+      throw obscura::Error("best view", "no vtkCamera given");
+    for (const char * axis : { "x", "y", "z" })
+      if (!measures->GetColumnByName(axis))
+        throw obscura::Error("best view", std::string("the table has no ") + axis + " column");
+    const glm::dvec3              direction(measures->GetValueByName(row, "x").ToDouble(),
+                               measures->GetValueByName(row, "y").ToDouble(),
+                               measures->GetValueByName(row, "z").ToDouble());
+    const obscura::VolumeGeometry g = obscura::VolumeGeometry::FromImage(in.volume.GetPointer());
+    obscura::ToVTKCamera(obscura::Camera::LookingAt(g, direction, true), camera);
+  });
+  if (!ok)
+    return false;
+  return true;
 }
 
 vtkSmartPointer<vtkPolyData>
-vtkObscuraLogic::GetViewpointSphere(vtkTable * measures) const
+vtkObscuraLogic::GetViewpointSphere(vtkTable * measures)
 {
-  this->RequireVolume("placing the sphere");
-  const obscura::ViewpointSphere             sphere(this->Viewpoints);
-  std::map<std::string, std::vector<double>> arrays;
-  if (measures)
-  {
-    if (measures->GetNumberOfRows() != sphere.Size())
-      throw obscura::Error("viewpoint sphere",
-                           "the table's rows do not match the sphere of " + std::to_string(sphere.Size()));
-    for (const char * name : kMeasureColumns)
-      if (vtkDataArray * a = vtkDataArray::SafeDownCast(measures->GetColumnByName(name)))
-        for (vtkIdType r = 0; r < a->GetNumberOfTuples(); ++r)
-          arrays[name].push_back(a->GetTuple1(r));
-  }
-  const obscura::VolumeGeometry g = obscura::VolumeGeometry::FromImage(this->Volume.GetPointer());
-  return obscura::ViewpointSphereToPolyData(sphere, arrays, g.radius, g.centre);
+  Internals &                  in = *this->Internal;
+  vtkSmartPointer<vtkPolyData> sphereData;
+  const bool                   ok = this->Guard([&] {
+    in.RequireVolume("placing the sphere");
+    RequireSphere(this->Viewpoints, "Viewpoints");
+    const obscura::ViewpointSphere             sphere(this->Viewpoints);
+    std::map<std::string, std::vector<double>> arrays;
+    if (measures)
+    {
+      if (measures->GetNumberOfRows() != sphere.Size())
+        throw obscura::Error("viewpoint sphere",
+                             "the table's rows do not match the sphere of " + std::to_string(sphere.Size()));
+      for (const char * name : kMeasureColumns)
+        if (vtkDataArray * a = vtkDataArray::SafeDownCast(measures->GetColumnByName(name)))
+          for (vtkIdType r = 0; r < a->GetNumberOfTuples(); ++r)
+            arrays[name].push_back(a->GetTuple1(r));
+    }
+    const obscura::VolumeGeometry g = obscura::VolumeGeometry::FromImage(in.volume.GetPointer());
+    sphereData = obscura::ViewpointSphereToPolyData(sphere, arrays, g.radius, g.centre);
+  });
+  if (!ok)
+    return nullptr;
+  return sphereData;
 }
 
 vtkObscuraLogic::ObscuranceImages
-vtkObscuraLogic::ComputeObscurances(const obscura::ObscuranceSettings & settings)
+vtkObscuraLogic::ComputeObscurances(bool colorBleeding, bool saliency)
 {
-  this->RequireVolume("obscurances");
-  const bool needsClasses = settings.density == itk::ObscuranceEnums::Density::Opacity || settings.colorBleeding ||
-                            settings.saliencyViewpoints > 0;
-  const obscura::Classification none;
-  const auto out = obscura::ComputeObscurances(this->Volume, needsClasses ? this->Classification() : none, settings);
+  Internals &      in = *this->Internal;
   ObscuranceImages images;
-  images.obscurance = obscura::ToVTKImage(out.obscurance);
-  if (out.saliency)
-    images.saliency = obscura::ToVTKImage(out.saliency);
-  if (out.colorBleeding)
-    images.colorBleeding = obscura::ToVTKImage(out.colorBleeding);
+  const bool       ok = this->Guard([&] {
+    in.RequireVolume("obscurances");
+    RequireSphere(this->ObscuranceDirections, "ObscuranceDirections");
+    if (!(this->ObscuranceMaximumDistance > 0.0))
+      throw obscura::Error("ObscuranceMaximumDistance", "must be above 0 mm");
+    for (double c : this->AmbientColor)
+      if (!(c >= 0.0 && c <= 1.0))
+        throw obscura::Error("AmbientColor", "components must lie in [0,1]");
+    obscura::ObscuranceSettings settings;
+    settings.directions = this->ObscuranceDirections;
+    settings.dmax = this->ObscuranceMaximumDistance;
+    settings.rho = static_cast<itk::ObscuranceEnums::Rho>(this->ObscuranceRhoFunction);
+    settings.density = static_cast<itk::ObscuranceEnums::Density>(this->ObscuranceDensityKind);
+    settings.colorBleeding = colorBleeding;
+    settings.ambientColor = { this->AmbientColor[0], this->AmbientColor[1], this->AmbientColor[2] };
+    settings.saliency = saliency;
+    const bool needsClasses = settings.density == itk::ObscuranceEnums::Density::Opacity || colorBleeding;
+    const obscura::Classification none;
+    const auto out = obscura::ComputeObscurances(in.volume, needsClasses ? in.Classification() : none, settings);
+    images.obscurance = obscura::ToVTKImage(out.obscurance);
+    if (out.saliency)
+      images.saliency = obscura::ToVTKImage(out.saliency);
+    if (out.colorBleeding)
+      images.colorBleeding = obscura::ToVTKImage(out.colorBleeding);
+  });
+  if (!ok)
+    return ObscuranceImages();
   return images;
 }
 
 vtkSmartPointer<vtkImageData>
-vtkObscuraLogic::ComputeVolumetricAmbientOcclusion(const obscura::VolumetricAOSettings & settings)
+vtkObscuraLogic::ComputeVolumetricAmbientOcclusion()
 {
-  this->RequireVolume("volumetric ambient occlusion");
-  return obscura::ToVTKImage(obscura::ComputeVolumetricAO(this->Volume, settings).ambientOcclusion);
+  Internals &                   in = *this->Internal;
+  vtkSmartPointer<vtkImageData> image;
+  const bool                    ok = this->Guard([&] {
+    in.RequireVolume("volumetric ambient occlusion");
+    obscura::VolumetricAOSettings settings;
+    settings.method = static_cast<itk::VolumetricAmbientOcclusionEnums::Method>(this->VolumetricAOMethod);
+    settings.radius = static_cast<unsigned int>(this->VolumetricAORadius);
+    settings.radiusMm = this->VolumetricAORadiusMm;
+    settings.approximateErf = this->ApproximateErf;
+    settings.tieCorrection = this->TieCorrection;
+    image = obscura::ToVTKImage(obscura::ComputeVolumetricAO(in.volume, settings).ambientOcclusion);
+  });
+  if (!ok)
+    return nullptr;
+  return image;
 }
 
 vtkSmartPointer<vtkImageData>
 vtkObscuraLogic::ComputeSpatialImportance(unsigned int radius, double radiusMm)
 {
-  this->RequireVolume("spatial importance");
-  return obscura::ToVTKImage(obscura::ComputeSpatialImportance(this->Volume, radius, radiusMm).delta);
+  Internals &                   in = *this->Internal;
+  vtkSmartPointer<vtkImageData> image;
+  const bool                    ok = this->Guard([&] {
+    in.RequireVolume("spatial importance");
+    image = obscura::ToVTKImage(obscura::ComputeSpatialImportance(in.volume, radius, radiusMm).delta);
+  });
+  if (!ok)
+    return nullptr;
+  return image;
+}
+
+void
+vtkObscuraLogic::SetSegmentImportance(unsigned short label, double importance)
+{
+  this->Internal->segmentImportance[label] = importance;
+  this->Modified();
+}
+
+void
+vtkObscuraLogic::SetContextImportance(double importance)
+{
+  this->Internal->contextImportance = importance;
+  this->Modified();
+}
+
+void
+vtkObscuraLogic::RemoveAllSegmentImportances()
+{
+  this->Internal->segmentImportance.clear();
+  this->Internal->contextImportance.reset();
+  this->Modified();
 }
 
 vtkObscuraLogic::DesignedTransferFunction
-vtkObscuraLogic::DesignTransferFunction(const obscura::TransferFunctionDesignJob & settings)
+vtkObscuraLogic::DesignTransferFunction()
 {
-  this->RequireVolume("designing a transfer function");
-  obscura::TransferFunctionDesignJob job = settings;
-  job.volume = "volume";
-  job.output = job.report = job.augmentedVolume = job.initialTransferFunction = job.color = "";
-  obscura::Segmentation segmentation;
-  const bool            segments = !job.segments.empty();
-  if (segments)
-  {
-    if (!this->Labels)
-      throw obscura::Error("segments", "need a label map (SetLabelMap)");
-    segmentation.labelMap = this->Labels;
-    job.mask = "label map";
-  }
-  auto                        design = obscura::PrepareDesign(job, this->Volume, segments ? &segmentation : nullptr);
-  const obscura::DesignResult run = obscura::OptimiseDesign(*design, job, nullptr, this->TransferFunction);
-  DesignedTransferFunction    out;
-  out.property = run.transferFunction.ToVolumeProperty();
-  if (segments)
-    out.augmentedVolume = obscura::ToVTKImage(obscura::AugmentedVolume(*design));
-  out.history = NewTable({ "iteration", "objective", "divergence", "energy", "seconds" });
-  for (const auto & it : run.result.history)
-    AppendRow(out.history, { double(it.iteration), it.objective, it.divergence, it.energy, it.seconds });
-  out.divergence = run.result.best.divergence;
-  out.converged = run.result.converged;
+  Internals &              in = *this->Internal;
+  DesignedTransferFunction out;
+  const bool               ok = this->Guard([&] {
+    in.RequireVolume("designing a transfer function");
+    static const int viewpointCounts[] = { 6, 12, 20, 42, 162, 642 };
+    if (std::find(std::begin(viewpointCounts), std::end(viewpointCounts), this->DesignViewpoints) ==
+        std::end(viewpointCounts))
+      throw obscura::Error("DesignViewpoints",
+                           std::to_string(this->DesignViewpoints) + " is not one of 6, 12, 20, 42, 162, 642");
+    if (!(this->DesignThreshold > 0.0))
+      throw obscura::Error("DesignThreshold", "must be above 0");
+    obscura::TransferFunctionDesignJob job;
+    job.volume = "volume";
+    job.divergence = static_cast<obscura::DivergenceKind>(this->DesignDivergenceKind);
+    job.gradient = static_cast<obscura::GradientModel>(this->DesignGradientModel);
+    job.viewpoint = this->DesignViewpoint;
+    job.viewpoints = this->DesignViewpoints;
+    job.beta = this->DesignBeta;
+    job.maxIterations = this->DesignMaxIterations;
+    job.threshold = this->DesignThreshold;
+    job.raySpacing = this->RaySpacing;
+    job.sampleDistance = this->SampleDistance;
+    // Segments are the label map's labels by value, as the module's --segments "37=1,*=0.2" names them.
+    for (const auto & [label, weight] : in.segmentImportance)
+      job.segments.push_back({ std::to_string(label), weight });
+    if (in.contextImportance)
+      job.segments.push_back({ "*", *in.contextImportance });
+    obscura::Segmentation segmentation;
+    const bool            segments = !job.segments.empty();
+    if (segments)
+    {
+      if (!in.labels)
+        throw obscura::Error("segments", "need a label map (SetLabelMap)");
+      segmentation.labelMap = in.labels;
+      job.mask = "label map";
+    }
+    auto                        design = obscura::PrepareDesign(job, in.volume, segments ? &segmentation : nullptr);
+    const obscura::DesignResult run = obscura::OptimiseDesign(*design, job, nullptr, in.transferFunction);
+    out.property = run.transferFunction.ToVolumeProperty();
+    if (segments)
+      out.augmentedVolume = obscura::ToVTKImage(obscura::AugmentedVolume(*design));
+    out.history = NewTable({ "iteration", "objective", "divergence", "energy", "seconds" });
+    for (const auto & it : run.result.history)
+      AppendRow(out.history, { double(it.iteration), it.objective, it.divergence, it.energy, it.seconds });
+    out.divergence = run.result.best.divergence;
+    out.converged = run.result.converged;
+  });
+  if (!ok)
+    return DesignedTransferFunction();
   return out;
 }
 
 vtkObscuraLogic::ExplodedViewParts
-vtkObscuraLogic::ComputeExplodedView(const obscura::ExplodedViewJob & settings)
+vtkObscuraLogic::ComputeExplodedView()
 {
-  this->RequireVolume("an exploded view");
-  if (!obscura::ViewpointSphere::IsValidCount(settings.viewpoints))
-    throw obscura::Error("viewpoints", std::to_string(settings.viewpoints) + " is not one of 12, 42, 162, 642, 2562");
-  const obscura::ExplodedView view =
-    obscura::ComputeExplodedView(this->Volume, this->Labels, this->Selection, settings);
+  Internals &       in = *this->Internal;
   ExplodedViewParts out;
-  out.table = view.table;
-  out.planes = obscura::CuttingPlanes(view.table);
-  out.transforms = obscura::SlabTransforms(view.table);
-  const obscura::VolumeGeometry g = obscura::VolumeGeometry::FromImage(this->Volume.GetPointer());
-  out.planesPolyData = obscura::CuttingPlanesToPolyData(view.table, 2.0 * g.radius);
-  const obscura::ViewpointSphere sphere(settings.viewpoints);
-  out.entropyRates = NewTable({ "index", "x", "y", "z", "entropyRate" });
-  for (int v = 0; v < sphere.Size(); ++v)
-  {
-    const glm::dvec3 d = sphere.Direction(v);
-    AppendRow(out.entropyRates, { double(v), d.x, d.y, d.z, view.rates.rate[v] });
-  }
+  const bool        ok = this->Guard([&] {
+    in.RequireVolume("an exploded view");
+    RequireSphere(this->ExplodedViewpoints, "ExplodedViewpoints");
+    obscura::ExplodedViewJob job;
+    job.strategy = static_cast<obscura::SlabStrategy>(this->ExplodedSlabStrategy);
+    job.slabs = this->Slabs;
+    job.threshold = this->SlabThreshold;
+    job.viewpoints = this->ExplodedViewpoints;
+    job.gap = this->SlabGap;
+    job.entropy.raySpacing = this->RaySpacing;
+    job.entropy.sampleDistance = this->SampleDistance;
+    const obscura::ExplodedView view = obscura::ComputeExplodedView(in.volume, in.labels, in.selection, job);
+    const obscura::SlabTable &  t = view.table;
+    for (int a = 0; a < 3; ++a)
+    {
+      out.axis[a] = t.axis[a];
+      out.centre[a] = t.centre[a];
+    }
+    out.slabs = NewTable({ "start", "end", "firstSlice", "sliceCount", "voxels", "translation" });
+    for (int i = 0; i < t.Slabs(); ++i)
+      AppendRow(out.slabs,
+                { t.start[i],
+                  t.end[i],
+                  double(t.firstSlice[i]),
+                  double(t.sliceCount[i]),
+                  double(t.voxels[i]),
+                  t.translation[i] });
+    out.planes = obscura::CuttingPlanes(t);
+    out.transforms = obscura::SlabTransforms(t);
+    const obscura::VolumeGeometry g = obscura::VolumeGeometry::FromImage(in.volume.GetPointer());
+    out.planesPolyData = obscura::CuttingPlanesToPolyData(t, 2.0 * g.radius);
+    const obscura::ViewpointSphere sphere(job.viewpoints);
+    out.entropyRates = NewTable({ "index", "x", "y", "z", "entropyRate" });
+    for (int v = 0; v < sphere.Size(); ++v)
+    {
+      const glm::dvec3 d = sphere.Direction(v);
+      AppendRow(out.entropyRates, { double(v), d.x, d.y, d.z, view.rates.rate[v] });
+    }
+  });
+  if (!ok)
+    return ExplodedViewParts();
   return out;
 }

@@ -1,16 +1,10 @@
 #ifndef vtkObscuraLogic_h
 #define vtkObscuraLogic_h
-#include "obscuraClassification.h"
-#include "obscuraExplodedViewLogic.h"
-#include "obscuraObscuranceLogic.h"
-#include "obscuraSpatialImportanceLogic.h"
-#include "obscuraVisibilityChannelLogic.h"
-#include "obscuraVolumetricAOLogic.h"
-#include "obscuraTransferFunctionDesignLogic.h"
-#include "obscuraImageTypes.h"
-#include "obscuraTransferFunction.h"
 #include <vtkObject.h>
 #include <vtkSmartPointer.h>
+
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -30,8 +24,15 @@ class vtkVolumeProperty;
  * flipped), optionally a label map on the same grid with the selected labels, and a transfer function (a
  * vtkVolumeProperty or a preset). Out: illumination volumes as vtkImageData (same geometry), per-viewpoint measures
  * as vtkTable, best views as vtkCamera, the viewpoint sphere as vtkPolyData and the transfer function as
- * vtkVolumeProperty. Every computation is the same code the command-line modules run (obscura::Compute*), so a
- * host and a module get identical voxels; each computes only what its call returns. */
+ * vtkVolumeProperty. Every computation is the same code the command-line modules run, so a host and a module get
+ * identical voxels; each computes only what its call returns. Options are typed properties (enumerations, clamped
+ * ranges) read by the computations.
+ *
+ * Failures are reported the VTK way, and no exception leaves this class: a call that fails returns false, nullptr
+ * (or a result whose images are nullptr), invokes vtkCommand::ErrorEvent with the one-line message as call data
+ * (a `const char *`: the message a command-line module prints after "<Module>: error: ", e.g. "label map: is not on
+ * the volume's voxel grid"), and keeps the message for GetLastErrorMessage(). Every call that can fail clears the
+ * message first, so after a success it is empty. */
 class vtkObscuraLogic : public vtkObject
 {
 public:
@@ -41,62 +42,175 @@ public:
   void
   PrintSelf(ostream & os, vtkIndent indent) override;
 
-  /** The volume (one scalar component). Throws obscura::Error for an empty, 2D or multi-component image. */
-  void
+  /** The one-line message of the last failed call; empty after a call that succeeded. */
+  std::string
+  GetLastErrorMessage() const;
+
+  /** The volume (one scalar component, 3D). False for none, an empty, 2D or multi-component image. */
+  bool
   SetVolume(vtkImageData * volume);
-  /** A label map on the volume's grid; `selectedLabels` empty selects every non-zero label. nullptr clears it. */
-  void
+  /** A label map on the volume's grid; \a selectedLabels empty selects every non-zero label. nullptr clears it.
+   * False without a volume or for a map on another grid. */
+  bool
   SetLabelMap(vtkImageData * labels, const std::vector<unsigned short> & selectedLabels = {});
-  /** The transfer function: a VTK volume property (component 0) or a preset name (MR-Brain, CT-Bone, ...). */
-  void
+  /** The transfer function: a VTK volume property (component 0). False for none. */
+  bool
   SetVolumeProperty(vtkVolumeProperty * property);
-  void
+  /** The transfer function: a preset by name (MR-Brain, CT-Bone, CT-Angio, CT-Bone-Gradient, MRA-Vessels); false
+   * for another name. */
+  bool
   SetTransferFunctionPreset(const std::string & name);
   /** The transfer function in use, as a new vtkVolumeProperty. */
   vtkSmartPointer<vtkVolumeProperty>
   GetVolumeProperty() const;
 
-  vtkSetMacro(Viewpoints, int); ///< viewpoint sphere size (12, 42, 162, 642, 2562)
+  /** Viewpoint sphere size of the visibility channel (12, 42, 162, 642, 2562; another count fails the call). */
+  vtkSetMacro(Viewpoints, int);
   vtkGetMacro(Viewpoints, int);
-  vtkSetMacro(RaySpacing, double); ///< visibility rays, mm; 0: the smallest spacing
+  /** Spacing of the visibility rays (mm); 0: the smallest voxel spacing. */
+  vtkSetClampMacro(RaySpacing, double, 0.0, VTK_DOUBLE_MAX);
   vtkGetMacro(RaySpacing, double);
-  vtkSetMacro(SampleDistance, double); ///< mm; 0: half the smallest spacing
+  /** Step along the rays (mm); 0: half the smallest voxel spacing. */
+  vtkSetClampMacro(SampleDistance, double, 0.0, VTK_DOUBLE_MAX);
   vtkGetMacro(SampleDistance, double);
 
-  /** Ambient occlusion from VOMI, 1 - I(z;V)/max (thesis ch. 3). */
+  /** Ambient occlusion from VOMI, 1 - I(z;V)/max (thesis ch. 3); nullptr on failure. */
   vtkSmartPointer<vtkImageData>
   ComputeAmbientOcclusion();
   /** Viewpoint entropy, mutual information and informativeness per viewpoint (columns index, x, y, z,
-   * visibility, p_v, VE, VMI, INF; thesis eqs. 3.2, 3.3, 3.10). */
+   * visibility, p_v, VE, VMI, INF; thesis eqs. 3.2, 3.3, 3.10); nullptr on failure. */
   vtkSmartPointer<vtkTable>
   ComputeViewpointMeasures();
-  /** The camera at the best viewpoint of a measures table: VE or INF largest, VMI smallest (thesis sec. 3.5). */
-  void
-  GetBestViewCamera(vtkTable * measures, const std::string & measure, vtkCamera * camera) const;
-  /** The row index of that best viewpoint. */
-  static vtkIdType
-  BestViewRow(vtkTable * measures, const std::string & measure);
-  /** The viewpoint sphere around the volume, its points carrying the table's measures as point data. */
-  vtkSmartPointer<vtkPolyData>
-  GetViewpointSphere(vtkTable * measures) const;
 
-  /** Obscurances (thesis ch. 5): the obscurance volume; colour bleeding and saliency when asked. */
+  /** What makes a viewpoint best (thesis sec. 3.5). */
+  enum ViewMeasure
+  {
+    ViewpointEntropy = 0,           ///< VE, largest is best
+    ViewpointMutualInformation = 1, ///< VMI, smallest is best
+    Informativeness = 2             ///< INF, largest is best
+  };
+  /** The row of the best viewpoint of a measures table (the lowest row on ties, as the modules report); -1 for a
+   * table without that column or a measure outside ViewMeasure. */
+  vtkIdType
+  GetBestViewRow(vtkTable * measures, int measure);
+  /** Sets \a camera at the best viewpoint of a measures table, looking at the volume centre; false on failure. */
+  bool
+  GetBestViewCamera(vtkTable * measures, int measure, vtkCamera * camera);
+  /** The viewpoint sphere around the volume, its points carrying the table's measures (if any) as point data;
+   * nullptr without a volume or for a table of another size. */
+  vtkSmartPointer<vtkPolyData>
+  GetViewpointSphere(vtkTable * measures);
+
+  /** Obscurances (thesis ch. 5). The options mirror ObscuraObscurances'. */
+  enum ObscuranceRho
+  {
+    RhoAllOrNothing = 0, ///< ambient occlusion
+    RhoLinear = 1,       ///< d / d_max
+    RhoExponential = 2,  ///< 1 - exp(-d / d_max)
+    RhoSquareRoot = 3    ///< sqrt(d / d_max), the thesis' choice
+  };
+  enum ObscuranceDensity
+  {
+    DensityIntensity = 0, ///< the voxel values
+    DensityOpacity = 1    ///< the transfer function's opacity
+  };
+  /** Directions of the obscurance sweep (12, 42, 162, 642, 2562; another count fails the call). */
+  vtkSetMacro(ObscuranceDirections, int);
+  vtkGetMacro(ObscuranceDirections, int);
+  /** d_max (mm), the obscurance range; must be above 0. */
+  vtkSetClampMacro(ObscuranceMaximumDistance, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(ObscuranceMaximumDistance, double);
+  vtkSetClampMacro(ObscuranceRhoFunction, int, RhoAllOrNothing, RhoSquareRoot);
+  vtkGetMacro(ObscuranceRhoFunction, int);
+  vtkSetClampMacro(ObscuranceDensityKind, int, DensityIntensity, DensityOpacity);
+  vtkGetMacro(ObscuranceDensityKind, int);
+  /** The ambient colour of colour bleeding, each component in [0, 1]. */
+  vtkSetVector3Macro(AmbientColor, double);
+  vtkGetVector3Macro(AmbientColor, double);
+
+  /** The obscurance volume; colour bleeding (three components) and saliency when asked. On failure every image is
+   * nullptr. */
   struct ObscuranceImages
   {
     vtkSmartPointer<vtkImageData> obscurance, colorBleeding, saliency;
   };
   ObscuranceImages
-  ComputeObscurances(const obscura::ObscuranceSettings & settings);
+  ComputeObscurances(bool colorBleeding = false, bool saliency = false);
+
   /** Volumetric ambient occlusion (thesis ch. 6). */
+  enum AmbientOcclusionMethod
+  {
+    MethodCDFReconstruction = 0,
+    MethodGaussianCDF = 1,
+    MethodChebyshev = 2,
+    MethodExact = 3
+  };
+  vtkSetClampMacro(VolumetricAOMethod, int, MethodCDFReconstruction, MethodExact);
+  vtkGetMacro(VolumetricAOMethod, int);
+  /** Radius in voxels (used when the radius in mm is 0). */
+  vtkSetClampMacro(VolumetricAORadius, int, 0, 200);
+  vtkGetMacro(VolumetricAORadius, int);
+  /** Radius in mm; above 0 it replaces the radius in voxels. */
+  vtkSetClampMacro(VolumetricAORadiusMm, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(VolumetricAORadiusMm, double);
+  vtkSetMacro(ApproximateErf, bool);
+  vtkGetMacro(ApproximateErf, bool);
+  vtkBooleanMacro(ApproximateErf, bool);
+  vtkSetMacro(TieCorrection, bool);
+  vtkGetMacro(TieCorrection, bool);
+  vtkBooleanMacro(TieCorrection, bool);
+  /** The ambient occlusion volume; nullptr on failure. */
   vtkSmartPointer<vtkImageData>
-  ComputeVolumetricAmbientOcclusion(const obscura::VolumetricAOSettings & settings);
-  /** Spatial importance ΔD = G*V - V (thesis ch. 7). */
+  ComputeVolumetricAmbientOcclusion();
+
+  /** Spatial importance Delta D = G*V - V (thesis ch. 7), a radius of \a radius voxels, or of \a radiusMm mm when
+   * above 0; nullptr on failure. */
   vtkSmartPointer<vtkImageData>
   ComputeSpatialImportance(unsigned int radius, double radiusMm = 0.0);
 
-  /** Automatic transfer function (thesis ch. 8) by the job's target, divergence, importance and stopping rule
-   * (its paths are ignored; segments refer to the label map set here, by value, e.g. "37=1,38=1,*=0.2"). With
-   * segments, the property maps the augmented volume (value + segment offset), returned beside it. */
+  /** Automatic transfer function (thesis ch. 8): the options mirror ObscuraTransferFunction's, the target is the
+   * occurrence (eq. 8.8). */
+  enum DesignDivergence
+  {
+    DivergenceGlobal = 0,    ///< GID, eq. 8.12
+    DivergenceViewpoint = 1, ///< VID, eq. 8.13, of DesignViewpoint
+    DivergenceEuclidean = 2  ///< ||p - q||
+  };
+  enum DesignGradient
+  {
+    GradientThesis = 0, ///< eqs. 8.16-8.26
+    GradientExact = 1   ///< occlusion included
+  };
+  vtkSetClampMacro(DesignDivergenceKind, int, DivergenceGlobal, DivergenceEuclidean);
+  vtkGetMacro(DesignDivergenceKind, int);
+  vtkSetClampMacro(DesignGradientModel, int, GradientThesis, GradientExact);
+  vtkGetMacro(DesignGradientModel, int);
+  /** The viewpoint of the viewpoint divergence (a row of the design's sphere). */
+  vtkSetClampMacro(DesignViewpoint, int, 0, VTK_INT_MAX);
+  vtkGetMacro(DesignViewpoint, int);
+  /** Viewpoints of the design (6, 12, 20, 42, 162, 642; another count fails the call). */
+  vtkSetMacro(DesignViewpoints, int);
+  vtkGetMacro(DesignViewpoints, int);
+  /** beta of the objective (eq. 8.14). */
+  vtkSetClampMacro(DesignBeta, double, 0.0, 1.0);
+  vtkGetMacro(DesignBeta, double);
+  vtkSetClampMacro(DesignMaxIterations, int, 0, VTK_INT_MAX);
+  vtkGetMacro(DesignMaxIterations, int);
+  /** Stopping threshold on the objective's decrease; must be above 0. */
+  vtkSetClampMacro(DesignThreshold, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(DesignThreshold, double);
+  /** The importance of the label \a label of the label map set here (a listed segment). */
+  void
+  SetSegmentImportance(unsigned short label, double importance);
+  /** The importance of every voxel outside the listed segments (the context, "*" of the module). */
+  void
+  SetContextImportance(double importance);
+  /** No listed segments and no context importance: the design weighs every bin alike. */
+  void
+  RemoveAllSegmentImportances();
+
+  /** With segment importances, the property maps the augmented volume (value + segment offset), returned beside
+   * it. On failure \a property is nullptr. */
   struct DesignedTransferFunction
   {
     vtkSmartPointer<vtkVolumeProperty> property;
@@ -106,43 +220,88 @@ public:
     bool                               converged = false;
   };
   DesignedTransferFunction
-  DesignTransferFunction(const obscura::TransferFunctionDesignJob & settings);
+  DesignTransferFunction();
 
-  /** Exploded view (thesis ch. 4) of the volume, restricted to the label map's selection when one is set: the
-   * most structured view's axis, the cutting planes and the per-slab translations, the planes as vtkPolyData and
-   * the entropy rate per viewpoint (columns index, x, y, z, entropyRate). */
+  /** Exploded view (thesis ch. 4) of the volume, restricted to the label map's selection when one is set. */
+  enum SlabStrategy
+  {
+    SlabsTopDown = 0, ///< cuts of largest information gain
+    SlabsBottomUp = 1 ///< merges of largest normalised mutual information
+  };
+  vtkSetClampMacro(ExplodedSlabStrategy, int, SlabsTopDown, SlabsBottomUp);
+  vtkGetMacro(ExplodedSlabStrategy, int);
+  vtkSetClampMacro(Slabs, int, 1, 1000);
+  vtkGetMacro(Slabs, int);
+  /** Top-down: the minimum gain of a cut; bottom-up: the minimum NMI of a merge. */
+  vtkSetClampMacro(SlabThreshold, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(SlabThreshold, double);
+  /** Viewpoints searched for the most structured view (12, 42, 162, 642, 2562; another count fails the call). */
+  vtkSetMacro(ExplodedViewpoints, int);
+  vtkGetMacro(ExplodedViewpoints, int);
+  /** mm between displaced slabs; 0: a tenth of the volume's bounding radius. */
+  vtkSetClampMacro(SlabGap, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(SlabGap, double);
+
+  /** The most structured view's axis, the slabs (table columns start, end: mm along the axis from the centre;
+   * firstSlice, sliceCount, voxels, translation), the cutting planes and per-slab translations, the planes as
+   * vtkPolyData and the entropy rate per viewpoint (columns index, x, y, z, entropyRate). On failure \a slabs is
+   * nullptr. */
   struct ExplodedViewParts
   {
-    obscura::SlabTable                         table;
+    double                                     axis[3] = { 0.0, 0.0, 1.0 };
+    double                                     centre[3] = { 0.0, 0.0, 0.0 };
+    vtkSmartPointer<vtkTable>                  slabs;
     std::vector<vtkSmartPointer<vtkPlane>>     planes;
     std::vector<vtkSmartPointer<vtkTransform>> transforms;
     vtkSmartPointer<vtkPolyData>               planesPolyData;
     vtkSmartPointer<vtkTable>                  entropyRates;
   };
   ExplodedViewParts
-  ComputeExplodedView(const obscura::ExplodedViewJob & settings);
+  ComputeExplodedView();
 
 protected:
   vtkObscuraLogic();
-  ~vtkObscuraLogic() override = default;
+  ~vtkObscuraLogic() override;
 
 private:
   vtkObscuraLogic(const vtkObscuraLogic &) = delete;
   void
   operator=(const vtkObscuraLogic &) = delete;
-  const obscura::Classification &
-  Classification();
-  void
-  RequireVolume(const char * what) const;
 
-  obscura::VolumeType::Pointer   Volume;
-  obscura::LabelMapType::Pointer Labels;
-  std::vector<unsigned short>    Selection;
-  obscura::TransferFunction      TransferFunction;
-  std::string                    TransferFunctionName = "MR-Brain";
-  obscura::Classification        Classes;
-  bool                           ClassesValid = false;
-  int                            Viewpoints = 42;
-  double                         RaySpacing = 0.0, SampleDistance = 0.0;
+  /** Clears the last error and runs \a body; false, after Fail(), when it throws. */
+  bool
+  Guard(const std::function<void()> & body);
+  /** Reports \a message: kept, and sent with an ErrorEvent. */
+  void
+  Fail(const std::string & message);
+
+  struct Internals; // the volumes, the transfer function and the cached classification
+  std::unique_ptr<Internals> Internal;
+
+  int    Viewpoints = 42;
+  double RaySpacing = 0.0;
+  double SampleDistance = 0.0;
+  int    ObscuranceDirections = 162;
+  double ObscuranceMaximumDistance = 64.0;
+  int    ObscuranceRhoFunction = RhoSquareRoot;
+  int    ObscuranceDensityKind = DensityIntensity;
+  double AmbientColor[3] = { 1.0, 1.0, 1.0 };
+  int    VolumetricAOMethod = MethodCDFReconstruction;
+  int    VolumetricAORadius = 10;
+  double VolumetricAORadiusMm = 0.0;
+  bool   ApproximateErf = true;
+  bool   TieCorrection = true;
+  int    DesignDivergenceKind = DivergenceGlobal;
+  int    DesignGradientModel = GradientThesis;
+  int    DesignViewpoint = 0;
+  int    DesignViewpoints = 6;
+  double DesignBeta = 0.0;
+  int    DesignMaxIterations = 100;
+  double DesignThreshold = 0.001;
+  int    ExplodedSlabStrategy = SlabsTopDown;
+  int    Slabs = 4;
+  double SlabThreshold = 0.0;
+  int    ExplodedViewpoints = 42;
+  double SlabGap = 0.0;
 };
 #endif

@@ -11,7 +11,10 @@
 #include "vtkObscuraLogic.h"
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
+#include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
+#include <vtkCommand.h>
+#include <vtkDoubleArray.h>
 #include <vtkDataArray.h>
 #include <vtkFloatArray.h>
 #include <vtkImageData.h>
@@ -43,8 +46,8 @@ struct Host
 
   Host()
   {
-    logic->SetVolume(image);
-    logic->SetVolumeProperty(property);
+    EXPECT_TRUE(logic->SetVolume(image));
+    EXPECT_TRUE(logic->SetVolumeProperty(property));
     logic->SetViewpoints(12);
     // The module reads the transfer function the host set, as the logic understood it.
     TransferFunction::FromVolumeProperty(property).WriteVolumePropertyJson(tfFile);
@@ -107,13 +110,16 @@ TEST(HostLogic, VisibilityChannelMatchesTheModule)
     for (int c = 0; std::getline(in, cell, ','); ++c)
       EXPECT_EQ(table->GetValue(r, c).ToDouble(), std::stod(cell)) << "row " << r << " column " << c;
   }
-  for (const char * measure : { "VE", "VMI", "INF" })
-    EXPECT_EQ(std::to_string(vtkObscuraLogic::BestViewRow(table, measure)), rp.at(std::string("bestView") + measure))
-      << measure;
+  const std::pair<int, const char *> measures[] = { { vtkObscuraLogic::ViewpointEntropy, "VE" },
+                                                    { vtkObscuraLogic::ViewpointMutualInformation, "VMI" },
+                                                    { vtkObscuraLogic::Informativeness, "INF" } };
+  for (const auto & [measure, name] : measures)
+    EXPECT_EQ(std::to_string(h.logic->GetBestViewRow(table, measure)), rp.at(std::string("bestView") + name)) << name;
 
   // The best-view camera looks at the volume centre from the best viewpoint's direction.
   vtkNew<vtkCamera> camera;
-  h.logic->GetBestViewCamera(table, "VMI", camera);
+  EXPECT_TRUE(h.logic->GetBestViewCamera(table, vtkObscuraLogic::ViewpointMutualInformation, camera));
+  EXPECT_EQ(h.logic->GetLastErrorMessage(), "");
   const glm::dvec3 position(camera->GetPosition()[0], camera->GetPosition()[1], camera->GetPosition()[2]);
   const glm::dvec3 focal(camera->GetFocalPoint()[0], camera->GetFocalPoint()[1], camera->GetFocalPoint()[2]);
   const glm::dvec3 best = ViewpointSphere(12).Direction(std::stoi(rp.at("bestViewVMI")));
@@ -134,20 +140,17 @@ TEST(HostLogic, ObscurancesVolumetricAOAndSpatialImportanceMatchTheModules)
   Host h;
   h.Module("ObscuraObscurances",
            kVolume + " " + h.dir + "/o.nrrd --directions 42 --dmax 8 --saliency " + h.dir + "/s.nrrd");
-  ObscuranceSettings os;
-  os.directions = 42;
-  os.dmax = 8;
-  os.saliency = true;
-  const auto obscurance = h.logic->ComputeObscurances(os);
+  h.logic->SetObscuranceDirections(42);
+  h.logic->SetObscuranceMaximumDistance(8);
+  const auto obscurance = h.logic->ComputeObscurances(false, true);
   ExpectSameVoxels(obscurance.obscurance, h.dir + "/o.nrrd");
   ExpectSameVoxels(obscurance.saliency, h.dir + "/s.nrrd");
   EXPECT_EQ(obscurance.colorBleeding, nullptr); // not asked, not computed
 
   h.Module("ObscuraVolumetricAO", kVolume + " " + h.dir + "/vao.nrrd --method gaussian --radius 2");
-  VolumetricAOSettings ao;
-  ao.method = itk::VolumetricAmbientOcclusionEnums::Method::GaussianCDF;
-  ao.radius = 2;
-  ExpectSameVoxels(h.logic->ComputeVolumetricAmbientOcclusion(ao), h.dir + "/vao.nrrd");
+  h.logic->SetVolumetricAOMethod(vtkObscuraLogic::MethodGaussianCDF);
+  h.logic->SetVolumetricAORadius(2);
+  ExpectSameVoxels(h.logic->ComputeVolumetricAmbientOcclusion(), h.dir + "/vao.nrrd");
 
   h.Module("ObscuraSpatialImportance", kVolume + " " + h.dir + "/dd.nrrd --radius 2");
   ExpectSameVoxels(h.logic->ComputeSpatialImportance(2), h.dir + "/dd.nrrd");
@@ -158,14 +161,15 @@ TEST(HostLogic, ExplodedViewMatchesTheModule)
   Host       h;
   const auto rp =
     h.Module("ObscuraExplodedView", kVolume + " --viewpoints 12 --slabs 3 --slabTable " + h.dir + "/slabs.csv");
-  obscura::ExplodedViewJob job;
-  job.viewpoints = 12;
-  job.slabs = 3;
-  const auto parts = h.logic->ComputeExplodedView(job);
-  ASSERT_EQ(std::to_string(parts.table.Slabs()), rp.at("slabCount"));
-  EXPECT_EQ(parts.planes.size(), std::size_t(parts.table.Slabs() - 1));
-  EXPECT_EQ(parts.transforms.size(), std::size_t(parts.table.Slabs()));
-  EXPECT_EQ(parts.planesPolyData->GetNumberOfCells(), parts.table.Slabs() - 1);
+  h.logic->SetExplodedViewpoints(12);
+  h.logic->SetSlabs(3);
+  const auto parts = h.logic->ComputeExplodedView();
+  ASSERT_NE(parts.slabs, nullptr);
+  const vtkIdType slabs = parts.slabs->GetNumberOfRows();
+  ASSERT_EQ(std::to_string(slabs), rp.at("slabCount"));
+  EXPECT_EQ(parts.planes.size(), std::size_t(slabs - 1));
+  EXPECT_EQ(parts.transforms.size(), std::size_t(slabs));
+  EXPECT_EQ(parts.planesPolyData->GetNumberOfCells(), slabs - 1);
   ASSERT_EQ(parts.entropyRates->GetNumberOfRows(), 12);
   vtkIdType best = 0;
   for (vtkIdType r = 1; r < 12; ++r)
@@ -183,14 +187,14 @@ TEST(HostLogic, ExplodedViewMatchesTheModule)
     for (std::string c; std::getline(in, c, ',');)
       cells.push_back(c);
     ASSERT_GE(cells.size(), 7u);
-    EXPECT_EQ(parts.table.start[i], std::stod(cells[5])) << "slab " << i;
-    EXPECT_EQ(parts.table.end[i], std::stod(cells[6])) << "slab " << i;
+    EXPECT_EQ(parts.slabs->GetValueByName(i, "start").ToDouble(), std::stod(cells[5])) << "slab " << i;
+    EXPECT_EQ(parts.slabs->GetValueByName(i, "end").ToDouble(), std::stod(cells[6])) << "slab " << i;
   }
   // A vtkPlane per inner face, on the axis through the centre.
   for (std::size_t k = 0; k < parts.planes.size(); ++k)
   {
     const double * n = parts.planes[k]->GetNormal();
-    EXPECT_NEAR(n[0] * parts.table.axis.x + n[1] * parts.table.axis.y + n[2] * parts.table.axis.z, 1.0, 1e-12);
+    EXPECT_NEAR(n[0] * parts.axis[0] + n[1] * parts.axis[1] + n[2] * parts.axis[2], 1.0, 1e-12);
   }
 }
 
@@ -199,10 +203,9 @@ TEST(HostLogic, DesignedTransferFunctionMatchesTheModule)
   Host       h;
   const auto rp =
     h.Module("ObscuraTransferFunction", kVolume + " " + h.dir + "/designed.vp.json --viewpoints 6 --maxIterations 5");
-  obscura::TransferFunctionDesignJob job;
-  job.viewpoints = 6;
-  job.maxIterations = 5;
-  const auto designed = h.logic->DesignTransferFunction(job);
+  h.logic->SetDesignViewpoints(6);
+  h.logic->SetDesignMaxIterations(5);
+  const auto designed = h.logic->DesignTransferFunction();
   ASSERT_NE(designed.property, nullptr);
   EXPECT_EQ(designed.augmentedVolume, nullptr); // no segments: the volume itself is what it maps
   const auto fromModule =
@@ -225,13 +228,11 @@ TEST(HostLogic, DesignedTransferFunctionMatchesTheModule)
 
 TEST(HostLogic, ColourBleedingComesBackAsThreeComponents)
 {
-  Host               h;
-  ObscuranceSettings os;
-  os.directions = 12;
-  os.dmax = 4;
-  os.density = itk::ObscuranceEnums::Density::Opacity;
-  os.colorBleeding = true;
-  const auto out = h.logic->ComputeObscurances(os);
+  Host h;
+  h.logic->SetObscuranceDirections(12);
+  h.logic->SetObscuranceMaximumDistance(4);
+  h.logic->SetObscuranceDensityKind(vtkObscuraLogic::DensityOpacity);
+  const auto out = h.logic->ComputeObscurances(true, false);
   ASSERT_NE(out.colorBleeding, nullptr);
   EXPECT_EQ(out.colorBleeding->GetNumberOfScalarComponents(), 3);
   EXPECT_EQ(out.colorBleeding->GetNumberOfPoints(), h.image->GetNumberOfPoints());
@@ -244,26 +245,157 @@ TEST(HostLogic, ColourBleedingComesBackAsThreeComponents)
   }
 }
 
-TEST(HostLogic, MisuseIsAClearError)
+namespace
 {
-  vtkNew<vtkObscuraLogic> logic;
-  obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { logic->ComputeSpatialImportance(2); }), { "set a volume" });
-  Host h;
-  obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { h.logic->SetTransferFunctionPreset("Sparkle"); }),
-                              { "Sparkle", "preset" });
+/** Records what the logic's ErrorEvents carry. */
+struct ErrorRecorder
+{
+  std::vector<std::string>   messages;
+  vtkNew<vtkCallbackCommand> command;
+  explicit ErrorRecorder(vtkObscuraLogic * logic)
+  {
+    command->SetClientData(this);
+    command->SetCallback([](vtkObject *, unsigned long, void * self, void * message) {
+      static_cast<ErrorRecorder *>(self)->messages.emplace_back(static_cast<const char *>(message));
+    });
+    logic->AddObserver(vtkCommand::ErrorEvent, command);
+  }
+};
+
+/** A failed call: its message is one line, holds every one of \a words, is GetLastErrorMessage() and is what the
+ * one ErrorEvent of the call carried. */
+void
+ExpectFailure(vtkObscuraLogic * logic, ErrorRecorder & events, std::initializer_list<std::string> words)
+{
+  const std::string message = logic->GetLastErrorMessage();
+  EXPECT_FALSE(message.empty());
+  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  for (const std::string & w : words)
+    EXPECT_NE(message.find(w), std::string::npos) << "\"" << w << "\" not in: " << message;
+  ASSERT_EQ(events.messages.size(), 1u) << message;
+  EXPECT_EQ(events.messages[0], message);
+  events.messages.clear();
+}
+} // namespace
+
+TEST(HostLogic, EveryFailureIsAFalseOrNullReturnAndOneErrorEvent)
+{
+  // No volume yet: every computation fails the same way, and nothing is thrown.
+  vtkNew<vtkObscuraLogic> bare;
+  ErrorRecorder           bareEvents(bare);
+  EXPECT_EQ(bare->ComputeSpatialImportance(2), nullptr);
+  ExpectFailure(bare, bareEvents, { "vtkObscuraLogic", "set a volume" });
+  EXPECT_EQ(bare->ComputeAmbientOcclusion(), nullptr);
+  ExpectFailure(bare, bareEvents, { "set a volume" });
+  EXPECT_EQ(bare->ComputeViewpointMeasures(), nullptr);
+  ExpectFailure(bare, bareEvents, { "set a volume" });
+  EXPECT_EQ(bare->ComputeVolumetricAmbientOcclusion(), nullptr);
+  ExpectFailure(bare, bareEvents, { "set a volume" });
+  EXPECT_EQ(bare->ComputeObscurances().obscurance, nullptr);
+  ExpectFailure(bare, bareEvents, { "set a volume" });
+  EXPECT_EQ(bare->DesignTransferFunction().property, nullptr);
+  ExpectFailure(bare, bareEvents, { "set a volume" });
+  EXPECT_EQ(bare->ComputeExplodedView().slabs, nullptr);
+  ExpectFailure(bare, bareEvents, { "set a volume" });
+  EXPECT_EQ(bare->GetViewpointSphere(nullptr), nullptr);
+  ExpectFailure(bare, bareEvents, { "set a volume" });
+  EXPECT_FALSE(bare->SetLabelMap(nullptr));
+  ExpectFailure(bare, bareEvents, { "set a volume" });
+
+  // Bad inputs.
+  EXPECT_FALSE(bare->SetVolume(nullptr));
+  ExpectFailure(bare, bareEvents, { "volume" });
+  vtkNew<vtkImageData> flat;
+  flat->SetDimensions(4, 4, 1);
+  flat->AllocateScalars(VTK_FLOAT, 1);
+  EXPECT_FALSE(bare->SetVolume(flat));
+  ExpectFailure(bare, bareEvents, { "volume" });
+  vtkNew<vtkImageData> rgb;
+  rgb->SetDimensions(3, 3, 3);
+  rgb->AllocateScalars(VTK_FLOAT, 3);
+  EXPECT_FALSE(bare->SetVolume(rgb));
+  ExpectFailure(bare, bareEvents, { "volume", "3" });
+  EXPECT_FALSE(bare->SetVolumeProperty(nullptr));
+  ExpectFailure(bare, bareEvents, { "volume property" });
+  EXPECT_FALSE(bare->SetTransferFunctionPreset("Sparkle"));
+  ExpectFailure(bare, bareEvents, { "Sparkle", "preset" });
+
+  Host                 h;
+  ErrorRecorder        events(h.logic);
   vtkNew<vtkImageData> small;
   small->SetDimensions(2, 2, 2);
   small->AllocateScalars(VTK_UNSIGNED_SHORT, 1);
-  obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { h.logic->SetLabelMap(small); }), { "label map", "grid" });
+  EXPECT_FALSE(h.logic->SetLabelMap(small));
+  ExpectFailure(h.logic, events, { "label map", "grid" });
+
+  // Tables that do not fit, and measures that are not measures.
   vtkNew<vtkTable> empty;
-  obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { vtkObscuraLogic::BestViewRow(empty, "VE"); }), { "VE" });
-  obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { vtkObscuraLogic::BestViewRow(empty, "XYZ"); }), { "XYZ" });
-  obscura::TransferFunctionDesignJob design;
-  design.segments = { { "1", 1.0 }, { "*", 0.2 } };
-  obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { h.logic->DesignTransferFunction(design); }), { "label map" });
-  obscura::ExplodedViewJob exploded;
-  exploded.viewpoints = 13;
-  obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { h.logic->ComputeExplodedView(exploded); }), { "13" });
+  EXPECT_EQ(h.logic->GetBestViewRow(empty, vtkObscuraLogic::ViewpointEntropy), -1);
+  ExpectFailure(h.logic, events, { "VE" });
+  EXPECT_EQ(h.logic->GetBestViewRow(nullptr, vtkObscuraLogic::Informativeness), -1);
+  ExpectFailure(h.logic, events, { "INF" });
+  EXPECT_EQ(h.logic->GetBestViewRow(empty, 7), -1);
+  ExpectFailure(h.logic, events, { "7", "ViewMeasure" });
+  vtkNew<vtkCamera> camera;
+  EXPECT_FALSE(h.logic->GetBestViewCamera(empty, vtkObscuraLogic::ViewpointMutualInformation, camera));
+  ExpectFailure(h.logic, events, { "VMI" });
+  vtkNew<vtkTable>       vmiOnly;
+  vtkNew<vtkDoubleArray> vmi;
+  vmi->SetName("VMI");
+  vmi->InsertNextValue(0.5);
+  vmiOnly->AddColumn(vmi);
+  EXPECT_FALSE(h.logic->GetBestViewCamera(vmiOnly, vtkObscuraLogic::ViewpointMutualInformation, camera));
+  ExpectFailure(h.logic, events, { "x column" });
+  EXPECT_FALSE(h.logic->GetBestViewCamera(vmiOnly, vtkObscuraLogic::ViewpointMutualInformation, nullptr));
+  ExpectFailure(h.logic, events, { "vtkCamera" });
+  EXPECT_EQ(h.logic->GetViewpointSphere(vmiOnly), nullptr); // one row, a sphere of 12
+  ExpectFailure(h.logic, events, { "12" });
+
+  // Options out of their sets.
+  h.logic->SetObscuranceDirections(13);
+  EXPECT_EQ(h.logic->ComputeObscurances().obscurance, nullptr);
+  ExpectFailure(h.logic, events, { "ObscuranceDirections", "13" });
+  h.logic->SetObscuranceDirections(12);
+  h.logic->SetObscuranceMaximumDistance(-3.0); // clamped to 0, which is no range
+  EXPECT_EQ(h.logic->GetObscuranceMaximumDistance(), 0.0);
+  EXPECT_EQ(h.logic->ComputeObscurances().obscurance, nullptr);
+  ExpectFailure(h.logic, events, { "ObscuranceMaximumDistance" });
+  h.logic->SetObscuranceMaximumDistance(4.0);
+  h.logic->SetAmbientColor(1.0, 1.5, 0.0);
+  EXPECT_EQ(h.logic->ComputeObscurances(true).colorBleeding, nullptr);
+  ExpectFailure(h.logic, events, { "AmbientColor" });
+  h.logic->SetDesignViewpoints(7);
+  EXPECT_EQ(h.logic->DesignTransferFunction().property, nullptr);
+  ExpectFailure(h.logic, events, { "DesignViewpoints", "7" });
+  h.logic->SetDesignViewpoints(6);
+  h.logic->SetDesignThreshold(0.0);
+  EXPECT_EQ(h.logic->DesignTransferFunction().property, nullptr);
+  ExpectFailure(h.logic, events, { "DesignThreshold" });
+  h.logic->SetDesignThreshold(0.001);
+  h.logic->SetSegmentImportance(1, 1.0);
+  h.logic->SetContextImportance(0.2);
+  EXPECT_EQ(h.logic->DesignTransferFunction().property, nullptr);
+  ExpectFailure(h.logic, events, { "label map" });
+  h.logic->RemoveAllSegmentImportances();
+  h.logic->SetExplodedViewpoints(13);
+  EXPECT_EQ(h.logic->ComputeExplodedView().slabs, nullptr);
+  ExpectFailure(h.logic, events, { "ExplodedViewpoints", "13" });
   h.logic->SetViewpoints(13);
-  obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { h.logic->ComputeAmbientOcclusion(); }), { "13" });
+  EXPECT_EQ(h.logic->ComputeAmbientOcclusion(), nullptr);
+  ExpectFailure(h.logic, events, { "Viewpoints", "13" });
+  EXPECT_EQ(h.logic->ComputeViewpointMeasures(), nullptr);
+  ExpectFailure(h.logic, events, { "13" });
+  EXPECT_EQ(h.logic->GetViewpointSphere(nullptr), nullptr);
+  ExpectFailure(h.logic, events, { "13" });
+
+  // Clamped and enumerated options stay in their ranges; a success clears the last message.
+  h.logic->SetVolumetricAOMethod(42);
+  EXPECT_EQ(h.logic->GetVolumetricAOMethod(), vtkObscuraLogic::MethodExact);
+  h.logic->SetDesignBeta(2.0);
+  EXPECT_EQ(h.logic->GetDesignBeta(), 1.0);
+  h.logic->SetObscuranceRhoFunction(-1);
+  EXPECT_EQ(h.logic->GetObscuranceRhoFunction(), vtkObscuraLogic::RhoAllOrNothing);
+  EXPECT_NE(h.logic->ComputeSpatialImportance(1), nullptr);
+  EXPECT_EQ(h.logic->GetLastErrorMessage(), "");
+  EXPECT_TRUE(events.messages.empty());
 }
