@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <optional>
 #include <sstream>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -106,6 +107,21 @@ ReadVoxels(itk::ImageIOBase * io, const std::string & path)
   return reader->GetOutput();
 }
 
+/** The ISIZE field of a gzip file (its last four bytes, little-endian), or nothing for a file that is not gzip. */
+std::optional<std::uint32_t>
+GzipTrailerSize(const std::string & path)
+{
+  std::ifstream in(path, std::ios::binary);
+  unsigned char magic[2] = { 0, 0 };
+  if (!in.read(reinterpret_cast<char *>(magic), 2) || magic[0] != 0x1f || magic[1] != 0x8b)
+    return std::nullopt;
+  unsigned char trailer[4];
+  if (!in.seekg(-4, std::ios::end) || !in.read(reinterpret_cast<char *>(trailer), 4))
+    return std::nullopt;
+  return std::uint32_t(trailer[0]) | std::uint32_t(trailer[1]) << 8 | std::uint32_t(trailer[2]) << 16 |
+         std::uint32_t(trailer[3]) << 24;
+}
+
 /** Two NIfTI traps ITK does not report. Reading "x.nii.gz" next to an "x.nii" takes the header from the first
  * and the voxels from the second (niftilib's image-name lookup), and a truncated file is read without an error,
  * the missing voxels left as garbage. Both would hand wrong data to the renderer silently. */
@@ -116,7 +132,7 @@ CheckNiftiFile(const std::string & path, const itk::ImageIOBase * io)
     throw Error(path,
                 "ambiguous: " + path.substr(0, path.size() - 3) +
                   " exists beside it and ITK's NIfTI reader would take that file's voxels; rename one");
-  // gzopen reads plain files too: one code path measures the data of .nii and .nii.gz.
+  // gzopen reads plain files too: one code path reads the header of .nii and .nii.gz.
   gzFile file = gzopen(path.c_str(), "rb");
   if (!file)
     throw Error(path, "cannot open");
@@ -134,11 +150,6 @@ CheckNiftiFile(const std::string & path, const itk::ImageIOBase * io)
     gzclose(file);
     return;
   }
-  std::uint64_t     total = headerBytes > 0 ? static_cast<std::uint64_t>(headerBytes) : 0;
-  std::vector<char> buffer(1 << 20);
-  for (int n; (n = gzread(file, buffer.data(), static_cast<unsigned>(buffer.size()))) > 0;)
-    total += static_cast<std::uint64_t>(n);
-  gzclose(file);
   // The stored size comes from the header's own dim[] and bitpix: ITK reports the size of the pixel type it
   // converts to (float when scl_slope is set), not of what the file holds.
   std::int16_t dim[8], bitpix = 0;
@@ -148,6 +159,27 @@ CheckNiftiFile(const std::string & path, const itk::ImageIOBase * io)
   for (int d = 1; d <= std::clamp<int>(dim[0], 1, 7); ++d)
     voxels *= static_cast<std::uint64_t>(std::max<std::int16_t>(dim[d], 1));
   const std::uint64_t expected = static_cast<std::uint64_t>(voxOffset) + voxels * std::max<std::int16_t>(bitpix, 8) / 8;
+  // A gzip member ends with its uncompressed size mod 2^32 (RFC 1952, ISIZE): when that is exactly the size the
+  // header needs, the file is whole, and a second inflation of all the voxels (as long as ITK's own) is saved. The
+  // last four bytes of a truncated file are compressed data, which match by chance once in 2^32.
+  // A plain file's size is its length.
+  const std::optional<std::uint32_t> trailerSize = GzipTrailerSize(path);
+  std::uint64_t                      total = 0;
+  if (!trailerSize || *trailerSize == static_cast<std::uint32_t>(expected))
+  {
+    gzclose(file);
+    if (trailerSize)
+      return;
+    total = std::filesystem::file_size(path);
+  }
+  else
+  {
+    total = headerBytes > 0 ? static_cast<std::uint64_t>(headerBytes) : 0;
+    std::vector<char> buffer(1 << 20);
+    for (int n; (n = gzread(file, buffer.data(), static_cast<unsigned>(buffer.size()))) > 0;)
+      total += static_cast<std::uint64_t>(n);
+    gzclose(file);
+  }
   if (total < expected)
     throw Error(path,
                 "is truncated: " + std::to_string(total) + " bytes where the header needs " + std::to_string(expected));
