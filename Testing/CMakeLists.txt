@@ -82,3 +82,4 @@ foreach(_src ${_benches})
   target_link_libraries(${_name} PRIVATE ObscuraWidgets VTK::RenderingVolume VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
   vtk_module_autoinit(TARGETS ${_name} MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
 endforeach()
+target_link_libraries(ObscuraBenchWholeProcess PRIVATE VTK::IOImage) # its VTK program's NIfTI reader and PNG writer

@@ -52,6 +52,10 @@ protected:
   void
   GenerateInputRequestedRegion() override;
 
+  /** Advises huge pages for the output buffer before the threads first touch it. */
+  void
+  BeforeThreadedGenerateData() override;
+
   void
   DynamicThreadedGenerateData(const OutputImageRegionType & outputRegionForThread) override;
 };

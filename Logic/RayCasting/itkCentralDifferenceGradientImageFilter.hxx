@@ -1,8 +1,10 @@
 #ifndef itkCentralDifferenceGradientImageFilter_hxx
 #define itkCentralDifferenceGradientImageFilter_hxx
 #include "itkCentralDifferenceGradientImageFilter.h"
+#include "obscuraHugePageAllocator.h"
 
 #include <algorithm>
+#include <type_traits>
 
 namespace itk
 {
@@ -18,6 +20,17 @@ CentralDifferenceGradientImageFilter<TInputImage, TOutputImage>::GenerateInputRe
   region.PadByRadius(1);
   region.Crop(input->GetLargestPossibleRegion());
   input->SetRequestedRegion(region);
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+CentralDifferenceGradientImageFilter<TInputImage, TOutputImage>::BeforeThreadedGenerateData()
+{
+  // The output is allocated but untouched: first-touch faults in 2 MiB pages instead of 4 KiB ones (a CT's
+  // 110 MiB of gradients otherwise cost about as much in page faults as in arithmetic).
+  TOutputImage * output = this->GetOutput();
+  obscura::AdviseHugePages(output->GetBufferPointer(),
+                           output->GetBufferedRegion().GetNumberOfPixels() * sizeof(typename TOutputImage::PixelType));
 }
 
 template <typename TInputImage, typename TOutputImage>
@@ -60,44 +73,52 @@ CentralDifferenceGradientImageFilter<TInputImage, TOutputImage>::DynamicThreaded
   const auto           start = outputRegionForThread.GetIndex();
   const auto           size = outputRegionForThread.GetSize();
   const IndexValueType x0 = start[0], x1 = start[0] + static_cast<IndexValueType>(size[0]) - 1;
-  for (IndexValueType z = start[2]; z < start[2] + static_cast<IndexValueType>(size[2]); ++z)
-    for (IndexValueType y = start[1]; y < start[1] + static_cast<IndexValueType>(size[1]); ++y)
-    {
-      const float * row = address(0, y, z);
-      const float * yMinus = address(0, std::max(y - 1, lo[1]), z);
-      const float * yPlus = address(0, std::min(y + 1, hi[1]), z);
-      const float * zMinus = address(0, y, std::max(z - 1, lo[2]));
-      const float * zPlus = address(0, y, std::min(z + 1, hi[2]));
-      auto *        out = &output->GetPixel({ { x0, y, z } });
-      for (IndexValueType x = x0; x <= x1; ++x, ++out)
+  // One instantiation per case, so the voxel loop carries no test of the direction.
+  auto run = [&](auto identityDirection) {
+    constexpr bool identity = decltype(identityDirection)::value;
+    for (IndexValueType z = start[2]; z < start[2] + static_cast<IndexValueType>(size[2]); ++z)
+      for (IndexValueType y = start[1]; y < start[1] + static_cast<IndexValueType>(size[1]); ++y)
       {
-        const IndexValueType xm = x > lo[0] ? x - 1 : x, xp = x < hi[0] ? x + 1 : x;
-        // NeighborhoodInnerProduct's order: from +0, the lower neighbour's term first (the centre's zero
-        // coefficient adds a signed zero, which changes nothing after that first term).
-        double gx = 0.0, gy = 0.0, gz = 0.0;
-        gx += minus[0] * row[xm];
-        gx += plus[0] * row[xp];
-        gy += minus[1] * yMinus[x];
-        gy += plus[1] * yPlus[x];
-        gz += minus[2] * zMinus[x];
-        gz += plus[2] * zPlus[x];
-        const float g[3] = { static_cast<float>(gx), static_cast<float>(gy), static_cast<float>(gz) };
-        if (identity) // the rotation below by the identity gives g back exactly (no g is -0)
+        const float * row = address(0, y, z);
+        const float * yMinus = address(0, std::max(y - 1, lo[1]), z);
+        const float * yPlus = address(0, std::min(y + 1, hi[1]), z);
+        const float * zMinus = address(0, y, std::max(z - 1, lo[2]));
+        const float * zPlus = address(0, y, std::min(z + 1, hi[2]));
+        auto *        out = &output->GetPixel({ { x0, y, z } });
+        for (IndexValueType x = x0; x <= x1; ++x, ++out)
         {
-          (*out)[0] = g[0];
-          (*out)[1] = g[1];
-          (*out)[2] = g[2];
-          continue;
-        }
-        for (unsigned int i = 0; i < 3; ++i)
-        {
-          double sum = 0.0;
-          for (unsigned int j = 0; j < 3; ++j)
-            sum += direction[i][j] * g[j];
-          (*out)[i] = static_cast<float>(sum);
+          const IndexValueType xm = x > lo[0] ? x - 1 : x, xp = x < hi[0] ? x + 1 : x;
+          // NeighborhoodInnerProduct's order: from +0, the lower neighbour's term first (the centre's zero
+          // coefficient adds a signed zero, which changes nothing after that first term).
+          double gx = 0.0, gy = 0.0, gz = 0.0;
+          gx += minus[0] * row[xm];
+          gx += plus[0] * row[xp];
+          gy += minus[1] * yMinus[x];
+          gy += plus[1] * yPlus[x];
+          gz += minus[2] * zMinus[x];
+          gz += plus[2] * zPlus[x];
+          const float g[3] = { static_cast<float>(gx), static_cast<float>(gy), static_cast<float>(gz) };
+          if constexpr (identity) // the rotation below by the identity gives g back exactly (no g is -0)
+          {
+            (*out)[0] = g[0];
+            (*out)[1] = g[1];
+            (*out)[2] = g[2];
+          }
+          else
+            for (unsigned int i = 0; i < 3; ++i)
+            {
+              double sum = 0.0;
+              for (unsigned int j = 0; j < 3; ++j)
+                sum += direction[i][j] * g[j];
+              (*out)[i] = static_cast<float>(sum);
+            }
         }
       }
-    }
+  };
+  if (identity)
+    run(std::true_type());
+  else
+    run(std::false_type());
 }
 } // namespace itk
 #endif
