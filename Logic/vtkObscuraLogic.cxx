@@ -36,7 +36,7 @@ struct vtkObscuraLogic::Internals
   obscura::VolumeType::Pointer     volume;
   obscura::LabelMapType::Pointer   labels;
   std::vector<unsigned short>      selection;
-  obscura::TransferFunction        transferFunction = obscura::TransferFunction::Preset("MR-Brain");
+  obscura::TransferFunction        transferFunction; ///< MR-Brain, set by the constructor
   std::string                      transferFunctionName = "MR-Brain";
   obscura::Classification          classes;
   bool                             classesValid = false;
@@ -145,7 +145,12 @@ AppendRow(vtkTable * table, std::initializer_list<double> row)
 
 vtkObscuraLogic::vtkObscuraLogic()
   : Internal(new Internals)
-{}
+{
+  // Without the presets (a broken install) New() still succeeds: the grey ramp stands in, and
+  // GetLastErrorMessage() says why.
+  this->Internal->lastError =
+    FailureOf([&] { this->Internal->transferFunction = obscura::TransferFunction::Preset("MR-Brain"); });
+}
 
 vtkObscuraLogic::~vtkObscuraLogic() = default;
 

@@ -12,7 +12,8 @@
  *    (the same bits), the goal being tens of ms;
  *  - modules: every module on CT_AVM, its computation (the stages it reports, less reading and writing) and the
  *    rest (process start, reading, writing) as a share of the whole; goal: under 30%.
- * The ITK and VTK programs are this executable run with a hidden first argument, so every row is a process.
+ * The ITK and VTK programs are this executable run with a hidden first argument, so every row is a process;
+ * process_start_s gives what starting this program and a module costs before any work.
  * argv[1] is the shared folder (../shared); without CT_AVM the rows say so. */
 #include "obscuraBenchUtilities.h"
 #include "obscuraTransferFunction.h"
@@ -258,6 +259,8 @@ main(int argc, char ** argv)
       itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(kThreads);
       return ItkSpatialImportance(argv[2], argv[3], std::stoi(argv[4]));
     }
+    if (mode == "--start-only") // what starting this program costs (its ITK and VTK libraries loaded), nothing else
+      return 0;
     if (mode == "--vtk-render" && argc == 6)
       return VtkRender(argv[2], argv[3], argv[4], std::stoi(argv[5]));
   }
@@ -288,6 +291,12 @@ main(int argc, char ** argv)
     args.push_back(std::to_string(kThreads));
     return args;
   };
+
+  // What starting a process costs before any work: the ITK and VTK rows below run this program, which loads
+  // VTK's rendering libraries too, the modules load ITK, VTK and GDCM; read the rows with these beside them.
+  out["process_start_s"] = { { "this_program", Measure({ self.string(), "--start-only" }, dir)["whole_process_s"] },
+                             { "module_xml",
+                               Measure({ bin + "/ObscuraSpatialImportance", "--xml" }, dir)["whole_process_s"] } };
 
   // (a) spatial importance, R = 10
   json si = {
