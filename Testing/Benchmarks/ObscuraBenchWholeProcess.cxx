@@ -10,8 +10,9 @@
  *    (./obscura bench provides Xvfb);
  *  - gradient: the renderer's gradient of CT_AVM in this process, the fused pass against itk::GradientImageFilter
  *    (the same bits), the goal being tens of ms;
- *  - modules: every module on CT_AVM, its computation (the stages it reports, less reading and writing) and the
- *    rest (process start, reading, writing) as a share of the whole; goal: under 30%.
+ *  - modules: every module on CT_AVM (a scene of a render and the visibility volume; the demo session, one run):
+ *    its computation (the stages it reports, less those named read... and writ...) and the rest (process start,
+ *    reading, writing, and writes inside a computing stage) as a share of the whole; goal: under 30%.
  * The ITK and VTK programs are this executable run with a hidden first argument, so every row is a process;
  * process_start_s gives what starting this program and a module costs before any work.
  * argv[1] is the shared folder (../shared); without CT_AVM the rows say so. */
@@ -370,6 +371,25 @@ main(int argc, char ** argv)
     rows[name]["arguments"] = args;
     std::cerr << "bench: " << name << " done" << std::endl;
   }
+  // A scene of the CT (render and visibility volume), and the demo session on it: one run, it takes a minute.
+  const std::string sceneFile = dir + "/scene.json";
+  std::ofstream(sceneFile) << json{
+    { "name", "whole-process bench" },
+    { "volume", ct },
+    { "transferFunction", "CT-Angio" },
+    { "render", { { "size", { 512, 512 } } } },
+    { "effects", { "shading" } },
+    { "outputs", { { "image", "render.png" }, { "visibility", "visibility.nrrd" }, { "report", "report.json" } } }
+  }.dump();
+  const std::vector<std::string> sceneArgs{ sceneFile, "--outputDirectory", dir + "/scene" };
+  rows["ObscuraScene"] = Measure(module("ObscuraScene", sceneArgs), dir);
+  rows["ObscuraScene"]["arguments"] = sceneArgs;
+  const std::vector<std::string> sessionArgs{
+    std::string(OBSCURA_RESOURCES_DIR) + "/Scenes/demo.json", "--volume", ct, "--outputDirectory", dir + "/session"
+  };
+  rows["ObscuraSession"] = Measure(module("ObscuraSession", sessionArgs), dir, 1);
+  rows["ObscuraSession"]["arguments"] = sessionArgs;
+  std::cerr << "bench: ObscuraScene and ObscuraSession done" << std::endl;
   out["modules"] = rows;
   std::filesystem::remove_all(dir);
   std::cout << out.dump(2) << std::endl;
