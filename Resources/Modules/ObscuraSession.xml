@@ -66,5 +66,12 @@
       <description><![CDATA[The study's modality as DICOM names it (CT, MR, ...), for the auto transfer function: it is read before the intensity statistics. Empty: a DICOM study's own Modality, none for other files.]]></description>
       <default></default>
     </string>
+    <boolean>
+      <name>compress</name>
+      <longflag>compress</longflag>
+      <label>Compress output volumes</label>
+      <description><![CDATA[Write the output volumes gzip-compressed (zlib level 1) for smaller files; by default they are written raw, which hosts read and the module writes fastest.]]></description>
+      <default>false</default>
+    </boolean>
   </parameters>
 </executable>
