@@ -4,16 +4,272 @@
 #include <plplot/plplot.h>
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <mutex>
+#include <numeric>
+#include <sstream>
+#include <tuple>
 
 namespace obscura
 {
+const std::vector<unsigned> &
+PlotStyle::Palette()
+{
+  // Okabe & Ito (2008): blue, vermillion, bluish green, orange, reddish purple, sky blue, black.
+  static const std::vector<unsigned> palette{ 0x0072B2, 0xD55E00, 0x009E73, 0xE69F00, 0xCC79A7, 0x56B4E9, 0x000000 };
+  return palette;
+}
+
+namespace
+{
+// PLplot's colour map 0 as every chart sets it.
+enum : PLINT
+{
+  kPaper = 0,
+  kInk = 1,   // text, axes, the Pareto front
+  kGrid = 2,  // grid lines
+  kMuted = 3, // categorical settings
+  kFirstData = 4
+};
+
+PLINT
+DataColour(std::size_t i)
+{
+  return kFirstData + static_cast<PLINT>(i % PlotStyle::Palette().size());
+}
+
+/** A range in plotted coordinates (log10 where the axis is logarithmic). */
+struct Range
+{
+  double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
+  void
+  Add(double v)
+  {
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  /** Widened by `before` and `after` of its span (half a decade, or 0.5, when it has none). */
+  Range
+  Padded(double before, double after) const
+  {
+    const double span = hi > lo ? hi - lo : 1.0;
+    return { lo - before * span, hi + after * span };
+  }
+};
+
+double
+Plotted(double v, bool log, const std::string & path, const std::string & what)
+{
+  if (!std::isfinite(v) || (log && !(v > 0.0)))
+    throw Error(path, what + " has a value a " + std::string(log ? "log " : "") + "axis cannot show");
+  return log ? std::log10(v) : v;
+}
+
+/** Opens PLplot's SVG device on `file` with the style's page, colours and font. */
+void
+BeginPage(const std::string & file)
+{
+  plsdev("svg");
+  plsfnam(file.c_str());
+  plspage(0.0, 0.0, PlotStyle::kWidth, PlotStyle::kHeight, 0, 0);
+  plscmap0n(kFirstData + static_cast<PLINT>(PlotStyle::Palette().size()));
+  plscol0(kPaper, 255, 255, 255);
+  plscol0(kInk, 0x22, 0x22, 0x22);
+  plscol0(kGrid, 0xDD, 0xDD, 0xDD);
+  plscol0(kMuted, 0x55, 0x55, 0x55);
+  for (std::size_t i = 0; i < PlotStyle::Palette().size(); ++i)
+  {
+    const unsigned c = PlotStyle::Palette()[i];
+    plscol0(DataColour(i), (c >> 16) & 255, (c >> 8) & 255, c & 255);
+  }
+  plinit();
+  plsfont(PL_FCI_SANS, PL_FCI_UPRIGHT, PL_FCI_MEDIUM);
+}
+
+/** The values to label on a log axis spanning [lo, hi] (log10): the decades, else 1-2-5 steps, else every digit,
+ * whichever first gives three (PLplot labels only decades, so a narrow range would show no number at all). */
+std::vector<double>
+LogTicks(double lo, double hi)
+{
+  const std::vector<std::vector<int>> steps{ { 1 }, { 1, 2, 5 }, { 1, 2, 3, 4, 5, 6, 7, 8, 9 } };
+  std::vector<double>                 ticks;
+  for (const std::vector<int> & mantissas : steps)
+  {
+    ticks.clear();
+    for (int e = int(std::floor(lo)) - 1; e <= int(std::ceil(hi)); ++e)
+      for (int m : mantissas)
+        if (const double v = std::log10(double(m)) + e; v >= lo && v <= hi)
+          ticks.push_back(v);
+    if (ticks.size() >= (mantissas.size() == 1 ? 3u : 2u))
+      break;
+  }
+  // Every digit crowds the low end of a decade: keep labels 7% of the axis apart.
+  std::vector<double> kept;
+  for (double v : ticks)
+    if (kept.empty() || v - kept.back() > 0.07 * (hi - lo))
+      kept.push_back(v);
+  return kept;
+}
+
+/** A log axis' grid lines and numbers, drawn by hand at LogTicks. */
+void
+LogAxis(bool isX, double lo, double hi, double otherLo, double otherHi)
+{
+  for (double v : LogTicks(lo, hi))
+  {
+    plcol0(kGrid);
+    plwidth(1.0);
+    if (isX)
+      pljoin(v, otherLo, v, otherHi);
+    else
+      pljoin(otherLo, v, otherHi, v);
+    std::ostringstream text;
+    text << std::setprecision(3) << std::pow(10.0, v);
+    plcol0(kInk);
+    const double at = (v - lo) / (hi - lo);
+    if (isX)
+      plmtex("b", 1.5, at, 0.5, text.str().c_str());
+    else
+      plmtex("lv", 0.8, at, 1.0, text.str().c_str());
+  }
+}
+
+/** The frame: grid, dark axes with ticks and numbers, the labels and the title. The viewport leaves the right
+ * third of the page to the legend. */
+void
+DrawAxes(const Range & x, const Range & y, bool logX, bool logY, const std::string & xLabel, const std::string & yLabel,
+         const std::string & title)
+{
+  pladv(0);
+  plvpor(0.135, 0.66, 0.13, 0.90);
+  plwind(x.lo, x.hi, y.lo, y.hi);
+  plschr(0.0, 1.05);
+  plwidth(1.0);
+  plcol0(kGrid);
+  plbox(logX ? "" : "g", 0.0, 0, logY ? "" : "g", 0.0, 0);
+  if (logX)
+    LogAxis(true, x.lo, x.hi, y.lo, y.hi);
+  if (logY)
+    LogAxis(false, y.lo, y.hi, x.lo, x.hi);
+  plcol0(kInk);
+  plwidth(1.5);
+  plbox(logX ? "bcstl" : "bcnst", 0.0, 0, logY ? "bcstl" : "bcnstv", 0.0, 0);
+  plschr(0.0, 1.15);
+  plmtex("b", 3.0, 0.5, 0.5, xLabel.c_str());
+  plmtex("l", 5.2, 0.5, 0.5, yLabel.c_str());
+  plschr(0.0, 1.2);
+  plmtex("t", 1.5, 0.5, 0.5, title.c_str());
+  plschr(0.0, 1.0);
+}
+
+/** Millimetres per world unit along x and y in the current viewport, so markers are round on any axes. */
+std::pair<double, double>
+MillimetresPerUnit()
+{
+  PLFLT sx0, sx1, sy0, sy1, dx0, dx1, dy0, dy1, wx0, wx1, wy0, wy1;
+  plgspa(&sx0, &sx1, &sy0, &sy1);
+  plgvpd(&dx0, &dx1, &dy0, &dy1);
+  plgvpw(&wx0, &wx1, &wy0, &wy1);
+  return { (dx1 - dx0) * (sx1 - sx0) / (wx1 - wx0), (dy1 - dy0) * (sy1 - sy0) / (wy1 - wy0) };
+}
+
+/** A disc (filled) or a ring of radius `mm` at world (x, y). */
+void
+Marker(double x, double y, double mm, bool filled)
+{
+  const auto [perX, perY] = MillimetresPerUnit();
+  constexpr int kVertices = 24;
+  PLFLT         xs[kVertices + 1], ys[kVertices + 1];
+  for (int i = 0; i <= kVertices; ++i)
+  {
+    const double a = 2.0 * M_PI * i / kVertices;
+    xs[i] = x + mm * std::cos(a) / perX;
+    ys[i] = y + mm * std::sin(a) / perY;
+  }
+  if (filled)
+    plfill(kVertices, xs, ys);
+  else
+    plline(kVertices + 1, xs, ys);
+}
+
+/** A legend outside the plot's right edge: one line entry per name (colour and line style), then text entries. */
+void
+DrawLegend(const std::vector<std::string> & names, const std::vector<PLINT> & colours,
+           const std::vector<PLINT> & styles, const std::vector<std::string> & notes)
+{
+  const PLINT               n = static_cast<PLINT>(names.size() + notes.size());
+  std::vector<const char *> text;
+  std::vector<PLINT>        opts, lineColours, lineStyles;
+  for (std::size_t i = 0; i < names.size(); ++i)
+  {
+    text.push_back(names[i].c_str());
+    opts.push_back(PL_LEGEND_LINE);
+    lineColours.push_back(colours[i]);
+    lineStyles.push_back(styles[i]);
+  }
+  for (const std::string & note : notes)
+  {
+    text.push_back(note.c_str());
+    opts.push_back(PL_LEGEND_NONE);
+    lineColours.push_back(kInk);
+    lineStyles.push_back(1);
+  }
+  std::vector<PLINT>        textColours(n, kInk), boxColours(n, 0), boxPatterns(n, 0), symbolNumbers(n, 0);
+  std::vector<PLINT>        symbolColours(n, kInk);
+  std::vector<PLFLT>        boxScales(n, 0.0), lineWidths(n, 2.5), boxLineWidths(n, 0.0), symbolScales(n, 1.0);
+  std::vector<const char *> symbols(n, "");
+  PLFLT                     width = 0, height = 0;
+  plschr(0.0, 0.85);
+  pllegend(&width,
+           &height,
+           PL_LEGEND_BACKGROUND,
+           PL_POSITION_RIGHT | PL_POSITION_OUTSIDE,
+           0.02,
+           0.0,
+           0.06,
+           kPaper,
+           kInk,
+           1,
+           0,
+           0,
+           n,
+           opts.data(),
+           0.8,
+           1.0,
+           2.2,
+           0.0,
+           textColours.data(),
+           text.data(),
+           boxColours.data(),
+           boxPatterns.data(),
+           boxScales.data(),
+           boxLineWidths.data(),
+           lineColours.data(),
+           lineStyles.data(),
+           lineWidths.data(),
+           symbolColours.data(),
+           symbolScales.data(),
+           symbolNumbers.data(),
+           symbols.data());
+  plschr(0.0, 1.0);
+}
+
+std::mutex &
+PlplotLock()
+{
+  static std::mutex m; // PLplot keeps global state
+  return m;
+}
+} // namespace
+
 void
 WriteLinePlot(const std::string & path, const std::string & title, const std::string & xLabel,
               const std::string & yLabel, const std::vector<PlotSeries> & series, bool logX, bool logY)
 {
-  double                           x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  if (series.empty())
+    throw Error(path, "nothing to plot");
+  Range                            x, y;
   std::vector<std::vector<double>> xs, ys;
   for (const PlotSeries & s : series)
   {
@@ -23,78 +279,169 @@ WriteLinePlot(const std::string & path, const std::string & title, const std::st
     ys.emplace_back();
     for (std::size_t i = 0; i < s.x.size(); ++i)
     {
-      if ((logX && !(s.x[i] > 0.0)) || (logY && !(s.y[i] > 0.0)))
-        throw Error(path, "plot series '" + s.name + "' has a value a log axis cannot show");
-      xs.back().push_back(logX ? std::log10(s.x[i]) : s.x[i]);
-      ys.back().push_back(logY ? std::log10(s.y[i]) : s.y[i]);
-      x0 = std::min(x0, xs.back().back());
-      x1 = std::max(x1, xs.back().back());
-      y0 = std::min(y0, ys.back().back());
-      y1 = std::max(y1, ys.back().back());
+      xs.back().push_back(Plotted(s.x[i], logX, path, "plot series '" + s.name + "'"));
+      ys.back().push_back(Plotted(s.y[i], logY, path, "plot series '" + s.name + "'"));
+      x.Add(xs.back().back());
+      y.Add(ys.back().back());
     }
   }
-  if (series.empty())
-    throw Error(path, "nothing to plot");
-  const double                padX = x1 > x0 ? 0.05 * (x1 - x0) : 0.5, padY = y1 > y0 ? 0.05 * (y1 - y0) : 0.5;
-  static std::mutex           plplot; // PLplot keeps global state
-  std::lock_guard<std::mutex> lock(plplot);
+  std::lock_guard<std::mutex> lock(PlplotLock());
   WriteFileAtomically(path, [&](const std::string & tmp) {
-    plsdev("svg");
-    plsfnam(tmp.c_str());
-    plscolbg(255, 255, 255);
-    plinit();
-    plcol0(1);
-    plenv(x0 - padX, x1 + padX, y0 - padY, y1 + padY, 0, (logX ? 10 : 0) + (logY ? 20 : 0));
-    pllab(xLabel.c_str(), yLabel.c_str(), title.c_str());
-    std::vector<PLINT>        colours, styles;
-    std::vector<const char *> names;
+    BeginPage(tmp);
+    DrawAxes(x.Padded(0.04, 0.04), y.Padded(0.06, 0.06), logX, logY, xLabel, yLabel, title);
+    std::vector<std::string> names;
+    std::vector<PLINT>       colours, styles;
     for (std::size_t s = 0; s < series.size(); ++s)
     {
-      const PLINT colour = static_cast<PLINT>(2 + s % 13);
-      plcol0(colour);
+      plcol0(DataColour(s));
+      plwidth(2.0);
       plline(static_cast<PLINT>(xs[s].size()), xs[s].data(), ys[s].data());
-      plpoin(static_cast<PLINT>(xs[s].size()), xs[s].data(), ys[s].data(), 17);
-      colours.push_back(colour);
+      // Dots only where they can be told apart; a long curve is its line.
+      if (xs[s].size() <= 40)
+        for (std::size_t i = 0; i < xs[s].size(); ++i)
+          Marker(xs[s][i], ys[s][i], 1.0, true);
+      names.push_back(series[s].name);
+      colours.push_back(DataColour(s));
       styles.push_back(1);
-      names.push_back(series[s].name.c_str());
     }
-    const PLINT               n = static_cast<PLINT>(series.size());
-    std::vector<PLINT>        opts(n, PL_LEGEND_LINE), boxColours(n, 0), boxPatterns(n, 0), symbolColours(colours);
-    std::vector<PLFLT>        boxScales(n, 0.0), lineWidths(n, 1.0), boxLineWidths(n, 0.0), symbolScales(n, 1.0);
-    std::vector<PLINT>        symbolNumbers(n, 0);
-    std::vector<const char *> symbols(n, "");
-    PLFLT                     width = 0, height = 0;
-    pllegend(&width,
-             &height,
-             PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-             0,
-             0.0,
-             0.0,
-             0.1,
-             15,
-             1,
-             1,
-             0,
-             0,
-             n,
-             opts.data(),
-             1.0,
-             1.0,
-             2.0,
-             1.0,
-             colours.data(),
-             names.data(),
-             boxColours.data(),
-             boxPatterns.data(),
-             boxScales.data(),
-             lineWidths.data(),
-             colours.data(),
-             styles.data(),
-             lineWidths.data(),
-             symbolColours.data(),
-             symbolScales.data(),
-             symbolNumbers.data(),
-             symbols.data());
+    DrawLegend(names, colours, styles, {});
+    plend();
+    return true;
+  });
+}
+
+std::vector<std::size_t>
+ParetoFront(const std::vector<ParetoPoint> & p)
+{
+  std::vector<std::size_t> front;
+  for (std::size_t i = 0; i < p.size(); ++i)
+  {
+    bool dominated = false;
+    for (std::size_t j = 0; j < p.size() && !dominated; ++j)
+      dominated = p[j].seconds <= p[i].seconds && p[j].error <= p[i].error &&
+                  (p[j].seconds < p[i].seconds || p[j].error < p[i].error);
+    if (!dominated)
+      front.push_back(i);
+  }
+  std::sort(front.begin(), front.end(), [&](std::size_t a, std::size_t b) {
+    return std::tie(p[a].seconds, p[a].error, a) < std::tie(p[b].seconds, p[b].error, b);
+  });
+  return front;
+}
+
+void
+WriteParetoPlot(const std::string & path, const std::string & title, const std::string & errorLabel,
+                const std::vector<std::string> & seriesNames, const std::vector<ParetoPoint> & points)
+{
+  if (points.empty())
+    throw Error(path, "nothing to plot");
+  Range               x, y;
+  std::vector<double> px, py;
+  bool                categorical = false, anyDefault = false;
+  for (const ParetoPoint & p : points)
+  {
+    if (p.series < -1 || p.series >= int(seriesNames.size()))
+      throw Error(path,
+                  "setting '" + p.label + "' names series " + std::to_string(p.series) + " of " +
+                    std::to_string(seriesNames.size()));
+    px.push_back(Plotted(p.seconds, true, path, "setting '" + p.label + "'"));
+    py.push_back(Plotted(p.error, true, path, "setting '" + p.label + "'"));
+    x.Add(px.back());
+    y.Add(py.back());
+    categorical |= p.series < 0;
+    anyDefault |= p.isDefault;
+  }
+  const std::vector<std::size_t> front = ParetoFront(points);
+  std::lock_guard<std::mutex>    lock(PlplotLock());
+  WriteFileAtomically(path, [&](const std::string & tmp) {
+    BeginPage(tmp);
+    // Room on the right for the labels of the slowest settings.
+    const Range xr = x.Padded(0.08, 0.25), yr = y.Padded(0.10, 0.10);
+    DrawAxes(xr, yr, true, true, "run time (s)", errorLabel, title);
+    std::vector<std::string> names;
+    std::vector<PLINT>       colours, styles;
+    for (std::size_t s = 0; s < seriesNames.size(); ++s)
+    {
+      std::vector<PLFLT> lx, ly;
+      for (std::size_t i = 0; i < points.size(); ++i)
+        if (points[i].series == int(s))
+        {
+          lx.push_back(px[i]);
+          ly.push_back(py[i]);
+        }
+      plcol0(DataColour(s));
+      plwidth(2.0);
+      if (lx.size() > 1)
+        plline(static_cast<PLINT>(lx.size()), lx.data(), ly.data());
+      names.push_back(seriesNames[s]);
+      colours.push_back(DataColour(s));
+      styles.push_back(1);
+    }
+    // The front: the settings worth their time, joined from the fastest to the most accurate.
+    std::vector<PLFLT> fx, fy;
+    for (std::size_t i : front)
+    {
+      fx.push_back(px[i]);
+      fy.push_back(py[i]);
+    }
+    plcol0(kInk);
+    plwidth(1.5);
+    pllsty(3);
+    if (fx.size() > 1)
+      plline(static_cast<PLINT>(fx.size()), fx.data(), fy.data());
+    pllsty(1);
+    names.push_back("Pareto front");
+    colours.push_back(kInk);
+    styles.push_back(3);
+    const auto [perX, perY] = MillimetresPerUnit();
+    // Labels beside their markers, on the side with room, moved up or down off the labels already placed.
+    struct Box
+    {
+      double x0, x1, y0, y1; // mm
+    };
+    std::vector<Box> placed;
+    const double     middle = 0.5 * (xr.lo + xr.hi);
+    for (std::size_t i = 0; i < points.size(); ++i)
+    {
+      plcol0(points[i].series < 0 ? kMuted : DataColour(points[i].series));
+      Marker(px[i], py[i], 1.4, true);
+      plcol0(kInk);
+      if (std::find(front.begin(), front.end(), i) != front.end())
+      {
+        plwidth(1.0);
+        Marker(px[i], py[i], 1.4, false);
+      }
+      if (points[i].isDefault)
+      {
+        plwidth(2.0);
+        Marker(px[i], py[i], 3.0, false);
+      }
+      const bool   left = px[i] > middle && points[i].label.size() > 6;
+      const double width = 2.2 * points[i].label.size(), height = 3.4;
+      const double ax = px[i] * perX + (left ? -3.6 - width : 3.6), ay = py[i] * perY - 0.5 * height;
+      double       shift = 0.0;
+      for (double tryShift : { 0.0, 3.6, -3.6, 7.2, -7.2, 10.8, -10.8 })
+      {
+        shift = tryShift;
+        const Box b{ ax, ax + width, ay + shift, ay + shift + height };
+        if (std::none_of(placed.begin(), placed.end(), [&](const Box & o) {
+              return b.x0 < o.x1 && o.x0 < b.x1 && b.y0 < o.y1 && o.y0 < b.y1;
+            }))
+          break;
+      }
+      placed.push_back({ ax, ax + width, ay + shift, ay + shift + height });
+      plschr(0.0, 0.8);
+      plptex(
+        px[i] + (left ? -3.6 : 3.6) / perX, py[i] + shift / perY, 1.0, 0.0, left ? 1.0 : 0.0, points[i].label.c_str());
+      plschr(0.0, 1.0);
+    }
+    std::vector<std::string> notes;
+    if (categorical)
+      notes.push_back("grey dot: unordered setting");
+    notes.push_back("edged dot: on the front");
+    if (anyDefault)
+      notes.push_back("ring: default setting");
+    DrawLegend(names, colours, styles, notes);
     plend();
     return true;
   });
