@@ -1,6 +1,7 @@
 #include "obscuraScene.h"
 #include "obscuraCudaDevice.h"
 #include "obscuraError.h"
+#include "obscuraAnimatedImage.h"
 #include "obscuraExplodedViewLogic.h" // SelectedVoxels, the focus map of a mask
 #include "obscuraFocusContextColors.h"
 #include "obscuraFraming.h"
@@ -11,6 +12,7 @@
 #include "obscuraSegmentation.h"
 #include "obscuraSlotClassification.h"
 #include "obscuraTransferFunction.h"
+#include "obscuraTurntable.h"
 #include "obscuraVTKConversions.h"
 #include "obscuraViewpointSphere.h"
 #include "obscuraVisibilityRayCaster.h"
@@ -74,6 +76,10 @@ Scene::Validate(const std::string & origin) const
     throw Error(origin, "the coverage map measures a composited image, not a maximum-intensity projection");
   if (!outputs.coverageMap.empty() && outputs.image.empty())
     throw Error(origin, "the coverage map needs an image output");
+  if (turntable != 0 && (turntable < 2 || turntable > 360))
+    throw Error(origin, "turntable frames must be 0 (none) or 2..360, not " + std::to_string(turntable));
+  if ((turntable != 0) != !outputs.turntable.empty() || (turntable != 0 && outputs.image.empty()))
+    throw Error(origin, "a turntable needs its frame count, its animation output and an image output");
 }
 
 std::vector<IntensityRange>
@@ -115,6 +121,7 @@ ReadScene(const std::string & path, const std::string & outputDirectory)
       s.perspective = c.value("projection", std::string("parallel")) == "perspective";
       s.framing = c.value("framing", s.framing);
       s.zoom = c.value("zoom", s.zoom);
+      s.turntable = c.value("turntable", s.turntable);
     }
     if (j.contains("mask"))
     {
@@ -203,6 +210,8 @@ ReadScene(const std::string & path, const std::string & outputDirectory)
       s.outputs.transferFunction = out("transferFunction");
       s.outputs.report = out("report");
       s.outputs.coverageMap = out("coverageMap");
+      s.outputs.turntable = out("turntable");
+      s.outputs.turntableFrames = o.value("turntableFrames", false);
       s.outputs.segmentVisibility = o.value("segmentVisibility", false);
     }
   }
@@ -498,6 +507,43 @@ ReadSlots(const Scene & s, const TransferFunction & tf, SceneData & d)
   d.perSlot = SlotClassifications(tf, slotCount, range[0], (range[1] - range[0]) / slotCount, *lo, *hi);
 }
 
+/** The turntable of a render (obscuraTurntable.h) with the renderer as RenderImage set it up: one camera framing
+ * the object at every angle about the patient's vertical axis, the frames as an animated GIF (and PNGs). */
+void
+RenderSceneTurntable(const Scene & s, const SceneData & d, const VolumeGeometry & geometry,
+                     const VolumeRenderer & renderer, const RenderSettings & rs, const glm::dvec3 & viewDirection,
+                     StageRunner & run)
+{
+  const auto                t0 = std::chrono::steady_clock::now();
+  const glm::dvec3          up(0.0, 0.0, 1.0); // LPS superior
+  std::vector<std::uint8_t> object;
+  if (s.framing == "object")
+    object = ShownVoxels(d);
+  if (std::none_of(object.begin(), object.end(), [](std::uint8_t v) { return v != 0; }))
+    object.assign(geometry.VoxelCount(), 1);
+  // A sample reaches one voxel from its centre (as SceneCamera's framing).
+  const auto              sp = d.volume->GetSpacing();
+  const TurntableCylinder cylinder = ObjectCylinder(geometry, object, up, std::max({ sp[0], sp[1], sp[2] }));
+  // Looking straight down the axis the turntable only spins the picture; the framing still holds.
+  const Camera start =
+    TurntableCamera(geometry, cylinder, viewDirection, !s.perspective, double(s.width) / double(s.height), s.zoom);
+  std::vector<std::vector<unsigned char>> frames;
+  RenderTurntable(renderer, start, cylinder.centre, up, s.turntable, rs, [&](int k, const std::vector<float> & rgba) {
+    frames.push_back(RenderedImageRgb(rgba, rs.width, rs.height, s.outputs.turntable));
+    if (s.outputs.turntableFrames)
+    {
+      WriteRenderedImage(rgba, rs.width, rs.height, AnimationFramePath(s.outputs.turntable, k));
+      run.Written(AnimationFramePath(s.outputs.turntable, k));
+    }
+  });
+  // 12 frames a second: 36 frames turn the object once in 3 s.
+  WriteAnimatedGif(frames, rs.width, rs.height, 12, s.outputs.turntable);
+  run.Written(s.outputs.turntable);
+  run.Result("turntableFrames", std::to_string(s.turntable));
+  run.Result("turntableSeconds",
+             FormatNumber(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
+}
+
 /** The render: every effect of the scene on the renderer, then the image. `shade`: the scene's shading resolved
  * against the transfer function's flag. */
 void
@@ -629,6 +675,8 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
     WriteRenderedImage(measures.coverageMap, rs.width, rs.height, s.outputs.coverageMap);
     run.Written(s.outputs.coverageMap);
   }
+  if (s.turntable > 0)
+    RenderSceneTurntable(s, d, geometry, renderer, rs, viewDirection, run);
 }
 } // namespace
 
@@ -648,12 +696,15 @@ RunScene(const Scene & s, const StageProgress & progress, SceneCache * cache)
                                  &s.outputs.viewpointSphere,
                                  &s.outputs.transferFunction,
                                  &s.outputs.report,
-                                 &s.outputs.coverageMap })
+                                 &s.outputs.coverageMap,
+                                 &s.outputs.turntable })
     if (!o->empty())
     {
       EnsureNotAnInput(*o, SceneInputs(s));
       guard.Add(*o);
     }
+  for (int k = 0; s.outputs.turntableFrames && k < s.turntable; ++k)
+    guard.Add(AnimationFramePath(s.outputs.turntable, k));
 
   const TransferFunction tf = LoadTransferFunction(s.transferFunction);
   const bool             shade = s.shading.value_or(tf.GetShade());

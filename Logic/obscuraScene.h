@@ -66,6 +66,9 @@ struct Scene
   std::string slotMap;
   std::string framing = "object"; ///< "object" or "volume"
   double      zoom = 1.0;         ///< > 1 magnifies the framed box
+  /** Frames of a turntable (outputs.turntable): the camera turned about the patient's vertical (superior) axis
+   * through the framed box, from the scene's view direction, one scale for every frame; 0: none, else 2..360. */
+  int turntable = 0;
   /** The background's intensity range (not a tissue: it is excluded from the object); unset: detected
    * (DetectBackground); an empty range: no background. */
   std::optional<IntensityRange> backgroundRange;
@@ -110,6 +113,8 @@ struct Scene
   {
     std::string image, visibility, viewpointSphere, transferFunction, report, coverageMap;
     bool        segmentVisibility = false; ///< report the share of visible energy inside the mask's segments
+    std::string turntable;                 ///< animated GIF of the turntable (AnimationFramePath names its frames)
+    bool        turntableFrames = false;   ///< also each frame as a PNG beside the GIF
   } outputs;
 
   /** Throws obscura::Error naming `origin` (the scene file or "command line") for an inconsistent scene. */

@@ -1,4 +1,5 @@
 #include "obscuraSession.h"
+#include "obscuraAnimatedImage.h"
 #include "obscuraError.h"
 #include "obscuraExplodedViewLogic.h"
 #include "obscuraTransferFunctionDesignLogic.h"
@@ -119,6 +120,8 @@ Session::Validate(const std::string & origin) const
       throw Error(origin, "two renders are named '" + r.name + "'");
     if (r.effect == "maskFocus" && mask.empty())
       throw Error(origin, "render '" + r.name + "': maskFocus needs a mask");
+    if (r.turntable != 0 && (r.turntable < 2 || r.turntable > 360 || r.effect == "exploded"))
+      throw Error(origin, "render '" + r.name + "': turntable must be 2..360 frames of a render that is not exploded");
   }
   if (!(contextOpacity >= 0.0 && contextOpacity <= 1.0))
     throw Error(origin, "contextOpacity must be in [0, 1]");
@@ -194,7 +197,8 @@ ReadSession(const std::string & path)
     }
     s.outputs = j.value("outputs", std::vector<std::string>{});
     for (const json & r : j.value("renders", json::array()))
-      s.renders.push_back({ r.at("name").get<std::string>(), r.at("effect").get<std::string>() });
+      s.renders.push_back(
+        { r.at("name").get<std::string>(), r.at("effect").get<std::string>(), r.value("turntable", 0) });
   }
   catch (const json::exception & e)
   {
@@ -802,6 +806,15 @@ SessionRun::Render(const Session::Render & r)
   scene.background = s.background;
   scene.shading = true;
   scene.outputs.image = Output("render-" + r.name + ".png");
+  std::vector<std::string> turntableFrames;
+  if (r.turntable > 0)
+  {
+    scene.turntable = r.turntable;
+    scene.outputs.turntable = Output("turntable-" + r.name + ".gif");
+    scene.outputs.turntableFrames = true;
+    for (int k = 0; k < r.turntable; ++k)
+      turntableFrames.push_back(Output(AnimationFramePath("turntable-" + r.name + ".gif", k)));
+  }
   std::string         caption = "shaded, transfer function " + s.transferFunction;
   const std::string & e = r.effect;
   if (e == "maskFocus")
@@ -871,6 +884,8 @@ SessionRun::Render(const Session::Render & r)
   SessionReport::Figure figure{
     r.name, scene.outputs.image, "render", caption, 0, 0, "", scene.outputs.coverageMap, ""
   };
+  if (r.turntable > 0)
+    m_Report.turntables.push_back({ r.name, scene.outputs.turntable, turntableFrames });
   std::string id = r.name;
   std::replace(id.begin(), id.end(), '-', '_');
   std::map<std::string, std::string> measured;

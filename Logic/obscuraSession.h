@@ -75,6 +75,7 @@ struct Session
   struct Render
   {
     std::string name, effect;
+    int         turntable = 0; ///< frames of a turntable of this render (Scene::turntable); 0: none
   };
   std::vector<Render> renders;
   /** Renders and settings this study cannot have (e.g. mask renders without a mask), each with the reason the
@@ -124,6 +125,13 @@ struct SessionReport
     std::string measures;                     ///< the image-space focus measures in words
   };
   std::vector<Figure> figures;
+  /** The renders' turntables: the animated GIF and its frames (PNG), for the report's frame slider. */
+  struct Turntable
+  {
+    std::string              title, animation;
+    std::vector<std::string> frames;
+  };
+  std::vector<Turntable> turntables;
   struct ViewpointTable
   {
     std::vector<glm::dvec3>          directions;

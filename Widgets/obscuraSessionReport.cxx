@@ -149,6 +149,31 @@ WriteSessionReport(const Session & s, const SessionReport & report, const std::s
                    ", minimum VMI over the focus segments' voxels, where they are most representative)."
                : std::string(".")) +
             " Renders are framed on the visible object, background excluded.");
+  // Turntables: each frame a PNG, stepped through by a slider (works without a plug-in, and headless); the GIF
+  // beside it is the same turn for slides.
+  if (!report.turntables.empty())
+  {
+    h << "<h2>Turntables</h2>\n<p class=\"cap\">The object turned about its vertical axis from the renders' view; "
+         "drag the slider to step through the frames. The animated GIF plays in a browser and a slide deck.</p>\n"
+         "<div class=\"grid\">\n";
+    for (const auto & f : report.turntables)
+    {
+      std::string frames;
+      for (const std::string & frame : f.frames)
+        frames += (frames.empty() ? "" : " ") + PathRelativeTo(path, frame);
+      const std::string id = "turntable-" + f.title;
+      h << "<div class=\"fig\"><img id=\"" << HtmlEscape(id) << "\" src=\""
+        << HtmlEscape(PathRelativeTo(path, f.frames.front())) << "\" alt=\"turntable of " << HtmlEscape(f.title)
+        << "\"><input type=\"range\" min=\"0\" max=\"" << f.frames.size() - 1
+        << "\" value=\"0\" step=\"1\" style=\"width:100%\" aria-label=\"frame\" data-frames=\"" << HtmlEscape(frames)
+        << "\" oninput=\"document.getElementById('" << HtmlEscape(id)
+        << "').src=this.dataset.frames.split(' ')[this.value]\"><div><b>" << HtmlEscape(f.title) << "</b>, "
+        << f.frames.size() << " frames, " << 360.0 / f.frames.size()
+        << " degrees apart</div><div class=\"cap\"><a href=\"" << HtmlEscape(PathRelativeTo(path, f.animation))
+        << "\">animated GIF</a></div></div>\n";
+    }
+    h << "</div>\n";
+  }
   if (!t.values.empty())
   {
     const ColorMap map = ColorMap::Load("viridis");

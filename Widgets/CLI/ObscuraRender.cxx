@@ -46,6 +46,7 @@ main(int argc, char ** argv)
   module.Bind("slotMap", scene.slotMap);
   module.Bind("framing", scene.framing)->check(CLI::IsMember({ "object", "volume" }));
   module.Bind("zoom", scene.zoom)->check(CLI::PositiveNumber);
+  module.Bind("turntable", scene.turntable);
   std::string backgroundRange;
   module.Bind("backgroundRange", backgroundRange);
   module.Bind("coverageMap", scene.outputs.coverageMap);
@@ -79,8 +80,16 @@ main(int argc, char ** argv)
     scene.focusColors = focusColors == "segments";
     if (backgroundRange != "auto")
       scene.backgroundRange = obscura::ParseIntensityRange(backgroundRange, "--backgroundRange");
+    if (scene.turntable != 0) // beside the image: render.png gives render-turntable.gif
+    {
+      const std::string & image = scene.outputs.image;
+      const bool          png = image.size() > 4 && image.compare(image.size() - 4, 4, ".png") == 0;
+      scene.outputs.turntable = image.substr(0, image.size() - (png ? 4 : 0)) + "-turntable.gif";
+    }
     scene.Validate("command line");
     m.RegisterOutput(scene.outputs.image);
+    if (!scene.outputs.turntable.empty())
+      m.RegisterOutput(scene.outputs.turntable);
     if (!scene.outputs.coverageMap.empty())
       m.RegisterOutput(scene.outputs.coverageMap);
     const obscura::SceneReport report =
