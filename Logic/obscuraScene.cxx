@@ -536,8 +536,8 @@ RenderSceneTurntable(const Scene & s, const SceneData & d, const VolumeGeometry 
       run.Written(AnimationFramePath(s.outputs.turntable, k));
     }
   });
-  // 12 frames a second: 36 frames turn the object once in 3 s.
-  WriteAnimatedGif(frames, rs.width, rs.height, 12, s.outputs.turntable);
+  // One turn in 3 s (36 frames at 12 a second), no slower than 4 frames a second.
+  WriteAnimatedGif(frames, rs.width, rs.height, std::clamp(s.turntable / 3, 4, 25), s.outputs.turntable);
   run.Written(s.outputs.turntable);
   run.Result("turntableFrames", std::to_string(s.turntable));
   run.Result("turntableSeconds",

@@ -806,15 +806,6 @@ SessionRun::Render(const Session::Render & r)
   scene.background = s.background;
   scene.shading = true;
   scene.outputs.image = Output("render-" + r.name + ".png");
-  std::vector<std::string> turntableFrames;
-  if (r.turntable > 0)
-  {
-    scene.turntable = r.turntable;
-    scene.outputs.turntable = Output("turntable-" + r.name + ".gif");
-    scene.outputs.turntableFrames = true;
-    for (int k = 0; k < r.turntable; ++k)
-      turntableFrames.push_back(Output(AnimationFramePath("turntable-" + r.name + ".gif", k)));
-  }
   std::string         caption = "shaded, transfer function " + s.transferFunction;
   const std::string & e = r.effect;
   if (e == "maskFocus")
@@ -880,12 +871,30 @@ SessionRun::Render(const Session::Render & r)
       caption = std::string(e == "stipple" ? "" : caption + "; ") + "stippling by |ΔD| (eq. 7.6: t = 1, f = 1)";
     }
   }
-  const SceneReport     sr = RunScene(scene, {}, &m_Cache);
+  const SceneReport sr = RunScene(scene, {}, &m_Cache);
+  if (r.turntable > 0)
+  {
+    // The turntable at half the render's size (a quarter of its time a frame), with its own small still.
+    Scene turn = scene;
+    turn.width = std::max(1, s.width / 2);
+    turn.height = std::max(1, s.height / 2);
+    turn.outputs = {};
+    turn.outputs.image = Output("turntable-" + r.name + ".png");
+    turn.turntable = r.turntable;
+    turn.outputs.turntable = Output("turntable-" + r.name + ".gif");
+    turn.outputs.turntableFrames = true;
+    std::vector<std::string> frames;
+    for (int k = 0; k < r.turntable; ++k)
+      frames.push_back(Output(AnimationFramePath("turntable-" + r.name + ".gif", k)));
+    const SceneReport tr = RunScene(turn, {}, &m_Cache);
+    for (const auto & [k, v] : tr.results)
+      if (k == "turntableSeconds")
+        m_Run.Result("turntableSeconds_" + r.name, v);
+    m_Report.turntables.push_back({ r.name, turn.outputs.turntable, frames });
+  }
   SessionReport::Figure figure{
     r.name, scene.outputs.image, "render", caption, 0, 0, "", scene.outputs.coverageMap, ""
   };
-  if (r.turntable > 0)
-    m_Report.turntables.push_back({ r.name, scene.outputs.turntable, turntableFrames });
   std::string id = r.name;
   std::replace(id.begin(), id.end(), '-', '_');
   std::map<std::string, std::string> measured;

@@ -27,10 +27,9 @@ namespace
 enum : PLINT
 {
   kPaper = 0,
-  kInk = 1,   // text, axes, the Pareto front
-  kGrid = 2,  // grid lines
-  kMuted = 3, // categorical settings
-  kFirstData = 4
+  kInk = 1,  // text, axes, the Pareto front
+  kGrid = 2, // grid lines
+  kFirstData = 3
 };
 
 PLINT
@@ -77,7 +76,6 @@ BeginPage(const std::string & file)
   plscol0(kPaper, 255, 255, 255);
   plscol0(kInk, 0x22, 0x22, 0x22);
   plscol0(kGrid, 0xDD, 0xDD, 0xDD);
-  plscol0(kMuted, 0x55, 0x55, 0x55);
   for (std::size_t i = 0; i < PlotStyle::Palette().size(); ++i)
   {
     const unsigned c = PlotStyle::Palette()[i];
@@ -401,9 +399,10 @@ WriteParetoPlot(const std::string & path, const std::string & title, const std::
     };
     std::vector<Box> placed;
     const double     middle = 0.5 * (xr.lo + xr.hi);
+    std::size_t      unordered = 0; // lone settings take the palette's colours after the series'
     for (std::size_t i = 0; i < points.size(); ++i)
     {
-      plcol0(points[i].series < 0 ? kMuted : DataColour(points[i].series));
+      plcol0(DataColour(points[i].series < 0 ? seriesNames.size() + unordered++ : std::size_t(points[i].series)));
       Marker(px[i], py[i], 1.4, true);
       plcol0(kInk);
       if (std::find(front.begin(), front.end(), i) != front.end())
@@ -437,7 +436,7 @@ WriteParetoPlot(const std::string & path, const std::string & title, const std::
     }
     std::vector<std::string> notes;
     if (categorical)
-      notes.push_back("grey dot: unordered setting");
+      notes.push_back("lone dot: unordered setting");
     notes.push_back("edged dot: on the front");
     if (anyDefault)
       notes.push_back("ring: default setting");

@@ -46,10 +46,11 @@ std::vector<std::size_t>
 ParetoFront(const std::vector<ParetoPoint> & points);
 
 /** \brief Writes a Pareto chart of error (log) against run time in seconds (log): every setting a labelled
- * marker coloured by its series, the points of a series joined in the order given (only series of an ordered
- * parameter should be formed; categorical settings stay unjoined), the Pareto front as a dashed dark line, the
- * default setting ringed. `seriesNames[i]` names series i in the legend. Written atomically; throws obscura::Error
- * naming the path for no points, a value a log axis cannot show or a series index out of range. */
+ * marker coloured by its series (a lone setting by its own colour), the points of a series joined in the order given
+ * (only series of an ordered parameter should be formed; categorical settings stay unjoined), the Pareto front as a
+ * dashed dark line, the default setting ringed. `seriesNames[i]` names series i in the legend. Written atomically;
+ * throws obscura::Error naming the path for no points, a value a log axis cannot show or a series index out of range.
+ */
 void
 WriteParetoPlot(const std::string & path, const std::string & title, const std::string & errorLabel,
                 const std::vector<std::string> & seriesNames, const std::vector<ParetoPoint> & points);

@@ -60,9 +60,8 @@ std::string
 AnimationFramePath(const std::string & animation, int k)
 {
   const std::size_t slash = animation.find_last_of('/'), dot = animation.find_last_of('.');
-  const std::string stem = dot != std::string::npos && (slash == std::string::npos || dot > slash)
-                             ? animation.substr(0, dot)
-                             : animation;
+  const std::string stem =
+    dot != std::string::npos && (slash == std::string::npos || dot > slash) ? animation.substr(0, dot) : animation;
   char number[16];
   std::snprintf(number, sizeof number, "-%03d.png", k);
   return stem + number;

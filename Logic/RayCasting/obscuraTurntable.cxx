@@ -36,7 +36,7 @@ ObjectCylinder(const VolumeGeometry & geometry, const std::vector<std::uint8_t> 
     throw Error("turntable", "the object mask does not have one value per voxel");
   // Two passes: the middle of the voxels' extent (across and along the axis), then the farthest voxel from it.
   const glm::dvec3 e1 = glm::normalize(std::abs(axis.x) < 0.9 ? glm::cross(axis, glm::dvec3(1, 0, 0))
-                                                               : glm::cross(axis, glm::dvec3(0, 1, 0)));
+                                                              : glm::cross(axis, glm::dvec3(0, 1, 0)));
   const glm::dvec3 e2 = glm::cross(axis, e1);
   glm::dvec3       lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
   auto             each = [&](const auto & visit) {
@@ -82,7 +82,7 @@ TurntableCamera(const VolumeGeometry & geometry, const TurntableCylinder & cylin
   const glm::dvec3 right = glm::cross(up, view);
   const glm::dvec3 axis = cylinder.axis;
   const glm::dvec3 e1 = glm::normalize(std::abs(axis.x) < 0.9 ? glm::cross(axis, glm::dvec3(1, 0, 0))
-                                                               : glm::cross(axis, glm::dvec3(0, 1, 0)));
+                                                              : glm::cross(axis, glm::dvec3(0, 1, 0)));
   const glm::dvec3 e2 = glm::cross(axis, e1);
   const glm::dvec3 middle = cylinder.centre + 0.5 * (cylinder.below + cylinder.above) * axis;
   // (across, along the view): every rim point's half-extent in the image (divided by the aspect horizontally)
@@ -94,8 +94,7 @@ TurntableCamera(const VolumeGeometry & geometry, const TurntableCylinder & cylin
       const double     a = 2.0 * M_PI * step / 72.0;
       const glm::dvec3 q =
         cylinder.centre + h * axis + cylinder.radius * (std::cos(a) * e1 + std::sin(a) * e2) - middle;
-      rims.emplace_back(std::max(std::abs(glm::dot(q, up)), std::abs(glm::dot(q, right)) / aspect),
-                        glm::dot(q, view));
+      rims.emplace_back(std::max(std::abs(glm::dot(q, up)), std::abs(glm::dot(q, right)) / aspect), glm::dot(q, view));
     }
   const double fill = kFramingFill * zoom, offCentre = glm::length(middle - geometry.centre);
   camera.focalPoint = middle;

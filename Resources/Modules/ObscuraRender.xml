@@ -249,7 +249,7 @@
       <name>turntable</name>
       <longflag>turntable</longflag>
       <label>Turntable frames</label>
-      <description><![CDATA[Also renders this many frames around the patient's vertical (superior) axis through the framed object, starting from the view direction, at one scale for every frame, and writes them as an animated GIF beside the output image (render.png gives render-turntable.gif, 12 frames a second, looping). The gradient and classification are computed once for all frames; the bytes are the same for any thread count. 0: no turntable; else 2..360.]]></description>
+      <description><![CDATA[Also renders this many frames around the patient's vertical (superior) axis through the framed object, starting from the view direction, at one scale for every frame, and writes them as an animated GIF beside the output image (render.png gives render-turntable.gif, looping, one turn in 3 s: N/3 frames a second, 4 to 25). The gradient and classification are computed once for all frames; the bytes are the same for any thread count. 0: no turntable; else 2..360.]]></description>
       <default>0</default>
       <constraints>
         <minimum>0</minimum>

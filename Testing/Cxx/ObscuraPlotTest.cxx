@@ -2,8 +2,10 @@
 #include "obscuraPlot.h"
 #include "obscuraTestData.h"
 #include <gtest/gtest.h>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 TEST(Plot, WritesAnSvgWithItsLabelsAndLegend)
@@ -48,4 +50,74 @@ TEST(Plot, RefusesValuesALogAxisCannotShowAndLeavesNothing)
                obscura::Error);
   EXPECT_THROW(obscura::WriteLinePlot(path, "t", "x", "y", { { "s", { 1, 2 }, { 1.0 } } }), obscura::Error);
   EXPECT_FALSE(std::filesystem::exists(path));
+}
+
+TEST(Plot, LinePlotsUseTheStyleNotPLplotsDefaultColours)
+{
+  const std::string path = obscura_test::TempDir() + "/styled-plot.svg";
+  obscura::WriteLinePlot(
+    path, "t", "time (s)", "error (bits)", { { "a", { 1, 2 }, { 1, 3 } }, { "b", { 1, 2 }, { 2, 1 } } });
+  std::ifstream     in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string svg = text.str();
+  // PLplot's defaults draw axes and text red (#FF0000) and the second colour yellow (#FFFF00).
+  EXPECT_EQ(svg.find("#FF0000"), std::string::npos);
+  EXPECT_EQ(svg.find("#FFFF00"), std::string::npos);
+  EXPECT_NE(svg.find("#222222"), std::string::npos); // ink
+  EXPECT_NE(svg.find("#0072B2"), std::string::npos); // Okabe-Ito blue, the first series
+  EXPECT_NE(svg.find("#D55E00"), std::string::npos); // vermillion, the second
+}
+
+TEST(Plot, ParetoFrontIsTheSetOfUndominatedPoints)
+{
+  // Brute force against the definition on random points with ties: i is on the front iff no j is at most as slow
+  // and at most as wrong and strictly better in one.
+  std::mt19937                       rng(5);
+  std::uniform_int_distribution<int> coarse(1, 6); // few values, so ties and duplicates occur
+  std::vector<obscura::ParetoPoint>  points(60);
+  for (auto & p : points)
+  {
+    p.seconds = coarse(rng);
+    p.error = coarse(rng);
+  }
+  const std::vector<std::size_t> front = obscura::ParetoFront(points);
+  for (std::size_t i = 0; i < points.size(); ++i)
+  {
+    bool dominated = false;
+    for (const auto & q : points)
+      dominated |= q.seconds <= points[i].seconds && q.error <= points[i].error &&
+                   (q.seconds < points[i].seconds || q.error < points[i].error);
+    EXPECT_EQ(std::count(front.begin(), front.end(), i), dominated ? 0 : 1) << i;
+  }
+  for (std::size_t k = 1; k < front.size(); ++k) // by time, and then the error falls
+  {
+    EXPECT_LE(points[front[k - 1]].seconds, points[front[k]].seconds);
+    if (points[front[k - 1]].seconds < points[front[k]].seconds)
+    {
+      EXPECT_GT(points[front[k - 1]].error, points[front[k]].error);
+    }
+  }
+  // A closed case: (1, 4) (2, 2) (3, 3) (4, 1): (3, 3) is beaten by (2, 2).
+  const std::vector<obscura::ParetoPoint> four{ { "a", 1, 4 }, { "b", 2, 2 }, { "c", 3, 3 }, { "d", 4, 1 } };
+  EXPECT_EQ(obscura::ParetoFront(four), (std::vector<std::size_t>{ 0, 1, 3 }));
+  EXPECT_TRUE(obscura::ParetoFront({}).empty());
+}
+
+TEST(Plot, ParetoPlotRefusesWhatItCannotDrawAndLeavesNothing)
+{
+  const std::string path = obscura_test::TempDir() + "/bad-pareto.svg";
+  std::filesystem::remove(path);
+  EXPECT_THROW(obscura::WriteParetoPlot(path, "t", "e", {}, {}), obscura::Error);
+  EXPECT_THROW(obscura::WriteParetoPlot(path, "t", "e", {}, { { "zero error", 1.0, 0.0 } }), obscura::Error);
+  EXPECT_THROW(obscura::WriteParetoPlot(path, "t", "e", {}, { { "no time", 0.0, 1.0 } }), obscura::Error);
+  EXPECT_THROW(obscura::WriteParetoPlot(path, "t", "e", { "s" }, { { "bad series", 1.0, 1.0, 1 } }), obscura::Error);
+  EXPECT_FALSE(std::filesystem::exists(path));
+  // A good one: its labels are in the SVG (PLplot writes text as character references).
+  obscura::WriteParetoPlot(path,
+                           "AO estimators",
+                           "mean error (AO, 0 to 1)",
+                           { "by viewpoints" },
+                           { { "12", 0.5, 0.04, 0 }, { "42", 1.5, 0.01, 0, true }, { "gauss", 0.7, 0.02 } });
+  EXPECT_TRUE(std::filesystem::exists(path));
 }
