@@ -514,8 +514,17 @@ RenderSceneTurntable(const Scene & s, const SceneData & d, const VolumeGeometry 
                      const VolumeRenderer & renderer, const RenderSettings & rs, const glm::dvec3 & viewDirection,
                      StageRunner & run)
 {
-  const auto                t0 = std::chrono::steady_clock::now();
-  const glm::dvec3          up(0.0, 0.0, 1.0); // LPS superior
+  const auto t0 = std::chrono::steady_clock::now();
+  // The patient's vertical (LPS superior); from within 30 degrees of it, turning about it would only spin the
+  // picture, so the turn is about the picture's vertical instead.
+  glm::dvec3 up(0.0, 0.0, 1.0);
+  if (std::abs(glm::dot(glm::normalize(viewDirection), up)) > std::cos(M_PI / 6.0))
+  {
+    const Camera     look = Camera::LookingAt(geometry, viewDirection, !s.perspective);
+    const glm::dvec3 view = glm::normalize(look.position - look.focalPoint);
+    up = glm::normalize(look.viewUp - glm::dot(look.viewUp, view) * view);
+  }
+  run.Result("turntableAxis", FormatNumber(up.x) + "," + FormatNumber(up.y) + "," + FormatNumber(up.z));
   std::vector<std::uint8_t> object;
   if (s.framing == "object")
     object = ShownVoxels(d);
@@ -524,8 +533,7 @@ RenderSceneTurntable(const Scene & s, const SceneData & d, const VolumeGeometry 
   // A sample reaches one voxel from its centre (as SceneCamera's framing).
   const auto              sp = d.volume->GetSpacing();
   const TurntableCylinder cylinder = ObjectCylinder(geometry, object, up, std::max({ sp[0], sp[1], sp[2] }));
-  // Looking straight down the axis the turntable only spins the picture; the framing still holds.
-  const Camera start =
+  const Camera            start =
     TurntableCamera(geometry, cylinder, viewDirection, !s.perspective, double(s.width) / double(s.height), s.zoom);
   std::vector<std::vector<unsigned char>> frames;
   RenderTurntable(renderer, start, cylinder.centre, up, s.turntable, rs, [&](int k, const std::vector<float> & rgba) {

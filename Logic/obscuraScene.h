@@ -67,7 +67,8 @@ struct Scene
   std::string framing = "object"; ///< "object" or "volume"
   double      zoom = 1.0;         ///< > 1 magnifies the framed box
   /** Frames of a turntable (outputs.turntable): the camera turned about the patient's vertical (superior) axis
-   * through the framed box, from the scene's view direction, one scale for every frame; 0: none, else 2..360. */
+   * through the framed object, from the scene's view direction, one scale for every frame (a view within 30
+   * degrees of that axis turns about the picture's vertical instead: it would only spin); 0: none, else 2..360. */
   int turntable = 0;
   /** The background's intensity range (not a tissue: it is excluded from the object); unset: detected
    * (DetectBackground); an empty range: no background. */

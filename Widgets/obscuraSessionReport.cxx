@@ -168,7 +168,7 @@ WriteSessionReport(const Session & s, const SessionReport & report, const std::s
         << "\" value=\"0\" step=\"1\" style=\"width:100%\" aria-label=\"frame\" data-frames=\"" << HtmlEscape(frames)
         << "\" oninput=\"document.getElementById('" << HtmlEscape(id)
         << "').src=this.dataset.frames.split(' ')[this.value]\"><div><b>" << HtmlEscape(f.title) << "</b>, "
-        << f.frames.size() << " frames, " << 360.0 / f.frames.size()
+        << f.frames.size() << " frames, " << FormatNumber(360.0 / f.frames.size())
         << " degrees apart</div><div class=\"cap\"><a href=\"" << HtmlEscape(PathRelativeTo(path, f.animation))
         << "\">animated GIF</a></div></div>\n";
     }

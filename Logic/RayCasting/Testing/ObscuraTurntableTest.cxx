@@ -145,9 +145,9 @@ TEST(Turntable, FramesAreTheRendersOfTheTurnedCamerasBitIdenticalForAnyThreadCou
   settings.width = 40;
   settings.height = 32;
   settings.shade = false;
-  const TurntableCylinder c = ObjectCylinder(g, Above(v, 0.5f), kUp, 1.5);
-  const Camera            start = TurntableCamera(g, c, { 0.0, -1.0, 0.0 }, false, 1.25);
-  const auto              saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  const TurntableCylinder                      c = ObjectCylinder(g, Above(v, 0.5f), kUp, 1.5);
+  const Camera                                 start = TurntableCamera(g, c, { 0.0, -1.0, 0.0 }, false, 1.25);
+  const auto                                   saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
   std::vector<std::vector<std::vector<float>>> runs;
   for (int threads : { 1, 2 })
   {
