@@ -889,7 +889,11 @@ SessionRun::Render(const Session::Render & r)
     const SceneReport tr = RunScene(turn, {}, &m_Cache);
     for (const auto & [k, v] : tr.results)
       if (k == "turntableSeconds")
-        m_Run.Result("turntableSeconds_" + r.name, v);
+      {
+        std::string id = r.name; // results are identifiers
+        std::replace(id.begin(), id.end(), '-', '_');
+        m_Run.Result("turntableSeconds_" + id, v);
+      }
     m_Report.turntables.push_back({ r.name, turn.outputs.turntable, frames });
   }
   SessionReport::Figure figure{

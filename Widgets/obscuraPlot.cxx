@@ -416,10 +416,10 @@ WriteParetoPlot(const std::string & path, const std::string & title, const std::
         Marker(px[i], py[i], 3.0, false);
       }
       const bool   left = px[i] > middle && points[i].label.size() > 6;
-      const double width = 2.2 * points[i].label.size(), height = 3.4;
+      const double width = 2.2 * points[i].label.size(), height = 4.4;
       const double ax = px[i] * perX + (left ? -3.6 - width : 3.6), ay = py[i] * perY - 0.5 * height;
       double       shift = 0.0;
-      for (double tryShift : { 0.0, 3.6, -3.6, 7.2, -7.2, 10.8, -10.8 })
+      for (double tryShift : { 0.0, 4.5, -4.5, 9.0, -9.0, 13.5, -13.5 })
       {
         shift = tryShift;
         const Box b{ ax, ax + width, ay + shift, ay + shift + height };
@@ -436,10 +436,10 @@ WriteParetoPlot(const std::string & path, const std::string & title, const std::
     }
     std::vector<std::string> notes;
     if (categorical)
-      notes.push_back("lone dot: unordered setting");
+      notes.push_back("lone dot: unordered");
     notes.push_back("edged dot: on the front");
     if (anyDefault)
-      notes.push_back("ring: default setting");
+      notes.push_back("ring: the default");
     DrawLegend(names, colours, styles, notes);
     plend();
     return true;

@@ -18,6 +18,15 @@ CheckAxis(const glm::dvec3 & axis)
     throw Error("turntable", "the axis must be a unit vector");
 }
 
+/** Two unit vectors across the unit axis, completing a right-handed frame with it. */
+std::pair<glm::dvec3, glm::dvec3>
+Across(const glm::dvec3 & axis)
+{
+  const glm::dvec3 e1 =
+    glm::normalize(glm::cross(axis, std::abs(axis.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0)));
+  return { e1, glm::cross(axis, e1) };
+}
+
 /** Rodrigues' rotation of v about the unit axis a. */
 glm::dvec3
 Rotated(const glm::dvec3 & v, const glm::dvec3 & a, double c, double s)
@@ -35,9 +44,8 @@ ObjectCylinder(const VolumeGeometry & geometry, const std::vector<std::uint8_t> 
   if (mask.size() != nx * ny * nz)
     throw Error("turntable", "the object mask does not have one value per voxel");
   // Two passes: the middle of the voxels' extent (across and along the axis), then the farthest voxel from it.
-  const glm::dvec3 e1 = glm::normalize(std::abs(axis.x) < 0.9 ? glm::cross(axis, glm::dvec3(1, 0, 0))
-                                                              : glm::cross(axis, glm::dvec3(0, 1, 0)));
-  const glm::dvec3 e2 = glm::cross(axis, e1);
+  const auto       across = Across(axis);
+  const glm::dvec3 e1 = across.first, e2 = across.second;
   glm::dvec3       lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
   auto             each = [&](const auto & visit) {
     std::size_t i = 0;
@@ -81,9 +89,8 @@ TurntableCamera(const VolumeGeometry & geometry, const TurntableCylinder & cylin
   const glm::dvec3 up = glm::normalize(camera.viewUp - glm::dot(camera.viewUp, view) * view);
   const glm::dvec3 right = glm::cross(up, view);
   const glm::dvec3 axis = cylinder.axis;
-  const glm::dvec3 e1 = glm::normalize(std::abs(axis.x) < 0.9 ? glm::cross(axis, glm::dvec3(1, 0, 0))
-                                                              : glm::cross(axis, glm::dvec3(0, 1, 0)));
-  const glm::dvec3 e2 = glm::cross(axis, e1);
+  const auto       across = Across(axis);
+  const glm::dvec3 e1 = across.first, e2 = across.second;
   const glm::dvec3 middle = cylinder.centre + 0.5 * (cylinder.below + cylinder.above) * axis;
   // (across, along the view): every rim point's half-extent in the image (divided by the aspect horizontally)
   // and its offset towards the camera.

@@ -374,7 +374,7 @@ main(int argc, char ** argv)
     std::ostringstream h;
     h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Obscura: error against run time</title><style>"
          "body{font-family:sans-serif;margin:2em;max-width:80em}table{border-collapse:collapse;margin-bottom:1em}"
-         "td,th{border:1px solid #ccc;padding:.2em .5em}img{width:40em;max-width:100%}figure{margin:0 0 "
+         "td,th{border:1px solid #ccc;padding:.2em .5em}img{width:48em;max-width:100%}figure{margin:0 0 "
          "2em}figcaption,.cap{font-size:.9em;color:#444}"
          "tr.default td{font-weight:bold}</style></head><body>\n"
          "<h1>Error against run time, for every approximation</h1>\n<p>Each table: an approximation at several "
