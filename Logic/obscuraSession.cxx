@@ -1,4 +1,5 @@
 #include "obscuraSession.h"
+#include "obscuraAnimatedImage.h"
 #include "obscuraError.h"
 #include "obscuraExplodedViewLogic.h"
 #include "obscuraTransferFunctionDesignLogic.h"
@@ -122,6 +123,8 @@ Session::Validate(const std::string & origin) const
       throw Error(origin, "two renders are named '" + r.name + "'");
     if (r.effect == "maskFocus" && mask.empty())
       throw Error(origin, "render '" + r.name + "': maskFocus needs a mask");
+    if (r.turntable != 0 && (r.turntable < 2 || r.turntable > 360 || r.effect == "exploded"))
+      throw Error(origin, "render '" + r.name + "': turntable must be 2..360 frames of a render that is not exploded");
   }
   if (!(contextOpacity >= 0.0 && contextOpacity <= 1.0))
     throw Error(origin, "contextOpacity must be in [0, 1]");
@@ -204,7 +207,8 @@ ReadSession(const std::string & path)
     }
     s.outputs = j.value("outputs", std::vector<std::string>{});
     for (const json & r : j.value("renders", json::array()))
-      s.renders.push_back({ r.at("name").get<std::string>(), r.at("effect").get<std::string>() });
+      s.renders.push_back(
+        { r.at("name").get<std::string>(), r.at("effect").get<std::string>(), r.value("turntable", 0) });
   }
   catch (const json::exception & e)
   {
@@ -895,6 +899,30 @@ SessionRun::Render(const Session::Render & r)
       caption += " = " + Brief(std::stod(v));
     else if (k == "stippleDensity")
       caption += ": f = " + Brief(std::stod(v));
+  if (r.turntable > 0)
+  {
+    // The turntable at half the render's size (a quarter of its time a frame), with its own small still.
+    Scene turn = scene;
+    turn.width = std::max(1, s.width / 2);
+    turn.height = std::max(1, s.height / 2);
+    turn.outputs = {};
+    turn.outputs.image = Output("turntable-" + r.name + ".png");
+    turn.turntable = r.turntable;
+    turn.outputs.turntable = Output("turntable-" + r.name + ".gif");
+    turn.outputs.turntableFrames = true;
+    std::vector<std::string> frames;
+    for (int k = 0; k < r.turntable; ++k)
+      frames.push_back(Output(AnimationFramePath("turntable-" + r.name + ".gif", k)));
+    const SceneReport tr = RunScene(turn, {}, &m_Cache);
+    for (const auto & [k, v] : tr.results)
+      if (k == "turntableSeconds")
+      {
+        std::string id = r.name; // results are identifiers
+        std::replace(id.begin(), id.end(), '-', '_');
+        m_Run.Result("turntableSeconds_" + id, v);
+      }
+    m_Report.turntables.push_back({ r.name, turn.outputs.turntable, frames });
+  }
   SessionReport::Figure figure{
     r.name, scene.outputs.image, "render", caption, 0, 0, "", scene.outputs.coverageMap, ""
   };
