@@ -28,12 +28,12 @@ obscura_library(ObscuraCore ${_here}/Core ${ITK_LIBRARIES})
 obscura_library(ObscuraIO ${_here}/IO ObscuraCore gdcmMSFF gdcmDSED gdcmCommon nlohmann_json::nlohmann_json ObscuraOIIO)
 # Where presets and colour maps are found in a build tree; an installed library finds them from the program's path.
 target_compile_definitions(ObscuraIO PUBLIC $<BUILD_INTERFACE:OBSCURA_RESOURCES_DIR="${OBSCURA_RESOURCES_DIR}">)
+# The install layout, from which an installed program finds them (ResourceDirectory()).
+target_compile_definitions(ObscuraIO PRIVATE OBSCURA_MODULE_DIR="${OBSCURA_MODULE_DIR}"
+  OBSCURA_SHARE_DIR="${OBSCURA_SHARE_DIR}")
 # Slicer volume properties (.vp.json) and their presets.
 obscura_library(ObscuraTransferFunctions ${_here}/TransferFunction ObscuraCore ObscuraIO
   VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore nlohmann_json::nlohmann_json)
-# The install layout, from which an installed program finds the presets (TransferFunction::PresetDirectory()).
-target_compile_definitions(ObscuraTransferFunctions PRIVATE OBSCURA_MODULE_DIR="${OBSCURA_MODULE_DIR}"
-  OBSCURA_SHARE_DIR="${OBSCURA_SHARE_DIR}")
 # Ray geometry, the viewpoint sphere, the visibility casters, the empty-space map and the volume renderer.
 obscura_library(ObscuraRayCasting ${_here}/RayCasting ObscuraCore)
 # A study's inputs as the logic takes them (volume, mask, transfer function) and their VTK forms.

@@ -369,9 +369,6 @@ ShownVoxels(const SceneData & d)
   return shown;
 }
 
-/// A pixel at least this opaque shows the object: what the span measures and the framing tightens onto.
-constexpr float kDrawnAlpha = 0.05f;
-
 /** The camera: on the object's box (`framing` object) or the volume's bounding sphere, magnified by `zoom`. */
 Camera
 SceneCamera(const Scene & s, const SceneData & d, const VolumeGeometry & geometry, const glm::dvec3 & direction,
@@ -673,18 +670,8 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
   Camera camera = SceneCamera(s, d, geometry, viewDirection, run, onObject);
   if (onObject)
   {
-    // The voxel framing bounds every sample a shown voxel can reach; a translucent object draws less. A preview
-    // at a quarter of the size (at least 96 pixels across) finds what is drawn, grown by one preview pixel, and
-    // the camera tightens onto it.
-    RenderSettings preview = rs;
-    preview.width = std::min(rs.width, std::max(96, rs.width / 4));
-    preview.height = std::max(1, static_cast<int>(std::lround(double(preview.width) * rs.height / rs.width)));
-    ImageExtent drawn = OpaqueExtent(renderer.Render(camera, preview), preview.width, preview.height, kDrawnAlpha);
-    drawn = { drawn.xMin - 2.0 / preview.width,
-              drawn.xMax + 2.0 / preview.width,
-              drawn.yMin - 2.0 / preview.height,
-              drawn.yMax + 2.0 / preview.height };
-    const Camera tight = ReframeOnImageExtent(camera, drawn, double(rs.width) / rs.height, s.zoom);
+    // The voxel framing bounds every sample a shown voxel can reach; a translucent object draws less.
+    const Camera tight = TightenedOnDrawing(renderer, camera, rs, s.zoom);
     const double halfBefore = camera.parallel ? camera.parallelScale : std::tan(0.5 * camera.viewAngle * M_PI / 180.0);
     const double halfAfter = tight.parallel ? tight.parallelScale : std::tan(0.5 * tight.viewAngle * M_PI / 180.0);
     run.Result("framingTightened", FormatNumber(halfBefore / halfAfter));

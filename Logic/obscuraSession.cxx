@@ -753,6 +753,7 @@ SessionRun::ExplodedView()
   job.transferFunction = s.transferFunction;
   job.width = s.width;
   job.height = s.height;
+  job.background = s.background;
   job.slabTable = Output("slabs.csv");
   job.planes = Output("slab-planes.vtp");
   job.viewpointTable = Output("entropy-rates.csv");
@@ -763,10 +764,19 @@ SessionRun::ExplodedView()
   if (render && !job.mask.empty())
     job.coverageMap = Output("coverage-exploded.png");
   std::map<std::string, std::string> measured;
+  const auto                         rendered =
+    std::find_if(s.renders.begin(), s.renders.end(), [](const Session::Render & r) { return r.effect == "exploded"; });
   for (const auto & [k, v] : RunExplodedView(job))
   {
     m_Run.Result("exploded_" + k, v);
     measured[k] = v;
+    // The render's picture measures under its own name, as every other render's.
+    if (rendered != s.renders.end() && (k == "fogLevel" || k == "objectLuminance" || k == "objectSpan"))
+    {
+      std::string id = rendered->name;
+      std::replace(id.begin(), id.end(), '-', '_');
+      m_Run.Result(k + "_" + id, v);
+    }
   }
   m_Report.tables.push_back(ReadTableForReport("Slabs of the exploded view (" + SlabStrategyName(s.exploded.strategy) +
                                                  ", most structured view by entropy rate)",

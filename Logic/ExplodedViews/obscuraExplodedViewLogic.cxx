@@ -319,7 +319,7 @@ ExplodedFocusRender
 RenderExplodedFocus(const VolumeType * volume, const LabelMapType * labels,
                     const std::vector<unsigned short> & selection, const LabelTable & table,
                     const TransferFunction & tf, const SlabTable & slabs, int width, int height, double contextOpacity,
-                    const std::vector<std::uint8_t> * objectMap)
+                    const std::vector<std::uint8_t> * objectMap, const glm::dvec3 & background)
 {
   if (!(contextOpacity >= 0.0 && contextOpacity <= 1.0))
     throw Error("contextOpacity", "must lie in (0, 1] (or 0: chosen), not " + FormatNumber(contextOpacity));
@@ -354,6 +354,7 @@ RenderExplodedFocus(const VolumeType * volume, const LabelMapType * labels,
   renderer.SetObjectMask(&object);
   RenderSettings settings;
   settings.shade = false;
+  settings.background = background;
   // One render with the context in front of the focus scaled by f; what is in front depends on the pixel grid only,
   // so it is found once per grid.
   std::map<std::pair<int, int>, std::vector<std::uint8_t>> front;
@@ -496,7 +497,8 @@ RunExplodedView(const ExplodedViewJob & job, const StageProgress & progress)
                                                       job.width,
                                                       job.height,
                                                       job.contextOpacity,
-                                                      &background.object);
+                                                      &background.object,
+                                                      job.background);
     WriteRenderedImage(r.image, job.width, job.height, job.render);
     if (!job.coverageMap.empty())
       WriteRenderedImage(r.measures.coverageMap, job.width, job.height, job.coverageMap);
@@ -509,22 +511,51 @@ RunExplodedView(const ExplodedViewJob & job, const StageProgress & progress)
   else if (!job.render.empty())
   {
     stage("render", 0.9);
-    const TransferFunction tf = LoadTransferFunction(job.transferFunction);
-    const Classification   cls = ClassifyVolume(tf, volume, job.transferFunction, job.volume);
-    VolumeRenderer         renderer;
+    const TransferFunction          tf = LoadTransferFunction(job.transferFunction);
+    const Classification            cls = ClassifyVolume(tf, volume, job.transferFunction, job.volume);
+    const std::vector<std::uint8_t> object = DetectBackground(volume).object;
+    VolumeRenderer                  renderer;
     renderer.SetVolume(volume);
     renderer.SetClassification(cls);
     renderer.SetExplosion(axis, table.Planes(), table.translation);
-    // Seen from the side (perpendicular to the axis) so the gaps show; the view grows with the spread.
-    Camera camera = Camera::LookingAt(g, ViewFrame(axis).u, true);
-    camera.parallelScale += 0.5 * (table.translation.back() - table.translation.front());
-    camera.position =
-      camera.focalPoint + 2.0 * camera.parallelScale * glm::normalize(camera.position - camera.focalPoint);
+    renderer.SetObjectMask(&object);
+    // Framed on what can be seen of the object wherever the slabs move it (the whole volume when nothing is), seen
+    // from the side and a little above, as the focus render, so the gaps and the upper cut faces show.
+    std::vector<std::uint8_t> shown = VisibleVoxels(volume, cls);
+    for (std::size_t i = 0; i < shown.size(); ++i)
+      shown[i] = shown[i] && object[i];
+    PhysicalBox box = MaskBounds(g, shown);
+    if (box.Empty())
+      box = VolumeBounds(g);
     RenderSettings settings;
     settings.width = job.width;
     settings.height = job.height;
     settings.shade = false;
-    WriteRenderedImage(renderer.Render(camera, settings), job.width, job.height, job.render);
+    settings.background = job.background;
+    // The moved slabs' box, seen obliquely, is looser than what they draw: tightened on a preview, as scenes do.
+    const Camera camera =
+      TightenedOnDrawing(renderer,
+                         FramingCamera(g,
+                                       ExplodedBounds(box, table),
+                                       ExplodedViewDirection(axis, glm::dvec3(0.0), kExplodedElevation),
+                                       true,
+                                       double(job.width) / job.height),
+                         settings);
+    FocusMeasures            m;
+    const std::vector<float> image = renderer.Render(camera, settings, &m);
+    WriteRenderedImage(image, job.width, job.height, job.render);
+    // What the session's other renders report: fog outside the object, its span and its own luminance.
+    if (m.HasOutside())
+      measures.emplace_back("fogLevel", FormatNumber(m.fogLevel));
+    const ImageExtent e = OpaqueExtent(image, job.width, job.height, kDrawnAlpha);
+    if (e.xMin <= e.xMax)
+      measures.emplace_back(
+        "objectSpan",
+        FormatNumber(std::max(0.5 * (e.xMax - e.xMin) * job.width, 0.5 * (e.yMax - e.yMin) * job.height) /
+                     std::min(job.width, job.height)));
+    const std::vector<std::uint8_t> silhouette = ObjectSilhouette(m);
+    if (std::find(silhouette.begin(), silhouette.end(), 1) != silhouette.end())
+      measures.emplace_back("objectLuminance", FormatNumber(ShownLuminance(image, silhouette, job.background)));
   }
   guard.Commit();
   NamedResults results{ { "axis", FormatNumber(axis.x) + "," + FormatNumber(axis.y) + "," + FormatNumber(axis.z) },

@@ -89,6 +89,7 @@ struct ExplodedViewJob
   /** With a mask: the factor on the context's opacity in the focus render, in (0, 1]; 0 chooses it (see
    * RenderExplodedFocus()). */
   double      contextOpacity = 0.0;
+  glm::dvec3  background{ 0.0 }; ///< the render's background colour
   std::string slabTable, planes, render, viewpointTable, viewpointSphere;
   std::string coverageMap; ///< with a mask and a render: the focus measures' coverage map (PNG)
 };
@@ -190,7 +191,8 @@ ExplodedFocusRender
 RenderExplodedFocus(const VolumeType * volume, const LabelMapType * labels,
                     const std::vector<unsigned short> & selection, const LabelTable & table,
                     const TransferFunction & tf, const SlabTable & slabs, int width, int height,
-                    double contextOpacity = 0.0, const std::vector<std::uint8_t> * objectMap = nullptr);
+                    double contextOpacity = 0.0, const std::vector<std::uint8_t> * objectMap = nullptr,
+                    const glm::dvec3 & background = glm::dvec3(0.0));
 
 /** Runs the job (most structured view, slab partition, outputs written atomically; a failure removes what this
  * run wrote). Returns axis, bestViewpoint, entropyRate, slabCount (and viewpointsEvaluated, countedVoxels); with a

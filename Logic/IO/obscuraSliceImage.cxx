@@ -1,6 +1,7 @@
 #include "obscuraSliceImage.h"
 #include "obscuraError.h"
 #include "obscuraRenderedImage.h"
+#include "obscuraResources.h"
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -12,7 +13,7 @@ namespace obscura
 ColorMap
 ColorMap::Load(const std::string & name)
 {
-  const std::string path = std::string(OBSCURA_RESOURCES_DIR) + "/ColorMaps/" + name + ".csv";
+  const std::string path = ResourceDirectory("ColorMaps") + "/" + name + ".csv";
   std::ifstream     in(path);
   if (!in)
     throw Error(path, "cannot open the colour map");

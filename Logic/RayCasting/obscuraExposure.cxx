@@ -60,10 +60,8 @@ ObscuranceHighFromSurface(const float * obscurance, const std::vector<std::uint8
 }
 
 double
-StippleDensityForCoverage(const float *                     importance,
-                          const std::vector<std::uint8_t> & surface,
-                          double                            threshold,
-                          double                            coverage)
+StippleDensityForCoverage(const float * importance, const std::vector<std::uint8_t> & surface, double threshold,
+                          double coverage)
 {
   if (!(coverage > 0.0 && coverage < 1.0))
     throw Error("stipple density", "the target coverage must be in (0, 1)");
@@ -81,7 +79,7 @@ StippleDensityForCoverage(const float *                     importance,
     if (x > 0.0f)
       smallest = std::min(smallest, double(x));
   if (!std::isfinite(smallest))
-    return 1.0; // no importance anywhere on the surface: f changes nothing
+    return 1.0;               // no importance anywhere on the surface: f changes nothing
   double hi = 1.0 / smallest; // every sample with n > 0 is white from here on
   if (share(hi) <= coverage)
     return hi;

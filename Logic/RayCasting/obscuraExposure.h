@@ -36,14 +36,12 @@ ObscuranceHighFromSurface(const float * obscurance, const std::vector<std::uint8
 /** Eq. 7.6's density factor f for which the expected share of white samples on the exposed surface,
  * mean over it of P(white) = 1 if n >= t else min(1, f n), equals `coverage` (0 < coverage < 1), with n the
  * normalised |ΔD| and t the threshold. That share is continuous and non-decreasing in f: bisection to a relative
- * 1e-12. Returns f >= 0 (0 when the threshold alone whitens enough); when even f -> infinity (every sample with n > 0 white) stays below `coverage`, the
- * largest useful f, 1 / (smallest positive n); 1 when the surface is empty. Throws obscura::Error for a coverage
- * outside (0, 1). */
+ * 1e-12. Returns f >= 0 (0 when the threshold alone whitens enough); when even f -> infinity (every sample with n > 0
+ * white) stays below `coverage`, the largest useful f, 1 / (smallest positive n); 1 when the surface is empty. Throws
+ * obscura::Error for a coverage outside (0, 1). */
 double
-StippleDensityForCoverage(const float *                     importance,
-                          const std::vector<std::uint8_t> & surface,
-                          double                            threshold,
-                          double                            coverage);
+StippleDensityForCoverage(const float * importance, const std::vector<std::uint8_t> & surface, double threshold,
+                          double coverage);
 } // namespace obscura
 
 #endif

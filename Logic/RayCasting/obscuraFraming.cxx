@@ -315,4 +315,18 @@ ReframeOnImageExtent(const Camera & c, const ImageExtent & e, double aspect, dou
   r.viewAngle = 2.0 * std::atan(halfH * ratio) * 180.0 / M_PI;
   return r;
 }
+
+Camera
+TightenedOnDrawing(const VolumeRenderer & renderer, const Camera & camera, const RenderSettings & settings, double zoom)
+{
+  RenderSettings preview = settings;
+  preview.width = std::min(settings.width, std::max(96, settings.width / 4));
+  preview.height = std::max(1, static_cast<int>(std::lround(double(preview.width) * settings.height / settings.width)));
+  ImageExtent drawn = OpaqueExtent(renderer.Render(camera, preview), preview.width, preview.height, kDrawnAlpha);
+  drawn = { drawn.xMin - 2.0 / preview.width,
+            drawn.xMax + 2.0 / preview.width,
+            drawn.yMin - 2.0 / preview.height,
+            drawn.yMax + 2.0 / preview.height };
+  return ReframeOnImageExtent(camera, drawn, double(settings.width) / settings.height, zoom);
+}
 } // namespace obscura

@@ -120,5 +120,15 @@ OpaqueExtent(const std::vector<float> & rgba, int width, int height, float alpha
 
 Camera
 ReframeOnImageExtent(const Camera & camera, const ImageExtent & extent, double aspect, double zoom = 1.0);
+
+/// A pixel at least this opaque shows the object: what a render's span is measured on and framing tightens onto.
+constexpr float kDrawnAlpha = 0.05f;
+
+/** \brief `camera` tightened onto what `renderer` draws with `settings` from it: a preview at a quarter of the
+ * size (at least 96 pixels across, at most the full size) finds the pixels at least kDrawnAlpha opaque, grown by
+ * one preview pixel each way, and ReframeOnImageExtent() fills kFramingFill * zoom with them. */
+Camera
+TightenedOnDrawing(const VolumeRenderer & renderer, const Camera & camera, const RenderSettings & settings,
+                   double zoom = 1.0);
 } // namespace obscura
 #endif

@@ -1,4 +1,5 @@
 #include "obscuraTransferFunction.h"
+#include "obscuraResources.h"
 
 #include "obscuraAtomicFile.h"
 #include "obscuraError.h"
@@ -632,23 +633,7 @@ TransferFunction::Ramp(double lo, double hi, double maxOpacity)
 std::string
 TransferFunction::PresetDirectory()
 {
-  // The install prefix from the program's own path, so that a moved install or a package unpacked anywhere still
-  // finds its presets: a module sits in <prefix>/lib/Obscura/cli-modules, any other program in <prefix>/bin.
-  std::error_code ec;
-  const fs::path  exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec)
-  {
-    for (const fs::path & programDir : { fs::path(OBSCURA_MODULE_DIR), fs::path("bin") })
-    {
-      fs::path prefix = exe.parent_path();
-      for (auto part = programDir.begin(); part != programDir.end(); ++part)
-        prefix /= "..";
-      const fs::path installed = (prefix / OBSCURA_SHARE_DIR / "Presets").lexically_normal();
-      if (fs::is_directory(installed, ec))
-        return installed.string();
-    }
-  }
-  return std::string(OBSCURA_RESOURCES_DIR) + "/Presets";
+  return ResourceDirectory("Presets");
 }
 
 std::vector<std::string>

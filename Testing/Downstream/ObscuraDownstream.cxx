@@ -1,13 +1,14 @@
 /** \file
  * \brief A downstream program built against an installed Obscura: one ITK filter checked against its definition,
- * and the host logic checked against the filter. Prints one line per check, then where it found the presets;
- * exits non-zero when a check fails.
+ * and the host logic checked against the filter. Prints one line per check, then where it found the presets and the
+ * colour maps; exits non-zero when a check fails.
  *
  * The volume is an impulse: 1 at the centre voxel of a 7^3 grid, 0 elsewhere. With radius R = 1 (sigma = R/3)
  * the kernel is w(0) = 1 / (1 + 2 exp(-4.5)), w(+-1) = exp(-4.5) w(0), so G*V is w(i) w(j) w(k) around the
  * centre, and Delta D = G*V - V (thesis eq. 7.1) is w(0)^3 - 1 at the centre and w(1) w(0)^2 beside it. */
 #include "itkSpatialImportanceImageFilter.h"
 #include "obscuraImageTypes.h"
+#include "obscuraResources.h"
 #include "obscuraTransferFunction.h"
 #include "vtkObscuraLogic.h"
 
@@ -80,6 +81,7 @@ main()
     Check("host logic against the filter, largest difference", largest, 0.0, 0.0);
     // Installed in <prefix>/bin, it reads the install's presets (the host logic starts with MR-Brain).
     std::printf("presets: %s\n", obscura::TransferFunction::PresetDirectory().c_str());
+    std::printf("colour maps: %s\n", obscura::ResourceDirectory("ColorMaps").c_str());
   }
   catch (const std::exception & e)
   {

@@ -125,9 +125,10 @@ class PackageInstall(unittest.TestCase, PresetLookup):
         p = run([os.path.join(self.moved, "bin", "ObscuraDownstream")])
         self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
         lines = p.stdout.splitlines()
-        self.assertEqual(len(lines), 6, p.stdout)
+        self.assertEqual(len(lines), 7, p.stdout)
         self.assertTrue(all(line.startswith("ok ") for line in lines[:5]), p.stdout)
         self.assertEqual(lines[5], "presets: " + os.path.join(self.moved, "share", "obscura", "Presets"))
+        self.assertEqual(lines[6], "colour maps: " + os.path.join(self.moved, "share", "obscura", "ColorMaps"))
 
 
 if __name__ == "__main__":

@@ -1137,7 +1137,10 @@ TEST(ExplodedFocus, JobErrorsNameTheOptionOrFile)
   job.mask.clear();
   job.coverageMap.clear();
   const NamedResults plain = RunExplodedView(job);
-  EXPECT_EQ(plain.size(), 6u);
+  EXPECT_EQ(plain.size(), 9u); // the view's six and the picture's fog, span and luminance
+  std::map<std::string, std::string> p(plain.begin(), plain.end());
+  for (const char * key : { "fogLevel", "objectSpan", "objectLuminance" })
+    EXPECT_EQ(p.count(key), 1u) << key;
 }
 
 TEST(ExplodedFocus, Ch2betHippocampiOnTheCutFaces)

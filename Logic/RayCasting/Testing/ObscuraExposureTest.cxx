@@ -66,14 +66,14 @@ TEST(Exposure, StippleDensityGivesTheTargetShareOfWhiteSamples)
 {
   // Uniform n on [0, 1): mean min(1, f n) = f / 2 for f <= 1, so a 0.4 coverage needs f = 0.8; above 1 it is
   // 1 - 1 / (2 f), so 0.75 needs f = 2. Checked against the definition on the values themselves.
-  const std::size_t               count = 20000;
-  std::vector<float>              n(count);
-  std::mt19937                    rng(7);
+  const std::size_t                     count = 20000;
+  std::vector<float>                    n(count);
+  std::mt19937                          rng(7);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
   for (float & x : n)
     x = u(rng);
   const std::vector<std::uint8_t> all(count, 1);
-  auto share = [&](double f, double t) {
+  auto                            share = [&](double f, double t) {
     double s = 0.0;
     for (float x : n)
       s += x >= t ? 1.0 : std::min(1.0, f * x);
@@ -96,8 +96,7 @@ TEST(Exposure, StippleDensityGivesTheTargetShareOfWhiteSamples)
   std::vector<float> sparse(100, 0.0f);
   sparse[3] = 1e-30f; // a tiny value: f = 1e30 stays finite
   sparse[7] = 0.25f;
-  EXPECT_FLOAT_EQ(float(StippleDensityForCoverage(sparse.data(), std::vector<std::uint8_t>(100, 1), 1.0, 0.4)),
-                  1e30f);
+  EXPECT_FLOAT_EQ(float(StippleDensityForCoverage(sparse.data(), std::vector<std::uint8_t>(100, 1), 1.0, 0.4)), 1e30f);
   EXPECT_THROW(StippleDensityForCoverage(n.data(), all, 1.0, 0.0), Error);
   EXPECT_THROW(StippleDensityForCoverage(n.data(), all, 1.0, 1.0), Error);
 }
