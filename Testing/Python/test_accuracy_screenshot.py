@@ -8,7 +8,7 @@ import unittest
 
 from test_report_screenshot import CHROMIUM, check_screenshot, read_png, rgb_rows, screenshot_report
 
-BIN = os.environ["OBSCURA_BIN"]
+BIN = os.environ["OBSCURA_PROGRAMS"]  # build/bin: a benchmark tool, not a module
 DATA = os.path.join(os.environ["OBSCURA_SOURCE"], "Testing", "Data")
 TMP = os.path.join(os.environ.get("OBSCURA_TEST_TMP", "/tmp"), "accuracy-screenshot")
 # The SVG page (PlotStyle: 800 x 560 pt, drawn at 4/3 px a pt) and its plot area (the viewport, as fractions).

@@ -181,8 +181,13 @@ class SessionModule(unittest.TestCase):
             if modality:
                 self.assertTrue(any(("modality " + modality).lower() in n.lower() for n in report["notes"]),
                                 report["notes"])
-        self.assertTrue(chosen["CT"].startswith("CT-"), chosen)
+            if not modality:
+                self.assertTrue(any("no modality" in n for n in report["notes"]), report["notes"])
+        # The synthetic head's range is not Hounsfield's: as CT the CT presets are transparent over it, so the rule
+        # falls back to a grey ramp; as MR (or unnamed, from its intensities) an MR preset.
+        self.assertEqual(chosen["CT"], "grey ramp", chosen)
         self.assertTrue(chosen["MR"].startswith("MR"), chosen)
+        self.assertEqual(chosen[""], chosen["MR"], chosen)
 
     def test_study_options_that_do_not_fit_are_one_line_and_leave_nothing(self):
         path = session("study-bad")
