@@ -705,7 +705,10 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
       run.Result("fogLevel", FormatNumber(measures.fogLevel));
     const std::vector<std::uint8_t> object = ObjectSilhouette(measures);
     if (std::find(object.begin(), object.end(), 1) != object.end())
+    {
       run.Result("objectLuminance", FormatNumber(ShownLuminance(rgba, object, rs.background)));
+      run.Result("objectOpacity", FormatNumber(MeanOpacity(rgba, object)));
+    }
   }
   WriteRenderedImage(rgba, rs.width, rs.height, s.outputs.image);
   run.Written(s.outputs.image);

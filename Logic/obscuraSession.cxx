@@ -771,7 +771,8 @@ SessionRun::ExplodedView()
     m_Run.Result("exploded_" + k, v);
     measured[k] = v;
     // The render's picture measures under its own name, as every other render's.
-    if (rendered != s.renders.end() && (k == "fogLevel" || k == "objectLuminance" || k == "objectSpan"))
+    if (rendered != s.renders.end() &&
+        (k == "fogLevel" || k == "objectLuminance" || k == "objectOpacity" || k == "objectSpan"))
     {
       std::string id = rendered->name;
       std::replace(id.begin(), id.end(), '-', '_');
@@ -941,7 +942,8 @@ SessionRun::Render(const Session::Render & r)
   std::map<std::string, std::string> measured;
   for (const auto & [k, v] : sr.results)
     if (k == "renderSamples" || k == "focusCoverage" || k == "focusImageShare" || k == "contextCoverage" ||
-        k == "fogLevel" || k == "objectLuminance" || k == "objectSpan" || k == "ambientHigh" || k == "stippleDensity")
+        k == "fogLevel" || k == "objectLuminance" || k == "objectOpacity" || k == "objectSpan" || k == "ambientHigh" ||
+        k == "stippleDensity")
     {
       m_Run.Result(k + "_" + id, v);
       measured[k] = v;

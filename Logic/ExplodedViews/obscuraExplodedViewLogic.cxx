@@ -555,7 +555,10 @@ RunExplodedView(const ExplodedViewJob & job, const StageProgress & progress)
                      std::min(job.width, job.height)));
     const std::vector<std::uint8_t> silhouette = ObjectSilhouette(m);
     if (std::find(silhouette.begin(), silhouette.end(), 1) != silhouette.end())
+    {
       measures.emplace_back("objectLuminance", FormatNumber(ShownLuminance(image, silhouette, job.background)));
+      measures.emplace_back("objectOpacity", FormatNumber(MeanOpacity(image, silhouette)));
+    }
   }
   guard.Commit();
   NamedResults results{ { "axis", FormatNumber(axis.x) + "," + FormatNumber(axis.y) + "," + FormatNumber(axis.z) },

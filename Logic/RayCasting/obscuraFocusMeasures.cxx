@@ -328,4 +328,20 @@ ShownLuminance(const std::vector<float> & rgba, const std::vector<std::uint8_t> 
     }
   return opacity > 0.0 ? std::max(0.0, sum / opacity) : 0.0;
 }
+
+double
+MeanOpacity(const std::vector<float> & rgba, const std::vector<std::uint8_t> & pixels)
+{
+  if (rgba.size() != 4 * pixels.size())
+    throw Error("mean opacity", "the pixel set does not match the image");
+  double      sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < pixels.size(); ++i)
+    if (pixels[i])
+    {
+      sum += rgba[4 * i + 3];
+      ++n;
+    }
+  return n ? sum / double(n) : 0.0;
+}
 } // namespace obscura

@@ -96,6 +96,11 @@ double
 ShownLuminance(const std::vector<float> & rgba, const std::vector<std::uint8_t> & pixels,
                const glm::dvec3 & background);
 
+/** The mean opacity (alpha) of the pixels set in `pixels`: how much of the object's silhouette the render covers,
+ * what ShownLuminance's weighting leaves out (a faint object reads bright there); 0 when none is set. */
+double
+MeanOpacity(const std::vector<float> & rgba, const std::vector<std::uint8_t> & pixels);
+
 /** \brief What the renderer records per pixel for the focus measures. */
 struct FocusPixel
 {

@@ -63,8 +63,9 @@ class StudyCorpus(unittest.TestCase):
                     fog = float(results["fogLevel_" + r])
                     span = float(results.get("objectSpan_" + r, "0"))
                     luminance = float(results.get("objectLuminance_" + r, "nan"))
-                    print("  %-28s fog %.4f (bar < %g)  span %.3f (bar >= %g)  luminance %.3f (bar %g..%g)"
-                          % (r, fog, FOG_BAR, span, SPAN_BAR, luminance, *LUMINANCE_BAR))
+                    opacity = float(results.get("objectOpacity_" + r, "nan"))
+                    print("  %-28s fog %.4f (bar < %g)  span %.3f (bar >= %g)  luminance %.3f (bar %g..%g)  opacity %.2f"
+                          % (r, fog, FOG_BAR, span, SPAN_BAR, luminance, *LUMINANCE_BAR, opacity))
                     if fog >= FOG_BAR:
                         missed.append("%s %s: fog %.4f" % (name, r, fog))
                     if span < SPAN_BAR:

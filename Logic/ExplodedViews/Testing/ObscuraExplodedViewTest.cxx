@@ -1137,9 +1137,9 @@ TEST(ExplodedFocus, JobErrorsNameTheOptionOrFile)
   job.mask.clear();
   job.coverageMap.clear();
   const NamedResults plain = RunExplodedView(job);
-  EXPECT_EQ(plain.size(), 9u); // the view's six and the picture's fog, span and luminance
+  EXPECT_EQ(plain.size(), 10u); // the view's six and the picture's fog, span, luminance and opacity
   std::map<std::string, std::string> p(plain.begin(), plain.end());
-  for (const char * key : { "fogLevel", "objectSpan", "objectLuminance" })
+  for (const char * key : { "fogLevel", "objectSpan", "objectLuminance", "objectOpacity" })
     EXPECT_EQ(p.count(key), 1u) << key;
 }
 

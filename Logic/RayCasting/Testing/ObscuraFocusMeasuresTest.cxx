@@ -585,6 +585,9 @@ TEST(FocusMeasures, ShownLuminanceIsTheObjectsOwnColourWeightedByOpacity)
   EXPECT_NEAR(ShownLuminance(rgba, object, bg), (1.0 + 0.25 * 0.2126 * 0.8) / 1.25, 1e-6);
   // MeanLuminance counts the background seen through the transparent pixels as the object's brightness.
   EXPECT_LT(MeanLuminance(rgba, object), ShownLuminance(rgba, object, bg));
+  // The opacity the weighting leaves out: (1 + 0.25 + 0) / 3 over the object.
+  EXPECT_NEAR(MeanOpacity(rgba, object), 1.25 / 3.0, 1e-7);
+  EXPECT_EQ(MeanOpacity(rgba, { 0, 0, 0, 0 }), 0.0);
   // Nothing opaque: 0, not a division by zero; a set of the wrong size is refused.
   EXPECT_EQ(ShownLuminance(rgba, { 0, 0, 1, 0 }, bg), 0.0);
   EXPECT_THROW(ShownLuminance(rgba, { 1, 1 }, bg), obscura::Error);
