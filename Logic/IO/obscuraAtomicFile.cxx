@@ -71,17 +71,10 @@ AtomicFile::Write(const std::string & text)
 int
 AtomicFile::Commit()
 {
-  // fsync before the rename: after a crash the target holds the old content or the new, never a hole.
-  const int fd = ::open(m_Temporary.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0)
-    return errno;
-  if (::fsync(fd) != 0)
-  {
-    const int e = errno;
-    ::close(fd);
-    return e;
-  }
-  ::close(fd);
+  // The rename is what makes a write all-or-nothing: a failed or killed run leaves only its temporary, never a
+  // half-written output. No fsync before it: that made durability against power loss cost 0.4 to 0.7 s for a
+  // 38 MB volume (most of a fast module's run); ITK's and VTK's writers, and so the hosts, do not pay it either,
+  // and ext4 flushes a file replaced by rename before the rename commits (auto_da_alloc).
   if (std::rename(m_Temporary.c_str(), m_Path.c_str()) != 0)
     return errno;
   m_Committed = true;

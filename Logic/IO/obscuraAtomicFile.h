@@ -5,11 +5,11 @@
 namespace obscura
 {
 /** \brief The one mechanism behind every atomic write in Obscura (images, tables, transfer functions, reports,
- * return parameter files): a hidden temporary beside the target, flushed to disk and renamed over it.
+ * return parameter files): a hidden temporary beside the target, renamed over it.
  *
  * The temporary is created with O_EXCL, so it never clobbers another writer's file, under a name unique to the
  * process and the call (".<stem>.tmp<pid>-<n><extension>"): it keeps the target's extension (".nii.gz" as one),
- * since writers such as ITK's and OpenImageIO's pick the format from it. Commit() fsyncs it and renames it over
+ * since writers such as ITK's and OpenImageIO's pick the format from it. Commit() renames it over
  * the target (one file system, so the rename is atomic); until then the destructor removes it. The methods report
  * errno rather than throw, so that each caller words its errors as its users expect. */
 class AtomicFile

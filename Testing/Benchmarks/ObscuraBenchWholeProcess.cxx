@@ -231,21 +231,12 @@ Measure(const std::vector<std::string> & argv, const std::string & scratch, int 
   return row;
 }
 
-/** Where the module executables are: beside this program, else the first folder below the build tree that holds
- * them (the modules may have a folder of their own). */
+/** Where the module executables are: the build tree's module folder (OBSCURA_MODULE_DIR in CMakeLists.txt) beside
+ * this program's bin/, not whatever an older build left in bin/ itself. */
 std::string
 ModuleDirectory(const std::filesystem::path & self)
 {
-  const std::filesystem::path here = self.parent_path();
-  if (Exists((here / "ObscuraRender").string()))
-    return here.string();
-  std::error_code ec;
-  for (auto it = std::filesystem::recursive_directory_iterator(here.parent_path(), ec);
-       it != std::filesystem::recursive_directory_iterator();
-       it.increment(ec))
-    if (it.depth() < 4 && it->path().filename() == "ObscuraRender" && it->is_regular_file())
-      return it->path().parent_path().string();
-  return here.string();
+  return (self.parent_path().parent_path() / "lib" / "Obscura" / "cli-modules").string();
 }
 } // namespace
 
