@@ -476,7 +476,8 @@ private:
   std::vector<unsigned short>        m_Selection;          // its focus segments' labels
   std::map<std::string, std::string> m_Written;            // output name -> path
   std::string                        m_DesignedTF, m_DesignedSlots, m_DesignCaption;
-  SessionReport::Figure              m_ExplodedFigure; // shown with the renders, in the order the session lists them
+  std::string           m_ChosenTransferFunction; ///< what "auto" chose, for captions (the file it wrote is no name)
+  SessionReport::Figure m_ExplodedFigure;         // shown with the renders, in the order the session lists them
 };
 
 void
@@ -534,7 +535,8 @@ SessionRun::ChooseDefaults(const Background & background)
   {
     s.transferFunction = Output("study-transfer-function.vp.json");
     d.transferFunction.WriteVolumePropertyJson(s.transferFunction);
-    m_Run.Result("transferFunctionChosen", d.preset.empty() ? std::string("grey ramp") : d.preset);
+    m_ChosenTransferFunction = d.preset.empty() ? std::string("grey ramp") : d.preset;
+    m_Run.Result("transferFunctionChosen", m_ChosenTransferFunction);
     m_Report.notes.push_back(d.presetReason);
   }
   if (s.volumetricAO.radius == 0 || s.obscurance.dmax == 0.0 || s.spatialImportance.radius == 0)
@@ -827,7 +829,9 @@ SessionRun::Render(const Session::Render & r)
   scene.background = s.background;
   scene.shading = true;
   scene.outputs.image = Output("render-" + r.name + ".png");
-  std::string         caption = "shaded, transfer function " + s.transferFunction;
+  std::string caption =
+    "shaded, transfer function " +
+    (m_ChosenTransferFunction.empty() ? s.transferFunction : m_ChosenTransferFunction + " (chosen from the data)");
   const std::string & e = r.effect;
   if (e == "maskFocus")
   {
