@@ -681,15 +681,6 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
   const bool               measure = !s.mip;
   const std::vector<float> rgba = renderer.Render(camera, rs, measure ? &measures : nullptr);
   run.Result("renderSamples", std::to_string(renderer.LastSampleCount()));
-  {
-    // How much of the frame the picture fills: the box of the pixels the render makes at least 5% opaque, its
-    // larger side over the image's smaller side (what the object framing aims at).
-    const ImageExtent e = OpaqueExtent(rgba, rs.width, rs.height, kDrawnAlpha);
-    if (e.xMin <= e.xMax)
-      run.Result("objectSpan",
-                 FormatNumber(std::max(0.5 * (e.xMax - e.xMin) * rs.width, 0.5 * (e.yMax - e.yMin) * rs.height) /
-                              std::min(rs.width, rs.height)));
-  }
   if (measure)
   {
     // Each measure beside its denominator: a 0 over no pixel is "undefined", not "hidden" (obscuraFocusMeasures.h).
@@ -703,13 +694,9 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
       run.Result("contextCoverage", FormatNumber(measures.contextCoverage));
     if (measures.HasOutside())
       run.Result("fogLevel", FormatNumber(measures.fogLevel));
-    const std::vector<std::uint8_t> object = ObjectSilhouette(measures);
-    if (std::find(object.begin(), object.end(), 1) != object.end())
-    {
-      run.Result("objectLuminance", FormatNumber(ShownLuminance(rgba, object, rs.background)));
-      run.Result("objectOpacity", FormatNumber(MeanOpacity(rgba, object)));
-    }
   }
+  for (const auto & [k, v] : PictureMeasures(rgba, rs.width, rs.height, measure ? &measures : nullptr, rs.background))
+    run.Result(k, v);
   WriteRenderedImage(rgba, rs.width, rs.height, s.outputs.image);
   run.Written(s.outputs.image);
   if (!s.outputs.coverageMap.empty())

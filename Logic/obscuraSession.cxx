@@ -35,7 +35,18 @@ namespace
 {
 /// The share of the exposed surface a default stipple render draws white: 0.4 leaves it a stippled grey, not a white
 /// silhouette (Session::spatialImportance.stippleDensity 0).
-constexpr double            kStippleSurfaceCoverage = 0.4;
+constexpr double kStippleSurfaceCoverage = 0.4;
+/// What every render's picture is measured by (fog, and PictureMeasures), reported per render.
+const std::set<std::string> kPictureMeasures{ "fogLevel", "objectLuminance", "objectOpacity", "objectSpan" };
+
+/// A render's name as a result key's suffix: results are identifiers.
+std::string
+ResultId(std::string name)
+{
+  std::replace(name.begin(), name.end(), '-', '_');
+  return name;
+}
+
 const std::set<std::string> kOutputs{ "vomiAO",        "viewpointMeasures", "obscurance",
                                       "colorBleeding", "saliency",          "volumetricAO",
                                       "aoGradient",    "spatialImportance", "designedTransferFunction",
@@ -773,13 +784,8 @@ SessionRun::ExplodedView()
     m_Run.Result("exploded_" + k, v);
     measured[k] = v;
     // The render's picture measures under its own name, as every other render's.
-    if (rendered != s.renders.end() &&
-        (k == "fogLevel" || k == "objectLuminance" || k == "objectOpacity" || k == "objectSpan"))
-    {
-      std::string id = rendered->name;
-      std::replace(id.begin(), id.end(), '-', '_');
-      m_Run.Result(k + "_" + id, v);
-    }
+    if (rendered != s.renders.end() && kPictureMeasures.count(k))
+      m_Run.Result(k + "_" + ResultId(rendered->name), v);
   }
   m_Report.tables.push_back(ReadTableForReport("Slabs of the exploded view (" + SlabStrategyName(s.exploded.strategy) +
                                                  ", most structured view by entropy rate)",
@@ -932,22 +938,18 @@ SessionRun::Render(const Session::Render & r)
     for (const auto & [k, v] : tr.results)
       if (k == "turntableSeconds")
       {
-        std::string id = r.name; // results are identifiers
-        std::replace(id.begin(), id.end(), '-', '_');
-        m_Run.Result("turntableSeconds_" + id, v);
+        m_Run.Result("turntableSeconds_" + ResultId(r.name), v);
       }
     m_Report.turntables.push_back({ r.name, turn.outputs.turntable, frames });
   }
   SessionReport::Figure figure{
     r.name, scene.outputs.image, "render", caption, 0, 0, "", scene.outputs.coverageMap, ""
   };
-  std::string id = r.name;
-  std::replace(id.begin(), id.end(), '-', '_');
+  const std::string                  id = ResultId(r.name);
   std::map<std::string, std::string> measured;
   for (const auto & [k, v] : sr.results)
-    if (k == "renderSamples" || k == "focusCoverage" || k == "focusImageShare" || k == "contextCoverage" ||
-        k == "fogLevel" || k == "objectLuminance" || k == "objectOpacity" || k == "objectSpan" || k == "ambientHigh" ||
-        k == "stippleDensity")
+    if (kPictureMeasures.count(k) || k == "renderSamples" || k == "focusCoverage" || k == "focusImageShare" ||
+        k == "contextCoverage" || k == "ambientHigh" || k == "stippleDensity")
     {
       m_Run.Result(k + "_" + id, v);
       measured[k] = v;

@@ -547,18 +547,8 @@ RunExplodedView(const ExplodedViewJob & job, const StageProgress & progress)
     // What the session's other renders report: fog outside the object, its span and its own luminance.
     if (m.HasOutside())
       measures.emplace_back("fogLevel", FormatNumber(m.fogLevel));
-    const ImageExtent e = OpaqueExtent(image, job.width, job.height, kDrawnAlpha);
-    if (e.xMin <= e.xMax)
-      measures.emplace_back(
-        "objectSpan",
-        FormatNumber(std::max(0.5 * (e.xMax - e.xMin) * job.width, 0.5 * (e.yMax - e.yMin) * job.height) /
-                     std::min(job.width, job.height)));
-    const std::vector<std::uint8_t> silhouette = ObjectSilhouette(m);
-    if (std::find(silhouette.begin(), silhouette.end(), 1) != silhouette.end())
-    {
-      measures.emplace_back("objectLuminance", FormatNumber(ShownLuminance(image, silhouette, job.background)));
-      measures.emplace_back("objectOpacity", FormatNumber(MeanOpacity(image, silhouette)));
-    }
+    const NamedResults picture = PictureMeasures(image, job.width, job.height, &m, job.background);
+    measures.insert(measures.end(), picture.begin(), picture.end());
   }
   guard.Commit();
   NamedResults results{ { "axis", FormatNumber(axis.x) + "," + FormatNumber(axis.y) + "," + FormatNumber(axis.z) },

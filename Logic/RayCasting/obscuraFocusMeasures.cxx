@@ -297,6 +297,16 @@ ObjectSilhouette(const FocusMeasures & m)
   return silhouette;
 }
 
+namespace
+{
+/// Rec. 709 luminance of a linear RGB colour.
+double
+Luminance(double r, double g, double b)
+{
+  return 0.2126 * r + 0.7152 * g + 0.0722 * b;
+}
+} // namespace
+
 double
 MeanLuminance(const std::vector<float> & rgba, const std::vector<std::uint8_t> & pixels)
 {
@@ -305,7 +315,7 @@ MeanLuminance(const std::vector<float> & rgba, const std::vector<std::uint8_t> &
   for (std::size_t i = 0; i < pixels.size(); ++i)
     if (pixels[i])
     {
-      sum += 0.2126 * rgba[4 * i] + 0.7152 * rgba[4 * i + 1] + 0.0722 * rgba[4 * i + 2];
+      sum += Luminance(rgba[4 * i], rgba[4 * i + 1], rgba[4 * i + 2]);
       ++n;
     }
   return n ? sum / double(n) : 0.0;
@@ -316,14 +326,14 @@ ShownLuminance(const std::vector<float> & rgba, const std::vector<std::uint8_t> 
 {
   if (rgba.size() != 4 * pixels.size())
     throw Error("shown luminance", "the pixel set does not match the image");
-  const double bgLuminance = 0.2126 * background.r + 0.7152 * background.g + 0.0722 * background.b;
+  const double bgLuminance = Luminance(background.r, background.g, background.b);
   double       sum = 0.0, opacity = 0.0;
   for (std::size_t i = 0; i < pixels.size(); ++i)
     if (pixels[i])
     {
       const double alpha = rgba[4 * i + 3];
       // Luminance is linear in the colour, so the background's share comes off the pixel's luminance directly.
-      sum += 0.2126 * rgba[4 * i] + 0.7152 * rgba[4 * i + 1] + 0.0722 * rgba[4 * i + 2] - (1.0 - alpha) * bgLuminance;
+      sum += Luminance(rgba[4 * i], rgba[4 * i + 1], rgba[4 * i + 2]) - (1.0 - alpha) * bgLuminance;
       opacity += alpha;
     }
   return opacity > 0.0 ? std::max(0.0, sum / opacity) : 0.0;

@@ -329,4 +329,26 @@ TightenedOnDrawing(const VolumeRenderer & renderer, const Camera & camera, const
             drawn.yMax + 2.0 / preview.height };
   return ReframeOnImageExtent(camera, drawn, double(settings.width) / settings.height, zoom);
 }
+
+NamedResults
+PictureMeasures(const std::vector<float> & rgba, int width, int height, const FocusMeasures * measures,
+                const glm::dvec3 & background)
+{
+  NamedResults      r;
+  const ImageExtent e = OpaqueExtent(rgba, width, height, kDrawnAlpha);
+  if (e.xMin <= e.xMax)
+    r.emplace_back("objectSpan",
+                   FormatNumber(std::max(0.5 * (e.xMax - e.xMin) * width, 0.5 * (e.yMax - e.yMin) * height) /
+                                std::min(width, height)));
+  if (measures)
+  {
+    const std::vector<std::uint8_t> object = ObjectSilhouette(*measures);
+    if (std::find(object.begin(), object.end(), 1) != object.end())
+    {
+      r.emplace_back("objectLuminance", FormatNumber(ShownLuminance(rgba, object, background)));
+      r.emplace_back("objectOpacity", FormatNumber(MeanOpacity(rgba, object)));
+    }
+  }
+  return r;
+}
 } // namespace obscura

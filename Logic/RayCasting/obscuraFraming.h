@@ -1,6 +1,7 @@
 #ifndef obscuraFraming_h
 #define obscuraFraming_h
 #include "obscuraRayGeometry.h"
+#include "obscuraResults.h"
 #include "obscuraVolumeRenderer.h"
 #include <glm/vec3.hpp>
 #include <cstdint>
@@ -130,5 +131,13 @@ constexpr float kDrawnAlpha = 0.05f;
 Camera
 TightenedOnDrawing(const VolumeRenderer & renderer, const Camera & camera, const RenderSettings & settings,
                    double zoom = 1.0);
+
+/** \brief What a render's picture shows of its object, the figures the study corpus holds to its bars:
+ * objectSpan, the larger side of the box of the pixels at least kDrawnAlpha opaque over the image's smaller side
+ * (what the framing aims at); with the render's focus measures, objectLuminance (ShownLuminance) and objectOpacity
+ * (MeanOpacity) over the object's silhouette. Each is left out where it has no pixels. */
+NamedResults
+PictureMeasures(const std::vector<float> & rgba, int width, int height, const FocusMeasures * measures,
+                const glm::dvec3 & background);
 } // namespace obscura
 #endif
