@@ -49,15 +49,12 @@ find_package(GLEW REQUIRED)
 set(OBSCURA_VTK_COMPONENTS CommonCore CommonDataModel CommonMath CommonTransforms FiltersSources RenderingCore IOXML
   RenderingVolume RenderingOpenGL2 RenderingVolumeOpenGL2)
 find_package(VTK 9.1 REQUIRED COMPONENTS ${OBSCURA_VTK_COMPONENTS})
-# Debian's OpenImageIOConfig.cmake names /usr/include/opencv4 even when OpenCV is absent; link the libraries
-# directly instead of pulling in OpenCV's headers for nothing.
-find_path(OIIO_INCLUDE_DIR OpenImageIO/imageio.h REQUIRED)
-find_library(OIIO_LIBRARY OpenImageIO REQUIRED)
-find_library(OIIO_UTIL_LIBRARY OpenImageIO_Util REQUIRED)
-add_library(ObscuraOIIO INTERFACE)
-target_include_directories(ObscuraOIIO INTERFACE ${OIIO_INCLUDE_DIR})
-target_link_libraries(ObscuraOIIO INTERFACE ${OIIO_LIBRARY} ${OIIO_UTIL_LIBRARY})
-obscura_install_library(ObscuraOIIO "")
+# PNG renders through libpng and animations through giflib, each the reference library for its format. Not
+# OpenImageIO: its 260 transitive libraries (OpenCV, FFmpeg, OpenVDB...) cost every module 0.25 s of dynamic
+# symbol lookup at start-up, more than the whole computation of several modules, for two formats it itself writes
+# with libpng and giflib.
+find_package(PNG 1.6 REQUIRED)
+find_package(GIF 5 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 QUIET)
 find_package(GDCM REQUIRED)

@@ -25,7 +25,7 @@ set(_here ${CMAKE_CURRENT_SOURCE_DIR})
 # Images, errors, allocators, classification, the separable passes and their ITK filters.
 obscura_library(ObscuraCore ${_here}/Core ${ITK_LIBRARIES})
 # Volumes, DICOM studies, segmentations, PNG renders and slices.
-obscura_library(ObscuraIO ${_here}/IO ObscuraCore gdcmMSFF gdcmDSED gdcmCommon nlohmann_json::nlohmann_json ObscuraOIIO)
+obscura_library(ObscuraIO ${_here}/IO ObscuraCore gdcmMSFF gdcmDSED gdcmCommon nlohmann_json::nlohmann_json PNG::PNG GIF::GIF)
 # Where presets and colour maps are found in a build tree; an installed library finds them from the program's path.
 target_compile_definitions(ObscuraIO PUBLIC $<BUILD_INTERFACE:OBSCURA_RESOURCES_DIR="${OBSCURA_RESOURCES_DIR}">)
 # The install layout, from which an installed program finds them (ResourceDirectory()).
@@ -55,4 +55,4 @@ set(OBSCURA_CHAPTERS 3 VisibilityChannel 4 ExplodedViews 5 Obscurances 6 Volumet
 obscura_library(ObscuraLogic ${_here} ObscuraCh3VisibilityChannel ObscuraCh4ExplodedViews ObscuraCh5Obscurances
   ObscuraCh6VolumetricAO ObscuraCh7SpatialImportance ObscuraCh8TransferFunctionDesign ObscuraCuda
   VTK::CommonCore VTK::CommonDataModel VTK::CommonMath VTK::CommonTransforms VTK::FiltersSources VTK::RenderingCore
-  VTK::IOXML ObscuraOIIO nlohmann_json::nlohmann_json)
+  VTK::IOXML nlohmann_json::nlohmann_json)

@@ -36,5 +36,5 @@ set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 # The headers and static libraries are for building against it (find_package(Obscura)), which needs these too.
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS
-  "libinsighttoolkit5-dev, libvtk9-dev, libgdcm-dev, libopenimageio-dev, libplplot-dev, nlohmann-json3-dev, libpugixml-dev, libcli11-dev")
+  "libinsighttoolkit5-dev, libvtk9-dev, libgdcm-dev, libpng-dev, libgif-dev, libplplot-dev, nlohmann-json3-dev, libpugixml-dev, libcli11-dev")
 include(CPack)

@@ -12,7 +12,7 @@ std::vector<unsigned char>
 RenderedImageRgb(const std::vector<float> & rgba, int width, int height, const std::string & what);
 
 /** \brief Writes 8-bit RGB frames (each width * height * 3 bytes) as an animated GIF that loops forever at
- * `framesPerSecond` (OpenImageIO's GIF writer, one subimage a frame, a palette of 256 colours per frame). GIF,
+ * `framesPerSecond` (giflib; one palette of 256 colours for every frame, by median cut over all their pixels). GIF,
  * because every browser and every slide program (PowerPoint, Keynote, Google Slides, LibreOffice Impress) plays
  * it with no codec; the report's frame slider shows the lossless PNG frames. Deterministic: the same frames give
  * the same bytes. Written atomically; throws obscura::Error naming the path for no frames, a frame of the wrong

@@ -1,7 +1,7 @@
 #include "obscuraRenderedImage.h"
 #include "obscuraError.h"
 #include "obscuraVolumeIO.h"
-#include <OpenImageIO/imageio.h>
+#include <png.h>
 #include <algorithm>
 #include <cmath>
 
@@ -10,22 +10,21 @@ namespace obscura
 void
 WriteRenderedImage(const std::vector<float> & rgba, int width, int height, const std::string & path)
 {
-  if (rgba.size() != std::size_t(width) * height * 4)
+  if (path.size() < 4 || path.compare(path.size() - 4, 4, ".png") != 0)
+    throw Error(path, "unsupported image format (use .png)");
+  if (width <= 0 || height <= 0 || rgba.size() != std::size_t(width) * height * 4)
     throw Error(path, "image buffer does not match " + std::to_string(width) + "x" + std::to_string(height));
   std::vector<unsigned char> bytes(rgba.size());
   for (std::size_t i = 0; i < rgba.size(); ++i)
     bytes[i] = i % 4 == 3 ? 255 : static_cast<unsigned char>(std::lround(std::clamp(rgba[i], 0.0f, 1.0f) * 255.0f));
   WriteFileAtomically(path, [&](const std::string & tmp) {
-    auto out = OIIO::ImageOutput::create(tmp);
-    if (!out)
-      throw Error(path, "unsupported image format (use .png)");
-    const OIIO::ImageSpec spec(width, height, 4, OIIO::TypeDesc::UINT8);
-    if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::UINT8, bytes.data()) || !out->close())
-    {
-      std::string reason = out->geterror();
-      std::replace(reason.begin(), reason.end(), '\n', ' ');
-      throw Error(path, "cannot write image" + (reason.empty() ? std::string() : " (" + reason + ")"));
-    }
+    png_image image{};
+    image.version = PNG_IMAGE_VERSION;
+    image.width = static_cast<png_uint_32>(width);
+    image.height = static_cast<png_uint_32>(height);
+    image.format = PNG_FORMAT_RGBA;
+    if (!png_image_write_to_file(&image, tmp.c_str(), 0, bytes.data(), 0, nullptr))
+      throw Error(path, std::string("cannot write image (") + image.message + ")");
     return true;
   });
 }

@@ -9,7 +9,7 @@
 #include "obscuraVTKConversions.h"
 #include "obscuraVolumeIO.h"
 #include "itkImageRegionIteratorWithIndex.h"
-#include <OpenImageIO/imageio.h>
+#include <png.h>
 #include <gtest/gtest.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
@@ -208,17 +208,16 @@ namespace
 std::vector<unsigned char>
 ReadPng(const std::string & path, int & width, int & height)
 {
-  auto in = OIIO::ImageInput::open(path);
-  if (!in)
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&image, path.c_str()))
     return {};
-  width = in->spec().width;
-  height = in->spec().height;
-  std::vector<unsigned char> rgba(std::size_t(width) * height * in->spec().nchannels);
-  in->read_image(0, 0, 0, in->spec().nchannels, OIIO::TypeDesc::UINT8, rgba.data());
-  std::vector<unsigned char> rgb;
-  for (std::size_t p = 0; p < std::size_t(width) * height; ++p)
-    for (int c = 0; c < 3; ++c)
-      rgb.push_back(rgba[p * in->spec().nchannels + c]);
+  image.format = PNG_FORMAT_RGB;
+  std::vector<unsigned char> rgb(PNG_IMAGE_SIZE(image));
+  if (!png_image_finish_read(&image, nullptr, rgb.data(), 0, nullptr))
+    return {};
+  width = int(image.width);
+  height = int(image.height);
   return rgb;
 }
 /** Columns and rows spanned by pixels that are not the (black) background, as a fraction of the image side. */
