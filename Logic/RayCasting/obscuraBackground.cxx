@@ -1,5 +1,6 @@
 #include "obscuraBackground.h"
 #include "obscuraError.h"
+#include "obscuraFilterThreading.h"
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -10,6 +11,31 @@ namespace obscura
 {
 namespace
 {
+/** fn(z, partial[z]) for every slice z in parallel, then the partials in slice order: a reduction that gives the
+ * same result for any thread count. */
+template <class T, class F>
+std::vector<T>
+PerSlice(int slices, const T & initial, F && fn)
+{
+  std::vector<T> partial(std::size_t(slices), initial);
+  FilterThreader(nullptr)->ParallelizeArray(
+    0, slices, [&](itk::SizeValueType z) { fn(int(z), partial[z]); }, nullptr);
+  return partial;
+}
+
+/** fn(first, last) over [0, count) split into runs processed in parallel (disjoint writes). */
+template <class F>
+void
+InRuns(std::size_t count, F && fn)
+{
+  constexpr std::size_t kRun = 1 << 16;
+  FilterThreader(nullptr)->ParallelizeArray(
+    0,
+    (count + kRun - 1) / kRun,
+    [&](itk::SizeValueType r) { fn(std::size_t(r) * kRun, std::min(count, std::size_t(r + 1) * kRun)); },
+    nullptr);
+}
+
 struct Grid
 {
   int         n[3];
@@ -68,53 +94,69 @@ BoxPass(std::vector<std::uint8_t> & m, const int n[3], int axis, int r, bool dil
   const int len = n[axis], full = 2 * r + 1;
   if (axis == 0)
   {
-    std::vector<std::uint8_t> line(len);
-    for (std::size_t base = 0; base < m.size(); base += len)
-    {
-      std::copy(m.begin() + base, m.begin() + base + len, line.begin());
-      int count = 0;
-      for (int k = 0; k <= std::min(r, len - 1); ++k)
-        count += line[k] != 0;
-      for (int i = 0; i < len; ++i)
-      {
-        m[base + i] = dilate ? count > 0 : count == full;
-        if (i + r + 1 < len)
-          count += line[i + r + 1] != 0;
-        if (i - r >= 0)
-          count -= line[i - r] != 0;
-      }
-    }
+    // Rows are independent: a slice of rows per work item.
+    const std::size_t rowsPerSlice = std::size_t(n[1]);
+    FilterThreader(nullptr)->ParallelizeArray(
+      0,
+      n[2],
+      [&](itk::SizeValueType z) {
+        std::vector<std::uint8_t> line(len);
+        for (std::size_t row = z * rowsPerSlice; row < (z + 1) * rowsPerSlice; ++row)
+        {
+          const std::size_t base = row * len;
+          std::copy(m.begin() + base, m.begin() + base + len, line.begin());
+          int count = 0;
+          for (int k = 0; k <= std::min(r, len - 1); ++k)
+            count += line[k] != 0;
+          for (int i = 0; i < len; ++i)
+          {
+            m[base + i] = dilate ? count > 0 : count == full;
+            if (i + r + 1 < len)
+              count += line[i + r + 1] != 0;
+            if (i - r >= 0)
+              count -= line[i - r] != 0;
+          }
+        }
+      },
+      nullptr);
     return;
   }
   const std::size_t               stride = axis == 1 ? std::size_t(n[0]) : std::size_t(n[0]) * n[1];
   const std::size_t               block = stride * len;
   const std::vector<std::uint8_t> in = m; // the window behind reads rows already written
-  std::vector<int>                count(stride);
-  for (std::size_t base = 0; base < m.size(); base += block)
-  {
-    std::fill(count.begin(), count.end(), 0);
-    auto add = [&](int row, int sign) {
-      const std::uint8_t * src = in.data() + base + std::size_t(row) * stride;
-      for (std::size_t x = 0; x < stride; ++x)
-        count[x] += sign * (src[x] != 0);
-    };
-    for (int k = 0; k <= std::min(r, len - 1); ++k)
-      add(k, 1);
-    for (int i = 0; i < len; ++i)
-    {
-      std::uint8_t * dst = m.data() + base + std::size_t(i) * stride;
-      if (dilate)
-        for (std::size_t x = 0; x < stride; ++x)
-          dst[x] = count[x] > 0;
-      else
-        for (std::size_t x = 0; x < stride; ++x)
-          dst[x] = count[x] == full;
-      if (i + r + 1 < len)
-        add(i + r + 1, 1);
-      if (i - r >= 0)
-        add(i - r, -1);
-    }
-  }
+  // Each block (a slice across y; the whole volume across z) slides its lines together; a work item takes a run of
+  // the lines (x positions within the stride) of one block, so every write is disjoint.
+  constexpr std::size_t kLines = 4096;
+  const std::size_t     runs = (stride + kLines - 1) / kLines, blocks = m.size() / block;
+  FilterThreader(nullptr)->ParallelizeArray(
+    0,
+    blocks * runs,
+    [&](itk::SizeValueType item) {
+      const std::size_t base = (item / runs) * block, x0 = (item % runs) * kLines, x1 = std::min(stride, x0 + kLines);
+      std::vector<int>  count(x1 - x0, 0);
+      auto              add = [&](int row, int sign) {
+        const std::uint8_t * src = in.data() + base + std::size_t(row) * stride;
+        for (std::size_t x = x0; x < x1; ++x)
+          count[x - x0] += sign * (src[x] != 0);
+      };
+      for (int k = 0; k <= std::min(r, len - 1); ++k)
+        add(k, 1);
+      for (int i = 0; i < len; ++i)
+      {
+        std::uint8_t * dst = m.data() + base + std::size_t(i) * stride;
+        if (dilate)
+          for (std::size_t x = x0; x < x1; ++x)
+            dst[x] = count[x - x0] > 0;
+        else
+          for (std::size_t x = x0; x < x1; ++x)
+            dst[x] = count[x - x0] == full;
+        if (i + r + 1 < len)
+          add(i + r + 1, 1);
+        if (i - r >= 0)
+          add(i - r, -1);
+      }
+    },
+    nullptr);
 }
 
 /** Step 6 of the rule: the object closed with a box of half widths `radius` mm (whole voxels per axis), united
@@ -133,8 +175,10 @@ CloseObject(std::vector<std::uint8_t> & object, const VolumeType * volume, const
     BoxPass(closed, n, a, r[a], true);
   for (int a = 0; a < 3; ++a)
     BoxPass(closed, n, a, r[a], false);
-  for (std::size_t i = 0; i < object.size(); ++i)
-    object[i] |= closed[i];
+  InRuns(object.size(), [&](std::size_t first, std::size_t last) {
+    for (std::size_t i = first; i < last; ++i)
+      object[i] |= closed[i];
+  });
   for (int a = 0; a < 3; ++a)
     BoxPass(object, n, a, m[a], true);
   std::size_t background = 0;
@@ -145,14 +189,21 @@ CloseObject(std::vector<std::uint8_t> & object, const VolumeType * volume, const
 
 /** Step 5 of the rule: a 6-connected flood fill from the border through voxels in `range`; clears `object` there.
  * Returns the number of background voxels. A scanline fill: each seed fills its whole run along x and seeds the
- * runs beside it in the four neighbouring rows, so coordinates are divided out once per run, not per voxel. TIndex
- * is 32-bit when the volume allows (half the stack's memory). */
+ * runs beside it in the four neighbouring rows, so coordinates are divided out once per run, not per voxel. The
+ * fill reads one byte per voxel (`open`: in the range and not filled yet), made in parallel first; the fill itself
+ * is sequential, so its result is the same for any thread count. TIndex is 32-bit when the volume allows (half the
+ * stack's memory). */
 template <class TIndex>
 std::size_t
 FloodFromBorder(const Grid & grid, const float * v, const IntensityRange & range, std::vector<std::uint8_t> & object)
 {
-  const int           nx = grid.n[0], ny = grid.n[1], nz = grid.n[2];
-  auto                open = [&](std::size_t i) { return object[i] && range.Contains(v[i]); };
+  const int                 nx = grid.n[0], ny = grid.n[1], nz = grid.n[2];
+  std::vector<std::uint8_t> fillable(grid.count);
+  InRuns(grid.count, [&](std::size_t first, std::size_t last) {
+    for (std::size_t i = first; i < last; ++i)
+      fillable[i] = object[i] && range.Contains(v[i]);
+  });
+  auto                open = [&](std::size_t i) { return fillable[i] != 0; };
   std::vector<TIndex> stack;
   grid.ForEachBorderVoxel([&](std::size_t i) {
     if (open(i))
@@ -182,6 +233,7 @@ FloodFromBorder(const Grid & grid, const float * v, const IntensityRange & range
       --l;
     while (r + 1 < nx && open(base + r + 1))
       ++r;
+    std::fill(fillable.begin() + base + l, fillable.begin() + base + r + 1, std::uint8_t(0));
     std::fill(object.begin() + base + l, object.begin() + base + r + 1, std::uint8_t(0));
     filled += std::size_t(r - l + 1);
     const int y = int(row % ny), z = int(row / ny);
@@ -281,13 +333,24 @@ DetectBackground(const VolumeType * volume, const BackgroundDetectionOptions & o
   none.object.assign(grid.count, 1);
 
   // 1. The histogram over the finite voxels' [min, max], in double.
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (std::size_t i = 0; i < grid.count; ++i)
-    if (std::isfinite(v[i]))
-    {
-      lo = std::min(lo, double(v[i]));
-      hi = std::max(hi, double(v[i]));
-    }
+  // Each pass over the voxels runs by slices with per-slice partials reduced in slice order (extremes and counts
+  // are exact, so any thread count gives the same detection).
+  const std::size_t slice = std::size_t(grid.n[0]) * grid.n[1];
+  using Extremes = std::pair<double, double>;
+  const Extremes unset = { std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity() };
+  double         lo = unset.first, hi = unset.second;
+  for (const Extremes & e : PerSlice(grid.n[2], unset, [&](int z, Extremes &e) {
+         for (const float *p = v + z * slice, *end = p + slice; p != end; ++p)
+           if (std::isfinite(*p))
+           {
+             e.first = std::min(e.first, double(*p));
+             e.second = std::max(e.second, double(*p));
+           }
+       }))
+  {
+    lo = std::min(lo, e.first);
+    hi = std::max(hi, e.second);
+  }
   if (!(lo < hi))
   {
     none.rule = "no background: the volume is constant";
@@ -297,9 +360,13 @@ DetectBackground(const VolumeType * volume, const BackgroundDetectionOptions & o
   const double        scale = bins / (hi - lo);
   auto                binOf = [&](double x) { return std::min(bins - 1, static_cast<int>((x - lo) * scale)); };
   std::vector<double> histogram(bins, 0.0), border(bins, 0.0);
-  for (std::size_t i = 0; i < grid.count; ++i)
-    if (std::isfinite(v[i]))
-      histogram[binOf(v[i])] += 1.0;
+  for (const std::vector<double> &h : PerSlice(grid.n[2], histogram, [&](int z, std::vector<double> &h) {
+         for (const float *p = v + z * slice, *end = p + slice; p != end; ++p)
+           if (std::isfinite(*p))
+             h[binOf(*p)] += 1.0;
+       }))
+    for (int b = 0; b < bins; ++b)
+      histogram[b] += h[b];
   double borderVoxels = 0.0;
   grid.ForEachBorderVoxel([&](std::size_t i) {
     if (std::isfinite(v[i]))
@@ -343,18 +410,24 @@ DetectBackground(const VolumeType * volume, const BackgroundDetectionOptions & o
   const int first = walk(-1), last = walk(+1);
   // The range is the voxel values the bins hold, so "in range" and "in those bins" are the same test.
   IntensityRange range;
-  range.lo = std::numeric_limits<double>::infinity();
-  range.hi = -range.lo;
-  for (std::size_t i = 0; i < grid.count; ++i)
-    if (std::isfinite(v[i]))
-    {
-      const int b = binOf(v[i]);
-      if (b >= first && b <= last)
-      {
-        range.lo = std::min(range.lo, double(v[i]));
-        range.hi = std::max(range.hi, double(v[i]));
-      }
-    }
+  range.lo = unset.first;
+  range.hi = unset.second;
+  for (const Extremes & e : PerSlice(grid.n[2], unset, [&](int z, Extremes &e) {
+         for (const float *p = v + z * slice, *end = p + slice; p != end; ++p)
+           if (std::isfinite(*p))
+           {
+             const int b = binOf(*p);
+             if (b >= first && b <= last)
+             {
+               e.first = std::min(e.first, double(*p));
+               e.second = std::max(e.second, double(*p));
+             }
+           }
+       }))
+  {
+    range.lo = std::min(range.lo, e.first);
+    range.hi = std::max(range.hi, e.second);
+  }
 
   // 4. An extreme of the intensities, and most of the border.
   if (first != 0 && last != bins - 1)

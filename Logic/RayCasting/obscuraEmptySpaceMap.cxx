@@ -1,5 +1,7 @@
 #include "obscuraEmptySpaceMap.h"
 #include "obscuraFilterThreading.h"
+#include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace obscura
@@ -18,6 +20,7 @@ EmptySpaceMap::Build(const VolumeType * volume, const itk::ProcessObject * filte
   m_Min.assign(count, std::numeric_limits<float>::infinity());
   m_Max.assign(count, -std::numeric_limits<float>::infinity());
   const float * v = volume->GetBufferPointer();
+  m_Values = v;
   // One slab of blocks per work item: slabs write disjoint entries, so any thread count gives the same map.
   FilterThreader(filter)->ParallelizeArray(
     0,
@@ -90,5 +93,52 @@ EmptySpaceMap::Classify(const Classification & cls, const std::vector<double> & 
   pass(+1);
   pass(-1);
   return dist;
+}
+EmptySpaceMap::CellMask
+EmptySpaceMap::VisibleCells(const Classification::ScalarIndexer & index, const std::vector<double> & alphaTable) const
+{
+  // opaqueUpTo[i]: how many entries up to and including i have opacity, so a range holds one when the counts differ.
+  const std::size_t        n = alphaTable.size();
+  std::vector<std::size_t> opaqueUpTo(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    opaqueUpTo[i + 1] = opaqueUpTo[i] + (alphaTable[i] > 0.0);
+  const int         nx = m_Size[0], ny = m_Size[1], nz = m_Size[2];
+  const std::size_t sliceSize = std::size_t(nx) * ny;
+  CellMask          cells(sliceSize * nz);
+  // One slice of cells per work item: disjoint writes, the same mask for any thread count.
+  FilterThreader(nullptr)->ParallelizeArray(
+    0,
+    nz,
+    [&](itk::SizeValueType z) {
+      const std::size_t         z1 = std::min<std::size_t>(z + 1, nz - 1);
+      std::vector<float>        lo(nx), hi(nx);
+      std::vector<std::uint8_t> odd(nx); // a corner that is not finite: its samples may be NaN, index 0
+
+      for (int y = 0; y < ny; ++y)
+      {
+        const int     y1 = std::min(y + 1, ny - 1);
+        const float * rows[4] = { m_Values + (z * ny + y) * nx,
+                                  m_Values + (z * ny + y1) * nx,
+                                  m_Values + (z1 * ny + y) * nx,
+                                  m_Values + (z1 * ny + y1) * nx };
+        // The four rows' extremes per x, then each cell's over x and x + 1.
+        for (int x = 0; x < nx; ++x)
+        {
+          lo[x] = std::min(std::min(rows[0][x], rows[1][x]), std::min(rows[2][x], rows[3][x]));
+          hi[x] = std::max(std::max(rows[0][x], rows[1][x]), std::max(rows[2][x], rows[3][x]));
+          odd[x] = !std::isfinite(rows[0][x] + rows[1][x] + rows[2][x] + rows[3][x]);
+        }
+        std::uint8_t * out = cells.data() + z * sliceSize + std::size_t(y) * nx;
+        for (int x = 0; x < nx; ++x)
+        {
+          const int         x1 = std::min(x + 1, nx - 1);
+          const std::size_t first = index(std::min(lo[x], lo[x1])), last = index(std::max(hi[x], hi[x1]));
+          const std::size_t from = first > 0 ? first - 1 : 0, to = std::min(last + 1, n - 1);
+          out[x] = odd[x] || odd[x1] || opaqueUpTo[to + 1] != opaqueUpTo[from];
+        }
+      }
+    },
+    nullptr);
+  return cells;
 }
 } // namespace obscura

@@ -46,6 +46,25 @@ public:
     return BlockDistances(m_Min.size(), 0);
   }
 
+  /** \brief Per trilinear cell, whether a sample in it may have opacity: 1 when some table entry between its eight
+   * corners' lowest and highest value (one entry wider each way, for the interpolation's rounding) has opacity.
+   * A trilinear sample lies between its corners' values, so a sample in a 0 cell is transparent whatever its
+   * weights and needs no interpolation: the finer test inside the blocks Distance() leaves, where most samples of a
+   * thin structure (vessels, bone) are still transparent. Cell (x, y, z) is the stencil whose lower corner is that
+   * voxel, clamped as TrilinearStencil clamps (CellOf); one byte per voxel in buffer order. */
+  using CellMask = std::vector<std::uint8_t>;
+  CellMask
+  VisibleCells(const Classification::ScalarIndexer & index, const std::vector<double> & alphaTable) const;
+  /** The cell (VisibleCells) of continuous index ci, which must lie in the sampled box [-0.5, n - 0.5]. */
+  std::size_t
+  CellOf(const glm::dvec3 & ci) const
+  {
+    std::size_t c[3];
+    for (int a = 0; a < 3; ++a)
+      c[a] = std::size_t(std::clamp(static_cast<int>(ci[a] + 1.0) - 1, 0, m_Size[a] - 1));
+    return (c[2] * std::size_t(m_Size[1]) + c[1]) * std::size_t(m_Size[0]) + c[0];
+  }
+
   /** Distance of the block holding continuous index ci (its nearest voxel's block: the trilinear stencil stays
    * within that block's one-voxel border); 0 means the sample may have opacity. */
   int
@@ -117,6 +136,7 @@ private:
       b[a] = std::clamp(static_cast<int>(ci[a] + 0.5), 0, m_Size[a] - 1) / kBlock;
   }
 
+  const float *      m_Values = nullptr;
   int                m_Size[3] = { 0, 0, 0 };
   int                m_Blocks[3] = { 0, 0, 0 };
   std::vector<float> m_Min, m_Max;

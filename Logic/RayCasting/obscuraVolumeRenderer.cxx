@@ -6,6 +6,8 @@
 #include <glm/geometric.hpp>
 #include <algorithm>
 #include <atomic>
+#include <memory>
+#include <mutex>
 #include <type_traits>
 #include <limits>
 #include <cmath>
@@ -102,6 +104,41 @@ VolumeRenderer::SetVolume(const VolumeType * volume)
   m_Volume = volume;
   m_Geometry = VolumeGeometry::FromImage(volume);
   m_EmptySpace.Build(volume);
+  m_CellCache = std::make_shared<CellCache>(); // the cells of another volume
+}
+
+/** The last VisibleCells and what they were made from (each table's indexer and opacities, flattened). */
+struct VolumeRenderer::CellCache
+{
+  std::mutex                                     mutex;
+  std::vector<double>                            key;
+  std::shared_ptr<const EmptySpaceMap::CellMask> cells;
+};
+
+std::shared_ptr<const EmptySpaceMap::CellMask>
+VolumeRenderer::VisibleCells(
+  const std::vector<std::pair<Classification::ScalarIndexer, const std::vector<double> *>> & tables) const
+{
+  std::vector<double> key;
+  for (const auto & [index, alpha] : tables)
+  {
+    key.insert(key.end(), { index.minimum, index.scale, double(index.last), double(alpha->size()) });
+    key.insert(key.end(), alpha->begin(), alpha->end());
+  }
+  const std::lock_guard<std::mutex> lock(m_CellCache->mutex);
+  if (m_CellCache->cells && m_CellCache->key == key)
+    return m_CellCache->cells;
+  // A cell may have opacity when it may for any slot's table.
+  auto cells = std::make_shared<EmptySpaceMap::CellMask>(m_EmptySpace.VisibleCells(tables[0].first, *tables[0].second));
+  for (std::size_t k = 1; k < tables.size(); ++k)
+  {
+    const EmptySpaceMap::CellMask other = m_EmptySpace.VisibleCells(tables[k].first, *tables[k].second);
+    for (std::size_t c = 0; c < cells->size(); ++c)
+      (*cells)[c] |= other[c];
+  }
+  m_CellCache->key = std::move(key);
+  m_CellCache->cells = cells;
+  return cells;
 }
 
 void
@@ -353,6 +390,17 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
       emptyDistance[b] = std::min(emptyDistance[b], other[b]);
   }
 
+  // Inside the blocks left, the cells whose corners' values all map to transparent entries (MIP sees every sample).
+  std::shared_ptr<const EmptySpaceMap::CellMask> cellMask;
+  if (composite)
+  {
+    std::vector<std::pair<Classification::ScalarIndexer, const std::vector<double> *>> lookups;
+    for (const SlotTable & t : tables)
+      lookups.emplace_back(t.index, &t.alpha);
+    cellMask = VisibleCells(lookups);
+  }
+  const std::uint8_t * cellsV = cellMask ? cellMask->data() : nullptr;
+
   const PixelRays rays(camera, g, s.width, s.height);
 
   // Specular term nl^p from a table (linear interpolation, error below 1e-5 for p <= 10): std::pow per sample
@@ -507,8 +555,10 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
     bool        open = true;
     m_EmptySpace.MarchSamples(
       emptyDistance, o, d, std::max(tEnter, 0.0), tExit, step, [&](const glm::dvec3 & ci, long k) {
-        st.Set(ci, g.size);
         ++samples;
+        if (cellsV && !cellsV[m_EmptySpace.CellOf(ci)])
+          return true; // transparent whatever the weights
+        st.Set(ci, g.size);
         const double value = st.Interpolate(values);
         if constexpr (!extended)
         {

@@ -7,6 +7,8 @@
 #include "obscuraRayGeometry.h"
 #include "itkCovariantVector.h"
 #include <cstdint>
+#include <memory>
+#include <utility>
 #include <vector>
 
 namespace obscura
@@ -215,6 +217,13 @@ private:
   void
   ExplodedSegments(const glm::dvec3 & origin, const glm::dvec3 & dir, const glm::dvec3 & o, const glm::dvec3 & d,
                    double step, std::vector<RaySegment> & out) const;
+
+  /** EmptySpaceMap::VisibleCells of every (indexer, per-step opacities) table, united; cached, since a turntable's
+   * frames and a framing preview share the classification of the image they lead to. */
+  struct CellCache;
+  std::shared_ptr<const EmptySpaceMap::CellMask>
+  VisibleCells(const std::vector<std::pair<Classification::ScalarIndexer, const std::vector<double> *>> & tables) const;
+  std::shared_ptr<CellCache> m_CellCache;
 
   glm::dvec3                        m_ExplosionAxis{ 0.0 };
   std::vector<double>               m_ExplosionPlanes, m_ExplosionTranslations;

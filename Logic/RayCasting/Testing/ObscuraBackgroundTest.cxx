@@ -6,10 +6,12 @@
 #include "obscuraTestData.h"
 #include "obscuraTestVolumes.h"
 #include "obscuraVolumeIO.h"
+#include "itkMultiThreaderBase.h"
 #include <gtest/gtest.h>
 #include <cmath>
 #include <iostream>
 #include <random>
+#include <set>
 
 using namespace obscura;
 using obscura_test::MakeVolume;
@@ -373,4 +375,26 @@ TEST(Background, ItkBrainSlicesBackgroundIsPlausible)
   EXPECT_EQ(b.object[centre], 1);
   EXPECT_GT(b.BackgroundFraction(), 0.1);
   EXPECT_LT(b.BackgroundFraction(), 0.8);
+}
+
+TEST(Background, DetectionIsBitIdenticalForAnyThreadCount)
+{
+  // The histogram, extremes and closing run in parallel passes: their result must not depend on the work units.
+  const auto volume = SphereInAir();
+  const int  saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(1);
+  const Background reference = DetectBackground(volume);
+  ASSERT_TRUE(reference.Found());
+  std::set<int> workUnits{ int(itk::MultiThreaderBase::New()->GetNumberOfWorkUnits()) };
+  for (int threads : { 2, 3, 7 })
+  {
+    itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(threads);
+    workUnits.insert(int(itk::MultiThreaderBase::New()->GetNumberOfWorkUnits()));
+    const Background b = DetectBackground(volume);
+    EXPECT_EQ(b.object, reference.object) << threads << " threads";
+    EXPECT_EQ(b.range.lo, reference.range.lo);
+    EXPECT_EQ(b.range.hi, reference.range.hi);
+  }
+  itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(saved);
+  EXPECT_EQ(workUnits.size(), 4u); // the loops really ran split four different ways
 }

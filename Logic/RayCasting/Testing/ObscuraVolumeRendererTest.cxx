@@ -224,6 +224,79 @@ TEST(EmptySpaceMap, DistancesAreExactChessboardDistances)
       }
 }
 
+TEST(EmptySpaceMap, EveryCellWithAVisibleSampleIsMarkedAndTheRestAreNot)
+{
+  // Smooth random values over a ramp whose lower half is transparent, one NaN voxel: brute force samples each cell
+  // at many points (its stencil, as the renderer interpolates) and records whether any sample has opacity.
+  const int                              nx = 11, ny = 9, nz = 7;
+  std::mt19937                           rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto                                   volume =
+    MakeVolume(nx, ny, nz, 1.0, [&](int x, int y, int z) { return float(0.5 * u(rng) + 0.05 * (x + y - z)); });
+  volume->SetPixel({ { 3, 4, 2 } }, std::numeric_limits<float>::quiet_NaN());
+  const Classification cls = MakeClassification(0, 1, 64, [](double v) { return v > 0.6 ? float(v - 0.6) : 0.f; });
+  const auto           alpha = cls.OpacityTableForStep(1.0);
+  EmptySpaceMap        map;
+  map.Build(volume);
+  const EmptySpaceMap::CellMask cells = map.VisibleCells(cls.Indexer(), alpha);
+  ASSERT_EQ(cells.size(), std::size_t(nx) * ny * nz);
+  const int     size[3] = { nx, ny, nz };
+  std::size_t   needed = 0;
+  const float * values = volume->GetBufferPointer();
+  const auto    index = cls.Indexer();
+  for (int z = -1; z < nz; ++z)
+    for (int y = -1; y < ny; ++y)
+      for (int x = -1; x < nx; ++x)
+      {
+        bool visible = false;
+        for (int s = 0; s < 64; ++s)
+        {
+          // Points of the sampled box [-0.5, n - 0.5] whose stencil's lower corner is (x, y, z), clamped.
+          const glm::dvec3 ci(std::clamp(x + u(rng), -0.5, nx - 0.5),
+                              std::clamp(y + u(rng), -0.5, ny - 0.5),
+                              std::clamp(z + u(rng), -0.5, nz - 0.5));
+          TrilinearStencil st;
+          st.Set(ci, size);
+          const double v = st.Interpolate(values);
+          if (alpha[index(v)] > 0.0)
+          {
+            visible = true;
+            EXPECT_TRUE(cells[map.CellOf(ci)]) << "a visible sample at " << ci.x << "," << ci.y << "," << ci.z;
+          }
+        }
+        needed += visible;
+      }
+  EXPECT_GT(needed, 0u);
+  // Cells whose corners all lie more than two table entries below the ramp's start are not marked; cells with the
+  // NaN corner are (a NaN sample's index is 0).
+  std::size_t skipped = 0;
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y)
+      for (int x = 0; x < nx; ++x)
+      {
+        float highest = -1.f;
+        bool  nan = false;
+        for (int c = 0; c < 8; ++c)
+        {
+          const float v = volume->GetPixel(
+            { { std::min(x + (c & 1), nx - 1), std::min(y + (c >> 1 & 1), ny - 1), std::min(z + (c >> 2), nz - 1) } });
+          nan = nan || std::isnan(v);
+          highest = std::max(highest, v);
+        }
+        const std::uint8_t mark = cells[(std::size_t(z) * ny + y) * nx + x];
+        if (nan)
+        {
+          EXPECT_TRUE(mark) << "the NaN voxel's cell " << x << "," << y << "," << z;
+        }
+        else if (highest < 0.6 - 2.0 / 63.0)
+        {
+          EXPECT_FALSE(mark) << "a transparent cell " << x << "," << y << "," << z;
+        }
+        skipped += !mark;
+      }
+  EXPECT_GT(skipped, cells.size() / 10); // the phantom leaves about a fifth of its cells below the ramp
+}
+
 TEST(VolumeRenderer, OpacityAndColourModulationScaleEachSample)
 {
   // A constant, unshaded medium: the closed form of the composite with opacity a*m and colour c*rgb.
