@@ -16,6 +16,7 @@
 #include "obscuraTurntable.h"
 #include "obscuraVTKConversions.h"
 #include "obscuraViewpointSphere.h"
+#include "obscuraVisibilityChannelLogic.h"
 #include "obscuraVisibilityRayCaster.h"
 #include "obscuraVolumeIO.h"
 #include "obscuraVolumeRenderer.h"
@@ -27,6 +28,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 
 namespace obscura
 {
@@ -83,6 +85,8 @@ Scene::Validate(const std::string & origin) const
     throw Error(origin, "the coverage map needs an image output");
   if (turntable != 0 && (turntable < 2 || turntable > 360))
     throw Error(origin, "turntable frames must be 0 (none) or 2..360, not " + std::to_string(turntable));
+  if (turntableStart != "best" && turntableStart != "view")
+    throw Error(origin, "turntableStart must be best or view, not '" + turntableStart + "'");
   if ((turntable != 0) != !outputs.turntable.empty() || (turntable != 0 && outputs.image.empty()))
     throw Error(origin, "a turntable needs its frame count, its animation output and an image output");
 }
@@ -127,6 +131,7 @@ ReadScene(const std::string & path, const std::string & outputDirectory)
       s.framing = c.value("framing", s.framing);
       s.zoom = c.value("zoom", s.zoom);
       s.turntable = c.value("turntable", s.turntable);
+      s.turntableStart = c.value("turntableStart", s.turntableStart);
     }
     if (j.contains("mask"))
     {
@@ -282,6 +287,10 @@ PlanScene(const Scene & s, bool tfUsesGradient)
               "shading or gradient opacity of the render",
               "unshaded render with a 1D transfer function, or no render"),
     PlanStage("gradient magnitude", gradientMagnitude, "gradient opacity of the visibility pass", "not needed"),
+    PlanStage("best view",
+              render && s.turntable > 0 && s.turntableStart == "best",
+              "the turntable starts from the best view",
+              "no turntable, or it starts from the scene's view"),
     PlanStage(
       "visibility pass", visibility, "visibility volume or segment visibility requested", "no visibility output"),
     PlanStage("render", render, "image output requested", "no image output"),
@@ -446,6 +455,25 @@ OpacityFactor(const Scene & s, const SceneData & d, const VolumeType * normalize
   return opacityFactor;
 }
 
+/** The best view of the sphere of kTurntableBestViewpoints (the lowest VMI, the lowest index on ties) from casts
+ * at a ray spacing of two voxels: on CT_AVM (CT-Angio) the same viewpoint as at the default spacing, for a third
+ * of the time. */
+glm::dvec3
+BestView(const SceneData & d, StageRunner & run)
+{
+  const ViewpointSphere     sphere(kTurntableBestViewpoints);
+  VisibilityChannelSettings settings;
+  settings.directions = sphere.Directions();
+  settings.raySpacing = 2.0 * VolumeGeometry::FromImage(d.volume.GetPointer()).MinSpacing();
+  settings.measures = true;
+  const ViewpointMeasures     m = ComputeVisibilityChannel(d.volume, d.classification, nullptr, {}, settings).measures;
+  const std::vector<double> & vmi = m.mutualInformation;
+  const int                   best = int(std::min_element(vmi.begin(), vmi.end()) - vmi.begin());
+  run.Result("turntableStartViewpoint", std::to_string(best) + " of " + std::to_string(sphere.Size()));
+  run.Result("turntableStartVMI", FormatNumber(vmi[best]));
+  return sphere.Direction(best);
+}
+
 /** The visibility pass from the view direction: visible energy, and the voxel or segment visibility asked for. */
 void
 CastVisibility(const Scene & s, const SceneData & d, const glm::dvec3 & viewDirection, StageRunner & run)
@@ -546,11 +574,25 @@ RenderSceneTurntable(const Scene & s, const SceneData & d, const VolumeGeometry 
   // A sample reaches one voxel from its centre (as SceneCamera's framing).
   const auto              sp = d.volume->GetSpacing();
   const TurntableCylinder cylinder = ObjectCylinder(geometry, object, up, std::max({ sp[0], sp[1], sp[2] }));
-  const Camera            start =
-    TurntableCamera(geometry, cylinder, viewDirection, !s.perspective, double(s.width) / double(s.height), s.zoom);
+  const Camera            start = TightenedTurntable(
+    renderer,
+    TurntableCamera(geometry, cylinder, viewDirection, !s.perspective, double(s.width) / double(s.height), s.zoom),
+    cylinder.centre,
+    up,
+    rs,
+    s.zoom);
   std::vector<std::vector<unsigned char>> frames;
+  double                                  spanLow = std::numeric_limits<double>::infinity(), spanHigh = 0.0;
   RenderTurntable(renderer, start, cylinder.centre, up, s.turntable, rs, [&](int k, const std::vector<float> & rgba) {
     frames.push_back(RenderedImageRgb(rgba, rs.width, rs.height, s.outputs.turntable));
+    // The frames' objectSpan (PictureMeasures), lowest and highest: how full the turn keeps the frame.
+    const ImageExtent e = OpaqueExtent(rgba, rs.width, rs.height, kDrawnAlpha);
+    const double      span = e.xMin <= e.xMax
+                               ? std::max(0.5 * (e.xMax - e.xMin) * rs.width, 0.5 * (e.yMax - e.yMin) * rs.height) /
+                              std::min(rs.width, rs.height)
+                               : 0.0;
+    spanLow = std::min(spanLow, span);
+    spanHigh = std::max(spanHigh, span);
     if (s.outputs.turntableFrames)
     {
       WriteRenderedImage(rgba, rs.width, rs.height, AnimationFramePath(s.outputs.turntable, k));
@@ -561,6 +603,7 @@ RenderSceneTurntable(const Scene & s, const SceneData & d, const VolumeGeometry 
   WriteAnimatedGif(frames, rs.width, rs.height, std::clamp(s.turntable / 3, 4, 25), s.outputs.turntable);
   run.Written(s.outputs.turntable);
   run.Result("turntableFrames", std::to_string(s.turntable));
+  run.Result("turntableObjectSpan", FormatNumber(spanLow) + ".." + FormatNumber(spanHigh));
   run.Result("turntableSeconds",
              FormatNumber(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
 }
@@ -764,7 +807,7 @@ RunScene(const Scene & s, const StageProgress & progress, SceneCache * cache)
   });
   const VolumeGeometry  geometry = VolumeGeometry::FromImage(d.volume.GetPointer());
   const ViewpointSphere sphere(ViewpointSphere::IsValidCount(s.viewpoints) ? s.viewpoints : 42);
-  const glm::dvec3      viewDirection = s.direction ? *s.direction : sphere.Direction(s.viewpoint);
+  glm::dvec3            viewDirection = s.direction ? *s.direction : sphere.Direction(s.viewpoint);
 
   run.Run("classify", [&] {
     // Focus colours come from the colour modulation volume, on a white colour function.
@@ -813,6 +856,7 @@ RunScene(const Scene & s, const StageProgress & progress, SceneCache * cache)
     filter->Update();
     d.gradientMagnitude = filter->GetOutput();
   });
+  run.Run("best view", [&] { viewDirection = BestView(d, run); });
   run.Run("visibility pass", [&] { CastVisibility(s, d, viewDirection, run); });
   run.Run("render", [&] { RenderImage(s, d, tf, shade, viewDirection, run); });
   run.Run("viewpoint sphere", [&] {

@@ -14,6 +14,9 @@
 
 namespace obscura
 {
+/// Viewpoints of the sphere a turntable's best view is chosen on (Scene::turntableStart).
+constexpr int kTurntableBestViewpoints = 12;
+
 /** \brief What a user asks for: inputs, transfer function, camera, the outputs wanted and the effects to render.
  *
  * A scene is plain data, read from JSON (ReadScene) or filled by a module's command line. Paths inside a scene
@@ -70,6 +73,10 @@ struct Scene
    * through the framed object, from the scene's view direction, one scale for every frame (a view within 30
    * degrees of that axis turns about the picture's vertical instead: it would only spin); 0: none, else 2..360. */
   int turntable = 0;
+  /** Where the turntable starts: "best", the best view (the lowest viewpoint mutual information, thesis sec. 3.3,
+   * over kTurntableBestViewpoints viewpoints at a ray spacing of two voxels; the still image is rendered from it
+   * too), or "view", the scene's view direction (viewpoint or direction). */
+  std::string turntableStart = "best";
   /** The background's intensity range (not a tissue: it is excluded from the object); unset: detected
    * (DetectBackground); an empty range: no background. */
   std::optional<IntensityRange> backgroundRange;

@@ -929,6 +929,7 @@ SessionRun::Render(const Session::Render & r)
     turn.outputs = {};
     turn.outputs.image = Output("turntable-" + r.name + ".png");
     turn.turntable = r.turntable;
+    turn.turntableStart = "view"; // the session's own view, already chosen
     turn.outputs.turntable = Output("turntable-" + r.name + ".gif");
     turn.outputs.turntableFrames = true;
     std::vector<std::string> frames;

@@ -143,6 +143,35 @@ TurnedCamera(const Camera & camera, const glm::dvec3 & centre, const glm::dvec3 
   return out;
 }
 
+Camera
+TightenedTurntable(const VolumeRenderer & renderer, const Camera & start, const glm::dvec3 & centre,
+                   const glm::dvec3 & axis, const RenderSettings & settings, double zoom, int previews)
+{
+  if (previews < 2)
+    throw Error("turntable", "tightening needs at least 2 previews, not " + std::to_string(previews));
+  RenderSettings preview = settings;
+  preview.width = std::min(settings.width, std::max(96, settings.width / 4));
+  preview.height = std::max(1, static_cast<int>(std::lround(double(preview.width) * settings.height / settings.width)));
+  ImageExtent drawn{ 1.0, -1.0, 1.0, -1.0 };
+  for (int k = 0; k < previews; ++k)
+  {
+    const Camera      turned = TurnedCamera(start, centre, axis, 2.0 * M_PI * k / previews);
+    const ImageExtent e = OpaqueExtent(renderer.Render(turned, preview), preview.width, preview.height, kDrawnAlpha);
+    if (!(e.xMin <= e.xMax))
+      continue;
+    drawn = { std::min(drawn.xMin, e.xMin),
+              std::max(drawn.xMax, e.xMax),
+              std::min(drawn.yMin, e.yMin),
+              std::max(drawn.yMax, e.yMax) };
+  }
+  if (!(drawn.xMin <= drawn.xMax))
+    return start;
+  // One preview pixel of margin each way, as TightenedOnDrawing; symmetric across the axis' column.
+  const double across = std::max(std::abs(drawn.xMin), std::abs(drawn.xMax)) + 2.0 / preview.width;
+  drawn = { -across, across, drawn.yMin - 2.0 / preview.height, drawn.yMax + 2.0 / preview.height };
+  return ReframeOnImageExtent(start, drawn, double(settings.width) / settings.height, zoom);
+}
+
 void
 RenderTurntable(const VolumeRenderer & renderer, const Camera & start, const glm::dvec3 & centre,
                 const glm::dvec3 & axis, int frames, const RenderSettings & settings,

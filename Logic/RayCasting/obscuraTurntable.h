@@ -37,6 +37,18 @@ TurntableCamera(const VolumeGeometry & geometry, const TurntableCylinder & cylin
 Camera
 TurnedCamera(const Camera & camera, const glm::dvec3 & centre, const glm::dvec3 & axis, double radians);
 
+/** \brief `start` tightened onto what the turntable draws: `previews` renders at a quarter of the size (as
+ * TightenedOnDrawing's) at angles evenly around the turn, the union of the pixels they draw at least kDrawnAlpha
+ * opaque, made symmetric about the image's middle column (where the turning axis projects, since the start camera
+ * looks at a point of it), then ReframeOnImageExtent(). The cylinder of TurntableCamera bounds every sample a
+ * voxel can reach at every angle; a translucent object draws less (frame 0 of CT_AVM filled about 60% of the frame
+ * against 88% for a still), and one scale must still hold every frame, hence the union. Only the horizontal extent
+ * is made symmetric, so the camera moves within the plane of the axis and the turn stays centred. Throws
+ * obscura::Error for fewer than two previews. */
+Camera
+TightenedTurntable(const VolumeRenderer & renderer, const Camera & start, const glm::dvec3 & centre,
+                   const glm::dvec3 & axis, const RenderSettings & settings, double zoom = 1.0, int previews = 12);
+
 /** \brief Renders a turntable: `frames` images with `renderer` as it is set up (volume, classification, gradient and
  * every hook computed once by the caller), frame k from `start` turned by 2 pi k / frames about the line through
  * `centre` along `axis`, so frame 0 is the start view and the last frame leads back to it. Each image goes to

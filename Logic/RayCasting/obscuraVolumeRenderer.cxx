@@ -104,41 +104,50 @@ VolumeRenderer::SetVolume(const VolumeType * volume)
   m_Volume = volume;
   m_Geometry = VolumeGeometry::FromImage(volume);
   m_EmptySpace.Build(volume);
-  m_CellCache = std::make_shared<CellCache>(); // the cells of another volume
+  m_TransparentCache = std::make_shared<TransparentCache>(); // the blocks and cells of another volume
 }
 
-/** The last VisibleCells and what they were made from (each table's indexer and opacities, flattened). */
-struct VolumeRenderer::CellCache
+/** The last TransparentSpace and what it was made from (each table's indexer and opacities, flattened). */
+struct VolumeRenderer::TransparentCache
 {
-  std::mutex                                     mutex;
-  std::vector<double>                            key;
-  std::shared_ptr<const EmptySpaceMap::CellMask> cells;
+  std::mutex                              mutex;
+  std::vector<double>                     key;
+  std::shared_ptr<const TransparentSpace> space;
 };
 
-std::shared_ptr<const EmptySpaceMap::CellMask>
-VolumeRenderer::VisibleCells(
-  const std::vector<std::pair<Classification::ScalarIndexer, const std::vector<double> *>> & tables) const
+std::shared_ptr<const VolumeRenderer::TransparentSpace>
+VolumeRenderer::Transparent(const std::vector<TableLookup> & tables) const
 {
   std::vector<double> key;
-  for (const auto & [index, alpha] : tables)
+  for (const TableLookup & t : tables)
   {
-    key.insert(key.end(), { index.minimum, index.scale, double(index.last), double(alpha->size()) });
-    key.insert(key.end(), alpha->begin(), alpha->end());
+    key.insert(key.end(), { t.index.minimum, t.index.scale, double(t.index.last), double(t.alpha->size()) });
+    key.insert(key.end(), t.alpha->begin(), t.alpha->end());
   }
-  const std::lock_guard<std::mutex> lock(m_CellCache->mutex);
-  if (m_CellCache->cells && m_CellCache->key == key)
-    return m_CellCache->cells;
-  // A cell may have opacity when it may for any slot's table.
-  auto cells = std::make_shared<EmptySpaceMap::CellMask>(m_EmptySpace.VisibleCells(tables[0].first, *tables[0].second));
-  for (std::size_t k = 1; k < tables.size(); ++k)
+  const std::lock_guard<std::mutex> lock(m_TransparentCache->mutex);
+  if (m_TransparentCache->space && m_TransparentCache->key == key)
+    return m_TransparentCache->space;
+  // With slots a block or a cell is empty only when it is for every slot: the distance to the union of the slots'
+  // non-empty blocks is the smallest of their distances, and a cell may have opacity when it may for any slot.
+  auto space = std::make_shared<TransparentSpace>();
+  for (std::size_t k = 0; k < tables.size(); ++k)
   {
-    const EmptySpaceMap::CellMask other = m_EmptySpace.VisibleCells(tables[k].first, *tables[k].second);
-    for (std::size_t c = 0; c < cells->size(); ++c)
-      (*cells)[c] |= other[c];
+    EmptySpaceMap::BlockDistances blocks = m_EmptySpace.Classify(*tables[k].cls, *tables[k].alpha);
+    EmptySpaceMap::CellMask       cells = m_EmptySpace.VisibleCells(tables[k].index, *tables[k].alpha);
+    if (k == 0)
+    {
+      space->blocks = std::move(blocks);
+      space->cells = std::move(cells);
+      continue;
+    }
+    for (std::size_t b = 0; b < blocks.size(); ++b)
+      space->blocks[b] = std::min(space->blocks[b], blocks[b]);
+    for (std::size_t c = 0; c < cells.size(); ++c)
+      space->cells[c] |= cells[c];
   }
-  m_CellCache->key = std::move(key);
-  m_CellCache->cells = cells;
-  return cells;
+  m_TransparentCache->key = std::move(key);
+  m_TransparentCache->space = space;
+  return space;
 }
 
 void
@@ -375,31 +384,20 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
     throw Error("renderer",
                 "focus measures need composite blending (maximum-intensity projection has no front-to-back share)");
 
-  const Classification &      cls = *tables[0].cls;
-  const std::vector<double> & alphaTable = tables[0].alpha;
-
-  // Compositing skips blocks the transfer function leaves transparent; MIP must see every sample. With slots a
-  // block is empty only when it is for every slot: the distance to the union of the slots' non-empty blocks is the
-  // smallest of the slots' distances.
-  EmptySpaceMap::BlockDistances emptyDistance =
-    composite ? m_EmptySpace.Classify(cls, alphaTable) : m_EmptySpace.AllVisible();
-  for (std::size_t k = 1; composite && k < tables.size(); ++k)
-  {
-    const EmptySpaceMap::BlockDistances other = m_EmptySpace.Classify(*tables[k].cls, tables[k].alpha);
-    for (std::size_t b = 0; b < emptyDistance.size(); ++b)
-      emptyDistance[b] = std::min(emptyDistance[b], other[b]);
-  }
-
-  // Inside the blocks left, the cells whose corners' values all map to transparent entries (MIP sees every sample).
-  std::shared_ptr<const EmptySpaceMap::CellMask> cellMask;
+  // Compositing skips the blocks, then the cells, the transfer function leaves transparent; MIP must see every
+  // sample.
+  std::shared_ptr<const TransparentSpace> transparent;
   if (composite)
   {
-    std::vector<std::pair<Classification::ScalarIndexer, const std::vector<double> *>> lookups;
+    std::vector<TableLookup> lookups;
     for (const SlotTable & t : tables)
-      lookups.emplace_back(t.index, &t.alpha);
-    cellMask = VisibleCells(lookups);
+      lookups.push_back({ t.cls, &t.alpha, t.index });
+    transparent = Transparent(lookups);
   }
-  const std::uint8_t * cellsV = cellMask ? cellMask->data() : nullptr;
+  const EmptySpaceMap::BlockDistances allVisible =
+    composite ? EmptySpaceMap::BlockDistances{} : m_EmptySpace.AllVisible();
+  const EmptySpaceMap::BlockDistances & emptyDistance = composite ? transparent->blocks : allVisible;
+  const std::uint8_t *                  cellsV = composite ? transparent->cells.data() : nullptr;
 
   const PixelRays rays(camera, g, s.width, s.height);
 

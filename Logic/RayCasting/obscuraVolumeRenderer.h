@@ -218,12 +218,24 @@ private:
   ExplodedSegments(const glm::dvec3 & origin, const glm::dvec3 & dir, const glm::dvec3 & o, const glm::dvec3 & d,
                    double step, std::vector<RaySegment> & out) const;
 
-  /** EmptySpaceMap::VisibleCells of every (indexer, per-step opacities) table, united; cached, since a turntable's
-   * frames and a framing preview share the classification of the image they lead to. */
-  struct CellCache;
-  std::shared_ptr<const EmptySpaceMap::CellMask>
-  VisibleCells(const std::vector<std::pair<Classification::ScalarIndexer, const std::vector<double> *>> & tables) const;
-  std::shared_ptr<CellCache> m_CellCache;
+  /** What a classification leaves transparent: EmptySpaceMap's block distances and visible cells. */
+  struct TransparentSpace
+  {
+    EmptySpaceMap::BlockDistances blocks;
+    EmptySpaceMap::CellMask       cells;
+  };
+  struct TableLookup
+  {
+    const Classification *        cls;
+    const std::vector<double> *   alpha; ///< per-step opacities
+    Classification::ScalarIndexer index;
+  };
+  /** The TransparentSpace of every slot's table, united; cached, since a turntable's frames and a framing preview
+   * share the classification of the image they lead to. */
+  struct TransparentCache;
+  std::shared_ptr<const TransparentSpace>
+                                    Transparent(const std::vector<TableLookup> & tables) const;
+  std::shared_ptr<TransparentCache> m_TransparentCache;
 
   glm::dvec3                        m_ExplosionAxis{ 0.0 };
   std::vector<double>               m_ExplosionPlanes, m_ExplosionTranslations;

@@ -249,7 +249,7 @@
       <name>turntable</name>
       <longflag>turntable</longflag>
       <label>Turntable frames</label>
-      <description><![CDATA[Also renders this many frames around the patient's vertical (superior) axis through the framed object, starting from the view direction, at one scale for every frame, and writes them as an animated GIF beside the output image (render.png gives render-turntable.gif, looping, one turn in 3 s: N/3 frames a second, 4 to 25). The gradient and classification are computed once for all frames; the bytes are the same for any thread count. 0: no turntable; else 2..360.]]></description>
+      <description><![CDATA[Also renders this many frames around the patient's vertical (superior) axis through the framed object, starting from --turntableStart's view, at one scale for every frame (tightened onto what 12 previews around the turn draw; returns turntableObjectSpan, the frames' lowest..highest objectSpan), and writes them as an animated GIF beside the output image (render.png gives render-turntable.gif, looping, one turn in 3 s: N/3 frames a second, 4 to 25). The gradient and classification are computed once for all frames; the bytes are the same for any thread count. 0: no turntable; else 2..360.]]></description>
       <default>0</default>
       <constraints>
         <minimum>0</minimum>
@@ -257,6 +257,13 @@
         <step>1</step>
       </constraints>
     </integer>
+    <string>
+      <name>turntableStart</name>
+      <longflag>turntableStart</longflag>
+      <label>Turntable start</label>
+      <description><![CDATA[Where the turntable starts: best, the best view (the lowest viewpoint mutual information, thesis sec. 3.3, over a 12-viewpoint sphere at a ray spacing of two voxels; the still image is rendered from it too; returns turntableStartViewpoint and turntableStartVMI); view, the --viewpoint or --direction given. One of: best, view.]]></description>
+      <default>best</default>
+    </string>
     <string>
       <name>backgroundRange</name>
       <longflag>backgroundRange</longflag>

@@ -47,6 +47,7 @@ main(int argc, char ** argv)
   module.Bind("framing", scene.framing)->check(CLI::IsMember({ "object", "volume" }));
   module.Bind("zoom", scene.zoom)->check(CLI::PositiveNumber);
   module.Bind("turntable", scene.turntable);
+  module.Bind("turntableStart", scene.turntableStart)->check(CLI::IsMember({ "best", "view" }));
   std::string backgroundRange;
   module.Bind("backgroundRange", backgroundRange);
   module.Bind("coverageMap", scene.outputs.coverageMap);
