@@ -12,7 +12,9 @@
 #include "obscuraFilterThreading.h"
 #include "obscuraSeparablePasses.h"
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 namespace obscura
@@ -209,19 +211,24 @@ BoxMomentPasses(Value && value, const TSize & size, const TRadius & r, float * m
   });
 }
 /** The passes of BoxMinimumMaximumImageFilter over a volume \p in of \p size: the minimum over the (2R+1)^3 box
- * (truncated to the volume) into \p lo, the maximum into \p hi, for \p filter (obscura::ParallelizeArray). */
+ * (truncated to the volume) into \p lo, the maximum into \p hi, for \p filter (obscura::ParallelizeArray).
+ * Voxels equal to \p excluded (none when NaN) are left out: a box of them only gives lo = +inf, hi = -inf (the
+ * ends of the rest of a box beside a tie mass, VolumetricAmbientOcclusionImageFilter). */
 template <class TIn, class TRadius, class TSize>
 void
 BoxMinimumMaximumPasses(const TIn * in, const TSize & size, const TRadius & r, float * lo, float * hi,
-                        itk::ProcessObject * filter)
+                        itk::ProcessObject * filter, double excluded = std::numeric_limits<double>::quiet_NaN())
 {
+  const bool        exclude = !std::isnan(excluded);
   const std::size_t nx = size[0], ny = size[1], nz = size[2], slice = nx * ny;
   // x lines, eight at a time (interleaved), then y rows of each slice; the x results go straight into the
   // outputs, then y runs in place there.
   ParallelizeArray(ProgressShare::New(filter, 0.0f, r[2] == 0 ? 1.0f : 0.5f), 0, nz, [&](itk::SizeValueType z) {
-    thread_local std::vector<float>   block, blockMin, blockMax;
+    thread_local std::vector<float>   block, blockHigh, blockMin, blockMax;
     thread_local WindowScratch<float> scratch;
     block.resize(nx * kLineBlock);
+    if (exclude)
+      blockHigh.resize(nx * kLineBlock);
     blockMin.resize(nx * kLineBlock);
     blockMax.resize(nx * kLineBlock);
     float * smin = lo + z * slice;
@@ -230,12 +237,24 @@ BoxMinimumMaximumPasses(const TIn * in, const TSize & size, const TRadius & r, f
     {
       const std::size_t count = LinesInBlock(y0, ny);
       const auto *      src = in + z * slice + y0 * nx;
-      GatherLineBlock(
-        nx, count, [&](std::size_t j, std::size_t x) { return static_cast<float>(src[j * nx + x]); }, block.data());
+      // An excluded voxel is the identity of each reduction: +inf for the minimum, -inf for the maximum.
+      auto valueOr = [&](float identity) {
+        return [&, identity](std::size_t j, std::size_t x) {
+          const auto v = src[j * nx + x];
+          return exclude && static_cast<double>(v) == excluded ? identity : static_cast<float>(v);
+        };
+      };
+      constexpr float inf = std::numeric_limits<float>::infinity();
+      GatherLineBlock(nx, count, valueOr(inf), block.data());
+      const float * high = block.data();
+      if (exclude)
+      {
+        GatherLineBlock(nx, count, valueOr(-inf), blockHigh.data());
+        high = blockHigh.data();
+      }
       WindowReduceRows<MinOp, kLineBlock>(
         block.data(), kLineBlock, nx, kLineBlock, r[0], blockMin.data(), kLineBlock, scratch);
-      WindowReduceRows<MaxOp, kLineBlock>(
-        block.data(), kLineBlock, nx, kLineBlock, r[0], blockMax.data(), kLineBlock, scratch);
+      WindowReduceRows<MaxOp, kLineBlock>(high, kLineBlock, nx, kLineBlock, r[0], blockMax.data(), kLineBlock, scratch);
       ScatterLineBlock(blockMin.data(), nx, count, smin + y0 * nx, nx);
       ScatterLineBlock(blockMax.data(), nx, count, smax + y0 * nx, nx);
     }

@@ -21,12 +21,23 @@ public:
     Chebyshev,
     Exact
   };
+  /** Which sphere eq. 6.4 counts over (see the filter). */
+  enum class Neighbourhood : uint8_t
+  {
+    Centred,
+    Tangent
+  };
 };
 inline std::ostream &
 operator<<(std::ostream & os, VolumetricAmbientOcclusionEnums::Method m)
 {
   static const char * names[] = { "CDFReconstruction", "GaussianCDF", "Chebyshev", "Exact" };
   return os << names[int(m)];
+}
+inline std::ostream &
+operator<<(std::ostream & os, VolumetricAmbientOcclusionEnums::Neighbourhood n)
+{
+  return os << (n == VolumetricAmbientOcclusionEnums::Neighbourhood::Centred ? "Centred" : "Tangent");
 }
 
 /** \class VolumetricAmbientOcclusionImageFilter
@@ -43,10 +54,18 @@ operator<<(std::ostream & os, VolumetricAmbientOcclusionEnums::Method m)
  * The box estimates use the box that bounds the sphere (sec. 6.3.1: separable filtering), truncated to the
  * volume, as is the sphere of the exact count. With TieCorrection (default on) the CDF reconstruction and the
  * Gaussian add the exact share of the box at TieValue (default: the input's minimum, CT air or MRI background)
- * as a point mass; one box mean of [v == TieValue] more.
+ * as a point mass; one box mean of [v == TieValue] more, and t^beta of the rest runs between the box minimum and
+ * maximum of the voxels not at TieValue (the same two passes, the tied voxels left out). TieCorrection off is the
+ * thesis' estimator as published.
+ *
+ * Neighbourhood. Centred (default): the sphere of radius R around p. Tangent: the tangent sphere of eq. 6.4, of
+ * diameter R (sec. 6.4.1: the filter's radius is the sphere's diameter) touching p, its centre c = p + (R/2) n
+ * with n = -grad v / |grad v| (central differences, physical units: towards lower values, the side light comes
+ * from); the box estimates read the statistics of the box of radius round(R/2) at the voxel nearest c (clamped to
+ * the volume), the exact count counts the voxels inside that sphere. Where the gradient is 0, c = p.
  *
  * Memory: the box statistics the method needs (2 or 3 float volumes, plus the tie share) and the output is
- * written over the mean. Bit-identical for any thread count.
+ * written over the mean (with the tangent sphere, one float volume more). Bit-identical for any thread count.
  * \ingroup Obscura
  */
 template <typename TInputImage, typename TOutputImage = Image<float, 3>>
@@ -66,6 +85,8 @@ public:
   static_assert(std::is_same<typename TOutputImage::PixelType, float>::value, "the output is float");
 
   using Method = VolumetricAmbientOcclusionEnums::Method;
+  using Neighbourhood = VolumetricAmbientOcclusionEnums::Neighbourhood;
+  using CentreType = std::array<double, 3>;
 
   itkNewMacro(Self);
   itkTypeMacro(VolumetricAmbientOcclusionImageFilter, SeparableNeighborhoodImageFilter);
@@ -83,6 +104,20 @@ public:
   GetMethod() const
   {
     return m_Method;
+  }
+  void
+  SetNeighbourhood(Neighbourhood n)
+  {
+    if (n != m_Neighbourhood)
+    {
+      m_Neighbourhood = n;
+      this->Modified();
+    }
+  }
+  Neighbourhood
+  GetNeighbourhood() const
+  {
+    return m_Neighbourhood;
   }
   /** Winitzki's erf (true, default) or std::erf, for GaussianCDF. */
   itkSetMacro(ApproximateErf, bool);
@@ -106,6 +141,16 @@ public:
   static double
   ExactOcclusionAt(const TInputImage * input, const std::vector<std::array<long, 3>> & offsets, long x, long y, long z);
 
+  /** The centre of the tangent sphere of voxel (x, y, z) for the filter's radius \p radius, in continuous voxel
+   * indices: p + (radius / 2) n, n the unit outward normal -grad v / |grad v| in physical space (p where the
+   * gradient is 0). */
+  static CentreType
+  TangentCentre(const TInputImage * input, const RadiusType & radius, long x, long y, long z);
+  /** The exact AO of eq. 6.4 over the tangent sphere of voxel (x, y, z): the share of the voxels q inside the
+   * volume with sum ((q_d - c_d) / (radius_d / 2))^2 <= 1 whose value is <= v_p (p itself is on the sphere). */
+  static double
+  ExactTangentOcclusionAt(const TInputImage * input, const RadiusType & radius, long x, long y, long z);
+
 protected:
   VolumetricAmbientOcclusionImageFilter() = default;
   ~VolumetricAmbientOcclusionImageFilter() override = default;
@@ -118,11 +163,12 @@ private:
   void
   ExactCount(const RadiusType & radius);
 
-  Method m_Method{ Method::CDFReconstruction };
-  bool   m_ApproximateErf{ true };
-  bool   m_TieCorrection{ true };
-  double m_TieValue{ std::numeric_limits<double>::quiet_NaN() };
-  double m_TieValueUsed{ std::numeric_limits<double>::quiet_NaN() };
+  Method        m_Method{ Method::CDFReconstruction };
+  Neighbourhood m_Neighbourhood{ Neighbourhood::Centred };
+  bool          m_ApproximateErf{ true };
+  bool          m_TieCorrection{ true };
+  double        m_TieValue{ std::numeric_limits<double>::quiet_NaN() };
+  double        m_TieValueUsed{ std::numeric_limits<double>::quiet_NaN() };
 };
 } // namespace itk
 

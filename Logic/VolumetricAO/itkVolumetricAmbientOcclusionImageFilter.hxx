@@ -10,10 +10,16 @@ void
 VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::GenerateData()
 {
   const TInputImage * input = this->GetInput();
-  const RadiusType    radius = this->GetEffectiveRadius(input);
+  const RadiusType    sphereRadius = this->GetEffectiveRadius(input);
+  const bool          tangent = m_Neighbourhood == Neighbourhood::Tangent;
   m_TieValueUsed = std::numeric_limits<double>::quiet_NaN();
   if (m_Method == Method::Exact)
-    return ExactCount(radius);
+    return ExactCount(sphereRadius);
+  // The box that bounds the sphere: radius R around p, or R/2 around the tangent sphere's centre.
+  RadiusType radius = sphereRadius;
+  if (tangent)
+    for (unsigned int d = 0; d < 3; ++d)
+      radius[d] = static_cast<SizeValueType>(std::lround(sphereRadius[d] / 2.0));
 
   const auto        size = input->GetLargestPossibleRegion().GetSize();
   const std::size_t nx = size[0], ny = size[1], nz = size[2], slice = nx * ny;
@@ -30,9 +36,10 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::GenerateData()
   // Each parallel loop is an equal share of the progress: the minimum (when the tie value is the input's), the two
   // passes of each box statistic, the estimate.
   const bool     ties = m_TieCorrection && m_Method != Method::Chebyshev;
-  const bool     findMinimum = ties && std::isnan(m_TieValue);
+  const bool     moments = m_Method != Method::CDFReconstruction;
+  const bool     findExtent = (ties && std::isnan(m_TieValue)) || moments;
   const unsigned loops =
-    (findMinimum ? 1 : 0) + (ties ? 2 : 0) + (m_Method == Method::CDFReconstruction ? 2 : 0) + 2 + 1;
+    (findExtent ? 1 : 0) + (ties ? 2 : 0) + (m_Method == Method::CDFReconstruction ? 2 : 0) + 2 + 1;
   unsigned done = 0;
   auto     share = [&](unsigned count) {
     const float start = float(done) / float(loops);
@@ -40,22 +47,29 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::GenerateData()
     return obscura::ProgressShare::New(this, start, float(done) / float(loops));
   };
 
+  // The input's minimum (the default tie value) and largest magnitude (the scale of the moments' rounding).
+  double minimum = 0.0, magnitude = 0.0;
+  if (findExtent)
+  {
+    std::vector<double> sliceMin(nz), sliceMagnitude(nz);
+    obscura::ParallelizeArray(share(1), 0, nz, [&](SizeValueType z) {
+      double lo = std::numeric_limits<double>::infinity(), big = 0.0;
+      for (std::size_t i = z * slice; i < (z + 1) * slice; ++i)
+      {
+        lo = std::min(lo, static_cast<double>(in[i]));
+        big = std::max(big, std::abs(static_cast<double>(in[i])));
+      }
+      sliceMin[z] = lo;
+      sliceMagnitude[z] = big;
+    });
+    minimum = *std::min_element(sliceMin.begin(), sliceMin.end());
+    magnitude = *std::max_element(sliceMagnitude.begin(), sliceMagnitude.end());
+  }
   // The exact share of the box at the tie value: a box mean of its indicator, read on the fly.
   typename FloatImageType::Pointer tieShare;
   if (ties)
   {
-    double b = m_TieValue;
-    if (findMinimum)
-    {
-      std::vector<double> sliceMin(nz);
-      obscura::ParallelizeArray(share(1), 0, nz, [&](SizeValueType z) {
-        double v = std::numeric_limits<double>::infinity();
-        for (std::size_t i = z * slice; i < (z + 1) * slice; ++i)
-          v = std::min(v, static_cast<double>(in[i]));
-        sliceMin[z] = v;
-      });
-      b = *std::min_element(sliceMin.begin(), sliceMin.end());
-    }
+    const double b = std::isnan(m_TieValue) ? minimum : m_TieValue;
     m_TieValueUsed = b;
     tieShare = newVolume();
     obscura::separable::BoxMomentPasses([in, b](std::size_t i) { return static_cast<double>(in[i]) == b ? 1.0 : 0.0; },
@@ -66,14 +80,19 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::GenerateData()
                                         share(2));
   }
   // The box statistics the method needs, by the passes of BoxMinimumMaximumImageFilter and
-  // BoxMeanVarianceImageFilter.
+  // BoxMeanVarianceImageFilter; with the tie mass the minimum and maximum are the rest's, without the tied voxels.
   typename FloatImageType::Pointer lo, hi;
   if (m_Method == Method::CDFReconstruction)
   {
     lo = newVolume();
     hi = newVolume();
-    obscura::separable::BoxMinimumMaximumPasses(
-      in, size, radius, lo->GetBufferPointer(), hi->GetBufferPointer(), share(2));
+    obscura::separable::BoxMinimumMaximumPasses(in,
+                                                size,
+                                                radius,
+                                                lo->GetBufferPointer(),
+                                                hi->GetBufferPointer(),
+                                                share(2),
+                                                ties ? m_TieValueUsed : std::numeric_limits<double>::quiet_NaN());
   }
   typename FloatImageType::Pointer mean = newVolume(), variance;
   if (m_Method != Method::CDFReconstruction)
@@ -94,29 +113,50 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::GenerateData()
   const Method  method = m_Method;
   const bool    approximate = m_ApproximateErf;
   const double  b = m_TieValueUsed;
+  // A box whose variance is below the rounding of its passes (1e-7 of the data's magnitude, squared) is flat: its
+  // mean is v_p's own value. Without this a flat box's mean a rounding below v_p makes Chebyshev and the Gaussian
+  // read a step (0.4 instead of 1 in ch2bet's background).
+  const double flatVariance = (1e-7 * magnitude) * (1e-7 * magnitude);
+  // With the tangent sphere a voxel reads the statistics at another voxel: the estimate goes to a volume of its own.
+  typename FloatImageType::Pointer estimate = tangent ? newVolume() : mean;
+  float *                          e = estimate->GetBufferPointer();
+  const long                       n[3] = { long(nx), long(ny), long(nz) };
   obscura::ParallelizeArray(share(1), 0, nz, [&](SizeValueType z) {
     for (std::size_t i = z * slice; i < (z + 1) * slice; ++i)
     {
+      std::size_t j = i; // where the box statistics are read
+      if (tangent)
+      {
+        const long       p[3] = { long(i % nx), long(i / nx % ny), long(z) };
+        const CentreType c = TangentCentre(input, sphereRadius, p[0], p[1], p[2]);
+        long             q[3];
+        for (int d = 0; d < 3; ++d)
+          q[d] = std::min(std::max(std::lround(c[d]), 0L), n[d] - 1);
+        j = (std::size_t(q[2]) * ny + std::size_t(q[1])) * nx + std::size_t(q[0]);
+      }
       const double     vp = static_cast<double>(in[i]);
       obscura::TieMass tie;
       if (tieFraction)
-        tie = { b, static_cast<double>(tieFraction[i]) };
-      double ao = 1.0;
-      switch (method)
+        tie = { b, static_cast<double>(tieFraction[j]) };
+      if (tieFraction && vmin)
       {
-        case Method::CDFReconstruction:
-          ao = obscura::CdfReconstructionOcclusion(vp, vmin[i], vmax[i], m[i], tie);
-          break;
-        case Method::GaussianCDF:
-          ao = obscura::GaussianOcclusion(vp, m[i], v2[i], approximate, tie);
-          break;
-        default:
-          ao = obscura::ChebyshevOcclusion(vp, m[i], v2[i]);
+        tie.restMinimum = vmin[j];
+        tie.restMaximum = vmax[j];
       }
-      m[i] = static_cast<float>(ao);
+      double ao = 1.0;
+      if (method == Method::CDFReconstruction)
+        ao = obscura::CdfReconstructionOcclusion(vp, vmin[j], vmax[j], m[j], tie);
+      else
+      {
+        const bool   flat = !tangent && v2[j] <= flatVariance; // a flat box elsewhere need not hold v_p
+        const double boxMean = flat ? vp : m[j], boxVariance = flat ? 0.0 : v2[j];
+        ao = method == Method::GaussianCDF ? obscura::GaussianOcclusion(vp, boxMean, boxVariance, approximate, tie)
+                                           : obscura::ChebyshevOcclusion(vp, boxMean, boxVariance);
+      }
+      e[i] = static_cast<float>(ao);
     }
   });
-  this->GraftOutput(mean);
+  this->GraftOutput(estimate);
 }
 
 template <typename TInputImage, typename TOutputImage>
@@ -156,6 +196,74 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::ExactOcclusion
 }
 
 template <typename TInputImage, typename TOutputImage>
+auto
+VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::TangentCentre(const TInputImage * input,
+                                                                                const RadiusType & radius, long x,
+                                                                                long y, long z) -> CentreType
+{
+  const auto   size = input->GetLargestPossibleRegion().GetSize();
+  const auto   spacing = input->GetSpacing();
+  const long   n[3] = { long(size[0]), long(size[1]), long(size[2]) };
+  const long   p[3] = { x, y, z };
+  const auto * in = input->GetBufferPointer();
+  auto         at = [&](const long * q) { return static_cast<double>(in[(q[2] * n[1] + q[1]) * n[0] + q[0]]); };
+  double       g[3], norm2 = 0.0;
+  for (int d = 0; d < 3; ++d)
+  {
+    long lo[3] = { x, y, z }, hi[3] = { x, y, z };
+    lo[d] = std::max(p[d] - 1, 0L);
+    hi[d] = std::min(p[d] + 1, n[d] - 1);
+    g[d] = hi[d] > lo[d] ? (at(hi) - at(lo)) / (double(hi[d] - lo[d]) * spacing[d]) : 0.0;
+    norm2 += g[d] * g[d];
+  }
+  CentreType c = { double(x), double(y), double(z) };
+  if (!(norm2 > 0.0))
+    return c;
+  const double norm = std::sqrt(norm2);
+  for (int d = 0; d < 3; ++d)
+    c[d] -= g[d] / norm * (double(radius[d]) / 2.0);
+  return c;
+}
+
+template <typename TInputImage, typename TOutputImage>
+double
+VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::ExactTangentOcclusionAt(const TInputImage * input,
+                                                                                          const RadiusType &  radius,
+                                                                                          long x, long y, long z)
+{
+  const auto       size = input->GetLargestPossibleRegion().GetSize();
+  const long       n[3] = { long(size[0]), long(size[1]), long(size[2]) };
+  const auto *     in = input->GetBufferPointer();
+  const auto       vp = in[(z * n[1] + y) * n[0] + x];
+  const CentreType c = TangentCentre(input, radius, x, y, z);
+  long             lo[3], hi[3];
+  double           a[3];
+  for (int d = 0; d < 3; ++d)
+  {
+    a[d] = double(radius[d]) / 2.0;
+    lo[d] = std::max(long(std::floor(c[d] - a[d])), 0L);
+    hi[d] = std::min(long(std::ceil(c[d] + a[d])), n[d] - 1);
+  }
+  // An axis of radius 0 keeps its centre's index only; p itself lies on the sphere (tolerance for its rounding).
+  auto term = [&](int d, long q) {
+    if (a[d] == 0.0)
+      return q == std::lround(c[d]) ? 0.0 : 2.0;
+    const double t = (double(q) - c[d]) / a[d];
+    return t * t;
+  };
+  std::size_t inside = 0, unoccluded = 0;
+  for (long qz = lo[2]; qz <= hi[2]; ++qz)
+    for (long qy = lo[1]; qy <= hi[1]; ++qy)
+      for (long qx = lo[0]; qx <= hi[0]; ++qx)
+        if (term(0, qx) + term(1, qy) + term(2, qz) <= 1.0 + 1e-9)
+        {
+          ++inside;
+          unoccluded += in[(qz * n[1] + qy) * n[0] + qx] <= vp;
+        }
+  return inside ? double(unoccluded) / double(inside) : 1.0;
+}
+
+template <typename TInputImage, typename TOutputImage>
 void
 VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::ExactCount(const RadiusType & radius)
 {
@@ -168,7 +276,9 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::ExactCount(con
     const long z = static_cast<long>(zu);
     for (long y = 0; y < ny; ++y)
       for (long x = 0; x < nx; ++x)
-        out[(z * ny + y) * nx + x] = static_cast<float>(ExactOcclusionAt(input, offsets, x, y, z));
+        out[(z * ny + y) * nx + x] =
+          static_cast<float>(m_Neighbourhood == Neighbourhood::Tangent ? ExactTangentOcclusionAt(input, radius, x, y, z)
+                                                                       : ExactOcclusionAt(input, offsets, x, y, z));
   });
 }
 
@@ -178,6 +288,7 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::PrintSelf(std:
 {
   Superclass::PrintSelf(os, indent);
   os << indent << "Method: " << m_Method << std::endl;
+  os << indent << "Neighbourhood: " << m_Neighbourhood << std::endl;
   os << indent << "ApproximateErf: " << m_ApproximateErf << std::endl;
   os << indent << "TieCorrection: " << m_TieCorrection << std::endl;
   os << indent << "TieValue: " << m_TieValue << std::endl;

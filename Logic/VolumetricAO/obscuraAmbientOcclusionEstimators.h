@@ -13,17 +13,26 @@
  * is far off: t^beta gives 0 at v_p = v_min while the count gives the share of tied neighbours. TieMass carries
  * the exact share p0 of the box at one value b (a separable box mean of [v == b]); the CDF reconstruction and the
  * Gaussian then estimate the mixture p0 [b <= v_p] + (1 - p0) F_rest(v_p), F_rest fitted to the moments of the
- * other voxels. Penner's Chebyshev estimate is kept as published (the thesis' baseline). */
+ * other voxels. For t^beta these include the rest's own lower and upper ends (the box minimum and maximum without
+ * the tied voxels): with the box minimum, which is b itself, as its lower end, F_rest spans [b, v_max] although no
+ * rest voxel lies near b, and its beta and t are those of the wrong interval. Penner's Chebyshev estimate is kept
+ * as published (the thesis' baseline). */
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace obscura
 {
-/** The share \a fraction of the neighbourhood whose value is exactly \a value (none when fraction is 0). */
+/** The share \a fraction of the neighbourhood whose value is exactly \a value (none when fraction is 0), and the
+ * least and greatest value of the other voxels (restMinimum > restMaximum when there are none). With the rest's ends
+ * NaN, t^beta's remainder spans the whole box [v_min, v_max]: the biased estimate before issue #15, kept for the
+ * accuracy report. */
 struct TieMass
 {
   double value = 0.0;
   double fraction = 0.0;
+  double restMinimum = std::numeric_limits<double>::quiet_NaN();
+  double restMaximum = std::numeric_limits<double>::quiet_NaN();
 };
 
 /** Winitzki's approximation of erf (eqs. 6.10-6.11), relative error below 4e-4; guarded against the overflow of
@@ -52,7 +61,7 @@ PowerCdf(double vp, double vmin, double vmax, double mean)
 {
   const double range = vmax - vmin;
   if (!(range > 0.0))
-    return 1.0; // flat: every neighbour ties with v_p
+    return vp >= vmin ? 1.0 : 0.0; // flat: one value (v_p's own in a box; a tie mass's rest may lie above v_p)
   if (vp >= vmax)
     return 1.0;
   if (vp < vmin)
@@ -94,18 +103,21 @@ AllTied(const TieMass & tie)
 }
 } // namespace detail
 
-/** (a) CDF reconstruction F(v_p) = t^beta from v_min, v_max and E[v] (eqs. 6.5-6.8). */
+/** (a) CDF reconstruction F(v_p) = t^beta from v_min, v_max and E[v] (eqs. 6.5-6.8). With a tie mass whose rest
+ * ends are known, the remainder's t^beta runs over [restMinimum, restMaximum] (see the file comment). */
 inline double
 CdfReconstructionOcclusion(double vp, double vmin, double vmax, double mean, const TieMass & tie = {})
 {
   using namespace detail;
-  if (!HasTie(tie) || tie.value < vmin || tie.value > vmax)
+  const bool restKnown = !std::isnan(tie.restMinimum) && !std::isnan(tie.restMaximum);
+  if (!HasTie(tie) || (!restKnown && (tie.value < vmin || tie.value > vmax)))
     return PowerCdf(vp, vmin, vmax, mean);
   const double step = tie.value <= vp ? 1.0 : 0.0;
-  if (AllTied(tie))
+  if (AllTied(tie) || (restKnown && !(tie.restMinimum <= tie.restMaximum)))
     return step;
-  const double restMean = std::min(std::max(tie.value + (mean - tie.value) / (1.0 - tie.fraction), vmin), vmax);
-  return Clamp01(tie.fraction * step + (1.0 - tie.fraction) * PowerCdf(vp, vmin, vmax, restMean));
+  const double lo = restKnown ? tie.restMinimum : vmin, hi = restKnown ? tie.restMaximum : vmax;
+  const double restMean = std::min(std::max(tie.value + (mean - tie.value) / (1.0 - tie.fraction), lo), hi);
+  return Clamp01(tie.fraction * step + (1.0 - tie.fraction) * PowerCdf(vp, lo, hi, restMean));
 }
 
 /** (b) Gaussian CDF from E[v] and the variance (eq. 6.9), erf by Winitzki (eq. 6.10) or std::erf. */

@@ -1,4 +1,4 @@
-// obscura-test-links: ObscuraCh6VolumetricAO ObscuraCh7SpatialImportance
+// obscura-test-links: ObscuraCh6VolumetricAO ObscuraCh7SpatialImportance ObscuraIO
 // Separable kernels (Gaussian, box min/max, box mean/variance), the spatial importance map (thesis eq. 7.1) and
 // volumetric ambient occlusion (ch. 6) against brute-force references, closed forms and stiff inputs.
 #include "itkBoxMeanVarianceImageFilter.h"
@@ -6,7 +6,10 @@
 #include "itkClampedGaussianImageFilter.h"
 #include "itkSpatialImportanceImageFilter.h"
 #include "itkVolumetricAmbientOcclusionImageFilter.h"
+#include "itkPoolMultiThreader.h"
+#include "obscuraTestData.h"
 #include "obscuraTestVolumes.h"
+#include "obscuraVolumeIO.h"
 #include <gtest/gtest.h>
 #include <algorithm>
 #include <array>
@@ -75,6 +78,39 @@ ForBox(const Grid & g, long x, long y, long z, const Radius & r, F && f)
       for (long a = std::max(0L, x - long(r[0])); a <= std::min(g.nx - 1, x + long(r[0])); ++a)
         f(g.Index(a, b, c));
 }
+/** ITK's pool threader that records the work units of each parallel loop it runs: min(work units, indices), the
+ * number of chunks it cuts the loop into. */
+class CountingThreader : public itk::PoolMultiThreader
+{
+public:
+  using Self = CountingThreader;
+  using Pointer = itk::SmartPointer<Self>;
+  itkNewMacro(Self);
+  void
+  ParallelizeArray(itk::SizeValueType first, itk::SizeValueType last, ArrayThreadingFunctorType fn,
+                   itk::ProcessObject * filter) override
+  {
+    m_Loops.push_back(std::min<itk::SizeValueType>(this->GetNumberOfWorkUnits(), last - first));
+    itk::PoolMultiThreader::ParallelizeArray(first, last, fn, filter);
+  }
+  std::vector<itk::SizeValueType> m_Loops;
+};
+/** Runs \p f on a CountingThreader with \p threads work units (the default threader when 0) and checks that every
+ * parallel loop it ran was cut into that many work units (each loop in these tests has more indices). */
+template <class TFilter>
+void
+UpdateOnWorkUnits(TFilter * f, int threads)
+{
+  if (threads <= 0)
+    return f->Update();
+  auto threader = CountingThreader::New();
+  f->SetMultiThreader(threader);
+  f->SetNumberOfWorkUnits(threads);
+  f->Update();
+  ASSERT_FALSE(threader->m_Loops.empty()) << f->GetNameOfClass() << " ran no parallel loop on its threader";
+  for (auto units : threader->m_Loops)
+    EXPECT_EQ(units, itk::SizeValueType(threads)) << f->GetNameOfClass();
+}
 template <class TFilter>
 typename TFilter::Pointer
 RunFilter(const VolumeType * v, const Radius & r, int threads = 0)
@@ -82,9 +118,7 @@ RunFilter(const VolumeType * v, const Radius & r, int threads = 0)
   auto f = TFilter::New();
   f->SetInput(v);
   f->SetRadius(r);
-  if (threads > 0)
-    f->SetNumberOfWorkUnits(threads);
-  f->Update();
+  UpdateOnWorkUnits(f.GetPointer(), threads);
   return f;
 }
 /** Brute-force clamped separable Gaussian in double. */
@@ -406,7 +440,8 @@ namespace
 {
 /** The AO filter's output for every method (each checked NaN-free in [0, 1]). */
 std::vector<VolumeType::Pointer>
-AllMethods(const VolumeType * v, const Radius & r, double mm = 0.0, int threads = 0, bool ties = true)
+AllMethods(const VolumeType * v, const Radius & r, double mm = 0.0, int threads = 0, bool ties = true,
+           AO::Neighbourhood neighbourhood = AO::Neighbourhood::Centred)
 {
   std::vector<VolumeType::Pointer> out;
   for (auto m : { AO::Method::CDFReconstruction, AO::Method::GaussianCDF, AO::Method::Chebyshev, AO::Method::Exact })
@@ -421,9 +456,8 @@ AllMethods(const VolumeType * v, const Radius & r, double mm = 0.0, int threads 
       f->SetMethod(m);
       f->SetApproximateErf(approx);
       f->SetTieCorrection(ties);
-      if (threads)
-        f->SetNumberOfWorkUnits(threads);
-      f->Update();
+      f->SetNeighbourhood(neighbourhood);
+      UpdateOnWorkUnits(f.GetPointer(), threads);
       const Grid    g(v);
       const float * a = f->GetOutput()->GetBufferPointer();
       for (long i = 0; i < g.Count(); ++i)
@@ -530,10 +564,168 @@ TEST(VolumetricAmbientOcclusion, TieCorrectionIsExactOnBackgroundVoxels)
 TEST(VolumetricAmbientOcclusion, BitIdenticalForAnyThreadCount)
 {
   auto v = RandomVolume(21, 17, 13, 50, -1024.f, 3071.f, true);
-  auto a = AllMethods(v, R3(3, 3, 3), 0.0, 1);
-  auto b = AllMethods(v, R3(3, 3, 3), 0.0, 5);
-  for (std::size_t i = 0; i < a.size(); ++i)
-    EXPECT_TRUE(SameBits(a[i], b[i])) << i;
+  for (auto neighbourhood : { AO::Neighbourhood::Centred, AO::Neighbourhood::Tangent })
+    for (bool ties : { true, false })
+    {
+      auto a = AllMethods(v, R3(3, 3, 3), 0.0, 1, ties, neighbourhood);
+      auto b = AllMethods(v, R3(3, 3, 3), 0.0, 5, ties, neighbourhood);
+      for (std::size_t i = 0; i < a.size(); ++i)
+        EXPECT_TRUE(SameBits(a[i], b[i])) << i << " " << neighbourhood << " ties " << ties;
+    }
+}
+
+namespace
+{
+/** Statistics of the values of a box, brute force in double: min and max of all and of those not at \p tie, mean,
+ * variance, the tied share. */
+struct BoxStatistics
+{
+  double lo = INFINITY, hi = -INFINITY, restLo = INFINITY, restHi = -INFINITY, mean = 0, variance = 0, tied = 0;
+};
+BoxStatistics
+BruteForceBox(const VolumeType * v, long x, long y, long z, const Radius & r, double tie)
+{
+  const Grid          g(v);
+  std::vector<double> values;
+  ForBox(g, x, y, z, r, [&](long q) { values.push_back(v->GetBufferPointer()[q]); });
+  BoxStatistics s;
+  for (double a : values)
+  {
+    s.lo = std::min(s.lo, a);
+    s.hi = std::max(s.hi, a);
+    s.mean += a / values.size();
+    s.tied += (a == tie ? 1.0 : 0.0) / values.size();
+    if (a != tie)
+    {
+      s.restLo = std::min(s.restLo, a);
+      s.restHi = std::max(s.restHi, a);
+    }
+  }
+  for (double a : values)
+    s.variance += (a - s.mean) * (a - s.mean) / values.size();
+  return s;
+}
+} // namespace
+
+// Every voxel of a real-data block (ch2bet's lateral edge: brain, background and the volume's border) against the
+// estimators applied to box statistics computed here by brute force, with and without the tie mass.
+TEST(VolumetricAmbientOcclusion, RealDataBlockMatchesEstimatorsOnBruteForceBoxStatistics)
+{
+  const std::string path = obscura_test::kMricronData + "/ch2bet.nii.gz";
+  if (!obscura_test::FileExists(path))
+    GTEST_SKIP() << "no " << path;
+  const VolumeType::Pointer full = ReadVolume(path);
+  const long                x0 = 0, y0 = 90, z0 = 70, n = 28; // x from the volume's border into the brain
+  const Grid                fg(full);
+  auto                      v = MakeVolume(
+    n, n, n, 1.0, [&](int x, int y, int z) { return full->GetBufferPointer()[fg.Index(x0 + x, y0 + y, z0 + z)]; });
+  const Grid    g(v);
+  const float * in = v->GetBufferPointer();
+  const double  background = *std::min_element(in, in + g.Count());
+  std::size_t   tiedVoxels = 0, tissueBesideTies = 0;
+  const Radius  r = R3(4, 4, 4);
+  for (bool ties : { true, false })
+    for (auto m : { AO::Method::CDFReconstruction, AO::Method::GaussianCDF, AO::Method::Chebyshev })
+    {
+      auto f = AO::New();
+      f->SetInput(v);
+      f->SetRadius(r);
+      f->SetMethod(m);
+      f->SetApproximateErf(false);
+      f->SetTieCorrection(ties);
+      f->Update();
+      const bool tieUsed = ties && m != AO::Method::Chebyshev;
+      EXPECT_EQ(std::isnan(f->GetTieValueUsed()), !tieUsed);
+      if (tieUsed)
+      {
+        EXPECT_EQ(f->GetTieValueUsed(), background);
+      }
+      const float * out = f->GetOutput()->GetBufferPointer();
+      for (long z = 0; z < g.nz; ++z)
+        for (long y = 0; y < g.ny; ++y)
+          for (long x = 0; x < g.nx; ++x)
+          {
+            const BoxStatistics b = BruteForceBox(v, x, y, z, r, background);
+            const double        vp = in[g.Index(x, y, z)];
+            TieMass             tie;
+            if (tieUsed)
+              tie = { background, b.tied, b.restLo, b.restHi };
+            double expected = 0;
+            if (m == AO::Method::CDFReconstruction)
+              expected = CdfReconstructionOcclusion(vp, b.lo, b.hi, b.mean, tie);
+            else if (m == AO::Method::GaussianCDF)
+              expected = GaussianOcclusion(vp, b.mean, b.variance, false, tie);
+            else
+              expected = ChebyshevOcclusion(vp, b.mean, b.variance);
+            ASSERT_NEAR(out[g.Index(x, y, z)], expected, 2e-4)
+              << int(m) << " ties " << ties << " at " << x << "," << y << "," << z;
+            tiedVoxels += vp == background;
+            tissueBesideTies += vp != background && b.tied > 0;
+          }
+    }
+  EXPECT_GT(tiedVoxels, 1000u);       // the block holds background,
+  EXPECT_GT(tissueBesideTies, 1000u); // and tissue whose box holds some: where the rest's ends matter
+}
+
+// t^beta's remainder beside the tie mass spans the rest's own ends: on a box of background and two tissue values the
+// estimate is the mixture with t^beta over [low, high], not over [background, high].
+TEST(AmbientOcclusionEstimators, TieMassRemainderSpansTheRestsOwnEnds)
+{
+  // 40% at 0, 30% at 100, 30% at 200; at v_p = 100 the count is 0.7 (ties unoccluded).
+  const double  mean = 0.3 * 100 + 0.3 * 200;
+  const TieMass tie{ 0.0, 0.4, 100.0, 200.0 };
+  // The rest: mean 150 over [100, 200], beta = 1, F_rest(100) = 0; the mixture gives 0.4.
+  EXPECT_NEAR(CdfReconstructionOcclusion(100, 0, 200, mean, tie), 0.4, 1e-12);
+  // With the box's ends: the rest's mean 150 over [0, 200], beta = 3, F_rest(100) = 0.5^3.
+  const TieMass boxEnds{ 0.0, 0.4 };
+  EXPECT_NEAR(CdfReconstructionOcclusion(100, 0, 200, mean, boxEnds), 0.4 + 0.6 * 0.125, 1e-12);
+  // v_p between the tie and the rest's minimum: only the tied share is below.
+  EXPECT_NEAR(CdfReconstructionOcclusion(50, 0, 200, mean, tie), 0.4, 1e-12);
+  // A flat rest (one value): the step at it.
+  EXPECT_NEAR(CdfReconstructionOcclusion(100, 0, 100, 0.6 * 100, { 0.0, 0.4, 100.0, 100.0 }), 1.0, 1e-12);
+  EXPECT_NEAR(CdfReconstructionOcclusion(99, 0, 100, 0.6 * 100, { 0.0, 0.4, 100.0, 100.0 }), 0.4, 1e-12);
+  // No rest at all (restMinimum > restMaximum): the step at the tie.
+  EXPECT_EQ(CdfReconstructionOcclusion(0, 0, 0, 0, { 0.0, 0.5, INFINITY, -INFINITY }), 1.0);
+}
+
+// A flat wall, v = 0 for x < 10 and 100 + x beyond: at a wall voxel the tangent sphere lies on the low side, where
+// every value is <= v_p, so the exact count and the box estimates give 1; the centred sphere counts its denser half.
+TEST(VolumetricAmbientOcclusion, TangentSphereOfAWallLiesOnItsLowSide)
+{
+  auto         v = MakeVolume(24, 9, 9, 1.0, [](int x, int, int) { return x < 10 ? 0.f : 100.f + x; });
+  const Grid   g(v);
+  const Radius r = R3(6, 6, 6);
+  const auto   c = AO::TangentCentre(v, r, 10, 4, 4);
+  EXPECT_DOUBLE_EQ(c[0], 7.0); // p - (R/2) x: the gradient points to +x
+  EXPECT_DOUBLE_EQ(c[1], 4.0);
+  EXPECT_DOUBLE_EQ(c[2], 4.0);
+  EXPECT_EQ(AO::ExactTangentOcclusionAt(v, r, 10, 4, 4), 1.0);
+  // One voxel further in, the sphere around x = 8 (radius 3), counted by the definition.
+  int        inside = 0, le = 0;
+  const auto c2 = AO::TangentCentre(v, r, 11, 4, 4);
+  EXPECT_DOUBLE_EQ(c2[0], 8.0);
+  for (int z = 0; z < 9; ++z)
+    for (int y = 0; y < 9; ++y)
+      for (int x = 0; x < 24; ++x)
+        if ((x - 8.0) * (x - 8.0) + (y - 4.0) * (y - 4.0) + (z - 4.0) * (z - 4.0) <= 9.0 + 1e-9)
+        {
+          ++inside;
+          le += v->GetBufferPointer()[g.Index(x, y, z)] <= 111.f;
+        }
+  EXPECT_DOUBLE_EQ(AO::ExactTangentOcclusionAt(v, r, 11, 4, 4), double(le) / inside);
+  for (auto m : { AO::Method::CDFReconstruction, AO::Method::Exact })
+  {
+    auto f = AO::New();
+    f->SetInput(v);
+    f->SetRadius(r);
+    f->SetMethod(m);
+    f->SetNeighbourhood(AO::Neighbourhood::Tangent);
+    f->Update();
+    EXPECT_FLOAT_EQ(f->GetOutput()->GetBufferPointer()[g.Index(10, 4, 4)], 1.0f) << int(m);
+    f->SetNeighbourhood(AO::Neighbourhood::Centred);
+    f->Update();
+    EXPECT_LT(f->GetOutput()->GetBufferPointer()[g.Index(10, 4, 4)], 0.75f) << int(m);
+  }
 }
 
 // The vector paths against the plain order of operations they must reproduce bit for bit.
