@@ -28,6 +28,17 @@ ParseVolumetricAOMethod(const std::string & text, const std::string & origin)
   return it->second;
 }
 
+itk::VolumetricAmbientOcclusionEnums::Neighbourhood
+ParseVolumetricAONeighbourhood(const std::string & text, const std::string & origin)
+{
+  using Neighbourhood = itk::VolumetricAmbientOcclusionEnums::Neighbourhood;
+  if (text == "centred")
+    return Neighbourhood::Centred;
+  if (text == "tangent")
+    return Neighbourhood::Tangent;
+  throw Error(origin, "'" + text + "' is not centred or tangent");
+}
+
 std::string
 VolumetricAOMethodName(itk::VolumetricAmbientOcclusionEnums::Method method)
 {
@@ -49,6 +60,7 @@ ComputeVolumetricAO(const VolumeType * volume, const VolumetricAOSettings & s, c
   ao->SetMethod(s.method);
   ao->SetApproximateErf(s.approximateErf);
   ao->SetTieCorrection(s.tieCorrection);
+  ao->SetNeighbourhood(s.neighbourhood);
   ao->Update();
   VolumetricAOOutputs out;
   out.ambientOcclusion = ao->GetOutput();

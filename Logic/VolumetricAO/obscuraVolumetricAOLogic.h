@@ -19,6 +19,8 @@ struct VolumetricAOSettings
   unsigned int                                 radius = 10;
   double                                       radiusMm = 0.0;
   bool                                         approximateErf = true, tieCorrection = true;
+  itk::VolumetricAmbientOcclusionEnums::Neighbourhood neighbourhood =
+    itk::VolumetricAmbientOcclusionEnums::Neighbourhood::Centred; ///< or the tangent sphere of eq. 6.4
   bool   variance = false; ///< the box variance, or the eq. 6.13 factor when sigmaMax2 > 0
   double sigmaMax2 = 0.0;
   bool   aoGradient = false; ///< |grad AO| in [0, 1] (sec. 6.4.2)
@@ -31,6 +33,9 @@ struct VolumetricAOOutputs
 /** The method as a user writes it: cdf | gaussian | chebyshev | exact; throws obscura::Error naming `origin`. */
 itk::VolumetricAmbientOcclusionEnums::Method
 ParseVolumetricAOMethod(const std::string & text, const std::string & origin);
+/** The neighbourhood as a user writes it: centred | tangent; throws obscura::Error naming `origin`. */
+itk::VolumetricAmbientOcclusionEnums::Neighbourhood
+ParseVolumetricAONeighbourhood(const std::string & text, const std::string & origin);
 /** The name ParseVolumetricAOMethod reads. */
 std::string
 VolumetricAOMethodName(itk::VolumetricAmbientOcclusionEnums::Method method);

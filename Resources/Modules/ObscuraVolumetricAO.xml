@@ -93,8 +93,15 @@
       <name>ties</name>
       <longflag>ties</longflag>
       <label>Ties</label>
-      <description><![CDATA[One of: background (the exact share of the box at the input's minimum is a point mass of the CDF), none (the continuous estimate alone, as in the thesis).]]></description>
+      <description><![CDATA[One of: background (the exact share of the box at the input's minimum is a point mass of the CDF; for cdf, t^beta of the other voxels runs between their own minimum and maximum), none (the continuous estimate alone, as in the thesis).]]></description>
       <default>background</default>
+    </string>
+    <string>
+      <name>neighbourhood</name>
+      <longflag>neighbourhood</longflag>
+      <label>Neighbourhood</label>
+      <description><![CDATA[One of: centred (the sphere of radius R around the voxel), tangent (the tangent sphere of eq. 6.4: diameter R, touching the voxel on the side of lower values along the gradient; its bounding box of radius R/2 for the box estimates).]]></description>
+      <default>centred</default>
     </string>
     <double>
       <name>sigmaMax2</name>

@@ -11,8 +11,10 @@
  *  - the peak resident memory of each, beyond the input volume.
  * Then, on CT_AVM and ch2 at full resolution, R = 5 and 10: mean and 99th-percentile |AO - exact| of each
  * estimator and erf variant, with and without the tie mass, over all voxels and over visible (non-background)
- * voxels, against the exact count on a 100 000-voxel sample, with their run times; and the Gaussian truncated at
- * 3 sigma against 12 sigma. JSON on stdout; machines are noisy: read medians and ratios. */
+ * voxels, against the exact count on a 100 000-voxel sample, with their run times (and the CDF reconstruction's tie
+ * mass as before issue #15, the remainder over the box's own ends); the centred against the tangent sphere (eq. 6.4)
+ * on a 20 000-voxel sample (also on ch2bet); and the Gaussian truncated at 3 sigma against 12 sigma. JSON on stdout;
+ * machines are noisy: read medians and ratios. */
 #include "itkBoxMeanImageFilter.h"
 #include "itkBoxMeanVarianceImageFilter.h"
 #include "itkBoxMinimumMaximumImageFilter.h"
@@ -192,6 +194,117 @@ ErrorsAt(const float * a, const std::vector<double> & reference, const std::vect
            { "visible_share", all.empty() ? 0.0 : double(visible.size()) / all.size() } };
 }
 
+/** The CDF reconstruction with the tie mass as it was before issue #15: the remainder's t^beta over the whole box
+ * [v_min, v_max] (TieMass without the rest's ends), from the box filters' own outputs; its time is that of the
+ * passes and the estimate. */
+json
+BoxEndsTieRow(const VolumeType * v, unsigned radius, const std::vector<double> & exact,
+              const std::vector<std::size_t> & at, float background)
+{
+  const std::size_t n = v->GetLargestPossibleRegion().GetNumberOfPixels();
+  const auto        size = v->GetLargestPossibleRegion().GetSize();
+  const float *     in = v->GetBufferPointer();
+  const auto        t0 = std::chrono::steady_clock::now();
+  auto              minMax = itk::BoxMinimumMaximumImageFilter<VolumeType>::New();
+  auto              moments = itk::BoxMeanVarianceImageFilter<VolumeType>::New();
+  minMax->SetInput(v);
+  moments->SetInput(v);
+  minMax->SetRadius(radius);
+  moments->SetRadius(radius);
+  moments->ComputeVarianceOff();
+  minMax->Update();
+  moments->Update();
+  std::vector<float> tied(n), out(n);
+  AO::RadiusType     r;
+  r.Fill(radius);
+  auto threader = itk::MultiThreaderBase::New();
+  auto lender = ProgressShare::ForThreader(threader);
+  separable::BoxMomentPasses(
+    [in, background](std::size_t i) { return in[i] == background ? 1.0 : 0.0; }, size, r, tied.data(), nullptr, lender);
+  const float * lo = minMax->GetMinimumOutput()->GetBufferPointer();
+  const float * hi = minMax->GetMaximumOutput()->GetBufferPointer();
+  const float * mean = moments->GetMeanOutput()->GetBufferPointer();
+  threader->ParallelizeArray(
+    0,
+    n,
+    [&](itk::SizeValueType i) {
+      out[i] = float(CdfReconstructionOcclusion(in[i], lo[i], hi[i], mean[i], TieMass{ background, tied[i] }));
+    },
+    nullptr);
+  json row = ErrorsAt(out.data(), exact, at, in, background);
+  row["estimator"] = "a_cdf_reconstruction+tie_mass_box_ends (before #15)";
+  row["ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return row;
+}
+
+/** Issue #15 item 8: the tangent sphere of eq. 6.4 (diameter R, touching p along the outward normal) against the
+ * centred sphere of radius R. Errors against the exact tangent-sphere count at the sample: the exact centred count
+ * (how far apart the two neighbourhoods are), the centred and the tangent box estimates. */
+json
+TangentTable(const VolumeType * v, unsigned radius, std::size_t samples)
+{
+  const std::size_t        n = v->GetLargestPossibleRegion().GetNumberOfPixels();
+  const auto               size = v->GetLargestPossibleRegion().GetSize();
+  const float *            in = v->GetBufferPointer();
+  const float              background = *std::min_element(in, in + n);
+  const std::size_t        step = std::max<std::size_t>(1, n / samples);
+  std::vector<std::size_t> at;
+  uint64_t                 state = 2463534242ull;
+  for (std::size_t first = 0; first + step <= n; first += step)
+  {
+    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+    at.push_back(first + state % step);
+  }
+  AO::RadiusType r;
+  r.Fill(radius);
+  const auto          offsets = AO::SphereOffsets(r);
+  std::vector<double> tangent(at.size()), centred(at.size());
+  auto                threader = itk::MultiThreaderBase::New();
+  const auto          t0 = std::chrono::steady_clock::now();
+  threader->ParallelizeArray(
+    0,
+    at.size(),
+    [&](itk::SizeValueType k) {
+      const std::size_t i = at[k];
+      const long        x = long(i % size[0]), y = long(i / size[0] % size[1]), z = long(i / (size[0] * size[1]));
+      tangent[k] = AO::ExactTangentOcclusionAt(v, r, x, y, z);
+      centred[k] = AO::ExactOcclusionAt(v, offsets, x, y, z);
+    },
+    nullptr);
+  const double exactMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  json         rows = json::array();
+  {
+    std::vector<float> full(n, 0.0f);
+    for (std::size_t k = 0; k < at.size(); ++k)
+      full[at[k]] = float(centred[k]);
+    json row = ErrorsAt(full.data(), tangent, at, in, background);
+    row["estimator"] = "d_exact_centred_sphere";
+    row["ms"] = exactMs;
+    rows.push_back(row);
+  }
+  for (auto neighbourhood : { AO::Neighbourhood::Centred, AO::Neighbourhood::Tangent })
+    for (auto method : { AO::Method::CDFReconstruction, AO::Method::GaussianCDF })
+    {
+      auto f = AO::New();
+      f->SetInput(v);
+      f->SetRadius(radius);
+      f->SetMethod(method);
+      f->SetNeighbourhood(neighbourhood);
+      const auto t1 = std::chrono::steady_clock::now();
+      f->Update();
+      json row = ErrorsAt(f->GetOutput()->GetBufferPointer(), tangent, at, in, background);
+      row["estimator"] =
+        std::string(method == AO::Method::CDFReconstruction ? "a_cdf+tie_mass" : "b_gaussian+tie_mass") +
+        (neighbourhood == AO::Neighbourhood::Centred ? "_centred_box" : "_tangent_box");
+      row["ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
+      rows.push_back(row);
+    }
+  return { { "radius_voxels", radius },
+           { "reference", "exact count over the tangent sphere" },
+           { "sampled_voxels", at.size() },
+           { "estimators", rows } };
+}
+
 /** AO estimators (a)-(c), each erf variant, with and without the tie mass: full-volume run time and error against
  * the exact count (d) at a sample of \p samples voxels (one at a random place in each run of n / samples voxels;
  * the exact count over every voxel is O(R^3) per voxel, minutes at R = 10). */
@@ -228,6 +341,7 @@ ErrorTable(const VolumeType * v, unsigned radius, std::size_t samples)
   const double exactMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
   json rows = json::array();
+  rows.push_back(BoxEndsTieRow(v, radius, exact, at, background));
   struct Variant
   {
     const char * name;
@@ -339,6 +453,7 @@ main(int argc, char ** argv)
     if (Exists(ct))
       tables.emplace_back("CT_AVM", ct);
     tables.emplace_back("ch2", "/usr/share/mricron/templates/ch2.nii.gz");
+    tables.emplace_back("ch2bet", "/usr/share/mricron/templates/ch2bet.nii.gz");
     for (const auto & [name, path] : tables)
     {
       if (!Exists(path))
@@ -349,6 +464,9 @@ main(int argc, char ** argv)
         json table = ErrorTable(v, radius, 100000);
         table["dataset"] = name;
         out["ao_error_vs_time"].push_back(table);
+        json tangent = TangentTable(v, radius, 20000);
+        tangent["dataset"] = name;
+        out["ao_tangent_sphere_error_vs_time"].push_back(tangent);
         json truncation = TruncationTable(v, radius);
         truncation["dataset"] = name;
         out["gaussian_truncation"].push_back(truncation);

@@ -12,7 +12,7 @@ int
 main(int argc, char ** argv)
 {
   obscura::Module module("ObscuraVolumetricAO", kModuleDescription);
-  std::string     input, output, variancePath, gradientPath, seriesUID, method, erf, ties;
+  std::string     input, output, variancePath, gradientPath, seriesUID, method, erf, ties, neighbourhood;
   unsigned int    radius{};
   double          radiusMm{}, sigmaMax2{};
   module.Bind("inputVolume", input);
@@ -25,6 +25,7 @@ main(int argc, char ** argv)
   module.Bind("radiusMm", radiusMm)->check(CLI::NonNegativeNumber);
   module.Bind("erf", erf)->check(CLI::IsMember({ "approx", "exact" }));
   module.Bind("ties", ties)->check(CLI::IsMember({ "background", "none" }));
+  module.Bind("neighbourhood", neighbourhood)->check(CLI::IsMember({ "centred", "tangent" }));
   module.Bind("sigmaMax2", sigmaMax2)->check(CLI::NonNegativeNumber);
 
   bool compress = false;
@@ -52,6 +53,7 @@ main(int argc, char ** argv)
     settings.radiusMm = radiusMm;
     settings.approximateErf = erf == "approx";
     settings.tieCorrection = ties == "background";
+    settings.neighbourhood = obscura::ParseVolumetricAONeighbourhood(neighbourhood, "--neighbourhood");
     settings.variance = !variancePath.empty();
     settings.sigmaMax2 = sigmaMax2;
     settings.aoGradient = !gradientPath.empty();
