@@ -113,10 +113,10 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::GenerateData()
   const Method  method = m_Method;
   const bool    approximate = m_ApproximateErf;
   const double  b = m_TieValueUsed;
-  // A box whose variance is below the rounding of its passes (1e-7 of the data's magnitude, squared) is flat: its
-  // mean is v_p's own value. Without this a flat box's mean a rounding below v_p makes Chebyshev and the Gaussian
-  // read a step (0.4 instead of 1 in ch2bet's background).
-  const double flatVariance = (1e-7 * magnitude) * (1e-7 * magnitude);
+  // A box whose variance is below the rounding of its passes (1e-7 of the data's magnitude, squared) is flat, and
+  // when its mean is v_p's value within that rounding, the mean is v_p. Without this a flat box's mean a rounding
+  // below v_p makes Chebyshev and the Gaussian read a step (0.4 instead of 1 in ch2bet's background).
+  const double rounding = 1e-7 * magnitude, flatVariance = rounding * rounding;
   // With the tangent sphere a voxel reads the statistics at another voxel: the estimate goes to a volume of its own.
   typename FloatImageType::Pointer estimate = tangent ? newVolume() : mean;
   float *                          e = estimate->GetBufferPointer();
@@ -148,8 +148,9 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::GenerateData()
         ao = obscura::CdfReconstructionOcclusion(vp, vmin[j], vmax[j], m[j], tie);
       else
       {
-        const bool   flat = !tangent && v2[j] <= flatVariance; // a flat box elsewhere need not hold v_p
-        const double boxMean = flat ? vp : m[j], boxVariance = flat ? 0.0 : v2[j];
+        const bool   flat = v2[j] <= flatVariance;
+        const double boxMean = flat && std::abs(m[j] - vp) <= rounding ? vp : m[j];
+        const double boxVariance = flat ? 0.0 : v2[j];
         ao = method == Method::GaussianCDF ? obscura::GaussianOcclusion(vp, boxMean, boxVariance, approximate, tie)
                                            : obscura::ChebyshevOcclusion(vp, boxMean, boxVariance);
       }

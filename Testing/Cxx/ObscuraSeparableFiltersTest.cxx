@@ -692,7 +692,7 @@ TEST(AmbientOcclusionEstimators, TieMassRemainderSpansTheRestsOwnEnds)
 // every value is <= v_p, so the exact count and the box estimates give 1; the centred sphere counts its denser half.
 TEST(VolumetricAmbientOcclusion, TangentSphereOfAWallLiesOnItsLowSide)
 {
-  auto         v = MakeVolume(24, 9, 9, 1.0, [](int x, int, int) { return x < 10 ? 0.f : 100.f + x; });
+  auto         v = MakeVolume(24, 9, 9, 1.0, [](int x, int, int) { return x < 10 ? 0.f : 100.1f + 0.37f * x; });
   const Grid   g(v);
   const Radius r = R3(6, 6, 6);
   const auto   c = AO::TangentCentre(v, r, 10, 4, 4);
@@ -710,10 +710,10 @@ TEST(VolumetricAmbientOcclusion, TangentSphereOfAWallLiesOnItsLowSide)
         if ((x - 8.0) * (x - 8.0) + (y - 4.0) * (y - 4.0) + (z - 4.0) * (z - 4.0) <= 9.0 + 1e-9)
         {
           ++inside;
-          le += v->GetBufferPointer()[g.Index(x, y, z)] <= 111.f;
+          le += v->GetBufferPointer()[g.Index(x, y, z)] <= v->GetBufferPointer()[g.Index(11, 4, 4)];
         }
   EXPECT_DOUBLE_EQ(AO::ExactTangentOcclusionAt(v, r, 11, 4, 4), double(le) / inside);
-  for (auto m : { AO::Method::CDFReconstruction, AO::Method::Exact })
+  for (auto m : { AO::Method::CDFReconstruction, AO::Method::GaussianCDF, AO::Method::Chebyshev, AO::Method::Exact })
   {
     auto f = AO::New();
     f->SetInput(v);
@@ -721,6 +721,10 @@ TEST(VolumetricAmbientOcclusion, TangentSphereOfAWallLiesOnItsLowSide)
     f->SetMethod(m);
     f->SetNeighbourhood(AO::Neighbourhood::Tangent);
     f->Update();
+    // In the flat background (no gradient: the sphere around p) every method gives 1, its box's rounding aside.
+    EXPECT_EQ(f->GetOutput()->GetBufferPointer()[g.Index(2, 4, 4)], 1.0f) << int(m);
+    if (m == AO::Method::GaussianCDF || m == AO::Method::Chebyshev)
+      continue; // their continuous tails reach above v_p at the wall
     EXPECT_FLOAT_EQ(f->GetOutput()->GetBufferPointer()[g.Index(10, 4, 4)], 1.0f) << int(m);
     f->SetNeighbourhood(AO::Neighbourhood::Centred);
     f->Update();
