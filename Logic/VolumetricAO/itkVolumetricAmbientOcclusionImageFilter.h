@@ -91,34 +91,11 @@ public:
   itkNewMacro(Self);
   itkTypeMacro(VolumetricAmbientOcclusionImageFilter, SeparableNeighborhoodImageFilter);
 
-  void
-  SetMethod(Method m)
-  {
-    if (m != m_Method)
-    {
-      m_Method = m;
-      this->Modified();
-    }
-  }
-  Method
-  GetMethod() const
-  {
-    return m_Method;
-  }
-  void
-  SetNeighbourhood(Neighbourhood n)
-  {
-    if (n != m_Neighbourhood)
-    {
-      m_Neighbourhood = n;
-      this->Modified();
-    }
-  }
-  Neighbourhood
-  GetNeighbourhood() const
-  {
-    return m_Neighbourhood;
-  }
+  itkSetEnumMacro(Method, Method);
+  itkGetEnumMacro(Method, Method);
+  /** Centred (default) or the tangent sphere (see the class comment). */
+  itkSetEnumMacro(Neighbourhood, Neighbourhood);
+  itkGetEnumMacro(Neighbourhood, Neighbourhood);
   /** Winitzki's erf (true, default) or std::erf, for GaussianCDF. */
   itkSetMacro(ApproximateErf, bool);
   itkGetConstMacro(ApproximateErf, bool);

@@ -194,6 +194,47 @@ ErrorsAt(const float * a, const std::vector<double> & reference, const std::vect
            { "visible_share", all.empty() ? 0.0 : double(visible.size()) / all.size() } };
 }
 
+/** The voxels an error table samples, one at a random place (xorshift from a seed) in each run of n / samples
+ * voxels, and the background value (the volume's minimum). */
+struct Sample
+{
+  std::vector<std::size_t> at;
+  float                    background;
+};
+Sample
+SampleOf(const VolumeType * v, std::size_t samples, uint64_t seed)
+{
+  const std::size_t n = v->GetLargestPossibleRegion().GetNumberOfPixels();
+  const float *     in = v->GetBufferPointer();
+  const std::size_t step = std::max<std::size_t>(1, n / samples);
+  Sample            sample{ {}, *std::min_element(in, in + n) };
+  for (std::size_t first = 0; first + step <= n; first += step)
+  {
+    seed ^= seed << 13, seed ^= seed >> 7, seed ^= seed << 17;
+    sample.at.push_back(first + seed % step);
+  }
+  return sample;
+}
+/** fn(x, y, z) at each sampled voxel, in parallel; \p ms: its run time. */
+template <class F>
+std::vector<double>
+AtSample(const VolumeType * v, const std::vector<std::size_t> & at, F && fn, double & ms)
+{
+  const auto          size = v->GetLargestPossibleRegion().GetSize();
+  std::vector<double> out(at.size());
+  const auto          t0 = std::chrono::steady_clock::now();
+  itk::MultiThreaderBase::New()->ParallelizeArray(
+    0,
+    at.size(),
+    [&](itk::SizeValueType k) {
+      const std::size_t i = at[k];
+      out[k] = fn(long(i % size[0]), long(i / size[0] % size[1]), long(i / (size[0] * size[1])));
+    },
+    nullptr);
+  ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
 /** The CDF reconstruction with the tie mass as it was before issue #15: the remainder's t^beta over the whole box
  * [v_min, v_max] (TieMass without the rest's ends), from the box filters' own outputs; its time is that of the
  * passes and the estimate. */
@@ -243,43 +284,26 @@ BoxEndsTieRow(const VolumeType * v, unsigned radius, const std::vector<double> &
 json
 TangentTable(const VolumeType * v, unsigned radius, std::size_t samples)
 {
-  const std::size_t        n = v->GetLargestPossibleRegion().GetNumberOfPixels();
-  const auto               size = v->GetLargestPossibleRegion().GetSize();
-  const float *            in = v->GetBufferPointer();
-  const float              background = *std::min_element(in, in + n);
-  const std::size_t        step = std::max<std::size_t>(1, n / samples);
-  std::vector<std::size_t> at;
-  uint64_t                 state = 2463534242ull;
-  for (std::size_t first = 0; first + step <= n; first += step)
-  {
-    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
-    at.push_back(first + state % step);
-  }
+  const Sample   sample = SampleOf(v, samples, 2463534242ull);
+  const auto &   at = sample.at;
+  const float *  in = v->GetBufferPointer();
+  const float    background = sample.background;
   AO::RadiusType r;
   r.Fill(radius);
-  const auto          offsets = AO::SphereOffsets(r);
-  std::vector<double> tangent(at.size()), centred(at.size());
-  auto                threader = itk::MultiThreaderBase::New();
-  const auto          t0 = std::chrono::steady_clock::now();
-  threader->ParallelizeArray(
-    0,
-    at.size(),
-    [&](itk::SizeValueType k) {
-      const std::size_t i = at[k];
-      const long        x = long(i % size[0]), y = long(i / size[0] % size[1]), z = long(i / (size[0] * size[1]));
-      tangent[k] = AO::ExactTangentOcclusionAt(v, r, x, y, z);
-      centred[k] = AO::ExactOcclusionAt(v, offsets, x, y, z);
-    },
-    nullptr);
-  const double exactMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  json         rows = json::array();
+  const auto offsets = AO::SphereOffsets(r);
+  double     exactMs = 0.0, centredMs = 0.0;
+  const auto tangent = AtSample(
+    v, at, [&](long x, long y, long z) { return AO::ExactTangentOcclusionAt(v, r, x, y, z); }, exactMs);
+  const auto centred = AtSample(
+    v, at, [&](long x, long y, long z) { return AO::ExactOcclusionAt(v, offsets, x, y, z); }, centredMs);
+  json rows = json::array();
   {
-    std::vector<float> full(n, 0.0f);
+    std::vector<float> full(v->GetLargestPossibleRegion().GetNumberOfPixels(), 0.0f);
     for (std::size_t k = 0; k < at.size(); ++k)
       full[at[k]] = float(centred[k]);
     json row = ErrorsAt(full.data(), tangent, at, in, background);
     row["estimator"] = "d_exact_centred_sphere";
-    row["ms"] = exactMs;
+    row["ms"] = centredMs;
     rows.push_back(row);
   }
   for (auto neighbourhood : { AO::Neighbourhood::Centred, AO::Neighbourhood::Tangent })
@@ -301,6 +325,7 @@ TangentTable(const VolumeType * v, unsigned radius, std::size_t samples)
     }
   return { { "radius_voxels", radius },
            { "reference", "exact count over the tangent sphere" },
+           { "d_exact_tangent_sampled_ms", exactMs },
            { "sampled_voxels", at.size() },
            { "estimators", rows } };
 }
@@ -311,34 +336,17 @@ TangentTable(const VolumeType * v, unsigned radius, std::size_t samples)
 json
 ErrorTable(const VolumeType * v, unsigned radius, std::size_t samples)
 {
-  const std::size_t        n = v->GetLargestPossibleRegion().GetNumberOfPixels();
-  const auto               size = v->GetLargestPossibleRegion().GetSize();
-  const float *            in = v->GetBufferPointer();
-  const float              background = *std::min_element(in, in + n);
-  const std::size_t        step = std::max<std::size_t>(1, n / samples);
-  std::vector<std::size_t> at;
-  uint64_t                 state = 88172645463325252ull;
-  for (std::size_t first = 0; first + step <= n; first += step)
-  {
-    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
-    at.push_back(first + state % step);
-  }
+  const Sample   sample = SampleOf(v, samples, 88172645463325252ull);
+  const auto &   at = sample.at;
+  const float *  in = v->GetBufferPointer();
+  const float    background = sample.background;
+  const auto     n = v->GetLargestPossibleRegion().GetNumberOfPixels();
   AO::RadiusType r;
   r.Fill(radius);
-  const auto          offsets = AO::SphereOffsets(r);
-  std::vector<double> exact(at.size());
-  auto                threader = itk::MultiThreaderBase::New();
-  const auto          t0 = std::chrono::steady_clock::now();
-  threader->ParallelizeArray(
-    0,
-    at.size(),
-    [&](itk::SizeValueType k) {
-      const std::size_t i = at[k];
-      exact[k] =
-        AO::ExactOcclusionAt(v, offsets, long(i % size[0]), long(i / size[0] % size[1]), long(i / (size[0] * size[1])));
-    },
-    nullptr);
-  const double exactMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const auto offsets = AO::SphereOffsets(r);
+  double     exactMs = 0.0;
+  const auto exact = AtSample(
+    v, at, [&](long x, long y, long z) { return AO::ExactOcclusionAt(v, offsets, x, y, z); }, exactMs);
 
   json rows = json::array();
   rows.push_back(BoxEndsTieRow(v, radius, exact, at, background));
