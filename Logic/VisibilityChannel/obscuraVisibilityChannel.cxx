@@ -182,28 +182,40 @@ VisibilityChannel::Compute(const ChannelRequest & request, const Progress & prog
   m_MaxVomi = *std::max_element(maxPartial.begin(), maxPartial.end());
   m_MutualInformation = SumInOrder(miPartial);
   m_Seen = static_cast<std::size_t>(SumInOrder(seenPartial));
-  ForChunks(filter, N, [&](std::size_t, std::size_t b, std::size_t e) {
-    for (std::size_t z = b; z < e; ++z)
-      if (!(S[z] > 0.0))
-        m_Vomi[z] = m_MaxVomi; // unseen: as occluded as the most occluded seen voxel
-  });
+  // Unseen voxels (and those outside the mask) keep I(z;V) = 0: no information, hence AO 1 (see the header).
 
   m_Cao.clear();
   if (cao)
   {
-    m_Cao.assign(3 * N, 0.0f);
-    const double scale = m_MaxVomi > 0.0 ? 1.0 / m_MaxVomi : 0.0;
+    // CAO_a(z) = sum_v I(z;v)(1 - c_a(v)) for seen voxels; each channel is then divided by its own largest value
+    // (eq. 3.8 normalised per channel, as the AO is): one colour on every viewpoint scales every channel alike,
+    // so the AO comes back. Computed twice (for the peak, then for the value) rather than stored: 3 doubles less
+    // per voxel.
+    auto caoOf = [&](std::size_t z, int a) {
+      return (Ca[3 * z + a] - Sa[3 * z + a] * (std::log2(S[z]) - logT)) / S[z];
+    };
+    std::vector<double> channelMax(3 * ((N + kChunk - 1) / kChunk), 0.0);
+    ForChunks(filter, N, [&](std::size_t c, std::size_t b, std::size_t e) {
+      for (std::size_t z = b; z < e; ++z)
+        if (S[z] > 0.0)
+          for (int a = 0; a < 3; ++a)
+            channelMax[3 * c + a] = std::max(channelMax[3 * c + a], caoOf(z, a));
+    });
+    // sum_z p(z) CAO_a(z) = sum_v (1 - c_a(v)) p(v) I(v;Z) >= 0, so the peak is >= 0; it is 0 only when no
+    // viewpoint that carries information has a weight in the channel (white on every viewpoint): that channel
+    // has nothing to normalise and gives the AO, the limit of a uniform colour tending to white.
+    double peak[3] = { 0.0, 0.0, 0.0 };
+    for (std::size_t i = 0; i < channelMax.size(); ++i)
+      peak[i % 3] = std::max(peak[i % 3], channelMax[i]);
+    const double aoScale = m_MaxVomi > 0.0 ? 1.0 / m_MaxVomi : 0.0;
+    m_Cao.assign(3 * N, 1.0f); // unseen voxels and voxels outside the mask: white, unoccluded
     ForChunks(filter, N, [&](std::size_t, std::size_t b, std::size_t e) {
       for (std::size_t z = b; z < e; ++z)
-        for (int a = 0; a < 3; ++a)
-        {
-          if (!(S[z] > 0.0))
-            continue; // unseen: 0, fully occluded
-          const double value = (Ca[3 * z + a] - Sa[3 * z + a] * (std::log2(S[z]) - logT)) / S[z];
-          // A channel's sum may be negative (the voxel is seen less than average from that colour's
-          // viewpoints): the displayed value is clamped to [0, 1].
-          m_Cao[3 * z + a] = static_cast<float>(std::clamp(1.0 - value * scale, 0.0, 1.0));
-        }
+        for (int a = 0; a < 3 && S[z] > 0.0; ++a)
+          // A channel's sum is negative where the voxel is seen less than on average from the viewpoints that
+          // weigh in that channel: 1 - CAO/peak > 1 there, clamped to [0, 1] for display.
+          m_Cao[3 * z + a] = static_cast<float>(
+            std::clamp(peak[a] > 0.0 ? 1.0 - caoOf(z, a) / peak[a] : 1.0 - m_Vomi[z] * aoScale, 0.0, 1.0));
     });
   }
 

@@ -47,12 +47,15 @@ struct ViewpointMeasures
  * absolute error is about 30 * 2^-52 bits. Values within that of zero are clamped to 0 (I(z;V) is a divergence).
  * Terms with w_v(z) = 0 are left out (0 log 0 = 0). Logarithms are base 2.
  *
- * Unseen voxels (S(z) = 0, p(z) = 0: no viewpoint sees them) get I(z;V) = the largest VOMI of the seen voxels,
- * i.e. normalised VOMI 1 and AO 0: they are as occluded as the most occluded voxel that is seen, and never NaN.
- * A transfer function under which no viewpoint sees anything (T = 0) is an obscura::Error.
+ * Unseen voxels (S(z) = 0, p(z) = 0: no viewpoint sees them; the thesis' sums leave them undefined) get
+ * I(z;V) = 0, i.e. AO 1 and colour AO white: no information, as in the authors' code (experimental3d,
+ * ViewpointInformationChannel::computeVomiCpu skips p(v|z) = 0/0), never NaN. Most unseen voxels are transparent
+ * ones next to the visible surface; a renderer interpolating the AO there would darken that surface if they were
+ * black. A transfer function under which no viewpoint sees anything (T = 0) is an obscura::Error.
  *
  * A mask restricts Z to a segment: rays still composite every voxel (occluders outside the segment still
- * occlude), but only voxels inside count. Results are bit-identical for any number of threads. */
+ * occlude), but only voxels inside count; voxels outside are not in Z and get the same neutral values (VOMI 0,
+ * AO 1, colour AO white). Results are bit-identical for any number of threads. */
 class VisibilityChannel
 {
 public:
@@ -106,11 +109,16 @@ public:
   {
     return m_MaxVomi;
   }
-  /** 1 - I(z;V) / max I: the ambient occlusion of sec. 3.4.1 (1: unoccluded). */
+  /** 1 - I(z;V) / max I: the ambient occlusion of sec. 3.4.1 (1: unoccluded). "Normalised between 0 and 1" is
+   * read as a division by the maximum: I(z;V) = 0 is an absolute zero (p(V|z) = p(V), seen exactly like the
+   * average), and the authors' min-max (experimental3d VomiVoxelShader) takes the minimum over every voxel,
+   * unseen ones included, which is 0 on any volume with an unseen voxel. */
   std::vector<float>
   AmbientOcclusion() const;
-  /** Per voxel r,g,b: 1 - CAO_a(z) / max I(z;V); for a single colour c on every viewpoint this is
-   * 1 - (1 - c) * normalised VOMI, so white light gives 1 and black light gives the plain AO. */
+  /** Per voxel r,g,b: 1 - CAO_a(z) / max_z CAO_a(z), each channel normalised by its own maximum (a channel whose
+   * maximum is 0, white on every viewpoint, gives the AO), clamped to [0, 1] (CAO_a may be negative). One colour c
+   * on every viewpoint gives CAO_a = (1 - c_a) I(z;V), hence the plain AO in every channel, as sec. 3.4.2 says.
+   * Unseen voxels and voxels outside the mask: 1. */
   const std::vector<float> &
   ColorAmbientOcclusion() const
   {

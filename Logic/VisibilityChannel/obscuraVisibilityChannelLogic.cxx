@@ -178,11 +178,17 @@ RunVisibilityChannel(const VisibilityChannelJob & job, const StageProgress & pro
     WriteImage(channel.colorAmbientOcclusion.GetPointer(), job.colorAmbientOcclusion);
   if (!job.focusContext.empty())
   {
-    // Normalised VOMI = 1 - AO; the factor multiplies any transfer function's opacity (eq. 3.9).
-    const float *      ao = channel.ambientOcclusion->GetBufferPointer();
+    // Normalised VOMI = 1 - AO; the factor multiplies any transfer function's opacity (eq. 3.9). Voxels outside
+    // the mask are not in Z: factor 1, their opacity as the transfer function gives it.
+    const float *          ao = channel.ambientOcclusion->GetBufferPointer();
+    const unsigned short * label = labels ? labels->GetBufferPointer() : nullptr;
+    std::vector<bool>      selected(65536, false);
+    for (unsigned short l : selection)
+      selected[l] = true;
     std::vector<float> factor(volume->GetLargestPossibleRegion().GetNumberOfPixels());
     for (std::size_t z = 0; z < factor.size(); ++z)
-      factor[z] = FocusContextFactor(1.0f - ao[z], job.tl, job.th, job.kl, job.kh);
+      factor[z] =
+        label && !selected[label[z]] ? 1.0f : FocusContextFactor(1.0f - ao[z], job.tl, job.th, job.kl, job.kh);
     auto image = AllocateLike<VolumeType>(volume.GetPointer());
     std::copy(factor.begin(), factor.end(), image->GetBufferPointer());
     WriteImage(image.GetPointer(), job.focusContext);

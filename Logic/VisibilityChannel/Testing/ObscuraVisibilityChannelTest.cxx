@@ -159,12 +159,21 @@ TEST(VisibilityChannel, OnePassEqualsTheDefinitionsAppliedLiterally)
     ExpectRelative(vomi[z], ref.vomi[z], 1e-9, "VOMI at " + std::to_string(z));
   ExpectRelative(channel.MaximumVoxelInformation(), maxRef, 1e-9, "max VOMI");
   ExpectRelative(channel.MutualInformation(), ref.mi, 1e-9, "I(V;Z)");
-  const auto & cao = channel.ColorAmbientOcclusion();
+  const auto &          cao = channel.ColorAmbientOcclusion();
+  std::array<double, 3> caoMax{ 0, 0, 0 }; // each channel is normalised by its own maximum over the voxels
+  for (const auto & c : ref.cao)
+    for (int a = 0; a < 3; ++a)
+      caoMax[a] = std::max(caoMax[a], c[a]);
+  std::size_t negative = 0;
   for (std::size_t z = 0; z < vomi.size(); ++z)
     for (int a = 0; a < 3; ++a)
+    {
       // Stored as float; a sum of I(z;v) weighted by one channel can be negative (p(v|z) < p(v) for the
       // viewpoints of that colour), so the displayed value is clamped to [0, 1].
-      EXPECT_NEAR(cao[3 * z + a], std::clamp(1.0 - ref.cao[z][a] / maxRef, 0.0, 1.0), 1e-6) << z;
+      EXPECT_NEAR(cao[3 * z + a], std::clamp(1.0 - ref.cao[z][a] / caoMax[a], 0.0, 1.0), 1e-6) << z;
+      negative += ref.cao[z][a] < 0.0;
+    }
+  EXPECT_GT(negative, 0u); // the clamp is exercised: some channel sums are negative here
   const ViewpointMeasures & m = channel.Measures();
   double                    sumPvVmi = 0.0;
   for (int v = 0; v < sphere.Size(); ++v)
@@ -321,8 +330,9 @@ TEST(VisibilityChannel, StiffCasesStayFinite)
        { &channel.Measures().entropy, &channel.Measures().mutualInformation, &channel.Measures().informativeness })
     for (double x : *list)
       EXPECT_TRUE(std::isfinite(x));
-  // Unmasked voxels are not in Z: they are unseen by definition and get the largest VOMI.
-  EXPECT_EQ(channel.VoxelInformation()[std::size_t(5) * n * n + 60], channel.MaximumVoxelInformation());
+  // Voxels outside the mask are not in Z: unseen by definition, no information (VOMI 0, AO 1).
+  EXPECT_EQ(channel.VoxelInformation()[std::size_t(5) * n * n + 60], 0.0);
+  EXPECT_EQ(channel.AmbientOcclusion()[std::size_t(5) * n * n + 60], 1.0f);
 }
 
 TEST(VisibilityChannel, ATransparentTransferFunctionIsAClearError)
@@ -369,27 +379,41 @@ TEST(VisibilityChannel, BitIdenticalForAnyThreadCountWith2562Viewpoints)
   EXPECT_EQ(0, std::memcmp(runs[0].data(), runs[1].data(), runs[0].size() * sizeof(double)));
 }
 
-TEST(VisibilityChannel, UniformViewpointColourGivesScaledAmbientOcclusion)
+TEST(VisibilityChannel, UniformViewpointColourGivesBackThePlainAmbientOcclusion)
 {
+  // Sec. 3.4.2: "when all sources have the same colour we recover the original AO". One colour c on every
+  // viewpoint gives CAO_a = (1 - c_a) I(z;V): each channel normalised by its own maximum is the AO, whatever c
+  // (white: no weight at all, the channel's limit). Normalised by max I(z;V) instead (the old rule), white gave 1
+  // and grey half the occlusion.
   std::mt19937                          rng(3);
   std::uniform_real_distribution<float> u(0.f, 1.f);
   CasterSetup                           s(MakeVolume(12, 12, 12, 1.0, [&](int, int, int) { return u(rng); }),
                 MakeClassification(0, 1, 64, [](double x) { return float(0.5 * x); }));
   const ViewpointSphere                 sphere(12);
-  VisibilityChannel                     channel;
-  channel.SetCaster(&s.caster);
-  channel.SetViewpoints(sphere.Directions());
-  channel.SetViewpointColors(std::vector<glm::dvec3>(12, glm::dvec3(0.0, 0.5, 1.0)));
-  ChannelRequest r;
-  r.colorAmbientOcclusion = true;
-  channel.Compute(r);
-  const auto   ao = channel.AmbientOcclusion();
-  const auto & cao = channel.ColorAmbientOcclusion();
-  for (std::size_t z = 0; z < ao.size(); ++z)
+  for (const glm::dvec3 colour : { glm::dvec3(1, 1, 1),       // white
+                                   glm::dvec3(0, 0, 0),       // black
+                                   glm::dvec3(0.5, 0.5, 0.5), // grey
+                                   glm::dvec3(1, 0, 0),       // saturated red
+                                   glm::dvec3(0.1, 0.9, 0.3) })
   {
-    EXPECT_NEAR(cao[3 * z], ao[z], 1e-6);                         // black light: plain AO
-    EXPECT_NEAR(cao[3 * z + 1], 1.0 - 0.5 * (1.0 - ao[z]), 1e-6); // grey light: half the occlusion
-    EXPECT_NEAR(cao[3 * z + 2], 1.0, 1e-6);                       // white light: none
+    VisibilityChannel channel;
+    channel.SetCaster(&s.caster);
+    channel.SetViewpoints(sphere.Directions());
+    channel.SetViewpointColors(std::vector<glm::dvec3>(12, colour));
+    ChannelRequest r;
+    r.colorAmbientOcclusion = true;
+    channel.Compute(r);
+    const auto   ao = channel.AmbientOcclusion();
+    const auto & cao = channel.ColorAmbientOcclusion();
+    float        lowest = 1.0f;
+    for (std::size_t z = 0; z < ao.size(); ++z)
+    {
+      lowest = std::min(lowest, ao[z]);
+      for (int a = 0; a < 3; ++a)
+        ASSERT_NEAR(cao[3 * z + a], ao[z], 1e-6)
+          << "colour " << colour.x << "," << colour.y << "," << colour.z << " channel " << a << " voxel " << z;
+    }
+    EXPECT_LT(lowest, 1e-6f); // the AO spans [0, 1]: the comparison covers the most occluded voxel too
   }
 }
 
@@ -481,4 +505,77 @@ TEST(VisibilityChannel, VoxelsSeenFromOneViewpointOnlyHaveMinusLogPv)
   const auto & p = open.Measures().probability;
   EXPECT_NEAR(open.VoxelInformation()[(std::size_t(2) * n + 8) * n + 8], -std::log2(p[0]), 1e-12);
   EXPECT_NEAR(open.VoxelInformation()[(std::size_t(13) * n + 8) * n + 8], -std::log2(p[1]), 1e-12);
+}
+
+TEST(VisibilityChannel, UnseenAndMaskedOutVoxelsAreNeutralAndTheAOIsDividedByTheMaximum)
+{
+  // An opaque wall (z = 9, 10) between two opposite viewpoints, a transparent block (x < 6) and a mask made of
+  // the two ends (z < 4, in front of viewpoint 0; z >= 13, in front of viewpoint 1). Each end is seen from one
+  // viewpoint only: I(z;V) = -log2 p(v) of its viewpoint, in closed form. Unseen voxels (the transparent block)
+  // and voxels outside the mask get no information: VOMI 0, AO 1, colour AO white. The old rule gave them the
+  // largest VOMI (AO 0, black). The AO divides by the largest VOMI without subtracting the smallest: the end
+  // seen more (larger p(v), smaller VOMI) keeps 1 - log2 p_large / log2 p_small < 1, where min-max would give 1.
+  const int   n = 16;
+  CasterSetup s(
+    MakeVolume(n, n, n, 1.0, [](int x, int, int z) { return x < 6                 ? 0.f
+                                                            : (z == 9 || z == 10) ? 1.f
+                                                                                  : 0.3f; }),
+    MakeClassification(0, 1, 3, [](double x) { return x >= 1 ? 1.f : (x > 0 ? 0.2f : 0.f); }));
+  auto labels = SlabLabels(s.volume, 0, 4, 1);
+  for (itk::ImageRegionIteratorWithIndex<LabelMapType> it(labels, labels->GetLargestPossibleRegion()); !it.IsAtEnd();
+       ++it)
+    if (it.GetIndex()[2] >= 13)
+      it.Set(1);
+  const std::vector<glm::dvec3> views = { { 0, 0, -1 }, { 0, 0, 1 } };
+  VisibilityChannel             channel;
+  channel.SetCaster(&s.caster);
+  channel.SetViewpoints(views);
+  channel.SetViewpointColors({ { 1, 0, 0 }, { 0, 0, 1 } }); // viewpoint 0 red, viewpoint 1 blue
+  channel.SetMask(labels, { 1 });
+  ChannelRequest r;
+  r.colorAmbientOcclusion = true;
+  channel.Compute(r);
+  const auto & p = channel.Measures().probability;
+  ASSERT_GT(std::abs(p[0] - p[1]), 0.05); // the ends differ in thickness: p(v) differ
+  const double l0 = -std::log2(p[0]), l1 = -std::log2(p[1]), top = std::max(l0, l1);
+  EXPECT_NEAR(channel.MaximumVoxelInformation(), top, 1e-12);
+  const auto   I = channel.VoxelInformation();
+  const auto   ao = channel.AmbientOcclusion();
+  const auto & cao = channel.ColorAmbientOcclusion();
+  auto         at = [&](int x, int y, int z) { return (std::size_t(z) * n + y) * n + x; };
+  auto         expectColour = [&](std::size_t z, double rr, double gg, double bb, const std::string & what) {
+    EXPECT_NEAR(cao[3 * z], rr, 1e-6) << what;
+    EXPECT_NEAR(cao[3 * z + 1], gg, 1e-6) << what;
+    EXPECT_NEAR(cao[3 * z + 2], bb, 1e-6) << what;
+  };
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x)
+      {
+        const std::string where = std::to_string(x) + "," + std::to_string(y) + "," + std::to_string(z);
+        if (x <= 3 || (z >= 4 && z < 13)) // unseen (transparent) or outside the mask
+        {
+          ASSERT_EQ(I[at(x, y, z)], 0.0) << where;
+          ASSERT_EQ(ao[at(x, y, z)], 1.0f) << where;
+          expectColour(at(x, y, z), 1, 1, 1, where);
+        }
+        else if (x >= 7 && z <= 2) // the end seen from viewpoint 0 (red) only
+        {
+          ASSERT_NEAR(I[at(x, y, z)], l0, 1e-12) << where;
+          ASSERT_NEAR(ao[at(x, y, z)], 1.0 - l0 / top, 1e-6) << where;
+          // CAO = I(z;v0) (1 - red): channels R 0, G l0, B l0; maxima R l1, G top, B l0.
+          expectColour(at(x, y, z), 1, 1 - l0 / top, 0, where);
+        }
+        else if (x >= 7 && z >= 14) // the end seen from viewpoint 1 (blue) only
+        {
+          ASSERT_NEAR(I[at(x, y, z)], l1, 1e-12) << where;
+          ASSERT_NEAR(ao[at(x, y, z)], 1.0 - l1 / top, 1e-6) << where;
+          expectColour(at(x, y, z), 0, 1 - l1 / top, 1, where);
+        }
+      }
+  // The end with the larger p(v) is the less informative one: AO below 1 by log2 p_large / log2 p_small.
+  const double lessInformative = 1.0 - std::min(l0, l1) / top;
+  EXPECT_GT(lessInformative, 0.05);
+  EXPECT_LT(lessInformative, 0.95);
+  EXPECT_LT(channel.SeenVoxels(), std::size_t(n) * n * n);
 }
