@@ -306,6 +306,78 @@ TEST(TransferFunctionDesign, FullyOccludedSegment)
   }
 }
 
+TEST(TransferFunctionDesign, ViewpointDivergenceIsTheDivergenceOfThatViewAlone)
+{
+  // VID (eq. 8.13) = D_KL(p(B|v) || q) of one viewpoint; GID (eq. 8.12) uses p(B) = sum_v p(v) p(B|v). On a
+  // spherically symmetric phantom every axis view sees the same p(B|v), so VID = GID and a VID that pooled the
+  // views would pass. Here a slab of level 1 on the +x side hides an off-centre ball (levels 2, 3) from +x only.
+  const int                 n = 20;
+  auto                      volume = MakeVolume(n, n, n, 1.0, [](int x, int y, int z) {
+    const double r = std::sqrt((x - 7.0) * (x - 7.0) + (y - 10.0) * (y - 10.0) + (z - 10.0) * (z - 10.0));
+    return r < 2.5 ? 3.f : r < 5 ? 2.f : (x >= 15 && x <= 18) ? 1.f : 0.f;
+  });
+  const std::vector<double> alpha{ 0.01, 0.3, 0.2, 0.6 };
+  TransferFunctionDesignJob job;
+  job.volume = "asymmetric";
+  job.background = IntensityRange{};
+  job.target = ParseTarget("occurrence");
+  job.viewpoints = 6; // +x, -x, +y, -y, +z, -z
+  auto global = PrepareDesign(job, volume);
+  ASSERT_EQ(global->layout.BinCount(), 4);
+  const std::vector<double> & q = global->target;
+  // The definitions applied by hand to each view's own cast: p_b = alpha_b e_b / sum_j alpha_j e_j.
+  auto divergence = [&](const std::vector<double> & e) {
+    double E = 0, kl = 0;
+    for (int b = 0; b < 4; ++b)
+      E += alpha[b] * e[b];
+    for (int b = 0; b < 4; ++b)
+    {
+      const double p = alpha[b] * e[b] / E;
+      if (p > 0)
+        kl += p * std::log2(p / std::max(q[b], kTargetFloor));
+    }
+    return kl;
+  };
+  std::vector<double> pooled(4, 0.0), vid;
+  for (int v = 0; v < 6; ++v)
+  {
+    BinVisibilityRayCaster::Result r;
+    global->caster.Cast(global->directions[v], alpha, r);
+    for (int b = 0; b < 4; ++b)
+      pooled[b] += r.coverage[b];
+    job.divergence = DivergenceKind::Viewpoint;
+    job.viewpoint = v;
+    const double value = PrepareDesign(job, volume)->objective.Evaluate(alpha, false).divergence;
+    EXPECT_NEAR(value, divergence(r.coverage), 1e-12) << "viewpoint " << v;
+    vid.push_back(value);
+  }
+  const double gid = global->objective.Evaluate(alpha, false).divergence;
+  EXPECT_NEAR(gid, divergence(pooled), 1e-12);
+  std::cout << "GID " << gid << ", VID +x " << vid[0] << ", -x " << vid[1] << ", +y " << vid[2] << std::endl;
+  EXPECT_GT(std::abs(vid[0] - gid), 0.05); // the slab hides the ball from +x
+  EXPECT_GT(std::abs(vid[1] - gid), 0.05);
+  EXPECT_GT(std::abs(vid[0] - vid[1]), 0.1);
+
+  // The exact gradient of the VID of +x is the derivative of that view's rendered divergence.
+  job.viewpoint = 0;
+  auto d = PrepareDesign(job, volume);
+  d->objective.SetGradientModel(GradientModel::Exact);
+  const std::vector<double> g = d->objective.Evaluate(alpha).gradient,
+                            fd = FiniteDifferences(d->objective, alpha, 1e-6);
+  global->objective.SetGradientModel(GradientModel::Exact);
+  const std::vector<double> gGlobal = global->objective.Evaluate(alpha).gradient;
+  double                    scale = 0, worst = 0, apart = 0;
+  for (int b = 0; b < 4; ++b)
+    scale = std::max(scale, std::abs(fd[b]));
+  for (int b = 0; b < 4; ++b)
+  {
+    worst = std::max(worst, std::abs(g[b] - fd[b]) / scale);
+    apart = std::max(apart, std::abs(gGlobal[b] - fd[b]) / scale);
+  }
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_GT(apart, 0.1); // the global gradient is not the viewpoint's
+}
+
 TEST(TransferFunctionDesign, FourThousandNinetySixBins)
 {
   auto v = MakeVolume(24, 24, 24, 1.0, [](int x, int y, int z) { return float((x * 577 + y * 24 + z * 7) % 4096); });
