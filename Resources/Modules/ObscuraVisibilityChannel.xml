@@ -102,28 +102,28 @@
       <name>vomi</name>
       <longflag>vomi</longflag>
       <label>VOMI volume</label>
-      <description><![CDATA[Output: voxel mutual information I(z;V) in bits (NRRD, NIfTI or MetaImage).]]></description>
+      <description><![CDATA[Output: voxel mutual information I(z;V) in bits (NRRD, NIfTI or MetaImage). Voxels no viewpoint sees, and voxels outside the mask, have no information: 0.]]></description>
       <default></default>
     </string>
     <string>
       <name>ambientOcclusion</name>
       <longflag>ambientOcclusion</longflag>
       <label>Ambient occlusion volume</label>
-      <description><![CDATA[Output: AO = 1 - normalised VOMI, in [0,1].]]></description>
+      <description><![CDATA[Output: AO = 1 - VOMI / maximum VOMI, in [0,1]; 1 (unoccluded) where no viewpoint sees the voxel and outside the mask.]]></description>
       <default></default>
     </string>
     <string>
       <name>colorAmbientOcclusion</name>
       <longflag>colorAmbientOcclusion</longflag>
       <label>Colour ambient occlusion volume</label>
-      <description><![CDATA[Output: RGB colour ambient occlusion (eq. 3.8) under the viewpoint colours.]]></description>
+      <description><![CDATA[Output: RGB colour ambient occlusion (eq. 3.8) under the viewpoint colours, each channel divided by its own maximum, so that one colour on every viewpoint gives the plain AO; clamped to [0,1]; white where no viewpoint sees the voxel and outside the mask.]]></description>
       <default></default>
     </string>
     <string>
       <name>focusContext</name>
       <longflag>focusContext</longflag>
       <label>Focus+context opacity volume</label>
-      <description><![CDATA[Output: opacity factor from normalised VOMI (eq. 3.9), to multiply any transfer function's opacity (ObscuraRender --opacityModulation).]]></description>
+      <description><![CDATA[Output: opacity factor from normalised VOMI (eq. 3.9), to multiply any transfer function's opacity (ObscuraRender --opacityModulation); 1 outside the mask.]]></description>
       <default></default>
     </string>
     <double>

@@ -3,6 +3,7 @@ views, and VOMI focus+context computed under one transfer function and applied t
 import csv
 import os
 import shutil
+import struct
 import subprocess
 import unittest
 
@@ -11,6 +12,18 @@ TMP = os.path.join(os.environ.get("OBSCURA_TEST_TMP", "/tmp"), "visibility-chann
 DATA = os.path.join(os.environ["OBSCURA_SOURCE"], "Testing", "Data")
 VOLUME = os.path.join(DATA, "test-volume.mha")
 RAMP = os.path.join(DATA, "test-ramp.vp.json")
+LABELS = os.path.join(DATA, "test-sphere-labels.mha")
+
+
+def read_mha(path):
+    """The voxels of an uncompressed MetaImage (what the modules write by default), channels interleaved."""
+    with open(path, "rb") as f:
+        data = f.read()
+    header, _, raw = data.partition(b"ElementDataFile = LOCAL\n")
+    fields = dict(line.split(" = ", 1) for line in header.decode().splitlines() if " = " in line)
+    assert fields.get("CompressedData", "False") == "False", path
+    fmt = {"MET_FLOAT": "f", "MET_UCHAR": "B", "MET_USHORT": "H"}[fields["ElementType"]]
+    return struct.unpack("<%d%s" % (len(raw) // struct.calcsize(fmt), fmt), raw)
 
 
 def run(module, *args):
@@ -62,6 +75,31 @@ class VisibilityChannelModule(unittest.TestCase):
             with open(out, "rb") as f:
                 images.append(f.read())
         self.assertNotEqual(images[0], images[1])  # the modulation changes the MR-Brain render
+
+    def test_voxels_outside_the_mask_are_neutral(self):
+        # Outside the mask a voxel is not in the channel's voxel set: VOMI 0, AO 1, white colour AO and focus+context
+        # factor 1 (the transfer function's own opacity). Inside, the factor is eq. 3.9 on 1 - AO.
+        out = {name: os.path.join(TMP, "masked-%s.mha" % name) for name in ("vomi", "ao", "cao", "fc")}
+        tl, th, kl, kh = 0.2, 0.8, 0.5, 1.5
+        proc, _ = run("ObscuraVisibilityChannel", VOLUME, "--transferFunction", RAMP, "--viewpoints", "12",
+                      "--mask", LABELS, "--segments", "1", "--vomi", out["vomi"], "--ambientOcclusion", out["ao"],
+                      "--colorAmbientOcclusion", out["cao"], "--focusContext", out["fc"],
+                      "--tl", str(tl), "--th", str(th), "--kl", str(kl), "--kh", str(kh))
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        labels = read_mha(LABELS)
+        vomi, ao, cao, fc = (read_mha(out[k]) for k in ("vomi", "ao", "cao", "fc"))
+        self.assertEqual(len(cao), 3 * len(labels))
+        inside = [z for z, label in enumerate(labels) if label == 1]
+        outside = [z for z, label in enumerate(labels) if label != 1]
+        self.assertTrue(inside and outside)
+        for z in outside:
+            self.assertEqual((vomi[z], ao[z], fc[z]), (0.0, 1.0, 1.0), z)
+            self.assertEqual(cao[3 * z:3 * z + 3], (1.0, 1.0, 1.0), z)
+        self.assertLess(min(ao[z] for z in inside), 0.5)  # the masked voxels do carry occlusion
+        for z in inside:
+            nv = 1.0 - ao[z]
+            expected = kl * nv if nv < tl else kh * nv if nv > th else 1.0
+            self.assertAlmostEqual(fc[z], expected, places=5)
 
     def test_unknown_viewpoint_count_and_bad_colours_are_one_line_errors(self):
         for args, needle in ((["--viewpoints", "100"], "viewpoints"),
