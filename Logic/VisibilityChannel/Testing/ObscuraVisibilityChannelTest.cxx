@@ -1,10 +1,12 @@
 #include "itkImageRegionIteratorWithIndex.h"
 #include "itkMultiThreaderBase.h"
 #include "obscuraError.h"
+#include "obscuraTestErrors.h"
 #include "obscuraTestVolumes.h"
 #include "obscuraViewpointSphere.h"
 #include "itkVisibilityChannelImageFilter.h"
 #include "obscuraVisibilityChannel.h"
+#include "obscuraVisibilityChannelLogic.h"
 #include <gtest/gtest.h>
 #include <algorithm>
 #include <cmath>
@@ -242,7 +244,8 @@ TEST(VisibilityChannel, FocusMeasuresEqualAChannelMaskedToTheFocus)
     EXPECT_EQ(p, 0.0);
   // I(v;F) needs the second pass.
   ChannelRequest firstPassOnly;
-  EXPECT_THROW(focused.Compute(firstPassOnly), Error);
+  obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { focused.Compute(firstPassOnly); }),
+                              { "visibility channel", "second pass" });
 }
 
 TEST(VisibilityChannel, OccludedInnerObjectCarriesMoreInformation)
@@ -578,4 +581,41 @@ TEST(VisibilityChannel, UnseenAndMaskedOutVoxelsAreNeutralAndTheAOIsDividedByThe
   EXPECT_GT(lessInformative, 0.05);
   EXPECT_LT(lessInformative, 0.95);
   EXPECT_LT(channel.SeenVoxels(), std::size_t(n) * n * n);
+}
+
+TEST(VisibilityChannel, BadInputsAreOneLineErrors)
+{
+  using obscura_test::ErrorOf;
+  using obscura_test::ExpectMessage;
+  CasterSetup       s(MakeVolume(6, 6, 6, 1.0, [](int, int, int) { return 0.5f; }),
+                MakeClassification(0, 1, 3, [](double x) { return float(0.3 * x); }));
+  VisibilityChannel none;
+  ExpectMessage(ErrorOf([&] { none.Compute(ChannelRequest{}); }), { "visibility channel", "no ray caster" });
+  VisibilityChannel empty;
+  empty.SetCaster(&s.caster);
+  ExpectMessage(ErrorOf([&] { empty.Compute(ChannelRequest{}); }), { "visibility channel", "no viewpoints" });
+  VisibilityChannel colours;
+  colours.SetCaster(&s.caster);
+  colours.SetViewpoints(ViewpointSphere(12).Directions());
+  colours.SetViewpointColors({ { 1, 0, 0 } });
+  ChannelRequest r;
+  r.colorAmbientOcclusion = true;
+  ExpectMessage(ErrorOf([&] { colours.Compute(r); }), { "visibility channel", "one colour per viewpoint" });
+  ExpectMessage(ErrorOf([] {
+                  InterpolateViewpointColors({ { 0, 0, 1 } }, {}, {});
+                }),
+                { "viewpoint colours", "as many colours as directions" });
+  ExpectMessage(ErrorOf([] { ParseViewpointColors("1,0,0=1,2,0", "viewpointColors"); }),
+                { "viewpointColors", "'1,0,0=1,2,0'", "[0, 1]" });
+  ExpectMessage(ErrorOf([] { ParseViewpointColors("1,0=1,1,1", "viewpointColors"); }),
+                { "viewpointColors", "not x,y,z=r,g,b" });
+  ExpectMessage(ErrorOf([] { ParseViewpointColors("0,0,0=1,1,1", "viewpointColors"); }),
+                { "viewpointColors", "zero vector" });
+  ExpectMessage(ErrorOf([] { ParseViewpointColors("", "viewpointColors"); }), { "viewpointColors", "no colours" });
+  VisibilityChannelJob job;
+  job.viewpoints = 100;
+  ExpectMessage(ErrorOf([&] { RunVisibilityChannel(job); }), { "viewpoints", "100", "12, 42, 162, 642, 2562" });
+  job.viewpoints = 12;
+  job.subsetViewpoint = 12;
+  ExpectMessage(ErrorOf([&] { RunVisibilityChannel(job); }), { "subsetViewpoint", "outside the sphere of 12" });
 }
