@@ -1,9 +1,12 @@
 #include "itkImageRegionIteratorWithIndex.h"
 #include "itkMultiThreaderBase.h"
 #include "obscuraError.h"
+#include "obscuraInputs.h"
+#include "obscuraTestData.h"
 #include "obscuraTestErrors.h"
 #include "obscuraTestVolumes.h"
 #include "obscuraViewpointSphere.h"
+#include "obscuraVolumeIO.h"
 #include "itkVisibilityChannelImageFilter.h"
 #include "obscuraVisibilityChannel.h"
 #include "obscuraVisibilityChannelLogic.h"
@@ -618,4 +621,58 @@ TEST(VisibilityChannel, BadInputsAreOneLineErrors)
   job.viewpoints = 12;
   job.subsetViewpoint = 12;
   ExpectMessage(ErrorOf([&] { RunVisibilityChannel(job); }), { "subsetViewpoint", "outside the sphere of 12" });
+}
+
+TEST(VisibilityChannel, Ch2betUniformColourAndHippocampusMask)
+{
+  // Real data: ch2bet under MR-Brain. One colour on every viewpoint gives back the AO voxel for voxel; with the AAL
+  // hippocampi (37, 38) as the mask, every voxel outside it has VOMI 0 and AO 1 (the old rule: AO 0, the context
+  // black) while the hippocampi carry the occlusion.
+  const std::string ch2 = obscura_test::kMricronData + "/ch2bet.nii.gz",
+                    aal = obscura_test::kMricronData + "/aal.nii.gz";
+  if (!obscura_test::FileExists(ch2) || !obscura_test::FileExists(aal))
+    GTEST_SKIP() << "no mricron templates (ch2bet.nii.gz, aal.nii.gz)";
+  const VolumeType::Pointer volume = ReadVolume(ch2);
+  const Classification      cls = ClassifyVolume(LoadTransferFunction("MR-Brain"), volume, "MR-Brain", ch2);
+  VisibilityChannelSettings settings;
+  settings.directions = ViewpointSphere(12).Directions();
+  settings.raySpacing = 2.0; // coarse rays keep the test short; the rules do not depend on the sampling
+  settings.vomi = settings.ambientOcclusion = true;
+  for (const glm::dvec3 colour : { glm::dvec3(0.5, 0.5, 0.5), glm::dvec3(1, 0.2, 0) })
+  {
+    settings.viewpointColors.assign(settings.directions.size(), colour);
+    const VisibilityChannelOutputs out = ComputeVisibilityChannel(volume, cls, nullptr, {}, settings);
+    const float *                  ao = out.ambientOcclusion->GetBufferPointer();
+    const auto *                   cao = out.colorAmbientOcclusion->GetBufferPointer();
+    const std::size_t              n = volume->GetLargestPossibleRegion().GetNumberOfPixels();
+    float                          lowest = 1.0f;
+    for (std::size_t z = 0; z < n; ++z)
+    {
+      lowest = std::min(lowest, ao[z]);
+      for (int a = 0; a < 3; ++a)
+        ASSERT_NEAR(cao[z][a], ao[z], 1e-6) << "voxel " << z << " channel " << a;
+    }
+    EXPECT_LT(lowest, 1e-6f);
+  }
+  std::vector<unsigned short> selection;
+  const auto                  labels = LoadMask(aal, "37,38", volume, selection);
+  settings.viewpointColors.clear();
+  const VisibilityChannelOutputs masked = ComputeVisibilityChannel(volume, cls, labels, selection, settings);
+  const unsigned short *         label = labels->GetBufferPointer();
+  const float *                  vomi = masked.vomi->GetBufferPointer();
+  const float *                  ao = masked.ambientOcclusion->GetBufferPointer();
+  std::size_t                    inside = 0, occluded = 0;
+  for (std::size_t z = 0; z < labels->GetLargestPossibleRegion().GetNumberOfPixels(); ++z)
+    if (label[z] == 37 || label[z] == 38)
+    {
+      ++inside;
+      occluded += ao[z] < 0.5f;
+    }
+    else
+    {
+      ASSERT_EQ(vomi[z], 0.0f) << z;
+      ASSERT_EQ(ao[z], 1.0f) << z;
+    }
+  EXPECT_GT(inside, 1000u);
+  EXPECT_GT(occluded, 0u);
 }
