@@ -11,7 +11,9 @@ namespace itk
  * sphere of viewpoints (thesis ch. 3, eqs. 3.5, 3.8), plus the viewpoint measures VE, VMI and INF.
  *
  * Output 0 is I(z;V) in bits (float). Output 1, when ComputeAmbientOcclusion is on, is AO = 1 - normalised VOMI.
- * Output 2, when ComputeColorAmbientOcclusion is on (viewpoint colours required), is the RGB colour AO. Only the
+ * Output 2, when ComputeColorAmbientOcclusion is on (viewpoint colours required), is the RGB colour AO, each channel
+ * normalised by its own maximum. Voxels no viewpoint sees and voxels outside the mask are neutral in every output:
+ * VOMI 0, AO 1, colour AO white (obscura::VisibilityChannel). Only the
  * accumulators and passes the requested outputs need are computed (obscura::VisibilityChannel): the viewpoint
  * mutual information and informativeness need a second pass and are computed only with
  * ComputeViewpointInformation. The optional second input is a label map on the volume's grid restricting the
