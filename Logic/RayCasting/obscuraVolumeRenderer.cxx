@@ -457,6 +457,7 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
     if (alpha <= 0.0)
       return false;
     glm::dvec3 n(0.0);
+    double     gradientFactor = 1.0;
     if (shade || gradientOpacity)
     {
       for (int q = 0; q < 8; ++q)
@@ -465,10 +466,17 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
         n += st.weight[q] * glm::dvec3(gq[0], gq[1], gq[2]);
       }
       if (gradientOpacity && sc.UsesGradient())
-        alpha *= sc.gradientOpacity[sc.GradientIndex(glm::length(n))];
+        gradientFactor = sc.gradientOpacity[sc.GradientIndex(glm::length(n))];
     }
+    // The opacity factors (thesis eqs. 3.9 and 7.5, saliency) modulate the transfer function's opacity A(z), per
+    // unit distance, before the step correction, as the thesis writes them: 1 - (1 - m A)^(step / unit), not
+    // m (1 - (1 - A)^(step / unit)), which at CT_AVM's step (0.36 of the unit) is 12% larger for A = m = 0.5 and
+    // up to 2.3 times for a nearly opaque A under a small factor.
+    // Gradient opacity scales the corrected opacity, as VTK's mappers do, so a factor of 1 changes nothing.
     if (opacityV)
-      alpha = std::min(1.0, alpha * st.Interpolate(opacityV));
+      alpha = Classification::OpacityForStep(std::min(1.0, double(sc.opacity[e]) * st.Interpolate(opacityV)), step,
+                                             sc.unitDistance);
+    alpha *= gradientFactor;
     if (alpha <= 0.0)
       return false;
     c = glm::dvec3(sc.rgb[3 * e], sc.rgb[3 * e + 1], sc.rgb[3 * e + 2]);

@@ -323,7 +323,8 @@ TEST(VolumeRenderer, OpacityAndColourModulationScaleEachSample)
   const auto    img = scene.renderer.Render(cam, s);
   const double  distance = glm::length(cam.position - cam.focalPoint);
   const long    N = long(std::floor((distance + 0.5 * n) / step)) - long(std::ceil((distance - 0.5 * n) / step)) + 1;
-  const double  aStep = (1.0 - std::pow(1.0 - double(float(a)), step)) * m;
+  // The factor modulates the opacity per unit distance before the step correction (thesis eqs. 3.9, 7.5).
+  const double  aStep = 1.0 - std::pow(1.0 - double(float(a)) * m, step);
   const double  alpha = 1.0 - std::pow(1.0 - aStep, double(N));
   const float * p = Pixel(img, 25, 12, 12);
   EXPECT_NEAR(p[3], alpha, 1e-6);
