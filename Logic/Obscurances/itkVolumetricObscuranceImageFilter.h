@@ -4,6 +4,8 @@
 #include "obscuraClassification.h"
 #include "obscuraImageTypes.h"
 #include "obscuraVoxelLines.h"
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 #include <cstdint>
@@ -29,6 +31,12 @@ public:
     Intensity, ///< the voxel values (independent of the transfer function)
     Opacity    ///< the scalar opacity the classification assigns
   };
+  /** Which directions eq. 5.1 integrates, and with what weight. */
+  enum class Domain : uint8_t
+  {
+    Hemisphere, ///< eq. 5.1: the hemisphere around the surface normal, weighted by cos(theta) (default)
+    Sphere      ///< every direction with weight 1, no normal (Obscura before issue 15)
+  };
 };
 inline std::ostream &
 operator<<(std::ostream & os, ObscuranceEnums::Rho r)
@@ -41,6 +49,11 @@ operator<<(std::ostream & os, ObscuranceEnums::Density d)
 {
   return os << (d == ObscuranceEnums::Density::Intensity ? "Intensity" : "Opacity");
 }
+inline std::ostream &
+operator<<(std::ostream & os, ObscuranceEnums::Domain d)
+{
+  return os << (d == ObscuranceEnums::Domain::Hemisphere ? "Hemisphere" : "Sphere");
+}
 
 /** \class VolumetricObscuranceImageFilter
  * \brief Volumetric obscurances O(p) and, optionally, colour bleeding W(p) (thesis sec. 5.3.1, eqs. 5.1, 5.3).
@@ -48,26 +61,38 @@ operator<<(std::ostream & os, ObscuranceEnums::Density d)
  * For each direction w of the viewpoint sphere (12 ... 2562 directions, obscura::ViewpointSphere, physical space),
  * the volume is swept with parallel 3D Bresenham lines (obscura::VoxelLines: every voxel on exactly one line). A
  * voxel q occludes p in direction w when q is the first voxel along w from p whose density is strictly greater
- * than p's. With d the distance from p to q, the direction contributes rho(d) when d <= d_max and 1 otherwise;
- * O(p) is the mean over directions. Along a line the nearest occluder of every voxel is found with the thesis'
- * stack of still-unoccluded voxels in decreasing density: the current voxel pops (and occludes) every stacked
- * voxel of lower density, then is pushed. Each voxel is pushed and popped once, so a line costs O(its length)
- * whatever d_max.
+ * than p's (equal density does not occlude: a uniform region, the air included, would otherwise be occluded by its
+ * own neighbour one step away). With d the distance from p to q, the direction's term is rho(d) when d <= d_max and
+ * 1 otherwise. Along a line the nearest occluder of every voxel is found with the thesis' stack of still-unoccluded
+ * voxels in decreasing density: the current voxel pops (and occludes) every stacked voxel of lower density, then is
+ * pushed. Each voxel is pushed and popped once, so a line costs O(its length) whatever d_max.
+ *
+ * Domain (eq. 5.1): O(p) = sum_w c(p, w) term(w) / sum_w c(p, w). With Hemisphere (default), c = max(0, n . w),
+ * n = -grad D / |grad D| the unit normal of the density D towards lower density (the outside of a dense object),
+ * so only the open hemisphere counts, each direction by its cosine; the denominator is the discrete form of the
+ * thesis' 1/pi (the cosine's integral over the hemisphere), so an unoccluded voxel gets exactly 1 and an open flat
+ * surface about 1. Where grad D is exactly 0 (inside a uniform region, where eq. 5.1's "surface point" has no
+ * normal) and with Domain Sphere, c = 1: the mean over the whole sphere. The authors' code (experimental3d,
+ * ObscuranceThread::runDensity) weights by the cosine to the gradient normal too but divides by the global maximum
+ * (Obscurance::normalize), which makes a voxel's value depend on the rest of the volume; the per-voxel sum does not.
+ * grad D: central differences on the index grid (one-sided at the border), mapped to physical space by the
+ * image's direction and spacing; n is stored as int16 (n_i rounded to 1/32767), which NormalWeight() reads.
  *
  * Distances: one line step is the vector Step() of obscura::VoxelLines; its physical length is the distance
  * travelled per step, so d = steps * |spacing (.) step| mm. MaximumDistance is given in voxels of the smallest
  * spacing (d_max mm = MaximumDistance * min spacing): for isotropic volumes, voxels.
  *
  * Colour bleeding (spectral obscurances, eq. 5.3, second output, RGB): an occluded direction contributes the
- * occluder's colour (from the classification) times rho(d); an unoccluded one contributes AmbientColor. It needs
+ * occluder's colour (from the classification) times rho(d); an unoccluded one contributes AmbientColor; the same
+ * weights c(p, w) and denominator as O. It needs
  * a classification. With Density == Opacity the classification's scalar opacity (per unit distance; gradient
  * opacity is not used) is the density; opacity is monotone in the per-step opacity, so the unit does not matter.
  *
- * Accumulation is in 32-bit fixed point (each direction's term rounded to 1 / floor((2^32 - 1) / directions)),
- * so sums are exact integers: the output is bit-identical for any thread count and equals a brute-force march
- * that rounds the same way (Quantize()). Memory beyond the input: the density interleaved with its uint32
- * accumulator (two floats' worth per voxel, one cache line per line step) and the float output; colour bleeding adds
- * three uint32 accumulators and the RGB output.
+ * Accumulation is in 32-bit fixed point (each direction's weighted term c * term rounded to 1 / floor((2^32 - 1) /
+ * directions) by Quantize(), the denominator as the sum of the rounded weights), so sums are exact integers and the
+ * output is bit-identical for any thread count. Memory beyond the input: the density, its uint32 accumulator and
+ * its int16 normal in one 16-byte cell per voxel (one cache line per line step), the uint32 denominator and the
+ * float output; colour bleeding adds three uint32 accumulators and the RGB output.
  *
  * Threads: the filter's multi-threader with the filter's number of work units, directions one after the other,
  * the lines of one direction in parallel (no two lines share a voxel); each direction is an equal share of the
@@ -93,6 +118,9 @@ public:
   using ColorType = typename ColorImageType::PixelType;
   using RhoEnum = ObscuranceEnums::Rho;
   using DensityEnum = ObscuranceEnums::Density;
+  using DomainEnum = ObscuranceEnums::Domain;
+  /** The unit normal n rounded to int16 (n_i * 32767); (0, 0, 0) where the density's gradient is 0. */
+  using NormalType = std::array<int16_t, 3>;
   using DataObjectPointerArraySizeType = typename Superclass::DataObjectPointerArraySizeType;
 
   static_assert(std::is_same<typename TInputImage::PixelType, float>::value && TInputImage::ImageDimension == 3,
@@ -111,6 +139,9 @@ public:
   itkGetEnumMacro(Rho, RhoEnum);
   itkSetEnumMacro(Density, DensityEnum);
   itkGetEnumMacro(Density, DensityEnum);
+  /** Hemisphere (eq. 5.1, default) or Sphere. */
+  itkSetEnumMacro(Domain, DomainEnum);
+  itkGetEnumMacro(Domain, DomainEnum);
   /** Produce the RGB colour-bleeding output (GetColorOutput()); needs a classification. */
   itkSetMacro(ColorBleeding, bool);
   itkGetConstMacro(ColorBleeding, bool);
@@ -150,6 +181,15 @@ public:
   {
     return uint32_t(std::lround(value * scale));
   }
+  /** The cosine weight c(p, w) = max(0, n . w) of a stored normal (1 for the zero normal: no normal, whole
+   * sphere); w is the unit physical direction. */
+  static double
+  NormalWeight(const NormalType & n, const glm::dvec3 & w)
+  {
+    if (n[0] == 0 && n[1] == 0 && n[2] == 0)
+      return 1.0;
+    return std::max(0.0, (n[0] * w.x + n[1] * w.y + n[2] * w.z) / 32767.0);
+  }
   /** What a direction's term is for an occluder k line steps away (k = 1 ... lines.Steps()): the sweep and any
    * reference computation use this one table. */
   struct DistanceTable
@@ -184,6 +224,7 @@ private:
   double                  m_MaximumDistance{ 64.0 };
   RhoEnum                 m_Rho{ RhoEnum::SquareRoot };
   DensityEnum             m_Density{ DensityEnum::Intensity };
+  DomainEnum              m_Domain{ DomainEnum::Hemisphere };
   bool                    m_ColorBleeding{ false };
   ColorType               m_AmbientColor;
   obscura::Classification m_Classification;

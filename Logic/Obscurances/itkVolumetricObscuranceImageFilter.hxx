@@ -117,39 +117,102 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
   const std::size_t             voxels = std::size_t(size[0]) * size[1] * size[2];
   const float *                 intensity = input->GetBufferPointer();
 
-  // Density and obscurance sum side by side: a line step touches one cache line instead of two, which matters
-  // because steps along the major axis jump whole rows or planes (the sweep is bound by those misses).
+  // Density, obscurance sum and normal side by side: a line step touches one cache line instead of three, which
+  // matters because steps along the major axis jump whole rows or planes (the sweep is bound by those misses).
   const auto indexer =
     m_Classification.Size() >= 2 ? m_Classification.Indexer() : obscura::Classification::ScalarIndexer{ 0.0, 0.0, 0 };
-  // Sums start as if no direction were occluded; an occluded direction then subtracts what it loses.
   const uint32_t scale = FixedPointScale(m_NumberOfDirections);
-  const uint32_t unoccluded = scale * m_NumberOfDirections;
-  struct Cell
+  struct alignas(16) Cell
   {
-    float    density;
-    uint32_t sum;
+    float      density;
+    uint32_t   sum;
+    NormalType normal;
   };
   // Huge pages: a step along z jumps a whole plane, and 4 KiB pages would make nearly every step a TLB miss.
   std::vector<Cell, obscura::HugePageAllocator<Cell>> cells(voxels);
   for (std::size_t i = 0; i < voxels; ++i)
     cells[i] = { m_Density == DensityEnum::Opacity ? m_Classification.opacity[indexer(intensity[i])] : intensity[i],
-                 unoccluded };
+                 0u,
+                 NormalType{ 0, 0, 0 } };
+  if (m_Domain == DomainEnum::Hemisphere)
+  {
+    // Each plane writes only its own normals and reads only densities: any partition gives the same bits.
+    const std::ptrdiff_t sy = size[0], sz = std::ptrdiff_t(size[0]) * size[1];
+    const glm::dmat3     toPhysical = glm::transpose(geometry.physicalToIndex); // index gradient -> physical
+    obscura::ParallelizeArray(obscura::ProgressShare::New(this, 0.0f, 0.0f), 0, size[2], [&](SizeValueType z) {
+      for (int y = 0; y < size[1]; ++y)
+        for (int x = 0; x < size[0]; ++x)
+        {
+          const int            at[3] = { x, y, int(z) };
+          const std::ptrdiff_t stride[3] = { 1, sy, sz };
+          const std::ptrdiff_t centre = x + y * sy + std::ptrdiff_t(z) * sz;
+          glm::dvec3           g(0.0);
+          for (int a = 0; a < 3; ++a)
+          {
+            // Central difference, one-sided at the border, 0 across a one-voxel axis.
+            const bool lo = at[a] > 0, hi = at[a] + 1 < size[a];
+            if (lo || hi)
+              g[a] = (double(cells[centre + (hi ? stride[a] : 0)].density) -
+                      double(cells[centre - (lo ? stride[a] : 0)].density)) /
+                     double(int(lo) + int(hi));
+          }
+          const glm::dvec3 physical = toPhysical * g;
+          const double     length = std::sqrt(glm::dot(physical, physical));
+          if (length > 0.0)
+            for (int a = 0; a < 3; ++a)
+              cells[centre].normal[a] = int16_t(std::lround(-physical[a] / length * 32767.0));
+        }
+    });
+  }
 
-  uint32_t ambientQ[3];
+  const obscura::ViewpointSphere sphere{ int(m_NumberOfDirections) };
+  uint32_t                       ambientQ[3];
   for (int c = 0; c < 3; ++c)
     ambientQ[c] = Quantize(std::clamp(double(m_AmbientColor[c]), 0.0, 1.0), scale);
-  std::vector<uint32_t, obscura::HugePageAllocator<uint32_t>> colorSum(color ? 3 * voxels : 0);
-  for (std::size_t i = 0; i < colorSum.size(); ++i)
-    colorSum[i] = ambientQ[i % 3] * m_NumberOfDirections;
   const float * rgb = m_Classification.rgb.data();
+  // Sums start as if no direction were occluded (the sum of the rounded weights, which is also the denominator);
+  // an occluded direction then subtracts what it loses.
+  std::vector<uint32_t, obscura::HugePageAllocator<uint32_t>> denominator(voxels);
+  std::vector<uint32_t, obscura::HugePageAllocator<uint32_t>> colorSum(color ? 3 * voxels : 0);
+  const double ambient[3] = { std::clamp(double(m_AmbientColor[0]), 0.0, 1.0),
+                              std::clamp(double(m_AmbientColor[1]), 0.0, 1.0),
+                              std::clamp(double(m_AmbientColor[2]), 0.0, 1.0) };
+  obscura::ParallelizeArray(
+    obscura::ProgressShare::New(this, 0.0f, 0.0f), 0, (voxels + 4095) / 4096, [&](SizeValueType block) {
+      for (std::size_t i = block * 4096; i < std::min(voxels, (block + 1) * 4096); ++i)
+      {
+        const NormalType & n = cells[i].normal;
+        uint32_t           d = 0, cs[3] = { 0, 0, 0 };
+        if (n[0] == 0 && n[1] == 0 && n[2] == 0)
+        {
+          d = scale * m_NumberOfDirections;
+          for (int c = 0; c < 3; ++c)
+            cs[c] = ambientQ[c] * m_NumberOfDirections;
+        }
+        else
+          for (int dir = 0; dir < sphere.Size(); ++dir)
+          {
+            const double w = NormalWeight(n, sphere.Direction(dir));
+            d += Quantize(w, scale);
+            if (color)
+              for (int c = 0; c < 3; ++c)
+                cs[c] += Quantize(w * ambient[c], scale);
+          }
+        cells[i].sum = d;
+        denominator[i] = d;
+        if (color)
+          for (int c = 0; c < 3; ++c)
+            colorSum[3 * i + c] = cs[c];
+      }
+    });
 
-  const double                   minSpacing = std::min({ geometry.spacing.x, geometry.spacing.y, geometry.spacing.z });
-  const double                   dmax = m_MaximumDistance * minSpacing; // mm
-  const obscura::ViewpointSphere sphere{ int(m_NumberOfDirections) };
+  const double minSpacing = std::min({ geometry.spacing.x, geometry.spacing.y, geometry.spacing.z });
+  const double dmax = m_MaximumDistance * minSpacing; // mm
 
   for (int dir = 0; dir < sphere.Size(); ++dir)
   {
-    const obscura::VoxelLines lines(size, geometry.physicalToIndex * sphere.Direction(dir));
+    const glm::dvec3          omega = sphere.Direction(dir);
+    const obscura::VoxelLines lines(size, geometry.physicalToIndex * omega);
     const int                 steps = lines.Steps();
     const DistanceTable       table = MakeDistanceTable(lines, geometry.spacing, dmax, m_Rho, scale);
     const double *            rho = table.rho.data();
@@ -216,13 +279,32 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
                 --top;
                 const int            k = i - stackStep[top];
                 const std::ptrdiff_t p = lineVoxel[stackStep[top]];
-                cells[p].sum -= scale - rhoQ[k];
-                if (color)
+                const NormalType &   n = cells[p].normal;
+                if (n[0] == 0 && n[1] == 0 && n[2] == 0)
                 {
-                  // Modular uint32 arithmetic: the final sums are exact whatever the sign of each change.
-                  uint32_t * cs = &colorSum[3 * p];
-                  for (int c = 0; c < 3; ++c)
-                    cs[c] += Quantize(double(occluderColor[c]) * rho[k], scale) - ambientQ[c];
+                  cells[p].sum -= scale - rhoQ[k];
+                  if (color)
+                  {
+                    // Modular uint32 arithmetic: the final sums are exact whatever the sign of each change.
+                    uint32_t * cs = &colorSum[3 * p];
+                    for (int c = 0; c < 3; ++c)
+                      cs[c] += Quantize(double(occluderColor[c]) * rho[k], scale) - ambientQ[c];
+                  }
+                }
+                else
+                {
+                  const double w = NormalWeight(n, omega);
+                  if (w > 0.0) // the closed hemisphere contributes nothing, occluded or not
+                  {
+                    cells[p].sum -= Quantize(w, scale) - Quantize(w * rho[k], scale);
+                    if (color)
+                    {
+                      uint32_t * cs = &colorSum[3 * p];
+                      for (int c = 0; c < 3; ++c)
+                        cs[c] +=
+                          Quantize(w * double(occluderColor[c]) * rho[k], scale) - Quantize(w * ambient[c], scale);
+                    }
+                  }
                 }
               } while (top > bottom && dv > stackDensity[top - 1]);
             }
@@ -234,16 +316,18 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
       });
   }
 
-  const double total = double(scale) * m_NumberOfDirections;
-  auto *       out = output->GetBufferPointer();
+  // A denominator of 0 (every weight rounded to 0, which the sphere's spread of directions rules out) would
+  // leave the voxel unoccluded.
+  auto * out = output->GetBufferPointer();
   for (std::size_t i = 0; i < voxels; ++i)
-    out[i] = static_cast<typename TOutputImage::PixelType>(cells[i].sum / total);
+    out[i] = static_cast<typename TOutputImage::PixelType>(
+      denominator[i] ? double(cells[i].sum) / double(denominator[i]) : 1.0);
   if (color)
   {
     ColorType * cout = colorOutput->GetBufferPointer();
     for (std::size_t i = 0; i < voxels; ++i)
       for (int c = 0; c < 3; ++c)
-        cout[i][c] = float(colorSum[3 * i + c] / total);
+        cout[i][c] = float(denominator[i] ? double(colorSum[3 * i + c]) / double(denominator[i]) : ambient[c]);
   }
 }
 
@@ -256,6 +340,7 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::PrintSelf(std::ostre
   os << indent << "MaximumDistance: " << m_MaximumDistance << std::endl;
   os << indent << "Rho: " << m_Rho << std::endl;
   os << indent << "Density: " << m_Density << std::endl;
+  os << indent << "Domain: " << m_Domain << std::endl;
   os << indent << "ColorBleeding: " << m_ColorBleeding << std::endl;
   os << indent << "AmbientColor: " << m_AmbientColor << std::endl;
   os << indent << "TransferFunctionEntries: " << m_Classification.Size() << std::endl;

@@ -1,5 +1,6 @@
-// Volumetric obscurances (thesis sec. 5.3): line geometry, the stack sweep against a brute-force march, extreme
-// cases, the corner phantom of fig. 5.4, thread-count determinism.
+// Volumetric obscurances (thesis sec. 5.3): line geometry, the stack sweep against an independent brute-force march,
+// eq. 5.1's hemisphere on phantoms with closed forms (flat surfaces, a spherical cavity), extreme cases, the corner
+// phantom of fig. 5.4, thread-count determinism.
 #include "itkVolumetricObscuranceImageFilter.h"
 #include "itkMultiThreaderBase.h"
 #include "obscuraObscuranceBruteForce.h"
@@ -8,16 +9,19 @@
 #include "obscuraVoxelLines.h"
 #include "obscuraRayGeometry.h"
 #include <gtest/gtest.h>
+#include <functional>
 #include <random>
 
 using obscura::VolumeType;
 using Filter = itk::VolumetricObscuranceImageFilter<>;
 using Rho = itk::ObscuranceEnums::Rho;
 using Density = itk::ObscuranceEnums::Density;
+using Domain = itk::ObscuranceEnums::Domain;
 
 namespace
 {
-const Rho kAllRho[] = { Rho::AllOrNothing, Rho::Linear, Rho::Exponential, Rho::SquareRoot };
+const Domain kAllDomains[] = { Domain::Hemisphere, Domain::Sphere };
+const Rho    kAllRho[] = { Rho::AllOrNothing, Rho::Linear, Rho::Exponential, Rho::SquareRoot };
 
 using Settings = obscura_test::ObscuranceSettings;
 using Result = obscura_test::ObscuranceResult;
@@ -31,6 +35,7 @@ RunFilter(const VolumeType * volume, const Settings & s)
   f->SetMaximumDistance(s.dmax);
   f->SetRho(s.rho);
   f->SetDensity(s.density);
+  f->SetDomain(s.domain);
   f->SetColorBleeding(s.color);
   f->SetClassification(s.classification);
   if (s.threads > 0)
@@ -50,6 +55,35 @@ RunFilter(const VolumeType * volume, const Settings & s)
 }
 
 using obscura_test::BruteForce;
+
+/** The filter's fixed point (terms rounded to about 1e-8) against the reference's double sums, then float. */
+constexpr double kFixedPointTolerance = 2e-6;
+
+::testing::AssertionResult
+Near(const std::vector<float> & a, const std::vector<float> & b, double tolerance = kFixedPointTolerance)
+{
+  if (a.size() != b.size())
+    return ::testing::AssertionFailure() << "sizes " << a.size() << " and " << b.size();
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (!(std::abs(double(a[i]) - double(b[i])) <= tolerance))
+      return ::testing::AssertionFailure() << "element " << i << ": " << a[i] << " vs " << b[i];
+  return ::testing::AssertionSuccess();
+}
+
+/** The one-line description of the itk::ExceptionObject \a f throws, or "<no error>". */
+std::string
+ItkErrorOf(const std::function<void()> & f)
+{
+  try
+  {
+    f();
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    return e.GetDescription();
+  }
+  return "<no error>";
+}
 
 VolumeType::Pointer
 RandomVolume(int nx, int ny, int nz, unsigned seed, int levels = 5)
@@ -111,31 +145,51 @@ TEST(VoxelLines, EveryVoxelOnExactlyOneLineAndStepsFollowTheDirection)
 TEST(Obscurance, StackSweepEqualsBruteForceForEveryRho)
 {
   const auto volume = RandomVolume(9, 7, 6, 1);
-  for (Rho rho : kAllRho)
-    for (double dmax : { 2.0, 4.5, 100.0 })
-    {
-      Settings s;
-      s.rho = rho;
-      s.dmax = dmax;
-      EXPECT_EQ(RunFilter(volume, s).o, BruteForce(volume, s).o) << rho << " dmax " << dmax;
-    }
+  for (Domain domain : kAllDomains)
+    for (Rho rho : kAllRho)
+      for (double dmax : { 2.0, 4.5, 100.0 })
+      {
+        Settings s;
+        s.rho = rho;
+        s.dmax = dmax;
+        s.domain = domain;
+        EXPECT_TRUE(Near(RunFilter(volume, s).o, BruteForce(volume, s).o)) << domain << " " << rho << " dmax " << dmax;
+      }
 }
 
 TEST(Obscurance, OpacityDensityAndColourBleedingEqualBruteForce)
 {
   auto volume = RandomVolume(8, 9, 5, 2);
   volume->SetSpacing(itk::Vector<double, 3>(std::array<double, 3>{ 1.0, 0.7, 1.6 }.data()));
-  for (Rho rho : kAllRho)
+  for (bool rotated : { false, true })
   {
-    Settings s;
-    s.rho = rho;
-    s.dmax = 3.0;
-    s.density = Density::Opacity;
-    s.color = true;
-    s.classification = GreyRamp();
-    const Result a = RunFilter(volume, s), b = BruteForce(volume, s);
-    EXPECT_EQ(a.o, b.o) << rho;
-    EXPECT_EQ(a.rgb, b.rgb) << rho;
+    if (rotated)
+    {
+      // An oblique direction matrix: normals and lines must both follow it into physical space.
+      VolumeType::DirectionType d;
+      const double              c = std::cos(0.5), sn = std::sin(0.5);
+      d.Fill(0.0);
+      d[0][0] = c;
+      d[0][1] = -sn;
+      d[1][0] = sn;
+      d[1][1] = c;
+      d[2][2] = 1.0;
+      volume->SetDirection(d);
+    }
+    for (Domain domain : kAllDomains)
+      for (Rho rho : kAllRho)
+      {
+        Settings s;
+        s.rho = rho;
+        s.dmax = 3.0;
+        s.density = Density::Opacity;
+        s.domain = domain;
+        s.color = true;
+        s.classification = GreyRamp();
+        const Result a = RunFilter(volume, s), b = BruteForce(volume, s);
+        EXPECT_TRUE(Near(a.o, b.o)) << domain << " " << rho << " rotated " << rotated;
+        EXPECT_TRUE(Near(a.rgb, b.rgb)) << domain << " " << rho << " rotated " << rotated;
+      }
   }
 }
 
@@ -146,10 +200,10 @@ TEST(Obscurance, ExtremeCases)
   // d_max beyond the volume: every occluder on a line counts; with all-or-nothing (rho free of d_max) a larger
   // d_max changes nothing.
   s.dmax = 1000.0;
-  EXPECT_EQ(RunFilter(random, s).o, BruteForce(random, s).o);
+  EXPECT_TRUE(Near(RunFilter(random, s).o, BruteForce(random, s).o));
   s.rho = Rho::AllOrNothing;
   const Result far = RunFilter(random, s);
-  EXPECT_EQ(far.o, BruteForce(random, s).o);
+  EXPECT_TRUE(Near(far.o, BruteForce(random, s).o));
   s.dmax = 1e6;
   EXPECT_EQ(RunFilter(random, s).o, far.o);
   s.rho = Rho::SquareRoot;
@@ -174,21 +228,28 @@ TEST(Obscurance, ExtremeCases)
     for (double dmax : { 3.0, 64.0 })
     {
       s.dmax = dmax;
-      EXPECT_EQ(RunFilter(volume, s).o, BruteForce(volume, s).o);
+      EXPECT_TRUE(Near(RunFilter(volume, s).o, BruteForce(volume, s).o));
     }
   // One-voxel-thick volumes, each orientation, and a single voxel.
   s.dmax = 5.0;
   for (const auto & size : { std::array<int, 3>{ 1, 9, 8 }, { 9, 1, 8 }, { 9, 8, 1 }, { 1, 1, 1 } })
   {
     const auto thin = RandomVolume(size[0], size[1], size[2], 4);
-    EXPECT_EQ(RunFilter(thin, s).o, BruteForce(thin, s).o);
+    for (Domain domain : kAllDomains)
+    {
+      s.domain = domain;
+      EXPECT_TRUE(Near(RunFilter(thin, s).o, BruteForce(thin, s).o)) << domain;
+    }
   }
-  // A bright voxel at the end of a 1x1xN column: it is never occluded, its neighbour is (by the directions
-  // close enough to +z that their line steps straight onto it).
+  // A bright voxel at the end of a 1x1xN column: it is never occluded, its neighbour is (over the sphere, by the
+  // directions close enough to +z that their line steps straight onto it; its hemisphere faces away, -z).
+  s.domain = Domain::Sphere;
   const auto   column = obscura_test::MakeVolume(1, 1, 6, 1.0, [](int, int, int z) { return z == 5 ? 1.0f : 0.0f; });
   const Result c = RunFilter(column, s);
   EXPECT_EQ(c.o[5], 1.0f);
   EXPECT_LT(c.o[4], 1.0f);
+  s.domain = Domain::Hemisphere;
+  EXPECT_EQ(RunFilter(column, s).o[4], 1.0f);
 }
 
 TEST(Obscurance, BitIdenticalForAnyThreadCount)
@@ -233,16 +294,24 @@ TEST(Obscurance, OutputKeepsGeometryAndParametersAreChecked)
   f->Print(os);
   EXPECT_NE(os.str().find("Rho: SquareRoot"), std::string::npos);
 
+  EXPECT_EQ(f->GetDomain(), Domain::Hemisphere);
+  EXPECT_NE(os.str().find("Domain: Hemisphere"), std::string::npos);
+
   auto bad = Filter::New();
   bad->SetInput(volume);
   bad->SetNumberOfDirections(100);
-  EXPECT_THROW(bad->Update(), itk::ExceptionObject);
+  auto expectOneLine = [&](const std::string & part) {
+    const std::string message = ItkErrorOf([&] { bad->Update(); });
+    EXPECT_NE(message.find(part), std::string::npos) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  };
+  expectOneLine("NumberOfDirections must be 12, 42, 162, 642 or 2562, not 100");
   bad->SetNumberOfDirections(12);
   bad->SetColorBleeding(true); // without a classification
-  EXPECT_THROW(bad->Update(), itk::ExceptionObject);
+  expectOneLine("colour bleeding and opacity density need a classification");
   bad->SetColorBleeding(false);
   bad->SetMaximumDistance(0.0);
-  EXPECT_THROW(bad->Update(), itk::ExceptionObject);
+  expectOneLine("MaximumDistance must be positive and finite, not 0");
 }
 
 TEST(Obscurance, RhoFunctionsAreTheThesisCurves)
@@ -273,13 +342,14 @@ struct Corner
     return c;
   }();
   Result
-  Run(Rho rho) const
+  Run(Rho rho, Domain domain = Domain::Sphere, Density density = Density::Opacity) const
   {
     Settings s;
     s.directions = 162;
     s.dmax = 64;
     s.rho = rho;
-    s.density = Density::Opacity;
+    s.domain = domain;
+    s.density = density;
     s.color = true;
     s.classification = cls;
     return RunFilter(volume, s);
@@ -292,6 +362,7 @@ struct Corner
 };
 } // namespace
 
+// Over the sphere (the option), air in the corner sees the three walls; the walls, of equal opacity, occlude none.
 TEST(Obscurance, CornerPhantomDarkensTowardsTheCornerAndBleedsColours)
 {
   const Corner corner;
@@ -342,4 +413,26 @@ TEST(Obscurance, CornerPhantomOrdersTheRhoFamiliesAsFigure54)
     }
     EXPECT_LT(meanLow, meanHigh);
   }
+}
+
+TEST(Obscurance, CornerPhantomOverTheHemisphere)
+{
+  const Corner corner;
+  // Opacity density: air beside a wall faces away from it (its normal points to lower density), so it is open;
+  // the walls (equal opacity, which does not occlude) are open too. On the floor near a wall, the air's hemisphere
+  // faces up and sees the wall at grazing angles: the wall's colour still bleeds there.
+  const Result r = corner.Run(Rho::SquareRoot, Domain::Hemisphere);
+  EXPECT_EQ(r.o[Corner::At(1, 80, 80)], 1.0f);
+  EXPECT_EQ(r.o[Corner::At(0, 20, 20)], 1.0f);
+  const std::size_t floorGreen = 3 * Corner::At(2, 80, 1), floorBlue = 3 * Corner::At(80, 2, 1);
+  EXPECT_GT(r.rgb[floorGreen + 1], r.rgb[floorGreen + 2]);
+  EXPECT_GT(r.rgb[floorBlue + 2], r.rgb[floorBlue + 1]);
+  EXPECT_LT(r.o[Corner::At(2, 80, 1)], 1.0f);
+  // Intensity density (green 1 < blue 2 < floor 3): the green wall's surface faces +x and sees the denser floor
+  // and blue wall, more of them and nearer towards the corner; the floor, the densest, is never occluded.
+  const Result i = corner.Run(Rho::SquareRoot, Domain::Hemisphere, Density::Intensity);
+  EXPECT_LT(i.o[Corner::At(0, 2, 2)], i.o[Corner::At(0, 10, 10)]);
+  EXPECT_LT(i.o[Corner::At(0, 10, 10)], i.o[Corner::At(0, 40, 40)]);
+  EXPECT_LT(i.o[Corner::At(0, 40, 40)], 1.0f);
+  EXPECT_EQ(i.o[Corner::At(40, 40, 0)], 1.0f);
 }
