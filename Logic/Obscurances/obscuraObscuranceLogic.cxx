@@ -43,6 +43,14 @@ ParseDensity(const std::string & text, const std::string & origin)
   return text == "opacity" ? itk::ObscuranceEnums::Density::Opacity : itk::ObscuranceEnums::Density::Intensity;
 }
 
+itk::ObscuranceEnums::Domain
+ParseDomain(const std::string & text, const std::string & origin)
+{
+  if (text != "hemisphere" && text != "sphere")
+    throw Error(origin, "'" + text + "' is not hemisphere or sphere");
+  return text == "sphere" ? itk::ObscuranceEnums::Domain::Sphere : itk::ObscuranceEnums::Domain::Hemisphere;
+}
+
 ObscuranceOutputs
 ComputeObscurances(const VolumeType * volume, const Classification & classification, const ObscuranceSettings & s,
                    const StageProgress & progress)
@@ -56,6 +64,7 @@ ComputeObscurances(const VolumeType * volume, const Classification & classificat
   filter->SetMaximumDistance(s.dmax);
   filter->SetRho(s.rho);
   filter->SetDensity(s.density);
+  filter->SetDomain(s.domain);
   filter->SetClassification(classification);
   filter->SetColorBleeding(s.colorBleeding);
   Filter::ColorType ambient;

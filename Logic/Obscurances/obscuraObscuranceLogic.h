@@ -21,6 +21,7 @@ struct ObscuranceSettings
   double                        dmax = 64.0;
   itk::ObscuranceEnums::Rho     rho = itk::ObscuranceEnums::Rho::SquareRoot;
   itk::ObscuranceEnums::Density density = itk::ObscuranceEnums::Density::Intensity;
+  itk::ObscuranceEnums::Domain  domain = itk::ObscuranceEnums::Domain::Hemisphere; ///< eq. 5.1's, or the sphere
   bool                          colorBleeding = false;
   std::array<double, 3>         ambientColor{ 1.0, 1.0, 1.0 };
   bool                          saliency = false; ///< S(z) = |grad O| in [0, 1]
@@ -42,6 +43,10 @@ RhoName(itk::ObscuranceEnums::Rho rho);
 /** The density as a user writes it: intensity | opacity; throws obscura::Error naming `origin`. */
 itk::ObscuranceEnums::Density
 ParseDensity(const std::string & text, const std::string & origin);
+
+/** The domain as a user writes it: hemisphere | sphere; throws obscura::Error naming `origin`. */
+itk::ObscuranceEnums::Domain
+ParseDomain(const std::string & text, const std::string & origin);
 
 ObscuranceOutputs
 ComputeObscurances(const VolumeType * volume, const Classification & classification,

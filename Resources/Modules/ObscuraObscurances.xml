@@ -2,7 +2,7 @@
 <executable>
   <category>Obscura.Illumination</category>
   <title>Obscura Obscurances</title>
-  <description><![CDATA[Volumetric obscurances: for every direction of the viewpoint sphere the volume is swept with parallel voxel lines, and each voxel's nearest occluder (the first voxel of higher density within the maximum distance) gives rho(d); the obscurance is the mean over directions (1: open, 0: fully occluded). A stack of still-unoccluded voxels in decreasing density makes the cost independent of the maximum distance. Optional colour bleeding (the occluder's transfer-function colour weighted by rho, the ambient colour for unoccluded directions), saliency (the obscurance gradient by 4D linear regression on 5x5x5 voxels, scaled to [0,1]) and a table of viewpoint saliency (saliency-weighted voxel visibility per viewpoint, also per unit of projected area). Return parameters: obscuranceMinimum, obscuranceMean, directions; with a saliency output maximumObscuranceGradient; with a viewpoint table mostSalientViewpoint, leastSalientViewpoint, mostSalientPerAreaViewpoint. Thesis: M. Ruiz 2011, chapter 5 (eqs. 5.1, 5.3, 5.4, 5.6).]]></description>
+  <description><![CDATA[Volumetric obscurances: for every direction of the viewpoint sphere the volume is swept with parallel voxel lines, and each voxel's nearest occluder (the first voxel of strictly higher density within the maximum distance) gives rho(d); the obscurance is the cosine-weighted mean over the hemisphere around the voxel's normal (eq. 5.1; 1: open, 0: fully occluded), or with --domain sphere the mean over all directions. A stack of still-unoccluded voxels in decreasing density makes the cost independent of the maximum distance. Optional colour bleeding (the occluder's transfer-function colour weighted by rho, the ambient colour for unoccluded directions), saliency (the obscurance gradient by 4D linear regression on 5x5x5 voxels, scaled to [0,1]) and a table of viewpoint saliency (saliency-weighted voxel visibility per viewpoint, also per unit of projected area). Return parameters: obscuranceMinimum, obscuranceMean, directions; with a saliency output maximumObscuranceGradient; with a viewpoint table mostSalientViewpoint, leastSalientViewpoint, mostSalientPerAreaViewpoint. Thesis: M. Ruiz 2011, chapter 5 (eqs. 5.1, 5.3, 5.4, 5.6).]]></description>
   <version>0.1.0</version>
   <documentation-url></documentation-url>
   <license>BSD-3-Clause</license>
@@ -74,6 +74,13 @@
       <label>Density</label>
       <description><![CDATA[What the occlusion test compares: the intensities (independent of the transfer function) or the opacity the transfer function assigns. One of: intensity, opacity.]]></description>
       <default>intensity</default>
+    </string>
+    <string>
+      <name>domain</name>
+      <longflag>domain</longflag>
+      <label>Directions integrated</label>
+      <description><![CDATA[hemisphere (eq. 5.1): the directions around the voxel's normal (the density gradient's, towards lower density), each weighted by its cosine to the normal and divided by the sum of the weights, so an open flat surface gets 1; voxels without a gradient use the whole sphere. sphere: the unweighted mean over every direction (an open flat surface gets about 0.5; Obscura's rule before). One of: hemisphere, sphere.]]></description>
+      <default>hemisphere</default>
     </string>
     <string>
       <name>transferFunction</name>

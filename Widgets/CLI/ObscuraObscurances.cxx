@@ -17,7 +17,7 @@ int
 main(int argc, char ** argv)
 {
   obscura::Module     module("ObscuraObscurances", kModuleDescription);
-  std::string         input, output, seriesUID, rho, density, tfName, colorPath, saliencyPath, tablePath;
+  std::string         input, output, seriesUID, rho, density, domain, tfName, colorPath, saliencyPath, tablePath;
   int                 directions{}, viewpoints{};
   double              dmax{};
   std::vector<double> ambient;
@@ -28,6 +28,7 @@ main(int argc, char ** argv)
   module.Bind("dmax", dmax)->check(CLI::PositiveNumber);
   module.Bind("rho", rho)->check(CLI::IsMember({ "sqrt", "linear", "exponential", "all-or-nothing" }));
   module.Bind("density", density)->check(CLI::IsMember({ "intensity", "opacity" }));
+  module.Bind("domain", domain)->check(CLI::IsMember({ "hemisphere", "sphere" }));
   module.Bind("transferFunction", tfName);
   module.Bind("ambientColor", ambient);
   module.Bind("colorBleeding", colorPath);
@@ -68,6 +69,7 @@ main(int argc, char ** argv)
     settings.dmax = dmax;
     settings.rho = obscura::ParseRho(rho, "--rho");
     settings.density = obscura::ParseDensity(density, "--density");
+    settings.domain = obscura::ParseDomain(domain, "--domain");
     settings.colorBleeding = !colorPath.empty();
     settings.ambientColor = { ambient[0], ambient[1], ambient[2] };
     settings.saliency = !saliencyPath.empty() || !tablePath.empty();

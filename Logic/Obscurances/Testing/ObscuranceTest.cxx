@@ -4,6 +4,8 @@
 #include "itkVolumetricObscuranceImageFilter.h"
 #include "itkMultiThreaderBase.h"
 #include "obscuraObscuranceBruteForce.h"
+#include "obscuraObscuranceLogic.h"
+#include "obscuraTestErrors.h"
 #include "obscuraTestVolumes.h"
 #include "obscuraViewpointSphere.h"
 #include "obscuraVoxelLines.h"
@@ -435,4 +437,147 @@ TEST(Obscurance, CornerPhantomOverTheHemisphere)
   EXPECT_LT(i.o[Corner::At(0, 10, 10)], i.o[Corner::At(0, 40, 40)]);
   EXPECT_LT(i.o[Corner::At(0, 40, 40)], 1.0f);
   EXPECT_EQ(i.o[Corner::At(40, 40, 0)], 1.0f);
+}
+
+namespace
+{
+/** A density ramp across a plane: 0 below, 1 above, linear over `width` mm along the unit physical normal `up`
+ * through the volume centre. */
+VolumeType::Pointer
+PlaneRamp(int n, const glm::dvec3 & up, double width, const std::array<double, 3> & spacing,
+          const VolumeType::DirectionType * direction = nullptr)
+{
+  auto v = obscura_test::MakeVolume(n, n, n, 1.0, [](int, int, int) { return 0.0f; });
+  v->SetSpacing(itk::Vector<double, 3>(spacing.data()));
+  if (direction)
+    v->SetDirection(*direction);
+  const auto g = obscura::VolumeGeometry::FromImage(v.GetPointer());
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x)
+      {
+        const double h = glm::dot(g.IndexToPhysical(glm::dvec3(x, y, z)) - g.centre, up);
+        v->SetPixel({ { x, y, z } }, float(std::clamp(0.5 + h / width, 0.0, 1.0)));
+      }
+  return v;
+}
+} // namespace
+
+TEST(Obscurance, AnOpenFlatSurfaceGetsOneOverTheHemisphereAndAboutAHalfOverTheSphere)
+{
+  // Axis-aligned ramp: along every direction of the open hemisphere (towards lower density) nothing is denser, so
+  // eq. 5.1 gives exactly 1 on the ramp; over the sphere, the half of the directions that climb it are occluded at
+  // once (all-or-nothing: they count 0), so O is about 0.5.
+  const int  n = 24;
+  const auto ramp = PlaneRamp(n, { 0, 0, 1 }, 4.0, { 1.0, 1.0, 1.0 });
+  Settings   s;
+  s.directions = 162;
+  s.dmax = 8;
+  s.rho = Rho::AllOrNothing;
+  const Result hemi = RunFilter(ramp, s);
+  s.domain = Domain::Sphere;
+  const Result sphere = RunFilter(ramp, s);
+  for (int z = 10; z <= 13; ++z) // 0 < D < 1 and a non-zero central difference
+  {
+    const std::size_t i = 12 + n * (12 + std::size_t(n) * z);
+    EXPECT_EQ(hemi.o[i], 1.0f) << z;
+    EXPECT_NEAR(sphere.o[i], 0.5, 0.05) << z;
+  }
+}
+
+TEST(Obscurance, TheHemisphereFollowsAnObliqueSurfaceOnARotatedAnisotropicGrid)
+{
+  // The normal must be the physical one: from index-space differences (spacing or direction ignored), the
+  // hemisphere would tilt into the ramp and the directions entering it would be occluded.
+  VolumeType::DirectionType d;
+  const double              c = std::cos(0.4), sn = std::sin(0.4);
+  d.Fill(0.0);
+  d[0][0] = c;
+  d[0][2] = sn;
+  d[1][1] = 1.0;
+  d[2][0] = -sn;
+  d[2][2] = c;
+  const glm::dvec3 up = glm::normalize(glm::dvec3(0.3, -0.5, 0.8));
+  const int        n = 28;
+  const auto       ramp = PlaneRamp(n, up, 6.0, { 0.8, 1.0, 1.3 }, &d);
+  Settings         s;
+  s.directions = 162;
+  s.dmax = 6;
+  s.rho = Rho::AllOrNothing;
+  const Result r = RunFilter(ramp, s);
+  double       minimum = 1.0, mean = 0.0;
+  int          count = 0;
+  for (int z = 8; z < n - 8; ++z)
+    for (int y = 8; y < n - 8; ++y)
+      for (int x = 8; x < n - 8; ++x)
+      {
+        const float v = ramp->GetPixel({ { x, y, z } });
+        if (v > 0.2f && v < 0.8f)
+        {
+          const double o = r.o[x + n * (y + std::size_t(n) * z)];
+          minimum = std::min(minimum, o);
+          mean += o;
+          ++count;
+        }
+      }
+  ASSERT_GT(count, 100);
+  // Not exactly 1: a Bresenham line strays up to half a voxel from its ray, so at grazing angles (cos below about
+  // 0.4, a sixth of the cosine weight) its first steps can climb the ramp (measured: mean 0.916, minimum 0.842).
+  EXPECT_GT(mean / count, 0.9);
+  EXPECT_GT(minimum, 0.8);
+}
+
+TEST(Obscurance, SphericalCavityMatchesTheClosedForm)
+{
+  // Air (0) in a ball of radius R inside a solid (1). From a point of the cavity's wall, facing its centre, the
+  // far wall lies at the chord 2 R cos(theta): with linear rho and d_max >= 2R, eq. 5.1 gives
+  // 2 int_0^1 (2 R mu / d_max) mu dmu = 4 R / (3 d_max). At the centre (no gradient: the sphere) every direction
+  // meets the wall at R: O = R / d_max.
+  const int    n = 33, centre = 16;
+  const double radius = 10.0, dmax = 32.0;
+  const auto   cavity = obscura_test::MakeVolume(n, n, n, 1.0, [&](int x, int y, int z) {
+    const double r2 = double((x - centre) * (x - centre) + (y - centre) * (y - centre) + (z - centre) * (z - centre));
+    return r2 <= radius * radius ? 0.0f : 1.0f;
+  });
+  Settings     s;
+  s.directions = 642;
+  s.dmax = dmax;
+  s.rho = Rho::Linear;
+  const Result r = RunFilter(cavity, s);
+  double       wall = 0.0, wallSphere = 0.0;
+  int          count = 0;
+  s.domain = Domain::Sphere;
+  const Result sphere = RunFilter(cavity, s);
+  for (int z = 1; z < n - 1; ++z)
+    for (int y = 1; y < n - 1; ++y)
+      for (int x = 1; x < n - 1; ++x)
+      {
+        auto at = [&](int i, int j, int k) { return cavity->GetPixel({ { i, j, k } }); };
+        if (at(x, y, z) == 0.0f && (at(x - 1, y, z) + at(x + 1, y, z) + at(x, y - 1, z) + at(x, y + 1, z) +
+                                    at(x, y, z - 1) + at(x, y, z + 1)) > 0.0f)
+        {
+          const std::size_t i = x + n * (y + std::size_t(n) * z);
+          wall += r.o[i];
+          wallSphere += sphere.o[i];
+          ++count;
+        }
+      }
+  EXPECT_NEAR(wall / count, 4 * radius / (3 * dmax), 0.03);
+  // The first solid voxel along a line lies between R and R + 1 (measured 0.333 for 0.3125).
+  EXPECT_GT(r.o[centre * (1 + n + n * n)], radius / dmax);
+  EXPECT_LT(r.o[centre * (1 + n + n * n)], (radius + 1) / dmax);
+  EXPECT_LT(wallSphere / count, 0.5 * wall / count); // the sphere counts the wall behind as well
+}
+
+TEST(ObscuranceLogic, SettingsAsUsersWriteThemAndOneLineErrors)
+{
+  EXPECT_EQ(obscura::ParseDomain("hemisphere", "--domain"), Domain::Hemisphere);
+  EXPECT_EQ(obscura::ParseDomain("sphere", "--domain"), Domain::Sphere);
+  EXPECT_EQ(obscura::ObscuranceSettings{}.domain, Domain::Hemisphere);
+  obscura_test::ExpectMessage(obscura_test::ErrorOf([] { obscura::ParseDomain("ball", "--domain"); }),
+                              { "--domain", "'ball' is not hemisphere or sphere" });
+  obscura_test::ExpectMessage(obscura_test::ErrorOf([] { obscura::ParseRho("cube", "--rho"); }),
+                              { "--rho", "'cube' is not sqrt, linear, exponential or all-or-nothing" });
+  obscura_test::ExpectMessage(obscura_test::ErrorOf([] { obscura::ParseDensity("mass", "--density"); }),
+                              { "--density", "'mass' is not intensity or opacity" });
 }
