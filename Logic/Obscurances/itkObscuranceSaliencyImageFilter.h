@@ -2,23 +2,31 @@
 #define itkObscuranceSaliencyImageFilter_h
 #include "itkWholeImageFilter.h"
 #include "obscuraImageTypes.h"
+#include <array>
+#include <vector>
 
 namespace itk
 {
 /** \class ObscuranceSaliencyImageFilter
  * \brief Voxel saliency S(z) = |grad O(z)|, the obscurance gradient by the 4D linear regression of Neumann et al.
- * on a (2 Radius + 1)^3 neighbourhood with inverse-distance weights, scaled to [0, 1] (thesis sec. 5.4, eq. 5.4).
+ * on a box of half-width Radius voxels of the smallest spacing with inverse-distance weights, scaled to [0, 1]
+ * (thesis sec. 5.4, eq. 5.4).
  *
  * With c(k) the physical vector from z to neighbour k and w(k) = 1 / |c(k)|, the weighted least-squares plane
  * O ~ O(z) + g . c has, for the symmetric box, the per-axis solution g_i = sum_k w O(k) c_i(k) / sum_k w c_i(k)^2
  * (index-aligned axes; the magnitude is the same in any rotated frame). The thesis writes the numerators only
  * (A, B, C); with isotropic voxels the denominators are one common constant that the scaling to [0, 1] removes,
- * and with anisotropic voxels they keep the gradient physical. The sum runs over antisymmetric pairs
+ * and with anisotropic voxels they keep the gradient physical (the regression is exact for any linear field on any
+ * spacing). On anisotropic grids the box is physical too: along axis i it spans round(Radius min spacing /
+ * spacing_i) voxels each side (at least 1), so that it covers the same millimetres on every axis, as the thesis'
+ * 5^3 box does on its isotropic volumes; a box of 5 voxels per axis would reach twice as far along an axis of
+ * double spacing and smooth the field differently along it (measured against the isotropically sampled field in
+ * ObscuranceSaliencyTest). The sum runs over antisymmetric pairs
  * (O(k) - O(-k)), which halves the work and makes a constant field exactly 0. Outside the image the edge voxel is
  * repeated (zero-flux Neumann). The output is divided by its maximum (a field with no variation stays 0), so the
  * whole image is computed in one request. Threaded over output regions (DynamicThreadedGenerateData); every voxel
- * is computed independently, so the output is bit-identical for any number of work units. Default radius 2 (5^3,
- * the thesis' choice).
+ * is computed independently, so the output is bit-identical for any number of work units. Default radius 2 (5^3 on
+ * isotropic volumes, the thesis' choice).
  * \ingroup Obscura
  */
 template <typename TInputImage = obscura::VolumeType, typename TOutputImage = obscura::VolumeType>
@@ -40,11 +48,17 @@ public:
   itkNewMacro(Self);
   itkTypeMacro(ObscuranceSaliencyImageFilter, WholeImageFilter);
 
-  /** Half-width of the regression box (default 2: 5^3 voxels). */
+  /** Half-width of the regression box in voxels of the smallest spacing (default 2: 5^3 voxels when isotropic). */
   itkSetMacro(Radius, unsigned int);
   itkGetConstMacro(Radius, unsigned int);
   /** Largest raw gradient magnitude before scaling (units of O per mm). Valid after Update(). */
   itkGetConstMacro(MaximumGradient, double);
+  /** The box's half-width in voxels along each index axis. Valid after Update(). */
+  std::array<int, 3>
+  GetAxisRadius() const
+  {
+    return m_AxisRadius;
+  }
 
 protected:
   ObscuranceSaliencyImageFilter();
@@ -67,9 +81,10 @@ private:
     int    dx, dy, dz; ///< the neighbour k; its partner is -k
     double cx, cy, cz; ///< w(k) c_i(k) / sum w c_i^2
   };
-  unsigned int      m_Radius{ 2 };
-  double            m_MaximumGradient{ 0.0 };
-  std::vector<Pair> m_Pairs;
+  unsigned int       m_Radius{ 2 };
+  double             m_MaximumGradient{ 0.0 };
+  std::array<int, 3> m_AxisRadius{ { 2, 2, 2 } };
+  std::vector<Pair>  m_Pairs;
 };
 } // namespace itk
 

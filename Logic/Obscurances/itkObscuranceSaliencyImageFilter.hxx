@@ -19,13 +19,17 @@ ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::BeforeThreadedGenerate
 {
   if (m_Radius < 1)
     itkExceptionMacro("Radius must be at least 1");
-  const auto spacing = this->GetInput()->GetSpacing();
-  const int  r = int(m_Radius);
+  const auto   spacing = this->GetInput()->GetSpacing();
+  const double minSpacing = std::min({ spacing[0], spacing[1], spacing[2] });
+  // The same physical half-width on every axis: Radius voxels of the smallest spacing, in whole voxels (at least 1).
+  for (int i = 0; i < 3; ++i)
+    m_AxisRadius[i] = std::max(1, int(std::lround(m_Radius * minSpacing / spacing[i])));
+  const int * r = m_AxisRadius.data();
   // Denominators sum_k w c_i^2 over the whole box, then the half box k > 0 (lexicographic) as pairs (k, -k).
   double norm[3] = { 0.0, 0.0, 0.0 };
-  for (int z = -r; z <= r; ++z)
-    for (int y = -r; y <= r; ++y)
-      for (int x = -r; x <= r; ++x)
+  for (int z = -r[2]; z <= r[2]; ++z)
+    for (int y = -r[1]; y <= r[1]; ++y)
+      for (int x = -r[0]; x <= r[0]; ++x)
       {
         const double c[3] = { x * spacing[0], y * spacing[1], z * spacing[2] };
         const double len = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
@@ -34,9 +38,9 @@ ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::BeforeThreadedGenerate
             norm[i] += c[i] * c[i] / len;
       }
   m_Pairs.clear();
-  for (int z = -r; z <= r; ++z)
-    for (int y = -r; y <= r; ++y)
-      for (int x = -r; x <= r; ++x)
+  for (int z = -r[2]; z <= r[2]; ++z)
+    for (int y = -r[1]; y <= r[1]; ++y)
+      for (int x = -r[0]; x <= r[0]; ++x)
       {
         if (!(z > 0 || (z == 0 && (y > 0 || (y == 0 && x > 0)))))
           continue;
@@ -59,7 +63,7 @@ ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::DynamicThreadedGenerat
   const std::ptrdiff_t        sy = n[0], sz = std::ptrdiff_t(n[0]) * n[1];
   const auto *                in = input->GetBufferPointer();
   auto *                      out = output->GetBufferPointer();
-  const int                   r = int(m_Radius);
+  const int *                 r = m_AxisRadius.data();
   std::vector<std::ptrdiff_t> offsets(m_Pairs.size());
   for (std::size_t p = 0; p < m_Pairs.size(); ++p)
     offsets[p] = m_Pairs[p].dx + m_Pairs[p].dy * sy + m_Pairs[p].dz * sz;
@@ -72,8 +76,9 @@ ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::DynamicThreadedGenerat
       for (int x = int(ri[0] - start[0]); x < int(ri[0] - start[0] + rs[0]); ++x)
       {
         const std::ptrdiff_t centre = x + y * sy + z * sz;
-        const bool           interior = x >= r && y >= r && z >= r && x < n[0] - r && y < n[1] - r && z < n[2] - r;
-        double               g[3] = { 0.0, 0.0, 0.0 };
+        const bool           interior =
+          x >= r[0] && y >= r[1] && z >= r[2] && x < n[0] - r[0] && y < n[1] - r[1] && z < n[2] - r[2];
+        double g[3] = { 0.0, 0.0, 0.0 };
         for (std::size_t p = 0; p < m_Pairs.size(); ++p)
         {
           const Pair & k = m_Pairs[p];
@@ -113,6 +118,7 @@ ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::PrintSelf(std::ostream
 {
   Superclass::PrintSelf(os, indent);
   os << indent << "Radius: " << m_Radius << std::endl;
+  os << indent << "AxisRadius: " << m_AxisRadius[0] << " " << m_AxisRadius[1] << " " << m_AxisRadius[2] << std::endl;
   os << indent << "MaximumGradient: " << m_MaximumGradient << std::endl;
 }
 } // namespace itk

@@ -29,15 +29,19 @@ RunSaliency(const VolumeType * o, int threads = 0)
   return out;
 }
 
-/** Weighted least squares O(k) ~ a + g . c(k) over the whole 5^3 box, w = 1 / |c|, solved as the normal equations
- * (the box is symmetric, so they decouple per axis), edge voxels repeated; then scaled by the maximum. */
+/** Weighted least squares O(k) ~ a + g . c(k) over the box of half-widths `radius` (voxels per axis), w = 1 / |c|,
+ * solved as the normal equations (the box is symmetric, so they decouple per axis), edge voxels repeated; the raw
+ * |g| (O per mm), or scaled by its maximum. Default box: 2 mm of the smallest spacing each side, as the filter's. */
 std::vector<double>
-BruteForce(const VolumeType * o)
+BruteForce(const VolumeType * o, std::array<int, 3> radius = { 0, 0, 0 }, bool scaled = true)
 {
   const auto size = o->GetLargestPossibleRegion().GetSize();
   const auto sp = o->GetSpacing();
   const int  n[3] = { int(size[0]), int(size[1]), int(size[2]) };
-  auto       at = [&](int x, int y, int z) {
+  if (radius[0] == 0)
+    for (int a = 0; a < 3; ++a)
+      radius[a] = std::max(1, int(std::lround(2.0 * std::min({ sp[0], sp[1], sp[2] }) / sp[a])));
+  auto at = [&](int x, int y, int z) {
     x = std::clamp(x, 0, n[0] - 1);
     y = std::clamp(y, 0, n[1] - 1);
     z = std::clamp(z, 0, n[2] - 1);
@@ -49,9 +53,9 @@ BruteForce(const VolumeType * o)
       for (int x = 0; x < n[0]; ++x)
       {
         double num[3] = { 0, 0, 0 }, den[3] = { 0, 0, 0 };
-        for (int k = -2; k <= 2; ++k)
-          for (int j = -2; j <= 2; ++j)
-            for (int i = -2; i <= 2; ++i)
+        for (int k = -radius[2]; k <= radius[2]; ++k)
+          for (int j = -radius[1]; j <= radius[1]; ++j)
+            for (int i = -radius[0]; i <= radius[0]; ++i)
             {
               if (!i && !j && !k)
                 continue;
@@ -67,8 +71,9 @@ BruteForce(const VolumeType * o)
         s.push_back(std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]));
       }
   const double m = *std::max_element(s.begin(), s.end());
-  for (double & v : s)
-    v /= m;
+  if (scaled)
+    for (double & v : s)
+      v /= m;
   return s;
 }
 } // namespace
@@ -85,6 +90,11 @@ TEST(ObscuranceSaliency, EqualsBruteForceRegression)
     ASSERT_NEAR(s->GetBufferPointer()[i], ref[i], 2e-6) << i;
   EXPECT_EQ(*std::max_element(s->GetBufferPointer(), s->GetBufferPointer() + ref.size()), 1.0f);
   EXPECT_EQ(s->GetSpacing(), o->GetSpacing());
+  // 2 mm each side on every axis: 2, 1 and 1 voxels of 1, 1.5 and 2 mm.
+  auto f = Saliency::New();
+  f->SetInput(o);
+  f->Update();
+  EXPECT_EQ(f->GetAxisRadius(), (std::array<int, 3>{ 2, 1, 1 }));
   // Every voxel is computed on its own: any thread count gives the same bits.
   const auto s1 = RunSaliency(o, 1), s3 = RunSaliency(o, 3);
   EXPECT_TRUE(std::equal(s1->GetBufferPointer(), s1->GetBufferPointer() + ref.size(), s3->GetBufferPointer()));
@@ -105,6 +115,65 @@ TEST(ObscuranceSaliency, ClosedForms)
   EXPECT_FLOAT_EQ(f->GetOutput()->GetPixel({ { 6, 4, 4 } }), 1.0f);
   EXPECT_LT(f->GetOutput()->GetPixel({ { 0, 4, 4 } }), 1.0f); // the repeated edge flattens the border
   EXPECT_EQ(f->GetRadius(), 2u);
+}
+
+TEST(ObscuranceSaliency, ObliqueLinearFieldOnAnAnisotropicGridGivesThePhysicalGradient)
+{
+  // O = g . x (physical mm) on spacing (1, 1.5, 2): the per-axis normal equations recover g exactly, direction and
+  // magnitude, wherever the box stays inside (the thesis' numerators alone would weigh each axis by its own
+  // sum w c_i^2 and turn g).
+  const double g[3] = { 0.01, -0.02, 0.015 };
+  auto         o = obscura_test::MakeVolume(14, 12, 10, 1.0, [&](int x, int y, int z) {
+    return float(0.5 + g[0] * x * 1.0 + g[1] * y * 1.5 + g[2] * z * 2.0);
+  });
+  o->SetSpacing(itk::Vector<double, 3>(std::array<double, 3>{ 1.0, 1.5, 2.0 }.data()));
+  auto f = Saliency::New();
+  f->SetInput(o);
+  f->Update();
+  EXPECT_NEAR(f->GetMaximumGradient(), std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]), 2e-7);
+  EXPECT_NEAR(f->GetOutput()->GetPixel({ { 7, 6, 5 } }), 1.0f, 1e-5);
+}
+
+TEST(ObscuranceSaliency, AnisotropicGridMatchesTheIsotropicallySampledField)
+{
+  // A smooth field (a Gaussian of sigma 4 mm, centred off the grid) sampled on 1 x 1 x 2 mm and on 1 mm voxels
+  // (exact resampling, the field being known): at the shared voxels, the raw gradient |g| (O per mm) of the
+  // anisotropic grid should be the isotropic one's. With the physical box (1 voxel of 2 mm along z) it nearly is;
+  // a box of 5 voxels on every axis reaches 4 mm along z, twice the isotropic box, and smooths the field more.
+  auto field = [](double x, double y, double z) {
+    const double dx = x - 12.3, dy = y - 11.6, dz = z - 12.9;
+    return float(std::exp(-(dx * dx + dy * dy + dz * dz) / (2 * 16.0)));
+  };
+  const int  n = 25;
+  const auto iso = obscura_test::MakeVolume(n, n, n, 1.0, [&](int x, int y, int z) { return field(x, y, z); });
+  auto       aniso = obscura_test::MakeVolume(n, n, 13, 1.0, [&](int x, int y, int z) { return field(x, y, 2.0 * z); });
+  aniso->SetSpacing(itk::Vector<double, 3>(std::array<double, 3>{ 1.0, 1.0, 2.0 }.data()));
+  auto raw = [](const VolumeType * v) {
+    auto f = Saliency::New();
+    f->SetInput(v);
+    f->Update();
+    std::vector<double> out(f->GetOutput()->GetBufferPointer(),
+                            f->GetOutput()->GetBufferPointer() + v->GetLargestPossibleRegion().GetNumberOfPixels());
+    for (double & s : out)
+      s *= f->GetMaximumGradient();
+    return out;
+  };
+  const std::vector<double> isoG = raw(iso), anisoG = raw(aniso);
+  const std::vector<double> indexBox = BruteForce(aniso, { 2, 2, 2 }, false);
+  double                    maxG = 0, errPhysical = 0, errIndexBox = 0;
+  for (int z = 3; z < 10; ++z) // away from the repeated edges
+    for (int y = 4; y < n - 4; ++y)
+      for (int x = 4; x < n - 4; ++x)
+      {
+        const double      reference = isoG[x + n * (y + std::size_t(n) * 2 * z)];
+        const std::size_t i = x + n * (y + std::size_t(n) * z);
+        maxG = std::max(maxG, reference);
+        errPhysical = std::max(errPhysical, std::abs(anisoG[i] - reference));
+        errIndexBox = std::max(errIndexBox, std::abs(indexBox[i] - reference));
+      }
+  // Measured: largest difference 2.0 % of the largest gradient with the physical box, 18.8 % with 5 voxels per axis.
+  EXPECT_LT(errPhysical, 0.03 * maxG);
+  EXPECT_GT(errIndexBox, 5 * errPhysical);
 }
 
 TEST(ViewpointSaliency, IsSaliencyWeightedVisibility)
