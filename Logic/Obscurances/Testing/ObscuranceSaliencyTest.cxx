@@ -1,5 +1,5 @@
-// Obscurance saliency (thesis sec. 5.4, eq. 5.4) against a brute-force regression, and viewpoint saliency
-// (sec. 5.5.2, eq. 5.6) against the visibility filter.
+// Obscurance saliency (thesis sec. 5.4, eq. 5.4) against a brute-force regression and the isotropically sampled
+// field, and viewpoint saliency (sec. 5.5.2, eq. 5.6) against voxels projected directly and the visibility filter.
 #include "itkObscuranceSaliencyImageFilter.h"
 #include "itkVoxelVisibilityImageFilter.h"
 #include "itkMultiThreaderBase.h"
@@ -174,6 +174,44 @@ TEST(ObscuranceSaliency, AnisotropicGridMatchesTheIsotropicallySampledField)
   // Measured: largest difference 2.0 % of the largest gradient with the physical box, 18.8 % with 5 voxels per axis.
   EXPECT_LT(errPhysical, 0.03 * maxG);
   EXPECT_GT(errIndexBox, 5 * errPhysical);
+}
+
+TEST(ViewpointSaliency, OpticallyThinPhantomEqualsTheVoxelsProjectedDirectly)
+{
+  // A reference without a ray caster. In an optically thin volume (opacity a = k v per mm, k v << 1 along any
+  // ray) nothing occludes: sample i absorbs alpha_i T_i ~ k v(x_i) step, splatted trilinearly, and with S linear in
+  // x the splat's saliency is S(x_i). Rays raySpacing apart and samples step apart fill space, so S(v) ~
+  // k / raySpacing^2 int v S dV, and for the trilinear interpolant of v and a linear S that integral is
+  // sum_z v_z S_z V_voxel: every voxel projected once, whatever the viewpoint. The projected area is, the same way,
+  // k sum_z v_z V_voxel. Compact support (v = 0 near the border), so no sample is clipped.
+  const int    n = 20;
+  const double k = 1e-4, spacing = 1.0;
+  const auto   volume = obscura_test::MakeVolume(n, n, n, spacing, [](int x, int y, int z) {
+    const double r2 = (x - 9.3) * (x - 9.3) + (y - 10.2) * (y - 10.2) + (z - 8.7) * (z - 8.7);
+    return float(std::pow(std::max(0.0, 1.0 - r2 / 36.0), 2));
+  });
+  auto         saliencyOf = [](int x, int y, int z) { return 0.2 + 0.03 * x - 0.02 * y + 0.01 * z; };
+  const auto   saliency =
+    obscura_test::MakeVolume(n, n, n, spacing, [&](int x, int y, int z) { return float(saliencyOf(x, y, z)); });
+  const auto cls = obscura_test::MakeClassification(0.0, 1.0, 4096, [&](double s) { return float(k * s); });
+  double     projected = 0.0, mass = 0.0;
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x)
+      {
+        const double v = volume->GetPixel({ { x, y, z } });
+        projected += k * v * saliencyOf(x, y, z) * spacing * spacing * spacing;
+        mass += k * v * spacing * spacing * spacing;
+      }
+  const double                     raySpacing = spacing; // the caster's default: the smallest spacing
+  const obscura::ViewpointSphere   sphere(12);
+  const obscura::ViewpointSaliency vs = obscura::ComputeViewpointSaliency(volume, cls, saliency, sphere);
+  for (int v = 0; v < sphere.Size(); ++v)
+  {
+    // Measured: at most 0.03 % off on the 12 viewpoints (the lattice of samples, the remaining absorption).
+    EXPECT_NEAR(vs.saliency[v], projected / (raySpacing * raySpacing), 1e-3 * projected) << v;
+    EXPECT_NEAR(vs.projectedArea[v], mass, 1e-3 * mass) << v;
+  }
 }
 
 TEST(ViewpointSaliency, IsSaliencyWeightedVisibility)
