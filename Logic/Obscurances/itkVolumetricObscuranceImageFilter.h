@@ -175,11 +175,12 @@ public:
   {
     return uint32_t(0xffffffffu / directions);
   }
-  /** The fixed-point term of a value in [0, 1]. */
+  /** The fixed-point term of a value in [0, 1]: value * scale rounded half up (lround's result for these
+   * non-negative values, without its cost: the hemisphere's weights are rounded once per voxel and direction). */
   static uint32_t
   Quantize(double value, uint32_t scale)
   {
-    return uint32_t(std::lround(value * scale));
+    return uint32_t(value * scale + 0.5);
   }
   /** The cosine weight c(p, w) = max(0, n . w) of a stored normal (1 for the zero normal: no normal, whole
    * sphere); w is the unit physical direction. */
