@@ -185,7 +185,7 @@ TEST(ViewpointSaliency, OpticallyThinPhantomEqualsTheVoxelsProjectedDirectly)
   // sum_z v_z S_z V_voxel: every voxel projected once, whatever the viewpoint. The projected area is, the same way,
   // k sum_z v_z V_voxel. Compact support (v = 0 near the border), so no sample is clipped.
   const int    n = 20;
-  const double k = 1e-4, spacing = 1.0;
+  const double k = 1e-4, spacing = 0.8;
   const auto   volume = obscura_test::MakeVolume(n, n, n, spacing, [](int x, int y, int z) {
     const double r2 = (x - 9.3) * (x - 9.3) + (y - 10.2) * (y - 10.2) + (z - 8.7) * (z - 8.7);
     return float(std::pow(std::max(0.0, 1.0 - r2 / 36.0), 2));
