@@ -307,6 +307,12 @@ TransferFunctionOptimizer::Run(const TransferFunctionObjective & objective, std:
 {
   const Options &   o = m_Options;
   const std::size_t n = alpha.size();
+  if (!(o.stepGrowth >= 1.0) || !std::isfinite(o.stepGrowth))
+    throw Error("transfer function optimiser",
+                "step growth must be a finite number >= 1, not " + std::to_string(o.stepGrowth));
+  if (o.stallWindow < 0)
+    throw Error("transfer function optimiser",
+                "stall window must be >= 0 iterations, not " + std::to_string(o.stallWindow));
   if (!o.pinned.empty() && o.pinned.size() != n)
     throw Error("transfer function optimiser",
                 std::to_string(o.pinned.size()) + " pinned flags for " + std::to_string(n) + " bins");
@@ -319,7 +325,8 @@ TransferFunctionOptimizer::Run(const TransferFunctionObjective & objective, std:
                          v.objective,
                          v.divergence,
                          v.energy,
-                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() };
+                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                         alpha };
     res.history.push_back(rec);
     if (observer)
       observer(rec);
@@ -386,15 +393,16 @@ TransferFunctionOptimizer::Run(const TransferFunctionObjective & objective, std:
       res.best = current;
       res.alpha = alpha;
     }
-    else
+    else if (o.restart)
     {
-      // Worse than the best: go back there and take smaller steps.
+      // Worse than the best: go back there with every step halved. The next iteration repeats the best's gradient,
+      // so no sign is compared (previous = 0): growing there would make the cut 0.5 * stepGrowth, not 0.5.
       alpha = res.alpha;
       current = res.best;
       for (std::size_t i = 0; i < n; ++i)
       {
         eta[i] *= 0.5;
-        previous[i] = current.gradient[i];
+        previous[i] = 0.0;
       }
     }
     if (done(res.best))
@@ -403,12 +411,13 @@ TransferFunctionOptimizer::Run(const TransferFunctionObjective & objective, std:
       res.stopReason = "below threshold";
       break;
     }
-    if (!beta0 && it % 5 == 0)
+    if (!beta0 && o.stallWindow > 0 && it % o.stallWindow == 0)
     {
       if (bestFiveAgo - res.best.objective < o.threshold)
       {
         res.converged = true;
-        res.stopReason = "objective changed less than the threshold in 5 iterations";
+        res.stopReason =
+          "objective changed less than the threshold in " + std::to_string(o.stallWindow) + " iterations";
         break;
       }
       bestFiveAgo = res.best.objective;

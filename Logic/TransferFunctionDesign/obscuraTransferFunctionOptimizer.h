@@ -159,12 +159,15 @@ private:
 /** \brief Steepest descent on the opacity vector (sec. 8.4.3): A_t = A_{t-1} - s * grad F with a step per bin,
  * s_i = eta_i alpha_i (1 - p_i) E / e_i, the inverse of the scale of the bin's own gradient (eq. 8.24), so that the
  * step is the same for 256 or 4096 bins; eta_i (initialStep) is halved when the bin's gradient changes sign (the
- * minimum was passed) and grows by stepGrowth (up to 1) while it keeps its sign. Opacities are clamped to [0,
- * kMaximumOpacity]; the best A so far is kept, and an iteration that makes F worse than the best restarts from the best
- * with every eta halved. Stops when D <= threshold (beta = 0: F <= threshold, as the thesis), for beta > 0 when the
- * best F improved by less than `threshold` over 5 iterations, when no step can change anything, or after maxIterations.
- * Pinned bins (Options::pinned) keep their starting opacity exactly: they take no step, whatever their gradient.
- */
+ * minimum was passed, as the thesis) and grows by stepGrowth (up to 1) while it keeps its sign. Opacities are clamped
+ * to [0, kMaximumOpacity]; the best A so far is kept (the thesis' global minimum). Stops when D <= threshold (beta =
+ * 0: F <= threshold, as the thesis), when no step can change anything, or after maxIterations.
+ *
+ * Beyond sec. 8.4.3, each switchable for the convergence table (ObscuraBenchTransferFunction, "optimiser_extras"):
+ * stepGrowth > 1; restart (an iteration that makes F worse than the best goes back to the best with every eta
+ * halved, exactly: the iteration after a restart neither grows nor halves, since it repeats the best's gradient);
+ * stallWindow (for beta > 0, where F has no known floor, stop when the best F improved by less than `threshold` over
+ * that many iterations). Pinned bins (Options::pinned) keep their starting opacity exactly: they take no step. */
 class TransferFunctionOptimizer
 {
 public:
@@ -173,15 +176,18 @@ public:
     double threshold = 0.001;
     int    maxIterations = 100;
     double initialStep = 0.5; ///< eta: the fraction of the model's exact correction taken at first
-    double stepGrowth = 1.2;  ///< eta grows while the bin's gradient keeps its sign, up to 1
+    double stepGrowth = 1.2;  ///< eta grows while the bin's gradient keeps its sign, up to 1; 1 = fixed eta
+    bool   restart = true;    ///< a worse iteration goes back to the best with eta halved; false = keep going
+    int    stallWindow = 5;   ///< beta > 0: stop after this many iterations gaining < threshold; 0 = never
     /** Per bin, 1 = held at its starting opacity (a design's background bins, at 0); empty pins nothing, else one
      * entry per bin (Run throws obscura::Error otherwise). */
     std::vector<std::uint8_t> pinned;
   };
   struct Iteration
   {
-    int    iteration;
-    double objective, divergence, energy, seconds;
+    int                 iteration;
+    double              objective, divergence, energy, seconds;
+    std::vector<double> alpha; ///< the opacities this iteration evaluated (a restart's return to the best is not one)
   };
   struct Result
   {

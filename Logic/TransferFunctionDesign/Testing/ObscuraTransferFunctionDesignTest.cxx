@@ -344,6 +344,121 @@ TEST(TransferFunctionDesign, BetaZeroAndOne)
   EXPECT_TRUE(std::isfinite(r2.best.objective));
 }
 
+namespace
+{
+/** The optimiser on the shells from opacities where the occlusion the model neglects (eq. 8.18) is large, with eta
+ * starting at the model's full correction: its first iteration already makes F worse. */
+TransferFunctionOptimizer::Result
+OvershootingRun(bool restart)
+{
+  auto                               d = Design(Shells());
+  TransferFunctionOptimizer          opt;
+  TransferFunctionOptimizer::Options o;
+  o.initialStep = 1.0;
+  o.threshold = 1e-12; // never reached: the run shows its whole trajectory
+  o.maxIterations = 40;
+  o.restart = restart;
+  opt.SetOptions(o);
+  return opt.Run(d->objective, { 0.3, 0.5, 0.7, 0.9 });
+}
+} // namespace
+
+TEST(TransferFunctionDesign, RestartHalvesEveryStepExactly)
+{
+  // With restarts every iteration steps from the best point with the best's gradient, so after a worse iteration
+  // t the step of iteration t + 1 is exactly half of t's, bin by bin (before the fix: 0.6, halved then grown by 1.2).
+  const auto                  r = OvershootingRun(true);
+  double                      best = r.history[0].objective;
+  const std::vector<double> * bestAlpha = &r.history[0].alpha;
+  int                         restarts = 0, compared = 0;
+  for (std::size_t t = 1; t + 1 < r.history.size(); ++t)
+  {
+    if (r.history[t].objective < best)
+    {
+      best = r.history[t].objective;
+      bestAlpha = &r.history[t].alpha;
+      continue;
+    }
+    ++restarts;
+    for (std::size_t b = 0; b < bestAlpha->size(); ++b)
+    {
+      const double first = r.history[t].alpha[b] - (*bestAlpha)[b];
+      const double second = r.history[t + 1].alpha[b] - (*bestAlpha)[b];
+      const auto   inside = [](double a) { return a > 0.0 && a < kMaximumOpacity; }; // not clamped
+      // Steps below 1e-6 carry the rounding of alpha (~1e-16) into the ratio.
+      if (std::abs(first) < 1e-6 || !inside(r.history[t].alpha[b]) || !inside(r.history[t + 1].alpha[b]))
+        continue;
+      EXPECT_NEAR(second / first, 0.5, 1e-8) << "iteration " << t + 1 << ", bin " << b;
+      ++compared;
+    }
+  }
+  ASSERT_GT(restarts, 0) << "the run never overshot: the test checks nothing";
+  EXPECT_GT(compared, 0);
+  EXPECT_EQ(r.alpha, *bestAlpha);
+}
+
+TEST(TransferFunctionDesign, WithoutRestartTheBestIsStillKept)
+{
+  // restart = false: a worse iteration is stepped from (plain steepest descent), but the result is the lowest F seen.
+  const auto  r = OvershootingRun(false);
+  std::size_t lowest = 0, worse = 0;
+  for (std::size_t t = 1; t < r.history.size(); ++t)
+  {
+    worse += r.history[t].objective >= r.history[t - 1].objective;
+    if (r.history[t].objective < r.history[lowest].objective)
+      lowest = t;
+  }
+  ASSERT_GT(worse, 0u) << "the run never overshot: the test checks nothing";
+  EXPECT_EQ(r.best.objective, r.history[lowest].objective);
+  EXPECT_EQ(r.alpha, r.history[lowest].alpha);
+  // Without the restart the iteration after a worse one does not start from the best: some step there is not the
+  // restart's exact half.
+  const auto withRestart = OvershootingRun(true);
+  EXPECT_NE(r.history.back().alpha, withRestart.history.back().alpha);
+}
+
+TEST(TransferFunctionDesign, StallWindowStopsOnlyWhenAsked)
+{
+  auto d = Design(Shells());
+  d->objective.SetBeta(0.5); // F has no known floor: the threshold on D is not a stop
+  TransferFunctionOptimizer          opt;
+  TransferFunctionOptimizer::Options o;
+  o.maxIterations = 60;
+  opt.SetOptions(o);
+  const std::vector<double> start{ 0.02, 0.05, 0.1, 0.2 };
+  const auto                stalled = opt.Run(d->objective, start);
+  EXPECT_TRUE(stalled.converged);
+  EXPECT_EQ(stalled.stopReason, "objective changed less than the threshold in 5 iterations");
+  EXPECT_EQ(stalled.iterations % 5, 0);
+  EXPECT_LT(stalled.iterations, 60);
+  o.stallWindow = 0;
+  opt.SetOptions(o);
+  const auto capped = opt.Run(d->objective, start);
+  EXPECT_FALSE(capped.converged);
+  EXPECT_GT(capped.iterations, stalled.iterations);
+  EXPECT_LE(capped.best.objective, stalled.best.objective); // it kept the best of a longer run
+}
+
+TEST(TransferFunctionDesign, BadOptimiserOptions)
+{
+  using obscura_test::ErrorOf;
+  using obscura_test::ExpectMessage;
+  auto d = Design(Shells());
+  auto run = [&](const std::function<void(TransferFunctionOptimizer::Options &)> & edit) {
+    return ErrorOf([&] {
+      TransferFunctionOptimizer          opt;
+      TransferFunctionOptimizer::Options o;
+      edit(o);
+      opt.SetOptions(o);
+      opt.Run(d->objective, { 0.02, 0.05, 0.1, 0.2 });
+    });
+  };
+  ExpectMessage(run([](auto & o) { o.stepGrowth = 0.9; }), { "step growth", "0.9", ">= 1" });
+  ExpectMessage(run([](auto & o) { o.stepGrowth = std::nan(""); }), { "step growth" });
+  ExpectMessage(run([](auto & o) { o.stallWindow = -1; }), { "stall window", "-1" });
+  ExpectMessage(run([](auto & o) { o.pinned = { 1, 0 }; }), { "2 pinned flags for 4 bins" });
+}
+
 TEST(TransferFunctionDesign, WrittenVolumePropertyReproducesTheOpacities)
 {
   auto                      d = Design(Shells());
