@@ -4,8 +4,9 @@
  * anchor (table 8.1: 5-56 s with a GTX 280 doing the visibility); one objective + gradient evaluation on ch2better
  * (goal < 1.5 s); and the error-vs-time table on ch2 + aal: divergence reached, the same transfer function's
  * divergence re-measured by a reference (42 viewpoints, rays and samples 1 voxel apart) and the hippocampus'
- * visibility share, for thresholds 0.01/0.001/0.0001, 6/20/42 viewpoints and ray spacing 1/2/4 voxels.
- * JSON on stdout; `argv[1]` is ../shared. */
+ * visibility share, for thresholds 0.01/0.001/0.0001, 6/20/42 viewpoints and ray spacing 1/2/4 voxels; and the
+ * optimiser's extras on and off (OptimiserExtras). JSON on stdout; `argv[1]` is ../shared, `argv[2]`
+ * --optimiser-extras runs that table alone. */
 #include "obscuraBenchUtilities.h"
 #include "obscuraPlot.h"
 #include "obscuraTransferFunctionDesignLogic.h"
@@ -29,13 +30,27 @@ struct Run
   TransferFunctionOptimizer::Result result;
 };
 
+/** The optimiser's extras beyond sec. 8.4.3 (TransferFunctionOptimizer); the defaults are Options' own. */
+struct Extras
+{
+  double stepGrowth = TransferFunctionOptimizer::Options().stepGrowth;
+  bool   restart = TransferFunctionOptimizer::Options().restart;
+  int    stallWindow = TransferFunctionOptimizer::Options().stallWindow;
+  bool   pinBackground = false; ///< as the design logic runs it: background bins held transparent
+};
+
 Run
-Optimise(TransferFunctionDesign & d, double threshold, int maxIterations = 50)
+Optimise(TransferFunctionDesign & d, double threshold, int maxIterations = 50, const Extras & extras = {})
 {
   TransferFunctionOptimizer          optimizer;
   TransferFunctionOptimizer::Options o;
   o.threshold = threshold;
   o.maxIterations = maxIterations;
+  o.stepGrowth = extras.stepGrowth;
+  o.restart = extras.restart;
+  o.stallWindow = extras.stallWindow;
+  if (extras.pinBackground)
+    o.pinned = d.pinned;
   optimizer.SetOptions(o);
   Run                run;
   const std::clock_t c0 = std::clock();
@@ -55,29 +70,109 @@ Share(const TransferFunctionDesign & d, const std::vector<double> & p)
 }
 
 TransferFunctionDesignJob
-Ch2Job(const std::string & segments = "Hippocampus_L=1,Hippocampus_R=1,*=0.2")
+Ch2Job(const std::string & segments = "Hippocampus_L=1,Hippocampus_R=1,*=0.2", const std::string & volume = "ch2")
 {
   TransferFunctionDesignJob job;
-  job.volume = kTemplates + "/ch2.nii.gz";
+  job.volume = kTemplates + "/" + volume + ".nii.gz";
   job.mask = kTemplates + "/aal.nii.gz";
   job.segments = ParseSegmentImportance(segments, "segments");
   return job;
 }
 } // namespace
 
+/** Convergence with and without each extra of the optimiser (step growth, restart, the beta > 0 stall window), at
+ * beta = 0 (the default design: the stall window never applies) and beta = 0.5 (where it is the stop): iterations,
+ * time, and the result's divergence and F re-measured at a 42-viewpoint reference (rays 2 voxels apart, as the
+ * error-vs-time table's 42-viewpoint row: 1 voxel runs past minutes here). One run each (the optimiser is
+ * deterministic; seconds are one wall time on a shared machine). */
+json
+OptimiserExtras(const std::string & shared)
+{
+  std::vector<std::pair<std::string, TransferFunctionDesignJob>> sets;
+  if (Exists(kTemplates + "/ch2bet.nii.gz") && Exists(kTemplates + "/aal.nii.gz"))
+    sets.emplace_back("ch2bet + aal hippocampus 1, rest 0.2",
+                      Ch2Job("Hippocampus_L=1,Hippocampus_R=1,*=0.2", "ch2bet"));
+  if (!shared.empty() && Exists(shared + "/data/CT_AVM.nii.gz"))
+  {
+    TransferFunctionDesignJob ct;
+    ct.volume = shared + "/data/CT_AVM.nii.gz";
+    sets.emplace_back("CT_AVM occurrence", ct);
+  }
+  const std::vector<std::pair<std::string, Extras>> variants{
+    { "growth 1.2 + restart + stall 5 (default)", { 1.2, true, 5, true } },
+    { "no step growth", { 1.0, true, 5, true } },
+    { "no restart", { 1.2, false, 5, true } },
+    { "neither (sec. 8.4.3 alone)", { 1.0, false, 5, true } },
+    { "no stall window", { 1.2, true, 0, true } },
+  };
+  json datasets = json::array();
+  for (auto & [name, job] : sets)
+  {
+    json rows = json::array();
+    for (double beta : { 0.0, 0.5 })
+    {
+      job.beta = beta;
+      job.viewpoints = 6;
+      auto d = PrepareDesign(job);
+      job.viewpoints = 42;
+      auto reference = PrepareDesign(job);
+      reference->caster.SetRaySpacing(2.0 * reference->caster.GetGeometry().MinSpacing());
+      for (const auto & [variant, extras] : variants)
+      {
+        if (beta == 0.0 && extras.stallWindow == 0)
+          continue; // at beta = 0 the stall window never applies: that row would repeat the default
+        const Run  run = Optimise(*d, 0.001, 100, extras);
+        const auto ref = reference->objective.Evaluate(run.result.alpha, false);
+        rows.push_back({ { "variant", variant },
+                         { "beta", beta },
+                         { "default", variant.find("default") != std::string::npos },
+                         { "seconds", run.seconds },
+                         { "iterations", run.result.iterations },
+                         { "converged", run.result.converged },
+                         { "stop", run.result.stopReason },
+                         { "divergence_reached", run.result.best.divergence },
+                         { "objective_reached", run.result.best.objective },
+                         { "divergence_reference", ref.divergence },
+                         { "objective_reference", ref.objective } });
+        std::cerr << "bench: extras " << name << " beta " << beta << " " << variant << ": " << run.seconds << " s, "
+                  << run.result.iterations << " iterations, D_ref " << ref.divergence << std::endl;
+      }
+    }
+    datasets.push_back(
+      { { "dataset", name }, { "reference", "42 viewpoints, rays 2 voxels apart" }, { "rows", rows } });
+  }
+  return datasets;
+}
+
 int
 main(int argc, char ** argv)
 {
   const std::string shared = argc > 1 ? argv[1] : "";
-  json              out = { { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
-                            { "machine", Machine() },
-                            { "goals_s", { { "GID_6_viewpoints_to_0.001", 10 }, { "objective_and_gradient_ch2better", 1.5 } } },
-                            { "thesis_anchor_table_8_1_s",
-                              { { "CT-body_GID_Occ_0.001", 20.70 },
-                                { "CT-tooth_GID_OccImp_0.001", 9.49 },
-                                { "CT-head_GID_OccGradInt_0.001", 29.45 },
-                                { "MRI-healthy_GID_OccImp_mask_0.001", 29.32 },
-                                { "range", "5-56 s, Core 2 Quad Q9550 + GTX 280 (visibility on the GPU)" } } } };
+  if (argc > 2 && std::string(argv[2]) == "--optimiser-extras") // that table alone (minutes, not the whole bench)
+  {
+    try
+    {
+      std::cout << json({ { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
+                          { "optimiser_extras", OptimiserExtras(shared) } })
+                     .dump(2)
+                << std::endl;
+      return 0;
+    }
+    catch (const std::exception & e)
+    {
+      std::cerr << "ObscuraBenchTransferFunction: error: " << e.what() << std::endl;
+      return 1;
+    }
+  }
+  json out = { { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
+               { "machine", Machine() },
+               { "goals_s", { { "GID_6_viewpoints_to_0.001", 10 }, { "objective_and_gradient_ch2better", 1.5 } } },
+               { "thesis_anchor_table_8_1_s",
+                 { { "CT-body_GID_Occ_0.001", 20.70 },
+                   { "CT-tooth_GID_OccImp_0.001", 9.49 },
+                   { "CT-head_GID_OccGradInt_0.001", 29.45 },
+                   { "MRI-healthy_GID_OccImp_mask_0.001", 29.32 },
+                   { "range", "5-56 s, Core 2 Quad Q9550 + GTX 280 (visibility on the GPU)" } } } };
   try
   {
     // 1. The goal runs: GID, 6 viewpoints, threshold 0.001, from the linear ramp; median of 3.
@@ -205,6 +300,7 @@ main(int argc, char ** argv)
                   true,
                   true);
     out["error_vs_time_plot"] = plot;
+    out["optimiser_extras"] = OptimiserExtras(shared);
   }
   catch (const std::exception & e)
   {

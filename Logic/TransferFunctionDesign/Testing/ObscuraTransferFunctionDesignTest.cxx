@@ -153,11 +153,17 @@ TEST(TransferFunctionDesign, GradientsAgainstFiniteDifferencesOfTheRenderedObjec
       // exact derivative of p = e alpha / E by a factor 1/(1 - p_i): it points the same way but is not equal.
       EXPECT_GT(Cosine(thesis, fd), 0.8) << divergence;
     }
-  // The neglected term is the occlusion: at 10x lower opacities the thesis' gradient (rescaled by 1 - p_i, the
-  // factor its renormalisation adds) approaches the finite differences.
+  // The thesis' gradient's expected error, as a function of opacity. Eq. 8.24 is the derivative of the model p_i =
+  // e_i alpha_i / E (eq. 8.17) with the transparencies in front held fixed (eq. 8.18), divided by 1 - p_i (the
+  // renormalisation K_i of eq. 8.20): the exact derivative of that model is p_i / alpha_i (log2(p_i / q_i) - D).
+  // So (a) times 1 - p_i, eq. 8.24 differs from the rendered objective's derivative only by the neglected occlusion
+  // d e_i / d alpha_j = O(1) against a direct term O(1 / alpha): a relative error c s + O(s^2) when every opacity is
+  // scaled by s (c = 0.0626 on these shells: measured 5.66% at s = 1, 0.0626% at s = 0.01); (b) as it stands its
+  // ratio to the derivative tends to 1 / (1 - p_i), a bias that does not vanish.
   auto                d = Design(Shells());
-  std::vector<double> previous;
-  for (double scale : { 1.0, 0.1, 0.01 })
+  std::vector<double> error;
+  std::vector<double> biasLow; // per bin: eq. 8.24 / FD at the lowest opacities
+  for (double scale : { 1.0, 0.1, 0.01, 0.001 })
   {
     std::vector<double>       alpha{ 0.01 * scale, 0.05 * scale, 0.1 * scale, 0.2 * scale };
     const auto                v = d->objective.Evaluate(alpha);
@@ -170,10 +176,23 @@ TEST(TransferFunctionDesign, GradientsAgainstFiniteDifferencesOfTheRenderedObjec
     }
     std::cout << "opacity scale " << scale << ": thesis gradient x (1 - p) vs FD, max error / max |FD| " << worst / top
               << std::endl;
-    previous.push_back(worst / top);
+    error.push_back(worst / top);
+    if (scale == 0.001)
+      for (int b = 0; b < 4; ++b)
+      {
+        biasLow.push_back(v.gradient[b] / fd[b]);
+        // Bin by bin the occlusion error is relative to the bin's own |FD| (up to 0.2% here), not the largest.
+        EXPECT_NEAR(biasLow[b] * (1.0 - v.p[b]), 1.0, 5e-3) << "bin " << b << ": (b), the 1 / (1 - p) bias";
+      }
   }
-  EXPECT_LT(previous[2], previous[0]);
-  EXPECT_LT(previous[2], 0.05);
+  EXPECT_NEAR(error[0], 0.0566, 0.003);   // s = 1: 5.7%
+  EXPECT_NEAR(error[2], 6.26e-4, 0.3e-4); // s = 0.01: 0.06%
+  // First order in s: each tenfold cut in opacity cuts the error tenfold (9.1x from s = 1, where O(s^2) shows).
+  EXPECT_NEAR(error[1] / error[2], 10.0, 0.3);
+  EXPECT_NEAR(error[2] / error[3], 10.0, 0.1);
+  EXPECT_GT(error[0] / error[1], 8.5);
+  // The bias is real where p is large: the core bin's 1 / (1 - p) is not 1.
+  EXPECT_GT(*std::max_element(biasLow.begin(), biasLow.end()), 1.05);
 }
 
 TEST(TransferFunctionDesign, ZeroOpacityLeavesZero)
