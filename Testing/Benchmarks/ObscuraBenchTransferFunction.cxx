@@ -36,7 +36,7 @@ struct Extras
   double stepGrowth = TransferFunctionOptimizer::Options().stepGrowth;
   bool   restart = TransferFunctionOptimizer::Options().restart;
   int    stallWindow = TransferFunctionOptimizer::Options().stallWindow;
-  bool   pinBackground = false; ///< as the design logic runs it: background bins held transparent
+  bool   pinBackground = false; ///< as OptimiseDesign runs it: background bins start and stay transparent
 };
 
 Run
@@ -49,12 +49,18 @@ Optimise(TransferFunctionDesign & d, double threshold, int maxIterations = 50, c
   o.stepGrowth = extras.stepGrowth;
   o.restart = extras.restart;
   o.stallWindow = extras.stallWindow;
+  std::vector<double> start = InitialOpacities(d, nullptr);
   if (extras.pinBackground)
+  {
     o.pinned = d.pinned;
+    for (std::size_t b = 0; b < d.pinned.size(); ++b)
+      if (d.pinned[b])
+        start[b] = 0.0; // pinned bins keep their start: transparent, as OptimiseDesign starts them
+  }
   optimizer.SetOptions(o);
   Run                run;
   const std::clock_t c0 = std::clock();
-  run.seconds = Seconds([&] { run.result = optimizer.Run(d.objective, InitialOpacities(d, nullptr)); });
+  run.seconds = Seconds([&] { run.result = optimizer.Run(d.objective, start); });
   run.cpuSeconds = double(std::clock() - c0) / CLOCKS_PER_SEC;
   return run;
 }
