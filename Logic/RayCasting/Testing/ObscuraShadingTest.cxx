@@ -34,9 +34,9 @@ ConstantGradient(const VolumeType * volume, const glm::dvec3 & n)
 glm::dvec3
 SampleColour(const glm::dvec3 & n, const RenderSettings & shading, const glm::dvec3 & colour)
 {
-  const int n3 = 6;
-  auto      volume = MakeVolume(n3, n3, n3, 1.0, [](int, int, int) { return 0.5f; });
-  auto      gradient = ConstantGradient(volume, n);
+  const int      n3 = 6;
+  auto           volume = MakeVolume(n3, n3, n3, 1.0, [](int, int, int) { return 0.5f; });
+  auto           gradient = ConstantGradient(volume, n);
   VolumeRenderer renderer;
   renderer.SetVolume(volume);
   renderer.SetGradient(gradient);
@@ -47,7 +47,8 @@ SampleColour(const glm::dvec3 & n, const RenderSettings & shading, const glm::dv
   s.shade = true;
   s.earlyTermination = 0.0;
   // Looking down -z (the camera on +z): the view direction, and so the headlight's L and H, is (0, 0, -1).
-  const auto    img = renderer.Render(Camera::LookingAt(VolumeGeometry::FromImage(volume.GetPointer()), { 0, 0, 1 }, true), s);
+  const auto img =
+    renderer.Render(Camera::LookingAt(VolumeGeometry::FromImage(volume.GetPointer()), { 0, 0, 1 }, true), s);
   const float * p = &img[(1 * 3 + 1) * 4];
   EXPECT_GT(p[3], 0.5f);
   return glm::dvec3(p[0], p[1], p[2]) / double(p[3]);
@@ -192,13 +193,13 @@ TEST(Shading, AnteriorViewShowsPatientLeftOnTheRightAndSuperiorOnTop)
   // LPS: +x is the patient's left, +z superior. Seen from the front (camera anterior, at -y, looking posterior with
   // superior up) the patient faces the viewer: their left is on the image's right, as in a radiological frontal
   // view. One blob on the left-superior side, a second on the right-inferior side; a mirrored image swaps them.
-  const int  n = 31;
-  auto       volume = Blobs(n, { { 20, 14, 20 }, { 6, 14, 6 } }, 4);
-  const auto geometry = VolumeGeometry::FromImage(volume.GetPointer());
+  const int    n = 31;
+  auto         volume = Blobs(n, { { 20, 14, 20 }, { 6, 14, 6 } }, 4);
+  const auto   geometry = VolumeGeometry::FromImage(volume.GetPointer());
   const Camera camera = Camera::LookingAt(geometry, { 0, -1, 0 }, true);
   ASSERT_NEAR(camera.viewUp.z, 1.0, 1e-12);
-  const int  size = 96;
-  const auto img = RenderBlobs(volume, camera, size);
+  const int        size = 96;
+  const auto       img = RenderBlobs(volume, camera, size);
   const glm::dvec2 leftSuperior = Centroid(img, size, 0, size / 2);
   const glm::dvec2 rightInferior = Centroid(img, size, size / 2, size);
   EXPECT_GT(leftSuperior.x, size / 2.0); // patient left: image right
@@ -221,12 +222,12 @@ TEST(Shading, PerspectiveShrinksOffsetsWithDepth)
   // Two blobs at the same lateral offset (+12 mm in x from the centre), one near the anterior camera and one far:
   // a perspective camera draws the near one farther from the image centre, by offset / depth / tan(angle / 2);
   // a parallel camera would draw both in the same column.
-  const int  n = 41;
-  auto       volume = Blobs(n, { { 31, 3, 29 }, { 31, 34, 9 } }, 3);
-  const auto geometry = VolumeGeometry::FromImage(volume.GetPointer());
-  const Camera camera = Camera::LookingAt(geometry, { 0, -1, 0 }, false);
-  const int    size = 128;
-  const auto   img = RenderBlobs(volume, camera, size);
+  const int        n = 41;
+  auto             volume = Blobs(n, { { 31, 3, 29 }, { 31, 34, 9 } }, 3);
+  const auto       geometry = VolumeGeometry::FromImage(volume.GetPointer());
+  const Camera     camera = Camera::LookingAt(geometry, { 0, -1, 0 }, false);
+  const int        size = 128;
+  const auto       img = RenderBlobs(volume, camera, size);
   const glm::dvec2 nearBlob = Centroid(img, size, 0, size / 2); // superior (z 29..31): top half
   const glm::dvec2 farBlob = Centroid(img, size, size / 2, size);
   const glm::dvec2 nearExpected = Project(camera, { 32.0, 4.0, 30.0 }, size, size);
