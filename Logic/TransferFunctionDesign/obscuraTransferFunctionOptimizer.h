@@ -164,10 +164,11 @@ private:
  * 0: F <= threshold, as the thesis), when no step can change anything, or after maxIterations.
  *
  * Beyond sec. 8.4.3, each switchable for the convergence table (ObscuraBenchTransferFunction, "optimiser_extras"):
- * stepGrowth > 1; restart (an iteration that makes F worse than the best goes back to the best with every eta
- * halved, exactly: the iteration after a restart neither grows nor halves, since it repeats the best's gradient);
- * stallWindow (for beta > 0, where F has no known floor, stop when the best F improved by less than `threshold` over
- * that many iterations). Pinned bins (Options::pinned) keep their starting opacity exactly: they take no step. */
+ * stepGrowth > 1 (on); restart (off: an iteration that makes F worse than the best goes back to the best with
+ * every eta halved, exactly: the iteration after a restart neither grows nor halves, since it repeats the best's
+ * gradient); stallWindow (on: for beta > 0, where F has no known floor, stop when the best F improved by less than
+ * `threshold` over that many iterations). Without restart a worse iteration is stepped from, as the thesis. Pinned bins
+ * (Options::pinned) keep their starting opacity exactly: they take no step. */
 class TransferFunctionOptimizer
 {
 public:
@@ -177,8 +178,11 @@ public:
     int    maxIterations = 100;
     double initialStep = 0.5; ///< eta: the fraction of the model's exact correction taken at first
     double stepGrowth = 1.2;  ///< eta grows while the bin's gradient keeps its sign, up to 1; 1 = fixed eta
-    bool   restart = true;    ///< a worse iteration goes back to the best with eta halved; false = keep going
-    int    stallWindow = 5;   ///< beta > 0: stop after this many iterations gaining < threshold; 0 = never
+    /** A worse iteration goes back to the best with eta halved. Off: it did not earn its place (ch2bet + aal: the
+     * same divergence at the 42-viewpoint reference in 59 iterations, not 53; CT_AVM and beta = 0.5: never changes
+     * the result), and the thesis keeps the best without going back to it. */
+    bool restart = false;
+    int  stallWindow = 5; ///< beta > 0: stop after this many iterations gaining < threshold; 0 = never
     /** Per bin, 1 = held at its starting opacity (a design's background bins, at 0); empty pins nothing, else one
      * entry per bin (Run throws obscura::Error otherwise). */
     std::vector<std::uint8_t> pinned;

@@ -105,13 +105,14 @@ OptimiserExtras(const std::string & shared)
     sets.emplace_back("CT_AVM occurrence", ct);
   }
   const std::vector<std::pair<std::string, Extras>> variants{
-    { "growth 1.2 + restart + stall 5 (default)", { 1.2, true, 5, true } },
-    { "no step growth", { 1.0, true, 5, true } },
-    { "no restart", { 1.2, false, 5, true } },
-    { "neither (sec. 8.4.3 alone)", { 1.0, false, 5, true } },
-    { "no stall window", { 1.2, true, 0, true } },
+    { "growth 1.2 + stall 5", { 1.2, false, 5, true } },
+    { "growth 1.2 + restart + stall 5", { 1.2, true, 5, true } },
+    { "no step growth (sec. 8.4.3 alone)", { 1.0, false, 5, true } },
+    { "restart without growth", { 1.0, true, 5, true } },
+    { "no stall window", { 1.2, false, 0, true } },
   };
-  json datasets = json::array();
+  const TransferFunctionOptimizer::Options defaults;
+  json                                     datasets = json::array();
   for (auto & [name, job] : sets)
   {
     json rows = json::array();
@@ -131,7 +132,9 @@ OptimiserExtras(const std::string & shared)
         const auto ref = reference->objective.Evaluate(run.result.alpha, false);
         rows.push_back({ { "variant", variant },
                          { "beta", beta },
-                         { "default", variant.find("default") != std::string::npos },
+                         { "default",
+                           extras.stepGrowth == defaults.stepGrowth && extras.restart == defaults.restart &&
+                             extras.stallWindow == defaults.stallWindow },
                          { "seconds", run.seconds },
                          { "iterations", run.result.iterations },
                          { "converged", run.result.converged },
