@@ -153,11 +153,17 @@ TEST(TransferFunctionDesign, GradientsAgainstFiniteDifferencesOfTheRenderedObjec
       // exact derivative of p = e alpha / E by a factor 1/(1 - p_i): it points the same way but is not equal.
       EXPECT_GT(Cosine(thesis, fd), 0.8) << divergence;
     }
-  // The neglected term is the occlusion: at 10x lower opacities the thesis' gradient (rescaled by 1 - p_i, the
-  // factor its renormalisation adds) approaches the finite differences.
+  // The thesis' gradient's expected error, as a function of opacity. Eq. 8.24 is the derivative of the model p_i =
+  // e_i alpha_i / E (eq. 8.17) with the transparencies in front held fixed (eq. 8.18), divided by 1 - p_i (the
+  // renormalisation K_i of eq. 8.20): the exact derivative of that model is p_i / alpha_i (log2(p_i / q_i) - D).
+  // So (a) times 1 - p_i, eq. 8.24 differs from the rendered objective's derivative only by the neglected occlusion
+  // d e_i / d alpha_j = O(1) against a direct term O(1 / alpha): a relative error c s + O(s^2) when every opacity is
+  // scaled by s (c = 0.0626 on these shells: measured 5.66% at s = 1, 0.0626% at s = 0.01); (b) as it stands its
+  // ratio to the derivative tends to 1 / (1 - p_i), a bias that does not vanish.
   auto                d = Design(Shells());
-  std::vector<double> previous;
-  for (double scale : { 1.0, 0.1, 0.01 })
+  std::vector<double> error;
+  std::vector<double> biasLow; // per bin: eq. 8.24 / FD at the lowest opacities
+  for (double scale : { 1.0, 0.1, 0.01, 0.001 })
   {
     std::vector<double>       alpha{ 0.01 * scale, 0.05 * scale, 0.1 * scale, 0.2 * scale };
     const auto                v = d->objective.Evaluate(alpha);
@@ -170,10 +176,23 @@ TEST(TransferFunctionDesign, GradientsAgainstFiniteDifferencesOfTheRenderedObjec
     }
     std::cout << "opacity scale " << scale << ": thesis gradient x (1 - p) vs FD, max error / max |FD| " << worst / top
               << std::endl;
-    previous.push_back(worst / top);
+    error.push_back(worst / top);
+    if (scale == 0.001)
+      for (int b = 0; b < 4; ++b)
+      {
+        biasLow.push_back(v.gradient[b] / fd[b]);
+        // Bin by bin the occlusion error is relative to the bin's own |FD| (up to 0.2% here), not the largest.
+        EXPECT_NEAR(biasLow[b] * (1.0 - v.p[b]), 1.0, 5e-3) << "bin " << b << ": (b), the 1 / (1 - p) bias";
+      }
   }
-  EXPECT_LT(previous[2], previous[0]);
-  EXPECT_LT(previous[2], 0.05);
+  EXPECT_NEAR(error[0], 0.0566, 0.003);   // s = 1: 5.7%
+  EXPECT_NEAR(error[2], 6.26e-4, 0.3e-4); // s = 0.01: 0.06%
+  // First order in s: each tenfold cut in opacity cuts the error tenfold (9.1x from s = 1, where O(s^2) shows).
+  EXPECT_NEAR(error[1] / error[2], 10.0, 0.3);
+  EXPECT_NEAR(error[2] / error[3], 10.0, 0.1);
+  EXPECT_GT(error[0] / error[1], 8.5);
+  // The bias is real where p is large: the core bin's 1 / (1 - p) is not 1.
+  EXPECT_GT(*std::max_element(biasLow.begin(), biasLow.end()), 1.05);
 }
 
 TEST(TransferFunctionDesign, ZeroOpacityLeavesZero)
@@ -414,6 +433,121 @@ TEST(TransferFunctionDesign, BetaZeroAndOne)
   d->objective.SetBeta(1.0 - 1e-9);
   const auto r2 = opt.Run(d->objective, start);
   EXPECT_TRUE(std::isfinite(r2.best.objective));
+}
+
+namespace
+{
+/** The optimiser on the shells from opacities where the occlusion the model neglects (eq. 8.18) is large, with eta
+ * starting at the model's full correction: its first iteration already makes F worse. */
+TransferFunctionOptimizer::Result
+OvershootingRun(bool restart)
+{
+  auto                               d = Design(Shells());
+  TransferFunctionOptimizer          opt;
+  TransferFunctionOptimizer::Options o;
+  o.initialStep = 1.0;
+  o.threshold = 1e-12; // never reached: the run shows its whole trajectory
+  o.maxIterations = 40;
+  o.restart = restart;
+  opt.SetOptions(o);
+  return opt.Run(d->objective, { 0.3, 0.5, 0.7, 0.9 });
+}
+} // namespace
+
+TEST(TransferFunctionDesign, RestartHalvesEveryStepExactly)
+{
+  // With restarts every iteration steps from the best point with the best's gradient, so after a worse iteration
+  // t the step of iteration t + 1 is exactly half of t's, bin by bin (before the fix: 0.6, halved then grown by 1.2).
+  const auto                  r = OvershootingRun(true);
+  double                      best = r.history[0].objective;
+  const std::vector<double> * bestAlpha = &r.history[0].alpha;
+  int                         restarts = 0, compared = 0;
+  for (std::size_t t = 1; t + 1 < r.history.size(); ++t)
+  {
+    if (r.history[t].objective < best)
+    {
+      best = r.history[t].objective;
+      bestAlpha = &r.history[t].alpha;
+      continue;
+    }
+    ++restarts;
+    for (std::size_t b = 0; b < bestAlpha->size(); ++b)
+    {
+      const double first = r.history[t].alpha[b] - (*bestAlpha)[b];
+      const double second = r.history[t + 1].alpha[b] - (*bestAlpha)[b];
+      const auto   inside = [](double a) { return a > 0.0 && a < kMaximumOpacity; }; // not clamped
+      // Steps below 1e-6 carry the rounding of alpha (~1e-16) into the ratio.
+      if (std::abs(first) < 1e-6 || !inside(r.history[t].alpha[b]) || !inside(r.history[t + 1].alpha[b]))
+        continue;
+      EXPECT_NEAR(second / first, 0.5, 1e-8) << "iteration " << t + 1 << ", bin " << b;
+      ++compared;
+    }
+  }
+  ASSERT_GT(restarts, 0) << "the run never overshot: the test checks nothing";
+  EXPECT_GT(compared, 0);
+  EXPECT_EQ(r.alpha, *bestAlpha);
+}
+
+TEST(TransferFunctionDesign, WithoutRestartTheBestIsStillKept)
+{
+  // restart = false: a worse iteration is stepped from (plain steepest descent), but the result is the lowest F seen.
+  const auto  r = OvershootingRun(false);
+  std::size_t lowest = 0, worse = 0;
+  for (std::size_t t = 1; t < r.history.size(); ++t)
+  {
+    worse += r.history[t].objective >= r.history[t - 1].objective;
+    if (r.history[t].objective < r.history[lowest].objective)
+      lowest = t;
+  }
+  ASSERT_GT(worse, 0u) << "the run never overshot: the test checks nothing";
+  EXPECT_EQ(r.best.objective, r.history[lowest].objective);
+  EXPECT_EQ(r.alpha, r.history[lowest].alpha);
+  // Without the restart the iteration after a worse one does not start from the best: some step there is not the
+  // restart's exact half.
+  const auto withRestart = OvershootingRun(true);
+  EXPECT_NE(r.history.back().alpha, withRestart.history.back().alpha);
+}
+
+TEST(TransferFunctionDesign, StallWindowStopsOnlyWhenAsked)
+{
+  auto d = Design(Shells());
+  d->objective.SetBeta(0.5); // F has no known floor: the threshold on D is not a stop
+  TransferFunctionOptimizer          opt;
+  TransferFunctionOptimizer::Options o;
+  o.maxIterations = 60;
+  opt.SetOptions(o);
+  const std::vector<double> start{ 0.02, 0.05, 0.1, 0.2 };
+  const auto                stalled = opt.Run(d->objective, start);
+  EXPECT_TRUE(stalled.converged);
+  EXPECT_EQ(stalled.stopReason, "objective changed less than the threshold in 5 iterations");
+  EXPECT_EQ(stalled.iterations % 5, 0);
+  EXPECT_LT(stalled.iterations, 60);
+  o.stallWindow = 0;
+  opt.SetOptions(o);
+  const auto capped = opt.Run(d->objective, start);
+  EXPECT_FALSE(capped.converged);
+  EXPECT_GT(capped.iterations, stalled.iterations);
+  EXPECT_LE(capped.best.objective, stalled.best.objective); // it kept the best of a longer run
+}
+
+TEST(TransferFunctionDesign, BadOptimiserOptions)
+{
+  using obscura_test::ErrorOf;
+  using obscura_test::ExpectMessage;
+  auto d = Design(Shells());
+  auto run = [&](const std::function<void(TransferFunctionOptimizer::Options &)> & edit) {
+    return ErrorOf([&] {
+      TransferFunctionOptimizer          opt;
+      TransferFunctionOptimizer::Options o;
+      edit(o);
+      opt.SetOptions(o);
+      opt.Run(d->objective, { 0.02, 0.05, 0.1, 0.2 });
+    });
+  };
+  ExpectMessage(run([](auto & o) { o.stepGrowth = 0.9; }), { "step growth", "0.9", ">= 1" });
+  ExpectMessage(run([](auto & o) { o.stepGrowth = std::nan(""); }), { "step growth" });
+  ExpectMessage(run([](auto & o) { o.stallWindow = -1; }), { "stall window", "-1" });
+  ExpectMessage(run([](auto & o) { o.pinned = { 1, 0 }; }), { "2 pinned flags for 4 bins" });
 }
 
 TEST(TransferFunctionDesign, WrittenVolumePropertyReproducesTheOpacities)
