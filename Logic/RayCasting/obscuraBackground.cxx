@@ -87,7 +87,7 @@ struct Grid
  * the volume counts as unset, so an erosion never keeps a voxel nearer the border than r and a closing never
  * bridges the gap between the object and the border. */
 void
-BoxPass(std::vector<std::uint8_t> & m, const int n[3], int axis, int r, bool dilate)
+BoxPass(std::vector<std::uint8_t> & m, const int n[3], int axis, int r, bool dilate, std::vector<std::uint8_t> & in)
 {
   if (r <= 0)
     return;
@@ -121,9 +121,9 @@ BoxPass(std::vector<std::uint8_t> & m, const int n[3], int axis, int r, bool dil
       nullptr);
     return;
   }
-  const std::size_t               stride = axis == 1 ? std::size_t(n[0]) : std::size_t(n[0]) * n[1];
-  const std::size_t               block = stride * len;
-  const std::vector<std::uint8_t> in = m; // the window behind reads rows already written
+  const std::size_t stride = axis == 1 ? std::size_t(n[0]) : std::size_t(n[0]) * n[1];
+  const std::size_t block = stride * len;
+  in.assign(m.begin(), m.end()); // the window behind reads rows already written; `in` is reused across passes
   // Each block (a slice across y; the whole volume across z) slides its lines together; a work item takes a run of
   // the lines (x positions within the stride) of one block, so every write is disjoint.
   constexpr std::size_t kLines = 4096;
@@ -170,17 +170,17 @@ CloseObject(std::vector<std::uint8_t> & object, const VolumeType * volume, const
     r[a] = static_cast<int>(radius / volume->GetSpacing()[a] + 0.5);
     m[a] = static_cast<int>(margin / volume->GetSpacing()[a] + 0.5);
   }
-  std::vector<std::uint8_t> closed = object;
+  std::vector<std::uint8_t> closed = object, scratch;
   for (int a = 0; a < 3; ++a)
-    BoxPass(closed, n, a, r[a], true);
+    BoxPass(closed, n, a, r[a], true, scratch);
   for (int a = 0; a < 3; ++a)
-    BoxPass(closed, n, a, r[a], false);
+    BoxPass(closed, n, a, r[a], false, scratch);
   InRuns(object.size(), [&](std::size_t first, std::size_t last) {
     for (std::size_t i = first; i < last; ++i)
       object[i] |= closed[i];
   });
   for (int a = 0; a < 3; ++a)
-    BoxPass(object, n, a, m[a], true);
+    BoxPass(object, n, a, m[a], true, scratch);
   std::size_t background = 0;
   for (std::size_t i = 0; i < object.size(); ++i)
     background += !object[i];

@@ -23,13 +23,13 @@ ExposedSurface(const VolumeGeometry & geometry, const std::vector<std::uint8_t> 
 double
 QuantileOver(const float * values, const std::vector<std::uint8_t> & voxels, double q);
 
-/** The obscurance remap's high for eq. 5.5: the lower quartile of the obscurance on the exposed surface. This
- * obscurance integrates the whole sphere of directions, so an open flat surface gets about 0.5 to 0.6 (half the
- * directions enter the object at once) where the hemisphere's obscurance of Iones et al. gives 1, and eq. 5.5,
- * which has no ambient term, then lights every surface at half strength. With high at the lower quartile (low
- * 0: O' = min(1, O / high)) three quarters of the exposed surface are lit as Blinn-Phong lights them and the most
- * obscured quarter, the creases, darkens in proportion to its obscurance. 1 (no remap) when the surface is empty
- * or that quartile is not positive. */
+/** The obscurance remap's high for eq. 5.5: the lower quartile of the obscurance on the exposed surface. Eq. 5.5
+ * has no ambient term, so an obscurance below 1 on an open surface dims it: the hemisphere form (thesis eq. 5.1,
+ * the default) gives an open flat surface 1, but a real surface is rarely flat (its lower quartile is 0.82 on
+ * CT_AVM and 0.36 on ch2better), and the sphere mean (--domain sphere) gives a flat one about 0.5. With high at the
+ * lower quartile (low 0: O' = min(1, O / high)) three quarters of the exposed surface are lit as Blinn-Phong lights
+ * them and the most obscured quarter, the creases, darkens in proportion to its obscurance. 1 (no remap) when the
+ * surface is empty or that quartile is not positive. */
 double
 ObscuranceHighFromSurface(const float * obscurance, const std::vector<std::uint8_t> & surface);
 

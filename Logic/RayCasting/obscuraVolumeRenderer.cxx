@@ -401,8 +401,8 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
 
   const PixelRays rays(camera, g, s.width, s.height);
 
-  // Specular term nl^p from a table (linear interpolation, error below 1e-5 for p <= 10): std::pow per sample
-  // would cost as much as the interpolation.
+  // Specular term k_s nl^p from a table (linear interpolation, error at most k_s p (p - 1) / (8 1024^2): 2.1e-6 at
+  // Slicer's k_s = 0.2, p = 10; ObscuraShadingTest): std::pow per sample would cost as much as the interpolation.
   constexpr int       kSpecularEntries = 1024;
   std::vector<double> specularTable(kSpecularEntries + 2);
   for (int i = 0; i <= kSpecularEntries + 1; ++i)
@@ -474,8 +474,8 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
     // up to 2.3 times for a nearly opaque A under a small factor.
     // Gradient opacity scales the corrected opacity, as VTK's mappers do, so a factor of 1 changes nothing.
     if (opacityV)
-      alpha = Classification::OpacityForStep(std::min(1.0, double(sc.opacity[e]) * st.Interpolate(opacityV)), step,
-                                             sc.unitDistance);
+      alpha = Classification::OpacityForStep(
+        std::min(1.0, double(sc.opacity[e]) * st.Interpolate(opacityV)), step, sc.unitDistance);
     alpha *= gradientFactor;
     if (alpha <= 0.0)
       return false;

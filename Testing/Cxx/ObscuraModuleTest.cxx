@@ -136,11 +136,11 @@ TEST(ReturnParameters, SettingAgainReplacesInPlace)
 TEST(ReturnParameters, RefusesWhatWouldCorruptTheFile)
 {
   obscura::ReturnParameters results;
-  EXPECT_THROW(results.Set("two words", 1), obscura::Error);
-  EXPECT_THROW(results.Set("a=b", 1), obscura::Error);
-  EXPECT_THROW(results.Set("1st", 1), obscura::Error);
-  EXPECT_THROW(results.Set("", 1), obscura::Error);
-  EXPECT_THROW(results.Set("note", "line\nbreak"), obscura::Error);
+  EXPECT_ONE_LINE_ERROR(results.Set("two words", 1));
+  EXPECT_ONE_LINE_ERROR(results.Set("a=b", 1));
+  EXPECT_ONE_LINE_ERROR(results.Set("1st", 1));
+  EXPECT_ONE_LINE_ERROR(results.Set("", 1));
+  EXPECT_ONE_LINE_ERROR(results.Set("note", "line\nbreak"));
   EXPECT_EQ(results.Format(), "");
 }
 

@@ -1,4 +1,5 @@
 #include "obscuraError.h"
+#include "obscuraTestErrors.h"
 #include "obscuraPlot.h"
 #include "obscuraTestData.h"
 #include <gtest/gtest.h>
@@ -46,9 +47,8 @@ TEST(Plot, RefusesValuesALogAxisCannotShowAndLeavesNothing)
 {
   const std::string path = obscura_test::TempDir() + "/bad-plot.svg";
   std::filesystem::remove(path);
-  EXPECT_THROW(obscura::WriteLinePlot(path, "t", "x", "y", { { "s", { 1, 2 }, { 0.0, 1.0 } } }, false, true),
-               obscura::Error);
-  EXPECT_THROW(obscura::WriteLinePlot(path, "t", "x", "y", { { "s", { 1, 2 }, { 1.0 } } }), obscura::Error);
+  EXPECT_ONE_LINE_ERROR(obscura::WriteLinePlot(path, "t", "x", "y", { { "s", { 1, 2 }, { 0.0, 1.0 } } }, false, true));
+  EXPECT_ONE_LINE_ERROR(obscura::WriteLinePlot(path, "t", "x", "y", { { "s", { 1, 2 }, { 1.0 } } }));
   EXPECT_FALSE(std::filesystem::exists(path));
 }
 
@@ -108,10 +108,10 @@ TEST(Plot, ParetoPlotRefusesWhatItCannotDrawAndLeavesNothing)
 {
   const std::string path = obscura_test::TempDir() + "/bad-pareto.svg";
   std::filesystem::remove(path);
-  EXPECT_THROW(obscura::WriteParetoPlot(path, "t", "e", {}, {}), obscura::Error);
-  EXPECT_THROW(obscura::WriteParetoPlot(path, "t", "e", {}, { { "zero error", 1.0, 0.0 } }), obscura::Error);
-  EXPECT_THROW(obscura::WriteParetoPlot(path, "t", "e", {}, { { "no time", 0.0, 1.0 } }), obscura::Error);
-  EXPECT_THROW(obscura::WriteParetoPlot(path, "t", "e", { "s" }, { { "bad series", 1.0, 1.0, 1 } }), obscura::Error);
+  EXPECT_ONE_LINE_ERROR(obscura::WriteParetoPlot(path, "t", "e", {}, {}));
+  EXPECT_ONE_LINE_ERROR(obscura::WriteParetoPlot(path, "t", "e", {}, { { "zero error", 1.0, 0.0 } }));
+  EXPECT_ONE_LINE_ERROR(obscura::WriteParetoPlot(path, "t", "e", {}, { { "no time", 0.0, 1.0 } }));
+  EXPECT_ONE_LINE_ERROR(obscura::WriteParetoPlot(path, "t", "e", { "s" }, { { "bad series", 1.0, 1.0, 1 } }));
   EXPECT_FALSE(std::filesystem::exists(path));
   // A good one: its labels are in the SVG (PLplot writes text as character references).
   obscura::WriteParetoPlot(path,

@@ -146,13 +146,13 @@ TEST(SceneFile, IllustrativeEffectsAreRead)
 
   Scene bad = s;
   bad.ambientLow = 0.7; // above high
-  EXPECT_THROW(bad.Validate("x"), Error);
+  EXPECT_ONE_LINE_ERROR(bad.Validate("x"));
   bad = s;
   bad.importance.volume.clear(); // effects without their volume
-  EXPECT_THROW(bad.Validate("x"), Error);
+  EXPECT_ONE_LINE_ERROR(bad.Validate("x"));
   bad = s;
   bad.importance.color = "loud";
-  EXPECT_THROW(bad.Validate("x"), Error);
+  EXPECT_ONE_LINE_ERROR(bad.Validate("x"));
 
   // The data-driven settings: ambientHigh "auto" (low 0 only) and a stipple coverage in (0, 1).
   std::ofstream(path) << R"({"volume": "a.nrrd", "ambientVolume": "o.nrrd", "ambientMode": "obscurance",
@@ -162,12 +162,12 @@ TEST(SceneFile, IllustrativeEffectsAreRead)
   EXPECT_EQ(automatic.importance.stippleCoverage, 0.4);
   bad = automatic;
   bad.ambientLow = 0.1;
-  EXPECT_THROW(bad.Validate("x"), Error);
+  EXPECT_ONE_LINE_ERROR(bad.Validate("x"));
   bad = automatic;
   bad.importance.stippleCoverage = 1.0;
-  EXPECT_THROW(bad.Validate("x"), Error);
+  EXPECT_ONE_LINE_ERROR(bad.Validate("x"));
   std::ofstream(path) << R"({"volume": "a.nrrd", "ambientHigh": "bright"})";
-  EXPECT_THROW(ReadScene(path), Error);
+  EXPECT_ONE_LINE_ERROR(ReadScene(path));
 }
 
 TEST(SceneRun, ReportListsWhatRanAndWritesOnlyTheRequestedOutputs)
@@ -341,7 +341,7 @@ TEST(SceneRun, FocusMeasuresAndTheCoverageMapAreReported)
   EXPECT_EQ(h, 64);
   // A MIP has no compositing to measure.
   s.mip = true;
-  EXPECT_THROW(RunScene(s), Error);
+  EXPECT_ONE_LINE_ERROR(RunScene(s));
 }
 
 TEST(SceneRun, ASlotMapThatDoesNotFitIsAnErrorAndLeavesNothing)
@@ -383,23 +383,23 @@ TEST(SceneRun, FocusContextFramingAndBackgroundSettingsAreChecked)
 {
   Scene s = RenderOnly();
   s.focusContext = "ghost";
-  EXPECT_THROW(s.Validate("t"), Error);
+  EXPECT_ONE_LINE_ERROR(s.Validate("t"));
   s = RenderOnly();
   s.framing = "sphere";
-  EXPECT_THROW(s.Validate("t"), Error);
+  EXPECT_ONE_LINE_ERROR(s.Validate("t"));
   s = RenderOnly();
   s.zoom = 0.0;
-  EXPECT_THROW(s.Validate("t"), Error);
+  EXPECT_ONE_LINE_ERROR(s.Validate("t"));
   s = RenderOnly();
   s.focusRanges = "250:563,x";
-  EXPECT_THROW(s.Validate("t"), Error);
+  EXPECT_ONE_LINE_ERROR(s.Validate("t"));
   s.focusRanges = "250:563,600:700";
   EXPECT_NO_THROW(s.Validate("t"));
   EXPECT_EQ(FocusRanges(s.focusRanges, "t").size(), 2u);
   s = RenderOnly();
   s.outputs.image.clear();
   s.outputs.coverageMap = "c.png";
-  EXPECT_THROW(s.Validate("t"), Error);
+  EXPECT_ONE_LINE_ERROR(s.Validate("t"));
 }
 
 TEST(SceneRun, SegmentVisibilityIsTheShareOfEnergyInsideTheMask)
@@ -478,7 +478,7 @@ TEST(SceneRun, AMaskThatMissesTheVolumeFailsWithoutPartialOutputs)
   s.maskFocus = true;
   s.outputs.image = f.dir + "/focus.png";
   s.outputs.visibility = f.dir + "/vis.nrrd";
-  EXPECT_THROW(RunScene(s), Error);
+  EXPECT_ONE_LINE_ERROR(RunScene(s));
   EXPECT_FALSE(fs::exists(s.outputs.image));
   EXPECT_FALSE(fs::exists(s.outputs.visibility));
 }
@@ -511,8 +511,8 @@ TEST(MaskInObject, TheShareOfTheSelectedVoxelsInsideTheObjectDecides)
   // No background found: the object is everywhere and any overlapping mask belongs.
   EXPECT_DOUBLE_EQ(CheckMaskInObject(labels, { 4 }, objectBelow(n), "m.nrrd", "v.nrrd"), 1.0);
   // A selection no voxel carries has share 0: refused (LoadMask says first that it does not overlap).
-  EXPECT_THROW(CheckMaskInObject(labels, { 7 }, objectBelow(n), "m.nrrd", "v.nrrd"), Error);
-  EXPECT_THROW(CheckMaskInObject(labels, { 3 }, std::vector<std::uint8_t>(5, 1), "m.nrrd", "v.nrrd"), Error);
+  EXPECT_ONE_LINE_ERROR(CheckMaskInObject(labels, { 7 }, objectBelow(n), "m.nrrd", "v.nrrd"));
+  EXPECT_ONE_LINE_ERROR(CheckMaskInObject(labels, { 3 }, std::vector<std::uint8_t>(5, 1), "m.nrrd", "v.nrrd"));
 }
 
 TEST(SceneFile, BadScenesAreOneLineErrorsNamingTheFile)
@@ -580,7 +580,7 @@ TEST(VTKConversions, ImageRoundTripKeepsGeometryAndValues)
 TEST(VTKConversions, LabelMapsMustHoldLabels)
 {
   auto v = obscura_test::MakeVolume(4, 4, 4, 1.0, [](int x, int, int) { return x == 2 ? 2.5f : 1.f; });
-  EXPECT_THROW(LabelMapFromVTKImage(ToVTKImage(v), "m"), Error);
+  EXPECT_ONE_LINE_ERROR(LabelMapFromVTKImage(ToVTKImage(v), "m"));
   auto ok = obscura_test::MakeVolume(4, 4, 4, 1.0, [](int x, int, int) { return float(x); });
   auto labels = LabelMapFromVTKImage(ToVTKImage(ok), "m");
   EXPECT_EQ(labels->GetBufferPointer()[3], 3);
@@ -601,7 +601,7 @@ TEST(VTKConversions, ViewpointSphereAsPolyDataCarriesItsMeasures)
   double p[3];
   poly->GetPoint(5, p);
   EXPECT_NEAR(std::hypot(p[0] - 1, p[1] - 2, p[2] - 3), 10.0, 1e-12);
-  EXPECT_THROW(ViewpointSphereToPolyData(sphere, { { "short", std::vector<double>(3) } }), Error);
+  EXPECT_ONE_LINE_ERROR(ViewpointSphereToPolyData(sphere, { { "short", std::vector<double>(3) } }));
 }
 
 TEST(VTKConversions, CameraKeepsPoseAndProjection)

@@ -44,3 +44,22 @@ ScratchDir(const std::string & suite, const std::string & name)
   return dir.string();
 }
 } // namespace obscura_test
+
+namespace obscura_test
+{
+/** \a f throws an obscura::Error whose message is one line in the toolkit's "<subject>: <problem>" form, both
+ * parts non-empty (what a module prints). \a statement names the call in a failure. */
+inline void
+ExpectOneLineError(const std::function<void()> & f, const char * statement)
+{
+  const std::string message = ErrorOf(f);
+  ASSERT_NE(message, "<no error>") << statement << " threw no obscura::Error";
+  EXPECT_EQ(message.find('\n'), std::string::npos) << statement << ": " << message;
+  const std::size_t colon = message.find(": ");
+  EXPECT_TRUE(colon != std::string::npos && colon > 0 && colon + 2 < message.size())
+    << statement << ": not '<subject>: <problem>': " << message;
+}
+} // namespace obscura_test
+
+/** EXPECT_THROW(statement, obscura::Error) that also checks the one-line "<subject>: <problem>" message. */
+#define EXPECT_ONE_LINE_ERROR(statement) obscura_test::ExpectOneLineError([&] { statement; }, #statement)

@@ -1,4 +1,5 @@
 #include "obscuraExposure.h"
+#include "obscuraTestErrors.h"
 #include "obscuraError.h"
 #include "obscuraTestVolumes.h"
 #include <gtest/gtest.h>
@@ -40,7 +41,7 @@ TEST(Exposure, ExposedSurfaceIsTheShownVoxelsWithAnUnshownNeighbourOrOnTheBorder
         }
   const auto border = ExposedSurface(g, std::vector<std::uint8_t>(g.VoxelCount(), 1));
   EXPECT_EQ(std::count(border.begin(), border.end(), 1), 9 * 9 * 9 - 7 * 7 * 7);
-  EXPECT_THROW(ExposedSurface(g, std::vector<std::uint8_t>(5, 1)), Error);
+  EXPECT_ONE_LINE_ERROR(ExposedSurface(g, std::vector<std::uint8_t>(5, 1)));
 }
 
 TEST(Exposure, QuantileIsTheSortedElementAndObscuranceHighTheSurfaceQuartile)
@@ -59,7 +60,7 @@ TEST(Exposure, QuantileIsTheSortedElementAndObscuranceHighTheSurfaceQuartile)
   EXPECT_EQ(ObscuranceHighFromSurface(v.data(), none), 1.0);
   const std::vector<float> black(v.size(), 0.0f);
   EXPECT_EQ(ObscuranceHighFromSurface(black.data(), set), 1.0);
-  EXPECT_THROW(QuantileOver(v.data(), set, 1.5), Error);
+  EXPECT_ONE_LINE_ERROR(QuantileOver(v.data(), set, 1.5));
 }
 
 TEST(Exposure, StippleDensityGivesTheTargetShareOfWhiteSamples)
@@ -97,6 +98,6 @@ TEST(Exposure, StippleDensityGivesTheTargetShareOfWhiteSamples)
   sparse[3] = 1e-30f; // a tiny value: f = 1e30 stays finite
   sparse[7] = 0.25f;
   EXPECT_FLOAT_EQ(float(StippleDensityForCoverage(sparse.data(), std::vector<std::uint8_t>(100, 1), 1.0, 0.4)), 1e30f);
-  EXPECT_THROW(StippleDensityForCoverage(n.data(), all, 1.0, 0.0), Error);
-  EXPECT_THROW(StippleDensityForCoverage(n.data(), all, 1.0, 1.0), Error);
+  EXPECT_ONE_LINE_ERROR(StippleDensityForCoverage(n.data(), all, 1.0, 0.0));
+  EXPECT_ONE_LINE_ERROR(StippleDensityForCoverage(n.data(), all, 1.0, 1.0));
 }

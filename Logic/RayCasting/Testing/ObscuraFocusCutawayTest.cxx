@@ -3,6 +3,7 @@
 // uniform context factor, with the focus measures as the yardstick.
 #include "itkMultiThreaderBase.h"
 #include "obscuraError.h"
+#include "obscuraTestErrors.h"
 #include "obscuraFocusCutaway.h"
 #include "obscuraTestVolumes.h"
 #include "obscuraVolumeRenderer.h"
@@ -200,21 +201,21 @@ TEST(FocusCutaway, EdgeCases)
 TEST(FocusCutaway, BadArgumentsAreErrors)
 {
   const std::vector<double> entry(12, kInf);
-  EXPECT_THROW(FocusCutaway::Build(entry, 4, 4, 0.1, 1.0), Error); // 12 depths for 16 pixels
-  EXPECT_THROW(FocusCutaway::Build(entry, 0, 12, 0.1, 1.0), Error);
-  EXPECT_THROW(FocusCutaway::Build(entry, 3, 4, -0.1, 1.0), Error);
-  EXPECT_THROW(FocusCutaway::Build(entry, 3, 4, 1.5, 1.0), Error);
-  EXPECT_THROW(FocusCutaway::Build(entry, 3, 4, std::nan(""), 1.0), Error);
-  EXPECT_THROW(FocusCutaway::Build(entry, 3, 4, 0.1, -1.0), Error);
-  EXPECT_THROW(FocusCutaway::Build(entry, 3, 4, 0.1, kInf), Error);
+  EXPECT_ONE_LINE_ERROR(FocusCutaway::Build(entry, 4, 4, 0.1, 1.0)); // 12 depths for 16 pixels
+  EXPECT_ONE_LINE_ERROR(FocusCutaway::Build(entry, 0, 12, 0.1, 1.0));
+  EXPECT_ONE_LINE_ERROR(FocusCutaway::Build(entry, 3, 4, -0.1, 1.0));
+  EXPECT_ONE_LINE_ERROR(FocusCutaway::Build(entry, 3, 4, 1.5, 1.0));
+  EXPECT_ONE_LINE_ERROR(FocusCutaway::Build(entry, 3, 4, std::nan(""), 1.0));
+  EXPECT_ONE_LINE_ERROR(FocusCutaway::Build(entry, 3, 4, 0.1, -1.0));
+  EXPECT_ONE_LINE_ERROR(FocusCutaway::Build(entry, 3, 4, 0.1, kInf));
   // And through the renderer's settings.
   Phantom        p(4.0, 10.0);
   RenderSettings s = Phantom::Settings(RenderSettings::FocusContext::Cutaway);
   s.cutawayMargin = -0.01;
-  EXPECT_THROW(p.renderer.Render(p.cam, s), Error);
+  EXPECT_ONE_LINE_ERROR(p.renderer.Render(p.cam, s));
   s.cutawayMargin = 0.05;
   s.contextOpacity = 2.0;
-  EXPECT_THROW(p.renderer.Render(p.cam, s), Error);
+  EXPECT_ONE_LINE_ERROR(p.renderer.Render(p.cam, s));
 }
 
 TEST(FocusCutaway, OffIsThePlainRender)

@@ -1,6 +1,7 @@
 // The renderer's image-space focus measures (obscuraFocusMeasures.h) against closed forms on synthetic volumes.
 #include "itkMultiThreaderBase.h"
 #include "obscuraError.h"
+#include "obscuraTestErrors.h"
 #include "obscuraFocusMeasures.h"
 #include "obscuraTestVolumes.h"
 #include "obscuraVolumeRenderer.h"
@@ -518,16 +519,16 @@ TEST(FocusMeasures, RefusesMaximumIntensityProjectionAndWrongSizes)
   RenderSettings s = Unshaded(8);
   FocusMeasures  fm;
   s.blend = BlendMode::MaximumIntensity;
-  EXPECT_THROW(m.renderer.Render(m.cam, s, &fm), obscura::Error);
+  EXPECT_ONE_LINE_ERROR(m.renderer.Render(m.cam, s, &fm));
   EXPECT_NO_THROW(m.renderer.Render(m.cam, s)); // MIP itself still renders
   s.blend = BlendMode::Composite;
   const std::vector<std::uint8_t> wrong(10, 1);
   m.renderer.SetFocusMask(&wrong);
-  EXPECT_THROW(m.renderer.Render(m.cam, s, &fm), obscura::Error);
+  EXPECT_ONE_LINE_ERROR(m.renderer.Render(m.cam, s, &fm));
   EXPECT_NO_THROW(m.renderer.Render(m.cam, s)); // maps are not read without measures
   m.renderer.SetFocusMask(nullptr);
   m.renderer.SetObjectMask(&wrong);
-  EXPECT_THROW(m.renderer.Render(m.cam, s, &fm), obscura::Error);
+  EXPECT_ONE_LINE_ERROR(m.renderer.Render(m.cam, s, &fm));
 }
 
 TEST(FocusMeasures, ReductionDegenerateCases)
@@ -562,7 +563,7 @@ TEST(FocusMeasures, ReductionDegenerateCases)
   EXPECT_EQ(m.coverageMap[1], 1.0f);  // covered: green
   EXPECT_EQ(m.coverageMap[4], 1.0f);  // uncovered: red
   EXPECT_EQ(m.coverageMap[22], 0.3f); // fog: blue = A
-  EXPECT_THROW(ReduceFocusMeasures(p, 3, 3), obscura::Error);
+  EXPECT_ONE_LINE_ERROR(ReduceFocusMeasures(p, 3, 3));
 }
 
 TEST(FocusMeasures, ShownLuminanceIsTheObjectsOwnColourWeightedByOpacity)
@@ -590,5 +591,5 @@ TEST(FocusMeasures, ShownLuminanceIsTheObjectsOwnColourWeightedByOpacity)
   EXPECT_EQ(MeanOpacity(rgba, { 0, 0, 0, 0 }), 0.0);
   // Nothing opaque: 0, not a division by zero; a set of the wrong size is refused.
   EXPECT_EQ(ShownLuminance(rgba, { 0, 0, 1, 0 }, bg), 0.0);
-  EXPECT_THROW(ShownLuminance(rgba, { 1, 1 }, bg), obscura::Error);
+  EXPECT_ONE_LINE_ERROR(ShownLuminance(rgba, { 1, 1 }, bg));
 }

@@ -1,5 +1,6 @@
 // Framing a physical box (obscuraFraming.h): projected extents against closed forms, and in a rendered image.
 #include "obscuraError.h"
+#include "obscuraTestErrors.h"
 #include "obscuraFraming.h"
 #include "obscuraTestVolumes.h"
 #include "obscuraVolumeRenderer.h"
@@ -122,7 +123,7 @@ TEST(Framing, MaskBoundsCoverTheVoxelCells)
   const PhysicalBox all = VolumeBounds(g);
   EXPECT_NEAR(all.lo.x, 5 - 1.0, 1e-12);
   EXPECT_NEAR(all.hi.z, 1 + 2 * 7.5, 1e-12);
-  EXPECT_THROW(MaskBounds(g, std::vector<std::uint8_t>(3, 1)), obscura::Error);
+  EXPECT_ONE_LINE_ERROR(MaskBounds(g, std::vector<std::uint8_t>(3, 1)));
 }
 
 TEST(Framing, RenderedObjectSpansTheFramedFraction)
@@ -180,18 +181,18 @@ TEST(Framing, VisibleVoxelsFollowTheTransferFunction)
   const PhysicalBox box = MaskBounds(g, visible);
   EXPECT_NEAR(box.lo.x, 1.5, 1e-12);
   EXPECT_NEAR(box.hi.z, 1.5, 1e-12);
-  EXPECT_THROW(VisibleVoxels(v, Classification{}), obscura::Error);
+  EXPECT_ONE_LINE_ERROR(VisibleVoxels(v, Classification{}));
 }
 
 TEST(Framing, RefusesDegenerateInput)
 {
   const VolumeGeometry g = Geometry(10, 1.0);
   const PhysicalBox    box = Box({ 1, 1, 1 }, { 5, 5, 5 });
-  EXPECT_THROW(FramingCamera(g, PhysicalBox{}, { 1, 0, 0 }, true), obscura::Error);
-  EXPECT_THROW(FramingCamera(g, box, { 0, 0, 0 }, true), obscura::Error);
-  EXPECT_THROW(FramingCamera(g, box, { 1, 0, 0 }, true, 1.0, 0.0), obscura::Error);
-  EXPECT_THROW(FramingCamera(g, box, { 1, 0, 0 }, false, -1.0), obscura::Error);
-  EXPECT_THROW(FramingCamera(g, Box({ 1, 1, 1 }, { 1, 1, 1 }), { 1, 0, 0 }, true), obscura::Error);
+  EXPECT_ONE_LINE_ERROR(FramingCamera(g, PhysicalBox{}, { 1, 0, 0 }, true));
+  EXPECT_ONE_LINE_ERROR(FramingCamera(g, box, { 0, 0, 0 }, true));
+  EXPECT_ONE_LINE_ERROR(FramingCamera(g, box, { 1, 0, 0 }, true, 1.0, 0.0));
+  EXPECT_ONE_LINE_ERROR(FramingCamera(g, box, { 1, 0, 0 }, false, -1.0));
+  EXPECT_ONE_LINE_ERROR(FramingCamera(g, Box({ 1, 1, 1 }, { 1, 1, 1 }), { 1, 0, 0 }, true));
 }
 
 TEST(Framing, VoxelFramingIsTightForARoundObjectSeenObliquely)
@@ -251,8 +252,8 @@ TEST(Framing, VoxelFramingIsTightForARoundObjectSeenObliquely)
               depth);
         }
   EXPECT_NEAR(widest, limit, 1e-9);
-  EXPECT_THROW(FramingCameraOnVoxels(g, std::vector<std::uint8_t>(g.VoxelCount(), 0), diagonal, true), Error);
-  EXPECT_THROW(FramingCameraOnVoxels(g, std::vector<std::uint8_t>(3, 1), diagonal, true), Error);
+  EXPECT_ONE_LINE_ERROR(FramingCameraOnVoxels(g, std::vector<std::uint8_t>(g.VoxelCount(), 0), diagonal, true));
+  EXPECT_ONE_LINE_ERROR(FramingCameraOnVoxels(g, std::vector<std::uint8_t>(3, 1), diagonal, true));
 }
 
 TEST(Framing, AnAnisotropicVolumeIsPaddedByEachAxisOwnSpacing)
@@ -287,7 +288,7 @@ TEST(Framing, OpaqueExtentIsThePixelEdgesOfTheOpaquePixels)
   EXPECT_DOUBLE_EQ(e.yMax, 0.5);
   const ImageExtent none = OpaqueExtent(std::vector<float>(8 * 4 * 4, 0.0f), 8, 4, 0.05f);
   EXPECT_GT(none.xMin, none.xMax);
-  EXPECT_THROW(OpaqueExtent(rgba, 8, 5, 0.05f), Error);
+  EXPECT_ONE_LINE_ERROR(OpaqueExtent(rgba, 8, 5, 0.05f));
 }
 
 TEST(Framing, ReframingOnADrawnExtentCentresItAndFillsTheFramedFraction)
@@ -320,5 +321,5 @@ TEST(Framing, ReframingOnADrawnExtentCentresItAndFillsTheFramedFraction)
   EXPECT_TRUE(same(ReframeOnImageExtent(wide, OpaqueExtent(std::vector<float>(16, 0.0f), 2, 2, 0.05f), aspect)));
   EXPECT_TRUE(same(ReframeOnImageExtent(wide, { -1.0, 0.2, -0.2, 0.2 }, aspect)));
   EXPECT_TRUE(same(ReframeOnImageExtent(wide, { -0.95, 0.95, -0.2, 0.2 }, aspect)));
-  EXPECT_THROW(ReframeOnImageExtent(wide, before, 0.0), Error);
+  EXPECT_ONE_LINE_ERROR(ReframeOnImageExtent(wide, before, 0.0));
 }

@@ -3,6 +3,7 @@
 // and the opacity factors of eqs. 5.5.2 and 7.5.
 #include "itkMultiThreaderBase.h"
 #include "obscuraError.h"
+#include "obscuraTestErrors.h"
 #include "obscuraOpacityModulation.h"
 #include "obscuraTestVolumes.h"
 #include "obscuraVolumeRenderer.h"
@@ -120,7 +121,7 @@ TEST(RendererEffects, LowHighRemapOfObscurance)
   ExpectImagesNear(block.Render(s), asIs, 1.0, 0.0);
   s.ambientLow = 0.5;
   s.ambientHigh = 0.4;
-  EXPECT_THROW(block.Render(s), Error);
+  EXPECT_ONE_LINE_ERROR(block.Render(s));
 }
 
 TEST(RendererEffects, ColourOffsetAddsLambdaTimesDeltaWeightedByOpacity)

@@ -3,6 +3,7 @@
 // march of the nearest-voxel rule, and the split of an augmented transfer function (SlotClassifications()).
 #include "itkMultiThreaderBase.h"
 #include "obscuraError.h"
+#include "obscuraTestErrors.h"
 #include "obscuraSlotClassification.h"
 #include "obscuraTestVolumes.h"
 #include "obscuraVolumeRenderer.h"
@@ -315,15 +316,15 @@ TEST(SlotClassification, BadSlotsAreErrors)
   const auto     c = Rainbow(0.5);
   VolumeRenderer r;
   const auto     slots = std::vector<std::uint8_t>(512, 0);
-  EXPECT_THROW(r.SetSlots(&slots, { c }), Error); // no volume yet
+  EXPECT_ONE_LINE_ERROR(r.SetSlots(&slots, { c })); // no volume yet
   r.SetVolume(volume);
   const auto shortMap = std::vector<std::uint8_t>(511, 0);
-  EXPECT_THROW(r.SetSlots(&shortMap, { c }), Error);
+  EXPECT_ONE_LINE_ERROR(r.SetSlots(&shortMap, { c }));
   auto high = slots;
   high[100] = 2;
-  EXPECT_THROW(r.SetSlots(&high, { c, c }), Error); // slot 2 has no classification
-  EXPECT_THROW(r.SetSlots(&slots, {}), Error);
-  EXPECT_THROW(r.SetSlots(&slots, { Classification{} }), Error);
+  EXPECT_ONE_LINE_ERROR(r.SetSlots(&high, { c, c })); // slot 2 has no classification
+  EXPECT_ONE_LINE_ERROR(r.SetSlots(&slots, {}));
+  EXPECT_ONE_LINE_ERROR(r.SetSlots(&slots, { Classification{} }));
   try
   {
     r.SetSlots(&high, { c });
@@ -338,7 +339,7 @@ TEST(SlotClassification, BadSlotsAreErrors)
   const auto nine = Blob(9);
   r.SetVolume(nine);
   const Camera cam = Camera::LookingAt(VolumeGeometry::FromImage(nine.GetPointer()), { 0, 0, 1 }, true);
-  EXPECT_THROW(r.Render(cam, Unshaded(8)), Error);
+  EXPECT_ONE_LINE_ERROR(r.Render(cam, Unshaded(8)));
   // One voxel: the slot map of a 1 x 1 x 1 volume.
   const auto one = MakeVolume(1, 1, 1, 1.0, [](int, int, int) { return 0.7f; });
   r.SetVolume(one);
@@ -404,12 +405,12 @@ TEST(SlotClassifications, SplitsAnAugmentedTransferFunction)
 TEST(SlotClassifications, BadArgumentsAreErrors)
 {
   const TransferFunction tf = TransferFunction::Ramp(0.0, 2.0);
-  EXPECT_THROW(SlotClassifications(tf, 0, 0.0, 1.0, 0.0, 1.0), Error);
-  EXPECT_THROW(SlotClassifications(tf, 2, 0.0, 0.0, 0.0, 1.0), Error);
-  EXPECT_THROW(SlotClassifications(tf, 2, 0.0, -1.0, 0.0, 1.0), Error);
-  EXPECT_THROW(SlotClassifications(tf, 2, 0.0, 1.0, 1.0, 1.0), Error);
-  EXPECT_THROW(SlotClassifications(tf, 2, 0.0, 1.0, 0.0, 1.5), Error); // beyond slot 0
-  EXPECT_THROW(SlotClassifications(tf, 2, 0.5, 1.0, 0.0, 1.0), Error); // below low
-  EXPECT_THROW(SlotClassifications(tf, 2, 0.0, std::nan(""), 0.0, 1.0), Error);
+  EXPECT_ONE_LINE_ERROR(SlotClassifications(tf, 0, 0.0, 1.0, 0.0, 1.0));
+  EXPECT_ONE_LINE_ERROR(SlotClassifications(tf, 2, 0.0, 0.0, 0.0, 1.0));
+  EXPECT_ONE_LINE_ERROR(SlotClassifications(tf, 2, 0.0, -1.0, 0.0, 1.0));
+  EXPECT_ONE_LINE_ERROR(SlotClassifications(tf, 2, 0.0, 1.0, 1.0, 1.0));
+  EXPECT_ONE_LINE_ERROR(SlotClassifications(tf, 2, 0.0, 1.0, 0.0, 1.5)); // beyond slot 0
+  EXPECT_ONE_LINE_ERROR(SlotClassifications(tf, 2, 0.5, 1.0, 0.0, 1.0)); // below low
+  EXPECT_ONE_LINE_ERROR(SlotClassifications(tf, 2, 0.0, std::nan(""), 0.0, 1.0));
   EXPECT_NO_THROW(SlotClassifications(tf, 1, 0.0, 1.0, 0.0, 1.0));
 }

@@ -1,5 +1,6 @@
 #include "itkMultiThreaderBase.h"
 #include "obscuraError.h"
+#include "obscuraTestErrors.h"
 #include "obscuraFraming.h"
 #include "obscuraTestVolumes.h"
 #include "obscuraTurntable.h"
@@ -61,7 +62,7 @@ TEST(Turntable, TurnedCameraIsTheRotationAboutTheAxisLine)
   for (int k = 0; k < 36; ++k)
     c = TurnedCamera(c, centre, kUp, 2.0 * M_PI / 36);
   ExpectNear(c.position, start.position, 1e-9);
-  EXPECT_THROW(TurnedCamera(start, centre, { 0.0, 0.0, 2.0 }, 1.0), Error);
+  EXPECT_ONE_LINE_ERROR(TurnedCamera(start, centre, { 0.0, 0.0, 2.0 }, 1.0));
 }
 
 TEST(Turntable, ObjectCylinderHoldsEveryVoxelAndTouchesTheFarthest)
@@ -91,8 +92,8 @@ TEST(Turntable, ObjectCylinderHoldsEveryVoxelAndTouchesTheFarthest)
   const TurntableCylinder padded = ObjectCylinder(g, mask, kUp, 1.5);
   EXPECT_NEAR(padded.radius, c.radius + 1.5, 1e-9);
   EXPECT_NEAR(padded.above - padded.below, c.above - c.below + 3.0, 1e-9);
-  EXPECT_THROW(ObjectCylinder(g, std::vector<std::uint8_t>(mask.size(), 0), kUp, 0.0), Error);
-  EXPECT_THROW(ObjectCylinder(g, std::vector<std::uint8_t>(7, 1), kUp, 0.0), Error);
+  EXPECT_ONE_LINE_ERROR(ObjectCylinder(g, std::vector<std::uint8_t>(mask.size(), 0), kUp, 0.0));
+  EXPECT_ONE_LINE_ERROR(ObjectCylinder(g, std::vector<std::uint8_t>(7, 1), kUp, 0.0));
 }
 
 TEST(Turntable, EveryFrameHoldsTheWholeObjectAtOneScale)
@@ -168,6 +169,6 @@ TEST(Turntable, FramesAreTheRendersOfTheTurnedCamerasBitIdenticalForAnyThreadCou
   }
   // The off-centre block seen from the side: turning it changes the picture.
   EXPECT_NE(0, std::memcmp(runs[0][0].data(), runs[0][1].data(), runs[0][0].size() * sizeof(float)));
-  EXPECT_THROW(RenderTurntable(renderer, start, c.centre, kUp, 1, settings, [](int, const std::vector<float> &) {}),
-               Error);
+  EXPECT_ONE_LINE_ERROR(
+    RenderTurntable(renderer, start, c.centre, kUp, 1, settings, [](int, const std::vector<float> &) {}));
 }

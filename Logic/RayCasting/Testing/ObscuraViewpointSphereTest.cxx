@@ -1,4 +1,5 @@
 #include "obscuraError.h"
+#include "obscuraTestErrors.h"
 #include "obscuraViewpointSphere.h"
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
@@ -77,6 +78,6 @@ TEST(ViewpointSphere, NearestFindsEachViewpoint)
 
 TEST(ViewpointSphere, RejectsOtherCounts)
 {
-  EXPECT_THROW(ViewpointSphere(100), obscura::Error);
-  EXPECT_THROW(ViewpointSphere(0), obscura::Error);
+  EXPECT_ONE_LINE_ERROR(ViewpointSphere(100));
+  EXPECT_ONE_LINE_ERROR(ViewpointSphere(0));
 }

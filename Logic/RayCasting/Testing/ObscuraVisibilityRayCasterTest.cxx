@@ -2,6 +2,7 @@
 #include "itkMultiThreaderBase.h"
 #include "itkVoxelVisibilityImageFilter.h"
 #include "obscuraBinVisibilityRayCaster.h"
+#include "obscuraTestErrors.h"
 #include "obscuraError.h"
 #include "obscuraTestVolumes.h"
 #include "obscuraViewpointSphere.h"
@@ -285,7 +286,7 @@ TEST(VisibilityRayCaster, GradientOpacityNeedsAGradientVolume)
   Classification c = Ramp(0.5);
   c.gradientOpacity = { 0.f, 1.f };
   caster.SetClassification(c);
-  EXPECT_THROW(caster.Cast({ 0, 0, 1 }, VisibilityRequest{}), obscura::Error);
+  EXPECT_ONE_LINE_ERROR(caster.Cast({ 0, 0, 1 }, VisibilityRequest{}));
 }
 
 TEST(VoxelVisibilityImageFilter, KeepsGeometryAndSumsToTheEnergy)

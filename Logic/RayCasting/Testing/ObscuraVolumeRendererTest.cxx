@@ -1,5 +1,6 @@
 #include "itkMultiThreaderBase.h"
 #include "obscuraError.h"
+#include "obscuraTestErrors.h"
 #include "obscuraTestVolumes.h"
 #include "obscuraVolumeRenderer.h"
 #include <gtest/gtest.h>
@@ -130,7 +131,7 @@ TEST(VolumeRenderer, ShadingNeedsAGradient)
   scene.renderer.SetClassification(MakeClassification(0, 1, 3, [](double) { return 1.f; }));
   RenderSettings s = Unshaded(8);
   s.shade = true;
-  EXPECT_THROW(scene.renderer.Render(Camera::LookingAt(scene.geometry, { 0, 0, 1 }, true), s), obscura::Error);
+  EXPECT_ONE_LINE_ERROR(scene.renderer.Render(Camera::LookingAt(scene.geometry, { 0, 0, 1 }, true), s));
 }
 
 TEST(VolumeRenderer, BitIdenticalForAnyThreadCountAndSkipsEmptySpace)
@@ -319,10 +320,10 @@ TEST(VolumeRenderer, OpacityAndColourModulationScaleEachSample)
   scene.renderer.SetColorModulation(colourModulation);
   RenderSettings s = Unshaded(25);
   s.sampleDistance = step;
-  const Camera  cam = Camera::LookingAt(scene.geometry, { 0, 1, 0 }, true);
-  const auto    img = scene.renderer.Render(cam, s);
-  const double  distance = glm::length(cam.position - cam.focalPoint);
-  const long    N = long(std::floor((distance + 0.5 * n) / step)) - long(std::ceil((distance - 0.5 * n) / step)) + 1;
+  const Camera cam = Camera::LookingAt(scene.geometry, { 0, 1, 0 }, true);
+  const auto   img = scene.renderer.Render(cam, s);
+  const double distance = glm::length(cam.position - cam.focalPoint);
+  const long   N = long(std::floor((distance + 0.5 * n) / step)) - long(std::ceil((distance - 0.5 * n) / step)) + 1;
   // The factor modulates the opacity per unit distance before the step correction (thesis eqs. 3.9, 7.5).
   const double  aStep = 1.0 - std::pow(1.0 - double(float(a)) * m, step);
   const double  alpha = 1.0 - std::pow(1.0 - aStep, double(N));

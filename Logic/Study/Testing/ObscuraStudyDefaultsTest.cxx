@@ -4,6 +4,7 @@
 // OBSCURA_DEFAULTS_PNG=dir writes those renders there.
 #include "itkGradientImageFilter.h"
 #include "obscuraBackground.h"
+#include "obscuraTestErrors.h"
 #include "obscuraDicomStudy.h"
 #include "obscuraError.h"
 #include "obscuraFocusMeasures.h"
@@ -347,7 +348,7 @@ TEST(StudyDefaults, EdgeCasesAreDefined)
 
 TEST(StudyDefaults, BadInputsAreOneLineErrors)
 {
-  EXPECT_THROW(ChooseStudyDefaults(nullptr, "", Background{}), Error);
+  EXPECT_ONE_LINE_ERROR(ChooseStudyDefaults(nullptr, "", Background{}));
   const auto v = SyntheticMR();
   Background wrong;
   wrong.object.assign(10, 1);
@@ -363,7 +364,7 @@ TEST(StudyDefaults, BadInputsAreOneLineErrors)
   }
   auto nan = SyntheticMR();
   nan->GetBufferPointer()[5] = std::nanf("");
-  EXPECT_THROW(ChooseStudyDefaults(nan, "", Background{}), Error);
+  EXPECT_ONE_LINE_ERROR(ChooseStudyDefaults(nan, "", Background{}));
 }
 
 TEST(StudyDefaults, RealVolumesRenderInTheBars)

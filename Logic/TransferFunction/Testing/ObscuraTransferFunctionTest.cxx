@@ -293,7 +293,7 @@ TEST(TransferFunction, FromVolumePropertyReadsGreyAndRejectsInvalid)
   {
     EXPECT_STREQ(e.what(), "vtkVolumeProperty: scalarOpacity.points[1].y is 2.0, outside [0,1]");
   }
-  EXPECT_THROW(TransferFunction::FromVolumeProperty(nullptr), obscura::Error);
+  EXPECT_ONE_LINE_ERROR(TransferFunction::FromVolumeProperty(nullptr));
 }
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -362,9 +362,9 @@ TEST(TransferFunction, ClassificationEqualsVtkEvaluation)
   EXPECT_EQ(c.gradientOpacity.back(), 1.0f);
   EXPECT_EQ(c.GradientIndex(1e6), 4095u);
 
-  EXPECT_THROW(tf.BuildClassification(5.0, 5.0), obscura::Error);
-  EXPECT_THROW(tf.BuildClassification(0.0, 1.0, 1), obscura::Error);
-  EXPECT_THROW(tf.BuildClassification(0.0, std::nan("")), obscura::Error);
+  EXPECT_ONE_LINE_ERROR(tf.BuildClassification(5.0, 5.0));
+  EXPECT_ONE_LINE_ERROR(tf.BuildClassification(0.0, 1.0, 1));
+  EXPECT_ONE_LINE_ERROR(tf.BuildClassification(0.0, std::nan("")));
 }
 
 TEST(TransferFunction, UsesGradientOnlyWhenItChangesSomething)
@@ -417,8 +417,8 @@ TEST(TransferFunction, RampValues)
   EXPECT_EQ(r.rgb[3 * 250 + 1], 0.0f);
   EXPECT_FLOAT_EQ(r.opacity[125], 0.25f);
 
-  EXPECT_THROW(TransferFunction::Ramp(5.0, 5.0), obscura::Error);
-  EXPECT_THROW(TransferFunction::Ramp(0.0, 1.0, 1.5), obscura::Error);
+  EXPECT_ONE_LINE_ERROR(TransferFunction::Ramp(5.0, 5.0));
+  EXPECT_ONE_LINE_ERROR(TransferFunction::Ramp(0.0, 1.0, 1.5));
 }
 
 TEST(TransferFunction, SettersRejectAndKeepTheOldValue)
@@ -435,13 +435,13 @@ TEST(TransferFunction, SettersRejectAndKeepTheOldValue)
     EXPECT_STREQ(e.what(),
                  "TransferFunction: scalarOpacity.points[2].x is 1.0, not above points[1].x = 1.0 (x must increase)");
   }
-  EXPECT_THROW(tf.SetScalarOpacityPoints({}), obscura::Error);
-  EXPECT_THROW(tf.SetColorPoints({ { 0.0, 0.5, -0.1, 0.5 } }), obscura::Error);
-  EXPECT_THROW(tf.SetGradientOpacityPoints({ { 0.0, 0.5, 1.5, 0.0 } }), obscura::Error); // midpoint
-  EXPECT_THROW(tf.SetScalarOpacityUnitDistance(0.0), obscura::Error);
-  EXPECT_THROW(tf.SetScalarOpacityUnitDistance(-1.0), obscura::Error);
-  EXPECT_THROW(tf.SetLighting({ 0.1, 1.2, 0.2, 10.0 }), obscura::Error);
-  EXPECT_THROW(tf.SetEffectiveRange(2.0, 1.0), obscura::Error);
+  EXPECT_ONE_LINE_ERROR(tf.SetScalarOpacityPoints({}));
+  EXPECT_ONE_LINE_ERROR(tf.SetColorPoints({ { 0.0, 0.5, -0.1, 0.5 } }));
+  EXPECT_ONE_LINE_ERROR(tf.SetGradientOpacityPoints({ { 0.0, 0.5, 1.5, 0.0 } })); // midpoint
+  EXPECT_ONE_LINE_ERROR(tf.SetScalarOpacityUnitDistance(0.0));
+  EXPECT_ONE_LINE_ERROR(tf.SetScalarOpacityUnitDistance(-1.0));
+  EXPECT_ONE_LINE_ERROR(tf.SetLighting({ 0.1, 1.2, 0.2, 10.0 }));
+  EXPECT_ONE_LINE_ERROR(tf.SetEffectiveRange(2.0, 1.0));
   EXPECT_TRUE(tf == before);
 }
 
@@ -578,7 +578,7 @@ TEST(TransferFunction, PresetsShowWhatTheyAreFor)
     EXPECT_EQ(what.rfind("Preset: no preset \"No-Such-Preset\"", 0), 0u) << what;
     EXPECT_NE(what.find("CT-Bone"), std::string::npos) << what;
   }
-  EXPECT_THROW(TransferFunction::Preset("../Presets/CT-Bone"), obscura::Error);
+  EXPECT_ONE_LINE_ERROR(TransferFunction::Preset("../Presets/CT-Bone"));
 }
 
 TEST(TransferFunction, ColorMapsAreWellFormed)
@@ -755,7 +755,7 @@ TEST(TransferFunction, FailedWriteLeavesNothingBehind)
   ::chmod(ro.c_str(), 0555);
   if (::geteuid() != 0)
   {
-    EXPECT_THROW(tf.WriteVolumePropertyJson(ro + "/x.vp.json"), obscura::Error);
+    EXPECT_ONE_LINE_ERROR(tf.WriteVolumePropertyJson(ro + "/x.vp.json"));
     EXPECT_TRUE(Listing(ro).empty());
   }
   ::chmod(ro.c_str(), 0755);
