@@ -67,16 +67,33 @@ add_custom_target(obscura_determinism_tests DEPENDS ${_determinism_tests})
 # module folder. test_package*.py install the build (cmake --install, cpack) and build against it: label package.
 file(GLOB _pytests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/Python/test_*.py)
 find_program(OBSCURA_CCACHE ccache)
+# Each file runs once (py.<file>, which fails when any of its methods fails); each method is then its own ctest entry
+# (py.<file>.<Class>.<method>) that reads the file's recorded outcome, so a skipped method shows as skipped in ctest's
+# summary without running the file's class set-up once per method (obscura_unittest.py).
 foreach(_py ${_pytests})
   get_filename_component(_name ${_py} NAME_WE)
-  add_test(NAME py.${_name} COMMAND ${OBSCURA_PYTHON} -m unittest -v ${_name}
+  set(_results ${CMAKE_CURRENT_BINARY_DIR}/py-results/${_name}.json)
+  add_test(NAME py.${_name} COMMAND ${OBSCURA_PYTHON} obscura_unittest.py run ${_name} ${_results}
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/Python)
   set(_label host)
   if(_name MATCHES "^test_package")
     set(_label package)
   endif()
-  set_tests_properties(py.${_name} PROPERTIES LABELS ${_label} ENVIRONMENT
+  set_tests_properties(py.${_name} PROPERTIES LABELS ${_label} FIXTURES_SETUP py.${_name} SKIP_RETURN_CODE 77
+    ENVIRONMENT
     "OBSCURA_BIN=${CMAKE_BINARY_DIR}/${OBSCURA_MODULE_DIR};OBSCURA_PROGRAMS=${CMAKE_BINARY_DIR}/bin;OBSCURA_MODULE_DIR=${OBSCURA_MODULE_DIR};OBSCURA_BUILD=${CMAKE_BINARY_DIR};OBSCURA_CMAKE=${CMAKE_COMMAND};OBSCURA_CPACK=${CMAKE_CPACK_COMMAND};OBSCURA_CCACHE=${OBSCURA_CCACHE};OBSCURA_SOURCE=${CMAKE_SOURCE_DIR};OBSCURA_SHARED=${OBSCURA_SHARED_DIR};OBSCURA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;OBSCURA_PYDICOM_DATA=${OBSCURA_PYDICOM_DATA};OBSCURA_ITK_DATA=${OBSCURA_ITK_DATA};OBSCURA_MRICRON_DATA=${OBSCURA_MRICRON_DATA}")
+  file(STRINGS ${_py} _defs REGEX "^class [A-Za-z0-9_]+|^    def test_[A-Za-z0-9_]+")
+  set(_class "")
+  foreach(_def ${_defs})
+    if(_def MATCHES "^class ([A-Za-z0-9_]+)")
+      set(_class ${CMAKE_MATCH_1})
+    elseif(_def MATCHES "^    def (test_[A-Za-z0-9_]+)" AND _class)
+      set(_id ${_name}.${_class}.${CMAKE_MATCH_1})
+      add_test(NAME py.${_id} COMMAND ${OBSCURA_PYTHON} obscura_unittest.py check ${_results} ${_id}
+        WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/Python)
+      set_tests_properties(py.${_id} PROPERTIES LABELS ${_label} FIXTURES_REQUIRED py.${_name} SKIP_RETURN_CODE 77)
+    endif()
+  endforeach()
 endforeach()
 # The two package tests both run the install step; one at a time.
 set_tests_properties(py.test_package_install py.test_package_deb PROPERTIES RESOURCE_LOCK obscura_install TIMEOUT 300)
