@@ -216,8 +216,8 @@ KnownDefaults()
     { "ObscuraBenchVisibilityChannel", { { "viewpoints", 42 } } },
     // The demo's obscurance directions.
     { "ObscuraBenchObscurances", { { "directions", 42 } } },
-    // VolumetricAmbientOcclusionImageFilter: Gaussian CDF, Winitzki's erf, the tie mass.
-    { "ObscuraBenchSeparable / ao_error_vs_time", { { "estimator", "b_gaussian_winitzki+tie_mass" } } },
+    // VolumetricAmbientOcclusionImageFilter and the module: the CDF reconstruction with the tie mass.
+    { "ObscuraBenchSeparable / ao_error_vs_time", { { "estimator", "a_cdf_reconstruction+tie_mass" } } },
     // TransferFunctionDesignJob: 6 viewpoints, threshold 0.001, rays one voxel apart.
     { "ObscuraBenchTransferFunction", { { "threshold", 0.001 }, { "viewpoints", 6 }, { "ray_spacing_voxels", 1 } } },
     // EntropyRateParameters: 32 bins.
