@@ -585,12 +585,8 @@ RenderSceneTurntable(const Scene & s, const SceneData & d, const VolumeGeometry 
   double                                  spanLow = std::numeric_limits<double>::infinity(), spanHigh = 0.0;
   RenderTurntable(renderer, start, cylinder.centre, up, s.turntable, rs, [&](int k, const std::vector<float> & rgba) {
     frames.push_back(RenderedImageRgb(rgba, rs.width, rs.height, s.outputs.turntable));
-    // The frames' objectSpan (PictureMeasures), lowest and highest: how full the turn keeps the frame.
-    const ImageExtent e = OpaqueExtent(rgba, rs.width, rs.height, kDrawnAlpha);
-    const double      span = e.xMin <= e.xMax
-                               ? std::max(0.5 * (e.xMax - e.xMin) * rs.width, 0.5 * (e.yMax - e.yMin) * rs.height) /
-                              std::min(rs.width, rs.height)
-                               : 0.0;
+    // The frames' objectSpan, lowest and highest: how full the turn keeps the frame.
+    const double span = ObjectSpan(rgba, rs.width, rs.height);
     spanLow = std::min(spanLow, span);
     spanHigh = std::max(spanHigh, span);
     if (s.outputs.turntableFrames)

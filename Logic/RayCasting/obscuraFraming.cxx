@@ -330,16 +330,22 @@ TightenedOnDrawing(const VolumeRenderer & renderer, const Camera & camera, const
   return ReframeOnImageExtent(camera, drawn, double(settings.width) / settings.height, zoom);
 }
 
+double
+ObjectSpan(const std::vector<float> & rgba, int width, int height)
+{
+  const ImageExtent e = OpaqueExtent(rgba, width, height, kDrawnAlpha);
+  if (!(e.xMin <= e.xMax))
+    return 0.0;
+  return std::max(0.5 * (e.xMax - e.xMin) * width, 0.5 * (e.yMax - e.yMin) * height) / std::min(width, height);
+}
+
 NamedResults
 PictureMeasures(const std::vector<float> & rgba, int width, int height, const FocusMeasures * measures,
                 const glm::dvec3 & background)
 {
-  NamedResults      r;
-  const ImageExtent e = OpaqueExtent(rgba, width, height, kDrawnAlpha);
-  if (e.xMin <= e.xMax)
-    r.emplace_back("objectSpan",
-                   FormatNumber(std::max(0.5 * (e.xMax - e.xMin) * width, 0.5 * (e.yMax - e.yMin) * height) /
-                                std::min(width, height)));
+  NamedResults r;
+  if (const double span = ObjectSpan(rgba, width, height); span > 0.0)
+    r.emplace_back("objectSpan", FormatNumber(span));
   if (measures)
   {
     const std::vector<std::uint8_t> object = ObjectSilhouette(*measures);

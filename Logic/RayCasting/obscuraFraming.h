@@ -132,6 +132,11 @@ Camera
 TightenedOnDrawing(const VolumeRenderer & renderer, const Camera & camera, const RenderSettings & settings,
                    double zoom = 1.0);
 
+/** objectSpan of PictureMeasures: the larger side of the box of the pixels at least kDrawnAlpha opaque over the
+ * image's smaller side; 0 when no pixel is. */
+double
+ObjectSpan(const std::vector<float> & rgba, int width, int height);
+
 /** \brief What a render's picture shows of its object, the figures the study corpus holds to its bars:
  * objectSpan, the larger side of the box of the pixels at least kDrawnAlpha opaque over the image's smaller side
  * (what the framing aims at); with the render's focus measures, objectLuminance (ShownLuminance) and objectOpacity
