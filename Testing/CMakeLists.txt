@@ -82,11 +82,15 @@ foreach(_py ${_pytests})
   set_tests_properties(py.${_name} PROPERTIES LABELS ${_label} FIXTURES_SETUP py.${_name} SKIP_RETURN_CODE 77
     ENVIRONMENT
     "OBSCURA_BIN=${CMAKE_BINARY_DIR}/${OBSCURA_MODULE_DIR};OBSCURA_PROGRAMS=${CMAKE_BINARY_DIR}/bin;OBSCURA_MODULE_DIR=${OBSCURA_MODULE_DIR};OBSCURA_BUILD=${CMAKE_BINARY_DIR};OBSCURA_CMAKE=${CMAKE_COMMAND};OBSCURA_CPACK=${CMAKE_CPACK_COMMAND};OBSCURA_CCACHE=${OBSCURA_CCACHE};OBSCURA_SOURCE=${CMAKE_SOURCE_DIR};OBSCURA_SHARED=${OBSCURA_SHARED_DIR};OBSCURA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;OBSCURA_PYDICOM_DATA=${OBSCURA_PYDICOM_DATA};OBSCURA_ITK_DATA=${OBSCURA_ITK_DATA};OBSCURA_MRICRON_DATA=${OBSCURA_MRICRON_DATA}")
+  # Methods of the classes written as unittest.TestCase subclasses; a mixin's methods (classes made from it at run
+  # time, as test_module_descriptions makes one per module) are covered by the file's own entry.
   file(STRINGS ${_py} _defs REGEX "^class [A-Za-z0-9_]+|^    def test_[A-Za-z0-9_]+")
   set(_class "")
   foreach(_def ${_defs})
-    if(_def MATCHES "^class ([A-Za-z0-9_]+)")
+    if(_def MATCHES "^class ([A-Za-z0-9_]+)\\(.*TestCase.*\\):")
       set(_class ${CMAKE_MATCH_1})
+    elseif(_def MATCHES "^class ")
+      set(_class "")
     elseif(_def MATCHES "^    def (test_[A-Za-z0-9_]+)" AND _class)
       set(_id ${_name}.${_class}.${CMAKE_MATCH_1})
       add_test(NAME py.${_id} COMMAND ${OBSCURA_PYTHON} obscura_unittest.py check ${_results} ${_id}
