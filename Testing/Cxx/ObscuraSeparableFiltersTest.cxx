@@ -6,7 +6,7 @@
 #include "itkClampedGaussianImageFilter.h"
 #include "itkSpatialImportanceImageFilter.h"
 #include "itkVolumetricAmbientOcclusionImageFilter.h"
-#include "itkPoolMultiThreader.h"
+#include "itkPlatformMultiThreader.h"
 #include "obscuraTestData.h"
 #include "obscuraTestVolumes.h"
 #include "obscuraVolumeIO.h"
@@ -78,9 +78,10 @@ ForBox(const Grid & g, long x, long y, long z, const Radius & r, F && f)
       for (long a = std::max(0L, x - long(r[0])); a <= std::min(g.nx - 1, x + long(r[0])); ++a)
         f(g.Index(a, b, c));
 }
-/** ITK's pool threader that records the work units of each parallel loop it runs: min(work units, indices), the
- * number of chunks it cuts the loop into. */
-class CountingThreader : public itk::PoolMultiThreader
+/** ITK's platform threader that records the work units of each parallel loop it runs: min(work units, indices),
+ * the number of chunks it cuts the loop into. The platform threader (a thread per work unit, joined) rather than
+ * the pool: ThreadSanitizer sees its joins, not the pool's uninstrumented semaphores (see ./obscura test --ci). */
+class CountingThreader : public itk::PlatformMultiThreader
 {
 public:
   using Self = CountingThreader;
@@ -91,7 +92,7 @@ public:
                    itk::ProcessObject * filter) override
   {
     m_Loops.push_back(std::min<itk::SizeValueType>(this->GetNumberOfWorkUnits(), last - first));
-    itk::PoolMultiThreader::ParallelizeArray(first, last, fn, filter);
+    itk::PlatformMultiThreader::ParallelizeArray(first, last, fn, filter);
   }
   std::vector<itk::SizeValueType> m_Loops;
 };
