@@ -153,6 +153,9 @@ TEST(SceneFile, IllustrativeEffectsAreRead)
   bad = s;
   bad.importance.color = "loud";
   EXPECT_ONE_LINE_ERROR(bad.Validate("x"));
+  bad = s;
+  bad.turntableStart = "first"; // best or view
+  EXPECT_NE(obscura_test::ErrorOf([&] { bad.Validate("x"); }).find("turntableStart"), std::string::npos);
 
   // The data-driven settings: ambientHigh "auto" (low 0 only) and a stipple coverage in (0, 1).
   std::ofstream(path) << R"({"volume": "a.nrrd", "ambientVolume": "o.nrrd", "ambientMode": "obscurance",

@@ -172,3 +172,37 @@ TEST(Turntable, FramesAreTheRendersOfTheTurnedCamerasBitIdenticalForAnyThreadCou
   EXPECT_ONE_LINE_ERROR(
     RenderTurntable(renderer, start, c.centre, kUp, 1, settings, [](int, const std::vector<float> &) {}));
 }
+
+TEST(Turntable, TighteningFillsTheFrameAtEveryAngleWithoutCuttingTheObject)
+{
+  // A cylinder padded well beyond what the block draws (6 mm): tightened, the widest frame's drawing reaches
+  // about kFramingFill of the half-image and no frame's drawing touches an edge.
+  const VolumeType::Pointer v = OffCentreBlock();
+  const VolumeGeometry      g = VolumeGeometry::FromImage(v.GetPointer());
+  VolumeRenderer            renderer;
+  renderer.SetVolume(v);
+  renderer.SetClassification(MakeClassification(0, 1, 256, [](double s) { return float(0.3 * s); }));
+  RenderSettings settings;
+  settings.width = 96;
+  settings.height = 96;
+  settings.shade = false;
+  const TurntableCylinder c = ObjectCylinder(g, Above(v, 0.5f), kUp, 6.0);
+  const Camera            start = TurntableCamera(g, c, { 0.0, -1.0, 0.0 }, true, 1.0);
+  const Camera            tight = TightenedTurntable(renderer, start, c.centre, kUp, settings);
+  EXPECT_LT(tight.parallelScale, start.parallelScale);
+  double widest = 0.0;
+  for (int k = 0; k < 12; ++k)
+  {
+    const ImageExtent e = OpaqueExtent(
+      renderer.Render(TurnedCamera(tight, c.centre, kUp, 2.0 * M_PI * k / 12), settings), 96, 96, kDrawnAlpha);
+    ASSERT_LE(e.xMin, e.xMax) << k;
+    EXPECT_GT(e.xMin, -1.0) << k;
+    EXPECT_LT(e.xMax, 1.0) << k;
+    EXPECT_GT(e.yMin, -1.0) << k;
+    EXPECT_LT(e.yMax, 1.0) << k;
+    widest = std::max({ widest, -e.xMin, e.xMax, 0.5 * (e.yMax - e.yMin) });
+  }
+  EXPECT_GT(widest, kFramingFill - 0.1);
+  EXPECT_LE(widest, kFramingFill + 0.05);
+  EXPECT_ONE_LINE_ERROR(TightenedTurntable(renderer, start, c.centre, kUp, settings, 1.0, 1));
+}
