@@ -22,8 +22,8 @@ function(obscura_library name dir)
 endfunction()
 set(_here ${CMAKE_CURRENT_SOURCE_DIR})
 
-# Images, errors, allocators, classification, the separable passes and their ITK filters.
-obscura_library(ObscuraCore ${_here}/Core ${ITK_LIBRARIES})
+# Images, errors, allocators, classification, the separable passes and their ITK filters, the device choice.
+obscura_library(ObscuraCore ${_here}/Core ${ITK_LIBRARIES} ObscuraCuda) # its filters call the kernels
 # Volumes, DICOM studies, segmentations, PNG renders and slices.
 obscura_library(ObscuraIO ${_here}/IO ObscuraCore gdcmMSFF gdcmDSED gdcmCommon nlohmann_json::nlohmann_json PNG::PNG GIF::GIF)
 # Where presets and colour maps are found in a build tree; an installed library finds them from the program's path.

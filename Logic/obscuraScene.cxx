@@ -215,6 +215,8 @@ ReadScene(const std::string & path, const std::string & outputDirectory)
       s.saliencyGain = sa.value("gain", s.saliencyGain);
     }
     s.raySpacing = j.value("raySpacing", s.raySpacing);
+    if (j.contains("device"))
+      s.device = ParseComputeDevice(j["device"].get<std::string>(), "device");
     if (j.contains("outputs"))
     {
       const json &      o = j["outputs"];
@@ -236,6 +238,10 @@ ReadScene(const std::string & path, const std::string & outputDirectory)
   catch (const json::exception & e)
   {
     throw Error(path, std::string("bad scene entry (") + e.what() + ")");
+  }
+  catch (const std::invalid_argument & e)
+  {
+    throw Error(path, e.what());
   }
   s.Validate(path);
   return s;
@@ -758,6 +764,15 @@ SceneReport
 RunScene(const Scene & s, const StageProgress & progress, SceneCache * cache)
 {
   s.Validate("scene " + s.name);
+  DeviceChoice device;
+  try
+  {
+    device = ResolveComputeDevice(s.device);
+  }
+  catch (const std::runtime_error & e)
+  {
+    throw Error("scene " + s.name, e.what());
+  }
   OutputGuard guard;
   for (const std::string * o : { &s.outputs.image,
                                  &s.outputs.visibility,
@@ -841,8 +856,10 @@ RunScene(const Scene & s, const StageProgress & progress, SceneCache * cache)
       }
     auto filter = itk::CentralDifferenceGradientImageFilter<VolumeType, GradientImageType>::New();
     filter->SetInput(d.volume);
+    filter->SetDevice(device);
     filter->Update();
     d.gradient = filter->GetOutput();
+    run.Device(device.label);
     if (cache)
       cache->gradients[s.volume] = d.gradient;
   });
@@ -868,11 +885,8 @@ RunScene(const Scene & s, const StageProgress & progress, SceneCache * cache)
     tf.WriteVolumePropertyJson(s.outputs.transferFunction);
     run.Written(s.outputs.transferFunction);
   }
-  // The one-line notice of the CPU fallback: no stage has a GPU kernel yet, and none ever needs a GPU.
-  std::string cudaReason;
-  run.Result("computeDevice",
-             CudaDeviceAvailable(cudaReason) ? std::string("CPU (CUDA device present, no kernel for these stages)")
-                                             : "CPU: " + cudaReason);
+  // The device choice of the run (each stage's own device is in the report's stages), with auto's fallback reason.
+  run.Result("computeDevice", device.notice.empty() ? device.label : device.label + " (" + device.notice + ")");
   run.Result("viewDirection",
              FormatNumber(viewDirection.x) + "," + FormatNumber(viewDirection.y) + "," + FormatNumber(viewDirection.z));
   if (!s.outputs.report.empty())

@@ -1,6 +1,7 @@
 #ifndef obscuraScene_h
 #define obscuraScene_h
 #include "obscuraBackground.h"
+#include "obscuraCudaDevice.h"
 #include "obscuraStageRunner.h"
 #include <glm/vec3.hpp>
 #include "itkCovariantVector.h"
@@ -122,6 +123,9 @@ struct Scene
   double      saliencyThreshold = 0.2, saliencyGain = 1.0;
 
   double raySpacing = 0.0; ///< visibility rays, mm; 0: the smallest spacing
+  /** Where the stages with a CUDA kernel run (the scene's "device": auto, cpu or cuda); the report names the device
+   * of every stage. */
+  ComputeDevice device = ComputeDevice::Auto;
 
   struct Outputs
   {

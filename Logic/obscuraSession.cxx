@@ -164,6 +164,8 @@ ReadSession(const std::string & path)
     s.viewpoints = j.value("viewpoints", s.viewpoints);
     s.raySpacing = j.value("raySpacing", s.raySpacing);
     s.modality = j.value("modality", s.modality);
+    if (j.contains("device"))
+      s.device = ParseComputeDevice(j["device"].get<std::string>(), "device");
     if (j.contains("render"))
     {
       const json & r = j["render"];
@@ -224,6 +226,10 @@ ReadSession(const std::string & path)
   catch (const json::exception & e)
   {
     throw Error(path, std::string("bad session entry (") + e.what() + ")");
+  }
+  catch (const std::invalid_argument & e)
+  {
+    throw Error(path, e.what());
   }
   s.Validate(path);
   return s;
@@ -361,6 +367,16 @@ public:
     , m_Needs(s)
     , m_Run(PlanSession(s), m_Report.run, progress)
   {
+    try
+    {
+      m_Device = ResolveComputeDevice(s.device);
+    }
+    catch (const std::runtime_error & e)
+    {
+      throw Error("session " + s.name, e.what());
+    }
+    m_Run.Result("computeDevice",
+                 m_Device.notice.empty() ? m_Device.label : m_Device.label + " (" + m_Device.notice + ")");
     std::error_code ec;
     if (!std::filesystem::exists(dir))
       m_Cleanup.folders.push_back(dir);
@@ -378,6 +394,13 @@ public:
   Stages()
   {
     return m_Run;
+  }
+  /** The run's device (Session::device resolved once); a stage with a kernel passes it to its filter and names it
+   * with m_Run.Device(). */
+  const DeviceChoice &
+  Device() const
+  {
+    return m_Device;
   }
 
   void
@@ -460,6 +483,7 @@ private:
   const Needs              m_Needs;
   SessionReport            m_Report;
   StageRunner              m_Run;
+  DeviceChoice             m_Device;
   std::vector<std::string> m_Inputs;
   // Folders the run makes go too when it fails, innermost first, after the guard has removed their files (the
   // guard is declared later, so it is destroyed first).
@@ -821,6 +845,7 @@ SessionRun::Render(const Session::Render & r)
   }
   Scene scene;
   scene.name = r.name;
+  scene.device = s.device;
   scene.volume = s.volume;
   scene.series = s.series;
   scene.transferFunction = s.transferFunction;

@@ -33,7 +33,8 @@ struct Session
   double                    contextOpacity = 0.2;
   std::string               focusContext = "cutaway"; ///< maskFocus renders: cutaway or uniform (Scene)
   int                       viewpoints = 42;
-  double                    raySpacing = 0.0; ///< visibility rays, mm; 0: the smallest spacing
+  double                    raySpacing = 0.0;             ///< visibility rays, mm; 0: the smallest spacing
+  ComputeDevice             device = ComputeDevice::Auto; ///< where the stages with a CUDA kernel run (Scene::device)
   int                       width = 512, height = 512;
   glm::dvec3                background{ 0.08, 0.08, 0.1 };
   std::optional<glm::dvec3> direction; ///< camera direction when no best view is computed

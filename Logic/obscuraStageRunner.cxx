@@ -19,8 +19,11 @@ StageReport::ToJson() const
   json j;
   j["stages"] = json::array();
   for (const Stage & st : stages)
-    j["stages"].push_back(
-      { { "name", st.name }, { "computed", st.run }, { "reason", st.reason }, { "seconds", st.seconds } });
+    j["stages"].push_back({ { "name", st.name },
+                            { "computed", st.run },
+                            { "reason", st.reason },
+                            { "seconds", st.seconds },
+                            { "device", st.run ? st.device : std::string() } });
   j["results"] = json::object();
   for (const auto & [k, v] : results)
     j["results"][k] = v;
@@ -44,11 +47,19 @@ StageRunner::Run(const std::string & name, const std::function<void()> & body)
   if (it->run)
   {
     obscura::Report(m_Progress, name, 0.0);
+    m_RunningDevice = st.device;
     const auto t0 = std::chrono::steady_clock::now();
     body();
     st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    st.device = m_RunningDevice;
   }
   m_Report.stages.push_back(st);
+}
+
+void
+StageRunner::Device(const std::string & label)
+{
+  m_RunningDevice = label;
 }
 
 void

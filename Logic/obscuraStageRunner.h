@@ -29,6 +29,7 @@ struct StageReport
     bool        run = false;
     std::string reason;
     double      seconds = 0.0;
+    std::string device = "CPU"; ///< what ran it: "CPU", or a CUDA label (DeviceChoice::label) set by Device()
   };
   std::vector<Stage>       stages;
   NamedResults             results;
@@ -50,6 +51,9 @@ public:
   /** Runs the planned stage `name` (throws obscura::Error for a name the plan lacks). */
   void
   Run(const std::string & name, const std::function<void()> & body);
+  /** Records, from inside a running stage's body, the device that ran it (DeviceChoice::label); default "CPU". */
+  void
+  Device(const std::string & label);
   /** Appends a scalar result. */
   void
   Result(const std::string & name, const std::string & value);
@@ -72,6 +76,7 @@ private:
   std::vector<PlannedStage> m_Plan;
   StageReport &             m_Report;
   StageProgress             m_Progress;
+  std::string               m_RunningDevice;
 };
 } // namespace obscura
 #endif

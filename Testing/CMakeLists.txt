@@ -112,3 +112,30 @@ foreach(_src ${_benches})
   vtk_module_autoinit(TARGETS ${_name} MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
 endforeach()
 target_link_libraries(ObscuraBenchWholeProcess PRIVATE VTK::IOImage) # its VTK program's NIfTI reader and PNG writer
+
+# The kernel check (cuda/, issue 16): test vectors made by the production CPU path on real data, then each case of
+# obscura-kernel-check through the CPU-emulated launch (label cuda-emulated) and on the device (label cuda: SKIP
+# where this build or machine has no GPU). The GPU machine runs the same check from Testing/Device/run.sh.
+file(GLOB _vector_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/Device/*.cxx)
+add_executable(ObscuraMakeDeviceVectors ${_vector_sources})
+target_include_directories(ObscuraMakeDeviceVectors PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/Device
+  ${_test_dirs})
+target_link_libraries(ObscuraMakeDeviceVectors PRIVATE ObscuraWidgets)
+set(_device_vectors ${CMAKE_BINARY_DIR}/device-vectors)
+add_test(NAME cuda.vectors COMMAND ObscuraMakeDeviceVectors ${_device_vectors})
+set_tests_properties(cuda.vectors PROPERTIES FIXTURES_SETUP device_vectors SKIP_RETURN_CODE 77 TIMEOUT 900
+  LABELS "cuda-emulated;cuda")
+file(GLOB _check_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cuda/check/obscuraCheck*.cxx)
+foreach(_src ${_check_sources})
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_src})
+  file(STRINGS ${_src} _cases REGEX "^OBSCURA_KERNEL_CHECK\\(\"")
+  foreach(_line ${_cases})
+    string(REGEX REPLACE "^OBSCURA_KERNEL_CHECK\\(\"([^\"]+)\".*" "\\1" _case "${_line}")
+    add_test(NAME cuda.emulated.${_case} COMMAND obscura-kernel-check --vectors ${_device_vectors} ${_case})
+    add_test(NAME cuda.device.${_case} COMMAND obscura-kernel-check --backend device --vectors ${_device_vectors} ${_case})
+    set_tests_properties(cuda.emulated.${_case} PROPERTIES FIXTURES_REQUIRED device_vectors SKIP_RETURN_CODE 77
+      LABELS cuda-emulated TIMEOUT 600)
+    set_tests_properties(cuda.device.${_case} PROPERTIES FIXTURES_REQUIRED device_vectors SKIP_RETURN_CODE 77
+      LABELS cuda TIMEOUT 600 RESOURCE_LOCK cuda_device)
+  endforeach()
+endforeach()

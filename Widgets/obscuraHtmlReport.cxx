@@ -43,16 +43,18 @@ PathRelativeTo(const std::string & reportPath, const std::string & file)
 void
 WriteRunTables(std::ostream & h, const SceneReport & report, const std::string & path)
 {
-  h << "<h2>What was computed</h2>\n<table><tr><th>stage</th><th>computed</th><th>why</th><th>seconds</th></tr>\n";
+  h << "<h2>What was "
+       "computed</h2>\n<table><tr><th>stage</th><th>computed</th><th>why</th><th>device</th><th>seconds</th></tr>\n";
   double total = 0.0;
   for (const auto & st : report.stages)
   {
     total += st.seconds;
     h << "<tr" << (st.run ? "" : " class=\"skip\"") << "><td>" << HtmlEscape(st.name) << "</td><td>"
-      << (st.run ? "yes" : "no") << "</td><td>" << HtmlEscape(st.reason) << "</td><td>" << std::fixed
-      << std::setprecision(3) << st.seconds << "</td></tr>\n";
+      << (st.run ? "yes" : "no") << "</td><td>" << HtmlEscape(st.reason) << "</td><td>"
+      << HtmlEscape(st.run ? st.device : "") << "</td><td>" << std::fixed << std::setprecision(3) << st.seconds
+      << "</td></tr>\n";
   }
-  h << "<tr><th colspan=\"3\">total</th><th>" << std::fixed << std::setprecision(3) << total << "</th></tr></table>\n";
+  h << "<tr><th colspan=\"4\">total</th><th>" << std::fixed << std::setprecision(3) << total << "</th></tr></table>\n";
   h.unsetf(std::ios::floatfield);
   h << "<h2>Results</h2>\n<table>\n";
   for (const auto & [k, v] : report.results)

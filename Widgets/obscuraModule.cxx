@@ -181,6 +181,15 @@ Module::Module(std::string name, const char * descriptionXml)
     ->group(group);
 }
 
+obscura::DeviceChoice
+Module::Device(const std::string & device)
+{
+  const obscura::DeviceChoice choice = obscura::ResolveComputeDevice(obscura::ParseComputeDevice(device));
+  // The notice is this return parameter's line (stderr keeps only the progress bar and an error).
+  m_Results.Set("computeDevice", choice.notice.empty() ? choice.label : choice.label + " (" + choice.notice + ")");
+  return choice;
+}
+
 void
 Module::RegisterOutput(const std::string & path)
 {

@@ -1,5 +1,6 @@
 #ifndef obscuraModule_h
 #define obscuraModule_h
+#include "obscuraCudaDevice.h"
 #include "obscuraProgress.h"
 #include "obscuraResults.h"
 #include "obscuraReturnParameters.h"
@@ -121,6 +122,12 @@ public:
    * again when this run created or replaced it (obscura::OutputGuard). An output left alone is kept. */
   void
   RegisterOutput(const std::string & path);
+
+  /** Resolves the module's `--device` text (its XML's "device" parameter) for this run: an explicit `cuda`
+   * without a GPU throws (the run fails with that one line). The return parameter computeDevice records the
+   * choice, with auto's one-line fallback notice ("CPU (device auto: no CUDA device ...)"). */
+  obscura::DeviceChoice
+  Device(const std::string & device);
 
   /** Replaces what a successful run prints on stdout (by default Results().Summary()), e.g. with a table. */
   void

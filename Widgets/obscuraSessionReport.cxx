@@ -264,8 +264,11 @@ WriteSessionReportJson(const Session & s, const SessionReport & report, const st
   j["notes"] = report.notes;
   j["stages"] = json::array();
   for (const auto & st : report.run.stages)
-    j["stages"].push_back(
-      { { "name", st.name }, { "computed", st.run }, { "reason", st.reason }, { "seconds", st.seconds } });
+    j["stages"].push_back({ { "name", st.name },
+                            { "computed", st.run },
+                            { "reason", st.reason },
+                            { "seconds", st.seconds },
+                            { "device", st.run ? st.device : std::string() } });
   j["results"] = json::object();
   for (const auto & [k, v] : report.run.results)
     j["results"][k] = v;

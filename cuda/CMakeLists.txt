@@ -1,14 +1,61 @@
-# Optional GPU kernels. ObscuraCuda always exists: with no CUDA compiler it is the CPU-only stub
-# (obscuraCudaDevice.cxx reports "no device"), so callers never need #ifdefs.
+# The CUDA kernels and their CPU-emulated launch. Two ways in:
+#  - as part of Obscura (add_subdirectory): nvcc compiles the kernel files when the top level found it
+#    (OBSCURA_HAVE_CUDA); otherwise the same files compile as C++ and only the emulated launch runs;
+#  - on its own (cmake -S cuda), CUDA toolkit and the C++ standard library only: what the GPU machine builds
+#    (Testing/Device/run.sh), which has no ITK or VTK.
+# ObscuraCuda always exists, so callers never need #ifdefs.
+if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
+  cmake_minimum_required(VERSION 3.20)
+  project(ObscuraCuda LANGUAGES CXX CUDA)
+  set(CMAKE_CXX_STANDARD 17)
+  set(CMAKE_CXX_STANDARD_REQUIRED ON)
+  if(NOT CMAKE_BUILD_TYPE)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+  endif()
+  set(OBSCURA_HAVE_CUDA ON)
+  set(_standalone ON)
+  set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+else()
+  set(_standalone OFF)
+endif()
+
+# One file per kernel family (obscura<Family>.cu: its entry points, emulated and device), plus the device probe.
+file(GLOB _kernel_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/obscura*.cu)
+list(REMOVE_ITEM _kernel_sources ${CMAKE_CURRENT_SOURCE_DIR}/obscuraCudaDevice.cu)
 if(OBSCURA_HAVE_CUDA)
-  add_library(ObscuraCuda STATIC obscuraCudaDevice.cu)
-  set_target_properties(ObscuraCuda PROPERTIES CUDA_ARCHITECTURES "80;90" POSITION_INDEPENDENT_CODE ON)
+  set(_probe obscuraCudaDevice.cu)
+else()
+  set(_probe obscuraCudaDeviceStub.cxx)
+  # Without nvcc the kernel files are C++ (obscuraKernelDevice.cuh is then empty and the device entries throw).
+  set_source_files_properties(${_kernel_sources} PROPERTIES LANGUAGE CXX COMPILE_OPTIONS "-xc++")
+endif()
+add_library(ObscuraCuda STATIC ${_probe} obscuraComputeDevice.cxx ${_kernel_sources})
+target_include_directories(ObscuraCuda PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/kernels> $<INSTALL_INTERFACE:${OBSCURA_INCLUDE_DIR}>)
+set_target_properties(ObscuraCuda PROPERTIES POSITION_INDEPENDENT_CODE ON)
+find_package(Threads REQUIRED)
+target_link_libraries(ObscuraCuda PUBLIC Threads::Threads)
+if(OBSCURA_HAVE_CUDA)
+  if(NOT DEFINED CMAKE_CUDA_ARCHITECTURES OR CMAKE_CUDA_ARCHITECTURES STREQUAL "52")
+    set(CMAKE_CUDA_ARCHITECTURES "80;90")
+  endif()
+  set_target_properties(ObscuraCuda PROPERTIES CUDA_ARCHITECTURES "${CMAKE_CUDA_ARCHITECTURES}")
   target_compile_definitions(ObscuraCuda PUBLIC OBSCURA_HAVE_CUDA=1)
+  # No fused multiply-add contraction: the kernels do the CPU path's operations in its order, and an FMA rounds
+  # once where the CPU rounds twice, which would break the bit-identical checks.
+  target_compile_options(ObscuraCuda PRIVATE $<$<COMPILE_LANGUAGE:CUDA>:--fmad=false;-Xcudafe;--diag_suppress=20012>)
   find_package(CUDAToolkit REQUIRED)
   target_link_libraries(ObscuraCuda PUBLIC CUDA::cudart_static)
 else()
-  add_library(ObscuraCuda STATIC obscuraCudaDeviceStub.cxx)
+  target_compile_definitions(ObscuraCuda PUBLIC OBSCURA_HAVE_CUDA=0)
 endif()
-target_include_directories(ObscuraCuda PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
-  $<INSTALL_INTERFACE:${OBSCURA_INCLUDE_DIR}>)
-obscura_install_library(ObscuraCuda ${CMAKE_CURRENT_SOURCE_DIR})
+if(NOT _standalone)
+  obscura_install_library(ObscuraCuda ${CMAKE_CURRENT_SOURCE_DIR})
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/kernels/ DESTINATION ${OBSCURA_INCLUDE_DIR} FILES_MATCHING PATTERN "*.h")
+endif()
+
+# The kernel check: every family's cases (check/obscuraCheck<Family>.cxx) against the CPU build's test vectors.
+file(GLOB _check_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/check/*.cxx)
+add_executable(obscura-kernel-check ${_check_sources})
+target_include_directories(obscura-kernel-check PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/check)
+target_link_libraries(obscura-kernel-check PRIVATE ObscuraCuda)

@@ -23,4 +23,14 @@ CudaDeviceAvailable(std::string & reason)
   reason.clear();
   return true;
 }
+
+std::string
+CudaDeviceName()
+{
+  cudaDeviceProp prop{};
+  int            count = 0;
+  if (cudaGetDeviceCount(&count) != cudaSuccess || count == 0 || cudaGetDeviceProperties(&prop, 0) != cudaSuccess)
+    return "";
+  return prop.name;
+}
 } // namespace obscura

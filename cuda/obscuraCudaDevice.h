@@ -1,5 +1,8 @@
 #ifndef obscuraCudaDevice_h
 #define obscuraCudaDevice_h
+/** \file
+ * \brief Which device runs a stage: the user's `--device auto|cpu|cuda`, resolved against the build and the
+ * machine. Plain C++ (no CUDA, no ITK): the modules, the scenes and the filters all ask here. */
 #include <string>
 
 namespace obscura
@@ -8,8 +11,50 @@ namespace obscura
  * machine without a GPU, answers false and fills `reason` with a one-line explanation for the fallback notice. */
 bool
 CudaDeviceAvailable(std::string & reason);
-/** Whether this build contains CUDA kernels at all. */
+/** Whether this build contains the CUDA (nvcc-compiled) launch path at all. */
 bool
 CudaCompiledIn();
+/** The first device's name ("NVIDIA H100 80GB HBM3"), or "" without one. */
+std::string
+CudaDeviceName();
+
+/** What the user asked for (`--device`, a scene's or a session's "device"). */
+enum class ComputeDevice
+{
+  Auto, ///< the GPU when the build has CUDA and a device answers, else the CPU with a one-line notice
+  Cpu,  ///< the production CPU path
+  Cuda  ///< the CUDA kernels; an error when no device answers
+};
+
+/** Parses "auto", "cpu" or "cuda"; throws std::invalid_argument("<what>: ...") naming the text otherwise. */
+ComputeDevice
+ParseComputeDevice(const std::string & text, const std::string & what = "--device");
+const char *
+ToString(ComputeDevice device);
+
+/** \brief Where the kernels of a run go, decided once per run.
+ *
+ * With OBSCURA_CUDA_EMULATE=1 in the environment, `cuda` and `auto` run the kernels through the CPU-emulated
+ * launch (the same per-thread code, on the CPU): tests use it to drive the GPU path of every filter and module on
+ * a machine without a GPU. */
+struct DeviceChoice
+{
+  bool        kernels = false;  ///< run the kernels (on the GPU, or emulated); false: the production CPU path
+  bool        emulated = false; ///< the kernels run through the CPU-emulated launch
+  std::string label;            ///< for reports: "CPU", "CUDA (NVIDIA H100 ...)", "CUDA kernels, emulated on the CPU"
+  std::string notice;           ///< one line when `auto` fell back to the CPU (why); empty otherwise
+};
+
+/** Resolves a request. `cuda` without a device (and without emulation) throws std::runtime_error with one line:
+ * "--device cuda: no CUDA device (...)". */
+DeviceChoice
+ResolveComputeDevice(ComputeDevice requested);
+
+/** The label of a stage that has no kernel, whatever was asked: "CPU". */
+inline const char *
+CpuLabel()
+{
+  return "CPU";
+}
 } // namespace obscura
 #endif

@@ -14,4 +14,10 @@ CudaDeviceAvailable(std::string & reason)
   reason = "built without CUDA; using the CPU path";
   return false;
 }
+
+std::string
+CudaDeviceName()
+{
+  return "";
+}
 } // namespace obscura

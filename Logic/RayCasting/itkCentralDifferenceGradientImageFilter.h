@@ -2,6 +2,7 @@
 #define itkCentralDifferenceGradientImageFilter_h
 #include "itkCovariantVector.h"
 #include "itkImageToImageFilter.h"
+#include "obscuraFilterDevice.h"
 
 namespace itk
 {
@@ -18,6 +19,9 @@ namespace itk
  * voxel being computed on its own, for any thread count. What ITK spends on neighbourhood iterators, boundary faces
  * and slices this filter spends on reading six neighbours from the buffer: about a tenth of the time on a
  * 9.5 M-voxel CT.
+ *
+ * With SetDevice() given a choice with kernels (obscuraFilterDevice.h), the whole image is computed by the CUDA
+ * kernel of cuda/obscuraGradient.h instead, the same operations per voxel: the same bits.
  *
  * Use itk::GradientImageFilter for another operator, boundary condition or pixel type; this one is the
  * renderer's (3D, float in, CovariantVector<float, 3> out).
@@ -44,6 +48,19 @@ public:
   itkNewMacro(Self);
   itkTypeMacro(CentralDifferenceGradientImageFilter, ImageToImageFilter);
 
+  /** The device of the run (default the CPU threads). */
+  void
+  SetDevice(const obscura::DeviceChoice & device)
+  {
+    m_Device = device;
+    this->Modified();
+  }
+  const obscura::DeviceChoice &
+  GetDevice() const
+  {
+    return m_Device;
+  }
+
 protected:
   CentralDifferenceGradientImageFilter() { this->DynamicMultiThreadingOn(); }
   ~CentralDifferenceGradientImageFilter() override = default;
@@ -56,8 +73,15 @@ protected:
   void
   BeforeThreadedGenerateData() override;
 
+  /** The kernel on the whole image when the device has kernels, else ITK's threaded pass. */
+  void
+  GenerateData() override;
+
   void
   DynamicThreadedGenerateData(const OutputImageRegionType & outputRegionForThread) override;
+
+private:
+  obscura::DeviceChoice m_Device;
 };
 } // namespace itk
 

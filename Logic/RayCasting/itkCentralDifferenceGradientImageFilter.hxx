@@ -1,6 +1,7 @@
 #ifndef itkCentralDifferenceGradientImageFilter_hxx
 #define itkCentralDifferenceGradientImageFilter_hxx
 #include "itkCentralDifferenceGradientImageFilter.h"
+#include "obscuraGradient.h"
 #include "obscuraHugePageAllocator.h"
 
 #include <algorithm>
@@ -31,6 +32,26 @@ CentralDifferenceGradientImageFilter<TInputImage, TOutputImage>::BeforeThreadedG
   TOutputImage * output = this->GetOutput();
   obscura::AdviseHugePages(output->GetBufferPointer(),
                            output->GetBufferedRegion().GetNumberOfPixels() * sizeof(typename TOutputImage::PixelType));
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+CentralDifferenceGradientImageFilter<TInputImage, TOutputImage>::GenerateData()
+{
+  const TInputImage * input = this->GetInput();
+  TOutputImage *      output = this->GetOutput();
+  // The kernel takes whole images; a streamed piece goes through the threads.
+  if (!m_Device.kernels || input->GetBufferedRegion() != input->GetLargestPossibleRegion() ||
+      output->GetRequestedRegion() != output->GetLargestPossibleRegion())
+  {
+    Superclass::GenerateData();
+    return;
+  }
+  this->AllocateOutputs();
+  obscura::kernels::GradientGrid grid;
+  obscura::CopyGridInto(input, grid);
+  obscura::kernels::CentralDifferenceGradient(
+    obscura::KernelBackendOf(m_Device), grid, input->GetBufferPointer(), output->GetBufferPointer()->GetDataPointer());
 }
 
 template <typename TInputImage, typename TOutputImage>

@@ -9,7 +9,10 @@ SOURCE = pathlib.Path(os.environ.get("OBSCURA_SOURCE", pathlib.Path(__file__).re
 
 # Rank of each folder; a file may include from a strictly lower rank or from its own folder.
 RANKS = {
-    "cuda": 0,
+    # The kernels' per-thread work, their entry points and launch, and the kernel check.
+    "cuda/kernels": -2,
+    "cuda": -1,
+    "cuda/check": -0.5,
     "Logic/Core": 0,
     "Logic/IO": 1,
     "Logic/TransferFunction": 2,
@@ -25,7 +28,7 @@ RANKS = {
     "Logic": 6,
     "Widgets": 7,
 }
-SUFFIXES = {".h", ".hxx", ".cxx", ".cu", ".hcu"}
+SUFFIXES = {".h", ".hxx", ".cxx", ".cu", ".cuh", ".hcu"}
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 
 
@@ -52,7 +55,7 @@ class Layering(unittest.TestCase):
     def test_includes_point_down(self):
         owner = {}  # header name -> its folder
         for p in self.sources():
-            if p.suffix in {".h", ".hxx", ".hcu"}:
+            if p.suffix in {".h", ".hxx", ".cuh", ".hcu"}:
                 self.assertNotIn(p.name, owner, f"{p.name} exists in two folders")
                 owner[p.name] = folder_of(p)
         self.assertGreater(len(owner), 50)

@@ -38,7 +38,12 @@ main(int argc, char ** argv)
   module.Bind("viewpointTable", job.viewpointTable);
   module.Bind("viewpointSphere", job.viewpointSphere);
 
+  std::string device = "auto";
+  module.Bind("device", device)->check(CLI::IsMember({ "auto", "cpu", "cuda" }));
+
   return module.Run(argc, argv, [&](obscura::Module & m) {
+    // The run's device: a one-line notice when auto falls back; cuda without a GPU fails here, before any work.
+    [[maybe_unused]] const obscura::DeviceChoice deviceChoice = m.Device(device);
     job.strategy = obscura::ParseSlabStrategy(strategy, "strategy");
     job.transferFunction = tfFile.empty() ? preset : tfFile;
     job.width = size[0];

@@ -68,7 +68,12 @@ main(int argc, char ** argv)
   module.Bind("saliencyThreshold", scene.saliencyThreshold);
   module.Bind("saliencyGain", scene.saliencyGain)->check(CLI::NonNegativeNumber);
 
+  std::string device = "auto";
+  module.Bind("device", device)->check(CLI::IsMember({ "auto", "cpu", "cuda" }));
+
   return module.Run(argc, argv, [&](obscura::Module & m) {
+    m.Device(device); // a one-line notice when auto falls back; cuda without a GPU fails here, before any work
+    scene.device = obscura::ParseComputeDevice(device);
     scene.transferFunction = tfFile.empty() ? preset : tfFile;
     scene.width = size[0];
     scene.height = size[1];

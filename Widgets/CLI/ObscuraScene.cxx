@@ -20,6 +20,9 @@ main(int argc, char ** argv)
   bool compress = false;
   module.Bind("compress", compress);
 
+  std::string device = "auto";
+  module.Bind("device", device)->check(CLI::IsMember({ "auto", "cpu", "cuda" }));
+
   return module.Run(argc, argv, [&](obscura::Module & m) {
     obscura::SetDefaultWriteCompression(compress ? obscura::WriteCompression::Gzip : obscura::WriteCompression::Raw);
     if (!outputDirectory.empty())
@@ -35,6 +38,9 @@ main(int argc, char ** argv)
     obscura::Scene    scene = obscura::ReadScene(sceneFile, dir);
     if (!volume.empty())
       scene.volume = volume;
+    if (m.App().count("--device") > 0) // given on the command line: it overrides the scene file's "device"
+      scene.device = obscura::ParseComputeDevice(device);
+    m.Device(obscura::ToString(scene.device));
     scene.Validate(sceneFile);
     for (const std::string * o : { &scene.outputs.image,
                                    &scene.outputs.visibility,

@@ -22,7 +22,12 @@ main(int argc, char ** argv)
   bool compress = false;
   module.Bind("compress", compress);
 
+  std::string device = "auto";
+  module.Bind("device", device)->check(CLI::IsMember({ "auto", "cpu", "cuda" }));
+
   return module.Run(argc, argv, [&](obscura::Module & m) {
+    // The run's device: a one-line notice when auto falls back; cuda without a GPU fails here, before any work.
+    [[maybe_unused]] const obscura::DeviceChoice deviceChoice = m.Device(device);
     obscura::SetDefaultWriteCompression(compress ? obscura::WriteCompression::Gzip : obscura::WriteCompression::Raw);
     obscura::EnsureNotAnInput(output, { input });
     m.RegisterOutput(output);

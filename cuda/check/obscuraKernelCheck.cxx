@@ -1,0 +1,176 @@
+/** \file
+ * \brief obscura-kernel-check: runs every kernel (or the cases named) on the chosen backend over the test vectors
+ * the CPU build made, compares each output with the CPU reference, times it, and writes one JSON object.
+ *
+ *   obscura-kernel-check --vectors DIR [--backend emulated|device] [--runs N] [--json FILE] [--list] [CASE...]
+ *
+ * Exit status: 0 when every case passes, 1 when one fails or cannot run, 2 on a bad command line, 77 (ctest's
+ * SKIP) when the device is asked for and this build or machine has none. */
+#include "obscuraCheckSupport.h"
+#include "obscuraCudaDevice.h"
+
+#include <algorithm>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+namespace
+{
+std::string
+Quoted(const std::string & s)
+{
+  std::string out = "\"";
+  for (char c : s)
+  {
+    if (c == '"' || c == '\\')
+      out += '\\';
+    out += c == '\n' ? ' ' : c;
+  }
+  return out + "\"";
+}
+
+double
+Median(std::vector<double> v)
+{
+  if (v.empty())
+    return 0.0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+} // namespace
+
+int
+main(int argc, char ** argv)
+{
+  using namespace obscura::check;
+  CheckContext             context;
+  std::string              json;
+  std::vector<std::string> only;
+  bool                     list = false;
+  for (int i = 1; i < argc; ++i)
+  {
+    const std::string a = argv[i];
+    auto              value = [&]() -> std::string {
+      if (i + 1 >= argc)
+      {
+        std::cerr << "obscura-kernel-check: " << a << " needs a value\n";
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--vectors")
+      context.vectors = value();
+    else if (a == "--backend")
+    {
+      const std::string b = value();
+      if (b != "emulated" && b != "device")
+      {
+        std::cerr << "obscura-kernel-check: --backend: '" << b << "' is not emulated or device\n";
+        return 2;
+      }
+      context.backend = b == "device" ? Backend::Device : Backend::Emulated;
+    }
+    else if (a == "--runs")
+      context.runs = std::max(1, std::atoi(value().c_str()));
+    else if (a == "--json")
+      json = value();
+    else if (a == "--list")
+      list = true;
+    else if (!a.empty() && a[0] == '-')
+    {
+      std::cerr << "obscura-kernel-check: unknown option " << a << "\n";
+      return 2;
+    }
+    else
+      only.push_back(a);
+  }
+  const auto & checks = RegisteredChecks();
+  if (list)
+  {
+    for (const auto & [name, f] : checks)
+      std::cout << name << "\n";
+    return 0;
+  }
+  for (const std::string & name : only)
+    if (std::none_of(checks.begin(), checks.end(), [&](const auto & c) { return c.first == name; }))
+    {
+      std::cerr << "obscura-kernel-check: no case '" << name << "' (--list shows them)\n";
+      return 2;
+    }
+  if (context.vectors.empty())
+  {
+    std::cerr << "obscura-kernel-check: --vectors DIR is required\n";
+    return 2;
+  }
+  if (std::ifstream missing(context.vectors + "/MISSING-DATA"); missing)
+  {
+    std::string why;
+    std::getline(missing, why);
+    std::cout << "obscura-kernel-check: SKIP: " << why << "\n";
+    return 77;
+  }
+  std::string device = "CPU-emulated launch";
+  if (context.backend == Backend::Device)
+  {
+    std::string reason;
+    if (!obscura::CudaDeviceAvailable(reason))
+    {
+      std::cout << "obscura-kernel-check: SKIP: " << reason << "\n";
+      return 77;
+    }
+    device = obscura::CudaDeviceName();
+  }
+
+  std::ostringstream out;
+  out << std::setprecision(9)
+      << "{\n  \"backend\": " << Quoted(context.backend == Backend::Device ? "device" : "emulated")
+      << ",\n  \"device\": " << Quoted(device) << ",\n  \"runs\": " << context.runs << ",\n  \"cases\": [";
+  bool allPass = true, firstCase = true;
+  for (const auto & [name, function] : checks)
+  {
+    if (!only.empty() && std::find(only.begin(), only.end(), name) == only.end())
+      continue;
+    CaseResult r;
+    try
+    {
+      r = function(context);
+    }
+    catch (const std::exception & e)
+    {
+      r.pass = false;
+      r.detail = std::string("error: ") + e.what();
+    }
+    allPass = allPass && r.pass;
+    std::cout << (r.pass ? "PASS " : "FAIL ") << name << ": " << r.detail;
+    if (!r.kernelMs.empty())
+      std::cout << "; kernel " << Median(r.kernelMs) << " ms (median of " << r.kernelMs.size() << "), CPU path "
+                << r.cpuMs << " ms";
+    std::cout << "\n";
+    out << (firstCase ? "\n" : ",\n") << "    {\"name\": " << Quoted(name)
+        << ", \"pass\": " << (r.pass ? "true" : "false") << ", \"detail\": " << Quoted(r.detail)
+        << ", \"max_abs_error\": " << r.maxAbsError << ", \"bound\": " << r.bound
+        << ", \"kernel_ms_median\": " << Median(r.kernelMs) << ", \"kernel_ms\": [";
+    for (std::size_t k = 0; k < r.kernelMs.size(); ++k)
+      out << (k ? ", " : "") << r.kernelMs[k];
+    out << "], \"cpu_ms\": " << r.cpuMs;
+    for (const auto & [key, value] : r.extra)
+      out << ", " << Quoted(key) << ": " << value;
+    out << "}";
+    firstCase = false;
+  }
+  out << "\n  ],\n  \"all_pass\": " << (allPass ? "true" : "false") << "\n}\n";
+  if (!json.empty())
+  {
+    const std::string partial = json + ".partial"; // a reader never sees half a file
+    std::ofstream     file(partial);
+    file << out.str();
+    file.close();
+    if (!file || std::rename(partial.c_str(), json.c_str()) != 0)
+    {
+      std::cerr << "obscura-kernel-check: " << json << ": cannot write\n";
+      return 1;
+    }
+  }
+  return allPass ? 0 : 1;
+}
