@@ -51,8 +51,8 @@ VectorSources::Ch2Slab()
     const VolumeType::Pointer ch2 = ReadVolume(mricronData + "/ch2better.nii.gz");
     auto                      region = ch2->GetLargestPossibleRegion();
     const auto                depth = region.GetSize(2);
-    region.SetIndex(2, region.GetIndex(2) + static_cast<itk::IndexValueType>(depth / 2 - 12));
-    region.SetSize(2, 24);
+    region.SetIndex(2, region.GetIndex(2) + static_cast<itk::IndexValueType>(depth / 2 - 6));
+    region.SetSize(2, 12);
     auto roi = itk::RegionOfInterestImageFilter<VolumeType, VolumeType>::New();
     roi->SetInput(ch2);
     roi->SetRegionOfInterest(region);

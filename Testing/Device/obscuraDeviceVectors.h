@@ -23,7 +23,7 @@ public:
   /** CT_AVM (../shared/data) subsampled by 2 on every axis: 128 x 121 x 77. */
   VolumeType::Pointer
   CtHalf();
-  /** ch2better (mricron-data) at full resolution, the 24 axial slices around its centre. */
+  /** ch2better (mricron-data) at full resolution, the 12 axial slices around its centre (5.3 MiB). */
   VolumeType::Pointer
   Ch2Slab();
   /** The paths, for families that read more (e.g. the AAL atlas). */
