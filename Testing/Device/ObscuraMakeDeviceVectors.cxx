@@ -97,6 +97,14 @@ VectorWriter::Volume(const std::string & name, const VolumeType * v)
   g << "\n";
 }
 
+std::string
+VectorWriter::SharedVolume(const std::string & name, const VolumeType * volume)
+{
+  if (m_Shared.insert(name).second)
+    Volume(name, volume);
+  return name;
+}
+
 void
 VectorWriter::Floats(const std::string & name, const float * data, std::size_t count)
 {

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,10 @@ public:
   /** `<name>.f32` and `<name>.grid`. */
   void
   Volume(const std::string & name, const VolumeType * volume);
+  /** The shared inputs, written once however many families use them: "ct-half" (VectorSources::CtHalf()) and
+   * "ch2-slab" (VectorSources::Ch2Slab()). Returns the name to put in a case file. */
+  std::string
+  SharedVolume(const std::string & name, const VolumeType * volume);
   void
   Floats(const std::string & name, const float * data, std::size_t count);
   void
@@ -65,9 +70,10 @@ public:
 
 private:
   void
-              Raw(const std::string & file, const void * data, std::size_t bytes);
-  std::string m_Folder;
-  std::size_t m_Bytes = 0;
+                        Raw(const std::string & file, const void * data, std::size_t bytes);
+  std::string           m_Folder;
+  std::size_t           m_Bytes = 0;
+  std::set<std::string> m_Shared;
 };
 
 /** Milliseconds `work` takes (the median of `runs` runs), for a case's cpu_ms. */
