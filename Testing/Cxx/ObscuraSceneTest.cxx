@@ -526,7 +526,8 @@ TEST(SceneFile, BadScenesAreOneLineErrorsNamingTheFile)
                              R"({"outputs": {}})",
                              R"({"volume": "a.nrrd", "effects": ["sparkle"]})",
                              R"({"volume": "a.nrrd", "camera": {"viewpoints": 100}})",
-                             R"({"volume": "a.nrrd", "render": {"size": [0, 10]}})" })
+                             R"({"volume": "a.nrrd", "render": {"size": [0, 10]}})",
+                             R"({"volume": "a.nrrd", "device": "gpu"})" })
   {
     std::ofstream(path) << text;
     try
@@ -669,4 +670,82 @@ TEST(SceneRun, DataDrivenObscuranceHighRendersAsItsExplicitValue)
   given.outputs.image = f.dir + "/given.png";
   RunScene(given);
   EXPECT_EQ(FileBytes(s.outputs.image), FileBytes(given.outputs.image));
+}
+
+namespace
+{
+/** Sets an environment variable for one scope (the device choice reads OBSCURA_CUDA_EMULATE). */
+struct ScopedEnvironment
+{
+  std::string name;
+  ScopedEnvironment(std::string n, const char * value)
+    : name(std::move(n))
+  {
+    setenv(name.c_str(), value, 1);
+  }
+  ~ScopedEnvironment() { unsetenv(name.c_str()); }
+};
+} // namespace
+
+// The device of each stage is in the report: the shading gradient has a kernel, the render (so far) does not. The
+// emulated kernel computes the gradient's bits, so the image is byte-identical to the CPU run's.
+TEST(SceneRun, TheReportNamesEachStagesDeviceAndTheKernelPathGivesTheSameImage)
+{
+  Fixture f;
+  Scene   s;
+  s.volume = f.volume;
+  s.transferFunction = f.tf;
+  s.width = s.height = 48;
+  s.shading = true;
+  s.direction = glm::dvec3(0.3, 0.2, 1);
+  s.device = ComputeDevice::Cpu;
+  s.outputs.image = f.dir + "/cpu.png";
+  const SceneReport cpu = RunScene(s);
+  auto              stage = [](const SceneReport & r, const std::string & name) {
+    for (const auto & st : r.stages)
+      if (st.name == name)
+        return st;
+    ADD_FAILURE() << "no stage " << name;
+    return StageReport::Stage{};
+  };
+  EXPECT_TRUE(stage(cpu, "gradient").run);
+  EXPECT_EQ(stage(cpu, "gradient").device, "CPU");
+  EXPECT_EQ(Result(cpu, "computeDevice"), "CPU");
+
+  ScopedEnvironment emulate("OBSCURA_CUDA_EMULATE", "1");
+  s.device = ComputeDevice::Cuda;
+  s.outputs.image = f.dir + "/kernels.png";
+  const SceneReport kernels = RunScene(s);
+  EXPECT_EQ(stage(kernels, "gradient").device, "CUDA kernels, emulated on the CPU");
+  EXPECT_EQ(Result(kernels, "computeDevice"), "CUDA kernels, emulated on the CPU");
+  EXPECT_EQ(FileBytes(s.outputs.image), FileBytes(f.dir + "/cpu.png"));
+  // The report file carries each computed stage's device.
+  s.outputs.report = f.dir + "/report.json";
+  RunScene(s);
+  const nlohmann::json j = nlohmann::json::parse(std::ifstream(s.outputs.report));
+  for (const auto & st : j.at("stages"))
+  {
+    if (st.at("name") == "gradient")
+    {
+      EXPECT_EQ(st.at("device"), "CUDA kernels, emulated on the CPU");
+    }
+  }
+}
+
+// `cuda` without a GPU (and without emulation) is a one-line error before any work, and writes nothing.
+TEST(SceneRun, CudaWithoutADeviceIsAOneLineErrorAndLeavesNothing)
+{
+  std::string reason;
+  if (CudaDeviceAvailable(reason))
+    GTEST_SKIP() << "this machine has a CUDA device";
+  Fixture f;
+  Scene   s;
+  s.volume = f.volume;
+  s.transferFunction = f.tf;
+  s.width = s.height = 32;
+  s.device = ComputeDevice::Cuda;
+  s.outputs.image = f.dir + "/render.png";
+  obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { RunScene(s); }),
+                              { "scene", "--device cuda: no CUDA device" });
+  EXPECT_FALSE(fs::exists(s.outputs.image));
 }
