@@ -81,6 +81,18 @@ struct Grid
   }
 };
 
+/** out[i] |= in[i] (dilate) or &= (erode) for i < count; the buffers do not overlap, so the loop vectorises. */
+void
+Combine(std::uint8_t * __restrict out, const std::uint8_t * __restrict in, int count, bool dilate)
+{
+  if (dilate)
+    for (int i = 0; i < count; ++i)
+      out[i] |= in[i];
+  else
+    for (int i = 0; i < count; ++i)
+      out[i] &= in[i];
+}
+
 /** Binary dilation (any voxel of the window set) or erosion (all set) of `m` along one axis with the window
  * [i - r, i + r]: a count slid along each line, O(voxels) whatever r. Across x the lines are the buffer's rows;
  * across y and z a whole row (or slice) of lines slides at once, so every read and write is sequential. Outside
@@ -91,10 +103,14 @@ BoxPass(std::vector<std::uint8_t> & m, const int n[3], int axis, int r, bool dil
 {
   if (r <= 0)
     return;
+  if (r > 32767)
+    throw Error("background", "a closing box wider than 65535 voxels");
   const int len = n[axis], full = 2 * r + 1;
   if (axis == 0)
   {
-    // Rows are independent: a slice of rows per work item.
+    // Rows are independent: a slice of rows per work item. Within a row the window is the OR (AND) of the row
+    // shifted by -r..r, each shift one contiguous byte loop the compiler vectorises (O(r n / lanes) against the
+    // sliding count's serial O(n)); an erosion's window reaching past the row's ends is unset.
     const std::size_t rowsPerSlice = std::size_t(n[1]);
     FilterThreader(nullptr)->ParallelizeArray(
       0,
@@ -103,18 +119,19 @@ BoxPass(std::vector<std::uint8_t> & m, const int n[3], int axis, int r, bool dil
         std::vector<std::uint8_t> line(len);
         for (std::size_t row = z * rowsPerSlice; row < (z + 1) * rowsPerSlice; ++row)
         {
-          const std::size_t base = row * len;
-          std::copy(m.begin() + base, m.begin() + base + len, line.begin());
-          int count = 0;
-          for (int k = 0; k <= std::min(r, len - 1); ++k)
-            count += line[k] != 0;
-          for (int i = 0; i < len; ++i)
+          std::uint8_t * out = m.data() + row * len;
+          std::copy(out, out + len, line.begin());
+          const int reach = std::min(r, len - 1);
+          for (int k = 1; k <= reach; ++k)
           {
-            m[base + i] = dilate ? count > 0 : count == full;
-            if (i + r + 1 < len)
-              count += line[i + r + 1] != 0;
-            if (i - r >= 0)
-              count -= line[i - r] != 0;
+            const std::uint8_t * in = line.data();
+            Combine(out, in + k, len - k, dilate);
+            Combine(out + k, in, len - k, dilate);
+          }
+          if (!dilate) // windows past either end hold an unset voxel outside the volume
+          {
+            std::fill(out, out + std::min(r, len), std::uint8_t(0));
+            std::fill(out + std::max(0, len - r), out + len, std::uint8_t(0));
           }
         }
       },
@@ -133,11 +150,15 @@ BoxPass(std::vector<std::uint8_t> & m, const int n[3], int axis, int r, bool dil
     blocks * runs,
     [&](itk::SizeValueType item) {
       const std::size_t base = (item / runs) * block, x0 = (item % runs) * kLines, x1 = std::min(stride, x0 + kLines);
-      std::vector<int>  count(x1 - x0, 0);
-      auto              add = [&](int row, int sign) {
+      std::vector<std::uint16_t> count(x1 - x0, 0); // 16-bit counts vectorise twice as wide as int
+      auto                       add = [&](int row, int sign) {
         const std::uint8_t * src = in.data() + base + std::size_t(row) * stride;
-        for (std::size_t x = x0; x < x1; ++x)
-          count[x - x0] += sign * (src[x] != 0);
+        if (sign > 0)
+          for (std::size_t x = x0; x < x1; ++x)
+            count[x - x0] = std::uint16_t(count[x - x0] + (src[x] != 0));
+        else
+          for (std::size_t x = x0; x < x1; ++x)
+            count[x - x0] = std::uint16_t(count[x - x0] - (src[x] != 0));
       };
       for (int k = 0; k <= std::min(r, len - 1); ++k)
         add(k, 1);
@@ -187,28 +208,120 @@ CloseObject(std::vector<std::uint8_t> & object, const VolumeType * volume, const
   return background;
 }
 
-/** Step 5 of the rule: a 6-connected flood fill from the border through voxels in `range`; clears `object` there.
- * Returns the number of background voxels. A scanline fill: each seed fills its whole run along x and seeds the
- * runs beside it in the four neighbouring rows, so coordinates are divided out once per run, not per voxel. The
- * fill reads one byte per voxel (`open`: in the range and not filled yet), made in parallel first; the fill itself
- * is sequential, so its result is the same for any thread count. TIndex is 32-bit when the volume allows (half the
- * stack's memory). */
+/** Step 5 of the rule: the voxels in `range` 6-connected to the border through voxels in `range` (and not already
+ * cleared in `object`); clears `object` there and returns their number. The set is defined by connectivity alone,
+ * so the order it is found in cannot change it. First, parallel sweeps: a filled voxel fills its open neighbour
+ * one way along each axis (along z a slice after the other, along y a row after the other, both over whole rows;
+ * along x a run of open voxels at a time), once forward and once back, which reaches most of a volume's air in
+ * six passes that every thread shares. Then the exact completion: a sequential scanline fill from every open voxel
+ * beside a filled one, through what the sweeps could not reach (a cavity entered from below, a winding tunnel).
+ * TIndex is 32-bit when the volume allows (half the stack's memory). */
 template <class TIndex>
 std::size_t
 FloodFromBorder(const Grid & grid, const float * v, const IntensityRange & range, std::vector<std::uint8_t> & object)
 {
-  const int                 nx = grid.n[0], ny = grid.n[1], nz = grid.n[2];
-  std::vector<std::uint8_t> fillable(grid.count);
+  const int         nx = grid.n[0], ny = grid.n[1], nz = grid.n[2];
+  const std::size_t slice = std::size_t(nx) * ny;
+  // state: 0 closed (object, or outside the range), 1 open (in range, not reached yet), 2 filled.
+  std::vector<std::uint8_t> state(grid.count);
   InRuns(grid.count, [&](std::size_t first, std::size_t last) {
     for (std::size_t i = first; i < last; ++i)
-      fillable[i] = object[i] && range.Contains(v[i]);
+      state[i] = object[i] && range.Contains(v[i]) ? 1 : 0;
   });
-  auto                open = [&](std::size_t i) { return fillable[i] != 0; };
-  std::vector<TIndex> stack;
   grid.ForEachBorderVoxel([&](std::size_t i) {
-    if (open(i))
-      stack.push_back(static_cast<TIndex>(i));
+    if (state[i] == 1)
+      state[i] = 2;
   });
+  std::uint8_t * st = state.data();
+  // Row `to` takes the fill of row `from`: an open voxel (1) beside a filled one (2) is filled; written
+  // branch-free so the byte loop vectorises.
+  auto take = [](std::uint8_t * to, const std::uint8_t * from, std::size_t count) {
+    for (std::size_t x = 0; x < count; ++x)
+      to[x] = std::uint8_t(to[x] + ((to[x] == 1) & (from[x] == 2)));
+  };
+  constexpr std::size_t kColumns = 8192; // a work item's share of a slice along z
+  for (int direction : { +1, -1 })
+  {
+    // Along z: each run of columns walks the slices in order.
+    FilterThreader(nullptr)->ParallelizeArray(
+      0,
+      (slice + kColumns - 1) / kColumns,
+      [&](itk::SizeValueType item) {
+        const std::size_t c0 = std::size_t(item) * kColumns, c1 = std::min(slice, c0 + kColumns);
+        for (int k = 1; k < nz; ++k)
+        {
+          const int z = direction > 0 ? k : nz - 1 - k, from = z - direction;
+          take(st + z * slice + c0, st + from * slice + c0, c1 - c0);
+        }
+      },
+      nullptr);
+    // Along y: each slice walks its rows in order.
+    FilterThreader(nullptr)->ParallelizeArray(
+      0,
+      nz,
+      [&](itk::SizeValueType z) {
+        for (int k = 1; k < ny; ++k)
+        {
+          const int y = direction > 0 ? k : ny - 1 - k, from = y - direction;
+          take(st + z * slice + std::size_t(y) * nx, st + z * slice + std::size_t(from) * nx, nx);
+        }
+      },
+      nullptr);
+    // Along x: a run of open voxels with a filled one in it fills whole.
+    FilterThreader(nullptr)->ParallelizeArray(
+      0,
+      nz,
+      [&](itk::SizeValueType z) {
+        for (std::size_t row = z * std::size_t(ny); row < (z + 1) * std::size_t(ny); ++row)
+        {
+          std::uint8_t * r = st + row * nx;
+          for (int x = 0; x < nx;)
+          {
+            if (r[x] == 0)
+            {
+              ++x;
+              continue;
+            }
+            int  end = x;
+            bool reached = false;
+            for (; end < nx && r[end] != 0; ++end)
+              reached = reached || r[end] == 2;
+            if (reached)
+              std::fill(r + x, r + end, std::uint8_t(2));
+            x = end;
+          }
+        }
+      },
+      nullptr);
+  }
+  // The completion, from every open voxel beside a filled one (found in parallel, slice by slice, in buffer order).
+  std::vector<std::vector<TIndex>> frontier(static_cast<std::size_t>(nz));
+  FilterThreader(nullptr)->ParallelizeArray(
+    0,
+    nz,
+    [&](itk::SizeValueType zz) {
+      const int z = int(zz);
+      for (int y = 0; y < ny; ++y)
+      {
+        const std::size_t row = (std::size_t(z) * ny + y) * nx;
+        for (int x = 0; x < nx; ++x)
+        {
+          const std::size_t i = row + x;
+          if (st[i] != 1)
+            continue;
+          const bool beside = (x > 0 && st[i - 1] == 2) || (x + 1 < nx && st[i + 1] == 2) ||
+                              (y > 0 && st[i - nx] == 2) || (y + 1 < ny && st[i + nx] == 2) ||
+                              (z > 0 && st[i - slice] == 2) || (z + 1 < nz && st[i + slice] == 2);
+          if (beside)
+            frontier[z].push_back(static_cast<TIndex>(i));
+        }
+      }
+    },
+    nullptr);
+  std::vector<TIndex> stack;
+  for (const std::vector<TIndex> & f : frontier)
+    stack.insert(stack.end(), f.begin(), f.end());
+  auto open = [&](std::size_t i) { return st[i] == 1; };
   // One seed per run of open voxels of `row` within [l, r].
   auto seedRuns = [&](std::size_t row, int l, int r) {
     const std::size_t base = row * nx;
@@ -220,7 +333,8 @@ FloodFromBorder(const Grid & grid, const float * v, const IntensityRange & range
           ++x;
       }
   };
-  std::size_t filled = 0;
+  // A scanline fill: each seed fills its whole run along x and seeds the runs beside it in the four neighbouring
+  // rows, so coordinates are divided out once per run, not per voxel.
   while (!stack.empty())
   {
     const std::size_t i = stack.back();
@@ -233,9 +347,7 @@ FloodFromBorder(const Grid & grid, const float * v, const IntensityRange & range
       --l;
     while (r + 1 < nx && open(base + r + 1))
       ++r;
-    std::fill(fillable.begin() + base + l, fillable.begin() + base + r + 1, std::uint8_t(0));
-    std::fill(object.begin() + base + l, object.begin() + base + r + 1, std::uint8_t(0));
-    filled += std::size_t(r - l + 1);
+    std::fill(st + base + l, st + base + r + 1, std::uint8_t(2));
     const int y = int(row % ny), z = int(row / ny);
     if (y > 0)
       seedRuns(row - 1, l, r);
@@ -246,7 +358,26 @@ FloodFromBorder(const Grid & grid, const float * v, const IntensityRange & range
     if (z + 1 < nz)
       seedRuns(row + ny, l, r);
   }
-  return filled;
+  // The filled voxels leave the object; their count per slice, summed in slice order.
+  std::vector<std::size_t> filled(std::size_t(nz), 0);
+  FilterThreader(nullptr)->ParallelizeArray(
+    0,
+    nz,
+    [&](itk::SizeValueType z) {
+      std::size_t n = 0;
+      for (std::size_t i = z * slice; i < (z + 1) * slice; ++i)
+      {
+        const bool background = st[i] == 2;
+        object[i] = std::uint8_t(object[i] & !background);
+        n += background;
+      }
+      filled[z] = n;
+    },
+    nullptr);
+  std::size_t total = 0;
+  for (std::size_t n : filled)
+    total += n;
+  return total;
 }
 
 std::size_t
@@ -339,34 +470,79 @@ DetectBackground(const VolumeType * volume, const BackgroundDetectionOptions & o
   using Extremes = std::pair<double, double>;
   const Extremes unset = { std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity() };
   double         lo = unset.first, hi = unset.second;
-  for (const Extremes & e : PerSlice(grid.n[2], unset, [&](int z, Extremes &e) {
+  // In float (a float's min is the same number in double) and branch-free, so the loop vectorises; x - x is 0
+  // exactly for the finite values only (NaN and infinities give NaN).
+  using FloatExtremes = std::pair<float, float>;
+  const FloatExtremes unsetFloat = { std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity() };
+  for (const FloatExtremes & e : PerSlice(grid.n[2], unsetFloat, [&](int z, FloatExtremes &e) {
+         float low = e.first, high = e.second;
          for (const float *p = v + z * slice, *end = p + slice; p != end; ++p)
-           if (std::isfinite(*p))
-           {
-             e.first = std::min(e.first, double(*p));
-             e.second = std::max(e.second, double(*p));
-           }
+         {
+           const float x = *p;
+           const bool  finite = x - x == 0.0f;
+           low = finite && x < low ? x : low;
+           high = finite && x > high ? x : high;
+         }
+         e = { low, high };
        }))
   {
-    lo = std::min(lo, e.first);
-    hi = std::max(hi, e.second);
+    lo = std::min(lo, double(e.first));
+    hi = std::max(hi, double(e.second));
   }
   if (!(lo < hi))
   {
     none.rule = "no background: the volume is constant";
     return none;
   }
-  const int           bins = o.bins;
-  const double        scale = bins / (hi - lo);
-  auto                binOf = [&](double x) { return std::min(bins - 1, static_cast<int>((x - lo) * scale)); };
+  const int    bins = o.bins;
+  const double scale = bins / (hi - lo);
+  auto         binOf = [&](double x) { return std::min(bins - 1, static_cast<int>((x - lo) * scale)); };
+  // One pass: each bin's count and its lowest and highest value (step 3's range is then read from the bins).
+  struct Bins
+  {
+    std::vector<std::uint32_t> count;
+    std::vector<float>         low, high;
+  };
+  const Bins          emptyBins{ std::vector<std::uint32_t>(bins, 0u),
+                        std::vector<float>(bins, unsetFloat.first),
+                        std::vector<float>(bins, unsetFloat.second) };
   std::vector<double> histogram(bins, 0.0), border(bins, 0.0);
-  for (const std::vector<double> &h : PerSlice(grid.n[2], histogram, [&](int z, std::vector<double> &h) {
+  std::vector<float>  binLow = emptyBins.low, binHigh = emptyBins.high;
+  for (const Bins & h : PerSlice(grid.n[2], emptyBins, [&](int z, Bins &h) {
+         // A run of equal values (a padded border, air) is counted once at its end: the bin's counter is then not
+         // a store-to-load chain through memory for every voxel. A non-finite value starts a run that counts
+         // nowhere (NaN never equals itself; an infinity's run is dropped the same way).
+         int           runBin = -1;
+         std::uint32_t run = 0;
+         float         previous = std::numeric_limits<float>::quiet_NaN();
          for (const float *p = v + z * slice, *end = p + slice; p != end; ++p)
-           if (std::isfinite(*p))
-             h[binOf(*p)] += 1.0;
+         {
+           const float x = *p;
+           if (x == previous)
+           {
+             ++run;
+             continue;
+           }
+           if (runBin >= 0)
+             h.count[runBin] += run;
+           previous = x;
+           run = 1;
+           runBin = std::isfinite(x) ? binOf(x) : -1;
+           if (runBin >= 0)
+           {
+             h.low[runBin] = std::min(h.low[runBin], x);
+             h.high[runBin] = std::max(h.high[runBin], x);
+           }
+         }
+         if (runBin >= 0)
+           h.count[runBin] += run;
        }))
     for (int b = 0; b < bins; ++b)
-      histogram[b] += h[b];
+    {
+      histogram[b] += double(h.count[b]);
+      binLow[b] = std::min(binLow[b], h.low[b]);
+      binHigh[b] = std::max(binHigh[b], h.high[b]);
+    }
   double borderVoxels = 0.0;
   grid.ForEachBorderVoxel([&](std::size_t i) {
     if (std::isfinite(v[i]))
@@ -412,21 +588,10 @@ DetectBackground(const VolumeType * volume, const BackgroundDetectionOptions & o
   IntensityRange range;
   range.lo = unset.first;
   range.hi = unset.second;
-  for (const Extremes & e : PerSlice(grid.n[2], unset, [&](int z, Extremes &e) {
-         for (const float *p = v + z * slice, *end = p + slice; p != end; ++p)
-           if (std::isfinite(*p))
-           {
-             const int b = binOf(*p);
-             if (b >= first && b <= last)
-             {
-               e.first = std::min(e.first, double(*p));
-               e.second = std::max(e.second, double(*p));
-             }
-           }
-       }))
+  for (int bin = first; bin <= last; ++bin)
   {
-    range.lo = std::min(range.lo, e.first);
-    range.hi = std::max(range.hi, e.second);
+    range.lo = std::min(range.lo, double(binLow[bin]));
+    range.hi = std::max(range.hi, double(binHigh[bin]));
   }
 
   // 4. An extreme of the intensities, and most of the border.

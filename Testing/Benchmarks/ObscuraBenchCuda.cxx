@@ -24,7 +24,7 @@ constexpr int kRuns = 3;
 /** A workload: what it is, and how to run it on a device choice. */
 struct Workload
 {
-  std::string                                name;
+  std::string                               name;
   std::function<void(const DeviceChoice &)> run;
 };
 
@@ -72,8 +72,8 @@ main(int argc, char ** argv)
   const VolumeType::Pointer volume = ReadVolume(ch2);
   out["volume"] = ch2;
   out["voxels"] = volume->GetLargestPossibleRegion().GetNumberOfPixels();
-  std::string reason;
-  const bool  gpu = CudaDeviceAvailable(reason) && std::getenv("OBSCURA_CUDA_EMULATE") == nullptr;
+  std::string  reason;
+  const bool   gpu = CudaDeviceAvailable(reason) && std::getenv("OBSCURA_CUDA_EMULATE") == nullptr;
   DeviceChoice gpuChoice;
   if (gpu)
     gpuChoice = ResolveComputeDevice(ComputeDevice::Cuda);

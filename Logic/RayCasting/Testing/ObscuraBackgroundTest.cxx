@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <random>
 #include <set>
 
@@ -77,6 +78,34 @@ TEST(Background, DarkAirAroundASphereKeepsTheCavity)
   EXPECT_EQ(b.object, SphereMap(12.0));
   EXPECT_EQ(b.backgroundVoxels, b.object.size() - Count(SphereMap(12.0)));
   EXPECT_NE(b.rule.find("lowest"), std::string::npos) << b.rule;
+}
+
+// NaN and infinite voxels, alone and in runs (the histogram counts a run of equal values at once), are ignored by
+// the histogram and never background: the detection equals the finite volume's, with those voxels object.
+TEST(Background, NonFiniteVoxelsInRunsAreIgnoredAndStayObject)
+{
+  const VolumeType::Pointer finite = SphereInAir();
+  const Background          reference = DetectBackground(finite, Bare());
+  VolumeType::Pointer       v = SphereInAir();
+  float *                   f = v->GetBufferPointer();
+  const float               nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  // In the air: a run of NaNs across a row's end, a run of +inf, a lone -inf, a NaN between two air voxels.
+  std::vector<std::size_t> special;
+  for (std::size_t i = 2 * kN - 3; i < 2 * kN + 4; ++i)
+    special.push_back(i), f[i] = nan;
+  for (std::size_t i = 5 * kN; i < 5 * kN + 6; ++i)
+    special.push_back(i), f[i] = inf;
+  special.push_back(7 * kN + 3), f[7 * kN + 3] = -inf;
+  special.push_back(9 * kN + 9), f[9 * kN + 9] = nan;
+  const Background b = DetectBackground(v, Bare());
+  ASSERT_TRUE(b.Found()) << b.rule;
+  EXPECT_EQ(b.range.lo, reference.range.lo);
+  EXPECT_EQ(b.range.hi, reference.range.hi);
+  std::vector<std::uint8_t> expected = reference.object;
+  for (std::size_t i : special)
+    expected[i] = 1;
+  EXPECT_EQ(b.object, expected);
+  EXPECT_EQ(b.backgroundVoxels, reference.backgroundVoxels - special.size());
 }
 
 TEST(Background, BrightBackgroundIsFoundAsTheHighestMode)
@@ -259,7 +288,8 @@ TEST(Background, FloodAndClosingEqualTheDefinitionsAppliedVoxelByVoxel)
         }
     return out;
   };
-  for (const auto & [r, m] : { std::pair{ 2, 1 }, std::pair{ 1, 0 }, std::pair{ 0, 1 } })
+  // r = 9: windows as wide as y (19) and wider than z (17), whose erosion keeps nothing of an axis that short.
+  for (const auto & [r, m] : { std::pair{ 2, 1 }, std::pair{ 1, 0 }, std::pair{ 0, 1 }, std::pair{ 9, 3 } })
   {
     std::vector<std::uint8_t> expected = object;
     if (r > 0)
