@@ -614,10 +614,11 @@ RenderSceneTurntable(const Scene & s, const SceneData & d, const VolumeGeometry 
  * against the transfer function's flag. */
 void
 RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, bool shade,
-            const glm::dvec3 & viewDirection, StageRunner & run)
+            const glm::dvec3 & viewDirection, const DeviceChoice & device, StageRunner & run)
 {
   const VolumeGeometry geometry = VolumeGeometry::FromImage(d.volume.GetPointer());
   VolumeRenderer       renderer;
+  renderer.SetDevice(device); // the turntable's frames too
   renderer.SetVolume(d.volume);
   renderer.SetClassification(d.classification);
   if (!d.perSlot.empty())
@@ -725,6 +726,7 @@ RenderImage(const Scene & s, const SceneData & d, const TransferFunction & tf, b
   FocusMeasures            measures;
   const bool               measure = !s.mip;
   const std::vector<float> rgba = renderer.Render(camera, rs, measure ? &measures : nullptr);
+  run.Device(device.label);
   run.Result("renderSamples", std::to_string(renderer.LastSampleCount()));
   if (measure)
   {
@@ -871,7 +873,7 @@ RunScene(const Scene & s, const StageProgress & progress, SceneCache * cache)
   });
   run.Run("best view", [&] { viewDirection = BestView(d, run); });
   run.Run("visibility pass", [&] { CastVisibility(s, d, viewDirection, run); });
-  run.Run("render", [&] { RenderImage(s, d, tf, shade, viewDirection, run); });
+  run.Run("render", [&] { RenderImage(s, d, tf, shade, viewDirection, device, run); });
   run.Run("viewpoint sphere", [&] {
     std::vector<double> selected(sphere.Size(), 0.0);
     selected[sphere.Nearest(viewDirection)] = 1.0;

@@ -152,18 +152,20 @@ TightenedTurntable(const VolumeRenderer & renderer, const Camera & start, const 
   RenderSettings preview = settings;
   preview.width = std::min(settings.width, std::max(96, settings.width / 4));
   preview.height = std::max(1, static_cast<int>(std::lround(double(preview.width) * settings.height / settings.width)));
-  ImageExtent drawn{ 1.0, -1.0, 1.0, -1.0 };
+  ImageExtent         drawn{ 1.0, -1.0, 1.0, -1.0 };
+  std::vector<Camera> turned;
   for (int k = 0; k < previews; ++k)
-  {
-    const Camera      turned = TurnedCamera(start, centre, axis, 2.0 * M_PI * k / previews);
-    const ImageExtent e = OpaqueExtent(renderer.Render(turned, preview), preview.width, preview.height, kDrawnAlpha);
+    turned.push_back(TurnedCamera(start, centre, axis, 2.0 * M_PI * k / previews));
+  // One sequence, so a device uploads the volume once for every preview.
+  renderer.RenderSequence(turned, preview, [&](int, const std::vector<float> & rgba) {
+    const ImageExtent e = OpaqueExtent(rgba, preview.width, preview.height, kDrawnAlpha);
     if (!(e.xMin <= e.xMax))
-      continue;
+      return;
     drawn = { std::min(drawn.xMin, e.xMin),
               std::max(drawn.xMax, e.xMax),
               std::min(drawn.yMin, e.yMin),
               std::max(drawn.yMax, e.yMax) };
-  }
+  });
   if (!(drawn.xMin <= drawn.xMax))
     return start;
   // One preview pixel of margin each way, as TightenedOnDrawing; symmetric across the axis' column.
@@ -179,7 +181,10 @@ RenderTurntable(const VolumeRenderer & renderer, const Camera & start, const glm
 {
   if (frames < 2)
     throw Error("turntable", "needs at least 2 frames, not " + std::to_string(frames));
+  std::vector<Camera> cameras;
   for (int k = 0; k < frames; ++k)
-    frame(k, renderer.Render(TurnedCamera(start, centre, axis, 2.0 * M_PI * k / frames), settings));
+    cameras.push_back(TurnedCamera(start, centre, axis, 2.0 * M_PI * k / frames));
+  // One sequence: on a device (VolumeRenderer::SetDevice) the volume, classification and gradient go up once.
+  renderer.RenderSequence(cameras, settings, frame);
 }
 } // namespace obscura

@@ -53,7 +53,8 @@ TightenedTurntable(const VolumeRenderer & renderer, const Camera & start, const 
  * every hook computed once by the caller), frame k from `start` turned by 2 pi k / frames about the line through
  * `centre` along `axis`, so frame 0 is the start view and the last frame leads back to it. Each image goes to
  * `frame(k, rgba)` in order, as VolumeRenderer::Render gives it; frames are rendered one after another, each
- * threaded over its pixels, so the images are the same for any thread count. Throws obscura::Error for fewer than
+ * threaded over its pixels (or by the renderer's device, VolumeRenderer::SetDevice, with the volume uploaded once
+ * for all frames), so the images are the same for any thread count. Throws obscura::Error for fewer than
  * two frames. */
 void
 RenderTurntable(const VolumeRenderer & renderer, const Camera & start, const glm::dvec3 & centre,

@@ -1,6 +1,8 @@
 #include "obscuraVolumeRenderer.h"
 #include "obscuraError.h"
 #include "obscuraFocusCutaway.h"
+#include "obscuraFilterDevice.h"
+#include "obscuraRender.h"
 #include "itkMultiThreaderBase.h"
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -337,6 +339,32 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s) const
 std::vector<float>
 VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMeasures * measures) const
 {
+  std::vector<float> image;
+  RenderFrames(
+    { camera }, s, measures, [&](int, std::vector<float> && rgba) { image = std::move(rgba); }, nullptr);
+  return image;
+}
+
+void
+VolumeRenderer::RenderSequence(const std::vector<Camera> & cameras, const RenderSettings & s,
+                               const std::function<void(int k, const std::vector<float> & rgba)> & frame) const
+{
+  RenderFrames(
+    cameras, s, nullptr, [&](int k, std::vector<float> && rgba) { frame(k, rgba); }, nullptr);
+}
+
+void
+VolumeRenderer::KernelInputs(const Camera & camera, const RenderSettings & s, const KernelInspector & use) const
+{
+  RenderFrames(
+    { camera }, s, nullptr, [](int, std::vector<float> &&) {}, &use);
+}
+
+void
+VolumeRenderer::RenderFrames(const std::vector<Camera> & cameras, const RenderSettings & s, FocusMeasures * measures,
+                             const std::function<void(int, std::vector<float> &&)> & frame,
+                             const KernelInspector *                                 inspect) const
+{
   if (!m_Volume)
     throw Error("renderer", "no volume set");
   const bool slotted = m_Slots != nullptr;
@@ -399,8 +427,6 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
   const EmptySpaceMap::BlockDistances & emptyDistance = composite ? transparent->blocks : allVisible;
   const std::uint8_t *                  cellsV = composite ? transparent->cells.data() : nullptr;
 
-  const PixelRays rays(camera, g, s.width, s.height);
-
   // Specular term k_s nl^p from a table (linear interpolation, error at most k_s p (p - 1) / (8 1024^2): 2.1e-6 at
   // Slicer's k_s = 0.2, p = 10; ObscuraShadingTest): std::pow per sample would cost as much as the interpolation.
   constexpr int       kSpecularEntries = 1024;
@@ -422,316 +448,488 @@ VolumeRenderer::Render(const Camera & camera, const RenderSettings & s, FocusMea
       return a;
     return a < s.ambientLow ? 0.0 : a > s.ambientHigh ? 1.0 : a;
   };
-  std::vector<float>       image(std::size_t(s.width) * s.height * 4);
-  std::atomic<std::size_t> totalSamples{ 0 };
-  // The focus measures' state, only when asked for: per-pixel records (reduced in pixel order afterwards) and the
-  // maps' geometric silhouettes.
-  std::vector<FocusPixel> focusPixels;
-  MaskSilhouette          silhouette;
-  const std::uint8_t *    focusV = (measures || cutaway) && m_FocusMask ? m_FocusMask->data() : nullptr;
-  if (measures)
+  const std::uint8_t * focusMapV = (measures || cutaway) && m_FocusMask ? m_FocusMask->data() : nullptr;
+  // The kernels (obscuraRenderKernel.h) render every frame with the volume and its hooks uploaded once; exploded
+  // views stay on the CPU threads.
+  if (inspect || (m_Device.kernels && m_ExplosionPlanes.empty()))
   {
-    silhouette.Build(g, m_FocusMask, m_ObjectMask);
-    focusPixels.resize(std::size_t(s.width) * s.height);
-  }
-
-  // The cutaway's cut: where each ray first samples the focus, then the funnel around the silhouette those depths
-  // draw.
-  FocusCutaway cut;
-  if (cutaway)
-    cut = FocusCutaway::Build(
-      FocusEntryDepths(rays, step), s.width, s.height, s.contextOpacity, s.cutawayMargin * std::min(s.width, s.height));
-
-  // One sample's premultiplication inputs: opacity for this step and shaded colour, from the classification `t`
-  // (the sample's slot's). Returns false for a sample that contributes nothing.
-  auto classifySample = [&](const SlotTable &        t,
-                            const TrilinearStencil & st,
-                            double                   value,
-                            const glm::dvec3 &       dir,
-                            std::uint64_t            sampleKey,
-                            double &                 alpha,
-                            glm::dvec3 &             c) OBSCURA_ALWAYS_INLINE -> bool {
-    const Classification & sc = *t.cls;
-    const std::size_t      e = t.index(value);
-    alpha = t.alpha[e];
-    if (alpha <= 0.0)
-      return false;
-    glm::dvec3 n(0.0);
-    double     gradientFactor = 1.0;
-    if (shade || gradientOpacity)
+    std::vector<kernels::RenderTable> kernelTables;
+    std::vector<double>               alphaAll;
+    std::vector<float>                opacityAll, rgbAll, gradientAll;
+    for (const SlotTable & t : tables)
     {
-      for (int q = 0; q < 8; ++q)
+      kernels::RenderTable k;
+      k.minimum = t.index.minimum;
+      k.scale = t.index.scale;
+      k.last = int(t.index.last);
+      k.scalarMin = t.cls->scalarMin;
+      k.scalarMax = t.cls->scalarMax;
+      k.first = int(alphaAll.size());
+      k.unitDistance = t.cls->unitDistance;
+      k.gradientFirst = int(gradientAll.size());
+      k.gradientCount = int(t.cls->gradientOpacity.size());
+      k.gradientMax = t.cls->gradientMax;
+      alphaAll.insert(alphaAll.end(), t.alpha.begin(), t.alpha.end());
+      opacityAll.insert(opacityAll.end(), t.cls->opacity.begin(), t.cls->opacity.end());
+      rgbAll.insert(rgbAll.end(), t.cls->rgb.begin(), t.cls->rgb.end());
+      gradientAll.insert(gradientAll.end(), t.cls->gradientOpacity.begin(), t.cls->gradientOpacity.end());
+      kernelTables.push_back(k);
+    }
+    kernels::RenderVolume v;
+    for (int a = 0; a < 3; ++a)
+    {
+      v.grid.size[a] = g.size[a];
+      v.grid.origin[a] = g.origin[a];
+      v.grid.blocks[a] = (g.size[a] + EmptySpaceMap::kBlock - 1) / EmptySpaceMap::kBlock;
+      for (int r = 0; r < 3; ++r)
+        v.grid.physicalToIndex[3 * a + r] = g.physicalToIndex[a][r];
+    }
+    v.values = values;
+    v.gradient = shade || gradientOpacity ? grad : nullptr;
+    v.ambient = ambientV;
+    v.opacity = opacityV;
+    v.colour = colourV;
+    v.offset = offsetV;
+    v.stipple = stippleV;
+    v.slots = slotsV;
+    v.focus = focusMapV;
+    v.blockDistance = composite ? emptyDistance.data() : nullptr;
+    v.cells = cellsV;
+    v.tables = kernelTables.data();
+    v.tableCount = int(kernelTables.size());
+    v.alpha = alphaAll.data();
+    v.opacityTable = opacityAll.data();
+    v.rgb = rgbAll.data();
+    v.gradientOpacity = gradientAll.empty() ? nullptr : gradientAll.data();
+    v.entries = int(alphaAll.size());
+    v.gradientEntries = int(gradientAll.size());
+    v.specular = specularTable.data();
+    kernels::RenderParameters p;
+    p.width = s.width;
+    p.height = s.height;
+    p.step = step;
+    p.composite = composite;
+    p.shade = shade;
+    p.gradientOpacity = gradientOpacity;
+    p.ambientMode = additiveAmbient ? 1 : multiplyAmbient ? 2 : 0;
+    p.remapAmbient = remapAmbient;
+    p.ambientLow = s.ambientLow;
+    p.ambientHigh = s.ambientHigh;
+    p.ambient = s.ambient;
+    p.diffuse = s.diffuse;
+    p.ambientWeight = s.ambientWeight;
+    p.ambientIntensity = s.ambientIntensity;
+    for (int ch = 0; ch < 3; ++ch)
+      p.background[ch] = s.background[ch];
+    p.earlyTermination = s.earlyTermination;
+    p.colorOffsetScale = s.colorOffsetScale;
+    p.stippleThreshold = s.stippleThreshold;
+    p.stippleDensity = s.stippleDensity;
+    p.stippleSeed = s.stippleSeed;
+    p.measures = measures != nullptr;
+    auto kernelCamera = [&](const PixelRays & rays) {
+      kernels::RenderCamera c;
+      for (int a = 0; a < 3; ++a)
       {
-        const float * gq = grad + 3 * st.offset[q];
-        n += st.weight[q] * glm::dvec3(gq[0], gq[1], gq[2]);
+        c.position[a] = rays.camera.position[a];
+        c.forward[a] = rays.forward[a];
+        c.right[a] = rays.right[a];
+        c.up[a] = rays.up[a];
       }
-      if (gradientOpacity && sc.UsesGradient())
-        gradientFactor = sc.gradientOpacity[sc.GradientIndex(glm::length(n))];
-    }
-    // The opacity factors (thesis eqs. 3.9 and 7.5, saliency) modulate the transfer function's opacity A(z), per
-    // unit distance, before the step correction, as the thesis writes them: 1 - (1 - m A)^(step / unit), not
-    // m (1 - (1 - A)^(step / unit)), which at CT_AVM's step (0.36 of the unit) is 12% larger for A = m = 0.5 and
-    // up to 2.3 times for a nearly opaque A under a small factor.
-    // Gradient opacity scales the corrected opacity, as VTK's mappers do, so a factor of 1 changes nothing.
-    if (opacityV)
-      alpha = Classification::OpacityForStep(
-        std::min(1.0, double(sc.opacity[e]) * st.Interpolate(opacityV)), step, sc.unitDistance);
-    alpha *= gradientFactor;
-    if (alpha <= 0.0)
-      return false;
-    c = glm::dvec3(sc.rgb[3 * e], sc.rgb[3 * e + 1], sc.rgb[3 * e + 2]);
-    if (colourV)
-      for (int ch = 0; ch < 3; ++ch)
-      {
-        double m = 0.0;
-        for (int q = 0; q < 8; ++q)
-          m += st.weight[q] * colourV[3 * st.offset[q] + ch];
-        c[ch] *= m;
-      }
-    if (stippleV)
+      c.halfW = rays.halfW;
+      c.halfH = rays.halfH;
+      c.parallel = rays.camera.parallel;
+      return c;
+    };
+    if (inspect)
     {
-      // Eq. 7.6 replaces the sample's colour by white or black; opacity stays the transfer function's.
-      const double n = st.Interpolate(stippleV);
-      const bool   white = n >= s.stippleThreshold || s.stippleDensity * n >= UniformFromKey(sampleKey, s.stippleSeed);
-      c = glm::dvec3(white ? 1.0 : 0.0);
-      return true;
+      (*inspect)(v, p, kernelCamera(PixelRays(cameras.front(), g, s.width, s.height)));
+      return;
     }
-    if (shade)
-    {
-      const double ambientTerm = ambientV ? ambientAt(st) : 1.0;
-      const double len = glm::length(n);
-      // Flat regions have no normal: they get the ambient term only.
-      const double nl = len > 1e-12 ? std::abs(glm::dot(n, dir)) / len : 0.0;
-      const double x = nl * kSpecularEntries;
-      const int    xi = static_cast<int>(x);
-      const double spec = specularTable[xi] + (x - xi) * (specularTable[xi + 1] - specularTable[xi]);
-      if (additiveAmbient)
-        c = (1.0 - s.ambientWeight) * (s.diffuse * nl * c + glm::dvec3(spec)) +
-            (s.ambientWeight * s.ambientIntensity * ambientTerm) * c;
-      else if (multiplyAmbient)
-        c = (s.diffuse * nl * c + glm::dvec3(spec)) * ambientTerm;
-      else
-        c = (s.ambient * ambientTerm + s.diffuse * nl) * c + glm::dvec3(spec);
-    }
-    else if (ambientV)
-      c *= s.ambientIntensity * ambientAt(st);
-    if (offsetV)
-      c = glm::max(c + glm::dvec3(s.colorOffsetScale * st.Interpolate(offsetV)), glm::dvec3(0.0));
-    return true;
-  };
-
-  // Marches the ray o + t d (index space) over [tEnter, tExit], compositing into colour and T (or tracking the
-  // maximum for MIP). Returns false once the ray is opaque enough to stop.
-  struct RayState
-  {
-    glm::dvec3  colour{ 0.0 };
-    double      T = 1.0;
-    double      maxValue = -std::numeric_limits<double>::infinity();
-    std::size_t maxSlot = 0; ///< the slot of the maximum's sample (MIP with slots)
-    std::size_t samples = 0;
-    double      focus = 0.0;        ///< F of the focus measures: sum of T alpha over focus samples
-    bool        focusHit = false;   ///< a focus sample was composited
-    bool        checkFocus = false; ///< the ray crosses the focus silhouette, so its samples may be focus samples
-    double      cutFloor = 0.0;     ///< the cutaway: the least T context samples in front of cutDepth may leave
-    double      cutDepth = 0.0;
-  };
-  // kExtended (a std::integral_constant) compiles the per-sample work of the focus measures, slots and the cutaway
-  // in or out: the plain path is the same code as without them.
-  auto marchSegment = [&](auto               kExtended,
-                          const glm::dvec3 & o,
-                          const glm::dvec3 & d,
-                          const glm::dvec3 & dir,
-                          double             tEnter,
-                          double             tExit,
-                          std::uint64_t      pixel,
-                          RayState &         ray) OBSCURA_NOINLINE -> bool {
-    constexpr bool extended = decltype(kExtended)::value;
-    // The running state in locals (registers) for the sample loop, written back once.
-    TrilinearStencil st;
-    glm::dvec3       colour = ray.colour;
-    double           T = ray.T, maxValue = ray.maxValue;
-    std::size_t      maxSlot = ray.maxSlot;
-    double           focus = ray.focus;
-    bool             focusHit = ray.focusHit;
-    const bool       checkFocus = ray.checkFocus;
-    const bool       cutting = ray.cutFloor > 0.0;
-    // Per sample, the nearest voxel is looked up only when something needs it (a slot, the focus map).
-    const bool  nearestNeeded = slotsV || checkFocus || cutting;
-    std::size_t samples = 0;
-    bool        open = true;
-    m_EmptySpace.MarchSamples(
-      emptyDistance, o, d, std::max(tEnter, 0.0), tExit, step, [&](const glm::dvec3 & ci, long k) {
-        ++samples;
-        if (cellsV && !cellsV[m_EmptySpace.CellOf(ci)])
-          return true; // transparent whatever the weights
-        st.Set(ci, g.size);
-        const double value = st.Interpolate(values);
-        if constexpr (!extended)
+    MaskSilhouette silhouette;
+    if (measures)
+      silhouette.Build(g, m_FocusMask, m_ObjectMask);
+    const std::size_t   pixels = std::size_t(s.width) * s.height;
+    std::vector<float>  image;
+    std::vector<double> focusSum(measures ? pixels : 0), transparency(measures ? pixels : 0);
+    FocusCutaway        cut;
+    kernels::RenderFrames(
+      KernelBackendOf(m_Device),
+      v,
+      p,
+      int(cameras.size()),
+      [&](int k, kernels::RenderFrame & f) {
+        const PixelRays rays(cameras[k], g, s.width, s.height);
+        f.camera = kernelCamera(rays);
+        if (cutaway)
         {
-          if (!composite)
+          // The cut's depths and funnel on the CPU (one march per pixel over the focus' box, then a sequential
+          // distance transform), as the CPU path builds them.
+          cut = FocusCutaway::Build(FocusEntryDepths(rays, step),
+                                    s.width,
+                                    s.height,
+                                    s.contextOpacity,
+                                    s.cutawayMargin * std::min(s.width, s.height));
+          f.cutLimit = cut.limit.data();
+          f.cutDepth = cut.depth.data();
+        }
+        image.assign(pixels * 4, 0.0f);
+        f.rgba = image.data();
+        f.focusSum = measures ? focusSum.data() : nullptr;
+        f.transparency = measures ? transparency.data() : nullptr;
+      },
+      [&](int k, const kernels::RenderFrame & f) {
+        m_LastSamples = f.samples;
+        if (measures)
+        {
+          // The silhouettes on the CPU (geometry only); a pixel's focus share counts where its ray crosses the
+          // focus' silhouette, as the CPU path tests only those rays' samples.
+          const PixelRays         rays(cameras[k], g, s.width, s.height);
+          std::vector<FocusPixel> focusPixels(pixels);
+          itk::MultiThreaderBase::New()->ParallelizeArray(
+            0,
+            s.height,
+            [&](itk::SizeValueType row) {
+              for (int col = 0; col < s.width; ++col)
+              {
+                glm::dvec3 origin, dir, o, d;
+                rays.Get(int(row), col, origin, dir, o, d);
+                const std::size_t pixel = std::size_t(row) * s.width + col;
+                double            tEnter, tExit;
+                std::uint8_t      bits = 0;
+                if (g.ClipRay(o, d, tEnter, tExit))
+                  bits = silhouette.Trace(o, d, std::max(tEnter, 0.0), tExit, 0);
+                FocusPixel & fp = focusPixels[pixel];
+                fp.focus = (bits & FocusPixel::kFocus) ? focusSum[pixel] : 0.0;
+                fp.total = 1.0 - transparency[pixel];
+                fp.silhouette = bits;
+              }
+            },
+            nullptr);
+          *measures = ReduceFocusMeasures(focusPixels, s.width, s.height);
+        }
+        frame(k, std::move(image));
+      });
+    return;
+  }
+  for (std::size_t frameIndex = 0; frameIndex < cameras.size(); ++frameIndex)
+  {
+    const Camera &           camera = cameras[frameIndex];
+    const PixelRays          rays(camera, g, s.width, s.height);
+    std::vector<float>       image(std::size_t(s.width) * s.height * 4);
+    std::atomic<std::size_t> totalSamples{ 0 };
+    // The focus measures' state, only when asked for: per-pixel records (reduced in pixel order afterwards) and the
+    // maps' geometric silhouettes.
+    std::vector<FocusPixel> focusPixels;
+    MaskSilhouette          silhouette;
+    const std::uint8_t *    focusV = (measures || cutaway) && m_FocusMask ? m_FocusMask->data() : nullptr;
+    if (measures)
+    {
+      silhouette.Build(g, m_FocusMask, m_ObjectMask);
+      focusPixels.resize(std::size_t(s.width) * s.height);
+    }
+
+    // The cutaway's cut: where each ray first samples the focus, then the funnel around the silhouette those depths
+    // draw.
+    FocusCutaway cut;
+    if (cutaway)
+      cut = FocusCutaway::Build(FocusEntryDepths(rays, step),
+                                s.width,
+                                s.height,
+                                s.contextOpacity,
+                                s.cutawayMargin * std::min(s.width, s.height));
+
+    // One sample's premultiplication inputs: opacity for this step and shaded colour, from the classification `t`
+    // (the sample's slot's). Returns false for a sample that contributes nothing.
+    auto classifySample = [&](const SlotTable &        t,
+                              const TrilinearStencil & st,
+                              double                   value,
+                              const glm::dvec3 &       dir,
+                              std::uint64_t            sampleKey,
+                              double &                 alpha,
+                              glm::dvec3 &             c) OBSCURA_ALWAYS_INLINE -> bool {
+      const Classification & sc = *t.cls;
+      const std::size_t      e = t.index(value);
+      alpha = t.alpha[e];
+      if (alpha <= 0.0)
+        return false;
+      glm::dvec3 n(0.0);
+      double     gradientFactor = 1.0;
+      if (shade || gradientOpacity)
+      {
+        for (int q = 0; q < 8; ++q)
+        {
+          const float * gq = grad + 3 * st.offset[q];
+          n += st.weight[q] * glm::dvec3(gq[0], gq[1], gq[2]);
+        }
+        if (gradientOpacity && sc.UsesGradient())
+          gradientFactor = sc.gradientOpacity[sc.GradientIndex(glm::length(n))];
+      }
+      // The opacity factors (thesis eqs. 3.9 and 7.5, saliency) modulate the transfer function's opacity A(z), per
+      // unit distance, before the step correction, as the thesis writes them: 1 - (1 - m A)^(step / unit), not
+      // m (1 - (1 - A)^(step / unit)), which at CT_AVM's step (0.36 of the unit) is 12% larger for A = m = 0.5 and
+      // up to 2.3 times for a nearly opaque A under a small factor.
+      // Gradient opacity scales the corrected opacity, as VTK's mappers do, so a factor of 1 changes nothing.
+      if (opacityV)
+        alpha = Classification::OpacityForStep(
+          std::min(1.0, double(sc.opacity[e]) * st.Interpolate(opacityV)), step, sc.unitDistance);
+      alpha *= gradientFactor;
+      if (alpha <= 0.0)
+        return false;
+      c = glm::dvec3(sc.rgb[3 * e], sc.rgb[3 * e + 1], sc.rgb[3 * e + 2]);
+      if (colourV)
+        for (int ch = 0; ch < 3; ++ch)
+        {
+          double m = 0.0;
+          for (int q = 0; q < 8; ++q)
+            m += st.weight[q] * colourV[3 * st.offset[q] + ch];
+          c[ch] *= m;
+        }
+      if (stippleV)
+      {
+        // Eq. 7.6 replaces the sample's colour by white or black; opacity stays the transfer function's.
+        const double n = st.Interpolate(stippleV);
+        const bool white = n >= s.stippleThreshold || s.stippleDensity * n >= UniformFromKey(sampleKey, s.stippleSeed);
+        c = glm::dvec3(white ? 1.0 : 0.0);
+        return true;
+      }
+      if (shade)
+      {
+        const double ambientTerm = ambientV ? ambientAt(st) : 1.0;
+        const double len = glm::length(n);
+        // Flat regions have no normal: they get the ambient term only.
+        const double nl = len > 1e-12 ? std::abs(glm::dot(n, dir)) / len : 0.0;
+        const double x = nl * kSpecularEntries;
+        const int    xi = static_cast<int>(x);
+        const double spec = specularTable[xi] + (x - xi) * (specularTable[xi + 1] - specularTable[xi]);
+        if (additiveAmbient)
+          c = (1.0 - s.ambientWeight) * (s.diffuse * nl * c + glm::dvec3(spec)) +
+              (s.ambientWeight * s.ambientIntensity * ambientTerm) * c;
+        else if (multiplyAmbient)
+          c = (s.diffuse * nl * c + glm::dvec3(spec)) * ambientTerm;
+        else
+          c = (s.ambient * ambientTerm + s.diffuse * nl) * c + glm::dvec3(spec);
+      }
+      else if (ambientV)
+        c *= s.ambientIntensity * ambientAt(st);
+      if (offsetV)
+        c = glm::max(c + glm::dvec3(s.colorOffsetScale * st.Interpolate(offsetV)), glm::dvec3(0.0));
+      return true;
+    };
+
+    // Marches the ray o + t d (index space) over [tEnter, tExit], compositing into colour and T (or tracking the
+    // maximum for MIP). Returns false once the ray is opaque enough to stop.
+    struct RayState
+    {
+      glm::dvec3  colour{ 0.0 };
+      double      T = 1.0;
+      double      maxValue = -std::numeric_limits<double>::infinity();
+      std::size_t maxSlot = 0; ///< the slot of the maximum's sample (MIP with slots)
+      std::size_t samples = 0;
+      double      focus = 0.0;        ///< F of the focus measures: sum of T alpha over focus samples
+      bool        focusHit = false;   ///< a focus sample was composited
+      bool        checkFocus = false; ///< the ray crosses the focus silhouette, so its samples may be focus samples
+      double      cutFloor = 0.0;     ///< the cutaway: the least T context samples in front of cutDepth may leave
+      double      cutDepth = 0.0;
+    };
+    // kExtended (a std::integral_constant) compiles the per-sample work of the focus measures, slots and the cutaway
+    // in or out: the plain path is the same code as without them.
+    auto marchSegment = [&](auto               kExtended,
+                            const glm::dvec3 & o,
+                            const glm::dvec3 & d,
+                            const glm::dvec3 & dir,
+                            double             tEnter,
+                            double             tExit,
+                            std::uint64_t      pixel,
+                            RayState &         ray) OBSCURA_NOINLINE -> bool {
+      constexpr bool extended = decltype(kExtended)::value;
+      // The running state in locals (registers) for the sample loop, written back once.
+      TrilinearStencil st;
+      glm::dvec3       colour = ray.colour;
+      double           T = ray.T, maxValue = ray.maxValue;
+      std::size_t      maxSlot = ray.maxSlot;
+      double           focus = ray.focus;
+      bool             focusHit = ray.focusHit;
+      const bool       checkFocus = ray.checkFocus;
+      const bool       cutting = ray.cutFloor > 0.0;
+      // Per sample, the nearest voxel is looked up only when something needs it (a slot, the focus map).
+      const bool  nearestNeeded = slotsV || checkFocus || cutting;
+      std::size_t samples = 0;
+      bool        open = true;
+      m_EmptySpace.MarchSamples(
+        emptyDistance, o, d, std::max(tEnter, 0.0), tExit, step, [&](const glm::dvec3 & ci, long k) {
+          ++samples;
+          if (cellsV && !cellsV[m_EmptySpace.CellOf(ci)])
+            return true; // transparent whatever the weights
+          st.Set(ci, g.size);
+          const double value = st.Interpolate(values);
+          if constexpr (!extended)
           {
-            maxValue = std::max(maxValue, value);
-            return true;
+            if (!composite)
+            {
+              maxValue = std::max(maxValue, value);
+              return true;
+            }
+            double     alpha;
+            glm::dvec3 c;
+            if (!classifySample(tables[0], st, value, dir, (pixel << 24) ^ static_cast<std::uint64_t>(k), alpha, c))
+              return true;
+            colour += (T * alpha) * c;
+            T *= 1.0 - alpha;
           }
-          double     alpha;
-          glm::dvec3 c;
-          if (!classifySample(tables[0], st, value, dir, (pixel << 24) ^ static_cast<std::uint64_t>(k), alpha, c))
-            return true;
-          colour += (T * alpha) * c;
-          T *= 1.0 - alpha;
+          else
+          {
+            std::size_t slot = 0;
+            bool        inFocus = false;
+            if (nearestNeeded)
+            {
+              const std::size_t nearest = NearestVoxel(st);
+              slot = slotsV ? slotsV[nearest] : 0;
+              inFocus = focusV && focusV[nearest];
+            }
+            if (!composite)
+            {
+              if (value > maxValue)
+              {
+                maxValue = value;
+                maxSlot = slot;
+              }
+              return true;
+            }
+            double     alpha;
+            glm::dvec3 c;
+            if (!classifySample(tables[slot], st, value, dir, (pixel << 24) ^ static_cast<std::uint64_t>(k), alpha, c))
+              return true;
+            // The cut: context in front of the focus accumulates at most the pixel's limit (1 - cutFloor); the sample
+            // that crosses it is thinned to reach it exactly, the ones after it vanish.
+            if (cutting && !inFocus && k * step < ray.cutDepth && T * (1.0 - alpha) < ray.cutFloor)
+            {
+              alpha = T > ray.cutFloor ? 1.0 - ray.cutFloor / T : 0.0;
+              if (!(alpha > 0.0))
+                return true;
+            }
+            if (checkFocus && inFocus)
+            {
+              focus += T * alpha;
+              focusHit = true;
+            }
+            colour += (T * alpha) * c;
+            T *= 1.0 - alpha;
+          }
+          if (T < s.earlyTermination)
+          {
+            open = false;
+            return false;
+          }
+          return true;
+        });
+      ray.colour = colour;
+      ray.T = T;
+      ray.maxValue = maxValue;
+      ray.samples += samples;
+      if constexpr (extended)
+      {
+        ray.maxSlot = maxSlot;
+        ray.focus = focus;
+        ray.focusHit = focusHit;
+      }
+      return open;
+    };
+
+    auto renderRow = [&](auto kExtended, itk::SizeValueType row) {
+      constexpr bool          extended = decltype(kExtended)::value;
+      RayState                ray;
+      std::size_t             samples = 0;
+      std::vector<RaySegment> segments;
+      for (int col = 0; col < s.width; ++col)
+      {
+        glm::dvec3 origin, dir, o, d;
+        rays.Get(int(row), col, origin, dir, o, d);
+        const std::size_t pixel = std::size_t(row) * s.width + col;
+        ray.colour = glm::dvec3(0.0);
+        ray.T = 1.0;
+        ray.maxValue = -std::numeric_limits<double>::infinity();
+        ray.maxSlot = 0;
+        ray.samples = 0;
+        ray.focus = 0.0;
+        ray.focusHit = false;
+        if constexpr (extended)
+          if (cutaway)
+          {
+            ray.cutFloor = 1.0 - cut.limit[pixel];
+            ray.cutDepth = cut.depth[pixel];
+          }
+        std::uint8_t silhouetteBits = 0;
+        double       tEnter, tExit;
+        if (m_ExplosionPlanes.empty())
+        {
+          if (g.ClipRay(o, d, tEnter, tExit))
+          {
+            // The silhouettes see the maps' cells whatever opacity, skipping or early termination do; only a ray
+            // that crosses the focus needs its samples tested (most rays of a small focus do not).
+            if constexpr (extended)
+              if (measures)
+              {
+                silhouetteBits = silhouette.Trace(o, d, std::max(tEnter, 0.0), tExit, 0);
+                ray.checkFocus = (silhouetteBits & FocusPixel::kFocus) != 0;
+              }
+            marchSegment(kExtended, o, d, dir, tEnter, tExit, pixel, ray);
+          }
         }
         else
         {
-          std::size_t slot = 0;
-          bool        inFocus = false;
-          if (nearestNeeded)
-          {
-            const std::size_t nearest = NearestVoxel(st);
-            slot = slotsV ? slotsV[nearest] : 0;
-            inFocus = focusV && focusV[nearest];
-          }
-          if (!composite)
-          {
-            if (value > maxValue)
-            {
-              maxValue = value;
-              maxSlot = slot;
-            }
-            return true;
-          }
-          double     alpha;
-          glm::dvec3 c;
-          if (!classifySample(tables[slot], st, value, dir, (pixel << 24) ^ static_cast<std::uint64_t>(k), alpha, c))
-            return true;
-          // The cut: context in front of the focus accumulates at most the pixel's limit (1 - cutFloor); the sample
-          // that crosses it is thinned to reach it exactly, the ones after it vanish.
-          if (cutting && !inFocus && k * step < ray.cutDepth && T * (1.0 - alpha) < ray.cutFloor)
-          {
-            alpha = T > ray.cutFloor ? 1.0 - ray.cutFloor / T : 0.0;
-            if (!(alpha > 0.0))
-              return true;
-          }
-          if (checkFocus && inFocus)
-          {
-            focus += T * alpha;
-            focusHit = true;
-          }
-          colour += (T * alpha) * c;
-          T *= 1.0 - alpha;
-        }
-        if (T < s.earlyTermination)
-        {
-          open = false;
-          return false;
-        }
-        return true;
-      });
-    ray.colour = colour;
-    ray.T = T;
-    ray.maxValue = maxValue;
-    ray.samples += samples;
-    if constexpr (extended)
-    {
-      ray.maxSlot = maxSlot;
-      ray.focus = focus;
-      ray.focusHit = focusHit;
-    }
-    return open;
-  };
-
-  auto renderRow = [&](auto kExtended, itk::SizeValueType row) {
-    constexpr bool          extended = decltype(kExtended)::value;
-    RayState                ray;
-    std::size_t             samples = 0;
-    std::vector<RaySegment> segments;
-    for (int col = 0; col < s.width; ++col)
-    {
-      glm::dvec3 origin, dir, o, d;
-      rays.Get(int(row), col, origin, dir, o, d);
-      const std::size_t pixel = std::size_t(row) * s.width + col;
-      ray.colour = glm::dvec3(0.0);
-      ray.T = 1.0;
-      ray.maxValue = -std::numeric_limits<double>::infinity();
-      ray.maxSlot = 0;
-      ray.samples = 0;
-      ray.focus = 0.0;
-      ray.focusHit = false;
-      if constexpr (extended)
-        if (cutaway)
-        {
-          ray.cutFloor = 1.0 - cut.limit[pixel];
-          ray.cutDepth = cut.depth[pixel];
-        }
-      std::uint8_t silhouetteBits = 0;
-      double       tEnter, tExit;
-      if (m_ExplosionPlanes.empty())
-      {
-        if (g.ClipRay(o, d, tEnter, tExit))
-        {
-          // The silhouettes see the maps' cells whatever opacity, skipping or early termination do; only a ray
-          // that crosses the focus needs its samples tested (most rays of a small focus do not).
+          // An exploded view: the ray's pieces in the displaced slabs, front to back.
+          ExplodedSegments(origin, dir, o, d, step, segments);
           if constexpr (extended)
             if (measures)
             {
-              silhouetteBits = silhouette.Trace(o, d, std::max(tEnter, 0.0), tExit, 0);
+              for (const RaySegment & segment : segments)
+                silhouetteBits =
+                  silhouette.Trace(segment.origin, d, std::max(segment.t0, 0.0), segment.t1, silhouetteBits);
               ray.checkFocus = (silhouetteBits & FocusPixel::kFocus) != 0;
             }
-          marchSegment(kExtended, o, d, dir, tEnter, tExit, pixel, ray);
+          for (const RaySegment & segment : segments)
+            if (!marchSegment(kExtended, segment.origin, d, dir, segment.t0, segment.t1, pixel, ray))
+              break;
         }
-      }
-      else
-      {
-        // An exploded view: the ray's pieces in the displaced slabs, front to back.
-        ExplodedSegments(origin, dir, o, d, step, segments);
+        samples += ray.samples;
+        glm::dvec3 colour = ray.colour;
+        double     T = ray.T;
+        if (!composite && ray.maxValue > -std::numeric_limits<double>::infinity())
+        {
+          const Classification & mc = *tables[ray.maxSlot].cls;
+          const std::size_t      e = mc.ScalarIndex(ray.maxValue);
+          const double           alpha = mc.opacity[e];
+          colour = alpha * glm::dvec3(mc.rgb[3 * e], mc.rgb[3 * e + 1], mc.rgb[3 * e + 2]);
+          T = 1.0 - alpha;
+        }
+        colour += T * s.background;
+        float * px4 = &image[pixel * 4];
+        for (int ch = 0; ch < 3; ++ch)
+          px4[ch] = static_cast<float>(std::min(1.0, colour[ch]));
+        px4[3] = static_cast<float>(1.0 - T);
         if constexpr (extended)
           if (measures)
           {
-            for (const RaySegment & segment : segments)
-              silhouetteBits =
-                silhouette.Trace(segment.origin, d, std::max(segment.t0, 0.0), segment.t1, silhouetteBits);
-            ray.checkFocus = (silhouetteBits & FocusPixel::kFocus) != 0;
+            FocusPixel & fp = focusPixels[pixel];
+            fp.focus = ray.focus;
+            fp.total = 1.0 - T;
+            fp.silhouette = silhouetteBits;
           }
-        for (const RaySegment & segment : segments)
-          if (!marchSegment(kExtended, segment.origin, d, dir, segment.t0, segment.t1, pixel, ray))
-            break;
       }
-      samples += ray.samples;
-      glm::dvec3 colour = ray.colour;
-      double     T = ray.T;
-      if (!composite && ray.maxValue > -std::numeric_limits<double>::infinity())
-      {
-        const Classification & mc = *tables[ray.maxSlot].cls;
-        const std::size_t      e = mc.ScalarIndex(ray.maxValue);
-        const double           alpha = mc.opacity[e];
-        colour = alpha * glm::dvec3(mc.rgb[3 * e], mc.rgb[3 * e + 1], mc.rgb[3 * e + 2]);
-        T = 1.0 - alpha;
-      }
-      colour += T * s.background;
-      float * px4 = &image[pixel * 4];
-      for (int ch = 0; ch < 3; ++ch)
-        px4[ch] = static_cast<float>(std::min(1.0, colour[ch]));
-      px4[3] = static_cast<float>(1.0 - T);
-      if constexpr (extended)
-        if (measures)
-        {
-          FocusPixel & fp = focusPixels[pixel];
-          fp.focus = ray.focus;
-          fp.total = 1.0 - T;
-          fp.silhouette = silhouetteBits;
-        }
-    }
-    totalSamples += samples;
-  };
-  // Measures, slots and the cutaway take the extended march; everything else the plain one.
-  if (measures || slotted || cutaway)
-    itk::MultiThreaderBase::New()->ParallelizeArray(
-      0, s.height, [&](itk::SizeValueType row) { renderRow(std::true_type{}, row); }, nullptr);
-  else
-    itk::MultiThreaderBase::New()->ParallelizeArray(
-      0, s.height, [&](itk::SizeValueType row) { renderRow(std::false_type{}, row); }, nullptr);
-  m_LastSamples = totalSamples;
-  if (measures)
-    *measures = ReduceFocusMeasures(focusPixels, s.width, s.height);
-  return image;
+      totalSamples += samples;
+    };
+    // Measures, slots and the cutaway take the extended march; everything else the plain one.
+    if (measures || slotted || cutaway)
+      itk::MultiThreaderBase::New()->ParallelizeArray(
+        0, s.height, [&](itk::SizeValueType row) { renderRow(std::true_type{}, row); }, nullptr);
+    else
+      itk::MultiThreaderBase::New()->ParallelizeArray(
+        0, s.height, [&](itk::SizeValueType row) { renderRow(std::false_type{}, row); }, nullptr);
+    m_LastSamples = totalSamples;
+    if (measures)
+      *measures = ReduceFocusMeasures(focusPixels, s.width, s.height);
+    frame(int(frameIndex), std::move(image));
+  }
 }
 } // namespace obscura

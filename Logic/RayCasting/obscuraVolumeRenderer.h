@@ -1,15 +1,24 @@
 #ifndef obscuraVolumeRenderer_h
 #define obscuraVolumeRenderer_h
 #include "obscuraClassification.h"
+#include "obscuraCudaDevice.h"
 #include "obscuraEmptySpaceMap.h"
 #include "obscuraFocusMeasures.h"
 #include "obscuraImageTypes.h"
 #include "obscuraRayGeometry.h"
 #include "itkCovariantVector.h"
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <utility>
 #include <vector>
+
+namespace obscura::kernels
+{
+struct RenderVolume;
+struct RenderParameters;
+struct RenderCamera;
+} // namespace obscura::kernels
 
 namespace obscura
 {
@@ -195,6 +204,35 @@ public:
    * `measures` nothing more is computed. Measures need composite blending (throws obscura::Error for MIP). */
   std::vector<float>
   Render(const Camera & camera, const RenderSettings & settings, FocusMeasures * measures) const;
+  /** Renders one image per camera, in order, each to `frame(k, rgba)`: the images Render(cameras[k], settings) gives.
+   * With a device (SetDevice), the volume, its hooks and the tables are uploaded once for all of them (a turntable). */
+  void
+  RenderSequence(const std::vector<Camera> & cameras, const RenderSettings & settings,
+                 const std::function<void(int k, const std::vector<float> & rgba)> & frame) const;
+
+  /** \brief Where Render runs: the production CPU path (the default), or, when `device.kernels`, the render kernel
+   * (cuda/kernels/obscuraRenderKernel.h) on the GPU or through the CPU-emulated launch. The kernel gives the CPU
+   * path's image bit for bit (emulated; on the GPU as well except with an opacity-modulation volume, whose per-sample
+   * expm1/log1p are CUDA's: the kernel check states the bound) and the same focus measures and sample count.
+   * Exploded views (SetExplosion) always run on the CPU threads; the cutaway's cut and the measures' silhouettes
+   * are computed on the CPU in either case. */
+  void
+  SetDevice(const DeviceChoice & device)
+  {
+    m_Device = device;
+  }
+  const DeviceChoice &
+  GetDevice() const
+  {
+    return m_Device;
+  }
+  /** The render kernel's inputs for (camera, settings), as the device path builds them (whatever SetDevice holds):
+   * calls `use` with views into buffers that live for the call. What the kernel check's test vectors record. */
+  using KernelInspector = std::function<void(const kernels::RenderVolume &, const kernels::RenderParameters &,
+                                             const kernels::RenderCamera &)>;
+  void
+  KernelInputs(const Camera & camera, const RenderSettings & settings, const KernelInspector & use) const;
+
   /** Samples taken by the last Render (for reports and benchmarks). */
   std::size_t
   LastSampleCount() const
@@ -204,6 +242,11 @@ public:
 
 private:
   struct PixelRays;
+  /** Render's work for a sequence of cameras (the prologue once), on the CPU threads or the kernels; with
+   * `inspect`, hands over the kernel's inputs for cameras[0] instead of rendering. */
+  void
+  RenderFrames(const std::vector<Camera> & cameras, const RenderSettings & settings, FocusMeasures * measures,
+               const std::function<void(int, std::vector<float> &&)> & frame, const KernelInspector * inspect) const;
   /** Per pixel, the depth at which its ray first samples the focus map (+infinity where it does not): on the
    * march's depth grid t = k step with the nearest-voxel rule, through each displaced slab's piece in turn. */
   std::vector<double>
@@ -253,6 +296,7 @@ private:
   VolumeGeometry                    m_Geometry;
   Classification                    m_Classification;
   EmptySpaceMap                     m_EmptySpace;
+  DeviceChoice                      m_Device;
   mutable std::size_t               m_LastSamples = 0;
 };
 } // namespace obscura

@@ -1,7 +1,9 @@
+#include "itkCentralDifferenceGradientImageFilter.h"
 #include "itkMultiThreaderBase.h"
 #include "obscuraError.h"
 #include "obscuraTestErrors.h"
 #include "obscuraTestVolumes.h"
+#include "obscuraTurntable.h"
 #include "obscuraVolumeRenderer.h"
 #include <gtest/gtest.h>
 #include <cmath>
@@ -353,4 +355,254 @@ TEST(VolumeRenderer, AmbientOcclusionAsAnAdditiveTerm)
   const auto img = scene.renderer.Render(Camera::LookingAt(scene.geometry, { 1, 0, 0 }, true), s);
   EXPECT_NEAR(Pixel(img, 11, 5, 5)[0], 0.4 * 1.5 * 0.5 * 0.8, 1e-6);
   EXPECT_NEAR(Pixel(img, 11, 5, 5)[2], 0.4 * 1.5 * 0.5 * 0.4, 1e-6);
+}
+
+namespace
+{
+/** The render kernel through the CPU-emulated launch (what --device cuda does with OBSCURA_CUDA_EMULATE=1). */
+DeviceChoice
+EmulatedKernels()
+{
+  DeviceChoice d;
+  d.kernels = true;
+  d.emulated = true;
+  d.label = "CUDA kernels, emulated on the CPU";
+  return d;
+}
+
+/** A blob with structure at every scale, its gradient and a volume of every hook, for the kernel's comparisons. */
+struct DeviceScene
+{
+  VolumeType::Pointer        volume, ambient, opacity, offset, stipple;
+  RGBVolumeType::Pointer     colour;
+  GradientImageType::Pointer gradient;
+  std::vector<std::uint8_t>  focus, slots;
+  DeviceScene()
+  {
+    std::mt19937                          rng(5);
+    std::uniform_real_distribution<float> u(0.f, 1.f);
+    auto radius = [](int x, int y, int z) { return std::hypot(x - 20.0, 0.9 * (y - 17.0), 1.1 * (z - 14.0)); };
+    volume = MakeVolume(40, 34, 28, 0.7, [&](int x, int y, int z) {
+      const double r = radius(x, y, z);
+      return r < 13 ? float(0.5 + 0.3 * std::sin(0.7 * x) * std::cos(0.5 * y) + 0.2 * u(rng)) : 0.f;
+    });
+    auto field = [&](const std::function<float(int, int, int)> & f) { return MakeVolume(40, 34, 28, 0.7, f); };
+    ambient = field([](int x, int y, int z) { return float(0.5 + 0.5 * std::cos(0.3 * (x + y - z))); });
+    opacity = field([](int x, int, int z) { return float(0.2 + 0.8 * ((x + z) % 7) / 6.0); });
+    offset = field([](int x, int y, int) { return float(std::sin(0.2 * x * y)); });
+    stipple = field([&](int, int, int) { return u(rng); });
+    colour = RGBVolumeType::New();
+    colour->CopyInformation(volume);
+    colour->SetRegions(volume->GetLargestPossibleRegion());
+    colour->Allocate();
+    for (std::size_t i = 0; i < volume->GetLargestPossibleRegion().GetNumberOfPixels(); ++i)
+      for (int ch = 0; ch < 3; ++ch)
+        colour->GetBufferPointer()[i][ch] = float((i * (ch + 3)) % 11) / 10.f;
+    auto filter = itk::CentralDifferenceGradientImageFilter<VolumeType, GradientImageType>::New();
+    filter->SetInput(volume);
+    filter->Update();
+    gradient = filter->GetOutput();
+    std::size_t i = 0;
+    for (int z = 0; z < 28; ++z)
+      for (int y = 0; y < 34; ++y)
+        for (int x = 0; x < 40; ++x, ++i)
+        {
+          focus.push_back(std::hypot(x - 22.0, y - 15.0, z - 14.0) < 5.0);
+          slots.push_back(x < 20 ? 0 : 1 + (y % 2));
+        }
+  }
+};
+
+/** The same render on the CPU path and through the emulated kernel: image bits, sample count and measures. */
+void
+ExpectKernelMatchesCpu(VolumeRenderer & renderer, const Camera & camera, const RenderSettings & s, bool measure,
+                       const char * what)
+{
+  SCOPED_TRACE(what);
+  FocusMeasures cpuMeasures, kernelMeasures;
+  renderer.SetDevice(DeviceChoice{});
+  const std::vector<float> cpu = renderer.Render(camera, s, measure ? &cpuMeasures : nullptr);
+  const std::size_t        cpuSamples = renderer.LastSampleCount();
+  renderer.SetDevice(EmulatedKernels());
+  const std::vector<float> kernel = renderer.Render(camera, s, measure ? &kernelMeasures : nullptr);
+  renderer.SetDevice(DeviceChoice{});
+  ASSERT_EQ(cpu.size(), kernel.size());
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < cpu.size(); ++i)
+    differing += std::memcmp(&cpu[i], &kernel[i], sizeof(float)) != 0;
+  EXPECT_EQ(differing, 0u);
+  EXPECT_EQ(cpuSamples, renderer.LastSampleCount());
+  EXPECT_GT(cpuSamples, 0u);
+  double drawn = 0.0;
+  for (std::size_t i = 3; i < cpu.size(); i += 4)
+    drawn += cpu[i];
+  EXPECT_GT(drawn, 20.0); // the comparison is over a picture, not an empty frame
+  if (measure)
+  {
+    EXPECT_EQ(cpuMeasures.focusPixels, kernelMeasures.focusPixels);
+    EXPECT_EQ(cpuMeasures.coveredPixels, kernelMeasures.coveredPixels);
+    EXPECT_EQ(cpuMeasures.contextPixels, kernelMeasures.contextPixels);
+    EXPECT_EQ(cpuMeasures.keptContextPixels, kernelMeasures.keptContextPixels);
+    EXPECT_EQ(cpuMeasures.focusOpacity, kernelMeasures.focusOpacity);
+    EXPECT_EQ(cpuMeasures.totalOpacity, kernelMeasures.totalOpacity);
+    EXPECT_EQ(cpuMeasures.outsideOpacity, kernelMeasures.outsideOpacity);
+  }
+}
+} // namespace
+
+TEST(VolumeRendererDevice, EmulatedKernelGivesTheCpuImageForEveryEffect)
+{
+  DeviceScene          d;
+  const VolumeGeometry geometry = VolumeGeometry::FromImage(d.volume.GetPointer());
+  const Camera         perspective = Camera::LookingAt(geometry, { 0.3, -0.8, 0.5 }, false);
+  const Camera         parallel = Camera::LookingAt(geometry, { -0.6, 0.2, -0.77 }, true);
+  Classification       cls = MakeClassification(
+    0, 1, 512, [](double v) { return v < 0.3 ? 0.f : float(0.6 * v); }, 0.9f, 0.6f, 0.4f);
+  for (std::size_t i = 0; i < cls.Size(); ++i)
+    cls.rgb[3 * i + 1] = float(i) / float(cls.Size()); // a colour ramp: lookups off by one entry show
+  RenderSettings s;
+  s.width = 48;
+  s.height = 40;
+  s.background = { 0.1, 0.2, 0.3 };
+  auto fresh = [&](VolumeRenderer & r) {
+    r.SetVolume(d.volume);
+    r.SetClassification(cls);
+    r.SetGradient(d.gradient);
+  };
+  {
+    VolumeRenderer r;
+    fresh(r);
+    ExpectKernelMatchesCpu(r, perspective, s, false, "shaded composite, perspective");
+    ExpectKernelMatchesCpu(r, parallel, s, false, "shaded composite, parallel");
+    RenderSettings mip = s;
+    mip.blend = BlendMode::MaximumIntensity;
+    ExpectKernelMatchesCpu(r, perspective, mip, false, "maximum intensity");
+    RenderSettings flat = s;
+    flat.shade = false;
+    flat.earlyTermination = 0.0;
+    ExpectKernelMatchesCpu(r, parallel, flat, false, "unshaded, no early termination");
+  }
+  {
+    VolumeRenderer r;
+    fresh(r);
+    r.SetAmbientVolume(d.ambient);
+    RenderSettings a = s;
+    for (auto mode : { RenderSettings::AmbientMode::Scale,
+                       RenderSettings::AmbientMode::Additive,
+                       RenderSettings::AmbientMode::Multiply })
+    {
+      a.ambientMode = mode;
+      a.ambientLow = mode == RenderSettings::AmbientMode::Multiply ? 0.2 : 0.0;
+      a.ambientHigh = mode == RenderSettings::AmbientMode::Multiply ? 0.7 : 1.0;
+      ExpectKernelMatchesCpu(r, perspective, a, false, "ambient modes");
+    }
+    a.shade = false;
+    ExpectKernelMatchesCpu(r, perspective, a, false, "unshaded ambient");
+  }
+  {
+    VolumeRenderer r;
+    fresh(r);
+    r.SetOpacityModulation(d.opacity);
+    r.SetColorModulation(d.colour);
+    r.SetColorOffset(d.offset);
+    RenderSettings e = s;
+    e.colorOffsetScale = 0.3;
+    ExpectKernelMatchesCpu(r, parallel, e, false, "opacity and colour modulation, colour offset");
+    r.SetStippleVolume(d.stipple);
+    e.stippleThreshold = 0.8;
+    e.stippleDensity = 0.6;
+    e.stippleSeed = 9;
+    ExpectKernelMatchesCpu(r, perspective, e, false, "stippling");
+  }
+  {
+    VolumeRenderer r;
+    fresh(r);
+    Classification gradientCls = cls;
+    gradientCls.gradientMax = 1.5;
+    gradientCls.gradientOpacity = { 0.1f, 0.5f, 0.9f, 1.0f };
+    r.SetClassification(gradientCls);
+    ExpectKernelMatchesCpu(r, parallel, s, false, "gradient opacity");
+  }
+  {
+    VolumeRenderer r;
+    fresh(r);
+    r.SetFocusMask(&d.focus);
+    RenderSettings c = s;
+    c.focusContext = RenderSettings::FocusContext::Cutaway;
+    c.contextOpacity = 0.1;
+    ExpectKernelMatchesCpu(r, perspective, c, true, "cutaway with the focus measures");
+    ExpectKernelMatchesCpu(r, parallel, s, true, "focus measures");
+    std::vector<Classification> perSlot = { cls, cls, cls };
+    perSlot[1].rgb.assign(perSlot[1].rgb.size(), 0.3f);
+    perSlot[2].opacity.assign(perSlot[2].Size(), 0.05f);
+    r.SetSlots(&d.slots, perSlot);
+    ExpectKernelMatchesCpu(r, perspective, c, true, "slots and cutaway");
+    RenderSettings mip = s;
+    mip.blend = BlendMode::MaximumIntensity;
+    ExpectKernelMatchesCpu(r, parallel, mip, false, "slots, maximum intensity");
+  }
+}
+
+TEST(VolumeRendererDevice, BreakingTheKernelsInputsIsSeen)
+{
+  // The comparison can fail: the kernel given another specular power than the CPU path differs from it.
+  DeviceScene          d;
+  const VolumeGeometry geometry = VolumeGeometry::FromImage(d.volume.GetPointer());
+  const Camera         camera = Camera::LookingAt(geometry, { 0.3, -0.8, 0.5 }, false);
+  VolumeRenderer       r;
+  r.SetVolume(d.volume);
+  r.SetClassification(MakeClassification(0, 1, 256, [](double v) { return v < 0.3 ? 0.f : float(v); }));
+  r.SetGradient(d.gradient);
+  RenderSettings s;
+  s.width = s.height = 32;
+  const std::vector<float> cpu = r.Render(camera, s);
+  r.SetDevice(EmulatedKernels());
+  s.specularPower = 11.0;
+  const std::vector<float> kernel = r.Render(camera, s);
+  EXPECT_NE(0, std::memcmp(cpu.data(), kernel.data(), cpu.size() * sizeof(float)));
+}
+
+TEST(VolumeRendererDevice, TurntableOnTheKernelsGivesTheCpuFrames)
+{
+  DeviceScene          d;
+  const VolumeGeometry geometry = VolumeGeometry::FromImage(d.volume.GetPointer());
+  VolumeRenderer       r;
+  r.SetVolume(d.volume);
+  r.SetClassification(MakeClassification(0, 1, 256, [](double v) { return v < 0.3 ? 0.f : float(v); }));
+  r.SetGradient(d.gradient);
+  RenderSettings s;
+  s.width = 40;
+  s.height = 32;
+  const Camera                    start = Camera::LookingAt(geometry, { 1, 0, 0 }, true);
+  std::vector<std::vector<float>> cpu, kernel;
+  RenderTurntable(
+    r, start, geometry.centre, { 0, 0, 1 }, 5, s, [&](int, const std::vector<float> & f) { cpu.push_back(f); });
+  r.SetDevice(EmulatedKernels());
+  RenderTurntable(r, start, geometry.centre, { 0, 0, 1 }, 5, s, [&](int k, const std::vector<float> & f) {
+    EXPECT_EQ(int(kernel.size()), k);
+    kernel.push_back(f);
+  });
+  ASSERT_EQ(cpu.size(), 5u);
+  ASSERT_EQ(kernel.size(), 5u);
+  for (std::size_t k = 0; k < cpu.size(); ++k)
+    EXPECT_EQ(0, std::memcmp(cpu[k].data(), kernel[k].data(), cpu[k].size() * sizeof(float))) << "frame " << k;
+  EXPECT_NE(0, std::memcmp(cpu[0].data(), cpu[1].data(), cpu[0].size() * sizeof(float))); // the frames turn
+}
+
+TEST(VolumeRendererDevice, ExplodedViewsStayOnTheCpu)
+{
+  DeviceScene          d;
+  const VolumeGeometry geometry = VolumeGeometry::FromImage(d.volume.GetPointer());
+  const Camera         camera = Camera::LookingAt(geometry, { 1, 0.2, 0 }, true);
+  VolumeRenderer       r;
+  r.SetVolume(d.volume);
+  r.SetClassification(MakeClassification(0, 1, 256, [](double v) { return v < 0.3 ? 0.f : float(v); }));
+  r.SetGradient(d.gradient);
+  r.SetExplosion({ 0, 0, 1 }, { 0.0 }, { -3.0, 3.0 });
+  RenderSettings s;
+  s.width = s.height = 32;
+  const std::vector<float> cpu = r.Render(camera, s);
+  r.SetDevice(EmulatedKernels());
+  const std::vector<float> device = r.Render(camera, s);
+  EXPECT_EQ(0, std::memcmp(cpu.data(), device.data(), cpu.size() * sizeof(float)));
 }

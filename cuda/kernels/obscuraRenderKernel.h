@@ -1,0 +1,596 @@
+#ifndef obscuraRenderKernel_h
+#define obscuraRenderKernel_h
+/** \file
+ * \brief The shaded renderer (obscura::VolumeRenderer, Logic/RayCasting), one thread per pixel: the ray of the pixel
+ * (PixelRays), its clip to the sampled box (VolumeGeometry::ClipRay), the march on the global depth grid with the
+ * empty-space leaps and the per-cell transparency mask (EmptySpaceMap::MarchSamples), trilinear samples
+ * (TrilinearStencil), post-classification with the per-step tables, gradient opacity, Blinn-Phong with the
+ * specular table, the ambient modes and their remap, opacity and colour modulation, the colour offset, stippling,
+ * the cutaway's per-pixel limit, front-to-back compositing with early termination, and maximum-intensity
+ * projection. Every operation is the CPU renderer's, in its order (glm's dvec3 arithmetic written out
+ * component-wise), so the emulated launch gives its bits; on the device so does everything but the opacity
+ * modulation's expm1/log1p (CUDA's, not glibc's). The tables (per-step opacities, specular, empty space) are
+ * computed on the host by the renderer's own code and uploaded. */
+#include "obscuraKernelLaunch.h"
+
+#include <cmath>
+#include <cstdint>
+
+namespace obscura::kernels
+{
+/** One classification (a slot's, or the only one) in the flattened tables. */
+struct RenderTable
+{
+  double minimum = 0.0, scale = 1.0; ///< Classification::ScalarIndexer
+  int    last = 0;
+  double scalarMin = 0.0, scalarMax = 1.0; ///< Classification::ScalarIndex (MIP's final lookup)
+  int    first = 0;                        ///< entry 0 in alpha / opacity / rgb (rgb: 3 * first)
+  double unitDistance = 1.0;
+  int    gradientFirst = 0, gradientCount = 0; ///< gradient opacity entries; 0: none
+  double gradientMax = 1.0;
+};
+
+/** The volume's grid as the renderer's geometry holds it (VolumeGeometry), with the empty-space block grid. */
+struct RenderGrid
+{
+  int    size[3] = { 1, 1, 1 };
+  double origin[3] = { 0, 0, 0 };
+  double physicalToIndex[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 }; ///< glm's column-major order: [3 * column + row]
+  int    blocks[3] = { 1, 1, 1 };                            ///< EmptySpaceMap's 4^3 blocks per axis
+};
+
+/** A camera's frame as PixelRays computes it on the host (normalised forward, right, up; half extents). */
+struct RenderCamera
+{
+  double position[3] = { 0, 0, 1 }, forward[3] = { 0, 0, -1 }, right[3] = { 1, 0, 0 }, up[3] = { 0, 1, 0 };
+  double halfW = 1.0, halfH = 1.0;
+  bool   parallel = true;
+};
+
+/** RenderSettings as the sample loop uses them. */
+struct RenderParameters
+{
+  int           width = 1, height = 1;
+  double        step = 1.0;
+  bool          composite = true, shade = false, gradientOpacity = false;
+  int           ambientMode = 0; ///< with an ambient volume: 0 scale, 1 additive (eq. 3.7), 2 multiply (eq. 5.5)
+  bool          remapAmbient = false;
+  double        ambientLow = 0.0, ambientHigh = 1.0;
+  double        ambient = 0.1, diffuse = 0.7, ambientWeight = 0.5, ambientIntensity = 1.0;
+  double        background[3] = { 0, 0, 0 };
+  double        earlyTermination = 0.01;
+  double        colorOffsetScale = 0.0;
+  double        stippleThreshold = 1.0, stippleDensity = 1.0;
+  std::uint64_t stippleSeed = 1;
+  bool          measures = false; ///< write each pixel's focus sum and transparency
+};
+
+/** The volume, its hooks and the tables (one pointer per array; null where a hook is not set). */
+struct RenderVolume
+{
+  RenderGrid           grid;
+  const float *        values = nullptr;
+  const float *        gradient = nullptr; ///< 3 per voxel
+  const float *        ambient = nullptr;
+  const float *        opacity = nullptr;
+  const float *        colour = nullptr; ///< 3 per voxel
+  const float *        offset = nullptr;
+  const float *        stipple = nullptr;
+  const std::uint8_t * slots = nullptr;
+  const std::uint8_t * focus = nullptr;
+  const std::uint8_t * blockDistance = nullptr; ///< composite only: EmptySpaceMap::BlockDistances
+  const std::uint8_t * cells = nullptr;         ///< composite only: EmptySpaceMap::CellMask
+  const RenderTable *  tables = nullptr;
+  int                  tableCount = 0;
+  const double *       alpha = nullptr; ///< per-step opacities of every table, flattened
+  const float *        opacityTable = nullptr;
+  const float *        rgb = nullptr;
+  const float *        gradientOpacity = nullptr;
+  int                  entries = 0, gradientEntries = 0; ///< lengths of the flattened tables
+  const double *       specular = nullptr;               ///< kSpecularEntries + 2 values
+};
+
+constexpr int kSpecularEntries = 1024;
+
+/** The per-pixel work. Pointers are the executor's (device memory on the GPU). */
+struct RenderKernel
+{
+  RenderVolume         v;
+  RenderParameters     p;
+  RenderCamera         camera;
+  const double *       cutLimit = nullptr; ///< per pixel, with the cutaway
+  const double *       cutDepth = nullptr;
+  float *              rgba = nullptr;
+  double *             focusSum = nullptr;     ///< with measures: the sum of T alpha over focus samples
+  double *             transparency = nullptr; ///< with measures: T
+  unsigned long long * samples = nullptr;
+
+  struct V3
+  {
+    double x, y, z;
+  };
+  OBSCURA_HD static V3
+  Add(const V3 & a, const V3 & b)
+  {
+    return { a.x + b.x, a.y + b.y, a.z + b.z };
+  }
+  OBSCURA_HD static V3
+  Scale(double s, const V3 & a)
+  {
+    return { s * a.x, s * a.y, s * a.z };
+  }
+  OBSCURA_HD static double
+  Dot(const V3 & a, const V3 & b)
+  {
+    return a.x * b.x + a.y * b.y + a.z * b.z; // glm: (a * b).x + .y + .z
+  }
+  OBSCURA_HD static V3
+  Mul(const double * m, const V3 & v) // glm's mat3 * vec3
+  {
+    return { m[0] * v.x + m[3] * v.y + m[6] * v.z,
+             m[1] * v.x + m[4] * v.y + m[7] * v.z,
+             m[2] * v.x + m[5] * v.y + m[8] * v.z };
+  }
+  OBSCURA_HD static V3
+  Load(const double * a)
+  {
+    return { a[0], a[1], a[2] };
+  }
+  OBSCURA_HD static double
+  Min(double a, double b) // std::min(a, b)
+  {
+    return b < a ? b : a;
+  }
+  OBSCURA_HD static double
+  Max(double a, double b) // std::max(a, b)
+  {
+    return a < b ? b : a;
+  }
+  OBSCURA_HD static int
+  Clamp(int x, int lo, int hi)
+  {
+    return x < lo ? lo : hi < x ? hi : x;
+  }
+
+  /** TrilinearStencil::Set and Interpolate. */
+  struct Stencil
+  {
+    std::size_t offset[8];
+    double      weight[8];
+    OBSCURA_HD void
+    Set(const V3 & ci, const int size[3])
+    {
+      int          i0[3], i1[3];
+      double       f[3];
+      const double c[3] = { ci.x, ci.y, ci.z };
+      for (int a = 0; a < 3; ++a)
+      {
+        int lo = static_cast<int>(c[a] + 1.0) - 1;
+        f[a] = c[a] - lo;
+        int hi = lo + 1;
+        lo = lo < 0 ? 0 : lo;
+        hi = hi > size[a] - 1 ? size[a] - 1 : hi;
+        lo = lo > size[a] - 1 ? size[a] - 1 : lo;
+        i0[a] = lo;
+        i1[a] = hi;
+      }
+      const std::size_t sy = std::size_t(size[0]), sz = std::size_t(size[0]) * size[1];
+      const std::size_t x[2] = { std::size_t(i0[0]), std::size_t(i1[0]) }, y[2] = { i0[1] * sy, i1[1] * sy },
+                        z[2] = { i0[2] * sz, i1[2] * sz };
+      const double wx[2] = { 1.0 - f[0], f[0] }, wy[2] = { 1.0 - f[1], f[1] }, wz[2] = { 1.0 - f[2], f[2] };
+      int          k = 0;
+      for (int cz = 0; cz < 2; ++cz)
+        for (int b = 0; b < 2; ++b)
+        {
+          const double      wyz = wy[b] * wz[cz];
+          const std::size_t oyz = y[b] + z[cz];
+          for (int a = 0; a < 2; ++a, ++k)
+          {
+            offset[k] = x[a] + oyz;
+            weight[k] = wx[a] * wyz;
+          }
+        }
+    }
+    OBSCURA_HD double
+    Interpolate(const float * data) const
+    {
+      double s = 0.0;
+      for (int k = 0; k < 8; ++k)
+        s += weight[k] * static_cast<double>(data[offset[k]]);
+      return s;
+    }
+    /** NearestVoxel (obscuraFocusMeasures.h). */
+    OBSCURA_HD std::size_t
+               Nearest() const
+    {
+      int nearest = 0;
+      for (int q = 1; q < 8; ++q)
+        if (weight[q] > weight[nearest])
+          nearest = q;
+      return offset[nearest];
+    }
+  };
+
+  /** The renderer's UniformFromKey (SplitMix64's finaliser). */
+  OBSCURA_HD static double
+  UniformFromKey(std::uint64_t key, std::uint64_t seed)
+  {
+    std::uint64_t z = key + seed * 0x9E3779B97F4A7C15ull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return static_cast<double>(z >> 11) * 0x1.0p-53;
+  }
+
+  OBSCURA_HD int
+  BlockDistance(const V3 & ci) const
+  {
+    const double c[3] = { ci.x, ci.y, ci.z };
+    int          b[3];
+    for (int a = 0; a < 3; ++a)
+      b[a] = Clamp(static_cast<int>(c[a] + 0.5), 0, v.grid.size[a] - 1) / 4;
+    return v.blockDistance[(std::size_t(b[2]) * v.grid.blocks[1] + b[1]) * v.grid.blocks[0] + b[0]];
+  }
+  /** EmptySpaceMap::NextSampleOutsideEmptyCube. */
+  OBSCURA_HD long long
+  NextOutsideEmptyCube(const V3 & o, const V3 & d, long long k, int distance) const
+  {
+    const double t = k * p.step;
+    const V3     ci = Add(o, Scale(t, d));
+    const double c[3] = { ci.x, ci.y, ci.z }, dd[3] = { d.x, d.y, d.z };
+    const double grow = double(distance - 1) * 4;
+    double       exit = INFINITY;
+    for (int a = 0; a < 3; ++a)
+    {
+      const int b = Clamp(static_cast<int>(c[a] + 0.5), 0, v.grid.size[a] - 1) / 4;
+      if (dd[a] > 0.0)
+        exit = Min(exit, ((b + 1) * 4 - 0.5 + grow - c[a]) / dd[a]);
+      else if (dd[a] < 0.0)
+        exit = Min(exit, (b * 4 - 0.5 - grow - c[a]) / dd[a]);
+    }
+    const double next = ceil((t + exit) / p.step - 1e-6);
+    return next > double(k + 1) ? static_cast<long long>(next) : k + 1;
+  }
+  OBSCURA_HD std::size_t
+             CellOf(const V3 & ci) const
+  {
+    const double c[3] = { ci.x, ci.y, ci.z };
+    std::size_t  i[3];
+    for (int a = 0; a < 3; ++a)
+      i[a] = std::size_t(Clamp(static_cast<int>(c[a] + 1.0) - 1, 0, v.grid.size[a] - 1));
+    return (i[2] * std::size_t(v.grid.size[1]) + i[1]) * std::size_t(v.grid.size[0]) + i[0];
+  }
+  OBSCURA_HD std::size_t
+             ScalarIndexer(const RenderTable & t, double s) const
+  {
+    const double x = (s - t.minimum) * t.scale;
+    if (!(x > 0.0))
+      return 0;
+    if (x >= double(t.last))
+      return std::size_t(t.last);
+    return static_cast<std::size_t>(x + 0.5);
+  }
+  OBSCURA_HD double
+  AmbientAt(const Stencil & st) const
+  {
+    const double a = st.Interpolate(v.ambient);
+    if (!p.remapAmbient)
+      return a;
+    return a < p.ambientLow ? 0.0 : a > p.ambientHigh ? 1.0 : a;
+  }
+
+  /** The renderer's classifySample: false for a sample that contributes nothing. */
+  OBSCURA_HD bool
+  Classify(const RenderTable & t, const Stencil & st, double value, const V3 & dir, std::uint64_t key, double & alpha,
+           V3 & c) const
+  {
+    const std::size_t e = ScalarIndexer(t, value);
+    alpha = v.alpha[t.first + e];
+    if (alpha <= 0.0)
+      return false;
+    V3     n{ 0.0, 0.0, 0.0 };
+    double gradientFactor = 1.0;
+    if (p.shade || p.gradientOpacity)
+    {
+      for (int q = 0; q < 8; ++q)
+      {
+        const float * g = v.gradient + 3 * st.offset[q];
+        n = Add(n, Scale(st.weight[q], V3{ g[0], g[1], g[2] }));
+      }
+      if (p.gradientOpacity && t.gradientCount > 0)
+      {
+        // Classification::GradientIndex of |n|.
+        const double n1 = static_cast<double>(t.gradientCount - 1);
+        const double x = sqrt(Dot(n, n)) / t.gradientMax * n1;
+        const int    gi = !(x > 0.0) ? 0 : x >= n1 ? t.gradientCount - 1 : static_cast<int>(x + 0.5);
+        gradientFactor = v.gradientOpacity[t.gradientFirst + gi];
+      }
+    }
+    if (v.opacity)
+    {
+      // Classification::OpacityForStep of the modulated opacity: the one transcendental step (expm1, log1p).
+      const double a = Min(1.0, double(v.opacityTable[t.first + e]) * st.Interpolate(v.opacity));
+      alpha = a >= 1.0 ? 1.0 : a <= 0.0 ? 0.0 : -expm1(p.step / t.unitDistance * log1p(-a));
+    }
+    alpha *= gradientFactor;
+    if (alpha <= 0.0)
+      return false;
+    const float * rgb = v.rgb + 3 * (t.first + e);
+    c = V3{ rgb[0], rgb[1], rgb[2] };
+    if (v.colour)
+    {
+      double m[3];
+      for (int ch = 0; ch < 3; ++ch)
+      {
+        m[ch] = 0.0;
+        for (int q = 0; q < 8; ++q)
+          m[ch] += st.weight[q] * v.colour[3 * st.offset[q] + ch];
+      }
+      c = V3{ c.x * m[0], c.y * m[1], c.z * m[2] };
+    }
+    if (v.stipple)
+    {
+      const double s = st.Interpolate(v.stipple);
+      const bool   white = s >= p.stippleThreshold || p.stippleDensity * s >= UniformFromKey(key, p.stippleSeed);
+      c = white ? V3{ 1.0, 1.0, 1.0 } : V3{ 0.0, 0.0, 0.0 };
+      return true;
+    }
+    if (p.shade)
+    {
+      const double ambientTerm = v.ambient ? AmbientAt(st) : 1.0;
+      const double len = sqrt(Dot(n, n));
+      const double nl = len > 1e-12 ? fabs(Dot(n, dir)) / len : 0.0;
+      const double x = nl * kSpecularEntries;
+      const int    xi = static_cast<int>(x);
+      const double spec = v.specular[xi] + (x - xi) * (v.specular[xi + 1] - v.specular[xi]);
+      const V3     sp{ spec, spec, spec };
+      if (v.ambient && p.ambientMode == 1)
+        c = Add(Scale(1.0 - p.ambientWeight, Add(Scale(p.diffuse * nl, c), sp)),
+                Scale(p.ambientWeight * p.ambientIntensity * ambientTerm, c));
+      else if (v.ambient && p.ambientMode == 2)
+      {
+        const V3 lit = Add(Scale(p.diffuse * nl, c), sp);
+        c = V3{ lit.x * ambientTerm, lit.y * ambientTerm, lit.z * ambientTerm };
+      }
+      else
+        c = Add(Scale(p.ambient * ambientTerm + p.diffuse * nl, c), sp);
+    }
+    else if (v.ambient)
+    {
+      const double k = p.ambientIntensity * AmbientAt(st);
+      c = V3{ c.x * k, c.y * k, c.z * k };
+    }
+    if (v.offset)
+    {
+      const double o = p.colorOffsetScale * st.Interpolate(v.offset);
+      c = V3{ Max(c.x + o, 0.0), Max(c.y + o, 0.0), Max(c.z + o, 0.0) };
+    }
+    return true;
+  }
+
+  OBSCURA_HD void
+  operator()(const Index3 & i) const
+  {
+    if (i.x >= p.width || i.y >= p.height)
+      return;
+    const int         row = i.y, col = i.x;
+    const std::size_t pixel = std::size_t(row) * p.width + col;
+    // PixelRays::Get.
+    const double py = camera.halfH * (1.0 - 2.0 * (row + 0.5) / p.height);
+    const double px = camera.halfW * (2.0 * (col + 0.5) / p.width - 1.0);
+    const V3     right = Load(camera.right), up = Load(camera.up), forward = Load(camera.forward);
+    V3           origin, dir;
+    if (camera.parallel)
+    {
+      origin = Add(Add(Load(camera.position), Scale(px, right)), Scale(py, up));
+      dir = forward;
+    }
+    else
+    {
+      origin = Load(camera.position);
+      const V3 w = Add(Add(forward, Scale(px, right)), Scale(py, up));
+      dir = Scale(1.0 / sqrt(Dot(w, w)), w); // glm::normalize: v * inversesqrt(dot(v, v))
+    }
+    const V3 o = Mul(v.grid.physicalToIndex,
+                     V3{ origin.x - v.grid.origin[0], origin.y - v.grid.origin[1], origin.z - v.grid.origin[2] });
+    const V3 d = Mul(v.grid.physicalToIndex, dir);
+
+    V3                 colour{ 0.0, 0.0, 0.0 };
+    double             T = 1.0, maxValue = -INFINITY, focus = 0.0;
+    int                maxSlot = 0;
+    unsigned long long count = 0;
+    const double       cutFloor = cutLimit ? 1.0 - cutLimit[pixel] : 0.0;
+    const double       cutDepthHere = cutDepth ? cutDepth[pixel] : 0.0;
+    const bool         cutting = cutFloor > 0.0;
+    // VolumeGeometry::ClipRay.
+    double       tEnter = -INFINITY, tExit = INFINITY;
+    bool         hit = true;
+    const double oo[3] = { o.x, o.y, o.z }, dd[3] = { d.x, d.y, d.z };
+    for (int a = 0; a < 3; ++a)
+    {
+      const double lo = -0.5, hi = v.grid.size[a] - 0.5;
+      if (fabs(dd[a]) < 1e-300)
+      {
+        if (oo[a] < lo || oo[a] > hi)
+          hit = false;
+        continue;
+      }
+      double t0 = (lo - oo[a]) / dd[a], t1 = (hi - oo[a]) / dd[a];
+      if (t0 > t1)
+      {
+        const double swap = t0;
+        t0 = t1;
+        t1 = swap;
+      }
+      tEnter = Max(tEnter, t0);
+      tExit = Min(tExit, t1);
+    }
+    hit = hit && tEnter <= tExit;
+    if (hit)
+    {
+      // EmptySpaceMap::MarchSamples over [max(tEnter, 0), tExit].
+      const double tStart = Max(tEnter, 0.0);
+      Stencil      st;
+      for (long long k = static_cast<long long>(ceil(tStart / p.step)), next; k * p.step <= tExit; k = next)
+      {
+        next = k + 1;
+        const V3 ci = Add(o, Scale(k * p.step, d));
+        if (p.composite)
+          if (const int empty = BlockDistance(ci))
+          {
+            next = NextOutsideEmptyCube(o, d, k, empty);
+            continue;
+          }
+        ++count;
+        if (v.cells && !v.cells[CellOf(ci)])
+          continue;
+        st.Set(ci, v.grid.size);
+        const double value = st.Interpolate(v.values);
+        int          slot = 0;
+        bool         inFocus = false;
+        if (v.slots || v.focus)
+        {
+          const std::size_t nearest = st.Nearest();
+          slot = v.slots ? v.slots[nearest] : 0;
+          inFocus = v.focus && v.focus[nearest];
+        }
+        if (!p.composite)
+        {
+          if (value > maxValue)
+          {
+            maxValue = value;
+            maxSlot = slot;
+          }
+          continue;
+        }
+        double alpha;
+        V3     c;
+        if (!Classify(
+              v.tables[slot], st, value, dir, (std::uint64_t(pixel) << 24) ^ static_cast<std::uint64_t>(k), alpha, c))
+          continue;
+        if (cutting && !inFocus && k * p.step < cutDepthHere && T * (1.0 - alpha) < cutFloor)
+        {
+          alpha = T > cutFloor ? 1.0 - cutFloor / T : 0.0;
+          if (!(alpha > 0.0))
+            continue;
+        }
+        if (inFocus)
+          focus += T * alpha;
+        colour = Add(colour, Scale(T * alpha, c));
+        T *= 1.0 - alpha;
+        if (T < p.earlyTermination)
+          break;
+      }
+    }
+    if (!p.composite && maxValue > -INFINITY)
+    {
+      // Classification::ScalarIndex (with its division), then the table's own opacity and colour.
+      const RenderTable & t = v.tables[maxSlot];
+      const double        n1 = static_cast<double>(t.last);
+      const double        x = (maxValue - t.scalarMin) / (t.scalarMax - t.scalarMin) * n1;
+      const int           e = !(x > 0.0) ? 0 : x >= n1 ? t.last : static_cast<int>(x + 0.5);
+      const double        alpha = v.opacityTable[t.first + e];
+      const float *       rgb = v.rgb + 3 * (t.first + e);
+      colour = Scale(alpha, V3{ rgb[0], rgb[1], rgb[2] });
+      T = 1.0 - alpha;
+    }
+    colour = Add(colour, Scale(T, V3{ p.background[0], p.background[1], p.background[2] }));
+    float * out = rgba + 4 * pixel;
+    out[0] = static_cast<float>(Min(1.0, colour.x));
+    out[1] = static_cast<float>(Min(1.0, colour.y));
+    out[2] = static_cast<float>(Min(1.0, colour.z));
+    out[3] = static_cast<float>(1.0 - T);
+    if (p.measures)
+    {
+      focusSum[pixel] = focus;
+      transparency[pixel] = T;
+    }
+    if (count)
+      AtomicAdd(samples, count);
+  }
+};
+
+/** One frame of a sequence: its camera and cut (host memory), and where its outputs go (host memory). */
+struct RenderFrame
+{
+  RenderCamera       camera;
+  const double *     cutLimit = nullptr; ///< width * height, or null without the cutaway
+  const double *     cutDepth = nullptr;
+  float *            rgba = nullptr;         ///< width * height * 4
+  double *           focusSum = nullptr;     ///< with measures
+  double *           transparency = nullptr; ///< with measures
+  unsigned long long samples = 0;            ///< filled: the samples the frame took
+};
+
+/** The job on one executor: the volume, hooks and tables uploaded once, then per frame `prepare(k, frame)` (the
+ * camera, the cut, the output pointers), one launch over the image, the downloads and `done(k, frame)`. */
+template <class Executor, class Prepare, class Done>
+void
+RunRenderFrames(Executor & ex, const RenderVolume & host, const RenderParameters & p, int frames, Prepare && prepare,
+                Done && done)
+{
+  const std::size_t n = std::size_t(host.grid.size[0]) * host.grid.size[1] * host.grid.size[2];
+  const std::size_t blocks = std::size_t(host.grid.blocks[0]) * host.grid.blocks[1] * host.grid.blocks[2];
+  auto              in = [&](const auto * a, std::size_t count) { return a ? ex.Input(a, count) : nullptr; };
+  RenderKernel      k;
+  k.p = p;
+  k.v = host;
+  k.v.values = in(host.values, n);
+  k.v.gradient = in(host.gradient, 3 * n);
+  k.v.ambient = in(host.ambient, n);
+  k.v.opacity = in(host.opacity, n);
+  k.v.colour = in(host.colour, 3 * n);
+  k.v.offset = in(host.offset, n);
+  k.v.stipple = in(host.stipple, n);
+  k.v.slots = in(host.slots, n);
+  k.v.focus = in(host.focus, n);
+  k.v.blockDistance = in(host.blockDistance, blocks);
+  k.v.cells = in(host.cells, n);
+  k.v.tables = in(host.tables, std::size_t(host.tableCount));
+  k.v.alpha = in(host.alpha, std::size_t(host.entries));
+  k.v.opacityTable = in(host.opacityTable, std::size_t(host.entries));
+  k.v.rgb = in(host.rgb, 3 * std::size_t(host.entries));
+  k.v.gradientOpacity = in(host.gradientOpacity, std::size_t(host.gradientEntries));
+  k.v.specular = in(host.specular, std::size_t(kSpecularEntries + 2));
+  const std::size_t pixels = std::size_t(p.width) * p.height;
+  double *          cutLimit = nullptr, *cutDepth = nullptr;
+  k.samples = ex.template Scratch<unsigned long long>(1);
+  k.rgba = ex.template Scratch<float>(4 * pixels);
+  if (p.measures)
+  {
+    k.focusSum = ex.template Scratch<double>(pixels);
+    k.transparency = ex.template Scratch<double>(pixels);
+  }
+  for (int f = 0; f < frames; ++f)
+  {
+    RenderFrame frame;
+    prepare(f, frame);
+    k.camera = frame.camera;
+    k.cutLimit = k.cutDepth = nullptr;
+    if (frame.cutLimit)
+    {
+      if (!cutLimit)
+      {
+        cutLimit = ex.template Scratch<double>(pixels);
+        cutDepth = ex.template Scratch<double>(pixels);
+      }
+      ex.Upload(cutLimit, frame.cutLimit, pixels);
+      ex.Upload(cutDepth, frame.cutDepth, pixels);
+      k.cutLimit = cutLimit;
+      k.cutDepth = cutDepth;
+    }
+    ex.Fill(k.samples, 0ull, 1);
+    // 16 x 8 pixels per block: neighbouring rays march the same depth planes through nearby voxels.
+    ex.Launch(LaunchShape::Cover({ p.width, p.height, 1 }, { 16, 8, 1 }), k);
+    ex.Download(frame.rgba, k.rgba, 4 * pixels);
+    if (p.measures)
+    {
+      ex.Download(frame.focusSum, k.focusSum, pixels);
+      ex.Download(frame.transparency, k.transparency, pixels);
+    }
+    ex.Download(&frame.samples, k.samples, 1);
+    done(f, frame);
+  }
+}
+} // namespace obscura::kernels
+#endif
