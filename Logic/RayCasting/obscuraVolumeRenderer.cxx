@@ -543,7 +543,15 @@ VolumeRenderer::RenderFrames(const std::vector<Camera> & cameras, const RenderSe
     };
     if (inspect)
     {
-      (*inspect)(v, p, kernelCamera(PixelRays(cameras.front(), g, s.width, s.height)));
+      const PixelRays rays(cameras.front(), g, s.width, s.height);
+      FocusCutaway    cut;
+      if (cutaway)
+        cut = FocusCutaway::Build(FocusEntryDepths(rays, step),
+                                  s.width,
+                                  s.height,
+                                  s.contextOpacity,
+                                  s.cutawayMargin * std::min(s.width, s.height));
+      (*inspect)(v, p, kernelCamera(rays), cutaway ? cut.limit.data() : nullptr, cutaway ? cut.depth.data() : nullptr);
       return;
     }
     MaskSilhouette silhouette;

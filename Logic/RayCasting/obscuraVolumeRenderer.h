@@ -227,9 +227,11 @@ public:
     return m_Device;
   }
   /** The render kernel's inputs for (camera, settings), as the device path builds them (whatever SetDevice holds):
-   * calls `use` with views into buffers that live for the call. What the kernel check's test vectors record. */
-  using KernelInspector = std::function<void(const kernels::RenderVolume &, const kernels::RenderParameters &,
-                                             const kernels::RenderCamera &)>;
+   * calls `use` with views into buffers that live for the call, and the cutaway's per-pixel limit and depth (null
+   * without it). What the kernel check's test vectors record. */
+  using KernelInspector =
+    std::function<void(const kernels::RenderVolume &, const kernels::RenderParameters &, const kernels::RenderCamera &,
+                       const double * cutLimit, const double * cutDepth)>;
   void
   KernelInputs(const Camera & camera, const RenderSettings & settings, const KernelInspector & use) const;
 
