@@ -255,15 +255,19 @@ VolumeRenderer::ExplodedSegments(const glm::dvec3 & origin, const glm::dvec3 & d
   std::sort(out.begin(), out.end(), [](const RaySegment & x, const RaySegment & y) { return x.t0 < y.t0; });
 }
 
-std::vector<double>
-VolumeRenderer::FocusEntryDepths(const PixelRays & rays, double step) const
+void
+VolumeRenderer::FocusBox(double box[6]) const
 {
   const VolumeGeometry & g = m_Geometry;
   const std::uint8_t *   focusV = m_FocusMask->data();
   // The focus' voxel box as cells in continuous index space, a hair wider: samples outside it cannot be focus.
   const double inf = std::numeric_limits<double>::infinity();
-  double       box[6] = { inf, inf, inf, -inf, -inf, -inf };
-  std::size_t  i = 0;
+  for (int a = 0; a < 3; ++a)
+  {
+    box[a] = inf;
+    box[3 + a] = -inf;
+  }
+  std::size_t i = 0;
   for (int z = 0; z < g.size[2]; ++z)
     for (int y = 0; y < g.size[1]; ++y)
       for (int x = 0; x < g.size[0]; ++x, ++i)
@@ -276,6 +280,15 @@ VolumeRenderer::FocusEntryDepths(const PixelRays & rays, double step) const
             box[3 + a] = std::max(box[3 + a], p[a] + 0.5 + 1e-6);
           }
         }
+}
+
+std::vector<double>
+VolumeRenderer::FocusEntryDepths(const PixelRays & rays, double step) const
+{
+  const VolumeGeometry & g = m_Geometry;
+  const std::uint8_t *   focusV = m_FocusMask->data();
+  double                 box[6];
+  FocusBox(box);
   std::vector<double> entry(std::size_t(rays.width) * rays.height, std::numeric_limits<double>::infinity());
   auto                entryOf = [&](const glm::dvec3 & o, const glm::dvec3 & d, double tA, double tB) {
     for (int a = 0; a < 3; ++a)
@@ -527,6 +540,9 @@ VolumeRenderer::RenderFrames(const std::vector<Camera> & cameras, const RenderSe
     p.stippleDensity = s.stippleDensity;
     p.stippleSeed = s.stippleSeed;
     p.measures = measures != nullptr;
+    p.cutaway = cutaway;
+    if (cutaway)
+      FocusBox(v.focusBox);
     auto kernelCamera = [&](const PixelRays & rays) {
       kernels::RenderCamera c;
       for (int a = 0; a < 3; ++a)
@@ -543,15 +559,18 @@ VolumeRenderer::RenderFrames(const std::vector<Camera> & cameras, const RenderSe
     };
     if (inspect)
     {
-      const PixelRays rays(cameras.front(), g, s.width, s.height);
-      FocusCutaway    cut;
+      const PixelRays           rays(cameras.front(), g, s.width, s.height);
+      FocusCutaway              cut;
+      const std::vector<double> entries = cutaway ? FocusEntryDepths(rays, step) : std::vector<double>();
       if (cutaway)
-        cut = FocusCutaway::Build(FocusEntryDepths(rays, step),
-                                  s.width,
-                                  s.height,
-                                  s.contextOpacity,
-                                  s.cutawayMargin * std::min(s.width, s.height));
-      (*inspect)(v, p, kernelCamera(rays), cutaway ? cut.limit.data() : nullptr, cutaway ? cut.depth.data() : nullptr);
+        cut = FocusCutaway::Build(
+          entries, s.width, s.height, s.contextOpacity, s.cutawayMargin * std::min(s.width, s.height));
+      (*inspect)(v,
+                 p,
+                 kernelCamera(rays),
+                 cutaway ? cut.limit.data() : nullptr,
+                 cutaway ? cut.depth.data() : nullptr,
+                 cutaway ? entries.data() : nullptr);
       return;
     }
     MaskSilhouette silhouette;
@@ -567,24 +586,21 @@ VolumeRenderer::RenderFrames(const std::vector<Camera> & cameras, const RenderSe
       p,
       int(cameras.size()),
       [&](int k, kernels::RenderFrame & f) {
-        const PixelRays rays(cameras[k], g, s.width, s.height);
-        f.camera = kernelCamera(rays);
-        if (cutaway)
-        {
-          // The cut's depths and funnel on the CPU (one march per pixel over the focus' box, then a sequential
-          // distance transform), as the CPU path builds them.
-          cut = FocusCutaway::Build(FocusEntryDepths(rays, step),
-                                    s.width,
-                                    s.height,
-                                    s.contextOpacity,
-                                    s.cutawayMargin * std::min(s.width, s.height));
-          f.cutLimit = cut.limit.data();
-          f.cutDepth = cut.depth.data();
-        }
+        f.camera = kernelCamera(PixelRays(cameras[k], g, s.width, s.height));
         image.assign(pixels * 4, 0.0f);
         f.rgba = image.data();
         f.focusSum = measures ? focusSum.data() : nullptr;
         f.transparency = measures ? transparency.data() : nullptr;
+      },
+      [&](int, const double * entryDepths, kernels::RenderFrame & f) {
+        // The funnel from the kernel's entry depths: a sequential distance transform, on the CPU.
+        cut = FocusCutaway::Build(std::vector<double>(entryDepths, entryDepths + pixels),
+                                  s.width,
+                                  s.height,
+                                  s.contextOpacity,
+                                  s.cutawayMargin * std::min(s.width, s.height));
+        f.cutLimit = cut.limit.data();
+        f.cutDepth = cut.depth.data();
       },
       [&](int k, const kernels::RenderFrame & f) {
         m_LastSamples = f.samples;

@@ -214,8 +214,9 @@ public:
    * (cuda/kernels/obscuraRenderKernel.h) on the GPU or through the CPU-emulated launch. The kernel gives the CPU
    * path's image bit for bit (emulated; on the GPU as well except with an opacity-modulation volume, whose per-sample
    * expm1/log1p are CUDA's: the kernel check states the bound) and the same focus measures and sample count.
-   * Exploded views (SetExplosion) always run on the CPU threads; the cutaway's cut and the measures' silhouettes
-   * are computed on the CPU in either case. */
+   * Exploded views (SetExplosion) always run on the CPU threads. On the kernels, the cutaway's entry depths are a
+   * kernel too, while its funnel (FocusCutaway::Build, a sequential distance transform) and the measures'
+   * silhouettes (MaskSilhouette) and reduction are computed on the CPU. */
   void
   SetDevice(const DeviceChoice & device)
   {
@@ -227,11 +228,12 @@ public:
     return m_Device;
   }
   /** The render kernel's inputs for (camera, settings), as the device path builds them (whatever SetDevice holds):
-   * calls `use` with views into buffers that live for the call, and the cutaway's per-pixel limit and depth (null
-   * without it). What the kernel check's test vectors record. */
+   * calls `use` with views into buffers that live for the call, the cutaway's per-pixel limit and depth (null
+   * without it) and the focus entry depths they were made from (FocusEntryDepths; null without it). What the kernel
+   * check's test vectors record. */
   using KernelInspector =
     std::function<void(const kernels::RenderVolume &, const kernels::RenderParameters &, const kernels::RenderCamera &,
-                       const double * cutLimit, const double * cutDepth)>;
+                       const double * cutLimit, const double * cutDepth, const double * entryDepths)>;
   void
   KernelInputs(const Camera & camera, const RenderSettings & settings, const KernelInspector & use) const;
 
@@ -253,6 +255,10 @@ private:
    * march's depth grid t = k step with the nearest-voxel rule, through each displaced slab's piece in turn. */
   std::vector<double>
   FocusEntryDepths(const PixelRays & rays, double step) const;
+  /** The focus map's voxel box in continuous index space, a hair wider (lower corner, upper corner); empty (lower
+   * above upper) without a focus voxel. */
+  void
+  FocusBox(double box[6]) const;
   struct RaySegment
   {
     glm::dvec3 origin; ///< index-space ray origin, shifted by the slab's translation

@@ -194,7 +194,8 @@ MakeRenderVectors(VectorSources & sources, VectorWriter & out)
           const kernels::RenderParameters & p,
           const kernels::RenderCamera &     c,
           const double *                    cutLimit,
-          const double *                    cutDepth) {
+          const double *                    cutDepth,
+          const double *                    entryDepths) {
         // One classification and lighting for every case: its tables and empty space are written once.
         if (!tablesWritten)
         {
@@ -266,6 +267,10 @@ MakeRenderVectors(VectorSources & sources, VectorWriter & out)
           cut.insert(cut.end(), cutDepth, cutDepth + pixels);
           out.Doubles(name + "-cut", cut.data(), cut.size());
           values["cut"] = name + "-cut";
+          // The depths the cut was made from: the focus entry kernel's reference.
+          out.Doubles(name + "-entry", entryDepths, pixels);
+          values["entry"] = name + "-entry";
+          values["focus_box"] = Numbers(v.focusBox, 6);
         }
       });
     out.Case(name, values);

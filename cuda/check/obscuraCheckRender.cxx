@@ -49,7 +49,7 @@ struct RenderCase
   std::vector<float>                values, gradient, field, colour;
   std::vector<std::uint8_t>         focus, blocks, cells;
   std::vector<kernels::RenderTable> tables;
-  std::vector<double>               alpha, specular, cut;
+  std::vector<double>               alpha, specular, cut, entry;
   std::vector<float>                opacityTable, rgb;
   kernels::RenderVolume             volume;
   kernels::RenderParameters         parameters;
@@ -174,12 +174,19 @@ struct RenderCase
     v.entries = entries;
     v.specular = specular.data();
     if (cs.values.count("cut"))
+    {
       cut = c.Doubles(cs.Get("cut"), 2 * std::size_t(p.width) * p.height);
+      entry = c.Doubles(cs.Get("entry"), std::size_t(p.width) * p.height);
+      Copy(cs.Numbers("focus_box"), v.focusBox, 6, name + ".case: focus_box");
+      p.cutaway = true;
+    }
   }
 
-  /** One frame: the image (and the samples taken). */
+  /** One frame: the image, the samples taken and, with the cutaway, the kernel's focus entry depths (the cut then
+   * from the vectors, since FocusCutaway::Build is CPU code outside cuda/). */
   std::vector<float>
-  Render(Backend backend, kernels::KernelTiming * timing, unsigned long long & samples) const
+  Render(Backend backend, kernels::KernelTiming * timing, unsigned long long & samples,
+         std::vector<double> & entries) const
   {
     const std::size_t  pixels = std::size_t(parameters.width) * parameters.height;
     std::vector<float> image(4 * pixels);
@@ -190,12 +197,12 @@ struct RenderCase
       1,
       [&](int, kernels::RenderFrame & f) {
         f.camera = camera;
-        if (!cut.empty())
-        {
-          f.cutLimit = cut.data();
-          f.cutDepth = cut.data() + pixels;
-        }
         f.rgba = image.data();
+      },
+      [&](int, const double * depths, kernels::RenderFrame & f) {
+        entries.assign(depths, depths + pixels);
+        f.cutLimit = cut.data();
+        f.cutDepth = cut.data() + pixels;
       },
       [&](int, const kernels::RenderFrame & f) { samples = f.samples; },
       timing);
@@ -222,7 +229,8 @@ CheckRenderCase(const CheckContext & c, const std::string & effects, bool transc
   std::vector<float>       image;
   unsigned long long       samples = 0;
   CaseResult               r;
-  r.kernelMs = c.Time([&](kernels::KernelTiming & t) { image = rc.Render(c.backend, &t, samples); });
+  std::vector<double>      entries;
+  r.kernelMs = c.Time([&](kernels::KernelTiming & t) { image = rc.Render(c.backend, &t, samples, entries); });
   r.cpuMs = rc.cs.Number("cpu_ms");
   r.extra["pixels"] = std::to_string(pixels);
   r.extra["samples"] = std::to_string(samples);
@@ -233,6 +241,9 @@ CheckRenderCase(const CheckContext & c, const std::string & effects, bool transc
   // The kernel marched the CPU path's samples (the empty-space leaps included) where it is bit-identical.
   if (exact)
     Judge(r, "samples", std::abs(double(samples) - rc.cs.Number("samples")), 0.0);
+  // The focus entry depths: the march's depths t = k step, exact everywhere (no transcendental).
+  if (!rc.entry.empty())
+    Judge(r, "focus entry depths", MaxAbsDifference(entries.data(), rc.entry.data(), entries.size()), 0.0);
   return r;
 }
 
@@ -295,6 +306,7 @@ CheckShaded(const CheckContext & c)
           f.camera = cam;
           f.rgba = image.data();
         },
+        [](int, const double *, kernels::RenderFrame &) {},
         [](int, const kernels::RenderFrame &) {},
         &t);
     });

@@ -15,6 +15,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 namespace obscura::kernels
 {
@@ -63,6 +64,7 @@ struct RenderParameters
   double        stippleThreshold = 1.0, stippleDensity = 1.0;
   std::uint64_t stippleSeed = 1;
   bool          measures = false; ///< write each pixel's focus sum and transparency
+  bool          cutaway = false;  ///< the focus entry depths, then the cut (RenderFrame::cutLimit, cutDepth)
 };
 
 /** The volume, its hooks and the tables (one pointer per array; null where a hook is not set). */
@@ -78,6 +80,7 @@ struct RenderVolume
   const float *        stipple = nullptr;
   const std::uint8_t * slots = nullptr;
   const std::uint8_t * focus = nullptr;
+  double               focusBox[6] = { INFINITY, INFINITY, INFINITY, -INFINITY, -INFINITY, -INFINITY }; ///< cutaway
   const std::uint8_t * blockDistance = nullptr; ///< composite only: EmptySpaceMap::BlockDistances
   const std::uint8_t * cells = nullptr;         ///< composite only: EmptySpaceMap::CellMask
   const RenderTable *  tables = nullptr;
@@ -368,18 +371,15 @@ struct RenderKernel
     return true;
   }
 
-  OBSCURA_HD void
-  operator()(const Index3 & i) const
+  /** PixelRays::Get: pixel (row, col)'s ray, its physical direction `dir`, and the ray in index space (o, d). */
+  OBSCURA_HD static void
+  PixelRay(const RenderCamera & camera, const RenderGrid & grid, int width, int height, int row, int col, V3 & dir,
+           V3 & o, V3 & d)
   {
-    if (i.x >= p.width || i.y >= p.height)
-      return;
-    const int         row = i.y, col = i.x;
-    const std::size_t pixel = std::size_t(row) * p.width + col;
-    // PixelRays::Get.
-    const double py = camera.halfH * (1.0 - 2.0 * (row + 0.5) / p.height);
-    const double px = camera.halfW * (2.0 * (col + 0.5) / p.width - 1.0);
+    const double py = camera.halfH * (1.0 - 2.0 * (row + 0.5) / height);
+    const double px = camera.halfW * (2.0 * (col + 0.5) / width - 1.0);
     const V3     right = Load(camera.right), up = Load(camera.up), forward = Load(camera.forward);
-    V3           origin, dir;
+    V3           origin;
     if (camera.parallel)
     {
       origin = Add(Add(Load(camera.position), Scale(px, right)), Scale(py, up));
@@ -391,28 +391,24 @@ struct RenderKernel
       const V3 w = Add(Add(forward, Scale(px, right)), Scale(py, up));
       dir = Scale(1.0 / sqrt(Dot(w, w)), w); // glm::normalize: v * inversesqrt(dot(v, v))
     }
-    const V3 o = Mul(v.grid.physicalToIndex,
-                     V3{ origin.x - v.grid.origin[0], origin.y - v.grid.origin[1], origin.z - v.grid.origin[2] });
-    const V3 d = Mul(v.grid.physicalToIndex, dir);
-
-    V3                 colour{ 0.0, 0.0, 0.0 };
-    double             T = 1.0, maxValue = -INFINITY, focus = 0.0;
-    int                maxSlot = 0;
-    unsigned long long count = 0;
-    const double       cutFloor = cutLimit ? 1.0 - cutLimit[pixel] : 0.0;
-    const double       cutDepthHere = cutDepth ? cutDepth[pixel] : 0.0;
-    const bool         cutting = cutFloor > 0.0;
-    // VolumeGeometry::ClipRay.
-    double       tEnter = -INFINITY, tExit = INFINITY;
-    bool         hit = true;
+    o =
+      Mul(grid.physicalToIndex, V3{ origin.x - grid.origin[0], origin.y - grid.origin[1], origin.z - grid.origin[2] });
+    d = Mul(grid.physicalToIndex, dir);
+  }
+  /** VolumeGeometry::ClipRay: the index-space ray clipped to the sampled box; false when it misses. */
+  OBSCURA_HD static bool
+  ClipRay(const RenderGrid & grid, const V3 & o, const V3 & d, double & tEnter, double & tExit)
+  {
+    tEnter = -INFINITY;
+    tExit = INFINITY;
     const double oo[3] = { o.x, o.y, o.z }, dd[3] = { d.x, d.y, d.z };
     for (int a = 0; a < 3; ++a)
     {
-      const double lo = -0.5, hi = v.grid.size[a] - 0.5;
+      const double lo = -0.5, hi = grid.size[a] - 0.5;
       if (fabs(dd[a]) < 1e-300)
       {
         if (oo[a] < lo || oo[a] > hi)
-          hit = false;
+          return false;
         continue;
       }
       double t0 = (lo - oo[a]) / dd[a], t1 = (hi - oo[a]) / dd[a];
@@ -425,7 +421,27 @@ struct RenderKernel
       tEnter = Max(tEnter, t0);
       tExit = Min(tExit, t1);
     }
-    hit = hit && tEnter <= tExit;
+    return tEnter <= tExit;
+  }
+
+  OBSCURA_HD void
+  operator()(const Index3 & i) const
+  {
+    if (i.x >= p.width || i.y >= p.height)
+      return;
+    const int         row = i.y, col = i.x;
+    const std::size_t pixel = std::size_t(row) * p.width + col;
+    V3                dir, o, d;
+    PixelRay(camera, v.grid, p.width, p.height, row, col, dir, o, d);
+    V3                 colour{ 0.0, 0.0, 0.0 };
+    double             T = 1.0, maxValue = -INFINITY, focus = 0.0;
+    int                maxSlot = 0;
+    unsigned long long count = 0;
+    const double       cutFloor = cutLimit ? 1.0 - cutLimit[pixel] : 0.0;
+    const double       cutDepthHere = cutDepth ? cutDepth[pixel] : 0.0;
+    const bool         cutting = cutFloor > 0.0;
+    double             tEnter, tExit;
+    const bool         hit = ClipRay(v.grid, o, d, tEnter, tExit);
     if (hit)
     {
       // EmptySpaceMap::MarchSamples over [max(tEnter, 0), tExit].
@@ -510,7 +526,68 @@ struct RenderKernel
   }
 };
 
-/** One frame of a sequence: its camera and cut (host memory), and where its outputs go (host memory). */
+/** The cutaway's first step (VolumeRenderer::FocusEntryDepths), one thread per pixel: the depth t = k step at which
+ * the pixel's ray first samples the focus map (nearest-voxel rule) inside the focus' voxel box, +infinity where it
+ * does not. The cut itself (FocusCutaway::Build, a sequential distance transform) is made from these on the host. */
+struct FocusEntryKernel
+{
+  RenderGrid           grid;
+  RenderCamera         camera;
+  int                  width = 1, height = 1;
+  double               step = 1.0;
+  double               box[6] = {}; ///< the focus' voxel box, a hair wider (lower corner, upper corner)
+  const std::uint8_t * focus = nullptr;
+  double *             entry = nullptr;
+
+  OBSCURA_HD void
+  operator()(const Index3 & i) const
+  {
+    if (i.x >= width || i.y >= height)
+      return;
+    using K = RenderKernel;
+    double & e = entry[std::size_t(i.y) * width + i.x];
+    e = INFINITY;
+    if (!(box[3] >= box[0])) // no focus voxel
+      return;
+    K::V3 dir, o, d;
+    K::PixelRay(camera, grid, width, height, i.y, i.x, dir, o, d);
+    double tA, tB;
+    if (!K::ClipRay(grid, o, d, tA, tB))
+      return;
+    const double oo[3] = { o.x, o.y, o.z }, dd[3] = { d.x, d.y, d.z };
+    for (int a = 0; a < 3; ++a)
+    {
+      if (dd[a] == 0.0)
+      {
+        if (oo[a] < box[a] || oo[a] > box[3 + a])
+          return;
+        continue;
+      }
+      double t0 = (box[a] - oo[a]) / dd[a], t1 = (box[3 + a] - oo[a]) / dd[a];
+      if (t0 > t1)
+      {
+        const double swap = t0;
+        t0 = t1;
+        t1 = swap;
+      }
+      tA = K::Max(tA, t0);
+      tB = K::Min(tB, t1);
+    }
+    K::Stencil st;
+    for (long long k = static_cast<long long>(ceil(K::Max(tA, 0.0) / step)); k * step <= tB; ++k)
+    {
+      st.Set(K::Add(o, K::Scale(k * step, d)), grid.size);
+      if (focus[st.Nearest()])
+      {
+        e = k * step;
+        return;
+      }
+    }
+  }
+};
+
+/** One frame of a sequence: its camera and cut (host memory; the cut set by RunRenderFrames' `cut`), and where its
+ * outputs go (host memory). */
 struct RenderFrame
 {
   RenderCamera       camera;
@@ -523,11 +600,13 @@ struct RenderFrame
 };
 
 /** The job on one executor: the volume, hooks and tables uploaded once, then per frame `prepare(k, frame)` (the
- * camera, the cut, the output pointers), one launch over the image, the downloads and `done(k, frame)`. */
-template <class Executor, class Prepare, class Done>
+ * camera and the output pointers); with the cutaway (RenderParameters::cutaway) a launch for the focus entry depths,
+ * downloaded for `cut(k, entryDepths, frame)` to set the frame's cut; one launch over the image, the downloads and
+ * `done(k, frame)`. */
+template <class Executor, class Prepare, class Cut, class Done>
 void
 RunRenderFrames(Executor & ex, const RenderVolume & host, const RenderParameters & p, int frames, Prepare && prepare,
-                Done && done)
+                Cut && cut, Done && done)
 {
   const std::size_t n = std::size_t(host.grid.size[0]) * host.grid.size[1] * host.grid.size[2];
   const std::size_t blocks = std::size_t(host.grid.blocks[0]) * host.grid.blocks[1] * host.grid.blocks[2];
@@ -561,11 +640,32 @@ RunRenderFrames(Executor & ex, const RenderVolume & host, const RenderParameters
     k.focusSum = ex.template Scratch<double>(pixels);
     k.transparency = ex.template Scratch<double>(pixels);
   }
+  FocusEntryKernel    entryKernel;
+  std::vector<double> entries;
+  if (p.cutaway)
+  {
+    entryKernel.grid = host.grid;
+    entryKernel.width = p.width;
+    entryKernel.height = p.height;
+    entryKernel.step = p.step;
+    for (int a = 0; a < 6; ++a)
+      entryKernel.box[a] = host.focusBox[a];
+    entryKernel.focus = k.v.focus;
+    entryKernel.entry = ex.template Scratch<double>(pixels);
+    entries.resize(pixels);
+  }
   for (int f = 0; f < frames; ++f)
   {
     RenderFrame frame;
     prepare(f, frame);
     k.camera = frame.camera;
+    if (p.cutaway)
+    {
+      entryKernel.camera = frame.camera;
+      ex.Launch(LaunchShape::Cover({ p.width, p.height, 1 }, { 16, 8, 1 }), entryKernel);
+      ex.Download(entries.data(), entryKernel.entry, pixels);
+      cut(f, entries.data(), frame);
+    }
     k.cutLimit = k.cutDepth = nullptr;
     if (frame.cutLimit)
     {
