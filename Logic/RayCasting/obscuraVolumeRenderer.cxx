@@ -27,21 +27,6 @@
 
 namespace obscura
 {
-namespace
-{
-/** A uniform number in [0, 1) from a 64-bit key and a seed (SplitMix64's finaliser): a counter-based generator,
- * so a sample's number depends on what the sample is, not on the order threads reach it. */
-double
-UniformFromKey(std::uint64_t key, std::uint64_t seed)
-{
-  std::uint64_t z = key + seed * 0x9E3779B97F4A7C15ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  z ^= z >> 31;
-  return static_cast<double>(z >> 11) * 0x1.0p-53;
-}
-} // namespace
-
 /** The rays of an image's pixels: the camera's frame, computed once per render. */
 struct VolumeRenderer::PixelRays
 {
@@ -711,9 +696,12 @@ VolumeRenderer::RenderFrames(const std::vector<Camera> & cameras, const RenderSe
         }
       if (stippleV)
       {
-        // Eq. 7.6 replaces the sample's colour by white or black; opacity stays the transfer function's.
+        // Eq. 7.6 replaces the sample's colour by white or black; opacity stays the transfer function's. The random
+        // number is the kernel's counter-based generator (SplitMix64's finaliser of the sample's key): it depends on
+        // what the sample is, not on the order threads reach it.
         const double n = st.Interpolate(stippleV);
-        const bool white = n >= s.stippleThreshold || s.stippleDensity * n >= UniformFromKey(sampleKey, s.stippleSeed);
+        const bool   white = n >= s.stippleThreshold ||
+                           s.stippleDensity * n >= kernels::RenderKernel::UniformFromKey(sampleKey, s.stippleSeed);
         c = glm::dvec3(white ? 1.0 : 0.0);
         return true;
       }

@@ -316,36 +316,13 @@ CheckShaded(const CheckContext & c)
   }
   return r;
 }
-CaseResult
-CheckMip(const CheckContext & c)
-{
-  return CheckRenderCase(c, "mip", false);
-}
-CaseResult
-CheckAmbient(const CheckContext & c)
-{
-  return CheckRenderCase(c, "ambient", false);
-}
-CaseResult
-CheckObscurance(const CheckContext & c)
-{
-  return CheckRenderCase(c, "obscurance", false);
-}
-CaseResult
-CheckStipple(const CheckContext & c)
-{
-  return CheckRenderCase(c, "stipple", false);
-}
-CaseResult
-CheckCutaway(const CheckContext & c)
-{
-  return CheckRenderCase(c, "cutaway", false);
-}
-CaseResult
-CheckOpacity(const CheckContext & c)
-{
-  return CheckRenderCase(c, "opacity", true);
-}
+// The other cases, bit-identical on both backends but "opacity" (see the file comment).
+const CheckFunction CheckMip = [](const CheckContext & c) { return CheckRenderCase(c, "mip", false); };
+const CheckFunction CheckAmbient = [](const CheckContext & c) { return CheckRenderCase(c, "ambient", false); };
+const CheckFunction CheckObscurance = [](const CheckContext & c) { return CheckRenderCase(c, "obscurance", false); };
+const CheckFunction CheckStipple = [](const CheckContext & c) { return CheckRenderCase(c, "stipple", false); };
+const CheckFunction CheckCutaway = [](const CheckContext & c) { return CheckRenderCase(c, "cutaway", false); };
+const CheckFunction CheckOpacity = [](const CheckContext & c) { return CheckRenderCase(c, "opacity", true); };
 } // namespace
 OBSCURA_KERNEL_CHECK("render-shaded", CheckShaded);
 OBSCURA_KERNEL_CHECK("render-mip", CheckMip);
