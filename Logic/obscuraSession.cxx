@@ -692,7 +692,9 @@ SessionRun::VolumetricAO()
   settings.method = s.volumetricAO.method;
   settings.radius = s.volumetricAO.radius;
   settings.aoGradient = m_Needs.aoGradient;
+  settings.device = Device();
   const VolumetricAOOutputs out = ComputeVolumetricAO(m_Volume, settings);
+  m_Run.Device(Device().label);
   for (const auto & [k, v] : out.results)
     m_Run.Result("volumetricAO_" + k, v);
   m_Written["volumetricAO"] = WriteVolume(out.ambientOcclusion,
@@ -709,7 +711,8 @@ void
 SessionRun::SpatialImportance()
 {
   const Session &                s = m_Session;
-  const SpatialImportanceOutputs out = ComputeSpatialImportance(m_Volume, s.spatialImportance.radius);
+  const SpatialImportanceOutputs out = ComputeSpatialImportance(m_Volume, s.spatialImportance.radius, 0.0, Device());
+  m_Run.Device(Device().label);
   for (const auto & [k, v] : out.results)
     m_Run.Result("spatialImportance_" + k, v);
   m_Written["spatialImportance"] = WriteVolume(out.delta,

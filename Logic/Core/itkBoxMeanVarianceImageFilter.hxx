@@ -1,6 +1,7 @@
 #ifndef itkBoxMeanVarianceImageFilter_hxx
 #define itkBoxMeanVarianceImageFilter_hxx
 #include "itkBoxMeanVarianceImageFilter.h"
+#include "obscuraSeparable.h"
 #include "obscuraSeparableFilterPasses.h"
 
 namespace itk
@@ -18,6 +19,19 @@ BoxMeanVarianceImageFilter<TInputImage, TOutputImage>::GenerateData()
   {
     this->GetOutput(1)->SetBufferedRegion(typename TOutputImage::RegionType());
     this->GetOutput(1)->Allocate();
+  }
+  if (this->UseKernels())
+  {
+    std::vector<float> copy;
+    int                radius[3];
+    this->KernelRadius(this->GetEffectiveRadius(input), radius);
+    obscura::kernels::BoxMeanVariance(obscura::KernelBackendOf(this->GetDevice()),
+                                      this->KernelExtent(input),
+                                      this->KernelInput(input, copy),
+                                      radius,
+                                      meanOut,
+                                      varOut);
+    return;
   }
   const auto * in = input->GetBufferPointer();
   obscura::separable::BoxMomentPasses([in](std::size_t i) { return static_cast<double>(in[i]); },

@@ -1,6 +1,7 @@
 #ifndef itkClampedGaussianImageFilter_hxx
 #define itkClampedGaussianImageFilter_hxx
 #include "itkClampedGaussianImageFilter.h"
+#include "obscuraSeparable.h"
 #include "obscuraSeparableFilterPasses.h"
 
 namespace itk
@@ -13,11 +14,27 @@ ClampedGaussianImageFilter<TInputImage, TOutputImage>::GenerateData()
   TOutputImage *      output = this->AllocateOutput(0);
   const RadiusType    r = this->GetEffectiveRadius(input);
   using obscura::separable::GaussianHalfKernel;
+  const std::vector<float> kx = GaussianHalfKernel(r[0]), ky = GaussianHalfKernel(r[1]), kz = GaussianHalfKernel(r[2]);
+  if (this->UseKernels())
+  {
+    std::vector<float> copy;
+    int                radius[3];
+    this->KernelRadius(r, radius);
+    const float * const half[3] = { kx.data(), ky.data(), kz.data() };
+    obscura::kernels::ClampedGaussian(obscura::KernelBackendOf(this->GetDevice()),
+                                      this->KernelExtent(input),
+                                      this->KernelInput(input, copy),
+                                      half,
+                                      radius,
+                                      m_SubtractInput,
+                                      output->GetBufferPointer());
+    return;
+  }
   obscura::separable::ClampedGaussianPasses(input->GetBufferPointer(),
                                             input->GetLargestPossibleRegion().GetSize(),
-                                            GaussianHalfKernel(r[0]),
-                                            GaussianHalfKernel(r[1]),
-                                            GaussianHalfKernel(r[2]),
+                                            kx,
+                                            ky,
+                                            kz,
                                             output->GetBufferPointer(),
                                             this,
                                             m_SubtractInput);

@@ -1,9 +1,13 @@
 #ifndef itkSeparableNeighborhoodImageFilter_h
 #define itkSeparableNeighborhoodImageFilter_h
 #include "itkWholeImageFilter.h"
+#include "obscuraFilterDevice.h"
 #include "obscuraFilterThreading.h"
 #include "obscuraHugePageAllocator.h"
 #include "obscuraSeparablePasses.h"
+#include "obscuraSeparableKernel.h"
+#include <type_traits>
+#include <vector>
 
 namespace itk
 {
@@ -19,6 +23,11 @@ namespace itk
  * (WholeImageFilter); the output keeps the input's origin, spacing and direction. Subclasses run their passes in
  * GenerateData with obscura::ParallelizeArray on the filter's multi-threader, with its number of work units,
  * reporting its progress and stopped by AbortGenerateData.
+ *
+ * With SetDevice() given a choice with kernels (obscuraFilterDevice.h), GenerateData runs the family's CUDA kernels
+ * (cuda/obscuraSeparable.h, cuda/obscuraAmbientOcclusion.h) on the whole image instead, bit-identical to the
+ * threads (the AO estimate within one float rounding on a GPU); inputs whose pixels do not convert to float
+ * exactly (32-bit integers, double) stay on the threads. The CPU path is the default.
  * \ingroup Obscura
  */
 template <typename TInputImage, typename TOutputImage>
@@ -54,6 +63,19 @@ public:
   itkSetMacro(RadiusInMillimetres, double);
   itkGetConstMacro(RadiusInMillimetres, double);
 
+  /** The device of the run (default the CPU threads). */
+  void
+  SetDevice(const obscura::DeviceChoice & device)
+  {
+    m_Device = device;
+    this->Modified();
+  }
+  const obscura::DeviceChoice &
+  GetDevice() const
+  {
+    return m_Device;
+  }
+
   /** The radius in voxels the filter uses for \p image (for the input: GetEffectiveRadius(GetInput())). */
   RadiusType
   GetEffectiveRadius(const ImageBase<ImageDimension> * image) const
@@ -73,6 +95,39 @@ protected:
     Superclass::PrintSelf(os, indent);
     os << indent << "Radius: " << m_Radius << std::endl;
     os << indent << "RadiusInMillimetres: " << m_RadiusInMillimetres << std::endl;
+    os << indent << "Device: " << (m_Device.kernels ? m_Device.label : obscura::CpuLabel()) << std::endl;
+  }
+
+  /** Whether GenerateData runs the kernels: the device has them and the input's pixels become float exactly (the
+   * kernels take float; the CPU passes read float or double of the same values). */
+  bool
+  UseKernels() const
+  {
+    using Pixel = typename TInputImage::PixelType;
+    constexpr bool exact = std::is_same<Pixel, float>::value || (std::is_integral<Pixel>::value && sizeof(Pixel) <= 2);
+    return exact && m_Device.kernels;
+  }
+  /** The input's voxels as float for the kernels: its buffer, or a converted copy in \p copy. */
+  static const float *
+  KernelInput(const TInputImage * input, std::vector<float> & copy)
+  {
+    if constexpr (std::is_same<typename TInputImage::PixelType, float>::value)
+      return input->GetBufferPointer();
+    const std::size_t n = input->GetLargestPossibleRegion().GetNumberOfPixels();
+    copy.assign(input->GetBufferPointer(), input->GetBufferPointer() + n);
+    return copy.data();
+  }
+  static obscura::kernels::Extent3
+  KernelExtent(const TInputImage * input)
+  {
+    const auto size = input->GetLargestPossibleRegion().GetSize();
+    return { static_cast<int>(size[0]), static_cast<int>(size[1]), static_cast<int>(size[2]) };
+  }
+  static void
+  KernelRadius(const RadiusType & radius, int out[3])
+  {
+    for (unsigned int d = 0; d < 3; ++d)
+      out[d] = static_cast<int>(radius[d]);
   }
   /** Allocates output \p i over the largest possible region, in huge pages where the system offers them (the
    * passes write every voxel; on 4 KiB pages the first-touch faults cost as much as a pass). */
@@ -88,8 +143,9 @@ protected:
   }
 
 private:
-  RadiusType m_Radius;
-  double     m_RadiusInMillimetres{ 0.0 };
+  RadiusType            m_Radius;
+  double                m_RadiusInMillimetres{ 0.0 };
+  obscura::DeviceChoice m_Device;
 };
 } // namespace itk
 #endif

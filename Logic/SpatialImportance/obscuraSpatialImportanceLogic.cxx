@@ -8,12 +8,13 @@
 namespace obscura
 {
 SpatialImportanceOutputs
-ComputeSpatialImportance(const VolumeType * volume, unsigned int radius, double radiusMm)
+ComputeSpatialImportance(const VolumeType * volume, unsigned int radius, double radiusMm, const DeviceChoice & device)
 {
   auto filter = itk::SpatialImportanceImageFilter<VolumeType>::New();
   filter->SetInput(volume);
   filter->SetRadius(radius);
   filter->SetRadiusInMillimetres(radiusMm);
+  filter->SetDevice(device);
   filter->Update();
   SpatialImportanceOutputs out;
   out.delta = filter->GetOutput();

@@ -1,5 +1,6 @@
 #ifndef obscuraSpatialImportanceLogic_h
 #define obscuraSpatialImportanceLogic_h
+#include "obscuraCudaDevice.h"
 #include "obscuraImageTypes.h"
 #include "obscuraResults.h"
 #include <array>
@@ -17,7 +18,9 @@ struct SpatialImportanceOutputs
   VolumeType::Pointer delta;
   NamedResults        results; ///< radiusVoxels, minimum, maximum
 };
+/** The map for a radius in voxels (or in mm when radiusMm > 0), on \p device (default the CPU threads). */
 SpatialImportanceOutputs
-ComputeSpatialImportance(const VolumeType * volume, unsigned int radius, double radiusMm = 0.0);
+ComputeSpatialImportance(const VolumeType * volume, unsigned int radius, double radiusMm = 0.0,
+                         const DeviceChoice & device = {});
 } // namespace obscura
 #endif

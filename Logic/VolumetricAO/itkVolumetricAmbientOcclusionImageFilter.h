@@ -66,6 +66,10 @@ operator<<(std::ostream & os, VolumetricAmbientOcclusionEnums::Neighbourhood n)
  *
  * Memory: the box statistics the method needs (2 or 3 float volumes, plus the tie share) and the output is
  * written over the mean (with the tangent sphere, one float volume more). Bit-identical for any thread count.
+ *
+ * Device: with SetDevice() given a choice with kernels, the box estimates run as CUDA kernels on the whole image
+ * (cuda/obscuraAmbientOcclusion.h; the same estimator functions, bit-identical emulated, within one float rounding
+ * on a GPU whose pow/erf/expm1 are not glibc's); Method::Exact stays on the threads.
  * \ingroup Obscura
  */
 template <typename TInputImage, typename TOutputImage = Image<float, 3>>
@@ -139,6 +143,9 @@ protected:
 private:
   void
   ExactCount(const RadiusType & radius);
+  /** The box estimates by the kernels (SetDevice with kernels; Exact stays on the threads). */
+  void
+  KernelEstimate(const RadiusType & sphereRadius);
 
   Method        m_Method{ Method::CDFReconstruction };
   Neighbourhood m_Neighbourhood{ Neighbourhood::Centred };

@@ -1,6 +1,7 @@
 #ifndef itkVolumetricAmbientOcclusionImageFilter_hxx
 #define itkVolumetricAmbientOcclusionImageFilter_hxx
 #include "itkVolumetricAmbientOcclusionImageFilter.h"
+#include "obscuraAmbientOcclusion.h"
 #include "obscuraSeparableFilterPasses.h"
 
 namespace itk
@@ -15,6 +16,8 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::GenerateData()
   m_TieValueUsed = std::numeric_limits<double>::quiet_NaN();
   if (m_Method == Method::Exact)
     return ExactCount(sphereRadius);
+  if (this->UseKernels())
+    return KernelEstimate(sphereRadius);
   // The box that bounds the sphere: radius R around p, or R/2 around the tangent sphere's centre.
   RadiusType radius = sphereRadius;
   if (tangent)
@@ -158,6 +161,31 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::GenerateData()
     }
   });
   this->GraftOutput(estimate);
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::KernelEstimate(const RadiusType & sphereRadius)
+{
+  using obscura::kernels::AmbientOcclusionMethod;
+  const TInputImage *                          input = this->GetInput();
+  obscura::kernels::AmbientOcclusionParameters p;
+  p.method = m_Method == Method::GaussianCDF ? AmbientOcclusionMethod::GaussianCdf
+             : m_Method == Method::Chebyshev ? AmbientOcclusionMethod::Chebyshev
+                                             : AmbientOcclusionMethod::CdfReconstruction;
+  this->KernelRadius(sphereRadius, p.radius);
+  p.tangent = m_Neighbourhood == Neighbourhood::Tangent;
+  for (unsigned int d = 0; d < 3; ++d)
+    p.spacing[d] = input->GetSpacing()[d];
+  p.approximateErf = m_ApproximateErf;
+  p.tieCorrection = m_TieCorrection;
+  p.tieValue = m_TieValue;
+  std::vector<float> copy;
+  m_TieValueUsed = obscura::kernels::VolumetricAmbientOcclusion(obscura::KernelBackendOf(this->GetDevice()),
+                                                                this->KernelExtent(input),
+                                                                this->KernelInput(input, copy),
+                                                                p,
+                                                                this->AllocateOutput(0)->GetBufferPointer());
 }
 
 template <typename TInputImage, typename TOutputImage>

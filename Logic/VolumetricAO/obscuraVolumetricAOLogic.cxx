@@ -61,6 +61,7 @@ ComputeVolumetricAO(const VolumeType * volume, const VolumetricAOSettings & s, c
   ao->SetApproximateErf(s.approximateErf);
   ao->SetTieCorrection(s.tieCorrection);
   ao->SetNeighbourhood(s.neighbourhood);
+  ao->SetDevice(s.device);
   ao->Update();
   VolumetricAOOutputs out;
   out.ambientOcclusion = ao->GetOutput();
@@ -79,6 +80,7 @@ ComputeVolumetricAO(const VolumeType * volume, const VolumetricAOSettings & s, c
     auto moments = itk::BoxMeanVarianceImageFilter<VolumeType>::New();
     moments->SetInput(volume);
     moments->SetRadius(radius);
+    moments->SetDevice(s.device);
     moments->Update();
     out.variance = moments->GetVarianceOutput();
     if (s.sigmaMax2 > 0)

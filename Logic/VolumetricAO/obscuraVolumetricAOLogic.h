@@ -24,6 +24,8 @@ struct VolumetricAOSettings
   bool   variance = false; ///< the box variance, or the eq. 6.13 factor when sigmaMax2 > 0
   double sigmaMax2 = 0.0;
   bool   aoGradient = false; ///< |grad AO| in [0, 1] (sec. 6.4.2)
+  /** Where the AO and variance filters run (default the CPU threads); the AO gradient stays on the CPU. */
+  DeviceChoice device;
 };
 struct VolumetricAOOutputs
 {

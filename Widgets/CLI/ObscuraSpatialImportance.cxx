@@ -27,14 +27,15 @@ main(int argc, char ** argv)
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     // The run's device: a one-line notice when auto falls back; cuda without a GPU fails here, before any work.
-    [[maybe_unused]] const obscura::DeviceChoice deviceChoice = m.Device(device);
+    const obscura::DeviceChoice deviceChoice = m.Device(device);
     obscura::SetDefaultWriteCompression(compress ? obscura::WriteCompression::Gzip : obscura::WriteCompression::Raw);
     obscura::EnsureNotAnInput(output, { input });
     m.RegisterOutput(output);
     m.Progress().Start("Reading", input);
     const obscura::VolumeType::Pointer volume = obscura::ReadVolume(input, seriesUID);
     m.Progress().Start("Spatial importance", "G*V - V");
-    const obscura::SpatialImportanceOutputs out = obscura::ComputeSpatialImportance(volume, radius, radiusMm);
+    const obscura::SpatialImportanceOutputs out =
+      obscura::ComputeSpatialImportance(volume, radius, radiusMm, deviceChoice);
     m.Progress().Start("Writing", output);
     obscura::WriteImage(out.delta.GetPointer(), output);
     m.Progress().End();

@@ -36,7 +36,7 @@ main(int argc, char ** argv)
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     // The run's device: a one-line notice when auto falls back; cuda without a GPU fails here, before any work.
-    [[maybe_unused]] const obscura::DeviceChoice deviceChoice = m.Device(device);
+    const obscura::DeviceChoice deviceChoice = m.Device(device);
     obscura::SetDefaultWriteCompression(compress ? obscura::WriteCompression::Gzip : obscura::WriteCompression::Raw);
     obscura::EnsureNotAnInput(output, { input });
     m.RegisterOutput(output);
@@ -62,6 +62,7 @@ main(int argc, char ** argv)
     settings.variance = !variancePath.empty();
     settings.sigmaMax2 = sigmaMax2;
     settings.aoGradient = !gradientPath.empty();
+    settings.device = deviceChoice;
     const obscura::VolumetricAOOutputs out =
       obscura::ComputeVolumetricAO(volume, settings, [&](const std::string & stage, double) {
         m.Progress().Start(stage == "variance" && sigmaMax2 > 0 ? "opacity factor (eq. 6.13)" : stage,
