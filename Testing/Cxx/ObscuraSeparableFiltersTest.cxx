@@ -867,3 +867,149 @@ TEST(VolumetricAmbientOcclusion, ExactOcclusionAtCountsTheEllipsoidOfAnAnisotrop
         ASSERT_EQ(AO::ExactOcclusionAt(v, offsets, x, y, z), double(le) / n);
       }
 }
+
+// The kernels (cuda/obscuraSeparable.h, cuda/obscuraAmbientOcclusion.h) through the filters' SetDevice, run by the
+// CPU-emulated launch: the same bits as the threads, for every filter, odd extents and anisotropic radii.
+namespace
+{
+DeviceChoice
+EmulatedKernels()
+{
+  DeviceChoice d;
+  d.kernels = true;
+  d.emulated = true;
+  d.label = "CUDA kernels, emulated on the CPU";
+  return d;
+}
+template <class TImage>
+bool
+SameBits(const TImage * a, const TImage * b)
+{
+  const std::size_t n = a->GetLargestPossibleRegion().GetNumberOfPixels();
+  return n == b->GetLargestPossibleRegion().GetNumberOfPixels() &&
+         std::memcmp(a->GetBufferPointer(), b->GetBufferPointer(), n * sizeof(*a->GetBufferPointer())) == 0;
+}
+/** The filter's outputs on the threads and through the emulated kernels. */
+template <class TFilter, class TInput, class Configure>
+std::array<typename TFilter::Pointer, 2>
+BothWays(const TInput * input, Configure && configure)
+{
+  std::array<typename TFilter::Pointer, 2> f = { TFilter::New(), TFilter::New() };
+  f[1]->SetDevice(EmulatedKernels());
+  for (auto & filter : f)
+  {
+    filter->SetInput(input);
+    configure(filter.GetPointer());
+    filter->Update();
+  }
+  return f;
+}
+const Radius kDeviceRadii[] = { R3(3, 2, 4), R3(0, 2, 1), R3(5, 5, 0), R3(1, 1, 1) };
+} // namespace
+
+TEST(SeparableKernels, GaussianAndSpatialImportanceEqualTheThreadsBitForBit)
+{
+  const auto v = RandomVolume(37, 23, 19, 11, -1000.0f, 3000.0f);
+  for (const Radius & r : kDeviceRadii)
+  {
+    const auto g = BothWays<Gaussian>(v.GetPointer(), [&](Gaussian * f) { f->SetRadius(r); });
+    EXPECT_TRUE(SameBits(g[0]->GetOutput(), g[1]->GetOutput())) << r;
+    const auto d = BothWays<Importance>(v.GetPointer(), [&](Importance * f) { f->SetRadius(r); });
+    EXPECT_TRUE(SameBits(d[0]->GetOutput(), d[1]->GetOutput())) << r;
+  }
+  // Integer pixels become float exactly, so the kernels take them too.
+  using ShortImage = itk::Image<short, 3>;
+  auto s = ShortImage::New();
+  s->SetRegions(v->GetLargestPossibleRegion());
+  s->Allocate();
+  for (std::size_t i = 0; i < v->GetLargestPossibleRegion().GetNumberOfPixels(); ++i)
+    s->GetBufferPointer()[i] = static_cast<short>(v->GetBufferPointer()[i]);
+  using ShortImportance = itk::SpatialImportanceImageFilter<ShortImage>;
+  const auto d = BothWays<ShortImportance>(s.GetPointer(), [](ShortImportance * f) { f->SetRadius(4); });
+  EXPECT_TRUE(SameBits(d[0]->GetOutput(), d[1]->GetOutput()));
+}
+
+TEST(SeparableKernels, BoxMinimumMaximumAndMomentsEqualTheThreadsBitForBit)
+{
+  const auto v = RandomVolume(41, 17, 23, 12, -1024.0f, 2000.0f, true); // integers: ties everywhere
+  for (const Radius & r : kDeviceRadii)
+  {
+    const auto m = BothWays<MinMax>(v.GetPointer(), [&](MinMax * f) { f->SetRadius(r); });
+    EXPECT_TRUE(SameBits(m[0]->GetMinimumOutput(), m[1]->GetMinimumOutput())) << r;
+    EXPECT_TRUE(SameBits(m[0]->GetMaximumOutput(), m[1]->GetMaximumOutput())) << r;
+    for (bool variance : { true, false })
+    {
+      const auto b = BothWays<Moments>(v.GetPointer(), [&](Moments * f) {
+        f->SetRadius(r);
+        f->SetComputeVariance(variance);
+      });
+      EXPECT_TRUE(SameBits(b[0]->GetMeanOutput(), b[1]->GetMeanOutput())) << r;
+      if (variance)
+        EXPECT_TRUE(SameBits(b[0]->GetVarianceOutput(), b[1]->GetVarianceOutput())) << r;
+      else
+        EXPECT_EQ(b[1]->GetVarianceOutput()->GetBufferedRegion().GetNumberOfPixels(), 0u);
+    }
+  }
+}
+
+TEST(SeparableKernels, VolumetricAOEqualsTheThreadsBitForBitOnRealData)
+{
+  const std::string path = obscura_test::kMricronData + "/ch2bet.nii.gz";
+  if (!obscura_test::FileExists(path))
+    GTEST_SKIP() << "no " << path;
+  const VolumeType::Pointer full = ReadVolume(path);
+  const Grid                fg(full);
+  // A block from the border (background ties) into the brain, on an anisotropic grid for the tangent gradient.
+  auto v = MakeVolume(
+    31, 26, 21, 1.0, [&](int x, int y, int z) { return full->GetBufferPointer()[fg.Index(x, 90 + y, 70 + z)]; });
+  const double spacing[3] = { 1.0, 0.8, 1.5 };
+  v->SetSpacing(spacing);
+  for (auto method : { AO::Method::CDFReconstruction, AO::Method::GaussianCDF, AO::Method::Chebyshev })
+    for (auto neighbourhood : { AO::Neighbourhood::Centred, AO::Neighbourhood::Tangent })
+      for (bool ties : { true, false })
+        for (bool approximate : { true, false })
+        {
+          const auto f = BothWays<AO>(v.GetPointer(), [&](AO * a) {
+            a->SetRadius(R3(5, 4, 3));
+            a->SetMethod(method);
+            a->SetNeighbourhood(neighbourhood);
+            a->SetTieCorrection(ties);
+            a->SetApproximateErf(approximate);
+          });
+          EXPECT_TRUE(SameBits(f[0]->GetOutput(), f[1]->GetOutput()))
+            << method << " " << neighbourhood << " ties " << ties << " approximate " << approximate;
+          const double t0 = f[0]->GetTieValueUsed(), t1 = f[1]->GetTieValueUsed();
+          EXPECT_TRUE(t0 == t1 || (std::isnan(t0) && std::isnan(t1))) << t0 << " " << t1;
+        }
+  // A given tie value, and the exact count (no kernel: the threads run it whatever the device).
+  const auto tie = BothWays<AO>(v.GetPointer(), [](AO * a) {
+    a->SetRadius(3);
+    a->SetTieValue(0.0);
+  });
+  EXPECT_TRUE(SameBits(tie[0]->GetOutput(), tie[1]->GetOutput()));
+  EXPECT_EQ(tie[1]->GetTieValueUsed(), 0.0);
+  const auto exact = BothWays<AO>(v.GetPointer(), [](AO * a) {
+    a->SetRadius(2);
+    a->SetMethod(AO::Method::Exact);
+  });
+  EXPECT_TRUE(SameBits(exact[0]->GetOutput(), exact[1]->GetOutput()));
+}
+
+TEST(SeparableKernels, ADeviceChoiceRunsTheKernelsNotTheThreads)
+{
+  // Without a GPU the device launch fails: proof that a choice with kernels (not emulated) leaves the threads.
+  std::string reason;
+  if (CudaDeviceAvailable(reason))
+    GTEST_SKIP() << "a CUDA device answers here";
+  DeviceChoice device = EmulatedKernels();
+  device.emulated = false;
+  const auto v = RandomVolume(8, 8, 8, 13, 0.0f, 1.0f);
+  auto       f = Importance::New();
+  f->SetInput(v);
+  f->SetDevice(device);
+  EXPECT_ANY_THROW(f->Update());
+  auto cpu = Importance::New();
+  cpu->SetInput(v);
+  EXPECT_NO_THROW(cpu->Update()); // the default is the CPU
+  EXPECT_FALSE(cpu->GetDevice().kernels);
+}
