@@ -1,6 +1,7 @@
 """The separable and volumetric-AO kernels (issue 16) as a host runs them: ObscuraSpatialImportance and
 ObscuraVolumetricAO with --device cuda through the CPU-emulated launch (OBSCURA_CUDA_EMULATE=1) write the voxels
 --device cpu writes, bit for bit (the emulated kernels' bound is 0), and computeDevice names the device that ran."""
+import json
 import os
 import shutil
 import subprocess
@@ -10,6 +11,8 @@ BIN = os.environ["OBSCURA_BIN"]
 TMP = os.path.join(os.environ.get("OBSCURA_TEST_TMP", "/tmp"), "device-separable")
 MRICRON = os.environ.get("OBSCURA_MRICRON_DATA", "/usr/share/mricron/templates")
 SHARED = os.environ.get("OBSCURA_SHARED", "")
+DATA = os.path.join(os.environ.get("OBSCURA_SOURCE", os.path.join(os.path.dirname(__file__), "..", "..")), "Testing",
+                    "Data")
 
 
 def run(module, *args, emulate=True):
@@ -86,6 +89,32 @@ class DeviceSeparable(unittest.TestCase):
             for key in ("meanOcclusion", "tieValue", "radiusVoxels"):
                 self.assertEqual(values["cpu"][key], values["cuda"][key], (method, key))
             self.assertEqual(values["cpu"]["tieValue"] == "none", method == "chebyshev")
+
+    def test_session_stages_run_the_kernels_and_say_so(self):
+        """A session with only the two stages: their volumes equal the CPU's, and each stage's device is named."""
+        reports = {}
+        for device in ("cpu", "cuda"):
+            session = {"name": "device " + device, "volume": os.path.join(DATA, "test-volume.mha"),
+                       "device": device, "volumetricAO": {"method": "cdf", "radius": 3},
+                       "spatialImportance": {"radius": 3}, "outputs": ["volumetricAO", "spatialImportance"]}
+            path = os.path.join(TMP, "session-%s.json" % device)
+            with open(path, "w") as f:
+                json.dump(session, f)
+            out = os.path.join(TMP, "session-" + device)
+            rp = os.path.join(TMP, "session-%s.rp.txt" % device)
+            env = dict(os.environ, OBSCURA_CUDA_EMULATE="1")
+            proc = subprocess.run([os.path.join(BIN, "ObscuraSession"), path, "--outputDirectory", out,
+                                   "--returnparameterfile", rp], capture_output=True, text=True, timeout=600, env=env)
+            self.assertEqual(proc.returncode, 0, proc.stderr)
+            with open(os.path.join(out, "report.json")) as f:
+                reports[device] = {s["name"]: s for s in json.load(f)["stages"]}
+        for stage in ("volumetric AO", "spatial importance"):
+            self.assertTrue(reports["cuda"][stage]["computed"], stage)
+            self.assertEqual(reports["cpu"][stage]["device"], "CPU", stage)
+            self.assertIn("emulated", reports["cuda"][stage]["device"], stage)
+        for name in ("volumetric-ao.nrrd", "spatial-importance.nrrd"):
+            cpu = voxels(os.path.join(TMP, "session-cpu", name))
+            self.assertTrue(cpu == voxels(os.path.join(TMP, "session-cuda", name)), name)
 
     def test_cuda_without_a_gpu_or_emulation_fails_in_one_line(self):
         proc, values = run("ObscuraSpatialImportance", self.brain, os.path.join(TMP, "refused.nrrd"), "--device",
