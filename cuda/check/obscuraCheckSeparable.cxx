@@ -67,54 +67,42 @@ CheckSpatialImportance(const CheckContext & c)
   return res;
 }
 
+/** A filter with two outputs (the box minimum and maximum, the box mean and variance), both bit-identical. */
+using TwoOutputKernel = void (*)(Backend, const Extent3 &, const float *, const int[3], float *, float *,
+                                 kernels::KernelTiming *);
 CaseResult
-CheckBoxMinMax(const CheckContext & c)
+CheckTwoOutputs(const CheckContext & c, const std::string & name, const std::string & first, const std::string & second,
+                const std::string & what, TwoOutputKernel kernel)
 {
-  const CaseFile     cs = c.Case("box-min-max");
+  const CaseFile     cs = c.Case(name);
   const Grid         g = c.ReadGrid(cs.Get("input"));
   const std::size_t  n = g.extent.Count();
   const int          r = cs.Integer("radius");
   const int          radius[3] = { r, r, r };
   const auto         volume = c.Floats(cs.Get("input"), n);
-  const auto         lo = c.Floats(cs.Get("minimum"), n);
-  const auto         hi = c.Floats(cs.Get("maximum"), n);
-  std::vector<float> minimum(n), maximum(n);
+  const auto         firstRef = c.Floats(cs.Get(first), n);
+  const auto         secondRef = c.Floats(cs.Get(second), n);
+  std::vector<float> a(n), b(n);
   CaseResult         res;
-  res.kernelMs = c.Time([&](kernels::KernelTiming & t) {
-    kernels::BoxMinimumMaximum(c.backend, g.extent, volume.data(), radius, minimum.data(), maximum.data(), &t);
-  });
+  res.kernelMs = c.Time(
+    [&](kernels::KernelTiming & t) { kernel(c.backend, g.extent, volume.data(), radius, a.data(), b.data(), &t); });
   res.cpuMs = cs.Number("cpu_ms");
   res.extra["voxels"] = std::to_string(n);
   Judge(res,
-        "box minimum and maximum",
-        std::max(MaxAbsDifference(minimum.data(), lo.data(), n), MaxAbsDifference(maximum.data(), hi.data(), n)),
+        what,
+        std::max(MaxAbsDifference(a.data(), firstRef.data(), n), MaxAbsDifference(b.data(), secondRef.data(), n)),
         0.0);
   return res;
 }
-
+CaseResult
+CheckBoxMinMax(const CheckContext & c)
+{
+  return CheckTwoOutputs(c, "box-min-max", "minimum", "maximum", "box minimum and maximum", kernels::BoxMinimumMaximum);
+}
 CaseResult
 CheckBoxMeanVariance(const CheckContext & c)
 {
-  const CaseFile     cs = c.Case("box-mean-variance");
-  const Grid         g = c.ReadGrid(cs.Get("input"));
-  const std::size_t  n = g.extent.Count();
-  const int          r = cs.Integer("radius");
-  const int          radius[3] = { r, r, r };
-  const auto         volume = c.Floats(cs.Get("input"), n);
-  const auto         meanRef = c.Floats(cs.Get("mean"), n);
-  const auto         varRef = c.Floats(cs.Get("variance"), n);
-  std::vector<float> mean(n), variance(n);
-  CaseResult         res;
-  res.kernelMs = c.Time([&](kernels::KernelTiming & t) {
-    kernels::BoxMeanVariance(c.backend, g.extent, volume.data(), radius, mean.data(), variance.data(), &t);
-  });
-  res.cpuMs = cs.Number("cpu_ms");
-  res.extra["voxels"] = std::to_string(n);
-  Judge(res,
-        "box mean and variance",
-        std::max(MaxAbsDifference(mean.data(), meanRef.data(), n), MaxAbsDifference(variance.data(), varRef.data(), n)),
-        0.0);
-  return res;
+  return CheckTwoOutputs(c, "box-mean-variance", "mean", "variance", "box mean and variance", kernels::BoxMeanVariance);
 }
 
 /** One volumetric-AO case: the estimate and the tie value against the filter's. */

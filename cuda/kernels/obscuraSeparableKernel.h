@@ -220,6 +220,31 @@ struct MomentValue
   }
 };
 
+/** What every line pass of the moments holds: the value, the lines and radius of its axis, its window scratch. */
+struct MomentLines
+{
+  MomentValue value;
+  AxisLines   lines;
+  int         radius = 0;
+  double *    g = nullptr;
+  double *    h = nullptr;
+  /** A window sum along the line of thread t, in place in \p s (buffer layout). */
+  OBSCURA_HD void
+  SumInPlace(double * s, std::size_t t, std::size_t start) const
+  {
+    const std::size_t stride = lines.Stride();
+    WindowReduceLine<SumOf>(
+      lines.Length(),
+      radius,
+      0.0,
+      [&](int i) { return s[start + i * stride]; },
+      [&](int i, double v) { s[start + i * stride] = v; },
+      g + t,
+      h + t,
+      lines.Count());
+  }
+};
+
 /** Pass 1's reference of slice z, one thread per slice: the slice's mean, summed in buffer order in double. */
 struct SliceMeanKernel
 {
@@ -240,16 +265,11 @@ struct SliceMeanKernel
 };
 
 /** Pass 1 along x, one thread per x line: box sums of d = v - reference(z) and d^2 into s1 and s2 (double). */
-struct MomentXLineKernel
+struct MomentXLineKernel : MomentLines
 {
-  MomentValue    value;
   const double * reference = nullptr;
   double *       s1 = nullptr;
   double *       s2 = nullptr; ///< null: the mean only
-  double *       g = nullptr;
-  double *       h = nullptr;
-  AxisLines      lines;
-  int            radius = 0;
   OBSCURA_HD void
   operator()(const Index3 & t) const
   {
@@ -280,18 +300,14 @@ struct MomentXLineKernel
 
 /** Pass 1 along y, one thread per y line, in place in s1 and s2; then the slice pass's outputs for the line: the
  * xy-box mean as its deviation from the voxel (m - v, float) and the xy-box variance (float). */
-struct MomentYLineKernel
+struct MomentYLineKernel : MomentLines
 {
-  MomentValue    value;
   const double * reference = nullptr;
   double *       s1 = nullptr;
   double *       s2 = nullptr;
-  double *       g = nullptr;
-  double *       h = nullptr;
   float *        meanOut = nullptr;
   float *        varOut = nullptr;
-  AxisLines      lines;
-  int            radius = 0, radiusX = 0;
+  int            radiusX = 0;
   OBSCURA_HD void
   operator()(const Index3 & t) const
   {
@@ -304,15 +320,7 @@ struct MomentYLineKernel
     double * const    sums[2] = { s1, s2 };
     for (double * s : sums)
       if (s)
-        WindowReduceLine<SumOf>(
-          ny,
-          radius,
-          0.0,
-          [&](int y) { return s[start + y * stride]; },
-          [&](int y, double v) { s[start + y * stride] = v; },
-          g + t.x,
-          h + t.x,
-          count);
+        SumInPlace(s, t.x, start);
     const double countX = static_cast<double>(WindowCount(x, lines.extent.x, radiusX));
     for (int y = 0; y < ny; ++y)
     {
@@ -331,18 +339,13 @@ struct MomentYLineKernel
 
 /** Pass 2, one thread per z column: the xy-boxes combined along z in double, shifted by the column's mean, as the
  * mean of the variances plus the variance of the means. b, a and c are scratch volumes (buffer layout). */
-struct MomentZColumnKernel
+struct MomentZColumnKernel : MomentLines
 {
-  MomentValue value;
-  double *    b = nullptr;
-  double *    a = nullptr;
-  double *    c = nullptr;
-  double *    g = nullptr;
-  double *    h = nullptr;
-  float *     meanOut = nullptr;
-  float *     varOut = nullptr;
-  AxisLines   lines;
-  int         radius = 0;
+  double * b = nullptr;
+  double * a = nullptr;
+  double * c = nullptr;
+  float *  meanOut = nullptr;
+  float *  varOut = nullptr;
   OBSCURA_HD void
   operator()(const Index3 & t) const
   {
@@ -372,19 +375,8 @@ struct MomentZColumnKernel
     }
     double * const sums[3] = { b, a, c };
     for (double * s : sums)
-    {
-      if (!s)
-        continue;
-      WindowReduceLine<SumOf>(
-        nz,
-        radius,
-        0.0,
-        [&](int z) { return s[start + z * stride]; },
-        [&](int z, double v) { s[start + z * stride] = v; },
-        g + t.x,
-        h + t.x,
-        count);
-    }
+      if (s)
+        SumInPlace(s, t.x, start);
     for (int z = 0; z < nz; ++z)
     {
       const std::size_t o = start + z * stride;
@@ -490,9 +482,13 @@ BoxMomentsOn(Executor & ex, const Extent3 & extent, const MomentValue & value, c
   double *          reference = ex.template Scratch<double>(static_cast<std::size_t>(extent.z));
   double *          s1 = ex.template Scratch<double>(n);
   double *          s2 = variance ? ex.template Scratch<double>(n) : nullptr;
-  auto              halves = [&](const AxisLines & lines, int r, double *& g, double *& h) {
-    g = window;
-    h = window + (static_cast<std::size_t>(lines.Length()) + 2 * r) * lines.Count();
+  // Each pass's lines, radius and window scratch (one scratch, the passes run one after the other).
+  auto along = [&](MomentLines & k, int axis) {
+    k.value = value;
+    k.lines = { extent, axis };
+    k.radius = radius[axis];
+    k.g = window;
+    k.h = window + (static_cast<std::size_t>(k.lines.Length()) + 2 * radius[axis]) * k.lines.Count();
   };
 
   SliceMeanKernel slice;
@@ -502,39 +498,30 @@ BoxMomentsOn(Executor & ex, const Extent3 & extent, const MomentValue & value, c
   ex.Launch(LaunchShape::Cover({ extent.z, 1, 1 }, { 32, 1, 1 }), slice);
 
   MomentXLineKernel kx;
-  kx.value = value;
+  along(kx, 0);
   kx.reference = reference;
   kx.s1 = s1;
   kx.s2 = s2;
-  kx.lines = { extent, 0 };
-  kx.radius = radius[0];
-  halves(kx.lines, radius[0], kx.g, kx.h);
   ex.Launch(CoverLines(kx.lines), kx);
 
   MomentYLineKernel ky;
-  ky.value = value;
+  along(ky, 1);
   ky.reference = reference;
   ky.s1 = s1;
   ky.s2 = s2;
   ky.meanOut = mean;
   ky.varOut = variance;
-  ky.lines = { extent, 1 };
-  ky.radius = radius[1];
   ky.radiusX = radius[0];
-  halves(ky.lines, radius[1], ky.g, ky.h);
   ex.Launch(CoverLines(ky.lines), ky);
 
   // The slice sums are spent: their buffers hold the columns' b and c, one more the variances a.
   MomentZColumnKernel kz;
-  kz.value = value;
+  along(kz, 2);
   kz.b = s1;
   kz.c = s2;
   kz.a = variance ? ex.template Scratch<double>(n) : nullptr;
   kz.meanOut = mean;
   kz.varOut = variance;
-  kz.lines = { extent, 2 };
-  kz.radius = radius[2];
-  halves(kz.lines, radius[2], kz.g, kz.h);
   ex.Launch(CoverLines(kz.lines), kz);
 }
 
