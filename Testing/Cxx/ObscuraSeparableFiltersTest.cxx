@@ -952,6 +952,34 @@ TEST(SeparableKernels, BoxMinimumMaximumAndMomentsEqualTheThreadsBitForBit)
   }
 }
 
+TEST(SeparableKernels, RadiiBeyondTheVolumeAndSingleSlicesEqualTheThreads)
+{
+  // Windows wider than the volume (every box truncated on both sides) and a volume one slice thick.
+  for (const auto & shape : { std::array<int, 3>{ 5, 4, 3 }, std::array<int, 3>{ 9, 7, 1 } })
+  {
+    const auto v = RandomVolume(shape[0], shape[1], shape[2], 14, -50.0f, 50.0f, true);
+    for (const Radius & r : { R3(6, 1, 9), R3(2, 8, 0), R3(11, 11, 11) })
+    {
+      const auto g = BothWays<Importance>(v.GetPointer(), [&](Importance * f) { f->SetRadius(r); });
+      EXPECT_TRUE(SameBits(g[0]->GetOutput(), g[1]->GetOutput())) << r;
+      const auto m = BothWays<MinMax>(v.GetPointer(), [&](MinMax * f) { f->SetRadius(r); });
+      EXPECT_TRUE(SameBits(m[0]->GetMinimumOutput(), m[1]->GetMinimumOutput())) << r;
+      EXPECT_TRUE(SameBits(m[0]->GetMaximumOutput(), m[1]->GetMaximumOutput())) << r;
+      const auto b = BothWays<Moments>(v.GetPointer(), [&](Moments * f) { f->SetRadius(r); });
+      EXPECT_TRUE(SameBits(b[0]->GetMeanOutput(), b[1]->GetMeanOutput())) << r;
+      EXPECT_TRUE(SameBits(b[0]->GetVarianceOutput(), b[1]->GetVarianceOutput())) << r;
+      for (auto method : { AO::Method::CDFReconstruction, AO::Method::GaussianCDF })
+      {
+        const auto a = BothWays<AO>(v.GetPointer(), [&](AO * f) {
+          f->SetRadius(r);
+          f->SetMethod(method);
+        });
+        EXPECT_TRUE(SameBits(a[0]->GetOutput(), a[1]->GetOutput())) << r << " " << method;
+      }
+    }
+  }
+}
+
 TEST(SeparableKernels, VolumetricAOEqualsTheThreadsBitForBitOnRealData)
 {
   const std::string path = obscura_test::kMricronData + "/ch2bet.nii.gz";
