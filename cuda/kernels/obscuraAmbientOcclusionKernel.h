@@ -177,8 +177,10 @@ struct AmbientOcclusionParameters
   double                 tieValue = NAN; ///< NaN: the input's minimum
 };
 
-/** The minimum and the largest magnitude of slice z, one thread per slice, in buffer order. */
-struct SliceExtentKernel
+/** The minimum and the largest magnitude of each x row (one thread per row), then of each slice over its rows
+ * (one thread per slice), in buffer order. min and max keep the earlier operand on ties, so the two levels pick
+ * the value the filter's one pass over the slice picks (the first of the least, signed zeros included). */
+struct RowExtentKernel
 {
   const float * input = nullptr;
   double *      minimum = nullptr;
@@ -187,15 +189,38 @@ struct SliceExtentKernel
   OBSCURA_HD void
   operator()(const Index3 & t) const
   {
-    if (t.x >= extent.z)
+    if (static_cast<std::size_t>(t.x) >= static_cast<std::size_t>(extent.y) * extent.z)
       return;
-    const std::size_t slice = static_cast<std::size_t>(extent.x) * extent.y;
+    const std::size_t first = static_cast<std::size_t>(t.x) * extent.x;
     double            lo = INFINITY, big = 0.0;
-    for (std::size_t i = t.x * slice; i < (t.x + 1) * slice; ++i)
+    for (std::size_t i = first; i < first + extent.x; ++i)
     {
       const double v = static_cast<double>(input[i]);
       lo = MinOf::Apply(lo, v);
       big = MaxOf::Apply(big, ::fabs(v));
+    }
+    minimum[t.x] = lo;
+    magnitude[t.x] = big;
+  }
+};
+struct SliceExtentKernel
+{
+  const double * rowMinimum = nullptr;
+  const double * rowMagnitude = nullptr;
+  double *       minimum = nullptr;
+  double *       magnitude = nullptr;
+  Extent3        extent;
+  OBSCURA_HD void
+  operator()(const Index3 & t) const
+  {
+    if (t.x >= extent.z)
+      return;
+    double lo = INFINITY, big = 0.0;
+    for (std::size_t r = static_cast<std::size_t>(t.x) * extent.y; r < static_cast<std::size_t>(t.x + 1) * extent.y;
+         ++r)
+    {
+      lo = MinOf::Apply(lo, rowMinimum[r]);
+      big = MaxOf::Apply(big, rowMagnitude[r]);
     }
     minimum[t.x] = lo;
     magnitude[t.x] = big;
@@ -305,8 +330,16 @@ RunVolumetricAmbientOcclusion(Executor & ex, const Extent3 & extent, const float
   double minimum = 0.0, magnitude = 0.0;
   if ((ties && estimators::IsNaN(p.tieValue)) || moments)
   {
+    const int       rows = extent.y * extent.z;
+    RowExtentKernel r;
+    r.input = in;
+    r.minimum = ex.template Scratch<double>(rows);
+    r.magnitude = ex.template Scratch<double>(rows);
+    r.extent = extent;
+    ex.Launch(LaunchShape::Cover({ rows, 1, 1 }, { 128, 1, 1 }), r);
     SliceExtentKernel k;
-    k.input = in;
+    k.rowMinimum = r.minimum;
+    k.rowMagnitude = r.magnitude;
     k.minimum = ex.template Scratch<double>(extent.z);
     k.magnitude = ex.template Scratch<double>(extent.z);
     k.extent = extent;
