@@ -1,6 +1,7 @@
 #include "obscuraVisibilityRayCaster.h"
 #include "obscuraError.h"
 #include "obscuraFilterThreading.h"
+#include "obscuraVisibility.h"
 #include <glm/geometric.hpp>
 #include <cmath>
 
@@ -48,6 +49,11 @@ VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const VisibilityRequ
     throw Error("visibility ray caster", "the transfer function or binning needs a gradient magnitude volume");
   if (request.binVisibility && m_Layout.slotCount > 1 && (!m_Slots || m_Slots->size() != m_Geometry.VoxelCount()))
     throw Error("visibility ray caster", "slots need a slot map on the volume's grid");
+  if (m_Device.kernels)
+  {
+    CastOnKernel(viewDirection, request, result);
+    return;
+  }
 
   const VolumeGeometry &              g = m_Geometry;
   const ViewFrame                     frame(viewDirection);
@@ -180,5 +186,105 @@ VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const VisibilityRequ
       for (int b = 0; b < binCount; ++b)
         result.binVisibility[b] += partial[b];
   }
+}
+
+VisibilityRayCaster::KernelCast
+VisibilityRayCaster::PrepareKernelCast(const glm::dvec3 & viewDirection, const VisibilityRequest & request) const
+{
+  // The host quantities of the CPU cast, computed the same way, so every ray starts from the same bits.
+  const VolumeGeometry &              g = m_Geometry;
+  const ViewFrame                     frame(viewDirection);
+  const double                        spacing = GetRaySpacing();
+  const double                        step = GetSampleDistance();
+  const int                           n = std::max(1, static_cast<int>(std::ceil(2.0 * g.radius / spacing)));
+  const Classification::ScalarIndexer indexer = m_Classification.Indexer();
+  const glm::dvec3                    dIndex = g.physicalToIndex * (-frame.view);
+  const glm::dvec3                    front = g.centre + g.radius * frame.view;
+  KernelCast                          cast;
+  cast.alphaTable = m_Classification.OpacityTableForStep(step);
+  cast.blockDistances = m_EmptySpace.Classify(m_Classification, cast.alphaTable);
+
+  kernels::VisibilityCastParameters & p = cast.parameters;
+  p.extent = { g.size[0], g.size[1], g.size[2] };
+  for (int c = 0; c < 3; ++c)
+  {
+    for (int r = 0; r < 3; ++r)
+      p.physicalToIndex[3 * c + r] = g.physicalToIndex[c][r];
+    p.origin[c] = g.origin[c];
+    p.front[c] = front[c];
+    p.u[c] = frame.u[c];
+    p.w[c] = frame.w[c];
+    p.direction[c] = dIndex[c];
+  }
+  p.raySpacing = spacing;
+  p.half = 0.5 * n * spacing;
+  p.step = step;
+  p.threshold = m_EarlyTermination;
+  p.rays = n;
+  p.tableLast = static_cast<int>(indexer.last);
+  p.scalarMinimum = indexer.minimum;
+  p.scalarScale = indexer.scale;
+  p.gradientOpacityLast =
+    m_Classification.UsesGradient() ? static_cast<int>(m_Classification.gradientOpacity.size()) - 1 : -1;
+  p.gradientMaximum = m_Classification.gradientMax;
+  const int b = EmptySpaceMap::kBlock;
+  p.blocks = { (g.size[0] + b - 1) / b, (g.size[1] + b - 1) / b, (g.size[2] + b - 1) / b };
+  if (p.blocks.Count() != cast.blockDistances.size())
+    throw Error("visibility ray caster", "the empty-space map does not match the volume's block grid");
+  if (request.binVisibility)
+  {
+    p.intensityBins = m_Layout.intensityBins;
+    p.gradientBins = m_Layout.gradientBins;
+    p.slotCount = m_Layout.slotCount;
+    p.intensityLow = m_Layout.intensityLow;
+    p.intensityWidth = m_Layout.intensityWidth;
+    p.gradientWidth = m_Layout.gradientWidth;
+  }
+  return cast;
+}
+
+void
+VisibilityRayCaster::CastOnKernel(const glm::dvec3 & viewDirection, const VisibilityRequest & request,
+                                  VisibilityResult & result) const
+{
+  const KernelCast                          cast = PrepareKernelCast(viewDirection, request);
+  const kernels::VisibilityCastParameters & p = cast.parameters;
+  const bool needGradient = m_Classification.UsesGradient() || (request.binVisibility && m_Layout.gradientBins > 1);
+  const std::size_t rays = std::size_t(p.rays) * p.rays;
+  result.raysU = p.rays;
+  result.raysW = p.rays;
+  result.rayEnergy.assign(rays, 0.0);
+  result.rayTransparency.assign(rays, 1.0);
+  std::vector<unsigned int> raySamples(rays, 0);
+  if (request.voxelVisibility)
+    result.voxelVisibility.assign(m_Geometry.VoxelCount(), 0.0);
+  else
+    result.voxelVisibility.clear();
+  if (request.binVisibility)
+    result.binVisibility.assign(m_Layout.BinCount(), 0.0);
+  else
+    result.binVisibility.clear();
+
+  kernels::VisibilityCastArrays a;
+  a.volume = m_Volume->GetBufferPointer();
+  a.gradientMagnitude = needGradient ? m_GradientMagnitude->GetBufferPointer() : nullptr;
+  a.alphaTable = cast.alphaTable.data();
+  a.gradientOpacity = m_Classification.UsesGradient() ? m_Classification.gradientOpacity.data() : nullptr;
+  a.blockDistances = cast.blockDistances.data();
+  a.slots = request.binVisibility && m_Layout.slotCount > 1 ? m_Slots->data() : nullptr;
+  a.voxelVisibility = request.voxelVisibility ? result.voxelVisibility.data() : nullptr;
+  a.binVisibility = request.binVisibility ? result.binVisibility.data() : nullptr;
+  a.rayEnergy = result.rayEnergy.data();
+  a.rayTransparency = result.rayTransparency.data();
+  a.raySamples = raySamples.data();
+  kernels::VisibilityCast(KernelBackendOf(m_Device), p, a);
+
+  // Reduced in ray order on the host, as the CPU cast does: the same total.
+  result.totalEnergy = 0.0;
+  for (double e : result.rayEnergy)
+    result.totalEnergy += e;
+  result.samples = 0;
+  for (unsigned int s : raySamples)
+    result.samples += s;
 }
 } // namespace obscura

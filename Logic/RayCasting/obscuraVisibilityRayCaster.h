@@ -3,9 +3,11 @@
 #include "obscuraBinLayout.h"
 #include "obscuraClassification.h"
 #include "obscuraEmptySpaceMap.h"
+#include "obscuraFilterDevice.h"
 #include "obscuraHugePageAllocator.h"
 #include "obscuraImageTypes.h"
 #include "obscuraRayGeometry.h"
+#include "obscuraVisibilityKernel.h"
 #include <cstdint>
 #include <vector>
 
@@ -56,7 +58,11 @@ struct VisibilityResult
  * in strip order. Results are bit-identical for any number of threads. Threads come from ITK's multi-threader:
  * the one of the filter a cast is given (with its number of work units; each of the two strip phases is half of
  * its progress, and its AbortGenerateData stops the cast with itk::ProcessAborted), or else one with ITK's global
- * settings. */
+ * settings.
+ *
+ * With a device choice that has kernels (SetDevice), Cast() runs the one-thread-per-ray kernel instead
+ * (cuda/kernels/obscuraVisibilityKernel.h): per-ray results, total energy and sample count are the same bits;
+ * vis(z|v) and vis(b|v) are 2^-40 fixed-point sums, within kernels::FixedPointSumBound() of the CPU's. */
 class VisibilityRayCaster
 {
 public:
@@ -106,6 +112,18 @@ public:
     m_Slots = slots;
   }
 
+  /** Where Cast() runs: the CPU strips (default) or the visibility kernel (device.kernels). */
+  void
+  SetDevice(const DeviceChoice & device)
+  {
+    m_Device = device;
+  }
+  const DeviceChoice &
+  GetDevice() const
+  {
+    return m_Device;
+  }
+
   double
   GetRaySpacing() const;
   double
@@ -128,7 +146,23 @@ public:
   Cast(const glm::dvec3 & viewDirection, const VisibilityRequest & request, VisibilityResult & result,
        itk::ProcessObject * filter = nullptr) const;
 
+  /** What the kernel is given for one cast besides the volume, gradient and slots: its parameters and the
+   * host-made tables (per-step opacities, empty-space distances), computed as the CPU cast computes them. */
+  struct KernelCast
+  {
+    kernels::VisibilityCastParameters parameters;
+    std::vector<double>               alphaTable;
+    EmptySpaceMap::BlockDistances     blockDistances;
+  };
+  KernelCast
+  PrepareKernelCast(const glm::dvec3 & viewDirection, const VisibilityRequest & request) const;
+
 private:
+  /** Cast() on the kernel: the same ray grid and samples, one thread per ray. */
+  void
+  CastOnKernel(const glm::dvec3 & viewDirection, const VisibilityRequest & request, VisibilityResult & result) const;
+
+  DeviceChoice                      m_Device;
   const VolumeType *                m_Volume = nullptr;
   const VolumeType *                m_GradientMagnitude = nullptr;
   VolumeGeometry                    m_Geometry;

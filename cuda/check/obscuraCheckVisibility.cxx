@@ -1,0 +1,160 @@
+/** \file
+ * \brief Checks of the visibility ray caster kernel against obscura::VisibilityRayCaster (the CPU cast):
+ * per ray energy and transparency, the total energy and the sample count bit-identical (the same operations in
+ * the same order per ray; nvcc builds with --fmad=false); vis(z|v) and vis(b|v) within the fixed-point bound
+ * (kernels::FixedPointSumBound: half a 2^-40 unit per addend, plus the CPU's own double rounding). */
+#include "obscuraCheckSupport.h"
+#include "obscuraVisibility.h"
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+
+namespace obscura::check
+{
+namespace
+{
+using kernels::VisibilityCastParameters;
+
+/** A cast's parameters and host tables, as the CPU caster prepared them (obscuraVectorsVisibility.cxx). */
+struct CastInputs
+{
+  VisibilityCastParameters  parameters;
+  std::vector<double>       alpha;
+  std::vector<std::uint8_t> blocks;
+};
+
+CastInputs
+ReadCast(const CheckContext & c, const std::string & name, std::size_t table, std::size_t blocks)
+{
+  CastInputs                      in;
+  const std::vector<std::uint8_t> raw = c.Bytes(name + "-parameters", sizeof(VisibilityCastParameters));
+  std::memcpy(&in.parameters, raw.data(), raw.size());
+  in.alpha = c.Doubles(name + "-alpha", table);
+  in.blocks = c.Bytes(name + "-blocks", blocks);
+  if (std::size_t(in.parameters.tableLast) + 1 != table || in.parameters.blocks.Count() != blocks)
+    throw std::runtime_error(name + "-parameters: do not match its tables (vectors from another build?)");
+  return in;
+}
+
+/** What a cast writes. */
+struct CastOutputs
+{
+  std::vector<double>       voxels, bins, energy, transparency;
+  std::vector<unsigned int> samples;
+  kernels::VisibilityCastArrays
+  Arrays(const CastInputs & in, const float * volume, const std::uint8_t * slots)
+  {
+    const std::size_t rays = std::size_t(in.parameters.rays) * in.parameters.rays;
+    energy.assign(rays, 0.0);
+    transparency.assign(rays, 1.0);
+    samples.assign(rays, 0);
+    kernels::VisibilityCastArrays a;
+    a.volume = volume;
+    a.alphaTable = in.alpha.data();
+    a.blockDistances = in.blocks.data();
+    a.slots = slots;
+    a.voxelVisibility = voxels.empty() ? nullptr : voxels.data();
+    a.binVisibility = bins.empty() ? nullptr : bins.data();
+    a.rayEnergy = energy.data();
+    a.rayTransparency = transparency.data();
+    a.raySamples = samples.data();
+    return a;
+  }
+};
+
+/** The per-ray outputs and their reductions: bit-identical. */
+void
+JudgeRays(CaseResult & r, const CheckContext & c, const CaseFile & cs, const std::string & name,
+          const CastOutputs & out)
+{
+  const std::size_t rays = out.energy.size();
+  Judge(r, "ray energy", MaxAbsDifference(out.energy.data(), c.Doubles(name + "-energy", rays).data(), rays), 0.0);
+  Judge(r,
+        "ray transparency",
+        MaxAbsDifference(out.transparency.data(), c.Doubles(name + "-transparency", rays).data(), rays),
+        0.0);
+  double total = 0.0; // in ray order, as the caster reduces it
+  for (double e : out.energy)
+    total += e;
+  Judge(r, "total energy", std::abs(total - cs.Number("total_energy")), 0.0);
+  std::size_t samples = 0;
+  for (unsigned int s : out.samples)
+    samples += s;
+  Judge(r, "samples", std::abs(double(samples) - cs.Number("samples")), 0.0);
+  r.extra["rays"] = std::to_string(rays);
+  r.extra["samples"] = std::to_string(samples);
+}
+
+CaseResult
+CheckVoxelVisibility(const CheckContext & c)
+{
+  const CaseFile    cs = c.Case("visibility-voxel");
+  const Grid        g = c.ReadGrid(cs.Get("input"));
+  const std::size_t n = g.extent.Count();
+  const auto        volume = c.Floats(cs.Get("input"), n);
+  const CastInputs  in = ReadCast(c, "visibility-voxel", cs.Integer("table"), cs.Integer("blocks"));
+  const auto        reference = c.Doubles("visibility-voxel-reference", n);
+  CastOutputs       out;
+  out.voxels.resize(n);
+  CaseResult r;
+  r.kernelMs = c.Time([&](kernels::KernelTiming & t) {
+    kernels::VisibilityCast(c.backend, in.parameters, out.Arrays(in, volume.data(), nullptr), &t);
+  });
+  r.cpuMs = cs.Number("cpu_ms");
+  r.extra["voxels"] = std::to_string(n);
+  JudgeRays(r, c, cs, "visibility-voxel", out);
+  const double largest = *std::max_element(reference.begin(), reference.end());
+  const double bound = kernels::FixedPointSumBound(
+    kernels::VoxelContributionsBound(g.spacing, in.parameters.raySpacing, in.parameters.step), largest);
+  Judge(r, "vis(z|v)", MaxAbsDifference(out.voxels.data(), reference.data(), n), bound);
+  return r;
+}
+
+CaseResult
+CheckBinVisibility(const CheckContext & c)
+{
+  const CaseFile    cs = c.Case("visibility-bins");
+  const Grid        g = c.ReadGrid(cs.Get("input"));
+  const std::size_t n = g.extent.Count(), binCount = cs.Integer("bins");
+  const auto        volume = c.Floats(cs.Get("input"), n);
+  const auto        slots = c.Bytes("visibility-bins-slots", n);
+  const CastInputs  in = ReadCast(c, "visibility-bins", cs.Integer("table"), cs.Integer("blocks"));
+  const auto        reference = c.Doubles("visibility-bins-reference", binCount);
+  CastOutputs       out;
+  out.bins.resize(binCount);
+  CaseResult r;
+  r.kernelMs = c.Time([&](kernels::KernelTiming & t) {
+    kernels::VisibilityCast(c.backend, in.parameters, out.Arrays(in, volume.data(), slots.data()), &t);
+  });
+  r.cpuMs = cs.Number("cpu_ms");
+  r.extra["bins"] = std::to_string(binCount);
+  JudgeRays(r, c, cs, "visibility-bins", out);
+  // A bin receives at most every sample of the cast.
+  const double largest = *std::max_element(reference.begin(), reference.end());
+  const double bound = kernels::FixedPointSumBound(cs.Number("samples"), largest);
+  Judge(r, "vis(b|v)", MaxAbsDifference(out.bins.data(), reference.data(), binCount), bound);
+
+  if (c.backend == Backend::Device)
+  {
+    // Size-scaled: the slab tiled along z to ch2better's 316 slices (35 M voxels), vis(z|v) as VOMI and AO cast it.
+    const CastInputs   big = ReadCast(c, "visibility-ch2better", cs.Integer("table"), cs.Integer("tiled_blocks"));
+    const std::size_t  slice = std::size_t(g.extent.x) * g.extent.y, voxels = big.parameters.extent.Count();
+    std::vector<float> tiled(voxels);
+    for (int z = 0; z < big.parameters.extent.z; ++z)
+      std::copy_n(volume.data() + (z % g.extent.z) * slice, slice, tiled.data() + z * slice);
+    CastOutputs whole;
+    whole.voxels.resize(voxels);
+    const auto          ms = c.Time([&](kernels::KernelTiming & t) {
+      kernels::VisibilityCast(c.backend, big.parameters, whole.Arrays(big, tiled.data(), nullptr), &t);
+    });
+    std::vector<double> sorted = ms;
+    std::sort(sorted.begin(), sorted.end());
+    r.extra["kernel_ms_ch2better"] = std::to_string(sorted[sorted.size() / 2]);
+  }
+  return r;
+}
+} // namespace
+OBSCURA_KERNEL_CHECK("visibility-voxel", CheckVoxelVisibility);
+OBSCURA_KERNEL_CHECK("visibility-bins", CheckBinVisibility);
+} // namespace obscura::check

@@ -1,0 +1,396 @@
+#ifndef obscuraVisibilityKernel_h
+#define obscuraVisibilityKernel_h
+/** \file
+ * \brief The visibility ray caster (thesis sec. 2.9, ch. 3 and the per-bin channel V -> B of ch. 8), one thread
+ * per ray: the per-thread work of obscura::VisibilityRayCaster::Cast (Logic/RayCasting), the same operations in
+ * the same order for each ray (ray origin, clipping to the sampled box, the global depth grid with its leaps over
+ * empty 4^3 blocks, trilinear sampling, post-classification, front-to-back compositing, early termination).
+ *
+ * Per ray (absorbed energy, remaining transparency, samples) the results are the CPU's bits. The CPU splats each
+ * contribution alpha_i T_i w_q into voxels (and bins) in double, in an order fixed by its strips of rays; here
+ * rays run concurrently, so each addend is rounded to 64-bit fixed point with kVisibilityFixedScale = 2^40 and
+ * added with an integer atomic: the sum is exact, hence independent of thread order, and the emulated and device
+ * runs agree bit for bit. Against the CPU's double sums the difference is bounded by FixedPointSumBound(). */
+#include "obscuraKernelLaunch.h"
+
+#include <cmath>
+#include <cstdint>
+
+namespace obscura::kernels
+{
+/** Units per 1 of the fixed-point visibility sums: resolution 2^-40 (about 9.1e-13). A ray's contributions sum
+ * to at most 1 (a telescoping sum), so a voxel or bin sum is at most the number of rays (a few million at most),
+ * far below the 2^24 that fits a 64-bit counter at this scale. */
+constexpr double kVisibilityFixedScale = 1099511627776.0; // 2^40
+
+/** Round-to-nearest fixed point of a non-negative addend; the scaling by a power of two is exact, so host and
+ * device give the same integer. */
+OBSCURA_HD inline unsigned long long
+ToVisibilityFixed(double value)
+{
+#if defined(__CUDA_ARCH__)
+  return __double2ull_rn(value * kVisibilityFixedScale);
+#else
+  return static_cast<unsigned long long>(std::llrint(value * kVisibilityFixedScale));
+#endif
+}
+
+OBSCURA_HD inline double
+FromVisibilityFixed(unsigned long long value)
+{
+  return static_cast<double>(value) / kVisibilityFixedScale;
+}
+
+/** \brief Largest |fixed-point sum - CPU double sum| of at most `addends` non-negative terms whose sum is at most
+ * `largestSum`: each addend is rounded to within half a unit (2^-41), and a double sum of m non-negative terms in
+ * any order is within (m - 1) 2^-53 of its exact value times the sum. */
+inline double
+FixedPointSumBound(double addends, double largestSum)
+{
+  return addends * (0.5 / kVisibilityFixedScale) + addends * largestSum * std::ldexp(1.0, -53);
+}
+
+/** \brief The most contributions one voxel can receive in one cast: a voxel's trilinear support is the 2-cell cube
+ * around it, inside a sphere of radius d (the cell diagonal, mm); rays `raySpacing` apart meet at most
+ * (2d / raySpacing + 1)^2 of it, each with at most 2d / step + 1 samples inside. */
+inline double
+VoxelContributionsBound(const double spacing[3], double raySpacing, double step)
+{
+  const double d = std::sqrt(spacing[0] * spacing[0] + spacing[1] * spacing[1] + spacing[2] * spacing[2]);
+  const double across = std::floor(2.0 * d / raySpacing) + 1.0, along = std::floor(2.0 * d / step) + 1.0;
+  return across * across * along;
+}
+
+/** Everything one cast needs besides the arrays (host doubles, as VisibilityRayCaster computes them). */
+struct VisibilityCastParameters
+{
+  Extent3 extent;                  ///< volume voxels
+  double  physicalToIndex[9] = {}; ///< column-major as glm: [3 * column + row]
+  double  origin[3] = {};          ///< physical position of voxel 0
+  double  front[3] = {};           ///< centre of the ray disc: the bounding sphere's point facing the viewer
+  double  u[3] = {}, w[3] = {};    ///< image-plane axes (ViewFrame)
+  double  direction[3] = {};       ///< index units per mm along the rays
+  double  raySpacing = 1.0, half = 0.0, step = 0.5, threshold = 1e-4;
+  int     rays = 1; ///< the ray grid is rays x rays; ray (i, j) at j * rays + i
+  // Classification: the per-step opacity table and its indexer, the optional gradient opacity.
+  int    tableLast = 0;
+  double scalarMinimum = 0.0, scalarScale = 1.0;
+  int    gradientOpacityLast = -1; ///< -1: no gradient opacity
+  double gradientMaximum = 1.0;
+  // Empty-space leaping over 4^3 blocks (EmptySpaceMap): the block grid.
+  Extent3 blocks;
+  // Bins (BinLayout).
+  int    intensityBins = 1, gradientBins = 1, slotCount = 1;
+  double intensityLow = 0.0, intensityWidth = 1.0, gradientWidth = 1.0;
+};
+
+struct VisibilityCastKernel
+{
+  VisibilityCastParameters p;
+  const float *            values = nullptr;
+  const float *            gradient = nullptr; ///< interpolated only when set (gradient opacity or gradient bins)
+  const double *           alphaTable = nullptr;
+  const float *            gradientOpacity = nullptr;
+  const unsigned char *    blockDistance = nullptr;
+  const unsigned char *    slots = nullptr; ///< nearest voxel's slot, with bins and slotCount > 1
+  unsigned long long *     voxels = nullptr;
+  unsigned long long *     bins = nullptr;
+  double *                 rayEnergy = nullptr;
+  double *                 rayTransparency = nullptr;
+  unsigned int *           raySamples = nullptr;
+
+  static constexpr int kBlock = 4;
+
+  OBSCURA_HD static double
+  Min(double a, double b)
+  {
+    return b < a ? b : a; // std::min
+  }
+  OBSCURA_HD static double
+  Max(double a, double b)
+  {
+    return a < b ? b : a; // std::max
+  }
+  OBSCURA_HD static int
+  ClampInt(int v, int lo, int hi)
+  {
+    return v < lo ? lo : (hi < v ? hi : v); // std::clamp
+  }
+
+  /** VolumeGeometry::ClipRay. */
+  OBSCURA_HD bool
+  Clip(const double o[3], double & tEnter, double & tExit) const
+  {
+    tEnter = -INFINITY;
+    tExit = INFINITY;
+    const int size[3] = { p.extent.x, p.extent.y, p.extent.z };
+    for (int a = 0; a < 3; ++a)
+    {
+      const double lo = -0.5, hi = size[a] - 0.5, d = p.direction[a];
+      if (fabs(d) < 1e-300)
+      {
+        if (o[a] < lo || o[a] > hi)
+          return false;
+        continue;
+      }
+      double t0 = (lo - o[a]) / d, t1 = (hi - o[a]) / d;
+      if (t0 > t1)
+      {
+        const double s = t0;
+        t0 = t1;
+        t1 = s;
+      }
+      tEnter = Max(tEnter, t0);
+      tExit = Min(tExit, t1);
+    }
+    return tEnter <= tExit;
+  }
+
+  /** EmptySpaceMap::BlockOf. */
+  OBSCURA_HD void
+  BlockOf(const double ci[3], int b[3]) const
+  {
+    const int size[3] = { p.extent.x, p.extent.y, p.extent.z };
+    for (int a = 0; a < 3; ++a)
+      b[a] = ClampInt(static_cast<int>(ci[a] + 0.5), 0, size[a] - 1) / kBlock;
+  }
+
+  /** EmptySpaceMap::NextSampleOutsideEmptyCube. */
+  OBSCURA_HD long
+  NextOutsideEmptyCube(const double o[3], long k, int distance) const
+  {
+    const double t = k * p.step;
+    double       ci[3];
+    for (int a = 0; a < 3; ++a)
+      ci[a] = o[a] + t * p.direction[a];
+    int b[3];
+    BlockOf(ci, b);
+    const double grow = double(distance - 1) * kBlock;
+    double       exit = INFINITY;
+    for (int a = 0; a < 3; ++a)
+    {
+      const double d = p.direction[a];
+      if (d > 0.0)
+        exit = Min(exit, ((b[a] + 1) * kBlock - 0.5 + grow - ci[a]) / d);
+      else if (d < 0.0)
+        exit = Min(exit, (b[a] * kBlock - 0.5 - grow - ci[a]) / d);
+    }
+    const double next = ceil((t + exit) / p.step - 1e-6);
+    return next > double(k + 1) ? static_cast<long>(next) : k + 1;
+  }
+
+  /** Classification::ScalarIndexer and GradientIndex. */
+  OBSCURA_HD static int
+  TableIndex(double t, int last)
+  {
+    if (!(t > 0.0))
+      return 0;
+    if (t >= double(last))
+      return last;
+    return static_cast<int>(t + 0.5);
+  }
+
+  /** BinLayout::Clamp. */
+  OBSCURA_HD static int
+  BinClamp(double t, int n)
+  {
+    if (!(t > 0.0))
+      return 0;
+    return t >= n ? n - 1 : static_cast<int>(t);
+  }
+
+  OBSCURA_HD void
+  operator()(const Index3 & id) const
+  {
+    if (id.x >= p.rays || id.y >= p.rays || id.z > 0)
+      return;
+    const int         i = id.x, j = id.y;
+    const std::size_t r = std::size_t(j) * p.rays + i;
+    // p = front + a u + b w, then o = physicalToIndex (p - origin): glm's operations in glm's order.
+    const double a = (i + 0.5) * p.raySpacing - p.half, b = (j + 0.5) * p.raySpacing - p.half;
+    double       pp[3], o[3];
+    for (int c = 0; c < 3; ++c)
+      pp[c] = p.front[c] + a * p.u[c] + b * p.w[c];
+    const double v[3] = { pp[0] - p.origin[0], pp[1] - p.origin[1], pp[2] - p.origin[2] };
+    for (int row = 0; row < 3; ++row)
+      o[row] = p.physicalToIndex[row] * v[0] + p.physicalToIndex[3 + row] * v[1] + p.physicalToIndex[6 + row] * v[2];
+    double       T = 1.0, energy = 0.0;
+    unsigned int samples = 0;
+    double       tEnter, tExit;
+    if (Clip(o, tEnter, tExit))
+    {
+      const int         size[3] = { p.extent.x, p.extent.y, p.extent.z };
+      const std::size_t sy = std::size_t(size[0]), sz = std::size_t(size[0]) * size[1];
+      for (long k = static_cast<long>(ceil(tEnter / p.step)), next; k * p.step <= tExit; k = next)
+      {
+        next = k + 1;
+        double ci[3];
+        for (int c = 0; c < 3; ++c)
+          ci[c] = o[c] + (k * p.step) * p.direction[c];
+        int bl[3];
+        BlockOf(ci, bl);
+        if (const int empty = blockDistance[(std::size_t(bl[2]) * p.blocks.y + bl[1]) * p.blocks.x + bl[0]])
+        {
+          next = NextOutsideEmptyCube(o, k, empty);
+          continue;
+        }
+        // TrilinearStencil::Set and Interpolate.
+        int    i0[3], i1[3];
+        double f[3];
+        for (int c = 0; c < 3; ++c)
+        {
+          int lo = static_cast<int>(ci[c] + 1.0) - 1;
+          f[c] = ci[c] - lo;
+          int hi = lo + 1;
+          lo = lo < 0 ? 0 : lo;
+          hi = hi > size[c] - 1 ? size[c] - 1 : hi;
+          lo = lo > size[c] - 1 ? size[c] - 1 : lo;
+          i0[c] = lo;
+          i1[c] = hi;
+        }
+        const std::size_t x[2] = { std::size_t(i0[0]), std::size_t(i1[0]) }, y[2] = { i0[1] * sy, i1[1] * sy },
+                          z[2] = { i0[2] * sz, i1[2] * sz };
+        const double wx[2] = { 1.0 - f[0], f[0] }, wy[2] = { 1.0 - f[1], f[1] }, wz[2] = { 1.0 - f[2], f[2] };
+        std::size_t  offset[8];
+        double       weight[8];
+        int          q = 0;
+        for (int cz = 0; cz < 2; ++cz)
+          for (int cy = 0; cy < 2; ++cy)
+          {
+            const double      wyz = wy[cy] * wz[cz];
+            const std::size_t oyz = y[cy] + z[cz];
+            for (int cx = 0; cx < 2; ++cx, ++q)
+            {
+              offset[q] = x[cx] + oyz;
+              weight[q] = wx[cx] * wyz;
+            }
+          }
+        ++samples;
+        double value = 0.0;
+        for (q = 0; q < 8; ++q)
+          value += weight[q] * static_cast<double>(values[offset[q]]);
+        double alpha = alphaTable[TableIndex((value - p.scalarMinimum) * p.scalarScale, p.tableLast)];
+        double gm = 0.0;
+        if (gradient)
+        {
+          for (q = 0; q < 8; ++q)
+            gm += weight[q] * static_cast<double>(gradient[offset[q]]);
+          if (gradientOpacity)
+            alpha *= gradientOpacity[TableIndex(gm / p.gradientMaximum * double(p.gradientOpacityLast),
+                                                p.gradientOpacityLast)];
+        }
+        if (alpha <= 0.0)
+          continue;
+        const double contribution = alpha * T;
+        energy += contribution;
+        if (voxels)
+          for (q = 0; q < 8; ++q)
+            AtomicAdd(voxels + offset[q], ToVisibilityFixed(contribution * weight[q]));
+        if (bins)
+        {
+          int slot = 0;
+          if (slots)
+          {
+            // Nearest voxel's slot: the largest trilinear weight (ties to the lowest corner).
+            int nearest = 0;
+            for (q = 1; q < 8; ++q)
+              if (weight[q] > weight[nearest])
+                nearest = q;
+            slot = slots[offset[nearest]];
+          }
+          const int bin =
+            (slot * p.intensityBins + BinClamp((value - p.intensityLow) / p.intensityWidth, p.intensityBins)) *
+              p.gradientBins +
+            (p.gradientBins > 1 ? BinClamp(gm / p.gradientWidth, p.gradientBins) : 0);
+          AtomicAdd(bins + bin, ToVisibilityFixed(contribution));
+        }
+        T *= 1.0 - alpha;
+        if (!(T >= p.threshold))
+          break;
+      }
+    }
+    rayEnergy[r] = energy;
+    rayTransparency[r] = T;
+    raySamples[r] = samples;
+  }
+};
+
+/** One thread per voxel (or bin): the fixed-point sums as doubles. */
+struct VisibilityFromFixedKernel
+{
+  const unsigned long long * fixed = nullptr;
+  double *                   output = nullptr;
+  std::size_t                count = 0;
+  OBSCURA_HD void
+  operator()(const Index3 & i) const
+  {
+    const std::size_t v = std::size_t(i.y) * 65536 + std::size_t(i.x);
+    if (v < count)
+      output[v] = FromVisibilityFixed(fixed[v]);
+  }
+};
+
+/** The arrays of one cast (host memory). Optional inputs and outputs are null when not used. */
+struct VisibilityCastArrays
+{
+  const float *         volume = nullptr;
+  const float *         gradientMagnitude = nullptr; ///< with gradient opacity or gradient bins
+  const double *        alphaTable = nullptr;        ///< tableLast + 1 per-step opacities
+  const float *         gradientOpacity = nullptr;   ///< gradientOpacityLast + 1 entries, or null
+  const unsigned char * blockDistances = nullptr;    ///< EmptySpaceMap::Classify, blocks.Count() entries
+  const unsigned char * slots = nullptr;             ///< one per voxel, with bins and slotCount > 1
+  double *              voxelVisibility = nullptr;   ///< vis(z|v), extent.Count() (null: not computed)
+  double *              binVisibility = nullptr;     ///< vis(b|v), BinCount() (null: not computed)
+  double *              rayEnergy = nullptr;         ///< rays^2
+  double *              rayTransparency = nullptr;   ///< rays^2
+  unsigned int *        raySamples = nullptr;        ///< rays^2
+};
+
+inline LaunchShape
+FixedToDoubleShape(std::size_t count)
+{
+  const int rows = static_cast<int>((count + 65535) / 65536);
+  return LaunchShape::Cover({ static_cast<int>(count < 65536 ? count : 65536), rows, 1 }, { 256, 1, 1 });
+}
+
+/** The whole cast on one executor: upload, the ray launch, the fixed-point conversions, download. */
+template <class Executor>
+void
+RunVisibilityCast(Executor & ex, const VisibilityCastParameters & p, const VisibilityCastArrays & a)
+{
+  const std::size_t    voxels = p.extent.Count(), rays = std::size_t(p.rays) * p.rays;
+  const std::size_t    binCount = std::size_t(p.intensityBins) * p.gradientBins * p.slotCount;
+  VisibilityCastKernel k;
+  k.p = p;
+  k.values = ex.Input(a.volume, voxels);
+  k.gradient = a.gradientMagnitude ? ex.Input(a.gradientMagnitude, voxels) : nullptr;
+  k.alphaTable = ex.Input(a.alphaTable, std::size_t(p.tableLast) + 1);
+  k.gradientOpacity =
+    p.gradientOpacityLast >= 0 ? ex.Input(a.gradientOpacity, std::size_t(p.gradientOpacityLast) + 1) : nullptr;
+  k.blockDistance = ex.Input(a.blockDistances, p.blocks.Count());
+  k.slots = a.binVisibility && a.slots ? ex.Input(a.slots, voxels) : nullptr;
+  k.voxels = a.voxelVisibility ? ex.template Scratch<unsigned long long>(voxels) : nullptr;
+  k.bins = a.binVisibility ? ex.template Scratch<unsigned long long>(binCount) : nullptr;
+  k.rayEnergy = ex.OutputFor(a.rayEnergy, rays);
+  k.rayTransparency = ex.OutputFor(a.rayTransparency, rays);
+  k.raySamples = ex.OutputFor(a.raySamples, rays);
+  // 32 x 4 neighbouring rays per block: their samples touch neighbouring voxels.
+  ex.Launch(LaunchShape::Cover({ p.rays, p.rays, 1 }, { 32, 4, 1 }), k);
+  ex.Download(a.rayEnergy, k.rayEnergy, rays);
+  ex.Download(a.rayTransparency, k.rayTransparency, rays);
+  ex.Download(a.raySamples, k.raySamples, rays);
+  auto convert = [&](const unsigned long long * fixed, double * host, std::size_t count) {
+    VisibilityFromFixedKernel c;
+    c.fixed = fixed;
+    c.output = ex.OutputFor(host, count);
+    c.count = count;
+    ex.Launch(FixedToDoubleShape(count), c);
+    ex.Download(host, c.output, count);
+  };
+  if (k.voxels)
+    convert(k.voxels, a.voxelVisibility, voxels);
+  if (k.bins)
+    convert(k.bins, a.binVisibility, binCount);
+}
+} // namespace obscura::kernels
+#endif
