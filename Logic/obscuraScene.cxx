@@ -465,14 +465,16 @@ OpacityFactor(const Scene & s, const SceneData & d, const VolumeType * normalize
  * at a ray spacing of two voxels: on CT_AVM (CT-Angio) the same viewpoint as at the default spacing, for a third
  * of the time. */
 glm::dvec3
-BestView(const SceneData & d, StageRunner & run)
+BestView(const SceneData & d, const DeviceChoice & device, StageRunner & run)
 {
   const ViewpointSphere     sphere(kTurntableBestViewpoints);
   VisibilityChannelSettings settings;
   settings.directions = sphere.Directions();
   settings.raySpacing = 2.0 * VolumeGeometry::FromImage(d.volume.GetPointer()).MinSpacing();
   settings.measures = true;
-  const ViewpointMeasures     m = ComputeVisibilityChannel(d.volume, d.classification, nullptr, {}, settings).measures;
+  settings.device = device;
+  const ViewpointMeasures m = ComputeVisibilityChannel(d.volume, d.classification, nullptr, {}, settings).measures;
+  run.Device(device.label);
   const std::vector<double> & vmi = m.mutualInformation;
   const int                   best = int(std::min_element(vmi.begin(), vmi.end()) - vmi.begin());
   run.Result("turntableStartViewpoint", std::to_string(best) + " of " + std::to_string(sphere.Size()));
@@ -482,9 +484,11 @@ BestView(const SceneData & d, StageRunner & run)
 
 /** The visibility pass from the view direction: visible energy, and the voxel or segment visibility asked for. */
 void
-CastVisibility(const Scene & s, const SceneData & d, const glm::dvec3 & viewDirection, StageRunner & run)
+CastVisibility(const Scene & s, const SceneData & d, const glm::dvec3 & viewDirection, const DeviceChoice & device,
+               StageRunner & run)
 {
   VisibilityRayCaster caster;
+  caster.SetDevice(device);
   caster.SetVolume(d.volume);
   caster.SetClassification(d.classification);
   caster.SetRaySpacing(s.raySpacing);
@@ -511,6 +515,7 @@ CastVisibility(const Scene & s, const SceneData & d, const glm::dvec3 & viewDire
     caster.SetSlots(&segmentSlots);
   }
   const VisibilityResult r = caster.Cast(viewDirection, request);
+  run.Device(device.label);
   run.Result("visibleEnergy", FormatNumber(r.totalEnergy));
   run.Result("visibilitySamples", std::to_string(r.samples));
   if (request.binVisibility)
@@ -869,8 +874,8 @@ RunScene(const Scene & s, const StageProgress & progress, SceneCache * cache)
     filter->Update();
     d.gradientMagnitude = filter->GetOutput();
   });
-  run.Run("best view", [&] { viewDirection = BestView(d, run); });
-  run.Run("visibility pass", [&] { CastVisibility(s, d, viewDirection, run); });
+  run.Run("best view", [&] { viewDirection = BestView(d, device, run); });
+  run.Run("visibility pass", [&] { CastVisibility(s, d, viewDirection, device, run); });
   run.Run("render", [&] { RenderImage(s, d, tf, shade, viewDirection, run); });
   run.Run("viewpoint sphere", [&] {
     std::vector<double> selected(sphere.Size(), 0.0);

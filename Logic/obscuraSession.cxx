@@ -604,7 +604,9 @@ SessionRun::VisibilityChannel()
     settings.focusLabels = m_Labels;
     settings.focusSelection = m_Selection;
   }
+  settings.device = Device();
   const VisibilityChannelOutputs out = ComputeVisibilityChannel(m_Volume, m_Classification, nullptr, {}, settings);
+  m_Run.Device(Device().label);
   m_Run.Result("mutualInformation", FormatNumber(out.mutualInformation));
   if (out.ambientOcclusion)
     m_Written["vomiAO"] = WriteVolume(out.ambientOcclusion,

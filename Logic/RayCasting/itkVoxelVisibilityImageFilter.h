@@ -79,6 +79,20 @@ public:
     return dynamic_cast<const TInputImage *>(this->ProcessObject::GetInput(1));
   }
 
+  /** The device of the run (default the CPU threads): with kernels, the cast runs the visibility
+   * kernel (obscura::VisibilityRayCaster::SetDevice), vis(z|v) within its fixed-point bound of the CPU's. */
+  void
+  SetDevice(const obscura::DeviceChoice & device)
+  {
+    m_Device = device;
+    this->Modified();
+  }
+  const obscura::DeviceChoice &
+  GetDevice() const
+  {
+    return m_Device;
+  }
+
 protected:
   VoxelVisibilityImageFilter();
   ~VoxelVisibilityImageFilter() override = default;
@@ -96,6 +110,7 @@ private:
   double                  m_EarlyTerminationTransparency{ 1e-4 };
   double                  m_TotalEnergy{ 0.0 };
   obscura::Classification m_Classification;
+  obscura::DeviceChoice   m_Device;
 };
 } // namespace itk
 

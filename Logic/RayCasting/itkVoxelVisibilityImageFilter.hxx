@@ -34,6 +34,7 @@ VoxelVisibilityImageFilter<TInputImage, TOutputImage>::GenerateData()
   caster.SetRaySpacing(m_RaySpacing);
   caster.SetSampleDistance(m_SampleDistance);
   caster.SetEarlyTerminationTransparency(m_EarlyTerminationTransparency);
+  caster.SetDevice(m_Device);
   obscura::VisibilityRequest request;
   request.voxelVisibility = true;
   const obscura::VisibilityResult result =
@@ -57,6 +58,7 @@ VoxelVisibilityImageFilter<TInputImage, TOutputImage>::PrintSelf(std::ostream & 
   os << indent << "EarlyTerminationTransparency: " << m_EarlyTerminationTransparency << std::endl;
   os << indent << "TransferFunctionEntries: " << m_Classification.Size() << std::endl;
   os << indent << "TotalEnergy: " << m_TotalEnergy << std::endl;
+  os << indent << "Device: " << (m_Device.kernels ? m_Device.label : obscura::CpuLabel()) << std::endl;
 }
 } // namespace itk
 #endif

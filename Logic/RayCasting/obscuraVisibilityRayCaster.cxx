@@ -221,6 +221,9 @@ VisibilityRayCaster::PrepareKernelCast(const glm::dvec3 & viewDirection, const V
   p.step = step;
   p.threshold = m_EarlyTermination;
   p.rays = n;
+  const double cell[3] = { g.spacing.x, g.spacing.y, g.spacing.z };
+  p.voxelScale = kernels::VisibilityFixedScale(kernels::RaysPerVoxelBound(cell, spacing));
+  p.binScale = kernels::VisibilityFixedScale(double(n) * n); // every ray's contributions sum to at most 1
   p.tableLast = static_cast<int>(indexer.last);
   p.scalarMinimum = indexer.minimum;
   p.scalarScale = indexer.scale;

@@ -62,7 +62,7 @@ struct VisibilityResult
  *
  * With a device choice that has kernels (SetDevice), Cast() runs the one-thread-per-ray kernel instead
  * (cuda/kernels/obscuraVisibilityKernel.h): per-ray results, total energy and sample count are the same bits;
- * vis(z|v) and vis(b|v) are 2^-40 fixed-point sums, within kernels::FixedPointSumBound() of the CPU's. */
+ * vis(z|v) and vis(b|v) are 64-bit fixed-point sums, within kernels::FixedPointSumBound() of the CPU's. */
 class VisibilityRayCaster
 {
 public:

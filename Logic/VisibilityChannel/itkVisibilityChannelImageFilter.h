@@ -159,6 +159,20 @@ public:
   DataObject::Pointer
   MakeOutput(DataObjectPointerArraySizeType idx) override;
 
+  /** The device of the run (default the CPU threads): with kernels, each viewpoint's cast runs the visibility
+   * kernel (obscura::VisibilityRayCaster::SetDevice), vis(z|v) within its fixed-point bound of the CPU's. */
+  void
+  SetDevice(const obscura::DeviceChoice & device)
+  {
+    m_Device = device;
+    this->Modified();
+  }
+  const obscura::DeviceChoice &
+  GetDevice() const
+  {
+    return m_Device;
+  }
+
 protected:
   VisibilityChannelImageFilter();
   ~VisibilityChannelImageFilter() override = default;
@@ -183,6 +197,7 @@ private:
   std::vector<glm::dvec3>     m_Viewpoints, m_Colors;
   std::vector<unsigned short> m_Selection, m_FocusSelection;
   obscura::ViewpointMeasures  m_Measures, m_FocusMeasures;
+  obscura::DeviceChoice       m_Device;
 };
 } // namespace itk
 

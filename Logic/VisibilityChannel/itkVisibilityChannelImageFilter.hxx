@@ -42,6 +42,7 @@ VisibilityChannelImageFilter<TInputImage, TOutputImage>::GenerateData()
   caster.SetClassification(m_Classification);
   caster.SetRaySpacing(m_RaySpacing);
   caster.SetSampleDistance(m_SampleDistance);
+  caster.SetDevice(m_Device);
 
   obscura::VisibilityChannel channel;
   channel.SetCaster(&caster);
@@ -101,6 +102,7 @@ VisibilityChannelImageFilter<TInputImage, TOutputImage>::PrintSelf(std::ostream 
   os << indent << "ViewpointColors: " << m_Colors.size() << std::endl;
   os << indent << "MaskSelection: " << m_Selection.size() << " labels" << std::endl;
   os << indent << "FocusSelection: " << m_FocusSelection.size() << " labels" << std::endl;
+  os << indent << "Device: " << (m_Device.kernels ? m_Device.label : obscura::CpuLabel()) << std::endl;
   os << indent << "MutualInformation: " << m_MutualInformation << std::endl;
   os << indent << "MaximumVoxelInformation: " << m_MaximumVoxelInformation << std::endl;
 }

@@ -27,6 +27,7 @@ ComputeVisibilityChannel(const VolumeType * volume, const Classification & class
   filter->SetViewpoints(s.directions);
   filter->SetRaySpacing(s.raySpacing);
   filter->SetSampleDistance(s.sampleDistance);
+  filter->SetDevice(s.device);
   if (labels)
     filter->SetMaskImage(labels, selection);
   if (s.focusLabels)
@@ -150,6 +151,7 @@ RunVisibilityChannel(const VisibilityChannelJob & job, const StageProgress & pro
   settings.directions = directions;
   settings.raySpacing = job.raySpacing;
   settings.sampleDistance = job.sampleDistance;
+  settings.device = job.device;
   settings.vomi = !job.vomi.empty();
   settings.ambientOcclusion = !job.ambientOcclusion.empty() || !job.focusContext.empty();
   settings.measures = !job.viewpointTable.empty() || !job.viewpointSphere.empty();

@@ -1,6 +1,7 @@
 #ifndef obscuraVisibilityChannelLogic_h
 #define obscuraVisibilityChannelLogic_h
 #include "obscuraClassification.h"
+#include "obscuraCudaDevice.h"
 #include "obscuraImageTypes.h"
 #include "obscuraResults.h"
 #include "obscuraVisibilityChannel.h"
@@ -23,6 +24,7 @@ struct VisibilityChannelSettings
    * renders, for their own best view. */
   const LabelMapType *        focusLabels = nullptr;
   std::vector<unsigned short> focusSelection;
+  DeviceChoice                device; ///< where the casts run (default the CPU; kernels: the visibility kernel)
 };
 struct VisibilityChannelOutputs
 {
@@ -58,8 +60,9 @@ struct VisibilityChannelJob
    * light from the patient's left (+x in LPS) and a cool one from the right, like a cool-and-warm illustration. */
   std::vector<ViewpointColor> viewpointColors{ { { 1, 0, 0 }, { 1, 0.6, 0.3 } }, { { -1, 0, 0 }, { 0.3, 0.6, 1 } } };
   double                      raySpacing = 0.0, sampleDistance = 0.0;
-  std::string vomi, ambientOcclusion, colorAmbientOcclusion, focusContext, viewpointTable, viewpointSphere;
-  double      tl = 0.0, th = 1.0, kl = 1.0, kh = 1.0; ///< focus+context (eq. 3.9)
+  std::string  vomi, ambientOcclusion, colorAmbientOcclusion, focusContext, viewpointTable, viewpointSphere;
+  double       tl = 0.0, th = 1.0, kl = 1.0, kh = 1.0; ///< focus+context (eq. 3.9)
+  DeviceChoice device;                                 ///< where the viewpoint casts run (`--device`)
 };
 
 /** \brief Runs the job and writes its outputs atomically (a failure removes what this run wrote). Returns the

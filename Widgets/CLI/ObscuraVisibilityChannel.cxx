@@ -43,7 +43,7 @@ main(int argc, char ** argv)
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     // The run's device: a one-line notice when auto falls back; cuda without a GPU fails here, before any work.
-    [[maybe_unused]] const obscura::DeviceChoice deviceChoice = m.Device(device);
+    job.device = m.Device(device);
     obscura::SetDefaultWriteCompression(compress ? obscura::WriteCompression::Gzip : obscura::WriteCompression::Raw);
     if (!job.colorAmbientOcclusion.empty()) // the colours are only read for colour ambient occlusion
       job.viewpointColors = obscura::ParseViewpointColors(viewpointColors, "viewpointColors");

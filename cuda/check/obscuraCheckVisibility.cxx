@@ -2,7 +2,7 @@
  * \brief Checks of the visibility ray caster kernel against obscura::VisibilityRayCaster (the CPU cast):
  * per ray energy and transparency, the total energy and the sample count bit-identical (the same operations in
  * the same order per ray; nvcc builds with --fmad=false); vis(z|v) and vis(b|v) within the fixed-point bound
- * (kernels::FixedPointSumBound: half a 2^-40 unit per addend, plus the CPU's own double rounding). */
+ * (kernels::FixedPointSumBound: half a fixed-point unit per addend, plus the CPU's own double rounding). */
 #include "obscuraCheckSupport.h"
 #include "obscuraVisibility.h"
 
@@ -106,7 +106,9 @@ CheckVoxelVisibility(const CheckContext & c)
   JudgeRays(r, c, cs, "visibility-voxel", out);
   const double largest = *std::max_element(reference.begin(), reference.end());
   const double bound = kernels::FixedPointSumBound(
-    kernels::VoxelContributionsBound(g.spacing, in.parameters.raySpacing, in.parameters.step), largest);
+    kernels::VoxelContributionsBound(g.spacing, in.parameters.raySpacing, in.parameters.step),
+    largest,
+    in.parameters.voxelScale);
   Judge(r, "vis(z|v)", MaxAbsDifference(out.voxels.data(), reference.data(), n), bound);
   return r;
 }
@@ -132,7 +134,7 @@ CheckBinVisibility(const CheckContext & c)
   JudgeRays(r, c, cs, "visibility-bins", out);
   // A bin receives at most every sample of the cast.
   const double largest = *std::max_element(reference.begin(), reference.end());
-  const double bound = kernels::FixedPointSumBound(cs.Number("samples"), largest);
+  const double bound = kernels::FixedPointSumBound(cs.Number("samples"), largest, in.parameters.binScale);
   Judge(r, "vis(b|v)", MaxAbsDifference(out.bins.data(), reference.data(), binCount), bound);
 
   if (c.backend == Backend::Device)

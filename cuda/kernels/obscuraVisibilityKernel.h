@@ -8,9 +8,10 @@
  *
  * Per ray (absorbed energy, remaining transparency, samples) the results are the CPU's bits. The CPU splats each
  * contribution alpha_i T_i w_q into voxels (and bins) in double, in an order fixed by its strips of rays; here
- * rays run concurrently, so each addend is rounded to 64-bit fixed point with kVisibilityFixedScale = 2^40 and
- * added with an integer atomic: the sum is exact, hence independent of thread order, and the emulated and device
- * runs agree bit for bit. Against the CPU's double sums the difference is bounded by FixedPointSumBound(). */
+ * rays run concurrently, so each addend is rounded to 64-bit fixed point (VisibilityFixedScale: the finest power
+ * of two at which the sum provably fits, 2^-58 for a voxel at the default spacings) and added with an integer
+ * atomic: the sum is exact, hence independent of thread order, and the emulated and device runs agree bit for bit.
+ * Against the CPU's double sums the difference is bounded by FixedPointSumBound(). */
 #include "obscuraKernelLaunch.h"
 
 #include <cmath>
@@ -18,47 +19,64 @@
 
 namespace obscura::kernels
 {
-/** Units per 1 of the fixed-point visibility sums: resolution 2^-40 (about 9.1e-13). A ray's contributions sum
- * to at most 1 (a telescoping sum), so a voxel or bin sum is at most the number of rays (a few million at most),
- * far below the 2^24 that fits a 64-bit counter at this scale. */
-constexpr double kVisibilityFixedScale = 1099511627776.0; // 2^40
+/** \brief The fixed-point scale (units per 1, a power of two) for sums of non-negative addends that cannot exceed
+ * `largestSum`: the largest 2^k with largestSum * 2^k <= 2^62, so the 64-bit counter cannot overflow (the addends'
+ * roundings add at most half a unit each) and the resolution 2^-k is as fine as that allows. */
+inline double
+VisibilityFixedScale(double largestSum)
+{
+  int exponent = 0;
+  std::frexp(largestSum > 1.0 ? largestSum : 1.0, &exponent); // largestSum <= 2^exponent
+  return std::ldexp(1.0, 62 - exponent);
+}
 
-/** Round-to-nearest fixed point of a non-negative addend; the scaling by a power of two is exact, so host and
- * device give the same integer. */
+/** Round-to-nearest fixed point of a non-negative addend; scaling by a power of two is exact, so host and device
+ * give the same integer. */
 OBSCURA_HD inline unsigned long long
-ToVisibilityFixed(double value)
+ToVisibilityFixed(double value, double scale)
 {
 #if defined(__CUDA_ARCH__)
-  return __double2ull_rn(value * kVisibilityFixedScale);
+  return __double2ull_rn(value * scale);
 #else
-  return static_cast<unsigned long long>(std::llrint(value * kVisibilityFixedScale));
+  return static_cast<unsigned long long>(std::llrint(value * scale));
 #endif
 }
 
+/** The sum as a double (the conversion rounds to nearest above 2^53 units, on host and device alike). */
 OBSCURA_HD inline double
-FromVisibilityFixed(unsigned long long value)
+FromVisibilityFixed(unsigned long long value, double scale)
 {
-  return static_cast<double>(value) / kVisibilityFixedScale;
+  return static_cast<double>(value) / scale;
 }
 
 /** \brief Largest |fixed-point sum - CPU double sum| of at most `addends` non-negative terms whose sum is at most
- * `largestSum`: each addend is rounded to within half a unit (2^-41), and a double sum of m non-negative terms in
- * any order is within (m - 1) 2^-53 of its exact value times the sum. */
+ * `largestSum`: each addend is rounded to within half a unit (0.5 / scale), the conversion back to double rounds
+ * once, and a double sum of m non-negative terms in any order is within (m - 1) 2^-53 of its exact value times
+ * the sum. */
 inline double
-FixedPointSumBound(double addends, double largestSum)
+FixedPointSumBound(double addends, double largestSum, double scale)
 {
-  return addends * (0.5 / kVisibilityFixedScale) + addends * largestSum * std::ldexp(1.0, -53);
+  return addends * (0.5 / scale) + (addends + 1.0) * largestSum * std::ldexp(1.0, -53);
 }
 
-/** \brief The most contributions one voxel can receive in one cast: a voxel's trilinear support is the 2-cell cube
- * around it, inside a sphere of radius d (the cell diagonal, mm); rays `raySpacing` apart meet at most
- * (2d / raySpacing + 1)^2 of it, each with at most 2d / step + 1 samples inside. */
+/** \brief The most rays whose samples can reach one voxel: its trilinear support, the 2-cell cube around it, lies in
+ * a sphere of radius d (the cell diagonal, mm), which rays `raySpacing` apart meet at most (2d / raySpacing + 1)^2
+ * times. Each ray's contributions sum to at most 1 (a telescoping sum), so this also bounds a voxel's vis(z|v). */
+inline double
+RaysPerVoxelBound(const double spacing[3], double raySpacing)
+{
+  const double d = std::sqrt(spacing[0] * spacing[0] + spacing[1] * spacing[1] + spacing[2] * spacing[2]);
+  const double across = std::floor(2.0 * d / raySpacing) + 1.0;
+  return across * across;
+}
+
+/** The most contributions one voxel can receive in one cast: RaysPerVoxelBound rays, each with at most
+ * 2d / step + 1 samples inside the voxel's support. */
 inline double
 VoxelContributionsBound(const double spacing[3], double raySpacing, double step)
 {
   const double d = std::sqrt(spacing[0] * spacing[0] + spacing[1] * spacing[1] + spacing[2] * spacing[2]);
-  const double across = std::floor(2.0 * d / raySpacing) + 1.0, along = std::floor(2.0 * d / step) + 1.0;
-  return across * across * along;
+  return RaysPerVoxelBound(spacing, raySpacing) * (std::floor(2.0 * d / step) + 1.0);
 }
 
 /** Everything one cast needs besides the arrays (host doubles, as VisibilityRayCaster computes them). */
@@ -72,6 +90,8 @@ struct VisibilityCastParameters
   double  direction[3] = {};       ///< index units per mm along the rays
   double  raySpacing = 1.0, half = 0.0, step = 0.5, threshold = 1e-4;
   int     rays = 1; ///< the ray grid is rays x rays; ray (i, j) at j * rays + i
+  /** Fixed-point scales (VisibilityFixedScale): of vis(z|v), for RaysPerVoxelBound; of vis(b|v), for rays^2. */
+  double voxelScale = 1.0, binScale = 1.0;
   // Classification: the per-step opacity table and its indexer, the optional gradient opacity.
   int    tableLast = 0;
   double scalarMinimum = 0.0, scalarScale = 1.0;
@@ -285,7 +305,7 @@ struct VisibilityCastKernel
         energy += contribution;
         if (voxels)
           for (q = 0; q < 8; ++q)
-            AtomicAdd(voxels + offset[q], ToVisibilityFixed(contribution * weight[q]));
+            AtomicAdd(voxels + offset[q], ToVisibilityFixed(contribution * weight[q], p.voxelScale));
         if (bins)
         {
           int slot = 0;
@@ -302,7 +322,7 @@ struct VisibilityCastKernel
             (slot * p.intensityBins + BinClamp((value - p.intensityLow) / p.intensityWidth, p.intensityBins)) *
               p.gradientBins +
             (p.gradientBins > 1 ? BinClamp(gm / p.gradientWidth, p.gradientBins) : 0);
-          AtomicAdd(bins + bin, ToVisibilityFixed(contribution));
+          AtomicAdd(bins + bin, ToVisibilityFixed(contribution, p.binScale));
         }
         T *= 1.0 - alpha;
         if (!(T >= p.threshold))
@@ -321,12 +341,13 @@ struct VisibilityFromFixedKernel
   const unsigned long long * fixed = nullptr;
   double *                   output = nullptr;
   std::size_t                count = 0;
+  double                     scale = 1.0;
   OBSCURA_HD void
   operator()(const Index3 & i) const
   {
     const std::size_t v = std::size_t(i.y) * 65536 + std::size_t(i.x);
     if (v < count)
-      output[v] = FromVisibilityFixed(fixed[v]);
+      output[v] = FromVisibilityFixed(fixed[v], scale);
   }
 };
 
@@ -379,18 +400,19 @@ RunVisibilityCast(Executor & ex, const VisibilityCastParameters & p, const Visib
   ex.Download(a.rayEnergy, k.rayEnergy, rays);
   ex.Download(a.rayTransparency, k.rayTransparency, rays);
   ex.Download(a.raySamples, k.raySamples, rays);
-  auto convert = [&](const unsigned long long * fixed, double * host, std::size_t count) {
+  auto convert = [&](const unsigned long long * fixed, double * host, std::size_t count, double scale) {
     VisibilityFromFixedKernel c;
     c.fixed = fixed;
+    c.scale = scale;
     c.output = ex.OutputFor(host, count);
     c.count = count;
     ex.Launch(FixedToDoubleShape(count), c);
     ex.Download(host, c.output, count);
   };
   if (k.voxels)
-    convert(k.voxels, a.voxelVisibility, voxels);
+    convert(k.voxels, a.voxelVisibility, voxels, p.voxelScale);
   if (k.bins)
-    convert(k.bins, a.binVisibility, binCount);
+    convert(k.bins, a.binVisibility, binCount, p.binScale);
 }
 } // namespace obscura::kernels
 #endif
