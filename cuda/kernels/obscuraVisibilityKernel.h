@@ -8,9 +8,10 @@
  *
  * Per ray (absorbed energy, remaining transparency, samples) the results are the CPU's bits. The CPU splats each
  * contribution alpha_i T_i w_q into voxels (and bins) in double, in an order fixed by its strips of rays; here
- * rays run concurrently, so each addend is rounded to 64-bit fixed point (VisibilityFixedScale: the finest power
- * of two at which the sum provably fits, 2^-58 for a voxel at the default spacings) and added with an integer
- * atomic: the sum is exact, hence independent of thread order, and the emulated and device runs agree bit for bit.
+ * rays run concurrently, so each addend is rounded to 128-bit fixed point (two 64-bit words: a high word at
+ * VisibilityFixedScale, the finest power of two at which the sum provably fits, and a low word 2^-64 of that) and
+ * added with integer atomics: the sum is exact, hence independent of thread order, and the emulated and device
+ * runs agree bit for bit.
  * Against the CPU's double sums the difference is bounded by FixedPointSumBound(). */
 #include "obscuraKernelLaunch.h"
 
@@ -30,33 +31,59 @@ VisibilityFixedScale(double largestSum)
   return std::ldexp(1.0, 62 - exponent);
 }
 
-/** Round-to-nearest fixed point of a non-negative addend; scaling by a power of two is exact, so host and device
- * give the same integer. */
+/** 2^64: the low word of a 128-bit fixed-point sum counts units of 2^-64 of the high word's unit. */
+constexpr double kVisibilityLowWord = 18446744073709551616.0;
+
 OBSCURA_HD inline unsigned long long
-ToVisibilityFixed(double value, double scale)
+VisibilityFetchAdd(unsigned long long * target, unsigned long long value)
 {
 #if defined(__CUDA_ARCH__)
-  return __double2ull_rn(value * scale);
+  return atomicAdd(target, value);
 #else
-  return static_cast<unsigned long long>(std::llrint(value * scale));
+  return __atomic_fetch_add(target, value, __ATOMIC_RELAXED);
 #endif
 }
 
-/** The sum as a double (the conversion rounds to nearest above 2^53 units, on host and device alike). */
-OBSCURA_HD inline double
-FromVisibilityFixed(unsigned long long value, double scale)
+/** \brief Adds a non-negative addend to a 128-bit fixed-point sum (pair[0]: units of 1 / scale; pair[1]: units of
+ * 2^-64 of those) with integer atomics. value * scale splits exactly into its integer part and its fraction; the
+ * fraction rounds to nearest at 2^-64 of a unit (the same integer on host and device); a wrap of the low word is
+ * carried into the high word. Integer sums with their carries are exact, so the total does not depend on the
+ * order of the additions. 128 bits rather than 64: the smallest contributions (a far corner's trilinear weight
+ * times a ray's last transparency, 1e-20 and less) keep their relative precision, so the voxels seen only that
+ * faintly keep their VOMI. */
+OBSCURA_HD inline void
+AddVisibilityFixed(unsigned long long * pair, double value, double scale)
 {
-  return static_cast<double>(value) / scale;
+  const double v = value * scale; // exact: a power of two
+  const double whole = floor(v);
+#if defined(__CUDA_ARCH__)
+  const unsigned long long high = __double2ull_rz(whole);
+  const unsigned long long low = __double2ull_rn((v - whole) * kVisibilityLowWord);
+#else
+  const unsigned long long high = static_cast<unsigned long long>(whole);
+  const unsigned long long low = static_cast<unsigned long long>(std::nearbyint((v - whole) * kVisibilityLowWord));
+#endif
+  if (high)
+    AtomicAdd(pair, high);
+  if (low && VisibilityFetchAdd(pair + 1, low) + low < low)
+    AtomicAdd(pair, 1ull); // the low word wrapped
+}
+
+/** The sum as a double (a few roundings: high word, low word, their sum; the same on host and device). */
+OBSCURA_HD inline double
+FromVisibilityFixed(const unsigned long long * pair, double scale)
+{
+  return (static_cast<double>(pair[0]) + static_cast<double>(pair[1]) / kVisibilityLowWord) / scale;
 }
 
 /** \brief Largest |fixed-point sum - CPU double sum| of at most `addends` non-negative terms whose sum is at most
- * `largestSum`: each addend is rounded to within half a unit (0.5 / scale), the conversion back to double rounds
- * once, and a double sum of m non-negative terms in any order is within (m - 1) 2^-53 of its exact value times
- * the sum. */
+ * `largestSum`: each addend is rounded to within half a low-word unit (2^-65 / scale), the conversion back to
+ * double rounds three times, and a double sum of m non-negative terms in any order is within (m - 1) 2^-53 of
+ * its exact value times the sum. */
 inline double
 FixedPointSumBound(double addends, double largestSum, double scale)
 {
-  return addends * (0.5 / scale) + (addends + 1.0) * largestSum * std::ldexp(1.0, -53);
+  return addends * (0.5 / scale / kVisibilityLowWord) + (addends + 3.0) * largestSum * std::ldexp(1.0, -53);
 }
 
 /** \brief The most rays whose samples can reach one voxel: its trilinear support, the 2-cell cube around it, lies in
@@ -112,9 +139,9 @@ struct VisibilityCastKernel
   const double *           alphaTable = nullptr;
   const float *            gradientOpacity = nullptr;
   const unsigned char *    blockDistance = nullptr;
-  const unsigned char *    slots = nullptr; ///< nearest voxel's slot, with bins and slotCount > 1
-  unsigned long long *     voxels = nullptr;
-  unsigned long long *     bins = nullptr;
+  const unsigned char *    slots = nullptr;  ///< nearest voxel's slot, with bins and slotCount > 1
+  unsigned long long *     voxels = nullptr; ///< 128-bit fixed point: two words per voxel (AddVisibilityFixed)
+  unsigned long long *     bins = nullptr;   ///< two words per bin
   double *                 rayEnergy = nullptr;
   double *                 rayTransparency = nullptr;
   unsigned int *           raySamples = nullptr;
@@ -305,7 +332,7 @@ struct VisibilityCastKernel
         energy += contribution;
         if (voxels)
           for (q = 0; q < 8; ++q)
-            AtomicAdd(voxels + offset[q], ToVisibilityFixed(contribution * weight[q], p.voxelScale));
+            AddVisibilityFixed(voxels + 2 * offset[q], contribution * weight[q], p.voxelScale);
         if (bins)
         {
           int slot = 0;
@@ -322,7 +349,7 @@ struct VisibilityCastKernel
             (slot * p.intensityBins + BinClamp((value - p.intensityLow) / p.intensityWidth, p.intensityBins)) *
               p.gradientBins +
             (p.gradientBins > 1 ? BinClamp(gm / p.gradientWidth, p.gradientBins) : 0);
-          AtomicAdd(bins + bin, ToVisibilityFixed(contribution, p.binScale));
+          AddVisibilityFixed(bins + 2 * bin, contribution, p.binScale);
         }
         T *= 1.0 - alpha;
         if (!(T >= p.threshold))
@@ -335,7 +362,7 @@ struct VisibilityCastKernel
   }
 };
 
-/** One thread per voxel (or bin): the fixed-point sums as doubles. */
+/** One thread per voxel (or bin): the fixed-point sums (two words each) as doubles. */
 struct VisibilityFromFixedKernel
 {
   const unsigned long long * fixed = nullptr;
@@ -347,7 +374,7 @@ struct VisibilityFromFixedKernel
   {
     const std::size_t v = std::size_t(i.y) * 65536 + std::size_t(i.x);
     if (v < count)
-      output[v] = FromVisibilityFixed(fixed[v], scale);
+      output[v] = FromVisibilityFixed(fixed + 2 * v, scale);
   }
 };
 
@@ -390,8 +417,8 @@ RunVisibilityCast(Executor & ex, const VisibilityCastParameters & p, const Visib
     p.gradientOpacityLast >= 0 ? ex.Input(a.gradientOpacity, std::size_t(p.gradientOpacityLast) + 1) : nullptr;
   k.blockDistance = ex.Input(a.blockDistances, p.blocks.Count());
   k.slots = a.binVisibility && a.slots ? ex.Input(a.slots, voxels) : nullptr;
-  k.voxels = a.voxelVisibility ? ex.template Scratch<unsigned long long>(voxels) : nullptr;
-  k.bins = a.binVisibility ? ex.template Scratch<unsigned long long>(binCount) : nullptr;
+  k.voxels = a.voxelVisibility ? ex.template Scratch<unsigned long long>(2 * voxels) : nullptr;
+  k.bins = a.binVisibility ? ex.template Scratch<unsigned long long>(2 * binCount) : nullptr;
   k.rayEnergy = ex.OutputFor(a.rayEnergy, rays);
   k.rayTransparency = ex.OutputFor(a.rayTransparency, rays);
   k.raySamples = ex.OutputFor(a.raySamples, rays);
