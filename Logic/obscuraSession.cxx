@@ -759,7 +759,9 @@ SessionRun::DesignTransferFunction()
   m_Cleanup.folders.push_back(job.report);
   for (const char * f : { "objective.csv", "distributions.csv", "segments.csv", "opacities.csv" })
     Output(std::string("transfer-function/") + f);
+  job.device = Device();
   const TransferFunctionDesignOutcome outcome = RunTransferFunctionDesign(job);
+  m_Run.Device(Device().label);
   for (const auto & [k, v] : outcome.results)
     m_Run.Result("design_" + k, v);
   SessionReport::Design & d = m_Report.design;

@@ -1,4 +1,5 @@
 #include "obscuraBinVisibilityRayCaster.h"
+#include "obscuraBinVisibility.h"
 #include "obscuraError.h"
 #include "itkMultiThreaderBase.h"
 #include <cmath>
@@ -179,6 +180,11 @@ BinVisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const std::vector
                   " bins");
   if (weights && static_cast<int>(weights->size()) != binCount)
     throw Error("bin visibility ray caster", "the weight vector does not match the bins");
+  if (m_Device.kernels)
+  {
+    CastOnKernel(viewDirection, alpha, result, weights);
+    return;
+  }
   const std::vector<BlockBins> * cached = nullptr;
   for (const CachedDirection & c : m_Cache)
     if (c.direction == viewDirection)
@@ -283,6 +289,95 @@ BinVisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const std::vector
     result.energy += blockEnergy[b];
     result.maximumEnergy += blockRays[b];
     result.samples += blockSamples[b];
+  }
+}
+
+kernels::BinCastParameters
+BinVisibilityRayCaster::PrepareKernelCast(const glm::dvec3 & viewDirection, double largestWeight) const
+{
+  // WalkBlock's host quantities, computed the same way.
+  const Rays                 rays = Prepare(viewDirection);
+  const VolumeGeometry &     g = m_Geometry;
+  const BinLayout &          L = m_Layout;
+  const glm::dvec3           dIndex = g.physicalToIndex * (-rays.frame.view);
+  const glm::dvec3           front = g.centre + g.radius * rays.frame.view;
+  kernels::BinCastParameters p;
+  p.extent = { g.size[0], g.size[1], g.size[2] };
+  for (int c = 0; c < 3; ++c)
+  {
+    for (int r = 0; r < 3; ++r)
+      p.physicalToIndex[3 * c + r] = g.physicalToIndex[c][r];
+    p.origin[c] = g.origin[c];
+    p.front[c] = front[c];
+    p.u[c] = rays.frame.u[c];
+    p.w[c] = rays.frame.w[c];
+    p.direction[c] = dIndex[c];
+  }
+  p.raySpacing = rays.spacing;
+  p.half = 0.5 * rays.n * rays.spacing;
+  p.step = GetSampleDistance();
+  p.threshold = m_EarlyTermination;
+  p.rays = rays.n;
+  p.intensityBins = L.intensityBins;
+  p.gradientBins = L.gradientBins;
+  p.slotCount = L.slotCount;
+  p.intensityLow = L.intensityLow;
+  p.invWidth = 1.0 / L.intensityWidth;
+  p.invGradientWidth = 1.0 / L.gradientWidth;
+  // e_b adds T <= 1 per sample; O_b adds at most max |w| per sample (a ray's sum of alpha T is at most 1).
+  const double samples = double(rays.n) * rays.n * (std::floor(2.0 * g.radius / p.step) + 2.0);
+  p.coverageScale = kernels::VisibilityFixedScale(samples);
+  p.occlusionScale = kernels::VisibilityFixedScale(samples * std::max(largestWeight, 1e-300));
+  return p;
+}
+
+void
+BinVisibilityRayCaster::CastOnKernel(const glm::dvec3 & viewDirection, const std::vector<double> & alpha,
+                                     Result & result, const std::vector<double> * weights) const
+{
+  double largestWeight = 0.0;
+  if (weights)
+    for (double w : *weights)
+      largestWeight = std::max(largestWeight, std::abs(w));
+  const kernels::BinCastParameters p = PrepareKernelCast(viewDirection, largestWeight);
+  const std::size_t                rays = std::size_t(p.rays) * p.rays;
+  const int                        binCount = m_Layout.BinCount();
+  std::vector<double>              absorbed(rays);
+  std::vector<unsigned char>       met(rays);
+  std::vector<unsigned int>        samples(rays);
+  result.coverage.assign(binCount, 0.0);
+  result.occlusion.assign(weights ? binCount : 0, 0.0);
+  kernels::BinCastArrays a;
+  a.volume = m_Volume->GetBufferPointer();
+  a.gradientMagnitude = m_Layout.gradientBins > 1 ? m_Gradient->GetBufferPointer() : nullptr;
+  a.slots = m_Layout.slotCount > 1 ? m_Slots->data() : nullptr;
+  a.alpha = alpha.data();
+  a.weight = weights ? weights->data() : nullptr;
+  a.coverage = result.coverage.data();
+  a.occlusion = weights ? result.occlusion.data() : nullptr;
+  a.absorbed = absorbed.data();
+  a.met = met.data();
+  a.samples = samples.data();
+  kernels::BinVisibilityCast(KernelBackendOf(m_Device), p, a);
+
+  // The CPU's reduction: per block of rows in ray order, then the blocks in order.
+  result.energy = result.maximumEnergy = 0.0;
+  result.samples = 0;
+  for (int j0 = 0; j0 < p.rays; j0 += kRowsPerBlock)
+  {
+    double energy = 0.0, hit = 0.0;
+    for (int j = j0; j < std::min(p.rays, j0 + kRowsPerBlock); ++j)
+      for (int i = 0; i < p.rays; ++i)
+      {
+        const std::size_t r = std::size_t(j) * p.rays + i;
+        if (!met[r])
+          continue;
+        energy += absorbed[r];
+        hit += 1.0;
+        result.samples += samples[r];
+      }
+    result.energy += energy;
+    result.maximumEnergy += hit;
   }
 }
 } // namespace obscura

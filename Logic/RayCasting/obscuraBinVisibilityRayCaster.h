@@ -1,6 +1,8 @@
 #ifndef obscuraBinVisibilityRayCaster_h
 #define obscuraBinVisibilityRayCaster_h
 #include "obscuraBinLayout.h"
+#include "obscuraBinVisibilityKernel.h"
+#include "obscuraFilterDevice.h"
 #include "obscuraImageTypes.h"
 #include "obscuraRayGeometry.h"
 #include <cstdint>
@@ -23,7 +25,11 @@ namespace obscura
  *
  * The bins a ray's samples fall in do not depend on the opacities, and an optimiser casts the same viewpoints at
  * every iteration: CacheBins() keeps them (16 bits a sample) so that a cast from a cached direction only
- * composites, with the same arithmetic in the same order, hence the same result bit for bit. */
+ * composites, with the same arithmetic in the same order, hence the same result bit for bit.
+ *
+ * With a device choice that has kernels (SetDevice), Cast() runs the one-thread-per-ray kernel instead
+ * (cuda/kernels/obscuraBinVisibilityKernel.h; the cache is not used there): energy, maximum energy and samples are
+ * the same bits; coverage and occlusion are 128-bit fixed-point sums within kernels::FixedPointSumBound(). */
 class BinVisibilityRayCaster
 {
 public:
@@ -104,6 +110,22 @@ public:
     return m_Geometry;
   }
 
+  /** Where Cast() runs: the CPU blocks (default) or the bin visibility kernel (device.kernels). */
+  void
+  SetDevice(const DeviceChoice & device)
+  {
+    m_Device = device;
+  }
+  const DeviceChoice &
+  GetDevice() const
+  {
+    return m_Device;
+  }
+  /** The kernel's parameters for a cast from this direction, computed as the CPU cast computes its own
+   * (`weighted`: the adjoint is asked for, which sizes the occlusion's fixed-point scale with `largestWeight`). */
+  kernels::BinCastParameters
+  PrepareKernelCast(const glm::dvec3 & viewDirection, double largestWeight = 0.0) const;
+
   /** Casts one viewpoint (direction from the centre towards the viewer) with `alpha[b]` per sample step; with
    * `weights` (one per bin) also the occlusion sums of the adjoint (Result::occlusion). */
   void
@@ -156,6 +178,11 @@ private:
   void
   WalkBlock(const Rays & rays, int block, Visit && visit) const;
 
+  void
+  CastOnKernel(const glm::dvec3 & viewDirection, const std::vector<double> & alpha, Result & result,
+               const std::vector<double> * weights) const;
+
+  DeviceChoice                      m_Device;
   std::vector<CachedDirection>      m_Cache;
   std::size_t                       m_CachedBytes = 0;
   const VolumeType *                m_Volume = nullptr;

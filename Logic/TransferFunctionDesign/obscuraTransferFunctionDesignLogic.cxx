@@ -426,6 +426,7 @@ PrepareDesign(const TransferFunctionDesignJob & job, VolumeType::Pointer volume,
     d->caster.SetSlots(&d->slots);
   d->caster.SetRaySpacing(job.raySpacing);
   d->caster.SetSampleDistance(job.sampleDistance);
+  d->caster.SetDevice(job.device);
   d->directions = DesignViewpoints(job.viewpoints);
   // Every iteration casts these viewpoints again: their samples' bins are walked once.
   if (job.divergence == DivergenceKind::Viewpoint && job.viewpoint >= 0 && job.viewpoint < int(d->directions.size()))

@@ -1,5 +1,6 @@
 #ifndef obscuraTransferFunctionDesignLogic_h
 #define obscuraTransferFunctionDesignLogic_h
+#include "obscuraCudaDevice.h"
 #include "obscuraBackground.h"
 #include "obscuraResults.h"
 #include "obscuraSegmentation.h"
@@ -87,6 +88,9 @@ struct TransferFunctionDesignJob
   /** k of ScaleOpacities on the written opacities: 0 chooses it (LegibleOpacityScale, with an appearance), 1 writes
    * the design as optimised (the legibility scale can cost the focus most of its share: see focusShareScaled). */
   double opacityScale = 0.0;
+  /** Where the per-bin casts run (`--device`): the CPU blocks, or the bin visibility kernel (coverage and occlusion
+   * within its fixed-point bound of the CPU's; the design may then stop an iteration apart). */
+  DeviceChoice device;
 };
 
 /** \brief A prepared design problem: volume, bins, slots, target and the objective, for the module, tests and

@@ -5,10 +5,12 @@
  * of the slab tiled along z to ch2better's 316 slices for the size-scaled timing. */
 #include "itkImageRegionIterator.h"
 #include "obscuraDeviceVectors.h"
+#include "obscuraBinVisibilityRayCaster.h"
 #include "obscuraInputs.h"
 #include "obscuraVisibilityRayCaster.h"
 
 #include <cstring>
+#include <random>
 
 namespace obscura::device
 {
@@ -107,6 +109,49 @@ MakeBinVisibilityVectors(VectorSources & sources, VectorWriter & out)
   big.SetClassification(cls);
   const auto bigCast = big.PrepareKernelCast(kView, VisibilityRequest{});
   WriteKernelCast(out, "visibility-ch2better", bigCast);
+
+  // The transfer-function optimiser's cast (coverage e_b and the adjoint's occlusion O_b) on the same slab, bins
+  // and slots, with seeded per-bin opacities and signed weights, as an optimiser iteration casts them.
+  std::mt19937                           rng(16);
+  std::uniform_real_distribution<double> opacity(0.0, 0.2), signedWeight(-1.0, 1.0);
+  std::vector<double>                    alpha(layout.BinCount()), weights(layout.BinCount());
+  for (int b = 0; b < layout.BinCount(); ++b)
+  {
+    alpha[b] = b % 7 == 0 ? 0.0 : opacity(rng);
+    weights[b] = signedWeight(rng);
+  }
+  BinVisibilityRayCaster design;
+  design.SetVolume(slab);
+  design.SetLayout(layout);
+  design.SetSlots(&slots);
+  BinVisibilityRayCaster::Result designed;
+  const double                   designMs = MedianMilliseconds([&] { design.Cast(kView, alpha, designed, &weights); });
+  const kernels::BinCastParameters designParameters = design.PrepareKernelCast(kView, 1.0);
+  out.Bytes(
+    "design-bins-parameters", reinterpret_cast<const std::uint8_t *>(&designParameters), sizeof(designParameters));
+  out.Doubles("design-bins-alpha", alpha.data(), alpha.size());
+  out.Doubles("design-bins-weights", weights.data(), weights.size());
+  out.Doubles("design-bins-coverage", designed.coverage.data(), designed.coverage.size());
+  out.Doubles("design-bins-occlusion", designed.occlusion.data(), designed.occlusion.size());
+  std::vector<std::uint8_t> tiledSlots(tiled->GetLargestPossibleRegion().GetNumberOfPixels());
+  for (std::size_t v = 0; v < tiledSlots.size(); ++v)
+    tiledSlots[v] = slots[v % slabVoxels];
+  BinVisibilityRayCaster bigDesign;
+  bigDesign.SetVolume(tiled);
+  bigDesign.SetLayout(layout);
+  bigDesign.SetSlots(&tiledSlots);
+  const kernels::BinCastParameters bigDesignParameters = bigDesign.PrepareKernelCast(kView, 1.0);
+  out.Bytes("design-ch2better-parameters",
+            reinterpret_cast<const std::uint8_t *>(&bigDesignParameters),
+            sizeof(bigDesignParameters));
+  out.Case("design-bins",
+           { { "input", input },
+             { "slots", "visibility-bins-slots" },
+             { "bins", std::to_string(layout.BinCount()) },
+             { "energy", Exact(designed.energy) },
+             { "maximum_energy", Exact(designed.maximumEnergy) },
+             { "samples", std::to_string(designed.samples) },
+             { "cpu_ms", Exact(designMs) } });
 
   out.Case("visibility-bins",
            { { "input", input },

@@ -1,6 +1,8 @@
-"""ObscuraVisibilityChannel under --device: with OBSCURA_CUDA_EMULATE=1, --device cuda runs every viewpoint's cast
-on the visibility kernel (the CPU-emulated launch of the same per-thread code a GPU runs) and must give the CPU
-run's VOMI, AO and viewpoint table within the kernel's bound, and say so in computeDevice."""
+"""ObscuraVisibilityChannel and ObscuraTransferFunction under --device: with OBSCURA_CUDA_EMULATE=1, --device cuda runs
+every cast on the visibility kernels (the CPU-emulated launch of the same per-thread code a GPU runs) and must give
+the CPU run's VOMI, AO and viewpoint table, and its designed transfer function, within the kernels' bounds, and say
+so in computeDevice."""
+import json
 import csv
 import os
 import shutil
@@ -28,13 +30,13 @@ def read_mha(path):
     return struct.unpack("<%df" % (len(raw) // 4), raw)
 
 
-def run(device, tag, *args, emulate=True):
+def run(device, tag, *args, emulate=True, module="ObscuraVisibilityChannel"):
     rp = os.path.join(TMP, tag + ".rp.txt")
     env = dict(os.environ)
     env.pop("OBSCURA_CUDA_EMULATE", None)
     if emulate:
         env["OBSCURA_CUDA_EMULATE"] = "1"
-    proc = subprocess.run([os.path.join(BIN, "ObscuraVisibilityChannel")] + list(args) +
+    proc = subprocess.run([os.path.join(BIN, module)] + list(args) +
                           ["--device", device, "--returnparameterfile", rp],
                           capture_output=True, text=True, timeout=600, env=env)
     results = {}
@@ -105,6 +107,50 @@ class DeviceVisibilityChannel(unittest.TestCase):
         lines = [l for l in proc.stderr.splitlines() if l.strip()]
         self.assertEqual(len(lines), 1, proc.stderr)
         self.assertIn("--device cuda", lines[0])
+
+
+class DeviceTransferFunctionDesign(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        os.makedirs(TMP, exist_ok=True)
+
+    def test_design_on_the_kernel_matches_the_cpu_design(self):
+        designs = {}
+        for device in ("cpu", "cuda"):
+            out = os.path.join(TMP, "design-%s.vp.json" % device)
+            proc, r = run(device, "design-" + device, VOLUME, out, "--viewpoints", "12", "--threshold", "0.01",
+                          module="ObscuraTransferFunction")
+            self.assertEqual(proc.returncode, 0, proc.stderr)
+            with open(out) as f:
+                designs[device] = (r, json.load(f))
+        (rc, jc), (rg, jg) = designs["cpu"], designs["cuda"]
+        self.assertEqual(rc["computeDevice"], "CPU")
+        self.assertEqual(rg["computeDevice"], EMULATE)
+        # e_b and O_b agree to a few double roundings per bin (128-bit fixed point), so every iteration takes the
+        # same steps: the same count, and the objective and divergence to far better than their printed digits.
+        self.assertEqual(rg["iterations"], rc["iterations"])
+        self.assertEqual(rg["stopReason"], rc["stopReason"])
+        for key in ("objective", "divergence", "initialDivergence", "visibleEnergyFraction"):
+            a, b = float(rc[key]), float(rg[key])
+            self.assertLessEqual(abs(a - b), 1e-9 * max(1.0, abs(a)), key)
+        # The volume property: the same structure, every number (the opacities) within 1e-9 of the CPU design's.
+        self.assertJsonClose(jg, jc, 1e-9)
+
+    def assertJsonClose(self, a, b, tolerance, where="$"):
+        if isinstance(b, dict):
+            self.assertIsInstance(a, dict, where)
+            self.assertEqual(sorted(a), sorted(b), where)
+            for k in b:
+                self.assertJsonClose(a[k], b[k], tolerance, where + "." + k)
+        elif isinstance(b, list):
+            self.assertIsInstance(a, list, where)
+            self.assertEqual(len(a), len(b), where)
+            for i, (x, y) in enumerate(zip(a, b)):
+                self.assertJsonClose(x, y, tolerance, "%s[%d]" % (where, i))
+        elif isinstance(b, float) and not isinstance(b, bool):
+            self.assertLessEqual(abs(a - b), tolerance * max(1.0, abs(b)), where)
+        else:
+            self.assertEqual(a, b, where)
 
 
 if __name__ == "__main__":

@@ -51,7 +51,7 @@ main(int argc, char ** argv)
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     // The run's device: a one-line notice when auto falls back; cuda without a GPU fails here, before any work.
-    [[maybe_unused]] const obscura::DeviceChoice deviceChoice = m.Device(device);
+    job.device = m.Device(device);
     obscura::SetDefaultWriteCompression(compress ? obscura::WriteCompression::Gzip : obscura::WriteCompression::Raw);
     job.segments = obscura::ParseSegmentImportance(segments, "segments");
     job.intensityImportance = obscura::ParseIntensityImportance(intensityImportance, "intensityImportance");

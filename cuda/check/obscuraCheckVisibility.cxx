@@ -4,6 +4,7 @@
  * the same order per ray; nvcc builds with --fmad=false); vis(z|v) and vis(b|v) within the fixed-point bound
  * (kernels::FixedPointSumBound: half a fixed-point unit per addend, plus the CPU's own double rounding). */
 #include "obscuraCheckSupport.h"
+#include "obscuraBinVisibility.h"
 #include "obscuraVisibility.h"
 
 #include <algorithm>
@@ -156,7 +157,112 @@ CheckBinVisibility(const CheckContext & c)
   }
   return r;
 }
+/** The optimiser's cast: energies and samples reduced in the CPU's order (bit-identical), e_b and O_b within the
+ * fixed-point bound. */
+CaseResult
+CheckDesignBins(const CheckContext & c)
+{
+  const CaseFile    cs = c.Case("design-bins");
+  const Grid        g = c.ReadGrid(cs.Get("input"));
+  const std::size_t n = g.extent.Count(), binCount = cs.Integer("bins");
+  const auto        volume = c.Floats(cs.Get("input"), n);
+  const auto        slots = c.Bytes(cs.Get("slots"), n);
+  const auto        alpha = c.Doubles("design-bins-alpha", binCount);
+  const auto        weights = c.Doubles("design-bins-weights", binCount);
+  const auto        coverageReference = c.Doubles("design-bins-coverage", binCount);
+  const auto        occlusionReference = c.Doubles("design-bins-occlusion", binCount);
+  auto              readParameters = [&](const std::string & name) {
+    kernels::BinCastParameters      p;
+    const std::vector<std::uint8_t> raw = c.Bytes(name, sizeof(p));
+    std::memcpy(&p, raw.data(), raw.size());
+    return p;
+  };
+  const kernels::BinCastParameters p = readParameters("design-bins-parameters");
+  if (p.extent.Count() != n || std::size_t(p.intensityBins) * p.gradientBins * p.slotCount != binCount)
+    throw std::runtime_error("design-bins-parameters: do not match its volume and bins (vectors from another build?)");
+  const std::size_t          rays = std::size_t(p.rays) * p.rays;
+  std::vector<double>        coverage(binCount), occlusion(binCount), absorbed(rays);
+  std::vector<unsigned char> met(rays);
+  std::vector<unsigned int>  samples(rays);
+  auto                       arrays = [&](const float * v, const std::uint8_t * s) {
+    kernels::BinCastArrays a;
+    a.volume = v;
+    a.slots = s;
+    a.alpha = alpha.data();
+    a.weight = weights.data();
+    a.coverage = coverage.data();
+    a.occlusion = occlusion.data();
+    a.absorbed = absorbed.data();
+    a.met = met.data();
+    a.samples = samples.data();
+    return a;
+  };
+  CaseResult r;
+  r.kernelMs = c.Time([&](kernels::KernelTiming & t) {
+    kernels::BinVisibilityCast(c.backend, p, arrays(volume.data(), slots.data()), &t);
+  });
+  r.cpuMs = cs.Number("cpu_ms");
+  // BinVisibilityRayCaster's reduction: blocks of 4 rows in ray order, then the blocks in order.
+  double      energy = 0.0, maximumEnergy = 0.0;
+  std::size_t total = 0;
+  for (int j0 = 0; j0 < p.rays; j0 += 4)
+  {
+    double e = 0.0, hit = 0.0;
+    for (int j = j0; j < std::min(p.rays, j0 + 4); ++j)
+      for (int i = 0; i < p.rays; ++i)
+        if (const std::size_t q = std::size_t(j) * p.rays + i; met[q])
+        {
+          e += absorbed[q];
+          hit += 1.0;
+          total += samples[q];
+        }
+    energy += e;
+    maximumEnergy += hit;
+  }
+  Judge(r, "energy", std::abs(energy - cs.Number("energy")), 0.0);
+  Judge(r, "maximum energy", std::abs(maximumEnergy - cs.Number("maximum_energy")), 0.0);
+  Judge(r, "samples", std::abs(double(total) - cs.Number("samples")), 0.0);
+  const double m = double(total);
+  const double largest = *std::max_element(coverageReference.begin(), coverageReference.end());
+  Judge(r,
+        "e_b",
+        MaxAbsDifference(coverage.data(), coverageReference.data(), binCount),
+        kernels::FixedPointSumBound(m, largest, p.coverageScale));
+  // Each sample adds one suffix sum of w alpha T (|w| <= 1 here, so at most 1); O+ and O- are each within the
+  // sum bound, the CPU's signed sum within (m - 1) 2^-53 of the sum of |terms| <= m.
+  Judge(r,
+        "O_b",
+        MaxAbsDifference(occlusion.data(), occlusionReference.data(), binCount),
+        2.0 * kernels::FixedPointSumBound(m, m, p.occlusionScale));
+  r.extra["bins"] = std::to_string(binCount);
+  r.extra["samples"] = std::to_string(total);
+
+  if (c.backend == Backend::Device)
+  {
+    // Size-scaled: the slab and its slots tiled along z to ch2better's 316 slices (35 M voxels).
+    const kernels::BinCastParameters big = readParameters("design-ch2better-parameters");
+    const std::size_t                slice = std::size_t(g.extent.x) * g.extent.y, voxels = big.extent.Count();
+    std::vector<float>               tiled(voxels);
+    std::vector<std::uint8_t>        tiledSlots(voxels);
+    for (int z = 0; z < big.extent.z; ++z)
+    {
+      std::copy_n(volume.data() + (z % g.extent.z) * slice, slice, tiled.data() + z * slice);
+      std::copy_n(slots.data() + (z % g.extent.z) * slice, slice, tiledSlots.data() + z * slice);
+    }
+    const std::size_t bigRays = std::size_t(big.rays) * big.rays;
+    absorbed.resize(bigRays);
+    met.resize(bigRays);
+    samples.resize(bigRays);
+    auto ms = c.Time([&](kernels::KernelTiming & t) {
+      kernels::BinVisibilityCast(c.backend, big, arrays(tiled.data(), tiledSlots.data()), &t);
+    });
+    std::sort(ms.begin(), ms.end());
+    r.extra["kernel_ms_ch2better"] = std::to_string(ms[ms.size() / 2]);
+  }
+  return r;
+}
 } // namespace
+OBSCURA_KERNEL_CHECK("design-bins", CheckDesignBins);
 OBSCURA_KERNEL_CHECK("visibility-voxel", CheckVoxelVisibility);
 OBSCURA_KERNEL_CHECK("visibility-bins", CheckBinVisibility);
 } // namespace obscura::check

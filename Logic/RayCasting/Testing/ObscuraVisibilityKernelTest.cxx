@@ -3,6 +3,7 @@
 // (kernels::FixedPointSumBound), on a volume with anisotropic spacing, an oblique direction matrix, empty space
 // (the kernel's block leaps), gradient opacity, gradient bins and slots.
 #include "itkVoxelVisibilityImageFilter.h"
+#include "obscuraBinVisibilityRayCaster.h"
 #include "obscuraTestVolumes.h"
 #include "obscuraVisibilityRayCaster.h"
 #include <gtest/gtest.h>
@@ -202,4 +203,62 @@ TEST(VisibilityKernel, FilterUsesTheKernelWhenAsked)
             kernels::FixedPointSumBound(kernels::VoxelContributionsBound(spacing, 0.9, 0.45),
                                         largest,
                                         kernels::VisibilityFixedScale(kernels::RaysPerVoxelBound(spacing, 0.9))));
+}
+
+TEST(BinVisibilityKernel, CoverageOcclusionAndEnergiesMatchTheCpuCast)
+{
+  const auto volume = Ball(8);
+  const auto gradient = Ball(9);
+  BinLayout  layout = BinLayout::Uniform(0.0, 1.0, 24);
+  layout.gradientBins = 3;
+  layout.gradientWidth = 0.34;
+  layout.slotCount = 2;
+  std::vector<std::uint8_t> slots(volume->GetLargestPossibleRegion().GetNumberOfPixels());
+  for (std::size_t v = 0; v < slots.size(); ++v)
+    slots[v] = (v / (40 * 36)) % 30 < 15 ? 1 : 0;
+  std::mt19937                           rng(11);
+  std::uniform_real_distribution<double> opacity(0.0, 0.3), signedWeight(-2.0, 2.0);
+  std::vector<double>                    alpha(layout.BinCount()), weights(layout.BinCount());
+  for (int b = 0; b < layout.BinCount(); ++b)
+  {
+    alpha[b] = b % 5 == 0 ? 0.0 : opacity(rng); // some bins fully transparent: their coverage still counts
+    weights[b] = signedWeight(rng);
+  }
+  BinVisibilityRayCaster caster;
+  caster.SetVolume(volume);
+  caster.SetGradientMagnitude(gradient);
+  caster.SetLayout(layout);
+  caster.SetSlots(&slots);
+  caster.SetEarlyTerminationTransparency(1e-6);
+  for (const glm::dvec3 view : { glm::dvec3(0.2, 0.5, -0.8), glm::dvec3(1, 0, 0) })
+  {
+    BinVisibilityRayCaster::Result cpu, gpu;
+    caster.SetDevice(DeviceChoice{});
+    caster.Cast(view, alpha, cpu, &weights);
+    caster.SetDevice(Emulated());
+    caster.Cast(view, alpha, gpu, &weights);
+    EXPECT_EQ(cpu.energy, gpu.energy);
+    EXPECT_EQ(cpu.maximumEnergy, gpu.maximumEnergy);
+    EXPECT_EQ(cpu.samples, gpu.samples);
+    EXPECT_GT(cpu.samples, 10000u);
+    const kernels::BinCastParameters p = caster.PrepareKernelCast(view, 2.0);
+    const double                     samples = double(cpu.samples);
+    const double                     largest = *std::max_element(cpu.coverage.begin(), cpu.coverage.end());
+    EXPECT_LE(MaxAbs(cpu.coverage.data(), gpu.coverage.data(), cpu.coverage.size()),
+              kernels::FixedPointSumBound(samples, largest, p.coverageScale));
+    // O_b: each sample adds one suffix sum of w alpha T (at most max |w| = 2); O+ and O- are each within the sum
+    // bound of their exact values, and the CPU's signed double sum within (m - 1) 2^-53 of the sum of |terms|.
+    ASSERT_EQ(gpu.occlusion.size(), cpu.occlusion.size());
+    const double occlusionBound = 2.0 * kernels::FixedPointSumBound(samples, 2.0 * samples, p.occlusionScale);
+    EXPECT_LE(MaxAbs(cpu.occlusion.data(), gpu.occlusion.data(), cpu.occlusion.size()), occlusionBound);
+    double largestOcclusion = 0.0;
+    for (double o : cpu.occlusion)
+      largestOcclusion = std::max(largestOcclusion, std::abs(o));
+    EXPECT_GT(largestOcclusion, 1.0);
+    // Without weights: no occlusion, the same coverage.
+    BinVisibilityRayCaster::Result plain;
+    caster.Cast(view, alpha, plain);
+    EXPECT_TRUE(plain.occlusion.empty());
+    EXPECT_EQ(MaxAbs(plain.coverage.data(), gpu.coverage.data(), plain.coverage.size()), 0.0);
+  }
 }
