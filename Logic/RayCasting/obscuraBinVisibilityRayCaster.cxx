@@ -1,6 +1,7 @@
 #include "obscuraBinVisibilityRayCaster.h"
 #include "obscuraBinVisibility.h"
 #include "obscuraError.h"
+#include "obscuraVisibilityRayCaster.h" // SetKernelRays
 #include "itkMultiThreaderBase.h"
 #include <cmath>
 
@@ -299,25 +300,8 @@ BinVisibilityRayCaster::PrepareKernelCast(const glm::dvec3 & viewDirection, doub
   const Rays                 rays = Prepare(viewDirection);
   const VolumeGeometry &     g = m_Geometry;
   const BinLayout &          L = m_Layout;
-  const glm::dvec3           dIndex = g.physicalToIndex * (-rays.frame.view);
-  const glm::dvec3           front = g.centre + g.radius * rays.frame.view;
   kernels::BinCastParameters p;
-  p.extent = { g.size[0], g.size[1], g.size[2] };
-  for (int c = 0; c < 3; ++c)
-  {
-    for (int r = 0; r < 3; ++r)
-      p.physicalToIndex[3 * c + r] = g.physicalToIndex[c][r];
-    p.origin[c] = g.origin[c];
-    p.front[c] = front[c];
-    p.u[c] = rays.frame.u[c];
-    p.w[c] = rays.frame.w[c];
-    p.direction[c] = dIndex[c];
-  }
-  p.raySpacing = rays.spacing;
-  p.half = 0.5 * rays.n * rays.spacing;
-  p.step = GetSampleDistance();
-  p.threshold = m_EarlyTermination;
-  p.rays = rays.n;
+  SetKernelRays(p, g, rays.frame, rays.spacing, rays.n, GetSampleDistance(), m_EarlyTermination);
   p.intensityBins = L.intensityBins;
   p.gradientBins = L.gradientBins;
   p.slotCount = L.slotCount;

@@ -198,29 +198,12 @@ VisibilityRayCaster::PrepareKernelCast(const glm::dvec3 & viewDirection, const V
   const double                        step = GetSampleDistance();
   const int                           n = std::max(1, static_cast<int>(std::ceil(2.0 * g.radius / spacing)));
   const Classification::ScalarIndexer indexer = m_Classification.Indexer();
-  const glm::dvec3                    dIndex = g.physicalToIndex * (-frame.view);
-  const glm::dvec3                    front = g.centre + g.radius * frame.view;
   KernelCast                          cast;
   cast.alphaTable = m_Classification.OpacityTableForStep(step);
   cast.blockDistances = m_EmptySpace.Classify(m_Classification, cast.alphaTable);
 
   kernels::VisibilityCastParameters & p = cast.parameters;
-  p.extent = { g.size[0], g.size[1], g.size[2] };
-  for (int c = 0; c < 3; ++c)
-  {
-    for (int r = 0; r < 3; ++r)
-      p.physicalToIndex[3 * c + r] = g.physicalToIndex[c][r];
-    p.origin[c] = g.origin[c];
-    p.front[c] = front[c];
-    p.u[c] = frame.u[c];
-    p.w[c] = frame.w[c];
-    p.direction[c] = dIndex[c];
-  }
-  p.raySpacing = spacing;
-  p.half = 0.5 * n * spacing;
-  p.step = step;
-  p.threshold = m_EarlyTermination;
-  p.rays = n;
+  SetKernelRays(p, g, frame, spacing, n, step, m_EarlyTermination);
   const double cell[3] = { g.spacing.x, g.spacing.y, g.spacing.z };
   p.voxelScale = kernels::VisibilityFixedScale(kernels::RaysPerVoxelBound(cell, spacing));
   p.binScale = kernels::VisibilityFixedScale(double(n) * n); // every ray's contributions sum to at most 1

@@ -18,6 +18,34 @@ class ProcessObject;
 
 namespace obscura
 {
+/** The ray-grid fields of a kernel's parameters (kernels::VisibilityCastParameters, kernels::BinCastParameters),
+ * computed as both CPU casters compute their own: parallel rays `raySpacing` apart over the bounding sphere's disc
+ * facing `frame.view`, travelling along -view. */
+template <class TParameters>
+void
+SetKernelRays(TParameters & p, const VolumeGeometry & g, const ViewFrame & frame, double raySpacing, int rays,
+              double step, double threshold)
+{
+  const glm::dvec3 dIndex = g.physicalToIndex * (-frame.view);
+  const glm::dvec3 front = g.centre + g.radius * frame.view;
+  p.extent = { g.size[0], g.size[1], g.size[2] };
+  for (int c = 0; c < 3; ++c)
+  {
+    for (int r = 0; r < 3; ++r)
+      p.physicalToIndex[3 * c + r] = g.physicalToIndex[c][r];
+    p.origin[c] = g.origin[c];
+    p.front[c] = front[c];
+    p.u[c] = frame.u[c];
+    p.w[c] = frame.w[c];
+    p.direction[c] = dIndex[c];
+  }
+  p.raySpacing = raySpacing;
+  p.half = 0.5 * rays * raySpacing;
+  p.step = step;
+  p.threshold = threshold;
+  p.rays = rays;
+}
+
 /** What one cast should produce: each output is computed only when asked for. */
 struct VisibilityRequest
 {

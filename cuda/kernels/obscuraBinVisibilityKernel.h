@@ -82,51 +82,13 @@ struct BinCastKernel
     }
     else
     {
-      // TrilinearStencil::Set and Interpolate.
-      int    i0[3], i1[3];
-      double f[3];
-      for (int c = 0; c < 3; ++c)
-      {
-        int lo = static_cast<int>(ci[c] + 1.0) - 1;
-        f[c] = ci[c] - lo;
-        int hi = lo + 1;
-        lo = lo < 0 ? 0 : lo;
-        hi = hi > size[c] - 1 ? size[c] - 1 : hi;
-        lo = lo > size[c] - 1 ? size[c] - 1 : lo;
-        i0[c] = lo;
-        i1[c] = hi;
-      }
-      const std::size_t x[2] = { std::size_t(i0[0]), std::size_t(i1[0]) }, y[2] = { i0[1] * sy, i1[1] * sy },
-                        z[2] = { i0[2] * sz, i1[2] * sz };
-      const double wx[2] = { 1.0 - f[0], f[0] }, wy[2] = { 1.0 - f[1], f[1] }, wz[2] = { 1.0 - f[2], f[2] };
-      std::size_t  offset[8];
-      double       wt[8];
-      int          q = 0;
-      for (int cz = 0; cz < 2; ++cz)
-        for (int cy = 0; cy < 2; ++cy)
-        {
-          const double      wyz = wy[cy] * wz[cz];
-          const std::size_t oyz = y[cy] + z[cz];
-          for (int cx = 0; cx < 2; ++cx, ++q)
-          {
-            offset[q] = x[cx] + oyz;
-            wt[q] = wx[cx] * wyz;
-          }
-        }
-      v = 0.0;
-      for (q = 0; q < 8; ++q)
-        v += wt[q] * static_cast<double>(values[offset[q]]);
+      KernelStencil st;
+      st.Set(ci, size);
+      v = st.Interpolate(values);
       if (gradient)
-        for (q = 0; q < 8; ++q)
-          gm += wt[q] * static_cast<double>(gradient[offset[q]]);
+        gm = st.Interpolate(gradient);
       if (slots)
-      {
-        int nearest = 0;
-        for (q = 1; q < 8; ++q)
-          if (wt[q] > wt[nearest])
-            nearest = q;
-        slot = slots[offset[nearest]];
-      }
+        slot = slots[st.offset[st.Nearest()]];
     }
     int b =
       (slot * p.intensityBins + VisibilityCastKernel::BinClamp((v - p.intensityLow) * p.invWidth, p.intensityBins)) *
@@ -154,19 +116,10 @@ struct BinCastKernel
     absorbed[r] = 0.0;
     met[r] = 0;
     samples[r] = 0;
-    const double a = (id.x + 0.5) * p.raySpacing - p.half, b = (id.y + 0.5) * p.raySpacing - p.half;
-    double       pp[3], o[3];
-    for (int c = 0; c < 3; ++c)
-      pp[c] = p.front[c] + a * p.u[c] + b * p.w[c];
-    const double v[3] = { pp[0] - p.origin[0], pp[1] - p.origin[1], pp[2] - p.origin[2] };
-    for (int row = 0; row < 3; ++row)
-      o[row] = p.physicalToIndex[row] * v[0] + p.physicalToIndex[3 + row] * v[1] + p.physicalToIndex[6 + row] * v[2];
-    VisibilityCastKernel clip;
-    clip.p.extent = p.extent;
-    for (int c = 0; c < 3; ++c)
-      clip.p.direction[c] = p.direction[c];
+    double o[3];
+    KernelRayOrigin(p.front, p.u, p.w, p.physicalToIndex, p.origin, p.raySpacing, p.half, id.x, id.y, o);
     double tEnter, tExit;
-    if (!clip.Clip(o, tEnter, tExit))
+    if (!KernelClipRay(p.extent, p.direction, o, tEnter, tExit))
       return;
     const long k0 = static_cast<long>(ceil(tEnter / p.step));
     if (k0 * p.step > tExit)

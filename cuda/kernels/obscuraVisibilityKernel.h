@@ -106,6 +106,109 @@ VoxelContributionsBound(const double spacing[3], double raySpacing, double step)
   return RaysPerVoxelBound(spacing, raySpacing) * (std::floor(2.0 * d / step) + 1.0);
 }
 
+/** \brief obscura::TrilinearStencil (obscuraRayGeometry.h) for the kernels: the same weights and clamped offsets,
+ * computed with the same operations. */
+struct KernelStencil
+{
+  std::size_t offset[8];
+  double      weight[8];
+
+  OBSCURA_HD void
+  Set(const double ci[3], const int size[3])
+  {
+    int    i0[3], i1[3];
+    double f[3];
+    for (int c = 0; c < 3; ++c)
+    {
+      int lo = static_cast<int>(ci[c] + 1.0) - 1; // floor for ci > -1
+      f[c] = ci[c] - lo;
+      int hi = lo + 1;
+      lo = lo < 0 ? 0 : lo;
+      hi = hi > size[c] - 1 ? size[c] - 1 : hi;
+      lo = lo > size[c] - 1 ? size[c] - 1 : lo;
+      i0[c] = lo;
+      i1[c] = hi;
+    }
+    const std::size_t sy = std::size_t(size[0]), sz = std::size_t(size[0]) * size[1];
+    const std::size_t x[2] = { std::size_t(i0[0]), std::size_t(i1[0]) }, y[2] = { i0[1] * sy, i1[1] * sy },
+                      z[2] = { i0[2] * sz, i1[2] * sz };
+    const double wx[2] = { 1.0 - f[0], f[0] }, wy[2] = { 1.0 - f[1], f[1] }, wz[2] = { 1.0 - f[2], f[2] };
+    int          q = 0;
+    for (int cz = 0; cz < 2; ++cz)
+      for (int cy = 0; cy < 2; ++cy)
+      {
+        const double      wyz = wy[cy] * wz[cz];
+        const std::size_t oyz = y[cy] + z[cz];
+        for (int cx = 0; cx < 2; ++cx, ++q)
+        {
+          offset[q] = x[cx] + oyz;
+          weight[q] = wx[cx] * wyz;
+        }
+      }
+  }
+  OBSCURA_HD double
+  Interpolate(const float * data) const
+  {
+    double v = 0.0;
+    for (int q = 0; q < 8; ++q)
+      v += weight[q] * static_cast<double>(data[offset[q]]);
+    return v;
+  }
+  /** The nearest voxel: the largest weight, ties to the lowest corner. */
+  OBSCURA_HD int
+  Nearest() const
+  {
+    int nearest = 0;
+    for (int q = 1; q < 8; ++q)
+      if (weight[q] > weight[nearest])
+        nearest = q;
+    return nearest;
+  }
+};
+
+/** \brief Ray (i, j)'s origin in continuous index space, as the casters compute it with glm:
+ * p = front + a u + b w, o = physicalToIndex (p - origin), in glm's order of operations. */
+OBSCURA_HD inline void
+KernelRayOrigin(const double front[3], const double u[3], const double w[3], const double physicalToIndex[9],
+                const double origin[3], double raySpacing, double half, int i, int j, double o[3])
+{
+  const double a = (i + 0.5) * raySpacing - half, b = (j + 0.5) * raySpacing - half;
+  double       v[3];
+  for (int c = 0; c < 3; ++c)
+    v[c] = (front[c] + a * u[c] + b * w[c]) - origin[c];
+  for (int row = 0; row < 3; ++row)
+    o[row] = physicalToIndex[row] * v[0] + physicalToIndex[3 + row] * v[1] + physicalToIndex[6 + row] * v[2];
+}
+
+/** VolumeGeometry::ClipRay: the index-space ray o + t d against the sampled box [-0.5, n - 0.5]. */
+OBSCURA_HD inline bool
+KernelClipRay(const Extent3 & extent, const double d[3], const double o[3], double & tEnter, double & tExit)
+{
+  tEnter = -INFINITY;
+  tExit = INFINITY;
+  const int size[3] = { extent.x, extent.y, extent.z };
+  for (int a = 0; a < 3; ++a)
+  {
+    const double lo = -0.5, hi = size[a] - 0.5;
+    if (fabs(d[a]) < 1e-300)
+    {
+      if (o[a] < lo || o[a] > hi)
+        return false;
+      continue;
+    }
+    double t0 = (lo - o[a]) / d[a], t1 = (hi - o[a]) / d[a];
+    if (t0 > t1)
+    {
+      const double t = t0;
+      t0 = t1;
+      t1 = t;
+    }
+    tEnter = tEnter < t0 ? t0 : tEnter; // std::max(tEnter, t0)
+    tExit = t1 < tExit ? t1 : tExit;    // std::min(tExit, t1)
+  }
+  return tEnter <= tExit;
+}
+
 /** Everything one cast needs besides the arrays (host doubles, as VisibilityRayCaster computes them). */
 struct VisibilityCastParameters
 {
@@ -153,44 +256,10 @@ struct VisibilityCastKernel
   {
     return b < a ? b : a; // std::min
   }
-  OBSCURA_HD static double
-  Max(double a, double b)
-  {
-    return a < b ? b : a; // std::max
-  }
   OBSCURA_HD static int
   ClampInt(int v, int lo, int hi)
   {
     return v < lo ? lo : (hi < v ? hi : v); // std::clamp
-  }
-
-  /** VolumeGeometry::ClipRay. */
-  OBSCURA_HD bool
-  Clip(const double o[3], double & tEnter, double & tExit) const
-  {
-    tEnter = -INFINITY;
-    tExit = INFINITY;
-    const int size[3] = { p.extent.x, p.extent.y, p.extent.z };
-    for (int a = 0; a < 3; ++a)
-    {
-      const double lo = -0.5, hi = size[a] - 0.5, d = p.direction[a];
-      if (fabs(d) < 1e-300)
-      {
-        if (o[a] < lo || o[a] > hi)
-          return false;
-        continue;
-      }
-      double t0 = (lo - o[a]) / d, t1 = (hi - o[a]) / d;
-      if (t0 > t1)
-      {
-        const double s = t0;
-        t0 = t1;
-        t1 = s;
-      }
-      tEnter = Max(tEnter, t0);
-      tExit = Min(tExit, t1);
-    }
-    return tEnter <= tExit;
   }
 
   /** EmptySpaceMap::BlockOf. */
@@ -253,21 +322,14 @@ struct VisibilityCastKernel
       return;
     const int         i = id.x, j = id.y;
     const std::size_t r = std::size_t(j) * p.rays + i;
-    // p = front + a u + b w, then o = physicalToIndex (p - origin): glm's operations in glm's order.
-    const double a = (i + 0.5) * p.raySpacing - p.half, b = (j + 0.5) * p.raySpacing - p.half;
-    double       pp[3], o[3];
-    for (int c = 0; c < 3; ++c)
-      pp[c] = p.front[c] + a * p.u[c] + b * p.w[c];
-    const double v[3] = { pp[0] - p.origin[0], pp[1] - p.origin[1], pp[2] - p.origin[2] };
-    for (int row = 0; row < 3; ++row)
-      o[row] = p.physicalToIndex[row] * v[0] + p.physicalToIndex[3 + row] * v[1] + p.physicalToIndex[6 + row] * v[2];
+    double            o[3];
+    KernelRayOrigin(p.front, p.u, p.w, p.physicalToIndex, p.origin, p.raySpacing, p.half, i, j, o);
     double       T = 1.0, energy = 0.0;
     unsigned int samples = 0;
     double       tEnter, tExit;
-    if (Clip(o, tEnter, tExit))
+    if (KernelClipRay(p.extent, p.direction, o, tEnter, tExit))
     {
-      const int         size[3] = { p.extent.x, p.extent.y, p.extent.z };
-      const std::size_t sy = std::size_t(size[0]), sz = std::size_t(size[0]) * size[1];
+      const int size[3] = { p.extent.x, p.extent.y, p.extent.z };
       for (long k = static_cast<long>(ceil(tEnter / p.step)), next; k * p.step <= tExit; k = next)
       {
         next = k + 1;
@@ -281,47 +343,15 @@ struct VisibilityCastKernel
           next = NextOutsideEmptyCube(o, k, empty);
           continue;
         }
-        // TrilinearStencil::Set and Interpolate.
-        int    i0[3], i1[3];
-        double f[3];
-        for (int c = 0; c < 3; ++c)
-        {
-          int lo = static_cast<int>(ci[c] + 1.0) - 1;
-          f[c] = ci[c] - lo;
-          int hi = lo + 1;
-          lo = lo < 0 ? 0 : lo;
-          hi = hi > size[c] - 1 ? size[c] - 1 : hi;
-          lo = lo > size[c] - 1 ? size[c] - 1 : lo;
-          i0[c] = lo;
-          i1[c] = hi;
-        }
-        const std::size_t x[2] = { std::size_t(i0[0]), std::size_t(i1[0]) }, y[2] = { i0[1] * sy, i1[1] * sy },
-                          z[2] = { i0[2] * sz, i1[2] * sz };
-        const double wx[2] = { 1.0 - f[0], f[0] }, wy[2] = { 1.0 - f[1], f[1] }, wz[2] = { 1.0 - f[2], f[2] };
-        std::size_t  offset[8];
-        double       weight[8];
-        int          q = 0;
-        for (int cz = 0; cz < 2; ++cz)
-          for (int cy = 0; cy < 2; ++cy)
-          {
-            const double      wyz = wy[cy] * wz[cz];
-            const std::size_t oyz = y[cy] + z[cz];
-            for (int cx = 0; cx < 2; ++cx, ++q)
-            {
-              offset[q] = x[cx] + oyz;
-              weight[q] = wx[cx] * wyz;
-            }
-          }
+        KernelStencil st;
+        st.Set(ci, size);
         ++samples;
-        double value = 0.0;
-        for (q = 0; q < 8; ++q)
-          value += weight[q] * static_cast<double>(values[offset[q]]);
-        double alpha = alphaTable[TableIndex((value - p.scalarMinimum) * p.scalarScale, p.tableLast)];
-        double gm = 0.0;
+        const double value = st.Interpolate(values);
+        double       alpha = alphaTable[TableIndex((value - p.scalarMinimum) * p.scalarScale, p.tableLast)];
+        double       gm = 0.0;
         if (gradient)
         {
-          for (q = 0; q < 8; ++q)
-            gm += weight[q] * static_cast<double>(gradient[offset[q]]);
+          gm = st.Interpolate(gradient);
           if (gradientOpacity)
             alpha *= gradientOpacity[TableIndex(gm / p.gradientMaximum * double(p.gradientOpacityLast),
                                                 p.gradientOpacityLast)];
@@ -331,20 +361,13 @@ struct VisibilityCastKernel
         const double contribution = alpha * T;
         energy += contribution;
         if (voxels)
-          for (q = 0; q < 8; ++q)
-            AddVisibilityFixed(voxels + 2 * offset[q], contribution * weight[q], p.voxelScale);
+          for (int q = 0; q < 8; ++q)
+            AddVisibilityFixed(voxels + 2 * st.offset[q], contribution * st.weight[q], p.voxelScale);
         if (bins)
         {
           int slot = 0;
           if (slots)
-          {
-            // Nearest voxel's slot: the largest trilinear weight (ties to the lowest corner).
-            int nearest = 0;
-            for (q = 1; q < 8; ++q)
-              if (weight[q] > weight[nearest])
-                nearest = q;
-            slot = slots[offset[nearest]];
-          }
+            slot = slots[st.offset[st.Nearest()]];
           const int bin =
             (slot * p.intensityBins + BinClamp((value - p.intensityLow) / p.intensityWidth, p.intensityBins)) *
               p.gradientBins +
