@@ -604,7 +604,9 @@ SessionRun::VisibilityChannel()
     settings.focusLabels = m_Labels;
     settings.focusSelection = m_Selection;
   }
+  settings.device = Device();
   const VisibilityChannelOutputs out = ComputeVisibilityChannel(m_Volume, m_Classification, nullptr, {}, settings);
+  m_Run.Device(Device().label);
   m_Run.Result("mutualInformation", FormatNumber(out.mutualInformation));
   if (out.ambientOcclusion)
     m_Written["vomiAO"] = WriteVolume(out.ambientOcclusion,
@@ -760,7 +762,9 @@ SessionRun::DesignTransferFunction()
   m_Cleanup.folders.push_back(job.report);
   for (const char * f : { "objective.csv", "distributions.csv", "segments.csv", "opacities.csv" })
     Output(std::string("transfer-function/") + f);
+  job.device = Device();
   const TransferFunctionDesignOutcome outcome = RunTransferFunctionDesign(job);
+  m_Run.Device(Device().label);
   for (const auto & [k, v] : outcome.results)
     m_Run.Result("design_" + k, v);
   SessionReport::Design & d = m_Report.design;
