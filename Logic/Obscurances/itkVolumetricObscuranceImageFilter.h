@@ -2,6 +2,7 @@
 #define itkVolumetricObscuranceImageFilter_h
 #include "itkWholeImageFilter.h"
 #include "obscuraClassification.h"
+#include "obscuraFilterDevice.h"
 #include "obscuraImageTypes.h"
 #include "obscuraVoxelLines.h"
 #include <algorithm>
@@ -100,6 +101,12 @@ operator<<(std::ostream & os, ObscuranceEnums::Domain d)
  * sweep is bound by memory latency (a line step along y or z jumps a row or a plane):
  * each line first gathers its densities in a branch-free loop, so that many misses are in flight at once, and
  * while its stack runs it prefetches the next line's cells.
+ *
+ * With SetDevice() given a choice with kernels (obscuraFilterDevice.h), the whole volume is computed by the CUDA
+ * sweep (cuda/kernels/obscuraObscuranceKernel.h: one thread per line, the stack in the thread's local memory), on
+ * the GPU or emulated, with this filter's operations in its order: the same bits. Its stack holds
+ * kernels::kObscuranceStack entries, so it needs MaximumDistance + 1 below that (in voxels of the smallest
+ * spacing); a larger d_max is refused with a one-line error rather than silently run on the CPU.
  * \ingroup Obscura
  */
 template <typename TInputImage = obscura::VolumeType, typename TOutputImage = obscura::VolumeType>
@@ -160,6 +167,19 @@ public:
   GetClassification() const
   {
     return m_Classification;
+  }
+
+  /** The device of the run (default the CPU threads). */
+  void
+  SetDevice(const obscura::DeviceChoice & device)
+  {
+    m_Device = device;
+    this->Modified();
+  }
+  const obscura::DeviceChoice &
+  GetDevice() const
+  {
+    return m_Device;
   }
 
   /** The colour-bleeding volume W (valid after Update() with ColorBleeding on). */
@@ -229,6 +249,11 @@ private:
   bool                    m_ColorBleeding{ false };
   ColorType               m_AmbientColor;
   obscura::Classification m_Classification;
+  obscura::DeviceChoice   m_Device;
+
+  /** The CUDA sweep on the whole volume (m_Device.kernels). */
+  void
+  GenerateDataWithKernels();
 };
 } // namespace itk
 

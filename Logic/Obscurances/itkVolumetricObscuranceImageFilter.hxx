@@ -7,6 +7,7 @@
 #include "obscuraRayGeometry.h"
 #include "obscuraViewpointSphere.h"
 #include "obscuraVoxelLines.h"
+#include "obscuraObscurance.h"
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -42,17 +43,7 @@ template <typename TInputImage, typename TOutputImage>
 double
 VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::Rho(RhoEnum rho, double x)
 {
-  switch (rho)
-  {
-    case RhoEnum::AllOrNothing:
-      return 0.0;
-    case RhoEnum::Linear:
-      return x;
-    case RhoEnum::Exponential:
-      return -std::expm1(-x);
-    default:
-      return std::sqrt(x);
-  }
+  return obscura::kernels::ObscuranceRhoValue(obscura::kernels::ObscuranceRho(int(rho)), x);
 }
 
 template <typename TInputImage, typename TOutputImage>
@@ -112,6 +103,11 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
     colorOutput->Allocate();
   }
 
+  if (m_Device.kernels)
+  {
+    this->GenerateDataWithKernels();
+    return;
+  }
   const obscura::VolumeGeometry geometry = obscura::VolumeGeometry::FromImage(input);
   const std::array<int, 3>      size{ geometry.size[0], geometry.size[1], geometry.size[2] };
   const std::size_t             voxels = std::size_t(size[0]) * size[1] * size[2];
@@ -333,6 +329,61 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
 
 template <typename TInputImage, typename TOutputImage>
 void
+VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateDataWithKernels()
+{
+  namespace k = obscura::kernels;
+  const TInputImage *           input = this->GetInput();
+  const obscura::VolumeGeometry geometry = obscura::VolumeGeometry::FromImage(input);
+  k::ObscuranceGrid             grid;
+  grid.extent = { geometry.size[0], geometry.size[1], geometry.size[2] };
+  for (int r = 0; r < 3; ++r)
+  {
+    grid.spacing[r] = geometry.spacing[r];
+    for (int c = 0; c < 3; ++c)
+    {
+      // glm is column-major: m[c][r] is row r, column c; toPhysical is the transpose of physicalToIndex.
+      grid.physicalToIndex[3 * r + c] = geometry.physicalToIndex[c][r];
+      grid.toPhysical[3 * r + c] = geometry.physicalToIndex[r][c];
+    }
+  }
+  const obscura::ViewpointSphere sphere{ int(m_NumberOfDirections) };
+  std::vector<double>            omega;
+  for (int dir = 0; dir < sphere.Size(); ++dir)
+    for (int c = 0; c < 3; ++c)
+      omega.push_back(sphere.Direction(dir)[c]);
+  k::ObscuranceParameters p;
+  p.directions = sphere.Size();
+  p.omega = omega.data();
+  p.dmax = m_MaximumDistance * std::min({ geometry.spacing.x, geometry.spacing.y, geometry.spacing.z });
+  p.rho = k::ObscuranceRho(int(m_Rho));
+  p.hemisphere = m_Domain == DomainEnum::Hemisphere;
+  p.opacityDensity = m_Density == DensityEnum::Opacity;
+  p.color = m_ColorBleeding;
+  for (int c = 0; c < 3; ++c)
+    p.ambient[c] = std::clamp(double(m_AmbientColor[c]), 0.0, 1.0);
+  if (m_Classification.Size() >= 2)
+  {
+    const auto indexer = m_Classification.Indexer();
+    p.indexer = { indexer.minimum, indexer.scale, indexer.last };
+    p.opacity = m_Classification.opacity.data();
+    p.rgb = m_Classification.rgb.data();
+    p.tableSize = m_Classification.Size();
+  }
+  if (!k::ObscuranceFitsStack(grid, p))
+    itkExceptionMacro("the CUDA obscurance sweep holds " << k::kObscuranceStack << " stack entries: MaximumDistance "
+                                                         << m_MaximumDistance << " needs the CPU (--device cpu)");
+  this->UpdateProgress(0.0f);
+  k::Obscurance(obscura::KernelBackendOf(m_Device),
+                grid,
+                p,
+                input->GetBufferPointer(),
+                this->GetOutput()->GetBufferPointer(),
+                m_ColorBleeding ? this->GetColorOutput()->GetBufferPointer()->GetDataPointer() : nullptr);
+  this->UpdateProgress(1.0f);
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
 VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::PrintSelf(std::ostream & os, Indent indent) const
 {
   Superclass::PrintSelf(os, indent);
@@ -344,6 +395,7 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::PrintSelf(std::ostre
   os << indent << "ColorBleeding: " << m_ColorBleeding << std::endl;
   os << indent << "AmbientColor: " << m_AmbientColor << std::endl;
   os << indent << "TransferFunctionEntries: " << m_Classification.Size() << std::endl;
+  os << indent << "Device: " << (m_Device.label.empty() ? obscura::CpuLabel() : m_Device.label) << std::endl;
 }
 } // namespace itk
 #endif

@@ -1,5 +1,6 @@
 #ifndef obscuraVoxelLines_h
 #define obscuraVoxelLines_h
+#include "obscuraObscuranceKernel.h"
 #include <glm/vec3.hpp>
 #include <array>
 #include <cstddef>
@@ -20,7 +21,10 @@ namespace obscura
  *
  * Successive steps move along +e, so a voxel reached at a later step lies further along the direction. Lines are
  * numbered with u (the minor axis of smaller memory stride) fastest, so consecutive lines are neighbours in
- * memory: a sweep in line order reuses the cache lines the previous line loaded. */
+ * memory: a sweep in line order reuses the cache lines the previous line loaded.
+ *
+ * The construction and the line numbering are obscura::kernels::VoxelLineSet's (cuda/kernels), which the CUDA
+ * sweep uses too: one definition of the lines for both paths. */
 class VoxelLines
 {
 public:
@@ -37,7 +41,7 @@ public:
   std::size_t
   LineCount() const
   {
-    return std::size_t(m_CountU) * std::size_t(m_CountV);
+    return std::size_t(m_Set.countU) * std::size_t(m_Set.countV);
   }
   Line
   GetLine(std::size_t l) const;
@@ -45,23 +49,23 @@ public:
   std::ptrdiff_t
   StepOffset(int s) const
   {
-    return m_StepOffset[s];
+    return m_Set.stepOffset[s];
   }
   const std::vector<std::ptrdiff_t> &
   StepOffsets() const
   {
-    return m_StepOffset;
+    return m_Set.stepOffset;
   }
   /** Steps of the template: the grid size along the major axis. */
   int
   Steps() const
   {
-    return static_cast<int>(m_StepOffset.size());
+    return static_cast<int>(m_Set.stepOffset.size());
   }
   int
   MajorAxis() const
   {
-    return m_Major;
+    return m_Set.major;
   }
   /** The direction scaled to |e_major| = 1: one step is this vector in index space. */
   const glm::dvec3 &
@@ -70,14 +74,18 @@ public:
     return m_Step;
   }
 
+  /** The plain-array lines (what the CUDA sweep uploads). */
+  const kernels::VoxelLineSet &
+  Set() const
+  {
+    return m_Set;
+  }
+
 private:
-  int                           m_Major = 0, m_MinorA = 1, m_MinorB = 2;
-  glm::dvec3                    m_Step{ 0.0 };
-  std::array<int, 3>            m_Size{};
-  std::array<std::ptrdiff_t, 3> m_Stride{};
-  std::vector<int>              m_A, m_B; ///< template minor coordinates per step (monotone)
-  std::vector<std::ptrdiff_t>   m_StepOffset;
-  int                           m_MinU = 0, m_MinV = 0, m_CountU = 0, m_CountV = 0;
+  static kernels::VoxelLineSet
+                        Make(const std::array<int, 3> & size, const glm::dvec3 & indexDirection);
+  kernels::VoxelLineSet m_Set;
+  glm::dvec3            m_Step{ 0.0 };
 };
 } // namespace obscura
 #endif

@@ -11,6 +11,7 @@
 #include "obscuraVoxelLines.h"
 #include "obscuraRayGeometry.h"
 #include <gtest/gtest.h>
+#include <cstring>
 #include <functional>
 #include <random>
 
@@ -44,6 +45,13 @@ RunFilter(const VolumeType * volume, const Settings & s)
   {
     f->GetMultiThreader()->SetMaximumNumberOfThreads(s.threads);
     f->SetNumberOfWorkUnits(s.threads); // the filter hands its own setting to its threader
+  }
+  if (s.kernels)
+  {
+    obscura::DeviceChoice device;
+    device.kernels = device.emulated = true;
+    device.label = "CUDA kernels, emulated on the CPU";
+    f->SetDevice(device);
   }
   f->Update();
   Result            r;
@@ -193,6 +201,51 @@ TEST(Obscurance, OpacityDensityAndColourBleedingEqualBruteForce)
         EXPECT_TRUE(Near(a.rgb, b.rgb)) << domain << " " << rho << " rotated " << rotated;
       }
   }
+}
+
+TEST(Obscurance, TheCudaSweepEmulatedIsBitIdenticalToTheCpu)
+{
+  // The kernel does the filter's operations in its order (cuda/kernels/obscuraObscuranceKernel.h): the same bits,
+  // on an anisotropic, rotated grid, for every rho and domain, with opacity density and colour bleeding, and with
+  // d_max beyond the lines' length.
+  auto volume = RandomVolume(11, 9, 7, 5);
+  volume->SetSpacing(itk::Vector<double, 3>(std::array<double, 3>{ 0.9, 0.7, 1.6 }.data()));
+  VolumeType::DirectionType d;
+  const double              c = std::cos(0.3), sn = std::sin(0.3);
+  d.Fill(0.0);
+  d[0][0] = c;
+  d[0][2] = sn;
+  d[1][1] = 1.0;
+  d[2][0] = -sn;
+  d[2][2] = c;
+  volume->SetDirection(d);
+  for (Domain domain : kAllDomains)
+    for (Rho rho : kAllRho)
+      for (bool opacity : { false, true })
+      {
+        Settings s;
+        s.directions = 42;
+        s.rho = rho;
+        s.dmax = opacity ? 3.5 : 40.0;
+        s.domain = domain;
+        s.density = opacity ? Density::Opacity : Density::Intensity;
+        s.color = opacity;
+        s.classification = GreyRamp();
+        const Result cpu = RunFilter(volume, s);
+        s.kernels = true;
+        const Result gpu = RunFilter(volume, s);
+        ASSERT_EQ(cpu.o.size(), gpu.o.size());
+        EXPECT_EQ(0, std::memcmp(cpu.o.data(), gpu.o.data(), cpu.o.size() * sizeof(float)))
+          << domain << " " << rho << " opacity " << opacity;
+        EXPECT_EQ(cpu.rgb, gpu.rgb) << domain << " " << rho;
+        // Not trivially equal: the phantom is partly occluded.
+        EXPECT_LT(*std::min_element(gpu.o.begin(), gpu.o.end()), 0.9f);
+      }
+  Settings s;
+  s.kernels = true;
+  s.dmax = 300.0;
+  EXPECT_NE(ItkErrorOf([&] { RunFilter(volume, s); }).find("stack entries: MaximumDistance 300 needs the CPU"),
+            std::string::npos);
 }
 
 TEST(Obscurance, ExtremeCases)

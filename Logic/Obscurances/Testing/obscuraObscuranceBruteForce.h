@@ -28,6 +28,7 @@ struct ObscuranceSettings
   obscura::Classification classification;
   int                     threads = 0;
   bool                    tiesOcclude = false; ///< the authors' rule (equal density occludes), for measurements
+  bool                    kernels = false;     ///< the filter runs the CUDA sweep, emulated on the CPU
 };
 
 struct ObscuranceResult

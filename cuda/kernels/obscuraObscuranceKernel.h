@@ -1,0 +1,632 @@
+#ifndef obscuraObscuranceKernel_h
+#define obscuraObscuranceKernel_h
+/** \file
+ * \brief The obscurance sweep (thesis sec. 5.3.1, eqs. 5.1, 5.3): the per-thread work of
+ * itk::VolumetricObscuranceImageFilter (Logic/Obscurances), the same operations in the same order, so the emulated
+ * and the device runs give its bits (nvcc builds with --fmad=false; the only libm calls, sqrt and lround, are
+ * correctly rounded on both sides; rho's tables are made on the host by the function the filter uses).
+ *
+ * Five launches: the density (intensity or the classification's opacity) and the unit normal per voxel, the
+ * initial fixed-point sums per voxel, then per direction one thread per parallel line (VoxelLineSet: no two lines
+ * of a direction share a voxel, so each thread owns the sums of its voxels and a direction needs no atomics;
+ * directions run one launch after the other in the filter's order), and the per-voxel normalisation. The stack of
+ * still-unoccluded voxels is a fixed ring in the thread's local memory: live entries lie within `reach` steps of
+ * the current voxel, so a ring of kObscuranceStack entries holds every line whose reach is below it. */
+#include "obscuraKernelLaunch.h"
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace obscura::kernels
+{
+/** rho(d), the order of itk::ObscuranceEnums::Rho. */
+enum class ObscuranceRho : int
+{
+  AllOrNothing = 0,
+  Linear = 1,
+  Exponential = 2,
+  SquareRoot = 3
+};
+
+/** rho at x = d / d_max in (0, 1] (host: expm1 is glibc's, so the tables are the filter's). */
+inline double
+ObscuranceRhoValue(ObscuranceRho rho, double x)
+{
+  switch (rho)
+  {
+    case ObscuranceRho::AllOrNothing:
+      return 0.0;
+    case ObscuranceRho::Linear:
+      return x;
+    case ObscuranceRho::Exponential:
+      return -std::expm1(-x);
+    default:
+      return std::sqrt(x);
+  }
+}
+
+/** The fixed-point term of a value in [0, 1]: value * scale rounded half up. */
+OBSCURA_HD inline std::uint32_t
+ObscuranceQuantize(double value, std::uint32_t scale)
+{
+  return std::uint32_t(value * scale + 0.5);
+}
+
+/** The cosine weight max(0, n . w) of a stored int16 normal (1 for the zero normal). */
+OBSCURA_HD inline double
+ObscuranceNormalWeight(const std::int16_t * n, const double * w)
+{
+  if (n[0] == 0 && n[1] == 0 && n[2] == 0)
+    return 1.0;
+  const double c = (n[0] * w[0] + n[1] * w[1] + n[2] * w[2]) / 32767.0;
+  return c > 0.0 ? c : 0.0;
+}
+
+/** What a device thread needs of a VoxelLineSet: the template and the line numbering (see VoxelLineSet). */
+struct VoxelLineView
+{
+  const int *            a = nullptr; ///< template minor coordinates per step (monotone)
+  const int *            b = nullptr;
+  const std::ptrdiff_t * stepOffset = nullptr;
+  int                    steps = 0;
+  bool                   increasingA = true, increasingB = true;
+  int                    sizeA = 1, sizeB = 1;
+  std::ptrdiff_t         strideA = 1, strideB = 1;
+  int                    minU = 0, minV = 0, countU = 0, countV = 0;
+
+  /** The first s in [0, n) where `values[s] < bound` (mode 0), `<= bound` (1), `> bound` (2) or `>= bound` (3)
+   * fails, the predicate holding on a prefix: what std::partition_point finds, by the same bisection. */
+  OBSCURA_HD static int
+  FirstFailing(const int * values, int n, int mode, int bound)
+  {
+    int first = 0, count = n;
+    while (count > 0)
+    {
+      const int  half = count / 2, x = values[first + half];
+      const bool holds = mode == 0 ? x < bound : mode == 1 ? x <= bound : mode == 2 ? x > bound : x >= bound;
+      if (holds)
+      {
+        first += half + 1;
+        count -= half + 1;
+      }
+      else
+        count = half;
+    }
+    return first;
+  }
+  /** Steps s where lo <= values[s] <= hi (values monotone): an interval [begin, end). */
+  OBSCURA_HD static void
+  Interval(const int * values, int n, bool increasing, int lo, int hi, int & begin, int & end)
+  {
+    begin = increasing ? FirstFailing(values, n, 0, lo) : FirstFailing(values, n, 2, hi);
+    end = increasing ? FirstFailing(values, n, 1, hi) : FirstFailing(values, n, 3, lo);
+  }
+  /** Line l: the voxel at step s (begin <= s < end) has linear index base + stepOffset[s]. */
+  OBSCURA_HD void
+  GetLine(std::size_t l, std::ptrdiff_t & base, int & begin, int & end) const
+  {
+    const int u = minU + int(l % std::size_t(countU));
+    const int v = minV + int(l / std::size_t(countU));
+    int       b0, e0, b1, e1;
+    Interval(a, steps, increasingA, -u, sizeA - 1 - u, b0, e0);
+    Interval(b, steps, increasingB, -v, sizeB - 1 - v, b1, e1);
+    begin = b0 > b1 ? b0 : b1;
+    const int e = e0 < e1 ? e0 : e1;
+    end = begin > e ? begin : e;
+    base = u * strideA + v * strideB;
+  }
+  OBSCURA_HD std::size_t
+             LineCount() const
+  {
+    return std::size_t(countU) * std::size_t(countV);
+  }
+};
+
+/** \brief Parallel 3D Bresenham lines along one direction, every voxel on exactly one line: the construction
+ * obscura::VoxelLines documents and uses (host code; the view above is what a thread reads). */
+struct VoxelLineSet
+{
+  int                         major = 0, minorA = 1, minorB = 2;
+  double                      step[3] = { 0, 0, 0 }; ///< the direction scaled to |step[major]| = 1
+  int                         size[3] = { 1, 1, 1 };
+  std::ptrdiff_t              stride[3] = { 1, 1, 1 };
+  std::vector<int>            a, b;
+  std::vector<std::ptrdiff_t> stepOffset;
+  int                         minU = 0, minV = 0, countU = 0, countV = 0;
+
+  /** `size` >= 1 per axis, `d` finite and non-zero (the caller checks). */
+  VoxelLineSet(const int gridSize[3], const double d[3])
+  {
+    for (int i = 0; i < 3; ++i)
+      size[i] = gridSize[i];
+    for (int i = 1; i < 3; ++i)
+      if (std::abs(d[i]) > std::abs(d[major]))
+        major = i;
+    // Minor axes in axis order, so that u runs along the smaller stride.
+    minorA = major == 0 ? 1 : 0;
+    minorB = major == 2 ? 1 : 2;
+    const double m = std::abs(d[major]);
+    for (int i = 0; i < 3; ++i)
+      step[i] = d[i] / m;
+    stride[0] = 1;
+    stride[1] = std::ptrdiff_t(size[0]);
+    stride[2] = std::ptrdiff_t(size[0]) * size[1];
+    const int n = size[major];
+    a.resize(n);
+    b.resize(n);
+    stepOffset.resize(n);
+    for (int s = 0; s < n; ++s)
+    {
+      a[s] = int(std::floor(s * step[minorA] + 0.5));
+      b[s] = int(std::floor(s * step[minorB] + 0.5));
+      const int along = step[major] > 0 ? s : n - 1 - s;
+      stepOffset[s] = along * stride[major] + a[s] * stride[minorA] + b[s] * stride[minorB];
+    }
+    int minA = a[0], maxA = a[0], minB = b[0], maxB = b[0];
+    for (int s = 1; s < n; ++s)
+    {
+      minA = a[s] < minA ? a[s] : minA;
+      maxA = a[s] > maxA ? a[s] : maxA;
+      minB = b[s] < minB ? b[s] : minB;
+      maxB = b[s] > maxB ? b[s] : maxB;
+    }
+    // u = a - A[s] over all grid a and template steps s.
+    minU = -maxA;
+    countU = size[minorA] + maxA - minA;
+    minV = -maxB;
+    countV = size[minorB] + maxB - minB;
+  }
+  /** The view on these host arrays (or on device copies of them, given as the pointers). */
+  VoxelLineView
+  View(const int * aData, const int * bData, const std::ptrdiff_t * offsets) const
+  {
+    VoxelLineView v;
+    v.a = aData;
+    v.b = bData;
+    v.stepOffset = offsets;
+    v.steps = int(stepOffset.size());
+    v.increasingA = step[minorA] >= 0;
+    v.increasingB = step[minorB] >= 0;
+    v.sizeA = size[minorA];
+    v.sizeB = size[minorB];
+    v.strideA = stride[minorA];
+    v.strideB = stride[minorB];
+    v.minU = minU;
+    v.minV = minV;
+    v.countU = countU;
+    v.countV = countV;
+    return v;
+  }
+  VoxelLineView
+  View() const
+  {
+    return View(a.data(), b.data(), stepOffset.data());
+  }
+};
+
+/** The classification's intensity -> table index (obscura::Classification::ScalarIndexer). */
+struct ObscuranceIndexer
+{
+  double      minimum = 0.0, scale = 0.0;
+  std::size_t last = 0;
+  OBSCURA_HD std::size_t
+             operator()(double s) const
+  {
+    const double t = (s - minimum) * scale;
+    if (!(t > 0.0))
+      return 0;
+    if (t >= double(last))
+      return last;
+    return static_cast<std::size_t>(t + 0.5);
+  }
+};
+
+/** Live stack entries a thread holds: the sweep needs reach + 1 <= kObscuranceStack (a power of two). */
+constexpr int kObscuranceStack = 256;
+
+/** The volume's grid as the sweep needs it. */
+struct ObscuranceGrid
+{
+  Extent3 extent;
+  double  spacing[3] = { 1, 1, 1 };
+  /** Index-space gradient -> physical gradient, row-major: the transpose of the physical-to-index matrix. */
+  double toPhysical[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+  /** Physical -> index, row-major (maps each physical direction to the lines' index-space direction). */
+  double physicalToIndex[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+};
+
+/** The filter's parameters, as plain values. */
+struct ObscuranceParameters
+{
+  int                 directions = 0;
+  const double *      omega = nullptr; ///< 3 per direction: the unit physical directions, in the filter's order
+  double              dmax = 64.0;     ///< mm
+  ObscuranceRho       rho = ObscuranceRho::SquareRoot;
+  bool                hemisphere = true;
+  bool                opacityDensity = false;
+  bool                color = false;
+  double              ambient[3] = { 1, 1, 1 }; ///< clamped to [0, 1]
+  ObscuranceIndexer   indexer;                  ///< {0, 0, 0} without a classification
+  const float *       opacity = nullptr;        ///< the classification's tables (host), `tableSize` entries
+  const float *       rgb = nullptr;            ///< 3 per entry
+  std::size_t         tableSize = 0;
+};
+
+/** floor((2^32 - 1) / n): n terms of at most 1 cannot overflow. */
+inline std::uint32_t
+ObscuranceScale(int directions)
+{
+  return std::uint32_t(0xffffffffu / unsigned(directions));
+}
+
+struct ObscuranceDensityKernel
+{
+  const float *     intensity = nullptr;
+  const float *     opacity = nullptr;
+  float *           density = nullptr;
+  Extent3           extent;
+  ObscuranceIndexer indexer;
+  bool              opacityDensity = false;
+  OBSCURA_HD void
+  operator()(const Index3 & i) const
+  {
+    if (!extent.Contains(i))
+      return;
+    const std::size_t v = extent.Offset(i.x, i.y, i.z);
+    density[v] = opacityDensity ? opacity[indexer(intensity[v])] : intensity[v];
+  }
+};
+
+/** n = -grad D / |grad D| rounded to int16 (0 where grad D = 0): central differences, one-sided at the border. */
+struct ObscuranceNormalKernel
+{
+  const float *  density = nullptr;
+  std::int16_t * normal = nullptr; ///< 3 per voxel
+  Extent3        extent;
+  double         toPhysical[9] = {};
+  OBSCURA_HD void
+  operator()(const Index3 & i) const
+  {
+    if (!extent.Contains(i))
+      return;
+    const int            at[3] = { i.x, i.y, i.z };
+    const int            size[3] = { extent.x, extent.y, extent.z };
+    const std::ptrdiff_t stride[3] = { 1, std::ptrdiff_t(extent.x), std::ptrdiff_t(extent.x) * extent.y };
+    const std::ptrdiff_t centre = std::ptrdiff_t(extent.Offset(i.x, i.y, i.z));
+    double               g[3] = { 0.0, 0.0, 0.0 };
+    for (int a = 0; a < 3; ++a)
+    {
+      const bool lo = at[a] > 0, hi = at[a] + 1 < size[a];
+      if (lo || hi)
+        g[a] = (double(density[centre + (hi ? stride[a] : 0)]) - double(density[centre - (lo ? stride[a] : 0)])) /
+               double(int(lo) + int(hi));
+    }
+    double p[3];
+    for (int r = 0; r < 3; ++r)
+      p[r] = toPhysical[3 * r] * g[0] + toPhysical[3 * r + 1] * g[1] + toPhysical[3 * r + 2] * g[2];
+    const double length = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+    std::int16_t * n = normal + 3 * centre;
+    for (int a = 0; a < 3; ++a)
+      n[a] = length > 0.0 ? std::int16_t(lround(-p[a] / length * 32767.0)) : std::int16_t(0);
+  }
+};
+
+/** The sums as if no direction were occluded (the sum of the rounded weights, also the denominator). */
+struct ObscuranceInitialKernel
+{
+  const std::int16_t * normal = nullptr;
+  const double *       omega = nullptr;
+  std::uint32_t *      sum = nullptr;
+  std::uint32_t *      denominator = nullptr;
+  std::uint32_t *      colorSum = nullptr; ///< 3 per voxel, or null
+  Extent3              extent;
+  int                  directions = 0;
+  std::uint32_t        scale = 0;
+  std::uint32_t        ambientQ[3] = {};
+  double               ambient[3] = {};
+  OBSCURA_HD void
+  operator()(const Index3 & i) const
+  {
+    if (!extent.Contains(i))
+      return;
+    const std::size_t    v = extent.Offset(i.x, i.y, i.z);
+    const std::int16_t * n = normal + 3 * v;
+    std::uint32_t        d = 0, cs[3] = { 0, 0, 0 };
+    if (n[0] == 0 && n[1] == 0 && n[2] == 0)
+    {
+      d = scale * unsigned(directions);
+      for (int c = 0; c < 3; ++c)
+        cs[c] = ambientQ[c] * unsigned(directions);
+    }
+    else
+      for (int dir = 0; dir < directions; ++dir)
+      {
+        const double w = ObscuranceNormalWeight(n, omega + 3 * dir);
+        d += ObscuranceQuantize(w, scale);
+        if (colorSum)
+          for (int c = 0; c < 3; ++c)
+            cs[c] += ObscuranceQuantize(w * ambient[c], scale);
+      }
+    sum[v] = d;
+    denominator[v] = d;
+    if (colorSum)
+      for (int c = 0; c < 3; ++c)
+        colorSum[3 * v + c] = cs[c];
+  }
+};
+
+/** One direction's sweep, one thread per line (threads.x = the line count). */
+struct ObscuranceSweepKernel
+{
+  const float *         density = nullptr;
+  const float *         intensity = nullptr;
+  const std::int16_t *  normal = nullptr;
+  const float *         rgb = nullptr;
+  std::uint32_t *       sum = nullptr;
+  std::uint32_t *       colorSum = nullptr; ///< null without colour bleeding
+  VoxelLineView         lines;
+  const double *        rho = nullptr;  ///< per step count k = 0 ... steps: rho(k step / d_max), 1 beyond
+  const std::uint32_t * rhoQ = nullptr; ///< Quantize(rho)
+  double                omega[3] = {};
+  int                   reach = 0; ///< farthest occluder that counts, in steps
+  std::uint32_t         scale = 0;
+  std::uint32_t         ambientQ[3] = {};
+  double                ambient[3] = {};
+  ObscuranceIndexer     indexer;
+
+  OBSCURA_HD void
+  operator()(const Index3 & t) const
+  {
+    if (std::size_t(t.x) >= lines.LineCount())
+      return;
+    std::ptrdiff_t base;
+    int            begin, end;
+    lines.GetLine(std::size_t(t.x), base, begin, end);
+    const int length = end - begin;
+    // The ring of live entries [bottom, top) (positions along the line, densities): entries more than `reach`
+    // behind the current voxel stay unoccluded, which the initial sums already count.
+    int   stackStep[kObscuranceStack];
+    float stackDensity[kObscuranceStack];
+    constexpr int mask = kObscuranceStack - 1;
+    int           bottom = 0, top = 0;
+    for (int i = 0; i < length; ++i)
+    {
+      const std::ptrdiff_t voxel = base + lines.stepOffset[begin + i];
+      const float          dv = density[voxel];
+      while (bottom < top && stackStep[bottom & mask] < i - reach)
+        ++bottom;
+      if (top > bottom && dv > stackDensity[(top - 1) & mask])
+      {
+        // This voxel is the nearest occluder of every stacked voxel of lower density.
+        const float * occluderColor = colorSum ? rgb + 3 * indexer(intensity[voxel]) : nullptr;
+        do
+        {
+          --top;
+          const int            k = i - stackStep[top & mask];
+          const std::ptrdiff_t p = base + lines.stepOffset[begin + stackStep[top & mask]];
+          const std::int16_t * n = normal + 3 * p;
+          if (n[0] == 0 && n[1] == 0 && n[2] == 0)
+          {
+            sum[p] -= scale - rhoQ[k];
+            if (colorSum)
+              for (int c = 0; c < 3; ++c)
+                colorSum[3 * p + c] += ObscuranceQuantize(double(occluderColor[c]) * rho[k], scale) - ambientQ[c];
+          }
+          else
+          {
+            const double w = ObscuranceNormalWeight(n, omega);
+            if (w > 0.0)
+            {
+              sum[p] -= ObscuranceQuantize(w, scale) - ObscuranceQuantize(w * rho[k], scale);
+              if (colorSum)
+                for (int c = 0; c < 3; ++c)
+                  colorSum[3 * p + c] += ObscuranceQuantize(w * double(occluderColor[c]) * rho[k], scale) -
+                                         ObscuranceQuantize(w * ambient[c], scale);
+            }
+          }
+        } while (top > bottom && dv > stackDensity[(top - 1) & mask]);
+      }
+      stackStep[top & mask] = i;
+      stackDensity[top & mask] = dv;
+      ++top;
+    }
+  }
+};
+
+/** O = sum / denominator (1 where the denominator is 0), W likewise (the ambient colour there). */
+struct ObscuranceNormaliseKernel
+{
+  const std::uint32_t * sum = nullptr;
+  const std::uint32_t * denominator = nullptr;
+  const std::uint32_t * colorSum = nullptr;
+  float *               obscurance = nullptr;
+  float *               color = nullptr; ///< 3 per voxel, or null
+  Extent3               extent;
+  double                ambient[3] = {};
+  OBSCURA_HD void
+  operator()(const Index3 & i) const
+  {
+    if (!extent.Contains(i))
+      return;
+    const std::size_t v = extent.Offset(i.x, i.y, i.z);
+    obscurance[v] = float(denominator[v] ? double(sum[v]) / double(denominator[v]) : 1.0);
+    if (color)
+      for (int c = 0; c < 3; ++c)
+        color[3 * v + c] = float(denominator[v] ? double(colorSum[3 * v + c]) / double(denominator[v]) : ambient[c]);
+  }
+};
+
+/** One direction's host-made tables: its lines and its distance table. */
+struct ObscuranceDirectionTables
+{
+  VoxelLineSet               lines;
+  double                     stepLength = 0.0; ///< mm per line step
+  std::vector<double>        rho;
+  std::vector<std::uint32_t> rhoQ;
+  int                        reach = 0;
+  ObscuranceDirectionTables(const ObscuranceGrid & grid, const double omega[3], const ObscuranceParameters & p,
+                            std::uint32_t scale)
+    : lines(MakeLines(grid, omega))
+  {
+    const int    steps = int(lines.stepOffset.size());
+    const double mm[3] = { lines.step[0] * grid.spacing[0],
+                           lines.step[1] * grid.spacing[1],
+                           lines.step[2] * grid.spacing[2] };
+    stepLength = std::sqrt(mm[0] * mm[0] + mm[1] * mm[1] + mm[2] * mm[2]);
+    rho.assign(steps + 1, 1.0);
+    rhoQ.assign(steps + 1, scale);
+    for (int k = 1; k <= steps; ++k)
+    {
+      const double d = k * stepLength;
+      if (d <= p.dmax)
+      {
+        reach = k; // within is monotone in k
+        rho[k] = ObscuranceRhoValue(p.rho, d / p.dmax);
+        rhoQ[k] = ObscuranceQuantize(rho[k], scale);
+      }
+    }
+  }
+  /** The index-space direction of a physical one: physicalToIndex * omega, as glm evaluates it. */
+  static VoxelLineSet
+  MakeLines(const ObscuranceGrid & grid, const double omega[3])
+  {
+    const int size[3] = { grid.extent.x, grid.extent.y, grid.extent.z };
+    double    d[3];
+    for (int r = 0; r < 3; ++r)
+      d[r] = grid.physicalToIndex[3 * r] * omega[0] + grid.physicalToIndex[3 * r + 1] * omega[1] +
+             grid.physicalToIndex[3 * r + 2] * omega[2];
+    return VoxelLineSet(size, d);
+  }
+};
+
+/** Whether every direction's reach fits the thread's ring (d_max below kObscuranceStack line steps). */
+inline bool
+ObscuranceFitsStack(const ObscuranceGrid & grid, const ObscuranceParameters & p)
+{
+  const double minSpacing = std::fmin(grid.spacing[0], std::fmin(grid.spacing[1], grid.spacing[2]));
+  // A line step is at least the smallest spacing long, so reach <= d_max / min spacing.
+  return p.dmax / minSpacing + 1.0 < double(kObscuranceStack);
+}
+
+/** The whole filter on one executor: `obscurance` (1 float per voxel) and, with p.color, `color` (3 per voxel). */
+template <class Executor>
+void
+RunObscurance(Executor & ex, const ObscuranceGrid & grid, const ObscuranceParameters & p, const float * volume,
+              float * obscurance, float * color)
+{
+  const std::size_t   n = grid.extent.Count();
+  const std::uint32_t scale = ObscuranceScale(p.directions);
+  const LaunchShape   perVoxel = LaunchShape::Cover(grid.extent, { 128, 1, 1 });
+  const float *       intensity = ex.Input(volume, n);
+  const float *       opacity = p.tableSize ? ex.Input(p.opacity, p.tableSize) : nullptr;
+  const float *       rgb = p.color ? ex.Input(p.rgb, 3 * p.tableSize) : nullptr;
+  const double *      omega = ex.Input(p.omega, 3 * std::size_t(p.directions));
+
+  ObscuranceDensityKernel dk;
+  dk.intensity = intensity;
+  dk.opacity = opacity;
+  dk.density = ex.template Scratch<float>(n);
+  dk.extent = grid.extent;
+  dk.indexer = p.indexer;
+  dk.opacityDensity = p.opacityDensity;
+  ex.Launch(perVoxel, dk);
+
+  // Normals stay 0 (no normal: the whole sphere, weight 1) with the Sphere domain.
+  std::int16_t * normal = ex.template Scratch<std::int16_t>(3 * n);
+  if (p.hemisphere)
+  {
+    ObscuranceNormalKernel nk;
+    nk.density = dk.density;
+    nk.normal = normal;
+    nk.extent = grid.extent;
+    for (int j = 0; j < 9; ++j)
+      nk.toPhysical[j] = grid.toPhysical[j];
+    ex.Launch(perVoxel, nk);
+  }
+
+  ObscuranceInitialKernel ik;
+  ik.normal = normal;
+  ik.omega = omega;
+  ik.sum = ex.template Scratch<std::uint32_t>(n);
+  ik.denominator = ex.template Scratch<std::uint32_t>(n);
+  ik.colorSum = p.color ? ex.template Scratch<std::uint32_t>(3 * n) : nullptr;
+  ik.extent = grid.extent;
+  ik.directions = p.directions;
+  ik.scale = scale;
+  for (int c = 0; c < 3; ++c)
+  {
+    ik.ambient[c] = p.ambient[c];
+    ik.ambientQ[c] = ObscuranceQuantize(p.ambient[c], scale);
+  }
+  ex.Launch(perVoxel, ik);
+
+  // Every direction's tables, uploaded once (directions in the filter's order, one launch each: lines of one
+  // direction are disjoint, lines of two directions are not).
+  std::vector<ObscuranceDirectionTables> tables;
+  std::vector<int>                       a, b;
+  std::vector<std::ptrdiff_t>            offsets;
+  std::vector<double>                    rho;
+  std::vector<std::uint32_t>             rhoQ;
+  std::vector<std::size_t>               at, rhoAt;
+  for (int dir = 0; dir < p.directions; ++dir)
+  {
+    tables.emplace_back(grid, p.omega + 3 * dir, p, scale);
+    const ObscuranceDirectionTables & t = tables.back();
+    at.push_back(a.size());
+    rhoAt.push_back(rho.size());
+    a.insert(a.end(), t.lines.a.begin(), t.lines.a.end());
+    b.insert(b.end(), t.lines.b.begin(), t.lines.b.end());
+    offsets.insert(offsets.end(), t.lines.stepOffset.begin(), t.lines.stepOffset.end());
+    rho.insert(rho.end(), t.rho.begin(), t.rho.end());
+    rhoQ.insert(rhoQ.end(), t.rhoQ.begin(), t.rhoQ.end());
+  }
+  const int *            aD = ex.Input(a.data(), a.size());
+  const int *            bD = ex.Input(b.data(), b.size());
+  const std::ptrdiff_t * offsetsD = ex.Input(offsets.data(), offsets.size());
+  const double *         rhoD = ex.Input(rho.data(), rho.size());
+  const std::uint32_t *  rhoQD = ex.Input(rhoQ.data(), rhoQ.size());
+
+  ObscuranceSweepKernel sk;
+  sk.density = dk.density;
+  sk.intensity = intensity;
+  sk.normal = normal;
+  sk.rgb = rgb;
+  sk.sum = ik.sum;
+  sk.colorSum = ik.colorSum;
+  sk.scale = scale;
+  sk.indexer = p.indexer;
+  for (int c = 0; c < 3; ++c)
+  {
+    sk.ambient[c] = ik.ambient[c];
+    sk.ambientQ[c] = ik.ambientQ[c];
+  }
+  for (int dir = 0; dir < p.directions; ++dir)
+  {
+    const ObscuranceDirectionTables & t = tables[dir];
+    sk.lines = t.lines.View(aD + at[dir], bD + at[dir], offsetsD + at[dir]);
+    sk.rho = rhoD + rhoAt[dir];
+    sk.rhoQ = rhoQD + rhoAt[dir];
+    sk.reach = t.reach;
+    for (int c = 0; c < 3; ++c)
+      sk.omega[c] = p.omega[3 * dir + c];
+    const Extent3 threads{ int(sk.lines.LineCount()), 1, 1 };
+    ex.Launch(LaunchShape::Cover(threads, { 128, 1, 1 }), sk);
+  }
+
+  ObscuranceNormaliseKernel ok;
+  ok.sum = ik.sum;
+  ok.denominator = ik.denominator;
+  ok.colorSum = ik.colorSum;
+  ok.obscurance = ex.OutputFor(obscurance, n);
+  ok.color = p.color ? ex.OutputFor(color, 3 * n) : nullptr;
+  ok.extent = grid.extent;
+  for (int c = 0; c < 3; ++c)
+    ok.ambient[c] = p.ambient[c];
+  ex.Launch(perVoxel, ok);
+  ex.Download(obscurance, ok.obscurance, n);
+  if (p.color)
+    ex.Download(color, ok.color, 3 * n);
+}
+} // namespace obscura::kernels
+#endif

@@ -1,0 +1,15 @@
+#include "obscuraKernelDevice.cuh"
+#include "obscuraObscurance.h"
+
+namespace obscura::kernels
+{
+void
+Obscurance(Backend backend, const ObscuranceGrid & grid, const ObscuranceParameters & p, const float * volume,
+           float * obscurance, float * color, KernelTiming * timing)
+{
+  if (!ObscuranceFitsStack(grid, p))
+    throw std::invalid_argument("obscurance: d_max exceeds the sweep's stack of " + std::to_string(kObscuranceStack) +
+                                " line steps");
+  RunOn(backend, "obscurance", timing, [&](auto & ex) { RunObscurance(ex, grid, p, volume, obscurance, color); });
+}
+} // namespace obscura::kernels

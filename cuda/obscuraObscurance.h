@@ -1,0 +1,16 @@
+#ifndef obscuraObscurance_h
+#define obscuraObscurance_h
+/** \file
+ * \brief Plain-array entry point of the obscurance sweep (kernels/obscuraObscuranceKernel.h). */
+#include "obscuraKernelBackend.h"
+#include "obscuraObscuranceKernel.h"
+
+namespace obscura::kernels
+{
+/** `obscurance` (1 float per voxel) and, with p.color, `color` (3 floats per voxel) of `volume`, all host memory:
+ * itk::VolumetricObscuranceImageFilter's outputs. Needs ObscuranceFitsStack(grid, p). */
+void
+Obscurance(Backend backend, const ObscuranceGrid & grid, const ObscuranceParameters & p, const float * volume,
+           float * obscurance, float * color, KernelTiming * timing = nullptr);
+} // namespace obscura::kernels
+#endif
