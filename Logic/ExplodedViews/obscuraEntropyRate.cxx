@@ -1,5 +1,7 @@
 #include "obscuraEntropyRate.h"
+#include "obscuraEntropyRateCounts.h"
 #include "obscuraError.h"
+#include "obscuraFilterDevice.h"
 #include "itkMultiThreaderBase.h"
 #include <glm/geometric.hpp>
 #include <algorithm>
@@ -77,6 +79,9 @@ BlockEntropyCounter::BlockEntropyCounter(int bins, int blockLength)
     space *= std::uint64_t(bins);
   }
   m_Dense = space <= kDenseLimit;
+  m_Coder.bins = m_Bins;
+  m_Coder.shortSpace = m_ShortSpace;
+  m_Coder.length = m_Length;
   if (m_Dense)
   {
     m_LongCounts.assign(space, 0);
@@ -135,6 +140,7 @@ EntropyRateEstimator::SetMask(const LabelMapType * labels, const std::vector<uns
   m_Selected[0] = false;
   for (unsigned short s : selection)
     m_Selected[s] = true;
+  m_SelectedBytes.assign(m_Selected.begin(), m_Selected.end());
   UpdateRange();
 }
 
@@ -191,19 +197,21 @@ EntropyRateEstimator::Count(const glm::dvec3 & direction, std::size_t * sampleCo
     throw Error("entropy rate", "no volume set");
   if (!(glm::length(direction) > 0.0))
     throw Error("entropy rate", "the direction is the zero vector");
-  const VolumeGeometry &        g = m_Geometry;
-  const EntropyRateParameters & p = m_Parameters;
-  BlockEntropyCounter           counter(p.bins, p.blockLength);
-  const ViewFrame               frame(direction);
-  const double                  x = GetRaySpacing(), y = GetSampleDistance();
-  // The ray grid and the sample planes are symmetric about the centre: v and -v see the same points.
-  const int              n = std::max(1, static_cast<int>(std::ceil(2.0 * g.radius / x)));
-  const double           half = 0.5 * (n - 1) * x;
-  const glm::dvec3       dIndex = g.physicalToIndex * frame.view * y; // one sample step in index space
-  const int              kMax = static_cast<int>(std::ceil(g.radius / y));
+  const VolumeGeometry &           g = m_Geometry;
+  const EntropyRateParameters &    p = m_Parameters;
+  BlockEntropyCounter              counter(p.bins, p.blockLength);
+  const kernels::EntropyRateProbe  probe = KernelProbe();
+  const kernels::EntropyRateBundle bundle = KernelBundle(direction);
+  const glm::dvec3                 frameU(bundle.u[0], bundle.u[1], bundle.u[2]);
+  const glm::dvec3                 frameW(bundle.w[0], bundle.w[1], bundle.w[2]);
+  const double                     x = probe.raySpacing;
+  const int                        n = probe.rays;
+  const double                     half = probe.half;
+  const glm::dvec3       dIndex(bundle.step[0], bundle.step[1], bundle.step[2]); // one sample step in index space
+  const int              kMax = probe.kMax;
   const float *          values = m_Volume->GetBufferPointer();
   const unsigned short * labels = m_Labels ? m_Labels->GetBufferPointer() : nullptr;
-  const double           lo = m_Min, scale = m_Max > m_Min ? p.bins / (m_Max - m_Min) : 0.0;
+  const double           lo = probe.low, scale = probe.scale;
   const int              top = p.bins - 1;
   const std::size_t      sy = std::size_t(g.size[0]), sz = sy * g.size[1];
   std::size_t            samples = 0;
@@ -217,7 +225,7 @@ EntropyRateEstimator::Count(const glm::dvec3 & direction, std::size_t * sampleCo
         for (int i = ti; i < std::min(n, ti + kTile); ++i)
         {
           // Ray through the centre plane point; sample k sits at centre-plane point + k * y * view.
-          const glm::dvec3 q = g.centre + (i * x - half) * frame.u + (j * x - half) * frame.w;
+          const glm::dvec3 q = g.centre + (i * x - half) * frameU + (j * x - half) * frameW;
           const glm::dvec3 o = g.PhysicalToIndex(q);
           double           t0, t1;
           if (!g.ClipRay(o, dIndex, t0, t1))
@@ -250,6 +258,95 @@ EntropyRateEstimator::Count(const glm::dvec3 & direction, std::size_t * sampleCo
   return counter;
 }
 
+kernels::EntropyRateGrid
+EntropyRateEstimator::KernelGrid() const
+{
+  const VolumeGeometry &   g = m_Geometry;
+  kernels::EntropyRateGrid k;
+  k.extent = { g.size[0], g.size[1], g.size[2] };
+  for (int r = 0; r < 3; ++r)
+  {
+    k.origin[r] = g.origin[r];
+    k.centre[r] = g.centre[r];
+    for (int c = 0; c < 3; ++c)
+      k.physicalToIndex[3 * r + c] = g.physicalToIndex[c][r]; // glm is column-major
+  }
+  return k;
+}
+
+kernels::EntropyRateProbe
+EntropyRateEstimator::KernelProbe() const
+{
+  const VolumeGeometry &    g = m_Geometry;
+  const double              x = GetRaySpacing(), y = GetSampleDistance();
+  kernels::EntropyRateProbe k;
+  k.bins = m_Parameters.bins;
+  k.blockLength = m_Parameters.blockLength;
+  k.raySpacing = x;
+  // The ray grid and the sample planes are symmetric about the centre: v and -v see the same points.
+  k.rays = std::max(1, static_cast<int>(std::ceil(2.0 * g.radius / x)));
+  k.half = 0.5 * (k.rays - 1) * x;
+  k.kMax = static_cast<int>(std::ceil(g.radius / y));
+  k.low = m_Min;
+  k.scale = m_Max > m_Min ? m_Parameters.bins / (m_Max - m_Min) : 0.0;
+  k.labels = m_Labels ? m_Labels->GetBufferPointer() : nullptr;
+  k.selected = m_Labels ? m_SelectedBytes.data() : nullptr;
+  return k;
+}
+
+kernels::EntropyRateBundle
+EntropyRateEstimator::KernelBundle(const glm::dvec3 & direction) const
+{
+  const ViewFrame            frame(direction);
+  const glm::dvec3           step = m_Geometry.physicalToIndex * frame.view * GetSampleDistance();
+  kernels::EntropyRateBundle b;
+  for (int c = 0; c < 3; ++c)
+  {
+    b.u[c] = frame.u[c];
+    b.w[c] = frame.w[c];
+    b.step[c] = step[c];
+  }
+  return b;
+}
+
+void
+EntropyRateEstimator::SphereWithKernels(const ViewpointSphere & sphere, const std::vector<int> & firsts,
+                                        SphereRates & r) const
+{
+  const kernels::EntropyRateProbe         probe = KernelProbe();
+  std::vector<kernels::EntropyRateBundle> bundles;
+  for (int v : firsts)
+    bundles.push_back(KernelBundle(sphere.Direction(v)));
+  std::uint64_t longSpace, shortSpace;
+  kernels::BlockSpaces(probe.bins, probe.blockLength, longSpace, shortSpace);
+  const std::size_t          d = firsts.size();
+  std::vector<std::uint64_t> longCounts(longSpace * d), shortCounts(shortSpace * d), samples(d);
+  kernels::EntropyRateCounts(KernelBackendOf(m_Device),
+                             KernelGrid(),
+                             probe,
+                             m_Volume->GetBufferPointer(),
+                             int(d),
+                             bundles.data(),
+                             longCounts.data(),
+                             shortCounts.data(),
+                             samples.data());
+  for (std::size_t i = 0; i < d; ++i)
+  {
+    // BlockEntropyCounter's rate on the same counts: the same function in the same code order.
+    std::uint64_t longTotal = 0;
+    for (std::uint64_t c = 0; c < longSpace; ++c)
+      longTotal += longCounts[i * longSpace + c];
+    const double h = EntropyOfCounts(longCounts.data() + i * longSpace, longSpace);
+    const double hShort =
+      probe.blockLength == 1 ? 0.0 : EntropyOfCounts(shortCounts.data() + i * shortSpace, shortSpace);
+    const int v = firsts[i];
+    r.rate[v] = longTotal ? h - hShort : 0.0;
+    r.rate[sphere.Antipode(v)] = r.rate[v];
+    r.samples += samples[i];
+  }
+  r.kernels = true;
+}
+
 EntropyRateEstimator::SphereRates
 EntropyRateEstimator::Sphere(const ViewpointSphere & sphere) const
 {
@@ -259,19 +356,28 @@ EntropyRateEstimator::Sphere(const ViewpointSphere & sphere) const
   for (int v = 0; v < sphere.Size(); ++v)
     if (sphere.Antipode(v) > v)
       firsts.push_back(v);
-  std::vector<std::size_t> samples(firsts.size(), 0);
-  itk::MultiThreaderBase::New()->ParallelizeArray(
-    0,
-    firsts.size(),
-    [&](itk::SizeValueType i) {
-      const int v = firsts[i];
-      r.rate[v] = Count(sphere.Direction(v), &samples[i]).EntropyRate();
-      r.rate[sphere.Antipode(v)] = r.rate[v];
-    },
-    nullptr);
   r.evaluated = static_cast<int>(firsts.size());
-  for (std::size_t s : samples)
-    r.samples += s;
+  if (!m_Volume)
+    throw Error("entropy rate", "no volume set");
+  std::uint64_t longSpace, shortSpace;
+  kernels::BlockSpaces(m_Parameters.bins, m_Parameters.blockLength, longSpace, shortSpace);
+  if (m_Device.kernels && longSpace <= kDenseLimit)
+    SphereWithKernels(sphere, firsts, r);
+  else
+  {
+    std::vector<std::size_t> samples(firsts.size(), 0);
+    itk::MultiThreaderBase::New()->ParallelizeArray(
+      0,
+      firsts.size(),
+      [&](itk::SizeValueType i) {
+        const int v = firsts[i];
+        r.rate[v] = Count(sphere.Direction(v), &samples[i]).EntropyRate();
+        r.rate[sphere.Antipode(v)] = r.rate[v];
+      },
+      nullptr);
+    for (std::size_t s : samples)
+      r.samples += s;
+  }
   for (int v = 1; v < sphere.Size(); ++v)
     if (r.rate[v] < r.rate[r.best])
       r.best = v;

@@ -1,5 +1,7 @@
 #ifndef obscuraEntropyRate_h
 #define obscuraEntropyRate_h
+#include "obscuraCudaDevice.h"
+#include "obscuraEntropyRateKernel.h"
 #include "obscuraImageTypes.h"
 #include "obscuraRayGeometry.h"
 #include "obscuraViewpointSphere.h"
@@ -10,24 +12,13 @@
 namespace obscura
 {
 /** Trilinear interpolation in float at a continuous index inside the sampled box [-0.5, n - 0.5], with the edge
- * clamping of TrilinearStencil but without its offset and weight tables: the inner loop of the chapter-4 probes. */
+ * clamping of TrilinearStencil but without its offset and weight tables: the inner loop of the chapter-4 probes,
+ * the one the CUDA probe runs too (kernels::SampleTrilinear). */
 inline float
 SampleTrilinear(const float * values, const int size[3], const glm::dvec3 & ci)
 {
-  const std::size_t sy = std::size_t(size[0]), sz = sy * size[1];
-  int               x0 = static_cast<int>(ci.x + 1.0) - 1, y0 = static_cast<int>(ci.y + 1.0) - 1,
-      z0 = static_cast<int>(ci.z + 1.0) - 1;
-  const float fx = float(ci.x - x0), fy = float(ci.y - y0), fz = float(ci.z - z0);
-  const int x1 = std::min(x0 + 1, size[0] - 1), y1 = std::min(y0 + 1, size[1] - 1), z1 = std::min(z0 + 1, size[2] - 1);
-  x0 = std::max(x0, 0);
-  y0 = std::max(y0, 0);
-  z0 = std::max(z0, 0);
-  const float *p00 = values + z0 * sz + y0 * sy, *p01 = values + z0 * sz + y1 * sy;
-  const float *p10 = values + z1 * sz + y0 * sy, *p11 = values + z1 * sz + y1 * sy;
-  const float  c00 = p00[x0] + fx * (p00[x1] - p00[x0]), c01 = p01[x0] + fx * (p01[x1] - p01[x0]);
-  const float  c10 = p10[x0] + fx * (p10[x1] - p10[x0]), c11 = p11[x0] + fx * (p11[x1] - p11[x0]);
-  const float  c0 = c00 + fy * (c01 - c00), c1 = c10 + fy * (c11 - c10);
-  return c0 + fz * (c1 - c0);
+  const double c[3] = { ci.x, ci.y, ci.z };
+  return kernels::SampleTrilinear(values, size, c);
 }
 
 /** \brief Block entropies H(X^L) and H(X^{L-1}) of symbol sequences and the entropy-rate estimate
@@ -48,32 +39,12 @@ public:
   void
   Break()
   {
-    m_Run = 0;
-    m_Short = 0;
-    m_Pos = 0;
+    m_Coder.Break();
   }
   void
   Push(int symbol)
   {
-    // The last L-1 symbols are kept as a code and in a ring, so dropping the oldest is a multiply, not a division.
-    const std::uint64_t code = m_Short * m_Bins + std::uint64_t(symbol);
-    ++m_Run;
-    if (m_Length == 1)
-    {
-      AddLong(code);
-      return;
-    }
-    std::uint64_t shortCode = code;
-    if (m_Run >= m_Length)
-    {
-      AddLong(code);
-      shortCode = code - std::uint64_t(m_Ring[m_Pos]) * m_ShortSpace;
-    }
-    m_Ring[m_Pos] = symbol;
-    m_Pos = m_Pos + 1 == m_Length - 1 ? 0 : m_Pos + 1;
-    if (m_Run >= m_Length - 1)
-      AddShort(shortCode);
-    m_Short = shortCode;
+    m_Coder.Push(symbol, *this);
   }
   /** Adds another counter's blocks (same bins and block length). */
   void
@@ -102,7 +73,24 @@ public:
     return m_LongTotal ? LongBlockEntropy() - ShortBlockEntropy() : 0.0;
   }
 
-private:
+  /** The dense histograms (N^L and N^(L-1) counts; empty when the codes are kept sparse). */
+  const std::vector<std::uint32_t> &
+  LongCounts() const
+  {
+    return m_LongCounts;
+  }
+  const std::vector<std::uint32_t> &
+  ShortCounts() const
+  {
+    return m_ShortCounts;
+  }
+  bool
+  Dense() const
+  {
+    return m_Dense;
+  }
+
+  /** The block coder's sink (kernels::BlockCoder::Push). */
   void
   AddLong(std::uint64_t code)
   {
@@ -122,12 +110,11 @@ private:
       m_ShortCodes.push_back(code);
   }
 
+private:
   std::uint64_t                      m_Bins, m_ShortSpace; ///< N and N^(L-1)
   int                                m_Length;
   bool                               m_Dense;
-  int                                m_Run = 0, m_Pos = 0;
-  std::uint64_t                      m_Short = 0;
-  int                                m_Ring[64] = {};
+  kernels::BlockCoder                m_Coder;
   std::uint64_t                      m_LongTotal = 0, m_ShortTotal = 0;
   std::vector<std::uint32_t>         m_LongCounts, m_ShortCounts;
   mutable std::vector<std::uint64_t> m_LongCodes, m_ShortCodes;
@@ -156,7 +143,12 @@ struct EntropyRateParameters
  * block histograms (as multisets of counts) and so the entropy rate unchanged: Sphere() evaluates each antipodal
  * pair once. Samples are trilinear (obscuraRayGeometry), quantised to N bins; with a mask, samples whose nearest
  * voxel is outside the selected labels break the sequence. Directions of a sphere run in parallel, one direction
- * per work item, so results are bit-identical for any thread count. */
+ * per work item, so results are bit-identical for any thread count.
+ *
+ * With SetDevice() given a choice with kernels, Sphere() counts the blocks with the CUDA probe
+ * (cuda/kernels/obscuraEntropyRateKernel.h: one thread per ray, integer atomics into dense histograms), on the GPU
+ * or emulated: the same counts, so the same rates, bit for bit. Block spaces too large for dense histograms
+ * (N^L above 2^22) stay on the CPU; SphereRates::kernels says which ran. */
 class EntropyRateEstimator
 {
 public:
@@ -197,25 +189,46 @@ public:
     return Count(direction).EntropyRate();
   }
 
+  /** The device of Sphere() (default the CPU threads). */
+  void
+  SetDevice(const DeviceChoice & device)
+  {
+    m_Device = device;
+  }
+
+  /** The probe in plain arrays, as Count() resolves it (what the CUDA probe reads). */
+  kernels::EntropyRateGrid
+  KernelGrid() const;
+  kernels::EntropyRateProbe
+  KernelProbe() const;
+  kernels::EntropyRateBundle
+  KernelBundle(const glm::dvec3 & direction) const;
+
   struct SphereRates
   {
     std::vector<double> rate;          ///< per viewpoint (antipodes equal)
     int                 best = 0;      ///< lowest rate; ties go to the lowest index (a constant volume gives 0)
     int                 evaluated = 0; ///< directions actually cast (half the sphere)
     std::size_t         samples = 0;
+    bool                kernels = false; ///< the blocks were counted by the CUDA kernels
   };
   SphereRates
   Sphere(const ViewpointSphere & sphere) const;
 
 private:
-  const VolumeType *    m_Volume = nullptr;
-  const LabelMapType *  m_Labels = nullptr;
-  std::vector<bool>     m_Selected; ///< by label value
-  VolumeGeometry        m_Geometry;
-  EntropyRateParameters m_Parameters;
-  double                m_Min = 0.0, m_Max = 0.0;
+  const VolumeType *        m_Volume = nullptr;
+  const LabelMapType *      m_Labels = nullptr;
+  std::vector<bool>         m_Selected; ///< by label value
+  VolumeGeometry            m_Geometry;
+  EntropyRateParameters     m_Parameters;
+  double                    m_Min = 0.0, m_Max = 0.0;
+  DeviceChoice              m_Device;
+  std::vector<std::uint8_t> m_SelectedBytes; ///< m_Selected as bytes, for the kernel
   void
   UpdateRange();
+  /** Sphere()'s counts by the CUDA probe, into r. */
+  void
+  SphereWithKernels(const ViewpointSphere & sphere, const std::vector<int> & firsts, SphereRates & r) const;
 };
 } // namespace obscura
 #endif

@@ -210,8 +210,8 @@ struct ObscuranceIndexer
 {
   double      minimum = 0.0, scale = 0.0;
   std::size_t last = 0;
-  OBSCURA_HD std::size_t
-             operator()(double s) const
+  OBSCURA_HD  std::size_t
+              operator()(double s) const
   {
     const double t = (s - minimum) * scale;
     if (!(t > 0.0))
@@ -239,18 +239,18 @@ struct ObscuranceGrid
 /** The filter's parameters, as plain values. */
 struct ObscuranceParameters
 {
-  int                 directions = 0;
-  const double *      omega = nullptr; ///< 3 per direction: the unit physical directions, in the filter's order
-  double              dmax = 64.0;     ///< mm
-  ObscuranceRho       rho = ObscuranceRho::SquareRoot;
-  bool                hemisphere = true;
-  bool                opacityDensity = false;
-  bool                color = false;
-  double              ambient[3] = { 1, 1, 1 }; ///< clamped to [0, 1]
-  ObscuranceIndexer   indexer;                  ///< {0, 0, 0} without a classification
-  const float *       opacity = nullptr;        ///< the classification's tables (host), `tableSize` entries
-  const float *       rgb = nullptr;            ///< 3 per entry
-  std::size_t         tableSize = 0;
+  int               directions = 0;
+  const double *    omega = nullptr; ///< 3 per direction: the unit physical directions, in the filter's order
+  double            dmax = 64.0;     ///< mm
+  ObscuranceRho     rho = ObscuranceRho::SquareRoot;
+  bool              hemisphere = true;
+  bool              opacityDensity = false;
+  bool              color = false;
+  double            ambient[3] = { 1, 1, 1 }; ///< clamped to [0, 1]
+  ObscuranceIndexer indexer;                  ///< {0, 0, 0} without a classification
+  const float *     opacity = nullptr;        ///< the classification's tables (host), `tableSize` entries
+  const float *     rgb = nullptr;            ///< 3 per entry
+  std::size_t       tableSize = 0;
 };
 
 /** floor((2^32 - 1) / n): n terms of at most 1 cannot overflow. */
@@ -305,7 +305,7 @@ struct ObscuranceNormalKernel
     double p[3];
     for (int r = 0; r < 3; ++r)
       p[r] = toPhysical[3 * r] * g[0] + toPhysical[3 * r + 1] * g[1] + toPhysical[3 * r + 2] * g[2];
-    const double length = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+    const double   length = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
     std::int16_t * n = normal + 3 * centre;
     for (int a = 0; a < 3; ++a)
       n[a] = length > 0.0 ? std::int16_t(lround(-p[a] / length * 32767.0)) : std::int16_t(0);
@@ -386,8 +386,8 @@ struct ObscuranceSweepKernel
     const int length = end - begin;
     // The ring of live entries [bottom, top) (positions along the line, densities): entries more than `reach`
     // behind the current voxel stay unoccluded, which the initial sums already count.
-    int   stackStep[kObscuranceStack];
-    float stackDensity[kObscuranceStack];
+    int           stackStep[kObscuranceStack];
+    float         stackDensity[kObscuranceStack];
     constexpr int mask = kObscuranceStack - 1;
     int           bottom = 0, top = 0;
     for (int i = 0; i < length; ++i)

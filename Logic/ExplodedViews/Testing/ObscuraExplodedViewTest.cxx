@@ -642,6 +642,62 @@ TEST(ExplodedView, OneAndTwoThreadsBitIdentical)
   EXPECT_EQ(parts[0].score, parts[1].score);
 }
 
+TEST(ExplodedView, TheCudaProbeEmulatedCountsTheCpusBlocksBitIdentical)
+{
+  // An anisotropic, rotated volume with structure in every direction; the kernel's counts are integers, so the
+  // rates must be the CPU's to the bit, with and without a mask, for block lengths 1, 3 and 4.
+  auto v = MakeVolume(23, 19, 15, 1.0, [](int x, int y, int z) {
+    return float(std::sin(0.7 * x) * 40.0 + std::cos(0.45 * y + 0.2 * z) * 25.0 + 3.0 * z);
+  });
+  v->SetSpacing(itk::Vector<double, 3>(std::array<double, 3>{ 0.9, 1.1, 1.7 }.data()));
+  VolumeType::DirectionType d;
+  const double              c = std::cos(0.35), sn = std::sin(0.35);
+  d.Fill(0.0);
+  d[0][0] = c;
+  d[0][1] = -sn;
+  d[1][0] = sn;
+  d[1][1] = c;
+  d[2][2] = 1.0;
+  v->SetDirection(d);
+  auto mask = LabelMapType::New();
+  mask->CopyInformation(v);
+  mask->SetRegions(v->GetLargestPossibleRegion());
+  mask->Allocate(true);
+  for (int z = 2; z < 13; ++z)
+    for (int y = 3; y < 17; ++y)
+      for (int x = 1; x < 20; ++x)
+        mask->SetPixel({ { x, y, z } }, (x + y) % 5 ? 2 : 7);
+  DeviceChoice emulated;
+  emulated.kernels = emulated.emulated = true;
+  for (bool masked : { false, true })
+    for (int length : { 1, 3, 4 })
+    {
+      EntropyRateEstimator e;
+      e.SetVolume(v);
+      if (masked)
+        e.SetMask(mask, { 2 });
+      e.SetParameters({ 0.0, 0.0, 16, length });
+      const auto cpu = e.Sphere(ViewpointSphere(42));
+      e.SetDevice(emulated);
+      const auto gpu = e.Sphere(ViewpointSphere(42));
+      EXPECT_FALSE(cpu.kernels);
+      EXPECT_TRUE(gpu.kernels);
+      EXPECT_EQ(cpu.rate, gpu.rate) << "masked " << masked << " L " << length;
+      EXPECT_EQ(cpu.samples, gpu.samples);
+      EXPECT_EQ(cpu.best, gpu.best);
+      EXPECT_GT(cpu.samples, 1000u);
+      // Not a degenerate case: the rates differ between views.
+      EXPECT_LT(*std::min_element(cpu.rate.begin(), cpu.rate.end()),
+                *std::max_element(cpu.rate.begin(), cpu.rate.end()));
+    }
+  // Block spaces beyond the dense histograms stay on the CPU, and say so.
+  EntropyRateEstimator e;
+  e.SetVolume(v);
+  e.SetParameters({ 0.0, 0.0, 256, 3 });
+  e.SetDevice(emulated);
+  EXPECT_FALSE(e.Sphere(ViewpointSphere(12)).kernels);
+}
+
 TEST(ExplodedView, BadInputs)
 {
   auto v = MakeVolume(5, 5, 5, 1.0, [](int x, int, int) { return float(x); });
