@@ -18,21 +18,7 @@ template <class T>
 double
 EntropyOfCountsT(const T * counts, std::size_t n)
 {
-  double total = 0.0;
-  for (std::size_t i = 0; i < n; ++i)
-    total += double(counts[i]);
-  if (!(total > 0.0))
-    return 0.0;
-  // -sum p log p with p = c / T: a single occupied bin gives exactly 0 (log2 1), never a rounding residue that
-  // would make a constant region look divisible.
-  double h = 0.0;
-  for (std::size_t i = 0; i < n; ++i)
-    if (counts[i])
-    {
-      const double p = double(counts[i]) / total;
-      h -= p * std::log2(p);
-    }
-  return h;
+  return kernels::EntropyOfCounts(counts, n);
 }
 
 /** Entropy of a multiset of codes: sort, then count runs. */
@@ -333,14 +319,9 @@ EntropyRateEstimator::SphereWithKernels(const ViewpointSphere & sphere, const st
   for (std::size_t i = 0; i < d; ++i)
   {
     // BlockEntropyCounter's rate on the same counts: the same function in the same code order.
-    std::uint64_t longTotal = 0;
-    for (std::uint64_t c = 0; c < longSpace; ++c)
-      longTotal += longCounts[i * longSpace + c];
-    const double h = EntropyOfCounts(longCounts.data() + i * longSpace, longSpace);
-    const double hShort =
-      probe.blockLength == 1 ? 0.0 : EntropyOfCounts(shortCounts.data() + i * shortSpace, shortSpace);
     const int v = firsts[i];
-    r.rate[v] = longTotal ? h - hShort : 0.0;
+    r.rate[v] = kernels::EntropyRateOfCounts(
+      longCounts.data() + i * longSpace, shortCounts.data() + i * shortSpace, probe.bins, probe.blockLength);
     r.rate[sphere.Antipode(v)] = r.rate[v];
     r.samples += samples[i];
   }

@@ -23,7 +23,7 @@ SampleTrilinear(const float * values, const int size[3], const double ci[3])
 {
   const std::size_t sy = std::size_t(size[0]), sz = sy * size[1];
   // floor(ci) for ci > -1 without a libm call: truncation of a positive number.
-  int         x0 = static_cast<int>(ci[0] + 1.0) - 1, y0 = static_cast<int>(ci[1] + 1.0) - 1,
+  int x0 = static_cast<int>(ci[0] + 1.0) - 1, y0 = static_cast<int>(ci[1] + 1.0) - 1,
       z0 = static_cast<int>(ci[2] + 1.0) - 1;
   const float fx = float(ci[0] - x0), fy = float(ci[1] - y0), fz = float(ci[2] - z0);
   const int   x1 = x0 + 1 < size[0] - 1 ? x0 + 1 : size[0] - 1, y1 = y0 + 1 < size[1] - 1 ? y0 + 1 : size[1] - 1,
@@ -101,10 +101,10 @@ struct EntropyRateBundle
 struct EntropyRateProbe
 {
   int                   bins = 32, blockLength = 3;
-  double                raySpacing = 1.0; ///< x, mm
-  int                   rays = 1;         ///< n: the bundle is n x n rays
-  double                half = 0.0;       ///< 0.5 (n - 1) x
-  int                   kMax = 0;         ///< samples k = -kMax ... kMax from the centre plane
+  double                raySpacing = 1.0;       ///< x, mm
+  int                   rays = 1;               ///< n: the bundle is n x n rays
+  double                half = 0.0;             ///< 0.5 (n - 1) x
+  int                   kMax = 0;               ///< samples k = -kMax ... kMax from the centre plane
   double                low = 0.0, scale = 0.0; ///< symbol = min(N - 1, int((value - low) * scale)), 0 below
   const std::uint16_t * labels = nullptr;       ///< optional mask on the volume's grid (host)
   const std::uint8_t *  selected = nullptr;     ///< 65536 flags by label value (with labels)
@@ -124,13 +124,49 @@ BlockSpaces(int bins, int length, std::uint64_t & longSpace, std::uint64_t & sho
   }
 }
 
+/** Shannon entropy in bits of a histogram of integer counts (0 log 0 = 0; 0 for an empty histogram), summed in
+ * bin order (host code: log2 is glibc's on both paths, so the rates of equal counts are equal bits). */
+template <class T>
+double
+EntropyOfCounts(const T * counts, std::size_t n)
+{
+  double total = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    total += double(counts[i]);
+  if (!(total > 0.0))
+    return 0.0;
+  // -sum p log p with p = c / T: a single occupied bin gives exactly 0 (log2 1), never a rounding residue that
+  // would make a constant region look divisible.
+  double h = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (counts[i])
+    {
+      const double p = double(counts[i]) / total;
+      h -= p * std::log2(p);
+    }
+  return h;
+}
+
+/** h = H(X^L) - H(X^{L-1}) of one direction's dense histograms (eq. 4.4); 0 when no L-block was seen. */
+inline double
+EntropyRateOfCounts(const std::uint64_t * longCounts, const std::uint64_t * shortCounts, int bins, int length)
+{
+  std::uint64_t longSpace, shortSpace, longTotal = 0;
+  BlockSpaces(bins, length, longSpace, shortSpace);
+  for (std::uint64_t c = 0; c < longSpace; ++c)
+    longTotal += longCounts[c];
+  if (!longTotal)
+    return 0.0;
+  return EntropyOfCounts(longCounts, longSpace) - (length == 1 ? 0.0 : EntropyOfCounts(shortCounts, shortSpace));
+}
+
 /** One thread per ray (x, y) of direction z of the batch. */
 struct EntropyRateKernel
 {
   const float *             values = nullptr;
   const std::uint16_t *     labels = nullptr;
   const std::uint8_t *      selected = nullptr;
-  const EntropyRateBundle * bundles = nullptr; ///< the batch's directions
+  const EntropyRateBundle * bundles = nullptr;     ///< the batch's directions
   unsigned long long *      longCounts = nullptr;  ///< longSpace per direction
   unsigned long long *      shortCounts = nullptr; ///< shortSpace per direction
   unsigned long long *      samples = nullptr;     ///< one per direction
@@ -247,9 +283,9 @@ struct EntropyRateKernel
  * `batchBytes` of scratch. */
 template <class Executor>
 void
-RunEntropyRateCounts(Executor & ex, const EntropyRateGrid & grid, const EntropyRateProbe & probe,
-                     const float * volume, int directions, const EntropyRateBundle * bundles,
-                     std::uint64_t * longCounts, std::uint64_t * shortCounts, std::uint64_t * samples,
+RunEntropyRateCounts(Executor & ex, const EntropyRateGrid & grid, const EntropyRateProbe & probe, const float * volume,
+                     int directions, const EntropyRateBundle * bundles, std::uint64_t * longCounts,
+                     std::uint64_t * shortCounts, std::uint64_t * samples,
                      std::size_t batchBytes = std::size_t(256) << 20)
 {
   const std::size_t n = grid.extent.Count();
