@@ -664,7 +664,9 @@ SessionRun::Obscurances()
     m_Needs.colorBleeding ? itk::ObscuranceEnums::Density::Opacity : itk::ObscuranceEnums::Density::Intensity;
   settings.colorBleeding = m_Needs.colorBleeding;
   settings.saliency = m_Needs.saliency;
+  settings.device = Device();
   const ObscuranceOutputs out = ComputeObscurances(m_Volume, m_Classification, settings);
+  m_Run.Device(Device().label);
   for (const auto & [k, v] : out.results)
     m_Run.Result(k, v);
   const std::string setting = std::to_string(s.obscurance.directions) + " directions, d_max " +
@@ -794,6 +796,7 @@ SessionRun::ExplodedView()
   job.slabTable = Output("slabs.csv");
   job.planes = Output("slab-planes.vtp");
   job.viewpointTable = Output("entropy-rates.csv");
+  job.device = Device();
   const bool render =
     std::any_of(s.renders.begin(), s.renders.end(), [](const Session::Render & r) { return r.effect == "exploded"; });
   if (render)
@@ -803,7 +806,9 @@ SessionRun::ExplodedView()
   std::map<std::string, std::string> measured;
   const auto                         rendered =
     std::find_if(s.renders.begin(), s.renders.end(), [](const Session::Render & r) { return r.effect == "exploded"; });
-  for (const auto & [k, v] : RunExplodedView(job))
+  const NamedResults exploded = RunExplodedView(job);
+  m_Run.Device(Device().label); // the most structured view's block counting (the session's N^L is dense)
+  for (const auto & [k, v] : exploded)
   {
     m_Run.Result("exploded_" + k, v);
     measured[k] = v;

@@ -144,6 +144,7 @@ ComputeExplodedView(const VolumeType * volume, const LabelMapType * labels,
   if (labels)
     estimator.SetMask(labels, selection);
   estimator.SetParameters(settings.entropy);
+  estimator.SetDevice(settings.device);
   ExplodedView view;
   view.rates = estimator.Sphere(sphere);
   const glm::dvec3 axis = sphere.Direction(view.rates.best);

@@ -92,6 +92,9 @@ struct ExplodedViewJob
   glm::dvec3  background{ 0.0 }; ///< the render's background colour
   std::string slabTable, planes, render, viewpointTable, viewpointSphere;
   std::string coverageMap; ///< with a mask and a render: the focus measures' coverage map (PNG)
+  /** The entropy-rate counting's device (default the CPU): dense block spaces (N^L up to 2^22, the thesis' 32^3)
+   * run the CUDA probe, larger ones the CPU. */
+  DeviceChoice device;
 };
 
 /** \brief The in-memory result: the entropy rate of every viewpoint and the slab table along the best one. */

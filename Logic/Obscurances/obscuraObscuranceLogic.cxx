@@ -71,6 +71,7 @@ ComputeObscurances(const VolumeType * volume, const Classification & classificat
   for (int c = 0; c < 3; ++c)
     ambient[c] = static_cast<float>(s.ambientColor[c]);
   filter->SetAmbientColor(ambient);
+  filter->SetDevice(s.device);
   Observe(filter, progress, "obscurances");
   filter->Update();
 

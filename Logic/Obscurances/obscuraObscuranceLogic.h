@@ -1,6 +1,7 @@
 #ifndef obscuraObscuranceLogic_h
 #define obscuraObscuranceLogic_h
 #include "obscuraClassification.h"
+#include "obscuraCudaDevice.h"
 #include "obscuraImageTypes.h"
 #include "obscuraResults.h"
 #include "obscuraViewpointSaliency.h"
@@ -25,7 +26,8 @@ struct ObscuranceSettings
   bool                          colorBleeding = false;
   std::array<double, 3>         ambientColor{ 1.0, 1.0, 1.0 };
   bool                          saliency = false; ///< S(z) = |grad O| in [0, 1]
-  int saliencyViewpoints = 0; ///< > 0: viewpoint saliency S(v) over a sphere of that size (needs the saliency)
+  int          saliencyViewpoints = 0; ///< > 0: viewpoint saliency S(v) over a sphere of that size (needs the saliency)
+  DeviceChoice device; ///< the obscurance sweep's device (default the CPU); the saliency stays on the CPU
 };
 struct ObscuranceOutputs
 {

@@ -79,14 +79,14 @@ MakeEntropyRateVectors(VectorSources & sources, VectorWriter & out)
   }
   for (bool masked : { false, true })
   {
-    const std::string          name = masked ? "entropy-rate-mask" : "entropy-rate";
-    EntropyRateEstimator       e;
+    const std::string                 name = masked ? "entropy-rate-mask" : "entropy-rate";
+    EntropyRateEstimator              e;
     EntropyRateEstimator::SphereRates rates;
     e.SetVolume(ct);
     if (masked)
       e.SetMask(labels, { 2 });
     e.SetParameters({ 0.0, 0.0, 32, 3 });
-    const double ms = MedianMilliseconds([&] { rates = e.Sphere(sphere); });
+    const double                       ms = MedianMilliseconds([&] { rates = e.Sphere(sphere); });
     std::map<std::string, std::string> keys{ { "input", out.SharedVolume("ct-half", ct) },
                                              { "reference", name + "-reference" },
                                              { "samples", std::to_string(rates.samples) },

@@ -54,8 +54,8 @@ MakeObscuranceVectors(VectorSources & sources, VectorWriter & out)
 {
   const VolumeType::Pointer ct = sources.CtHalf();
   {
-    Filter::Pointer filter;
-    const double    ms = MedianMilliseconds([&] {
+    Filter::Pointer                    filter;
+    const double                       ms = MedianMilliseconds([&] {
       filter = Filter::New();
       filter->SetInput(ct);
       filter->SetNumberOfDirections(162);
@@ -70,7 +70,8 @@ MakeObscuranceVectors(VectorSources & sources, VectorWriter & out)
                                              // The size-scaled timing tiles this volume (device only).
                                              { "tile", out.SharedVolume("ch2-slab", sources.Ch2Slab()) } };
     GeometryKeys(out, "obscurance", ct, 162, 64.0, keys);
-    out.Floats("obscurance-reference", filter->GetOutput()->GetBufferPointer(), ct->GetBufferedRegion().GetNumberOfPixels());
+    out.Floats(
+      "obscurance-reference", filter->GetOutput()->GetBufferPointer(), ct->GetBufferedRegion().GetNumberOfPixels());
     const VolumeGeometry slab = VolumeGeometry::FromImage(sources.Ch2Slab().GetPointer());
     keys["tile_physical_to_index"] = Matrix(slab.physicalToIndex, false);
     keys["tile_to_physical"] = Matrix(slab.physicalToIndex, true);
@@ -121,19 +122,19 @@ MakeObscuranceVectors(VectorSources & sources, VectorWriter & out)
     out.Floats("obscurance-color-opacity", tf.opacity.data(), tf.opacity.size());
     out.Floats("obscurance-color-table", tf.rgb.data(), tf.rgb.size());
     const auto                         indexer = tf.Indexer();
-    std::map<std::string, std::string> keys{ { "input", "obscurance-color-input" },
-                                             { "reference", "obscurance-color-reference" },
-                                             { "rgb_reference", "obscurance-color-rgb-reference" },
-                                             { "opacity", "obscurance-color-opacity" },
-                                             { "table", "obscurance-color-table" },
-                                             { "table_size", std::to_string(tf.Size()) },
-                                             { "indexer", Exact(indexer.minimum) + "," + Exact(indexer.scale) + "," +
-                                                            std::to_string(indexer.last) },
-                                             { "ambient",
-                                               Exact(ambient[0]) + "," + Exact(ambient[1]) + "," + Exact(ambient[2]) },
-                                             { "rho", "2" },
-                                             { "hemisphere", "1" },
-                                             { "cpu_ms", Exact(ms) } };
+    std::map<std::string, std::string> keys{
+      { "input", "obscurance-color-input" },
+      { "reference", "obscurance-color-reference" },
+      { "rgb_reference", "obscurance-color-rgb-reference" },
+      { "opacity", "obscurance-color-opacity" },
+      { "table", "obscurance-color-table" },
+      { "table_size", std::to_string(tf.Size()) },
+      { "indexer", Exact(indexer.minimum) + "," + Exact(indexer.scale) + "," + std::to_string(indexer.last) },
+      { "ambient", Exact(ambient[0]) + "," + Exact(ambient[1]) + "," + Exact(ambient[2]) },
+      { "rho", "2" },
+      { "hemisphere", "1" },
+      { "cpu_ms", Exact(ms) }
+    };
     GeometryKeys(out, "obscurance-color", crop, 42, 12.0, keys);
     out.Case("obscurance-color", keys);
   }

@@ -43,7 +43,8 @@ main(int argc, char ** argv)
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     // The run's device: a one-line notice when auto falls back; cuda without a GPU fails here, before any work.
-    [[maybe_unused]] const obscura::DeviceChoice deviceChoice = m.Device(device);
+    const obscura::DeviceChoice deviceChoice = m.Device(device);
+    job.device = deviceChoice;
     job.strategy = obscura::ParseSlabStrategy(strategy, "strategy");
     job.transferFunction = tfFile.empty() ? preset : tfFile;
     job.width = size[0];

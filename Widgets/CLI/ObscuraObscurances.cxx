@@ -44,7 +44,7 @@ main(int argc, char ** argv)
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     // The run's device: a one-line notice when auto falls back; cuda without a GPU fails here, before any work.
-    [[maybe_unused]] const obscura::DeviceChoice deviceChoice = m.Device(device);
+    const obscura::DeviceChoice deviceChoice = m.Device(device);
     obscura::SetDefaultWriteCompression(compress ? obscura::WriteCompression::Gzip : obscura::WriteCompression::Raw);
     const bool needClassification = density == "opacity" || !colorPath.empty() || !tablePath.empty();
     if (needClassification && tfName.empty())
@@ -79,6 +79,7 @@ main(int argc, char ** argv)
     settings.ambientColor = { ambient[0], ambient[1], ambient[2] };
     settings.saliency = !saliencyPath.empty() || !tablePath.empty();
     settings.saliencyViewpoints = tablePath.empty() ? 0 : viewpoints;
+    settings.device = deviceChoice;
     const obscura::ObscuranceOutputs out =
       obscura::ComputeObscurances(volume, classification, settings, m.StageProgress());
     for (const auto & [name, value] : out.results)

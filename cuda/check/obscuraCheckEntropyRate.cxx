@@ -97,7 +97,7 @@ CheckCase(const CheckContext & c, const std::string & name)
   const auto        volume = c.Floats(cs.Get("input"), n);
   Problem           p = ReadProblem(c, cs, g.extent);
   // The reference holds the whole sphere: every evaluated viewpoint and its antipode.
-  const auto sphereRates = c.Doubles(cs.Get("reference"), 2 * p.evaluated.size());
+  const auto                 sphereRates = c.Doubles(cs.Get("reference"), 2 * p.evaluated.size());
   std::vector<std::uint16_t> labels;
   std::vector<std::uint8_t>  selected;
   if (cs.values.count("labels"))

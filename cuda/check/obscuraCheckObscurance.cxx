@@ -61,9 +61,9 @@ CheckObscurance(const CheckContext & c)
   if (c.backend == Backend::Device)
   {
     // The size-scaled timing: the ch2better slab repeated along z to 316 slices (35 M voxels).
-    const Grid        s = c.ReadGrid(cs.Get("tile"));
-    const std::size_t plane = std::size_t(s.extent.x) * s.extent.y, slab = plane * s.extent.z;
-    const auto        slabValues = c.Floats(cs.Get("tile"), slab);
+    const Grid         s = c.ReadGrid(cs.Get("tile"));
+    const std::size_t  plane = std::size_t(s.extent.x) * s.extent.y, slab = plane * s.extent.z;
+    const auto         slabValues = c.Floats(cs.Get("tile"), slab);
     std::vector<float> tiled(plane * 316);
     for (int z = 0; z < 316; ++z)
       std::copy(slabValues.begin() + plane * (z % s.extent.z),
