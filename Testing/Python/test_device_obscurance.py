@@ -2,6 +2,7 @@
 (OBSCURA_CUDA_EMULATE=1 --device cuda), against --device cpu: both kernels do the CPU paths' operations in their
 order (fixed-point and integer sums), so the volumes, the colour bleeding, the entropy-rate table and the return
 parameters must be the same bits, and computeDevice must say which device ran."""
+import json
 import os
 import random
 import shutil
@@ -10,6 +11,7 @@ import unittest
 
 from test_bad_inputs import write_mha
 from test_exploded_view_module import write_tf
+from test_session_module import session
 
 BIN = os.environ["OBSCURA_BIN"]
 TMP = os.path.join(os.environ.get("OBSCURA_TEST_TMP", "/tmp"), "device-obscurance")
@@ -99,6 +101,26 @@ class DeviceObscurance(unittest.TestCase):
         for key in ("bestViewpoint", "entropyRate", "axis", "viewpointsEvaluated"):
             self.assertEqual(params["cpu"][key], params["cuda"][key], key)
         self.assertGreater(float(params["cpu"]["entropyRate"]), 0.0)
+
+    def test_the_sessions_obscurance_and_exploded_view_stages_on_the_emulated_kernels(self):
+        """The test session on either device: the same files, and the report names each stage's device."""
+        import test_session_module
+        test_session_module.TMP = TMP
+        files, stages = {}, {}
+        for device in ("cpu", "cuda"):
+            out = os.path.join(TMP, "session-" + device)
+            env = dict(os.environ, OBSCURA_CUDA_EMULATE="1")
+            proc = subprocess.run([os.path.join(BIN, "ObscuraSession"), session("session-" + device, device=device),
+                                   "--outputDirectory", out], capture_output=True, text=True, timeout=600, env=env)
+            self.assertEqual(proc.returncode, 0, proc.stderr)
+            files[device] = [payload(os.path.join(out, name)) for name in
+                             ("obscurance.nrrd", "color-bleeding.nrrd", "entropy-rates.csv", "slabs.csv")]
+            with open(os.path.join(out, "report.json")) as f:
+                stages[device] = {s["name"]: s["device"] for s in json.load(f)["stages"]}
+        self.assertEqual(files["cpu"], files["cuda"])
+        for stage in ("obscurances", "exploded view"):
+            self.assertEqual(stages["cpu"][stage], "CPU", stage)
+            self.assertIn("emulated", stages["cuda"][stage], stage)
 
     def test_ct_avm_on_the_emulated_kernels(self):
         if not os.path.exists(CT):
