@@ -53,23 +53,16 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::MakeDistanceTable(co
                                                                               RhoEnum rhoFunction, uint32_t scale)
   -> DistanceTable
 {
-  const int        steps = lines.Steps();
-  const glm::dvec3 stepMM = lines.Step() * spacing;
-  DistanceTable    t;
-  t.stepLength = std::sqrt(stepMM.x * stepMM.x + stepMM.y * stepMM.y + stepMM.z * stepMM.z);
-  t.rho.assign(steps + 1, 1.0);
-  t.rhoQ.assign(steps + 1, scale);
-  t.within.assign(steps + 1, 0);
-  for (int k = 1; k <= steps; ++k)
-  {
-    const double d = k * t.stepLength;
-    if (d <= dmax)
-    {
-      t.within[k] = 1;
-      t.rho[k] = Rho(rhoFunction, d / dmax);
-      t.rhoQ[k] = Quantize(t.rho[k], scale);
-    }
-  }
+  const double                                mm[3] = { spacing.x, spacing.y, spacing.z };
+  const obscura::kernels::ObscuranceDistances distances(
+    lines.Set(), mm, dmax, obscura::kernels::ObscuranceRho(int(rhoFunction)), scale);
+  DistanceTable t;
+  t.stepLength = distances.stepLength;
+  t.rho = distances.rho;
+  t.rhoQ = distances.rhoQ;
+  t.within.assign(distances.rho.size(), 0);
+  for (int k = 1; k <= distances.reach; ++k)
+    t.within[k] = 1;
   return t;
 }
 

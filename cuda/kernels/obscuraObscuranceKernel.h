@@ -457,36 +457,45 @@ struct ObscuranceNormaliseKernel
   }
 };
 
-/** One direction's host-made tables: its lines and its distance table. */
-struct ObscuranceDirectionTables
+/** What a direction's term is for an occluder k line steps away (k = 1 ... steps): rho(k stepLength / d_max) and
+ * its fixed point, 1 beyond d_max (host code; the filter's CPU sweep and the kernel read the same table). */
+struct ObscuranceDistances
 {
-  VoxelLineSet               lines;
   double                     stepLength = 0.0; ///< mm per line step
   std::vector<double>        rho;
   std::vector<std::uint32_t> rhoQ;
-  int                        reach = 0;
-  ObscuranceDirectionTables(const ObscuranceGrid & grid, const double omega[3], const ObscuranceParameters & p,
-                            std::uint32_t scale)
-    : lines(MakeLines(grid, omega))
+  int                        reach = 0; ///< the farthest k within d_max (0: none)
+  ObscuranceDistances(const VoxelLineSet & lines, const double spacing[3], double dmax, ObscuranceRho rhoFunction,
+                      std::uint32_t scale)
   {
     const int    steps = int(lines.stepOffset.size());
-    const double mm[3] = { lines.step[0] * grid.spacing[0],
-                           lines.step[1] * grid.spacing[1],
-                           lines.step[2] * grid.spacing[2] };
+    const double mm[3] = { lines.step[0] * spacing[0], lines.step[1] * spacing[1], lines.step[2] * spacing[2] };
     stepLength = std::sqrt(mm[0] * mm[0] + mm[1] * mm[1] + mm[2] * mm[2]);
     rho.assign(steps + 1, 1.0);
     rhoQ.assign(steps + 1, scale);
     for (int k = 1; k <= steps; ++k)
     {
       const double d = k * stepLength;
-      if (d <= p.dmax)
+      if (d <= dmax)
       {
-        reach = k; // within is monotone in k
-        rho[k] = ObscuranceRhoValue(p.rho, d / p.dmax);
+        reach = k; // d grows with k: the steps within d_max are 1 ... reach
+        rho[k] = ObscuranceRhoValue(rhoFunction, d / dmax);
         rhoQ[k] = ObscuranceQuantize(rho[k], scale);
       }
     }
   }
+};
+
+/** One direction's host-made tables: its lines and its distances. */
+struct ObscuranceDirectionTables
+{
+  VoxelLineSet        lines;
+  ObscuranceDistances distances;
+  ObscuranceDirectionTables(const ObscuranceGrid & grid, const double omega[3], const ObscuranceParameters & p,
+                            std::uint32_t scale)
+    : lines(MakeLines(grid, omega))
+    , distances(lines, grid.spacing, p.dmax, p.rho, scale)
+  {}
   /** The index-space direction of a physical one: physicalToIndex * omega, as glm evaluates it. */
   static VoxelLineSet
   MakeLines(const ObscuranceGrid & grid, const double omega[3])
@@ -578,8 +587,8 @@ RunObscurance(Executor & ex, const ObscuranceGrid & grid, const ObscuranceParame
     a.insert(a.end(), t.lines.a.begin(), t.lines.a.end());
     b.insert(b.end(), t.lines.b.begin(), t.lines.b.end());
     offsets.insert(offsets.end(), t.lines.stepOffset.begin(), t.lines.stepOffset.end());
-    rho.insert(rho.end(), t.rho.begin(), t.rho.end());
-    rhoQ.insert(rhoQ.end(), t.rhoQ.begin(), t.rhoQ.end());
+    rho.insert(rho.end(), t.distances.rho.begin(), t.distances.rho.end());
+    rhoQ.insert(rhoQ.end(), t.distances.rhoQ.begin(), t.distances.rhoQ.end());
   }
   const int *            aD = ex.Input(a.data(), a.size());
   const int *            bD = ex.Input(b.data(), b.size());
@@ -607,7 +616,7 @@ RunObscurance(Executor & ex, const ObscuranceGrid & grid, const ObscuranceParame
     sk.lines = t.lines.View(aD + at[dir], bD + at[dir], offsetsD + at[dir]);
     sk.rho = rhoD + rhoAt[dir];
     sk.rhoQ = rhoQD + rhoAt[dir];
-    sk.reach = t.reach;
+    sk.reach = t.distances.reach;
     for (int c = 0; c < 3; ++c)
       sk.omega[c] = p.omega[3 * dir + c];
     const Extent3 threads{ int(sk.lines.LineCount()), 1, 1 };
