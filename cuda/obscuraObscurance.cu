@@ -12,4 +12,13 @@ Obscurance(Backend backend, const ObscuranceGrid & grid, const ObscuranceParamet
                                 " line steps");
   RunOn(backend, "obscurance", timing, [&](auto & ex) { RunObscurance(ex, grid, p, volume, obscurance, color); });
 }
+
+void
+ObscuranceSaliency(Backend backend, const Extent3 & extent, const int radius[3], const SaliencyPair * pairs,
+                   int pairCount, const float * obscurance, float * magnitude, KernelTiming * timing)
+{
+  RunOn(backend, "obscurance saliency", timing, [&](auto & ex) {
+    RunObscuranceSaliency(ex, extent, radius, pairs, pairCount, obscurance, magnitude);
+  });
+}
 } // namespace obscura::kernels

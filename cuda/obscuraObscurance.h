@@ -12,5 +12,10 @@ namespace obscura::kernels
 void
 Obscurance(Backend backend, const ObscuranceGrid & grid, const ObscuranceParameters & p, const float * volume,
            float * obscurance, float * color, KernelTiming * timing = nullptr);
+/** `magnitude` = the raw obscurance gradient |grad O| (eq. 5.4) of `obscurance` over the regression box's pairs
+ * (host memory): itk::ObscuranceSaliencyImageFilter's per-voxel pass, before its scaling by the maximum. */
+void
+ObscuranceSaliency(Backend backend, const Extent3 & extent, const int radius[3], const SaliencyPair * pairs,
+                   int pairCount, const float * obscurance, float * magnitude, KernelTiming * timing = nullptr);
 } // namespace obscura::kernels
 #endif

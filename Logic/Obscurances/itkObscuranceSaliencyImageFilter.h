@@ -1,7 +1,9 @@
 #ifndef itkObscuranceSaliencyImageFilter_h
 #define itkObscuranceSaliencyImageFilter_h
 #include "itkWholeImageFilter.h"
+#include "obscuraFilterDevice.h"
 #include "obscuraImageTypes.h"
+#include "obscuraObscuranceKernel.h"
 #include <array>
 #include <vector>
 
@@ -27,6 +29,10 @@ namespace itk
  * whole image is computed in one request. Threaded over output regions (DynamicThreadedGenerateData); every voxel
  * is computed independently, so the output is bit-identical for any number of work units. Default radius 2 (5^3 on
  * isotropic volumes, the thesis' choice).
+ *
+ * With SetDevice() given a choice with kernels (obscuraFilterDevice.h), the per-voxel pass runs as the CUDA kernel
+ * (cuda/kernels/obscuraObscuranceKernel.h, one thread per voxel, the same operations in the same order) on the
+ * whole image, on the GPU or emulated; the scaling by the maximum stays this filter's: the same bits.
  * \ingroup Obscura
  */
 template <typename TInputImage = obscura::VolumeType, typename TOutputImage = obscura::VolumeType>
@@ -59,6 +65,25 @@ public:
   {
     return m_AxisRadius;
   }
+  /** The regression box's antisymmetric pairs and their weights. Valid after Update(). */
+  using PairType = obscura::kernels::SaliencyPair;
+  const std::vector<PairType> &
+  GetPairs() const
+  {
+    return m_Pairs;
+  }
+  /** The device of the run (default the CPU threads). */
+  void
+  SetDevice(const obscura::DeviceChoice & device)
+  {
+    m_Device = device;
+    this->Modified();
+  }
+  const obscura::DeviceChoice &
+  GetDevice() const
+  {
+    return m_Device;
+  }
 
 protected:
   ObscuranceSaliencyImageFilter();
@@ -74,17 +99,17 @@ protected:
   DynamicThreadedGenerateData(const OutputImageRegionType & region) override;
   void
   AfterThreadedGenerateData() override;
+  /** The kernel on the whole image when the device has kernels (float volumes), else ImageSource's threads. */
+  void
+  GenerateData() override;
 
 private:
-  struct Pair
-  {
-    int    dx, dy, dz; ///< the neighbour k; its partner is -k
-    double cx, cy, cz; ///< w(k) c_i(k) / sum w c_i^2
-  };
-  unsigned int       m_Radius{ 2 };
-  double             m_MaximumGradient{ 0.0 };
-  std::array<int, 3> m_AxisRadius{ { 2, 2, 2 } };
-  std::vector<Pair>  m_Pairs;
+  using Pair = PairType;
+  unsigned int          m_Radius{ 2 };
+  double                m_MaximumGradient{ 0.0 };
+  std::array<int, 3>    m_AxisRadius{ { 2, 2, 2 } };
+  std::vector<Pair>     m_Pairs;
+  obscura::DeviceChoice m_Device;
 };
 } // namespace itk
 

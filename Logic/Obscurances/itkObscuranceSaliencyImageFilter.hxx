@@ -1,6 +1,7 @@
 #ifndef itkObscuranceSaliencyImageFilter_hxx
 #define itkObscuranceSaliencyImageFilter_hxx
 #include "itkObscuranceSaliencyImageFilter.h"
+#include "obscuraObscurance.h"
 #include <algorithm>
 #include <cmath>
 
@@ -94,6 +95,34 @@ ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::DynamicThreadedGenerat
         }
         out[centre] = static_cast<typename TOutputImage::PixelType>(std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]));
       }
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::GenerateData()
+{
+  constexpr bool floats = std::is_same<typename TInputImage::PixelType, float>::value &&
+                          std::is_same<typename TOutputImage::PixelType, float>::value;
+  if constexpr (floats)
+    if (m_Device.kernels)
+    {
+      this->AllocateOutputs();
+      this->BeforeThreadedGenerateData();
+      const auto &                    size = this->GetInput()->GetLargestPossibleRegion().GetSize();
+      const obscura::kernels::Extent3 extent{ int(size[0]), int(size[1]), int(size[2]) };
+      this->UpdateProgress(0.0f);
+      obscura::kernels::ObscuranceSaliency(obscura::KernelBackendOf(m_Device),
+                                           extent,
+                                           m_AxisRadius.data(),
+                                           m_Pairs.data(),
+                                           int(m_Pairs.size()),
+                                           this->GetInput()->GetBufferPointer(),
+                                           this->GetOutput()->GetBufferPointer());
+      this->AfterThreadedGenerateData();
+      this->UpdateProgress(1.0f);
+      return;
+    }
+  Superclass::GenerateData();
 }
 
 template <typename TInputImage, typename TOutputImage>

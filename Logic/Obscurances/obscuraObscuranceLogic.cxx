@@ -94,6 +94,7 @@ ComputeObscurances(const VolumeType * volume, const Classification & classificat
   {
     auto saliency = itk::ObscuranceSaliencyImageFilter<>::New();
     saliency->SetInput(out.obscurance);
+    saliency->SetDevice(s.device);
     Observe(saliency, progress, "saliency");
     saliency->Update();
     out.saliency = saliency->GetOutput();

@@ -27,7 +27,7 @@ struct ObscuranceSettings
   std::array<double, 3>         ambientColor{ 1.0, 1.0, 1.0 };
   bool                          saliency = false; ///< S(z) = |grad O| in [0, 1]
   int          saliencyViewpoints = 0; ///< > 0: viewpoint saliency S(v) over a sphere of that size (needs the saliency)
-  DeviceChoice device; ///< the obscurance sweep's device (default the CPU); the saliency stays on the CPU
+  DeviceChoice device; ///< the sweep's and the voxel saliency's device (default the CPU); S(v) stays on the CPU
 };
 struct ObscuranceOutputs
 {

@@ -1,8 +1,10 @@
 /** \file
  * \brief Vectors of the obscurance sweep: itk::VolumetricObscuranceImageFilter on CT_AVM at half resolution (162
  * directions, d_max 64, sqrt, the hemisphere) and, on a crop of it, opacity density with colour bleeding (42
- * directions, d_max 12, the exponential rho, a ramp classification); the sphere's directions and the grid's
- * matrices for the plain-array entry. */
+ * directions, d_max 12, the exponential rho, a ramp classification), and the voxel saliency of the latter
+ * (itk::ObscuranceSaliencyImageFilter, radius 2); the sphere's directions, the grid's matrices and the saliency's
+ * regression pairs for the plain-array entries. */
+#include "itkObscuranceSaliencyImageFilter.h"
 #include "itkRegionOfInterestImageFilter.h"
 #include "itkVolumetricObscuranceImageFilter.h"
 #include "obscuraDeviceVectors.h"
@@ -18,6 +20,7 @@ namespace obscura::device
 namespace
 {
 using Filter = itk::VolumetricObscuranceImageFilter<VolumeType>;
+using Saliency = itk::ObscuranceSaliencyImageFilter<VolumeType>;
 
 std::string
 Matrix(const glm::dmat3 & m, bool transpose)
@@ -137,6 +140,32 @@ MakeObscuranceVectors(VectorSources & sources, VectorWriter & out)
     };
     GeometryKeys(out, "obscurance-color", crop, 42, 12.0, keys);
     out.Case("obscurance-color", keys);
+
+    // The voxel saliency of that obscurance (eq. 5.4, the default radius 2; CT_AVM halved is 1.44 x 1.44 x 2 mm, so
+    // the box spans 2, 2 and 1 voxels each side).
+    const VolumeType::Pointer o = filter->GetOutput();
+    Saliency::Pointer         saliency;
+    const double              saliencyMs = MedianMilliseconds([&] {
+      saliency = Saliency::New();
+      saliency->SetInput(o);
+      saliency->Update();
+    });
+    std::vector<double>       pairs;
+    for (const auto & p : saliency->GetPairs())
+      pairs.insert(pairs.end(), { double(p.dx), double(p.dy), double(p.dz), p.cx, p.cy, p.cz });
+    out.Doubles("obscurance-saliency-pairs", pairs.data(), pairs.size());
+    out.Floats("obscurance-saliency-reference", saliency->GetOutput()->GetBufferPointer(), n);
+    const auto radius = saliency->GetAxisRadius();
+    out.Case(
+      "obscurance-saliency",
+      { { "input", "obscurance-color-input" }, // its grid; the values are the obscurance reference
+        { "obscurance", "obscurance-color-reference" },
+        { "reference", "obscurance-saliency-reference" },
+        { "pairs", "obscurance-saliency-pairs" },
+        { "pair_count", std::to_string(saliency->GetPairs().size()) },
+        { "radius", std::to_string(radius[0]) + "," + std::to_string(radius[1]) + "," + std::to_string(radius[2]) },
+        { "maximum_gradient", Exact(saliency->GetMaximumGradient()) },
+        { "cpu_ms", Exact(saliencyMs) } });
   }
 }
 } // namespace

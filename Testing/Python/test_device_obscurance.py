@@ -1,7 +1,7 @@
 """The obscurance and exploded-view modules on the CUDA kernels (issue 16), emulated on the CPU
-(OBSCURA_CUDA_EMULATE=1 --device cuda), against --device cpu: both kernels do the CPU paths' operations in their
-order (fixed-point and integer sums), so the volumes, the colour bleeding, the entropy-rate table and the return
-parameters must be the same bits, and computeDevice must say which device ran."""
+(OBSCURA_CUDA_EMULATE=1 --device cuda), against --device cpu: the kernels do the CPU paths' operations in their
+order (fixed-point and integer sums), so the volumes, the colour bleeding, the saliency, the entropy-rate table and
+the return parameters must be the same bits, and computeDevice must say which device ran."""
 import json
 import os
 import random
@@ -60,11 +60,12 @@ class DeviceObscurance(unittest.TestCase):
         cls.tf = write_tf(os.path.join(TMP, "levels.vp.json"))
 
     def obscurances(self, device, *args):
-        out, colour = (os.path.join(TMP, "%s-%s.mha" % (name, device)) for name in ("obscurance", "colour"))
+        out, colour, saliency = (os.path.join(TMP, "%s-%s.mha" % (name, device))
+                                 for name in ("obscurance", "colour", "saliency"))
         proc, params = run("ObscuraObscurances", device, self.volume, out, "--directions", 42, "--dmax", 30,
-                           "--transferFunction", self.tf, "--colorBleeding", colour, *args)
+                           "--transferFunction", self.tf, "--colorBleeding", colour, "--saliency", saliency, *args)
         self.assertEqual(proc.returncode, 0, proc.stderr)
-        return payload(out), payload(colour), params
+        return payload(out), payload(colour) + payload(saliency), params
 
     def test_obscurances_on_the_emulated_kernel_are_the_cpu_bits(self):
         for rho in ("sqrt", "exponential"):
@@ -74,7 +75,7 @@ class DeviceObscurance(unittest.TestCase):
             self.assertEqual(c_cpu, c_gpu, rho)
             self.assertEqual(p_cpu["computeDevice"], "CPU")
             self.assertIn("emulated", p_gpu["computeDevice"])
-            for key in ("obscuranceMinimum", "obscuranceMean"):
+            for key in ("obscuranceMinimum", "obscuranceMean", "maximumObscuranceGradient"):
                 self.assertEqual(p_cpu[key], p_gpu[key], key)
             # Not a trivial volume: some voxel is well occluded.
             self.assertLess(float(p_cpu["obscuranceMinimum"]), 0.8)

@@ -2,7 +2,8 @@
  * \brief Check of the obscurance sweep: bit-identical to itk::VolumetricObscuranceImageFilter (the filter's
  * operations in its order, fixed-point sums in modular uint32; nvcc builds with --fmad=false, and the only libm
  * calls on the device, sqrt and lround, are correctly rounded there too), on CT_AVM at half resolution and on a
- * crop with opacity density and colour bleeding. The device run also times the sweep on the ch2better slab tiled
+ * crop with opacity density and colour bleeding; the voxel saliency (eq. 5.4) of the crop's obscurance, likewise
+ * bit-identical to itk::ObscuranceSaliencyImageFilter. The device run also times the sweep on the ch2better slab tiled
  * along z to ch2better's 301 x 370 x 316 voxels (kernel_ms_ch2better). */
 #include "obscuraCheckSupport.h"
 #include "obscuraObscurance.h"
@@ -127,7 +128,51 @@ CheckObscuranceColor(const CheckContext & c)
         0.0);
   return r;
 }
+CaseResult
+CheckObscuranceSaliency(const CheckContext & c)
+{
+  const CaseFile                     cs = c.Case("obscurance-saliency");
+  const Grid                         g = c.ReadGrid(cs.Get("input"));
+  const std::size_t                  n = g.extent.Count();
+  const auto                         obscurance = c.Floats(cs.Get("obscurance"), n);
+  const auto                         reference = c.Floats(cs.Get("reference"), n);
+  const int                          count = cs.Integer("pair_count");
+  const auto                         pairValues = c.Doubles(cs.Get("pairs"), 6 * std::size_t(count));
+  std::vector<kernels::SaliencyPair> pairs(count);
+  for (int p = 0; p < count; ++p)
+  {
+    const double * v = pairValues.data() + 6 * p;
+    pairs[p] = { int(v[0]), int(v[1]), int(v[2]), v[3], v[4], v[5] };
+  }
+  double radiusValues[3];
+  Copy(cs.Numbers("radius"), radiusValues, 3, "obscurance-saliency.case: radius");
+  const int          radius[3] = { int(radiusValues[0]), int(radiusValues[1]), int(radiusValues[2]) };
+  std::vector<float> saliency(n);
+  CaseResult         r;
+  r.kernelMs = c.Time([&](kernels::KernelTiming & t) {
+    kernels::ObscuranceSaliency(
+      c.backend, g.extent, radius, pairs.data(), count, obscurance.data(), saliency.data(), &t);
+  });
+  // The filter's scaling by the maximum (host code in the filter too, AfterThreadedGenerateData).
+  double maximum = 0.0;
+  for (float s : saliency)
+    maximum = std::max(maximum, double(s));
+  if (maximum > 0.0)
+    for (float & s : saliency)
+      s = float(double(s) / maximum);
+  r.cpuMs = cs.Number("cpu_ms");
+  r.extra["voxels"] = std::to_string(n);
+  r.extra["maximum_gradient"] = std::to_string(maximum);
+  Judge(r, "saliency", MaxAbsDifference(saliency.data(), reference.data(), n), 0.0);
+  if (maximum != cs.Number("maximum_gradient"))
+  {
+    r.pass = false;
+    r.detail += "; maximum gradient differs from the CPU's " + cs.Get("maximum_gradient");
+  }
+  return r;
+}
 } // namespace
 OBSCURA_KERNEL_CHECK("obscurance", CheckObscurance);
+OBSCURA_KERNEL_CHECK("obscurance-saliency", CheckObscuranceSaliency);
 OBSCURA_KERNEL_CHECK("obscurance-color", CheckObscuranceColor);
 } // namespace obscura::check

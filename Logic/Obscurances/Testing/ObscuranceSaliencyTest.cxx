@@ -6,6 +6,8 @@
 #include "obscuraTestVolumes.h"
 #include "obscuraViewpointSaliency.h"
 #include <gtest/gtest.h>
+#include <algorithm>
+#include <cstring>
 #include <random>
 
 using obscura::VolumeType;
@@ -14,10 +16,16 @@ using Saliency = itk::ObscuranceSaliencyImageFilter<>;
 namespace
 {
 VolumeType::Pointer
-RunSaliency(const VolumeType * o, int threads = 0)
+RunSaliency(const VolumeType * o, int threads = 0, bool kernels = false)
 {
   auto f = Saliency::New();
   f->SetInput(o);
+  if (kernels)
+  {
+    obscura::DeviceChoice device;
+    device.kernels = device.emulated = true;
+    f->SetDevice(device);
+  }
   if (threads > 0)
   {
     f->GetMultiThreader()->SetMaximumNumberOfThreads(threads);
@@ -98,6 +106,19 @@ TEST(ObscuranceSaliency, EqualsBruteForceRegression)
   // Every voxel is computed on its own: any thread count gives the same bits.
   const auto s1 = RunSaliency(o, 1), s3 = RunSaliency(o, 3);
   EXPECT_TRUE(std::equal(s1->GetBufferPointer(), s1->GetBufferPointer() + ref.size(), s3->GetBufferPointer()));
+}
+
+TEST(ObscuranceSaliency, TheCudaKernelEmulatedIsBitIdenticalToTheCpu)
+{
+  // Anisotropic (so the box differs per axis), small enough that most voxels touch the border.
+  std::mt19937                          rng(54);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  auto o = obscura_test::MakeVolume(13, 9, 7, 1.0, [&](int, int, int) { return u(rng); });
+  o->SetSpacing(itk::Vector<double, 3>(std::array<double, 3>{ 0.6, 1.0, 1.3 }.data()));
+  const VolumeType::Pointer cpu = RunSaliency(o), gpu = RunSaliency(o, 0, true);
+  const std::size_t         n = o->GetLargestPossibleRegion().GetNumberOfPixels();
+  EXPECT_EQ(0, std::memcmp(cpu->GetBufferPointer(), gpu->GetBufferPointer(), n * sizeof(float)));
+  EXPECT_EQ(*std::max_element(gpu->GetBufferPointer(), gpu->GetBufferPointer() + n), 1.0f);
 }
 
 TEST(ObscuranceSaliency, ClosedForms)
