@@ -71,6 +71,7 @@ ComputeObscurances(const VolumeType * volume, const Classification & classificat
   for (int c = 0; c < 3; ++c)
     ambient[c] = static_cast<float>(s.ambientColor[c]);
   filter->SetAmbientColor(ambient);
+  filter->SetDevice(s.device);
   Observe(filter, progress, "obscurances");
   filter->Update();
 
@@ -93,6 +94,7 @@ ComputeObscurances(const VolumeType * volume, const Classification & classificat
   {
     auto saliency = itk::ObscuranceSaliencyImageFilter<>::New();
     saliency->SetInput(out.obscurance);
+    saliency->SetDevice(s.device);
     Observe(saliency, progress, "saliency");
     saliency->Update();
     out.saliency = saliency->GetOutput();
