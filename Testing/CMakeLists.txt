@@ -67,6 +67,9 @@ add_custom_target(obscura_determinism_tests DEPENDS ${_determinism_tests})
 # module folder. test_package*.py install the build (cmake --install, cpack) and build against it: label package.
 file(GLOB _pytests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/Python/test_*.py)
 find_program(OBSCURA_CCACHE ccache)
+if(NOT OBSCURA_CCACHE)
+  set(OBSCURA_CCACHE "") # not "OBSCURA_CCACHE-NOTFOUND": the downstream build would take that for its launcher
+endif()
 # Each file runs once (py.<file>, which fails when any of its methods fails); each method is then its own ctest entry
 # (py.<file>.<Class>.<method>) that reads the file's recorded outcome, so a skipped method shows as skipped in ctest's
 # summary without running the file's class set-up once per method (obscura_unittest.py).

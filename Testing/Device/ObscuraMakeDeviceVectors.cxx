@@ -53,14 +53,21 @@ VectorSources::Ch2Slab()
     const auto                depth = region.GetSize(2);
     region.SetIndex(2, region.GetIndex(2) + static_cast<itk::IndexValueType>(depth / 2 - 6));
     region.SetSize(2, 12);
-    auto roi = itk::RegionOfInterestImageFilter<VolumeType, VolumeType>::New();
-    roi->SetInput(ch2);
-    roi->SetRegionOfInterest(region);
-    roi->Update();
-    m_Ch2Slab = roi->GetOutput();
-    m_Ch2Slab->DisconnectPipeline();
+    m_Ch2Slab = Crop(ch2, region);
   }
   return m_Ch2Slab;
+}
+
+VolumeType::Pointer
+Crop(const VolumeType * volume, const VolumeType::RegionType & region)
+{
+  auto roi = itk::RegionOfInterestImageFilter<VolumeType, VolumeType>::New();
+  roi->SetInput(volume);
+  roi->SetRegionOfInterest(region);
+  roi->Update();
+  VolumeType::Pointer crop = roi->GetOutput();
+  crop->DisconnectPipeline();
+  return crop;
 }
 
 VectorWriter::VectorWriter(std::string folder)

@@ -34,6 +34,10 @@ private:
   VolumeType::Pointer m_CtHalf, m_Ch2Slab;
 };
 
+/** The part of `volume` in `region` (its index and geometry kept), disconnected from the pipeline. */
+VolumeType::Pointer
+Crop(const VolumeType * volume, const VolumeType::RegionType & region);
+
 /** Writes arrays, grids and case files into the vector folder; keeps the total under the travel budget. */
 class VectorWriter
 {

@@ -2,7 +2,6 @@
  * \brief Vectors of the gradient kernel: 16 slices of CT_AVM at half resolution and the renderer's gradient
  * filter's output on them. */
 #include "itkCentralDifferenceGradientImageFilter.h"
-#include "itkRegionOfInterestImageFilter.h"
 #include "obscuraDeviceVectors.h"
 
 namespace obscura::device
@@ -16,11 +15,7 @@ MakeGradientVectors(VectorSources & sources, VectorWriter & out)
   auto                      region = ct->GetLargestPossibleRegion();
   region.SetIndex(2, 30);
   region.SetSize(2, 16);
-  auto roi = itk::RegionOfInterestImageFilter<VolumeType, VolumeType>::New();
-  roi->SetInput(ct);
-  roi->SetRegionOfInterest(region);
-  roi->Update();
-  const VolumeType::Pointer input = roi->GetOutput();
+  const VolumeType::Pointer input = Crop(ct, region);
   using Gradient = itk::CentralDifferenceGradientImageFilter<VolumeType>;
   Gradient::OutputImageType::Pointer gradient;
   const double                       ms = MedianMilliseconds([&] {

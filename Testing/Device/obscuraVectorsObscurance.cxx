@@ -5,7 +5,6 @@
  * (itk::ObscuranceSaliencyImageFilter, radius 2); the sphere's directions, the grid's matrices and the saliency's
  * regression pairs for the plain-array entries. */
 #include "itkObscuranceSaliencyImageFilter.h"
-#include "itkRegionOfInterestImageFilter.h"
 #include "itkVolumetricObscuranceImageFilter.h"
 #include "obscuraDeviceVectors.h"
 #include "obscuraRayGeometry.h"
@@ -86,11 +85,7 @@ MakeObscuranceVectors(VectorSources & sources, VectorWriter & out)
     auto region = ct->GetLargestPossibleRegion();
     region.SetIndex({ { 32, 28, 30 } });
     region.SetSize({ { 64, 64, 24 } });
-    auto roi = itk::RegionOfInterestImageFilter<VolumeType, VolumeType>::New();
-    roi->SetInput(ct);
-    roi->SetRegionOfInterest(region);
-    roi->Update();
-    const VolumeType::Pointer crop = roi->GetOutput();
+    const VolumeType::Pointer crop = Crop(ct, region);
     const float *             v = crop->GetBufferPointer();
     const std::size_t         n = crop->GetBufferedRegion().GetNumberOfPixels();
     Classification            tf;

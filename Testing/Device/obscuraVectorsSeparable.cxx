@@ -1,10 +1,9 @@
 /** \file
- * \brief Vectors of the separable and volumetric-AO kernels: CT_AVM at half resolution (the spatial importance,
- * R = 10) and a 20-slice crop of it (box minimum and maximum, box moments, four volumetric-AO settings, R = 5..10),
- * with the production filters' outputs on them; the ch2better slab for the size-scaled timings. 15.2 MiB of its own. */
+ * \brief Vectors of the separable and volumetric-AO kernels: a 20-slice crop of CT_AVM at half resolution (the
+ * spatial importance R = 10, box minimum and maximum, box moments, four volumetric-AO settings, R = 5..10), with the
+ * production filters' outputs on them; the ch2better slab for the size-scaled timings. 10.7 MiB of its own. */
 #include "itkBoxMeanVarianceImageFilter.h"
 #include "itkBoxMinimumMaximumImageFilter.h"
-#include "itkRegionOfInterestImageFilter.h"
 #include "itkSpatialImportanceImageFilter.h"
 #include "itkVolumetricAmbientOcclusionImageFilter.h"
 #include "obscuraDeviceVectors.h"
@@ -23,16 +22,23 @@ void
 MakeSeparableVectors(VectorSources & sources, VectorWriter & out)
 {
   const VolumeType::Pointer ct = sources.CtHalf();
-  const std::string         ctName = out.SharedVolume("ct-half", ct);
   const std::string         slab = out.SharedVolume("ch2-slab", sources.Ch2Slab());
 
-  // The spatial importance (the clamped Gaussian minus the input), R = 10 as in the thesis' table 7.1.
+  auto region = ct->GetLargestPossibleRegion();
+  region.SetIndex(2, 28);
+  region.SetSize(2, 20);
+  const VolumeType::Pointer crop = Crop(ct, region);
+  out.Volume("sep-ct-crop", crop);
+
+  // The spatial importance (the clamped Gaussian minus the input), R = 10 as in the thesis' table 7.1, on
+  // the crop: its 20 slices are narrower than the window, so the clamped ends are exercised on every line (and the
+  // reference costs a quarter of the half volume's under the 60 MiB budget).
   {
     using Filter = itk::SpatialImportanceImageFilter<VolumeType>;
     VolumeType::Pointer      delta;
     const double             ms = MedianMilliseconds([&] {
       auto f = Filter::New();
-      f->SetInput(ct);
+      f->SetInput(crop);
       f->SetRadius(10);
       f->Update();
       delta = f->GetOutput();
@@ -41,23 +47,13 @@ MakeSeparableVectors(VectorSources & sources, VectorWriter & out)
     out.Floats("sep-gaussian-taps-10", half.data(), half.size());
     out.Floats("sep-importance-10", delta->GetBufferPointer(), Voxels(delta));
     out.Case("spatial-importance",
-             { { "input", ctName },
+             { { "input", "sep-ct-crop" },
                { "slab", slab },
                { "radius", "10" },
                { "taps", "sep-gaussian-taps-10" },
                { "reference", "sep-importance-10" },
                { "cpu_ms", Exact(ms) } });
   }
-
-  auto region = ct->GetLargestPossibleRegion();
-  region.SetIndex(2, 28);
-  region.SetSize(2, 20);
-  auto roi = itk::RegionOfInterestImageFilter<VolumeType, VolumeType>::New();
-  roi->SetInput(ct);
-  roi->SetRegionOfInterest(region);
-  roi->Update();
-  const VolumeType::Pointer crop = roi->GetOutput();
-  out.Volume("sep-ct-crop", crop);
 
   {
     using Filter = itk::BoxMinimumMaximumImageFilter<VolumeType>;
