@@ -7,7 +7,6 @@
 #include "itkImageFileReader.h"
 #include "itkImageFileWriter.h"
 #include "itkImageIOFactory.h"
-#include "itkImageRegionConstIterator.h"
 #include "itk_zlib.h"
 
 #include <cerrno>
@@ -20,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <sys/stat.h>
@@ -278,9 +278,18 @@ ReadVolume(const std::string & path, const std::string & seriesUID, VolumeReadNo
   CheckVolumeHeader(io, path);
   VolumeType::Pointer volume = ReadVoxels<VolumeType>(io, path);
 
-  itk::SizeValueType nonFinite = 0;
-  for (itk::ImageRegionConstIterator<VolumeType> it(volume, volume->GetBufferedRegion()); !it.IsAtEnd(); ++it)
-    nonFinite += std::isfinite(it.Get()) ? 0 : 1;
+  // A float is NaN or infinite exactly when its exponent bits are all ones: a branch-free count the compiler
+  // vectorises (the iterator and std::isfinite cost 40 ms of CT_AVM's 0.19 s read).
+  static_assert(sizeof(float) == sizeof(std::uint32_t) && std::numeric_limits<float>::is_iec559);
+  const float *            voxels = volume->GetBufferPointer();
+  const itk::SizeValueType count = volume->GetBufferedRegion().GetNumberOfPixels();
+  itk::SizeValueType       nonFinite = 0;
+  for (itk::SizeValueType i = 0; i < count; ++i)
+  {
+    std::uint32_t bits;
+    std::memcpy(&bits, voxels + i, sizeof(bits));
+    nonFinite += (bits & 0x7f800000u) == 0x7f800000u;
+  }
   if (nonFinite > 0)
     throw Error(path, "has " + std::to_string(nonFinite) + " NaN or infinite voxels");
   return volume;

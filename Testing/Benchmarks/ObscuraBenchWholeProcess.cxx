@@ -366,7 +366,7 @@ main(int argc, char ** argv)
   const std::string sceneFile = dir + "/scene.json";
   std::ofstream(sceneFile) << json{
     { "name", "whole-process bench" },
-    { "volume", ct },
+    { "volume", std::filesystem::absolute(ct).string() }, // a scene's relative paths are the scene file's
     { "transferFunction", "CT-Angio" },
     { "render", { { "size", { 512, 512 } } } },
     { "effects", { "shading" } },
