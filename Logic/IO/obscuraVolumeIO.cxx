@@ -107,6 +107,137 @@ ReadVoxels(itk::ImageIOBase * io, const std::string & path)
   return reader->GetOutput();
 }
 
+/** A NIfTI-1 header field at `offset` (native byte order: the caller checked sizeof_hdr). */
+template <class T>
+T
+NiftiField(const char * header, std::size_t offset)
+{
+  T value;
+  std::memcpy(&value, header + offset, sizeof(T));
+  return value;
+}
+
+/** Inflates `count` voxels of type T from `file` (at the voxels) and converts them to float as ITK's NIfTI reader
+ * does: a plain cast, or with a rescale (its MustRescale) float(double(float(v)) * slope + intercept), its
+ * RescaleFunction after its cast to float, to the bit. `end` is the offset the last voxel ends at. */
+template <class T>
+void
+InflateNiftiVoxels(gzFile file, const std::string & path, std::uint64_t end, std::size_t count, bool rescale,
+                   double slope, double intercept, float * __restrict out)
+{
+  std::vector<T> values(count);
+  char *         bytes = reinterpret_cast<char *>(values.data());
+  for (std::size_t done = 0, total = count * sizeof(T); done < total;)
+  {
+    const int n = gzread(file, bytes + done, static_cast<unsigned>(std::min<std::size_t>(total - done, 1u << 30)));
+    if (n <= 0)
+      throw Error(path,
+                  "is truncated: " + std::to_string(end - total + done) + " bytes where the header needs " +
+                    std::to_string(end));
+    done += static_cast<std::size_t>(n);
+  }
+  const T * __restrict v = values.data();
+  if (!rescale)
+    for (std::size_t i = 0; i < count; ++i)
+      out[i] = static_cast<float>(v[i]);
+  else
+    for (std::size_t i = 0; i < count; ++i)
+      out[i] = static_cast<float>(static_cast<double>(static_cast<float>(v[i])) * slope + intercept);
+}
+
+/** The voxels of a single-file NIfTI-1 volume (.nii, .nii.gz) in the machine's byte order, inflated once into the
+ * file's own type and converted once into the volume; the geometry is ITK's reader's. ITK's path makes a second
+ * pass over the float volume for the rescale (about 60 ms of CT_AVM's read). Null for anything else (NIfTI-2,
+ * byte-swapped, a .hdr/.img pair, types other than 8- and 16-bit integers and float): those take ITK's path. */
+VolumeType::Pointer
+ReadNifti1Voxels(itk::ImageIOBase * io, const std::string & path)
+{
+  if (!HasExtension(path, ".nii") && !HasExtension(path, ".nii.gz"))
+    return nullptr;
+  gzFile file = gzopen(path.c_str(), "rb");
+  if (!file)
+    return nullptr;
+  struct Closer
+  {
+    gzFile f;
+    ~Closer() { gzclose(f); }
+  } closer{ file };
+  char header[352];
+  if (gzread(file, header, sizeof(header)) != static_cast<int>(sizeof(header)) ||
+      NiftiField<std::int32_t>(header, 0) != 348 || std::memcmp(header + 344, "n+1", 4) != 0)
+    return nullptr;
+  const auto   datatype = NiftiField<std::int16_t>(header, 70);
+  const double voxOffset = NiftiField<float>(header, 108);
+  const double slope = NiftiField<float>(header, 112), intercept = NiftiField<float>(header, 116);
+  // Types whose every value a float holds (ITK converts them to float before its rescale, so float(v) is its
+  // first step too); the wider integers and doubles, which ITK rescales in double, take ITK's path.
+  std::size_t bytes = 0;
+  switch (datatype)
+  {
+    case 2:   // uint8
+    case 256: // int8
+      bytes = 1;
+      break;
+    case 4:   // int16
+    case 512: // uint16
+      bytes = 2;
+      break;
+    case 16: // float32
+      bytes = 4;
+      break;
+    default:
+      return nullptr;
+  }
+  if (!(voxOffset >= 352.0) || voxOffset != std::floor(voxOffset))
+    return nullptr;
+
+  auto reader = itk::ImageFileReader<VolumeType>::New();
+  reader->SetFileName(path);
+  reader->SetImageIO(io);
+  try
+  {
+    reader->UpdateOutputInformation();
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw Error(path, "cannot read header: " + ItkErrorLine(e));
+  }
+  auto volume = VolumeType::New();
+  volume->CopyInformation(reader->GetOutput());
+  volume->SetMetaDataDictionary(reader->GetOutput()->GetMetaDataDictionary());
+  volume->SetRegions(reader->GetOutput()->GetLargestPossibleRegion());
+  volume->Allocate();
+  const std::size_t count = volume->GetLargestPossibleRegion().GetNumberOfPixels();
+
+  // The voxels follow the header at vox_offset (gzseek inflates up to it on a .gz).
+  if (gzseek(file, static_cast<z_off_t>(voxOffset), SEEK_SET) != static_cast<z_off_t>(voxOffset))
+    throw Error(path, "is truncated: no voxels after the header");
+  // ITK's MustRescale: a slope that is neither 0 nor (with a zero intercept) 1.
+  const double        eps = std::numeric_limits<double>::epsilon();
+  const bool          rescale = std::abs(slope) > eps && (std::abs(slope - 1.0) > eps || std::abs(intercept) > eps);
+  const std::uint64_t end = static_cast<std::uint64_t>(voxOffset) + count * bytes;
+  float *             out = volume->GetBufferPointer();
+  switch (datatype)
+  {
+    case 2:
+      InflateNiftiVoxels<std::uint8_t>(file, path, end, count, rescale, slope, intercept, out);
+      break;
+    case 256:
+      InflateNiftiVoxels<std::int8_t>(file, path, end, count, rescale, slope, intercept, out);
+      break;
+    case 4:
+      InflateNiftiVoxels<std::int16_t>(file, path, end, count, rescale, slope, intercept, out);
+      break;
+    case 512:
+      InflateNiftiVoxels<std::uint16_t>(file, path, end, count, rescale, slope, intercept, out);
+      break;
+    default:
+      InflateNiftiVoxels<float>(file, path, end, count, rescale, slope, intercept, out);
+      break;
+  }
+  return volume;
+}
+
 /** The ISIZE field of a gzip file (its last four bytes, little-endian), or nothing for a file that is not gzip. */
 std::optional<std::uint32_t>
 GzipTrailerSize(const std::string & path)
@@ -276,10 +407,12 @@ ReadVolume(const std::string & path, const std::string & seriesUID, VolumeReadNo
     CheckDicomFilesParse({ path });
   itk::ImageIOBase::Pointer io = ReadImageHeader(path);
   CheckVolumeHeader(io, path);
-  VolumeType::Pointer volume = ReadVoxels<VolumeType>(io, path);
+  VolumeType::Pointer volume = ReadNifti1Voxels(io, path);
+  if (!volume)
+    volume = ReadVoxels<VolumeType>(io, path);
 
   // A float is NaN or infinite exactly when its exponent bits are all ones: a branch-free count the compiler
-  // vectorises (the iterator and std::isfinite cost 40 ms of CT_AVM's 0.19 s read).
+  // vectorises (the iterator and std::isfinite cost about 25 ms of CT_AVM's 0.2 s read).
   static_assert(sizeof(float) == sizeof(std::uint32_t) && std::numeric_limits<float>::is_iec559);
   const float *            voxels = volume->GetBufferPointer();
   const itk::SizeValueType count = volume->GetBufferedRegion().GetNumberOfPixels();

@@ -7,7 +7,9 @@
 #include "obscuraVolumeIO.h"
 
 #include "itkImageFileReader.h"
+#include "itkImageFileWriter.h"
 #include "itkImageRegionConstIterator.h"
+#include "itk_zlib.h"
 
 #include <gtest/gtest.h>
 
@@ -102,7 +104,114 @@ ExpectSameVoxels(const TImage * a, const TImage * b)
     differ += a->GetBufferPointer()[i] == b->GetBufferPointer()[i] ? 0 : 1;
   EXPECT_EQ(differ, 0u);
 }
+/** ITK's own reader, the reference the NIfTI-1 path of ReadVolume equals to the bit. */
+VolumeType::Pointer
+ItkRead(const std::string & path)
+{
+  auto reader = itk::ImageFileReader<VolumeType>::New();
+  reader->SetFileName(path);
+  reader->Update();
+  return reader->GetOutput();
+}
+
+/** `v` as a NIfTI-1 file of pixel type TPixel (values v * gain + offset), written by ITK. */
+template <class TPixel>
+std::string
+WriteNiftiAs(const VolumeType * v, const std::string & path, double gain, double offset)
+{
+  using Image = itk::Image<TPixel, 3>;
+  auto image = Image::New();
+  image->CopyInformation(v);
+  image->SetRegions(v->GetLargestPossibleRegion());
+  image->Allocate();
+  for (itk::SizeValueType i = 0; i < v->GetBufferedRegion().GetNumberOfPixels(); ++i)
+    image->GetBufferPointer()[i] = static_cast<TPixel>(v->GetBufferPointer()[i] * gain + offset);
+  auto writer = itk::ImageFileWriter<Image>::New();
+  writer->SetInput(image);
+  writer->SetFileName(path);
+  writer->Update();
+  return path;
+}
+
+/** Sets scl_slope and scl_inter of a NIfTI-1 file (.nii) into `dir`/`name`.nii, and its gzip into
+ * `dir`/gz/`name`.nii.gz (apart: an x.nii beside x.nii.gz is refused as ambiguous). Returns both paths. */
+std::pair<std::string, std::string>
+WithScaling(const std::string & nii, float slope, float intercept, const std::string & dir, const std::string & name)
+{
+  std::string bytes = ReadBytes(nii);
+  std::memcpy(&bytes[112], &slope, 4);
+  std::memcpy(&bytes[116], &intercept, 4);
+  const std::string plain = dir + "/" + name + ".nii", gzipped = dir + "/gz/" + name + ".nii.gz";
+  WriteBytes(plain, bytes);
+  fs::create_directories(dir + "/gz");
+  gzFile gz = gzopen(gzipped.c_str(), "wb");
+  gzwrite(gz, bytes.data(), static_cast<unsigned>(bytes.size()));
+  gzclose(gz);
+  return { plain, gzipped };
+}
+
+void
+ExpectItksReading(const std::string & path)
+{
+  SCOPED_TRACE(path);
+  const VolumeType::Pointer ours = ReadVolume(path), itks = ItkRead(path);
+  ExpectSameGeometry<VolumeType>(ours, itks, 0.0);
+  ExpectSameVoxels<VolumeType>(ours, itks);
+}
 } // namespace
+
+TEST(VolumeIO, NiftiVoxelsAreItksForEveryTypeAndScaling)
+{
+  // ReadVolume inflates 8- and 16-bit integer and float NIfTI-1 voxels itself (one pass instead of ITK's two);
+  // the wider types take ITK's path. Either way the volume must be ITK's to the bit, rescaled or not (a zero
+  // slope means none; a slope of 1 with an intercept is a rescale).
+  const std::string                                      dir = Scratch("nifti-types");
+  const VolumeType::Pointer                              v = ReadVolume(kKmeansT1);
+  const std::vector<std::pair<std::string, std::string>> files{
+    { "uint8", WriteNiftiAs<std::uint8_t>(v, dir + "/u8.nii", 1.0, 0.0) },
+    { "int8", WriteNiftiAs<std::int8_t>(v, dir + "/s8.nii", 0.5, -64.0) },
+    { "int16", WriteNiftiAs<std::int16_t>(v, dir + "/s16.nii", 117.0, -15000.0) },
+    { "uint16", WriteNiftiAs<std::uint16_t>(v, dir + "/u16.nii", 250.0, 7.0) },
+    { "float", WriteNiftiAs<float>(v, dir + "/f32.nii", 1.0 / 3.0, 0.1) },
+    { "int32", WriteNiftiAs<std::int32_t>(v, dir + "/s32.nii", 65537.0, -3.0) },
+    { "double", WriteNiftiAs<double>(v, dir + "/f64.nii", 1.0 / 7.0, 0.0) },
+  };
+  const std::vector<std::pair<float, float>> scalings{ { 0.0f, 0.0f },      { 1.0f, 0.0f },   { 1.0f, -7.5f },
+                                                       { 2.208627f, 0.0f }, { 0.37f, 100.f }, { -3.0f, 1.0f } };
+  for (const auto & [type, nii] : files)
+    for (std::size_t k = 0; k < scalings.size(); ++k)
+    {
+      SCOPED_TRACE(type + " scaling " + std::to_string(k));
+      const auto [plain, gzipped] =
+        WithScaling(nii, scalings[k].first, scalings[k].second, dir, type + std::to_string(k));
+      ExpectItksReading(plain);
+      ExpectItksReading(gzipped);
+    }
+  // The rescale happened where it should: uint8 at slope 2.208627 is not the plain values (at the brightest voxel).
+  const float *     first = v->GetBufferPointer();
+  const std::size_t brightest = std::max_element(first, first + v->GetBufferedRegion().GetNumberOfPixels()) - first;
+  const VolumeType::Pointer scaled = ReadVolume(dir + "/gz/uint83.nii.gz");
+  EXPECT_GT(first[brightest], 0.0f);
+  EXPECT_EQ(scaled->GetBufferPointer()[brightest], static_cast<float>(double(first[brightest]) * double(2.208627f)));
+}
+
+TEST(VolumeIO, RealNiftiFilesAreReadAsItkReadsThem)
+{
+  // CT_AVM is uint8 with scl_slope 2.21; the mricron templates are uint8 without a slope.
+  std::vector<std::string> paths{ kKmeansT1 };
+  for (const std::string name : { "CT_AVM.nii.gz", "MR_Gd.nii.gz", "chris_MRA.nii.gz" })
+    paths.push_back(obscura_test::kSharedData + "/" + name);
+  for (const std::string name : { "ch2.nii.gz", "ch2better.nii.gz", "ch2bet.nii.gz" })
+    paths.push_back(obscura_test::kMricronData + "/" + name);
+  int read = 0;
+  for (const std::string & path : paths)
+    if (fs::exists(path))
+    {
+      ExpectItksReading(path);
+      ++read;
+    }
+  EXPECT_GE(read, 1);
+}
 
 TEST(VolumeIO, ReadsNiftiWithKnownGeometryAndValues)
 {
