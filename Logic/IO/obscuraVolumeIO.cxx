@@ -88,23 +88,35 @@ CheckVolumeHeader(const itk::ImageIOBase * io, const std::string & path)
   }
 }
 
-/** Reads the voxels through an ImageIO whose header is already read, turning ITK's exceptions into one line. */
+/** ITK's reader of `path` through an ImageIO whose header is already read, run to the voxels or only to the output's
+ * geometry, ITK's exceptions turned into one line. */
 template <class TImage>
-typename TImage::Pointer
-ReadVoxels(itk::ImageIOBase * io, const std::string & path)
+typename itk::ImageFileReader<TImage>::Pointer
+RunItkReader(itk::ImageIOBase * io, const std::string & path, bool voxels)
 {
   auto reader = itk::ImageFileReader<TImage>::New();
   reader->SetFileName(path);
   reader->SetImageIO(io);
   try
   {
-    reader->Update();
+    if (voxels)
+      reader->Update();
+    else
+      reader->UpdateOutputInformation();
   }
   catch (const itk::ExceptionObject & e)
   {
-    throw Error(path, "cannot read voxels: " + ItkErrorLine(e));
+    throw Error(path, std::string(voxels ? "cannot read voxels: " : "cannot read header: ") + ItkErrorLine(e));
   }
-  return reader->GetOutput();
+  return reader;
+}
+
+/** Reads the voxels through an ImageIO whose header is already read. */
+template <class TImage>
+typename TImage::Pointer
+ReadVoxels(itk::ImageIOBase * io, const std::string & path)
+{
+  return RunItkReader<TImage>(io, path, true)->GetOutput();
 }
 
 /** A NIfTI-1 header field at `offset` (native byte order: the caller checked sizeof_hdr). */
@@ -191,18 +203,8 @@ ReadNifti1Voxels(itk::ImageIOBase * io, const std::string & path)
   if (!(voxOffset >= 352.0) || voxOffset != std::floor(voxOffset))
     return nullptr;
 
-  auto reader = itk::ImageFileReader<VolumeType>::New();
-  reader->SetFileName(path);
-  reader->SetImageIO(io);
-  try
-  {
-    reader->UpdateOutputInformation();
-  }
-  catch (const itk::ExceptionObject & e)
-  {
-    throw Error(path, "cannot read header: " + ItkErrorLine(e));
-  }
-  auto volume = VolumeType::New();
+  const auto reader = RunItkReader<VolumeType>(io, path, false); // the geometry, as ITK's reader gives it
+  auto       volume = VolumeType::New();
   volume->CopyInformation(reader->GetOutput());
   volume->SetMetaDataDictionary(reader->GetOutput()->GetMetaDataDictionary());
   volume->SetRegions(reader->GetOutput()->GetLargestPossibleRegion());
