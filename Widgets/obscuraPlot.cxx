@@ -65,6 +65,16 @@ Plotted(double v, bool log, const std::string & path, const std::string & what)
   return log ? std::log10(v) : v;
 }
 
+/** `text` as PLplot draws it literally: '#' starts PLplot's escape sequences ("#1" would eat "#15"), "##" is one. */
+std::string
+PlotText(const std::string & text)
+{
+  std::string out;
+  for (char c : text)
+    out += c == '#' ? std::string("##") : std::string(1, c);
+  return out;
+}
+
 /** Opens PLplot's SVG device on `file` with the style's page, colours and font. */
 void
 BeginPage(const std::string & file)
@@ -154,10 +164,10 @@ DrawAxes(const Range & x, const Range & y, bool logX, bool logY, const std::stri
   plwidth(1.5);
   plbox(logX ? "bcstl" : "bcnst", 0.0, 0, logY ? "bcstl" : "bcnstv", 0.0, 0);
   plschr(0.0, 1.15);
-  plmtex("b", 3.0, 0.5, 0.5, xLabel.c_str());
-  plmtex("l", 5.2, 0.5, 0.5, yLabel.c_str());
+  plmtex("b", 3.0, 0.5, 0.5, PlotText(xLabel).c_str());
+  plmtex("l", 5.2, 0.5, 0.5, PlotText(yLabel).c_str());
   plschr(0.0, 1.2);
-  plmtex("t", 1.5, 0.5, 0.5, title.c_str());
+  plmtex("t", 1.5, 0.5, 0.5, PlotText(title).c_str());
   plschr(0.0, 1.0);
 }
 
@@ -196,19 +206,24 @@ void
 DrawLegend(const std::vector<std::string> & names, const std::vector<PLINT> & colours,
            const std::vector<PLINT> & styles, const std::vector<std::string> & notes)
 {
-  const PLINT               n = static_cast<PLINT>(names.size() + notes.size());
+  const PLINT              n = static_cast<PLINT>(names.size() + notes.size());
+  std::vector<std::string> escaped;
+  for (const std::string & t : names)
+    escaped.push_back(PlotText(t));
+  for (const std::string & t : notes)
+    escaped.push_back(PlotText(t));
   std::vector<const char *> text;
   std::vector<PLINT>        opts, lineColours, lineStyles;
   for (std::size_t i = 0; i < names.size(); ++i)
   {
-    text.push_back(names[i].c_str());
+    text.push_back(escaped[i].c_str());
     opts.push_back(PL_LEGEND_LINE);
     lineColours.push_back(colours[i]);
     lineStyles.push_back(styles[i]);
   }
-  for (const std::string & note : notes)
+  for (std::size_t i = 0; i < notes.size(); ++i)
   {
-    text.push_back(note.c_str());
+    text.push_back(escaped[names.size() + i].c_str());
     opts.push_back(PL_LEGEND_NONE);
     lineColours.push_back(kInk);
     lineStyles.push_back(1);
@@ -392,14 +407,31 @@ WriteParetoPlot(const std::string & path, const std::string & title, const std::
     colours.push_back(kInk);
     styles.push_back(3);
     const auto [perX, perY] = MillimetresPerUnit();
-    // Labels beside their markers, on the side with room, moved up or down off the labels already placed.
+    // Labels beside their markers, inside the plot box and off the other labels and markers: the first free place
+    // of right, left (the side with more room first), then above and below, each moved up or down in line steps.
     struct Box
     {
       double x0, x1, y0, y1; // mm
+      bool
+      Overlaps(const Box & o) const
+      {
+        return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1;
+      }
     };
+    const Box        frame{ xr.lo * perX, xr.hi * perX, yr.lo * perY, yr.hi * perY };
+    constexpr double kGap = 1.8; // mm: the space between a marker and its label
+    // A marker's half width in mm: the disc and its edge, or the default's ring.
+    auto halfWidth = [&](std::size_t i) { return points[i].isDefault ? 3.4 : 1.8; };
+    // A character's width per height in the browser's sans-serif, measured on the rendered charts (0.74 for
+    // labels like "b_gaussian_std_erf"); PLplot 5.15 cannot measure SVG text (no plstrl).
+    constexpr double kCharWidth = 0.76;
     std::vector<Box> placed;
-    const double     middle = 0.5 * (xr.lo + xr.hi);
-    std::size_t      unordered = 0; // lone settings take the palette's colours after the series'
+    for (std::size_t i = 0; i < points.size(); ++i)
+      placed.push_back({ px[i] * perX - halfWidth(i),
+                         px[i] * perX + halfWidth(i),
+                         py[i] * perY - halfWidth(i),
+                         py[i] * perY + halfWidth(i) });
+    std::size_t unordered = 0; // lone settings take the palette's colours after the series'
     for (std::size_t i = 0; i < points.size(); ++i)
     {
       plcol0(DataColour(points[i].series < 0 ? seriesNames.size() + unordered++ : std::size_t(points[i].series)));
@@ -415,23 +447,68 @@ WriteParetoPlot(const std::string & path, const std::string & title, const std::
         plwidth(2.0);
         Marker(px[i], py[i], 3.0, false);
       }
-      const bool   left = px[i] > middle && points[i].label.size() > 6;
-      const double width = 2.2 * points[i].label.size(), height = 4.4;
-      const double ax = px[i] * perX + (left ? -3.6 - width : 3.6), ay = py[i] * perY - 0.5 * height;
-      double       shift = 0.0;
-      for (double tryShift : { 0.0, 4.5, -4.5, 9.0, -9.0, 13.5, -13.5 })
-      {
-        shift = tryShift;
-        const Box b{ ax, ax + width, ay + shift, ay + shift + height };
-        if (std::none_of(placed.begin(), placed.end(), [&](const Box & o) {
-              return b.x0 < o.x1 && o.x0 < b.x1 && b.y0 < o.y1 && o.y0 < b.y1;
-            }))
-          break;
-      }
-      placed.push_back({ ax, ax + width, ay + shift, ay + shift + height });
       plschr(0.0, 0.8);
-      plptex(
-        px[i] + (left ? -3.6 : 3.6) / perX, py[i] + shift / perY, 1.0, 0.0, left ? 1.0 : 0.0, points[i].label.c_str());
+      const std::string text = PlotText(points[i].label);
+      PLFLT             defaultHeight = 0, height = 0;
+      plgchr(&defaultHeight, &height);
+      const double width = kCharWidth * height * double(points[i].label.size()), lineHeight = 1.6 * height;
+      const double mx = px[i] * perX, my = py[i] * perY;
+      const bool   rightFirst = frame.x1 - mx >= mx - frame.x0;
+      // Candidate left edges: beside the marker on either side, or centred over it (clamped into the frame).
+      const double beside[2] = { mx + halfWidth(i) + kGap, mx - halfWidth(i) - kGap - width };
+      const double centred = std::clamp(mx - 0.5 * width, frame.x0, std::max(frame.x0, frame.x1 - width));
+      std::vector<std::pair<double, double>> candidates; // (left edge, vertical shift of the text's centre)
+      // Nearest first: beside on level, then centred just above or below, then each a line further away.
+      for (int step = 0; step <= 3; ++step)
+      {
+        for (double sign : { 1.0, -1.0 })
+        {
+          if (step == 0 && sign < 0.0)
+            continue;
+          candidates.emplace_back(beside[rightFirst ? 0 : 1], sign * step * lineHeight);
+          candidates.emplace_back(beside[rightFirst ? 1 : 0], sign * step * lineHeight);
+        }
+        for (double sign : { 1.0, -1.0 })
+          candidates.emplace_back(centred, sign * (halfWidth(i) + (step + 0.5) * lineHeight));
+      }
+      auto boxAt = [&](const std::pair<double, double> & c) {
+        return Box{ c.first, c.first + width, my + c.second - 0.5 * lineHeight, my + c.second + 0.5 * lineHeight };
+      };
+      // Inside the frame; a label wider than the frame may run past its right edge from its left one.
+      auto inside = [&](const Box & b) {
+        return b.y0 >= frame.y0 && b.y1 <= frame.y1 && b.x0 >= frame.x0 && (b.x1 <= frame.x1 || b.x0 <= frame.x0);
+      };
+      auto freeOf = [&](const Box & b) {
+        for (std::size_t k = 0; k < placed.size(); ++k)
+          if (k != i && b.Overlaps(placed[k]))
+            return false;
+        return true;
+      };
+      // The first free place inside the frame; else the first inside it; else the preferred side.
+      std::pair<double, double> chosen = candidates.front();
+      auto                      found = std::find_if(
+        candidates.begin(), candidates.end(), [&](const auto & c) { return inside(boxAt(c)) && freeOf(boxAt(c)); });
+      if (found == candidates.end())
+        found = std::find_if(candidates.begin(), candidates.end(), [&](const auto & c) { return inside(boxAt(c)); });
+      if (found != candidates.end())
+        chosen = *found;
+      const Box label = boxAt(chosen);
+      placed.push_back(label);
+      plptex(chosen.first / perX, py[i] + chosen.second / perY, 1.0, 0.0, 0.0, text.c_str());
+      // A label moved off its marker's level gets a thin leader from the marker's edge to the label's nearest point,
+      // so it cannot be read as a neighbour's.
+      if (chosen.second != 0.0)
+      {
+        const double tx = std::clamp(mx, label.x0, label.x1), ty = std::clamp(my, label.y0, label.y1);
+        const double dx = tx - mx, dy = ty - my, length = std::hypot(dx, dy);
+        if (length > halfWidth(i) + 0.5)
+        {
+          PLFLT lx[2] = { (mx + dx * halfWidth(i) / length) / perX, tx / perX };
+          PLFLT ly[2] = { (my + dy * halfWidth(i) / length) / perY, ty / perY };
+          plwidth(0.6);
+          plline(2, lx, ly);
+        }
+      }
       plschr(0.0, 1.0);
     }
     std::vector<std::string> notes;

@@ -9,22 +9,15 @@
 #include <random>
 #include <sstream>
 
-TEST(Plot, WritesAnSvgWithItsLabelsAndLegend)
+namespace
 {
-  const std::string path = obscura_test::TempDir() + "/plot.svg";
-  std::filesystem::remove(path);
-  obscura::WriteLinePlot(
-    path,
-    "AO error against run time",
-    "seconds",
-    "mean |AO - reference|",
-    { { "CT_AVM", { 0.5, 1.5, 5.4 }, { 0.28, 0.18, 0.10 } }, { "ch2", { 0.3, 0.9, 3.5 }, { 0.36, 0.23, 0.13 } } },
-    true,
-    true);
+/** The SVG at `path` with PLplot's character references (&#x63;) decoded, so its text can be searched. */
+std::string
+DecodedSvg(const std::string & path)
+{
   std::ifstream     in(path);
   std::stringstream text;
   text << in.rdbuf();
-  // PLplot writes text as character references (&#x63;): decode them before looking for the labels.
   std::string       svg;
   const std::string raw = text.str();
   for (std::size_t i = 0; i < raw.size(); ++i)
@@ -38,6 +31,23 @@ TEST(Plot, WritesAnSvgWithItsLabelsAndLegend)
     else
       svg += raw[i];
   }
+  return svg;
+}
+} // namespace
+
+TEST(Plot, WritesAnSvgWithItsLabelsAndLegend)
+{
+  const std::string path = obscura_test::TempDir() + "/plot.svg";
+  std::filesystem::remove(path);
+  obscura::WriteLinePlot(
+    path,
+    "AO error against run time",
+    "seconds",
+    "mean |AO - reference|",
+    { { "CT_AVM", { 0.5, 1.5, 5.4 }, { 0.28, 0.18, 0.10 } }, { "ch2", { 0.3, 0.9, 3.5 }, { 0.36, 0.23, 0.13 } } },
+    true,
+    true);
+  const std::string svg = DecodedSvg(path);
   EXPECT_NE(svg.find("<svg"), std::string::npos);
   for (const char * label : { "AO error against run time", "seconds", "CT_AVM", "ch2" })
     EXPECT_NE(svg.find(label), std::string::npos) << label;
@@ -120,4 +130,19 @@ TEST(Plot, ParetoPlotRefusesWhatItCannotDrawAndLeavesNothing)
                            { "by viewpoints" },
                            { { "12", 0.5, 0.04, 0 }, { "42", 1.5, 0.01, 0, true }, { "gauss", 0.7, 0.02 } });
   EXPECT_TRUE(std::filesystem::exists(path));
+}
+
+TEST(Plot, TextIsDrawnLiterallyWithPlplotsEscapeCharacter)
+{
+  // '#' is PLplot's escape character: "(before #15)" came out as "(before 5)" until labels were escaped.
+  const std::string path = obscura_test::TempDir() + "/escaped-plot.svg";
+  std::filesystem::remove(path);
+  std::vector<obscura::ParetoPoint> points(3);
+  points[0] = { "a_cdf_reconstruction+tie_mass_box_ends (before #15)", 0.66, 0.0104, -1, false };
+  points[1] = { "b_gaussian_std_erf+tie_mass", 0.56, 0.0091, -1, false };
+  points[2] = { "c #2", 0.45, 0.0090, -1, true };
+  obscura::WriteParetoPlot(path, "issue #17 chart", "error #1", {}, points);
+  const std::string svg = DecodedSvg(path);
+  for (const char * text : { "(before #15)", "c #2", "issue #17 chart", "error #1" })
+    EXPECT_NE(svg.find(text), std::string::npos) << text;
 }
