@@ -46,12 +46,15 @@ foreach(_src ${_tests})
   target_include_directories(${_name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/Cxx ${_test_dirs})
   target_link_libraries(${_name} PRIVATE ${_links} GTest::gtest GTest::gtest_main)
   # *AcceptanceTest.cxx: whole jobs on real data, run in the Release build only (not under the sanitizers' -L unit).
+  # COST orders ctest -j's start: a long test started last runs alone at the end (seconds on a 2-core machine).
   set(_label unit)
+  set(_cost 1)
   if(_name MATCHES "AcceptanceTest$")
     set(_label acceptance)
+    set(_cost 60)
   endif()
   gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 120
-    PROPERTIES LABELS ${_label} ENVIRONMENT "OBSCURA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+    PROPERTIES LABELS ${_label} COST ${_cost} ENVIRONMENT "OBSCURA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
   list(APPEND _unit_tests ${_name})
   # The executables holding thread-count determinism tests, for the ThreadSanitizer build.
   file(STRINGS ${_src} _determinism REGEX "${OBSCURA_DETERMINISM_TESTS}")
@@ -102,6 +105,14 @@ foreach(_py ${_pytests})
     endif()
   endforeach()
 endforeach()
+# The long Python files, started first (their seconds on a 2-core machine; see COST above).
+foreach(_long study_corpus:240 module_descriptions:70 accuracy_screenshot:40 real_data_modules:36 device_visibility:30
+    package_deb:30 snakemake_workflow:23 device_obscurance:20 device_separable:20 package_install:18)
+  string(REPLACE ":" ";" _long ${_long})
+  list(GET _long 0 _file)
+  list(GET _long 1 _seconds)
+  set_tests_properties(py.test_${_file} PROPERTIES COST ${_seconds})
+endforeach()
 # The two package tests both run the install step; one at a time.
 set_tests_properties(py.test_package_install py.test_package_deb PROPERTIES RESOURCE_LOCK obscura_install TIMEOUT 300)
 
@@ -126,7 +137,7 @@ target_include_directories(ObscuraMakeDeviceVectors PRIVATE ${CMAKE_CURRENT_BINA
 target_link_libraries(ObscuraMakeDeviceVectors PRIVATE ObscuraWidgets)
 set(_device_vectors ${CMAKE_BINARY_DIR}/device-vectors)
 add_test(NAME cuda.vectors COMMAND ObscuraMakeDeviceVectors ${_device_vectors})
-set_tests_properties(cuda.vectors PROPERTIES FIXTURES_SETUP device_vectors SKIP_RETURN_CODE 77 TIMEOUT 900
+set_tests_properties(cuda.vectors PROPERTIES FIXTURES_SETUP device_vectors SKIP_RETURN_CODE 77 TIMEOUT 900 COST 20
   LABELS "cuda-emulated;cuda")
 file(GLOB _check_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cuda/check/obscuraCheck*.cxx)
 foreach(_src ${_check_sources})

@@ -32,6 +32,8 @@ enum : PLINT
   kFirstData = 3
 };
 
+constexpr PLINT kDashed = 3; // PLplot's line style 3 (long dashes): the Pareto front and reference curves
+
 PLINT
 DataColour(std::size_t i)
 {
@@ -304,18 +306,28 @@ WriteLinePlot(const std::string & path, const std::string & title, const std::st
     DrawAxes(x.Padded(0.04, 0.04), y.Padded(0.06, 0.06), logX, logY, xLabel, yLabel, title);
     std::vector<std::string> names;
     std::vector<PLINT>       colours, styles;
+    // The solid curves first, then the references over them in dashed ink (a palette colour over a neighbouring
+    // palette colour reads as one line at page size); the legend keeps the given order.
+    const auto colour = [&](std::size_t s) { return series[s].reference ? PLINT(kInk) : DataColour(s); };
+    for (bool references : { false, true })
+      for (std::size_t s = 0; s < series.size(); ++s)
+        if (series[s].reference == references)
+        {
+          plcol0(colour(s));
+          plwidth(2.0);
+          pllsty(references ? kDashed : 1);
+          plline(static_cast<PLINT>(xs[s].size()), xs[s].data(), ys[s].data());
+          pllsty(1);
+          // Dots only where they can be told apart; a long curve is its line.
+          if (xs[s].size() <= 40)
+            for (std::size_t i = 0; i < xs[s].size(); ++i)
+              Marker(xs[s][i], ys[s][i], 1.0, true);
+        }
     for (std::size_t s = 0; s < series.size(); ++s)
     {
-      plcol0(DataColour(s));
-      plwidth(2.0);
-      plline(static_cast<PLINT>(xs[s].size()), xs[s].data(), ys[s].data());
-      // Dots only where they can be told apart; a long curve is its line.
-      if (xs[s].size() <= 40)
-        for (std::size_t i = 0; i < xs[s].size(); ++i)
-          Marker(xs[s][i], ys[s][i], 1.0, true);
       names.push_back(series[s].name);
-      colours.push_back(DataColour(s));
-      styles.push_back(1);
+      colours.push_back(colour(s));
+      styles.push_back(series[s].reference ? kDashed : 1);
     }
     DrawLegend(names, colours, styles, {});
     plend();
@@ -399,13 +411,13 @@ WriteParetoPlot(const std::string & path, const std::string & title, const std::
     }
     plcol0(kInk);
     plwidth(1.5);
-    pllsty(3);
+    pllsty(kDashed);
     if (fx.size() > 1)
       plline(static_cast<PLINT>(fx.size()), fx.data(), fy.data());
     pllsty(1);
     names.push_back("Pareto front");
     colours.push_back(kInk);
-    styles.push_back(3);
+    styles.push_back(kDashed);
     const auto [perX, perY] = MillimetresPerUnit();
     // Labels beside their markers, inside the plot box and off the other labels and markers: the first free place
     // of right, left (the side with more room first), then above and below, each moved up or down in line steps.

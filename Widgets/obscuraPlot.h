@@ -10,6 +10,9 @@ struct PlotSeries
 {
   std::string         name;
   std::vector<double> x, y;
+  /** A reference curve (a target the others approach): dashed, in the text's ink, and drawn over the solid curves,
+   * so it stays visible where a result coincides with it. */
+  bool reference = false;
 };
 
 /** \brief The one look of every Obscura chart (PLplot's SVG device): dark text and axes on white, light grid

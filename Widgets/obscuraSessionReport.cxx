@@ -215,11 +215,12 @@ WriteSessionReport(const Session & s, const SessionReport & report, const std::s
                   { { "divergence", d.iteration, divergence } },
                   false,
                   true);
-    WriteLinePlot(dir + "design-distributions.svg",
-                  "Visibility distributions over the bins",
-                  "bin",
-                  "probability",
-                  { { "target q", bins, d.target }, { "initial p", bins, d.initial }, { "final p", bins, d.final } });
+    WriteLinePlot(
+      dir + "design-distributions.svg",
+      "Visibility distributions over the bins",
+      "bin",
+      "probability",
+      { { "target q", bins, d.target, true }, { "initial p", bins, d.initial }, { "final p", bins, d.final } });
     h << "<h2>Transfer-function design</h2>\n<p class=\"cap\">Opacity optimised so that the visibility distribution "
          "over "
          "the bins approaches the target (thesis ch. 8); the results table gives the divergence reached and the focus "

@@ -3,6 +3,7 @@
 /** \file
  * \brief Which device runs a stage: the user's `--device auto|cpu|cuda`, resolved against the build and the
  * machine. Plain C++ (no CUDA, no ITK): the modules, the scenes and the filters all ask here. */
+#include <ostream>
 #include <string>
 
 namespace obscura
@@ -43,7 +44,24 @@ struct DeviceChoice
   bool        emulated = false; ///< the kernels run through the CPU-emulated launch
   std::string label;            ///< for reports: "CPU", "CUDA (NVIDIA H100 ...)", "CUDA kernels, emulated on the CPU"
   std::string notice;           ///< one line when `auto` fell back to the CPU (why); empty otherwise
+
+  // For ITK's itkSetMacro (a filter is modified only by a different choice) and its debug print.
+  bool
+  operator==(const DeviceChoice & o) const
+  {
+    return kernels == o.kernels && emulated == o.emulated && label == o.label && notice == o.notice;
+  }
+  bool
+  operator!=(const DeviceChoice & o) const
+  {
+    return !(*this == o);
+  }
 };
+inline std::ostream &
+operator<<(std::ostream & os, const DeviceChoice & d)
+{
+  return os << (d.label.empty() ? "CPU" : d.label);
+}
 
 /** Resolves a request. `cuda` without a device (and without emulation) throws std::runtime_error with one line:
  * "--device cuda: no CUDA device (...)". */

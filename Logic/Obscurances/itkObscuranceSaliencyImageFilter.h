@@ -73,17 +73,8 @@ public:
     return m_Pairs;
   }
   /** The device of the run (default the CPU threads). */
-  void
-  SetDevice(const obscura::DeviceChoice & device)
-  {
-    m_Device = device;
-    this->Modified();
-  }
-  const obscura::DeviceChoice &
-  GetDevice() const
-  {
-    return m_Device;
-  }
+  itkSetMacro(Device, obscura::DeviceChoice);
+  itkGetConstReferenceMacro(Device, obscura::DeviceChoice);
 
 protected:
   ObscuranceSaliencyImageFilter();

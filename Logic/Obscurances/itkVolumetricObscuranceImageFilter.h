@@ -170,17 +170,8 @@ public:
   }
 
   /** The device of the run (default the CPU threads). */
-  void
-  SetDevice(const obscura::DeviceChoice & device)
-  {
-    m_Device = device;
-    this->Modified();
-  }
-  const obscura::DeviceChoice &
-  GetDevice() const
-  {
-    return m_Device;
-  }
+  itkSetMacro(Device, obscura::DeviceChoice);
+  itkGetConstReferenceMacro(Device, obscura::DeviceChoice);
 
   /** The colour-bleeding volume W (valid after Update() with ColorBleeding on). */
   ColorImageType *

@@ -49,17 +49,8 @@ public:
   itkTypeMacro(CentralDifferenceGradientImageFilter, ImageToImageFilter);
 
   /** The device of the run (default the CPU threads). */
-  void
-  SetDevice(const obscura::DeviceChoice & device)
-  {
-    m_Device = device;
-    this->Modified();
-  }
-  const obscura::DeviceChoice &
-  GetDevice() const
-  {
-    return m_Device;
-  }
+  itkSetMacro(Device, obscura::DeviceChoice);
+  itkGetConstReferenceMacro(Device, obscura::DeviceChoice);
 
 protected:
   CentralDifferenceGradientImageFilter() { this->DynamicMultiThreadingOn(); }

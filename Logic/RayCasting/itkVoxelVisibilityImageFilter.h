@@ -81,17 +81,8 @@ public:
 
   /** The device of the run (default the CPU threads): with kernels, the cast runs the visibility
    * kernel (obscura::VisibilityRayCaster::SetDevice), vis(z|v) within its fixed-point bound of the CPU's. */
-  void
-  SetDevice(const obscura::DeviceChoice & device)
-  {
-    m_Device = device;
-    this->Modified();
-  }
-  const obscura::DeviceChoice &
-  GetDevice() const
-  {
-    return m_Device;
-  }
+  itkSetMacro(Device, obscura::DeviceChoice);
+  itkGetConstReferenceMacro(Device, obscura::DeviceChoice);
 
 protected:
   VoxelVisibilityImageFilter();

@@ -53,11 +53,17 @@ BinVisibilityRayCaster::WalkBlock(const Rays & rays, int block, Visit && visit) 
   const glm::dvec3       dIndex = g.physicalToIndex * (-rays.frame.view);
   const glm::dvec3       front = g.centre + g.radius * rays.frame.view;
   const double           half = 0.5 * rays.n * spacing;
-  const std::size_t      sy = std::size_t(g.size[0]), sz = sy * g.size[1];
-  const double           invWidth = 1.0 / L.intensityWidth, invGradientWidth = 1.0 / L.gradientWidth;
-  const double           lastX = g.size[0] - 1, lastY = g.size[1] - 1, lastZ = g.size[2] - 1;
-  TrilinearStencil       st;
-  const int              j0 = block * kRowsPerBlock, j1 = std::min(rays.n, j0 + kRowsPerBlock);
+  // The sample's bin: the kernel's arithmetic (BinCastKernel), hence its bits.
+  const kernels::SampleBinner binOf{ { g.size[0], g.size[1], g.size[2] },
+                                     values,
+                                     gradient,
+                                     slots,
+                                     L.intensityBins,
+                                     L.gradientBins,
+                                     L.intensityLow,
+                                     1.0 / L.intensityWidth,
+                                     1.0 / L.gradientWidth };
+  const int                   j0 = block * kRowsPerBlock, j1 = std::min(rays.n, j0 + kRowsPerBlock);
   for (int j = j0; j < j1; ++j)
     for (int i = 0; i < rays.n; ++i)
     {
@@ -74,47 +80,8 @@ BinVisibilityRayCaster::WalkBlock(const Rays & rays, int block, Visit && visit) 
       for (long k = k0; k * step <= tExit; ++k)
       {
         const glm::dvec3 ci = o + (k * step) * dIndex;
-        double           v, gm = 0.0;
-        int              slot = 0;
-        if (ci.x >= 0.0 && ci.y >= 0.0 && ci.z >= 0.0 && ci.x < lastX && ci.y < lastY && ci.z < lastZ)
-        {
-          // Inside the voxel-centre lattice (nearly every sample): the 8 corners without clamping.
-          const int         ix = static_cast<int>(ci.x), iy = static_cast<int>(ci.y), iz = static_cast<int>(ci.z);
-          const double      fx = ci.x - ix, fy = ci.y - iy, fz = ci.z - iz;
-          const std::size_t base = ix + iy * sy + iz * sz;
-          auto              trilinear = [&](const float * f) {
-            const float * c = f + base;
-            const double  x00 = c[0] + fx * (c[1] - c[0]), x10 = c[sy] + fx * (c[sy + 1] - c[sy]);
-            const double  x01 = c[sz] + fx * (c[sz + 1] - c[sz]), x11 = c[sz + sy] + fx * (c[sz + sy + 1] - c[sz + sy]);
-            const double  y0 = x00 + fy * (x10 - x00), y1 = x01 + fy * (x11 - x01);
-            return y0 + fz * (y1 - y0);
-          };
-          v = trilinear(values);
-          if (gradient)
-            gm = trilinear(gradient);
-          if (slots) // nearest voxel (ties to the lower corner)
-            slot = slots[base + (fx > 0.5 ? 1 : 0) + (fy > 0.5 ? sy : 0) + (fz > 0.5 ? sz : 0)];
-        }
-        else
-        {
-          st.Set(ci, g.size);
-          v = st.Interpolate(values);
-          if (gradient)
-            gm = st.Interpolate(gradient);
-          if (slots)
-          {
-            int nearest = 0; // the largest trilinear weight, ties to the lowest corner
-            for (int q = 1; q < 8; ++q)
-              if (st.weight[q] > st.weight[nearest])
-                nearest = q;
-            slot = slots[st.offset[nearest]];
-          }
-        }
-        // L.Bin() with the divisions hoisted out of the loop.
-        int b = (slot * L.intensityBins + BinLayout::Clamp((v - L.intensityLow) * invWidth, L.intensityBins)) *
-                L.gradientBins;
-        if (gradient)
-          b += BinLayout::Clamp(gm * invGradientWidth, L.gradientBins);
+        const double     c[3] = { ci.x, ci.y, ci.z };
+        const int        b = binOf(c);
         if (!visit.Sample(b))
           break;
       }

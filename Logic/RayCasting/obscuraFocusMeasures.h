@@ -120,11 +120,7 @@ ReduceFocusMeasures(const std::vector<FocusPixel> & pixels, int width, int heigh
 inline std::size_t
 NearestVoxel(const TrilinearStencil & st)
 {
-  int nearest = 0;
-  for (int q = 1; q < 8; ++q)
-    if (st.weight[q] > st.weight[nearest])
-      nearest = q;
-  return st.offset[nearest];
+  return st.NearestOffset();
 }
 
 /** \brief The geometric silhouettes of a focus map and an object map: which maps a ray crosses.

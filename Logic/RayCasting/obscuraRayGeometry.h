@@ -1,6 +1,7 @@
 #ifndef obscuraRayGeometry_h
 #define obscuraRayGeometry_h
 #include "obscuraImageTypes.h"
+#include "obscuraTrilinearStencil.h"
 #include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 #include <algorithm>
@@ -111,56 +112,17 @@ struct VolumeGeometry
 };
 
 /** \brief Trilinear interpolation weights and the 8 neighbouring voxel offsets of a continuous index, with indices
- * clamped to the volume (edge voxels extend to the sampled box's faces). Shared by sampling and splatting so both
- * use exactly the same weights. */
-struct TrilinearStencil
+ * clamped to the volume (edge voxels extend to the sampled box's faces): the kernels' stencil
+ * (cuda/kernels/obscuraTrilinearStencil.h), taking glm's vectors. Shared by sampling and splatting, on the CPU and
+ * in the kernels, so all use exactly the same weights. */
+struct TrilinearStencil : kernels::TrilinearStencil
 {
-  std::size_t offset[8];
-  double      weight[8];
-
+  using kernels::TrilinearStencil::Set;
   /** ci must lie in the sampled box [-0.5, n - 0.5] (the engines clip rays to it). */
   void
   Set(const glm::dvec3 & ci, const int size[3])
   {
-    int    i0[3], i1[3];
-    double f[3];
-    for (int a = 0; a < 3; ++a)
-    {
-      // floor(ci) for ci > -1 without a libm call: truncation of a positive number.
-      int lo = static_cast<int>(ci[a] + 1.0) - 1;
-      f[a] = ci[a] - lo;
-      int hi = lo + 1;
-      lo = lo < 0 ? 0 : lo; // the edge voxels extend to the box faces
-      hi = hi > size[a] - 1 ? size[a] - 1 : hi;
-      lo = lo > size[a] - 1 ? size[a] - 1 : lo;
-      i0[a] = lo;
-      i1[a] = hi;
-    }
-    const std::size_t sy = std::size_t(size[0]), sz = std::size_t(size[0]) * size[1];
-    const std::size_t x[2] = { std::size_t(i0[0]), std::size_t(i1[0]) }, y[2] = { i0[1] * sy, i1[1] * sy },
-                      z[2] = { i0[2] * sz, i1[2] * sz };
-    const double wx[2] = { 1.0 - f[0], f[0] }, wy[2] = { 1.0 - f[1], f[1] }, wz[2] = { 1.0 - f[2], f[2] };
-    int          k = 0;
-    for (int c = 0; c < 2; ++c)
-      for (int b = 0; b < 2; ++b)
-      {
-        const double      wyz = wy[b] * wz[c];
-        const std::size_t oyz = y[b] + z[c];
-        for (int a = 0; a < 2; ++a, ++k)
-        {
-          offset[k] = x[a] + oyz;
-          weight[k] = wx[a] * wyz;
-        }
-      }
-  }
-  template <class T>
-  double
-  Interpolate(const T * data) const
-  {
-    double v = 0.0;
-    for (int k = 0; k < 8; ++k)
-      v += weight[k] * static_cast<double>(data[offset[k]]);
-    return v;
+    Set(ci.x, ci.y, ci.z, size);
   }
 };
 

@@ -146,3 +146,30 @@ TEST(Plot, TextIsDrawnLiterallyWithPlplotsEscapeCharacter)
   for (const char * text : { "(before #15)", "c #2", "issue #17 chart", "error #1" })
     EXPECT_NE(svg.find(text), std::string::npos) << text;
 }
+
+TEST(Plot, AReferenceCurveIsDashedInInkAndDrawnOverTheCurveItCoincidesWith)
+{
+  // The design report's target q and final p nearly coincide; q, first in the legend, was drawn first and hidden.
+  const std::vector<double> x{ 0, 1, 2, 3, 4, 5, 6, 7 }, y{ 0.05, 0.1, 0.2, 0.3, 0.15, 0.1, 0.06, 0.04 };
+  const auto                svgOf = [&](bool reference) {
+    const std::string path = obscura_test::TempDir() + "/reference-plot.svg";
+    obscura::WriteLinePlot(path, "t", "bin", "probability", { { "target q", x, y, reference }, { "final p", x, y } });
+    std::ifstream     in(path);
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+  };
+  // Occurrences of `colour` after the first stroke of the solid curve (the second series: vermillion).
+  const auto inkAfterSolid = [](const std::string & svg) {
+    std::size_t n = 0;
+    for (std::size_t at = svg.find("#222222", svg.find("#D55E00")); at != std::string::npos;
+         at = svg.find("#222222", at + 1))
+      ++n;
+    return n;
+  };
+  const std::string plain = svgOf(false), reference = svgOf(true);
+  ASSERT_NE(plain.find("#0072B2"), std::string::npos); // a plain first series takes the palette's first colour
+  EXPECT_EQ(reference.find("#0072B2"), std::string::npos) << "the reference is drawn in ink";
+  // Same points, same legend: only the reference's dashes add ink strokes, and all of them after the solid curve.
+  EXPECT_GT(inkAfterSolid(reference), inkAfterSolid(plain) + 8);
+}

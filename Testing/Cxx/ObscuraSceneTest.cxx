@@ -745,7 +745,9 @@ TEST(SceneRun, CudaWithoutADeviceIsAOneLineErrorAndLeavesNothing)
   s.width = s.height = 32;
   s.device = ComputeDevice::Cuda;
   s.outputs.image = f.dir + "/render.png";
-  obscura_test::ExpectMessage(obscura_test::ErrorOf([&] { RunScene(s); }),
-                              { "scene", "--device cuda: no CUDA device" });
+  // A build without nvcc (the sanitizer builds) says so instead.
+  obscura_test::ExpectMessage(
+    obscura_test::ErrorOf([&] { RunScene(s); }),
+    { "scene", CudaCompiledIn() ? "--device cuda: no CUDA device" : "--device cuda: built without CUDA" });
   EXPECT_FALSE(fs::exists(s.outputs.image));
 }

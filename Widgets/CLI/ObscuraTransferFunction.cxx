@@ -90,7 +90,9 @@ main(int argc, char ** argv)
                              { curve },
                              false,
                              positive);
-      std::vector<obscura::PlotSeries> dist{ { "target q", {}, {} }, { "initial p", {}, {} }, { "final p", {}, {} } };
+      std::vector<obscura::PlotSeries> dist{ { "target q", {}, {}, true },
+                                             { "initial p", {}, {} },
+                                             { "final p", {}, {} } };
       for (std::size_t b = 0; b < outcome.target.size(); ++b)
         for (int s = 0; s < 3; ++s)
         {

@@ -34,30 +34,22 @@ struct BinCastParameters
   double  coverageScale = 1.0, occlusionScale = 1.0; ///< VisibilityFixedScale of the sums' bounds
 };
 
-struct BinCastKernel
+/** \brief The bin of a sample of the per-bin caster, for BinVisibilityRayCaster::WalkBlock and BinCastKernel alike:
+ * BinLayout::Bin of the trilinear intensity (and gradient magnitude) and the nearest voxel's slot, the divisions
+ * hoisted. Inside the voxel-centre lattice (nearly every sample) the eight corners are read without clamping, as
+ * nested lerps; at its border through the clamped stencil. */
+struct SampleBinner
 {
-  static constexpr int  kChunk = 32, kCheckpoints = 256;
-  BinCastParameters     p;
+  int                   size[3] = { 1, 1, 1 };
   const float *         values = nullptr;
   const float *         gradient = nullptr; ///< with gradient bins
   const unsigned char * slots = nullptr;    ///< with slots
-  const double *        alpha = nullptr;    ///< per bin, per sample step
-  const double *        weight = nullptr;   ///< per bin; null: no occlusion
-  unsigned long long *  coverage = nullptr; ///< two words per bin
-  unsigned long long *  occlusionPlus = nullptr, *occlusionMinus = nullptr;
-  double *              absorbed = nullptr; ///< per ray: 1 - T at its end (0 for a ray that meets no sample)
-  unsigned char *       met = nullptr;      ///< per ray: 1 when it met a sample
-  unsigned int *        samples = nullptr;  ///< per ray
-  unsigned char *       tooLong = nullptr;  ///< set when a ray has more samples than the checkpoints cover
+  int                   intensityBins = 1, gradientBins = 1;
+  double                intensityLow = 0.0, invWidth = 1.0, invGradientWidth = 1.0;
 
-  /** The bin of sample k: BinVisibilityRayCaster::WalkBlock's arithmetic. */
   OBSCURA_HD int
-  BinOf(const double o[3], long k) const
+  operator()(const double ci[3]) const
   {
-    double ci[3];
-    for (int c = 0; c < 3; ++c)
-      ci[c] = o[c] + (k * p.step) * p.direction[c];
-    const int         size[3] = { p.extent.x, p.extent.y, p.extent.z };
     const std::size_t sy = std::size_t(size[0]), sz = sy * size[1];
     const double      lastX = size[0] - 1, lastY = size[1] - 1, lastZ = size[2] - 1;
     double            v, gm = 0.0;
@@ -77,25 +69,60 @@ struct BinCastKernel
       v = trilinear(values);
       if (gradient)
         gm = trilinear(gradient);
-      if (slots)
+      if (slots) // nearest voxel (ties to the lower corner)
         slot = slots[base + (fx > 0.5 ? 1 : 0) + (fy > 0.5 ? sy : 0) + (fz > 0.5 ? sz : 0)];
     }
     else
     {
-      KernelStencil st;
+      TrilinearStencil st;
       st.Set(ci, size);
       v = st.Interpolate(values);
       if (gradient)
         gm = st.Interpolate(gradient);
       if (slots)
-        slot = slots[st.offset[st.Nearest()]];
+        slot = slots[st.NearestOffset()];
     }
-    int b =
-      (slot * p.intensityBins + VisibilityCastKernel::BinClamp((v - p.intensityLow) * p.invWidth, p.intensityBins)) *
-      p.gradientBins;
+    int b = (slot * intensityBins + VisibilityCastKernel::BinClamp((v - intensityLow) * invWidth, intensityBins)) *
+            gradientBins;
     if (gradient)
-      b += VisibilityCastKernel::BinClamp(gm * p.invGradientWidth, p.gradientBins);
+      b += VisibilityCastKernel::BinClamp(gm * invGradientWidth, gradientBins);
     return b;
+  }
+};
+
+struct BinCastKernel
+{
+  static constexpr int  kChunk = 32, kCheckpoints = 256;
+  BinCastParameters     p;
+  const float *         values = nullptr;
+  const float *         gradient = nullptr; ///< with gradient bins
+  const unsigned char * slots = nullptr;    ///< with slots
+  const double *        alpha = nullptr;    ///< per bin, per sample step
+  const double *        weight = nullptr;   ///< per bin; null: no occlusion
+  unsigned long long *  coverage = nullptr; ///< two words per bin
+  unsigned long long *  occlusionPlus = nullptr, *occlusionMinus = nullptr;
+  double *              absorbed = nullptr; ///< per ray: 1 - T at its end (0 for a ray that meets no sample)
+  unsigned char *       met = nullptr;      ///< per ray: 1 when it met a sample
+  unsigned int *        samples = nullptr;  ///< per ray
+  unsigned char *       tooLong = nullptr;  ///< set when a ray has more samples than the checkpoints cover
+
+  /** The bin of sample k (SampleBinner). */
+  OBSCURA_HD int
+  BinOf(const double o[3], long k) const
+  {
+    double ci[3];
+    for (int c = 0; c < 3; ++c)
+      ci[c] = o[c] + (k * p.step) * p.direction[c];
+    const SampleBinner binner{ { p.extent.x, p.extent.y, p.extent.z },
+                               values,
+                               gradient,
+                               slots,
+                               p.intensityBins,
+                               p.gradientBins,
+                               p.intensityLow,
+                               p.invWidth,
+                               p.invGradientWidth };
+    return binner(ci);
   }
 
   OBSCURA_HD void

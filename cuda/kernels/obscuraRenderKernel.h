@@ -12,6 +12,7 @@
  * modulation's expm1/log1p (CUDA's, not glibc's). The tables (per-step opacities, specular, empty space) are
  * computed on the host by the renderer's own code and uploaded. */
 #include "obscuraKernelLaunch.h"
+#include "obscuraTrilinearStencil.h"
 
 #include <cmath>
 #include <cstdint>
@@ -155,65 +156,6 @@ struct RenderKernel
     return x < lo ? lo : hi < x ? hi : x;
   }
 
-  /** TrilinearStencil::Set and Interpolate. */
-  struct Stencil
-  {
-    std::size_t offset[8];
-    double      weight[8];
-    OBSCURA_HD void
-    Set(const V3 & ci, const int size[3])
-    {
-      int          i0[3], i1[3];
-      double       f[3];
-      const double c[3] = { ci.x, ci.y, ci.z };
-      for (int a = 0; a < 3; ++a)
-      {
-        int lo = static_cast<int>(c[a] + 1.0) - 1;
-        f[a] = c[a] - lo;
-        int hi = lo + 1;
-        lo = lo < 0 ? 0 : lo;
-        hi = hi > size[a] - 1 ? size[a] - 1 : hi;
-        lo = lo > size[a] - 1 ? size[a] - 1 : lo;
-        i0[a] = lo;
-        i1[a] = hi;
-      }
-      const std::size_t sy = std::size_t(size[0]), sz = std::size_t(size[0]) * size[1];
-      const std::size_t x[2] = { std::size_t(i0[0]), std::size_t(i1[0]) }, y[2] = { i0[1] * sy, i1[1] * sy },
-                        z[2] = { i0[2] * sz, i1[2] * sz };
-      const double wx[2] = { 1.0 - f[0], f[0] }, wy[2] = { 1.0 - f[1], f[1] }, wz[2] = { 1.0 - f[2], f[2] };
-      int          k = 0;
-      for (int cz = 0; cz < 2; ++cz)
-        for (int b = 0; b < 2; ++b)
-        {
-          const double      wyz = wy[b] * wz[cz];
-          const std::size_t oyz = y[b] + z[cz];
-          for (int a = 0; a < 2; ++a, ++k)
-          {
-            offset[k] = x[a] + oyz;
-            weight[k] = wx[a] * wyz;
-          }
-        }
-    }
-    OBSCURA_HD double
-    Interpolate(const float * data) const
-    {
-      double s = 0.0;
-      for (int k = 0; k < 8; ++k)
-        s += weight[k] * static_cast<double>(data[offset[k]]);
-      return s;
-    }
-    /** NearestVoxel (obscuraFocusMeasures.h). */
-    OBSCURA_HD std::size_t
-               Nearest() const
-    {
-      int nearest = 0;
-      for (int q = 1; q < 8; ++q)
-        if (weight[q] > weight[nearest])
-          nearest = q;
-      return offset[nearest];
-    }
-  };
-
   /** The renderer's UniformFromKey (SplitMix64's finaliser). */
   OBSCURA_HD static double
   UniformFromKey(std::uint64_t key, std::uint64_t seed)
@@ -274,7 +216,7 @@ struct RenderKernel
     return static_cast<std::size_t>(x + 0.5);
   }
   OBSCURA_HD double
-  AmbientAt(const Stencil & st) const
+  AmbientAt(const TrilinearStencil & st) const
   {
     const double a = st.Interpolate(v.ambient);
     if (!p.remapAmbient)
@@ -284,8 +226,8 @@ struct RenderKernel
 
   /** The renderer's classifySample: false for a sample that contributes nothing. */
   OBSCURA_HD bool
-  Classify(const RenderTable & t, const Stencil & st, double value, const V3 & dir, std::uint64_t key, double & alpha,
-           V3 & c) const
+  Classify(const RenderTable & t, const TrilinearStencil & st, double value, const V3 & dir, std::uint64_t key,
+           double & alpha, V3 & c) const
   {
     const std::size_t e = ScalarIndexer(t, value);
     alpha = v.alpha[t.first + e];
@@ -445,8 +387,8 @@ struct RenderKernel
     if (hit)
     {
       // EmptySpaceMap::MarchSamples over [max(tEnter, 0), tExit].
-      const double tStart = Max(tEnter, 0.0);
-      Stencil      st;
+      const double     tStart = Max(tEnter, 0.0);
+      TrilinearStencil st;
       for (long long k = static_cast<long long>(ceil(tStart / p.step)), next; k * p.step <= tExit; k = next)
       {
         next = k + 1;
@@ -460,13 +402,13 @@ struct RenderKernel
         ++count;
         if (v.cells && !v.cells[CellOf(ci)])
           continue;
-        st.Set(ci, v.grid.size);
+        st.Set(ci.x, ci.y, ci.z, v.grid.size);
         const double value = st.Interpolate(v.values);
         int          slot = 0;
         bool         inFocus = false;
         if (v.slots || v.focus)
         {
-          const std::size_t nearest = st.Nearest();
+          const std::size_t nearest = st.NearestOffset();
           slot = v.slots ? v.slots[nearest] : 0;
           inFocus = v.focus && v.focus[nearest];
         }
@@ -573,11 +515,12 @@ struct FocusEntryKernel
       tA = K::Max(tA, t0);
       tB = K::Min(tB, t1);
     }
-    K::Stencil st;
+    TrilinearStencil st;
     for (long long k = static_cast<long long>(ceil(K::Max(tA, 0.0) / step)); k * step <= tB; ++k)
     {
-      st.Set(K::Add(o, K::Scale(k * step, d)), grid.size);
-      if (focus[st.Nearest()])
+      const K::V3 ci = K::Add(o, K::Scale(k * step, d));
+      st.Set(ci.x, ci.y, ci.z, grid.size);
+      if (focus[st.NearestOffset()])
       {
         e = k * step;
         return;

@@ -14,6 +14,7 @@
  * runs agree bit for bit.
  * Against the CPU's double sums the difference is bounded by FixedPointSumBound(). */
 #include "obscuraKernelLaunch.h"
+#include "obscuraTrilinearStencil.h"
 
 #include <cmath>
 #include <cstdint>
@@ -105,66 +106,6 @@ VoxelContributionsBound(const double spacing[3], double raySpacing, double step)
   const double d = std::sqrt(spacing[0] * spacing[0] + spacing[1] * spacing[1] + spacing[2] * spacing[2]);
   return RaysPerVoxelBound(spacing, raySpacing) * (std::floor(2.0 * d / step) + 1.0);
 }
-
-/** \brief obscura::TrilinearStencil (obscuraRayGeometry.h) for the kernels: the same weights and clamped offsets,
- * computed with the same operations. */
-struct KernelStencil
-{
-  std::size_t offset[8];
-  double      weight[8];
-
-  OBSCURA_HD void
-  Set(const double ci[3], const int size[3])
-  {
-    int    i0[3], i1[3];
-    double f[3];
-    for (int c = 0; c < 3; ++c)
-    {
-      int lo = static_cast<int>(ci[c] + 1.0) - 1; // floor for ci > -1
-      f[c] = ci[c] - lo;
-      int hi = lo + 1;
-      lo = lo < 0 ? 0 : lo;
-      hi = hi > size[c] - 1 ? size[c] - 1 : hi;
-      lo = lo > size[c] - 1 ? size[c] - 1 : lo;
-      i0[c] = lo;
-      i1[c] = hi;
-    }
-    const std::size_t sy = std::size_t(size[0]), sz = std::size_t(size[0]) * size[1];
-    const std::size_t x[2] = { std::size_t(i0[0]), std::size_t(i1[0]) }, y[2] = { i0[1] * sy, i1[1] * sy },
-                      z[2] = { i0[2] * sz, i1[2] * sz };
-    const double wx[2] = { 1.0 - f[0], f[0] }, wy[2] = { 1.0 - f[1], f[1] }, wz[2] = { 1.0 - f[2], f[2] };
-    int          q = 0;
-    for (int cz = 0; cz < 2; ++cz)
-      for (int cy = 0; cy < 2; ++cy)
-      {
-        const double      wyz = wy[cy] * wz[cz];
-        const std::size_t oyz = y[cy] + z[cz];
-        for (int cx = 0; cx < 2; ++cx, ++q)
-        {
-          offset[q] = x[cx] + oyz;
-          weight[q] = wx[cx] * wyz;
-        }
-      }
-  }
-  OBSCURA_HD double
-  Interpolate(const float * data) const
-  {
-    double v = 0.0;
-    for (int q = 0; q < 8; ++q)
-      v += weight[q] * static_cast<double>(data[offset[q]]);
-    return v;
-  }
-  /** The nearest voxel: the largest weight, ties to the lowest corner. */
-  OBSCURA_HD int
-  Nearest() const
-  {
-    int nearest = 0;
-    for (int q = 1; q < 8; ++q)
-      if (weight[q] > weight[nearest])
-        nearest = q;
-    return nearest;
-  }
-};
 
 /** \brief Ray (i, j)'s origin in continuous index space, as the casters compute it with glm:
  * p = front + a u + b w, o = physicalToIndex (p - origin), in glm's order of operations. */
@@ -343,7 +284,7 @@ struct VisibilityCastKernel
           next = NextOutsideEmptyCube(o, k, empty);
           continue;
         }
-        KernelStencil st;
+        TrilinearStencil st;
         st.Set(ci, size);
         ++samples;
         const double value = st.Interpolate(values);
@@ -367,7 +308,7 @@ struct VisibilityCastKernel
         {
           int slot = 0;
           if (slots)
-            slot = slots[st.offset[st.Nearest()]];
+            slot = slots[st.NearestOffset()];
           const int bin =
             (slot * p.intensityBins + BinClamp((value - p.intensityLow) / p.intensityWidth, p.intensityBins)) *
               p.gradientBins +

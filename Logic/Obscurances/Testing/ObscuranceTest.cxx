@@ -384,9 +384,10 @@ namespace
 {
 /** The thesis' corner phantom (128^3, fig. 5.4; d_max = 64 voxels as there): three mutually perpendicular opaque walls
  * (x = 0 green, y = 0 blue, floor z = 0 white), the rest transparent; density from the opacity. */
-struct Corner
+template <int N>
+struct CornerOf
 {
-  static constexpr int n = 128;
+  static constexpr int n = N;
   VolumeType::Pointer  volume = obscura_test::MakeVolume(
     n, n, n, 1.0, [](int x, int y, int z) { return z == 0 ? 3.0f : (x == 0 ? 1.0f : (y == 0 ? 2.0f : 0.0f)); });
   obscura::Classification cls = [] {
@@ -401,7 +402,7 @@ struct Corner
   {
     Settings s;
     s.directions = 162;
-    s.dmax = 64;
+    s.dmax = n / 2;
     s.rho = rho;
     s.domain = domain;
     s.density = density;
@@ -415,6 +416,7 @@ struct Corner
     return x + n * (y + std::size_t(n) * z);
   }
 };
+using Corner = CornerOf<96>; // d_max 48: every probe below lies within the volume and at the distances it names
 } // namespace
 
 // Over the sphere (the option), air in the corner sees the three walls; the walls, of equal opacity, occlude none.
@@ -445,14 +447,15 @@ TEST(Obscurance, CornerPhantomDarkensTowardsTheCornerAndBleedsColours)
   EXPECT_GT(floorGreen[1], floorGreen[2]);
   EXPECT_GT(floorBlue[2], floorBlue[1]);
   // Far from the walls: the ambient white.
-  EXPECT_EQ(rgb(100, 100, 100), (std::array<float, 3>{ 1.f, 1.f, 1.f }));
+  EXPECT_EQ(rgb(80, 80, 80), (std::array<float, 3>{ 1.f, 1.f, 1.f }));
 }
 
 TEST(Obscurance, CornerPhantomOrdersTheRhoFamiliesAsFigure54)
 {
   // rho_aon <= rho_exp <= rho_lin <= rho_sqrt on (0, 1], so the obscurances are ordered voxel by voxel:
-  // all-or-nothing darkest, then exponential, linear, and square root the lightest.
-  const Corner        corner;
+  // all-or-nothing darkest, then exponential, linear, and square root the lightest. The order holds at any size; a
+  // 64^3 corner costs an eighth of a 128^3 one (four runs on 128^3: 33 s in Release, 220 s under AddressSanitizer).
+  const CornerOf<64>  corner;
   std::vector<Result> r;
   for (Rho rho : kAllRho)
     r.push_back(corner.Run(rho));
