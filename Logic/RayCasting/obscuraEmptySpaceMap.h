@@ -2,6 +2,7 @@
 #define obscuraEmptySpaceMap_h
 #include "obscuraClassification.h"
 #include "obscuraImageTypes.h"
+#include "obscuraEmptySpaceMarch.h"
 #include <glm/vec3.hpp>
 #include <algorithm>
 #include <cmath>
@@ -27,7 +28,7 @@ namespace obscura
 class EmptySpaceMap
 {
 public:
-  static constexpr int kBlock = 4;
+  static constexpr int kBlock = kernels::EmptySpaceMarch::kBlock;
 
   /** Per block: 0 where the block may have opacity, else its chessboard distance (in blocks, capped at 255) to
    * the nearest such block. */
@@ -70,56 +71,37 @@ public:
   int
   Distance(const BlockDistances & distances, const glm::dvec3 & ci) const
   {
-    int b[3];
-    BlockOf(ci, b);
-    return distances[(std::size_t(b[2]) * m_Blocks[1] + b[1]) * m_Blocks[0] + b[0]];
+    const double c[3] = { ci.x, ci.y, ci.z };
+    return Marcher(distances).Distance(c);
   }
 
-  /** Step index of the first sample on the depth grid t = k * step that may lie outside the empty cube around
-   * the block of sample k (distance `distance` >= 1) on the index-space ray o + t d. Samples before it all lie in
-   * that cube (convex), so none with opacity is skipped; the small backoff re-tests a sample that rounding may
-   * put on either side of a face. Always > k. */
-  /** The one ray march of the visibility caster and the renderer: the samples of the ray o + t d (index space) on
-   * the global depth grid t = k * step (so neighbouring rays sample the same planes), from k = ceil(tStart / step)
-   * while k * step <= tExit, leaping over the empty cubes of `distances`. `sample(ci, k)` is called for every
-   * other sample, ci its continuous index; the march stops when it returns false (early ray termination). */
+  /** The one ray march of the visibility caster and the renderer (kernels::EmptySpaceMarch, the kernels' too): the
+   * samples of the ray o + t d (index space) on the global depth grid t = k * step (so neighbouring rays sample the
+   * same planes), from k = ceil(tStart / step) while k * step <= tExit, leaping over the empty cubes of
+   * `distances`. `sample(ci, k)` is called for every other sample, ci its continuous index; the march stops when it
+   * returns false (early ray termination). */
   template <typename TSample>
   void
   MarchSamples(const BlockDistances & distances, const glm::dvec3 & o, const glm::dvec3 & d, double tStart,
                double tExit, double step, TSample && sample) const
   {
-    for (long k = static_cast<long>(std::ceil(tStart / step)), next; k * step <= tExit; k = next)
-    {
-      next = k + 1;
-      const glm::dvec3 ci = o + (k * step) * d;
-      if (const int empty = Distance(distances, ci))
-      {
-        next = NextSampleOutsideEmptyCube(o, d, k, step, empty);
-        continue;
-      }
-      if (!sample(ci, k))
-        return;
-    }
+    const double oo[3] = { o.x, o.y, o.z }, dd[3] = { d.x, d.y, d.z };
+    Marcher(distances).March(oo, dd, tStart, tExit, step, [&](const double c[3], long long k) {
+      return sample(glm::dvec3(c[0], c[1], c[2]), long(k));
+    });
   }
-
-  long
-  NextSampleOutsideEmptyCube(const glm::dvec3 & o, const glm::dvec3 & d, long k, double step, int distance) const
+  /** The march over `distances` on this map's grid, as the kernels take it. */
+  kernels::EmptySpaceMarch
+  Marcher(const BlockDistances & distances) const
   {
-    const double     t = k * step;
-    const glm::dvec3 ci = o + t * d;
-    int              b[3];
-    BlockOf(ci, b);
-    const double grow = double(distance - 1) * kBlock;
-    double       exit = std::numeric_limits<double>::infinity();
+    kernels::EmptySpaceMarch m;
+    m.distances = distances.data();
     for (int a = 0; a < 3; ++a)
     {
-      if (d[a] > 0.0)
-        exit = std::min(exit, ((b[a] + 1) * kBlock - 0.5 + grow - ci[a]) / d[a]);
-      else if (d[a] < 0.0)
-        exit = std::min(exit, (b[a] * kBlock - 0.5 - grow - ci[a]) / d[a]);
+      m.size[a] = m_Size[a];
+      m.blocks[a] = m_Blocks[a];
     }
-    const double next = std::ceil((t + exit) / step - 1e-6);
-    return next > double(k + 1) ? static_cast<long>(next) : k + 1;
+    return m;
   }
   std::size_t
   BlockCount() const
@@ -128,14 +110,6 @@ public:
   }
 
 private:
-  /** ci lies in the sampled box [-0.5, n - 0.5], so ci + 0.5 >= 0 and truncation rounds to the nearest voxel. */
-  void
-  BlockOf(const glm::dvec3 & ci, int b[3]) const
-  {
-    for (int a = 0; a < 3; ++a)
-      b[a] = std::clamp(static_cast<int>(ci[a] + 0.5), 0, m_Size[a] - 1) / kBlock;
-  }
-
   const float *      m_Values = nullptr;
   int                m_Size[3] = { 0, 0, 0 };
   int                m_Blocks[3] = { 0, 0, 0 };

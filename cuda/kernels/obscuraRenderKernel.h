@@ -12,6 +12,7 @@
  * modulation's expm1/log1p (CUDA's, not glibc's). The tables (per-step opacities, specular, empty space) are
  * computed on the host by the renderer's own code and uploaded. */
 #include "obscuraKernelLaunch.h"
+#include "obscuraEmptySpaceMarch.h"
 #include "obscuraTrilinearStencil.h"
 
 #include <cmath>
@@ -167,35 +168,6 @@ struct RenderKernel
     return static_cast<double>(z >> 11) * 0x1.0p-53;
   }
 
-  OBSCURA_HD int
-  BlockDistance(const V3 & ci) const
-  {
-    const double c[3] = { ci.x, ci.y, ci.z };
-    int          b[3];
-    for (int a = 0; a < 3; ++a)
-      b[a] = Clamp(static_cast<int>(c[a] + 0.5), 0, v.grid.size[a] - 1) / 4;
-    return v.blockDistance[(std::size_t(b[2]) * v.grid.blocks[1] + b[1]) * v.grid.blocks[0] + b[0]];
-  }
-  /** EmptySpaceMap::NextSampleOutsideEmptyCube. */
-  OBSCURA_HD long long
-  NextOutsideEmptyCube(const V3 & o, const V3 & d, long long k, int distance) const
-  {
-    const double t = k * p.step;
-    const V3     ci = Add(o, Scale(t, d));
-    const double c[3] = { ci.x, ci.y, ci.z }, dd[3] = { d.x, d.y, d.z };
-    const double grow = double(distance - 1) * 4;
-    double       exit = INFINITY;
-    for (int a = 0; a < 3; ++a)
-    {
-      const int b = Clamp(static_cast<int>(c[a] + 0.5), 0, v.grid.size[a] - 1) / 4;
-      if (dd[a] > 0.0)
-        exit = Min(exit, ((b + 1) * 4 - 0.5 + grow - c[a]) / dd[a]);
-      else if (dd[a] < 0.0)
-        exit = Min(exit, (b * 4 - 0.5 - grow - c[a]) / dd[a]);
-    }
-    const double next = ceil((t + exit) / p.step - 1e-6);
-    return next > double(k + 1) ? static_cast<long long>(next) : k + 1;
-  }
   OBSCURA_HD std::size_t
              CellOf(const V3 & ci) const
   {
@@ -386,22 +358,21 @@ struct RenderKernel
     const bool         hit = ClipRay(v.grid, o, d, tEnter, tExit);
     if (hit)
     {
-      // EmptySpaceMap::MarchSamples over [max(tEnter, 0), tExit].
-      const double     tStart = Max(tEnter, 0.0);
-      TrilinearStencil st;
-      for (long long k = static_cast<long long>(ceil(tStart / p.step)), next; k * p.step <= tExit; k = next)
+      // EmptySpaceMap::MarchSamples over [max(tEnter, 0), tExit]; maximum-intensity projection sees every sample.
+      EmptySpaceMarch march;
+      march.distances = p.composite ? v.blockDistance : nullptr;
+      for (int a = 0; a < 3; ++a)
       {
-        next = k + 1;
-        const V3 ci = Add(o, Scale(k * p.step, d));
-        if (p.composite)
-          if (const int empty = BlockDistance(ci))
-          {
-            next = NextOutsideEmptyCube(o, d, k, empty);
-            continue;
-          }
+        march.size[a] = v.grid.size[a];
+        march.blocks[a] = v.grid.blocks[a];
+      }
+      const double     oo[3] = { o.x, o.y, o.z }, dd[3] = { d.x, d.y, d.z };
+      TrilinearStencil st;
+      march.March(oo, dd, Max(tEnter, 0.0), tExit, p.step, [&](const double c[3], long long k) {
+        const V3 ci{ c[0], c[1], c[2] };
         ++count;
         if (v.cells && !v.cells[CellOf(ci)])
-          continue;
+          return true;
         st.Set(ci.x, ci.y, ci.z, v.grid.size);
         const double value = st.Interpolate(v.values);
         int          slot = 0;
@@ -419,26 +390,25 @@ struct RenderKernel
             maxValue = value;
             maxSlot = slot;
           }
-          continue;
+          return true;
         }
         double alpha;
-        V3     c;
+        V3     c3;
         if (!Classify(
-              v.tables[slot], st, value, dir, (std::uint64_t(pixel) << 24) ^ static_cast<std::uint64_t>(k), alpha, c))
-          continue;
+              v.tables[slot], st, value, dir, (std::uint64_t(pixel) << 24) ^ static_cast<std::uint64_t>(k), alpha, c3))
+          return true;
         if (cutting && !inFocus && k * p.step < cutDepthHere && T * (1.0 - alpha) < cutFloor)
         {
           alpha = T > cutFloor ? 1.0 - cutFloor / T : 0.0;
           if (!(alpha > 0.0))
-            continue;
+            return true;
         }
         if (inFocus)
           focus += T * alpha;
-        colour = Add(colour, Scale(T * alpha, c));
+        colour = Add(colour, Scale(T * alpha, c3));
         T *= 1.0 - alpha;
-        if (T < p.earlyTermination)
-          break;
-      }
+        return !(T < p.earlyTermination);
+      });
     }
     if (!p.composite && maxValue > -INFINITY)
     {

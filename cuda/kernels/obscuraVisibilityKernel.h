@@ -14,6 +14,7 @@
  * runs agree bit for bit.
  * Against the CPU's double sums the difference is bounded by FixedPointSumBound(). */
 #include "obscuraKernelLaunch.h"
+#include "obscuraEmptySpaceMarch.h"
 #include "obscuraTrilinearStencil.h"
 
 #include <cmath>
@@ -190,52 +191,6 @@ struct VisibilityCastKernel
   double *                 rayTransparency = nullptr;
   unsigned int *           raySamples = nullptr;
 
-  static constexpr int kBlock = 4;
-
-  OBSCURA_HD static double
-  Min(double a, double b)
-  {
-    return b < a ? b : a; // std::min
-  }
-  OBSCURA_HD static int
-  ClampInt(int v, int lo, int hi)
-  {
-    return v < lo ? lo : (hi < v ? hi : v); // std::clamp
-  }
-
-  /** EmptySpaceMap::BlockOf. */
-  OBSCURA_HD void
-  BlockOf(const double ci[3], int b[3]) const
-  {
-    const int size[3] = { p.extent.x, p.extent.y, p.extent.z };
-    for (int a = 0; a < 3; ++a)
-      b[a] = ClampInt(static_cast<int>(ci[a] + 0.5), 0, size[a] - 1) / kBlock;
-  }
-
-  /** EmptySpaceMap::NextSampleOutsideEmptyCube. */
-  OBSCURA_HD long
-  NextOutsideEmptyCube(const double o[3], long k, int distance) const
-  {
-    const double t = k * p.step;
-    double       ci[3];
-    for (int a = 0; a < 3; ++a)
-      ci[a] = o[a] + t * p.direction[a];
-    int b[3];
-    BlockOf(ci, b);
-    const double grow = double(distance - 1) * kBlock;
-    double       exit = INFINITY;
-    for (int a = 0; a < 3; ++a)
-    {
-      const double d = p.direction[a];
-      if (d > 0.0)
-        exit = Min(exit, ((b[a] + 1) * kBlock - 0.5 + grow - ci[a]) / d);
-      else if (d < 0.0)
-        exit = Min(exit, (b[a] * kBlock - 0.5 - grow - ci[a]) / d);
-    }
-    const double next = ceil((t + exit) / p.step - 1e-6);
-    return next > double(k + 1) ? static_cast<long>(next) : k + 1;
-  }
-
   /** Classification::ScalarIndexer and GradientIndex. */
   OBSCURA_HD static int
   TableIndex(double t, int last)
@@ -270,20 +225,15 @@ struct VisibilityCastKernel
     double       tEnter, tExit;
     if (KernelClipRay(p.extent, p.direction, o, tEnter, tExit))
     {
-      const int size[3] = { p.extent.x, p.extent.y, p.extent.z };
-      for (long k = static_cast<long>(ceil(tEnter / p.step)), next; k * p.step <= tExit; k = next)
+      EmptySpaceMarch march;
+      march.distances = blockDistance;
+      const int blocks[3] = { p.blocks.x, p.blocks.y, p.blocks.z }, size[3] = { p.extent.x, p.extent.y, p.extent.z };
+      for (int a = 0; a < 3; ++a)
       {
-        next = k + 1;
-        double ci[3];
-        for (int c = 0; c < 3; ++c)
-          ci[c] = o[c] + (k * p.step) * p.direction[c];
-        int bl[3];
-        BlockOf(ci, bl);
-        if (const int empty = blockDistance[(std::size_t(bl[2]) * p.blocks.y + bl[1]) * p.blocks.x + bl[0]])
-        {
-          next = NextOutsideEmptyCube(o, k, empty);
-          continue;
-        }
+        march.size[a] = size[a];
+        march.blocks[a] = blocks[a];
+      }
+      march.March(o, p.direction, tEnter, tExit, p.step, [&](const double ci[3], long long) {
         TrilinearStencil st;
         st.Set(ci, size);
         ++samples;
@@ -298,7 +248,7 @@ struct VisibilityCastKernel
                                                 p.gradientOpacityLast)];
         }
         if (alpha <= 0.0)
-          continue;
+          return true;
         const double contribution = alpha * T;
         energy += contribution;
         if (voxels)
@@ -316,9 +266,8 @@ struct VisibilityCastKernel
           AddVisibilityFixed(bins + 2 * bin, contribution, p.binScale);
         }
         T *= 1.0 - alpha;
-        if (!(T >= p.threshold))
-          break;
-      }
+        return T >= p.threshold;
+      });
     }
     rayEnergy[r] = energy;
     rayTransparency[r] = T;

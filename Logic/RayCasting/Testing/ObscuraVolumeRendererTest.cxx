@@ -5,6 +5,7 @@
 #include "obscuraTestVolumes.h"
 #include "obscuraTurntable.h"
 #include "obscuraVolumeRenderer.h"
+#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 #include <cmath>
 #include <cstring>
@@ -225,6 +226,57 @@ TEST(EmptySpaceMap, DistancesAreExactChessboardDistances)
         const glm::dvec3 centre(std::min(bx * k + 1, 36), std::min(by * k + 1, 28), std::min(bz * k + 1, 21));
         EXPECT_EQ(map.Distance(distances, centre), best) << bx << "," << by << "," << bz;
       }
+}
+
+TEST(EmptySpaceMap, TheMarchTakesExactlyTheSamplesOfVisibleBlocks)
+{
+  // Brute force: every sample k * step of the ray in the box, kept where its block's distance is 0. The leaps must
+  // keep the same samples in the same order, for rays from far outside (a perspective camera's origin), rays along
+  // an axis (zero and negative-zero components), and a component so small that 1 / (step d) overflows.
+  std::mt19937                       rng(21);
+  std::uniform_int_distribution<int> pick(0, 999);
+  auto                 volume = MakeVolume(45, 38, 29, 1.0, [&](int, int, int) { return pick(rng) < 1 ? 1.f : 0.f; });
+  const Classification cls = MakeClassification(0, 1, 16, [](double v) { return v > 0.5 ? 1.f : 0.f; });
+  EmptySpaceMap        map;
+  map.Build(volume);
+  const auto                                     distances = map.Classify(cls, cls.OpacityTableForStep(1.0));
+  const VolumeGeometry                           g = VolumeGeometry::FromImage(volume.GetPointer());
+  std::uniform_real_distribution<double>         u(-1.0, 1.0);
+  std::vector<std::pair<glm::dvec3, glm::dvec3>> rays; // (origin, direction), index space
+  for (int r = 0; r < 300; ++r)
+  {
+    const glm::dvec3 target(22 + 20 * u(rng), 19 + 17 * u(rng), 14 + 13 * u(rng));
+    const glm::dvec3 d = glm::normalize(glm::dvec3(u(rng), u(rng), u(rng)));
+    rays.push_back({ target - (r % 2 ? 400.0 : 60.0) * d, d });
+  }
+  rays.push_back({ { -5.0, 10.3, 7.7 }, { 1.0, 0.0, -0.0 } });
+  rays.push_back({ { 50.0, 20.1, 3.2 }, { -1.0, -0.0, 1e-300 } });
+  rays.push_back({ { 10.2, 40.0, 30.0 }, glm::normalize(glm::dvec3(0.0, -1.0, -1.0)) });
+  std::size_t leapt = 0, kept = 0;
+  for (const double step : { 0.5, 0.37, 1.3 })
+    for (const auto & [o, d] : rays)
+    {
+      double tEnter, tExit;
+      if (!g.ClipRay(o, d, tEnter, tExit))
+        continue;
+      std::vector<long> expected, marched;
+      for (long k = static_cast<long>(std::ceil(tEnter / step)); k * step <= tExit; ++k)
+      {
+        if (map.Distance(distances, o + (k * step) * d) == 0)
+          expected.push_back(k);
+        else
+          ++leapt;
+      }
+      map.MarchSamples(distances, o, d, tEnter, tExit, step, [&](const glm::dvec3 & ci, long k) {
+        EXPECT_EQ(ci, o + (k * step) * d);
+        marched.push_back(k);
+        return true;
+      });
+      ASSERT_EQ(marched, expected) << "step " << step << " from " << o.x << "," << o.y << "," << o.z;
+      kept += expected.size();
+    }
+  EXPECT_GT(kept, 1000u);
+  EXPECT_GT(leapt, 2 * kept); // mostly empty: the leaps were exercised
 }
 
 TEST(EmptySpaceMap, EveryCellWithAVisibleSampleIsMarkedAndTheRestAreNot)
