@@ -393,9 +393,14 @@ struct RenderKernel
           return true;
         }
         double alpha;
-        V3     c3;
-        if (!Classify(
-              v.tables[slot], st, value, dir, (std::uint64_t(pixel) << 24) ^ static_cast<std::uint64_t>(k), alpha, c3))
+        V3     sampleColour;
+        if (!Classify(v.tables[slot],
+                      st,
+                      value,
+                      dir,
+                      (std::uint64_t(pixel) << 24) ^ static_cast<std::uint64_t>(k),
+                      alpha,
+                      sampleColour))
           return true;
         if (cutting && !inFocus && k * p.step < cutDepthHere && T * (1.0 - alpha) < cutFloor)
         {
@@ -405,7 +410,7 @@ struct RenderKernel
         }
         if (inFocus)
           focus += T * alpha;
-        colour = Add(colour, Scale(T * alpha, c3));
+        colour = Add(colour, Scale(T * alpha, sampleColour));
         T *= 1.0 - alpha;
         return !(T < p.earlyTermination);
       });
