@@ -1,5 +1,6 @@
 #ifndef obscuraBinLayout_h
 #define obscuraBinLayout_h
+#include "obscuraBinIndex.h"
 
 namespace obscura
 {
@@ -66,12 +67,11 @@ struct BinLayout
   {
     return bin / (gradientBins * intensityBins);
   }
+  /** floor(t) clamped to [0, n) (kernels::BinIndex, the visibility kernels' too). */
   static int
   Clamp(double t, int n)
   {
-    if (!(t > 0.0))
-      return 0; // also NaN
-    return t >= n ? n - 1 : static_cast<int>(t);
+    return kernels::BinIndex(t, n);
   }
 };
 

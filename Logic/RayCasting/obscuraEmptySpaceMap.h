@@ -3,6 +3,7 @@
 #include "obscuraClassification.h"
 #include "obscuraImageTypes.h"
 #include "obscuraEmptySpaceMarch.h"
+#include "obscuraTrilinearStencil.h"
 #include <glm/vec3.hpp>
 #include <algorithm>
 #include <cmath>
@@ -60,10 +61,7 @@ public:
   std::size_t
   CellOf(const glm::dvec3 & ci) const
   {
-    std::size_t c[3];
-    for (int a = 0; a < 3; ++a)
-      c[a] = std::size_t(std::clamp(static_cast<int>(ci[a] + 1.0) - 1, 0, m_Size[a] - 1));
-    return (c[2] * std::size_t(m_Size[1]) + c[1]) * std::size_t(m_Size[0]) + c[0];
+    return kernels::TrilinearStencil::LowerCorner(ci.x, ci.y, ci.z, m_Size);
   }
 
   /** Distance of the block holding continuous index ci (its nearest voxel's block: the trilinear stencil stays

@@ -82,10 +82,9 @@ struct SampleBinner
       if (slots)
         slot = slots[st.NearestOffset()];
     }
-    int b = (slot * intensityBins + VisibilityCastKernel::BinClamp((v - intensityLow) * invWidth, intensityBins)) *
-            gradientBins;
+    int b = (slot * intensityBins + BinIndex((v - intensityLow) * invWidth, intensityBins)) * gradientBins;
     if (gradient)
-      b += VisibilityCastKernel::BinClamp(gm * invGradientWidth, gradientBins);
+      b += BinIndex(gm * invGradientWidth, gradientBins);
     return b;
   }
 };

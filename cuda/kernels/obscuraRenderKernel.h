@@ -151,11 +151,6 @@ struct RenderKernel
   {
     return a < b ? b : a;
   }
-  OBSCURA_HD static int
-  Clamp(int x, int lo, int hi)
-  {
-    return x < lo ? lo : hi < x ? hi : x;
-  }
 
   /** The renderer's UniformFromKey (SplitMix64's finaliser). */
   OBSCURA_HD static double
@@ -168,15 +163,6 @@ struct RenderKernel
     return static_cast<double>(z >> 11) * 0x1.0p-53;
   }
 
-  OBSCURA_HD std::size_t
-             CellOf(const V3 & ci) const
-  {
-    const double c[3] = { ci.x, ci.y, ci.z };
-    std::size_t  i[3];
-    for (int a = 0; a < 3; ++a)
-      i[a] = std::size_t(Clamp(static_cast<int>(c[a] + 1.0) - 1, 0, v.grid.size[a] - 1));
-    return (i[2] * std::size_t(v.grid.size[1]) + i[1]) * std::size_t(v.grid.size[0]) + i[0];
-  }
   OBSCURA_HD std::size_t
              ScalarIndexer(const RenderTable & t, double s) const
   {
@@ -371,7 +357,7 @@ struct RenderKernel
       march.March(oo, dd, Max(tEnter, 0.0), tExit, p.step, [&](const double c[3], long long k) {
         const V3 ci{ c[0], c[1], c[2] };
         ++count;
-        if (v.cells && !v.cells[CellOf(ci)])
+        if (v.cells && !v.cells[TrilinearStencil::LowerCorner(ci.x, ci.y, ci.z, v.grid.size)])
           return true;
         st.Set(ci.x, ci.y, ci.z, v.grid.size);
         const double value = st.Interpolate(v.values);

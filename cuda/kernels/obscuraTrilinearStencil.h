@@ -52,6 +52,20 @@ struct TrilinearStencil
         }
       }
   }
+  /** The offset of the lower corner (offset[0]) of the stencil Set(x, y, z, size) would make, without its weights:
+   * the trilinear cell the point lies in (EmptySpaceMap::VisibleCells). */
+  OBSCURA_HD static std::size_t
+  LowerCorner(double x, double y, double z, const int size[3])
+  {
+    const double ci[3] = { x, y, z };
+    std::size_t  i[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      const int lo = static_cast<int>(ci[a] + 1.0) - 1; // as Set: floor for ci > -1, clamped to the volume
+      i[a] = std::size_t(lo < 0 ? 0 : lo > size[a] - 1 ? size[a] - 1 : lo);
+    }
+    return (i[2] * std::size_t(size[1]) + i[1]) * std::size_t(size[0]) + i[0];
+  }
   OBSCURA_HD void
   Set(const double ci[3], const int size[3])
   {

@@ -14,6 +14,7 @@
  * runs agree bit for bit.
  * Against the CPU's double sums the difference is bounded by FixedPointSumBound(). */
 #include "obscuraKernelLaunch.h"
+#include "obscuraBinIndex.h"
 #include "obscuraEmptySpaceMarch.h"
 #include "obscuraTrilinearStencil.h"
 
@@ -202,15 +203,6 @@ struct VisibilityCastKernel
     return static_cast<int>(t + 0.5);
   }
 
-  /** BinLayout::Clamp. */
-  OBSCURA_HD static int
-  BinClamp(double t, int n)
-  {
-    if (!(t > 0.0))
-      return 0;
-    return t >= n ? n - 1 : static_cast<int>(t);
-  }
-
   OBSCURA_HD void
   operator()(const Index3 & id) const
   {
@@ -260,9 +252,9 @@ struct VisibilityCastKernel
           if (slots)
             slot = slots[st.NearestOffset()];
           const int bin =
-            (slot * p.intensityBins + BinClamp((value - p.intensityLow) / p.intensityWidth, p.intensityBins)) *
+            (slot * p.intensityBins + BinIndex((value - p.intensityLow) / p.intensityWidth, p.intensityBins)) *
               p.gradientBins +
-            (p.gradientBins > 1 ? BinClamp(gm / p.gradientWidth, p.gradientBins) : 0);
+            (p.gradientBins > 1 ? BinIndex(gm / p.gradientWidth, p.gradientBins) : 0);
           AddVisibilityFixed(bins + 2 * bin, contribution, p.binScale);
         }
         T *= 1.0 - alpha;
