@@ -35,6 +35,18 @@ if(OBSCURA_SANITIZE)
   add_link_options(${_sanitize})
 endif()
 
+# ccache for every build folder when it is installed (./obscura's set-up installs it). Its cache lives outside the
+# clone; paths under the source folder are hashed relative to it and the working folder not at all, so a fresh clone
+# elsewhere reuses the objects another clone compiled (its debug information then names the first clone's folders).
+option(OBSCURA_USE_CCACHE "Compile through ccache when it is found" ON)
+find_program(OBSCURA_CCACHE ccache)
+if(OBSCURA_USE_CCACHE AND OBSCURA_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(_launcher ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR} CCACHE_NOHASHDIR=1 ${OBSCURA_CCACHE})
+  set(CMAKE_C_COMPILER_LAUNCHER ${_launcher})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${_launcher})
+  set(CMAKE_CUDA_COMPILER_LAUNCHER ${_launcher})
+endif()
+
 # The components are listed once: ObscuraConfig.cmake finds the same for a downstream project.
 set(OBSCURA_ITK_COMPONENTS ITKCommon ITKIOImageBase ITKIONRRD ITKIONIFTI ITKIOMeta ITKIOGDCM ITKIOPNG ITKIOJPEG
   ITKIOTIFF ITKImageGrid ITKImageFunction ITKImageIntensity ITKImageGradient)

@@ -26,11 +26,11 @@ set(_here ${CMAKE_CURRENT_SOURCE_DIR})
 obscura_library(ObscuraCore ${_here}/Core ${ITK_LIBRARIES} ObscuraCuda) # its filters call the kernels
 # Volumes, DICOM studies, segmentations, PNG renders and slices.
 obscura_library(ObscuraIO ${_here}/IO ObscuraCore gdcmMSFF gdcmDSED gdcmCommon nlohmann_json::nlohmann_json PNG::PNG GIF::GIF)
-# Where presets and colour maps are found in a build tree; an installed library finds them from the program's path.
-target_compile_definitions(ObscuraIO PUBLIC $<BUILD_INTERFACE:OBSCURA_RESOURCES_DIR="${OBSCURA_RESOURCES_DIR}">)
-# The install layout, from which an installed program finds them (ResourceDirectory()).
-target_compile_definitions(ObscuraIO PRIVATE OBSCURA_MODULE_DIR="${OBSCURA_MODULE_DIR}"
-  OBSCURA_SHARE_DIR="${OBSCURA_SHARE_DIR}")
+# ResourceDirectory(): an installed program finds presets and colour maps from its own path through the install
+# layout, a build-tree one in the source's Resources/. Only that file gets the clone's absolute path, so every other
+# object is the same in any clone (ccache reuses it).
+set_source_files_properties(${_here}/IO/obscuraResources.cxx PROPERTIES COMPILE_DEFINITIONS
+  "OBSCURA_RESOURCES_DIR=\"${OBSCURA_RESOURCES_DIR}\";OBSCURA_MODULE_DIR=\"${OBSCURA_MODULE_DIR}\";OBSCURA_SHARE_DIR=\"${OBSCURA_SHARE_DIR}\"")
 # Slicer volume properties (.vp.json) and their presets.
 obscura_library(ObscuraTransferFunctions ${_here}/TransferFunction ObscuraCore ObscuraIO
   VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore nlohmann_json::nlohmann_json)

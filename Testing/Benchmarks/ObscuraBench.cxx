@@ -38,6 +38,12 @@
 #include <iostream>
 #include <sys/stat.h>
 
+// The OpenGL render window and volume mappers behind VTK's object factories, registered here rather than by CMake's
+// vtk_module_autoinit, whose generated header would put the build folder's path into this file's compile flags.
+#include <vtkAutoInit.h>
+VTK_MODULE_INIT(vtkRenderingOpenGL2);
+VTK_MODULE_INIT(vtkRenderingVolumeOpenGL2);
+
 using namespace obscura;
 using json = nlohmann::json;
 

@@ -4,6 +4,7 @@
  * report). Beside it, ITK's own read of the same volume, the part of the time no Obscura stage can remove. One row
  * per study found; argv[1] is the shared folder (../shared), argv[2] the session (default: the demo's). */
 #include "obscuraBenchUtilities.h"
+#include "obscuraResources.h"
 #include "obscuraSession.h"
 #include "obscuraVolumeIO.h"
 #include "itkMultiThreaderBase.h"
@@ -19,7 +20,7 @@ int
 main(int argc, char ** argv)
 {
   const std::string shared = argc > 1 ? argv[1] : "";
-  const std::string sessionFile = argc > 2 ? argv[2] : std::string(OBSCURA_RESOURCES_DIR) + "/Scenes/demo.json";
+  const std::string sessionFile = argc > 2 ? argv[2] : obscura::ResourceDirectory("Scenes") + "/demo.json";
   const std::string itk = "/usr/share/doc/insighttoolkit5-examples/examples/Data";
   const std::vector<std::pair<std::string, std::string>> studies = {
     { "ch2bet", "/usr/share/mricron/templates/ch2bet.nii.gz" },

@@ -17,6 +17,7 @@
  * process_start_s gives what starting this program and a module costs before any work.
  * argv[1] is the shared folder (../shared); without CT_AVM the rows say so. */
 #include "obscuraBenchUtilities.h"
+#include "obscuraResources.h"
 #include "obscuraTransferFunction.h"
 #include "obscuraVolumeIO.h"
 #include "obscuraVolumeRenderer.h"
@@ -54,6 +55,12 @@
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+// The OpenGL render window and volume mappers behind VTK's object factories, registered here rather than by CMake's
+// vtk_module_autoinit, whose generated header would put the build folder's path into this file's compile flags.
+#include <vtkAutoInit.h>
+VTK_MODULE_INIT(vtkRenderingOpenGL2);
+VTK_MODULE_INIT(vtkRenderingVolumeOpenGL2);
 
 extern char ** environ;
 
@@ -376,7 +383,7 @@ main(int argc, char ** argv)
   rows["ObscuraScene"] = Measure(module("ObscuraScene", sceneArgs), dir);
   rows["ObscuraScene"]["arguments"] = sceneArgs;
   const std::vector<std::string> sessionArgs{
-    std::string(OBSCURA_RESOURCES_DIR) + "/Scenes/demo.json", "--volume", ct, "--outputDirectory", dir + "/session"
+    obscura::ResourceDirectory("Scenes") + "/demo.json", "--volume", ct, "--outputDirectory", dir + "/session"
   };
   rows["ObscuraSession"] = Measure(module("ObscuraSession", sessionArgs), dir, 1);
   rows["ObscuraSession"]["arguments"] = sessionArgs;

@@ -50,7 +50,7 @@ TestDir()
 Session
 DemoFocusSession(const std::string & volume)
 {
-  Session s = ReadSession(std::string(OBSCURA_RESOURCES_DIR) + "/Scenes/demo.json");
+  Session s = ReadSession(obscura_test::kResourcesDir + "/Scenes/demo.json");
   s.volume = volume;
   s.outputs = { "viewpointMeasures", "designedTransferFunction" };
   s.renders = { { "focus", "maskFocus" }, { "designed", "designedTF" } };

@@ -586,7 +586,7 @@ TEST(TransferFunction, ColorMapsAreWellFormed)
   for (const char * name : { "viridis", "cool-warm" })
   {
     SCOPED_TRACE(name);
-    std::ifstream in(std::string(OBSCURA_RESOURCES_DIR) + "/ColorMaps/" + name + ".csv");
+    std::ifstream in(obscura_test::kResourcesDir + "/ColorMaps/" + name + ".csv");
     ASSERT_TRUE(in.good());
     std::string line;
     std::getline(in, line);
