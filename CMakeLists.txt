@@ -41,7 +41,9 @@ endif()
 option(OBSCURA_USE_CCACHE "Compile through ccache when it is found" ON)
 find_program(OBSCURA_CCACHE ccache)
 if(OBSCURA_USE_CCACHE AND OBSCURA_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
-  set(_launcher ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR} CCACHE_NOHASHDIR=1 ${OBSCURA_CCACHE})
+  # The precompiled headers are cached too (ccache's pch_defines and time_macros sloppiness, as its manual says).
+  set(_launcher ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR} CCACHE_NOHASHDIR=1
+    CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime ${OBSCURA_CCACHE})
   set(CMAKE_C_COMPILER_LAUNCHER ${_launcher})
   set(CMAKE_CXX_COMPILER_LAUNCHER ${_launcher})
   set(CMAKE_CUDA_COMPILER_LAUNCHER ${_launcher})

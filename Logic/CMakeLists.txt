@@ -13,6 +13,10 @@ function(obscura_library name dir)
     add_library(${name} STATIC ${_src})
     target_include_directories(${name} PUBLIC ${_include})
     target_link_libraries(${name} PUBLIC ${ARGN})
+    # ITK's image headers and the standard library parsed once per library, not once per file (a third of a
+    # build's compile time). Private: what the library's installed headers include is still theirs to say.
+    target_precompile_headers(${name} PRIVATE <obscuraImageTypes.h> <obscuraError.h> <itkMultiThreaderBase.h>
+      <algorithm> <cmath> <limits> <sstream> <string> <vector>)
   else() # header-only (Core's ITK filter templates)
     add_library(${name} INTERFACE)
     target_include_directories(${name} INTERFACE ${_include})

@@ -1,4 +1,6 @@
 // obscura-test-links: ObscuraCh6VolumetricAO ObscuraCh7SpatialImportance ObscuraIO
+// obscura-real-data: VolumetricAmbientOcclusion.RealDataBlockMatchesEstimatorsOnBruteForceBoxStatistics
+// obscura-real-data: SeparableKernels.VolumetricAOEqualsTheThreadsBitForBitOnRealData
 // Separable kernels (Gaussian, box min/max, box mean/variance), the spatial importance map (thesis eq. 7.1) and
 // volumetric ambient occlusion (ch. 6) against brute-force references, closed forms and stiff inputs.
 #include "itkBoxMeanVarianceImageFilter.h"

@@ -1,3 +1,5 @@
+// obscura-real-data: Segmentation.AalResampledOntoCh2betterMatchesThePhysicalPoints
+// obscura-real-data: Segmentation.FlippedAtlasResampledOntoCh2 Segmentation.MaskOutsideTheVolumeIsAnError
 // Masks and segments (Logic/IO/obscuraSegmentation.h) on MRIcron's atlases (aal, Harvard-Oxford) and templates
 // (ch2, ch2better), and on ITK's k-means segmentation. References are computed independently: label tables from
 // the text files, resampled labels by mapping each voxel's physical point into the atlas.

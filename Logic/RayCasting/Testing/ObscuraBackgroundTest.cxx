@@ -1,4 +1,5 @@
 // obscura-test-links: ObscuraRayCasting ObscuraIO
+// obscura-real-data: Background.Ch2betObjectCoversTheAtlasBrain Background.CtAvmBackgroundIsPlausible
 // Background detection (obscuraBackground.h): the rule on synthetic volumes, its edge cases, the user's override,
 // and real data where present.
 #include "obscuraBackground.h"

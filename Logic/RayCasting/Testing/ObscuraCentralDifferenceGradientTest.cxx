@@ -1,4 +1,5 @@
 // obscura-test-links: ObscuraRayCasting ObscuraIO
+// obscura-real-data: CentralDifferenceGradient.RealCtBitIdenticalToItk
 // The renderer's gradient: a brute-force central difference per voxel, ITK's GradientImageFilter bit for bit, and
 // the same bits for any thread count.
 #include "itkCentralDifferenceGradientImageFilter.h"

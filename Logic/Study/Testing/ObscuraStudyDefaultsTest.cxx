@@ -1,3 +1,6 @@
+// obscura-real-data: StudyDefaults.RealVolumesGetTheirPresets StudyDefaults.TheRulesMeasuredEvidence
+// obscura-real-data: StudyDefaults.SameHeadSameMillimetres StudyDefaults.IntensityScaleChangesOnlyTheMapping
+// obscura-real-data: StudyDefaults.RealVolumesRenderInTheBars
 // The defaults chosen from a study's data (obscuraStudyDefaults.h): the preset per real volume where present, the
 // radii in mm independent of the voxel size, the synthetic edge cases, and one render per real volume with the
 // chosen transfer function (the bars: object luminance in [0.25, 0.85], fog below 0.01).

@@ -1,3 +1,5 @@
+// obscura-real-data: TransferFunctionDesign.Ch2HippocampusConverges
+// obscura-real-data: TransferFunctionDesign.Ch2betFocusShareSmallAndLargeSegments
 // Automatic transfer functions (thesis ch. 8): gradients against finite differences of the rendered objective,
 // the numerical corner cases, convergence on ch2 with the aal hippocampus, the written volume property, thread
 // determinism and bad inputs; the background rule, the focus share, the written appearance and its opacity scale.

@@ -1,3 +1,4 @@
+// obscura-real-data: VisibilityChannel.Ch2betUniformColourAndHippocampusMask
 #include "itkImageRegionIteratorWithIndex.h"
 #include "itkMultiThreaderBase.h"
 #include "obscuraError.h"
