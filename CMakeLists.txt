@@ -19,6 +19,10 @@ set(OBSCURA_LIBRARY_DIR lib)
 set(OBSCURA_INCLUDE_DIR include/Obscura)
 set(OBSCURA_SHARE_DIR share/obscura)
 set(OBSCURA_CMAKE_DIR lib/cmake/Obscura)
+# The Python package `obscura` (the wrapped host classes), where Debian's python3 finds packaged modules.
+set(OBSCURA_PYTHON_DIR lib/python3/dist-packages)
+# The static libraries link into the host's shared VTK module (and so into the Python module) too.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 # No -ffast-math anywhere: results must be bit-identical across thread counts and runs.
 add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-Wall;-Wextra;-Wno-unused-parameter>")
 option(OBSCURA_WERROR "Treat compiler warnings as errors (CI builds)" OFF)
@@ -63,6 +67,9 @@ find_package(GLEW REQUIRED)
 set(OBSCURA_VTK_COMPONENTS CommonCore CommonDataModel CommonMath CommonTransforms FiltersSources RenderingCore IOXML
   RenderingVolume RenderingOpenGL2 RenderingVolumeOpenGL2)
 find_package(VTK 9.1 REQUIRED COMPONENTS ${OBSCURA_VTK_COMPONENTS})
+# VTK's Python wrapping, for the host module's Python package (Logic/CMakeLists.txt; Debian's python3-vtk9 and
+# python3-dev). Not among the components a downstream project finds: only the Python package needs it.
+find_package(VTK 9.1 REQUIRED COMPONENTS Python WrappingPythonCore)
 # PNG renders through libpng and animations through giflib, each the reference library for its format. Not
 # OpenImageIO: its 260 transitive libraries (OpenCV, FFmpeg, OpenVDB...) cost every module 0.25 s of dynamic
 # symbol lookup at start-up, more than the whole computation of several modules, for two formats it itself writes

@@ -13,10 +13,14 @@ function(obscura_library name dir)
     add_library(${name} STATIC ${_src})
     target_include_directories(${name} PUBLIC ${_include})
     target_link_libraries(${name} PUBLIC ${ARGN})
-    # ITK's image headers and the standard library parsed once per library, not once per file (a third of a
-    # build's compile time). Private: what the library's installed headers include is still theirs to say.
-    target_precompile_headers(${name} PRIVATE <obscuraImageTypes.h> <obscuraError.h> <itkMultiThreaderBase.h>
-      <algorithm> <cmath> <limits> <sstream> <string> <vector>)
+    # ITK's image headers and the standard library parsed once per library, not once per file. A precompiled
+    # header costs about two files' compile time, so only libraries of four files or more get one. Private: what the
+    # library's installed headers include is still theirs to say.
+    list(LENGTH _src _files)
+    if(_files GREATER_EQUAL 4)
+      target_precompile_headers(${name} PRIVATE <obscuraImageTypes.h> <obscuraError.h> <itkMultiThreaderBase.h>
+        <algorithm> <cmath> <limits> <sstream> <string> <vector>)
+    endif()
   else() # header-only (Core's ITK filter templates)
     add_library(${name} INTERFACE)
     target_include_directories(${name} INTERFACE ${_include})
@@ -60,3 +64,24 @@ obscura_library(ObscuraLogic ${_here} ObscuraCh3VisibilityChannel ObscuraCh4Expl
   ObscuraCh6VolumetricAO ObscuraCh7SpatialImportance ObscuraCh8TransferFunctionDesign ObscuraCuda
   VTK::CommonCore VTK::CommonDataModel VTK::CommonMath VTK::CommonTransforms VTK::FiltersSources VTK::RenderingCore
   VTK::IOXML nlohmann_json::nlohmann_json)
+
+# The host classes (vtkObscuraLogic) as the VTK module Obscura::Host (Host/vtk.module; a shared library,
+# vtkObscuraHost, as a Python module needs), and their Python wrapping, the package `obscura`: what a Slicer scripted
+# module, ParaView or a VTK Python script imports. Debian's VTK 9.1 brings the module system and the wrapping tools.
+set(BUILD_SHARED_LIBS ON) # this folder's VTK module only: obscura_library() makes static libraries by name
+vtk_module_scan(MODULE_FILES ${_here}/Host/vtk.module REQUEST_MODULES Obscura::Host PROVIDES_MODULES _host_modules
+  HIDE_MODULES_FROM_CACHE ON)
+# Installed into Obscura's own export set (Obscura::Host downstream), its headers into the flat include folder.
+vtk_module_build(MODULES ${_host_modules} ENABLE_WRAPPING ON INSTALL_HEADERS OFF INSTALL_EXPORT ObscuraTargets
+  LIBRARY_DESTINATION ${OBSCURA_LIBRARY_DIR} ARCHIVE_DESTINATION ${OBSCURA_LIBRARY_DIR} RUNTIME_DESTINATION bin
+  HEADERS_DESTINATION ${OBSCURA_INCLUDE_DIR} CMAKE_DESTINATION ${OBSCURA_CMAKE_DIR}
+  LICENSE_DESTINATION ${OBSCURA_SHARE_DIR} HIERARCHY_DESTINATION ${OBSCURA_LIBRARY_DIR}/vtk/hierarchy/Obscura)
+install(FILES ${_here}/Host/vtkObscuraLogic.h ${CMAKE_CURRENT_BINARY_DIR}/Host/vtkObscuraHostModule.h
+  DESTINATION ${OBSCURA_INCLUDE_DIR})
+vtk_module_wrap_python(MODULES ${_host_modules} TARGET Obscura::HostPython PYTHON_PACKAGE obscura
+  MODULE_DESTINATION ${OBSCURA_PYTHON_DIR} LIBRARY_DESTINATION ${OBSCURA_LIBRARY_DIR} BUILD_STATIC OFF
+  INSTALL_HEADERS OFF)
+# `import obscura` gives the wrapped classes at the package's top level, as `import vtk` does.
+set(_init ${CMAKE_BINARY_DIR}/${OBSCURA_PYTHON_DIR}/obscura/__init__.py)
+file(WRITE ${_init} "\"\"\"Obscura's host classes (vtkObscuraLogic) for VTK's Python.\"\"\"\nfrom .vtkObscuraHost import *  # noqa: F401,F403\n")
+install(FILES ${_init} DESTINATION ${OBSCURA_PYTHON_DIR}/obscura)

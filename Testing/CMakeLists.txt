@@ -86,9 +86,13 @@ foreach(_driver ${_drivers})
   list(REMOVE_DUPLICATES _links_${_driver})
   add_executable(${_driver} ${_sources_${_driver}})
   target_link_libraries(${_driver} PRIVATE ${_links_${_driver}} ObscuraTestData GTest::gtest GTest::gtest_main)
-  # GoogleTest, the test helpers and ITK's image headers parsed once per driver (60% of a driver's compile time).
-  target_precompile_headers(${_driver} PRIVATE <gtest/gtest.h> <obscuraTestVolumes.h> <obscuraTestErrors.h>
-    <obscuraTestData.h> <itkMultiThreaderBase.h> <algorithm> <cmath> <cstring> <functional> <random>)
+  # GoogleTest, the test helpers and ITK's image headers parsed once per driver of four files or more (the
+  # RayCasting driver's Release compile 164 -> 84 s); a precompiled header costs about two files' compile time.
+  list(LENGTH _sources_${_driver} _files)
+  if(_files GREATER_EQUAL 4)
+    target_precompile_headers(${_driver} PRIVATE <gtest/gtest.h> <obscuraTestVolumes.h> <obscuraTestErrors.h>
+      <obscuraTestData.h> <itkMultiThreaderBase.h> <algorithm> <cmath> <cstring> <functional> <random>)
+  endif()
   # COST orders ctest -j's start: a long test started last runs alone at the end (seconds on a 2-core machine).
   set(_label unit)
   set(_cost 1)
@@ -136,7 +140,7 @@ foreach(_py ${_pytests})
   endif()
   set_tests_properties(py.${_name} PROPERTIES LABELS ${_label} FIXTURES_SETUP py.${_name} SKIP_RETURN_CODE 77
     ENVIRONMENT
-    "OBSCURA_BIN=${CMAKE_BINARY_DIR}/${OBSCURA_MODULE_DIR};OBSCURA_PROGRAMS=${CMAKE_BINARY_DIR}/bin;OBSCURA_MODULE_DIR=${OBSCURA_MODULE_DIR};OBSCURA_BUILD=${CMAKE_BINARY_DIR};OBSCURA_CMAKE=${CMAKE_COMMAND};OBSCURA_CPACK=${CMAKE_CPACK_COMMAND};OBSCURA_CCACHE=${_downstream_ccache};OBSCURA_SOURCE=${CMAKE_SOURCE_DIR};OBSCURA_SHARED=${OBSCURA_SHARED_DIR};OBSCURA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;OBSCURA_PYDICOM_DATA=${OBSCURA_PYDICOM_DATA};OBSCURA_ITK_DATA=${OBSCURA_ITK_DATA};OBSCURA_MRICRON_DATA=${OBSCURA_MRICRON_DATA}")
+    "OBSCURA_BIN=${CMAKE_BINARY_DIR}/${OBSCURA_MODULE_DIR};OBSCURA_PYTHONPATH=${CMAKE_BINARY_DIR}/${OBSCURA_PYTHON_DIR};OBSCURA_PROGRAMS=${CMAKE_BINARY_DIR}/bin;OBSCURA_MODULE_DIR=${OBSCURA_MODULE_DIR};OBSCURA_BUILD=${CMAKE_BINARY_DIR};OBSCURA_CMAKE=${CMAKE_COMMAND};OBSCURA_CPACK=${CMAKE_CPACK_COMMAND};OBSCURA_CCACHE=${_downstream_ccache};OBSCURA_SOURCE=${CMAKE_SOURCE_DIR};OBSCURA_SHARED=${OBSCURA_SHARED_DIR};OBSCURA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;OBSCURA_PYDICOM_DATA=${OBSCURA_PYDICOM_DATA};OBSCURA_ITK_DATA=${OBSCURA_ITK_DATA};OBSCURA_MRICRON_DATA=${OBSCURA_MRICRON_DATA}")
   # Methods of the classes written as unittest.TestCase subclasses; a mixin's methods (classes made from it at run
   # time, as test_module_descriptions makes one per module) are covered by the file's own entry.
   file(STRINGS ${_py} _defs REGEX "^class [A-Za-z0-9_]+|^    def test_[A-Za-z0-9_]+")

@@ -1,3 +1,4 @@
+// obscura-test-links: Obscura::Host
 // A host drives vtkObscuraLogic exactly as a Slicer-style module would (vtkImageData and vtkVolumeProperty in,
 // VTK objects out, no files in between), and gets the same voxels, tables and best views as the command-line
 // modules run on the same data.
@@ -142,10 +143,10 @@ TEST(HostLogic, ObscurancesVolumetricAOAndSpatialImportanceMatchTheModules)
            kVolume + " " + h.dir + "/o.nrrd --directions 42 --dmax 8 --saliency " + h.dir + "/s.nrrd");
   h.logic->SetObscuranceDirections(42);
   h.logic->SetObscuranceMaximumDistance(8);
-  const auto obscurance = h.logic->ComputeObscurances(false, true);
-  ExpectSameVoxels(obscurance.obscurance, h.dir + "/o.nrrd");
-  ExpectSameVoxels(obscurance.saliency, h.dir + "/s.nrrd");
-  EXPECT_EQ(obscurance.colorBleeding, nullptr); // not asked, not computed
+  ASSERT_TRUE(h.logic->ComputeObscurances(false, true));
+  ExpectSameVoxels(h.logic->GetObscurance(), h.dir + "/o.nrrd");
+  ExpectSameVoxels(h.logic->GetSaliency(), h.dir + "/s.nrrd");
+  EXPECT_EQ(h.logic->GetColorBleeding(), nullptr); // not asked, not computed
 
   h.Module("ObscuraVolumetricAO", kVolume + " " + h.dir + "/vao.nrrd --method gaussian --radius 2");
   h.logic->SetVolumetricAOMethod(vtkObscuraLogic::MethodGaussianCDF);
@@ -163,17 +164,20 @@ TEST(HostLogic, ExplodedViewMatchesTheModule)
     h.Module("ObscuraExplodedView", kVolume + " --viewpoints 12 --slabs 3 --slabTable " + h.dir + "/slabs.csv");
   h.logic->SetExplodedViewpoints(12);
   h.logic->SetSlabs(3);
-  const auto parts = h.logic->ComputeExplodedView();
-  ASSERT_NE(parts.slabs, nullptr);
-  const vtkIdType slabs = parts.slabs->GetNumberOfRows();
+  vtkTable * const table = h.logic->ComputeExplodedView();
+  ASSERT_NE(table, nullptr);
+  const vtkIdType slabs = table->GetNumberOfRows();
   ASSERT_EQ(std::to_string(slabs), rp.at("slabCount"));
-  EXPECT_EQ(parts.planes.size(), std::size_t(slabs - 1));
-  EXPECT_EQ(parts.transforms.size(), std::size_t(slabs));
-  EXPECT_EQ(parts.planesPolyData->GetNumberOfCells(), slabs - 1);
-  ASSERT_EQ(parts.entropyRates->GetNumberOfRows(), 12);
+  EXPECT_EQ(h.logic->GetNumberOfCuttingPlanes(), slabs - 1);
+  EXPECT_EQ(h.logic->GetNumberOfSlabTransforms(), slabs);
+  EXPECT_EQ(h.logic->GetCuttingPlane(int(slabs - 1)), nullptr); // past the last plane
+  EXPECT_EQ(h.logic->GetSlabTransform(-1), nullptr);
+  EXPECT_EQ(h.logic->GetCuttingPlanesPolyData()->GetNumberOfCells(), slabs - 1);
+  vtkTable * const rates = h.logic->GetEntropyRates();
+  ASSERT_EQ(rates->GetNumberOfRows(), 12);
   vtkIdType best = 0;
   for (vtkIdType r = 1; r < 12; ++r)
-    if (parts.entropyRates->GetValue(r, 4).ToDouble() < parts.entropyRates->GetValue(best, 4).ToDouble())
+    if (rates->GetValue(r, 4).ToDouble() < rates->GetValue(best, 4).ToDouble())
       best = r;
   EXPECT_EQ(std::to_string(best), rp.at("bestViewpoint"));
   // The slab faces equal the module's table to the last digit.
@@ -187,14 +191,15 @@ TEST(HostLogic, ExplodedViewMatchesTheModule)
     for (std::string c; std::getline(in, c, ',');)
       cells.push_back(c);
     ASSERT_GE(cells.size(), 7u);
-    EXPECT_EQ(parts.slabs->GetValueByName(i, "start").ToDouble(), std::stod(cells[5])) << "slab " << i;
-    EXPECT_EQ(parts.slabs->GetValueByName(i, "end").ToDouble(), std::stod(cells[6])) << "slab " << i;
+    EXPECT_EQ(table->GetValueByName(i, "start").ToDouble(), std::stod(cells[5])) << "slab " << i;
+    EXPECT_EQ(table->GetValueByName(i, "end").ToDouble(), std::stod(cells[6])) << "slab " << i;
   }
   // A vtkPlane per inner face, on the axis through the centre.
-  for (std::size_t k = 0; k < parts.planes.size(); ++k)
+  const double * axis = h.logic->GetExplodedAxis();
+  for (int k = 0; k < h.logic->GetNumberOfCuttingPlanes(); ++k)
   {
-    const double * n = parts.planes[k]->GetNormal();
-    EXPECT_NEAR(n[0] * parts.axis[0] + n[1] * parts.axis[1] + n[2] * parts.axis[2], 1.0, 1e-12);
+    const double * n = h.logic->GetCuttingPlane(k)->GetNormal();
+    EXPECT_NEAR(n[0] * axis[0] + n[1] * axis[1] + n[2] * axis[2], 1.0, 1e-12);
   }
 }
 
@@ -205,12 +210,12 @@ TEST(HostLogic, DesignedTransferFunctionMatchesTheModule)
     h.Module("ObscuraTransferFunction", kVolume + " " + h.dir + "/designed.vp.json --viewpoints 6 --maxIterations 5");
   h.logic->SetDesignViewpoints(6);
   h.logic->SetDesignMaxIterations(5);
-  const auto designed = h.logic->DesignTransferFunction();
-  ASSERT_NE(designed.property, nullptr);
-  EXPECT_EQ(designed.augmentedVolume, nullptr); // no segments: the volume itself is what it maps
+  vtkVolumeProperty * const designed = h.logic->DesignTransferFunction();
+  ASSERT_NE(designed, nullptr);
+  EXPECT_EQ(h.logic->GetDesignAugmentedVolume(), nullptr); // no segments: the volume itself is what it maps
   const auto fromModule =
     TransferFunction::ReadVolumePropertyJson(h.dir + "/designed.vp.json").GetScalarOpacityPoints();
-  const auto fromLogic = TransferFunction::FromVolumeProperty(designed.property).GetScalarOpacityPoints();
+  const auto fromLogic = TransferFunction::FromVolumeProperty(designed).GetScalarOpacityPoints();
   ASSERT_EQ(fromLogic.size(), fromModule.size());
   for (std::size_t i = 0; i < fromLogic.size(); ++i)
   {
@@ -218,12 +223,13 @@ TEST(HostLogic, DesignedTransferFunctionMatchesTheModule)
     EXPECT_NEAR(fromLogic[i].y, fromModule[i].y, 1e-15) << i;
   }
   // beta = 0: the objective is the divergence, and the best-so-far kept is the history's minimum.
-  ASSERT_GE(designed.history->GetNumberOfRows(), 1);
-  double lowest = designed.history->GetValueByName(0, "divergence").ToDouble();
-  for (vtkIdType r = 1; r < designed.history->GetNumberOfRows(); ++r)
-    lowest = std::min(lowest, designed.history->GetValueByName(r, "divergence").ToDouble());
-  EXPECT_EQ(lowest, designed.divergence);
-  EXPECT_NEAR(designed.divergence, std::stod(rp.at("divergence")), 1e-15);
+  vtkTable * const history = h.logic->GetDesignHistory();
+  ASSERT_GE(history->GetNumberOfRows(), 1);
+  double lowest = history->GetValueByName(0, "divergence").ToDouble();
+  for (vtkIdType r = 1; r < history->GetNumberOfRows(); ++r)
+    lowest = std::min(lowest, history->GetValueByName(r, "divergence").ToDouble());
+  EXPECT_EQ(lowest, h.logic->GetDesignDivergence());
+  EXPECT_NEAR(h.logic->GetDesignDivergence(), std::stod(rp.at("divergence")), 1e-15);
 }
 
 TEST(HostLogic, ColourBleedingComesBackAsThreeComponents)
@@ -232,14 +238,15 @@ TEST(HostLogic, ColourBleedingComesBackAsThreeComponents)
   h.logic->SetObscuranceDirections(12);
   h.logic->SetObscuranceMaximumDistance(4);
   h.logic->SetObscuranceDensityKind(vtkObscuraLogic::DensityOpacity);
-  const auto out = h.logic->ComputeObscurances(true, false);
-  ASSERT_NE(out.colorBleeding, nullptr);
-  EXPECT_EQ(out.colorBleeding->GetNumberOfScalarComponents(), 3);
-  EXPECT_EQ(out.colorBleeding->GetNumberOfPoints(), h.image->GetNumberOfPoints());
+  ASSERT_TRUE(h.logic->ComputeObscurances(true, false));
+  vtkImageData * const bleeding = h.logic->GetColorBleeding();
+  ASSERT_NE(bleeding, nullptr);
+  EXPECT_EQ(bleeding->GetNumberOfScalarComponents(), 3);
+  EXPECT_EQ(bleeding->GetNumberOfPoints(), h.image->GetNumberOfPoints());
   for (int c = 0; c < 3; ++c)
   {
     double range[2];
-    out.colorBleeding->GetPointData()->GetScalars()->GetRange(range, c);
+    bleeding->GetPointData()->GetScalars()->GetRange(range, c);
     EXPECT_GE(range[0], 0.0) << c;
     EXPECT_LE(range[1], 1.0) << c;
   }
@@ -291,11 +298,12 @@ TEST(HostLogic, EveryFailureIsAFalseOrNullReturnAndOneErrorEvent)
   ExpectFailure(bare, bareEvents, { "set a volume" });
   EXPECT_EQ(bare->ComputeVolumetricAmbientOcclusion(), nullptr);
   ExpectFailure(bare, bareEvents, { "set a volume" });
-  EXPECT_EQ(bare->ComputeObscurances().obscurance, nullptr);
+  EXPECT_FALSE(bare->ComputeObscurances());
+  EXPECT_EQ(bare->GetObscurance(), nullptr);
   ExpectFailure(bare, bareEvents, { "set a volume" });
-  EXPECT_EQ(bare->DesignTransferFunction().property, nullptr);
+  EXPECT_EQ(bare->DesignTransferFunction(), nullptr);
   ExpectFailure(bare, bareEvents, { "set a volume" });
-  EXPECT_EQ(bare->ComputeExplodedView().slabs, nullptr);
+  EXPECT_EQ(bare->ComputeExplodedView(), nullptr);
   ExpectFailure(bare, bareEvents, { "set a volume" });
   EXPECT_EQ(bare->GetViewpointSphere(nullptr), nullptr);
   ExpectFailure(bare, bareEvents, { "set a volume" });
@@ -353,32 +361,35 @@ TEST(HostLogic, EveryFailureIsAFalseOrNullReturnAndOneErrorEvent)
 
   // Options out of their sets.
   h.logic->SetObscuranceDirections(13);
-  EXPECT_EQ(h.logic->ComputeObscurances().obscurance, nullptr);
+  EXPECT_FALSE(h.logic->ComputeObscurances());
+  EXPECT_EQ(h.logic->GetObscurance(), nullptr);
   ExpectFailure(h.logic, events, { "ObscuranceDirections", "13" });
   h.logic->SetObscuranceDirections(12);
   h.logic->SetObscuranceMaximumDistance(-3.0); // clamped to 0, which is no range
   EXPECT_EQ(h.logic->GetObscuranceMaximumDistance(), 0.0);
-  EXPECT_EQ(h.logic->ComputeObscurances().obscurance, nullptr);
+  EXPECT_FALSE(h.logic->ComputeObscurances());
+  EXPECT_EQ(h.logic->GetObscurance(), nullptr);
   ExpectFailure(h.logic, events, { "ObscuranceMaximumDistance" });
   h.logic->SetObscuranceMaximumDistance(4.0);
   h.logic->SetAmbientColor(1.0, 1.5, 0.0);
-  EXPECT_EQ(h.logic->ComputeObscurances(true).colorBleeding, nullptr);
+  EXPECT_FALSE(h.logic->ComputeObscurances(true));
+  EXPECT_EQ(h.logic->GetColorBleeding(), nullptr);
   ExpectFailure(h.logic, events, { "AmbientColor" });
   h.logic->SetDesignViewpoints(7);
-  EXPECT_EQ(h.logic->DesignTransferFunction().property, nullptr);
+  EXPECT_EQ(h.logic->DesignTransferFunction(), nullptr);
   ExpectFailure(h.logic, events, { "DesignViewpoints", "7" });
   h.logic->SetDesignViewpoints(6);
   h.logic->SetDesignThreshold(0.0);
-  EXPECT_EQ(h.logic->DesignTransferFunction().property, nullptr);
+  EXPECT_EQ(h.logic->DesignTransferFunction(), nullptr);
   ExpectFailure(h.logic, events, { "DesignThreshold" });
   h.logic->SetDesignThreshold(0.001);
   h.logic->SetSegmentImportance(1, 1.0);
   h.logic->SetContextImportance(0.2);
-  EXPECT_EQ(h.logic->DesignTransferFunction().property, nullptr);
+  EXPECT_EQ(h.logic->DesignTransferFunction(), nullptr);
   ExpectFailure(h.logic, events, { "label map" });
   h.logic->RemoveAllSegmentImportances();
   h.logic->SetExplodedViewpoints(13);
-  EXPECT_EQ(h.logic->ComputeExplodedView().slabs, nullptr);
+  EXPECT_EQ(h.logic->ComputeExplodedView(), nullptr);
   ExpectFailure(h.logic, events, { "ExplodedViewpoints", "13" });
   h.logic->SetViewpoints(13);
   EXPECT_EQ(h.logic->ComputeAmbientOcclusion(), nullptr);

@@ -8,6 +8,8 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 find_package(Obscura 0.1 REQUIRED)
 
 add_executable(ObscuraDownstream ObscuraDownstream.cxx)
-target_link_libraries(ObscuraDownstream PRIVATE Obscura::Logic)
+target_link_libraries(ObscuraDownstream PRIVATE Obscura::Logic Obscura::Host) # Host: vtkObscuraLogic
 # Installed beside the modules' prefix (<prefix>/bin), from where it finds the presets as they do.
 install(TARGETS ObscuraDownstream RUNTIME DESTINATION bin)
+# Obscura::Host is a shared library (libvtkObscuraHost.so, in the prefix's lib/): the installed program keeps its path.
+set_target_properties(ObscuraDownstream PROPERTIES INSTALL_RPATH_USE_LINK_PATH ON)

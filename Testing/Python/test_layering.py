@@ -26,6 +26,8 @@ RANKS = {
     "Logic/SpatialImportance": 5.7,
     "Logic/TransferFunctionDesign": 5.8,
     "Logic": 6,
+    # The host classes, a VTK module of their own (vtk.module) over the logic.
+    "Logic/Host": 6.5,
     "Widgets": 7,
 }
 SUFFIXES = {".h", ".hxx", ".cxx", ".cu", ".cuh", ".hcu"}

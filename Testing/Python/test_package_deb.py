@@ -60,6 +60,9 @@ class DebianPackage(unittest.TestCase, PresetLookup):
         os.makedirs(scratch)
         self.check_volume_info(self.prefix, scratch)
 
+    def test_unpacked_python_package(self):
+        self.check_python_package(self.prefix)
+
     def test_unpacked_modules_read_their_presets(self):
         scratch = os.path.join(TMP, "presets")
         os.makedirs(scratch)

@@ -67,6 +67,28 @@ class PresetLookup:
             self.assertIn(expected, lines)
 
 
+    def check_python_package(self, prefix):
+        """`import obscura` from the install: the wrapped vtkObscuraLogic computes on a vtkImageData."""
+        script = ("import obscura\n"
+                  "from vtkmodules.vtkCommonDataModel import vtkImageData\n"
+                  "from vtkmodules.util.vtkConstants import VTK_FLOAT\n"
+                  "image = vtkImageData(); image.SetDimensions(6, 5, 4); image.AllocateScalars(VTK_FLOAT, 1)\n"
+                  "image.GetPointData().GetScalars().Fill(2.0)\n"
+                  "logic = obscura.vtkObscuraLogic()\n"
+                  "assert logic.SetVolume(image), logic.GetLastErrorMessage()\n"
+                  "delta = logic.ComputeSpatialImportance(1)\n"
+                  "print(obscura.__file__)\n"
+                  "print(delta.GetDimensions(), delta.GetScalarRange())\n")
+        # No LD_LIBRARY_PATH: the Python module finds libvtkObscuraHost.so beside the package ($ORIGIN/../../..).
+        env = dict(os.environ, PYTHONPATH=os.path.join(prefix, "lib", "python3", "dist-packages"))
+        env.pop("LD_LIBRARY_PATH", None)
+        p = run(["/usr/bin/python3", "-c", script], env=env, cwd="/")
+        self.assertEqual(p.returncode, 0, p.stderr)
+        lines = p.stdout.splitlines()
+        self.assertTrue(lines[0].startswith(os.path.join(prefix, "lib", "python3", "dist-packages", "obscura")), lines)
+        self.assertEqual(lines[1], "(6, 5, 4) (0.0, 0.0)")  # a constant volume: G*V - V = 0 everywhere
+
+
 class PackageInstall(unittest.TestCase, PresetLookup):
     @classmethod
     def setUpClass(cls):
@@ -83,7 +105,8 @@ class PackageInstall(unittest.TestCase, PresetLookup):
 
     def test_layout(self):
         self.assertEqual(sorted(os.listdir(os.path.join(self.moved, MODULE_DIR))), sorted(os.listdir(BUILT_MODULES)))
-        for path in ("include/Obscura/vtkObscuraLogic.h", "include/Obscura/itkSpatialImportanceImageFilter.h",
+        for path in ("include/Obscura/vtkObscuraLogic.h", "include/Obscura/vtkObscuraHostModule.h",
+                     "lib/libvtkObscuraHost.so", "lib/python3/dist-packages/obscura/__init__.py", "include/Obscura/itkSpatialImportanceImageFilter.h",
                      "include/Obscura/obscuraModule.h", "lib/libObscuraLogic.a", "lib/libObscuraWidgets.a",
                      "lib/cmake/Obscura/ObscuraConfig.cmake", "lib/cmake/Obscura/ObscuraConfigVersion.cmake",
                      "lib/cmake/Obscura/ObscuraTargets.cmake", "share/obscura/Presets/MR-Brain.vp.json",
@@ -108,6 +131,9 @@ class PackageInstall(unittest.TestCase, PresetLookup):
         scratch = os.path.join(TMP, "info")
         os.makedirs(scratch)
         self.check_volume_info(self.moved, scratch)
+
+    def test_moved_python_package(self):
+        self.check_python_package(self.moved)
 
     def test_downstream_project(self):
         build = os.path.join(TMP, "downstream-build")

@@ -1,5 +1,6 @@
 #ifndef vtkObscuraLogic_h
 #define vtkObscuraLogic_h
+#include "vtkObscuraHostModule.h" // the export macro
 #include <vtkObject.h>
 #include <vtkSmartPointer.h>
 
@@ -24,16 +25,18 @@ class vtkVolumeProperty;
  * flipped), optionally a label map on the same grid with the selected labels, and a transfer function (a
  * vtkVolumeProperty or a preset). Out: illumination volumes as vtkImageData (same geometry), per-viewpoint measures
  * as vtkTable, best views as vtkCamera, the viewpoint sphere as vtkPolyData and the transfer function as
- * vtkVolumeProperty. Every computation is the same code the command-line modules run, so a host and a module get
- * identical voxels; each computes only what its call returns. Options are typed properties (enumerations, clamped
- * ranges) read by the computations.
+ * vtkVolumeProperty. As a vtkAlgorithm's outputs, every result is owned by the logic and returned as a borrowed
+ * pointer, valid until the same computation runs again (hold a vtkSmartPointer to keep it longer); so the class wraps
+ * for Python as it is (`import obscura`, VTK 9.1's wrapping). Every computation is the same code the command-line
+ * modules run, so a host and a module get identical voxels; each computes only what its call returns. Options are typed
+ * properties (enumerations, clamped ranges) read by the computations.
  *
  * Failures are reported the VTK way, and no exception leaves this class: a call that fails returns false, nullptr
  * (or a result whose images are nullptr), invokes vtkCommand::ErrorEvent with the one-line message as call data
  * (a `const char *`: the message a command-line module prints after "<Module>: error: ", e.g. "label map: is not on
  * the volume's voxel grid"), and keeps the message for GetLastErrorMessage(). Every call that can fail clears the
  * message first, so after a success it is empty. */
-class vtkObscuraLogic : public vtkObject
+class VTKOBSCURAHOST_EXPORT vtkObscuraLogic : public vtkObject
 {
 public:
   static vtkObscuraLogic *
@@ -60,8 +63,8 @@ public:
    * for another name. */
   bool
   SetTransferFunctionPreset(const std::string & name);
-  /** The transfer function in use, as a new vtkVolumeProperty. */
-  vtkSmartPointer<vtkVolumeProperty>
+  /** The transfer function in use, as a vtkVolumeProperty (made anew by each call). */
+  vtkVolumeProperty *
   GetVolumeProperty() const;
 
   /** Viewpoint sphere size of the visibility channel (12, 42, 162, 642, 2562; another count fails the call). */
@@ -75,11 +78,11 @@ public:
   vtkGetMacro(SampleDistance, double);
 
   /** Ambient occlusion from VOMI, 1 - I(z;V)/max (thesis ch. 3); nullptr on failure. */
-  vtkSmartPointer<vtkImageData>
+  vtkImageData *
   ComputeAmbientOcclusion();
   /** Viewpoint entropy, mutual information and informativeness per viewpoint (columns index, x, y, z,
    * visibility, p_v, VE, VMI, INF; thesis eqs. 3.2, 3.3, 3.10); nullptr on failure. */
-  vtkSmartPointer<vtkTable>
+  vtkTable *
   ComputeViewpointMeasures();
 
   /** What makes a viewpoint best (thesis sec. 3.5). */
@@ -98,7 +101,7 @@ public:
   GetBestViewCamera(vtkTable * measures, int measure, vtkCamera * camera);
   /** The viewpoint sphere around the volume, its points carrying the table's measures (if any) as point data;
    * nullptr without a volume or for a table of another size. */
-  vtkSmartPointer<vtkPolyData>
+  vtkPolyData *
   GetViewpointSphere(vtkTable * measures);
 
   /** Obscurances (thesis ch. 5). The options mirror ObscuraObscurances'. */
@@ -128,14 +131,17 @@ public:
   vtkSetVector3Macro(AmbientColor, double);
   vtkGetVector3Macro(AmbientColor, double);
 
-  /** The obscurance volume; colour bleeding (three components) and saliency when asked. On failure every image is
-   * nullptr. */
-  struct ObscuranceImages
-  {
-    vtkSmartPointer<vtkImageData> obscurance, colorBleeding, saliency;
-  };
-  ObscuranceImages
+  /** Computes the obscurance volume, and colour bleeding (three components) and saliency when asked; false on
+   * failure, when every image below is nullptr. */
+  bool
   ComputeObscurances(bool colorBleeding = false, bool saliency = false);
+  /** The last ComputeObscurances' images (nullptr for one not asked). */
+  vtkImageData *
+  GetObscurance();
+  vtkImageData *
+  GetColorBleeding();
+  vtkImageData *
+  GetSaliency();
 
   /** Volumetric ambient occlusion (thesis ch. 6). */
   enum AmbientOcclusionMethod
@@ -160,12 +166,12 @@ public:
   vtkGetMacro(TieCorrection, bool);
   vtkBooleanMacro(TieCorrection, bool);
   /** The ambient occlusion volume; nullptr on failure. */
-  vtkSmartPointer<vtkImageData>
+  vtkImageData *
   ComputeVolumetricAmbientOcclusion();
 
   /** Spatial importance Delta D = G*V - V (thesis ch. 7), a radius of \a radius voxels, or of \a radiusMm mm when
    * above 0; nullptr on failure. */
-  vtkSmartPointer<vtkImageData>
+  vtkImageData *
   ComputeSpatialImportance(unsigned int radius, double radiusMm = 0.0);
 
   /** Automatic transfer function (thesis ch. 8): the options mirror ObscuraTransferFunction's, the target is the
@@ -209,18 +215,18 @@ public:
   void
   RemoveAllSegmentImportances();
 
-  /** With segment importances, the property maps the augmented volume (value + segment offset), returned beside
-   * it. On failure \a property is nullptr. */
-  struct DesignedTransferFunction
-  {
-    vtkSmartPointer<vtkVolumeProperty> property;
-    vtkSmartPointer<vtkImageData>      augmentedVolume; ///< only with segments
-    vtkSmartPointer<vtkTable>          history;         ///< iteration, objective, divergence, energy, seconds
-    double                             divergence = 0.0;
-    bool                               converged = false;
-  };
-  DesignedTransferFunction
+  /** The designed transfer function; nullptr on failure. With segment importances it maps the augmented volume
+   * (value + segment offset), GetDesignAugmentedVolume(). */
+  vtkVolumeProperty *
   DesignTransferFunction();
+  /** Of the last design: the augmented volume (only with segments), the history (columns iteration, objective,
+   * divergence, energy, seconds), the final divergence and whether it converged. */
+  vtkImageData *
+  GetDesignAugmentedVolume();
+  vtkTable *
+  GetDesignHistory();
+  vtkGetMacro(DesignDivergence, double);
+  vtkGetMacro(DesignConverged, bool);
 
   /** Exploded view (thesis ch. 4) of the volume, restricted to the label map's selection when one is set. */
   enum SlabStrategy
@@ -242,22 +248,27 @@ public:
   vtkSetClampMacro(SlabGap, double, 0.0, VTK_DOUBLE_MAX);
   vtkGetMacro(SlabGap, double);
 
-  /** The most structured view's axis, the slabs (table columns start, end: mm along the axis from the centre;
-   * firstSlice, sliceCount, voxels, translation), the cutting planes and per-slab translations, the planes as
-   * vtkPolyData and the entropy rate per viewpoint (columns index, x, y, z, entropyRate). On failure \a slabs is
-   * nullptr. */
-  struct ExplodedViewParts
-  {
-    double                                     axis[3] = { 0.0, 0.0, 1.0 };
-    double                                     centre[3] = { 0.0, 0.0, 0.0 };
-    vtkSmartPointer<vtkTable>                  slabs;
-    std::vector<vtkSmartPointer<vtkPlane>>     planes;
-    std::vector<vtkSmartPointer<vtkTransform>> transforms;
-    vtkSmartPointer<vtkPolyData>               planesPolyData;
-    vtkSmartPointer<vtkTable>                  entropyRates;
-  };
-  ExplodedViewParts
+  /** Computes the exploded view; returns the slabs (table columns start, end: mm along the axis from the centre;
+   * firstSlice, sliceCount, voxels, translation), nullptr on failure. */
+  vtkTable *
   ComputeExplodedView();
+  /** Of the last exploded view: the most structured view's axis and the volume centre (LPS mm), the cutting planes
+   * (one fewer than the slabs) and per-slab translations, the planes as vtkPolyData, and the entropy rate per
+   * viewpoint (columns index, x, y, z, entropyRate). */
+  vtkGetVector3Macro(ExplodedAxis, double);
+  vtkGetVector3Macro(ExplodedCentre, double);
+  int
+  GetNumberOfCuttingPlanes();
+  vtkPlane *
+  GetCuttingPlane(int index);
+  int
+  GetNumberOfSlabTransforms();
+  vtkTransform *
+  GetSlabTransform(int index);
+  vtkPolyData *
+  GetCuttingPlanesPolyData();
+  vtkTable *
+  GetEntropyRates();
 
 protected:
   vtkObscuraLogic();
@@ -303,5 +314,10 @@ private:
   double SlabThreshold = 0.0;
   int    ExplodedViewpoints = 42;
   double SlabGap = 0.0;
+  // Results of the last design and exploded view.
+  double DesignDivergence = 0.0;
+  bool   DesignConverged = false;
+  double ExplodedAxis[3] = { 0.0, 0.0, 1.0 };
+  double ExplodedCentre[3] = { 0.0, 0.0, 0.0 };
 };
 #endif

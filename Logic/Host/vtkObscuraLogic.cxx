@@ -44,6 +44,20 @@ struct vtkObscuraLogic::Internals
   std::optional<double>            contextImportance;
   std::string                      lastError;
 
+  // The results, owned here; the methods hand out borrowed pointers (as a vtkAlgorithm's outputs).
+  mutable vtkSmartPointer<vtkVolumeProperty> volumeProperty;
+  vtkSmartPointer<vtkImageData>              ambientOcclusion, volumetricAO, spatialImportance;
+  vtkSmartPointer<vtkTable>                  viewpointMeasures;
+  vtkSmartPointer<vtkPolyData>               viewpointSphere;
+  vtkSmartPointer<vtkImageData>              obscurance, colorBleeding, saliency;
+  vtkSmartPointer<vtkVolumeProperty>         designedProperty;
+  vtkSmartPointer<vtkImageData>              augmentedVolume;
+  vtkSmartPointer<vtkTable>                  designHistory;
+  vtkSmartPointer<vtkTable>                  slabs, entropyRates;
+  std::vector<vtkSmartPointer<vtkPlane>>     planes;
+  std::vector<vtkSmartPointer<vtkTransform>> transforms;
+  vtkSmartPointer<vtkPolyData>               planesPolyData;
+
   void
   RequireVolume(const char * what) const
   {
@@ -133,6 +147,13 @@ NewTable(std::initializer_list<const char *> names)
     table->AddColumn(a);
   }
   return table;
+}
+/** Item \a index of a list of results; nullptr outside it. */
+template <class T>
+T *
+ItemAt(const std::vector<vtkSmartPointer<T>> & items, int index)
+{
+  return index >= 0 && index < static_cast<int>(items.size()) ? items[index].GetPointer() : nullptr;
 }
 void
 AppendRow(vtkTable * table, std::initializer_list<double> row)
@@ -290,35 +311,36 @@ vtkObscuraLogic::SetTransferFunctionPreset(const std::string & name)
   return true;
 }
 
-vtkSmartPointer<vtkVolumeProperty>
+vtkVolumeProperty *
 vtkObscuraLogic::GetVolumeProperty() const
 {
-  return this->Internal->transferFunction.ToVolumeProperty();
+  this->Internal->volumeProperty = this->Internal->transferFunction.ToVolumeProperty();
+  return this->Internal->volumeProperty;
 }
 
-vtkSmartPointer<vtkImageData>
+vtkImageData *
 vtkObscuraLogic::ComputeAmbientOcclusion()
 {
-  Internals &                   in = *this->Internal;
-  vtkSmartPointer<vtkImageData> image;
-  const bool                    ok = this->Guard([&] {
+  Internals &                     in = *this->Internal;
+  vtkSmartPointer<vtkImageData> & image = in.ambientOcclusion;
+  image = nullptr;
+  this->Guard([&] {
     obscura::VisibilityChannelSettings s = ChannelSettings(this->Viewpoints, this->RaySpacing, this->SampleDistance);
     s.ambientOcclusion = true;
     in.RequireVolume("ambient occlusion");
     image = obscura::ToVTKImage(
       obscura::ComputeVisibilityChannel(in.volume, in.Classification(), in.labels, in.selection, s).ambientOcclusion);
   });
-  if (!ok)
-    return nullptr;
   return image;
 }
 
-vtkSmartPointer<vtkTable>
+vtkTable *
 vtkObscuraLogic::ComputeViewpointMeasures()
 {
-  Internals &               in = *this->Internal;
-  vtkSmartPointer<vtkTable> table;
-  const bool                ok = this->Guard([&] {
+  Internals &                 in = *this->Internal;
+  vtkSmartPointer<vtkTable> & table = in.viewpointMeasures;
+  table = nullptr;
+  const bool ok = this->Guard([&] {
     obscura::VisibilityChannelSettings s = ChannelSettings(this->Viewpoints, this->RaySpacing, this->SampleDistance);
     s.measures = true;
     in.RequireVolume("viewpoint measures");
@@ -341,7 +363,7 @@ vtkObscuraLogic::ComputeViewpointMeasures()
                   (*columns[4])[v] });
   });
   if (!ok)
-    return nullptr;
+    table = nullptr; // not a half-filled table
   return table;
 }
 
@@ -392,12 +414,13 @@ vtkObscuraLogic::GetBestViewCamera(vtkTable * measures, int measure, vtkCamera *
   return true;
 }
 
-vtkSmartPointer<vtkPolyData>
+vtkPolyData *
 vtkObscuraLogic::GetViewpointSphere(vtkTable * measures)
 {
-  Internals &                  in = *this->Internal;
-  vtkSmartPointer<vtkPolyData> sphereData;
-  const bool                   ok = this->Guard([&] {
+  Internals &                    in = *this->Internal;
+  vtkSmartPointer<vtkPolyData> & sphereData = in.viewpointSphere;
+  sphereData = nullptr;
+  this->Guard([&] {
     in.RequireVolume("placing the sphere");
     RequireSphere(this->Viewpoints, "Viewpoints");
     const obscura::ViewpointSphere             sphere(this->Viewpoints);
@@ -415,17 +438,15 @@ vtkObscuraLogic::GetViewpointSphere(vtkTable * measures)
     const obscura::VolumeGeometry g = obscura::VolumeGeometry::FromImage(in.volume.GetPointer());
     sphereData = obscura::ViewpointSphereToPolyData(sphere, arrays, g.radius, g.centre);
   });
-  if (!ok)
-    return nullptr;
   return sphereData;
 }
 
-vtkObscuraLogic::ObscuranceImages
+bool
 vtkObscuraLogic::ComputeObscurances(bool colorBleeding, bool saliency)
 {
-  Internals &      in = *this->Internal;
-  ObscuranceImages images;
-  const bool       ok = this->Guard([&] {
+  Internals & in = *this->Internal;
+  in.obscurance = in.colorBleeding = in.saliency = nullptr;
+  const bool ok = this->Guard([&] {
     in.RequireVolume("obscurances");
     RequireSphere(this->ObscuranceDirections, "ObscuranceDirections");
     if (!(this->ObscuranceMaximumDistance > 0.0))
@@ -444,23 +465,42 @@ vtkObscuraLogic::ComputeObscurances(bool colorBleeding, bool saliency)
     const bool needsClasses = settings.density == itk::ObscuranceEnums::Density::Opacity || colorBleeding;
     const obscura::Classification none;
     const auto out = obscura::ComputeObscurances(in.volume, needsClasses ? in.Classification() : none, settings);
-    images.obscurance = obscura::ToVTKImage(out.obscurance);
+    in.obscurance = obscura::ToVTKImage(out.obscurance);
     if (out.saliency)
-      images.saliency = obscura::ToVTKImage(out.saliency);
+      in.saliency = obscura::ToVTKImage(out.saliency);
     if (out.colorBleeding)
-      images.colorBleeding = obscura::ToVTKImage(out.colorBleeding);
+      in.colorBleeding = obscura::ToVTKImage(out.colorBleeding);
   });
   if (!ok)
-    return ObscuranceImages();
-  return images;
+    in.obscurance = in.colorBleeding = in.saliency = nullptr;
+  return ok;
 }
 
-vtkSmartPointer<vtkImageData>
+vtkImageData *
+vtkObscuraLogic::GetObscurance()
+{
+  return this->Internal->obscurance;
+}
+
+vtkImageData *
+vtkObscuraLogic::GetColorBleeding()
+{
+  return this->Internal->colorBleeding;
+}
+
+vtkImageData *
+vtkObscuraLogic::GetSaliency()
+{
+  return this->Internal->saliency;
+}
+
+vtkImageData *
 vtkObscuraLogic::ComputeVolumetricAmbientOcclusion()
 {
-  Internals &                   in = *this->Internal;
-  vtkSmartPointer<vtkImageData> image;
-  const bool                    ok = this->Guard([&] {
+  Internals &                     in = *this->Internal;
+  vtkSmartPointer<vtkImageData> & image = in.volumetricAO;
+  image = nullptr;
+  this->Guard([&] {
     in.RequireVolume("volumetric ambient occlusion");
     obscura::VolumetricAOSettings settings;
     settings.method = static_cast<itk::VolumetricAmbientOcclusionEnums::Method>(this->VolumetricAOMethod);
@@ -470,22 +510,19 @@ vtkObscuraLogic::ComputeVolumetricAmbientOcclusion()
     settings.tieCorrection = this->TieCorrection;
     image = obscura::ToVTKImage(obscura::ComputeVolumetricAO(in.volume, settings).ambientOcclusion);
   });
-  if (!ok)
-    return nullptr;
   return image;
 }
 
-vtkSmartPointer<vtkImageData>
+vtkImageData *
 vtkObscuraLogic::ComputeSpatialImportance(unsigned int radius, double radiusMm)
 {
-  Internals &                   in = *this->Internal;
-  vtkSmartPointer<vtkImageData> image;
-  const bool                    ok = this->Guard([&] {
+  Internals &                     in = *this->Internal;
+  vtkSmartPointer<vtkImageData> & image = in.spatialImportance;
+  image = nullptr;
+  this->Guard([&] {
     in.RequireVolume("spatial importance");
     image = obscura::ToVTKImage(obscura::ComputeSpatialImportance(in.volume, radius, radiusMm).delta);
   });
-  if (!ok)
-    return nullptr;
   return image;
 }
 
@@ -511,12 +548,16 @@ vtkObscuraLogic::RemoveAllSegmentImportances()
   this->Modified();
 }
 
-vtkObscuraLogic::DesignedTransferFunction
+vtkVolumeProperty *
 vtkObscuraLogic::DesignTransferFunction()
 {
-  Internals &              in = *this->Internal;
-  DesignedTransferFunction out;
-  const bool               ok = this->Guard([&] {
+  Internals & in = *this->Internal;
+  in.designedProperty = nullptr;
+  in.augmentedVolume = nullptr;
+  in.designHistory = nullptr;
+  this->DesignDivergence = 0.0;
+  this->DesignConverged = false;
+  const bool ok = this->Guard([&] {
     in.RequireVolume("designing a transfer function");
     static const int viewpointCounts[] = { 6, 12, 20, 42, 162, 642 };
     if (std::find(std::begin(viewpointCounts), std::end(viewpointCounts), this->DesignViewpoints) ==
@@ -550,28 +591,47 @@ vtkObscuraLogic::DesignTransferFunction()
       segmentation.labelMap = in.labels;
       job.mask = "label map";
     }
-    auto                        design = obscura::PrepareDesign(job, in.volume, segments ? &segmentation : nullptr);
-    const obscura::DesignResult run = obscura::OptimiseDesign(*design, job, nullptr, in.transferFunction);
-    out.property = run.transferFunction.ToVolumeProperty();
+    auto                          design = obscura::PrepareDesign(job, in.volume, segments ? &segmentation : nullptr);
+    const obscura::DesignResult   run = obscura::OptimiseDesign(*design, job, nullptr, in.transferFunction);
+    vtkSmartPointer<vtkImageData> augmented;
     if (segments)
-      out.augmentedVolume = obscura::ToVTKImage(obscura::AugmentedVolume(*design));
-    out.history = NewTable({ "iteration", "objective", "divergence", "energy", "seconds" });
+      augmented = obscura::ToVTKImage(obscura::AugmentedVolume(*design));
+    vtkSmartPointer<vtkTable> history = NewTable({ "iteration", "objective", "divergence", "energy", "seconds" });
     for (const auto & it : run.result.history)
-      AppendRow(out.history, { double(it.iteration), it.objective, it.divergence, it.energy, it.seconds });
-    out.divergence = run.result.best.divergence;
-    out.converged = run.result.converged;
+      AppendRow(history, { double(it.iteration), it.objective, it.divergence, it.energy, it.seconds });
+    // Kept only once everything succeeded: a failed design leaves no part of itself behind.
+    in.designedProperty = run.transferFunction.ToVolumeProperty();
+    in.augmentedVolume = augmented;
+    in.designHistory = history;
+    this->DesignDivergence = run.result.best.divergence;
+    this->DesignConverged = run.result.converged;
   });
   if (!ok)
-    return DesignedTransferFunction();
-  return out;
+    return nullptr;
+  return in.designedProperty;
 }
 
-vtkObscuraLogic::ExplodedViewParts
+vtkImageData *
+vtkObscuraLogic::GetDesignAugmentedVolume()
+{
+  return this->Internal->augmentedVolume;
+}
+
+vtkTable *
+vtkObscuraLogic::GetDesignHistory()
+{
+  return this->Internal->designHistory;
+}
+
+vtkTable *
 vtkObscuraLogic::ComputeExplodedView()
 {
-  Internals &       in = *this->Internal;
-  ExplodedViewParts out;
-  const bool        ok = this->Guard([&] {
+  Internals & in = *this->Internal;
+  in.slabs = in.entropyRates = nullptr;
+  in.planes.clear();
+  in.transforms.clear();
+  in.planesPolyData = nullptr;
+  const bool ok = this->Guard([&] {
     in.RequireVolume("an exploded view");
     RequireSphere(this->ExplodedViewpoints, "ExplodedViewpoints");
     obscura::ExplodedViewJob job;
@@ -584,33 +644,72 @@ vtkObscuraLogic::ComputeExplodedView()
     job.entropy.sampleDistance = this->SampleDistance;
     const obscura::ExplodedView view = obscura::ComputeExplodedView(in.volume, in.labels, in.selection, job);
     const obscura::SlabTable &  t = view.table;
-    for (int a = 0; a < 3; ++a)
-    {
-      out.axis[a] = t.axis[a];
-      out.centre[a] = t.centre[a];
-    }
-    out.slabs = NewTable({ "start", "end", "firstSlice", "sliceCount", "voxels", "translation" });
+    vtkSmartPointer<vtkTable> slabs = NewTable({ "start", "end", "firstSlice", "sliceCount", "voxels", "translation" });
     for (int i = 0; i < t.Slabs(); ++i)
-      AppendRow(out.slabs,
+      AppendRow(slabs,
                 { t.start[i],
                   t.end[i],
                   double(t.firstSlice[i]),
                   double(t.sliceCount[i]),
                   double(t.voxels[i]),
                   t.translation[i] });
-    out.planes = obscura::CuttingPlanes(t);
-    out.transforms = obscura::SlabTransforms(t);
-    const obscura::VolumeGeometry g = obscura::VolumeGeometry::FromImage(in.volume.GetPointer());
-    out.planesPolyData = obscura::CuttingPlanesToPolyData(t, 2.0 * g.radius);
+    const obscura::VolumeGeometry  g = obscura::VolumeGeometry::FromImage(in.volume.GetPointer());
     const obscura::ViewpointSphere sphere(job.viewpoints);
-    out.entropyRates = NewTable({ "index", "x", "y", "z", "entropyRate" });
+    vtkSmartPointer<vtkTable>      rates = NewTable({ "index", "x", "y", "z", "entropyRate" });
     for (int v = 0; v < sphere.Size(); ++v)
     {
       const glm::dvec3 d = sphere.Direction(v);
-      AppendRow(out.entropyRates, { double(v), d.x, d.y, d.z, view.rates.rate[v] });
+      AppendRow(rates, { double(v), d.x, d.y, d.z, view.rates.rate[v] });
     }
+    // Kept only once everything succeeded.
+    for (int a = 0; a < 3; ++a)
+    {
+      this->ExplodedAxis[a] = t.axis[a];
+      this->ExplodedCentre[a] = t.centre[a];
+    }
+    in.planes = obscura::CuttingPlanes(t);
+    in.transforms = obscura::SlabTransforms(t);
+    in.planesPolyData = obscura::CuttingPlanesToPolyData(t, 2.0 * g.radius);
+    in.entropyRates = rates;
+    in.slabs = slabs;
   });
   if (!ok)
-    return ExplodedViewParts();
-  return out;
+    return nullptr;
+  return in.slabs;
+}
+
+int
+vtkObscuraLogic::GetNumberOfCuttingPlanes()
+{
+  return static_cast<int>(this->Internal->planes.size());
+}
+
+vtkPlane *
+vtkObscuraLogic::GetCuttingPlane(int index)
+{
+  return ItemAt(this->Internal->planes, index);
+}
+
+int
+vtkObscuraLogic::GetNumberOfSlabTransforms()
+{
+  return static_cast<int>(this->Internal->transforms.size());
+}
+
+vtkTransform *
+vtkObscuraLogic::GetSlabTransform(int index)
+{
+  return ItemAt(this->Internal->transforms, index);
+}
+
+vtkPolyData *
+vtkObscuraLogic::GetCuttingPlanesPolyData()
+{
+  return this->Internal->planesPolyData;
+}
+
+vtkTable *
+vtkObscuraLogic::GetEntropyRates()
+{
+  return this->Internal->entropyRates;
 }
