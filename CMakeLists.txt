@@ -55,7 +55,7 @@ endif()
 
 # The components are listed once: ObscuraConfig.cmake finds the same for a downstream project.
 set(OBSCURA_ITK_COMPONENTS ITKCommon ITKIOImageBase ITKIONRRD ITKIONIFTI ITKIOMeta ITKIOGDCM ITKIOPNG ITKIOJPEG
-  ITKIOTIFF ITKImageGrid ITKImageFunction ITKImageIntensity ITKImageGradient)
+  ITKIOTIFF ITKImageGrid ITKImageFunction ITKImageIntensity ITKImageGradient ITKDistanceMap)
 include(${CMAKE_SOURCE_DIR}/cmake/ObscuraInstall.cmake)
 
 find_package(ITK 5.2 REQUIRED COMPONENTS ${OBSCURA_ITK_COMPONENTS})

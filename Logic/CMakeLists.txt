@@ -71,12 +71,13 @@ obscura_library(ObscuraLogic ${_here} ObscuraCh3VisibilityChannel ObscuraCh4Expl
 set(BUILD_SHARED_LIBS ON) # this folder's VTK module only: obscura_library() makes static libraries by name
 vtk_module_scan(MODULE_FILES ${_here}/Host/vtk.module REQUEST_MODULES Obscura::Host PROVIDES_MODULES _host_modules
   HIDE_MODULES_FROM_CACHE ON)
-# Installed into Obscura's own export set (Obscura::Host downstream), its headers into the flat include folder.
-vtk_module_build(MODULES ${_host_modules} ENABLE_WRAPPING ON INSTALL_HEADERS OFF INSTALL_EXPORT ObscuraTargets
+# Installed into Obscura's own export set (Obscura::Host downstream), its headers into the flat include folder; its
+# tests (Host/Testing) are built by Testing/CMakeLists.txt with every other folder's, not by VTK's test layout.
+vtk_module_build(MODULES ${_host_modules} ENABLE_WRAPPING ON INSTALL_HEADERS OFF TEST_DIRECTORY_NAME NONE INSTALL_EXPORT ObscuraTargets
   LIBRARY_DESTINATION ${OBSCURA_LIBRARY_DIR} ARCHIVE_DESTINATION ${OBSCURA_LIBRARY_DIR} RUNTIME_DESTINATION bin
   HEADERS_DESTINATION ${OBSCURA_INCLUDE_DIR} CMAKE_DESTINATION ${OBSCURA_CMAKE_DIR}
   LICENSE_DESTINATION ${OBSCURA_SHARE_DIR} HIERARCHY_DESTINATION ${OBSCURA_LIBRARY_DIR}/vtk/hierarchy/Obscura)
-install(FILES ${_here}/Host/vtkObscuraLogic.h ${CMAKE_CURRENT_BINARY_DIR}/Host/vtkObscuraHostModule.h
+install(FILES ${_here}/Host/vtkObscuraLogic.h ${_here}/Host/vtkObscuraVolumeIllumination.h ${CMAKE_CURRENT_BINARY_DIR}/Host/vtkObscuraHostModule.h
   DESTINATION ${OBSCURA_INCLUDE_DIR})
 vtk_module_wrap_python(MODULES ${_host_modules} TARGET Obscura::HostPython PYTHON_PACKAGE obscura
   MODULE_DESTINATION ${OBSCURA_PYTHON_DIR} LIBRARY_DESTINATION ${OBSCURA_LIBRARY_DIR} BUILD_STATIC OFF

@@ -27,7 +27,7 @@ set(OBSCURA_DETERMINISM_TESTS "BitIdentical|ThreadSafe|WorkUnits" CACHE STRING "
 # *AcceptanceTest.cxx files (whole jobs on real data, Release build only) build ObscuraAcceptanceTests. A file's
 # first line `// obscura-test-links: <targets>` adds the libraries it needs beyond its folder's.
 set(_folder_targets Core ObscuraCore IO ObscuraIO TransferFunction ObscuraTransferFunctions RayCasting ObscuraRayCasting
-  Study ObscuraStudy)
+  Study ObscuraStudy Host Obscura::Host)
 set(_chapters ${OBSCURA_CHAPTERS})
 while(_chapters)
   list(POP_FRONT _chapters _number _chapter)
@@ -100,9 +100,17 @@ foreach(_driver ${_drivers})
     set(_label acceptance)
     set(_cost 60)
   endif()
+  # The host-view tests draw with VTK's GPU ray caster in an X window: each runs (and is listed) through
+  # with-display.sh, which starts a private Xvfb without a display. Label hostview: the Release run only (Mesa under
+  # a sanitizer measures Mesa).
+  if(_driver STREQUAL ObscuraHostTests)
+    set(_label hostview)
+    set(_cost 5)
+    set_property(TARGET ${_driver} PROPERTY CROSSCOMPILING_EMULATOR ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-display.sh)
+  endif()
   set(_environment "OBSCURA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
   set(_others "")
-  if(_realdata_${_driver} AND NOT _label STREQUAL acceptance)
+  if(_realdata_${_driver} AND _label STREQUAL unit)
     list(REMOVE_DUPLICATES _realdata_${_driver})
     list(JOIN _realdata_${_driver} ":" _realdata)
     gtest_discover_tests(${_driver} TEST_FILTER "${_realdata}" DISCOVERY_TIMEOUT 120
@@ -111,7 +119,7 @@ foreach(_driver ${_drivers})
   endif()
   gtest_discover_tests(${_driver} TEST_FILTER "${_others}" DISCOVERY_TIMEOUT 120
     PROPERTIES LABELS ${_label} COST ${_cost} ENVIRONMENT "${_environment}")
-  if(NOT _driver STREQUAL ObscuraAcceptanceTests)
+  if(NOT _driver STREQUAL ObscuraAcceptanceTests AND NOT _driver STREQUAL ObscuraHostTests)
     list(APPEND _unit_tests ${_driver})
   endif()
 endforeach()

@@ -1,6 +1,7 @@
 """Where each GoogleTest case runs (Testing/CMakeLists.txt): the tests a source file names on its
 `// obscura-real-data:` lines, and every test of a *RealDataTest.cxx file, carry the label realdata (the Release run
-only); every other case of the drivers carries unit (the sanitizer builds too) or acceptance. A name that matches no
+only); every other case of the drivers carries unit (the sanitizer builds too), acceptance, or hostview (the host-view
+driver ObscuraHostTests, which needs an X display: the Release run only). A name that matches no
 test would silently leave a slow real-data test under the sanitizers, so each must match one."""
 import fnmatch
 import os
@@ -31,6 +32,7 @@ class CtestLabelsTest(unittest.TestCase):
         if not BUILD:
             raise unittest.SkipTest("OBSCURA_BUILD not set (run through ctest)")
         cls.realdata, cls.unit, cls.acceptance = listed("realdata"), listed("unit"), listed("acceptance")
+        cls.hostview = listed("hostview")
 
     def test_every_real_data_name_is_a_test_with_that_label(self):
         for src in test_sources():
@@ -43,14 +45,15 @@ class CtestLabelsTest(unittest.TestCase):
                 mine = fnmatch.filter(cases, p)
                 self.assertTrue(mine, "%s: '%s' names no test of this file" % (src.name, p))
                 for case in mine:
-                    self.assertIn(case, self.realdata, "%s: %s is not labelled realdata" % (src.name, case))
+                    self.assertIn(case, self.realdata | self.hostview,
+                                  "%s: %s is not labelled realdata" % (src.name, case))
                     self.assertNotIn(case, self.unit, "%s: %s still runs under the sanitizers" % (src.name, case))
 
     def test_every_case_has_exactly_one_label(self):
         every = set()
         for src in test_sources():
             every.update("%s.%s" % m for m in CASE.findall(src.read_text()))
-        labelled = [self.realdata, self.unit, self.acceptance]
+        labelled = [self.realdata, self.unit, self.acceptance, self.hostview]
         for case in sorted(every):
             # A TEST_P case is listed per parameter as [Prefix/]Suite.Name/Parameter.
             holders = [s for s in labelled if case in s or any(re.search(r"(^|/)%s/" % re.escape(case), t) for t in s)]
