@@ -42,17 +42,20 @@ enum Texture
   FocusTexture,         ///< R: 1 on focus voxels (read at texel centres: the nearest-voxel rule), G: mm to the focus
   TextureCount
 };
-const char * const kSamplers[TextureCount] = { "obscura_ambient", "obscura_opacity", "obscura_offset",
-                                               "obscura_segmentColour", "obscura_focus" };
+const char * const kSamplers[TextureCount] = { "obscura_ambient",
+                                               "obscura_opacity",
+                                               "obscura_offset",
+                                               "obscura_segmentColour",
+                                               "obscura_focus" };
 
 /** One effect volume: its voxels in texture layout (x fastest, as vtkImageData) and its texture once uploaded. */
 struct EffectTexture
 {
-  std::vector<float>                 values; ///< float effects
-  std::vector<unsigned char>         bytes;  ///< the segment colours
-  int                                components = 0;
-  bool                               uploadPending = false;
-  vtkSmartPointer<vtkTextureObject>  texture;
+  std::vector<float>                values; ///< float effects
+  std::vector<unsigned char>        bytes;  ///< the segment colours
+  int                               components = 0;
+  bool                              uploadPending = false;
+  vtkSmartPointer<vtkTextureObject> texture;
   bool
   Present() const
   {
@@ -75,7 +78,8 @@ OpacityDeclarations(const bool present[TextureCount])
        "uniform int obscura_opacityOn; uniform float obscura_opacityWeight, obscura_unitDistance;\n"
        "uniform int obscura_offsetOn; uniform float obscura_offsetScale;\n"
        "uniform int obscura_segmentsOn, obscura_cutawayOn, obscura_measures;\n"
-       "uniform float obscura_contextOpacity, obscura_marginMm;\n";
+       "uniform float obscura_contextOpacity, obscura_marginMm;\n"
+       "uniform int obscura_parallel; uniform vec3 obscura_towardCamera;\n";
   for (int t = 0; t < TextureCount; ++t)
     if (present[t])
       s << "uniform sampler3D " << kSamplers[t] << ";\n";
@@ -104,7 +108,8 @@ OpacityDeclarations(const bool present[TextureCount])
          "    if (d < dmin) { dmin = d; kmin = k; }\n"
          "    p += g_dirStep;\n"
          "  }\n"
-         "  if (entry >= 0.0) { obscura_cutT = entry; obscura_cutFloor = 1.0 - obscura_contextOpacity; obscura_hit = 1.0; }\n"
+         "  if (entry >= 0.0) { obscura_cutT = entry; obscura_cutFloor = 1.0 - obscura_contextOpacity; obscura_hit = "
+         "1.0; }\n"
          "  else\n"
          "  {\n"
          "    float x = obscura_marginMm > 0.0 ? clamp(dmin / obscura_marginMm, 0.0, 1.0) : 1.0;\n"
@@ -120,7 +125,8 @@ OpacityDeclarations(const bool present[TextureCount])
          "  {\n"
          "    // The table holds the opacity of one sample step; the factor scales the opacity per unit distance.\n"
          "    float ratio = in_sampleDistance / obscura_unitDistance;\n"
-         "    float m = 1.0 - obscura_opacityWeight + obscura_opacityWeight * texture3D(obscura_opacity, g_dataPos).r;\n"
+         "    float m = 1.0 - obscura_opacityWeight + obscura_opacityWeight * texture3D(obscura_opacity, "
+         "g_dataPos).r;\n"
          "    float perUnit = a >= 1.0 ? 1.0 : 1.0 - pow(1.0 - a, 1.0 / ratio);\n"
          "    float modulated = clamp(perUnit * max(m, 0.0), 0.0, 1.0);\n"
          "    a = modulated >= 1.0 ? 1.0 : 1.0 - pow(1.0 - modulated, ratio);\n"
@@ -172,7 +178,10 @@ LightingDeclaration(const bool present[TextureCount], bool shade)
          "  {\n"
          "    vec3 n = computeGradient(g_dataPos, component, in_volume[0], 0).xyz;\n"
          "    float len = length(n);\n"
-         "    vec3 l = normalize(g_eyePosObj.xyz - ip_vertexPos);\n"
+         "    // The headlight: along the view for a parallel camera (Obscura's), from the eye for a perspective one.\n"
+         "    vec3 l = obscura_parallel != 0\n"
+         "               ? normalize((in_inverseVolumeMatrix[0] * vec4(obscura_towardCamera, 0.0)).xyz)\n"
+         "               : normalize(g_eyePosObj.xyz - ip_vertexPos);\n"
          "    float nl = len > 0.0 ? abs(dot(n / len, l)) : 0.0;\n"
          "    vec3 diffuse = in_diffuse[component].x * nl * c;\n"
          "    vec3 specular = vec3(in_specular[component].x * pow(nl, in_shininess[component]));\n"
@@ -373,7 +382,7 @@ vtkObscuraVolumeIllumination::SetEffectVolume(int which, vtkImageData * image)
   Internals & in = *this->Internal;
   in.lastError.clear();
   EffectTexture & t = in.textures[which];
-  const char *    name = which == AmbientTexture ? "ambient volume"
+  const char *    name = which == AmbientTexture   ? "ambient volume"
                          : which == OpacityTexture ? "opacity modulation volume"
                                                    : "colour offset volume";
   if (!image)
@@ -653,6 +662,12 @@ vtkObscuraVolumeIllumination::OnUpdateShader(void * data)
   const double height = camera->GetParallelProjection()
                           ? 2.0 * camera->GetParallelScale()
                           : 2.0 * camera->GetDistance() * std::tan(0.5 * camera->GetViewAngle() * M_PI / 180.0);
+  double       toward[3];
+  camera->GetDirectionOfProjection(toward);
+  for (double & x : toward)
+    x = -x;
+  program->SetUniformi("obscura_parallel", camera->GetParallelProjection() ? 1 : 0);
+  program->SetUniform3f("obscura_towardCamera", toward);
   const double smallerSide = height * std::min(1.0, double(size[0]) / std::max(size[1], 1));
   program->SetUniformf("obscura_marginMm", float(this->CutawayMargin * smallerSide));
 }

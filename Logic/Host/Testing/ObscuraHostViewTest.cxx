@@ -51,12 +51,12 @@ struct BallView
 {
   vtkSmartPointer<vtkImageData> ball =
     Ball<vtkFloatArray>(1, [](double r, int) { return std::max(0.0, 100.0 - 100.0 * r / 18.0); });
-  vtkNew<vtkVolumeProperty>                       property;
-  std::unique_ptr<obscura_test::HostView>         view;
-  vtkNew<vtkObscuraVolumeIllumination>            illumination;
-  std::vector<std::string>                        errors;
-  vtkNew<vtkCallbackCommand>                      onError;
-  obscura::Camera                                 camera;
+  vtkNew<vtkVolumeProperty>               property;
+  std::unique_ptr<obscura_test::HostView> view;
+  vtkNew<vtkObscuraVolumeIllumination>    illumination;
+  std::vector<std::string>                errors;
+  vtkNew<vtkCallbackCommand>              onError;
+  obscura::Camera                         camera;
 
   explicit BallView(bool shade)
   {
@@ -112,8 +112,8 @@ Sum(const std::vector<float> & a)
 
 TEST(HostViewIllumination, ConstantAmbientScalesAnUnshadedImage)
 {
-  BallView         v(false);
-  const auto       plain = v.Render();
+  BallView   v(false);
+  const auto plain = v.Render();
   ASSERT_GT(Sum(plain), 100.0) << "the ball is drawn";
   ASSERT_TRUE(v.illumination->SetAmbientVolume(Constant(1, 0.5)));
   // Unshaded, every mode but obscurance draws k_i A C (eq. 3.6): the composite is the plain image times A, up to
@@ -128,8 +128,7 @@ TEST(HostViewIllumination, ConstantAmbientScalesAnUnshadedImage)
   // Colour bleeding: an RGB ambient scales each channel by its own value.
   v.illumination->SetAmbientIntensity(1.0);
   const double bleed[3] = { 0.25, 1.0, 0.5 };
-  ASSERT_TRUE(v.illumination->SetAmbientVolume(
-    Ball<vtkFloatArray>(3, [&bleed](double, int c) { return bleed[c]; })));
+  ASSERT_TRUE(v.illumination->SetAmbientVolume(Ball<vtkFloatArray>(3, [&bleed](double, int c) { return bleed[c]; })));
   const auto coloured = v.Render();
   double     worst = 0.0;
   for (std::size_t i = 0; i < plain.size(); ++i)
@@ -216,7 +215,7 @@ TEST(HostViewIllumination, SwitchesAndWeightsNeitherUploadNorRebuild)
 
 TEST(HostViewIllumination, BadVolumesAreOneErrorEach)
 {
-  BallView v(false);
+  BallView             v(false);
   vtkNew<vtkImageData> small;
   small->SetDimensions(8, 8, 8);
   small->AllocateScalars(VTK_FLOAT, 1);
