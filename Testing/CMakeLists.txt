@@ -186,6 +186,7 @@ foreach(_src ${_benches})
   target_link_libraries(${_name} PRIVATE ObscuraWidgets ObscuraTestData VTK::RenderingVolume VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
 endforeach()
 target_link_libraries(ObscuraBenchWholeProcess PRIVATE VTK::IOImage) # its VTK program's NIfTI reader and PNG writer
+target_link_libraries(ObscuraBenchHostView PRIVATE Obscura::Host) # the host classes it measures
 
 # The kernel check (cuda/, issue 16): test vectors made by the production CPU path on real data, then each case of
 # obscura-kernel-check through the CPU-emulated launch (label cuda-emulated) and on the device (label cuda: SKIP

@@ -145,5 +145,48 @@ class HostLogicFromPython(unittest.TestCase):
         self.assertIn("Sparkle", messages[-1])
 
 
+EXAMPLE = os.path.join(SOURCE, "Resources", "Examples", "volumetric_ao_view.py")
+WITH_DISPLAY = os.path.join(SOURCE, "Testing", "Scripts", "with-display.sh")
+BRAIN = os.path.join(os.environ.get("OBSCURA_MRICRON_DATA", "/usr/share/mricron/templates"), "ch2bet.nii.gz")
+
+
+class HostViewFromPython(unittest.TestCase):
+    """The README's script: volumetric AO from vtkObscuraLogic on VTK's GPU ray caster (Mesa under Xvfb)."""
+
+    def screenshot(self, script_text, name):
+        script = os.path.join(TMP, name + ".py")
+        png = os.path.join(TMP, name + ".png")
+        with open(script, "w") as f:
+            f.write(script_text)
+        env = dict(os.environ, PYTHONPATH=PYTHONPATH or "")
+        p = subprocess.run([WITH_DISPLAY, sys.executable, script, BRAIN, png], capture_output=True, text=True,
+                           stdin=subprocess.DEVNULL, timeout=300, env=env)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        from vtkmodules.vtkIOImage import vtkPNGReader
+        rgb = voxels(read(vtkPNGReader, png))[:, :3].astype(float) / 255.0
+        return rgb @ numpy.array([0.2126, 0.7152, 0.0722])
+
+    def test_the_example_darkens_the_creases_as_the_effect_should(self):
+        if not os.path.exists(BRAIN):
+            self.skipTest(BRAIN + " is not present")
+        os.makedirs(TMP, exist_ok=True)
+        text = open(EXAMPLE).read()
+        lines = text.splitlines()
+        self.assertLessEqual(len([l for l in lines if l and not l.startswith((" ", '"', "[")) and "import" not in l]),
+                             14, "the example stays a short script")
+        with_ao = self.screenshot(text, "example-ao")
+        # The same script without its two lines of Obscura's illumination: VTK's own picture.
+        plain = self.screenshot("\n".join(l for l in lines if not l.startswith("illumination")) + "\n", "example-plain")
+        drawn = plain > 0.02
+        self.assertGreater(drawn.mean(), 0.2, "the brain fills the view")
+        self.assertEqual(int(numpy.count_nonzero(drawn != (with_ao > 0.0) & drawn)), 0, "the same object")
+        # Ambient occlusion darkens: the object as a whole, and its darkest quarter (sulci) far more than the rest.
+        ratio = with_ao[drawn] / plain[drawn]
+        self.assertLess(with_ao[drawn].mean(), 0.97 * plain[drawn].mean())
+        order = numpy.argsort(ratio)
+        quarter = len(order) // 4
+        self.assertLess(ratio[order[:quarter]].mean(), ratio[order[quarter:]].mean() - 0.1)
+
+
 if __name__ == "__main__":
     unittest.main()
