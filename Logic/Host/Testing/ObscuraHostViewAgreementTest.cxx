@@ -247,17 +247,23 @@ TEST(HostViewAgreement, AmbientEffectsOnCTAVM)
                          0.9);
 }
 
-TEST(HostViewAgreement, SegmentFocusContextOnCh2betHippocampi)
+namespace
 {
-  const std::string ch2bet = obscura_test::kMricronData + "/ch2bet.nii.gz",
-                    aal = obscura_test::kMricronData + "/aal.nii.gz";
-  if (!obscura_test::FileExists(ch2bet) || !obscura_test::FileExists(aal))
-    GTEST_SKIP() << ch2bet << " or " << aal << " is not present";
+struct SegmentFigures
+{
+  double obscuraCoverage = 0.0, hostCoverage = 0.0, difference = 1.0;
+};
+
+/** The segment focus+context of the AAL segments \a spec on ch2bet from \a direction, on both renderers. */
+SegmentFigures
+SegmentAgreement(const std::string & ch2bet, const std::string & aal, const std::string & spec,
+                 const glm::dvec3 & direction, const std::string & name)
+{
   Pair pair;
-  pair.Load(ch2bet, { -1.0, 0.0, 0.0 }, true); // from the patient's right, as the cutaway's real-data test
+  pair.Load(ch2bet, direction, true);
   const Segmentation                atlas = ReadSegmentation(aal);
   const LabelMapType::Pointer       labels = ResampleLabelMapToVolume(atlas.labelMap, pair.volume);
-  const std::vector<unsigned short> selection = SelectSegments(atlas.table, "Hippocampus_L,Hippocampus_R");
+  const std::vector<unsigned short> selection = SelectSegments(atlas.table, spec);
   const std::vector<Segment>        colours = FocusSegmentColors(atlas.table, selection, true);
   const float *                     v = pair.volume->GetBufferPointer();
   const auto [lo, hi] = std::minmax_element(v, v + pair.g.VoxelCount());
@@ -286,9 +292,9 @@ TEST(HostViewAgreement, SegmentFocusContextOnCh2betHippocampi)
     focusLabels.push_back(s.label);
     pair.illumination->SetSegmentColor(s.label, (*s.color)[0], (*s.color)[1], (*s.color)[2]);
   }
-  ASSERT_TRUE(pair.illumination->SetSegmentation(labelImage, focusLabels));
+  EXPECT_TRUE(pair.illumination->SetSegmentation(labelImage, focusLabels));
   const auto hostImage = pair.Host();
-  MaybeWrite("segments", obscuraImage, hostImage);
+  MaybeWrite(name, obscuraImage, hostImage);
   pair.illumination->SetFocusMeasuresOutput(true);
   const auto hostMeasures = pair.Host();
 
@@ -306,13 +312,42 @@ TEST(HostViewAgreement, SegmentFocusContextOnCh2betHippocampi)
     const float * h = &hostMeasures[3 * p];
     covered += h[0] > 0.0f && h[0] >= FocusMeasures::kCoveredShare * h[1];
   }
-  const double hostCoverage = silhouette ? double(covered) / silhouette : 0.0;
-  const auto   pixels = ObjectPixels(obscuraImage, hostImage);
-  const double difference = MeanDifference(obscuraImage, hostImage, pixels);
-  std::cout << "segments: " << pixels.size() << " object pixels, mean |difference| " << difference
-            << "; focusCoverage Obscura " << measures.focusCoverage << ", host " << hostCoverage << " (" << silhouette
-            << " silhouette pixels)\n";
-  EXPECT_GE(measures.focusCoverage, 0.8);
-  EXPECT_GE(hostCoverage, 0.8);
-  EXPECT_LE(difference, kMaxMeanDifference);
+  SegmentFigures f;
+  f.obscuraCoverage = measures.focusCoverage;
+  f.hostCoverage = silhouette ? double(covered) / silhouette : 0.0;
+  const auto pixels = ObjectPixels(obscuraImage, hostImage);
+  f.difference = MeanDifference(obscuraImage, hostImage, pixels);
+  std::cout << name << ": " << selection.size() << " segments, " << pixels.size()
+            << " object pixels, mean |difference| " << f.difference << "; focusCoverage Obscura " << f.obscuraCoverage
+            << ", host " << f.hostCoverage << " (" << silhouette << " silhouette pixels)\n";
+  return f;
+}
+} // namespace
+
+TEST(HostViewAgreement, SegmentFocusContextOnCh2betHippocampi)
+{
+  const std::string ch2bet = obscura_test::kMricronData + "/ch2bet.nii.gz",
+                    aal = obscura_test::kMricronData + "/aal.nii.gz";
+  if (!obscura_test::FileExists(ch2bet) || !obscura_test::FileExists(aal))
+    GTEST_SKIP() << ch2bet << " or " << aal << " is not present";
+  // From the patient's right, as the cutaway's real-data test: the hippocampi lie deep in the temporal lobes.
+  const SegmentFigures f = SegmentAgreement(ch2bet, aal, "Hippocampus_L,Hippocampus_R", { -1.0, 0.0, 0.0 }, "segments");
+  EXPECT_GE(f.obscuraCoverage, 0.8);
+  EXPECT_GE(f.hostCoverage, 0.8);
+  EXPECT_LE(f.difference, kMaxMeanDifference);
+}
+
+TEST(HostViewAgreement, TwentySegmentsAtOnceOnCh2bet)
+{
+  const std::string ch2bet = obscura_test::kMricronData + "/ch2bet.nii.gz",
+                    aal = obscura_test::kMricronData + "/aal.nii.gz";
+  if (!obscura_test::FileExists(ch2bet) || !obscura_test::FileExists(aal))
+    GTEST_SKIP() << ch2bet << " or " << aal << " is not present";
+  // AAL's first twenty labels (the frontal and central gyri, left and right), seen from above.
+  std::string spec;
+  for (int label = 1; label <= 20; ++label)
+    spec += (spec.empty() ? "" : ",") + std::to_string(label);
+  const SegmentFigures f = SegmentAgreement(ch2bet, aal, spec, { 0.0, 0.0, 1.0 }, "twenty-segments");
+  EXPECT_LE(f.difference, kMaxMeanDifference);
+  EXPECT_NEAR(f.hostCoverage, f.obscuraCoverage, 0.1);
 }
