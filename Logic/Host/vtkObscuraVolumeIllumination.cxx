@@ -564,6 +564,23 @@ vtkObscuraVolumeIllumination::UpdateReplacements()
   Internals & in = *this->Internal;
   if (!in.volume)
     return;
+  // A host that gives the mapper another grid leaves the volumes nowhere to lie: they are dropped, once, loudly.
+  if (vtkImageData * input = in.mapper ? vtkImageData::SafeDownCast(in.mapper->GetInput()) : nullptr)
+  {
+    std::array<int, 3> dims;
+    input->GetDimensions(dims.data());
+    if (dims != in.dims)
+    {
+      const bool had =
+        std::any_of(in.textures.begin(), in.textures.end(), [](const EffectTexture & t) { return t.Present(); });
+      for (EffectTexture & t : in.textures)
+        t = EffectTexture();
+      in.dims = dims;
+      if (had)
+        this->Fail("volume: the mapper's input is now " + std::to_string(dims[0]) + "x" + std::to_string(dims[1]) +
+                   "x" + std::to_string(dims[2]) + " voxels; the effect volumes were dropped, set them again");
+    }
+  }
   bool present[TextureCount];
   for (int t = 0; t < TextureCount; ++t)
     present[t] = in.textures[t].Present();

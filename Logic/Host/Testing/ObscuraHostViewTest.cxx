@@ -229,6 +229,18 @@ TEST(HostViewIllumination, BadVolumesAreOneErrorEach)
   const auto plain = v.Render(); // nothing was set: the host's picture as it was
   EXPECT_EQ(v.illumination->GetNumberOfUploads(), 0);
   EXPECT_GT(Sum(plain), 100.0);
+  // A host that changes the mapper's grid: the volumes are dropped with one error, the new grid drawn plainly.
+  ASSERT_TRUE(v.illumination->SetAmbientVolume(Constant(1, 0.0)));
+  EXPECT_EQ(Sum(v.Render()), 0.0);
+  vtkNew<vtkImageData> other_grid;
+  other_grid->SetDimensions(20, 20, 20);
+  other_grid->AllocateScalars(VTK_FLOAT, 1);
+  std::fill_n(static_cast<float *>(other_grid->GetScalarPointer()), 8000, 100.0f);
+  v.view->mapper->SetInputData(other_grid);
+  EXPECT_GT(Sum(v.Render()), 0.0);
+  ASSERT_EQ(v.errors.size(), 4u);
+  EXPECT_EQ(v.errors[3],
+            "volume: the mapper's input is now 20x20x20 voxels; the effect volumes were dropped, set them again");
   vtkNew<vtkObscuraVolumeIllumination> other;
   vtkNew<vtkVolume>                    unmapped;
   other->AddObserver(vtkCommand::ErrorEvent, v.onError);
