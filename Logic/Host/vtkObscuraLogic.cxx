@@ -46,7 +46,7 @@ struct vtkObscuraLogic::Internals
 
   // The results, owned here; the methods hand out borrowed pointers (as a vtkAlgorithm's outputs).
   mutable vtkSmartPointer<vtkVolumeProperty> volumeProperty;
-  vtkSmartPointer<vtkImageData>              ambientOcclusion, volumetricAO, spatialImportance;
+  vtkSmartPointer<vtkImageData>              ambientOcclusion, focusContextOpacity, volumetricAO, spatialImportance;
   vtkSmartPointer<vtkTable>                  viewpointMeasures;
   vtkSmartPointer<vtkPolyData>               viewpointSphere;
   vtkSmartPointer<vtkImageData>              obscurance, colorBleeding, saliency;
@@ -330,6 +330,23 @@ vtkObscuraLogic::ComputeAmbientOcclusion()
     in.RequireVolume("ambient occlusion");
     image = obscura::ToVTKImage(
       obscura::ComputeVisibilityChannel(in.volume, in.Classification(), in.labels, in.selection, s).ambientOcclusion);
+  });
+  return image;
+}
+
+vtkImageData *
+vtkObscuraLogic::ComputeFocusContextOpacity(double tl, double th, double kl, double kh)
+{
+  Internals &                     in = *this->Internal;
+  vtkSmartPointer<vtkImageData> & image = in.focusContextOpacity;
+  image = nullptr;
+  this->Guard([&] {
+    obscura::VisibilityChannelSettings s = ChannelSettings(this->Viewpoints, this->RaySpacing, this->SampleDistance);
+    s.ambientOcclusion = true;
+    in.RequireVolume("focus+context opacity");
+    const auto channel = obscura::ComputeVisibilityChannel(in.volume, in.Classification(), in.labels, in.selection, s);
+    image = obscura::ToVTKImage(
+      obscura::FocusContextOpacity(in.volume, channel.ambientOcclusion, in.labels, in.selection, tl, th, kl, kh));
   });
   return image;
 }

@@ -80,6 +80,11 @@ public:
   /** Ambient occlusion from VOMI, 1 - I(z;V)/max (thesis ch. 3); nullptr on failure. */
   vtkImageData *
   ComputeAmbientOcclusion();
+  /** The focus+context opacity factor from normalised VOMI (thesis eq. 3.9): k_l I below t_l, k_h I above t_h,
+   * else 1 (1 outside the label map's selection, when one is set): ObscuraVisibilityChannel --focusContext, for
+   * vtkObscuraVolumeIllumination::SetOpacityModulationVolume. Computes the channel's AO; nullptr on failure. */
+  vtkImageData *
+  ComputeFocusContextOpacity(double tl, double th, double kl, double kh);
   /** Viewpoint entropy, mutual information and informativeness per viewpoint (columns index, x, y, z,
    * visibility, p_v, VE, VMI, INF; thesis eqs. 3.2, 3.3, 3.10); nullptr on failure. */
   vtkTable *

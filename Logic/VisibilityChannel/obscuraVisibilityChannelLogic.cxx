@@ -68,6 +68,25 @@ ParseTriple(const std::string & text, std::array<double, 3> & out)
 
 } // namespace
 
+VolumeType::Pointer
+FocusContextOpacity(const VolumeType * volume, const VolumeType * ambientOcclusion, const LabelMapType * labels,
+                    const std::vector<unsigned short> & selection, double tl, double th, double kl, double kh)
+{
+  // Normalised VOMI = 1 - AO; voxels outside the mask are not in Z: factor 1, their opacity as the transfer
+  // function gives it.
+  const float *          ao = ambientOcclusion->GetBufferPointer();
+  const unsigned short * label = labels ? labels->GetBufferPointer() : nullptr;
+  std::vector<bool>      selected(65536, false);
+  for (unsigned short l : selection)
+    selected[l] = true;
+  auto              image = AllocateLike<VolumeType>(volume);
+  float *           factor = image->GetBufferPointer();
+  const std::size_t n = volume->GetLargestPossibleRegion().GetNumberOfPixels();
+  for (std::size_t z = 0; z < n; ++z)
+    factor[z] = label && !selected[label[z]] ? 1.0f : FocusContextFactor(1.0f - ao[z], tl, th, kl, kh);
+  return image;
+}
+
 std::vector<ViewpointColor>
 ParseViewpointColors(const std::string & text, const std::string & origin)
 {
@@ -180,19 +199,8 @@ RunVisibilityChannel(const VisibilityChannelJob & job, const StageProgress & pro
     WriteImage(channel.colorAmbientOcclusion.GetPointer(), job.colorAmbientOcclusion);
   if (!job.focusContext.empty())
   {
-    // Normalised VOMI = 1 - AO; the factor multiplies any transfer function's opacity (eq. 3.9). Voxels outside
-    // the mask are not in Z: factor 1, their opacity as the transfer function gives it.
-    const float *          ao = channel.ambientOcclusion->GetBufferPointer();
-    const unsigned short * label = labels ? labels->GetBufferPointer() : nullptr;
-    std::vector<bool>      selected(65536, false);
-    for (unsigned short l : selection)
-      selected[l] = true;
-    std::vector<float> factor(volume->GetLargestPossibleRegion().GetNumberOfPixels());
-    for (std::size_t z = 0; z < factor.size(); ++z)
-      factor[z] =
-        label && !selected[label[z]] ? 1.0f : FocusContextFactor(1.0f - ao[z], job.tl, job.th, job.kl, job.kh);
-    auto image = AllocateLike<VolumeType>(volume.GetPointer());
-    std::copy(factor.begin(), factor.end(), image->GetBufferPointer());
+    const VolumeType::Pointer image = FocusContextOpacity(
+      volume, channel.ambientOcclusion, labels.GetPointer(), selection, job.tl, job.th, job.kl, job.kh);
     WriteImage(image.GetPointer(), job.focusContext);
   }
 

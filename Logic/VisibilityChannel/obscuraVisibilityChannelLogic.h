@@ -38,6 +38,13 @@ VisibilityChannelOutputs
 ComputeVisibilityChannel(const VolumeType * volume, const Classification & classification, const LabelMapType * labels,
                          const std::vector<unsigned short> & selection, const VisibilityChannelSettings & settings);
 
+/** The focus+context opacity factor of every voxel (thesis eq. 3.9, FocusContextFactor) from the visibility
+ * channel's ambient occlusion (normalised VOMI = 1 - AO); 1 outside the selected labels when a label map is given.
+ * What ObscuraVisibilityChannel --focusContext writes and vtkObscuraLogic::ComputeFocusContextOpacity returns. */
+VolumeType::Pointer
+FocusContextOpacity(const VolumeType * volume, const VolumeType * ambientOcclusion, const LabelMapType * labels,
+                    const std::vector<unsigned short> & selection, double tl, double th, double kl, double kh);
+
 /** A colour at a direction of the viewpoint sphere; colour ambient occlusion interpolates them over the sphere. */
 struct ViewpointColor
 {

@@ -96,6 +96,11 @@ TEST(HostLogic, VisibilityChannelMatchesTheModule)
                            kVolume + " --transferFunction " + h.tfFile + " --viewpoints 12 --ambientOcclusion " +
                              h.dir + "/ao.nrrd --viewpointTable " + h.dir + "/vp.csv");
   ExpectSameVoxels(h.logic->ComputeAmbientOcclusion(), h.dir + "/ao.nrrd");
+  // The focus+context factor (eq. 3.9) of the same casts, thresholds and gains as the module's.
+  h.Module("ObscuraVisibilityChannel",
+           kVolume + " --transferFunction " + h.tfFile +
+             " --viewpoints 12 --tl 0.3 --th 0.7 --kl 0.5 --kh 2 --focusContext " + h.dir + "/fc.nrrd");
+  ExpectSameVoxels(h.logic->ComputeFocusContextOpacity(0.3, 0.7, 0.5, 2.0), h.dir + "/fc.nrrd");
 
   vtkSmartPointer<vtkTable> table = h.logic->ComputeViewpointMeasures();
   ASSERT_EQ(table->GetNumberOfRows(), 12);
