@@ -70,6 +70,10 @@ find_package(VTK 9.1 REQUIRED COMPONENTS ${OBSCURA_VTK_COMPONENTS})
 # VTK's Python wrapping, for the host module's Python package (Logic/CMakeLists.txt; Debian's python3-vtk9 and
 # python3-dev). Not among the components a downstream project finds: only the Python package needs it.
 find_package(VTK 9.1 REQUIRED COMPONENTS Python WrappingPythonCore)
+# The viewer's interactor style, text and screenshots (Widgets/Viewer); not among the components a downstream
+# project finds. Found here, not in Widgets/: InteractionStyle's dependencies name MPI's targets, which must be
+# visible where VTK's targets are imported.
+find_package(VTK 9.1 REQUIRED COMPONENTS InteractionStyle RenderingFreeType IOImage)
 # PNG renders through libpng and animations through giflib, each the reference library for its format. Not
 # OpenImageIO: its 260 transitive libraries (OpenCV, FFmpeg, OpenVDB...) cost every module 0.25 s of dynamic
 # symbol lookup at start-up, more than the whole computation of several modules, for two formats it itself writes

@@ -1,4 +1,5 @@
 #include "vtkObscuraLogic.h"
+#include "obscuraHostFailure.h"
 #include "obscuraClassification.h"
 #include "obscuraError.h"
 #include "obscuraExplodedViewLogic.h"
@@ -80,40 +81,6 @@ struct vtkObscuraLogic::Internals
 
 namespace
 {
-/** The one line a module prints after "<Module>: error: " for what \a body threw, or empty when it threw nothing:
- * the same mapping as obscura::Module::Run(), so a host and a module word a failure alike. */
-template <class TBody>
-std::string
-FailureOf(TBody && body)
-{
-  try
-  {
-    body();
-    return "";
-  }
-  catch (const itk::ExceptionObject & e)
-  {
-    std::string       description = e.GetDescription();
-    const std::string prefix = "ITK ERROR: ";
-    if (description.rfind(prefix, 0) == 0)
-      description.erase(0, prefix.size());
-    return description.substr(0, description.find('\n'));
-  }
-  catch (const std::bad_alloc &)
-  {
-    return "out of memory";
-  }
-  catch (const std::exception & e)
-  {
-    const std::string what = e.what();
-    return what.substr(0, what.find('\n'));
-  }
-  catch (...)
-  {
-    return "unknown error";
-  }
-}
-
 void
 RequireSphere(int count, const char * option)
 {
@@ -170,7 +137,7 @@ vtkObscuraLogic::vtkObscuraLogic()
   // Without the presets (a broken install) New() still succeeds: the grey ramp stands in, and
   // GetLastErrorMessage() says why.
   this->Internal->lastError =
-    FailureOf([&] { this->Internal->transferFunction = obscura::TransferFunction::Preset("MR-Brain"); });
+    obscura::FailureOf([&] { this->Internal->transferFunction = obscura::TransferFunction::Preset("MR-Brain"); });
 }
 
 vtkObscuraLogic::~vtkObscuraLogic() = default;
@@ -230,7 +197,7 @@ bool
 vtkObscuraLogic::Guard(const std::function<void()> & body)
 {
   this->Internal->lastError.clear();
-  const std::string message = FailureOf(body);
+  const std::string message = obscura::FailureOf(body);
   if (message.empty())
     return true;
   this->Fail(message);

@@ -1,4 +1,5 @@
 #include "vtkObscuraVolumeIllumination.h"
+#include "obscuraHostFailure.h"
 #include "obscuraError.h"
 #include "obscuraFocusContextColors.h"
 #include "obscuraImageTypes.h"
@@ -13,6 +14,9 @@
 #include <vtkImageData.h>
 #include <vtkObjectFactory.h>
 #include <vtkOpenGLGPUVolumeRayCastMapper.h>
+#include <vtkInformation.h>
+#include <vtkInformationObjectBaseVectorKey.h>
+#include <vtkOpenGLRenderPass.h>
 #include <vtkOpenGLRenderWindow.h>
 #include <vtkPointData.h>
 #include <vtkRenderer.h>
@@ -26,6 +30,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <sstream>
 
@@ -138,9 +143,10 @@ OpacityDeclarations(const bool present[TextureCount])
          "    obscura_inFocus = obscuraFocusVoxel(g_dataPos) ? 1.0 : 0.0;\n"
          "    if (!obscura_rayReady) obscuraPrepareCut();\n"
          "    float T = 1.0 - g_fragColor.a;\n"
-         "    if (obscura_cutawayOn != 0 && obscura_inFocus == 0.0 && g_currentT < obscura_cutT &&\n"
-         "        T * (1.0 - a) < obscura_cutFloor)\n"
-         "      a = T > obscura_cutFloor ? 1.0 - obscura_cutFloor / T : 0.0;\n"
+         "    // The context share 1 - w of a sample is thinned (w: kernels::FocusShare of the interpolated map).\n"
+         "    float w = clamp(2.0 * texture3D(obscura_focus, g_dataPos).r - 1.0, 0.0, 1.0);\n"
+         "    if (obscura_cutawayOn != 0 && w < 1.0 && g_currentT < obscura_cutT && T * (1.0 - a) < obscura_cutFloor)\n"
+         "      a = w * a + (1.0 - w) * (T > obscura_cutFloor ? 1.0 - obscura_cutFloor / T : 0.0);\n"
          "  }\n";
   s << "  return a;\n"
        "}\n";
@@ -202,27 +208,40 @@ LightingDeclaration(const bool present[TextureCount], bool shade)
   return s.str();
 }
 
-/** The first line of what \a body throws, or empty. */
-template <class TBody>
-std::string
-FailureOf(TBody && body)
+} // namespace
+
+namespace
 {
-  try
+/** The hook that sets Obscura's uniforms on the program the mapper draws with, every frame. VTK 9.1's volume mapper
+ * fires UpdateShaderEvent only on frames that reuse a program, never on the frame that builds one, but calls every
+ * render pass in the volume's RenderPasses() key on each; without the uniforms a new program's samplers all read
+ * unit 0 and the draw fails. Draws nothing itself. */
+class IlluminationUniformsPass : public vtkOpenGLRenderPass
+{
+public:
+  static IlluminationUniformsPass *
+  New()
   {
-    body();
-    return "";
+    auto * pass = new IlluminationUniformsPass;
+    pass->InitializeObjectBase();
+    return pass;
   }
-  catch (const itk::ExceptionObject & e)
+  vtkTypeMacro(IlluminationUniformsPass, vtkOpenGLRenderPass);
+  void
+  Render(const vtkRenderState *) override
+  {}
+  bool
+  SetShaderParameters(vtkShaderProgram * program, vtkAbstractMapper *, vtkProp *, vtkOpenGLVertexArrayObject *) override
   {
-    const std::string d = e.GetDescription();
-    return d.substr(0, d.find('\n'));
+    if (this->Update)
+      this->Update(program);
+    return true;
   }
-  catch (const std::exception & e)
-  {
-    const std::string d = e.what();
-    return d.substr(0, d.find('\n'));
-  }
-}
+  std::function<void(vtkShaderProgram *)> Update;
+
+protected:
+  IlluminationUniformsPass() { this->SetActiveDrawBuffers(1); } // the mapper's one colour attachment
+};
 } // namespace
 
 struct vtkObscuraVolumeIllumination::Internals
@@ -231,7 +250,8 @@ struct vtkObscuraVolumeIllumination::Internals
   vtkWeakPointer<vtkVolume>                       volume;
   vtkWeakPointer<vtkOpenGLGPUVolumeRayCastMapper> mapper;
   vtkWeakPointer<vtkOpenGLRenderWindow>           window; ///< where the textures live
-  unsigned long                                   startTag = 0, shaderTag = 0, endTag = 0;
+  unsigned long                                   startTag = 0, endTag = 0;
+  vtkSmartPointer<IlluminationUniformsPass>       pass;
   std::array<EffectTexture, TextureCount>         textures;
   std::map<int, std::array<double, 3>>            segmentColours;
   std::array<int, 3>                              dims{ 0, 0, 0 };
@@ -332,11 +352,16 @@ vtkObscuraVolumeIllumination::Attach(vtkRenderer * renderer, vtkVolume * volume)
     return mapper->AddObserver(event, command);
   };
   in.startTag = observe(vtkCommand::VolumeMapperRenderStartEvent, [](vtkObject *, unsigned long, void * self, void *) {
-    static_cast<vtkObscuraVolumeIllumination *>(self)->UpdateReplacements();
+    static_cast<vtkObscuraVolumeIllumination *>(self)->OnRenderStart();
   });
-  in.shaderTag = observe(vtkCommand::UpdateShaderEvent, [](vtkObject *, unsigned long, void * self, void * program) {
-    static_cast<vtkObscuraVolumeIllumination *>(self)->OnUpdateShader(program);
-  });
+  in.pass = vtkSmartPointer<IlluminationUniformsPass>::New();
+  in.pass->Update = [this](vtkShaderProgram * program) { this->OnUpdateShader(program); };
+  if (!volume->GetPropertyKeys())
+  {
+    vtkNew<vtkInformation> keys;
+    volume->SetPropertyKeys(keys);
+  }
+  volume->GetPropertyKeys()->Append(vtkOpenGLRenderPass::RenderPasses(), in.pass);
   in.endTag = observe(vtkCommand::VolumeMapperRenderEndEvent, [](vtkObject *, unsigned long, void * self, void *) {
     static_cast<vtkObscuraVolumeIllumination *>(self)->OnRenderEnd();
   });
@@ -353,9 +378,13 @@ vtkObscuraVolumeIllumination::Detach()
   if (in.mapper)
   {
     in.mapper->RemoveObserver(in.startTag);
-    in.mapper->RemoveObserver(in.shaderTag);
     in.mapper->RemoveObserver(in.endTag);
   }
+  if (in.volume && in.pass && in.volume->GetPropertyKeys())
+    in.volume->GetPropertyKeys()->Remove(vtkOpenGLRenderPass::RenderPasses(), in.pass);
+  if (in.pass)
+    in.pass->Update = nullptr;
+  in.pass = nullptr;
   if (in.volume && !in.installedKey.empty())
   {
     vtkShaderProperty * sp = in.volume->GetShaderProperty();
@@ -473,7 +502,7 @@ vtkObscuraVolumeIllumination::SetSegmentation(vtkImageData * labels, const std::
     return this->Fail("label map: attach a volume first");
   // Built aside: a failure leaves the focus as it was.
   EffectTexture     newColours, newFocus;
-  const std::string failure = FailureOf([&] {
+  const std::string failure = obscura::FailureOf([&] {
     using namespace obscura;
     const VolumeType::Pointer   volume = FromVTKImage(in.Input(), "volume");
     const LabelMapType::Pointer map = LabelMapFromVTKImage(labels, "label map");
@@ -600,17 +629,14 @@ vtkObscuraVolumeIllumination::UpdateReplacements()
 }
 
 void
-vtkObscuraVolumeIllumination::OnUpdateShader(void * data)
+vtkObscuraVolumeIllumination::OnRenderStart()
 {
+  this->UpdateReplacements();
+  // Uploads here, before the mapper binds its own textures: creating a texture binds it to the active unit, which
+  // during the mapper's draw is one of the mapper's.
   Internals & in = *this->Internal;
-  auto *      program = static_cast<vtkShaderProgram *>(data);
-  if (!program || !in.renderer)
+  if (!in.renderer)
     return;
-  if (program != in.lastProgram)
-  {
-    ++in.shaderBuilds;
-    in.lastProgram = program;
-  }
   auto * window = vtkOpenGLRenderWindow::SafeDownCast(in.renderer->GetRenderWindow());
   if (!window)
     return;
@@ -623,8 +649,6 @@ vtkObscuraVolumeIllumination::OnUpdateShader(void * data)
     }
     in.window = window;
   }
-  const float dims[3] = { float(in.dims[0]), float(in.dims[1]), float(in.dims[2]) };
-  program->SetUniform3f("obscura_dims", dims);
   for (int k = 0; k < TextureCount; ++k)
   {
     EffectTexture & t = in.textures[k];
@@ -651,6 +675,28 @@ vtkObscuraVolumeIllumination::OnUpdateShader(void * data)
       t.uploadPending = false;
       ++in.uploads;
     }
+  }
+}
+
+void
+vtkObscuraVolumeIllumination::OnUpdateShader(void * data)
+{
+  Internals & in = *this->Internal;
+  auto *      program = static_cast<vtkShaderProgram *>(data);
+  if (!program || !in.renderer)
+    return;
+  if (program != in.lastProgram)
+  {
+    ++in.shaderBuilds;
+    in.lastProgram = program;
+  }
+  const float dims[3] = { float(in.dims[0]), float(in.dims[1]), float(in.dims[2]) };
+  program->SetUniform3f("obscura_dims", dims);
+  for (int k = 0; k < TextureCount; ++k)
+  {
+    EffectTexture & t = in.textures[k];
+    if (!t.texture)
+      continue;
     t.texture->Activate();
     program->SetUniformi(kSamplers[k], t.texture->GetTextureUnit());
   }

@@ -13,8 +13,9 @@ class vtkVolume;
 
 /** \class vtkObscuraVolumeIllumination
  * \brief Obscura's precomputed illumination volumes on a host's vtkVolume, drawn by VTK's own
- * vtkOpenGLGPUVolumeRayCastMapper (VTK 9.1) through its shader replacements (vtkShaderProperty), so the host's
- * interactive view shows what ObscuraRender shows.
+ * vtkOpenGLGPUVolumeRayCastMapper (VTK 9.1) through its extension points: shader replacements (vtkShaderProperty),
+ * and a vtkOpenGLRenderPass in the volume's RenderPasses() key that binds the volumes' 3D textures and sets the
+ * uniforms on every frame's program; so the host's interactive view shows what ObscuraRender shows.
  *
  * - An ambient volume A (VOMI ambient occlusion, volumetric AO, obscurance; one component in [0, 1], or three for
  *   colour bleeding, an RGB ambient) enters the lit colour as RenderSettings::AmbientMode does (thesis eqs. 3.6,
@@ -145,6 +146,8 @@ private:
   SetEffectVolume(int which, vtkImageData * image);
   void
   UpdateReplacements();
+  void
+  OnRenderStart();
   void
   OnUpdateShader(void * program);
   void

@@ -813,12 +813,19 @@ VolumeRenderer::RenderFrames(const std::vector<Camera> & cameras, const RenderSe
             if (!classifySample(tables[slot], st, value, dir, (pixel << 24) ^ static_cast<std::uint64_t>(k), alpha, c))
               return true;
             // The cut: context in front of the focus accumulates at most the pixel's limit (1 - cutFloor); the sample
-            // that crosses it is thinned to reach it exactly, the ones after it vanish.
-            if (cutting && !inFocus && k * step < ray.cutDepth && T * (1.0 - alpha) < ray.cutFloor)
+            // that crosses it is thinned to reach it exactly, the ones after it vanish. A sample on the focus' border
+            // is thinned by its context share 1 - w (FocusShare of the focus map interpolated), so the cut's border
+            // is the map's smooth half-way surface, not the nearest voxels' steps.
+            if (cutting && k * step < ray.cutDepth && T * (1.0 - alpha) < ray.cutFloor)
             {
-              alpha = T > ray.cutFloor ? 1.0 - ray.cutFloor / T : 0.0;
-              if (!(alpha > 0.0))
-                return true;
+              const double w = focusV ? kernels::FocusShare(st.Interpolate(focusV)) : 0.0;
+              if (w < 1.0)
+              {
+                const double thinned = T > ray.cutFloor ? 1.0 - ray.cutFloor / T : 0.0;
+                alpha = w * alpha + (1.0 - w) * thinned;
+                if (!(alpha > 0.0))
+                  return true;
+              }
             }
             if (checkFocus && inFocus)
             {

@@ -29,6 +29,7 @@ RANKS = {
     # The host classes, a VTK module of their own (vtk.module) over the logic.
     "Logic/Host": 6.5,
     "Widgets": 7,
+    "Widgets/Viewer": 8,
 }
 SUFFIXES = {".h", ".hxx", ".cxx", ".cu", ".cuh", ".hcu"}
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)

@@ -21,6 +21,17 @@
 
 namespace obscura::kernels
 {
+/** The cutaway's focus share of a sample from the focus map interpolated trilinearly (w in [0, 1]): 0 up to the
+ * map's half-way surface, rising linearly to 1 inside; the sample's context share 1 - FocusShare is what the cut
+ * thins. So the cut's border is that smooth surface, and the context the nearest-voxel rule called context is
+ * thinned as before. The renderer's and the kernel's one rule. */
+OBSCURA_HD inline double
+FocusShare(double w)
+{
+  const double share = 2.0 * w - 1.0;
+  return share < 0.0 ? 0.0 : share > 1.0 ? 1.0 : share;
+}
+
 /** One classification (a slot's, or the only one) in the flattened tables. */
 struct RenderTable
 {
@@ -388,11 +399,16 @@ struct RenderKernel
                       alpha,
                       sampleColour))
           return true;
-        if (cutting && !inFocus && k * p.step < cutDepthHere && T * (1.0 - alpha) < cutFloor)
+        if (cutting && k * p.step < cutDepthHere && T * (1.0 - alpha) < cutFloor)
         {
-          alpha = T > cutFloor ? 1.0 - cutFloor / T : 0.0;
-          if (!(alpha > 0.0))
-            return true;
+          const double w = v.focus ? FocusShare(st.Interpolate(v.focus)) : 0.0;
+          if (w < 1.0)
+          {
+            const double thinned = T > cutFloor ? 1.0 - cutFloor / T : 0.0;
+            alpha = w * alpha + (1.0 - w) * thinned;
+            if (!(alpha > 0.0))
+              return true;
+          }
         }
         if (inFocus)
           focus += T * alpha;

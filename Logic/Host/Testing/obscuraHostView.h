@@ -63,6 +63,7 @@ struct HostView
     vtkNew<vtkWindowToImageFilter> grab;
     grab->SetInput(window);
     grab->ReadFrontBufferOff();
+    grab->ShouldRerenderOff(); // the picture of the Render() above, not of a second one
     grab->Update();
     vtkUnsignedCharArray * rgb = vtkUnsignedCharArray::SafeDownCast(grab->GetOutput()->GetPointData()->GetScalars());
     const int              comps = rgb->GetNumberOfComponents();
