@@ -446,6 +446,16 @@ vtkObscuraVolumeIllumination::SetEffectVolume(int which, vtkImageData * image)
         return this->Fail(std::string(name) + ": voxel " + std::to_string(i) + " is not a finite number");
       read.values[std::size_t(i) * components + c] = float(v);
     }
+  if (which == AmbientTexture)
+  {
+    // RGBA bytes: an ambient term lies in [0, 1], and 8-bit texels are the cheapest a software renderer samples.
+    read.bytes.assign(4 * std::size_t(scalars->GetNumberOfTuples()), 255);
+    for (std::size_t i = 0; i < std::size_t(scalars->GetNumberOfTuples()); ++i)
+      for (int ch = 0; ch < 3; ++ch)
+        read.bytes[4 * i + ch] = static_cast<unsigned char>(
+          std::lround(std::clamp(read.values[i * components + (components == 3 ? ch : 0)], 0.0f, 1.0f) * 255.0f));
+    read.values.clear();
+  }
   read.uploadPending = true;
   read.texture = t.texture; // released when replaced at the next upload
   t = std::move(read);
@@ -664,7 +674,7 @@ vtkObscuraVolumeIllumination::OnRenderStart()
       t.texture->SetMinificationFilter(vtkTextureObject::Linear);
       t.texture->SetMagnificationFilter(vtkTextureObject::Linear);
       const bool ok =
-        k == SegmentColourTexture
+        !t.bytes.empty()
           ? t.texture->Create3DFromRaw(in.dims[0], in.dims[1], in.dims[2], 4, VTK_UNSIGNED_CHAR, t.bytes.data())
           : t.texture->Create3DFromRaw(in.dims[0], in.dims[1], in.dims[2], t.components, VTK_FLOAT, t.values.data());
       if (!ok)

@@ -115,31 +115,31 @@ TEST(HostViewIllumination, ConstantAmbientScalesAnUnshadedImage)
   BallView   v(false);
   const auto plain = v.Render();
   ASSERT_GT(Sum(plain), 100.0) << "the ball is drawn";
-  ASSERT_TRUE(v.illumination->SetAmbientVolume(Constant(1, 0.5)));
-  // Unshaded, every mode but obscurance draws k_i A C (eq. 3.6): the composite is the plain image times A, up to
-  // the 8-bit read-back (half a level each side).
+  ASSERT_TRUE(v.illumination->SetAmbientVolume(Constant(1, 0.6)));
+  // The ambient volume is sampled as 8-bit texels: 0.6 is 153/255 exactly. Unshaded, every mode but obscurance draws
+  // k_i A C (eq. 3.6): the composite is the plain image times A, up to the 8-bit read-back (half a level each side).
   for (int mode : { vtkObscuraVolumeIllumination::AmbientScale, vtkObscuraVolumeIllumination::AmbientOnly })
   {
     v.illumination->SetAmbientMode(mode);
-    EXPECT_LE(MaxDifference(v.Render(), plain, 0.5), 1.01 / 255.0) << "mode " << mode;
+    EXPECT_LE(MaxDifference(v.Render(), plain, 0.6), 1.01 / 255.0) << "mode " << mode;
   }
   v.illumination->SetAmbientIntensity(1.5);
-  EXPECT_LE(MaxDifference(v.Render(), plain, 0.75), 1.01 / 255.0);
+  EXPECT_LE(MaxDifference(v.Render(), plain, 0.9), 1.01 / 255.0);
   // Colour bleeding: an RGB ambient scales each channel by its own value.
   v.illumination->SetAmbientIntensity(1.0);
-  const double bleed[3] = { 0.25, 1.0, 0.5 };
+  const double bleed[3] = { 0.2, 1.0, 0.6 }; // 51, 255 and 153 of 255
   ASSERT_TRUE(v.illumination->SetAmbientVolume(Ball<vtkFloatArray>(3, [&bleed](double, int c) { return bleed[c]; })));
   const auto coloured = v.Render();
   double     worst = 0.0;
   for (std::size_t i = 0; i < plain.size(); ++i)
     worst = std::max(worst, std::abs(double(coloured[i]) - bleed[i % 3] * plain[i]));
   EXPECT_LE(worst, 1.01 / 255.0);
-  // The low/high remap (sec. 5.5.1): A = 0.5 above high = 0.4 becomes 1, below low = 0.6 becomes 0.
-  ASSERT_TRUE(v.illumination->SetAmbientVolume(Constant(1, 0.5)));
-  v.illumination->SetAmbientHigh(0.4);
+  // The low/high remap (sec. 5.5.1): A = 0.6 above high = 0.5 becomes 1, below low = 0.7 becomes 0.
+  ASSERT_TRUE(v.illumination->SetAmbientVolume(Constant(1, 0.6)));
+  v.illumination->SetAmbientHigh(0.5);
   EXPECT_LE(MaxDifference(v.Render(), plain), 1.01 / 255.0);
   v.illumination->SetAmbientHigh(1.0);
-  v.illumination->SetAmbientLow(0.6);
+  v.illumination->SetAmbientLow(0.7);
   EXPECT_EQ(Sum(v.Render()), 0.0);
   EXPECT_TRUE(v.errors.empty());
 }
