@@ -6,6 +6,7 @@
 #include "obscuraImageTypes.h"
 #include "obscuraInputs.h"
 #include "obscuraObscuranceLogic.h"
+#include "obscuraOpacityModulation.h"
 #include "obscuraRayGeometry.h"
 #include "obscuraSpatialImportanceLogic.h"
 #include "obscuraTransferFunction.h"
@@ -47,14 +48,15 @@ struct vtkObscuraLogic::Internals
 
   // The results, owned here; the methods hand out borrowed pointers (as a vtkAlgorithm's outputs).
   mutable vtkSmartPointer<vtkVolumeProperty> volumeProperty;
-  vtkSmartPointer<vtkImageData>              ambientOcclusion, focusContextOpacity, volumetricAO, spatialImportance;
-  vtkSmartPointer<vtkTable>                  viewpointMeasures;
-  vtkSmartPointer<vtkPolyData>               viewpointSphere;
-  vtkSmartPointer<vtkImageData>              obscurance, colorBleeding, saliency;
-  vtkSmartPointer<vtkVolumeProperty>         designedProperty;
-  vtkSmartPointer<vtkImageData>              augmentedVolume;
-  vtkSmartPointer<vtkTable>                  designHistory;
-  vtkSmartPointer<vtkTable>                  slabs, entropyRates;
+  vtkSmartPointer<vtkImageData>      ambientOcclusion, focusContextOpacity, volumetricAO, aoGradient, spatialImportance;
+  vtkSmartPointer<vtkImageData>      saliencyOpacity, importanceOpacity;
+  vtkSmartPointer<vtkTable>          viewpointMeasures;
+  vtkSmartPointer<vtkPolyData>       viewpointSphere;
+  vtkSmartPointer<vtkImageData>      obscurance, colorBleeding, saliency;
+  vtkSmartPointer<vtkVolumeProperty> designedProperty;
+  vtkSmartPointer<vtkImageData>      augmentedVolume;
+  vtkSmartPointer<vtkTable>          designHistory;
+  vtkSmartPointer<vtkTable>          slabs, entropyRates;
   std::vector<vtkSmartPointer<vtkPlane>>     planes;
   std::vector<vtkSmartPointer<vtkTransform>> transforms;
   vtkSmartPointer<vtkPolyData>               planesPolyData;
@@ -493,6 +495,56 @@ vtkObscuraLogic::ComputeVolumetricAmbientOcclusion()
     settings.approximateErf = this->ApproximateErf;
     settings.tieCorrection = this->TieCorrection;
     image = obscura::ToVTKImage(obscura::ComputeVolumetricAO(in.volume, settings).ambientOcclusion);
+  });
+  return image;
+}
+
+vtkImageData *
+vtkObscuraLogic::ComputeVolumetricAOGradient()
+{
+  Internals &                     in = *this->Internal;
+  vtkSmartPointer<vtkImageData> & image = in.aoGradient;
+  image = nullptr;
+  this->Guard([&] {
+    in.RequireVolume("the AO gradient");
+    obscura::VolumetricAOSettings settings;
+    settings.method = static_cast<itk::VolumetricAmbientOcclusionEnums::Method>(this->VolumetricAOMethod);
+    settings.radius = static_cast<unsigned int>(this->VolumetricAORadius);
+    settings.radiusMm = this->VolumetricAORadiusMm;
+    settings.approximateErf = this->ApproximateErf;
+    settings.tieCorrection = this->TieCorrection;
+    settings.aoGradient = true;
+    image = obscura::ToVTKImage(obscura::ComputeVolumetricAO(in.volume, settings).aoGradient);
+  });
+  return image;
+}
+
+vtkImageData *
+vtkObscuraLogic::ComputeSaliencyOpacity(vtkImageData * measure, double threshold, double gain)
+{
+  vtkSmartPointer<vtkImageData> & image = this->Internal->saliencyOpacity;
+  image = nullptr;
+  this->Guard([&] {
+    if (!measure)
+      throw obscura::Error("saliency opacity", "no measure volume given");
+    image = obscura::ToVTKImage(obscura::MapVolume(obscura::FromVTKImage(measure, "saliency measure"), [=](float x) {
+      return obscura::SaliencyOpacityFactor(x, threshold, gain);
+    }));
+  });
+  return image;
+}
+
+vtkImageData *
+vtkObscuraLogic::ComputeImportanceOpacity(vtkImageData * importance, double tl, double th, double kl, double kh)
+{
+  vtkSmartPointer<vtkImageData> & image = this->Internal->importanceOpacity;
+  image = nullptr;
+  this->Guard([&] {
+    if (!importance)
+      throw obscura::Error("importance opacity", "no spatial importance volume given");
+    const auto normalized = obscura::NormalizedAbsolute(obscura::FromVTKImage(importance, "spatial importance"));
+    image = obscura::ToVTKImage(
+      obscura::MapVolume(normalized, [=](float x) { return obscura::ThresholdedOpacityFactor(x, tl, th, kl, kh); }));
   });
   return image;
 }

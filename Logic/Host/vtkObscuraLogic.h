@@ -174,6 +174,22 @@ public:
   vtkImageData *
   ComputeVolumetricAmbientOcclusion();
 
+  /** |grad AO| of volumetric AO in [0, 1] (sec. 6.4.2; ObscuraVolumetricAO --aoGradient), with the same options;
+   * nullptr on failure. */
+  vtkImageData *
+  ComputeVolumetricAOGradient();
+
+  /** Opacity factors for vtkObscuraVolumeIllumination::SetOpacityModulationVolume, on the measure's grid; nullptr
+   * (and an ErrorEvent) for none or a multi-component image. Saliency-driven opacity (sec. 5.5.2) from a measure
+   * in [0, 1], the obscurance saliency (GetSaliency) or the AO gradient: 0 below \a threshold, rising from 1 to
+   * \a gain at 1 (ObscuraRender --saliency). */
+  vtkImageData *
+  ComputeSaliencyOpacity(vtkImageData * measure, double threshold, double gain);
+  /** Importance opacity (eq. 7.5) from Delta D (ComputeSpatialImportance): with x = |Delta D| / max |Delta D|,
+   * k_l x below t_l, k_h x above t_h, else 1. */
+  vtkImageData *
+  ComputeImportanceOpacity(vtkImageData * importance, double tl, double th, double kl, double kh);
+
   /** Spatial importance Delta D = G*V - V (thesis ch. 7), a radius of \a radius voxels, or of \a radiusMm mm when
    * above 0; nullptr on failure. */
   vtkImageData *

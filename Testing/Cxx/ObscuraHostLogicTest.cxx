@@ -9,6 +9,7 @@
 #include "obscuraVTKConversions.h"
 #include "obscuraViewpointSphere.h"
 #include "obscuraVolumeIO.h"
+#include "obscuraOpacityModulation.h"
 #include "vtkObscuraLogic.h"
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
@@ -158,8 +159,40 @@ TEST(HostLogic, ObscurancesVolumetricAOAndSpatialImportanceMatchTheModules)
   h.logic->SetVolumetricAORadius(2);
   ExpectSameVoxels(h.logic->ComputeVolumetricAmbientOcclusion(), h.dir + "/vao.nrrd");
 
+  h.Module("ObscuraVolumetricAO",
+           kVolume + " " + h.dir + "/vao2.nrrd --method gaussian --radius 2 --aoGradient " + h.dir + "/grad.nrrd");
+  vtkImageData * const gradient = h.logic->ComputeVolumetricAOGradient();
+  ExpectSameVoxels(gradient, h.dir + "/grad.nrrd");
+
   h.Module("ObscuraSpatialImportance", kVolume + " " + h.dir + "/dd.nrrd --radius 2");
-  ExpectSameVoxels(h.logic->ComputeSpatialImportance(2), h.dir + "/dd.nrrd");
+  vtkImageData * const importance = h.logic->ComputeSpatialImportance(2);
+  ExpectSameVoxels(importance, h.dir + "/dd.nrrd");
+
+  // The opacity factors, voxel for voxel their definitions (sec. 5.5.2 and eq. 7.5).
+  vtkSmartPointer<vtkImageData> salient = h.logic->ComputeSaliencyOpacity(gradient, 0.1, 2.0);
+  vtkSmartPointer<vtkImageData> important = h.logic->ComputeImportanceOpacity(importance, 0.2, 0.6, 0.3, 1.5);
+  ASSERT_NE(salient, nullptr);
+  ASSERT_NE(important, nullptr);
+  const vtkIdType n = gradient->GetNumberOfPoints();
+  double          peak = 0.0;
+  for (vtkIdType i = 0; i < n; ++i)
+    peak = std::max(peak, std::abs(importance->GetPointData()->GetScalars()->GetComponent(i, 0)));
+  ASSERT_GT(peak, 0.0);
+  std::size_t wrong = 0, zero = 0;
+  for (vtkIdType i = 0; i < n; ++i)
+  {
+    const float g = float(gradient->GetPointData()->GetScalars()->GetComponent(i, 0));
+    const float d = float(importance->GetPointData()->GetScalars()->GetComponent(i, 0));
+    wrong += salient->GetPointData()->GetScalars()->GetComponent(i, 0) != obscura::SaliencyOpacityFactor(g, 0.1, 2.0);
+    const float x = std::abs(d) * (1.0f / float(peak));
+    wrong += important->GetPointData()->GetScalars()->GetComponent(i, 0) !=
+             obscura::ThresholdedOpacityFactor(x, 0.2, 0.6, 0.3, 1.5);
+    zero += g < 0.1f;
+  }
+  EXPECT_EQ(wrong, 0u);
+  EXPECT_GT(zero, 0u); // the threshold does remove voxels
+  EXPECT_EQ(h.logic->ComputeSaliencyOpacity(nullptr, 0.1, 2.0), nullptr);
+  EXPECT_EQ(h.logic->GetLastErrorMessage(), "saliency opacity: no measure volume given");
 }
 
 TEST(HostLogic, ExplodedViewMatchesTheModule)
