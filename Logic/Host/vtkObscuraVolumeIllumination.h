@@ -29,11 +29,13 @@ class vtkVolume;
  *   over CutawayMargin of the view around its silhouette, measured as the ray's distance to the focus).
  *
  * The volumes must lie on the mapper input's grid. The ambient volume is sampled as 8-bit texels (clamped to
- * [0, 1], the ambient terms' range; half a level, 0.002, at most off), the others as floats. Each is uploaded once, as a 3D texture, on the first render after
- * it is set; switching an effect on or off, or changing a weight, only changes uniforms: no upload, no new shader.
- * The shading follows the host's vtkVolumeProperty (ambient, diffuse, specular, power) and its first light (two-sided,
- * as Obscura's headlight). Failures are reported the VTK way: ErrorEvent with a one-line message, false returned,
- * GetLastErrorMessage(). Thesis: M. Ruiz 2011, chs. 3, 5, 7, 8.
+ * [0, 1], the ambient terms' range; half a level, 0.002, at most off), the others as floats. Each is uploaded once, as
+ * a 3D texture, on the first render after it is set; switching an effect on or off, or changing a weight, only changes
+ * uniforms: no upload, no new shader. The shading takes the host's vtkVolumeProperty coefficients (ambient, diffuse,
+ * specular, power) under a two-sided headlight, as Obscura's (along the view for a parallel camera). Failures are
+ * reported the VTK way: ErrorEvent with a one-line message, false returned, GetLastErrorMessage(). Thesis: M. Ruiz
+ * 2011, chs. 3, 5, 7, 8.
+ *
  * \sa vtkObscuraLogic, obscura::VolumeRenderer */
 class VTKOBSCURAHOST_EXPORT vtkObscuraVolumeIllumination : public vtkObject
 {

@@ -87,10 +87,10 @@ struct RenderSettings
    * 2006) thins the context only where it hides the focus: on a pixel whose ray reaches the focus, the context in
    * front of the depth where the ray first samples it may accumulate at most contextOpacity (the sample crossing
    * that limit is thinned to it, the later ones in front vanish), so the context's first surfaces stay as a faint
-   * shape cue over the focus. A sample is thinned by its context share 1 - w, w the focus map interpolated
-   * trilinearly (1 inside, 0 outside), so the cut's border is smooth. Outside the focus' silhouette the limit rises smoothly to 1 over cutawayMargin, at
-   * the nearest silhouette pixel's depth (FocusCutaway); context behind the focus and beyond the margin is left as
-   * it is, bit for bit.
+   * shape cue over the focus. A sample is thinned by its context share 1 - kernels::FocusShare(w), w the focus
+   * map interpolated trilinearly, so the cut's border is the map's smooth half-way surface. Outside the focus'
+   * silhouette the limit rises smoothly to 1 over cutawayMargin, at the nearest silhouette pixel's depth
+   * (FocusCutaway); context behind the focus and beyond the margin is left as it is, bit for bit.
    *
    * Chosen on ch2bet + AAL hippocampi (MR-Brain, white colours with FocusColorModulation, shaded, 256 x 256, framed
    * on the object; ObscuraFocusCutawayRealDataTest with OBSCURA_CUTAWAY_TABLE=1), focusCoverage over the six axis
