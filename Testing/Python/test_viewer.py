@@ -104,7 +104,7 @@ class ViewerSession(unittest.TestCase):
         self.assertEqual(self.process.stdout.count("computing volumetric AO"), 1)  # computed once, kept
 
     def test_vomi_focus_context_thins_the_surface(self):
-        self.assertRegex(self.process.stdout, r"computing VOMI focus\+context opacity\.\.\. [0-9.]+ s")
+        self.assertRegex(self.process.stdout, r"computing VOMI focus\+context\.\.\. [0-9.]+ s")
         drawn = object_pixels(self.plain)
         self.assertGreater(numpy.abs(self.focus - self.plain)[drawn].mean(), 2.0)
         self.assertGreater(object_pixels(self.focus).mean(), 0.5 * drawn.mean())  # thinned, not emptied
@@ -115,9 +115,11 @@ class ViewerSession(unittest.TestCase):
         for a in range(3):
             for b in range(a + 1, 3):
                 self.assertGreater(numpy.abs(self.frames[a] - self.frames[b]).mean(), 2.0, "frames %d, %d" % (a, b))
-        # The camera comes back: the picture after the turn is the one before it, text apart.
-        centre = slice(SIZE // 2 - 24, SIZE // 2 + 24)
-        self.assertLessEqual(numpy.abs(self.legend[centre, centre] - self.plain[centre, centre]).max(), 1.0)
+        # The camera comes back: the picture after the turn is the one before it, where no text lies (the legend
+        # fills the upper left, the progress line the bottom).
+        rows, cols = slice(int(SIZE * 0.55), int(SIZE * 0.85)), slice(int(SIZE * 0.6), int(SIZE * 0.95))
+        self.assertGreater(object_pixels(self.plain[rows, cols]).mean(), 0.5)
+        self.assertLessEqual(numpy.abs(self.legend[rows, cols] - self.plain[rows, cols]).max(), 1.0)
 
     def test_the_legend_is_drawn(self):
         corner = (slice(0, SIZE // 4), slice(0, SIZE // 2))
@@ -127,6 +129,38 @@ class ViewerSession(unittest.TestCase):
         light, before = [int((image[corner] > 180).all(axis=2).sum()) for image in (self.legend, self.off)]
         self.assertGreater(light, 200)
         self.assertGreater(light, 10 * before)
+
+
+class ViewerOpacityAndColour(unittest.TestCase):
+    """The other opacity factors and importance colour: h, s, 7 (saliency opacity), s, 8 (AO gradient opacity: 7
+    goes off), s, 9 (importance opacity), s, 9 (off), 0 (importance colour), s, 0 (off), s, q."""
+
+    @classmethod
+    def setUpClass(cls):
+        if not os.path.isfile(BRAIN):
+            raise unittest.SkipTest("no " + BRAIN + " (Debian package mricron-data)")
+        cls.process, cls.shots = view("opacity", BRAIN, keys="h,s,7,s,8,s,9,s,9,0,s,0,s,q")
+
+    def setUp(self):
+        self.assertEqual(self.process.returncode, 0, self.process.stderr)
+        self.assertEqual(len(self.shots), 6, self.process.stdout)
+        self.plain, self.saliency, self.gradient, self.importance, self.colour, self.off = self.shots
+        self.drawn = object_pixels(self.plain)
+
+    def test_each_opacity_factor_is_computed_once_and_changes_the_picture(self):
+        for name, shot in (("saliency opacity", self.saliency), ("AO gradient opacity", self.gradient),
+                           ("importance opacity", self.importance)):
+            self.assertRegex(self.process.stdout, r"computing %s\.\.\. [0-9.]+ s" % name)
+            self.assertEqual(self.process.stdout.count("computing " + name), 1)
+            self.assertGreater(numpy.abs(shot - self.plain)[self.drawn].mean(), 1.0, name)
+            self.assertGreater(object_pixels(shot).mean(), 0.5 * self.drawn.mean(), name + ": not emptied")
+        # One factor at a time: AO gradient opacity replaced saliency opacity.
+        self.assertGreater(numpy.abs(self.gradient - self.saliency)[self.drawn].mean(), 0.5)
+
+    def test_importance_colour_brightens_and_switches_back(self):
+        plain, colour = luminance(self.plain)[self.drawn].mean(), luminance(self.colour)[self.drawn].mean()
+        self.assertGreater(colour, plain + 5.0, "eq. 7.4 adds lambda |Delta D|: %.1f -> %.1f" % (plain, colour))
+        self.assertLessEqual(numpy.abs(self.off - self.plain).max(), 1.0)
 
 
 class ViewerSegments(unittest.TestCase):

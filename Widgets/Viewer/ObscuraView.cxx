@@ -8,9 +8,11 @@
  * The keys are listed on screen with their state; --keys types keys after the first render (a test's script).
  *
  * Keys: 1 VOMI ambient occlusion, 2 volumetric AO, 3 obscurance (eq. 5.5), 4 colour bleeding (one of 1-4 at a
- * time; its key again switches it off), 5 VOMI focus+context opacity (eq. 3.9), 6 segment focus+context (with
- * --mask), t turntable about the patient's vertical (T: a screenshot a frame), s screenshot (view-NNN.png, the next
- * free number), r back to the best view, h hide the text, q quit. The mouse turns the view (VTK's trackball). */
+ * time; its key again switches it off), the opacity factors 5 VOMI focus+context (eq. 3.9), 7 saliency (sec.
+ * 5.5.2), 8 AO gradient (sec. 6.4.2), 9 importance (eq. 7.5) (one at a time), 0 importance colour (eq. 7.4), 6
+ * segment focus+context (with --mask), t turntable about the patient's vertical (T: a screenshot a frame), s screenshot
+ * (view-NNN.png, the next free number), r back to the best view, h hide the text, q quit. The mouse turns the view
+ * (VTK's trackball). */
 #include "obscuraBackground.h"
 #include "obscuraClassification.h"
 #include "obscuraDicomStudy.h"
@@ -32,11 +34,13 @@
 #include <vtkAutoInit.h>
 #include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
+#include <vtkDataArray.h>
 #include <vtkImageData.h>
 #include <vtkInteractorStyleTrackballCamera.h>
 #include <vtkNew.h>
 #include <vtkObjectFactory.h>
 #include <vtkOpenGLGPUVolumeRayCastMapper.h>
+#include <vtkPointData.h>
 #include <vtkPNGWriter.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderWindowInteractor.h>
@@ -92,6 +96,20 @@ const char * const kAmbientNames[] = { "",
                                        "volumetric AO",
                                        "obscurance (eq. 5.5)",
                                        "colour bleeding" };
+/** The opacity factors, one at a time (keys 5, 7, 8, 9). */
+enum Opacity
+{
+  NoOpacity = -1,
+  FocusContextOpacity = 0,
+  SaliencyOpacity = 1,
+  AOGradientOpacity = 2,
+  ImportanceOpacity = 3
+};
+const char * const kOpacityKeys[] = { "5", "7", "8", "9" };
+const char * const kOpacityNames[] = { "VOMI focus+context",
+                                       "saliency opacity",
+                                       "AO gradient opacity",
+                                       "importance opacity" };
 
 /** Trackball camera; every key goes to the viewer (VTK's own keys, '3' stereo, 'e' exit, 'w' wireframe..., are
  * not the viewer's). */
@@ -137,7 +155,7 @@ public:
   static bool
   IsKey(const std::string & key)
   {
-    return key.size() == 1 && std::string("123456tTsrhq").find(key[0]) != std::string::npos;
+    return key.size() == 1 && std::string("1234567890tTsrhq").find(key[0]) != std::string::npos;
   }
 
 private:
@@ -155,8 +173,12 @@ private:
   EnsureAmbient(int effect);
   void
   SetAmbient(int effect);
+  bool
+  EnsureOpacity(int effect);
   void
-  ToggleFocusContext();
+  SetOpacity(int effect);
+  void
+  ToggleImportanceColour();
   void
   ToggleSegments();
   void
@@ -190,8 +212,11 @@ private:
   vtkSmartPointer<vtkImageData> m_AmbientVolumes[5];
   double                        m_AmbientHigh[5] = { 1.0, 1.0, 1.0, 1.0, 1.0 };
   int                           m_Ambient = NoAmbient;
-  vtkSmartPointer<vtkImageData> m_FocusContext; // the VOMI opacity factor, key 5
-  bool                          m_FocusContextOn = false;
+  vtkSmartPointer<vtkImageData> m_OpacityVolumes[4]; // index: Opacity
+  int                           m_Opacity = NoOpacity;
+  vtkSmartPointer<vtkImageData> m_Importance; // Delta D (ch. 7): importance opacity and colour
+  double                        m_ImportanceRadiusMm = 0.0;
+  bool                          m_ImportanceColourReady = false, m_ImportanceColourOn = false;
   bool                          m_SegmentsReady = false, m_SegmentsOn = false;
   bool                          m_Overlay = true;
   int                           m_Screenshot = 0;
@@ -257,6 +282,7 @@ Viewer::Load()
   m_Logic->SetViewpoints(o.viewpoints);
   m_Logic->SetVolumetricAORadiusMm(defaults.volumetricAORadiusMm);
   m_Logic->SetObscuranceMaximumDistance(defaults.obscuranceDmaxMm);
+  m_ImportanceRadiusMm = defaults.spatialImportanceRadiusMm;
   m_Logic->SetObscuranceDirections(42); // the demo session's; 162 takes four times as long for a similar image
 }
 
@@ -371,7 +397,9 @@ Viewer::UpdateLegend()
   text << name << ", " << m_TransferFunctionName << "\n";
   for (int e = VomiAO; e <= ColorBleeding; ++e)
     line(std::to_string(e), kAmbientNames[e], m_Ambient == e);
-  line("5", "VOMI focus+context", m_FocusContextOn);
+  for (int e = FocusContextOpacity; e <= ImportanceOpacity; ++e)
+    line(kOpacityKeys[e], kOpacityNames[e], m_Opacity == e);
+  line("0", "importance colour", m_ImportanceColourOn);
   if (m_Labels)
     line("6", "segment focus+context", m_SegmentsOn);
   text << "t  turntable (T: save frames)\n"
@@ -491,24 +519,81 @@ Viewer::SetAmbient(int effect)
   m_Ambient = effect;
 }
 
-void
-Viewer::ToggleFocusContext()
+bool
+Viewer::EnsureOpacity(int effect)
 {
-  if (!m_FocusContext)
-  {
-    // Eq. 3.9 on normalised VOMI: the least informative voxels thinned (x 0.2), the most strengthened (x 1.5).
-    if (!Compute("VOMI focus+context opacity", [&] {
-          m_FocusContext = m_Logic->ComputeFocusContextOpacity(0.3, 0.7, 0.2, 1.5);
-          return m_FocusContext && m_Illumination->SetOpacityModulationVolume(m_FocusContext);
-        }))
+  vtkSmartPointer<vtkImageData> & volume = m_OpacityVolumes[effect];
+  if (volume)
+    return true;
+  return Compute(kOpacityNames[effect], [&] {
+    switch (effect)
     {
-      m_FocusContext = nullptr;
-      return;
+      case FocusContextOpacity: // eq. 3.9: the least informative voxels thinned (x 0.2), the most strengthened
+        volume = m_Logic->ComputeFocusContextOpacity(0.3, 0.7, 0.2, 1.5);
+        break;
+      case SaliencyOpacity: // sec. 5.5.2, as the session: below 0.1 transparent, the most salient doubled
+        if (m_Logic->ComputeObscurances(false, true))
+          volume = m_Logic->ComputeSaliencyOpacity(m_Logic->GetSaliency(), 0.1, 2.0);
+        break;
+      case AOGradientOpacity: // sec. 6.4.2, read as the saliency is
+        if (vtkImageData * gradient = m_Logic->ComputeVolumetricAOGradient())
+          volume = m_Logic->ComputeSaliencyOpacity(gradient, 0.1, 2.0);
+        break;
+      case ImportanceOpacity: // eq. 7.5 as the session: t_l = t_h = 1, k_l = 2, opacity by normalised |Delta D|
+        if (!m_Importance)
+          m_Importance = m_Logic->ComputeSpatialImportance(0, m_ImportanceRadiusMm);
+        if (m_Importance)
+          volume = m_Logic->ComputeImportanceOpacity(m_Importance, 1.0, 1.0, 2.0, 1.0);
+        break;
     }
-    m_FocusContextOn = false;
+    return volume != nullptr;
+  });
+}
+
+void
+Viewer::SetOpacity(int effect)
+{
+  if (effect == m_Opacity) // the one that is on: off
+    effect = NoOpacity;
+  if (effect != NoOpacity && !EnsureOpacity(effect))
+    return;
+  if (effect == NoOpacity)
+    m_Illumination->SetOpacityModulationEnabled(false);
+  else if (!m_Illumination->SetOpacityModulationVolume(m_OpacityVolumes[effect])) // uploaded once per switch
+  {
+    Status(std::string(kOpacityNames[effect]) + ": " + m_Illumination->GetLastErrorMessage());
+    return;
   }
-  m_FocusContextOn = !m_FocusContextOn;
-  m_Illumination->SetOpacityModulationEnabled(m_FocusContextOn);
+  m_Opacity = effect;
+}
+
+void
+Viewer::ToggleImportanceColour()
+{
+  if (!m_ImportanceColourReady)
+  {
+    // Eq. 7.4 as the demo session: every channel + lambda |Delta D|, in units of the intensity range, lambda 1.
+    if (!Compute("importance colour", [&] {
+          if (!m_Importance)
+            m_Importance = m_Logic->ComputeSpatialImportance(0, m_ImportanceRadiusMm);
+          if (!m_Importance)
+            return false;
+          vtkNew<vtkImageData> absolute;
+          absolute->DeepCopy(m_Importance);
+          vtkDataArray * d = absolute->GetPointData()->GetScalars();
+          for (vtkIdType i = 0; i < d->GetNumberOfTuples(); ++i)
+            d->SetComponent(i, 0, std::abs(d->GetComponent(i, 0)));
+          return bool(m_Illumination->SetColorOffsetVolume(absolute));
+        }))
+      return;
+    const double * range = m_Image->GetScalarRange();
+    m_Illumination->SetColorOffsetScale(range[1] > range[0] ? 1.0 / (range[1] - range[0]) : 0.0);
+    m_ImportanceColourReady = true;
+    m_ImportanceColourOn = true;
+  }
+  else
+    m_ImportanceColourOn = !m_ImportanceColourOn;
+  m_Illumination->SetColorOffsetEnabled(m_ImportanceColourOn);
 }
 
 void
@@ -624,8 +709,10 @@ Viewer::HandleKey(const std::string & key)
     return false;
   if (key == "1" || key == "2" || key == "3" || key == "4")
     SetAmbient(key[0] - '0');
-  else if (key == "5")
-    ToggleFocusContext();
+  else if (key == "5" || key == "7" || key == "8" || key == "9")
+    SetOpacity(key == "5" ? FocusContextOpacity : key[0] - '7' + SaliencyOpacity);
+  else if (key == "0")
+    ToggleImportanceColour();
   else if (key == "6")
     ToggleSegments();
   else if (key == "t" || key == "T")
