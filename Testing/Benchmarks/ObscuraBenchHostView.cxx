@@ -130,7 +130,8 @@ main(int argc, char ** argv)
       vtkImageData * effect = row.ambient ? row.ambient : row.opacity;
       if (effect)
       {
-        j["effect_texture_mb"] = effect->GetNumberOfPoints() * effect->GetNumberOfScalarComponents() * 4.0 / 1e6;
+        // What the class uploads: the ambient as RGBA bytes (colour bleeding too), a factor as one float.
+        j["effect_texture_mb"] = effect->GetNumberOfPoints() * 4.0 / 1e6;
         worst = std::max(worst, median / plain);
       }
       table.push_back(j);
