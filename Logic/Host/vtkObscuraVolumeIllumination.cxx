@@ -40,7 +40,7 @@ namespace
 {
 enum Texture
 {
-  AmbientTexture,
+  AmbientTexture, ///< RGBA bytes: the ambient term, one value replicated or the three of colour bleeding
   OpacityTexture,
   OffsetTexture,
   SegmentColourTexture, ///< RGBA bytes: the focus colours and the context's grey (FocusColorModulation), interpolated
@@ -57,7 +57,7 @@ const char * const kSamplers[TextureCount] = { "obscura_ambient",
 struct EffectTexture
 {
   std::vector<float>                values; ///< float effects
-  std::vector<unsigned char>        bytes;  ///< the segment colours
+  std::vector<unsigned char>        bytes;  ///< RGBA bytes: the ambient and the segment colours
   int                               components = 0;
   bool                              uploadPending = false;
   vtkSmartPointer<vtkTextureObject> texture;
