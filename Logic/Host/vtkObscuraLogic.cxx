@@ -83,6 +83,20 @@ struct vtkObscuraLogic::Internals
 
 namespace
 {
+/** The volumetric AO options of \a logic's properties, as ComputeVolumetricAmbientOcclusion and
+ * ComputeVolumetricAOGradient both read them. */
+obscura::VolumetricAOSettings
+VolumetricAOSettingsOf(vtkObscuraLogic & logic)
+{
+  obscura::VolumetricAOSettings settings;
+  settings.method = static_cast<itk::VolumetricAmbientOcclusionEnums::Method>(logic.GetVolumetricAOMethod());
+  settings.radius = static_cast<unsigned int>(logic.GetVolumetricAORadius());
+  settings.radiusMm = logic.GetVolumetricAORadiusMm();
+  settings.approximateErf = logic.GetApproximateErf();
+  settings.tieCorrection = logic.GetTieCorrection();
+  return settings;
+}
+
 void
 RequireSphere(int count, const char * option)
 {
@@ -488,13 +502,8 @@ vtkObscuraLogic::ComputeVolumetricAmbientOcclusion()
   image = nullptr;
   this->Guard([&] {
     in.RequireVolume("volumetric ambient occlusion");
-    obscura::VolumetricAOSettings settings;
-    settings.method = static_cast<itk::VolumetricAmbientOcclusionEnums::Method>(this->VolumetricAOMethod);
-    settings.radius = static_cast<unsigned int>(this->VolumetricAORadius);
-    settings.radiusMm = this->VolumetricAORadiusMm;
-    settings.approximateErf = this->ApproximateErf;
-    settings.tieCorrection = this->TieCorrection;
-    image = obscura::ToVTKImage(obscura::ComputeVolumetricAO(in.volume, settings).ambientOcclusion);
+    image =
+      obscura::ToVTKImage(obscura::ComputeVolumetricAO(in.volume, VolumetricAOSettingsOf(*this)).ambientOcclusion);
   });
   return image;
 }
@@ -507,12 +516,7 @@ vtkObscuraLogic::ComputeVolumetricAOGradient()
   image = nullptr;
   this->Guard([&] {
     in.RequireVolume("the AO gradient");
-    obscura::VolumetricAOSettings settings;
-    settings.method = static_cast<itk::VolumetricAmbientOcclusionEnums::Method>(this->VolumetricAOMethod);
-    settings.radius = static_cast<unsigned int>(this->VolumetricAORadius);
-    settings.radiusMm = this->VolumetricAORadiusMm;
-    settings.approximateErf = this->ApproximateErf;
-    settings.tieCorrection = this->TieCorrection;
+    obscura::VolumetricAOSettings settings = VolumetricAOSettingsOf(*this);
     settings.aoGradient = true;
     image = obscura::ToVTKImage(obscura::ComputeVolumetricAO(in.volume, settings).aoGradient);
   });

@@ -179,7 +179,7 @@ class HostViewFromPython(unittest.TestCase):
         plain = self.screenshot("\n".join(l for l in lines if not l.startswith("illumination")) + "\n", "example-plain")
         drawn = plain > 0.02
         self.assertGreater(drawn.mean(), 0.2, "the brain fills the view")
-        self.assertEqual(int(numpy.count_nonzero(drawn != (with_ao > 0.0) & drawn)), 0, "the same object")
+        self.assertEqual(int(numpy.count_nonzero(drawn & ~(with_ao > 0.0))), 0, "the same object")
         # Ambient occlusion darkens: the object as a whole, and its darkest quarter (sulci) far more than the rest.
         ratio = with_ao[drawn] / plain[drawn]
         self.assertLess(with_ao[drawn].mean(), 0.97 * plain[drawn].mean())

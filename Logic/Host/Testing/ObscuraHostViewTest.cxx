@@ -246,6 +246,30 @@ TEST(HostViewIllumination, BadVolumesAreOneErrorEach)
   other->AddObserver(vtkCommand::ErrorEvent, v.onError);
   EXPECT_FALSE(other->Attach(v.view->renderer, unmapped));
   EXPECT_EQ(v.errors.back().rfind("volume: not rendered by vtkOpenGLGPUVolumeRayCastMapper", 0), 0u);
+  // A mapper without an input, and segmentations that cannot be: one error each, nothing set.
+  vtkNew<vtkOpenGLGPUVolumeRayCastMapper> empty;
+  vtkNew<vtkVolume>                       unfed;
+  unfed->SetMapper(empty);
+  EXPECT_FALSE(other->Attach(v.view->renderer, unfed));
+  EXPECT_EQ(v.errors.back(), "volume: its mapper has no input image");
+  // (The mapper now draws the 20^3 grid above.)
+  const auto labelsOf = [](int n) {
+    vtkNew<vtkImageData> labels;
+    labels->SetDimensions(n, n, n);
+    labels->AllocateScalars(VTK_UNSIGNED_SHORT, 1);
+    std::fill_n(static_cast<unsigned short *>(labels->GetScalarPointer()), n * n * n, 1);
+    return vtkSmartPointer<vtkImageData>(labels);
+  };
+  const std::size_t before = v.errors.size();
+  const int         uploads = v.illumination->GetNumberOfUploads();
+  EXPECT_FALSE(v.illumination->SetSegmentation(labelsOf(30), { 1 }));
+  EXPECT_FALSE(v.illumination->SetSegmentation(labelsOf(20), { 70000 }));
+  ASSERT_EQ(v.errors.size(), before + 2);
+  EXPECT_EQ(v.errors[before], "label map: is not on the volume's voxel grid");
+  EXPECT_EQ(v.errors[before + 1], "label map: focus label 70000 is not a label value");
+  EXPECT_FALSE(v.illumination->GetSegmentFocusEnabled());
+  v.Render();
+  EXPECT_EQ(v.illumination->GetNumberOfUploads(), uploads);
 }
 
 TEST(HostViewIllumination, CutawayLetsABuriedFocusThrough)
