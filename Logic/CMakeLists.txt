@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # One library per folder, lowest first. A folder may include only from the folders below it (Testing's
 # py.test_layering checks every include against these ranks):
 #   Core  <-  IO  <-  TransferFunction  <-  RayCasting  <-  Study  <-  the chapters  <-  Logic (scenes, sessions, host)

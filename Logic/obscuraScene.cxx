@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraScene.h"
 #include "obscuraCudaDevice.h"
 #include "obscuraError.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraScene_h
 #define obscuraScene_h
 #include "obscuraBackground.h"

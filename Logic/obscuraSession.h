@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraSession_h
 #define obscuraSession_h
 #include "obscuraScene.h"

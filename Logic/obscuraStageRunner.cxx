@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraStageRunner.h"
 #include "obscuraError.h"
 #include <nlohmann/json.hpp>

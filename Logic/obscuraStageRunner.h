@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraStageRunner_h
 #define obscuraStageRunner_h
 #include "obscuraResults.h"

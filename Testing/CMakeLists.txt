@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 find_package(GTest REQUIRED)
 include(GoogleTest)
 find_program(OBSCURA_PYTHON NAMES python3 HINTS /usr/bin NO_DEFAULT_PATH)

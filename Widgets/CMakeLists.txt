@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Widgets: Qt-free reporting (progress, return parameters, reports) and the command-line module front ends.
 file(GLOB _widgets_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cxx)
 add_library(ObscuraWidgets STATIC ${_widgets_src})

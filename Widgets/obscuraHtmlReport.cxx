@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraHtmlReport.h"
 #include "obscuraError.h"
 #include "obscuraVolumeIO.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraHtmlReport_h
 #define obscuraHtmlReport_h
 #include "obscuraScene.h"

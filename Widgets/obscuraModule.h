@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraModule_h
 #define obscuraModule_h
 #include "obscuraCudaDevice.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraPlot_h
 #define obscuraPlot_h
 #include <string>

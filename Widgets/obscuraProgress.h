@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraProgress_h
 #define obscuraProgress_h
 #include "itkCommand.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraReturnParameters_h
 #define obscuraReturnParameters_h
 #include <iterator>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraSessionReport.h"
 #include "obscuraHtmlReport.h"
 #include "obscuraInputs.h"

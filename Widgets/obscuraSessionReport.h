@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraSessionReport_h
 #define obscuraSessionReport_h
 #include "obscuraSession.h"

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Install and export rules shared by the folders' CMakeLists: a library goes into the export set ObscuraTargets
 # (imported downstream as Obscura::<Name>, its "Obscura" prefix dropped) with its headers in one flat include
 # folder, as the build includes them by file name.

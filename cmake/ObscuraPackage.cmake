@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # What `cmake --install` adds beside the libraries and modules (which their folders install): the resources, the
 # package configuration for find_package(Obscura), and the Debian package CPack makes of the whole install.
 include(CMakePackageConfigHelpers)
@@ -6,7 +7,7 @@ include(CMakePackageConfigHelpers)
 foreach(_resource Presets ColorMaps Scenes Modules Workflow)
   install(DIRECTORY ${OBSCURA_RESOURCES_DIR}/${_resource} DESTINATION ${OBSCURA_SHARE_DIR})
 endforeach()
-install(FILES ${OBSCURA_RESOURCES_DIR}/README.md DESTINATION ${OBSCURA_SHARE_DIR})
+install(FILES ${OBSCURA_RESOURCES_DIR}/README.md ${CMAKE_SOURCE_DIR}/LICENSE DESTINATION ${OBSCURA_SHARE_DIR})
 
 install(EXPORT ObscuraTargets NAMESPACE Obscura:: DESTINATION ${OBSCURA_CMAKE_DIR})
 # The configuration finds what the exported targets name (ITK, VTK, GDCM, ...) as this build found it.

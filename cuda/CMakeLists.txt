@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The CUDA kernels and their CPU-emulated launch. Two ways in:
 #  - as part of Obscura (add_subdirectory): nvcc compiles the kernel files when the top level found it
 #    (OBSCURA_HAVE_CUDA); otherwise the same files compile as C++ and only the emulated launch runs;

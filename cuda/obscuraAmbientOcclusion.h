@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraAmbientOcclusion_h
 #define obscuraAmbientOcclusion_h
 /** \file

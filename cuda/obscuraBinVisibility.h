@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraBinVisibility_h
 #define obscuraBinVisibility_h
 /** \file

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraCudaDevice_h
 #define obscuraCudaDevice_h
 /** \file

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraEntropyRateCounts_h
 #define obscuraEntropyRateCounts_h
 /** \file

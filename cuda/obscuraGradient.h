@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraGradient_h
 #define obscuraGradient_h
 /** \file

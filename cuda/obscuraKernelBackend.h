@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraKernelBackend_h
 #define obscuraKernelBackend_h
 /** \file

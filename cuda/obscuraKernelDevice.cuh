@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraKernelDevice_cuh
 #define obscuraKernelDevice_cuh
 /** \file

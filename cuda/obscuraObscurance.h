@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraObscurance_h
 #define obscuraObscurance_h
 /** \file

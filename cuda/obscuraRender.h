@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraRender_h
 #define obscuraRender_h
 /** \file

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraSeparable_h
 #define obscuraSeparable_h
 /** \file

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraVisibility_h
 #define obscuraVisibility_h
 /** \file

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkBoxMeanVarianceImageFilter_h
 #define itkBoxMeanVarianceImageFilter_h
 #include "itkSeparableNeighborhoodImageFilter.h"

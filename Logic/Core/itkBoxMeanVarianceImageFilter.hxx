@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkBoxMeanVarianceImageFilter_hxx
 #define itkBoxMeanVarianceImageFilter_hxx
 #include "itkBoxMeanVarianceImageFilter.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkBoxMinimumMaximumImageFilter_h
 #define itkBoxMinimumMaximumImageFilter_h
 #include "itkSeparableNeighborhoodImageFilter.h"

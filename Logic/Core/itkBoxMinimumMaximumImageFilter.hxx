@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkBoxMinimumMaximumImageFilter_hxx
 #define itkBoxMinimumMaximumImageFilter_hxx
 #include "itkBoxMinimumMaximumImageFilter.h"

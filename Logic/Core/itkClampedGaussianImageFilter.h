@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkClampedGaussianImageFilter_h
 #define itkClampedGaussianImageFilter_h
 #include "itkSeparableNeighborhoodImageFilter.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkClampedGaussianImageFilter_hxx
 #define itkClampedGaussianImageFilter_hxx
 #include "itkClampedGaussianImageFilter.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkSeparableNeighborhoodImageFilter_h
 #define itkSeparableNeighborhoodImageFilter_h
 #include "itkWholeImageFilter.h"

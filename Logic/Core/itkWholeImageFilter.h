@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkWholeImageFilter_h
 #define itkWholeImageFilter_h
 #include "itkImageToImageFilter.h"

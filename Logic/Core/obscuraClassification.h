@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraClassification_h
 #define obscuraClassification_h
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraError_h
 #define obscuraError_h
 #include <stdexcept>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraFilterDevice_h
 #define obscuraFilterDevice_h
 /** \file

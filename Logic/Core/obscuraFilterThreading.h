@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraFilterThreading_h
 #define obscuraFilterThreading_h
 /** \file

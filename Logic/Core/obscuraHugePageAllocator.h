@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraHugePageAllocator_h
 #define obscuraHugePageAllocator_h
 #include <cstddef>

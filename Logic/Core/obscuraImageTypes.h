@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraImageTypes_h
 #define obscuraImageTypes_h
 #include "itkImage.h"

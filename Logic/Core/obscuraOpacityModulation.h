@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraOpacityModulation_h
 #define obscuraOpacityModulation_h
 #include "obscuraImageTypes.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraResults_h
 #define obscuraResults_h
 #include "itkCommand.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraSeparableFilterPasses_h
 #define obscuraSeparableFilterPasses_h
 /** \file

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraSeparablePasses_h
 #define obscuraSeparablePasses_h
 /** \file

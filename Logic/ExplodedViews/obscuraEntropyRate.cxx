@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraEntropyRate.h"
 #include "obscuraEntropyRateCounts.h"
 #include "obscuraError.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraEntropyRate_h
 #define obscuraEntropyRate_h
 #include "obscuraCudaDevice.h"

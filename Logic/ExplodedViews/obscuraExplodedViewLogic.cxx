@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraExplodedViewLogic.h"
 #include "obscuraBackground.h"
 #include "obscuraError.h"

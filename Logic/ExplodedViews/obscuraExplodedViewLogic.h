@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraExplodedViewLogic_h
 #define obscuraExplodedViewLogic_h
 #include "obscuraEntropyRate.h"

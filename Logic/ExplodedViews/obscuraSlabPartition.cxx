@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraSlabPartition.h"
 #include "obscuraEntropyRate.h"
 #include "obscuraError.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraSlabPartition_h
 #define obscuraSlabPartition_h
 #include "obscuraImageTypes.h"

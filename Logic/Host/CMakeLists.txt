@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The VTK module Obscura::Host (vtk.module): the classes a VTK or Slicer host calls, built as VTK builds its own
 # modules (export header vtkObscuraHostModule.h, wrapping hierarchy) so that vtk_module_wrap_python wraps them.
 vtk_module_add_module(Obscura::Host CLASSES vtkObscuraLogic vtkObscuraVolumeIllumination)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraHostFailure_h
 #define obscuraHostFailure_h
 // The host classes' one way of turning what the library throws into VTK's way of failing (a line for ErrorEvent).

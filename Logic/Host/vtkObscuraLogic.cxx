@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "vtkObscuraLogic.h"
 #include "obscuraHostFailure.h"
 #include "obscuraClassification.h"

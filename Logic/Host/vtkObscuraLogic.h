@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef vtkObscuraLogic_h
 #define vtkObscuraLogic_h
 #include "vtkObscuraHostModule.h" // the export macro

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "vtkObscuraVolumeIllumination.h"
 #include "obscuraHostFailure.h"
 #include "obscuraError.h"

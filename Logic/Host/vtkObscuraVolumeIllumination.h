@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef vtkObscuraVolumeIllumination_h
 #define vtkObscuraVolumeIllumination_h
 #include "vtkObscuraHostModule.h" // the export macro

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraAnimatedImage.h"
 #include "obscuraError.h"
 #include "obscuraVolumeIO.h"

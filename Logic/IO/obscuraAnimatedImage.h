@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraAnimatedImage_h
 #define obscuraAnimatedImage_h
 #include <string>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraAtomicFile_h
 #define obscuraAtomicFile_h
 #include <string>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraDicomStudy_h
 #define obscuraDicomStudy_h
 #include "obscuraImageTypes.h"

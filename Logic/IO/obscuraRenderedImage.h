@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraRenderedImage_h
 #define obscuraRenderedImage_h
 #include <string>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraResources.h"
 #include <filesystem>
 #include <system_error>

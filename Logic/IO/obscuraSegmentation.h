@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraSegmentation_h
 #define obscuraSegmentation_h
 #include "obscuraImageTypes.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraSliceImage.h"
 #include "obscuraError.h"
 #include "obscuraRenderedImage.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraSliceImage_h
 #define obscuraSliceImage_h
 #include "obscuraImageTypes.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraVolumeIO_h
 #define obscuraVolumeIO_h
 #include "obscuraImageTypes.h"

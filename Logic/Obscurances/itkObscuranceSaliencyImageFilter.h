@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkObscuranceSaliencyImageFilter_h
 #define itkObscuranceSaliencyImageFilter_h
 #include "itkWholeImageFilter.h"

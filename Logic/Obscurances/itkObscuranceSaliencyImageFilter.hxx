@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkObscuranceSaliencyImageFilter_hxx
 #define itkObscuranceSaliencyImageFilter_hxx
 #include "itkObscuranceSaliencyImageFilter.h"

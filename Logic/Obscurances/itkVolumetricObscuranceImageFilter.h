@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkVolumetricObscuranceImageFilter_h
 #define itkVolumetricObscuranceImageFilter_h
 #include "itkWholeImageFilter.h"

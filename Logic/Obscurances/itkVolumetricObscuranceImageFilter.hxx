@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkVolumetricObscuranceImageFilter_hxx
 #define itkVolumetricObscuranceImageFilter_hxx
 #include "itkVolumetricObscuranceImageFilter.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraObscuranceLogic_h
 #define obscuraObscuranceLogic_h
 #include "obscuraClassification.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraViewpointSaliency.h"
 #include "obscuraError.h"
 #include "obscuraVisibilityRayCaster.h"

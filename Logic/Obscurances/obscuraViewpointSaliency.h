@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraViewpointSaliency_h
 #define obscuraViewpointSaliency_h
 #include "obscuraClassification.h"

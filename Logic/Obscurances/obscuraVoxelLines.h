@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraVoxelLines_h
 #define obscuraVoxelLines_h
 #include "obscuraObscuranceKernel.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkCentralDifferenceGradientImageFilter_h
 #define itkCentralDifferenceGradientImageFilter_h
 #include "itkCovariantVector.h"

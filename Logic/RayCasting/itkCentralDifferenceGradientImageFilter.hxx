@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkCentralDifferenceGradientImageFilter_hxx
 #define itkCentralDifferenceGradientImageFilter_hxx
 #include "itkCentralDifferenceGradientImageFilter.h"

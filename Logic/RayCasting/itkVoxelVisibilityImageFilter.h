@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkVoxelVisibilityImageFilter_h
 #define itkVoxelVisibilityImageFilter_h
 #include "itkWholeImageFilter.h"

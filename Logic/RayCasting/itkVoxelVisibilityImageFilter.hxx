@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkVoxelVisibilityImageFilter_hxx
 #define itkVoxelVisibilityImageFilter_hxx
 #include "itkVoxelVisibilityImageFilter.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraBackground.h"
 #include "obscuraError.h"
 #include "obscuraFilterThreading.h"

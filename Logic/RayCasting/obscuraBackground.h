@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraBackground_h
 #define obscuraBackground_h
 #include "obscuraImageTypes.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraBinLayout_h
 #define obscuraBinLayout_h
 #include "obscuraBinIndex.h"

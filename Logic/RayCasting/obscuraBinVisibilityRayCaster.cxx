@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraBinVisibilityRayCaster.h"
 #include "obscuraBinVisibility.h"
 #include "obscuraError.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraBinVisibilityRayCaster_h
 #define obscuraBinVisibilityRayCaster_h
 #include "obscuraBinLayout.h"

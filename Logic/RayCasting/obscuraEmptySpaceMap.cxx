@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraEmptySpaceMap.h"
 #include "obscuraFilterThreading.h"
 #include <cmath>

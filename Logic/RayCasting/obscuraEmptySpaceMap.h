@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraEmptySpaceMap_h
 #define obscuraEmptySpaceMap_h
 #include "obscuraClassification.h"

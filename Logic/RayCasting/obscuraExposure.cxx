@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraExposure.h"
 #include "obscuraError.h"
 #include <algorithm>

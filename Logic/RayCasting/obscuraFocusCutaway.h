@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraFocusCutaway_h
 #define obscuraFocusCutaway_h
 #include <cstddef>

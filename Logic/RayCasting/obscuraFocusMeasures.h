@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraFocusMeasures_h
 #define obscuraFocusMeasures_h
 #include "obscuraRayGeometry.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraFraming.h"
 #include "obscuraError.h"
 #include <glm/common.hpp>

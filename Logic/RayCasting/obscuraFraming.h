@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraFraming_h
 #define obscuraFraming_h
 #include "obscuraRayGeometry.h"

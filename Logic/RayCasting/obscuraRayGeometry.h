@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraRayGeometry_h
 #define obscuraRayGeometry_h
 #include "obscuraImageTypes.h"

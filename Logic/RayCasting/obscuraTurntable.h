@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraTurntable_h
 #define obscuraTurntable_h
 #include "obscuraVolumeRenderer.h"

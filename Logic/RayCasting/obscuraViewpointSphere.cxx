@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraViewpointSphere.h"
 #include "obscuraError.h"
 #include <glm/geometric.hpp>

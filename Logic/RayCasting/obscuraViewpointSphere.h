@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraViewpointSphere_h
 #define obscuraViewpointSphere_h
 #include <glm/vec3.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraVisibilityRayCaster.h"
 #include "obscuraError.h"
 #include "obscuraFilterThreading.h"

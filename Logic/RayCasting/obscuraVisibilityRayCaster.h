@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraVisibilityRayCaster_h
 #define obscuraVisibilityRayCaster_h
 #include "obscuraBinLayout.h"

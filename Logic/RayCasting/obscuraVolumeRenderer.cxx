@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraVolumeRenderer.h"
 #include "obscuraError.h"
 #include "obscuraFocusCutaway.h"

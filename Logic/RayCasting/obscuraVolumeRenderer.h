@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraVolumeRenderer_h
 #define obscuraVolumeRenderer_h
 #include "obscuraClassification.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkSpatialImportanceImageFilter_h
 #define itkSpatialImportanceImageFilter_h
 #include "itkClampedGaussianImageFilter.h"

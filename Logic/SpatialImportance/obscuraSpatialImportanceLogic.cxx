@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraSpatialImportanceLogic.h"
 #include "obscuraError.h"
 #include "itkSpatialImportanceImageFilter.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraSpatialImportanceLogic_h
 #define obscuraSpatialImportanceLogic_h
 #include "obscuraCudaDevice.h"

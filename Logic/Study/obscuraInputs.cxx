@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraInputs.h"
 #include <algorithm>
 #include "obscuraError.h"

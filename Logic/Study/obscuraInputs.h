@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraInputs_h
 #define obscuraInputs_h
 #include "obscuraClassification.h"

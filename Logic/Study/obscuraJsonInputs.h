@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraJsonInputs_h
 #define obscuraJsonInputs_h
 #include "obscuraError.h"

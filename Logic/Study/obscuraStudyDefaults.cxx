@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraStudyDefaults.h"
 #include "obscuraError.h"
 #include "obscuraRayGeometry.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraStudyDefaults_h
 #define obscuraStudyDefaults_h
 #include "obscuraBackground.h"

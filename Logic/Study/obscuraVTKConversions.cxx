@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraVTKConversions.h"
 #include "obscuraError.h"
 #include "obscuraVolumeIO.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraVTKConversions_h
 #define obscuraVTKConversions_h
 #include "obscuraImageTypes.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraFocusContextColors_h
 #define obscuraFocusContextColors_h
 #include "obscuraImageTypes.h"

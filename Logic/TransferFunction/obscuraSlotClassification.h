@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraSlotClassification_h
 #define obscuraSlotClassification_h
 #include "obscuraClassification.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraTransferFunction.h"
 #include "obscuraResources.h"
 

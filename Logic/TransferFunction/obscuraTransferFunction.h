@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraTransferFunction_h
 #define obscuraTransferFunction_h
 #include "obscuraClassification.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraTransferFunctionDesignLogic.h"
 #include "obscuraError.h"
 #include "obscuraFocusContextColors.h"

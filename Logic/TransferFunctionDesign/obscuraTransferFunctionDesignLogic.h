@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraTransferFunctionDesignLogic_h
 #define obscuraTransferFunctionDesignLogic_h
 #include "obscuraCudaDevice.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraTransferFunctionOptimizer.h"
 #include "obscuraError.h"
 #include <glm/geometric.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraTransferFunctionOptimizer_h
 #define obscuraTransferFunctionOptimizer_h
 #include "obscuraBinVisibilityRayCaster.h"

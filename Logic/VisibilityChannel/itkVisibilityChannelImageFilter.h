@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkVisibilityChannelImageFilter_h
 #define itkVisibilityChannelImageFilter_h
 #include "itkWholeImageFilter.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkVisibilityChannelImageFilter_hxx
 #define itkVisibilityChannelImageFilter_hxx
 #include "itkVisibilityChannelImageFilter.h"

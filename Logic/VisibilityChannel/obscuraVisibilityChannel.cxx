@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraVisibilityChannel.h"
 #include "obscuraError.h"
 #include "obscuraFilterThreading.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraVisibilityChannel_h
 #define obscuraVisibilityChannel_h
 #include "obscuraHugePageAllocator.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraVisibilityChannelLogic.h"
 #include "itkVisibilityChannelImageFilter.h"
 #include "obscuraBackground.h"

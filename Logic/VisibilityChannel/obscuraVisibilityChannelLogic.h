@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraVisibilityChannelLogic_h
 #define obscuraVisibilityChannelLogic_h
 #include "obscuraClassification.h"

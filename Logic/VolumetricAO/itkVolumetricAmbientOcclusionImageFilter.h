@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkVolumetricAmbientOcclusionImageFilter_h
 #define itkVolumetricAmbientOcclusionImageFilter_h
 #include "itkSeparableNeighborhoodImageFilter.h"

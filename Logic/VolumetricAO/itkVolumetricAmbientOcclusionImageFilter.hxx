@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef itkVolumetricAmbientOcclusionImageFilter_hxx
 #define itkVolumetricAmbientOcclusionImageFilter_hxx
 #include "itkVolumetricAmbientOcclusionImageFilter.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraAmbientOcclusionEstimators_h
 #define obscuraAmbientOcclusionEstimators_h
 /** \file

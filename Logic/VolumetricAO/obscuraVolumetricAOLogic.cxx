@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraVolumetricAOLogic.h"
 #include "obscuraError.h"
 #include "obscuraAmbientOcclusionEstimators.h"

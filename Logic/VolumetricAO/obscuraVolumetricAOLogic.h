@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraVolumetricAOLogic_h
 #define obscuraVolumetricAOLogic_h
 #include "obscuraImageTypes.h"

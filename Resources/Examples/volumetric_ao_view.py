@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Volumetric ambient occlusion in VTK's interactive GPU volume rendering: python3 volumetric_ao_view.py BRAIN.nii.gz
 [SCREENSHOT.png] (with a screenshot path it renders once and writes it instead of opening the interactor)."""
 import sys, vtk, obscura

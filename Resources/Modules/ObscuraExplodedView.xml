@@ -1,4 +1,5 @@
 <?xml version="1.0" encoding="utf-8"?>
+<!-- SPDX-License-Identifier: BSD-3-Clause -->
 <executable>
   <category>Obscura</category>
   <title>Obscura Exploded View</title>

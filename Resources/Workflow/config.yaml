@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Obscura cohort workflow (Resources/Workflow/Snakefile). Relative paths are relative to the working directory
 # (snakemake --directory DIR, or where snakemake is started).
 

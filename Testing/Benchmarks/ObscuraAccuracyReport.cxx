@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief ObscuraAccuracyReport: gathers the error-against-run-time tables of every benchmark program into one
  * report (`./obscura bench --accuracy`): accuracy.json, accuracy.html and one error-versus-time plot per table.

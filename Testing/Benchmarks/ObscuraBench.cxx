@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief `./obscura bench`: the foundation's speed and memory goals, measured side by side with VTK in one run.
  *

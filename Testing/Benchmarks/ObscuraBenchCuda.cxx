@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief `./obscura bench ObscuraBenchCuda`: each workload that has a CUDA kernel (issue 16), its production CPU path
  * always and, when a GPU answers, the same filter with the device choice on the GPU, side by side in one run, on

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief Exploded-view benchmark (thesis ch. 4) on ch2, ch2better and CT_AVM (when ../shared is present): the most
  * structured view over 42 viewpoints (goal 3 s; thesis table 4.1: 111 s for a 256x256x415 CT), top-down partition

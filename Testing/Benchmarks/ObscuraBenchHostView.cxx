@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief ObscuraBenchHostView: what Obscura's effects cost in a host's interactive view (issue 28, item 5). Frame
  * time of VTK's own vtkOpenGLGPUVolumeRayCastMapper on CT_AVM (the study's transfer function, shaded, parallel,

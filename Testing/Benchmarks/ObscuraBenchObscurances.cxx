@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief Obscurance benchmark (thesis sec. 5.3, table 5.1): the stack sweep of itk::VolumetricObscuranceImageFilter.
  *

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief `./obscura bench ObscuraBenchSeparable`: the separable-filter family (thesis ch. 6 and 7) side by side with
  * the ITK filters a user would otherwise call, in one run, and the AO error-versus-time table.

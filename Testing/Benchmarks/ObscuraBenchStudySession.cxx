@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief The main job's time on each real study, as a user meets it (issue 18, item 5): `./obscura demo STUDY`, i.e.
  * the demo session on the study's data with the transfer function and radii chosen from it, whole (volume read to

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief Automatic transfer functions (thesis ch. 8): GID with 6 viewpoints to 0.001 on CT_AVM (occurrence target)
  * and on ch2 with the aal hippocampus at importance 1 and the rest 0.2, against the goal (< 10 s) and the thesis'

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief ObscuraBenchTurntable: a 36-frame turntable of 512^2 renders on CT_AVM (CT-Angio, shaded, framed on the
  * object), against 36 times the render stage of one still render of the same scene.

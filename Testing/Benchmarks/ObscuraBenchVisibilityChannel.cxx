@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief Visibility channel benchmark (thesis ch. 3): VOMI + AO with 42 viewpoints on CT_AVM and ch2better
  * against the goals and the thesis' GPU anchors (table 3.1: 26-40 s for 42 viewpoints on 16-43 M voxels), and AO

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief Whole-process times as a user meets them (issue 14, item 4): each program run as a process, read to
  * written file, wall clock, 2 threads, medians of several runs, side by side in one run:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // What every benchmark program shares: timing, medians, memory figures, the machine line.
 #pragma once
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // obscura-test-links: ObscuraCuda
 #include "obscuraCudaDevice.h"
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // obscura-test-links: ObscuraCh3VisibilityChannel ObscuraCh5Obscurances ObscuraCh6VolumetricAO ObscuraCh7SpatialImportance
 // Every Obscura ITK filter behaves like an ITK filter, checked as ITK's own tests check
 // theirs (itkTestingMacros.h): class names and PrintSelf, Set/Get round trips, every setter calls Modified(), the

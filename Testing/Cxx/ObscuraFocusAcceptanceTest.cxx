@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Issue 13's bar on real data: the focus a user names is visible, in colour, through its context, in the main
 // job's own renders (the demo's session settings) and on a second brain and a CT angiography. Labelled
 // "acceptance", not "unit": whole sessions on real volumes, run once in the Release build, not under the sanitizers.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // obscura-test-links: Obscura::Host
 // A host drives vtkObscuraLogic exactly as a Slicer-style module would (vtkImageData and vtkVolumeProperty in,
 // VTK objects out, no files in between), and gets the same voxels, tables and best views as the command-line

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The module host contract: return parameter formatting and atomic write, Execution-Model progress lines, the
 // command line built from the module's description and the checks of a main's bindings, and the mapping of a run's
 // outcome to exit codes, stderr and the removal of its outputs.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraError.h"
 #include "obscuraFraming.h"
 #include "obscuraInputs.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // obscura-test-links: ObscuraCh6VolumetricAO ObscuraCh7SpatialImportance ObscuraIO
 // obscura-real-data: VolumetricAmbientOcclusion.RealDataBlockMatchesEstimatorsOnBruteForceBoxStatistics
 // obscura-real-data: SeparableKernels.VolumetricAOEqualsTheThreadsBitForBitOnRealData

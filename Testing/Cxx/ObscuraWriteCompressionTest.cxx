@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Output volumes are written raw unless asked (WriteCompression, a module's --compress): the file's own header says
 // which, and the voxels read back are the same either way.
 #include "obscuraTestData.h"

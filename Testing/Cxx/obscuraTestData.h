@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Where the test data lives, and the source and module folders of this build.
 #pragma once
 #include <cstdlib>

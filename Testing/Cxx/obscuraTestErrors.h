@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Helpers for tests of one-line errors: what an obscura::Error says, and scratch folders for bad files.
 #pragma once
 #include "obscuraError.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Small synthetic volumes for tests: closed forms need simple, fully known data.
 #pragma once
 #include "obscuraClassification.h"

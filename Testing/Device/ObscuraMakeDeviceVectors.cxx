@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief ObscuraMakeDeviceVectors OUTDIR [FAMILY...]: the kernel check's test vectors, made by the production CPU
  * path on real data (CT_AVM at half resolution, ch2better slices). Without the data it writes OUTDIR/MISSING-DATA

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraDeviceVectors_h
 #define obscuraDeviceVectors_h
 /** \file

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief Vectors of the entropy-rate block counting: obscura::EntropyRateEstimator::Sphere on CT_AVM at half
  * resolution (42 viewpoints, the thesis' N = 32, L = 3), without and with a mask (a label map made from the CT:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief Vectors of the gradient kernel: 16 slices of CT_AVM at half resolution and the renderer's gradient
  * filter's output on them. */

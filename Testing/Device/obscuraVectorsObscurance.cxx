@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief Vectors of the obscurance sweep: itk::VolumetricObscuranceImageFilter on CT_AVM at half resolution (162
  * directions, d_max 64, sqrt, the hemisphere) and, on a crop of it, opacity density with colour bleeding (42

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief Vectors of the render kernel: CT_AVM at half resolution (the shared "ct-half") classified by the CT-Angio
  * preset, and VolumeRenderer's production CPU images of it at 256 x 256 for seven cameras and effects. Each case

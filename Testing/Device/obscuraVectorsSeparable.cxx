@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief Vectors of the separable and volumetric-AO kernels: a 20-slice crop of CT_AVM at half resolution (the
  * spatial importance R = 10, box minimum and maximum, box moments, four volumetric-AO settings, R = 5..10), with the

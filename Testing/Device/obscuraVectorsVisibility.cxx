@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief Vectors of the visibility ray caster kernel: the production caster (obscura::VisibilityRayCaster on the
  * CPU) on CT_AVM at half resolution (vis(z|v) per voxel, CT-Angio) and on the ch2better slab (vis(b|v) over 64

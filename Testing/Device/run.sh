@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # The GPU machine's check (issue 16), one short run: build cuda/ on its own for the H100/H200 (sm_90; CUDA toolkit
 # and the C++ standard library only: that machine has no ITK or VTK), run every kernel case on the device against
 # the CPU references in Testing/Device/vectors (made here by ./obscura device-vectors, under 60 MiB, carried with

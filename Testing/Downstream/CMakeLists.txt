@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # A project outside Obscura's tree that uses an installed Obscura (Testing/Python/test_package_install.py builds it
 # against a scratch install): find_package(Obscura) alone brings the libraries, their headers and ITK/VTK.
 cmake_minimum_required(VERSION 3.20)

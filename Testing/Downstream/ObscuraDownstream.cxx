@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief A downstream program built against an installed Obscura: one ITK filter checked against its definition,
  * and the host logic checked against the filter. Prints one line per check, then where it found the presets and the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Runs one test file's unittest methods once and records each method's outcome, so that ctest can show every method,
 a skip as a skip, without running a file's (often costly) class set-up once per method.
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """ObscuraAccuracyReport (./obscura bench --accuracy) gathers every error-against-time table of the benchmarks'
 JSON, wherever a benchmark put it, into one page with a plot per table."""
 import json

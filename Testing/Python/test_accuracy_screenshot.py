@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """accuracy.html as a browser shows it: a headless Chromium screenshot of the page (its size, not blank, the charts
 in it), and each Pareto chart on its own: many colours inside its plot area (data drawn, not a blank or one-colour
 chart). The input is Testing/Data/accuracy-benchmarks.json: every table layout the benchmark programs write."""

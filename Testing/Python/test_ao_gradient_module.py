@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """ObscuraVolumetricAO --aoGradient (thesis sec. 6.4.2) as a host chains it: the gradient is scaled to [0, 1] with
 its maximum at 1, and ObscuraRender takes it as a saliency volume."""
 import os

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Bad input gets a clear error and loses nothing (the foundation's contract, driven through ObscuraRender).
 
 Each case runs the module as a host would and checks: a non-zero exit, exactly one line on stderr that names the

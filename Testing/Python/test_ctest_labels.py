@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Where each GoogleTest case runs (Testing/CMakeLists.txt): the tests a source file names on its
 `// obscura-real-data:` lines, and every test of a *RealDataTest.cxx file, carry the label realdata (the Release run
 only); every other case of the drivers carries unit (the sanitizer builds too), acceptance, or hostview (the host-view

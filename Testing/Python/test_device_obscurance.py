@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The obscurance and exploded-view modules on the CUDA kernels (issue 16), emulated on the CPU
 (OBSCURA_CUDA_EMULATE=1 --device cuda), against --device cpu: the kernels do the CPU paths' operations in their
 order (fixed-point and integer sums), so the volumes, the colour bleeding, the saliency, the entropy-rate table and

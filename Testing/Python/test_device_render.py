@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """ObscuraRender and ObscuraScene on the render kernel (issue 16): with OBSCURA_CUDA_EMULATE=1, --device cuda runs
 the renderer's kernel through the CPU-emulated launch, which gives the CPU path's image bit for bit, so the PNGs
 (and a turntable's GIF) must be the same bytes as --device cpu's, the focus measures and sample counts the same

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The separable and volumetric-AO kernels (issue 16) as a host runs them: ObscuraSpatialImportance and
 ObscuraVolumetricAO with --device cuda through the CPU-emulated launch (OBSCURA_CUDA_EMULATE=1) write the voxels
 --device cpu writes, bit for bit (the emulated kernels' bound is 0), and computeDevice names the device that ran."""

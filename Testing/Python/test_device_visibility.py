@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """ObscuraVisibilityChannel and ObscuraTransferFunction under --device: with OBSCURA_CUDA_EMULATE=1, --device cuda runs
 every cast on the visibility kernels (the CPU-emulated launch of the same per-thread code a GPU runs) and must give
 the CPU run's VOMI, AO and viewpoint table, and its designed transfer function, within the kernels' bounds, and say

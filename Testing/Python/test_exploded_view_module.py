@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """ObscuraExplodedView driven as a host would: a stacked, textured six-layer volume (the most structured view is the
 stacking axis; bottom-up and top-down cuts fall between the layers), ch2 when installed, and bad inputs (one line on
 stderr naming the file and the problem, non-zero exit, no outputs left)."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """vtkObscuraLogic from Python, as a VTK script, a notebook or a Slicer scripted module uses it: `import obscura` (the
 VTK module Obscura::Host, Logic/Host/vtk.module, wrapped by VTK 9.1's Python wrapping), VTK's own readers in,
 vtkImageData, vtkTable and vtkCamera out, and the voxels the command-line modules write, to the bit."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The folders' dependency direction (Logic/CMakeLists.txt): a file includes only headers of its own folder or of
 folders below it, and a chapter includes only from earlier chapters."""
 import os

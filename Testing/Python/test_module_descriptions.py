@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The host test: drives every command-line module the way an Execution-Model host (3D Slicer) does.
 
 A module is a description Resources/Modules/<Module>.xml plus the executable $OBSCURA_BIN/<Module>. For each one

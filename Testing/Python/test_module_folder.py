@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The module folder as a host sees it: a host (3D Slicer's module paths) runs every executable in the folder with
 `--xml` and a short timeout, and takes whatever answers with an Execution-Model <executable> as a module. The
 folder ($OBSCURA_BIN, build/lib/Obscura/cli-modules) must hold the modules Resources/Modules describes, and nothing

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The Debian package CPack makes of the build (`cpack -G DEB`): its control fields and file list, then the package
 unpacked into a scratch root (`dpkg -x`, what `dpkg -i` would put under /) and its modules run from there, reading
 the presets under that root."""

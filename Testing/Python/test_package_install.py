@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """`cmake --install` into a scratch prefix, as a user or a packager runs it, then the install used from outside the
 build: its layout, a move of the whole prefix (nothing may point back into the build or source tree: the modules
 find their presets from their own path), and a downstream project (Testing/Downstream) that configures with

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Every module on a real CT volume (../shared/data/CT_AVM.nii.gz, a CT angiogram): each one's main output checked
 against what its definition guarantees (read independently here: NIfTI header and voxels, NRRD outputs, PNG pixels)
 and against a stored fingerprint of its values (Testing/Data/ct-avm-fingerprints.json), so that a change of any

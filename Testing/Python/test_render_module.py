@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """ObscuraRender as a host runs it on real inputs: DICOM studies (a folder and a DICOMDIR), volumes, and the same
 bytes for any thread count."""
 import hashlib

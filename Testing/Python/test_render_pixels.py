@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """ObscuraRender's pixels against an expectation computed here: a sphere phantom of a uniform absorbing medium in one
 colour, rendered unshaded with a parallel camera, has a disc of radius R for a silhouette, and a pixel whose ray
 crosses a chord of length L inside the sphere composites to C (1 - (1 - a)^(L / u)) over black (a the opacity per

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """A scene's report.html as a browser shows it: a headless Chromium screenshot that has the requested size, is not
 blank, and shows the report's renders pixel for pixel.
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """ObscuraSession (what ./obscura demo runs) as a host runs it: it computes only what the renders and outputs need,
 writes every file its report lists, and refuses a bad session with one line and no outputs."""
 import json

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Resources/Workflow/Snakefile over a cohort of two studies (a volume file and a real DICOM study directory), run
 locally by Snakemake: every output is there, summary.csv holds each module's return parameters exactly as the
 module returns them when run directly, a deleted study is recomputed alone, and a complete tree has nothing to do."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The main job on every real study the set-up installs or ../shared holds, with no tuning (issue 18, item 5): the
 default session (Testing/Data/corpus-session.json: every effect but the mask's, the heavy stages at small settings,
 transfer function and radii chosen from the data) must run, and in every measured render the object must span at

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """What a module prints for a person at a terminal and for a host (obscura::Module): run on pseudo-terminals (the
 `pty` module) a module draws a one-line bar on stderr and prints its results for reading, ObscuraVolumeInfo a
 geometry and statistics table, the others `name: value` lines; through pipes, or with --returnparameterfile, it

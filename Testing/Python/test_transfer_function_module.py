@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """ObscuraTransferFunction as a host runs it: the volume property validates against Slicer's schema and its opacity
 points are the optimised opacities, the report holds what figs. 8.3 and 8.4 plot, the segment's importance raises
 its visibility share, the focus share, background, appearance and slot map options do what they say, and bad inputs

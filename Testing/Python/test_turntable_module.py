@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """ObscuraRender --turntable N as a host runs it: an animated GIF of N frames beside the image, looping, the same
 bytes for any thread count, and a one-line error for a frame count it cannot make."""
 import hashlib

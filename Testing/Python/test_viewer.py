@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """ObscuraView (Widgets/Viewer), the interactive viewer, driven as a person drives it: keys typed one after another
 (--keys, after the first render) in an off-screen window on an X display (Testing/Scripts/with-display.sh starts a
 private Xvfb without one), its screenshots read back: an effect darkens the object and switching it off gives the

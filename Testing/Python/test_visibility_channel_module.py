@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """ObscuraVisibilityChannel as a host runs it: a viewpoint subset, the viewpoint table against the returned best
 views, and VOMI focus+context computed under one transfer function and applied to another in ObscuraRender."""
 import csv

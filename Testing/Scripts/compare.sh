@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # compare.sh A B: byte-compares two snapshots of snapshot.sh. Times (report "seconds", objective.csv's time column, "seconds ="
 # return parameters) and the snapshot's own folder name are the only things allowed to differ.
 A=$1; B=$2; bad=0

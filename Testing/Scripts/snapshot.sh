@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Used to check that a reshaping keeps every output byte-identical: snapshot before and after, then compare.sh.
 # snapshot.sh TREE OUT: every module's host run (Testing/Data fixtures) and the demo session, outputs kept in OUT.
 set -u  # snapshot.sh TREE OUT (TREE: a source tree with its build/)

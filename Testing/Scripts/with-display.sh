@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # with-display.sh COMMAND...: runs COMMAND with an X display for VTK's OpenGL windows (the host-view tests). With a
 # usable $DISPLAY it runs there; otherwise on a private Xvfb (Mesa's llvmpipe) that the X server numbers itself
 # (-displayfd), so tests started side by side by ctest -j never race for a display number as xvfb-run -a can.

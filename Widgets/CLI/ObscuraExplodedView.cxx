@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief ObscuraExplodedView: the most structured view by entropy rate, slab partitioning by information gain
  * (top-down) or normalised mutual information (bottom-up) and the exploded rendering (thesis ch. 4). A thin front

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief ObscuraObscurances: volumetric obscurances, colour bleeding, obscurance saliency and viewpoint saliency
  * of a volume or DICOM study (thesis chapter 5).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief ObscuraRender: direct volume rendering of a volume or DICOM study into a PNG (thesis sec. 2.3).
  *

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief ObscuraScene: runs a scene JSON (what `./obscura demo` runs on the built-in scene) and writes its
  * outputs plus report.json / report.html saying what was computed and how long each stage took. */

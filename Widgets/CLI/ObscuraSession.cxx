@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief ObscuraSession: runs a study session JSON (what `./obscura demo` runs) and writes its outputs, figures and
  * report.html / report.json. */

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief ObscuraSpatialImportance: the spatial importance map Delta D = G*V - V (thesis eq. 7.1) of a volume. */
 #include "ObscuraSpatialImportanceDescription.h"

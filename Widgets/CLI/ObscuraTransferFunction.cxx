@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief ObscuraTransferFunction: automatic transfer functions by informational divergence with importance from
  * intensity ranges and segmentation masks (thesis ch. 8). A thin front end over obscura::RunTransferFunctionDesign;

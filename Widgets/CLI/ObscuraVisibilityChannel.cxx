@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief ObscuraVisibilityChannel: voxel mutual information (VOMI), ambient occlusion, colour ambient occlusion,
  * focus+context opacity and the viewpoint measures VE, VMI, INF (thesis ch. 3). A thin front end over

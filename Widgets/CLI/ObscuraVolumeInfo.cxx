@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief ObscuraVolumeInfo: reads a volume as every Obscura module reads it and reports its geometry and
  * intensity range as return parameters and as a table on stdout, optionally writing the volume as read (a DICOM

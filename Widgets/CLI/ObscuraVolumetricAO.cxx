@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief ObscuraVolumetricAO: volumetric ambient occlusion of a volume (thesis ch. 6) by the CDF reconstruction,
  * the Gaussian CDF, Penner's Chebyshev estimate or the exact count, and optionally the box variance or the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief ObscuraView: an interactive viewer of a study (a volume file or DICOM folder) with Obscura's illumination
  * effects on VTK's GPU ray caster (vtkObscuraVolumeIllumination), Qt-free.

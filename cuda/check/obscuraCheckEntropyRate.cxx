@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief Check of the entropy-rate block counting: the rates of every evaluated viewpoint bit-identical to
  * obscura::EntropyRateEstimator::Sphere (integer counts through 64-bit atomics, the same sampling operations in

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief Check of the gradient kernel: bit-identical to itk::CentralDifferenceGradientImageFilter (same
  * operations in the same order; nvcc builds with --fmad=false). */

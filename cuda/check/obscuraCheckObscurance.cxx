@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief Check of the obscurance sweep: bit-identical to itk::VolumetricObscuranceImageFilter (the filter's
  * operations in its order, fixed-point sums in modular uint32; nvcc builds with --fmad=false, and the only libm

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief Checks of the render kernel against VolumeRenderer's production CPU images (Testing/Device/
  * obscuraVectorsRender.cxx): CT_AVM at half resolution, CT-Angio, 256 x 256, seven cameras and effects.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief Checks of the separable and volumetric-AO kernels against the production filters' outputs
  * (Testing/Device/obscuraVectorsSeparable.cxx). The Gaussian, the box minimum and maximum and the box moments do

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraCheckSupport_h
 #define obscuraCheckSupport_h
 /** \file

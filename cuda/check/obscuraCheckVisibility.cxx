@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief Checks of the visibility ray caster kernel against obscura::VisibilityRayCaster (the CPU cast):
  * per ray energy and transparency, the total energy and the sample count bit-identical (the same operations in

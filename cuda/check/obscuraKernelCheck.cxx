@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /** \file
  * \brief obscura-kernel-check: runs every kernel (or the cases named) on the chosen backend over the test vectors
  * the CPU build made, compares each output with the CPU reference, times it, and writes one JSON object.

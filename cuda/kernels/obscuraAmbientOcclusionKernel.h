@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraAmbientOcclusionKernel_h
 #define obscuraAmbientOcclusionKernel_h
 /** \file

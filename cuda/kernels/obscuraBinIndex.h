@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraBinIndex_h
 #define obscuraBinIndex_h
 /** \file

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraBinVisibilityKernel_h
 #define obscuraBinVisibilityKernel_h
 /** \file

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraEmptySpaceMarch_h
 #define obscuraEmptySpaceMarch_h
 /** \file

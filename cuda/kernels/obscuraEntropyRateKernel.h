@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraEntropyRateKernel_h
 #define obscuraEntropyRateKernel_h
 /** \file

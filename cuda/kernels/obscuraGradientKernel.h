@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraGradientKernel_h
 #define obscuraGradientKernel_h
 /** \file

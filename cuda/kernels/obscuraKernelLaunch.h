@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraKernelLaunch_h
 #define obscuraKernelLaunch_h
 /** \file

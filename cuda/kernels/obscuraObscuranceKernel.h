@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraObscuranceKernel_h
 #define obscuraObscuranceKernel_h
 /** \file

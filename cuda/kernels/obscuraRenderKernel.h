@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraRenderKernel_h
 #define obscuraRenderKernel_h
 /** \file

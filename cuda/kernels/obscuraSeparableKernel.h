@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraSeparableKernel_h
 #define obscuraSeparableKernel_h
 /** \file

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraTrilinearStencil_h
 #define obscuraTrilinearStencil_h
 /** \file

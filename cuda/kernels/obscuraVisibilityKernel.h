@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraVisibilityKernel_h
 #define obscuraVisibilityKernel_h
 /** \file

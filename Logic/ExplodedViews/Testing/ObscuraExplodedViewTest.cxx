@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // obscura-real-data: ExplodedFocus.Ch2betHippocampiOnTheCutFaces
 // Thesis ch. 4: entropy rate (eq. 4.4), JS gain (eqs. 4.5-4.6), NMI (eqs. 4.7-4.8), slab partitioning, the
 // exploded renderer and the logic's slab table, against closed forms, direct definitions and brute force.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // obscura-test-links: ObscuraLogic VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2
 // The host's view against Obscura's own renderer (issue 28, item 4), where the data is present: for the same camera,
 // transfer function and effect, VTK's GPU ray caster with vtkObscuraVolumeIllumination (Mesa under Xvfb) and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // obscura-test-links: ObscuraLogic VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2
 // vtkObscuraVolumeIllumination on VTK's own GPU ray caster (Mesa under Xvfb), on a synthetic ball where the
 // effects have closed forms: a constant ambient A scales an unshaded image by A (per channel for colour bleeding),

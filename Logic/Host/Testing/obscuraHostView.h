@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraHostView_h
 #define obscuraHostView_h
 // A host's interactive view as a test drives it: VTK's vtkOpenGLGPUVolumeRayCastMapper in an off-screen window of

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // DICOM study listing and series reading (Logic/IO/obscuraDicomStudy.h) on pydicom's real test files. Expected
 // tags and voxel values were read independently with pydicom (raw PixelData words * slope + intercept).
 #include "obscuraDicomStudy.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // obscura-real-data: Segmentation.AalResampledOntoCh2betterMatchesThePhysicalPoints
 // obscura-real-data: Segmentation.FlippedAtlasResampledOntoCh2 Segmentation.MaskOutsideTheVolumeIsAnError
 // Masks and segments (Logic/IO/obscuraSegmentation.h) on MRIcron's atlases (aal, Harvard-Oxford) and templates

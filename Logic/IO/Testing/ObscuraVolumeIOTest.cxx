@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // obscura-real-data: VolumeIO.RealNiftiFilesAreReadAsItkReadsThem
 // Volume reading, validation and atomic writing (Logic/IO/obscuraVolumeIO.h) on ITK's example images and on
 // crafted bad inputs. Reference values come from the files' raw bytes (read independently with Python).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Obscurance saliency (thesis sec. 5.4, eq. 5.4) against a brute-force regression and the isotropically sampled
 // field, and viewpoint saliency (sec. 5.5.2, eq. 5.6) against voxels projected directly and the visibility filter.
 #include "itkObscuranceSaliencyImageFilter.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Volumetric obscurances (thesis sec. 5.3): line geometry, the stack sweep against an independent brute-force march,
 // eq. 5.1's hemisphere on phantoms with closed forms (flat surfaces, a spherical cavity), extreme cases, the corner
 // phantom of fig. 5.4, thread-count determinism.

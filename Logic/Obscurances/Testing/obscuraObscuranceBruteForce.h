@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraObscuranceBruteForce_h
 #define obscuraObscuranceBruteForce_h
 // The obscurance integral of thesis eq. 5.1 (and the colour bleeding of eq. 5.3) by its definition: the reference

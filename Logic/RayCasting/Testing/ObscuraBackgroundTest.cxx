@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // obscura-test-links: ObscuraRayCasting ObscuraIO
 // obscura-real-data: Background.Ch2betObjectCoversTheAtlasBrain Background.CtAvmBackgroundIsPlausible
 // Background detection (obscuraBackground.h): the rule on synthetic volumes, its edge cases, the user's override,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // obscura-test-links: ObscuraRayCasting ObscuraIO
 // obscura-real-data: CentralDifferenceGradient.RealCtBitIdenticalToItk
 // The renderer's gradient: a brute-force central difference per voxel, ITK's GradientImageFilter bit for bit, and

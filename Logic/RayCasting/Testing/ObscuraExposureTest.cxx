@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraExposure.h"
 #include "obscuraTestErrors.h"
 #include "obscuraError.h"

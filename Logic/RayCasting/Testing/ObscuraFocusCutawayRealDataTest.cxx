@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // obscura-test-links: ObscuraRayCasting ObscuraIO ObscuraTransferFunctions
 // The cutaway focus+context render on the demo's data (ch2bet, the AAL hippocampi), where present: the bar
 // (focusCoverage >= 0.8, contextCoverage >= 0.5, fogLevel < 0.01) for the default cutaway from the left, where the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The cutaway focus+context mode (RenderSettings::FocusContext::Cutaway): its image-space cut (FocusCutaway)
 // against a brute-force distance search, and the renderer on synthetic phantoms against the plain render and the
 // uniform context factor, with the focus measures as the yardstick.

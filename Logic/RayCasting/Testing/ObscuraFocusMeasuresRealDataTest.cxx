@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // obscura-test-links: ObscuraRayCasting ObscuraIO
 // The focus measures on the demo's data (ch2bet, the AAL hippocampi, the detected background), where present: the
 // image unchanged by asking for them, the fog of an opaque background measured, and the cost printed.

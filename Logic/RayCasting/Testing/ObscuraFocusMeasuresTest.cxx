@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The renderer's image-space focus measures (obscuraFocusMeasures.h) against closed forms on synthetic volumes.
 #include "itkMultiThreaderBase.h"
 #include "obscuraError.h"

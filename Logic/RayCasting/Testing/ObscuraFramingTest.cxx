@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Framing a physical box (obscuraFraming.h): projected extents against closed forms, and in a rendered image.
 #include "obscuraError.h"
 #include "obscuraTestErrors.h"

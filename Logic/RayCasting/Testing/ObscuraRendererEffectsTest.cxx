@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The illustrative effects of thesis chapters 5-7 in the renderer, each against its closed form: obscurance times
 // Blinn-Phong (eq. 5.5) with the low/high remap (sec. 5.5.1), colour offsets (eqs. 7.3-7.4), stippling (eq. 7.6),
 // and the opacity factors of eqs. 5.5.2 and 7.5.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Shading and image geometry of the volume renderer against their formulas: Blinn-Phong's diffuse and specular
 // terms with the headlight (sample colour (k_a + k_d N.L) C + k_s (N.H)^n, L = H = the view direction), the
 // specular table's interpolation error, the image's left/right and up/down orientation and the perspective

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // obscura-test-links: ObscuraRayCasting ObscuraTransferFunctions
 // Per-slot classification in the renderer (VolumeRenderer::SetSlots) against the plain render and a brute-force
 // march of the nearest-voxel rule, and the split of an augmented transfer function (SlotClassifications()).

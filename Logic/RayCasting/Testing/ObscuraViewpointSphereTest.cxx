@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraError.h"
 #include "obscuraTestErrors.h"
 #include "obscuraViewpointSphere.h"

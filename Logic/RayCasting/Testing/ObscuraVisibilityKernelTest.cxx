@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The visibility ray caster on the kernel (SetDevice with kernels, through the CPU-emulated launch) against the
 // production CPU cast: per ray results bit-identical, vis(z|v) and vis(b|v) within the fixed-point bound
 // (kernels::FixedPointSumBound), on a volume with anisotropic spacing, an oblique direction matrix, empty space

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "itkCentralDifferenceGradientImageFilter.h"
 #include "itkMultiThreaderBase.h"
 #include "obscuraError.h"

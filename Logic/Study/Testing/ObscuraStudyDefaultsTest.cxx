@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // obscura-real-data: StudyDefaults.RealVolumesGetTheirPresets StudyDefaults.TheRulesMeasuredEvidence
 // obscura-real-data: StudyDefaults.SameHeadSameMillimetres StudyDefaults.IntensityScaleChangesOnlyTheMapping
 // obscura-real-data: StudyDefaults.RealVolumesRenderInTheBars

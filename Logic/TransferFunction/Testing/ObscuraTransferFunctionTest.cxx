@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Transfer functions: Slicer .vp.json round trips, VTK conversion, lookup tables against VTK's own evaluation,
 // opacity correction against its closed form, presets against Slicer's schema, and bad input.
 #include "obscuraError.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // obscura-real-data: TransferFunctionDesign.Ch2HippocampusConverges
 // obscura-real-data: TransferFunctionDesign.Ch2betFocusShareSmallAndLargeSegments
 // Automatic transfer functions (thesis ch. 8): gradients against finite differences of the rendered objective,

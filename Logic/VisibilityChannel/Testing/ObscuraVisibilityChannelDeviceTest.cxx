@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The visibility channel with its casts on the visibility kernel (the CPU-emulated launch) against the CPU casts:
 // VOMI, AO and the viewpoint measures within the bound the kernel's 2^-40 fixed-point sums carry through.
 #include "obscuraTestVolumes.h"

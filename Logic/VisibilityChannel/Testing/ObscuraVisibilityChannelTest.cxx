@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // obscura-real-data: VisibilityChannel.Ch2betUniformColourAndHippocampusMask
 #include "itkImageRegionIteratorWithIndex.h"
 #include "itkMultiThreaderBase.h"
