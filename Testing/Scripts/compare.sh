@@ -18,7 +18,7 @@ def norm(root):
         t=t.replace(tree.rstrip('/')+'/','TREE/')
     if f.endswith('.json'):
         def strip(o):
-            if isinstance(o,dict): return {k:strip(v) for k,v in o.items() if 'seconds' not in k}
+            if isinstance(o,dict): return {k:strip(v) for k,v in o.items() if 'seconds' not in k.lower()}
             if isinstance(o,list): return [strip(v) for v in o]
             return o
         return strip(json.loads(t))

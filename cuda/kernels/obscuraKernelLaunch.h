@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <memory>
 #include <thread>
 #include <vector>
 
@@ -92,24 +93,27 @@ AtomicAdd(long long * target, long long value)
   AtomicAdd(reinterpret_cast<unsigned long long *>(target), static_cast<unsigned long long>(value));
 }
 
-/** \brief Runs kernels on the CPU over the grid a GPU launch would use (see the file comment).
- *
- * Buffers are host memory: Input() hands the caller's pointer through, Output()/Scratch() allocate zeroed
- * memory the executor owns, Download() copies. Blocks are spread over `threads` std::threads in a fixed
- * interleaving; kernels only write their own outputs or integer atomics, so the result does not depend on it. */
-class EmulatedExecutor
+/** Runs the threads of block `b` (a linear block index, x fastest) of a launch one after the other: what one CPU
+ * worker does with a block, in the emulated launch and on ITK's threader alike. */
+template <class Kernel>
+void
+RunBlock(const LaunchShape & shape, const Extent3 & blocks, std::size_t b, const Kernel & kernel)
+{
+  const int bx = static_cast<int>(b % blocks.x), by = static_cast<int>((b / blocks.x) % blocks.y),
+            bz = static_cast<int>(b / (static_cast<std::size_t>(blocks.x) * blocks.y));
+  for (int tz = 0; tz < shape.block.z; ++tz)
+    for (int ty = 0; ty < shape.block.y; ++ty)
+      for (int tx = 0; tx < shape.block.x; ++tx)
+        kernel(Index3{ bx * shape.block.x + tx, by * shape.block.y + ty, bz * shape.block.z + tz });
+}
+
+/** \brief The buffers of a CPU executor: host memory. Input() hands the caller's pointer through, Output()/Scratch()
+ * allocate zeroed memory the executor owns (through `Allocator`), OutputFor() is the caller's own buffer, Download()
+ * copies. */
+template <class Allocator = std::allocator<unsigned char>>
+class HostBuffers
 {
 public:
-  explicit EmulatedExecutor(unsigned int threads = 0)
-    : m_Threads(threads ? threads : std::max(1u, std::thread::hardware_concurrency()))
-  {}
-
-  static constexpr const char *
-  Name()
-  {
-    return "emulated";
-  }
-
   template <class T>
   const T *
   Input(const T * host, std::size_t)
@@ -121,7 +125,10 @@ public:
   Output(std::size_t count)
   {
     m_Buffers.emplace_back(count * sizeof(T) + alignof(std::max_align_t), 0);
-    return reinterpret_cast<T *>(Aligned(m_Buffers.back()));
+    unsigned char * b = m_Buffers.back().data();
+    const auto      address = reinterpret_cast<std::uintptr_t>(b);
+    const auto      align = static_cast<std::uintptr_t>(alignof(std::max_align_t));
+    return reinterpret_cast<T *>(b + ((align - address % align) % align));
   }
   /** Where a kernel writes an output the caller will Download() into `host`: `host` itself (no copy). */
   template <class T>
@@ -155,6 +162,40 @@ public:
   {
     std::fill(target, target + count, value);
   }
+  void
+  Synchronize()
+  {}
+  /** Wall time of the launches so far (the CPU's counterpart of the device's CUDA-event time). */
+  double
+  KernelMilliseconds() const
+  {
+    return m_KernelMs;
+  }
+
+protected:
+  double m_KernelMs = 0.0;
+
+private:
+  std::vector<std::vector<unsigned char, Allocator>> m_Buffers;
+};
+
+/** \brief Runs kernels on the CPU over the grid a GPU launch would use (see the file comment), on `threads`
+ * std::threads: the launch of the tests and of the device check, independent of ITK.
+ *
+ * Blocks are spread over the threads in a fixed interleaving; kernels only write their own outputs or integer
+ * atomics, so the result does not depend on it. \sa obscura::ThreaderExecutor, the production CPU executor. */
+class EmulatedExecutor : public HostBuffers<>
+{
+public:
+  explicit EmulatedExecutor(unsigned int threads = 0)
+    : m_Threads(threads ? threads : std::max(1u, std::thread::hardware_concurrency()))
+  {}
+
+  static constexpr const char *
+  Name()
+  {
+    return "emulated";
+  }
 
   template <class Kernel>
   void
@@ -164,14 +205,7 @@ public:
     const std::size_t blockCount = blocks.Count();
     auto              runBlocks = [&](std::size_t first) {
       for (std::size_t b = first; b < blockCount; b += m_Threads)
-      {
-        const int bx = static_cast<int>(b % blocks.x), by = static_cast<int>((b / blocks.x) % blocks.y),
-                  bz = static_cast<int>(b / (static_cast<std::size_t>(blocks.x) * blocks.y));
-        for (int tz = 0; tz < shape.block.z; ++tz)
-          for (int ty = 0; ty < shape.block.y; ++ty)
-            for (int tx = 0; tx < shape.block.x; ++tx)
-              kernel(Index3{ bx * shape.block.x + tx, by * shape.block.y + ty, bz * shape.block.z + tz });
-      }
+        RunBlock(shape, blocks, b, kernel);
     };
     const auto               start = std::chrono::steady_clock::now();
     const unsigned int       workers = static_cast<unsigned int>(std::min<std::size_t>(m_Threads, blockCount));
@@ -183,27 +217,9 @@ public:
       t.join();
     m_KernelMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   }
-  void
-  Synchronize()
-  {}
-  /** Wall time of the launches so far (the CPU's counterpart of the device's CUDA-event time). */
-  double
-  KernelMilliseconds() const
-  {
-    return m_KernelMs;
-  }
 
 private:
-  static unsigned char *
-  Aligned(std::vector<unsigned char> & b)
-  {
-    const auto address = reinterpret_cast<std::uintptr_t>(b.data());
-    const auto align = static_cast<std::uintptr_t>(alignof(std::max_align_t));
-    return b.data() + ((align - address % align) % align);
-  }
-  unsigned int                            m_Threads;
-  std::vector<std::vector<unsigned char>> m_Buffers;
-  double                                  m_KernelMs = 0.0;
+  unsigned int m_Threads;
 };
 } // namespace obscura::kernels
 #endif
