@@ -50,7 +50,7 @@ RunHash(Executor & ex, const obscura::kernels::Extent3 & extent, unsigned long l
 
 TEST(ThreaderExecutor, SameBytesAsTheEmulatedLaunchForAnyWorkUnits)
 {
-  const obscura::kernels::Extent3 extent{ 37, 11, 5 }; // not a multiple of the block: the kernel skips the rest
+  const obscura::kernels::Extent3    extent{ 37, 11, 5 }; // not a multiple of the block: the kernel skips the rest
   obscura::kernels::EmulatedExecutor emulated(2);
   unsigned long long                 referenceSum = 0;
   const std::vector<std::uint32_t>   reference = RunHash(emulated, extent, referenceSum);
