@@ -40,6 +40,7 @@ set(OBSCURA_MODULES ${OBSCURA_MODULES} PARENT_SCOPE)
 
 # ObscuraView (Viewer/): the interactive viewer (./obscura view), a program in the build's bin/, not a module (no
 # Execution-Model description: it opens a window).
-add_executable(ObscuraView ${CMAKE_CURRENT_SOURCE_DIR}/Viewer/ObscuraView.cxx)
+add_executable(ObscuraView ${CMAKE_CURRENT_SOURCE_DIR}/Viewer/ObscuraView.cxx ${CMAKE_CURRENT_SOURCE_DIR}/Viewer/obscuraViewer.cxx
+  ${CMAKE_CURRENT_SOURCE_DIR}/Viewer/obscuraViewerEffects.cxx)
 target_link_libraries(ObscuraView PRIVATE ObscuraWidgets Obscura::Host VTK::RenderingOpenGL2
   VTK::RenderingVolumeOpenGL2 VTK::InteractionStyle VTK::RenderingFreeType VTK::IOImage)

@@ -16,7 +16,7 @@ enum class SegmentColorSource
 {
   None,         ///< no colour: a text table read alone (ReadLabelTable()), or a table built by hand
   Segmentation, ///< the .seg.nrrd's own Segment<N>_Color
-  LookupTable,  ///< the binary colour table beside the label map (MRIcron's aal.nii.lut), entry = label value
+  LookupTable,  ///< the binary colour table beside the label map (MRIcron's <atlas>.nii.lut), entry = label value
   Palette       ///< made up: CategoricalPalette(), by the segment's rank in label order
 };
 
@@ -45,7 +45,7 @@ struct Segmentation
   LabelTable            table;
 };
 
-/** \brief Reads a label table: a Slicer .seg.nrrd header, or a text table as shipped with atlases (aal.nii.txt).
+/** \brief Reads a label table: a Slicer .seg.nrrd header, or a text table as shipped with atlases (<atlas>.nii.txt).
  *
  * Text tables have one segment a line, "<value> <name> [anything else]" separated by blanks or tabs; empty lines
  * and lines starting with '#' are skipped, and so is value 0, which is background in a label map (JHU's tables
@@ -58,21 +58,21 @@ LabelTable
 ReadLabelTable(const std::string & path);
 
 /** \brief Reads a label map and its table: the header of a .seg.nrrd, or else a sidecar text table next to the
- * file ("<file>.txt", or for "<name>.gz" also "<name>.txt", as aal.nii.gz with aal.nii.txt). Without a table,
+ * file ("<file>.txt", or for "<name>.gz" also "<name>.txt", as <atlas>.nii.gz with <atlas>.nii.txt). Without a table,
  * one segment named "Label_<value>" is made for each non-zero value present, so selection by value still works.
  * Every segment then gets a colour by AssignSegmentColors() with the colour table FindLookupTable() finds. */
 Segmentation
 ReadSegmentation(const std::string & path);
 
-/** \brief Reads a binary colour table as MRIcron ships beside its atlases (aal.nii.lut) and ImageJ reads: exactly
+/** \brief Reads a binary colour table as MRIcron ships beside its atlases (<atlas>.nii.lut) and ImageJ reads: exactly
  * 768 bytes, 256 red bytes, then 256 green, then 256 blue; entry i (scaled to 0..1) is the colour of label i.
  * Entry 0 is the background's (white in MRIcron's atlas tables) and is not a segment colour. Any other size, or
  * a file that cannot be read, is an obscura::Error naming the file. */
 std::array<std::array<double, 3>, 256>
 ReadLookupTable(const std::string & path);
 
-/** \brief The colour table beside a label map: "<file>.lut", or for "<name>.gz" also "<name>.lut" (aal.nii.gz
- * with aal.nii.lut, the sidecar rule of the text tables); "" when there is none. */
+/** \brief The colour table beside a label map: "<file>.lut", or for "<name>.gz" also "<name>.lut" (<atlas>.nii.gz
+ * with <atlas>.nii.lut, the sidecar rule of the text tables); "" when there is none. */
 std::string
 FindLookupTable(const std::string & labelMapPath);
 

@@ -83,17 +83,16 @@ WriteFileAtomically(const std::string & path, const std::function<bool(const std
 void
 WriteTextAtomically(const std::string & path, const std::function<void(std::ostream & out)> & body);
 
-/** \brief How WriteImage() stores the voxels. Raw is what hosts read fastest and what is written fastest (CT_AVM's
- * 9.5 M float voxels: about 0.1 s raw against more than 1 s gzipped); Gzip is zlib at kGzipLevel, for users who
- * want small files. */
+/** \brief How WriteImage() stores the voxels. Raw is what hosts read fastest and what is written fastest (about ten
+ * times faster than gzip for a float volume); Gzip is zlib at kGzipLevel, for users who want small files. */
 enum class WriteCompression
 {
   Raw,
   Gzip
 };
 /** The zlib level of WriteCompression::Gzip (ITK's ImageFileWriter::SetCompressionLevel; NRRD and MetaImage take
- * zlib's 1..9; NIfTI compresses by its name, .nii.gz): 1, the fastest. Float volumes gain almost nothing from higher
- * levels: CT_AVM's spatial importance (38.2 MB raw) is 22.36 MB at level 1 and 22.21 MB at level 6. */
+ * zlib's 1..9; NIfTI compresses by its name, .nii.gz): 1, the fastest, since float volumes gain under 1% from higher
+ * levels (README, "Decisions worth knowing"). */
 constexpr int kGzipLevel = 1;
 
 /** The compression WriteImage(image, path) uses in this process: Raw until a module's --compress sets Gzip. Set it

@@ -99,8 +99,7 @@ struct BackgroundDetectionOptions
  *     its envelope. Outside the volume counts as background, so a gap between the object and the border stays.
  *     Then the object is dilated by `margin` mm (whole voxels per axis): trilinear samples up to a voxel outside
  *     the object's cells still carry its opacity (they are the object's edge, not fog), and a tight skull
- *     stripping leaves partial-volume cortex at the background's intensity (on ch2bet, 9.5% of the AAL atlas'
- *     labelled voxels are 0, 94% of them within 2 voxels of tissue).
+ *     stripping leaves partial-volume cortex at the background's intensity, within a voxel or two of tissue.
  *  7. When the fill takes every voxel (a volume that is all "background" has no object, e.g. a uniform noise
  *     field), there is no background either.
  * "No background" returns an empty range, backgroundVoxels = 0 and every voxel object. Non-finite voxels are

@@ -104,7 +104,7 @@ BoxPass(std::vector<std::uint8_t> & m, const int n[3], int axis, int r, bool dil
     nullptr);
 }
 
-}
+} // namespace
 
 std::size_t
 CloseObject(std::vector<std::uint8_t> & object, const VolumeType * volume, const int n[3], double radius, double margin)
@@ -212,8 +212,8 @@ template <class TIndex>
 std::vector<TIndex>
 FillSeeds(const Grid & grid, const std::uint8_t * st)
 {
-  const int         nx = grid.n[0], ny = grid.n[1], nz = grid.n[2];
-  const std::size_t slice = std::size_t(nx) * ny;
+  const int                        nx = grid.n[0], ny = grid.n[1], nz = grid.n[2];
+  const std::size_t                slice = std::size_t(nx) * ny;
   std::vector<std::vector<TIndex>> frontier(static_cast<std::size_t>(nz));
   FilterThreader(nullptr)->ParallelizeArray(
     0,
@@ -250,7 +250,7 @@ void
 ScanlineFill(const Grid & grid, std::uint8_t * st, std::vector<TIndex> stack)
 {
   const int nx = grid.n[0], ny = grid.n[1], nz = grid.n[2];
-  auto open = [&](std::size_t i) { return st[i] == 1; };
+  auto      open = [&](std::size_t i) { return st[i] == 1; };
   // One seed per run of open voxels of `row` within [l, r].
   auto seedRuns = [&](std::size_t row, int l, int r) {
     const std::size_t base = row * nx;
@@ -293,8 +293,8 @@ ScanlineFill(const Grid & grid, std::uint8_t * st, std::vector<TIndex> stack)
 std::size_t
 ClearFilled(const Grid & grid, const std::uint8_t * st, std::vector<std::uint8_t> & object)
 {
-  const std::size_t slice = std::size_t(grid.n[0]) * grid.n[1];
-  const int         nz = grid.n[2];
+  const std::size_t        slice = std::size_t(grid.n[0]) * grid.n[1];
+  const int                nz = grid.n[2];
   std::vector<std::size_t> filled(std::size_t(nz), 0);
   FilterThreader(nullptr)->ParallelizeArray(
     0,

@@ -94,6 +94,7 @@ Flood(const Grid & grid, const float * v, const IntensityRange & range, std::vec
 /** Step 6 of the rule: the object closed with a box of half widths `radius` mm (whole voxels per axis), united
  * with itself, then dilated by `margin` mm. Returns the number of background voxels left. */
 std::size_t
-CloseObject(std::vector<std::uint8_t> & object, const VolumeType * volume, const int n[3], double radius, double margin);
+CloseObject(std::vector<std::uint8_t> & object, const VolumeType * volume, const int n[3], double radius,
+            double margin);
 } // namespace obscura::background
 #endif

@@ -26,8 +26,8 @@ QuantileOver(const float * values, const std::vector<std::uint8_t> & voxels, dou
 
 /** The obscurance remap's high for eq. 5.5: the lower quartile of the obscurance on the exposed surface. Eq. 5.5
  * has no ambient term, so an obscurance below 1 on an open surface dims it: the hemisphere form (thesis eq. 5.1,
- * the default) gives an open flat surface 1, but a real surface is rarely flat (its lower quartile is 0.82 on
- * CT_AVM and 0.36 on ch2better), and the sphere mean (--domain sphere) gives a flat one about 0.5. With high at the
+ * the default) gives an open flat surface 1, but a real surface is rarely flat (its lower quartile is well below 1
+ * on CT and MR studies alike), and the sphere mean (--domain sphere) gives a flat one about 0.5. With high at the
  * lower quartile (low 0: O' = min(1, O / high)) three quarters of the exposed surface are lit as Blinn-Phong lights
  * them and the most obscured quarter, the creases, darkens in proportion to its obscurance. 1 (no remap) when the
  * surface is empty or that quartile is not positive. */

@@ -42,8 +42,8 @@ TurnedCamera(const Camera & camera, const glm::dvec3 & centre, const glm::dvec3 
  * TightenedOnDrawing's) at angles evenly around the turn, the union of the pixels they draw at least kDrawnAlpha
  * opaque, made symmetric about the image's middle column (where the turning axis projects, since the start camera
  * looks at a point of it), then ReframeOnImageExtent(). The cylinder of TurntableCamera bounds every sample a
- * voxel can reach at every angle; a translucent object draws less (frame 0 of CT_AVM filled about 60% of the frame
- * against 88% for a still), and one scale must still hold every frame, hence the union. Only the horizontal extent
+ * voxel can reach at every angle; a translucent object draws less (a turntable frame may fill a third less of the image
+ * than a still), and one scale must still hold every frame, hence the union. Only the horizontal extent
  * is made symmetric, so the camera moves within the plane of the axis and the turn stays centred. Throws
  * obscura::Error for fewer than two previews. */
 Camera

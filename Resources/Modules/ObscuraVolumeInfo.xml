@@ -6,7 +6,7 @@
   <description><![CDATA[Reads a volume (NRRD, NIfTI, MetaImage, a DICOM file or a DICOM study directory) as Obscura reads it for rendering (float32, rescale slope and intercept applied) and reports its geometry and intensity range: the return parameters dimensions, spacing, origin (physical LPS, mm), minimum, maximum and mean (computed in double). Optionally writes the volume as read, e.g. to convert a DICOM study to NRRD.]]></description>
   <version>0.1.0</version>
   <documentation-url></documentation-url>
-  <license></license>
+  <license>BSD-3-Clause</license>
   <contributor>Obscura project</contributor>
   <parameters>
     <label>Input/Output</label>
