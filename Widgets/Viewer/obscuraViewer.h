@@ -51,10 +51,10 @@ enum Ambient
   ColorBleeding = 4
 };
 inline const char * const kAmbientNames[] = { "",
-                                       "VOMI ambient occlusion",
-                                       "volumetric AO",
-                                       "obscurance (eq. 5.5)",
-                                       "colour bleeding" };
+                                              "VOMI ambient occlusion",
+                                              "volumetric AO",
+                                              "obscurance (eq. 5.5)",
+                                              "colour bleeding" };
 /** The opacity factors, one at a time (keys 5, 7, 8, 9). */
 enum Opacity
 {
@@ -66,9 +66,9 @@ enum Opacity
 };
 inline const char * const kOpacityKeys[] = { "5", "7", "8", "9" };
 inline const char * const kOpacityNames[] = { "VOMI focus+context",
-                                       "saliency opacity",
-                                       "AO gradient opacity",
-                                       "importance opacity" };
+                                              "saliency opacity",
+                                              "AO gradient opacity",
+                                              "importance opacity" };
 
 /** Trackball camera; every key goes to the viewer (VTK's own keys, '3' stereo, 'e' exit, 'w' wireframe..., are
  * not the viewer's). */
