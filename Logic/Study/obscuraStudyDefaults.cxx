@@ -69,8 +69,7 @@ MapPreset(const TransferFunction & preset, double scale, double offset)
 
 /** The fallback: opacity from 0 to kRampOpacity across [lo, hi] (falling instead when the background is the
  * brighter side, so that it stays transparent), a grey from 0.3 at the transparent end to 1 at the opaque one,
- * unshaded: a slow ramp's gradients are noise rather than surfaces (pydicom's CT5N: object luminance 0.11 shaded,
- * 0.27 unshaded). */
+ * unshaded: a slow ramp's gradients are noise rather than surfaces, and shading would darken the object. */
 TransferFunction
 TissueRamp(double lo, double hi, bool falling)
 {
@@ -91,16 +90,16 @@ RadiusVoxels(double mm, double spacing)
   const double v = std::round(mm / spacing);
   return v > double(kMinimumRadiusVoxels) ? static_cast<unsigned int>(std::min(v, 1e6)) : kMinimumRadiusVoxels;
 }
-} // namespace
 
-StudyDefaults
-ChooseStudyDefaults(const VolumeType * volume, const std::string & modality, const Background & background)
+
+/** Throws obscura::Error naming `who` for a null or empty volume, a background object map that is not the voxel
+ * count, or a voxel that is not finite. */
+void
+CheckStudyVolume(const VolumeType * volume, const Background & background, const std::string & who)
 {
-  const std::string who = "ChooseStudyDefaults";
   if (!volume || volume->GetLargestPossibleRegion().GetNumberOfPixels() == 0)
     throw Error(who, "no volume (null or empty)");
-  const VolumeGeometry g = VolumeGeometry::FromImage(volume);
-  const std::size_t    n = g.VoxelCount();
+  const std::size_t n = VolumeGeometry::FromImage(volume).VoxelCount();
   if (!background.object.empty() && background.object.size() != n)
     throw Error(who,
                 "the background's object map has " + std::to_string(background.object.size()) + " voxels, the volume " +
@@ -109,20 +108,26 @@ ChooseStudyDefaults(const VolumeType * volume, const std::string & modality, con
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(v[i]))
       throw Error(who, "voxel " + std::to_string(i) + " is not finite");
-  const auto   range = std::minmax_element(v, v + n);
-  const double lowest = *range.first, highest = *range.second;
-  auto         isObject = [&](std::size_t i) { return background.object.empty() || background.object[i] != 0; };
+}
 
-  // The tissue: the object without its background-intensity voxels (the closing's clefts and the margin).
+/** The tissue: the object without its background-intensity voxels (the closing's clefts and the margin). */
+std::vector<float>
+TissueValues(const float * v, std::size_t n, const Background & background)
+{
+  auto               isObject = [&](std::size_t i) { return background.object.empty() || background.object[i] != 0; };
   std::vector<float> tissue;
   for (std::size_t i = 0; i < n; ++i)
     if (isObject(i) && !background.range.Contains(v[i]))
       tissue.push_back(v[i]);
   if (tissue.empty()) // an object entirely of background intensity: its voxels are all the evidence there is
     tissue.assign(v, v + n);
+  return tissue;
+}
 
-  StudyDefaults d;
-  // 1. The family.
+/** Step 1, the family: sets d.computedTomography and returns the evidence. */
+std::string
+ChooseFamily(StudyDefaults & d, const std::string & modality, const float * v, std::size_t n, double highest)
+{
   const std::string m = Normalised(modality);
   std::string       evidence;
   if (m == "CT" || m == "MR")
@@ -139,9 +144,13 @@ ChooseStudyDefaults(const VolumeType * volume, const std::string & modality, con
                Short(100.0 * airShare) + "% of voxels at or below " + Short(kAirHU) +
                (d.computedTomography ? " (Hounsfield-like)" : " (not Hounsfield-like)");
   }
+  return evidence;
+}
 
-  // 2. Angiography.
-  const double base = background.Found() ? background.range.hi : lowest;
+/** Step 2, angiography within the family: sets d.angiography and its evidence, adding it to `evidence`. */
+void
+DetectAngiography(StudyDefaults & d, std::vector<float> & tissue, double base, std::string & evidence)
+{
   if (d.computedTomography)
   {
     std::size_t contrast = 0, bone = 0;
@@ -164,8 +173,13 @@ ChooseStudyDefaults(const VolumeType * volume, const std::string & modality, con
     evidence += ", tissue q99/q50 above " + Short(base) + " = " + Short(d.angiographyEvidence) +
                 (d.angiography ? " (a bright sparse tail: vessels)" : " (no bright tail)");
   }
+}
 
-  // 3. The preset, mapped onto the volume.
+/** Step 3, the preset mapped onto the volume, or the tissue ramp where it shows nothing; sets d.presetReason. */
+void
+ChoosePreset(StudyDefaults & d, std::vector<float> & tissue, double base, double lowest, double highest,
+             const Background & background, const std::string & evidence)
+{
   d.preset =
     d.computedTomography ? (d.angiography ? "CT-Angio" : "CT-Bone") : (d.angiography ? "MRA-Vessels" : "MR-Brain");
   std::string mapping;
@@ -206,8 +220,13 @@ ChooseStudyDefaults(const VolumeType * volume, const std::string & modality, con
   d.presetReason = "Transfer function " + (d.preset.empty() ? std::string("ramp") : d.preset) + " (" + evidence +
                    "), " + mapping +
                    "; override with the session's \"transferFunction\" (a preset name or a .vp.json).";
+}
 
-  // 4. The object's size and the radii.
+/** Step 4, the object's size and the radii; sets d.sizeReason. */
+void
+ChooseRadii(StudyDefaults & d, const VolumeGeometry & g, const Background & background)
+{
+  const std::size_t         n = g.VoxelCount();
   std::vector<std::uint8_t> object = background.object;
   if (object.empty())
     object.assign(n, 1);
@@ -242,6 +261,26 @@ ChooseStudyDefaults(const VolumeType * volume, const std::string & modality, con
     Short(spacing) + " mm (the thesis' 10, 10 and 32 voxels per 256 across, at least " +
     std::to_string(kMinimumRadiusVoxels) +
     " voxels); override with the session's volumetricAO.radius, spatialImportance.radius and " + "obscurance.dmax.";
+}
+} // namespace
+
+StudyDefaults
+ChooseStudyDefaults(const VolumeType * volume, const std::string & modality, const Background & background)
+{
+  CheckStudyVolume(volume, background, "ChooseStudyDefaults");
+  const VolumeGeometry g = VolumeGeometry::FromImage(volume);
+  const std::size_t    n = g.VoxelCount();
+  const float *        v = volume->GetBufferPointer();
+  const auto           range = std::minmax_element(v, v + n);
+  const double         lowest = *range.first, highest = *range.second;
+  std::vector<float>   tissue = TissueValues(v, n, background);
+
+  StudyDefaults d;
+  std::string   evidence = ChooseFamily(d, modality, v, n, highest);
+  const double  base = background.Found() ? background.range.hi : lowest;
+  DetectAngiography(d, tissue, base, evidence);
+  ChoosePreset(d, tissue, base, lowest, highest, background, evidence);
+  ChooseRadii(d, g, background);
   return d;
 }
 } // namespace obscura

@@ -78,20 +78,20 @@ struct GreyRamp
  *
  * The function is right on the axis; a renderer that interpolates the augmented volume trilinearly is not: a
  * sample between a context voxel (slot 0) and one of slot 3 reads a value in slot 1 or 2, so segment borders show
- * other slots' colours and opacities (seen on ch2bet + AAL with three focus segments). Render masks with the plain
- * volume, WhiteColors() and FocusColorModulation(), or look up the slot of the nearest voxel as the bin casters
- * do. */
+ * other slots' colours and opacities. Render masks with the plain volume, WhiteColors() and FocusColorModulation(),
+ * or look up the slot of the nearest voxel as the bin casters do.
+ * \sa SlotClassifications, FocusSegmentColors */
 TransferFunction
 FocusContextColors(const TransferFunction & tf, const IntensityAxis & axis,
                    const std::vector<std::array<double, 3>> & focusColors, const GreyRamp & ramp = GreyRamp());
 
 /** \brief The colours of the focus segments \a selection of \a table, in selection order (slot s is entry s - 1):
  * each segment's own colour (ReadSegmentation() gives every segment one), except that an achromatic one (max - min
- * of r, g, b below 0.1: AAL's grey or black table entries) or a missing one would be lost in the grey context and
+ * of r, g, b below 0.1: an atlas' grey or black table entries) or a missing one would be lost in the grey context and
  * is replaced by the first palette colour (CategoricalPalette()) not yet used by the focus. With \a distinct, a
- * colour an earlier focus segment already has is replaced the same way (AAL gives left and right of a structure
- * one colour). Returns the selected segments, colorSource set to Palette where a colour was replaced. A label not
- * in the table is an obscura::Error naming the table. */
+ * colour an earlier focus segment already has is replaced the same way (an atlas may give left and right of a
+ * structure one colour). Returns the selected segments, colorSource set to Palette where a colour was replaced. A label
+ * not in the table is an obscura::Error naming the table. */
 std::vector<Segment>
 FocusSegmentColors(const LabelTable & table, const std::vector<unsigned short> & selection, bool distinct = false);
 

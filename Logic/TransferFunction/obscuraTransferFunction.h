@@ -30,7 +30,8 @@ namespace obscura
  * (ambient, diffuse, specular in [0,1], specular power >= 0) and all numbers are finite.
  *
  * Opacity is Slicer's 2D convention: opacity(s, |grad s|) = scalarOpacity(s) * gradientOpacity(|grad s|), per
- * scalarOpacityUnitDistance millimetres. */
+ * scalarOpacityUnitDistance millimetres (the classification step of thesis sec. 2.3.1.2, transfer functions as in
+ * sec. 2.4). \sa Classification, FocusContextColors, SlotClassifications */
 class TransferFunction
 {
 public:

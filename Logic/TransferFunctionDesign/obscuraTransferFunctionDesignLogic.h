@@ -49,7 +49,8 @@ ParseDivergence(const std::string & text, const std::string & origin);
 GradientModel
 ParseGradientModel(const std::string & text, const std::string & origin);
 
-/** \brief One automatic transfer-function design (thesis ch. 8) as a host asks for it. */
+/** \brief One automatic transfer-function design (thesis ch. 8, M. Ruiz 2011) as a host asks for it. Lengths in mm.
+ * \sa CheckDesignJob, PrepareDesign, RunTransferFunctionDesign */
 struct TransferFunctionDesignJob
 {
   std::string               volume, series, output;
@@ -94,8 +95,9 @@ struct TransferFunctionDesignJob
   DeviceChoice device;
 };
 
-/** \brief A prepared design problem: volume, bins, slots, target and the objective, for the module, tests and
- * benchmarks. Slot 0 is the context (`*`), slot s > 0 the s-th listed segment. */
+/** \brief A prepared design problem (thesis sec. 8.4.1): volume, bins, slots, target and the objective, for the
+ * module, tests and benchmarks. Slot 0 is the context (`*`), slot s > 0 the s-th listed segment.
+ * \sa PrepareDesign, OptimiseDesign */
 struct TransferFunctionDesign
 {
   VolumeType::Pointer         volume, gradient;
@@ -124,7 +126,7 @@ struct TransferFunctionDesign
   operator=(const TransferFunctionDesign &) = delete;
 };
 
-/** \brief The background bins (issue 13: the background is not a tissue): 1 for each bin of the context slot
+/** \brief The background bins (the background is not a tissue): 1 for each bin of the context slot
  * (slot 0) whose intensity centre lies in `background`, or whose interval holds all of it (a range narrower than
  * a bin, such as air at one value in coarse bins), else 0 (none for an empty range).
  *
@@ -147,7 +149,7 @@ FocusBins(const BinLayout & layout, const std::vector<double> & slotImportance, 
  * trilinear sample has it as nearest voxel; a smaller focus is sampled only in mixture with its context. */
 constexpr double kMinimumFocusVoxels = 27.0;
 
-/** \brief The focus-share solve (issue 13, item 3): the ratio w_f / w_c = s C / ((1 - s) F) of the weight of the
+/** \brief The focus-share solve: the ratio w_f / w_c = s C / ((1 - s) F) of the weight of the
  * focus bins to that of the context bins that gives the focus the share `share` of all target mass, F and C being
  * the target masses of focus and context before it. One common factor per group keeps the target's shape within
  * the focus and within the context: explicit importances (--segments Name=w) keep their ratios, and focusShare
@@ -172,9 +174,14 @@ constexpr double kRampMaximumOpacity = 0.05;
 /** Viewpoint sets: 6 (the axes), 20 (icosahedron face centres), 12, 42, 162, 642 (subdivided icosahedron). */
 std::vector<glm::dvec3>
 DesignViewpoints(int count);
-/** Loads and prepares everything but the optimisation (the volume is read unless `volume` is given; the mask is
- * read from job.mask unless `segmentation` is given, job.mask then only naming it in messages). The importance
- * is 0 on the background bins (BackgroundBins) and on bins no sample of the viewpoints falls in (at this ray
+/** Throws obscura::Error naming the parameter for a job number out of its range (beta, threshold, iterations,
+ * bins, viewpoint, spacings, focus share, opacity scale) or segment importance without a mask: the checks that
+ * need no volume, run first by PrepareDesign and RunTransferFunctionDesign. */
+void
+CheckDesignJob(const TransferFunctionDesignJob & job);
+/** Loads and prepares everything but the optimisation (thesis sec. 8.4.1) (the volume is read unless `volume` is given;
+ * the mask is read from job.mask unless `segmentation` is given, job.mask then only naming it in messages). The
+ * importance is 0 on the background bins (BackgroundBins) and on bins no sample of the viewpoints falls in (at this ray
  * spacing and sample distance they can never be seen, like an empty bin); the focus share, if asked, is solved
  * on what remains. */
 std::unique_ptr<TransferFunctionDesign>
@@ -218,11 +225,11 @@ LabelMapType::Pointer
 SlotMap(const TransferFunctionDesign & d);
 
 /** Mean luminance over the object the opacity scale asks the design's render to reach, as a fraction of the
- * appearance's render: the bar of issue 13 (0.7) with a margin for other image sizes and views. */
+ * appearance's render: the acceptance bar (0.7, see the README) with a margin for other image sizes and views. */
 constexpr double kLegibleLuminanceRatio = 0.75;
 /** Largest opacity scale searched. */
 constexpr double kMaximumOpacityScale = 256.0;
-/** \brief The overall opacity level of a design (issue 13, item 8). */
+/** \brief The overall opacity level of a design. \sa LegibleOpacityScale */
 struct OpacityScale
 {
   double scale = 1.0;           ///< k of ScaleOpacities

@@ -302,12 +302,13 @@ TransferFunctionObjective::ViewpointDistributions(const std::vector<double> & al
   return out;
 }
 
-TransferFunctionOptimizer::Result
-TransferFunctionOptimizer::Run(const TransferFunctionObjective & objective, std::vector<double> alpha,
-                               const std::function<void(const Iteration &)> & observer) const
+namespace
 {
-  const Options &   o = m_Options;
-  const std::size_t n = alpha.size();
+/** Throws obscura::Error for a step growth below 1 or not finite, a negative stall window, or pinned flags that are
+ * not one per bin of the `n`. */
+void
+CheckOptions(const TransferFunctionOptimizer::Options & o, std::size_t n)
+{
   if (!(o.stepGrowth >= 1.0) || !std::isfinite(o.stepGrowth))
     throw Error("transfer function optimiser",
                 "step growth must be a finite number >= 1, not " + std::to_string(o.stepGrowth));
@@ -317,7 +318,57 @@ TransferFunctionOptimizer::Run(const TransferFunctionObjective & objective, std:
   if (!o.pinned.empty() && o.pinned.size() != n)
     throw Error("transfer function optimiser",
                 std::to_string(o.pinned.size()) + " pinned flags for " + std::to_string(n) + " bins");
-  auto pinned = [&](std::size_t i) { return !o.pinned.empty() && o.pinned[i]; };
+}
+
+/** One descent step of every bin that is reached, has a gradient and is not pinned; each bin's eta halved on a sign
+ * change of its gradient, grown while it keeps its sign. False when no opacity changed.
+ *
+ * The step of bin i, s_i = eta_i * alpha_i (1 - p_i) / (p_i / alpha_i) (times D / max(p_i, q_i) for the Euclidean
+ * distance), undoes the gradient's own scale: the first move of a bin is -eta_i alpha_i (log2(p_i / q_i) - D), the
+ * change that would put p_i on q_i if the transparencies in front stayed as they are. alpha_i is floored at
+ * kStepOpacityFloor so a bin at 0 can leave it. */
+bool
+StepOpacities(const TransferFunctionOptimizer::Options & o, const TransferFunctionObjective::Value & current,
+              const std::vector<double> & q, bool euclidean, std::vector<double> & alpha, std::vector<double> & eta,
+              std::vector<double> & previous)
+{
+  const std::size_t n = alpha.size();
+  auto              pinned = [&](std::size_t i) { return !o.pinned.empty() && o.pinned[i]; };
+  double            E = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    E += alpha[i] * current.coverage[i];
+  if (!(E > 0.0))
+    E = 1.0;
+  bool moved = false;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const double g = current.gradient[i];
+    if (g == 0.0 || !(current.coverage[i] > 0.0) || pinned(i))
+      continue;
+    if (g * previous[i] < 0.0)
+      eta[i] *= 0.5; // passed this bin's minimum
+    else if (g * previous[i] > 0.0)
+      eta[i] = std::min(eta[i] * o.stepGrowth, 1.0); // at most the model's full correction
+    previous[i] = g;
+    const double p = current.p[i], r = current.coverage[i] / E;
+    double       s = eta[i] * std::max(alpha[i], kStepOpacityFloor) * std::max(1.0 - p, 1e-12) / r;
+    if (euclidean)
+      s *= current.divergence / std::max(std::max(p, q[i]), 1e-12);
+    const double a = std::clamp(alpha[i] - s * g, 0.0, kMaximumOpacity);
+    moved |= a != alpha[i];
+    alpha[i] = a;
+  }
+  return moved;
+}
+} // namespace
+
+TransferFunctionOptimizer::Result
+TransferFunctionOptimizer::Run(const TransferFunctionObjective & objective, std::vector<double> alpha,
+                               const std::function<void(const Iteration &)> & observer) const
+{
+  const Options &   o = m_Options;
+  const std::size_t n = alpha.size();
+  CheckOptions(o, n);
   for (double & a : alpha)
     a = std::clamp(std::isfinite(a) ? a : 0.0, 0.0, kMaximumOpacity);
   const auto t0 = std::chrono::steady_clock::now();
@@ -353,35 +404,7 @@ TransferFunctionOptimizer::Run(const TransferFunctionObjective & objective, std:
   res.stopReason = "iteration cap";
   for (int it = 1; it <= o.maxIterations; ++it)
   {
-    // The step of bin i, s_i = eta_i * alpha_i (1 - p_i) / (p_i / alpha_i) (times D / max(p_i, q_i) for the
-    // Euclidean distance), undoes the gradient's own scale: the first move of a bin is
-    // -eta_i alpha_i (log2(p_i / q_i) - D), the change that would put p_i on q_i if the transparencies in front
-    // stayed as they are. alpha_i is floored at kStepOpacityFloor so a bin at 0 can leave it.
-    double E = 0.0;
-    for (std::size_t i = 0; i < n; ++i)
-      E += alpha[i] * current.coverage[i];
-    if (!(E > 0.0))
-      E = 1.0;
-    bool moved = false;
-    for (std::size_t i = 0; i < n; ++i)
-    {
-      const double g = current.gradient[i];
-      if (g == 0.0 || !(current.coverage[i] > 0.0) || pinned(i))
-        continue;
-      if (g * previous[i] < 0.0)
-        eta[i] *= 0.5; // passed this bin's minimum
-      else if (g * previous[i] > 0.0)
-        eta[i] = std::min(eta[i] * o.stepGrowth, 1.0); // at most the model's full correction
-      previous[i] = g;
-      const double p = current.p[i], r = current.coverage[i] / E;
-      double       s = eta[i] * std::max(alpha[i], kStepOpacityFloor) * std::max(1.0 - p, 1e-12) / r;
-      if (euclidean)
-        s *= current.divergence / std::max(std::max(p, q[i]), 1e-12);
-      const double a = std::clamp(alpha[i] - s * g, 0.0, kMaximumOpacity);
-      moved |= a != alpha[i];
-      alpha[i] = a;
-    }
-    if (!moved)
+    if (!StepOpacities(o, current, q, euclidean, alpha, eta, previous))
     {
       res.stopReason = "no opacity can change";
       break;

@@ -179,9 +179,9 @@ public:
     int    maxIterations = 100;
     double initialStep = 0.5; ///< eta: the fraction of the model's exact correction taken at first
     double stepGrowth = 1.2;  ///< eta grows while the bin's gradient keeps its sign, up to 1; 1 = fixed eta
-    /** A worse iteration goes back to the best with eta halved. Off: it did not earn its place (ch2bet + aal: the
-     * same divergence at the 42-viewpoint reference in 59 iterations, not 53; CT_AVM and beta = 0.5: never changes
-     * the result), and the thesis keeps the best without going back to it. */
+    /** A worse iteration goes back to the best with eta halved. Off: it converged no faster in the optimiser
+     * benchmark (`optimiser_extras`, README: where Obscura departs from the thesis), and the thesis keeps the best
+     * without going back to it. */
     bool restart = false;
     int  stallWindow = 5; ///< beta > 0: stop after this many iterations gaining < threshold; 0 = never
     /** Per bin, 1 = held at its starting opacity (a design's background bins, at 0); empty pins nothing, else one
