@@ -3,7 +3,9 @@
 #define obscuraScene_h
 #include "obscuraBackground.h"
 #include "obscuraCudaDevice.h"
-#include "obscuraStageRunner.h"
+#include "obscuraEnumNames.h"
+#include "obscuraStageGraph.h"
+#include "obscuraVolumeRenderer.h"
 #include <glm/vec3.hpp>
 #include "itkCovariantVector.h"
 #include "itkImage.h"
@@ -39,6 +41,46 @@ constexpr int kTurntableBestViewpoints = 12;
  * (PNG of the focus measures: covered focus green, hidden focus red, context grey, fog blue). */
 struct Scene
 {
+  /// How the focus of maskFocus or of a slot map lets the context through (see focusContext).
+  enum class FocusContext
+  {
+    Cutaway,
+    Uniform
+  };
+  /// What the camera frames (see framing).
+  enum class Framing
+  {
+    Object,
+    Volume
+  };
+  /// Where a turntable starts (see turntableStart).
+  enum class TurntableStart
+  {
+    Best,
+    View
+  };
+  /// How the ambient volume lights the image (see ambientMode).
+  enum class AmbientMode
+  {
+    Scale,
+    Additive,
+    Only,
+    Obscurance
+  };
+  enum class Projection
+  {
+    Parallel,
+    Perspective
+  };
+  /// The entries of a scene file's "effects" list.
+  enum class Effect
+  {
+    Shading,
+    NoShading,
+    Mip,
+    MaskFocus
+  };
+
   std::string name = "scene";
   std::string volume;   ///< volume file or DICOM study (directory or DICOMDIR)
   std::string series;   ///< DICOM series UID; empty picks the largest 3D series
@@ -49,28 +91,28 @@ struct Scene
   int                       viewpoints = 42; ///< size of the viewpoint sphere the camera sits on
   int                       viewpoint = 0;   ///< index on that sphere
   std::optional<glm::dvec3> direction;       ///< overrides the sphere viewpoint
-  bool                      perspective = false;
+  Projection                projection = Projection::Parallel;
 
   int                 width = 512, height = 512;
   double              sampleDistance = 0.0; ///< mm; 0: half the smallest spacing
   glm::dvec3          background{ 0.0 };
-  std::optional<bool> shading; ///< unset: the transfer function's shade flag
-  bool                mip = false;
+  std::optional<bool> shading;                      ///< unset: the transfer function's shade flag
+  BlendMode           blend = BlendMode::Composite; ///< the effect "mip": maximum-intensity projection
   bool                maskFocus = false;
   double              contextOpacity = 0.15;
   /** The focus of maskFocus or of a slot map: "cutaway" lets the context in front of the focus build up at most
    * contextOpacity on the focus' projected silhouette (rising to the full context over a margin around it) and keeps
    * it elsewhere (RenderSettings::FocusContext); "uniform" (maskFocus only) scales every context voxel's opacity. */
-  std::string focusContext = "cutaway";
-  bool        focusColors = true; ///< maskFocus: focus segments in their table colours, the context a grey ramp
+  FocusContext focusContext = FocusContext::Cutaway;
+  bool         focusColors = true; ///< maskFocus: focus segments in their table colours, the context a grey ramp
   /** The focus when there is no mask: intensity ranges "lo:hi,lo:hi" (e.g. contrast-filled vessels). */
   std::string focusRanges;
   /** A slot per voxel (0 context, s > 0 the s-th segment of a designed transfer function): the transfer function is
    * then read on the augmented axis, slot s at value + s * span (thesis sec. 8.4.1.2), and each sample is
    * classified by its nearest voxel's slot, so segment borders do not mix slots. */
   std::string slotMap;
-  std::string framing = "object"; ///< "object" or "volume"
-  double      zoom = 1.0;         ///< > 1 magnifies the framed box
+  Framing     framing = Framing::Object; ///< "object" or "volume"
+  double      zoom = 1.0;                ///< > 1 magnifies the framed box
   /** Frames of a turntable (outputs.turntable): the camera turned about the patient's vertical (superior) axis
    * through the framed object, from the scene's view direction, one scale for every frame (a view within 30
    * degrees of that axis turns about the picture's vertical instead: it would only spin); 0: none, else 2..360. */
@@ -78,14 +120,14 @@ struct Scene
   /** Where the turntable starts: "best", the best view (the lowest viewpoint mutual information, thesis sec. 3.3,
    * over kTurntableBestViewpoints viewpoints at a ray spacing of two voxels; the still image is rendered from it
    * too), or "view", the scene's view direction (viewpoint or direction). */
-  std::string turntableStart = "best";
+  TurntableStart turntableStart = TurntableStart::Best;
   /** The background's intensity range (not a tissue: it is excluded from the object); unset: detected
    * (DetectBackground); an empty range: no background. */
   std::optional<IntensityRange> backgroundRange;
   std::string                   ambientVolume;
   /** How the ambient volume lights the image: "scale" (it scales the ambient coefficient), "additive" (thesis eq.
    * 3.7, weight ambientWeight) or "only" (eq. 3.6: ambient lighting alone, no diffuse or specular). */
-  std::string ambientMode = "scale";
+  AmbientMode ambientMode = AmbientMode::Scale;
   double      ambientWeight = 0.5;
   /** Obscurance remap (thesis sec. 5.5.1): ambient values below low become 0, above high 1. "obscurance" is the
    * ambientMode of eq. 5.5: (k_d N.L C + k_s (N.H)^n) O. */
@@ -100,8 +142,14 @@ struct Scene
    * opacity: eq. 7.5 on |ΔD| normalised to [0, 1]; stipple: eq. 7.6 on the same normalised |ΔD|. */
   struct Importance
   {
+    enum class Color
+    {
+      None,
+      Raw,
+      Absolute
+    };
     std::string volume;
-    std::string color = "none";
+    Color       color = Color::None;
     double      lambda = 0.0;
     bool        opacity = false;
     double      tl = 1.0, th = 1.0, kl = 1.0, kh = 1.0;
@@ -114,7 +162,7 @@ struct Scene
     bool
     Used() const
     {
-      return color != "none" || opacity || stipple;
+      return color != Color::None || opacity || stipple;
     }
   } importance;
 
@@ -141,6 +189,55 @@ struct Scene
   Validate(const std::string & origin) const;
 };
 
+template <>
+struct EnumNames<Scene::FocusContext>
+{
+  static constexpr EnumName<Scene::FocusContext> entries[] = { { Scene::FocusContext::Cutaway, "cutaway" },
+                                                               { Scene::FocusContext::Uniform, "uniform" } };
+};
+template <>
+struct EnumNames<Scene::Framing>
+{
+  static constexpr EnumName<Scene::Framing> entries[] = { { Scene::Framing::Object, "object" },
+                                                          { Scene::Framing::Volume, "volume" } };
+};
+template <>
+struct EnumNames<Scene::TurntableStart>
+{
+  static constexpr EnumName<Scene::TurntableStart> entries[] = { { Scene::TurntableStart::Best, "best" },
+                                                                 { Scene::TurntableStart::View, "view" } };
+};
+template <>
+struct EnumNames<Scene::AmbientMode>
+{
+  static constexpr EnumName<Scene::AmbientMode> entries[] = { { Scene::AmbientMode::Scale, "scale" },
+                                                              { Scene::AmbientMode::Additive, "additive" },
+                                                              { Scene::AmbientMode::Only, "only" },
+                                                              { Scene::AmbientMode::Obscurance, "obscurance" } };
+};
+template <>
+struct EnumNames<Scene::Projection>
+{
+  static constexpr EnumName<Scene::Projection> entries[] = { { Scene::Projection::Parallel, "parallel" },
+                                                             { Scene::Projection::Perspective, "perspective" } };
+};
+template <>
+struct EnumNames<Scene::Effect>
+{
+  static constexpr EnumName<Scene::Effect> entries[] = { { Scene::Effect::Shading, "shading" },
+                                                         { Scene::Effect::NoShading, "noShading" },
+                                                         { Scene::Effect::Mip, "mip" },
+                                                         { Scene::Effect::MaskFocus, "maskFocus" } };
+};
+template <>
+struct EnumNames<Scene::Importance::Color>
+{
+  static constexpr EnumName<Scene::Importance::Color> entries[] = { { Scene::Importance::Color::None, "none" },
+                                                                    { Scene::Importance::Color::Raw, "raw" },
+                                                                    { Scene::Importance::Color::Absolute,
+                                                                      "absolute" } };
+};
+
 /** The focus intensity ranges as a user writes them, "lo:hi,lo:hi" (ParseIntensityRange each); throws
  * obscura::Error naming `origin` otherwise. */
 std::vector<IntensityRange>
@@ -151,9 +248,68 @@ FocusRanges(const std::string & text, const std::string & origin);
 Scene
 ReadScene(const std::string & path, const std::string & outputDirectory = "");
 
-/** \brief The planner: turns a scene into the minimal list of computations. A stage runs only when a requested
- * output or effect needs it (no ambient volume read without the ambient effect, no gradients for an unshaded
- * scene with a 1D transfer function, no visibility pass without a visibility output, no mask without a use). */
+/** \brief What the stages of a scene consume and produce (StageGraph's artefacts): the inputs read, what is derived
+ * from them, and the outputs (Image, Visibility, ViewpointSphere).
+ * \sa SceneStageGraph */
+enum class SceneArtefact
+{
+  Volume,
+  Classification,
+  Mask,
+  SlotMap,
+  Background,
+  AmbientVolume,
+  OpacityModulation,
+  ImportanceVolume,
+  SaliencyVolume,
+  Gradient,
+  GradientMagnitude,
+  BestView,
+  Visibility,
+  Image,
+  ViewpointSphere
+};
+template <>
+struct EnumNames<SceneArtefact>
+{
+  static constexpr EnumName<SceneArtefact> entries[] = { { SceneArtefact::Volume, "volume" },
+                                                         { SceneArtefact::Classification, "classification" },
+                                                         { SceneArtefact::Mask, "mask" },
+                                                         { SceneArtefact::SlotMap, "slot map" },
+                                                         { SceneArtefact::Background, "background" },
+                                                         { SceneArtefact::AmbientVolume, "ambient volume" },
+                                                         { SceneArtefact::OpacityModulation, "opacity modulation" },
+                                                         { SceneArtefact::ImportanceVolume, "importance volume" },
+                                                         { SceneArtefact::SaliencyVolume, "saliency volume" },
+                                                         { SceneArtefact::Gradient, "gradient" },
+                                                         { SceneArtefact::GradientMagnitude, "gradient magnitude" },
+                                                         { SceneArtefact::BestView, "best view" },
+                                                         { SceneArtefact::Visibility, "visibility" },
+                                                         { SceneArtefact::Image, "image" },
+                                                         { SceneArtefact::ViewpointSphere, "viewpoint sphere" } };
+};
+inline std::string
+ArtefactName(SceneArtefact a)
+{
+  return NameOf(a);
+}
+
+/** \brief The stages of a scene, declared from its settings: what each consumes depends on the effects asked for
+ * (the render consumes the mask only for maskFocus, the gradient only when it is shaded or the transfer function
+ * has gradient opacity, ...). `transferFunctionUsesGradient`: the scene's function has gradient opacity. The
+ * stages have no bodies (RunScene gives them theirs).
+ * \sa PlanScene, StageGraph */
+StageGraph<SceneArtefact>
+SceneStageGraph(const Scene & scene, bool transferFunctionUsesGradient);
+
+/** The artefacts a scene asks for: the volume (every run reads it) and each requested output's artefact. */
+std::vector<SceneArtefact>
+SceneRequests(const Scene & scene);
+
+/** \brief The planner: the scene's stages (SceneStageGraph), each run only when a requested output needs it,
+ * directly or through a stage that runs (no ambient volume read without the ambient effect, no gradients for an
+ * unshaded scene with a 1D transfer function, no visibility pass without a visibility output, no mask without a
+ * use). */
 std::vector<PlannedStage>
 PlanScene(const Scene & scene, bool transferFunctionUsesGradient);
 

@@ -14,6 +14,71 @@
 
 namespace obscura
 {
+/** What a session computes besides its renders (Session::outputs); the names are the session file's. */
+enum class SessionOutput
+{
+  VomiAO,
+  ViewpointMeasures,
+  Obscurance,
+  ColorBleeding,
+  Saliency,
+  VolumetricAO,
+  AOGradient,
+  SpatialImportance,
+  DesignedTransferFunction,
+  ExplodedView
+};
+template <>
+struct EnumNames<SessionOutput>
+{
+  static constexpr EnumName<SessionOutput> entries[] = { { SessionOutput::VomiAO, "vomiAO" },
+                                                         { SessionOutput::ViewpointMeasures, "viewpointMeasures" },
+                                                         { SessionOutput::Obscurance, "obscurance" },
+                                                         { SessionOutput::ColorBleeding, "colorBleeding" },
+                                                         { SessionOutput::Saliency, "saliency" },
+                                                         { SessionOutput::VolumetricAO, "volumetricAO" },
+                                                         { SessionOutput::AOGradient, "aoGradient" },
+                                                         { SessionOutput::SpatialImportance, "spatialImportance" },
+                                                         { SessionOutput::DesignedTransferFunction,
+                                                           "designedTransferFunction" },
+                                                         { SessionOutput::ExplodedView, "explodedView" } };
+};
+
+/** The effect of a session render (Session::Render); the names are the session file's. */
+enum class RenderEffect
+{
+  Shaded,
+  MaskFocus,
+  VomiAO,
+  Obscurance,
+  Saliency,
+  VolumetricAO,
+  AOGradient,
+  ImportanceColor,
+  ImportanceOpacity,
+  Stipple,
+  StippleOpacity,
+  DesignedTF,
+  Exploded
+};
+template <>
+struct EnumNames<RenderEffect>
+{
+  static constexpr EnumName<RenderEffect> entries[] = { { RenderEffect::Shaded, "shaded" },
+                                                        { RenderEffect::MaskFocus, "maskFocus" },
+                                                        { RenderEffect::VomiAO, "vomiAO" },
+                                                        { RenderEffect::Obscurance, "obscurance" },
+                                                        { RenderEffect::Saliency, "saliency" },
+                                                        { RenderEffect::VolumetricAO, "volumetricAO" },
+                                                        { RenderEffect::AOGradient, "aoGradient" },
+                                                        { RenderEffect::ImportanceColor, "importanceColor" },
+                                                        { RenderEffect::ImportanceOpacity, "importanceOpacity" },
+                                                        { RenderEffect::Stipple, "stipple" },
+                                                        { RenderEffect::StippleOpacity, "stippleOpacity" },
+                                                        { RenderEffect::DesignedTF, "designedTF" },
+                                                        { RenderEffect::Exploded, "exploded" } };
+};
+
 /** \brief A study session: one volume (and atlas), the thesis' techniques a user wants to see, and the renders that
  * show them. What `./obscura demo` runs.
  *
@@ -32,7 +97,7 @@ struct Session
   std::string               volume, series, mask, segments, transferFunction = "MR-Brain";
   std::string               modality; ///< DICOM's Modality for the "auto" choice (a DICOM study's own when empty)
   double                    contextOpacity = 0.2;
-  std::string               focusContext = "cutaway"; ///< maskFocus renders: cutaway or uniform (Scene)
+  Scene::FocusContext       focusContext = Scene::FocusContext::Cutaway; ///< maskFocus renders (Scene)
   int                       viewpoints = 42;
   double                    raySpacing = 0.0;             ///< visibility rays, mm; 0: the smallest spacing
   ComputeDevice             device = ComputeDevice::Auto; ///< where the stages with a CUDA kernel run (Scene::device)
@@ -79,11 +144,12 @@ struct Session
     SlabStrategy strategy = SlabStrategy::TopDown;
     int          slabs = 6, viewpoints = 42;
   } exploded;
-  std::vector<std::string> outputs;
+  std::vector<SessionOutput> outputs;
   struct Render
   {
-    std::string name, effect;
-    int         turntable = 0; ///< frames of a turntable of this render (Scene::turntable); 0: none
+    std::string  name;
+    RenderEffect effect = RenderEffect::Shaded;
+    int          turntable = 0; ///< frames of a turntable of this render (Scene::turntable); 0: none
   };
   std::vector<Render> renders;
   /** Renders and settings this study cannot have (e.g. mask renders without a mask), each with the reason the
@@ -113,8 +179,57 @@ Session
 StudySession(Session session, const std::string & volume, const std::string & series, const std::string & mask,
              const std::string & segments, const std::string & transferFunction = "");
 
-/** \brief The session's planner: the stages a session runs (read volume, the chapters its outputs and renders
- * need, one stage per render), each with why it runs or is left out. */
+/** \brief What the stages of a session consume and produce (StageGraph's artefacts): the volume (read with its
+ * mask and classification), each of the outputs, and each render by its name.
+ * \sa SessionStageGraph */
+struct SessionArtefact
+{
+  enum class Kind
+  {
+    Volume,
+    Output,
+    Render
+  };
+  Kind          kind = Kind::Volume;
+  SessionOutput output = SessionOutput::VomiAO; ///< Kind::Output: which
+  std::string   render;                         ///< Kind::Render: the render's name
+
+  static SessionArtefact
+  Volume()
+  {
+    return {};
+  }
+  static SessionArtefact
+  Of(SessionOutput o)
+  {
+    return { Kind::Output, o, "" };
+  }
+  static SessionArtefact
+  RenderNamed(const std::string & name)
+  {
+    return { Kind::Render, SessionOutput::VomiAO, name };
+  }
+  bool
+  operator<(const SessionArtefact & other) const;
+  bool
+  operator==(const SessionArtefact & other) const;
+};
+std::string
+ArtefactName(const SessionArtefact & a);
+
+/** \brief The stages of a session: read volume, one stage per chapter (producing its outputs), one per render
+ * (consuming what its effect shows) and, never run, the renders and settings the study cannot have
+ * (Session::leftOut). The stages have no bodies (RunSession gives them theirs).
+ * \sa PlanSession, StageGraph */
+StageGraph<SessionArtefact>
+SessionStageGraph(const Session & session);
+
+/** The artefacts a session asks for: the volume, its outputs and its renders. */
+std::vector<SessionArtefact>
+SessionRequests(const Session & session);
+
+/** \brief The session's planner: the stages of SessionStageGraph, each run only when an output or render asked
+ * for needs it, with why it runs or is left out. */
 std::vector<PlannedStage>
 PlanSession(const Session & session);
 

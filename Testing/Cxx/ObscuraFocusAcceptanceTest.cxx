@@ -53,8 +53,8 @@ DemoFocusSession(const std::string & volume)
 {
   Session s = ReadSession(obscura_test::kResourcesDir + "/Scenes/demo.json");
   s.volume = volume;
-  s.outputs = { "viewpointMeasures", "designedTransferFunction" };
-  s.renders = { { "focus", "maskFocus" }, { "designed", "designedTF" } };
+  s.outputs = { SessionOutput::ViewpointMeasures, SessionOutput::DesignedTransferFunction };
+  s.renders = { { "focus", RenderEffect::MaskFocus }, { "designed", RenderEffect::DesignedTF } };
   return s;
 }
 void

@@ -85,7 +85,7 @@ TEST(ScenePlanner, EachOutputOrEffectAddsOnlyItsStages)
   shaded.shading = true;
   EXPECT_TRUE(Runs(PlanScene(shaded, false), "gradient"));
   Scene mip = shaded;
-  mip.mip = true; // MIP is never shaded
+  mip.blend = BlendMode::MaximumIntensity; // MIP is never shaded
   EXPECT_FALSE(Runs(PlanScene(mip, false), "gradient"));
   EXPECT_TRUE(Runs(PlanScene(RenderOnly(), true), "gradient")); // gradient opacity needs the gradient
 
@@ -130,11 +130,11 @@ TEST(SceneFile, IllustrativeEffectsAreRead)
                    "opacity": {"tl": 0.5, "th": 0.9, "kl": 2, "kh": 3}, "stipple": {"threshold": 0.8, "density": 2, "seed": 9}},
     "saliency": {"volume": "s.nrrd", "threshold": 0.3, "gain": 2}})";
   const Scene s = ReadScene(path);
-  EXPECT_EQ(s.ambientMode, "obscurance");
+  EXPECT_EQ(s.ambientMode, Scene::AmbientMode::Obscurance);
   EXPECT_EQ(s.ambientLow, 0.4);
   EXPECT_EQ(s.ambientHigh, 0.6);
   EXPECT_EQ(s.importance.volume, f.dir + "/dd.nrrd");
-  EXPECT_EQ(s.importance.color, "absolute");
+  EXPECT_EQ(s.importance.color, Scene::Importance::Color::Absolute);
   EXPECT_EQ(s.importance.lambda, -5.0);
   EXPECT_TRUE(s.importance.opacity);
   EXPECT_EQ(s.importance.tl, 0.5);
@@ -151,12 +151,6 @@ TEST(SceneFile, IllustrativeEffectsAreRead)
   bad = s;
   bad.importance.volume.clear(); // effects without their volume
   EXPECT_ONE_LINE_ERROR(bad.Validate("x"));
-  bad = s;
-  bad.importance.color = "loud";
-  EXPECT_ONE_LINE_ERROR(bad.Validate("x"));
-  bad = s;
-  bad.turntableStart = "first"; // best or view
-  EXPECT_NE(obscura_test::ErrorOf([&] { bad.Validate("x"); }).find("turntableStart"), std::string::npos);
 
   // The data-driven settings: ambientHigh "auto" (low 0 only) and a stipple coverage in (0, 1).
   std::ofstream(path) << R"({"volume": "a.nrrd", "ambientVolume": "o.nrrd", "ambientMode": "obscurance",
@@ -303,7 +297,7 @@ TEST(SceneRun, ObjectFramingMakesTheVisibleObjectSpanTheImage)
   // spans kFramingFill of the image within a pixel.
   EXPECT_GE(std::min(ox, oy), 0.70);
   EXPECT_LE(std::max(ox, oy), kFramingFill + 1.5 / 96);
-  s.framing = "volume";
+  s.framing = Scene::Framing::Volume;
   s.outputs.image = f.dir + "/volume.png";
   const SceneReport volume = RunScene(s);
   EXPECT_EQ(Result(volume, "framing"), "volume");
@@ -327,7 +321,8 @@ TEST(SceneRun, FocusMeasuresAndTheCoverageMapAreReported)
   s.maskFocus = true;
   s.width = s.height = 64;
   s.direction = glm::dvec3(0, 0, 1);
-  s.framing = "volume"; // so that pixels lie outside the object (framed on it, its margin fills the image)
+  s.framing =
+    Scene::Framing::Volume; // so that pixels lie outside the object (framed on it, its margin fills the image)
   s.outputs.image = f.dir + "/focus.png";
   s.outputs.coverageMap = f.dir + "/coverage.png";
   const SceneReport r = RunScene(s);
@@ -344,7 +339,7 @@ TEST(SceneRun, FocusMeasuresAndTheCoverageMapAreReported)
   EXPECT_EQ(w, 64);
   EXPECT_EQ(h, 64);
   // A MIP has no compositing to measure.
-  s.mip = true;
+  s.blend = BlendMode::MaximumIntensity;
   EXPECT_ONE_LINE_ERROR(RunScene(s));
 }
 
@@ -386,12 +381,6 @@ TEST(SceneRun, ASlotMapThatDoesNotFitIsAnErrorAndLeavesNothing)
 TEST(SceneRun, FocusContextFramingAndBackgroundSettingsAreChecked)
 {
   Scene s = RenderOnly();
-  s.focusContext = "ghost";
-  EXPECT_ONE_LINE_ERROR(s.Validate("t"));
-  s = RenderOnly();
-  s.framing = "sphere";
-  EXPECT_ONE_LINE_ERROR(s.Validate("t"));
-  s = RenderOnly();
   s.zoom = 0.0;
   EXPECT_ONE_LINE_ERROR(s.Validate("t"));
   s = RenderOnly();
@@ -543,6 +532,27 @@ TEST(SceneFile, BadScenesAreOneLineErrorsNamingTheFile)
       EXPECT_EQ(m.find('\n'), std::string::npos) << m;
     }
   }
+  // A choice with a name none of its values has: the file, the option, every value and the bad name, one line.
+  const std::pair<const char *, const char *> choices[] = {
+    { R"({"volume": "a.nrrd", "ambientMode": "bright"})",
+      "ambientMode must be scale, additive, only or obscurance, not 'bright'" },
+    { R"({"volume": "a.nrrd", "camera": {"framing": "sphere"}})", "framing must be object or volume, not 'sphere'" },
+    { R"({"volume": "a.nrrd", "camera": {"turntableStart": "first"}})",
+      "turntableStart must be best or view, not 'first'" },
+    { R"({"volume": "a.nrrd", "camera": {"projection": "fisheye"}})",
+      "projection must be parallel or perspective, not 'fisheye'" },
+    { R"({"volume": "a.nrrd", "mask": {"path": "m.nrrd", "focusContext": "ghost"}})",
+      "focusContext must be cutaway or uniform, not 'ghost'" },
+    { R"({"volume": "a.nrrd", "importance": {"volume": "d.nrrd", "color": "loud"}})",
+      "importance color must be none, raw or absolute, not 'loud'" },
+    { R"({"volume": "a.nrrd", "effects": ["sparkle"]})",
+      "effects must be shading, noShading, mip or maskFocus, not 'sparkle'" }
+  };
+  for (const auto & [text, message] : choices)
+  {
+    std::ofstream(path) << text;
+    EXPECT_EQ(obscura_test::ErrorOf([&] { ReadScene(path); }), path + ": " + message) << text;
+  }
 }
 
 TEST(VTKConversions, ImageRoundTripKeepsGeometryAndValues)
@@ -648,7 +658,7 @@ TEST(SceneRun, DataDrivenObscuranceHighRendersAsItsExplicitValue)
   s.direction = glm::dvec3(0, 0, 1);
   s.shading = true;
   s.ambientVolume = ambient;
-  s.ambientMode = "obscurance";
+  s.ambientMode = Scene::AmbientMode::Obscurance;
   s.ambientHighFromSurface = true;
   s.outputs.image = f.dir + "/auto.png";
   const double       high = std::stod(Result(RunScene(s), "ambientHigh"));

@@ -6,6 +6,7 @@
  * computes only what that image needs. */
 #include "ObscuraRenderDescription.h"
 #include "obscuraModule.h"
+#include "obscuraOptionNames.h"
 #include "obscuraScene.h"
 
 int
@@ -27,12 +28,13 @@ main(int argc, char ** argv)
   module.Bind("viewpoints", scene.viewpoints)->check(CLI::IsMember({ 12, 42, 162, 642, 2562 }));
   module.Bind("viewpoint", scene.viewpoint);
   module.Bind("direction", direction)->expected(3);
-  module.Bind("projection", projection)->check(CLI::IsMember({ "parallel", "perspective" }));
+  module.Bind("projection", projection)->check(CLI::IsMember(obscura::NamesOf<obscura::Scene::Projection>()));
   module.Bind("sampleDistance", scene.sampleDistance)->check(CLI::NonNegativeNumber);
-  module.Bind("blend", blend)->check(CLI::IsMember({ "composite", "mip" }));
+  module.Bind("blend", blend)->check(CLI::IsMember(obscura::NamesOf<obscura::BlendMode>()));
   module.Bind("background", background);
   module.Bind("ambient", scene.ambientVolume);
-  module.Bind("ambientMode", scene.ambientMode)->check(CLI::IsMember({ "scale", "additive", "only", "obscurance" }));
+  std::string ambientMode, focusContext, framing, turntableStart, importanceColor;
+  module.Bind("ambientMode", ambientMode)->check(CLI::IsMember(obscura::NamesOf<obscura::Scene::AmbientMode>()));
   module.Bind("ambientLow", scene.ambientLow);
   module.Bind("ambientHigh", scene.ambientHigh);
   module.Bind("ambientWeight", scene.ambientWeight)->check(CLI::Range(0.0, 1.0));
@@ -40,21 +42,23 @@ main(int argc, char ** argv)
   module.Bind("mask", scene.mask);
   module.Bind("segments", scene.segments);
   module.Bind("contextOpacity", scene.contextOpacity);
-  module.Bind("focusContext", scene.focusContext)->check(CLI::IsMember({ "cutaway", "uniform" }));
+  module.Bind("focusContext", focusContext)->check(CLI::IsMember(obscura::NamesOf<obscura::Scene::FocusContext>()));
   std::string focusColors;
   module.Bind("focusColors", focusColors)->check(CLI::IsMember({ "segments", "transferFunction" }));
   module.Bind("focusRanges", scene.focusRanges);
   module.Bind("slotMap", scene.slotMap);
-  module.Bind("framing", scene.framing)->check(CLI::IsMember({ "object", "volume" }));
+  module.Bind("framing", framing)->check(CLI::IsMember(obscura::NamesOf<obscura::Scene::Framing>()));
   module.Bind("zoom", scene.zoom)->check(CLI::PositiveNumber);
   module.Bind("turntable", scene.turntable);
-  module.Bind("turntableStart", scene.turntableStart)->check(CLI::IsMember({ "best", "view" }));
+  module.Bind("turntableStart", turntableStart)
+    ->check(CLI::IsMember(obscura::NamesOf<obscura::Scene::TurntableStart>()));
   std::string backgroundRange;
   module.Bind("backgroundRange", backgroundRange);
   module.Bind("coverageMap", scene.outputs.coverageMap);
   obscura::Scene::Importance & im = scene.importance;
   module.Bind("importance", im.volume);
-  module.Bind("importanceColor", im.color)->check(CLI::IsMember({ "none", "raw", "absolute" }));
+  module.Bind("importanceColor", importanceColor)
+    ->check(CLI::IsMember(obscura::NamesOf<obscura::Scene::Importance::Color>()));
   module.Bind("importanceLambda", im.lambda);
   module.Bind("importanceOpacity", im.opacity);
   module.Bind("tl", im.tl);
@@ -80,8 +84,16 @@ main(int argc, char ** argv)
     scene.height = size[1];
     if (!direction.empty())
       scene.direction = glm::dvec3(direction[0], direction[1], direction[2]);
-    scene.perspective = projection == "perspective";
-    scene.mip = blend == "mip";
+    // Each choice parsed once, where the command line enters (CLI::IsMember has checked the names).
+    scene.projection = obscura::ParseEnum<obscura::Scene::Projection>(projection, "--projection", "projection");
+    scene.blend = obscura::ParseEnum<obscura::BlendMode>(blend, "--blend", "blend");
+    scene.ambientMode = obscura::ParseEnum<obscura::Scene::AmbientMode>(ambientMode, "--ambientMode", "ambientMode");
+    scene.focusContext =
+      obscura::ParseEnum<obscura::Scene::FocusContext>(focusContext, "--focusContext", "focusContext");
+    scene.framing = obscura::ParseEnum<obscura::Scene::Framing>(framing, "--framing", "framing");
+    scene.turntableStart =
+      obscura::ParseEnum<obscura::Scene::TurntableStart>(turntableStart, "--turntableStart", "turntableStart");
+    im.color = obscura::ParseEnum<obscura::Scene::Importance::Color>(importanceColor, "--importanceColor", "color");
     scene.background = glm::dvec3(background[0], background[1], background[2]);
     scene.maskFocus = !scene.mask.empty();
     scene.focusColors = focusColors == "segments";
