@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraClassification_h
 #define obscuraClassification_h
+#include "obscuraTableIndex.h"
 #include <cmath>
 #include <vector>
 
@@ -37,40 +38,16 @@ struct Classification
   ScalarIndex(double s) const
   {
     const double n1 = static_cast<double>(opacity.size() - 1);
-    const double t = (s - scalarMin) / (scalarMax - scalarMin) * n1;
-    if (!(t > 0.0))
-      return 0; // also catches NaN
-    if (t >= n1)
-      return opacity.size() - 1;
-    return static_cast<std::size_t>(t + 0.5);
+    return kernels::TableIndex((s - scalarMin) / (scalarMax - scalarMin) * n1, opacity.size() - 1);
   }
   std::size_t
   GradientIndex(double g) const
   {
     const double n1 = static_cast<double>(gradientOpacity.size() - 1);
-    const double t = g / gradientMax * n1;
-    if (!(t > 0.0))
-      return 0;
-    if (t >= n1)
-      return gradientOpacity.size() - 1;
-    return static_cast<std::size_t>(t + 0.5);
+    return kernels::TableIndex(g / gradientMax * n1, gradientOpacity.size() - 1);
   }
   /** ScalarIndex with the division hoisted out of the sample loop: the engines call it for every sample. */
-  struct ScalarIndexer
-  {
-    double      minimum, scale;
-    std::size_t last;
-    std::size_t
-    operator()(double s) const
-    {
-      const double t = (s - minimum) * scale;
-      if (!(t > 0.0))
-        return 0;
-      if (t >= double(last))
-        return last;
-      return static_cast<std::size_t>(t + 0.5);
-    }
-  };
+  using ScalarIndexer = kernels::ScalarIndexer;
   ScalarIndexer
   Indexer() const
   {

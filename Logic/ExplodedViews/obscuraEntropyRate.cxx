@@ -199,7 +199,6 @@ EntropyRateEstimator::Count(const glm::dvec3 & direction, std::size_t * sampleCo
   const float *          values = m_Volume->GetBufferPointer();
   const unsigned short * labels = m_Labels ? m_Labels->GetBufferPointer() : nullptr;
   const double           lo = probe.low, scale = probe.scale;
-  const int              top = p.bins - 1;
   const std::size_t      sy = std::size_t(g.size[0]), sz = sy * g.size[1];
   std::size_t            samples = 0;
   // Rays in tiles of kTile x kTile: neighbouring rays read the same cache lines, and a tile's lines stay in cache
@@ -226,9 +225,9 @@ EntropyRateEstimator::Count(const glm::dvec3 & direction, std::size_t * sampleCo
             const glm::dvec3 ci = o + double(k) * dIndex;
             if (labels)
             {
-              const std::size_t nx = std::size_t(std::min(g.size[0] - 1, std::max(0, int(std::lround(ci.x)))));
-              const std::size_t ny = std::size_t(std::min(g.size[1] - 1, std::max(0, int(std::lround(ci.y)))));
-              const std::size_t nz = std::size_t(std::min(g.size[2] - 1, std::max(0, int(std::lround(ci.z)))));
+              const std::size_t nx = std::size_t(kernels::NearestIndex(ci.x, g.size[0]));
+              const std::size_t ny = std::size_t(kernels::NearestIndex(ci.y, g.size[1]));
+              const std::size_t nz = std::size_t(kernels::NearestIndex(ci.z, g.size[2]));
               if (!m_Selected[labels[nx + ny * sy + nz * sz]])
               {
                 counter.Break();
@@ -236,7 +235,7 @@ EntropyRateEstimator::Count(const glm::dvec3 & direction, std::size_t * sampleCo
               }
             }
             const double t = (double(SampleTrilinear(values, g.size, ci)) - lo) * scale;
-            counter.Push(t > 0.0 ? std::min(top, static_cast<int>(t)) : 0);
+            counter.Push(kernels::BinIndex(t, p.bins));
             ++samples;
           }
         }

@@ -111,12 +111,12 @@ ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, int bins, 
           {
             std::size_t n[3];
             for (int a = 0; a < 3; ++a)
-              n[a] = std::size_t(std::min(g.size[a] - 1, std::max(0, int(std::lround(ci[a])))));
+              n[a] = std::size_t(kernels::NearestIndex(ci[a], g.size[a]));
             if (!selected[label[n[0] + n[1] * sy + n[2] * sz]])
               continue;
           }
           const double t = (double(SampleTrilinear(values, g.size, ci)) - vmin) * scale;
-          out[i] = static_cast<std::uint8_t>(t > 0.0 ? std::min(bins - 1, static_cast<int>(t)) : 0);
+          out[i] = static_cast<std::uint8_t>(kernels::BinIndex(t, bins));
         }
       }
     },

@@ -68,9 +68,7 @@ BinVisibilityRayCaster::WalkBlock(const Rays & rays, int block, Visit && visit) 
   for (int j = j0; j < j1; ++j)
     for (int i = 0; i < rays.n; ++i)
     {
-      const glm::dvec3 p =
-        front + ((i + 0.5) * spacing - half) * rays.frame.u + ((j + 0.5) * spacing - half) * rays.frame.w;
-      const glm::dvec3 o = g.PhysicalToIndex(p);
+      const glm::dvec3 o = g.DiscRayOrigin(front, rays.frame.u, rays.frame.w, spacing, half, i, j);
       double           tEnter, tExit;
       if (!g.ClipRay(o, dIndex, tEnter, tExit))
         continue;

@@ -218,22 +218,9 @@ MaskSilhouette::Walk(const glm::dvec3 & o, const glm::dvec3 & d, double tA, doub
   // Clip to the cells of the map's voxel box: outside it the walk can find nothing.
   if (box[3] < box[0])
     return found;
-  for (int a = 0; a < 3; ++a)
-  {
-    const double lo = box[a] - 0.5, hi = box[3 + a] + 0.5;
-    if (d[a] == 0.0)
-    {
-      if (o[a] < lo || o[a] > hi)
-        return found;
-      continue;
-    }
-    double t0 = (lo - o[a]) / d[a], t1 = (hi - o[a]) / d[a];
-    if (t0 > t1)
-      std::swap(t0, t1);
-    tA = std::max(tA, t0);
-    tB = std::min(tB, t1);
-  }
-  if (!(tA <= tB))
+  const double cellsLo[3] = { box[0] - 0.5, box[1] - 0.5, box[2] - 0.5 };
+  const double cellsHi[3] = { box[3] + 0.5, box[4] + 0.5, box[5] + 0.5 };
+  if (!kernels::ClipRayToBox(glm::value_ptr(o), glm::value_ptr(d), cellsLo, cellsHi, 0.0, tA, tB))
     return found;
   // Three levels: superblocks of kSuper^3 blocks, blocks, voxels; each level descends only where its bits hold
   // the goal, from where the ray enters the cell (a point on a face, whose nearest voxel may round into the

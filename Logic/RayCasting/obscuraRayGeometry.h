@@ -2,7 +2,9 @@
 #ifndef obscuraRayGeometry_h
 #define obscuraRayGeometry_h
 #include "obscuraImageTypes.h"
+#include "obscuraRayPrimitives.h"
 #include "obscuraTrilinearStencil.h"
+#include <glm/gtc/type_ptr.hpp>
 #include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 #include <algorithm>
@@ -87,28 +89,31 @@ struct VolumeGeometry
     return std::size_t(size[0]) * size[1] * size[2];
   }
 
-  /** Clips the index-space ray o + t d to the sampled box; returns false when it misses. */
+  /** The index-space origin of ray (i, j) of a disc of parallel rays `raySpacing` mm apart around `front`, spanned
+   * by u and w, `half` mm from its centre to its edge (the kernels' DiscRayOrigin). */
+  glm::dvec3
+  DiscRayOrigin(const glm::dvec3 & front, const glm::dvec3 & u, const glm::dvec3 & w, double raySpacing, double half,
+                int i, int j) const
+  {
+    glm::dvec3 o;
+    kernels::DiscRayOrigin(glm::value_ptr(front),
+                           glm::value_ptr(u),
+                           glm::value_ptr(w),
+                           glm::value_ptr(physicalToIndex),
+                           glm::value_ptr(origin),
+                           raySpacing,
+                           half,
+                           i,
+                           j,
+                           glm::value_ptr(o));
+    return o;
+  }
+  /** Clips the index-space ray o + t d to the sampled box; returns false when it misses (the kernels'
+   * ClipRayToSampledBox). */
   bool
   ClipRay(const glm::dvec3 & o, const glm::dvec3 & d, double & tEnter, double & tExit) const
   {
-    tEnter = -std::numeric_limits<double>::infinity();
-    tExit = std::numeric_limits<double>::infinity();
-    for (int a = 0; a < 3; ++a)
-    {
-      const double lo = -0.5, hi = size[a] - 0.5;
-      if (std::abs(d[a]) < 1e-300)
-      {
-        if (o[a] < lo || o[a] > hi)
-          return false;
-        continue;
-      }
-      double t0 = (lo - o[a]) / d[a], t1 = (hi - o[a]) / d[a];
-      if (t0 > t1)
-        std::swap(t0, t1);
-      tEnter = std::max(tEnter, t0);
-      tExit = std::min(tExit, t1);
-    }
-    return tEnter <= tExit;
+    return kernels::ClipRayToSampledBox(size, glm::value_ptr(o), glm::value_ptr(d), tEnter, tExit);
   }
 };
 

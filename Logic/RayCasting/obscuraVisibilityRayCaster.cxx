@@ -111,8 +111,7 @@ VisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const VisibilityRequ
     for (int j = 0; j < n; ++j)
       for (int i = i0; i < i1; ++i)
       {
-        const glm::dvec3 p = front + ((i + 0.5) * spacing - half) * frame.u + ((j + 0.5) * spacing - half) * frame.w;
-        const glm::dvec3 o = g.PhysicalToIndex(p);
+        const glm::dvec3 o = g.DiscRayOrigin(front, frame.u, frame.w, spacing, half, i, j);
         double           tEnter, tExit;
         if (!g.ClipRay(o, dIndex, tEnter, tExit))
           continue;

@@ -135,7 +135,7 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::GenerateData()
         const CentreType c = TangentCentre(input, sphereRadius, p[0], p[1], p[2]);
         long             q[3];
         for (int d = 0; d < 3; ++d)
-          q[d] = std::min(std::max(std::lround(c[d]), 0L), n[d] - 1);
+          q[d] = obscura::kernels::NearestIndex(c[d], n[d]);
         j = (std::size_t(q[2]) * ny + std::size_t(q[1])) * nx + std::size_t(q[0]);
       }
       const double     vp = static_cast<double>(in[i]);
@@ -235,23 +235,10 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::TangentCentre(
   const auto   spacing = input->GetSpacing();
   const long   n[3] = { long(size[0]), long(size[1]), long(size[2]) };
   const long   p[3] = { x, y, z };
-  const auto * in = input->GetBufferPointer();
-  auto         at = [&](const long * q) { return static_cast<double>(in[(q[2] * n[1] + q[1]) * n[0] + q[0]]); };
-  double       g[3], norm2 = 0.0;
-  for (int d = 0; d < 3; ++d)
-  {
-    long lo[3] = { x, y, z }, hi[3] = { x, y, z };
-    lo[d] = std::max(p[d] - 1, 0L);
-    hi[d] = std::min(p[d] + 1, n[d] - 1);
-    g[d] = hi[d] > lo[d] ? (at(hi) - at(lo)) / (double(hi[d] - lo[d]) * spacing[d]) : 0.0;
-    norm2 += g[d] * g[d];
-  }
-  CentreType c = { double(x), double(y), double(z) };
-  if (!(norm2 > 0.0))
-    return c;
-  const double norm = std::sqrt(norm2);
-  for (int d = 0; d < 3; ++d)
-    c[d] -= g[d] / norm * (double(radius[d]) / 2.0);
+  const double mm[3] = { spacing[0], spacing[1], spacing[2] };
+  const double r[3] = { double(radius[0]), double(radius[1]), double(radius[2]) };
+  CentreType   c;
+  obscura::kernels::TangentSphereCentre(input->GetBufferPointer(), n, mm, r, p, c.data());
   return c;
 }
 

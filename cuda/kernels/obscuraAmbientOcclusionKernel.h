@@ -12,6 +12,7 @@
  * ulp in double, not glibc's correctly rounded or 1 ulp results): the double estimate may differ by a few ulp, so
  * its float may differ by one float rounding (at most 2^-24 for a value in [0, 1]; the check allows 2^-23). The
  * box statistics and sqrt (IEEE on both) are bit-identical. */
+#include "obscuraBinIndex.h"
 #include "obscuraSeparableKernel.h"
 
 #include <cmath>
@@ -228,6 +229,33 @@ struct SliceExtentKernel
   }
 };
 
+/** \brief The centre of the tangent sphere of voxel p in continuous voxel indices: p + (radius / 2) n, `radius` per
+ * axis in voxels, n = -grad v / |grad v| from central differences (one-sided at the border, `spacing` in mm); p
+ * itself where the gradient is 0. `values` holds n[0] x n[1] x n[2] voxels, x fastest. */
+template <class T>
+OBSCURA_HD inline void
+TangentSphereCentre(const T * values, const long n[3], const double spacing[3], const double radius[3], const long p[3],
+                    double c[3])
+{
+  auto   at = [&](const long * q) { return static_cast<double>(values[(q[2] * n[1] + q[1]) * n[0] + q[0]]); };
+  double g[3], norm2 = 0.0;
+  for (int d = 0; d < 3; ++d)
+  {
+    long lo[3] = { p[0], p[1], p[2] }, hi[3] = { p[0], p[1], p[2] };
+    lo[d] = p[d] - 1 > 0 ? p[d] - 1 : 0;
+    hi[d] = p[d] + 1 < n[d] - 1 ? p[d] + 1 : n[d] - 1;
+    g[d] = hi[d] > lo[d] ? (at(hi) - at(lo)) / (double(hi[d] - lo[d]) * spacing[d]) : 0.0;
+    norm2 += g[d] * g[d];
+  }
+  for (int d = 0; d < 3; ++d)
+    c[d] = double(p[d]);
+  if (!(norm2 > 0.0))
+    return;
+  const double norm = ::sqrt(norm2);
+  for (int d = 0; d < 3; ++d)
+    c[d] -= g[d] / norm * (radius[d] / 2.0);
+}
+
 /** The estimate, one thread per voxel, from the box statistics at the voxel (centred) or at the voxel nearest the
  * tangent sphere's centre (VolumetricAmbientOcclusionImageFilter::GenerateData and TangentCentre). */
 struct AmbientOcclusionEstimateKernel
@@ -247,31 +275,14 @@ struct AmbientOcclusionEstimateKernel
   OBSCURA_HD std::size_t
              TangentSource(const Index3 & i) const
   {
-    const long n[3] = { extent.x, extent.y, extent.z };
-    const long q0[3] = { i.x, i.y, i.z };
-    auto       at = [&](const long * q) { return static_cast<double>(input[extent.Offset(q[0], q[1], q[2])]); };
-    double     g[3], norm2 = 0.0;
-    for (int d = 0; d < 3; ++d)
-    {
-      long lo[3] = { q0[0], q0[1], q0[2] }, hi[3] = { q0[0], q0[1], q0[2] };
-      lo[d] = q0[d] - 1 > 0 ? q0[d] - 1 : 0;
-      hi[d] = q0[d] + 1 < n[d] - 1 ? q0[d] + 1 : n[d] - 1;
-      g[d] = hi[d] > lo[d] ? (at(hi) - at(lo)) / (double(hi[d] - lo[d]) * p.spacing[d]) : 0.0;
-      norm2 += g[d] * g[d];
-    }
-    double c[3] = { double(i.x), double(i.y), double(i.z) };
-    if (norm2 > 0.0)
-    {
-      const double norm = ::sqrt(norm2);
-      for (int d = 0; d < 3; ++d)
-        c[d] -= g[d] / norm * (double(p.radius[d]) / 2.0);
-    }
+    const long   n[3] = { extent.x, extent.y, extent.z };
+    const long   q0[3] = { i.x, i.y, i.z };
+    const double radius[3] = { double(p.radius[0]), double(p.radius[1]), double(p.radius[2]) };
+    double       c[3];
+    TangentSphereCentre(input, n, p.spacing, radius, q0, c);
     long q[3];
     for (int d = 0; d < 3; ++d)
-    {
-      const long r = ::lround(c[d]);
-      q[d] = r < 0 ? 0 : (r > n[d] - 1 ? n[d] - 1 : r);
-    }
+      q[d] = NearestIndex(c[d], n[d]);
     return extent.Offset(int(q[0]), int(q[1]), int(q[2]));
   }
 

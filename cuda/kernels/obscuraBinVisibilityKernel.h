@@ -144,9 +144,10 @@ struct BinCastKernel
     met[r] = 0;
     samples[r] = 0;
     double o[3];
-    KernelRayOrigin(p.front, p.u, p.w, p.physicalToIndex, p.origin, p.raySpacing, p.half, id.x, id.y, o);
-    double tEnter, tExit;
-    if (!KernelClipRay(p.extent, p.direction, o, tEnter, tExit))
+    DiscRayOrigin(p.front, p.u, p.w, p.physicalToIndex, p.origin, p.raySpacing, p.half, id.x, id.y, o);
+    double    tEnter, tExit;
+    const int size[3] = { p.extent.x, p.extent.y, p.extent.z };
+    if (!ClipRayToSampledBox(size, o, p.direction, tEnter, tExit))
       return;
     const long k0 = static_cast<long>(ceil(tEnter / p.step));
     if (k0 * p.step > tExit)

@@ -10,6 +10,8 @@
  * direction's dense histogram through 64-bit integer atomics: counts are integers, so the histograms, and the
  * entropies the host computes from them in code order, are bit-identical to the CPU's for any thread order. */
 #include "obscuraKernelLaunch.h"
+#include "obscuraBinIndex.h"
+#include "obscuraRayPrimitives.h"
 
 #include <algorithm>
 #include <cmath>
@@ -192,38 +194,6 @@ struct EntropyRateKernel
     }
   };
 
-  /** Clips the index-space ray o + t d to the sampled box (obscura::VolumeGeometry::ClipRay). */
-  OBSCURA_HD bool
-  ClipRay(const double o[3], const double d[3], double & tEnter, double & tExit) const
-  {
-    const int size[3] = { grid.extent.x, grid.extent.y, grid.extent.z };
-    bool      first = true;
-    for (int a = 0; a < 3; ++a)
-    {
-      const double lo = -0.5, hi = size[a] - 0.5;
-      if ((d[a] < 0.0 ? -d[a] : d[a]) < 1e-300)
-      {
-        if (o[a] < lo || o[a] > hi)
-          return false;
-        continue;
-      }
-      double t0 = (lo - o[a]) / d[a], t1 = (hi - o[a]) / d[a];
-      if (t0 > t1)
-      {
-        const double s = t0;
-        t0 = t1;
-        t1 = s;
-      }
-      // std::max(-inf, t0) and std::min(inf, t1) on the first axis: t0 and t1 themselves.
-      tEnter = first ? t0 : (tEnter < t0 ? t0 : tEnter);
-      tExit = first ? t1 : (t1 < tExit ? t1 : tExit);
-      first = false;
-    }
-    if (first)
-      return true; // a zero direction: the whole line (Count() rejects it before)
-    return tEnter <= tExit;
-  }
-
   OBSCURA_HD void
   operator()(const Index3 & t) const
   {
@@ -237,15 +207,14 @@ struct EntropyRateKernel
     for (int row = 0; row < 3; ++row)
       o[row] = grid.physicalToIndex[3 * row] * v[0] + grid.physicalToIndex[3 * row + 1] * v[1] +
                grid.physicalToIndex[3 * row + 2] * v[2];
-    double t0 = 0.0, t1 = 0.0;
-    if (!ClipRay(o, b.step, t0, t1))
+    const int size[3] = { grid.extent.x, grid.extent.y, grid.extent.z };
+    double    t0 = 0.0, t1 = 0.0;
+    if (!ClipRayToSampledBox(size, o, b.step, t0, t1))
       return;
     const int          ceil0 = static_cast<int>(ceil(t0)), floor1 = static_cast<int>(floor(t1));
     const int          k0 = ceil0 > -probe.kMax ? ceil0 : -probe.kMax;
     const int          k1 = floor1 < probe.kMax ? floor1 : probe.kMax;
-    const int          size[3] = { grid.extent.x, grid.extent.y, grid.extent.z };
     const std::size_t  sy = std::size_t(size[0]), sz = sy * size[1];
-    const int          top = probe.bins - 1;
     Sink               sink{ longCounts + longSpace * t.z, shortCounts + shortSpace * t.z };
     BlockCoder         coder;
     unsigned long long raySamples = 0;
@@ -259,10 +228,7 @@ struct EntropyRateKernel
       {
         std::size_t at[3];
         for (int a = 0; a < 3; ++a)
-        {
-          const int nearest = int(lround(ci[a]));
-          at[a] = std::size_t(nearest < 0 ? 0 : (nearest > size[a] - 1 ? size[a] - 1 : nearest));
-        }
+          at[a] = std::size_t(NearestIndex(ci[a], size[a]));
         if (!selected[labels[at[0] + at[1] * sy + at[2] * sz]])
         {
           coder.Break();
@@ -270,8 +236,7 @@ struct EntropyRateKernel
         }
       }
       const double value = (double(SampleTrilinear(values, size, ci)) - probe.low) * probe.scale;
-      const int    symbol = value > 0.0 ? (top < static_cast<int>(value) ? top : static_cast<int>(value)) : 0;
-      coder.Push(symbol, sink);
+      coder.Push(BinIndex(value, probe.bins), sink);
       ++raySamples;
     }
     if (raySamples)

@@ -14,6 +14,7 @@
  * still-unoccluded voxels is a fixed ring in the thread's local memory: live entries lie within `reach` steps of
  * the current voxel, so a ring of kObscuranceStack entries holds every line whose reach is below it. */
 #include "obscuraKernelLaunch.h"
+#include "obscuraTableIndex.h"
 
 #include <cmath>
 #include <cstdint>
@@ -207,21 +208,7 @@ struct VoxelLineSet
 };
 
 /** The classification's intensity -> table index (obscura::Classification::ScalarIndexer). */
-struct ObscuranceIndexer
-{
-  double      minimum = 0.0, scale = 0.0;
-  std::size_t last = 0;
-  OBSCURA_HD  std::size_t
-              operator()(double s) const
-  {
-    const double t = (s - minimum) * scale;
-    if (!(t > 0.0))
-      return 0;
-    if (t >= double(last))
-      return last;
-    return static_cast<std::size_t>(t + 0.5);
-  }
-};
+using ObscuranceIndexer = ScalarIndexer;
 
 /** Live stack entries a thread holds: the sweep needs reach + 1 <= kObscuranceStack (a power of two). */
 constexpr int kObscuranceStack = 256;

@@ -14,6 +14,8 @@
  * computed on the host by the renderer's own code and uploaded. */
 #include "obscuraKernelLaunch.h"
 #include "obscuraEmptySpaceMarch.h"
+#include "obscuraRayPrimitives.h"
+#include "obscuraTableIndex.h"
 #include "obscuraTrilinearStencil.h"
 
 #include <cmath>
@@ -178,12 +180,7 @@ struct RenderKernel
   OBSCURA_HD std::size_t
              ScalarIndexer(const RenderTable & t, double s) const
   {
-    const double x = (s - t.minimum) * t.scale;
-    if (!(x > 0.0))
-      return 0;
-    if (x >= double(t.last))
-      return std::size_t(t.last);
-    return static_cast<std::size_t>(x + 0.5);
+    return TableIndex((s - t.minimum) * t.scale, std::size_t(t.last));
   }
   OBSCURA_HD double
   AmbientAt(const TrilinearStencil & st) const
@@ -311,29 +308,8 @@ struct RenderKernel
   OBSCURA_HD static bool
   ClipRay(const RenderGrid & grid, const V3 & o, const V3 & d, double & tEnter, double & tExit)
   {
-    tEnter = -INFINITY;
-    tExit = INFINITY;
     const double oo[3] = { o.x, o.y, o.z }, dd[3] = { d.x, d.y, d.z };
-    for (int a = 0; a < 3; ++a)
-    {
-      const double lo = -0.5, hi = grid.size[a] - 0.5;
-      if (fabs(dd[a]) < 1e-300)
-      {
-        if (oo[a] < lo || oo[a] > hi)
-          return false;
-        continue;
-      }
-      double t0 = (lo - oo[a]) / dd[a], t1 = (hi - oo[a]) / dd[a];
-      if (t0 > t1)
-      {
-        const double swap = t0;
-        t0 = t1;
-        t1 = swap;
-      }
-      tEnter = Max(tEnter, t0);
-      tExit = Min(tExit, t1);
-    }
-    return tEnter <= tExit;
+    return ClipRayToSampledBox(grid.size, oo, dd, tEnter, tExit);
   }
 
   OBSCURA_HD void

@@ -17,6 +17,8 @@
 #include "obscuraKernelLaunch.h"
 #include "obscuraBinIndex.h"
 #include "obscuraEmptySpaceMarch.h"
+#include "obscuraRayPrimitives.h"
+#include "obscuraTableIndex.h"
 #include "obscuraTrilinearStencil.h"
 
 #include <cmath>
@@ -110,49 +112,6 @@ VoxelContributionsBound(const double spacing[3], double raySpacing, double step)
   return RaysPerVoxelBound(spacing, raySpacing) * (std::floor(2.0 * d / step) + 1.0);
 }
 
-/** \brief Ray (i, j)'s origin in continuous index space, as the casters compute it with glm:
- * p = front + a u + b w, o = physicalToIndex (p - origin), in glm's order of operations. */
-OBSCURA_HD inline void
-KernelRayOrigin(const double front[3], const double u[3], const double w[3], const double physicalToIndex[9],
-                const double origin[3], double raySpacing, double half, int i, int j, double o[3])
-{
-  const double a = (i + 0.5) * raySpacing - half, b = (j + 0.5) * raySpacing - half;
-  double       v[3];
-  for (int c = 0; c < 3; ++c)
-    v[c] = (front[c] + a * u[c] + b * w[c]) - origin[c];
-  for (int row = 0; row < 3; ++row)
-    o[row] = physicalToIndex[row] * v[0] + physicalToIndex[3 + row] * v[1] + physicalToIndex[6 + row] * v[2];
-}
-
-/** VolumeGeometry::ClipRay: the index-space ray o + t d against the sampled box [-0.5, n - 0.5]. */
-OBSCURA_HD inline bool
-KernelClipRay(const Extent3 & extent, const double d[3], const double o[3], double & tEnter, double & tExit)
-{
-  tEnter = -INFINITY;
-  tExit = INFINITY;
-  const int size[3] = { extent.x, extent.y, extent.z };
-  for (int a = 0; a < 3; ++a)
-  {
-    const double lo = -0.5, hi = size[a] - 0.5;
-    if (fabs(d[a]) < 1e-300)
-    {
-      if (o[a] < lo || o[a] > hi)
-        return false;
-      continue;
-    }
-    double t0 = (lo - o[a]) / d[a], t1 = (hi - o[a]) / d[a];
-    if (t0 > t1)
-    {
-      const double t = t0;
-      t0 = t1;
-      t1 = t;
-    }
-    tEnter = tEnter < t0 ? t0 : tEnter; // std::max(tEnter, t0)
-    tExit = t1 < tExit ? t1 : tExit;    // std::min(tExit, t1)
-  }
-  return tEnter <= tExit;
-}
-
 /** Everything one cast needs besides the arrays (host doubles, as VisibilityRayCaster computes them). */
 struct VisibilityCastParameters
 {
@@ -193,17 +152,6 @@ struct VisibilityCastKernel
   double *                 rayTransparency = nullptr;
   unsigned int *           raySamples = nullptr;
 
-  /** Classification::ScalarIndexer and GradientIndex. */
-  OBSCURA_HD static int
-  TableIndex(double t, int last)
-  {
-    if (!(t > 0.0))
-      return 0;
-    if (t >= double(last))
-      return last;
-    return static_cast<int>(t + 0.5);
-  }
-
   OBSCURA_HD void
   operator()(const Index3 & id) const
   {
@@ -212,15 +160,16 @@ struct VisibilityCastKernel
     const int         i = id.x, j = id.y;
     const std::size_t r = std::size_t(j) * p.rays + i;
     double            o[3];
-    KernelRayOrigin(p.front, p.u, p.w, p.physicalToIndex, p.origin, p.raySpacing, p.half, i, j, o);
+    DiscRayOrigin(p.front, p.u, p.w, p.physicalToIndex, p.origin, p.raySpacing, p.half, i, j, o);
     double       T = 1.0, energy = 0.0;
     unsigned int samples = 0;
     double       tEnter, tExit;
-    if (KernelClipRay(p.extent, p.direction, o, tEnter, tExit))
+    const int    size[3] = { p.extent.x, p.extent.y, p.extent.z };
+    if (ClipRayToSampledBox(size, o, p.direction, tEnter, tExit))
     {
       EmptySpaceMarch march;
       march.distances = blockDistance;
-      const int blocks[3] = { p.blocks.x, p.blocks.y, p.blocks.z }, size[3] = { p.extent.x, p.extent.y, p.extent.z };
+      const int blocks[3] = { p.blocks.x, p.blocks.y, p.blocks.z };
       for (int a = 0; a < 3; ++a)
       {
         march.size[a] = size[a];
@@ -231,14 +180,14 @@ struct VisibilityCastKernel
         st.Set(ci, size);
         ++samples;
         const double value = st.Interpolate(values);
-        double       alpha = alphaTable[TableIndex((value - p.scalarMinimum) * p.scalarScale, p.tableLast)];
-        double       gm = 0.0;
+        double alpha = alphaTable[TableIndex((value - p.scalarMinimum) * p.scalarScale, std::size_t(p.tableLast))];
+        double gm = 0.0;
         if (gradient)
         {
           gm = st.Interpolate(gradient);
           if (gradientOpacity)
             alpha *= gradientOpacity[TableIndex(gm / p.gradientMaximum * double(p.gradientOpacityLast),
-                                                p.gradientOpacityLast)];
+                                                std::size_t(p.gradientOpacityLast))];
         }
         if (alpha <= 0.0)
           return true;
