@@ -63,17 +63,20 @@ CentralDifferenceGradientImageFilter<TInputImage, TOutputImage>::DynamicThreaded
   const TInputImage * input = this->GetInput();
   TOutputImage *      output = this->GetOutput();
 
-  // GradientImageFilter's coefficients (an itk::Image refuses zero spacing).
-  const double spacing[3] = { input->GetSpacing()[0], input->GetSpacing()[1], input->GetSpacing()[2] };
-  double       minus[3], plus[3], direction[9];
-  obscura::kernels::CentralDifferenceCoefficients(spacing, minus, plus);
-  bool identity = true;
+  // GradientImageFilter's coefficients (an itk::Image refuses zero spacing): DerivativeOperator's (-0.5, 0, 0.5) scaled
+  // in double, stored as float.
+  double minus[3], plus[3];
+  for (unsigned int a = 0; a < 3; ++a)
+  {
+    const double scale = 1.0 / input->GetSpacing()[a];
+    minus[a] = static_cast<float>(-0.5f * scale);
+    plus[a] = static_cast<float>(0.5f * scale);
+  }
+  const auto & direction = input->GetDirection();
+  bool         identity = true;
   for (unsigned int i = 0; i < 3; ++i)
     for (unsigned int j = 0; j < 3; ++j)
-    {
-      direction[3 * i + j] = input->GetDirection()[i][j];
-      identity &= direction[3 * i + j] == (i == j ? 1.0 : 0.0);
-    }
+      identity &= direction[i][j] == (i == j ? 1.0 : 0.0);
 
   // Neighbours are clamped to the image (zero-flux Neumann) and addressed in the input's buffer.
   const auto    whole = input->GetLargestPossibleRegion();
@@ -107,16 +110,30 @@ CentralDifferenceGradientImageFilter<TInputImage, TOutputImage>::DynamicThreaded
         for (IndexValueType x = x0; x <= x1; ++x, ++out)
         {
           const IndexValueType xm = x > lo[0] ? x - 1 : x, xp = x < hi[0] ? x + 1 : x;
-          obscura::kernels::CentralDifference(minus,
-                                              plus,
-                                              row[xm],
-                                              row[xp],
-                                              yMinus[x],
-                                              yPlus[x],
-                                              zMinus[x],
-                                              zPlus[x],
-                                              identity ? nullptr : direction,
-                                              out->GetDataPointer());
+          // NeighborhoodInnerProduct's order: from +0, the lower neighbour's term first (the centre's zero
+          // coefficient adds a signed zero, which changes nothing after that first term).
+          double gx = 0.0, gy = 0.0, gz = 0.0;
+          gx += minus[0] * row[xm];
+          gx += plus[0] * row[xp];
+          gy += minus[1] * yMinus[x];
+          gy += plus[1] * yPlus[x];
+          gz += minus[2] * zMinus[x];
+          gz += plus[2] * zPlus[x];
+          const float g[3] = { static_cast<float>(gx), static_cast<float>(gy), static_cast<float>(gz) };
+          if constexpr (identity) // the rotation below by the identity gives g back exactly (no g is -0)
+          {
+            (*out)[0] = g[0];
+            (*out)[1] = g[1];
+            (*out)[2] = g[2];
+          }
+          else
+            for (unsigned int i = 0; i < 3; ++i)
+            {
+              double sum = 0.0;
+              for (unsigned int j = 0; j < 3; ++j)
+                sum += direction[i][j] * g[j];
+              (*out)[i] = static_cast<float>(sum);
+            }
         }
       }
   };

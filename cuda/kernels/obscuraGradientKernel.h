@@ -17,49 +17,6 @@ struct GradientGrid
   double  direction[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
 };
 
-/** itk::GradientImageFilter's coefficients per axis: DerivativeOperator's (-0.5, 0, 0.5) scaled by 1 / spacing in
- * double, stored as float. */
-inline void
-CentralDifferenceCoefficients(const double spacing[3], double minus[3], double plus[3])
-{
-  for (int a = 0; a < 3; ++a)
-  {
-    const double scale = 1.0 / spacing[a];
-    minus[a] = static_cast<float>(-0.5f * scale);
-    plus[a] = static_cast<float>(0.5f * scale);
-  }
-}
-
-/** \brief One voxel's gradient from its six neighbours (x-, x+, y-, y+, z-, z+, clamped to the image), in
- * NeighborhoodInnerProduct's order: from +0, the lower neighbour's term first (the centre's zero coefficient adds
- * a signed zero, which changes nothing after that first term); then rotated by the direction (row-major), or
- * kept as it is when `direction` is null (the identity, which would give g back exactly: no g is -0). */
-OBSCURA_HD inline void
-CentralDifference(const double minus[3], const double plus[3], const float xm, const float xp, const float ym,
-                  const float yp, const float zm, const float zp, const double * direction, float out[3])
-{
-  double gx = 0.0, gy = 0.0, gz = 0.0;
-  gx += minus[0] * xm;
-  gx += plus[0] * xp;
-  gy += minus[1] * ym;
-  gy += plus[1] * yp;
-  gz += minus[2] * zm;
-  gz += plus[2] * zp;
-  const float g[3] = { static_cast<float>(gx), static_cast<float>(gy), static_cast<float>(gz) };
-  for (int a = 0; a < 3; ++a)
-  {
-    if (!direction)
-      out[a] = g[a];
-    else
-    {
-      double sum = 0.0;
-      for (int j = 0; j < 3; ++j)
-        sum += direction[3 * a + j] * g[j];
-      out[a] = static_cast<float>(sum);
-    }
-  }
-}
-
 struct CentralDifferenceGradientKernel
 {
   const float * input = nullptr;
@@ -78,16 +35,27 @@ struct CentralDifferenceGradientKernel
     const int xm = i.x > 0 ? i.x - 1 : i.x, xp = i.x + 1 < extent.x ? i.x + 1 : i.x;
     const int ym = i.y > 0 ? i.y - 1 : i.y, yp = i.y + 1 < extent.y ? i.y + 1 : i.y;
     const int zm = i.z > 0 ? i.z - 1 : i.z, zp = i.z + 1 < extent.z ? i.z + 1 : i.z;
-    CentralDifference(minus,
-                      plus,
-                      input[extent.Offset(xm, i.y, i.z)],
-                      input[extent.Offset(xp, i.y, i.z)],
-                      input[extent.Offset(i.x, ym, i.z)],
-                      input[extent.Offset(i.x, yp, i.z)],
-                      input[extent.Offset(i.x, i.y, zm)],
-                      input[extent.Offset(i.x, i.y, zp)],
-                      identity ? nullptr : direction,
-                      output + 3 * extent.Offset(i.x, i.y, i.z));
+    double    gx = 0.0, gy = 0.0, gz = 0.0;
+    gx += minus[0] * input[extent.Offset(xm, i.y, i.z)];
+    gx += plus[0] * input[extent.Offset(xp, i.y, i.z)];
+    gy += minus[1] * input[extent.Offset(i.x, ym, i.z)];
+    gy += plus[1] * input[extent.Offset(i.x, yp, i.z)];
+    gz += minus[2] * input[extent.Offset(i.x, i.y, zm)];
+    gz += plus[2] * input[extent.Offset(i.x, i.y, zp)];
+    const float g[3] = { static_cast<float>(gx), static_cast<float>(gy), static_cast<float>(gz) };
+    float *     out = output + 3 * extent.Offset(i.x, i.y, i.z);
+    for (int a = 0; a < 3; ++a)
+    {
+      if (identity)
+        out[a] = g[a];
+      else
+      {
+        double sum = 0.0;
+        for (int j = 0; j < 3; ++j)
+          sum += direction[3 * a + j] * g[j];
+        out[a] = static_cast<float>(sum);
+      }
+    }
   }
 };
 
@@ -101,7 +69,13 @@ RunCentralDifferenceGradient(Executor & ex, const GradientGrid & grid, const flo
   k.input = ex.Input(volume, n);
   k.output = ex.OutputFor(gradient, 3 * n);
   k.extent = grid.extent;
-  CentralDifferenceCoefficients(grid.spacing, k.minus, k.plus);
+  for (int a = 0; a < 3; ++a)
+  {
+    // The filter's coefficients: DerivativeOperator's (-0.5, 0, 0.5) scaled in double, stored as float.
+    const double scale = 1.0 / grid.spacing[a];
+    k.minus[a] = static_cast<float>(-0.5f * scale);
+    k.plus[a] = static_cast<float>(0.5f * scale);
+  }
   for (int j = 0; j < 9; ++j)
   {
     k.direction[j] = grid.direction[j];
