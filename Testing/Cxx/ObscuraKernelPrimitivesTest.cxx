@@ -40,7 +40,7 @@ TEST(KernelPrimitives, ClipRayToBoxKeepsExactlyThePointsInsideTheBox)
     }
     if (r % 5 == 0)
       d[r % 3] = 0.0; // parallel to a pair of faces
-    double tEnter = -INFINITY, tExit = INFINITY;
+    double     tEnter = -INFINITY, tExit = INFINITY;
     const bool hit = ClipRayToBox(o, d, lo, hi, 1e-300, tEnter, tExit);
     // Dense samples of the ray: inside the box exactly on [tEnter, tExit] (up to the sample spacing).
     const double dt = 1e-3;
