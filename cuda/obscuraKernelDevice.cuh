@@ -62,6 +62,10 @@ public:
   {
     return "cuda";
   }
+  /** Progress is the caller's: a launch here reports none. */
+  void
+  ShareProgress(float, float)
+  {}
 
   template <class T>
   const T *

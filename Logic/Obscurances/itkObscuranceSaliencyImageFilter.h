@@ -6,6 +6,7 @@
 #include "obscuraImageTypes.h"
 #include "obscuraObscuranceKernel.h"
 #include <array>
+#include <type_traits>
 #include <vector>
 
 namespace itk
@@ -27,13 +28,13 @@ namespace itk
  * ObscuranceSaliencyTest). The sum runs over antisymmetric pairs
  * (O(k) - O(-k)), which halves the work and makes a constant field exactly 0. Outside the image the edge voxel is
  * repeated (zero-flux Neumann). The output is divided by its maximum (a field with no variation stays 0), so the
- * whole image is computed in one request. Threaded over output regions (DynamicThreadedGenerateData); every voxel
- * is computed independently, so the output is bit-identical for any number of work units. Default radius 2 (5^3 on
- * isotropic volumes, the thesis' choice).
+ * whole image is computed in one request. Default radius 2 (5^3 on isotropic volumes, the thesis' choice).
  *
- * With SetDevice() given a choice with kernels (obscuraFilterDevice.h), the per-voxel pass runs as the CUDA kernel
- * (cuda/kernels/obscuraObscuranceKernel.h, one thread per voxel, the same operations in the same order) on the
- * whole image, on the GPU or emulated; the scaling by the maximum stays this filter's: the same bits.
+ * The per-voxel pass is the kernel kernels::ObscuranceSaliencyKernel (cuda/kernels/obscuraObscuranceKernel.h, one
+ * thread per voxel): on the filter's multi-threader with its work units, progress and abort
+ * (obscura::ThreaderExecutor) by default, on the GPU or emulated with SetDevice() given a choice with kernels
+ * (obscuraFilterDevice.h). Every voxel is computed independently, so the output is bit-identical for any number of
+ * work units and any device; the scaling by the maximum is this filter's.
  * \ingroup Obscura
  */
 template <typename TInputImage = obscura::VolumeType, typename TOutputImage = obscura::VolumeType>
@@ -48,9 +49,11 @@ public:
   using ConstPointer = SmartPointer<const Self>;
   using InputImageType = TInputImage;
   using OutputImageType = TOutputImage;
-  using OutputImageRegionType = typename TOutputImage::RegionType;
 
-  static_assert(TInputImage::ImageDimension == 3 && TOutputImage::ImageDimension == 3, "3D volumes");
+  static_assert(std::is_same<typename TInputImage::PixelType, float>::value &&
+                  std::is_same<typename TOutputImage::PixelType, float>::value && TInputImage::ImageDimension == 3 &&
+                  TOutputImage::ImageDimension == 3,
+                "ObscuranceSaliencyImageFilter reads and writes float 3D volumes (obscura::VolumeType)");
 
   itkNewMacro(Self);
   itkTypeMacro(ObscuranceSaliencyImageFilter, WholeImageFilter);
@@ -82,16 +85,14 @@ protected:
   ~ObscuranceSaliencyImageFilter() override = default;
   void
   PrintSelf(std::ostream & os, Indent indent) const override;
-  /** The scaling needs the global maximum: the whole output is computed (WholeImageFilter), over regions that
-   * ImageSource's threading splits into the filter's number of work units, reporting progress and honouring
-   * AbortGenerateData. */
+  /** The regression box of the input's spacing. */
   void
   BeforeThreadedGenerateData() override;
-  void
-  DynamicThreadedGenerateData(const OutputImageRegionType & region) override;
+  /** The scaling by the maximum. */
   void
   AfterThreadedGenerateData() override;
-  /** The kernel on the whole image when the device has kernels (float volumes), else ImageSource's threads. */
+  /** The per-voxel kernel (kernels::RunObscuranceSaliency) on the whole image (the scaling needs the global
+   * maximum: WholeImageFilter), on the filter's threads or the device. */
   void
   GenerateData() override;
 

@@ -3,6 +3,7 @@
 #define itkObscuranceSaliencyImageFilter_hxx
 #include "itkObscuranceSaliencyImageFilter.h"
 #include "obscuraObscurance.h"
+#include "obscuraThreaderExecutor.h"
 #include <algorithm>
 #include <cmath>
 
@@ -12,7 +13,6 @@ template <typename TInputImage, typename TOutputImage>
 ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::ObscuranceSaliencyImageFilter()
 {
   this->SetNumberOfRequiredInputs(1);
-  this->DynamicMultiThreadingOn();
 }
 
 template <typename TInputImage, typename TOutputImage>
@@ -54,76 +54,28 @@ ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::BeforeThreadedGenerate
 
 template <typename TInputImage, typename TOutputImage>
 void
-ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::DynamicThreadedGenerateData(
-  const OutputImageRegionType & region)
-{
-  const TInputImage *         input = this->GetInput();
-  TOutputImage *              output = this->GetOutput();
-  const auto &                size = input->GetLargestPossibleRegion().GetSize();
-  const auto &                start = input->GetLargestPossibleRegion().GetIndex();
-  const int                   n[3] = { int(size[0]), int(size[1]), int(size[2]) };
-  const std::ptrdiff_t        sy = n[0], sz = std::ptrdiff_t(n[0]) * n[1];
-  const auto *                in = input->GetBufferPointer();
-  auto *                      out = output->GetBufferPointer();
-  const int *                 r = m_AxisRadius.data();
-  std::vector<std::ptrdiff_t> offsets(m_Pairs.size());
-  for (std::size_t p = 0; p < m_Pairs.size(); ++p)
-    offsets[p] = m_Pairs[p].dx + m_Pairs[p].dy * sy + m_Pairs[p].dz * sz;
-  auto clampAt = [](int v, int hi) { return v < 0 ? 0 : (v >= hi ? hi - 1 : v); };
-
-  const auto & rs = region.GetSize();
-  const auto & ri = region.GetIndex();
-  for (int z = int(ri[2] - start[2]); z < int(ri[2] - start[2] + rs[2]); ++z)
-    for (int y = int(ri[1] - start[1]); y < int(ri[1] - start[1] + rs[1]); ++y)
-      for (int x = int(ri[0] - start[0]); x < int(ri[0] - start[0] + rs[0]); ++x)
-      {
-        const std::ptrdiff_t centre = x + y * sy + z * sz;
-        const bool           interior =
-          x >= r[0] && y >= r[1] && z >= r[2] && x < n[0] - r[0] && y < n[1] - r[1] && z < n[2] - r[2];
-        double g[3] = { 0.0, 0.0, 0.0 };
-        for (std::size_t p = 0; p < m_Pairs.size(); ++p)
-        {
-          const Pair & k = m_Pairs[p];
-          double       diff;
-          if (interior)
-            diff = double(in[centre + offsets[p]]) - double(in[centre - offsets[p]]);
-          else
-            diff = double(in[clampAt(x + k.dx, n[0]) + clampAt(y + k.dy, n[1]) * sy + clampAt(z + k.dz, n[2]) * sz]) -
-                   double(in[clampAt(x - k.dx, n[0]) + clampAt(y - k.dy, n[1]) * sy + clampAt(z - k.dz, n[2]) * sz]);
-          g[0] += diff * k.cx;
-          g[1] += diff * k.cy;
-          g[2] += diff * k.cz;
-        }
-        out[centre] = static_cast<typename TOutputImage::PixelType>(std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]));
-      }
-}
-
-template <typename TInputImage, typename TOutputImage>
-void
 ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::GenerateData()
 {
-  constexpr bool floats = std::is_same<typename TInputImage::PixelType, float>::value &&
-                          std::is_same<typename TOutputImage::PixelType, float>::value;
-  if constexpr (floats)
-    if (m_Device.kernels)
-    {
-      this->AllocateOutputs();
-      this->BeforeThreadedGenerateData();
-      const auto &                    size = this->GetInput()->GetLargestPossibleRegion().GetSize();
-      const obscura::kernels::Extent3 extent{ int(size[0]), int(size[1]), int(size[2]) };
-      this->UpdateProgress(0.0f);
-      obscura::kernels::ObscuranceSaliency(obscura::KernelBackendOf(m_Device),
-                                           extent,
-                                           m_AxisRadius.data(),
-                                           m_Pairs.data(),
-                                           int(m_Pairs.size()),
-                                           this->GetInput()->GetBufferPointer(),
-                                           this->GetOutput()->GetBufferPointer());
-      this->AfterThreadedGenerateData();
-      this->UpdateProgress(1.0f);
-      return;
-    }
-  Superclass::GenerateData();
+  namespace k = obscura::kernels;
+  this->AllocateOutputs();
+  this->BeforeThreadedGenerateData();
+  const auto &     size = this->GetInput()->GetLargestPossibleRegion().GetSize();
+  const k::Extent3 extent{ int(size[0]), int(size[1]), int(size[2]) };
+  const float *    in = this->GetInput()->GetBufferPointer();
+  float *          out = this->GetOutput()->GetBufferPointer();
+  if (m_Device.kernels)
+  {
+    this->UpdateProgress(0.0f);
+    k::ObscuranceSaliency(
+      obscura::KernelBackendOf(m_Device), extent, m_AxisRadius.data(), m_Pairs.data(), int(m_Pairs.size()), in, out);
+  }
+  else
+  {
+    obscura::ThreaderExecutor executor(this);
+    k::RunObscuranceSaliency(executor, extent, m_AxisRadius.data(), m_Pairs.data(), int(m_Pairs.size()), in, out);
+  }
+  this->AfterThreadedGenerateData();
+  this->UpdateProgress(1.0f);
 }
 
 template <typename TInputImage, typename TOutputImage>

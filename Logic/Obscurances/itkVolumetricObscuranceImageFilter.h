@@ -5,7 +5,7 @@
 #include "obscuraClassification.h"
 #include "obscuraFilterDevice.h"
 #include "obscuraImageTypes.h"
-#include "obscuraVoxelLines.h"
+#include "obscuraObscuranceKernel.h"
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -78,7 +78,8 @@ operator<<(std::ostream & os, ObscuranceEnums::Domain d)
  * ObscuranceThread::runDensity) weights by the cosine to the gradient normal too but divides by the global maximum
  * (Obscurance::normalize), which makes a voxel's value depend on the rest of the volume; the per-voxel sum does not.
  * grad D: central differences on the index grid (one-sided at the border), mapped to physical space by the
- * image's direction and spacing; n is stored as int16 (n_i rounded to 1/32767), which NormalWeight() reads.
+ * image's direction and spacing; n is stored as int16 (n_i rounded to 1/32767), which
+ * kernels::ObscuranceNormalWeight() reads.
  *
  * Distances: one line step is the vector Step() of obscura::VoxelLines; its physical length is the distance
  * travelled per step, so d = steps * |spacing (.) step| mm. MaximumDistance is given in voxels of the smallest
@@ -91,23 +92,21 @@ operator<<(std::ostream & os, ObscuranceEnums::Domain d)
  * opacity is not used) is the density; opacity is monotone in the per-step opacity, so the unit does not matter.
  *
  * Accumulation is in 32-bit fixed point (each direction's weighted term c * term rounded to 1 / floor((2^32 - 1) /
- * directions) by Quantize(), the denominator as the sum of the rounded weights), so sums are exact integers and the
+ * directions) by kernels::ObscuranceQuantize(), the denominator as the sum of the rounded weights), so sums are
+ * exact integers and the
  * output is bit-identical for any thread count. Memory beyond the input: the density, its uint32 accumulator and
  * its int16 normal in one 16-byte cell per voxel (one cache line per line step), the uint32 denominator and the
  * float output; colour bleeding adds three uint32 accumulators and the RGB output.
  *
- * Threads: the filter's multi-threader with the filter's number of work units, directions one after the other,
- * the lines of one direction in parallel (no two lines share a voxel); each direction is an equal share of the
- * progress, and AbortGenerateData stops the sweep (itk::ProcessAborted) at the end of the current direction. The
- * sweep is bound by memory latency (a line step along y or z jumps a row or a plane):
- * each line first gathers its densities in a branch-free loop, so that many misses are in flight at once, and
- * while its stack runs it prefetches the next line's cells.
- *
- * With SetDevice() given a choice with kernels (obscuraFilterDevice.h), the whole volume is computed by the CUDA
- * sweep (cuda/kernels/obscuraObscuranceKernel.h: one thread per line, the stack in the thread's local memory), on
- * the GPU or emulated, with this filter's operations in its order: the same bits. Its stack holds
- * kernels::kObscuranceStack entries, so it needs MaximumDistance + 1 below that (in voxels of the smallest
- * spacing); a larger d_max is refused with a one-line error rather than silently run on the CPU.
+ * The computation is the kernel runner kernels::RunObscurance (cuda/kernels/obscuraObscuranceKernel.h: one thread
+ * per line). By default it runs on the filter's multi-threader with the filter's number of work units
+ * (obscura::ThreaderExecutor), directions one after the other, the lines of one direction in parallel (no two
+ * lines share a voxel); each direction is an equal share of the progress, and AbortGenerateData stops the sweep
+ * (itk::ProcessAborted) at the end of the current direction. With SetDevice() given a choice with kernels
+ * (obscuraFilterDevice.h) it runs on the GPU or emulated: the same bits. A GPU thread's stack holds
+ * kernels::kObscuranceStack entries, so a device run needs MaximumDistance + 1 below that (in voxels of the
+ * smallest spacing); a larger d_max is refused with a one-line error rather than silently run on the CPU, whose
+ * stack has no bound.
  * \ingroup Obscura
  */
 template <typename TInputImage = obscura::VolumeType, typename TOutputImage = obscura::VolumeType>
@@ -127,8 +126,6 @@ public:
   using RhoEnum = ObscuranceEnums::Rho;
   using DensityEnum = ObscuranceEnums::Density;
   using DomainEnum = ObscuranceEnums::Domain;
-  /** The unit normal n rounded to int16 (n_i * 32767); (0, 0, 0) where the density's gradient is 0. */
-  using NormalType = std::array<int16_t, 3>;
   using DataObjectPointerArraySizeType = typename Superclass::DataObjectPointerArraySizeType;
 
   static_assert(std::is_same<typename TInputImage::PixelType, float>::value && TInputImage::ImageDimension == 3,
@@ -181,40 +178,6 @@ public:
   /** rho at x = d / d_max in (0, 1]. */
   static double
   Rho(RhoEnum rho, double x);
-  /** Fixed-point unit for n directions: floor((2^32 - 1) / n), so n terms of at most 1 cannot overflow. */
-  static uint32_t
-  FixedPointScale(unsigned int directions)
-  {
-    return uint32_t(0xffffffffu / directions);
-  }
-  /** The fixed-point term of a value in [0, 1]: value * scale rounded half up (lround's result for these
-   * non-negative values, without its cost: the hemisphere's weights are rounded once per voxel and direction). */
-  static uint32_t
-  Quantize(double value, uint32_t scale)
-  {
-    return uint32_t(value * scale + 0.5);
-  }
-  /** The cosine weight c(p, w) = max(0, n . w) of a stored normal (1 for the zero normal: no normal, whole
-   * sphere); w is the unit physical direction. */
-  static double
-  NormalWeight(const NormalType & n, const glm::dvec3 & w)
-  {
-    if (n[0] == 0 && n[1] == 0 && n[2] == 0)
-      return 1.0;
-    return std::max(0.0, (n[0] * w.x + n[1] * w.y + n[2] * w.z) / 32767.0);
-  }
-  /** What a direction's term is for an occluder k line steps away (k = 1 ... lines.Steps()): the sweep and any
-   * reference computation use this one table. */
-  struct DistanceTable
-  {
-    double                stepLength = 0.0; ///< mm per line step
-    std::vector<double>   rho;              ///< rho(k stepLength / d_max), 1 beyond d_max
-    std::vector<uint32_t> rhoQ;             ///< Quantize(rho)
-    std::vector<char>     within;           ///< k stepLength <= d_max
-  };
-  static DistanceTable
-  MakeDistanceTable(const obscura::VoxelLines & lines, const glm::dvec3 & spacing, double dmaxMM, RhoEnum rho,
-                    uint32_t scale);
 
 protected:
   VolumetricObscuranceImageFilter();
@@ -243,9 +206,10 @@ private:
   obscura::Classification m_Classification;
   obscura::DeviceChoice   m_Device;
 
-  /** The CUDA sweep on the whole volume (m_Device.kernels). */
+  /** The kernel runner's view of the input and the settings; `omega` holds the directions p.omega points to. */
   void
-  GenerateDataWithKernels();
+  KernelInputs(obscura::kernels::ObscuranceGrid & grid, obscura::kernels::ObscuranceParameters & p,
+               std::vector<double> & omega) const;
 };
 } // namespace itk
 

@@ -196,6 +196,10 @@ public:
   {
     return "emulated";
   }
+  /** Progress is the caller's: a launch here reports none. */
+  void
+  ShareProgress(float, float)
+  {}
 
   template <class Kernel>
   void

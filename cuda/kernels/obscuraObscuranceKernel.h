@@ -2,17 +2,17 @@
 #ifndef obscuraObscuranceKernel_h
 #define obscuraObscuranceKernel_h
 /** \file
- * \brief The obscurance sweep (thesis sec. 5.3.1, eqs. 5.1, 5.3): the per-thread work of
- * itk::VolumetricObscuranceImageFilter (Logic/Obscurances), the same operations in the same order, so the emulated
- * and the device runs give its bits (nvcc builds with --fmad=false; the only libm calls, sqrt and lround, are
- * correctly rounded on both sides; rho's tables are made on the host by the function the filter uses).
+ * \brief The obscurance sweep (thesis sec. 5.3.1, eqs. 5.1, 5.3): itk::VolumetricObscuranceImageFilter's whole
+ * computation, the one source of its CPU path (obscura::ThreaderExecutor), the emulated launch and the GPU (nvcc
+ * builds with --fmad=false; the only libm calls, sqrt and lround, are correctly rounded on both sides; rho's tables
+ * are made on the host), so every executor gives the same bits.
  *
  * Five launches: the density (intensity or the classification's opacity) and the unit normal per voxel, the
  * initial fixed-point sums per voxel, then per direction one thread per parallel line (VoxelLineSet: no two lines
  * of a direction share a voxel, so each thread owns the sums of its voxels and a direction needs no atomics;
- * directions run one launch after the other in the filter's order), and the per-voxel normalisation. The stack of
- * still-unoccluded voxels is a fixed ring in the thread's local memory: live entries lie within `reach` steps of
- * the current voxel, so a ring of kObscuranceStack entries holds every line whose reach is below it. */
+ * directions run one launch after the other), and the per-voxel normalisation. A sweep thread's stack of
+ * still-unoccluded voxels is its `Stack`: a fixed ring in a GPU thread's local memory (ObscuranceDeviceStack),
+ * per-worker arrays as long as a line on the CPU (ObscuranceLineStack). */
 #include "obscuraKernelLaunch.h"
 
 #include <cmath>
@@ -223,8 +223,119 @@ struct ObscuranceIndexer
   }
 };
 
-/** Live stack entries a thread holds: the sweep needs reach + 1 <= kObscuranceStack (a power of two). */
+/** Live stack entries a GPU thread holds: the device sweep needs reach + 1 <= kObscuranceStack (a power of two). */
 constexpr int kObscuranceStack = 256;
+
+/** A voxel's sweep state side by side: the density the occlusion test compares, the fixed-point obscurance sum and
+ * the int16 unit normal (0 without one). A line step along the major axis jumps a row or a plane, so the sweep is
+ * bound by cache misses: one cell per step instead of three arrays. */
+struct alignas(16) ObscuranceCell
+{
+  float         density;
+  std::uint32_t sum;
+  std::int16_t  normal[3];
+};
+
+/** \brief A GPU thread's sweep memory: the stack of still-unoccluded voxels as a ring of N entries in local memory
+ * (live entries lie within `reach` steps of the current voxel, so it holds any line with reach + 1 <= N), and the
+ * line gathered G steps at a time. \sa ObscuranceLineStack, the CPU's. */
+template <int N, int G>
+struct ObscuranceRingStack
+{
+  static_assert(N > 0 && (N & (N - 1)) == 0, "the ring's size is a power of two");
+  static constexpr bool kPrefetchNextLine = false;
+  int                   step[N];
+  float                 density[N];
+  std::ptrdiff_t        lineVoxel[G];
+  float                 lineDensity[G];
+  OBSCURA_HD explicit ObscuranceRingStack(int) {}
+  /** Steps gathered before their stack runs. */
+  OBSCURA_HD int
+  Gather(int) const
+  {
+    return G;
+  }
+  OBSCURA_HD int &
+  Step(int entry)
+  {
+    return step[entry & (N - 1)];
+  }
+  OBSCURA_HD float &
+  Density(int entry)
+  {
+    return density[entry & (N - 1)];
+  }
+  OBSCURA_HD static void
+  Prefetch(const void *)
+  {}
+};
+
+/** The device sweep's memory (kObscuranceStack entries, ObscuranceFitsStack). */
+using ObscuranceDeviceStack = ObscuranceRingStack<kObscuranceStack, 16>;
+
+/** \brief A CPU thread's sweep memory (host code): arrays as long as the direction's lines, reused by every line a
+ * worker thread sweeps, so any d_max fits. The whole line is gathered at once (a loop without data-dependent
+ * branches keeps many cache misses in flight, where the stack loop would wait for each behind its mispredicted
+ * pops), and the next line's cells are prefetched while this line's stack runs, so that its gather finds them in
+ * the cache. \sa ObscuranceRingStack, the GPU's. */
+class ObscuranceLineStack
+{
+public:
+  static constexpr bool kPrefetchNextLine = true;
+  std::ptrdiff_t *      lineVoxel;
+  float *               lineDensity;
+  explicit ObscuranceLineStack(int steps)
+  {
+    Arrays & a = ThreadArrays();
+    if (a.step.size() < std::size_t(steps))
+    {
+      a.step.resize(steps);
+      a.density.resize(steps);
+      a.lineVoxel.resize(steps);
+      a.lineDensity.resize(steps);
+    }
+    m_Step = a.step.data();
+    m_Density = a.density.data();
+    lineVoxel = a.lineVoxel.data();
+    lineDensity = a.lineDensity.data();
+  }
+  int
+  Gather(int length) const
+  {
+    return length;
+  }
+  int &
+  Step(int entry)
+  {
+    return m_Step[entry];
+  }
+  float &
+  Density(int entry)
+  {
+    return m_Density[entry];
+  }
+  static void
+  Prefetch(const void * p)
+  {
+    __builtin_prefetch(p, 1);
+  }
+
+private:
+  struct Arrays
+  {
+    std::vector<int>            step;
+    std::vector<float>          density, lineDensity;
+    std::vector<std::ptrdiff_t> lineVoxel;
+  };
+  static Arrays &
+  ThreadArrays()
+  {
+    thread_local Arrays arrays;
+    return arrays;
+  }
+  int *   m_Step;
+  float * m_Density;
+};
 
 /** The volume's grid as the sweep needs it. */
 struct ObscuranceGrid
@@ -265,7 +376,7 @@ struct ObscuranceDensityKernel
 {
   const float *     intensity = nullptr;
   const float *     opacity = nullptr;
-  float *           density = nullptr;
+  ObscuranceCell *  cells = nullptr;
   Extent3           extent;
   ObscuranceIndexer indexer;
   bool              opacityDensity = false;
@@ -275,17 +386,16 @@ struct ObscuranceDensityKernel
     if (!extent.Contains(i))
       return;
     const std::size_t v = extent.Offset(i.x, i.y, i.z);
-    density[v] = opacityDensity ? opacity[indexer(intensity[v])] : intensity[v];
+    cells[v].density = opacityDensity ? opacity[indexer(intensity[v])] : intensity[v];
   }
 };
 
 /** n = -grad D / |grad D| rounded to int16 (0 where grad D = 0): central differences, one-sided at the border. */
 struct ObscuranceNormalKernel
 {
-  const float *  density = nullptr;
-  std::int16_t * normal = nullptr; ///< 3 per voxel
-  Extent3        extent;
-  double         toPhysical[9] = {};
+  ObscuranceCell * cells = nullptr; ///< reads the densities, writes the normals
+  Extent3          extent;
+  double           toPhysical[9] = {};
   OBSCURA_HD void
   operator()(const Index3 & i) const
   {
@@ -300,14 +410,15 @@ struct ObscuranceNormalKernel
     {
       const bool lo = at[a] > 0, hi = at[a] + 1 < size[a];
       if (lo || hi)
-        g[a] = (double(density[centre + (hi ? stride[a] : 0)]) - double(density[centre - (lo ? stride[a] : 0)])) /
+        g[a] = (double(cells[centre + (hi ? stride[a] : 0)].density) -
+                double(cells[centre - (lo ? stride[a] : 0)].density)) /
                double(int(lo) + int(hi));
     }
     double p[3];
     for (int r = 0; r < 3; ++r)
       p[r] = toPhysical[3 * r] * g[0] + toPhysical[3 * r + 1] * g[1] + toPhysical[3 * r + 2] * g[2];
     const double   length = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
-    std::int16_t * n = normal + 3 * centre;
+    std::int16_t * n = cells[centre].normal;
     for (int a = 0; a < 3; ++a)
       n[a] = length > 0.0 ? std::int16_t(lround(-p[a] / length * 32767.0)) : std::int16_t(0);
   }
@@ -316,23 +427,22 @@ struct ObscuranceNormalKernel
 /** The sums as if no direction were occluded (the sum of the rounded weights, also the denominator). */
 struct ObscuranceInitialKernel
 {
-  const std::int16_t * normal = nullptr;
-  const double *       omega = nullptr;
-  std::uint32_t *      sum = nullptr;
-  std::uint32_t *      denominator = nullptr;
-  std::uint32_t *      colorSum = nullptr; ///< 3 per voxel, or null
-  Extent3              extent;
-  int                  directions = 0;
-  std::uint32_t        scale = 0;
-  std::uint32_t        ambientQ[3] = {};
-  double               ambient[3] = {};
+  ObscuranceCell * cells = nullptr; ///< reads the normals, writes the sums
+  const double *   omega = nullptr;
+  std::uint32_t *  denominator = nullptr;
+  std::uint32_t *  colorSum = nullptr; ///< 3 per voxel, or null
+  Extent3          extent;
+  int              directions = 0;
+  std::uint32_t    scale = 0;
+  std::uint32_t    ambientQ[3] = {};
+  double           ambient[3] = {};
   OBSCURA_HD void
   operator()(const Index3 & i) const
   {
     if (!extent.Contains(i))
       return;
     const std::size_t    v = extent.Offset(i.x, i.y, i.z);
-    const std::int16_t * n = normal + 3 * v;
+    const std::int16_t * n = cells[v].normal;
     std::uint32_t        d = 0, cs[3] = { 0, 0, 0 };
     if (n[0] == 0 && n[1] == 0 && n[2] == 0)
     {
@@ -349,7 +459,7 @@ struct ObscuranceInitialKernel
           for (int c = 0; c < 3; ++c)
             cs[c] += ObscuranceQuantize(w * ambient[c], scale);
       }
-    sum[v] = d;
+    cells[v].sum = d;
     denominator[v] = d;
     if (colorSum)
       for (int c = 0; c < 3; ++c)
@@ -357,14 +467,15 @@ struct ObscuranceInitialKernel
   }
 };
 
-/** One direction's sweep, one thread per line (threads.x = the line count). */
+/** One direction's sweep, one thread per line (threads.x = the line count); `Stack` is the thread's memory,
+ * ObscuranceDeviceStack on the GPU, ObscuranceLineStack on the CPU. */
+template <class Stack>
 struct ObscuranceSweepKernel
 {
-  const float *         density = nullptr;
+  ObscuranceCell *      cells = nullptr;
+  std::size_t           voxels = 0;
   const float *         intensity = nullptr;
-  const std::int16_t *  normal = nullptr;
   const float *         rgb = nullptr;
-  std::uint32_t *       sum = nullptr;
   std::uint32_t *       colorSum = nullptr; ///< null without colour bleeding
   VoxelLineView         lines;
   const double *        rho = nullptr;  ///< per step count k = 0 ... steps: rho(k step / d_max), 1 beyond
@@ -385,73 +496,96 @@ struct ObscuranceSweepKernel
     int            begin, end;
     lines.GetLine(std::size_t(t.x), base, begin, end);
     const int length = end - begin;
-    // The ring of live entries [bottom, top) (positions along the line, densities): entries more than `reach`
-    // behind the current voxel stay unoccluded, which the initial sums already count.
-    int           stackStep[kObscuranceStack];
-    float         stackDensity[kObscuranceStack];
-    constexpr int mask = kObscuranceStack - 1;
-    int           bottom = 0, top = 0;
-    for (int i = 0; i < length; ++i)
+    // The next line along u (the next thread of the block, which a CPU worker runs next) is this one moved by one
+    // voxel along the minor axis A, but for their clipping at the border: its cells are prefetched while this
+    // line's stack runs, so that its gather finds them in the cache (a hint only: a wrong guess costs a fetch).
+    const bool           prefetch = Stack::kPrefetchNextLine && (std::size_t(t.x) + 1) % std::size_t(lines.countU) != 0;
+    const std::ptrdiff_t nextBase = base + lines.strideA;
+    Stack                stack(lines.steps);
+    // Live stack entries [bottom, top) (positions along the line, densities): entries more than `reach` behind the
+    // current voxel stay unoccluded, which the initial sums already count.
+    int bottom = 0, top = 0;
+    for (int first = 0; first < length; first += stack.Gather(length))
     {
-      const std::ptrdiff_t voxel = base + lines.stepOffset[begin + i];
-      const float          dv = density[voxel];
-      while (bottom < top && stackStep[bottom & mask] < i - reach)
-        ++bottom;
-      if (top > bottom && dv > stackDensity[(top - 1) & mask])
+      // The densities first, then the stack on these copies; the sums it updates are in the cells just loaded.
+      const int count = length - first < stack.Gather(length) ? length - first : stack.Gather(length);
+      for (int j = 0; j < count; ++j)
       {
-        // This voxel is the nearest occluder of every stacked voxel of lower density.
-        const float * occluderColor = colorSum ? rgb + 3 * indexer(intensity[voxel]) : nullptr;
-        do
-        {
-          --top;
-          const int            k = i - stackStep[top & mask];
-          const std::ptrdiff_t p = base + lines.stepOffset[begin + stackStep[top & mask]];
-          const std::int16_t * n = normal + 3 * p;
-          if (n[0] == 0 && n[1] == 0 && n[2] == 0)
-          {
-            sum[p] -= scale - rhoQ[k];
-            if (colorSum)
-              for (int c = 0; c < 3; ++c)
-                colorSum[3 * p + c] += ObscuranceQuantize(double(occluderColor[c]) * rho[k], scale) - ambientQ[c];
-          }
-          else
-          {
-            const double w = ObscuranceNormalWeight(n, omega);
-            if (w > 0.0)
-            {
-              sum[p] -= ObscuranceQuantize(w, scale) - ObscuranceQuantize(w * rho[k], scale);
-              if (colorSum)
-                for (int c = 0; c < 3; ++c)
-                  colorSum[3 * p + c] += ObscuranceQuantize(w * double(occluderColor[c]) * rho[k], scale) -
-                                         ObscuranceQuantize(w * ambient[c], scale);
-            }
-          }
-        } while (top > bottom && dv > stackDensity[(top - 1) & mask]);
+        stack.lineVoxel[j] = base + lines.stepOffset[begin + first + j];
+        stack.lineDensity[j] = cells[stack.lineVoxel[j]].density;
       }
-      stackStep[top & mask] = i;
-      stackDensity[top & mask] = dv;
-      ++top;
+      for (int j = 0; j < count; ++j)
+      {
+        const int i = first + j;
+        if (prefetch)
+        {
+          const std::ptrdiff_t next = nextBase + lines.stepOffset[begin + i];
+          if (std::size_t(next) < voxels)
+            Stack::Prefetch(cells + next);
+        }
+        const float dv = stack.lineDensity[j];
+        while (bottom < top && stack.Step(bottom) < i - reach)
+          ++bottom;
+        if (top > bottom && dv > stack.Density(top - 1))
+        {
+          // This voxel is the nearest occluder of every stacked voxel of lower density.
+          const float * occluderColor = colorSum ? rgb + 3 * indexer(intensity[stack.lineVoxel[j]]) : nullptr;
+          do
+          {
+            --top;
+            Occlude(base + lines.stepOffset[begin + stack.Step(top)], i - stack.Step(top), occluderColor);
+          } while (top > bottom && dv > stack.Density(top - 1));
+        }
+        stack.Step(top) = i;
+        stack.Density(top) = dv;
+        ++top;
+      }
     }
+  }
+
+  /** Voxel p's nearest occluder is k steps away (of colour `occluderColor`, null without colour bleeding): its
+   * term of this direction drops from the unoccluded one the initial sums hold to rho(k). */
+  OBSCURA_HD void
+  Occlude(std::ptrdiff_t p, int k, const float * occluderColor) const
+  {
+    ObscuranceCell &     cell = cells[p];
+    const std::int16_t * n = cell.normal;
+    if (n[0] == 0 && n[1] == 0 && n[2] == 0)
+    {
+      cell.sum -= scale - rhoQ[k];
+      if (colorSum) // modular uint32 arithmetic: the final sums are exact whatever the sign of each change
+        for (int c = 0; c < 3; ++c)
+          colorSum[3 * p + c] += ObscuranceQuantize(double(occluderColor[c]) * rho[k], scale) - ambientQ[c];
+      return;
+    }
+    const double w = ObscuranceNormalWeight(n, omega);
+    if (!(w > 0.0)) // the closed hemisphere contributes nothing, occluded or not
+      return;
+    cell.sum -= ObscuranceQuantize(w, scale) - ObscuranceQuantize(w * rho[k], scale);
+    if (colorSum)
+      for (int c = 0; c < 3; ++c)
+        colorSum[3 * p + c] +=
+          ObscuranceQuantize(w * double(occluderColor[c]) * rho[k], scale) - ObscuranceQuantize(w * ambient[c], scale);
   }
 };
 
 /** O = sum / denominator (1 where the denominator is 0), W likewise (the ambient colour there). */
 struct ObscuranceNormaliseKernel
 {
-  const std::uint32_t * sum = nullptr;
-  const std::uint32_t * denominator = nullptr;
-  const std::uint32_t * colorSum = nullptr;
-  float *               obscurance = nullptr;
-  float *               color = nullptr; ///< 3 per voxel, or null
-  Extent3               extent;
-  double                ambient[3] = {};
+  const ObscuranceCell * cells = nullptr;
+  const std::uint32_t *  denominator = nullptr;
+  const std::uint32_t *  colorSum = nullptr;
+  float *                obscurance = nullptr;
+  float *                color = nullptr; ///< 3 per voxel, or null
+  Extent3                extent;
+  double                 ambient[3] = {};
   OBSCURA_HD void
   operator()(const Index3 & i) const
   {
     if (!extent.Contains(i))
       return;
     const std::size_t v = extent.Offset(i.x, i.y, i.z);
-    obscurance[v] = float(denominator[v] ? double(sum[v]) / double(denominator[v]) : 1.0);
+    obscurance[v] = float(denominator[v] ? double(cells[v].sum) / double(denominator[v]) : 1.0);
     if (color)
       for (int c = 0; c < 3; ++c)
         color[3 * v + c] = float(denominator[v] ? double(colorSum[3 * v + c]) / double(denominator[v]) : ambient[c]);
@@ -459,7 +593,7 @@ struct ObscuranceNormaliseKernel
 };
 
 /** What a direction's term is for an occluder k line steps away (k = 1 ... steps): rho(k stepLength / d_max) and
- * its fixed point, 1 beyond d_max (host code; the filter's CPU sweep and the kernel read the same table). */
+ * its fixed point, 1 beyond d_max (host code). */
 struct ObscuranceDistances
 {
   double                     stepLength = 0.0; ///< mm per line step
@@ -591,60 +725,15 @@ ObscuranceFitsStack(const ObscuranceGrid & grid, const ObscuranceParameters & p)
   return p.dmax / minSpacing + 1.0 < double(kObscuranceStack);
 }
 
-/** The whole filter on one executor: `obscurance` (1 float per voxel) and, with p.color, `color` (3 per voxel). */
-template <class Executor>
+/** The sweeps of every direction, in the filter's order, one launch each (the lines of one direction are disjoint,
+ * the lines of two directions are not); each direction is an equal share of the progress. `sk` holds all but the
+ * direction's own fields. */
+template <class Stack, class Executor>
 void
-RunObscurance(Executor & ex, const ObscuranceGrid & grid, const ObscuranceParameters & p, const float * volume,
-              float * obscurance, float * color)
+RunObscuranceSweeps(Executor & ex, const ObscuranceGrid & grid, const ObscuranceParameters & p,
+                    ObscuranceSweepKernel<Stack> sk)
 {
-  const std::size_t   n = grid.extent.Count();
-  const std::uint32_t scale = ObscuranceScale(p.directions);
-  const LaunchShape   perVoxel = LaunchShape::Cover(grid.extent, { 128, 1, 1 });
-  const float *       intensity = ex.Input(volume, n);
-  const float *       opacity = p.tableSize ? ex.Input(p.opacity, p.tableSize) : nullptr;
-  const float *       rgb = p.color ? ex.Input(p.rgb, 3 * p.tableSize) : nullptr;
-  const double *      omega = ex.Input(p.omega, 3 * std::size_t(p.directions));
-
-  ObscuranceDensityKernel dk;
-  dk.intensity = intensity;
-  dk.opacity = opacity;
-  dk.density = ex.template Scratch<float>(n);
-  dk.extent = grid.extent;
-  dk.indexer = p.indexer;
-  dk.opacityDensity = p.opacityDensity;
-  ex.Launch(perVoxel, dk);
-
-  // Normals stay 0 (no normal: the whole sphere, weight 1) with the Sphere domain.
-  std::int16_t * normal = ex.template Scratch<std::int16_t>(3 * n);
-  if (p.hemisphere)
-  {
-    ObscuranceNormalKernel nk;
-    nk.density = dk.density;
-    nk.normal = normal;
-    nk.extent = grid.extent;
-    for (int j = 0; j < 9; ++j)
-      nk.toPhysical[j] = grid.toPhysical[j];
-    ex.Launch(perVoxel, nk);
-  }
-
-  ObscuranceInitialKernel ik;
-  ik.normal = normal;
-  ik.omega = omega;
-  ik.sum = ex.template Scratch<std::uint32_t>(n);
-  ik.denominator = ex.template Scratch<std::uint32_t>(n);
-  ik.colorSum = p.color ? ex.template Scratch<std::uint32_t>(3 * n) : nullptr;
-  ik.extent = grid.extent;
-  ik.directions = p.directions;
-  ik.scale = scale;
-  for (int c = 0; c < 3; ++c)
-  {
-    ik.ambient[c] = p.ambient[c];
-    ik.ambientQ[c] = ObscuranceQuantize(p.ambient[c], scale);
-  }
-  ex.Launch(perVoxel, ik);
-
-  // Every direction's tables, uploaded once (directions in the filter's order, one launch each: lines of one
-  // direction are disjoint, lines of two directions are not).
+  // Every direction's tables, uploaded once.
   std::vector<ObscuranceDirectionTables> tables;
   std::vector<int>                       a, b;
   std::vector<std::ptrdiff_t>            offsets;
@@ -653,7 +742,7 @@ RunObscurance(Executor & ex, const ObscuranceGrid & grid, const ObscuranceParame
   std::vector<std::size_t>               at, rhoAt;
   for (int dir = 0; dir < p.directions; ++dir)
   {
-    tables.emplace_back(grid, p.omega + 3 * dir, p, scale);
+    tables.emplace_back(grid, p.omega + 3 * dir, p, sk.scale);
     const ObscuranceDirectionTables & t = tables.back();
     at.push_back(a.size());
     rhoAt.push_back(rho.size());
@@ -668,21 +757,6 @@ RunObscurance(Executor & ex, const ObscuranceGrid & grid, const ObscuranceParame
   const std::ptrdiff_t * offsetsD = ex.Input(offsets.data(), offsets.size());
   const double *         rhoD = ex.Input(rho.data(), rho.size());
   const std::uint32_t *  rhoQD = ex.Input(rhoQ.data(), rhoQ.size());
-
-  ObscuranceSweepKernel sk;
-  sk.density = dk.density;
-  sk.intensity = intensity;
-  sk.normal = normal;
-  sk.rgb = rgb;
-  sk.sum = ik.sum;
-  sk.colorSum = ik.colorSum;
-  sk.scale = scale;
-  sk.indexer = p.indexer;
-  for (int c = 0; c < 3; ++c)
-  {
-    sk.ambient[c] = ik.ambient[c];
-    sk.ambientQ[c] = ik.ambientQ[c];
-  }
   for (int dir = 0; dir < p.directions; ++dir)
   {
     const ObscuranceDirectionTables & t = tables[dir];
@@ -693,11 +767,77 @@ RunObscurance(Executor & ex, const ObscuranceGrid & grid, const ObscuranceParame
     for (int c = 0; c < 3; ++c)
       sk.omega[c] = p.omega[3 * dir + c];
     const Extent3 threads{ int(sk.lines.LineCount()), 1, 1 };
+    ex.ShareProgress(float(dir) / float(p.directions), float(dir + 1) / float(p.directions));
     ex.Launch(LaunchShape::Cover(threads, { 128, 1, 1 }), sk);
   }
+}
+
+/** The whole filter on one executor: `obscurance` (1 float per voxel) and, with p.color, `color` (3 per voxel).
+ * `Stack` is a sweep thread's memory: ObscuranceDeviceStack (the default, needs ObscuranceFitsStack) or, on the CPU,
+ * ObscuranceLineStack (any d_max). */
+template <class Stack = ObscuranceDeviceStack, class Executor>
+void
+RunObscurance(Executor & ex, const ObscuranceGrid & grid, const ObscuranceParameters & p, const float * volume,
+              float * obscurance, float * color)
+{
+  const std::size_t   n = grid.extent.Count();
+  const std::uint32_t scale = ObscuranceScale(p.directions);
+  const LaunchShape   perVoxel = LaunchShape::Cover(grid.extent, { 128, 1, 1 });
+  const float *       intensity = ex.Input(volume, n);
+  ex.ShareProgress(0.0f, 0.0f); // the per-voxel passes are short beside the sweeps
+
+  ObscuranceDensityKernel dk;
+  dk.intensity = intensity;
+  dk.opacity = p.tableSize ? ex.Input(p.opacity, p.tableSize) : nullptr;
+  dk.cells = ex.template Scratch<ObscuranceCell>(n);
+  dk.extent = grid.extent;
+  dk.indexer = p.indexer;
+  dk.opacityDensity = p.opacityDensity;
+  ex.Launch(perVoxel, dk);
+
+  // Normals stay 0 (no normal: the whole sphere, weight 1) with the Sphere domain.
+  if (p.hemisphere)
+  {
+    ObscuranceNormalKernel nk;
+    nk.cells = dk.cells;
+    nk.extent = grid.extent;
+    for (int j = 0; j < 9; ++j)
+      nk.toPhysical[j] = grid.toPhysical[j];
+    ex.Launch(perVoxel, nk);
+  }
+
+  ObscuranceInitialKernel ik;
+  ik.cells = dk.cells;
+  ik.omega = ex.Input(p.omega, 3 * std::size_t(p.directions));
+  ik.denominator = ex.template Scratch<std::uint32_t>(n);
+  ik.colorSum = p.color ? ex.template Scratch<std::uint32_t>(3 * n) : nullptr;
+  ik.extent = grid.extent;
+  ik.directions = p.directions;
+  ik.scale = scale;
+  for (int c = 0; c < 3; ++c)
+  {
+    ik.ambient[c] = p.ambient[c];
+    ik.ambientQ[c] = ObscuranceQuantize(p.ambient[c], scale);
+  }
+  ex.Launch(perVoxel, ik);
+
+  ObscuranceSweepKernel<Stack> sk;
+  sk.cells = dk.cells;
+  sk.voxels = n;
+  sk.intensity = intensity;
+  sk.rgb = p.color ? ex.Input(p.rgb, 3 * p.tableSize) : nullptr;
+  sk.colorSum = ik.colorSum;
+  sk.scale = scale;
+  sk.indexer = p.indexer;
+  for (int c = 0; c < 3; ++c)
+  {
+    sk.ambient[c] = ik.ambient[c];
+    sk.ambientQ[c] = ik.ambientQ[c];
+  }
+  RunObscuranceSweeps(ex, grid, p, sk);
 
   ObscuranceNormaliseKernel ok;
-  ok.sum = ik.sum;
+  ok.cells = dk.cells;
   ok.denominator = ik.denominator;
   ok.colorSum = ik.colorSum;
   ok.obscurance = ex.OutputFor(obscurance, n);
@@ -705,6 +845,7 @@ RunObscurance(Executor & ex, const ObscuranceGrid & grid, const ObscuranceParame
   ok.extent = grid.extent;
   for (int c = 0; c < 3; ++c)
     ok.ambient[c] = p.ambient[c];
+  ex.ShareProgress(1.0f, 1.0f);
   ex.Launch(perVoxel, ok);
   ex.Download(obscurance, ok.obscurance, n);
   if (p.color)
