@@ -496,10 +496,10 @@ struct ObscuranceSweepKernel
     int            begin, end;
     lines.GetLine(std::size_t(t.x), base, begin, end);
     const int length = end - begin;
-    // The next line along u (the next thread of the block, which a CPU worker runs next) is this one moved by one
-    // voxel along the minor axis A, but for their clipping at the border: its cells are prefetched while this
-    // line's stack runs, so that its gather finds them in the cache (a hint only: a wrong guess costs a fetch).
-    const bool           prefetch = Stack::kPrefetchNextLine && (std::size_t(t.x) + 1) % std::size_t(lines.countU) != 0;
+    // The next line (the next thread of the block, which a CPU worker runs next) is this one moved by one voxel
+    // along the minor axis A, but for their clipping at the border and the end of a row of lines: its cells are
+    // prefetched while this line's stack runs, so that its gather finds them in the cache (a hint only: a wrong
+    // guess costs a fetch).
     const std::ptrdiff_t nextBase = base + lines.strideA;
     Stack                stack(lines.steps);
     // Live stack entries [bottom, top) (positions along the line, densities): entries more than `reach` behind the
@@ -517,7 +517,7 @@ struct ObscuranceSweepKernel
       for (int j = 0; j < count; ++j)
       {
         const int i = first + j;
-        if (prefetch)
+        if (Stack::kPrefetchNextLine)
         {
           const std::ptrdiff_t next = nextBase + lines.stepOffset[begin + i];
           if (std::size_t(next) < voxels)
@@ -655,12 +655,13 @@ struct SaliencyPair
  * repeated outside the image: the filter's per-voxel loop (it then scales by the maximum on the host). */
 struct ObscuranceSaliencyKernel
 {
-  const float *        in = nullptr;
-  float *              out = nullptr;
-  const SaliencyPair * pairs = nullptr;
-  int                  pairCount = 0;
-  int                  radius[3] = { 1, 1, 1 };
-  Extent3              extent;
+  const float *          in = nullptr;
+  float *                out = nullptr;
+  const SaliencyPair *   pairs = nullptr;
+  const std::ptrdiff_t * offsets = nullptr; ///< per pair: the linear offset of its neighbour k
+  int                    pairCount = 0;
+  int                    radius[3] = { 1, 1, 1 };
+  Extent3                extent;
   OBSCURA_HD static int
   Clamp(int v, int hi)
   {
@@ -677,22 +678,28 @@ struct ObscuranceSaliencyKernel
     const bool interior = i.x >= radius[0] && i.y >= radius[1] && i.z >= radius[2] && i.x < n[0] - radius[0] &&
                           i.y < n[1] - radius[1] && i.z < n[2] - radius[2];
     double g[3] = { 0.0, 0.0, 0.0 };
-    for (int p = 0; p < pairCount; ++p)
+    if (interior) // the common case, a loop of its own: the border's clamping needs many more registers
     {
-      const SaliencyPair & k = pairs[p];
-      double               diff;
-      if (interior)
+      const float * c = in + centre;
+      for (int p = 0; p < pairCount; ++p)
       {
-        const std::ptrdiff_t offset = k.dx + k.dy * sy + k.dz * sz;
-        diff = double(in[centre + offset]) - double(in[centre - offset]);
+        const double diff = double(c[offsets[p]]) - double(c[-offsets[p]]);
+        g[0] += diff * pairs[p].cx;
+        g[1] += diff * pairs[p].cy;
+        g[2] += diff * pairs[p].cz;
       }
-      else
-        diff = double(in[Clamp(i.x + k.dx, n[0]) + Clamp(i.y + k.dy, n[1]) * sy + Clamp(i.z + k.dz, n[2]) * sz]) -
-               double(in[Clamp(i.x - k.dx, n[0]) + Clamp(i.y - k.dy, n[1]) * sy + Clamp(i.z - k.dz, n[2]) * sz]);
-      g[0] += diff * k.cx;
-      g[1] += diff * k.cy;
-      g[2] += diff * k.cz;
     }
+    else
+      for (int p = 0; p < pairCount; ++p)
+      {
+        const SaliencyPair & k = pairs[p];
+        const double         diff =
+          double(in[Clamp(i.x + k.dx, n[0]) + Clamp(i.y + k.dy, n[1]) * sy + Clamp(i.z + k.dz, n[2]) * sz]) -
+          double(in[Clamp(i.x - k.dx, n[0]) + Clamp(i.y - k.dy, n[1]) * sy + Clamp(i.z - k.dz, n[2]) * sz]);
+        g[0] += diff * k.cx;
+        g[1] += diff * k.cy;
+        g[2] += diff * k.cz;
+      }
     out[centre] = float(sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]));
   }
 };
@@ -708,6 +715,11 @@ RunObscuranceSaliency(Executor & ex, const Extent3 & extent, const int radius[3]
   k.in = ex.Input(obscurance, n);
   k.out = ex.OutputFor(magnitude, n);
   k.pairs = ex.Input(pairs, std::size_t(pairCount));
+  std::vector<std::ptrdiff_t> offsets;
+  for (int p = 0; p < pairCount; ++p)
+    offsets.push_back(pairs[p].dx + pairs[p].dy * std::ptrdiff_t(extent.x) +
+                      pairs[p].dz * std::ptrdiff_t(extent.x) * extent.y);
+  k.offsets = ex.Input(offsets.data(), offsets.size());
   k.pairCount = pairCount;
   for (int a = 0; a < 3; ++a)
     k.radius[a] = radius[a];
