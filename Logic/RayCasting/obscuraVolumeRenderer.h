@@ -212,13 +212,12 @@ public:
   RenderSequence(const std::vector<Camera> & cameras, const RenderSettings & settings,
                  const std::function<void(int k, const std::vector<float> & rgba)> & frame) const;
 
-  /** \brief Where Render runs: the production CPU path (the default), or, when `device.kernels`, the render kernel
-   * (cuda/kernels/obscuraRenderKernel.h) on the GPU or through the CPU-emulated launch. The kernel gives the CPU
-   * path's image bit for bit (emulated; on the GPU as well except with an opacity-modulation volume, whose per-sample
-   * expm1/log1p are CUDA's: the kernel check states the bound) and the same focus measures and sample count.
-   * Exploded views (SetExplosion) always run on the CPU threads. On the kernels, the cutaway's entry depths are a
-   * kernel too, while its funnel (FocusCutaway::Build, a sequential distance transform) and the measures'
-   * silhouettes (MaskSilhouette) and reduction are computed on the CPU. */
+  /** \brief Where Render runs. Every path runs the one render kernel (cuda/kernels/obscuraRenderKernel.h): on the
+   * CPU threads (the default; ThreaderExecutor), or, when `device.kernels`, on the GPU or through the CPU-emulated
+   * launch, which give the CPU's image bit for bit (on the GPU except with an opacity-modulation volume, whose
+   * per-sample expm1/log1p are CUDA's: the kernel check states the bound), focus measures and sample count. The
+   * cutaway's funnel (FocusCutaway::Build, a sequential distance transform) and the measures' silhouettes
+   * (MaskSilhouette) and reduction are computed on the CPU. */
   void
   SetDevice(const DeviceChoice & device)
   {
@@ -231,7 +230,7 @@ public:
   }
   /** The render kernel's inputs for (camera, settings), as the device path builds them (whatever SetDevice holds):
    * calls `use` with views into buffers that live for the call, the cutaway's per-pixel limit and depth (null
-   * without it) and the focus entry depths they were made from (FocusEntryDepths; null without it). What the kernel
+   * without it) and the focus entry depths they were made from (FocusEntryKernel; null without it). What the kernel
    * check's test vectors record. */
   using KernelInspector =
     std::function<void(const kernels::RenderVolume &, const kernels::RenderParameters &, const kernels::RenderCamera &,
@@ -247,30 +246,27 @@ public:
   }
 
 private:
-  struct PixelRays;
-  /** Render's work for a sequence of cameras (the prologue once), on the CPU threads or the kernels; with
-   * `inspect`, hands over the kernel's inputs for cameras[0] instead of rendering. */
+  /** Render's work for a sequence of cameras (the inputs prepared once) on the render kernel, through the CPU
+   * threads (ThreaderExecutor) or the device's launch; with `inspect`, hands over the kernel's inputs for cameras[0]
+   * instead of rendering. */
   void
   RenderFrames(const std::vector<Camera> & cameras, const RenderSettings & settings, FocusMeasures * measures,
                const std::function<void(int, std::vector<float> &&)> & frame, const KernelInspector * inspect) const;
-  /** Per pixel, the depth at which its ray first samples the focus map (+infinity where it does not): on the
-   * march's depth grid t = k step with the nearest-voxel rule, through each displaced slab's piece in turn. */
-  std::vector<double>
-  FocusEntryDepths(const PixelRays & rays, double step) const;
+  /** The kernel's inputs for `settings` (obscuraRenderKernelJob.h); throws obscura::Error for inputs it cannot
+   * render. */
+  struct KernelJob;
+  void
+  PrepareKernelJob(const RenderSettings & settings, bool measures, KernelJob & job) const;
+  /** Throws obscura::Error for a missing volume or transfer function, a stale slot or focus map, a bad size. */
+  void
+  CheckRenderInputs(const RenderSettings & settings) const;
+  /** The classification tables (one per slot) for samples `step` apart, and the empty space they leave. */
+  void
+  AddKernelTables(double step, bool composite, KernelJob & job) const;
   /** The focus map's voxel box in continuous index space, a hair wider (lower corner, upper corner); empty (lower
    * above upper) without a focus voxel. */
   void
   FocusBox(double box[6]) const;
-  struct RaySegment
-  {
-    glm::dvec3 origin; ///< index-space ray origin, shifted by the slab's translation
-    double     t0, t1;
-  };
-  /** The pieces of a ray (physical origin and direction; index-space o, d) inside each displaced slab, front first. */
-  void
-  ExplodedSegments(const glm::dvec3 & origin, const glm::dvec3 & dir, const glm::dvec3 & o, const glm::dvec3 & d,
-                   double step, std::vector<RaySegment> & out) const;
-
   /** What a classification leaves transparent: EmptySpaceMap's block distances and visible cells. */
   struct TransparentSpace
   {

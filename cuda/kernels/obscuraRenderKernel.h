@@ -2,16 +2,16 @@
 #ifndef obscuraRenderKernel_h
 #define obscuraRenderKernel_h
 /** \file
- * \brief The shaded renderer (obscura::VolumeRenderer, Logic/RayCasting), one thread per pixel: the ray of the pixel
- * (PixelRays), its clip to the sampled box (VolumeGeometry::ClipRay), the march on the global depth grid with the
- * empty-space leaps and the per-cell transparency mask (EmptySpaceMap::MarchSamples), trilinear samples
+ * \brief The shaded renderer (obscura::VolumeRenderer, Logic/RayCasting), one thread per pixel, on every path: the
+ * CPU threads (obscura::ThreaderExecutor), the emulated launch and the GPU. The pixel's ray (PixelRay), its clip to
+ * the sampled box, an exploded view's displaced slabs (ForEachSlabSegment), the march on the global depth grid with
+ * the empty-space leaps and the per-cell transparency mask (EmptySpaceMarch), trilinear samples
  * (TrilinearStencil), post-classification with the per-step tables, gradient opacity, Blinn-Phong with the
  * specular table, the ambient modes and their remap, opacity and colour modulation, the colour offset, stippling,
- * the cutaway's per-pixel limit, front-to-back compositing with early termination, and maximum-intensity
- * projection. Every operation is the CPU renderer's, in its order (glm's dvec3 arithmetic written out
- * component-wise), so the emulated launch gives its bits; on the device so does everything but the opacity
- * modulation's expm1/log1p (CUDA's, not glibc's). The tables (per-step opacities, specular, empty space) are
- * computed on the host by the renderer's own code and uploaded. */
+ * the cutaway's per-pixel limit, front-to-back compositing with early
+ * termination, and maximum-intensity projection. On the device every result is the CPU's bit for bit but the
+ * opacity modulation's expm1/log1p (CUDA's, not glibc's). The tables (per-step opacities, specular, empty space)
+ * are computed on the host by the renderer and uploaded. */
 #include "obscuraKernelLaunch.h"
 #include "obscuraEmptySpaceMarch.h"
 #include "obscuraTrilinearStencil.h"
@@ -81,10 +81,22 @@ struct RenderParameters
   bool          cutaway = false;  ///< the focus entry depths, then the cut (RenderFrame::cutLimit, cutDepth)
 };
 
+/** An exploded view (VolumeRenderer::SetExplosion): slab k lies between planes[k - 1] and planes[k] (mm along the
+ * unit `axis` from `centre`, ascending; the first and last slabs open) and is drawn displaced by translations[k] mm
+ * along the axis. `slabs` is planes + 1, or 0 for no explosion. */
+struct RenderExplosion
+{
+  int            slabs = 0;
+  double         axis[3] = { 0, 0, 1 }, centre[3] = { 0, 0, 0 };
+  const double * planes = nullptr;       ///< slabs - 1
+  const double * translations = nullptr; ///< slabs
+};
+
 /** The volume, its hooks and the tables (one pointer per array; null where a hook is not set). */
 struct RenderVolume
 {
   RenderGrid           grid;
+  RenderExplosion      explosion;
   const float *        values = nullptr;
   const float *        gradient = nullptr; ///< 3 per voxel
   const float *        ambient = nullptr;
@@ -283,15 +295,15 @@ struct RenderKernel
     return true;
   }
 
-  /** PixelRays::Get: pixel (row, col)'s ray, its physical direction `dir`, and the ray in index space (o, d). */
+  /** Pixel (row, col)'s ray: its physical origin and direction `dir` (the renderer's camera frame), and the ray in
+   * index space (o, d). */
   OBSCURA_HD static void
-  PixelRay(const RenderCamera & camera, const RenderGrid & grid, int width, int height, int row, int col, V3 & dir,
-           V3 & o, V3 & d)
+  PixelRay(const RenderCamera & camera, const RenderGrid & grid, int width, int height, int row, int col, V3 & origin,
+           V3 & dir, V3 & o, V3 & d)
   {
     const double py = camera.halfH * (1.0 - 2.0 * (row + 0.5) / height);
     const double px = camera.halfW * (2.0 * (col + 0.5) / width - 1.0);
     const V3     right = Load(camera.right), up = Load(camera.up), forward = Load(camera.forward);
-    V3           origin;
     if (camera.parallel)
     {
       origin = Add(Add(Load(camera.position), Scale(px, right)), Scale(py, up));
@@ -336,6 +348,163 @@ struct RenderKernel
     return tEnter <= tExit;
   }
 
+  /** The pieces of a ray (physical origin and direction; index-space o, d) inside the displaced slabs of an exploded
+   * view, front first: `segment(origin, t0, t1)` for each, the index-space origin shifted by the slab's translation,
+   * until it returns false. Slab k shows the volume point q = x - t_k a of the displaced point x = origin + t dir,
+   * where q's offset (origin - c).a - t_k + t (dir.a) lies in [plane_{k-1}, plane_k). The slabs' pieces are disjoint
+   * and ordered along the axis, so a ray meets them in ascending slab order when it moves up the axis, descending
+   * when down, and in at most one when it moves across it. */
+  template <class Segment>
+  OBSCURA_HD static void
+  ForEachSlabSegment(const RenderExplosion & x, const RenderGrid & grid, const V3 & origin, const V3 & dir,
+                     const V3 & o, const V3 & d, double step, Segment && segment)
+  {
+    const V3     a = Load(x.axis);
+    const double base = Dot(V3{ origin.x - x.centre[0], origin.y - x.centre[1], origin.z - x.centre[2] }, a);
+    const double slope = Dot(dir, a);
+    for (int i = 0; i < x.slabs; ++i)
+    {
+      const int    k = slope < 0.0 ? x.slabs - 1 - i : i;
+      const double tk = x.translations[k];
+      const double lo = k == 0 ? -INFINITY : x.planes[k - 1];
+      const double hi = k == x.slabs - 1 ? INFINITY : x.planes[k];
+      double       ta = -INFINITY, tb = INFINITY;
+      if (fabs(slope) < 1e-12)
+      {
+        const double offset = base - tk;
+        if (!(offset >= lo && offset < hi))
+          continue;
+      }
+      else
+      {
+        // Half-open slabs: a sample exactly on a plane belongs to the slab above it only.
+        ta = (lo - base + tk) / slope;
+        tb = (hi - base + tk) / slope;
+        if (ta > tb)
+        {
+          const double swap = ta;
+          ta = tb;
+          tb = swap;
+        }
+        tb -= 1e-9 * step;
+      }
+      const V3 shift = Mul(grid.physicalToIndex, Scale(tk, a));
+      const V3 shifted{ o.x - shift.x, o.y - shift.y, o.z - shift.z };
+      double   t0, t1;
+      if (!ClipRay(grid, shifted, d, t0, t1))
+        continue;
+      t0 = Max(t0, ta);
+      t1 = Min(t1, tb);
+      if (t0 <= t1 && !segment(shifted, t0, t1))
+        return;
+    }
+  }
+
+  /** A ray's running state, carried from one slab's piece to the next. */
+  struct RayState
+  {
+    V3                 colour{ 0.0, 0.0, 0.0 };
+    double             T = 1.0, maxValue = -INFINITY;
+    int                maxSlot = 0;    ///< the slot of the maximum's sample (MIP with slots)
+    double             focus = 0.0;    ///< the focus measures' F: the sum of T alpha over focus samples
+    double             cutFloor = 0.0; ///< the cutaway: the least T context samples in front of cutDepth may leave
+    double             cutDepth = 0.0;
+    unsigned long long count = 0; ///< samples taken
+  };
+
+  /** The march of the index-space ray o + t d over [max(tEnter, 0), tExit] (EmptySpaceMap::MarchSamples; maximum-
+   * intensity projection sees every sample), compositing front to back into `ray` (or tracking the maximum).
+   * Returns false once the ray is opaque enough to stop. */
+  OBSCURA_HD bool
+  MarchSegment(const V3 & o, const V3 & d, const V3 & dir, double tEnter, double tExit, std::size_t pixel,
+               RayState & ray) const
+  {
+    EmptySpaceMarch march;
+    march.distances = p.composite ? v.blockDistance : nullptr;
+    for (int a = 0; a < 3; ++a)
+    {
+      march.size[a] = v.grid.size[a];
+      march.blocks[a] = v.grid.blocks[a];
+    }
+    // The running state in locals (registers) for the sample loop, written back once.
+    V3                 colour = ray.colour;
+    double             T = ray.T, maxValue = ray.maxValue, focus = ray.focus;
+    int                maxSlot = ray.maxSlot;
+    unsigned long long count = 0;
+    const double       cutFloor = ray.cutFloor, cutDepthHere = ray.cutDepth;
+    const bool         cutting = cutFloor > 0.0;
+    bool               open = true;
+    const double       oo[3] = { o.x, o.y, o.z }, dd[3] = { d.x, d.y, d.z };
+    TrilinearStencil   st;
+    march.March(oo, dd, Max(tEnter, 0.0), tExit, p.step, [&](const double c[3], long long k) {
+      const V3 ci{ c[0], c[1], c[2] };
+      ++count;
+      if (v.cells && !v.cells[TrilinearStencil::LowerCorner(ci.x, ci.y, ci.z, v.grid.size)])
+        return true; // transparent whatever the weights
+      st.Set(ci.x, ci.y, ci.z, v.grid.size);
+      const double value = st.Interpolate(v.values);
+      int          slot = 0;
+      bool         inFocus = false;
+      // The nearest voxel only when something needs it (a slot, the focus map).
+      if (v.slots || v.focus)
+      {
+        const std::size_t nearest = st.NearestOffset();
+        slot = v.slots ? v.slots[nearest] : 0;
+        inFocus = v.focus && v.focus[nearest];
+      }
+      if (!p.composite)
+      {
+        if (value > maxValue)
+        {
+          maxValue = value;
+          maxSlot = slot;
+        }
+        return true;
+      }
+      double alpha;
+      V3     sampleColour;
+      if (!Classify(v.tables[slot],
+                    st,
+                    value,
+                    dir,
+                    (std::uint64_t(pixel) << 24) ^ static_cast<std::uint64_t>(k),
+                    alpha,
+                    sampleColour))
+        return true;
+      // The cut: context in front of the focus accumulates at most the pixel's limit (1 - cutFloor); the sample
+      // that crosses it is thinned to reach it exactly, the ones after it vanish. A sample on the focus' border is
+      // thinned by its context share 1 - w, so the cut's border is the map's smooth half-way surface.
+      if (cutting && k * p.step < cutDepthHere && T * (1.0 - alpha) < cutFloor)
+      {
+        const double w = v.focus ? FocusShare(st.Interpolate(v.focus)) : 0.0;
+        if (w < 1.0)
+        {
+          const double thinned = T > cutFloor ? 1.0 - cutFloor / T : 0.0;
+          alpha = w * alpha + (1.0 - w) * thinned;
+          if (!(alpha > 0.0))
+            return true;
+        }
+      }
+      if (inFocus)
+        focus += T * alpha;
+      colour = Add(colour, Scale(T * alpha, sampleColour));
+      T *= 1.0 - alpha;
+      if (T < p.earlyTermination)
+      {
+        open = false;
+        return false;
+      }
+      return true;
+    });
+    ray.colour = colour;
+    ray.T = T;
+    ray.maxValue = maxValue;
+    ray.maxSlot = maxSlot;
+    ray.focus = focus;
+    ray.count += count;
+    return open;
+  }
+
   OBSCURA_HD void
   operator()(const Index3 & i) const
   {
@@ -343,87 +512,29 @@ struct RenderKernel
       return;
     const int         row = i.y, col = i.x;
     const std::size_t pixel = std::size_t(row) * p.width + col;
-    V3                dir, o, d;
-    PixelRay(camera, v.grid, p.width, p.height, row, col, dir, o, d);
-    V3                 colour{ 0.0, 0.0, 0.0 };
-    double             T = 1.0, maxValue = -INFINITY, focus = 0.0;
-    int                maxSlot = 0;
-    unsigned long long count = 0;
-    const double       cutFloor = cutLimit ? 1.0 - cutLimit[pixel] : 0.0;
-    const double       cutDepthHere = cutDepth ? cutDepth[pixel] : 0.0;
-    const bool         cutting = cutFloor > 0.0;
-    double             tEnter, tExit;
-    const bool         hit = ClipRay(v.grid, o, d, tEnter, tExit);
-    if (hit)
+    V3                origin, dir, o, d;
+    PixelRay(camera, v.grid, p.width, p.height, row, col, origin, dir, o, d);
+    RayState ray;
+    ray.cutFloor = cutLimit ? 1.0 - cutLimit[pixel] : 0.0;
+    ray.cutDepth = cutDepth ? cutDepth[pixel] : 0.0;
+    double tEnter, tExit;
+    if (v.explosion.slabs == 0)
     {
-      // EmptySpaceMap::MarchSamples over [max(tEnter, 0), tExit]; maximum-intensity projection sees every sample.
-      EmptySpaceMarch march;
-      march.distances = p.composite ? v.blockDistance : nullptr;
-      for (int a = 0; a < 3; ++a)
-      {
-        march.size[a] = v.grid.size[a];
-        march.blocks[a] = v.grid.blocks[a];
-      }
-      const double     oo[3] = { o.x, o.y, o.z }, dd[3] = { d.x, d.y, d.z };
-      TrilinearStencil st;
-      march.March(oo, dd, Max(tEnter, 0.0), tExit, p.step, [&](const double c[3], long long k) {
-        const V3 ci{ c[0], c[1], c[2] };
-        ++count;
-        if (v.cells && !v.cells[TrilinearStencil::LowerCorner(ci.x, ci.y, ci.z, v.grid.size)])
-          return true;
-        st.Set(ci.x, ci.y, ci.z, v.grid.size);
-        const double value = st.Interpolate(v.values);
-        int          slot = 0;
-        bool         inFocus = false;
-        if (v.slots || v.focus)
-        {
-          const std::size_t nearest = st.NearestOffset();
-          slot = v.slots ? v.slots[nearest] : 0;
-          inFocus = v.focus && v.focus[nearest];
-        }
-        if (!p.composite)
-        {
-          if (value > maxValue)
-          {
-            maxValue = value;
-            maxSlot = slot;
-          }
-          return true;
-        }
-        double alpha;
-        V3     sampleColour;
-        if (!Classify(v.tables[slot],
-                      st,
-                      value,
-                      dir,
-                      (std::uint64_t(pixel) << 24) ^ static_cast<std::uint64_t>(k),
-                      alpha,
-                      sampleColour))
-          return true;
-        if (cutting && k * p.step < cutDepthHere && T * (1.0 - alpha) < cutFloor)
-        {
-          const double w = v.focus ? FocusShare(st.Interpolate(v.focus)) : 0.0;
-          if (w < 1.0)
-          {
-            const double thinned = T > cutFloor ? 1.0 - cutFloor / T : 0.0;
-            alpha = w * alpha + (1.0 - w) * thinned;
-            if (!(alpha > 0.0))
-              return true;
-          }
-        }
-        if (inFocus)
-          focus += T * alpha;
-        colour = Add(colour, Scale(T * alpha, sampleColour));
-        T *= 1.0 - alpha;
-        return !(T < p.earlyTermination);
-      });
+      if (ClipRay(v.grid, o, d, tEnter, tExit))
+        MarchSegment(o, d, dir, tEnter, tExit, pixel, ray);
     }
-    if (!p.composite && maxValue > -INFINITY)
+    else
+      ForEachSlabSegment(v.explosion, v.grid, origin, dir, o, d, p.step, [&](const V3 & shifted, double t0, double t1) {
+        return MarchSegment(shifted, d, dir, t0, t1, pixel, ray);
+      });
+    V3     colour = ray.colour;
+    double T = ray.T;
+    if (!p.composite && ray.maxValue > -INFINITY)
     {
       // Classification::ScalarIndex (with its division), then the table's own opacity and colour.
-      const RenderTable & t = v.tables[maxSlot];
+      const RenderTable & t = v.tables[ray.maxSlot];
       const double        n1 = static_cast<double>(t.last);
-      const double        x = (maxValue - t.scalarMin) / (t.scalarMax - t.scalarMin) * n1;
+      const double        x = (ray.maxValue - t.scalarMin) / (t.scalarMax - t.scalarMin) * n1;
       const int           e = !(x > 0.0) ? 0 : x >= n1 ? t.last : static_cast<int>(x + 0.5);
       const double        alpha = v.opacityTable[t.first + e];
       const float *       rgb = v.rgb + 3 * (t.first + e);
@@ -438,20 +549,23 @@ struct RenderKernel
     out[3] = static_cast<float>(1.0 - T);
     if (p.measures)
     {
-      focusSum[pixel] = focus;
+      focusSum[pixel] = ray.focus;
       transparency[pixel] = T;
     }
-    if (count)
-      AtomicAdd(samples, count);
+    if (ray.count)
+      AtomicAdd(samples, ray.count);
   }
 };
 
-/** The cutaway's first step (VolumeRenderer::FocusEntryDepths), one thread per pixel: the depth t = k step at which
- * the pixel's ray first samples the focus map (nearest-voxel rule) inside the focus' voxel box, +infinity where it
- * does not. The cut itself (FocusCutaway::Build, a sequential distance transform) is made from these on the host. */
+/** The cutaway's first step, one thread per pixel: the depth t = k step at which the pixel's ray first samples the
+ * focus map (nearest-voxel rule) inside the focus' voxel box, through each displaced slab's piece in turn, +infinity
+ * where it does not. The cut itself (FocusCutaway::Build, a sequential distance transform) is made from these on
+ * the host. */
 struct FocusEntryKernel
 {
+  using K = RenderKernel;
   RenderGrid           grid;
+  RenderExplosion      explosion;
   RenderCamera         camera;
   int                  width = 1, height = 1;
   double               step = 1.0;
@@ -459,28 +573,17 @@ struct FocusEntryKernel
   const std::uint8_t * focus = nullptr;
   double *             entry = nullptr;
 
-  OBSCURA_HD void
-  operator()(const Index3 & i) const
+  /** The first focus sample's depth on o + t d, t in [tA, tB] clipped to the box; +infinity if none. */
+  OBSCURA_HD double
+  EntryOf(const K::V3 & o, const K::V3 & d, double tA, double tB) const
   {
-    if (i.x >= width || i.y >= height)
-      return;
-    using K = RenderKernel;
-    double & e = entry[std::size_t(i.y) * width + i.x];
-    e = INFINITY;
-    if (!(box[3] >= box[0])) // no focus voxel
-      return;
-    K::V3 dir, o, d;
-    K::PixelRay(camera, grid, width, height, i.y, i.x, dir, o, d);
-    double tA, tB;
-    if (!K::ClipRay(grid, o, d, tA, tB))
-      return;
     const double oo[3] = { o.x, o.y, o.z }, dd[3] = { d.x, d.y, d.z };
     for (int a = 0; a < 3; ++a)
     {
       if (dd[a] == 0.0)
       {
         if (oo[a] < box[a] || oo[a] > box[3 + a])
-          return;
+          return INFINITY;
         continue;
       }
       double t0 = (box[a] - oo[a]) / dd[a], t1 = (box[3 + a] - oo[a]) / dd[a];
@@ -499,13 +602,53 @@ struct FocusEntryKernel
       const K::V3 ci = K::Add(o, K::Scale(k * step, d));
       st.Set(ci.x, ci.y, ci.z, grid.size);
       if (focus[st.NearestOffset()])
-      {
-        e = k * step;
-        return;
-      }
+        return k * step;
     }
+    return INFINITY;
+  }
+
+  OBSCURA_HD void
+  operator()(const Index3 & i) const
+  {
+    if (i.x >= width || i.y >= height)
+      return;
+    double & e = entry[std::size_t(i.y) * width + i.x];
+    e = INFINITY;
+    if (!(box[3] >= box[0])) // no focus voxel
+      return;
+    K::V3 origin, dir, o, d;
+    K::PixelRay(camera, grid, width, height, i.y, i.x, origin, dir, o, d);
+    double tA, tB;
+    if (explosion.slabs == 0)
+    {
+      if (K::ClipRay(grid, o, d, tA, tB))
+        e = EntryOf(o, d, tA, tB);
+      return;
+    }
+    // The first slab whose piece reaches the focus.
+    K::ForEachSlabSegment(explosion, grid, origin, dir, o, d, step, [&](const K::V3 & shifted, double t0, double t1) {
+      e = EntryOf(shifted, d, t0, t1);
+      return !(e < INFINITY);
+    });
   }
 };
+
+/** The entry kernel of a render's inputs: their grid, explosion, step, focus map and box (the camera and the output
+ * are the caller's). */
+inline FocusEntryKernel
+FocusEntryKernelOf(const RenderVolume & v, const RenderParameters & p)
+{
+  FocusEntryKernel k;
+  k.grid = v.grid;
+  k.explosion = v.explosion;
+  k.width = p.width;
+  k.height = p.height;
+  k.step = p.step;
+  for (int a = 0; a < 6; ++a)
+    k.box[a] = v.focusBox[a];
+  k.focus = v.focus;
+  return k;
+}
 
 /** One frame of a sequence: its camera and cut (host memory; the cut set by RunRenderFrames' `cut`), and where its
  * outputs go (host memory). */
@@ -545,6 +688,9 @@ RunRenderFrames(Executor & ex, const RenderVolume & host, const RenderParameters
   k.v.slots = in(host.slots, n);
   k.v.focus = in(host.focus, n);
   k.v.blockDistance = in(host.blockDistance, blocks);
+  const std::size_t slabs = std::size_t(host.explosion.slabs);
+  k.v.explosion.planes = in(host.explosion.planes, slabs ? slabs - 1 : 0);
+  k.v.explosion.translations = in(host.explosion.translations, slabs);
   k.v.cells = in(host.cells, n);
   k.v.tables = in(host.tables, std::size_t(host.tableCount));
   k.v.alpha = in(host.alpha, std::size_t(host.entries));
@@ -565,13 +711,7 @@ RunRenderFrames(Executor & ex, const RenderVolume & host, const RenderParameters
   std::vector<double> entries;
   if (p.cutaway)
   {
-    entryKernel.grid = host.grid;
-    entryKernel.width = p.width;
-    entryKernel.height = p.height;
-    entryKernel.step = p.step;
-    for (int a = 0; a < 6; ++a)
-      entryKernel.box[a] = host.focusBox[a];
-    entryKernel.focus = k.v.focus;
+    entryKernel = FocusEntryKernelOf(k.v, p);
     entryKernel.entry = ex.template Scratch<double>(pixels);
     entries.resize(pixels);
   }

@@ -642,20 +642,28 @@ TEST(VolumeRendererDevice, TurntableOnTheKernelsGivesTheCpuFrames)
   EXPECT_NE(0, std::memcmp(cpu[0].data(), cpu[1].data(), cpu[0].size() * sizeof(float))); // the frames turn
 }
 
-TEST(VolumeRendererDevice, ExplodedViewsStayOnTheCpu)
+TEST(VolumeRendererDevice, ExplodedViewsOnTheKernelGiveTheCpuImage)
 {
+  // Rays up, down and across the explosion axis; the focus measures, the cutaway and slots through the slabs.
   DeviceScene          d;
   const VolumeGeometry geometry = VolumeGeometry::FromImage(d.volume.GetPointer());
-  const Camera         camera = Camera::LookingAt(geometry, { 1, 0.2, 0 }, true);
   VolumeRenderer       r;
   r.SetVolume(d.volume);
-  r.SetClassification(MakeClassification(0, 1, 256, [](double v) { return v < 0.3 ? 0.f : float(v); }));
+  const Classification cls = MakeClassification(0, 1, 256, [](double v) { return v < 0.3 ? 0.f : float(v); });
+  r.SetClassification(cls);
   r.SetGradient(d.gradient);
-  r.SetExplosion({ 0, 0, 1 }, { 0.0 }, { -3.0, 3.0 });
+  r.SetExplosion({ 0.2, 0.1, 1 }, { -2.0, 0.0, 3.5 }, { -4.0, -1.0, 2.0, 5.0 });
+  r.SetFocusMask(&d.focus);
   RenderSettings s;
-  s.width = s.height = 32;
-  const std::vector<float> cpu = r.Render(camera, s);
-  r.SetDevice(EmulatedKernels());
-  const std::vector<float> device = r.Render(camera, s);
-  EXPECT_EQ(0, std::memcmp(cpu.data(), device.data(), cpu.size() * sizeof(float)));
+  s.width = 40;
+  s.height = 36;
+  RenderSettings c = s;
+  c.focusContext = RenderSettings::FocusContext::Cutaway;
+  for (const glm::dvec3 & view : { glm::dvec3(1, 0.2, 0), glm::dvec3(0.3, -0.5, 0.8), glm::dvec3(-0.2, 0.4, -0.9) })
+  {
+    ExpectKernelMatchesCpu(r, Camera::LookingAt(geometry, view, true), s, true, "exploded, parallel, measures");
+    ExpectKernelMatchesCpu(r, Camera::LookingAt(geometry, view, false), c, true, "exploded, perspective, cutaway");
+  }
+  r.SetSlots(&d.slots, { cls, cls, cls });
+  ExpectKernelMatchesCpu(r, Camera::LookingAt(geometry, { 0.3, -0.5, 0.8 }, false), c, true, "exploded slots");
 }
