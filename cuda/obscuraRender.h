@@ -4,7 +4,7 @@
 /** \file
  * \brief Plain-array entry point of the render kernel (kernels/obscuraRenderKernel.h). */
 #include "obscuraKernelBackend.h"
-#include "obscuraRenderKernel.h"
+#include "obscuraRenderFrames.h"
 
 #include <functional>
 

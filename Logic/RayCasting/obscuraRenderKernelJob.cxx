@@ -11,7 +11,8 @@ namespace
 {
 /** RenderSettings as the kernel's sample loop reads them. */
 kernels::RenderParameters
-ParametersOf(const RenderSettings & s, double step, bool composite, bool shade, bool gradientOpacity, int ambientMode)
+ParametersOf(const RenderSettings & s, const VolumeGeometry & g, double step, bool composite, bool shade,
+             int ambientMode)
 {
   kernels::RenderParameters p;
   p.width = s.width;
@@ -19,7 +20,6 @@ ParametersOf(const RenderSettings & s, double step, bool composite, bool shade, 
   p.step = step;
   p.composite = composite;
   p.shade = shade;
-  p.gradientOpacity = gradientOpacity;
   p.ambientMode = ambientMode;
   p.remapAmbient = s.ambientLow > 0.0 || s.ambientHigh < 1.0;
   p.ambientLow = s.ambientLow;
@@ -35,6 +35,10 @@ ParametersOf(const RenderSettings & s, double step, bool composite, bool shade, 
   p.stippleThreshold = s.stippleThreshold;
   p.stippleDensity = s.stippleDensity;
   p.stippleSeed = s.stippleSeed;
+  p.effects.depthCue = composite ? s.depthCue : 0.0;
+  for (int a = 0; a < 3; ++a)
+    p.effects.depthCentre[a] = g.centre[a];
+  p.effects.depthRadius = g.radius;
   return p;
 }
 
@@ -77,14 +81,16 @@ VolumeRenderer::CheckRenderInputs(const RenderSettings & s) const
     throw Error("renderer", "no transfer function set");
   if (s.width <= 0 || s.height <= 0)
     throw Error("renderer", "image size must be positive");
-  const bool cutaway = s.blend == BlendMode::Composite && s.focusContext == RenderSettings::FocusContext::Cutaway &&
-                       m_FocusMask;
+  const bool cutaway =
+    s.blend == BlendMode::Composite && s.focusContext == RenderSettings::FocusContext::Cutaway && m_FocusMask;
   if (cutaway && m_FocusMask->size() != m_Geometry.VoxelCount())
     throw Error("focus map",
                 std::to_string(m_FocusMask->size()) + " voxels for a volume of " +
                   std::to_string(m_Geometry.VoxelCount()));
   if (cutaway && !(s.cutawayMargin >= 0.0 && std::isfinite(s.cutawayMargin)))
     throw Error("cutawayMargin", "must be a finite fraction of the image >= 0, not " + std::to_string(s.cutawayMargin));
+  if (!(s.depthCue >= 0.0 && s.depthCue <= 1.0))
+    throw Error("depthCue", "must lie in [0, 1], not " + std::to_string(s.depthCue));
 }
 
 void
@@ -135,15 +141,15 @@ void
 VolumeRenderer::PrepareKernelJob(const RenderSettings & s, bool measures, KernelJob & job) const
 {
   CheckRenderInputs(s);
-  const bool composite = s.blend == BlendMode::Composite;
-  const bool cutaway = composite && s.focusContext == RenderSettings::FocusContext::Cutaway && m_FocusMask;
-  const bool shade = composite && s.shade;
+  const bool   composite = s.blend == BlendMode::Composite;
+  const bool   cutaway = composite && s.focusContext == RenderSettings::FocusContext::Cutaway && m_FocusMask;
+  const bool   shade = composite && s.shade;
   const double step = s.sampleDistance > 0.0 ? s.sampleDistance : 0.5 * m_Geometry.MinSpacing();
   const int    ambientMode = !m_Ambient                                               ? 0
                              : s.ambientMode == RenderSettings::AmbientMode::Additive ? 1
                              : s.ambientMode == RenderSettings::AmbientMode::Multiply ? 2
                                                                                       : 0;
-  job.parameters = ParametersOf(s, step, composite, shade, false, ambientMode);
+  job.parameters = ParametersOf(s, m_Geometry, step, composite, shade, ambientMode);
   AddKernelTables(step, composite, job);
   kernels::RenderParameters & p = job.parameters;
   if (s.ambientLow > s.ambientHigh)

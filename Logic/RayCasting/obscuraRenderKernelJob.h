@@ -5,7 +5,7 @@
  * \brief The render kernel's inputs as VolumeRenderer builds them from its volume, hooks and RenderSettings, with
  * the host buffers they point to. Private to the renderer's sources. */
 #include "obscuraVolumeRenderer.h"
-#include "obscuraRenderKernel.h"
+#include "obscuraRenderFrames.h"
 
 namespace obscura
 {

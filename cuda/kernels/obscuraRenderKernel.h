@@ -15,6 +15,7 @@
 #include "obscuraKernelLaunch.h"
 #include "obscuraEmptySpaceMarch.h"
 #include "obscuraTrilinearStencil.h"
+#include "obscuraRenderEffects.h"
 
 #include <cmath>
 #include <cstdint>
@@ -33,63 +34,24 @@ FocusShare(double w)
   return share < 0.0 ? 0.0 : share > 1.0 ? 1.0 : share;
 }
 
-/** One classification (a slot's, or the only one) in the flattened tables. */
-struct RenderTable
-{
-  double minimum = 0.0, scale = 1.0; ///< Classification::ScalarIndexer
-  int    last = 0;
-  double scalarMin = 0.0, scalarMax = 1.0; ///< Classification::ScalarIndex (MIP's final lookup)
-  int    first = 0;                        ///< entry 0 in alpha / opacity / rgb (rgb: 3 * first)
-  double unitDistance = 1.0;
-  int    gradientFirst = 0, gradientCount = 0; ///< gradient opacity entries; 0: none
-  double gradientMax = 1.0;
-};
-
-/** The volume's grid as the renderer's geometry holds it (VolumeGeometry), with the empty-space block grid. */
-struct RenderGrid
-{
-  int    size[3] = { 1, 1, 1 };
-  double origin[3] = { 0, 0, 0 };
-  double physicalToIndex[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 }; ///< glm's column-major order: [3 * column + row]
-  int    blocks[3] = { 1, 1, 1 };                            ///< EmptySpaceMap's 4^3 blocks per axis
-};
-
-/** A camera's frame as PixelRays computes it on the host (normalised forward, right, up; half extents). */
-struct RenderCamera
-{
-  double position[3] = { 0, 0, 1 }, forward[3] = { 0, 0, -1 }, right[3] = { 1, 0, 0 }, up[3] = { 0, 1, 0 };
-  double halfW = 1.0, halfH = 1.0;
-  bool   parallel = true;
-};
-
 /** RenderSettings as the sample loop uses them. */
 struct RenderParameters
 {
-  int           width = 1, height = 1;
-  double        step = 1.0;
-  bool          composite = true, shade = false, gradientOpacity = false;
-  int           ambientMode = 0; ///< with an ambient volume: 0 scale, 1 additive (eq. 3.7), 2 multiply (eq. 5.5)
-  bool          remapAmbient = false;
-  double        ambientLow = 0.0, ambientHigh = 1.0;
-  double        ambient = 0.1, diffuse = 0.7, ambientWeight = 0.5, ambientIntensity = 1.0;
-  double        background[3] = { 0, 0, 0 };
-  double        earlyTermination = 0.01;
-  double        colorOffsetScale = 0.0;
-  double        stippleThreshold = 1.0, stippleDensity = 1.0;
-  std::uint64_t stippleSeed = 1;
-  bool          measures = false; ///< write each pixel's focus sum and transparency
-  bool          cutaway = false;  ///< the focus entry depths, then the cut (RenderFrame::cutLimit, cutDepth)
-};
-
-/** An exploded view (VolumeRenderer::SetExplosion): slab k lies between planes[k - 1] and planes[k] (mm along the
- * unit `axis` from `centre`, ascending; the first and last slabs open) and is drawn displaced by translations[k] mm
- * along the axis. `slabs` is planes + 1, or 0 for no explosion. */
-struct RenderExplosion
-{
-  int            slabs = 0;
-  double         axis[3] = { 0, 0, 1 }, centre[3] = { 0, 0, 0 };
-  const double * planes = nullptr;       ///< slabs - 1
-  const double * translations = nullptr; ///< slabs
+  int              width = 1, height = 1;
+  double           step = 1.0;
+  bool             composite = true, shade = false, gradientOpacity = false;
+  int              ambientMode = 0; ///< with an ambient volume: 0 scale, 1 additive (eq. 3.7), 2 multiply (eq. 5.5)
+  bool             remapAmbient = false;
+  double           ambientLow = 0.0, ambientHigh = 1.0;
+  double           ambient = 0.1, diffuse = 0.7, ambientWeight = 0.5, ambientIntensity = 1.0;
+  double           background[3] = { 0, 0, 0 };
+  double           earlyTermination = 0.01;
+  double           colorOffsetScale = 0.0;
+  double           stippleThreshold = 1.0, stippleDensity = 1.0;
+  std::uint64_t    stippleSeed = 1;
+  bool             measures = false; ///< write each pixel's focus sum and transparency
+  bool             cutaway = false;  ///< the focus entry depths, then the cut (RenderFrame::cutLimit, cutDepth)
+  EffectParameters effects;          ///< the render effects' (RenderEffects)
 };
 
 /** The volume, its hooks and the tables (one pointer per array; null where a hook is not set). */
@@ -119,8 +81,6 @@ struct RenderVolume
   const double *       specular = nullptr;               ///< kSpecularEntries + 2 values
 };
 
-constexpr int kSpecularEntries = 1024;
-
 /** The per-pixel work. Pointers are the executor's (device memory on the GPU). */
 struct RenderKernel
 {
@@ -134,10 +94,7 @@ struct RenderKernel
   double *             transparency = nullptr; ///< with measures: T
   unsigned long long * samples = nullptr;
 
-  struct V3
-  {
-    double x, y, z;
-  };
+  using V3 = RenderV3;
   OBSCURA_HD static V3
   Add(const V3 & a, const V3 & b)
   {
@@ -417,7 +374,7 @@ struct RenderKernel
    * Returns false once the ray is opaque enough to stop. */
   OBSCURA_HD bool
   MarchSegment(const V3 & o, const V3 & d, const V3 & dir, double tEnter, double tExit, std::size_t pixel,
-               RayState & ray) const
+               const RenderEffects::State & effects, RayState & ray) const
   {
     EmptySpaceMarch march;
     march.distances = p.composite ? v.blockDistance : nullptr;
@@ -471,6 +428,7 @@ struct RenderKernel
                     alpha,
                     sampleColour))
         return true;
+      RenderEffects::Sample(p.effects, effects, k * p.step, alpha, sampleColour);
       // The cut: context in front of the focus accumulates at most the pixel's limit (1 - cutFloor); the sample
       // that crosses it is thinned to reach it exactly, the ones after it vanish. A sample on the focus' border is
       // thinned by its context share 1 - w, so the cut's border is the map's smooth half-way surface.
@@ -514,18 +472,19 @@ struct RenderKernel
     const std::size_t pixel = std::size_t(row) * p.width + col;
     V3                origin, dir, o, d;
     PixelRay(camera, v.grid, p.width, p.height, row, col, origin, dir, o, d);
-    RayState ray;
+    const RenderEffects::State effects = RenderEffects::Begin(p.effects, camera, dir);
+    RayState                   ray;
     ray.cutFloor = cutLimit ? 1.0 - cutLimit[pixel] : 0.0;
     ray.cutDepth = cutDepth ? cutDepth[pixel] : 0.0;
     double tEnter, tExit;
     if (v.explosion.slabs == 0)
     {
       if (ClipRay(v.grid, o, d, tEnter, tExit))
-        MarchSegment(o, d, dir, tEnter, tExit, pixel, ray);
+        MarchSegment(o, d, dir, tEnter, tExit, pixel, effects, ray);
     }
     else
       ForEachSlabSegment(v.explosion, v.grid, origin, dir, o, d, p.step, [&](const V3 & shifted, double t0, double t1) {
-        return MarchSegment(shifted, d, dir, t0, t1, pixel, ray);
+        return MarchSegment(shifted, d, dir, t0, t1, pixel, effects, ray);
       });
     V3     colour = ray.colour;
     double T = ray.T;
@@ -557,201 +516,5 @@ struct RenderKernel
   }
 };
 
-/** The cutaway's first step, one thread per pixel: the depth t = k step at which the pixel's ray first samples the
- * focus map (nearest-voxel rule) inside the focus' voxel box, through each displaced slab's piece in turn, +infinity
- * where it does not. The cut itself (FocusCutaway::Build, a sequential distance transform) is made from these on
- * the host. */
-struct FocusEntryKernel
-{
-  using K = RenderKernel;
-  RenderGrid           grid;
-  RenderExplosion      explosion;
-  RenderCamera         camera;
-  int                  width = 1, height = 1;
-  double               step = 1.0;
-  double               box[6] = {}; ///< the focus' voxel box, a hair wider (lower corner, upper corner)
-  const std::uint8_t * focus = nullptr;
-  double *             entry = nullptr;
-
-  /** The first focus sample's depth on o + t d, t in [tA, tB] clipped to the box; +infinity if none. */
-  OBSCURA_HD double
-  EntryOf(const K::V3 & o, const K::V3 & d, double tA, double tB) const
-  {
-    const double oo[3] = { o.x, o.y, o.z }, dd[3] = { d.x, d.y, d.z };
-    for (int a = 0; a < 3; ++a)
-    {
-      if (dd[a] == 0.0)
-      {
-        if (oo[a] < box[a] || oo[a] > box[3 + a])
-          return INFINITY;
-        continue;
-      }
-      double t0 = (box[a] - oo[a]) / dd[a], t1 = (box[3 + a] - oo[a]) / dd[a];
-      if (t0 > t1)
-      {
-        const double swap = t0;
-        t0 = t1;
-        t1 = swap;
-      }
-      tA = K::Max(tA, t0);
-      tB = K::Min(tB, t1);
-    }
-    TrilinearStencil st;
-    for (long long k = static_cast<long long>(ceil(K::Max(tA, 0.0) / step)); k * step <= tB; ++k)
-    {
-      const K::V3 ci = K::Add(o, K::Scale(k * step, d));
-      st.Set(ci.x, ci.y, ci.z, grid.size);
-      if (focus[st.NearestOffset()])
-        return k * step;
-    }
-    return INFINITY;
-  }
-
-  OBSCURA_HD void
-  operator()(const Index3 & i) const
-  {
-    if (i.x >= width || i.y >= height)
-      return;
-    double & e = entry[std::size_t(i.y) * width + i.x];
-    e = INFINITY;
-    if (!(box[3] >= box[0])) // no focus voxel
-      return;
-    K::V3 origin, dir, o, d;
-    K::PixelRay(camera, grid, width, height, i.y, i.x, origin, dir, o, d);
-    double tA, tB;
-    if (explosion.slabs == 0)
-    {
-      if (K::ClipRay(grid, o, d, tA, tB))
-        e = EntryOf(o, d, tA, tB);
-      return;
-    }
-    // The first slab whose piece reaches the focus.
-    K::ForEachSlabSegment(explosion, grid, origin, dir, o, d, step, [&](const K::V3 & shifted, double t0, double t1) {
-      e = EntryOf(shifted, d, t0, t1);
-      return !(e < INFINITY);
-    });
-  }
-};
-
-/** The entry kernel of a render's inputs: their grid, explosion, step, focus map and box (the camera and the output
- * are the caller's). */
-inline FocusEntryKernel
-FocusEntryKernelOf(const RenderVolume & v, const RenderParameters & p)
-{
-  FocusEntryKernel k;
-  k.grid = v.grid;
-  k.explosion = v.explosion;
-  k.width = p.width;
-  k.height = p.height;
-  k.step = p.step;
-  for (int a = 0; a < 6; ++a)
-    k.box[a] = v.focusBox[a];
-  k.focus = v.focus;
-  return k;
-}
-
-/** One frame of a sequence: its camera and cut (host memory; the cut set by RunRenderFrames' `cut`), and where its
- * outputs go (host memory). */
-struct RenderFrame
-{
-  RenderCamera       camera;
-  const double *     cutLimit = nullptr; ///< width * height, or null without the cutaway
-  const double *     cutDepth = nullptr;
-  float *            rgba = nullptr;         ///< width * height * 4
-  double *           focusSum = nullptr;     ///< with measures
-  double *           transparency = nullptr; ///< with measures
-  unsigned long long samples = 0;            ///< filled: the samples the frame took
-};
-
-/** The job on one executor: the volume, hooks and tables uploaded once, then per frame `prepare(k, frame)` (the
- * camera and the output pointers); with the cutaway (RenderParameters::cutaway) a launch for the focus entry depths,
- * downloaded for `cut(k, entryDepths, frame)` to set the frame's cut; one launch over the image, the downloads and
- * `done(k, frame)`. */
-template <class Executor, class Prepare, class Cut, class Done>
-void
-RunRenderFrames(Executor & ex, const RenderVolume & host, const RenderParameters & p, int frames, Prepare && prepare,
-                Cut && cut, Done && done)
-{
-  const std::size_t n = std::size_t(host.grid.size[0]) * host.grid.size[1] * host.grid.size[2];
-  const std::size_t blocks = std::size_t(host.grid.blocks[0]) * host.grid.blocks[1] * host.grid.blocks[2];
-  auto              in = [&](const auto * a, std::size_t count) { return a ? ex.Input(a, count) : nullptr; };
-  RenderKernel      k;
-  k.p = p;
-  k.v = host;
-  k.v.values = in(host.values, n);
-  k.v.gradient = in(host.gradient, 3 * n);
-  k.v.ambient = in(host.ambient, n);
-  k.v.opacity = in(host.opacity, n);
-  k.v.colour = in(host.colour, 3 * n);
-  k.v.offset = in(host.offset, n);
-  k.v.stipple = in(host.stipple, n);
-  k.v.slots = in(host.slots, n);
-  k.v.focus = in(host.focus, n);
-  k.v.blockDistance = in(host.blockDistance, blocks);
-  const std::size_t slabs = std::size_t(host.explosion.slabs);
-  k.v.explosion.planes = in(host.explosion.planes, slabs ? slabs - 1 : 0);
-  k.v.explosion.translations = in(host.explosion.translations, slabs);
-  k.v.cells = in(host.cells, n);
-  k.v.tables = in(host.tables, std::size_t(host.tableCount));
-  k.v.alpha = in(host.alpha, std::size_t(host.entries));
-  k.v.opacityTable = in(host.opacityTable, std::size_t(host.entries));
-  k.v.rgb = in(host.rgb, 3 * std::size_t(host.entries));
-  k.v.gradientOpacity = in(host.gradientOpacity, std::size_t(host.gradientEntries));
-  k.v.specular = in(host.specular, std::size_t(kSpecularEntries + 2));
-  const std::size_t pixels = std::size_t(p.width) * p.height;
-  double *          cutLimit = nullptr, *cutDepth = nullptr;
-  k.samples = ex.template Scratch<unsigned long long>(1);
-  k.rgba = ex.template Scratch<float>(4 * pixels);
-  if (p.measures)
-  {
-    k.focusSum = ex.template Scratch<double>(pixels);
-    k.transparency = ex.template Scratch<double>(pixels);
-  }
-  FocusEntryKernel    entryKernel;
-  std::vector<double> entries;
-  if (p.cutaway)
-  {
-    entryKernel = FocusEntryKernelOf(k.v, p);
-    entryKernel.entry = ex.template Scratch<double>(pixels);
-    entries.resize(pixels);
-  }
-  for (int f = 0; f < frames; ++f)
-  {
-    RenderFrame frame;
-    prepare(f, frame);
-    k.camera = frame.camera;
-    if (p.cutaway)
-    {
-      entryKernel.camera = frame.camera;
-      ex.Launch(LaunchShape::Cover({ p.width, p.height, 1 }, { 16, 8, 1 }), entryKernel);
-      ex.Download(entries.data(), entryKernel.entry, pixels);
-      cut(f, entries.data(), frame);
-    }
-    k.cutLimit = k.cutDepth = nullptr;
-    if (frame.cutLimit)
-    {
-      if (!cutLimit)
-      {
-        cutLimit = ex.template Scratch<double>(pixels);
-        cutDepth = ex.template Scratch<double>(pixels);
-      }
-      ex.Upload(cutLimit, frame.cutLimit, pixels);
-      ex.Upload(cutDepth, frame.cutDepth, pixels);
-      k.cutLimit = cutLimit;
-      k.cutDepth = cutDepth;
-    }
-    ex.Fill(k.samples, 0ull, 1);
-    // 16 x 8 pixels per block: neighbouring rays march the same depth planes through nearby voxels.
-    ex.Launch(LaunchShape::Cover({ p.width, p.height, 1 }, { 16, 8, 1 }), k);
-    ex.Download(frame.rgba, k.rgba, 4 * pixels);
-    if (p.measures)
-    {
-      ex.Download(frame.focusSum, k.focusSum, pixels);
-      ex.Download(frame.transparency, k.transparency, pixels);
-    }
-    ex.Download(&frame.samples, k.samples, 1);
-    done(f, frame);
-  }
-}
 } // namespace obscura::kernels
 #endif

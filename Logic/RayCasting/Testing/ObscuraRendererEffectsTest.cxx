@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The illustrative effects of thesis chapters 5-7 in the renderer, each against its closed form: obscurance times
 // Blinn-Phong (eq. 5.5) with the low/high remap (sec. 5.5.1), colour offsets (eqs. 7.3-7.4), stippling (eq. 7.6),
-// and the opacity factors of eqs. 5.5.2 and 7.5.
+// the opacity factors of eqs. 5.5.2 and 7.5, and the classic linear depth cue.
 #include "itkMultiThreaderBase.h"
 #include "obscuraError.h"
 #include "obscuraTestErrors.h"
@@ -9,6 +9,7 @@
 #include "obscuraTestVolumes.h"
 #include "obscuraVolumeRenderer.h"
 #include <gtest/gtest.h>
+#include <cmath>
 #include <cstring>
 #include <limits>
 
@@ -223,4 +224,47 @@ TEST(RendererEffects, NormalizedAbsoluteImportanceHandlesFlatAndNaN)
   auto flat = NormalizedAbsolute(Constant(0.0f));
   for (std::size_t i = 0; i < std::size_t(kN) * kN * kN; ++i)
     ASSERT_EQ(flat->GetBufferPointer()[i], 0.0f);
+}
+
+TEST(RendererEffects, DepthCueDarkensEachSampleByItsViewDepth)
+{
+  // Classic linear depth cueing on an unshaded uniform block seen along -x (parallel): every ray through the block
+  // takes the samples t_i = k_i step in [2R - n/2, 2R + n/2] (camera 2R from the centre), and composites
+  // T_i alpha C (1 - cue z_i), z_i = (t_i - R) / (2R) the sample's depth through the bounding sphere of radius R.
+  LitBlock       block;
+  RenderSettings s = Settings(false);
+  const double   step = 0.5, radius = block.geometry.radius, cue = 0.7;
+  const double   alpha = Classification::OpacityForStep(0.2, step, 1.0);
+  const double   colour[3] = { 0.8, 0.6, 0.4 };
+  auto           expected = [&](double strength, int ch) {
+    double sum = 0.0, T = 1.0;
+    for (long k = long(std::ceil((2.0 * radius - 0.5 * kN) / step)); k * step <= 2.0 * radius + 0.5 * kN; ++k)
+    {
+      const double z = (k * step - radius) / (2.0 * radius);
+      sum += T * alpha * colour[ch] * (1.0 - strength * z);
+      T *= 1.0 - alpha;
+    }
+    return sum;
+  };
+  const auto plain = block.Render(s);
+  s.depthCue = cue;
+  const auto cued = block.Render(s);
+  for (int row : { 8, 12, 15 })
+    for (int col : { 8, 12, 15 })
+    {
+      const std::size_t i = (std::size_t(row) * kImage + col) * 4;
+      for (int ch = 0; ch < 3; ++ch)
+      {
+        EXPECT_NEAR(plain[i + ch], expected(0.0, ch), 1e-6);
+        EXPECT_NEAR(cued[i + ch], expected(cue, ch), 1e-6);
+      }
+      EXPECT_EQ(plain[i + 3], cued[i + 3]); // opacity is the transfer function's
+    }
+  EXPECT_LT(cued[(std::size_t(12) * kImage + 12) * 4], plain[(std::size_t(12) * kImage + 12) * 4] - 0.05f);
+  s.depthCue = 0.0;
+  EXPECT_EQ(0, std::memcmp(plain.data(), block.Render(s).data(), plain.size() * sizeof(float)));
+  s.depthCue = 1.5;
+  EXPECT_ONE_LINE_ERROR(block.Render(s));
+  s.depthCue = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_ONE_LINE_ERROR(block.Render(s));
 }
