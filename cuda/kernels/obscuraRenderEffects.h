@@ -12,8 +12,8 @@ namespace obscura::kernels
 /** The render effects' parameters, as RenderSettings sets them. */
 struct EffectParameters
 {
-  double        depthCue = 0.0;   ///< DepthCue's strength in [0, 1]; 0: off
-  double        depthCentre[3] = { 0, 0, 0 }, depthRadius = 1.0; ///< DepthCue: the volume's bounding sphere (mm)
+  double depthCue = 0.0;                                  ///< DepthCue's strength in [0, 1]; 0: off
+  double depthCentre[3] = { 0, 0, 0 }, depthRadius = 1.0; ///< DepthCue: the volume's bounding sphere (mm)
 };
 
 /** \brief How an effect plugs into the render kernel: an effect is one struct that the kernel calls at two points,

@@ -6,6 +6,15 @@
  * tables, the grid, the camera, an exploded view's slabs and the sample loop's vector. */
 #include "obscuraKernelLaunch.h"
 
+/** The per-sample work inlined into the march on the host: GCC otherwise calls the sample function and the
+ * classification once per sample, which costs the CPU path about a third of its time. nvcc inlines device code by
+ * itself. */
+#if defined(__GNUC__) && !defined(__CUDACC__)
+#  define OBSCURA_RENDER_INLINE __attribute__((always_inline))
+#else
+#  define OBSCURA_RENDER_INLINE
+#endif
+
 namespace obscura::kernels
 {
 /** One classification (a slot's, or the only one) in the flattened tables. */

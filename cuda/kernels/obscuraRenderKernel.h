@@ -164,7 +164,7 @@ struct RenderKernel
   }
 
   /** The renderer's classifySample: false for a sample that contributes nothing. */
-  OBSCURA_HD bool
+  OBSCURA_RENDER_INLINE OBSCURA_HD bool
   Classify(const RenderTable & t, const TrilinearStencil & st, double value, const V3 & dir, std::uint64_t key,
            double & alpha, V3 & c) const
   {
@@ -393,7 +393,7 @@ struct RenderKernel
     bool               open = true;
     const double       oo[3] = { o.x, o.y, o.z }, dd[3] = { d.x, d.y, d.z };
     TrilinearStencil   st;
-    march.March(oo, dd, Max(tEnter, 0.0), tExit, p.step, [&](const double c[3], long long k) {
+    march.March(oo, dd, Max(tEnter, 0.0), tExit, p.step, [&](const double c[3], long long k) OBSCURA_RENDER_INLINE {
       const V3 ci{ c[0], c[1], c[2] };
       ++count;
       if (v.cells && !v.cells[TrilinearStencil::LowerCorner(ci.x, ci.y, ci.z, v.grid.size)])
