@@ -2,21 +2,22 @@
 #ifndef obscuraRenderKernel_h
 #define obscuraRenderKernel_h
 /** \file
- * \brief The shaded renderer (obscura::VolumeRenderer, Logic/RayCasting), one thread per pixel: the ray of the pixel
- * (PixelRays), its clip to the sampled box (VolumeGeometry::ClipRay), the march on the global depth grid with the
- * empty-space leaps and the per-cell transparency mask (EmptySpaceMap::MarchSamples), trilinear samples
+ * \brief The shaded renderer (obscura::VolumeRenderer, Logic/RayCasting), one thread per pixel, on every path: the
+ * CPU threads (obscura::ThreaderExecutor), the emulated launch and the GPU. The pixel's ray (PixelRay), its clip to
+ * the sampled box, an exploded view's displaced slabs (ForEachSlabSegment), the march on the global depth grid with
+ * the empty-space leaps and the per-cell transparency mask (EmptySpaceMarch), trilinear samples
  * (TrilinearStencil), post-classification with the per-step tables, gradient opacity, Blinn-Phong with the
  * specular table, the ambient modes and their remap, opacity and colour modulation, the colour offset, stippling,
- * the cutaway's per-pixel limit, front-to-back compositing with early termination, and maximum-intensity
- * projection. Every operation is the CPU renderer's, in its order (glm's dvec3 arithmetic written out
- * component-wise), so the emulated launch gives its bits; on the device so does everything but the opacity
- * modulation's expm1/log1p (CUDA's, not glibc's). The tables (per-step opacities, specular, empty space) are
- * computed on the host by the renderer's own code and uploaded. */
+ * the cutaway's per-pixel limit, front-to-back compositing with early
+ * termination, and maximum-intensity projection. On the device every result is the CPU's bit for bit but the
+ * opacity modulation's expm1/log1p (CUDA's, not glibc's). The tables (per-step opacities, specular, empty space)
+ * are computed on the host by the renderer and uploaded. */
 #include "obscuraKernelLaunch.h"
 #include "obscuraEmptySpaceMarch.h"
 #include "obscuraRayPrimitives.h"
 #include "obscuraTableIndex.h"
 #include "obscuraTrilinearStencil.h"
+#include "obscuraRenderEffects.h"
 
 #include <cmath>
 #include <cstdint>
@@ -35,58 +36,31 @@ FocusShare(double w)
   return share < 0.0 ? 0.0 : share > 1.0 ? 1.0 : share;
 }
 
-/** One classification (a slot's, or the only one) in the flattened tables. */
-struct RenderTable
-{
-  double minimum = 0.0, scale = 1.0; ///< Classification::ScalarIndexer
-  int    last = 0;
-  double scalarMin = 0.0, scalarMax = 1.0; ///< Classification::ScalarIndex (MIP's final lookup)
-  int    first = 0;                        ///< entry 0 in alpha / opacity / rgb (rgb: 3 * first)
-  double unitDistance = 1.0;
-  int    gradientFirst = 0, gradientCount = 0; ///< gradient opacity entries; 0: none
-  double gradientMax = 1.0;
-};
-
-/** The volume's grid as the renderer's geometry holds it (VolumeGeometry), with the empty-space block grid. */
-struct RenderGrid
-{
-  int    size[3] = { 1, 1, 1 };
-  double origin[3] = { 0, 0, 0 };
-  double physicalToIndex[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 }; ///< glm's column-major order: [3 * column + row]
-  int    blocks[3] = { 1, 1, 1 };                            ///< EmptySpaceMap's 4^3 blocks per axis
-};
-
-/** A camera's frame as PixelRays computes it on the host (normalised forward, right, up; half extents). */
-struct RenderCamera
-{
-  double position[3] = { 0, 0, 1 }, forward[3] = { 0, 0, -1 }, right[3] = { 1, 0, 0 }, up[3] = { 0, 1, 0 };
-  double halfW = 1.0, halfH = 1.0;
-  bool   parallel = true;
-};
-
 /** RenderSettings as the sample loop uses them. */
 struct RenderParameters
 {
-  int           width = 1, height = 1;
-  double        step = 1.0;
-  bool          composite = true, shade = false, gradientOpacity = false;
-  int           ambientMode = 0; ///< with an ambient volume: 0 scale, 1 additive (eq. 3.7), 2 multiply (eq. 5.5)
-  bool          remapAmbient = false;
-  double        ambientLow = 0.0, ambientHigh = 1.0;
-  double        ambient = 0.1, diffuse = 0.7, ambientWeight = 0.5, ambientIntensity = 1.0;
-  double        background[3] = { 0, 0, 0 };
-  double        earlyTermination = 0.01;
-  double        colorOffsetScale = 0.0;
-  double        stippleThreshold = 1.0, stippleDensity = 1.0;
-  std::uint64_t stippleSeed = 1;
-  bool          measures = false; ///< write each pixel's focus sum and transparency
-  bool          cutaway = false;  ///< the focus entry depths, then the cut (RenderFrame::cutLimit, cutDepth)
+  int              width = 1, height = 1;
+  double           step = 1.0;
+  bool             composite = true, shade = false, gradientOpacity = false;
+  int              ambientMode = 0; ///< with an ambient volume: 0 scale, 1 additive (eq. 3.7), 2 multiply (eq. 5.5)
+  bool             remapAmbient = false;
+  double           ambientLow = 0.0, ambientHigh = 1.0;
+  double           ambient = 0.1, diffuse = 0.7, ambientWeight = 0.5, ambientIntensity = 1.0;
+  double           background[3] = { 0, 0, 0 };
+  double           earlyTermination = 0.01;
+  double           colorOffsetScale = 0.0;
+  double           stippleThreshold = 1.0, stippleDensity = 1.0;
+  std::uint64_t    stippleSeed = 1;
+  bool             measures = false; ///< write each pixel's focus sum and transparency
+  bool             cutaway = false;  ///< the focus entry depths, then the cut (RenderFrame::cutLimit, cutDepth)
+  EffectParameters effects;          ///< the render effects' (RenderEffects)
 };
 
 /** The volume, its hooks and the tables (one pointer per array; null where a hook is not set). */
 struct RenderVolume
 {
   RenderGrid           grid;
+  RenderExplosion      explosion;
   const float *        values = nullptr;
   const float *        gradient = nullptr; ///< 3 per voxel
   const float *        ambient = nullptr;
@@ -109,8 +83,6 @@ struct RenderVolume
   const double *       specular = nullptr;               ///< kSpecularEntries + 2 values
 };
 
-constexpr int kSpecularEntries = 1024;
-
 /** The per-pixel work. Pointers are the executor's (device memory on the GPU). */
 struct RenderKernel
 {
@@ -124,10 +96,7 @@ struct RenderKernel
   double *             transparency = nullptr; ///< with measures: T
   unsigned long long * samples = nullptr;
 
-  struct V3
-  {
-    double x, y, z;
-  };
+  using V3 = RenderV3;
   OBSCURA_HD static V3
   Add(const V3 & a, const V3 & b)
   {
@@ -192,7 +161,7 @@ struct RenderKernel
   }
 
   /** The renderer's classifySample: false for a sample that contributes nothing. */
-  OBSCURA_HD bool
+  OBSCURA_RENDER_INLINE OBSCURA_HD bool
   Classify(const RenderTable & t, const TrilinearStencil & st, double value, const V3 & dir, std::uint64_t key,
            double & alpha, V3 & c) const
   {
@@ -280,15 +249,15 @@ struct RenderKernel
     return true;
   }
 
-  /** PixelRays::Get: pixel (row, col)'s ray, its physical direction `dir`, and the ray in index space (o, d). */
+  /** Pixel (row, col)'s ray: its physical origin and direction `dir` (the renderer's camera frame), and the ray in
+   * index space (o, d). */
   OBSCURA_HD static void
-  PixelRay(const RenderCamera & camera, const RenderGrid & grid, int width, int height, int row, int col, V3 & dir,
-           V3 & o, V3 & d)
+  PixelRay(const RenderCamera & camera, const RenderGrid & grid, int width, int height, int row, int col, V3 & origin,
+           V3 & dir, V3 & o, V3 & d)
   {
     const double py = camera.halfH * (1.0 - 2.0 * (row + 0.5) / height);
     const double px = camera.halfW * (2.0 * (col + 0.5) / width - 1.0);
     const V3     right = Load(camera.right), up = Load(camera.up), forward = Load(camera.forward);
-    V3           origin;
     if (camera.parallel)
     {
       origin = Add(Add(Load(camera.position), Scale(px, right)), Scale(py, up));
@@ -312,6 +281,164 @@ struct RenderKernel
     return ClipRayToSampledBox(grid.size, oo, dd, tEnter, tExit);
   }
 
+  /** The pieces of a ray (physical origin and direction; index-space o, d) inside the displaced slabs of an exploded
+   * view, front first: `segment(origin, t0, t1)` for each, the index-space origin shifted by the slab's translation,
+   * until it returns false. Slab k shows the volume point q = x - t_k a of the displaced point x = origin + t dir,
+   * where q's offset (origin - c).a - t_k + t (dir.a) lies in [plane_{k-1}, plane_k). The slabs' pieces are disjoint
+   * and ordered along the axis, so a ray meets them in ascending slab order when it moves up the axis, descending
+   * when down, and in at most one when it moves across it. */
+  template <class Segment>
+  OBSCURA_HD static void
+  ForEachSlabSegment(const RenderExplosion & x, const RenderGrid & grid, const V3 & origin, const V3 & dir,
+                     const V3 & o, const V3 & d, double step, Segment && segment)
+  {
+    const V3     a = Load(x.axis);
+    const double base = Dot(V3{ origin.x - x.centre[0], origin.y - x.centre[1], origin.z - x.centre[2] }, a);
+    const double slope = Dot(dir, a);
+    for (int i = 0; i < x.slabs; ++i)
+    {
+      const int    k = slope < 0.0 ? x.slabs - 1 - i : i;
+      const double tk = x.translations[k];
+      const double lo = k == 0 ? -INFINITY : x.planes[k - 1];
+      const double hi = k == x.slabs - 1 ? INFINITY : x.planes[k];
+      double       ta = -INFINITY, tb = INFINITY;
+      if (fabs(slope) < 1e-12)
+      {
+        const double offset = base - tk;
+        if (!(offset >= lo && offset < hi))
+          continue;
+      }
+      else
+      {
+        // Half-open slabs: a sample exactly on a plane belongs to the slab above it only.
+        ta = (lo - base + tk) / slope;
+        tb = (hi - base + tk) / slope;
+        if (ta > tb)
+        {
+          const double swap = ta;
+          ta = tb;
+          tb = swap;
+        }
+        tb -= 1e-9 * step;
+      }
+      const V3 shift = Mul(grid.physicalToIndex, Scale(tk, a));
+      const V3 shifted{ o.x - shift.x, o.y - shift.y, o.z - shift.z };
+      double   t0, t1;
+      if (!ClipRay(grid, shifted, d, t0, t1))
+        continue;
+      t0 = Max(t0, ta);
+      t1 = Min(t1, tb);
+      if (t0 <= t1 && !segment(shifted, t0, t1))
+        return;
+    }
+  }
+
+  /** A ray's running state, carried from one slab's piece to the next. */
+  struct RayState
+  {
+    V3                 colour{ 0.0, 0.0, 0.0 };
+    double             T = 1.0, maxValue = -INFINITY;
+    int                maxSlot = 0;    ///< the slot of the maximum's sample (MIP with slots)
+    double             focus = 0.0;    ///< the focus measures' F: the sum of T alpha over focus samples
+    double             cutFloor = 0.0; ///< the cutaway: the least T context samples in front of cutDepth may leave
+    double             cutDepth = 0.0;
+    unsigned long long count = 0; ///< samples taken
+  };
+
+  /** The march of the index-space ray o + t d over [max(tEnter, 0), tExit] (EmptySpaceMap::MarchSamples; maximum-
+   * intensity projection sees every sample), compositing front to back into `ray` (or tracking the maximum).
+   * Returns false once the ray is opaque enough to stop. */
+  OBSCURA_HD bool
+  MarchSegment(const V3 & o, const V3 & d, const V3 & dir, double tEnter, double tExit, std::size_t pixel,
+               const RenderEffects::State & effects, RayState & ray) const
+  {
+    EmptySpaceMarch march;
+    march.distances = p.composite ? v.blockDistance : nullptr;
+    for (int a = 0; a < 3; ++a)
+    {
+      march.size[a] = v.grid.size[a];
+      march.blocks[a] = v.grid.blocks[a];
+    }
+    // The running state in locals (registers) for the sample loop, written back once.
+    V3                 colour = ray.colour;
+    double             T = ray.T, maxValue = ray.maxValue, focus = ray.focus;
+    int                maxSlot = ray.maxSlot;
+    unsigned long long count = 0;
+    const double       cutFloor = ray.cutFloor, cutDepthHere = ray.cutDepth;
+    const bool         cutting = cutFloor > 0.0;
+    bool               open = true;
+    const double       oo[3] = { o.x, o.y, o.z }, dd[3] = { d.x, d.y, d.z };
+    TrilinearStencil   st;
+    march.March(oo, dd, Max(tEnter, 0.0), tExit, p.step, [&](const double c[3], long long k) OBSCURA_RENDER_INLINE {
+      const V3 ci{ c[0], c[1], c[2] };
+      ++count;
+      if (v.cells && !v.cells[TrilinearStencil::LowerCorner(ci.x, ci.y, ci.z, v.grid.size)])
+        return true; // transparent whatever the weights
+      st.Set(ci.x, ci.y, ci.z, v.grid.size);
+      const double value = st.Interpolate(v.values);
+      int          slot = 0;
+      bool         inFocus = false;
+      // The nearest voxel only when something needs it (a slot, the focus map).
+      if (v.slots || v.focus)
+      {
+        const std::size_t nearest = st.NearestOffset();
+        slot = v.slots ? v.slots[nearest] : 0;
+        inFocus = v.focus && v.focus[nearest];
+      }
+      if (!p.composite)
+      {
+        if (value > maxValue)
+        {
+          maxValue = value;
+          maxSlot = slot;
+        }
+        return true;
+      }
+      double alpha;
+      V3     sampleColour;
+      if (!Classify(v.tables[slot],
+                    st,
+                    value,
+                    dir,
+                    (std::uint64_t(pixel) << 24) ^ static_cast<std::uint64_t>(k),
+                    alpha,
+                    sampleColour))
+        return true;
+      RenderEffects::Sample(p.effects, effects, k * p.step, alpha, sampleColour);
+      // The cut: context in front of the focus accumulates at most the pixel's limit (1 - cutFloor); the sample
+      // that crosses it is thinned to reach it exactly, the ones after it vanish. A sample on the focus' border is
+      // thinned by its context share 1 - w, so the cut's border is the map's smooth half-way surface.
+      if (cutting && k * p.step < cutDepthHere && T * (1.0 - alpha) < cutFloor)
+      {
+        const double w = v.focus ? FocusShare(st.Interpolate(v.focus)) : 0.0;
+        if (w < 1.0)
+        {
+          const double thinned = T > cutFloor ? 1.0 - cutFloor / T : 0.0;
+          alpha = w * alpha + (1.0 - w) * thinned;
+          if (!(alpha > 0.0))
+            return true;
+        }
+      }
+      if (inFocus)
+        focus += T * alpha;
+      colour = Add(colour, Scale(T * alpha, sampleColour));
+      T *= 1.0 - alpha;
+      if (T < p.earlyTermination)
+      {
+        open = false;
+        return false;
+      }
+      return true;
+    });
+    ray.colour = colour;
+    ray.T = T;
+    ray.maxValue = maxValue;
+    ray.maxSlot = maxSlot;
+    ray.focus = focus;
+    ray.count += count;
+    return open;
+  }
+
   OBSCURA_HD void
   operator()(const Index3 & i) const
   {
@@ -319,87 +446,30 @@ struct RenderKernel
       return;
     const int         row = i.y, col = i.x;
     const std::size_t pixel = std::size_t(row) * p.width + col;
-    V3                dir, o, d;
-    PixelRay(camera, v.grid, p.width, p.height, row, col, dir, o, d);
-    V3                 colour{ 0.0, 0.0, 0.0 };
-    double             T = 1.0, maxValue = -INFINITY, focus = 0.0;
-    int                maxSlot = 0;
-    unsigned long long count = 0;
-    const double       cutFloor = cutLimit ? 1.0 - cutLimit[pixel] : 0.0;
-    const double       cutDepthHere = cutDepth ? cutDepth[pixel] : 0.0;
-    const bool         cutting = cutFloor > 0.0;
-    double             tEnter, tExit;
-    const bool         hit = ClipRay(v.grid, o, d, tEnter, tExit);
-    if (hit)
+    V3                origin, dir, o, d;
+    PixelRay(camera, v.grid, p.width, p.height, row, col, origin, dir, o, d);
+    const RenderEffects::State effects = RenderEffects::Begin(p.effects, camera, dir);
+    RayState                   ray;
+    ray.cutFloor = cutLimit ? 1.0 - cutLimit[pixel] : 0.0;
+    ray.cutDepth = cutDepth ? cutDepth[pixel] : 0.0;
+    double tEnter, tExit;
+    if (v.explosion.slabs == 0)
     {
-      // EmptySpaceMap::MarchSamples over [max(tEnter, 0), tExit]; maximum-intensity projection sees every sample.
-      EmptySpaceMarch march;
-      march.distances = p.composite ? v.blockDistance : nullptr;
-      for (int a = 0; a < 3; ++a)
-      {
-        march.size[a] = v.grid.size[a];
-        march.blocks[a] = v.grid.blocks[a];
-      }
-      const double     oo[3] = { o.x, o.y, o.z }, dd[3] = { d.x, d.y, d.z };
-      TrilinearStencil st;
-      march.March(oo, dd, Max(tEnter, 0.0), tExit, p.step, [&](const double c[3], long long k) {
-        const V3 ci{ c[0], c[1], c[2] };
-        ++count;
-        if (v.cells && !v.cells[TrilinearStencil::LowerCorner(ci.x, ci.y, ci.z, v.grid.size)])
-          return true;
-        st.Set(ci.x, ci.y, ci.z, v.grid.size);
-        const double value = st.Interpolate(v.values);
-        int          slot = 0;
-        bool         inFocus = false;
-        if (v.slots || v.focus)
-        {
-          const std::size_t nearest = st.NearestOffset();
-          slot = v.slots ? v.slots[nearest] : 0;
-          inFocus = v.focus && v.focus[nearest];
-        }
-        if (!p.composite)
-        {
-          if (value > maxValue)
-          {
-            maxValue = value;
-            maxSlot = slot;
-          }
-          return true;
-        }
-        double alpha;
-        V3     sampleColour;
-        if (!Classify(v.tables[slot],
-                      st,
-                      value,
-                      dir,
-                      (std::uint64_t(pixel) << 24) ^ static_cast<std::uint64_t>(k),
-                      alpha,
-                      sampleColour))
-          return true;
-        if (cutting && k * p.step < cutDepthHere && T * (1.0 - alpha) < cutFloor)
-        {
-          const double w = v.focus ? FocusShare(st.Interpolate(v.focus)) : 0.0;
-          if (w < 1.0)
-          {
-            const double thinned = T > cutFloor ? 1.0 - cutFloor / T : 0.0;
-            alpha = w * alpha + (1.0 - w) * thinned;
-            if (!(alpha > 0.0))
-              return true;
-          }
-        }
-        if (inFocus)
-          focus += T * alpha;
-        colour = Add(colour, Scale(T * alpha, sampleColour));
-        T *= 1.0 - alpha;
-        return !(T < p.earlyTermination);
-      });
+      if (ClipRay(v.grid, o, d, tEnter, tExit))
+        MarchSegment(o, d, dir, tEnter, tExit, pixel, effects, ray);
     }
-    if (!p.composite && maxValue > -INFINITY)
+    else
+      ForEachSlabSegment(v.explosion, v.grid, origin, dir, o, d, p.step, [&](const V3 & shifted, double t0, double t1) {
+        return MarchSegment(shifted, d, dir, t0, t1, pixel, effects, ray);
+      });
+    V3     colour = ray.colour;
+    double T = ray.T;
+    if (!p.composite && ray.maxValue > -INFINITY)
     {
       // Classification::ScalarIndex (with its division), then the table's own opacity and colour.
-      const RenderTable & t = v.tables[maxSlot];
+      const RenderTable & t = v.tables[ray.maxSlot];
       const double        n1 = static_cast<double>(t.last);
-      const double        x = (maxValue - t.scalarMin) / (t.scalarMax - t.scalarMin) * n1;
+      const double        x = (ray.maxValue - t.scalarMin) / (t.scalarMax - t.scalarMin) * n1;
       const int           e = !(x > 0.0) ? 0 : x >= n1 ? t.last : static_cast<int>(x + 0.5);
       const double        alpha = v.opacityTable[t.first + e];
       const float *       rgb = v.rgb + 3 * (t.first + e);
@@ -414,180 +484,13 @@ struct RenderKernel
     out[3] = static_cast<float>(1.0 - T);
     if (p.measures)
     {
-      focusSum[pixel] = focus;
+      focusSum[pixel] = ray.focus;
       transparency[pixel] = T;
     }
-    if (count)
-      AtomicAdd(samples, count);
+    if (ray.count)
+      AtomicAdd(samples, ray.count);
   }
 };
 
-/** The cutaway's first step (VolumeRenderer::FocusEntryDepths), one thread per pixel: the depth t = k step at which
- * the pixel's ray first samples the focus map (nearest-voxel rule) inside the focus' voxel box, +infinity where it
- * does not. The cut itself (FocusCutaway::Build, a sequential distance transform) is made from these on the host. */
-struct FocusEntryKernel
-{
-  RenderGrid           grid;
-  RenderCamera         camera;
-  int                  width = 1, height = 1;
-  double               step = 1.0;
-  double               box[6] = {}; ///< the focus' voxel box, a hair wider (lower corner, upper corner)
-  const std::uint8_t * focus = nullptr;
-  double *             entry = nullptr;
-
-  OBSCURA_HD void
-  operator()(const Index3 & i) const
-  {
-    if (i.x >= width || i.y >= height)
-      return;
-    using K = RenderKernel;
-    double & e = entry[std::size_t(i.y) * width + i.x];
-    e = INFINITY;
-    if (!(box[3] >= box[0])) // no focus voxel
-      return;
-    K::V3 dir, o, d;
-    K::PixelRay(camera, grid, width, height, i.y, i.x, dir, o, d);
-    double tA, tB;
-    if (!K::ClipRay(grid, o, d, tA, tB))
-      return;
-    const double oo[3] = { o.x, o.y, o.z }, dd[3] = { d.x, d.y, d.z };
-    for (int a = 0; a < 3; ++a)
-    {
-      if (dd[a] == 0.0)
-      {
-        if (oo[a] < box[a] || oo[a] > box[3 + a])
-          return;
-        continue;
-      }
-      double t0 = (box[a] - oo[a]) / dd[a], t1 = (box[3 + a] - oo[a]) / dd[a];
-      if (t0 > t1)
-      {
-        const double swap = t0;
-        t0 = t1;
-        t1 = swap;
-      }
-      tA = K::Max(tA, t0);
-      tB = K::Min(tB, t1);
-    }
-    TrilinearStencil st;
-    for (long long k = static_cast<long long>(ceil(K::Max(tA, 0.0) / step)); k * step <= tB; ++k)
-    {
-      const K::V3 ci = K::Add(o, K::Scale(k * step, d));
-      st.Set(ci.x, ci.y, ci.z, grid.size);
-      if (focus[st.NearestOffset()])
-      {
-        e = k * step;
-        return;
-      }
-    }
-  }
-};
-
-/** One frame of a sequence: its camera and cut (host memory; the cut set by RunRenderFrames' `cut`), and where its
- * outputs go (host memory). */
-struct RenderFrame
-{
-  RenderCamera       camera;
-  const double *     cutLimit = nullptr; ///< width * height, or null without the cutaway
-  const double *     cutDepth = nullptr;
-  float *            rgba = nullptr;         ///< width * height * 4
-  double *           focusSum = nullptr;     ///< with measures
-  double *           transparency = nullptr; ///< with measures
-  unsigned long long samples = 0;            ///< filled: the samples the frame took
-};
-
-/** The job on one executor: the volume, hooks and tables uploaded once, then per frame `prepare(k, frame)` (the
- * camera and the output pointers); with the cutaway (RenderParameters::cutaway) a launch for the focus entry depths,
- * downloaded for `cut(k, entryDepths, frame)` to set the frame's cut; one launch over the image, the downloads and
- * `done(k, frame)`. */
-template <class Executor, class Prepare, class Cut, class Done>
-void
-RunRenderFrames(Executor & ex, const RenderVolume & host, const RenderParameters & p, int frames, Prepare && prepare,
-                Cut && cut, Done && done)
-{
-  const std::size_t n = std::size_t(host.grid.size[0]) * host.grid.size[1] * host.grid.size[2];
-  const std::size_t blocks = std::size_t(host.grid.blocks[0]) * host.grid.blocks[1] * host.grid.blocks[2];
-  auto              in = [&](const auto * a, std::size_t count) { return a ? ex.Input(a, count) : nullptr; };
-  RenderKernel      k;
-  k.p = p;
-  k.v = host;
-  k.v.values = in(host.values, n);
-  k.v.gradient = in(host.gradient, 3 * n);
-  k.v.ambient = in(host.ambient, n);
-  k.v.opacity = in(host.opacity, n);
-  k.v.colour = in(host.colour, 3 * n);
-  k.v.offset = in(host.offset, n);
-  k.v.stipple = in(host.stipple, n);
-  k.v.slots = in(host.slots, n);
-  k.v.focus = in(host.focus, n);
-  k.v.blockDistance = in(host.blockDistance, blocks);
-  k.v.cells = in(host.cells, n);
-  k.v.tables = in(host.tables, std::size_t(host.tableCount));
-  k.v.alpha = in(host.alpha, std::size_t(host.entries));
-  k.v.opacityTable = in(host.opacityTable, std::size_t(host.entries));
-  k.v.rgb = in(host.rgb, 3 * std::size_t(host.entries));
-  k.v.gradientOpacity = in(host.gradientOpacity, std::size_t(host.gradientEntries));
-  k.v.specular = in(host.specular, std::size_t(kSpecularEntries + 2));
-  const std::size_t pixels = std::size_t(p.width) * p.height;
-  double *          cutLimit = nullptr, *cutDepth = nullptr;
-  k.samples = ex.template Scratch<unsigned long long>(1);
-  k.rgba = ex.template Scratch<float>(4 * pixels);
-  if (p.measures)
-  {
-    k.focusSum = ex.template Scratch<double>(pixels);
-    k.transparency = ex.template Scratch<double>(pixels);
-  }
-  FocusEntryKernel    entryKernel;
-  std::vector<double> entries;
-  if (p.cutaway)
-  {
-    entryKernel.grid = host.grid;
-    entryKernel.width = p.width;
-    entryKernel.height = p.height;
-    entryKernel.step = p.step;
-    for (int a = 0; a < 6; ++a)
-      entryKernel.box[a] = host.focusBox[a];
-    entryKernel.focus = k.v.focus;
-    entryKernel.entry = ex.template Scratch<double>(pixels);
-    entries.resize(pixels);
-  }
-  for (int f = 0; f < frames; ++f)
-  {
-    RenderFrame frame;
-    prepare(f, frame);
-    k.camera = frame.camera;
-    if (p.cutaway)
-    {
-      entryKernel.camera = frame.camera;
-      ex.Launch(LaunchShape::Cover({ p.width, p.height, 1 }, { 16, 8, 1 }), entryKernel);
-      ex.Download(entries.data(), entryKernel.entry, pixels);
-      cut(f, entries.data(), frame);
-    }
-    k.cutLimit = k.cutDepth = nullptr;
-    if (frame.cutLimit)
-    {
-      if (!cutLimit)
-      {
-        cutLimit = ex.template Scratch<double>(pixels);
-        cutDepth = ex.template Scratch<double>(pixels);
-      }
-      ex.Upload(cutLimit, frame.cutLimit, pixels);
-      ex.Upload(cutDepth, frame.cutDepth, pixels);
-      k.cutLimit = cutLimit;
-      k.cutDepth = cutDepth;
-    }
-    ex.Fill(k.samples, 0ull, 1);
-    // 16 x 8 pixels per block: neighbouring rays march the same depth planes through nearby voxels.
-    ex.Launch(LaunchShape::Cover({ p.width, p.height, 1 }, { 16, 8, 1 }), k);
-    ex.Download(frame.rgba, k.rgba, 4 * pixels);
-    if (p.measures)
-    {
-      ex.Download(frame.focusSum, k.focusSum, pixels);
-      ex.Download(frame.transparency, k.transparency, pixels);
-    }
-    ex.Download(&frame.samples, k.samples, 1);
-    done(f, frame);
-  }
-}
 } // namespace obscura::kernels
 #endif
