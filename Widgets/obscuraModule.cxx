@@ -183,9 +183,9 @@ Module::Module(std::string name, const char * descriptionXml)
 }
 
 obscura::DeviceChoice
-Module::Device(const std::string & device)
+Module::Device(ComputeDevice device)
 {
-  const obscura::DeviceChoice choice = obscura::ResolveComputeDevice(obscura::ParseComputeDevice(device));
+  const obscura::DeviceChoice choice = obscura::ResolveComputeDevice(device);
   // The notice is this return parameter's line (stderr keeps only the progress bar and an error).
   m_Results.Set("computeDevice", choice.notice.empty() ? choice.label : choice.label + " (" + choice.notice + ")");
   return choice;
@@ -247,7 +247,8 @@ Module::Declared(const std::string & name, ValueKind kind)
                     (kind == ValueKind::Real && TakesReal(tag)) || (kind == ValueKind::Flag && tag == "boolean") ||
                     (kind == ValueKind::IntegerList && TakesIntegerList(tag)) ||
                     (kind == ValueKind::RealList && TakesRealList(tag)) ||
-                    (kind == ValueKind::TextList && tag == "string-vector");
+                    (kind == ValueKind::TextList && tag == "string-vector") ||
+                    (kind == ValueKind::Choice && tag == "string-enumeration");
   if (!fits)
   {
     this->Problem("main() binds the <" + tag + "> " + name + " to a variable of another type");
@@ -295,6 +296,31 @@ Module::OptionNames(const Parameter & p, Alias alias)
   return Joined(names, ",");
 }
 
+std::string
+Module::Label(const Parameter & p)
+{
+  return !p.longflag.empty() ? "--" + p.longflag : !p.flag.empty() ? "-" + p.flag : p.name;
+}
+
+void
+Module::CheckElements(Parameter & p, const std::string & text)
+{
+  if (p.elements.empty() || p.tag != "string-enumeration")
+  {
+    return;
+  }
+  if (p.hasDefault && std::find(p.elements.begin(), p.elements.end(), p.defaultText) == p.elements.end())
+  {
+    this->Problem("the default \"" + p.defaultText + "\" of " + p.name + " is none of its <element>s");
+  }
+  p.parsed = [&text, elements = p.elements, label = Label(p)] {
+    if (std::find(elements.begin(), elements.end(), text) == elements.end())
+    {
+      throw NotOneOf("command line", label, elements, text);
+    }
+  };
+}
+
 void
 Module::Configure(Parameter & p, CLI::Option * option, ValueKind kind)
 {
@@ -327,37 +353,30 @@ Module::Configure(Parameter & p, CLI::Option * option, ValueKind kind)
   {
     this->Problem(p.name + ": constraints on a <" + p.tag + ">");
   }
-  if (p.elements.empty())
+  if (p.elements.empty() || !(integer || real)) // a string-enumeration's text is checked once parsed (parsed)
   {
     return;
   }
-  if (integer || real)
+  std::vector<long long> integers;
+  std::vector<double>    reals;
+  for (const std::string & e : p.elements)
   {
-    std::vector<long long> integers;
-    std::vector<double>    reals;
-    for (const std::string & e : p.elements)
+    long long i = 0;
+    double    r = 0.0;
+    if (integer ? !CLI::detail::lexical_cast(e, i) : !CLI::detail::lexical_cast(e, r))
     {
-      long long i = 0;
-      double    r = 0.0;
-      if (integer ? !CLI::detail::lexical_cast(e, i) : !CLI::detail::lexical_cast(e, r))
-      {
-        this->Problem("the element \"" + e + "\" of " + p.name + " is no value of its <" + p.tag + ">");
-      }
-      integers.push_back(i);
-      reals.push_back(r);
+      this->Problem("the element \"" + e + "\" of " + p.name + " is no value of its <" + p.tag + ">");
     }
-    if (integer)
-    {
-      option->check(CLI::IsMember(integers));
-    }
-    else
-    {
-      option->check(CLI::IsMember(reals));
-    }
+    integers.push_back(i);
+    reals.push_back(r);
+  }
+  if (integer)
+  {
+    option->check(CLI::IsMember(integers));
   }
   else
   {
-    option->check(CLI::IsMember(p.elements));
+    option->check(CLI::IsMember(reals));
   }
 }
 
@@ -418,6 +437,20 @@ Module::Run(int argc, const char * const * argv, const std::function<void(Module
     return m_App.exit(e);
   }
   catch (const CLI::ParseError & e)
+  {
+    return this->Fail(ExitUsage, e.what());
+  }
+  try
+  {
+    for (const Parameter & p : m_Parameters)
+    {
+      if (p.parsed)
+      {
+        p.parsed();
+      }
+    }
+  }
+  catch (const Error & e)
   {
     return this->Fail(ExitUsage, e.what());
   }

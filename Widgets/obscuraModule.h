@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraModule_h
 #define obscuraModule_h
-#include "obscuraCudaDevice.h"
+#include "obscuraEnumNames.h"
+#include "obscuraFilterDevice.h"
 #include "obscuraProgress.h"
 #include "obscuraResults.h"
 #include "obscuraReturnParameters.h"
@@ -9,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <deque>
 #include <functional>
 #include <optional>
 #include <string>
@@ -39,13 +41,14 @@ namespace obscura
  * Bind() takes from the parameter's XML element: the name (a positional by `index`, else `--longflag` and/or
  * `-flag`), the help (`description`), the help group (the enclosing `<parameters>`' `label`), the default
  * (written into the variable at once), `constraints` (minimum and maximum, inclusive), enumeration `element`s, a
- * boolean as a switch, and a vector (`integer-vector`, `double-vector`, `point`, ...) as one comma-separated
- * value with as many components as a non-empty default has. An indexed parameter is required. What the
- * Execution Model cannot say (a half-open range, the length of a vector without a default, an optional
- * positional) the main adds to the CLI::Option that Bind() returns. The bindings are checked: Run() fails
- * before parsing, with a programming error, when a main binds a name the description does not declare, binds
- * one twice or to a variable of another kind, binds positionals out of index order, or leaves a parameter of
- * the description unbound.
+ * `<string-enumeration>` as an enum with obscura::EnumNames (its elements must be the enum's names, in their
+ * order: the text is parsed once, with the command line, and the body sees the enum), a boolean as a switch, and a
+ * vector (`integer-vector`, `double-vector`, `point`, ...) as one comma-separated value with as many components as a
+ * non-empty default has. An indexed parameter is required. What the Execution Model cannot say (a half-open range, the
+ * length of a vector without a default, an optional positional) the main adds to the CLI::Option that Bind() returns.
+ * The bindings are checked: Run() fails before parsing, with a programming error, when a main binds a name the
+ * description does not declare, binds one twice or to a variable of another kind, binds positionals out of index order,
+ * or leaves a parameter of the description unbound.
  *
  * Run() gives every module the same behaviour:
  * - `--xml` prints the embedded description and exits 0 before anything else is parsed or checked (a host
@@ -62,7 +65,8 @@ namespace obscura
  *   ITK_GLOBAL_DEFAULT_NUMBER_OF_THREADS, else the number of cores).
  * - Failure: exactly one line `<Name>: error: <message>` on stderr, the outputs registered with
  *   RegisterOutput() that this run created or replaced are removed, and the exit code says why:
- *   ExitUsage for a command line that does not parse (CLI::ParseError, also when the body throws one),
+ *   ExitUsage for a command line that does not parse (CLI::ParseError, also when the body throws one; a
+ *   `<string-enumeration>` given another text: "command line: --flag must be a, b or c, not 'x'"),
  *   ExitFailure for bad input or a runtime error (obscura::Error, itk::ExceptionObject, std::exception), and for
  *   bindings that do not match the description (a programming error, reported whatever the arguments but --xml). */
 class Module
@@ -89,9 +93,9 @@ public:
 
   /** Binds \p variable to the description's parameter \p name (see the class comment): the parameter's default is
    * written into \p variable now, the command-line value when Run() parses. T is std::string for a text, file or
-   * image parameter, an integral type for an integer, a floating-point type for a float or double, bool for a
-   * boolean, and a std::vector of those for a vector. Returns the option, for what the description cannot
-   * express; never throws (Run() reports a wrong binding). */
+   * image parameter, an enum with obscura::EnumNames (or std::string) for a string-enumeration, an integral type for an
+   * integer, a floating-point type for a float or double, bool for a boolean, and a std::vector of those for a vector.
+   * Returns the option, for what the description cannot express; never throws (Run() reports a wrong binding). */
   template <typename T>
   CLI::Option *
   Bind(const std::string & name, T & variable, Alias alias = Alias::None);
@@ -124,11 +128,11 @@ public:
   void
   RegisterOutput(const std::string & path);
 
-  /** Resolves the module's `--device` text (its XML's "device" parameter) for this run: an explicit `cuda`
-   * without a GPU throws (the run fails with that one line). The return parameter computeDevice records the
-   * choice, with auto's one-line fallback notice ("CPU (device auto: no CUDA device ...)"). */
+  /** Resolves the module's `--device` (its XML's "device" parameter) for this run: an explicit `cuda` without a
+   * GPU throws (the run fails with that one line). The return parameter computeDevice records the choice, with
+   * auto's one-line fallback notice ("CPU (device auto: no CUDA device ...)"). */
   obscura::DeviceChoice
-  Device(const std::string & device);
+  Device(ComputeDevice device);
 
   /** Replaces what a successful run prints on stdout (by default Results().Summary()), e.g. with a table. */
   void
@@ -168,6 +172,7 @@ private:
     IntegerList,
     RealList,
     TextList,
+    Choice, // an enum with EnumNames
     Other
   };
   template <typename T>
@@ -188,6 +193,8 @@ private:
       return ValueKind::Real;
     else if constexpr (std::is_same_v<T, std::string>)
       return ValueKind::Text;
+    else if constexpr (std::is_enum_v<T>)
+      return ValueKind::Choice;
     else
       return ValueKind::Other;
   }
@@ -225,6 +232,7 @@ private:
     double                   minimum = 0.0;
     double                   maximum = 0.0;
     CLI::Option *            option = nullptr; // set once bound
+    std::function<void()>    parsed;           // a string-enumeration's check (and parse) once the line is parsed
   };
 
   /** The parameter \p name when a variable of \p kind may be bound to it; else records the problem and returns
@@ -238,6 +246,16 @@ private:
    * vector, its delimiter, range and enumeration. */
   void
   Configure(Parameter & parameter, CLI::Option * option, ValueKind kind);
+  /** How a message names the parameter: its long flag, else its flag, else its name. */
+  static std::string
+  Label(const Parameter & parameter);
+  /** A string-enumeration bound to text: the text must be one of the elements. */
+  void
+  CheckElements(Parameter & parameter, const std::string & text);
+  /** A string-enumeration bound to an enum: the elements must be its names; returns the text the line parses. */
+  template <typename E>
+  std::string &
+  BindChoice(Parameter & parameter, E & variable);
   /** Records a programming error, which Run() reports. */
   void
   Problem(const std::string & message);
@@ -260,6 +278,7 @@ private:
   std::vector<Parameter>     m_Parameters;
   std::vector<std::string>   m_Problems;     // programming errors: the description and the bindings disagree
   std::vector<int>           m_BoundIndices; // the indices of the positionals, in the order they were bound
+  std::deque<std::string>    m_ChoiceTexts;  // the command-line texts of the enum-bound parameters
   CLI::App                   m_App;
   CLI::App                   m_Unbound;
   ProgressReporter           m_Progress;
@@ -312,6 +331,30 @@ Module::Unbound(T & variable)
     return m_Unbound.add_option(name, variable);
 }
 
+template <typename E>
+std::string &
+Module::BindChoice(Parameter & p, E & variable)
+{
+  if (p.elements != NamesOf<E>())
+  {
+    this->Problem("the <element>s of " + p.name + " are not " + ListOfNames<E>() + ", the names main() accepts");
+  }
+  std::string & text = m_ChoiceTexts.emplace_back(p.defaultText);
+  p.parsed = [&variable, &text, label = Label(p)] { variable = ParseEnum<E>(text, "command line", label); };
+  if (p.hasDefault)
+  {
+    try
+    {
+      p.parsed();
+    }
+    catch (const Error &)
+    {
+      this->Problem("the default \"" + p.defaultText + "\" of " + p.name + " is none of " + ListOfNames<E>());
+    }
+  }
+  return text;
+}
+
 template <typename T>
 CLI::Option *
 Module::Bind(const std::string & name, T & variable, Alias alias)
@@ -322,18 +365,26 @@ Module::Bind(const std::string & name, T & variable, Alias alias)
   {
     return this->Unbound(variable);
   }
-  if (parameter->hasDefault && !ParseDefault(parameter->defaultText, variable))
+  if constexpr (kind != ValueKind::Choice)
   {
-    this->Problem("the default \"" + parameter->defaultText + "\" of " + name + " is no value of its <" +
-                  parameter->tag + ">");
+    if (parameter->hasDefault && !ParseDefault(parameter->defaultText, variable))
+    {
+      this->Problem("the default \"" + parameter->defaultText + "\" of " + name + " is no value of its <" +
+                    parameter->tag + ">");
+    }
   }
   try
   {
     CLI::Option * option = nullptr;
     if constexpr (kind == ValueKind::Flag)
       option = m_App.add_flag(OptionNames(*parameter, alias), variable, parameter->description);
+    else if constexpr (kind == ValueKind::Choice)
+      option =
+        m_App.add_option(OptionNames(*parameter, alias), BindChoice(*parameter, variable), parameter->description);
     else
       option = m_App.add_option(OptionNames(*parameter, alias), variable, parameter->description);
+    if constexpr (kind == ValueKind::Text)
+      this->CheckElements(*parameter, variable);
     this->Configure(*parameter, option, kind);
     return option;
   }

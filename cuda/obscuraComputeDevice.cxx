@@ -15,33 +15,6 @@ EmulationRequested()
 }
 } // namespace
 
-ComputeDevice
-ParseComputeDevice(const std::string & text, const std::string & what)
-{
-  if (text == "auto")
-    return ComputeDevice::Auto;
-  if (text == "cpu")
-    return ComputeDevice::Cpu;
-  if (text == "cuda")
-    return ComputeDevice::Cuda;
-  throw std::invalid_argument(what + ": '" + text + "' is not a device (auto, cpu or cuda)");
-}
-
-const char *
-ToString(ComputeDevice device)
-{
-  switch (device)
-  {
-    case ComputeDevice::Auto:
-      return "auto";
-    case ComputeDevice::Cpu:
-      return "cpu";
-    case ComputeDevice::Cuda:
-      return "cuda";
-  }
-  return "auto";
-}
-
 DeviceChoice
 ResolveComputeDevice(ComputeDevice requested)
 {

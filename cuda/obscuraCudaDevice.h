@@ -20,19 +20,14 @@ CudaCompiledIn();
 std::string
 CudaDeviceName();
 
-/** What the user asked for (`--device`, a scene's or a session's "device"). */
+/** What the user asked for (`--device`, a scene's or a session's "device"); its names, "auto", "cpu" and "cuda",
+ * are obscura::EnumNames<ComputeDevice> (obscuraFilterDevice.h). */
 enum class ComputeDevice
 {
   Auto, ///< the GPU when the build has CUDA and a device answers, else the CPU with a one-line notice
   Cpu,  ///< the production CPU path
   Cuda  ///< the CUDA kernels; an error when no device answers
 };
-
-/** Parses "auto", "cpu" or "cuda"; throws std::invalid_argument("<what>: ...") naming the text otherwise. */
-ComputeDevice
-ParseComputeDevice(const std::string & text, const std::string & what = "--device");
-const char *
-ToString(ComputeDevice device);
 
 /** \brief Where the kernels of a run go, decided once per run.
  *

@@ -46,16 +46,30 @@ NamesOf()
   return names;
 }
 
+/** "a, b or c": names for a message. */
+inline std::string
+ListOfNames(const std::vector<std::string> & names)
+{
+  std::string text;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    text += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+  return text;
+}
+
 /** "a, b or c": the names of `E` for a message. */
 template <class E>
 std::string
 ListOfNames()
 {
-  const std::vector<std::string> names = NamesOf<E>();
-  std::string                    text;
-  for (std::size_t i = 0; i < names.size(); ++i)
-    text += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
-  return text;
+  return ListOfNames(NamesOf<E>());
+}
+
+/** The error of a text that is none of `names`: "<subject>: <option> must be a, b or c, not '<text>'". */
+inline Error
+NotOneOf(const std::string & subject, const std::string & option, const std::vector<std::string> & names,
+         const std::string & text)
+{
+  return Error(subject, option + " must be " + ListOfNames(names) + ", not '" + text + "'");
 }
 
 /** The value named `text`; throws obscura::Error "<subject>: <option> must be a, b or c, not '<text>'" otherwise. */
@@ -66,7 +80,7 @@ ParseEnum(const std::string & text, const std::string & subject, const std::stri
   for (const EnumName<E> & e : EnumNames<E>::entries)
     if (text == e.name)
       return e.value;
-  throw Error(subject, option + " must be " + ListOfNames<E>() + ", not '" + text + "'");
+  throw NotOneOf(subject, option, NamesOf<E>(), text);
 }
 
 /** The name of `value` (every value has one: EnumNames lists them all). */

@@ -6,10 +6,37 @@
  * CPU); when the choice has kernels, GenerateData() calls the filter's plain-array kernel entry (cuda/) on the
  * whole image instead of the CPU threads. */
 #include "obscuraCudaDevice.h"
+#include "obscuraEnumNames.h"
 #include "obscuraKernelBackend.h"
+
+#include <stdexcept>
 
 namespace obscura
 {
+template <>
+struct EnumNames<ComputeDevice>
+{
+  static constexpr EnumName<ComputeDevice> entries[] = { { ComputeDevice::Auto, "auto" },
+                                                         { ComputeDevice::Cpu, "cpu" },
+                                                         { ComputeDevice::Cuda, "cuda" } };
+};
+
+/** Parses "auto", "cpu" or "cuda"; throws std::invalid_argument("<what>: ...") naming the text otherwise (a
+ * scene or session file adds its path). */
+inline ComputeDevice
+ParseComputeDevice(const std::string & text, const std::string & what = "--device")
+{
+  for (const EnumName<ComputeDevice> & e : EnumNames<ComputeDevice>::entries)
+    if (text == e.name)
+      return e.value;
+  throw std::invalid_argument(what + ": '" + text + "' is not a device (" + ListOfNames<ComputeDevice>() + ")");
+}
+inline const char *
+ToString(ComputeDevice device)
+{
+  return NameOf(device);
+}
+
 /** The launch a choice with kernels uses: the GPU, or the CPU-emulated launch (OBSCURA_CUDA_EMULATE=1). */
 inline kernels::Backend
 KernelBackendOf(const DeviceChoice & device)

@@ -30,15 +30,13 @@ namespace obscura
 SlabStrategy
 ParseSlabStrategy(const std::string & text, const std::string & origin)
 {
-  if (text != "top-down" && text != "bottom-up")
-    throw Error(origin, "'" + text + "' is not top-down or bottom-up");
-  return text == "top-down" ? SlabStrategy::TopDown : SlabStrategy::BottomUp;
+  return ParseEnum<SlabStrategy>(text, origin, "strategy");
 }
 
 std::string
 SlabStrategyName(SlabStrategy strategy)
 {
-  return strategy == SlabStrategy::TopDown ? "top-down" : "bottom-up";
+  return NameOf(strategy);
 }
 
 SlabTable

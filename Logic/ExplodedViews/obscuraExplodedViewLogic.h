@@ -2,6 +2,7 @@
 #ifndef obscuraExplodedViewLogic_h
 #define obscuraExplodedViewLogic_h
 #include "obscuraEntropyRate.h"
+#include "obscuraEnumNames.h"
 #include "obscuraFocusMeasures.h"
 #include "obscuraFraming.h"
 #include "obscuraSlabPartition.h"
@@ -27,10 +28,15 @@ enum class SlabStrategy
   TopDown,
   BottomUp
 };
-/** The strategy as a user writes it: top-down | bottom-up; throws obscura::Error naming `origin`. */
+template <>
+struct EnumNames<SlabStrategy>
+{
+  static constexpr EnumName<SlabStrategy> entries[] = { { SlabStrategy::TopDown, "top-down" },
+                                                        { SlabStrategy::BottomUp, "bottom-up" } };
+};
+/** ParseEnum<SlabStrategy>(text, origin, "strategy") and NameOf(strategy), for the session reader. */
 SlabStrategy
 ParseSlabStrategy(const std::string & text, const std::string & origin);
-/** The name ParseSlabStrategy reads ("top-down", "bottom-up"). */
 std::string
 SlabStrategyName(SlabStrategy strategy);
 

@@ -84,13 +84,46 @@ struct vtkObscuraLogic::Internals
 
 namespace
 {
+// VTK's wrapping reads plain int constants in the header; they are the values of the one definition of each option.
+using Rho = itk::ObscuranceEnums::Rho;
+using Density = itk::ObscuranceEnums::Density;
+using AOMethod = itk::VolumetricAmbientOcclusionEnums::Method;
+static_assert(vtkObscuraLogic::RhoAllOrNothing == static_cast<int>(Rho::AllOrNothing) &&
+              vtkObscuraLogic::RhoLinear == static_cast<int>(Rho::Linear) &&
+              vtkObscuraLogic::RhoExponential == static_cast<int>(Rho::Exponential) &&
+              vtkObscuraLogic::RhoSquareRoot == static_cast<int>(Rho::SquareRoot));
+static_assert(vtkObscuraLogic::DensityIntensity == static_cast<int>(Density::Intensity) &&
+              vtkObscuraLogic::DensityOpacity == static_cast<int>(Density::Opacity));
+static_assert(vtkObscuraLogic::MethodCDFReconstruction == static_cast<int>(AOMethod::CDFReconstruction) &&
+              vtkObscuraLogic::MethodGaussianCDF == static_cast<int>(AOMethod::GaussianCDF) &&
+              vtkObscuraLogic::MethodChebyshev == static_cast<int>(AOMethod::Chebyshev) &&
+              vtkObscuraLogic::MethodExact == static_cast<int>(AOMethod::Exact));
+static_assert(vtkObscuraLogic::DivergenceGlobal == static_cast<int>(obscura::DivergenceKind::Global) &&
+              vtkObscuraLogic::DivergenceViewpoint == static_cast<int>(obscura::DivergenceKind::Viewpoint) &&
+              vtkObscuraLogic::DivergenceEuclidean == static_cast<int>(obscura::DivergenceKind::Euclidean));
+static_assert(vtkObscuraLogic::GradientThesis == static_cast<int>(obscura::GradientModel::Thesis) &&
+              vtkObscuraLogic::GradientExact == static_cast<int>(obscura::GradientModel::Exact));
+static_assert(vtkObscuraLogic::SlabsTopDown == static_cast<int>(obscura::SlabStrategy::TopDown) &&
+              vtkObscuraLogic::SlabsBottomUp == static_cast<int>(obscura::SlabStrategy::BottomUp));
+
+/** The value of `E` an int property holds; obscura::Error naming the property for an int that is none. */
+template <class E>
+E
+OptionOf(int value, const char * property)
+{
+  for (const obscura::EnumName<E> & e : obscura::EnumNames<E>::entries)
+    if (static_cast<int>(e.value) == value)
+      return e.value;
+  throw obscura::Error(property, std::to_string(value) + " is none of " + obscura::ListOfNames<E>());
+}
+
 /** The volumetric AO options of \a logic's properties, as ComputeVolumetricAmbientOcclusion and
  * ComputeVolumetricAOGradient both read them. */
 obscura::VolumetricAOSettings
 VolumetricAOSettingsOf(vtkObscuraLogic & logic)
 {
   obscura::VolumetricAOSettings settings;
-  settings.method = static_cast<itk::VolumetricAmbientOcclusionEnums::Method>(logic.GetVolumetricAOMethod());
+  settings.method = OptionOf<AOMethod>(logic.GetVolumetricAOMethod(), "VolumetricAOMethod");
   settings.radius = static_cast<unsigned int>(logic.GetVolumetricAORadius());
   settings.radiusMm = logic.GetVolumetricAORadiusMm();
   settings.approximateErf = logic.GetApproximateErf();
@@ -458,8 +491,8 @@ vtkObscuraLogic::ComputeObscurances(bool colorBleeding, bool saliency)
     obscura::ObscuranceSettings settings;
     settings.directions = this->ObscuranceDirections;
     settings.dmax = this->ObscuranceMaximumDistance;
-    settings.rho = static_cast<itk::ObscuranceEnums::Rho>(this->ObscuranceRhoFunction);
-    settings.density = static_cast<itk::ObscuranceEnums::Density>(this->ObscuranceDensityKind);
+    settings.rho = OptionOf<Rho>(this->ObscuranceRhoFunction, "ObscuranceRhoFunction");
+    settings.density = OptionOf<Density>(this->ObscuranceDensityKind, "ObscuranceDensityKind");
     settings.colorBleeding = colorBleeding;
     settings.ambientColor = { this->AmbientColor[0], this->AmbientColor[1], this->AmbientColor[2] };
     settings.saliency = saliency;
@@ -609,8 +642,8 @@ vtkObscuraLogic::DesignTransferFunction()
       throw obscura::Error("DesignThreshold", "must be above 0");
     obscura::TransferFunctionDesignJob job;
     job.volume = "volume";
-    job.divergence = static_cast<obscura::DivergenceKind>(this->DesignDivergenceKind);
-    job.gradient = static_cast<obscura::GradientModel>(this->DesignGradientModel);
+    job.divergence = OptionOf<obscura::DivergenceKind>(this->DesignDivergenceKind, "DesignDivergenceKind");
+    job.gradient = OptionOf<obscura::GradientModel>(this->DesignGradientModel, "DesignGradientModel");
     job.viewpoint = this->DesignViewpoint;
     job.viewpoints = this->DesignViewpoints;
     job.beta = this->DesignBeta;
@@ -676,7 +709,7 @@ vtkObscuraLogic::ComputeExplodedView()
     in.RequireVolume("an exploded view");
     RequireSphere(this->ExplodedViewpoints, "ExplodedViewpoints");
     obscura::ExplodedViewJob job;
-    job.strategy = static_cast<obscura::SlabStrategy>(this->ExplodedSlabStrategy);
+    job.strategy = OptionOf<obscura::SlabStrategy>(this->ExplodedSlabStrategy, "ExplodedSlabStrategy");
     job.slabs = this->Slabs;
     job.threshold = this->SlabThreshold;
     job.viewpoints = this->ExplodedViewpoints;

@@ -110,7 +110,9 @@ public:
   vtkPolyData *
   GetViewpointSphere(vtkTable * measures);
 
-  /** Obscurances (thesis ch. 5). The options mirror ObscuraObscurances'. */
+  /** Obscurances (thesis ch. 5). The options mirror ObscuraObscurances'. The int constants of each option are the
+   * values of its one definition (itk::ObscuranceEnums and the others; vtkObscuraLogic.cxx asserts it), so that
+   * VTK's wrapping sees plain constants. */
   enum ObscuranceRho
   {
     RhoAllOrNothing = 0, ///< ambient occlusion

@@ -3,8 +3,10 @@
 #define itkVolumetricObscuranceImageFilter_h
 #include "itkWholeImageFilter.h"
 #include "obscuraClassification.h"
+#include "obscuraEnumNames.h"
 #include "obscuraFilterDevice.h"
 #include "obscuraImageTypes.h"
+#include "obscuraObscuranceKernel.h"
 #include "obscuraVoxelLines.h"
 #include <algorithm>
 #include <array>
@@ -19,14 +21,10 @@ namespace itk
 class ObscuranceEnums
 {
 public:
-  /** The distance function rho(d) of the obscurance integral (thesis sec. 5.3.2, fig. 5.3), d in (0, d_max]. */
-  enum class Rho : uint8_t
-  {
-    AllOrNothing, ///< 0: ambient occlusion
-    Linear,       ///< d / d_max (vicinity shading)
-    Exponential,  ///< 1 - exp(-d / d_max), not normalised
-    SquareRoot    ///< sqrt(d / d_max), the thesis' choice
-  };
+  /** The distance function rho(d): AllOrNothing (0: ambient occlusion), Linear (d / d_max, vicinity shading),
+   * Exponential (1 - exp(-d / d_max), not normalised) or SquareRoot (sqrt(d / d_max), the thesis' choice); the
+   * kernel's enum, so that the sweep's two paths share it. */
+  using Rho = obscura::kernels::ObscuranceRho;
   /** What "density" the occlusion test compares. */
   enum class Density : uint8_t
   {
@@ -40,12 +38,21 @@ public:
     Sphere      ///< every direction with weight 1, no normal (Obscura before issue 15)
   };
 };
+} // namespace itk
+
+namespace obscura::kernels
+{
+/** For PrintSelf and test messages; beside the kernel's enum (in its namespace) for argument-dependent lookup. */
 inline std::ostream &
-operator<<(std::ostream & os, ObscuranceEnums::Rho r)
+operator<<(std::ostream & os, ObscuranceRho r)
 {
   static const char * names[] = { "AllOrNothing", "Linear", "Exponential", "SquareRoot" };
   return os << names[int(r)];
 }
+} // namespace obscura::kernels
+
+namespace itk
+{
 inline std::ostream &
 operator<<(std::ostream & os, ObscuranceEnums::Density d)
 {
@@ -248,6 +255,33 @@ private:
   GenerateDataWithKernels();
 };
 } // namespace itk
+
+namespace obscura
+{
+/** The options' names in files and on command lines (ObscuraObscurances --rho, --density, --domain). */
+template <>
+struct EnumNames<itk::ObscuranceEnums::Rho>
+{
+  using Rho = itk::ObscuranceEnums::Rho;
+  static constexpr EnumName<Rho> entries[] = { { Rho::SquareRoot, "sqrt" },
+                                               { Rho::Linear, "linear" },
+                                               { Rho::Exponential, "exponential" },
+                                               { Rho::AllOrNothing, "all-or-nothing" } };
+};
+template <>
+struct EnumNames<itk::ObscuranceEnums::Density>
+{
+  using Density = itk::ObscuranceEnums::Density;
+  static constexpr EnumName<Density> entries[] = { { Density::Intensity, "intensity" },
+                                                   { Density::Opacity, "opacity" } };
+};
+template <>
+struct EnumNames<itk::ObscuranceEnums::Domain>
+{
+  using Domain = itk::ObscuranceEnums::Domain;
+  static constexpr EnumName<Domain> entries[] = { { Domain::Hemisphere, "hemisphere" }, { Domain::Sphere, "sphere" } };
+};
+} // namespace obscura
 
 #ifndef ITK_MANUAL_INSTANTIATION
 #  include "itkVolumetricObscuranceImageFilter.hxx"

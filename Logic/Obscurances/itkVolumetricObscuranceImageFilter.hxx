@@ -44,7 +44,7 @@ template <typename TInputImage, typename TOutputImage>
 double
 VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::Rho(RhoEnum rho, double x)
 {
-  return obscura::kernels::ObscuranceRhoValue(obscura::kernels::ObscuranceRho(int(rho)), x);
+  return obscura::kernels::ObscuranceRhoValue(rho, x);
 }
 
 template <typename TInputImage, typename TOutputImage>
@@ -55,9 +55,8 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::MakeDistanceTable(co
   -> DistanceTable
 {
   const double                                mm[3] = { spacing.x, spacing.y, spacing.z };
-  const obscura::kernels::ObscuranceDistances distances(
-    lines.Set(), mm, dmax, obscura::kernels::ObscuranceRho(int(rhoFunction)), scale);
-  DistanceTable t;
+  const obscura::kernels::ObscuranceDistances distances(lines.Set(), mm, dmax, rhoFunction, scale);
+  DistanceTable                               t;
   t.stepLength = distances.stepLength;
   t.rho = distances.rho;
   t.rhoQ = distances.rhoQ;
@@ -349,7 +348,7 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateDataWithKern
   p.directions = sphere.Size();
   p.omega = omega.data();
   p.dmax = m_MaximumDistance * std::min({ geometry.spacing.x, geometry.spacing.y, geometry.spacing.z });
-  p.rho = k::ObscuranceRho(int(m_Rho));
+  p.rho = m_Rho;
   p.hemisphere = m_Domain == DomainEnum::Hemisphere;
   p.opacityDensity = m_Density == DensityEnum::Opacity;
   p.color = m_ColorBleeding;

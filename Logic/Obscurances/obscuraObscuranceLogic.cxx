@@ -5,51 +5,19 @@
 #include "itkVolumetricObscuranceImageFilter.h"
 #include <algorithm>
 #include <cmath>
-#include <map>
 
 namespace obscura
 {
-namespace
-{
-const std::map<std::string, itk::ObscuranceEnums::Rho> kRhos{ { "sqrt", itk::ObscuranceEnums::Rho::SquareRoot },
-                                                              { "linear", itk::ObscuranceEnums::Rho::Linear },
-                                                              { "exponential", itk::ObscuranceEnums::Rho::Exponential },
-                                                              { "all-or-nothing",
-                                                                itk::ObscuranceEnums::Rho::AllOrNothing } };
-} // namespace
-
 itk::ObscuranceEnums::Rho
 ParseRho(const std::string & text, const std::string & origin)
 {
-  const auto it = kRhos.find(text);
-  if (it == kRhos.end())
-    throw Error(origin, "'" + text + "' is not sqrt, linear, exponential or all-or-nothing");
-  return it->second;
+  return ParseEnum<itk::ObscuranceEnums::Rho>(text, origin, "rho");
 }
 
 std::string
 RhoName(itk::ObscuranceEnums::Rho rho)
 {
-  for (const auto & [name, value] : kRhos)
-    if (value == rho)
-      return name;
-  return "unknown";
-}
-
-itk::ObscuranceEnums::Density
-ParseDensity(const std::string & text, const std::string & origin)
-{
-  if (text != "intensity" && text != "opacity")
-    throw Error(origin, "'" + text + "' is not intensity or opacity");
-  return text == "opacity" ? itk::ObscuranceEnums::Density::Opacity : itk::ObscuranceEnums::Density::Intensity;
-}
-
-itk::ObscuranceEnums::Domain
-ParseDomain(const std::string & text, const std::string & origin)
-{
-  if (text != "hemisphere" && text != "sphere")
-    throw Error(origin, "'" + text + "' is not hemisphere or sphere");
-  return text == "sphere" ? itk::ObscuranceEnums::Domain::Sphere : itk::ObscuranceEnums::Domain::Hemisphere;
+  return NameOf(rho);
 }
 
 ObscuranceOutputs

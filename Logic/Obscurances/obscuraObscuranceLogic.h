@@ -37,19 +37,12 @@ struct ObscuranceOutputs
   ViewpointSaliency      viewpointSaliency; ///< filled when saliencyViewpoints > 0
   NamedResults           results; ///< obscuranceMinimum, obscuranceMean, directions, maximumObscuranceGradient, ...
 };
-/** rho as a user writes it: sqrt | linear | exponential | all-or-nothing; throws obscura::Error naming `origin`. */
+/** ParseEnum<Rho>(text, origin, "rho") and NameOf(rho), for the session reader (the names are EnumNames<Rho>,
+ * itkVolumetricObscuranceImageFilter.h). */
 itk::ObscuranceEnums::Rho
 ParseRho(const std::string & text, const std::string & origin);
-/** The name ParseRho reads. */
 std::string
 RhoName(itk::ObscuranceEnums::Rho rho);
-/** The density as a user writes it: intensity | opacity; throws obscura::Error naming `origin`. */
-itk::ObscuranceEnums::Density
-ParseDensity(const std::string & text, const std::string & origin);
-
-/** The domain as a user writes it: hemisphere | sphere; throws obscura::Error naming `origin`. */
-itk::ObscuranceEnums::Domain
-ParseDomain(const std::string & text, const std::string & origin);
 
 ObscuranceOutputs
 ComputeObscurances(const VolumeType * volume, const Classification & classification,

@@ -117,24 +117,6 @@ ParseIntensityImportance(const std::string & text, const std::string & origin)
   return out;
 }
 
-DivergenceKind
-ParseDivergence(const std::string & text, const std::string & origin)
-{
-  if (text != "global" && text != "viewpoint" && text != "euclidean")
-    throw Error(origin, "'" + text + "' is not global, viewpoint or euclidean");
-  return text == "global"      ? DivergenceKind::Global
-         : text == "viewpoint" ? DivergenceKind::Viewpoint
-                               : DivergenceKind::Euclidean;
-}
-
-GradientModel
-ParseGradientModel(const std::string & text, const std::string & origin)
-{
-  if (text != "exact" && text != "thesis")
-    throw Error(origin, "'" + text + "' is not exact or thesis");
-  return text == "thesis" ? GradientModel::Thesis : GradientModel::Exact;
-}
-
 namespace
 {
 /** The data's own levels: at most 4096 distinct values on a lattice min + k * step. */

@@ -42,13 +42,6 @@ ParseSegmentImportance(const std::string & text, const std::string & origin);
 IntensityImportance
 ParseIntensityImportance(const std::string & text, const std::string & origin);
 
-/** The divergence as a user writes it: global | viewpoint | euclidean; throws obscura::Error naming `origin`. */
-DivergenceKind
-ParseDivergence(const std::string & text, const std::string & origin);
-/** The gradient model as a user writes it: thesis | exact; throws obscura::Error naming `origin`. */
-GradientModel
-ParseGradientModel(const std::string & text, const std::string & origin);
-
 /** \brief One automatic transfer-function design (thesis ch. 8) as a host asks for it. */
 struct TransferFunctionDesignJob
 {

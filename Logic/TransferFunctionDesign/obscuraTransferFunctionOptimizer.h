@@ -2,6 +2,7 @@
 #ifndef obscuraTransferFunctionOptimizer_h
 #define obscuraTransferFunctionOptimizer_h
 #include "obscuraBinVisibilityRayCaster.h"
+#include "obscuraEnumNames.h"
 #include <functional>
 #include <string>
 #include <vector>
@@ -54,6 +55,13 @@ enum class DivergenceKind
   Viewpoint, ///< VID, eq. 8.13 on p(B|v) of one viewpoint
   Euclidean  ///< Correa and Ma: ||p - q||_2
 };
+template <>
+struct EnumNames<DivergenceKind>
+{
+  static constexpr EnumName<DivergenceKind> entries[] = { { DivergenceKind::Global, "global" },
+                                                          { DivergenceKind::Viewpoint, "viewpoint" },
+                                                          { DivergenceKind::Euclidean, "euclidean" } };
+};
 
 /** D_KL(p||q) in bits with 0 log 0 = 0 and the target floor kTargetFloor. */
 double
@@ -76,6 +84,12 @@ enum class GradientModel
 {
   Thesis, ///< eqs. 8.16-8.26: the transparencies in front of every sample are taken as fixed (eq. 8.18)
   Exact   ///< the exact derivative of the rendered objective, occlusion included (one more cast, reverse mode)
+};
+template <>
+struct EnumNames<GradientModel>
+{
+  static constexpr EnumName<GradientModel> entries[] = { { GradientModel::Exact, "exact" },
+                                                         { GradientModel::Thesis, "thesis" } };
 };
 /** Largest opacity the optimiser gives a bin: at exactly 1 nothing behind a sample is marched, and the exact
  * gradient's occlusion term (which divides by 1 - alpha) would be lost. */

@@ -3,6 +3,7 @@
 #define itkVolumetricAmbientOcclusionImageFilter_h
 #include "itkSeparableNeighborhoodImageFilter.h"
 #include "obscuraAmbientOcclusionEstimators.h"
+#include "obscuraEnumNames.h"
 #include <array>
 #include <limits>
 #include <ostream>
@@ -14,14 +15,8 @@ namespace itk
 class VolumetricAmbientOcclusionEnums
 {
 public:
-  /** How VAO(p) is estimated (see the filter). */
-  enum class Method : uint8_t
-  {
-    CDFReconstruction,
-    GaussianCDF,
-    Chebyshev,
-    Exact
-  };
+  /** How VAO(p) is estimated (see the filter): the kernel's enum, so that the filter's two paths share it. */
+  using Method = obscura::kernels::AmbientOcclusionMethod;
   /** Which sphere eq. 6.4 counts over (see the filter). */
   enum class Neighbourhood : uint8_t
   {
@@ -30,16 +25,46 @@ public:
   };
 };
 inline std::ostream &
-operator<<(std::ostream & os, VolumetricAmbientOcclusionEnums::Method m)
-{
-  static const char * names[] = { "CDFReconstruction", "GaussianCDF", "Chebyshev", "Exact" };
-  return os << names[int(m)];
-}
-inline std::ostream &
 operator<<(std::ostream & os, VolumetricAmbientOcclusionEnums::Neighbourhood n)
 {
   return os << (n == VolumetricAmbientOcclusionEnums::Neighbourhood::Centred ? "Centred" : "Tangent");
 }
+} // namespace itk
+
+namespace obscura
+{
+namespace kernels
+{
+/** For PrintSelf and test messages; beside the kernel's enum (in its namespace) for argument-dependent lookup. */
+inline std::ostream &
+operator<<(std::ostream & os, AmbientOcclusionMethod m)
+{
+  static const char * names[] = { "CDFReconstruction", "GaussianCDF", "Chebyshev", "Exact" };
+  return os << names[int(m)];
+}
+} // namespace kernels
+
+/** The options' names in files and on command lines (ObscuraVolumetricAO --method, --neighbourhood). */
+template <>
+struct EnumNames<itk::VolumetricAmbientOcclusionEnums::Method>
+{
+  using Method = itk::VolumetricAmbientOcclusionEnums::Method;
+  static constexpr EnumName<Method> entries[] = { { Method::CDFReconstruction, "cdf" },
+                                                  { Method::GaussianCDF, "gaussian" },
+                                                  { Method::Chebyshev, "chebyshev" },
+                                                  { Method::Exact, "exact" } };
+};
+template <>
+struct EnumNames<itk::VolumetricAmbientOcclusionEnums::Neighbourhood>
+{
+  using Neighbourhood = itk::VolumetricAmbientOcclusionEnums::Neighbourhood;
+  static constexpr EnumName<Neighbourhood> entries[] = { { Neighbourhood::Centred, "centred" },
+                                                         { Neighbourhood::Tangent, "tangent" } };
+};
+} // namespace obscura
+
+namespace itk
+{
 
 /** \class VolumetricAmbientOcclusionImageFilter
  * \brief Volumetric ambient occlusion VAO(p) = Pr[v <= v_p] over the sphere of radius R around each voxel

@@ -168,12 +168,9 @@ template <typename TInputImage, typename TOutputImage>
 void
 VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::KernelEstimate(const RadiusType & sphereRadius)
 {
-  using obscura::kernels::AmbientOcclusionMethod;
   const TInputImage *                          input = this->GetInput();
   obscura::kernels::AmbientOcclusionParameters p;
-  p.method = m_Method == Method::GaussianCDF ? AmbientOcclusionMethod::GaussianCdf
-             : m_Method == Method::Chebyshev ? AmbientOcclusionMethod::Chebyshev
-                                             : AmbientOcclusionMethod::CdfReconstruction;
+  p.method = m_Method; // never Exact here: GenerateData counts it on the threads
   this->KernelRadius(sphereRadius, p.radius);
   p.tangent = m_Neighbourhood == Neighbourhood::Tangent;
   for (unsigned int d = 0; d < 3; ++d)

@@ -7,46 +7,19 @@
 #include "itkVolumetricAmbientOcclusionImageFilter.h"
 #include <algorithm>
 #include <cmath>
-#include <map>
 
 namespace obscura
 {
-namespace
-{
-using Method = itk::VolumetricAmbientOcclusionEnums::Method;
-const std::map<std::string, Method> kMethods = { { "cdf", Method::CDFReconstruction },
-                                                 { "gaussian", Method::GaussianCDF },
-                                                 { "chebyshev", Method::Chebyshev },
-                                                 { "exact", Method::Exact } };
-} // namespace
-
 itk::VolumetricAmbientOcclusionEnums::Method
 ParseVolumetricAOMethod(const std::string & text, const std::string & origin)
 {
-  const auto it = kMethods.find(text);
-  if (it == kMethods.end())
-    throw Error(origin, "'" + text + "' is not cdf, gaussian, chebyshev or exact");
-  return it->second;
-}
-
-itk::VolumetricAmbientOcclusionEnums::Neighbourhood
-ParseVolumetricAONeighbourhood(const std::string & text, const std::string & origin)
-{
-  using Neighbourhood = itk::VolumetricAmbientOcclusionEnums::Neighbourhood;
-  if (text == "centred")
-    return Neighbourhood::Centred;
-  if (text == "tangent")
-    return Neighbourhood::Tangent;
-  throw Error(origin, "'" + text + "' is not centred or tangent");
+  return ParseEnum<itk::VolumetricAmbientOcclusionEnums::Method>(text, origin, "method");
 }
 
 std::string
 VolumetricAOMethodName(itk::VolumetricAmbientOcclusionEnums::Method method)
 {
-  for (const auto & [name, value] : kMethods)
-    if (value == method)
-      return name;
-  return "unknown";
+  return NameOf(method);
 }
 
 VolumetricAOOutputs

@@ -33,15 +33,37 @@ struct VolumetricAOOutputs
   VolumeType::Pointer ambientOcclusion, variance, aoGradient;
   NamedResults        results; ///< radiusVoxels, meanOcclusion, tieValue
 };
-/** The method as a user writes it: cdf | gaussian | chebyshev | exact; throws obscura::Error naming `origin`. */
+/** ParseEnum<Method>(text, origin, "method") and NameOf(method), for the session reader (the names are
+ * EnumNames<Method>, itkVolumetricAmbientOcclusionImageFilter.h). */
 itk::VolumetricAmbientOcclusionEnums::Method
 ParseVolumetricAOMethod(const std::string & text, const std::string & origin);
-/** The neighbourhood as a user writes it: centred | tangent; throws obscura::Error naming `origin`. */
-itk::VolumetricAmbientOcclusionEnums::Neighbourhood
-ParseVolumetricAONeighbourhood(const std::string & text, const std::string & origin);
-/** The name ParseVolumetricAOMethod reads. */
 std::string
 VolumetricAOMethodName(itk::VolumetricAmbientOcclusionEnums::Method method);
+
+/** How the Gaussian CDF's erf is evaluated (ObscuraVolumetricAO --erf): VolumetricAOSettings::approximateErf. */
+enum class ErfEvaluation
+{
+  Approximate, ///< Winitzki's approximation (eqs. 6.10-6.11), the thesis' choice
+  Exact        ///< std::erf
+};
+/** The voxels at the input's minimum (--ties): VolumetricAOSettings::tieCorrection. */
+enum class TieTreatment
+{
+  Background, ///< their exact share of the box is a point mass of the CDF
+  None        ///< the estimators as published
+};
+template <>
+struct EnumNames<ErfEvaluation>
+{
+  static constexpr EnumName<ErfEvaluation> entries[] = { { ErfEvaluation::Approximate, "approx" },
+                                                         { ErfEvaluation::Exact, "exact" } };
+};
+template <>
+struct EnumNames<TieTreatment>
+{
+  static constexpr EnumName<TieTreatment> entries[] = { { TieTreatment::Background, "background" },
+                                                        { TieTreatment::None, "none" } };
+};
 
 VolumetricAOOutputs
 ComputeVolumetricAO(const VolumeType * volume, const VolumetricAOSettings & settings,

@@ -29,13 +29,15 @@
       <description><![CDATA[Series to read from a DICOM study; empty reads the largest 3D series.]]></description>
       <default></default>
     </string>
-    <string>
+    <string-enumeration>
       <name>strategy</name>
       <longflag>strategy</longflag>
       <label>Strategy</label>
       <description><![CDATA[Partitioning strategy. One of: top-down (greedy cuts of largest information gain, eq. 4.6), bottom-up (merges of adjacent slabs of highest normalised mutual information, eq. 4.8).]]></description>
       <default>top-down</default>
-    </string>
+      <element>top-down</element>
+      <element>bottom-up</element>
+    </string-enumeration>
     <integer>
       <name>slabs</name>
       <longflag>slabs</longflag>
@@ -50,13 +52,18 @@
       <description><![CDATA[Top-down: a cut is made only if its information gain exceeds this; bottom-up: slabs merge only while their NMI exceeds this.]]></description>
       <default>0</default>
     </double>
-    <integer>
+    <integer-enumeration>
       <name>viewpoints</name>
       <longflag>viewpoints</longflag>
       <label>Viewpoints</label>
-      <description><![CDATA[Size of the viewpoint sphere searched for the most structured view. One of: 12, 42, 162, 642, 2562.]]></description>
+      <description><![CDATA[Size of the viewpoint sphere searched for the most structured view.]]></description>
       <default>42</default>
-    </integer>
+      <element>12</element>
+      <element>42</element>
+      <element>162</element>
+      <element>642</element>
+      <element>2562</element>
+    </integer-enumeration>
     <double>
       <name>raySpacing</name>
       <longflag>raySpacing</longflag>
@@ -113,13 +120,18 @@
       <description><![CDATA[Slicer volume property (.vp.json) for the rendering; overrides the preset.]]></description>
       <default></default>
     </string>
-    <string>
+    <string-enumeration>
       <name>preset</name>
       <longflag>preset</longflag>
       <label>Preset</label>
-      <description><![CDATA[Built-in transfer function for the rendering. One of: MR-Brain, CT-Bone, CT-Angio, CT-Bone-Gradient, MRA-Vessels.]]></description>
+      <description><![CDATA[Built-in transfer function for the rendering.]]></description>
       <default>MR-Brain</default>
-    </string>
+      <element>CT-Angio</element>
+      <element>CT-Bone</element>
+      <element>CT-Bone-Gradient</element>
+      <element>MR-Brain</element>
+      <element>MRA-Vessels</element>
+    </string-enumeration>
     <double>
       <name>contextOpacity</name>
       <longflag>contextOpacity</longflag>
@@ -180,12 +192,15 @@
   <parameters>
     <label>Compute device</label>
     <description><![CDATA[Where the stages that have a CUDA kernel run.]]></description>
-    <string>
+    <string-enumeration>
       <name>device</name>
       <longflag>device</longflag>
       <label>Device</label>
-      <description><![CDATA[auto: the CUDA kernels when this build has them and a GPU answers, else the CPU path with a one-line notice; cpu: the CPU path; cuda: the CUDA kernels, an error when no GPU answers. The return parameter computeDevice (with auto's fallback notice) and the report say which device ran each stage. One of: auto, cpu, cuda.]]></description>
+      <description><![CDATA[auto: the CUDA kernels when this build has them and a GPU answers, else the CPU path with a one-line notice; cpu: the CPU path; cuda: the CUDA kernels, an error when no GPU answers. The return parameter computeDevice (with auto's fallback notice) and the report say which device ran each stage.]]></description>
       <default>auto</default>
-    </string>
+      <element>auto</element>
+      <element>cpu</element>
+      <element>cuda</element>
+    </string-enumeration>
   </parameters>
 </executable>

@@ -43,13 +43,18 @@
   <parameters>
     <label>Obscurances</label>
     <description><![CDATA[Directions, distance function and density.]]></description>
-    <integer>
+    <integer-enumeration>
       <name>directions</name>
       <longflag>directions</longflag>
       <label>Directions</label>
-      <description><![CDATA[Directions of the viewpoint sphere. One of: 12, 42, 162, 642, 2562.]]></description>
+      <description><![CDATA[Directions of the viewpoint sphere.]]></description>
       <default>162</default>
-    </integer>
+      <element>12</element>
+      <element>42</element>
+      <element>162</element>
+      <element>642</element>
+      <element>2562</element>
+    </integer-enumeration>
     <double>
       <name>dmax</name>
       <longflag>dmax</longflag>
@@ -62,27 +67,35 @@
         <step>1</step>
       </constraints>
     </double>
-    <string>
+    <string-enumeration>
       <name>rho</name>
       <longflag>rho</longflag>
       <label>Distance function</label>
-      <description><![CDATA[rho(d): sqrt(d/dmax), linear d/dmax, exponential 1-exp(-d/dmax) or all-or-nothing 0 (ambient occlusion). One of: sqrt, linear, exponential, all-or-nothing.]]></description>
+      <description><![CDATA[rho(d): sqrt(d/dmax), linear d/dmax, exponential 1-exp(-d/dmax) or all-or-nothing 0 (ambient occlusion).]]></description>
       <default>sqrt</default>
-    </string>
-    <string>
+      <element>sqrt</element>
+      <element>linear</element>
+      <element>exponential</element>
+      <element>all-or-nothing</element>
+    </string-enumeration>
+    <string-enumeration>
       <name>density</name>
       <longflag>density</longflag>
       <label>Density</label>
-      <description><![CDATA[What the occlusion test compares: the intensities (independent of the transfer function) or the opacity the transfer function assigns. One of: intensity, opacity.]]></description>
+      <description><![CDATA[What the occlusion test compares: the intensities (independent of the transfer function) or the opacity the transfer function assigns.]]></description>
       <default>intensity</default>
-    </string>
-    <string>
+      <element>intensity</element>
+      <element>opacity</element>
+    </string-enumeration>
+    <string-enumeration>
       <name>domain</name>
       <longflag>domain</longflag>
       <label>Directions integrated</label>
-      <description><![CDATA[hemisphere (eq. 5.1): the directions around the voxel's normal (the density gradient's, towards lower density), each weighted by its cosine to the normal and divided by the sum of the weights, so an open flat surface gets 1; voxels without a gradient use the whole sphere. sphere: the unweighted mean over every direction (an open flat surface gets about 0.5; Obscura's rule before). One of: hemisphere, sphere.]]></description>
+      <description><![CDATA[hemisphere (eq. 5.1): the directions around the voxel's normal (the density gradient's, towards lower density), each weighted by its cosine to the normal and divided by the sum of the weights, so an open flat surface gets 1; voxels without a gradient use the whole sphere. sphere: the unweighted mean over every direction (an open flat surface gets about 0.5; Obscura's rule before).]]></description>
       <default>hemisphere</default>
-    </string>
+      <element>hemisphere</element>
+      <element>sphere</element>
+    </string-enumeration>
     <string>
       <name>transferFunction</name>
       <longflag>transferFunction</longflag>
@@ -122,23 +135,31 @@
       <description><![CDATA[CSV: viewpoint,x,y,z,saliency,projectedArea,saliencyPerArea, one row per viewpoint; needs a transfer function.]]></description>
       <default></default>
     </string>
-    <integer>
+    <integer-enumeration>
       <name>viewpoints</name>
       <longflag>viewpoints</longflag>
       <label>Viewpoints</label>
-      <description><![CDATA[Viewpoints of the saliency table. One of: 12, 42, 162, 642, 2562.]]></description>
+      <description><![CDATA[Viewpoints of the saliency table.]]></description>
       <default>42</default>
-    </integer>
+      <element>12</element>
+      <element>42</element>
+      <element>162</element>
+      <element>642</element>
+      <element>2562</element>
+    </integer-enumeration>
   </parameters>
   <parameters>
     <label>Compute device</label>
     <description><![CDATA[Where the stages that have a CUDA kernel run.]]></description>
-    <string>
+    <string-enumeration>
       <name>device</name>
       <longflag>device</longflag>
       <label>Device</label>
-      <description><![CDATA[auto: the CUDA kernels when this build has them and a GPU answers, else the CPU path with a one-line notice; cpu: the CPU path; cuda: the CUDA kernels, an error when no GPU answers. The return parameter computeDevice (with auto's fallback notice) and the report say which device ran each stage. One of: auto, cpu, cuda.]]></description>
+      <description><![CDATA[auto: the CUDA kernels when this build has them and a GPU answers, else the CPU path with a one-line notice; cpu: the CPU path; cuda: the CUDA kernels, an error when no GPU answers. The return parameter computeDevice (with auto's fallback notice) and the report say which device ran each stage.]]></description>
       <default>auto</default>
-    </string>
+      <element>auto</element>
+      <element>cpu</element>
+      <element>cuda</element>
+    </string-enumeration>
   </parameters>
 </executable>

@@ -44,13 +44,18 @@
     
       <default></default>
     </string>
-    <string>
+    <string-enumeration>
       <name>preset</name>
       <longflag>preset</longflag>
       <label>Preset</label>
-      <description><![CDATA[Built-in transfer function, used when no volume property file is given. One of: MR-Brain, CT-Bone, CT-Angio, CT-Bone-Gradient, MRA-Vessels.]]></description>
+      <description><![CDATA[Built-in transfer function, used when no volume property file is given.]]></description>
       <default>MR-Brain</default>
-    </string>
+      <element>CT-Angio</element>
+      <element>CT-Bone</element>
+      <element>CT-Bone-Gradient</element>
+      <element>MR-Brain</element>
+      <element>MRA-Vessels</element>
+    </string-enumeration>
   </parameters>
   <parameters>
     <label>Camera and image</label>
@@ -62,13 +67,18 @@
       <description><![CDATA[Width,height in pixels.]]></description>
       <default>512,512</default>
     </integer-vector>
-    <integer>
+    <integer-enumeration>
       <name>viewpoints</name>
       <longflag>viewpoints</longflag>
       <label>Viewpoint sphere</label>
-      <description><![CDATA[Number of viewpoints of the sphere the camera sits on. One of: 12, 42, 162, 642, 2562.]]></description>
+      <description><![CDATA[Number of viewpoints of the sphere the camera sits on.]]></description>
       <default>42</default>
-    </integer>
+      <element>12</element>
+      <element>42</element>
+      <element>162</element>
+      <element>642</element>
+      <element>2562</element>
+    </integer-enumeration>
     <integer>
       <name>viewpoint</name>
       <longflag>viewpoint</longflag>
@@ -88,13 +98,15 @@
       <description><![CDATA[x,y,z from the volume centre towards the camera (physical LPS); overrides the viewpoint.]]></description>
       <default></default>
     </double-vector>
-    <string>
+    <string-enumeration>
       <name>projection</name>
       <longflag>projection</longflag>
       <label>Projection</label>
-      <description><![CDATA[Orthographic (parallel) or perspective camera. One of: parallel, perspective.]]></description>
+      <description><![CDATA[Orthographic (parallel) or perspective camera.]]></description>
       <default>parallel</default>
-    </string>
+      <element>parallel</element>
+      <element>perspective</element>
+    </string-enumeration>
     <double>
       <name>sampleDistance</name>
       <longflag>sampleDistance</longflag>
@@ -102,13 +114,15 @@
       <description><![CDATA[Distance between samples along a ray; 0 uses half the smallest voxel spacing.]]></description>
       <default>0</default>
     </double>
-    <string>
+    <string-enumeration>
       <name>blend</name>
       <longflag>blend</longflag>
       <label>Blend mode</label>
-      <description><![CDATA[Front-to-back compositing or maximum-intensity projection. One of: composite, mip.]]></description>
+      <description><![CDATA[Front-to-back compositing or maximum-intensity projection.]]></description>
       <default>composite</default>
-    </string>
+      <element>composite</element>
+      <element>mip</element>
+    </string-enumeration>
     <double-vector>
       <name>background</name>
       <longflag>background</longflag>
@@ -128,13 +142,17 @@
     
       <default></default>
     </string>
-    <string>
+    <string-enumeration>
       <name>ambientMode</name>
       <longflag>ambientMode</longflag>
       <label>Ambient mode</label>
       <description><![CDATA[How the ambient volume lights the image: scale (it scales the ambient coefficient), additive (thesis eq. 3.7, weighted by ambientWeight) or only (eq. 3.6: ambient lighting alone). One of: scale, additive, only, obscurance (thesis eq. 5.5: the diffuse and specular light multiplied by the obscurance, no ambient term).]]></description>
       <default>scale</default>
-    </string>
+      <element>scale</element>
+      <element>additive</element>
+      <element>only</element>
+      <element>obscurance</element>
+    </string-enumeration>
     <double>
       <name>ambientWeight</name>
       <longflag>ambientWeight</longflag>
@@ -200,20 +218,24 @@
         <step>0.05</step>
       </constraints>
     </double>
-    <string>
+    <string-enumeration>
       <name>focusContext</name>
       <longflag>focusContext</longflag>
       <label>Focus+context</label>
-      <description><![CDATA[How the context is thinned around the focus segments: cutaway (only where it hides them: over their projected silhouette and a margin around it, keeping the rest of the context as the transfer function shows it) or uniform (every context voxel's opacity times contextOpacity, the behaviour before 0.2). One of: cutaway, uniform.]]></description>
+      <description><![CDATA[How the context is thinned around the focus segments: cutaway (only where it hides them: over their projected silhouette and a margin around it, keeping the rest of the context as the transfer function shows it) or uniform (every context voxel's opacity times contextOpacity, the behaviour before 0.2).]]></description>
       <default>cutaway</default>
-    </string>
-    <string>
+      <element>cutaway</element>
+      <element>uniform</element>
+    </string-enumeration>
+    <string-enumeration>
       <name>focusColors</name>
       <longflag>focusColors</longflag>
       <label>Focus colours</label>
-      <description><![CDATA[segments: the focus segments in their colours (the label table's, e.g. aal.nii.lut beside the atlas, a .seg.nrrd segment's, else a fixed palette) over a greyscale context (thesis fig. 8.7); transferFunction: the transfer function's colours everywhere. One of: segments, transferFunction.]]></description>
+      <description><![CDATA[segments: the focus segments in their colours (the label table's, e.g. aal.nii.lut beside the atlas, a .seg.nrrd segment's, else a fixed palette) over a greyscale context (thesis fig. 8.7); transferFunction: the transfer function's colours everywhere.]]></description>
       <default>segments</default>
-    </string>
+      <element>segments</element>
+      <element>transferFunction</element>
+    </string-enumeration>
     <string>
       <name>focusRanges</name>
       <longflag>focusRanges</longflag>
@@ -232,13 +254,15 @@
   <parameters>
     <label>Framing and measures</label>
     <description><![CDATA[What the camera frames, what is background, and the image-space focus measures.]]></description>
-    <string>
+    <string-enumeration>
       <name>framing</name>
       <longflag>framing</longflag>
       <label>Framing</label>
-      <description><![CDATA[object: the camera frames the box of the voxels the transfer function shows, background excluded, so the object spans 0.9 of the image's smaller side; volume: the volume's bounding sphere. One of: object, volume.]]></description>
+      <description><![CDATA[object: the camera frames the box of the voxels the transfer function shows, background excluded, so the object spans 0.9 of the image's smaller side; volume: the volume's bounding sphere.]]></description>
       <default>object</default>
-    </string>
+      <element>object</element>
+      <element>volume</element>
+    </string-enumeration>
     <double>
       <name>zoom</name>
       <longflag>zoom</longflag>
@@ -258,13 +282,15 @@
         <step>1</step>
       </constraints>
     </integer>
-    <string>
+    <string-enumeration>
       <name>turntableStart</name>
       <longflag>turntableStart</longflag>
       <label>Turntable start</label>
-      <description><![CDATA[Where the turntable starts: best, the best view (the lowest viewpoint mutual information, thesis sec. 3.3, over a 12-viewpoint sphere at a ray spacing of two voxels; the still image is rendered from it too; returns turntableStartViewpoint and turntableStartVMI); view, the --viewpoint or --direction given. One of: best, view.]]></description>
+      <description><![CDATA[Where the turntable starts: best, the best view (the lowest viewpoint mutual information, thesis sec. 3.3, over a 12-viewpoint sphere at a ray spacing of two voxels; the still image is rendered from it too; returns turntableStartViewpoint and turntableStartVMI); view, the --viewpoint or --direction given.]]></description>
       <default>best</default>
-    </string>
+      <element>best</element>
+      <element>view</element>
+    </string-enumeration>
     <string>
       <name>backgroundRange</name>
       <longflag>backgroundRange</longflag>
@@ -290,13 +316,16 @@
       <description><![CDATA[ΔD = G*V - V on the volume grid (ObscuraSpatialImportance); used by the importance colour, opacity and stippling effects.]]></description>
       <default></default>
     </string>
-    <string>
+    <string-enumeration>
       <name>importanceColor</name>
       <longflag>importanceColor</longflag>
       <label>Importance colour</label>
-      <description><![CDATA[Colour modulation: none, raw (I + λ ΔD, eq. 7.3) or absolute (I + λ |ΔD|, eq. 7.4); ΔD in units of the intensity range of the volume. One of: none, raw, absolute.]]></description>
+      <description><![CDATA[Colour modulation: none, raw (I + λ ΔD, eq. 7.3) or absolute (I + λ |ΔD|, eq. 7.4); ΔD in units of the intensity range of the volume.]]></description>
       <default>none</default>
-    </string>
+      <element>none</element>
+      <element>raw</element>
+      <element>absolute</element>
+    </string-enumeration>
     <double>
       <name>importanceLambda</name>
       <longflag>importanceLambda</longflag>
@@ -397,12 +426,15 @@
   <parameters>
     <label>Compute device</label>
     <description><![CDATA[Where the stages that have a CUDA kernel run.]]></description>
-    <string>
+    <string-enumeration>
       <name>device</name>
       <longflag>device</longflag>
       <label>Device</label>
-      <description><![CDATA[auto: the CUDA kernels when this build has them and a GPU answers, else the CPU path with a one-line notice; cpu: the CPU path; cuda: the CUDA kernels, an error when no GPU answers. The return parameter computeDevice (with auto's fallback notice) and the report say which device ran each stage. One of: auto, cpu, cuda.]]></description>
+      <description><![CDATA[auto: the CUDA kernels when this build has them and a GPU answers, else the CPU path with a one-line notice; cpu: the CPU path; cuda: the CUDA kernels, an error when no GPU answers. The return parameter computeDevice (with auto's fallback notice) and the report say which device ran each stage.]]></description>
       <default>auto</default>
-    </string>
+      <element>auto</element>
+      <element>cpu</element>
+      <element>cuda</element>
+    </string-enumeration>
   </parameters>
 </executable>

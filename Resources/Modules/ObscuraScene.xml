@@ -43,12 +43,15 @@
   <parameters>
     <label>Compute device</label>
     <description><![CDATA[Where the stages that have a CUDA kernel run.]]></description>
-    <string>
+    <string-enumeration>
       <name>device</name>
       <longflag>device</longflag>
       <label>Device</label>
-      <description><![CDATA[auto: the CUDA kernels when this build has them and a GPU answers, else the CPU path with a one-line notice; cpu: the CPU path; cuda: the CUDA kernels, an error when no GPU answers. The return parameter computeDevice (with auto's fallback notice) and the report say which device ran each stage. One of: auto, cpu, cuda.]]></description>
+      <description><![CDATA[auto: the CUDA kernels when this build has them and a GPU answers, else the CPU path with a one-line notice; cpu: the CPU path; cuda: the CUDA kernels, an error when no GPU answers. The return parameter computeDevice (with auto's fallback notice) and the report say which device ran each stage.]]></description>
       <default>auto</default>
-    </string>
+      <element>auto</element>
+      <element>cpu</element>
+      <element>cuda</element>
+    </string-enumeration>
   </parameters>
 </executable>

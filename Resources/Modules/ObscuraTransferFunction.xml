@@ -71,13 +71,16 @@
       <description><![CDATA[Importance by intensity ranges (bin centres in [lo,hi]), e.g. 200:3000=1,*=0.2 (first matching range; * defaults to 1).]]></description>
       <default></default>
     </string>
-    <string>
+    <string-enumeration>
       <name>divergence</name>
       <longflag>divergence</longflag>
       <label>Divergence</label>
       <description><![CDATA[global (GID, eq. 8.12), viewpoint (VID, eq. 8.13, one viewpoint) or euclidean (Correa and Ma).]]></description>
       <default>global</default>
-    </string>
+      <element>global</element>
+      <element>viewpoint</element>
+      <element>euclidean</element>
+    </string-enumeration>
     <integer>
       <name>viewpoint</name>
       <longflag>viewpoint</longflag>
@@ -85,13 +88,15 @@
       <description><![CDATA[Index of the viewpoint used by the viewpoint divergence.]]></description>
       <default>0</default>
     </integer>
-    <string>
+    <string-enumeration>
       <name>gradient</name>
       <longflag>gradient</longflag>
       <label>Gradient</label>
       <description><![CDATA[exact: the derivative of the rendered objective with occlusion (a second, adjoint cast per iteration); thesis: eqs. 8.16-8.26, which take the transparency in front of every sample as fixed (one cast per iteration).]]></description>
       <default>thesis</default>
-    </string>
+      <element>exact</element>
+      <element>thesis</element>
+    </string-enumeration>
     <double>
       <name>beta</name>
       <longflag>beta</longflag>
@@ -99,13 +104,19 @@
       <description><![CDATA[Weight of the opacity term in F = (1 - beta) D - beta E/Emax (eq. 8.14), in [0, 1].]]></description>
       <default>0</default>
     </double>
-    <integer>
+    <integer-enumeration>
       <name>viewpoints</name>
       <longflag>viewpoints</longflag>
       <label>Viewpoints</label>
-      <description><![CDATA[Uniformly distributed viewpoints. One of: 6, 12, 20, 42, 162, 642.]]></description>
+      <description><![CDATA[Uniformly distributed viewpoints.]]></description>
       <default>6</default>
-    </integer>
+      <element>6</element>
+      <element>12</element>
+      <element>20</element>
+      <element>42</element>
+      <element>162</element>
+      <element>642</element>
+    </integer-enumeration>
     <integer>
       <name>bins</name>
       <longflag>bins</longflag>
@@ -214,12 +225,15 @@
   <parameters>
     <label>Compute device</label>
     <description><![CDATA[Where the stages that have a CUDA kernel run.]]></description>
-    <string>
+    <string-enumeration>
       <name>device</name>
       <longflag>device</longflag>
       <label>Device</label>
-      <description><![CDATA[auto: the CUDA kernels when this build has them and a GPU answers, else the CPU path with a one-line notice; cpu: the CPU path; cuda: the CUDA kernels, an error when no GPU answers. The return parameter computeDevice (with auto's fallback notice) and the report say which device ran each stage. One of: auto, cpu, cuda.]]></description>
+      <description><![CDATA[auto: the CUDA kernels when this build has them and a GPU answers, else the CPU path with a one-line notice; cpu: the CPU path; cuda: the CUDA kernels, an error when no GPU answers. The return parameter computeDevice (with auto's fallback notice) and the report say which device ran each stage.]]></description>
       <default>auto</default>
-    </string>
+      <element>auto</element>
+      <element>cpu</element>
+      <element>cuda</element>
+    </string-enumeration>
   </parameters>
 </executable>

@@ -43,20 +43,30 @@
       <description><![CDATA[Slicer volume property (.vp.json) classifying the volume for visibility; overrides the preset.]]></description>
       <default></default>
     </string>
-    <string>
+    <string-enumeration>
       <name>preset</name>
       <longflag>preset</longflag>
       <label>Preset</label>
-      <description><![CDATA[Built-in transfer function used when no volume property is given. One of: MR-Brain, CT-Bone, CT-Angio, CT-Bone-Gradient, MRA-Vessels.]]></description>
+      <description><![CDATA[Built-in transfer function used when no volume property is given.]]></description>
       <default>MR-Brain</default>
-    </string>
-    <integer>
+      <element>CT-Angio</element>
+      <element>CT-Bone</element>
+      <element>CT-Bone-Gradient</element>
+      <element>MR-Brain</element>
+      <element>MRA-Vessels</element>
+    </string-enumeration>
+    <integer-enumeration>
       <name>viewpoints</name>
       <longflag>viewpoints</longflag>
       <label>Viewpoints</label>
-      <description><![CDATA[Size of the viewpoint sphere. One of: 12, 42, 162, 642, 2562.]]></description>
+      <description><![CDATA[Size of the viewpoint sphere.]]></description>
       <default>42</default>
-    </integer>
+      <element>12</element>
+      <element>42</element>
+      <element>162</element>
+      <element>642</element>
+      <element>2562</element>
+    </integer-enumeration>
     <integer>
       <name>subsetViewpoint</name>
       <longflag>subsetViewpoint</longflag>
@@ -173,12 +183,15 @@
   <parameters>
     <label>Compute device</label>
     <description><![CDATA[Where the stages that have a CUDA kernel run.]]></description>
-    <string>
+    <string-enumeration>
       <name>device</name>
       <longflag>device</longflag>
       <label>Device</label>
-      <description><![CDATA[auto: the CUDA kernels when this build has them and a GPU answers, else the CPU path with a one-line notice; cpu: the CPU path; cuda: the CUDA kernels, an error when no GPU answers. The return parameter computeDevice (with auto's fallback notice) and the report say which device ran each stage. One of: auto, cpu, cuda.]]></description>
+      <description><![CDATA[auto: the CUDA kernels when this build has them and a GPU answers, else the CPU path with a one-line notice; cpu: the CPU path; cuda: the CUDA kernels, an error when no GPU answers. The return parameter computeDevice (with auto's fallback notice) and the report say which device ran each stage.]]></description>
       <default>auto</default>
-    </string>
+      <element>auto</element>
+      <element>cpu</element>
+      <element>cuda</element>
+    </string-enumeration>
   </parameters>
 </executable>

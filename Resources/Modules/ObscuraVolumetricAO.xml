@@ -57,13 +57,17 @@
   <parameters>
     <label>Estimator</label>
     <description><![CDATA[How the share is estimated and over which neighbourhood.]]></description>
-    <string>
+    <string-enumeration>
       <name>method</name>
       <longflag>method</longflag>
       <label>Method</label>
       <description><![CDATA[One of: cdf (t^beta reconstruction), gaussian (Gaussian CDF), chebyshev (Penner), exact (count over the sphere, O(R^3) per voxel).]]></description>
       <default>cdf</default>
-    </string>
+      <element>cdf</element>
+      <element>gaussian</element>
+      <element>chebyshev</element>
+      <element>exact</element>
+    </string-enumeration>
     <integer>
       <name>radius</name>
       <longflag>radius</longflag>
@@ -83,27 +87,33 @@
       <description><![CDATA[When above 0, the radius in millimetres instead, rounded to whole voxels on each axis (an ellipsoid in voxels on a non-cubic grid).]]></description>
       <default>0</default>
     </double>
-    <string>
+    <string-enumeration>
       <name>erf</name>
       <longflag>erf</longflag>
       <label>Error function</label>
       <description><![CDATA[For the Gaussian CDF. One of: approx (Winitzki, the thesis' choice), exact (std::erf).]]></description>
       <default>approx</default>
-    </string>
-    <string>
+      <element>approx</element>
+      <element>exact</element>
+    </string-enumeration>
+    <string-enumeration>
       <name>ties</name>
       <longflag>ties</longflag>
       <label>Ties</label>
       <description><![CDATA[One of: background (the exact share of the box at the input's minimum is a point mass of the CDF; for cdf, t^beta of the other voxels runs between their own minimum and maximum), none (the continuous estimate alone, as in the thesis).]]></description>
       <default>background</default>
-    </string>
-    <string>
+      <element>background</element>
+      <element>none</element>
+    </string-enumeration>
+    <string-enumeration>
       <name>neighbourhood</name>
       <longflag>neighbourhood</longflag>
       <label>Neighbourhood</label>
       <description><![CDATA[One of: centred (the sphere of radius R around the voxel), tangent (the tangent sphere of eq. 6.4: diameter R, touching the voxel on the side of lower values along the gradient; its bounding box of radius R/2 for the box estimates).]]></description>
       <default>centred</default>
-    </string>
+      <element>centred</element>
+      <element>tangent</element>
+    </string-enumeration>
     <double>
       <name>sigmaMax2</name>
       <longflag>sigmaMax2</longflag>
@@ -115,12 +125,15 @@
   <parameters>
     <label>Compute device</label>
     <description><![CDATA[Where the stages that have a CUDA kernel run.]]></description>
-    <string>
+    <string-enumeration>
       <name>device</name>
       <longflag>device</longflag>
       <label>Device</label>
-      <description><![CDATA[auto: the CUDA kernels when this build has them and a GPU answers, else the CPU path with a one-line notice; cpu: the CPU path; cuda: the CUDA kernels, an error when no GPU answers. The return parameter computeDevice (with auto's fallback notice) and the report say which device ran each stage. One of: auto, cpu, cuda.]]></description>
+      <description><![CDATA[auto: the CUDA kernels when this build has them and a GPU answers, else the CPU path with a one-line notice; cpu: the CPU path; cuda: the CUDA kernels, an error when no GPU answers. The return parameter computeDevice (with auto's fallback notice) and the report say which device ran each stage.]]></description>
       <default>auto</default>
-    </string>
+      <element>auto</element>
+      <element>cpu</element>
+      <element>cuda</element>
+    </string-enumeration>
   </parameters>
 </executable>

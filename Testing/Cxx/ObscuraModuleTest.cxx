@@ -721,6 +721,110 @@ TEST(ModuleBind, RefusesWhatTheDescriptionRulesOut)
   }
 }
 
+/** What kParameters' method names, as a main binds it: an enum with EnumNames. */
+enum class TestMethod
+{
+  Cdf,
+  Exact
+};
+/** An enum whose names are not kParameters' elements. */
+enum class OtherMethod
+{
+  Cdf,
+  Gaussian
+};
+} // namespace
+namespace obscura
+{
+template <>
+struct EnumNames<TestMethod>
+{
+  static constexpr EnumName<TestMethod> entries[] = { { TestMethod::Cdf, "cdf" }, { TestMethod::Exact, "exact" } };
+};
+template <>
+struct EnumNames<OtherMethod>
+{
+  static constexpr EnumName<OtherMethod> entries[] = { { OtherMethod::Cdf, "cdf" },
+                                                       { OtherMethod::Gaussian, "gaussian" } };
+};
+} // namespace obscura
+namespace
+{
+/** kParameters bound as Bound binds it, but the method to an enum. */
+template <class E>
+struct BoundWithEnum
+{
+  std::string         input, output, label;
+  E                   method{};
+  unsigned int        radius = 0;
+  double              weight = 0.0;
+  int                 viewpoints = 0;
+  bool                stipple = false;
+  std::vector<int>    size;
+  std::vector<double> seed;
+
+  explicit BoundWithEnum(obscura::Module & module)
+  {
+    module.Bind("inputVolume", input);
+    module.Bind("outputVolume", output);
+    module.Bind("radius", radius);
+    module.Bind("weight", weight);
+    module.Bind("method", method);
+    module.Bind("viewpoints", viewpoints);
+    module.Bind("stipple", stipple);
+    module.Bind("size", size);
+    module.Bind("seed", seed)->expected(3);
+    module.Bind("label", label);
+  }
+};
+
+TEST(ModuleBind, AStringEnumerationBindsToItsEnum)
+{
+  {
+    obscura::Module                 module("TestModule", kParameters);
+    const BoundWithEnum<TestMethod> b(module);
+    EXPECT_EQ(b.method, TestMethod::Cdf); // the default, parsed at once
+    const RunResult r = RunModule(module, { "in.nrrd", "out.nrrd", "--method", "exact" }, [](obscura::Module &) {});
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(b.method, TestMethod::Exact);
+  }
+  // Another text: a usage error naming the parameter and every name, also for --echo (it parses before echoing).
+  for (const std::vector<const char *> & extra :
+       std::vector<std::vector<const char *>>{ { "--method", "gaussian" }, { "--method", "Exact", "--echo" } })
+  {
+    obscura::Module                 module("TestModule", kParameters);
+    const BoundWithEnum<TestMethod> b(module);
+    std::vector<const char *>       args{ "in.nrrd", "out.nrrd" };
+    args.insert(args.end(), extra.begin(), extra.end());
+    bool            ran = false;
+    const RunResult r = RunModule(module, args, [&](obscura::Module &) { ran = true; });
+    EXPECT_EQ(r.code, obscura::Module::ExitUsage);
+    EXPECT_EQ(r.err,
+              std::string("TestModule: error: command line: --method must be cdf or exact, not '") + extra[1] + "'\n");
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_FALSE(ran);
+  }
+}
+
+TEST(ModuleBind, AStringEnumerationBoundToTextGivesTheSameError)
+{
+  obscura::Module module("TestModule", kParameters);
+  const Bound     b(module);
+  const RunResult r = RunModule(module, { "in.nrrd", "out.nrrd", "--method", "gaussian" }, [](obscura::Module &) {});
+  EXPECT_EQ(r.code, obscura::Module::ExitUsage);
+  EXPECT_EQ(r.err, "TestModule: error: command line: --method must be cdf or exact, not 'gaussian'\n");
+}
+
+TEST(ModuleBind, ElementsThatAreNotTheEnumsNamesAreAProgrammingError)
+{
+  obscura::Module                  module("TestModule", kParameters);
+  const BoundWithEnum<OtherMethod> b(module);
+  const RunResult                  r = RunModule(module, { "in.nrrd", "out.nrrd" }, [](obscura::Module &) {});
+  EXPECT_EQ(r.code, obscura::Module::ExitFailure);
+  EXPECT_NE(r.err.find("programming error: the <element>s of method are not cdf or gaussian"), std::string::npos)
+    << r.err;
+}
+
 TEST(ModuleBind, IndexedParametersAreRequired)
 {
   obscura::Module module("TestModule", kParameters);

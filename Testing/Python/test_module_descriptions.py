@@ -395,6 +395,26 @@ class ModuleHostTest:
                     proc = run.run(args + (["--echo"] if slow else []))
                 self.assertEqual(proc.returncode, 0, run.describe())
 
+    def test_an_enumeration_takes_its_elements_and_nothing_else(self):
+        """A <string-enumeration> parses each of its elements (--echo) and refuses any other text before running:
+        exit 2 and one line naming the flag and every element."""
+        run = Run(self.module, "enumeration")
+        minimal = {p.name: run.values[p.name] for p in self.module.parameters
+                   if p.index is not None and p.name in run.values}
+        for p in self.module.parameters:
+            if p.tag != "string-enumeration" or not p.option:
+                continue
+            with self.subTest(flag=p.option):
+                for element in p.elements:
+                    proc = run.run(run.arguments(dict(minimal, **{p.name: element})) + ["--echo"])
+                    self.assertEqual(proc.returncode, 0, run.describe())
+                wrong = "no-" + p.name
+                proc = run.run(run.arguments(dict(minimal, **{p.name: wrong})))
+                names = ", ".join(p.elements[:-1]) + " or " + p.elements[-1]
+                self.assertEqual(proc.returncode, 2, run.describe())
+                self.assertEqual(proc.stderr, "%s: error: command line: %s must be %s, not '%s'\n"
+                                 % (self.module.name, p.option, names, wrong))
+
     # --- the command line is the description -------------------------------------------------------------
 
     def test_every_parameter_is_on_the_command_line(self):

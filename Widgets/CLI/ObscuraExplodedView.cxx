@@ -12,14 +12,14 @@ main(int argc, char ** argv)
 {
   obscura::Module          module("ObscuraExplodedView", kModuleDescription);
   obscura::ExplodedViewJob job;
-  std::string              preset, tfFile, strategy;
+  std::string              preset, tfFile;
   std::vector<int>         size;
   module.Bind("inputVolume", job.volume);
   module.Bind("seriesUID", job.series);
-  module.Bind("strategy", strategy)->check(CLI::IsMember({ "top-down", "bottom-up" }));
+  module.Bind("strategy", job.strategy);
   module.Bind("slabs", job.slabs)->check(CLI::PositiveNumber);
   module.Bind("threshold", job.threshold);
-  module.Bind("viewpoints", job.viewpoints)->check(CLI::IsMember({ 12, 42, 162, 642, 2562 }));
+  module.Bind("viewpoints", job.viewpoints);
   module.Bind("raySpacing", job.entropy.raySpacing)->check(CLI::NonNegativeNumber);
   module.Bind("sampleDistance", job.entropy.sampleDistance)->check(CLI::NonNegativeNumber);
   module.Bind("bins", job.entropy.bins)->check(CLI::Range(2, 255));
@@ -28,8 +28,7 @@ main(int argc, char ** argv)
   module.Bind("labels", job.labels);
   module.Bind("gap", job.gap)->check(CLI::NonNegativeNumber);
   module.Bind("transferFunction", tfFile);
-  module.Bind("preset", preset)
-    ->check(CLI::IsMember({ "MR-Brain", "CT-Bone", "CT-Angio", "CT-Bone-Gradient", "MRA-Vessels" }));
+  module.Bind("preset", preset);
   module.Bind("contextOpacity", job.contextOpacity)->check(CLI::Range(0.0, 1.0));
   module.Bind("size", size)->check(CLI::PositiveNumber);
   module.Bind("slabTable", job.slabTable);
@@ -39,14 +38,13 @@ main(int argc, char ** argv)
   module.Bind("viewpointTable", job.viewpointTable);
   module.Bind("viewpointSphere", job.viewpointSphere);
 
-  std::string device = "auto";
-  module.Bind("device", device)->check(CLI::IsMember({ "auto", "cpu", "cuda" }));
+  obscura::ComputeDevice device{};
+  module.Bind("device", device);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     // The run's device: a one-line notice when auto falls back; cuda without a GPU fails here, before any work.
     const obscura::DeviceChoice deviceChoice = m.Device(device);
     job.device = deviceChoice;
-    job.strategy = obscura::ParseSlabStrategy(strategy, "strategy");
     job.transferFunction = tfFile.empty() ? preset : tfFile;
     job.width = size[0];
     job.height = size[1];

@@ -17,37 +17,38 @@
 int
 main(int argc, char ** argv)
 {
-  obscura::Module     module("ObscuraObscurances", kModuleDescription);
-  std::string         input, output, seriesUID, rho, density, domain, tfName, colorPath, saliencyPath, tablePath;
-  int                 directions{}, viewpoints{};
-  double              dmax{};
-  std::vector<double> ambient;
+  obscura::Module             module("ObscuraObscurances", kModuleDescription);
+  std::string                 input, output, seriesUID, tfName, colorPath, saliencyPath, tablePath;
+  obscura::ObscuranceSettings settings;
+  int                         viewpoints{};
+  std::vector<double>         ambient;
   module.Bind("inputVolume", input);
   module.Bind("outputVolume", output);
   module.Bind("seriesUID", seriesUID);
-  module.Bind("directions", directions)->check(CLI::IsMember({ 12, 42, 162, 642, 2562 }));
-  module.Bind("dmax", dmax)->check(CLI::PositiveNumber);
-  module.Bind("rho", rho)->check(CLI::IsMember({ "sqrt", "linear", "exponential", "all-or-nothing" }));
-  module.Bind("density", density)->check(CLI::IsMember({ "intensity", "opacity" }));
-  module.Bind("domain", domain)->check(CLI::IsMember({ "hemisphere", "sphere" }));
+  module.Bind("directions", settings.directions);
+  module.Bind("dmax", settings.dmax)->check(CLI::PositiveNumber);
+  module.Bind("rho", settings.rho);
+  module.Bind("density", settings.density);
+  module.Bind("domain", settings.domain);
   module.Bind("transferFunction", tfName);
   module.Bind("ambientColor", ambient);
   module.Bind("colorBleeding", colorPath);
   module.Bind("saliency", saliencyPath);
   module.Bind("viewpointTable", tablePath);
-  module.Bind("viewpoints", viewpoints)->check(CLI::IsMember({ 12, 42, 162, 642, 2562 }));
+  module.Bind("viewpoints", viewpoints);
 
   bool compress = false;
   module.Bind("compress", compress);
 
-  std::string device = "auto";
-  module.Bind("device", device)->check(CLI::IsMember({ "auto", "cpu", "cuda" }));
+  obscura::ComputeDevice device{};
+  module.Bind("device", device);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     // The run's device: a one-line notice when auto falls back; cuda without a GPU fails here, before any work.
     const obscura::DeviceChoice deviceChoice = m.Device(device);
     obscura::SetDefaultWriteCompression(compress ? obscura::WriteCompression::Gzip : obscura::WriteCompression::Raw);
-    const bool needClassification = density == "opacity" || !colorPath.empty() || !tablePath.empty();
+    const bool needClassification =
+      settings.density == itk::ObscuranceEnums::Density::Opacity || !colorPath.empty() || !tablePath.empty();
     if (needClassification && tfName.empty())
       throw obscura::Error("--transferFunction",
                            "is needed for opacity density, colour bleeding and the viewpoint table");
@@ -70,12 +71,6 @@ main(int argc, char ** argv)
     if (!tfName.empty())
       classification = obscura::ClassifyVolume(obscura::LoadTransferFunction(tfName), volume, tfName, input);
 
-    obscura::ObscuranceSettings settings;
-    settings.directions = directions;
-    settings.dmax = dmax;
-    settings.rho = obscura::ParseRho(rho, "--rho");
-    settings.density = obscura::ParseDensity(density, "--density");
-    settings.domain = obscura::ParseDomain(domain, "--domain");
     settings.colorBleeding = !colorPath.empty();
     settings.ambientColor = { ambient[0], ambient[1], ambient[2] };
     settings.saliency = !saliencyPath.empty() || !tablePath.empty();

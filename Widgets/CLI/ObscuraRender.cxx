@@ -21,18 +21,17 @@ main(int argc, char ** argv)
   module.Bind("outputImage", scene.outputs.image);
   module.Bind("seriesUID", scene.series);
   module.Bind("transferFunction", tfFile);
-  module.Bind("preset", preset)
-    ->check(CLI::IsMember({ "MR-Brain", "CT-Bone", "CT-Angio", "CT-Bone-Gradient", "MRA-Vessels" }));
+  module.Bind("preset", preset);
   module.Bind("size", size);
-  module.Bind("viewpoints", scene.viewpoints)->check(CLI::IsMember({ 12, 42, 162, 642, 2562 }));
+  module.Bind("viewpoints", scene.viewpoints);
   module.Bind("viewpoint", scene.viewpoint);
   module.Bind("direction", direction)->expected(3);
-  module.Bind("projection", projection)->check(CLI::IsMember({ "parallel", "perspective" }));
+  module.Bind("projection", projection);
   module.Bind("sampleDistance", scene.sampleDistance)->check(CLI::NonNegativeNumber);
-  module.Bind("blend", blend)->check(CLI::IsMember({ "composite", "mip" }));
+  module.Bind("blend", blend);
   module.Bind("background", background);
   module.Bind("ambient", scene.ambientVolume);
-  module.Bind("ambientMode", scene.ambientMode)->check(CLI::IsMember({ "scale", "additive", "only", "obscurance" }));
+  module.Bind("ambientMode", scene.ambientMode);
   module.Bind("ambientLow", scene.ambientLow);
   module.Bind("ambientHigh", scene.ambientHigh);
   module.Bind("ambientWeight", scene.ambientWeight)->check(CLI::Range(0.0, 1.0));
@@ -40,21 +39,21 @@ main(int argc, char ** argv)
   module.Bind("mask", scene.mask);
   module.Bind("segments", scene.segments);
   module.Bind("contextOpacity", scene.contextOpacity);
-  module.Bind("focusContext", scene.focusContext)->check(CLI::IsMember({ "cutaway", "uniform" }));
+  module.Bind("focusContext", scene.focusContext);
   std::string focusColors;
-  module.Bind("focusColors", focusColors)->check(CLI::IsMember({ "segments", "transferFunction" }));
+  module.Bind("focusColors", focusColors);
   module.Bind("focusRanges", scene.focusRanges);
   module.Bind("slotMap", scene.slotMap);
-  module.Bind("framing", scene.framing)->check(CLI::IsMember({ "object", "volume" }));
+  module.Bind("framing", scene.framing);
   module.Bind("zoom", scene.zoom)->check(CLI::PositiveNumber);
   module.Bind("turntable", scene.turntable);
-  module.Bind("turntableStart", scene.turntableStart)->check(CLI::IsMember({ "best", "view" }));
+  module.Bind("turntableStart", scene.turntableStart);
   std::string backgroundRange;
   module.Bind("backgroundRange", backgroundRange);
   module.Bind("coverageMap", scene.outputs.coverageMap);
   obscura::Scene::Importance & im = scene.importance;
   module.Bind("importance", im.volume);
-  module.Bind("importanceColor", im.color)->check(CLI::IsMember({ "none", "raw", "absolute" }));
+  module.Bind("importanceColor", im.color);
   module.Bind("importanceLambda", im.lambda);
   module.Bind("importanceOpacity", im.opacity);
   module.Bind("tl", im.tl);
@@ -69,12 +68,12 @@ main(int argc, char ** argv)
   module.Bind("saliencyThreshold", scene.saliencyThreshold);
   module.Bind("saliencyGain", scene.saliencyGain)->check(CLI::NonNegativeNumber);
 
-  std::string device = "auto";
-  module.Bind("device", device)->check(CLI::IsMember({ "auto", "cpu", "cuda" }));
+  obscura::ComputeDevice device{};
+  module.Bind("device", device);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     m.Device(device); // a one-line notice when auto falls back; cuda without a GPU fails here, before any work
-    scene.device = obscura::ParseComputeDevice(device);
+    scene.device = device;
     scene.transferFunction = tfFile.empty() ? preset : tfFile;
     scene.width = size[0];
     scene.height = size[1];

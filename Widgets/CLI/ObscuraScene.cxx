@@ -21,8 +21,8 @@ main(int argc, char ** argv)
   bool compress = false;
   module.Bind("compress", compress);
 
-  std::string device = "auto";
-  module.Bind("device", device)->check(CLI::IsMember({ "auto", "cpu", "cuda" }));
+  obscura::ComputeDevice device{};
+  module.Bind("device", device);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     obscura::SetDefaultWriteCompression(compress ? obscura::WriteCompression::Gzip : obscura::WriteCompression::Raw);
@@ -40,8 +40,8 @@ main(int argc, char ** argv)
     if (!volume.empty())
       scene.volume = volume;
     if (m.App().count("--device") > 0) // given on the command line: it overrides the scene file's "device"
-      scene.device = obscura::ParseComputeDevice(device);
-    m.Device(obscura::ToString(scene.device));
+      scene.device = device;
+    m.Device(scene.device);
     scene.Validate(sceneFile);
     for (const std::string * o : { &scene.outputs.image,
                                    &scene.outputs.visibility,

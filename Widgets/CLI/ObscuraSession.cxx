@@ -26,8 +26,8 @@ main(int argc, char ** argv)
   bool compress = false;
   module.Bind("compress", compress);
 
-  std::string device = "auto";
-  module.Bind("device", device)->check(CLI::IsMember({ "auto", "cpu", "cuda" }));
+  obscura::ComputeDevice device{};
+  module.Bind("device", device);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     obscura::SetDefaultWriteCompression(compress ? obscura::WriteCompression::Gzip : obscura::WriteCompression::Raw);
@@ -49,8 +49,8 @@ main(int argc, char ** argv)
     if (!modality.empty())
       session.modality = modality;     // what "auto" reads before the intensities: a NIfTI file has none of its own
     if (m.App().count("--device") > 0) // given on the command line: it overrides the session file's "device"
-      session.device = obscura::ParseComputeDevice(device);
-    m.Device(obscura::ToString(session.device));
+      session.device = device;
+    m.Device(session.device);
     session.Validate(sessionFile);
     // The pages are written inside the run, so a failure while writing them removes every output of the run.
     const obscura::SessionReport report = obscura::RunSession(

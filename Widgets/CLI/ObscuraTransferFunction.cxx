@@ -14,8 +14,8 @@ main(int argc, char ** argv)
 {
   obscura::Module                    module("ObscuraTransferFunction", kModuleDescription);
   obscura::TransferFunctionDesignJob job;
-  std::string segments, intensityImportance, target, divergence, gradient, background; // parsed into the job in Run
-  double      focusShare = 0.0;
+  std::string                        segments, intensityImportance, target, background; // parsed into the job in Run
+  double                             focusShare = 0.0;
   module.Bind("inputVolume", job.volume);
   module.Bind("outputVolumeProperty", job.output);
   module.Bind("seriesUID", job.series);
@@ -23,11 +23,11 @@ main(int argc, char ** argv)
   module.Bind("mask", job.mask);
   module.Bind("segments", segments);
   module.Bind("intensityImportance", intensityImportance);
-  module.Bind("divergence", divergence)->check(CLI::IsMember({ "global", "viewpoint", "euclidean" }));
+  module.Bind("divergence", job.divergence);
   module.Bind("viewpoint", job.viewpoint);
-  module.Bind("gradient", gradient)->check(CLI::IsMember({ "exact", "thesis" }));
+  module.Bind("gradient", job.gradient);
   module.Bind("beta", job.beta)->check(CLI::Range(0.0, 1.0));
-  module.Bind("viewpoints", job.viewpoints)->check(CLI::IsMember({ 6, 12, 20, 42, 162, 642 }));
+  module.Bind("viewpoints", job.viewpoints);
   module.Bind("bins", job.bins);
   module.Bind("gradientBins", job.gradientBins);
   module.Bind("threshold", job.threshold)->check(CLI::PositiveNumber);
@@ -47,8 +47,8 @@ main(int argc, char ** argv)
   bool compress = false;
   module.Bind("compress", compress);
 
-  std::string device = "auto";
-  module.Bind("device", device)->check(CLI::IsMember({ "auto", "cpu", "cuda" }));
+  obscura::ComputeDevice device{};
+  module.Bind("device", device);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     // The run's device: a one-line notice when auto falls back; cuda without a GPU fails here, before any work.
@@ -57,8 +57,6 @@ main(int argc, char ** argv)
     job.segments = obscura::ParseSegmentImportance(segments, "segments");
     job.intensityImportance = obscura::ParseIntensityImportance(intensityImportance, "intensityImportance");
     job.target = obscura::ParseTarget(target);
-    job.divergence = obscura::ParseDivergence(divergence, "divergence");
-    job.gradient = obscura::ParseGradientModel(gradient, "gradient");
     if (!background.empty() && background != "auto")
       job.background = obscura::ParseIntensityRange(background, "background");
     if (focusShareOption->count() > 0)
@@ -85,7 +83,8 @@ main(int argc, char ** argv)
         positive &= curve.y.back() > 0.0;
       }
       obscura::WriteLinePlot((report / "objective.svg").string(),
-                             "Objective per iteration (" + divergence + ", " + target + ")",
+                             "Objective per iteration (" + std::string(obscura::NameOf(job.divergence)) + ", " +
+                               target + ")",
                              "iteration",
                              job.divergence == obscura::DivergenceKind::Euclidean ? "||p - q||" : "bits",
                              { curve },

@@ -16,9 +16,8 @@ main(int argc, char ** argv)
   module.Bind("inputVolume", job.volume);
   module.Bind("seriesUID", job.series);
   module.Bind("transferFunction", tfFile);
-  module.Bind("preset", preset)
-    ->check(CLI::IsMember({ "MR-Brain", "CT-Bone", "CT-Angio", "CT-Bone-Gradient", "MRA-Vessels" }));
-  module.Bind("viewpoints", job.viewpoints)->check(CLI::IsMember({ 12, 42, 162, 642, 2562 }));
+  module.Bind("preset", preset);
+  module.Bind("viewpoints", job.viewpoints);
   module.Bind("subsetViewpoint", job.subsetViewpoint);
   module.Bind("viewpointColors", viewpointColors);
   module.Bind("raySpacing", job.raySpacing)->check(CLI::NonNegativeNumber);
@@ -39,8 +38,8 @@ main(int argc, char ** argv)
   bool compress = false;
   module.Bind("compress", compress);
 
-  std::string device = "auto";
-  module.Bind("device", device)->check(CLI::IsMember({ "auto", "cpu", "cuda" }));
+  obscura::ComputeDevice device{};
+  module.Bind("device", device);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     // The run's device: a one-line notice when auto falls back; cuda without a GPU fails here, before any work.

@@ -12,28 +12,29 @@
 int
 main(int argc, char ** argv)
 {
-  obscura::Module module("ObscuraVolumetricAO", kModuleDescription);
-  std::string     input, output, variancePath, gradientPath, seriesUID, method, erf, ties, neighbourhood;
-  unsigned int    radius{};
-  double          radiusMm{}, sigmaMax2{};
+  obscura::Module               module("ObscuraVolumetricAO", kModuleDescription);
+  std::string                   input, output, variancePath, gradientPath, seriesUID;
+  obscura::VolumetricAOSettings settings;
+  obscura::ErfEvaluation        erf{};
+  obscura::TieTreatment         ties{};
   module.Bind("inputVolume", input);
   module.Bind("outputVolume", output);
   module.Bind("variance", variancePath);
   module.Bind("aoGradient", gradientPath);
   module.Bind("seriesUID", seriesUID);
-  module.Bind("method", method)->check(CLI::IsMember({ "cdf", "gaussian", "chebyshev", "exact" }));
-  module.Bind("radius", radius);
-  module.Bind("radiusMm", radiusMm)->check(CLI::NonNegativeNumber);
-  module.Bind("erf", erf)->check(CLI::IsMember({ "approx", "exact" }));
-  module.Bind("ties", ties)->check(CLI::IsMember({ "background", "none" }));
-  module.Bind("neighbourhood", neighbourhood)->check(CLI::IsMember({ "centred", "tangent" }));
-  module.Bind("sigmaMax2", sigmaMax2)->check(CLI::NonNegativeNumber);
+  module.Bind("method", settings.method);
+  module.Bind("radius", settings.radius);
+  module.Bind("radiusMm", settings.radiusMm)->check(CLI::NonNegativeNumber);
+  module.Bind("erf", erf);
+  module.Bind("ties", ties);
+  module.Bind("neighbourhood", settings.neighbourhood);
+  module.Bind("sigmaMax2", settings.sigmaMax2)->check(CLI::NonNegativeNumber);
 
   bool compress = false;
   module.Bind("compress", compress);
 
-  std::string device = "auto";
-  module.Bind("device", device)->check(CLI::IsMember({ "auto", "cpu", "cuda" }));
+  obscura::ComputeDevice device{};
+  module.Bind("device", device);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     // The run's device: a one-line notice when auto falls back; cuda without a GPU fails here, before any work.
@@ -53,21 +54,15 @@ main(int argc, char ** argv)
     }
     m.Progress().Start("Reading", input);
     const obscura::VolumeType::Pointer volume = obscura::ReadVolume(input, seriesUID);
-    obscura::VolumetricAOSettings      settings;
-    settings.method = obscura::ParseVolumetricAOMethod(method, "--method");
-    settings.radius = radius;
-    settings.radiusMm = radiusMm;
-    settings.approximateErf = erf == "approx";
-    settings.tieCorrection = ties == "background";
-    settings.neighbourhood = obscura::ParseVolumetricAONeighbourhood(neighbourhood, "--neighbourhood");
+    settings.approximateErf = erf == obscura::ErfEvaluation::Approximate;
+    settings.tieCorrection = ties == obscura::TieTreatment::Background;
     settings.variance = !variancePath.empty();
-    settings.sigmaMax2 = sigmaMax2;
     settings.aoGradient = !gradientPath.empty();
     settings.device = deviceChoice;
     const obscura::VolumetricAOOutputs out =
       obscura::ComputeVolumetricAO(volume, settings, [&](const std::string & stage, double) {
-        m.Progress().Start(stage == "variance" && sigmaMax2 > 0 ? "opacity factor (eq. 6.13)" : stage,
-                           stage == "ambient occlusion" ? method : "");
+        m.Progress().Start(stage == "variance" && settings.sigmaMax2 > 0 ? "opacity factor (eq. 6.13)" : stage,
+                           stage == "ambient occlusion" ? obscura::NameOf(settings.method) : "");
       });
     m.Progress().Start("Writing", output);
     obscura::WriteImage(out.ambientOcclusion.GetPointer(), output);

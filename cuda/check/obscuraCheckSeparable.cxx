@@ -118,9 +118,9 @@ CheckAmbientOcclusion(const CheckContext & c, const std::string & name)
   const auto                          reference = c.Floats(cs.Get("reference"), n);
   const std::string                   method = cs.Get("method");
   kernels::AmbientOcclusionParameters p;
-  p.method = method == "gaussian"    ? AmbientOcclusionMethod::GaussianCdf
+  p.method = method == "gaussian"    ? AmbientOcclusionMethod::GaussianCDF
              : method == "chebyshev" ? AmbientOcclusionMethod::Chebyshev
-                                     : AmbientOcclusionMethod::CdfReconstruction;
+                                     : AmbientOcclusionMethod::CDFReconstruction;
   std::fill(p.radius, p.radius + 3, cs.Integer("radius"));
   p.tangent = cs.Integer("tangent") != 0;
   std::copy(g.spacing, g.spacing + 3, p.spacing);

@@ -157,19 +157,21 @@ VarianceOpacityFactor(double variance, double maximumVariance)
   return estimators::Clamp01(variance / maximumVariance);
 }
 
-/** How VAO(p) is estimated from the box statistics (the filter's Method, less Exact, which has no kernel). */
+/** How VAO(p) is estimated: the one definition of the option (itk::VolumetricAmbientOcclusionEnums::Method, the
+ * logic's and vtkObscuraLogic's are this one). Exact has no kernel: the filter counts it on its threads. */
 enum class AmbientOcclusionMethod : int
 {
-  CdfReconstruction,
-  GaussianCdf,
-  Chebyshev
+  CDFReconstruction, ///< t^beta from the box minimum, maximum and mean (eqs. 6.5-6.8)
+  GaussianCDF,       ///< Phi((v_p - E[v]) / sigma) from the box mean and variance (eq. 6.9)
+  Chebyshev,         ///< Penner's one-sided Chebyshev estimate
+  Exact              ///< the count of eq. 6.4 over the sphere
 };
 
 /** What the filter's settings become on a grid: the box radius per axis and, for the tangent sphere, the
  * sphere's radius (the box is round(R/2) around its centre) and the spacing of the gradient. */
 struct AmbientOcclusionParameters
 {
-  AmbientOcclusionMethod method = AmbientOcclusionMethod::CdfReconstruction;
+  AmbientOcclusionMethod method = AmbientOcclusionMethod::CDFReconstruction;
   int                    radius[3] = { 1, 1, 1 }; ///< the sphere's radius in voxels (the filter's effective radius)
   bool                   tangent = false;
   double                 spacing[3] = { 1, 1, 1 };
@@ -295,7 +297,7 @@ struct AmbientOcclusionEstimateKernel
       }
     }
     double ao = 1.0;
-    if (p.method == AmbientOcclusionMethod::CdfReconstruction)
+    if (p.method == AmbientOcclusionMethod::CDFReconstruction)
       ao = CdfReconstructionOcclusion(vp, minimum[j], maximum[j], mean[j], t);
     else
     {
@@ -303,7 +305,7 @@ struct AmbientOcclusionEstimateKernel
       const bool   flat = variance[j] <= flatVariance;
       const double boxMean = flat && ::fabs(mean[j] - vp) <= rounding ? vp : mean[j];
       const double boxVariance = flat ? 0.0 : variance[j];
-      ao = p.method == AmbientOcclusionMethod::GaussianCdf
+      ao = p.method == AmbientOcclusionMethod::GaussianCDF
              ? GaussianOcclusion(vp, boxMean, boxVariance, p.approximateErf, t)
              : ChebyshevOcclusion(vp, boxMean, boxVariance);
     }
@@ -326,7 +328,7 @@ RunVolumetricAmbientOcclusion(Executor & ex, const Extent3 & extent, const float
   for (int d = 0; d < 3; ++d)
     box[d] = p.tangent ? static_cast<int>(::lround(p.radius[d] / 2.0)) : p.radius[d];
   const bool ties = p.tieCorrection && p.method != Method::Chebyshev;
-  const bool moments = p.method != Method::CdfReconstruction;
+  const bool moments = p.method != Method::CDFReconstruction;
 
   double minimum = 0.0, magnitude = 0.0;
   if ((ties && estimators::IsNaN(p.tieValue)) || moments)
@@ -374,7 +376,7 @@ RunVolumetricAmbientOcclusion(Executor & ex, const Extent3 & extent, const float
     e.tieShare = share;
     e.tie = tieUsed;
   }
-  if (p.method == Method::CdfReconstruction)
+  if (p.method == Method::CDFReconstruction)
   {
     float * lo = ex.template Scratch<float>(n);
     float * hi = ex.template Scratch<float>(n);

@@ -21,7 +21,8 @@
 
 namespace obscura::kernels
 {
-/** rho(d), the order of itk::ObscuranceEnums::Rho. */
+/** The distance function rho(d) of the obscurance integral (thesis sec. 5.3.2, fig. 5.3), d in (0, d_max]: the
+ * one definition of the option (itk::ObscuranceEnums::Rho, the logic's and vtkObscuraLogic's are this one). */
 enum class ObscuranceRho : int
 {
   AllOrNothing = 0,

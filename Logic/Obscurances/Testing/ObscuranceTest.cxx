@@ -628,13 +628,15 @@ TEST(Obscurance, SphericalCavityMatchesTheClosedForm)
 
 TEST(ObscuranceLogic, SettingsAsUsersWriteThemAndOneLineErrors)
 {
-  EXPECT_EQ(obscura::ParseDomain("hemisphere", "--domain"), Domain::Hemisphere);
-  EXPECT_EQ(obscura::ParseDomain("sphere", "--domain"), Domain::Sphere);
+  EXPECT_EQ(obscura::ParseEnum<Domain>("hemisphere", "command line", "--domain"), Domain::Hemisphere);
+  EXPECT_EQ(obscura::ParseEnum<Domain>("sphere", "command line", "--domain"), Domain::Sphere);
   EXPECT_EQ(obscura::ObscuranceSettings{}.domain, Domain::Hemisphere);
-  obscura_test::ExpectMessage(obscura_test::ErrorOf([] { obscura::ParseDomain("ball", "--domain"); }),
-                              { "--domain", "'ball' is not hemisphere or sphere" });
-  obscura_test::ExpectMessage(obscura_test::ErrorOf([] { obscura::ParseRho("cube", "--rho"); }),
-                              { "--rho", "'cube' is not sqrt, linear, exponential or all-or-nothing" });
-  obscura_test::ExpectMessage(obscura_test::ErrorOf([] { obscura::ParseDensity("mass", "--density"); }),
-                              { "--density", "'mass' is not intensity or opacity" });
+  EXPECT_EQ(obscura::ParseRho("all-or-nothing", "rho"), Rho::AllOrNothing);
+  EXPECT_EQ(obscura::RhoName(Rho::Exponential), "exponential");
+  obscura_test::ExpectMessage(obscura_test::ErrorOf([] { obscura::ParseEnum<Domain>("ball", "s.json", "domain"); }),
+                              { "s.json", "domain must be hemisphere or sphere, not 'ball'" });
+  obscura_test::ExpectMessage(obscura_test::ErrorOf([] { obscura::ParseRho("cube", "s.json"); }),
+                              { "s.json", "rho must be sqrt, linear, exponential or all-or-nothing, not 'cube'" });
+  obscura_test::ExpectMessage(obscura_test::ErrorOf([] { obscura::ParseEnum<Density>("mass", "s.json", "density"); }),
+                              { "s.json", "density must be intensity or opacity, not 'mass'" });
 }

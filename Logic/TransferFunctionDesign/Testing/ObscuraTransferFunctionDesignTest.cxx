@@ -42,7 +42,7 @@ Design(VolumeType::Pointer v, const std::string & target = "occurrence", int vie
   job.background = IntensityRange{}; // the thesis' design over every bin: these tests check its equations
   job.target = ParseTarget(target);
   job.viewpoints = viewpoints;
-  job.divergence = ParseDivergence(divergence, "divergence");
+  job.divergence = ParseEnum<DivergenceKind>(divergence, "test", "divergence");
   return PrepareDesign(job, v);
 }
 
@@ -602,7 +602,8 @@ TEST(TransferFunctionDesign, BadInputs)
   ExpectMessage(run([](auto & j) { j.beta = 1.5; }), { "beta" });
   ExpectMessage(run([](auto & j) { j.bins = 1; }), { "bins" });
   ExpectMessage(run([](auto & j) { j.viewpoints = 7; }), { "viewpoint" });
-  ExpectMessage(run([](auto & j) { j.divergence = ParseDivergence("chi2", "divergence"); }), { "divergence", "chi2" });
+  ExpectMessage(run([](auto & j) { j.divergence = ParseEnum<DivergenceKind>("chi2", "test", "divergence"); }),
+                { "divergence", "chi2" });
   ExpectMessage(run([](auto & j) { j.segments = ParseSegmentImportance("A=1", "segments"); }), { "segments", "mask" });
   ExpectMessage(run([](auto & j) { j.intensityImportance = ParseIntensityImportance("5=1", "intensityImportance"); }),
                 { "intensityImportance", "5=1" });
