@@ -79,7 +79,8 @@ SceneCamera(const Scene & s, const SceneData & d, const VolumeGeometry & geometr
       // A voxel's trilinear samples reach one voxel from its centre along each axis.
       run.Result("framing", "object");
       onObject = true;
-      return FramingCameraOnVoxels(geometry, shown, direction, s.projection == Scene::Projection::Parallel, aspect, s.zoom, 1.0);
+      return FramingCameraOnVoxels(
+        geometry, shown, direction, s.projection == Scene::Projection::Parallel, aspect, s.zoom, 1.0);
     }
     run.Result("framing", "volume (nothing of the object is visible)");
   }
@@ -167,13 +168,17 @@ RenderSceneTurntable(const Scene & s, const SceneData & d, const VolumeGeometry 
   // A sample reaches one voxel from its centre (as SceneCamera's framing).
   const auto              sp = d.volume->GetSpacing();
   const TurntableCylinder cylinder = ObjectCylinder(geometry, object, up, std::max({ sp[0], sp[1], sp[2] }));
-  const Camera            start = TightenedTurntable(
-    renderer,
-    TurntableCamera(geometry, cylinder, viewDirection, s.projection == Scene::Projection::Parallel, double(s.width) / double(s.height), s.zoom),
-    cylinder.centre,
-    up,
-    rs,
-    s.zoom);
+  const Camera            start = TightenedTurntable(renderer,
+                                          TurntableCamera(geometry,
+                                                          cylinder,
+                                                          viewDirection,
+                                                          s.projection == Scene::Projection::Parallel,
+                                                          double(s.width) / double(s.height),
+                                                          s.zoom),
+                                          cylinder.centre,
+                                          up,
+                                          rs,
+                                          s.zoom);
   std::vector<std::vector<unsigned char>> frames;
   double                                  spanLow = std::numeric_limits<double>::infinity(), spanHigh = 0.0;
   RenderTurntable(renderer, start, cylinder.centre, up, s.turntable, rs, [&](int k, const std::vector<float> & rgba) {
@@ -390,7 +395,6 @@ RenderSceneImage(const Scene & s, const SceneData & d, const TransferFunction & 
     run.Written(s.outputs.coverageMap);
   }
   if (s.turntable > 0)
-    RenderSceneTurntable(
-      s, d, VolumeGeometry::FromImage(d.volume.GetPointer()), renderer, rs, viewDirection, run);
+    RenderSceneTurntable(s, d, VolumeGeometry::FromImage(d.volume.GetPointer()), renderer, rs, viewDirection, run);
 }
 } // namespace obscura

@@ -57,13 +57,13 @@ DeclareSceneStages(const Scene & s, bool tfUsesGradient, SceneRun * run)
 {
   using A = SceneArtefact;
   StageGraph<A> g;
-  auto          add = [&](const char * name, std::vector<A> in, A out, const char * why, const char * whyNot,
-                 void (SceneRun::*body)()) {
-    std::function<void()> bound;
-    if (run)
-      bound = [run, body] { (run->*body)(); };
-    g.Add({ name, std::move(in), { out }, why, whyNot, std::move(bound) });
-  };
+  auto          add =
+    [&](const char * name, std::vector<A> in, A out, const char * why, const char * whyNot, void (SceneRun::*body)()) {
+      std::function<void()> bound;
+      if (run)
+        bound = [run, body] { (run->*body)(); };
+      g.Add({ name, std::move(in), { out }, why, whyNot, std::move(bound) });
+    };
   add("read volume", {}, A::Volume, "every output needs the volume", "", &SceneRun::ReadVolume);
   add("classify",
       { A::Volume },
@@ -137,7 +137,12 @@ DeclareSceneStages(const Scene & s, bool tfUsesGradient, SceneRun * run)
       "visibility volume or segment visibility requested",
       "no visibility output",
       &SceneRun::Visibility);
-  add("render", RenderConsumes(s, tfUsesGradient), A::Image, "image output requested", "no image output", &SceneRun::Render);
+  add("render",
+      RenderConsumes(s, tfUsesGradient),
+      A::Image,
+      "image output requested",
+      "no image output",
+      &SceneRun::Render);
   add("viewpoint sphere",
       { A::Volume },
       A::ViewpointSphere,

@@ -130,9 +130,10 @@ ReadSession(const std::string & path)
     for (const json & r : j.value("renders", json::array()))
     {
       const std::string name = r.at("name").get<std::string>();
-      s.renders.push_back({ name,
-                            ParseEnum<RenderEffect>(r.at("effect").get<std::string>(), path, "render '" + name + "' effect"),
-                            r.value("turntable", 0) });
+      s.renders.push_back(
+        { name,
+          ParseEnum<RenderEffect>(r.at("effect").get<std::string>(), path, "render '" + name + "' effect"),
+          r.value("turntable", 0) });
     }
   }
   catch (const json::exception & e)

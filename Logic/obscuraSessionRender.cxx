@@ -123,15 +123,15 @@ SessionRun::ExplodedView()
   job.planes = Output("slab-planes.vtp");
   job.viewpointTable = Output("entropy-rates.csv");
   job.device = Device();
-  const bool render =
-    std::any_of(s.renders.begin(), s.renders.end(), [](const Session::Render & r) { return r.effect == RenderEffect::Exploded; });
+  const bool render = std::any_of(
+    s.renders.begin(), s.renders.end(), [](const Session::Render & r) { return r.effect == RenderEffect::Exploded; });
   if (render)
     job.render = Output("render-exploded.png");
   if (render && !job.mask.empty())
     job.coverageMap = Output("coverage-exploded.png");
   std::map<std::string, std::string> measured;
-  const auto                         rendered =
-    std::find_if(s.renders.begin(), s.renders.end(), [](const Session::Render & r) { return r.effect == RenderEffect::Exploded; });
+  const auto                         rendered = std::find_if(
+    s.renders.begin(), s.renders.end(), [](const Session::Render & r) { return r.effect == RenderEffect::Exploded; });
   const NamedResults exploded = RunExplodedView(job);
   m_Run.Device(Device().label); // the most structured view's block counting (the session's N^L is dense)
   for (const auto & [k, v] : exploded)
@@ -185,9 +185,9 @@ SessionRun::RenderScene(const Session::Render & r, bool focused, std::string & c
   scene.background = s.background;
   scene.shading = true;
   scene.outputs.image = Output("render-" + r.name + ".png");
-  caption = "shaded, transfer function " + (m_ChosenTransferFunction.empty()
-                                              ? s.transferFunction
-                                              : m_ChosenTransferFunction + " (chosen from the data)");
+  caption =
+    "shaded, transfer function " +
+    (m_ChosenTransferFunction.empty() ? s.transferFunction : m_ChosenTransferFunction + " (chosen from the data)");
   ApplyEffect(r.effect, scene, caption);
   return scene;
 }

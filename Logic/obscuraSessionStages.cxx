@@ -74,13 +74,13 @@ DeclareSessionStages(const Session & s, SessionRun * run, std::size_t * studySta
       return {};
     return [run, body] { (run->*body)(); };
   };
-  auto chapter = [&](const char * name, std::vector<O> outputs, const char * why, const char * whyNot,
-                     void (SessionRun::*body)()) {
-    std::vector<A> produces;
-    for (O o : outputs)
-      produces.push_back(A::Of(o));
-    g.Add({ name, { A::Volume() }, produces, why, whyNot, bind(body) });
-  };
+  auto chapter =
+    [&](const char * name, std::vector<O> outputs, const char * why, const char * whyNot, void (SessionRun::*body)()) {
+      std::vector<A> produces;
+      for (O o : outputs)
+        produces.push_back(A::Of(o));
+      g.Add({ name, { A::Volume() }, produces, why, whyNot, bind(body) });
+    };
   g.Add({ "read volume", {}, { A::Volume() }, "everything needs it", "", bind(&SessionRun::ReadInputs) });
   chapter("visibility channel",
           { O::VomiAO, O::ViewpointMeasures },
@@ -122,13 +122,13 @@ DeclareSessionStages(const Session & s, SessionRun * run, std::size_t * studySta
     std::function<void()> body;
     if (run)
       body = [run, r] { run->Render(r); };
-    g.Add({ "render " + r.name,
-            consumes,
-            { A::RenderNamed(r.name) },
-            r.effect == RenderEffect::Exploded ? "requested render (drawn by the exploded-view stage)"
-                                               : "requested render",
-            "",
-            body });
+    g.Add(
+      { "render " + r.name,
+        consumes,
+        { A::RenderNamed(r.name) },
+        r.effect == RenderEffect::Exploded ? "requested render (drawn by the exploded-view stage)" : "requested render",
+        "",
+        body });
   }
   for (const Session::LeftOut & l : s.leftOut)
     g.Add({ l.name, {}, {}, "", l.reason, {} }); // produces nothing: reported as left out, with its reason

@@ -41,7 +41,7 @@ template <typename TInputImage, typename TOutputImage>
 double
 VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::Rho(RhoEnum rho, double x)
 {
-  return obscura::kernels::ObscuranceRhoValue(obscura::kernels::ObscuranceRho(int(rho)), x);
+  return obscura::kernels::ObscuranceRhoValue(rho, x);
 }
 
 template <typename TInputImage, typename TOutputImage>
@@ -121,7 +121,7 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::KernelInputs(obscura
   p.directions = sphere.Size();
   p.omega = omega.data();
   p.dmax = m_MaximumDistance * std::min({ geometry.spacing.x, geometry.spacing.y, geometry.spacing.z });
-  p.rho = k::ObscuranceRho(int(m_Rho));
+  p.rho = m_Rho;
   p.hemisphere = m_Domain == DomainEnum::Hemisphere;
   p.opacityDensity = m_Density == DensityEnum::Opacity;
   p.color = m_ColorBleeding;

@@ -97,10 +97,10 @@ TablePlanSession(const Session & s)
                           renders({ E::Saliency }) || wants(O::ColorBleeding);
   const bool volumetricAO =
     wants(O::VolumetricAO) || renders({ E::VolumetricAO }) || wants(O::AOGradient) || renders({ E::AOGradient });
-  const bool importance = wants(O::SpatialImportance) ||
-                          renders({ E::ImportanceColor, E::ImportanceOpacity, E::Stipple, E::StippleOpacity });
-  const bool design = wants(O::DesignedTransferFunction) || renders({ E::DesignedTF });
-  const bool exploded = wants(O::ExplodedView) || renders({ E::Exploded });
+  const bool importance =
+    wants(O::SpatialImportance) || renders({ E::ImportanceColor, E::ImportanceOpacity, E::Stipple, E::StippleOpacity });
+  const bool                design = wants(O::DesignedTransferFunction) || renders({ E::DesignedTF });
+  const bool                exploded = wants(O::ExplodedView) || renders({ E::Exploded });
   std::vector<PlannedStage> plan{
     PlanStage("read volume", true, "everything needs it", ""),
     PlanStage("visibility channel",
@@ -120,11 +120,11 @@ TablePlanSession(const Session & s)
     PlanStage("exploded view", exploded, "an exploded view is asked for or rendered", "no exploded view asked for"),
   };
   for (const Session::Render & r : s.renders)
-    plan.push_back(PlanStage("render " + r.name,
-                             true,
-                             r.effect == E::Exploded ? "requested render (drawn by the exploded-view stage)"
-                                                     : "requested render",
-                             ""));
+    plan.push_back(
+      PlanStage("render " + r.name,
+                true,
+                r.effect == E::Exploded ? "requested render (drawn by the exploded-view stage)" : "requested render",
+                ""));
   for (const Session::LeftOut & l : s.leftOut)
     plan.push_back(PlanStage(l.name, false, "", l.reason));
   return plan;
@@ -184,8 +184,8 @@ template <class A>
 std::set<std::string>
 StagesReaching(const StageGraph<A> & graph, const A & target)
 {
-  const auto & stages = graph.Stages();
-  const std::size_t n = stages.size();
+  const auto &                   stages = graph.Stages();
+  const std::size_t              n = stages.size();
   std::vector<std::vector<bool>> reaches(n, std::vector<bool>(n, false));
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = 0; j < n; ++j)
@@ -247,7 +247,8 @@ TEST(ScenePlanner, TheGraphGivesTheTablesPlanForEveryCombinationOfSettings)
     for (bool gradientOpacity : { false, true })
     {
       const Scene s = SceneOf(mask);
-      ExpectSamePlan(PlanScene(s, gradientOpacity), TablePlanScene(s, gradientOpacity), "settings " + std::to_string(mask));
+      ExpectSamePlan(
+        PlanScene(s, gradientOpacity), TablePlanScene(s, gradientOpacity), "settings " + std::to_string(mask));
       if (HasFailure())
         return;
     }
@@ -255,8 +256,8 @@ TEST(ScenePlanner, TheGraphGivesTheTablesPlanForEveryCombinationOfSettings)
 
 TEST(ScenePlanner, TheSceneFilesPlanAsTheTableDid)
 {
-  for (const std::string & file :
-       { obscura_test::kResourcesDir + "/Scenes/focus-context.json", obscura_test::kSourceDir + "/Testing/Data/test-scene.json" })
+  for (const std::string & file : { obscura_test::kResourcesDir + "/Scenes/focus-context.json",
+                                    obscura_test::kSourceDir + "/Testing/Data/test-scene.json" })
   {
     const Scene s = ReadScene(file);
     for (bool gradientOpacity : { false, true })
@@ -363,11 +364,16 @@ TEST(StageGraph, ABadGraphIsAOneLineErrorNamingTheStage)
 
 TEST(SessionFile, BadChoicesAreOneLineErrorsNamingTheFileAndTheOption)
 {
-  const std::string path = obscura_test::TempDir() + "/session-choices.json";
+  const std::string                           path = obscura_test::TempDir() + "/session-choices.json";
   const std::pair<const char *, const char *> choices[] = {
-    { R"({"volume": "a.nrrd", "outputs": ["everything"]})", "outputs must be vomiAO, viewpointMeasures, obscurance, colorBleeding, saliency, volumetricAO, aoGradient, spatialImportance, designedTransferFunction or explodedView, not 'everything'" },
-    { R"({"volume": "a.nrrd", "renders": [{"name": "x", "effect": "sparkle"}]})", "render 'x' effect must be shaded, maskFocus, vomiAO, obscurance, saliency, volumetricAO, aoGradient, importanceColor, importanceOpacity, stipple, stippleOpacity, designedTF or exploded, not 'sparkle'" },
-    { R"({"volume": "a.nrrd", "mask": {"path": "m.nrrd", "focusContext": "ghost"}})", "focusContext must be cutaway or uniform, not 'ghost'" }
+    { R"({"volume": "a.nrrd", "outputs": ["everything"]})",
+      "outputs must be vomiAO, viewpointMeasures, obscurance, colorBleeding, saliency, volumetricAO, aoGradient, "
+      "spatialImportance, designedTransferFunction or explodedView, not 'everything'" },
+    { R"({"volume": "a.nrrd", "renders": [{"name": "x", "effect": "sparkle"}]})",
+      "render 'x' effect must be shaded, maskFocus, vomiAO, obscurance, saliency, volumetricAO, aoGradient, "
+      "importanceColor, importanceOpacity, stipple, stippleOpacity, designedTF or exploded, not 'sparkle'" },
+    { R"({"volume": "a.nrrd", "mask": {"path": "m.nrrd", "focusContext": "ghost"}})",
+      "focusContext must be cutaway or uniform, not 'ghost'" }
   };
   for (const auto & [text, message] : choices)
   {

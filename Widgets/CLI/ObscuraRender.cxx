@@ -22,19 +22,18 @@ main(int argc, char ** argv)
   module.Bind("outputImage", scene.outputs.image);
   module.Bind("seriesUID", scene.series);
   module.Bind("transferFunction", tfFile);
-  module.Bind("preset", preset)
-    ->check(CLI::IsMember({ "MR-Brain", "CT-Bone", "CT-Angio", "CT-Bone-Gradient", "MRA-Vessels" }));
+  module.Bind("preset", preset);
   module.Bind("size", size);
-  module.Bind("viewpoints", scene.viewpoints)->check(CLI::IsMember({ 12, 42, 162, 642, 2562 }));
+  module.Bind("viewpoints", scene.viewpoints);
   module.Bind("viewpoint", scene.viewpoint);
   module.Bind("direction", direction)->expected(3);
-  module.Bind("projection", projection)->check(CLI::IsMember(obscura::NamesOf<obscura::Scene::Projection>()));
+  module.Bind("projection", projection);
   module.Bind("sampleDistance", scene.sampleDistance)->check(CLI::NonNegativeNumber);
-  module.Bind("blend", blend)->check(CLI::IsMember(obscura::NamesOf<obscura::BlendMode>()));
+  module.Bind("blend", blend);
   module.Bind("background", background);
   module.Bind("ambient", scene.ambientVolume);
   std::string ambientMode, focusContext, framing, turntableStart, importanceColor;
-  module.Bind("ambientMode", ambientMode)->check(CLI::IsMember(obscura::NamesOf<obscura::Scene::AmbientMode>()));
+  module.Bind("ambientMode", ambientMode);
   module.Bind("ambientLow", scene.ambientLow);
   module.Bind("ambientHigh", scene.ambientHigh);
   module.Bind("ambientWeight", scene.ambientWeight)->check(CLI::Range(0.0, 1.0));
@@ -42,23 +41,21 @@ main(int argc, char ** argv)
   module.Bind("mask", scene.mask);
   module.Bind("segments", scene.segments);
   module.Bind("contextOpacity", scene.contextOpacity);
-  module.Bind("focusContext", focusContext)->check(CLI::IsMember(obscura::NamesOf<obscura::Scene::FocusContext>()));
+  module.Bind("focusContext", focusContext);
   std::string focusColors;
-  module.Bind("focusColors", focusColors)->check(CLI::IsMember({ "segments", "transferFunction" }));
+  module.Bind("focusColors", focusColors);
   module.Bind("focusRanges", scene.focusRanges);
   module.Bind("slotMap", scene.slotMap);
-  module.Bind("framing", framing)->check(CLI::IsMember(obscura::NamesOf<obscura::Scene::Framing>()));
+  module.Bind("framing", framing);
   module.Bind("zoom", scene.zoom)->check(CLI::PositiveNumber);
   module.Bind("turntable", scene.turntable);
-  module.Bind("turntableStart", turntableStart)
-    ->check(CLI::IsMember(obscura::NamesOf<obscura::Scene::TurntableStart>()));
+  module.Bind("turntableStart", turntableStart);
   std::string backgroundRange;
   module.Bind("backgroundRange", backgroundRange);
   module.Bind("coverageMap", scene.outputs.coverageMap);
   obscura::Scene::Importance & im = scene.importance;
   module.Bind("importance", im.volume);
-  module.Bind("importanceColor", importanceColor)
-    ->check(CLI::IsMember(obscura::NamesOf<obscura::Scene::Importance::Color>()));
+  module.Bind("importanceColor", importanceColor);
   module.Bind("importanceLambda", im.lambda);
   module.Bind("importanceOpacity", im.opacity);
   module.Bind("tl", im.tl);
@@ -73,18 +70,18 @@ main(int argc, char ** argv)
   module.Bind("saliencyThreshold", scene.saliencyThreshold);
   module.Bind("saliencyGain", scene.saliencyGain)->check(CLI::NonNegativeNumber);
 
-  std::string device = "auto";
-  module.Bind("device", device)->check(CLI::IsMember({ "auto", "cpu", "cuda" }));
+  obscura::ComputeDevice device{};
+  module.Bind("device", device);
 
   return module.Run(argc, argv, [&](obscura::Module & m) {
     m.Device(device); // a one-line notice when auto falls back; cuda without a GPU fails here, before any work
-    scene.device = obscura::ParseComputeDevice(device);
+    scene.device = device;
     scene.transferFunction = tfFile.empty() ? preset : tfFile;
     scene.width = size[0];
     scene.height = size[1];
     if (!direction.empty())
       scene.direction = glm::dvec3(direction[0], direction[1], direction[2]);
-    // Each choice parsed once, where the command line enters (CLI::IsMember has checked the names).
+    // Each choice parsed once, where the command line enters (the description's elements have checked the names).
     scene.projection = obscura::ParseEnum<obscura::Scene::Projection>(projection, "--projection", "projection");
     scene.blend = obscura::ParseEnum<obscura::BlendMode>(blend, "--blend", "blend");
     scene.ambientMode = obscura::ParseEnum<obscura::Scene::AmbientMode>(ambientMode, "--ambientMode", "ambientMode");
