@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // A scene's checks and its JSON file: every choice becomes its enum here, where the file enters.
+#include "obscuraFilterDevice.h"
 #include "obscuraScene.h"
 #include "obscuraError.h"
 #include "obscuraInputs.h"

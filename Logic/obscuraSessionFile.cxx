@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // A session's checks, its JSON file (every choice becomes its enum here, where the file enters) and the session on
 // a user's own study.
+#include "obscuraFilterDevice.h"
 #include "obscuraSessionRun.h"
 #include "obscuraError.h"
 #include "obscuraInputs.h"

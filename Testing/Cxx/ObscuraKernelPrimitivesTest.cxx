@@ -48,9 +48,13 @@ TEST(KernelPrimitives, ClipRayToBoxKeepsExactlyThePointsInsideTheBox)
     {
       const double p[3] = { o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2] };
       if (hit && t >= tEnter + 1e-9 && t <= tExit - 1e-9)
+      {
         ASSERT_TRUE(Inside(p, lo, hi, 1e-9)) << "ray " << r << " t " << t;
+      }
       if (!hit || t < tEnter - 1e-9 || t > tExit + 1e-9)
+      {
         ASSERT_FALSE(Inside(p, lo, hi, -1e-9)) << "ray " << r << " t " << t;
+      }
     }
     (hit ? hits : misses) += 1;
   }
