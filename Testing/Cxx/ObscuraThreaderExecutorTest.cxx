@@ -2,7 +2,6 @@
 // ThreaderExecutor, the production CPU executor of the kernels: the same bytes as the emulated launch for any number
 // of work units, every thread of the launch run once, progress shares reported, and the abort obeyed.
 #include "obscuraThreaderExecutor.h"
-#include "itkPoolMultiThreader.h"
 #include <gtest/gtest.h>
 #include <cstdint>
 #include <vector>
@@ -59,7 +58,6 @@ TEST(ThreaderExecutor, SameBytesAsTheEmulatedLaunchForAnyWorkUnits)
   for (unsigned int workUnits : { 1u, 3u, 7u })
   {
     auto filter = ProbeFilter::New();
-    filter->SetMultiThreader(itk::PoolMultiThreader::New());
     filter->SetNumberOfWorkUnits(workUnits);
     obscura::ThreaderExecutor ex(filter);
     unsigned long long        sum = 0;
