@@ -616,10 +616,13 @@ constexpr const char * kParameters = R"xml(<?xml version="1.0"?>
 </executable>
 )xml";
 
-/** The variables a main binds to kParameters, bound in the description's order. */
-struct Bound
+/** The variables a main binds to kParameters, bound in the description's order; the method as text, or to an enum
+ * (TMethod with EnumNames). */
+template <class TMethod = std::string>
+struct BoundAs
 {
-  std::string         input, output, method, label = "before";
+  std::string         input, output, label = "before";
+  TMethod             method{};
   unsigned int        radius = 0;
   double              weight = 0.0;
   int                 viewpoints = 0;
@@ -627,7 +630,7 @@ struct Bound
   std::vector<int>    size;
   std::vector<double> seed{ 1.0 };
 
-  explicit Bound(obscura::Module & module)
+  explicit BoundAs(obscura::Module & module)
   {
     module.Bind("inputVolume", input);
     module.Bind("outputVolume", output);
@@ -641,6 +644,7 @@ struct Bound
     module.Bind("label", label);
   }
 };
+using Bound = BoundAs<>;
 
 TEST(ModuleBind, WritesTheDescriptionsDefaults)
 {
@@ -750,39 +754,12 @@ struct EnumNames<OtherMethod>
 } // namespace obscura
 namespace
 {
-/** kParameters bound as Bound binds it, but the method to an enum. */
-template <class E>
-struct BoundWithEnum
-{
-  std::string         input, output, label;
-  E                   method{};
-  unsigned int        radius = 0;
-  double              weight = 0.0;
-  int                 viewpoints = 0;
-  bool                stipple = false;
-  std::vector<int>    size;
-  std::vector<double> seed;
-
-  explicit BoundWithEnum(obscura::Module & module)
-  {
-    module.Bind("inputVolume", input);
-    module.Bind("outputVolume", output);
-    module.Bind("radius", radius);
-    module.Bind("weight", weight);
-    module.Bind("method", method);
-    module.Bind("viewpoints", viewpoints);
-    module.Bind("stipple", stipple);
-    module.Bind("size", size);
-    module.Bind("seed", seed)->expected(3);
-    module.Bind("label", label);
-  }
-};
 
 TEST(ModuleBind, AStringEnumerationBindsToItsEnum)
 {
   {
-    obscura::Module                 module("TestModule", kParameters);
-    const BoundWithEnum<TestMethod> b(module);
+    obscura::Module           module("TestModule", kParameters);
+    const BoundAs<TestMethod> b(module);
     EXPECT_EQ(b.method, TestMethod::Cdf); // the default, parsed at once
     const RunResult r = RunModule(module, { "in.nrrd", "out.nrrd", "--method", "exact" }, [](obscura::Module &) {});
     EXPECT_EQ(r.code, 0) << r.err;
@@ -792,9 +769,9 @@ TEST(ModuleBind, AStringEnumerationBindsToItsEnum)
   for (const std::vector<const char *> & extra :
        std::vector<std::vector<const char *>>{ { "--method", "gaussian" }, { "--method", "Exact", "--echo" } })
   {
-    obscura::Module                 module("TestModule", kParameters);
-    const BoundWithEnum<TestMethod> b(module);
-    std::vector<const char *>       args{ "in.nrrd", "out.nrrd" };
+    obscura::Module           module("TestModule", kParameters);
+    const BoundAs<TestMethod> b(module);
+    std::vector<const char *> args{ "in.nrrd", "out.nrrd" };
     args.insert(args.end(), extra.begin(), extra.end());
     bool            ran = false;
     const RunResult r = RunModule(module, args, [&](obscura::Module &) { ran = true; });
@@ -817,9 +794,9 @@ TEST(ModuleBind, AStringEnumerationBoundToTextGivesTheSameError)
 
 TEST(ModuleBind, ElementsThatAreNotTheEnumsNamesAreAProgrammingError)
 {
-  obscura::Module                  module("TestModule", kParameters);
-  const BoundWithEnum<OtherMethod> b(module);
-  const RunResult                  r = RunModule(module, { "in.nrrd", "out.nrrd" }, [](obscura::Module &) {});
+  obscura::Module            module("TestModule", kParameters);
+  const BoundAs<OtherMethod> b(module);
+  const RunResult            r = RunModule(module, { "in.nrrd", "out.nrrd" }, [](obscura::Module &) {});
   EXPECT_EQ(r.code, obscura::Module::ExitFailure);
   EXPECT_NE(r.err.find("programming error: the <element>s of method are not cdf or gaussian"), std::string::npos)
     << r.err;
