@@ -98,8 +98,11 @@ struct Scene
   glm::dvec3          background{ 0.0 };
   std::optional<bool> shading;                      ///< unset: the transfer function's shade flag
   BlendMode           blend = BlendMode::Composite; ///< the effect "mip": maximum-intensity projection
-  bool                maskFocus = false;
-  double              contextOpacity = 0.15;
+  /** Depth cueing (RenderSettings::depthCue), composited renders only: each sample's colour times 1 - depthCue z, z
+   * its view depth in [0, 1] through the volume's bounding sphere; in [0, 1], 0 off. */
+  double depthCue = 0.0;
+  bool   maskFocus = false;
+  double contextOpacity = 0.15;
   /** The focus of maskFocus or of a slot map: "cutaway" lets the context in front of the focus build up at most
    * contextOpacity on the focus' projected silhouette (rising to the full context over a margin around it) and keeps
    * it elsewhere (RenderSettings::FocusContext); "uniform" (maskFocus only) scales every context voxel's opacity. */

@@ -38,6 +38,10 @@ ValidateView(const Scene & s, const std::string & origin)
     throw Error(origin, "the mask focus effect and segment visibility need a mask");
   if (s.contextOpacity < 0.0 || s.contextOpacity > 1.0)
     throw Error(origin, "contextOpacity must be in [0, 1]");
+  if (!(s.depthCue >= 0.0 && s.depthCue <= 1.0))
+    throw Error(origin, "depthCue must be in [0, 1] (0: off)");
+  if (s.depthCue > 0.0 && s.blend == BlendMode::MaximumIntensity)
+    throw Error(origin, "depthCue darkens composited samples; a maximum-intensity projection has none");
 }
 } // namespace
 
@@ -140,6 +144,7 @@ ReadView(const json & j, const std::string & path, const std::string & base, Sce
   {
     ReadImageEntries(j["render"], path, s);
     s.sampleDistance = j["render"].value("sampleDistance", s.sampleDistance);
+    s.depthCue = j["render"].value("depthCue", s.depthCue);
   }
   for (const std::string & e : j.value("effects", std::vector<std::string>{}))
     switch (ParseEnum<Scene::Effect>(e, path, "effects"))

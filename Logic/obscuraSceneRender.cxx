@@ -290,6 +290,7 @@ SceneRenderSettings(const Scene & s, const SceneData & d, const TransferFunction
   rs.height = s.height;
   rs.sampleDistance = s.sampleDistance;
   rs.blend = s.blend;
+  rs.depthCue = s.depthCue;
   rs.shade = shade && s.ambientMode != Scene::AmbientMode::Only;
   rs.ambientMode = RendererAmbientMode(s.ambientMode);
   rs.ambientWeight = s.ambientWeight;

@@ -149,7 +149,8 @@ struct Session
   {
     std::string  name;
     RenderEffect effect = RenderEffect::Shaded;
-    int          turntable = 0; ///< frames of a turntable of this render (Scene::turntable); 0: none
+    int          turntable = 0;  ///< frames of a turntable of this render (Scene::turntable); 0: none
+    double       depthCue = 0.0; ///< depth cueing of this render (Scene::depthCue); 0: none
   };
   std::vector<Render> renders;
   /** Renders and settings this study cannot have (e.g. mask renders without a mask), each with the reason the

@@ -34,6 +34,9 @@ Session::Validate(const std::string & origin) const
       throw Error(origin, "render '" + r.name + "': maskFocus needs a mask");
     if (r.turntable != 0 && (r.turntable < 2 || r.turntable > 360 || r.effect == RenderEffect::Exploded))
       throw Error(origin, "render '" + r.name + "': turntable must be 2..360 frames of a render that is not exploded");
+    if (!(r.depthCue >= 0.0 && r.depthCue <= 1.0) || (r.depthCue > 0.0 && r.effect == RenderEffect::Exploded))
+      throw Error(origin,
+                  "render '" + r.name + "': depthCue must be in [0, 1] (0: off), of a render that is not exploded");
   }
   if (!(contextOpacity >= 0.0 && contextOpacity <= 1.0))
     throw Error(origin, "contextOpacity must be in [0, 1]");
@@ -52,7 +55,7 @@ namespace
 {
 /** The settings of the chapters: "obscurance", "volumetricAO", "spatialImportance", "design" and "exploded". */
 void
-ReadChapterSettings(const json & j, Session & s)
+ReadChapterSettings(const json & j, const std::string & path, Session & s)
 {
   if (j.contains("obscurance"))
   {
@@ -60,12 +63,12 @@ ReadChapterSettings(const json & j, Session & s)
     s.obscurance.dmax = j["obscurance"].value("dmax", s.obscurance.dmax);
     s.obscurance.high = j["obscurance"].value("high", s.obscurance.high);
     if (j["obscurance"].contains("rho"))
-      s.obscurance.rho = ParseRho(j["obscurance"]["rho"].get<std::string>(), "rho");
+      s.obscurance.rho = ParseRho(j["obscurance"]["rho"].get<std::string>(), path);
   }
   if (j.contains("volumetricAO"))
   {
     if (j["volumetricAO"].contains("method"))
-      s.volumetricAO.method = ParseVolumetricAOMethod(j["volumetricAO"]["method"].get<std::string>(), "method");
+      s.volumetricAO.method = ParseVolumetricAOMethod(j["volumetricAO"]["method"].get<std::string>(), path);
     s.volumetricAO.radius = j["volumetricAO"].value("radius", s.volumetricAO.radius);
   }
   if (j.contains("spatialImportance"))
@@ -79,9 +82,9 @@ ReadChapterSettings(const json & j, Session & s)
   {
     const json & d = j["design"];
     if (d.contains("segments"))
-      s.design.segments = ParseSegmentImportance(d["segments"].get<std::string>(), "segments");
+      s.design.segments = ParseSegmentImportance(d["segments"].get<std::string>(), path + ": design segments");
     if (d.contains("target"))
-      s.design.target = ParseTarget(d["target"].get<std::string>());
+      s.design.target = ParseTarget(d["target"].get<std::string>(), path);
     s.design.viewpoints = d.value("viewpoints", s.design.viewpoints);
     s.design.threshold = d.value("threshold", s.design.threshold);
     s.design.maxIterations = d.value("maxIterations", s.design.maxIterations);
@@ -92,7 +95,7 @@ ReadChapterSettings(const json & j, Session & s)
   if (j.contains("exploded"))
   {
     if (j["exploded"].contains("strategy"))
-      s.exploded.strategy = ParseSlabStrategy(j["exploded"]["strategy"].get<std::string>(), "strategy");
+      s.exploded.strategy = ParseSlabStrategy(j["exploded"]["strategy"].get<std::string>(), path);
     s.exploded.slabs = j["exploded"].value("slabs", s.exploded.slabs);
     s.exploded.viewpoints = j["exploded"].value("viewpoints", s.exploded.viewpoints);
   }
@@ -125,7 +128,7 @@ ReadSession(const std::string & path)
         s.direction = glm::dvec3(d[0], d[1], d[2]);
       }
     }
-    ReadChapterSettings(j, s);
+    ReadChapterSettings(j, path, s);
     for (const std::string & o : j.value("outputs", std::vector<std::string>{}))
       s.outputs.push_back(ParseEnum<SessionOutput>(o, path, "outputs"));
     for (const json & r : j.value("renders", json::array()))
@@ -134,7 +137,8 @@ ReadSession(const std::string & path)
       s.renders.push_back(
         { name,
           ParseEnum<RenderEffect>(r.at("effect").get<std::string>(), path, "render '" + name + "' effect"),
-          r.value("turntable", 0) });
+          r.value("turntable", 0),
+          r.value("depthCue", 0.0) });
     }
   }
   catch (const json::exception & e)

@@ -189,6 +189,9 @@ SessionRun::RenderScene(const Session::Render & r, bool focused, std::string & c
     "shaded, transfer function " +
     (m_ChosenTransferFunction.empty() ? s.transferFunction : m_ChosenTransferFunction + " (chosen from the data)");
   ApplyEffect(r.effect, scene, caption);
+  scene.depthCue = r.depthCue;
+  if (r.depthCue > 0.0)
+    caption += "; depth cued: colour darker with depth, to " + Brief(1.0 - r.depthCue) + " at the far side";
   return scene;
 }
 

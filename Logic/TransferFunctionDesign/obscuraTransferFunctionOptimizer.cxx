@@ -34,7 +34,7 @@ ComputeBinStatistics(const VolumeType * volume, const VolumeType * gradient, con
 }
 
 std::vector<TargetFactor>
-ParseTarget(const std::string & text)
+ParseTarget(const std::string & text, const std::string & origin)
 {
   std::vector<TargetFactor> out;
   std::istringstream        in(text);
@@ -54,11 +54,11 @@ ParseTarget(const std::string & text)
     else if (item == "gradient")
       out.push_back(TargetFactor::Gradient);
     else
-      throw Error("target",
-                  "'" + item + "' is not one of uniform, occurrence, depth, intensity, gradient (joined by *)");
+      throw Error(origin,
+                  "target '" + item + "' is not one of uniform, occurrence, depth, intensity, gradient (joined by *)");
   }
   if (out.empty())
-    throw Error("target", "empty target");
+    throw Error(origin, "empty target");
   return out;
 }
 

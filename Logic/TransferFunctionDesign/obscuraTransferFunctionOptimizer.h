@@ -42,7 +42,7 @@ enum class TargetFactor
 };
 /** Parses "occurrence*gradient*depth" (names: uniform, occurrence, depth, intensity, gradient). */
 std::vector<TargetFactor>
-ParseTarget(const std::string & text);
+ParseTarget(const std::string & text, const std::string & origin = "--target");
 /** q(b) = prod factors * importance(b), normalised (sec. 8.4.1.2). Throws obscura::Error when it sums to 0. */
 std::vector<double>
 BuildTarget(const std::vector<TargetFactor> & factors, const BinStatistics & stats, const BinLayout & layout,

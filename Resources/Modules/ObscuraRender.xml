@@ -123,6 +123,18 @@
       <element>composite</element>
       <element>mip</element>
     </string-enumeration>
+    <double>
+      <name>depthCue</name>
+      <longflag>depthCue</longflag>
+      <label>Depth cueing</label>
+      <description><![CDATA[Composite blending: each sample's colour darkens linearly with its depth along the view through the volume's bounding sphere, to 1 - depthCue at the far side, so what lies behind reads as behind (opacity unchanged). In [0, 1]; 0: off.]]></description>
+      <default>0</default>
+      <constraints>
+        <minimum>0</minimum>
+        <maximum>1</maximum>
+        <step>0.05</step>
+      </constraints>
+    </double>
     <double-vector>
       <name>background</name>
       <longflag>background</longflag>

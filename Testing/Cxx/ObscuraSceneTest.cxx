@@ -311,6 +311,44 @@ TEST(SceneRun, ObjectFramingMakesTheVisibleObjectSpanTheImage)
   EXPECT_NEAR(zy, 2.0 * vy, 2.5 / 96);
 }
 
+TEST(SceneRun, DepthCueOnlyDarkensAndIsChecked)
+{
+  // Depth cueing scales each sample's colour by 1 - cue z <= 1 and leaves opacity alone, so every channel of every
+  // pixel over the black background can only fall, and the ball's far parts must fall.
+  Fixture           f;
+  const std::string path = f.dir + "/cued.json";
+  std::ofstream(path) << R"({"volume": "ball.mha", "transferFunction": "ramp.vp.json",
+    "camera": {"direction": [0, 0.3, 1]}, "render": {"size": [48, 48], "depthCue": 0.6},
+    "outputs": {"image": "cued.png"}})";
+  Scene cued = ReadScene(path);
+  EXPECT_EQ(cued.depthCue, 0.6);
+  RunScene(cued);
+  Scene plain = cued;
+  plain.depthCue = 0.0;
+  plain.outputs.image = f.dir + "/plain.png";
+  RunScene(plain);
+  int                              w = 0, h = 0;
+  const std::vector<unsigned char> a = ReadPng(cued.outputs.image, w, h), b = ReadPng(plain.outputs.image, w, h);
+  ASSERT_EQ(a.size(), std::size_t(3 * 48 * 48));
+  ASSERT_EQ(a.size(), b.size());
+  long darker = 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+  {
+    EXPECT_LE(a[i], b[i]) << "channel " << i;
+    darker += a[i] < b[i];
+  }
+  EXPECT_GT(darker, 48 * 3);
+
+  Scene bad = cued;
+  bad.depthCue = 1.5;
+  EXPECT_ONE_LINE_ERROR(bad.Validate("x"));
+  bad.depthCue = std::nan("");
+  EXPECT_ONE_LINE_ERROR(bad.Validate("x"));
+  bad.depthCue = 0.5;
+  bad.blend = BlendMode::MaximumIntensity;
+  EXPECT_ONE_LINE_ERROR(bad.Validate("x"));
+}
+
 TEST(SceneRun, FocusMeasuresAndTheCoverageMapAreReported)
 {
   SmallObject f;

@@ -373,7 +373,19 @@ TEST(SessionFile, BadChoicesAreOneLineErrorsNamingTheFileAndTheOption)
       "render 'x' effect must be shaded, maskFocus, vomiAO, obscurance, saliency, volumetricAO, aoGradient, "
       "importanceColor, importanceOpacity, stipple, stippleOpacity, designedTF or exploded, not 'sparkle'" },
     { R"({"volume": "a.nrrd", "mask": {"path": "m.nrrd", "focusContext": "ghost"}})",
-      "focusContext must be cutaway or uniform, not 'ghost'" }
+      "focusContext must be cutaway or uniform, not 'ghost'" },
+    { R"({"volume": "a.nrrd", "obscurance": {"rho": "cubic"}})",
+      "rho must be sqrt, linear, exponential or all-or-nothing, not 'cubic'" },
+    { R"({"volume": "a.nrrd", "volumetricAO": {"method": "ssao"}})",
+      "method must be cdf, gaussian, chebyshev or exact, not 'ssao'" },
+    { R"({"volume": "a.nrrd", "exploded": {"strategy": "random"}})",
+      "strategy must be top-down or bottom-up, not 'random'" },
+    { R"({"volume": "a.nrrd", "design": {"target": "occurrence*colour"}})",
+      "target 'colour' is not one of uniform, occurrence, depth, intensity, gradient (joined by *)" },
+    { R"({"volume": "a.nrrd", "renders": [{"name": "x", "effect": "shaded", "depthCue": 2}]})",
+      "render 'x': depthCue must be in [0, 1] (0: off), of a render that is not exploded" },
+    { R"({"volume": "a.nrrd", "renders": [{"name": "x", "effect": "exploded", "depthCue": 0.5}]})",
+      "render 'x': depthCue must be in [0, 1] (0: off), of a render that is not exploded" }
   };
   for (const auto & [text, message] : choices)
   {

@@ -30,6 +30,7 @@ main(int argc, char ** argv)
   module.Bind("projection", projection);
   module.Bind("sampleDistance", scene.sampleDistance)->check(CLI::NonNegativeNumber);
   module.Bind("blend", blend);
+  module.Bind("depthCue", scene.depthCue)->check(CLI::Range(0.0, 1.0));
   module.Bind("background", background);
   module.Bind("ambient", scene.ambientVolume);
   std::string ambientMode, focusContext, framing, turntableStart, importanceColor;
