@@ -333,6 +333,27 @@ SceneRenderSettings(const Scene & s, const SceneData & d, const TransferFunction
   return rs;
 }
 
+/** Depth cueing over the shown object's depths along the view rather than the whole volume's sphere, so the cue runs
+ * from the object's front to its back; a turntable's frames share the box's bounding sphere, which holds the object
+ * from every direction and keeps each frame's cue the same. */
+void
+CueDepthsOnObject(const Scene & s, const SceneData & d, const glm::dvec3 & viewDirection, RenderSettings & rs)
+{
+  if (!(s.depthCue > 0.0))
+    return;
+  const PhysicalBox box = MaskBounds(VolumeGeometry::FromImage(d.volume.GetPointer()), ShownVoxels(d));
+  if (box.Empty())
+    return;
+  const glm::dvec3 f = glm::normalize(viewDirection);
+  rs.depthCentre = box.Centre();
+  rs.depthRadius = 0.0;
+  for (int i = 0; i < 8; ++i)
+  {
+    const glm::dvec3 r = box.Corner(i) - rs.depthCentre;
+    rs.depthRadius = std::max(rs.depthRadius, s.turntable > 0 ? glm::length(r) : std::abs(glm::dot(r, f)));
+  }
+}
+
 /** The scene's camera (SceneCamera), tightened on what the renderer draws when framed on the object. */
 Camera
 FramedCamera(const Scene & s, const SceneData & d, const VolumeRenderer & renderer, const RenderSettings & rs,
@@ -377,7 +398,8 @@ RenderSceneImage(const Scene & s, const SceneData & d, const TransferFunction & 
   renderer.SetDevice(device); // the turntable's frames too
   RenderInputs inputs;
   SetEffects(s, d, renderer, inputs);
-  const RenderSettings     rs = SceneRenderSettings(s, d, tf, shade, inputs, run);
+  RenderSettings rs = SceneRenderSettings(s, d, tf, shade, inputs, run);
+  CueDepthsOnObject(s, d, viewDirection, rs);
   const Camera             camera = FramedCamera(s, d, renderer, rs, viewDirection, run);
   FocusMeasures            measures;
   const bool               measure = s.blend == BlendMode::Composite;

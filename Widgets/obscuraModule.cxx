@@ -400,18 +400,9 @@ Module::Fail(int code, const std::string & message)
   return code;
 }
 
-int
-Module::Run(int argc, const char * const * argv, const std::function<void(Module &)> & body)
+std::vector<std::string>
+Module::BindingProblems() const
 {
-  for (int i = 1; i < argc; ++i)
-  {
-    if (std::strcmp(argv[i], "--xml") == 0)
-    {
-      std::cout << m_Description << std::flush;
-      return ExitSuccess;
-    }
-  }
-  // The bindings against the description, whatever the arguments: a module that does not match it is broken.
   std::vector<std::string> problems = m_Problems;
   for (const Parameter & p : m_Parameters)
   {
@@ -424,10 +415,12 @@ Module::Run(int argc, const char * const * argv, const std::function<void(Module
   {
     problems.push_back("main() binds the positional parameters out of index order");
   }
-  if (!problems.empty())
-  {
-    return this->Fail(ExitFailure, "programming error: " + Joined(problems, "; "));
-  }
+  return problems;
+}
+
+std::optional<int>
+Module::ParseCommandLine(int argc, const char * const * argv)
+{
   try
   {
     m_App.parse(argc, argv);
@@ -459,11 +452,40 @@ Module::Run(int argc, const char * const * argv, const std::function<void(Module
     std::cout << m_App.config_to_str(true, false) << std::flush;
     return ExitSuccess;
   }
+  return std::nullopt;
+}
+
+int
+Module::Run(int argc, const char * const * argv, const std::function<void(Module &)> & body)
+{
+  for (int i = 1; i < argc; ++i)
+  {
+    if (std::strcmp(argv[i], "--xml") == 0)
+    {
+      std::cout << m_Description << std::flush;
+      return ExitSuccess;
+    }
+  }
+  const std::vector<std::string> problems = this->BindingProblems();
+  if (!problems.empty())
+  {
+    return this->Fail(ExitFailure, "programming error: " + Joined(problems, "; "));
+  }
+  if (const std::optional<int> exit = this->ParseCommandLine(argc, argv))
+  {
+    return *exit;
+  }
   if (m_Threads > 0)
   {
     itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(m_Threads);
   }
   this->ChooseReader();
+  return this->RunBody(body);
+}
+
+int
+Module::RunBody(const std::function<void(Module &)> & body)
+{
   try
   {
     body(*this);

@@ -272,6 +272,16 @@ private:
   ChooseReader();
   int
   Fail(int code, const std::string & message);
+  /** The bindings against the description: a module that does not match it is broken, whatever the arguments. */
+  std::vector<std::string>
+  BindingProblems() const;
+  /** Parses the command line and converts the bound values; an exit code when the run ends here (--help, --echo, a
+   * usage error), else nothing. */
+  std::optional<int>
+  ParseCommandLine(int argc, const char * const * argv);
+  /** Runs the module's body: its results and outputs on success, one line and nothing written on any error. */
+  int
+  RunBody(const std::function<void(Module &)> & body);
 
   std::string                m_Name;
   const char *               m_Description;

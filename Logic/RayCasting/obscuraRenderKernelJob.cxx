@@ -36,9 +36,10 @@ ParametersOf(const RenderSettings & s, const VolumeGeometry & g, double step, bo
   p.stippleDensity = s.stippleDensity;
   p.stippleSeed = s.stippleSeed;
   p.effects.depthCue = composite ? s.depthCue : 0.0;
+  const bool givenDepths = s.depthRadius > 0.0;
   for (int a = 0; a < 3; ++a)
-    p.effects.depthCentre[a] = g.centre[a];
-  p.effects.depthRadius = g.radius;
+    p.effects.depthCentre[a] = givenDepths ? s.depthCentre[a] : g.centre[a];
+  p.effects.depthRadius = givenDepths ? s.depthRadius : g.radius;
   return p;
 }
 
@@ -91,6 +92,8 @@ VolumeRenderer::CheckRenderInputs(const RenderSettings & s) const
     throw Error("cutawayMargin", "must be a finite fraction of the image >= 0, not " + std::to_string(s.cutawayMargin));
   if (!(s.depthCue >= 0.0 && s.depthCue <= 1.0))
     throw Error("depthCue", "must lie in [0, 1], not " + std::to_string(s.depthCue));
+  if (!(s.depthRadius >= 0.0 && std::isfinite(s.depthRadius) && std::isfinite(glm::length(s.depthCentre))))
+    throw Error("depthRadius", "the cued depths must be a finite centre and a radius >= 0 (0: the volume's sphere)");
 }
 
 void

@@ -112,8 +112,12 @@ struct RenderSettings
   double       contextOpacity = 0.15; ///< Cutaway: the most opacity the context in front of the focus keeps, [0, 1]
   double       cutawayMargin = 0.05;  ///< Cutaway: the funnel's width, a fraction of the image's smaller side, >= 0
   /** Depth cueing (kernels::DepthCue), composite blending only: a sample's colour darkens linearly with its view
-   * depth through the volume's bounding sphere, by up to depthCue at the far side; in [0, 1], 0 (the default) off. */
+   * depth, by up to depthCue at the far end of the cued depths; in [0, 1], 0 (the default) off. */
   double depthCue = 0.0;
+  /** The cued depths (mm): from depthCentre's view depth - depthRadius to + depthRadius (a scene gives the shown
+   * object's, so the cue runs from its front to its back); depthRadius 0: the volume's bounding sphere. */
+  glm::dvec3 depthCentre{ 0.0 };
+  double     depthRadius = 0.0;
 };
 
 /** \brief Direct volume rendering by ray casting (thesis sec. 2.3, eqs. 2.4–2.5).

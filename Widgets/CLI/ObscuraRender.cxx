@@ -9,100 +9,133 @@
 #include "obscuraOptionNames.h"
 #include "obscuraScene.h"
 
+namespace
+{
+/** The command line's texts and vectors, parsed into the scene once the module has checked them. */
+struct CommandLineChoices
+{
+  std::string preset, tfFile, projection, blend, ambientMode, focusContext, focusColors, framing, turntableStart,
+    importanceColor, backgroundRange;
+  std::vector<int>       size;
+  std::vector<double>    direction, background;
+  obscura::ComputeDevice device{};
+};
+
+/** The input, transfer function, camera and image parameters. */
+void
+BindView(obscura::Module & m, obscura::Scene & s, CommandLineChoices & c)
+{
+  m.Bind("inputVolume", s.volume);
+  m.Bind("outputImage", s.outputs.image);
+  m.Bind("seriesUID", s.series);
+  m.Bind("transferFunction", c.tfFile);
+  m.Bind("preset", c.preset);
+  m.Bind("size", c.size);
+  m.Bind("viewpoints", s.viewpoints);
+  m.Bind("viewpoint", s.viewpoint);
+  m.Bind("direction", c.direction)->expected(3);
+  m.Bind("projection", c.projection);
+  m.Bind("sampleDistance", s.sampleDistance)->check(CLI::NonNegativeNumber);
+  m.Bind("blend", c.blend);
+  m.Bind("depthCue", s.depthCue)->check(CLI::Range(0.0, 1.0));
+  m.Bind("background", c.background);
+}
+
+/** The ambient, opacity, mask focus, framing and measures, spatial importance and saliency parameters, and the
+ * device. */
+void
+BindIllustration(obscura::Module & m, obscura::Scene & s, CommandLineChoices & c)
+{
+  m.Bind("ambient", s.ambientVolume);
+  m.Bind("ambientMode", c.ambientMode);
+  m.Bind("ambientLow", s.ambientLow);
+  m.Bind("ambientHigh", s.ambientHigh);
+  m.Bind("ambientWeight", s.ambientWeight)->check(CLI::Range(0.0, 1.0));
+  m.Bind("opacityModulation", s.opacityModulationVolume);
+  m.Bind("mask", s.mask);
+  m.Bind("segments", s.segments);
+  m.Bind("contextOpacity", s.contextOpacity);
+  m.Bind("focusContext", c.focusContext);
+  m.Bind("focusColors", c.focusColors);
+  m.Bind("focusRanges", s.focusRanges);
+  m.Bind("slotMap", s.slotMap);
+  m.Bind("framing", c.framing);
+  m.Bind("zoom", s.zoom)->check(CLI::PositiveNumber);
+  m.Bind("turntable", s.turntable);
+  m.Bind("turntableStart", c.turntableStart);
+  m.Bind("backgroundRange", c.backgroundRange);
+  m.Bind("coverageMap", s.outputs.coverageMap);
+  m.Bind("importance", s.importance.volume);
+  m.Bind("importanceColor", c.importanceColor);
+  m.Bind("importanceLambda", s.importance.lambda);
+  m.Bind("importanceOpacity", s.importance.opacity);
+  m.Bind("tl", s.importance.tl);
+  m.Bind("th", s.importance.th);
+  m.Bind("kl", s.importance.kl)->check(CLI::NonNegativeNumber);
+  m.Bind("kh", s.importance.kh)->check(CLI::NonNegativeNumber);
+  m.Bind("stipple", s.importance.stipple);
+  m.Bind("stippleThreshold", s.importance.stippleThreshold);
+  m.Bind("stippleDensity", s.importance.stippleDensity)->check(CLI::NonNegativeNumber);
+  m.Bind("stippleSeed", s.importance.stippleSeed);
+  m.Bind("saliency", s.saliencyVolume);
+  m.Bind("saliencyThreshold", s.saliencyThreshold);
+  m.Bind("saliencyGain", s.saliencyGain)->check(CLI::NonNegativeNumber);
+  m.Bind("device", c.device);
+}
+
+/** The scene's choices from the command line: each parsed once, where it enters (the description's elements have
+ * checked the names). */
+void
+ApplyChoices(const CommandLineChoices & c, obscura::Scene & s)
+{
+  s.device = c.device;
+  s.transferFunction = c.tfFile.empty() ? c.preset : c.tfFile;
+  s.width = c.size[0];
+  s.height = c.size[1];
+  if (!c.direction.empty())
+    s.direction = glm::dvec3(c.direction[0], c.direction[1], c.direction[2]);
+  s.projection = obscura::ParseEnum<obscura::Scene::Projection>(c.projection, "--projection", "projection");
+  s.blend = obscura::ParseEnum<obscura::BlendMode>(c.blend, "--blend", "blend");
+  s.ambientMode = obscura::ParseEnum<obscura::Scene::AmbientMode>(c.ambientMode, "--ambientMode", "ambientMode");
+  s.focusContext = obscura::ParseEnum<obscura::Scene::FocusContext>(c.focusContext, "--focusContext", "focusContext");
+  s.framing = obscura::ParseEnum<obscura::Scene::Framing>(c.framing, "--framing", "framing");
+  s.turntableStart =
+    obscura::ParseEnum<obscura::Scene::TurntableStart>(c.turntableStart, "--turntableStart", "turntableStart");
+  s.importance.color =
+    obscura::ParseEnum<obscura::Scene::Importance::Color>(c.importanceColor, "--importanceColor", "color");
+  s.background = glm::dvec3(c.background[0], c.background[1], c.background[2]);
+  s.maskFocus = !s.mask.empty();
+  s.focusColors = c.focusColors == "segments";
+  if (c.backgroundRange != "auto")
+    s.backgroundRange = obscura::ParseIntensityRange(c.backgroundRange, "--backgroundRange");
+}
+
+/** The turntable's animation beside the image: render.png gives render-turntable.gif. */
+void
+NameTurntable(obscura::Scene & s)
+{
+  if (s.turntable != 0)
+  {
+    const std::string & image = s.outputs.image;
+    const bool          png = image.size() > 4 && image.compare(image.size() - 4, 4, ".png") == 0;
+    s.outputs.turntable = image.substr(0, image.size() - (png ? 4 : 0)) + "-turntable.gif";
+  }
+}
+} // namespace
+
 int
 main(int argc, char ** argv)
 {
-  obscura::Module module("ObscuraRender", kModuleDescription);
-  obscura::Scene  scene;
+  obscura::Module    module("ObscuraRender", kModuleDescription);
+  obscura::Scene     scene;
+  CommandLineChoices choices;
   scene.name = "ObscuraRender";
-  std::string         preset, tfFile, projection, blend;
-  std::vector<int>    size;
-  std::vector<double> direction, background;
-  module.Bind("inputVolume", scene.volume);
-  module.Bind("outputImage", scene.outputs.image);
-  module.Bind("seriesUID", scene.series);
-  module.Bind("transferFunction", tfFile);
-  module.Bind("preset", preset);
-  module.Bind("size", size);
-  module.Bind("viewpoints", scene.viewpoints);
-  module.Bind("viewpoint", scene.viewpoint);
-  module.Bind("direction", direction)->expected(3);
-  module.Bind("projection", projection);
-  module.Bind("sampleDistance", scene.sampleDistance)->check(CLI::NonNegativeNumber);
-  module.Bind("blend", blend);
-  module.Bind("depthCue", scene.depthCue)->check(CLI::Range(0.0, 1.0));
-  module.Bind("background", background);
-  module.Bind("ambient", scene.ambientVolume);
-  std::string ambientMode, focusContext, framing, turntableStart, importanceColor;
-  module.Bind("ambientMode", ambientMode);
-  module.Bind("ambientLow", scene.ambientLow);
-  module.Bind("ambientHigh", scene.ambientHigh);
-  module.Bind("ambientWeight", scene.ambientWeight)->check(CLI::Range(0.0, 1.0));
-  module.Bind("opacityModulation", scene.opacityModulationVolume);
-  module.Bind("mask", scene.mask);
-  module.Bind("segments", scene.segments);
-  module.Bind("contextOpacity", scene.contextOpacity);
-  module.Bind("focusContext", focusContext);
-  std::string focusColors;
-  module.Bind("focusColors", focusColors);
-  module.Bind("focusRanges", scene.focusRanges);
-  module.Bind("slotMap", scene.slotMap);
-  module.Bind("framing", framing);
-  module.Bind("zoom", scene.zoom)->check(CLI::PositiveNumber);
-  module.Bind("turntable", scene.turntable);
-  module.Bind("turntableStart", turntableStart);
-  std::string backgroundRange;
-  module.Bind("backgroundRange", backgroundRange);
-  module.Bind("coverageMap", scene.outputs.coverageMap);
-  obscura::Scene::Importance & im = scene.importance;
-  module.Bind("importance", im.volume);
-  module.Bind("importanceColor", importanceColor);
-  module.Bind("importanceLambda", im.lambda);
-  module.Bind("importanceOpacity", im.opacity);
-  module.Bind("tl", im.tl);
-  module.Bind("th", im.th);
-  module.Bind("kl", im.kl)->check(CLI::NonNegativeNumber);
-  module.Bind("kh", im.kh)->check(CLI::NonNegativeNumber);
-  module.Bind("stipple", im.stipple);
-  module.Bind("stippleThreshold", im.stippleThreshold);
-  module.Bind("stippleDensity", im.stippleDensity)->check(CLI::NonNegativeNumber);
-  module.Bind("stippleSeed", im.stippleSeed);
-  module.Bind("saliency", scene.saliencyVolume);
-  module.Bind("saliencyThreshold", scene.saliencyThreshold);
-  module.Bind("saliencyGain", scene.saliencyGain)->check(CLI::NonNegativeNumber);
-
-  obscura::ComputeDevice device{};
-  module.Bind("device", device);
-
+  BindView(module, scene, choices);
+  BindIllustration(module, scene, choices);
   return module.Run(argc, argv, [&](obscura::Module & m) {
-    m.Device(device); // a one-line notice when auto falls back; cuda without a GPU fails here, before any work
-    scene.device = device;
-    scene.transferFunction = tfFile.empty() ? preset : tfFile;
-    scene.width = size[0];
-    scene.height = size[1];
-    if (!direction.empty())
-      scene.direction = glm::dvec3(direction[0], direction[1], direction[2]);
-    // Each choice parsed once, where the command line enters (the description's elements have checked the names).
-    scene.projection = obscura::ParseEnum<obscura::Scene::Projection>(projection, "--projection", "projection");
-    scene.blend = obscura::ParseEnum<obscura::BlendMode>(blend, "--blend", "blend");
-    scene.ambientMode = obscura::ParseEnum<obscura::Scene::AmbientMode>(ambientMode, "--ambientMode", "ambientMode");
-    scene.focusContext =
-      obscura::ParseEnum<obscura::Scene::FocusContext>(focusContext, "--focusContext", "focusContext");
-    scene.framing = obscura::ParseEnum<obscura::Scene::Framing>(framing, "--framing", "framing");
-    scene.turntableStart =
-      obscura::ParseEnum<obscura::Scene::TurntableStart>(turntableStart, "--turntableStart", "turntableStart");
-    im.color = obscura::ParseEnum<obscura::Scene::Importance::Color>(importanceColor, "--importanceColor", "color");
-    scene.background = glm::dvec3(background[0], background[1], background[2]);
-    scene.maskFocus = !scene.mask.empty();
-    scene.focusColors = focusColors == "segments";
-    if (backgroundRange != "auto")
-      scene.backgroundRange = obscura::ParseIntensityRange(backgroundRange, "--backgroundRange");
-    if (scene.turntable != 0) // beside the image: render.png gives render-turntable.gif
-    {
-      const std::string & image = scene.outputs.image;
-      const bool          png = image.size() > 4 && image.compare(image.size() - 4, 4, ".png") == 0;
-      scene.outputs.turntable = image.substr(0, image.size() - (png ? 4 : 0)) + "-turntable.gif";
-    }
+    m.Device(choices.device); // a one-line notice when auto falls back; cuda without a GPU fails here, before any work
+    ApplyChoices(choices, scene);
+    NameTurntable(scene);
     scene.Validate("command line");
     m.RegisterOutput(scene.outputs.image);
     if (!scene.outputs.turntable.empty())

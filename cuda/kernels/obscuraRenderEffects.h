@@ -13,7 +13,7 @@ namespace obscura::kernels
 struct EffectParameters
 {
   double depthCue = 0.0;                                  ///< DepthCue's strength in [0, 1]; 0: off
-  double depthCentre[3] = { 0, 0, 0 }, depthRadius = 1.0; ///< DepthCue: the volume's bounding sphere (mm)
+  double depthCentre[3] = { 0, 0, 0 }, depthRadius = 1.0; ///< DepthCue: the cued depths, centre ± radius (mm)
 };
 
 /** \brief How an effect plugs into the render kernel: an effect is one struct that the kernel calls at two points,
@@ -64,10 +64,10 @@ struct EffectList<Effect, Rest...>
 };
 
 /** \brief Depth cueing (the classic linear depth cue, as in OpenGL's linear fog towards black): a sample's colour
- * times 1 - depthCue z, where z in [0, 1] is its view depth (along the camera's forward axis) through the volume's
- * bounding sphere, 0 at the sphere's nearest point and 1 at its farthest: z = (t dir.f - ((c - e).f - R)) / (2 R)
- * (camera position e, forward f, sphere centre c and radius R). Near structures keep their colour, far ones darken
- * by up to depthCue; opacity is unchanged. */
+ * times 1 - depthCue z, where z in [0, 1] is its view depth (along the camera's forward axis) through the cued
+ * sphere (the volume's bounding sphere unless the render gives one), 0 at its nearest point and 1 at its farthest: z =
+ * (t dir.f - ((c - e).f - R)) / (2 R) (camera position e, forward f, sphere centre c and radius R). Near structures
+ * keep their colour, far ones darken by up to depthCue; opacity is unchanged. */
 struct DepthCue
 {
   struct State

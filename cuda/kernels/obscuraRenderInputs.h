@@ -14,6 +14,13 @@
 #else
 #  define OBSCURA_RENDER_INLINE
 #endif
+/** The sample loop's function with everything it calls inlined on the host (the effect hooks, the stencil), as the
+ * renderer's own CPU loop had it written out. */
+#if defined(__GNUC__) && !defined(__CUDACC__)
+#  define OBSCURA_RENDER_FLATTEN __attribute__((flatten))
+#else
+#  define OBSCURA_RENDER_FLATTEN
+#endif
 
 namespace obscura::kernels
 {

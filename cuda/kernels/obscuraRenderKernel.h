@@ -348,7 +348,7 @@ struct RenderKernel
   /** The march of the index-space ray o + t d over [max(tEnter, 0), tExit] (EmptySpaceMap::MarchSamples; maximum-
    * intensity projection sees every sample), compositing front to back into `ray` (or tracking the maximum).
    * Returns false once the ray is opaque enough to stop. */
-  OBSCURA_HD bool
+  OBSCURA_RENDER_FLATTEN OBSCURA_HD bool
   MarchSegment(const V3 & o, const V3 & d, const V3 & dir, double tEnter, double tExit, std::size_t pixel,
                const RenderEffects::State & effects, RayState & ray) const
   {

@@ -236,11 +236,16 @@ TEST(RendererEffects, DepthCueDarkensEachSampleByItsViewDepth)
   const double   step = 0.5, radius = block.geometry.radius, cue = 0.7;
   const double   alpha = Classification::OpacityForStep(0.2, step, 1.0);
   const double   colour[3] = { 0.8, 0.6, 0.4 };
-  auto           expected = [&](double strength, int ch) {
+  auto           expected = [&](double strength, int ch, double nearest = 0.0, double span = 0.0) {
+    if (span == 0.0)
+    {
+      nearest = radius;
+      span = 2.0 * radius;
+    }
     double sum = 0.0, T = 1.0;
     for (long k = long(std::ceil((2.0 * radius - 0.5 * kN) / step)); k * step <= 2.0 * radius + 0.5 * kN; ++k)
     {
-      const double z = (k * step - radius) / (2.0 * radius);
+      const double z = std::clamp((k * step - nearest) / span, 0.0, 1.0);
       sum += T * alpha * colour[ch] * (1.0 - strength * z);
       T *= 1.0 - alpha;
     }
@@ -261,6 +266,17 @@ TEST(RendererEffects, DepthCueDarkensEachSampleByItsViewDepth)
       EXPECT_EQ(plain[i + 3], cued[i + 3]); // opacity is the transfer function's
     }
   EXPECT_LT(cued[(std::size_t(12) * kImage + 12) * 4], plain[(std::size_t(12) * kImage + 12) * 4] - 0.05f);
+  // Cued depths given (the block's centre, a quarter of its side): z is 0 over its front quarter, rises through its
+  // middle half and is 1 over its back quarter.
+  RenderSettings own = s;
+  own.depthCentre = block.geometry.centre;
+  own.depthRadius = 0.25 * kN;
+  const auto onBlock = block.Render(own);
+  for (int ch = 0; ch < 3; ++ch)
+    EXPECT_NEAR(
+      onBlock[(std::size_t(12) * kImage + 12) * 4 + ch], expected(cue, ch, 2.0 * radius - 0.25 * kN, 0.5 * kN), 1e-6);
+  own.depthRadius = -1.0;
+  EXPECT_ONE_LINE_ERROR(block.Render(own));
   s.depthCue = 0.0;
   EXPECT_EQ(0, std::memcmp(plain.data(), block.Render(s).data(), plain.size() * sizeof(float)));
   s.depthCue = 1.5;
