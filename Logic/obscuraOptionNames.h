@@ -16,5 +16,13 @@ struct EnumNames<BlendMode>
   static constexpr EnumName<BlendMode> entries[] = { { BlendMode::Composite, "composite" },
                                                      { BlendMode::MaximumIntensity, "mip" } };
 };
+template <>
+struct EnumNames<kernels::AmbientMode>
+{
+  static constexpr EnumName<kernels::AmbientMode> entries[] = { { kernels::AmbientMode::Scale, "scale" },
+                                                                { kernels::AmbientMode::Additive, "additive" },
+                                                                { kernels::AmbientMode::Only, "only" },
+                                                                { kernels::AmbientMode::Obscurance, "obscurance" } };
+};
 } // namespace obscura
 #endif

@@ -4,6 +4,7 @@
 #include "obscuraBackground.h"
 #include "obscuraCudaDevice.h"
 #include "obscuraEnumNames.h"
+#include "obscuraOptionNames.h"
 #include "obscuraStageGraph.h"
 #include "obscuraVolumeRenderer.h"
 #include <glm/vec3.hpp>
@@ -60,13 +61,7 @@ struct Scene
     View
   };
   /// How the ambient volume lights the image (see ambientMode).
-  enum class AmbientMode
-  {
-    Scale,
-    Additive,
-    Only,
-    Obscurance
-  };
+  using AmbientMode = kernels::AmbientMode;
   enum class Projection
   {
     Parallel,
@@ -206,14 +201,6 @@ struct EnumNames<Scene::TurntableStart>
 {
   static constexpr EnumName<Scene::TurntableStart> entries[] = { { Scene::TurntableStart::Best, "best" },
                                                                  { Scene::TurntableStart::View, "view" } };
-};
-template <>
-struct EnumNames<Scene::AmbientMode>
-{
-  static constexpr EnumName<Scene::AmbientMode> entries[] = { { Scene::AmbientMode::Scale, "scale" },
-                                                              { Scene::AmbientMode::Additive, "additive" },
-                                                              { Scene::AmbientMode::Only, "only" },
-                                                              { Scene::AmbientMode::Obscurance, "obscurance" } };
 };
 template <>
 struct EnumNames<Scene::Projection>

@@ -263,23 +263,6 @@ SetEffects(const Scene & s, const SceneData & d, VolumeRenderer & renderer, Rend
     renderer.SetStippleVolume(in.normalizedImportance);
 }
 
-/** The renderer's ambient mode for the scene's (ambient lighting alone is the unshaded image's eq. 3.6). */
-RenderSettings::AmbientMode
-RendererAmbientMode(Scene::AmbientMode mode)
-{
-  switch (mode)
-  {
-    case Scene::AmbientMode::Additive:
-      return RenderSettings::AmbientMode::Additive;
-    case Scene::AmbientMode::Obscurance:
-      return RenderSettings::AmbientMode::Multiply;
-    case Scene::AmbientMode::Scale:
-    case Scene::AmbientMode::Only:
-      break;
-  }
-  return RenderSettings::AmbientMode::Scale;
-}
-
 /** The render settings of the scene; the effects' brightness chosen from the data is reported. */
 RenderSettings
 SceneRenderSettings(const Scene & s, const SceneData & d, const TransferFunction & tf, bool shade,
@@ -291,7 +274,7 @@ SceneRenderSettings(const Scene & s, const SceneData & d, const TransferFunction
   rs.sampleDistance = s.sampleDistance;
   rs.blend = s.blend;
   rs.shade = shade && s.ambientMode != Scene::AmbientMode::Only;
-  rs.ambientMode = RendererAmbientMode(s.ambientMode);
+  rs.ambientMode = s.ambientMode;
   rs.ambientWeight = s.ambientWeight;
   rs.ambientLow = s.ambientLow;
   rs.ambientHigh = s.ambientHigh;

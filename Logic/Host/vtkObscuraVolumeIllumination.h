@@ -72,7 +72,8 @@ public:
   SetSegmentColor(int label, double r, double g, double b);
 
   /** How the ambient volume enters: scale the ambient coefficient, additive (eq. 3.7), only the ambient term
-   * (unshaded, eq. 3.6), obscurance (eq. 5.5: the local lighting times A). */
+   * (unshaded, eq. 3.6), obscurance (eq. 5.5: the local lighting times A). The values of the one definition,
+   * obscura::kernels::AmbientMode (asserted in the .cxx), as plain constants for VTK's wrapping. */
   enum AmbientModes
   {
     AmbientScale = 0,

@@ -12,7 +12,7 @@ namespace
 /** RenderSettings as the kernel's sample loop reads them. */
 kernels::RenderParameters
 ParametersOf(const RenderSettings & s, const VolumeGeometry & g, double step, bool composite, bool shade,
-             int ambientMode)
+             kernels::AmbientMode ambientMode)
 {
   kernels::RenderParameters p;
   p.width = s.width;
@@ -143,12 +143,9 @@ VolumeRenderer::PrepareKernelJob(const RenderSettings & s, bool measures, Kernel
   CheckRenderInputs(s);
   const bool   composite = s.blend == BlendMode::Composite;
   const bool   cutaway = composite && s.focusContext == RenderSettings::FocusContext::Cutaway && m_FocusMask;
-  const bool   shade = composite && s.shade;
+  const bool   shade = composite && s.shade && s.ambientMode != RenderSettings::AmbientMode::Only;
   const double step = s.sampleDistance > 0.0 ? s.sampleDistance : 0.5 * m_Geometry.MinSpacing();
-  const int    ambientMode = !m_Ambient                                               ? 0
-                             : s.ambientMode == RenderSettings::AmbientMode::Additive ? 1
-                             : s.ambientMode == RenderSettings::AmbientMode::Multiply ? 2
-                                                                                      : 0;
+  const kernels::AmbientMode ambientMode = m_Ambient ? s.ambientMode : kernels::AmbientMode::Scale;
   job.parameters = ParametersOf(s, m_Geometry, step, composite, shade, ambientMode);
   AddKernelTables(step, composite, job);
   kernels::RenderParameters & p = job.parameters;

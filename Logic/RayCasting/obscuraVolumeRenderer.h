@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraVolumeRenderer_h
 #define obscuraVolumeRenderer_h
+#include "obscuraAmbientMode.h"
 #include "obscuraClassification.h"
 #include "obscuraCudaDevice.h"
 #include "obscuraEmptySpaceMap.h"
@@ -56,15 +57,9 @@ struct RenderSettings
   double     ambient = 0.1, diffuse = 0.7, specular = 0.2, specularPower = 10.0; ///< Slicer's defaults
   glm::dvec3 background{ 0.0 };
   double     earlyTermination = 0.01; ///< stop a ray once its transparency is below this (thesis: 0.99 opacity)
-  /** How an ambient volume A (ambient occlusion, obscurance) enters a shaded image. Scale: it scales the ambient
-   * coefficient, (k_a A + k_d N.L) C + k_s (N.H)^n. Additive (thesis eq. 3.7): (1 - w)(k_d N.L C + k_s (N.H)^n)
-   * + w k_i A C with w = ambientWeight and k_i = ambientIntensity. Unshaded images always use A k_i C (eq. 3.6). */
-  enum class AmbientMode
-  {
-    Scale,
-    Additive,
-    Multiply ///< thesis eq. 5.5: (k_d N.L C + k_s (N.H)^n) A, the local lighting darkened by the obscurance
-  };
+  /** How an ambient volume A (ambient occlusion, obscurance) enters the image (kernels::AmbientMode's equations);
+   * Only renders unshaded, whatever `shade` says. Unshaded images always use A k_i C (eq. 3.6). */
+  using AmbientMode = kernels::AmbientMode;
   AmbientMode ambientMode = AmbientMode::Scale;
   double      ambientWeight = 0.5;
   double      ambientIntensity = 1.0;

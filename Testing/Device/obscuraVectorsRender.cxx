@@ -130,7 +130,7 @@ MakeRenderVectors(VectorSources & sources, VectorWriter & out)
       3,
       false,
       "ambient",
-      [](RenderSettings & s) { s.ambientMode = RenderSettings::AmbientMode::Multiply; } },
+      [](RenderSettings & s) { s.ambientMode = RenderSettings::AmbientMode::Obscurance; } },
     { "stipple",
       0,
       true,
@@ -243,7 +243,7 @@ MakeRenderVectors(VectorSources & sources, VectorWriter & out)
         values["composite"] = std::to_string(p.composite);
         values["shade"] = std::to_string(p.shade);
         values["gradient_opacity"] = std::to_string(p.gradientOpacity);
-        values["ambient_mode"] = std::to_string(p.ambientMode);
+        values["ambient_mode"] = std::to_string(static_cast<int>(p.ambientMode));
         values["remap_ambient"] = std::to_string(p.remapAmbient);
         values["ambient_range"] = Exact(p.ambientLow) + "," + Exact(p.ambientHigh);
         values["lighting"] =

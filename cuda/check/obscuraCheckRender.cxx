@@ -125,7 +125,7 @@ struct RenderCase
     p.composite = cs.Integer("composite") != 0;
     p.shade = cs.Integer("shade") != 0;
     p.gradientOpacity = cs.Integer("gradient_opacity") != 0;
-    p.ambientMode = cs.Integer("ambient_mode");
+    p.ambientMode = static_cast<kernels::AmbientMode>(cs.Integer("ambient_mode"));
     p.remapAmbient = cs.Integer("remap_ambient") != 0;
     const std::vector<double> range = cs.Numbers("ambient_range"), light = cs.Numbers("lighting");
     p.ambientLow = range.at(0);

@@ -13,6 +13,7 @@
  * opacity modulation's expm1/log1p (CUDA's, not glibc's). The tables (per-step opacities, specular, empty space)
  * are computed on the host by the renderer and uploaded. */
 #include "obscuraKernelLaunch.h"
+#include "obscuraAmbientMode.h"
 #include "obscuraEmptySpaceMarch.h"
 #include "obscuraRayPrimitives.h"
 #include "obscuraTableIndex.h"
@@ -42,7 +43,7 @@ struct RenderParameters
   int              width = 1, height = 1;
   double           step = 1.0;
   bool             composite = true, shade = false, gradientOpacity = false;
-  int              ambientMode = 0; ///< with an ambient volume: 0 scale, 1 additive (eq. 3.7), 2 multiply (eq. 5.5)
+  AmbientMode      ambientMode = AmbientMode::Scale; ///< Scale without an ambient volume; Only comes unshaded
   bool             remapAmbient = false;
   double           ambientLow = 0.0, ambientHigh = 1.0;
   double           ambient = 0.1, diffuse = 0.7, ambientWeight = 0.5, ambientIntensity = 1.0;
@@ -225,10 +226,10 @@ struct RenderKernel
       const int    xi = static_cast<int>(x);
       const double spec = v.specular[xi] + (x - xi) * (v.specular[xi + 1] - v.specular[xi]);
       const V3     sp{ spec, spec, spec };
-      if (v.ambient && p.ambientMode == 1)
+      if (v.ambient && p.ambientMode == AmbientMode::Additive)
         c = Add(Scale(1.0 - p.ambientWeight, Add(Scale(p.diffuse * nl, c), sp)),
                 Scale(p.ambientWeight * p.ambientIntensity * ambientTerm, c));
-      else if (v.ambient && p.ambientMode == 2)
+      else if (v.ambient && p.ambientMode == AmbientMode::Obscurance)
       {
         const V3 lit = Add(Scale(p.diffuse * nl, c), sp);
         c = V3{ lit.x * ambientTerm, lit.y * ambientTerm, lit.z * ambientTerm };

@@ -242,7 +242,7 @@ TEST(HostViewAgreement, AmbientEffectsOnCTAVM)
   ExpectAmbientAgreement(pair,
                          "obscurance",
                          logic->GetObscurance(),
-                         RenderSettings::AmbientMode::Multiply,
+                         RenderSettings::AmbientMode::Obscurance,
                          vtkObscuraVolumeIllumination::AmbientObscurance,
                          0.1,
                          0.9);

@@ -86,7 +86,7 @@ TEST(RendererEffects, ObscuranceMultipliesTheLocalLighting)
   const auto blinnPhong = block.Render(s);
   auto       one = Constant(1.0f), half = Constant(0.5f);
   s.ambient = 0.3; // ignored by eq. 5.5
-  s.ambientMode = RenderSettings::AmbientMode::Multiply;
+  s.ambientMode = RenderSettings::AmbientMode::Obscurance;
   block.renderer.SetAmbientVolume(one);
   ExpectImagesNear(block.Render(s), blinnPhong, 1.0, 1e-6);
   block.renderer.SetAmbientVolume(half);
@@ -101,7 +101,7 @@ TEST(RendererEffects, LowHighRemapOfObscurance)
   // Sec. 5.5.1: below low -> 0 (black), above high -> 1, in between unchanged.
   LitBlock       block;
   RenderSettings s = Settings(true);
-  s.ambientMode = RenderSettings::AmbientMode::Multiply;
+  s.ambientMode = RenderSettings::AmbientMode::Obscurance;
   auto one = Constant(1.0f), o = Constant(0.3f);
   block.renderer.SetAmbientVolume(one);
   const auto unoccluded = block.Render(s);

@@ -542,11 +542,11 @@ TEST(VolumeRendererDevice, EmulatedKernelGivesTheCpuImageForEveryEffect)
     RenderSettings a = s;
     for (auto mode : { RenderSettings::AmbientMode::Scale,
                        RenderSettings::AmbientMode::Additive,
-                       RenderSettings::AmbientMode::Multiply })
+                       RenderSettings::AmbientMode::Obscurance })
     {
       a.ambientMode = mode;
-      a.ambientLow = mode == RenderSettings::AmbientMode::Multiply ? 0.2 : 0.0;
-      a.ambientHigh = mode == RenderSettings::AmbientMode::Multiply ? 0.7 : 1.0;
+      a.ambientLow = mode == RenderSettings::AmbientMode::Obscurance ? 0.2 : 0.0;
+      a.ambientHigh = mode == RenderSettings::AmbientMode::Obscurance ? 0.7 : 1.0;
       ExpectKernelMatchesCpu(r, perspective, a, false, "ambient modes");
     }
     a.shade = false;
