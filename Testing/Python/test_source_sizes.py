@@ -20,9 +20,6 @@ LEFT = {
     "Logic/Core/obscuraSeparableFilterPasses.h": (1, False),
     "Logic/ExplodedViews/obscuraExplodedViewLogic.cxx": (1, False),
     "Logic/ExplodedViews/obscuraSlabPartition.cxx": (2, False),
-    "Logic/Host/vtkObscuraLogic.cxx": (0, True),
-    "Logic/Host/vtkObscuraVolumeIllumination.cxx": (0, True),
-    "Logic/IO/obscuraVolumeIO.cxx": (0, True),
     "Logic/RayCasting/obscuraBinVisibilityRayCaster.cxx": (1, False),
     "Logic/RayCasting/obscuraVisibilityRayCaster.cxx": (1, False),
     "Logic/VisibilityChannel/obscuraVisibilityChannel.cxx": (1, False),
@@ -34,7 +31,6 @@ LEFT = {
     "Widgets/obscuraSessionReport.cxx": (1, False),
     "cuda/check/obscuraCheckRender.cxx": (1, False),
     "cuda/check/obscuraKernelCheck.cxx": (1, False),
-    "cuda/kernels/obscuraObscuranceKernel.h": (0, True),
 }
 
 
