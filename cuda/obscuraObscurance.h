@@ -5,6 +5,7 @@
  * \brief Plain-array entry point of the obscurance sweep (kernels/obscuraObscuranceKernel.h). */
 #include "obscuraKernelBackend.h"
 #include "obscuraObscuranceKernel.h"
+#include "obscuraObscuranceSaliencyKernel.h"
 
 namespace obscura::kernels
 {

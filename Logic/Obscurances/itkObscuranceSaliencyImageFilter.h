@@ -4,7 +4,7 @@
 #include "itkWholeImageFilter.h"
 #include "obscuraFilterDevice.h"
 #include "obscuraImageTypes.h"
-#include "obscuraObscuranceKernel.h"
+#include "obscuraObscuranceSaliencyKernel.h"
 #include <array>
 #include <type_traits>
 #include <vector>
