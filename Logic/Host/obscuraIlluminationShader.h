@@ -20,10 +20,10 @@ enum Texture
   TextureCount
 };
 inline constexpr const char * kSamplers[TextureCount] = { "obscura_ambient",
-                                               "obscura_opacity",
-                                               "obscura_offset",
-                                               "obscura_segmentColour",
-                                               "obscura_focus" };
+                                                          "obscura_opacity",
+                                                          "obscura_offset",
+                                                          "obscura_segmentColour",
+                                                          "obscura_focus" };
 
 /** The GLSL that goes where the mapper declares its opacity function, for the textures \a present. */
 std::string

@@ -26,6 +26,7 @@ using obscura::host::AppendRow;
 using obscura::host::ChannelSettings;
 using obscura::host::NewTable;
 using obscura::host::OptionOf;
+using obscura::host::RequireSphere;
 
 namespace
 {

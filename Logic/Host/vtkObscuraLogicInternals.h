@@ -10,6 +10,7 @@
 #include "obscuraEnumNames.h"
 #include "obscuraError.h"
 #include "obscuraImageTypes.h"
+#include "obscuraInputs.h"
 #include "obscuraTransferFunction.h"
 #include "obscuraViewpointSphere.h"
 #include "obscuraVisibilityChannelLogic.h"

@@ -29,8 +29,6 @@ LEFT = {
     "Widgets/obscuraModule.cxx": (1, False),
     "Widgets/obscuraPlot.cxx": (0, True),
     "Widgets/obscuraSessionReport.cxx": (1, False),
-    "cuda/check/obscuraCheckRender.cxx": (1, False),
-    "cuda/check/obscuraKernelCheck.cxx": (1, False),
 }
 
 

@@ -42,6 +42,24 @@ Copy(const std::vector<double> & from, double * to, std::size_t count, const std
   std::copy(from.begin(), from.end(), to);
 }
 
+/** A per-step table from its ten numbers in the vectors (the maker's order). */
+kernels::RenderTable
+TableAt(const double * r)
+{
+  kernels::RenderTable table;
+  table.minimum = r[0];
+  table.scale = r[1];
+  table.last = int(r[2]);
+  table.scalarMin = r[3];
+  table.scalarMax = r[4];
+  table.first = int(r[5]);
+  table.unitDistance = r[6];
+  table.gradientFirst = int(r[7]);
+  table.gradientCount = int(r[8]);
+  table.gradientMax = r[9];
+  return table;
+}
+
 /** The case's kernel inputs, owning what the RenderVolume points to. */
 struct RenderCase
 {
@@ -85,21 +103,7 @@ struct RenderCase
     const int                 tableCount = cs.Integer("tables");
     const std::vector<double> t = c.Doubles(kPrefix + "tables", 10 * std::size_t(tableCount));
     for (int k = 0; k < tableCount; ++k)
-    {
-      const double *       r = &t[10 * std::size_t(k)];
-      kernels::RenderTable table;
-      table.minimum = r[0];
-      table.scale = r[1];
-      table.last = int(r[2]);
-      table.scalarMin = r[3];
-      table.scalarMax = r[4];
-      table.first = int(r[5]);
-      table.unitDistance = r[6];
-      table.gradientFirst = int(r[7]);
-      table.gradientCount = int(r[8]);
-      table.gradientMax = r[9];
-      tables.push_back(table);
-    }
+      tables.push_back(TableAt(&t[10 * std::size_t(k)]));
     const int entries = cs.Integer("entries");
     if (cs.Integer("gradient_entries") != 0)
       throw std::runtime_error(name + ".case: gradient opacity tables are not in the vectors");
@@ -117,38 +121,8 @@ struct RenderCase
     v.grid.size[2] = g.extent.z;
     Copy(cs.Numbers("physical_to_index"), v.grid.physicalToIndex, 9, name + ".case: physical_to_index");
     Copy(cs.Numbers("origin"), v.grid.origin, 3, name + ".case: origin");
+    ReadParameters(name);
     kernels::RenderParameters & p = parameters;
-    const std::vector<double>   size = cs.Numbers("size");
-    p.width = int(size.at(0));
-    p.height = int(size.at(1));
-    p.step = cs.Number("step");
-    p.composite = cs.Integer("composite") != 0;
-    p.shade = cs.Integer("shade") != 0;
-    p.gradientOpacity = cs.Integer("gradient_opacity") != 0;
-    p.ambientMode = static_cast<kernels::AmbientMode>(cs.Integer("ambient_mode"));
-    p.remapAmbient = cs.Integer("remap_ambient") != 0;
-    const std::vector<double> range = cs.Numbers("ambient_range"), light = cs.Numbers("lighting");
-    p.ambientLow = range.at(0);
-    p.ambientHigh = range.at(1);
-    p.ambient = light.at(0);
-    p.diffuse = light.at(1);
-    p.ambientWeight = light.at(2);
-    p.ambientIntensity = light.at(3);
-    Copy(cs.Numbers("background"), p.background, 3, name + ".case: background");
-    p.earlyTermination = cs.Number("early_termination");
-    p.colorOffsetScale = cs.Number("color_offset_scale");
-    const std::vector<double> stipple = cs.Numbers("stipple");
-    p.stippleThreshold = stipple.at(0);
-    p.stippleDensity = stipple.at(1);
-    p.stippleSeed = std::stoull(cs.Get("stipple_seed"));
-    Copy(cs.Numbers("camera_position"), camera.position, 3, name + ".case: camera_position");
-    Copy(cs.Numbers("camera_forward"), camera.forward, 3, name + ".case: camera_forward");
-    Copy(cs.Numbers("camera_right"), camera.right, 3, name + ".case: camera_right");
-    Copy(cs.Numbers("camera_up"), camera.up, 3, name + ".case: camera_up");
-    const std::vector<double> half = cs.Numbers("camera_half");
-    camera.halfW = half.at(0);
-    camera.halfH = half.at(1);
-    camera.parallel = cs.Integer("camera_parallel") != 0;
 
     v.values = values.data();
     v.gradient = p.shade || p.gradientOpacity ? gradient.data() : nullptr;
@@ -181,6 +155,44 @@ struct RenderCase
       Copy(cs.Numbers("focus_box"), v.focusBox, 6, name + ".case: focus_box");
       p.cutaway = true;
     }
+  }
+
+  /** The sample loop's parameters and the camera, from the case file. */
+  void
+  ReadParameters(const std::string & name)
+  {
+    kernels::RenderParameters & p = parameters;
+    const std::vector<double>   size = cs.Numbers("size");
+    p.width = int(size.at(0));
+    p.height = int(size.at(1));
+    p.step = cs.Number("step");
+    p.composite = cs.Integer("composite") != 0;
+    p.shade = cs.Integer("shade") != 0;
+    p.gradientOpacity = cs.Integer("gradient_opacity") != 0;
+    p.ambientMode = static_cast<kernels::AmbientMode>(cs.Integer("ambient_mode"));
+    p.remapAmbient = cs.Integer("remap_ambient") != 0;
+    const std::vector<double> range = cs.Numbers("ambient_range"), light = cs.Numbers("lighting");
+    p.ambientLow = range.at(0);
+    p.ambientHigh = range.at(1);
+    p.ambient = light.at(0);
+    p.diffuse = light.at(1);
+    p.ambientWeight = light.at(2);
+    p.ambientIntensity = light.at(3);
+    Copy(cs.Numbers("background"), p.background, 3, name + ".case: background");
+    p.earlyTermination = cs.Number("early_termination");
+    p.colorOffsetScale = cs.Number("color_offset_scale");
+    const std::vector<double> stipple = cs.Numbers("stipple");
+    p.stippleThreshold = stipple.at(0);
+    p.stippleDensity = stipple.at(1);
+    p.stippleSeed = std::stoull(cs.Get("stipple_seed"));
+    Copy(cs.Numbers("camera_position"), camera.position, 3, name + ".case: camera_position");
+    Copy(cs.Numbers("camera_forward"), camera.forward, 3, name + ".case: camera_forward");
+    Copy(cs.Numbers("camera_right"), camera.right, 3, name + ".case: camera_right");
+    Copy(cs.Numbers("camera_up"), camera.up, 3, name + ".case: camera_up");
+    const std::vector<double> half = cs.Numbers("camera_half");
+    camera.halfW = half.at(0);
+    camera.halfH = half.at(1);
+    camera.parallel = cs.Integer("camera_parallel") != 0;
   }
 
   /** One frame: the image, the samples taken and, with the cutaway, the kernel's focus entry depths (the cut then

@@ -11,6 +11,8 @@
 #include "obscuraCudaDevice.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -39,16 +41,21 @@ Median(std::vector<double> v)
   std::sort(v.begin(), v.end());
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
-} // namespace
 
-int
-main(int argc, char ** argv)
+/** What the command line asks. */
+struct Options
 {
-  using namespace obscura::check;
-  CheckContext             context;
-  std::string              json;
-  std::vector<std::string> only;
-  bool                     list = false;
+  obscura::check::CheckContext context;
+  std::string                  json;
+  std::vector<std::string>     only; ///< the cases named (empty: every case)
+  bool                         list = false;
+};
+
+/** Reads the command line into \a o; 0, or exit status 2 after the message for a bad one. */
+int
+ParseArguments(int argc, char ** argv, Options & o)
+{
+  using obscura::check::Backend;
   for (int i = 1; i < argc; ++i)
   {
     const std::string a = argv[i];
@@ -61,7 +68,7 @@ main(int argc, char ** argv)
       return argv[++i];
     };
     if (a == "--vectors")
-      context.vectors = value();
+      o.context.vectors = value();
     else if (a == "--backend")
     {
       const std::string b = value();
@@ -70,30 +77,91 @@ main(int argc, char ** argv)
         std::cerr << "obscura-kernel-check: --backend: '" << b << "' is not emulated or device\n";
         return 2;
       }
-      context.backend = b == "device" ? Backend::Device : Backend::Emulated;
+      o.context.backend = b == "device" ? Backend::Device : Backend::Emulated;
     }
     else if (a == "--runs")
-      context.runs = std::max(1, std::atoi(value().c_str()));
+      o.context.runs = std::max(1, std::atoi(value().c_str()));
     else if (a == "--json")
-      json = value();
+      o.json = value();
     else if (a == "--list")
-      list = true;
+      o.list = true;
     else if (!a.empty() && a[0] == '-')
     {
       std::cerr << "obscura-kernel-check: unknown option " << a << "\n";
       return 2;
     }
     else
-      only.push_back(a);
+      o.only.push_back(a);
   }
-  const auto & checks = RegisteredChecks();
-  if (list)
+  return 0;
+}
+
+/** Runs one case; an exception is its failure. */
+obscura::check::CaseResult
+RunCase(obscura::check::CheckFunction function, const obscura::check::CheckContext & context)
+{
+  obscura::check::CaseResult r;
+  try
+  {
+    r = function(context);
+  }
+  catch (const std::exception & e)
+  {
+    r.pass = false;
+    r.detail = std::string("error: ") + e.what();
+  }
+  return r;
+}
+
+/** One case's line on the console and its object in the JSON \a out. */
+void
+ReportCase(const std::string & name, const obscura::check::CaseResult & r, bool firstCase, std::ostream & out)
+{
+  std::cout << (r.pass ? "PASS " : "FAIL ") << name << ": " << r.detail;
+  if (!r.kernelMs.empty())
+    std::cout << "; kernel " << Median(r.kernelMs) << " ms (median of " << r.kernelMs.size() << "), CPU path "
+              << r.cpuMs << " ms";
+  std::cout << "\n";
+  out << (firstCase ? "\n" : ",\n") << "    {\"name\": " << Quoted(name)
+      << ", \"pass\": " << (r.pass ? "true" : "false") << ", \"detail\": " << Quoted(r.detail)
+      << ", \"max_abs_error\": " << r.maxAbsError << ", \"bound\": " << r.bound
+      << ", \"kernel_ms_median\": " << Median(r.kernelMs) << ", \"kernel_ms\": [";
+  for (std::size_t k = 0; k < r.kernelMs.size(); ++k)
+    out << (k ? ", " : "") << r.kernelMs[k];
+  out << "], \"cpu_ms\": " << r.cpuMs;
+  for (const auto & [key, value] : r.extra)
+    out << ", " << Quoted(key) << ": " << value;
+  out << "}";
+}
+
+/** Writes \a text to \a path through a temporary file, so a reader never sees half a file; false on failure. */
+bool
+WriteWhole(const std::string & path, const std::string & text)
+{
+  const std::string partial = path + ".partial";
+  std::ofstream     file(partial);
+  file << text;
+  file.close();
+  return file && std::rename(partial.c_str(), path.c_str()) == 0;
+}
+} // namespace
+
+int
+main(int argc, char ** argv)
+{
+  using namespace obscura::check;
+  Options o;
+  if (const int status = ParseArguments(argc, argv, o); status != 0)
+    return status;
+  CheckContext & context = o.context;
+  const auto &   checks = RegisteredChecks();
+  if (o.list)
   {
     for (const auto & [name, f] : checks)
       std::cout << name << "\n";
     return 0;
   }
-  for (const std::string & name : only)
+  for (const std::string & name : o.only)
     if (std::none_of(checks.begin(), checks.end(), [&](const auto & c) { return c.first == name; }))
     {
       std::cerr << "obscura-kernel-check: no case '" << name << "' (--list shows them)\n";
@@ -130,48 +198,18 @@ main(int argc, char ** argv)
   bool allPass = true, firstCase = true;
   for (const auto & [name, function] : checks)
   {
-    if (!only.empty() && std::find(only.begin(), only.end(), name) == only.end())
+    if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), name) == o.only.end())
       continue;
-    CaseResult r;
-    try
-    {
-      r = function(context);
-    }
-    catch (const std::exception & e)
-    {
-      r.pass = false;
-      r.detail = std::string("error: ") + e.what();
-    }
+    const CaseResult r = RunCase(function, context);
     allPass = allPass && r.pass;
-    std::cout << (r.pass ? "PASS " : "FAIL ") << name << ": " << r.detail;
-    if (!r.kernelMs.empty())
-      std::cout << "; kernel " << Median(r.kernelMs) << " ms (median of " << r.kernelMs.size() << "), CPU path "
-                << r.cpuMs << " ms";
-    std::cout << "\n";
-    out << (firstCase ? "\n" : ",\n") << "    {\"name\": " << Quoted(name)
-        << ", \"pass\": " << (r.pass ? "true" : "false") << ", \"detail\": " << Quoted(r.detail)
-        << ", \"max_abs_error\": " << r.maxAbsError << ", \"bound\": " << r.bound
-        << ", \"kernel_ms_median\": " << Median(r.kernelMs) << ", \"kernel_ms\": [";
-    for (std::size_t k = 0; k < r.kernelMs.size(); ++k)
-      out << (k ? ", " : "") << r.kernelMs[k];
-    out << "], \"cpu_ms\": " << r.cpuMs;
-    for (const auto & [key, value] : r.extra)
-      out << ", " << Quoted(key) << ": " << value;
-    out << "}";
+    ReportCase(name, r, firstCase, out);
     firstCase = false;
   }
   out << "\n  ],\n  \"all_pass\": " << (allPass ? "true" : "false") << "\n}\n";
-  if (!json.empty())
+  if (!o.json.empty() && !WriteWhole(o.json, out.str()))
   {
-    const std::string partial = json + ".partial"; // a reader never sees half a file
-    std::ofstream     file(partial);
-    file << out.str();
-    file.close();
-    if (!file || std::rename(partial.c_str(), json.c_str()) != 0)
-    {
-      std::cerr << "obscura-kernel-check: " << json << ": cannot write\n";
-      return 1;
-    }
+    std::cerr << "obscura-kernel-check: " << o.json << ": cannot write\n";
+    return 1;
   }
   return allPass ? 0 : 1;
 }

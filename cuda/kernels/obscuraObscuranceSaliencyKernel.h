@@ -2,9 +2,8 @@
 #ifndef obscuraObscuranceSaliencyKernel_h
 #define obscuraObscuranceSaliencyKernel_h
 /** \file
- * \brief Obscurance saliency (thesis eq. 5.4): the raw gradient magnitude |grad O| per voxel by a regression over a box,
- * itk::ObscuranceSaliencyImageFilter's computation on every executor.
- * \sa itk::ObscuranceSaliencyImageFilter */
+ * \brief Obscurance saliency (thesis eq. 5.4): the raw gradient magnitude |grad O| per voxel by a regression over a
+ * box, itk::ObscuranceSaliencyImageFilter's computation on every executor. \sa itk::ObscuranceSaliencyImageFilter */
 #include "obscuraKernelLaunch.h"
 
 #include <cmath>
