@@ -69,12 +69,11 @@ ColorBar(const std::string & gradient, double lo, double hi)
     << "</span><span class=\"ramp\" style=\"background:" << gradient << "\"></span><span>" << hi << "</span></div>";
   return h.str();
 }
-} // namespace
 
+/** The page's head, style, and the study's summary: volume, atlas, transfer function, notes, time. */
 void
-WriteSessionReport(const Session & s, const SessionReport & report, const std::string & path)
+WriteSummary(std::ostream & h, const Session & s, const SessionReport & report)
 {
-  std::ostringstream h;
   h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Obscura: " << HtmlEscape(s.name)
     << "</title>\n<style>"
        "body{font-family:sans-serif;margin:2em;max-width:84em;color:#222}table{border-collapse:collapse}"
@@ -119,46 +118,45 @@ WriteSessionReport(const Session & s, const SessionReport & report, const std::s
     << " s; only what the renders and outputs below need "
        "(see <a href=\"#computed\">what was computed</a>).</p>\n";
   h.unsetf(std::ios::floatfield);
+}
 
-  auto figures = [&](const std::string & title, std::initializer_list<const char *> kinds, const std::string & intro) {
-    bool any = false;
-    for (const auto & f : report.figures)
-      any |= std::find_if(kinds.begin(), kinds.end(), [&](const char * k) { return f.kind == k; }) != kinds.end();
-    if (!any)
-      return;
-    h << "<h2>" << title << "</h2>\n<p class=\"cap\">" << intro << "</p>\n<div class=\"grid\">\n";
-    for (const auto & f : report.figures)
-    {
-      if (std::find_if(kinds.begin(), kinds.end(), [&](const char * k) { return f.kind == k; }) == kinds.end())
-        continue;
-      h << "<div class=\"fig" << (f.kind == "render" ? "" : " wide") << "\"><img src=\""
-        << HtmlEscape(PathRelativeTo(path, f.file)) << "\" alt=\"" << HtmlEscape(f.title) << "\"><div><b>"
-        << HtmlEscape(f.title) << "</b></div><div class=\"cap\">" << HtmlEscape(f.caption) << "</div>";
-      if (!f.coverageMap.empty())
-        h << "<div class=\"cov\"><img src=\"" << HtmlEscape(PathRelativeTo(path, f.coverageMap))
-          << "\" alt=\"coverage map of " << HtmlEscape(f.title) << "\"><span class=\"cap\">Coverage map: focus "
-          << "<span style=\"color:#0a0\">covered</span> or <span style=\"color:#d00\">hidden</span>, context "
-          << "kept (light grey) or thin (dark grey), fog blue.</span></div>";
-      if (!f.measures.empty())
-        h << "<div class=\"cap\">" << HtmlEscape(f.measures) << "</div>";
-      if (f.kind == "slices")
-        h << ColorBar(f.colorBar, f.minimum, f.maximum);
-      h << "</div>\n";
-    }
+/** The figures of \a kinds under \a title, if there are any. */
+void
+WriteFigures(std::ostream & h, const SessionReport & report, const std::string & path, const std::string & title,
+             std::initializer_list<const char *> kinds, const std::string & intro)
+{
+  bool any = false;
+  for (const auto & f : report.figures)
+    any |= std::find_if(kinds.begin(), kinds.end(), [&](const char * k) { return f.kind == k; }) != kinds.end();
+  if (!any)
+    return;
+  h << "<h2>" << title << "</h2>\n<p class=\"cap\">" << intro << "</p>\n<div class=\"grid\">\n";
+  for (const auto & f : report.figures)
+  {
+    if (std::find_if(kinds.begin(), kinds.end(), [&](const char * k) { return f.kind == k; }) == kinds.end())
+      continue;
+    h << "<div class=\"fig" << (f.kind == "render" ? "" : " wide") << "\"><img src=\""
+      << HtmlEscape(PathRelativeTo(path, f.file)) << "\" alt=\"" << HtmlEscape(f.title) << "\"><div><b>"
+      << HtmlEscape(f.title) << "</b></div><div class=\"cap\">" << HtmlEscape(f.caption) << "</div>";
+    if (!f.coverageMap.empty())
+      h << "<div class=\"cov\"><img src=\"" << HtmlEscape(PathRelativeTo(path, f.coverageMap))
+        << "\" alt=\"coverage map of " << HtmlEscape(f.title) << "\"><span class=\"cap\">Coverage map: focus "
+        << "<span style=\"color:#0a0\">covered</span> or <span style=\"color:#d00\">hidden</span>, context "
+        << "kept (light grey) or thin (dark grey), fog blue.</span></div>";
+    if (!f.measures.empty())
+      h << "<div class=\"cap\">" << HtmlEscape(f.measures) << "</div>";
+    if (f.kind == "slices")
+      h << ColorBar(f.colorBar, f.minimum, f.maximum);
     h << "</div>\n";
-  };
-  const auto & t = report.viewpoints;
-  figures("Renders",
-          { "render" },
-          (t.chosen >= 0 ? "Every effect from the best view (viewpoint " + std::to_string(t.chosen) + ", minimum VMI)"
-                         : std::string("Every effect from the session's camera")) +
-            (t.focusChosen >= 0
-               ? "; the focus renders from the focus' best view (viewpoint " + std::to_string(t.focusChosen) +
-                   ", minimum VMI over the focus segments' voxels, where they are most representative)."
-               : std::string(".")) +
-            " Renders are framed on the visible object, background excluded.");
-  // Turntables: each frame a PNG, stepped through by a slider (works without a plug-in, and headless); the GIF
-  // beside it is the same turn for slides.
+  }
+  h << "</div>\n";
+}
+
+/** Each turntable: its frames stepped through by a slider (works without a plug-in, and headless); the GIF beside
+ * it is the same turn for slides. */
+void
+WriteTurntables(std::ostream & h, const SessionReport & report, const std::string & path)
+{
   if (!report.turntables.empty())
   {
     h << "<h2>Turntables</h2>\n<p class=\"cap\">The object turned about its vertical axis from the renders' view; "
@@ -182,6 +180,12 @@ WriteSessionReport(const Session & s, const SessionReport & report, const std::s
     }
     h << "</div>\n";
   }
+}
+
+/** The viewpoint measures on the sphere, one figure per measure. */
+void
+WriteViewpointSpheres(std::ostream & h, const SessionReport::ViewpointTable & t)
+{
   if (!t.values.empty())
   {
     const ColorMap map = ColorMap::Load("viridis");
@@ -198,7 +202,12 @@ WriteSessionReport(const Session & s, const SessionReport & report, const std::s
     }
     h << "</div>\n";
   }
-  const SessionReport::Design & d = report.design;
+}
+
+/** The transfer-function design's plots, written beside the page. */
+void
+WriteDesign(std::ostream & h, const SessionReport::Design & d, const std::string & path)
+{
   if (!d.iteration.empty())
   {
     // Figs. 8.4 and 8.3: the objective per iteration, and the target, initial and final visibility distributions.
@@ -230,6 +239,12 @@ WriteSessionReport(const Session & s, const SessionReport & report, const std::s
          "alt=\"objective\"></div><div class=\"fig wide\"><img src=\"design-distributions.svg\" "
          "alt=\"distributions\"></div></div>\n";
   }
+}
+
+/** The result tables, each with a link to its file. */
+void
+WriteTables(std::ostream & h, const SessionReport & report, const std::string & path)
+{
   for (const auto & t : report.tables)
   {
     h << "<h2>" << HtmlEscape(t.title) << "</h2>\n<table><tr>";
@@ -246,12 +261,44 @@ WriteSessionReport(const Session & s, const SessionReport & report, const std::s
     h << "</table>\n<p class=\"cap\"><a href=\"" << HtmlEscape(PathRelativeTo(path, t.file)) << "\">"
       << HtmlEscape(PathRelativeTo(path, t.file)) << "</a></p>\n";
   }
-  figures("Computed volumes", { "slices", "rgbSlices" }, "Mid-slices: axial, coronal, sagittal (superior up).");
+}
+} // namespace
+
+void
+WriteSessionReport(const Session & s, const SessionReport & report, const std::string & path)
+{
+  std::ostringstream h;
+  WriteSummary(h, s, report);
+  const auto & t = report.viewpoints;
+  WriteFigures(h,
+               report,
+               path,
+               "Renders",
+               { "render" },
+               (t.chosen >= 0
+                  ? "Every effect from the best view (viewpoint " + std::to_string(t.chosen) + ", minimum VMI)"
+                  : std::string("Every effect from the session's camera")) +
+                 (t.focusChosen >= 0
+                    ? "; the focus renders from the focus' best view (viewpoint " + std::to_string(t.focusChosen) +
+                        ", minimum VMI over the focus segments' voxels, where they are most representative)."
+                    : std::string(".")) +
+                 " Renders are framed on the visible object, background excluded.");
+  WriteTurntables(h, report, path);
+  WriteViewpointSpheres(h, t);
+  WriteDesign(h, report.design, path);
+  WriteTables(h, report, path);
+  WriteFigures(h,
+               report,
+               path,
+               "Computed volumes",
+               { "slices", "rgbSlices" },
+               "Mid-slices: axial, coronal, sagittal (superior up).");
   h << "<div id=\"computed\"></div>\n";
   WriteRunTables(h, report.run, path);
   h << "</body></html>\n";
   WriteHtmlFile(path, h.str());
 }
+
 
 void
 WriteSessionReportJson(const Session & s, const SessionReport & report, const std::string & path)

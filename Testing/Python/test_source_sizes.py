@@ -28,7 +28,6 @@ LEFT = {
     "Widgets/CLI/ObscuraRender.cxx": (1, False),
     "Widgets/obscuraModule.cxx": (1, False),
     "Widgets/obscuraPlot.cxx": (0, True),
-    "Widgets/obscuraSessionReport.cxx": (1, False),
 }
 
 
