@@ -10,25 +10,19 @@
 
 namespace obscura
 {
-SlabGrid
-ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, int bins, double spacing,
-                  const LabelMapType * labels, const std::vector<unsigned short> & selection)
+namespace
 {
-  if (bins < 2 || bins > 255)
-    throw Error("slab partition", "bins must lie in [2, 255], not " + std::to_string(bins));
-  if (!(glm::length(axis) > 0.0))
-    throw Error("slab partition", "the axis is the zero vector");
-  if (!(spacing >= 0.0))
-    throw Error("slab partition", "the spacing must be non-negative");
-  const VolumeGeometry g = VolumeGeometry::FromImage(volume);
-  std::vector<bool>    selected(65536, selection.empty());
-  selected[0] = false;
-  for (unsigned short s : selection)
-    selected[s] = true;
-  const float *          values = volume->GetBufferPointer();
-  const unsigned short * label = labels ? labels->GetBufferPointer() : nullptr;
+/** The voxels ResampleAlongAxis counts (all, or the selected labels'): their index box and intensity range. */
+struct CountedRegion
+{
+  int    lo[3], hi[3];
+  double vmin, vmax;
+};
 
-  // The counted region: its index box and intensity range.
+CountedRegion
+CountedRegionOf(const VolumeGeometry & g, const float * values, const unsigned short * label,
+                const std::vector<bool> & selected)
+{
   int         lo[3] = { g.size[0], g.size[1], g.size[2] }, hi[3] = { -1, -1, -1 };
   double      vmin = std::numeric_limits<double>::infinity(), vmax = -vmin;
   std::size_t i = 0;
@@ -46,19 +40,15 @@ ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, int bins, 
           vmin = std::min(vmin, double(values[i]));
           vmax = std::max(vmax, double(values[i]));
         }
-  if (hi[0] < 0)
-    throw Error("slab partition", "the mask selects no voxel");
+  return { { lo[0], lo[1], lo[2] }, { hi[0], hi[1], hi[2] }, vmin, vmax };
+}
 
-  SlabGrid        grid;
-  const ViewFrame frame(axis);
-  grid.axis = frame.view;
-  grid.u = frame.u;
-  grid.w = frame.w;
-  grid.volumeCentre = g.centre;
-  grid.spacing = spacing > 0.0 ? spacing : g.MinSpacing();
-  grid.bins = bins;
-  grid.intensityMin = vmin;
-  grid.intensityMax = vmax;
+/** The grid's cells across and along the axis, covering the region's box; returns the region's centre. */
+glm::dvec3
+SizeGrid(const VolumeGeometry & g, const CountedRegion & r, SlabGrid & grid)
+{
+  const int(&lo)[3] = r.lo;
+  const int(&hi)[3] = r.hi;
   const glm::dvec3 regionCentre = g.IndexToPhysical(0.5 * glm::dvec3(lo[0] + hi[0], lo[1] + hi[1], lo[2] + hi[2]));
   double           extent[3] = { 0, 0, 0 };
   for (int c = 0; c < 8; ++c)
@@ -84,6 +74,17 @@ ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, int bins, 
   grid.firstOffset = glm::dot(regionCentre - g.centre, grid.axis) - 0.5 * (grid.slices - 1) * grid.spacing;
   grid.symbols.assign(std::size_t(grid.slices) * grid.PixelsPerSlice(), grid.Excluded());
 
+  return regionCentre;
+}
+
+/** Each grid point's symbol: its trilinear intensity binned over the region's range, Excluded() outside the box
+ * or the mask (nearest voxel's label). */
+void
+FillSymbols(const VolumeGeometry & g, const CountedRegion & r, const glm::dvec3 & regionCentre, const float * values,
+            const unsigned short * label, const std::vector<bool> & selected, SlabGrid & grid)
+{
+  const double      vmin = r.vmin, vmax = r.vmax;
+  const int         bins = grid.bins;
   const double      scale = vmax > vmin ? bins / (vmax - vmin) : 0.0;
   const std::size_t sy = std::size_t(g.size[0]), sz = sy * g.size[1];
   itk::MultiThreaderBase::New()->ParallelizeArray(
@@ -121,6 +122,43 @@ ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, int bins, 
       }
     },
     nullptr);
+}
+} // namespace
+
+SlabGrid
+ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, int bins, double spacing,
+                  const LabelMapType * labels, const std::vector<unsigned short> & selection)
+{
+  if (bins < 2 || bins > 255)
+    throw Error("slab partition", "bins must lie in [2, 255], not " + std::to_string(bins));
+  if (!(glm::length(axis) > 0.0))
+    throw Error("slab partition", "the axis is the zero vector");
+  if (!(spacing >= 0.0))
+    throw Error("slab partition", "the spacing must be non-negative");
+  const VolumeGeometry g = VolumeGeometry::FromImage(volume);
+  std::vector<bool>    selected(65536, selection.empty());
+  selected[0] = false;
+  for (unsigned short s : selection)
+    selected[s] = true;
+  const float *          values = volume->GetBufferPointer();
+  const unsigned short * label = labels ? labels->GetBufferPointer() : nullptr;
+
+  const CountedRegion region = CountedRegionOf(g, values, label, selected);
+  if (region.hi[0] < 0)
+    throw Error("slab partition", "the mask selects no voxel");
+
+  SlabGrid        grid;
+  const ViewFrame frame(axis);
+  grid.axis = frame.view;
+  grid.u = frame.u;
+  grid.w = frame.w;
+  grid.volumeCentre = g.centre;
+  grid.spacing = spacing > 0.0 ? spacing : g.MinSpacing();
+  grid.bins = bins;
+  grid.intensityMin = region.vmin;
+  grid.intensityMax = region.vmax;
+  const glm::dvec3 regionCentre = SizeGrid(g, region, grid);
+  FillSymbols(g, region, regionCentre, values, label, selected, grid);
   if (std::all_of(grid.symbols.begin(), grid.symbols.end(), [&](std::uint8_t s) { return s == grid.Excluded(); }))
     throw Error("slab partition", "the mask covers no point of the resampled grid");
   return grid;
@@ -402,18 +440,12 @@ private:
   std::size_t               m_P = 0;
   std::vector<std::uint8_t> m_Symbols; ///< units x kept pixels
 };
-} // namespace
-
-SlabPartition
-BottomUpGrouping(const SlabGrid & grid, int slabs, double threshold, bool crossingOnly)
+/** Units are the slices with counted pixels; an empty slice joins the unit before it (the first unit starts at 0).
+ * Returns the counted pixels. */
+std::uint64_t
+CountedUnits(const SlabGrid & grid, std::vector<int> & units, std::vector<int> & unitStart)
 {
-  if (slabs < 1)
-    throw Error("bottom-up grouping", "the slab count must be at least 1, not " + std::to_string(slabs));
-  if (grid.bins < 2 || grid.bins > 255 || grid.slices < 1)
-    throw Error("bottom-up grouping", "the slab grid is empty");
-  // Units are the slices with counted pixels; an empty slice joins the unit before it (the first unit starts at 0).
-  std::vector<int> units, unitStart;
-  std::uint64_t    counted = 0;
+  std::uint64_t counted = 0;
   for (int k = 0; k < grid.slices; ++k)
   {
     const std::uint8_t * s = grid.Slice(k);
@@ -424,38 +456,100 @@ BottomUpGrouping(const SlabGrid & grid, int slabs, double threshold, bool crossi
     unitStart.push_back(units.empty() ? 0 : k);
     units.push_back(k);
   }
+  return counted;
+}
+
+/** The slabs of the bottom-up grouping as a linked list of units, with the joint histogram and NMI of each slab and
+ * the slab after it. Only the joint histograms of adjacent slabs are kept. Merging A and B (P before, C after) needs
+ * J(P, A u B) = J(P, A) + J(P, B) and J(A u B, C) = J(A, C) + J(B, C); the slice pairs of J(P, B) and J(A, C) have
+ * just become neighbours and are counted now. Slabs only grow, so a slice pair becomes neighbours once: no pair is
+ * counted twice, and memory stays O(slabs N^2) instead of O(slices^2 N^2). */
+struct SlabChain
+{
+  std::vector<std::vector<std::uint64_t>> joint; ///< joint[a]: J(slab a, the slab after it)
+  std::vector<int>                        next, prev, last;
+  std::vector<double>                     nmi;
+
+  /** Every unit its own slab; adjacent slices: one pair each, the pairs in parallel. */
+  SlabChain(const PairCounter & counter, int m, int bins)
+    : joint(m)
+    , next(m)
+    , prev(m)
+    , last(m)
+    , nmi(m, 0.0)
+  {
+    const std::size_t cells = counter.Cells();
+    for (int a = 0; a < m; ++a)
+    {
+      next[a] = a + 1 < m ? a + 1 : -1;
+      prev[a] = a - 1;
+      last[a] = a + 1;
+    }
+    itk::MultiThreaderBase::New()->ParallelizeArray(
+      0,
+      std::max(0, m - 1),
+      [&](itk::SizeValueType a) {
+        std::vector<std::uint64_t> r;
+        joint[a].resize(cells);
+        counter.Sum(int(a), int(a) + 1, int(a) + 1, int(a) + 2, joint[a].data(), r, false);
+        nmi[a] = NormalizedMutualInformation(joint[a].data(), bins);
+      },
+      nullptr);
+  }
+
+  /** Merges slab \a pick with the slab after it. */
+  void
+  MergeWithNext(const PairCounter & counter, int pick, int bins, std::vector<std::uint64_t> & scratch,
+                std::vector<std::uint64_t> & rows)
+  {
+    const std::size_t cells = counter.Cells();
+    const int         b = next[pick], c = next[b], p = prev[pick];
+    if (p >= 0) // J(P, A u B) = J(P, A) + J(P, B)
+    {
+      counter.Sum(p, last[p], b, last[b], scratch.data(), rows);
+      for (std::size_t k = 0; k < cells; ++k)
+        joint[p][k] += scratch[k];
+      nmi[p] = NormalizedMutualInformation(joint[p].data(), bins);
+    }
+    if (c >= 0) // J(A u B, C) = J(A, C) + J(B, C)
+    {
+      counter.Sum(pick, last[pick], c, last[c], scratch.data(), rows);
+      for (std::size_t k = 0; k < cells; ++k)
+        joint[b][k] += scratch[k];
+      joint[pick].swap(joint[b]);
+      nmi[pick] = NormalizedMutualInformation(joint[pick].data(), bins);
+      prev[c] = pick;
+    }
+    else
+      nmi[pick] = 0.0;
+    std::vector<std::uint64_t>().swap(joint[b]);
+    next[pick] = c;
+    last[pick] = last[b];
+  }
+};
+} // namespace
+
+SlabPartition
+BottomUpGrouping(const SlabGrid & grid, int slabs, double threshold, bool crossingOnly)
+{
+  if (slabs < 1)
+    throw Error("bottom-up grouping", "the slab count must be at least 1, not " + std::to_string(slabs));
+  if (grid.bins < 2 || grid.bins > 255 || grid.slices < 1)
+    throw Error("bottom-up grouping", "the slab grid is empty");
+  std::vector<int>    units, unitStart;
+  const std::uint64_t counted = CountedUnits(grid, units, unitStart);
   if (units.empty())
     throw Error("bottom-up grouping", "no slice has a counted voxel");
-  // Only the joint histograms of adjacent slabs are kept. Merging A and B (P before, C after) needs J(P, A u B) =
-  // J(P, A) + J(P, B) and J(A u B, C) = J(A, C) + J(B, C); the slice pairs of J(P, B) and J(A, C) have just become
-  // neighbours and are counted now. Slabs only grow, so a slice pair becomes neighbours once: no pair is counted
-  // twice, and memory stays O(slabs N^2) instead of O(slices^2 N^2).
-  const PairCounter                       counter(grid, units);
-  const int                               m = static_cast<int>(units.size());
-  const std::size_t                       cells = counter.Cells();
-  std::vector<std::uint64_t>              rows, scratch(cells);
-  std::vector<std::vector<std::uint64_t>> joint(m); // joint[a]: J(slab a, the slab after it)
-  std::vector<int>                        next(m), prev(m), last(m);
-  std::vector<double>                     nmi(m, 0.0);
-  for (int a = 0; a < m; ++a)
-  {
-    next[a] = a + 1 < m ? a + 1 : -1;
-    prev[a] = a - 1;
-    last[a] = a + 1;
-  }
-  // Adjacent slices: one pair each, the pairs in parallel.
-  itk::MultiThreaderBase::New()->ParallelizeArray(
-    0,
-    std::max(0, m - 1),
-    [&](itk::SizeValueType a) {
-      std::vector<std::uint64_t> r;
-      joint[a].resize(cells);
-      counter.Sum(int(a), int(a) + 1, int(a) + 1, int(a) + 2, joint[a].data(), r, false);
-      nmi[a] = NormalizedMutualInformation(joint[a].data(), grid.bins);
-    },
-    nullptr);
-  std::size_t peakBytes = 0;
-  int         alive = m;
+  // The slabs merged pairwise (SlabChain), the gaps first, then the most similar neighbours.
+  const PairCounter           counter(grid, units);
+  const int                   m = static_cast<int>(units.size());
+  const std::size_t           cells = counter.Cells();
+  std::vector<std::uint64_t>  rows, scratch(cells);
+  SlabChain                   chain(counter, m, grid.bins);
+  const std::vector<int> &    next = chain.next;
+  const std::vector<double> & nmi = chain.nmi;
+  std::size_t                 peakBytes = 0;
+  int                         alive = m;
   // A boundary lies at the start of a slab's first unit; it is in a gap when the slice before that unit is empty.
   auto gapBefore = [&](int a) { return crossingOnly && a > 0 && units[a] - units[a - 1] > 1; };
   int  gaps = 0;
@@ -477,28 +571,7 @@ BottomUpGrouping(const SlabGrid & grid, int slabs, double threshold, bool crossi
       if (pick < 0 || !(nmi[pick] > threshold))
         break;
     }
-    const int b = next[pick], c = next[b], p = prev[pick];
-    if (p >= 0) // J(P, A u B) = J(P, A) + J(P, B)
-    {
-      counter.Sum(p, last[p], b, last[b], scratch.data(), rows);
-      for (std::size_t k = 0; k < cells; ++k)
-        joint[p][k] += scratch[k];
-      nmi[p] = NormalizedMutualInformation(joint[p].data(), grid.bins);
-    }
-    if (c >= 0) // J(A u B, C) = J(A, C) + J(B, C)
-    {
-      counter.Sum(pick, last[pick], c, last[c], scratch.data(), rows);
-      for (std::size_t k = 0; k < cells; ++k)
-        joint[b][k] += scratch[k];
-      joint[pick].swap(joint[b]);
-      nmi[pick] = NormalizedMutualInformation(joint[pick].data(), grid.bins);
-      prev[c] = pick;
-    }
-    else
-      nmi[pick] = 0.0;
-    std::vector<std::uint64_t>().swap(joint[b]);
-    next[pick] = c;
-    last[pick] = last[b];
+    chain.MergeWithNext(counter, pick, grid.bins, scratch, rows);
     --alive;
     peakBytes = std::max(peakBytes, rows.capacity() * sizeof(std::uint64_t));
   }

@@ -19,7 +19,6 @@ CODE = re.compile(r"\.(h|hxx|cxx|cu|cuh)$")
 LEFT = {
     "Logic/Core/obscuraSeparableFilterPasses.h": (1, False),
     "Logic/ExplodedViews/obscuraExplodedViewLogic.cxx": (1, False),
-    "Logic/ExplodedViews/obscuraSlabPartition.cxx": (2, False),
     "Logic/RayCasting/obscuraBinVisibilityRayCaster.cxx": (1, False),
     "Logic/RayCasting/obscuraVisibilityRayCaster.cxx": (1, False),
     "Logic/VisibilityChannel/obscuraVisibilityChannel.cxx": (1, False),
