@@ -396,8 +396,11 @@ RenderExplodedFocus(const VolumeType * volume, const LabelMapType * labels,
   return out;
 }
 
-NamedResults
-RunExplodedView(const ExplodedViewJob & job, const StageProgress & progress)
+namespace
+{
+/** obscura::Error naming the parameter for a job that cannot run. */
+void
+CheckExplodedViewJob(const ExplodedViewJob & job)
 {
   if (job.slabs < 1)
     throw Error("slabs", "must be at least 1, not " + std::to_string(job.slabs));
@@ -416,6 +419,101 @@ RunExplodedView(const ExplodedViewJob & job, const StageProgress & progress)
                 "must lie in (0, 1] (or 0: chosen automatically), not " + FormatNumber(job.contextOpacity));
   if (!job.coverageMap.empty() && (job.mask.empty() || job.render.empty()))
     throw Error("coverageMap", "needs a mask and a render (it maps the focus render's measures)");
+}
+
+/** The slab table, the cutting planes and the viewpoints' entropy rates, each where the job asks for it. */
+void
+WriteExplodedViewTables(const ExplodedViewJob & job, const ExplodedView & view, const ViewpointSphere & sphere,
+                        const glm::dvec3 & axis, const VolumeGeometry & g)
+{
+  const EntropyRateEstimator::SphereRates & rates = view.rates;
+  const SlabTable &                         table = view.table;
+  if (!job.slabTable.empty())
+    WriteTextAtomically(job.slabTable, [&](std::ostream & out) {
+      out << "slab,strategy,axis_x,axis_y,axis_z,start_mm,end_mm,thickness_mm,first_slice,slices,voxels,"
+             "translation_mm,score_before\n";
+      for (int i = 0; i < table.Slabs(); ++i)
+      {
+        out << i << ',' << SlabStrategyName(table.strategy) << ',' << axis.x << ',' << axis.y << ',' << axis.z << ','
+            << table.start[i] << ',' << table.end[i] << ',' << table.end[i] - table.start[i] << ','
+            << table.firstSlice[i] << ',' << table.sliceCount[i] << ',' << table.voxels[i] << ','
+            << table.translation[i] << ',';
+        if (i > 0)
+          out << table.boundaryScore[i - 1];
+        out << '\n';
+      }
+    });
+  if (!job.planes.empty())
+    WritePolyDataAtomically(CuttingPlanesToPolyData(table, 2.0 * g.radius), job.planes);
+  if (!job.viewpointTable.empty())
+    WriteTextAtomically(job.viewpointTable, [&](std::ostream & out) {
+      // Antipodes sample the same points in reverse order and have the same rate: only one of each pair is cast.
+      out << "index,x,y,z,entropy_rate,cast\n";
+      for (int v = 0; v < sphere.Size(); ++v)
+      {
+        const glm::dvec3 & d = sphere.Direction(v);
+        out << v << ',' << d.x << ',' << d.y << ',' << d.z << ',' << rates.rate[v] << ','
+            << (sphere.Antipode(v) > v ? 1 : 0) << '\n';
+      }
+    });
+  if (!job.viewpointSphere.empty())
+    WritePolyDataAtomically(ViewpointSphereToPolyData(sphere, { { "EntropyRate", rates.rate } }, g.radius, g.centre),
+                            job.viewpointSphere);
+}
+
+/** The exploded view without a mask: the whole object, its slabs moved; the measures the session's other renders
+ * report. */
+NamedResults
+RenderExplodedObject(const ExplodedViewJob & job, const VolumeType::Pointer & volume, const glm::dvec3 & axis,
+                     const SlabTable & table, const VolumeGeometry & g)
+{
+  NamedResults                    measures;
+  const TransferFunction          tf = LoadTransferFunction(job.transferFunction);
+  const Classification            cls = ClassifyVolume(tf, volume, job.transferFunction, job.volume);
+  const std::vector<std::uint8_t> object = DetectBackground(volume).object;
+  VolumeRenderer                  renderer;
+  renderer.SetVolume(volume);
+  renderer.SetClassification(cls);
+  renderer.SetExplosion(axis, table.Planes(), table.translation);
+  renderer.SetObjectMask(&object);
+  // Framed on what can be seen of the object wherever the slabs move it (the whole volume when nothing is), seen
+  // from the side and a little above, as the focus render, so the gaps and the upper cut faces show.
+  std::vector<std::uint8_t> shown = VisibleVoxels(volume, cls);
+  for (std::size_t i = 0; i < shown.size(); ++i)
+    shown[i] = shown[i] && object[i];
+  PhysicalBox box = MaskBounds(g, shown);
+  if (box.Empty())
+    box = VolumeBounds(g);
+  RenderSettings settings;
+  settings.width = job.width;
+  settings.height = job.height;
+  settings.shade = false;
+  settings.background = job.background;
+  // The moved slabs' box, seen obliquely, is looser than what they draw: tightened on a preview, as scenes do.
+  const Camera camera =
+    TightenedOnDrawing(renderer,
+                       FramingCamera(g,
+                                     ExplodedBounds(box, table),
+                                     ExplodedViewDirection(axis, glm::dvec3(0.0), kExplodedElevation),
+                                     true,
+                                     double(job.width) / job.height),
+                       settings);
+  FocusMeasures            m;
+  const std::vector<float> image = renderer.Render(camera, settings, &m);
+  WriteRenderedImage(image, job.width, job.height, job.render);
+  // What the session's other renders report: fog outside the object, its span and its own luminance.
+  if (m.HasOutside())
+    measures.emplace_back("fogLevel", FormatNumber(m.fogLevel));
+  const NamedResults picture = PictureMeasures(image, job.width, job.height, &m, job.background);
+  measures.insert(measures.end(), picture.begin(), picture.end());
+  return measures;
+}
+} // namespace
+
+NamedResults
+RunExplodedView(const ExplodedViewJob & job, const StageProgress & progress)
+{
+  CheckExplodedViewJob(job);
   OutputGuard              guard;
   std::vector<std::string> inputs{ job.volume };
   if (!job.mask.empty())
@@ -453,37 +551,7 @@ RunExplodedView(const ExplodedViewJob & job, const StageProgress & progress)
   const VolumeGeometry                      g = VolumeGeometry::FromImage(volume.GetPointer());
 
   stage("write outputs", 0.8);
-  if (!job.slabTable.empty())
-    WriteTextAtomically(job.slabTable, [&](std::ostream & out) {
-      out << "slab,strategy,axis_x,axis_y,axis_z,start_mm,end_mm,thickness_mm,first_slice,slices,voxels,"
-             "translation_mm,score_before\n";
-      for (int i = 0; i < table.Slabs(); ++i)
-      {
-        out << i << ',' << SlabStrategyName(table.strategy) << ',' << axis.x << ',' << axis.y << ',' << axis.z << ','
-            << table.start[i] << ',' << table.end[i] << ',' << table.end[i] - table.start[i] << ','
-            << table.firstSlice[i] << ',' << table.sliceCount[i] << ',' << table.voxels[i] << ','
-            << table.translation[i] << ',';
-        if (i > 0)
-          out << table.boundaryScore[i - 1];
-        out << '\n';
-      }
-    });
-  if (!job.planes.empty())
-    WritePolyDataAtomically(CuttingPlanesToPolyData(table, 2.0 * g.radius), job.planes);
-  if (!job.viewpointTable.empty())
-    WriteTextAtomically(job.viewpointTable, [&](std::ostream & out) {
-      // Antipodes sample the same points in reverse order and have the same rate: only one of each pair is cast.
-      out << "index,x,y,z,entropy_rate,cast\n";
-      for (int v = 0; v < sphere.Size(); ++v)
-      {
-        const glm::dvec3 & d = sphere.Direction(v);
-        out << v << ',' << d.x << ',' << d.y << ',' << d.z << ',' << rates.rate[v] << ','
-            << (sphere.Antipode(v) > v ? 1 : 0) << '\n';
-      }
-    });
-  if (!job.viewpointSphere.empty())
-    WritePolyDataAtomically(ViewpointSphereToPolyData(sphere, { { "EntropyRate", rates.rate } }, g.radius, g.centre),
-                            job.viewpointSphere);
+  WriteExplodedViewTables(job, view, sphere, axis, g);
   NamedResults measures;
   if (!job.render.empty() && labels)
   {
@@ -511,44 +579,7 @@ RunExplodedView(const ExplodedViewJob & job, const StageProgress & progress)
   else if (!job.render.empty())
   {
     stage("render", 0.9);
-    const TransferFunction          tf = LoadTransferFunction(job.transferFunction);
-    const Classification            cls = ClassifyVolume(tf, volume, job.transferFunction, job.volume);
-    const std::vector<std::uint8_t> object = DetectBackground(volume).object;
-    VolumeRenderer                  renderer;
-    renderer.SetVolume(volume);
-    renderer.SetClassification(cls);
-    renderer.SetExplosion(axis, table.Planes(), table.translation);
-    renderer.SetObjectMask(&object);
-    // Framed on what can be seen of the object wherever the slabs move it (the whole volume when nothing is), seen
-    // from the side and a little above, as the focus render, so the gaps and the upper cut faces show.
-    std::vector<std::uint8_t> shown = VisibleVoxels(volume, cls);
-    for (std::size_t i = 0; i < shown.size(); ++i)
-      shown[i] = shown[i] && object[i];
-    PhysicalBox box = MaskBounds(g, shown);
-    if (box.Empty())
-      box = VolumeBounds(g);
-    RenderSettings settings;
-    settings.width = job.width;
-    settings.height = job.height;
-    settings.shade = false;
-    settings.background = job.background;
-    // The moved slabs' box, seen obliquely, is looser than what they draw: tightened on a preview, as scenes do.
-    const Camera camera =
-      TightenedOnDrawing(renderer,
-                         FramingCamera(g,
-                                       ExplodedBounds(box, table),
-                                       ExplodedViewDirection(axis, glm::dvec3(0.0), kExplodedElevation),
-                                       true,
-                                       double(job.width) / job.height),
-                         settings);
-    FocusMeasures            m;
-    const std::vector<float> image = renderer.Render(camera, settings, &m);
-    WriteRenderedImage(image, job.width, job.height, job.render);
-    // What the session's other renders report: fog outside the object, its span and its own luminance.
-    if (m.HasOutside())
-      measures.emplace_back("fogLevel", FormatNumber(m.fogLevel));
-    const NamedResults picture = PictureMeasures(image, job.width, job.height, &m, job.background);
-    measures.insert(measures.end(), picture.begin(), picture.end());
+    measures = RenderExplodedObject(job, volume, axis, table, g);
   }
   guard.Commit();
   NamedResults results{ { "axis", FormatNumber(axis.x) + "," + FormatNumber(axis.y) + "," + FormatNumber(axis.z) },

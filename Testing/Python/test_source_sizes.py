@@ -18,7 +18,6 @@ CODE = re.compile(r"\.(h|hxx|cxx|cu|cuh)$")
 # file -> (functions over MAX_FUNCTION_LINES, whether the file is over MAX_FILE_LINES): what is left to split.
 LEFT = {
     "Logic/Core/obscuraSeparableFilterPasses.h": (1, False),
-    "Logic/ExplodedViews/obscuraExplodedViewLogic.cxx": (1, False),
     "Logic/RayCasting/obscuraBinVisibilityRayCaster.cxx": (1, False),
     "Logic/RayCasting/obscuraVisibilityRayCaster.cxx": (1, False),
     "Logic/VisibilityChannel/obscuraVisibilityChannel.cxx": (1, False),
