@@ -169,7 +169,7 @@ MaybeWrite(const std::string & name, const std::vector<float> & obscuraRgba, con
 /** An ambient effect on both renderers: returns after asserting the agreement and the contrast. */
 void
 ExpectAmbientAgreement(Pair & pair, const std::string & name, vtkImageData * ambientImage,
-                       RenderSettings::AmbientMode mode, int hostMode, double low, double high)
+                       RenderSettings::AmbientMode mode, double low, double high)
 {
   const VolumeType::Pointer ambient = FromVTKImage(ambientImage, name);
   pair.settings.ambientMode = RenderSettings::AmbientMode::Scale;
@@ -183,7 +183,7 @@ ExpectAmbientAgreement(Pair & pair, const std::string & name, vtkImageData * amb
   pair.settings.ambientLow = low;
   pair.settings.ambientHigh = high;
   ASSERT_TRUE(pair.illumination->SetAmbientVolume(ambientImage));
-  pair.illumination->SetAmbientMode(hostMode);
+  pair.illumination->SetAmbientMode(static_cast<int>(mode)); // the property holds the one enum's values
   pair.illumination->SetAmbientLow(low);
   pair.illumination->SetAmbientHigh(high);
   const auto obscuraOn = pair.Obscura();
@@ -220,32 +220,14 @@ TEST(HostViewAgreement, AmbientEffectsOnCTAVM)
   ASSERT_NE(vomi, nullptr) << logic->GetLastErrorMessage();
   // VOMI AO as the thesis adds it (eq. 3.7), volumetric AO scaling the ambient coefficient, obscurance darkening
   // the local lighting (eq. 5.5) after the low/high remap: each of the renderer's shaded modes once.
-  ExpectAmbientAgreement(pair,
-                         "vomi-ao",
-                         vomi,
-                         RenderSettings::AmbientMode::Additive,
-                         vtkObscuraVolumeIllumination::AmbientAdditive,
-                         0.0,
-                         1.0);
+  ExpectAmbientAgreement(pair, "vomi-ao", vomi, RenderSettings::AmbientMode::Additive, 0.0, 1.0);
   logic->SetVolumetricAORadiusMm(pair.defaults.volumetricAORadiusMm);
   vtkImageData * vao = logic->ComputeVolumetricAmbientOcclusion();
   ASSERT_NE(vao, nullptr) << logic->GetLastErrorMessage();
-  ExpectAmbientAgreement(pair,
-                         "volumetric-ao",
-                         vao,
-                         RenderSettings::AmbientMode::Scale,
-                         vtkObscuraVolumeIllumination::AmbientScale,
-                         0.0,
-                         1.0);
+  ExpectAmbientAgreement(pair, "volumetric-ao", vao, RenderSettings::AmbientMode::Scale, 0.0, 1.0);
   logic->SetObscuranceMaximumDistance(pair.defaults.obscuranceDmaxMm);
   ASSERT_TRUE(logic->ComputeObscurances()) << logic->GetLastErrorMessage();
-  ExpectAmbientAgreement(pair,
-                         "obscurance",
-                         logic->GetObscurance(),
-                         RenderSettings::AmbientMode::Obscurance,
-                         vtkObscuraVolumeIllumination::AmbientObscurance,
-                         0.1,
-                         0.9);
+  ExpectAmbientAgreement(pair, "obscurance", logic->GetObscurance(), RenderSettings::AmbientMode::Obscurance, 0.1, 0.9);
 }
 
 namespace

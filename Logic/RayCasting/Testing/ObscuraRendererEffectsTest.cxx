@@ -96,6 +96,23 @@ TEST(RendererEffects, ObscuranceMultipliesTheLocalLighting)
   EXPECT_GT(centre[0], 0.1f); // the block is actually seen
 }
 
+TEST(RendererEffects, AmbientOnlyIsTheUnshadedAmbientImage)
+{
+  // Eq. 3.6: the ambient term alone, k_i A C, whatever `shade` says: the unshaded image scaled by k_i A.
+  LitBlock       block;
+  auto           half = Constant(0.5f);
+  RenderSettings unshaded = Settings(false);
+  unshaded.ambientIntensity = 0.8;
+  block.renderer.SetAmbientVolume(half);
+  const auto     expected = block.Render(unshaded);
+  RenderSettings only = Settings(true);
+  only.ambientIntensity = 0.8;
+  only.ambientMode = RenderSettings::AmbientMode::Only;
+  ExpectImagesNear(block.Render(only), expected, 1.0, 0.0);
+  block.renderer.SetAmbientVolume(nullptr);
+  ExpectImagesNear(expected, block.Render(Settings(false)), 0.4, 1e-6);
+}
+
 TEST(RendererEffects, LowHighRemapOfObscurance)
 {
   // Sec. 5.5.1: below low -> 0 (black), above high -> 1, in between unchanged.
