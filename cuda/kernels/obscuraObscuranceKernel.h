@@ -14,9 +14,10 @@
  * still-unoccluded voxels is its `Stack`: a fixed ring in a GPU thread's local memory (ObscuranceDeviceStack),
  * per-worker arrays as long as a line on the CPU (ObscuranceLineStack). */
 #include "obscuraKernelLaunch.h"
-#include "obscuraObscuranceStack.h"
 #include "obscuraTableIndex.h"
 #include "obscuraVoxelLineSet.h"
+// The lines before the stack, as declared before the split: GCC's code for the CPU path follows declaration order.
+#include "obscuraObscuranceStack.h"
 
 #include <cmath>
 #include <cstdint>
