@@ -18,20 +18,11 @@ CODE = re.compile(r"\.(h|hxx|cxx|cu|cuh)$")
 # file -> (functions over MAX_FUNCTION_LINES, whether the file is over MAX_FILE_LINES): what is left to split.
 LEFT = {
     "Logic/Core/obscuraSeparableFilterPasses.h": (1, False),
-    "Logic/ExplodedViews/obscuraExplodedViewLogic.cxx": (1, False),
-    "Logic/ExplodedViews/obscuraSlabPartition.cxx": (2, False),
-    "Logic/Host/vtkObscuraLogic.cxx": (0, True),
-    "Logic/Host/vtkObscuraVolumeIllumination.cxx": (0, True),
-    "Logic/IO/obscuraVolumeIO.cxx": (0, True),
     "Logic/RayCasting/obscuraBinVisibilityRayCaster.cxx": (1, False),
     "Logic/RayCasting/obscuraVisibilityRayCaster.cxx": (1, False),
     "Logic/VisibilityChannel/obscuraVisibilityChannel.cxx": (1, False),
     "Logic/VisibilityChannel/obscuraVisibilityChannelLogic.cxx": (1, False),
     "Logic/VolumetricAO/itkVolumetricAmbientOcclusionImageFilter.hxx": (1, False),
-    "Widgets/obscuraSessionReport.cxx": (1, False),
-    "cuda/check/obscuraCheckRender.cxx": (1, False),
-    "cuda/check/obscuraKernelCheck.cxx": (1, False),
-    "cuda/kernels/obscuraObscuranceKernel.h": (0, True),
 }
 
 

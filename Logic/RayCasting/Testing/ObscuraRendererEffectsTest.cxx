@@ -86,7 +86,7 @@ TEST(RendererEffects, ObscuranceMultipliesTheLocalLighting)
   const auto blinnPhong = block.Render(s);
   auto       one = Constant(1.0f), half = Constant(0.5f);
   s.ambient = 0.3; // ignored by eq. 5.5
-  s.ambientMode = RenderSettings::AmbientMode::Multiply;
+  s.ambientMode = RenderSettings::AmbientMode::Obscurance;
   block.renderer.SetAmbientVolume(one);
   ExpectImagesNear(block.Render(s), blinnPhong, 1.0, 1e-6);
   block.renderer.SetAmbientVolume(half);
@@ -96,12 +96,29 @@ TEST(RendererEffects, ObscuranceMultipliesTheLocalLighting)
   EXPECT_GT(centre[0], 0.1f); // the block is actually seen
 }
 
+TEST(RendererEffects, AmbientOnlyIsTheUnshadedAmbientImage)
+{
+  // Eq. 3.6: the ambient term alone, k_i A C, whatever `shade` says: the unshaded image scaled by k_i A.
+  LitBlock       block;
+  auto           half = Constant(0.5f);
+  RenderSettings unshaded = Settings(false);
+  unshaded.ambientIntensity = 0.8;
+  block.renderer.SetAmbientVolume(half);
+  const auto     expected = block.Render(unshaded);
+  RenderSettings only = Settings(true);
+  only.ambientIntensity = 0.8;
+  only.ambientMode = RenderSettings::AmbientMode::Only;
+  ExpectImagesNear(block.Render(only), expected, 1.0, 0.0);
+  block.renderer.SetAmbientVolume(nullptr);
+  ExpectImagesNear(expected, block.Render(Settings(false)), 0.4, 1e-6);
+}
+
 TEST(RendererEffects, LowHighRemapOfObscurance)
 {
   // Sec. 5.5.1: below low -> 0 (black), above high -> 1, in between unchanged.
   LitBlock       block;
   RenderSettings s = Settings(true);
-  s.ambientMode = RenderSettings::AmbientMode::Multiply;
+  s.ambientMode = RenderSettings::AmbientMode::Obscurance;
   auto one = Constant(1.0f), o = Constant(0.3f);
   block.renderer.SetAmbientVolume(one);
   const auto unoccluded = block.Render(s);
