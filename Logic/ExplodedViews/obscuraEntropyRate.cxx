@@ -3,7 +3,7 @@
 #include "obscuraEntropyRateCounts.h"
 #include "obscuraError.h"
 #include "obscuraFilterDevice.h"
-#include "itkMultiThreaderBase.h"
+#include "obscuraThreaderExecutor.h"
 #include <glm/geometric.hpp>
 #include <algorithm>
 #include <cmath>
@@ -184,64 +184,25 @@ EntropyRateEstimator::Count(const glm::dvec3 & direction, std::size_t * sampleCo
     throw Error("entropy rate", "no volume set");
   if (!(glm::length(direction) > 0.0))
     throw Error("entropy rate", "the direction is the zero vector");
-  const VolumeGeometry &           g = m_Geometry;
-  const EntropyRateParameters &    p = m_Parameters;
-  BlockEntropyCounter              counter(p.bins, p.blockLength);
-  const kernels::EntropyRateProbe  probe = KernelProbe();
-  const kernels::EntropyRateBundle bundle = KernelBundle(direction);
-  const glm::dvec3                 frameU(bundle.u[0], bundle.u[1], bundle.u[2]);
-  const glm::dvec3                 frameW(bundle.w[0], bundle.w[1], bundle.w[2]);
-  const double                     x = probe.raySpacing;
-  const int                        n = probe.rays;
-  const double                     half = probe.half;
-  const glm::dvec3       dIndex(bundle.step[0], bundle.step[1], bundle.step[2]); // one sample step in index space
-  const int              kMax = probe.kMax;
-  const float *          values = m_Volume->GetBufferPointer();
-  const unsigned short * labels = m_Labels ? m_Labels->GetBufferPointer() : nullptr;
-  const double           lo = probe.low, scale = probe.scale;
-  const std::size_t      sy = std::size_t(g.size[0]), sz = sy * g.size[1];
-  std::size_t            samples = 0;
-  // Rays in tiles of kTile x kTile: neighbouring rays read the same cache lines, and a tile's lines stay in cache
-  // between its rays (row by row, a ray's lines are gone by the time the next row passes). Block counts do not
-  // depend on the order rays are visited.
-  constexpr int kTile = 16;
-  for (int tj = 0; tj < n; tj += kTile)
-    for (int ti = 0; ti < n; ti += kTile)
-      for (int j = tj; j < std::min(n, tj + kTile); ++j)
-        for (int i = ti; i < std::min(n, ti + kTile); ++i)
-        {
-          // Ray through the centre plane point; sample k sits at centre-plane point + k * y * view.
-          const glm::dvec3 q = g.centre + (i * x - half) * frameU + (j * x - half) * frameW;
-          const glm::dvec3 o = g.PhysicalToIndex(q);
-          double           t0, t1;
-          if (!g.ClipRay(o, dIndex, t0, t1))
-            continue;
-          // Samples k * y from the centre plane inside the box [t0, t1]: clipped exactly, so no per-sample box test.
-          const int k0 = std::max(-kMax, static_cast<int>(std::ceil(t0)));
-          const int k1 = std::min(kMax, static_cast<int>(std::floor(t1)));
-          counter.Break();
-          for (int k = k0; k <= k1; ++k)
-          {
-            const glm::dvec3 ci = o + double(k) * dIndex;
-            if (labels)
-            {
-              const std::size_t nx = std::size_t(kernels::NearestIndex(ci.x, g.size[0]));
-              const std::size_t ny = std::size_t(kernels::NearestIndex(ci.y, g.size[1]));
-              const std::size_t nz = std::size_t(kernels::NearestIndex(ci.z, g.size[2]));
-              if (!m_Selected[labels[nx + ny * sy + nz * sz]])
-              {
-                counter.Break();
-                continue;
-              }
-            }
-            const double t = (double(SampleTrilinear(values, g.size, ci)) - lo) * scale;
-            counter.Push(kernels::BinIndex(t, p.bins));
-            ++samples;
-          }
-        }
+  BlockEntropyCounter      counter(m_Parameters.bins, m_Parameters.blockLength);
+  const unsigned long long samples = KernelRay().CountBundle(KernelBundle(direction), counter);
   if (sampleCount)
-    *sampleCount = samples;
+    *sampleCount = std::size_t(samples);
   return counter;
+}
+
+kernels::EntropyRateRay
+EntropyRateEstimator::KernelRay() const
+{
+  kernels::EntropyRateRay ray;
+  ray.values = m_Volume->GetBufferPointer();
+  ray.grid = KernelGrid();
+  ray.probe = KernelProbe();
+  ray.labels = ray.probe.labels;
+  ray.selected = ray.probe.selected;
+  std::uint64_t longSpace;
+  kernels::BlockSpaces(ray.probe.bins, ray.probe.blockLength, longSpace, ray.shortSpace);
+  return ray;
 }
 
 kernels::EntropyRateGrid
@@ -346,18 +307,26 @@ EntropyRateEstimator::Sphere(const ViewpointSphere & sphere) const
     SphereWithKernels(sphere, firsts, r);
   else
   {
-    std::vector<std::size_t> samples(firsts.size(), 0);
-    itk::MultiThreaderBase::New()->ParallelizeArray(
-      0,
-      firsts.size(),
-      [&](itk::SizeValueType i) {
-        const int v = firsts[i];
-        r.rate[v] = Count(sphere.Direction(v), &samples[i]).EntropyRate();
-        r.rate[sphere.Antipode(v)] = r.rate[v];
-      },
-      nullptr);
-    for (std::size_t s : samples)
-      r.samples += s;
+    // One direction per thread, each with a counter of its own (any block space).
+    std::vector<kernels::EntropyRateBundle> bundles;
+    for (int v : firsts)
+      bundles.push_back(KernelBundle(sphere.Direction(v)));
+    std::vector<double>                                      rates(firsts.size());
+    std::vector<unsigned long long>                          samples(firsts.size());
+    kernels::EntropyRateDirectionKernel<BlockEntropyCounter> k;
+    k.ray = KernelRay();
+    k.bundles = bundles.data();
+    k.rates = rates.data();
+    k.samples = samples.data();
+    k.directions = static_cast<int>(firsts.size());
+    ThreaderExecutor executor;
+    executor.Launch(kernels::LaunchShape::Cover({ k.directions, 1, 1 }, { 1, 1, 1 }), k);
+    for (std::size_t i = 0; i < firsts.size(); ++i)
+    {
+      r.rate[firsts[i]] = rates[i];
+      r.rate[sphere.Antipode(firsts[i])] = rates[i];
+      r.samples += samples[i];
+    }
   }
   for (int v = 1; v < sphere.Size(); ++v)
     if (r.rate[v] < r.rate[r.best])

@@ -143,13 +143,14 @@ struct EntropyRateParameters
  * -v sample exactly the same points in reverse order. Reversing every sequence reverses every block, which leaves
  * block histograms (as multisets of counts) and so the entropy rate unchanged: Sphere() evaluates each antipodal
  * pair once. Samples are trilinear (obscuraRayGeometry), quantised to N bins; with a mask, samples whose nearest
- * voxel is outside the selected labels break the sequence. Directions of a sphere run in parallel, one direction
- * per work item, so results are bit-identical for any thread count.
+ * voxel is outside the selected labels break the sequence.
  *
- * With SetDevice() given a choice with kernels, Sphere() counts the blocks with the CUDA probe
- * (cuda/kernels/obscuraEntropyRateKernel.h: one thread per ray, integer atomics into dense histograms), on the GPU
- * or emulated: the same counts, so the same rates, bit for bit. Block spaces too large for dense histograms
- * (N^L above 2^22) stay on the CPU; SphereRates::kernels says which ran. */
+ * One source for every device (cuda/kernels/obscuraEntropyRateKernel.h, kernels::EntropyRateRay). On the CPU (the
+ * default) Sphere() runs one direction per work item on ITK's threader (ThreaderExecutor), each counting into its
+ * own BlockEntropyCounter, so results are bit-identical for any thread count. With SetDevice() given a choice with
+ * kernels it runs one thread per ray into dense histograms through integer atomics, on the GPU or emulated: the
+ * same counts, so the same rates, bit for bit. Block spaces too large for dense histograms (N^L above 2^22) stay
+ * on the CPU; SphereRates::kernels says which ran. */
 class EntropyRateEstimator
 {
 public:
@@ -181,7 +182,7 @@ public:
     return m_Max;
   }
 
-  /** The block counts of one direction (single-threaded). */
+  /** The block counts of one direction (single-threaded; the rays of kernels::EntropyRateRay). */
   BlockEntropyCounter
   Count(const glm::dvec3 & direction, std::size_t * samples = nullptr) const;
   double
@@ -204,6 +205,9 @@ public:
   KernelProbe() const;
   kernels::EntropyRateBundle
   KernelBundle(const glm::dvec3 & direction) const;
+  /** The probe's rays over this volume (and mask), host memory. */
+  kernels::EntropyRateRay
+  KernelRay() const;
 
   struct SphereRates
   {

@@ -19,9 +19,8 @@ class ProcessObject;
 
 namespace obscura
 {
-/** The ray-grid fields of a kernel's parameters (kernels::VisibilityCastParameters, kernels::BinCastParameters),
- * computed as both CPU casters compute their own: parallel rays `raySpacing` apart over the bounding sphere's disc
- * facing `frame.view`, travelling along -view. */
+/** The ray-grid fields of a kernel's parameters (kernels::VisibilityCastParameters, kernels::BinCastParameters):
+ * parallel rays `raySpacing` apart over the bounding sphere's disc facing `frame.view`, travelling along -view. */
 template <class TParameters>
 void
 SetKernelRays(TParameters & p, const VolumeGeometry & g, const ViewFrame & frame, double raySpacing, int rays,
@@ -81,17 +80,17 @@ struct VisibilityResult
  * Samples in 8^3 blocks that the transfer function leaves fully transparent are skipped (EmptySpaceMap): they
  * would contribute nothing, so results are unchanged.
  *
- * Determinism: rays are grouped in strips of image-plane columns wide enough that two strips with one strip
- * between them never touch the same voxel. Even strips run in parallel, then odd strips; each voxel therefore
+ * One source for every device (cuda/kernels/obscuraVisibilityKernel.h): on the CPU (the default) the kernel's
+ * strips of image-plane columns run on ITK's threader (ThreaderExecutor), strips wide enough that two strips with
+ * one strip between them never touch the same voxel; even strips run in parallel, then odd strips, so each voxel
  * receives its contributions in the same order whatever the thread count, and per-strip bin partials are reduced
- * in strip order. Results are bit-identical for any number of threads. Threads come from ITK's multi-threader:
- * the one of the filter a cast is given (with its number of work units; each of the two strip phases is half of
- * its progress, and its AbortGenerateData stops the cast with itk::ProcessAborted), or else one with ITK's global
- * settings.
+ * in strip order: results are bit-identical for any number of threads. Threads come from the filter a cast is
+ * given (its work units; each of the two strip phases is half of its progress, and its AbortGenerateData stops
+ * the cast with itk::ProcessAborted), or else from ITK's global settings.
  *
- * With a device choice that has kernels (SetDevice), Cast() runs the one-thread-per-ray kernel instead
- * (cuda/kernels/obscuraVisibilityKernel.h): per-ray results, total energy and sample count are the same bits;
- * vis(z|v) and vis(b|v) are 64-bit fixed-point sums, within kernels::FixedPointSumBound() of the CPU's. */
+ * With a device choice that has kernels (SetDevice), Cast() runs the kernel one thread per ray instead: per-ray
+ * results, total energy and sample count are the same bits; vis(z|v) and vis(b|v) are 128-bit fixed-point sums,
+ * within kernels::FixedPointSumBound() of the CPU's. */
 class VisibilityRayCaster
 {
 public:
@@ -141,7 +140,7 @@ public:
     m_Slots = slots;
   }
 
-  /** Where Cast() runs: the CPU strips (default) or the visibility kernel (device.kernels). */
+  /** Where Cast() runs: the kernel's strips on the CPU threads (default) or one thread per ray (device.kernels). */
   void
   SetDevice(const DeviceChoice & device)
   {
@@ -176,7 +175,7 @@ public:
        itk::ProcessObject * filter = nullptr) const;
 
   /** What the kernel is given for one cast besides the volume, gradient and slots: its parameters and the
-   * host-made tables (per-step opacities, empty-space distances), computed as the CPU cast computes them. */
+   * host-made tables (per-step opacities, empty-space distances). */
   struct KernelCast
   {
     kernels::VisibilityCastParameters parameters;
@@ -187,9 +186,10 @@ public:
   PrepareKernelCast(const glm::dvec3 & viewDirection, const VisibilityRequest & request) const;
 
 private:
-  /** Cast() on the kernel: the same ray grid and samples, one thread per ray. */
+  /** Cast() after its checks: the kernel's strips on the CPU, or one thread per ray on the device. */
   void
-  CastOnKernel(const glm::dvec3 & viewDirection, const VisibilityRequest & request, VisibilityResult & result) const;
+  CastOnKernel(const glm::dvec3 & viewDirection, const VisibilityRequest & request, VisibilityResult & result,
+               itk::ProcessObject * filter) const;
 
   DeviceChoice                      m_Device;
   const VolumeType *                m_Volume = nullptr;

@@ -10,8 +10,6 @@ namespace obscura
 {
 namespace
 {
-using DoubleBuffer = std::vector<double, HugePageAllocator<double>>;
-
 /** Runs fn(chunk, begin, end) over fixed chunks of [0, n) in parallel, on the threads of `filter` (FilterThreader;
  * these loops report no progress: the casts do). Chunks are the same for any thread count, so per-chunk partial
  * sums reduced in chunk order are bit-identical however the work was shared. */
@@ -88,6 +86,29 @@ VisibilityChannel::CastViewpoint(std::size_t v, VisibilityResult & buffer, itk::
   return SumInOrder(partial);
 }
 
+/** What the first pass over the viewpoints sums, for the measures computed from it. */
+struct VisibilityChannel::ViewpointSums
+{
+  VoxelValues            S, C;    ///< per voxel: sum_v w_v(z), sum_v w_v(z) log p(z|v)
+  VoxelValues            Sa, Ca;  ///< the same weighted by 1 - c_a(v), three per voxel (colour ambient occlusion)
+  std::vector<double>    W;       ///< vis(v)
+  std::vector<double>    entropy; ///< H(Z|v), with viewpointEntropy
+  std::vector<double>    WF;      ///< vis(v) over the focus, with a focus
+  const unsigned short * focus = nullptr;
+  double                 T = 0.0, logT = 0.0; ///< sum_v vis(v) and its log2
+  int                    passes = 1;
+};
+
+namespace
+{
+/** I(z;V) = C/S - log2(S/T), clamped at 0 (see the cancellation note in the header). */
+double
+VomiOf(const VisibilityChannel::VoxelValues & C, const VisibilityChannel::VoxelValues & S, double logT, std::size_t z)
+{
+  return std::max(0.0, C[z] / S[z] - (std::log2(S[z]) - logT));
+}
+} // namespace
+
 void
 VisibilityChannel::Compute(const ChannelRequest & request, const Progress & progress, itk::ProcessObject * filter)
 {
@@ -97,27 +118,48 @@ VisibilityChannel::Compute(const ChannelRequest & request, const Progress & prog
     throw Error("visibility channel", "no viewpoints");
   if (request.colorAmbientOcclusion && m_Colors.size() != m_Viewpoints.size())
     throw Error("visibility channel", "colour ambient occlusion needs one colour per viewpoint");
-  const std::size_t V = m_Viewpoints.size();
-  const std::size_t N = m_Caster->GetGeometry().VoxelCount();
-  const int         passes = request.viewpointInformation ? 2 : 1;
-  const bool        cao = request.colorAmbientOcclusion;
-
   if (m_FocusLabels && !request.viewpointInformation)
     throw Error("visibility channel", "the focus' viewpoint measures come from the second pass (viewpointInformation)");
-  // The focus F: its voxels' p(z|v) = w_v(z) / W^F_v, with the same S(z) (a sum over viewpoints, voxel by voxel).
-  const unsigned short * focus = m_FocusLabels ? m_FocusLabels->GetBufferPointer() : nullptr;
-  auto                   inFocus = [&](std::size_t z) { return m_FocusSelected[focus[z]] != 0; };
+  const ViewpointSums sums = SumViewpoints(request, progress, filter);
+  ComputeVomi(sums, filter);
+  m_Cao.clear();
+  if (request.colorAmbientOcclusion)
+    ComputeColorAmbientOcclusion(sums, filter);
+  SetViewpointMeasures(sums);
+  if (request.viewpointInformation)
+    ComputeViewpointInformation(sums, progress, filter);
+}
 
-  DoubleBuffer        S(N, 0.0), C(N, 0.0), Sa(cao ? 3 * N : 0, 0.0), Ca(cao ? 3 * N : 0, 0.0);
-  std::vector<double> W(V, 0.0), entropy(request.viewpointEntropy ? V : 0, 0.0), WF(focus ? V : 0, 0.0);
-  VisibilityResult    buffer;
+VisibilityChannel::ViewpointSums
+VisibilityChannel::SumViewpoints(const ChannelRequest & request, const Progress & progress,
+                                 itk::ProcessObject * filter) const
+{
+  const std::size_t V = m_Viewpoints.size();
+  const std::size_t N = m_Caster->GetGeometry().VoxelCount();
+  const bool        cao = request.colorAmbientOcclusion;
+  ViewpointSums     sums;
+  sums.passes = request.viewpointInformation ? 2 : 1;
+  // The focus F: its voxels' p(z|v) = w_v(z) / W^F_v, with the same S(z) (a sum over viewpoints, voxel by voxel).
+  const unsigned short * focus = sums.focus = m_FocusLabels ? m_FocusLabels->GetBufferPointer() : nullptr;
+  VoxelValues &          S = sums.S, &C = sums.C, &Sa = sums.Sa, &Ca = sums.Ca;
+  S.assign(N, 0.0);
+  C.assign(N, 0.0);
+  Sa.assign(cao ? 3 * N : 0, 0.0);
+  Ca.assign(cao ? 3 * N : 0, 0.0);
+  sums.W.assign(V, 0.0);
+  sums.entropy.assign(request.viewpointEntropy ? V : 0, 0.0);
+  sums.WF.assign(focus ? V : 0, 0.0);
+  const int        passes = sums.passes;
+  VisibilityResult buffer;
   for (std::size_t v = 0; v < V; ++v)
   {
-    W[v] = CastViewpoint(v, buffer, ProgressShare::New(filter, float(v) / (passes * V), float(v + 1) / (passes * V)));
-    if (W[v] > 0.0)
+    const double W =
+      CastViewpoint(v, buffer, ProgressShare::New(filter, float(v) / (passes * V), float(v + 1) / (passes * V)));
+    sums.W[v] = W;
+    if (W > 0.0)
     {
       const double * w = buffer.voxelVisibility.data();
-      const double   logW = std::log2(W[v]);
+      const double   logW = std::log2(W);
       const double   k[3] = { cao ? 1.0 - m_Colors[v].x : 0.0,
                             cao ? 1.0 - m_Colors[v].y : 0.0,
                             cao ? 1.0 - m_Colors[v].z : 0.0 };
@@ -132,7 +174,7 @@ VisibilityChannel::Compute(const ChannelRequest & request, const Progress & prog
           S[z] += w[z];
           C[z] += w[z] * logp;
           wlogp += w[z] * logp;
-          if (focus && inFocus(z))
+          if (focus && m_FocusSelected[focus[z]] != 0)
             wF += w[z];
           if (cao)
             for (int a = 0; a < 3; ++a)
@@ -146,31 +188,36 @@ VisibilityChannel::Compute(const ChannelRequest & request, const Progress & prog
           focusPartial[c] = wF;
       });
       if (request.viewpointEntropy)
-        entropy[v] = -SumInOrder(partial) / W[v];
+        sums.entropy[v] = -SumInOrder(partial) / W;
       if (focus)
-        WF[v] = SumInOrder(focusPartial);
+        sums.WF[v] = SumInOrder(focusPartial);
     }
     if (progress)
       progress(double(v + 1) / (passes * V));
   }
-  double T = 0.0;
-  for (double wv : W)
-    T += wv;
-  if (!(T > 0.0))
+  for (double wv : sums.W)
+    sums.T += wv;
+  if (!(sums.T > 0.0))
     throw Error("transfer function", "no viewpoint sees any voxel (fully transparent over the volume or the mask)");
-  const double logT = std::log2(T);
+  sums.logT = std::log2(sums.T);
+  return sums;
+}
 
-  // I(z;V) = C/S - log2(S/T), clamped at 0 (see the cancellation note in the header).
+void
+VisibilityChannel::ComputeVomi(const ViewpointSums & sums, itk::ProcessObject * filter)
+{
+  const std::size_t   N = sums.S.size();
+  const VoxelValues & S = sums.S;
+  const double        T = sums.T;
   m_Vomi.assign(N, 0.0);
   std::vector<double> maxPartial((N + kChunk - 1) / kChunk, 0.0), miPartial(maxPartial.size(), 0.0),
     seenPartial(maxPartial.size(), 0.0);
-  auto vomiOf = [&](std::size_t z) { return std::max(0.0, C[z] / S[z] - (std::log2(S[z]) - logT)); };
   ForChunks(filter, N, [&](std::size_t c, std::size_t b, std::size_t e) {
     double mx = 0.0, mi = 0.0, seen = 0.0;
     for (std::size_t z = b; z < e; ++z)
       if (S[z] > 0.0)
       {
-        const double I = vomiOf(z);
+        const double I = VomiOf(sums.C, S, sums.logT, z);
         m_Vomi[z] = I;
         mx = std::max(mx, I);
         mi += S[z] / T * I;
@@ -184,103 +231,123 @@ VisibilityChannel::Compute(const ChannelRequest & request, const Progress & prog
   m_MutualInformation = SumInOrder(miPartial);
   m_Seen = static_cast<std::size_t>(SumInOrder(seenPartial));
   // Unseen voxels (and those outside the mask) keep I(z;V) = 0: no information, hence AO 1 (see the header).
+}
 
-  m_Cao.clear();
-  if (cao)
-  {
-    // CAO_a(z) = sum_v I(z;v)(1 - c_a(v)) for seen voxels; each channel is then divided by its own largest value
-    // (eq. 3.8 normalised per channel, as the AO is): one colour on every viewpoint scales every channel alike,
-    // so the AO comes back. Computed twice (for the peak, then for the value) rather than stored: 3 doubles less
-    // per voxel.
-    auto caoOf = [&](std::size_t z, int a) {
-      return (Ca[3 * z + a] - Sa[3 * z + a] * (std::log2(S[z]) - logT)) / S[z];
-    };
-    std::vector<double> channelMax(3 * ((N + kChunk - 1) / kChunk), 0.0);
-    ForChunks(filter, N, [&](std::size_t c, std::size_t b, std::size_t e) {
-      for (std::size_t z = b; z < e; ++z)
-        if (S[z] > 0.0)
-          for (int a = 0; a < 3; ++a)
-            channelMax[3 * c + a] = std::max(channelMax[3 * c + a], caoOf(z, a));
-    });
-    // sum_z p(z) CAO_a(z) = sum_v (1 - c_a(v)) p(v) I(v;Z) >= 0, so the peak is >= 0; it is 0 only when no
-    // viewpoint that carries information has a weight in the channel (white on every viewpoint): that channel
-    // has nothing to normalise and gives the AO, the limit of a uniform colour tending to white.
-    double peak[3] = { 0.0, 0.0, 0.0 };
-    for (std::size_t i = 0; i < channelMax.size(); ++i)
-      peak[i % 3] = std::max(peak[i % 3], channelMax[i]);
-    const double aoScale = m_MaxVomi > 0.0 ? 1.0 / m_MaxVomi : 0.0;
-    m_Cao.assign(3 * N, 1.0f); // unseen voxels and voxels outside the mask: white, unoccluded
-    ForChunks(filter, N, [&](std::size_t, std::size_t b, std::size_t e) {
-      for (std::size_t z = b; z < e; ++z)
-        for (int a = 0; a < 3 && S[z] > 0.0; ++a)
-          // A channel's sum is negative where the voxel is seen less than on average from the viewpoints that
-          // weigh in that channel: 1 - CAO/peak > 1 there, clamped to [0, 1] for display.
-          m_Cao[3 * z + a] = static_cast<float>(
-            std::clamp(peak[a] > 0.0 ? 1.0 - caoOf(z, a) / peak[a] : 1.0 - m_Vomi[z] * aoScale, 0.0, 1.0));
-    });
-  }
+void
+VisibilityChannel::ComputeColorAmbientOcclusion(const ViewpointSums & sums, itk::ProcessObject * filter)
+{
+  // CAO_a(z) = sum_v I(z;v)(1 - c_a(v)) for seen voxels; each channel is then divided by its own largest value
+  // (eq. 3.8 normalised per channel, as the AO is): one colour on every viewpoint scales every channel alike,
+  // so the AO comes back. Computed twice (for the peak, then for the value) rather than stored: 3 doubles less
+  // per voxel.
+  const std::size_t   N = sums.S.size();
+  const VoxelValues & S = sums.S;
+  const double        logT = sums.logT;
+  auto                caoOf = [&](std::size_t z, int a) {
+    return (sums.Ca[3 * z + a] - sums.Sa[3 * z + a] * (std::log2(S[z]) - logT)) / S[z];
+  };
+  std::vector<double> channelMax(3 * ((N + kChunk - 1) / kChunk), 0.0);
+  ForChunks(filter, N, [&](std::size_t c, std::size_t b, std::size_t e) {
+    for (std::size_t z = b; z < e; ++z)
+      if (S[z] > 0.0)
+        for (int a = 0; a < 3; ++a)
+          channelMax[3 * c + a] = std::max(channelMax[3 * c + a], caoOf(z, a));
+  });
+  // sum_z p(z) CAO_a(z) = sum_v (1 - c_a(v)) p(v) I(v;Z) >= 0, so the peak is >= 0; it is 0 only when no
+  // viewpoint that carries information has a weight in the channel (white on every viewpoint): that channel
+  // has nothing to normalise and gives the AO, the limit of a uniform colour tending to white.
+  double peak[3] = { 0.0, 0.0, 0.0 };
+  for (std::size_t i = 0; i < channelMax.size(); ++i)
+    peak[i % 3] = std::max(peak[i % 3], channelMax[i]);
+  const double aoScale = m_MaxVomi > 0.0 ? 1.0 / m_MaxVomi : 0.0;
+  m_Cao.assign(3 * N, 1.0f); // unseen voxels and voxels outside the mask: white, unoccluded
+  ForChunks(filter, N, [&](std::size_t, std::size_t b, std::size_t e) {
+    for (std::size_t z = b; z < e; ++z)
+      for (int a = 0; a < 3 && S[z] > 0.0; ++a)
+        // A channel's sum is negative where the voxel is seen less than on average from the viewpoints that
+        // weigh in that channel: 1 - CAO/peak > 1 there, clamped to [0, 1] for display.
+        m_Cao[3 * z + a] = static_cast<float>(
+          std::clamp(peak[a] > 0.0 ? 1.0 - caoOf(z, a) / peak[a] : 1.0 - m_Vomi[z] * aoScale, 0.0, 1.0));
+  });
+}
 
+void
+VisibilityChannel::SetViewpointMeasures(const ViewpointSums & sums)
+{
+  const std::size_t V = sums.W.size();
   m_Measures = ViewpointMeasures{};
-  m_Measures.visibility = W;
+  m_Measures.visibility = sums.W;
   m_Measures.probability.resize(V);
   for (std::size_t v = 0; v < V; ++v)
-    m_Measures.probability[v] = W[v] / T;
-  m_Measures.entropy = entropy;
+    m_Measures.probability[v] = sums.W[v] / sums.T;
+  m_Measures.entropy = sums.entropy;
   m_FocusMeasures = ViewpointMeasures{};
   double TF = 0.0;
-  for (double wv : WF)
+  for (double wv : sums.WF)
     TF += wv;
-  const bool focusSeen = TF > 0.0;
-  if (focus)
+  if (sums.focus)
   {
-    m_FocusMeasures.visibility = WF;
+    m_FocusMeasures.visibility = sums.WF;
     m_FocusMeasures.probability.assign(V, 0.0);
-    for (std::size_t v = 0; v < V && focusSeen; ++v)
-      m_FocusMeasures.probability[v] = WF[v] / TF;
+    for (std::size_t v = 0; v < V && TF > 0.0; ++v)
+      m_FocusMeasures.probability[v] = sums.WF[v] / TF;
   }
+}
+
+void
+VisibilityChannel::ComputeViewpointInformation(const ViewpointSums & sums, const Progress & progress,
+                                               itk::ProcessObject * filter)
+{
+  const std::size_t   V = sums.W.size(), N = sums.S.size();
+  const VoxelValues & S = sums.S;
+  const double        logT = sums.logT;
+  const int           passes = sums.passes;
+  double              TF = 0.0;
+  for (double wv : sums.WF)
+    TF += wv;
+  const bool   focusSeen = TF > 0.0;
   const double logTF = focusSeen ? std::log2(TF) : 0.0;
-  if (request.viewpointInformation)
+  auto         inFocus = [&](std::size_t z) { return m_FocusSelected[sums.focus[z]] != 0; };
+  m_Measures.mutualInformation.assign(V, 0.0);
+  m_Measures.informativeness.assign(V, 0.0);
+  if (focusSeen)
+    m_FocusMeasures.mutualInformation.assign(V, 0.0);
+  VisibilityResult buffer;
+  for (std::size_t v = 0; v < V; ++v)
   {
-    m_Measures.mutualInformation.assign(V, 0.0);
-    m_Measures.informativeness.assign(V, 0.0);
-    if (focusSeen)
-      m_FocusMeasures.mutualInformation.assign(V, 0.0);
-    for (std::size_t v = 0; v < V; ++v)
+    itk::ProcessObject::Pointer share =
+      ProgressShare::New(filter, float(V + v) / (passes * V), float(V + v + 1) / (passes * V)).GetPointer();
+    if (CastViewpoint(v, buffer, share) > 0.0) // the same cast as in the first pass, bit for bit
     {
-      itk::ProcessObject::Pointer share =
-        ProgressShare::New(filter, float(V + v) / (passes * V), float(V + v + 1) / (passes * V)).GetPointer();
-      if (CastViewpoint(v, buffer, share) > 0.0) // the same cast as in the first pass, bit for bit
-      {
-        const double *      w = buffer.voxelVisibility.data();
-        const double        logW = std::log2(W[v]);
-        const bool          focusHere = focusSeen && WF[v] > 0.0;
-        const double        logWF = focusHere ? std::log2(WF[v]) : 0.0;
-        std::vector<double> vmi((N + kChunk - 1) / kChunk, 0.0), inf(vmi.size(), 0.0),
-          focusVmi(focusHere ? vmi.size() : 0, 0.0);
-        ForChunks(filter, N, [&](std::size_t c, std::size_t b, std::size_t e) {
-          double a = 0.0, f = 0.0, aF = 0.0;
-          for (std::size_t z = b; z < e; ++z)
-          {
-            if (!(w[z] > 0.0))
-              continue;
-            a += w[z] * ((std::log2(w[z]) - logW) - (std::log2(S[z]) - logT)); // w log(p(z|v) / p(z))
-            f += w[z] / S[z] * vomiOf(z);                                      // p(v|z) I(z;V)
-            if (focusHere && inFocus(z))                                       // the same over F alone
-              aF += w[z] * ((std::log2(w[z]) - logWF) - (std::log2(S[z]) - logTF));
-          }
-          vmi[c] = a;
-          inf[c] = f;
-          if (focusHere)
-            focusVmi[c] = aF;
-        });
-        m_Measures.mutualInformation[v] = std::max(0.0, SumInOrder(vmi) / W[v]);
-        m_Measures.informativeness[v] = SumInOrder(inf);
+      const double *      w = buffer.voxelVisibility.data();
+      const double        logW = std::log2(sums.W[v]);
+      const bool          focusHere = focusSeen && sums.WF[v] > 0.0;
+      const double        logWF = focusHere ? std::log2(sums.WF[v]) : 0.0;
+      std::vector<double> vmi((N + kChunk - 1) / kChunk, 0.0), inf(vmi.size(), 0.0),
+        focusVmi(focusHere ? vmi.size() : 0, 0.0);
+      ForChunks(filter, N, [&](std::size_t c, std::size_t b, std::size_t e) {
+        double a = 0.0, f = 0.0, aF = 0.0;
+        for (std::size_t z = b; z < e; ++z)
+        {
+          if (!(w[z] > 0.0))
+            continue;
+          a += w[z] * ((std::log2(w[z]) - logW) - (std::log2(S[z]) - logT)); // w log(p(z|v) / p(z))
+          f += w[z] / S[z] * VomiOf(sums.C, S, logT, z);                     // p(v|z) I(z;V)
+          if (focusHere && inFocus(z))                                       // the same over F alone
+            aF += w[z] * ((std::log2(w[z]) - logWF) - (std::log2(S[z]) - logTF));
+        }
+        vmi[c] = a;
+        inf[c] = f;
         if (focusHere)
-          m_FocusMeasures.mutualInformation[v] = std::max(0.0, SumInOrder(focusVmi) / WF[v]);
-      }
-      if (progress)
-        progress(double(V + v + 1) / (passes * V));
+          focusVmi[c] = aF;
+      });
+      m_Measures.mutualInformation[v] = std::max(0.0, SumInOrder(vmi) / sums.W[v]);
+      m_Measures.informativeness[v] = SumInOrder(inf);
+      if (focusHere)
+        m_FocusMeasures.mutualInformation[v] = std::max(0.0, SumInOrder(focusVmi) / sums.WF[v]);
     }
+    if (progress)
+      progress(double(V + v + 1) / (passes * V));
   }
 }
 

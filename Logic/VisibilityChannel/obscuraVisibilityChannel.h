@@ -154,6 +154,20 @@ private:
   double
   CastViewpoint(std::size_t v, VisibilityResult & buffer, itk::ProcessObject * filter = nullptr) const;
 
+  /** Compute()'s steps: the first pass over the viewpoints, then what is computed from its sums (the second pass,
+   * with viewpointInformation, casts every viewpoint again). */
+  struct ViewpointSums;
+  ViewpointSums
+  SumViewpoints(const ChannelRequest & request, const Progress & progress, itk::ProcessObject * filter) const;
+  void
+  ComputeVomi(const ViewpointSums & sums, itk::ProcessObject * filter);
+  void
+  ComputeColorAmbientOcclusion(const ViewpointSums & sums, itk::ProcessObject * filter);
+  void
+  SetViewpointMeasures(const ViewpointSums & sums);
+  void
+  ComputeViewpointInformation(const ViewpointSums & sums, const Progress & progress, itk::ProcessObject * filter);
+
   const VisibilityRayCaster * m_Caster = nullptr;
   std::vector<glm::dvec3>     m_Viewpoints, m_Colors;
   const LabelMapType *        m_Labels = nullptr, *m_FocusLabels = nullptr;

@@ -112,6 +112,124 @@ ParseViewpointColors(const std::string & text, const std::string & origin)
   return out;
 }
 
+namespace
+{
+/** The sphere's viewpoints a job uses: all, or the subset viewpoint and its neighbours. */
+std::vector<int>
+UsedViewpoints(const ViewpointSphere & sphere, int subsetViewpoint)
+{
+  std::vector<int> used;
+  if (subsetViewpoint >= 0)
+  {
+    used.push_back(subsetViewpoint);
+    for (int n : sphere.Neighbours(subsetViewpoint))
+      used.push_back(n);
+  }
+  else
+    for (int v = 0; v < sphere.Size(); ++v)
+      used.push_back(v);
+  return used;
+}
+
+VisibilityChannelSettings
+ChannelSettings(const VisibilityChannelJob & job, const std::vector<glm::dvec3> & directions)
+{
+  VisibilityChannelSettings settings;
+  settings.directions = directions;
+  settings.raySpacing = job.raySpacing;
+  settings.sampleDistance = job.sampleDistance;
+  settings.device = job.device;
+  settings.vomi = !job.vomi.empty();
+  settings.ambientOcclusion = !job.ambientOcclusion.empty() || !job.focusContext.empty();
+  settings.measures = !job.viewpointTable.empty() || !job.viewpointSphere.empty();
+  if (!job.colorAmbientOcclusion.empty())
+  {
+    if (job.viewpointColors.empty())
+      throw Error("viewpointColors", "no colours given");
+    std::vector<glm::dvec3> gd, gc;
+    for (const ViewpointColor & vc : job.viewpointColors)
+    {
+      gd.push_back(vc.direction);
+      gc.push_back(vc.color);
+    }
+    settings.viewpointColors = InterpolateViewpointColors(directions, gd, gc);
+  }
+  return settings;
+}
+
+/** The job's images: VOMI, AO, colour AO and the focus+context opacity factor, those asked for. */
+void
+WriteChannelImages(const VisibilityChannelJob & job, const VisibilityChannelOutputs & channel,
+                   const VolumeType * volume, const LabelMapType * labels,
+                   const std::vector<unsigned short> & selection)
+{
+  if (!job.vomi.empty())
+    WriteImage(channel.vomi.GetPointer(), job.vomi);
+  if (!job.ambientOcclusion.empty())
+    WriteImage(channel.ambientOcclusion.GetPointer(), job.ambientOcclusion);
+  if (!job.colorAmbientOcclusion.empty())
+    WriteImage(channel.colorAmbientOcclusion.GetPointer(), job.colorAmbientOcclusion);
+  if (!job.focusContext.empty())
+  {
+    const VolumeType::Pointer image =
+      FocusContextOpacity(volume, channel.ambientOcclusion, labels, selection, job.tl, job.th, job.kl, job.kh);
+    WriteImage(image.GetPointer(), job.focusContext);
+  }
+}
+
+/** The best and worst viewpoints (sphere indices) by each measure. */
+void
+AddBestAndWorstViews(NamedResults & results, const ViewpointMeasures & m, const std::vector<int> & used)
+{
+  auto arg = [&](const std::vector<double> & values, bool largest) {
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < values.size(); ++i)
+      if (largest ? values[i] > values[best] : values[i] < values[best])
+        best = i;
+    return std::to_string(used[best]);
+  };
+  results.emplace_back("bestViewVE", arg(m.entropy, true));
+  results.emplace_back("worstViewVE", arg(m.entropy, false));
+  results.emplace_back("bestViewVMI", arg(m.mutualInformation, false));
+  results.emplace_back("worstViewVMI", arg(m.mutualInformation, true));
+  results.emplace_back("bestViewINF", arg(m.informativeness, true));
+  results.emplace_back("worstViewINF", arg(m.informativeness, false));
+}
+
+/** The per-viewpoint measures as a table and as arrays on the viewpoint sphere, those asked for. */
+void
+WriteViewpointMeasures(const VisibilityChannelJob & job, const ViewpointMeasures & m, const ViewpointSphere & sphere,
+                       const std::vector<int> & used, const std::vector<glm::dvec3> & directions,
+                       const VolumeType * volume)
+{
+  if (!job.viewpointTable.empty())
+    WriteTextAtomically(job.viewpointTable, [&](std::ostream & out) {
+      out << "index,x,y,z,visibility,p_v,VE,VMI,INF\n";
+      for (std::size_t i = 0; i < used.size(); ++i)
+        out << used[i] << ',' << directions[i].x << ',' << directions[i].y << ',' << directions[i].z << ','
+            << m.visibility[i] << ',' << m.probability[i] << ',' << m.entropy[i] << ',' << m.mutualInformation[i] << ','
+            << m.informativeness[i] << '\n';
+    });
+  if (!job.viewpointSphere.empty())
+  {
+    // Viewpoints outside a subset have no measure: NaN, which VTK colours as "no value".
+    const double                               none = std::numeric_limits<double>::quiet_NaN();
+    std::map<std::string, std::vector<double>> arrays;
+    for (const char * name : { "ViewpointEntropy", "ViewpointMutualInformation", "Informativeness", "Visibility" })
+      arrays[name].assign(sphere.Size(), none);
+    for (std::size_t i = 0; i < used.size(); ++i)
+    {
+      arrays["ViewpointEntropy"][used[i]] = m.entropy[i];
+      arrays["ViewpointMutualInformation"][used[i]] = m.mutualInformation[i];
+      arrays["Informativeness"][used[i]] = m.informativeness[i];
+      arrays["Visibility"][used[i]] = m.visibility[i];
+    }
+    const VolumeGeometry g = VolumeGeometry::FromImage(volume);
+    WritePolyDataAtomically(ViewpointSphereToPolyData(sphere, arrays, g.radius, g.centre), job.viewpointSphere);
+  }
+}
+} // namespace
+
 NamedResults
 RunVisibilityChannel(const VisibilityChannelJob & job, const StageProgress & progress)
 {
@@ -152,104 +270,23 @@ RunVisibilityChannel(const VisibilityChannelJob & job, const StageProgress & pro
     CheckMaskInObject(labels, selection, DetectBackground(volume).object, job.mask, job.volume);
   }
 
-  const ViewpointSphere sphere(job.viewpoints);
-  std::vector<int>      used;
-  if (job.subsetViewpoint >= 0)
-  {
-    used.push_back(job.subsetViewpoint);
-    for (int n : sphere.Neighbours(job.subsetViewpoint))
-      used.push_back(n);
-  }
-  else
-    for (int v = 0; v < sphere.Size(); ++v)
-      used.push_back(v);
+  const ViewpointSphere   sphere(job.viewpoints);
+  const std::vector<int>  used = UsedViewpoints(sphere, job.subsetViewpoint);
   std::vector<glm::dvec3> directions;
   for (int v : used)
     directions.push_back(sphere.Direction(v));
-
-  VisibilityChannelSettings settings;
-  settings.directions = directions;
-  settings.raySpacing = job.raySpacing;
-  settings.sampleDistance = job.sampleDistance;
-  settings.device = job.device;
-  settings.vomi = !job.vomi.empty();
-  settings.ambientOcclusion = !job.ambientOcclusion.empty() || !job.focusContext.empty();
-  settings.measures = !job.viewpointTable.empty() || !job.viewpointSphere.empty();
-  const bool measures = settings.measures;
-  if (!job.colorAmbientOcclusion.empty())
-  {
-    if (job.viewpointColors.empty())
-      throw Error("viewpointColors", "no colours given");
-    std::vector<glm::dvec3> gd, gc;
-    for (const ViewpointColor & vc : job.viewpointColors)
-    {
-      gd.push_back(vc.direction);
-      gc.push_back(vc.color);
-    }
-    settings.viewpointColors = InterpolateViewpointColors(directions, gd, gc);
-  }
+  const VisibilityChannelSettings settings = ChannelSettings(job, directions);
   stage("visibility channel", 0.1);
   const VisibilityChannelOutputs channel = ComputeVisibilityChannel(volume, cls, labels, selection, settings);
 
   stage("write outputs", 0.95);
-  if (!job.vomi.empty())
-    WriteImage(channel.vomi.GetPointer(), job.vomi);
-  if (!job.ambientOcclusion.empty())
-    WriteImage(channel.ambientOcclusion.GetPointer(), job.ambientOcclusion);
-  if (!job.colorAmbientOcclusion.empty())
-    WriteImage(channel.colorAmbientOcclusion.GetPointer(), job.colorAmbientOcclusion);
-  if (!job.focusContext.empty())
-  {
-    const VolumeType::Pointer image = FocusContextOpacity(
-      volume, channel.ambientOcclusion, labels.GetPointer(), selection, job.tl, job.th, job.kl, job.kh);
-    WriteImage(image.GetPointer(), job.focusContext);
-  }
-
-  NamedResults              results{ { "mutualInformation", FormatNumber(channel.mutualInformation) },
+  WriteChannelImages(job, channel, volume, labels.GetPointer(), selection);
+  NamedResults results{ { "mutualInformation", FormatNumber(channel.mutualInformation) },
                         { "maximumVOMI", FormatNumber(channel.maximumVOMI) },
                         { "viewpointsUsed", std::to_string(directions.size()) } };
-  const ViewpointMeasures & m = channel.measures;
-  if (measures)
-  {
-    auto arg = [&](const std::vector<double> & values, bool largest) {
-      std::size_t best = 0;
-      for (std::size_t i = 1; i < values.size(); ++i)
-        if (largest ? values[i] > values[best] : values[i] < values[best])
-          best = i;
-      return std::to_string(used[best]);
-    };
-    results.emplace_back("bestViewVE", arg(m.entropy, true));
-    results.emplace_back("worstViewVE", arg(m.entropy, false));
-    results.emplace_back("bestViewVMI", arg(m.mutualInformation, false));
-    results.emplace_back("worstViewVMI", arg(m.mutualInformation, true));
-    results.emplace_back("bestViewINF", arg(m.informativeness, true));
-    results.emplace_back("worstViewINF", arg(m.informativeness, false));
-  }
-  if (!job.viewpointTable.empty())
-    WriteTextAtomically(job.viewpointTable, [&](std::ostream & out) {
-      out << "index,x,y,z,visibility,p_v,VE,VMI,INF\n";
-      for (std::size_t i = 0; i < used.size(); ++i)
-        out << used[i] << ',' << directions[i].x << ',' << directions[i].y << ',' << directions[i].z << ','
-            << m.visibility[i] << ',' << m.probability[i] << ',' << m.entropy[i] << ',' << m.mutualInformation[i] << ','
-            << m.informativeness[i] << '\n';
-    });
-  if (!job.viewpointSphere.empty())
-  {
-    // Viewpoints outside a subset have no measure: NaN, which VTK colours as "no value".
-    const double                               none = std::numeric_limits<double>::quiet_NaN();
-    std::map<std::string, std::vector<double>> arrays;
-    for (const char * name : { "ViewpointEntropy", "ViewpointMutualInformation", "Informativeness", "Visibility" })
-      arrays[name].assign(sphere.Size(), none);
-    for (std::size_t i = 0; i < used.size(); ++i)
-    {
-      arrays["ViewpointEntropy"][used[i]] = m.entropy[i];
-      arrays["ViewpointMutualInformation"][used[i]] = m.mutualInformation[i];
-      arrays["Informativeness"][used[i]] = m.informativeness[i];
-      arrays["Visibility"][used[i]] = m.visibility[i];
-    }
-    const VolumeGeometry g = VolumeGeometry::FromImage(volume.GetPointer());
-    WritePolyDataAtomically(ViewpointSphereToPolyData(sphere, arrays, g.radius, g.centre), job.viewpointSphere);
-  }
+  if (settings.measures)
+    AddBestAndWorstViews(results, channel.measures, used);
+  WriteViewpointMeasures(job, channel.measures, sphere, used, directions, volume);
   guard.Commit();
   return results;
 }

@@ -2,13 +2,14 @@
 #ifndef obscuraEntropyRateKernel_h
 #define obscuraEntropyRateKernel_h
 /** \file
- * \brief The entropy-rate block counting of the most structured view (thesis sec. 4.3-4.4, eq. 4.4): the per-ray
- * work of obscura::EntropyRateEstimator::Count (Logic/ExplodedViews), one thread per ray of one direction's
- * bundle, every direction of a batch in one launch. A thread samples its ray as Count() does (the same double
- * and float operations in the same order; nvcc builds with --fmad=false, and ceil, floor and lround are exact on
- * both sides), codes its L-blocks and (L-1)-blocks with the BlockCoder the CPU counter uses, and adds each to its
- * direction's dense histogram through 64-bit integer atomics: counts are integers, so the histograms, and the
- * entropies the host computes from them in code order, are bit-identical to the CPU's for any thread order. */
+ * \brief The entropy-rate block counting of the most structured view (thesis sec. 4.3-4.4, eq. 4.4): the one
+ * source of obscura::EntropyRateEstimator's counts on every device. A ray (EntropyRateRay) is sampled with the
+ * same double and float operations in the same order wherever it runs (nvcc builds with --fmad=false, and ceil,
+ * floor and lround are exact on both sides) and its L-blocks and (L-1)-blocks are coded by BlockCoder. On the CPU
+ * one thread counts one direction's bundle into its own counter (EntropyRateDirectionKernel); on the GPU one
+ * thread per ray adds each block to its direction's dense histogram through 64-bit integer atomics
+ * (EntropyRateKernel). Counts are integers, so the histograms, and the entropies the host computes from them in
+ * code order, are the same bits for any thread order. */
 #include "obscuraKernelLaunch.h"
 #include "obscuraBinIndex.h"
 #include "obscuraRayPrimitives.h"
@@ -163,19 +164,94 @@ EntropyRateOfCounts(const std::uint64_t * longCounts, const std::uint64_t * shor
   return EntropyOfCounts(longCounts, longSpace) - (length == 1 ? 0.0 : EntropyOfCounts(shortCounts, shortSpace));
 }
 
-/** One thread per ray (x, y) of direction z of the batch. */
+/** \brief One ray of a direction's bundle: its origin on the centre plane, clipping, the samples k = k0 ... k1
+ * (trilinear, quantised to the probe's bins; with a mask, a sample whose nearest voxel is not selected breaks the
+ * sequence), coded into blocks by a BlockCoder of its own and handed to `sink` (AddLong, AddShort). */
+struct EntropyRateRay
+{
+  const float *         values = nullptr;
+  const std::uint16_t * labels = nullptr;
+  const std::uint8_t *  selected = nullptr;
+  EntropyRateGrid       grid;
+  EntropyRateProbe      probe;
+  std::uint64_t         shortSpace = 1; ///< N^(L-1)
+
+  /** The samples of ray (i, j) of bundle b. */
+  template <class Sink>
+  OBSCURA_HD unsigned long long
+  Count(const EntropyRateBundle & b, int i, int j, Sink & sink) const
+  {
+    const double s = i * probe.raySpacing - probe.half, r = j * probe.raySpacing - probe.half;
+    double       v[3], o[3];
+    for (int c = 0; c < 3; ++c)
+      v[c] = grid.centre[c] + s * b.u[c] + r * b.w[c] - grid.origin[c];
+    for (int row = 0; row < 3; ++row)
+      o[row] = grid.physicalToIndex[3 * row] * v[0] + grid.physicalToIndex[3 * row + 1] * v[1] +
+               grid.physicalToIndex[3 * row + 2] * v[2];
+    const int size[3] = { grid.extent.x, grid.extent.y, grid.extent.z };
+    double    t0 = 0.0, t1 = 0.0;
+    if (!ClipRayToSampledBox(size, o, b.step, t0, t1))
+      return 0;
+    // Samples k step from the centre plane inside the box [t0, t1]: clipped exactly, so no per-sample box test.
+    const int          ceil0 = static_cast<int>(ceil(t0)), floor1 = static_cast<int>(floor(t1));
+    const int          k0 = ceil0 > -probe.kMax ? ceil0 : -probe.kMax;
+    const int          k1 = floor1 < probe.kMax ? floor1 : probe.kMax;
+    const std::size_t  sy = std::size_t(size[0]), sz = sy * size[1];
+    BlockCoder         coder;
+    unsigned long long samples = 0;
+    coder.bins = std::uint64_t(probe.bins);
+    coder.shortSpace = shortSpace;
+    coder.length = probe.blockLength;
+    for (int k = k0; k <= k1; ++k)
+    {
+      const double ci[3] = { o[0] + double(k) * b.step[0], o[1] + double(k) * b.step[1], o[2] + double(k) * b.step[2] };
+      if (labels)
+      {
+        std::size_t at[3];
+        for (int a = 0; a < 3; ++a)
+          at[a] = std::size_t(NearestIndex(ci[a], size[a]));
+        if (!selected[labels[at[0] + at[1] * sy + at[2] * sz]])
+        {
+          coder.Break();
+          continue;
+        }
+      }
+      const double value = (double(SampleTrilinear(values, size, ci)) - probe.low) * probe.scale;
+      coder.Push(BinIndex(value, probe.bins), sink);
+      ++samples;
+    }
+    return samples;
+  }
+
+  /** Every ray of bundle b, in tiles of kTile x kTile rays: neighbouring rays read the same cache lines, and a
+   * tile's lines stay in cache between its rays (row by row, a ray's lines are gone by the time the next row
+   * passes). Block counts do not depend on the order rays are visited. Returns the samples. */
+  template <class Sink>
+  OBSCURA_HD unsigned long long
+  CountBundle(const EntropyRateBundle & b, Sink & sink) const
+  {
+    constexpr int      kTile = 16;
+    const int          n = probe.rays;
+    unsigned long long samples = 0;
+    for (int tj = 0; tj < n; tj += kTile)
+      for (int ti = 0; ti < n; ti += kTile)
+        for (int j = tj; j < (tj + kTile < n ? tj + kTile : n); ++j)
+          for (int i = ti; i < (ti + kTile < n ? ti + kTile : n); ++i)
+            samples += Count(b, i, j, sink);
+    return samples;
+  }
+};
+
+/** One thread per ray (x, y) of direction z of the batch, into dense histograms through integer atomics: the
+ * GPU's launch. */
 struct EntropyRateKernel
 {
-  const float *             values = nullptr;
-  const std::uint16_t *     labels = nullptr;
-  const std::uint8_t *      selected = nullptr;
+  EntropyRateRay            ray;
   const EntropyRateBundle * bundles = nullptr;     ///< the batch's directions
   unsigned long long *      longCounts = nullptr;  ///< longSpace per direction
   unsigned long long *      shortCounts = nullptr; ///< shortSpace per direction
   unsigned long long *      samples = nullptr;     ///< one per direction
-  EntropyRateGrid           grid;
-  EntropyRateProbe          probe;
-  std::uint64_t             longSpace = 1, shortSpace = 1;
+  std::uint64_t             longSpace = 1;
   int                       directions = 0;
 
   struct Sink
@@ -197,50 +273,35 @@ struct EntropyRateKernel
   OBSCURA_HD void
   operator()(const Index3 & t) const
   {
-    if (t.x >= probe.rays || t.y >= probe.rays || t.z >= directions)
+    if (t.x >= ray.probe.rays || t.y >= ray.probe.rays || t.z >= directions)
       return;
-    const EntropyRateBundle & b = bundles[t.z];
-    const double              s = t.x * probe.raySpacing - probe.half, r = t.y * probe.raySpacing - probe.half;
-    double                    v[3], o[3];
-    for (int c = 0; c < 3; ++c)
-      v[c] = grid.centre[c] + s * b.u[c] + r * b.w[c] - grid.origin[c];
-    for (int row = 0; row < 3; ++row)
-      o[row] = grid.physicalToIndex[3 * row] * v[0] + grid.physicalToIndex[3 * row + 1] * v[1] +
-               grid.physicalToIndex[3 * row + 2] * v[2];
-    const int size[3] = { grid.extent.x, grid.extent.y, grid.extent.z };
-    double    t0 = 0.0, t1 = 0.0;
-    if (!ClipRayToSampledBox(size, o, b.step, t0, t1))
-      return;
-    const int          ceil0 = static_cast<int>(ceil(t0)), floor1 = static_cast<int>(floor(t1));
-    const int          k0 = ceil0 > -probe.kMax ? ceil0 : -probe.kMax;
-    const int          k1 = floor1 < probe.kMax ? floor1 : probe.kMax;
-    const std::size_t  sy = std::size_t(size[0]), sz = sy * size[1];
-    Sink               sink{ longCounts + longSpace * t.z, shortCounts + shortSpace * t.z };
-    BlockCoder         coder;
-    unsigned long long raySamples = 0;
-    coder.bins = std::uint64_t(probe.bins);
-    coder.shortSpace = shortSpace;
-    coder.length = probe.blockLength;
-    for (int k = k0; k <= k1; ++k)
-    {
-      const double ci[3] = { o[0] + double(k) * b.step[0], o[1] + double(k) * b.step[1], o[2] + double(k) * b.step[2] };
-      if (labels)
-      {
-        std::size_t at[3];
-        for (int a = 0; a < 3; ++a)
-          at[a] = std::size_t(NearestIndex(ci[a], size[a]));
-        if (!selected[labels[at[0] + at[1] * sy + at[2] * sz]])
-        {
-          coder.Break();
-          continue;
-        }
-      }
-      const double value = (double(SampleTrilinear(values, size, ci)) - probe.low) * probe.scale;
-      coder.Push(BinIndex(value, probe.bins), sink);
-      ++raySamples;
-    }
+    Sink                     sink{ longCounts + longSpace * t.z, shortCounts + ray.shortSpace * t.z };
+    const unsigned long long raySamples = ray.Count(bundles[t.z], t.x, t.y, sink);
     if (raySamples)
       AtomicAdd(samples + t.z, raySamples);
+  }
+};
+
+/** \brief One thread per direction, each counting its whole bundle into a `Counter` of its own (a host class,
+ * obscura::BlockEntropyCounter: dense counts or sorted codes, any block space): the CPU's launch. Host code only,
+ * as the Counter allocates; the rays are EntropyRateRay's, the GPU's. */
+template <class Counter>
+struct EntropyRateDirectionKernel
+{
+  EntropyRateRay            ray;
+  const EntropyRateBundle * bundles = nullptr;
+  double *                  rates = nullptr;   ///< one per direction: H(X^L) - H(X^{L-1})
+  unsigned long long *      samples = nullptr; ///< one per direction
+  int                       directions = 0;
+
+  void
+  operator()(const Index3 & t) const
+  {
+    if (t.x >= directions || t.y > 0 || t.z > 0)
+      return;
+    Counter counter(ray.probe.bins, ray.probe.blockLength);
+    samples[t.x] = ray.CountBundle(bundles[t.x], counter);
+    rates[t.x] = counter.EntropyRate();
   }
 };
 
@@ -256,17 +317,17 @@ RunEntropyRateCounts(Executor & ex, const EntropyRateGrid & grid, const EntropyR
 {
   const std::size_t n = grid.extent.Count();
   EntropyRateKernel k;
-  k.grid = grid;
-  k.probe = probe;
-  BlockSpaces(probe.bins, probe.blockLength, k.longSpace, k.shortSpace);
-  k.values = ex.Input(volume, n);
-  k.labels = probe.labels ? ex.Input(probe.labels, n) : nullptr;
-  k.selected = probe.labels ? ex.Input(probe.selected, std::size_t(65536)) : nullptr;
-  const std::size_t perDirection = (k.longSpace + k.shortSpace + 1) * sizeof(unsigned long long);
+  k.ray.grid = grid;
+  k.ray.probe = probe;
+  BlockSpaces(probe.bins, probe.blockLength, k.longSpace, k.ray.shortSpace);
+  k.ray.values = ex.Input(volume, n);
+  k.ray.labels = probe.labels ? ex.Input(probe.labels, n) : nullptr;
+  k.ray.selected = probe.labels ? ex.Input(probe.selected, std::size_t(65536)) : nullptr;
+  const std::size_t perDirection = (k.longSpace + k.ray.shortSpace + 1) * sizeof(unsigned long long);
   const int         batch = int(std::max<std::size_t>(1, std::min<std::size_t>(directions, batchBytes / perDirection)));
   k.bundles = ex.Input(bundles, std::size_t(directions));
   k.longCounts = ex.template Scratch<unsigned long long>(k.longSpace * batch);
-  k.shortCounts = ex.template Scratch<unsigned long long>(k.shortSpace * batch);
+  k.shortCounts = ex.template Scratch<unsigned long long>(k.ray.shortSpace * batch);
   k.samples = ex.template Scratch<unsigned long long>(batch);
   const EntropyRateBundle * all = k.bundles;
   static_assert(sizeof(unsigned long long) == sizeof(std::uint64_t), "64-bit counters");
@@ -277,16 +338,16 @@ RunEntropyRateCounts(Executor & ex, const EntropyRateGrid & grid, const EntropyR
     if (first > 0)
     {
       ex.Fill(k.longCounts, 0ull, k.longSpace * batch);
-      ex.Fill(k.shortCounts, 0ull, k.shortSpace * batch);
+      ex.Fill(k.shortCounts, 0ull, k.ray.shortSpace * batch);
       ex.Fill(k.samples, 0ull, std::size_t(batch));
     }
     ex.Launch(LaunchShape::Cover({ probe.rays, probe.rays, k.directions }, { 32, 4, 1 }), k);
     ex.Download(reinterpret_cast<unsigned long long *>(longCounts) + k.longSpace * first,
                 k.longCounts,
                 k.longSpace * k.directions);
-    ex.Download(reinterpret_cast<unsigned long long *>(shortCounts) + k.shortSpace * first,
+    ex.Download(reinterpret_cast<unsigned long long *>(shortCounts) + k.ray.shortSpace * first,
                 k.shortCounts,
-                k.shortSpace * k.directions);
+                k.ray.shortSpace * k.directions);
     ex.Download(reinterpret_cast<unsigned long long *>(samples) + first, k.samples, std::size_t(k.directions));
   }
 }

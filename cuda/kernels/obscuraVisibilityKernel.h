@@ -2,18 +2,19 @@
 #ifndef obscuraVisibilityKernel_h
 #define obscuraVisibilityKernel_h
 /** \file
- * \brief The visibility ray caster (thesis sec. 2.9, ch. 3 and the per-bin channel V -> B of ch. 8), one thread
- * per ray: the per-thread work of obscura::VisibilityRayCaster::Cast (Logic/RayCasting), the same operations in
- * the same order for each ray (ray origin, clipping to the sampled box, the global depth grid with its leaps over
- * empty 4^3 blocks, trilinear sampling, post-classification, front-to-back compositing, early termination).
+ * \brief The visibility ray caster (thesis sec. 2.9, ch. 3 and the per-bin channel V -> B of ch. 8): the one
+ * source of obscura::VisibilityRayCaster::Cast (Logic/RayCasting) on every device. Per ray (VisibilityRayCast):
+ * ray origin, clipping to the sampled box, the global depth grid with its leaps over empty 4^3 blocks, trilinear
+ * sampling, post-classification, front-to-back compositing, early termination.
  *
- * Per ray (absorbed energy, remaining transparency, samples) the results are the CPU's bits. The CPU splats each
- * contribution alpha_i T_i w_q into voxels (and bins) in double, in an order fixed by its strips of rays; here
- * rays run concurrently, so each addend is rounded to 128-bit fixed point (two 64-bit words: a high word at
- * VisibilityFixedScale, the finest power of two at which the sum provably fits, and a low word 2^-64 of that) and
- * added with integer atomics: the sum is exact, hence independent of thread order, and the emulated and device
- * runs agree bit for bit.
- * Against the CPU's double sums the difference is bounded by FixedPointSumBound(). */
+ * Two launches of that ray differ only in how the splats alpha_i T_i w_q into voxels (and bins) are summed. On the
+ * CPU (VisibilityStripKernel, RunVisibilityStrips) one thread casts a strip of columns, strips that share no voxel
+ * in parallel, into double sums in an order fixed by the strips. On the GPU (VisibilityCastKernel,
+ * RunVisibilityCast) one thread casts one ray, rays concurrently, so each addend is rounded to 128-bit fixed point
+ * (two 64-bit words: a high word at VisibilityFixedScale, the finest power of two at which the sum provably fits,
+ * and a low word 2^-64 of that) and added with integer atomics: the sum is exact, hence independent of thread
+ * order, and the emulated and device runs agree bit for bit. Per-ray results are the same bits in both; the sums
+ * differ by at most FixedPointSumBound(). */
 #include "obscuraKernelLaunch.h"
 #include "obscuraBinIndex.h"
 #include "obscuraEmptySpaceMarch.h"
@@ -23,6 +24,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 namespace obscura::kernels
 {
@@ -137,7 +139,49 @@ struct VisibilityCastParameters
   double intensityLow = 0.0, intensityWidth = 1.0, gradientWidth = 1.0;
 };
 
-struct VisibilityCastKernel
+/** \brief Where the contributions of the GPU's cast go: 128-bit fixed-point sums through integer atomics
+ * (AddVisibilityFixed), exact, so any thread order gives the same bits. Null arrays are not computed. */
+struct VisibilityFixedSums
+{
+  unsigned long long * voxels = nullptr; ///< two words per voxel
+  unsigned long long * bins = nullptr;   ///< two words per bin
+  double               voxelScale = 1.0, binScale = 1.0;
+
+  OBSCURA_HD void
+  AddVoxel(std::size_t v, double value) const
+  {
+    AddVisibilityFixed(voxels + 2 * v, value, voxelScale);
+  }
+  OBSCURA_HD void
+  AddBin(int b, double value) const
+  {
+    AddVisibilityFixed(bins + 2 * b, value, binScale);
+  }
+};
+
+/** \brief Where the contributions of the CPU's cast go: double sums, each added in an order the launch fixes
+ * (VisibilityStripKernel), so no two threads add to one sum. Null arrays are not computed. */
+struct VisibilityDoubleSums
+{
+  double * voxels = nullptr;
+  double * bins = nullptr;
+
+  OBSCURA_HD void
+  AddVoxel(std::size_t v, double value) const
+  {
+    voxels[v] += value;
+  }
+  OBSCURA_HD void
+  AddBin(int b, double value) const
+  {
+    bins[b] += value;
+  }
+};
+
+/** \brief One ray of the cast: its origin, clipping, the march over non-empty blocks, sampling, classification and
+ * front-to-back compositing, each contribution alpha_i T_i added to the sample's voxels (trilinear weights) and
+ * bin through `sums` (VisibilityFixedSums or VisibilityDoubleSums), and the ray's energy, transparency and samples. */
+struct VisibilityRayCast
 {
   VisibilityCastParameters p;
   const float *            values = nullptr;
@@ -145,19 +189,15 @@ struct VisibilityCastKernel
   const double *           alphaTable = nullptr;
   const float *            gradientOpacity = nullptr;
   const unsigned char *    blockDistance = nullptr;
-  const unsigned char *    slots = nullptr;  ///< nearest voxel's slot, with bins and slotCount > 1
-  unsigned long long *     voxels = nullptr; ///< 128-bit fixed point: two words per voxel (AddVisibilityFixed)
-  unsigned long long *     bins = nullptr;   ///< two words per bin
+  const unsigned char *    slots = nullptr; ///< nearest voxel's slot, with bins and slotCount > 1
   double *                 rayEnergy = nullptr;
   double *                 rayTransparency = nullptr;
   unsigned int *           raySamples = nullptr;
 
+  template <class Sums>
   OBSCURA_HD void
-  operator()(const Index3 & id) const
+  Cast(int i, int j, const Sums & sums) const
   {
-    if (id.x >= p.rays || id.y >= p.rays || id.z > 0)
-      return;
-    const int         i = id.x, j = id.y;
     const std::size_t r = std::size_t(j) * p.rays + i;
     double            o[3];
     DiscRayOrigin(p.front, p.u, p.w, p.physicalToIndex, p.origin, p.raySpacing, p.half, i, j, o);
@@ -193,10 +233,10 @@ struct VisibilityCastKernel
           return true;
         const double contribution = alpha * T;
         energy += contribution;
-        if (voxels)
+        if (sums.voxels)
           for (int q = 0; q < 8; ++q)
-            AddVisibilityFixed(voxels + 2 * st.offset[q], contribution * st.weight[q], p.voxelScale);
-        if (bins)
+            sums.AddVoxel(st.offset[q], contribution * st.weight[q]);
+        if (sums.bins)
         {
           int slot = 0;
           if (slots)
@@ -205,7 +245,7 @@ struct VisibilityCastKernel
             (slot * p.intensityBins + BinIndex((value - p.intensityLow) / p.intensityWidth, p.intensityBins)) *
               p.gradientBins +
             (p.gradientBins > 1 ? BinIndex(gm / p.gradientWidth, p.gradientBins) : 0);
-          AddVisibilityFixed(bins + 2 * bin, contribution, p.binScale);
+          sums.AddBin(bin, contribution);
         }
         T *= 1.0 - alpha;
         return T >= p.threshold;
@@ -214,6 +254,58 @@ struct VisibilityCastKernel
     rayEnergy[r] = energy;
     rayTransparency[r] = T;
     raySamples[r] = samples;
+  }
+};
+
+/** One thread per ray, the sums in fixed point: the GPU's cast. */
+struct VisibilityCastKernel
+{
+  VisibilityRayCast   ray;
+  VisibilityFixedSums sums;
+
+  OBSCURA_HD void
+  operator()(const Index3 & id) const
+  {
+    if (id.x < ray.p.rays && id.y < ray.p.rays && id.z == 0)
+      ray.Cast(id.x, id.y, sums);
+  }
+};
+
+/** \brief The width, in rays, of the CPU's strips of image-plane columns: a sample touches voxels whose centres lie
+ * within one cell diagonal of it, so strips wider than two diagonals never share a voxel with the strip after
+ * next. */
+inline int
+VisibilityStripWidth(const double spacing[3], double raySpacing)
+{
+  const double diagonal = std::sqrt(spacing[0] * spacing[0] + spacing[1] * spacing[1] + spacing[2] * spacing[2]);
+  return static_cast<int>(std::ceil(2.0 * diagonal / raySpacing)) + 1;
+}
+
+/** \brief One thread per strip of `stripWidth` image-plane columns of one phase (strips 2 s + phase), the sums in
+ * double: the CPU's cast. Strips of one phase share no voxel, and each adds its rays row by row, so every voxel
+ * receives its contributions in the same order whatever the thread count; each strip has its own bin partials
+ * (`stripBins`, binCount per strip), which the host reduces in strip order. Rows outer, the strip's few columns
+ * inner: consecutive rays are neighbours, so the voxels one ray splats into are still in cache for the next. */
+struct VisibilityStripKernel
+{
+  VisibilityRayCast ray;
+  double *          voxels = nullptr;    ///< vis(z|v), null: not computed
+  double *          stripBins = nullptr; ///< per strip, binCount partials of vis(b|v); null: not computed
+  int               binCount = 0, stripWidth = 1, phase = 0;
+
+  OBSCURA_HD void
+  operator()(const Index3 & id) const
+  {
+    const int strip = 2 * id.x + phase, n = ray.p.rays;
+    const int i0 = strip * stripWidth, i1 = i0 + stripWidth < n ? i0 + stripWidth : n;
+    if (i0 >= n || id.y > 0 || id.z > 0)
+      return;
+    VisibilityDoubleSums sums;
+    sums.voxels = voxels;
+    sums.bins = stripBins ? stripBins + std::size_t(strip) * binCount : nullptr;
+    for (int j = 0; j < n; ++j)
+      for (int i = i0; i < i1; ++i)
+        ray.Cast(i, j, sums);
   }
 };
 
@@ -256,14 +348,13 @@ FixedToDoubleShape(std::size_t count)
   return LaunchShape::Cover({ static_cast<int>(count < 65536 ? count : 65536), rows, 1 }, { 256, 1, 1 });
 }
 
-/** The whole cast on one executor: upload, the ray launch, the fixed-point conversions, download. */
+/** The per-ray inputs and outputs of a cast on one executor (uploaded inputs, per-ray output buffers). */
 template <class Executor>
-void
-RunVisibilityCast(Executor & ex, const VisibilityCastParameters & p, const VisibilityCastArrays & a)
+VisibilityRayCast
+VisibilityRayBuffers(Executor & ex, const VisibilityCastParameters & p, const VisibilityCastArrays & a)
 {
-  const std::size_t    voxels = p.extent.Count(), rays = std::size_t(p.rays) * p.rays;
-  const std::size_t    binCount = std::size_t(p.intensityBins) * p.gradientBins * p.slotCount;
-  VisibilityCastKernel k;
+  const std::size_t voxels = p.extent.Count(), rays = std::size_t(p.rays) * p.rays;
+  VisibilityRayCast k;
   k.p = p;
   k.values = ex.Input(a.volume, voxels);
   k.gradient = a.gradientMagnitude ? ex.Input(a.gradientMagnitude, voxels) : nullptr;
@@ -272,16 +363,39 @@ RunVisibilityCast(Executor & ex, const VisibilityCastParameters & p, const Visib
     p.gradientOpacityLast >= 0 ? ex.Input(a.gradientOpacity, std::size_t(p.gradientOpacityLast) + 1) : nullptr;
   k.blockDistance = ex.Input(a.blockDistances, p.blocks.Count());
   k.slots = a.binVisibility && a.slots ? ex.Input(a.slots, voxels) : nullptr;
-  k.voxels = a.voxelVisibility ? ex.template Scratch<unsigned long long>(2 * voxels) : nullptr;
-  k.bins = a.binVisibility ? ex.template Scratch<unsigned long long>(2 * binCount) : nullptr;
   k.rayEnergy = ex.OutputFor(a.rayEnergy, rays);
   k.rayTransparency = ex.OutputFor(a.rayTransparency, rays);
   k.raySamples = ex.OutputFor(a.raySamples, rays);
-  // 32 x 4 neighbouring rays per block: their samples touch neighbouring voxels.
-  ex.Launch(LaunchShape::Cover({ p.rays, p.rays, 1 }, { 32, 4, 1 }), k);
+  return k;
+}
+
+template <class Executor>
+void
+DownloadVisibilityRays(Executor & ex, const VisibilityRayCast & k, const VisibilityCastArrays & a)
+{
+  const std::size_t rays = std::size_t(k.p.rays) * k.p.rays;
   ex.Download(a.rayEnergy, k.rayEnergy, rays);
   ex.Download(a.rayTransparency, k.rayTransparency, rays);
   ex.Download(a.raySamples, k.raySamples, rays);
+}
+
+/** The whole cast on one executor, one thread per ray (the GPU's): upload, the ray launch, the fixed-point
+ * conversions, download. */
+template <class Executor>
+void
+RunVisibilityCast(Executor & ex, const VisibilityCastParameters & p, const VisibilityCastArrays & a)
+{
+  const std::size_t    voxels = p.extent.Count();
+  const std::size_t    binCount = std::size_t(p.intensityBins) * p.gradientBins * p.slotCount;
+  VisibilityCastKernel k;
+  k.ray = VisibilityRayBuffers(ex, p, a);
+  k.sums.voxels = a.voxelVisibility ? ex.template Scratch<unsigned long long>(2 * voxels) : nullptr;
+  k.sums.bins = a.binVisibility ? ex.template Scratch<unsigned long long>(2 * binCount) : nullptr;
+  k.sums.voxelScale = p.voxelScale;
+  k.sums.binScale = p.binScale;
+  // 32 x 4 neighbouring rays per block: their samples touch neighbouring voxels.
+  ex.Launch(LaunchShape::Cover({ p.rays, p.rays, 1 }, { 32, 4, 1 }), k);
+  DownloadVisibilityRays(ex, k.ray, a);
   auto convert = [&](const unsigned long long * fixed, double * host, std::size_t count, double scale) {
     VisibilityFromFixedKernel c;
     c.fixed = fixed;
@@ -291,10 +405,50 @@ RunVisibilityCast(Executor & ex, const VisibilityCastParameters & p, const Visib
     ex.Launch(FixedToDoubleShape(count), c);
     ex.Download(host, c.output, count);
   };
-  if (k.voxels)
-    convert(k.voxels, a.voxelVisibility, voxels, p.voxelScale);
-  if (k.bins)
-    convert(k.bins, a.binVisibility, binCount, p.binScale);
+  if (k.sums.voxels)
+    convert(k.sums.voxels, a.voxelVisibility, voxels, p.voxelScale);
+  if (k.sums.bins)
+    convert(k.sums.bins, a.binVisibility, binCount, p.binScale);
+}
+
+/** \brief The whole cast on one executor in strips of `stripWidth` columns (the CPU's, VisibilityStripKernel): even
+ * strips, then odd strips, each phase half of the executor's progress (all of it for a single strip); vis(b|v) is
+ * the strips' partials summed in strip order. The double sums are the same bits for any number of threads. */
+template <class Executor>
+void
+RunVisibilityStrips(Executor & ex, const VisibilityCastParameters & p, const VisibilityCastArrays & a, int stripWidth)
+{
+  const std::size_t     voxels = p.extent.Count();
+  const int             binCount = p.intensityBins * p.gradientBins * p.slotCount;
+  const int             strips = (p.rays + stripWidth - 1) / stripWidth;
+  VisibilityStripKernel k;
+  k.ray = VisibilityRayBuffers(ex, p, a);
+  k.stripWidth = stripWidth;
+  k.binCount = binCount;
+  if (a.voxelVisibility)
+  {
+    k.voxels = ex.OutputFor(a.voxelVisibility, voxels);
+    ex.Fill(k.voxels, 0.0, voxels);
+  }
+  k.stripBins = a.binVisibility ? ex.template Scratch<double>(std::size_t(strips) * binCount) : nullptr;
+  const float share = strips > 1 ? 0.5f : 1.0f;
+  for (k.phase = 0; k.phase < 2 && k.phase < strips; ++k.phase)
+  {
+    ex.ShareProgress(share * k.phase, share * (k.phase + 1));
+    ex.Launch(LaunchShape::Cover({ (strips - k.phase + 1) / 2, 1, 1 }, { 1, 1, 1 }), k);
+  }
+  DownloadVisibilityRays(ex, k.ray, a);
+  if (a.voxelVisibility)
+    ex.Download(a.voxelVisibility, k.voxels, voxels);
+  if (!a.binVisibility)
+    return;
+  std::vector<double> partials(std::size_t(strips) * binCount);
+  ex.Download(partials.data(), k.stripBins, partials.size());
+  for (int b = 0; b < binCount; ++b)
+    a.binVisibility[b] = 0.0;
+  for (int s = 0; s < strips; ++s)
+    for (int b = 0; b < binCount; ++b)
+      a.binVisibility[b] += partials[std::size_t(s) * binCount + b];
 }
 } // namespace obscura::kernels
 #endif
