@@ -202,22 +202,28 @@ struct EntropyRateRay
     coder.bins = std::uint64_t(probe.bins);
     coder.shortSpace = shortSpace;
     coder.length = probe.blockLength;
+    // The loop's inputs as locals: the sink's stores cannot alias them, so they stay in registers.
+    const float *         volume = values;
+    const std::uint16_t * mask = labels;
+    const std::uint8_t *  keep = selected;
+    const double          low = probe.low, scale = probe.scale, step[3] = { b.step[0], b.step[1], b.step[2] };
+    const int             bins = probe.bins;
     for (int k = k0; k <= k1; ++k)
     {
-      const double ci[3] = { o[0] + double(k) * b.step[0], o[1] + double(k) * b.step[1], o[2] + double(k) * b.step[2] };
-      if (labels)
+      const double ci[3] = { o[0] + double(k) * step[0], o[1] + double(k) * step[1], o[2] + double(k) * step[2] };
+      if (mask)
       {
         std::size_t at[3];
         for (int a = 0; a < 3; ++a)
           at[a] = std::size_t(NearestIndex(ci[a], size[a]));
-        if (!selected[labels[at[0] + at[1] * sy + at[2] * sz]])
+        if (!keep[mask[at[0] + at[1] * sy + at[2] * sz]])
         {
           coder.Break();
           continue;
         }
       }
-      const double value = (double(SampleTrilinear(values, size, ci)) - probe.low) * probe.scale;
-      coder.Push(BinIndex(value, probe.bins), sink);
+      const double value = (double(SampleTrilinear(volume, size, ci)) - low) * scale;
+      coder.Push(BinIndex(value, bins), sink);
       ++samples;
     }
     return samples;
