@@ -106,7 +106,7 @@ VisibilityRayCaster::CastOnKernel(const glm::dvec3 & viewDirection, const Visibi
   result.rayTransparency.resize(rays);
   std::vector<unsigned int> raySamples(rays);
   if (request.voxelVisibility)
-    result.voxelVisibility.resize(m_Geometry.VoxelCount());
+    result.voxelVisibility.assign(m_Geometry.VoxelCount(), 0.0); // the CPU's strips add into it
   else
     result.voxelVisibility.clear();
   if (request.binVisibility)

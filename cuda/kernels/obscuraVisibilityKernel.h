@@ -413,7 +413,9 @@ RunVisibilityCast(Executor & ex, const VisibilityCastParameters & p, const Visib
 
 /** \brief The whole cast on one executor in strips of `stripWidth` columns (the CPU's, VisibilityStripKernel): even
  * strips, then odd strips, each phase half of the executor's progress (all of it for a single strip); vis(b|v) is
- * the strips' partials summed in strip order. The double sums are the same bits for any number of threads. */
+ * the strips' partials summed in strip order. The double sums are the same bits for any number of threads.
+ * vis(z|v) is added to a.voxelVisibility, which the caller zeroes (a CPU executor adds in place, so a cast over a
+ * reused buffer clears it once). */
 template <class Executor>
 void
 RunVisibilityStrips(Executor & ex, const VisibilityCastParameters & p, const VisibilityCastArrays & a, int stripWidth)
@@ -426,10 +428,7 @@ RunVisibilityStrips(Executor & ex, const VisibilityCastParameters & p, const Vis
   k.stripWidth = stripWidth;
   k.binCount = binCount;
   if (a.voxelVisibility)
-  {
     k.voxels = ex.OutputFor(a.voxelVisibility, voxels);
-    ex.Fill(k.voxels, 0.0, voxels);
-  }
   k.stripBins = a.binVisibility ? ex.template Scratch<double>(std::size_t(strips) * binCount) : nullptr;
   const float share = strips > 1 ? 0.5f : 1.0f;
   for (k.phase = 0; k.phase < 2 && k.phase < strips; ++k.phase)
