@@ -13,7 +13,7 @@ namespace itk
  * opacity modulation (eq. 6.13). E[v^2] - E[v]^2 in float loses everything on CT: at 1000 HU E[v^2] is 10^6 and
  * float keeps 0.06 of it, far more than the variance of a flat region. Here:
  * - x and y run per slice in double on v - r, r the slice mean (a shift by a reference value), with block sums
- *   (obscura::separable::WindowReduceRows) so no sum runs over more than two blocks of 2R+1 terms;
+ *   (obscura::kernels::WindowReduceLanes) so no sum runs over more than two blocks of 2R+1 terms;
  * - between the passes a voxel keeps its xy-box mean as the deviation from its own value, m - v (float, exact
  *   where the neighbourhood is flat and relative to the local spread elsewhere), and the xy-box variance (float,
  *   positive: no cancellation);

@@ -3,7 +3,7 @@
 #define itkBoxMeanVarianceImageFilter_hxx
 #include "itkBoxMeanVarianceImageFilter.h"
 #include "obscuraSeparable.h"
-#include "obscuraSeparableFilterPasses.h"
+#include "obscuraThreaderExecutor.h"
 
 namespace itk
 {
@@ -21,26 +21,18 @@ BoxMeanVarianceImageFilter<TInputImage, TOutputImage>::GenerateData()
     this->GetOutput(1)->SetBufferedRegion(typename TOutputImage::RegionType());
     this->GetOutput(1)->Allocate();
   }
+  int radius[3];
+  this->KernelRadius(this->GetEffectiveRadius(input), radius);
+  const auto extent = this->KernelExtent(input);
   if (this->UseKernels())
   {
     std::vector<float> copy;
-    int                radius[3];
-    this->KernelRadius(this->GetEffectiveRadius(input), radius);
-    obscura::kernels::BoxMeanVariance(obscura::KernelBackendOf(this->GetDevice()),
-                                      this->KernelExtent(input),
-                                      this->KernelInput(input, copy),
-                                      radius,
-                                      meanOut,
-                                      varOut);
-    return;
+    return obscura::kernels::BoxMeanVariance(
+      obscura::KernelBackendOf(this->GetDevice()), extent, this->KernelInput(input, copy), radius, meanOut, varOut);
   }
-  const auto * in = input->GetBufferPointer();
-  obscura::separable::BoxMomentPasses([in](std::size_t i) { return static_cast<double>(in[i]); },
-                                      input->GetLargestPossibleRegion().GetSize(),
-                                      this->GetEffectiveRadius(input),
-                                      meanOut,
-                                      varOut,
-                                      this);
+  obscura::ThreaderExecutor ex(this);
+  ex.ShareProgress(0.0f, 1.0f, obscura::kernels::kBoxMomentsLaunches);
+  obscura::kernels::RunBoxMeanVariance(ex, extent, input->GetBufferPointer(), radius, meanOut, varOut);
 }
 } // namespace itk
 #endif

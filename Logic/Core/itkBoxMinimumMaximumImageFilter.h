@@ -9,7 +9,7 @@ namespace itk
  * \brief Minimum and maximum over the (2R+1)^3 box around every voxel, in O(1) per voxel whatever R.
  *
  * v_min and v_max of the CDF reconstruction (thesis eq. 6.5). Three separable passes of the van Herk /
- * Gil-Werman algorithm (obscura::separable::WindowReduceRows): about three comparisons per voxel and axis. The box
+ * Gil-Werman algorithm (obscura::kernels::WindowReduceLanes): about three comparisons per voxel and axis. The box
  * is truncated to the volume. Output 0 is the minimum (GetMinimumOutput()), output 1 the maximum; both are float
  * and exact (min and max do not round), hence identical for any thread count. Unlike ITK's grayscale erosion and
  * dilation by a box, the cost does not grow with R.

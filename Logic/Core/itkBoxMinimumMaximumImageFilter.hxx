@@ -3,7 +3,7 @@
 #define itkBoxMinimumMaximumImageFilter_hxx
 #include "itkBoxMinimumMaximumImageFilter.h"
 #include "obscuraSeparable.h"
-#include "obscuraSeparableFilterPasses.h"
+#include "obscuraThreaderExecutor.h"
 
 namespace itk
 {
@@ -14,25 +14,18 @@ BoxMinimumMaximumImageFilter<TInputImage, TOutputImage>::GenerateData()
   const TInputImage * input = this->GetInput();
   float *             lo = this->AllocateOutput(0)->GetBufferPointer();
   float *             hi = this->AllocateOutput(1)->GetBufferPointer();
+  int                 radius[3];
+  this->KernelRadius(this->GetEffectiveRadius(input), radius);
+  const auto extent = this->KernelExtent(input);
   if (this->UseKernels())
   {
     std::vector<float> copy;
-    int                radius[3];
-    this->KernelRadius(this->GetEffectiveRadius(input), radius);
-    obscura::kernels::BoxMinimumMaximum(obscura::KernelBackendOf(this->GetDevice()),
-                                        this->KernelExtent(input),
-                                        this->KernelInput(input, copy),
-                                        radius,
-                                        lo,
-                                        hi);
-    return;
+    return obscura::kernels::BoxMinimumMaximum(
+      obscura::KernelBackendOf(this->GetDevice()), extent, this->KernelInput(input, copy), radius, lo, hi);
   }
-  obscura::separable::BoxMinimumMaximumPasses(input->GetBufferPointer(),
-                                              input->GetLargestPossibleRegion().GetSize(),
-                                              this->GetEffectiveRadius(input),
-                                              lo,
-                                              hi,
-                                              this);
+  obscura::ThreaderExecutor ex(this);
+  ex.ShareProgress(0.0f, 1.0f, obscura::kernels::BoxMinimumMaximumLaunches(radius));
+  obscura::kernels::RunBoxMinimumMaximum(ex, extent, input->GetBufferPointer(), radius, lo, hi);
 }
 } // namespace itk
 #endif

@@ -9,9 +9,9 @@ namespace itk
  * \brief Gaussian blur G*V with a kernel of radius R voxels, sigma = R/3, as the thesis defines it (sec. 7.3.2).
  *
  * The 1D kernel is sampled at voxel centres over [-R, R] and normalised to sum 1; borders are clamped (the edge
- * voxel is replicated, like CUDA's clamp address mode the thesis uses). Three separable passes: x then y per
- * slice in thread-local buffers, then z in place per y-row, so the only volume allocated is the output. A radius
- * of 0 on an axis leaves that axis unfiltered. Accumulation is in float (weights sum to 1: no cancellation).
+ * voxel is replicated, like CUDA's clamp address mode the thesis uses). Three separable passes, x, y, z
+ * (obscura::kernels::ClampedGaussianOn), through one scratch volume. A radius of 0 on an axis leaves that axis
+ * unfiltered. Accumulation is in float (weights sum to 1: no cancellation).
  *
  * Compared with ITK: DiscreteGaussianImageFilter with variance (R/3)^2 and maximum kernel width 2R+1 computes the
  * same blur with a kernel normalised after truncation but with zero-flux Neumann borders; the recursive Gaussian

@@ -3,7 +3,7 @@
 #define itkClampedGaussianImageFilter_hxx
 #include "itkClampedGaussianImageFilter.h"
 #include "obscuraSeparable.h"
-#include "obscuraSeparableFilterPasses.h"
+#include "obscuraThreaderExecutor.h"
 
 namespace itk
 {
@@ -16,29 +16,23 @@ ClampedGaussianImageFilter<TInputImage, TOutputImage>::GenerateData()
   const RadiusType    r = this->GetEffectiveRadius(input);
   using obscura::separable::GaussianHalfKernel;
   const std::vector<float> kx = GaussianHalfKernel(r[0]), ky = GaussianHalfKernel(r[1]), kz = GaussianHalfKernel(r[2]);
+  const float * const      half[3] = { kx.data(), ky.data(), kz.data() };
+  std::vector<float>       copy;
+  int                      radius[3];
+  this->KernelRadius(r, radius);
+  const auto    extent = this->KernelExtent(input);
+  const float * volume = this->KernelInput(input, copy); // exact: the passes take each voxel as float
   if (this->UseKernels())
-  {
-    std::vector<float> copy;
-    int                radius[3];
-    this->KernelRadius(r, radius);
-    const float * const half[3] = { kx.data(), ky.data(), kz.data() };
-    obscura::kernels::ClampedGaussian(obscura::KernelBackendOf(this->GetDevice()),
-                                      this->KernelExtent(input),
-                                      this->KernelInput(input, copy),
-                                      half,
-                                      radius,
-                                      m_SubtractInput,
-                                      output->GetBufferPointer());
-    return;
-  }
-  obscura::separable::ClampedGaussianPasses(input->GetBufferPointer(),
-                                            input->GetLargestPossibleRegion().GetSize(),
-                                            kx,
-                                            ky,
-                                            kz,
-                                            output->GetBufferPointer(),
-                                            this,
-                                            m_SubtractInput);
+    return obscura::kernels::ClampedGaussian(obscura::KernelBackendOf(this->GetDevice()),
+                                             extent,
+                                             volume,
+                                             half,
+                                             radius,
+                                             m_SubtractInput,
+                                             output->GetBufferPointer());
+  obscura::ThreaderExecutor ex(this);
+  ex.ShareProgress(0.0f, 1.0f, obscura::kernels::ClampedGaussianLaunches(radius));
+  obscura::kernels::RunClampedGaussian(ex, extent, volume, half, radius, m_SubtractInput, output->GetBufferPointer());
 }
 
 template <typename TInputImage, typename TOutputImage>

@@ -5,7 +5,7 @@
 #include "obscuraFilterDevice.h"
 #include "obscuraFilterThreading.h"
 #include "obscuraHugePageAllocator.h"
-#include "obscuraSeparablePasses.h"
+#include "obscuraSeparableParameters.h"
 #include "obscuraSeparableKernel.h"
 #include <type_traits>
 #include <vector>
@@ -21,14 +21,15 @@ namespace itk
  * input's spacing, so that on a non-cubic grid the neighbourhood is the same size in mm on every axis.
  *
  * The passes run along whole lines, so the filter asks for, and produces, the largest possible region
- * (WholeImageFilter); the output keeps the input's origin, spacing and direction. Subclasses run their passes in
- * GenerateData with obscura::ParallelizeArray on the filter's multi-threader, with its number of work units,
- * reporting its progress and stopped by AbortGenerateData.
+ * (WholeImageFilter); the output keeps the input's origin, spacing and direction. Subclasses run the family's
+ * kernels (cuda/kernels/obscuraSeparableKernel.h, obscuraAmbientOcclusionKernel.h) in GenerateData on the
+ * filter's multi-threader (obscura::ThreaderExecutor), with its number of work units, reporting its progress and
+ * stopped by AbortGenerateData.
  *
- * With SetDevice() given a choice with kernels (obscuraFilterDevice.h), GenerateData runs the family's CUDA kernels
- * (cuda/obscuraSeparable.h, cuda/obscuraAmbientOcclusion.h) on the whole image instead, bit-identical to the
- * threads (the AO estimate within one float rounding on a GPU); inputs whose pixels do not convert to float
- * exactly (32-bit integers, double) stay on the threads. The CPU path is the default.
+ * With SetDevice() given a choice with kernels (obscuraFilterDevice.h), GenerateData runs the same kernels on that
+ * device instead (cuda/obscuraSeparable.h, cuda/obscuraAmbientOcclusion.h), bit-identical to the threads (the AO
+ * estimate within one float rounding on a GPU); inputs whose pixels do not convert to float exactly (32-bit
+ * integers, double) stay on the threads. The CPU path is the default.
  * \ingroup Obscura
  */
 template <typename TInputImage, typename TOutputImage>
@@ -99,8 +100,8 @@ protected:
     os << indent << "Device: " << (m_Device.kernels ? m_Device.label : obscura::CpuLabel()) << std::endl;
   }
 
-  /** Whether GenerateData runs the kernels: the device has them and the input's pixels become float exactly (the
-   * kernels take float; the CPU passes read float or double of the same values). */
+  /** Whether GenerateData runs the kernels on the device: it has them and the input's pixels become float exactly
+   * (the device takes float; on the threads the moments read each pixel as double). */
   bool
   UseKernels() const
   {

@@ -169,9 +169,10 @@ protected:
 private:
   void
   ExactCount(const RadiusType & radius);
-  /** The box estimates by the kernels (SetDevice with kernels; Exact stays on the threads). */
+  /** The box estimates by the kernels of obscuraAmbientOcclusionKernel.h: on the filter's threads
+   * (obscura::ThreaderExecutor), or on the device of SetDevice() when it has kernels. */
   void
-  KernelEstimate(const RadiusType & sphereRadius);
+  BoxEstimate(const RadiusType & sphereRadius);
 
   Method        m_Method{ Method::CDFReconstruction };
   Neighbourhood m_Neighbourhood{ Neighbourhood::Centred };

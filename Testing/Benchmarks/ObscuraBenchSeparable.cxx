@@ -26,6 +26,7 @@
 #include "itkSpatialImportanceImageFilter.h"
 #include "itkVolumetricAmbientOcclusionImageFilter.h"
 #include "obscuraBenchUtilities.h"
+#include "obscuraThreaderExecutor.h"
 #include "obscuraVolumeIO.h"
 #include <nlohmann/json.hpp>
 #include <algorithm>
@@ -257,12 +258,15 @@ BoxEndsTieRow(const VolumeType * v, unsigned radius, const std::vector<double> &
   minMax->Update();
   moments->Update();
   std::vector<float> tied(n), out(n);
-  AO::RadiusType     r;
-  r.Fill(radius);
-  auto threader = itk::MultiThreaderBase::New();
-  auto lender = ProgressShare::ForThreader(threader);
-  separable::BoxMomentPasses(
-    [in, background](std::size_t i) { return in[i] == background ? 1.0 : 0.0; }, size, r, tied.data(), nullptr, lender);
+  const int          r[3] = { int(radius), int(radius), int(radius) };
+  ThreaderExecutor   ex;
+  auto               threader = itk::MultiThreaderBase::New();
+  kernels::BoxMomentsOn(ex,
+                        { int(size[0]), int(size[1]), int(size[2]) },
+                        kernels::MomentValue<float>{ in, true, background },
+                        r,
+                        tied.data(),
+                        static_cast<float *>(nullptr));
   const float * lo = minMax->GetMinimumOutput()->GetBufferPointer();
   const float * hi = minMax->GetMaximumOutput()->GetBufferPointer();
   const float * mean = moments->GetMeanOutput()->GetBufferPointer();
@@ -392,15 +396,17 @@ ErrorTable(const VolumeType * v, unsigned radius, std::size_t samples)
 json
 TruncationTable(const VolumeType * v, unsigned radius)
 {
-  using namespace obscura::separable;
   const std::size_t n = v->GetLargestPossibleRegion().GetNumberOfPixels();
   const auto        size = v->GetLargestPossibleRegion().GetSize();
-  auto              threader = itk::MultiThreaderBase::New();
   auto              run = [&](unsigned truncation, std::vector<float> & out) {
     out.resize(n);
-    const auto k = GaussianHalfKernel(truncation, radius / 3.0);
-    const auto t0 = std::chrono::steady_clock::now();
-    ClampedGaussianPasses(v->GetBufferPointer(), size, k, k, k, out.data(), threader, true);
+    const auto          k = separable::GaussianHalfKernel(truncation, radius / 3.0);
+    const float * const half[3] = { k.data(), k.data(), k.data() };
+    const int           r[3] = { int(truncation), int(truncation), int(truncation) };
+    ThreaderExecutor    ex;
+    const auto          t0 = std::chrono::steady_clock::now();
+    kernels::RunClampedGaussian(
+      ex, { int(size[0]), int(size[1]), int(size[2]) }, v->GetBufferPointer(), half, r, true, out.data());
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   };
   std::vector<float>  truncated, wide;

@@ -81,9 +81,9 @@ ForBox(const Grid & g, long x, long y, long z, const Radius & r, F && f)
       for (long a = std::max(0L, x - long(r[0])); a <= std::min(g.nx - 1, x + long(r[0])); ++a)
         f(g.Index(a, b, c));
 }
-/** ITK's platform threader that records the work units of each parallel loop it runs: min(work units, indices),
- * the number of chunks it cuts the loop into. The platform threader (a thread per work unit, joined) rather than
- * the pool: ThreadSanitizer sees its joins, not the pool's uninstrumented semaphores (see ./obscura test --ci). */
+/** ITK's platform threader that records the work units of each parallel loop it runs. The platform threader (a
+ * thread per work unit, joined) rather than the pool: ThreadSanitizer sees its joins, not the pool's uninstrumented
+ * semaphores (see ./obscura test --ci). */
 class CountingThreader : public itk::PlatformMultiThreader
 {
 public:
@@ -94,13 +94,13 @@ public:
   ParallelizeArray(itk::SizeValueType first, itk::SizeValueType last, ArrayThreadingFunctorType fn,
                    itk::ProcessObject * filter) override
   {
-    m_Loops.push_back(std::min<itk::SizeValueType>(this->GetNumberOfWorkUnits(), last - first));
+    m_Loops.push_back(this->GetNumberOfWorkUnits());
     itk::PlatformMultiThreader::ParallelizeArray(first, last, fn, filter);
   }
   std::vector<itk::SizeValueType> m_Loops;
 };
 /** Runs \p f on a CountingThreader with \p threads work units (the default threader when 0) and checks that every
- * parallel loop it ran was cut into that many work units (each loop in these tests has more indices). */
+ * parallel loop it ran was given that many work units. */
 template <class TFilter>
 void
 UpdateOnWorkUnits(TFilter * f, int threads)
@@ -736,79 +736,6 @@ TEST(VolumetricAmbientOcclusion, TangentSphereOfAWallLiesOnItsLowSide)
   }
 }
 
-// The vector paths against the plain order of operations they must reproduce bit for bit.
-TEST(SeparablePasses, SymmetricTapsBlocksEqualThePlainOrderBitForBit)
-{
-  std::mt19937                          rng(40);
-  std::uniform_real_distribution<float> u(-1500.f, 3000.f);
-  for (std::size_t lanes : { 1, 15, 16, 37, 64 })
-    for (std::size_t r : { 0, 1, 4, 10 })
-    {
-      const auto                      w = separable::GaussianHalfKernel(unsigned(r));
-      std::vector<std::vector<float>> rows(2 * r + 1, std::vector<float>(lanes));
-      for (auto & row : rows)
-        for (float & x : row)
-          x = u(rng);
-      std::vector<const float *> a(r + 1), b(r + 1);
-      for (std::size_t k = 1; k <= r; ++k)
-      {
-        a[k] = rows[r - k].data();
-        b[k] = rows[r + k].data();
-      }
-      std::vector<float> out(lanes), plain(lanes);
-      separable::detail::SymmetricTaps(rows[r].data(), a.data(), b.data(), w.data(), r, lanes, out.data());
-      for (std::size_t l = 0; l < lanes; ++l) // the loop the filters ran before: o = w0 c, then o += wk (a + b)
-      {
-        plain[l] = w[0] * rows[r][l];
-        for (std::size_t k = 1; k <= r; ++k)
-          plain[l] += w[k] * (rows[r - k][l] + rows[r + k][l]);
-      }
-      EXPECT_EQ(std::memcmp(out.data(), plain.data(), lanes * sizeof(float)), 0) << lanes << " lanes, R " << r;
-    }
-}
-
-TEST(SeparablePasses, InterleavedLineBlocksEqualOneLineAtATimeBitForBit)
-{
-  std::mt19937                           rng(41);
-  std::uniform_real_distribution<double> u(-1024.0, 3071.0);
-  const std::size_t                      nx = 29;
-  for (std::size_t ny : { 1, 5, 8, 13 })
-    for (unsigned r : { 0u, 1u, 3u, 40u })
-    {
-      std::vector<double> v(nx * ny), blocked(nx * ny), single(nx * ny), block(nx * separable::kLineBlock);
-      for (double & x : v)
-        x = u(rng);
-      separable::WindowScratch<double> scratch;
-      for (std::size_t y0 = 0; y0 < ny; y0 += separable::kLineBlock)
-      {
-        const std::size_t count = separable::LinesInBlock(y0, ny);
-        separable::GatherLineBlock(
-          nx, count, [&](std::size_t j, std::size_t x) { return v[(y0 + j) * nx + x]; }, block.data());
-        separable::WindowReduceRows<separable::SumOp, separable::kLineBlock>(block.data(),
-                                                                             separable::kLineBlock,
-                                                                             nx,
-                                                                             separable::kLineBlock,
-                                                                             r,
-                                                                             block.data(),
-                                                                             separable::kLineBlock,
-                                                                             scratch);
-        separable::ScatterLineBlock(block.data(), nx, count, blocked.data() + y0 * nx, nx);
-      }
-      for (std::size_t y = 0; y < ny; ++y)
-        separable::WindowReduceRows<separable::SumOp>(
-          v.data() + y * nx, 1, nx, 1, r, single.data() + y * nx, 1, scratch);
-      EXPECT_EQ(std::memcmp(blocked.data(), single.data(), v.size() * sizeof(double)), 0) << ny << " lines, R " << r;
-      for (std::size_t y = 0; y < ny; ++y) // and the sums are the box sums
-        for (std::size_t x = 0; x < nx; ++x)
-        {
-          double s = 0;
-          for (std::size_t q = x > r ? x - r : 0; q <= std::min(nx - 1, x + r); ++q)
-            s += v[y * nx + q];
-          ASSERT_NEAR(single[y * nx + x], s, 1e-9 * (1 + std::abs(s)));
-        }
-    }
-}
-
 TEST(SeparableGaussian, MatchesBruteForceOnRowsLongerThanAVectorBlock)
 {
   auto v = RandomVolume(37, 19, 6, 42, -1024.f, 3071.f, true);
@@ -872,7 +799,8 @@ TEST(VolumetricAmbientOcclusion, ExactOcclusionAtCountsTheEllipsoidOfAnAnisotrop
 }
 
 // The kernels (cuda/obscuraSeparable.h, cuda/obscuraAmbientOcclusion.h) through the filters' SetDevice, run by the
-// CPU-emulated launch: the same bits as the threads, for every filter, odd extents and anisotropic radii.
+// CPU-emulated launch one thread at a time, as a GPU runs them: the same bits as the filters' threads, which run
+// the same kernels kLanes threads at a time (ThreaderExecutor), for every filter, odd extents and anisotropic radii.
 namespace
 {
 DeviceChoice

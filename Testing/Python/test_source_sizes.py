@@ -17,7 +17,6 @@ CODE = re.compile(r"\.(h|hxx|cxx|cu|cuh)$")
 
 # file -> (functions over MAX_FUNCTION_LINES, whether the file is over MAX_FILE_LINES): what is left to split.
 LEFT = {
-    "Logic/Core/obscuraSeparableFilterPasses.h": (1, False),
     "Logic/ExplodedViews/obscuraExplodedViewLogic.cxx": (1, False),
     "Logic/ExplodedViews/obscuraSlabPartition.cxx": (2, False),
     "Logic/Host/vtkObscuraLogic.cxx": (0, True),
@@ -27,7 +26,6 @@ LEFT = {
     "Logic/RayCasting/obscuraVisibilityRayCaster.cxx": (1, False),
     "Logic/VisibilityChannel/obscuraVisibilityChannel.cxx": (1, False),
     "Logic/VisibilityChannel/obscuraVisibilityChannelLogic.cxx": (1, False),
-    "Logic/VolumetricAO/itkVolumetricAmbientOcclusionImageFilter.hxx": (1, False),
     "Widgets/CLI/ObscuraRender.cxx": (1, False),
     "Widgets/obscuraModule.cxx": (1, False),
     "Widgets/obscuraPlot.cxx": (0, True),

@@ -324,6 +324,30 @@ struct AmbientOcclusionEstimateKernel
   }
 };
 
+/** What RunVolumetricAmbientOcclusion computes for \p p: the box radius per axis (R, or round(R/2) around the
+ * tangent sphere's centre), whether the tie mass, the moments and the input's extent (minimum, magnitude) run. */
+struct AmbientOcclusionPlan
+{
+  int  box[3];
+  bool ties, moments, extent;
+  explicit AmbientOcclusionPlan(const AmbientOcclusionParameters & p)
+    : ties(p.tieCorrection && p.method != AmbientOcclusionMethod::Chebyshev)
+    , moments(p.method != AmbientOcclusionMethod::CDFReconstruction)
+    , extent((ties && estimators::IsNaN(p.tieValue)) || moments)
+  {
+    for (int d = 0; d < 3; ++d)
+      box[d] = p.tangent ? static_cast<int>(::lround(p.radius[d] / 2.0)) : p.radius[d];
+  }
+  /** Its launches (a share of progress each, obscura::ThreaderExecutor::ShareProgress): the extent, the tie share,
+   * the minimum and maximum, the moments, the estimate. */
+  int
+  Launches() const
+  {
+    return (extent ? 2 : 0) + (ties ? kBoxMomentsLaunches : 0) + (moments ? 0 : BoxMinimumMaximumLaunches(box)) +
+           kBoxMomentsLaunches + 1;
+  }
+};
+
 /** The whole filter on one executor: the input's extent when needed, the tie share (a box mean of the
  * indicator), the box minimum and maximum (CDF reconstruction; the tied voxels left out), the box moments, the
  * estimate; download into \p occlusion (host memory). Returns the tie value used (NaN: none). */
@@ -333,16 +357,14 @@ RunVolumetricAmbientOcclusion(Executor & ex, const Extent3 & extent, const float
                               const AmbientOcclusionParameters & p, float * occlusion)
 {
   using Method = AmbientOcclusionMethod;
-  const std::size_t n = extent.Count();
-  const float *     in = ex.Input(volume, n);
-  int               box[3];
-  for (int d = 0; d < 3; ++d)
-    box[d] = p.tangent ? static_cast<int>(::lround(p.radius[d] / 2.0)) : p.radius[d];
-  const bool ties = p.tieCorrection && p.method != Method::Chebyshev;
-  const bool moments = p.method != Method::CDFReconstruction;
+  const std::size_t          n = extent.Count();
+  const float *              in = ex.Input(volume, n);
+  const AmbientOcclusionPlan plan(p);
+  const int * const          box = plan.box;
+  const bool                 ties = plan.ties, moments = plan.moments;
 
   double minimum = 0.0, magnitude = 0.0;
-  if ((ties && estimators::IsNaN(p.tieValue)) || moments)
+  if (plan.extent)
   {
     const int       rows = extent.y * extent.z;
     RowExtentKernel r;
@@ -378,8 +400,8 @@ RunVolumetricAmbientOcclusion(Executor & ex, const Extent3 & extent, const float
   if (ties)
   {
     tieUsed = estimators::IsNaN(p.tieValue) ? minimum : p.tieValue;
-    float *     share = ex.template Scratch<float>(n);
-    MomentValue indicator;
+    float *       share = WorkspaceOf<float>(ex, n);
+    MomentValue<> indicator;
     indicator.input = in;
     indicator.indicator = true;
     indicator.tie = tieUsed;
@@ -389,22 +411,23 @@ RunVolumetricAmbientOcclusion(Executor & ex, const Extent3 & extent, const float
   }
   if (p.method == Method::CDFReconstruction)
   {
-    float * lo = ex.template Scratch<float>(n);
-    float * hi = ex.template Scratch<float>(n);
+    float * lo = WorkspaceOf<float>(ex, n);
+    float * hi = WorkspaceOf<float>(ex, n);
     BoxMinimumMaximumOn(ex, extent, in, box, lo, hi, ties, tieUsed);
     e.minimum = lo;
     e.maximum = hi;
   }
-  float *     mean = ex.template Scratch<float>(n);
-  float *     variance = moments ? ex.template Scratch<float>(n) : nullptr;
-  MomentValue value;
+  // Centred, voxel p reads the statistics at p alone: the estimate overwrites the mean there, in the output.
+  e.output = ex.OutputFor(occlusion, n);
+  float *       mean = p.tangent ? WorkspaceOf<float>(ex, n) : e.output;
+  float *       variance = moments ? WorkspaceOf<float>(ex, n) : nullptr;
+  MomentValue<> value;
   value.input = in;
   BoxMomentsOn(ex, extent, value, box, mean, variance);
   e.mean = mean;
   e.variance = variance;
   e.rounding = 1e-7 * magnitude;
   e.flatVariance = e.rounding * e.rounding;
-  e.output = ex.OutputFor(occlusion, n);
   ex.Launch(LaunchShape::Cover(extent, { 128, 1, 1 }), e);
   ex.Download(occlusion, e.output, n);
   return tieUsed;
