@@ -12,6 +12,13 @@
 
 namespace obscura::kernels
 {
+/** A lane step of one known at compile time, so the lanes' loads are contiguous and vectorise; a device function
+ * (std::integral_constant's conversion is host-only for nvcc). */
+struct UnitStep
+{
+  OBSCURA_HD constexpr operator int() const { return 1; }
+};
+
 /** A box minimum and maximum pass along lines.axis, one thread per line: from \p input (the volume, the x pass: an
  * excluded voxel is each reduction's identity) or in place in \p minimum and \p maximum (the y and z passes). A
  * chunk of lanes past the last line repeats it (computed, not written). */
@@ -42,7 +49,7 @@ struct BoxMinMaxLineKernel : LineKernel<BoxMinMaxLineKernel<TIn>>
     else if (lines.axis == 0)
       Reduce<W, true>(first, lanes, lines.LaneStep());
     else
-      Reduce<W, true>(first, lanes, std::integral_constant<int, 1>{}); // lanes side by side: vectorised
+      Reduce<W, true>(first, lanes, UnitStep{}); // lanes side by side: vectorised
   }
 
 private:
