@@ -274,7 +274,7 @@ SceneRenderSettings(const Scene & s, const SceneData & d, const TransferFunction
   rs.sampleDistance = s.sampleDistance;
   rs.blend = s.blend;
   rs.depthCue = s.depthCue;
-  rs.shade = shade && s.ambientMode != Scene::AmbientMode::Only;
+  rs.shade = shade; // the renderer turns shading off for ambient light alone
   rs.ambientMode = s.ambientMode;
   rs.ambientWeight = s.ambientWeight;
   rs.ambientLow = s.ambientLow;
