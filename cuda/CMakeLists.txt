@@ -7,6 +7,7 @@
 # ObscuraCuda always exists, so callers never need #ifdefs.
 if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
   cmake_minimum_required(VERSION 3.20)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/ObscuraCudaArchitectures.cmake)
   project(ObscuraCuda LANGUAGES CXX CUDA)
   set(CMAKE_CXX_STANDARD 17)
   set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -37,11 +38,13 @@ set_target_properties(ObscuraCuda PROPERTIES POSITION_INDEPENDENT_CODE ON)
 find_package(Threads REQUIRED)
 target_link_libraries(ObscuraCuda PUBLIC Threads::Threads)
 if(OBSCURA_HAVE_CUDA)
-  if(NOT DEFINED CMAKE_CUDA_ARCHITECTURES OR CMAKE_CUDA_ARCHITECTURES STREQUAL "52")
-    set(CMAKE_CUDA_ARCHITECTURES "80;90")
-  endif()
+  message(STATUS "Obscura CUDA architectures: ${CMAKE_CUDA_ARCHITECTURES}")
   set_target_properties(ObscuraCuda PROPERTIES CUDA_ARCHITECTURES "${CMAKE_CUDA_ARCHITECTURES}")
   target_compile_definitions(ObscuraCuda PUBLIC OBSCURA_HAVE_CUDA=1)
+  # What the probe compares a card's compute capability with (obscuraCudaDevice.cu).
+  string(REPLACE ";" "," _architectures "${CMAKE_CUDA_ARCHITECTURES}")
+  set_property(SOURCE obscuraCudaDevice.cu APPEND PROPERTY COMPILE_DEFINITIONS
+    "OBSCURA_CUDA_ARCHITECTURES=\"${_architectures}\"")
   # No fused multiply-add contraction: the kernels do the CPU path's operations in its order, and an FMA rounds
   # once where the CPU rounds twice, which would break the bit-identical checks.
   target_compile_options(ObscuraCuda PRIVATE $<$<COMPILE_LANGUAGE:CUDA>:--fmad=false;-Xcudafe;--diag_suppress=20012>)

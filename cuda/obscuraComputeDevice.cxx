@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraCudaDevice.h"
+#include <algorithm>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -39,5 +40,43 @@ ResolveComputeDevice(ComputeDevice requested)
     throw std::runtime_error("--device cuda: " + reason.substr(0, reason.find(';')));
   choice.notice = "device auto: " + reason;
   return choice;
+}
+} // namespace obscura
+
+namespace obscura
+{
+std::string
+CudaCodeFor(const std::string & architectures, int major, int minor)
+{
+  const int   card = 10 * major + minor;
+  int         native = -1, ptx = -1;
+  std::size_t begin = 0;
+  while (begin <= architectures.size())
+  {
+    std::size_t end = architectures.find_first_of(";,", begin);
+    if (end == std::string::npos)
+      end = architectures.size();
+    const std::string entry = architectures.substr(begin, end - begin);
+    begin = end + 1;
+    if (entry.empty())
+      continue;
+    const std::size_t digits = entry.find_first_not_of("0123456789");
+    if (digits == 0)
+      return "unknown"; // all, all-major, native: CMake resolves them at build time
+    const int         arch = std::stoi(entry.substr(0, digits));
+    const std::string kind = digits == std::string::npos ? "" : entry.substr(digits);
+    const bool        real = kind.find("-virtual") == std::string::npos; // "80" means both
+    const bool        virtualCode = kind.find("-real") == std::string::npos;
+    const bool        runs = kind.compare(0, 1, "a") == 0 ? arch == card : arch <= card; // "90a": that card only
+    if (real && arch / 10 == major && runs)
+      native = std::max(native, arch);
+    if (virtualCode && runs)
+      ptx = std::max(ptx, arch);
+  }
+  if (native >= 0)
+    return "sm_" + std::to_string(native);
+  if (ptx >= 0)
+    return "compute_" + std::to_string(ptx) + " PTX";
+  return "";
 }
 } // namespace obscura

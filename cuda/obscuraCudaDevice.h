@@ -9,13 +9,25 @@
 
 namespace obscura
 {
-/** Whether a usable CUDA device is present at run time. Always safe to call: a build without CUDA, or a
- * machine without a GPU, answers false and fills `reason` with a one-line explanation for the fallback notice. */
+/** Whether a usable CUDA device is present at run time: a device answers, this build holds code its compute
+ * capability runs (CudaCodeFor), and a one-thread test kernel runs on it and returns its answer. Always safe to
+ * call: a build without CUDA, a machine without a GPU, or a card the build has no code for answers false and fills
+ * `reason` with a one-line explanation for the fallback notice. */
 bool
 CudaDeviceAvailable(std::string & reason);
 /** Whether this build contains the CUDA (nvcc-compiled) launch path at all. */
 bool
 CudaCompiledIn();
+/** The architectures the kernels were built for, as CMake's CUDA_ARCHITECTURES ("75-real;80-real;90-virtual");
+ * "" in a build without CUDA. */
+std::string
+CudaBuiltArchitectures();
+/** Which of the built `architectures` (CMake's CUDA_ARCHITECTURES syntax) a card of compute capability
+ * major.minor runs: "sm_XY" for native code (the same major version, the highest minor not above the card's),
+ * else "compute_XY PTX" for the newest PTX not above the card (the driver compiles it), else "" (no code for this
+ * card). CMake's symbolic values ("all", "native", ...) answer "unknown": only the test launch can tell. */
+std::string
+CudaCodeFor(const std::string & architectures, int major, int minor);
 /** The first device's name ("NVIDIA H100 80GB HBM3"), or "" without one. */
 std::string
 CudaDeviceName();

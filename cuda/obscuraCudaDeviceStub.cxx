@@ -9,6 +9,12 @@ CudaCompiledIn()
   return false;
 }
 
+std::string
+CudaBuiltArchitectures()
+{
+  return "";
+}
+
 bool
 CudaDeviceAvailable(std::string & reason)
 {
