@@ -9,6 +9,7 @@
  * A kernel family's .cu file is compiled by nvcc in a CUDA build and as C++ otherwise (then this header is empty
  * and its device entry throws NoCudaBuild), so every family is one file either way. */
 #include "obscuraKernelBackend.h"
+#include "obscuraEmulatedExecutor.h"
 #include "obscuraKernelLaunch.h"
 #if defined(__CUDACC__)
 #  include <cuda_runtime.h>

@@ -2,6 +2,7 @@
 // ThreaderExecutor, the production CPU executor of the kernels: the same bytes as the emulated launch for any number
 // of work units, every thread of the launch run once, progress shares reported, and the abort obeyed.
 #include "obscuraThreaderExecutor.h"
+#include "obscuraEmulatedExecutor.h"
 #include "obscuraSeparableKernel.h"
 #include <gtest/gtest.h>
 #include <cstdint>

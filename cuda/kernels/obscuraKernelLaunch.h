@@ -3,22 +3,20 @@
 #define obscuraKernelLaunch_h
 /** \file
  * \brief What every kernel shares, on both sides of the compiler: the per-thread index, the launch shape, the
- * integer atomics, and the CPU executor that runs a kernel's per-thread work over the same grid a GPU would.
+ * integer atomics, and what the CPU executors share (running a block's threads, host buffers).
  *
  * A kernel is a functor whose `OBSCURA_HD void operator()(const Index3 &) const` does one thread's work. The same
- * functor runs under `EmulatedExecutor::Launch` (plain C++, here and in every test) and under the thin
+ * functor runs under `EmulatedExecutor::Launch` (plain C++, obscuraEmulatedExecutor.h; the tests) and under the thin
  * `__global__` wrapper of obscuraKernelDevice.cuh (nvcc, a GPU). No kernel logic lives anywhere else.
  *
  * Kernels in this folder use no shared memory and no __syncthreads(): each thread is independent, so running the
  * threads of a block one after the other is the same computation. Reductions across threads go through integer
  * atomics (fixed point), whose sums do not depend on the order the threads ran in. */
 #include <algorithm>
-#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <memory>
-#include <thread>
 #include <vector>
 
 #if defined(__CUDACC__)
@@ -179,51 +177,5 @@ private:
   std::vector<std::vector<unsigned char, Allocator>> m_Buffers;
 };
 
-/** \brief Runs kernels on the CPU over the grid a GPU launch would use (see the file comment), on `threads`
- * std::threads: the launch of the tests and of the device check, independent of ITK.
- *
- * Blocks are spread over the threads in a fixed interleaving; kernels only write their own outputs or integer
- * atomics, so the result does not depend on it. \sa obscura::ThreaderExecutor, the production CPU executor. */
-class EmulatedExecutor : public HostBuffers<>
-{
-public:
-  explicit EmulatedExecutor(unsigned int threads = 0)
-    : m_Threads(threads ? threads : std::max(1u, std::thread::hardware_concurrency()))
-  {}
-
-  static constexpr const char *
-  Name()
-  {
-    return "emulated";
-  }
-  /** Progress is the caller's: a launch here reports none. */
-  void
-  ShareProgress(float, float)
-  {}
-
-  template <class Kernel>
-  void
-  Launch(const LaunchShape & shape, const Kernel & kernel)
-  {
-    const Extent3     blocks = shape.Blocks();
-    const std::size_t blockCount = blocks.Count();
-    auto              runBlocks = [&](std::size_t first) {
-      for (std::size_t b = first; b < blockCount; b += m_Threads)
-        RunBlock(shape, blocks, b, kernel);
-    };
-    const auto               start = std::chrono::steady_clock::now();
-    const unsigned int       workers = static_cast<unsigned int>(std::min<std::size_t>(m_Threads, blockCount));
-    std::vector<std::thread> pool;
-    for (unsigned int w = 1; w < workers; ++w)
-      pool.emplace_back(runBlocks, w);
-    runBlocks(0);
-    for (std::thread & t : pool)
-      t.join();
-    m_KernelMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  }
-
-private:
-  unsigned int m_Threads;
-};
 } // namespace obscura::kernels
 #endif
