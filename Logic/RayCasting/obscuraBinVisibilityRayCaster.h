@@ -21,16 +21,18 @@ namespace obscura
  * e_b / E stays finite, so a bin can leave zero), and vis(b|v) follows from it. No per-voxel output.
  *
  * Geometry as VisibilityRayCaster: parallel rays `raySpacing` mm apart over the bounding sphere's disc, samples on
- * a global depth grid `sampleDistance` mm apart, early termination below a transparency. Rays are cut into fixed
- * blocks of rows whose partial sums are reduced in block order, so results are bit-identical for any thread count.
+ * a global depth grid `sampleDistance` mm apart, early termination below a transparency.
  *
  * The bins a ray's samples fall in do not depend on the opacities, and an optimiser casts the same viewpoints at
  * every iteration: CacheBins() keeps them (16 bits a sample) so that a cast from a cached direction only
  * composites, with the same arithmetic in the same order, hence the same result bit for bit.
  *
- * With a device choice that has kernels (SetDevice), Cast() runs the one-thread-per-ray kernel instead
- * (cuda/kernels/obscuraBinVisibilityKernel.h; the cache is not used there): energy, maximum energy and samples are
- * the same bits; coverage and occlusion are 128-bit fixed-point sums within kernels::FixedPointSumBound(). */
+ * One source for every device (cuda/kernels/obscuraBinVisibilityKernel.h): on the CPU (the default) the kernel's
+ * blocks of rows of rays run on ITK's threader (ThreaderExecutor), from the cache or walking the volume, their
+ * partial sums reduced in block order, so results are bit-identical for any thread count; rays may be of any
+ * length. With a device choice that has kernels (SetDevice), Cast() runs the kernel one thread per ray instead (the
+ * cache is not used there; rays of up to 8192 samples): energy, maximum energy and samples are the same bits;
+ * coverage and occlusion are 128-bit fixed-point sums within kernels::FixedPointSumBound(). */
 class BinVisibilityRayCaster
 {
 public:
@@ -111,7 +113,7 @@ public:
     return m_Geometry;
   }
 
-  /** Where Cast() runs: the CPU blocks (default) or the bin visibility kernel (device.kernels). */
+  /** Where Cast() runs: the kernel's blocks on the CPU threads (default) or one thread per ray (device.kernels). */
   void
   SetDevice(const DeviceChoice & device)
   {
@@ -122,8 +124,8 @@ public:
   {
     return m_Device;
   }
-  /** The kernel's parameters for a cast from this direction, computed as the CPU cast computes its own
-   * (`weighted`: the adjoint is asked for, which sizes the occlusion's fixed-point scale with `largestWeight`). */
+  /** The kernel's parameters for a cast from this direction (`largestWeight`, the largest |w_b| of the adjoint,
+   * sizes the occlusion's fixed-point scale). */
   kernels::BinCastParameters
   PrepareKernelCast(const glm::dvec3 & viewDirection, double largestWeight = 0.0) const;
 
@@ -152,15 +154,7 @@ public:
   }
 
 private:
-  static constexpr int kRowsPerBlock = 4;
-  /** The ray grid of one direction. */
-  struct Rays
-  {
-    ViewFrame frame{ glm::dvec3(0.0, 0.0, 1.0) };
-    double    spacing = 0.0;
-    int       n = 0, blocks = 0;
-  };
-  /** One block's rays (those that meet a sample), their samples' bins front to back. */
+  /** The bins of one block's rays (those that meet a sample), front to back, one ray after the other. */
   struct BlockBins
   {
     std::vector<std::uint16_t> bins;
@@ -171,13 +165,18 @@ private:
     glm::dvec3             direction;
     std::vector<BlockBins> blocks;
   };
-  Rays
-  Prepare(const glm::dvec3 & viewDirection) const;
-  /** Calls visit.BeginRay(), visit.Sample(bin) per sample front to back (false stops the ray) and
-   * visit.EndRay() for each ray of the block that meets a sample. */
-  template <class Visit>
+  /** Throws for a missing volume, gradient or slot map. */
   void
-  WalkBlock(const Rays & rays, int block, Visit && visit) const;
+  CheckInputs() const;
+  /** The kernel's inputs and the result's sums (sized here). */
+  kernels::BinCastArrays
+  CastArrays(const std::vector<double> & alpha, const std::vector<double> * weights, Result & result) const;
+  /** Every sample's bin of every ray of a direction, block by block. */
+  std::vector<BlockBins>
+  RecordBins(const kernels::BinCastParameters & p) const;
+  /** The cache's blocks of this direction; empty when it is not cached. */
+  std::vector<kernels::CachedBinBlock>
+  CachedBlocks(const glm::dvec3 & viewDirection) const;
 
   void
   CastOnKernel(const glm::dvec3 & viewDirection, const std::vector<double> & alpha, Result & result,

@@ -45,15 +45,16 @@ struct RaySamples
  * sample's bin (kernels::SampleBinner, the bin of both casters), T multiplied by 1 - alpha after each sample, the
  * ray stopping once T < threshold. */
 RaySamples
-WalkRay(const CasterSetup & s, const BinVisibilityRayCaster & caster, const glm::dvec3 & view, const std::vector<double> & alpha,
-        int n, int i, int j)
+WalkRay(const CasterSetup & s, const BinVisibilityRayCaster & caster, const glm::dvec3 & view,
+        const std::vector<double> & alpha, int n, int i, int j)
 {
   const VolumeGeometry & g = caster.GetGeometry();
   const ViewFrame        frame(view);
   const double           spacing = caster.GetRaySpacing(), step = caster.GetSampleDistance();
   const glm::dvec3       d = g.physicalToIndex * (-frame.view);
-  const glm::dvec3       o = g.DiscRayOrigin(g.centre + g.radius * frame.view, frame.u, frame.w, spacing, 0.5 * n * spacing, i, j);
-  const BinLayout &      L = s.layout;
+  const glm::dvec3       o =
+    g.DiscRayOrigin(g.centre + g.radius * frame.view, frame.u, frame.w, spacing, 0.5 * n * spacing, i, j);
+  const BinLayout &           L = s.layout;
   const kernels::SampleBinner bin{ { g.size[0], g.size[1], g.size[2] },
                                    s.volume->GetBufferPointer(),
                                    L.gradientBins > 1 ? s.gradient->GetBufferPointer() : nullptr,
@@ -63,8 +64,8 @@ WalkRay(const CasterSetup & s, const BinVisibilityRayCaster & caster, const glm:
                                    L.intensityLow,
                                    1.0 / L.intensityWidth,
                                    1.0 / L.gradientWidth };
-  RaySamples ray;
-  double     tEnter, tExit;
+  RaySamples                  ray;
+  double                      tEnter, tExit;
   if (!g.ClipRay(o, d, tEnter, tExit))
     return ray;
   for (long k = static_cast<long>(std::ceil(tEnter / step)); k * step <= tExit && !(ray.left < s.threshold); ++k)
@@ -86,8 +87,8 @@ BinVisibilityRayCaster::Result
 DefinitionCast(const CasterSetup & s, const BinVisibilityRayCaster & caster, const glm::dvec3 & view,
                const std::vector<double> & alpha, const std::vector<double> * weights)
 {
-  const int                      bins = s.layout.BinCount();
-  const int                      n = std::max(1, static_cast<int>(std::ceil(2.0 * caster.GetGeometry().radius / caster.GetRaySpacing())));
+  const int bins = s.layout.BinCount();
+  const int n = std::max(1, static_cast<int>(std::ceil(2.0 * caster.GetGeometry().radius / caster.GetRaySpacing())));
   BinVisibilityRayCaster::Result total;
   total.coverage.assign(bins, 0.0);
   total.occlusion.assign(weights ? bins : 0, 0.0);
@@ -129,7 +130,8 @@ DefinitionCast(const CasterSetup & s, const BinVisibilityRayCaster & caster, con
 }
 
 void
-ExpectSameBits(const BinVisibilityRayCaster::Result & a, const BinVisibilityRayCaster::Result & b, const std::string & what)
+ExpectSameBits(const BinVisibilityRayCaster::Result & a, const BinVisibilityRayCaster::Result & b,
+               const std::string & what)
 {
   EXPECT_EQ(a.coverage, b.coverage) << what;
   EXPECT_EQ(a.occlusion, b.occlusion) << what;
@@ -144,7 +146,7 @@ BinnedRandomVolume()
 {
   std::mt19937                          rng(21);
   std::uniform_real_distribution<float> u(0.f, 1.f);
-  CasterSetup                                 s;
+  CasterSetup                           s;
   s.volume = MakeVolume(13, 16, 11, 1.0, [&](int, int, int) { return u(rng); });
   s.gradient = MakeVolume(13, 16, 11, 1.0, [&](int, int, int) { return u(rng); });
   s.slots.resize(s.volume->GetLargestPossibleRegion().GetNumberOfPixels());
@@ -178,19 +180,20 @@ RandomOpacities(int bins, std::vector<double> & alpha, std::vector<double> & wei
 
 TEST(BinVisibilityRayCaster, WalkedAndCachedCastsAreTheDefinition)
 {
-  const CasterSetup            s = BinnedRandomVolume();
+  const CasterSetup      s = BinnedRandomVolume();
   BinVisibilityRayCaster caster;
   s.Apply(caster);
   std::vector<double> alpha, weights;
   RandomOpacities(s.layout.BinCount(), alpha, weights);
-  const std::vector<glm::dvec3> directions = ViewpointSphere(12).Directions();
+  const std::vector<glm::dvec3>               directions = ViewpointSphere(12).Directions();
   std::vector<BinVisibilityRayCaster::Result> plain(directions.size()), weighted(directions.size());
   for (std::size_t d = 0; d < directions.size(); ++d)
   {
     caster.Cast(directions[d], alpha, plain[d]);
     caster.Cast(directions[d], alpha, weighted[d], &weights);
     ExpectSameBits(plain[d], DefinitionCast(s, caster, directions[d], alpha, nullptr), "walked " + std::to_string(d));
-    ExpectSameBits(weighted[d], DefinitionCast(s, caster, directions[d], alpha, &weights), "walked, weighted " + std::to_string(d));
+    ExpectSameBits(
+      weighted[d], DefinitionCast(s, caster, directions[d], alpha, &weights), "walked, weighted " + std::to_string(d));
     EXPECT_TRUE(plain[d].occlusion.empty());
     EXPECT_GT(plain[d].samples, 1000u);
   }
@@ -209,7 +212,7 @@ TEST(BinVisibilityRayCaster, WalkedAndCachedCastsAreTheDefinition)
 TEST(BinVisibilityRayCaster, OcclusionIsTheWeightedVisibilityBehindEachSample)
 {
   // O_b summed pair by pair (every sample l of bin b, every sample m behind it): the suffix sums' value.
-  const CasterSetup            s = BinnedRandomVolume();
+  const CasterSetup      s = BinnedRandomVolume();
   BinVisibilityRayCaster caster;
   s.Apply(caster);
   std::vector<double> alpha, weights;
@@ -217,7 +220,7 @@ TEST(BinVisibilityRayCaster, OcclusionIsTheWeightedVisibilityBehindEachSample)
   const glm::dvec3               view(0.3, -0.4, 0.85);
   BinVisibilityRayCaster::Result r;
   caster.Cast(view, alpha, r, &weights);
-  const int           n = std::max(1, static_cast<int>(std::ceil(2.0 * caster.GetGeometry().radius / caster.GetRaySpacing())));
+  const int n = std::max(1, static_cast<int>(std::ceil(2.0 * caster.GetGeometry().radius / caster.GetRaySpacing())));
   std::vector<double> pairs(s.layout.BinCount(), 0.0), magnitude(s.layout.BinCount(), 0.0);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i)
@@ -242,7 +245,7 @@ TEST(BinVisibilityRayCaster, OcclusionIsTheWeightedVisibilityBehindEachSample)
 
 TEST(BinVisibilityRayCaster, BitIdenticalForAnyThreadCount)
 {
-  const CasterSetup            s = BinnedRandomVolume();
+  const CasterSetup      s = BinnedRandomVolume();
   BinVisibilityRayCaster caster;
   s.Apply(caster);
   std::vector<double> alpha, weights;
@@ -270,7 +273,7 @@ TEST(BinVisibilityRayCaster, RaysOfAnyLengthOnTheCpu)
   // A column 2100 voxels deep sampled every 0.25 voxel along its axis: rays of some 8400 samples, with the adjoint.
   std::mt19937                          rng(8);
   std::uniform_real_distribution<float> u(0.f, 1.f);
-  CasterSetup                                 s;
+  CasterSetup                           s;
   s.volume = MakeVolume(3, 3, 2100, 1.0, [&](int, int, int) { return u(rng); });
   s.gradient = s.volume;
   s.slots.assign(s.volume->GetLargestPossibleRegion().GetNumberOfPixels(), 0);
