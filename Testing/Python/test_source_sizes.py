@@ -16,9 +16,7 @@ MAX_FILE_LINES = 600
 CODE = re.compile(r"\.(h|hxx|cxx|cu|cuh)$")
 
 # file -> (functions over MAX_FUNCTION_LINES, whether the file is over MAX_FILE_LINES): what is left to split.
-LEFT = {
-    "Logic/RayCasting/obscuraBinVisibilityRayCaster.cxx": (1, False),
-}
+LEFT = {}
 
 
 def tracked_files():
