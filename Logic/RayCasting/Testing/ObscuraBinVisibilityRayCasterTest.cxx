@@ -33,6 +33,13 @@ struct CasterSetup
   }
 };
 
+/** The caster's rays x rays grid over the bounding sphere's disc. */
+int
+RayCount(const BinVisibilityRayCaster & caster)
+{
+  return std::max(1, static_cast<int>(std::ceil(2.0 * caster.GetGeometry().radius / caster.GetRaySpacing())));
+}
+
 /** One ray's samples front to back: each one's bin and the transparency in front of it, and the transparency left. */
 struct RaySamples
 {
@@ -87,8 +94,8 @@ BinVisibilityRayCaster::Result
 DefinitionCast(const CasterSetup & s, const BinVisibilityRayCaster & caster, const glm::dvec3 & view,
                const std::vector<double> & alpha, const std::vector<double> * weights)
 {
-  const int bins = s.layout.BinCount();
-  const int n = std::max(1, static_cast<int>(std::ceil(2.0 * caster.GetGeometry().radius / caster.GetRaySpacing())));
+  const int                      bins = s.layout.BinCount();
+  const int                      n = RayCount(caster);
   BinVisibilityRayCaster::Result total;
   total.coverage.assign(bins, 0.0);
   total.occlusion.assign(weights ? bins : 0, 0.0);
@@ -176,15 +183,27 @@ RandomOpacities(int bins, std::vector<double> & alpha, std::vector<double> & wei
     weights[b] = 2.0 * u(rng) - 1.0;
   }
 }
+/** A caster on BinnedRandomVolume with RandomOpacities. */
+struct BinnedCast
+{
+  CasterSetup            s = BinnedRandomVolume();
+  BinVisibilityRayCaster caster;
+  std::vector<double>    alpha, weights;
+  BinnedCast()
+  {
+    s.Apply(caster);
+    RandomOpacities(s.layout.BinCount(), alpha, weights);
+  }
+};
+
 } // namespace
 
 TEST(BinVisibilityRayCaster, WalkedAndCachedCastsAreTheDefinition)
 {
-  const CasterSetup      s = BinnedRandomVolume();
-  BinVisibilityRayCaster caster;
-  s.Apply(caster);
-  std::vector<double> alpha, weights;
-  RandomOpacities(s.layout.BinCount(), alpha, weights);
+  BinnedCast                                  c;
+  const CasterSetup &                         s = c.s;
+  BinVisibilityRayCaster &                    caster = c.caster;
+  const std::vector<double> &                 alpha = c.alpha, &weights = c.weights;
   const std::vector<glm::dvec3>               directions = ViewpointSphere(12).Directions();
   std::vector<BinVisibilityRayCaster::Result> plain(directions.size()), weighted(directions.size());
   for (std::size_t d = 0; d < directions.size(); ++d)
@@ -212,15 +231,14 @@ TEST(BinVisibilityRayCaster, WalkedAndCachedCastsAreTheDefinition)
 TEST(BinVisibilityRayCaster, OcclusionIsTheWeightedVisibilityBehindEachSample)
 {
   // O_b summed pair by pair (every sample l of bin b, every sample m behind it): the suffix sums' value.
-  const CasterSetup      s = BinnedRandomVolume();
-  BinVisibilityRayCaster caster;
-  s.Apply(caster);
-  std::vector<double> alpha, weights;
-  RandomOpacities(s.layout.BinCount(), alpha, weights);
+  BinnedCast                     c;
+  const CasterSetup &            s = c.s;
+  BinVisibilityRayCaster &       caster = c.caster;
+  const std::vector<double> &    alpha = c.alpha, &weights = c.weights;
   const glm::dvec3               view(0.3, -0.4, 0.85);
   BinVisibilityRayCaster::Result r;
   caster.Cast(view, alpha, r, &weights);
-  const int n = std::max(1, static_cast<int>(std::ceil(2.0 * caster.GetGeometry().radius / caster.GetRaySpacing())));
+  const int           n = RayCount(caster);
   std::vector<double> pairs(s.layout.BinCount(), 0.0), magnitude(s.layout.BinCount(), 0.0);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i)
@@ -245,11 +263,10 @@ TEST(BinVisibilityRayCaster, OcclusionIsTheWeightedVisibilityBehindEachSample)
 
 TEST(BinVisibilityRayCaster, BitIdenticalForAnyThreadCount)
 {
-  const CasterSetup      s = BinnedRandomVolume();
-  BinVisibilityRayCaster caster;
-  s.Apply(caster);
-  std::vector<double> alpha, weights;
-  RandomOpacities(s.layout.BinCount(), alpha, weights);
+  BinnedCast                           c;
+  const CasterSetup &                  s = c.s;
+  BinVisibilityRayCaster &             caster = c.caster;
+  const std::vector<double> &          alpha = c.alpha, &weights = c.weights;
   const glm::dvec3                     view(-0.6, 0.2, 0.5);
   const BinVisibilityRayCaster::Result definition = DefinitionCast(s, caster, view, alpha, &weights);
   const auto                           saved = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
