@@ -36,16 +36,23 @@ BinVisibilityRayCaster::CheckInputs() const
 }
 
 kernels::BinCastArrays
+BinVisibilityRayCaster::VolumeArrays() const
+{
+  kernels::BinCastArrays a;
+  a.volume = m_Volume->GetBufferPointer();
+  a.gradientMagnitude = m_Layout.gradientBins > 1 ? m_Gradient->GetBufferPointer() : nullptr;
+  a.slots = m_Layout.slotCount > 1 ? m_Slots->data() : nullptr;
+  return a;
+}
+
+kernels::BinCastArrays
 BinVisibilityRayCaster::CastArrays(const std::vector<double> & alpha, const std::vector<double> * weights,
                                    Result & result) const
 {
   const int binCount = m_Layout.BinCount();
   result.coverage.resize(binCount);
   result.occlusion.resize(weights ? binCount : 0);
-  kernels::BinCastArrays a;
-  a.volume = m_Volume->GetBufferPointer();
-  a.gradientMagnitude = m_Layout.gradientBins > 1 ? m_Gradient->GetBufferPointer() : nullptr;
-  a.slots = m_Layout.slotCount > 1 ? m_Slots->data() : nullptr;
+  kernels::BinCastArrays a = VolumeArrays();
   a.alpha = alpha.data();
   a.weight = weights ? weights->data() : nullptr;
   a.coverage = result.coverage.data();
@@ -57,10 +64,8 @@ std::vector<BinVisibilityRayCaster::BlockBins>
 BinVisibilityRayCaster::RecordBins(const kernels::BinCastParameters & p) const
 {
   using Kernel = kernels::BinCastBlockKernel;
-  const std::vector<double> none;
-  Result                    unused;
   ThreaderExecutor          executor;
-  const kernels::BinRayCast ray = kernels::BinRayInputs(executor, p, CastArrays(none, nullptr, unused));
+  const kernels::BinRayCast ray = kernels::BinRayInputs(executor, p, VolumeArrays());
   std::vector<BlockBins>    blocks(Kernel::Blocks(p.rays));
   // Every sample to the box's far side: the cast's own early termination still applies.
   executor.Launch(kernels::LaunchShape::Cover({ static_cast<int>(blocks.size()), 1, 1 }, { 1, 1, 1 }),
@@ -103,7 +108,7 @@ BinVisibilityRayCaster::CachedBlocks(const glm::dvec3 & viewDirection) const
   for (const CachedDirection & c : m_Cache)
     if (c.direction == viewDirection)
     {
-      views.clear();
+      views.clear(); // a direction listed twice: its last entry
       for (const BlockBins & b : c.blocks)
         views.push_back({ b.bins.data(), b.rayEnds.data(), b.rayEnds.size() });
     }

@@ -168,6 +168,9 @@ private:
   /** Throws for a missing volume, gradient or slot map. */
   void
   CheckInputs() const;
+  /** The volume, gradient magnitude and slot map as the kernel takes them. */
+  kernels::BinCastArrays
+  VolumeArrays() const;
   /** The kernel's inputs and the result's sums (sized here). */
   kernels::BinCastArrays
   CastArrays(const std::vector<double> & alpha, const std::vector<double> * weights, Result & result) const;

@@ -82,10 +82,10 @@ struct SampleBinner
  * along o + t direction, while the depth is at most tExit; its bin is SampleBinner's. */
 struct WalkedRayBins
 {
-  const SampleBinner * binner = nullptr;
-  double               o[3] = {}, direction[3] = {};
-  double               step = 1.0, tExit = 0.0;
-  long                 k0 = 0;
+  SampleBinner binner; ///< a copy: the sums' stores cannot alias its fields
+  double       o[3] = {}, direction[3] = {};
+  double       step = 1.0, tExit = 0.0;
+  long         k0 = 0;
 
   OBSCURA_HD bool
   Has(int s) const
@@ -99,7 +99,7 @@ struct WalkedRayBins
     double     ci[3];
     for (int c = 0; c < 3; ++c)
       ci[c] = o[c] + (k * step) * direction[c];
-    return (*binner)(ci);
+    return binner(ci);
   }
 };
 
@@ -129,6 +129,7 @@ struct CheckpointTape
   static constexpr int kChunk = 32, kCheckpoints = 256;
   double               checkpoint[kCheckpoints];
 
+  /** Sample s, its bin and the transparency T in front of it, in the forward pass; false: the ray is too long. */
   OBSCURA_HD bool
   Record(int s, int, double T)
   {
@@ -251,7 +252,7 @@ struct BinRayCast
     bins.k0 = static_cast<long>(ceil(tEnter / p.step));
     if (bins.k0 * p.step > bins.tExit)
       return false;
-    bins.binner = &binner;
+    bins.binner = binner;
     bins.step = p.step;
     for (int c = 0; c < 3; ++c)
       bins.direction[c] = p.direction[c];
@@ -281,8 +282,10 @@ struct BinRayCast
   OBSCURA_HD BinRay
   Composite(const Bins & bins, Tape & tape, const Sums & sums) const
   {
-    BinRay ray;
-    double T = 1.0;
+    const double * a = alpha; // locals: the sums' stores cannot alias them
+    const double   threshold = p.threshold;
+    BinRay         ray;
+    double         T = 1.0;
     for (int s = 0; bins.Has(s); ++s)
     {
       const int bin = bins[s];
@@ -293,8 +296,8 @@ struct BinRayCast
       }
       ++ray.samples;
       sums.AddCoverage(bin, T);
-      T *= 1.0 - alpha[bin];
-      if (T < p.threshold)
+      T *= 1.0 - a[bin];
+      if (T < threshold)
         break;
     }
     ray.transparency = T;
@@ -308,6 +311,5 @@ struct BinRayCast
     return ray;
   }
 };
-
 } // namespace obscura::kernels
 #endif
