@@ -268,7 +268,7 @@ struct ObscuranceSweepKernel
           do
           {
             --top;
-            Occlude(base + lines.stepOffset[begin + stack.Step(top)], i - stack.Step(top), occluderColor);
+            Occlude(stack.Voxel(stack.Step(top), base, lines.stepOffset + begin), i - stack.Step(top), occluderColor);
           } while (top > bottom && dv > stack.Density(top - 1));
         }
         stack.Step(top) = i;

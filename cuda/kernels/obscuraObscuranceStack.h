@@ -55,6 +55,13 @@ struct ObscuranceRingStack
   {
     return density[entry & (N - 1)];
   }
+  /** The linear index of the line's voxel at `step`, recomputed from the line (stepOffset from its first step): the
+   * ring holds only the last G gathered steps. */
+  OBSCURA_HD static std::ptrdiff_t
+  Voxel(int step, std::ptrdiff_t base, const std::ptrdiff_t * stepOffset)
+  {
+    return base + stepOffset[step];
+  }
   OBSCURA_HD static void
   Prefetch(const void *)
   {}
@@ -103,6 +110,13 @@ public:
   Density(int entry)
   {
     return m_Density[entry];
+  }
+  /** The linear index of the line's voxel at `step`: the gathered copy (the whole line is gathered at once), which
+   * keeps the line's base and offsets out of the registers of the stack loop. */
+  std::ptrdiff_t
+  Voxel(int step, std::ptrdiff_t, const std::ptrdiff_t *) const
+  {
+    return lineVoxel[step];
   }
   static void
   Prefetch(const void * p)
