@@ -12,7 +12,7 @@
 
 namespace obscura::kernels
 {
-/** A lane step of one known at compile time, so the lanes' loads are contiguous and vectorise; a device function
+/** A lane step of one known at compile time, so the lanes' stores are contiguous and vectorise; a device function
  * (std::integral_constant's conversion is host-only for nvcc). */
 struct UnitStep
 {
@@ -20,8 +20,10 @@ struct UnitStep
 };
 
 /** A box minimum and maximum pass along lines.axis, one thread per line: from \p input (the volume, the x pass: an
- * excluded voxel is each reduction's identity) or in place in \p minimum and \p maximum (the y and z passes). A
- * chunk of lanes past the last line repeats it (computed, not written). */
+ * excluded voxel is each reduction's identity) or in place in \p minimum and \p maximum (the y and z passes). A GPU
+ * thread reads its line in the volume (neighbouring threads, neighbouring voxels); a chunk of lanes (Lanes<W>, a CPU
+ * worker) first copies its lines into its thread scratch (ForLaneVoxels), so that the volume is read once, a row at
+ * a time, rather than in each running reduction. A chunk past the last line repeats it (computed, not written). */
 template <class TIn = float>
 struct BoxMinMaxLineKernel : LineKernel<BoxMinMaxLineKernel<TIn>>
 {
@@ -29,16 +31,17 @@ struct BoxMinMaxLineKernel : LineKernel<BoxMinMaxLineKernel<TIn>>
   const TIn *          input = nullptr; ///< null: in place
   float *              minimum = nullptr;
   float *              maximum = nullptr;
-  ThreadScratch<float> scratch; ///< g and h, 2 (length + 2R) values per line
+  ThreadScratch<float> scratch; ///< g and h, 2 (length + 2R) values per line; a chunk's lines after (ScratchValues)
   LineThreads          lines;
   int                  radius = 0;
   bool                 exclude = false;
   double               excluded = 0.0;
 
+  /** The thread scratch of a line; \p gathered: with room for two copies of it (where the executor runs chunks). */
   static std::size_t
-  ScratchValues(const LineThreads & lines, int radius)
+  ScratchValues(const LineThreads & lines, int radius, bool gathered)
   {
-    return 2 * (static_cast<std::size_t>(lines.Length()) + 2 * radius);
+    return (gathered ? 4 : 2) * static_cast<std::size_t>(lines.Length()) + 4 * radius;
   }
   template <int W>
   OBSCURA_HD void
@@ -53,37 +56,55 @@ struct BoxMinMaxLineKernel : LineKernel<BoxMinMaxLineKernel<TIn>>
   }
 
 private:
+  /** The value the reduction with \p identity reads at voxel \p i of the input. */
+  OBSCURA_HD float
+  InputValue(std::size_t i, float identity) const
+  {
+    const TIn value = input[i];
+    return exclude && static_cast<double>(value) == excluded ? identity : static_cast<float>(value);
+  }
   template <int W, bool Full, class Step>
   OBSCURA_HD void
   Reduce(const Index3 & first, int lanes, Step step) const
   {
-    const std::size_t start = lines.Start(first.x, first.y), stride = lines.Stride();
-    const int         n = lines.Length();
+    // A GPU thread's values interleaved with the other threads', a chunk's side by side (its scratch is W wide).
+    const std::size_t stride = W == 1 ? scratch.threads : W, start = lines.Start(first.x, first.y);
+    const std::size_t along = lines.Stride(), padded = static_cast<std::size_t>(lines.Length()) + 2 * radius;
+    const int         n = lines.Length(), last = lanes - 1;
     float *           g = scratch.For(first.y * lines.RowThreads() + first.x);
-    float *           h = g + (static_cast<std::size_t>(n) + 2 * radius) * scratch.threads;
-    const int         last = lanes - 1;
+    float *           h = g + padded * stride;
     for (int pass = 0; pass < 2; ++pass)
     {
       float *     out = pass == 0 ? minimum : maximum;
       const float identity = pass == 0 ? INFINITY : -INFINITY;
-      auto        at = [&](int j, int l) { return start + (Full || l < last ? l : last) * step + j * stride; };
+      auto        at = [&](int j, int l) { return start + (Full || l < last ? l : last) * step + j * along; };
       auto        write = [&](int j, int l, float value) {
         if (Full || l <= last)
           out[at(j, l)] = value;
       };
       auto reduce = [&](const auto & read) {
         if (pass == 0)
-          WindowReduceLanes<W, MinOf>(n, radius, identity, read, write, g, h, scratch.threads);
+          WindowReduceLanes<W, MinOf>(n, radius, identity, read, write, g, h, stride);
         else
-          WindowReduceLanes<W, MaxOf>(n, radius, identity, read, write, g, h, scratch.threads);
+          WindowReduceLanes<W, MaxOf>(n, radius, identity, read, write, g, h, stride);
       };
-      if (input)
-        reduce([&](int j, int l) {
-          const TIn value = input[at(j, l)];
-          return exclude && static_cast<double>(value) == excluded ? identity : static_cast<float>(value);
-        });
+      if constexpr (W == 1)
+        reduce([&](int j, int l) { return input ? InputValue(at(j, l), identity) : out[at(j, l)]; });
       else
-        reduce([&](int j, int l) { return out[at(j, l)]; });
+      {
+        // The chunk's lines after g and h: the input's once for both reductions (they differ only where a voxel
+        // is excluded, the maximum's then after the minimum's), the line of each in-place pass in turn.
+        float * const line = h + padded * W + (pass == 1 && input && exclude ? n * W : 0);
+        if (input && pass == 0)
+          ForLaneVoxels<W>(lines, first, lanes, [&](int j, int l, std::size_t i) {
+            line[j * W + l] = InputValue(i, INFINITY);
+            if (exclude)
+              line[(n + j) * W + l] = InputValue(i, -INFINITY);
+          });
+        else if (!input)
+          ForLaneVoxels<W>(lines, first, lanes, [&](int j, int l, std::size_t i) { line[j * W + l] = out[i]; });
+        reduce([line](int j, int l) { return line[static_cast<std::size_t>(j) * W + l]; });
+      }
     }
   }
 };
@@ -104,8 +125,9 @@ BoxMinimumMaximumOn(Executor & ex, const Extent3 & extent, const TIn * volume, c
 {
   const LineThreads        passes[3] = { { extent, 0 }, { extent, 1 }, { extent, 2 } };
   const int                count = radius[2] != 0 ? 3 : 2;
+  constexpr bool           gathered = BindsWorkerScratch<Executor>::value; // its workers run chunks of lanes
   float *                  memory = LineScratchMemory<float>(ex, passes, count, [&](const LineThreads & lines) {
-    return BoxMinMaxLineKernel<TIn>::ScratchValues(lines, radius[lines.axis]);
+    return BoxMinMaxLineKernel<TIn>::ScratchValues(lines, radius[lines.axis], gathered);
   });
   BoxMinMaxLineKernel<TIn> k;
   k.minimum = minimum;
@@ -117,7 +139,7 @@ BoxMinimumMaximumOn(Executor & ex, const Extent3 & extent, const TIn * volume, c
     k.lines = passes[axis];
     k.radius = radius[axis];
     k.input = axis == 0 ? volume : nullptr;
-    k.scratch = { memory, k.lines.Threads(), BoxMinMaxLineKernel<TIn>::ScratchValues(k.lines, radius[axis]) };
+    k.scratch = { memory, k.lines.Threads(), BoxMinMaxLineKernel<TIn>::ScratchValues(k.lines, radius[axis], gathered) };
     ex.Launch(k.lines.Shape(), k);
   }
 }

@@ -123,6 +123,7 @@ template <class TIn = float>
 struct MomentXYKernel : LineKernel<MomentXYKernel<TIn>>
 {
   static constexpr int  kLanes = 32;
+  static constexpr int  kMostSums = 16; ///< the x sums a chunk computes side by side: 8 rows, d and d^2
   MomentValue<TIn>      value;
   const double *        reference = nullptr;
   float *               meanOut = nullptr;
@@ -131,10 +132,12 @@ struct MomentXYKernel : LineKernel<MomentXYKernel<TIn>>
   LineThreads           lines;            ///< axis 1
   int                   radius[2] = { 0, 0 };
 
+  /** The thread scratch of a column; \p gathered: with a chunk's share of its rows' segments (RowSums). */
   static std::size_t
-  ScratchValues(const Extent3 & extent, int radiusY, bool variance)
+  ScratchValues(const Extent3 & extent, const int radius[2], bool variance, bool gathered)
   {
-    return (variance ? 2 : 1) * static_cast<std::size_t>(extent.y) + 2 * (extent.y + 2 * radiusY);
+    const std::size_t segment = gathered ? ((kLanes + 2 * radius[0]) * kMostSums + kLanes - 1) / kLanes : 0;
+    return (variance ? 2 : 1) * static_cast<std::size_t>(extent.y) + 2 * (extent.y + 2 * radius[1]) + segment;
   }
   template <int W>
   OBSCURA_HD void
@@ -147,8 +150,9 @@ struct MomentXYKernel : LineKernel<MomentXYKernel<TIn>>
     double *          s2 = varOut ? s1 + ny * threads : nullptr;
     double *          g = s1 + (varOut ? 2 : 1) * ny * threads;
     const double      r = reference[z];
+    double *          segment = g + 2 * (static_cast<std::size_t>(ny) + 2 * radius[1]) * threads; // a chunk's
     for (int y = 0; y < ny;)
-      y += RowBlockSums<W>(y, z, first.x, lanes, r, s1 + y * threads, s2 ? s2 + y * threads : nullptr);
+      y += RowBlockSums<W>(y, z, first.x, lanes, r, s1 + y * threads, s2 ? s2 + y * threads : nullptr, segment);
     double * const sums[2] = { s1, s2 };
     for (double * s : sums)
       if (s)
@@ -179,35 +183,52 @@ struct MomentXYKernel : LineKernel<MomentXYKernel<TIn>>
 
 private:
   /** The x sums of rows y ... y + Rows - 1 at the lanes' columns into s1 and s2 (row q's lane l at
-   * [q threads + l]), the rows side by side; lanes past the last repeat it. */
+   * [q threads + l]), the rows side by side; lanes past the last repeat it. A GPU thread reads the volume in
+   * WindowSumsAt; a chunk of lanes first copies the rows' values that its windows' blocks touch into \p segment
+   * (each computed once, read a row at a time). */
   template <int W, int Rows, bool Variance>
   OBSCURA_HD void
-  RowSums(int y, int z, int x0, int lanes, double r, double * s1, double * s2) const
+  RowSums(int y, int z, int x0, int lanes, double r, double * s1, double * s2, double * segment) const
   {
-    constexpr int     K = Variance ? 2 : 1;
-    const std::size_t row = lines.extent.Offset(0, y, z), nx = static_cast<std::size_t>(lines.extent.x);
-    const std::size_t threads = scratch.threads;
-    WindowSumsAt<W, Rows * K>(
-      lines.extent.x,
-      radius[0],
-      x0,
-      lanes,
-      [&](int x, double * v) {
-        for (int q = 0; q < Rows; ++q)
-        {
-          v[q * K] = value(row + q * nx + x) - r;
-          if (Variance)
-            v[q * K + K - 1] = v[q * K] * v[q * K];
-        }
-      },
-      [&](int l, const double * v) {
-        for (int q = 0; q < Rows; ++q)
-        {
-          s1[q * threads + l] = v[q * K];
-          if (Variance)
-            s2[q * threads + l] = v[q * K + K - 1];
-        }
-      });
+    constexpr int     K = Variance ? 2 : 1, S = Rows * K;
+    const int         nx = lines.extent.x, rx = radius[0];
+    const std::size_t row = lines.extent.Offset(0, y, z), threads = scratch.threads;
+    auto              read = [&](int x, double * v) {
+      for (int q = 0; q < Rows; ++q)
+      {
+        v[q * K] = value(row + q * static_cast<std::size_t>(nx) + x) - r;
+        if (Variance)
+          v[q * K + K - 1] = v[q * K] * v[q * K];
+      }
+    };
+    auto write = [&](int l, const double * v) {
+      for (int q = 0; q < Rows; ++q)
+      {
+        s1[q * threads + l] = v[q * K];
+        if (Variance)
+          s2[q * threads + l] = v[q * K + K - 1];
+      }
+    };
+    if (W == 1)
+      WindowSumsAt<W, S>(nx, rx, x0, lanes, read, write);
+    else
+    {
+      // The columns that WindowSumsAt reads: x0 - R ... x0 + lanes - 1 + R, those in the volume (at most W + 2R).
+      const int from = x0 - rx > 0 ? x0 - rx : 0, last = x0 + lanes - 1 + rx, to = last < nx - 1 ? last : nx - 1;
+      double *  at = segment - static_cast<std::ptrdiff_t>(from) * S; // column x's values at at + x S
+      for (int x = from; x <= to; ++x)
+        read(x, at + x * S);
+      WindowSumsAt<W, S>(
+        nx,
+        rx,
+        x0,
+        lanes,
+        [at](int x, double * v) {
+          for (int k = 0; k < S; ++k)
+            v[k] = at[x * S + k];
+        },
+        write);
+    }
     for (int q = 0; q < Rows; ++q)
       for (int l = lanes; l < W; ++l)
       {
@@ -216,21 +237,23 @@ private:
           s2[q * threads + l] = s2[q * threads + lanes - 1];
       }
   }
-  /** Rows y ... y + 3 of the column's x sums side by side (y alone when fewer remain); returns the rows done. */
+  /** Rows y ... y + Rows - 1 of the column's x sums side by side (y alone when fewer remain): on the CPU 8 (more
+   * sums in flight), on a GPU 4 (its registers); returns the rows done. */
   template <int W>
   OBSCURA_HD int
-  RowBlockSums(int y, int z, int x0, int lanes, double r, double * s1, double * s2) const
+  RowBlockSums(int y, int z, int x0, int lanes, double r, double * s1, double * s2, double * segment) const
   {
-    const bool four = y + 4 <= lines.extent.y;
-    if (four && s2)
-      RowSums<W, 4, true>(y, z, x0, lanes, r, s1, s2);
-    else if (four)
-      RowSums<W, 4, false>(y, z, x0, lanes, r, s1, s2);
+    constexpr int Rows = W > 1 ? kMostSums / 2 : 4;
+    const bool    block = y + Rows <= lines.extent.y;
+    if (block && s2)
+      RowSums<W, Rows, true>(y, z, x0, lanes, r, s1, s2, segment);
+    else if (block)
+      RowSums<W, Rows, false>(y, z, x0, lanes, r, s1, s2, segment);
     else if (s2)
-      RowSums<W, 1, true>(y, z, x0, lanes, r, s1, s2);
+      RowSums<W, 1, true>(y, z, x0, lanes, r, s1, s2, segment);
     else
-      RowSums<W, 1, false>(y, z, x0, lanes, r, s1, s2);
-    return four ? 4 : 1;
+      RowSums<W, 1, false>(y, z, x0, lanes, r, s1, s2, segment);
+    return block ? Rows : 1;
   }
 };
 
@@ -342,7 +365,8 @@ BoxMomentsOn(Executor & ex, const Extent3 & extent, const MomentValue<TIn> & val
 {
   const bool        withVariance = variance != nullptr;
   const LineThreads columns[2] = { { extent, 1 }, { extent, 2 } };
-  const std::size_t values[2] = { MomentXYKernel<TIn>::ScratchValues(extent, radius[1], withVariance),
+  const std::size_t values[2] = { MomentXYKernel<TIn>::ScratchValues(
+                                    extent, radius, withVariance, BindsWorkerScratch<Executor>::value),
                                   MomentZColumnKernel<TIn>::ScratchValues(extent, radius[2], withVariance) };
   double *          memory =
     LineScratchMemory<double>(ex, columns, 2, [&](const LineThreads & c) { return values[c.axis - 1]; });

@@ -26,6 +26,12 @@
 #else
 #  define OBSCURA_HD
 #endif
+/** Before a host loop over a kernel's lanes (kernels::ForLanes): GCC keeps it a loop (and vectorises it). */
+#if defined(__CUDACC__) || !defined(__GNUC__)
+#  define OBSCURA_LANE_LOOP
+#else
+#  define OBSCURA_LANE_LOOP _Pragma("GCC unroll 1")
+#endif
 
 namespace obscura::kernels
 {

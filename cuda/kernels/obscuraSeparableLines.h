@@ -113,6 +113,15 @@ WorkspaceOf(Executor & ex, std::size_t count)
     return ex.template Scratch<T>(count);
 }
 
+/** f(l) for each lane l < W, in a loop that GCC vectorises: completely unrolled, as it would be, its basic-block
+ * vectoriser leaves the selects of min and max (MinOf, MaxOf) scalar. */
+template <int W, class F>
+OBSCURA_HD void
+ForLanes(const F & f)
+{
+  OBSCURA_LANE_LOOP for (int l = 0; l < W; ++l) f(l);
+}
+
 /** W lines of a window reduction side by side (lane l's value j at g[j * stride + l]): out(i, l) = Op over
  * read(j, l), j in [i - R, i + R] truncated to [0, n), by the van Herk / Gil-Werman recurrence, in O(1) per value
  * whatever R. The padded line (R identity values on each side) is cut into blocks of w = 2R + 1; g holds running
@@ -128,8 +137,7 @@ WindowReduceLanes(int n, int radius, T identity, const Read & read, const Write 
   if (radius == 0)
   {
     for (int i = 0; i < n; ++i)
-      for (int l = 0; l < W; ++l)
-        write(i, l, read(i, l));
+      ForLanes<W>([&](int l) { write(i, l, read(i, l)); });
     return;
   }
   const int w = 2 * radius + 1, m = n + 2 * radius;
@@ -139,17 +147,13 @@ WindowReduceLanes(int n, int radius, T identity, const Read & read, const Write 
     const T *  gp = gj - stride;
     const bool padding = j < radius || j >= radius + n;
     if (phase == 0 && padding)
-      for (int l = 0; l < W; ++l)
-        gj[l] = identity;
+      ForLanes<W>([&](int l) { gj[l] = identity; });
     else if (phase == 0)
-      for (int l = 0; l < W; ++l)
-        gj[l] = read(j - radius, l);
+      ForLanes<W>([&](int l) { gj[l] = read(j - radius, l); });
     else if (padding)
-      for (int l = 0; l < W; ++l)
-        gj[l] = gp[l];
+      ForLanes<W>([&](int l) { gj[l] = gp[l]; });
     else
-      for (int l = 0; l < W; ++l)
-        gj[l] = Op::Apply(gp[l], read(j - radius, l));
+      ForLanes<W>([&](int l) { gj[l] = Op::Apply(gp[l], read(j - radius, l)); });
   }
   for (int j = m - 1, phase = (m - 1) % w; j >= 0; --j, phase = phase == 0 ? w - 1 : phase - 1)
   {
@@ -157,28 +161,22 @@ WindowReduceLanes(int n, int radius, T identity, const Read & read, const Write 
     const T *  hn = hj + stride;
     const bool padding = j < radius || j >= radius + n, first = phase == w - 1 || j == m - 1;
     if (first && padding)
-      for (int l = 0; l < W; ++l)
-        hj[l] = identity;
+      ForLanes<W>([&](int l) { hj[l] = identity; });
     else if (first)
-      for (int l = 0; l < W; ++l)
-        hj[l] = read(j - radius, l);
+      ForLanes<W>([&](int l) { hj[l] = read(j - radius, l); });
     else if (padding)
-      for (int l = 0; l < W; ++l)
-        hj[l] = hn[l];
+      ForLanes<W>([&](int l) { hj[l] = hn[l]; });
     else
-      for (int l = 0; l < W; ++l)
-        hj[l] = Op::Apply(read(j - radius, l), hn[l]);
+      ForLanes<W>([&](int l) { hj[l] = Op::Apply(read(j - radius, l), hn[l]); });
   }
   for (int i = 0, phase = 0; i < n; ++i, phase = phase + 1 == w ? 0 : phase + 1)
   {
     const T * hi = h + i * stride;
     const T * gi = g + (i + 2 * radius) * stride;
     if (phase == 0)
-      for (int l = 0; l < W; ++l)
-        write(i, l, hi[l]);
+      ForLanes<W>([&](int l) { write(i, l, hi[l]); });
     else
-      for (int l = 0; l < W; ++l)
-        write(i, l, Op::Apply(hi[l], gi[l]));
+      ForLanes<W>([&](int l) { write(i, l, Op::Apply(hi[l], gi[l])); });
   }
 }
 
@@ -260,6 +258,33 @@ struct LineThreads
     return U() - first.x < W ? U() - first.x : W;
   }
 };
+
+/** visit(j, l, offset) for value j of each lane l of a chunk of W lanes (LineThreads \p lines, lanes first.x ...
+ * first.x + W - 1, of which \p lanes are lines; those past the last repeat it), offset the voxel's, in the order of
+ * the buffer: a row at a time for the x pass, where lanes are rows. A chunk gathers its lines into thread scratch
+ * with it: each voxel read once, the loads independent of one another. */
+template <int W, class Visit>
+OBSCURA_HD void
+ForLaneVoxels(const LineThreads & lines, const Index3 & first, int lanes, const Visit & visit)
+{
+  const std::size_t start = lines.Start(first.x, first.y), stride = lines.Stride(), step = lines.LaneStep();
+  const int         n = lines.Length();
+  if (lines.axis == 0)
+    for (int l = 0; l < W; ++l)
+    {
+      const std::size_t row = start + (l < lanes ? l : lanes - 1) * step;
+      for (int j = 0; j < n; ++j)
+        visit(j, l, row + j);
+    }
+  else if (lanes == W)
+    for (int j = 0; j < n; ++j)
+      for (int l = 0; l < W; ++l)
+        visit(j, l, start + j * stride + l);
+  else
+    for (int j = 0; j < n; ++j)
+      for (int l = 0; l < W; ++l)
+        visit(j, l, start + j * stride + (l < lanes ? l : lanes - 1));
+}
 
 /** What the kernels over LineThreads share (CRTP): a GPU thread is Lanes<1>; Lanes<W> runs
  * Derived::Chunk<W>(first, lanes) on the lanes that are lines (those past the end only repeat one), and declines
