@@ -54,7 +54,8 @@ struct EmulatedFaults
       const std::string key = entry.substr(0, eq);
       char *            last = nullptr;
       const long long   value = eq == std::string::npos ? -1 : std::strtoll(entry.c_str() + eq + 1, &last, 10);
-      if (eq == std::string::npos || *last != '\0' || value < 0 || !(key == "launch" || key == "allocation" || key == "memory"))
+      if (eq == std::string::npos || *last != '\0' || value < 0 ||
+          !(key == "launch" || key == "allocation" || key == "memory"))
         throw std::invalid_argument("OBSCURA_CUDA_FAULT: '" + entry +
                                     "' is not a fault (launch=N, allocation=N or memory=BYTES)");
       if (key == "launch")
@@ -130,10 +131,8 @@ public:
   Input(const T * host, std::size_t count)
   {
     T * device = Allocate<T>(count, 0);
-    std::memcpy(device, host, count * sizeof(T));
+    Upload(device, host, count);
     m_Inputs.push_back({ reinterpret_cast<const unsigned char *>(host), count * sizeof(T) });
-    EmulatedDeviceCounters().uploads += 1;
-    EmulatedDeviceCounters().uploadedBytes += count * sizeof(T);
     return device;
   }
   template <class T>
@@ -240,7 +239,7 @@ private:
   T *
   Allocate(std::size_t count, unsigned char fill)
   {
-    const std::size_t bytes = std::max<std::size_t>(1, count * sizeof(T));
+    const std::size_t  bytes = std::max<std::size_t>(1, count * sizeof(T));
     EmulatedCounters & c = EmulatedDeviceCounters();
     if (Due(EmulatedDeviceFaults().failAllocation) || bytes > FreeBytes())
       throw std::runtime_error("CUDA: cudaMalloc: out of memory (emulated device, " + std::to_string(bytes) +
@@ -257,11 +256,11 @@ private:
     return reinterpret_cast<T *>(b);
   }
 
-  unsigned int                                 m_Threads;
+  unsigned int                                     m_Threads;
   std::vector<std::unique_ptr<std::max_align_t[]>> m_Buffers;
-  std::vector<HostRange>                       m_Inputs;
-  std::size_t                                  m_Bytes = 0;
-  double                                       m_KernelMs = 0.0;
+  std::vector<HostRange>                           m_Inputs;
+  std::size_t                                      m_Bytes = 0;
+  double                                           m_KernelMs = 0.0;
 };
 } // namespace obscura::kernels
 #endif
