@@ -139,14 +139,19 @@ public:
   /** The tie value used by the last update (NaN when no tie correction ran). */
   itkGetConstMacro(TieValueUsed, double);
 
-  /** The offsets of the exact count: inside the ellipsoid sum (d_i / R_i)^2 <= 1 (an axis of radius 0
-   * contributes offset 0 only). */
-  static std::vector<std::array<long, 3>>
-  SphereOffsets(const RadiusType & radius);
-  /** The exact AO of eq. 6.4 at voxel (x, y, z) of \p input: the share of the voxels at \p offsets inside the
-   * volume whose value is <= v_p (what Method::Exact computes everywhere; for error tables on a sample). */
+  /** One row of the exact count's neighbourhood: the offsets (dx + i, dy, dz) for i in [0, count). */
+  struct SphereRow
+  {
+    long dx, dy, dz, count;
+  };
+  /** The offsets of the exact count, a row along x per (dy, dz): inside the ellipsoid sum (d_i / R_i)^2 <= 1 (an
+   * axis of radius 0 contributes offset 0 only). */
+  static std::vector<SphereRow>
+  SphereRows(const RadiusType & radius);
+  /** The exact AO of eq. 6.4 at voxel (x, y, z) of \p input: the share of the voxels at the offsets of \p rows
+   * inside the volume whose value is <= v_p (what Method::Exact computes everywhere; for error tables on a sample). */
   static double
-  ExactOcclusionAt(const TInputImage * input, const std::vector<std::array<long, 3>> & offsets, long x, long y, long z);
+  ExactOcclusionAt(const TInputImage * input, const std::vector<SphereRow> & rows, long x, long y, long z);
 
   /** The centre of the tangent sphere of voxel (x, y, z) for the filter's radius \p radius, in continuous voxel
    * indices: p + (radius / 2) n, n the unit outward normal -grad v / |grad v| in physical space (p where the

@@ -4,6 +4,7 @@
 #include "itkVolumetricAmbientOcclusionImageFilter.h"
 #include "obscuraAmbientOcclusion.h"
 #include "obscuraThreaderExecutor.h"
+#include <algorithm>
 
 namespace itk
 {
@@ -48,37 +49,46 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::BoxEstimate(co
 }
 
 template <typename TInputImage, typename TOutputImage>
-std::vector<std::array<long, 3>>
-VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::SphereOffsets(const RadiusType & radius)
+auto
+VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::SphereRows(const RadiusType & radius)
+  -> std::vector<SphereRow>
 {
-  std::vector<std::array<long, 3>> offsets;
-  const long                       rx = radius[0], ry = radius[1], rz = radius[2];
-  auto                             term = [](long d, long r) { return r == 0 ? 0.0 : double(d) * d / (double(r) * r); };
+  std::vector<SphereRow> rows;
+  const long             rx = radius[0], ry = radius[1], rz = radius[2];
+  auto                   term = [](long d, long r) { return r == 0 ? 0.0 : double(d) * d / (double(r) * r); };
   for (long dz = -rz; dz <= rz; ++dz)
     for (long dy = -ry; dy <= ry; ++dy)
-      for (long dx = -rx; dx <= rx; ++dx)
-        if (term(dx, rx) + term(dy, ry) + term(dz, rz) <= 1.0 + 1e-12)
-          offsets.push_back({ dx, dy, dz });
-  return offsets;
+    {
+      long first = 1; // the ellipsoid's row is the interval [first, -first] (convex and symmetric in dx)
+      for (long dx = 0; dx <= rx && term(dx, rx) + term(dy, ry) + term(dz, rz) <= 1.0 + 1e-12; ++dx)
+        first = -dx;
+      if (first <= 0)
+        rows.push_back({ first, dy, dz, 1 - 2 * first });
+    }
+  return rows;
 }
 
 template <typename TInputImage, typename TOutputImage>
 double
-VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::ExactOcclusionAt(
-  const TInputImage * input, const std::vector<std::array<long, 3>> & offsets, long x, long y, long z)
+VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::ExactOcclusionAt(const TInputImage *            input,
+                                                                                   const std::vector<SphereRow> & rows,
+                                                                                   long x, long y, long z)
 {
   const auto   size = input->GetLargestPossibleRegion().GetSize();
   const long   nx = size[0], ny = size[1], nz = size[2];
   const auto * in = input->GetBufferPointer();
   const auto   vp = in[(z * ny + y) * nx + x];
   std::size_t  inside = 0, unoccluded = 0;
-  for (const auto & o : offsets)
+  for (const SphereRow & r : rows)
   {
-    const long qx = x + o[0], qy = y + o[1], qz = z + o[2];
-    if (qx < 0 || qy < 0 || qz < 0 || qx >= nx || qy >= ny || qz >= nz)
+    const long qy = y + r.dy, qz = z + r.dz;
+    const long first = std::max(x + r.dx, 0L), last = std::min(x + r.dx + r.count, nx);
+    if (qy < 0 || qz < 0 || qy >= ny || qz >= nz || first >= last)
       continue;
-    ++inside;
-    unoccluded += in[(qz * ny + qy) * nx + qx] <= vp;
+    const auto * row = in + (qz * ny + qy) * nx; // each row clipped once, counted over contiguous memory
+    inside += static_cast<std::size_t>(last - first);
+    for (long qx = first; qx < last; ++qx)
+      unoccluded += row[qx] <= vp;
   }
   return double(unoccluded) / double(inside);
 }
@@ -142,18 +152,18 @@ template <typename TInputImage, typename TOutputImage>
 void
 VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::ExactCount(const RadiusType & radius)
 {
-  const TInputImage *                    input = this->GetInput();
-  float *                                out = this->AllocateOutput(0)->GetBufferPointer();
-  const auto                             size = input->GetLargestPossibleRegion().GetSize();
-  const long                             nx = size[0], ny = size[1];
-  const std::vector<std::array<long, 3>> offsets = SphereOffsets(radius);
+  const TInputImage * input = this->GetInput();
+  float *             out = this->AllocateOutput(0)->GetBufferPointer();
+  const auto          size = input->GetLargestPossibleRegion().GetSize();
+  const long          nx = size[0], ny = size[1];
+  const auto          rows = SphereRows(radius);
   obscura::ParallelizeArray(this, 0, size[2], [&](SizeValueType zu) {
     const long z = static_cast<long>(zu);
     for (long y = 0; y < ny; ++y)
       for (long x = 0; x < nx; ++x)
         out[(z * ny + y) * nx + x] =
           static_cast<float>(m_Neighbourhood == Neighbourhood::Tangent ? ExactTangentOcclusionAt(input, radius, x, y, z)
-                                                                       : ExactOcclusionAt(input, offsets, x, y, z));
+                                                                       : ExactOcclusionAt(input, rows, x, y, z));
   });
 }
 

@@ -295,12 +295,12 @@ TangentTable(const VolumeType * v, unsigned radius, std::size_t samples)
   const float    background = sample.background;
   AO::RadiusType r;
   r.Fill(radius);
-  const auto offsets = AO::SphereOffsets(r);
+  const auto sphere = AO::SphereRows(r);
   double     exactMs = 0.0, centredMs = 0.0;
   const auto tangent = AtSample(
     v, at, [&](long x, long y, long z) { return AO::ExactTangentOcclusionAt(v, r, x, y, z); }, exactMs);
   const auto centred = AtSample(
-    v, at, [&](long x, long y, long z) { return AO::ExactOcclusionAt(v, offsets, x, y, z); }, centredMs);
+    v, at, [&](long x, long y, long z) { return AO::ExactOcclusionAt(v, sphere, x, y, z); }, centredMs);
   json rows = json::array();
   {
     std::vector<float> full(v->GetLargestPossibleRegion().GetNumberOfPixels(), 0.0f);
@@ -348,10 +348,10 @@ ErrorTable(const VolumeType * v, unsigned radius, std::size_t samples)
   const auto     n = v->GetLargestPossibleRegion().GetNumberOfPixels();
   AO::RadiusType r;
   r.Fill(radius);
-  const auto offsets = AO::SphereOffsets(r);
+  const auto sphere = AO::SphereRows(r);
   double     exactMs = 0.0;
   const auto exact = AtSample(
-    v, at, [&](long x, long y, long z) { return AO::ExactOcclusionAt(v, offsets, x, y, z); }, exactMs);
+    v, at, [&](long x, long y, long z) { return AO::ExactOcclusionAt(v, sphere, x, y, z); }, exactMs);
 
   json rows = json::array();
   rows.push_back(BoxEndsTieRow(v, radius, exact, at, background));

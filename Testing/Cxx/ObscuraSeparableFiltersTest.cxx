@@ -778,7 +778,7 @@ TEST(BoxMoments, MatchBruteForceOnRowsLongerThanALineBlock)
 TEST(VolumetricAmbientOcclusion, ExactOcclusionAtCountsTheEllipsoidOfAnAnisotropicRadius)
 {
   auto          v = RandomVolume(10, 7, 6, 45, 0.f, 4.f, true);
-  const auto    offsets = AO::SphereOffsets(R3(3, 2, 1));
+  const auto    rows = AO::SphereRows(R3(3, 2, 1));
   const Grid    g(v);
   const float * in = v->GetBufferPointer();
   for (long z = 0; z < g.nz; ++z)
@@ -794,7 +794,7 @@ TEST(VolumetricAmbientOcclusion, ExactOcclusionAtCountsTheEllipsoidOfAnAnisotrop
             le += in[q] <= in[g.Index(x, y, z)];
           }
         });
-        ASSERT_EQ(AO::ExactOcclusionAt(v, offsets, x, y, z), double(le) / n);
+        ASSERT_EQ(AO::ExactOcclusionAt(v, rows, x, y, z), double(le) / n);
       }
 }
 
