@@ -200,6 +200,9 @@ set(_device_vectors ${CMAKE_BINARY_DIR}/device-vectors)
 add_test(NAME cuda.vectors COMMAND ObscuraMakeDeviceVectors ${_device_vectors})
 set_tests_properties(cuda.vectors PROPERTIES FIXTURES_SETUP device_vectors SKIP_RETURN_CODE 77 TIMEOUT 900 COST 20
   LABELS "cuda-emulated;cuda")
+add_test(NAME cuda.vectors.stale COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/stale-vectors-test.sh
+  $<TARGET_FILE:obscura-kernel-check>)
+set_tests_properties(cuda.vectors.stale PROPERTIES LABELS "cuda-emulated;cuda" TIMEOUT 60)
 file(GLOB _check_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cuda/check/obscuraCheck*.cxx)
 foreach(_src ${_check_sources})
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_src})

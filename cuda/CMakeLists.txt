@@ -31,7 +31,17 @@ else()
   # Without nvcc the kernel files are C++ (obscuraKernelDevice.cuh is then empty and the device entries throw).
   set_source_files_properties(${_kernel_sources} PROPERTIES LANGUAGE CXX COMPILE_OPTIONS "-xc++")
 endif()
-add_library(ObscuraCuda STATIC ${_probe} obscuraComputeDevice.cxx ${_kernel_sources})
+# The kernels' source checksum, regenerated when a kernel source changes (obscuraKernelStamp.h).
+get_filename_component(_tree ${CMAKE_CURRENT_SOURCE_DIR} DIRECTORY)
+file(GLOB _stamped CONFIGURE_DEPENDS ${_tree}/cuda/kernels/*.h ${_tree}/cuda/*.cu ${_tree}/cuda/*.cuh
+  ${_tree}/cuda/*.h ${_tree}/Testing/Device/*.cxx ${_tree}/Testing/Device/*.h)
+set(_stamp ${CMAKE_CURRENT_BINARY_DIR}/obscuraKernelStamp.cxx)
+add_custom_command(OUTPUT ${_stamp}
+  COMMAND ${CMAKE_COMMAND} -DROOT=${_tree} -DOUT=${_stamp} -P ${CMAKE_CURRENT_SOURCE_DIR}/ObscuraKernelStamp.cmake
+  DEPENDS ${_stamped} ${CMAKE_CURRENT_SOURCE_DIR}/ObscuraKernelStamp.cmake
+  COMMENT "Checksumming the kernel sources" VERBATIM)
+set_source_files_properties(${_stamp} PROPERTIES LANGUAGE CXX)
+add_library(ObscuraCuda STATIC ${_probe} obscuraComputeDevice.cxx ${_stamp} ${_kernel_sources})
 target_include_directories(ObscuraCuda PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/kernels> $<INSTALL_INTERFACE:${OBSCURA_INCLUDE_DIR}>)
 set_target_properties(ObscuraCuda PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -2,8 +2,12 @@
 /** \file
  * \brief ObscuraMakeDeviceVectors OUTDIR [FAMILY...]: the kernel check's test vectors, made by the production CPU
  * path on real data (CT_AVM at half resolution, ch2better slices). Without the data it writes OUTDIR/MISSING-DATA
- * (the check then skips) and exits 77. The folder stays under 60 MiB, so it travels to the GPU machine. */
+ * (the check then skips) and exits 77. The folder stays under 60 MiB, so it travels to the GPU machine. A complete
+ * run ends with OUTDIR/STAMP: the kernel sources' checksum of this build (obscuraKernelStamp.h) and the commit that
+ * made them (OBSCURA_SOURCE_COMMIT, else `git describe` of the source tree), which the check compares with its
+ * own; a run of some families keeps a matching STAMP and removes any other. */
 #include "obscuraDeviceVectors.h"
+#include "obscuraKernelStamp.h"
 #include "obscuraTestData.h"
 #include "obscuraVolumeIO.h"
 
@@ -14,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -185,6 +190,51 @@ VectorMakers()
 {
   return Makers();
 }
+/** What made these vectors: OBSCURA_SOURCE_COMMIT (./obscura sets it), else `git describe` of the source tree. */
+std::string
+SourceCommit()
+{
+  if (const char * commit = std::getenv("OBSCURA_SOURCE_COMMIT"); commit && *commit)
+    return commit;
+  const std::string command = "git -C '" + std::string(obscura_test::kConfiguredSourceDir) +
+                              "' describe --always --dirty --abbrev=12 2>/dev/null";
+  std::string text;
+  if (FILE * pipe = popen(command.c_str(), "r"))
+  {
+    char buffer[128];
+    while (std::fgets(buffer, sizeof buffer, pipe))
+      text += buffer;
+    pclose(pipe);
+  }
+  text.erase(text.find_last_not_of(" \n") + 1);
+  return text.empty() ? "unknown" : text;
+}
+
+/** After a complete run, STAMP names this build's kernels; a partial run keeps a STAMP only when it names them
+ * too (the other families were made by the same kernels), else removes it so that the check refuses the folder. */
+void
+Stamp(const std::string & folder, bool complete)
+{
+  const std::string path = folder + "/STAMP", checksum = obscura::KernelSourceChecksum();
+  if (!complete)
+  {
+    std::ifstream old(path);
+    std::string   line;
+    bool          same = false;
+    while (std::getline(old, line))
+      same = same || line == "kernels=" + checksum;
+    if (!same)
+      std::filesystem::remove(path);
+    return;
+  }
+  {
+    std::ofstream out(path + ".partial");
+    out << "kernels=" << checksum << "\ncommit=" << SourceCommit() << "\n";
+    if (!out)
+      throw std::runtime_error(path + ": cannot write");
+  }
+  std::filesystem::rename(path + ".partial", path);
+}
 } // namespace obscura::device
 
 int
@@ -199,6 +249,8 @@ main(int argc, char ** argv)
   const std::string folder = argv[1];
   std::filesystem::create_directories(folder);
   std::filesystem::remove(folder + "/MISSING-DATA");
+  if (argc == 2)
+    std::filesystem::remove(folder + "/STAMP"); // an interrupted run leaves none: the check refuses the folder
   const std::string ct = obscura_test::kSharedData + "/CT_AVM.nii.gz",
                     ch2 = obscura_test::kMricronData + "/ch2better.nii.gz";
   for (const std::string & needed : { ct, ch2 })
@@ -222,6 +274,15 @@ main(int argc, char ** argv)
       maker(sources, writer);
       std::cout << family << ": " << (writer.BytesWritten() - before) / 1024 << " KiB\n";
     }
+  }
+  catch (const std::exception & e)
+  {
+    std::cerr << "ObscuraMakeDeviceVectors: " << e.what() << "\n";
+    return 1;
+  }
+  try
+  {
+    Stamp(folder, argc == 2);
   }
   catch (const std::exception & e)
   {

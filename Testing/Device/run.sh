@@ -5,7 +5,8 @@
 # the CPU references in Testing/Device/vectors (made here by ./obscura device-vectors, under 60 MiB, carried with
 # the tree), time each (CUDA events, median of RUNS after a warm-up) and write one JSON file to $OUT.
 #   OUT=... [RUNS=10] [ARCH=90] [VECTORS=Testing/Device/vectors] Testing/Device/run.sh [CASE...]
-# Exit status: the kernel check's (0 all pass, 1 a failure, 77 no device), 2 when the vectors are missing.
+# Exit status: the kernel check's (0 all pass, 1 a failure, 2 vectors made by other kernels: their STAMP, 77 no
+# device), 2 when the vectors are missing. Each case's JSON object sets its ch2better-size time beside its goal.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 OUT=${OUT:-out/device}

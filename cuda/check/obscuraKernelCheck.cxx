@@ -5,10 +5,15 @@
  *
  *   obscura-kernel-check --vectors DIR [--backend emulated|device] [--runs N] [--json FILE] [--list] [CASE...]
  *
- * Exit status: 0 when every case passes, 1 when one fails or cannot run, 2 on a bad command line, 77 (ctest's
- * SKIP) when the device is asked for and this build or machine has none. */
+ * The vectors' STAMP file names the kernel sources' checksum of the build that made them (obscuraKernelStamp.h);
+ * vectors made by other kernels are refused. Each case's time at ch2better size is set beside its goal on one
+ * H100 (issue 16's table) where the table has one.
+ *
+ * Exit status: 0 when every case passes, 1 when one fails or cannot run, 2 on a bad command line or stale vectors,
+ * 77 (ctest's SKIP) when the device is asked for and this build or machine has none. */
 #include "obscuraCheckSupport.h"
 #include "obscuraCudaDevice.h"
+#include "obscuraKernelStamp.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -16,6 +21,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <sstream>
 
 namespace
@@ -96,6 +102,42 @@ ParseArguments(int argc, char ** argv, Options & o)
   return 0;
 }
 
+/** The vectors' STAMP ("kernels=<checksum>", "commit=<what made them>"): "" when its checksum is this build's,
+ * else the one-line reason to refuse them. */
+std::string
+StaleVectors(const std::string & folder, std::string & commit)
+{
+  std::ifstream stamp(folder + "/STAMP");
+  std::string   line, kernels;
+  while (std::getline(stamp, line))
+    if (line.rfind("kernels=", 0) == 0)
+      kernels = line.substr(8);
+    else if (line.rfind("commit=", 0) == 0)
+      commit = line.substr(7);
+  const std::string remake = "; remake them with ./obscura device-vectors";
+  if (kernels.empty())
+    return folder + "/STAMP: missing or without a kernels checksum (vectors of an older or unfinished run)" + remake;
+  if (kernels != obscura::KernelSourceChecksum())
+    return folder + ": made by other kernels (commit " + (commit.empty() ? "unknown" : commit) + ", checksum " +
+           kernels.substr(0, 12) + "; this build " + std::string(obscura::KernelSourceChecksum()).substr(0, 12) + ")" +
+           remake;
+  return "";
+}
+
+/** Issue 16's goals on one H100, for the cases timed at ch2better size (`kernel_ms_ch2better`): 0 where the
+ * table has no row for the case. */
+double
+GoalMs(const std::string & name)
+{
+  static const std::map<std::string, double> goals = { { "visibility-voxel", 10.0 },  // one visibility pass
+                                                       { "obscurance", 1000.0 },      // 162 directions
+                                                       { "spatial-importance", 5.0 }, // R = 10
+                                                       { "ao-cdf", 10.0 },            // volumetric AO, R = 10
+                                                       { "render-shaded", 10.0 } };   // 512^2 shaded render
+  const auto                                 it = goals.find(name);
+  return it == goals.end() ? 0.0 : it->second;
+}
+
 /** Runs one case; an exception is its failure. */
 obscura::check::CaseResult
 RunCase(obscura::check::CheckFunction function, const obscura::check::CheckContext & context)
@@ -131,6 +173,15 @@ ReportCase(const std::string & name, const obscura::check::CaseResult & r, bool 
   out << "], \"cpu_ms\": " << r.cpuMs;
   for (const auto & [key, value] : r.extra)
     out << ", " << Quoted(key) << ": " << value;
+  const auto   big = r.extra.find("kernel_ms_ch2better");
+  const double goal = GoalMs(name);
+  if (goal > 0.0 && big != r.extra.end())
+  {
+    const bool meets = std::stod(big->second) < goal;
+    out << ", \"goal_ms_ch2better\": " << goal << ", \"meets_goal\": " << (meets ? "true" : "false");
+    std::cout << "  at ch2better size " << big->second << " ms, goal < " << goal
+              << " ms: " << (meets ? "met" : "not met") << "\n";
+  }
   out << "}";
 }
 
@@ -179,6 +230,12 @@ main(int argc, char ** argv)
     std::cout << "obscura-kernel-check: SKIP: " << why << "\n";
     return 77;
   }
+  std::string commit;
+  if (const std::string stale = StaleVectors(context.vectors, commit); !stale.empty())
+  {
+    std::cerr << "obscura-kernel-check: " << stale << "\n";
+    return 2;
+  }
   std::string device = "CPU-emulated launch";
   if (context.backend == Backend::Device)
   {
@@ -194,7 +251,9 @@ main(int argc, char ** argv)
   std::ostringstream out;
   out << std::setprecision(9)
       << "{\n  \"backend\": " << Quoted(context.backend == Backend::Device ? "device" : "emulated")
-      << ",\n  \"device\": " << Quoted(device) << ",\n  \"runs\": " << context.runs << ",\n  \"cases\": [";
+      << ",\n  \"device\": " << Quoted(device) << ",\n  \"vectors_commit\": " << Quoted(commit)
+      << ",\n  \"kernels_checksum\": " << Quoted(obscura::KernelSourceChecksum()) << ",\n  \"runs\": " << context.runs
+      << ",\n  \"cases\": [";
   bool allPass = true, firstCase = true;
   for (const auto & [name, function] : checks)
   {
