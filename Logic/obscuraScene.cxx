@@ -4,6 +4,7 @@
 #include "obscuraAnimatedImage.h"
 #include "obscuraCudaDevice.h"
 #include "obscuraError.h"
+#include "obscuraFilterDevice.h"
 #include "obscuraFocusContextColors.h"
 #include "obscuraInputs.h"
 #include "obscuraSlotClassification.h"
@@ -163,7 +164,9 @@ SceneRun::SceneRun(const Scene & scene, const TransferFunction & tf, bool shade,
       }(),
       tf.UsesGradient(), this))
   , m_Run(m_Graph.Plan(SceneRequests(scene)), report, progress)
-{}
+{
+  m_Run.Fallbacks(device.fallbacks);
+}
 
 VolumeType::Pointer
 SceneRun::Cached(const std::string & path) const
@@ -373,7 +376,7 @@ RunScene(const Scene & s, const StageProgress & progress, SceneCache * cache)
     run.Written(s.outputs.transferFunction);
   }
   // The device choice of the run (each stage's own device is in the report's stages), with auto's fallback reason.
-  run.Result("computeDevice", device.notice.empty() ? device.label : device.label + " (" + device.notice + ")");
+  run.Result("computeDevice", DeviceSummary(device));
   const glm::dvec3 & view = scene.ViewDirection();
   run.Result("viewDirection", FormatNumber(view.x) + "," + FormatNumber(view.y) + "," + FormatNumber(view.z));
   if (!s.outputs.report.empty())

@@ -2,6 +2,7 @@
 #include "obscuraSession.h"
 #include "obscuraSessionRun.h"
 #include "obscuraError.h"
+#include "obscuraFilterDevice.h"
 #include "obscuraObscuranceLogic.h"
 #include "obscuraSpatialImportanceLogic.h"
 #include "obscuraVisibilityChannelLogic.h"
@@ -81,8 +82,8 @@ SessionRun::SessionRun(const Session & s, const std::string & dir, const StagePr
   {
     throw Error("session " + s.name, e.what());
   }
-  m_Run.Result("computeDevice",
-               m_Device.notice.empty() ? m_Device.label : m_Device.label + " (" + m_Device.notice + ")");
+  m_Run.Fallbacks(m_Device.fallbacks);
+  m_Run.Result("computeDevice", DeviceSummary(m_Device)); // Finish() adds the stages' fallbacks
   std::error_code ec;
   if (!std::filesystem::exists(dir))
     m_Cleanup.folders.push_back(dir);
@@ -127,6 +128,9 @@ SessionRun::ReportViewDirection()
 SessionReport
 SessionRun::Finish(const SessionFinish & finish)
 {
+  for (auto & [name, value] : m_Report.run.results)
+    if (name == "computeDevice")
+      value = DeviceSummary(m_Device);
   if (finish)
     finish(m_Report, [&](const std::string & file) {
       const std::string path = m_Dir + "/" + file;

@@ -13,18 +13,30 @@ PlanStage(const std::string & name, bool run, const std::string & why, const std
   return PlannedStage{ name, run, run ? why : whyNot };
 }
 
+nlohmann::json
+StageReport::StagesJson() const
+{
+  using json = nlohmann::json;
+  json stagesJson = json::array();
+  for (const Stage & st : stages)
+  {
+    stagesJson.push_back({ { "name", st.name },
+                           { "computed", st.run },
+                           { "reason", st.reason },
+                           { "seconds", st.seconds },
+                           { "device", st.run ? st.device : std::string() } });
+    if (!st.fallback.empty())
+      stagesJson.back()["fallback"] = st.fallback;
+  }
+  return stagesJson;
+}
+
 std::string
 StageReport::ToJson() const
 {
   using json = nlohmann::json;
   json j;
-  j["stages"] = json::array();
-  for (const Stage & st : stages)
-    j["stages"].push_back({ { "name", st.name },
-                            { "computed", st.run },
-                            { "reason", st.reason },
-                            { "seconds", st.seconds },
-                            { "device", st.run ? st.device : std::string() } });
+  j["stages"] = StagesJson();
   j["results"] = json::object();
   for (const auto & [k, v] : results)
     j["results"][k] = v;
@@ -49,10 +61,17 @@ StageRunner::Run(const std::string & name, const std::function<void()> & body)
   {
     obscura::Report(m_Progress, name, 0.0);
     m_RunningDevice = st.device;
-    const auto t0 = std::chrono::steady_clock::now();
+    const std::size_t before = m_Fallbacks ? m_Fallbacks->Notices().size() : 0;
+    const auto        t0 = std::chrono::steady_clock::now();
     body();
     st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     st.device = m_RunningDevice;
+    const std::vector<std::string> notices = m_Fallbacks ? m_Fallbacks->Notices() : std::vector<std::string>();
+    for (std::size_t i = before; i < notices.size(); ++i)
+      if (st.fallback.find(notices[i]) == std::string::npos) // a notice repeated by each viewpoint: once
+        st.fallback += (st.fallback.empty() ? "" : "; ") + notices[i];
+    if (!st.fallback.empty())
+      st.device = CpuLabel();
   }
   m_Report.stages.push_back(st);
 }

@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #ifndef obscuraStageRunner_h
 #define obscuraStageRunner_h
+#include "obscuraCudaDevice.h"
 #include "obscuraResults.h"
+#include <nlohmann/json_fwd.hpp>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -31,12 +34,16 @@ struct StageReport
     std::string reason;
     double      seconds = 0.0;
     std::string device = "CPU"; ///< what ran it: "CPU", or a CUDA label (DeviceChoice::label) set by Device()
+    std::string fallback = "";  ///< why its kernels gave way to the CPU (then `device` is "CPU"); empty: they did not
   };
   std::vector<Stage>       stages;
   NamedResults             results;
   std::vector<std::string> writtenFiles;
   std::string
   ToJson() const;
+  /** The stages as the reports write them: name, computed, reason, seconds, device and, after a fallback, why. */
+  nlohmann::json
+  StagesJson() const;
 };
 
 /** \class StageRunner
@@ -55,6 +62,13 @@ public:
   /** Records, from inside a running stage's body, the device that ran it (DeviceChoice::label); default "CPU". */
   void
   Device(const std::string & label);
+  /** The run's record of fallbacks (DeviceChoice::fallbacks; null: none): a stage during which one is added
+   * reports the CPU as its device, and the notices as its `fallback`. */
+  void
+  Fallbacks(std::shared_ptr<const DeviceFallbacks> fallbacks)
+  {
+    m_Fallbacks = std::move(fallbacks);
+  }
   /** Appends a scalar result. */
   void
   Result(const std::string & name, const std::string & value);
@@ -74,10 +88,11 @@ public:
   }
 
 private:
-  std::vector<PlannedStage> m_Plan;
-  StageReport &             m_Report;
-  StageProgress             m_Progress;
-  std::string               m_RunningDevice;
+  std::vector<PlannedStage>              m_Plan;
+  StageReport &                          m_Report;
+  StageProgress                          m_Progress;
+  std::string                            m_RunningDevice;
+  std::shared_ptr<const DeviceFallbacks> m_Fallbacks;
 };
 } // namespace obscura
 #endif

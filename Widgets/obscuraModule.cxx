@@ -186,8 +186,10 @@ obscura::DeviceChoice
 Module::Device(ComputeDevice device)
 {
   const obscura::DeviceChoice choice = obscura::ResolveComputeDevice(device);
-  // The notice is this return parameter's line (stderr keeps only the progress bar and an error).
-  m_Results.Set("computeDevice", choice.notice.empty() ? choice.label : choice.label + " (" + choice.notice + ")");
+  // The notice is this return parameter's line (stderr keeps only the progress bar and an error); Run() adds the
+  // stages that fell back to the CPU.
+  m_Results.Set("computeDevice", obscura::DeviceSummary(choice));
+  m_Device = choice;
   return choice;
 }
 
@@ -490,6 +492,8 @@ Module::RunBody(const std::function<void(Module &)> & body)
   {
     body(*this);
     m_Progress.Finish();
+    if (m_Device.fallbacks && !m_Device.fallbacks->Notices().empty())
+      m_Results.Set("computeDevice", obscura::DeviceSummary(m_Device));
     // The thread count the run used (--threads, else ITK's own default and environment), for the record.
     m_Results.Set("threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads());
     if (!m_ReturnParameterFile.empty())

@@ -293,6 +293,7 @@ private:
   CLI::App                   m_Unbound;
   ProgressReporter           m_Progress;
   ReturnParameters           m_Results;
+  obscura::DeviceChoice      m_Device;                   ///< the run's choice (Device()), for the stages' fallbacks
   std::optional<OutputGuard> m_Outputs{ std::in_place }; // reset() removes what a failed run produced
   std::string                m_Summary;
   std::string                m_ReturnParameterFile;

@@ -311,13 +311,7 @@ WriteSessionReportJson(const Session & s, const SessionReport & report, const st
   j["segments"] = s.segments;
   j["transferFunction"] = s.transferFunction;
   j["notes"] = report.notes;
-  j["stages"] = json::array();
-  for (const auto & st : report.run.stages)
-    j["stages"].push_back({ { "name", st.name },
-                            { "computed", st.run },
-                            { "reason", st.reason },
-                            { "seconds", st.seconds },
-                            { "device", st.run ? st.device : std::string() } });
+  j["stages"] = report.run.StagesJson();
   j["results"] = json::object();
   for (const auto & [k, v] : report.run.results)
     j["results"][k] = v;

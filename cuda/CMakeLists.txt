@@ -31,7 +31,8 @@ else()
   # Without nvcc the kernel files are C++ (obscuraKernelDevice.cuh is then empty and the device entries throw).
   set_source_files_properties(${_kernel_sources} PROPERTIES LANGUAGE CXX COMPILE_OPTIONS "-xc++")
 endif()
-add_library(ObscuraCuda STATIC ${_probe} obscuraComputeDevice.cxx ${_kernel_sources})
+add_library(ObscuraCuda STATIC ${_probe} obscuraComputeDevice.cxx obscuraKernelCompare.cxx obscuraKernelSelfCheck.cxx
+  ${_kernel_sources})
 target_include_directories(ObscuraCuda PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/kernels> $<INSTALL_INTERFACE:${OBSCURA_INCLUDE_DIR}>)
 set_target_properties(ObscuraCuda PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraCudaDevice.h"
+#include "obscuraKernelSelfCheck.h"
 #include <algorithm>
 #include <cstdlib>
+#include <map>
+#include <mutex>
 #include <stdexcept>
 
 namespace obscura
@@ -14,6 +17,36 @@ EmulationRequested()
   const char * e = std::getenv("OBSCURA_CUDA_EMULATE");
   return e && std::string(e) == "1";
 }
+
+/** The self-check's verdict on `backend`, run once per process: "" when every family passed, else why not. */
+std::string
+SelfCheckFailure(kernels::Backend backend)
+{
+  static std::mutex                              mutex;
+  static std::map<kernels::Backend, std::string> verdicts;
+  const std::lock_guard<std::mutex>              lock(mutex);
+  const auto                                     found = verdicts.find(backend);
+  if (found != verdicts.end())
+    return found->second;
+  const kernels::SelfCheckResult r = kernels::KernelSelfCheck(backend);
+  return verdicts[backend] = r.pass ? "" : "the kernel self-check failed (" + r.failure + ")";
+}
+
+/** `choice` with the kernels, once they passed the self-check; else the CPU under `auto` (with the notice), or
+ * the one-line error under `cuda`. */
+DeviceChoice
+Checked(DeviceChoice choice, ComputeDevice requested)
+{
+  const std::string failure = SelfCheckFailure(choice.emulated ? kernels::Backend::Emulated : kernels::Backend::Device);
+  if (failure.empty())
+    return choice;
+  if (requested == ComputeDevice::Cuda)
+    throw std::runtime_error("--device cuda: " + failure);
+  choice.kernels = choice.emulated = false;
+  choice.label = CpuLabel();
+  choice.notice = "device auto: " + failure + "; using the CPU path";
+  return choice;
+}
 } // namespace
 
 DeviceChoice
@@ -21,20 +54,23 @@ ResolveComputeDevice(ComputeDevice requested)
 {
   DeviceChoice choice;
   choice.label = CpuLabel();
+  choice.requested = requested;
   if (requested == ComputeDevice::Cpu)
     return choice;
+  if (requested == ComputeDevice::Auto)
+    choice.fallbacks = std::make_shared<DeviceFallbacks>();
   if (EmulationRequested())
   {
     choice.kernels = choice.emulated = true;
     choice.label = "CUDA kernels, emulated on the CPU";
-    return choice;
+    return Checked(choice, requested);
   }
   std::string reason;
   if (CudaDeviceAvailable(reason))
   {
     choice.kernels = true;
     choice.label = "CUDA (" + CudaDeviceName() + ")";
-    return choice;
+    return Checked(choice, requested);
   }
   if (requested == ComputeDevice::Cuda)
     throw std::runtime_error("--device cuda: " + reason.substr(0, reason.find(';')));

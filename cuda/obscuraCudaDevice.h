@@ -4,8 +4,11 @@
 /** \file
  * \brief Which device runs a stage: the user's `--device auto|cpu|cuda`, resolved against the build and the
  * machine. Plain C++ (no CUDA, no ITK): the modules, the scenes and the filters all ask here. */
+#include <memory>
+#include <mutex>
 #include <ostream>
 #include <string>
+#include <vector>
 
 namespace obscura
 {
@@ -41,23 +44,60 @@ enum class ComputeDevice
   Cuda  ///< the CUDA kernels; an error when no device answers
 };
 
+/** \brief The stages of a run that fell back from the kernels to the CPU, and why: one line each. Shared by every
+ * copy of the run's DeviceChoice (filters and casters hold copies), so the run's report can name them. */
+class DeviceFallbacks
+{
+public:
+  void
+  Add(const std::string & notice)
+  {
+    const std::lock_guard<std::mutex> lock(m_Mutex);
+    m_Notices.push_back(notice);
+  }
+  std::vector<std::string>
+  Notices() const
+  {
+    const std::lock_guard<std::mutex> lock(m_Mutex);
+    return m_Notices;
+  }
+
+private:
+  mutable std::mutex       m_Mutex;
+  std::vector<std::string> m_Notices;
+};
+
 /** \brief Where the kernels of a run go, decided once per run.
  *
  * With OBSCURA_CUDA_EMULATE=1 in the environment, `cuda` and `auto` run the kernels through the CPU-emulated
  * launch (the same per-thread code, on the CPU): tests use it to drive the GPU path of every filter and module on
- * a machine without a GPU. */
+ * a machine without a GPU.
+ *
+ * Under `auto` a stage whose kernels fail (a CUDA error, a kernel limit) runs on the CPU instead
+ * (obscura::RunKernelsOrCpu, obscuraFilterDevice.h); under `cuda` it fails. */
 struct DeviceChoice
 {
-  bool        kernels = false;  ///< run the kernels (on the GPU, or emulated); false: the production CPU path
-  bool        emulated = false; ///< the kernels run through the CPU-emulated launch
-  std::string label;            ///< for reports: "CPU", "CUDA (NVIDIA H100 ...)", "CUDA kernels, emulated on the CPU"
-  std::string notice;           ///< one line when `auto` fell back to the CPU (why); empty otherwise
+  bool          kernels = false;  ///< run the kernels (on the GPU, or emulated); false: the production CPU path
+  bool          emulated = false; ///< the kernels run through the CPU-emulated launch
+  std::string   label;            ///< for reports: "CPU", "CUDA (NVIDIA H100 ...)", "CUDA kernels, emulated on the CPU"
+  std::string   notice;           ///< one line when `auto` fell back to the CPU (why); empty otherwise
+  ComputeDevice requested = ComputeDevice::Cpu; ///< what the user asked for; only `auto` falls back to the CPU
+  /** Where the stages that fell back record why (set by ResolveComputeDevice for `auto`; null: not recorded). */
+  std::shared_ptr<DeviceFallbacks> fallbacks;
+
+  /** Whether a failing kernel path gives way to the CPU path (`auto`) rather than failing the run. */
+  bool
+  FallsBack() const
+  {
+    return requested == ComputeDevice::Auto;
+  }
 
   // For ITK's itkSetMacro (a filter is modified only by a different choice) and its debug print.
   bool
   operator==(const DeviceChoice & o) const
   {
-    return kernels == o.kernels && emulated == o.emulated && label == o.label && notice == o.notice;
+    return kernels == o.kernels && emulated == o.emulated && label == o.label && notice == o.notice &&
+           requested == o.requested && fallbacks == o.fallbacks;
   }
   bool
   operator!=(const DeviceChoice & o) const
@@ -71,8 +111,9 @@ operator<<(std::ostream & os, const DeviceChoice & d)
   return os << (d.label.empty() ? "CPU" : d.label);
 }
 
-/** Resolves a request. `cuda` without a device (and without emulation) throws std::runtime_error with one line:
- * "--device cuda: no CUDA device (...)". */
+/** Resolves a request. `cuda` without a device (and without emulation), or whose kernels fail the self-check,
+ * throws std::runtime_error with one line: "--device cuda: no CUDA device (...)". `auto` then chooses the CPU,
+ * with the reason in `notice`. */
 DeviceChoice
 ResolveComputeDevice(ComputeDevice requested);
 

@@ -30,5 +30,12 @@ struct NoCudaBuild : std::runtime_error
   {}
 };
 
+/** Thrown by an entry point whose limits an input exceeds (the obscurance sweep's stack, the bin cast's tape):
+ * not a device fault, a case the CPU path (which has no such limit) takes over under `--device auto`. */
+struct KernelLimit : std::runtime_error
+{
+  using std::runtime_error::runtime_error;
+};
+
 } // namespace obscura::kernels
 #endif

@@ -9,8 +9,8 @@ Obscurance(Backend backend, const ObscuranceGrid & grid, const ObscuranceParamet
            float * obscurance, float * color, KernelTiming * timing)
 {
   if (!ObscuranceFitsStack(grid, p))
-    throw std::invalid_argument("obscurance: d_max exceeds the sweep's stack of " + std::to_string(kObscuranceStack) +
-                                " line steps");
+    throw KernelLimit("obscurance: d_max exceeds the sweep's stack of " + std::to_string(kObscuranceStack) +
+                      " line steps");
   RunOn(backend, "obscurance", timing, [&](auto & ex) { RunObscurance(ex, grid, p, volume, obscurance, color); });
 }
 

@@ -23,16 +23,17 @@ BoxMeanVarianceImageFilter<TInputImage, TOutputImage>::GenerateData()
   }
   int radius[3];
   this->KernelRadius(this->GetEffectiveRadius(input), radius);
-  const auto extent = this->KernelExtent(input);
-  if (this->UseKernels())
-  {
-    std::vector<float> copy;
-    return obscura::kernels::BoxMeanVariance(
+  const auto         extent = this->KernelExtent(input);
+  std::vector<float> copy;
+  auto               onKernels = [&] {
+    obscura::kernels::BoxMeanVariance(
       obscura::KernelBackendOf(this->GetDevice()), extent, this->KernelInput(input, copy), radius, meanOut, varOut);
-  }
-  obscura::ThreaderExecutor ex(this);
-  ex.ShareProgress(0.0f, 1.0f, obscura::kernels::kBoxMomentsLaunches);
-  obscura::kernels::RunBoxMeanVariance(ex, extent, input->GetBufferPointer(), radius, meanOut, varOut);
+  };
+  this->RunOnDevice("box mean and variance", onKernels, [&] {
+    obscura::ThreaderExecutor ex(this);
+    ex.ShareProgress(0.0f, 1.0f, obscura::kernels::kBoxMomentsLaunches);
+    obscura::kernels::RunBoxMeanVariance(ex, extent, input->GetBufferPointer(), radius, meanOut, varOut);
+  });
 }
 } // namespace itk
 #endif

@@ -16,16 +16,17 @@ BoxMinimumMaximumImageFilter<TInputImage, TOutputImage>::GenerateData()
   float *             hi = this->AllocateOutput(1)->GetBufferPointer();
   int                 radius[3];
   this->KernelRadius(this->GetEffectiveRadius(input), radius);
-  const auto extent = this->KernelExtent(input);
-  if (this->UseKernels())
-  {
-    std::vector<float> copy;
-    return obscura::kernels::BoxMinimumMaximum(
+  const auto         extent = this->KernelExtent(input);
+  std::vector<float> copy;
+  auto               onKernels = [&] {
+    obscura::kernels::BoxMinimumMaximum(
       obscura::KernelBackendOf(this->GetDevice()), extent, this->KernelInput(input, copy), radius, lo, hi);
-  }
-  obscura::ThreaderExecutor ex(this);
-  ex.ShareProgress(0.0f, 1.0f, obscura::kernels::BoxMinimumMaximumLaunches(radius));
-  obscura::kernels::RunBoxMinimumMaximum(ex, extent, input->GetBufferPointer(), radius, lo, hi);
+  };
+  this->RunOnDevice("box minimum and maximum", onKernels, [&] {
+    obscura::ThreaderExecutor ex(this);
+    ex.ShareProgress(0.0f, 1.0f, obscura::kernels::BoxMinimumMaximumLaunches(radius));
+    obscura::kernels::RunBoxMinimumMaximum(ex, extent, input->GetBufferPointer(), radius, lo, hi);
+  });
 }
 } // namespace itk
 #endif

@@ -22,17 +22,20 @@ ClampedGaussianImageFilter<TInputImage, TOutputImage>::GenerateData()
   this->KernelRadius(r, radius);
   const auto    extent = this->KernelExtent(input);
   const float * volume = this->KernelInput(input, copy); // exact: the passes take each voxel as float
-  if (this->UseKernels())
-    return obscura::kernels::ClampedGaussian(obscura::KernelBackendOf(this->GetDevice()),
-                                             extent,
-                                             volume,
-                                             half,
-                                             radius,
-                                             m_SubtractInput,
-                                             output->GetBufferPointer());
-  obscura::ThreaderExecutor ex(this);
-  ex.ShareProgress(0.0f, 1.0f, obscura::kernels::ClampedGaussianLaunches(radius));
-  obscura::kernels::RunClampedGaussian(ex, extent, volume, half, radius, m_SubtractInput, output->GetBufferPointer());
+  auto          onKernels = [&] {
+    obscura::kernels::ClampedGaussian(obscura::KernelBackendOf(this->GetDevice()),
+                                      extent,
+                                      volume,
+                                      half,
+                                      radius,
+                                      m_SubtractInput,
+                                      output->GetBufferPointer());
+  };
+  this->RunOnDevice("clamped Gaussian", onKernels, [&] {
+    obscura::ThreaderExecutor ex(this);
+    ex.ShareProgress(0.0f, 1.0f, obscura::kernels::ClampedGaussianLaunches(radius));
+    obscura::kernels::RunClampedGaussian(ex, extent, volume, half, radius, m_SubtractInput, output->GetBufferPointer());
+  });
 }
 
 template <typename TInputImage, typename TOutputImage>

@@ -77,6 +77,12 @@ public:
   {
     return m_Device;
   }
+  /** What ran the last Update(): GetDevice(), or the CPU with the one-line notice of why its kernels gave way. */
+  const obscura::DeviceChoice &
+  GetDeviceUsed() const
+  {
+    return m_DeviceUsed;
+  }
 
   /** The radius in voxels the filter uses for \p image (for the input: GetEffectiveRadius(GetInput())). */
   RadiusType
@@ -108,6 +114,21 @@ protected:
     using Pixel = typename TInputImage::PixelType;
     constexpr bool exact = std::is_same<Pixel, float>::value || (std::is_integral<Pixel>::value && sizeof(Pixel) <= 2);
     return exact && m_Device.kernels;
+  }
+  /** GenerateData's switch: `onKernels` when UseKernels(), else (or when the kernels fail under `auto`)
+   * `onCpu`, which writes every output afresh (obscura::RunKernelsOrCpu); records GetDeviceUsed(). */
+  template <class OnKernels, class OnCpu>
+  void
+  RunOnDevice(const std::string & stage, OnKernels && onKernels, OnCpu && onCpu)
+  {
+    m_DeviceUsed =
+      obscura::RunKernelsOrCpu(UseKernels() ? m_Device : obscura::CpuChoice(m_Device), stage, onKernels, onCpu);
+  }
+  /** Records a pass that has no kernel: GetDeviceUsed() is the CPU. */
+  void
+  RanOnCpu()
+  {
+    m_DeviceUsed = obscura::CpuChoice(m_Device);
   }
   /** The input's voxels as float for the kernels: its buffer, or a converted copy in \p copy. */
   static const float *
@@ -148,6 +169,7 @@ private:
   RadiusType            m_Radius;
   double                m_RadiusInMillimetres{ 0.0 };
   obscura::DeviceChoice m_Device;
+  obscura::DeviceChoice m_DeviceUsed;
 };
 } // namespace itk
 #endif

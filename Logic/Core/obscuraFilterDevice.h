@@ -9,7 +9,10 @@
 #include "obscuraEnumNames.h"
 #include "obscuraKernelBackend.h"
 
+#include <algorithm>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace obscura
 {
@@ -42,6 +45,82 @@ inline kernels::Backend
 KernelBackendOf(const DeviceChoice & device)
 {
   return device.emulated ? kernels::Backend::Emulated : kernels::Backend::Device;
+}
+
+/** What ran a stage on the CPU: "CPU", with `notice` (why, when the kernels gave way), under the run's request. */
+inline DeviceChoice
+CpuChoice(const DeviceChoice & run, const std::string & notice = {})
+{
+  DeviceChoice cpu;
+  cpu.label = CpuLabel();
+  cpu.notice = notice;
+  cpu.requested = run.requested;
+  cpu.fallbacks = run.fallbacks;
+  return cpu;
+}
+
+/** \brief The one switch between a stage's kernel path and its CPU path; returns what ran it.
+ *
+ * Without kernels in `device`, runs `cpuPath` and returns `device` as it is (its label and any resolution notice).
+ * With kernels, runs `kernelPath`; when it throws a std::exception, a CUDA error or a kernel limit
+ * (kernels::KernelLimit):
+ * - under `auto` (DeviceChoice::FallsBack) it runs `cpuPath`, which must write every output afresh (what the
+ *   kernels wrote is discarded), and returns the CPU with the one-line notice "<stage>: CUDA failed (<what>); ran
+ *   on the CPU" (or "<stage>: <limit>; ran on the CPU"), also added to the run's DeviceChoice::fallbacks;
+ * - otherwise (`cuda`) it throws std::runtime_error("<stage>: CUDA failed (<what>)"), one line (a limit names
+ *   `--device auto` or `cpu`).
+ * The outputs after a fallback are the CPU path's bytes. */
+template <class KernelPath, class CpuPath>
+DeviceChoice
+RunKernelsOrCpu(const DeviceChoice & device, const std::string & stage, KernelPath && kernelPath, CpuPath && cpuPath)
+{
+  if (!device.kernels)
+  {
+    cpuPath();
+    return device.label.empty() ? CpuChoice(device, device.notice) : device;
+  }
+  auto        firstLine = [](const char * what) { return std::string(what).substr(0, std::string(what).find('\n')); };
+  std::string why;
+  bool        limit = false;
+  try
+  {
+    kernelPath();
+    return device;
+  }
+  catch (const kernels::KernelLimit & e)
+  {
+    why = stage + ": " + firstLine(e.what());
+    limit = true;
+  }
+  catch (const std::exception & e)
+  {
+    why = stage + ": CUDA failed (" + firstLine(e.what()) + ")";
+  }
+  if (!device.FallsBack())
+    throw std::runtime_error(limit ? why + " (--device auto or cpu runs it on the CPU)" : why);
+  const DeviceChoice cpu = CpuChoice(device, why + "; ran on the CPU");
+  if (device.fallbacks)
+    device.fallbacks->Add(cpu.notice);
+  cpuPath();
+  return cpu;
+}
+
+/** The run's device for a report: its label, auto's resolution notice and each distinct fallback of its stages,
+ * "CPU (device auto: no CUDA device ...)", "CUDA (...) (render: CUDA failed (...); ran on the CPU)". */
+inline std::string
+DeviceSummary(const DeviceChoice & run)
+{
+  std::vector<std::string> notes;
+  if (!run.notice.empty())
+    notes.push_back(run.notice);
+  if (run.fallbacks)
+    for (const std::string & n : run.fallbacks->Notices())
+      if (std::find(notes.begin(), notes.end(), n) == notes.end())
+        notes.push_back(n);
+  std::string text = run.label.empty() ? CpuLabel() : run.label;
+  for (std::size_t i = 0; i < notes.size(); ++i)
+    text += (i == 0 ? " (" : "; ") + notes[i];
+  return notes.empty() ? text : text + ")";
 }
 
 /** The grid fields every kernel entry takes, from an ITK image: extent, spacing, direction (row-major). */

@@ -286,7 +286,6 @@ EntropyRateEstimator::SphereWithKernels(const ViewpointSphere & sphere, const st
     r.rate[sphere.Antipode(v)] = r.rate[v];
     r.samples += samples[i];
   }
-  r.kernels = true;
 }
 
 EntropyRateEstimator::SphereRates
@@ -303,10 +302,7 @@ EntropyRateEstimator::Sphere(const ViewpointSphere & sphere) const
     throw Error("entropy rate", "no volume set");
   std::uint64_t longSpace, shortSpace;
   kernels::BlockSpaces(m_Parameters.bins, m_Parameters.blockLength, longSpace, shortSpace);
-  if (m_Device.kernels && longSpace <= kDenseLimit)
-    SphereWithKernels(sphere, firsts, r);
-  else
-  {
+  auto onCpu = [&] {
     // One direction per thread, each with a counter of its own (any block space).
     std::vector<kernels::EntropyRateBundle> bundles;
     for (int v : firsts)
@@ -321,13 +317,20 @@ EntropyRateEstimator::Sphere(const ViewpointSphere & sphere) const
     k.directions = static_cast<int>(firsts.size());
     ThreaderExecutor executor;
     executor.Launch(kernels::LaunchShape::Cover({ k.directions, 1, 1 }, { 1, 1, 1 }), k);
+    r.samples = 0;
     for (std::size_t i = 0; i < firsts.size(); ++i)
     {
       r.rate[firsts[i]] = rates[i];
       r.rate[sphere.Antipode(firsts[i])] = rates[i];
       r.samples += samples[i];
     }
-  }
+  };
+  r.device = RunKernelsOrCpu(
+    longSpace <= kDenseLimit ? m_Device : CpuChoice(m_Device),
+    "entropy-rate counting",
+    [&] { SphereWithKernels(sphere, firsts, r); },
+    onCpu);
+  r.kernels = r.device.kernels;
   for (int v = 1; v < sphere.Size(); ++v)
     if (r.rate[v] < r.rate[r.best])
       r.best = v;

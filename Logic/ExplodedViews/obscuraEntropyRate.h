@@ -216,6 +216,7 @@ public:
     int                 evaluated = 0; ///< directions actually cast (half the sphere)
     std::size_t         samples = 0;
     bool                kernels = false; ///< the blocks were counted by the CUDA kernels
+    DeviceChoice        device;          ///< what counted them: the device, or the CPU (with why, after a fallback)
   };
   SphereRates
   Sphere(const ViewpointSphere & sphere) const;

@@ -79,6 +79,8 @@ public:
   /** The device of the run (default the CPU threads). */
   itkSetMacro(Device, obscura::DeviceChoice);
   itkGetConstReferenceMacro(Device, obscura::DeviceChoice);
+  /** What ran the last Update(): Device, or the CPU with the one-line notice of why its kernels gave way. */
+  itkGetConstReferenceMacro(DeviceUsed, obscura::DeviceChoice);
 
 protected:
   ObscuranceSaliencyImageFilter();
@@ -103,6 +105,7 @@ private:
   std::array<int, 3>    m_AxisRadius{ { 2, 2, 2 } };
   std::vector<Pair>     m_Pairs;
   obscura::DeviceChoice m_Device;
+  obscura::DeviceChoice m_DeviceUsed;
 };
 } // namespace itk
 

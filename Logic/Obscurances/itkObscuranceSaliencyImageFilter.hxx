@@ -63,17 +63,16 @@ ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::GenerateData()
   const k::Extent3 extent{ int(size[0]), int(size[1]), int(size[2]) };
   const float *    in = this->GetInput()->GetBufferPointer();
   float *          out = this->GetOutput()->GetBufferPointer();
-  if (m_Device.kernels)
-  {
+  auto             onKernels = [&] {
     this->UpdateProgress(0.0f);
     k::ObscuranceSaliency(
       obscura::KernelBackendOf(m_Device), extent, m_AxisRadius.data(), m_Pairs.data(), int(m_Pairs.size()), in, out);
-  }
-  else
-  {
+  };
+  auto onCpu = [&] {
     obscura::ThreaderExecutor executor(this);
     k::RunObscuranceSaliency(executor, extent, m_AxisRadius.data(), m_Pairs.data(), int(m_Pairs.size()), in, out);
-  }
+  };
+  m_DeviceUsed = obscura::RunKernelsOrCpu(m_Device, "obscurance saliency", onKernels, onCpu);
   this->AfterThreadedGenerateData();
   this->UpdateProgress(1.0f);
 }

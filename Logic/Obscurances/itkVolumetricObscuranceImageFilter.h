@@ -176,6 +176,8 @@ public:
   /** The device of the run (default the CPU threads). */
   itkSetMacro(Device, obscura::DeviceChoice);
   itkGetConstReferenceMacro(Device, obscura::DeviceChoice);
+  /** What ran the last Update(): Device, or the CPU with the one-line notice of why its kernels gave way. */
+  itkGetConstReferenceMacro(DeviceUsed, obscura::DeviceChoice);
 
   /** The colour-bleeding volume W (valid after Update() with ColorBleeding on). */
   ColorImageType *
@@ -211,6 +213,7 @@ private:
   ColorType               m_AmbientColor;
   obscura::Classification m_Classification;
   obscura::DeviceChoice   m_Device;
+  obscura::DeviceChoice   m_DeviceUsed;
 
   /** The kernel runner's view of the input and the settings; `omega` holds the directions p.omega points to. */
   void

@@ -79,19 +79,20 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
   std::vector<double>     omega;
   this->KernelInputs(grid, p, omega);
   const float * volume = this->GetInput()->GetBufferPointer();
-  if (!m_Device.kernels)
-  {
+  auto          onKernels = [&] {
+    if (!k::ObscuranceFitsStack(grid, p))
+      throw k::KernelLimit("the CUDA obscurance sweep holds " + std::to_string(k::kObscuranceStack) +
+                           " stack entries, too few for MaximumDistance " + std::to_string(m_MaximumDistance));
+    this->UpdateProgress(0.0f);
+    k::Obscurance(obscura::KernelBackendOf(m_Device), grid, p, volume, output->GetBufferPointer(), color);
+    this->UpdateProgress(1.0f);
+  };
+  auto onCpu = [&] {
     // The CPU's stack grows with the lines: any d_max.
     obscura::ThreaderExecutor executor(this);
     k::RunObscurance<k::ObscuranceLineStack>(executor, grid, p, volume, output->GetBufferPointer(), color);
-    return;
-  }
-  if (!k::ObscuranceFitsStack(grid, p))
-    itkExceptionMacro("the CUDA obscurance sweep holds " << k::kObscuranceStack << " stack entries: MaximumDistance "
-                                                         << m_MaximumDistance << " needs the CPU (--device cpu)");
-  this->UpdateProgress(0.0f);
-  k::Obscurance(obscura::KernelBackendOf(m_Device), grid, p, volume, output->GetBufferPointer(), color);
-  this->UpdateProgress(1.0f);
+  };
+  m_DeviceUsed = obscura::RunKernelsOrCpu(m_Device, "volumetric obscurances", onKernels, onCpu);
 }
 
 template <typename TInputImage, typename TOutputImage>
@@ -151,6 +152,7 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::PrintSelf(std::ostre
   os << indent << "AmbientColor: " << m_AmbientColor << std::endl;
   os << indent << "TransferFunctionEntries: " << m_Classification.Size() << std::endl;
   os << indent << "Device: " << (m_Device.label.empty() ? obscura::CpuLabel() : m_Device.label) << std::endl;
+  os << indent << "DeviceUsed: " << m_DeviceUsed << std::endl;
 }
 } // namespace itk
 #endif

@@ -52,6 +52,8 @@ public:
   /** The device of the run (default the CPU threads). */
   itkSetMacro(Device, obscura::DeviceChoice);
   itkGetConstReferenceMacro(Device, obscura::DeviceChoice);
+  /** What ran the last Update(): Device, or the CPU with the one-line notice of why its kernels gave way. */
+  itkGetConstReferenceMacro(DeviceUsed, obscura::DeviceChoice);
 
 protected:
   CentralDifferenceGradientImageFilter() { this->DynamicMultiThreadingOn(); }
@@ -74,6 +76,7 @@ protected:
 
 private:
   obscura::DeviceChoice m_Device;
+  obscura::DeviceChoice m_DeviceUsed;
 };
 } // namespace itk
 

@@ -42,17 +42,19 @@ CentralDifferenceGradientImageFilter<TInputImage, TOutputImage>::GenerateData()
   const TInputImage * input = this->GetInput();
   TOutputImage *      output = this->GetOutput();
   // The kernel takes whole images; a streamed piece goes through the threads.
-  if (!m_Device.kernels || input->GetBufferedRegion() != input->GetLargestPossibleRegion() ||
-      output->GetRequestedRegion() != output->GetLargestPossibleRegion())
-  {
-    Superclass::GenerateData();
-    return;
-  }
-  this->AllocateOutputs();
-  obscura::kernels::GradientGrid grid;
-  obscura::CopyGridInto(input, grid);
-  obscura::kernels::CentralDifferenceGradient(
-    obscura::KernelBackendOf(m_Device), grid, input->GetBufferPointer(), output->GetBufferPointer()->GetDataPointer());
+  const bool whole = input->GetBufferedRegion() == input->GetLargestPossibleRegion() &&
+                     output->GetRequestedRegion() == output->GetLargestPossibleRegion();
+  auto onKernels = [&] {
+    this->AllocateOutputs();
+    obscura::kernels::GradientGrid grid;
+    obscura::CopyGridInto(input, grid);
+    obscura::kernels::CentralDifferenceGradient(obscura::KernelBackendOf(m_Device),
+                                                grid,
+                                                input->GetBufferPointer(),
+                                                output->GetBufferPointer()->GetDataPointer());
+  };
+  m_DeviceUsed = obscura::RunKernelsOrCpu(
+    whole ? m_Device : obscura::CpuChoice(m_Device), "gradient", onKernels, [&] { Superclass::GenerateData(); });
 }
 
 template <typename TInputImage, typename TOutputImage>

@@ -127,20 +127,20 @@ BinVisibilityRayCaster::Cast(const glm::dvec3 & viewDirection, const std::vector
                   " bins");
   if (weights && static_cast<int>(weights->size()) != binCount)
     throw Error("bin visibility ray caster", "the weight vector does not match the bins");
-  if (m_Device.kernels)
-  {
-    CastOnKernel(viewDirection, alpha, result, weights);
-    return;
-  }
-  const kernels::BinCastParameters           p = PrepareKernelCast(viewDirection);
-  const kernels::BinCastArrays               a = CastArrays(alpha, weights, result);
-  const std::vector<kernels::CachedBinBlock> cached = CachedBlocks(viewDirection);
-  ThreaderExecutor                           executor;
-  const kernels::BinCastTotals               totals =
-    kernels::RunBinCastBlocks(executor, p, a, cached.empty() ? nullptr : cached.data());
-  result.energy = totals.energy;
-  result.maximumEnergy = totals.maximumEnergy;
-  result.samples = totals.samples;
+  // The GPU's tape holds rays of up to 8192 samples (a kernels::KernelLimit beyond); the CPU's grows with the ray.
+  auto onCpu = [&] {
+    const kernels::BinCastParameters           p = PrepareKernelCast(viewDirection);
+    const kernels::BinCastArrays               a = CastArrays(alpha, weights, result);
+    const std::vector<kernels::CachedBinBlock> cached = CachedBlocks(viewDirection);
+    ThreaderExecutor                           executor;
+    const kernels::BinCastTotals               totals =
+      kernels::RunBinCastBlocks(executor, p, a, cached.empty() ? nullptr : cached.data());
+    result.energy = totals.energy;
+    result.maximumEnergy = totals.maximumEnergy;
+    result.samples = totals.samples;
+  };
+  m_DeviceUsed = RunKernelsOrCpu(
+    m_Device, "bin visibility cast", [&] { CastOnKernel(viewDirection, alpha, result, weights); }, onCpu);
 }
 
 kernels::BinCastParameters

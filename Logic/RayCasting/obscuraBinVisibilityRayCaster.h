@@ -124,6 +124,12 @@ public:
   {
     return m_Device;
   }
+  /** What ran the last Cast(): GetDevice(), or the CPU with the one-line notice of why its kernel gave way. */
+  const DeviceChoice &
+  GetDeviceUsed() const
+  {
+    return m_DeviceUsed;
+  }
   /** The kernel's parameters for a cast from this direction (`largestWeight`, the largest |w_b| of the adjoint,
    * sizes the occlusion's fixed-point scale). */
   kernels::BinCastParameters
@@ -186,6 +192,7 @@ private:
                const std::vector<double> * weights) const;
 
   DeviceChoice                      m_Device;
+  mutable DeviceChoice              m_DeviceUsed;
   std::vector<CachedDirection>      m_Cache;
   std::size_t                       m_CachedBytes = 0;
   const VolumeType *                m_Volume = nullptr;

@@ -126,14 +126,15 @@ VisibilityRayCaster::CastOnKernel(const glm::dvec3 & viewDirection, const Visibi
   a.rayEnergy = result.rayEnergy.data();
   a.rayTransparency = result.rayTransparency.data();
   a.raySamples = raySamples.data();
-  if (m_Device.kernels)
-    kernels::VisibilityCast(KernelBackendOf(m_Device), p, a);
-  else
-  {
+  auto onCpu = [&] {
+    if (request.voxelVisibility) // the strips add into it; a failed kernel may have written it
+      std::fill(result.voxelVisibility.begin(), result.voxelVisibility.end(), 0.0);
     const double     cell[3] = { m_Geometry.spacing.x, m_Geometry.spacing.y, m_Geometry.spacing.z };
     ThreaderExecutor executor(filter);
     kernels::RunVisibilityStrips(executor, p, a, kernels::VisibilityStripWidth(cell, p.raySpacing));
-  }
+  };
+  m_DeviceUsed = RunKernelsOrCpu(
+    m_Device, "visibility cast", [&] { kernels::VisibilityCast(KernelBackendOf(m_Device), p, a); }, onCpu);
 
   // Reduced in ray order on the host: the same total for either launch.
   result.totalEnergy = 0.0;

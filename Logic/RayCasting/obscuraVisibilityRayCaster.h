@@ -151,6 +151,12 @@ public:
   {
     return m_Device;
   }
+  /** What ran the last Cast(): GetDevice(), or the CPU with the one-line notice of why its kernel gave way. */
+  const DeviceChoice &
+  GetDeviceUsed() const
+  {
+    return m_DeviceUsed;
+  }
 
   double
   GetRaySpacing() const;
@@ -192,6 +198,7 @@ private:
                itk::ProcessObject * filter) const;
 
   DeviceChoice                      m_Device;
+  mutable DeviceChoice              m_DeviceUsed;
   const VolumeType *                m_Volume = nullptr;
   const VolumeType *                m_GradientMagnitude = nullptr;
   VolumeGeometry                    m_Geometry;

@@ -343,19 +343,32 @@ VolumeRenderer::RenderFrames(const std::vector<Camera> & cameras, const RenderSe
     f.cutLimit = cut.limit.data();
     f.cutDepth = cut.depth.data();
   };
+  int  delivered = 0;
   auto done = [&](int k, const kernels::RenderFrame & f) {
     m_LastSamples = f.samples;
     if (measures)
       *measures = MeasuresOf(v, p, f.camera, silhouette, focusSum, transparency);
     frame(k, std::move(image));
+    delivered = k + 1;
   };
-  // One kernel for every path: the volume and its hooks uploaded once, then every frame.
-  if (m_Device.kernels)
-    kernels::RenderFrames(KernelBackendOf(m_Device), v, p, int(cameras.size()), prepare, cutFrame, done);
-  else
-  {
+  // One kernel for every path: the volume and its hooks uploaded once, then every frame. After a failed kernel
+  // the CPU renders the frames not yet delivered (each delivered frame was a whole, finished launch).
+  auto onCpu = [&] {
+    const int        first = delivered;
     ThreaderExecutor ex;
-    kernels::RunRenderFrames(ex, v, p, int(cameras.size()), prepare, cutFrame, done);
-  }
+    kernels::RunRenderFrames(
+      ex,
+      v,
+      p,
+      int(cameras.size()) - first,
+      [&](int k, kernels::RenderFrame & f) { prepare(first + k, f); },
+      [&](int k, const double * entryDepths, kernels::RenderFrame & f) { cutFrame(first + k, entryDepths, f); },
+      [&](int k, const kernels::RenderFrame & f) { done(first + k, f); });
+  };
+  m_DeviceUsed = RunKernelsOrCpu(
+    m_Device,
+    "render",
+    [&] { kernels::RenderFrames(KernelBackendOf(m_Device), v, p, int(cameras.size()), prepare, cutFrame, done); },
+    onCpu);
 }
 } // namespace obscura

@@ -230,6 +230,12 @@ public:
   {
     return m_Device;
   }
+  /** What ran the last render: GetDevice(), or the CPU with the one-line notice of why its kernel gave way. */
+  const DeviceChoice &
+  GetDeviceUsed() const
+  {
+    return m_DeviceUsed;
+  }
   /** The render kernel's inputs for (camera, settings), as the device path builds them (whatever SetDevice holds):
    * calls `use` with views into buffers that live for the call, the cutaway's per-pixel limit and depth (null
    * without it) and the focus entry depths they were made from (FocusEntryKernel; null without it). What the kernel
@@ -305,6 +311,7 @@ private:
   Classification                    m_Classification;
   EmptySpaceMap                     m_EmptySpace;
   DeviceChoice                      m_Device;
+  mutable DeviceChoice              m_DeviceUsed;
   mutable std::size_t               m_LastSamples = 0;
 };
 } // namespace obscura

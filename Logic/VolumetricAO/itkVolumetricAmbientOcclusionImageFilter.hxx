@@ -14,7 +14,10 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::GenerateData()
   const RadiusType sphereRadius = this->GetEffectiveRadius(this->GetInput());
   m_TieValueUsed = std::numeric_limits<double>::quiet_NaN();
   if (m_Method == Method::Exact)
+  {
+    this->RanOnCpu();
     return ExactCount(sphereRadius);
+  }
   BoxEstimate(sphereRadius);
 }
 
@@ -36,15 +39,15 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::BoxEstimate(co
   const auto         extent = this->KernelExtent(input);
   const float *      volume = this->KernelInput(input, copy);
   float *            out = this->AllocateOutput(0)->GetBufferPointer();
-  if (this->UseKernels())
-  {
+  auto               onKernels = [&] {
     m_TieValueUsed =
       obscura::kernels::VolumetricAmbientOcclusion(obscura::KernelBackendOf(this->GetDevice()), extent, volume, p, out);
-    return;
-  }
-  obscura::ThreaderExecutor ex(this);
-  ex.ShareProgress(0.0f, 1.0f, obscura::kernels::AmbientOcclusionPlan(p).Launches());
-  m_TieValueUsed = obscura::kernels::RunVolumetricAmbientOcclusion(ex, extent, volume, p, out);
+  };
+  this->RunOnDevice("volumetric ambient occlusion", onKernels, [&] {
+    obscura::ThreaderExecutor ex(this);
+    ex.ShareProgress(0.0f, 1.0f, obscura::kernels::AmbientOcclusionPlan(p).Launches());
+    m_TieValueUsed = obscura::kernels::RunVolumetricAmbientOcclusion(ex, extent, volume, p, out);
+  });
 }
 
 template <typename TInputImage, typename TOutputImage>

@@ -11,6 +11,7 @@
  * `<case>.case` per case: `key=value` lines, the parameters the reference was made with and `cpu_ms`, the
  * production CPU path's time when it was made. */
 #include "obscuraKernelBackend.h"
+#include "obscuraKernelCompare.h"
 #include "obscuraKernelLaunch.h"
 
 #include <cmath>
@@ -84,11 +85,7 @@ struct CheckContext
   Time(const std::function<void(kernels::KernelTiming &)> & run) const;
 };
 
-/** Max |a - b| over the arrays (NaN against non-NaN counts as infinite; two NaNs agree). */
-double
-MaxAbsDifference(const float * a, const float * b, std::size_t count);
-double
-MaxAbsDifference(const double * a, const double * b, std::size_t count);
+using kernels::MaxAbsDifference; // obscuraKernelCompare.h, shared with the self-check
 /** Fills `r` from a comparison: pass when maxAbs <= bound; `what` names the output in the detail line. */
 void
 Judge(CaseResult & r, const std::string & what, double maxAbs, double bound);

@@ -17,6 +17,7 @@
  * (signed weights), so it is two non-negative sums, O+ and O-. Per ray (absorbed energy, whether it met a sample,
  * samples) both give the same bits, and the host sums them in the CPU's order (SumBinCastRays). */
 #include "obscuraBinRayCast.h"
+#include "obscuraKernelBackend.h"
 
 #include <algorithm>
 #include <stdexcept>
@@ -243,9 +244,9 @@ RunBinCast(Executor & ex, const BinCastParameters & p, const BinCastArrays & a)
   unsigned char tooLong = 0;
   ex.Download(&tooLong, k.tooLong, 1);
   if (tooLong)
-    throw std::runtime_error("bin visibility kernel: a ray has more than " +
-                             std::to_string(CheckpointTape::kChunk * CheckpointTape::kCheckpoints) +
-                             " samples (a larger sample distance fits)");
+    throw KernelLimit("bin visibility kernel: a ray has more than " +
+                      std::to_string(CheckpointTape::kChunk * CheckpointTape::kCheckpoints) +
+                      " samples (a larger sample distance fits)");
   ex.Download(a.absorbed, k.absorbed, rays);
   ex.Download(a.met, k.met, rays);
   ex.Download(a.samples, k.samples, rays);

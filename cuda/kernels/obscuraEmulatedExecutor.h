@@ -11,8 +11,9 @@
  * comparison, and Download() copies back.
  *
  * Faults (EmulatedDeviceFaults(), process-wide, or OBSCURA_CUDA_FAULT in the environment for module tests): a
- * failing launch, a failing allocation, or a device with little memory. Each fault throws what the device
- * executor throws, a std::runtime_error "CUDA: ...", so the callers' fallback is tested as a GPU would drive it.
+ * failing launch, a failing allocation, a device with little memory, or a kernel family whose self-check result is
+ * wrong (obscuraKernelSelfCheck.h; the self-check runs with the other faults held aside). Each fault throws what the
+ * device executor throws, a std::runtime_error "CUDA: ...", so the callers' fallback is tested as a GPU would drive it.
  * EmulatedDeviceCounters() counts launches, allocations and host-to-device copies. */
 #include "obscuraKernelLaunch.h"
 
@@ -30,14 +31,15 @@
 namespace obscura::kernels
 {
 /** Faults the emulated device injects: the n-th launch or allocation from now fails (0: the next one; -1: none),
- * and its memory is `memoryBytes` (0: unlimited). */
+ * its memory is `memoryBytes` (0: unlimited), and the self-check's n-th kernel family gives a wrong result. */
 struct EmulatedFaults
 {
   long        failLaunch = -1;
   long        failAllocation = -1;
   std::size_t memoryBytes = 0;
+  long        failCheck = -1;
 
-  /** "launch=N,allocation=N,memory=BYTES" (any subset); throws std::invalid_argument naming a bad entry. */
+  /** "launch=N,allocation=N,memory=BYTES,check=N" (any subset); throws std::invalid_argument naming a bad entry. */
   static EmulatedFaults
   Parse(const std::string & text)
   {
@@ -55,10 +57,12 @@ struct EmulatedFaults
       char *            last = nullptr;
       const long long   value = eq == std::string::npos ? -1 : std::strtoll(entry.c_str() + eq + 1, &last, 10);
       if (eq == std::string::npos || *last != '\0' || value < 0 ||
-          !(key == "launch" || key == "allocation" || key == "memory"))
+          !(key == "launch" || key == "allocation" || key == "memory" || key == "check"))
         throw std::invalid_argument("OBSCURA_CUDA_FAULT: '" + entry +
-                                    "' is not a fault (launch=N, allocation=N or memory=BYTES)");
-      if (key == "launch")
+                                    "' is not a fault (launch=N, allocation=N, memory=BYTES or check=N)");
+      if (key == "check")
+        f.failCheck = static_cast<long>(value);
+      else if (key == "launch")
         f.failLaunch = static_cast<long>(value);
       else if (key == "allocation")
         f.failAllocation = static_cast<long>(value);

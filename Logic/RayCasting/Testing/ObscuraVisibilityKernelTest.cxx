@@ -263,3 +263,48 @@ TEST(BinVisibilityKernel, CoverageOcclusionAndEnergiesMatchTheCpuCast)
     EXPECT_EQ(MaxAbs(plain.coverage.data(), gpu.coverage.data(), plain.coverage.size()), 0.0);
   }
 }
+
+// The GPU's tape holds rays of up to 8192 samples; longer rays are the CPU's (its tape grows): under `auto` the cast
+// runs there, with the notice, and gives the CPU cast's sums; under `cuda` it fails with one line.
+TEST(BinVisibilityKernel, RaysPastTheTapeRunOnTheCpuUnderAutoAndFailUnderCuda)
+{
+  const auto             volume = Ball(8);
+  BinLayout              layout = BinLayout::Uniform(0.0, 1.0, 8);
+  std::vector<double>    alpha(layout.BinCount(), 1e-6);
+  BinVisibilityRayCaster caster;
+  caster.SetVolume(volume);
+  caster.SetLayout(layout);
+  caster.SetRaySpacing(8.0);
+  caster.SetSampleDistance(0.005); // about 12,500 samples across the ball's box
+  const glm::dvec3               view(0.2, 0.5, -0.8);
+  BinVisibilityRayCaster::Result cpu, fellBack;
+  caster.Cast(view, alpha, cpu);
+  EXPECT_GT(cpu.samples, 8192u * 4);
+  DeviceChoice automatic = Emulated();
+  automatic.requested = ComputeDevice::Auto;
+  automatic.fallbacks = std::make_shared<DeviceFallbacks>();
+  caster.SetDevice(automatic);
+  caster.Cast(view, alpha, fellBack);
+  EXPECT_FALSE(caster.GetDeviceUsed().kernels);
+  EXPECT_NE(caster.GetDeviceUsed().notice.find("bin visibility cast: bin visibility kernel: a ray has more than 8192"),
+            std::string::npos)
+    << caster.GetDeviceUsed().notice;
+  ASSERT_EQ(automatic.fallbacks->Notices().size(), 1u);
+  EXPECT_EQ(cpu.energy, fellBack.energy);
+  EXPECT_EQ(cpu.samples, fellBack.samples);
+  EXPECT_EQ(cpu.coverage, fellBack.coverage);
+  DeviceChoice strict = Emulated();
+  strict.requested = ComputeDevice::Cuda;
+  caster.SetDevice(strict);
+  try
+  {
+    caster.Cast(view, alpha, fellBack);
+    ADD_FAILURE() << "a ray past the GPU's tape under cuda must fail";
+  }
+  catch (const std::runtime_error & e)
+  {
+    const std::string what = e.what();
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    EXPECT_NE(what.find("--device auto or cpu"), std::string::npos) << what;
+  }
+}
