@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraKernelSelfCheck.h"
 #include "obscuraAmbientOcclusion.h"
+#include "obscuraBinVisibility.h"
 #include "obscuraEmulatedExecutor.h"
 #include "obscuraGradient.h"
 #include "obscuraKernelCompare.h"
 #include "obscuraObscurance.h"
 #include "obscuraSeparable.h"
+#include "obscuraVisibility.h"
 
 #include <chrono>
 #include <cmath>
@@ -60,14 +62,34 @@ struct Phantom
   }
 };
 
-/** One family's comparison: the device's result and the reference's, and the bound between them. */
+/** One family's comparison: the device's result and the reference's (floats widened, exactly), and the bound
+ * between them. */
 struct Family
 {
-  const char *                                                name;
-  std::function<void(Backend, std::vector<float> &)>          device;
-  std::function<void(SerialExecutor &, std::vector<float> &)> reference;
-  double                                                      deviceBound = 0.0;
+  const char *                                                 name;
+  std::function<void(Backend, std::vector<double> &)>          device;
+  std::function<void(SerialExecutor &, std::vector<double> &)> reference;
+  double                                                       deviceBound = 0.0;
 };
+
+/** A family of `count` float outputs, written by `device(backend, out)` and `reference(executor, out)`. */
+template <class Device, class Reference>
+Family
+FloatFamily(const char * name, std::size_t count, Device device, Reference reference, double deviceBound = 0.0)
+{
+  return { name,
+           [=](Backend b, std::vector<double> & out) {
+             std::vector<float> f(count, 0.0f);
+             device(b, f.data());
+             out.assign(f.begin(), f.end());
+           },
+           [=](SerialExecutor & ex, std::vector<double> & out) {
+             std::vector<float> f(count, 0.0f);
+             reference(ex, f.data());
+             out.assign(f.begin(), f.end());
+           },
+           deviceBound };
+}
 
 std::vector<Family>
 Families(const Phantom & ph)
@@ -75,69 +97,46 @@ Families(const Phantom & ph)
   const float * v = ph.values.data();
   const auto    e = ph.extent;
   const auto    n = e.Count();
-  auto          gradientGrid = [&] {
-    GradientGrid g;
-    g.extent = e;
-    for (int a = 0; a < 3; ++a)
-      g.spacing[a] = ph.spacing[a];
-    return g;
-  };
+  GradientGrid  gradientGrid;
+  gradientGrid.extent = e;
+  for (int a = 0; a < 3; ++a)
+    gradientGrid.spacing[a] = ph.spacing[a];
   static const int   radius[3] = { 2, 1, 2 };
   static const float halfX[3] = { 0.4f, 0.2f, 0.1f }, halfY[2] = { 0.5f, 0.25f }, halfZ[3] = { 0.4f, 0.2f, 0.1f };
   static const float * const half[3] = { halfX, halfY, halfZ };
   std::vector<Family>        f;
-  f.push_back({ "gradient",
-                [=](Backend b, std::vector<float> & out) {
-                  out.assign(3 * n, 0.0f);
-                  CentralDifferenceGradient(b, gradientGrid(), v, out.data());
-                },
-                [=](SerialExecutor & ex, std::vector<float> & out) {
-                  out.assign(3 * n, 0.0f);
-                  RunCentralDifferenceGradient(ex, gradientGrid(), v, out.data());
-                } });
-  f.push_back({ "clamped Gaussian",
-                [=](Backend b, std::vector<float> & out) {
-                  out.assign(n, 0.0f);
-                  ClampedGaussian(b, e, v, half, radius, true, out.data());
-                },
-                [=](SerialExecutor & ex, std::vector<float> & out) {
-                  out.assign(n, 0.0f);
-                  RunClampedGaussian(ex, e, v, half, radius, true, out.data());
-                } });
-  f.push_back({ "box minimum and maximum",
-                [=](Backend b, std::vector<float> & out) {
-                  out.assign(2 * n, 0.0f);
-                  BoxMinimumMaximum(b, e, v, radius, out.data(), out.data() + n);
-                },
-                [=](SerialExecutor & ex, std::vector<float> & out) {
-                  out.assign(2 * n, 0.0f);
-                  RunBoxMinimumMaximum(ex, e, v, radius, out.data(), out.data() + n);
-                } });
-  f.push_back({ "box mean and variance",
-                [=](Backend b, std::vector<float> & out) {
-                  out.assign(2 * n, 0.0f);
-                  BoxMeanVariance(b, e, v, radius, out.data(), out.data() + n);
-                },
-                [=](SerialExecutor & ex, std::vector<float> & out) {
-                  out.assign(2 * n, 0.0f);
-                  RunBoxMeanVariance(ex, e, v, radius, out.data(), out.data() + n);
-                } });
+  f.push_back(FloatFamily(
+    "gradient",
+    3 * n,
+    [=](Backend b, float * out) { CentralDifferenceGradient(b, gradientGrid, v, out); },
+    [=](SerialExecutor & ex, float * out) { RunCentralDifferenceGradient(ex, gradientGrid, v, out); }));
+  f.push_back(FloatFamily(
+    "clamped Gaussian",
+    n,
+    [=](Backend b, float * out) { ClampedGaussian(b, e, v, half, radius, true, out); },
+    [=](SerialExecutor & ex, float * out) { RunClampedGaussian(ex, e, v, half, radius, true, out); }));
+  f.push_back(FloatFamily(
+    "box minimum and maximum",
+    2 * n,
+    [=](Backend b, float * out) { BoxMinimumMaximum(b, e, v, radius, out, out + n); },
+    [=](SerialExecutor & ex, float * out) { RunBoxMinimumMaximum(ex, e, v, radius, out, out + n); }));
+  f.push_back(FloatFamily(
+    "box mean and variance",
+    2 * n,
+    [=](Backend b, float * out) { BoxMeanVariance(b, e, v, radius, out, out + n); },
+    [=](SerialExecutor & ex, float * out) { RunBoxMeanVariance(ex, e, v, radius, out, out + n); }));
   AmbientOcclusionParameters ao;
   for (int a = 0; a < 3; ++a)
   {
     ao.radius[a] = radius[a];
     ao.spacing[a] = ph.spacing[a];
   }
-  f.push_back({ "volumetric AO",
-                [=](Backend b, std::vector<float> & out) {
-                  out.assign(n, 0.0f);
-                  VolumetricAmbientOcclusion(b, e, v, ao, out.data());
-                },
-                [=](SerialExecutor & ex, std::vector<float> & out) {
-                  out.assign(n, 0.0f);
-                  RunVolumetricAmbientOcclusion(ex, e, v, ao, out.data());
-                },
-                1.0 / 8388608.0 });
+  f.push_back(FloatFamily(
+    "volumetric AO",
+    n,
+    [=](Backend b, float * out) { VolumetricAmbientOcclusion(b, e, v, ao, out); },
+    [=](SerialExecutor & ex, float * out) { RunVolumetricAmbientOcclusion(ex, e, v, ao, out); },
+    1.0 / 8388608.0));
   return f;
 }
 
@@ -159,30 +158,141 @@ AddObscuranceFamilies(const Phantom & ph, std::vector<Family> & f)
   p.omega = omega;
   p.dmax = 6.0;
   p.hemisphere = false;
-  const float * v = ph.values.data();
-  const auto    n = ph.extent.Count();
-  f.push_back({ "obscurance sweep",
-                [=](Backend b, std::vector<float> & out) {
-                  out.assign(n, 0.0f);
-                  Obscurance(b, grid, p, v, out.data(), nullptr);
-                },
-                [=](SerialExecutor & ex, std::vector<float> & out) {
-                  out.assign(n, 0.0f);
-                  RunObscurance(ex, grid, p, v, out.data(), nullptr);
-                } });
+  const float *             v = ph.values.data();
+  const auto                n = ph.extent.Count();
   static const int          radius[3] = { 1, 1, 1 };
   static const SaliencyPair pairs[] = {
     { 1, 0, 0, 0.5, 0, 0 }, { 0, 1, 0, 0, 0.5, 0 }, { 0, 0, 1, 0, 0, 0.5 }, { 1, 1, 0, 0.2, 0.2, 0 }
   };
   const Extent3 e = ph.extent;
-  f.push_back({ "obscurance saliency",
-                [=](Backend b, std::vector<float> & out) {
-                  out.assign(n, 0.0f);
-                  ObscuranceSaliency(b, e, radius, pairs, 4, v, out.data());
+  f.push_back(FloatFamily(
+    "obscurance sweep",
+    n,
+    [=](Backend b, float * out) { Obscurance(b, grid, p, v, out, nullptr); },
+    [=](SerialExecutor & ex, float * out) { RunObscurance(ex, grid, p, v, out, nullptr); }));
+  f.push_back(FloatFamily(
+    "obscurance saliency",
+    n,
+    [=](Backend b, float * out) { ObscuranceSaliency(b, e, radius, pairs, 4, v, out); },
+    [=](SerialExecutor & ex, float * out) { RunObscuranceSaliency(ex, e, radius, pairs, 4, v, out); }));
+}
+
+/** A ray grid over the phantom's bounding sphere from an oblique view (what SetKernelRays makes of a VolumeGeometry
+ * and a ViewFrame), samples half a millimetre apart. */
+template <class Parameters>
+void
+SetPhantomRays(const Phantom & ph, Parameters & p)
+{
+  static const double view[3] = { 0.36, 0.48, 0.8 }, u[3] = { 0.8, -0.6, 0.0 }, w[3] = { 0.48, 0.64, -0.6 };
+  p.extent = ph.extent;
+  const int size[3] = { ph.extent.x, ph.extent.y, ph.extent.z };
+  double    centre[3], squared = 0.0;
+  for (int a = 0; a < 3; ++a)
+  {
+    centre[a] = 0.5 * (size[a] - 1) * ph.spacing[a];
+    squared += centre[a] * centre[a];
+  }
+  const double radius = std::sqrt(squared);
+  for (int a = 0; a < 3; ++a)
+  {
+    p.physicalToIndex[4 * a] = 1.0 / ph.spacing[a];
+    p.front[a] = centre[a] + radius * view[a];
+    p.u[a] = u[a];
+    p.w[a] = w[a];
+    p.direction[a] = -view[a] / ph.spacing[a];
+  }
+  p.raySpacing = 1.0;
+  p.rays = static_cast<int>(std::ceil(2.0 * radius / p.raySpacing));
+  p.half = 0.5 * p.rays * p.raySpacing;
+  p.step = 0.5;
+  p.threshold = 1e-4;
+}
+
+template <class T>
+void
+Append(std::vector<double> & out, const std::vector<T> & values)
+{
+  out.insert(out.end(), values.begin(), values.end());
+}
+
+/** The visibility cast (vis(z|v), vis(b|v) over 4 intensity bins, the rays' energies) and the transfer-function
+ * optimiser's bin cast (coverage, signed occlusion, the rays' sums), one viewpoint each. */
+void
+AddRayCastingFamilies(const Phantom & ph, std::vector<Family> & f)
+{
+  VisibilityCastParameters vp;
+  SetPhantomRays(ph, vp);
+  vp.voxelScale = VisibilityFixedScale(RaysPerVoxelBound(ph.spacing, vp.raySpacing));
+  vp.binScale = VisibilityFixedScale(double(vp.rays) * vp.rays);
+  vp.tableLast = 15;
+  vp.scalarScale = 15.0 / 1000.0;
+  vp.blocks = { (ph.extent.x + 3) / 4, (ph.extent.y + 3) / 4, (ph.extent.z + 3) / 4 };
+  vp.intensityBins = 4;
+  vp.intensityWidth = 250.0;
+  const float * v = ph.values.data();
+  auto          visibility = [=](auto && cast, std::vector<double> & out) {
+    std::vector<double> alpha(16), voxels(ph.extent.Count()), bins(4), energy(vp.rays * vp.rays),
+      transparency(energy.size());
+    std::vector<unsigned int>  samples(energy.size());
+    std::vector<unsigned char> blocks(vp.blocks.Count(), 0); // every block visible
+    for (int i = 0; i < 16; ++i)
+      alpha[i] = 0.0125 * (i % 5);
+    VisibilityCastArrays a;
+    a.volume = v;
+    a.alphaTable = alpha.data();
+    a.blockDistances = blocks.data();
+    a.voxelVisibility = voxels.data();
+    a.binVisibility = bins.data();
+    a.rayEnergy = energy.data();
+    a.rayTransparency = transparency.data();
+    a.raySamples = samples.data();
+    cast(vp, a);
+    out.clear();
+    for (const auto * part : { &voxels, &bins, &energy, &transparency })
+      Append(out, *part);
+    Append(out, samples);
+  };
+  f.push_back({ "visibility cast",
+                [=](Backend b, std::vector<double> & out) {
+                  visibility([&](const auto & p, const auto & a) { VisibilityCast(b, p, a); }, out);
                 },
-                [=](SerialExecutor & ex, std::vector<float> & out) {
-                  out.assign(n, 0.0f);
-                  RunObscuranceSaliency(ex, e, radius, pairs, 4, v, out.data());
+                [=](SerialExecutor & ex, std::vector<double> & out) {
+                  visibility([&](const auto & p, const auto & a) { RunVisibilityCast(ex, p, a); }, out);
+                } });
+  BinCastParameters bp;
+  SetPhantomRays(ph, bp);
+  bp.intensityBins = 4;
+  bp.invWidth = 1.0 / 250.0;
+  const double samplesBound = double(bp.rays) * bp.rays * (std::floor(2.0 * bp.half / bp.step) + 2.0);
+  bp.coverageScale = VisibilityFixedScale(samplesBound);
+  bp.occlusionScale = VisibilityFixedScale(samplesBound * 2.0);
+  auto bins = [=](auto && cast, std::vector<double> & out) {
+    static const double        alpha[4] = { 0.05, 0.1, 0.02, 0.2 }, weight[4] = { 1.0, -0.5, 2.0, 0.3 };
+    std::vector<double>        coverage(4), occlusion(4), absorbed(bp.rays * bp.rays);
+    std::vector<unsigned char> met(absorbed.size());
+    std::vector<unsigned int>  samples(absorbed.size());
+    BinCastArrays              a;
+    a.volume = v;
+    a.alpha = alpha;
+    a.weight = weight;
+    a.coverage = coverage.data();
+    a.occlusion = occlusion.data();
+    a.absorbed = absorbed.data();
+    a.met = met.data();
+    a.samples = samples.data();
+    cast(bp, a);
+    out.clear();
+    for (const auto * part : { &coverage, &occlusion, &absorbed })
+      Append(out, *part);
+    Append(out, met);
+    Append(out, samples);
+  };
+  f.push_back({ "bin visibility cast",
+                [=](Backend b, std::vector<double> & out) {
+                  bins([&](const auto & p, const auto & a) { BinVisibilityCast(b, p, a); }, out);
+                },
+                [=](SerialExecutor & ex, std::vector<double> & out) {
+                  bins([&](const auto & p, const auto & a) { RunBinCast(ex, p, a); }, out);
                 } });
 }
 
@@ -229,12 +339,13 @@ KernelSelfCheck(Backend backend)
   const Phantom       phantom;
   std::vector<Family> families = Families(phantom);
   AddObscuranceFamilies(phantom, families);
+  AddRayCastingFamilies(phantom, families);
   SelfCheckResult result;
   for (const Family & f : families)
   {
-    std::vector<float> device, reference;
-    SerialExecutor     serial;
-    std::string        error;
+    std::vector<double> device, reference;
+    SerialExecutor      serial;
+    std::string         error;
     try
     {
       f.device(backend, device);
@@ -245,7 +356,7 @@ KernelSelfCheck(Backend backend)
       error = e.what();
     }
     if (backend == Backend::Emulated && EmulatedDeviceFaults().failCheck == result.families && !device.empty())
-      device[device.size() / 2] += 1.0f; // the injected wrong result
+      device[device.size() / 2] += 1.0; // the injected wrong result
     ++result.families;
     const double bound = backend == Backend::Device ? f.deviceBound : 0.0;
     const double off = error.empty() ? MaxAbsDifference(device.data(), reference.data(), device.size()) : 0.0;

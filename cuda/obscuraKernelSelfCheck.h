@@ -7,10 +7,12 @@
  * rules: the output buffers are the caller's own, nothing poisoned). Plain C++, no ITK.
  *
  * Bounds, per family (what the device may differ by; the emulated launch must be bit-identical everywhere):
- * gradient, clamped Gaussian, box minimum and maximum, box mean and variance, obscurance sweep and obscurance
- * saliency: 0 (the same operations in the same order; nvcc builds with --fmad=false); volumetric AO (CDF): 2^-23
- * on the device (CUDA's erf may move the float result by one rounding in [0, 1]). The phantom holds 3,840 voxels;
- * the whole check takes a few milliseconds (the first CUDA launch's module load aside). */
+ * gradient, clamped Gaussian, box minimum and maximum, box mean and variance, obscurance sweep, obscurance
+ * saliency, visibility cast and bin visibility cast: 0 (the same operations in the same order, nvcc builds with
+ * --fmad=false; the casts' sums are fixed point, exact in any order); volumetric AO (CDF): 2^-23 on the device
+ * (CUDA's erf may move the float result by one rounding in [0, 1]). Not yet checked: the render and the
+ * entropy-rate counting (their inputs are made by Logic's classes). The phantom holds 3,840 voxels; the check
+ * takes about 50 ms emulated on two cores (the first CUDA launch's module load aside). */
 #include "obscuraKernelBackend.h"
 
 #include <string>

@@ -8,6 +8,7 @@
 #include "obscuraViewpointSphere.h"
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <vector>
 
 namespace itk
@@ -81,8 +82,12 @@ VolumetricObscuranceImageFilter<TInputImage, TOutputImage>::GenerateData()
   const float * volume = this->GetInput()->GetBufferPointer();
   auto          onKernels = [&] {
     if (!k::ObscuranceFitsStack(grid, p))
-      throw k::KernelLimit("the CUDA obscurance sweep holds " + std::to_string(k::kObscuranceStack) +
-                           " stack entries, too few for MaximumDistance " + std::to_string(m_MaximumDistance));
+    {
+      std::ostringstream why;
+      why << "the CUDA obscurance sweep holds " << k::kObscuranceStack << " stack entries, too few for MaximumDistance "
+          << m_MaximumDistance;
+      throw k::KernelLimit(why.str());
+    }
     this->UpdateProgress(0.0f);
     k::Obscurance(obscura::KernelBackendOf(m_Device), grid, p, volume, output->GetBufferPointer(), color);
     this->UpdateProgress(1.0f);

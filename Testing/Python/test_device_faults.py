@@ -101,9 +101,11 @@ class DeviceFaults(unittest.TestCase):
                     "visibility cast: CUDA failed")
 
     def test_render_falls_back(self):
-        self.faults("ObscuraRender", "render",
-                    ["--size=48,40", VOLUME, "--transferFunction", RAMP], ["launch=0", NO_MEMORY],
-                    "render: CUDA failed", ext=".png")
+        """The render's launches (launch 0 is the gradient's): the image is the CPU's; a device without memory
+        fails the gradient first, then the render."""
+        args = ["--size", "48,40", "--transferFunction", RAMP, VOLUME]
+        self.faults("ObscuraRender", "render", args, ["launch=1", "launch=2"], "render: CUDA failed", ext=".png")
+        self.faults("ObscuraRender", "render-memory", args, [NO_MEMORY], "gradient: CUDA failed", ext=".png")
 
     def test_failed_self_check_runs_on_the_cpu(self):
         """A kernel family whose self-check result is wrong: auto runs everything on the CPU, naming the check."""
@@ -141,6 +143,40 @@ class DeviceFaults(unittest.TestCase):
             self.assertEqual(reports["auto"][stage]["device"], "CPU", stage)
             self.assertIn(why, reports["auto"][stage]["fallback"], stage)
             self.assertNotIn("fallback", reports["cpu"][stage], stage)
+
+    def test_scene_names_each_stage_that_fell_back(self):
+        """The test scene (gradient, visibility pass, render) on a device without memory: its image and visibility
+        are the CPU scene's bytes, each kernel stage reports the CPU and why; under cuda it writes nothing."""
+        results = {}
+        for device, fault in (("cpu", None), ("auto", NO_MEMORY), ("cuda", NO_MEMORY)):
+            folder = os.path.join(TMP, "scene-" + device)
+            shutil.rmtree(folder, ignore_errors=True)
+            os.makedirs(folder)
+            for name in ("test-scene.json", "test-volume.mha", "test-sphere-labels.mha", "test-ramp.vp.json"):
+                shutil.copy(os.path.join(DATA, name), folder)
+            env = dict(os.environ, OBSCURA_CUDA_EMULATE="1")
+            if fault:
+                env["OBSCURA_CUDA_FAULT"] = fault
+            proc = subprocess.run([os.path.join(BIN, "ObscuraScene"), "test-scene.json", "--device", device],
+                                  capture_output=True, text=True, timeout=600, env=env, cwd=folder)
+            results[device] = (proc, folder)
+        proc, folder = results["cuda"]
+        self.assertNotEqual(proc.returncode, 0)
+        self.assertEqual(len(proc.stderr.strip().splitlines()), 1, proc.stderr)
+        self.assertIn("CUDA failed", proc.stderr)
+        for name in ("render.png", "visibility.nrrd", "report.json"):
+            self.assertFalse(os.path.exists(os.path.join(folder, name)), name)
+        for device in ("cpu", "auto"):
+            self.assertEqual(results[device][0].returncode, 0, results[device][0].stderr)
+        for name in ("render.png", "visibility.nrrd"):
+            self.assertTrue(content(os.path.join(results["cpu"][1], name)) ==
+                            content(os.path.join(results["auto"][1], name)), name)
+        with open(os.path.join(results["auto"][1], "report.json")) as f:
+            stages = {s["name"]: s for s in json.load(f)["stages"]}
+        for stage, why in (("gradient", "gradient: CUDA failed"), ("visibility pass", "visibility cast: CUDA failed"),
+                           ("render", "render: CUDA failed")):
+            self.assertEqual(stages[stage]["device"], "CPU", stage)
+            self.assertIn(why, stages[stage]["fallback"], stage)
 
 
 if __name__ == "__main__":
