@@ -3,6 +3,7 @@
 #define obscuraKernelBackend_h
 /** \file
  * \brief The plain-array entry points' common vocabulary: which launch runs a kernel, and what it measured. */
+#include "obscuraKernelLimit.h" // KernelLimit, what an entry point throws for an input past its limits
 #include <stdexcept>
 #include <string>
 
@@ -28,13 +29,6 @@ struct NoCudaBuild : std::runtime_error
   explicit NoCudaBuild(const std::string & kernel)
     : std::runtime_error(kernel + ": this build has no CUDA (nvcc was not found at configure time)")
   {}
-};
-
-/** Thrown by an entry point whose limits an input exceeds (the obscurance sweep's stack, the bin cast's tape):
- * not a device fault, a case the CPU path (which has no such limit) takes over under `--device auto`. */
-struct KernelLimit : std::runtime_error
-{
-  using std::runtime_error::runtime_error;
 };
 
 } // namespace obscura::kernels

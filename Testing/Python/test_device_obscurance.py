@@ -81,12 +81,14 @@ class DeviceObscurance(unittest.TestCase):
             # Not a trivial volume: some voxel is well occluded.
             self.assertLess(float(p_cpu["obscuranceMinimum"]), 0.8)
 
-    def test_a_dmax_beyond_the_kernels_stack_is_a_one_line_error(self):
+    def test_a_dmax_beyond_the_kernels_stack_is_a_one_line_error_under_cuda(self):
+        """Under auto the same d_max runs on the CPU (test_device_faults)."""
         proc, _ = run("ObscuraObscurances", "cuda", self.volume, os.path.join(TMP, "far.mha"), "--dmax", 400)
         self.assertNotEqual(proc.returncode, 0)
         lines = proc.stderr.strip().splitlines()
         self.assertEqual(len(lines), 1, proc.stderr)
-        self.assertIn("needs the CPU (--device cpu)", lines[0])
+        self.assertIn("the CUDA obscurance sweep holds", lines[0])
+        self.assertIn("--device auto or cpu", lines[0])
         self.assertFalse(os.path.exists(os.path.join(TMP, "far.mha")))
 
     def test_exploded_view_rates_on_the_emulated_kernel_are_the_cpu_bits(self):

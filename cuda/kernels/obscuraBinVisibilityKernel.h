@@ -17,7 +17,7 @@
  * (signed weights), so it is two non-negative sums, O+ and O-. Per ray (absorbed energy, whether it met a sample,
  * samples) both give the same bits, and the host sums them in the CPU's order (SumBinCastRays). */
 #include "obscuraBinRayCast.h"
-#include "obscuraKernelBackend.h"
+#include "obscuraKernelLimit.h"
 
 #include <algorithm>
 #include <stdexcept>
