@@ -245,8 +245,18 @@ TEST(Obscurance, TheCudaSweepEmulatedIsBitIdenticalToTheCpu)
   Settings s;
   s.kernels = true;
   s.dmax = 300.0;
-  EXPECT_NE(ItkErrorOf([&] { RunFilter(volume, s); }).find("stack entries: MaximumDistance 300 needs the CPU"),
-            std::string::npos);
+  // A choice not resolved from `auto` is strict: a one-line error (under auto the CPU runs it: DeviceFallback).
+  std::string error = "<no error>";
+  try
+  {
+    RunFilter(volume, s);
+  }
+  catch (const std::runtime_error & e)
+  {
+    error = e.what();
+  }
+  EXPECT_NE(error.find("stack entries, too few for MaximumDistance 300 (--device auto or cpu"), std::string::npos)
+    << error;
 }
 
 TEST(Obscurance, ExtremeCases)
