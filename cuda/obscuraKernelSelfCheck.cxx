@@ -3,6 +3,7 @@
 #include "obscuraAmbientOcclusion.h"
 #include "obscuraBinVisibility.h"
 #include "obscuraEmulatedExecutor.h"
+#include "obscuraEntropyRateCounts.h"
 #include "obscuraGradient.h"
 #include "obscuraKernelCompare.h"
 #include "obscuraObscurance.h"
@@ -296,6 +297,51 @@ AddRayCastingFamilies(const Phantom & ph, std::vector<Family> & f)
                 } });
 }
 
+/** The exploded views' entropy-rate block counting: two bundles of 12 x 12 rays, 8 symbols, blocks of 3. */
+void
+AddEntropyRateFamily(const Phantom & ph, std::vector<Family> & f)
+{
+  EntropyRateGrid grid;
+  grid.extent = ph.extent;
+  const int size[3] = { ph.extent.x, ph.extent.y, ph.extent.z };
+  for (int a = 0; a < 3; ++a)
+  {
+    grid.physicalToIndex[4 * a] = 1.0 / ph.spacing[a];
+    grid.centre[a] = 0.5 * (size[a] - 1) * ph.spacing[a];
+  }
+  EntropyRateProbe probe;
+  probe.bins = 8;
+  probe.rays = 12;
+  probe.half = 0.5 * (probe.rays - 1) * probe.raySpacing;
+  probe.kMax = 12;
+  probe.scale = 8.0 / 1000.0;
+  EntropyRateBundle bundles[2] = { { { 0.8, -0.6, 0.0 }, { 0.48, 0.64, -0.6 }, {} },
+                                   { { 1.0, 0.0, 0.0 }, { 0.0, 1.0, 0.0 }, {} } };
+  const double      views[2][3] = { { 0.36, 0.48, 0.8 }, { 0.0, 0.0, 1.0 } };
+  for (int b = 0; b < 2; ++b)
+    for (int a = 0; a < 3; ++a)
+      bundles[b].step[a] = 0.5 * views[b][a] / ph.spacing[a];
+  std::uint64_t longSpace, shortSpace;
+  BlockSpaces(probe.bins, probe.blockLength, longSpace, shortSpace);
+  const float * v = ph.values.data();
+  auto          counts = [=](auto && count, std::vector<double> & out) {
+    std::vector<std::uint64_t> longCounts(2 * longSpace), shortCounts(2 * shortSpace), samples(2);
+    count(longCounts.data(), shortCounts.data(), samples.data());
+    out.clear();
+    for (const auto * part : { &longCounts, &shortCounts, &samples })
+      Append(out, *part);
+  };
+  f.push_back(
+    { "entropy-rate counting",
+      [=](Backend b, std::vector<double> & out) {
+        counts([&](auto * l, auto * s, auto * n) { EntropyRateCounts(b, grid, probe, v, 2, bundles, l, s, n); }, out);
+      },
+      [=](SerialExecutor & ex, std::vector<double> & out) {
+        counts([&](auto * l, auto * s, auto * n) { RunEntropyRateCounts(ex, grid, probe, v, 2, bundles, l, s, n); },
+               out);
+      } });
+}
+
 /** Holds the emulated device's faults aside (check=N kept) and restores them and its counters afterwards. */
 class EmulatedStateGuard
 {
@@ -340,6 +386,7 @@ KernelSelfCheck(Backend backend)
   std::vector<Family> families = Families(phantom);
   AddObscuranceFamilies(phantom, families);
   AddRayCastingFamilies(phantom, families);
+  AddEntropyRateFamily(phantom, families);
   SelfCheckResult result;
   for (const Family & f : families)
   {

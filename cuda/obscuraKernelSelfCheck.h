@@ -8,11 +8,11 @@
  *
  * Bounds, per family (what the device may differ by; the emulated launch must be bit-identical everywhere):
  * gradient, clamped Gaussian, box minimum and maximum, box mean and variance, obscurance sweep, obscurance
- * saliency, visibility cast and bin visibility cast: 0 (the same operations in the same order, nvcc builds with
- * --fmad=false; the casts' sums are fixed point, exact in any order); volumetric AO (CDF): 2^-23 on the device
- * (CUDA's erf may move the float result by one rounding in [0, 1]). Not yet checked: the render and the
- * entropy-rate counting (their inputs are made by Logic's classes). The phantom holds 3,840 voxels; the check
- * takes about 50 ms emulated on two cores (the first CUDA launch's module load aside). */
+ * saliency, visibility cast, bin visibility cast and entropy-rate counting: 0 (the same operations in the same
+ * order, nvcc builds with --fmad=false; the casts' sums are fixed point and the counts integers, exact in any
+ * order); volumetric AO (CDF): 2^-23 on the device (CUDA's erf may move the float result by one rounding in
+ * [0, 1]). Not yet checked: the render (its inputs are made by Logic's VolumeRenderer). The phantom holds 3,840 voxels;
+ * the check takes about 50 ms emulated on two cores (the first CUDA launch's module load aside). */
 #include "obscuraKernelBackend.h"
 
 #include <string>
