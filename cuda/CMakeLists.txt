@@ -41,7 +41,8 @@ add_custom_command(OUTPUT ${_stamp}
   DEPENDS ${_stamped} ${CMAKE_CURRENT_SOURCE_DIR}/ObscuraKernelStamp.cmake
   COMMENT "Checksumming the kernel sources" VERBATIM)
 set_source_files_properties(${_stamp} PROPERTIES LANGUAGE CXX)
-add_library(ObscuraCuda STATIC ${_probe} obscuraComputeDevice.cxx ${_stamp} ${_kernel_sources})
+add_library(ObscuraCuda STATIC ${_probe} obscuraComputeDevice.cxx obscuraKernelCompare.cxx obscuraKernelSelfCheck.cxx
+  ${_stamp} ${_kernel_sources})
 target_include_directories(ObscuraCuda PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/kernels> $<INSTALL_INTERFACE:${OBSCURA_INCLUDE_DIR}>)
 set_target_properties(ObscuraCuda PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -3,6 +3,7 @@
 #define obscuraKernelBackend_h
 /** \file
  * \brief The plain-array entry points' common vocabulary: which launch runs a kernel, and what it measured. */
+#include "obscuraKernelLimit.h" // KernelLimit, what an entry point throws for an input past its limits
 #include <stdexcept>
 #include <string>
 
