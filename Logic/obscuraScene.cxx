@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraScene.h"
+#include "obscuraFilterDevice.h"
 #include "obscuraSceneRun.h"
 #include "obscuraAnimatedImage.h"
 #include "obscuraCudaDevice.h"
@@ -192,6 +193,7 @@ SceneRun::ReadVolume()
   m_Data.volume = Cached(s.volume);
   if (!m_Data.volume)
     m_Data.volume = obscura::ReadVolume(s.volume, s.series);
+  m_KeptVolume.Keep(m_Device, m_Data.volume.GetPointer());
   const ViewpointSphere sphere(ViewpointSphere::IsValidCount(s.viewpoints) ? s.viewpoints : 42);
   m_ViewDirection = s.direction ? *s.direction : sphere.Direction(s.viewpoint);
 }
@@ -359,6 +361,7 @@ RunScene(const Scene & s, const StageProgress & progress, SceneCache * cache)
   {
     throw Error("scene " + s.name, e.what());
   }
+  device.context = cache && cache->deviceContext && device.kernels ? cache->deviceContext : DeviceContextFor(device);
   OutputGuard guard;
   GuardOutputs(s, guard);
 
@@ -374,6 +377,8 @@ RunScene(const Scene & s, const StageProgress & progress, SceneCache * cache)
   }
   // The device choice of the run (each stage's own device is in the report's stages), with auto's fallback reason.
   run.Result("computeDevice", device.notice.empty() ? device.label : device.label + " (" + device.notice + ")");
+  if (device.context && !(cache && cache->deviceContext))
+    run.Result("deviceUploads", DeviceUploadsInWords(*device.context));
   const glm::dvec3 & view = scene.ViewDirection();
   run.Result("viewDirection", FormatNumber(view.x) + "," + FormatNumber(view.y) + "," + FormatNumber(view.z));
   if (!s.outputs.report.empty())

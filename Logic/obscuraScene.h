@@ -315,6 +315,9 @@ struct SceneCache
   std::map<std::string, itk::SmartPointer<itk::Image<itk::CovariantVector<float, 3>, 3>>> gradients;
   /** Backgrounds by BackgroundKey(). */
   std::map<std::string, std::shared_ptr<const Background>> backgrounds;
+  /** The device context of the session the scene belongs to (obscura::DeviceChoice::context): its inputs stay on
+   * the device; none: the scene makes its own. */
+  std::shared_ptr<kernels::DeviceContext> deviceContext;
   /** The volume path and the background range ("auto" when detected). */
   static std::string
   BackgroundKey(const std::string & volume, const std::optional<IntensityRange> & range);

@@ -3,6 +3,7 @@
 #define obscuraSceneRun_h
 #include "obscuraScene.h"
 #include "obscuraClassification.h"
+#include "obscuraFilterDevice.h"
 #include "obscuraImageTypes.h"
 #include "obscuraSegmentation.h"
 #include "obscuraTransferFunction.h"
@@ -108,6 +109,7 @@ private:
   StageGraph<SceneArtefact> m_Graph;
   StageRunner               m_Run;
   SceneData                 m_Data;
+  DeviceKeep                m_KeptVolume; // m_Data.volume on the device for every stage
   glm::dvec3                m_ViewDirection{ 0.0 };
 };
 

@@ -2,6 +2,7 @@
 #include "obscuraSession.h"
 #include "obscuraSessionRun.h"
 #include "obscuraError.h"
+#include "obscuraFilterDevice.h"
 #include "obscuraObscuranceLogic.h"
 #include "obscuraSpatialImportanceLogic.h"
 #include "obscuraVisibilityChannelLogic.h"
@@ -81,6 +82,8 @@ SessionRun::SessionRun(const Session & s, const std::string & dir, const StagePr
   {
     throw Error("session " + s.name, e.what());
   }
+  m_Device.context = DeviceContextFor(m_Device); // the volume uploaded once for every stage and render
+  m_Cache.deviceContext = m_Device.context;
   m_Run.Result("computeDevice",
                m_Device.notice.empty() ? m_Device.label : m_Device.label + " (" + m_Device.notice + ")");
   std::error_code ec;
@@ -111,6 +114,10 @@ SessionRun::Run()
   m_Graph.Run(m_Run, 0, m_StudyStages);
   ReportViewDirection();
   m_Graph.Run(m_Run, m_StudyStages, m_Graph.Stages().size());
+  if (!m_Device.context)
+    return;
+  m_Run.Result("deviceUploads", DeviceUploadsInWords(*m_Device.context));
+  m_Device.context->Release(); // no later stage
 }
 
 void
@@ -170,6 +177,7 @@ SessionRun::ReadInputs()
   VolumeReadNotes notes;
   m_Volume = ReadVolume(s.volume, s.series, &notes);
   m_Cache.volumes[s.volume] = m_Volume;
+  m_KeptVolume.Keep(m_Device, m_Volume.GetPointer());
   if (notes.regularised)
     m_Run.Result("volumeRegularised", notes.notice);
   // The background every render of this volume uses: for the mask check and the defaults, found once.

@@ -3,6 +3,7 @@
 #define obscuraSessionRun_h
 #include "obscuraSession.h"
 #include "obscuraClassification.h"
+#include "obscuraFilterDevice.h"
 #include "obscuraSliceImage.h"
 #include "obscuraImageTypes.h"
 #include "obscuraVolumeIO.h"
@@ -133,6 +134,7 @@ private:
   OutputGuard         m_Guard;
   SceneCache          m_Cache; // every volume the renders read, by the path it is written to, and the gradient
   VolumeType::Pointer m_Volume;
+  DeviceKeep          m_KeptVolume; // m_Volume on the device for every stage and render
   Classification      m_Classification;
   const ColorMap      m_Viridis = ColorMap::Load("viridis");
   glm::dvec3 m_ViewDirection{ 0.55, -0.45, 0.7 }; // the camera direction unless the session or the best view gives one

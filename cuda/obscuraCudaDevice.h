@@ -4,8 +4,14 @@
 /** \file
  * \brief Which device runs a stage: the user's `--device auto|cpu|cuda`, resolved against the build and the
  * machine. Plain C++ (no CUDA, no ITK): the modules, the scenes and the filters all ask here. */
+#include <memory>
 #include <ostream>
 #include <string>
+
+namespace obscura::kernels
+{
+class DeviceContext; // obscuraDeviceContext.h
+}
 
 namespace obscura
 {
@@ -52,12 +58,16 @@ struct DeviceChoice
   bool        emulated = false; ///< the kernels run through the CPU-emulated launch
   std::string label;            ///< for reports: "CPU", "CUDA (NVIDIA H100 ...)", "CUDA kernels, emulated on the CPU"
   std::string notice;           ///< one line when `auto` fell back to the CPU (why); empty otherwise
+  /// The scene's or session's device context (inputs kept on the device across its stages); none: each stage
+  /// uploads its own.
+  std::shared_ptr<kernels::DeviceContext> context;
 
   // For ITK's itkSetMacro (a filter is modified only by a different choice) and its debug print.
   bool
   operator==(const DeviceChoice & o) const
   {
-    return kernels == o.kernels && emulated == o.emulated && label == o.label && notice == o.notice;
+    return kernels == o.kernels && emulated == o.emulated && label == o.label && notice == o.notice &&
+           context == o.context;
   }
   bool
   operator!=(const DeviceChoice & o) const

@@ -9,8 +9,10 @@
  * A kernel family's .cu file is compiled by nvcc in a CUDA build and as C++ otherwise (then this header is empty
  * and its device entry throws NoCudaBuild), so every family is one file either way. */
 #include "obscuraKernelBackend.h"
+#include "obscuraDeviceContext.h"
 #include "obscuraEmulatedExecutor.h"
 #include "obscuraKernelLaunch.h"
+#include "obscuraPlanningExecutor.h"
 #if defined(__CUDACC__)
 #  include <cuda_runtime.h>
 #  include <stdexcept>
@@ -36,13 +38,26 @@ RunKernelPerThread(Kernel kernel)
                  static_cast<int>(blockIdx.z * blockDim.z + threadIdx.z) });
 }
 
-/** \brief Runs kernels on the current CUDA device. Input() copies host data to a device buffer; Output() and
- * Scratch() are zeroed device buffers; all are freed with the executor. KernelMilliseconds() sums the launches'
- * times (CUDA events), transfers excluded. */
+/** The device memory a stage may plan with: what cudaMemGetInfo reports free, less a reserve for the allocator's
+ * rounding and the runtime's own buffers. */
+inline std::size_t
+DeviceFreeBytes()
+{
+  constexpr std::size_t reserve = std::size_t(256) << 20;
+  std::size_t           free = 0, total = 0;
+  CheckCuda(cudaMemGetInfo(&free, &total), "cudaMemGetInfo");
+  return free > reserve ? free - reserve : 0;
+}
+
+/** \brief Runs kernels on the current CUDA device. Input() copies host data to a device buffer (an input the device
+ * context keeps, once for all the context's executors); Output() and Scratch() are zeroed device buffers; all are
+ * freed with the executor, or by Release() (a pass's scratch). KernelMilliseconds() sums the launches' times (CUDA
+ * events), transfers excluded. */
 class DeviceExecutor
 {
 public:
-  DeviceExecutor()
+  explicit DeviceExecutor(DeviceContext * context = nullptr)
+    : m_Context(context)
   {
     CheckCuda(cudaEventCreate(&m_Start), "cudaEventCreate");
     CheckCuda(cudaEventCreate(&m_Stop), "cudaEventCreate");
@@ -72,9 +87,17 @@ public:
   const T *
   Input(const T * host, std::size_t count)
   {
-    T * device = Output<T>(count);
+    DeviceContext::Resident * kept = m_Context ? m_Context->Find(host, count * sizeof(T)) : nullptr;
+    if (kept && kept->device)
+      return static_cast<const T *>(kept->device);
+    void * device = nullptr;
+    CheckCuda(cudaMalloc(&device, std::max<std::size_t>(1, count * sizeof(T))), "cudaMalloc");
+    if (kept)
+      m_Context->Uploaded(*kept, device, [](void * p, std::size_t) { cudaFree(p); });
+    else
+      m_Buffers.push_back(device);
     CheckCuda(cudaMemcpy(device, host, count * sizeof(T), cudaMemcpyHostToDevice), "copy to the device");
-    return device;
+    return static_cast<const T *>(device);
   }
   template <class T>
   T *
@@ -136,6 +159,22 @@ public:
     m_KernelMs += ms;
   }
   void
+  Release(const void * buffer)
+  {
+    for (std::size_t i = 0; i < m_Buffers.size(); ++i)
+      if (m_Buffers[i] == buffer)
+      {
+        cudaFree(m_Buffers[i]);
+        m_Buffers.erase(m_Buffers.begin() + static_cast<std::ptrdiff_t>(i));
+        return;
+      }
+  }
+  std::size_t
+  FreeBytes() const
+  {
+    return DeviceFreeBytes();
+  }
+  void
   Synchronize()
   {
     CheckCuda(cudaDeviceSynchronize(), "cudaDeviceSynchronize");
@@ -147,6 +186,7 @@ public:
   }
 
 private:
+  DeviceContext *     m_Context = nullptr;
   std::vector<void *> m_Buffers;
   cudaEvent_t         m_Start{}, m_Stop{};
   double              m_KernelMs = 0.0;
@@ -156,29 +196,76 @@ private:
 
 namespace obscura::kernels
 {
-/** Runs `run(executor)` (a generic lambda over the executor type) on the chosen backend and records the
- * kernels' time: the one switch of every entry point. Without nvcc the device branch throws NoCudaBuild. */
-template <class Run>
-void
-RunOn(Backend backend, const char * kernel, KernelTiming * timing, Run && run)
+/** The device memory plan of `plan(executor)` (a dry run of a stage's allocations, PlanningExecutor) within `free`
+ * bytes; a stage that does not fit, even with its line passes in batches, throws DeviceMemoryShortfall naming
+ * `kernel`, before anything is allocated. */
+template <class Plan>
+DeviceMemoryPlan
+PlanDeviceMemory(const char * kernel, std::size_t free, DeviceContext * context, Plan && plan)
 {
+  PlanningExecutor least(std::numeric_limits<std::size_t>::max(), true, context);
+  plan(least);
+  PlanningExecutor fit(free, false, context);
+  try
+  {
+    plan(fit);
+  }
+  catch (const DeviceMemoryShortfall &)
+  {
+    PlanningExecutor whole(std::numeric_limits<std::size_t>::max(), false, context);
+    plan(whole);
+    throw DeviceMemoryShortfall(kernel, whole.PeakBytes(), least.PeakBytes(), free);
+  }
+  return { fit.PeakBytes(), least.PeakBytes(), fit.Batches() };
+}
+
+/** Runs `run(executor)` (a generic lambda over the executor type) on the chosen backend, after its memory plan
+ * (`plan`, the same over a PlanningExecutor) against the device's free memory, and records the kernels' time and
+ * the plan: the one switch of every entry point. Backend::EmulatedPlan plans alone. Without nvcc the device branch
+ * throws NoCudaBuild. */
+template <class Plan, class Run>
+void
+RunOn(Backend backend, const char * kernel, KernelTiming * timing, Plan && plan, Run && run)
+{
+  std::size_t free = 0;
+  if (backend != Backend::Device)
+    free = EmulatedExecutor(1).FreeBytes();
+  else
+  {
+#if defined(__CUDACC__)
+    free = DeviceFreeBytes();
+#else
+    throw NoCudaBuild(kernel);
+#endif
+  }
+  const DeviceMemoryPlan planned = PlanDeviceMemory(kernel, free, backend.context, plan);
+  if (timing)
+    timing->plan = planned;
+  if (backend == Backend::EmulatedPlan)
+    return;
   if (backend == Backend::Emulated)
   {
-    EmulatedExecutor executor;
+    EmulatedExecutor executor(0, backend.context);
     run(executor);
     if (timing)
       timing->kernelMs = executor.KernelMilliseconds();
     return;
   }
 #if defined(__CUDACC__)
-  DeviceExecutor executor;
+  DeviceExecutor executor(backend.context);
   run(executor);
   executor.Synchronize();
   if (timing)
     timing->kernelMs = executor.KernelMilliseconds();
-#else
-  throw NoCudaBuild(kernel);
 #endif
+}
+
+/** RunOn where the dry run is the run itself (a runner without host callbacks). */
+template <class Run>
+void
+RunOn(Backend backend, const char * kernel, KernelTiming * timing, Run && run)
+{
+  RunOn(backend, kernel, timing, run, run);
 }
 } // namespace obscura::kernels
 #endif

@@ -6,6 +6,7 @@
  * CPU); when the choice has kernels, GenerateData() calls the filter's plain-array kernel entry (cuda/) on the
  * whole image instead of the CPU threads. */
 #include "obscuraCudaDevice.h"
+#include "obscuraDeviceContext.h"
 #include "obscuraEnumNames.h"
 #include "obscuraKernelBackend.h"
 
@@ -37,11 +38,74 @@ ToString(ComputeDevice device)
   return NameOf(device);
 }
 
-/** The launch a choice with kernels uses: the GPU, or the CPU-emulated launch (OBSCURA_CUDA_EMULATE=1). */
+/** The launch a choice with kernels uses: the GPU, or the CPU-emulated launch (OBSCURA_CUDA_EMULATE=1), with the
+ * choice's device context. */
 inline kernels::Backend
 KernelBackendOf(const DeviceChoice & device)
 {
-  return device.emulated ? kernels::Backend::Emulated : kernels::Backend::Device;
+  return { device.emulated ? kernels::Backend::Emulated : kernels::Backend::Device, device.context.get() };
+}
+
+/** \brief Keeps an image's buffer on the device of a choice's scene or session (its device context, when it has
+ * one) while the keep lives: every later stage reuses the one upload. The holder keeps the image unchanged
+ * meanwhile; the device copy is freed with the keep, unless the context kept that buffer before (a session's
+ * volume, which a scene of the session reads from its cache). */
+class DeviceKeep
+{
+public:
+  DeviceKeep() = default;
+  DeviceKeep(const DeviceKeep &) = delete;
+  DeviceKeep &
+  operator=(const DeviceKeep &) = delete;
+  ~DeviceKeep() { Reset(); }
+
+  template <class TImage>
+  void
+  Keep(const DeviceChoice & device, const TImage * image)
+  {
+    if (image)
+      Keep(device,
+           image->GetBufferPointer(),
+           image->GetLargestPossibleRegion().GetNumberOfPixels() * sizeof(*image->GetBufferPointer()));
+    else
+      Reset();
+  }
+  void
+  Keep(const DeviceChoice & device, const void * host, std::size_t bytes)
+  {
+    Reset();
+    if (!device.context || !host || bytes == 0 || device.context->Find(host, bytes))
+      return;
+    device.context->Keep(host, bytes);
+    m_Context = device.context;
+    m_Host = host;
+  }
+  void
+  Reset()
+  {
+    if (m_Context)
+      m_Context->Forget(m_Host);
+    m_Context.reset();
+    m_Host = nullptr;
+  }
+
+private:
+  std::shared_ptr<kernels::DeviceContext> m_Context;
+  const void *                            m_Host = nullptr;
+};
+
+/** A device context for a choice with kernels (none for the CPU): the one of a scene or session. */
+inline std::shared_ptr<kernels::DeviceContext>
+DeviceContextFor(const DeviceChoice & device)
+{
+  return device.kernels ? std::make_shared<kernels::DeviceContext>() : nullptr;
+}
+
+/** The host-to-device copies of the inputs a context kept, for a report: "1 (16777216 bytes)". */
+inline std::string
+DeviceUploadsInWords(const kernels::DeviceContext & context)
+{
+  return std::to_string(context.Uploads()) + " (" + std::to_string(context.UploadedBytes()) + " bytes)";
 }
 
 /** The grid fields every kernel entry takes, from an ITK image: extent, spacing, direction (row-major). */

@@ -2,6 +2,7 @@
 #ifndef obscuraTransferFunctionDesignLogic_h
 #define obscuraTransferFunctionDesignLogic_h
 #include "obscuraCudaDevice.h"
+#include "obscuraFilterDevice.h"
 #include "obscuraBackground.h"
 #include "obscuraResults.h"
 #include "obscuraSegmentation.h"
@@ -112,6 +113,8 @@ struct TransferFunctionDesign
   BinVisibilityRayCaster      caster;
   TransferFunctionObjective   objective;
   std::vector<glm::dvec3>     directions;
+  /// volume, gradient and slots on the device for every cast of the design (the caster's device context)
+  DeviceKeep keptVolume, keptGradient, keptSlots;
 
   TransferFunctionDesign() = default;
   TransferFunctionDesign(const TransferFunctionDesign &) = delete;

@@ -202,7 +202,14 @@ SetUpCaster(TransferFunctionDesign & d, const TransferFunctionDesignJob & job)
     d.caster.SetSlots(&d.slots);
   d.caster.SetRaySpacing(job.raySpacing);
   d.caster.SetSampleDistance(job.sampleDistance);
-  d.caster.SetDevice(job.device);
+  // Every iteration casts every viewpoint: the volume and its arrays are uploaded once for them all.
+  DeviceChoice device = job.device;
+  if (!device.context)
+    device.context = DeviceContextFor(device);
+  d.keptVolume.Keep(device, d.volume.GetPointer());
+  d.keptGradient.Keep(device, d.gradient.GetPointer());
+  d.keptSlots.Keep(device, d.slots.data(), d.slots.size());
+  d.caster.SetDevice(device);
   d.directions = DesignViewpoints(job.viewpoints);
   // Every iteration casts these viewpoints again: their samples' bins are walked once.
   if (job.divergence == DivergenceKind::Viewpoint && job.viewpoint >= 0 && job.viewpoint < int(d.directions.size()))

@@ -3,6 +3,7 @@
 // have: an element a kernel does not write reads NaN, an output aliasing an input is refused, inputs are copies, and
 // a launch, an allocation or a small memory fail with the device executor's "CUDA: ..." error.
 #include "obscuraEmulatedExecutor.h"
+#include "obscuraTestDevice.h"
 #include <gtest/gtest.h>
 #include <cmath>
 #include <vector>
@@ -26,21 +27,8 @@ struct StrideKernel
 };
 
 /** Faults set for one test and cleared after it, whatever it asserts. */
-class EmulatedDevice : public ::testing::Test
-{
-protected:
-  void
-  SetUp() override
-  {
-    EmulatedDeviceFaults() = EmulatedFaults{};
-    EmulatedDeviceCounters().Reset();
-  }
-  void
-  TearDown() override
-  {
-    EmulatedDeviceFaults() = EmulatedFaults{};
-  }
-};
+class EmulatedDevice : public obscura_test::EmulatedDeviceTest
+{};
 
 std::vector<float>
 RunStride(int count, int stride)

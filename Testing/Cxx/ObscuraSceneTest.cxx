@@ -4,6 +4,7 @@
 #include "obscuraInputs.h"
 #include "obscuraScene.h"
 #include "obscuraTestData.h"
+#include "obscuraTestDevice.h"
 #include "obscuraTestErrors.h"
 #include "obscuraTestVolumes.h"
 #include "obscuraTransferFunction.h"
@@ -721,20 +722,7 @@ TEST(SceneRun, DataDrivenObscuranceHighRendersAsItsExplicitValue)
   EXPECT_EQ(FileBytes(s.outputs.image), FileBytes(given.outputs.image));
 }
 
-namespace
-{
-/** Sets an environment variable for one scope (the device choice reads OBSCURA_CUDA_EMULATE). */
-struct ScopedEnvironment
-{
-  std::string name;
-  ScopedEnvironment(std::string n, const char * value)
-    : name(std::move(n))
-  {
-    setenv(name.c_str(), value, 1);
-  }
-  ~ScopedEnvironment() { unsetenv(name.c_str()); }
-};
-} // namespace
+using obscura_test::ScopedEnvironment;
 
 // The device of each stage is in the report: the shading gradient has a kernel, the render (so far) does not. The
 // emulated kernel computes the gradient's bits, so the image is byte-identical to the CPU run's.

@@ -126,7 +126,7 @@ BoxMinimumMaximumOn(Executor & ex, const Extent3 & extent, const TIn * volume, c
   const LineThreads        passes[3] = { { extent, 0 }, { extent, 1 }, { extent, 2 } };
   const int                count = radius[2] != 0 ? 3 : 2;
   constexpr bool           gathered = BindsWorkerScratch<Executor>::value; // its workers run chunks of lanes
-  float *                  memory = LineScratchMemory<float>(ex, passes, count, [&](const LineThreads & lines) {
+  const LineScratch<float> memory = LineScratchMemory<float>(ex, passes, count, [&](const LineThreads & lines) {
     return BoxMinMaxLineKernel<TIn>::ScratchValues(lines, radius[lines.axis], gathered);
   });
   BoxMinMaxLineKernel<TIn> k;
@@ -139,9 +139,10 @@ BoxMinimumMaximumOn(Executor & ex, const Extent3 & extent, const TIn * volume, c
     k.lines = passes[axis];
     k.radius = radius[axis];
     k.input = axis == 0 ? volume : nullptr;
-    k.scratch = { memory, k.lines.Threads(), BoxMinMaxLineKernel<TIn>::ScratchValues(k.lines, radius[axis], gathered) };
-    ex.Launch(k.lines.Shape(), k);
+    k.scratch = memory.For(k.lines, BoxMinMaxLineKernel<TIn>::ScratchValues(k.lines, radius[axis], gathered));
+    LaunchLines(ex, k);
   }
+  ReleaseLineScratch(ex, memory);
 }
 
 template <class Executor, class TIn>

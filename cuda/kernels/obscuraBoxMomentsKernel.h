@@ -363,14 +363,14 @@ void
 BoxMomentsOn(Executor & ex, const Extent3 & extent, const MomentValue<TIn> & value, const int radius[3], float * mean,
              float * variance)
 {
-  const bool        withVariance = variance != nullptr;
-  const LineThreads columns[2] = { { extent, 1 }, { extent, 2 } };
-  const std::size_t values[2] = { MomentXYKernel<TIn>::ScratchValues(
+  const bool                withVariance = variance != nullptr;
+  const LineThreads         columns[2] = { { extent, 1 }, { extent, 2 } };
+  const std::size_t         values[2] = { MomentXYKernel<TIn>::ScratchValues(
                                     extent, radius, withVariance, BindsWorkerScratch<Executor>::value),
-                                  MomentZColumnKernel<TIn>::ScratchValues(extent, radius[2], withVariance) };
-  double *          memory =
+                                          MomentZColumnKernel<TIn>::ScratchValues(extent, radius[2], withVariance) };
+  double *                  reference = ex.template Scratch<double>(static_cast<std::size_t>(extent.z));
+  const LineScratch<double> memory =
     LineScratchMemory<double>(ex, columns, 2, [&](const LineThreads & c) { return values[c.axis - 1]; });
-  double * reference = ex.template Scratch<double>(static_cast<std::size_t>(extent.z));
 
   SliceMeanKernel<TIn> slice;
   slice.value = value;
@@ -386,8 +386,8 @@ BoxMomentsOn(Executor & ex, const Extent3 & extent, const MomentValue<TIn> & val
   xy.lines = columns[0];
   xy.radius[0] = radius[0];
   xy.radius[1] = radius[1];
-  xy.scratch = { memory, columns[0].Threads(), values[0] };
-  ex.Launch(columns[0].Shape(), xy);
+  xy.scratch = memory.For(columns[0], values[0]);
+  LaunchLines(ex, xy);
 
   MomentZColumnKernel<TIn> z;
   z.value = value;
@@ -395,8 +395,9 @@ BoxMomentsOn(Executor & ex, const Extent3 & extent, const MomentValue<TIn> & val
   z.varOut = variance;
   z.lines = columns[1];
   z.radius = radius[2];
-  z.scratch = { memory, columns[1].Threads(), values[1] };
-  ex.Launch(columns[1].Shape(), z);
+  z.scratch = memory.For(columns[1], values[1]);
+  LaunchLines(ex, z);
+  ReleaseLineScratch(ex, memory);
 }
 
 template <class Executor, class TIn>

@@ -13,7 +13,11 @@
  * Faults (EmulatedDeviceFaults(), process-wide, or OBSCURA_CUDA_FAULT in the environment for module tests): a
  * failing launch, a failing allocation, or a device with little memory. Each fault throws what the device
  * executor throws, a std::runtime_error "CUDA: ...", so the callers' fallback is tested as a GPU would drive it.
- * EmulatedDeviceCounters() counts launches, allocations and host-to-device copies. */
+ * EmulatedDeviceCounters() counts launches, allocations and host-to-device copies.
+ *
+ * With a device context (obscuraDeviceContext.h), an input the context keeps is uploaded once and shared by every
+ * later executor of that context; its memory counts as the device's until the context frees it. */
+#include "obscuraDeviceContext.h"
 #include "obscuraKernelLaunch.h"
 
 #include <atomic>
@@ -108,8 +112,9 @@ EmulatedDeviceCounters()
 class EmulatedExecutor
 {
 public:
-  explicit EmulatedExecutor(unsigned int threads = 0)
+  explicit EmulatedExecutor(unsigned int threads = 0, DeviceContext * context = nullptr)
     : m_Threads(threads ? threads : std::max(1u, std::thread::hardware_concurrency()))
+    , m_Context(context)
   {}
   ~EmulatedExecutor() { EmulatedDeviceCounters().bytesInUse -= m_Bytes; }
   EmulatedExecutor(const EmulatedExecutor &) = delete;
@@ -130,9 +135,14 @@ public:
   const T *
   Input(const T * host, std::size_t count)
   {
-    T * device = Allocate<T>(count, 0);
-    Upload(device, host, count);
     m_Inputs.push_back({ reinterpret_cast<const unsigned char *>(host), count * sizeof(T) });
+    DeviceContext::Resident * kept = m_Context ? m_Context->Find(host, count * sizeof(T)) : nullptr;
+    if (kept && kept->device)
+      return static_cast<const T *>(kept->device);
+    T * device = kept ? AllocateResident<T>(count) : Allocate<T>(count, 0);
+    Upload(device, host, count);
+    if (kept)
+      m_Context->Uploaded(*kept, device, &FreeResident);
     return device;
   }
   template <class T>
@@ -177,6 +187,20 @@ public:
   Fill(T * target, const T & value, std::size_t count)
   {
     std::fill(target, target + count, value);
+  }
+  /** Frees a buffer of this executor before its end (a pass's scratch): the memory counts as free again. */
+  void
+  Release(const void * buffer)
+  {
+    for (std::size_t i = 0; i < m_Buffers.size(); ++i)
+      if (m_Buffers[i].get() == buffer)
+      {
+        EmulatedDeviceCounters().bytesInUse -= m_Sizes[i];
+        m_Bytes -= m_Sizes[i];
+        m_Buffers.erase(m_Buffers.begin() + static_cast<std::ptrdiff_t>(i));
+        m_Sizes.erase(m_Sizes.begin() + static_cast<std::ptrdiff_t>(i));
+        return;
+      }
   }
   void
   Synchronize()
@@ -235,29 +259,57 @@ private:
     return countdown-- == 0;
   }
 
-  template <class T>
-  T *
-  Allocate(std::size_t count, unsigned char fill)
+  /** Counts an allocation of `bytes` against the device's memory (an injected failure or too little throws). */
+  std::size_t
+  Reserve(std::size_t bytes)
   {
-    const std::size_t  bytes = std::max<std::size_t>(1, count * sizeof(T));
     EmulatedCounters & c = EmulatedDeviceCounters();
     if (Due(EmulatedDeviceFaults().failAllocation) || bytes > FreeBytes())
       throw std::runtime_error("CUDA: cudaMalloc: out of memory (emulated device, " + std::to_string(bytes) +
                                " bytes asked)");
     c.allocations += 1;
-    m_Bytes += bytes;
     const std::size_t inUse = (c.bytesInUse += bytes);
     for (std::size_t peak = c.peakBytes; inUse > peak && !c.peakBytes.compare_exchange_weak(peak, inUse);)
     {}
-    // Aligned as cudaMalloc's buffers are (at least max_align_t).
-    m_Buffers.emplace_back(new std::max_align_t[(bytes + sizeof(std::max_align_t) - 1) / sizeof(std::max_align_t)]);
+    return bytes;
+  }
+  // Aligned as cudaMalloc's buffers are (at least max_align_t).
+  static std::max_align_t *
+  NewBuffer(std::size_t bytes)
+  {
+    return new std::max_align_t[(bytes + sizeof(std::max_align_t) - 1) / sizeof(std::max_align_t)];
+  }
+
+  template <class T>
+  T *
+  Allocate(std::size_t count, unsigned char fill)
+  {
+    const std::size_t bytes = Reserve(std::max<std::size_t>(1, count * sizeof(T)));
+    m_Bytes += bytes;
+    m_Buffers.emplace_back(NewBuffer(bytes));
+    m_Sizes.push_back(bytes);
     unsigned char * b = reinterpret_cast<unsigned char *>(m_Buffers.back().get());
     std::memset(b, fill, bytes);
     return reinterpret_cast<T *>(b);
   }
+  /** A device copy the context owns (freed by FreeResident), counted as the device's memory meanwhile. */
+  template <class T>
+  T *
+  AllocateResident(std::size_t count)
+  {
+    return reinterpret_cast<T *>(NewBuffer(Reserve(std::max<std::size_t>(1, count * sizeof(T)))));
+  }
+  static void
+  FreeResident(void * device, std::size_t bytes)
+  {
+    delete[] static_cast<std::max_align_t *>(device);
+    EmulatedDeviceCounters().bytesInUse -= std::max<std::size_t>(1, bytes);
+  }
 
   unsigned int                                     m_Threads;
+  DeviceContext *                                  m_Context = nullptr;
   std::vector<std::unique_ptr<std::max_align_t[]>> m_Buffers;
+  std::vector<std::size_t>                         m_Sizes; // of m_Buffers
   std::vector<HostRange>                           m_Inputs;
   std::size_t                                      m_Bytes = 0;
   double                                           m_KernelMs = 0.0;

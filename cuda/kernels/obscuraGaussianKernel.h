@@ -211,33 +211,38 @@ void
 ClampedGaussianOn(Executor & ex, const Extent3 & extent, const float * volume, const float * const half[3],
                   const int radius[3], bool subtractInput, float * output)
 {
-  const bool        lastPassXY = radius[2] == 0;
-  const LineThreads columns[2] = { { extent, 1 }, { extent, 2 } };
-  const std::size_t xyValues = GaussianXYKernel::ScratchValues(extent, radius[0], radius[1]);
-  float *           memory = LineScratchMemory<float>(ex, columns, lastPassXY ? 1 : 2, [&](const LineThreads & c) {
-    return c.axis == 1 ? xyValues : std::size_t(c.Length() + 2 * radius[2]);
-  });
-  GaussianXYKernel  xy;
+  const bool               lastPassXY = radius[2] == 0;
+  const LineThreads        columns[2] = { { extent, 1 }, { extent, 2 } };
+  const std::size_t        xyValues = GaussianXYKernel::ScratchValues(extent, radius[0], radius[1]);
+  const LineScratch<float> memory =
+    LineScratchMemory<float>(ex, columns, lastPassXY ? 1 : 2, [&](const LineThreads & c) {
+      return c.axis == 1 ? xyValues : std::size_t(c.Length() + 2 * radius[2]);
+    });
+  GaussianXYKernel xy;
   xy.input = volume;
   xy.weights[0] = half[0];
   xy.weights[1] = half[1];
   xy.radius[0] = radius[0];
   xy.radius[1] = radius[1];
   xy.lines = columns[0];
-  xy.scratch = { memory, columns[0].Threads(), xyValues };
+  xy.scratch = memory.For(columns[0], xyValues);
   xy.subtract = subtractInput && lastPassXY ? volume : nullptr;
   xy.output = output;
-  ex.Launch(columns[0].Shape(), xy);
+  LaunchLines(ex, xy);
   if (lastPassXY)
+  {
+    ReleaseLineScratch(ex, memory);
     return;
+  }
   GaussianZKernel z;
   z.values = output;
   z.weights = half[2];
   z.radius = radius[2];
   z.lines = columns[1];
-  z.scratch = { memory, columns[1].Threads(), static_cast<std::size_t>(extent.z + 2 * radius[2]) };
+  z.scratch = memory.For(columns[1], static_cast<std::size_t>(extent.z + 2 * radius[2]));
   z.subtract = subtractInput ? volume : nullptr;
-  ex.Launch(columns[1].Shape(), z);
+  LaunchLines(ex, z);
+  ReleaseLineScratch(ex, memory);
 }
 
 /** The whole Gaussian on one executor: uploads, the passes, download into \p output (host memory). */

@@ -12,6 +12,7 @@
  * whatever the lanes, blocks and work units, so every executor gives the same bits (nvcc builds with --fmad=false).
  * Borders: the Gaussian clamps (replicates the edge voxel, thesis sec. 7.3.2); windowed reductions truncate the
  * window to the volume (a box statistic is over the voxels of the box that exist). */
+#include "obscuraDeviceMemory.h"
 #include "obscuraKernelLaunch.h"
 
 #include <cstddef>
@@ -312,19 +313,122 @@ struct LineKernel
   }
 };
 
+/** Whether \p Executor tells its free device memory (FreeBytes()), frees a buffer early (Release()), plans
+ * (LeastLineBatches(), NoteLineBatches(), obscuraPlanningExecutor.h). */
+template <class Executor, class = void>
+struct HasFreeBytes : std::false_type
+{};
+template <class Executor>
+struct HasFreeBytes<Executor, std::void_t<decltype(std::declval<const Executor &>().FreeBytes())>> : std::true_type
+{};
+template <class Executor, class = void>
+struct HasRelease : std::false_type
+{};
+template <class Executor>
+struct HasRelease<Executor, std::void_t<decltype(std::declval<Executor &>().Release(nullptr))>> : std::true_type
+{};
+template <class Executor, class = void>
+struct PlansLines : std::false_type
+{};
+template <class Executor>
+struct PlansLines<Executor, std::void_t<decltype(std::declval<Executor &>().NoteLineBatches(1))>> : std::true_type
+{};
+
+/** \brief The thread scratch memory of line passes that run one after the other (none where the executor binds its
+ * workers' own): enough for every thread of the largest, or, where the device's free memory holds less, as many
+ * whole rows of lines (LineThreads' v) as it holds; a pass then runs in batches of rows (LaunchLines), each line
+ * the same computation, so the result is the same bits. */
+template <class T>
+struct LineScratch
+{
+  T *         memory = nullptr;
+  std::size_t capacity = 0; ///< values
+
+  /** The scratch of pass \p lines with \p values per thread: every thread's, or whole rows' within capacity. */
+  ThreadScratch<T>
+  For(const LineThreads & lines, std::size_t values) const
+  {
+    const std::size_t row = values * lines.RowThreads();
+    if (!memory || capacity >= row * static_cast<std::size_t>(lines.V()))
+      return { memory, lines.Threads(), values };
+    return { memory, (capacity / row) * lines.RowThreads(), values };
+  }
+};
+
 /** The thread scratch of passes \p passes (\p count of them, run one after the other) with \p values(pass) values
- * per thread: one memory for the largest. */
+ * per thread: one memory for the largest, within the executor's free memory (at least a row of lines of each
+ * pass, else DeviceMemoryShortfall; a planning executor's `least` plan takes just that). */
 template <class T, class Executor, class Values>
-T *
+LineScratch<T>
 LineScratchMemory(Executor & ex, const LineThreads * passes, int count, const Values & values)
 {
-  std::size_t most = 1;
+  std::size_t most = 1, least = 1;
   for (int i = 0; i < count; ++i)
   {
-    const std::size_t all = values(passes[i]) * passes[i].Threads();
+    const std::size_t all = values(passes[i]) * passes[i].Threads(), row = values(passes[i]) * passes[i].RowThreads();
     most = all > most ? all : most;
+    least = row > least ? row : least;
   }
-  return ThreadScratchMemory<T>(ex, most);
+  if constexpr (BindsWorkerScratch<Executor>::value)
+    return {};
+  else
+  {
+    std::size_t capacity = most;
+    if constexpr (PlansLines<Executor>::value)
+      capacity = ex.LeastLineBatches() ? least : capacity;
+    if constexpr (HasFreeBytes<Executor>::value)
+    {
+      const std::size_t free = ex.FreeBytes() / sizeof(T);
+      capacity = capacity < free ? capacity : free;
+      if (capacity < least)
+        throw DeviceMemoryShortfall("a line pass", least * sizeof(T), least * sizeof(T), ex.FreeBytes());
+    }
+    return { ex.template Scratch<T>(capacity), capacity };
+  }
+}
+
+/** Frees a line scratch once its passes ran (the device's executors free it early; a CPU's has none). */
+template <class T, class Executor>
+void
+ReleaseLineScratch(Executor & ex, const LineScratch<T> & scratch)
+{
+  if constexpr (HasRelease<Executor>::value)
+    if (scratch.memory)
+      ex.Release(scratch.memory);
+}
+
+/** A line kernel on the rows of lines from \p v0 on (a batch of LaunchLines). */
+template <class Kernel>
+struct RowsFrom
+{
+  Kernel kernel;
+  int    v0 = 0;
+  OBSCURA_HD void
+  operator()(const Index3 & t) const
+  {
+    kernel(Index3{ t.x, t.y + v0, t.z });
+  }
+};
+
+/** Launches a line kernel (its `lines` and `scratch`) over all its lines: at once when its scratch holds every
+ * thread's (or the executor binds its workers' own), else in batches of the rows it holds, one after the other. */
+template <class Executor, class Kernel>
+void
+LaunchLines(Executor & ex, const Kernel & kernel)
+{
+  const LineThreads & lines = kernel.lines;
+  if (!kernel.scratch.base || kernel.scratch.threads >= lines.Threads())
+  {
+    ex.Launch(lines.Shape(), kernel);
+    return;
+  }
+  const int rows = static_cast<int>(kernel.scratch.threads / lines.RowThreads());
+  if constexpr (PlansLines<Executor>::value)
+    ex.NoteLineBatches((lines.V() + rows - 1) / rows);
+  for (int v0 = 0; v0 < lines.V(); v0 += rows)
+    ex.Launch(LaunchShape::Cover({ lines.U(), rows < lines.V() - v0 ? rows : lines.V() - v0, 1 },
+                                 { LineThreads::kBlock, 1, 1 }),
+              RowsFrom<Kernel>{ kernel, v0 });
 }
 } // namespace obscura::kernels
 #endif
