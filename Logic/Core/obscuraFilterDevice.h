@@ -101,6 +101,16 @@ DeviceContextFor(const DeviceChoice & device)
   return device.kernels ? std::make_shared<kernels::DeviceContext>() : nullptr;
 }
 
+/** \p device with a device context: its own (a scene's or session's), else a new one for the caller's stages;
+ * none for the CPU. */
+inline DeviceChoice
+WithDeviceContext(DeviceChoice device)
+{
+  if (!device.context)
+    device.context = DeviceContextFor(device);
+  return device;
+}
+
 /** The host-to-device copies of the inputs a context kept, for a report: "1 (16777216 bytes)". */
 inline std::string
 DeviceUploadsInWords(const kernels::DeviceContext & context)

@@ -203,9 +203,7 @@ SetUpCaster(TransferFunctionDesign & d, const TransferFunctionDesignJob & job)
   d.caster.SetRaySpacing(job.raySpacing);
   d.caster.SetSampleDistance(job.sampleDistance);
   // Every iteration casts every viewpoint: the volume and its arrays are uploaded once for them all.
-  DeviceChoice device = job.device;
-  if (!device.context)
-    device.context = DeviceContextFor(device);
+  const DeviceChoice device = WithDeviceContext(job.device);
   d.keptVolume.Keep(device, d.volume.GetPointer());
   d.keptGradient.Keep(device, d.gradient.GetPointer());
   d.keptSlots.Keep(device, d.slots.data(), d.slots.size());

@@ -43,7 +43,11 @@ VisibilityChannelImageFilter<TInputImage, TOutputImage>::GenerateData()
   caster.SetClassification(m_Classification);
   caster.SetRaySpacing(m_RaySpacing);
   caster.SetSampleDistance(m_SampleDistance);
-  caster.SetDevice(m_Device);
+  // Every viewpoint's cast reads the volume: uploaded once for them all.
+  const obscura::DeviceChoice device = obscura::WithDeviceContext(m_Device);
+  obscura::DeviceKeep         keptVolume;
+  keptVolume.Keep(device, input);
+  caster.SetDevice(device);
 
   obscura::VisibilityChannel channel;
   channel.SetCaster(&caster);

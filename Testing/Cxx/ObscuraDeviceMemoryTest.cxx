@@ -16,7 +16,9 @@
 #include "obscuraTestData.h"
 #include "obscuraTestDevice.h"
 #include "obscuraTestVolumes.h"
+#include "obscuraViewpointSphere.h"
 #include "obscuraVisibility.h"
+#include "obscuraVisibilityChannelLogic.h"
 #include "obscuraVolumeIO.h"
 #include <gtest/gtest.h>
 #include <cmath>
@@ -86,8 +88,8 @@ PlanSessionStages(const Extent3 & extent)
           p.radius[0] = p.radius[1] = p.radius[2] = 10;
           VolumetricAmbientOcclusion(plan, extent, Unread<float>(), p, Unread<float>(), t);
         });
-  const int   radius[3] = { 10, 10, 10 };
-  const float half[11] = {};
+  const int     radius[3] = { 10, 10, 10 };
+  const float   half[11] = {};
   const float * halves[3] = { half, half, half };
   add("spatial importance, radius 10", [&](KernelTiming * t) {
     ClampedGaussian(plan, extent, Unread<float>(), halves, radius, true, Unread<float>(), t);
@@ -147,8 +149,8 @@ TEST_F(DeviceMemory, ACT512x512x600PlansWithin8And16GB)
     EXPECT_EQ(EmulatedDeviceCounters().allocations, 0u); // planned, nothing allocated
     for (const StagePlan & s : plans)
     {
-      std::cout << (cap >> 30) << " GiB: " << s.stage << ": peak " << s.plan.peakBytes / double(1 << 30)
-                << " GiB in " << s.plan.batches << " batch(es) of line rows, least " << s.plan.leastBytes / double(1 << 30)
+      std::cout << (cap >> 30) << " GiB: " << s.stage << ": peak " << s.plan.peakBytes / double(1 << 30) << " GiB in "
+                << s.plan.batches << " batch(es) of line rows, least " << s.plan.leastBytes / double(1 << 30)
                 << " GiB\n";
       EXPECT_LE(s.plan.peakBytes, cap) << s.stage;
       EXPECT_LE(s.plan.leastBytes, s.plan.peakBytes) << s.stage;
@@ -216,10 +218,10 @@ RunFilter(const VolumeType * v, bool emulated, std::size_t memory, Configure && 
 
 TEST_F(DeviceMemory, LinePassesInBatchesGiveTheWholeRunsAndTheCPUsBits)
 {
-  const auto          v = TiedVolume(37, 23, 19);
-  const Extent3       extent{ 37, 23, 19 };
-  const itk::Size<3>  radius = { { 3, 2, 4 } };
-  const int           r[3] = { 3, 2, 4 };
+  const auto         v = TiedVolume(37, 23, 19);
+  const Extent3      extent{ 37, 23, 19 };
+  const itk::Size<3> radius = { { 3, 2, 4 } };
+  const int          r[3] = { 3, 2, 4 };
   for (auto method : { AO::Method::CDFReconstruction, AO::Method::GaussianCDF })
     for (bool tangent : { false, true })
     {
@@ -261,7 +263,8 @@ TEST_F(DeviceMemory, LinePassesInBatchesGiveTheWholeRunsAndTheCPUsBits)
   ClampedGaussian(Backend::EmulatedPlan, extent, nullptr, halves, r, false, nullptr, &g);
   BoxMinimumMaximum(Backend::EmulatedPlan, extent, nullptr, r, nullptr, nullptr, &m);
   auto gaussian = [&](Gaussian * f) { f->SetRadius(radius); };
-  EXPECT_TRUE(SameBits(RunFilter<Gaussian>(v, true, CapForBatches(g.plan), gaussian), RunFilter<Gaussian>(v, false, 0, gaussian)));
+  EXPECT_TRUE(SameBits(RunFilter<Gaussian>(v, true, CapForBatches(g.plan), gaussian),
+                       RunFilter<Gaussian>(v, false, 0, gaussian)));
   auto extrema = [&](MinMax * f) { f->SetRadius(radius); };
   for (int output : { 0, 1 })
     EXPECT_TRUE(SameBits(RunFilter<MinMax>(v, true, CapForBatches(m.plan), extrema, output),
@@ -270,8 +273,8 @@ TEST_F(DeviceMemory, LinePassesInBatchesGiveTheWholeRunsAndTheCPUsBits)
 
 TEST_F(DeviceMemory, AStageThatCannotFitThrowsTheShortfallBeforeAllocating)
 {
-  const auto    v = TiedVolume(20, 16, 12);
-  const Extent3 extent{ 20, 16, 12 };
+  const auto                 v = TiedVolume(20, 16, 12);
+  const Extent3              extent{ 20, 16, 12 };
   AmbientOcclusionParameters p;
   p.radius[0] = p.radius[1] = p.radius[2] = 2;
   KernelTiming t;
@@ -323,7 +326,7 @@ FileText(const std::filesystem::path & p)
 TEST_F(DeviceMemory, ASessionUploadsItsVolumeOnceAndGivesTheCPUsBytes)
 {
   namespace fs = std::filesystem;
-  obscura::Session s = obscura::ReadSession(obscura_test::kSourceDir + "/Testing/Data/test-session.json");
+  obscura::Session  s = obscura::ReadSession(obscura_test::kSourceDir + "/Testing/Data/test-session.json");
   const std::string dir = obscura_test::TempDir() + "/device-context-session";
   fs::remove_all(dir);
   s.device = obscura::ComputeDevice::Cpu;
@@ -335,7 +338,8 @@ TEST_F(DeviceMemory, ASessionUploadsItsVolumeOnceAndGivesTheCPUsBytes)
   // The volume, and the design's gradient magnitude (a float per voxel) and slots (a byte per voxel): each once.
   const auto        volume = obscura::ReadVolume(s.volume);
   const std::size_t voxels = volume->GetLargestPossibleRegion().GetNumberOfPixels();
-  EXPECT_EQ(ResultOf(kernels, "deviceUploads"), "3 (" + std::to_string(2 * voxels * sizeof(float) + voxels) + " bytes)");
+  EXPECT_EQ(ResultOf(kernels, "deviceUploads"),
+            "3 (" + std::to_string(2 * voxels * sizeof(float) + voxels) + " bytes)");
   EXPECT_EQ(EmulatedDeviceCounters().bytesInUse, 0u); // released at the session's end
   int compared = 0;
   for (const auto & e : fs::directory_iterator(dir + "/cpu"))
@@ -369,5 +373,23 @@ TEST_F(DeviceMemory, ASceneUploadsItsVolumeOnce)
   const auto volume = obscura::ReadVolume(s.volume);
   EXPECT_EQ(uploads,
             "1 (" + std::to_string(volume->GetLargestPossibleRegion().GetNumberOfPixels() * sizeof(float)) + " bytes)");
+  EXPECT_EQ(EmulatedDeviceCounters().bytesInUse, 0u);
+}
+
+// The visibility channel's casts, one per viewpoint, read one upload of the volume (the channel's own context when
+// no scene or session gives one): its uploads come to the volume once and the per-view tables, not a volume a view.
+TEST_F(DeviceMemory, TheVisibilityChannelUploadsItsVolumeOnceForAllViewpoints)
+{
+  const auto volume = obscura_test::MakeVolume(
+    24, 20, 16, 1.0, [](int x, int y, int z) { return std::hypot(x - 11.5, y - 9.5, z - 7.5) < 7.0 ? 0.8f : 0.05f; });
+  const auto cls = obscura_test::MakeClassification(0.0, 1.0, 64, [](double s) { return float(0.5 * s); });
+  obscura::VisibilityChannelSettings settings;
+  settings.directions = obscura::ViewpointSphere(12).Directions();
+  settings.vomi = true;
+  settings.device = Emulated();
+  obscura::ComputeVisibilityChannel(volume, cls, nullptr, {}, settings);
+  const std::size_t bytes = volume->GetLargestPossibleRegion().GetNumberOfPixels() * sizeof(float);
+  EXPECT_GE(EmulatedDeviceCounters().uploadedBytes, bytes);
+  EXPECT_LT(EmulatedDeviceCounters().uploadedBytes, 2 * bytes);
   EXPECT_EQ(EmulatedDeviceCounters().bytesInUse, 0u);
 }

@@ -147,12 +147,12 @@ private:
     return reinterpret_cast<T *>(m_Next);
   }
 
-  std::size_t                m_Memory;
-  bool                       m_Least;
-  DeviceContext *            m_Context;
-  std::size_t                m_Held = 0, m_Peak = 0;
-  int                        m_Batches = 1;
-  std::uintptr_t             m_Next = 0;
+  std::size_t                 m_Memory;
+  bool                        m_Least;
+  DeviceContext *             m_Context;
+  std::size_t                 m_Held = 0, m_Peak = 0;
+  int                         m_Batches = 1;
+  std::uintptr_t              m_Next = 0;
   std::vector<std::uintptr_t> m_Addresses;
   std::vector<std::size_t>    m_Sizes;
 };
