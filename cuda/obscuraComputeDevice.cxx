@@ -23,13 +23,13 @@ std::string
 SelfCheckFailure(kernels::Backend backend)
 {
   static std::mutex                              mutex;
-  static std::map<kernels::Backend, std::string> verdicts;
-  const std::lock_guard<std::mutex>              lock(mutex);
-  const auto                                     found = verdicts.find(backend);
+  static std::map<kernels::Backend::Kind, std::string> verdicts; // per launch kind: the device, or emulated
+  const std::lock_guard<std::mutex>                    lock(mutex);
+  const auto                                           found = verdicts.find(backend.kind);
   if (found != verdicts.end())
     return found->second;
   const kernels::SelfCheckResult r = kernels::KernelSelfCheck(backend);
-  return verdicts[backend] = r.pass ? "" : "the kernel self-check failed (" + r.failure + ")";
+  return verdicts[backend.kind] = r.pass ? "" : "the kernel self-check failed (" + r.failure + ")";
 }
 
 /** `choice` with the kernels, once they passed the self-check; else the CPU under `auto` (with the notice), or

@@ -10,6 +10,11 @@
 #include <string>
 #include <vector>
 
+namespace obscura::kernels
+{
+class DeviceContext; // obscuraDeviceContext.h
+}
+
 namespace obscura
 {
 /** Whether a usable CUDA device is present at run time: a device answers, this build holds code its compute
@@ -91,13 +96,16 @@ struct DeviceChoice
   {
     return requested == ComputeDevice::Auto;
   }
+  /// The scene's or session's device context (inputs kept on the device across its stages); none: each stage
+  /// uploads its own.
+  std::shared_ptr<kernels::DeviceContext> context;
 
   // For ITK's itkSetMacro (a filter is modified only by a different choice) and its debug print.
   bool
   operator==(const DeviceChoice & o) const
   {
     return kernels == o.kernels && emulated == o.emulated && label == o.label && notice == o.notice &&
-           requested == o.requested && fallbacks == o.fallbacks;
+           requested == o.requested && fallbacks == o.fallbacks && context == o.context;
   }
   bool
   operator!=(const DeviceChoice & o) const
