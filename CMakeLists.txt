@@ -40,6 +40,17 @@ if(OBSCURA_SANITIZE)
   add_link_options(${_sanitize})
 endif()
 
+# The fuzz build (./obscura fuzz, folder build-fuzz/): clang's libFuzzer coverage and ASan+UBSan in every object, and
+# only the fuzz targets and the libraries they read through (Testing/Fuzz, target obscura_fuzzers).
+option(OBSCURA_FUZZ "Build the libFuzzer targets of the readers (clang only; nothing else is built)" OFF)
+if(OBSCURA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "OBSCURA_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-fsanitize=fuzzer-no-link,address,undefined;-fno-sanitize-recover=all;-fno-omit-frame-pointer>")
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # ccache for every build folder when it is installed (./obscura's set-up installs it). Its cache lives outside the
 # clone; paths under the source folder are hashed relative to it and the working folder not at all, so a fresh clone
 # elsewhere reuses the objects another clone compiled (its debug information then names the first clone's folders).
@@ -61,6 +72,18 @@ include(${CMAKE_SOURCE_DIR}/cmake/ObscuraInstall.cmake)
 
 find_package(ITK 5.2 REQUIRED COMPONENTS ${OBSCURA_ITK_COMPONENTS})
 include(${ITK_USE_FILE})
+if(OBSCURA_FUZZ)
+  # Debian's ITK was configured with GCC and its itk_compiler_detection.h knows no other compiler ("Unsupported
+  # compiler"): its macros as GCC defines them are included first, under the header's own guard.
+  find_program(OBSCURA_GXX NAMES g++ REQUIRED)
+  find_file(OBSCURA_ITK_DETECTION itk_compiler_detection.h PATHS ${ITK_INCLUDE_DIRS} NO_DEFAULT_PATH REQUIRED)
+  execute_process(COMMAND ${OBSCURA_GXX} -std=c++17 -dM -E -x c++ ${OBSCURA_ITK_DETECTION}
+    OUTPUT_VARIABLE _itk_macros COMMAND_ERROR_IS_FATAL ANY)
+  string(REGEX MATCHALL "#define ITK_[^\n]*" _itk_macros "${_itk_macros}")
+  list(JOIN _itk_macros "\n" _itk_macros)
+  file(WRITE ${CMAKE_BINARY_DIR}/obscuraItkCompilerDetection.h "${_itk_macros}\n")
+  add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:SHELL:-include ${CMAKE_BINARY_DIR}/obscuraItkCompilerDetection.h>")
+endif()
 # Debian's VTK exports rendering targets that name X11, OpenGL and GLEW targets: find those first.
 find_package(X11 REQUIRED)
 find_package(OpenGL REQUIRED)
@@ -105,6 +128,10 @@ message(STATUS "Obscura CUDA kernels: ${OBSCURA_HAVE_CUDA}")
 set(OBSCURA_RESOURCES_DIR ${CMAKE_SOURCE_DIR}/Resources)
 add_subdirectory(cuda)
 add_subdirectory(Logic)
+if(OBSCURA_FUZZ)
+  add_subdirectory(Testing/Fuzz)
+  return()
+endif()
 add_subdirectory(Widgets)
 include(${CMAKE_SOURCE_DIR}/cmake/ObscuraPackage.cmake)
 

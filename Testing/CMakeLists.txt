@@ -217,3 +217,6 @@ foreach(_src ${_check_sources})
       LABELS cuda TIMEOUT 600 RESOURCE_LOCK cuda_device)
   endforeach()
 endforeach()
+
+# The readers' fuzz targets, replayed on their seeds and regression files (Testing/Fuzz).
+add_subdirectory(Fuzz)

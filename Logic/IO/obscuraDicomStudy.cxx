@@ -7,6 +7,7 @@
 #include "obscuraVolumeIO.h"
 
 #include "gdcmDirectory.h"
+#include "gdcmImageHelper.h"
 #include "gdcmMediaStorage.h"
 #include "gdcmReader.h"
 #include "gdcmScanner.h"
@@ -146,11 +147,12 @@ StudyFolder(const std::string & path)
 
 /** Debian's GDCM is built with assertions on: some corrupt or truncated files make its parser abort() the whole
  * process instead of reporting an error. So every file of a study is first parsed completely (tags and pixel
- * data) in a forked child; the child reports, file by file, that it is about to read it and whether the read
- * succeeded. A file the child died on, or could not read, is named in a one-line error before the real reader,
- * in this process, ever touches it. One fork per study; the files are then in the page cache for the real read.
- * GDCM reads truncated pixel data with only a warning ("Incomplete Pixel Data") and pads it: the child catches
- * that warning, so a truncated slice is refused too. The warnings then stay off in this process. */
+ * data, and the image geometry as ITK's GDCM reader takes it) in a forked child; the child reports, file by file, that
+ * it is about to read it and whether the read succeeded. A file the child died on, or could not read, is named in a
+ * one-line error before the real reader, in this process, ever touches it. One fork per study; the files are then in
+ * the page cache for the real read. GDCM reads truncated pixel data with only a warning ("Incomplete Pixel Data") and
+ * pads it: the child catches that warning, so a truncated slice is refused too. The warnings then stay off in this
+ * process. */
 } // namespace
 
 void
@@ -185,6 +187,17 @@ CheckDicomFilesParse(const std::vector<std::string> & files)
       gdcm::Reader reader;
       reader.SetFileName(files[i].c_str());
       const bool read = reader.Read();
+      if (read && reader.GetFile().GetDataSet().FindDataElement(gdcm::Tag(0x7fe0, 0x0010)))
+      {
+        // The geometry as ITK's GDCM image IO reads it: these helpers assert on some missing elements (an RT Dose
+        // without Number of Frames), which a parse alone does not touch.
+        const gdcm::File & file = reader.GetFile();
+        gdcm::ImageHelper::GetDimensionsValue(file);
+        gdcm::ImageHelper::GetSpacingValue(file);
+        gdcm::ImageHelper::GetOriginValue(file);
+        gdcm::ImageHelper::GetDirectionCosinesValue(file);
+        gdcm::ImageHelper::GetRescaleInterceptSlopeValue(file);
+      }
       record[4] = !read ? 0 : (warnings.str().find("Incomplete Pixel Data") != std::string::npos ? 2 : 1);
       if (::write(fds[1], record + 4, 1) != 1)
         ::_exit(2);

@@ -66,9 +66,9 @@ ReadDicomSeries(const std::string & path, const std::string & uid = "", VolumeRe
 VolumeType::Pointer
 ReadDicomFile(const std::string & path);
 
-/** \brief Parses every file completely (tags and pixel data) in a forked child process and throws a one-line
- * obscura::Error naming the first file that is corrupt, truncated (incomplete pixel data) or makes GDCM abort.
- * Debian's GDCM asserts on some corrupt files, which would otherwise kill the calling process. */
+/** \brief Parses every file completely (tags, pixel data and an image's geometry) in a forked child process and throws
+ * a one-line obscura::Error naming the first file that is corrupt, truncated (incomplete pixel data) or makes GDCM
+ * abort. Debian's GDCM asserts on some corrupt files, which would otherwise kill the calling process. */
 void
 CheckDicomFilesParse(const std::vector<std::string> & files);
 

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <limits>
 #include <optional>
+#include <sstream>
 
 namespace obscura
 {
@@ -69,7 +70,100 @@ GzipTrailerSize(const std::string & path)
   return std::uint32_t(trailer[0]) | std::uint32_t(trailer[1]) << 8 | std::uint32_t(trailer[2]) << 16 |
          std::uint32_t(trailer[3]) << 24;
 }
+/** The largest magnitude a header number may have: far beyond any scanner's millimetres or seconds, and small
+ * enough that VNL's float SVD of a transform built from such numbers neither overflows nor loops. */
+constexpr double kLargestHeaderNumber = 1e20;
+
+/** A float of a NIfTI-1 header, in either byte order. */
+float
+HeaderFloat(const char * header, std::size_t offset, bool swapped)
+{
+  std::uint32_t bits;
+  std::memcpy(&bits, header + offset, 4);
+  if (swapped)
+    bits = __builtin_bswap32(bits);
+  float value;
+  std::memcpy(&value, &bits, 4);
+  return value;
+}
+
+std::int16_t
+HeaderShort(const char * header, std::size_t offset, bool swapped)
+{
+  std::uint16_t bits;
+  std::memcpy(&bits, header + offset, 2);
+  if (swapped)
+    bits = __builtin_bswap16(bits);
+  return static_cast<std::int16_t>(bits);
+}
+
+void
+CheckHeaderNumber(const std::string & path, const std::string & name, double value)
+{
+  if (!(std::abs(value) <= kLargestHeaderNumber))
+  {
+    std::ostringstream message;
+    message << "has an unusable " << name << " (" << value << ") in its NIfTI header: it must be finite and within "
+            << "+-" << kLargestHeaderNumber;
+    throw Error(path, message.str());
+  }
+}
 } // namespace
+
+void
+CheckNiftiHeader(const std::string & path)
+{
+  gzFile file = gzopen(path.c_str(), "rb");
+  if (!file)
+    throw Error(path, "cannot open");
+  char      header[348];
+  const int headerBytes = gzread(file, header, sizeof(header));
+  gzclose(file);
+  if (headerBytes != static_cast<int>(sizeof(header)))
+    return;
+  std::int32_t sizeofHeader;
+  std::memcpy(&sizeofHeader, header, 4);
+  const bool swapped = sizeofHeader == 0x5c010000;
+  if (sizeofHeader != 348 && !swapped) // NIfTI-2 or not NIfTI: ITK's
+    return;
+  const int axes = HeaderShort(header, 40, swapped);
+  if (axes < 1 || axes > 7)
+    throw Error(path,
+                "has an invalid dim[0] (" + std::to_string(axes) +
+                  ") in its NIfTI header: the number of axes "
+                  "must be 1..7");
+  for (int d = 1; d <= axes; ++d)
+  {
+    const int length = HeaderShort(header, 40 + 2 * d, swapped);
+    if (length < 1)
+      throw Error(path,
+                  "has an invalid dim[" + std::to_string(d) + "] (" + std::to_string(length) +
+                    ") in its NIfTI header: an axis has at least one voxel");
+    if (d <= 3) // the spacings; a time step or further pixdim is not read into a volume
+      CheckHeaderNumber(path, "pixdim[" + std::to_string(d) + "]", HeaderFloat(header, 76 + 4 * d, swapped));
+  }
+  const float voxOffset = HeaderFloat(header, 108, swapped);
+  CheckHeaderNumber(path, "vox_offset", voxOffset);
+  if (voxOffset < 0.0f)
+  {
+    std::ostringstream message;
+    message << "has a negative vox_offset (" << voxOffset << ") in its NIfTI header: the voxels start after it";
+    throw Error(path, message.str());
+  }
+  if (HeaderShort(header, 252, swapped) > 0) // qform_code: quatern_b, c, d and qoffset_x, y, z are used (of qfac,
+  {                                          // pixdim[0], only the sign)
+    static const char * const names[] = {
+      "quatern_b", "quatern_c", "quatern_d", "qoffset_x", "qoffset_y", "qoffset_z"
+    };
+    for (int i = 0; i < 6; ++i)
+      CheckHeaderNumber(path, names[i], HeaderFloat(header, 256 + 4 * i, swapped));
+  }
+  if (HeaderShort(header, 254, swapped) > 0) // sform_code: srow_x, srow_y, srow_z are used
+    for (int i = 0; i < 12; ++i)
+      CheckHeaderNumber(path,
+                        std::string("srow_") + "xyz"[i / 4] + "[" + std::to_string(i % 4) + "]",
+                        HeaderFloat(header, 280 + 4 * i, swapped));
+}
 
 // One pass: ITK's own path makes a second pass over the float volume for the rescale.
 VolumeType::Pointer

@@ -148,6 +148,9 @@ ReadImageHeader(const std::string & path)
     throw Error(path, "is a directory, not an image file");
   if (::access(path.c_str(), R_OK) != 0)
     throw Error(path, std::string("cannot be read: ") + std::strerror(errno));
+  // GDCM may abort on a corrupt DICOM file inside ITK's reader (already in CreateImageIO): parsed in a child first.
+  if (IsDicomFile(path))
+    CheckDicomFilesParse({ path });
 
   itk::ImageIOBase::Pointer io =
     itk::ImageIOFactory::CreateImageIO(path.c_str(), itk::ImageIOFactory::IOFileModeEnum::ReadMode);
@@ -161,6 +164,9 @@ ReadImageHeader(const std::string & path)
                 ".mha/.mhd, DICOM)");
   }
   io->SetFileName(path);
+  const bool nifti = std::string(io->GetNameOfClass()) == "NiftiImageIO";
+  if (nifti)
+    CheckNiftiHeader(path);
   try
   {
     io->ReadImageInformation();
@@ -169,7 +175,7 @@ ReadImageHeader(const std::string & path)
   {
     throw Error(path, "cannot read header: " + ItkErrorLine(e));
   }
-  if (std::string(io->GetNameOfClass()) == "NiftiImageIO")
+  if (nifti)
     CheckNiftiFile(path, io);
   return io;
 }
@@ -185,8 +191,6 @@ ReadVolume(const std::string & path, const std::string & seriesUID, VolumeReadNo
   if (!seriesUID.empty())
     throw Error(path, "a series UID (" + seriesUID + ") was given but this is not a DICOM study directory");
 
-  if (::stat(path.c_str(), &st) == 0 && IsDicomFile(path))
-    CheckDicomFilesParse({ path });
   itk::ImageIOBase::Pointer io = ReadImageHeader(path);
   CheckVolumeHeader(io, path);
   VolumeType::Pointer volume = ReadNifti1Voxels(io, path);

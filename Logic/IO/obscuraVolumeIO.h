@@ -56,7 +56,8 @@ ReadLabelMap(const std::string & path);
 /** \brief Opens an image file and reads its header: the first step of every reader here.
  *
  * Gives one-line errors for a missing, unreadable or directory path, an unknown format ("unknown image format"),
- * a corrupt header ("is not a valid NRRD file"), and ITK's own header errors. The returned ImageIO has read the
+ * a corrupt header ("is not a valid NRRD file"), a DICOM file GDCM cannot parse or aborts on (CheckDicomFilesParse),
+ * and ITK's own header errors. The returned ImageIO has read the
  * header (dimensions, sizes, spacing, component type, metadata) but no voxels. */
 itk::ImageIOBase::Pointer
 ReadImageHeader(const std::string & path);

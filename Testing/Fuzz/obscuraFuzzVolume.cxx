@@ -1,0 +1,59 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/** \file
+ * \brief Fuzz target of the volume reader (ReadVolume: header checks, NIfTI's own voxel path, ITK's readers, the
+ * DICOM file checks), one build per format: OBSCURA_FUZZ_FILE_NAME gives the input's name, whose extension picks the
+ * reader. A read that succeeds has a 3D grid of finite voxels with positive spacing, which the target walks. */
+#include "obscuraFuzzContract.h"
+#include "obscuraVolumeIO.h"
+#include "itkObject.h"
+
+#include <cmath>
+
+namespace
+{
+/** The voxels a header may declare before the target skips their read (16 Mi: 64 MiB as float): a header is free to
+ * declare any size, and the memory limit states what a read may take for what it declares. */
+constexpr double kMaximumDeclaredVoxels = 16.0 * 1024 * 1024;
+/** ITK's warnings on stderr (a reader's complaints about a header it still reads) are no finding, and slow a run. */
+[[maybe_unused]] const bool kQuietItk = (itk::Object::GlobalWarningDisplayOff(), true);
+
+bool
+DeclaresTooManyVoxels(const std::string & path)
+{
+  const auto io = obscura::ReadImageHeader(path);
+  double     voxels = io->GetNumberOfComponents();
+  for (unsigned int d = 0; d < io->GetNumberOfDimensions(); ++d)
+    voxels *= static_cast<double>(io->GetDimensions(d));
+  return voxels > kMaximumDeclaredVoxels;
+}
+
+void
+ReadAndWalk(const std::string & path)
+{
+  if (DeclaresTooManyVoxels(path))
+    return;
+  const auto    volume = obscura::ReadVolume(path);
+  const auto    region = volume->GetBufferedRegion();
+  const auto    count = region.GetNumberOfPixels();
+  const float * voxels = volume->GetBufferPointer();
+  if (count == 0 || region.GetSize(2) < 2)
+    obscura::fuzz::Violation("ReadVolume returned an empty or one-slice volume");
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    if (!(volume->GetSpacing()[d] > 0.0) || !std::isfinite(volume->GetOrigin()[d]))
+      obscura::fuzz::Violation("ReadVolume returned a bad spacing or origin");
+    for (unsigned int e = 0; e < 3; ++e)
+      if (!std::isfinite(volume->GetDirection()[d][e]))
+        obscura::fuzz::Violation("ReadVolume returned a non-finite direction");
+  }
+  for (const auto step : { std::size_t{ 0 }, count / 2, count - 1 })
+    if (!std::isfinite(voxels[step]))
+      obscura::fuzz::Violation("ReadVolume returned a non-finite voxel");
+}
+} // namespace
+
+extern "C" int
+LLVMFuzzerTestOneInput(const std::uint8_t * data, std::size_t size)
+{
+  return obscura::fuzz::RunUnderContract(data, size, OBSCURA_FUZZ_FILE_NAME, ReadAndWalk);
+}
