@@ -121,11 +121,16 @@ CheckNiftiHeader(const std::string & path)
   gzclose(file);
   if (headerBytes != static_cast<int>(sizeof(header)))
     return;
+  // niftilib reads any header with NIfTI-1's magic, whatever its sizeof_hdr, in the byte order that makes dim[0]
+  // 1..7; a header of size 348 without the magic is ANALYZE 7.5, whose bytes at the transforms mean other things.
   std::int32_t sizeofHeader;
   std::memcpy(&sizeofHeader, header, 4);
-  const bool swapped = sizeofHeader == 0x5c010000;
-  if (sizeofHeader != 348 && !swapped) // NIfTI-2 or not NIfTI: ITK's
+  const bool nifti1 = std::memcmp(header + 344, "n+1", 4) == 0 || std::memcmp(header + 344, "ni1", 4) == 0;
+  if (!nifti1 && sizeofHeader != 348 && sizeofHeader != 0x5c010000) // NIfTI-2 or not NIfTI: ITK's
     return;
+  const std::int16_t native = HeaderShort(header, 40, false);
+  const bool         swapped =
+    (native < 1 || native > 7) && HeaderShort(header, 40, true) >= 1 && HeaderShort(header, 40, true) <= 7;
   const int axes = HeaderShort(header, 40, swapped);
   if (axes < 1 || axes > 7)
     throw Error(path,
@@ -150,7 +155,8 @@ CheckNiftiHeader(const std::string & path)
     message << "has a negative vox_offset (" << voxOffset << ") in its NIfTI header: the voxels start after it";
     throw Error(path, message.str());
   }
-  if (HeaderShort(header, 252, swapped) > 0) // qform_code: quatern_b, c, d and qoffset_x, y, z are used (of qfac,
+  if (nifti1 &&
+      HeaderShort(header, 252, swapped) > 0) // qform_code: quatern_b, c, d and qoffset_x, y, z are used (of qfac,
   {                                          // pixdim[0], only the sign)
     static const char * const names[] = {
       "quatern_b", "quatern_c", "quatern_d", "qoffset_x", "qoffset_y", "qoffset_z"
@@ -158,7 +164,7 @@ CheckNiftiHeader(const std::string & path)
     for (int i = 0; i < 6; ++i)
       CheckHeaderNumber(path, names[i], HeaderFloat(header, 256 + 4 * i, swapped));
   }
-  if (HeaderShort(header, 254, swapped) > 0) // sform_code: srow_x, srow_y, srow_z are used
+  if (nifti1 && HeaderShort(header, 254, swapped) > 0) // sform_code: srow_x, srow_y, srow_z are used
     for (int i = 0; i < 12; ++i)
       CheckHeaderNumber(path,
                         std::string("srow_") + "xyz"[i / 4] + "[" + std::to_string(i % 4) + "]",

@@ -194,12 +194,17 @@ TransferFunction::ReadVolumePropertyJson(const std::string & path)
   {
     root = Json::parse(in);
   }
-  catch (const Json::parse_error & e)
+  catch (const Json::exception & e)
   {
-    // what() is "[json.exception.parse_error.101] parse error at line L, column C: ..."; keep from "parse error".
+    // what() is "[json.exception.parse_error.101] parse error at line L, column C: ..." (or out_of_range.406,
+    // "number overflow parsing '1e400'"); keep from "parse error", or what follows the bracket.
     const std::string what = e.what();
     const auto        at = what.find("parse error");
-    throw Error(path, "is not valid JSON: " + (at == std::string::npos ? what : what.substr(at)));
+    const auto        bracket = what.find("] ");
+    throw Error(path,
+                "is not valid JSON: " + (at != std::string::npos        ? what.substr(at)
+                                         : bracket != std::string::npos ? what.substr(bracket + 2)
+                                                                        : what));
   }
 
   const JsonReader r(path);

@@ -50,11 +50,19 @@ CheckNothingWritten(const std::filesystem::path & input)
       Violation("the reader wrote " + entry.path().string());
 }
 
-/** An error of the project's form: one line that starts with the input's path. */
+/** An error of the project's form: one line that starts with the input's path, "<path>: <problem>" or, for a text
+ * file, "<path>:<line>: <problem>". */
 inline void
 CheckErrorLine(const std::string & message, const std::string & path)
 {
-  if (message.compare(0, path.size() + 2, path + ": ") != 0 || message.size() <= path.size() + 2)
+  const bool  named = message.compare(0, path.size(), path) == 0;
+  std::size_t at = path.size(); // where ": <problem>" starts, after a line number if there is one
+  std::size_t digits = at + 1;
+  while (named && digits < message.size() && message[at] == ':' && message[digits] >= '0' && message[digits] <= '9')
+    ++digits;
+  if (digits > at + 1)
+    at = digits;
+  if (!named || message.compare(at, 2, ": ") != 0 || message.size() <= at + 2)
     Violation("error does not name the file: \"" + message + "\"");
   if (message.find_first_of("\r\n") != std::string::npos)
     Violation("error is not one line: \"" + message + "\"");
