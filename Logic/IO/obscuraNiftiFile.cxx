@@ -97,6 +97,18 @@ HeaderShort(const char * header, std::size_t offset, bool swapped)
   return static_cast<std::int16_t>(bits);
 }
 
+/** niftilib's byte-order rule (need_nhdr_swap): the order in which dim[0] is 1..7, else the one of sizeof_hdr 348. */
+bool
+NiftiHeaderIsSwapped(const char * header)
+{
+  const std::int16_t native = HeaderShort(header, 40, false), swapped = HeaderShort(header, 40, true);
+  if (native != 0)
+    return (native < 1 || native > 7) && swapped >= 1 && swapped <= 7;
+  std::int32_t sizeofHeader;
+  std::memcpy(&sizeofHeader, header, 4);
+  return sizeofHeader == 0x5c010000;
+}
+
 void
 CheckHeaderNumber(const std::string & path, const std::string & name, double value)
 {
@@ -128,10 +140,8 @@ CheckNiftiHeader(const std::string & path)
   const bool nifti1 = std::memcmp(header + 344, "n+1", 4) == 0 || std::memcmp(header + 344, "ni1", 4) == 0;
   if (!nifti1 && sizeofHeader != 348 && sizeofHeader != 0x5c010000) // NIfTI-2 or not NIfTI: ITK's
     return;
-  const std::int16_t native = HeaderShort(header, 40, false);
-  const bool         swapped =
-    (native < 1 || native > 7) && HeaderShort(header, 40, true) >= 1 && HeaderShort(header, 40, true) <= 7;
-  const int axes = HeaderShort(header, 40, swapped);
+  const bool swapped = NiftiHeaderIsSwapped(header);
+  const int  axes = HeaderShort(header, 40, swapped);
   if (axes < 1 || axes > 7)
     throw Error(path,
                 "has an invalid dim[0] (" + std::to_string(axes) +
@@ -271,7 +281,7 @@ CheckNiftiFile(const std::string & path, const itk::ImageIOBase * io)
     std::memcpy(&sizeofHeader, header, 4);
     std::memcpy(&voxOffset, header + 108, 4);
   }
-  if (sizeofHeader != 348) // byte-swapped or NIfTI-2: leave the size check to ITK
+  if (sizeofHeader != 348 || NiftiHeaderIsSwapped(header)) // byte-swapped or NIfTI-2: leave the size check to ITK
   {
     gzclose(file);
     return;

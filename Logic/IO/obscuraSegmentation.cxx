@@ -80,7 +80,12 @@ ReadTextTable(const std::string & path)
     const std::string where = path + ":" + std::to_string(lineNumber);
     unsigned short    label = 0;
     if (!ParseLabel(valueText, label) || !(fields >> name))
-      throw Error(where, "expected '<label value 0..65535> <name>', got '" + line + "'");
+    {
+      std::string shown; // a carriage return (a stray one: CRLF lines read fine) shown, not printed
+      for (const char c : line)
+        shown += c == '\r' ? std::string("\\r") : std::string(1, c);
+      throw Error(where, "expected '<label value 0..65535> <name>', got '" + shown + "'");
+    }
     if (label != 0)
       AddSegment(table, { name, label, std::nullopt }, where);
   }
