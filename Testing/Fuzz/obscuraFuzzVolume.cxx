@@ -4,33 +4,17 @@
  * DICOM file checks), one build per format: OBSCURA_FUZZ_FILE_NAME gives the input's name, whose extension picks the
  * reader. A read that succeeds has a 3D grid of finite voxels with positive spacing, which the target walks. */
 #include "obscuraFuzzContract.h"
+#include "obscuraFuzzImageHeader.h"
 #include "obscuraVolumeIO.h"
-#include "itkObject.h"
 
 #include <cmath>
 
 namespace
 {
-/** The voxels a header may declare before the target skips their read (16 Mi: 64 MiB as float): a header is free to
- * declare any size, and the memory limit states what a read may take for what it declares. */
-constexpr double kMaximumDeclaredVoxels = 16.0 * 1024 * 1024;
-/** ITK's warnings on stderr (a reader's complaints about a header it still reads) are no finding, and slow a run. */
-[[maybe_unused]] const bool kQuietItk = (itk::Object::GlobalWarningDisplayOff(), true);
-
-bool
-DeclaresTooManyVoxels(const std::string & path)
-{
-  const auto io = obscura::ReadImageHeader(path);
-  double     voxels = io->GetNumberOfComponents();
-  for (unsigned int d = 0; d < io->GetNumberOfDimensions(); ++d)
-    voxels *= static_cast<double>(io->GetDimensions(d));
-  return voxels > kMaximumDeclaredVoxels;
-}
-
 void
 ReadAndWalk(const std::string & path)
 {
-  if (DeclaresTooManyVoxels(path))
+  if (obscura::fuzz::DeclaresTooManyVoxels(path))
     return;
   const auto    volume = obscura::ReadVolume(path);
   const auto    region = volume->GetBufferedRegion();
