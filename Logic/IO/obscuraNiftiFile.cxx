@@ -137,7 +137,10 @@ CheckNiftiHeader(const std::string & path)
   // 1..7; a header of size 348 without the magic is ANALYZE 7.5, whose bytes at the transforms mean other things.
   std::int32_t sizeofHeader;
   std::memcpy(&sizeofHeader, header, 4);
-  const bool nifti1 = std::memcmp(header + 344, "n+1", 4) == 0 || std::memcmp(header + 344, "ni1", 4) == 0;
+  // niftilib's NIFTI_VERSION: "n+N" or "niN" and a NUL, N in 1..9, is NIfTI whatever N says (a 348-byte header
+  // with "n+2" is read as NIfTI-1, transforms included).
+  const bool nifti1 = header[344] == 'n' && (header[345] == '+' || header[345] == 'i') && header[346] >= '1' &&
+                      header[346] <= '9' && header[347] == '\0';
   if (!nifti1 && sizeofHeader != 348 && sizeofHeader != 0x5c010000) // NIfTI-2 or not NIfTI: ITK's
     return;
   const bool swapped = NiftiHeaderIsSwapped(header);
