@@ -22,7 +22,7 @@ EmulationRequested()
 std::string
 SelfCheckFailure(kernels::Backend backend)
 {
-  static std::mutex                              mutex;
+  static std::mutex                                    mutex;
   static std::map<kernels::Backend::Kind, std::string> verdicts; // per launch kind: the device, or emulated
   const std::lock_guard<std::mutex>                    lock(mutex);
   const auto                                           found = verdicts.find(backend.kind);
