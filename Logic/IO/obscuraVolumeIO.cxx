@@ -63,6 +63,8 @@ void
 CheckVolumeHeader(const itk::ImageIOBase * io, const std::string & path)
 {
   const unsigned int dims = io->GetNumberOfDimensions();
+  if (dims == 0) // a MetaImage "NDims = 0": GetDimensions(0) would read past its empty size list
+    throw Error(path, "has no axes (0 dimensions in its header); a 3D volume is needed");
   for (unsigned int d = 0; d < dims; ++d)
     if (io->GetDimensions(d) == 0)
       throw Error(path, "is empty (size " + SizeString(io) + ")");
