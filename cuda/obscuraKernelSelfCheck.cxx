@@ -7,12 +7,14 @@
 #include "obscuraGradient.h"
 #include "obscuraKernelCompare.h"
 #include "obscuraObscurance.h"
+#include "obscuraRender.h"
 #include "obscuraSeparable.h"
 #include "obscuraVisibility.h"
 
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <memory>
 #include <sstream>
 #include <vector>
 
@@ -342,6 +344,130 @@ AddEntropyRateFamily(const Phantom & ph, std::vector<Family> & f)
       } });
 }
 
+/** The shaded render (a 24 x 20 image, one transfer table of 16 entries, gradient opacity, Blinn-Phong with the
+ * obscurance ambient mode, the depth cue, every sample: no empty-space map; colours and each pixel's transparency),
+ * composited twice: without and with opacity modulation (its expm1 and log1p are CUDA's on the device). */
+void
+AddRenderFamily(const Phantom & ph, std::vector<Family> & f)
+{
+  constexpr int     kEntries = 16, kWidth = 24, kHeight = 20;
+  const std::size_t n = ph.extent.Count();
+  struct Arrays // what the family's volume points to, kept alive by its functions
+  {
+    std::vector<float>  gradient, ambient, opacity, opacityTable, rgb, gradientOpacity{ 0.2f, 0.6f, 1.0f, 1.0f };
+    std::vector<double> alpha, specular;
+    RenderTable         table;
+  };
+  const auto arrays = std::make_shared<Arrays>();
+  Arrays &   h = *arrays;
+  h.gradient.resize(3 * n);
+  h.ambient.resize(n);
+  h.opacity.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    for (int c = 0; c < 3; ++c)
+      h.gradient[3 * i + c] = 0.001f * ph.values[(i + 1 + c) % n] - 0.001f * ph.values[i];
+    h.ambient[i] = static_cast<float>((i * 37) % 101) / 100.0f;
+    h.opacity[i] = static_cast<float>((i * 13) % 17) / 8.0f;
+  }
+  h.alpha.resize(kEntries);
+  h.opacityTable.resize(kEntries);
+  h.rgb.resize(3 * kEntries);
+  for (int e = 0; e < kEntries; ++e)
+  {
+    h.alpha[e] = e < 2 ? 0.0 : 0.02 * (e % 6);
+    h.opacityTable[e] = static_cast<float>(h.alpha[e] * 2.0);
+    for (int c = 0; c < 3; ++c)
+      h.rgb[3 * e + c] = static_cast<float>(((e + 5 * c) % kEntries) / double(kEntries));
+  }
+  h.specular.resize(kSpecularEntries + 2);
+  for (int i = 0; i <= kSpecularEntries + 1; ++i)
+    h.specular[i] = 0.3 * std::pow(std::min(1.0, double(i) / kSpecularEntries), 8.0);
+  h.table.scale = (kEntries - 1) / 64.0; // the ramp over the entries, the plateau in the last
+  h.table.last = kEntries - 1;
+  h.table.scalarMax = 64.0;
+  h.table.gradientCount = 4;
+  h.table.gradientMax = 1.0;
+  RenderVolume volume;
+  const int    size[3] = { ph.extent.x, ph.extent.y, ph.extent.z };
+  double       centre[3], radius = 0.0;
+  for (int a = 0; a < 3; ++a)
+  {
+    volume.grid.size[a] = size[a];
+    volume.grid.physicalToIndex[4 * a] = 1.0 / ph.spacing[a];
+    volume.grid.blocks[a] = (size[a] + 3) / 4;
+    centre[a] = 0.5 * (size[a] - 1) * ph.spacing[a];
+    radius += centre[a] * centre[a];
+  }
+  radius = std::sqrt(radius);
+  volume.values = ph.values.data();
+  volume.gradient = h.gradient.data();
+  volume.ambient = h.ambient.data();
+  volume.tables = &h.table;
+  volume.tableCount = 1;
+  volume.alpha = h.alpha.data();
+  volume.opacityTable = h.opacityTable.data();
+  volume.rgb = h.rgb.data();
+  volume.gradientOpacity = h.gradientOpacity.data();
+  volume.entries = kEntries;
+  volume.gradientEntries = 4;
+  volume.specular = h.specular.data();
+  RenderParameters p;
+  p.width = kWidth;
+  p.height = kHeight;
+  p.step = 0.5;
+  p.shade = p.gradientOpacity = p.measures = true;
+  p.ambientMode = AmbientMode::Obscurance;
+  p.effects.depthCue = 0.5;
+  p.effects.depthRadius = radius;
+  RenderCamera        camera; // parallel, along the phantom rays' oblique view
+  static const double view[3] = { 0.36, 0.48, 0.8 }, u[3] = { 0.8, -0.6, 0.0 }, w[3] = { 0.48, 0.64, -0.6 };
+  for (int a = 0; a < 3; ++a)
+  {
+    camera.position[a] = p.effects.depthCentre[a] = centre[a];
+    camera.position[a] += 2.0 * radius * view[a];
+    camera.forward[a] = -view[a];
+    camera.right[a] = u[a];
+    camera.up[a] = w[a];
+  }
+  camera.halfW = camera.halfH = radius;
+  const float * modulation = h.opacity.data();
+  auto          render = [=](auto && frames, std::vector<double> & out) {
+    out.clear();
+    for (bool modulated : { false, true })
+    {
+      RenderVolume v = volume;
+      v.opacity = modulated ? modulation : nullptr;
+      std::vector<float>  rgba(4 * kWidth * kHeight);
+      std::vector<double> focusSum(kWidth * kHeight), transparency(kWidth * kHeight);
+      frames(v, p, [&](int, RenderFrame & frame) {
+        frame.camera = camera;
+        frame.rgba = rgba.data();
+        frame.focusSum = focusSum.data();
+        frame.transparency = transparency.data();
+      });
+      Append(out, rgba);
+      Append(out, transparency);
+    }
+  };
+  auto noCut = [](int, const double *, RenderFrame &) {};
+  auto done = [](int, const RenderFrame &) {};
+  f.push_back(
+    { "render",
+      [=](Backend b, std::vector<double> & out) {
+        (void)arrays;
+        render([&](const auto & v, const auto & q, auto && prepare) { RenderFrames(b, v, q, 1, prepare, noCut, done); },
+               out);
+      },
+      [=](SerialExecutor & ex, std::vector<double> & out) {
+        (void)arrays;
+        render(
+          [&](const auto & v, const auto & q, auto && prepare) { RunRenderFrames(ex, v, q, 1, prepare, noCut, done); },
+          out);
+      },
+      1.0 / 8388608.0 });
+}
+
 /** Holds the emulated device's faults aside (check=N kept) and restores them and its counters afterwards. */
 class EmulatedStateGuard
 {
@@ -387,6 +513,7 @@ KernelSelfCheck(Backend backend)
   AddObscuranceFamilies(phantom, families);
   AddRayCastingFamilies(phantom, families);
   AddEntropyRateFamily(phantom, families);
+  AddRenderFamily(phantom, families);
   SelfCheckResult result;
   for (const Family & f : families)
   {

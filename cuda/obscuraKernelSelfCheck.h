@@ -10,9 +10,9 @@
  * gradient, clamped Gaussian, box minimum and maximum, box mean and variance, obscurance sweep, obscurance
  * saliency, visibility cast, bin visibility cast and entropy-rate counting: 0 (the same operations in the same
  * order, nvcc builds with --fmad=false; the casts' sums are fixed point and the counts integers, exact in any
- * order); volumetric AO (CDF): 2^-23 on the device (CUDA's erf may move the float result by one rounding in
- * [0, 1]). Not yet checked: the render (its inputs are made by Logic's VolumeRenderer). The phantom holds 3,840 voxels;
- * the check takes about 50 ms emulated on two cores (the first CUDA launch's module load aside). */
+ * order); volumetric AO (CDF) and the render: 2^-23 on the device (CUDA's erf, and the opacity modulation's expm1
+ * and log1p, may move a float result in [0, 1] by one rounding). The phantom holds 3,840 voxels; the check takes
+ * about 50 ms emulated on two cores (the first CUDA launch's module load aside). */
 #include "obscuraKernelBackend.h"
 
 #include <string>

@@ -95,7 +95,7 @@ TEST_F(DeviceFallback, TheSelfCheckPassesOnTheEmulatedLaunchAndLeavesTheFaultsAn
   const std::size_t              launches = kernels::EmulatedDeviceCounters().launches;
   const kernels::SelfCheckResult r = kernels::KernelSelfCheck(kernels::Backend::Emulated);
   EXPECT_TRUE(r.pass) << r.failure;
-  EXPECT_EQ(r.families, 10);
+  EXPECT_EQ(r.families, 11);
   std::cout << "self-check, emulated: " << r.families << " families in " << r.milliseconds << " ms\n";
   EXPECT_EQ(kernels::EmulatedDeviceFaults().failLaunch, 0);
   EXPECT_EQ(kernels::EmulatedDeviceFaults().failAllocation, 0);
@@ -104,7 +104,7 @@ TEST_F(DeviceFallback, TheSelfCheckPassesOnTheEmulatedLaunchAndLeavesTheFaultsAn
 
 TEST_F(DeviceFallback, TheSelfCheckFailsWhenAFamilysResultIsWrong)
 {
-  for (long family = 0; family < 10; ++family)
+  for (long family = 0; family < 11; ++family)
   {
     kernels::EmulatedDeviceFaults().failCheck = family;
     const kernels::SelfCheckResult r = kernels::KernelSelfCheck(kernels::Backend::Emulated);
