@@ -66,10 +66,27 @@ public:
     const std::lock_guard<std::mutex> lock(m_Mutex);
     return m_Notices;
   }
+  /** The device failed (a CUDA error: the context may be lost): the run's later stages do not try it again. The
+   * first failure is kept. */
+  void
+  DeviceFailed(const std::string & why)
+  {
+    const std::lock_guard<std::mutex> lock(m_Mutex);
+    if (m_DeviceFailure.empty())
+      m_DeviceFailure = why;
+  }
+  /** The first failure DeviceFailed recorded; empty while the device works. */
+  std::string
+  DeviceFailure() const
+  {
+    const std::lock_guard<std::mutex> lock(m_Mutex);
+    return m_DeviceFailure;
+  }
 
 private:
   mutable std::mutex       m_Mutex;
   std::vector<std::string> m_Notices;
+  std::string              m_DeviceFailure;
 };
 
 /** \brief Where the kernels of a run go, decided once per run.

@@ -7,6 +7,7 @@
  * whole image instead of the CPU threads. */
 #include "obscuraCudaDevice.h"
 #include "obscuraDeviceContext.h"
+#include "obscuraDeviceMemory.h"
 #include "obscuraEnumNames.h"
 #include "obscuraKernelBackend.h"
 
@@ -143,7 +144,10 @@ CpuChoice(const DeviceChoice & run, const std::string & notice = {})
  *   on the CPU" (or "<stage>: <limit>; ran on the CPU"), also added to the run's DeviceChoice::fallbacks;
  * - otherwise (`cuda`) it throws std::runtime_error("<stage>: CUDA failed (<what>)"), one line (a limit names
  *   `--device auto` or `cpu`).
- * The outputs after a fallback are the CPU path's bytes. */
+ * A CUDA error (not a limit, not a plan that finds too little free memory: both depend on the stage's size) marks
+ * the device failed for the run (DeviceFallbacks::DeviceFailed): under `auto` every later stage runs `cpuPath` at
+ * once, with "<stage>: the device failed earlier (<first failure>); ran on the CPU", so that a lost device is not
+ * tried again viewpoint after viewpoint. The outputs after a fallback are the CPU path's bytes. */
 template <class KernelPath, class CpuPath>
 DeviceChoice
 RunKernelsOrCpu(const DeviceChoice & device, const std::string & stage, KernelPath && kernelPath, CpuPath && cpuPath)
@@ -153,9 +157,19 @@ RunKernelsOrCpu(const DeviceChoice & device, const std::string & stage, KernelPa
     cpuPath();
     return device.label.empty() ? CpuChoice(device, device.notice) : device;
   }
+  const std::string failedEarlier =
+    device.FallsBack() && device.fallbacks ? device.fallbacks->DeviceFailure() : std::string();
+  if (!failedEarlier.empty())
+  {
+    const DeviceChoice cpu =
+      CpuChoice(device, stage + ": the device failed earlier (" + failedEarlier + "); ran on the CPU");
+    device.fallbacks->Add(cpu.notice);
+    cpuPath();
+    return cpu;
+  }
   auto        firstLine = [](const char * what) { return std::string(what).substr(0, std::string(what).find('\n')); };
   std::string why;
-  bool        limit = false;
+  bool        limit = false, deviceFailed = false;
   try
   {
     kernelPath();
@@ -166,15 +180,24 @@ RunKernelsOrCpu(const DeviceChoice & device, const std::string & stage, KernelPa
     why = stage + ": " + firstLine(e.what());
     limit = true;
   }
+  catch (const kernels::DeviceMemoryShortfall & e)
+  {
+    why = stage + ": CUDA failed (" + firstLine(e.what()) + ")";
+  }
   catch (const std::exception & e)
   {
     why = stage + ": CUDA failed (" + firstLine(e.what()) + ")";
+    deviceFailed = true;
   }
   if (!device.FallsBack())
     throw std::runtime_error(limit ? why + " (--device auto or cpu runs it on the CPU)" : why);
   const DeviceChoice cpu = CpuChoice(device, why + "; ran on the CPU");
   if (device.fallbacks)
+  {
     device.fallbacks->Add(cpu.notice);
+    if (deviceFailed)
+      device.fallbacks->DeviceFailed(why);
+  }
   cpuPath();
   return cpu;
 }

@@ -104,14 +104,17 @@ private:
 };
 
 /** The multi-threader a loop for \p filter runs on: the filter's, set to the filter's number of work units; for no
- * filter, a new one with ITK's global defaults. */
+ * filter, a new one with ITK's global defaults. \p workUnits > 0 sets that many work units instead (ITK clamps
+ * it). */
 inline itk::MultiThreaderBase::Pointer
-FilterThreader(const itk::ProcessObject * filter)
+FilterThreader(const itk::ProcessObject * filter, itk::ThreadIdType workUnits = 0)
 {
-  if (!filter)
-    return itk::MultiThreaderBase::New();
-  itk::MultiThreaderBase * threader = filter->GetMultiThreader();
-  threader->SetNumberOfWorkUnits(filter->GetNumberOfWorkUnits());
+  itk::MultiThreaderBase::Pointer threader =
+    filter ? itk::MultiThreaderBase::Pointer(filter->GetMultiThreader()) : itk::MultiThreaderBase::New();
+  if (workUnits > 0)
+    threader->SetNumberOfWorkUnits(workUnits);
+  else if (filter)
+    threader->SetNumberOfWorkUnits(filter->GetNumberOfWorkUnits());
   return threader;
 }
 
@@ -134,14 +137,16 @@ CheckAbort(const itk::ProcessObject * filter)
  * the loop (give a ProgressShare for a part of a filter), and the loop stops with itk::ProcessAborted when its
  * AbortGenerateData is set: between work units by ITK's threader, after the loop here (a loop of one index, or a
  * threader told not to report progress, has no check of its own). With no filter, threads only. The partition into
- * work units is the threader's: callers keep every index's result independent of it. */
+ * work units is the threader's (or \p workUnits of equal ranges, see FilterThreader): callers keep every index's
+ * result independent of it. */
 template <class F>
 void
-ParallelizeArray(itk::ProcessObject * filter, itk::SizeValueType first, itk::SizeValueType last, F && fn)
+ParallelizeArray(itk::ProcessObject * filter, itk::SizeValueType first, itk::SizeValueType last, F && fn,
+                 itk::ThreadIdType workUnits = 0)
 {
   try
   {
-    FilterThreader(filter)->ParallelizeArray(first, last, std::forward<F>(fn), filter);
+    FilterThreader(filter, workUnits)->ParallelizeArray(first, last, std::forward<F>(fn), filter);
   }
   catch (const itk::ProcessAborted &)
   {

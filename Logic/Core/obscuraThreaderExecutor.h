@@ -64,6 +64,15 @@ public:
     return reinterpret_cast<T *>(m_Workspaces.back().bytes);
   }
 
+  /** With \p on, each block of a launch is a work unit of its own, so the pool's threads take the next block as they
+   * finish one: for launches of a few blocks of uneven cost (the threader's default cuts them into a few ranges of
+   * blocks, and the last range runs alone). The results do not change: they never depend on the partition. */
+  void
+  SetWorkUnitPerBlock(bool on)
+  {
+    m_WorkUnitPerBlock = on;
+  }
+
   /** Thread scratch (kernels::ThreadScratch) is each worker's own: the runners allocate none. */
   static constexpr bool kBindsWorkerScratch = true;
 
@@ -76,16 +85,23 @@ public:
     const float            part = (m_End - m_Start) / static_cast<float>(m_Launches);
     const int              i = std::min(m_Launched++, m_Launches - 1);
     ProgressShare::Pointer share = ProgressShare::New(m_Filter, m_Start + part * i, m_Start + part * (i + 1));
-    ParallelizeArray(share.GetPointer(), 0, blocks.Count(), [&](itk::SizeValueType b) {
-      if constexpr (HasThreadScratch<Kernel>::value)
-      {
-        Kernel bound = kernel;
-        bound.scratch = WorkerScratch(kernel.scratch, LanesOf<Kernel>());
-        RunBlockInLanes(shape, blocks, b, bound);
-      }
-      else
-        RunBlockInLanes(shape, blocks, b, kernel);
-    });
+    const auto             workUnits =
+      m_WorkUnitPerBlock ? static_cast<itk::ThreadIdType>(std::min<std::size_t>(blocks.Count(), 1u << 16)) : 0;
+    ParallelizeArray(
+      share.GetPointer(),
+      0,
+      blocks.Count(),
+      [&](itk::SizeValueType b) {
+        if constexpr (HasThreadScratch<Kernel>::value)
+        {
+          Kernel bound = kernel;
+          bound.scratch = WorkerScratch(kernel.scratch, LanesOf<Kernel>());
+          RunBlockInLanes(shape, blocks, b, bound);
+        }
+        else
+          RunBlockInLanes(shape, blocks, b, kernel);
+      },
+      workUnits);
     m_KernelMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   }
 
@@ -185,6 +201,7 @@ private:
   itk::ProcessObject *         m_Filter;
   float                        m_Start = 0.0f, m_End = 1.0f;
   int                          m_Launches = 1, m_Launched = 0;
+  bool                         m_WorkUnitPerBlock = false;
 };
 } // namespace obscura
 #endif

@@ -316,6 +316,7 @@ EntropyRateEstimator::Sphere(const ViewpointSphere & sphere) const
     k.samples = samples.data();
     k.directions = static_cast<int>(firsts.size());
     ThreaderExecutor executor;
+    executor.SetWorkUnitPerBlock(true); // directions differ in cost by their path through memory
     executor.Launch(kernels::LaunchShape::Cover({ k.directions, 1, 1 }, { 1, 1, 1 }), k);
     r.samples = 0;
     for (std::size_t i = 0; i < firsts.size(); ++i)

@@ -67,14 +67,18 @@ TEST_F(DeviceFallback, AutoRunsTheCpuPathWithTheNoticeAndCudaFailsInOneLine)
   EXPECT_EQ(used.notice, "some stage: CUDA failed (CUDA: kernel launch: no kernel image); ran on the CPU");
   ASSERT_EQ(automatic.fallbacks->Notices().size(), 1u);
   EXPECT_EQ(DeviceSummary(automatic), automatic.label + " (" + used.notice + ")");
-  // A limit is not a device failure: the notice says what the limit was.
+  // A limit is not a device failure: the notice says what the limit was (on a run whose device has not failed).
   const DeviceChoice limited = RunKernelsOrCpu(
-    automatic, "sweep", [] { throw kernels::KernelLimit("the stack holds 256"); }, [&] { ++cpuRuns; });
+    EmulatedUnder(ComputeDevice::Auto),
+    "sweep",
+    [] { throw kernels::KernelLimit("the stack holds 256"); },
+    [&] { ++cpuRuns; });
   EXPECT_EQ(limited.notice, "sweep: the stack holds 256; ran on the CPU");
-  // Kernels that work: the choice itself, the CPU path untouched.
+  // Kernels that work (on a run whose device has not failed): the choice itself, the CPU path untouched.
+  const DeviceChoice working = EmulatedUnder(ComputeDevice::Auto);
   EXPECT_EQ(RunKernelsOrCpu(
-              automatic, "s", [] {}, [&] { ++cpuRuns; }),
-            automatic);
+              working, "s", [] {}, [&] { ++cpuRuns; }),
+            working);
   EXPECT_EQ(cpuRuns, 2);
   try
   {
@@ -86,6 +90,67 @@ TEST_F(DeviceFallback, AutoRunsTheCpuPathWithTheNoticeAndCudaFailsInOneLine)
     EXPECT_STREQ(e.what(), "some stage: CUDA failed (CUDA: kernel launch: no kernel image)");
   }
   EXPECT_EQ(cpuRuns, 2);
+}
+
+TEST_F(DeviceFallback, AfterACudaErrorTheRunsLaterStagesDoNotTryTheDevice)
+{
+  // A limit and a memory shortfall depend on the stage: the next stage still tries the kernels.
+  const DeviceChoice automatic = EmulatedUnder(ComputeDevice::Auto);
+  int                kernelRuns = 0, cpuRuns = 0;
+  RunKernelsOrCpu(
+    automatic, "sweep", [] { throw kernels::KernelLimit("the stack holds 256"); }, [&] { ++cpuRuns; });
+  RunKernelsOrCpu(
+    automatic, "cast", [] { throw kernels::DeviceMemoryShortfall("cast", 10, 5, 1); }, [&] { ++cpuRuns; });
+  RunKernelsOrCpu(
+    automatic, "gradient", [&] { ++kernelRuns; }, [&] { ++cpuRuns; });
+  EXPECT_EQ(kernelRuns, 1);
+  EXPECT_EQ(automatic.fallbacks->DeviceFailure(), "");
+  // A CUDA error: later stages of the run go to the CPU without a launch, and say why.
+  RunKernelsOrCpu(
+    automatic,
+    "render",
+    [] { throw std::runtime_error("CUDA: an illegal memory access was encountered"); },
+    [&] { ++cpuRuns; });
+  const DeviceChoice later = RunKernelsOrCpu(
+    automatic, "visibility cast", [&] { ++kernelRuns; }, [&] { ++cpuRuns; });
+  EXPECT_EQ(kernelRuns, 1);
+  EXPECT_EQ(cpuRuns, 4);
+  EXPECT_FALSE(later.kernels);
+  EXPECT_EQ(later.notice,
+            "visibility cast: the device failed earlier (render: CUDA failed (CUDA: an illegal memory access was "
+            "encountered)); ran on the CPU");
+  // Another run (its own DeviceChoice) tries the device again.
+  const DeviceChoice next = EmulatedUnder(ComputeDevice::Auto);
+  EXPECT_TRUE(RunKernelsOrCpu(
+                next, "s", [&] { ++kernelRuns; }, [&] { ++cpuRuns; })
+                .kernels);
+  EXPECT_EQ(kernelRuns, 2);
+}
+
+TEST_F(DeviceFallback, AFilterAfterAFailedLaunchRunsOnTheCpuWithoutLaunching)
+{
+  const VolumeType::Pointer volume =
+    obscura_test::MakeVolume(14, 12, 10, 1.0, [](int x, int y, int z) { return float((x * 5 + y * 3 + z) % 13); });
+  const DeviceChoice automatic = EmulatedUnder(ComputeDevice::Auto);
+  auto               run = [&](const DeviceChoice & device) {
+    auto f = itk::BoxMeanVarianceImageFilter<VolumeType, VolumeType>::New();
+    f->SetInput(volume);
+    f->SetRadius(2);
+    f->SetDevice(device);
+    f->Update();
+    return f;
+  };
+  const auto cpu = run(DeviceChoice{});
+  kernels::EmulatedDeviceFaults().failLaunch = 0; // the first launch of the run fails
+  const auto first = run(automatic);
+  kernels::EmulatedDeviceFaults().failLaunch = -1;
+  const std::size_t launches = kernels::EmulatedDeviceCounters().launches;
+  const auto        second = run(automatic);
+  EXPECT_EQ(kernels::EmulatedDeviceCounters().launches, launches); // not tried
+  EXPECT_TRUE(SameBytes(cpu->GetOutput(), second->GetOutput()));
+  EXPECT_TRUE(SameBytes(cpu->GetOutput(), first->GetOutput()));
+  EXPECT_NE(second->GetDeviceUsed().notice.find("the device failed earlier"), std::string::npos)
+    << second->GetDeviceUsed().notice;
 }
 
 TEST_F(DeviceFallback, TheSelfCheckPassesOnTheEmulatedLaunchAndLeavesTheFaultsAndCounters)
