@@ -53,6 +53,17 @@ SameBytes(const TImage * a, const TImage * b)
   return n == b->GetBufferedRegion().GetNumberOfPixels() &&
          std::memcmp(a->GetBufferPointer(), b->GetBufferPointer(), n * sizeof(typename TImage::PixelType)) == 0;
 }
+/** The box mean and variance of radius 2 of \p volume on \p device. */
+itk::BoxMeanVarianceImageFilter<VolumeType, VolumeType>::Pointer
+BoxMomentsOn(const VolumeType * volume, const DeviceChoice & device)
+{
+  auto f = itk::BoxMeanVarianceImageFilter<VolumeType, VolumeType>::New();
+  f->SetInput(volume);
+  f->SetRadius(2);
+  f->SetDevice(device);
+  f->Update();
+  return f;
+}
 } // namespace
 
 TEST_F(DeviceFallback, AutoRunsTheCpuPathWithTheNoticeAndCudaFailsInOneLine)
@@ -132,15 +143,8 @@ TEST_F(DeviceFallback, AFilterAfterAFailedLaunchRunsOnTheCpuWithoutLaunching)
   const VolumeType::Pointer volume =
     obscura_test::MakeVolume(14, 12, 10, 1.0, [](int x, int y, int z) { return float((x * 5 + y * 3 + z) % 13); });
   const DeviceChoice automatic = EmulatedUnder(ComputeDevice::Auto);
-  auto               run = [&](const DeviceChoice & device) {
-    auto f = itk::BoxMeanVarianceImageFilter<VolumeType, VolumeType>::New();
-    f->SetInput(volume);
-    f->SetRadius(2);
-    f->SetDevice(device);
-    f->Update();
-    return f;
-  };
-  const auto cpu = run(DeviceChoice{});
+  auto               run = [&](const DeviceChoice & device) { return BoxMomentsOn(volume, device); };
+  const auto         cpu = run(DeviceChoice{});
   kernels::EmulatedDeviceFaults().failLaunch = 0; // the first launch of the run fails
   const auto first = run(automatic);
   kernels::EmulatedDeviceFaults().failLaunch = -1;
@@ -184,12 +188,7 @@ TEST_F(DeviceFallback, AFilterWhoseLaunchFailsWritesTheCpusBytesAndSaysWhy)
     obscura_test::MakeVolume(14, 12, 10, 1.0, [](int x, int y, int z) { return float((x * 7 + y * 3 + z) % 11); });
   auto run = [&](const DeviceChoice & device, long failLaunch) {
     kernels::EmulatedDeviceFaults().failLaunch = failLaunch;
-    auto f = itk::BoxMeanVarianceImageFilter<VolumeType, VolumeType>::New();
-    f->SetInput(volume);
-    f->SetRadius(2);
-    f->SetDevice(device);
-    f->Update();
-    return f;
+    return BoxMomentsOn(volume, device);
   };
   const auto cpu = run(DeviceChoice{}, -1);
   // The second launch fails, after the first wrote part of the outputs.
