@@ -168,7 +168,8 @@ foreach(_py ${_pytests})
   endforeach()
 endforeach()
 # The long Python files, started first (their seconds on a 2-core machine; see COST above).
-foreach(_long study_corpus:240 module_descriptions:70 accuracy_screenshot:40 real_data_modules:36 device_visibility:30
+foreach(_long study_corpus:240 module_descriptions:70 accuracy_screenshot:40 real_data_modules:36 accuracy_quick:30
+    device_visibility:30
     package_deb:30 snakemake_workflow:23 device_obscurance:20 device_separable:20 package_install:18)
   string(REPLACE ":" ";" _long ${_long})
   list(GET _long 0 _file)

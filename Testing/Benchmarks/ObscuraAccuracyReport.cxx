@@ -256,22 +256,27 @@ Chart
 ChartOf(const Table & t)
 {
   Chart c;
-  // The first error figure a log axis can show; zeros of the first one drawn a decade below its least error.
+  // The first error figure a log axis can show, else the first with the fewest zeros (a sweep's reference rows,
+  // not a figure that is 0 wherever the approximation is close), its zeros drawn a decade below its least error.
   // A figure measured against the benchmark's reference first (divergence_reference, not the optimiser's own).
   std::vector<std::string> candidates = t.errorKeys;
   std::stable_partition(candidates.begin(), candidates.end(), [](const std::string & k) {
     return k.find("reference") != std::string::npos;
   });
+  std::ptrdiff_t mostPositive = -1;
   for (const std::string & k : candidates)
-    if (std::all_of(t.rows.begin(), t.rows.end(), [&](const json & r) { return r.value(k, 0.0) > 0.0; }))
-    {
-      c.errorKey = k;
-      break;
-    }
-  double floor = 0.0;
-  if (c.errorKey.empty())
   {
-    c.errorKey = candidates.front();
+    const auto positive =
+      std::count_if(t.rows.begin(), t.rows.end(), [&](const json & r) { return r.value(k, 0.0) > 0.0; });
+    if (positive > mostPositive)
+    {
+      mostPositive = positive;
+      c.errorKey = k;
+    }
+  }
+  double floor = 0.0;
+  if (mostPositive < std::ptrdiff_t(t.rows.size()))
+  {
     double least = std::numeric_limits<double>::infinity();
     for (const json & r : t.rows)
       if (r.value(c.errorKey, 0.0) > 0.0)
@@ -420,7 +425,15 @@ main(int argc, char ** argv)
       }
       else
         h << "<p class=\"cap\">Not plotted: " << obscura::HtmlEscape(chart.note) << ".</p>\n";
-      summary.push_back({ { "approximation", table.name }, { "rows", table.rows } });
+      // What the page shows of each table, for a check of the rows: the chart's error figure and the default rows.
+      json defaults = json::array();
+      for (std::size_t i = 0; i < table.rows.size(); ++i)
+        if (IsDefaultRow(table.name, table.rows[i]))
+          defaults.push_back(i);
+      summary.push_back({ { "approximation", table.name },
+                          { "rows", table.rows },
+                          { "error", chart.errorKey },
+                          { "default_rows", defaults } });
     }
     h << "</body></html>\n";
     obscura::WriteHtmlFile(dir + "/accuracy.html", h.str());

@@ -6,7 +6,8 @@
  * the joint histograms' memory (goal 256 MiB on ch2better), with ITK's ResampleImageFilter on the same slab grid
  * as the anchor of the resampling step. Then the error of the entropy rate and of the chosen axis against run time
  * when the ray spacing x, sample distance y and bin count N are varied one at a time around the defaults, each
- * against the densest setting of its sweep. JSON on stdout; medians of several runs. */
+ * against the densest setting of its sweep. JSON on stdout; medians of several runs. `--quick` after the shared folder:
+ * the error-against-time tables alone, small (QuickMode), for ctest. */
 #include "obscuraBenchUtilities.h"
 #include "obscuraEntropyRate.h"
 #include "obscuraSlabPartition.h"
@@ -68,6 +69,77 @@ AngleDegrees(const glm::dvec3 & a, const glm::dvec3 & b)
   // Axes: v and -v are the same axis.
   return std::acos(std::min(1.0, std::abs(glm::dot(a, b)))) * 180.0 / M_PI;
 }
+/** Error of the entropy rates and of the chosen axis against run time, one parameter of `e` (on `volume`) at a
+ * time around the defaults, against the densest setting of its sweep (the first row of each, error 0); each row
+ * says whether it is the default. `e` is left at the defaults. */
+json
+ErrorVsParameters(EntropyRateEstimator & e, const VolumeType * volume, const ViewpointSphere & sphere)
+{
+  const double s0 = VolumeGeometry::FromImage(volume).MinSpacing();
+  e.SetParameters({});
+  const double defaults[3] = { e.GetRaySpacing(), e.GetSampleDistance(), double(EntropyRateParameters().bins) };
+  struct Sweep
+  {
+    std::string         name;
+    std::vector<double> values;
+  };
+  const std::vector<Sweep> sweeps = { { "raySpacing_x_mm", { 0.5 * s0, s0, 2 * s0, 4 * s0 } },
+                                      { "sampleDistance_y_mm", { 0.5 * s0, s0, 2 * s0, 4 * s0 } },
+                                      { "bins_N", { 128, 64, 32, 16, 8 } } };
+  json                     table = json::array();
+  for (std::size_t s = 0; s < sweeps.size(); ++s)
+  {
+    const Sweep &                     sw = sweeps[s];
+    EntropyRateEstimator::SphereRates ref;
+    for (std::size_t k = 0; k < sw.values.size(); ++k)
+    {
+      EntropyRateParameters p;
+      if (sw.name[0] == 'r')
+        p.raySpacing = sw.values[k];
+      else if (sw.name[0] == 's')
+        p.sampleDistance = sw.values[k];
+      else
+        p.bins = int(sw.values[k]);
+      e.SetParameters(p);
+      EntropyRateEstimator::SphereRates rr;
+      const double                      sec = Seconds([&] { rr = e.Sphere(sphere); });
+      if (k == 0)
+        ref = rr;
+      double maxRel = 0.0, meanAbs = 0.0;
+      for (int v = 0; v < sphere.Size(); ++v)
+      {
+        meanAbs += std::abs(rr.rate[v] - ref.rate[v]) / sphere.Size();
+        maxRel = std::max(maxRel, std::abs(rr.rate[v] - ref.rate[v]) / std::max(1e-12, ref.rate[v]));
+      }
+      // Rank agreement: how many of the reference's 5 lowest-rate axes (pairs) stay among the 5 lowest.
+      auto lowest = [&](const std::vector<double> & rate) {
+        std::vector<int> idx;
+        for (int v = 0; v < sphere.Size(); ++v)
+          if (sphere.Antipode(v) > v)
+            idx.push_back(v);
+        std::stable_sort(idx.begin(), idx.end(), [&](int a, int b) { return rate[a] < rate[b]; });
+        idx.resize(5);
+        return idx;
+      };
+      const auto a = lowest(ref.rate), b = lowest(rr.rate);
+      int        common = 0;
+      for (int x : a)
+        common += std::count(b.begin(), b.end(), x) ? 1 : 0;
+      table.push_back({ { "parameter", sw.name },
+                        { "value", sw.values[k] },
+                        { "default", sw.values[k] == defaults[s] },
+                        { "seconds", sec },
+                        { "best", rr.best },
+                        { "axis_error_deg", AngleDegrees(sphere.Direction(rr.best), sphere.Direction(ref.best)) },
+                        { "best_rate", rr.rate[rr.best] },
+                        { "mean_abs_rate_error_bits", meanAbs },
+                        { "max_rel_rate_error", maxRel },
+                        { "top5_axes_shared", common } });
+    }
+  }
+  e.SetParameters({});
+  return table;
+}
 } // namespace
 
 int
@@ -94,6 +166,14 @@ main(int argc, char ** argv)
   if (!shared.empty() && Exists(shared + "/data/CT_AVM.nii.gz"))
     sets.push_back({ "CT_AVM", shared + "/data/CT_AVM.nii.gz" });
   const ViewpointSphere sphere(42);
+  if (QuickMode(argc, argv)) // the sweeps on the phantom
+    return PrintQuickTables("ObscuraBenchExplodedView", [&] {
+      VolumeType::Pointer  volume = QuickPhantom(64);
+      EntropyRateEstimator e;
+      e.SetVolume(volume);
+      return json{ { "threads", threads },
+                   { "quick phantom", { { "error_vs_time", ErrorVsParameters(e, volume, sphere) } } } };
+    });
   try
   {
     for (const Dataset & d : sets)
@@ -167,67 +247,7 @@ main(int argc, char ** argv)
         out[d.name] = r;
         continue;
       }
-      // Error against run time: one parameter at a time, against the densest setting of its sweep.
-      const double s0 = VolumeGeometry::FromImage(volume.GetPointer()).MinSpacing();
-      struct Sweep
-      {
-        std::string         name;
-        std::vector<double> values;
-      };
-      const std::vector<Sweep> sweeps = { { "raySpacing_x_mm", { 0.5 * s0, s0, 2 * s0, 4 * s0 } },
-                                          { "sampleDistance_y_mm", { 0.5 * s0, s0, 2 * s0, 4 * s0 } },
-                                          { "bins_N", { 128, 64, 32, 16, 8 } } };
-      json                     table = json::array();
-      for (const Sweep & sw : sweeps)
-      {
-        EntropyRateEstimator::SphereRates ref;
-        for (std::size_t k = 0; k < sw.values.size(); ++k)
-        {
-          EntropyRateParameters p;
-          if (sw.name[0] == 'r')
-            p.raySpacing = sw.values[k];
-          else if (sw.name[0] == 's')
-            p.sampleDistance = sw.values[k];
-          else
-            p.bins = int(sw.values[k]);
-          e.SetParameters(p);
-          EntropyRateEstimator::SphereRates rr;
-          const double                      sec = Seconds([&] { rr = e.Sphere(sphere); });
-          if (k == 0)
-            ref = rr;
-          double maxRel = 0.0, meanAbs = 0.0;
-          for (int v = 0; v < sphere.Size(); ++v)
-          {
-            meanAbs += std::abs(rr.rate[v] - ref.rate[v]) / sphere.Size();
-            maxRel = std::max(maxRel, std::abs(rr.rate[v] - ref.rate[v]) / std::max(1e-12, ref.rate[v]));
-          }
-          // Rank agreement: how many of the reference's 5 lowest-rate axes (pairs) stay among the 5 lowest.
-          auto lowest = [&](const std::vector<double> & rate) {
-            std::vector<int> idx;
-            for (int v = 0; v < sphere.Size(); ++v)
-              if (sphere.Antipode(v) > v)
-                idx.push_back(v);
-            std::stable_sort(idx.begin(), idx.end(), [&](int a, int b) { return rate[a] < rate[b]; });
-            idx.resize(5);
-            return idx;
-          };
-          const auto a = lowest(ref.rate), b = lowest(rr.rate);
-          int        common = 0;
-          for (int x : a)
-            common += std::count(b.begin(), b.end(), x) ? 1 : 0;
-          table.push_back({ { "parameter", sw.name },
-                            { "value", sw.values[k] },
-                            { "seconds", sec },
-                            { "best", rr.best },
-                            { "axis_error_deg", AngleDegrees(sphere.Direction(rr.best), sphere.Direction(ref.best)) },
-                            { "best_rate", rr.rate[rr.best] },
-                            { "mean_abs_rate_error_bits", meanAbs },
-                            { "max_rel_rate_error", maxRel },
-                            { "top5_axes_shared", common } });
-        }
-      }
-      e.SetParameters({});
-      r["error_vs_time"] = table;
+      r["error_vs_time"] = ErrorVsParameters(e, volume, sphere);
       out[d.name] = r;
     }
   }

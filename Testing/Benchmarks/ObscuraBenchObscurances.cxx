@@ -12,7 +12,8 @@
  *
  * Issue 15's measurements: eq. 5.1's hemisphere against the sphere mean (time, and the obscurance on the exposed
  * surface of the voxels above an Otsu threshold: mean, lower quartile, median), and the tie rule (strictly denser
- * occludes, Obscura's, against the authors' equal-or-denser) by the brute-force reference on a 48^3 crop. */
+ * occludes, Obscura's, against the authors' equal-or-denser) by the brute-force reference on a 48^3 crop.
+ * `--quick` after the shared folder: the error-against-time tables alone, small (QuickMode), for ctest. */
 #include "itkVolumetricObscuranceImageFilter.h"
 #include "itkMultiThreaderBase.h"
 #include "itkOtsuThresholdCalculator.h"
@@ -194,6 +195,38 @@ TieRule(const VolumeType * volume, const std::array<long, 3> & start)
            { "ties_occlude_all", OnSurface(ties, all) },
            { "share_of_voxels_changed", changed / strict.size() } };
 }
+/** Obscurance error against run time: for each count of `counts` directions (d_max in voxels), the mean, RMS and
+ * largest |O - O(reference)| over every voxel, with the seconds it took. */
+json
+ErrorVsDirections(const VolumeType * volume, const std::vector<unsigned> & counts, unsigned referenceCount, double dmax)
+{
+  std::vector<float> reference, o;
+  const double       refSeconds = Run(volume, referenceCount, dmax, &reference);
+  json               et = json::array();
+  for (unsigned n : counts)
+  {
+    const double s = Run(volume, n, dmax, &o);
+    double       sumAbs = 0, sumSq = 0, maxAbs = 0;
+    for (std::size_t i = 0; i < o.size(); ++i)
+    {
+      const double e = std::abs(double(o[i]) - reference[i]);
+      sumAbs += e;
+      sumSq += e * e;
+      maxAbs = std::max(maxAbs, e);
+    }
+    et.push_back({ { "directions", n },
+                   { "seconds", s },
+                   { "mean_abs_error", sumAbs / o.size() },
+                   { "rms_error", std::sqrt(sumSq / o.size()) },
+                   { "max_abs_error", maxAbs } });
+  }
+  const auto size = volume->GetLargestPossibleRegion().GetSize();
+  return { { "size", { size[0], size[1], size[2] } },
+           { "dmax_voxels", dmax },
+           { "reference_directions", referenceCount },
+           { "reference_seconds", refSeconds },
+           { "runs", et } };
+}
 } // namespace
 
 int
@@ -202,16 +235,23 @@ main(int argc, char ** argv)
   const std::string shared = argc > 1 ? argv[1] : "";
   // `--fidelity` after the shared folder: only issue 15's hemisphere and tie-rule measurements.
   const bool fidelityOnly = argc > 2 && std::string(argv[2]) == "--fidelity";
-  json       out = { { "machine", Machine() },
-                     { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
-                     { "goals",
-                       { { "CT_AVM_162_dirs_dmax64_s", 5.0 },
-                         { "ch2better_162_dirs_dmax64_s", 20.0 },
-                         { "peak_beyond_input_in_float_volumes", 3.0 } } },
-                     { "anchor_thesis_table_5_1",
-                       { { "aneurism_256^3_162_dirs_s", 416 },
-                         { "CT_body_256x256x415_162_dirs_s", 902 },
-                         { "cpu", "Core 2 Quad Q6600 2.4 GHz" } } } };
+  if (QuickMode(argc, argv)) // the phantom, 12 to 642 directions against 642 (its error against itself must be 0)
+    return PrintQuickTables("ObscuraBenchObscurances", [] {
+      json table = ErrorVsDirections(QuickPhantom(), { 12, 42, 162, 642 }, 642, 16.0);
+      table["volume"] = "quick phantom";
+      return json{ { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
+                   { "quick_phantom", { { "error_vs_time", table } } } };
+    });
+  json out = { { "machine", Machine() },
+               { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
+               { "goals",
+                 { { "CT_AVM_162_dirs_dmax64_s", 5.0 },
+                   { "ch2better_162_dirs_dmax64_s", 20.0 },
+                   { "peak_beyond_input_in_float_volumes", 3.0 } } },
+               { "anchor_thesis_table_5_1",
+                 { { "aneurism_256^3_162_dirs_s", 416 },
+                   { "CT_body_256x256x415_162_dirs_s", 902 },
+                   { "cpu", "Core 2 Quad Q6600 2.4 GHz" } } } };
   try
   {
     const std::string ct = shared + "/data/CT_AVM.nii.gz";
@@ -236,35 +276,8 @@ main(int argc, char ** argv)
 
       // Error against time, on the volume shrunk by 2 per axis so that the 2562-direction reference stays short.
       VolumeType::Pointer small = Shrink(volume, 2);
-      std::vector<float>  reference, o;
-      const double        refSeconds = Run(small, 2562, 32.0, &reference);
-      json                et = json::array();
-      for (unsigned n : { 12u, 42u, 162u, 642u })
-      {
-        const double s = Run(small, n, 32.0, &o);
-        double       sumAbs = 0, sumSq = 0, maxAbs = 0;
-        for (std::size_t i = 0; i < o.size(); ++i)
-        {
-          const double e = std::abs(double(o[i]) - reference[i]);
-          sumAbs += e;
-          sumSq += e * e;
-          maxAbs = std::max(maxAbs, e);
-        }
-        et.push_back({ { "directions", n },
-                       { "seconds", s },
-                       { "mean_abs_error", sumAbs / o.size() },
-                       { "rms_error", std::sqrt(sumSq / o.size()) },
-                       { "max_abs_error", maxAbs } });
-      }
-      j["error_vs_time"] = { { "volume", "CT_AVM shrunk x2" },
-                             { "size",
-                               { small->GetLargestPossibleRegion().GetSize()[0],
-                                 small->GetLargestPossibleRegion().GetSize()[1],
-                                 small->GetLargestPossibleRegion().GetSize()[2] } },
-                             { "dmax_voxels", 32 },
-                             { "reference_directions", 2562 },
-                             { "reference_seconds", refSeconds },
-                             { "runs", et } };
+      j["error_vs_time"] = ErrorVsDirections(small, { 12, 42, 162, 642 }, 2562, 32.0);
+      j["error_vs_time"]["volume"] = "CT_AVM shrunk x2";
 
       // The stack against the brute-force march on a 64^3 crop, d_max 64, 42 directions.
       auto roi = itk::RegionOfInterestImageFilter<VolumeType, VolumeType>::New();

@@ -15,7 +15,8 @@
  * voxels, against the exact count on a 100 000-voxel sample, with their run times (and the CDF reconstruction's tie
  * mass as before issue #15, the remainder over the box's own ends); the centred against the tangent sphere (eq. 6.4)
  * on a 20 000-voxel sample (also on ch2bet); and the Gaussian truncated at 3 sigma against 12 sigma. JSON on stdout;
- * machines are noisy: read medians and ratios. */
+ * machines are noisy: read medians and ratios. `--quick` after the shared folder: the error-against-time tables alone,
+ * small (QuickMode), for ctest. */
 #include "itkBoxMeanImageFilter.h"
 #include "itkBoxMeanVarianceImageFilter.h"
 #include "itkBoxMinimumMaximumImageFilter.h"
@@ -286,8 +287,27 @@ BoxEndsTieRow(const VolumeType * v, unsigned radius, const std::vector<double> &
 /** Issue #15 item 8: the tangent sphere of eq. 6.4 (diameter R, touching p along the outward normal) against the
  * centred sphere of radius R. Errors against the exact tangent-sphere count at the sample: the exact centred count
  * (how far apart the two neighbourhoods are), the centred and the tangent box estimates. */
+/** The exact method's row (Method::Exact over the whole volume, in `neighbourhood`): its error against the sampled
+ * exact count is its float rounding, so the row checks that the reference is the count it names. */
 json
-TangentTable(const VolumeType * v, unsigned radius, std::size_t samples)
+ExactRow(const VolumeType * v, unsigned radius, AO::Neighbourhood neighbourhood, const std::vector<double> & exact,
+         const Sample & sample)
+{
+  auto f = AO::New();
+  f->SetInput(v);
+  f->SetRadius(radius);
+  f->SetMethod(AO::Method::Exact);
+  f->SetNeighbourhood(neighbourhood);
+  const auto t0 = std::chrono::steady_clock::now();
+  f->Update();
+  json row = ErrorsAt(f->GetOutput()->GetBufferPointer(), exact, sample.at, v->GetBufferPointer(), sample.background);
+  row["estimator"] = neighbourhood == AO::Neighbourhood::Centred ? "d_exact" : "d_exact_tangent";
+  row["ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return row;
+}
+
+json
+TangentTable(const VolumeType * v, unsigned radius, std::size_t samples, bool exactRow = false)
 {
   const Sample   sample = SampleOf(v, samples, 2463534242ull);
   const auto &   at = sample.at;
@@ -328,6 +348,8 @@ TangentTable(const VolumeType * v, unsigned radius, std::size_t samples)
       row["ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
       rows.push_back(row);
     }
+  if (exactRow)
+    rows.push_back(ExactRow(v, radius, AO::Neighbourhood::Tangent, tangent, sample));
   return { { "radius_voxels", radius },
            { "reference", "exact count over the tangent sphere" },
            { "d_exact_tangent_sampled_ms", exactMs },
@@ -339,7 +361,7 @@ TangentTable(const VolumeType * v, unsigned radius, std::size_t samples)
  * the exact count (d) at a sample of \p samples voxels (one at a random place in each run of n / samples voxels;
  * the exact count over every voxel is O(R^3) per voxel, minutes at R = 10). */
 json
-ErrorTable(const VolumeType * v, unsigned radius, std::size_t samples)
+ErrorTable(const VolumeType * v, unsigned radius, std::size_t samples, bool exactRow = false)
 {
   const Sample   sample = SampleOf(v, samples, 88172645463325252ull);
   const auto &   at = sample.at;
@@ -382,7 +404,10 @@ ErrorTable(const VolumeType * v, unsigned radius, std::size_t samples)
     row["ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
     rows.push_back(row);
   }
+  if (exactRow)
+    rows.push_back(ExactRow(v, radius, AO::Neighbourhood::Centred, exact, sample));
   return { { "radius_voxels", radius },
+           { "reference", "exact count over the sphere" },
            { "background_value", background },
            { "sampled_voxels", at.size() },
            { "d_exact_sampled_ms", exactMs },
@@ -429,11 +454,35 @@ TruncationTable(const VolumeType * v, unsigned radius)
            { "max_abs_difference", maxAbs },
            { "intensity_range", double(*hi) - double(*lo) } };
 }
+/** The quick tables (QuickMode): the three error tables on the phantom at R = 3 and 5, every voxel sampled, with
+ * the exact method's own row in each AO table. */
+json
+QuickTables()
+{
+  VolumeType::Pointer v = QuickPhantom();
+  const std::size_t   n = v->GetLargestPossibleRegion().GetNumberOfPixels();
+  json                out = { { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() } };
+  for (unsigned radius : { 3u, 5u })
+  {
+    json table = ErrorTable(v, radius, n, true);
+    table["dataset"] = "quick phantom";
+    out["ao_error_vs_time"].push_back(table);
+    json tangent = TangentTable(v, radius, n, true);
+    tangent["dataset"] = "quick phantom";
+    out["ao_tangent_sphere_error_vs_time"].push_back(tangent);
+    json truncation = TruncationTable(v, radius);
+    truncation["dataset"] = "quick phantom";
+    out["gaussian_truncation"].push_back(truncation);
+  }
+  return out;
+}
 } // namespace
 
 int
 main(int argc, char ** argv)
 {
+  if (QuickMode(argc, argv))
+    return PrintQuickTables("ObscuraBenchSeparable", QuickTables);
   const std::string                                shared = argc > 1 ? argv[1] : "";
   const int                                        runs = argc > 2 ? std::atoi(argv[2]) : 3;
   json                                             out = { { "machine", Machine() },

@@ -7,7 +7,8 @@
  * divergence re-measured by a reference (42 viewpoints, rays and samples 1 voxel apart) and the hippocampus'
  * visibility share, for thresholds 0.01/0.001/0.0001, 6/20/42 viewpoints and ray spacing 1/2/4 voxels; and the
  * optimiser's extras on and off (OptimiserExtras). JSON on stdout; `argv[1]` is ../shared, `argv[2]`
- * --optimiser-extras runs that table alone. */
+ * --optimiser-extras runs that table alone. `--quick` after the shared folder: the error-against-time tables alone,
+ * small (QuickMode), for ctest. */
 #include "obscuraBenchUtilities.h"
 #include "obscuraPlot.h"
 #include "obscuraTransferFunctionDesignLogic.h"
@@ -85,6 +86,38 @@ Ch2Job(const std::string & segments = "Hippocampus_L=1,Hippocampus_R=1,*=0.2", c
   job.segments = ParseSegmentImportance(segments, "segments");
   return job;
 }
+
+/** A design problem of a table: the job, and the volume and mask it reads (null: the job's files). */
+struct DesignInput
+{
+  std::string                   name;
+  TransferFunctionDesignJob     job;
+  VolumeType::Pointer           volume;
+  std::shared_ptr<Segmentation> segmentation;
+};
+std::unique_ptr<TransferFunctionDesign>
+Prepare(const DesignInput & in, const TransferFunctionDesignJob & job)
+{
+  return PrepareDesign(job, in.volume, in.segmentation.get());
+}
+
+/** The quick tables' design: the phantom with its dense blob as the focus (importance 1, the rest 0.2). */
+DesignInput
+QuickDesign()
+{
+  DesignInput in{ "quick phantom, blob 1, rest 0.2", {}, QuickPhantom(), std::make_shared<Segmentation>() };
+  in.segmentation->labelMap = AllocateLike<LabelMapType>(in.volume.GetPointer());
+  const float *    value = in.volume->GetBufferPointer();
+  unsigned short * label = in.segmentation->labelMap->GetBufferPointer();
+  for (std::size_t i = 0; i < in.volume->GetLargestPossibleRegion().GetNumberOfPixels(); ++i)
+    label[i] = value[i] == 60.f ? 1 : 0;
+  in.segmentation->table.source = "quick phantom labels";
+  in.segmentation->table.segments = { { "Blob", 1, std::array<double, 3>{ 1.0, 0.5, 0.0 }, SegmentColorSource::None } };
+  in.job.volume = "quick phantom";
+  in.job.mask = "quick phantom labels";
+  in.job.segments = ParseSegmentImportance("Blob=1,*=0.2", "segments");
+  return in;
+}
 } // namespace
 
 /** Convergence with and without each extra of the optimiser (step growth, restart, the beta > 0 stall window), at
@@ -93,18 +126,8 @@ Ch2Job(const std::string & segments = "Hippocampus_L=1,Hippocampus_R=1,*=0.2", c
  * error-vs-time table's 42-viewpoint row: 1 voxel runs past minutes here). One run each (the optimiser is
  * deterministic; seconds are one wall time on a shared machine). */
 json
-OptimiserExtras(const std::string & shared)
+OptimiserExtras(std::vector<DesignInput> sets)
 {
-  std::vector<std::pair<std::string, TransferFunctionDesignJob>> sets;
-  if (Exists(kTemplates + "/ch2bet.nii.gz") && Exists(kTemplates + "/aal.nii.gz"))
-    sets.emplace_back("ch2bet + aal hippocampus 1, rest 0.2",
-                      Ch2Job("Hippocampus_L=1,Hippocampus_R=1,*=0.2", "ch2bet"));
-  if (!shared.empty() && Exists(shared + "/data/CT_AVM.nii.gz"))
-  {
-    TransferFunctionDesignJob ct;
-    ct.volume = shared + "/data/CT_AVM.nii.gz";
-    sets.emplace_back("CT_AVM occurrence", ct);
-  }
   const std::vector<std::pair<std::string, Extras>> variants{
     { "growth 1.2 + stall 5", { 1.2, false, 5, true } },
     { "growth 1.2 + restart + stall 5", { 1.2, true, 5, true } },
@@ -114,16 +137,17 @@ OptimiserExtras(const std::string & shared)
   };
   const TransferFunctionOptimizer::Options defaults;
   json                                     datasets = json::array();
-  for (auto & [name, job] : sets)
+  for (DesignInput & set : sets)
   {
-    json rows = json::array();
+    auto & job = set.job;
+    json   rows = json::array();
     for (double beta : { 0.0, 0.5 })
     {
       job.beta = beta;
       job.viewpoints = 6;
-      auto d = PrepareDesign(job);
+      auto d = Prepare(set, job);
       job.viewpoints = 42;
-      auto reference = PrepareDesign(job);
+      auto reference = Prepare(set, job);
       reference->caster.SetRaySpacing(2.0 * reference->caster.GetGeometry().MinSpacing());
       for (const auto & [variant, extras] : variants)
       {
@@ -144,26 +168,106 @@ OptimiserExtras(const std::string & shared)
                          { "objective_reached", run.result.best.objective },
                          { "divergence_reference", ref.divergence },
                          { "objective_reference", ref.objective } });
-        std::cerr << "bench: extras " << name << " beta " << beta << " " << variant << ": " << run.seconds << " s, "
+        std::cerr << "bench: extras " << set.name << " beta " << beta << " " << variant << ": " << run.seconds << " s, "
                   << run.result.iterations << " iterations, D_ref " << ref.divergence << std::endl;
       }
     }
     datasets.push_back(
-      { { "dataset", name }, { "reference", "42 viewpoints, rays 2 voxels apart" }, { "rows", rows } });
+      { { "dataset", set.name }, { "reference", "42 viewpoints, rays 2 voxels apart" }, { "rows", rows } });
   }
   return datasets;
+}
+
+/** The optimiser-extras table's designs: ch2bet + aal and CT_AVM, those present. */
+std::vector<DesignInput>
+ExtrasDesigns(const std::string & shared)
+{
+  std::vector<DesignInput> sets;
+  if (Exists(kTemplates + "/ch2bet.nii.gz") && Exists(kTemplates + "/aal.nii.gz"))
+    sets.push_back({ "ch2bet + aal hippocampus 1, rest 0.2",
+                     Ch2Job("Hippocampus_L=1,Hippocampus_R=1,*=0.2", "ch2bet"),
+                     nullptr,
+                     nullptr });
+  if (!shared.empty() && Exists(shared + "/data/CT_AVM.nii.gz"))
+  {
+    TransferFunctionDesignJob ct;
+    ct.volume = shared + "/data/CT_AVM.nii.gz";
+    sets.push_back({ "CT_AVM occurrence", ct, nullptr, nullptr });
+  }
+  return sets;
+}
+
+/** Error against time of a design: divergence reached and the same transfer function's divergence at the
+ * reference (42 viewpoints, rays and samples 1 voxel apart) for thresholds 0.01/0.001/0.0001, 6/20/42 viewpoints
+ * (the 42-viewpoint row's rays `spacingAt42` voxels apart) and ray spacing 1/2/4 voxels; one curve per knob. */
+json
+ErrorVsTime(const DesignInput & in, double spacingAt42, std::vector<PlotSeries> & curves, int baseViewpoints = 6)
+{
+  TransferFunctionDesignJob refJob = in.job;
+  refJob.viewpoints = 42;
+  auto reference = Prepare(in, refJob);
+  json table = json::array();
+  auto row = [&](const std::string & knob, double value, int viewpoints, double spacing, double threshold) {
+    TransferFunctionDesignJob job = in.job;
+    job.viewpoints = viewpoints;
+    auto         d = Prepare(in, job);
+    const double mm = d->caster.GetGeometry().MinSpacing();
+    d->caster.SetRaySpacing(spacing * mm);
+    const Run  run = Optimise(*d, threshold);
+    const auto ref = reference->objective.Evaluate(run.result.alpha, false);
+    table.push_back({ { "knob", knob },
+                      { "threshold", threshold },
+                      { "viewpoints", viewpoints },
+                      { "ray_spacing_voxels", spacing },
+                      { "seconds", run.seconds },
+                      { "cpu_seconds", run.cpuSeconds },
+                      { "iterations", run.result.iterations },
+                      { "converged", run.result.converged },
+                      { "divergence_reached", run.result.best.divergence },
+                      { "divergence_reference", ref.divergence },
+                      { "segment_share", Share(*d, run.result.best.p) },
+                      { "segment_share_reference", Share(*reference, ref.p) } });
+    std::cerr << "bench: " << knob << " " << value << " " << run.seconds << " s" << std::endl;
+    return std::make_pair(run.seconds, ref.divergence);
+  };
+  for (const auto & [knob, values] :
+       std::vector<std::pair<std::string, std::vector<double>>>{ { "threshold", { 0.01, 0.001, 0.0001 } },
+                                                                 { "viewpoints", { 6, 20, 42 } },
+                                                                 { "ray_spacing_voxels", { 1, 2, 4 } } })
+  {
+    PlotSeries curve{ knob, {}, {} };
+    for (double v : values)
+    {
+      const double spacing = knob == "ray_spacing_voxels" ? v : knob == "viewpoints" && v == 42 ? spacingAt42 : 1.0;
+      const auto [s, e] =
+        row(knob, v, knob == "viewpoints" ? int(v) : baseViewpoints, spacing, knob == "threshold" ? v : 0.001);
+      curve.x.push_back(s);
+      curve.y.push_back(std::max(1e-9, e));
+    }
+    curves.push_back(curve);
+  }
+  return { { "reference", "42 viewpoints, rays and samples 1 voxel apart" }, { "rows", table } };
 }
 
 int
 main(int argc, char ** argv)
 {
   const std::string shared = argc > 1 ? argv[1] : "";
+  // --quick: both tables on the phantom; its 42-viewpoint row is the reference's own setting. The threshold and
+  // spacing sweeps run at 20 viewpoints: on the phantom the 6 axis views' error at the reference hides theirs.
+  if (QuickMode(argc, argv))
+    return PrintQuickTables("ObscuraBenchTransferFunction", [] {
+      std::vector<PlotSeries> curves;
+      return json{ { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
+                   { "error_vs_time_quick_phantom", ErrorVsTime(QuickDesign(), 1.0, curves, 20) },
+                   { "optimiser_extras", OptimiserExtras({ QuickDesign() }) } };
+    });
   if (argc > 2 && std::string(argv[2]) == "--optimiser-extras") // that table alone (minutes, not the whole bench)
   {
     try
     {
       std::cout << json({ { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
-                          { "optimiser_extras", OptimiserExtras(shared) } })
+                          { "optimiser_extras", OptimiserExtras(ExtrasDesigns(shared)) } })
                      .dump(2)
                 << std::endl;
       return 0;
@@ -252,54 +356,11 @@ main(int argc, char ** argv)
       std::cerr << "bench: ch2better evaluation " << Median(times) << " s" << std::endl;
     }
 
-    // 3. Error against time on ch2 + aal.
-    TransferFunctionDesignJob refJob = Ch2Job();
-    refJob.viewpoints = 42;
-    auto                    reference = PrepareDesign(refJob);
-    json                    table = json::array();
+    // 3. Error against time on ch2 + aal. 42 viewpoints with rays 1 voxel apart run past 12 minutes here: that row
+    // casts rays 2 voxels apart (the ray-spacing rows show what that costs in divergence), and says so in its
+    // ray_spacing_voxels.
     std::vector<PlotSeries> curves;
-    auto row = [&](const std::string & knob, double value, int viewpoints, double spacing, double threshold) {
-      TransferFunctionDesignJob job = Ch2Job();
-      job.viewpoints = viewpoints;
-      auto         d = PrepareDesign(job);
-      const double mm = d->caster.GetGeometry().MinSpacing();
-      d->caster.SetRaySpacing(spacing * mm);
-      const Run  run = Optimise(*d, threshold);
-      const auto ref = reference->objective.Evaluate(run.result.alpha, false);
-      table.push_back({ { "knob", knob },
-                        { "threshold", threshold },
-                        { "viewpoints", viewpoints },
-                        { "ray_spacing_voxels", spacing },
-                        { "seconds", run.seconds },
-                        { "cpu_seconds", run.cpuSeconds },
-                        { "iterations", run.result.iterations },
-                        { "converged", run.result.converged },
-                        { "divergence_reached", run.result.best.divergence },
-                        { "divergence_reference", ref.divergence },
-                        { "segment_share", Share(*d, run.result.best.p) },
-                        { "segment_share_reference", Share(*reference, ref.p) } });
-      std::cerr << "bench: " << knob << " " << value << " " << run.seconds << " s" << std::endl;
-      return std::make_pair(run.seconds, ref.divergence);
-    };
-    for (const auto & [knob, values] :
-         std::vector<std::pair<std::string, std::vector<double>>>{ { "threshold", { 0.01, 0.001, 0.0001 } },
-                                                                   { "viewpoints", { 6, 20, 42 } },
-                                                                   { "ray_spacing_voxels", { 1, 2, 4 } } })
-    {
-      PlotSeries curve{ knob, {}, {} };
-      for (double v : values)
-      {
-        // 42 viewpoints with rays 1 voxel apart run past 12 minutes here: that row casts rays 2 voxels apart (the
-        // ray-spacing rows show what that costs in divergence), and says so in its ray_spacing_voxels.
-        const double spacing = knob == "ray_spacing_voxels" ? v : knob == "viewpoints" && v == 42 ? 2.0 : 1.0;
-        const auto [s, e] = row(knob, v, knob == "viewpoints" ? int(v) : 6, spacing, knob == "threshold" ? v : 0.001);
-        curve.x.push_back(s);
-        curve.y.push_back(std::max(1e-9, e));
-      }
-      curves.push_back(curve);
-    }
-    out["error_vs_time_ch2_aal"] = { { "reference", "42 viewpoints, rays and samples 1 voxel apart" },
-                                     { "rows", table } };
+    out["error_vs_time_ch2_aal"] = ErrorVsTime({ "ch2 + aal", Ch2Job(), nullptr, nullptr }, 2.0, curves);
     const char *      dir = std::getenv("OBSCURA_BENCH_OUT");
     const std::string plot = std::string(dir ? dir : ".") + "/transfer-function-error-vs-time.svg";
     WriteLinePlot(plot,
@@ -310,7 +371,7 @@ main(int argc, char ** argv)
                   true,
                   true);
     out["error_vs_time_plot"] = plot;
-    out["optimiser_extras"] = OptimiserExtras(shared);
+    out["optimiser_extras"] = OptimiserExtras(ExtrasDesigns(shared));
   }
   catch (const std::exception & e)
   {

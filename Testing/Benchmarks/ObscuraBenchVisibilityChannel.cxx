@@ -4,7 +4,8 @@
  * against the goals and the thesis' GPU anchors (table 3.1: 26-40 s for 42 viewpoints on 16-43 M voxels), and AO
  * error against run time for 12, 42, 162 and 642 viewpoints versus a 2562-viewpoint reference (mean and 99th
  * percentile absolute error of normalised AO over the voxels the reference sees), on half-resolution CT_AVM and ch2
- * so that the 2562-viewpoint reference stays affordable. JSON on stdout. */
+ * so that the 2562-viewpoint reference stays affordable. JSON on stdout.
+ * `--quick` after the shared folder: the error-against-time tables alone, small (QuickMode), for ctest. */
 #include "obscuraBenchUtilities.h"
 #include "obscuraInputs.h"
 #include "obscuraPlot.h"
@@ -53,6 +54,56 @@ AmbientOcclusion(const VolumeType * volume, const Classification & cls, int coun
   }
   return ao;
 }
+
+/** AO error against run time: for each count of `counts`, the mean and 99th percentile |AO - AO(reference)| over
+ * the voxels the reference sees, with the seconds it took. */
+json
+ErrorVsViewpoints(const VolumeType * volume, const Classification & cls, const std::vector<int> & counts,
+                  int referenceCount)
+{
+  double                   refSeconds = 0.0;
+  std::vector<double>      seen;
+  const std::vector<float> reference = AmbientOcclusion(volume, cls, referenceCount, refSeconds, &seen);
+  json                     rows = json::array();
+  for (int count : counts)
+  {
+    double                   seconds = 0.0;
+    const std::vector<float> ao = AmbientOcclusion(volume, cls, count, seconds);
+    std::vector<double>      errors;
+    for (std::size_t z = 0; z < ao.size(); ++z)
+      if (seen[z] > 0.0)
+        errors.push_back(std::abs(double(ao[z]) - double(reference[z])));
+    std::sort(errors.begin(), errors.end());
+    double mean = 0.0;
+    for (double e : errors)
+      mean += e;
+    mean /= std::max<std::size_t>(1, errors.size());
+    rows.push_back({ { "viewpoints", count },
+                     { "seconds", seconds },
+                     { "mean_abs_error", mean },
+                     { "p99_abs_error", errors.empty() ? 0.0 : errors[errors.size() * 99 / 100] } });
+  }
+  const auto sz = volume->GetLargestPossibleRegion().GetSize();
+  return { { "size", { sz[0], sz[1], sz[2] } },
+           { "reference_viewpoints", referenceCount },
+           { "reference_seconds", refSeconds },
+           { "voxels_compared", std::count(seen.begin(), seen.end(), 1.0) },
+           { "rows", rows } };
+}
+
+/** The quick table (QuickMode): the phantom under a ramp that leaves air transparent, 12, 42 and 162 viewpoints
+ * against 642, and the reference count itself (its error against itself must be 0). */
+json
+QuickTables()
+{
+  VolumeType::Pointer  volume = QuickPhantom();
+  const Classification cls =
+    obscura_test::MakeClassification(0.0, 60.0, 61, [](double s) { return s < 1.0 ? 0.f : float(0.05 + s / 200.0); });
+  json table = ErrorVsViewpoints(volume, cls, { 12, 42, 162, 642 }, 642);
+  table["dataset"] = "quick phantom";
+  return { { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
+           { "ao_error_vs_time", json::array({ table }) } };
+}
 } // namespace
 
 int
@@ -60,10 +111,12 @@ main(int argc, char ** argv)
 {
   using namespace obscura_bench;
   const std::string shared = argc > 1 ? argv[1] : "";
-  json              out = { { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
-                            { "goals_s", { { "CT_AVM_42_viewpoints", 10 }, { "ch2better_42_viewpoints", 40 } } },
-                            { "thesis_anchor_table_3_1_s",
-                              { { "body_256x256x415_GPU", 29.716 }, { "beetle_416x416x247_GPU", 40.184 } } } };
+  if (QuickMode(argc, argv))
+    return PrintQuickTables("ObscuraBenchVisibilityChannel", QuickTables);
+  json out = { { "threads", itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads() },
+               { "goals_s", { { "CT_AVM_42_viewpoints", 10 }, { "ch2better_42_viewpoints", 40 } } },
+               { "thesis_anchor_table_3_1_s",
+                 { { "body_256x256x415_GPU", 29.716 }, { "beetle_416x416x247_GPU", 40.184 } } } };
   struct Dataset
   {
     std::string name, path, preset;
@@ -106,44 +159,18 @@ main(int argc, char ** argv)
       shrink->SetInput(ReadVolume(d.path));
       shrink->SetShrinkFactors(2);
       shrink->Update();
-      VolumeType::Pointer      volume = shrink->GetOutput();
-      const Classification     cls = ClassifyVolume(LoadTransferFunction(d.preset), volume, d.preset, d.path);
-      double                   refSeconds = 0.0;
-      std::vector<double>      seen;
-      const std::vector<float> reference = AmbientOcclusion(volume, cls, 2562, refSeconds, &seen);
-      json                     rows = json::array();
-      for (int count : { 12, 42, 162, 642 })
-      {
-        double                   seconds = 0.0;
-        const std::vector<float> ao = AmbientOcclusion(volume, cls, count, seconds);
-        std::vector<double>      errors;
-        for (std::size_t z = 0; z < ao.size(); ++z)
-          if (seen[z] > 0.0)
-            errors.push_back(std::abs(double(ao[z]) - double(reference[z])));
-        std::sort(errors.begin(), errors.end());
-        double mean = 0.0;
-        for (double e : errors)
-          mean += e;
-        mean /= std::max<std::size_t>(1, errors.size());
-        rows.push_back({ { "viewpoints", count },
-                         { "seconds", seconds },
-                         { "mean_abs_error", mean },
-                         { "p99_abs_error", errors.empty() ? 0.0 : errors[errors.size() * 99 / 100] } });
-      }
-      PlotSeries curve{ d.name + " (half resolution)", {}, {} };
-      for (const auto & row : rows)
+      VolumeType::Pointer  volume = shrink->GetOutput();
+      const Classification cls = ClassifyVolume(LoadTransferFunction(d.preset), volume, d.preset, d.path);
+      json                 table = ErrorVsViewpoints(volume, cls, { 12, 42, 162, 642 }, 2562);
+      PlotSeries           curve{ d.name + " (half resolution)", {}, {} };
+      for (const auto & row : table["rows"])
       {
         curve.x.push_back(row["seconds"].get<double>());
         curve.y.push_back(std::max(1e-6, row["mean_abs_error"].get<double>()));
       }
       plotted.push_back(curve);
-      const auto sz = volume->GetLargestPossibleRegion().GetSize();
-      out["ao_error_vs_time"].push_back({ { "dataset", d.name + " (half resolution)" },
-                                          { "size", { sz[0], sz[1], sz[2] } },
-                                          { "reference_viewpoints", 2562 },
-                                          { "reference_seconds", refSeconds },
-                                          { "voxels_compared", std::count(seen.begin(), seen.end(), 1.0) },
-                                          { "rows", rows } });
+      table["dataset"] = d.name + " (half resolution)";
+      out["ao_error_vs_time"].push_back(table);
       std::cerr << "bench: " << d.name << " error vs time done" << std::endl;
     }
   }

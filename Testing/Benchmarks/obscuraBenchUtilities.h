@@ -1,10 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// What every benchmark program shares: timing, medians, memory figures, the machine line.
+// What every benchmark program shares: timing, medians, memory figures, the machine line, the quick tables' phantom.
 #pragma once
+#include "obscuraTestVolumes.h"
 #include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <cmath>
+#include <cstring>
 #include <functional>
+#include <iostream>
+#include <stdexcept>
 #include <string>
 #include <sys/stat.h>
 #include <vector>
@@ -62,5 +67,47 @@ Exists(const std::string & p)
 {
   struct stat st;
   return ::stat(p.c_str(), &st) == 0;
+}
+/** `--quick` after the shared folder: the program's error-against-time tables alone, on QuickPhantom() with few
+ * settings (what ctest runs, Testing/Python/test_accuracy_quick.py); the full tables stay the default. */
+inline bool
+QuickMode(int argc, char ** argv)
+{
+  return argc > 2 && std::strcmp(argv[2], "--quick") == 0;
+}
+/** Prints the JSON `tables()` returns (the quick tables), or `<program>: error: <what>` and exit status 1. */
+template <class Tables>
+int
+PrintQuickTables(const char * program, Tables && tables)
+{
+  try
+  {
+    std::cout << tables().dump(2) << std::endl;
+    return 0;
+  }
+  catch (const std::exception & e)
+  {
+    std::cerr << program << ": error: " << e.what() << std::endl;
+    return 1;
+  }
+}
+/** The quick tables' volume: an n^3 phantom of 1 mm voxels with what the tables measure: air around a ball
+ * (the background AO and the design leave out), layers along z (a most structured axis for the entropy rate), a
+ * dense and a dim blob that occlude the rest, intensities between them that vary smoothly (so a bin count or a
+ * sample position changes the histograms gradually, as on a scan). */
+inline obscura::VolumeType::Pointer
+QuickPhantom(int n = 32)
+{
+  const double c = 0.5 * (n - 1);
+  return obscura_test::MakeVolume(n, n, n, 1.0, [=](int x, int y, int z) {
+    auto inside = [&](double cx, double cy, double cz, double r) { return std::hypot(x - cx, y - cy, z - cz) < r; };
+    if (!inside(c, c, c, 0.47 * n))
+      return 0.f;
+    if (inside(c + 0.15 * n, c, c - 0.1 * n, 0.16 * n))
+      return 60.f;
+    if (inside(c - 0.18 * n, c + 0.1 * n, c + 0.12 * n, 0.12 * n))
+      return 44.f;
+    return float(20 + 8 * std::sin(0.5 * (x + 2 * y + 2 * z) / 3) + 4 * std::cos(0.45 * x - 0.3 * z));
+  });
 }
 } // namespace obscura_bench

@@ -33,6 +33,15 @@ def chart_colours(png):
     return len(colours), chromatic, total
 
 
+def check_page(test, folder):
+    """Screenshot of folder/accuracy.html into folder/accuracy.png, checked: the charts are SVGs drawn scaled, so the
+    page itself is (its size, neither blank nor background)."""
+    report, png = os.path.join(folder, "accuracy.html"), os.path.join(folder, "accuracy.png")
+    shot = screenshot_report(report, png)
+    test.assertEqual(shot.returncode, 0, shot.stderr[-2000:])
+    test.assertEqual(check_screenshot(test, report, png, max_width=0), [])
+
+
 @unittest.skipIf(CHROMIUM is None, "chromium is not installed")
 class AccuracyScreenshot(unittest.TestCase):
     @classmethod
@@ -45,11 +54,7 @@ class AccuracyScreenshot(unittest.TestCase):
 
     def test_page_screenshot_shows_the_report(self):
         self.assertEqual(self.proc.returncode, 0, self.proc.stderr)
-        report, png = os.path.join(TMP, "accuracy.html"), os.path.join(TMP, "accuracy.png")
-        shot = screenshot_report(report, png)
-        self.assertEqual(shot.returncode, 0, shot.stderr[-2000:])
-        # The charts are SVGs drawn scaled, so the page itself is checked (size, neither blank nor background).
-        self.assertEqual(check_screenshot(self, report, png, max_width=0), [])
+        check_page(self, TMP)
 
     def test_every_table_has_a_chart_with_data_in_its_plot_area(self):
         self.assertEqual(self.proc.returncode, 0, self.proc.stderr)
