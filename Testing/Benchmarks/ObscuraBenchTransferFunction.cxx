@@ -110,7 +110,7 @@ QuickDesign()
   const float *    value = in.volume->GetBufferPointer();
   unsigned short * label = in.segmentation->labelMap->GetBufferPointer();
   for (std::size_t i = 0; i < in.volume->GetLargestPossibleRegion().GetNumberOfPixels(); ++i)
-    label[i] = value[i] == 60.f ? 1 : 0;
+    label[i] = value[i] > 52.f ? 1 : 0; // above the ramp's middle: only the dense blob (the rest is below 45)
   in.segmentation->table.source = "quick phantom labels";
   in.segmentation->table.segments = { { "Blob", 1, std::array<double, 3>{ 1.0, 0.5, 0.0 }, SegmentColorSource::None } };
   in.job.volume = "quick phantom";
@@ -254,7 +254,7 @@ main(int argc, char ** argv)
 {
   const std::string shared = argc > 1 ? argv[1] : "";
   // --quick: both tables on the phantom; its 42-viewpoint row is the reference's own setting. The threshold and
-  // spacing sweeps run at 20 viewpoints: on the phantom the 6 axis views' error at the reference hides theirs.
+  // spacing sweeps run at 20 viewpoints: at 6 the viewpoints' own error at the reference hides theirs.
   if (QuickMode(argc, argv))
     return PrintQuickTables("ObscuraBenchTransferFunction", [] {
       std::vector<PlotSeries> curves;

@@ -92,22 +92,23 @@ PrintQuickTables(const char * program, Tables && tables)
   }
 }
 /** The quick tables' volume: an n^3 phantom of 1 mm voxels with what the tables measure: air around a ball
- * (the background AO and the design leave out), layers along z (a most structured axis for the entropy rate), a
- * dense and a dim blob that occlude the rest, intensities between them that vary smoothly (so a bin count or a
- * sample position changes the histograms gradually, as on a scan). */
+ * (the background AO and the design leave out), oblique layers (a most structured axis for the entropy rate), a
+ * dense (60) and a dim (44) blob that occlude the rest. Every edge is a two-voxel ramp, so the intensities between
+ * the levels have voxels, as on a scan: otherwise views along the grid axes, which sample voxel centres, never see
+ * the bins that oblique views see, and a bin count or a sample position changes the histograms abruptly. */
 inline obscura::VolumeType::Pointer
 QuickPhantom(int n = 32)
 {
   const double c = 0.5 * (n - 1);
   return obscura_test::MakeVolume(n, n, n, 1.0, [=](int x, int y, int z) {
-    auto inside = [&](double cx, double cy, double cz, double r) { return std::hypot(x - cx, y - cy, z - cz) < r; };
-    if (!inside(c, c, c, 0.47 * n))
-      return 0.f;
-    if (inside(c + 0.15 * n, c, c - 0.1 * n, 0.16 * n))
-      return 60.f;
-    if (inside(c - 0.18 * n, c + 0.1 * n, c + 0.12 * n, 0.12 * n))
-      return 44.f;
-    return float(20 + 8 * std::sin(0.5 * (x + 2 * y + 2 * z) / 3) + 4 * std::cos(0.45 * x - 0.3 * z));
+    // 1 inside the sphere, 0 outside, linear over the two voxels across its surface.
+    auto inside = [&](double cx, double cy, double cz, double r) {
+      return std::clamp(0.5 * (r - std::hypot(x - cx, y - cy, z - cz)) + 0.5, 0.0, 1.0);
+    };
+    double v = 20 + 8 * std::sin(0.5 * (x + 2 * y + 2 * z) / 3) + 4 * std::cos(0.45 * x - 0.3 * z);
+    v += (60 - v) * inside(c + 0.15 * n, c, c - 0.1 * n, 0.16 * n);
+    v += (44 - v) * inside(c - 0.18 * n, c + 0.1 * n, c + 0.12 * n, 0.12 * n);
+    return float(v * inside(c, c, c, 0.47 * n));
   });
 }
 } // namespace obscura_bench

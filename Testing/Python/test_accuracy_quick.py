@@ -40,11 +40,6 @@ KINDS = (("ObscuraBenchVisibilityChannel", "ao_error_vs_time"), ("ObscuraBenchOb
 # up to 1.5x here under load), so a setting of about the default's cost never counts as cheaper by chance.
 PARETO_FACTOR = 2.0
 CHEAPER = 0.5
-# Tables whose default the front check only reports. On the phantom the design's 6 viewpoints (the axes) reach 0.37
-# bits at the 42-viewpoint reference, a hundred times the 20-viewpoint design's, so 20 viewpoints with rays 4 voxels
-# apart beat it in error at about its cost: the phantom is no scan, and the full table on ch2 + aal is where the
-# default is judged.
-REPORTED_ONLY = ("ObscuraBenchTransferFunction / error_vs_time",)
 FLOAT_ROUNDING = 2.0 ** -25  # half an ulp of a share in [0.5, 1): what float storage adds to an exact share
 
 
@@ -130,11 +125,7 @@ class QuickAccuracyTables(unittest.TestCase):
                 default = t["rows"][d]
                 rows = [r for r in t["rows"] if group is None or r[group] == default[group]]
                 cheaper = [r[t["error"]] for r in rows if seconds(r) <= CHEAPER * seconds(default)]
-                if any(t["approximation"].startswith(name) for name in REPORTED_ONLY):
-                    front = min(r[t["error"]] for r in rows if seconds(r) <= seconds(default))
-                    print("%s: the default's %s is %.3g, the front's at its cost %.3g (reported, not checked)" %
-                          (t["approximation"], t["error"], default[t["error"]], front))
-                elif cheaper:
+                if cheaper:
                     self.assertLessEqual(default[t["error"]], PARETO_FACTOR * min(cheaper),
                                          "%s: the default %s is off the front" % (t["approximation"], default))
                 checked += 1
@@ -145,7 +136,7 @@ class QuickAccuracyTables(unittest.TestCase):
             best = min(r[t["error"]] for r in t["rows"] if not r["estimator"].startswith("d_exact"))
             self.assertLessEqual(default[t["error"]], PARETO_FACTOR * best, t["approximation"])
         # The default of each table that has one: viewpoints, directions, the AO estimator (2 radii), the design's
-        # setting (reported), the optimiser (2 betas), the entropy rate's three parameters.
+        # setting, the optimiser (2 betas), the entropy rate's three parameters.
         self.assertGreaterEqual(checked, 10)
 
     def test_reference_is_what_the_table_names(self):
