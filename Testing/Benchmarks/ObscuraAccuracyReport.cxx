@@ -303,9 +303,12 @@ ChartOf(const Table & t)
     {
       const bool numeric =
         std::all_of(t.rows.begin(), t.rows.end(), [&](const json & r) { return r.contains(k) && r[k].is_number(); });
+      // A flag that varies (converged) is how a row came out, not a setting that names a series.
+      const bool flag =
+        std::any_of(t.rows.begin(), t.rows.end(), [&](const json & r) { return r.value(k, json()).is_boolean(); });
       if (numeric && IsOrderedKey(k))
         ordered.push_back(k);
-      else if (!numeric)
+      else if (!numeric && !flag)
         unordered.push_back(k);
     }
   std::vector<std::pair<std::string, std::vector<std::size_t>>> groups;

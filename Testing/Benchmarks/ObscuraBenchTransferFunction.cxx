@@ -199,7 +199,8 @@ ExtrasDesigns(const std::string & shared)
 
 /** Error against time of a design: divergence reached and the same transfer function's divergence at the
  * reference (42 viewpoints, rays and samples 1 voxel apart) for thresholds 0.01/0.001/0.0001, 6/20/42 viewpoints
- * (the 42-viewpoint row's rays `spacingAt42` voxels apart) and ray spacing 1/2/4 voxels; one curve per knob. */
+ * (the 42-viewpoint row's rays `spacingAt42` voxels apart) and ray spacing 1/2/4 voxels, the threshold and spacing
+ * rows at `baseViewpoints`; one curve per knob. */
 json
 ErrorVsTime(const DesignInput & in, double spacingAt42, std::vector<PlotSeries> & curves, int baseViewpoints = 6)
 {
