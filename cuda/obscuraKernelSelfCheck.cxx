@@ -344,53 +344,62 @@ AddEntropyRateFamily(const Phantom & ph, std::vector<Family> & f)
       } });
 }
 
-/** The shaded render (a 24 x 20 image, one transfer table of 16 entries, gradient opacity, Blinn-Phong with the
- * obscurance ambient mode, the depth cue, every sample: no empty-space map; colours and each pixel's transparency),
- * composited twice: without and with opacity modulation (its expm1 and log1p are CUDA's on the device). */
+/** The render family's arrays over the phantom (what its RenderVolume points to, kept alive by its functions): a
+ * gradient, an ambient and an opacity-modulation volume, one transfer table of kEntries entries over the ramp (the
+ * plateau in its last entry), gradient opacity and the specular table. */
+struct RenderPhantomArrays
+{
+  static constexpr int kEntries = 16;
+  std::vector<float>   gradient, ambient, opacity, opacityTable, rgb, gradientOpacity{ 0.2f, 0.6f, 1.0f, 1.0f };
+  std::vector<double>  alpha, specular;
+  RenderTable          table;
+
+  explicit RenderPhantomArrays(const Phantom & ph)
+  {
+    const std::size_t n = ph.extent.Count();
+    gradient.resize(3 * n);
+    ambient.resize(n);
+    opacity.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      for (int c = 0; c < 3; ++c)
+        gradient[3 * i + c] = 0.001f * ph.values[(i + 1 + c) % n] - 0.001f * ph.values[i];
+      ambient[i] = static_cast<float>((i * 37) % 101) / 100.0f;
+      opacity[i] = static_cast<float>((i * 13) % 17) / 8.0f;
+    }
+    alpha.resize(kEntries);
+    opacityTable.resize(kEntries);
+    rgb.resize(3 * kEntries);
+    for (int e = 0; e < kEntries; ++e)
+    {
+      alpha[e] = e < 2 ? 0.0 : 0.02 * (e % 6);
+      opacityTable[e] = static_cast<float>(alpha[e] * 2.0);
+      for (int c = 0; c < 3; ++c)
+        rgb[3 * e + c] = static_cast<float>(((e + 5 * c) % kEntries) / double(kEntries));
+    }
+    specular.resize(kSpecularEntries + 2);
+    for (int i = 0; i <= kSpecularEntries + 1; ++i)
+      specular[i] = 0.3 * std::pow(std::min(1.0, double(i) / kSpecularEntries), 8.0);
+    table.scale = (kEntries - 1) / 64.0;
+    table.last = kEntries - 1;
+    table.scalarMax = 64.0;
+    table.gradientCount = 4;
+    table.gradientMax = 1.0;
+  }
+};
+
+/** The shaded render (a 24 x 20 image, gradient opacity, Blinn-Phong with the obscurance ambient mode, the depth
+ * cue, every sample: no empty-space map; colours and each pixel's transparency), composited twice: without and with
+ * opacity modulation (its expm1 and log1p are CUDA's on the device). */
 void
 AddRenderFamily(const Phantom & ph, std::vector<Family> & f)
 {
-  constexpr int     kEntries = 16, kWidth = 24, kHeight = 20;
-  const std::size_t n = ph.extent.Count();
-  struct Arrays // what the family's volume points to, kept alive by its functions
-  {
-    std::vector<float>  gradient, ambient, opacity, opacityTable, rgb, gradientOpacity{ 0.2f, 0.6f, 1.0f, 1.0f };
-    std::vector<double> alpha, specular;
-    RenderTable         table;
-  };
-  const auto arrays = std::make_shared<Arrays>();
-  Arrays &   h = *arrays;
-  h.gradient.resize(3 * n);
-  h.ambient.resize(n);
-  h.opacity.resize(n);
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    for (int c = 0; c < 3; ++c)
-      h.gradient[3 * i + c] = 0.001f * ph.values[(i + 1 + c) % n] - 0.001f * ph.values[i];
-    h.ambient[i] = static_cast<float>((i * 37) % 101) / 100.0f;
-    h.opacity[i] = static_cast<float>((i * 13) % 17) / 8.0f;
-  }
-  h.alpha.resize(kEntries);
-  h.opacityTable.resize(kEntries);
-  h.rgb.resize(3 * kEntries);
-  for (int e = 0; e < kEntries; ++e)
-  {
-    h.alpha[e] = e < 2 ? 0.0 : 0.02 * (e % 6);
-    h.opacityTable[e] = static_cast<float>(h.alpha[e] * 2.0);
-    for (int c = 0; c < 3; ++c)
-      h.rgb[3 * e + c] = static_cast<float>(((e + 5 * c) % kEntries) / double(kEntries));
-  }
-  h.specular.resize(kSpecularEntries + 2);
-  for (int i = 0; i <= kSpecularEntries + 1; ++i)
-    h.specular[i] = 0.3 * std::pow(std::min(1.0, double(i) / kSpecularEntries), 8.0);
-  h.table.scale = (kEntries - 1) / 64.0; // the ramp over the entries, the plateau in the last
-  h.table.last = kEntries - 1;
-  h.table.scalarMax = 64.0;
-  h.table.gradientCount = 4;
-  h.table.gradientMax = 1.0;
-  RenderVolume volume;
-  const int    size[3] = { ph.extent.x, ph.extent.y, ph.extent.z };
-  double       centre[3], radius = 0.0;
+  constexpr int               kEntries = RenderPhantomArrays::kEntries, kWidth = 24, kHeight = 20;
+  const auto                  arrays = std::make_shared<RenderPhantomArrays>(ph);
+  const RenderPhantomArrays & h = *arrays;
+  RenderVolume                volume;
+  const int                   size[3] = { ph.extent.x, ph.extent.y, ph.extent.z };
+  double                      centre[3], radius = 0.0;
   for (int a = 0; a < 3; ++a)
   {
     volume.grid.size[a] = size[a];

@@ -9,9 +9,10 @@ What must hold, per table:
 - the error falls as the cost rises along each ordered parameter (more viewpoints or directions, a smaller
   threshold, rays or samples closer, more bins), and the costliest setting of a count sweep takes longer than the
   cheapest;
-- the default sits on or near the Pareto front: no setting that took at most half the default's time has an error
-  below 1 / PARETO_FACTOR of the default's (and the default AO estimator, of the same cost as the others, is within
-  PARETO_FACTOR of the best one's error);
+- the default sits on or near the Pareto front: no setting that costs at most half the default's work (a count of
+  the rays or samples the setting casts, see `work`: wall times of millisecond runs on a shared machine are noise)
+  has an error below 1 / PARETO_FACTOR of the default's (and the default AO estimator, of the same cost as the
+  others, is within PARETO_FACTOR of the best one's error);
 - the reference is what the table names: the reference setting's own row has error 0 (the same computation), the
   exact method's row differs from the sampled exact count by float rounding only, the 3-sigma Gaussian lies within
   the tail-mass bound of the 12-sigma one, and the design's reference setting reaches what the reference measures."""
@@ -35,9 +36,7 @@ KINDS = (("ObscuraBenchVisibilityChannel", "ao_error_vs_time"), ("ObscuraBenchOb
          ("ObscuraBenchSeparable", "/ ao_error_vs_time"), ("ObscuraBenchSeparable", "ao_tangent_sphere_error_vs_time"),
          ("ObscuraBenchSeparable", "gaussian_truncation"), ("ObscuraBenchTransferFunction", "error_vs_time"),
          ("ObscuraBenchTransferFunction", "optimiser_extras"), ("ObscuraBenchExplodedView", "error_vs_time"))
-# Near the front: within this factor of the error of any setting that took at most CHEAPER of the default's time.
-# CHEAPER leaves room for the wall-time noise of millisecond runs on a shared machine (runs of one setting differ by
-# up to 1.5x here under load), so a setting of about the default's cost never counts as cheaper by chance.
+# Near the front: within this factor of the error of any setting whose work is at most CHEAPER of the default's.
 PARETO_FACTOR = 2.0
 CHEAPER = 0.5
 FLOAT_ROUNDING = 2.0 ** -25  # half an ulp of a share in [0.5, 1): what float storage adds to an exact share
@@ -48,6 +47,22 @@ def seconds(row):
         return row["seconds"]
     key = "ms" if "ms" in row else next(k for k in row if k.endswith("_ms"))
     return row[key] / 1000.0
+
+
+def work(row):
+    """What a setting casts, up to a factor common to its table: the rays of the viewpoints (or directions) times
+    the design's iterations, the entropy rate's rays (1 / x^2), samples (1 / y) or histogram bins. Deterministic, so
+    the front does not move with the machine's load."""
+    if "estimator" in row:  # the AO estimators share the box passes: checked against the best one's error instead
+        return 1.0
+    if "variant" in row:  # the optimiser's variants: the same casts per iteration
+        return row["iterations"]
+    if "iterations" in row:  # the design: a cast of every viewpoint per iteration
+        return row["viewpoints"] * row["iterations"] / row["ray_spacing_voxels"] ** 2
+    if "parameter" in row:
+        power = {"raySpacing_x_mm": -2, "sampleDistance_y_mm": -1, "bins_N": 1}[row["parameter"]]
+        return row["value"] ** power
+    return row["viewpoints"] if "viewpoints" in row else row["directions"]
 
 
 class QuickAccuracyTables(unittest.TestCase):
@@ -124,7 +139,7 @@ class QuickAccuracyTables(unittest.TestCase):
             for d in t["default_rows"]:
                 default = t["rows"][d]
                 rows = [r for r in t["rows"] if group is None or r[group] == default[group]]
-                cheaper = [r[t["error"]] for r in rows if seconds(r) <= CHEAPER * seconds(default)]
+                cheaper = [r[t["error"]] for r in rows if work(r) <= CHEAPER * work(default)]
                 if cheaper:
                     self.assertLessEqual(default[t["error"]], PARETO_FACTOR * min(cheaper),
                                          "%s: the default %s is off the front" % (t["approximation"], default))
