@@ -73,10 +73,16 @@ CheckVolumeHeader(const itk::ImageIOBase * io, const std::string & path)
     if (io->GetDimensions(d) > 1)
       throw Error(path,
                   "is a " + std::to_string(dims) + "D image (" + SizeString(io) + "); a single 3D volume is needed");
-  if (dims < 3 || io->GetDimensions(2) == 1)
+  const std::string plane =
+    std::to_string(io->GetDimensions(0)) + "x" + std::to_string(dims > 1 ? io->GetDimensions(1) : 1);
+  // A header with a third axis of one slice is a one-slice volume (its spacing says how thick the slice is); a 2D
+  // image says nothing of a third axis, and one DICOM slice has no spacing: a series' is measured between slices.
+  if (dims < 3)
+    throw Error(path, "is a 2D image (" + plane + "); a 3D volume is needed");
+  if (io->GetDimensions(2) == 1 && std::string(io->GetNameOfClass()) == "GDCMImageIO")
     throw Error(path,
-                "is a 2D image (" + std::to_string(io->GetDimensions(0)) + "x" +
-                  std::to_string(dims > 1 ? io->GetDimensions(1) : 1) + "); a 3D volume is needed");
+                "is one DICOM slice (" + plane +
+                  "); a volume needs at least 2 (the slice spacing is measured between slices)");
   if (io->GetNumberOfComponents() != 1)
     throw Error(
       path, "has " + std::to_string(io->GetNumberOfComponents()) + " components per voxel; a scalar volume is needed");
@@ -212,7 +218,14 @@ ReadVolume(const std::string & path, const std::string & seriesUID, VolumeReadNo
     nonFinite += (bits & 0x7f800000u) == 0x7f800000u;
   }
   if (nonFinite > 0)
-    throw Error(path, "has " + std::to_string(nonFinite) + " NaN or infinite voxels");
+  {
+    // Wider types (double, or integers under a scale slope) are converted to float: what lies beyond float's range
+    // becomes infinite there, so say so rather than call a finite file infinite.
+    const bool converted = io->GetComponentType() != itk::IOComponentEnum::FLOAT;
+    throw Error(path,
+                "has " + std::to_string(nonFinite) + " NaN or infinite voxels" +
+                  (converted ? " as float (a value beyond float's range, +-3.4e38, is infinite)" : ""));
+  }
   return volume;
 }
 

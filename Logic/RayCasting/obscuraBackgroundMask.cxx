@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraBackgroundMask.h"
 
+#include <algorithm>
+
 namespace obscura::background
 {
 namespace
@@ -109,11 +111,13 @@ BoxPass(std::vector<std::uint8_t> & m, const int n[3], int axis, int r, bool dil
 std::size_t
 CloseObject(std::vector<std::uint8_t> & object, const VolumeType * volume, const int n[3], double radius, double margin)
 {
+  // In voxels, at most the axis' length: a window that long already spans the whole line (a dilation sets it, an
+  // erosion clears it), so a longer one changes nothing, and a micrometre spacing cannot overflow the count.
   int r[3], m[3];
   for (int a = 0; a < 3; ++a)
   {
-    r[a] = static_cast<int>(radius / volume->GetSpacing()[a] + 0.5);
-    m[a] = static_cast<int>(margin / volume->GetSpacing()[a] + 0.5);
+    r[a] = static_cast<int>(std::min(radius / volume->GetSpacing()[a] + 0.5, double(n[a])));
+    m[a] = static_cast<int>(std::min(margin / volume->GetSpacing()[a] + 0.5, double(n[a])));
   }
   std::vector<std::uint8_t> closed = object, scratch;
   for (int a = 0; a < 3; ++a)

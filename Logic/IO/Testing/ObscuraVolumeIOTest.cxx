@@ -375,12 +375,15 @@ TEST(VolumeIO, TwoDimensionalImagesAreRefused)
   const std::string slice2D = obscura_test::kItkData + "/BrainProtonDensitySliceBorder20.mhd";
   ExpectMessage(ErrorOf([&] { ReadVolume(slice2D); }),
                 { slice2D + ": is a 2D image (221x257); a 3D volume is needed" });
-  // A single DICOM slice is a 3D image of one slice: not a volume either.
+  // A single DICOM slice has no slice spacing (a series' is measured between its slices): not a volume.
   const std::string ct = obscura_test::kPydicomData + "/CT_small.dcm";
-  ExpectMessage(ErrorOf([&] { ReadVolume(ct); }), { ct + ": is a 2D image (128x128); a 3D volume is needed" });
+  ExpectMessage(ErrorOf([&] { ReadVolume(ct); }),
+                { ct + ": is one DICOM slice (128x128); a volume needs at least 2 (the slice spacing is measured "
+                       "between slices)" });
+  // A header with a third axis of one slice is a one-slice volume, its thickness the header's spacing.
   const std::string dir = Scratch("oneslice");
-  WriteCraftedMha(dir + "/one.mha", "3 2 1", "1 1 1", std::vector<float>(6, 0.0f));
-  ExpectMessage(ErrorOf([&] { ReadVolume(dir + "/one.mha"); }), { dir + "/one.mha: is a 2D image (3x2)" });
+  WriteCraftedMha(dir + "/one.mha", "3 2 1", "1 1 2.5", std::vector<float>(6, 0.0f));
+  EXPECT_EQ(ReadVolume(dir + "/one.mha")->GetSpacing()[2], 2.5);
 }
 
 TEST(VolumeIO, BadSpacingIsRefused)
