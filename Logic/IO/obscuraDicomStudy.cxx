@@ -44,7 +44,8 @@ const gdcm::Tag kOrientation(0x0020, 0x0037);
 
 /** Cosines written as DS carry about 6 digits; differences below this are the same orientation. */
 constexpr double kOrientationTolerance = 1e-4;
-/** Slices closer than this along the normal (mm) are at the same position. */
+/** Slices closer than this along the normal (mm) are at the same position: a grid finer than a micrometre is
+ * refused as duplicates (the message says so). */
 constexpr double kDuplicateTolerance = 1e-3;
 /** Largest angle (degrees) between the slice stacking direction and the slice normal of a regular series. */
 constexpr double kMaxTiltDegrees = 0.1;
@@ -361,7 +362,8 @@ ValidateGeometry(const DicomSeriesInfo & info, const StudyScan & scan, const std
   if (duplicates > 0)
     throw Error(subject,
                 "has " + std::to_string(duplicates) +
-                  " duplicate slice positions (several acquisitions in one series?)");
+                  " duplicate slice positions (closer than 0.001 mm along the normal: several acquisitions in one "
+                  "series?)");
 
   std::vector<double> sorted = gaps;
   std::sort(sorted.begin(), sorted.end());

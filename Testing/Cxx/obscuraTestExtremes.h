@@ -34,8 +34,13 @@ inline obscura::Classification
 ScaledShellClassification(double scale, double unitDistance = 1.0)
 {
   obscura::Classification c = MakeClassification(
-    -kShellTop * scale, kShellTop * scale, 64,
-    [=](double s) { return float(0.3 * std::max(0.0, s / scale / 1.3125 + 1.5)); }, 1.f, 0.5f, 0.25f);
+    -kShellTop * scale,
+    kShellTop * scale,
+    64,
+    [=](double s) { return float(0.3 * std::max(0.0, s / scale / 1.3125 + 1.5)); },
+    1.f,
+    0.5f,
+    0.25f);
   c.unitDistance = unitDistance;
   return c;
 }

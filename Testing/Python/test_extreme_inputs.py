@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""Extreme inputs through the modules as a host runs them: one- and two-slice files in every reader format through
-every module (each reads them, or refuses with a one-line reason where one slice cannot mean anything for it), and
-spacings from 1e-6 to 1e6 mm, a 0.02 mm micro-CT and a 0.1 x 0.1 x 10 mm grid through ObscuraRender and
+"""Extreme inputs through the modules as a host runs them: one- and two-slice files through every module (each reads
+them: a slab as thick as its spacing means to each what a thick volume does; one DICOM slice and a 2D image, which
+carry no slice thickness, are refused at read with the reason), and spacings from 1e-6 to 1e6 mm, a 0.02 mm micro-CT and a 0.1 x 0.1 x 10 mm grid through ObscuraRender and
 ObscuraVolumeInfo. The policy these tests pin is the README's "Non-finite and out-of-range values"."""
 import csv
 import json
@@ -22,11 +22,11 @@ RAMP = os.path.join(DATA, "test-ramp.vp.json")  # visible on 0..200
 PYDICOM = os.environ.get("OBSCURA_PYDICOM_DATA", "/usr/lib/python3/dist-packages/pydicom/data/test_files")
 
 
-def ball(size, centre=None, radius=None):
-    """Values 0..120 falling off from the centre of the grid (x fastest)."""
+def ball(size):
+    """Values 0..120 falling off linearly from the centre of the grid over half its width (x fastest)."""
     nx, ny, nz = size
-    cx, cy, cz = centre or ((nx - 1) / 2, (ny - 1) / 2, (nz - 1) / 2)
-    r = radius or max(nx, ny) / 2
+    cx, cy, cz = (nx - 1) / 2, (ny - 1) / 2, (nz - 1) / 2
+    r = max(nx, ny) / 2
     return [max(0.0, 120.0 * (1 - (((x - cx) ** 2 + (y - cy) ** 2 + (z - cz) ** 2) ** 0.5) / r))
             for z in range(nz) for y in range(ny) for x in range(nx)]
 
@@ -84,15 +84,12 @@ def run(module, *args):
     rp = os.path.join(TMP, module + ".rp.txt")
     if os.path.exists(rp):
         os.remove(rp)
-    proc = subprocess.run([os.path.join(BIN, module)] + [str(a) for a in args] + ["--returnparameterfile", rp],
-                          capture_output=True, text=True, timeout=300)
-    results = {}
-    if proc.returncode == 0:
-        with open(rp) as f:
-            for line in f:
-                k, v = line.split(" = ", 1)
-                results[k] = v.strip()
-    return proc, results
+    command = [os.path.join(BIN, module)] + [str(a) for a in args] + ["--returnparameterfile", rp]
+    proc = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    if proc.returncode != 0:
+        return proc, {}
+    with open(rp) as f:
+        return proc, dict(line.rstrip("\n").split(" = ", 1) for line in f)
 
 
 class Slices(unittest.TestCase):
@@ -281,6 +278,41 @@ class Spacings(unittest.TestCase):
                         worst = max(abs(a - b) for ra, rb in zip(image[3], reference[3]) for a, b in zip(ra, rb))
                         self.assertLessEqual(worst, 1)
 
+
+    def test_dicom_series_at_extreme_spacings(self):
+        # pydicom's CT5N (5 slices) with its pixel spacing and slice positions rewritten: the series reader measures
+        # the slice spacing between positions, so each grid is read as written (DICOM's decimal strings: exact to
+        # 1e-6 relative), a 0.02 mm micro-CT as much as a 1e6 mm grid; slices closer than 0.001 mm are one
+        # position to the reader, so a 1e-6 mm series is refused as duplicates, with that limit in the message.
+        try:
+            import pydicom
+        except ImportError:
+            self.skipTest("python3-pydicom not installed")
+        source = os.path.join(PYDICOM, "dicomdirtests", "98892001", "CT5N")
+        if not os.path.isdir(source):
+            self.skipTest("python3-pydicom's test files not installed")
+        for pixel, gap in ((0.02, 0.02), (1e-6, 1e-6), (1e6, 1e6), (0.1, 10.0)):
+            study = os.path.join(TMP, "dicom-%g-%g" % (pixel, gap))
+            shutil.rmtree(study, ignore_errors=True)
+            os.makedirs(study)
+            for name in sorted(os.listdir(source)):
+                ds = pydicom.dcmread(os.path.join(source, name))
+                k = round((float(ds.ImagePositionPatient[2]) + 1.2375) / 2.5)  # CT5N: 2.5 mm apart from -1.2375
+                ds.PixelSpacing = ["%.10g" % pixel, "%.10g" % pixel]
+                ds.ImagePositionPatient = ["0", "0", "%.10g" % (k * gap)]
+                ds.save_as(os.path.join(study, name))
+            with self.subTest(pixel=pixel, gap=gap):
+                proc, _ = run("ObscuraVolumeInfo", study)
+                if gap < 1e-3:
+                    self.assertNotEqual(proc.returncode, 0)
+                    self.assertIn(": has 4 duplicate slice positions (closer than 0.001 mm along the normal",
+                                  proc.stderr)
+                    continue
+                self.assertEqual(proc.returncode, 0, proc.stderr)
+                line = next(ln for ln in proc.stdout.splitlines() if ln.startswith("Spacing"))
+                read = [float(x) for x in line.split()[1:-1:2]]
+                for r, s in zip(read, (pixel, pixel, gap)):
+                    self.assertAlmostEqual(r / s, 1.0, delta=1e-6)
 
 if __name__ == "__main__":
     unittest.main()

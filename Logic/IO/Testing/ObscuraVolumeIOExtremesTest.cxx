@@ -31,9 +31,8 @@ Scratch(const std::string & name)
 VolumeType::Pointer
 Volume(int nx, int ny, int nz, const VolumeType::SpacingType & spacing, const std::vector<float> & values)
 {
-  auto v = obscura_test::MakeVolume(nx, ny, nz, 1.0, [&](int x, int y, int z) {
-    return values[std::size_t((z * ny + y) * nx + x) % values.size()];
-  });
+  auto v = obscura_test::MakeVolume(
+    nx, ny, nz, 1.0, [&](int x, int y, int z) { return values[std::size_t((z * ny + y) * nx + x) % values.size()]; });
   v->SetSpacing(spacing);
   return v;
 }
@@ -60,10 +59,14 @@ TEST(VolumeIOExtremes, SpacingsFromAMicrometreToAKilometreAreReadAsWritten)
 {
   // Every finite positive spacing is a valid grid: read back as written (NIfTI: to float's precision, 6e-8
   // relative), the voxels untouched.
-  const std::string dir = Scratch("spacing");
+  const std::string        dir = Scratch("spacing");
   const std::vector<float> values{ 0.f, 1.f, 2.f, 3.f, 4.f };
-  for (const auto & spacing : { Spacing(1e-6, 1e-6, 1e-6), Spacing(1e-3, 1e-3, 1e-3), Spacing(0.02, 0.02, 0.02),
-                                Spacing(1e3, 1e3, 1e3), Spacing(1e6, 1e6, 1e6), Spacing(0.1, 0.1, 10.0) })
+  for (const auto & spacing : { Spacing(1e-6, 1e-6, 1e-6),
+                                Spacing(1e-3, 1e-3, 1e-3),
+                                Spacing(0.02, 0.02, 0.02),
+                                Spacing(1e3, 1e3, 1e3),
+                                Spacing(1e6, 1e6, 1e6),
+                                Spacing(0.1, 0.1, 10.0) })
     for (const std::string format : kFormats)
     {
       const std::string path = dir + "/v" + std::string(format).replace(0, 1, "_") + format;
@@ -81,9 +84,10 @@ TEST(VolumeIOExtremes, DenormalAndFloatMaximumVoxelsAreReadBitForBit)
   // Float voxels are kept as stored, bit for bit: the smallest denormal, a denormal, float's largest and smallest
   // normal numbers, their negatives, 1e30, zero and negative zero (no flush to zero, no clamp).
   const float              tiny = std::numeric_limits<float>::denorm_min(), big = std::numeric_limits<float>::max();
-  const std::vector<float> values{ tiny, -tiny, 3.0e-40f, big, -big, std::numeric_limits<float>::min(), 1e30f, 0.f,
-                                   -0.f };
-  const std::string        dir = Scratch("voxels");
+  const std::vector<float> values{
+    tiny, -tiny, 3.0e-40f, big, -big, std::numeric_limits<float>::min(), 1e30f, 0.f, -0.f
+  };
+  const std::string dir = Scratch("voxels");
   for (const std::string format : kFormats)
   {
     const std::string path = dir + "/v" + std::string(format).replace(0, 1, "_") + format;
@@ -128,11 +132,12 @@ TEST(VolumeIOExtremes, OneAndTwoSliceFilesAreRead)
       const std::string path = dir + "/s" + std::to_string(slices) + std::string(format).replace(0, 1, "_") + format;
       WriteImage<VolumeType>(Volume(5, 4, slices, Spacing(0.5, 0.5, 3.0), { 1.f, 2.f, 7.f }), path);
       const auto back = ReadVolume(path);
-      EXPECT_EQ(back->GetLargestPossibleRegion().GetSize(), (VolumeType::SizeType{ { 5, 4, itk::SizeValueType(slices) } }))
+      EXPECT_EQ(back->GetLargestPossibleRegion().GetSize(),
+                (VolumeType::SizeType{ { 5, 4, itk::SizeValueType(slices) } }))
         << path;
       EXPECT_EQ(back->GetSpacing()[2], 3.0) << path;
-      EXPECT_EQ(back->GetPixel({ { 4, 3, slices - 1 } }), Volume(5, 4, slices, Spacing(1, 1, 1), { 1.f, 2.f, 7.f })
-                                                            ->GetPixel({ { 4, 3, slices - 1 } }))
+      EXPECT_EQ(back->GetPixel({ { 4, 3, slices - 1 } }),
+                Volume(5, 4, slices, Spacing(1, 1, 1), { 1.f, 2.f, 7.f })->GetPixel({ { 4, 3, slices - 1 } }))
         << path;
     }
 }

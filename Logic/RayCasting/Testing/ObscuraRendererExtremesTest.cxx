@@ -17,23 +17,20 @@ using obscura_test::ScaledShells;
 
 namespace
 {
-RenderSettings
-Unshaded(int size)
-{
-  RenderSettings s;
-  s.width = s.height = size;
-  s.shade = false;
-  s.earlyTermination = 0.0;
-  return s;
-}
-
+/** An unshaded image of `size`^2 pixels, no early termination, samples `step` mm apart (0: the default). */
 std::vector<float>
-RenderImage(const VolumeType * volume, const Classification & c, const glm::dvec3 & direction, int size = 24)
+RenderImage(const VolumeType * volume, const Classification & c, const glm::dvec3 & direction, int size = 24,
+            double step = 0.0)
 {
+  RenderSettings settings;
+  settings.width = settings.height = size;
+  settings.shade = false;
+  settings.earlyTermination = 0.0;
+  settings.sampleDistance = step;
   VolumeRenderer renderer;
   renderer.SetVolume(volume);
   renderer.SetClassification(c);
-  return renderer.Render(Camera::LookingAt(VolumeGeometry::FromImage(volume), direction, true), Unshaded(size));
+  return renderer.Render(Camera::LookingAt(VolumeGeometry::FromImage(volume), direction, true), settings);
 }
 
 bool
@@ -107,19 +104,15 @@ TEST(RendererExtremes, AnisotropicGridMatchesTheClosedFormAlongEachAxis)
   spacing[0] = spacing[1] = 0.1;
   spacing[2] = 10.0;
   volume->SetSpacing(spacing);
-  const double   a = 0.02, step = 0.05;
-  VolumeRenderer renderer;
-  renderer.SetVolume(volume);
-  renderer.SetClassification(MakeClassification(0, 1, 3, [=](double) { return float(a); }));
-  RenderSettings s = Unshaded(33);
-  s.sampleDistance = step;
+  const double         a = 0.02, step = 0.05;
   const VolumeGeometry geometry = VolumeGeometry::FromImage(volume.GetPointer());
   for (const int axis : { 0, 2 })
   {
     glm::dvec3 direction(0.0);
     direction[axis] = 1.0;
-    const Camera  camera = Camera::LookingAt(geometry, direction, true);
-    const auto    image = renderer.Render(camera, s);
+    const Camera camera = Camera::LookingAt(geometry, direction, true);
+    const auto   image =
+      RenderImage(volume, MakeClassification(0, 1, 3, [=](double) { return float(a); }), direction, 33, step);
     const double  distance = glm::length(camera.position - camera.focalPoint);
     const double  half = axis == 2 ? 20.0 : 1.0;
     const long    N = long(std::floor((distance + half) / step)) - long(std::ceil((distance - half) / step)) + 1;
@@ -136,14 +129,20 @@ TEST(RendererExtremes, ConstantTransparentAndOpaqueVolumes)
   const glm::dvec3 view{ 0, 0, 1 };
   const auto       constant = MakeVolume(n, n, n, 1.0, [](int, int, int) { return 3.0e38f; });
   // All background (every value maps to opacity 0): every pixel is the background, alpha exactly 0.
-  const auto clear =
-    RenderImage(constant, MakeClassification(0, 3.4e38, 5, [](double) { return 0.f; }, 1.f, 1.f, 1.f), view, 16);
+  const auto clear = RenderImage(constant,
+                                 MakeClassification(
+                                   0, 3.4e38, 5, [](double) { return 0.f; }, 1.f, 1.f, 1.f),
+                                 view,
+                                 16);
   for (float v : clear)
     EXPECT_EQ(v, 0.f);
   // Fully opaque (opacity 1 everywhere): the first sample stops the ray, so a pixel whose ray meets the box is the
   // colour itself with alpha exactly 1; the corner pixels miss the box (the view spans the bounding sphere).
-  const auto opaque =
-    RenderImage(constant, MakeClassification(0, 3.4e38, 5, [](double) { return 1.f; }, 1.f, 0.5f, 0.25f), view, 16);
+  const auto    opaque = RenderImage(constant,
+                                  MakeClassification(
+                                    0, 3.4e38, 5, [](double) { return 1.f; }, 1.f, 0.5f, 0.25f),
+                                  view,
+                                  16);
   const float * centre = &opaque[(8 * 16 + 8) * 4];
   EXPECT_EQ(centre[0], 1.f);
   EXPECT_EQ(centre[1], 0.5f);
@@ -158,11 +157,12 @@ TEST(RendererExtremes, OneVoxelObjectIsSeenOnlyWhereItsRayPasses)
   // image's most opaque pixel (alpha > 0); a ray more than a voxel away samples only the zeros' interpolation
   // (alpha exactly 0); the image is symmetric under the view's mirrors.
   const int  n = 9;
-  const auto volume = MakeVolume(n, n, n, 1.0, [](int x, int y, int z) { return x == 4 && y == 4 && z == 4 ? 1.f : 0.f; });
+  const auto volume =
+    MakeVolume(n, n, n, 1.0, [](int x, int y, int z) { return x == 4 && y == 4 && z == 4 ? 1.f : 0.f; });
   const int  size = 27; // pixels 1/3 voxel apart; pixel 13 on the centre ray
   const auto image =
     RenderImage(volume, MakeClassification(0, 1, 2, [](double s) { return float(s); }), { 0, 0, 1 }, size);
-  auto alpha = [&](int x, int y) { return image[(std::size_t(y) * size + x) * 4 + 3]; };
+  auto  alpha = [&](int x, int y) { return image[(std::size_t(y) * size + x) * 4 + 3]; };
   float most = 0.f;
   for (std::size_t i = 3; i < image.size(); i += 4)
     most = std::max(most, image[i]);
@@ -182,8 +182,8 @@ TEST(RendererExtremes, BackgroundClosingOnAMicrometreGrid)
   // The background's closing box is 4 mm: 4e6 voxels at 1e-6 mm, more than any axis. A box as long as the axis
   // already spans every line (the dilation sets it, the erosion clears it), so the detection is the one with a box
   // of exactly the axis' length, the object's own voxels kept; no "closing box wider than 65535 voxels" refusal.
-  const int  n = 12;
-  const auto volume = MakeVolume(n, n, n, 1e-6, [](int x, int y, int z) {
+  const int            n = 12;
+  const auto           volume = MakeVolume(n, n, n, 1e-6, [](int x, int y, int z) {
     return (x - 5.5) * (x - 5.5) + (y - 5.5) * (y - 5.5) + (z - 5.5) * (z - 5.5) < 16 ? 100.f : 0.f;
   });
   const IntensityRange air{ -1.0, 1.0 };

@@ -82,7 +82,8 @@ TEST(TransferFunctionDesignExtremes, ConstantAndAllBackgroundVolumesAreOneLineEr
   using obscura_test::ExpectMessage;
   // One intensity (here float's nearest to 3e38, printed to 17 digits): no two tissues to tell apart.
   ExpectMessage(ErrorOf([] {
-                  PrepareDesign(ShellJob(), obscura_test::MakeVolume(6, 6, 6, 1.0, [](int, int, int) { return 3e38f; }));
+                  PrepareDesign(ShellJob(),
+                                obscura_test::MakeVolume(6, 6, 6, 1.0, [](int, int, int) { return 3e38f; }));
                 }),
                 { "shells", "has one intensity only (3.0000000054977558e+38)", "nothing to tell apart" });
   // Every bin background (the user's range covers the whole volume): no bin is left to carry the target.
@@ -103,7 +104,7 @@ TEST(TransferFunctionDesignExtremes, FullyOpaqueStartHasADefinedDesign)
   {
     TransferFunctionDesignJob job = ShellJob();
     job.gradient = model;
-    auto d = PrepareDesign(job, ScaledShells(1.0));
+    auto                      d = PrepareDesign(job, ScaledShells(1.0));
     const std::vector<double> opaque(d->layout.BinCount(), 1.0);
     const auto                v = d->objective.Evaluate(opaque);
     EXPECT_TRUE(std::isfinite(v.divergence));
@@ -122,5 +123,32 @@ TEST(TransferFunctionDesignExtremes, FullyOpaqueStartHasADefinedDesign)
       EXPECT_GE(a, 0.0);
       EXPECT_LE(a, 1.0);
     }
+  }
+}
+
+TEST(TransferFunctionDesignExtremes, OneVoxelObjectHasADefinedDesign)
+{
+  // One voxel of 1 in 9^3 zeros on a 0.1 x 0.1 x 10 mm grid, two bins (its own levels), no background: the target is
+  // the occurrence (728 and 1 of 729), the divergence stays finite, >= 0 and at most the start's, opacities in
+  // [0, 1].
+  auto volume =
+    obscura_test::MakeVolume(9, 9, 9, 1.0, [](int x, int y, int z) { return x == 4 && y == 4 && z == 4 ? 1.f : 0.f; });
+  VolumeType::SpacingType spacing;
+  spacing[0] = spacing[1] = 0.1;
+  spacing[2] = 10.0;
+  volume->SetSpacing(spacing);
+  TransferFunctionDesignJob job = ShellJob();
+  job.bins = 0;
+  auto d = PrepareDesign(job, volume);
+  ASSERT_EQ(d->layout.BinCount(), 2);
+  EXPECT_DOUBLE_EQ(d->target[1], 1.0 / 729.0);
+  const auto r = Optimise(volume, job);
+  EXPECT_TRUE(std::isfinite(r.best.divergence));
+  EXPECT_GE(r.best.divergence, 0.0);
+  EXPECT_LE(r.best.divergence, r.initial.divergence);
+  for (double a : r.alpha)
+  {
+    EXPECT_GE(a, 0.0);
+    EXPECT_LE(a, 1.0);
   }
 }

@@ -13,12 +13,12 @@
 using namespace obscura;
 using obscura_test::MakeClassification;
 using obscura_test::MakeVolume;
-using obscura_test::ScaledShellClassification;
-using obscura_test::ScaledShells;
 
 namespace
 {
-const std::vector<glm::dvec3> kAxes = { { 1, 0, 0 }, { -1, 0, 0 }, { 0, 1, 0 }, { 0, -1, 0 }, { 0, 0, 1 }, { 0, 0, -1 } };
+const std::vector<glm::dvec3> kAxes = {
+  { 1, 0, 0 }, { -1, 0, 0 }, { 0, 1, 0 }, { 0, -1, 0 }, { 0, 0, 1 }, { 0, 0, -1 }
+};
 
 struct Channel
 {
@@ -77,7 +77,7 @@ TEST(VisibilityChannelExtremes, PowerOfTwoIntensityScalesGiveTheSameChannelBitFo
   // Both casters interpolate and classify (or bin) in double, invariant under a power-of-two scale of the values
   // and of the table's range: denormal voxels (2^-140), voxels near 1e30 (2^100) and near float's maximum
   // (+-3.35e38, 2^127) give the unscaled vis(z|v), VOMI, viewpoint entropy and per-bin coverage exactly.
-  const Channel reference(ScaledShells(1.0), ScaledShellClassification(1.0));
+  const Channel reference(obscura_test::ScaledShells(1.0), obscura_test::ScaledShellClassification(1.0));
   ASSERT_GT(reference.channel.MaximumVoxelInformation(), 0.0);
   const std::vector<double> alpha{ 0.0, 0.2, 0.5, 0.9 };
   const auto                bins = BinCast(reference.volume, 1.0, alpha);
@@ -85,7 +85,7 @@ TEST(VisibilityChannelExtremes, PowerOfTwoIntensityScalesGiveTheSameChannelBitFo
   for (const int exponent : { -140, 100, 127 })
   {
     const double  scale = std::ldexp(1.0, exponent);
-    const Channel scaled(ScaledShells(scale), ScaledShellClassification(scale));
+    const Channel scaled(obscura_test::ScaledShells(scale), obscura_test::ScaledShellClassification(scale));
     const auto &  vomi = scaled.channel.VoxelInformation();
     EXPECT_TRUE(AllFinite(vomi)) << "2^" << exponent;
     EXPECT_EQ(0, std::memcmp(vomi.data(), reference.channel.VoxelInformation().data(), vomi.size() * sizeof(double)))
@@ -104,13 +104,17 @@ TEST(VisibilityChannelExtremes, SpacingsFromAMicrometreToAKilometreGiveTheSameCh
   // information measure are the 1 mm ones up to the rounding of ray and sample positions: within 1e-9 relative.
   // Rays 0.77 voxels apart: at the default (one voxel) the outermost rays run exactly in the box's faces, where
   // rounding alone decides whether they enter.
-  const Channel reference(ScaledShells(1.0), ScaledShellClassification(1.0), kAxes, 0.77);
+  const Channel reference(obscura_test::ScaledShells(1.0), obscura_test::ScaledShellClassification(1.0), kAxes, 0.77);
   for (const double spacing : { 1e-6, 1e-3, 0.02, 1e3, 1e6 })
   {
-    const Channel scaled(ScaledShells(1.0, spacing), ScaledShellClassification(1.0, spacing), kAxes, 0.77 * spacing);
+    const Channel scaled(obscura_test::ScaledShells(1.0, spacing),
+                         obscura_test::ScaledShellClassification(1.0, spacing),
+                         kAxes,
+                         0.77 * spacing);
     EXPECT_LT(LargestRelativeDifference(scaled.channel.Measures().entropy, reference.channel.Measures().entropy), 1e-9)
       << spacing;
-    EXPECT_NEAR(scaled.channel.MutualInformation(), reference.channel.MutualInformation(),
+    EXPECT_NEAR(scaled.channel.MutualInformation(),
+                reference.channel.MutualInformation(),
                 1e-9 * reference.channel.MutualInformation())
       << spacing;
     EXPECT_EQ(scaled.channel.SeenVoxels(), reference.channel.SeenVoxels()) << spacing;
@@ -121,7 +125,7 @@ TEST(VisibilityChannelExtremes, AnisotropicGridConservesEachRaysEnergy)
 {
   // 0.1 x 0.1 x 10 mm voxels: each ray's absorbed energy plus the transparency it keeps is 1 (a telescoping sum)
   // and the voxels' vis(z|v) add up to the total energy, within 1e-12 per ray.
-  auto                             volume = MakeVolume(16, 16, 6, 1.0, [](int x, int, int) { return x < 8 ? 0.3f : 0.8f; });
+  auto volume = MakeVolume(16, 16, 6, 1.0, [](int x, int, int) { return x < 8 ? 0.3f : 0.8f; });
   obscura::VolumeType::SpacingType spacing;
   spacing[0] = spacing[1] = 0.1;
   spacing[2] = 10.0;
@@ -178,12 +182,13 @@ TEST(VisibilityChannelExtremes, FullyOpaqueVolumeHasDefinedMeasures)
 
 TEST(VisibilityChannelExtremes, OneVoxelObjectIsSeenAlikeFromEveryAxis)
 {
-  // One voxel of value 1 in 9^3 zeros (opacity s, 256 entries): the six axis views see the same splat, so p(v) = 1/6 and
-  // p(v|z) = p(v) for the voxel itself: I(z;V) = 0 within the clamp's 1e-12, every H(Z|v) equal and finite.
+  // One voxel of value 1 in 9^3 zeros (opacity s, 256 entries): the six axis views see the same splat, so p(v) = 1/6
+  // and p(v|z) = p(v) for the voxel itself: I(z;V) = 0 within the clamp's 1e-12, every H(Z|v) equal and finite.
   const int     n = 9;
-  const Channel one(MakeVolume(n, n, n, 1.0, [](int x, int y, int z) { return x == 4 && y == 4 && z == 4 ? 1.f : 0.f; }),
-                    MakeClassification(0, 1, 256, [](double s) { return float(s); }));
-  const auto &  p = one.channel.Measures().probability;
+  const Channel one(
+    MakeVolume(n, n, n, 1.0, [](int x, int y, int z) { return x == 4 && y == 4 && z == 4 ? 1.f : 0.f; }),
+    MakeClassification(0, 1, 256, [](double s) { return float(s); }));
+  const auto & p = one.channel.Measures().probability;
   for (double pv : p)
     EXPECT_NEAR(pv, 1.0 / 6.0, 1e-12);
   EXPECT_NEAR(one.channel.VoxelInformation()[(std::size_t(4) * n + 4) * n + 4], 0.0, 1e-12);
