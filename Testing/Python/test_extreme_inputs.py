@@ -1,8 +1,10 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Extreme inputs through the modules as a host runs them: one- and two-slice files through every module (each reads
 them: a slab as thick as its spacing means to each what a thick volume does; one DICOM slice and a 2D image, which
-carry no slice thickness, are refused at read with the reason), and spacings from 1e-6 to 1e6 mm, a 0.02 mm micro-CT and a 0.1 x 0.1 x 10 mm grid through ObscuraRender and
-ObscuraVolumeInfo. The policy these tests pin is the README's "Non-finite and out-of-range values"."""
+carry no slice thickness, are refused at read with the reason); spacings from 1e-6 to 1e6 mm, a 0.02 mm micro-CT and
+a 0.1 x 0.1 x 10 mm grid through the readers, ObscuraVolumeInfo and ObscuraRender; intensities scaled to denormals,
+1e30 and towards float's maximum through ObscuraRender. The policy these tests pin is the README's "Non-finite and
+out-of-range values"."""
 import csv
 import json
 import math
@@ -227,13 +229,19 @@ class Slices(unittest.TestCase):
         self.assertIn("is a 2D image (3x2); a 3D volume is needed", refusal)
 
 
-def scaled_ramp(path, unit):
-    """test-ramp.vp.json with its opacity per `unit` mm and no gradient opacity: every length of a render scaled."""
+def scaled_ramp(path, unit=1.0, scale=1.0, shade=True):
+    """test-ramp.vp.json with its opacity per `unit` mm, every intensity (points, effective range) times `scale`, and
+    no gradient opacity: every length or every intensity of a render scaled alike."""
     with open(RAMP) as f:
         vp = json.load(f)
     component = vp["volumeProperties"][0]["components"][0]
     component["scalarOpacityUnitDistance"] = unit
     component["disableGradientOpacity"] = True
+    component["shade"] = shade
+    for function in ("scalarOpacity", "rgbTransferFunction"):
+        for point in component[function]["points"]:
+            point["x"] *= scale
+    vp["volumeProperties"][0]["effectiveRange"] = [x * scale for x in vp["volumeProperties"][0]["effectiveRange"]]
     with open(path, "w") as f:
         json.dump(vp, f)
     return path
@@ -313,6 +321,68 @@ class Spacings(unittest.TestCase):
                 read = [float(x) for x in line.split()[1:-1:2]]
                 for r, s in zip(read, (pixel, pixel, gap)):
                     self.assertAlmostEqual(r / s, 1.0, delta=1e-6)
+
+
+class Intensities(unittest.TestCase):
+    """A 16^3 ball scaled to denormals (2^-140), to 1e30 (2^100) and towards float's maximum (2^120: 1.6e38)."""
+
+    @classmethod
+    def setUpClass(cls):
+        os.makedirs(TMP, exist_ok=True)
+
+    def render(self, name, scale, shade, *extra):
+        volume, png = os.path.join(TMP, name + ".nrrd"), os.path.join(TMP, name + ".png")
+        write_nrrd(volume, (16, 16, 16), (1.0, 1.0, 1.0), [v * scale for v in ball((16, 16, 16))])
+        tf = scaled_ramp(os.path.join(TMP, name + ".vp.json"), scale=scale, shade=shade)
+        return run("ObscuraRender", volume, png, "--size", "32,32", "--transferFunction", tf, *extra)[0], png
+
+    def test_power_of_two_scales_render_the_same_png(self):
+        # Voxels and transfer function scaled alike by a power of two: the renderer classifies in double, so the
+        # unshaded PNG is the unscaled one byte for byte (shading's float gradient of denormals loses bits).
+        proc, png = self.render("scale-0", 1.0, False)
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        with open(png, "rb") as f:
+            reference = f.read()
+        for exponent in (-140, 100, 120):
+            with self.subTest(exponent=exponent):
+                proc, png = self.render("scale%d" % exponent, 2.0 ** exponent, False)
+                self.assertEqual(proc.returncode, 0, proc.stderr)
+                with open(png, "rb") as f:
+                    self.assertEqual(f.read(), reference)
+
+    def test_shaded_power_of_two_scales_of_normal_numbers_render_the_same_png(self):
+        # Shaded: the float gradient of normal numbers scales exactly too (its normals are the same), so 2^100 and
+        # 2^120 give the unscaled shaded PNG byte for byte; denormals (2^-140) keep fewer bits of their central
+        # differences, so their normals, and the image, are within 1 of 255 (their gradient is not "flat": only an
+        # exactly zero one is).
+        proc, png = self.render("shaded-0", 1.0, True)
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        with open(png, "rb") as f:
+            reference = f.read()
+        for exponent in (100, 120):
+            with self.subTest(exponent=exponent):
+                proc, png = self.render("shaded%d" % exponent, 2.0 ** exponent, True)
+                self.assertEqual(proc.returncode, 0, proc.stderr)
+                with open(png, "rb") as f:
+                    self.assertEqual(f.read(), reference)
+        proc, png = self.render("shaded-140", 2.0 ** -140, True)
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        rows, denormal = read_png(os.path.join(TMP, "shaded-0.png"))[3], read_png(png)[3]
+        self.assertLessEqual(max(abs(a - b) for ra, rb in zip(rows, denormal) for a, b in zip(ra, rb)), 1)
+
+    def test_the_default_preset_far_from_the_intensities_is_refused(self):
+        # Without a transfer function ObscuraRender takes MR-Brain, which shows nothing of values near 1e30: a
+        # one-line refusal naming the preset, the file and its range, not a black image.
+        volume = os.path.join(TMP, "huge.nrrd")
+        write_nrrd(volume, (16, 16, 16), (1.0, 1.0, 1.0), [v * 2.0 ** 100 for v in ball((16, 16, 16))])
+        png = os.path.join(TMP, "huge.png")
+        proc, _ = run("ObscuraRender", volume, png, "--size", "32,32")
+        self.assertNotEqual(proc.returncode, 0)
+        self.assertEqual(len(proc.stderr.strip().splitlines()), 1, proc.stderr)
+        self.assertIn("MR-Brain: gives zero opacity over the whole intensity range of %s (0..1.35651e+32)" % volume,
+                      proc.stderr)
+        self.assertIn("nothing would be visible", proc.stderr)
+        self.assertFalse(os.path.exists(png))
 
 if __name__ == "__main__":
     unittest.main()

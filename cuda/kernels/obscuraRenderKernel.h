@@ -221,7 +221,9 @@ struct RenderKernel
     {
       const double ambientTerm = v.ambient ? AmbientAt(st) : 1.0;
       const double len = sqrt(Dot(n, n));
-      const double nl = len > 1e-12 ? fabs(Dot(n, dir)) / len : 0.0;
+      // Only an exactly zero gradient has no normal: a threshold in intensity per mm would call a volume of small
+      // values (denormals, or a fine unit) flat and light it by its ambient term alone.
+      const double nl = len > 0.0 ? fabs(Dot(n, dir)) / len : 0.0;
       const double x = nl * kSpecularEntries;
       const int    xi = static_cast<int>(x);
       const double spec = v.specular[xi] + (x - xi) * (v.specular[xi + 1] - v.specular[xi]);

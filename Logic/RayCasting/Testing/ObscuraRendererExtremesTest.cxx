@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The CPU renderer on extreme numbers: denormal, 1e30-sized and near-float-maximum intensities, constant,
 // transparent and opaque volumes, a one-voxel object, spacings from 1e-6 to 1e6 mm and a 0.1 x 0.1 x 10 mm grid.
+#include "itkCentralDifferenceGradientImageFilter.h"
 #include "obscuraBackground.h"
 #include "obscuraTestExtremes.h"
 #include "obscuraVolumeRenderer.h"
@@ -75,6 +76,36 @@ TEST(RendererExtremes, PowerOfTwoIntensityScalesGiveTheSameImageBitForBit)
     EXPECT_TRUE(AllFinite(image)) << "2^" << exponent;
     EXPECT_EQ(0, std::memcmp(image.data(), reference.data(), image.size() * sizeof(float))) << "2^" << exponent;
   }
+}
+
+TEST(RendererExtremes, ShadingLightsDenormalVolumesAsNormalOnes)
+{
+  // Shaded (Blinn-Phong on central-difference normals): the shells' differences at 2^-140 are denormals that float
+  // holds exactly, so the normals, and the image, are the unscaled ones to rounding (1e-6). Only an exactly zero
+  // gradient is flat: a threshold in intensity per mm lit every sample of this volume by its ambient term alone.
+  const glm::dvec3   view = glm::normalize(glm::dvec3(0.3, -0.4, 1.0));
+  std::vector<float> images[2];
+  for (int k = 0; k < 2; ++k)
+  {
+    const double scale = k ? std::ldexp(1.0, -140) : 1.0;
+    auto         volume = ScaledShells(scale);
+    auto         gradient = itk::CentralDifferenceGradientImageFilter<VolumeType, GradientImageType>::New();
+    gradient->SetInput(volume);
+    gradient->Update();
+    RenderSettings settings;
+    settings.width = settings.height = 24;
+    VolumeRenderer renderer;
+    renderer.SetVolume(volume);
+    renderer.SetGradient(gradient->GetOutput());
+    renderer.SetClassification(ScaledShellClassification(scale));
+    images[k] =
+      renderer.Render(Camera::LookingAt(VolumeGeometry::FromImage(volume.GetPointer()), view, true), settings);
+  }
+  ExpectObjectAndBackground(images[0]);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < images[0].size(); ++i)
+    worst = std::max(worst, double(std::abs(images[0][i] - images[1][i])));
+  EXPECT_LT(worst, 1e-6);
 }
 
 TEST(RendererExtremes, SpacingsFromAMicrometreToAKilometreGiveTheSameImage)
