@@ -25,15 +25,33 @@ BoxMeanVarianceImageFilter<TInputImage, TOutputImage>::GenerateData()
   this->KernelRadius(this->GetEffectiveRadius(input), radius);
   const auto         extent = this->KernelExtent(input);
   std::vector<float> copy;
-  auto               onKernels = [&] {
+  // Beyond 2^61 the squares (and the float xy-box variance, the mean's float deviation) overflow: the passes then
+  // run on the volume scaled by a power of two, and the outputs are scaled back, the variance saturated at FLT_MAX.
+  using Pixel = typename TInputImage::PixelType;
+  const std::size_t  n = extent.Count();
+  const Pixel *      voxels = input->GetBufferPointer();
+  const double       scale = obscura::separable::MagnitudeScale(voxels, n, 61);
+  std::vector<Pixel> scaled;
+  if (scale != 1.0)
+    voxels = obscura::separable::ScaledCopy(voxels, n, scale, scaled);
+  auto onKernels = [&] {
+    const float * volume = this->KernelInput(input, copy);
+    if constexpr (std::is_same<Pixel, float>::value)
+      volume = voxels; // the kernels run on float pixels only
     obscura::kernels::BoxMeanVariance(
-      obscura::KernelBackendOf(this->GetDevice()), extent, this->KernelInput(input, copy), radius, meanOut, varOut);
+      obscura::KernelBackendOf(this->GetDevice()), extent, volume, radius, meanOut, varOut);
   };
   this->RunOnDevice("box mean and variance", onKernels, [&] {
     obscura::ThreaderExecutor ex(this);
     ex.ShareProgress(0.0f, 1.0f, obscura::kernels::kBoxMomentsLaunches);
-    obscura::kernels::RunBoxMeanVariance(ex, extent, input->GetBufferPointer(), radius, meanOut, varOut);
+    obscura::kernels::RunBoxMeanVariance(ex, extent, voxels, radius, meanOut, varOut);
   });
+  for (std::size_t i = 0; scale != 1.0 && i < n; ++i)
+  {
+    meanOut[i] = obscura::separable::Unscaled(meanOut[i], scale);
+    if (varOut)
+      varOut[i] = obscura::separable::Unscaled(varOut[i] / scale, scale);
+  }
 }
 } // namespace itk
 #endif

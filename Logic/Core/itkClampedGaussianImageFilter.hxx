@@ -22,7 +22,14 @@ ClampedGaussianImageFilter<TInputImage, TOutputImage>::GenerateData()
   this->KernelRadius(r, radius);
   const auto    extent = this->KernelExtent(input);
   const float * volume = this->KernelInput(input, copy); // exact: the passes take each voxel as float
-  auto          onKernels = [&] {
+  // Beyond 2^125 the pair sums w_k (a_k + b_k) overflow float: the passes then run on the volume scaled by a power
+  // of two and the output is scaled back (saturated at +-FLT_MAX: G*V - V may lie beyond float).
+  const std::size_t  n = extent.Count();
+  const double       scale = obscura::separable::MagnitudeScale(volume, n, 125);
+  std::vector<float> scaled;
+  if (scale != 1.0)
+    volume = obscura::separable::ScaledCopy(volume, n, scale, scaled);
+  auto onKernels = [&] {
     obscura::kernels::ClampedGaussian(obscura::KernelBackendOf(this->GetDevice()),
                                       extent,
                                       volume,
@@ -36,6 +43,9 @@ ClampedGaussianImageFilter<TInputImage, TOutputImage>::GenerateData()
     ex.ShareProgress(0.0f, 1.0f, obscura::kernels::ClampedGaussianLaunches(radius));
     obscura::kernels::RunClampedGaussian(ex, extent, volume, half, radius, m_SubtractInput, output->GetBufferPointer());
   });
+  float * out = output->GetBufferPointer();
+  for (std::size_t i = 0; scale != 1.0 && i < n; ++i)
+    out[i] = obscura::separable::Unscaled(out[i], scale);
 }
 
 template <typename TInputImage, typename TOutputImage>

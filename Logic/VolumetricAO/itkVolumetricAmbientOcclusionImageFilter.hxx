@@ -39,8 +39,18 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::BoxEstimate(co
   std::vector<float> copy;
   const auto         extent = this->KernelExtent(input);
   const float *      volume = this->KernelInput(input, copy);
-  float *            out = this->AllocateOutput(0)->GetBufferPointer();
-  auto               onKernels = [&] {
+  // Beyond 2^61 the box moments overflow float: the estimate then runs on the volume (and the tie value) scaled by
+  // a power of two, which every estimator's ratio keeps exactly.
+  const std::size_t  n = extent.Count();
+  const double       scale = obscura::separable::MagnitudeScale(volume, n, 61);
+  std::vector<float> scaled;
+  if (scale != 1.0)
+  {
+    volume = obscura::separable::ScaledCopy(volume, n, scale, scaled);
+    p.tieValue *= scale;
+  }
+  float * out = this->AllocateOutput(0)->GetBufferPointer();
+  auto    onKernels = [&] {
     m_TieValueUsed =
       obscura::kernels::VolumetricAmbientOcclusion(obscura::KernelBackendOf(this->GetDevice()), extent, volume, p, out);
   };
@@ -49,6 +59,7 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::BoxEstimate(co
     ex.ShareProgress(0.0f, 1.0f, obscura::kernels::AmbientOcclusionPlan(p).Launches());
     m_TieValueUsed = obscura::kernels::RunVolumetricAmbientOcclusion(ex, extent, volume, p, out);
   });
+  m_TieValueUsed /= scale;
 }
 
 template <typename TInputImage, typename TOutputImage>

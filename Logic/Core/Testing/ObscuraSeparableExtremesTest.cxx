@@ -1,0 +1,306 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// obscura-test-links: ObscuraCh7SpatialImportance
+// Extreme numerics of the separable filters (issue 33, item 2): the clamped Gaussian, the spatial importance map,
+// the box minimum/maximum and the box moments on denormal volumes, intensities near +-FLT_MAX and of 1e19 and more,
+// constant and all-background volumes, a one-voxel object, extreme and anisotropic spacings and one- and two-slice
+// volumes, each against its definition computed here in double (a triple sum over the box, no separable pass).
+#include "itkBoxMeanVarianceImageFilter.h"
+#include "itkBoxMinimumMaximumImageFilter.h"
+#include "itkClampedGaussianImageFilter.h"
+#include "itkSpatialImportanceImageFilter.h"
+#include "obscuraTestExtremes.h"
+#include "obscuraTestVolumes.h"
+#include <gtest/gtest.h>
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+using obscura::VolumeType;
+using obscura_test::kDenormal;
+using obscura_test::MakeVolume;
+using Gaussian = itk::ClampedGaussianImageFilter<VolumeType>;
+using Importance = itk::SpatialImportanceImageFilter<VolumeType>;
+using MinMax = itk::BoxMinimumMaximumImageFilter<VolumeType>;
+using Moments = itk::BoxMeanVarianceImageFilter<VolumeType>;
+
+namespace
+{
+struct Box
+{
+  double minimum, maximum, mean, variance;
+};
+/** The statistics of the box of radius r around every voxel, truncated to the volume, by their definition (two
+ * passes in double: the variance is E[(v - mean)^2]). */
+std::vector<Box>
+BruteForceBoxes(const VolumeType * v, int r)
+{
+  const auto          s = v->GetLargestPossibleRegion().GetSize();
+  const long          n[3] = { long(s[0]), long(s[1]), long(s[2]) };
+  const float *       in = v->GetBufferPointer();
+  std::vector<Box>    out;
+  std::vector<double> box;
+  for (long z = 0; z < n[2]; ++z)
+    for (long y = 0; y < n[1]; ++y)
+      for (long x = 0; x < n[0]; ++x)
+      {
+        box.clear();
+        for (long c = std::max(0L, z - r); c <= std::min(n[2] - 1, z + r); ++c)
+          for (long b = std::max(0L, y - r); b <= std::min(n[1] - 1, y + r); ++b)
+            for (long a = std::max(0L, x - r); a <= std::min(n[0] - 1, x + r); ++a)
+              box.push_back(in[(c * n[1] + b) * n[0] + a]);
+        double sum = 0, squares = 0;
+        for (double q : box)
+          sum += q;
+        const double mean = sum / box.size();
+        for (double q : box)
+          squares += (q - mean) * (q - mean);
+        out.push_back({ *std::min_element(box.begin(), box.end()),
+                        *std::max_element(box.begin(), box.end()),
+                        mean,
+                        squares / box.size() });
+      }
+  return out;
+}
+/** G*V by its definition: the triple sum over the (2R+1)^3 taps of the product of the filter's 1D weights (sampled
+ * at voxel centres, normalised), neighbours clamped to the volume, in double. */
+std::vector<double>
+BruteForceGaussian(const VolumeType * v, int r)
+{
+  const auto                s = v->GetLargestPossibleRegion().GetSize();
+  const long                n[3] = { long(s[0]), long(s[1]), long(s[2]) };
+  const std::vector<float>  w = obscura::separable::GaussianHalfKernel(r);
+  const float *             in = v->GetBufferPointer();
+  auto                      clamp = [](long q, long m) { return std::min(std::max(q, 0L), m - 1); };
+  std::vector<double>       out;
+  for (long z = 0; z < n[2]; ++z)
+    for (long y = 0; y < n[1]; ++y)
+      for (long x = 0; x < n[0]; ++x)
+      {
+        double sum = 0;
+        for (long k = -r; k <= r; ++k)
+          for (long j = -r; j <= r; ++j)
+            for (long i = -r; i <= r; ++i)
+              sum += double(w[std::abs(i)]) * w[std::abs(j)] * w[std::abs(k)] *
+                     in[(clamp(z + k, n[2]) * n[1] + clamp(y + j, n[1])) * n[0] + clamp(x + i, n[0])];
+        out.push_back(sum);
+      }
+  return out;
+}
+
+struct Outputs
+{
+  std::vector<float> gaussian, importance, minimum, maximum, mean, variance;
+};
+template <class F>
+std::vector<float>
+Buffer(F & f, unsigned i)
+{
+  const auto * image = f->GetOutput(i);
+  return { image->GetBufferPointer(), image->GetBufferPointer() + image->GetLargestPossibleRegion().GetNumberOfPixels() };
+}
+/** All four filters of radius r (voxels), or of radius mm millimetres when mm > 0. */
+Outputs
+RunAll(const VolumeType * v, unsigned r, double mm = 0.0)
+{
+  Outputs o;
+  auto    run = [&](auto f) {
+    f->SetInput(v);
+    f->SetRadius(r);
+    f->SetRadiusInMillimetres(mm);
+    f->Update();
+    return f;
+  };
+  auto g = run(Gaussian::New());
+  o.gaussian = Buffer(g, 0);
+  auto s = run(Importance::New());
+  o.importance = Buffer(s, 0);
+  auto b = run(MinMax::New());
+  o.minimum = Buffer(b, 0);
+  o.maximum = Buffer(b, 1);
+  auto m = run(Moments::New());
+  o.mean = Buffer(m, 0);
+  o.variance = Buffer(m, 1);
+  return o;
+}
+/** Every output against the definitions: the minimum and maximum exactly, the mean and G*V within
+ * \p tolerance times the largest magnitude of the volume (float accumulation), G*V - V within twice that, the
+ * variance within \p tolerance relative (or \p floor absolute), saturated at FLT_MAX when beyond float. */
+void
+ExpectDefinitions(const VolumeType * v, unsigned r, double tolerance, double floor = 0.0)
+{
+  const Outputs             o = RunAll(v, r);
+  const std::vector<Box>    boxes = BruteForceBoxes(v, int(r));
+  const std::vector<double> blur = BruteForceGaussian(v, int(r));
+  const float *             in = v->GetBufferPointer();
+  double                    big = 0;
+  for (std::size_t i = 0; i < boxes.size(); ++i)
+    big = std::max(big, std::fabs(double(in[i])));
+  const double scale = tolerance * big + floor;
+  for (std::size_t i = 0; i < boxes.size(); ++i)
+  {
+    const Box & b = boxes[i];
+    ASSERT_EQ(o.minimum[i], float(b.minimum)) << i;
+    ASSERT_EQ(o.maximum[i], float(b.maximum)) << i;
+    ASSERT_NEAR(o.mean[i], b.mean, scale) << i;
+    ASSERT_NEAR(o.gaussian[i], blur[i], scale) << i;
+    const double difference = std::clamp(blur[i] - in[i], -double(FLT_MAX), double(FLT_MAX));
+    ASSERT_NEAR(o.importance[i], difference, 2 * scale) << i;
+    const double variance = std::min(b.variance, double(FLT_MAX));
+    ASSERT_GE(o.variance[i], 0.0f) << i;
+    ASSERT_NEAR(o.variance[i], variance, tolerance * variance + floor * floor + double(kDenormal)) << i;
+  }
+}
+VolumeType::Pointer
+Random(int nx, int ny, int nz, unsigned seed, const std::function<float(double)> & f)
+{
+  std::mt19937                           rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  return MakeVolume(nx, ny, nz, 1.0, [&](int, int, int) { return f(u(rng)); });
+}
+} // namespace
+
+// Multiples of the smallest denormal (0 ... 255 x 2^-149): min and max exact, the mean and G*V within a few
+// denormal steps (their products with the weights round to multiples of 2^-149), the variance (below 2^-149 for
+// spreads of a few hundred steps: it is ~1e-85) is 0: a denormal volume must not be flushed to zero nor give NaN.
+TEST(SeparableExtremes, DenormalVolumeGivesItsDefinitionsToTheDenormalStep)
+{
+  const auto v = Random(7, 6, 5, 1, [](double u) { return float(std::floor(128 * (u + 1))) * kDenormal; });
+  ExpectDefinitions(v, 1, 0.0, 32 * double(kDenormal));
+  const Outputs o = RunAll(v, 1);
+  EXPECT_GT(*std::max_element(o.gaussian.begin(), o.gaussian.end()), 0.0f); // not flushed to zero
+  for (float s : o.variance)
+    ASSERT_EQ(s, 0.0f);
+}
+
+// Intensities of +-FLT_MAX (3.4e38, random signs) and a constant FLT_MAX volume: G*V and the box mean stay finite
+// and within 1e-6 of FLT_MAX of their double definitions, G*V - V (up to 2 FLT_MAX) saturates at +-FLT_MAX, the
+// variance (~1e76) saturates at FLT_MAX. Before issue 33, the pair sums of the Gaussian and the mean's float
+// deviation overflowed to infinity, and the variance to infinity.
+TEST(SeparableExtremes, IntensitiesNearFloatMaxStayFiniteAndSaturate)
+{
+  const auto signs = Random(6, 5, 4, 2, [](double u) { return u < 0 ? -FLT_MAX : FLT_MAX; });
+  ExpectDefinitions(signs, 1, 1e-6);
+  const Outputs o = RunAll(signs, 1);
+  EXPECT_TRUE(obscura_test::AllFinite(o.gaussian.data(), o.gaussian.size()));
+  EXPECT_TRUE(obscura_test::AllFinite(o.importance.data(), o.importance.size()));
+  EXPECT_TRUE(obscura_test::AllFinite(o.mean.data(), o.mean.size()));
+  for (std::size_t i = 0; i < o.variance.size(); ++i) // a box holding both signs: variance ~1e76
+    ASSERT_EQ(o.variance[i], o.minimum[i] < o.maximum[i] ? FLT_MAX : 0.0f) << i;
+  const Outputs flat = RunAll(MakeVolume(5, 4, 3, 1.0, [](int, int, int) { return FLT_MAX; }), 2);
+  for (std::size_t i = 0; i < flat.mean.size(); ++i)
+  {
+    ASSERT_NEAR(flat.gaussian[i], FLT_MAX, 1e-6 * FLT_MAX) << i;
+    ASSERT_LE(std::fabs(flat.importance[i]), 1e-6 * FLT_MAX) << i;
+    ASSERT_EQ(flat.mean[i], FLT_MAX) << i;
+    ASSERT_EQ(flat.variance[i], 0.0f) << i;
+  }
+}
+
+// Spreads of 1e19 and more through the moments: values in +-2^64 (1.8e19, variance ~1e38, within float), and
+// values of +-1e20 (variance ~1e40: saturated at FLT_MAX) and of 1e30 + +-1e29 (variance ~3e57, FLT_MAX). The
+// variance within 1e-5 relative of its two-pass double definition below FLT_MAX. Before issue 33 a spread above
+// 1.8e19 made the stored variance infinite (Chebyshev's estimate then gave 0).
+TEST(SeparableExtremes, MomentsOfSpreadsOf1e19AndMoreKeepTheirDefinition)
+{
+  ExpectDefinitions(Random(7, 6, 5, 3, [](double u) { return float(u * 0x1p64); }), 2, 1e-5);
+  ExpectDefinitions(Random(7, 6, 5, 4, [](double u) { return float(u * 1e20); }), 1, 1e-5);
+  ExpectDefinitions(Random(6, 6, 6, 5, [](double u) { return float(1e30 + u * 1e29); }), 1, 1e-5);
+  // A shifted volume (values 3e20 +- 1e19, variance ~3e37): the moments of the scaled volume scaled back.
+  ExpectDefinitions(Random(6, 5, 4, 6, [](double u) { return float(3e20 + u * 1e19); }), 1, 1e-5);
+}
+
+// A constant volume c = 7.3 (and c = -1e-30): min = max = mean = c exactly, the variance exactly 0, G*V within 1e-6
+// of c (float weights summing to 1 within rounding), G*V - V within 1e-6 |c| of 0.
+TEST(SeparableExtremes, ConstantVolumeGivesItsValueAndZeroVariance)
+{
+  for (float c : { 7.3f, -1e-30f })
+  {
+    const Outputs o = RunAll(MakeVolume(6, 5, 4, 1.0, [c](int, int, int) { return c; }), 2);
+    for (std::size_t i = 0; i < o.mean.size(); ++i)
+    {
+      ASSERT_EQ(o.minimum[i], c);
+      ASSERT_EQ(o.maximum[i], c);
+      ASSERT_EQ(o.mean[i], c);
+      ASSERT_EQ(o.variance[i], 0.0f);
+      ASSERT_NEAR(o.gaussian[i], c, 1e-6 * std::fabs(c));
+      ASSERT_NEAR(o.importance[i], 0.0, 1e-6 * std::fabs(c));
+    }
+  }
+}
+
+// An all-background volume (every voxel 0): every output exactly 0, no NaN from 0/0 anywhere.
+TEST(SeparableExtremes, AllBackgroundVolumeGivesZeroEverywhere)
+{
+  const Outputs o = RunAll(MakeVolume(5, 4, 3, 1.0, [](int, int, int) { return 0.0f; }), 1);
+  for (const auto * out : { &o.gaussian, &o.importance, &o.minimum, &o.maximum, &o.mean, &o.variance })
+    for (float s : *out)
+      ASSERT_EQ(s, 0.0f);
+}
+
+// One voxel of 1 in a background of 0 (7^3, at the centre; radius 1): the definitions at every voxel; at the
+// voxel's 26 neighbours the box mean is 1/27 and the variance 1/27 - 1/729 = 26/729, G*V at the voxel is w0^3.
+TEST(SeparableExtremes, OneVoxelObjectGivesTheClosedForms)
+{
+  const auto v = MakeVolume(7, 7, 7, 1.0, [](int x, int y, int z) { return x == 3 && y == 3 && z == 3 ? 1.0f : 0.0f; });
+  ExpectDefinitions(v, 1, 1e-6);
+  const Outputs o = RunAll(v, 1);
+  const float   w0 = obscura::separable::GaussianHalfKernel(1)[0];
+  const int     centre = (3 * 7 + 3) * 7 + 3;
+  EXPECT_NEAR(o.gaussian[centre], double(w0) * w0 * w0, 1e-7);
+  EXPECT_NEAR(o.mean[centre + 1], 1.0 / 27, 1e-7);
+  EXPECT_NEAR(o.variance[centre + 1], 26.0 / 729, 1e-7);
+  EXPECT_EQ(o.maximum[centre + 7 * 7 + 7 + 1], 1.0f); // the corner neighbour (1, 1, 1) away
+  EXPECT_EQ(o.maximum[centre + 2], 0.0f);              // two voxels away: outside the box
+}
+
+// Spacings of 1e-6, 1e-3, 1e3 and 1e6 mm and 0.1 x 0.1 x 10 mm: a radius in voxels does not depend on the spacing
+// (the same bits as at 1 mm); a radius in millimetres of two voxels of the smallest spacing is 2 voxels on those
+// axes and round(0.2 / 10) = 0 on the 10 mm axis, which the filters then leave unfiltered: the same bits as the
+// voxel radius (2, 2, 0).
+TEST(SeparableExtremes, ExtremeAndAnisotropicSpacingsGiveTheVoxelRadiusResult)
+{
+  const auto    v = Random(6, 5, 4, 7, [](double u) { return float(100 * u); });
+  const Outputs unit = RunAll(v, 1);
+  for (double s : obscura_test::kExtremeSpacings)
+  {
+    auto w = MakeVolume(6, 5, 4, s, [&](int x, int y, int z) { return v->GetPixel({ { x, y, z } }); });
+    const Outputs o = RunAll(w, 1), mm = RunAll(w, 1, 1.0 * s);
+    for (const auto & r : { o, mm })
+    {
+      EXPECT_EQ(r.gaussian, unit.gaussian) << s;
+      EXPECT_EQ(r.importance, unit.importance) << s;
+      EXPECT_EQ(r.mean, unit.mean) << s;
+      EXPECT_EQ(r.variance, unit.variance) << s;
+      EXPECT_EQ(r.minimum, unit.minimum) << s;
+    }
+  }
+  obscura_test::SetSpacing(v, 0.1, 0.1, 10.0);
+  auto r = MinMax::New();
+  r->SetInput(v);
+  r->SetRadiusInMillimetres(0.2);
+  EXPECT_EQ(r->GetEffectiveRadius(v)[2], 0u);
+  auto byVoxels = [&](auto f) {
+    f->SetInput(v);
+    f->SetRadius(itk::Size<3>{ { 2, 2, 0 } });
+    f->Update();
+    return Buffer(f, 0);
+  };
+  auto byMm = [&](auto f) {
+    f->SetInput(v);
+    f->SetRadiusInMillimetres(0.2);
+    f->Update();
+    return Buffer(f, 0);
+  };
+  EXPECT_EQ(byMm(Gaussian::New()), byVoxels(Gaussian::New()));
+  EXPECT_EQ(byMm(Moments::New()), byVoxels(Moments::New()));
+  EXPECT_EQ(byMm(MinMax::New()), byVoxels(MinMax::New()));
+}
+
+// One- and two-slice volumes (and a one-voxel-thick column): the box is truncated to the slices and the Gaussian
+// clamps to them, so the definitions hold at every voxel, for a radius of 2 beyond the volume's thickness.
+TEST(SeparableExtremes, OneAndTwoSliceVolumesKeepTheirDefinitions)
+{
+  for (int slices : { 1, 2 })
+    ExpectDefinitions(Random(6, 5, slices, 8 + slices, [](double u) { return float(50 * u); }), 2, 1e-6);
+  ExpectDefinitions(Random(1, 1, 6, 10, [](double u) { return float(50 * u); }), 2, 1e-6);
+}
