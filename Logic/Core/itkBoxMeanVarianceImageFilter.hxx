@@ -25,8 +25,9 @@ BoxMeanVarianceImageFilter<TInputImage, TOutputImage>::GenerateData()
   this->KernelRadius(this->GetEffectiveRadius(input), radius);
   const auto         extent = this->KernelExtent(input);
   std::vector<float> copy;
-  // Beyond 2^61 the squares (and the float xy-box variance, the mean's float deviation) overflow: the passes then
-  // run on the volume scaled by a power of two, and the outputs are scaled back, the variance saturated at FLT_MAX.
+  // Beyond 2^61 the squares (and the float xy-box variance, the mean's float deviation) overflow, below 2^-64 they
+  // underflow: the passes then run on the volume scaled by a power of two (MagnitudeScale), and the outputs are
+  // scaled back, the variance saturated at FLT_MAX.
   using Pixel = typename TInputImage::PixelType;
   const std::size_t  n = extent.Count();
   const Pixel *      voxels = input->GetBufferPointer();

@@ -22,8 +22,9 @@ ClampedGaussianImageFilter<TInputImage, TOutputImage>::GenerateData()
   this->KernelRadius(r, radius);
   const auto    extent = this->KernelExtent(input);
   const float * volume = this->KernelInput(input, copy); // exact: the passes take each voxel as float
-  // Beyond 2^125 the pair sums w_k (a_k + b_k) overflow float: the passes then run on the volume scaled by a power
-  // of two and the output is scaled back (saturated at +-FLT_MAX: G*V - V may lie beyond float).
+  // Beyond 2^125 the pair sums w_k (a_k + b_k) overflow float, below 2^-64 the products lose the denormals' bits:
+  // the passes then run on the volume scaled by a power of two (MagnitudeScale) and the output is scaled back
+  // (saturated at +-FLT_MAX: G*V - V may lie beyond float).
   const std::size_t  n = extent.Count();
   const double       scale = obscura::separable::MagnitudeScale(volume, n, 125);
   std::vector<float> scaled;

@@ -54,11 +54,12 @@ RadiusFromMillimetres(const TSpacing & spacing, double millimetres)
   return radius;
 }
 
-/** The power of two 2^-k (k >= 0) that brings the largest finite magnitude among \p n values below
- * 2^maxExponent; 1 when it already lies there (all ordinary data: the filters then run unchanged), and for integer
- * pixels (at most 2^63, whose squares double and float hold). Scaling by a power of two is exact, so the box
- * statistics and the blur of the scaled values are those of the values, scaled, where their sums or squares
- * would overflow float. Non-finite values are left out: they make their own neighbourhoods non-finite anyway. */
+/** The power of two that brings the largest finite magnitude among \p n values below 2^maxExponent when it lies at
+ * or above it, or into [1/2, 1) when it lies below 2^-64 (a denormal volume, whose products and squares fall below
+ * float's range); 1 otherwise (all ordinary data: the filters then run unchanged), for a volume of zeros and for
+ * integer pixels (at most 2^63, whose squares double and float hold). Scaling by a power of two is exact, so the
+ * box statistics and the blur of the scaled values are those of the values, scaled, and the estimators' ratios are
+ * the same bits. Non-finite values are left out: they make their own neighbourhoods non-finite anyway. */
 template <class T>
 double
 MagnitudeScale(const T * values, std::size_t n, int maxExponent)
@@ -71,11 +72,13 @@ MagnitudeScale(const T * values, std::size_t n, int maxExponent)
     const double a = std::fabs(static_cast<double>(values[i]));
     largest = a > largest && a <= DBL_MAX ? a : largest;
   }
-  if (!(largest >= std::ldexp(1.0, maxExponent)))
-    return 1.0;
   int exponent = 0;
-  std::frexp(largest, &exponent); // largest = f 2^exponent, f in [0.5, 1)
-  return std::ldexp(1.0, maxExponent - exponent);
+  std::frexp(largest, &exponent); // largest = f 2^exponent, f in [1/2, 1)
+  if (largest >= std::ldexp(1.0, maxExponent))
+    return std::ldexp(1.0, maxExponent - exponent);
+  if (largest > 0.0 && largest < 0x1p-64)
+    return std::ldexp(1.0, -exponent);
+  return 1.0;
 }
 /** \p n values times \p scale (a power of two from MagnitudeScale) into \p copy; returns its data. */
 template <class T>

@@ -39,8 +39,8 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::BoxEstimate(co
   std::vector<float> copy;
   const auto         extent = this->KernelExtent(input);
   const float *      volume = this->KernelInput(input, copy);
-  // Beyond 2^61 the box moments overflow float: the estimate then runs on the volume (and the tie value) scaled by
-  // a power of two, which every estimator's ratio keeps exactly.
+  // Beyond 2^61 the box moments overflow float, below 2^-64 they underflow: the estimate then runs on the volume
+  // (and the tie value) scaled by a power of two (MagnitudeScale), which every estimator's ratio keeps exactly.
   const std::size_t  n = extent.Count();
   const double       scale = obscura::separable::MagnitudeScale(volume, n, 61);
   std::vector<float> scaled;

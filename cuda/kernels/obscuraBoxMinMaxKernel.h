@@ -19,6 +19,27 @@ struct UnitStep
   OBSCURA_HD constexpr operator int() const { return 1; }
 };
 
+/** MinOf and MaxOf that keep a NaN: a box holding one is NaN wherever the NaN falls in the window's blocks (the
+ * ordered picks alone keep it only as the first operand). The same picks on ordered values. */
+struct MinimumOrNaN
+{
+  template <class T>
+  OBSCURA_HD static T
+  Apply(T a, T b)
+  {
+    return b < a || b != b ? b : a;
+  }
+};
+struct MaximumOrNaN
+{
+  template <class T>
+  OBSCURA_HD static T
+  Apply(T a, T b)
+  {
+    return a < b || b != b ? b : a;
+  }
+};
+
 /** A box minimum and maximum pass along lines.axis, one thread per line: from \p input (the volume, the x pass: an
  * excluded voxel is each reduction's identity) or in place in \p minimum and \p maximum (the y and z passes). A GPU
  * thread reads its line in the volume (neighbouring threads, neighbouring voxels); a chunk of lanes (Lanes<W>, a CPU
@@ -84,9 +105,9 @@ private:
       };
       auto reduce = [&](const auto & read) {
         if (pass == 0)
-          WindowReduceLanes<W, MinOf>(n, radius, identity, read, write, g, h, stride);
+          WindowReduceLanes<W, MinimumOrNaN>(n, radius, identity, read, write, g, h, stride);
         else
-          WindowReduceLanes<W, MaxOf>(n, radius, identity, read, write, g, h, stride);
+          WindowReduceLanes<W, MaximumOrNaN>(n, radius, identity, read, write, g, h, stride);
       };
       if constexpr (W == 1)
         reduce([&](int j, int l) { return input ? InputValue(at(j, l), identity) : out[at(j, l)]; });

@@ -95,7 +95,21 @@ WindowSumsAt(int n, int radius, int x0, int count, const Read & read, const Writ
   }
 }
 
-/** Pass 1's reference of slice z, one thread per slice: the slice's mean, summed in buffer order in double. */
+/** Whether \p v is finite (v - v is NaN for NaN and +-inf). */
+OBSCURA_HD inline bool
+IsFiniteMoment(double v)
+{
+  return v - v == 0.0;
+}
+/** A variance below 0 by rounding as 0; NaN (a non-finite voxel in the box) stays NaN. */
+OBSCURA_HD inline float
+StoredVariance(double var)
+{
+  return static_cast<float>(0.0 < var ? var : IsFiniteMoment(var) ? 0.0 : var);
+}
+
+/** Pass 1's reference of slice z, one thread per slice: the mean of the slice's finite values (0 when there are
+ * none), summed in buffer order in double; a non-finite voxel then spoils only the boxes that hold it. */
 template <class TIn = float>
 struct SliceMeanKernel
 {
@@ -109,9 +123,17 @@ struct SliceMeanKernel
       return;
     const std::size_t slice = static_cast<std::size_t>(extent.x) * extent.y, first = t.x * slice;
     double            total = 0.0;
+    std::size_t       finite = 0;
     for (std::size_t i = 0; i < slice; ++i)
-      total += value(first + i);
-    reference[t.x] = total / static_cast<double>(slice);
+    {
+      const double v = value(first + i);
+      if (IsFiniteMoment(v))
+      {
+        total += v;
+        ++finite;
+      }
+    }
+    reference[t.x] = finite ? total / static_cast<double>(finite) : 0.0;
   }
 };
 
@@ -175,8 +197,7 @@ struct MomentXYKernel : LineKernel<MomentXYKernel<TIn>>
         meanOut[i] = static_cast<float>(r + m - value(i));
         if (varOut)
         {
-          const double var = s2[s] / n - m * m;
-          varOut[i] = static_cast<float>(0.0 < var ? var : 0.0);
+          varOut[i] = StoredVariance(s2[s] / n - m * m);
         }
       }
   }
@@ -301,19 +322,27 @@ private:
     double *          a = b + nz * threads;
     double *          c = a + nz * threads;
     double            reference[W];
+    int               finite[W];
     for (int l = 0; l < W; ++l)
+    {
       reference[l] = 0.0;
+      finite[l] = 0;
+    }
     for (int z = 0; z < nz; ++z)
       for (int l = 0; l < W; ++l)
       {
         const std::size_t o = start + (Full || l < lanes ? l : lanes - 1) + z * stride, s = z * threads + l;
         b[s] = value(o) + static_cast<double>(meanOut[o]);
-        reference[l] += b[s];
+        if (IsFiniteMoment(b[s])) // the column's finite xy-box means (as pass 1's reference)
+        {
+          reference[l] += b[s];
+          ++finite[l];
+        }
         if (varOut)
           a[s] = varOut[o];
       }
     for (int l = 0; l < W; ++l)
-      reference[l] /= static_cast<double>(nz);
+      reference[l] = finite[l] ? reference[l] / static_cast<double>(finite[l]) : 0.0;
     for (int z = 0; z < nz; ++z)
       for (int l = 0; l < W; ++l)
       {
@@ -345,8 +374,7 @@ private:
         meanOut[o] = static_cast<float>(reference[l] + m);
         if (varOut)
         {
-          const double var = a[s] / n + (c[s] / n - m * m);
-          varOut[o] = static_cast<float>(0.0 < var ? var : 0.0);
+          varOut[o] = StoredVariance(a[s] / n + (c[s] / n - m * m));
         }
       }
     }

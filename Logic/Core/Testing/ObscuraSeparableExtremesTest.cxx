@@ -66,12 +66,12 @@ BruteForceBoxes(const VolumeType * v, int r)
 std::vector<double>
 BruteForceGaussian(const VolumeType * v, int r)
 {
-  const auto                s = v->GetLargestPossibleRegion().GetSize();
-  const long                n[3] = { long(s[0]), long(s[1]), long(s[2]) };
-  const std::vector<float>  w = obscura::separable::GaussianHalfKernel(r);
-  const float *             in = v->GetBufferPointer();
-  auto                      clamp = [](long q, long m) { return std::min(std::max(q, 0L), m - 1); };
-  std::vector<double>       out;
+  const auto               s = v->GetLargestPossibleRegion().GetSize();
+  const long               n[3] = { long(s[0]), long(s[1]), long(s[2]) };
+  const std::vector<float> w = obscura::separable::GaussianHalfKernel(r);
+  const float *            in = v->GetBufferPointer();
+  auto                     clamp = [](long q, long m) { return std::min(std::max(q, 0L), m - 1); };
+  std::vector<double>      out;
   for (long z = 0; z < n[2]; ++z)
     for (long y = 0; y < n[1]; ++y)
       for (long x = 0; x < n[0]; ++x)
@@ -96,7 +96,8 @@ std::vector<float>
 Buffer(F & f, unsigned i)
 {
   const auto * image = f->GetOutput(i);
-  return { image->GetBufferPointer(), image->GetBufferPointer() + image->GetLargestPossibleRegion().GetNumberOfPixels() };
+  return { image->GetBufferPointer(),
+           image->GetBufferPointer() + image->GetLargestPossibleRegion().GetNumberOfPixels() };
 }
 /** All four filters of radius r (voxels), or of radius mm millimetres when mm > 0. */
 Outputs
@@ -159,13 +160,14 @@ Random(int nx, int ny, int nz, unsigned seed, const std::function<float(double)>
 }
 } // namespace
 
-// Multiples of the smallest denormal (0 ... 255 x 2^-149): min and max exact, the mean and G*V within a few
-// denormal steps (their products with the weights round to multiples of 2^-149), the variance (below 2^-149 for
-// spreads of a few hundred steps: it is ~1e-85) is 0: a denormal volume must not be flushed to zero nor give NaN.
+// Multiples of the smallest denormal (0 ... 255 x 2^-149): min and max exact, the mean and G*V within one denormal
+// step (the volume is scaled into float's normal range and back: one rounding), the variance (~1e-86, below
+// 2^-149) is 0: a denormal volume must not be flushed to zero nor give NaN. Before issue 33 each product of a
+// weight and a denormal rounded to a multiple of 2^-149, several steps in all.
 TEST(SeparableExtremes, DenormalVolumeGivesItsDefinitionsToTheDenormalStep)
 {
   const auto v = Random(7, 6, 5, 1, [](double u) { return float(std::floor(128 * (u + 1))) * kDenormal; });
-  ExpectDefinitions(v, 1, 0.0, 32 * double(kDenormal));
+  ExpectDefinitions(v, 1, 0.0, double(kDenormal));
   const Outputs o = RunAll(v, 1);
   EXPECT_GT(*std::max_element(o.gaussian.begin(), o.gaussian.end()), 0.0f); // not flushed to zero
   for (float s : o.variance)
@@ -250,7 +252,7 @@ TEST(SeparableExtremes, OneVoxelObjectGivesTheClosedForms)
   EXPECT_NEAR(o.mean[centre + 1], 1.0 / 27, 1e-7);
   EXPECT_NEAR(o.variance[centre + 1], 26.0 / 729, 1e-7);
   EXPECT_EQ(o.maximum[centre + 7 * 7 + 7 + 1], 1.0f); // the corner neighbour (1, 1, 1) away
-  EXPECT_EQ(o.maximum[centre + 2], 0.0f);              // two voxels away: outside the box
+  EXPECT_EQ(o.maximum[centre + 2], 0.0f);             // two voxels away: outside the box
 }
 
 // Spacings of 1e-6, 1e-3, 1e3 and 1e6 mm and 0.1 x 0.1 x 10 mm: a radius in voxels does not depend on the spacing
@@ -263,7 +265,7 @@ TEST(SeparableExtremes, ExtremeAndAnisotropicSpacingsGiveTheVoxelRadiusResult)
   const Outputs unit = RunAll(v, 1);
   for (double s : obscura_test::kExtremeSpacings)
   {
-    auto w = MakeVolume(6, 5, 4, s, [&](int x, int y, int z) { return v->GetPixel({ { x, y, z } }); });
+    auto          w = MakeVolume(6, 5, 4, s, [&](int x, int y, int z) { return v->GetPixel({ { x, y, z } }); });
     const Outputs o = RunAll(w, 1), mm = RunAll(w, 1, 1.0 * s);
     for (const auto & r : { o, mm })
     {
@@ -303,4 +305,40 @@ TEST(SeparableExtremes, OneAndTwoSliceVolumesKeepTheirDefinitions)
   for (int slices : { 1, 2 })
     ExpectDefinitions(Random(6, 5, slices, 8 + slices, [](double u) { return float(50 * u); }), 2, 1e-6);
   ExpectDefinitions(Random(1, 1, 6, 10, [](double u) { return float(50 * u); }), 2, 1e-6);
+}
+// A NaN or an infinite voxel (at (3, 3, 2) of 7 x 6 x 5, radius 1) makes the outputs of exactly the 27 boxes that
+// hold it non-finite (the minimum stays finite beside +inf), and leaves every other voxel's output finite: the
+// Gaussian and the minimum/maximum the same bits as with that voxel 0, the moments within 1e-6 of them. Before
+// issue 33 the moments' shift by the slice mean spread it over the whole volume (every mean NaN, every variance
+// 0), and the minimum/maximum kept a NaN only where it was the first operand of a block.
+TEST(SeparableExtremes, ANonFiniteVoxelSpoilsOnlyTheBoxesHoldingIt)
+{
+  auto at = [](float bad) {
+    return MakeVolume(
+      7, 6, 5, 1.0, [bad](int x, int y, int z) { return x == 3 && y == 3 && z == 2 ? bad : float(x + y); });
+  };
+  const Outputs zero = RunAll(at(0.0f), 1);
+  for (float bad : { NAN, INFINITY, -INFINITY })
+  {
+    const Outputs o = RunAll(at(bad), 1);
+    for (int z = 0, i = 0; z < 5; ++z)
+      for (int y = 0; y < 6; ++y)
+        for (int x = 0; x < 7; ++x, ++i)
+        {
+          const bool inBox = std::abs(x - 3) <= 1 && std::abs(y - 3) <= 1 && std::abs(z - 2) <= 1;
+          ASSERT_EQ(std::isfinite(o.gaussian[i]), !inBox) << bad << " at " << i;
+          ASSERT_EQ(std::isfinite(o.importance[i]), !inBox) << i;
+          ASSERT_EQ(std::isfinite(o.mean[i]), !inBox) << i;
+          ASSERT_EQ(std::isfinite(o.variance[i]), !inBox) << i;
+          ASSERT_EQ(std::isfinite(o.minimum[i]), !inBox || bad > 0) << i;
+          ASSERT_EQ(std::isfinite(o.maximum[i]), !inBox || bad < 0) << i;
+          if (inBox)
+            continue;
+          ASSERT_EQ(o.gaussian[i], zero.gaussian[i]) << i;
+          ASSERT_EQ(o.minimum[i], zero.minimum[i]) << i;
+          ASSERT_EQ(o.maximum[i], zero.maximum[i]) << i;
+          ASSERT_NEAR(o.mean[i], zero.mean[i], 1e-6 * 11) << i;
+          ASSERT_NEAR(o.variance[i], zero.variance[i], 1e-6 * 121) << i;
+        }
+  }
 }
