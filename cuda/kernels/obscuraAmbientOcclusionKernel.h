@@ -181,9 +181,9 @@ struct AmbientOcclusionParameters
   double                 tieValue = NAN; ///< NaN: the input's minimum
 };
 
-/** The minimum and the largest magnitude of each x row (one thread per row), then of each slice over its rows
- * (one thread per slice), in buffer order. min and max keep the earlier operand on ties, so the two levels pick
- * the value the filter's one pass over the slice picks (the first of the least, signed zeros included). */
+/** The minimum and the largest magnitude of the finite values of each x row (one thread per row), then of each
+ * slice over its rows (one thread per slice), in buffer order. min and max keep the earlier operand on ties, so the two
+ * levels pick the value the filter's one pass over the slice picks (the first of the least, signed zeros included). */
 struct RowExtentKernel
 {
   const float * input = nullptr;
@@ -200,6 +200,8 @@ struct RowExtentKernel
     for (std::size_t i = first; i < first + extent.x; ++i)
     {
       const double v = static_cast<double>(input[i]);
+      if (v - v != 0.0) // NaN or +-inf: neither the background nor the scale of the flat test (all boxes flat)
+        continue;
       lo = MinOf::Apply(lo, v);
       big = MaxOf::Apply(big, ::fabs(v));
     }
