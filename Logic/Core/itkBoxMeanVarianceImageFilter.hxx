@@ -3,6 +3,7 @@
 #define itkBoxMeanVarianceImageFilter_hxx
 #include "itkBoxMeanVarianceImageFilter.h"
 #include "obscuraSeparable.h"
+#include "obscuraMagnitudeScale.h"
 #include "obscuraThreaderExecutor.h"
 
 namespace itk
@@ -31,10 +32,10 @@ BoxMeanVarianceImageFilter<TInputImage, TOutputImage>::GenerateData()
   using Pixel = typename TInputImage::PixelType;
   const std::size_t  n = extent.Count();
   const Pixel *      voxels = input->GetBufferPointer();
-  const double       scale = obscura::separable::MagnitudeScale(voxels, n, 61);
+  const double       scale = obscura::MagnitudeScale(voxels, n, 61);
   std::vector<Pixel> scaled;
   if (scale != 1.0)
-    voxels = obscura::separable::ScaledCopy(voxels, n, scale, scaled);
+    voxels = obscura::ScaledCopy(voxels, n, scale, scaled);
   auto onKernels = [&] {
     const float * volume = this->KernelInput(input, copy);
     if constexpr (std::is_same<Pixel, float>::value)
@@ -49,9 +50,9 @@ BoxMeanVarianceImageFilter<TInputImage, TOutputImage>::GenerateData()
   });
   for (std::size_t i = 0; scale != 1.0 && i < n; ++i)
   {
-    meanOut[i] = obscura::separable::Unscaled(meanOut[i], scale);
+    meanOut[i] = obscura::Unscaled(meanOut[i], scale);
     if (varOut)
-      varOut[i] = obscura::separable::Unscaled(varOut[i] / scale, scale);
+      varOut[i] = obscura::Unscaled(varOut[i] / scale, scale);
   }
 }
 } // namespace itk

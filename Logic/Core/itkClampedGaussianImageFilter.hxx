@@ -3,6 +3,7 @@
 #define itkClampedGaussianImageFilter_hxx
 #include "itkClampedGaussianImageFilter.h"
 #include "obscuraSeparable.h"
+#include "obscuraMagnitudeScale.h"
 #include "obscuraThreaderExecutor.h"
 
 namespace itk
@@ -26,10 +27,10 @@ ClampedGaussianImageFilter<TInputImage, TOutputImage>::GenerateData()
   // the passes then run on the volume scaled by a power of two (MagnitudeScale) and the output is scaled back
   // (saturated at +-FLT_MAX: G*V - V may lie beyond float).
   const std::size_t  n = extent.Count();
-  const double       scale = obscura::separable::MagnitudeScale(volume, n, 125);
+  const double       scale = obscura::MagnitudeScale(volume, n, 125);
   std::vector<float> scaled;
   if (scale != 1.0)
-    volume = obscura::separable::ScaledCopy(volume, n, scale, scaled);
+    volume = obscura::ScaledCopy(volume, n, scale, scaled);
   auto onKernels = [&] {
     obscura::kernels::ClampedGaussian(obscura::KernelBackendOf(this->GetDevice()),
                                       extent,
@@ -46,7 +47,7 @@ ClampedGaussianImageFilter<TInputImage, TOutputImage>::GenerateData()
   });
   float * out = output->GetBufferPointer();
   for (std::size_t i = 0; scale != 1.0 && i < n; ++i)
-    out[i] = obscura::separable::Unscaled(out[i], scale);
+    out[i] = obscura::Unscaled(out[i], scale);
 }
 
 template <typename TInputImage, typename TOutputImage>

@@ -3,12 +3,9 @@
 #define obscuraSeparableParameters_h
 /** \file
  * \brief The parameters of Obscura's separable filters as the kernels take them (cuda/kernels/
- * obscuraSeparableKernel.h): the Gaussian's half kernel, a radius in millimetres as whole voxels per axis, and the
- * power-of-two scale that keeps their sums and squares of intensities near the float range finite. */
+ * obscuraSeparableKernel.h): the Gaussian's half kernel, and a radius in millimetres as whole voxels per axis. */
 #include <algorithm>
-#include <cfloat>
 #include <cmath>
-#include <type_traits>
 #include <vector>
 
 namespace obscura
@@ -52,51 +49,6 @@ RadiusFromMillimetres(const TSpacing & spacing, double millimetres)
   for (unsigned int d = 0; d < TRadius::Dimension; ++d)
     radius[d] = static_cast<typename TRadius::SizeValueType>(std::lround(std::max(0.0, millimetres / spacing[d])));
   return radius;
-}
-
-/** The power of two that brings the largest finite magnitude among \p n values below 2^maxExponent when it lies at
- * or above it, or into [1/2, 1) when it lies below 2^-64 (a denormal volume, whose products and squares fall below
- * float's range); 1 otherwise (all ordinary data: the filters then run unchanged), for a volume of zeros and for
- * integer pixels (at most 2^63, whose squares double and float hold). Scaling by a power of two is exact, so the
- * box statistics and the blur of the scaled values are those of the values, scaled, and the estimators' ratios are
- * the same bits. Non-finite values are left out: they make their own neighbourhoods non-finite anyway. */
-template <class T>
-double
-MagnitudeScale(const T * values, std::size_t n, int maxExponent)
-{
-  if constexpr (!std::is_floating_point<T>::value)
-    return 1.0;
-  double largest = 0.0;
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    const double a = std::fabs(static_cast<double>(values[i]));
-    largest = a > largest && a <= DBL_MAX ? a : largest;
-  }
-  int exponent = 0;
-  std::frexp(largest, &exponent); // largest = f 2^exponent, f in [1/2, 1)
-  if (largest >= std::ldexp(1.0, maxExponent))
-    return std::ldexp(1.0, maxExponent - exponent);
-  if (largest > 0.0 && largest < 0x1p-64)
-    return std::ldexp(1.0, -exponent);
-  return 1.0;
-}
-/** \p n values times \p scale (a power of two from MagnitudeScale) into \p copy; returns its data. */
-template <class T>
-const T *
-ScaledCopy(const T * values, std::size_t n, double scale, std::vector<T> & copy)
-{
-  copy.resize(n);
-  for (std::size_t i = 0; i < n; ++i)
-    copy[i] = static_cast<T>(static_cast<double>(values[i]) * scale);
-  return copy.data();
-}
-/** \p v / \p scale as float, saturated at +-FLT_MAX (a finite statistic of finite values stays finite; NaN stays
- * NaN). */
-inline float
-Unscaled(double v, double scale)
-{
-  const double u = v / scale;
-  return static_cast<float>(u > FLT_MAX ? FLT_MAX : u < -FLT_MAX ? -FLT_MAX : u);
 }
 } // namespace separable
 } // namespace obscura

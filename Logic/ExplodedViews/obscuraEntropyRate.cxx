@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraEntropyRate.h"
+#include "obscuraMagnitudeScale.h"
 #include "obscuraEntropyRateCounts.h"
 #include "obscuraError.h"
 #include "obscuraFilterDevice.h"
@@ -116,6 +117,11 @@ EntropyRateEstimator::SetVolume(const VolumeType * volume)
 {
   m_Volume = volume;
   m_Geometry = VolumeGeometry::FromImage(volume);
+  // Beyond 2^125 the float trilinear differences overflow, below 2^-64 (denormals) they lose their bits: the probe
+  // then samples the volume scaled by a power of two, exactly, and the bins scale with it (the same symbols).
+  const std::size_t n = m_Geometry.VoxelCount();
+  m_Scale = MagnitudeScale(volume->GetBufferPointer(), n, 125);
+  m_Values = m_Scale != 1.0 ? ScaledCopy(volume->GetBufferPointer(), n, m_Scale, m_Scaled) : volume->GetBufferPointer();
   UpdateRange();
 }
 
@@ -161,20 +167,24 @@ EntropyRateEstimator::UpdateRange()
 {
   if (!m_Volume)
     return;
-  const float *          v = m_Volume->GetBufferPointer();
+  const float *          v = m_Values;
   const unsigned short * l = m_Labels ? m_Labels->GetBufferPointer() : nullptr;
   double                 lo = std::numeric_limits<double>::infinity(), hi = -lo;
   const std::size_t      n = m_Geometry.VoxelCount();
+  bool                   any = false;
   for (std::size_t i = 0; i < n; ++i)
     if (!l || m_Selected[l[i]])
     {
+      any = true;
+      if (!std::isfinite(v[i])) // a NaN sample is bin 0, +-inf the last or the first: the bins span the rest
+        continue;
       lo = std::min(lo, double(v[i]));
       hi = std::max(hi, double(v[i]));
     }
-  if (!(lo <= hi))
+  if (!any)
     throw Error("entropy rate", "the mask selects no voxel");
-  m_Min = lo;
-  m_Max = hi;
+  m_Min = lo <= hi ? lo : 0.0;
+  m_Max = lo <= hi ? hi : 0.0;
 }
 
 BlockEntropyCounter
@@ -195,7 +205,7 @@ kernels::EntropyRateRay
 EntropyRateEstimator::KernelRay() const
 {
   kernels::EntropyRateRay ray;
-  ray.values = m_Volume->GetBufferPointer();
+  ray.values = m_Values;
   ray.grid = KernelGrid();
   ray.probe = KernelProbe();
   ray.labels = ray.probe.labels;
@@ -271,7 +281,7 @@ EntropyRateEstimator::SphereWithKernels(const ViewpointSphere & sphere, const st
   kernels::EntropyRateCounts(KernelBackendOf(m_Device),
                              KernelGrid(),
                              probe,
-                             m_Volume->GetBufferPointer(),
+                             m_Values,
                              int(d),
                              bundles.data(),
                              longCounts.data(),

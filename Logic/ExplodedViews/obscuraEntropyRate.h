@@ -170,16 +170,16 @@ public:
   GetRaySpacing() const;
   double
   GetSampleDistance() const;
-  /** The intensity range quantised into bins (volume or masked voxels). */
+  /** The intensity range quantised into bins: of the finite values of the volume (or of the masked voxels). */
   double
   GetIntensityMin() const
   {
-    return m_Min;
+    return m_Min / m_Scale;
   }
   double
   GetIntensityMax() const
   {
-    return m_Max;
+    return m_Max / m_Scale;
   }
 
   /** The block counts of one direction (single-threaded; the rays of kernels::EntropyRateRay). */
@@ -227,7 +227,10 @@ private:
   std::vector<bool>         m_Selected; ///< by label value
   VolumeGeometry            m_Geometry;
   EntropyRateParameters     m_Parameters;
-  double                    m_Min = 0.0, m_Max = 0.0;
+  double                    m_Min = 0.0, m_Max = 0.0; ///< of the finite values of m_Values
+  double                    m_Scale = 1.0;            ///< the power of two m_Values are the volume's voxels times
+  const float *             m_Values = nullptr;       ///< the voxels the probe samples: the volume's, or m_Scaled
+  std::vector<float>        m_Scaled;
   DeviceChoice              m_Device;
   std::vector<std::uint8_t> m_SelectedBytes; ///< m_Selected as bytes, for the kernel
   void

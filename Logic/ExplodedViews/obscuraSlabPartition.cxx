@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraSlabPartition.h"
+#include "obscuraMagnitudeScale.h"
 #include "obscuraEntropyRate.h"
 #include "obscuraError.h"
 #include "itkMultiThreaderBase.h"
@@ -37,9 +38,14 @@ CountedRegionOf(const VolumeGeometry & g, const float * values, const unsigned s
             lo[a] = std::min(lo[a], c[a]);
             hi[a] = std::max(hi[a], c[a]);
           }
-          vmin = std::min(vmin, double(values[i]));
-          vmax = std::max(vmax, double(values[i]));
+          if (std::isfinite(values[i])) // a NaN sample is bin 0, +-inf the last or the first: the bins span the rest
+          {
+            vmin = std::min(vmin, double(values[i]));
+            vmax = std::max(vmax, double(values[i]));
+          }
         }
+  if (!(vmin <= vmax))
+    vmin = vmax = 0.0;
   return { { lo[0], lo[1], lo[2] }, { hi[0], hi[1], hi[2] }, vmin, vmax };
 }
 
@@ -140,7 +146,13 @@ ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, int bins, 
   selected[0] = false;
   for (unsigned short s : selection)
     selected[s] = true;
-  const float *          values = volume->GetBufferPointer();
+  // Beyond 2^125 the float trilinear differences overflow, below 2^-64 (denormals) they lose their bits: the grid
+  // then samples the volume scaled by a power of two, exactly, and the bins scale with it (the same symbols).
+  const float *      values = volume->GetBufferPointer();
+  const double       scale = MagnitudeScale(values, g.VoxelCount(), 125);
+  std::vector<float> scaled;
+  if (scale != 1.0)
+    values = ScaledCopy(values, g.VoxelCount(), scale, scaled);
   const unsigned short * label = labels ? labels->GetBufferPointer() : nullptr;
 
   const CountedRegion region = CountedRegionOf(g, values, label, selected);
@@ -155,8 +167,8 @@ ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, int bins, 
   grid.volumeCentre = g.centre;
   grid.spacing = spacing > 0.0 ? spacing : g.MinSpacing();
   grid.bins = bins;
-  grid.intensityMin = region.vmin;
-  grid.intensityMax = region.vmax;
+  grid.intensityMin = region.vmin / scale;
+  grid.intensityMax = region.vmax / scale;
   const glm::dvec3 regionCentre = SizeGrid(g, region, grid);
   FillSymbols(g, region, regionCentre, values, label, selected, grid);
   if (std::all_of(grid.symbols.begin(), grid.symbols.end(), [&](std::uint8_t s) { return s == grid.Excluded(); }))

@@ -102,6 +102,7 @@ private:
   using Pair = PairType;
   unsigned int          m_Radius{ 2 };
   double                m_MaximumGradient{ 0.0 };
+  double                m_Scale{ 1.0 }; ///< the power of two O ran scaled by (obscura::MagnitudeScale)
   std::array<int, 3>    m_AxisRadius{ { 2, 2, 2 } };
   std::vector<Pair>     m_Pairs;
   obscura::DeviceChoice m_Device;

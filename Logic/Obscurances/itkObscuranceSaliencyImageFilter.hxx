@@ -2,6 +2,7 @@
 #ifndef itkObscuranceSaliencyImageFilter_hxx
 #define itkObscuranceSaliencyImageFilter_hxx
 #include "itkObscuranceSaliencyImageFilter.h"
+#include "obscuraMagnitudeScale.h"
 #include "obscuraObscurance.h"
 #include "obscuraThreaderExecutor.h"
 #include <algorithm>
@@ -63,7 +64,13 @@ ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::GenerateData()
   const k::Extent3 extent{ int(size[0]), int(size[1]), int(size[2]) };
   const float *    in = this->GetInput()->GetBufferPointer();
   float *          out = this->GetOutput()->GetBufferPointer();
-  auto             onKernels = [&] {
+  // The raw |grad O| is stored in float: O beyond 2^100 (whose gradient over fine spacings overflows) or below 2^-64
+  // (denormals) runs scaled by a power of two, which the division by the maximum removes exactly.
+  std::vector<float> scaled;
+  m_Scale = obscura::MagnitudeScale(in, extent.Count(), 100);
+  if (m_Scale != 1.0)
+    in = obscura::ScaledCopy(in, extent.Count(), m_Scale, scaled);
+  auto onKernels = [&] {
     this->UpdateProgress(0.0f);
     k::ObscuranceSaliency(
       obscura::KernelBackendOf(m_Device), extent, m_AxisRadius.data(), m_Pairs.data(), int(m_Pairs.size()), in, out);
@@ -84,10 +91,10 @@ ObscuranceSaliencyImageFilter<TInputImage, TOutputImage>::AfterThreadedGenerateD
   TOutputImage *    output = this->GetOutput();
   auto *            out = output->GetBufferPointer();
   const std::size_t n = output->GetBufferedRegion().GetNumberOfPixels();
-  double            maximum = 0.0;
+  double            maximum = 0.0; // of the finite gradients: a non-finite O keeps its own boxes non-finite only
   for (std::size_t i = 0; i < n; ++i)
-    maximum = std::max(maximum, double(out[i]));
-  m_MaximumGradient = maximum;
+    maximum = std::isfinite(out[i]) ? std::max(maximum, double(out[i])) : maximum;
+  m_MaximumGradient = maximum / m_Scale;
   if (maximum > 0.0)
     for (std::size_t i = 0; i < n; ++i)
       out[i] = static_cast<typename TOutputImage::PixelType>(double(out[i]) / maximum);

@@ -17,7 +17,10 @@ namespace itk
  * TransformLocalVectorToPhysicalVector). The arithmetic is ITK's, step for step: float coefficients, the sum in
  * double from +0, the rotation in double, each result rounded to float once. The output is therefore bit-identical
  * to GradientImageFilter<TInput, float, float> (UseImageSpacing and UseImageDirection on, its defaults) and, every
- * voxel being computed on its own, for any thread count. What ITK spends on neighbourhood iterators, boundary faces
+ * voxel being computed on its own, for any thread count. One deliberate difference, on non-finite voxels only: ITK
+ * multiplies the centre voxel by its zero coefficient and rotates by the whole direction matrix, so an infinite or
+ * NaN value makes every component of its own and its neighbours' gradients NaN (0 x inf); here only the
+ * components whose differences read it are non-finite. What ITK spends on neighbourhood iterators, boundary faces
  * and slices this filter spends on reading six neighbours from the buffer: about a tenth of the time on a
  * 9.5 M-voxel CT.
  *

@@ -122,11 +122,11 @@ CentralDifferenceGradientImageFilter<TInputImage, TOutputImage>::DynamicThreaded
           gz += minus[2] * zMinus[x];
           gz += plus[2] * zPlus[x];
           const float g[3] = { static_cast<float>(gx), static_cast<float>(gy), static_cast<float>(gz) };
-          if constexpr (identity) // the rotation below by the identity gives g back exactly (no g is -0)
-          {
-            (*out)[0] = g[0];
-            (*out)[1] = g[1];
-            (*out)[2] = g[2];
+          if constexpr (identity) // the rotation below by the identity gives g back, but from +0: a difference of
+          {                       // denormals rounded to -0 becomes +0 (a non-finite g is kept to its component)
+            (*out)[0] = g[0] + 0.0f;
+            (*out)[1] = g[1] + 0.0f;
+            (*out)[2] = g[2] + 0.0f;
           }
           else
             for (unsigned int i = 0; i < 3; ++i)

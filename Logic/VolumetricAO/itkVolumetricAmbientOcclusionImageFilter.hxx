@@ -3,6 +3,7 @@
 #define itkVolumetricAmbientOcclusionImageFilter_hxx
 #include "itkVolumetricAmbientOcclusionImageFilter.h"
 #include "obscuraAmbientOcclusion.h"
+#include "obscuraMagnitudeScale.h"
 #include "obscuraThreaderExecutor.h"
 #include <algorithm>
 
@@ -42,11 +43,11 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::BoxEstimate(co
   // Beyond 2^61 the box moments overflow float, below 2^-64 they underflow: the estimate then runs on the volume
   // (and the tie value) scaled by a power of two (MagnitudeScale), which every estimator's ratio keeps exactly.
   const std::size_t  n = extent.Count();
-  const double       scale = obscura::separable::MagnitudeScale(volume, n, 61);
+  const double       scale = obscura::MagnitudeScale(volume, n, 61);
   std::vector<float> scaled;
   if (scale != 1.0)
   {
-    volume = obscura::separable::ScaledCopy(volume, n, scale, scaled);
+    volume = obscura::ScaledCopy(volume, n, scale, scaled);
     p.tieValue *= scale;
   }
   float * out = this->AllocateOutput(0)->GetBufferPointer();

@@ -46,8 +46,8 @@ struct CentralDifferenceGradientKernel
     float *     out = output + 3 * extent.Offset(i.x, i.y, i.z);
     for (int a = 0; a < 3; ++a)
     {
-      if (identity)
-        out[a] = g[a];
+      if (identity) // ITK's rotation by the identity, from +0: a difference rounded to -0 (denormals) becomes +0
+        out[a] = g[a] + 0.0f;
       else
       {
         double sum = 0.0;

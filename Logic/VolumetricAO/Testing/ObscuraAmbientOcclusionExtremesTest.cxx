@@ -177,9 +177,9 @@ TEST(AmbientOcclusionExtremes, OneAndTwoSliceVolumesAreTheEstimatorsOfTheirBoxes
 {
   for (int slices : { 1, 2 })
   {
-    const auto                          v = Integers(0.37, slices);
+    const auto                           v = Integers(0.37, slices);
     const std::vector<obscura_test::Box> boxes = obscura_test::BruteForceBoxes(v, 2);
-    const float *                       in = v->GetBufferPointer();
+    const float *                        in = v->GetBufferPointer();
     for (Method m : kAllMethods)
     {
       const std::vector<float> o = Occlusion(v, { m, false, Neighbourhood::Centred });
@@ -207,7 +207,8 @@ TEST(AmbientOcclusionExtremes, OneAndTwoSliceVolumesAreTheEstimatorsOfTheirBoxes
 TEST(AmbientOcclusionExtremes, ANonFiniteVoxelStaysInItsBoxes)
 {
   auto at = [](float bad) {
-    return MakeVolume(7, 6, 5, 1.0, [bad](int x, int y, int z) { return x == 3 && y == 3 && z == 2 ? bad : float(x * y); });
+    return MakeVolume(
+      7, 6, 5, 1.0, [bad](int x, int y, int z) { return x == 3 && y == 3 && z == 2 ? bad : float(x * y); });
   };
   for (Method m : kAllMethods)
     for (bool ties : { true, false })

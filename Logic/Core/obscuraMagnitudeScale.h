@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#ifndef obscuraMagnitudeScale_h
+#define obscuraMagnitudeScale_h
+/** \file
+ * \brief The power-of-two scale that brings a volume's intensities into float's comfortable range before a filter
+ * sums, squares or interpolates them (the separable filters, volumetric AO, obscurance saliency, the entropy-rate
+ * probe and the slab grid), and back. */
+#include <cfloat>
+#include <cmath>
+#include <cstddef>
+#include <type_traits>
+#include <vector>
+
+namespace obscura
+{
+/** The power of two that brings the largest finite magnitude among \p n values below 2^maxExponent when it lies at
+ * or above it, or into [1/2, 1) when it lies below 2^-64 (a denormal volume, whose products and squares fall below
+ * float's range); 1 otherwise (all ordinary data: the filters then run unchanged), for a volume of zeros and for
+ * integer pixels (at most 2^63, whose squares double and float hold). Scaling by a power of two is exact, so the
+ * box statistics and the blur of the scaled values are those of the values, scaled, and the estimators' ratios are
+ * the same bits. Non-finite values are left out: they make their own neighbourhoods non-finite anyway. */
+template <class T>
+double
+MagnitudeScale(const T * values, std::size_t n, int maxExponent)
+{
+  if constexpr (!std::is_floating_point<T>::value)
+    return 1.0;
+  double largest = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const double a = std::fabs(static_cast<double>(values[i]));
+    largest = a > largest && a <= DBL_MAX ? a : largest;
+  }
+  int exponent = 0;
+  std::frexp(largest, &exponent); // largest = f 2^exponent, f in [1/2, 1)
+  if (largest >= std::ldexp(1.0, maxExponent))
+    return std::ldexp(1.0, maxExponent - exponent);
+  if (largest > 0.0 && largest < 0x1p-64)
+    return std::ldexp(1.0, -exponent);
+  return 1.0;
+}
+/** \p n values times \p scale (a power of two from MagnitudeScale) into \p copy; returns its data. */
+template <class T>
+const T *
+ScaledCopy(const T * values, std::size_t n, double scale, std::vector<T> & copy)
+{
+  copy.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    copy[i] = static_cast<T>(static_cast<double>(values[i]) * scale);
+  return copy.data();
+}
+/** \p v / \p scale as float, saturated at +-FLT_MAX (a finite statistic of finite values stays finite; NaN stays
+ * NaN). */
+inline float
+Unscaled(double v, double scale)
+{
+  const double u = v / scale;
+  return static_cast<float>(u > FLT_MAX ? FLT_MAX : u < -FLT_MAX ? -FLT_MAX : u);
+}
+} // namespace obscura
+#endif
