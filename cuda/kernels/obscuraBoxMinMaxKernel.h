@@ -141,9 +141,12 @@ BoxMinimumMaximumLaunches(const int radius[3])
  * when \p exclude: a box of them only gives +inf and -inf (the ends of the rest of a box beside a tie mass). */
 template <class Executor, class TIn>
 void
-BoxMinimumMaximumOn(Executor & ex, const Extent3 & extent, const TIn * volume, const int radius[3], float * minimum,
+BoxMinimumMaximumOn(Executor & ex, const Extent3 & extent, const TIn * volume, const int boxRadius[3], float * minimum,
                     float * maximum, bool exclude, double excluded)
 {
+  const int                radius[3] = { BoxRadiusOn(boxRadius[0], extent.x),
+                                         BoxRadiusOn(boxRadius[1], extent.y),
+                                         BoxRadiusOn(boxRadius[2], extent.z) };
   const LineThreads        passes[3] = { { extent, 0 }, { extent, 1 }, { extent, 2 } };
   const int                count = radius[2] != 0 ? 3 : 2;
   constexpr bool           gathered = BindsWorkerScratch<Executor>::value; // its workers run chunks of lanes

@@ -388,9 +388,12 @@ constexpr int kBoxMomentsLaunches = 3;
  * buffers: the slice references, x and y per column, then z per column. */
 template <class Executor, class TIn>
 void
-BoxMomentsOn(Executor & ex, const Extent3 & extent, const MomentValue<TIn> & value, const int radius[3], float * mean,
-             float * variance)
+BoxMomentsOn(Executor & ex, const Extent3 & extent, const MomentValue<TIn> & value, const int boxRadius[3],
+             float * mean, float * variance)
 {
+  const int                 radius[3] = { BoxRadiusOn(boxRadius[0], extent.x),
+                                          BoxRadiusOn(boxRadius[1], extent.y),
+                                          BoxRadiusOn(boxRadius[2], extent.z) };
   const bool                withVariance = variance != nullptr;
   const LineThreads         columns[2] = { { extent, 1 }, { extent, 2 } };
   const std::size_t         values[2] = { MomentXYKernel<TIn>::ScratchValues(

@@ -190,6 +190,14 @@ WindowCount(int i, int n, int radius)
   return hi - lo + 1;
 }
 
+/** A box radius along a line of \p n voxels, at most n: beyond n - 1 every window is the whole line already, and
+ * the passes' scratch grows with the radius (a radius in mm on a 1e-6 mm grid is a million voxels). */
+OBSCURA_HD inline int
+BoxRadiusOn(int radius, int n)
+{
+  return radius < n ? radius : n;
+}
+
 /** The lines of a pass along \p axis as threads (u, v): u the lower remaining axis (x for the y and z passes, y for
  * the x pass), v the other, so that neighbouring threads of the y and z passes read neighbouring voxels. The
  * launch covers u in blocks of kBlock (threads past the end do nothing) and v one by one, so a chunk of lanes

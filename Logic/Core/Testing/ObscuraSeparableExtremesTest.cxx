@@ -309,3 +309,29 @@ TEST(SeparableExtremes, ANonFiniteVoxelSpoilsOnlyTheBoxesHoldingIt)
         }
   }
 }
+// A radius of 1 mm on a 1e-6 mm grid is a million voxels: beyond the volume every box is the whole volume, so the
+// box minimum/maximum and moments are those of the whole volume (the brute force of radius 6), computed with the
+// radius cut to the volume's extent (the passes' memory grew with the radius: about 7 GB for this 120-voxel volume
+// before issue 33).
+TEST(SeparableExtremes, ARadiusFarBeyondTheVolumeIsTheWholeVolume)
+{
+  const auto v = Random(6, 5, 4, 12, [](double u) { return float(10 * u); });
+  obscura_test::SetSpacing(v, 1e-6, 1e-6, 1e-6);
+  const std::vector<Box> whole = BruteForceBoxes(v, 6);
+  auto                   minMax = MinMax::New();
+  minMax->SetInput(v);
+  minMax->SetRadiusInMillimetres(1.0);
+  minMax->Update();
+  EXPECT_EQ(minMax->GetEffectiveRadius(v)[0], 1000000u);
+  auto moments = Moments::New();
+  moments->SetInput(v);
+  moments->SetRadiusInMillimetres(1.0);
+  moments->Update();
+  for (std::size_t i = 0; i < whole.size(); ++i)
+  {
+    ASSERT_EQ(minMax->GetMinimumOutput()->GetBufferPointer()[i], float(whole[i].minimum));
+    ASSERT_EQ(minMax->GetMaximumOutput()->GetBufferPointer()[i], float(whole[i].maximum));
+    ASSERT_NEAR(moments->GetMeanOutput()->GetBufferPointer()[i], whole[i].mean, 1e-5);
+    ASSERT_NEAR(moments->GetVarianceOutput()->GetBufferPointer()[i], whole[i].variance, 1e-5 * whole[i].variance);
+  }
+}

@@ -50,8 +50,8 @@ Grid(const VolumeType * v, int bins = 6)
 double
 RowRate(const VolumeType * v, int bins)
 {
-  const auto          s = v->GetLargestPossibleRegion().GetSize();
-  const float *       d = v->GetBufferPointer();
+  const auto    s = v->GetLargestPossibleRegion().GetSize();
+  const float * d = v->GetBufferPointer();
   const auto [lo, hi] = std::minmax_element(d, d + s[0] * s[1] * s[2]);
   BlockEntropyCounter rows(bins, 3);
   for (std::size_t z = 0, i = 0; z < s[2]; ++z)
@@ -130,8 +130,8 @@ TEST(EntropyRateExtremes, OneVoxelObjectGivesTheRateOfItsRows)
 // the grid along z has one slice per 0.1 mm (the smallest spacing): 100 per voxel, 900 in all within one.
 TEST(EntropyRateExtremes, ExtremeAndAnisotropicSpacings)
 {
-  const auto base = Levels(1.0);
-  auto       mean = [](const std::vector<double> & r) { return std::accumulate(r.begin(), r.end(), 0.0) / r.size(); };
+  const auto   base = Levels(1.0);
+  auto         mean = [](const std::vector<double> & r) { return std::accumulate(r.begin(), r.end(), 0.0) / r.size(); };
   const double unit = mean(Rates(base, 7).rate);
   auto         axisRates = [](const VolumeType * v) {
     EntropyRateEstimator e;

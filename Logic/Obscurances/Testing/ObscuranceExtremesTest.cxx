@@ -195,8 +195,9 @@ TEST(ObscuranceExtremes, ANonFiniteVoxel)
 {
   for (float bad : { NAN, INFINITY, -INFINITY })
   {
-    const auto v =
-      MakeVolume(8, 7, 6, 1.0, [bad](int x, int y, int z) { return x == 3 && y == 3 && z == 2 ? bad : float((x + 2 * y + z) % 5); });
+    const auto v = MakeVolume(8, 7, 6, 1.0, [bad](int x, int y, int z) {
+      return x == 3 && y == 3 && z == 2 ? bad : float((x + 2 * y + z) % 5);
+    });
     for (Domain domain : { Domain::Hemisphere, Domain::Sphere })
       for (float o : Obscurance(v, domain))
         ASSERT_TRUE(o >= 0.0f && o <= 1.0f) << bad << " " << o;
