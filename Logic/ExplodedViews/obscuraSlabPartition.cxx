@@ -38,13 +38,10 @@ CountedRegionOf(const VolumeGeometry & g, const float * values, const unsigned s
             lo[a] = std::min(lo[a], c[a]);
             hi[a] = std::max(hi[a], c[a]);
           }
-          if (std::isfinite(values[i])) // a NaN sample is bin 0, +-inf the last or the first: the bins span the rest
-          {
-            vmin = std::min(vmin, double(values[i]));
-            vmax = std::max(vmax, double(values[i]));
-          }
+          vmin = std::isfinite(values[i]) ? std::min(vmin, double(values[i])) : vmin;
+          vmax = std::isfinite(values[i]) ? std::max(vmax, double(values[i])) : vmax;
         }
-  if (!(vmin <= vmax))
+  if (!(vmin <= vmax)) // the bins span the finite values (a NaN sample is bin 0, +-inf the last or the first)
     vmin = vmax = 0.0;
   return { { lo[0], lo[1], lo[2] }, { hi[0], hi[1], hi[2] }, vmin, vmax };
 }
@@ -146,13 +143,11 @@ ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, int bins, 
   selected[0] = false;
   for (unsigned short s : selection)
     selected[s] = true;
-  // Beyond 2^125 the float trilinear differences overflow, below 2^-64 (denormals) they lose their bits: the grid
-  // then samples the volume scaled by a power of two, exactly, and the bins scale with it (the same symbols).
-  const float *      values = volume->GetBufferPointer();
-  const double       scale = MagnitudeScale(values, g.VoxelCount(), 125);
+  // Beyond 2^125 or below 2^-64 the volume is sampled scaled by a power of two (as in EntropyRateEstimator).
   std::vector<float> scaled;
-  if (scale != 1.0)
-    values = ScaledCopy(values, g.VoxelCount(), scale, scaled);
+  const double       scale = MagnitudeScale(volume->GetBufferPointer(), g.VoxelCount(), 125);
+  const float *      values =
+    scale != 1.0 ? ScaledCopy(volume->GetBufferPointer(), g.VoxelCount(), scale, scaled) : volume->GetBufferPointer();
   const unsigned short * label = labels ? labels->GetBufferPointer() : nullptr;
 
   const CountedRegion region = CountedRegionOf(g, values, label, selected);

@@ -17,19 +17,12 @@ using obscura_test::MakeVolume;
 
 namespace
 {
-/** Integers in [0, 6) times \p scale, on 9 x 9 x nz voxels: an odd size, so the probe's rays and samples (centred,
+/** Levels 0 ... 5 times \p scale, on 9 x 9 x nz voxels: an odd size, so the probe's rays and samples (centred,
  * whole voxels apart) never fall on the sampled box's faces, where the rounding of a position decides. */
 VolumeType::Pointer
 Levels(double scale, int nz = 9)
 {
-  std::mt19937                       rng(31);
-  std::uniform_int_distribution<int> u(0, 5);
-  return MakeVolume(9, 9, nz, 1.0, [&](int, int, int) { return float(u(rng) * scale); });
-}
-VolumeType::Pointer
-TwoValued(float high)
-{
-  return MakeVolume(9, 8, 7, 1.0, [high](int x, int y, int z) { return (x * 5 + y * 3 + z) % 7 < 3 ? high : -high; });
+  return obscura_test::ScaledLevels(9, 9, nz, 6, 31, scale);
 }
 EntropyRateEstimator::SphereRates
 Rates(const VolumeType * v, int bins = 6)
@@ -84,8 +77,10 @@ TEST(EntropyRateExtremes, ScaledByAPowerOfTwoGivesTheSameSymbolsAndRates)
     EXPECT_EQ(g.symbols, grid.symbols) << scale;
     EXPECT_EQ(g.intensityMax, 5 * scale) << scale;
   }
-  EXPECT_EQ(Rates(TwoValued(FLT_MAX)).rate, Rates(TwoValued(2.0f - 0x1p-23f)).rate);
-  EXPECT_EQ(Grid(TwoValued(FLT_MAX), 4).symbols, Grid(TwoValued(2.0f - 0x1p-23f), 4).symbols);
+  EXPECT_EQ(Rates(obscura_test::TwoValued(9, 8, 7, FLT_MAX)).rate,
+            Rates(obscura_test::TwoValued(9, 8, 7, 2.0f - 0x1p-23f)).rate);
+  EXPECT_EQ(Grid(obscura_test::TwoValued(9, 8, 7, FLT_MAX), 4).symbols,
+            Grid(obscura_test::TwoValued(9, 8, 7, 2.0f - 0x1p-23f), 4).symbols);
 }
 
 // An all-background volume (0): one symbol everywhere, every rate exactly 0, the best view 0 (ties go to the
@@ -111,10 +106,7 @@ TEST(EntropyRateExtremes, OneVoxelObjectGivesTheRateOfItsRows)
   const auto v = MakeVolume(7, 7, 7, 1.0, [](int x, int y, int z) { return x == 3 && y == 3 && z == 3 ? 1.0f : 0.0f; });
   EntropyRateEstimator e;
   e.SetVolume(v);
-  EntropyRateParameters p;
-  p.bins = 2;
-  p.raySpacing = 1.0;
-  e.SetParameters(p);
+  e.SetParameters({ 1.0, 0.0, 2, 3 }); // rays 1 mm apart, samples 1 mm apart, 2 bins, 3-blocks
   const double h = e.Rate({ 1, 0, 0 });
   EXPECT_NEAR(h, RowRate(v, 2), 1e-12);
   EXPECT_GT(h, 0.0);

@@ -59,18 +59,16 @@ RunSaliency(const VolumeType * v)
   const float * s = f->GetOutput()->GetBufferPointer();
   return { { s, s + v->GetLargestPossibleRegion().GetNumberOfPixels() }, f->GetMaximumGradient() };
 }
-/** Integers in [0, 5) times \p scale, or the two values +-high. */
+/** Levels 0 ... 4 times \p scale, or the two values +-high. */
 VolumeType::Pointer
 Levels(double scale, int nz = 6)
 {
-  std::mt19937                       rng(21);
-  std::uniform_int_distribution<int> u(0, 4);
-  return MakeVolume(8, 7, nz, 1.0, [&](int, int, int) { return float(u(rng) * scale); });
+  return obscura_test::ScaledLevels(8, 7, nz, 5, 21, scale);
 }
 VolumeType::Pointer
 TwoValued(float high)
 {
-  return MakeVolume(8, 7, 6, 1.0, [high](int x, int y, int z) { return (x * 5 + y * 3 + z) % 7 < 3 ? high : -high; });
+  return obscura_test::TwoValued(8, 7, 6, high);
 }
 /** The fixed point of the filter (terms rounded to about 1e-8) against double sums (ObscuranceTest). */
 constexpr double kFixedPoint = 2e-6;

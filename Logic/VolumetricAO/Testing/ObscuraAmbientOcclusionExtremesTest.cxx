@@ -77,11 +77,9 @@ TEST(AmbientOcclusionExtremes, ScaledByAPowerOfTwoGivesTheSameBitsFromDenormalsT
       ASSERT_EQ(Occlusion(Integers(scale), s), expected) << int(s.method) << s.ties << int(s.neighbourhood) << scale;
   }
   // +-FLT_MAX = +-(2 - 2^-23) 2^127 against +-(2 - 2^-23): two values, the lower one tied.
-  auto twoValued = [](float high) {
-    return MakeVolume(6, 5, 4, 1.0, [high](int x, int y, int z) { return (x * 7 + y * 3 + z) % 5 < 2 ? high : -high; });
-  };
+  const auto high = obscura_test::TwoValued(6, 5, 4, FLT_MAX), unit = obscura_test::TwoValued(6, 5, 4, 2.0f - 0x1p-23f);
   for (const Setting & s : AllSettings())
-    ASSERT_EQ(Occlusion(twoValued(FLT_MAX), s), Occlusion(twoValued(2.0f - 0x1p-23f), s)) << int(s.method);
+    ASSERT_EQ(Occlusion(high, s), Occlusion(unit, s)) << int(s.method);
 }
 
 // Penner's estimate d^2 / (sigma^2 + d^2) on a checkerboard of 0 and 2e20 (spread 1e20, variance 1e40, beyond
