@@ -7,7 +7,9 @@
  * probe and the slab grid), and back. */
 #include <cfloat>
 #include <cmath>
+#include <algorithm>
 #include <cstddef>
+#include <limits>
 #include <type_traits>
 #include <vector>
 
@@ -25,19 +27,34 @@ MagnitudeScale(const T * values, std::size_t n, int maxExponent)
 {
   if constexpr (!std::is_floating_point<T>::value)
     return 1.0;
-  double largest = 0.0;
-  for (std::size_t i = 0; i < n; ++i)
+  else
   {
-    const double a = std::fabs(static_cast<double>(values[i]));
-    largest = a > largest && a <= DBL_MAX ? a : largest;
+    // In T, sixteen running maxima side by side (they vectorise; the maximum is exact in any order).
+    const T     top = std::numeric_limits<T>::max();
+    T           lanes[16] = {};
+    std::size_t i = 0;
+    for (; i + 16 <= n; i += 16)
+      for (int k = 0; k < 16; ++k)
+      {
+        const T a = std::fabs(values[i + k]);
+        lanes[k] = a > lanes[k] && a <= top ? a : lanes[k]; // NaN and +-inf left out
+      }
+    for (; i < n; ++i)
+    {
+      const T a = std::fabs(values[i]);
+      lanes[0] = a > lanes[0] && a <= top ? a : lanes[0];
+    }
+    double largest = 0.0;
+    for (T a : lanes)
+      largest = std::max(largest, static_cast<double>(a));
+    int exponent = 0;
+    std::frexp(largest, &exponent); // largest = f 2^exponent, f in [1/2, 1)
+    if (largest >= std::ldexp(1.0, maxExponent))
+      return std::ldexp(1.0, maxExponent - exponent);
+    if (largest > 0.0 && largest < 0x1p-64)
+      return std::ldexp(1.0, -exponent);
+    return 1.0;
   }
-  int exponent = 0;
-  std::frexp(largest, &exponent); // largest = f 2^exponent, f in [1/2, 1)
-  if (largest >= std::ldexp(1.0, maxExponent))
-    return std::ldexp(1.0, maxExponent - exponent);
-  if (largest > 0.0 && largest < 0x1p-64)
-    return std::ldexp(1.0, -exponent);
-  return 1.0;
 }
 /** \p n values times \p scale (a power of two from MagnitudeScale) into \p copy; returns its data. */
 template <class T>
