@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 
 using obscura::VolumeType;
@@ -66,15 +67,19 @@ Buffer(F & f, unsigned i)
   return { image->GetBufferPointer(),
            image->GetBufferPointer() + image->GetLargestPossibleRegion().GetNumberOfPixels() };
 }
-/** All four filters of radius r (voxels), or of radius mm millimetres when mm > 0. */
+/** All four filters of radius r (voxels), or of radius mm millimetres when mm > 0; on the CPU threads, or through
+ * the CUDA kernels emulated on the CPU (\p emulated). */
 Outputs
-RunAll(const VolumeType * v, unsigned r, double mm = 0.0)
+RunAll(const VolumeType * v, unsigned r, double mm = 0.0, bool emulated = false)
 {
-  Outputs o;
-  auto    run = [&](auto f) {
+  Outputs               o;
+  obscura::DeviceChoice device;
+  device.kernels = device.emulated = emulated;
+  auto run = [&](auto f) {
     f->SetInput(v);
     f->SetRadius(r);
     f->SetRadiusInMillimetres(mm);
+    f->SetDevice(device);
     f->Update();
     return f;
   };
@@ -333,5 +338,30 @@ TEST(SeparableExtremes, ARadiusFarBeyondTheVolumeIsTheWholeVolume)
     ASSERT_EQ(minMax->GetMaximumOutput()->GetBufferPointer()[i], float(whole[i].maximum));
     ASSERT_NEAR(moments->GetMeanOutput()->GetBufferPointer()[i], whole[i].mean, 1e-5);
     ASSERT_NEAR(moments->GetVarianceOutput()->GetBufferPointer()[i], whole[i].variance, 1e-5 * whole[i].variance);
+  }
+}
+
+// The kernels' path (emulated on the CPU, as a GPU runs them) on the denormal, +-FLT_MAX, spread-of-1e20 and
+// non-finite volumes: the same bits as the threads (the scaling and the finite references are the filters' and the
+// kernels' own, shared by both paths).
+TEST(SeparableExtremes, TheKernelsGiveTheThreadsBitsOnExtremeVolumes)
+{
+  auto bits = [](const std::vector<float> & a, const std::vector<float> & b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+  };
+  const auto nanVoxel =
+    MakeVolume(7, 6, 5, 1.0, [](int x, int y, int z) { return x == 3 && y == 3 ? NAN : float(x + z); });
+  for (const auto & v : { Random(7, 6, 5, 1, [](double u) { return float(std::floor(128 * (u + 1))) * kDenormal; }),
+                          Random(6, 5, 4, 2, [](double u) { return u < 0 ? -FLT_MAX : FLT_MAX; }),
+                          Random(7, 6, 5, 4, [](double u) { return float(u * 1e20); }),
+                          nanVoxel })
+  {
+    const Outputs cpu = RunAll(v, 1), kernels = RunAll(v, 1, 0.0, true);
+    EXPECT_TRUE(bits(cpu.gaussian, kernels.gaussian));
+    EXPECT_TRUE(bits(cpu.importance, kernels.importance));
+    EXPECT_TRUE(bits(cpu.minimum, kernels.minimum));
+    EXPECT_TRUE(bits(cpu.maximum, kernels.maximum));
+    EXPECT_TRUE(bits(cpu.mean, kernels.mean));
+    EXPECT_TRUE(bits(cpu.variance, kernels.variance));
   }
 }
