@@ -40,9 +40,12 @@ AllSettings()
   return all;
 }
 std::vector<float>
-Occlusion(const VolumeType * v, const Setting & s, unsigned radius = 2, double mm = 0.0)
+Occlusion(const VolumeType * v, const Setting & s, unsigned radius = 2, double mm = 0.0, bool emulated = false)
 {
-  auto f = AO::New();
+  auto                  f = AO::New();
+  obscura::DeviceChoice device;
+  device.kernels = device.emulated = emulated;
+  f->SetDevice(device);
   f->SetInput(v);
   f->SetRadius(radius);
   f->SetRadiusInMillimetres(mm);
@@ -226,4 +229,16 @@ TEST(AmbientOcclusionExtremes, ANonFiniteVoxelStaysInItsBoxes)
             }
       }
     }
+}
+
+// The kernels' path (emulated on the CPU, as a GPU runs them; the exact count stays on the threads) on the
+// denormal, 2^64 and +-FLT_MAX volumes and one with a NaN voxel: the same bits as the threads.
+TEST(AmbientOcclusionExtremes, TheKernelsGiveTheThreadsBitsOnExtremeVolumes)
+{
+  auto nanVoxel = Integers(1.0);
+  nanVoxel->GetBufferPointer()[100] = NAN;
+  for (const auto & v : { Integers(0x1p-149), Integers(0x1p64), obscura_test::TwoValued(7, 6, 5, FLT_MAX), nanVoxel })
+    for (const Setting & s : AllSettings())
+      if (s.method != Method::Exact)
+        ASSERT_EQ(Occlusion(v, s, 2, 0.0, true), Occlusion(v, s)) << int(s.method) << s.ties << int(s.neighbourhood);
 }
