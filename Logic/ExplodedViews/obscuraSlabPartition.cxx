@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "obscuraSlabPartition.h"
+#include "obscuraMagnitudeScale.h"
 #include "obscuraEntropyRate.h"
 #include "obscuraError.h"
 #include "itkMultiThreaderBase.h"
@@ -37,9 +38,11 @@ CountedRegionOf(const VolumeGeometry & g, const float * values, const unsigned s
             lo[a] = std::min(lo[a], c[a]);
             hi[a] = std::max(hi[a], c[a]);
           }
-          vmin = std::min(vmin, double(values[i]));
-          vmax = std::max(vmax, double(values[i]));
+          vmin = std::isfinite(values[i]) ? std::min(vmin, double(values[i])) : vmin;
+          vmax = std::isfinite(values[i]) ? std::max(vmax, double(values[i])) : vmax;
         }
+  if (!(vmin <= vmax)) // the bins span the finite values (a NaN sample is bin 0, +-inf the last or the first)
+    vmin = vmax = 0.0;
   return { { lo[0], lo[1], lo[2] }, { hi[0], hi[1], hi[2] }, vmin, vmax };
 }
 
@@ -140,7 +143,11 @@ ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, int bins, 
   selected[0] = false;
   for (unsigned short s : selection)
     selected[s] = true;
-  const float *          values = volume->GetBufferPointer();
+  // Beyond 2^125 or below 2^-64 the volume is sampled scaled by a power of two (as in EntropyRateEstimator).
+  std::vector<float> scaled;
+  const double       scale = MagnitudeScale(volume->GetBufferPointer(), g.VoxelCount(), 125);
+  const float *      values =
+    scale != 1.0 ? ScaledCopy(volume->GetBufferPointer(), g.VoxelCount(), scale, scaled) : volume->GetBufferPointer();
   const unsigned short * label = labels ? labels->GetBufferPointer() : nullptr;
 
   const CountedRegion region = CountedRegionOf(g, values, label, selected);
@@ -155,8 +162,8 @@ ResampleAlongAxis(const VolumeType * volume, const glm::dvec3 & axis, int bins, 
   grid.volumeCentre = g.centre;
   grid.spacing = spacing > 0.0 ? spacing : g.MinSpacing();
   grid.bins = bins;
-  grid.intensityMin = region.vmin;
-  grid.intensityMax = region.vmax;
+  grid.intensityMin = region.vmin / scale;
+  grid.intensityMax = region.vmax / scale;
   const glm::dvec3 regionCentre = SizeGrid(g, region, grid);
   FillSymbols(g, region, regionCentre, values, label, selected, grid);
   if (std::all_of(grid.symbols.begin(), grid.symbols.end(), [&](std::uint8_t s) { return s == grid.Excluded(); }))

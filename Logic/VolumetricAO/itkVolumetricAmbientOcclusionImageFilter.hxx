@@ -3,6 +3,7 @@
 #define itkVolumetricAmbientOcclusionImageFilter_hxx
 #include "itkVolumetricAmbientOcclusionImageFilter.h"
 #include "obscuraAmbientOcclusion.h"
+#include "obscuraMagnitudeScale.h"
 #include "obscuraThreaderExecutor.h"
 #include <algorithm>
 
@@ -39,8 +40,18 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::BoxEstimate(co
   std::vector<float> copy;
   const auto         extent = this->KernelExtent(input);
   const float *      volume = this->KernelInput(input, copy);
-  float *            out = this->AllocateOutput(0)->GetBufferPointer();
-  auto               onKernels = [&] {
+  // Beyond 2^61 the box moments overflow float, below 2^-64 they underflow: the estimate then runs on the volume
+  // (and the tie value) scaled by a power of two (MagnitudeScale), which every estimator's ratio keeps exactly.
+  const std::size_t  n = extent.Count();
+  const double       scale = obscura::MagnitudeScale(volume, n, 61);
+  std::vector<float> scaled;
+  if (scale != 1.0)
+  {
+    volume = obscura::ScaledCopy(volume, n, scale, scaled);
+    p.tieValue *= scale;
+  }
+  float * out = this->AllocateOutput(0)->GetBufferPointer();
+  auto    onKernels = [&] {
     m_TieValueUsed =
       obscura::kernels::VolumetricAmbientOcclusion(obscura::KernelBackendOf(this->GetDevice()), extent, volume, p, out);
   };
@@ -49,6 +60,7 @@ VolumetricAmbientOcclusionImageFilter<TInputImage, TOutputImage>::BoxEstimate(co
     ex.ShareProgress(0.0f, 1.0f, obscura::kernels::AmbientOcclusionPlan(p).Launches());
     m_TieValueUsed = obscura::kernels::RunVolumetricAmbientOcclusion(ex, extent, volume, p, out);
   });
+  m_TieValueUsed /= scale;
 }
 
 template <typename TInputImage, typename TOutputImage>

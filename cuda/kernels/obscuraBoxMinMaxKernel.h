@@ -19,6 +19,27 @@ struct UnitStep
   OBSCURA_HD constexpr operator int() const { return 1; }
 };
 
+/** MinOf and MaxOf that keep a NaN: a box holding one is NaN wherever the NaN falls in the window's blocks (the
+ * ordered picks alone keep it only as the first operand). The same picks on ordered values. */
+struct MinimumOrNaN
+{
+  template <class T>
+  OBSCURA_HD static T
+  Apply(T a, T b)
+  {
+    return b < a || b != b ? b : a;
+  }
+};
+struct MaximumOrNaN
+{
+  template <class T>
+  OBSCURA_HD static T
+  Apply(T a, T b)
+  {
+    return a < b || b != b ? b : a;
+  }
+};
+
 /** A box minimum and maximum pass along lines.axis, one thread per line: from \p input (the volume, the x pass: an
  * excluded voxel is each reduction's identity) or in place in \p minimum and \p maximum (the y and z passes). A GPU
  * thread reads its line in the volume (neighbouring threads, neighbouring voxels); a chunk of lanes (Lanes<W>, a CPU
@@ -84,9 +105,9 @@ private:
       };
       auto reduce = [&](const auto & read) {
         if (pass == 0)
-          WindowReduceLanes<W, MinOf>(n, radius, identity, read, write, g, h, stride);
+          WindowReduceLanes<W, MinimumOrNaN>(n, radius, identity, read, write, g, h, stride);
         else
-          WindowReduceLanes<W, MaxOf>(n, radius, identity, read, write, g, h, stride);
+          WindowReduceLanes<W, MaximumOrNaN>(n, radius, identity, read, write, g, h, stride);
       };
       if constexpr (W == 1)
         reduce([&](int j, int l) { return input ? InputValue(at(j, l), identity) : out[at(j, l)]; });
@@ -120,9 +141,12 @@ BoxMinimumMaximumLaunches(const int radius[3])
  * when \p exclude: a box of them only gives +inf and -inf (the ends of the rest of a box beside a tie mass). */
 template <class Executor, class TIn>
 void
-BoxMinimumMaximumOn(Executor & ex, const Extent3 & extent, const TIn * volume, const int radius[3], float * minimum,
+BoxMinimumMaximumOn(Executor & ex, const Extent3 & extent, const TIn * volume, const int boxRadius[3], float * minimum,
                     float * maximum, bool exclude, double excluded)
 {
+  const int                radius[3] = { BoxRadiusOn(boxRadius[0], extent.x),
+                                         BoxRadiusOn(boxRadius[1], extent.y),
+                                         BoxRadiusOn(boxRadius[2], extent.z) };
   const LineThreads        passes[3] = { { extent, 0 }, { extent, 1 }, { extent, 2 } };
   const int                count = radius[2] != 0 ? 3 : 2;
   constexpr bool           gathered = BindsWorkerScratch<Executor>::value; // its workers run chunks of lanes

@@ -69,9 +69,13 @@ TEST(RendererExtremes, PowerOfTwoIntensityScalesGiveTheSameImageBitForBit)
     const double scale = std::ldexp(1.0, exponent);
     auto         volume = ScaledShells(scale);
     if (exponent == -140)
+    {
       ASSERT_EQ(std::fpclassify(volume->GetBufferPointer()[0]), FP_SUBNORMAL);
+    }
     if (exponent == 127)
+    {
       ASSERT_GT(std::abs(volume->GetBufferPointer()[0]), 3.3e38f);
+    }
     const auto image = RenderImage(volume, ScaledShellClassification(scale), view);
     EXPECT_TRUE(AllFinite(image)) << "2^" << exponent;
     EXPECT_EQ(0, std::memcmp(image.data(), reference.data(), image.size() * sizeof(float))) << "2^" << exponent;
