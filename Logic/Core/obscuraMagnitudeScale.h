@@ -5,6 +5,8 @@
  * \brief The power-of-two scale that brings a volume's intensities into float's comfortable range before a filter
  * sums, squares or interpolates them (the separable filters, volumetric AO, obscurance saliency, the entropy-rate
  * probe and the slab grid), and back. */
+#include "obscuraFilterThreading.h"
+
 #include <cfloat>
 #include <cmath>
 #include <algorithm>
@@ -21,6 +23,39 @@ namespace obscura
  * integer pixels (at most 2^63, whose squares double and float hold). Scaling by a power of two is exact, so the
  * box statistics and the blur of the scaled values are those of the values, scaled, and the estimators' ratios are
  * the same bits. Non-finite values are left out: they make their own neighbourhoods non-finite anyway. */
+/** The largest finite magnitude among \p n values (0 for none): sixteen running maxima side by side, in T (they
+ * vectorise; a maximum is exact in any order). */
+template <class T>
+double
+LargestFiniteMagnitude(const T * values, std::size_t n)
+{
+  const T     top = std::numeric_limits<T>::max();
+  T           lanes[16] = {};
+  std::size_t i = 0;
+  for (; i + 16 <= n; i += 16)
+    for (int k = 0; k < 16; ++k)
+    {
+      const T a = std::fabs(values[i + k]);
+      lanes[k] = a > lanes[k] && a <= top ? a : lanes[k]; // NaN and +-inf left out
+    }
+  for (; i < n; ++i)
+  {
+    const T a = std::fabs(values[i]);
+    lanes[0] = a > lanes[0] && a <= top ? a : lanes[0];
+  }
+  double largest = 0.0;
+  for (T a : lanes)
+    largest = std::max(largest, static_cast<double>(a));
+  return largest;
+}
+
+/** The power of two that brings the largest finite magnitude among \p n values below 2^maxExponent when it lies at
+ * or above it, or into [1/2, 1) when it lies below 2^-64 (a denormal volume, whose products and squares fall below
+ * float's range); 1 otherwise (all ordinary data: the filters then run unchanged), for a volume of zeros and for
+ * integer pixels (at most 2^63, whose squares double and float hold). Scaling by a power of two is exact, so the
+ * box statistics and the blur of the scaled values are those of the values, scaled, and the estimators' ratios are
+ * the same bits. Non-finite values are left out: they make their own neighbourhoods non-finite anyway. The scan
+ * runs on ITK's threads in chunks (the maximum of the chunks' maxima: the same for any partition). */
 template <class T>
 double
 MagnitudeScale(const T * values, std::size_t n, int maxExponent)
@@ -29,29 +64,18 @@ MagnitudeScale(const T * values, std::size_t n, int maxExponent)
     return 1.0;
   else
   {
-    // In T, sixteen running maxima side by side (they vectorise; the maximum is exact in any order).
-    const T     top = std::numeric_limits<T>::max();
-    T           lanes[16] = {};
-    std::size_t i = 0;
-    for (; i + 16 <= n; i += 16)
-      for (int k = 0; k < 16; ++k)
-      {
-        const T a = std::fabs(values[i + k]);
-        lanes[k] = a > lanes[k] && a <= top ? a : lanes[k]; // NaN and +-inf left out
-      }
-    for (; i < n; ++i)
-    {
-      const T a = std::fabs(values[i]);
-      lanes[0] = a > lanes[0] && a <= top ? a : lanes[0];
-    }
-    double largest = 0.0;
-    for (T a : lanes)
-      largest = std::max(largest, static_cast<double>(a));
-    int exponent = 0;
-    std::frexp(largest, &exponent); // largest = f 2^exponent, f in [1/2, 1)
-    if (largest >= std::ldexp(1.0, maxExponent))
+    constexpr std::size_t kChunk = std::size_t(1) << 18;
+    const std::size_t     chunks = (n + kChunk - 1) / kChunk;
+    std::vector<double>   largest(chunks, 0.0);
+    ParallelizeArray(nullptr, 0, chunks, [&](itk::SizeValueType c) {
+      largest[c] = LargestFiniteMagnitude(values + c * kChunk, std::min(kChunk, n - c * kChunk));
+    });
+    const double top = chunks ? *std::max_element(largest.begin(), largest.end()) : 0.0;
+    int          exponent = 0;
+    std::frexp(top, &exponent); // top = f 2^exponent, f in [1/2, 1)
+    if (top >= std::ldexp(1.0, maxExponent))
       return std::ldexp(1.0, maxExponent - exponent);
-    if (largest > 0.0 && largest < 0x1p-64)
+    if (top > 0.0 && top < 0x1p-64)
       return std::ldexp(1.0, -exponent);
     return 1.0;
   }

@@ -161,7 +161,9 @@ TEST(EntropyRateExtremes, OneAndTwoSliceVolumes)
     e.SetVolume(v);
     e.SetParameters({});
     if (slices == 1)
+    {
       EXPECT_EQ(e.Rate({ 0, 0, 1 }), 0.0);
+    }
     const SlabGrid g = ResampleAlongAxis(v, { 0, 0, 1 }, 6);
     EXPECT_EQ(g.slices, slices);
     EXPECT_LE(TopDownPartition(SliceHistograms(g), 6, 4).Slabs(), slices);

@@ -139,7 +139,9 @@ TEST(ObscuranceExtremes, OneVoxelObjectGivesTheClosedForms)
       {
         ASSERT_TRUE(s[i] >= 0.0f && s[i] <= 1.0f);
         if (std::max({ std::abs(x - 3), std::abs(y - 3), std::abs(z - 3) }) > 2)
+        {
           ASSERT_EQ(s[i], 0.0f) << i;
+        }
       }
 }
 

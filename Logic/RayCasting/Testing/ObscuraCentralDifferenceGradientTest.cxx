@@ -139,7 +139,9 @@ TEST(CentralDifferenceGradient, BitIdenticalForAnyThreadCount)
     if (!one)
       one = g;
     else
+    {
       EXPECT_EQ(DifferingVoxels(g, one), 0u) << t << " threads";
+    }
   }
   itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(saved);
 }
@@ -277,7 +279,9 @@ TEST(CentralDifferenceGradient, ANonFiniteVoxelReachesOnlyTheComponentsThatReadI
             const float got = g->GetBufferPointer()[i][a], expected = itk->GetBufferPointer()[i][a];
             ASSERT_EQ(std::isfinite(got), !reads) << bad << " at " << i << " axis " << a;
             if (std::isfinite(expected))
+            {
               ASSERT_EQ(std::memcmp(&got, &expected, sizeof got), 0) << bad << " at " << i << " axis " << a;
+            }
           }
   }
 }

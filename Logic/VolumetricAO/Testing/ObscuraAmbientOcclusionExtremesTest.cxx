@@ -123,9 +123,13 @@ TEST(AmbientOcclusionExtremes, OneVoxelObjectGivesTheClosedForms)
   {
     const std::vector<float> o = Occlusion(v, { m, true, Neighbourhood::Centred }, 1);
     if (m == Method::GaussianCDF)
+    {
       EXPECT_TRUE(o[centre] >= float(26.0 / 27) && o[centre] <= 1.0f) << o[centre];
+    }
     else
+    {
       EXPECT_NEAR(o[centre], m == Method::Chebyshev ? 26.0 / 27 : 1.0, 1e-7) << int(m);
+    }
     EXPECT_EQ(o[centre + 2], 1.0f) << int(m);
     const double face = m == Method::Exact ? 6.0 / 7 : m == Method::Chebyshev ? 1.0 : 26.0 / 27;
     EXPECT_NEAR(o[centre + 1], face, 1e-6) << int(m);
@@ -147,7 +151,9 @@ TEST(AmbientOcclusionExtremes, ExtremeAndAnisotropicSpacings)
       obscura_test::SetSpacing(v, sp, sp, sp);
       for (const std::vector<float> & o : { Occlusion(v, s, 1), Occlusion(v, s, 1, sp) })
         if (s.neighbourhood == Neighbourhood::Centred)
+        {
           ASSERT_EQ(o, unit) << sp;
+        }
         else
           for (float a : o)
             ASSERT_TRUE(a >= 0.0f && a <= 1.0f) << sp << " " << a;
@@ -225,7 +231,9 @@ TEST(AmbientOcclusionExtremes, ANonFiniteVoxelStaysInItsBoxes)
             {
               ASSERT_TRUE(o[i] >= 0.0f && o[i] <= 1.0f) << bad << " " << int(m) << " at " << i;
               if (std::abs(x - 3) > 1 || std::abs(y - 3) > 1 || std::abs(z - 2) > 1)
+              {
                 ASSERT_NEAR(o[i], ordinary[i], 1e-5) << bad << " " << int(m) << ties << " at " << i;
+              }
             }
       }
     }
@@ -240,5 +248,7 @@ TEST(AmbientOcclusionExtremes, TheKernelsGiveTheThreadsBitsOnExtremeVolumes)
   for (const auto & v : { Integers(0x1p-149), Integers(0x1p64), obscura_test::TwoValued(7, 6, 5, FLT_MAX), nanVoxel })
     for (const Setting & s : AllSettings())
       if (s.method != Method::Exact)
+      {
         ASSERT_EQ(Occlusion(v, s, 2, 0.0, true), Occlusion(v, s)) << int(s.method) << s.ties << int(s.neighbourhood);
+      }
 }
