@@ -23,6 +23,7 @@
 #include <iomanip>
 #include <limits>
 #include <optional>
+#include <map>
 #include <sstream>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -171,8 +172,16 @@ ReadImageHeader(const std::string & path)
                 "unknown image format (supported: NRRD .nrrd/.nhdr, NIfTI .nii/.nii.gz, MetaImage "
                 ".mha/.mhd, DICOM)");
   }
+  // A file named for one format is read by that format's ImageIO only: ITK's factory picks any ImageIO whose
+  // signature test passes (a .nii holding a PNG signature went to libpng, which aborts on the rest).
+  const std::string                               named = FormatFromExtension(path), reader = io->GetNameOfClass();
+  static const std::map<std::string, std::string> kReaderOf = {
+    { "NRRD", "NrrdImageIO" }, { "NIfTI", "NiftiImageIO" }, { "MetaImage", "MetaImageIO" }, { "DICOM", "GDCMImageIO" }
+  };
+  if (!named.empty() && kReaderOf.at(named) != reader)
+    throw Error(path, "is not a valid " + named + " file (its content has another format's signature, " + reader + ")");
   io->SetFileName(path);
-  const bool nifti = std::string(io->GetNameOfClass()) == "NiftiImageIO";
+  const bool nifti = reader == "NiftiImageIO";
   if (nifti)
     CheckNiftiHeader(path);
   try

@@ -338,6 +338,13 @@ TEST(VolumeIO, MissingAndUnreadableInputs)
   const std::string png = obscura_test::kItkData + "/BrainProtonDensitySlice.png";
   ExpectMessage(ErrorOf([&] { ReadVolume(png); }), { png + ": ", "is a 2D image (181x217)" });
 
+  // The same picture under a volume's name is read by that format's reader only, which refuses it (ITK's factory
+  // handed it to libpng, whose error on a damaged PNG aborted the process).
+  const std::string disguised = dir + "/picture.nii";
+  fs::copy_file(png, disguised, fs::copy_options::overwrite_existing);
+  ExpectMessage(ErrorOf([&] { ReadVolume(disguised); }),
+                { disguised + ": is not a valid NIfTI file (its content has another format's signature, PNGImageIO)" });
+
   const std::string unknown = dir + "/notes.xyz";
   WriteBytes(unknown, "plain text\n");
   ExpectMessage(ErrorOf([&] { ReadVolume(unknown); }), { unknown + ": ", "unknown image format" });
