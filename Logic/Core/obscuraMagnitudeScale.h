@@ -17,12 +17,6 @@
 
 namespace obscura
 {
-/** The power of two that brings the largest finite magnitude among \p n values below 2^maxExponent when it lies at
- * or above it, or into [1/2, 1) when it lies below 2^-64 (a denormal volume, whose products and squares fall below
- * float's range); 1 otherwise (all ordinary data: the filters then run unchanged), for a volume of zeros and for
- * integer pixels (at most 2^63, whose squares double and float hold). Scaling by a power of two is exact, so the
- * box statistics and the blur of the scaled values are those of the values, scaled, and the estimators' ratios are
- * the same bits. Non-finite values are left out: they make their own neighbourhoods non-finite anyway. */
 /** The largest finite magnitude among \p n values (0 for none): sixteen running maxima side by side, in T (they
  * vectorise; a maximum is exact in any order). */
 template <class T>

@@ -67,6 +67,20 @@ TEST(ThreaderExecutor, SameBytesAsTheEmulatedLaunchForAnyWorkUnits)
     EXPECT_EQ(sum, referenceSum) << workUnits << " work units";
     EXPECT_GE(ex.KernelMilliseconds(), 0.0);
   }
+  // One work unit per block (the pool takes blocks as threads free up), with and without a filter: the same bytes,
+  // and the filter's own work units are back in its threader for its next loop.
+  auto filter = ProbeFilter::New();
+  filter->SetNumberOfWorkUnits(3);
+  for (itk::ProcessObject * owner :
+       { static_cast<itk::ProcessObject *>(filter.GetPointer()), static_cast<itk::ProcessObject *>(nullptr) })
+  {
+    obscura::ThreaderExecutor ex(owner);
+    ex.SetWorkUnitPerBlock(true);
+    unsigned long long sum = 0;
+    EXPECT_EQ(RunHash(ex, extent, sum), reference) << "a work unit per block";
+    EXPECT_EQ(sum, referenceSum);
+  }
+  EXPECT_EQ(obscura::FilterThreader(filter)->GetNumberOfWorkUnits(), 3u);
 }
 
 TEST(ThreaderExecutor, ReportsItsShareOfProgressAndObeysTheAbort)
